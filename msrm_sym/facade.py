@@ -1,0 +1,172 @@
+"""The numpy-facing model API shared by the interpreted and the compiled model.
+
+Both ``SymbolicModel`` (CasADi interpreter) and ``CompiledModel`` (generated C) expose the same
+methods; they differ only in how a function is evaluated (``_evaluate``). Argument checking
+lives here once: shapes, dtypes, finiteness, and stacks ``(N, *shape)`` for batch evaluation.
+"""
+
+from __future__ import annotations
+
+import abc
+from collections.abc import Sequence
+
+import numpy as np
+
+from .params import RobotParams
+from .symbolic.spec import FunctionSpec, Port
+
+
+def _shape_text(shape: tuple[int, ...]) -> str:
+    return str(tuple(shape))
+
+
+def as_port_array(value, port: Port, *, check: bool = True) -> tuple[np.ndarray, int | None]:
+    """``value`` as a C-contiguous float64 array of ``port.shape`` or a stack ``(N, *shape)``.
+
+    Returns the array and N (None for a single item). Raises ValueError naming the argument and
+    the expected shape, or the position of a non-finite entry (unless ``check`` is False).
+    """
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{port.name} must be a real array of shape {_shape_text(port.shape)}, "
+            f"got {type(value).__name__}"
+        ) from None
+    if np.iscomplexobj(value):
+        raise ValueError(f"{port.name} must be real, got a complex array")
+    shape = port.shape
+    if arr.shape == shape:
+        batch = None
+    elif arr.ndim == len(shape) + 1 and arr.shape[1:] == shape and arr.shape[0] >= 1:
+        batch = arr.shape[0]
+    else:
+        raise ValueError(
+            f"{port.name} must have shape {_shape_text(shape)} (or a stack (N, "
+            f"{', '.join(map(str, shape))})), got {arr.shape}"
+        )
+    if check and not np.all(np.isfinite(arr)):
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+        raise ValueError(f"{port.name} has a non-finite value at index {bad}: {arr[bad]}")
+    return np.ascontiguousarray(arr), batch
+
+
+class ModelBase(abc.ABC):
+    """Numpy in, numpy out. Methods accept a single state or a stack ``(N, dim)``.
+
+    ``params`` (optional keyword on every method): a parameter vector (params.py layout) that
+    replaces the model's own for that call, e.g. a perturbed plant.
+    """
+
+    def __init__(self, params: RobotParams, specs: dict[str, FunctionSpec]):
+        self.params = params
+        self.specs = specs
+        self._param_vector = params.to_vector()
+
+    @property
+    def n_modules(self) -> int:
+        return self.params.n_modules
+
+    @property
+    def n_dof(self) -> int:
+        return 2 * self.params.n_modules
+
+    @property
+    def param_vector(self) -> np.ndarray:
+        """The model's parameter vector, shape (9 n + 1,) (a copy)."""
+        return self._param_vector.copy()
+
+    # ------------------------------------------------------------------ evaluation
+    @abc.abstractmethod
+    def _evaluate(
+        self, spec: FunctionSpec, args: Sequence[np.ndarray], batch: int | None
+    ) -> list[np.ndarray]:
+        """Evaluate ``spec`` on checked float64 arrays (each single or a stack of ``batch``);
+        return the outputs as arrays of ``port.shape`` (or ``(batch, *port.shape)``)."""
+
+    def call(self, name: str, *args, params=None, check: bool = True):
+        """Evaluate the function ``name`` (a key of ``specs``) on numpy arguments.
+
+        The trailing ``params`` input is filled from the model unless given. Returns one
+        array, or a tuple for functions with several outputs.
+        """
+        spec = self.specs[name]
+        ports = spec.inputs
+        values = list(args) + [self._param_vector if params is None else params]
+        if len(values) != len(ports):
+            names = ", ".join(p.name for p in ports[:-1])
+            raise TypeError(f"{name}() takes ({names}), got {len(args)} positional arguments")
+        arrays, batches = [], set()
+        for port, value in zip(ports, values):
+            arr, batch = as_port_array(value, port, check=check)
+            arrays.append(arr)
+            if batch is not None:
+                batches.add(batch)
+        if len(batches) > 1:
+            raise ValueError(f"{name}(): stacked arguments differ in length: {sorted(batches)}")
+        batch = batches.pop() if batches else None
+        outs = self._evaluate(spec, arrays, batch)
+        outs = [float(o) if (o.ndim == 0) else o for o in outs]
+        return outs[0] if len(outs) == 1 else tuple(outs)
+
+    # ------------------------------------------------------------------ kinematics
+    def tip_pose(self, q, *, params=None, check: bool = True) -> np.ndarray:
+        """4x4 homogeneous transform of the last module tip (Eq. 2, 4); q (2n,)."""
+        return self.call("tip_pose", q, params=params, check=check)
+
+    def module_tip_positions(self, q, *, params=None, check: bool = True) -> np.ndarray:
+        """Tip position of every module [m], shape (n, 3) (Eq. 4)."""
+        return self.call("module_tip_positions", q, params=params, check=check)
+
+    def cable_lengths(self, q, *, params=None, check: bool = True) -> np.ndarray:
+        """Cable lengths [m], shape (n, 3) (Eq. 3 forward)."""
+        return self.call("cable_lengths", q, params=params, check=check)
+
+    def configuration_from_cables(self, cables, *, params=None, check: bool = True):
+        """Configuration q (2n,) from cable lengths (n, 3) [m] (Eq. 3 inverse, atan2)."""
+        return self.call("configuration_from_cables", cables, params=params, check=check)
+
+    def tip_jacobian(self, q, *, params=None, check: bool = True) -> np.ndarray:
+        """Geometric tip Jacobian J_CT (6, 2n): linear (rows 0-2), angular (rows 3-5)."""
+        return self.call("tip_jacobian", q, params=params, check=check)
+
+    def tip_jacobian_dot_qd(self, q, qd, *, params=None, check: bool = True) -> np.ndarray:
+        """Jdot qd (6,): the twist acceleration at zero qdd."""
+        return self.call("tip_jacobian_dot_qd", q, qd, params=params, check=check)
+
+    def actuator_jacobian(self, cables, *, params=None, check: bool = True) -> np.ndarray:
+        """J_AC = dq/dcables (2n, 3n); singular at zero curvature."""
+        return self.call("actuator_jacobian", cables, params=params, check=check)
+
+    def actuator_tip_jacobian(self, cables, *, params=None, check: bool = True) -> np.ndarray:
+        """J = J_CT J_AC (6, 3n); singular at zero curvature."""
+        return self.call("actuator_tip_jacobian", cables, params=params, check=check)
+
+    # ------------------------------------------------------------------ dynamics
+    def kinetic_energy(self, q, qd, *, params=None, check: bool = True):
+        """Kinetic energy T [J] (Eq. 7)."""
+        return self.call("kinetic_energy", q, qd, params=params, check=check)
+
+    def potential_energy(self, q, *, params=None, check: bool = True):
+        """Potential energy U [J] (Eq. 6)."""
+        return self.call("potential_energy", q, params=params, check=check)
+
+    def mass_matrix(self, q, *, params=None, check: bool = True) -> np.ndarray:
+        """M (2n, 2n) (Eq. 8)."""
+        return self.call("mass_matrix", q, params=params, check=check)
+
+    def coriolis_matrix(self, q, qd, *, params=None, check: bool = True) -> np.ndarray:
+        """C (2n, 2n) from Christoffel symbols (Eq. 8, 38)."""
+        return self.call("coriolis_matrix", q, qd, params=params, check=check)
+
+    def potential_forces(self, q, *, params=None, check: bool = True) -> np.ndarray:
+        """N = dU/dq (2n,) (Eq. 8)."""
+        return self.call("potential_forces", q, params=params, check=check)
+
+    def bias_forces(self, q, qd, *, params=None, check: bool = True) -> np.ndarray:
+        """h = C qd + N + damping (2n,)."""
+        return self.call("bias_forces", q, qd, params=params, check=check)
+
+    def forward_dynamics(self, q, qd, tau, *, params=None, check: bool = True) -> np.ndarray:
+        """qdd (2n,) from M qdd + C qd + N (+ damping) = tau (Eq. 8)."""
+        return self.call("forward_dynamics", q, qd, tau, params=params, check=check)

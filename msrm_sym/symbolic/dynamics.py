@@ -1,0 +1,129 @@
+"""Euler-Lagrange dynamics in CasADi SX (Eq. 5-8, DESIGN §3).
+
+    T = sum_i 0.5 m |v_i|^2 + T_lumped(q_i, qd_i)       U = sum_i U_elastic(q_i) - m g z_i
+    M = d^2 T / d qd^2,   C from Christoffel symbols,   N = dU/dq
+    M qdd + C qd + N + d(Rayleigh)/d qd = tau
+
+The forward dynamics never forms C: the bias forces h = d/dq(dT/dqd) qd - dT/dq + dU/dq
+(+ damping) come from algorithmic differentiation of the Lagrangian, about ten times fewer
+operations than the Christoffel sum.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import casadi as ca
+
+from .kinematics import Chain, module_coordinates
+from .parametrisation import ModuleParams, Parametrisation
+
+
+@dataclasses.dataclass
+class Dynamics:
+    """SX expressions of q (2n,), qd (2n,), tau (2n,) and the parameter vector.
+
+    kinetic_energy, potential_energy [J]; dissipation [W] (Rayleigh function);
+    mass_matrix (2n, 2n); potential_forces N (2n,); bias_forces h = C qd + N + damping (2n,);
+    generalized_momentum p = M qd (2n,); momentum_gradient dT/dq = C^T qd (2n,) (Eq. 39);
+    forward_dynamics qdd (2n,).
+    """
+
+    kinetic_energy: ca.SX
+    potential_energy: ca.SX
+    dissipation: ca.SX
+    mass_matrix: ca.SX
+    potential_forces: ca.SX
+    bias_forces: ca.SX
+    generalized_momentum: ca.SX
+    momentum_gradient: ca.SX
+    forward_dynamics: ca.SX
+
+
+def energies(
+    param: Parametrisation,
+    q: ca.SX,
+    qd: ca.SX,
+    modules: list[ModuleParams],
+    gravity: ca.SX,
+    kin: Chain,
+) -> tuple[ca.SX, ca.SX, ca.SX]:
+    """Kinetic energy T (Eq. 7), potential energy U (Eq. 6) and Rayleigh dissipation."""
+    kinetic, potential, dissipation = 0, 0, 0
+    for i, mp in enumerate(modules):
+        q_i, qd_i = module_coordinates(q, i), module_coordinates(qd, i)
+        v_i = ca.jtimes(kin.mass_positions[i], q, qd)
+        kinetic += 0.5 * mp.mass * ca.dot(v_i, v_i) + param.lumped_kinetic_energy(q_i, qd_i, mp)
+        # Gravity along world +z (the robot hangs down): U2 = -m g z as in Eq. 6.
+        potential += param.elastic_energy(q_i, mp) - mp.mass * gravity * kin.mass_positions[i][2]
+        dissipation += param.dissipation(q_i, qd_i, mp)
+    return kinetic, potential, dissipation
+
+
+def dynamics(
+    param: Parametrisation,
+    q: ca.SX,
+    qd: ca.SX,
+    tau: ca.SX,
+    modules: list[ModuleParams],
+    gravity: ca.SX,
+    kin: Chain,
+) -> Dynamics:
+    """All dynamic quantities of the chain ``kin`` (see :class:`Dynamics`).
+
+    T splits into point masses, 0.5 m |J_i qd|^2, and the parametrisation's lumped inertias.
+    For the point masses the Euler-Lagrange terms are exact in structured form,
+    d/dt dT/dqd - dT/dq = sum_i m J_i^T (J_i qdd + Jdot_i qd), so M = sum_i m J_i^T J_i
+    (+ the lumped Hessian) is the Hessian of T and the bias comes from two directional
+    derivatives; this is ~3x fewer operations than differentiating T itself twice.
+    """
+    kinetic, potential, dissipation = energies(param, q, qd, modules, gravity, kin)
+    lumped = 0
+    mass, point_bias = 0, 0
+    for i, mp in enumerate(modules):
+        lumped += param.lumped_kinetic_energy(module_coordinates(q, i), module_coordinates(qd, i), mp)
+        jac = ca.jacobian(kin.mass_positions[i], q)
+        accel_bias = ca.jtimes(jac @ qd, q, qd)  # Jdot_i qd
+        mass += mp.mass * (jac.T @ jac)
+        point_bias += mp.mass * (jac.T @ accel_bias)
+    lumped_momentum = ca.gradient(lumped, qd)
+    mass += ca.jacobian(lumped_momentum, qd)
+    mass = 0.5 * (mass + mass.T)  # exactly symmetric in floating point
+    potential_forces = ca.gradient(potential, q)
+    bias = (
+        point_bias
+        + ca.jtimes(lumped_momentum, q, qd)
+        - ca.gradient(lumped, q)
+        + potential_forces
+        + ca.gradient(dissipation, qd)
+    )
+    qdd = ca.solve(mass, tau - bias)
+    return Dynamics(
+        kinetic_energy=kinetic,
+        potential_energy=potential,
+        dissipation=dissipation,
+        mass_matrix=mass,
+        potential_forces=potential_forces,
+        bias_forces=bias,
+        generalized_momentum=mass @ qd,
+        momentum_gradient=ca.gradient(kinetic, q),
+        forward_dynamics=qdd,
+    )
+
+
+def coriolis_matrix(mass: ca.SX, q: ca.SX, qd: ca.SX) -> ca.SX:
+    """C (2n, 2n) from the Christoffel symbols of the first kind (Eq. 8), so that
+    Mdot - 2C is skew-symmetric (Eq. 38):
+    C_kj = sum_i 0.5 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k) qd_i."""
+    n = q.numel()
+    d_mass = [ca.jacobian(mass[:, k], q) for k in range(n)]  # d_mass[k][j, i] = dM_jk/dq_i
+    rows = []
+    for k in range(n):
+        row = []
+        for j in range(n):
+            c_kj = 0
+            for i in range(n):
+                c_kj += 0.5 * (d_mass[j][k, i] + d_mass[i][k, j] - d_mass[j][i, k]) * qd[i]
+            row.append(c_kj)
+        rows.append(ca.horzcat(*row))
+    return ca.vertcat(*rows)

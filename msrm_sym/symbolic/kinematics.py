@@ -1,0 +1,144 @@
+"""PCC kinematics in CasADi SX: module transform, chain, cables and Jacobians (Eq. 2-4).
+
+The module transform is the Webster & Jones no-twist form R = Rz(phi) Ry(theta) Rz(-phi)
+written as a Rodrigues rotation about the axis (-sin phi, cos phi, 0):
+
+    w = l (-kappa_y, kappa_x, 0),   R = I + S(u) [w]x + Cf(u) (w w^T - u I),   u = |w|^2
+    p = (kappa_x l^2 Cf(u), kappa_y l^2 Cf(u), l S(u))
+
+which equals DESIGN §2's matrix (Eq. 2 with its two misprints corrected) and is exact at
+kappa = 0 because S, Cf are entire in u (smooth.py).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import casadi as ca
+
+from ..params import GLOBAL_PARAM_NAMES, MODULE_PARAM_NAMES
+from .parametrisation import TENDON_ANGLES, ModuleParams, Parametrisation
+from .smooth import arc_moment_sq, sinc_sq, versine_sq
+
+
+def split_params(params: ca.SX, n_modules: int) -> tuple[list[ModuleParams], ca.SX]:
+    """Per-module parameter blocks and gravity from the run-time parameter vector."""
+    width = len(MODULE_PARAM_NAMES)
+    expected = width * n_modules + len(GLOBAL_PARAM_NAMES)
+    if params.numel() != expected:
+        raise ValueError(f"params must have {expected} entries, got {params.numel()}")
+    blocks = [
+        ModuleParams(*[params[i * width + j] for j in range(width)]) for i in range(n_modules)
+    ]
+    return blocks, params[width * n_modules]
+
+
+def _skew(w: ca.SX) -> ca.SX:
+    return ca.vertcat(
+        ca.horzcat(0, -w[2], w[1]),
+        ca.horzcat(w[2], 0, -w[0]),
+        ca.horzcat(-w[1], w[0], 0),
+    )
+
+
+def module_transform(kx: ca.SX, ky: ca.SX, kappa_sq: ca.SX, length: ca.SX):
+    """Rotation (3, 3) and position (3,) [m] of a module tip in its base frame (Eq. 2)."""
+    u = kappa_sq * length**2
+    s_u, cf_u = sinc_sq(u), versine_sq(u)
+    w = length * ca.vertcat(-ky, kx, 0)
+    rot = ca.SX.eye(3) + s_u * _skew(w) + cf_u * (w @ w.T - u * ca.SX.eye(3))
+    pos = ca.vertcat(kx * length**2 * cf_u, ky * length**2 * cf_u, length * s_u)
+    return rot, pos
+
+
+def arc_centre_of_mass(kx: ca.SX, ky: ca.SX, kappa_sq: ca.SX, length: ca.SX) -> ca.SX:
+    """Centre of mass (3,) [m] of the arc, (1/l) int_0^l p(s) ds, in the module base frame."""
+    u = kappa_sq * length**2
+    g_u = arc_moment_sq(u)
+    return ca.vertcat(kx * length**2 * g_u, ky * length**2 * g_u, length * versine_sq(u))
+
+
+@dataclasses.dataclass
+class Chain:
+    """World-frame kinematics of the n-module chain (Eq. 4), as SX of q and params.
+
+    tip_rotations[i] (3, 3), tip_positions[i] (3,) [m]: frame at the tip of module i;
+    mass_positions[i] (3,) [m]: the lumped mass of module i (tip or arc centre of mass).
+    """
+
+    tip_rotations: list[ca.SX]
+    tip_positions: list[ca.SX]
+    mass_positions: list[ca.SX]
+
+
+def module_coordinates(q: ca.SX, i: int) -> ca.SX:
+    """The two coordinates of module i (0-based) in q = [c1_1, c2_1, ..., c1_n, c2_n]."""
+    return q[2 * i : 2 * i + 2]
+
+
+def chain(
+    param: Parametrisation, q: ca.SX, modules: list[ModuleParams], mass_location: str
+) -> Chain:
+    """Compose the module transforms T_i = T_{i-1} H_i from the base (identity) to the tip."""
+    rot, pos = ca.SX.eye(3), ca.SX.zeros(3, 1)
+    rots, poss, masses = [], [], []
+    for i, mp in enumerate(modules):
+        kx, ky, ksq = param.curvature(module_coordinates(q, i))
+        r_i, p_i = module_transform(kx, ky, ksq, mp.length)
+        if mass_location == "tip":
+            local_mass = p_i
+        elif mass_location == "arc_com":
+            local_mass = arc_centre_of_mass(kx, ky, ksq, mp.length)
+        else:
+            raise ValueError(f"mass_location must be 'tip' or 'arc_com', got {mass_location!r}")
+        masses.append(pos + rot @ local_mass)
+        pos = pos + rot @ p_i
+        rot = rot @ r_i
+        rots.append(rot)
+        poss.append(pos)
+    return Chain(rots, poss, masses)
+
+
+def homogeneous(rot: ca.SX, pos: ca.SX) -> ca.SX:
+    """4x4 homogeneous transform from rotation (3, 3) and position (3,)."""
+    return ca.vertcat(ca.horzcat(rot, pos), ca.horzcat(ca.SX.zeros(1, 3), 1))
+
+
+def geometric_jacobian(rot: ca.SX, pos: ca.SX, q: ca.SX) -> ca.SX:
+    """Geometric Jacobian (6, dim q): rows 0-2 linear velocity, rows 3-5 angular velocity
+    (world frame) of the frame (rot, pos), from [omega]x = Rdot R^T column by column."""
+    lin = ca.jacobian(pos, q)
+    d_rot = ca.jacobian(ca.vec(rot), q)  # column-major vec: entry (r, c) at r + 3 c
+    cols = []
+    for k in range(q.numel()):
+        dr = ca.reshape(d_rot[:, k], 3, 3)
+        om = dr @ rot.T
+        cols.append(ca.vertcat(om[2, 1], om[0, 2], om[1, 0]))
+    return ca.vertcat(lin, ca.horzcat(*cols))
+
+
+def cable_lengths(param: Parametrisation, q: ca.SX, modules: list[ModuleParams]) -> ca.SX:
+    """Cable lengths (n, 3) [m], Eq. 3 forward: l_j = l (1 - r kappa cos(sigma_j - phi)).
+
+    Written with the curvature vector: kappa cos(sigma - phi) = kx cos sigma + ky sin sigma.
+    """
+    rows = []
+    for i, mp in enumerate(modules):
+        kx, ky, _ = param.curvature(module_coordinates(q, i))
+        rows.append(
+            ca.horzcat(
+                *[
+                    mp.length * (1 - mp.tendon_radius * (kx * math.cos(s) + ky * math.sin(s)))
+                    for s in TENDON_ANGLES
+                ]
+            )
+        )
+    return ca.vertcat(*rows)
+
+
+def configuration_from_cables(
+    param: Parametrisation, cables: ca.SX, modules: list[ModuleParams]
+) -> ca.SX:
+    """Configuration q (2n,) from cable lengths (n, 3) [m] (Eq. 3 inverse, DESIGN §2)."""
+    return ca.vertcat(*[param.from_cables(cables[i, :].T, mp) for i, mp in enumerate(modules)])

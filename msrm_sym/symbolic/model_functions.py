@@ -1,0 +1,190 @@
+"""The model's casadi.Functions (kinematics and dynamics) with their specs, for any n.
+
+Every function takes the run-time parameter vector ``params`` (layout in params.py) as its last
+input, so nothing physical is baked into the generated code (DESIGN §1).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import casadi as ca
+
+from ..params import RobotParams
+from . import kinematics as kin
+from .dynamics import coriolis_matrix, dynamics
+from .parametrisation import get_parametrisation
+from .spec import FunctionSpec, Port, make_function
+
+
+@dataclasses.dataclass(frozen=True)
+class Structure:
+    """What changes the generated code: everything else is a run-time input."""
+
+    n_modules: int = 2
+    mass_location: str = "tip"
+    parametrisation: str = "kappa_phi"
+
+    @classmethod
+    def of(cls, params: RobotParams, parametrisation: str = "kappa_phi") -> Structure:
+        return cls(params.n_modules, params.mass_location, parametrisation)
+
+
+@dataclasses.dataclass
+class SymbolicCore:
+    """The SX symbols and expressions from which the functions are built; the controllers
+    reuse them (control/ builds on this, never on numeric values)."""
+
+    structure: Structure
+    q: ca.SX
+    qd: ca.SX
+    tau: ca.SX
+    params: ca.SX
+    chain: kin.Chain
+    dyn: object  # dynamics.Dynamics
+    modules: list
+    gravity: ca.SX
+
+
+@functools.lru_cache(maxsize=8)
+def symbolic_core(structure: Structure) -> SymbolicCore:
+    """SX symbols q, qd, tau, params and the chain and dynamics expressions (cached)."""
+    n = structure.n_modules
+    param = get_parametrisation(structure.parametrisation)
+    q, qd, tau = ca.SX.sym("q", 2 * n), ca.SX.sym("qd", 2 * n), ca.SX.sym("tau", 2 * n)
+    params = ca.SX.sym("params", RobotParams.vector_size(n))
+    modules, gravity = kin.split_params(params, n)
+    chain = kin.chain(param, q, modules, structure.mass_location)
+    dyn = dynamics(param, q, qd, tau, modules, gravity, chain)
+    return SymbolicCore(structure, q, qd, tau, params, chain, dyn, modules, gravity)
+
+
+@functools.lru_cache(maxsize=8)
+def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
+    """Name -> FunctionSpec for the kinematics and dynamics of ``structure``."""
+    n = structure.n_modules
+    nq = 2 * n
+    param = get_parametrisation(structure.parametrisation)
+    core = symbolic_core(structure)
+    q, qd, tau, params = core.q, core.qd, core.tau, core.params
+    c1, c2 = param.coordinate_names
+    u1, u2 = param.coordinate_units
+    q_doc = f"configuration [{c1}_1, {c2}_1, ..., {c1}_n, {c2}_n]"
+    p_q = Port("q", (nq,), f"{u1}, {u2}", q_doc)
+    p_qd = Port("qd", (nq,), f"{u1}/s, {u2}/s", "configuration velocity")
+    p_tau = Port("tau", (nq,), "N m (generalized)", "generalized force on q")
+    p_par = Port(
+        "params", (RobotParams.vector_size(n),), "SI", "physical parameters (params.py layout)"
+    )
+    cables_sym = ca.SX.sym("cables", n, 3)
+    p_cables = Port("cables", (n, 3), "m", "cable lengths, row i = module i, tendons 1-3")
+    last_rot, last_pos = core.chain.tip_rotations[-1], core.chain.tip_positions[-1]
+    tip_jac = kin.geometric_jacobian(last_rot, last_pos, q)
+    q_of_cables = kin.configuration_from_cables(param, cables_sym, core.modules)
+    jac_ac = ca.jacobian(q_of_cables, ca.vec(cables_sym.T))  # columns: l_11, l_12, l_13, l_21..
+    tip_jac_at_cables = ca.substitute(tip_jac, q, q_of_cables)
+    dyn = core.dyn
+    specs = [
+        make_function(
+            "tip_pose", "kinematics",
+            "Homogeneous transform of the last module tip in the base frame",
+            "Eq. 2, 4",
+            [(p_q, q), (p_par, params)],
+            [(Port("pose", (4, 4), "m (translation)", "4x4 homogeneous transform"),
+              kin.homogeneous(last_rot, last_pos))],
+        ),
+        make_function(
+            "module_tip_positions", "kinematics",
+            "Positions of every module tip in the base frame", "Eq. 4",
+            [(p_q, q), (p_par, params)],
+            [(Port("positions", (n, 3), "m", "row i = tip of module i"),
+              ca.horzcat(*core.chain.tip_positions).T)],
+        ),
+        make_function(
+            "cable_lengths", "kinematics",
+            "Cable lengths from the configuration (actuator space)", "Eq. 3 (forward)",
+            [(p_q, q), (p_par, params)],
+            [(p_cables, kin.cable_lengths(param, q, core.modules))],
+        ),
+        make_function(
+            "configuration_from_cables", "kinematics",
+            "Configuration from the cable lengths (atan2 quadrant, DESIGN 2)",
+            "Eq. 3 (inverse)",
+            [(p_cables, cables_sym), (p_par, params)],
+            [(p_q, q_of_cables)],
+        ),
+        make_function(
+            "tip_jacobian", "kinematics",
+            "Geometric tip Jacobian J_CT: rows 0-2 linear, 3-5 angular velocity (world)",
+            "J_CT, Sec. 2.1",
+            [(p_q, q), (p_par, params)],
+            [(Port("jacobian", (6, nq), "m, rad per unit of q", "tip twist / qd"), tip_jac)],
+        ),
+        make_function(
+            "tip_jacobian_dot_qd", "kinematics",
+            "Time derivative of the tip Jacobian times qd (twist acceleration bias)",
+            "d/dt J_CT qd",
+            [(p_q, q), (p_qd, qd), (p_par, params)],
+            [(Port("jdot_qd", (6,), "m/s^2, rad/s^2", "Jdot qd"),
+              ca.jtimes(tip_jac @ qd, q, qd))],
+        ),
+        make_function(
+            "actuator_jacobian", "kinematics",
+            "J_AC = dq/d(cables); singular at zero curvature (phi undefined there)",
+            "J_AC, Sec. 2.1",
+            [(p_cables, cables_sym), (p_par, params)],
+            [(Port("jacobian", (nq, 3 * n), "per m", "columns l_11, l_12, l_13, l_21, ..."),
+              jac_ac)],
+        ),
+        make_function(
+            "actuator_tip_jacobian", "kinematics",
+            "J = J_CT J_AC: tip twist per cable rate; singular at zero curvature",
+            "J, Sec. 2.1",
+            [(p_cables, cables_sym), (p_par, params)],
+            [(Port("jacobian", (6, 3 * n), "m/m, rad/m", "tip twist / cable rates"),
+              tip_jac_at_cables @ jac_ac)],
+        ),
+        make_function(
+            "kinetic_energy", "dynamics", "Kinetic energy T", "Eq. 7",
+            [(p_q, q), (p_qd, qd), (p_par, params)],
+            [(Port("T", (), "J", "kinetic energy"), dyn.kinetic_energy)],
+        ),
+        make_function(
+            "potential_energy", "dynamics", "Potential energy U (springs and gravity)", "Eq. 6",
+            [(p_q, q), (p_par, params)],
+            [(Port("U", (), "J", "potential energy"), dyn.potential_energy)],
+        ),
+        make_function(
+            "mass_matrix", "dynamics", "Mass matrix M = d^2T/dqd^2", "Eq. 8",
+            [(p_q, q), (p_par, params)],
+            [(Port("M", (nq, nq), "kg m^2 (generalized)", "symmetric positive definite"),
+              dyn.mass_matrix)],
+        ),
+        make_function(
+            "coriolis_matrix", "dynamics", "Coriolis matrix C from Christoffel symbols",
+            "Eq. 8, 38",
+            [(p_q, q), (p_qd, qd), (p_par, params)],
+            [(Port("C", (nq, nq), "generalized", "Mdot - 2C skew-symmetric"),
+              coriolis_matrix(dyn.mass_matrix, q, qd))],
+        ),
+        make_function(
+            "potential_forces", "dynamics", "Potential forces N = dU/dq", "Eq. 8",
+            [(p_q, q), (p_par, params)],
+            [(Port("N", (nq,), "N m (generalized)", "gradient of U"), dyn.potential_forces)],
+        ),
+        make_function(
+            "bias_forces", "dynamics", "h = C qd + N + damping, by AD (no C formed)",
+            "Eq. 8",
+            [(p_q, q), (p_qd, qd), (p_par, params)],
+            [(Port("h", (nq,), "N m (generalized)", "bias forces"), dyn.bias_forces)],
+        ),
+        make_function(
+            "forward_dynamics", "dynamics", "qdd = M^-1 (tau - C qd - N - damping)",
+            "Eq. 8",
+            [(p_q, q), (p_qd, qd), (p_tau, tau), (p_par, params)],
+            [(Port("qdd", (nq,), f"{u1}/s^2, {u2}/s^2", "configuration acceleration"),
+              dyn.forward_dynamics)],
+        ),
+    ]
+    return {s.name: s for s in specs}

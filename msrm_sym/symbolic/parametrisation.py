@@ -1,0 +1,117 @@
+"""Module coordinates: the interface the rest of the model uses, and the paper's (kappa, phi).
+
+Everything downstream (kinematics, dynamics, controllers, code generation) sees a module only
+through its *curvature vector* ``(kappa_x, kappa_y) = kappa (cos phi, sin phi)``, its squared
+curvature, and the parametrisation's own lumped energies. A second parametrisation (DESIGN §5b,
+curvature-vector coordinates, singularity-free at the straight pose) is a new subclass here and
+nothing else changes.
+"""
+
+from __future__ import annotations
+
+import abc
+import dataclasses
+import math
+
+import casadi as ca
+
+#: Tendon angles sigma_j = pi/2 + (j - 1) 2 pi / 3 (DESIGN §2).
+TENDON_ANGLES: tuple[float, float, float] = tuple(
+    math.pi / 2 + j * 2 * math.pi / 3 for j in range(3)
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class ModuleParams:
+    """Symbolic per-module parameters (one block of the parameter vector, see params.py)."""
+
+    tendon_radius: ca.SX
+    length: ca.SX
+    mass: ca.SX
+    k_psi: ca.SX
+    k_phi: ca.SX
+    J_psi: ca.SX
+    J_phi: ca.SX
+    damping_psi: ca.SX
+    damping_phi: ca.SX
+
+
+class Parametrisation(abc.ABC):
+    """Two coordinates per module and what depends on their choice."""
+
+    #: short name, used in the manifest and the symbol names
+    name: str
+    #: names of the two coordinates of one module, e.g. ("kappa", "phi")
+    coordinate_names: tuple[str, str]
+    #: units of the two coordinates
+    coordinate_units: tuple[str, str]
+
+    @abc.abstractmethod
+    def curvature(self, q_i: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
+        """(kappa_x, kappa_y, kappa^2) [1/m, 1/m, 1/m^2] of a module with coordinates q_i (2,)."""
+
+    @abc.abstractmethod
+    def lumped_kinetic_energy(self, q_i: ca.SX, qd_i: ca.SX, p: ModuleParams) -> ca.SX:
+        """Kinetic energy of the lumped inertias J_psi, J_phi (Eq. 7, T1) [J]."""
+
+    @abc.abstractmethod
+    def elastic_energy(self, q_i: ca.SX, p: ModuleParams) -> ca.SX:
+        """Spring energy (Eq. 6, U1) [J]."""
+
+    @abc.abstractmethod
+    def dissipation(self, q_i: ca.SX, qd_i: ca.SX, p: ModuleParams) -> ca.SX:
+        """Rayleigh dissipation function of the viscous damping [W]; its qd-gradient is the
+        damping force."""
+
+    @abc.abstractmethod
+    def from_cables(self, cables: ca.SX, p: ModuleParams) -> ca.SX:
+        """Module coordinates (2,) from its three cable lengths (3,) [m] (inverse of Eq. 3)."""
+
+
+class KappaPhi(Parametrisation):
+    """The paper's coordinates: curvature kappa [1/m] and bending-plane angle phi [rad].
+
+    Singular at kappa = 0 (phi undefined there); the torsional inertia keeps M regular.
+    """
+
+    name = "kappa_phi"
+    coordinate_names = ("kappa", "phi")
+    coordinate_units = ("1/m", "rad")
+
+    def curvature(self, q_i):
+        kappa, phi = q_i[0], q_i[1]
+        return kappa * ca.cos(phi), kappa * ca.sin(phi), kappa * kappa
+
+    def lumped_kinetic_energy(self, q_i, qd_i, p):
+        theta_dot = p.length * qd_i[0]
+        return 0.5 * p.J_psi * theta_dot**2 + 0.5 * p.J_phi * qd_i[1] ** 2
+
+    def elastic_energy(self, q_i, p):
+        theta = p.length * q_i[0]
+        return 0.5 * p.k_psi * theta**2 + 0.5 * p.k_phi * q_i[1] ** 2
+
+    def dissipation(self, q_i, qd_i, p):
+        theta_dot = p.length * qd_i[0]
+        return 0.5 * p.damping_psi * theta_dot**2 + 0.5 * p.damping_phi * qd_i[1] ** 2
+
+    def from_cables(self, cables, p):
+        l1, l2, l3 = cables[0], cables[1], cables[2]
+        # Difference form of the radicand: the expanded one of Eq. 3 cancels digits.
+        radicand = 0.5 * ((l1 - l2) ** 2 + (l2 - l3) ** 2 + (l3 - l1) ** 2)
+        kappa = 2.0 * ca.sqrt(radicand) / (p.tendon_radius * (l1 + l2 + l3))
+        # atan2 keeps the quadrant that Eq. 3's atan loses; sign convention of DESIGN §2.
+        phi = ca.atan2(math.sqrt(3.0) * (l2 + l3 - 2.0 * l1), 3.0 * (l2 - l3))
+        return ca.vertcat(kappa, phi)
+
+
+PARAMETRISATIONS: dict[str, type[Parametrisation]] = {KappaPhi.name: KappaPhi}
+
+
+def get_parametrisation(name: str) -> Parametrisation:
+    """The parametrisation registered under ``name``."""
+    try:
+        return PARAMETRISATIONS[name]()
+    except KeyError:
+        raise ValueError(
+            f"unknown parametrisation {name!r}; valid choices: {sorted(PARAMETRISATIONS)}"
+        ) from None

@@ -1,0 +1,29 @@
+"""Shared fixtures: models are cached per structure, so building them once is enough."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import msrm_sym as ms
+
+
+@pytest.fixture(scope="session")
+def model2() -> ms.SymbolicModel:
+    return ms.SymbolicModel(ms.RobotParams())
+
+
+@pytest.fixture(scope="session")
+def model1() -> ms.SymbolicModel:
+    return ms.SymbolicModel(ms.RobotParams(n_modules=1))
+
+
+def random_states(n_dof: int, count: int, seed: int, kappa_max: float = 10.0):
+    """Random (q, qd, tau) with curvatures in [-kappa_max, kappa_max], phi in (-pi, pi]."""
+    rng = np.random.default_rng(seed)
+    q = np.empty((count, n_dof))
+    q[:, 0::2] = rng.uniform(-kappa_max, kappa_max, (count, n_dof // 2))
+    q[:, 1::2] = rng.uniform(-np.pi, np.pi, (count, n_dof // 2))
+    qd = rng.normal(0.0, 1.0, (count, n_dof))
+    tau = rng.normal(0.0, 0.05, (count, n_dof))
+    return q, qd, tau

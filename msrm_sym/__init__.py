@@ -4,8 +4,10 @@ The pipeline (DESIGN §1): parameters -> symbolic model (CasADi) -> code generat
 compiled runtime -> simulation -> analysis.
 """
 
-from .model import SymbolicModel
-from .params import RobotParams
-
-__all__ = ["RobotParams", "SymbolicModel"]
 __version__ = "0.1.0"
+
+from .model import SymbolicModel  # noqa: E402
+from .params import RobotParams  # noqa: E402
+from .runtime import CompiledModel, load  # noqa: E402
+
+__all__ = ["CompiledModel", "RobotParams", "SymbolicModel", "load"]

@@ -26,6 +26,8 @@ def as_port_array(value, port: Port, *, check: bool = True) -> tuple[np.ndarray,
     Returns the array and N (None for a single item). Raises ValueError naming the argument and
     the expected shape, or the position of a non-finite entry (unless ``check`` is False).
     """
+    if np.iscomplexobj(value):
+        raise ValueError(f"{port.name} must be real, got a complex array")
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
@@ -33,8 +35,6 @@ def as_port_array(value, port: Port, *, check: bool = True) -> tuple[np.ndarray,
             f"{port.name} must be a real array of shape {_shape_text(port.shape)}, "
             f"got {type(value).__name__}"
         ) from None
-    if np.iscomplexobj(value):
-        raise ValueError(f"{port.name} must be real, got a complex array")
     shape = port.shape
     if arr.shape == shape:
         batch = None

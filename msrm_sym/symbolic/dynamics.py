@@ -81,7 +81,8 @@ def dynamics(
     lumped = 0
     mass, point_bias = 0, 0
     for i, mp in enumerate(modules):
-        lumped += param.lumped_kinetic_energy(module_coordinates(q, i), module_coordinates(qd, i), mp)
+        q_i, qd_i = module_coordinates(q, i), module_coordinates(qd, i)
+        lumped += param.lumped_kinetic_energy(q_i, qd_i, mp)
         jac = ca.jacobian(kin.mass_positions[i], q)
         accel_bias = ca.jtimes(jac @ qd, q, qd)  # Jdot_i qd
         mass += mp.mass * (jac.T @ jac)

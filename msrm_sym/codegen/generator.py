@@ -1,0 +1,142 @@
+"""Write ``generated/``: one C file pair per role, a host (double) and a firmware (float)
+build, and the manifest. Deterministic: the same sources give byte-identical files.
+
+Layout::
+
+    generated/manifest.json
+    generated/host/msrm_<role>.c, .h     double, plus <symbol>_batch (CasADi map) per function
+    generated/float/msrm_<role>.c, .h    float, firmware subset (no batch maps)
+"""
+
+from __future__ import annotations
+
+import hashlib
+import tempfile
+from pathlib import Path
+
+import casadi as ca
+
+from .. import __version__
+from ..params import RobotParams
+from ..symbolic.model_functions import Structure
+from ..symbolic.spec import FunctionSpec
+from . import c_passes, header
+from .catalog import catalog, exported_symbol
+from .manifest import MANIFEST_NAME, dump_manifest, source_hash
+
+#: The committed generated code, at the repository top level.
+GENERATED_DIR = Path(__file__).resolve().parents[2] / "generated"
+
+#: Items per call of the host batch functions (``<symbol>_batch``); the runtime splits a stack
+#: of any length into chunks of this size.
+BATCH_SIZE = 64
+
+_CODEGEN_OPTIONS = {
+    "host": {"with_header": True, "casadi_real": "double", "casadi_int": "long long int"},
+    "float": {"with_header": True, "casadi_real": "float", "casadi_int": "int"},
+}
+
+
+def _renamed(spec: FunctionSpec, symbol: str) -> ca.Function:
+    f = spec.function
+    sx_in = f.sx_in()
+    return ca.Function(symbol, sx_in, f.call(sx_in), f.name_in(), f.name_out(), {"cse": True})
+
+
+def _work(fn: ca.Function) -> dict:
+    return {
+        "n_instructions": int(fn.n_instructions()),
+        "sz_arg": int(fn.sz_arg()),
+        "sz_res": int(fn.sz_res()),
+        "sz_iw": int(fn.sz_iw()),
+        "sz_w": int(fn.sz_w()),
+    }
+
+
+def _generate_role(
+    role: str, specs: list[FunctionSpec], precision: str, src_hash: str
+) -> tuple[str, str, dict]:
+    """C source, header and per-function facts for one role in one precision."""
+    opts = dict(_CODEGEN_OPTIONS[precision], prefix=f"msrm_{role}_")
+    stem = f"msrm_{role}"
+    cg = ca.CodeGenerator(f"{stem}.c", opts)
+    docs, macros, facts = {}, {}, {}
+    for spec in specs:
+        symbol = exported_symbol(spec)
+        fn = _renamed(spec, symbol)
+        cg.add(fn)
+        entry = {"symbol": symbol, "work": _work(fn)}
+        batch = None
+        if precision == "host":
+            batch = BATCH_SIZE
+            mapped = fn.map(f"{symbol}_batch", "serial", BATCH_SIZE, [], [])
+            cg.add(mapped)
+            entry["batch_symbol"] = f"{symbol}_batch"
+            entry["batch_work"] = _work(mapped)
+        docs[symbol] = header.function_doc(spec, symbol, entry["work"], batch)
+        macros[symbol] = header.port_macros(spec, symbol)
+        facts[spec.name] = entry
+    with tempfile.TemporaryDirectory() as tmp:
+        cg.generate(str(Path(tmp)) + "/")
+        source = (Path(tmp) / f"{stem}.c").read_text()
+        casadi_header = (Path(tmp) / f"{stem}.h").read_text()
+    if precision == "float":
+        source = c_passes.to_single_precision(source)
+    source = c_passes.mark_parameters_used(source)
+    top = header.banner(role, precision, src_hash, ca.__version__)
+    guard = f"MSRM_{role.upper()}_{precision.upper()}_H"
+    header_text = (
+        top
+        + f"#ifndef {guard}\n#define {guard}\n\n"
+        + header.document_header(casadi_header, docs, macros)
+        + f"\n#endif /* {guard} */\n"
+    )
+    return top + source, header_text, facts
+
+
+def _port_json(port) -> dict:
+    return {"name": port.name, "shape": list(port.shape), "unit": port.unit}
+
+
+def generate(structure: Structure | None = None, out_dir: str | Path | None = None) -> dict:
+    """Generate all roles in both precisions into ``out_dir`` (default ``generated/``).
+
+    Returns the manifest (also written to ``out_dir/manifest.json``).
+    """
+    structure = Structure() if structure is None else structure
+    out = GENERATED_DIR if out_dir is None else Path(out_dir)
+    src_hash = source_hash(structure)
+    manifest: dict = {
+        "generator": f"msrm_sym {__version__}",
+        "casadi_version": ca.__version__,
+        "source_hash": src_hash,
+        "structure": dict(structure.__dict__),
+        "n_modules": structure.n_modules,
+        "batch_size": BATCH_SIZE,
+        "param_names": RobotParams.vector_names(structure.n_modules),
+        "files": {},
+        "functions": {},
+    }
+    by_role = catalog(structure)
+    for precision in ("host", "float"):
+        (out / precision).mkdir(parents=True, exist_ok=True)
+        for role, specs in by_role.items():
+            source, header_text, facts = _generate_role(role, specs, precision, src_hash)
+            for suffix, text in ((".c", source), (".h", header_text)):
+                rel = f"{precision}/msrm_{role}{suffix}"
+                (out / rel).write_text(text)
+                manifest["files"][rel] = hashlib.sha256(text.encode()).hexdigest()
+            for spec in specs:
+                entry = manifest["functions"].setdefault(
+                    spec.name,
+                    {
+                        "role": role,
+                        "description": spec.description,
+                        "equation": spec.equation,
+                        "inputs": [_port_json(p) for p in spec.inputs],
+                        "outputs": [_port_json(p) for p in spec.outputs],
+                    },
+                )
+                entry.update(facts[spec.name] if precision == "host" else {})
+    (out / MANIFEST_NAME).write_text(dump_manifest(manifest))
+    return manifest

@@ -1,0 +1,45 @@
+"""The manifest of ``generated/``: what was generated from which source, and how big it is."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import casadi as ca
+
+from ..symbolic.model_functions import Structure
+
+_PACKAGE = Path(__file__).resolve().parents[1]
+#: Source files whose content determines the generated C.
+_SOURCE_GLOBS = ("params.py", "symbolic/*.py", "control/*.py", "codegen/*.py")
+
+MANIFEST_NAME = "manifest.json"
+
+
+def source_files() -> list[Path]:
+    files = {p for pattern in _SOURCE_GLOBS for p in _PACKAGE.glob(pattern)}
+    return sorted(files)
+
+
+def source_hash(structure: Structure) -> str:
+    """SHA-256 over the symbolic sources, the CasADi version and the structural options."""
+    digest = hashlib.sha256()
+    digest.update(f"casadi {ca.__version__}\n".encode())
+    digest.update(json.dumps(structure.__dict__, sort_keys=True).encode())
+    for path in source_files():
+        digest.update(path.relative_to(_PACKAGE).as_posix().encode() + b"\0")
+        digest.update(path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def load_manifest(directory: str | Path) -> dict:
+    """Read ``manifest.json`` of a generated directory."""
+    path = Path(directory) / MANIFEST_NAME
+    if not path.is_file():
+        raise FileNotFoundError(f"no {MANIFEST_NAME} in {directory}; run `make codegen`")
+    return json.loads(path.read_text())
+
+
+def dump_manifest(manifest: dict) -> str:
+    return json.dumps(manifest, indent=2) + "\n"

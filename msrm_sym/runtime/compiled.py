@@ -1,0 +1,214 @@
+"""``CompiledModel``: the generated C called from Python through ctypes with preallocated
+buffers (no per-call allocation on the C side, no CasADi in the loop).
+
+``casadi.external`` would load the same library but costs ~25 us per call in its generic
+argument conversion; here each call is one ctypes foreign call on pointer arrays built once.
+Every thread gets its own buffers (ctypes releases the GIL during the call), so concurrent
+calls on one model are safe. Stacks ``(N, dim)`` go through the generated ``<f>_batch``
+functions (CasADi ``map``) in chunks of the manifest's ``batch_size``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import dataclasses
+import threading
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..codegen.generator import GENERATED_DIR, generate
+from ..codegen.manifest import load_manifest, source_hash
+from ..facade import ModelBase
+from ..params import RobotParams
+from ..symbolic.model_functions import Structure
+from ..symbolic.spec import Port
+from .build import build_library, cache_dir
+
+
+@dataclasses.dataclass(frozen=True)
+class CompiledSpec:
+    """What the runtime knows of a generated function (from the manifest)."""
+
+    name: str
+    inputs: tuple[Port, ...]
+    outputs: tuple[Port, ...]
+    symbol: str
+    work: dict
+    batch_symbol: str
+    batch_work: dict
+
+
+def _ports(entries: list[dict]) -> tuple[Port, ...]:
+    return tuple(Port(e["name"], tuple(e["shape"]), e["unit"], "") for e in entries)
+
+
+def _buffer(port: Port, batch: int | None) -> np.ndarray:
+    """A zeroed buffer in the memory layout CasADi expects (column-major per item)."""
+    r, c = port.casadi_shape
+    if len(port.shape) <= 1:
+        return np.zeros(port.size if batch is None else (batch, port.size))
+    return np.zeros((c, r) if batch is None else (batch, c, r))
+
+
+def _user_view(buf: np.ndarray, port: Port, batch: int | None) -> np.ndarray:
+    """A single matrix buffer (c, r) seen as (r, c); everything else as it is."""
+    return buf.T if len(port.shape) == 2 and batch is None else buf
+
+
+class FunctionHandle:
+    """One generated function with its own buffers: the low-overhead path for hot loops.
+
+    Fill ``inputs[k]`` in place (user-facing shapes; matrices are transposed views of the
+    column-major buffers), call the handle, read ``outputs[k]`` (overwritten by the next call).
+    A handle belongs to one thread; ``CompiledModel.handle`` gives each thread its own.
+    """
+
+    def __init__(self, lib: ctypes.CDLL, spec: CompiledSpec, batch: int | None):
+        symbol, work = (spec.symbol, spec.work) if batch is None else (
+            spec.batch_symbol, spec.batch_work)
+        self.spec, self.batch = spec, batch
+        self._in = [_buffer(p, batch) for p in spec.inputs]
+        self._out = [_buffer(p, batch) for p in spec.outputs]
+        self.inputs = [_user_view(b, p, batch) for b, p in zip(self._in, spec.inputs)]
+        self.outputs = [_user_view(b, p, batch) for b, p in zip(self._out, spec.outputs)]
+        arg = (ctypes.c_void_p * max(work["sz_arg"], 1))()
+        res = (ctypes.c_void_p * max(work["sz_res"], 1))()
+        for k, b in enumerate(self._in):
+            arg[k] = b.ctypes.data
+        for k, b in enumerate(self._out):
+            res[k] = b.ctypes.data
+        self._iw = np.zeros(max(work["sz_iw"], 1), dtype=np.int64)
+        self._w = np.zeros(max(work["sz_w"], 1))
+        fn = getattr(lib, symbol)
+        fn.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_int]
+        fn.restype = ctypes.c_int
+        self._fn = fn
+        self._args = (arg, res, self._iw.ctypes.data, self._w.ctypes.data, 0)
+        self._keep = (arg, res)
+
+    def __call__(self) -> None:
+        if self._fn(*self._args):
+            raise RuntimeError(f"{self.spec.symbol} returned an error")
+
+    # -------------------------------------------------------------- helpers for the facade
+    def set_input(self, k: int, arr: np.ndarray, start: int = 0, stop: int | None = None):
+        port, buf = self.spec.inputs[k], self._in[k]
+        if self.batch is None:
+            np.copyto(self.inputs[k], arr.reshape(self.inputs[k].shape))
+        elif arr.ndim == len(port.shape):  # one item broadcast over the chunk
+            buf[...] = arr.T if len(port.shape) == 2 else arr.reshape(port.size)
+        else:
+            part = arr[start:stop]
+            m = part.shape[0]
+            buf[:m] = part.transpose(0, 2, 1) if len(port.shape) == 2 else part.reshape(m, -1)
+
+    def get_output(self, k: int, count: int | None = None) -> np.ndarray:
+        port, buf = self.spec.outputs[k], self._out[k]
+        if self.batch is None:
+            return self.outputs[k].reshape(port.shape).copy()
+        if len(port.shape) == 2:
+            return buf[:count].transpose(0, 2, 1).copy()
+        return buf[:count].reshape((count, *port.shape)).copy()
+
+
+class CompiledModel(ModelBase):
+    """The model evaluated by the generated C; same methods as ``SymbolicModel``."""
+
+    def __init__(self, params: RobotParams, library: Path, manifest: dict):
+        specs = {
+            name: CompiledSpec(
+                name=name,
+                inputs=_ports(e["inputs"]),
+                outputs=_ports(e["outputs"]),
+                symbol=e["symbol"],
+                work=e["work"],
+                batch_symbol=e["batch_symbol"],
+                batch_work=e["batch_work"],
+            )
+            for name, e in manifest["functions"].items()
+        }
+        super().__init__(params, specs)  # type: ignore[arg-type]
+        self.library_path = library
+        self.manifest = manifest
+        self.batch_size = int(manifest["batch_size"])
+        self._lib = ctypes.CDLL(str(library))
+        self._local = threading.local()
+
+    def handle(self, name: str, batch: bool = False) -> FunctionHandle:
+        """This thread's handle of function ``name`` (single, or a chunk of ``batch_size``)."""
+        cache = getattr(self._local, "handles", None)
+        if cache is None:
+            cache = self._local.handles = {}
+        key = (name, batch)
+        if key not in cache:
+            cache[key] = FunctionHandle(
+                self._lib, self.specs[name], self.batch_size if batch else None
+            )
+        return cache[key]
+
+    def _evaluate(
+        self, spec, args: Sequence[np.ndarray], batch: int | None
+    ) -> list[np.ndarray]:
+        if batch is None:
+            h = self.handle(spec.name)
+            for k, arr in enumerate(args):
+                h.set_input(k, arr)
+            h()
+            return [h.get_output(k) for k in range(len(spec.outputs))]
+        h = self.handle(spec.name, batch=True)
+        results = [np.empty((batch, *p.shape)) for p in spec.outputs]
+        for start in range(0, batch, self.batch_size):
+            stop = min(start + self.batch_size, batch)
+            for k, arr in enumerate(args):
+                h.set_input(k, arr, start, stop)
+            h()
+            for k, out in enumerate(results):
+                out[start:stop] = h.get_output(k, stop - start)
+        return results
+
+
+def _generated_dir_for(structure: Structure) -> Path:
+    """The committed ``generated/`` when it matches ``structure`` and the current sources,
+    else a generated copy in the cache (generated on first use)."""
+    wanted = source_hash(structure)
+    try:
+        committed = load_manifest(GENERATED_DIR)
+    except FileNotFoundError:
+        committed = None
+    if committed is not None and committed["source_hash"] == wanted:
+        return GENERATED_DIR
+    if committed is not None and committed["structure"] == dict(structure.__dict__):
+        warnings.warn(
+            "generated/ is out of date with the symbolic sources (run `make codegen`); "
+            "using a freshly generated copy in the cache",
+            stacklevel=3,
+        )
+    target = cache_dir() / f"generated-{wanted[:20]}"
+    if not (target / "manifest.json").is_file():
+        tmp = target.with_name(target.name + f".tmp{threading.get_ident()}")
+        generate(structure, tmp)
+        try:
+            tmp.rename(target)
+        except OSError:  # another process finished first
+            pass
+    return target
+
+
+def load(params: RobotParams | None = None, n_modules: int | None = None) -> CompiledModel:
+    """The compiled model for ``params`` (default: Table 3 with ``n_modules`` modules, 2).
+
+    Uses the committed ``generated/`` for its structure; any other ``n_modules`` or mass
+    location is generated and compiled into the cache on first use.
+    """
+    if params is None:
+        params = RobotParams(n_modules=2 if n_modules is None else n_modules)
+    elif n_modules is not None and n_modules != params.n_modules:
+        raise ValueError(
+            f"n_modules={n_modules} contradicts params.n_modules={params.n_modules}"
+        )
+    structure = Structure.of(params)
+    generated = _generated_dir_for(structure)
+    return CompiledModel(params, build_library(generated), load_manifest(generated))

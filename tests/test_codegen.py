@@ -1,0 +1,146 @@
+"""The generated C: up to date, deterministic, documented, strict-clean, really float."""
+
+from __future__ import annotations
+
+import filecmp
+import json
+import re
+import shutil
+import subprocess
+
+import casadi as ca
+import numpy as np
+import pytest
+from codegen_helpers import ARM_FLAGS, FLOAT_STRICT, STRICT, compilers, run_float_harness
+from conftest import random_states
+
+import msrm_sym as ms
+from msrm_sym.codegen import GENERATED_DIR, generate, load_manifest
+
+
+@pytest.fixture(scope="module")
+def fresh(tmp_path_factory):
+    out = tmp_path_factory.mktemp("generated")
+    generate(out_dir=out)
+    return out
+
+
+def test_committed_generated_code_is_up_to_date(fresh):
+    committed = load_manifest(GENERATED_DIR)
+    if committed["casadi_version"] != ca.__version__:
+        pytest.fail(
+            f"generated/ was made with CasADi {committed['casadi_version']} but "
+            f"{ca.__version__} is installed: install the pinned version (pyproject.toml) or "
+            "run make codegen"
+        )
+    names = sorted(p.relative_to(fresh).as_posix() for p in fresh.rglob("*") if p.is_file())
+    committed_names = sorted(
+        p.relative_to(GENERATED_DIR).as_posix() for p in GENERATED_DIR.rglob("*") if p.is_file()
+    )
+    assert names == committed_names, "the set of generated files differs: run make codegen"
+    stale = [n for n in names if not filecmp.cmp(fresh / n, GENERATED_DIR / n, shallow=False)]
+    assert not stale, f"generated/ differs from the generator output in {stale}: run make codegen"
+
+
+def test_generation_is_deterministic(fresh, tmp_path):
+    generate(out_dir=tmp_path)
+    for path in fresh.rglob("*"):
+        if path.is_file():
+            rel = path.relative_to(fresh)
+            assert path.read_bytes() == (tmp_path / rel).read_bytes(), rel
+
+
+def test_manifest_describes_every_function(fresh):
+    manifest = json.loads((fresh / "manifest.json").read_text())
+    model = ms.SymbolicModel()
+    assert manifest["n_modules"] == 2 and manifest["casadi_version"] == ca.__version__
+    assert len(manifest["source_hash"]) == 64
+    for name, spec in model.specs.items():
+        entry = manifest["functions"][name]
+        assert [p["name"] for p in entry["inputs"]] == [p.name for p in spec.inputs]
+        assert [tuple(p["shape"]) for p in entry["outputs"]] == [p.shape for p in spec.outputs]
+        assert entry["work"]["n_instructions"] == spec.function.n_instructions()
+        for key in ("sz_arg", "sz_res", "sz_iw", "sz_w"):
+            assert entry["work"][key] >= 0
+
+
+def test_every_function_has_a_documented_declaration(fresh):
+    manifest = load_manifest(fresh)
+    for precision in ("host", "float"):
+        for entry in manifest["functions"].values():
+            header = (fresh / precision / f"msrm_{entry['role']}.h").read_text()
+            assert "GENERATED FILE - DO NOT EDIT" in header
+            sym = entry["symbol"]
+            block = re.search(
+                r"/\* -+\n \* " + sym + r"\n(.*?)\*/\nint " + sym + r"\(", header, re.S
+            )
+            assert block, f"no doc block before {sym} in the {precision} header"
+            text = block.group(1)
+            assert entry["equation"] in text and "Operations:" in text
+            for port in entry["inputs"] + entry["outputs"]:
+                assert f" {port['name']} " in text and port["unit"] in text
+            assert f"#define {sym.upper()}_SZ_W" in header
+
+
+@pytest.mark.parametrize("cc", compilers())
+def test_host_and_float_builds_compile_strictly(cc, tmp_path):
+    for path in sorted((GENERATED_DIR / "host").glob("*.c")):
+        subprocess.run([cc, *STRICT, "-O2", "-c", str(path), "-o", str(tmp_path / "h.o")],
+                       check=True)
+    for path in sorted((GENERATED_DIR / "float").glob("*.c")):
+        proc = subprocess.run(
+            [cc, *FLOAT_STRICT, "-O2", "-c", str(path), "-o", str(tmp_path / "f.o")],
+            capture_output=True, text=True,
+        )
+        assert proc.returncode == 0, proc.stderr[-3000:]
+
+
+def test_float_build_has_no_double_left():
+    for path in sorted((GENERATED_DIR / "float").glob("*.c")):
+        code = "\n".join(
+            line for line in path.read_text().splitlines()
+            if not line.lstrip().startswith(("/*", "*", "#"))
+        )
+        assert not re.search(r"(?<![\w.])(sin|cos|sqrt|atan2|tanh|exp|fabs)\(", code), path
+        assert not re.search(r"(?<![\w.])\d+\.\d*(e[+-]?\d+)?(?![\w.f])", code), path
+
+
+@pytest.mark.skipif(not shutil.which("arm-none-eabi-gcc"), reason="arm-none-eabi-gcc not "
+                    "installed (Debian: gcc-arm-none-eabi libnewlib-arm-none-eabi)")
+def test_float_build_cross_compiles_for_cortex_m4f(tmp_path):
+    for path in sorted((GENERATED_DIR / "float").glob("*.c")):
+        proc = subprocess.run(
+            ["arm-none-eabi-gcc", *ARM_FLAGS, *FLOAT_STRICT, "-c", str(path),
+             "-o", str(tmp_path / "a.o")], capture_output=True, text=True,
+        )
+        assert proc.returncode == 0, proc.stderr[-3000:]
+
+
+@pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
+def test_float_build_matches_double_to_1e_4(tmp_path):
+    """Every float function at fixed states, against the double interpreter."""
+    model = ms.SymbolicModel()
+    manifest = load_manifest(GENERATED_DIR)
+    qs, qds, taus = random_states(4, 8, seed=42, kappa_max=6.0)
+    qs[:, 0::2] = np.sign(qs[:, 0::2]) * np.clip(np.abs(qs[:, 0::2]), 0.5, None)
+    p = model.param_vector
+    cases, expected = [], []
+    for q, qd, tau in zip(qs, qds, taus):
+        cables = model.cable_lengths(np.abs(q))
+        for name, spec in model.specs.items():
+            values = {"q": q, "qd": qd, "tau": tau, "params": p, "cables": cables}
+            if name.startswith(("configuration_from", "actuator")):
+                values["q"] = np.abs(q)
+            inputs = [values[port.name] for port in spec.inputs]
+            cases.append((name, inputs))
+            out = spec.function.call([ca.DM(np.asarray(a).reshape(port.casadi_shape))
+                                      for a, port in zip(inputs, spec.inputs)])
+            expected.append(np.concatenate([np.asarray(o.full()).ravel(order="F") for o in out]))
+    got = run_float_harness(manifest, cases, tmp_path)
+    worst, where = 0.0, ""
+    for (name, _), g, e in zip(cases, got, expected):
+        rel = np.linalg.norm(g - e) / max(np.linalg.norm(e), 1e-30)
+        if rel > worst:
+            worst, where = rel, name
+    print(f"largest relative error float vs double: {worst:.2e} ({where})")
+    assert worst <= 1e-4, (worst, where)

@@ -1,0 +1,97 @@
+"""Variable impedance as an admittance outer loop (Eq. 27, 45-47; DESIGN §4).
+
+The reference q_r that the inner controller tracks obeys
+``M_d (qdd_r - qdd_0) + C_d (qd_r - qd_0) + K_d (q_r - q_0) = tau_hat_e`` with the constant
+set point q_0 (qd_0 = qdd_0 = 0, as Eq. 46-47 assume) and q_r(0) = q_0.
+
+* configuration space (Eq. 27): scalar profiles times identity on q;
+* task space (Eq. 45-47): ``M_c = J^T M_d J + rho I``, ``C_c = J^T (M_d Jdot + C_d J) + rho I``,
+  ``K_c = J^T K_d J + rho I`` with J the geometric tip Jacobian at q_r. The phi columns of J
+  vanish at kappa = 0, so without ``rho`` M_c is singular at the straight pose; ``rho`` adds a
+  small unit-mass-damper-spring in every coordinate, and the result depends on it. Table 2's
+  I6 mixes N/m with N m/rad (its scalars act on position and orientation alike).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import casadi as ca
+
+IMPEDANCE_FORMS: tuple[str, ...] = ("configuration", "task")
+
+
+@dataclasses.dataclass
+class ImpedanceProfileValues:
+    """Scalar profile values at time t: M_d, C_d, K_d and their time derivatives."""
+
+    mass: ca.SX
+    mass_dot: ca.SX
+    mass_ddot: ca.SX
+    damping: ca.SX
+    damping_dot: ca.SX
+    stiffness: ca.SX
+    stiffness_dot: ca.SX
+
+
+def profile_values(t: ca.SX, mass: ca.SX, damping: ca.SX, stiffness: ca.SX):
+    """Differentiate the profile expressions of ``t`` (CasADi AD, no hand derivatives)."""
+    mass_dot = ca.jacobian(mass, t)
+    return ImpedanceProfileValues(
+        mass=mass,
+        mass_dot=mass_dot,
+        mass_ddot=ca.jacobian(mass_dot, t),
+        damping=damping,
+        damping_dot=ca.jacobian(damping, t),
+        stiffness=stiffness,
+        stiffness_dot=ca.jacobian(stiffness, t),
+    )
+
+
+def reference_acceleration_configuration(
+    prof: ImpedanceProfileValues, q_r, qd_r, q_0, load
+) -> ca.SX:
+    """qdd_r from Eq. 27 with scalar profiles: (load - C_d qd_r - K_d (q_r - q_0)) / M_d."""
+    return (load - prof.damping * qd_r - prof.stiffness * (q_r - q_0)) / prof.mass
+
+
+def reference_acceleration_task(
+    prof: ImpedanceProfileValues, jac, jac_dot, q_r, qd_r, q_0, load, rho
+) -> ca.SX:
+    """qdd_r from Eq. 47 with the regularised M_c, C_c, K_c (module doc)."""
+    n = q_r.numel()
+    reg = rho * ca.SX.eye(n)
+    m_c = prof.mass * (jac.T @ jac) + reg
+    c_c = jac.T @ (prof.mass * jac_dot + prof.damping * jac) + reg
+    k_c = prof.stiffness * (jac.T @ jac) + reg
+    return ca.solve(m_c, load - c_c @ qd_r - k_c @ (q_r - q_0))
+
+
+def lyapunov_derivative_eq32(prof: ImpedanceProfileValues, alpha, xi, xi_dot) -> ca.SX:
+    """Vdot as printed in Eq. 32 (unloaded impedance, Theorem 2), Xi = q_r - q_0, Xi_dot = qd_r:
+    Xi_dot^T (Mdot + alpha M - C) Xi_dot + Xi^T [(alpha^2/2 + alpha) Mdot - alpha/2 Mddot
+    + alpha/2 Cdot + Kdot/2 - alpha K] Xi.
+
+    Differentiating V of Eq. 29 by hand gives instead (1/2 Mdot + alpha M - C) on Xi_dot^2 and
+    (-alpha K - alpha/2 Mddot + Kdot/2 + alpha/2 Cdot) on Xi^2: the printed form has an extra
+    Mdot/2 and (alpha^2/2 + alpha) Mdot. The controller step logs both this printed value and
+    the exact derivative of V along the filter trajectory (``lyapunov_function``, by AD).
+    """
+    first = prof.mass_dot + alpha * prof.mass - prof.damping
+    second = (
+        (alpha**2 / 2 + alpha) * prof.mass_dot
+        - alpha / 2 * prof.mass_ddot
+        + alpha / 2 * prof.damping_dot
+        + prof.stiffness_dot / 2
+        - alpha * prof.stiffness
+    )
+    return first * ca.dot(xi_dot, xi_dot) + second * ca.dot(xi, xi)
+
+
+def lyapunov_function(prof: ImpedanceProfileValues, alpha, xi, xi_dot) -> ca.SX:
+    """V of Eq. 29 with mu chosen as in the proof of Theorem 2:
+    V = 0.5 (Y^T M_d Y + Xi^T mu Xi), Y = Xi_dot + alpha Xi,
+    mu = -alpha^2 M_d - alpha Mdot_d + K_d + alpha C_d."""
+    upsilon = xi_dot + alpha * xi
+    mu = -(alpha**2) * prof.mass - alpha * prof.mass_dot + prof.stiffness + alpha * prof.damping
+    return 0.5 * (prof.mass * ca.dot(upsilon, upsilon) + mu * ca.dot(xi, xi))

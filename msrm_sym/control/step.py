@@ -1,0 +1,205 @@
+"""One controller period as a pure function: observer, impedance filter, control law,
+adaptation (DESIGN §4). The same Function is interpreted in Python, compiled for the host and
+generated as float C for firmware; there is no hidden state anywhere.
+
+Controller state (``state``, 10 n entries, in this order; ``state_layout``):
+
+    I      (2n)  observer integral of (tau_c - N + C^T qd + r) (Eq. 40)
+    p0     (2n)  generalized momentum at the first sample, M qd (Eq. 40)
+    Dhat   (2n)  adaptation estimate (acceleration units by default, Eq. 20)
+    q_r    (2n)  impedance reference configuration (Eq. 27)
+    qd_r   (2n)  its velocity
+
+Discretisation at period dt (zero-order hold on tau): r_k = K_I (M(q_k) qd_k - p0 - I_k);
+tau_k from the law; I += dt (tau_k - N_k + C^T qd_k + r_k) (explicit Euler, stable for
+K_I dt < 2); Dhat += dt Dhat_dot; q_r += dt qd_r + dt^2/2 qdd_r, qd_r += dt qdd_r.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import casadi as ca
+
+from ..params import RobotParams
+from ..symbolic.kinematics import chain as kinematic_chain
+from ..symbolic.kinematics import geometric_jacobian, split_params
+from ..symbolic.model_functions import Structure, model_functions
+from ..symbolic.parametrisation import get_parametrisation
+from ..symbolic.spec import FunctionSpec, Port, make_function
+from . import impedance as imp
+from . import laws
+from .gains import GAIN_NAMES, N_GAINS
+from .profiles import PROFILE_PARAMETER_NAMES, profile_expressions
+
+STATE_BLOCKS: tuple[str, ...] = ("I", "p0", "Dhat", "q_r", "qd_r")
+LOG_BLOCKS: tuple[str, ...] = (
+    "r", "tau_hat_e", "q_r", "qd_r", "qdd_r", "s", "e_p", "e_p_dot", "Dhat",
+)  # fmt: skip
+LOG_SCALARS: tuple[str, ...] = ("vdot_eq32", "vdot_exact", "V2", "M_d", "C_d", "K_d")
+
+
+def state_layout(n_modules: int) -> dict[str, slice]:
+    """Name -> slice of the controller state vector."""
+    w = 2 * n_modules
+    return {name: slice(k * w, (k + 1) * w) for k, name in enumerate(STATE_BLOCKS)}
+
+
+def log_layout(n_modules: int) -> dict[str, slice]:
+    """Name -> slice of the logged-signal vector."""
+    w = 2 * n_modules
+    out = {name: slice(k * w, (k + 1) * w) for k, name in enumerate(LOG_BLOCKS)}
+    base = len(LOG_BLOCKS) * w
+    out.update({name: slice(base + k, base + k + 1) for k, name in enumerate(LOG_SCALARS)})
+    return out
+
+
+def state_size(n_modules: int) -> int:
+    return len(STATE_BLOCKS) * 2 * n_modules
+
+
+def log_size(n_modules: int) -> int:
+    return len(LOG_BLOCKS) * 2 * n_modules + len(LOG_SCALARS)
+
+
+def _gain(gains: ca.SX, name: str) -> ca.SX:
+    return gains[GAIN_NAMES.index(name)]
+
+
+def _ports(structure: Structure):
+    n = structure.n_modules
+    nq = 2 * n
+    return {
+        "t": Port("t", (), "s", "time since the start of the run"),
+        "q": Port("q", (nq,), "1/m, rad", "measured configuration"),
+        "qd": Port("qd", (nq,), "1/m/s, rad/s", "measured configuration velocity"),
+        "state": Port("state", (state_size(n),), "mixed",
+                      "controller state: I, p0, Dhat, q_r, qd_r (2n each)"),
+        "q0": Port("q0", (nq,), "1/m, rad", "set point (Omega_d)"),
+        "params": Port("params", (RobotParams.vector_size(n),), "SI",
+                       "nominal model parameters (params.py layout)"),
+        "gains": Port("gains", (N_GAINS,), "mixed", "gains and options (gains.py layout)"),
+        "profile": Port("profile", (len(PROFILE_PARAMETER_NAMES),), "mixed",
+                        "impedance profile parameters (profiles.py layout)"),
+        "tau_meas": Port("tau_meas", (nq,), "N m (generalized)",
+                         "measured external load (used only with ideal compensation)"),
+        "tau": Port("tau", (nq,), "N m (generalized)", "actuation torque tau_c"),
+        "state_next": Port("state_next", (state_size(n),), "mixed", "state after one period"),
+        "log": Port("log", (log_size(n),), "mixed",
+                    "r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat (2n each), "
+                    "vdot_eq32, vdot_exact, V2, M_d, C_d, K_d"),
+    }
+
+
+def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> tuple:
+    n = structure.n_modules
+    model = model_functions(structure)
+    t, q, qd, state, q0 = sym["t"], sym["q"], sym["qd"], sym["state"], sym["q0"]
+    params, gains, profile, tau_meas = sym["params"], sym["gains"], sym["profile"], sym[
+        "tau_meas"]
+    lay = state_layout(n)
+    integral, p0, d_hat = state[lay["I"]], state[lay["p0"]], state[lay["Dhat"]]
+    q_r, qd_r = state[lay["q_r"]], state[lay["qd_r"]]
+    g = {name: _gain(gains, name) for name in GAIN_NAMES}
+    dt = g["dt"]
+
+    mass = model["mass_matrix"].function(q, params)
+    bias = model["bias_forces"].function(q, qd, params)
+    potential = model["potential_forces"].function(q, params)
+    # C^T qd = dT/dq (Christoffel C), so the observer needs no C matrix (DESIGN §4).
+    q_s, qd_s = ca.SX.sym("q", 2 * n), ca.SX.sym("qd", 2 * n)
+    kinetic = model["kinetic_energy"].function(q_s, qd_s, params)
+    coriolis_t_qd = ca.substitute(ca.gradient(kinetic, q_s), ca.vertcat(q_s, qd_s),
+                                  ca.vertcat(q, qd))
+
+    # Momentum observer, Eq. 40.
+    residual = g["K_I"] * (mass @ qd - p0 - integral)
+    ideal = g["comp_ideal"] > 0.5
+    load = ca.if_else(ideal, tau_meas, residual)
+    compensate = ca.fmax(g["comp_observer"], g["comp_ideal"])
+    tau_hat_e = compensate * load
+
+    # Impedance outer loop, Eq. 27 / 47.
+    m_d, c_d, k_d, alpha = profile_expressions(t, profile)
+    prof = imp.profile_values(t, m_d, c_d, k_d)
+    if impedance_form == "configuration":
+        qdd_r = imp.reference_acceleration_configuration(prof, q_r, qd_r, q0, load)
+    else:
+        param = get_parametrisation(structure.parametrisation)
+        modules, _ = split_params(params, n)
+        kin = kinematic_chain(param, q_r, modules, structure.mass_location)
+        jac = geometric_jacobian(kin.tip_rotations[-1], kin.tip_positions[-1], q_r)
+        jac_dot = ca.jtimes(jac, q_r, qd_r)
+        qdd_r = imp.reference_acceleration_task(prof, jac, jac_dot, q_r, qd_r, q0, load,
+                                                g["rho"])
+
+    # Inner control laws, Eq. 12-25, selected at run time.
+    err = laws.tracking_errors(q, qd, q_r, qd_r, g["eps"], g["lambda"])
+    accel_absm = laws.sliding_acceleration(err, qdd_r, g["eps"], g["lambda"], g["nu"],
+                                           g["gamma"], g["delta"])
+    accel_sm = laws.sliding_acceleration(err, qdd_r, g["eps"], g["lambda"], 1.0, g["gamma"],
+                                         g["delta"])
+    torque_units = g["adapt_torque_units"]
+    d_hat_torque = ca.if_else(torque_units > 0.5, d_hat, mass @ d_hat)
+    tau_absm = laws.absm_torque(mass, bias, accel_absm, d_hat_torque, tau_hat_e)
+    tau_sm = laws.sm_torque(mass, bias, accel_sm, tau_hat_e)
+    tau_pd = laws.pd_torque(mass, bias, err, qdd_r, g["K_P"], g["K_D"], tau_hat_e)
+    controller = g["controller"]
+    is_absm = controller < 0.5
+    tau = ca.if_else(is_absm, tau_absm, ca.if_else(controller < 1.5, tau_sm, tau_pd))
+
+    # State update.
+    coriolis_term = g["observer_coriolis"] * coriolis_t_qd
+    integral_next = integral + dt * (tau - potential + coriolis_term + residual)
+    d_hat_rate = laws.adaptation_rate(mass, err.s, g["eta"], torque_units)
+    d_hat_next = d_hat + dt * ca.if_else(is_absm, d_hat_rate, ca.SX.zeros(2 * n))
+    q_r_next = q_r + dt * qd_r + 0.5 * dt**2 * qdd_r
+    qd_r_next = qd_r + dt * qdd_r
+    state_next = ca.vertcat(integral_next, p0, d_hat_next, q_r_next, qd_r_next)
+
+    # Logged signals: impedance Lyapunov derivative as printed (Eq. 32) and exact (AD of V).
+    xi, xi_dot = q_r - q0, qd_r
+    vdot_eq32 = imp.lyapunov_derivative_eq32(prof, alpha, xi, xi_dot)
+    xs, vs = ca.SX.sym("xi", 2 * n), ca.SX.sym("xi_dot", 2 * n)
+    v_fun = imp.lyapunov_function(prof, alpha, xs, vs)
+    v_dot = ca.jtimes(v_fun, ca.vertcat(xs, vs, t), ca.vertcat(vs, qdd_r, 1.0))
+    vdot_exact = ca.substitute(v_dot, ca.vertcat(xs, vs), ca.vertcat(xi, xi_dot))
+    v2 = 0.5 * ca.dot(err.e_p, err.e_p) + 0.5 * ca.dot(err.s, err.s)
+    log = ca.vertcat(residual, tau_hat_e, q_r, qd_r, qdd_r, err.s, err.e_p, err.e_p_dot,
+                     d_hat, vdot_eq32, vdot_exact, v2, m_d, c_d, k_d)
+    return tau, state_next, log
+
+
+@functools.lru_cache(maxsize=8)
+def control_functions(structure: Structure) -> dict[str, FunctionSpec]:
+    """``initial_state``, ``step`` (configuration-space impedance, default) and
+    ``step_task`` (task-space impedance) for ``structure``."""
+    ports = _ports(structure)
+    n = structure.n_modules
+    sym = {name: ca.SX.sym(name, *ports[name].casadi_shape) for name in
+           ("t", "q", "qd", "state", "q0", "params", "gains", "profile", "tau_meas")}
+    in_names = ("t", "q", "qd", "state", "q0", "params", "gains", "profile", "tau_meas")
+    specs = {}
+    for name, form in (("step", "configuration"), ("step_task", "task")):
+        tau, state_next, log = _step_expressions(structure, form, sym)
+        specs[name] = make_function(
+            name, "control",
+            f"One controller period (observer, {form}-space variable impedance, ABSM/SM/PD "
+            "selected by gains[0], adaptation), zero-order hold",
+            "Eq. 12-25, 27/47, 40",
+            [(ports[k], sym[k]) for k in in_names],
+            [(ports["tau"], tau), (ports["state_next"], state_next), (ports["log"], log)],
+        )
+    model = model_functions(structure)
+    mass = model["mass_matrix"].function(sym["q"], sym["params"])
+    init = ca.vertcat(ca.SX.zeros(2 * n), mass @ sym["qd"], ca.SX.zeros(2 * n), sym["q0"],
+                      ca.SX.zeros(2 * n))
+    specs["initial_state"] = make_function(
+        "initial_state", "control",
+        "Controller state at the first sample: I = 0, p0 = M(q) qd, Dhat = 0, q_r = q0, qd_r = 0",
+        "Eq. 40, 27",
+        [(ports["q"], sym["q"]), (ports["qd"], sym["qd"]), (ports["q0"], sym["q0"]),
+         (ports["params"], sym["params"])],
+        [(Port("state", (state_size(n),), "mixed", "initial controller state"), init)],
+    )
+    return specs

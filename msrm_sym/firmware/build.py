@@ -1,0 +1,143 @@
+"""Build the PIL firmware image around a generated float controller.
+
+``build_firmware(control_dir, build_dir)`` compiles ``examples/firmware/*.c`` and
+``control_dir/msrm_control.c`` for the Cortex-M4F of QEMU mps2-an386 and reports flash and
+RAM from arm-none-eabi-size.  The flags match ``examples/firmware/Makefile``.
+
+CLI: ``python -m msrm_sym.firmware.build CONTROL_DIR [-o BUILD_DIR] [--stack BYTES]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .toolchain import ARCH_FLAGS, ArmToolchain, find_arm_toolchain
+
+FIRMWARE_DIR = Path(__file__).resolve().parents[2] / "examples" / "firmware"
+FIRMWARE_SOURCES = ("startup.c", "uart.c", "systick.c", "protocol.c", "main.c")
+CONTROL_STEM = "msrm_control"
+
+CFLAGS = (
+    *ARCH_FLAGS, "-O2", "-ffreestanding", "-std=c99", "-g", "--specs=nano.specs",
+    "-ffunction-sections", "-fdata-sections", "-fstack-usage",
+    "-Wall", "-Wextra", "-Werror",
+)
+# extra warnings for the firmware's own sources (not the generated controller)
+FIRMWARE_WARNINGS = ("-Wdouble-promotion", "-Wshadow")
+LIBS = ("-Wl,--start-group", "-lm", "-lc", "-lgcc", "-Wl,--end-group")
+DEFAULT_STACK = 0x8000
+
+
+class FirmwareBuildError(RuntimeError):
+    pass
+
+
+@dataclass
+class FirmwareImage:
+    elf: Path
+    map_file: Path
+    sizes: dict[str, int]
+    control_dir: Path
+    commands: list[list[str]] = field(default_factory=list)
+
+    def summary(self) -> str:
+        s = self.sizes
+        return (
+            f"{self.elf}: flash (text+data) {s['flash']} B, RAM (data+bss+stack) {s['ram']} B "
+            f"[text {s['text']}, data {s['data']}, bss {s['bss']}, stack {s['stack']}]"
+        )
+
+
+def _run(cmd: list[str], log: list[list[str]]) -> None:
+    log.append(cmd)
+    r = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if r.returncode != 0:
+        raise FirmwareBuildError(f"command failed ({r.returncode}): {' '.join(cmd)}\n"
+                                 f"{r.stdout}{r.stderr}")
+
+
+def image_sizes(elf: str | Path, toolchain: ArmToolchain | None = None) -> dict[str, int]:
+    """Section sizes of a linked image: text, data, bss, stack; flash = text + data,
+    ram = data + bss + stack (from ``arm-none-eabi-size -A``)."""
+    tc = toolchain or find_arm_toolchain()
+    r = subprocess.run([tc.size, "-A", str(elf)], capture_output=True, text=True, check=True)
+    sec: dict[str, int] = {}
+    for line in r.stdout.splitlines()[2:]:
+        parts = line.split()
+        if len(parts) == 3 and parts[1].isdigit():
+            sec[parts[0]] = int(parts[1])
+    text = sum(v for k, v in sec.items()
+               if k in (".text", ".ARM.extab", ".ARM.exidx") or k.startswith(".rodata"))
+    data = sec.get(".data", 0)
+    bss = sec.get(".bss", 0)
+    stack = sec.get(".stack", 0)
+    return {"text": text, "data": data, "bss": bss, "stack": stack,
+            "flash": text + data, "ram": data + bss + stack}
+
+
+def build_firmware(
+    control_dir: str | Path,
+    build_dir: str | Path,
+    *,
+    stack_size: int = DEFAULT_STACK,
+    defines: dict[str, object] | None = None,
+    control_cflags: tuple[str, ...] | list[str] = (),
+    firmware_dir: str | Path = FIRMWARE_DIR,
+    toolchain: ArmToolchain | None = None,
+) -> FirmwareImage:
+    """Compile and link ``firmware.elf`` into *build_dir*.
+
+    *control_dir* holds ``msrm_control.c`` / ``msrm_control.h``.  *defines* become ``-D``
+    options for the firmware sources (e.g. ``FW_RX_TIMEOUT_TICKS``, ``FW_PAYLOAD_MAX``);
+    *control_cflags* are appended for the controller file only (e.g. ``-Wdouble-promotion``).
+    """
+    tc = toolchain or find_arm_toolchain()
+    control_dir = Path(control_dir).resolve()
+    firmware_dir = Path(firmware_dir).resolve()
+    out = Path(build_dir).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    for name in (f"{CONTROL_STEM}.c", f"{CONTROL_STEM}.h"):
+        if not (control_dir / name).is_file():
+            raise FirmwareBuildError(f"{control_dir / name} not found")
+    dflags = [f"-D{k}={v}" for k, v in (defines or {}).items()]
+    log: list[list[str]] = []
+    objs = []
+    for src in FIRMWARE_SOURCES:
+        obj = out / (Path(src).stem + ".o")
+        _run([tc.gcc, *CFLAGS, *FIRMWARE_WARNINGS, *dflags, f"-I{firmware_dir}",
+              f"-I{control_dir}", "-c", str(firmware_dir / src), "-o", str(obj)], log)
+        objs.append(str(obj))
+    ctrl_obj = out / f"{CONTROL_STEM}.o"
+    _run([tc.gcc, *CFLAGS, *control_cflags, f"-I{control_dir}", "-c",
+          str(control_dir / f"{CONTROL_STEM}.c"), "-o", str(ctrl_obj)], log)
+    objs.append(str(ctrl_obj))
+    elf, map_file = out / "firmware.elf", out / "firmware.map"
+    _run([tc.gcc, *ARCH_FLAGS, "--specs=nano.specs", "-nostartfiles",
+          "-T", str(firmware_dir / "link.ld"), "-Wl,--gc-sections",
+          f"-Wl,--defsym=__stack_size={int(stack_size)}", f"-Wl,-Map={map_file}",
+          *objs, *LIBS, "-o", str(elf)], log)
+    return FirmwareImage(elf, map_file, image_sizes(elf, tc), control_dir, log)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m msrm_sym.firmware.build",
+                                 description="Build the PIL firmware image.")
+    ap.add_argument("control_dir", help="directory holding msrm_control.c/.h")
+    ap.add_argument("-o", "--build-dir", default="build/firmware/image")
+    ap.add_argument("--stack", type=lambda s: int(s, 0), default=DEFAULT_STACK)
+    args = ap.parse_args(argv)
+    try:
+        img = build_firmware(args.control_dir, args.build_dir, stack_size=args.stack)
+    except FirmwareBuildError as exc:
+        print(exc, file=sys.stderr)
+        return 1
+    print(img.summary())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,281 @@
+"""Footprint checker for generated float C (``make firmware-check``).
+
+Cross-compiles every ``*.c`` of a directory for the Cortex-M4F::
+
+    arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -O2 \
+        -fstack-usage -ffunction-sections -fcallgraph-info=su -c FILE.c
+
+and reports, per function, flash (its ``.text.<name>`` section) and stack (from the ``.su``
+file; the worst call chain inside the file from the ``.ci`` call graph, library callees such
+as ``sinf`` not included), per file text/data/bss, and the total.  It FAILS when an object
+
+* references the heap (malloc, calloc, realloc, free and their newlib ``_r`` / aligned
+  variants), or
+* holds mutable static state: any symbol or non-empty section in .data / .bss / COMMON
+  (``static const`` tables in .rodata are fine),
+
+or when a file does not compile.  ``check_footprint()`` returns a dict; ``main()`` prints a
+table and exits 1 on FAIL (2 when the toolchain is missing)::
+
+    python -m msrm_sym.firmware.check DIR [--json FILE] [--pattern GLOB] [-I DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from .toolchain import ARCH_FLAGS, ArmToolchain, ToolchainMissing, find_arm_toolchain
+
+CHECK_FLAGS = (*ARCH_FLAGS, "-O2", "-fstack-usage", "-ffunction-sections",
+               "-fcallgraph-info=su")
+HEAP_SYMBOLS = frozenset({
+    "malloc", "calloc", "realloc", "free", "reallocf", "reallocarray",
+    "aligned_alloc", "memalign", "posix_memalign", "valloc", "pvalloc",
+    "_malloc_r", "_calloc_r", "_realloc_r", "_free_r", "_memalign_r",
+    "sbrk", "_sbrk", "_sbrk_r",
+})
+_MUTABLE_SECTION = re.compile(
+    r"^(\.data|\.bss|\.tdata|\.tbss|\.sdata|\.sbss)(\.|$)|^\*COM\*$|^COMMON$"
+)
+
+
+def _run(cmd: list[str]) -> subprocess.CompletedProcess:
+    return subprocess.run(cmd, capture_output=True, text=True, check=False)
+
+
+def _sections(tc: ArmToolchain, obj: Path) -> dict[str, int]:
+    r = _run([tc.size, "-A", str(obj)])
+    out: dict[str, int] = {}
+    for line in r.stdout.splitlines()[2:]:
+        parts = line.split()
+        if len(parts) == 3 and parts[1].isdigit() and parts[0] != "Total":
+            out[parts[0]] = out.get(parts[0], 0) + int(parts[1])
+    return out
+
+
+def _symbols(tc: ArmToolchain, obj: Path) -> list[dict]:
+    """Symbol table from objdump -t: name, section, size, kind (F function / O object)."""
+    r = _run([tc.objdump, "-t", str(obj)])
+    syms = []
+    pat = re.compile(r"^([0-9a-fA-F]+)\s(.{7})\s(\S+)\s+([0-9a-fA-F]+)\s+(.*)$")
+    for line in r.stdout.splitlines():
+        m = pat.match(line)
+        if not m:
+            continue
+        flags, section, size, name = m.group(2), m.group(3), int(m.group(4), 16), m.group(5)
+        if "d" in flags[5:6] or "f" in flags[6:7] or not name or name.startswith("$"):
+            continue  # debugging / file symbols, mapping symbols
+        kind = "F" if "F" in flags else ("O" if "O" in flags else "")
+        syms.append({"name": name.strip(), "section": section, "size": size, "kind": kind})
+    return syms
+
+
+def _stack_usage(su: Path) -> dict[str, dict]:
+    out: dict[str, dict] = {}
+    if not su.is_file():
+        return out
+    for line in su.read_text().splitlines():
+        parts = line.split("\t")
+        if len(parts) >= 3:
+            name = parts[0].rsplit(":", 1)[-1]
+            out[name] = {"stack": int(parts[1]), "stack_kind": parts[2].strip()}
+    return out
+
+
+def _call_graph(ci: Path) -> tuple[dict[str, int], dict[str, set[str]]]:
+    """Own frame sizes of the file's functions and their callees, from gcc's .ci (VCG)."""
+    own: dict[str, int] = {}
+    edges: dict[str, set[str]] = {}
+    if not ci.is_file():
+        return own, edges
+    text = ci.read_text()
+    for m in re.finditer(r'node: \{ title: "([^"]+)" label: "([^"]*)"', text):
+        sm = re.search(r"\\n(\d+) bytes \(", m.group(2))
+        if sm:
+            own[m.group(1)] = int(sm.group(1))
+    for m in re.finditer(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"', text):
+        edges.setdefault(m.group(1), set()).add(m.group(2))
+    return own, edges
+
+
+def _worst_stack(own: dict[str, int], edges: dict[str, set[str]]) -> dict[str, dict]:
+    memo: dict[str, tuple[int | None, set[str]]] = {}
+
+    def visit(fn: str, path: tuple[str, ...]) -> tuple[int | None, set[str]]:
+        if fn in memo:
+            return memo[fn]
+        if fn in path:
+            return None, set()  # recursion: unbounded
+        ext: set[str] = set()
+        worst_callee: int | None = 0
+        for callee in sorted(edges.get(fn, ())):
+            if callee not in own:
+                ext.add(callee)
+                continue
+            w, e = visit(callee, (*path, fn))
+            ext |= e
+            worst_callee = None if (w is None or worst_callee is None) else max(worst_callee, w)
+        total = None if worst_callee is None else own[fn] + worst_callee
+        memo[fn] = (total, ext)
+        return memo[fn]
+
+    out = {}
+    for fn in own:
+        w, e = visit(fn, ())
+        out[fn] = {"worst_stack": w, "external_calls": sorted(e)}
+    return out
+
+
+def check_file(src: Path, work: Path, tc: ArmToolchain, flags: tuple[str, ...]) -> dict:
+    obj = work / (src.stem + ".o")
+    res: dict = {"file": src.name, "ok": True, "failures": [], "warnings": []}
+    r = _run([tc.gcc, *flags, "-c", str(src), "-o", str(obj)])
+    if r.returncode != 0:
+        res["ok"] = False
+        res["failures"].append(f"does not compile: {(r.stderr or r.stdout).strip()[:2000]}")
+        return res
+    sections = _sections(tc, obj)
+    syms = _symbols(tc, obj)
+    su = _stack_usage(obj.with_suffix(".su"))
+    own, edges = _call_graph(obj.with_suffix(".ci"))
+    worst = _worst_stack(own, edges)
+
+    text = sum(v for k, v in sections.items() if k.startswith(".text"))
+    rodata = sum(v for k, v in sections.items() if k.startswith(".rodata"))
+    data = sum(v for k, v in sections.items() if re.match(r"^\.(t|s)?data(\.|$)", k))
+    bss = sum(v for k, v in sections.items() if re.match(r"^\.(t|s)?bss(\.|$)", k))
+    functions = {}
+    for s in syms:
+        if s["kind"] == "F" and s["section"].startswith(".text"):
+            name = s["name"]
+            sec = s["section"]
+            flash = sections.get(sec, s["size"]) if sec != ".text" else s["size"]
+            entry = {"flash": flash, **su.get(name, {"stack": None, "stack_kind": "unknown"})}
+            entry.update(worst.get(name, {"worst_stack": entry["stack"], "external_calls": []}))
+            functions[name] = entry
+            if entry["stack_kind"] not in ("static", "unknown"):
+                res["warnings"].append(f"{name}: stack usage is {entry['stack_kind']}")
+    const_objects = {s["name"]: s["size"] for s in syms
+                     if s["kind"] == "O" and s["section"].startswith(".rodata")}
+    heap = sorted({s["name"] for s in syms if s["section"] == "*UND*"} & HEAP_SYMBOLS)
+    mutable = sorted(
+        {f"{s['name']} ({s['section']}, {s['size']} B)" for s in syms
+         if _MUTABLE_SECTION.match(s["section"]) and s["kind"] != "F"}
+    )
+    for sec, size in sections.items():
+        if size > 0 and _MUTABLE_SECTION.match(sec) and not any(sec in m for m in mutable):
+            mutable.append(f"section {sec} ({size} B)")
+    if heap:
+        res["failures"].append("references the heap: " + ", ".join(heap))
+    if mutable:
+        res["failures"].append("holds mutable static state: " + ", ".join(mutable))
+    res.update({
+        "ok": not res["failures"],
+        "text": text, "rodata": rodata, "data": data, "bss": bss,
+        "flash": text + rodata + data,
+        "functions": functions, "const_objects": const_objects,
+        "heap_refs": heap, "mutable_static": mutable,
+        "max_stack": max((f["stack"] or 0 for f in functions.values()), default=0),
+        "max_worst_stack": max((f["worst_stack"] or 0 for f in functions.values()), default=0),
+        "undefined": sorted({s["name"] for s in syms if s["section"] == "*UND*"}),
+    })
+    return res
+
+
+def check_footprint(
+    directory: str | Path,
+    *,
+    pattern: str = "*.c",
+    include_dirs: tuple[str, ...] | list[str] = (),
+    extra_flags: tuple[str, ...] | list[str] = (),
+    work_dir: str | Path | None = None,
+    toolchain: ArmToolchain | None = None,
+) -> dict:
+    """Check every *pattern* file of *directory*; returns a dict with ``ok``, ``failures``,
+    ``files`` (per file: functions with flash/stack, text/rodata/data/bss, ...) and
+    ``total``.  Raises ToolchainMissing when arm-none-eabi-gcc is not installed."""
+    tc = toolchain or find_arm_toolchain()
+    d = Path(directory)
+    flags = (*CHECK_FLAGS, f"-I{d}", *(f"-I{i}" for i in include_dirs), *extra_flags)
+    sources = sorted(p for p in d.glob(pattern) if p.is_file())
+    result: dict = {"directory": str(d), "compiler": tc.gcc, "flags": list(flags),
+                    "files": {}, "failures": [], "warnings": []}
+    if not sources:
+        result["failures"].append(f"no {pattern} files in {d}")
+    with tempfile.TemporaryDirectory(prefix="msrm_fwcheck_") as tmp:
+        work = Path(work_dir) if work_dir is not None else Path(tmp)
+        work.mkdir(parents=True, exist_ok=True)
+        for src in sources:
+            fres = check_file(src, work, tc, flags)
+            result["files"][src.name] = fres
+            result["failures"] += [f"{src.name}: {m}" for m in fres["failures"]]
+            result["warnings"] += [f"{src.name}: {m}" for m in fres["warnings"]]
+    files = [f for f in result["files"].values() if "flash" in f]
+    result["total"] = {
+        key: sum(f[key] for f in files) for key in ("flash", "text", "rodata", "data", "bss")
+    }
+    result["total"]["max_stack"] = max((f["max_stack"] for f in files), default=0)
+    result["total"]["max_worst_stack"] = max((f["max_worst_stack"] for f in files), default=0)
+    result["ok"] = not result["failures"]
+    return result
+
+
+def format_report(result: dict) -> str:
+    lines = [f"firmware-check {result['directory']}: "
+             f"{Path(result['compiler']).name} {' '.join(result['flags'][:8])}",
+             f"{'file / function':<48}{'flash B':>9}{'stack B':>9}{'chain B':>9}  calls"]
+    for name, f in result["files"].items():
+        if "flash" not in f:
+            lines.append(f"{name:<48}{'-':>9}  (not compiled)")
+            continue
+        lines.append(f"{name:<48}{f['flash']:>9}"
+                     f"   (text {f['text']}, rodata {f['rodata']}, data {f['data']}, "
+                     f"bss {f['bss']})")
+        for fn, e in sorted(f["functions"].items(), key=lambda kv: -kv[1]["flash"]):
+            st = "?" if e["stack"] is None else e["stack"]
+            ws = "unbounded" if e["worst_stack"] is None else e["worst_stack"]
+            ext = ", ".join(e["external_calls"])
+            lines.append(f"  {fn:<46}{e['flash']:>9}{st:>9}{ws:>9}  {ext}")
+        if f["const_objects"]:
+            lines.append(f"  {'(const data: ' + str(len(f['const_objects'])) + ' objects)':<46}"
+                         f"{sum(f['const_objects'].values()):>9}")
+    t = result["total"]
+    lines.append(f"TOTAL flash {t['flash']} B (text {t['text']} + rodata {t['rodata']} + data "
+                 f"{t['data']}), bss {t['bss']} B, largest frame {t['max_stack']} B, "
+                 f"worst in-file call chain {t['max_worst_stack']} B (library calls excluded)")
+    lines += [f"warning: {w}" for w in result["warnings"]]
+    if result["ok"]:
+        lines.append("firmware-check: OK (no heap, no mutable static state)")
+    else:
+        lines += [f"FAIL: {m}" for m in result["failures"]]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m msrm_sym.firmware.check",
+                                 description="Cortex-M4F footprint check of generated float C")
+    ap.add_argument("directory")
+    ap.add_argument("--json", metavar="FILE", help="also write the result as JSON")
+    ap.add_argument("--pattern", default="*.c", help="which files (glob, default *.c)")
+    ap.add_argument("-I", dest="include", action="append", default=[], help="include dir")
+    args = ap.parse_args(argv)
+    try:
+        result = check_footprint(args.directory, pattern=args.pattern,
+                                 include_dirs=args.include)
+    except ToolchainMissing as exc:
+        print(f"firmware-check: {exc}", file=sys.stderr)
+        return 2
+    print(format_report(result))
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
+    return 0 if result["ok"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

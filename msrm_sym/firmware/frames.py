@@ -1,0 +1,179 @@
+"""Binary frames of the PIL link (host side; mirrors examples/firmware/protocol.h).
+
+Frame layout, all fields little-endian::
+
+    offset  size  field
+    0       2     magic 0xA5 0x5A
+    2       1     type
+    3       1     flags (0, reserved)
+    4       2     sequence number (a reply echoes its request's)
+    6       2     payload length in bytes (multiple of 4, <= PAYLOAD_MAX)
+    8       len   payload: 32-bit words (IEEE-754 float32 or uint32)
+    8+len   4     CRC-32 (zlib / IEEE 802.3) over bytes 0 .. 8+len-1
+
+Requests and replies (reply type = request type | 0x80)::
+
+    INFO      ()                                   -> u32[22] (see InfoReply)
+    CONFIG    STATE, Q0, PARAMS, GAINS, PROFILE    -> ()           resets the state
+    STEP      T, Q, QD                             -> u32 ticks, TAU, LOG
+    GET_STATE ()                                   -> STATE
+    CALIBRATE u32 n                                -> u32 ticks of a 2n-instruction loop
+    ERROR     (reply only) u8 code, u8 offending type, u16 detail
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+MAGIC = b"\xa5\x5a"
+HEADER = struct.Struct("<2sBBHH")
+HEADER_SIZE = HEADER.size  # 8
+CRC_SIZE = 4
+PAYLOAD_MAX = 1024  # FW_PAYLOAD_MAX default of the firmware
+REPLY_BIT = 0x80
+PROTOCOL_VERSION = 1
+
+
+class FrameType(IntEnum):
+    INFO = 0x01
+    CONFIG = 0x02
+    STEP = 0x03
+    GET_STATE = 0x04
+    CALIBRATE = 0x05
+    INFO_REPLY = 0x81
+    CONFIG_REPLY = 0x82
+    STEP_REPLY = 0x83
+    GET_STATE_REPLY = 0x84
+    CALIBRATE_REPLY = 0x85
+    ERROR = 0xFF
+
+
+class ErrorCode(IntEnum):
+    BAD_CRC = 1
+    BAD_LENGTH = 2
+    UNKNOWN_TYPE = 3
+    TRUNCATED = 4
+    NOT_CONFIGURED = 5
+    STEP_FAILED = 6
+    FAULT = 7
+
+
+def crc32(data: bytes) -> int:
+    return zlib.crc32(data) & 0xFFFFFFFF
+
+
+@dataclass(frozen=True)
+class Frame:
+    type: int
+    seq: int
+    payload: bytes = b""
+
+    def encode(self) -> bytes:
+        return encode_frame(self.type, self.seq, self.payload)
+
+
+def encode_frame(ftype: int, seq: int, payload: bytes = b"") -> bytes:
+    if len(payload) % 4 or len(payload) > 0xFFFF:
+        raise ValueError(f"payload length {len(payload)} is not a multiple of 4 / too long")
+    body = HEADER.pack(MAGIC, int(ftype) & 0xFF, 0, seq & 0xFFFF, len(payload)) + payload
+    return body + struct.pack("<I", crc32(body))
+
+
+def pack_floats(*arrays) -> bytes:
+    """Concatenate arrays as little-endian float32."""
+    parts = [np.asarray(a, dtype="<f4").ravel() for a in arrays]
+    return np.concatenate(parts).tobytes() if parts else b""
+
+
+def unpack_floats(data: bytes) -> np.ndarray:
+    return np.frombuffer(data, dtype="<f4").astype(np.float64)
+
+
+@dataclass(frozen=True)
+class ErrorReply:
+    code: int
+    frame_type: int
+    detail: int
+
+    @classmethod
+    def decode(cls, payload: bytes) -> ErrorReply:
+        code, ftype, detail = struct.unpack("<BBH", payload[:4])
+        return cls(code, ftype, detail)
+
+    @property
+    def name(self) -> str:
+        try:
+            return ErrorCode(self.code).name
+        except ValueError:
+            return f"code {self.code}"
+
+
+INFO_FIELDS = (
+    "protocol", "n_t", "n_q", "n_qd", "n_state", "n_q0", "n_params", "n_gains", "n_profile",
+    "n_tau", "n_state_next", "n_log", "sz_arg", "sz_res", "sz_iw", "sz_w",
+    "stack_size", "stack_used", "sysclk_hz", "configured", "rx_timeout_ticks", "payload_max",
+)
+
+
+def decode_info(payload: bytes) -> dict[str, int]:
+    words = struct.unpack(f"<{len(payload) // 4}I", payload)
+    return dict(zip(INFO_FIELDS, words, strict=False))
+
+
+def decode_step_reply(payload: bytes, n_tau: int, n_log: int):
+    """-> (tau, log, systick_ticks) from a STEP reply payload."""
+    expected = 4 * (1 + n_tau + n_log)
+    if len(payload) != expected:
+        raise ValueError(f"STEP reply has {len(payload)} bytes, expected {expected}")
+    (ticks,) = struct.unpack("<I", payload[:4])
+    vals = unpack_floats(payload[4:])
+    return vals[:n_tau], vals[n_tau:], ticks
+
+
+class FrameDecoder:
+    """Incremental decoder with the firmware's resync rules (magic hunt, drop one byte after
+    a bad CRC or bad length).  Host-side problems are counted, not raised."""
+
+    def __init__(self, payload_max: int = 0xFFFC) -> None:
+        self.buf = bytearray()
+        self.payload_max = payload_max
+        self.dropped = 0
+        self.bad_crc = 0
+
+    def feed(self, data: bytes) -> list[Frame]:
+        self.buf += data
+        out: list[Frame] = []
+        while True:
+            i = self.buf.find(MAGIC)
+            if i < 0:
+                keep = 1 if self.buf[-1:] == MAGIC[:1] else 0
+                self.dropped += len(self.buf) - keep
+                del self.buf[: len(self.buf) - keep]
+                return out
+            if i:
+                self.dropped += i
+                del self.buf[:i]
+            if len(self.buf) < HEADER_SIZE:
+                return out
+            _, ftype, _flags, seq, length = HEADER.unpack_from(self.buf)
+            if length > self.payload_max or length % 4:
+                del self.buf[:1]
+                self.dropped += 1
+                continue
+            total = HEADER_SIZE + length + CRC_SIZE
+            if len(self.buf) < total:
+                return out
+            body = bytes(self.buf[: HEADER_SIZE + length])
+            (crc,) = struct.unpack_from("<I", self.buf, HEADER_SIZE + length)
+            if crc != crc32(body):
+                self.bad_crc += 1
+                del self.buf[:1]
+                self.dropped += 1
+                continue
+            out.append(Frame(ftype, seq, body[HEADER_SIZE:]))
+            del self.buf[:total]

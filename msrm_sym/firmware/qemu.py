@@ -1,0 +1,346 @@
+"""Run the PIL firmware in QEMU (mps2-an386, Cortex-M4F) and talk to it over TCP.
+
+::
+
+    with QemuPil(control_dir="build/firmware/standin") as pil:   # builds the image
+        pil.configure(state, q0, params, gains, profile)
+        tau, log, ticks = pil.step(t, q, qd)
+
+QEMU runs as::
+
+    qemu-system-arm -M mps2-an386 -nographic -monitor none -icount shift=0 \
+        -kernel firmware.elf -serial tcp:127.0.0.1:PORT,server=on,wait=on,nodelay=on
+
+``-icount shift=0``: one guest instruction = 1 ns of virtual time, so timings are
+deterministic; SysTick (processor clock, 25 MHz) then counts one tick per 40 instructions.
+``nodelay=on`` turns off Nagle on QEMU's side: the UART model writes one byte at a time and
+Nagle + delayed ACK would add ~40 ms to every reply.
+
+QEMU is always stopped when the context exits (also on exceptions and KeyboardInterrupt); on
+Linux it also gets SIGTERM if the Python process dies (PR_SET_PDEATHSIG).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+import weakref
+from pathlib import Path
+
+import numpy as np
+
+from . import frames as fr
+from .build import build_firmware
+from .toolchain import find_qemu
+
+MACHINE = "mps2-an386"
+INSTRUCTIONS_PER_TICK = 40  # -icount shift=0 and a 25 MHz SysTick: 40 ns per tick
+
+
+class FirmwareError(RuntimeError):
+    """The firmware answered with an ERROR frame."""
+
+    def __init__(self, error: fr.ErrorReply, request: str) -> None:
+        self.error = error
+        super().__init__(
+            f"firmware ERROR {error.name} (detail {error.detail}) in reply to {request}"
+        )
+
+
+class FirmwareTimeout(TimeoutError):
+    """The firmware (or QEMU) stopped answering."""
+
+
+def _free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _pdeathsig() -> None:  # runs in the child between fork and exec (Linux only)
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except Exception:  # best effort
+        pass
+
+
+def _stop_process(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=2.0)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=5.0)
+
+
+def qemu_command(qemu: str, image: str | Path, port: int, extra: tuple[str, ...] = ()) -> list[str]:
+    return [
+        qemu, "-M", MACHINE, "-nographic", "-monitor", "none", "-icount", "shift=0",
+        "-kernel", str(image),
+        "-serial", f"tcp:127.0.0.1:{port},server=on,wait=on,nodelay=on",
+        *extra,
+    ]
+
+
+class QemuPil:
+    """A QEMU processor-in-the-loop session (context manager).
+
+    Give either *image* (a built ``firmware.elf``) or *control_dir* (a directory with
+    ``msrm_control.c/.h``; the image is then built into *build_dir*, a temporary directory by
+    default).  *timeout* (s) bounds every request; a silent firmware raises FirmwareTimeout.
+    """
+
+    def __init__(
+        self,
+        image: str | Path | None = None,
+        *,
+        control_dir: str | Path | None = None,
+        build_dir: str | Path | None = None,
+        timeout: float = 5.0,
+        start_timeout: float = 10.0,
+        qemu_args: tuple[str, ...] = (),
+    ) -> None:
+        if (image is None) == (control_dir is None):
+            raise ValueError("give exactly one of image= or control_dir=")
+        self._image = Path(image) if image is not None else None
+        self._control_dir = control_dir
+        self._build_dir = build_dir
+        self.timeout = timeout
+        self.start_timeout = start_timeout
+        self.qemu_args = tuple(qemu_args)
+        self.process: subprocess.Popen | None = None
+        self.command: list[str] = []
+        self.info: dict[str, int] = {}
+        self._sock: socket.socket | None = None
+        self._decoder = fr.FrameDecoder()
+        self._pending: list[fr.Frame] = []
+        self._seq = 0
+        self._tmp: tempfile.TemporaryDirectory | None = None
+        self._stderr = None
+        self._finalizer = None
+
+    # ---- lifecycle -------------------------------------------------------------------
+    @property
+    def image(self) -> Path:
+        if self._image is None:
+            if self._build_dir is None:
+                self._tmp = tempfile.TemporaryDirectory(prefix="msrm_fw_")
+                self._build_dir = self._tmp.name
+            self._image = build_firmware(self._control_dir, self._build_dir).elf
+        return self._image
+
+    def __enter__(self) -> QemuPil:
+        self.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def start(self) -> None:
+        try:
+            self._start()
+        except BaseException:
+            self.close()
+            raise
+
+    def _start(self) -> None:
+        qemu = find_qemu()
+        image = self.image
+        self._stderr = tempfile.TemporaryFile()
+        deadline = time.monotonic() + self.start_timeout
+        for _attempt in range(3):  # the free port can be taken between probe and bind
+            port = _free_port()
+            self.command = qemu_command(qemu, image, port, self.qemu_args)
+            self.process = subprocess.Popen(
+                self.command, stdin=subprocess.DEVNULL, stdout=self._stderr,
+                stderr=self._stderr,
+                preexec_fn=_pdeathsig if sys.platform.startswith("linux") else None,
+            )
+            self._finalizer = weakref.finalize(self, _stop_process, self.process)
+            sock = self._connect(port, deadline)
+            if sock is not None:
+                self._sock = sock
+                break
+            _stop_process(self.process)
+        else:
+            raise RuntimeError(f"could not start QEMU: {self._qemu_output()}")
+        self.info = fr.decode_info(self.request(fr.FrameType.INFO).payload)
+        if self.info.get("protocol") != fr.PROTOCOL_VERSION:
+            raise RuntimeError(f"firmware protocol {self.info.get('protocol')}, host "
+                               f"{fr.PROTOCOL_VERSION}")
+
+    def _connect(self, port: int, deadline: float) -> socket.socket | None:
+        while time.monotonic() < deadline:
+            if self.process.poll() is not None:
+                return None  # QEMU exited (e.g. port in use): caller retries
+            try:
+                sock = socket.create_connection(("127.0.0.1", port), timeout=0.5)
+            except OSError:
+                time.sleep(0.02)
+                continue
+            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+            return sock
+        raise FirmwareTimeout(f"QEMU did not open port {port}: {self._qemu_output()}")
+
+    def close(self) -> None:
+        """Stop QEMU (idempotent)."""
+        if self._sock is not None:
+            try:
+                self._sock.close()
+            finally:
+                self._sock = None
+        if self.process is not None:
+            _stop_process(self.process)
+        if self._finalizer is not None:
+            self._finalizer.detach()
+            self._finalizer = None
+        if self._stderr is not None:
+            self._stderr.close()
+            self._stderr = None
+        if self._tmp is not None:
+            self._tmp.cleanup()
+            self._tmp = None
+
+    @property
+    def running(self) -> bool:
+        return self.process is not None and self.process.poll() is None
+
+    def _qemu_output(self) -> str:
+        rc = None if self.process is None else self.process.poll()
+        text = ""
+        if self._stderr is not None:
+            self._stderr.seek(0)
+            text = self._stderr.read()[-2000:].decode(errors="replace").strip()
+        state = "running" if rc is None else f"exited with {rc}"
+        return f"QEMU {state}; output: {text or '(none)'}"
+
+    # ---- raw transport ---------------------------------------------------------------
+    def next_seq(self) -> int:
+        self._seq = (self._seq + 1) & 0xFFFF
+        return self._seq
+
+    def send_raw(self, data: bytes) -> None:
+        if self._sock is None:
+            raise RuntimeError("PIL session is not running")
+        self._sock.sendall(data)
+
+    def read_frame(self, timeout: float | None = None, what: str = "a frame") -> fr.Frame:
+        """Next complete frame from the firmware (FirmwareTimeout when none comes)."""
+        if self._sock is None:
+            raise RuntimeError("PIL session is not running")
+        limit = self.timeout if timeout is None else timeout
+        deadline = time.monotonic() + limit
+        while not self._pending:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise FirmwareTimeout(f"no answer to {what} within {limit:.1f} s; "
+                                      f"{self._qemu_output()}")
+            self._sock.settimeout(left)
+            try:
+                data = self._sock.recv(4096)
+            except TimeoutError:
+                continue
+            except OSError as exc:
+                raise FirmwareTimeout(f"link lost waiting for {what}: {exc}; "
+                                      f"{self._qemu_output()}") from exc
+            if not data:
+                raise FirmwareTimeout(f"QEMU closed the link waiting for {what}; "
+                                      f"{self._qemu_output()}")
+            self._pending.extend(self._decoder.feed(data))
+        return self._pending.pop(0)
+
+    def reply_to(self, seq: int, what: str, timeout: float | None = None) -> fr.Frame:
+        """Wait for the reply with sequence number *seq* (stale frames are skipped; a FAULT
+        report is raised at once)."""
+        limit = self.timeout if timeout is None else timeout
+        deadline = time.monotonic() + limit
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise FirmwareTimeout(f"no answer to {what} within {limit:.1f} s; "
+                                      f"{self._qemu_output()}")
+            f = self.read_frame(left, what)
+            if f.type == fr.FrameType.ERROR:
+                err = fr.ErrorReply.decode(f.payload)
+                if err.code == fr.ErrorCode.FAULT:
+                    raise FirmwareError(err, what)
+            if f.seq == seq:
+                return f
+
+    def request(self, ftype: int, payload: bytes = b"", timeout: float | None = None):
+        seq = self.next_seq()
+        try:
+            what = f"{fr.FrameType(ftype).name} seq={seq}"
+        except ValueError:
+            what = f"type 0x{int(ftype):02x} seq={seq}"
+        self.send_raw(fr.encode_frame(ftype, seq, payload))
+        f = self.reply_to(seq, what, timeout)
+        if f.type == fr.FrameType.ERROR:
+            raise FirmwareError(fr.ErrorReply.decode(f.payload), what)
+        if f.type != (int(ftype) | fr.REPLY_BIT):
+            raise RuntimeError(f"unexpected reply type 0x{f.type:02x} to {what}")
+        return f
+
+    # ---- controller API --------------------------------------------------------------
+    def _sized(self, name: str, value, key: str) -> np.ndarray:
+        a = np.atleast_1d(np.asarray(value, dtype=np.float64)).ravel()
+        n = self.info[key]
+        if a.size != n:
+            raise ValueError(f"{name} has {a.size} elements, the firmware expects {n}")
+        return a
+
+    def configure(self, state, q0, params, gains, profile) -> None:
+        """CONFIG: set initial STATE, Q0, PARAMS, GAINS, PROFILE (resets the state)."""
+        payload = fr.pack_floats(
+            self._sized("STATE", state, "n_state"), self._sized("Q0", q0, "n_q0"),
+            self._sized("PARAMS", params, "n_params"), self._sized("GAINS", gains, "n_gains"),
+            self._sized("PROFILE", profile, "n_profile"),
+        )
+        self.request(fr.FrameType.CONFIG, payload)
+
+    def step_payload(self, t, q, qd) -> bytes:
+        return fr.pack_floats(self._sized("T", t, "n_t"), self._sized("Q", q, "n_q"),
+                              self._sized("QD", qd, "n_qd"))
+
+    def step(self, t, q, qd):
+        """STEP -> (tau, log, systick_ticks); tau/log as float64 arrays of the float32
+        values the firmware computed; ticks of SysTick around the controller call."""
+        f = self.request(fr.FrameType.STEP, self.step_payload(t, q, qd))
+        return fr.decode_step_reply(f.payload, self.info["n_tau"], self.info["n_log"])
+
+    def get_state(self) -> np.ndarray:
+        return fr.unpack_floats(self.request(fr.FrameType.GET_STATE).payload)
+
+    def calibrate(self, n: int) -> int:
+        """SysTick ticks of a loop of exactly 2*n instructions (+ fixed overhead)."""
+        f = self.request(fr.FrameType.CALIBRATE, struct.pack("<I", int(n)))
+        return struct.unpack("<I", f.payload)[0]
+
+    def refresh_info(self) -> dict[str, int]:
+        self.info = fr.decode_info(self.request(fr.FrameType.INFO).payload)
+        return self.info
+
+
+def pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    # a zombie still answers kill(0); treat it as gone
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return True

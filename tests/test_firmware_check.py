@@ -1,0 +1,96 @@
+"""The Cortex-M4F footprint checker (msrm_sym.firmware.check): passes on the float stand-in
+controller, FAILS on C that uses the heap or holds mutable static state."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from msrm_sym.firmware import check
+from msrm_sym.firmware.toolchain import missing_reason
+
+
+@pytest.fixture(scope="module")
+def arm():
+    reason = missing_reason()
+    if reason:
+        print(f"skipping: {reason}")
+        pytest.skip(reason)
+
+
+@pytest.fixture(scope="module")
+def standin_dir(arm, tmp_path_factory):
+    from msrm_sym.firmware.standin import write_standin
+
+    return write_standin(tmp_path_factory.mktemp("standin"))
+
+
+def _one_file(tmp_path, name: str, text: str):
+    d = tmp_path / name
+    d.mkdir()
+    (d / f"{name}.c").write_text(text)
+    return d
+
+
+def test_passes_on_standin(standin_dir, tmp_path, capsys):
+    res = check.check_footprint(standin_dir)
+    assert res["ok"], res["failures"]
+    f = res["files"]["msrm_control.c"]
+    step = f["functions"]["msrm_control_step"]
+    assert step["flash"] > 0 and step["stack"] is not None
+    assert step["worst_stack"] >= step["stack"]
+    assert f["data"] == 0 and f["bss"] == 0 and not f["heap_refs"]
+    assert res["total"]["flash"] == f["text"] + f["rodata"] + f["data"] > 0
+    # CLI: exit 0, table and JSON
+    out_json = tmp_path / "fp.json"
+    assert check.main([str(standin_dir), "--json", str(out_json)]) == 0
+    assert "msrm_control_step" in capsys.readouterr().out
+    assert json.loads(out_json.read_text())["ok"] is True
+
+
+def test_fails_on_malloc(arm, tmp_path, capsys):
+    d = _one_file(tmp_path, "heap", """
+#include <stdlib.h>
+float *make_buffer(int n) { return (float *)malloc((unsigned)n * sizeof(float)); }
+void drop_buffer(float *p) { free(p); }
+""")
+    res = check.check_footprint(d)
+    assert not res["ok"]
+    assert res["files"]["heap.c"]["heap_refs"] == ["free", "malloc"]
+    assert any("heap" in m for m in res["failures"])
+    assert check.main([str(d)]) == 1
+    assert "FAIL" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("decl", [
+    "static float acc;",            # .bss
+    "static float acc = 1.0f;",     # .data
+])
+def test_fails_on_mutable_static(arm, tmp_path, decl):
+    d = _one_file(tmp_path, "stateful", f"""
+{decl}
+static const float table[3] = {{1.0f, 2.0f, 3.0f}};  /* const: allowed */
+float integrate(float x, int i) {{ acc += x * table[i]; return acc; }}
+""")
+    res = check.check_footprint(d)
+    assert not res["ok"]
+    f = res["files"]["stateful.c"]
+    assert f["mutable_static"] and "acc" in f["mutable_static"][0]
+    assert "table" in f["const_objects"]
+    assert check.main([str(d)]) == 1
+
+
+def test_const_tables_alone_pass(arm, tmp_path):
+    d = _one_file(tmp_path, "pure", """
+static const float gain[2] = {0.5f, 0.25f};
+float filt(const float *x) { return gain[0] * x[0] + gain[1] * x[1]; }
+""")
+    assert check.check_footprint(d)["ok"]
+
+
+def test_compile_error_and_empty_dir_fail(arm, tmp_path):
+    assert not check.check_footprint(_one_file(tmp_path, "broken", "int f( {"))["ok"]
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert not check.check_footprint(empty)["ok"]

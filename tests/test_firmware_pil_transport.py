@@ -1,0 +1,191 @@
+"""Processor-in-the-loop transport: the firmware image (stand-in controller) in QEMU
+mps2-an386 answers CONFIG/STEP frames with the float results of the CasADi Function, rejects
+damaged frames with ERROR without touching the controller state, and QEMU is always stopped.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from msrm_sym.firmware import frames as fr
+
+REL_TOL = 1e-4  # float32 firmware vs the double CasADi Function
+
+
+def _rel_err(a, b) -> float:
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return float(np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-12))
+
+
+# ---- host-side frame codec (no toolchain needed) -------------------------------------
+def test_frame_roundtrip_and_resync():
+    a = fr.encode_frame(fr.FrameType.STEP, 7, fr.pack_floats([1.0, 2.5], [3.0]))
+    b = fr.encode_frame(fr.FrameType.INFO, 8)
+    assert a[:2] == fr.MAGIC and len(a) == fr.HEADER_SIZE + 12 + fr.CRC_SIZE
+    bad = bytearray(a)
+    bad[-1] ^= 0xFF
+    dec = fr.FrameDecoder()
+    # garbage, a frame with a bad CRC, a good frame split across two reads
+    out = dec.feed(b"\x00\x11" + bytes(bad) + a[:5]) + dec.feed(a[5:] + b)
+    assert [(f.type, f.seq) for f in out] == [(fr.FrameType.STEP, 7), (fr.FrameType.INFO, 8)]
+    np.testing.assert_array_equal(fr.unpack_floats(out[0].payload), [1.0, 2.5, 3.0])
+    assert dec.bad_crc == 1
+    with pytest.raises(ValueError):
+        fr.encode_frame(fr.FrameType.STEP, 1, b"abc")
+
+
+# ---- QEMU ----------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def standin(tmp_path_factory):
+    from msrm_sym.firmware.toolchain import missing_reason
+
+    reason = missing_reason(need_qemu=True)
+    if reason:
+        print(f"skipping: {reason}")
+        pytest.skip(reason)
+    from msrm_sym.firmware.build import build_firmware
+    from msrm_sym.firmware.standin import default_values, make_standin_function, write_standin
+
+    src = write_standin(tmp_path_factory.mktemp("standin"))
+    image = build_firmware(src, tmp_path_factory.mktemp("fw"))
+    print(image.summary())
+    return image, make_standin_function(), default_values()
+
+
+def _ref(f, values, state, t, q, qd):
+    r = f(T=t, Q=q, QD=qd, STATE=state, Q0=values["Q0"], PARAMS=values["PARAMS"],
+          GAINS=values["GAINS"], PROFILE=values["PROFILE"])
+    return {k: np.asarray(v, float).ravel() for k, v in r.items()}
+
+
+def _inputs(k: int):
+    t = 0.01 * k
+    q = np.array([1.9 + 0.05 * np.sin(k), 0.6 - 0.02 * k, 1.4 + 0.03 * k, -0.2 + 0.01 * k])
+    qd = np.array([0.1, -0.2 + 0.05 * k, 0.05, 0.3 - 0.04 * k])
+    return t, q, qd
+
+
+def _configure(pil, values):
+    pil.configure(values["STATE"], values["Q0"], values["PARAMS"], values["GAINS"],
+                  values["PROFILE"])
+
+
+def test_image_footprint(standin):
+    image, _, _ = standin
+    s = image.sizes
+    assert s["flash"] == s["text"] + s["data"] and s["ram"] == s["data"] + s["bss"] + s["stack"]
+    assert 0 < s["flash"] < 256 * 1024 and s["data"] < 1024  # nano newlib, no big .data
+
+
+def test_steps_match_casadi(standin):
+    from msrm_sym.firmware.qemu import QemuPil
+
+    image, f, values = standin
+    with QemuPil(image.elf) as pil:
+        assert pil.info["n_q"] == 4 and pil.info["n_state"] == 12 and pil.info["n_log"] == 10
+        _configure(pil, values)
+        state = np.asarray(values["STATE"], float)
+        for k in range(8):
+            t, q, qd = _inputs(k)
+            tau, log, ticks = pil.step(t, q, qd)
+            ref = _ref(f, values, state, t, q, qd)
+            assert _rel_err(tau, ref["TAU"]) <= REL_TOL, (k, tau, ref["TAU"])
+            assert _rel_err(log, ref["LOG"]) <= REL_TOL, (k, log, ref["LOG"])
+            assert 0 < ticks < 10_000_000
+            state = ref["STATE_NEXT"]
+        assert _rel_err(pil.get_state(), state) <= REL_TOL
+        # CONFIG resets the state
+        _configure(pil, values)
+        np.testing.assert_allclose(pil.get_state(), values["STATE"], rtol=1e-6)
+        info = pil.refresh_info()
+        assert 0 < info["stack_used"] < info["stack_size"]
+
+
+def test_bad_frames_get_error_and_leave_state(standin):
+    from msrm_sym.firmware.qemu import FirmwareError, QemuPil, pid_alive
+
+    image, f, values = standin
+    with QemuPil(image.elf) as pil:
+        pid = pil.process.pid
+        with pytest.raises(FirmwareError, match="NOT_CONFIGURED"):
+            pil.step(*_inputs(0))
+        _configure(pil, values)
+        pil.step(*_inputs(0))
+        state0 = pil.get_state()
+
+        def send_bad(frame: bytes, seq: int, code: fr.ErrorCode):
+            pil.send_raw(frame)
+            reply = pil.reply_to(seq, f"damaged frame seq={seq}")
+            assert reply.type == fr.FrameType.ERROR
+            err = fr.ErrorReply.decode(reply.payload)
+            assert err.code == code, err
+            return err
+
+        payload = pil.step_payload(*_inputs(1))
+        # 1. checksum byte flipped
+        seq = pil.next_seq()
+        frame = bytearray(fr.encode_frame(fr.FrameType.STEP, seq, payload))
+        frame[-2] ^= 0x5A
+        send_bad(bytes(frame), seq, fr.ErrorCode.BAD_CRC)
+        # 2. truncated frame (line goes idle): answered after the receive timeout
+        seq = pil.next_seq()
+        frame = fr.encode_frame(fr.FrameType.STEP, seq, payload)
+        err = send_bad(frame[: len(frame) // 2], seq, fr.ErrorCode.TRUNCATED)
+        assert err.detail == len(frame) // 2
+        # 3. good CRC, wrong length for the type; 4. unknown type
+        seq = pil.next_seq()
+        send_bad(fr.encode_frame(fr.FrameType.STEP, seq, payload[:-4]), seq,
+                 fr.ErrorCode.BAD_LENGTH)
+        seq = pil.next_seq()
+        send_bad(fr.encode_frame(0x42, seq, b""), seq, fr.ErrorCode.UNKNOWN_TYPE)
+        # a truncated CONFIG directly followed by a good frame: the good one is still found
+        seq_bad, seq_good = pil.next_seq(), pil.next_seq()
+        bad_cfg = fr.encode_frame(fr.FrameType.CONFIG, seq_bad, bytes(4 * 47))[:40]
+        pil.send_raw(bad_cfg + fr.encode_frame(fr.FrameType.GET_STATE, seq_good))
+        good = pil.reply_to(seq_good, "GET_STATE after a damaged CONFIG")
+        assert good.type == fr.FrameType.GET_STATE_REPLY
+
+        # nothing of the above touched the controller
+        np.testing.assert_array_equal(fr.unpack_floats(good.payload), state0)
+        np.testing.assert_array_equal(pil.get_state(), state0)
+        t, q, qd = _inputs(1)
+        tau, log, _ = pil.step(t, q, qd)
+        ref = _ref(f, values, state0, t, q, qd)
+        assert _rel_err(tau, ref["TAU"]) <= REL_TOL
+        assert _rel_err(log, ref["LOG"]) <= REL_TOL
+    assert pil.process.poll() is not None and not pid_alive(pid)
+
+
+def test_qemu_stopped_on_exception(standin):
+    from msrm_sym.firmware.qemu import QemuPil, pid_alive
+
+    image, _, _ = standin
+    with pytest.raises(KeyboardInterrupt):
+        with QemuPil(image.elf) as pil:
+            pid = pil.process.pid
+            assert pid_alive(pid)
+            raise KeyboardInterrupt
+    assert not pid_alive(pid)
+
+
+def test_systick_counts_40_instructions_per_tick(standin):
+    """-icount shift=0 (1 instruction = 1 virtual ns) and SysTick on the 25 MHz clock."""
+    from msrm_sym.firmware.qemu import INSTRUCTIONS_PER_TICK, QemuPil
+
+    image, _, _ = standin
+    with QemuPil(image.elf) as pil:
+        n1, n2 = 1_000, 2_001_000  # loops of 2*n instructions
+        d_ticks = pil.calibrate(n2) - pil.calibrate(n1)
+    instructions = 2 * (n2 - n1)
+    assert instructions / d_ticks == pytest.approx(INSTRUCTIONS_PER_TICK, rel=1e-4)
+
+
+def test_timeout_when_firmware_is_silent(standin):
+    from msrm_sym.firmware.qemu import FirmwareTimeout, QemuPil
+
+    image, _, _ = standin
+    with QemuPil(image.elf, timeout=0.3) as pil:
+        pil.send_raw(b"\x00\x01\x02")  # garbage: the firmware drops it without a reply
+        with pytest.raises(FirmwareTimeout, match="no answer"):
+            pil.read_frame(what="garbage")

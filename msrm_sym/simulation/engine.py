@@ -1,0 +1,231 @@
+"""Closed-loop runs of a scenario: a thin Python loop or one fused compiled call per chunk.
+
+``engine="python"`` calls, per controller tick, the compiled controller step (or any Python
+callable with the same signature) and the compiled plant period; ``engine="fused"`` runs
+``CHUNK_TICKS`` ticks per compiled call (CasADi mapaccum). Both evaluate the same generated
+functions in the same order, so they agree to round-off.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ..control.gains import ControlOptions, Gains, gains_vector
+from ..control.step import log_layout, state_size
+from ..params import MODULE_PARAM_NAMES, RobotParams
+from ..runtime.compiled import load
+from ..symbolic.model_functions import Structure
+from .library import CHUNK_TICKS, simulation_library
+from .plant import FORCE_VECTOR_SIZE, PULSE_WIDTH, record_layout
+from .result import SimulationResult
+from .scenario import Scenario, load_scenario
+
+ENGINES: tuple[str, ...] = ("fused", "python")
+#: Checked every this many ticks in the Python engine (and per chunk in the fused one).
+_CHECK_EVERY = 100
+
+
+class SimulationDiverged(RuntimeError):
+    """A run left the valid region: a non-finite state or |kappa| beyond ``kappa_limit``."""
+
+    def __init__(self, t: float, state: np.ndarray, reason: str):
+        self.t, self.state, self.reason = t, state, reason
+        with np.printoptions(precision=4):
+            super().__init__(f"simulation diverged at t = {t:.4f} s ({reason}); state {state}")
+
+
+def plant_parameters(scenario: Scenario, nominal: RobotParams) -> np.ndarray:
+    """True plant parameter vector: uniform scaling by (1 + PU), or independent factors in
+    [1 - PU, 1 + PU] per module parameter (``mode = "random"``, from ``seed``); gravity stays."""
+    p = nominal.to_vector()
+    n_mod = len(MODULE_PARAM_NAMES) * nominal.n_modules
+    if scenario.uncertainty_mode == "uniform":
+        factors = np.full(n_mod, 1.0 + scenario.pu)
+    else:
+        rng = np.random.default_rng(scenario.seed)
+        factors = rng.uniform(1.0 - scenario.pu, 1.0 + scenario.pu, n_mod)
+    p[:n_mod] *= factors
+    return p
+
+
+def force_vector(scenario: Scenario) -> np.ndarray:
+    """Pulses as the plant's run-time vector [start, end, Fx, Fy, Fz] x MAX_PULSES."""
+    out = np.zeros(FORCE_VECTOR_SIZE)
+    for k, pulse in enumerate(scenario.forces):
+        out[PULSE_WIDTH * k : PULSE_WIDTH * (k + 1)] = [pulse.start, pulse.end, *pulse.force]
+    return out
+
+
+def controller_vectors(scenario: Scenario, gains: Gains | None = None):
+    """(gains vector, profile vector) of the controller step for ``scenario``."""
+    from ..control.profiles import get_profile
+
+    g = Gains(K_I=scenario.K_I) if gains is None else gains
+    load = None if scenario.load_compensation == "default" else scenario.load_compensation
+    options = ControlOptions(controller=scenario.controller, adaptation=scenario.adaptation,
+                             load_compensation=load, observer=scenario.observer,
+                             period=scenario.period)
+    profile = get_profile(scenario.profile, alpha=scenario.alpha)
+    return gains_vector(g, options), np.asarray(profile.parameter_vector(), dtype=float)
+
+
+StepFunction = Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+def simulate(
+    scenario: str | Scenario = "paper",
+    *,
+    controller: str | None = None,
+    pu: float | None = None,
+    engine: str = "fused",
+    params: RobotParams | None = None,
+    plant_params: np.ndarray | None = None,
+    gains: Gains | None = None,
+    controller_step: StepFunction | None = None,
+    **overrides,
+) -> SimulationResult:
+    """Run one closed loop and return its time series and metrics.
+
+    scenario: "paper", a TOML path or a Scenario; ``controller`` ("absm" | "sm" | "pd"),
+    ``pu`` (uncertainty level) and any other scenario key (``duration=2.0``) override it.
+    params: the nominal model the controller uses (default Table 3); plant_params: the true
+    plant parameter vector (default: from the scenario's uncertainty). controller_step
+    (python engine only): a callable (t, q, qd, state, q0, params, gains, profile, tau_meas)
+    -> (tau, state_next, log) replacing the compiled step.
+    Raises SimulationDiverged instead of returning non-finite values.
+    """
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {list(ENGINES)}, got {engine!r}")
+    if controller is not None:
+        overrides["controller"] = controller
+    if pu is not None:
+        overrides["pu"] = pu
+    sc = load_scenario(scenario, **overrides)
+    nominal = RobotParams(n_modules=sc.n_modules) if params is None else params
+    if nominal.n_modules != sc.n_modules:
+        raise ValueError(f"params has {nominal.n_modules} modules, scenario {sc.n_modules}")
+    if controller_step is not None and engine != "python":
+        raise ValueError("controller_step needs engine='python'")
+    structure = Structure.of(nominal)
+    p_true = plant_parameters(sc, nominal) if plant_params is None else np.asarray(
+        plant_params, float)
+    g_vec, prof_vec = controller_vectors(sc, gains)
+    model = load(nominal)
+    q0 = np.asarray(sc.set_point, float)
+    x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)
+    st0 = np.asarray(model.call("initial_state", x0[: sc.n_modules * 2],
+                                x0[sc.n_modules * 2 :], q0), float)
+    inputs = dict(q0=q0, params_nominal=nominal.to_vector(), gains=g_vec, profile=prof_vec,
+                  params_true=p_true, forces=force_vector(sc))
+    lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form)
+    run = _run_fused if engine == "fused" else _run_python
+    records, final = run(lib, model, sc, x0, st0, inputs, controller_step)
+    return SimulationResult.from_records(sc, engine, records, final, model, q0, p_true)
+
+
+def _check(sc: Scenario, rows: np.ndarray, lay: dict) -> None:
+    q = rows[:, lay["q"]]
+    bad = ~np.isfinite(rows).all(axis=1) | (np.abs(q[:, 0::2]) > sc.kappa_limit).any(axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        row = rows[i]
+        reason = ("non-finite state" if not np.isfinite(row).all()
+                  else f"|kappa| > kappa_limit = {sc.kappa_limit} 1/m")
+        raise SimulationDiverged(float(row[lay["t"]][0]), np.concatenate(
+            [row[lay["q"]], row[lay["qd"]]]), reason)
+
+
+def _run_fused(lib, model, sc, x0, st0, inputs, _step):
+    n_ticks = sc.n_ticks
+    lay = record_layout(sc.n_modules)
+    h = lib.handle("chunk")
+    for k, name in enumerate(("q0", "params_nominal", "gains", "profile", "params_true",
+                              "forces")):
+        h.inputs[k + 1][:] = inputs[name]
+    z = h.inputs[0]
+    z[:] = np.concatenate([[0.0], x0, st0])
+    records = np.empty((n_ticks, lay["log"].stop))
+    final = None
+    for start in range(0, n_ticks, CHUNK_TICKS):
+        h()
+        count = min(CHUNK_TICKS, n_ticks - start)
+        rows = h.outputs[1].T  # the buffer, (CHUNK_TICKS, record size)
+        records[start : start + count] = rows[:count]
+        _check(sc, rows[:count], lay)
+        if count < CHUNK_TICKS:  # the chunk ran past the end: tick n_ticks holds the final x
+            final = np.concatenate([rows[count, lay["q"]], rows[count, lay["qd"]]])
+        z[:] = h.outputs[0][:, -1]  # mapaccum returns z after every tick
+    if final is None:
+        final = np.asarray(z[1 : 1 + 4 * sc.n_modules]).copy()
+    return records, final
+
+
+def _run_python(lib, model, sc, x0, st0, inputs, user_step):
+    nq = 2 * sc.n_modules
+    n_ticks = sc.n_ticks
+    lay = record_layout(sc.n_modules)
+    dt = sc.period
+    load_h, plant_h = lib.handle("load_torque"), lib.handle("plant_period")
+    load_h.inputs[2][:] = inputs["params_true"]
+    load_h.inputs[3][:] = inputs["forces"]
+    plant_h.inputs[3][:] = dt
+    plant_h.inputs[4][:] = inputs["params_true"]
+    plant_h.inputs[5][:] = inputs["forces"]
+    if user_step is None:
+        step_h = model.handle("step" if sc.impedance_form == "configuration" else "step_task")
+        for k, name in ((4, "q0"), (5, "params_nominal"), (6, "gains"), (7, "profile")):
+            step_h.inputs[k][:] = inputs[name]
+        s_in, s_out = step_h.inputs, step_h.outputs
+    records = np.empty((n_ticks, lay["log"].stop))
+    x = x0.copy()
+    state = st0.copy()
+    for k in range(n_ticks):
+        t = k * dt
+        load_h.inputs[0][:] = x[:nq]
+        load_h.inputs[1][:] = t
+        load_h()
+        tau_e = load_h.outputs[0]
+        if user_step is None:
+            s_in[0][:] = t
+            s_in[1][:] = x[:nq]
+            s_in[2][:] = x[nq:]
+            s_in[3][:] = state
+            s_in[8][:] = tau_e
+            step_h()
+            tau, state_next, log = s_out
+        else:
+            tau, state_next, log = user_step(t, x[:nq], x[nq:], state, inputs["q0"],
+                                             inputs["params_nominal"], inputs["gains"],
+                                             inputs["profile"], tau_e.copy())
+        row = records[k]
+        row[0] = t
+        row[lay["q"]] = x[:nq]
+        row[lay["qd"]] = x[nq:]
+        row[lay["tau_c"]] = tau
+        row[lay["tau_e"]] = tau_e
+        row[lay["log"]] = log
+        plant_h.inputs[0][:] = x
+        plant_h.inputs[1][:] = tau
+        plant_h.inputs[2][:] = t
+        plant_h()
+        x[:] = plant_h.outputs[0]
+        state[:] = state_next
+        if (k + 1) % _CHECK_EVERY == 0 or k + 1 == n_ticks:
+            lo = k + 1 - ((k % _CHECK_EVERY) + 1)
+            _check(sc, records[lo : k + 1], lay)
+    forces = _forces_at(records[:, 0], inputs["forces"])
+    records[:, lay["force"]] = forces
+    return records, x.copy()
+
+
+def _forces_at(t: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    out = np.zeros((t.size, 3))
+    for k in range(forces.size // PULSE_WIDTH):
+        start, end, *f = forces[PULSE_WIDTH * k : PULSE_WIDTH * (k + 1)]
+        out[(t >= start) & (t < end)] += f
+    return out
+
+
+__all__ = ["ENGINES", "SimulationDiverged", "log_layout", "simulate", "state_size"]

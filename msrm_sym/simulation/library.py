@@ -1,0 +1,114 @@
+"""Generate and compile the simulation Functions (plant, tick, fused chunk) into the cache.
+
+These are host-only build products, not committed: they depend on run options (RK4 substeps,
+impedance form, chunk length) and are generated on first use, keyed by a hash of the sources
+and options, then compiled like ``generated/`` (runtime/build.py).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import hashlib
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import casadi as ca
+
+from ..codegen.manifest import dump_manifest, source_hash
+from ..runtime.build import build_library, cache_dir
+from ..runtime.compiled import CompiledSpec, FunctionHandle
+from ..symbolic.model_functions import Structure
+from ..symbolic.spec import Port
+from .plant import plant_functions
+
+#: Ticks per fused call: one compiled call runs this many controller periods.
+CHUNK_TICKS = 1000
+_SIM_SOURCES = ("plant.py", "library.py", "scenario.py")
+
+
+def _ports(fn: ca.Function, inputs: bool) -> tuple[Port, ...]:
+    out = []
+    for k in range(fn.n_in() if inputs else fn.n_out()):
+        r, c = fn.size_in(k) if inputs else fn.size_out(k)
+        name = fn.name_in(k) if inputs else fn.name_out(k)
+        out.append(Port(name, (r,) if c == 1 else (r, c), "", ""))
+    return tuple(out)
+
+
+def _renamed(fn: ca.Function, name: str) -> ca.Function:
+    args = fn.mx_in()
+    return ca.Function(name, args, fn.call(args), fn.name_in(), fn.name_out())
+
+
+def _work(fn: ca.Function) -> dict:
+    return {"n_instructions": int(fn.n_instructions()), "sz_arg": int(fn.sz_arg()),
+            "sz_res": int(fn.sz_res()), "sz_iw": int(fn.sz_iw()), "sz_w": int(fn.sz_w())}
+
+
+class SimulationLibrary:
+    """Compiled ``load_torque``, ``plant_period``, ``tick`` and ``chunk`` (tick mapaccum)."""
+
+    def __init__(self, structure: Structure, substeps: int, impedance_form: str):
+        self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
+        fns = dict(plant_functions(structure, substeps, impedance_form))
+        tick = fns["tick"]
+        mapped = tick.mapaccum("chunk_mapped", CHUNK_TICKS, 1)
+        args = tick.mx_in()  # constants enter once and are broadcast over the chunk
+        fns["chunk"] = ca.Function("chunk", args, mapped.call(args), tick.name_in(),
+                                   tick.name_out())
+        # The generated symbols are renamed wrappers; their work sizes are what C needs.
+        self.functions = {
+            name: _renamed(fn, f"msrm_sim_{name}") for name, fn in fns.items()
+        }
+        key = self._key()
+        directory = cache_dir() / f"sim-{key}"
+        if not (directory / "manifest.json").is_file():
+            self._generate(directory, key)
+        self._lib = ctypes.CDLL(str(build_library(directory)))
+        self.specs = {
+            name: CompiledSpec(name, _ports(fn, True), _ports(fn, False), fn.name(),
+                               _work(fn), fn.name(), _work(fn))
+            for name, fn in self.functions.items()
+        }
+
+    def _key(self) -> str:
+        digest = hashlib.sha256(source_hash(self.structure).encode())
+        here = Path(__file__).parent
+        for name in _SIM_SOURCES:
+            digest.update((here / name).read_bytes())
+        digest.update(f"{self.substeps} {self.impedance_form} {CHUNK_TICKS}".encode())
+        return digest.hexdigest()[:20]
+
+    def _generate(self, directory: Path, key: str) -> None:
+        tmp = Path(tempfile.mkdtemp(prefix=directory.name, dir=directory.parent))
+        (tmp / "host").mkdir()
+        cg = ca.CodeGenerator("msrm_simulation.c", {"with_header": False,
+                                                     "prefix": "msrm_sim_"})
+        for fn in self.functions.values():
+            cg.add(fn)
+        cg.generate(str(tmp / "host") + "/")
+        manifest = {"source_hash": key, "options": {
+            "substeps": self.substeps, "impedance_form": self.impedance_form,
+            "chunk_ticks": CHUNK_TICKS, "structure": dict(self.structure.__dict__)}}
+        (tmp / "manifest.json").write_text(dump_manifest(manifest))
+        try:
+            os.rename(tmp, directory)
+        except OSError:  # another process generated it first
+            pass
+
+    def handle(self, name: str) -> FunctionHandle:
+        """A new handle (own buffers) of function ``name``."""
+        return FunctionHandle(self._lib, self.specs[name], None)
+
+
+@functools.lru_cache(maxsize=8)
+def simulation_library(structure: Structure, substeps: int, impedance_form: str):
+    """The (cached) compiled simulation library for these options."""
+    return SimulationLibrary(structure, substeps, impedance_form)
+
+
+def describe(lib: SimulationLibrary) -> str:
+    return json.dumps({k: s.work for k, s in lib.specs.items()}, indent=1)

@@ -30,7 +30,7 @@ from ..symbolic.spec import FunctionSpec, Port, make_function
 from . import impedance as imp
 from . import laws
 from .gains import GAIN_NAMES, N_GAINS
-from .profiles import PROFILE_PARAMETER_NAMES, profile_expressions
+from .profiles import N_PARAMETERS, PARAMETER_NAMES, profile_function
 
 STATE_BLOCKS: tuple[str, ...] = ("I", "p0", "Dhat", "q_r", "qd_r")
 LOG_BLOCKS: tuple[str, ...] = (
@@ -79,7 +79,7 @@ def _ports(structure: Structure):
         "params": Port("params", (RobotParams.vector_size(n),), "SI",
                        "nominal model parameters (params.py layout)"),
         "gains": Port("gains", (N_GAINS,), "mixed", "gains and options (gains.py layout)"),
-        "profile": Port("profile", (len(PROFILE_PARAMETER_NAMES),), "mixed",
+        "profile": Port("profile", (N_PARAMETERS,), "mixed",
                         "impedance profile parameters (profiles.py layout)"),
         "tau_meas": Port("tau_meas", (nq,), "N m (generalized)",
                          "measured external load (used only with ideal compensation)"),
@@ -120,7 +120,10 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     tau_hat_e = compensate * load
 
     # Impedance outer loop, Eq. 27 / 47.
-    m_d, c_d, k_d, alpha = profile_expressions(t, profile)
+    family = profile_function()
+    named = dict(zip(family.name_out(), family(t, profile)))
+    m_d, c_d, k_d = named["M"], named["C"], named["K"]
+    alpha = profile[PARAMETER_NAMES.index("alpha")]
     prof = imp.profile_values(t, m_d, c_d, k_d)
     if impedance_form == "configuration":
         qdd_r = imp.reference_acceleration_configuration(prof, q_r, qd_r, q0, load)

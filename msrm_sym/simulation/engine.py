@@ -36,17 +36,29 @@ class SimulationDiverged(RuntimeError):
             super().__init__(f"simulation diverged at t = {t:.4f} s ({reason}); state {state}")
 
 
+#: The parameters the uncertainty scales: the dynamic ones. The geometry (tendon radius,
+#: module length) is what the kinematics, the sensors and the task are defined by; scaling it
+#: too would make M ~ m l^4 grow by (1 + PU)^5, not (1 + PU), which is not the paper's
+#: "x % parametric uncertainty" (DESIGN §5: uniform scaling makes the plant a scaled copy).
+UNCERTAIN_PARAMETERS: tuple[str, ...] = (
+    "mass", "k_psi", "k_phi", "J_psi", "J_phi", "damping_psi", "damping_phi",
+)  # fmt: skip
+
+
 def plant_parameters(scenario: Scenario, nominal: RobotParams) -> np.ndarray:
-    """True plant parameter vector: uniform scaling by (1 + PU), or independent factors in
-    [1 - PU, 1 + PU] per module parameter (``mode = "random"``, from ``seed``); gravity stays."""
+    """True plant parameter vector: the dynamic parameters (``UNCERTAIN_PARAMETERS``) of
+    every module scaled by (1 + PU) (``mode = "uniform"``: M, C, N all scale by 1 + PU), or by
+    independent factors in [1 - PU, 1 + PU] each (``mode = "random"``, from ``seed``)."""
     p = nominal.to_vector()
-    n_mod = len(MODULE_PARAM_NAMES) * nominal.n_modules
+    width = len(MODULE_PARAM_NAMES)
+    idx = np.array([i * width + MODULE_PARAM_NAMES.index(name)
+                    for i in range(nominal.n_modules) for name in UNCERTAIN_PARAMETERS])
     if scenario.uncertainty_mode == "uniform":
-        factors = np.full(n_mod, 1.0 + scenario.pu)
+        factors = np.full(idx.size, 1.0 + scenario.pu)
     else:
         rng = np.random.default_rng(scenario.seed)
-        factors = rng.uniform(1.0 - scenario.pu, 1.0 + scenario.pu, n_mod)
-    p[:n_mod] *= factors
+        factors = rng.uniform(1.0 - scenario.pu, 1.0 + scenario.pu, idx.size)
+    p[idx] *= factors
     return p
 
 

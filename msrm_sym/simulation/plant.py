@@ -59,7 +59,7 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str) ->
     nq = 2 * n
     model = model_functions(structure)
     q, qd, tau_c = ca.SX.sym("q", nq), ca.SX.sym("qd", nq), ca.SX.sym("tau_c", nq)
-    t, dt = ca.SX.sym("t"), ca.SX.sym("dt")
+    t = ca.SX.sym("t")
     params = ca.SX.sym("params", RobotParams.vector_size(n))
     forces = ca.SX.sym("forces", FORCE_VECTOR_SIZE)
     tip = model["tip_pose"].function(q, params)[:3, 3]

@@ -100,7 +100,7 @@ class SimulationResult:
         return path
 
     def to_csv(self, path: str | Path) -> Path:
-        """One row per tick; columns named like ``q[0]``, ``cables[1,2]``."""
+        """One row per tick; columns named like ``q[0]``, ``cables[1][2]``."""
         path = Path(path)
         columns, names = [], []
         for key in self._SERIES:
@@ -111,7 +111,7 @@ class SimulationResult:
                 names.append(key)
             else:
                 idx = np.ndindex(*arr.shape[1:])
-                names += [f"{key}[{','.join(map(str, i))}]" for i in idx]
+                names += [key + "".join(f"[{j}]" for j in i) for i in idx]
         np.savetxt(path, np.hstack(columns), delimiter=",", header=",".join(names),
                    comments="", fmt="%.17g")
         return path

@@ -131,9 +131,11 @@ class RobotParams:
         return np.asarray(values, dtype=float)
 
     def scaled(self, factor: float) -> RobotParams:
-        """A copy with every physical parameter except gravity multiplied by ``factor``.
+        """A copy with every module parameter (geometry included) multiplied by ``factor``.
 
-        This is the paper's uniform parametric uncertainty (DESIGN §5).
+        A geometrically scaled robot: M grows like ``factor**5``. The paper's uniform
+        parametric uncertainty scales the dynamic parameters only
+        (``msrm_sym.simulation.engine.plant_parameters``).
         """
         changes = {name: getattr(self, name) * factor for name in MODULE_PARAM_NAMES}
         return dataclasses.replace(self, **changes)

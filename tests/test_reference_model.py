@@ -17,8 +17,20 @@ import pytest
 import sympy as sp
 
 from msrm_sym.params import RobotParams
-from msrm_sym.reference import derive, evaluate, to_float
-from msrm_sym.reference.sympy_model import arc_centre_of_mass, arc_position, module_transform
+from msrm_sym.reference import (
+    derive,
+    directional_derivatives,
+    evaluate,
+    simplified_one_module,
+    to_float,
+    write_latex,
+)
+from msrm_sym.reference.sympy_model import (
+    THETA,
+    arc_centre_of_mass,
+    arc_position,
+    module_transform,
+)
 
 STRUCTURES = [(1, "tip"), (2, "tip"), (1, "arc_com"), (2, "arc_com")]
 
@@ -113,8 +125,11 @@ def test_two_equal_modules_are_one_long_arc(ref_models, kappa, phi):
     k, p, length = sp.symbols("k p L", real=True)
     single = sp.lambdify((k, p, length), module_transform(k, p, length), modules="mpmath")
     with mpmath.workdps(200):
-        expected = mpmath.matrix(single(mpmath.mpf(kappa), mpmath.mpf(phi),
-                                        2 * mpmath.mpf(RobotParams().length)).tolist())
+        expected = mpmath.matrix(
+            single(
+                mpmath.mpf(kappa), mpmath.mpf(phi), 2 * mpmath.mpf(RobotParams().length)
+            ).tolist()
+        )
     with mpmath.workdps(40):
         assert _mp_rel(res["tip_pose"], expected) < mpmath.mpf(10) ** -35
 
@@ -140,8 +155,9 @@ def test_one_module_at_zero_curvature_analytic(ref_models, location, factor):
     res = evaluate(ref_models[(1, location)], [0.0, phi], dps=45)
     with mpmath.workdps(45):
         l_, m = mpmath.mpf(rp.length), mpmath.mpf(rp.mass)
-        expected_m = mpmath.diag([m * l_**4 / factor + mpmath.mpf(rp.J_psi) * l_**2,
-                                  mpmath.mpf(rp.J_phi)])
+        expected_m = mpmath.diag(
+            [m * l_**4 / factor + mpmath.mpf(rp.J_psi) * l_**2, mpmath.mpf(rp.J_phi)]
+        )
         expected_n = mpmath.matrix([0, mpmath.mpf(rp.k_phi) * mpmath.mpf(phi)])
         assert _mp_rel(res["M"], expected_m) < mpmath.mpf(10) ** -40
         assert _mp_rel(res["N"], expected_n) < mpmath.mpf(10) ** -40
@@ -168,16 +184,25 @@ def test_mass_matrix_spd_and_skew_symmetry(ref_models, key):
 def test_coriolis_matches_euler_lagrange(ref_models, key):
     """C qd = d/dt(dT/dqd) - M qdd - dT/dq = Mdot qd - dT/dq (direct Euler-Lagrange)."""
     model = ref_models[key]
-    dtdq = sp.lambdify([list(model.q), list(model.qd), list(model.params)],
-                       [model.T.diff(x) for x in model.q], modules="mpmath", cse=True)
+    dtdq = sp.lambdify(
+        [list(model.q), list(model.qd), list(model.params)],
+        [model.T.diff(x) for x in model.q],
+        modules="mpmath",
+        cse=True,
+    )
     rng = np.random.default_rng(5)
     pvec = RobotParams(n_modules=key[0], mass_location=key[1]).to_vector()
     for _ in range(4):
         q, qd, _ = _random_state(rng, key[0], (0.3, 8.0))
         res = evaluate(model, q, qd, dps=40)
         with mpmath.workdps(80):
-            grad = mpmath.matrix(dtdq([mpmath.mpf(v) for v in q], [mpmath.mpf(v) for v in qd],
-                                      [mpmath.mpf(v) for v in pvec]))
+            grad = mpmath.matrix(
+                dtdq(
+                    [mpmath.mpf(v) for v in q],
+                    [mpmath.mpf(v) for v in qd],
+                    [mpmath.mpf(v) for v in pvec],
+                )
+            )
             qdm = mpmath.matrix([mpmath.mpf(v) for v in qd])
             lhs = res["C"] * qdm
             rhs = res["Mdot"] * qdm - grad
@@ -194,8 +219,8 @@ def test_forward_dynamics_power_balance(ref_models):
     with mpmath.workdps(40):
         qdm = mpmath.matrix([mpmath.mpf(v) for v in qd])
         taum = mpmath.matrix([mpmath.mpf(v) for v in tau])
-        dtheta_l2 = [rp.length**2 * rp.damping_psi, rp.damping_phi] * 2
-        damp = mpmath.diag([mpmath.mpf(v) for v in dtheta_l2])
+        l_ = mpmath.mpf(rp.length)
+        damp = mpmath.diag([l_**2 * mpmath.mpf(rp.damping_psi), mpmath.mpf(rp.damping_phi)] * 2)
         # dE/dt = qd^T M qdd + 0.5 qd^T Mdot qd + N^T qd
         de = (qdm.T * res["M"] * res["qdd"])[0] + (qdm.T * res["Mdot"] * qdm)[0] / 2
         de += (res["N"].T * qdm)[0]
@@ -229,6 +254,51 @@ def test_precision_at_zero_curvature(ref_models):
             assert _mp_rel(a[key], b[key]) < mpmath.mpf(10) ** -50, key
             assert _mp_rel(a[key], c[key]) < mpmath.mpf(10) ** -50, key
             assert _mp_rel(a[key], d[key]) < mpmath.mpf(10) ** -50, key
+
+
+@pytest.mark.parametrize("location", ["tip", "arc_com"])
+def test_simplified_one_module_matches_raw(ref_models, location, tmp_path):
+    """The simplified n = 1 expressions (docs/model_latex.md) equal the raw derivation."""
+    simple = simplified_one_module(location)
+    model = simple["model"]
+    rp = RobotParams(n_modules=1, mass_location=location)
+    subs = dict(zip(model.params, rp.to_vector().tolist(), strict=True))
+    kappa, phi = 2.7, -0.4
+    subs.update({model.q[0]: kappa, model.q[1]: phi, THETA: kappa * rp.length})
+    raw = to_float(evaluate(model, [kappa, phi], params=rp, dps=30))
+    zero = to_float(evaluate(model, [0.0, phi], params=rp, dps=30))
+    for key, want in (("M", raw["M"]), ("N", raw["N"]), ("M0", zero["M"]), ("N0", zero["N"])):
+        got = np.array(simple[key].evalf(30, subs=subs).tolist(), dtype=float)
+        assert _rel(got.reshape(np.shape(want)), want) < 1e-14, key
+    path = write_latex(tmp_path / "latex.md")
+    text = path.read_text()
+    assert text.count("$$") == 12 and "J_{\\psi}" in text
+
+
+@pytest.mark.parametrize("kappa", [1e-3, 0.7, -6.0])
+def test_directional_derivatives_match_sympy(ref_models, kappa):
+    """The finite-difference derivatives of order 1-3 against exact SymPy derivatives (n = 1)."""
+    model = ref_models[(1, "tip")]
+    direction = [5.0, 0.7]
+    exprs = []
+    for f in (model.tip_pose, model.M, model.N):
+        for _order in range(3):
+            f = sum(
+                (f.diff(x) * sp.Rational(d) for x, d in zip(model.q, direction, strict=True)),
+                sp.zeros(*f.shape),
+            )
+            exprs.append(f)
+    fn = sp.lambdify([list(model.q), list(model.params)], exprs, modules="mpmath", cse=True)
+    got = directional_derivatives(model, [kappa, 0.4], direction, names=("tip_pose", "M", "N"))
+    pvec = RobotParams(n_modules=1).to_vector()
+    with mpmath.workdps(300):  # the closed form at kappa = 1e-3 cancels about 30 digits
+        exact = fn([mpmath.mpf(kappa), mpmath.mpf(0.4)], [mpmath.mpf(v) for v in pvec])
+        exact = [mpmath.matrix(e.tolist()) for e in exact]
+        for i, name in enumerate(("tip_pose", "M", "N")):
+            for order in range(3):
+                ref = exact[3 * i + order]
+                err = mpmath.mnorm(got[name][order] - ref, "F")
+                assert err < mpmath.mpf(10) ** -30 * (mpmath.mnorm(ref, "F") + 1e-3), (name, order)
 
 
 # ============================================================================ against CasADi

@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym dynamics functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 8663cdbc5c641b51, CasADi 3.8.2.
+ * Source hash 4b029d36edc6061f, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -48,6 +48,7 @@ extern "C" {
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
 #define casadi_f6 CASADI_PREFIX(f6)
+#define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_s2 CASADI_PREFIX(s2)
@@ -4429,8 +4430,130 @@ CASADI_SYMBOL_EXPORT int msrm_dynamics_potential_forces_work_bytes(casadi_int *s
   return 0;
 }
 
-/* msrm_dynamics_bias_forces:(q[4],qd[4],params[19])->(h[4]) */
+/* msrm_dynamics_damping_forces:(q[4],qd[4],params[19])->(D[4]) */
 static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3;
+  a0=arg[2]? arg[2][1] : 0;
+  a1=arg[1]? arg[1][0] : 0;
+  a1=(a0*a1);
+  a1=(2.f*a1);
+  a2=5.0000000000000000e-01f;
+  a3=arg[2]? arg[2][7] : 0;
+  a3=(a2*a3);
+  a1=(a1*a3);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[1]? arg[1][1] : 0;
+  a0=(2.f*a0);
+  a1=arg[2]? arg[2][8] : 0;
+  a1=(a2*a1);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][1]=a0;
+  a0=arg[2]? arg[2][10] : 0;
+  a1=arg[1]? arg[1][2] : 0;
+  a1=(a0*a1);
+  a1=(2.f*a1);
+  a3=arg[2]? arg[2][16] : 0;
+  a3=(a2*a3);
+  a1=(a1*a3);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][2]=a0;
+  a0=arg[1]? arg[1][3] : 0;
+  a0=(2.f*a0);
+  a1=arg[2]? arg[2][17] : 0;
+  a2=(a2*a1);
+  a0=(a0*a2);
+  if (res[0]!=0) res[0][3]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_dynamics_damping_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int msrm_dynamics_damping_forces_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_dynamics_damping_forces_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_dynamics_damping_forces_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void msrm_dynamics_damping_forces_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_dynamics_damping_forces_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_dynamics_damping_forces_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real msrm_dynamics_damping_forces_default_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_dynamics_damping_forces_name_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "params";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_dynamics_damping_forces_name_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "D";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_dynamics_damping_forces_sparsity_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_dynamics_damping_forces_sparsity_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int msrm_dynamics_damping_forces_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_dynamics_damping_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* msrm_dynamics_bias_forces:(q[4],qd[4],params[19])->(h[4]) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -6103,7 +6226,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 CASADI_SYMBOL_EXPORT int msrm_dynamics_bias_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f6(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int msrm_dynamics_bias_forces_checkout(void) {
@@ -6186,7 +6309,7 @@ CASADI_SYMBOL_EXPORT int msrm_dynamics_bias_forces_work_bytes(casadi_int *sz_arg
 }
 
 /* msrm_dynamics_forward_dynamics:(q[4],qd[4],tau[4],params[19])->(qdd[4]) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -8212,7 +8335,7 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
 
 CASADI_SYMBOL_EXPORT int msrm_dynamics_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f7(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int msrm_dynamics_forward_dynamics_checkout(void) {

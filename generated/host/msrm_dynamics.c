@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym dynamics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 8663cdbc5c641b51, CasADi 3.8.2.
+ * Source hash 4b029d36edc6061f, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -56,6 +56,9 @@ extern "C" {
 #define casadi_f19 CASADI_PREFIX(f19)
 #define casadi_f2 CASADI_PREFIX(f2)
 #define casadi_f20 CASADI_PREFIX(f20)
+#define casadi_f21 CASADI_PREFIX(f21)
+#define casadi_f22 CASADI_PREFIX(f22)
+#define casadi_f23 CASADI_PREFIX(f23)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
@@ -5080,8 +5083,256 @@ CASADI_SYMBOL_EXPORT int msrm_dynamics_potential_forces_batch_work_bytes(casadi_
   return 0;
 }
 
-/* msrm_dynamics_bias_forces:(q[4],qd[4],params[19])->(h[4]) */
+/* msrm_dynamics_damping_forces:(q[4],qd[4],params[19])->(D[4]) */
 static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a0, a1, a2, a3;
+  a0=arg[2]? arg[2][1] : 0;
+  a1=arg[1]? arg[1][0] : 0;
+  a1=(a0*a1);
+  a1=(2.*a1);
+  a2=5.0000000000000000e-01;
+  a3=arg[2]? arg[2][7] : 0;
+  a3=(a2*a3);
+  a1=(a1*a3);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[1]? arg[1][1] : 0;
+  a0=(2.*a0);
+  a1=arg[2]? arg[2][8] : 0;
+  a1=(a2*a1);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][1]=a0;
+  a0=arg[2]? arg[2][10] : 0;
+  a1=arg[1]? arg[1][2] : 0;
+  a1=(a0*a1);
+  a1=(2.*a1);
+  a3=arg[2]? arg[2][16] : 0;
+  a3=(a2*a3);
+  a1=(a1*a3);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][2]=a0;
+  a0=arg[1]? arg[1][3] : 0;
+  a0=(2.*a0);
+  a1=arg[2]? arg[2][17] : 0;
+  a2=(a2*a1);
+  a0=(a0*a2);
+  if (res[0]!=0) res[0][3]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_dynamics_damping_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f15(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int msrm_dynamics_damping_forces_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_dynamics_damping_forces_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_dynamics_damping_forces_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void msrm_dynamics_damping_forces_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_dynamics_damping_forces_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_dynamics_damping_forces_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real msrm_dynamics_damping_forces_default_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_dynamics_damping_forces_name_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "params";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_dynamics_damping_forces_name_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "D";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_dynamics_damping_forces_sparsity_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_dynamics_damping_forces_sparsity_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int msrm_dynamics_damping_forces_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_dynamics_damping_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* map64_msrm_dynamics_damping_forces:(q[4x64],qd[4x64],params[19x64])->(D[4x64]) */
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_int i;
+  casadi_real* *res1;
+  const casadi_real* *arg1;
+  arg1 = arg+3;
+  for (i=0; i<3; ++i) arg1[i]=arg[i];
+  res1 = res+1;
+  for (i=0; i<1; ++i) res1[i]=res[i];
+  for (i=0; i<64; ++i) {
+    if (casadi_f15(arg1, res1, iw, w, 0)) return 1;
+    if (arg1[0]) arg1[0]+=4;
+    if (arg1[1]) arg1[1]+=4;
+    if (arg1[2]) arg1[2]+=19;
+    if (res1[0]) res1[0]+=4;
+  }
+  return 0;
+}
+
+/* msrm_dynamics_damping_forces_batch:(q[4x64],qd[4x64],params[19x64])->(D[4x64]) */
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real **res1=res+1, *w3=w+4;
+  const casadi_real **arg1=arg+3, *wr0, *wr1, *wr2;
+  /* #0: @0 = input[0][0] */
+  wr0 = arg[0] ? arg[0] : casadi_zeros;
+  /* #1: @1 = input[1][0] */
+  wr1 = arg[1] ? arg[1] : casadi_zeros;
+  /* #2: @2 = input[2][0] */
+  wr2 = arg[2] ? arg[2] : casadi_zeros;
+  /* #3: @3 = map64_msrm_dynamics_damping_forces(@0, @1, @2) */
+  arg1[0]=wr0;
+  arg1[1]=wr1;
+  arg1[2]=wr2;
+  res1[0]=w3;
+  if (casadi_f17(arg1, res1, iw, w, 0)) return 1;
+  /* #4: output[0][0] = @3 */
+  casadi_copy(w3, 256, res[0]);
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_dynamics_damping_forces_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f16(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int msrm_dynamics_damping_forces_batch_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_dynamics_damping_forces_batch_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_dynamics_damping_forces_batch_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void msrm_dynamics_damping_forces_batch_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_dynamics_damping_forces_batch_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_dynamics_damping_forces_batch_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real msrm_dynamics_damping_forces_batch_default_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_dynamics_damping_forces_batch_name_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "q";
+    case 1: return "qd";
+    case 2: return "params";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_dynamics_damping_forces_batch_name_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "D";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_dynamics_damping_forces_batch_sparsity_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s3;
+    case 2: return casadi_s4;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_dynamics_damping_forces_batch_sparsity_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s3;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int msrm_dynamics_damping_forces_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 9;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 260;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_dynamics_damping_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 260*sizeof(casadi_real);
+  return 0;
+}
+
+/* msrm_dynamics_bias_forces:(q[4],qd[4],params[19])->(h[4]) */
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -6754,7 +7005,7 @@ static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 CASADI_SYMBOL_EXPORT int msrm_dynamics_bias_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f15(arg, res, iw, w, mem);
+  return casadi_f18(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int msrm_dynamics_bias_forces_checkout(void) {
@@ -6837,7 +7088,7 @@ CASADI_SYMBOL_EXPORT int msrm_dynamics_bias_forces_work_bytes(casadi_int *sz_arg
 }
 
 /* map64_msrm_dynamics_bias_forces:(q[4x64],qd[4x64],params[19x64])->(h[4x64]) */
-static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_int i;
   casadi_real* *res1;
@@ -6847,7 +7098,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1 = res+1;
   for (i=0; i<1; ++i) res1[i]=res[i];
   for (i=0; i<64; ++i) {
-    if (casadi_f15(arg1, res1, iw, w, 0)) return 1;
+    if (casadi_f18(arg1, res1, iw, w, 0)) return 1;
     if (arg1[0]) arg1[0]+=4;
     if (arg1[1]) arg1[1]+=4;
     if (arg1[2]) arg1[2]+=19;
@@ -6857,7 +7108,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* msrm_dynamics_bias_forces_batch:(q[4x64],qd[4x64],params[19x64])->(h[4x64]) */
-static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real **res1=res+1, *w3=w+190;
   const casadi_real **arg1=arg+3, *wr0, *wr1, *wr2;
@@ -6872,7 +7123,7 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[1]=wr1;
   arg1[2]=wr2;
   res1[0]=w3;
-  if (casadi_f17(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f20(arg1, res1, iw, w, 0)) return 1;
   /* #4: output[0][0] = @3 */
   casadi_copy(w3, 256, res[0]);
   return 0;
@@ -6880,7 +7131,7 @@ static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 CASADI_SYMBOL_EXPORT int msrm_dynamics_bias_forces_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f16(arg, res, iw, w, mem);
+  return casadi_f19(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int msrm_dynamics_bias_forces_batch_checkout(void) {
@@ -6963,7 +7214,7 @@ CASADI_SYMBOL_EXPORT int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *
 }
 
 /* msrm_dynamics_forward_dynamics:(q[4],qd[4],tau[4],params[19])->(qdd[4]) */
-static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
   casadi_real a012, a013, a014, a015, a016, a017, a018, a019, a020, a021, a022, a023;
@@ -8989,7 +9240,7 @@ static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 CASADI_SYMBOL_EXPORT int msrm_dynamics_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f18(arg, res, iw, w, mem);
+  return casadi_f21(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int msrm_dynamics_forward_dynamics_checkout(void) {
@@ -9074,7 +9325,7 @@ CASADI_SYMBOL_EXPORT int msrm_dynamics_forward_dynamics_work_bytes(casadi_int *s
 }
 
 /* map64_msrm_dynamics_forward_dynamics:(q[4x64],qd[4x64],tau[4x64],params[19x64])->(qdd[4x64]) */
-static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_int i;
   casadi_real* *res1;
@@ -9084,7 +9335,7 @@ static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw
   res1 = res+1;
   for (i=0; i<1; ++i) res1[i]=res[i];
   for (i=0; i<64; ++i) {
-    if (casadi_f18(arg1, res1, iw, w, 0)) return 1;
+    if (casadi_f21(arg1, res1, iw, w, 0)) return 1;
     if (arg1[0]) arg1[0]+=4;
     if (arg1[1]) arg1[1]+=4;
     if (arg1[2]) arg1[2]+=4;
@@ -9095,7 +9346,7 @@ static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 /* msrm_dynamics_forward_dynamics_batch:(q[4x64],qd[4x64],tau[4x64],params[19x64])->(qdd[4x64]) */
-static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real **res1=res+1, *w4=w+243;
   const casadi_real **arg1=arg+4, *wr0, *wr1, *wr2, *wr3;
@@ -9113,7 +9364,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
   arg1[2]=wr2;
   arg1[3]=wr3;
   res1[0]=w4;
-  if (casadi_f20(arg1, res1, iw, w, 0)) return 1;
+  if (casadi_f23(arg1, res1, iw, w, 0)) return 1;
   /* #5: output[0][0] = @4 */
   casadi_copy(w4, 256, res[0]);
   return 0;
@@ -9121,7 +9372,7 @@ static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw
 
 CASADI_SYMBOL_EXPORT int msrm_dynamics_forward_dynamics_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  return casadi_f19(arg, res, iw, w, mem);
+  return casadi_f22(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int msrm_dynamics_forward_dynamics_batch_checkout(void) {

@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym dynamics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 8663cdbc5c641b51, CasADi 3.8.2.
+ * Source hash 4b029d36edc6061f, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -338,6 +338,69 @@ int msrm_dynamics_potential_forces_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_potential_forces_batch_SZ_RES 3
 #define msrm_dynamics_potential_forces_batch_SZ_IW 0
 #define msrm_dynamics_potential_forces_batch_SZ_W 340
+/* ------------------------------------------------------------------------------
+ * msrm_dynamics_damping_forces
+ *
+ * Viscous damping forces d(Rayleigh)/d qd (paper: Sec. 2.2 (damping is an option; 0 in the paper)).
+ *
+ * Inputs:
+ *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
+ *   arg[1] qd         4x1     [1/m/s, rad/s] configuration velocity
+ *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
+ * Outputs:
+ *   res[0] D          4x1     [N m (generalized)] damping forces
+ * Operations: 31. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 4.
+ * msrm_dynamics_damping_forces_batch evaluates 64 items: every input and output is the
+ *   horizontal concatenation of 64 items (column-major).
+ * ------------------------------------------------------------------------------ */
+int msrm_dynamics_damping_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int msrm_dynamics_damping_forces_checkout(void);
+void msrm_dynamics_damping_forces_release(int mem);
+void msrm_dynamics_damping_forces_incref(void);
+void msrm_dynamics_damping_forces_decref(void);
+casadi_int msrm_dynamics_damping_forces_n_in(void);
+casadi_int msrm_dynamics_damping_forces_n_out(void);
+casadi_real msrm_dynamics_damping_forces_default_in(casadi_int i);
+const char* msrm_dynamics_damping_forces_name_in(casadi_int i);
+const char* msrm_dynamics_damping_forces_name_out(casadi_int i);
+const casadi_int* msrm_dynamics_damping_forces_sparsity_in(casadi_int i);
+const casadi_int* msrm_dynamics_damping_forces_sparsity_out(casadi_int i);
+int msrm_dynamics_damping_forces_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int msrm_dynamics_damping_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define msrm_dynamics_damping_forces_SZ_ARG 3
+#define msrm_dynamics_damping_forces_SZ_RES 1
+#define msrm_dynamics_damping_forces_SZ_IW 0
+#define msrm_dynamics_damping_forces_SZ_W 0
+#define MSRM_DYNAMICS_DAMPING_FORCES_SZ_ARG msrm_dynamics_damping_forces_SZ_ARG
+#define MSRM_DYNAMICS_DAMPING_FORCES_SZ_RES msrm_dynamics_damping_forces_SZ_RES
+#define MSRM_DYNAMICS_DAMPING_FORCES_SZ_IW msrm_dynamics_damping_forces_SZ_IW
+#define MSRM_DYNAMICS_DAMPING_FORCES_SZ_W msrm_dynamics_damping_forces_SZ_W
+#define MSRM_DYNAMICS_DAMPING_FORCES_IN_Q 0
+#define MSRM_DYNAMICS_DAMPING_FORCES_IN_Q_SIZE 4
+#define MSRM_DYNAMICS_DAMPING_FORCES_IN_QD 1
+#define MSRM_DYNAMICS_DAMPING_FORCES_IN_QD_SIZE 4
+#define MSRM_DYNAMICS_DAMPING_FORCES_IN_PARAMS 2
+#define MSRM_DYNAMICS_DAMPING_FORCES_IN_PARAMS_SIZE 19
+#define MSRM_DYNAMICS_DAMPING_FORCES_OUT_D 0
+#define MSRM_DYNAMICS_DAMPING_FORCES_OUT_D_SIZE 4
+int msrm_dynamics_damping_forces_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int msrm_dynamics_damping_forces_batch_checkout(void);
+void msrm_dynamics_damping_forces_batch_release(int mem);
+void msrm_dynamics_damping_forces_batch_incref(void);
+void msrm_dynamics_damping_forces_batch_decref(void);
+casadi_int msrm_dynamics_damping_forces_batch_n_in(void);
+casadi_int msrm_dynamics_damping_forces_batch_n_out(void);
+casadi_real msrm_dynamics_damping_forces_batch_default_in(casadi_int i);
+const char* msrm_dynamics_damping_forces_batch_name_in(casadi_int i);
+const char* msrm_dynamics_damping_forces_batch_name_out(casadi_int i);
+const casadi_int* msrm_dynamics_damping_forces_batch_sparsity_in(casadi_int i);
+const casadi_int* msrm_dynamics_damping_forces_batch_sparsity_out(casadi_int i);
+int msrm_dynamics_damping_forces_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int msrm_dynamics_damping_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define msrm_dynamics_damping_forces_batch_SZ_ARG 9
+#define msrm_dynamics_damping_forces_batch_SZ_RES 3
+#define msrm_dynamics_damping_forces_batch_SZ_IW 0
+#define msrm_dynamics_damping_forces_batch_SZ_W 260
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_bias_forces
  *

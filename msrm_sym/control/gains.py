@@ -115,6 +115,12 @@ def gains_vector(gains: Gains | None = None, options: ControlOptions | None = No
     """The run-time ``gains`` input of the controller step, shape (16,) (module doc)."""
     g = Gains() if gains is None else gains
     o = ControlOptions() if options is None else options
+    if g.K_I * o.period >= 2.0:
+        raise ValueError(
+            f"K_I * period = {g.K_I * o.period:g} must be < 2: the explicit observer update "
+            f"r_(k+1) = (1 - K_I dt) r_k + ... is unstable otherwise (K_I = {g.K_I}, "
+            f"period = {o.period})"
+        )
     values = [
         CONTROLLERS.index(o.controller), g.K_P, g.K_D, g.eps, g.nu, g.gamma, g.lam, g.delta,
         g.eta, g.K_I, g.rho, o.period,

@@ -1,189 +1,593 @@
-"""Variable impedance profiles M_d(t), C_d(t), K_d(t) (scalars times identity; Table 2).
+"""Variable impedance profiles M_d(t), C_d(t), K_d(t) of the outer impedance loop (Eq. 27).
 
-One parametric family covers the paper's profiles and constant ones, so the generated
-controller step takes the profile as a run-time vector (``PROFILE_PARAMETER_NAMES``):
+The impedance model (paper Eq. 27, configuration space, DESIGN §4)::
+
+    M_d(t) (qdd_r - qdd_0) + C_d(t) (qd_r - qd_0) + K_d(t) (q_r - q_0) = tau_hat_e
+
+uses scalar profiles times the identity, ``M_d(t) = M(t) I`` and so on. The profiles are used
+in two places:
+
+* the generated controller step (CasADi SX -> C), which takes the profile as a *run-time*
+  parameter vector, so every profile that the firmware can run is one member of the
+  parametric family below (:data:`PROFILE_PARAMETER_NAMES`, :func:`profile_expressions`);
+* the Theorem 2 checker (:mod:`msrm_sym.analysis.impedance_check`), which needs M, C, K as
+  CasADi expressions of t (and, for ``C = Mdot + alpha M``, of alpha) to differentiate them.
+
+Parametric family (time t in s, angular frequencies in rad/s)::
 
     M(t) = m0 + m1 sin(wm t)
     K(t) = k0 + k1 sin(wk t)
-    C(t) = c0 + c1 sin(wc t) + beta (Mdot(t) + alpha M(t))      beta in {0, 1}
+    C(t) = c0 + c1 sin(wc t) + beta (Mdot(t) + alpha M(t))        beta in {0, 1}
 
-Table 2 variable: m0 = 15, m1 = 10, wm = pi/5, beta = 1 (C = Mdot + alpha M), k0 = 30,
-k1 = 20, wk = pi/2; invariable: M = 15, C = 20, K = 30. alpha is not given (DESIGN §4: 1).
-``UserProfile`` takes any CasADi expressions of t; it has no parameter vector (its
-expressions are structure: a controller step with them needs its own code generation).
+Parameter vector layout (:data:`PROFILE_PARAMETER_NAMES`, length :data:`N_PARAMETERS` = 11)::
+
+    index  0    1    2    3    4    5    6     7      8    9    10
+    name   m0   m1   wm   c0   c1   wc   beta  alpha  k0   k1   wk
+
+Units: M in kg m^2 per unit q (the impedance acts on q = (kappa, phi), so its "mass" has the
+units of a torque per curvature acceleration; the paper gives bare numbers), C in N m s per
+unit q, K in N m per unit q, w* in rad/s, alpha in 1/s, beta dimensionless.
+
+``beta = 1`` (with c0 = c1 = 0) is Table 2's ``C = Mdot + alpha M``; ``beta = 0`` is an
+independent damping ``c0 + c1 sin(wc t)``. ``alpha`` (> 0) is the constant of Theorem 2 that
+Table 2 ties into C; the paper does not give it, the default is 1 (DESIGN §4). With
+``beta = 0`` it is only the profile's fall-back alpha for the stability check.
+
+Table 2 in this layout (:func:`table2_vector`):
+
+* ``table2-variable``:   ``[15, 10, pi/5, 0, 0, 0, 1, alpha, 30, 20, pi/2]``
+* ``table2-invariable``: ``[15, 0, 0, 20, 0, 0, 0, alpha, 30, 0, 0]``
+
+User-defined profiles (:class:`UserProfile`, arbitrary CasADi expressions of t) can be
+checked, but they are not members of the family, so they cannot be passed to the generated
+controller as a run-time parameter vector (their expressions are *structure*: a controller
+with them needs its own code generation); their
+:meth:`~ImpedanceProfile.parameter_vector` raises :class:`NotParametricError`.
 """
 
 from __future__ import annotations
 
-import dataclasses
+import abc
 import functools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from typing import Any, NamedTuple
 
 import casadi as ca
 import numpy as np
 
+#: Names of the entries of the profile parameter vector, in order (module docstring).
 PROFILE_PARAMETER_NAMES: tuple[str, ...] = (
     "m0", "m1", "wm", "c0", "c1", "wc", "beta", "alpha", "k0", "k1", "wk",
 )  # fmt: skip
+#: Alias of :data:`PROFILE_PARAMETER_NAMES`.
+PARAMETER_NAMES: tuple[str, ...] = PROFILE_PARAMETER_NAMES
+#: Length of the profile parameter vector.
+N_PARAMETERS: int = len(PROFILE_PARAMETER_NAMES)
+#: Units of the entries (M, C, K per unit of q; see the module docstring).
+PARAMETER_UNITS: dict[str, str] = {
+    "m0": "kg m^2", "m1": "kg m^2", "wm": "rad/s",
+    "c0": "N m s", "c1": "N m s", "wc": "rad/s",
+    "beta": "1", "alpha": "1/s",
+    "k0": "N m", "k1": "N m", "wk": "rad/s",
+}  # fmt: skip
+
+_INDEX = {name: i for i, name in enumerate(PROFILE_PARAMETER_NAMES)}
 
 
-def profile_expressions(t: ca.SX, p: ca.SX):
-    """(M, C, K, alpha) of the parametric family as SX of the symbol ``t`` and the parameter
-    vector ``p``; Mdot comes from CasADi AD in t."""
-    m = p[0] + p[1] * ca.sin(p[2] * t)
-    k = p[8] + p[9] * ca.sin(p[10] * t)
-    c = p[3] + p[4] * ca.sin(p[5] * t) + p[6] * (ca.jacobian(m, t) + p[7] * m)
-    return m, c, k, p[7]
+class NotParametricError(TypeError):
+    """A profile outside the parametric family was asked for a run-time parameter vector."""
+
+
+class ProfileTerms(NamedTuple):
+    """Scalar profile terms at one time t (each multiplies the identity in Eq. 27).
+
+    M [kg m^2], Mdot = dM/dt, Mddot = d^2M/dt^2, C [N m s], Cdot = dC/dt, K [N m],
+    Kdot = dK/dt; all per unit of q, time derivatives per second.
+    """
+
+    M: Any
+    Mdot: Any
+    Mddot: Any
+    C: Any
+    Cdot: Any
+    K: Any
+    Kdot: Any
+
+
+def time_derivative(expr: ca.SX, t: ca.SX) -> ca.SX:
+    """Element-wise ``d(expr)/dt`` by CasADi AD (``t`` a pure SX symbol), shape of ``expr``."""
+    return ca.reshape(ca.jacobian(ca.vec(expr), t), expr.shape[0], expr.shape[1])
 
 
 @functools.lru_cache(maxsize=1)
-def _numeric_family() -> ca.Function:
-    t, p = ca.SX.sym("t"), ca.SX.sym("p", len(PROFILE_PARAMETER_NAMES))
-    m, c, k, _ = profile_expressions(t, p)
-    return ca.Function("profile", [t, p], [m, c, k])
+def profile_function() -> ca.Function:
+    """The parametric family as one CasADi Function.
+
+    ``impedance_profile(t [s], p (N_PARAMETERS,)) -> (M, Mdot, Mddot, C, Cdot, K, Kdot)``,
+    all scalars. Derivatives are CasADi AD in t (never by hand), so ``C = Mdot + alpha M``
+    stays consistent with whatever M is.
+    """
+    t = ca.SX.sym("t")
+    p = ca.SX.sym("p", N_PARAMETERS)
+    v = {name: p[i] for name, i in _INDEX.items()}
+    mass = v["m0"] + v["m1"] * ca.sin(v["wm"] * t)
+    mass_dot = time_derivative(mass, t)
+    mass_ddot = time_derivative(mass_dot, t)
+    damping = v["c0"] + v["c1"] * ca.sin(v["wc"] * t) + v["beta"] * (mass_dot + v["alpha"] * mass)
+    stiffness = v["k0"] + v["k1"] * ca.sin(v["wk"] * t)
+    outputs = [mass, mass_dot, mass_ddot, damping, time_derivative(damping, t), stiffness,
+               time_derivative(stiffness, t)]  # fmt: skip
+    return ca.Function(
+        "impedance_profile", [t, p], outputs, ["t", "p"], list(ProfileTerms._fields)
+    )
 
 
-class ImpedanceProfile:
-    """Scalar profiles of time; ``mass``, ``damping``, ``stiffness`` accept SX or floats."""
+def _as_parameter_argument(p: Any) -> Any:
+    if not isinstance(p, (ca.SX, ca.MX, ca.DM)):
+        p = ca.DM(np.asarray(p, dtype=float).reshape(-1))
+    if p.numel() != N_PARAMETERS or p.shape[1] != 1:
+        raise ValueError(
+            f"profile parameter vector must be a column of {N_PARAMETERS} entries "
+            f"{PROFILE_PARAMETER_NAMES}, got shape {tuple(p.shape)}"
+        )
+    return p
+
+
+def profile_terms(t: Any, p: Any) -> ProfileTerms:
+    """All terms ``(M, Mdot, Mddot, C, Cdot, K, Kdot)`` of the parametric family.
+
+    t: time [s], SX/MX (symbol or expression) or a number; p: parameter vector (N_PARAMETERS,)
+    in the order of :data:`PROFILE_PARAMETER_NAMES`, SX/MX symbol (run-time input of generated
+    code) or numbers. Returns scalars of the argument type; derivatives are exact time
+    derivatives evaluated at t, also when t is an expression.
+    """
+    return ProfileTerms(*profile_function()(t, _as_parameter_argument(p)))
+
+
+def profile_expressions(t: Any, p: Any) -> tuple[Any, Any, Any, Any]:
+    """``(M, C, K, alpha)`` of the parametric family for the parameter vector ``p``.
+
+    This is the controller step's entry point (Eq. 27 needs M, C, K; alpha enters the logged
+    Lyapunov function). t: time [s] (SX symbol or expression, or a number); p: (N_PARAMETERS,)
+    SX/MX symbol or numbers. M, C, K are scalars multiplying the identity; C contains Mdot by
+    CasADi AD. When t is a pure SX symbol the caller may differentiate the results in t
+    again (``impedance.profile_values``); :func:`profile_terms` gives Mdot, Mddot, Cdot, Kdot
+    directly.
+    """
+    p = _as_parameter_argument(p)
+    terms = ProfileTerms(*profile_function()(t, p))
+    return terms.M, terms.C, terms.K, p[_INDEX["alpha"]]
+
+
+def _to_numeric(value: Any) -> float | np.ndarray:
+    arr = np.asarray(ca.DM(value).full(), dtype=float)
+    return float(arr[0, 0]) if arr.size == 1 else arr
+
+
+class ImpedanceProfile(abc.ABC):
+    """Base class of impedance profiles ``M_d(t), C_d(t), K_d(t)`` (Eq. 27).
+
+    Subclasses implement :meth:`expressions`. :meth:`mass`, :meth:`damping`,
+    :meth:`stiffness` accept a CasADi SX/MX time (and return expressions), a float (return a
+    float, or an (n, n) array for a matrix profile) or a 1-D array of N times (return (N,),
+    or (N, n, n)).
+
+    Attributes
+    ----------
+    name: short identifier (the registry name for registry profiles).
+    alpha: the profile's own alpha [1/s] (> 0). It defines C when
+        :attr:`damping_follows_alpha` (``C = Mdot + alpha M``); otherwise it is only the
+        fall-back alpha of the Theorem 2 check.
+    """
 
     name: str = "profile"
-
-    def mass(self, t):
-        raise NotImplementedError
-
-    def damping(self, t):
-        raise NotImplementedError
-
-    def stiffness(self, t):
-        raise NotImplementedError
+    alpha: float = 1.0
 
     @property
-    def alpha(self) -> float | None:
-        """alpha of C = Mdot + alpha M when the damping is defined that way, else None."""
-        return None
+    @abc.abstractmethod
+    def damping_follows_alpha(self) -> bool:
+        """Whether C depends on alpha (``C = ... + Mdot + alpha M``)."""
+
+    @abc.abstractmethod
+    def expressions(self, t: ca.SX, alpha: Any = None) -> tuple[ca.SX, ca.SX, ca.SX]:
+        """``(M, C, K)`` as SX expressions of the pure SX symbol ``t``: scalars (times
+        identity) or square matrices of one size. ``alpha`` (float or SX; None: the profile's
+        own) enters C only when :attr:`damping_follows_alpha`."""
+
+    @abc.abstractmethod
+    def with_alpha(self, alpha: float) -> ImpedanceProfile:
+        """A copy with the profile's own alpha replaced (C changes if it follows alpha)."""
+
+    @property
+    def is_parametric(self) -> bool:
+        """Whether the profile belongs to the run-time parametric family."""
+        return False
 
     def parameter_vector(self) -> np.ndarray:
-        raise ValueError(
-            f"profile {self.name!r} is not in the parametric family: it has no run-time "
-            "parameter vector (generate a controller step for its expressions instead)"
+        """Run-time parameter vector (N_PARAMETERS,), layout :data:`PROFILE_PARAMETER_NAMES`.
+
+        Raises NotParametricError for profiles outside the family (user-defined profiles).
+        """
+        raise NotParametricError(
+            f"profile {self.name!r} ({type(self).__name__}) is not in the parametric family "
+            f"{PROFILE_PARAMETER_NAMES}: it has no run-time parameter vector for the generated "
+            "controller (use ParametricProfile, or generate a controller step for its "
+            "expressions)"
         )
 
+    def max_frequency(self) -> float | None:
+        """Largest angular frequency in the profile [rad/s], None when unknown (grid sizing)."""
+        return None
 
-@dataclasses.dataclass(frozen=True)
-class ParametricProfile(ImpedanceProfile):
-    """The parametric family of the module doc."""
+    def describe(self) -> str:
+        """One-line formula of the profile."""
+        return self.name
 
-    m0: float
-    m1: float = 0.0
-    wm: float = 0.0
-    c0: float = 0.0
-    c1: float = 0.0
-    wc: float = 0.0
-    beta: float = 0.0
-    alpha_value: float = 1.0
-    k0: float = 1.0
-    k1: float = 0.0
-    wk: float = 0.0
-    name: str = "parametric"
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready description: name, family, formula, alpha, parameters if parametric."""
+        out: dict[str, Any] = {
+            "name": self.name,
+            "family": "parametric" if self.is_parametric else "user",
+            "description": self.describe(),
+            "alpha": float(self.alpha),
+            "damping_follows_alpha": bool(self.damping_follows_alpha),
+        }
+        if self.is_parametric:
+            vec = self.parameter_vector()
+            out["parameters"] = {n: float(vec[i]) for n, i in _INDEX.items()}
+        return out
 
-    def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            if f.name != "name" and not math.isfinite(getattr(self, f.name)):
-                raise ValueError(f"profile parameter {f.name} must be finite")
-        if self.m0 - abs(self.m1) <= 0 or self.k0 - abs(self.k1) <= 0:
-            raise ValueError("M_d and K_d must stay positive: need m0 > |m1| and k0 > |k1|")
-        if self.beta not in (0.0, 1.0):
-            raise ValueError(f"beta must be 0 or 1, got {self.beta}")
-        if self.alpha_value <= 0:
-            raise ValueError(f"alpha must be > 0, got {self.alpha_value}")
+    # -- evaluation -------------------------------------------------------------------------
+    def _function(self) -> ca.Function:
+        """Cached Function ``t -> (M, C, K)`` with the profile's own alpha."""
+        fun = self.__dict__.get("_cached_function")
+        if fun is None:
+            t = ca.SX.sym("t")
+            try:
+                fun = ca.Function("profile", [t], list(self.expressions(t)))
+            except RuntimeError as exc:  # CasADi refuses free symbols other than t
+                raise ValueError(
+                    f"profile {self.name!r}: M, C, K must be expressions of t only ({exc})"
+                ) from exc
+            self.__dict__["_cached_function"] = fun
+        return fun
 
-    def _values(self, t):
+    def _evaluate(self, t: Any, index: int) -> Any:
+        fun = self._function()
         if isinstance(t, (ca.SX, ca.MX)):
-            return _numeric_family()(t, self.parameter_vector())
-        out = _numeric_family()(np.asarray(t, float).reshape(1, -1), self.parameter_vector())
-        return [np.asarray(v).reshape(np.shape(t)) for v in out]
+            return fun(t)[index]
+        if np.ndim(t) == 0:
+            return _to_numeric(fun(float(t))[index])
+        times = np.asarray(t, dtype=float).reshape(-1)
+        out = np.asarray(fun.map(times.size)(times.reshape(1, -1))[index].full())
+        n = out.shape[0]
+        if n == 1:
+            return out.reshape(-1)
+        # map stacks the (n, n) values side by side: (n, N*n) -> (N, n, n)
+        return out.reshape(n, times.size, n).transpose(1, 0, 2)
 
-    def mass(self, t):
-        return self._values(t)[0]
+    def mass(self, t: Any) -> Any:
+        """M_d(t), desired inertia."""
+        return self._evaluate(t, 0)
 
-    def damping(self, t):
-        return self._values(t)[1]
+    def damping(self, t: Any) -> Any:
+        """C_d(t), desired damping (with the profile's own alpha)."""
+        return self._evaluate(t, 1)
 
-    def stiffness(self, t):
-        return self._values(t)[2]
+    def stiffness(self, t: Any) -> Any:
+        """K_d(t), desired stiffness."""
+        return self._evaluate(t, 2)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r}: {self.describe()})"
+
+
+def _finite(name: str, value: Any) -> float:
+    try:
+        out = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"profile parameter {name} must be a number, got {value!r}") from exc
+    if not math.isfinite(out):
+        raise ValueError(f"profile parameter {name} must be finite, got {value!r}")
+    return out
+
+
+def _positive_alpha(alpha: Any) -> float:
+    out = _finite("alpha", alpha)
+    if out <= 0.0:
+        raise ValueError(f"alpha must be > 0 (Theorem 2), got {alpha!r}")
+    return out
+
+
+class ParametricProfile(ImpedanceProfile):
+    """A member of the run-time parametric family (module docstring).
+
+    Parameters by keyword (:data:`PROFILE_PARAMETER_NAMES`); missing ones are 0 except
+    ``alpha = 1``. Validation: all finite, ``beta`` in {0, 1}, ``alpha > 0``, and M, K
+    positive at all times (``m0 > |m1|``, ``k0 > |k1|``; the admittance filter divides by M).
+    Positivity of C is not structural; the checker reports it.
+    """
+
+    def __init__(self, name: str = "parametric", **params: float) -> None:
+        unknown = sorted(set(params) - set(PROFILE_PARAMETER_NAMES))
+        if unknown:
+            raise ValueError(
+                f"unknown profile parameter(s) {unknown}; valid: {list(PROFILE_PARAMETER_NAMES)}"
+            )
+        values = dict.fromkeys(PROFILE_PARAMETER_NAMES, 0.0)
+        values["alpha"] = 1.0
+        values.update({key: _finite(key, value) for key, value in params.items()})
+        values["alpha"] = _positive_alpha(values["alpha"])
+        if values["beta"] not in (0.0, 1.0):
+            raise ValueError(
+                f"beta must be 0 (independent C) or 1 (C = Mdot + alpha M), got {values['beta']}"
+            )
+        for base, amp, freq, what in (("m0", "m1", "wm", "M"), ("k0", "k1", "wk", "K")):
+            # sin(0 t) = 0: the amplitude only matters with a frequency
+            low = values[base] - (abs(values[amp]) if values[freq] != 0.0 else 0.0)
+            if low <= 0.0:
+                raise ValueError(
+                    f"{what}_d must stay positive: need {base} > |{amp}| "
+                    f"(got {base} = {values[base]:g}, {amp} = {values[amp]:g})"
+                )
+        self.name = str(name)
+        self._p = np.array([values[key] for key in PROFILE_PARAMETER_NAMES], dtype=float)
+        self.alpha = float(values["alpha"])
+
+    @classmethod
+    def from_vector(cls, p: Any, name: str = "parametric") -> ParametricProfile:
+        """Profile from a parameter vector of shape (N_PARAMETERS,)."""
+        arr = np.asarray(p, dtype=float).reshape(-1)
+        if arr.size != N_PARAMETERS:
+            raise ValueError(
+                f"profile parameter vector must have {N_PARAMETERS} entries, got {arr.size}"
+            )
+        return ParametricProfile(name=name, **dict(zip(PROFILE_PARAMETER_NAMES, arr, strict=True)))
 
     @property
-    def alpha(self):
-        return self.alpha_value if self.beta == 1.0 else None
+    def parameters(self) -> dict[str, float]:
+        """Parameters by name."""
+        return {name: float(self._p[i]) for name, i in _INDEX.items()}
+
+    def __getitem__(self, key: str) -> float:
+        return float(self._p[_INDEX[key]])
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            isinstance(other, ParametricProfile)
+            and self.name == other.name
+            and bool(np.array_equal(self._p, other._p))
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.name, tuple(self._p.tolist())))
+
+    @property
+    def is_parametric(self) -> bool:
+        return True
+
+    @property
+    def damping_follows_alpha(self) -> bool:
+        return self["beta"] != 0.0
 
     def parameter_vector(self) -> np.ndarray:
-        return np.array([self.m0, self.m1, self.wm, self.c0, self.c1, self.wc, self.beta,
-                         self.alpha_value, self.k0, self.k1, self.wk])
+        return self._p.copy()
 
-    def scaled_stiffness(self, amplitude: float = 1.0, frequency: float = 1.0):
-        """A copy with k1 and wk multiplied (used by repair_profile)."""
-        return dataclasses.replace(self, k1=self.k1 * amplitude, wk=self.wk * frequency,
-                                   name=f"{self.name} (repaired)")
+    def replace(self, name: str | None = None, **changes: float) -> ParametricProfile:
+        """A copy (plain :class:`ParametricProfile`) with some parameters changed."""
+        params = self.parameters
+        unknown = sorted(set(changes) - set(PROFILE_PARAMETER_NAMES))
+        if unknown:
+            raise ValueError(
+                f"unknown profile parameter(s) {unknown}; valid: {list(PROFILE_PARAMETER_NAMES)}"
+            )
+        params.update(changes)
+        return ParametricProfile(name=self.name if name is None else name, **params)
+
+    def with_alpha(self, alpha: float) -> ParametricProfile:
+        return self.replace(alpha=alpha)
+
+    def scaled_stiffness(
+        self, amplitude: float = 1.0, frequency: float = 1.0, name: str | None = None
+    ) -> ParametricProfile:
+        """A copy with ``k1`` multiplied by ``amplitude`` and ``wk`` by ``frequency``."""
+        return self.replace(
+            name=f"{self.name}-repaired" if name is None else name,
+            k1=self["k1"] * amplitude,
+            wk=self["wk"] * frequency,
+        )
+
+    def max_frequency(self) -> float:
+        return float(max(abs(self["wm"]), abs(self["wc"]), abs(self["wk"])))
+
+    def expressions(self, t: ca.SX, alpha: Any = None) -> tuple[ca.SX, ca.SX, ca.SX]:
+        p = ca.SX(ca.DM(self._p))
+        if alpha is not None:
+            p[_INDEX["alpha"]] = alpha
+        terms = profile_terms(t, p)
+        return terms.M, terms.C, terms.K
+
+    def describe(self) -> str:
+        v = self.parameters
+
+        def wave(base: str, amp: str, freq: str) -> str:
+            out = f"{v[base]:.6g}"
+            if v[amp] != 0.0 and v[freq] != 0.0:
+                out += f" + {v[amp]:.6g} sin({v[freq]:.6g} t)"
+            return out
+
+        damping = ""
+        if v["c0"] != 0.0 or v["c1"] != 0.0 or v["beta"] == 0.0:
+            damping = wave("c0", "c1", "wc")
+        if v["beta"] != 0.0:
+            coupled = f"Mdot + {v['alpha']:.6g} M"
+            damping = f"{damping} + {coupled}" if damping else coupled
+        return f"M = {wave('m0', 'm1', 'wm')}, C = {damping}, K = {wave('k0', 'k1', 'wk')}"
 
 
-@dataclasses.dataclass(frozen=True)
+class Table2VariableProfile(ParametricProfile):
+    """Table 2, variable: ``M = 15 + 10 sin(pi t / 5)``, ``C = Mdot + alpha M``,
+    ``K = 30 + 20 sin(pi t / 2)``; alpha is not given by the paper (default 1, DESIGN §4)."""
+
+    def __init__(self, alpha: float = 1.0) -> None:
+        super().__init__(
+            name="table2-variable", m0=15.0, m1=10.0, wm=math.pi / 5.0, beta=1.0,
+            alpha=alpha, k0=30.0, k1=20.0, wk=math.pi / 2.0,
+        )  # fmt: skip
+
+
+class ConstantProfile(ParametricProfile):
+    """Constant impedance ``M = m``, ``C = c``, ``K = k`` (times identity).
+
+    ``alpha`` does not enter C; it is only the check's fall-back alpha.
+    """
+
+    def __init__(
+        self, m: float, c: float, k: float, alpha: float = 1.0, name: str = "constant"
+    ) -> None:
+        super().__init__(name=name, m0=m, c0=c, k0=k, alpha=alpha)
+
+
+class Table2InvariableProfile(ConstantProfile):
+    """Table 2, invariable: ``M = 15``, ``C = 20``, ``K = 30``."""
+
+    def __init__(self, alpha: float = 1.0) -> None:
+        super().__init__(m=15.0, c=20.0, k=30.0, alpha=alpha, name="table2-invariable")
+
+
+ProfileCallable = Callable[[ca.SX], Any]
+
+
 class UserProfile(ImpedanceProfile):
-    """Any CasADi expressions of t: ``mass(t)``, ``stiffness(t)`` and either ``damping(t)``
-    or ``alpha`` (then C = Mdot + alpha M)."""
+    """Profile from arbitrary CasADi expressions of time.
 
-    mass_fn: Callable
-    stiffness_fn: Callable
-    damping_fn: Callable | None = None
-    alpha_value: float | None = None
-    name: str = "user"
+    Parameters
+    ----------
+    mass, stiffness: ``f(t: SX) -> SX`` (or constants) for M_d(t) and K_d(t); scalars (times
+        identity) or square matrices of one size (Theorem 2 wants them symmetric positive
+        definite; the checker uses their symmetric part).
+    damping: ``f(t) -> SX`` for C_d(t); or None, together with ``alpha``, for
+        ``C = Mdot + alpha M`` (Mdot by CasADi AD).
+    alpha: > 0. With ``damping=None`` it defines C; with an explicit damping it is only the
+        check's fall-back alpha (default 1).
+    name: label.
 
-    def __post_init__(self) -> None:
-        if (self.damping_fn is None) == (self.alpha_value is None):
-            raise ValueError("UserProfile needs exactly one of damping_fn and alpha_value")
+    Not a member of the parametric family: :meth:`parameter_vector` raises
+    :class:`NotParametricError`, because the generated controller takes only the family's
+    run-time vector; arbitrary expressions are structure and need their own code generation.
+    """
 
-    def mass(self, t):
-        return self.mass_fn(t)
-
-    def stiffness(self, t):
-        return self.stiffness_fn(t)
-
-    def damping(self, t):
-        if self.damping_fn is not None:
-            return self.damping_fn(t)
-        ts = ca.SX.sym("t")
-        m_dot = ca.Function("mdot", [ts], [ca.jacobian(self.mass_fn(ts), ts)])(t)
-        return m_dot + self.alpha_value * self.mass_fn(t)
+    def __init__(
+        self,
+        mass: ProfileCallable | float,
+        stiffness: ProfileCallable | float,
+        damping: ProfileCallable | float | None = None,
+        alpha: float | None = None,
+        name: str = "user",
+    ) -> None:
+        if damping is None and alpha is None:
+            raise ValueError(
+                "UserProfile needs damping=C(t), or alpha for C = Mdot + alpha M"
+            )
+        self._mass = mass
+        self._stiffness = stiffness
+        self._damping = damping
+        self.alpha = 1.0 if alpha is None else _positive_alpha(alpha)
+        self.name = str(name)
+        self._function()  # validate shapes and free symbols now, not at first use
 
     @property
-    def alpha(self):
-        return self.alpha_value
+    def damping_follows_alpha(self) -> bool:
+        return self._damping is None
+
+    @staticmethod
+    def _call(fun: ProfileCallable | float, t: ca.SX, what: str) -> ca.SX:
+        value = fun(t) if callable(fun) else fun
+        try:
+            return ca.SX(value)
+        except (NotImplementedError, RuntimeError, TypeError) as exc:
+            raise ValueError(
+                f"user profile {what}(t) must give a CasADi SX expression, got {value!r}"
+            ) from exc
+
+    def expressions(self, t: ca.SX, alpha: Any = None) -> tuple[ca.SX, ca.SX, ca.SX]:
+        mass = self._call(self._mass, t, "M")
+        stiffness = self._call(self._stiffness, t, "K")
+        if self._damping is None:
+            damping = time_derivative(mass, t) + (self.alpha if alpha is None else alpha) * mass
+        else:
+            damping = self._call(self._damping, t, "C")
+        shapes = {ex.shape for ex in (mass, damping, stiffness)}
+        matrix_shapes = {s for s in shapes if s != (1, 1)}
+        if any(r != c for r, c in shapes) or len(matrix_shapes) > 1:
+            raise ValueError(
+                f"user profile {self.name!r}: M, C, K must be scalars or square matrices of "
+                f"one size, got shapes {sorted(shapes)}"
+            )
+        if matrix_shapes:  # a scalar next to matrices means scalar times identity
+            eye = ca.SX.eye(next(iter(matrix_shapes))[0])
+            mass, damping, stiffness = (
+                ex * eye if ex.shape == (1, 1) else ex for ex in (mass, damping, stiffness)
+            )
+        return mass, damping, stiffness
+
+    def with_alpha(self, alpha: float) -> UserProfile:
+        return UserProfile(self._mass, self._stiffness, self._damping, alpha=alpha, name=self.name)
+
+    def describe(self) -> str:
+        damping = "Mdot + alpha M" if self._damping is None else "user C(t)"
+        return f"M(t), K(t) user expressions, C = {damping}, alpha = {self.alpha:.6g}"
 
 
-def table2_variable(alpha: float = 1.0) -> ParametricProfile:
-    """Table 2, variable: M = 15 + 10 sin(pi t / 5), C = Mdot + alpha M, K = 30 + 20 sin(pi t/2)."""
-    return ParametricProfile(15.0, 10.0, math.pi / 5, beta=1.0, alpha_value=alpha, k0=30.0,
-                             k1=20.0, wk=math.pi / 2, name="table2-variable")
+# --------------------------------------------------------------------------- factories
+def table2_variable(alpha: float = 1.0) -> Table2VariableProfile:
+    """Table 2 variable profile (``C = Mdot + alpha M``)."""
+    return Table2VariableProfile(alpha=alpha)
 
 
-def table2_invariable(alpha: float = 1.0) -> ParametricProfile:
-    """Table 2, invariable: M = 15, C = 20, K = 30 (alpha only used by the checker)."""
-    return ParametricProfile(15.0, c0=20.0, alpha_value=alpha, k0=30.0,
-                             name="table2-invariable")
+def table2_invariable(alpha: float = 1.0) -> Table2InvariableProfile:
+    """Table 2 invariable profile (alpha only used by the checker)."""
+    return Table2InvariableProfile(alpha=alpha)
 
 
-def constant_profile(mass: float, damping: float, stiffness: float) -> ParametricProfile:
-    return ParametricProfile(mass, c0=damping, k0=stiffness, name="constant")
+def constant_profile(
+    mass: float, damping: float, stiffness: float, alpha: float = 1.0
+) -> ConstantProfile:
+    """Constant ``M = mass``, ``C = damping``, ``K = stiffness``."""
+    return ConstantProfile(mass, damping, stiffness, alpha=alpha)
 
 
-PROFILES: dict[str, Callable[..., ImpedanceProfile]] = {
-    "table2-variable": table2_variable,
-    "table2-invariable": table2_invariable,
+def table2_vector(variable: bool = True, alpha: float = 1.0) -> np.ndarray:
+    """Run-time parameter vector (N_PARAMETERS,) of Table 2's variable or invariable profile."""
+    profile = table2_variable(alpha) if variable else table2_invariable(alpha)
+    return profile.parameter_vector()
+
+
+#: Registry of named profiles: name -> factory(**kw).
+PROFILES: Mapping[str, Callable[..., ImpedanceProfile]] = {
+    "table2-variable": Table2VariableProfile,
+    "table2-invariable": Table2InvariableProfile,
+    "constant": ConstantProfile,
+    "parametric": ParametricProfile,
 }
+#: Valid names for :func:`get_profile`.
+PROFILE_NAMES: tuple[str, ...] = tuple(PROFILES)
 
 
-def get_profile(name: str, **kwargs) -> ImpedanceProfile:
-    """A named profile (``table2-variable``, ``table2-invariable``); kwargs e.g. alpha."""
+def get_profile(name: str, **kw: Any) -> ImpedanceProfile:
+    """Profile by registry name.
+
+    ``table2-variable`` (kw: alpha), ``table2-invariable`` (kw: alpha, the check's fall-back),
+    ``constant`` (kw: m, c, k, alpha), ``parametric`` (kw: any of
+    :data:`PROFILE_PARAMETER_NAMES`). Raises ValueError naming an unknown name (or bad
+    keyword) and the valid choices.
+    """
     if name not in PROFILES:
-        raise ValueError(f"unknown profile {name!r}; valid choices: {sorted(PROFILES)}")
-    return PROFILES[name](**kwargs)
+        raise ValueError(
+            f"unknown impedance profile {name!r}; valid choices: {', '.join(PROFILE_NAMES)}"
+        )
+    try:
+        return PROFILES[name](**kw)
+    except TypeError as exc:  # a keyword that factory does not take
+        raise ValueError(f"bad arguments for impedance profile {name!r}: {exc}") from exc

@@ -4,7 +4,8 @@ generated as float C for firmware; there is no hidden state anywhere.
 
 Controller state (``state``, 10 n entries, in this order; ``state_layout``):
 
-    I      (2n)  observer integral of (tau_c - N + C^T qd + r) (Eq. 40)
+    I      (2n)  observer integral of (tau_c - N - D qd + C^T qd + r) (Eq. 40; the damping
+                 term D qd is 0 in the paper's conservative model)
     p0     (2n)  generalized momentum at the first sample, M qd (Eq. 40)
     Dhat   (2n)  adaptation estimate (acceleration units by default, Eq. 20)
     q_r    (2n)  impedance reference configuration (Eq. 27)
@@ -13,6 +14,11 @@ Controller state (``state``, 10 n entries, in this order; ``state_layout``):
 Discretisation at period dt (zero-order hold on tau): r_k = K_I (M(q_k) qd_k - p0 - I_k);
 tau_k from the law; I += dt (tau_k - N_k + C^T qd_k + r_k) (explicit Euler, stable for
 K_I dt < 2); Dhat += dt Dhat_dot; q_r += dt qd_r + dt^2/2 qdd_r, qd_r += dt qdd_r.
+
+The impedance filter is always driven by the load estimate (the observer residual r, or the
+measured load with ``load_compensation = "ideal"``): it is the outer loop of every controller,
+PD included. ``load_compensation`` only decides whether the inner law subtracts that estimate
+from its torque; the log's ``tau_hat_e`` is the subtracted term and ``r`` the residual.
 """
 
 from __future__ import annotations
@@ -106,6 +112,7 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     mass = model["mass_matrix"].function(q, params)
     bias = model["bias_forces"].function(q, qd, params)
     potential = model["potential_forces"].function(q, params)
+    damping = model["damping_forces"].function(q, qd, params)
     # C^T qd = dT/dq (Christoffel C), so the observer needs no C matrix (DESIGN §4).
     q_s, qd_s = ca.SX.sym("q", 2 * n), ca.SX.sym("qd", 2 * n)
     kinetic = model["kinetic_energy"].function(q_s, qd_s, params)
@@ -153,7 +160,7 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
 
     # State update.
     coriolis_term = g["observer_coriolis"] * coriolis_t_qd
-    integral_next = integral + dt * (tau - potential + coriolis_term + residual)
+    integral_next = integral + dt * (tau - potential - damping + coriolis_term + residual)
     d_hat_rate = laws.adaptation_rate(mass, err.s, g["eta"], torque_units)
     d_hat_next = d_hat + dt * ca.if_else(is_absm, d_hat_rate, ca.SX.zeros(2 * n))
     q_r_next = q_r + dt * qd_r + 0.5 * dt**2 * qdd_r

@@ -26,7 +26,7 @@ class Dynamics:
     kinetic_energy, potential_energy [J]; dissipation [W] (Rayleigh function);
     mass_matrix (2n, 2n); potential_forces N (2n,); bias_forces h = C qd + N + damping (2n,);
     generalized_momentum p = M qd (2n,); momentum_gradient dT/dq = C^T qd (2n,) (Eq. 39);
-    forward_dynamics qdd (2n,).
+    damping_forces d(Rayleigh)/d qd (2n,); forward_dynamics qdd (2n,).
     """
 
     kinetic_energy: ca.SX
@@ -37,6 +37,7 @@ class Dynamics:
     bias_forces: ca.SX
     generalized_momentum: ca.SX
     momentum_gradient: ca.SX
+    damping_forces: ca.SX
     forward_dynamics: ca.SX
 
 
@@ -91,12 +92,13 @@ def dynamics(
     mass += ca.jacobian(lumped_momentum, qd)
     mass = 0.5 * (mass + mass.T)  # exactly symmetric in floating point
     potential_forces = ca.gradient(potential, q)
+    damping_forces = ca.gradient(dissipation, qd)
     bias = (
         point_bias
         + ca.jtimes(lumped_momentum, q, qd)
         - ca.gradient(lumped, q)
         + potential_forces
-        + ca.gradient(dissipation, qd)
+        + damping_forces
     )
     qdd = ca.solve(mass, tau - bias)
     return Dynamics(
@@ -108,6 +110,7 @@ def dynamics(
         bias_forces=bias,
         generalized_momentum=mass @ qd,
         momentum_gradient=ca.gradient(kinetic, q),
+        damping_forces=damping_forces,
         forward_dynamics=qdd,
     )
 

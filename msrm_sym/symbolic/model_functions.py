@@ -174,6 +174,12 @@ def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
             [(Port("N", (nq,), "N m (generalized)", "gradient of U"), dyn.potential_forces)],
         ),
         make_function(
+            "damping_forces", "dynamics", "Viscous damping forces d(Rayleigh)/d qd",
+            "Sec. 2.2 (damping is an option; 0 in the paper)",
+            [(p_q, q), (p_qd, qd), (p_par, params)],
+            [(Port("D", (nq,), "N m (generalized)", "damping forces"), dyn.damping_forces)],
+        ),
+        make_function(
             "bias_forces", "dynamics", "h = C qd + N + damping, by AD (no C formed)",
             "Eq. 8",
             [(p_q, q), (p_qd, qd), (p_par, params)],

@@ -1,0 +1,140 @@
+"""Figures 5-13 of the paper's results section, drawn from simulation results (matplotlib)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..simulation.result import SimulationResult  # noqa: E402
+
+Q_LABELS = (r"$\kappa_1$", r"$\phi_1$", r"$\kappa_2$", r"$\phi_2$")
+Q_UNITS = ("1/m", "rad", "1/m", "rad")
+TAU_UNITS = ("N m", "N m", "N m", "N m")
+COLORS = {"ABSM": "tab:green", "SM": "tab:blue", "PD": "tab:red"}
+
+
+def _save(fig, out: Path, name: str) -> Path:
+    path = out / name
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def fig05_forces(run: SimulationResult, out: Path) -> Path:
+    fig, ax = plt.subplots(figsize=(7, 3))
+    for k, axis in enumerate("xyz"):
+        ax.plot(run.t, run.force[:, k], label=f"$F_{axis}$")
+    ax.set(xlabel="time [s]", ylabel="tip force [N]", title="Fig. 5: external force pulses")
+    ax.legend()
+    return _save(fig, out, "fig05_forces.png")
+
+
+def fig06_estimated_loads(runs: dict[str, SimulationResult], out: Path) -> Path:
+    fig, axes = plt.subplots(2, 2, figsize=(9, 5.5), sharex=True)
+    first = next(iter(runs.values()))
+    for k, ax in enumerate(axes.flat):
+        ax.plot(first.t, first.tau_e[:, k], "k", lw=2, label="true load")
+        for label, run in runs.items():
+            ax.plot(run.t, run.tau_e_hat[:, k], lw=1, label=label)
+        ax.set(ylabel=f"{Q_LABELS[k]} load [{TAU_UNITS[k]}]")
+    for ax in axes[1]:
+        ax.set_xlabel("time [s]")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle("Fig. 6: estimated external load (momentum observer)")
+    return _save(fig, out, "fig06_estimated_loads.png")
+
+
+def fig07_task_errors(runs: dict[str, SimulationResult], out: Path) -> Path:
+    fig, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True)
+    for k, ax in enumerate(axes):
+        for label, run in runs.items():
+            ax.plot(run.t, 1e3 * run.tip_error[:, k], color=COLORS.get(label), label=label)
+        ax.set(ylabel=f"{'xyz'[k]} error [mm]")
+    axes[-1].set_xlabel("time [s]")
+    axes[0].legend()
+    fig.suptitle("Fig. 7: tip position error in task space")
+    return _save(fig, out, "fig07_task_errors.png")
+
+
+def fig08_rmse(runs: dict[str, SimulationResult], out: Path) -> Path:
+    """Running RMSE of the summed curvature error against q_r (Eq. 48 up to time t)."""
+    fig, ax = plt.subplots(figsize=(7, 3.2))
+    for label, run in runs.items():
+        e2 = np.sum(run.curvature_error_vs_reference**2, axis=1)
+        cumulative = np.cumsum(e2) * (run.t[1] - run.t[0])
+        rmse = np.sqrt(cumulative / np.maximum(run.t - run.t[0] + (run.t[1] - run.t[0]), 1e-12))
+        ax.semilogy(run.t, rmse, color=COLORS.get(label), label=label)
+    ax.set(xlabel="time [s]", ylabel="RMSE of curvature error [1/m]",
+           title="Fig. 8: running RMSE (Eq. 48)")
+    ax.legend()
+    return _save(fig, out, "fig08_rmse.png")
+
+
+def fig09_cables(run: SimulationResult, out: Path) -> Path:
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    n = run.cables.shape[1]
+    for i in range(n):
+        for j in range(3):
+            ax.plot(run.t, 1e3 * run.cables[:, i, j], label=f"module {i + 1}, cable {j + 1}")
+    ax.set(xlabel="time [s]", ylabel="cable length [mm]", title="Fig. 9: cable lengths (ABSM)")
+    ax.legend(fontsize=7, ncol=2)
+    return _save(fig, out, "fig09_cables.png")
+
+
+def fig10_vdot(run: SimulationResult, out: Path) -> Path:
+    fig, ax = plt.subplots(figsize=(7, 3.2))
+    ax.plot(run.t, run.vdot_eq32, label="Vdot as printed (Eq. 32)")
+    ax.plot(run.t, run.vdot_exact, "--", label="exact dV/dt along the filter")
+    ax.set(xlabel="time [s]", ylabel="Vdot [J/s equiv.]",
+           title="Fig. 10: impedance Lyapunov derivative (ABSM, variable impedance)")
+    ax.legend()
+    return _save(fig, out, "fig10_vdot.png")
+
+
+def fig11_phase(runs: dict[str, SimulationResult], out: Path) -> Path:
+    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(9, 4))
+    for label, run in runs.items():
+        vel = np.gradient(run.tip_error[:, 0], run.t)
+        ax_a.plot(1e3 * run.tip_error[:, 0], 1e3 * vel, color=COLORS.get(label), label=label)
+        ax_b.plot(run.q[:, 0], run.qd[:, 0], color=COLORS.get(label), label=label)
+    ax_a.set(xlabel="tip x error [mm]", ylabel="tip x error rate [mm/s]",
+             title="(a) task space")
+    ax_b.set(xlabel=r"$\kappa_1$ [1/m]", ylabel=r"$\dot\kappa_1$ [1/(m s)]",
+             title="(b) configuration space")
+    ax_a.legend()
+    fig.suptitle("Fig. 11: phase portraits")
+    return _save(fig, out, "fig11_phase.png")
+
+
+def fig12_torques(variable: SimulationResult, invariable: SimulationResult, out: Path):
+    fig, axes = plt.subplots(2, 2, figsize=(9, 5.5), sharex=True)
+    for k, ax in enumerate(axes.flat):
+        ax.plot(variable.t, variable.tau_c[:, k], label="variable impedance")
+        ax.plot(invariable.t, invariable.tau_c[:, k], "--", label="invariable impedance")
+        ax.set(ylabel=f"torque on {Q_LABELS[k]} [{TAU_UNITS[k]}]")
+    for ax in axes[1]:
+        ax.set_xlabel("time [s]")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle("Fig. 12: actuation torque (ABSM)")
+    return _save(fig, out, "fig12_torques.png")
+
+
+def fig13_torque_stats(variable: SimulationResult, invariable: SimulationResult, out: Path):
+    fig, (ax_s, ax_m) = plt.subplots(1, 2, figsize=(9, 3.5))
+    x = np.arange(variable.tau_c.shape[1])
+    for offset, (label, run) in zip((-0.2, 0.2), (("variable", variable),
+                                                  ("invariable", invariable))):
+        ax_s.bar(x + offset, run.tau_c.std(axis=0), width=0.4, label=label)
+        ax_m.bar(x + offset, run.tau_c.mean(axis=0), width=0.4, label=label)
+    for ax, title in ((ax_s, r"standard deviation $S_{\tau_c}$"), (ax_m, r"mean $MV_{\tau_c}$")):
+        ax.set_xticks(x, Q_LABELS)
+        ax.set(ylabel="torque [N m]", title=title)
+        ax.legend()
+    fig.suptitle("Fig. 13: torque statistics, variable vs invariable impedance")
+    return _save(fig, out, "fig13_torque_stats.png")

@@ -1,0 +1,206 @@
+"""Symbolic derivation of the reference model (SymPy), DESIGN §2-3.
+
+Part of :mod:`msrm_sym.reference.sympy_model` (see there for the conventions).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import sympy as sp
+
+from msrm_sym.params import MASS_LOCATIONS
+
+__all__ = [
+    "ReferenceModel",
+    "arc_centre_of_mass",
+    "arc_position",
+    "derive",
+    "module_transform",
+]
+
+_MODULE_SYMBOLS = ("r", "l", "m", "k_psi", "k_phi", "J_psi", "J_phi", "d_psi", "d_phi")
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ReferenceModel:
+    """Symbolic model of an n-module robot (all matrices are ``sympy.Matrix``).
+
+    Attributes
+    ----------
+    n_modules, mass_location: structure.
+    q, qd, tau: ``2n x 1`` symbol vectors (configuration, velocity, generalised force).
+    params: ``(9n + 1) x 1`` symbol vector, in the order of ``RobotParams.to_vector()``.
+    module_params: per module a dict name -> symbol (names ``r, l, m, k_psi, k_phi, J_psi,
+        J_phi, d_psi, d_phi``); ``g`` is the gravity symbol.
+    transforms: ``T_1 .. T_n``, world pose (4x4) of the tip of each module.
+    mass_positions: world position (3x1) of the lumped mass of each module.
+    T, U: kinetic and potential energy (scalars).
+    M: mass matrix (Hessian of T in qd), C: Coriolis matrix (Christoffel), N: dU/dq.
+    D: damping matrix (``D qd`` is the dissipative generalised force, with a minus sign).
+    Mdot: ``dM/dt = sum_i dM/dq_i qd_i`` (for the skew-symmetry check of ``Mdot - 2C``).
+    """
+
+    n_modules: int
+    mass_location: str
+    q: sp.Matrix
+    qd: sp.Matrix
+    tau: sp.Matrix
+    params: sp.Matrix
+    module_params: tuple[dict[str, sp.Symbol], ...]
+    g: sp.Symbol
+    transforms: tuple[sp.Matrix, ...]
+    mass_positions: tuple[sp.Matrix, ...]
+    T: sp.Expr
+    U: sp.Expr
+    M: sp.Matrix
+    C: sp.Matrix
+    N: sp.Matrix
+    D: sp.Matrix
+    Mdot: sp.Matrix
+
+    @property
+    def n_dof(self) -> int:
+        return 2 * self.n_modules
+
+    @property
+    def tip_pose(self) -> sp.Matrix:
+        """World pose (4x4) of the tip of the last module."""
+        return self.transforms[-1]
+
+
+# ---------------------------------------------------------------------------- kinematics
+def _rot_z(a: sp.Expr) -> sp.Matrix:
+    return sp.Matrix([[sp.cos(a), -sp.sin(a), 0], [sp.sin(a), sp.cos(a), 0], [0, 0, 1]])
+
+
+def _rot_y(a: sp.Expr) -> sp.Matrix:
+    return sp.Matrix([[sp.cos(a), 0, sp.sin(a)], [0, 1, 0], [-sp.sin(a), 0, sp.cos(a)]])
+
+
+def arc_position(kappa: sp.Expr, phi: sp.Expr, s: sp.Expr) -> sp.Matrix:
+    """Position of the backbone point at arc length ``s`` in the module base frame."""
+    th = kappa * s
+    return sp.Matrix(
+        [
+            sp.cos(phi) * (1 - sp.cos(th)) / kappa,
+            sp.sin(phi) * (1 - sp.cos(th)) / kappa,
+            sp.sin(th) / kappa,
+        ]
+    )
+
+
+def module_transform(kappa: sp.Expr, phi: sp.Expr, length: sp.Expr) -> sp.Matrix:
+    """Homogeneous transform base -> tip of one constant-curvature module (closed form)."""
+    rot = _rot_z(phi) * _rot_y(kappa * length) * _rot_z(-phi)
+    pos = arc_position(kappa, phi, length)
+    return sp.Matrix(sp.BlockMatrix([[rot, pos], [sp.zeros(1, 3), sp.ones(1, 1)]]))
+
+
+def arc_centre_of_mass(kappa: sp.Expr, phi: sp.Expr, length: sp.Expr) -> sp.Matrix:
+    """Centre of mass of the arc in the module base frame, ``(1/l) int_0^l p(s) ds``."""
+    s = sp.Symbol("s", positive=True)
+    p_s = arc_position(kappa, phi, s)
+    return sp.Matrix([sp.integrate(comp, (s, 0, length), conds="none") / length for comp in p_s])
+
+
+def _make_symbols(n: int):
+    q, qd, tau, mods, flat = [], [], [], [], []
+    for i in range(1, n + 1):
+        q += [sp.Symbol(f"kappa_{i}", real=True), sp.Symbol(f"phi_{i}", real=True)]
+        qd += [sp.Symbol(f"kappadot_{i}", real=True), sp.Symbol(f"phidot_{i}", real=True)]
+        tau += [sp.Symbol(f"tau_kappa_{i}", real=True), sp.Symbol(f"tau_phi_{i}", real=True)]
+        block = {name: sp.Symbol(f"{name}_{i}", positive=True) for name in _MODULE_SYMBOLS}
+        mods.append(block)
+        flat += [block[name] for name in _MODULE_SYMBOLS]
+    g = sp.Symbol("g", positive=True)
+    flat.append(g)
+    return sp.Matrix(q), sp.Matrix(qd), sp.Matrix(tau), tuple(mods), g, sp.Matrix(flat)
+
+
+# ---------------------------------------------------------------------------- derivation
+def derive(n_modules: int = 2, mass_location: str = "tip") -> ReferenceModel:
+    """Derive the model of ``n_modules`` modules (cached: the same object on every call).
+
+    ``mass_location`` is ``"tip"`` or ``"arc_com"``. No simplification is applied (n = 2 takes
+    about 2 s, n = 3 about 15 s); the expressions contain ``1/kappa`` and are singular at
+    ``kappa = 0`` as written: use :func:`evaluate` for numbers.
+    """
+    if isinstance(n_modules, bool) or int(n_modules) != n_modules or n_modules < 1:
+        raise ValueError(f"n_modules must be an integer >= 1, got {n_modules!r}")
+    if mass_location not in MASS_LOCATIONS:
+        raise ValueError(f"mass_location must be one of {MASS_LOCATIONS}, got {mass_location!r}")
+    return _derive(int(n_modules), mass_location)
+
+
+@functools.cache
+def _derive(n: int, mass_location: str) -> ReferenceModel:
+    q, qd, tau, mods, g, params = _make_symbols(n)
+
+    transforms, masses = [], []
+    prev = sp.eye(4)
+    for i in range(n):
+        kappa, phi, length = q[2 * i], q[2 * i + 1], mods[i]["l"]
+        if mass_location == "tip":
+            local = arc_position(kappa, phi, length)
+        else:
+            local = arc_centre_of_mass(kappa, phi, length)
+        masses.append((prev * local.col_join(sp.ones(1, 1)))[:3, 0])
+        prev = prev * module_transform(kappa, phi, length)
+        transforms.append(prev)
+
+    kin = sp.Integer(0)
+    pot = sp.Integer(0)
+    for i in range(n):
+        mp_ = mods[i]
+        vel = masses[i].jacobian(q) * qd
+        kin += sp.Rational(1, 2) * mp_["m"] * vel.dot(vel)
+        kin += sp.Rational(1, 2) * mp_["J_phi"] * qd[2 * i + 1] ** 2
+        kin += sp.Rational(1, 2) * mp_["J_psi"] * (mp_["l"] * qd[2 * i]) ** 2
+        pot += sp.Rational(1, 2) * mp_["k_phi"] * q[2 * i + 1] ** 2
+        pot += sp.Rational(1, 2) * mp_["k_psi"] * (mp_["l"] * q[2 * i]) ** 2
+        pot -= mp_["m"] * g * masses[i][2]
+
+    nd = 2 * n
+    # Hessian of T in qd (upper triangle, mirrored: M is symmetric by construction).
+    grad_t = [sp.diff(kin, qd[a]) for a in range(nd)]
+    mass = sp.zeros(nd, nd)
+    for a in range(nd):
+        for b in range(a, nd):
+            mass[a, b] = sp.diff(grad_t[a], qd[b])
+            mass[b, a] = mass[a, b]
+    dmass = [mass.diff(q[i]) for i in range(nd)]
+    cor = sp.zeros(nd, nd)
+    for k in range(nd):
+        for j in range(nd):
+            cor[k, j] = sum(
+                sp.Rational(1, 2) * (dmass[i][k, j] + dmass[j][k, i] - dmass[k][i, j]) * qd[i]
+                for i in range(nd)
+            )
+    mdot = sp.zeros(nd, nd)
+    for i in range(nd):
+        mdot += dmass[i] * qd[i]
+    grav = sp.Matrix([sp.diff(pot, q[a]) for a in range(nd)])
+    damp = sp.diag(
+        *[v for i in range(n) for v in (mods[i]["d_psi"] * mods[i]["l"] ** 2, mods[i]["d_phi"])]
+    )
+    return ReferenceModel(
+        n_modules=n,
+        mass_location=mass_location,
+        q=q,
+        qd=qd,
+        tau=tau,
+        params=params,
+        module_params=mods,
+        g=g,
+        transforms=tuple(transforms),
+        mass_positions=tuple(masses),
+        T=kin,
+        U=pot,
+        M=mass,
+        C=cor,
+        N=grav,
+        D=damp,
+        Mdot=mdot,
+    )

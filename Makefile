@@ -16,17 +16,30 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
+# The paper's results section: Tables 4-5, Figs. 5-13 and report.md in out/.
 demo: $(STAMP)
-	$(PY) -m msrm_sym.summary
+	$(PY) -m msrm_sym.cli summary
+	$(PY) -m msrm_sym.cli reproduce --out out
 
 test: $(STAMP)
 	$(PY) -m pytest -q
 
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+
 codegen: $(STAMP)
 	$(PY) -m msrm_sym.codegen
 
-lint: $(STAMP)
-	$(VENV)/bin/ruff check .
+firmware-check: $(STAMP)
+	$(PY) -m msrm_sym.firmware.check generated/float --json build/firmware-check.json
+
+bench: $(STAMP)
+	$(PY) -m pip install --quiet -e ".[dev,bench]"
+	$(PY) benchmarks/bench.py
+
+bench-quick: $(STAMP)
+	$(PY) -m pip install --quiet -e ".[dev,bench]"
+	$(PY) benchmarks/bench.py --quick
 
 clean:
 	rm -rf build out .pytest_cache

@@ -6,8 +6,36 @@ compiled runtime -> simulation -> analysis.
 
 __version__ = "0.1.0"
 
+from .control.gains import ControlOptions, Gains  # noqa: E402
+from .control.profiles import get_profile  # noqa: E402
 from .model import SymbolicModel  # noqa: E402
 from .params import RobotParams  # noqa: E402
 from .runtime import CompiledModel, load  # noqa: E402
+from .simulation import (  # noqa: E402
+    Scenario,
+    SimulationDiverged,
+    SimulationResult,
+    load_scenario,
+    simulate,
+)
 
-__all__ = ["CompiledModel", "RobotParams", "SymbolicModel", "load"]
+
+def check_impedance(*args, **kwargs):
+    """Theorem 2 checker (see :func:`msrm_sym.analysis.impedance_check.check_impedance`)."""
+    from .analysis.impedance_check import check_impedance as _check
+
+    return _check(*args, **kwargs)
+
+
+def repair_profile(*args, **kwargs):
+    """Nearest passing profile (see :func:`msrm_sym.analysis.impedance_check.repair_profile`)."""
+    from .analysis.impedance_check import repair_profile as _repair
+
+    return _repair(*args, **kwargs)
+
+
+__all__ = [
+    "CompiledModel", "ControlOptions", "Gains", "RobotParams", "Scenario", "SimulationDiverged",
+    "SimulationResult", "SymbolicModel", "check_impedance", "get_profile", "load",
+    "load_scenario", "repair_profile", "simulate",
+]

@@ -11,7 +11,14 @@ import subprocess
 import casadi as ca
 import numpy as np
 import pytest
-from codegen_helpers import ARM_FLAGS, FLOAT_STRICT, STRICT, compilers, run_float_harness
+from codegen_helpers import (
+    ARM_FLAGS,
+    FLOAT_STRICT,
+    HARNESS,
+    STRICT,
+    compilers,
+    run_float_harness,
+)
 from conftest import random_states
 
 import msrm_sym as ms
@@ -144,3 +151,37 @@ def test_float_build_matches_double_to_1e_4(tmp_path):
             worst, where = rel, name
     print(f"largest relative error float vs double: {worst:.2e} ({where})")
     assert worst <= 1e-4, (worst, where)
+
+
+@pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
+def test_float_controller_step_runs_1000_steps_like_python(tmp_path):
+    """The float step, with its state fed back in C, over 1000 ticks of a double closed-loop
+    run (first force pulse included): torques within 1e-4 of the double controller."""
+    from msrm_sym.simulation import simulate
+    from msrm_sym.simulation.engine import controller_vectors
+
+    run = simulate(duration=1.0, initial_q=(0.3, -0.5, 0.2, 0.8), forces=[
+        {"start": 0.4, "end": 0.7, "force": [2.0, 1.0, 0.0]}])
+    sc = run.scenario
+    gains, profile = controller_vectors(sc)
+    model = ms.SymbolicModel()
+    compiled = ms.load()
+    state0 = compiled.call("initial_state", run.q[0], run.qd[0], np.zeros(4))
+    lines = [" ".join(repr(float(v)) for v in np.concatenate(
+        [state0, np.zeros(4), model.param_vector, gains, profile]))]
+    for k in range(run.t.size):
+        row = np.concatenate([[run.t[k]], run.q[k], run.qd[k], run.tau_e[k]])
+        lines.append(" ".join(repr(float(v)) for v in row))
+    (tmp_path / "ticks.txt").write_text("\n".join(lines) + "\n")
+    float_dir = GENERATED_DIR / "float"
+    exe = tmp_path / "step"
+    subprocess.run(["gcc", *FLOAT_STRICT, "-O2", f"-I{float_dir}",
+                    str(HARNESS.parent / "step_harness.c"), str(float_dir / "msrm_control.c"),
+                    "-lm", "-o", str(exe)], check=True)
+    out = subprocess.run([str(exe), str(tmp_path / "ticks.txt")], check=True,
+                         capture_output=True, text=True).stdout
+    tau_float = np.array([line.split() for line in out.splitlines()], dtype=float)
+    assert tau_float.shape == run.tau_c.shape == (1000, 4)
+    rel = np.linalg.norm(tau_float - run.tau_c) / np.linalg.norm(run.tau_c)
+    print(f"float vs double controller torque over 1000 steps: {rel:.2e} (norm-wise)")
+    assert rel <= 1e-4

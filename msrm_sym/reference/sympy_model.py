@@ -32,7 +32,7 @@ precision raised by the digits that its cancellation loses (``5 |log10 theta|`` 
 verified against a second, higher precision (raised until both agree to ``dps + 5`` digits);
 ``kappa = 0`` is evaluated at ``kappa = 10^-(dps + 10)`` (error ``O(kappa)``).
 
-Run ``python -m msrm_sym.reference.sympy_model --latex docs/model_latex.md`` to write the LaTeX
+Run ``python -m msrm_sym.reference.sympy_model --latex docs/model.md`` to write the LaTeX
 of ``M`` and ``N`` for one module.
 """
 

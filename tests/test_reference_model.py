@@ -258,7 +258,7 @@ def test_precision_at_zero_curvature(ref_models):
 
 @pytest.mark.parametrize("location", ["tip", "arc_com"])
 def test_simplified_one_module_matches_raw(ref_models, location, tmp_path):
-    """The simplified n = 1 expressions (docs/model_latex.md) equal the raw derivation."""
+    """The simplified n = 1 expressions (docs/model.md) equal the raw derivation."""
     simple = simplified_one_module(location)
     model = simple["model"]
     rp = RobotParams(n_modules=1, mass_location=location)

@@ -94,3 +94,49 @@ def test_compile_error_and_empty_dir_fail(arm, tmp_path):
     empty = tmp_path / "empty"
     empty.mkdir()
     assert not check.check_footprint(empty)["ok"]
+
+
+def test_static_clones_get_stack_and_chain(arm, tmp_path):
+    """gcc names file-local clones (``f.constprop.0``) ``file.c:f.constprop.0`` in the call
+    graph and ``f.constprop`` in .su, as in the CasADi output; both must be matched."""
+    d = _one_file(tmp_path, "clone", """
+__attribute__((noinline)) static int work(const float *x, float *y, int mode)
+{
+    volatile float buf[64];
+    int i;
+    for (i = 0; i < 64; ++i) buf[i] = x[i % 4] * (float)i;
+    if (mode) y[0] = buf[3] + buf[63];
+    return 0;
+}
+int step(const float *x, float *y) { return work(x, y, 1); }
+""")
+    res = check.check_footprint(d)
+    assert res["ok"], res["failures"]
+    fns = res["files"]["clone.c"]["functions"]
+    step = fns["step"]
+    inner = [e for n, e in fns.items() if n.startswith("work")]
+    assert len(inner) == 1, sorted(fns)  # work.constprop.0 (or work)
+    clone = inner[0]
+    assert clone["stack"] is not None and clone["worst_stack"] == clone["stack"] >= 256
+    assert step["worst_stack"] == step["stack"] + clone["stack"]
+    assert step["code"] == step["flash"] + clone["flash"]
+
+
+def test_generated_float_code_passes():
+    """``make firmware-check`` on the committed float code (all roles)."""
+    from msrm_sym.codegen.generator import GENERATED_DIR
+
+    reason = missing_reason()
+    if reason:
+        print(f"skipping: {reason}")
+        pytest.skip(reason)
+    res = check.check_footprint(GENERATED_DIR / "float")
+    assert res["ok"], res["failures"]
+    assert set(res["files"]) == {"msrm_control.c", "msrm_dynamics.c", "msrm_kinematics.c"}
+    for name, f in res["files"].items():
+        assert f["data"] == 0 and f["bss"] == 0 and not f["heap_refs"], name
+        for fn, e in f["functions"].items():
+            assert e["stack"] is not None and e["worst_stack"] is not None, (name, fn)
+    step = res["files"]["msrm_control.c"]["functions"]["msrm_control_step"]
+    assert step["code"] > 1000 and step["worst_stack"] > 0
+    assert "msrm_control_step" in check.format_report(res)

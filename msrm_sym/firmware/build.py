@@ -4,12 +4,20 @@
 ``control_dir/msrm_control.c`` for the Cortex-M4F of QEMU mps2-an386 and reports flash and
 RAM from arm-none-eabi-size.  The flags match ``examples/firmware/Makefile``.
 
+``cached_firmware(control_dir)`` does the same into ``build/firmware/image-<hash>/`` (the
+runtime cache directory), keyed by a hash of every input (firmware sources, controller files,
+flags, stack size, defines, compiler version), and reuses an earlier build of the same inputs.
+
 CLI: ``python -m msrm_sym.firmware.build CONTROL_DIR [-o BUILD_DIR] [--stack BYTES]``
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
+import json
+import os
+import shutil
 import subprocess
 import sys
 from dataclasses import dataclass, field
@@ -121,6 +129,80 @@ def build_firmware(
           f"-Wl,--defsym=__stack_size={int(stack_size)}", f"-Wl,-Map={map_file}",
           *objs, *LIBS, "-o", str(elf)], log)
     return FirmwareImage(elf, map_file, image_sizes(elf, tc), control_dir, log)
+
+
+def firmware_hash(
+    control_dir: str | Path,
+    *,
+    stack_size: int = DEFAULT_STACK,
+    defines: dict[str, object] | None = None,
+    control_cflags: tuple[str, ...] | list[str] = (),
+    firmware_dir: str | Path = FIRMWARE_DIR,
+    toolchain: ArmToolchain | None = None,
+) -> str:
+    """Hex digest of everything that goes into the image (sources, flags, compiler)."""
+    tc = toolchain or find_arm_toolchain()
+    h = hashlib.sha256()
+    firmware_dir, control_dir = Path(firmware_dir), Path(control_dir)
+    files = [firmware_dir / n for n in sorted(os.listdir(firmware_dir))
+             if n.endswith((".c", ".h", ".ld"))]
+    files += [control_dir / f"{CONTROL_STEM}.c", control_dir / f"{CONTROL_STEM}.h"]
+    for f in files:
+        if not f.is_file():
+            raise FirmwareBuildError(f"{f} not found")
+        h.update(f.name.encode() + b"\0" + f.read_bytes() + b"\0")
+    version = subprocess.run([tc.gcc, "--version"], capture_output=True, text=True,
+                             check=False).stdout.splitlines()[:1]
+    h.update(json.dumps([CFLAGS, FIRMWARE_WARNINGS, LIBS, ARCH_FLAGS, int(stack_size),
+                         sorted((str(k), str(v)) for k, v in (defines or {}).items()),
+                         list(control_cflags), version]).encode())
+    return h.hexdigest()
+
+
+def cached_firmware(
+    control_dir: str | Path,
+    root: str | Path | None = None,
+    *,
+    stack_size: int = DEFAULT_STACK,
+    defines: dict[str, object] | None = None,
+    control_cflags: tuple[str, ...] | list[str] = (),
+    firmware_dir: str | Path = FIRMWARE_DIR,
+    toolchain: ArmToolchain | None = None,
+) -> FirmwareImage:
+    """``build_firmware`` into ``ROOT/image-<hash>`` unless that build already exists.
+
+    *root* defaults to ``firmware/`` in the runtime cache directory (``build/`` of the
+    repository, or ``$MSRM_SYM_CACHE``).  The build goes to a temporary sibling first and is
+    renamed into place, so an interrupted build is never reused."""
+    tc = toolchain or find_arm_toolchain()
+    opts = dict(stack_size=stack_size, defines=defines, control_cflags=control_cflags,
+                firmware_dir=firmware_dir, toolchain=tc)
+    key = firmware_hash(control_dir, **opts)[:16]
+    if root is None:
+        from ..runtime.build import cache_dir
+
+        root = cache_dir() / "firmware"
+    root = Path(root)
+    final = root / f"image-{key}"
+    elf = final / "firmware.elf"
+    if elf.is_file() and (final / "sizes.json").is_file():
+        sizes = json.loads((final / "sizes.json").read_text())
+        return FirmwareImage(elf, final / "firmware.map", sizes, Path(control_dir).resolve())
+    root.mkdir(parents=True, exist_ok=True)
+    tmp = root / f".image-{key}.{os.getpid()}"
+    shutil.rmtree(tmp, ignore_errors=True)
+    try:
+        build_firmware(control_dir, tmp, **opts)
+        (tmp / "sizes.json").write_text(json.dumps(image_sizes(tmp / "firmware.elf", tc)))
+        try:
+            os.replace(tmp, final)
+        except OSError:  # another process finished the same build first
+            if not elf.is_file():
+                raise
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    sizes = json.loads((final / "sizes.json").read_text())
+    return FirmwareImage(elf, final / "firmware.map", sizes, Path(control_dir).resolve())
 
 
 def main(argv: list[str] | None = None) -> int:

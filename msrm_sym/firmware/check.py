@@ -88,47 +88,62 @@ def _stack_usage(su: Path) -> dict[str, dict]:
     return out
 
 
-def _call_graph(ci: Path) -> tuple[dict[str, int], dict[str, set[str]]]:
-    """Own frame sizes of the file's functions and their callees, from gcc's .ci (VCG)."""
+def _local_name(title: str) -> str:
+    """gcc's .ci names file-local functions ``path/file.c:name`` (e.g. the CasADi helpers
+    ``msrm_control__f0.constprop.0``) and global ones ``name``; C names hold no colon."""
+    return title.rsplit(":", 1)[-1]
+
+
+def _call_graph(ci: Path) -> tuple[dict[str, int], dict[str, set[str]], dict[str, str]]:
+    """Own frame sizes, their kinds (static / dynamic ...) and the callees of the file's
+    functions, from gcc's .ci (VCG), keyed by the symbol name (as objdump prints it)."""
     own: dict[str, int] = {}
+    kinds: dict[str, str] = {}
     edges: dict[str, set[str]] = {}
     if not ci.is_file():
-        return own, edges
+        return own, edges, kinds
     text = ci.read_text()
     for m in re.finditer(r'node: \{ title: "([^"]+)" label: "([^"]*)"', text):
-        sm = re.search(r"\\n(\d+) bytes \(", m.group(2))
+        sm = re.search(r"\\n(\d+) bytes \(([^)]*)\)", m.group(2))
         if sm:
-            own[m.group(1)] = int(sm.group(1))
+            name = _local_name(m.group(1))
+            own[name] = int(sm.group(1))
+            kinds[name] = sm.group(2)
     for m in re.finditer(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"', text):
-        edges.setdefault(m.group(1), set()).add(m.group(2))
-    return own, edges
+        edges.setdefault(_local_name(m.group(1)), set()).add(_local_name(m.group(2)))
+    return own, edges, kinds
 
 
 def _worst_stack(own: dict[str, int], edges: dict[str, set[str]]) -> dict[str, dict]:
-    memo: dict[str, tuple[int | None, set[str]]] = {}
+    """Per function: the deepest in-file call chain (own frame + worst callee chain; None
+    when recursive), the library functions it reaches, and the in-file functions it reaches
+    (itself included)."""
+    memo: dict[str, tuple[int | None, set[str], frozenset[str]]] = {}
 
-    def visit(fn: str, path: tuple[str, ...]) -> tuple[int | None, set[str]]:
+    def visit(fn: str, path: tuple[str, ...]) -> tuple[int | None, set[str], frozenset[str]]:
         if fn in memo:
             return memo[fn]
         if fn in path:
-            return None, set()  # recursion: unbounded
+            return None, set(), frozenset()  # recursion: unbounded
         ext: set[str] = set()
+        reach: set[str] = {fn}
         worst_callee: int | None = 0
         for callee in sorted(edges.get(fn, ())):
             if callee not in own:
                 ext.add(callee)
                 continue
-            w, e = visit(callee, (*path, fn))
+            w, e, r = visit(callee, (*path, fn))
             ext |= e
+            reach |= r
             worst_callee = None if (w is None or worst_callee is None) else max(worst_callee, w)
         total = None if worst_callee is None else own[fn] + worst_callee
-        memo[fn] = (total, ext)
+        memo[fn] = (total, ext, frozenset(reach))
         return memo[fn]
 
     out = {}
     for fn in own:
-        w, e = visit(fn, ())
-        out[fn] = {"worst_stack": w, "external_calls": sorted(e)}
+        w, e, r = visit(fn, ())
+        out[fn] = {"worst_stack": w, "external_calls": sorted(e), "reaches": sorted(r)}
     return out
 
 
@@ -143,7 +158,7 @@ def check_file(src: Path, work: Path, tc: ArmToolchain, flags: tuple[str, ...]) 
     sections = _sections(tc, obj)
     syms = _symbols(tc, obj)
     su = _stack_usage(obj.with_suffix(".su"))
-    own, edges = _call_graph(obj.with_suffix(".ci"))
+    own, edges, kinds = _call_graph(obj.with_suffix(".ci"))
     worst = _worst_stack(own, edges)
 
     text = sum(v for k, v in sections.items() if k.startswith(".text"))
@@ -156,11 +171,19 @@ def check_file(src: Path, work: Path, tc: ArmToolchain, flags: tuple[str, ...]) 
             name = s["name"]
             sec = s["section"]
             flash = sections.get(sec, s["size"]) if sec != ".text" else s["size"]
-            entry = {"flash": flash, **su.get(name, {"stack": None, "stack_kind": "unknown"})}
-            entry.update(worst.get(name, {"worst_stack": entry["stack"], "external_calls": []}))
+            # .su names a clone "f.constprop" where the symbol is "f.constprop.0"
+            usage = su.get(name) or su.get(re.sub(r"\.\d+$", "", name))
+            if usage is None and name in own:
+                usage = {"stack": own[name], "stack_kind": kinds.get(name, "unknown")}
+            entry = {"flash": flash, **(usage or {"stack": None, "stack_kind": "unknown"})}
+            entry.update(worst.get(name, {"worst_stack": entry["stack"], "external_calls": [],
+                                          "reaches": [name]}))
             functions[name] = entry
             if entry["stack_kind"] not in ("static", "unknown"):
                 res["warnings"].append(f"{name}: stack usage is {entry['stack_kind']}")
+    for entry in functions.values():
+        entry["code"] = sum(functions[f]["flash"] for f in entry.pop("reaches")
+                            if f in functions)
     const_objects = {s["name"]: s["size"] for s in syms
                      if s["kind"] == "O" and s["section"].startswith(".rodata")}
     heap = sorted({s["name"] for s in syms if s["section"] == "*UND*"} & HEAP_SYMBOLS)
@@ -226,25 +249,49 @@ def check_footprint(
     return result
 
 
-def format_report(result: dict) -> str:
+#: CasADi's per-function interface boilerplate; format_report folds these into one line.
+_HELPER = re.compile(
+    r"_(checkout|release|incref|decref|n_in|n_out|name_in|name_out|sparsity_in|"
+    r"sparsity_out|default_in|work|work_bytes|_casadi_version|_casadi_int_size|"
+    r"_casadi_real_size)$"
+)
+
+
+def format_report(result: dict, *, all_functions: bool = False) -> str:
+    """The table behind ``make firmware-check``: per file and function flash (own section),
+    code (own + the in-file functions it calls), own stack frame, worst in-file call chain,
+    library calls.  CasADi interface helpers are folded into one line unless
+    *all_functions*."""
+    names = [fn for f in result["files"].values() for fn in f.get("functions", {})]
+    w = max([40, *(len(n) + 4 for n in names)]) if all_functions else max(
+        [40, *(len(n) + 4 for n in names if not _HELPER.search(n))])
     lines = [f"firmware-check {result['directory']}: "
              f"{Path(result['compiler']).name} {' '.join(result['flags'][:8])}",
-             f"{'file / function':<48}{'flash B':>9}{'stack B':>9}{'chain B':>9}  calls"]
+             f"{'file / function':<{w}}{'flash B':>9}{'code B':>9}{'stack B':>9}"
+             f"{'chain B':>10}  library calls"]
     for name, f in result["files"].items():
         if "flash" not in f:
-            lines.append(f"{name:<48}{'-':>9}  (not compiled)")
+            lines.append(f"{name:<{w}}{'-':>9}  (not compiled)")
             continue
-        lines.append(f"{name:<48}{f['flash']:>9}"
+        lines.append(f"{name:<{w}}{f['flash']:>9}"
                      f"   (text {f['text']}, rodata {f['rodata']}, data {f['data']}, "
                      f"bss {f['bss']})")
-        for fn, e in sorted(f["functions"].items(), key=lambda kv: -kv[1]["flash"]):
+        helpers = []
+        for fn, e in sorted(f["functions"].items(), key=lambda kv: (-kv[1]["code"], kv[0])):
+            if not all_functions and _HELPER.search(fn):
+                helpers.append(e)
+                continue
             st = "?" if e["stack"] is None else e["stack"]
             ws = "unbounded" if e["worst_stack"] is None else e["worst_stack"]
             ext = ", ".join(e["external_calls"])
-            lines.append(f"  {fn:<46}{e['flash']:>9}{st:>9}{ws:>9}  {ext}")
+            lines.append(f"  {fn:<{w - 2}}{e['flash']:>9}{e['code']:>9}{st:>9}{ws:>10}  {ext}")
+        if helpers:
+            label = f"({len(helpers)} CasADi interface helpers)"
+            lines.append(f"  {label:<{w - 2}}{sum(e['flash'] for e in helpers):>9}"
+                         f"{'':>9}{max(e['stack'] or 0 for e in helpers):>9}")
         if f["const_objects"]:
-            lines.append(f"  {'(const data: ' + str(len(f['const_objects'])) + ' objects)':<46}"
-                         f"{sum(f['const_objects'].values()):>9}")
+            label = f"(const data: {len(f['const_objects'])} objects)"
+            lines.append(f"  {label:<{w - 2}}{sum(f['const_objects'].values()):>9}")
     t = result["total"]
     lines.append(f"TOTAL flash {t['flash']} B (text {t['text']} + rodata {t['rodata']} + data "
                  f"{t['data']}), bss {t['bss']} B, largest frame {t['max_stack']} B, "
@@ -264,6 +311,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", metavar="FILE", help="also write the result as JSON")
     ap.add_argument("--pattern", default="*.c", help="which files (glob, default *.c)")
     ap.add_argument("-I", dest="include", action="append", default=[], help="include dir")
+    ap.add_argument("--all", action="store_true",
+                    help="list the CasADi interface helpers one by one too")
     args = ap.parse_args(argv)
     try:
         result = check_footprint(args.directory, pattern=args.pattern,
@@ -271,7 +320,7 @@ def main(argv: list[str] | None = None) -> int:
     except ToolchainMissing as exc:
         print(f"firmware-check: {exc}", file=sys.stderr)
         return 2
-    print(format_report(result))
+    print(format_report(result, all_functions=args.all))
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
     return 0 if result["ok"] else 1

@@ -76,6 +76,10 @@ def _pdeathsig() -> None:  # runs in the child between fork and exec (Linux only
 def _stop_process(proc: subprocess.Popen) -> None:
     if proc.poll() is None:
         proc.terminate()
+        try:  # a stopped (SIGSTOP) QEMU handles the SIGTERM only once continued
+            os.kill(proc.pid, signal.SIGCONT)
+        except OSError:
+            pass
         try:
             proc.wait(timeout=2.0)
         except subprocess.TimeoutExpired:

@@ -1,0 +1,193 @@
+"""The ``msrm-sym`` command line: one subcommand per pipeline stage.
+
+Exit status: 0 success, 1 a failed check (e.g. impedance conditions, diverged run), 2 bad
+arguments (with a one-line reason).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports bad arguments in one line and exits with status 2."""
+
+    def error(self, message: str):  # noqa: D401
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+class BadArgument(Exception):
+    """A value that parsed but is not valid (reported like an argparse error)."""
+
+
+def _cmd_codegen(args) -> int:
+    from .codegen.__main__ import main as codegen_main
+
+    argv = ["--n-modules", str(args.n_modules), "--mass-location", args.mass_location]
+    if args.out:
+        argv += ["--out", args.out]
+    return codegen_main(argv)
+
+
+def _cmd_summary(args) -> int:
+    from .params import RobotParams
+    from .summary import model_summary
+
+    print(model_summary(RobotParams(n_modules=args.n_modules)))
+    return 0
+
+
+def _scenario_overrides(args) -> dict:
+    over = {}
+    if getattr(args, "duration", None) is not None:
+        over["duration"] = args.duration
+    for key in ("controller", "pu"):
+        if getattr(args, key, None) is not None:
+            over[key] = getattr(args, key)
+    for item in getattr(args, "set", None) or []:
+        if "=" not in item:
+            raise BadArgument(f"--set expects KEY=VALUE, got {item!r}")
+        key, value = item.split("=", 1)
+        try:
+            over[key] = json.loads(value)
+        except json.JSONDecodeError:
+            over[key] = value
+    return over
+
+
+def _cmd_simulate(args) -> int:
+    from .analysis import figures
+    from .simulation import SimulationDiverged, simulate
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        result = simulate(args.scenario, engine=args.engine, **_scenario_overrides(args))
+    except SimulationDiverged as exc:
+        print(f"msrm-sym simulate: {exc}", file=sys.stderr)
+        return 1
+    result.to_npz(out / "run.npz")
+    result.to_csv(out / "run.csv")
+    (out / "metrics.json").write_text(json.dumps(result.metrics, indent=2) + "\n")
+    label = result.scenario.controller.upper()
+    figures.fig07_task_errors({label: result}, out)
+    figures.fig08_rmse({label: result}, out)
+    iae = result.metrics["vs_reference"]["sum"]["IAE"]
+    print(f"{label}: IAE {iae:.5g} (vs q_r), wrote run.npz, run.csv, metrics.json and plots "
+          f"into {out}")
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from .analysis.reproduce import reproduce
+
+    tables = reproduce(args.out, args.scenario, **_scenario_overrides(args))
+    for level in ("pu=0.10", "pu=0.25"):
+        row = ", ".join(f"{c} {v['IAE']:.4g}" if v["IAE"] is not None else f"{c} diverged"
+                        for c, v in tables[level].items())
+        print(f"{level}: IAE {row}")
+    print(f"wrote tables.json, report.md and figures into {args.out}")
+    return 0
+
+
+def _cmd_montecarlo(args) -> int:
+    from .simulation.montecarlo import montecarlo
+
+    controllers = tuple(args.controller) if args.controller else ("absm", "sm", "pd")
+    summary = montecarlo(runs=args.runs, pu=args.pu, controllers=controllers, seed=args.seed,
+                         workers=args.workers, out=args.out, progress=not args.no_progress,
+                         scenario=args.scenario, **_scenario_overrides(args))
+    for c, entry in summary["controllers"].items():
+        iae = entry["IAE"]
+        med = "-" if iae is None else f"{iae['median']:.4g}"
+        print(f"{c.upper():>5}: IAE median {med}, diverged {entry['diverged']}/{entry['count']}")
+    print(f"{summary['runs_per_second']:.1f} runs/s on {summary['workers']} workers; wrote "
+          f"{args.out}")
+    return 0
+
+
+def _cmd_check_impedance(args) -> int:
+    from .analysis.impedance_check import main as check_main
+
+    return check_main(args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="msrm-sym", description="Symbolic model, controllers and generated "
+                     "C for a modular soft robot manipulator.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("codegen", help="write generated/ (C for host and firmware)")
+    p.add_argument("--n-modules", type=int, default=2)
+    p.add_argument("--mass-location", choices=("tip", "arc_com"), default="tip")
+    p.add_argument("--out", help="output directory (default: the repository's generated/)")
+    p.set_defaults(func=_cmd_codegen)
+
+    p = sub.add_parser("summary", help="operation counts, M and N at the paper's state")
+    p.add_argument("--n-modules", type=int, default=2)
+    p.set_defaults(func=_cmd_summary)
+
+    def scenario_args(p, default_out):
+        p.add_argument("--scenario", default="paper", help="'paper' or a TOML file")
+        p.add_argument("--duration", type=float, help="override the duration [s]")
+        p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                       help="override any scenario key (JSON value), repeatable")
+        p.add_argument("--out", default=default_out, help="output directory")
+
+    p = sub.add_parser("simulate", help="one closed-loop run: npz, csv, metrics, plots")
+    scenario_args(p, "out/simulate")
+    p.add_argument("--controller", choices=("absm", "sm", "pd"))
+    p.add_argument("--pu", type=float, help="parametric uncertainty level in [0, 1)")
+    p.add_argument("--engine", choices=("fused", "python"), default="fused")
+    p.set_defaults(func=_cmd_simulate)
+
+    p = sub.add_parser("reproduce", help="Tables 4-5, Figs. 5-13 and report.md")
+    scenario_args(p, "out")
+    p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("montecarlo", help="random plants, IAE distribution per controller")
+    scenario_args(p, "out/montecarlo")
+    p.add_argument("--runs", type=int, default=1000, help="plants per controller")
+    p.add_argument("--pu", type=float, default=0.25)
+    p.add_argument("--controller", action="append", choices=("absm", "sm", "pd"),
+                   help="repeatable; default all three")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--workers", type=int, default=None, help="processes (default: 2)")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=_cmd_montecarlo)
+
+    p = sub.add_parser("check-impedance", help="Theorem 2 conditions of an impedance profile")
+    try:
+        from .analysis.impedance_check import add_arguments
+    except ImportError:  # pragma: no cover - the checker is part of the package
+        add_arguments = None
+    if add_arguments is not None:
+        add_arguments(p)
+    p.set_defaults(func=_cmd_check_impedance)
+
+    # Dispatched in main() before parsing: listed here for --help only.
+    sub.add_parser("pil", help="processor-in-the-loop run on QEMU (Cortex-M4F); "
+                   "msrm-sym pil --help")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] == "pil":  # its own parser (msrm_sym.firmware.pil)
+        from .firmware.pil import pil_main
+
+        return pil_main(argv[1:])
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (BadArgument, ValueError) as exc:
+        print(f"msrm-sym {args.command}: error: {exc}".splitlines()[0], file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

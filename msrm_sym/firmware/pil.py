@@ -1,0 +1,364 @@
+"""Processor-in-the-loop run: the generated float controller on the emulated Cortex-M4F.
+
+``run_pil("paper", controller="absm", duration=2.0, out="out/pil")`` builds the firmware
+image around ``generated/float/msrm_control.c`` (cached by content hash under ``build/``; when
+generated/ is stale, around the float copy the runtime regenerates, see default_control_dir),
+starts QEMU (``msrm_sym.firmware.qemu.QemuPil``) and runs the closed loop of
+``simulate(engine="python")`` with the controller step replaced by one STEP frame per tick:
+
+* the plant stays on the host in double precision: the simulation library's compiled
+  ``load_torque`` and ``plant_period`` (RK4), exactly as in the all-double run;
+* on the first tick the firmware gets one CONFIG frame: the controller state from the
+  compiled ``initial_state``, the set point, the nominal parameters, the gains vector and the
+  profile vector (all as float32); the controller state then lives on the target only;
+* per tick the host sends t, q, qd and gets back tau, the LOG vector (which fills q_r, s, ...
+  of the SimulationResult) and the SysTick count around ``msrm_control_step``.
+
+The same scenario is also run all-double (``simulate(engine="python")``) and compared: the
+largest |q_pil - q_double| over the run and the relative IAE difference (curvature error
+against the impedance reference, ``metrics["vs_reference"]["sum"]["IAE"]``).
+
+Cost on the target: QEMU runs with ``-icount shift=0`` (1 instruction = 1 virtual ns) and
+SysTick counts the 25 MHz processor clock, so one count = 40 instructions (measured, see
+examples/firmware/README.md); the instructions per step are known to +-40.  The share of a
+1 kHz period at 168 MHz assumes one cycle per instruction and is therefore a LOWER BOUND
+(QEMU models no pipeline stalls, flash wait states or FPU/divide latencies).
+
+The firmware has no load sensor: ``tau_meas`` is NULL (zeros) on the target, so scenarios
+with ``load_compensation = "ideal"`` are refused, as is the task-space impedance form (the
+image calls ``msrm_control_step``, the configuration-space step).
+
+Output directory (``out=``): ``pil.json`` (statistics, comparison, footprint), ``pil.npz``
+(``SimulationResult.to_npz`` of the PIL run) and ``pil_ticks.npz`` (per tick: t,
+instructions, round-trip seconds).
+
+CLI: ``msrm-sym pil [--scenario paper] [--controller absm] [--pu 0.10] [--duration S]
+--out DIR`` (also ``python -m msrm_sym.firmware.pil``).  Exit codes: 0 done, 1 the run failed
+(firmware timeout or error, divergence, float/double comparison outside tolerance is NOT a
+failure), 2 bad arguments or missing QEMU / cross compiler, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..codegen.generator import GENERATED_DIR
+from ..simulation.engine import simulate
+from ..simulation.result import SimulationResult
+from ..simulation.scenario import Scenario, load_scenario
+from .build import DEFAULT_STACK, FirmwareImage, cached_firmware
+from .qemu import INSTRUCTIONS_PER_TICK, QemuPil
+from .toolchain import ToolchainMissing, find_arm_toolchain, find_qemu
+
+DEFAULT_CONTROL_DIR = GENERATED_DIR / "float"
+#: Reference target for the period share: an STM32F4-class Cortex-M4F.
+TARGET_CLOCK_HZ = 168e6
+TARGET_RATE_HZ = 1000.0
+#: The float controller must keep IAE within this of the double one (paper scenario).
+IAE_TOLERANCE = 0.01
+PIL_JSON_KEYS = ("max_abs_dq", "iae_rel_diff", "instructions_per_step", "flash_bytes",
+                 "ram_bytes", "real_time_factor", "cpu_share_1khz_168mhz")
+
+
+@dataclasses.dataclass
+class PilResult:
+    """``result``: the PIL run (SimulationResult, engine "pil"); ``reference``: the same
+    scenario all-double (engine "python"); ``stats``: what pil.json holds; ``ticks``: per
+    tick instructions and round-trip seconds; ``out``: the output directory, if any."""
+
+    result: SimulationResult
+    reference: SimulationResult
+    stats: dict
+    instructions: np.ndarray
+    round_trip_s: np.ndarray
+    out: Path | None = None
+
+    def summary(self) -> str:
+        s = self.stats
+        ips, rt, share = s["instructions_per_step"], s["round_trip_ms"], s[
+            "cpu_share_1khz_168mhz"]
+        lines = [
+            f"PIL {s['scenario']} controller={s['controller']} pu={s['pu']} "
+            f"duration={s['duration']} s ({s['n_ticks']} ticks) on {s['target']}",
+            f"  instructions per step: mean {ips['mean']:.0f}, max {ips['max']:.0f}, "
+            f"min {ips['min']:.0f} (SysTick resolution {INSTRUCTIONS_PER_TICK})",
+            f"  share of a 1 kHz period at 168 MHz (1 cycle/instruction, lower bound): "
+            f"mean {100 * share['mean']:.2f} %, max {100 * share['max']:.2f} %",
+            f"  round trip per tick: mean {rt['mean']:.2f} ms, p95 {rt['p95']:.2f} ms, "
+            f"max {rt['max']:.2f} ms; real-time factor {s['real_time_factor']:.3f} "
+            f"(simulated s per wall s)",
+            f"  float vs double: max |dq| {s['max_abs_dq']:.3e}, IAE {s['iae_pil']:.6g} vs "
+            f"{s['iae_double']:.6g} (rel. diff {100 * s['iae_rel_diff']:+.4f} %, "
+            f"{'within' if s['iae_within_tolerance'] else 'OUTSIDE'} "
+            f"{100 * IAE_TOLERANCE:g} %)",
+            f"  image: flash {s['flash_bytes']} B, RAM {s['ram_bytes']} B "
+            f"(stack high-water {s['stack_used_bytes']} of {s['stack_size_bytes']} B)",
+        ]
+        if self.out is not None:
+            lines.append(f"  wrote {self.out / 'pil.json'}, {self.out / 'pil.npz'}, "
+                         f"{self.out / 'pil_ticks.npz'}")
+        return "\n".join(lines)
+
+
+class _FirmwareStep:
+    """A ``controller_step`` for simulate(engine="python") that asks the firmware.
+
+    The first call sends CONFIG with the state the engine computed (compiled
+    ``initial_state``); from then on the state lives on the target, and the engine's copy is
+    handed back unchanged (it is not used by anything but this callable)."""
+
+    def __init__(self, pil: QemuPil, n_ticks: int) -> None:
+        self.pil = pil
+        self.ticks = np.zeros(n_ticks, dtype=np.int64)
+        self.round_trip = np.zeros(n_ticks)
+        self.times = np.zeros(n_ticks)
+        self.count = 0
+        self.wall_start = self.wall_end = 0.0
+
+    def __call__(self, t, q, qd, state, q0, params, gains, profile, _tau_meas):
+        if self.count == 0:
+            self.wall_start = time.perf_counter()
+            self.pil.configure(state, q0, params, gains, profile)
+        t0 = time.perf_counter()
+        tau, log, ticks = self.pil.step(t, q, qd)
+        t1 = time.perf_counter()
+        k = self.count
+        self.ticks[k], self.round_trip[k], self.times[k] = ticks, t1 - t0, t
+        self.count = k + 1
+        self.wall_end = t1
+        return tau, state, log
+
+
+def default_control_dir(n_modules: int = 2) -> Path:
+    """``generated/float`` when it matches the current symbolic sources, else the float
+    directory of the copy the runtime generates in the cache (so that the firmware runs the
+    controller the double reference runs; the runtime warns that generated/ is stale)."""
+    from ..params import RobotParams
+    from ..runtime.compiled import _generated_dir_for
+    from ..symbolic.model_functions import Structure
+
+    return _generated_dir_for(Structure.of(RobotParams(n_modules=n_modules))) / "float"
+
+
+def check_pil_scenario(sc: Scenario) -> None:
+    """ValueError when the firmware cannot run *sc* as the double simulation does."""
+    if sc.impedance_form != "configuration":
+        raise ValueError("PIL runs the configuration-space step (msrm_control_step); "
+                         f"impedance form {sc.impedance_form!r} is not supported")
+    if sc.load_compensation == "ideal":
+        raise ValueError("load_compensation 'ideal' needs the measured load, which the "
+                         "firmware does not receive (tau_meas is zeros on the target)")
+
+
+def _dist(a: np.ndarray, scale: float = 1.0) -> dict:
+    a = np.asarray(a, float) * scale
+    return {"mean": float(a.mean()), "max": float(a.max()), "min": float(a.min()),
+            "std": float(a.std()), "median": float(np.median(a)),
+            "p95": float(np.percentile(a, 95)), "p99": float(np.percentile(a, 99))}
+
+
+def run_pil(
+    scenario: str | Scenario = "paper",
+    *,
+    controller: str | None = None,
+    pu: float | None = None,
+    duration: float | None = None,
+    out: str | Path | None = None,
+    control_dir: str | Path | None = None,
+    image: FirmwareImage | None = None,
+    timeout: float = 5.0,
+    stack_size: int = DEFAULT_STACK,
+    **overrides,
+) -> PilResult:
+    """One processor-in-the-loop run of *scenario* (module doc) -> PilResult.
+
+    controller / pu / duration and any other scenario key (``**overrides``) as in
+    ``simulate``.  *control_dir*: where ``msrm_control.c/.h`` (float) are, default
+    ``generated/float``, or, when generated/ is out of date with the symbolic sources, the
+    float copy the runtime regenerates in the cache (the one matching the double reference);
+    *image*: an already built image instead.  *timeout*: seconds the firmware may take to answer one
+    frame before FirmwareTimeout.  QEMU is stopped on return, on errors and on Ctrl-C.
+    Raises ToolchainMissing (naming the Debian packages) when QEMU or the cross compiler is
+    missing, ValueError for a bad scenario, FirmwareTimeout / FirmwareError when the firmware
+    stops answering or reports an error, SimulationDiverged as ``simulate`` does.
+    """
+    for key, value in (("controller", controller), ("pu", pu), ("duration", duration)):
+        if value is not None:
+            overrides[key] = value
+    sc = load_scenario(scenario, **overrides)
+    check_pil_scenario(sc)
+    find_qemu()
+    t_build = time.perf_counter()
+    if image is None:
+        find_arm_toolchain()
+        if control_dir is None:
+            control_dir = default_control_dir(sc.n_modules)
+        image = cached_firmware(control_dir, stack_size=stack_size)
+    build_s = time.perf_counter() - t_build
+
+    reference = simulate(sc, engine="python")
+
+    t_start = time.perf_counter()
+    with QemuPil(image.elf, timeout=timeout) as pil:
+        start_s = time.perf_counter() - t_start
+        step = _FirmwareStep(pil, sc.n_ticks)
+        result = simulate(sc, engine="python", controller_step=step)
+        info = pil.refresh_info()
+        command = list(pil.command)
+    result.engine = "pil"
+    label = str(scenario) if isinstance(scenario, (str, Path)) else "custom"
+    stats = _statistics(sc, result, reference, step, image, info, command, label=label,
+                        build_s=build_s, start_s=start_s)
+    pr = PilResult(result, reference, stats, step.ticks * INSTRUCTIONS_PER_TICK,
+                   step.round_trip)
+    if out is not None:
+        write_outputs(pr, out)
+    return pr
+
+
+def _statistics(sc, result, reference, step, image, info, command, *, label, build_s,
+                start_s):
+    instructions = step.ticks * INSTRUCTIONS_PER_TICK
+    loop_s = step.wall_end - step.wall_start
+    iae = float(result.metrics["vs_reference"]["sum"]["IAE"])
+    iae_ref = float(reference.metrics["vs_reference"]["sum"]["IAE"])
+    rel = (iae - iae_ref) / iae_ref if iae_ref else float("inf") if iae else 0.0
+    dq = np.abs(result.q - reference.q)
+    budget = TARGET_CLOCK_HZ / TARGET_RATE_HZ  # cycles per period
+    ips = _dist(instructions)
+    return {
+        "scenario": label,
+        "controller": sc.controller,
+        "pu": sc.pu,
+        "duration": sc.duration,
+        "period": sc.period,
+        "n_ticks": sc.n_ticks,
+        "target": "qemu-system-arm -M mps2-an386 (Cortex-M4F, -icount shift=0)",
+        "max_abs_dq": float(dq.max()),
+        "max_abs_dq_per_coordinate": dq.max(axis=0).tolist(),
+        "max_abs_dtau": float(np.abs(result.tau_c - reference.tau_c).max()),
+        "iae_pil": iae,
+        "iae_double": iae_ref,
+        "iae_rel_diff": float(rel),
+        "iae_tolerance": IAE_TOLERANCE,
+        "iae_within_tolerance": bool(abs(rel) <= IAE_TOLERANCE),
+        "instructions_per_step": {**ips, "resolution": INSTRUCTIONS_PER_TICK},
+        "systick_ticks_per_step": {"mean": float(step.ticks.mean()),
+                                   "max": int(step.ticks.max()),
+                                   "min": int(step.ticks.min())},
+        "cpu_share_1khz_168mhz": {
+            "mean": ips["mean"] / budget, "max": ips["max"] / budget,
+            "clock_hz": TARGET_CLOCK_HZ, "rate_hz": TARGET_RATE_HZ,
+            "lower_bound": True,
+            "note": "instructions x 1 cycle / (168 MHz / 1 kHz): a lower bound, QEMU does "
+                    "not model pipeline stalls, flash wait states or FPU/divide latency",
+        },
+        "round_trip_ms": _dist(step.round_trip, 1e3),
+        "real_time_factor": sc.duration / loop_s if loop_s > 0 else float("inf"),
+        "loop_wall_s": loop_s,
+        "qemu_start_s": start_s,
+        "build_s": build_s,
+        "flash_bytes": int(image.sizes["flash"]),
+        "ram_bytes": int(image.sizes["ram"]),
+        "image_sizes": {k: int(v) for k, v in image.sizes.items()},
+        "stack_used_bytes": int(info.get("stack_used", 0)),
+        "stack_size_bytes": int(info.get("stack_size", 0)),
+        "image": str(image.elf),
+        "control_dir": str(image.control_dir),
+        "generated_up_to_date": Path(image.control_dir).resolve()
+        == DEFAULT_CONTROL_DIR.resolve(),
+        "qemu_command": command,
+    }
+
+
+def write_outputs(pr: PilResult, out: str | Path) -> Path:
+    """pil.json, pil.npz (SimulationResult.to_npz) and pil_ticks.npz into *out*."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    pr.result.to_npz(out / "pil.npz")
+    np.savez_compressed(out / "pil_ticks.npz", t=pr.result.t, instructions=pr.instructions,
+                        round_trip_s=pr.round_trip_s)
+    stats = {**pr.stats, "npz": "pil.npz", "ticks_npz": "pil_ticks.npz"}
+    (out / "pil.json").write_text(json.dumps(stats, indent=2, sort_keys=True) + "\n")
+    pr.out = out
+    return out
+
+
+# ---------------------------------------------------------------------------- CLI
+class _BadArguments(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line instead of usage + message
+        raise _BadArguments(message)
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = _Parser(prog="msrm-sym pil",
+                 description="Processor-in-the-loop run: the generated float controller in "
+                             "QEMU (Cortex-M4F), the plant in double on the host.")
+    ap.add_argument("--scenario", default="paper", help="scenario name or TOML file")
+    ap.add_argument("--controller", choices=("absm", "sm", "pd"))
+    ap.add_argument("--pu", type=float, help="uncertainty level in [0, 1)")
+    ap.add_argument("--duration", type=float, help="simulated seconds")
+    ap.add_argument("--out", required=True, help="output directory")
+    ap.add_argument("--timeout", type=float, default=5.0,
+                    help="seconds the firmware may take to answer one frame (default 5)")
+    ap.add_argument("--control-dir",
+                    help="directory with the float msrm_control.c/.h (default generated/float)")
+    return ap
+
+
+def _parse(argv: list[str] | None) -> tuple[argparse.Namespace, dict]:
+    args = _parser().parse_args(argv)
+    if args.timeout <= 0:
+        raise _BadArguments(f"--timeout must be > 0, got {args.timeout}")
+    overrides = {k: v for k, v in (("controller", args.controller), ("pu", args.pu),
+                                   ("duration", args.duration)) if v is not None}
+    try:
+        check_pil_scenario(load_scenario(args.scenario, **overrides))
+    except (ValueError, TypeError, OSError) as exc:
+        raise _BadArguments(str(exc).splitlines()[0]) from None
+    if args.control_dir and not (Path(args.control_dir) / "msrm_control.c").is_file():
+        raise _BadArguments(f"{args.control_dir}/msrm_control.c not found (run `make codegen`)")
+    return args, overrides
+
+
+def pil_main(argv: list[str] | None = None) -> int:
+    """``msrm-sym pil``: 0 done, 1 the run failed, 2 bad arguments or missing tools, 130
+    interrupted (QEMU is stopped in every case)."""
+    try:
+        args, overrides = _parse(argv)
+    except _BadArguments as exc:
+        print(f"msrm-sym pil: error: {exc}", file=sys.stderr)
+        return 2
+    except SystemExit as exc:  # --help
+        return int(exc.code or 0)
+    from .qemu import FirmwareError, FirmwareTimeout
+
+    try:
+        pr = run_pil(args.scenario, out=args.out, control_dir=args.control_dir,
+                     timeout=args.timeout, **overrides)
+    except ToolchainMissing as exc:
+        print(f"msrm-sym pil: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("msrm-sym pil: interrupted (QEMU stopped)", file=sys.stderr)
+        return 130
+    except (FirmwareTimeout, FirmwareError, RuntimeError) as exc:
+        print(f"msrm-sym pil: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+    print(pr.summary())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(pil_main())

@@ -40,11 +40,12 @@ def _cmd_summary(args) -> int:
     return 0
 
 
-def _scenario_overrides(args) -> dict:
+def _scenario_overrides(args, keys: tuple[str, ...] = ("controller", "pu")) -> dict:
+    """Scenario overrides from --duration, the given option names and --set KEY=VALUE."""
     over = {}
     if getattr(args, "duration", None) is not None:
         over["duration"] = args.duration
-    for key in ("controller", "pu"):
+    for key in keys:
         if getattr(args, key, None) is not None:
             over[key] = getattr(args, key)
     for item in getattr(args, "set", None) or []:
@@ -99,7 +100,7 @@ def _cmd_montecarlo(args) -> int:
     controllers = tuple(args.controller) if args.controller else ("absm", "sm", "pd")
     summary = montecarlo(runs=args.runs, pu=args.pu, controllers=controllers, seed=args.seed,
                          workers=args.workers, out=args.out, progress=not args.no_progress,
-                         scenario=args.scenario, **_scenario_overrides(args))
+                         scenario=args.scenario, **_scenario_overrides(args, keys=()))
     for c, entry in summary["controllers"].items():
         iae = entry["IAE"]
         med = "-" if iae is None else f"{iae['median']:.4g}"

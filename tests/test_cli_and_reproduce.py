@@ -1,0 +1,87 @@
+"""The command line, reproduce and Monte Carlo on shortened scenarios."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from msrm_sym.cli import main
+
+FIGURES = [f"fig{n:02d}_{name}.png" for n, name in (
+    (5, "forces"), (6, "estimated_loads"), (7, "task_errors"), (8, "rmse"), (9, "cables"),
+    (10, "vdot"), (11, "phase"), (12, "torques"), (13, "torque_stats"))]
+
+
+def test_reproduce_writes_every_promised_file(tmp_path, capsys):
+    assert main(["reproduce", "--out", str(tmp_path), "--duration", "2.5"]) == 0
+    for name in ["tables.json", "report.md", *FIGURES]:
+        assert (tmp_path / name).is_file(), name
+    tables = json.loads((tmp_path / "tables.json").read_text())
+    for block in (tables, tables["vs_setpoint"]):
+        for level in ("pu=0.10", "pu=0.25"):
+            assert set(block[level]) == {"PD", "SM", "ABSM"}
+            for row in block[level].values():
+                assert set(row) >= {"IAE", "ITAE", "ISE", "RMSE"}
+    report = (tmp_path / "report.md").read_text()
+    assert "Table 4" in report and "Table 5" in report and "PD/ABSM" in report
+    assert "0.05097" in report  # the paper's numbers are printed beside ours
+    assert "IAE" in capsys.readouterr().out
+
+
+def test_simulate_command_writes_run_files(tmp_path):
+    code = main(["simulate", "--controller", "sm", "--duration", "0.5", "--out",
+                 str(tmp_path)])
+    assert code == 0
+    data = np.load(tmp_path / "run.npz")
+    assert data["q"].shape == (500, 4)
+    assert json.loads((tmp_path / "metrics.json").read_text())["vs_reference"]["sum"]["IAE"] > 0
+    assert (tmp_path / "run.csv").is_file() and (tmp_path / "fig07_task_errors.png").is_file()
+
+
+def test_diverged_run_exits_1(tmp_path, capsys):
+    code = main(["simulate", "--duration", "1.0", "--set", 'adaptation="torque"', "--out",
+                 str(tmp_path)])
+    assert code == 1 and "diverged" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["simulate", "--controller", "lqr"], "invalid choice"),
+    (["simulate", "--set", "pu=2.0", "--duration", "0.1"], "pu (uncertainty level)"),
+    (["simulate", "--set", "nonsense", "--duration", "0.1"], "KEY=VALUE"),
+    (["montecarlo", "--runs", "0"], "runs must be >= 1"),
+    (["frobnicate"], "invalid choice"),
+])
+def test_bad_arguments_exit_2_with_one_line(argv, needle, capsys):
+    with pytest.raises(SystemExit) as exc:
+        code = main(argv)
+        raise SystemExit(code)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err and len(err.splitlines()) <= 3  # argparse adds a usage line
+
+
+def test_montecarlo_is_reproducible_and_counts_divergence(tmp_path):
+    from msrm_sym.simulation.montecarlo import montecarlo
+
+    kw = dict(runs=4, pu=0.25, controllers=("absm", "pd"), seed=7, workers=1,
+              progress=False, duration=3.5)
+    a = montecarlo(out=tmp_path, **kw)
+    b = montecarlo(**kw)
+    for c in ("absm", "pd"):
+        assert a["controllers"][c]["IAE"] == b["controllers"][c]["IAE"]
+        assert a["controllers"][c]["count"] == 4
+    assert (tmp_path / "montecarlo.json").is_file() and (tmp_path / "montecarlo_iae.png").is_file()
+    rows = (tmp_path / "runs.csv").read_text().splitlines()
+    assert len(rows) == 1 + 8 and rows[0].startswith("controller,seed,diverged")
+    different = montecarlo(**{**kw, "seed": 8})
+    assert different["controllers"]["absm"]["IAE"] != a["controllers"]["absm"]["IAE"]
+
+
+def test_console_entry_point_runs():
+    proc = subprocess.run([sys.executable, "-m", "msrm_sym.cli", "--help"], capture_output=True,
+                          text=True)
+    assert proc.returncode == 0 and "reproduce" in proc.stdout

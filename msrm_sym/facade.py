@@ -8,6 +8,7 @@ lives here once: shapes, dtypes, finiteness, and stacks ``(N, *shape)`` for batc
 from __future__ import annotations
 
 import abc
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -45,7 +46,9 @@ def as_port_array(value, port: Port, *, check: bool = True) -> tuple[np.ndarray,
             f"{port.name} must have shape {_shape_text(shape)} (or a stack (N, "
             f"{', '.join(map(str, shape))})), got {arr.shape}"
         )
-    if check and not np.all(np.isfinite(arr)):
+    # One reduction first (a sum is finite iff every entry is, barring overflow); the full
+    # scan only runs to name the offending entry.
+    if check and not (math.isfinite(arr.sum()) or np.all(np.isfinite(arr))):
         bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
         raise ValueError(f"{port.name} has a non-finite value at index {bad}: {arr[bad]}")
     return np.ascontiguousarray(arr), batch
@@ -98,6 +101,9 @@ class ModelBase(abc.ABC):
             raise TypeError(f"{name}() takes ({names}), got {len(args)} positional arguments")
         arrays, batches = [], set()
         for port, value in zip(ports, values):
+            if value is self._param_vector:  # the model's own vector: already valid
+                arrays.append(value)
+                continue
             arr, batch = as_port_array(value, port, check=check)
             arrays.append(arr)
             if batch is not None:
@@ -106,7 +112,7 @@ class ModelBase(abc.ABC):
             raise ValueError(f"{name}(): stacked arguments differ in length: {sorted(batches)}")
         batch = batches.pop() if batches else None
         outs = self._evaluate(spec, arrays, batch)
-        if check and not all(np.all(np.isfinite(o)) for o in outs):
+        if check and not all(math.isfinite(np.sum(o)) or np.all(np.isfinite(o)) for o in outs):
             # finite input, non-finite output: a singularity of the function itself
             hint = " (J_AC is singular at zero curvature: equal cable lengths)" if (
                 name.startswith("actuator")) else ""

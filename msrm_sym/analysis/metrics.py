@@ -1,36 +1,69 @@
-"""Error metrics of Eq. 48 on sampled signals: RMSE, IAE, ITAE, ISE.
+"""Error metrics of Eq. 48 on sampled error signals: IAE, ITAE, ISE and RMSE.
 
-Integrals use the trapezoidal rule on the given (strictly increasing) time vector;
-RMSE = sqrt(ISE / (t1 - t0)). "sum" adds the per-coordinate values (also for RMSE, which
-is then the sum of the per-curvature RMSEs, as the paper's tables sum over curvatures).
+For an error e(t) sampled at times t_0 < t_1 < ... < t_{N-1} (the paper uses the curvature
+errors, Sec. 5.1)::
+
+    IAE  = int |e| dt            ITAE = int t |e| dt
+    ISE  = int e^2 dt            RMSE = sqrt(ISE / (t_{N-1} - t_0))      (Eq. 48)
+
+Integration: the trapezoidal rule on the given time vector (any spacing), applied to the
+sampled integrands |e|, t |e| and e^2. It is second-order accurate for smooth signals; at a
+sign change of e the kink of |e| costs O(dt^2) per crossing, negligible at the controller
+rate (1 kHz). ITAE weights by the absolute time t as given (the paper's runs start at
+t = 0); pass ``t - t[0]`` to weight by elapsed time.
+
+Several coordinates (e of shape (N, k), one column per curvature): every metric per column,
+and ``"sum"`` adds the per-column values, also for RMSE (the sum of the per-column RMSEs,
+not the RMSE of the stacked signal), as the paper reports one number per controller summed
+over the curvatures. Units: those of e times s (IAE), e s^2 (ITAE), e^2 s (ISE), e (RMSE).
 """
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+#: Metric names, in the order of the paper's tables (plus RMSE, Eq. 48).
 METRIC_NAMES: tuple[str, ...] = ("IAE", "ITAE", "ISE", "RMSE")
 
 
 def _trapezoid(y: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Trapezoidal integral over t of each column of y (N, k) -> (k,)."""
     dt = np.diff(t)[:, None]
     return np.sum(0.5 * (y[1:] + y[:-1]) * dt, axis=0)
 
 
-def error_metrics(t, e) -> dict:
-    """Metrics of ``e`` (N,) or (N, k) sampled at ``t`` (N,) [s].
+def error_metrics(t: Any, e: Any) -> dict[str, dict[str, Any]]:
+    """Eq. 48 metrics of the error ``e`` sampled at ``t``.
 
-    Returns ``{"per_coordinate": {"IAE": [k values], ...}, "sum": {"IAE": float, ...}}``.
+    Parameters
+    ----------
+    t: sample times [s], shape (N,), N >= 2, finite and strictly increasing.
+    e: errors, shape (N,) or (N, k) (one column per coordinate), finite.
+
+    Returns
+    -------
+    ``{"per_coordinate": {"IAE": [k floats], "ITAE": [...], "ISE": [...], "RMSE": [...]},
+    "sum": {"IAE": float, "ITAE": float, "ISE": float, "RMSE": float}}`` (module docstring:
+    trapezoidal rule; "sum" adds the columns, RMSE included). A 1-D ``e`` gives lists of one
+    value. Raises ValueError for bad shapes, non-finite values or a non-increasing t.
     """
     t = np.asarray(t, dtype=float)
     e = np.asarray(e, dtype=float)
     if t.ndim != 1 or t.size < 2:
         raise ValueError(f"t must be a 1-D array of at least 2 samples, got shape {t.shape}")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("t has non-finite values")
     if not np.all(np.diff(t) > 0):
         raise ValueError("t must be strictly increasing")
-    e2 = e.reshape(e.shape[0], -1) if e.ndim > 1 else e[:, None]
+    if e.ndim not in (1, 2):
+        raise ValueError(f"e must have shape (N,) or (N, k), got {e.shape}")
+    e2 = e[:, None] if e.ndim == 1 else e
     if e2.shape[0] != t.size:
         raise ValueError(f"e has {e2.shape[0]} samples but t has {t.size}")
+    if e2.shape[1] == 0:
+        raise ValueError("e has no columns")
     if not np.all(np.isfinite(e2)):
         raise ValueError("e has non-finite values")
     absolute = np.abs(e2)
@@ -42,6 +75,6 @@ def error_metrics(t, e) -> dict:
         "RMSE": np.sqrt(ise / (t[-1] - t[0])),
     }
     return {
-        "per_coordinate": {k: v.tolist() for k, v in per.items()},
+        "per_coordinate": {k: [float(x) for x in v] for k, v in per.items()},
         "sum": {k: float(np.sum(v)) for k, v in per.items()},
     }

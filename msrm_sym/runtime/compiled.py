@@ -88,6 +88,8 @@ class FunctionHandle:
         self._fn = fn
         self._args = (arg, res, self._iw.ctypes.data, self._w.ctypes.data, 0)
         self._keep = (arg, res)
+        #: whether the params buffer holds the owning model's default vector (runtime cache)
+        self.default_params = False
 
     def __call__(self) -> None:
         if self._fn(*self._args):
@@ -154,7 +156,15 @@ class CompiledModel(ModelBase):
     ) -> list[np.ndarray]:
         if batch is None:
             h = self.handle(spec.name)
+            last = len(args) - 1  # the params input: skip the copy while it is the default
             for k, arr in enumerate(args):
+                if k == last and arr is self._param_vector:
+                    if not h.default_params:
+                        h.set_input(k, arr)
+                        h.default_params = True
+                    continue
+                if k == last:
+                    h.default_params = False
                 h.set_input(k, arr)
             h()
             return [h.get_output(k) for k in range(len(spec.outputs))]

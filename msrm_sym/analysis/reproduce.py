@@ -11,6 +11,7 @@ import json
 import time
 from pathlib import Path
 
+from ..control.gains import Gains
 from ..simulation import SimulationDiverged, simulate
 from . import figures
 
@@ -143,6 +144,7 @@ def _report(tables, runs, invariable, elapsed, written) -> str:
         "estimates tau_e - D: r and the adaptation Dhat partly cancel the same thing.",
         "",
         "## Decisions used (DESIGN §4-5)", "",
+        f"* Table 1 gains; Eq. 22: {Gains().check_stability_condition()}.",
         "* Sign convention Mbar qdd + Cbar qd + Nbar + D = tau_c + tau_e; the control adds "
         "+Dhat and subtracts tau_hat_e.",
         "* Adaptation in acceleration units (Dhat_a_dot = -eta s, tau += Mbar Dhat_a); the "

@@ -54,8 +54,12 @@ def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
                       profile="table2-invariable", **overrides)
     sweep = {f"K_I = {k:g}": _run(scenario=scenario, controller="absm", pu=0.10, K_I=k,
                                   **overrides) for k in K_I_SWEEP}
+    # The 1 kHz zero-order hold against a 10 kHz controller (the continuous-time limit).
+    fine = {name: _run(scenario=scenario, controller=c, pu=0.10, period=1e-4, **overrides)
+            for name, c in CONTROLLERS}
     tables = {level: {name: _metrics(r, "vs_reference") for name, r in by.items()}
               for level, by in runs.items()}
+    tables["period=1e-4"] = {name: _metrics(r, "vs_reference") for name, r in fine.items()}
     tables["vs_setpoint"] = {level: {name: _metrics(r, "vs_setpoint") for name, r in by.items()}
                              for level, by in runs.items()}
     (out / "tables.json").write_text(json.dumps(tables, indent=2) + "\n")
@@ -123,6 +127,17 @@ def _report(tables, runs, invariable, elapsed, written) -> str:
         ((name, tables[level][name]["IAE"]) for name, _ in CONTROLLERS),
         key=lambda kv: float("inf") if kv[1] is None else kv[1])] for level in runs}
     holds = all(r == ["ABSM", "SM", "PD"] for r in ranking.values())
+    lines += ["## Discretisation: 1 kHz zero-order hold vs a 10 kHz controller", "",
+              "The controller states (observer, adaptation, impedance filter) are updated once "
+              "per period, as firmware does. Against the same loop at 10 kHz (close to the "
+              "continuous-time controller), 10 % PU:", "",
+              "| controller | IAE at 1 kHz | IAE at 10 kHz | relative difference |",
+              "|---|---|---|---|"]
+    for name, _ in CONTROLLERS:
+        a, b = tables["pu=0.10"][name]["IAE"], tables["period=1e-4"][name]["IAE"]
+        rel = "-" if a is None or b is None else f"{(a - b) / b:+.2%}"
+        lines.append(f"| {name} | {_fmt(a)} | {_fmt(b)} | {rel} |")
+    lines.append("")
     lines += [
         "## What matches and what does not", "",
         f"* Ranking ABSM < SM < PD in IAE: **{'holds' if holds else 'does NOT hold'}** "

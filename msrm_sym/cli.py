@@ -63,13 +63,13 @@ def _cmd_simulate(args) -> int:
     from .analysis import figures
     from .simulation import SimulationDiverged, simulate
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     try:
         result = simulate(args.scenario, engine=args.engine, **_scenario_overrides(args))
     except SimulationDiverged as exc:
         print(f"msrm-sym simulate: {exc}", file=sys.stderr)
         return 1
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
     result.to_npz(out / "run.npz")
     result.to_csv(out / "run.csv")
     (out / "metrics.json").write_text(json.dumps(result.metrics, indent=2) + "\n")

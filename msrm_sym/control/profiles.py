@@ -1,4 +1,4 @@
-"""Variable impedance profiles M_d(t), C_d(t), K_d(t) of the outer impedance loop (Eq. 27).
+"""Parametric family of impedance profiles M_d(t), C_d(t), K_d(t) (Eq. 27) and its registry.
 
 The impedance model (paper Eq. 27, configuration space, DESIGN §4)::
 
@@ -10,7 +10,7 @@ in two places:
 * the generated controller step (CasADi SX -> C), which takes the profile as a *run-time*
   parameter vector, so every profile that the firmware can run is one member of the
   parametric family below (:data:`PROFILE_PARAMETER_NAMES`, :func:`profile_expressions`);
-* the Theorem 2 checker (:mod:`msrm_sym.analysis.impedance_check`), which needs M, C, K as
+* the Theorem 2 checker (:mod:`msrm_sym.analysis.impedance`), which needs M, C, K as
   CasADi expressions of t (and, for ``C = Mdot + alpha M``, of alpha) to differentiate them.
 
 Parametric family (time t in s, angular frequencies in rad/s)::
@@ -38,16 +38,17 @@ Table 2 in this layout (:func:`table2_vector`):
 * ``table2-variable``:   ``[15, 10, pi/5, 0, 0, 0, 1, alpha, 30, 20, pi/2]``
 * ``table2-invariable``: ``[15, 0, 0, 20, 0, 0, 0, alpha, 30, 0, 0]``
 
-User-defined profiles (:class:`UserProfile`, arbitrary CasADi expressions of t) can be
-checked, but they are not members of the family, so they cannot be passed to the generated
-controller as a run-time parameter vector (their expressions are *structure*: a controller
-with them needs its own code generation); their
-:meth:`~ImpedanceProfile.parameter_vector` raises :class:`NotParametricError`.
+The abstract base :class:`ImpedanceProfile` is in :mod:`msrm_sym.control.profile_base`;
+user-defined profiles (:class:`UserProfile`, :mod:`msrm_sym.control.user_profile`, arbitrary
+CasADi expressions of t; both re-exported here) can be checked, but they are not members of
+the family, so they cannot be passed to the generated controller as a run-time parameter
+vector (their expressions are *structure*: a controller with them needs its own code
+generation); their :meth:`~ImpedanceProfile.parameter_vector` raises
+:class:`NotParametricError`.
 """
 
 from __future__ import annotations
 
-import abc
 import functools
 import math
 from collections.abc import Callable, Mapping
@@ -55,6 +56,11 @@ from typing import Any, NamedTuple
 
 import casadi as ca
 import numpy as np
+
+from .profile_base import ImpedanceProfile, _finite, _positive_alpha, time_derivative
+from .profile_base import NotParametricError as NotParametricError  # re-export
+from .user_profile import ProfileCallable as ProfileCallable  # re-export
+from .user_profile import UserProfile as UserProfile  # re-export
 
 #: Names of the entries of the profile parameter vector, in order (module docstring).
 PROFILE_PARAMETER_NAMES: tuple[str, ...] = (
@@ -75,10 +81,6 @@ PARAMETER_UNITS: dict[str, str] = {
 _INDEX = {name: i for i, name in enumerate(PROFILE_PARAMETER_NAMES)}
 
 
-class NotParametricError(TypeError):
-    """A profile outside the parametric family was asked for a run-time parameter vector."""
-
-
 class ProfileTerms(NamedTuple):
     """Scalar profile terms at one time t (each multiplies the identity in Eq. 27).
 
@@ -93,11 +95,6 @@ class ProfileTerms(NamedTuple):
     Cdot: Any
     K: Any
     Kdot: Any
-
-
-def time_derivative(expr: ca.SX, t: ca.SX) -> ca.SX:
-    """Element-wise ``d(expr)/dt`` by CasADi AD (``t`` a pure SX symbol), shape of ``expr``."""
-    return ca.reshape(ca.jacobian(ca.vec(expr), t), expr.shape[0], expr.shape[1])
 
 
 @functools.lru_cache(maxsize=1)
@@ -158,146 +155,6 @@ def profile_expressions(t: Any, p: Any) -> tuple[Any, Any, Any, Any]:
     p = _as_parameter_argument(p)
     terms = ProfileTerms(*profile_function()(t, p))
     return terms.M, terms.C, terms.K, p[_INDEX["alpha"]]
-
-
-def _to_numeric(value: Any) -> float | np.ndarray:
-    arr = np.asarray(ca.DM(value).full(), dtype=float)
-    return float(arr[0, 0]) if arr.size == 1 else arr
-
-
-class ImpedanceProfile(abc.ABC):
-    """Base class of impedance profiles ``M_d(t), C_d(t), K_d(t)`` (Eq. 27).
-
-    Subclasses implement :meth:`expressions`. :meth:`mass`, :meth:`damping`,
-    :meth:`stiffness` accept a CasADi SX/MX time (and return expressions), a float (return a
-    float, or an (n, n) array for a matrix profile) or a 1-D array of N times (return (N,),
-    or (N, n, n)).
-
-    Attributes
-    ----------
-    name: short identifier (the registry name for registry profiles).
-    alpha: the profile's own alpha [1/s] (> 0). It defines C when
-        :attr:`damping_follows_alpha` (``C = Mdot + alpha M``); otherwise it is only the
-        fall-back alpha of the Theorem 2 check.
-    """
-
-    name: str = "profile"
-    alpha: float = 1.0
-
-    @property
-    @abc.abstractmethod
-    def damping_follows_alpha(self) -> bool:
-        """Whether C depends on alpha (``C = ... + Mdot + alpha M``)."""
-
-    @abc.abstractmethod
-    def expressions(self, t: ca.SX, alpha: Any = None) -> tuple[ca.SX, ca.SX, ca.SX]:
-        """``(M, C, K)`` as SX expressions of the pure SX symbol ``t``: scalars (times
-        identity) or square matrices of one size. ``alpha`` (float or SX; None: the profile's
-        own) enters C only when :attr:`damping_follows_alpha`."""
-
-    @abc.abstractmethod
-    def with_alpha(self, alpha: float) -> ImpedanceProfile:
-        """A copy with the profile's own alpha replaced (C changes if it follows alpha)."""
-
-    @property
-    def is_parametric(self) -> bool:
-        """Whether the profile belongs to the run-time parametric family."""
-        return False
-
-    def parameter_vector(self) -> np.ndarray:
-        """Run-time parameter vector (N_PARAMETERS,), layout :data:`PROFILE_PARAMETER_NAMES`.
-
-        Raises NotParametricError for profiles outside the family (user-defined profiles).
-        """
-        raise NotParametricError(
-            f"profile {self.name!r} ({type(self).__name__}) is not in the parametric family "
-            f"{PROFILE_PARAMETER_NAMES}: it has no run-time parameter vector for the generated "
-            "controller (use ParametricProfile, or generate a controller step for its "
-            "expressions)"
-        )
-
-    def max_frequency(self) -> float | None:
-        """Largest angular frequency in the profile [rad/s], None when unknown (grid sizing)."""
-        return None
-
-    def describe(self) -> str:
-        """One-line formula of the profile."""
-        return self.name
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready description: name, family, formula, alpha, parameters if parametric."""
-        out: dict[str, Any] = {
-            "name": self.name,
-            "family": "parametric" if self.is_parametric else "user",
-            "description": self.describe(),
-            "alpha": float(self.alpha),
-            "damping_follows_alpha": bool(self.damping_follows_alpha),
-        }
-        if self.is_parametric:
-            vec = self.parameter_vector()
-            out["parameters"] = {n: float(vec[i]) for n, i in _INDEX.items()}
-        return out
-
-    # -- evaluation -------------------------------------------------------------------------
-    def _function(self) -> ca.Function:
-        """Cached Function ``t -> (M, C, K)`` with the profile's own alpha."""
-        fun = self.__dict__.get("_cached_function")
-        if fun is None:
-            t = ca.SX.sym("t")
-            try:
-                fun = ca.Function("profile", [t], list(self.expressions(t)))
-            except RuntimeError as exc:  # CasADi refuses free symbols other than t
-                raise ValueError(
-                    f"profile {self.name!r}: M, C, K must be expressions of t only ({exc})"
-                ) from exc
-            self.__dict__["_cached_function"] = fun
-        return fun
-
-    def _evaluate(self, t: Any, index: int) -> Any:
-        fun = self._function()
-        if isinstance(t, (ca.SX, ca.MX)):
-            return fun(t)[index]
-        if np.ndim(t) == 0:
-            return _to_numeric(fun(float(t))[index])
-        times = np.asarray(t, dtype=float).reshape(-1)
-        out = np.asarray(fun.map(times.size)(times.reshape(1, -1))[index].full())
-        n = out.shape[0]
-        if n == 1:
-            return out.reshape(-1)
-        # map stacks the (n, n) values side by side: (n, N*n) -> (N, n, n)
-        return out.reshape(n, times.size, n).transpose(1, 0, 2)
-
-    def mass(self, t: Any) -> Any:
-        """M_d(t), desired inertia."""
-        return self._evaluate(t, 0)
-
-    def damping(self, t: Any) -> Any:
-        """C_d(t), desired damping (with the profile's own alpha)."""
-        return self._evaluate(t, 1)
-
-    def stiffness(self, t: Any) -> Any:
-        """K_d(t), desired stiffness."""
-        return self._evaluate(t, 2)
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}(name={self.name!r}: {self.describe()})"
-
-
-def _finite(name: str, value: Any) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"profile parameter {name} must be a number, got {value!r}") from exc
-    if not math.isfinite(out):
-        raise ValueError(f"profile parameter {name} must be finite, got {value!r}")
-    return out
-
-
-def _positive_alpha(alpha: Any) -> float:
-    out = _finite("alpha", alpha)
-    if out <= 0.0:
-        raise ValueError(f"alpha must be > 0 (Theorem 2), got {alpha!r}")
-    return out
 
 
 class ParametricProfile(ImpedanceProfile):
@@ -454,90 +311,6 @@ class Table2InvariableProfile(ConstantProfile):
 
     def __init__(self, alpha: float = 1.0) -> None:
         super().__init__(m=15.0, c=20.0, k=30.0, alpha=alpha, name="table2-invariable")
-
-
-ProfileCallable = Callable[[ca.SX], Any]
-
-
-class UserProfile(ImpedanceProfile):
-    """Profile from arbitrary CasADi expressions of time.
-
-    Parameters
-    ----------
-    mass, stiffness: ``f(t: SX) -> SX`` (or constants) for M_d(t) and K_d(t); scalars (times
-        identity) or square matrices of one size (Theorem 2 wants them symmetric positive
-        definite; the checker uses their symmetric part).
-    damping: ``f(t) -> SX`` for C_d(t); or None, together with ``alpha``, for
-        ``C = Mdot + alpha M`` (Mdot by CasADi AD).
-    alpha: > 0. With ``damping=None`` it defines C; with an explicit damping it is only the
-        check's fall-back alpha (default 1).
-    name: label.
-
-    Not a member of the parametric family: :meth:`parameter_vector` raises
-    :class:`NotParametricError`, because the generated controller takes only the family's
-    run-time vector; arbitrary expressions are structure and need their own code generation.
-    """
-
-    def __init__(
-        self,
-        mass: ProfileCallable | float,
-        stiffness: ProfileCallable | float,
-        damping: ProfileCallable | float | None = None,
-        alpha: float | None = None,
-        name: str = "user",
-    ) -> None:
-        if damping is None and alpha is None:
-            raise ValueError(
-                "UserProfile needs damping=C(t), or alpha for C = Mdot + alpha M"
-            )
-        self._mass = mass
-        self._stiffness = stiffness
-        self._damping = damping
-        self.alpha = 1.0 if alpha is None else _positive_alpha(alpha)
-        self.name = str(name)
-        self._function()  # validate shapes and free symbols now, not at first use
-
-    @property
-    def damping_follows_alpha(self) -> bool:
-        return self._damping is None
-
-    @staticmethod
-    def _call(fun: ProfileCallable | float, t: ca.SX, what: str) -> ca.SX:
-        value = fun(t) if callable(fun) else fun
-        try:
-            return ca.SX(value)
-        except (NotImplementedError, RuntimeError, TypeError) as exc:
-            raise ValueError(
-                f"user profile {what}(t) must give a CasADi SX expression, got {value!r}"
-            ) from exc
-
-    def expressions(self, t: ca.SX, alpha: Any = None) -> tuple[ca.SX, ca.SX, ca.SX]:
-        mass = self._call(self._mass, t, "M")
-        stiffness = self._call(self._stiffness, t, "K")
-        if self._damping is None:
-            damping = time_derivative(mass, t) + (self.alpha if alpha is None else alpha) * mass
-        else:
-            damping = self._call(self._damping, t, "C")
-        shapes = {ex.shape for ex in (mass, damping, stiffness)}
-        matrix_shapes = {s for s in shapes if s != (1, 1)}
-        if any(r != c for r, c in shapes) or len(matrix_shapes) > 1:
-            raise ValueError(
-                f"user profile {self.name!r}: M, C, K must be scalars or square matrices of "
-                f"one size, got shapes {sorted(shapes)}"
-            )
-        if matrix_shapes:  # a scalar next to matrices means scalar times identity
-            eye = ca.SX.eye(next(iter(matrix_shapes))[0])
-            mass, damping, stiffness = (
-                ex * eye if ex.shape == (1, 1) else ex for ex in (mass, damping, stiffness)
-            )
-        return mass, damping, stiffness
-
-    def with_alpha(self, alpha: float) -> UserProfile:
-        return UserProfile(self._mass, self._stiffness, self._damping, alpha=alpha, name=self.name)
-
-    def describe(self) -> str:
-        damping = "Mdot + alpha M" if self._damping is None else "user C(t)"
-        return f"M(t), K(t) user expressions, C = {damping}, alpha = {self.alpha:.6g}"
 
 
 # --------------------------------------------------------------------------- factories

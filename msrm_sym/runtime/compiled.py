@@ -83,10 +83,13 @@ class FunctionHandle:
         self._iw = np.zeros(max(work["sz_iw"], 1), dtype=np.int64)
         self._w = np.zeros(max(work["sz_w"], 1))
         fn = getattr(lib, symbol)
-        fn.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_int]
         fn.restype = ctypes.c_int
+        # No argtypes: the arguments are ready-made ctypes objects, so the foreign call does
+        # no per-call conversion (~0.3 us less per call than with argtypes).
         self._fn = fn
-        self._args = (arg, res, self._iw.ctypes.data, self._w.ctypes.data, 0)
+        self._args = (ctypes.cast(arg, ctypes.c_void_p), ctypes.cast(res, ctypes.c_void_p),
+                      ctypes.c_void_p(self._iw.ctypes.data),
+                      ctypes.c_void_p(self._w.ctypes.data), ctypes.c_int(0))
         self._keep = (arg, res)
         #: whether the params buffer holds the owning model's default vector (runtime cache)
         self.default_params = False

@@ -98,6 +98,19 @@ class FunctionHandle:
         if self._fn(*self._args):
             raise RuntimeError(f"{self.spec.symbol} returned an error")
 
+    def bind_input(self, k: int, array: np.ndarray) -> None:
+        """Make input k read directly from ``array`` (zero copy), e.g. another handle's
+        output buffer. ``array`` must be C-contiguous float64 with exactly the input's size;
+        the handle keeps a reference to it."""
+        port = self.spec.inputs[k]
+        if (array.dtype != np.float64 or not array.flags.c_contiguous
+                or array.size != port.size * (self.batch or 1)):
+            raise ValueError(f"bind_input: {port.name} needs a contiguous float64 array of "
+                             f"{port.size} values, got {array.dtype} {array.shape}")
+        self._in[k] = array
+        self.inputs[k] = array
+        ctypes.cast(self._args[0], ctypes.POINTER(ctypes.c_void_p))[k] = array.ctypes.data
+
     # -------------------------------------------------------------- helpers for the facade
     def set_input(self, k: int, arr: np.ndarray, start: int = 0, stop: int | None = None):
         port, buf = self.spec.inputs[k], self._in[k]
@@ -153,6 +166,11 @@ class CompiledModel(ModelBase):
                 self._lib, self.specs[name], self.batch_size if batch else None
             )
         return cache[key]
+
+    def new_handle(self, name: str) -> FunctionHandle:
+        """A handle with buffers of its own, not shared with the model's methods (for a
+        caller that rewires its inputs with ``bind_input``)."""
+        return FunctionHandle(self._lib, self.specs[name], None)
 
     def _evaluate(
         self, spec, args: Sequence[np.ndarray], batch: int | None

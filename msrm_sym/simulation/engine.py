@@ -175,60 +175,92 @@ def _run_fused(lib, model, sc, x0, st0, inputs, _step):
 
 
 def _run_python(lib, model, sc, x0, st0, inputs, user_step):
+    if user_step is not None:
+        return _run_python_user(lib, sc, x0, st0, inputs, user_step)
     nq = 2 * sc.n_modules
     n_ticks = sc.n_ticks
     lay = record_layout(sc.n_modules)
-    dt = sc.period
     load_h, plant_h = lib.handle("load_torque"), lib.handle("plant_period")
-    load_h.inputs[2][:] = inputs["params_true"]
-    load_h.inputs[3][:] = inputs["forces"]
-    plant_h.inputs[3][:] = dt
+    step_h = model.new_handle("step" if sc.impedance_form == "configuration" else "step_task")
+    # Wire the three functions together through their buffers (zero copy): one time
+    # buffer, the plant state x read by all three, torques passed output -> input.
+    t_buf, x = np.zeros(1), x0.copy()
+    state = st0.copy()
+    load_h.bind_input(0, x[:nq])
+    load_h.bind_input(1, t_buf)
+    for k, name in ((2, "params_true"), (3, "forces")):
+        load_h.inputs[k][:] = inputs[name]
+    for k, arr in ((0, t_buf), (1, x[:nq]), (2, x[nq:]), (3, state),
+                   (8, load_h.outputs[0])):
+        step_h.bind_input(k, arr)
+    for k, name in ((4, "q0"), (5, "params_nominal"), (6, "gains"), (7, "profile")):
+        step_h.inputs[k][:] = inputs[name]
+    tau, state_next, log = step_h.outputs
+    plant_h.bind_input(0, x)
+    plant_h.bind_input(1, tau)
+    plant_h.bind_input(2, t_buf)
+    plant_h.inputs[3][:] = sc.period
     plant_h.inputs[4][:] = inputs["params_true"]
     plant_h.inputs[5][:] = inputs["forces"]
-    if user_step is None:
-        step_h = model.handle("step" if sc.impedance_form == "configuration" else "step_task")
-        for k, name in ((4, "q0"), (5, "params_nominal"), (6, "gains"), (7, "profile")):
-            step_h.inputs[k][:] = inputs[name]
-        s_in, s_out = step_h.inputs, step_h.outputs
+    x_next, tau_e = plant_h.outputs[0], load_h.outputs[0]
     records = np.empty((n_ticks, lay["log"].stop))
-    x = x0.copy()
-    state = st0.copy()
+    xs = slice(lay["q"].start, lay["qd"].stop)  # q and qd are adjacent in a record
+    lt, ls, ll = lay["tau_c"], lay["tau_e"], lay["log"]
+    dt = sc.period
     for k in range(n_ticks):
+        t_buf[0] = k * dt
+        load_h()
+        step_h()
+        row = records[k]
+        row[0] = t_buf[0]
+        row[xs] = x
+        row[lt] = tau
+        row[ls] = tau_e
+        row[ll] = log
+        plant_h()
+        x[:] = x_next
+        state[:] = state_next
+        if (k + 1) % _CHECK_EVERY == 0 or k + 1 == n_ticks:
+            _check(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1], lay)
+    records[:, lay["force"]] = _forces_at(records[:, 0], inputs["forces"])
+    return records, x.copy()
+
+
+def _run_python_user(lib, sc, x0, st0, inputs, user_step):
+    """The Python loop with a user's controller step (any callable with the step's
+    signature, numpy in and out)."""
+    nq = 2 * sc.n_modules
+    lay = record_layout(sc.n_modules)
+    dt = sc.period
+    load_h, plant_h = lib.handle("load_torque"), lib.handle("plant_period")
+    for h, base in ((load_h, 2), (plant_h, 4)):
+        h.inputs[base][:] = inputs["params_true"]
+        h.inputs[base + 1][:] = inputs["forces"]
+    plant_h.inputs[3][:] = dt
+    records = np.empty((sc.n_ticks, lay["log"].stop))
+    x, state = x0.copy(), st0.copy()
+    for k in range(sc.n_ticks):
         t = k * dt
         load_h.inputs[0][:] = x[:nq]
         load_h.inputs[1][:] = t
         load_h()
-        tau_e = load_h.outputs[0]
-        if user_step is None:
-            s_in[0][:] = t
-            s_in[1][:] = x[:nq]
-            s_in[2][:] = x[nq:]
-            s_in[3][:] = state
-            s_in[8][:] = tau_e
-            step_h()
-            tau, state_next, log = s_out
-        else:
-            tau, state_next, log = user_step(t, x[:nq], x[nq:], state, inputs["q0"],
-                                             inputs["params_nominal"], inputs["gains"],
-                                             inputs["profile"], tau_e.copy())
+        tau_e = load_h.outputs[0].copy()
+        tau, state_next, log = user_step(t, x[:nq].copy(), x[nq:].copy(), state.copy(),
+                                         inputs["q0"], inputs["params_nominal"],
+                                         inputs["gains"], inputs["profile"], tau_e)
         row = records[k]
         row[0] = t
-        row[lay["q"]] = x[:nq]
-        row[lay["qd"]] = x[nq:]
-        row[lay["tau_c"]] = tau
-        row[lay["tau_e"]] = tau_e
-        row[lay["log"]] = log
+        row[lay["q"]], row[lay["qd"]] = x[:nq], x[nq:]
+        row[lay["tau_c"]], row[lay["tau_e"]], row[lay["log"]] = tau, tau_e, log
         plant_h.inputs[0][:] = x
         plant_h.inputs[1][:] = tau
         plant_h.inputs[2][:] = t
         plant_h()
         x[:] = plant_h.outputs[0]
-        state[:] = state_next
-        if (k + 1) % _CHECK_EVERY == 0 or k + 1 == n_ticks:
-            lo = k + 1 - ((k % _CHECK_EVERY) + 1)
-            _check(sc, records[lo : k + 1], lay)
-    forces = _forces_at(records[:, 0], inputs["forces"])
-    records[:, lay["force"]] = forces
+        state[:] = np.asarray(state_next, float).ravel()
+        if (k + 1) % _CHECK_EVERY == 0 or k + 1 == sc.n_ticks:
+            _check(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1], lay)
+    records[:, lay["force"]] = _forces_at(records[:, 0], inputs["forces"])
     return records, x.copy()
 
 

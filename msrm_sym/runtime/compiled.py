@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import ctypes
 import dataclasses
+import functools
 import threading
 import warnings
 from collections.abc import Sequence
@@ -232,7 +233,8 @@ def load(params: RobotParams | None = None, n_modules: int | None = None) -> Com
     """The compiled model for ``params`` (default: Table 3 with ``n_modules`` modules, 2).
 
     Uses the committed ``generated/`` for its structure; any other ``n_modules`` or mass
-    location is generated and compiled into the cache on first use.
+    location is generated and compiled into the cache on first use. Models are cached per
+    process (they are thread-safe); ``load.cache_clear()`` forgets them.
     """
     if params is None:
         params = RobotParams(n_modules=2 if n_modules is None else n_modules)
@@ -240,6 +242,14 @@ def load(params: RobotParams | None = None, n_modules: int | None = None) -> Com
         raise ValueError(
             f"n_modules={n_modules} contradicts params.n_modules={params.n_modules}"
         )
+    return _load_cached(params)
+
+
+@functools.lru_cache(maxsize=32)
+def _load_cached(params: RobotParams) -> CompiledModel:
     structure = Structure.of(params)
     generated = _generated_dir_for(structure)
     return CompiledModel(params, build_library(generated), load_manifest(generated))
+
+
+load.cache_clear = _load_cached.cache_clear  # type: ignore[attr-defined]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -36,14 +37,24 @@ class SimulationResult:
     tau_e: np.ndarray
     tau_e_hat: np.ndarray
     force: np.ndarray
-    cables: np.ndarray
-    tip_error: np.ndarray
     vdot_eq32: np.ndarray
     vdot_exact: np.ndarray
     s: np.ndarray
     d_hat: np.ndarray
     final_state: np.ndarray
     plant_params: np.ndarray
+    model: object = dataclasses.field(repr=False, compare=False)
+
+    @functools.cached_property
+    def cables(self) -> np.ndarray:
+        """Cable lengths of the plant [m], (N, n, 3) (computed on first access, in C)."""
+        return self.model.cable_lengths(self.q, params=self.plant_params)
+
+    @functools.cached_property
+    def tip_error(self) -> np.ndarray:
+        """Tip position minus the tip at the set point [m], (N, 3) (on first access)."""
+        tip0 = self.model.tip_pose(np.asarray(self.scenario.set_point))[:3, 3]
+        return self.model.tip_pose(self.q, params=self.plant_params)[:, :3, 3] - tip0
 
     @classmethod
     def from_records(cls, sc, engine, records, final, model, q0, p_true) -> SimulationResult:
@@ -51,19 +62,17 @@ class SimulationResult:
         log = records[:, lay["log"]]
         ll = log_layout(sc.n_modules)
         q = records[:, lay["q"]]
-        tip0 = model.tip_pose(q0)[:3, 3]
-        tips = model.tip_pose(q, params=p_true)[:, :3, 3]
         return cls(
             scenario=sc, engine=engine, t=records[:, 0].copy(), q=q.copy(),
             qd=records[:, lay["qd"]].copy(), q_r=log[:, ll["q_r"]].copy(),
             qd_r=log[:, ll["qd_r"]].copy(), qdd_r=log[:, ll["qdd_r"]].copy(),
             tau_c=records[:, lay["tau_c"]].copy(), tau_e=records[:, lay["tau_e"]].copy(),
             tau_e_hat=log[:, ll["r"]].copy(), force=records[:, lay["force"]].copy(),
-            cables=model.cable_lengths(q, params=p_true), tip_error=tips - tip0,
             vdot_eq32=log[:, ll["vdot_eq32"]][:, 0].copy(),
             vdot_exact=log[:, ll["vdot_exact"]][:, 0].copy(),
             s=log[:, ll["s"]].copy(), d_hat=log[:, ll["Dhat"]].copy(),
             final_state=np.asarray(final, float), plant_params=np.asarray(p_true, float),
+            model=model,
         )
 
     # ------------------------------------------------------------------ metrics

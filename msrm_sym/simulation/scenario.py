@@ -19,6 +19,7 @@ the valid ones.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import sys
 from importlib import resources
@@ -180,18 +181,24 @@ def scenario_from_dict(data: dict) -> Scenario:
     return Scenario(**kwargs)
 
 
+@functools.lru_cache(maxsize=8)
+def _shipped(name: str) -> Scenario:
+    """A scenario shipped in msrm_sym/data (parsed once per process; Scenario is frozen)."""
+    try:
+        text = resources.files("msrm_sym.data").joinpath(f"{name}.toml").read_text()
+    except FileNotFoundError:
+        raise ValueError(
+            f"unknown scenario {name!r}; shipped: ['paper'] or a path to a .toml file"
+        ) from None
+    return scenario_from_dict(tomllib.loads(text))
+
+
 def load_scenario(scenario: str | Path | Scenario = "paper", **overrides) -> Scenario:
     """A shipped scenario by name (``"paper"``), a TOML file, or a Scenario, with overrides."""
     if isinstance(scenario, Scenario):
         base = scenario
     elif isinstance(scenario, str) and not scenario.endswith(".toml"):
-        try:
-            text = resources.files("msrm_sym.data").joinpath(f"{scenario}.toml").read_text()
-        except FileNotFoundError:
-            raise ValueError(
-                f"unknown scenario {scenario!r}; shipped: ['paper'] or a path to a .toml file"
-            ) from None
-        base = scenario_from_dict(tomllib.loads(text))
+        base = _shipped(scenario)
     else:
         path = Path(scenario)
         if not path.is_file():

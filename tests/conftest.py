@@ -18,6 +18,20 @@ def model1() -> ms.SymbolicModel:
     return ms.SymbolicModel(ms.RobotParams(n_modules=1))
 
 
+@pytest.fixture(scope="session")
+def symbolic_model():
+    """Factory (n_modules, mass_location) -> SymbolicModel, built once per structure."""
+    cache: dict = {}
+
+    def get(n: int, location: str = "tip") -> ms.SymbolicModel:
+        if (n, location) not in cache:
+            cache[(n, location)] = ms.SymbolicModel(
+                ms.RobotParams(n_modules=n, mass_location=location))
+        return cache[(n, location)]
+
+    return get
+
+
 def random_states(n_dof: int, count: int, seed: int, kappa_max: float = 10.0):
     """Random (q, qd, tau) with curvatures in [-kappa_max, kappa_max], phi in (-pi, pi]."""
     rng = np.random.default_rng(seed)

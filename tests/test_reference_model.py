@@ -302,31 +302,9 @@ def test_directional_derivatives_match_sympy(ref_models, kappa):
 
 
 # ============================================================================ against CasADi
-def _casadi_model(n, location):
-    try:
-        import msrm_sym as ms
-
-        cls = ms.SymbolicModel
-    except (ImportError, AttributeError) as exc:  # a failure, not a skip: this is the check
-        pytest.fail(f"msrm_sym.SymbolicModel is not available: {exc}")
-    return cls(RobotParams(n_modules=n, mass_location=location))
-
-
-@pytest.fixture(scope="session")
-def casadi_models():
-    cache = {}
-
-    def get(n, location):
-        if (n, location) not in cache:
-            cache[(n, location)] = _casadi_model(n, location)
-        return cache[(n, location)]
-
-    return get
-
-
-def _compare_random(ref_models, casadi_models, n, location, count, seed):
+def _compare_random(ref_models, symbolic_model, n, location, count, seed):
     ref = ref_models[(n, location)]
-    cas = casadi_models(n, location)
+    cas = symbolic_model(n, location)
     rng = np.random.default_rng(seed)
     worst = {}
     for _ in range(count):
@@ -351,10 +329,10 @@ def _compare_random(ref_models, casadi_models, n, location, count, seed):
 
 
 @pytest.mark.parametrize("n", [1, 2])
-def test_casadi_matches_reference_tip(ref_models, casadi_models, n):
-    _compare_random(ref_models, casadi_models, n, "tip", 50, seed=100 + n)
+def test_casadi_matches_reference_tip(ref_models, symbolic_model, n):
+    _compare_random(ref_models, symbolic_model, n, "tip", 50, seed=100 + n)
 
 
 @pytest.mark.parametrize("n", [1, 2])
-def test_casadi_matches_reference_arc_com(ref_models, casadi_models, n):
-    _compare_random(ref_models, casadi_models, n, "arc_com", 10, seed=200 + n)
+def test_casadi_matches_reference_arc_com(ref_models, symbolic_model, n):
+    _compare_random(ref_models, symbolic_model, n, "arc_com", 10, seed=200 + n)

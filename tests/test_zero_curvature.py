@@ -22,21 +22,6 @@ STRUCTURES = [(2, "tip"), (1, "tip"), (2, "arc_com")]
 TOL = 1e-12
 
 
-def _model(n, location):
-    try:
-        import msrm_sym as ms
-
-        cls = ms.SymbolicModel
-    except (ImportError, AttributeError) as exc:  # a failure, not a skip: this is the check
-        pytest.fail(f"msrm_sym.SymbolicModel is not available: {exc}")
-    return cls(RobotParams(n_modules=n, mass_location=location))
-
-
-@pytest.fixture(scope="session")
-def casadi_models():
-    return {key: _model(*key) for key in STRUCTURES}
-
-
 def _state(n, kappa):
     rng = np.random.default_rng(7 + n)
     q = np.array([v for i in range(n) for v in (kappa, PHIS[i % 2])])
@@ -52,9 +37,9 @@ def _rel(a, b, floor: float = 0.0) -> float:
 
 @pytest.mark.parametrize("key", STRUCTURES, ids=lambda k: f"{k[0]}-{k[1]}")
 @pytest.mark.parametrize("kappa", KAPPAS)
-def test_values_near_zero_curvature(casadi_models, key, kappa):
+def test_values_near_zero_curvature(symbolic_model, key, kappa):
     n, location = key
-    cas = casadi_models[key]
+    cas = symbolic_model(*key)
     q, qd, tau = _state(n, kappa)
     want = to_float(evaluate(derive(n, location), q, qd, tau, dps=50))
     got = {
@@ -95,21 +80,21 @@ def _non_finite(cas, q, qd, tau, cables, with_cables: bool) -> list[str]:
 
 
 @pytest.mark.parametrize("key", STRUCTURES, ids=lambda k: f"{k[0]}-{k[1]}")
-def test_configuration_functions_finite_at_zero_curvature(casadi_models, key):
+def test_configuration_functions_finite_at_zero_curvature(symbolic_model, key):
     """Every function of (q, qd, tau, params) in model.functions is finite at kappa = 0."""
-    cas = casadi_models[key]
+    cas = symbolic_model(*key)
     q, qd, tau = _state(key[0], 0.0)
     bad = _non_finite(cas, q, qd, tau, None, with_cables=False)
     assert not bad, f"NaN/inf at kappa = 0: {bad}"
 
 
 @pytest.mark.parametrize("key", STRUCTURES, ids=lambda k: f"{k[0]}-{k[1]}")
-def test_actuator_functions_report_the_straight_pose_singularity(casadi_models, key):
+def test_actuator_functions_report_the_straight_pose_singularity(symbolic_model, key):
     """kappa(l1, l2, l3) is a cone (sqrt of a quadratic form) at l1 = l2 = l3 and the phi row
     grows like 1/kappa, so J_AC = dq/dl does not exist at the straight pose. The inverse map
     itself is finite there (phi = 0 by convention); the Jacobians raise a clear ValueError
     instead of returning a silent NaN (DESIGN §2: maps that invert J must say so)."""
-    cas = casadi_models[key]
+    cas = symbolic_model(*key)
     q, _, _ = _state(key[0], 0.0)
     cables = cas.cable_lengths(q)
     assert np.all(np.isfinite(cables))
@@ -131,9 +116,9 @@ DERIVATIVE_FUNCTIONS = list(FUNCTION_OF.values())
 
 @pytest.mark.parametrize("key", STRUCTURES, ids=lambda k: f"{k[0]}-{k[1]}")
 @pytest.mark.parametrize("name", DERIVATIVE_FUNCTIONS)
-def test_derivatives_finite_at_zero_curvature(casadi_models, key, name):
+def test_derivatives_finite_at_zero_curvature(symbolic_model, key, name):
     """d/dq, d2/dq2, d3/dq3 (SX, repeated ca.jacobian) at kappa = 0 exactly: all finite."""
-    cas = casadi_models[key]
+    cas = symbolic_model(*key)
     n = key[0]
     fn = cas.functions[name]
     q0, qd, tau = _state(n, 0.0)
@@ -185,7 +170,7 @@ def _mp_vec(value) -> np.ndarray:
 
 @pytest.mark.parametrize("key", STRUCTURES, ids=lambda k: f"{k[0]}-{k[1]}")
 @pytest.mark.parametrize("kappa", DERIVATIVE_KAPPAS)
-def test_derivative_values_near_zero_curvature(casadi_models, key, kappa):
+def test_derivative_values_near_zero_curvature(symbolic_model, key, kappa):
     """Orders 1-3 along a direction, CasADi AD against high-precision central differences of
     the 50-digit reference (``directional_derivatives``), at and near kappa = 0.
 
@@ -193,7 +178,7 @@ def test_derivative_values_near_zero_curvature(casadi_models, key, kappa):
     size over t = 1; the error is relative to max(|d^k f|, |f|).
     """
     n, location = key
-    cas = casadi_models[key]
+    cas = symbolic_model(*key)
     ref = derive(n, location)
     q0, qd, tau = _state(n, kappa)
     direction = np.array([v for i in range(n) for v in ((5.0, 0.7), (-4.0, -0.9))[i % 2]])

@@ -104,7 +104,45 @@ class KappaPhi(Parametrisation):
         return ca.vertcat(kappa, phi)
 
 
-PARAMETRISATIONS: dict[str, type[Parametrisation]] = {KappaPhi.name: KappaPhi}
+class CurvatureVector(Parametrisation):
+    """Singularity-free coordinates (DESIGN §5b): the curvature vector
+    (kappa_x, kappa_y) = kappa (cos phi, sin phi) [1/m, 1/m], as in Della Santina et al. 2020.
+
+    Its Jacobian has full rank at the straight pose. The paper's torsion terms
+    (0.5 k_phi phi^2, 0.5 J_phi phidot^2) have no meaning here (phi is undefined when
+    straight), so this model has bending energy and bending inertia only:
+    U1 = 0.5 k_psi l^2 |kappa|^2, T1 = 0.5 J_psi l^2 |kappa_dot|^2 (and k_phi, J_phi,
+    damping_phi are unused).
+    """
+
+    name = "curvature_vector"
+    coordinate_names = ("kappa_x", "kappa_y")
+    coordinate_units = ("1/m", "1/m")
+
+    def curvature(self, q_i):
+        return q_i[0], q_i[1], q_i[0] ** 2 + q_i[1] ** 2
+
+    def lumped_kinetic_energy(self, q_i, qd_i, p):
+        return 0.5 * p.J_psi * p.length**2 * (qd_i[0] ** 2 + qd_i[1] ** 2)
+
+    def elastic_energy(self, q_i, p):
+        return 0.5 * p.k_psi * p.length**2 * (q_i[0] ** 2 + q_i[1] ** 2)
+
+    def dissipation(self, q_i, qd_i, p):
+        return 0.5 * p.damping_psi * p.length**2 * (qd_i[0] ** 2 + qd_i[1] ** 2)
+
+    def from_cables(self, cables, p):
+        l1, l2, l3 = cables[0], cables[1], cables[2]
+        length = (l1 + l2 + l3) / 3.0  # the cable map is linear in the curvature vector
+        kappa_x = (l2 - l3) / (math.sqrt(3.0) * length * p.tendon_radius)
+        kappa_y = (l2 + l3 - 2.0 * l1) / (3.0 * length * p.tendon_radius)
+        return ca.vertcat(kappa_x, kappa_y)
+
+
+PARAMETRISATIONS: dict[str, type[Parametrisation]] = {
+    KappaPhi.name: KappaPhi,
+    CurvatureVector.name: CurvatureVector,
+}
 
 
 def get_parametrisation(name: str) -> Parametrisation:

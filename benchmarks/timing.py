@@ -1,4 +1,4 @@
-"""Timing helpers: interleaved repeats with medians, a minimal ctypes caller, tables."""
+"""Shared helpers of the sections: run sizes, interleaved timing, a ctypes caller, tables."""
 
 from __future__ import annotations
 
@@ -8,9 +8,36 @@ import gc
 import statistics
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+
+
+class Config:
+    """Repeat counts and sizes of one run (``--quick`` or full)."""
+
+    def __init__(self, quick: bool):
+        self.quick = quick
+        self.repeats = 5 if quick else 7  # fast variants
+        self.medium_repeats = 3 if quick else 5  # rollouts of about a second
+        self.slow_repeats = 1 if quick else 5  # rollouts of several seconds (SymPy)
+        self.setup_repeats = 1 if quick else 3
+        self.n_max = 3 if quick else 6
+        self.mc_runs = 24 if quick else 100
+        self.pil_duration = 0.2 if quick else 0.5  # simulated seconds per PIL run
+
+
+def say(text: str = "") -> None:
+    """Print one line (or table) of the report at once."""
+    print(text, flush=True)
+
+
+def us(seconds: float) -> float:
+    return seconds * 1e6
 
 
 @dataclasses.dataclass

@@ -1,0 +1,192 @@
+"""Section 2: the paper scenario (ABSM, 10 s, 1 kHz) on every engine, and where its time goes."""
+
+from __future__ import annotations
+
+import cProfile
+import io
+import pstats
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+from timing import Config, compare, say, table, us
+
+import msrm_sym as ms
+
+
+def paper_chunk_runner(**overrides):
+    """The fused engine's compiled chunk called directly (no result assembly): C time.
+    Returns (run() -> final [q, qd], the tick's input values, scenario)."""
+    from msrm_sym.simulation import engine
+    from msrm_sym.simulation.library import CHUNK_TICKS, simulation_library
+    from msrm_sym.simulation.scenario import load_scenario
+    from msrm_sym.symbolic.model_functions import Structure
+
+    sc = load_scenario("paper", **{"controller": "absm", **overrides})
+    nominal = ms.RobotParams(n_modules=sc.n_modules)
+    nq = 2 * sc.n_modules
+    model = ms.load(nominal)
+    lib = simulation_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form)
+    h = lib.handle("chunk")
+    g_vec, prof = engine.controller_vectors(sc)
+    q0 = np.asarray(sc.set_point, float)
+    x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)
+    st0 = np.asarray(model.call("initial_state", x0[:nq], x0[nq:], q0), float)
+    values = (q0, nominal.to_vector(), g_vec, prof, engine.plant_parameters(sc, nominal),
+              engine.force_vector(sc))
+    for k, value in enumerate(values):
+        h.inputs[k + 1][:] = value
+    z0 = np.concatenate([[0.0], x0, st0])
+    if sc.n_ticks % CHUNK_TICKS:
+        raise ValueError(f"{sc.n_ticks} ticks are not whole chunks of {CHUNK_TICKS}")
+    n_chunks = sc.n_ticks // CHUNK_TICKS
+
+    def run():
+        h.inputs[0][:] = z0
+        for _ in range(n_chunks):
+            h()
+            h.inputs[0][:] = h.outputs[0][:, -1]
+        return h.inputs[0][1 : 1 + 2 * nq].copy()
+
+    return run, [z0, *values], sc
+
+
+def section_paper(cfg: Config) -> dict:
+    from msrm_sym.simulation import simulate
+    from msrm_sym.simulation.plant import plant_functions
+    from msrm_sym.symbolic.model_functions import Structure
+
+    t0 = time.perf_counter()
+    r_fused = simulate("paper", controller="absm", engine="fused")
+    first_call = time.perf_counter() - t0
+    r_python = simulate("paper", controller="absm", engine="python")
+    chunk_run, args, sc = paper_chunk_runner()
+    n_ticks = sc.n_ticks
+    tick = plant_functions(Structure(), sc.rk4_substeps, sc.impedance_form)["tick"]
+    dargs = [ca.DM(a) for a in args]
+
+    def interp_loop():
+        z = dargs[0]
+        for _ in range(n_ticks):
+            z, _rec = tick(z, *dargs[1:])
+        return np.asarray(z[1:9]).ravel()
+
+    acc = tick.mapaccum("tick_interp", n_ticks, 1)
+    acc_args = tick.mx_in()
+    acc_fn = ca.Function("tick_interp_rollout", acc_args, acc.call(acc_args))
+
+    def interp_mapaccum():
+        zz, _recs = acc_fn(*dargs)
+        return np.asarray(zz[1:9, -1]).ravel()
+
+    fast = compare({
+        "fused simulate()": lambda: simulate("paper", controller="absm", engine="fused"),
+        "python simulate()": lambda: simulate("paper", controller="absm", engine="python"),
+        "fused chunks only (C)": chunk_run,
+    }, cfg.repeats, target_s=None)
+    slow = compare({"interpreter: tick in a Python loop": interp_loop,
+                    "interpreter: tick mapaccum": interp_mapaccum},
+                   cfg.medium_repeats, target_s=None)
+    finals = {"python": r_python.final_state, "fused chunks only (C)": chunk_run(),
+              "interpreter loop": interp_loop(), "interpreter mapaccum": interp_mapaccum()}
+    ref = r_fused.final_state
+    dev = {k: float(np.max(np.abs(v - ref))) for k, v in finals.items()}
+    for k, d in dev.items():
+        if not d <= 1e-9:
+            raise AssertionError(f"paper scenario: {k} final state differs by {d:.2e}")
+    times = {**fast, **slow}
+    fused_s = fast["fused simulate()"].median
+    rows = [[name, t.median * 1e3, us(t.median) / n_ticks, t.median / fused_s,
+             f"{t.spread:.0%}"] for name, t in times.items()]
+    say(table(rows, ["path", "ms / 10 s run", "us/tick", "x fused", "spread"],
+              f"2. Paper scenario (ABSM, {n_ticks} ticks at 1 kHz, RK4)"))
+    extra = us(fast["python simulate()"].median - fused_s) / n_ticks
+    c_s = fast["fused chunks only (C)"].median
+    say(f"   Python loop costs {extra:.2f} us per tick over fused; fused = {c_s * 1e3:.1f} ms "
+        f"in the compiled chunks + {(fused_s - c_s) * 1e3:.1f} ms set-up and result "
+        f"assembly. Final states agree to {max(dev.values()):.1e} (fused is the reference). "
+        f"First call of the process (loads/compiles the libraries): {first_call:.2f} s.")
+    return {"n_ticks": n_ticks, "times": {k: v.as_dict() for k, v in times.items()},
+            "fused_ms": fused_s * 1e3, "c_chunks_ms": c_s * 1e3,
+            "python_extra_us_per_tick": extra, "final_state_deviation": dev,
+            "first_call_s": first_call}
+
+
+def paper_breakdown(cfg: Config, paper: dict) -> dict:
+    """Where the fused time goes: operations per tick and ns per operation."""
+    from msrm_sym.control.step import control_functions
+    from msrm_sym.simulation.plant import plant_functions
+    from msrm_sym.symbolic.model_functions import Structure
+
+    fns = plant_functions(Structure(), 1, "configuration")
+    parts = {
+        "tick (all, expanded)": fns["tick"].expand().n_instructions(),
+        "controller step": control_functions(Structure())["step"].function.n_instructions(),
+        "load torque (J^T F)": fns["load_torque"].n_instructions(),
+        "plant period (RK4, 4 stages)": fns["plant_period"].expand().n_instructions(),
+    }
+    per_tick_ns = paper["c_chunks_ms"] * 1e6 / paper["n_ticks"]
+    ops = parts["tick (all, expanded)"]
+    say(table([[k, v] for k, v in parts.items()], ["tick part", "SX instructions"],
+              "   where the fused time goes"))
+    say(f"   {per_tick_ns:.0f} ns of C per tick for {ops} instructions = "
+        f"{per_tick_ns / ops:.2f} ns per instruction; 15 ms would need "
+        f"{15e6 / paper['n_ticks']:.0f} ns per tick.")
+    return {"instructions": parts, "c_ns_per_tick": per_tick_ns,
+            "ns_per_instruction": per_tick_ns / ops}
+
+
+def engine_profile(engine: str, duration: float = 2.0) -> list:
+    """cProfile of one simulate() call: the ten functions with the most own time."""
+    from msrm_sym.simulation import simulate
+
+    ticks = int(round(duration / 1e-3))
+    pr = cProfile.Profile()
+    pr.enable()
+    simulate("paper", controller="absm", engine=engine, duration=duration)
+    pr.disable()
+    stats = pstats.Stats(pr, stream=io.StringIO())
+    rows = []
+    for (file, line, func), (_cc, nc, tt, ct, _callers) in stats.stats.items():
+        rows.append((tt, nc, f"{Path(file).name}:{line}({func})", ct))
+    rows.sort(reverse=True)
+    top = [[name, n, tt * 1e3, tt / ticks * 1e6] for tt, n, name, _ct in rows[:10]]
+    say(table(top, [f"function ({engine} engine, {duration:g} s run)", "calls", "tottime ms",
+                    "us/tick"],
+              f"   where simulate(engine={engine!r}) spends its time (cProfile own time; "
+              "profiling inflates it; compiled calls include their C)"))
+    return top
+
+
+def python_loop_estimate() -> dict:
+    """What one tick of engine._run_python costs in Python: compiled calls and small array
+    writes, counted in its source and timed one by one."""
+    import inspect
+    import re
+
+    from msrm_sym.simulation import engine
+
+    src = inspect.getsource(engine._run_python)
+    body = src[src.index("for k in range(n_ticks)"):]
+    body = body[: body.index("_forces_at")] if "_forces_at" in body else body
+    lines = [ln.strip() for ln in body.splitlines()[1:]]
+    writes = sum(bool(re.match(r"^[\w.]+\[.+\]\s*=(?!=)", ln)) for ln in lines)
+    calls = sum(bool(re.search(r"\b\w*_h\(\)$", ln)) for ln in lines)
+    model = ms.load()
+    cheap = model.handle("damping_forces") if "damping_forces" in model.specs else None
+    a, b4 = np.zeros(4), np.ones(4)
+    row = np.zeros(62)
+    variants = {"4-vector write a[:] = b": lambda: a.__setitem__(slice(None), b4),
+                "record slice write row[1:5] = b": lambda: row.__setitem__(slice(1, 5), b4)}
+    if cheap is not None:
+        variants["handle call, 31-instruction function"] = cheap
+    t = compare(variants, 5, target_s=0.02)
+    write_us = us(t["4-vector write a[:] = b"].median)
+    call_us = us(t["handle call, 31-instruction function"].median) if cheap else float("nan")
+    est = writes * write_us + calls * call_us
+    say(f"   engine._run_python, per tick: {calls} compiled calls (~{call_us:.2f} us each "
+        f"without their C work) and {writes} small array writes (~{write_us:.2f} us each): "
+        f"~{est:.1f} us of Python per tick before any other bookkeeping.")
+    return {"compiled_calls": calls, "array_writes": writes, "call_us": call_us,
+            "write_us": write_us, "estimate_us": est}

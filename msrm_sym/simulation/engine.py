@@ -13,7 +13,6 @@ from collections.abc import Callable
 import numpy as np
 
 from ..control.gains import ControlOptions, Gains, gains_vector
-from ..control.step import log_layout, state_size
 from ..params import MODULE_PARAM_NAMES, RobotParams
 from ..runtime.compiled import load
 from ..symbolic.model_functions import Structure
@@ -271,5 +270,3 @@ def _forces_at(t: np.ndarray, forces: np.ndarray) -> np.ndarray:
         out[(t >= start) & (t < end)] += f
     return out
 
-
-__all__ = ["ENGINES", "SimulationDiverged", "log_layout", "simulate", "state_size"]

@@ -10,7 +10,6 @@ from __future__ import annotations
 import ctypes
 import functools
 import hashlib
-import json
 import os
 import tempfile
 from pathlib import Path
@@ -109,6 +108,3 @@ def simulation_library(structure: Structure, substeps: int, impedance_form: str)
     """The (cached) compiled simulation library for these options."""
     return SimulationLibrary(structure, substeps, impedance_form)
 
-
-def describe(lib: SimulationLibrary) -> str:
-    return json.dumps({k: s.work for k, s in lib.specs.items()}, indent=1)

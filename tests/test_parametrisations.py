@@ -53,3 +53,13 @@ def test_a_pure_y_force_is_felt_in_curvature_vector_coordinates(models):
 def test_controller_step_builds_for_the_second_parametrisation():
     specs = control_functions(Structure(2, "tip", "curvature_vector"))
     assert specs["step"].function.n_instructions() > 0
+
+
+def test_compiled_curvature_vector_model_matches_the_interpreter(models):
+    _, vector = models
+    compiled = ms.load(parametrisation="curvature_vector")
+    rng = np.random.default_rng(11)
+    for q in rng.normal(0.0, 3.0, (10, 4)):
+        np.testing.assert_allclose(compiled.mass_matrix(q), vector.mass_matrix(q), rtol=1e-14)
+        np.testing.assert_allclose(compiled.forward_dynamics(q, q, q), vector.forward_dynamics(
+            q, q, q), rtol=1e-12, atol=1e-12)

@@ -229,12 +229,17 @@ def _generated_dir_for(structure: Structure) -> Path:
     return target
 
 
-def load(params: RobotParams | None = None, n_modules: int | None = None) -> CompiledModel:
+def load(
+    params: RobotParams | None = None,
+    n_modules: int | None = None,
+    parametrisation: str = "kappa_phi",
+) -> CompiledModel:
     """The compiled model for ``params`` (default: Table 3 with ``n_modules`` modules, 2).
 
     Uses the committed ``generated/`` for its structure; any other ``n_modules`` or mass
-    location is generated and compiled into the cache on first use. Models are cached per
-    process (they are thread-safe); ``load.cache_clear()`` forgets them.
+    location is generated and compiled into the cache on first use, and so is the second
+    parametrisation (``"curvature_vector"``, DESIGN §5b). Models are cached per process (they
+    are thread-safe); ``load.cache_clear()`` forgets them.
     """
     if params is None:
         params = RobotParams(n_modules=2 if n_modules is None else n_modules)
@@ -242,12 +247,12 @@ def load(params: RobotParams | None = None, n_modules: int | None = None) -> Com
         raise ValueError(
             f"n_modules={n_modules} contradicts params.n_modules={params.n_modules}"
         )
-    return _load_cached(params)
+    return _load_cached(params, parametrisation)
 
 
 @functools.lru_cache(maxsize=32)
-def _load_cached(params: RobotParams) -> CompiledModel:
-    structure = Structure.of(params)
+def _load_cached(params: RobotParams, parametrisation: str) -> CompiledModel:
+    structure = Structure.of(params, parametrisation)
     generated = _generated_dir_for(structure)
     return CompiledModel(params, build_library(generated), load_manifest(generated))
 

@@ -27,6 +27,7 @@ PAPER_TABLES = {
 CONTROLLERS = (("PD", "pd"), ("SM", "sm"), ("ABSM", "absm"))
 METRICS = ("IAE", "ITAE", "ISE", "RMSE")
 K_I_SWEEP = (50.0, 200.0, 1000.0)
+TASK_RHOS = (1e-5, 1e-4, 1e-3, 1e-2)
 
 
 def _run(**kw):
@@ -60,6 +61,16 @@ def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
     tables = {level: {name: _metrics(r, "vs_reference") for name, r in by.items()}
               for level, by in runs.items()}
     tables["period=1e-4"] = {name: _metrics(r, "vs_reference") for name, r in fine.items()}
+    # Task-space impedance (Eq. 45-47): the result depends on the regularisation rho.
+    task = {f"rho={rho:g}": _run(scenario=scenario, controller="absm", pu=0.10,
+                                 impedance_form="task", gains=Gains(rho=rho), **overrides)
+            for rho in TASK_RHOS}
+    tables["task_space_absm_pu=0.10"] = {
+        key: {"vs_reference": _metrics(r, "vs_reference"),
+              "vs_setpoint": _metrics(r, "vs_setpoint"),
+              "max_abs_kappa_r": None if isinstance(r, SimulationDiverged)
+              else float(abs(r.q_r[:, 0::2]).max())}
+        for key, r in task.items()}
     tables["vs_setpoint"] = {level: {name: _metrics(r, "vs_setpoint") for name, r in by.items()}
                              for level, by in runs.items()}
     (out / "tables.json").write_text(json.dumps(tables, indent=2) + "\n")
@@ -138,6 +149,17 @@ def _report(tables, runs, invariable, elapsed, written) -> str:
         rel = "-" if a is None or b is None else f"{(a - b) / b:+.2%}"
         lines.append(f"| {name} | {_fmt(a)} | {_fmt(b)} | {rel} |")
     lines.append("")
+    lines += ["## Task-space impedance (Eq. 45-47) depends on rho", "",
+              "ABSM, 10 % PU, Table 2 profiles read as task-space matrices (N/m and N m/rad "
+              "alike, as the paper's I6 does), M_c = J^T M_d J + rho I etc.:", "",
+              "| rho | IAE vs q_r | IAE vs q_0 | max kappa_r [1/m] |", "|---|---|---|---|"]
+    for key, row in tables["task_space_absm_pu=0.10"].items():
+        kr = "diverged" if row["max_abs_kappa_r"] is None else f"{row['max_abs_kappa_r']:.3g}"
+        lines.append(f"| {key.split('=')[1]} | {_fmt(row['vs_reference']['IAE'])} | "
+                     f"{_fmt(row['vs_setpoint']['IAE'])} | {kr} |")
+    lines += ["", "A task-space stiffness of 30 N/m lets 3.5 N move the tip by ~0.1 m, so the "
+              "reference bends far (kappa_r of several 1/m); the phi columns of J vanish at "
+              "kappa = 0, so without rho M_c is singular at the set point.", ""]
     lines += [
         "## What matches and what does not", "",
         f"* Ranking ABSM < SM < PD in IAE: **{'holds' if holds else 'does NOT hold'}** "

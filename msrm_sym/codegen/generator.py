@@ -37,13 +37,15 @@ _CODEGEN_OPTIONS = {
 }
 
 
-def _renamed(spec: FunctionSpec, symbol: str) -> ca.Function:
-    f = spec.function
-    sx_in = f.sx_in()
-    return ca.Function(symbol, sx_in, f.call(sx_in), f.name_in(), f.name_out(), {"cse": True})
+def renamed(fn: ca.Function, symbol: str) -> ca.Function:
+    """``fn`` under the exported C name ``symbol`` (same graph; SX stays SX, MX stays MX)."""
+    args = fn.sx_in() if fn.is_a("SXFunction") else fn.mx_in()
+    opts = {"cse": True} if fn.is_a("SXFunction") else {}
+    return ca.Function(symbol, args, fn.call(args), fn.name_in(), fn.name_out(), opts)
 
 
-def _work(fn: ca.Function) -> dict:
+def work_sizes(fn: ca.Function) -> dict:
+    """Operation count and the work-array sizes a caller must allocate (manifest entry)."""
     return {
         "n_instructions": int(fn.n_instructions()),
         "sz_arg": int(fn.sz_arg()),
@@ -63,16 +65,16 @@ def _generate_role(
     docs, macros, facts = {}, {}, {}
     for spec in specs:
         symbol = exported_symbol(spec)
-        fn = _renamed(spec, symbol)
+        fn = renamed(spec.function, symbol)
         cg.add(fn)
-        entry = {"symbol": symbol, "work": _work(fn)}
+        entry = {"symbol": symbol, "work": work_sizes(fn)}
         batch = None
         if precision == "host":
             batch = BATCH_SIZE
             mapped = fn.map(f"{symbol}_batch", "serial", BATCH_SIZE, [], [])
             cg.add(mapped)
             entry["batch_symbol"] = f"{symbol}_batch"
-            entry["batch_work"] = _work(mapped)
+            entry["batch_work"] = work_sizes(mapped)
         docs[symbol] = header.function_doc(spec, symbol, entry["work"], batch)
         macros[symbol] = header.port_macros(spec, symbol)
         facts[spec.name] = entry

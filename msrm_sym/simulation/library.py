@@ -16,6 +16,7 @@ from pathlib import Path
 
 import casadi as ca
 
+from ..codegen.generator import renamed, work_sizes
 from ..codegen.manifest import dump_manifest, source_hash
 from ..runtime.build import build_library, cache_dir
 from ..runtime.compiled import CompiledSpec, FunctionHandle
@@ -37,16 +38,6 @@ def _ports(fn: ca.Function, inputs: bool) -> tuple[Port, ...]:
     return tuple(out)
 
 
-def _renamed(fn: ca.Function, name: str) -> ca.Function:
-    args = fn.mx_in()
-    return ca.Function(name, args, fn.call(args), fn.name_in(), fn.name_out())
-
-
-def _work(fn: ca.Function) -> dict:
-    return {"n_instructions": int(fn.n_instructions()), "sz_arg": int(fn.sz_arg()),
-            "sz_res": int(fn.sz_res()), "sz_iw": int(fn.sz_iw()), "sz_w": int(fn.sz_w())}
-
-
 class SimulationLibrary:
     """Compiled ``load_torque``, ``plant_period``, ``tick`` and ``chunk`` (tick mapaccum)."""
 
@@ -60,7 +51,7 @@ class SimulationLibrary:
                                    tick.name_out())
         # The generated symbols are renamed wrappers; their work sizes are what C needs.
         self.functions = {
-            name: _renamed(fn, f"msrm_sim_{name}") for name, fn in fns.items()
+            name: renamed(fn, f"msrm_sim_{name}") for name, fn in fns.items()
         }
         key = self._key()
         directory = cache_dir() / f"sim-{key}"
@@ -69,7 +60,7 @@ class SimulationLibrary:
         self._lib = ctypes.CDLL(str(build_library(directory)))
         self.specs = {
             name: CompiledSpec(name, _ports(fn, True), _ports(fn, False), fn.name(),
-                               _work(fn), fn.name(), _work(fn))
+                               work_sizes(fn), fn.name(), work_sizes(fn))
             for name, fn in self.functions.items()
         }
 

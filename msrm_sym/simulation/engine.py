@@ -133,7 +133,7 @@ def simulate(
     lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form)
     run = _run_fused if engine == "fused" else _run_python
     records, final = run(lib, model, sc, x0, st0, inputs, controller_step)
-    return SimulationResult.from_records(sc, engine, records, final, model, q0, p_true)
+    return SimulationResult.from_records(sc, engine, records, final, model, p_true)
 
 
 def _check(sc: Scenario, rows: np.ndarray, lay: dict) -> None:

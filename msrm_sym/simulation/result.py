@@ -57,7 +57,8 @@ class SimulationResult:
         return self.model.tip_pose(self.q, params=self.plant_params)[:, :3, 3] - tip0
 
     @classmethod
-    def from_records(cls, sc, engine, records, final, model, q0, p_true) -> SimulationResult:
+    def from_records(cls, sc, engine, records, final, model, p_true) -> SimulationResult:
+        """Assemble the result from the per-tick records (plant.record_layout)."""
         lay = record_layout(sc.n_modules)
         log = records[:, lay["log"]]
         ll = log_layout(sc.n_modules)

@@ -13,6 +13,8 @@ from __future__ import annotations
 import ctypes
 import dataclasses
 import functools
+import shutil
+import tempfile
 import threading
 import warnings
 from collections.abc import Sequence
@@ -220,12 +222,12 @@ def _generated_dir_for(structure: Structure) -> Path:
         )
     target = cache_dir() / f"generated-{wanted[:20]}"
     if not (target / "manifest.json").is_file():
-        tmp = target.with_name(target.name + f".tmp{threading.get_ident()}")
+        tmp = Path(tempfile.mkdtemp(prefix=target.name + ".", dir=target.parent))
         generate(structure, tmp)
         try:
             tmp.rename(target)
-        except OSError:  # another process finished first
-            pass
+        except OSError:  # another process finished first: keep theirs
+            shutil.rmtree(tmp, ignore_errors=True)
     return target
 
 

@@ -11,6 +11,7 @@ import ctypes
 import functools
 import hashlib
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -86,8 +87,8 @@ class SimulationLibrary:
         (tmp / "manifest.json").write_text(dump_manifest(manifest))
         try:
             os.rename(tmp, directory)
-        except OSError:  # another process generated it first
-            pass
+        except OSError:  # another process generated it first: keep theirs
+            shutil.rmtree(tmp, ignore_errors=True)
 
     def handle(self, name: str) -> FunctionHandle:
         """A new handle (own buffers) of function ``name``."""

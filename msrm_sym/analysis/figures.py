@@ -90,7 +90,7 @@ def fig09_cables(run: SimulationResult, out: Path) -> Path:
 def fig10_vdot(run: SimulationResult, out: Path) -> Path:
     fig, ax = plt.subplots(figsize=(7, 3.2))
     ax.plot(run.t, run.vdot_eq32, label="Vdot as printed (Eq. 32)")
-    ax.plot(run.t, run.vdot_exact, "--", label="exact dV/dt along the filter")
+    ax.plot(run.t, run.vdot_exact, "--", label="exact dV/dt along the filter (load included)")
     ax.set(xlabel="time [s]", ylabel="Vdot [J/s equiv.]",
            title="Fig. 10: impedance Lyapunov derivative (ABSM, variable impedance)")
     ax.legend()

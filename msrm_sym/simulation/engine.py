@@ -122,14 +122,8 @@ def simulate(
     structure = Structure.of(nominal)
     p_true = plant_parameters(sc, nominal) if plant_params is None else np.asarray(
         plant_params, float)
-    g_vec, prof_vec = controller_vectors(sc, gains)
     model = load(nominal)
-    q0 = np.asarray(sc.set_point, float)
-    x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)
-    st0 = np.asarray(model.call("initial_state", x0[: sc.n_modules * 2],
-                                x0[sc.n_modules * 2 :], q0), float)
-    inputs = dict(q0=q0, params_nominal=nominal.to_vector(), gains=g_vec, profile=prof_vec,
-                  params_true=p_true, forces=force_vector(sc))
+    x0, st0, inputs = run_inputs(sc, nominal, model, p_true, gains)
     lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form)
     run = _run_fused if engine == "fused" else _run_python
     records, final = run(lib, model, sc, x0, st0, inputs, controller_step)
@@ -148,10 +142,29 @@ def _check(sc: Scenario, rows: np.ndarray, lay: dict) -> None:
             [row[lay["q"]], row[lay["qd"]]]), reason)
 
 
+def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
+               gains: Gains | None = None) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Initial plant state x0 = [q, qd], initial controller state, and the constant inputs
+    of one run (set point, nominal and true parameters, gains, profile, force pulses)."""
+    g_vec, prof_vec = controller_vectors(sc, gains)
+    q0 = np.asarray(sc.set_point, float)
+    x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)
+    nq = 2 * sc.n_modules
+    st0 = np.asarray(model.call("initial_state", x0[:nq], x0[nq:], q0), float)
+    inputs = dict(q0=q0, params_nominal=nominal.to_vector(), gains=g_vec, profile=prof_vec,
+                  params_true=p_true, forces=force_vector(sc))
+    return x0, st0, inputs
+
+
 def _run_fused(lib, model, sc, x0, st0, inputs, _step):
+    return fused_rollout(lib.handle("chunk"), sc, x0, st0, inputs)
+
+
+def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Run the scenario through the compiled ``chunk`` handle ``h``: the records
+    (n_ticks, record size) and the final [q, qd]; raises SimulationDiverged."""
     n_ticks = sc.n_ticks
     lay = record_layout(sc.n_modules)
-    h = lib.handle("chunk")
     for k, name in enumerate(("q0", "params_nominal", "gains", "profile", "params_true",
                               "forces")):
         h.inputs[k + 1][:] = inputs[name]

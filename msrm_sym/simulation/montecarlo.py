@@ -20,8 +20,8 @@ from ..analysis.metrics import error_metrics
 from ..control.step import log_layout
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure
-from .engine import _check, controller_vectors, force_vector, plant_parameters
-from .library import CHUNK_TICKS, simulation_library
+from .engine import SimulationDiverged, fused_rollout, plant_parameters, run_inputs
+from .library import simulation_library
 from .plant import record_layout
 from .scenario import load_scenario
 
@@ -39,34 +39,16 @@ def _init_worker(scenario_kw: dict) -> None:
 
 def _one_run(args: tuple[str, int]) -> dict:
     controller, seed = args
-    base = _WORKER["sc"]
-    sc = base.with_overrides(controller=controller, uncertainty_mode="random", seed=seed)
-    nominal, h, model = _WORKER["nominal"], _WORKER["handle"], _WORKER["model"]
-    g_vec, prof = controller_vectors(sc)
-    q0 = np.asarray(sc.set_point, float)
-    x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)
-    nq = 2 * sc.n_modules
-    st0 = np.asarray(model.call("initial_state", x0[:nq], x0[nq:], q0), float)
-    for k, value in enumerate((q0, nominal.to_vector(), g_vec, prof,
-                               plant_parameters(sc, nominal), force_vector(sc))):
-        h.inputs[k + 1][:] = value
-    h.inputs[0][:] = np.concatenate([[0.0], x0, st0])
-    lay = record_layout(sc.n_modules)
-    ll = log_layout(sc.n_modules)
-    n_ticks = sc.n_ticks
-    rows = np.empty((n_ticks, lay["log"].stop))
+    sc = _WORKER["sc"].with_overrides(controller=controller, uncertainty_mode="random",
+                                      seed=seed)
+    nominal, model = _WORKER["nominal"], _WORKER["model"]
+    x0, st0, inputs = run_inputs(sc, nominal, model, plant_parameters(sc, nominal))
     try:
-        for start in range(0, n_ticks, CHUNK_TICKS):
-            h()
-            count = min(CHUNK_TICKS, n_ticks - start)
-            rows[start : start + count] = h.outputs[1].T[:count]
-            _check(sc, rows[start : start + count], lay)
-            h.inputs[0][:] = h.outputs[0][:, -1]
-    except Exception as exc:  # SimulationDiverged
-        return {"controller": controller, "seed": seed, "diverged": True,
-                "t": getattr(exc, "t", None)}
-    log = rows[:, lay["log"]]
-    err = rows[:, lay["q"]][:, 0::2] - log[:, ll["q_r"]][:, 0::2]
+        rows, _ = fused_rollout(_WORKER["handle"], sc, x0, st0, inputs)
+    except SimulationDiverged as exc:
+        return {"controller": controller, "seed": seed, "diverged": True, "t": exc.t}
+    lay, ll = record_layout(sc.n_modules), log_layout(sc.n_modules)
+    err = rows[:, lay["q"]][:, 0::2] - rows[:, lay["log"]][:, ll["q_r"]][:, 0::2]
     m = error_metrics(rows[:, 0], err)["sum"]
     return {"controller": controller, "seed": seed, "diverged": False, **m}
 

@@ -113,10 +113,10 @@ class ModelBase(abc.ABC):
         batch = batches.pop() if batches else None
         outs = self._evaluate(spec, arrays, batch)
         if check and not all(math.isfinite(np.sum(o)) or np.all(np.isfinite(o)) for o in outs):
-            # finite input, non-finite output: a singularity of the function itself
-            hint = " (J_AC is singular at zero curvature: equal cable lengths)" if (
-                name.startswith("actuator")) else ""
-            raise ValueError(f"{name}: the result is not finite at this input{hint}")
+            # finite input, non-finite output: a singularity of the function itself, which
+            # its description names (e.g. J_AC at zero curvature)
+            raise ValueError(f"{name} ({spec.description}): the result is not finite at "
+                             "this input")
         outs = [float(o) if (o.ndim == 0) else o for o in outs]
         return outs[0] if len(outs) == 1 else tuple(outs)
 

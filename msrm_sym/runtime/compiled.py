@@ -42,6 +42,7 @@ class CompiledSpec:
     work: dict
     batch_symbol: str
     batch_work: dict
+    description: str = ""
 
 
 def _ports(entries: list[dict]) -> tuple[Port, ...]:
@@ -148,6 +149,7 @@ class CompiledModel(ModelBase):
                 work=e["work"],
                 batch_symbol=e["batch_symbol"],
                 batch_work=e["batch_work"],
+                description=e["description"],
             )
             for name, e in manifest["functions"].items()
         }

@@ -9,6 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
 from ..simulation.result import SimulationResult  # noqa: E402
 
@@ -18,9 +19,12 @@ TAU_UNITS = ("N m", "N m", "N m", "N m")
 COLORS = {"ABSM": "tab:green", "SM": "tab:blue", "PD": "tab:red"}
 
 
-def _save(fig, out: Path, name: str) -> Path:
+def _save(fig, out: Path, name: str, layout: bool = True) -> Path:
+    """Write ``fig`` to ``out/name`` and close it; ``layout=False`` keeps the figure's own
+    layout (drawn by a function that placed a caption)."""
     path = out / name
-    fig.tight_layout()
+    if layout:
+        fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -35,19 +39,91 @@ def fig05_forces(run: SimulationResult, out: Path) -> Path:
     return _save(fig, out, "fig05_forces.png")
 
 
-def fig06_estimated_loads(runs: dict[str, SimulationResult], out: Path) -> Path:
-    fig, axes = plt.subplots(2, 2, figsize=(9, 5.5), sharex=True)
+def _q_label(k: int) -> str:
+    """Label of generalized coordinate k: kappa_i for even k, phi_i for odd k (module i)."""
+    return rf"$\{'kappa' if k % 2 == 0 else 'phi'}_{k // 2 + 1}$"
+
+
+def _first_load_time(run: SimulationResult) -> float:
+    """Start of the run's first force pulse [s] (the end of the run when it has none)."""
+    starts = [pulse.start for pulse in run.scenario.forces]
+    return min(starts) if starts else float(run.t[-1])
+
+
+def draw_fig06_estimated_loads(runs: dict[str, SimulationResult]) -> Figure:
+    """Fig. 6: the momentum observer's estimate of every run against that run's own load.
+
+    Each run's true load tau_e = J^T F depends on the configuration the run follows, so the
+    runs (e.g. K_I = 50, 200, 1000) have different true loads; every estimate is drawn and
+    differenced against its own. Top row: true load (dashed) and estimate (solid) per
+    coordinate, one colour per run; bottom row: estimation error tau_e_hat - tau_e. Lines
+    carry the gid ``"<kind>|<run label>|<coordinate>"`` (kind: true, estimate, error).
+
+    The excursion right after t = 0 is annotated: with no load yet, the observer sees the
+    model mismatch D (the plant has the scenario's parametric uncertainty, the controller's
+    model is nominal) while the controller drives the robot from its bent initial
+    configuration to the set point; the observer estimates tau_e - D, not a load. It vanishes
+    with pu = 0 or a start at the set point (tests/test_figures.py checks both).
+
+    Parameters
+    ----------
+    runs : dict of str to SimulationResult
+        Label (legend) to run; series used: t (N,), tau_e and tau_e_hat (N, 2n).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (the caller saves or closes it).
+    """
     first = next(iter(runs.values()))
-    for k, ax in enumerate(axes.flat):
-        ax.plot(first.t, first.tau_e[:, k], "k", lw=2, label="true load")
-        for label, run in runs.items():
-            ax.plot(run.t, run.tau_e_hat[:, k], lw=1, label=label)
-        ax.set(ylabel=f"{Q_LABELS[k]} load [{TAU_UNITS[k]}]")
-    for ax in axes[1]:
-        ax.set_xlabel("time [s]")
-    axes[0, 0].legend(fontsize=8)
-    fig.suptitle("Fig. 6: estimated external load (momentum observer)")
-    return _save(fig, out, "fig06_estimated_loads.png")
+    n = first.tau_e.shape[1]
+    fig, axes = plt.subplots(2, n, figsize=(2.9 * n, 6.2), sharex=True, squeeze=False)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    spike = None  # (|error|, coordinate, t, error, label) of the largest pre-load excursion
+    for j, (label, run) in enumerate(runs.items()):
+        color = colors[j % len(colors)]
+        error = run.tau_e_hat - run.tau_e
+        for k in range(n):
+            axes[0, k].plot(run.t, run.tau_e[:, k], "--", color=color, lw=1.6,
+                            gid=f"true|{label}|{k}", label=f"{label}: true load")
+            axes[0, k].plot(run.t, run.tau_e_hat[:, k], color=color, lw=0.9,
+                            gid=f"estimate|{label}|{k}", label=f"{label}: estimate")
+            axes[1, k].plot(run.t, error[:, k], color=color, lw=0.9, gid=f"error|{label}|{k}",
+                            label=label)
+        before = run.t < _first_load_time(run)
+        if before.any():
+            i, k = np.unravel_index(np.argmax(np.abs(error[before])), error[before].shape)
+            if spike is None or abs(error[i, k]) > spike[0]:
+                spike = (abs(error[i, k]), int(k), float(run.t[i]), float(error[i, k]), label)
+    for k in range(n):
+        unit = TAU_UNITS[k % len(TAU_UNITS)]
+        axes[0, k].set(title=_q_label(k), ylabel=f"load [{unit}]")
+        axes[1, k].set(xlabel="time [s]", ylabel=f"estimate - true [{unit}]")
+    if spike is not None and spike[0] > 0:
+        _, k, t_peak, value, label = spike
+        axes[1, k].annotate(
+            "model mismatch D\nwhile moving from\nq(0) to the set\npoint (not a load)",
+            xy=(t_peak, value), xytext=(0.3, 0.3 if value > 0 else 0.7),
+            textcoords="axes fraction", fontsize=7, arrowprops={"arrowstyle": "->", "lw": 0.8})
+    axes[0, 0].legend(fontsize=7)
+    pu = first.scenario.pu
+    fig.suptitle("Fig. 6: estimated external load (momentum observer), each run against "
+                 "its own true load")
+    fig.text(0.01, 0.005,
+             f"Before the first pulse the true load is 0. The estimates' excursion after t = 0 "
+             f"is the model mismatch D (plant {pu:.0%} off the nominal model, "
+             f"{first.scenario.uncertainty_mode}) while the robot moves from its initial "
+             "configuration to the set point:\nthe observer estimates tau_e - D. It is absent "
+             "with pu = 0 or when the run starts at the set point; a larger K_I follows it "
+             "faster.", fontsize=7, va="bottom")
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    return fig
+
+
+def fig06_estimated_loads(runs: dict[str, SimulationResult], out: Path) -> Path:
+    """Draw Fig. 6 (:func:`draw_fig06_estimated_loads`) into ``out/fig06_estimated_loads.png``."""
+    return _save(draw_fig06_estimated_loads(runs), out, "fig06_estimated_loads.png",
+                 layout=False)
 
 
 def fig07_task_errors(runs: dict[str, SimulationResult], out: Path) -> Path:

@@ -11,6 +11,8 @@ import json
 import time
 from pathlib import Path
 
+import numpy as np
+
 from ..control.gains import Gains
 from ..simulation import SimulationDiverged, simulate
 from . import figures
@@ -43,6 +45,15 @@ def _metrics(run, key):
     return {m: run.metrics[key]["sum"][m] for m in METRICS}
 
 
+def _observer_error(run) -> dict:
+    """RMS over the run of each run's observer estimate against its own true load (Fig. 6),
+    per coordinate [N m]; None for a diverged run."""
+    if isinstance(run, SimulationDiverged):
+        return {"rms_error": None, "diverged_at": run.t}
+    error = run.tau_e_hat - run.tau_e
+    return {"rms_error": [float(v) for v in np.sqrt(np.mean(error**2, axis=0))]}
+
+
 def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
     """Run the paper's comparisons and write tables, figures and the report into ``out``."""
     out = Path(out)
@@ -61,6 +72,7 @@ def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
     tables = {level: {name: _metrics(r, "vs_reference") for name, r in by.items()}
               for level, by in runs.items()}
     tables["period=1e-4"] = {name: _metrics(r, "vs_reference") for name, r in fine.items()}
+    tables["observer_K_I_pu=0.10"] = {key: _observer_error(r) for key, r in sweep.items()}
     # Task-space impedance (Eq. 45-47): the result depends on the regularisation rho.
     task = {f"rho={rho:g}": _run(scenario=scenario, controller="absm", pu=0.10,
                                  impedance_form="task", gains=Gains(rho=rho), **overrides)
@@ -108,6 +120,28 @@ def _fmt(x) -> str:
 
 def _ratio(a, b) -> str:
     return "-" if a is None or b in (None, 0) else f"{a / b:.3g}"
+
+
+def _fig06_section(errors: dict) -> list[str]:
+    """Report text for Fig. 6: the observer error per K_I and what the t = 0 excursion is."""
+    n = max((len(r["rms_error"]) for r in errors.values() if r["rms_error"]), default=4)
+    names = [f"{'kappa' if k % 2 == 0 else 'phi'}_{k // 2 + 1}" for k in range(n)]
+    lines = ["## Fig. 6: momentum observer gain K_I", "",
+             "ABSM, 10 % PU. Each estimate is compared with its own run's true load (the "
+             "loads differ between runs because the load J^T F depends on the configuration "
+             "each run follows). RMS of tau_e_hat - tau_e over the run [N m]:", "",
+             "| K_I | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
+    for key, row in errors.items():
+        cells = (["diverged"] * len(names) if row["rms_error"] is None
+                 else [f"{v:.3g}" for v in row["rms_error"]])
+        lines.append(f"| {key.split('=')[1].strip()} | " + " | ".join(cells) + " |")
+    lines += ["", "The excursion of the estimates right after t = 0 (largest on phi_2) is no "
+              "load: before the first pulse the true load is zero, and the observer, which "
+              "uses the nominal model, estimates tau_e - D. The model mismatch D is non-zero "
+              "while the controller drives the robot from its bent initial configuration to "
+              "the set point, and vanishes with pu = 0 or a start at the set point "
+              "(tests/test_figures.py). A larger K_I follows load steps faster.", ""]
+    return lines
 
 
 def _report(tables, runs, invariable, elapsed, written) -> str:
@@ -160,6 +194,7 @@ def _report(tables, runs, invariable, elapsed, written) -> str:
     lines += ["", "A task-space stiffness of 30 N/m lets 3.5 N move the tip by ~0.1 m, so the "
               "reference bends far (kappa_r of several 1/m); the phi columns of J vanish at "
               "kappa = 0, so without rho M_c is singular at the set point.", ""]
+    lines += _fig06_section(tables["observer_K_I_pu=0.10"])
     lines += [
         "## What matches and what does not", "",
         f"* Ranking ABSM < SM < PD in IAE: **{'holds' if holds else 'does NOT hold'}** "

@@ -1,15 +1,27 @@
 """The ``msrm-sym`` command line: one subcommand per pipeline stage.
 
-Exit status: 0 success, 1 a failed check (e.g. impedance conditions, diverged run), 2 bad
-arguments (with a one-line reason).
+Exit status (msrm_sym/cli_contract.py decides it, in one place): 0 success; 1 a failed check
+(impedance conditions) or a failure at run time (diverged run, no C compiler, out of memory),
+with one line naming the cause; 2 bad input (arguments, scenario files, ``--set`` values, an
+``--out`` that cannot be written), with a one-line reason, before any computing.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
-from pathlib import Path
+
+from .cli_contract import (
+    TRACEBACK_ENV,
+    BadInput,
+    exit_status,
+    load_checked_scenario,
+    number,
+    output_dir,
+    parse_assignments,
+)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -19,8 +31,8 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-class BadArgument(Exception):
-    """A value that parsed but is not valid (reported like an argparse error)."""
+#: Former name of the bad-input exception.
+BadArgument = BadInput
 
 
 def _cmd_codegen(args) -> int:
@@ -28,7 +40,7 @@ def _cmd_codegen(args) -> int:
 
     argv = ["--n-modules", str(args.n_modules), "--mass-location", args.mass_location]
     if args.out:
-        argv += ["--out", args.out]
+        argv += ["--out", str(output_dir(args.out))]
     return codegen_main(argv)
 
 
@@ -48,28 +60,20 @@ def _scenario_overrides(args, keys: tuple[str, ...] = ("controller", "pu")) -> d
     for key in keys:
         if getattr(args, key, None) is not None:
             over[key] = getattr(args, key)
-    for item in getattr(args, "set", None) or []:
-        if "=" not in item:
-            raise BadArgument(f"--set expects KEY=VALUE, got {item!r}")
-        key, value = item.split("=", 1)
-        try:
-            over[key] = json.loads(value)
-        except json.JSONDecodeError:
-            over[key] = value
+    for key, value in parse_assignments(getattr(args, "set", None)).items():
+        if key in over:
+            raise BadInput(f"--set {key} repeats an option given on the command line")
+        over[key] = value
     return over
 
 
 def _cmd_simulate(args) -> int:
     from .analysis import figures
-    from .simulation import SimulationDiverged, simulate
+    from .simulation import simulate
 
-    try:
-        result = simulate(args.scenario, engine=args.engine, **_scenario_overrides(args))
-    except SimulationDiverged as exc:
-        print(f"msrm-sym simulate: {exc}", file=sys.stderr)
-        return 1
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    scenario = load_checked_scenario(args.scenario, _scenario_overrides(args))
+    out = output_dir(args.out)
+    result = simulate(scenario, engine=args.engine)
     result.to_npz(out / "run.npz")
     result.to_csv(out / "run.csv")
     (out / "metrics.json").write_text(json.dumps(result.metrics, indent=2) + "\n")
@@ -82,10 +86,18 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
-def _cmd_reproduce(args) -> int:
-    from .analysis.reproduce import reproduce
+#: Scenario keys that montecarlo sets per run, to the option that sets them.
+_MONTECARLO_SETS = {"controller": "--controller", "pu": "--pu", "seed": "per run, from --seed",
+                    "uncertainty_mode": "random, per run"}
 
-    tables = reproduce(args.out, args.scenario, **_scenario_overrides(args))
+
+def _cmd_reproduce(args) -> int:
+    from .analysis.reproduce import SETS_ITSELF, reproduce
+
+    overrides = _scenario_overrides(args, keys=())
+    load_checked_scenario(args.scenario, overrides, refused=SETS_ITSELF)
+    out = output_dir(args.out)
+    tables = reproduce(out, args.scenario, **overrides)
     for level in ("pu=0.10", "pu=0.25"):
         row = ", ".join(f"{c} {v['IAE']:.4g}" if v["IAE"] is not None else f"{c} diverged"
                         for c, v in tables[level].items())
@@ -98,9 +110,13 @@ def _cmd_montecarlo(args) -> int:
     from .simulation.montecarlo import montecarlo
 
     controllers = tuple(args.controller) if args.controller else ("absm", "sm", "pd")
+    overrides = _scenario_overrides(args, keys=())
+    load_checked_scenario(args.scenario, overrides, refused=_MONTECARLO_SETS,
+                          own={"pu": args.pu})
+    out = output_dir(args.out)
     summary = montecarlo(runs=args.runs, pu=args.pu, controllers=controllers, seed=args.seed,
-                         workers=args.workers, out=args.out, progress=not args.no_progress,
-                         scenario=args.scenario, **_scenario_overrides(args, keys=()))
+                         workers=args.workers, out=out, progress=not args.no_progress,
+                         scenario=args.scenario, **overrides)
     for c, entry in summary["controllers"].items():
         iae = entry["IAE"]
         med = "-" if iae is None else f"{iae['median']:.4g}"
@@ -121,19 +137,21 @@ def build_parser() -> argparse.ArgumentParser:
                      "C for a modular soft robot manipulator.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
+    modules = number(int, low=1)
     p = sub.add_parser("codegen", help="write generated/ (C for host and firmware)")
-    p.add_argument("--n-modules", type=int, default=2)
+    p.add_argument("--n-modules", type=modules, default=2)
     p.add_argument("--mass-location", choices=("tip", "arc_com"), default="tip")
     p.add_argument("--out", help="output directory (default: the repository's generated/)")
     p.set_defaults(func=_cmd_codegen)
 
     p = sub.add_parser("summary", help="operation counts, M and N at the paper's state")
-    p.add_argument("--n-modules", type=int, default=2)
+    p.add_argument("--n-modules", type=modules, default=2)
     p.set_defaults(func=_cmd_summary)
 
     def scenario_args(p, default_out):
         p.add_argument("--scenario", default="paper", help="'paper' or a TOML file")
-        p.add_argument("--duration", type=float, help="override the duration [s]")
+        p.add_argument("--duration", type=number(float, low=0, low_open=True),
+                       help="override the duration [s]")
         p.add_argument("--set", action="append", metavar="KEY=VALUE",
                        help="override any scenario key (JSON value), repeatable")
         p.add_argument("--out", default=default_out, help="output directory")
@@ -141,7 +159,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="one closed-loop run: npz, csv, metrics, plots")
     scenario_args(p, "out/simulate")
     p.add_argument("--controller", choices=("absm", "sm", "pd"))
-    p.add_argument("--pu", type=float, help="parametric uncertainty level in [0, 1)")
+    p.add_argument("--pu", type=number(float), help="parametric uncertainty level in [0, 1)")
     p.add_argument("--engine", choices=("fused", "python"), default="fused")
     p.set_defaults(func=_cmd_simulate)
 
@@ -151,12 +169,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("montecarlo", help="random plants, IAE distribution per controller")
     scenario_args(p, "out/montecarlo")
-    p.add_argument("--runs", type=int, default=1000, help="plants per controller")
-    p.add_argument("--pu", type=float, default=0.25)
+    p.add_argument("--runs", type=number(int, low=1), default=1000,
+                   help="plants per controller")
+    p.add_argument("--pu", type=number(float), default=0.25)
     p.add_argument("--controller", action="append", choices=("absm", "sm", "pd"),
                    help="repeatable; default all three")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--workers", type=int, default=None, help="processes (default: 2)")
+    p.add_argument("--seed", type=number(int, low=0), default=0)
+    p.add_argument("--workers", type=number(int, low=1), default=None,
+                   help="processes (default: 2)")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=_cmd_montecarlo)
 
@@ -176,6 +196,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``msrm-sym``; returns the exit status (argparse raises SystemExit for bad
+    arguments and --help). Every failure of a command becomes one line on stderr and the
+    status that msrm_sym.cli_contract.exit_status gives it."""
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv and argv[0] == "pil":  # its own parser (msrm_sym.firmware.pil)
         from .firmware.pil import pil_main
@@ -185,9 +208,15 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (BadArgument, ValueError) as exc:
-        print(f"msrm-sym {args.command}: error: {exc}".splitlines()[0], file=sys.stderr)
-        return 2
+    except KeyboardInterrupt:
+        print(f"msrm-sym {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:
+        if os.environ.get(TRACEBACK_ENV):
+            raise
+        status, reason = exit_status(exc)
+        print(f"msrm-sym {args.command}: error: {reason}", file=sys.stderr)
+        return status
 
 
 if __name__ == "__main__":

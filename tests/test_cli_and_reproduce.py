@@ -52,7 +52,7 @@ def test_diverged_run_exits_1(tmp_path, capsys):
     (["simulate", "--controller", "lqr"], "invalid choice"),
     (["simulate", "--set", "pu=2.0", "--duration", "0.1"], "pu (uncertainty level)"),
     (["simulate", "--set", "nonsense", "--duration", "0.1"], "KEY=VALUE"),
-    (["montecarlo", "--runs", "0"], "runs must be >= 1"),
+    (["montecarlo", "--runs", "0"], "--runs: expected an integer >= 1"),
     (["frobnicate"], "invalid choice"),
 ])
 def test_bad_arguments_exit_2_with_one_line(argv, needle, capsys):

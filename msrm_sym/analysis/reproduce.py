@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..control.gains import Gains
-from ..simulation import SimulationDiverged, simulate
+from ..simulation import SimulationDiverged, load_scenario, simulate
 from . import figures
 
 #: Tables 4 (10 % PU) and 5 (25 % PU) as printed in the paper (summed curvature error).
@@ -30,6 +30,9 @@ CONTROLLERS = (("PD", "pd"), ("SM", "sm"), ("ABSM", "absm"))
 METRICS = ("IAE", "ITAE", "ISE", "RMSE")
 K_I_SWEEP = (50.0, 200.0, 1000.0)
 TASK_RHOS = (1e-5, 1e-4, 1e-3, 1e-2)
+#: Scenario keys that every run of ``reproduce`` sets itself (Tables 4-5: each controller at
+#: 10 % and 25 %); an override of them would be replaced silently, so it is refused.
+SETS_ITSELF = {"controller": "PD, SM and ABSM", "pu": "10 % and 25 %"}
 
 
 def _run(**kw):
@@ -55,7 +58,18 @@ def _observer_error(run) -> dict:
 
 
 def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
-    """Run the paper's comparisons and write tables, figures and the report into ``out``."""
+    """Run the paper's comparisons and write tables, figures and the report into ``out``.
+
+    ``overrides`` (scenario keys but ``SETS_ITSELF``) change the base scenario that every
+    study then varies (K_I for Fig. 6, the period, the profile, the impedance form).
+    """
+    refused = sorted(set(overrides) & set(SETS_ITSELF))
+    if refused:
+        raise ValueError(f"reproduce sets {', '.join(refused)} itself "
+                         f"({'; '.join(SETS_ITSELF[k] for k in refused)}); leave them out")
+    # Applied once, so that a study's own value (K_I = 50, period = 1e-4) replaces the
+    # override instead of clashing with it as a second keyword argument.
+    scenario, overrides = load_scenario(scenario, **overrides), {}
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()

@@ -145,16 +145,30 @@ _SECTIONS = {
 
 
 def _pulses(items) -> tuple[ForcePulse, ...]:
+    if not isinstance(items, (list, tuple)):
+        raise ValueError(f"forces must be a list of pulse tables, got {items!r}")
     out = []
     for k, item in enumerate(items):
         if isinstance(item, ForcePulse):
             out.append(item)
             continue
+        if not isinstance(item, dict):
+            raise ValueError(f"forces[{k}] must be a table (start, end, force), got {item!r}")
         extra = sorted(set(item) - {"start", "end", "force"})
-        if extra:
-            raise ValueError(f"forces[{k}]: unknown key(s) {extra}; valid: end, force, start")
+        missing = sorted({"start", "end", "force"} - set(item))
+        if extra or missing:
+            problems = ([f"unknown key(s) {extra}"] if extra else []) + (
+                [f"missing key(s) {missing}"] if missing else [])
+            raise ValueError(f"forces[{k}]: {', '.join(problems)}; a pulse has exactly the "
+                             "keys end, force, start")
+        force = item["force"]
+        numbers = [item["start"], item["end"], *(force if isinstance(force, list) else [])]
+        if not isinstance(force, list) or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in numbers):
+            raise ValueError(f"forces[{k}]: start and end must be numbers and force a list of "
+                             f"3 numbers, got {item!r}")
         out.append(ForcePulse(float(item["start"]), float(item["end"]),
-                              tuple(float(v) for v in item["force"])))
+                              tuple(float(v) for v in force)))
     return tuple(out)
 
 
@@ -169,6 +183,8 @@ def scenario_from_dict(data: dict) -> Scenario:
             raise ValueError(
                 f"unknown scenario section [{section}]; valid: {sorted(_SECTIONS) + ['forces']}"
             )
+        if not isinstance(table, dict):
+            raise ValueError(f"[{section}] must be a table of keys, got {section} = {table!r}")
         for key, value in table.items():
             if key not in _SECTIONS[section]:
                 raise ValueError(

@@ -35,6 +35,10 @@ from .refine import _refined_max, _violations
 from .result import ConditionResult, ImpedanceCheck
 from .search import _alpha_feasible_factory, _alpha_set, _eq34_alpha, _pick_range
 
+#: Most time grid points, automatic or given: the checker holds several float64 series of
+#: this length at once, so a larger grid is refused before anything is allocated.
+MAX_N_POINTS = 2_000_001
+
 
 def _validate(
     profile: ImpedanceProfile | str,
@@ -71,11 +75,14 @@ def _validate(
             per_second = 1000.0  # unknown content: be generous
         else:
             per_second = max(per_second, 100.0 * frequency / (2.0 * math.pi))
-        n_points = int(min(max(4001, math.ceil(t_end * per_second) + 1), 2_000_001))
+        n_points = int(min(max(4001, math.ceil(t_end * per_second) + 1), MAX_N_POINTS))
     elif isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)):
         raise ValueError(f"n_points must be an integer >= 3, got {n_points!r}")
     elif n_points < 3:
         raise ValueError(f"n_points must be an integer >= 3, got {n_points!r}")
+    elif n_points > MAX_N_POINTS:
+        raise ValueError(f"n_points must be at most MAX_N_POINTS = {MAX_N_POINTS}, got "
+                         f"{n_points!r}")
     return profile, alpha, t_end, int(n_points)
 
 

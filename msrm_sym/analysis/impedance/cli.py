@@ -13,28 +13,37 @@ from ...control.profiles import (
     ParametricProfile,
     get_profile,
 )
-from .check import check_impedance
+from .check import MAX_N_POINTS, check_impedance
 from .conditions import CONDITION_FORMS
 from .repair import repair_profile
+from .search import ALPHA_SEARCH_MAX
 
 
-def _positive_float(text: str) -> float:
+def _positive_float(text: str, high: float | None = None) -> float:
+    expected = "a finite number > 0" + ("" if high is None else f" and <= {high:g}")
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0.0 and (high is None or value <= high)):
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
     return value
 
 
+def _alpha(text: str) -> float:
+    """alpha of Theorem 2: at most the largest alpha the checker's search covers."""
+    return _positive_float(text, ALPHA_SEARCH_MAX)
+
+
 def _grid_size(text: str) -> int:
+    """Refused up front beyond MAX_N_POINTS, before anything is allocated."""
+    expected = f"an integer in [3, {MAX_N_POINTS}]"
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 3, got {text!r}") from None
-    if value < 3:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 3, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+    if not 3 <= value <= MAX_N_POINTS:
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
     return value
 
 
@@ -78,7 +87,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         + ", ".join(PROFILE_PARAMETER_NAMES),
     )  # fmt: skip
     parser.add_argument(
-        "--alpha", type=_positive_float, default=None,
+        "--alpha", type=_alpha, default=None,
         help="alpha of Theorem 2 [1/s]; for C = Mdot + alpha M also the damping's alpha "
         "(default: Eq. 34, or the profile's own alpha when C = Mdot + alpha M)",
     )  # fmt: skip

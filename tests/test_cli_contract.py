@@ -1,0 +1,305 @@
+"""The command line's contract (issue 10 item 14): bad input exits 2 with one line on stderr,
+before any computing; a failure at run time exits 1 with one line naming the cause; never a
+traceback.
+
+Issue 10 item 14 reproduced 16 of 79 bad calls ending in a Python traceback with exit 1:
+``run = 5`` in a TOML file, a pulse without ``start``, ``--set forces=5``, ``--out`` that is a
+file or cannot be written, ``--duration 1e7``, ``check-impedance --n-points 1e11`` and a
+missing C compiler; ``--set x=null`` and ``--workers 0`` were silently ignored.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+import msrm_sym.analysis.impedance.cli as impedance_cli
+import msrm_sym.analysis.reproduce as reproduce_module
+import msrm_sym.codegen.__main__ as codegen_main
+import msrm_sym.simulation as simulation
+import msrm_sym.simulation.montecarlo as montecarlo_module
+import msrm_sym.simulation.scenario as scenario_module
+import msrm_sym.summary as summary_module
+from msrm_sym.cli import main
+from msrm_sym.cli_contract import (
+    TRACEBACK_ENV,
+    BadInput,
+    RunFailed,
+    exit_status,
+    output_dir,
+    parse_assignments,
+)
+
+#: Scenario files the table refers to as {name}.
+FILES = {
+    "run5.toml": "run = 5\n",
+    "runkey.toml": "[run]\nrun = 5\n",
+    "nostart.toml": "[[forces]]\nend = 1.0\nforce = [1.0, 0.0, 0.0]\n",
+    "forcescalar.toml": "[[forces]]\nstart = 0.1\nend = 1.0\nforce = 5\n",
+    "forces5.toml": "forces = 5\n",
+    "malformed.toml": "[run\nduration =\n",
+    "strduration.toml": '[run]\nduration = "long"\n',
+    "seedtext.toml": '[uncertainty]\nseed = "a"\n',
+    "section.toml": "[robot]\nmass = 1\n",
+    "afile": "not a directory\n",
+}
+
+
+class Computed(BaseException):
+    """Raised by the stand-ins of every computing entry point: bad input must be refused
+    before any of them is reached (a BaseException, so no handler can turn it into a
+    status)."""
+
+
+@pytest.fixture
+def no_computing(monkeypatch):
+    """Every entry point that computes raises Computed instead."""
+    def refuse(*args, **kwargs):
+        raise Computed(args, kwargs)
+
+    for module, name in ((simulation, "simulate"), (reproduce_module, "reproduce"),
+                         (montecarlo_module, "montecarlo"), (impedance_cli, "check_impedance"),
+                         (codegen_main, "generate"), (summary_module, "model_summary")):
+        monkeypatch.setattr(module, name, refuse)
+
+
+@pytest.fixture
+def files(tmp_path) -> Path:
+    for name, text in FILES.items():
+        (tmp_path / name).write_text(text)
+    return tmp_path
+
+
+def run_cli(argv: list[str], capsys) -> tuple[int, str, str]:
+    """Exit status, stdout and stderr of ``main(argv)``, whether it returns or exits."""
+    try:
+        status = main(argv)
+    except SystemExit as exc:
+        status = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def assert_one_line(err: str) -> str:
+    assert "Traceback" not in err, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    return lines[0]
+
+
+_BOUNDED = hasattr(scenario_module, "MAX_RECORD_BYTES")
+needs_scenario_bounds = pytest.mark.skipif(
+    not _BOUNDED, reason="needs the Scenario's size bounds (issue 10 item 15, branch h2)")
+
+#: (argv, needle in the one stderr line). {d} is a directory holding FILES.
+BAD_INPUT = [
+    # the calls of issue 10 item 14
+    (["simulate", "--scenario", "{d}/run5.toml"], "[run] must be a table"),
+    (["simulate", "--scenario", "{d}/nostart.toml"], "missing key(s) ['start']"),
+    (["simulate", "--set", "forces=5"], "forces"),
+    (["simulate", "--out", "{d}/afile", "--duration", "0.1"], "not a directory"),
+    (["simulate", "--out", "{d}/afile/sub", "--duration", "0.1"], "cannot write"),
+    (["simulate", "--out", "/proc/msrm-sym-test/out", "--duration", "0.1"], "cannot write"),
+    pytest.param(["simulate", "--duration", "1e7"], "duration", marks=needs_scenario_bounds),
+    pytest.param(["reproduce", "--duration", "1e7", "--out", "{d}/o"], "duration",
+                 marks=needs_scenario_bounds),
+    pytest.param(["simulate", "--set", "rk4_substeps=20000"], "rk4_substeps",
+                 marks=needs_scenario_bounds),
+    (["check-impedance", "--n-points", "1e11"], "--n-points"),
+    (["check-impedance", "--n-points", "100000000000"], "--n-points"),
+    (["simulate", "--set", "pu=null"], "null"),
+    (["simulate", "--set", "controller=null"], "null"),
+    (["montecarlo", "--workers", "0", "--out", "{d}/o"], "--workers"),
+    # scenario files
+    (["simulate", "--scenario", "{d}/runkey.toml"], "unknown key run.run"),
+    (["simulate", "--scenario", "{d}/forcescalar.toml"], "force a list of 3 numbers"),
+    (["simulate", "--scenario", "{d}/forces5.toml"], "forces"),
+    (["simulate", "--scenario", "{d}/malformed.toml"], "line 1"),
+    (["simulate", "--scenario", "{d}/strduration.toml"], "duration"),
+    (["simulate", "--scenario", "{d}/seedtext.toml"], "seed"),
+    (["simulate", "--scenario", "{d}/section.toml"], "unknown scenario section [robot]"),
+    (["simulate", "--scenario", "{d}/missing.toml"], "does not exist"),
+    (["simulate", "--scenario", "no-such-scenario"], "unknown scenario"),
+    (["reproduce", "--scenario", "{d}/nostart.toml", "--out", "{d}/o"], "start"),
+    (["montecarlo", "--scenario", "{d}/run5.toml", "--out", "{d}/o"], "[run]"),
+    # --set values: malformed, wrong type, unknown key, out of range
+    (["simulate", "--set", "duration={"], "not a JSON value"),
+    (["simulate", "--set", "initial_q=[0.1,"], "not a JSON value"),
+    (["simulate", "--set", "duration=abc"], "expected a number"),
+    (["simulate", "--set", "initial_q=5"], "expected a list"),
+    (["simulate", "--set", "initial_q=[1, 2, 3]"], "2n entries"),
+    (["simulate", "--set", 'initial_q=[0.1, "a", 0, 0]'], "list of numbers"),
+    (["simulate", "--set", "forces=[5]"], "list of tables"),
+    (["simulate", "--set", 'forces=[{"end": 1}]'], "missing key(s)"),
+    (["simulate", "--set", "seed=1.5"], "expected an integer"),
+    (["simulate", "--set", "rk4_substeps=true"], "expected an integer"),
+    (["simulate", "--set", "controller=5"], "expected a string"),
+    (["simulate", "--set", "controller=lqr"], "controller must be one of"),
+    (["simulate", "--set", "pu=2.0"], "pu (uncertainty level)"),
+    (["simulate", "--set", "kappa_limit=NaN"], "kappa_limit"),
+    (["simulate", "--set", "nonsense"], "KEY=VALUE"),
+    (["simulate", "--set", "=5"], "KEY=VALUE"),
+    (["simulate", "--set", "frobnicate=5"], "unknown scenario key"),
+    (["simulate", "--set", "pu=0.1", "--set", "pu=0.2"], "given twice"),
+    (["simulate", "--pu", "0.1", "--set", "pu=0.2"], "repeats an option"),
+    (["reproduce", "--set", "pu=0.3", "--out", "{d}/o"], "sets pu itself"),
+    (["reproduce", "--set", "controller=sm", "--out", "{d}/o"], "controller"),
+    (["montecarlo", "--set", "pu=0.3", "--out", "{d}/o"], "--pu"),
+    (["montecarlo", "--set", "seed=3", "--out", "{d}/o"], "seed"),
+    # options: unknown, bad types, out of range
+    (["simulate", "--bogus"], "unrecognized arguments"),
+    (["simulate", "extra"], "unrecognized arguments"),
+    (["simulate", "--controller", "lqr"], "invalid choice"),
+    (["simulate", "--engine", "turbo"], "invalid choice"),
+    (["simulate", "--duration", "-1"], "--duration"),
+    (["simulate", "--duration", "0"], "--duration"),
+    (["simulate", "--duration", "nan"], "--duration"),
+    (["simulate", "--duration", "inf"], "--duration"),
+    (["simulate", "--duration", "soon"], "--duration"),
+    pytest.param(["simulate", "--duration", "0.0025"], "whole number of periods",
+                 marks=needs_scenario_bounds),
+    (["simulate", "--pu", "1.5"], "pu"),
+    (["simulate", "--pu", "nan"], "--pu"),
+    (["reproduce", "--out", "{d}/afile"], "not a directory"),
+    (["reproduce", "--duration", "-2", "--out", "{d}/o"], "--duration"),
+    (["montecarlo", "--workers", "-1"], "--workers"),
+    (["montecarlo", "--workers", "two"], "--workers"),
+    (["montecarlo", "--runs", "0"], "--runs"),
+    (["montecarlo", "--runs", "1e3"], "--runs"),
+    (["montecarlo", "--seed", "-1"], "--seed"),
+    (["montecarlo", "--pu", "1.5", "--out", "{d}/o"], "pu"),
+    (["montecarlo", "--controller", "lqr"], "invalid choice"),
+    (["montecarlo", "--out", "{d}/afile"], "not a directory"),
+    (["check-impedance", "--n-points", "2"], "--n-points"),
+    (["check-impedance", "--alpha", "1e308"], "--alpha"),
+    (["check-impedance", "--alpha", "-1"], "--alpha"),
+    (["check-impedance", "--t-end", "nan"], "--t-end"),
+    (["check-impedance", "--profile", "table9"], "table9"),
+    (["check-impedance", "--set", "k1=abc"], "k1"),
+    (["summary", "--n-modules", "0"], "--n-modules"),
+    (["summary", "--n-modules", "-3"], "--n-modules"),
+    (["summary", "--n-modules", "two"], "--n-modules"),
+    (["codegen", "--n-modules", "0", "--out", "{d}/cg"], "--n-modules"),
+    (["codegen", "--mass-location", "middle", "--out", "{d}/cg"], "invalid choice"),
+    (["codegen", "--out", "{d}/afile"], "not a directory"),
+    ([], "required"),
+    (["frobnicate"], "invalid choice"),
+    (["--bogus"], "required"),
+]
+
+
+@pytest.mark.parametrize("argv, needle", BAD_INPUT)
+def test_bad_input_exits_2_with_one_line_before_computing(argv, needle, files, no_computing,
+                                                          capsys):
+    """Issue 10 item 14: each bad call exits 2 with exactly one line on stderr (no traceback,
+    nothing on stdout) and is refused before any simulation, check or generation starts."""
+    argv = [a.replace("{d}", str(files)) for a in argv]
+    status, out, err = run_cli(argv, capsys)
+    line = assert_one_line(err)
+    assert status == 2, line
+    assert needle in line
+    assert out == ""
+
+
+def test_unwritable_out_is_refused_up_front(tmp_path, no_computing, capsys):
+    """Issue 10 item 14: an --out the user cannot write into is refused before computing."""
+    if os.geteuid() == 0:
+        pytest.skip("root writes into read-only directories")
+    locked = tmp_path / "locked"
+    locked.mkdir(mode=0o500)
+    status, _, err = run_cli(["simulate", "--out", str(locked / "run")], capsys)
+    assert status == 2 and "cannot write" in assert_one_line(err)
+
+
+def test_missing_compiler_exits_1_with_one_line(tmp_path, monkeypatch, capsys):
+    """Issue 10 item 14: with no C compiler the model library cannot be built; that is a
+    failure at run time (exit 1) reported in one line naming the cause, not a traceback.
+    A fresh, empty cache and the per-process caches cleared make a compile necessary."""
+    from msrm_sym.runtime.compiled import load
+    from msrm_sym.simulation.library import simulation_library
+
+    empty = tmp_path / "bin"
+    empty.mkdir()
+    monkeypatch.setenv("PATH", str(empty))
+    monkeypatch.delenv("CC", raising=False)
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path / "cache"))
+    load.cache_clear()
+    simulation_library.cache_clear()
+    try:
+        status, _, err = run_cli(["simulate", "--duration", "0.1", "--out",
+                                  str(tmp_path / "out")], capsys)
+    finally:
+        load.cache_clear()
+        simulation_library.cache_clear()
+    line = assert_one_line(err)
+    assert status == 1 and "no C compiler" in line
+
+
+def test_diverged_run_exits_1_with_one_line(tmp_path, capsys):
+    """A run that diverges (the paper's torque-unit adaptation law) is a run-time failure:
+    exit 1, one line saying where it diverged."""
+    status, _, err = run_cli(["simulate", "--duration", "1.0", "--set", 'adaptation="torque"',
+                              "--out", str(tmp_path)], capsys)
+    line = assert_one_line(err)
+    assert status == 1 and "diverged" in line
+
+
+def test_unexpected_error_is_one_line_unless_traceback_is_asked(monkeypatch, tmp_path,
+                                                                capsys):
+    """An internal error (a bug) is still one line, exit 1, named as internal; with
+    MSRM_SYM_TRACEBACK=1 it propagates with its traceback."""
+    def broken(*args, **kwargs):
+        raise TypeError("unsupported operand")
+
+    monkeypatch.setattr(simulation, "simulate", broken)
+    argv = ["simulate", "--duration", "0.1", "--out", str(tmp_path)]
+    status, _, err = run_cli(argv, capsys)
+    line = assert_one_line(err)
+    assert status == 1 and "internal error (TypeError: unsupported operand)" in line
+    monkeypatch.setenv(TRACEBACK_ENV, "1")
+    with pytest.raises(TypeError):
+        main(argv)
+
+
+@pytest.mark.parametrize("exc, status", [
+    (BadInput("x"), 2), (RunFailed("x"), 1), (ValueError("x"), 2), (MemoryError("x"), 1),
+    (FileNotFoundError(2, "No such file or directory", "/x"), 1), (RuntimeError("x"), 1),
+    (KeyError("x"), 1),
+])
+def test_exit_status_table(exc, status):
+    """One table maps exceptions to statuses: input errors 2, run-time failures 1, and the
+    reason is a single line even when the message has several."""
+    got, reason = exit_status(exc)
+    assert got == status and "\n" not in reason
+
+
+def test_exit_status_of_a_diverged_run_and_a_missing_compiler():
+    from msrm_sym.runtime.build import CompilerNotFoundError
+    from msrm_sym.simulation import SimulationDiverged
+
+    diverged = SimulationDiverged(1.5, __import__("numpy").zeros(40), "non-finite state")
+    assert exit_status(diverged)[0] == 1 and "\n" not in exit_status(diverged)[1]
+    assert exit_status(CompilerNotFoundError("no C compiler found")) == (
+        1, "no C compiler found")
+
+
+def test_set_values_parse_as_json_or_one_bare_word():
+    """--set takes JSON values or one bare word (``controller=sm``); malformed JSON is an
+    error instead of a string, and null is refused instead of meaning 'not given'."""
+    assert parse_assignments(["duration=2.5", "controller=sm", 'profile="table2-invariable"',
+                              "initial_q=[0.1, 0, 0, 0]"]) == {
+        "duration": 2.5, "controller": "sm", "profile": "table2-invariable",
+        "initial_q": [0.1, 0, 0, 0]}
+    for bad in ("duration={", "x=null", "initial_q=[1,", "controller=s m"):
+        with pytest.raises(BadInput):
+            parse_assignments([bad])
+
+
+def test_output_dir_is_created_and_checked(tmp_path):
+    made = output_dir(tmp_path / "a" / "b")
+    assert made.is_dir() and list(made.iterdir()) == []  # the write probe leaves nothing
+    (tmp_path / "f").write_text("")
+    with pytest.raises(BadInput, match="not a directory"):
+        output_dir(tmp_path / "f")

@@ -85,3 +85,27 @@ def test_console_entry_point_runs():
     proc = subprocess.run([sys.executable, "-m", "msrm_sym.cli", "--help"], capture_output=True,
                           text=True)
     assert proc.returncode == 0 and "reproduce" in proc.stdout
+
+
+def test_reproduce_overrides_are_the_base_every_study_varies(tmp_path, monkeypatch, capsys):
+    """Issue 10 item 14: ``msrm-sym reproduce --set K_I=100`` raised TypeError (K_I given twice
+    to the K_I sweep's simulate call) and ``--set pu=...`` was silently replaced. Overrides are
+    now applied once to the base scenario: the K_I sweep replaces K_I, every other run keeps
+    the user's 100; pu is refused. simulate is replaced by a recorder (no runs are made)."""
+    import msrm_sym.analysis.reproduce as reproduce_module
+    from msrm_sym.simulation import SimulationDiverged, load_scenario
+
+    calls = []
+
+    def record(scenario, gains=None, **kw):  # gains: the task-space runs' rho
+        calls.append(load_scenario(scenario, **kw))
+        raise SimulationDiverged(0.0, np.zeros(8), "recorded, not run")
+
+    monkeypatch.setattr(reproduce_module, "simulate", record)
+    assert main(["reproduce", "--set", "K_I=100", "--duration", "1", "--out",
+                 str(tmp_path)]) == 0
+    sweep = sorted(sc.K_I for sc in calls if sc.K_I != 100.0)
+    assert sweep == [50.0, 200.0, 1000.0]
+    assert len(calls) - len(sweep) >= 6 and all(sc.duration == 1.0 for sc in calls)
+    with pytest.raises(ValueError, match="sets pu itself"):
+        reproduce_module.reproduce(tmp_path, pu=0.3)

@@ -24,17 +24,20 @@ def section_micro(cfg: Config) -> dict:
         dms = [ca.DM(a) for a in (*args, p)]
         ext = ca.external(model.specs[name].symbol, str(model.library_path))
         method = getattr(model, name)
-        h = model.handle(name)
+        h = model.handle(name)  # a new handle, params prefilled with the model's vector
         hb = model.handle(name, batch=True)
-        h.inputs[-1][:] = p
-        for k, a in enumerate(args):
-            hb.inputs[k][:] = a
-        hb.inputs[-1][:] = p
-        ins = h.inputs
+        names = [port.name for port in model.specs[name].inputs[:-1]]
+        for n, a in zip(names, args):
+            hb.set(n, a)  # one item broadcast over the batch
+        ins = [h[n] for n in names]  # the views, resolved once by name
 
         if len(args) == 1:
             def handle_call(ins=ins, h=h):
                 ins[0][:] = q
+                h()
+
+            def handle_by_name(h=h):
+                h["q"][:] = q
                 h()
         else:
             def handle_call(ins=ins, h=h):
@@ -43,12 +46,19 @@ def section_micro(cfg: Config) -> dict:
                 ins[2][:] = tau
                 h()
 
+            def handle_by_name(h=h):
+                h["q"][:] = q
+                h["qd"][:] = qd
+                h["tau"][:] = tau
+                h()
+
         variants = {
             "interpreter fn(DM)": lambda fn=fn, dms=dms: fn(*dms),
             "casadi.external": lambda ext=ext, dms=dms: ext(*dms),
             "method": lambda m=method, a=args: m(*a),
             "method check=False": lambda m=method, a=args: m(*a, check=False),
             "handle": handle_call,
+            "handle, h[name] each call": handle_by_name,
             "C alone (batch/64)": hb,
         }
         # Same numbers from every path.

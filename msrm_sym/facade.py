@@ -49,9 +49,21 @@ def as_port_array(value, port: Port, *, check: bool = True) -> tuple[np.ndarray,
     # One reduction first (a sum is finite iff every entry is, barring overflow); the full
     # scan only runs to name the offending entry.
     if check and not (math.isfinite(arr.sum()) or np.all(np.isfinite(arr))):
-        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
-        raise ValueError(f"{port.name} has a non-finite value at index {bad}: {arr[bad]}")
+        raise nonfinite_input_error(port, arr)
     return np.ascontiguousarray(arr), batch
+
+
+def nonfinite_input_error(port: Port, arr: np.ndarray) -> ValueError:
+    """The error for an argument ``arr`` of ``port`` with a non-finite entry (named by index)."""
+    bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+    return ValueError(f"{port.name} has a non-finite value at index {bad}: {arr[bad]}")
+
+
+def nonfinite_output_error(spec: FunctionSpec) -> ValueError:
+    """The error for a non-finite result from finite arguments: a singularity of the function
+    itself, which its description names (e.g. J_AC at zero curvature)."""
+    return ValueError(f"{spec.name} ({spec.description}): the result is not finite at this "
+                      "input")
 
 
 class ModelBase(abc.ABC):
@@ -79,6 +91,14 @@ class ModelBase(abc.ABC):
         """The model's parameter vector, shape (9 n + 1,) (a copy)."""
         return self._param_vector.copy()
 
+    def spec(self, name: str) -> FunctionSpec:
+        """The spec of function ``name``; KeyError listing the available ones if unknown."""
+        try:
+            return self.specs[name]
+        except (KeyError, TypeError):
+            raise KeyError(f"unknown function {name!r}; available: "
+                           f"{', '.join(self.specs)}") from None
+
     # ------------------------------------------------------------------ evaluation
     @abc.abstractmethod
     def _evaluate(
@@ -93,8 +113,12 @@ class ModelBase(abc.ABC):
         The trailing ``params`` input is filled from the model unless given. Returns one
         array, or a tuple for functions with several outputs.
         """
-        spec = self.specs[name]
+        spec = self.spec(name)
         ports = spec.inputs
+        if not ports or ports[-1].name != "params":
+            names = ", ".join(p.name for p in ports)
+            raise TypeError(f"{name}({names}) has no trailing params input: call it through "
+                            f"a handle, model.handle({name!r})")
         values = list(args) + [self._param_vector if params is None else params]
         if len(values) != len(ports):
             names = ", ".join(p.name for p in ports[:-1])
@@ -113,10 +137,7 @@ class ModelBase(abc.ABC):
         batch = batches.pop() if batches else None
         outs = self._evaluate(spec, arrays, batch)
         if check and not all(math.isfinite(np.sum(o)) or np.all(np.isfinite(o)) for o in outs):
-            # finite input, non-finite output: a singularity of the function itself, which
-            # its description names (e.g. J_AC at zero curvature)
-            raise ValueError(f"{name} ({spec.description}): the result is not finite at "
-                             "this input")
+            raise nonfinite_output_error(spec)
         outs = [float(o) if (o.ndim == 0) else o for o in outs]
         return outs[0] if len(outs) == 1 else tuple(outs)
 

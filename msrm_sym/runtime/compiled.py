@@ -2,17 +2,18 @@
 buffers (no per-call allocation on the C side, no CasADi in the loop).
 
 ``casadi.external`` would load the same library but costs ~25 us per call in its generic
-argument conversion; here each call is one ctypes foreign call on pointer arrays built once.
-Every thread gets its own buffers (ctypes releases the GIL during the call), so concurrent
-calls on one model are safe. Stacks ``(N, dim)`` go through the generated ``<f>_batch``
-functions (CasADi ``map``) in chunks of the manifest's ``batch_size``.
+argument conversion; here each call is one ctypes foreign call on pointer arrays built once
+(``FunctionHandle``, runtime/handle.py). The numpy methods run on private buffers, one set per
+thread (ctypes releases the GIL during the call), so concurrent calls on one model are safe
+and no handle given to a user shares them. Stacks ``(N, dim)`` go through the generated
+``<f>_batch`` functions (CasADi ``map``) in chunks of the manifest's ``batch_size``.
 """
 
 from __future__ import annotations
 
 import ctypes
-import dataclasses
 import functools
+import math
 import shutil
 import tempfile
 import threading
@@ -24,120 +25,87 @@ import numpy as np
 
 from ..codegen.generator import GENERATED_DIR, generate
 from ..codegen.manifest import load_manifest, source_hash
-from ..facade import ModelBase
+from ..facade import ModelBase, nonfinite_input_error, nonfinite_output_error
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import Port
 from .build import build_library, cache_dir
-
-
-@dataclasses.dataclass(frozen=True)
-class CompiledSpec:
-    """What the runtime knows of a generated function (from the manifest)."""
-
-    name: str
-    inputs: tuple[Port, ...]
-    outputs: tuple[Port, ...]
-    symbol: str
-    work: dict
-    batch_symbol: str
-    batch_work: dict
-    description: str = ""
+from .handle import (  # noqa: F401  (CompiledSpec and the errors are imported from here)
+    CompiledSpec,
+    FunctionHandle,
+    LibraryMismatchError,
+    UnknownPortError,
+    check_library_function,
+)
 
 
 def _ports(entries: list[dict]) -> tuple[Port, ...]:
     return tuple(Port(e["name"], tuple(e["shape"]), e["unit"], "") for e in entries)
 
 
-def _buffer(port: Port, batch: int | None) -> np.ndarray:
-    """A zeroed buffer in the memory layout CasADi expects (column-major per item)."""
-    r, c = port.casadi_shape
-    if len(port.shape) <= 1:
-        return np.zeros(port.size if batch is None else (batch, port.size))
-    return np.zeros((c, r) if batch is None else (batch, c, r))
+_F64 = np.dtype(np.float64)
 
 
-def _user_view(buf: np.ndarray, port: Port, batch: int | None) -> np.ndarray:
-    """A single matrix buffer (c, r) seen as (r, c); everything else as it is."""
-    return buf.T if len(port.shape) == 2 and batch is None else buf
+class _MethodCall:
+    """One thread's private handle of one function, used only by the numpy methods.
 
-
-class FunctionHandle:
-    """One generated function with its own buffers: the low-overhead path for hot loops.
-
-    Fill ``inputs[k]`` in place (user-facing shapes; matrices are transposed views of the
-    column-major buffers), call the handle, read ``outputs[k]`` (overwritten by the next call).
-    A handle belongs to one thread; ``CompiledModel.handle`` gives each thread its own.
+    Nothing outside ``CompiledModel`` can reach it, so it may remember that its ``params``
+    buffer still holds the model's own vector and skip that copy.
     """
 
-    def __init__(self, lib: ctypes.CDLL, spec: CompiledSpec, batch: int | None):
-        symbol, work = (spec.symbol, spec.work) if batch is None else (
-            spec.batch_symbol, spec.batch_work)
-        self.spec, self.batch = spec, batch
-        self._in = [_buffer(p, batch) for p in spec.inputs]
-        self._out = [_buffer(p, batch) for p in spec.outputs]
-        self.inputs = [_user_view(b, p, batch) for b, p in zip(self._in, spec.inputs)]
-        self.outputs = [_user_view(b, p, batch) for b, p in zip(self._out, spec.outputs)]
-        arg = (ctypes.c_void_p * max(work["sz_arg"], 1))()
-        res = (ctypes.c_void_p * max(work["sz_res"], 1))()
-        for k, b in enumerate(self._in):
-            arg[k] = b.ctypes.data
-        for k, b in enumerate(self._out):
-            res[k] = b.ctypes.data
-        self._iw = np.zeros(max(work["sz_iw"], 1), dtype=np.int64)
-        self._w = np.zeros(max(work["sz_w"], 1))
-        fn = getattr(lib, symbol)
-        fn.restype = ctypes.c_int
-        # No argtypes: the arguments are ready-made ctypes objects, so the foreign call does
-        # no per-call conversion (~0.3 us less per call than with argtypes).
-        self._fn = fn
-        self._args = (ctypes.cast(arg, ctypes.c_void_p), ctypes.cast(res, ctypes.c_void_p),
-                      ctypes.c_void_p(self._iw.ctypes.data),
-                      ctypes.c_void_p(self._w.ctypes.data), ctypes.c_int(0))
-        self._keep = (arg, res)
-        #: whether the params buffer holds the owning model's default vector (runtime cache)
-        self.default_params = False
+    __slots__ = ("handle", "args", "arg_ports", "params", "params_port", "params_is_model",
+                 "outputs", "output_ports")
 
-    def __call__(self) -> None:
-        if self._fn(*self._args):
-            raise RuntimeError(f"{self.spec.symbol} returned an error")
+    def __init__(self, handle: FunctionHandle):
+        self.handle = handle
+        views, ports = list(handle.inputs), handle.spec.inputs
+        self.args, self.arg_ports = views[:-1], ports[:-1]
+        self.params, self.params_port = views[-1], ports[-1]
+        self.params_is_model = False
+        self.outputs, self.output_ports = list(handle.outputs), handle.spec.outputs
 
-    def bind_input(self, k: int, array: np.ndarray) -> None:
-        """Make input k read directly from ``array`` (zero copy), e.g. another handle's
-        output buffer. ``array`` must be C-contiguous float64 with exactly the input's size;
-        the handle keeps a reference to it."""
-        port = self.spec.inputs[k]
-        if (array.dtype != np.float64 or not array.flags.c_contiguous
-                or array.size != port.size * (self.batch or 1)):
-            raise ValueError(f"bind_input: {port.name} needs a contiguous float64 array of "
-                             f"{port.size} values, got {array.dtype} {array.shape}")
-        self._in[k] = array
-        self.inputs[k] = array
-        ctypes.cast(self._args[0], ctypes.POINTER(ctypes.c_void_p))[k] = array.ctypes.data
-
-    # -------------------------------------------------------------- helpers for the facade
-    def set_input(self, k: int, arr: np.ndarray, start: int = 0, stop: int | None = None):
-        port, buf = self.spec.inputs[k], self._in[k]
-        if self.batch is None:
-            np.copyto(self.inputs[k], arr.reshape(self.inputs[k].shape))
-        elif arr.ndim == len(port.shape):  # one item broadcast over the chunk
-            buf[...] = arr.T if len(port.shape) == 2 else arr.reshape(port.size)
+    def load_params(self, params: np.ndarray, model_vector: np.ndarray) -> None:
+        if params is model_vector:
+            if not self.params_is_model:
+                self.params[...] = params
+                self.params_is_model = True
         else:
-            part = arr[start:stop]
-            m = part.shape[0]
-            buf[:m] = part.transpose(0, 2, 1) if len(port.shape) == 2 else part.reshape(m, -1)
+            self.params[...] = params
+            self.params_is_model = False
 
-    def get_output(self, k: int, count: int | None = None) -> np.ndarray:
-        port, buf = self.spec.outputs[k], self._out[k]
-        if self.batch is None:
-            return self.outputs[k].reshape(port.shape).copy()
-        if len(port.shape) == 2:
-            return buf[:count].transpose(0, 2, 1).copy()
-        return buf[:count].reshape((count, *port.shape)).copy()
+    def results(self) -> list:
+        """Copies of the outputs in their user shapes (scalars as float)."""
+        return [float(v[0]) if not p.shape else v.copy()
+                for v, p in zip(self.outputs, self.output_ports)]
+
+    def raise_if_not_finite(self, spec) -> None:
+        """Raise the facade's error for the first non-finite input, else for the output,
+        if anything in the handle's buffers is not finite (one reduction when all is)."""
+        block = self.handle._block
+        total = block.dot(block)  # finite iff every entry is, barring overflow
+        if math.isfinite(total) or np.isfinite(block).all():
+            return
+        for port, view in zip((*self.arg_ports, self.params_port), (*self.args, self.params)):
+            arr = view.reshape(port.shape)
+            if not np.isfinite(arr).all():
+                raise nonfinite_input_error(port, arr)
+        raise nonfinite_output_error(spec)
 
 
 class CompiledModel(ModelBase):
-    """The model evaluated by the generated C; same methods as ``SymbolicModel``."""
+    """The model evaluated by the generated C; same methods as ``SymbolicModel``.
+
+    The numpy methods (``mass_matrix(q)``, ...) run on private per-thread handles, so
+    concurrent calls are safe and nothing a user does with a handle from ``handle()`` can
+    change their results. ``handle(name)`` gives the caller a handle of their own.
+
+    Raises
+    ------
+    LibraryMismatchError
+        At construction, when the library's own metadata (``<f>_n_in``, ``<f>_n_out``,
+        ``<f>_sparsity_in/out``, ``<f>_work``, also of the ``<f>_batch`` functions) does not
+        match the manifest (e.g. an edited ``batch_size`` or ``sz_w``).
+    """
 
     def __init__(self, params: RobotParams, library: Path, manifest: dict):
         specs = {
@@ -158,51 +126,111 @@ class CompiledModel(ModelBase):
         self.manifest = manifest
         self.batch_size = int(manifest["batch_size"])
         self._lib = ctypes.CDLL(str(library))
+        # Once per model, before any buffer reaches C (a handle checks its own symbol too).
+        for spec in specs.values():
+            check_library_function(self._lib, spec.symbol, spec, spec.work, None)
+            check_library_function(self._lib, spec.batch_symbol, spec, spec.batch_work,
+                                   self.batch_size)
         self._local = threading.local()
 
     def handle(self, name: str, batch: bool = False) -> FunctionHandle:
-        """This thread's handle of function ``name`` (single, or a chunk of ``batch_size``)."""
-        cache = getattr(self._local, "handles", None)
-        if cache is None:
-            cache = self._local.handles = {}
-        key = (name, batch)
-        if key not in cache:
-            cache[key] = FunctionHandle(
-                self._lib, self.specs[name], self.batch_size if batch else None
-            )
-        return cache[key]
+        """A new handle of function ``name``, exclusively the caller's.
 
-    def new_handle(self, name: str) -> FunctionHandle:
-        """A handle with buffers of its own, not shared with the model's methods (for a
-        caller that rewires its inputs with ``bind_input``)."""
-        return FunctionHandle(self._lib, self.specs[name], None)
+        Every input starts at this model's own value where it has one (``params``: the
+        model's parameter vector, in every item of a batch) and at zero elsewhere.
+
+        Parameters
+        ----------
+        name : str
+            A key of ``specs``.
+        batch : bool
+            False: one item. True: the ``<f>_batch`` function over ``batch_size`` items.
+        """
+        spec = self.spec(name)
+        fill = {p.name: self._param_vector for p in spec.inputs
+                if p.name == "params" and p.shape == self._param_vector.shape}
+        return FunctionHandle(self._lib, spec, self.batch_size if batch else None, fill)
+
+    #: the name from before ``handle`` returned a fresh handle
+    new_handle = handle
+
+    # ------------------------------------------------------------------ private buffers
+    def _private(self, name: str) -> _MethodCall:
+        try:
+            calls = self._local.calls
+        except AttributeError:
+            calls = self._local.calls = {}
+        slot = calls.get(name)
+        if slot is None:
+            slot = calls[name] = _MethodCall(FunctionHandle(self._lib, self.spec(name), None))
+        return slot
+
+    def _private_batch(self, name: str) -> FunctionHandle:
+        try:
+            handles = self._local.batch
+        except AttributeError:
+            handles = self._local.batch = {}
+        h = handles.get(name)
+        if h is None:
+            h = handles[name] = FunctionHandle(self._lib, self.spec(name), self.batch_size)
+        return h
+
+    def call(self, name: str, *args, params=None, check: bool = True):
+        """Evaluate the function ``name`` on numpy arguments (see ``ModelBase.call``).
+
+        Single float64 arrays of the ports' shapes take a short path: copied straight into
+        this thread's private buffers, and one reduction over all inputs and outputs checks
+        finiteness. Anything else (lists, other dtypes, stacks, wrong shapes) goes through
+        the general checks of ``ModelBase.call``, with the same results and errors.
+        """
+        slot = self._private(name)
+        if (len(args) == len(slot.args) and slot.params_port.name == "params"
+                and self._copy_single(slot, args, params)):
+            slot.handle()
+            if check:
+                slot.raise_if_not_finite(slot.handle.spec)
+            outs = slot.results()
+            return outs[0] if len(outs) == 1 else tuple(outs)
+        return super().call(name, *args, params=params, check=check)
+
+    def _copy_single(self, slot: _MethodCall, args: tuple, params) -> bool:
+        """Copy ``args`` and ``params`` into ``slot`` if every one is a single float64
+        array of its port's shape; False (nothing decided) otherwise."""
+        for view, port, value in zip(slot.args, slot.arg_ports, args):
+            if type(value) is not np.ndarray or value.dtype is not _F64 or (
+                    value.shape != port.shape):
+                return False
+            view[...] = value
+        if params is None:
+            params = self._param_vector
+        elif type(params) is not np.ndarray or params.dtype is not _F64 or (
+                params.shape != slot.params_port.shape):
+            return False
+        slot.load_params(params, self._param_vector)
+        return True
 
     def _evaluate(
         self, spec, args: Sequence[np.ndarray], batch: int | None
     ) -> list[np.ndarray]:
         if batch is None:
-            h = self.handle(spec.name)
-            last = len(args) - 1  # the params input: skip the copy while it is the default
-            for k, arr in enumerate(args):
-                if k == last and arr is self._param_vector:
-                    if not h.default_params:
-                        h.set_input(k, arr)
-                        h.default_params = True
-                    continue
-                if k == last:
-                    h.default_params = False
-                h.set_input(k, arr)
-            h()
-            return [h.get_output(k) for k in range(len(spec.outputs))]
-        h = self.handle(spec.name, batch=True)
+            slot = self._private(spec.name)
+            for view, arr in zip(slot.args, args[:-1]):
+                view[...] = arr
+            slot.load_params(args[-1], self._param_vector)
+            slot.handle()
+            return [np.asarray(r) for r in slot.results()]
+        h = self._private_batch(spec.name)
         results = [np.empty((batch, *p.shape)) for p in spec.outputs]
         for start in range(0, batch, self.batch_size):
             stop = min(start + self.batch_size, batch)
-            for k, arr in enumerate(args):
-                h.set_input(k, arr, start, stop)
+            for view, port, arr in zip(h.inputs, spec.inputs, args):
+                if arr.shape == port.shape:  # one item for the whole stack
+                    view[...] = arr
+                else:
+                    view[: stop - start] = arr[start:stop]
             h()
-            for k, out in enumerate(results):
-                out[start:stop] = h.get_output(k, stop - start)
+            for view, out in zip(h.outputs, results):
+                out[start:stop] = view[: stop - start]
         return results
 
 

@@ -33,21 +33,25 @@ def paper_chunk_runner(**overrides):
     q0 = np.asarray(sc.set_point, float)
     x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)
     st0 = np.asarray(model.call("initial_state", x0[:nq], x0[nq:], q0), float)
-    values = (q0, nominal.to_vector(), g_vec, prof, engine.plant_parameters(sc, nominal),
-              engine.force_vector(sc))
-    for k, value in enumerate(values):
-        h.inputs[k + 1][:] = value
+    named = {"q0": q0, "params_nominal": nominal.to_vector(), "gains": g_vec, "profile": prof,
+             "params_true": engine.plant_parameters(sc, nominal),
+             "forces": engine.force_vector(sc)}
+    for name, value in named.items():
+        h[name][:] = value
+    values = tuple(named.values())
     z0 = np.concatenate([[0.0], x0, st0])
     if sc.n_ticks % CHUNK_TICKS:
         raise ValueError(f"{sc.n_ticks} ticks are not whole chunks of {CHUNK_TICKS}")
     n_chunks = sc.n_ticks // CHUNK_TICKS
 
+    z, z_next = h["z"], h["z_next"]
+
     def run():
-        h.inputs[0][:] = z0
+        z[:] = z0
         for _ in range(n_chunks):
             h()
-            h.inputs[0][:] = h.outputs[0][:, -1]
-        return h.inputs[0][1 : 1 + 2 * nq].copy()
+            z[:] = z_next[:, -1]
+        return z[1 : 1 + 2 * nq].copy()
 
     return run, [z0, *values], sc
 

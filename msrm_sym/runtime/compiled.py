@@ -50,19 +50,28 @@ class _MethodCall:
     """One thread's private handle of one function, used only by the numpy methods.
 
     Nothing outside ``CompiledModel`` can reach it, so it may remember that its ``params``
-    buffer still holds the model's own vector and skip that copy.
+    buffer still holds the model's own vector and skip that copy. The attributes unpack
+    the handle once, so the short path of ``CompiledModel.call`` does no lookups.
     """
 
-    __slots__ = ("handle", "args", "arg_ports", "params", "params_port", "params_is_model",
-                 "outputs", "output_ports")
+    __slots__ = ("handle", "spec", "args", "arg_ports", "arg_shapes", "params",
+                 "params_port", "params_is_model", "outputs", "output_ports", "block", "fn",
+                 "c_args", "only_output", "only_scalar", "short_path")
 
     def __init__(self, handle: FunctionHandle):
-        self.handle = handle
+        self.handle, self.spec = handle, handle.spec
         views, ports = list(handle.inputs), handle.spec.inputs
         self.args, self.arg_ports = views[:-1], ports[:-1]
+        self.arg_shapes = tuple(p.shape for p in self.arg_ports)
         self.params, self.params_port = views[-1], ports[-1]
         self.params_is_model = False
         self.outputs, self.output_ports = list(handle.outputs), handle.spec.outputs
+        self.block, self.fn, self.c_args = handle._block, handle._fn, handle._args
+        one = len(self.outputs) == 1
+        self.only_output = self.outputs[0] if one else None
+        self.only_scalar = one and self.output_ports[0].shape == ()
+        #: the numpy API fills the trailing input from the model (ModelBase.call)
+        self.short_path = self.params_port.name == "params"
 
     def load_params(self, params: np.ndarray, model_vector: np.ndarray) -> None:
         if params is model_vector:
@@ -78,7 +87,7 @@ class _MethodCall:
         return [float(v[0]) if not p.shape else v.copy()
                 for v, p in zip(self.outputs, self.output_ports)]
 
-    def raise_if_not_finite(self, spec) -> None:
+    def raise_if_not_finite(self) -> None:
         """Raise the facade's error for the first non-finite input, else for the output,
         if anything in the handle's buffers is not finite (one reduction when all is)."""
         block = self.handle._block
@@ -89,7 +98,7 @@ class _MethodCall:
             arr = view.reshape(port.shape)
             if not np.isfinite(arr).all():
                 raise nonfinite_input_error(port, arr)
-        raise nonfinite_output_error(spec)
+        raise nonfinite_output_error(self.spec)
 
 
 class CompiledModel(ModelBase):
@@ -183,31 +192,38 @@ class CompiledModel(ModelBase):
         finiteness. Anything else (lists, other dtypes, stacks, wrong shapes) goes through
         the general checks of ``ModelBase.call``, with the same results and errors.
         """
-        slot = self._private(name)
-        if (len(args) == len(slot.args) and slot.params_port.name == "params"
-                and self._copy_single(slot, args, params)):
-            slot.handle()
-            if check:
-                slot.raise_if_not_finite(slot.handle.spec)
-            outs = slot.results()
-            return outs[0] if len(outs) == 1 else tuple(outs)
+        try:
+            slot = self._local.calls[name]
+        except (AttributeError, KeyError):
+            slot = self._private(name)
+        # Written out in one function: this is the per-call cost of every numpy method.
+        if slot.short_path and len(args) == len(slot.args):
+            for view, shape, value in zip(slot.args, slot.arg_shapes, args):
+                if type(value) is not np.ndarray or value.dtype is not _F64 or (
+                        value.shape != shape):
+                    break
+                view[...] = value
+            else:
+                if params is None:
+                    if not slot.params_is_model:
+                        slot.params[...] = self._param_vector
+                        slot.params_is_model = True
+                elif type(params) is np.ndarray and params.dtype is _F64 and (
+                        params.shape == slot.params_port.shape):
+                    slot.params[...] = params
+                    slot.params_is_model = False
+                else:
+                    return super().call(name, *args, params=params, check=check)
+                if slot.fn(*slot.c_args):
+                    raise RuntimeError(f"{slot.handle.symbol} returned an error")
+                if check and not math.isfinite(slot.block.dot(slot.block)):
+                    # not finite, or finite entries whose squares overflow: look closer
+                    slot.raise_if_not_finite()
+                out = slot.only_output
+                if out is not None:
+                    return float(out[0]) if slot.only_scalar else out.copy()
+                return tuple(slot.results())
         return super().call(name, *args, params=params, check=check)
-
-    def _copy_single(self, slot: _MethodCall, args: tuple, params) -> bool:
-        """Copy ``args`` and ``params`` into ``slot`` if every one is a single float64
-        array of its port's shape; False (nothing decided) otherwise."""
-        for view, port, value in zip(slot.args, slot.arg_ports, args):
-            if type(value) is not np.ndarray or value.dtype is not _F64 or (
-                    value.shape != port.shape):
-                return False
-            view[...] = value
-        if params is None:
-            params = self._param_vector
-        elif type(params) is not np.ndarray or params.dtype is not _F64 or (
-                params.shape != slot.params_port.shape):
-            return False
-        slot.load_params(params, self._param_vector)
-        return True
 
     def _evaluate(
         self, spec, args: Sequence[np.ndarray], batch: int | None

@@ -2,5 +2,7 @@
 
 from .build import CompilerNotFoundError, build_library
 from .compiled import CompiledModel, FunctionHandle, load
+from .handle import LibraryMismatchError, UnknownPortError
 
-__all__ = ["CompiledModel", "CompilerNotFoundError", "FunctionHandle", "build_library", "load"]
+__all__ = ["CompiledModel", "CompilerNotFoundError", "FunctionHandle", "LibraryMismatchError",
+           "UnknownPortError", "build_library", "load"]

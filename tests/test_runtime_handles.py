@@ -220,3 +220,32 @@ def test_a_manifest_naming_a_missing_symbol_is_refused(compiled):
         symbol="msrm_kinematics_no_such_function"))
     with pytest.raises(LibraryMismatchError, match="does not export"):
         CompiledModel(compiled.params, compiled.library_path, manifest)
+
+
+# ------------------------------------------------ the methods' short path keeps every check
+def test_the_short_path_names_a_non_finite_argument_or_result(compiled):
+    """Single float64 arrays skip the general checks (issue 17 item 4); the one reduction
+    over the private buffers must still name the offending argument, or the function."""
+    with pytest.raises(ValueError, match=r"q has a non-finite value at index \(1,\): nan"):
+        compiled.mass_matrix(np.array([0.1, np.nan, 0.2, 0.0]))
+    with pytest.raises(ValueError, match=r"tau has a non-finite value at index \(3,\): inf"):
+        compiled.forward_dynamics(Q, np.zeros(4), np.array([0.0, 0.0, 0.0, np.inf]))
+    bad_params = compiled.param_vector
+    bad_params[4] = -np.inf
+    with pytest.raises(ValueError, match=r"params has a non-finite value at index \(4,\)"):
+        compiled.mass_matrix(Q, params=bad_params)
+    straight = compiled.cable_lengths(np.zeros(4))  # J_AC is singular at zero curvature
+    with pytest.raises(ValueError, match=r"actuator_jacobian \(.*\): the result is not finite"):
+        compiled.actuator_jacobian(straight)
+    assert np.isnan(compiled.mass_matrix(np.array([np.nan, 0, 0, 0]), check=False)).any()
+    np.testing.assert_array_equal(compiled.mass_matrix(Q), compiled.mass_matrix(list(Q)))
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
+def test_the_short_path_accepts_finite_values_whose_sum_overflows(compiled, model2):
+    """The finiteness reduction is a sum: two bending-plane angles of 1e308 rad overflow it
+    (M stays finite: phi enters through sin and cos), which must fall back to an exact scan
+    instead of a false alarm. Oracle: the CasADi interpreter."""
+    q = np.array([0.3, 1e308, -0.2, 1e308])
+    assert not np.isfinite(q.sum())
+    np.testing.assert_allclose(compiled.mass_matrix(q), model2.mass_matrix(q), rtol=1e-13)

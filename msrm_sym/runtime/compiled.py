@@ -55,8 +55,8 @@ class _MethodCall:
     """
 
     __slots__ = ("handle", "spec", "args", "arg_ports", "arg_shapes", "params",
-                 "params_port", "params_is_model", "outputs", "output_ports", "block", "fn",
-                 "c_args", "only_output", "only_scalar", "short_path")
+                 "params_port", "params_is_model", "outputs", "output_ports", "block", "ones",
+                 "fn", "c_args", "only_output", "only_scalar", "short_path")
 
     def __init__(self, handle: FunctionHandle):
         self.handle, self.spec = handle, handle.spec
@@ -67,6 +67,9 @@ class _MethodCall:
         self.params_is_model = False
         self.outputs, self.output_ports = list(handle.outputs), handle.spec.outputs
         self.block, self.fn, self.c_args = handle._block, handle._fn, handle._args
+        # block . ones is the sum of all inputs and outputs by BLAS (~4x cheaper than
+        # block.sum()): finite iff every entry is, unless the sum overflows (> 1.8e308)
+        self.ones = np.ones_like(self.block)
         one = len(self.outputs) == 1
         self.only_output = self.outputs[0] if one else None
         self.only_scalar = one and self.output_ports[0].shape == ()
@@ -89,10 +92,8 @@ class _MethodCall:
 
     def raise_if_not_finite(self) -> None:
         """Raise the facade's error for the first non-finite input, else for the output,
-        if anything in the handle's buffers is not finite (one reduction when all is)."""
-        block = self.handle._block
-        total = block.dot(block)  # finite iff every entry is, barring overflow
-        if math.isfinite(total) or np.isfinite(block).all():
+        if anything in the handle's buffers is not finite."""
+        if np.isfinite(self.block).all():
             return
         for port, view in zip((*self.arg_ports, self.params_port), (*self.args, self.params)):
             arr = view.reshape(port.shape)
@@ -216,8 +217,8 @@ class CompiledModel(ModelBase):
                     return super().call(name, *args, params=params, check=check)
                 if slot.fn(*slot.c_args):
                     raise RuntimeError(f"{slot.handle.symbol} returned an error")
-                if check and not math.isfinite(slot.block.dot(slot.block)):
-                    # not finite, or finite entries whose squares overflow: look closer
+                if check and not math.isfinite(slot.block.dot(slot.ones)):
+                    # not finite, or a finite sum that overflowed: look closer
                     slot.raise_if_not_finite()
                 out = slot.only_output
                 if out is not None:

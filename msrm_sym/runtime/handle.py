@@ -313,9 +313,12 @@ class FunctionHandle:
 
     def set(self, name: str | int, value) -> None:
         """Copy ``value`` into input ``name``: the port's shape (a batch handle also takes a
-        stack of ``batch`` items, or one item for all)."""
+        stack of ``batch`` items, or one item for all). Values are not checked for
+        finiteness: a handle is the unchecked fast path. Raises ValueError."""
         view = self.inputs[name]
         port = self.inputs.ports[self.inputs.position(name)]
+        if np.iscomplexobj(value):
+            raise ValueError(f"{self.spec.name}: input {port.name} must be real")
         arr = np.asarray(value, dtype=np.float64)
         if arr.shape not in {view.shape, port.shape}:
             raise ValueError(f"{self.spec.name}: input {port.name} must have shape "

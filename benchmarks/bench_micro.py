@@ -90,4 +90,10 @@ def section_micro(cfg: Config) -> dict:
         say(f"   {name}: {e['n_instructions']} CasADi instructions; C alone "
             f"{e['C alone (batch/64)']['us']:.3f} us, Python overhead of the handle "
             f"{e['python_overhead_us']:.3f} us (handle - C)")
+        checked, unchecked = e["method"]["us"], e["method check=False"]["us"]
+        e["method_targets"] = {"checked_us": 3.0, "unchecked_us": 1.5,
+                               "met": checked < 3.0 and unchecked < 1.5}
+        say(f"   {name} method: {checked:.2f} us checked (target < 3: "
+            f"{'met' if checked < 3.0 else 'missed'}), {unchecked:.2f} us with check=False "
+            f"(target < 1.5: {'met' if unchecked < 1.5 else 'missed'}; issue 17 item 4)")
     return results

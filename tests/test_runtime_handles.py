@@ -249,3 +249,12 @@ def test_the_short_path_accepts_finite_values_whose_sum_overflows(compiled, mode
     q = np.array([0.3, 1e308, -0.2, 1e308])
     assert not np.isfinite(q.sum())
     np.testing.assert_allclose(compiled.mass_matrix(q), model2.mass_matrix(q), rtol=1e-13)
+
+
+def test_call_refuses_a_function_whose_params_is_not_the_last_input(compiled):
+    """ModelBase.call fills the trailing input with the model's params; the controller
+    step's trailing input is tau_meas, so call() points to a handle instead."""
+    spec = compiled.specs["step"]
+    args = [np.zeros(p.shape) for p in spec.inputs[:-1]]
+    with pytest.raises(TypeError, match=r"no trailing params input: .*model.handle\('step'\)"):
+        compiled.call("step", *args)

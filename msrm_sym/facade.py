@@ -111,7 +111,8 @@ class ModelBase(abc.ABC):
         """Evaluate the function ``name`` (a key of ``specs``) on numpy arguments.
 
         The trailing ``params`` input is filled from the model unless given. Returns one
-        array, or a tuple for functions with several outputs.
+        array, or a tuple for functions with several outputs. A function whose last input is
+        not ``params`` (the controller step) is a TypeError: evaluate it through a handle.
         """
         spec = self.spec(name)
         ports = spec.inputs

@@ -16,23 +16,19 @@ from ..control.gains import ControlOptions, Gains, gains_vector
 from ..params import MODULE_PARAM_NAMES, RobotParams
 from ..runtime.compiled import load
 from ..symbolic.model_functions import Structure
+from .divergence import SimulationDiverged, check_final, check_records
 from .library import CHUNK_TICKS, simulation_library
 from .plant import FORCE_VECTOR_SIZE, PULSE_WIDTH, record_layout
 from .result import SimulationResult
 from .scenario import Scenario, load_scenario
 
+__all__ = ["ENGINES", "SimulationDiverged", "controller_vectors", "fused_rollout",
+           "plant_parameters", "resolve_gains", "run_inputs", "simulate",
+           "validate_plant_params"]
+
 ENGINES: tuple[str, ...] = ("fused", "python")
 #: Checked every this many ticks in the Python engine (and per chunk in the fused one).
 _CHECK_EVERY = 100
-
-
-class SimulationDiverged(RuntimeError):
-    """A run left the valid region: a non-finite state or |kappa| beyond ``kappa_limit``."""
-
-    def __init__(self, t: float, state: np.ndarray, reason: str):
-        self.t, self.state, self.reason = t, state, reason
-        with np.printoptions(precision=4):
-            super().__init__(f"simulation diverged at t = {t:.4f} s ({reason}); state {state}")
 
 
 #: The parameters the uncertainty scales: the dynamic ones. The geometry (tendon radius,
@@ -69,11 +65,74 @@ def force_vector(scenario: Scenario) -> np.ndarray:
     return out
 
 
+def resolve_gains(scenario: Scenario, gains: Gains | None = None) -> Gains:
+    """The gains of a run of ``scenario``.
+
+    One rule: the observer gain K_I is a scenario key (``[controller] K_I`` or the ``K_I=``
+    keyword of ``simulate``), and ``gains`` gives every other gain. A ``gains`` whose K_I
+    differs from the scenario's is refused, so that neither value is silently dropped
+    (``Gains()`` carries K_I = 200, the shipped scenario's value).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run, holding K_I [1/s].
+    gains : Gains or None
+        Table 1 gains and rho; None: the defaults with the scenario's K_I.
+
+    Returns
+    -------
+    Gains
+    """
+    if gains is None:
+        return Gains(K_I=scenario.K_I)
+    if not isinstance(gains, Gains):
+        raise ValueError(f"gains must be a msrm_sym.Gains, got {type(gains).__name__}")
+    if gains.K_I != scenario.K_I:
+        raise ValueError(
+            f"gains.K_I = {gains.K_I:g} disagrees with the scenario's K_I = {scenario.K_I:g} "
+            f"(Gains() carries K_I = {Gains().K_I:g} unless given): the observer gain is a "
+            f"scenario key; pass gains=dataclasses.replace(gains, K_I={scenario.K_I:g}), or "
+            f"K_I={gains.K_I:g} to simulate to override the scenario")
+    return gains
+
+
+def validate_plant_params(plant_params, nominal: RobotParams) -> np.ndarray:
+    """The true plant parameter vector, checked: exactly shape (RobotParams.vector_size(n),)
+    (never broadcast from a scalar or a (1, N) array) and every entry in the range
+    RobotParams accepts (finite; lengths, masses, stiffnesses, inertias > 0; damping and
+    gravity >= 0). Returns a float copy."""
+    n = nominal.n_modules
+    size = RobotParams.vector_size(n)
+    try:
+        p = np.array(plant_params, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"plant_params must be a real vector of shape ({size},), got "
+                         f"{type(plant_params).__name__}") from None
+    if p.shape != (size,):
+        raise ValueError(
+            f"plant_params must have shape ({size},) for {n} module(s) (per module "
+            f"{', '.join(MODULE_PARAM_NAMES)}; then gravity: RobotParams.vector_names), got "
+            f"shape {p.shape}")
+    width = len(MODULE_PARAM_NAMES)
+    for i in range(n):
+        block = dict(zip(MODULE_PARAM_NAMES, p[i * width : (i + 1) * width]))
+        try:  # RobotParams is the one place that knows each parameter's range
+            RobotParams(n_modules=1, mass_location=nominal.mass_location, gravity=p[-1],
+                        **block)
+        except ValueError as exc:
+            raise ValueError(f"plant_params, module {i + 1} (entries {i * width}.."
+                             f"{(i + 1) * width - 1}) or gravity (entry {size - 1}): "
+                             f"{exc}") from None
+    return p
+
+
 def controller_vectors(scenario: Scenario, gains: Gains | None = None):
-    """(gains vector, profile vector) of the controller step for ``scenario``."""
+    """(gains vector, profile vector) of the controller step for ``scenario``; ``gains``
+    as in resolve_gains."""
     from ..control.profiles import get_profile
 
-    g = Gains(K_I=scenario.K_I) if gains is None else gains
+    g = resolve_gains(scenario, gains)
     load = None if scenario.load_compensation == "default" else scenario.load_compensation
     options = ControlOptions(controller=scenario.controller, adaptation=scenario.adaptation,
                              load_compensation=load, observer=scenario.observer,
@@ -99,13 +158,40 @@ def simulate(
 ) -> SimulationResult:
     """Run one closed loop and return its time series and metrics.
 
-    scenario: "paper", a TOML path or a Scenario; ``controller`` ("absm" | "sm" | "pd"),
-    ``pu`` (uncertainty level) and any other scenario key (``duration=2.0``) override it.
-    params: the nominal model the controller uses (default Table 3); plant_params: the true
-    plant parameter vector (default: from the scenario's uncertainty). controller_step
-    (python engine only): a callable (t, q, qd, state, q0, params, gains, profile, tau_meas)
-    -> (tau, state_next, log) replacing the compiled step.
-    Raises SimulationDiverged instead of returning non-finite values.
+    Precedence: keyword arguments override the scenario. ``controller``, ``pu`` and any
+    other scenario key (``duration=2.0``, ``K_I=50``) replace the scenario's values and are
+    validated together as one Scenario. ``params``, ``plant_params`` and ``gains`` hold what
+    a scenario does not; where they overlap with it, they must agree (``gains.K_I`` with the
+    scenario's K_I, ``params.n_modules`` with its initial_q), else ValueError.
+
+    Parameters
+    ----------
+    scenario : str, Path or Scenario
+        ``"paper"``, a TOML path or a Scenario.
+    controller : {"absm", "sm", "pd"}, optional
+    pu : float, optional
+        Uncertainty level in [0, 1).
+    engine : {"fused", "python"}
+    params : RobotParams, optional
+        The nominal model the controller uses (default Table 3).
+    plant_params : array_like, optional
+        The true plant parameter vector, shape exactly (RobotParams.vector_size(n),)
+        (default: from the scenario's uncertainty); see validate_plant_params.
+    gains : Gains, optional
+        Every gain but K_I, which the scenario holds (resolve_gains).
+    controller_step : callable, optional
+        Python engine only: (t, q, qd, state, q0, params, gains, profile, tau_meas)
+        -> (tau, state_next, log), replacing the compiled step.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    SimulationDiverged
+        Instead of returning non-finite or runaway values (simulation/divergence.py): at
+        any tick and after the last period.
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {list(ENGINES)}, got {engine!r}")
@@ -120,26 +206,15 @@ def simulate(
     if controller_step is not None and engine != "python":
         raise ValueError("controller_step needs engine='python'")
     structure = Structure.of(nominal)
-    p_true = plant_parameters(sc, nominal) if plant_params is None else np.asarray(
-        plant_params, float)
+    p_true = (plant_parameters(sc, nominal) if plant_params is None
+              else validate_plant_params(plant_params, nominal))
+    resolve_gains(sc, gains)  # before anything is compiled
     model = load(nominal)
     x0, st0, inputs = run_inputs(sc, nominal, model, p_true, gains)
     lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form)
     run = _run_fused if engine == "fused" else _run_python
     records, final = run(lib, model, sc, x0, st0, inputs, controller_step)
     return SimulationResult.from_records(sc, engine, records, final, model, p_true)
-
-
-def _check(sc: Scenario, rows: np.ndarray, lay: dict) -> None:
-    q = rows[:, lay["q"]]
-    bad = ~np.isfinite(rows).all(axis=1) | (np.abs(q[:, 0::2]) > sc.kappa_limit).any(axis=1)
-    if bad.any():
-        i = int(np.argmax(bad))
-        row = rows[i]
-        reason = ("non-finite state" if not np.isfinite(row).all()
-                  else f"|kappa| > kappa_limit = {sc.kappa_limit} 1/m")
-        raise SimulationDiverged(float(row[lay["t"]][0]), np.concatenate(
-            [row[lay["q"]], row[lay["qd"]]]), reason)
 
 
 def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
@@ -170,19 +245,19 @@ def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, n
         h.inputs[k + 1][:] = inputs[name]
     z = h.inputs[0]
     z[:] = np.concatenate([[0.0], x0, st0])
-    records = np.empty((n_ticks, lay["log"].stop))
-    final = None
+    records = np.zeros((n_ticks, lay["log"].stop))
     for start in range(0, n_ticks, CHUNK_TICKS):
         h()
         count = min(CHUNK_TICKS, n_ticks - start)
         rows = h.outputs[1].T  # the buffer, (CHUNK_TICKS, record size)
         records[start : start + count] = rows[:count]
-        _check(sc, rows[:count], lay)
-        if count < CHUNK_TICKS:  # the chunk ran past the end: tick n_ticks holds the final x
-            final = np.concatenate([rows[count, lay["q"]], rows[count, lay["qd"]]])
-        z[:] = h.outputs[0][:, -1]  # mapaccum returns z after every tick
-    if final is None:
-        final = np.asarray(z[1 : 1 + 4 * sc.n_modules]).copy()
+        check_records(sc, rows[:count])
+        # mapaccum returns z after every tick; a last, partial chunk ran past the end, so
+        # the state after the run's last period is the one after tick count - 1.
+        z[:] = h.outputs[0][:, count - 1]
+    nx = 4 * sc.n_modules
+    final = np.array(z[1 : 1 + nx])
+    check_final(sc, final, z[1 + nx :])
     return records, final
 
 
@@ -215,7 +290,7 @@ def _run_python(lib, model, sc, x0, st0, inputs, user_step):
     plant_h.inputs[4][:] = inputs["params_true"]
     plant_h.inputs[5][:] = inputs["forces"]
     x_next, tau_e = plant_h.outputs[0], load_h.outputs[0]
-    records = np.empty((n_ticks, lay["log"].stop))
+    records = _new_records(sc, inputs["forces"])
     xs = slice(lay["q"].start, lay["qd"].stop)  # q and qd are adjacent in a record
     lt, ls, ll = lay["tau_c"], lay["tau_e"], lay["log"]
     dt = sc.period
@@ -233,8 +308,8 @@ def _run_python(lib, model, sc, x0, st0, inputs, user_step):
         x[:] = x_next
         state[:] = state_next
         if (k + 1) % _CHECK_EVERY == 0 or k + 1 == n_ticks:
-            _check(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1], lay)
-    records[:, lay["force"]] = _forces_at(records[:, 0], inputs["forces"])
+            check_records(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1])
+    check_final(sc, x, state)
     return records, x.copy()
 
 
@@ -249,7 +324,7 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
         h.inputs[base][:] = inputs["params_true"]
         h.inputs[base + 1][:] = inputs["forces"]
     plant_h.inputs[3][:] = dt
-    records = np.empty((sc.n_ticks, lay["log"].stop))
+    records = _new_records(sc, inputs["forces"])
     x, state = x0.copy(), st0.copy()
     for k in range(sc.n_ticks):
         t = k * dt
@@ -271,9 +346,18 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
         x[:] = plant_h.outputs[0]
         state[:] = np.asarray(state_next, float).ravel()
         if (k + 1) % _CHECK_EVERY == 0 or k + 1 == sc.n_ticks:
-            _check(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1], lay)
-    records[:, lay["force"]] = _forces_at(records[:, 0], inputs["forces"])
+            check_records(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1])
+    check_final(sc, x, state)
     return records, x.copy()
+
+
+def _new_records(sc: Scenario, forces: np.ndarray) -> np.ndarray:
+    """Zeroed records (n_ticks, record size) with the tip-force columns already filled: the
+    loop checks whole rows, so no column may hold stale memory when it does."""
+    lay = record_layout(sc.n_modules)
+    records = np.zeros((sc.n_ticks, lay["log"].stop))
+    records[:, lay["force"]] = _forces_at(np.arange(sc.n_ticks) * sc.period, forces)
+    return records
 
 
 def _forces_at(t: np.ndarray, forces: np.ndarray) -> np.ndarray:

@@ -2,8 +2,10 @@
 
 Sections and keys (the paper's scenario, ``msrm_sym/data/paper.toml``, documents them):
 
-[run] duration [s] > 0, period (controller dt) [s] > 0, rk4_substeps >= 1, initial_q,
-    initial_qd, set_point (2n each), kappa_limit [1/m] > 0 (divergence bound).
+[run] duration [s] > 0, a whole number of periods; period (controller dt) [s] > 0;
+    rk4_substeps, 1 .. MAX_RK4_SUBSTEPS; initial_q, initial_qd, set_point (2n each);
+    divergence bounds (simulation/divergence.py), each > 0: kappa_limit [1/m] (40),
+    phi_limit [rad] (2 pi), kappa_rate_limit [1/(m s)] (200), phi_rate_limit [rad/s] (200).
 [controller] name (absm | sm | pd), adaptation (acceleration | torque), load_compensation
     (default | observer | ideal | none), observer (coriolis | paper), K_I [1/s] > 0.
 [impedance] form (configuration | task), profile (table2-variable | table2-invariable),
@@ -14,6 +16,17 @@ Sections and keys (the paper's scenario, ``msrm_sym/data/paper.toml``, documents
 ``load_scenario(name_or_path, **overrides)`` takes flat override names (``duration=2.0``,
 ``controller="sm"``, ``pu=0.25``, ``profile=...``); an unknown key raises ValueError listing
 the valid ones.
+
+Sizes are bounded before any work starts: ``rk4_substeps <= MAX_RK4_SUBSTEPS`` and the records
+of one run (``n_ticks`` x record size x 8 bytes) at most ``MAX_RECORD_BYTES``.
+
+Why the divergence defaults: over the paper's runs (PD, SM and ABSM at 10 % and 25 %, both
+impedance profiles, K_I 50 - 1000, a 10 kHz controller, task-space rho 1e-5 - 1e-2) and 200
+random 25 % plants per controller, every run that regulates stays below |kappa| 4.3 1/m,
+|phi| 1.1 rad, |kappa_dot| 19 1/(m s) and |phi_dot| 32 rad/s, while the PD runs whose
+bending plane winds reach |phi| 7 - 82 rad and 150 - 850 rad/s. A full turn of phi (2 pi) is
+not something a regulated tendon-driven module does; the rate bounds leave a factor of
+about 6 - 10 over the fastest valid run.
 """
 
 from __future__ import annotations
@@ -35,9 +48,19 @@ from ..control.impedance import IMPEDANCE_FORMS
 
 PROFILES: tuple[str, ...] = ("table2-variable", "table2-invariable")
 UNCERTAINTY_MODES: tuple[str, ...] = ("uniform", "random")
+#: The divergence bounds (simulation/divergence.py), scenario keys of [run].
+_LIMITS = ("kappa_limit", "phi_limit", "kappa_rate_limit", "phi_rate_limit")
 LOAD_MODES: tuple[str, ...] = ("default", "observer", "ideal", "none")
 #: At most this many force pulses (a run-time vector of the compiled plant).
 MAX_PULSES = 8
+#: The RK4 sub-steps are unrolled into the generated plant, so its C grows with the count
+#: and the first build faster than linearly (2 cores: 16 -> 3 s, 128 -> 17 s, 512 -> 9 min).
+#: 64 sub-steps of a 1 ms period are a 16 us plant step, far finer than the dynamics need.
+MAX_RK4_SUBSTEPS = 64
+#: One run's records (plant.record_layout, float64 per tick) are held in memory and the
+#: result copies them once more: 1 GiB of records is ~2 GiB at peak (2-module robot: 2.2
+#: million ticks, 36 min at 1 kHz).
+MAX_RECORD_BYTES = 1 << 30
 
 
 @dataclasses.dataclass(frozen=True)
@@ -58,6 +81,9 @@ class Scenario:
     initial_qd: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
     set_point: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
     kappa_limit: float = 40.0
+    phi_limit: float = 2 * math.pi
+    kappa_rate_limit: float = 200.0
+    phi_rate_limit: float = 200.0
     controller: str = "absm"
     adaptation: str = "acceleration"
     load_compensation: str = "default"
@@ -82,12 +108,17 @@ class Scenario:
             if v not in valid:
                 raise ValueError(f"{name} must be one of {list(valid)}, got {v!r}")
 
-        for name in ("duration", "period", "kappa_limit", "K_I", "alpha"):
+        for name in ("duration", "period", "K_I", "alpha", *_LIMITS):
             positive(name)
-        if not isinstance(self.rk4_substeps, int) or self.rk4_substeps < 1:
-            raise ValueError(f"rk4_substeps must be an integer >= 1, got {self.rk4_substeps!r}")
+        if (isinstance(self.rk4_substeps, bool) or not isinstance(self.rk4_substeps, int)
+                or not 1 <= self.rk4_substeps <= MAX_RK4_SUBSTEPS):
+            raise ValueError(
+                f"rk4_substeps must be an integer in [1, {MAX_RK4_SUBSTEPS}], got "
+                f"{self.rk4_substeps!r}: the sub-steps are unrolled into the generated plant, "
+                f"whose first build grows faster than linearly with them (MAX_RK4_SUBSTEPS)")
         if self.period > self.duration:
             raise ValueError(f"period ({self.period}) must not exceed duration ({self.duration})")
+        self._check_whole_periods()
         choice("controller", CONTROLLERS)
         choice("adaptation", ADAPTATIONS)
         choice("load_compensation", LOAD_MODES)
@@ -106,6 +137,8 @@ class Scenario:
         for name in ("initial_q", "initial_qd", "set_point"):
             if not all(math.isfinite(float(v)) for v in getattr(self, name)):
                 raise ValueError(f"{name} must be finite")
+        self._check_start_inside_bounds()
+        self._check_record_size()
         if len(self.forces) > MAX_PULSES:
             raise ValueError(f"forces: at most {MAX_PULSES} pulses, got {len(self.forces)}")
         for k, pulse in enumerate(self.forces):
@@ -113,6 +146,9 @@ class Scenario:
                 raise ValueError(
                     f"forces[{k}]: need 0 <= start < end and a 3-vector force, got {pulse}"
                 )
+            # end may be inf (a load that stays); a non-finite force or start is no load.
+            if not all(math.isfinite(v) for v in (pulse.start, *pulse.force)):
+                raise ValueError(f"forces[{k}]: start and force must be finite, got {pulse}")
 
     @property
     def n_modules(self) -> int:
@@ -120,7 +156,49 @@ class Scenario:
 
     @property
     def n_ticks(self) -> int:
+        """Controller ticks of the run: duration / period, a whole number (validated)."""
         return int(round(self.duration / self.period))
+
+    def _check_whole_periods(self) -> None:
+        # A fraction of a period cannot be simulated by a zero-order-hold loop; rounding it
+        # would run a different duration than asked, so it is refused instead.
+        ratio = self.duration / self.period
+        whole = round(ratio)
+        if abs(ratio - whole) > 1e-9 * max(1.0, ratio):
+            below, above = math.floor(ratio), math.ceil(ratio)
+            raise ValueError(
+                f"duration must be a whole number of periods: duration / period = "
+                f"{self.duration:g} / {self.period:g} = {ratio:.6g}; use "
+                f"{below * self.period:.6g} or {above * self.period:.6g} s")
+
+    def _check_start_inside_bounds(self) -> None:
+        names = ("kappa", "phi")
+        for key, values, limit_keys in (
+                ("initial_q", self.initial_q, ("kappa_limit", "phi_limit")),
+                ("set_point", self.set_point, ("kappa_limit", "phi_limit")),
+                ("initial_qd", self.initial_qd, ("kappa_rate_limit", "phi_rate_limit"))):
+            for j, v in enumerate(values):
+                limit = getattr(self, limit_keys[j % 2])
+                if abs(float(v)) > limit:
+                    raise ValueError(
+                        f"{key}[{j}] ({names[j % 2]}_{j // 2 + 1}) = {v} is beyond "
+                        f"{limit_keys[j % 2]} = {limit:g}: the run would start diverged")
+
+    @property
+    def record_bytes(self) -> int:
+        """Memory of one run's records [bytes]: n_ticks x record size x 8."""
+        from .plant import record_layout  # plant imports this module
+
+        return self.n_ticks * record_layout(self.n_modules)["log"].stop * 8
+
+    def _check_record_size(self) -> None:
+        size = self.record_bytes
+        if size > MAX_RECORD_BYTES:
+            raise ValueError(
+                f"duration {self.duration:g} s at period {self.period:g} s is {self.n_ticks} "
+                f"ticks, whose records need {size / 2**30:.3g} GiB, beyond the limit of "
+                f"{MAX_RECORD_BYTES / 2**30:.3g} GiB (MAX_RECORD_BYTES: one run is held in "
+                f"memory and its result copies it); shorten the run or lengthen the period")
 
     def with_overrides(self, **overrides) -> Scenario:
         valid = {f.name for f in dataclasses.fields(self)}
@@ -135,7 +213,8 @@ class Scenario:
 _SECTIONS = {
     "run": {"duration": "duration", "period": "period", "rk4_substeps": "rk4_substeps",
             "initial_q": "initial_q", "initial_qd": "initial_qd", "set_point": "set_point",
-            "kappa_limit": "kappa_limit"},
+            "kappa_limit": "kappa_limit", "phi_limit": "phi_limit",
+            "kappa_rate_limit": "kappa_rate_limit", "phi_rate_limit": "phi_rate_limit"},
     "controller": {"name": "controller", "adaptation": "adaptation",
                    "load_compensation": "load_compensation", "observer": "observer",
                    "K_I": "K_I"},

@@ -1,0 +1,146 @@
+"""When a run has left the valid region, and which coordinate left it.
+
+A run has diverged as soon as, at any controller tick or after the last period:
+
+* any recorded value (time, q, qd, torques, loads, force, controller log) or the controller
+  state is not finite;
+* a curvature |kappa_i| exceeds ``kappa_limit`` [1/m];
+* a bending-plane angle |phi_i| exceeds ``phi_limit`` [rad] (the plane winding around);
+* a curvature rate |kappa_dot_i| exceeds ``kappa_rate_limit`` [1/(m s)] or a bending-plane
+  rate |phi_dot_i| exceeds ``phi_rate_limit`` [rad/s].
+
+The limits are scenario keys (``[run]`` section, defaults in ``scenario.Scenario``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..control.step import log_layout
+from .plant import record_layout
+from .scenario import Scenario
+
+
+class SimulationDiverged(RuntimeError):
+    """A run left the valid region (module doc): which coordinate, its value and the limit.
+
+    Attributes
+    ----------
+    t : float
+        Time [s] of the first state outside the region.
+    state : numpy.ndarray
+        [q, qd] at that time, shape (4n,).
+    coordinate : str
+        Name of the offending value, e.g. ``"phi_2"``, ``"kappa_dot_1"``, ``"tau_c[3]"``,
+        ``"controller_state[5]"``.
+    index : int
+        Index of that value in its vector (``q``, ``qd``, ``tau_c``, ... ; 0-based).
+    value : float
+        Its value (nan or inf when non-finite).
+    limit : float or None
+        The bound it crossed; None when the value is non-finite.
+    limit_name : str or None
+        The scenario key of that bound (``"phi_limit"``, ...); None when non-finite.
+    reason : str
+        One line: what left and why.
+    """
+
+    def __init__(self, t: float, state: np.ndarray, coordinate: str, index: int,
+                 value: float, limit: float | None = None, limit_name: str | None = None):
+        self.t, self.state = float(t), np.asarray(state, float)
+        self.coordinate, self.index, self.value = coordinate, int(index), float(value)
+        self.limit, self.limit_name = limit, limit_name
+        if limit is None:
+            self.reason = f"{coordinate} = {value:.6g} is not finite"
+        else:
+            self.reason = (f"|{coordinate}| = {abs(value):.6g} exceeds {limit_name} = "
+                           f"{limit:.6g}")
+        with np.printoptions(precision=4):
+            super().__init__(f"simulation diverged at t = {self.t:.4f} s ({self.reason}); "
+                             f"state {self.state}")
+
+    def __reduce__(self):  # picklable across Monte Carlo worker processes
+        return (type(self), (self.t, self.state, self.coordinate, self.index, self.value,
+                             self.limit, self.limit_name))
+
+
+#: (q limit key, qd limit key, q name, qd name) for the two coordinates of a module.
+_COORDINATES = (("kappa_limit", "kappa_rate_limit", "kappa", "kappa_dot"),
+                ("phi_limit", "phi_rate_limit", "phi", "phi_dot"))
+
+
+def coordinate_name(index: int, rate: bool = False) -> str:
+    """Name of q[index] (``"kappa_1"``, ``"phi_1"``, ...) or of qd[index] with ``rate``."""
+    entry = _COORDINATES[index % 2]
+    return f"{entry[3] if rate else entry[2]}_{index // 2 + 1}"
+
+
+def _limits(sc: Scenario, rate: bool) -> tuple[np.ndarray, list[str]]:
+    keys = [entry[1] if rate else entry[0] for entry in _COORDINATES] * sc.n_modules
+    return np.array([getattr(sc, k) for k in keys]), keys
+
+
+def _record_column(n_modules: int, column: int) -> tuple[str, int]:
+    """(name, index in its vector) of one column of a record (plant.record_layout)."""
+    for group, cols in record_layout(n_modules).items():
+        if cols.start <= column < cols.stop:
+            j = column - cols.start
+            if group == "q":
+                return coordinate_name(j), j
+            if group == "qd":
+                return coordinate_name(j, rate=True), j
+            if group == "log":
+                for name, sub in log_layout(n_modules).items():
+                    if sub.start <= j < sub.stop:
+                        return f"log {name}[{j - sub.start}]", j
+            return (group if cols.stop - cols.start == 1 else f"{group}[{j}]"), j
+    raise IndexError(column)  # pragma: no cover - every column is in the layout
+
+
+def check_records(sc: Scenario, rows: np.ndarray) -> None:
+    """Raise SimulationDiverged at the first record row (plant.record_layout) outside the
+    valid region; ``rows`` (k, record size)."""
+    lay = record_layout(sc.n_modules)
+    q, qd = rows[:, lay["q"]], rows[:, lay["qd"]]
+    q_lim, _ = _limits(sc, rate=False)
+    qd_lim, _ = _limits(sc, rate=True)
+    # NaN compares False, so the finiteness test is what catches it.
+    bad = (~np.isfinite(rows).all(axis=1) | (np.abs(q) > q_lim).any(axis=1)
+           | (np.abs(qd) > qd_lim).any(axis=1))
+    if not bad.any():
+        return
+    row = rows[int(np.argmax(bad))]
+    t, state = row[lay["t"]][0], np.concatenate([row[lay["q"]], row[lay["qd"]]])
+    nonfinite = np.flatnonzero(~np.isfinite(row))
+    if nonfinite.size:
+        name, index = _record_column(sc.n_modules, int(nonfinite[0]))
+        raise SimulationDiverged(t, state, name, index, row[nonfinite[0]])
+    _check_bounds(sc, t, row[lay["q"]], row[lay["qd"]])
+
+
+def check_final(sc: Scenario, x: np.ndarray, controller_state: np.ndarray) -> None:
+    """Raise SimulationDiverged if the state after the last period, x = [q, qd] (4n,) at
+    t = n_ticks * period, or the controller state there is outside the valid region."""
+    nq = 2 * sc.n_modules
+    t = sc.n_ticks * sc.period
+    x = np.asarray(x, float)
+    for vector, kind in ((x[:nq], "q"), (x[nq:], "qd"),
+                         (np.asarray(controller_state, float), "state")):
+        bad = np.flatnonzero(~np.isfinite(vector))
+        if bad.size:
+            j = int(bad[0])
+            label = (f"controller_state[{j}]" if kind == "state"
+                     else coordinate_name(j, rate=kind == "qd"))
+            raise SimulationDiverged(t, x, label, j, vector[j])
+    _check_bounds(sc, t, x[:nq], x[nq:])
+
+
+def _check_bounds(sc: Scenario, t: float, q: np.ndarray, qd: np.ndarray) -> None:
+    state = np.concatenate([q, qd])
+    for values, rate in ((q, False), (qd, True)):
+        limits, keys = _limits(sc, rate)
+        over = np.flatnonzero(np.abs(values) > limits)
+        if over.size:
+            j = int(over[0])
+            raise SimulationDiverged(t, state, coordinate_name(j, rate), j, values[j],
+                                     float(limits[j]), keys[j])

@@ -1,0 +1,320 @@
+"""simulate(): no silent wrong number, no false alarm, no runaway work (issue 10 items 5, 6,
+7, 8, 9, 12 and 15; each test's docstring names the item it reproduces)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from msrm_sym.control.gains import GAIN_NAMES, Gains
+from msrm_sym.params import RobotParams
+from msrm_sym.simulation import SimulationDiverged, load_scenario, simulate
+from msrm_sym.simulation import engine as engine_module
+
+ENGINES = ("fused", "python")
+
+
+@pytest.fixture
+def no_build(monkeypatch):
+    """Fail at once if simulate() gets as far as loading or compiling anything: the checks
+    under test must come first."""
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("simulate() started building before validating its input")
+
+    monkeypatch.setattr(engine_module, "load", refuse)
+    monkeypatch.setattr(engine_module, "simulation_library", refuse)
+
+
+def _last_period_pulse(force):
+    """A pulse inside the last period of a 10-tick run only (ticks at 0, ..., 9 ms; the RK4
+    stages of the last period evaluate the load at 9.5 ms)."""
+    return [{"start": 0.0094, "end": 0.0096, "force": force}]
+
+
+def _python_step():
+    """The controller step through CasADi's interpreter, as a Python controller_step."""
+    from msrm_sym.control.step import control_functions
+    from msrm_sym.symbolic.model_functions import Structure
+
+    step = control_functions(Structure())["step"].function
+
+    def python_step(*args):
+        return [np.array(o).ravel() for o in step(*args)]
+
+    return python_step
+
+
+# ---------------------------------------------------------------- item 5: the final state
+@pytest.mark.parametrize("engine", ENGINES)
+def test_blow_up_in_the_last_period_is_reported(engine):
+    """Issue 10 item 5: a 3e6 N pulse inside the last period returned final_state with
+    |kappa| = 67 (limit 40) and no error."""
+    with pytest.raises(SimulationDiverged) as info:
+        simulate(duration=0.01, engine=engine, forces=_last_period_pulse([3e6, 0.0, 0.0]))
+    exc = info.value
+    assert exc.t == pytest.approx(0.01)  # after the last period, not at a tick
+    assert exc.limit is not None and abs(exc.value) > exc.limit
+    names = {"kappa_limit": "kappa_", "phi_limit": "phi_", "kappa_rate_limit": "kappa_dot_",
+             "phi_rate_limit": "phi_dot_"}
+    assert exc.coordinate.startswith(names[exc.limit_name])
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_non_finite_state_after_the_last_period_is_reported(engine):
+    """Issue 10 item 5: a pulse in the last period that overflows the state returned a NaN
+    final_state without an error."""
+    with pytest.raises(SimulationDiverged) as info:
+        simulate(duration=0.01, engine=engine, forces=_last_period_pulse([1e300, 0.0, 0.0]))
+    assert info.value.t == pytest.approx(0.01) and info.value.limit is None
+    assert not np.isfinite(info.value.value) and "not finite" in str(info.value)
+
+
+def test_non_finite_force_is_bad_input():
+    """Issue 10 item 5: a pulse of force [nan, 0, 0] was accepted and produced a NaN
+    final_state; it is refused as input now."""
+    with pytest.raises(ValueError, match=r"forces\[0\]: start and force must be finite"):
+        load_scenario("paper", forces=_last_period_pulse([float("nan"), 0.0, 0.0]))
+
+
+def test_non_finite_controller_state_after_the_last_tick_is_reported():
+    """Issue 10 items 5 and 6: a controller whose state turns NaN in its last update (plant
+    still finite) returned normally."""
+    step = _python_step()
+
+    def nan_at_the_end(t, *args):
+        tau, state, log = step(t, *args)
+        if t > 0.0085:  # the last tick of a 10-tick run
+            state[3] = np.nan
+        return tau, state, log
+
+    with pytest.raises(SimulationDiverged) as info:
+        simulate(duration=0.01, engine="python", controller_step=nan_at_the_end)
+    assert info.value.coordinate == "controller_state[3]" and info.value.index == 3
+    assert info.value.t == pytest.approx(0.01)
+
+
+def test_cli_simulate_exits_1_and_writes_nothing_when_the_last_period_diverges(tmp_path):
+    """Issue 10 item 5: the CLI exited 0 and wrote the runaway final state into run.npz."""
+    from msrm_sym.cli import main
+
+    pulse = json.dumps(_last_period_pulse([3e6, 0.0, 0.0]))
+    code = main(["simulate", "--duration", "0.01", "--set", f"forces={pulse}", "--out",
+                 str(tmp_path)])
+    assert code == 1 and not (tmp_path / "run.npz").exists()
+
+
+# ---------------------------------------------------------------- item 6: the whole state
+def test_winding_phi_is_divergence():
+    """Issue 10 item 6: a PD run on a random 25 % plant whose phi winds past 80 rad, with
+    |kappa| < 40 throughout, was returned as a valid run."""
+    kw = dict(controller="pd", pu=0.25, uncertainty_mode="random", seed=1116311783)
+    with pytest.raises(SimulationDiverged) as info:
+        simulate(**kw)
+    exc = info.value
+    # Independent witness, with the bounds out of the way: phi winds, kappa stays < 40.
+    loose = simulate(**kw, phi_limit=1e4, kappa_rate_limit=1e6, phi_rate_limit=1e6)
+    phi = np.abs(loose.q[:, 1::2])
+    assert phi.max() > 10 * np.pi and np.abs(loose.q[:, 0::2]).max() < 40.0
+    assert exc.coordinate.startswith(("phi_", "kappa_dot_", "phi_dot_"))
+    assert exc.t < loose.t[np.argmax((phi > 2 * np.pi).any(axis=1))] + 1e-12
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_divergence_names_coordinate_index_value_and_limit(engine):
+    """Issue 10 item 6: SimulationDiverged said only "non-finite state" or "|kappa| >
+    kappa_limit"; it now names the first value out of bounds. Checked against the first
+    tick of an unbounded run where |kappa_dot| exceeds 0.5."""
+    reference = simulate(duration=2.5, engine=engine)
+    over = np.abs(reference.qd[:, 0::2]) > 0.5
+    k = int(np.argmax(over.any(axis=1)))
+    module = int(np.argmax(over[k]))
+    with pytest.raises(SimulationDiverged) as info:
+        simulate(duration=2.5, engine=engine, kappa_rate_limit=0.5)
+    exc = info.value
+    assert exc.t == reference.t[k]
+    assert (exc.coordinate, exc.index) == (f"kappa_dot_{module + 1}", 2 * module)
+    assert exc.value == reference.qd[k, 2 * module]
+    assert (exc.limit, exc.limit_name) == (0.5, "kappa_rate_limit")
+    assert f"kappa_dot_{module + 1}" in str(exc) and "kappa_rate_limit = 0.5" in str(exc)
+
+
+def test_non_finite_torque_names_its_column():
+    """Issue 10 item 6: any non-finite recorded value (here the controller's torque, with
+    the state still finite) is divergence, reported by name and tick."""
+    step = _python_step()
+
+    def nan_torque_at_tick_5(t, *args):
+        tau, state, log = step(t, *args)
+        if abs(t - 0.005) < 1e-9:
+            tau[1] = np.nan
+        return tau, state, log
+
+    with pytest.raises(SimulationDiverged) as info:
+        simulate(duration=0.01, engine="python", controller_step=nan_torque_at_tick_5)
+    assert (info.value.coordinate, info.value.index) == ("tau_c[1]", 1)
+    assert info.value.t == 0.005 and np.isfinite(info.value.state).all()
+
+
+def test_bounds_are_scenario_keys(tmp_path):
+    """Issue 10 item 6: the bounds are configurable in [run], must be > 0, and the start of
+    a run must lie inside them."""
+    path = tmp_path / "bounds.toml"
+    path.write_text("[run]\nkappa_limit = 30.0\nphi_limit = 3.0\nkappa_rate_limit = 50.0\n"
+                    "phi_rate_limit = 60.0\n")
+    sc = load_scenario(path)
+    assert (sc.kappa_limit, sc.phi_limit, sc.kappa_rate_limit, sc.phi_rate_limit) == (
+        30.0, 3.0, 50.0, 60.0)
+    defaults = load_scenario("paper")
+    assert defaults.phi_limit == pytest.approx(2 * np.pi)
+    with pytest.raises(ValueError, match="phi_rate_limit must be a number > 0"):
+        load_scenario("paper", phi_rate_limit=0.0)
+    with pytest.raises(ValueError, match=r"initial_q\[1\] \(phi_1\) = 7.0 is beyond phi_limit"):
+        load_scenario("paper", initial_q=(0.02, 7.0, 0.01, -0.03))
+
+
+# ---------------------------------------------------------------- item 7: gains precedence
+def test_gains_without_K_I_do_not_drop_the_scenarios_K_I():
+    """Issue 10 item 7: a scenario with K_I = 50 ran with K_I = 200 once gains=Gains(rho=...)
+    was passed. Two sources that disagree are an error now."""
+    sc = load_scenario("paper", K_I=50.0)
+    with pytest.raises(ValueError, match=r"gains.K_I = 200 disagrees with the scenario's "
+                                         r"K_I = 50"):
+        simulate(sc, gains=Gains(rho=1e-3), duration=0.05)
+    with pytest.raises(ValueError, match="K_I"):
+        simulate(K_I=1000.0, gains=Gains(), duration=0.05)
+
+
+def test_gains_that_agree_run_with_the_scenarios_K_I():
+    """Issue 10 item 7: with gains that agree, the run is the scenario's run (same K_I in the
+    gains vector and bit-identical trajectory), and differs from a K_I = 200 run."""
+    sc = load_scenario("paper", K_I=50.0, duration=0.5)
+    with_gains = simulate(sc, gains=Gains(K_I=50.0))
+    without = simulate(sc)
+    np.testing.assert_array_equal(with_gains.q, without.q)
+    assert not np.array_equal(without.q, simulate(duration=0.5).q)
+    vec, _ = engine_module.controller_vectors(sc, Gains(K_I=50.0, rho=1e-3))
+    assert vec[GAIN_NAMES.index("K_I")] == 50.0 and vec[GAIN_NAMES.index("rho")] == 1e-3
+
+
+def test_reproduce_task_space_runs_keep_the_scenarios_K_I(tmp_path, monkeypatch):
+    """Issue 10 item 7: reproduce() passed gains=Gains(rho=rho) to the task-space runs, so
+    a scenario's K_I was replaced by 200 there."""
+    from msrm_sym.analysis import reproduce as reproduce_module
+
+    calls = []
+    real = reproduce_module.simulate
+
+    def spy(**kw):
+        calls.append(kw)
+        return real(**kw)
+
+    monkeypatch.setattr(reproduce_module, "simulate", spy)
+    monkeypatch.setattr(reproduce_module, "_draw", lambda *args: [])
+    reproduce_module.reproduce(tmp_path, load_scenario("paper", K_I=50.0), duration=0.01)
+    task = [kw for kw in calls if kw.get("impedance_form") == "task"]
+    assert len(task) == len(reproduce_module.TASK_RHOS)
+    assert sorted(kw["gains"].rho for kw in task) == sorted(reproduce_module.TASK_RHOS)
+    assert all(kw["gains"].K_I == 50.0 for kw in task)
+
+
+# ---------------------------------------------------------------- item 8: plant_params shape
+@pytest.mark.parametrize("bad", [0.3, [0.3], np.full((1, 19), 0.3), np.ones(18), np.ones(20),
+                                 np.ones((19, 1))], ids=["scalar", "list1", "row", "18", "20",
+                                                         "column"])
+def test_plant_params_shape_is_exact(bad, no_build):
+    """Issue 10 item 8: plant_params = 0.3, [0.3] or a (1, 19) array was broadcast to all
+    19 plant parameters (gravity and lengths included)."""
+    with pytest.raises(ValueError, match=r"plant_params must have shape \(19,\)"):
+        simulate(plant_params=bad, duration=0.01)
+
+
+@pytest.mark.parametrize("index, value, match", [
+    (2, -0.25, r"module 1 .*mass must be > 0"),
+    (9 + 1, 0.0, r"module 2 .*length must be > 0"),
+    (7, float("nan"), r"damping_psi must be finite"),
+    (18, -9.81, r"gravity must be >= 0"),
+])
+def test_plant_params_values_are_checked(index, value, match, no_build):
+    """Issue 10 item 8: a plant vector with a negative mass, a zero length, a NaN or a
+    negative gravity was simulated."""
+    p = RobotParams().to_vector()
+    p[index] = value
+    with pytest.raises(ValueError, match=match):
+        simulate(plant_params=p, duration=0.01)
+
+
+def test_valid_plant_params_are_the_plant():
+    """Issue 10 item 8: a valid vector is used as given (the scenario's own plant vector
+    reproduces the default run exactly)."""
+    sc = load_scenario("paper", duration=0.2)
+    nominal = RobotParams()
+    p = engine_module.plant_parameters(sc, nominal)
+    np.testing.assert_array_equal(simulate(sc, plant_params=list(p)).q, simulate(sc).q)
+
+
+# ---------------------------------------------------------------- item 9: whole periods
+@pytest.mark.parametrize("duration, hint", [(0.0025, "use 0.002 or 0.003 s"),
+                                            (0.0115, "use 0.011 or 0.012 s")])
+def test_duration_must_be_a_whole_number_of_periods(duration, hint):
+    """Issue 10 item 9: 0.0025 s at 1 ms ran 2 ticks and 0.0115 s ran 12 (half-to-even
+    rounding), silently."""
+    with pytest.raises(ValueError, match="whole number of periods") as info:
+        load_scenario("paper", duration=duration)
+    assert hint in str(info.value)
+
+
+@pytest.mark.parametrize("duration, period, ticks", [(10.0, 1e-3, 10_000), (0.3, 0.1, 3),
+                                                     (10.0, 1e-4, 100_000), (2.5, 1e-3, 2500)])
+def test_whole_durations_are_accepted(duration, period, ticks):
+    """Issue 10 item 9: durations that are whole numbers of periods up to round-off pass."""
+    assert load_scenario("paper", duration=duration, period=period).n_ticks == ticks
+
+
+# ---------------------------------------------------------------- item 12: stale memory
+class _StaleHeapNumpy:
+    """numpy, except that ``empty`` returns NaN-filled memory (what old heap bytes may hold)."""
+
+    def __getattr__(self, name):
+        return getattr(np, name)
+
+    @staticmethod
+    def empty(shape, dtype=float, **kwargs):
+        return np.full(shape, np.nan, dtype=dtype)
+
+
+@pytest.mark.parametrize("user_step", [False, True], ids=["compiled-step", "user-step"])
+def test_python_engine_does_not_read_unwritten_record_columns(monkeypatch, user_step):
+    """Issue 10 item 12: the python engine allocated its records with np.empty, filled the
+    force columns only after the loop but checked whole rows every 100 ticks, so stale heap
+    NaNs raised SimulationDiverged on a valid run."""
+    monkeypatch.setattr(engine_module, "np", _StaleHeapNumpy())
+    kw = dict(duration=0.3, forces=[{"start": 0.1, "end": 0.2, "force": [1.0, 2.0, 0.0]}])
+    step = _python_step() if user_step else None
+    result = simulate(engine="python", controller_step=step, **kw)
+    expected = np.where(((result.t >= 0.1) & (result.t < 0.2))[:, None], [1.0, 2.0, 0.0], 0.0)
+    np.testing.assert_array_equal(result.force, expected)
+    assert np.isfinite(result.q).all()
+
+
+# ---------------------------------------------------------------- item 15: bounds first
+def test_rk4_substeps_are_bounded_before_any_build(no_build):
+    """Issue 10 item 15: rk4_substeps = 20000 was accepted and took 7.3 GB and 110 s of
+    code generation before failing."""
+    with pytest.raises(ValueError, match=r"rk4_substeps must be an integer in \[1, 64\]"):
+        simulate(rk4_substeps=20000, duration=0.01)
+    assert load_scenario("paper", rk4_substeps=64).rk4_substeps == 64
+
+
+def test_long_runs_are_refused_with_a_memory_estimate(no_build):
+    """Issue 10 item 15: duration = 1e5 s got as far as allocating 46.2 GiB of records
+    (1e8 ticks x 62 values x 8 bytes) and raised MemoryError."""
+    with pytest.raises(ValueError, match=r"need 46.2 GiB, beyond the limit of 1 GiB") as info:
+        simulate(duration=1e5)
+    assert "100000000 ticks" in str(info.value)
+    # A 2-module record is t, q, qd, tau_c, tau_e (4 each), the force (3) and the log.
+    from msrm_sym.control.step import log_size
+
+    assert load_scenario("paper").record_bytes == 10_000 * (1 + 4 * 4 + 3 + log_size(2)) * 8

@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 from ..control.gains import Gains
-from ..simulation import SimulationDiverged, simulate
+from ..simulation import SimulationDiverged, load_scenario, simulate
 from . import figures
 
 #: Tables 4 (10 % PU) and 5 (25 % PU) as printed in the paper (summed curvature error).
@@ -61,9 +61,12 @@ def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
     tables = {level: {name: _metrics(r, "vs_reference") for name, r in by.items()}
               for level, by in runs.items()}
     tables["period=1e-4"] = {name: _metrics(r, "vs_reference") for name, r in fine.items()}
-    # Task-space impedance (Eq. 45-47): the result depends on the regularisation rho.
+    # Task-space impedance (Eq. 45-47): the result depends on the regularisation rho. The
+    # observer gain stays the scenario's (simulate refuses gains that disagree with it).
+    K_I = load_scenario(scenario, **overrides).K_I
     task = {f"rho={rho:g}": _run(scenario=scenario, controller="absm", pu=0.10,
-                                 impedance_form="task", gains=Gains(rho=rho), **overrides)
+                                 impedance_form="task", gains=Gains(rho=rho, K_I=K_I),
+                                 **overrides)
             for rho in TASK_RHOS}
     tables["task_space_absm_pu=0.10"] = {
         key: {"vs_reference": _metrics(r, "vs_reference"),

@@ -208,7 +208,7 @@ def simulate(
     structure = Structure.of(nominal)
     p_true = (plant_parameters(sc, nominal) if plant_params is None
               else validate_plant_params(plant_params, nominal))
-    resolve_gains(sc, gains)  # before anything is compiled
+    controller_vectors(sc, gains)  # gains and options are checked before anything is built
     model = load(nominal)
     x0, st0, inputs = run_inputs(sc, nominal, model, p_true, gains)
     lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form)

@@ -240,21 +240,20 @@ def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, n
     (n_ticks, record size) and the final [q, qd]; raises SimulationDiverged."""
     n_ticks = sc.n_ticks
     lay = record_layout(sc.n_modules)
-    for k, name in enumerate(("q0", "params_nominal", "gains", "profile", "params_true",
-                              "forces")):
-        h.inputs[k + 1][:] = inputs[name]
-    z = h.inputs[0]
+    for name in ("q0", "params_nominal", "gains", "profile", "params_true", "forces"):
+        h.set(name, inputs[name])
+    z, z_next, record = h["z"], h["z_next"], h["record"]
     z[:] = np.concatenate([[0.0], x0, st0])
     records = np.zeros((n_ticks, lay["log"].stop))
     for start in range(0, n_ticks, CHUNK_TICKS):
         h()
         count = min(CHUNK_TICKS, n_ticks - start)
-        rows = h.outputs[1].T  # the buffer, (CHUNK_TICKS, record size)
+        rows = record.T  # the buffer, (CHUNK_TICKS, record size)
         records[start : start + count] = rows[:count]
         check_records(sc, rows[:count])
         # mapaccum returns z after every tick; a last, partial chunk ran past the end, so
         # the state after the run's last period is the one after tick count - 1.
-        z[:] = h.outputs[0][:, count - 1]
+        z[:] = z_next[:, count - 1]
     nx = 4 * sc.n_modules
     final = np.array(z[1 : 1 + nx])
     check_final(sc, final, z[1 + nx :])
@@ -273,23 +272,25 @@ def _run_python(lib, model, sc, x0, st0, inputs, user_step):
     # buffer, the plant state x read by all three, torques passed output -> input.
     t_buf, x = np.zeros(1), x0.copy()
     state = st0.copy()
-    load_h.bind_input(0, x[:nq])
-    load_h.bind_input(1, t_buf)
-    for k, name in ((2, "params_true"), (3, "forces")):
-        load_h.inputs[k][:] = inputs[name]
-    for k, arr in ((0, t_buf), (1, x[:nq]), (2, x[nq:]), (3, state),
-                   (8, load_h.outputs[0])):
-        step_h.bind_input(k, arr)
-    for k, name in ((4, "q0"), (5, "params_nominal"), (6, "gains"), (7, "profile")):
-        step_h.inputs[k][:] = inputs[name]
-    tau, state_next, log = step_h.outputs
-    plant_h.bind_input(0, x)
-    plant_h.bind_input(1, tau)
-    plant_h.bind_input(2, t_buf)
-    plant_h.inputs[3][:] = sc.period
-    plant_h.inputs[4][:] = inputs["params_true"]
-    plant_h.inputs[5][:] = inputs["forces"]
-    x_next, tau_e = plant_h.outputs[0], load_h.outputs[0]
+    load_h.bind("q", x[:nq])
+    load_h.bind("t", t_buf)
+    load_h.set("params", inputs["params_true"])
+    load_h.set("forces", inputs["forces"])
+    tau_e = load_h["tau_e"]
+    for name, arr in (("t", t_buf), ("q", x[:nq]), ("qd", x[nq:]), ("state", state),
+                      ("tau_meas", tau_e)):
+        step_h.bind(name, arr)
+    for name, key in (("q0", "q0"), ("params", "params_nominal"), ("gains", "gains"),
+                      ("profile", "profile")):
+        step_h.set(name, inputs[key])
+    tau, state_next, log = step_h["tau"], step_h["state_next"], step_h["log"]
+    plant_h.bind("x", x)
+    plant_h.bind("tau_c", tau)
+    plant_h.bind("t", t_buf)
+    plant_h.set("dt", [sc.period])
+    plant_h.set("params", inputs["params_true"])
+    plant_h.set("forces", inputs["forces"])
+    x_next = plant_h["x_next"]
     records = _new_records(sc, inputs["forces"])
     xs = slice(lay["q"].start, lay["qd"].stop)  # q and qd are adjacent in a record
     lt, ls, ll = lay["tau_c"], lay["tau_e"], lay["log"]
@@ -320,18 +321,21 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
     lay = record_layout(sc.n_modules)
     dt = sc.period
     load_h, plant_h = lib.handle("load_torque"), lib.handle("plant_period")
-    for h, base in ((load_h, 2), (plant_h, 4)):
-        h.inputs[base][:] = inputs["params_true"]
-        h.inputs[base + 1][:] = inputs["forces"]
-    plant_h.inputs[3][:] = dt
+    for h in (load_h, plant_h):
+        h.set("params", inputs["params_true"])
+        h.set("forces", inputs["forces"])
+    plant_h.set("dt", [dt])
+    load_q, load_t, load_out = load_h["q"], load_h["t"], load_h["tau_e"]
+    plant_x, plant_tau, plant_t, x_next = (plant_h["x"], plant_h["tau_c"], plant_h["t"],
+                                           plant_h["x_next"])
     records = _new_records(sc, inputs["forces"])
     x, state = x0.copy(), st0.copy()
     for k in range(sc.n_ticks):
         t = k * dt
-        load_h.inputs[0][:] = x[:nq]
-        load_h.inputs[1][:] = t
+        load_q[:] = x[:nq]
+        load_t[...] = t
         load_h()
-        tau_e = load_h.outputs[0].copy()
+        tau_e = load_out.copy()
         tau, state_next, log = user_step(t, x[:nq].copy(), x[nq:].copy(), state.copy(),
                                          inputs["q0"], inputs["params_nominal"],
                                          inputs["gains"], inputs["profile"], tau_e)
@@ -339,11 +343,11 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
         row[0] = t
         row[lay["q"]], row[lay["qd"]] = x[:nq], x[nq:]
         row[lay["tau_c"]], row[lay["tau_e"]], row[lay["log"]] = tau, tau_e, log
-        plant_h.inputs[0][:] = x
-        plant_h.inputs[1][:] = tau
-        plant_h.inputs[2][:] = t
+        plant_x[:] = x
+        plant_tau[:] = tau
+        plant_t[...] = t
         plant_h()
-        x[:] = plant_h.outputs[0]
+        x[:] = x_next
         state[:] = np.asarray(state_next, float).ravel()
         if (k + 1) % _CHECK_EVERY == 0 or k + 1 == sc.n_ticks:
             check_records(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1])

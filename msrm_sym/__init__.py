@@ -6,6 +6,7 @@ compiled runtime -> simulation -> analysis.
 
 __version__ = "0.1.0"
 
+from .analysis.linear import equilibrium, to_statespace  # noqa: E402  (issue 15)
 from .control.gains import ControlOptions, Gains  # noqa: E402
 from .control.profiles import get_profile  # noqa: E402
 from .model import SymbolicModel  # noqa: E402
@@ -18,6 +19,20 @@ from .simulation import (  # noqa: E402
     load_scenario,
     simulate,
 )
+
+
+def plot_shape(*args, **kwargs):
+    """3D picture of the robot (see :func:`msrm_sym.analysis.shape.plot_shape`)."""
+    from .analysis.shape import plot_shape as _plot_shape
+
+    return _plot_shape(*args, **kwargs)
+
+
+def animate(*args, **kwargs):
+    """GIF / MP4 / HTML of a run (see :func:`msrm_sym.analysis.animation.animate`)."""
+    from .analysis.animation import animate as _animate
+
+    return _animate(*args, **kwargs)
 
 
 def check_impedance(*args, **kwargs):
@@ -38,4 +53,5 @@ __all__ = [
     "CompiledModel", "ControlOptions", "Gains", "RobotParams", "Scenario", "SimulationDiverged",
     "SimulationResult", "SymbolicModel", "check_impedance", "get_profile", "load",
     "load_scenario", "repair_profile", "simulate",
+    "animate", "equilibrium", "plot_shape", "to_statespace",  # issue 15
 ]

@@ -203,3 +203,64 @@ class ModelBase(abc.ABC):
     def forward_dynamics(self, q, qd, tau, *, params=None, check: bool = True) -> np.ndarray:
         """qdd (2n,) from M qdd + C qd + N (+ damping) = tau (Eq. 8)."""
         return self.call("forward_dynamics", q, qd, tau, params=params, check=check)
+
+    # ------------------------------------------------------------------ issue 15: linearised
+    # dynamics and the shape (generated functions "linearized_dynamics", "output_matrices",
+    # "backbone"; symbolic/linearization.py, symbolic/backbone.py)
+    def linearize(self, q, qd, tau, *, params=None, check: bool = True):
+        """(A, B) of the first-order system x = (q, qd), x_dot = (qd, qdd(q, qd, tau)).
+
+        A (4n, 4n) = [[0, I], [dqdd/dq, dqdd/dqd]], B (4n, 2n) = [[0], [M^-1]], exact
+        (algorithmic differentiation of Eq. 8), stacks (N, ...) too. Regular at kappa = 0 in
+        the curvature-vector chart; in (kappa, phi) the chart itself is singular at kappa = 0
+        (the phi columns of the output matrices vanish there, see ``output_matrices``).
+        """
+        return self.call("linearized_dynamics", q, qd, tau, params=params, check=check)
+
+    def output_matrices(self, q, *, params=None, check: bool = True):
+        """(C_tip (3, 4n), C_cables (3n, 4n)): d(tip position)/dx and d(cable lengths)/dx,
+        x = (q, qd); cables row-major (l_11, l_12, l_13, l_21, ...) [m per unit of x]."""
+        return self.call("output_matrices", q, params=params, check=check)
+
+    def backbone(self, q, s=None, *, params=None, check: bool = True) -> np.ndarray:
+        """Points [m] of every module's arc at normalised arc lengths ``s`` (world frame).
+
+        q (2n,) or a stack (T, 2n); s a number or a 1-D array in [0, 1] (default 21 points).
+        Returns (n, 3) for one q and a number s, (K, n, 3) for K values of s, with a leading
+        T for a stack of q: ``out[..., k, i, :]`` is module i at s[k]; s = 1 is the module tip
+        (``module_tip_positions``). Exact at zero curvature.
+        """
+        return self._arc_samples(0, q, s, params, check)
+
+    def backbone_frames(self, q, s=None, *, params=None, check: bool = True) -> np.ndarray:
+        """Rotations (no-twist frames, world) of every module at ``s``: shape as
+        ``backbone`` with the last (3,) replaced by (3, 3)."""
+        return self._arc_samples(1, q, s, params, check)
+
+    def tendon_routing(self, q, s=None, *, params=None, check: bool = True) -> np.ndarray:
+        """Routing points [m] of the three tendons of every module at ``s`` (radius r in the
+        no-twist frame): shape as ``backbone`` with (n, 3) replaced by (n, 3 tendons, 3)."""
+        return self._arc_samples(2, q, s, params, check)
+
+    def _arc_samples(self, which: int, q, s, params, check: bool) -> np.ndarray:
+        spec = self.specs["backbone"]
+        q_arr, q_batch = as_port_array(q, spec.inputs[0], check=check)
+        s_arr = np.linspace(0.0, 1.0, 21) if s is None else np.asarray(s, dtype=np.float64)
+        if s_arr.ndim > 1 or s_arr.size == 0:
+            raise ValueError(f"s must be a number or a non-empty 1-D array, got shape "
+                             f"{s_arr.shape}")
+        if check and not (np.all(np.isfinite(s_arr)) and s_arr.min() >= 0 and s_arr.max() <= 1):
+            raise ValueError(f"s (normalised arc length) must lie in [0, 1], got {s_arr}")
+        qs = q_arr.reshape(-1, self.n_dof)
+        n_q, n_s = qs.shape[0], max(s_arr.size, 1)
+        q_rep = np.repeat(qs, n_s, axis=0)
+        s_rep = np.tile(np.atleast_1d(s_arr), n_q)
+        if params is not None and np.ndim(params) == 2:  # one parameter vector per q
+            params = np.repeat(np.asarray(params, dtype=np.float64), n_s, axis=0)
+        out = self.call("backbone", q_rep, s_rep, params=params, check=check)[which]
+        n = self.n_modules
+        tail = {0: (n, 3), 1: (n, 3, 3), 2: (n, 3, 3)}[which]
+        out = out.reshape(n_q, n_s, *tail)
+        if s_arr.ndim == 0:
+            out = out[:, 0]
+        return out[0] if q_batch is None else out

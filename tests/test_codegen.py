@@ -135,7 +135,7 @@ def test_float_build_matches_double_to_1e_4(tmp_path):
     for q, qd, tau in zip(qs, qds, taus):
         cables = model.cable_lengths(np.abs(q))
         for name, spec in model.specs.items():
-            values = {"q": q, "qd": qd, "tau": tau, "params": p, "cables": cables}
+            values = {"q": q, "qd": qd, "tau": tau, "params": p, "cables": cables, "s": 0.7}
             if name.startswith(("configuration_from", "actuator")):
                 values["q"] = np.abs(q)
             inputs = [values[port.name] for port in spec.inputs]

@@ -17,7 +17,7 @@ def compiled():
 
 
 def _args_for(spec, q, qd, tau, cables):
-    values = {"q": q, "qd": qd, "tau": tau, "cables": cables}
+    values = {"q": q, "qd": qd, "tau": tau, "cables": cables, "s": 0.7}
     return [values[p.name] for p in spec.inputs[:-1]]
 
 
@@ -31,10 +31,12 @@ def test_compiled_matches_interpreted_to_1e_14(compiled, model2):
             if name.startswith("actuator") and np.any(q[0::2] == 0):
                 continue  # J_AC is singular at zero curvature by construction
             args = _args_for(spec, q, qd, tau, cables)
-            a = np.asarray(compiled.call(name, *args))
-            b = np.asarray(model2.call(name, *args))
-            scale = max(np.abs(b).max(), 1e-300)
-            assert np.abs(a - b).max() <= 1e-14 * scale, name
+            outs_a, outs_b = compiled.call(name, *args), model2.call(name, *args)
+            if not isinstance(outs_b, tuple):  # several outputs come as a tuple
+                outs_a, outs_b = (outs_a,), (outs_b,)
+            for a, b in zip(map(np.asarray, outs_a), map(np.asarray, outs_b)):
+                scale = max(np.abs(b).max(), 1e-300)
+                assert np.abs(a - b).max() <= 1e-14 * scale, name
 
 
 def test_batch_matches_single_calls(compiled):

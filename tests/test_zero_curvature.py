@@ -59,7 +59,8 @@ def test_values_near_zero_curvature(symbolic_model, key, kappa):
 
 # ---------------------------------------------------------------------------- no NaN at 0
 def _inputs(fn: ca.Function, model, q, qd, tau, cables):
-    values = {"q": q, "qd": qd, "tau": tau, "params": model.param_vector, "cables": cables}
+    values = {"q": q, "qd": qd, "tau": tau, "params": model.param_vector, "cables": cables,
+              "s": 0.7}
     args = []
     for i in range(fn.n_in()):
         name = fn.name_in(i)

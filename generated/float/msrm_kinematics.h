@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym kinematics functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 24c185822891e5b0, CasADi 3.8.2.
+ * Source hash 709577c88cdb71bf, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -355,6 +355,98 @@ int msrm_kinematics_actuator_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_
 #define MSRM_KINEMATICS_ACTUATOR_TIP_JACOBIAN_IN_PARAMS_SIZE 19
 #define MSRM_KINEMATICS_ACTUATOR_TIP_JACOBIAN_OUT_JACOBIAN 0
 #define MSRM_KINEMATICS_ACTUATOR_TIP_JACOBIAN_OUT_JACOBIAN_SIZE 36
+/* ------------------------------------------------------------------------------
+ * msrm_kinematics_backbone
+ *
+ * Points at normalised arc length s of every module's arc, their frames and the tendon routing points (world frame; exact at zero curvature) (paper: Eq. 2, 4).
+ *
+ * Inputs:
+ *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
+ *   arg[1] s          scalar  [1] normalised arc length in [0, 1]
+ *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
+ * Outputs:
+ *   res[0] points     2x3     [m] row i = module i at s
+ *   res[1] frames     6x3     [1] rows 3i..3i+2 = rotation of module i at s
+ *   res[2] tendons    6x3     [m] row 3i+j = tendon j of module i at s
+ * Operations: 477. Work: SZ_ARG 3, SZ_RES 3, SZ_IW 0, SZ_W 44.
+ * ------------------------------------------------------------------------------ */
+int msrm_kinematics_backbone(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int msrm_kinematics_backbone_checkout(void);
+void msrm_kinematics_backbone_release(int mem);
+void msrm_kinematics_backbone_incref(void);
+void msrm_kinematics_backbone_decref(void);
+casadi_int msrm_kinematics_backbone_n_in(void);
+casadi_int msrm_kinematics_backbone_n_out(void);
+casadi_real msrm_kinematics_backbone_default_in(casadi_int i);
+const char* msrm_kinematics_backbone_name_in(casadi_int i);
+const char* msrm_kinematics_backbone_name_out(casadi_int i);
+const casadi_int* msrm_kinematics_backbone_sparsity_in(casadi_int i);
+const casadi_int* msrm_kinematics_backbone_sparsity_out(casadi_int i);
+int msrm_kinematics_backbone_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int msrm_kinematics_backbone_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define msrm_kinematics_backbone_SZ_ARG 3
+#define msrm_kinematics_backbone_SZ_RES 3
+#define msrm_kinematics_backbone_SZ_IW 0
+#define msrm_kinematics_backbone_SZ_W 0
+#define MSRM_KINEMATICS_BACKBONE_SZ_ARG msrm_kinematics_backbone_SZ_ARG
+#define MSRM_KINEMATICS_BACKBONE_SZ_RES msrm_kinematics_backbone_SZ_RES
+#define MSRM_KINEMATICS_BACKBONE_SZ_IW msrm_kinematics_backbone_SZ_IW
+#define MSRM_KINEMATICS_BACKBONE_SZ_W msrm_kinematics_backbone_SZ_W
+#define MSRM_KINEMATICS_BACKBONE_IN_Q 0
+#define MSRM_KINEMATICS_BACKBONE_IN_Q_SIZE 4
+#define MSRM_KINEMATICS_BACKBONE_IN_S 1
+#define MSRM_KINEMATICS_BACKBONE_IN_S_SIZE 1
+#define MSRM_KINEMATICS_BACKBONE_IN_PARAMS 2
+#define MSRM_KINEMATICS_BACKBONE_IN_PARAMS_SIZE 19
+#define MSRM_KINEMATICS_BACKBONE_OUT_POINTS 0
+#define MSRM_KINEMATICS_BACKBONE_OUT_POINTS_SIZE 6
+#define MSRM_KINEMATICS_BACKBONE_OUT_FRAMES 1
+#define MSRM_KINEMATICS_BACKBONE_OUT_FRAMES_SIZE 18
+#define MSRM_KINEMATICS_BACKBONE_OUT_TENDONS 2
+#define MSRM_KINEMATICS_BACKBONE_OUT_TENDONS_SIZE 18
+/* ------------------------------------------------------------------------------
+ * msrm_kinematics_output_matrices
+ *
+ * C_tip = d p_tip/dx and C_cables = d l/dx of the linearised outputs (paper: Eq. 3, 4).
+ *
+ * Inputs:
+ *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
+ *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ * Outputs:
+ *   res[0] C_tip      3x8     [m per unit of x] [J_lin, 0]
+ *   res[1] C_cables   6x8     [m per unit of x] [dl/dq, 0], rows l_11, l_12, l_13, l_21, ...
+ * Operations: 606. Work: SZ_ARG 2, SZ_RES 2, SZ_IW 0, SZ_W 79.
+ * ------------------------------------------------------------------------------ */
+int msrm_kinematics_output_matrices(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int msrm_kinematics_output_matrices_checkout(void);
+void msrm_kinematics_output_matrices_release(int mem);
+void msrm_kinematics_output_matrices_incref(void);
+void msrm_kinematics_output_matrices_decref(void);
+casadi_int msrm_kinematics_output_matrices_n_in(void);
+casadi_int msrm_kinematics_output_matrices_n_out(void);
+casadi_real msrm_kinematics_output_matrices_default_in(casadi_int i);
+const char* msrm_kinematics_output_matrices_name_in(casadi_int i);
+const char* msrm_kinematics_output_matrices_name_out(casadi_int i);
+const casadi_int* msrm_kinematics_output_matrices_sparsity_in(casadi_int i);
+const casadi_int* msrm_kinematics_output_matrices_sparsity_out(casadi_int i);
+int msrm_kinematics_output_matrices_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int msrm_kinematics_output_matrices_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define msrm_kinematics_output_matrices_SZ_ARG 2
+#define msrm_kinematics_output_matrices_SZ_RES 2
+#define msrm_kinematics_output_matrices_SZ_IW 0
+#define msrm_kinematics_output_matrices_SZ_W 0
+#define MSRM_KINEMATICS_OUTPUT_MATRICES_SZ_ARG msrm_kinematics_output_matrices_SZ_ARG
+#define MSRM_KINEMATICS_OUTPUT_MATRICES_SZ_RES msrm_kinematics_output_matrices_SZ_RES
+#define MSRM_KINEMATICS_OUTPUT_MATRICES_SZ_IW msrm_kinematics_output_matrices_SZ_IW
+#define MSRM_KINEMATICS_OUTPUT_MATRICES_SZ_W msrm_kinematics_output_matrices_SZ_W
+#define MSRM_KINEMATICS_OUTPUT_MATRICES_IN_Q 0
+#define MSRM_KINEMATICS_OUTPUT_MATRICES_IN_Q_SIZE 4
+#define MSRM_KINEMATICS_OUTPUT_MATRICES_IN_PARAMS 1
+#define MSRM_KINEMATICS_OUTPUT_MATRICES_IN_PARAMS_SIZE 19
+#define MSRM_KINEMATICS_OUTPUT_MATRICES_OUT_C_TIP 0
+#define MSRM_KINEMATICS_OUTPUT_MATRICES_OUT_C_TIP_SIZE 24
+#define MSRM_KINEMATICS_OUTPUT_MATRICES_OUT_C_CABLES 1
+#define MSRM_KINEMATICS_OUTPUT_MATRICES_OUT_C_CABLES_SIZE 48
 void msrm_kinematics__casadi_version(int* major, int* minor, int* patch);
 int msrm_kinematics__casadi_int_size(void);
 int msrm_kinematics__casadi_real_size(void);

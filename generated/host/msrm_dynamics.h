@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym dynamics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 24c185822891e5b0, CasADi 3.8.2.
+ * Source hash 709577c88cdb71bf, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -530,6 +530,75 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_forward_dynamics_batch_SZ_RES 3
 #define msrm_dynamics_forward_dynamics_batch_SZ_IW 0
 #define msrm_dynamics_forward_dynamics_batch_SZ_W 499
+/* ------------------------------------------------------------------------------
+ * msrm_dynamics_linearized_dynamics
+ *
+ * A = df/dx, B = df/dtau of x_dot = (qd, qdd), x = (q, qd) (paper: Eq. 8 (linearised)).
+ *
+ * Inputs:
+ *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
+ *   arg[1] qd         4x1     [1/m/s, rad/s] configuration velocity
+ *   arg[2] tau        4x1     [N m (generalized)] generalized force on q
+ *   arg[3] params     19x1    [SI] physical parameters (params.py layout)
+ * Outputs:
+ *   res[0] A          8x8     [1/s, 1/s^2 (per unit of x)] state matrix [[0, I], [dqdd/dq, dqdd/dqd]]
+ *   res[1] B          8x4     [(1/m, rad)/s^2 per N m] input matrix [[0], [M^-1]]
+ * Operations: 8562. Work: SZ_ARG 4, SZ_RES 2, SZ_IW 0, SZ_W 609.
+ * msrm_dynamics_linearized_dynamics_batch evaluates 64 items: every input and output is the
+ *   horizontal concatenation of 64 items (column-major).
+ * ------------------------------------------------------------------------------ */
+int msrm_dynamics_linearized_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int msrm_dynamics_linearized_dynamics_checkout(void);
+void msrm_dynamics_linearized_dynamics_release(int mem);
+void msrm_dynamics_linearized_dynamics_incref(void);
+void msrm_dynamics_linearized_dynamics_decref(void);
+casadi_int msrm_dynamics_linearized_dynamics_n_in(void);
+casadi_int msrm_dynamics_linearized_dynamics_n_out(void);
+casadi_real msrm_dynamics_linearized_dynamics_default_in(casadi_int i);
+const char* msrm_dynamics_linearized_dynamics_name_in(casadi_int i);
+const char* msrm_dynamics_linearized_dynamics_name_out(casadi_int i);
+const casadi_int* msrm_dynamics_linearized_dynamics_sparsity_in(casadi_int i);
+const casadi_int* msrm_dynamics_linearized_dynamics_sparsity_out(casadi_int i);
+int msrm_dynamics_linearized_dynamics_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int msrm_dynamics_linearized_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define msrm_dynamics_linearized_dynamics_SZ_ARG 4
+#define msrm_dynamics_linearized_dynamics_SZ_RES 2
+#define msrm_dynamics_linearized_dynamics_SZ_IW 0
+#define msrm_dynamics_linearized_dynamics_SZ_W 0
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_SZ_ARG msrm_dynamics_linearized_dynamics_SZ_ARG
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_SZ_RES msrm_dynamics_linearized_dynamics_SZ_RES
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_SZ_IW msrm_dynamics_linearized_dynamics_SZ_IW
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_SZ_W msrm_dynamics_linearized_dynamics_SZ_W
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_IN_Q 0
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_IN_Q_SIZE 4
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_IN_QD 1
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_IN_QD_SIZE 4
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_IN_TAU 2
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_IN_TAU_SIZE 4
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_IN_PARAMS 3
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_IN_PARAMS_SIZE 19
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_OUT_A 0
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_OUT_A_SIZE 64
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_OUT_B 1
+#define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_OUT_B_SIZE 32
+int msrm_dynamics_linearized_dynamics_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int msrm_dynamics_linearized_dynamics_batch_checkout(void);
+void msrm_dynamics_linearized_dynamics_batch_release(int mem);
+void msrm_dynamics_linearized_dynamics_batch_incref(void);
+void msrm_dynamics_linearized_dynamics_batch_decref(void);
+casadi_int msrm_dynamics_linearized_dynamics_batch_n_in(void);
+casadi_int msrm_dynamics_linearized_dynamics_batch_n_out(void);
+casadi_real msrm_dynamics_linearized_dynamics_batch_default_in(casadi_int i);
+const char* msrm_dynamics_linearized_dynamics_batch_name_in(casadi_int i);
+const char* msrm_dynamics_linearized_dynamics_batch_name_out(casadi_int i);
+const casadi_int* msrm_dynamics_linearized_dynamics_batch_sparsity_in(casadi_int i);
+const casadi_int* msrm_dynamics_linearized_dynamics_batch_sparsity_out(casadi_int i);
+int msrm_dynamics_linearized_dynamics_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int msrm_dynamics_linearized_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define msrm_dynamics_linearized_dynamics_batch_SZ_ARG 12
+#define msrm_dynamics_linearized_dynamics_batch_SZ_RES 6
+#define msrm_dynamics_linearized_dynamics_batch_SZ_IW 0
+#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6753
 void msrm_dynamics__casadi_version(int* major, int* minor, int* patch);
 int msrm_dynamics__casadi_int_size(void);
 int msrm_dynamics__casadi_real_size(void);

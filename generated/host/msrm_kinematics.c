@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym kinematics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 24c185822891e5b0, CasADi 3.8.2.
+ * Source hash 709577c88cdb71bf, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -59,6 +59,12 @@ extern "C" {
 #define casadi_f21 CASADI_PREFIX(f21)
 #define casadi_f22 CASADI_PREFIX(f22)
 #define casadi_f23 CASADI_PREFIX(f23)
+#define casadi_f24 CASADI_PREFIX(f24)
+#define casadi_f25 CASADI_PREFIX(f25)
+#define casadi_f26 CASADI_PREFIX(f26)
+#define casadi_f27 CASADI_PREFIX(f27)
+#define casadi_f28 CASADI_PREFIX(f28)
+#define casadi_f29 CASADI_PREFIX(f29)
 #define casadi_f3 CASADI_PREFIX(f3)
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
@@ -74,7 +80,15 @@ extern "C" {
 #define casadi_s13 CASADI_PREFIX(s13)
 #define casadi_s14 CASADI_PREFIX(s14)
 #define casadi_s15 CASADI_PREFIX(s15)
+#define casadi_s16 CASADI_PREFIX(s16)
+#define casadi_s17 CASADI_PREFIX(s17)
+#define casadi_s18 CASADI_PREFIX(s18)
+#define casadi_s19 CASADI_PREFIX(s19)
 #define casadi_s2 CASADI_PREFIX(s2)
+#define casadi_s20 CASADI_PREFIX(s20)
+#define casadi_s21 CASADI_PREFIX(s21)
+#define casadi_s22 CASADI_PREFIX(s22)
+#define casadi_s23 CASADI_PREFIX(s23)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
 #define casadi_s5 CASADI_PREFIX(s5)
@@ -140,6 +154,14 @@ static const casadi_int casadi_s12[3] = {4, 6, 1};
 static const casadi_int casadi_s13[3] = {4, 384, 1};
 static const casadi_int casadi_s14[3] = {6, 6, 1};
 static const casadi_int casadi_s15[3] = {6, 384, 1};
+static const casadi_int casadi_s16[3] = {1, 1, 1};
+static const casadi_int casadi_s17[3] = {6, 3, 1};
+static const casadi_int casadi_s18[3] = {1, 64, 1};
+static const casadi_int casadi_s19[3] = {6, 192, 1};
+static const casadi_int casadi_s20[3] = {3, 8, 1};
+static const casadi_int casadi_s21[3] = {6, 8, 1};
+static const casadi_int casadi_s22[3] = {3, 512, 1};
+static const casadi_int casadi_s23[3] = {6, 512, 1};
 
 static const casadi_real casadi_zeros[1216] = 
   {0.};
@@ -6613,6 +6635,1548 @@ CASADI_SYMBOL_EXPORT int msrm_kinematics_actuator_tip_jacobian_batch_work_bytes(
   if (sz_res) *sz_res = 3*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 2422*sizeof(casadi_real);
+  return 0;
+}
+
+/* msrm_kinematics_backbone:(q[4],s,params[19])->(points[2x3],frames[6x3],tendons[6x3]) */
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=arg[0]? arg[0][1] : 0;
+  a02=cos(a01);
+  a02=(a00*a02);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=arg[2]? arg[2][1] : 0;
+  a05=(a03*a04);
+  a06=casadi_sq(a05);
+  a07=(a02*a06);
+  a08=casadi_sq(a00);
+  a09=(a08*a06);
+  a10=1.;
+  a11=(a09<a10);
+  a12=5.0000000000000000e-01;
+  a13=-4.1666666666666664e-02;
+  a14=1.3888888888888889e-03;
+  a15=-2.4801587301587302e-05;
+  a16=2.7557319223985888e-07;
+  a17=-2.0876756987868100e-09;
+  a18=1.1470745597729725e-11;
+  a19=-4.7794773323873853e-14;
+  a20=1.5619206968586225e-16;
+  a21=-4.1103176233121648e-19;
+  a22=(a21*a09);
+  a22=(a20+a22);
+  a22=(a09*a22);
+  a22=(a19+a22);
+  a22=(a09*a22);
+  a22=(a18+a22);
+  a22=(a09*a22);
+  a22=(a17+a22);
+  a22=(a09*a22);
+  a22=(a16+a22);
+  a22=(a09*a22);
+  a22=(a15+a22);
+  a22=(a09*a22);
+  a22=(a14+a22);
+  a22=(a09*a22);
+  a22=(a13+a22);
+  a22=(a09*a22);
+  a22=(a12+a22);
+  a22=(a11?a22:0);
+  a23=(!a11);
+  a24=(a11?a10:0);
+  a25=(a23?a09:0);
+  a24=(a24+a25);
+  a25=sqrt(a24);
+  a26=(a12*a25);
+  a26=sin(a26);
+  a27=(2.*a26);
+  a27=(a27*a26);
+  a27=(a27/a24);
+  a27=(a23?a27:0);
+  a22=(a22+a27);
+  a07=(a07*a22);
+  if (res[0]!=0) res[0][0]=a07;
+  a27=casadi_sq(a04);
+  a24=(a02*a27);
+  a08=(a08*a27);
+  a26=(a08<a10);
+  a28=(a21*a08);
+  a28=(a20+a28);
+  a28=(a08*a28);
+  a28=(a19+a28);
+  a28=(a08*a28);
+  a28=(a18+a28);
+  a28=(a08*a28);
+  a28=(a17+a28);
+  a28=(a08*a28);
+  a28=(a16+a28);
+  a28=(a08*a28);
+  a28=(a15+a28);
+  a28=(a08*a28);
+  a28=(a14+a28);
+  a28=(a08*a28);
+  a28=(a13+a28);
+  a28=(a08*a28);
+  a28=(a12+a28);
+  a28=(a26?a28:0);
+  a29=(!a26);
+  a30=(a26?a10:0);
+  a31=(a29?a08:0);
+  a30=(a30+a31);
+  a31=sqrt(a30);
+  a32=(a12*a31);
+  a32=sin(a32);
+  a33=(2.*a32);
+  a33=(a33*a32);
+  a33=(a33/a30);
+  a33=(a29?a33:0);
+  a28=(a28+a33);
+  a24=(a24*a28);
+  a01=sin(a01);
+  a00=(a00*a01);
+  a01=(a04*a00);
+  a33=casadi_sq(a01);
+  a33=(a33-a08);
+  a33=(a28*a33);
+  a33=(a10+a33);
+  a30=arg[0]? arg[0][2] : 0;
+  a32=arg[0]? arg[0][3] : 0;
+  a34=cos(a32);
+  a34=(a30*a34);
+  a35=arg[2]? arg[2][10] : 0;
+  a03=(a03*a35);
+  a35=casadi_sq(a03);
+  a36=(a34*a35);
+  a37=casadi_sq(a30);
+  a37=(a37*a35);
+  a38=(a37<a10);
+  a21=(a21*a37);
+  a20=(a20+a21);
+  a20=(a37*a20);
+  a19=(a19+a20);
+  a19=(a37*a19);
+  a18=(a18+a19);
+  a18=(a37*a18);
+  a17=(a17+a18);
+  a17=(a37*a17);
+  a16=(a16+a17);
+  a16=(a37*a16);
+  a15=(a15+a16);
+  a15=(a37*a15);
+  a14=(a14+a15);
+  a14=(a37*a14);
+  a13=(a13+a14);
+  a13=(a37*a13);
+  a13=(a12+a13);
+  a13=(a38?a13:0);
+  a14=(!a38);
+  a15=(a38?a10:0);
+  a16=(a14?a37:0);
+  a15=(a15+a16);
+  a16=sqrt(a15);
+  a12=(a12*a16);
+  a12=sin(a12);
+  a17=(2.*a12);
+  a17=(a17*a12);
+  a17=(a17/a15);
+  a17=(a14?a17:0);
+  a13=(a13+a17);
+  a36=(a36*a13);
+  a17=(a33*a36);
+  a15=(a04*a02);
+  a12=(a01*a15);
+  a12=(a28*a12);
+  a32=sin(a32);
+  a30=(a30*a32);
+  a35=(a30*a35);
+  a35=(a35*a13);
+  a32=(a12*a35);
+  a17=(a17-a32);
+  a32=-1.6666666666666666e-01;
+  a18=8.3333333333333332e-03;
+  a19=-1.9841269841269841e-04;
+  a20=2.7557319223985893e-06;
+  a21=-2.5052108385441720e-08;
+  a39=1.6059043836821613e-10;
+  a40=-7.6471637318198164e-13;
+  a41=2.8114572543455206e-15;
+  a42=-8.2206352466243295e-18;
+  a43=(a42*a08);
+  a43=(a41+a43);
+  a43=(a08*a43);
+  a43=(a40+a43);
+  a43=(a08*a43);
+  a43=(a39+a43);
+  a43=(a08*a43);
+  a43=(a21+a43);
+  a43=(a08*a43);
+  a43=(a20+a43);
+  a43=(a08*a43);
+  a43=(a19+a43);
+  a43=(a08*a43);
+  a43=(a18+a43);
+  a43=(a08*a43);
+  a43=(a32+a43);
+  a43=(a08*a43);
+  a43=(a10+a43);
+  a26=(a26?a43:0);
+  a43=sin(a31);
+  a43=(a43/a31);
+  a29=(a29?a43:0);
+  a26=(a26+a29);
+  a29=(a26*a15);
+  a43=(a42*a37);
+  a43=(a41+a43);
+  a43=(a37*a43);
+  a43=(a40+a43);
+  a43=(a37*a43);
+  a43=(a39+a43);
+  a43=(a37*a43);
+  a43=(a21+a43);
+  a43=(a37*a43);
+  a43=(a20+a43);
+  a43=(a37*a43);
+  a43=(a19+a43);
+  a43=(a37*a43);
+  a43=(a18+a43);
+  a43=(a37*a43);
+  a43=(a32+a43);
+  a43=(a37*a43);
+  a43=(a10+a43);
+  a38=(a38?a43:0);
+  a43=sin(a16);
+  a43=(a43/a16);
+  a14=(a14?a43:0);
+  a38=(a38+a14);
+  a14=(a03*a38);
+  a43=(a29*a14);
+  a17=(a17+a43);
+  a24=(a24+a17);
+  if (res[0]!=0) res[0][1]=a24;
+  a06=(a00*a06);
+  a06=(a06*a22);
+  if (res[0]!=0) res[0][2]=a06;
+  a27=(a00*a27);
+  a27=(a27*a28);
+  a17=casadi_sq(a15);
+  a17=(a17-a08);
+  a17=(a28*a17);
+  a17=(a10+a17);
+  a43=(a17*a35);
+  a15=(a15*a01);
+  a15=(a28*a15);
+  a16=(a15*a36);
+  a43=(a43-a16);
+  a01=(a26*a01);
+  a16=(a01*a14);
+  a43=(a43+a16);
+  a27=(a27+a43);
+  if (res[0]!=0) res[0][3]=a27;
+  a42=(a42*a09);
+  a41=(a41+a42);
+  a41=(a09*a41);
+  a40=(a40+a41);
+  a40=(a09*a40);
+  a39=(a39+a40);
+  a39=(a09*a39);
+  a21=(a21+a39);
+  a21=(a09*a21);
+  a20=(a20+a21);
+  a20=(a09*a20);
+  a19=(a19+a20);
+  a19=(a09*a19);
+  a18=(a18+a19);
+  a18=(a09*a18);
+  a32=(a32+a18);
+  a32=(a09*a32);
+  a32=(a10+a32);
+  a11=(a11?a32:0);
+  a32=sin(a25);
+  a32=(a32/a25);
+  a23=(a23?a32:0);
+  a11=(a11+a23);
+  a23=(a05*a11);
+  if (res[0]!=0) res[0][4]=a23;
+  a04=(a04*a26);
+  a28=(a28*a08);
+  a28=(a10-a28);
+  a14=(a28*a14);
+  a36=(a29*a36);
+  a35=(a01*a35);
+  a36=(a36+a35);
+  a14=(a14-a36);
+  a04=(a04+a14);
+  if (res[0]!=0) res[0][5]=a04;
+  a00=(a05*a00);
+  a14=casadi_sq(a00);
+  a14=(a14-a09);
+  a14=(a22*a14);
+  a14=(a10+a14);
+  if (res[1]!=0) res[1][0]=a14;
+  a05=(a05*a02);
+  a02=(a05*a00);
+  a02=(a22*a02);
+  a36=(-a02);
+  if (res[1]!=0) res[1][1]=a36;
+  a36=(a11*a05);
+  a35=(-a36);
+  if (res[1]!=0) res[1][2]=a35;
+  a30=(a03*a30);
+  a35=casadi_sq(a30);
+  a35=(a35-a37);
+  a35=(a13*a35);
+  a35=(a10+a35);
+  a08=(a33*a35);
+  a03=(a03*a34);
+  a34=(a03*a30);
+  a34=(a13*a34);
+  a26=(a12*a34);
+  a08=(a08+a26);
+  a26=(a38*a03);
+  a32=(a29*a26);
+  a08=(a08-a32);
+  if (res[1]!=0) res[1][3]=a08;
+  a25=(a15*a35);
+  a18=(a17*a34);
+  a25=(a25+a18);
+  a18=(a01*a26);
+  a25=(a25+a18);
+  a18=(-a25);
+  if (res[1]!=0) res[1][4]=a18;
+  a34=(a01*a34);
+  a35=(a29*a35);
+  a34=(a34-a35);
+  a35=(a28*a26);
+  a34=(a34-a35);
+  if (res[1]!=0) res[1][5]=a34;
+  a35=(a00*a05);
+  a35=(a22*a35);
+  a18=(-a35);
+  if (res[1]!=0) res[1][6]=a18;
+  a05=casadi_sq(a05);
+  a05=(a05-a09);
+  a05=(a22*a05);
+  a05=(a10+a05);
+  if (res[1]!=0) res[1][7]=a05;
+  a11=(a11*a00);
+  a00=(-a11);
+  if (res[1]!=0) res[1][8]=a00;
+  a00=(a30*a03);
+  a00=(a13*a00);
+  a18=(a33*a00);
+  a03=casadi_sq(a03);
+  a03=(a03-a37);
+  a03=(a13*a03);
+  a03=(a10+a03);
+  a19=(a12*a03);
+  a18=(a18+a19);
+  a38=(a38*a30);
+  a30=(a29*a38);
+  a18=(a18+a30);
+  a30=(-a18);
+  if (res[1]!=0) res[1][9]=a30;
+  a30=(a15*a00);
+  a19=(a17*a03);
+  a30=(a30+a19);
+  a19=(a01*a38);
+  a30=(a30-a19);
+  if (res[1]!=0) res[1][10]=a30;
+  a00=(a29*a00);
+  a03=(a01*a03);
+  a00=(a00-a03);
+  a03=(a28*a38);
+  a00=(a00-a03);
+  if (res[1]!=0) res[1][11]=a00;
+  if (res[1]!=0) res[1][12]=a36;
+  if (res[1]!=0) res[1][13]=a11;
+  a22=(a22*a09);
+  a22=(a10-a22);
+  if (res[1]!=0) res[1][14]=a22;
+  a33=(a33*a26);
+  a12=(a12*a38);
+  a33=(a33-a12);
+  a13=(a13*a37);
+  a10=(a10-a13);
+  a29=(a29*a10);
+  a33=(a33+a29);
+  if (res[1]!=0) res[1][15]=a33;
+  a17=(a17*a38);
+  a15=(a15*a26);
+  a17=(a17-a15);
+  a01=(a01*a10);
+  a17=(a17+a01);
+  if (res[1]!=0) res[1][16]=a17;
+  a28=(a28*a10);
+  a32=(a32+a19);
+  a28=(a28-a32);
+  if (res[1]!=0) res[1][17]=a28;
+  a28=6.1232339957367660e-17;
+  a32=arg[2]? arg[2][0] : 0;
+  a19=(a28*a32);
+  a10=(a14*a19);
+  a17=(a35*a32);
+  a10=(a10-a17);
+  a10=(a07+a10);
+  if (res[2]!=0) res[2][0]=a10;
+  a10=-8.6602540378443882e-01;
+  a17=(a10*a32);
+  a01=(a14*a17);
+  a15=-4.9999999999999972e-01;
+  a26=(a15*a32);
+  a38=(a35*a26);
+  a01=(a01-a38);
+  a01=(a07+a01);
+  if (res[2]!=0) res[2][1]=a01;
+  a01=8.6602540378443837e-01;
+  a38=(a01*a32);
+  a14=(a14*a38);
+  a33=-5.0000000000000044e-01;
+  a29=(a33*a32);
+  a35=(a35*a29);
+  a14=(a14-a35);
+  a07=(a07+a14);
+  if (res[2]!=0) res[2][2]=a07;
+  a07=arg[2]? arg[2][9] : 0;
+  a28=(a28*a07);
+  a14=(a08*a28);
+  a35=(a18*a07);
+  a14=(a14-a35);
+  a14=(a24+a14);
+  if (res[2]!=0) res[2][3]=a14;
+  a10=(a10*a07);
+  a14=(a08*a10);
+  a15=(a15*a07);
+  a35=(a18*a15);
+  a14=(a14-a35);
+  a14=(a24+a14);
+  if (res[2]!=0) res[2][4]=a14;
+  a01=(a01*a07);
+  a08=(a08*a01);
+  a33=(a33*a07);
+  a18=(a18*a33);
+  a08=(a08-a18);
+  a24=(a24+a08);
+  if (res[2]!=0) res[2][5]=a24;
+  a24=(a05*a32);
+  a08=(a02*a19);
+  a24=(a24-a08);
+  a24=(a06+a24);
+  if (res[2]!=0) res[2][6]=a24;
+  a24=(a05*a26);
+  a08=(a02*a17);
+  a24=(a24-a08);
+  a24=(a06+a24);
+  if (res[2]!=0) res[2][7]=a24;
+  a05=(a05*a29);
+  a02=(a02*a38);
+  a05=(a05-a02);
+  a06=(a06+a05);
+  if (res[2]!=0) res[2][8]=a06;
+  a06=(a30*a07);
+  a05=(a25*a28);
+  a06=(a06-a05);
+  a06=(a27+a06);
+  if (res[2]!=0) res[2][9]=a06;
+  a06=(a30*a15);
+  a05=(a25*a10);
+  a06=(a06-a05);
+  a06=(a27+a06);
+  if (res[2]!=0) res[2][10]=a06;
+  a30=(a30*a33);
+  a25=(a25*a01);
+  a30=(a30-a25);
+  a27=(a27+a30);
+  if (res[2]!=0) res[2][11]=a27;
+  a19=(a36*a19);
+  a32=(a11*a32);
+  a19=(a19+a32);
+  a19=(a23-a19);
+  if (res[2]!=0) res[2][12]=a19;
+  a17=(a36*a17);
+  a26=(a11*a26);
+  a17=(a17+a26);
+  a17=(a23-a17);
+  if (res[2]!=0) res[2][13]=a17;
+  a36=(a36*a38);
+  a11=(a11*a29);
+  a36=(a36+a11);
+  a23=(a23-a36);
+  if (res[2]!=0) res[2][14]=a23;
+  a28=(a34*a28);
+  a07=(a00*a07);
+  a28=(a28+a07);
+  a28=(a04+a28);
+  if (res[2]!=0) res[2][15]=a28;
+  a10=(a34*a10);
+  a15=(a00*a15);
+  a10=(a10+a15);
+  a10=(a04+a10);
+  if (res[2]!=0) res[2][16]=a10;
+  a34=(a34*a01);
+  a00=(a00*a33);
+  a34=(a34+a00);
+  a04=(a04+a34);
+  if (res[2]!=0) res[2][17]=a04;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_backbone(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f24(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_backbone_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_kinematics_backbone_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_kinematics_backbone_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void msrm_kinematics_backbone_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_kinematics_backbone_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_kinematics_backbone_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real msrm_kinematics_backbone_default_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_kinematics_backbone_name_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "q";
+    case 1: return "s";
+    case 2: return "params";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_kinematics_backbone_name_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "points";
+    case 1: return "frames";
+    case 2: return "tendons";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_kinematics_backbone_sparsity_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s16;
+    case 2: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_kinematics_backbone_sparsity_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s17;
+    case 2: return casadi_s17;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_backbone_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 3;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_backbone_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 3*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* map64_msrm_kinematics_backbone:(q[4x64],s[1x64],params[19x64])->(points[2x192],frames[6x192],tendons[6x192]) */
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_int i;
+  casadi_real* *res1;
+  const casadi_real* *arg1;
+  arg1 = arg+3;
+  for (i=0; i<3; ++i) arg1[i]=arg[i];
+  res1 = res+3;
+  for (i=0; i<3; ++i) res1[i]=res[i];
+  for (i=0; i<64; ++i) {
+    if (casadi_f24(arg1, res1, iw, w, 0)) return 1;
+    if (arg1[0]) arg1[0]+=4;
+    if (arg1[1]) arg1[1]+=1;
+    if (arg1[2]) arg1[2]+=19;
+    if (res1[0]) res1[0]+=6;
+    if (res1[1]) res1[1]+=18;
+    if (res1[2]) res1[2]+=18;
+  }
+  return 0;
+}
+
+/* msrm_kinematics_backbone_batch:(q[4x64],s[1x64],params[19x64])->(points[2x192],frames[6x192],tendons[6x192]) */
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real **res1=res+3, *w3=w+44, *w4=w+428, *w5=w+1580;
+  const casadi_real **arg1=arg+3, *wr0, *wr1, *wr2;
+  /* #0: @0 = input[0][0] */
+  wr0 = arg[0] ? arg[0] : casadi_zeros;
+  /* #1: @1 = input[1][0] */
+  wr1 = arg[1] ? arg[1] : casadi_zeros;
+  /* #2: @2 = input[2][0] */
+  wr2 = arg[2] ? arg[2] : casadi_zeros;
+  /* #3: {@3, @4, @5} = map64_msrm_kinematics_backbone(@0, @1, @2) */
+  arg1[0]=wr0;
+  arg1[1]=wr1;
+  arg1[2]=wr2;
+  res1[0]=w3;
+  res1[1]=w4;
+  res1[2]=w5;
+  if (casadi_f26(arg1, res1, iw, w, 0)) return 1;
+  /* #4: output[0][0] = @3 */
+  casadi_copy(w3, 384, res[0]);
+  /* #5: output[1][0] = @4 */
+  casadi_copy(w4, 1152, res[1]);
+  /* #6: output[2][0] = @5 */
+  casadi_copy(w5, 1152, res[2]);
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_backbone_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f25(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_backbone_batch_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_kinematics_backbone_batch_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_kinematics_backbone_batch_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void msrm_kinematics_backbone_batch_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_kinematics_backbone_batch_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_kinematics_backbone_batch_n_out(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_real msrm_kinematics_backbone_batch_default_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_kinematics_backbone_batch_name_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "q";
+    case 1: return "s";
+    case 2: return "params";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_kinematics_backbone_batch_name_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "points";
+    case 1: return "frames";
+    case 2: return "tendons";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_kinematics_backbone_batch_sparsity_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s18;
+    case 2: return casadi_s4;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_kinematics_backbone_batch_sparsity_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s7;
+    case 1: return casadi_s19;
+    case 2: return casadi_s19;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_backbone_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 9;
+  if (sz_res) *sz_res = 9;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 2732;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_backbone_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 9*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 2732*sizeof(casadi_real);
+  return 0;
+}
+
+/* msrm_kinematics_output_matrices:(q[4],params[19])->(C_tip[3x8],C_cables[6x8]) */
+static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
+  casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69, a70, a71;
+  casadi_real a72, a73, a74, a75, a76, a77, a78;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=casadi_sq(a00);
+  a02=arg[1]? arg[1][1] : 0;
+  a03=casadi_sq(a02);
+  a01=(a01*a03);
+  a04=1.;
+  a05=(a01<a04);
+  a06=5.0000000000000000e-01;
+  a07=-4.1666666666666664e-02;
+  a08=1.3888888888888889e-03;
+  a09=-2.4801587301587302e-05;
+  a10=2.7557319223985888e-07;
+  a11=-2.0876756987868100e-09;
+  a12=1.1470745597729725e-11;
+  a13=-4.7794773323873853e-14;
+  a14=1.5619206968586225e-16;
+  a15=-4.1103176233121648e-19;
+  a16=(a15*a01);
+  a16=(a14+a16);
+  a17=(a01*a16);
+  a17=(a13+a17);
+  a18=(a01*a17);
+  a18=(a12+a18);
+  a19=(a01*a18);
+  a19=(a11+a19);
+  a20=(a01*a19);
+  a20=(a10+a20);
+  a21=(a01*a20);
+  a21=(a09+a21);
+  a22=(a01*a21);
+  a22=(a08+a22);
+  a23=(a01*a22);
+  a23=(a07+a23);
+  a24=(a01*a23);
+  a24=(a06+a24);
+  a24=(a05?a24:0);
+  a25=(!a05);
+  a26=(a05?a04:0);
+  a27=(a25?a01:0);
+  a26=(a26+a27);
+  a27=sqrt(a26);
+  a28=(a06*a27);
+  a29=sin(a28);
+  a30=(2.*a29);
+  a31=(a30*a29);
+  a31=(a31/a26);
+  a32=(a25?a31:0);
+  a24=(a24+a32);
+  a32=arg[0]? arg[0][1] : 0;
+  a33=cos(a32);
+  a34=(a03*a33);
+  a34=(a24*a34);
+  a35=(a00*a33);
+  a36=(a35*a03);
+  a37=(2.*a00);
+  a37=(a03*a37);
+  a23=(a23*a37);
+  a22=(a22*a37);
+  a21=(a21*a37);
+  a20=(a20*a37);
+  a19=(a19*a37);
+  a18=(a18*a37);
+  a17=(a17*a37);
+  a16=(a16*a37);
+  a38=(a15*a37);
+  a38=(a01*a38);
+  a16=(a16+a38);
+  a16=(a01*a16);
+  a17=(a17+a16);
+  a17=(a01*a17);
+  a18=(a18+a17);
+  a18=(a01*a18);
+  a19=(a19+a18);
+  a19=(a01*a19);
+  a20=(a20+a19);
+  a20=(a01*a20);
+  a21=(a21+a20);
+  a21=(a01*a21);
+  a22=(a22+a21);
+  a22=(a01*a22);
+  a23=(a23+a22);
+  a23=(a05?a23:0);
+  a28=cos(a28);
+  a22=(2.*a27);
+  a22=(a37/a22);
+  a21=(a06*a22);
+  a28=(a28*a21);
+  a21=(2.*a28);
+  a29=(a29*a21);
+  a30=(a30*a28);
+  a29=(a29+a30);
+  a29=(a29/a26);
+  a31=(a31/a26);
+  a31=(a31*a37);
+  a29=(a29-a31);
+  a29=(a25?a29:0);
+  a29=(a25?a29:0);
+  a23=(a23+a29);
+  a36=(a36*a23);
+  a34=(a34+a36);
+  a36=arg[0]? arg[0][2] : 0;
+  a29=arg[0]? arg[0][3] : 0;
+  a31=cos(a29);
+  a26=(a36*a31);
+  a30=arg[1]? arg[1][10] : 0;
+  a28=casadi_sq(a30);
+  a21=(a26*a28);
+  a20=casadi_sq(a36);
+  a20=(a20*a28);
+  a19=(a20<a04);
+  a18=(a15*a20);
+  a14=(a14+a18);
+  a18=(a20*a14);
+  a13=(a13+a18);
+  a18=(a20*a13);
+  a12=(a12+a18);
+  a18=(a20*a12);
+  a11=(a11+a18);
+  a18=(a20*a11);
+  a10=(a10+a18);
+  a18=(a20*a10);
+  a09=(a09+a18);
+  a18=(a20*a09);
+  a08=(a08+a18);
+  a18=(a20*a08);
+  a07=(a07+a18);
+  a18=(a20*a07);
+  a18=(a06+a18);
+  a18=(a19?a18:0);
+  a17=(!a19);
+  a16=(a19?a04:0);
+  a38=(a17?a20:0);
+  a16=(a16+a38);
+  a38=sqrt(a16);
+  a39=(a06*a38);
+  a40=sin(a39);
+  a41=(2.*a40);
+  a42=(a41*a40);
+  a42=(a42/a16);
+  a43=(a17?a42:0);
+  a18=(a18+a43);
+  a43=(a21*a18);
+  a32=sin(a32);
+  a00=(a00*a32);
+  a44=(a02*a00);
+  a45=casadi_sq(a44);
+  a46=(a45-a01);
+  a47=(a46*a23);
+  a48=(2.*a44);
+  a49=(a02*a32);
+  a50=(a48*a49);
+  a50=(a50-a37);
+  a50=(a24*a50);
+  a47=(a47+a50);
+  a47=(a43*a47);
+  a29=sin(a29);
+  a50=(a36*a29);
+  a51=(a50*a28);
+  a52=(a51*a18);
+  a53=(a02*a35);
+  a54=(a44*a53);
+  a55=(a54*a23);
+  a56=(a53*a49);
+  a57=(a02*a33);
+  a58=(a44*a57);
+  a59=(a56+a58);
+  a59=(a24*a59);
+  a55=(a55+a59);
+  a55=(a52*a55);
+  a47=(a47-a55);
+  a55=-1.6666666666666666e-01;
+  a59=8.3333333333333332e-03;
+  a60=-1.9841269841269841e-04;
+  a61=2.7557319223985893e-06;
+  a62=-2.5052108385441720e-08;
+  a63=1.6059043836821613e-10;
+  a64=-7.6471637318198164e-13;
+  a65=2.8114572543455206e-15;
+  a66=-8.2206352466243295e-18;
+  a67=(a66*a20);
+  a67=(a65+a67);
+  a68=(a20*a67);
+  a68=(a64+a68);
+  a69=(a20*a68);
+  a69=(a63+a69);
+  a70=(a20*a69);
+  a70=(a62+a70);
+  a71=(a20*a70);
+  a71=(a61+a71);
+  a72=(a20*a71);
+  a72=(a60+a72);
+  a73=(a20*a72);
+  a73=(a59+a73);
+  a74=(a20*a73);
+  a74=(a55+a74);
+  a75=(a20*a74);
+  a75=(a04+a75);
+  a75=(a19?a75:0);
+  a76=sin(a38);
+  a76=(a76/a38);
+  a77=(a17?a76:0);
+  a75=(a75+a77);
+  a75=(a30*a75);
+  a77=(a66*a01);
+  a65=(a65+a77);
+  a77=(a01*a65);
+  a64=(a64+a77);
+  a77=(a01*a64);
+  a63=(a63+a77);
+  a77=(a01*a63);
+  a62=(a62+a77);
+  a77=(a01*a62);
+  a61=(a61+a77);
+  a77=(a01*a61);
+  a60=(a60+a77);
+  a77=(a01*a60);
+  a59=(a59+a77);
+  a77=(a01*a59);
+  a55=(a55+a77);
+  a77=(a55*a37);
+  a59=(a59*a37);
+  a60=(a60*a37);
+  a61=(a61*a37);
+  a62=(a62*a37);
+  a63=(a63*a37);
+  a64=(a64*a37);
+  a65=(a65*a37);
+  a78=(a66*a37);
+  a78=(a01*a78);
+  a65=(a65+a78);
+  a65=(a01*a65);
+  a64=(a64+a65);
+  a64=(a01*a64);
+  a63=(a63+a64);
+  a63=(a01*a63);
+  a62=(a62+a63);
+  a62=(a01*a62);
+  a61=(a61+a62);
+  a61=(a01*a61);
+  a60=(a60+a61);
+  a60=(a01*a60);
+  a59=(a59+a60);
+  a59=(a01*a59);
+  a77=(a77+a59);
+  a77=(a05?a77:0);
+  a59=cos(a27);
+  a59=(a59*a22);
+  a59=(a59/a27);
+  a60=sin(a27);
+  a60=(a60/a27);
+  a27=(a60/a27);
+  a27=(a27*a22);
+  a59=(a59-a27);
+  a59=(a25?a59:0);
+  a59=(a25?a59:0);
+  a77=(a77+a59);
+  a59=(a53*a77);
+  a55=(a01*a55);
+  a55=(a04+a55);
+  a05=(a05?a55:0);
+  a25=(a25?a60:0);
+  a05=(a05+a25);
+  a25=(a05*a57);
+  a59=(a59+a25);
+  a25=(a75*a59);
+  a47=(a47+a25);
+  a34=(a34+a47);
+  if (res[0]!=0) res[0][0]=a34;
+  a34=(a03*a32);
+  a34=(a24*a34);
+  a47=(a00*a03);
+  a47=(a47*a23);
+  a34=(a34+a47);
+  a47=casadi_sq(a53);
+  a25=(a47-a01);
+  a60=(a25*a23);
+  a55=(2.*a53);
+  a57=(a55*a57);
+  a57=(a57-a37);
+  a57=(a24*a57);
+  a60=(a60+a57);
+  a60=(a52*a60);
+  a57=(a53*a44);
+  a27=(a57*a23);
+  a58=(a58+a56);
+  a58=(a24*a58);
+  a27=(a27+a58);
+  a27=(a43*a27);
+  a60=(a60-a27);
+  a27=(a44*a77);
+  a49=(a05*a49);
+  a27=(a27+a49);
+  a49=(a75*a27);
+  a60=(a60+a49);
+  a34=(a34+a60);
+  if (res[0]!=0) res[0][1]=a34;
+  a77=(a02*a77);
+  a23=(a01*a23);
+  a37=(a24*a37);
+  a23=(a23+a37);
+  a23=(a75*a23);
+  a59=(a43*a59);
+  a27=(a52*a27);
+  a59=(a59+a27);
+  a23=(a23+a59);
+  a77=(a77-a23);
+  if (res[0]!=0) res[0][2]=a77;
+  a48=(a48*a53);
+  a48=(a24*a48);
+  a48=(a43*a48);
+  a47=(a47-a45);
+  a47=(a24*a47);
+  a45=(a52*a47);
+  a48=(a48-a45);
+  a45=(a05*a44);
+  a77=(a75*a45);
+  a48=(a48-a77);
+  a77=(a03*a00);
+  a77=(a24*a77);
+  a48=(a48-a77);
+  if (res[0]!=0) res[0][3]=a48;
+  a03=(a03*a35);
+  a03=(a24*a03);
+  a05=(a05*a53);
+  a75=(a75*a05);
+  a55=(a55*a44);
+  a55=(a24*a55);
+  a55=(a52*a55);
+  a47=(a43*a47);
+  a55=(a55+a47);
+  a75=(a75-a55);
+  a03=(a03+a75);
+  if (res[0]!=0) res[0][4]=a03;
+  a52=(a52*a05);
+  a43=(a43*a45);
+  a52=(a52-a43);
+  a52=(-a52);
+  if (res[0]!=0) res[0][5]=a52;
+  a46=(a24*a46);
+  a46=(a04+a46);
+  a52=(a28*a31);
+  a52=(a18*a52);
+  a36=(2.*a36);
+  a36=(a28*a36);
+  a07=(a07*a36);
+  a08=(a08*a36);
+  a09=(a09*a36);
+  a10=(a10*a36);
+  a11=(a11*a36);
+  a12=(a12*a36);
+  a13=(a13*a36);
+  a14=(a14*a36);
+  a15=(a15*a36);
+  a15=(a20*a15);
+  a14=(a14+a15);
+  a14=(a20*a14);
+  a13=(a13+a14);
+  a13=(a20*a13);
+  a12=(a12+a13);
+  a12=(a20*a12);
+  a11=(a11+a12);
+  a11=(a20*a11);
+  a10=(a10+a11);
+  a10=(a20*a10);
+  a09=(a09+a10);
+  a09=(a20*a09);
+  a08=(a08+a09);
+  a08=(a20*a08);
+  a07=(a07+a08);
+  a07=(a19?a07:0);
+  a39=cos(a39);
+  a08=(2.*a38);
+  a08=(a36/a08);
+  a06=(a06*a08);
+  a39=(a39*a06);
+  a06=(2.*a39);
+  a40=(a40*a06);
+  a41=(a41*a39);
+  a40=(a40+a41);
+  a40=(a40/a16);
+  a42=(a42/a16);
+  a42=(a42*a36);
+  a40=(a40-a42);
+  a40=(a17?a40:0);
+  a40=(a17?a40:0);
+  a07=(a07+a40);
+  a21=(a21*a07);
+  a52=(a52+a21);
+  a21=(a46*a52);
+  a54=(a24*a54);
+  a40=(a28*a29);
+  a40=(a18*a40);
+  a51=(a51*a07);
+  a40=(a40+a51);
+  a51=(a54*a40);
+  a21=(a21-a51);
+  a74=(a74*a36);
+  a73=(a73*a36);
+  a72=(a72*a36);
+  a71=(a71*a36);
+  a70=(a70*a36);
+  a69=(a69*a36);
+  a68=(a68*a36);
+  a67=(a67*a36);
+  a66=(a66*a36);
+  a66=(a20*a66);
+  a67=(a67+a66);
+  a67=(a20*a67);
+  a68=(a68+a67);
+  a68=(a20*a68);
+  a69=(a69+a68);
+  a69=(a20*a69);
+  a70=(a70+a69);
+  a70=(a20*a70);
+  a71=(a71+a70);
+  a71=(a20*a71);
+  a72=(a72+a71);
+  a72=(a20*a72);
+  a73=(a73+a72);
+  a20=(a20*a73);
+  a74=(a74+a20);
+  a19=(a19?a74:0);
+  a74=cos(a38);
+  a74=(a74*a08);
+  a74=(a74/a38);
+  a76=(a76/a38);
+  a76=(a76*a08);
+  a74=(a74-a76);
+  a74=(a17?a74:0);
+  a17=(a17?a74:0);
+  a19=(a19+a17);
+  a19=(a30*a19);
+  a17=(a05*a19);
+  a21=(a21+a17);
+  if (res[0]!=0) res[0][6]=a21;
+  a25=(a24*a25);
+  a25=(a04+a25);
+  a21=(a25*a40);
+  a57=(a24*a57);
+  a17=(a57*a52);
+  a21=(a21-a17);
+  a17=(a45*a19);
+  a21=(a21+a17);
+  if (res[0]!=0) res[0][7]=a21;
+  a24=(a24*a01);
+  a04=(a04-a24);
+  a04=(a04*a19);
+  a52=(a05*a52);
+  a40=(a45*a40);
+  a52=(a52+a40);
+  a04=(a04-a52);
+  if (res[0]!=0) res[0][8]=a04;
+  a04=(a28*a50);
+  a04=(a18*a04);
+  a46=(a46*a04);
+  a28=(a28*a26);
+  a18=(a18*a28);
+  a54=(a54*a18);
+  a46=(a46+a54);
+  a46=(-a46);
+  if (res[0]!=0) res[0][9]=a46;
+  a25=(a25*a18);
+  a57=(a57*a04);
+  a25=(a25+a57);
+  if (res[0]!=0) res[0][10]=a25;
+  a45=(a45*a18);
+  a05=(a05*a04);
+  a45=(a45-a05);
+  a45=(-a45);
+  if (res[0]!=0) res[0][11]=a45;
+  a45=0.;
+  if (res[0]!=0) res[0][12]=a45;
+  if (res[0]!=0) res[0][13]=a45;
+  if (res[0]!=0) res[0][14]=a45;
+  if (res[0]!=0) res[0][15]=a45;
+  if (res[0]!=0) res[0][16]=a45;
+  if (res[0]!=0) res[0][17]=a45;
+  if (res[0]!=0) res[0][18]=a45;
+  if (res[0]!=0) res[0][19]=a45;
+  if (res[0]!=0) res[0][20]=a45;
+  if (res[0]!=0) res[0][21]=a45;
+  if (res[0]!=0) res[0][22]=a45;
+  if (res[0]!=0) res[0][23]=a45;
+  a05=arg[1]? arg[1][0] : 0;
+  a04=6.1232339957367660e-17;
+  a18=(a04*a33);
+  a18=(a18+a32);
+  a18=(a05*a18);
+  a18=(a02*a18);
+  a18=(-a18);
+  if (res[1]!=0) res[1][0]=a18;
+  a18=-8.6602540378443882e-01;
+  a25=(a18*a33);
+  a57=-4.9999999999999972e-01;
+  a46=(a57*a32);
+  a25=(a25+a46);
+  a25=(a05*a25);
+  a25=(a02*a25);
+  a25=(-a25);
+  if (res[1]!=0) res[1][1]=a25;
+  a25=8.6602540378443837e-01;
+  a33=(a25*a33);
+  a46=-5.0000000000000044e-01;
+  a32=(a46*a32);
+  a33=(a33+a32);
+  a33=(a05*a33);
+  a33=(a02*a33);
+  a33=(-a33);
+  if (res[1]!=0) res[1][2]=a33;
+  if (res[1]!=0) res[1][3]=a45;
+  if (res[1]!=0) res[1][4]=a45;
+  if (res[1]!=0) res[1][5]=a45;
+  a33=(a04*a00);
+  a33=(a35-a33);
+  a33=(a05*a33);
+  a33=(a02*a33);
+  a33=(-a33);
+  if (res[1]!=0) res[1][6]=a33;
+  a33=(a57*a35);
+  a32=(a18*a00);
+  a33=(a33-a32);
+  a33=(a05*a33);
+  a33=(a02*a33);
+  a33=(-a33);
+  if (res[1]!=0) res[1][7]=a33;
+  a35=(a46*a35);
+  a00=(a25*a00);
+  a35=(a35-a00);
+  a05=(a05*a35);
+  a02=(a02*a05);
+  a02=(-a02);
+  if (res[1]!=0) res[1][8]=a02;
+  if (res[1]!=0) res[1][9]=a45;
+  if (res[1]!=0) res[1][10]=a45;
+  if (res[1]!=0) res[1][11]=a45;
+  if (res[1]!=0) res[1][12]=a45;
+  if (res[1]!=0) res[1][13]=a45;
+  if (res[1]!=0) res[1][14]=a45;
+  a02=arg[1]? arg[1][9] : 0;
+  a05=(a04*a31);
+  a05=(a05+a29);
+  a05=(a02*a05);
+  a05=(a30*a05);
+  a05=(-a05);
+  if (res[1]!=0) res[1][15]=a05;
+  a05=(a18*a31);
+  a35=(a57*a29);
+  a05=(a05+a35);
+  a05=(a02*a05);
+  a05=(a30*a05);
+  a05=(-a05);
+  if (res[1]!=0) res[1][16]=a05;
+  a31=(a25*a31);
+  a29=(a46*a29);
+  a31=(a31+a29);
+  a31=(a02*a31);
+  a31=(a30*a31);
+  a31=(-a31);
+  if (res[1]!=0) res[1][17]=a31;
+  if (res[1]!=0) res[1][18]=a45;
+  if (res[1]!=0) res[1][19]=a45;
+  if (res[1]!=0) res[1][20]=a45;
+  a04=(a04*a50);
+  a04=(a26-a04);
+  a04=(a02*a04);
+  a04=(a30*a04);
+  a04=(-a04);
+  if (res[1]!=0) res[1][21]=a04;
+  a57=(a57*a26);
+  a18=(a18*a50);
+  a57=(a57-a18);
+  a57=(a02*a57);
+  a57=(a30*a57);
+  a57=(-a57);
+  if (res[1]!=0) res[1][22]=a57;
+  a46=(a46*a26);
+  a25=(a25*a50);
+  a46=(a46-a25);
+  a02=(a02*a46);
+  a30=(a30*a02);
+  a30=(-a30);
+  if (res[1]!=0) res[1][23]=a30;
+  if (res[1]!=0) res[1][24]=a45;
+  if (res[1]!=0) res[1][25]=a45;
+  if (res[1]!=0) res[1][26]=a45;
+  if (res[1]!=0) res[1][27]=a45;
+  if (res[1]!=0) res[1][28]=a45;
+  if (res[1]!=0) res[1][29]=a45;
+  if (res[1]!=0) res[1][30]=a45;
+  if (res[1]!=0) res[1][31]=a45;
+  if (res[1]!=0) res[1][32]=a45;
+  if (res[1]!=0) res[1][33]=a45;
+  if (res[1]!=0) res[1][34]=a45;
+  if (res[1]!=0) res[1][35]=a45;
+  if (res[1]!=0) res[1][36]=a45;
+  if (res[1]!=0) res[1][37]=a45;
+  if (res[1]!=0) res[1][38]=a45;
+  if (res[1]!=0) res[1][39]=a45;
+  if (res[1]!=0) res[1][40]=a45;
+  if (res[1]!=0) res[1][41]=a45;
+  if (res[1]!=0) res[1][42]=a45;
+  if (res[1]!=0) res[1][43]=a45;
+  if (res[1]!=0) res[1][44]=a45;
+  if (res[1]!=0) res[1][45]=a45;
+  if (res[1]!=0) res[1][46]=a45;
+  if (res[1]!=0) res[1][47]=a45;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_output_matrices(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f27(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_output_matrices_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_kinematics_output_matrices_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_kinematics_output_matrices_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void msrm_kinematics_output_matrices_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_kinematics_output_matrices_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_kinematics_output_matrices_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real msrm_kinematics_output_matrices_default_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_kinematics_output_matrices_name_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "q";
+    case 1: return "params";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_kinematics_output_matrices_name_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "C_tip";
+    case 1: return "C_cables";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_kinematics_output_matrices_sparsity_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s1;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_kinematics_output_matrices_sparsity_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s20;
+    case 1: return casadi_s21;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_output_matrices_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_output_matrices_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* map64_msrm_kinematics_output_matrices:(q[4x64],params[19x64])->(C_tip[3x512],C_cables[6x512]) */
+static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_int i;
+  casadi_real* *res1;
+  const casadi_real* *arg1;
+  arg1 = arg+2;
+  for (i=0; i<2; ++i) arg1[i]=arg[i];
+  res1 = res+2;
+  for (i=0; i<2; ++i) res1[i]=res[i];
+  for (i=0; i<64; ++i) {
+    if (casadi_f27(arg1, res1, iw, w, 0)) return 1;
+    if (arg1[0]) arg1[0]+=4;
+    if (arg1[1]) arg1[1]+=19;
+    if (res1[0]) res1[0]+=24;
+    if (res1[1]) res1[1]+=48;
+  }
+  return 0;
+}
+
+/* msrm_kinematics_output_matrices_batch:(q[4x64],params[19x64])->(C_tip[3x512],C_cables[6x512]) */
+static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  casadi_real **res1=res+2, *w2=w+79, *w3=w+1615;
+  const casadi_real **arg1=arg+2, *wr0, *wr1;
+  /* #0: @0 = input[0][0] */
+  wr0 = arg[0] ? arg[0] : casadi_zeros;
+  /* #1: @1 = input[1][0] */
+  wr1 = arg[1] ? arg[1] : casadi_zeros;
+  /* #2: {@2, @3} = map64_msrm_kinematics_output_matrices(@0, @1) */
+  arg1[0]=wr0;
+  arg1[1]=wr1;
+  res1[0]=w2;
+  res1[1]=w3;
+  if (casadi_f29(arg1, res1, iw, w, 0)) return 1;
+  /* #3: output[0][0] = @2 */
+  casadi_copy(w2, 1536, res[0]);
+  /* #4: output[1][0] = @3 */
+  casadi_copy(w3, 3072, res[1]);
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_output_matrices_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  (void)arg; (void)res; (void)iw; (void)w; (void)mem;
+  return casadi_f28(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_output_matrices_batch_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_kinematics_output_matrices_batch_release(int mem) {
+  (void)mem;
+}
+
+CASADI_SYMBOL_EXPORT void msrm_kinematics_output_matrices_batch_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void msrm_kinematics_output_matrices_batch_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_kinematics_output_matrices_batch_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int msrm_kinematics_output_matrices_batch_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real msrm_kinematics_output_matrices_batch_default_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_kinematics_output_matrices_batch_name_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "q";
+    case 1: return "params";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* msrm_kinematics_output_matrices_batch_name_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return "C_tip";
+    case 1: return "C_cables";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_kinematics_output_matrices_batch_sparsity_in(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s4;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* msrm_kinematics_output_matrices_batch_sparsity_out(casadi_int i) {
+  (void)i;
+  switch (i) {
+    case 0: return casadi_s22;
+    case 1: return casadi_s23;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_output_matrices_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 6;
+  if (sz_res) *sz_res = 6;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 4687;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int msrm_kinematics_output_matrices_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
+  if (sz_arg) *sz_arg = 6*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 6*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 4687*sizeof(casadi_real);
   return 0;
 }
 

@@ -13,7 +13,9 @@ import casadi as ca
 
 from ..params import RobotParams
 from . import kinematics as kin
+from .backbone import backbone
 from .dynamics import coriolis_matrix, dynamics
+from .linearization import linearized_dynamics, output_matrices
 from .parametrisation import get_parametrisation
 from .spec import FunctionSpec, Port, make_function
 
@@ -193,4 +195,51 @@ def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
               dyn.forward_dynamics)],
         ),
     ]
+    specs += _shape_and_linearization_specs(structure, core, [p_q, p_qd, p_tau, p_par])
     return {s.name: s for s in specs}
+
+
+def _shape_and_linearization_specs(structure: Structure, core: SymbolicCore, ports: list
+                                   ) -> list[FunctionSpec]:
+    """Backbone points (issue 15) and the linearised dynamics with its output matrices."""
+    n, nq = structure.n_modules, 2 * structure.n_modules
+    param = get_parametrisation(structure.parametrisation)
+    p_q, p_qd, p_tau, p_par = ports
+    q, qd, tau, params = core.q, core.qd, core.tau, core.params
+    s = ca.SX.sym("s")
+    points, frames, tendons = backbone(param, q, s, core.modules, core.chain)
+    a, b = linearized_dynamics(q, qd, tau, core.dyn.forward_dynamics)
+    c_tip, c_cab = output_matrices(q, core.chain.tip_positions[-1],
+                                   kin.cable_lengths(param, q, core.modules))
+    c1, c2 = param.coordinate_units
+    return [
+        make_function(
+            "backbone", "kinematics",
+            "Points at normalised arc length s of every module's arc, their frames and the "
+            "tendon routing points (world frame; exact at zero curvature)", "Eq. 2, 4",
+            [(p_q, q), (Port("s", (), "1", "normalised arc length in [0, 1]"), s),
+             (p_par, params)],
+            [(Port("points", (n, 3), "m", "row i = module i at s"), points),
+             (Port("frames", (3 * n, 3), "1", "rows 3i..3i+2 = rotation of module i at s"),
+              frames),
+             (Port("tendons", (3 * n, 3), "m", "row 3i+j = tendon j of module i at s"),
+              tendons)],
+        ),
+        make_function(
+            "linearized_dynamics", "dynamics",
+            "A = df/dx, B = df/dtau of x_dot = (qd, qdd), x = (q, qd)", "Eq. 8 (linearised)",
+            [(p_q, q), (p_qd, qd), (p_tau, tau), (p_par, params)],
+            [(Port("A", (2 * nq, 2 * nq), "1/s, 1/s^2 (per unit of x)",
+                   "state matrix [[0, I], [dqdd/dq, dqdd/dqd]]"), a),
+             (Port("B", (2 * nq, nq), f"({c1}, {c2})/s^2 per N m",
+                   "input matrix [[0], [M^-1]]"), b)],
+        ),
+        make_function(
+            "output_matrices", "kinematics",
+            "C_tip = d p_tip/dx and C_cables = d l/dx of the linearised outputs", "Eq. 3, 4",
+            [(p_q, q), (p_par, params)],
+            [(Port("C_tip", (3, 2 * nq), "m per unit of x", "[J_lin, 0]"), c_tip),
+             (Port("C_cables", (3 * n, 2 * nq), "m per unit of x",
+                   "[dl/dq, 0], rows l_11, l_12, l_13, l_21, ..."), c_cab)],
+        ),
+    ]

@@ -1,0 +1,138 @@
+"""Equilibria and linear models for control design (python-control), issue 15.
+
+``equilibrium(q)`` is the actuation that holds a pose; ``to_statespace(q)`` the linearised
+model there as a ``control.StateSpace`` with named signals. python-control is an optional
+extra: ``pip install msrm_sym[control]``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..symbolic.parametrisation import get_parametrisation
+
+#: Output groups of ``to_statespace``: configuration, velocity, tip position, cable lengths.
+OUTPUT_GROUPS: tuple[str, ...] = ("q", "qd", "tip", "cables")
+
+
+def _default_model(model):
+    if model is not None:
+        return model
+    from ..runtime.compiled import load
+
+    return load()
+
+
+def chart_of(model) -> str:
+    """The parametrisation name of a SymbolicModel or CompiledModel."""
+    structure = getattr(model, "structure", None)
+    if structure is not None:
+        return structure.parametrisation
+    manifest = getattr(model, "manifest", None)
+    if manifest is not None:
+        return manifest["structure"]["parametrisation"]
+    raise TypeError(f"model must be a SymbolicModel or CompiledModel, got {type(model).__name__}")
+
+
+def equilibrium(q, *, model=None, tip_force=None, params=None) -> np.ndarray:
+    """Generalized actuation tau (2n,) [N m] that holds the pose ``q`` at rest.
+
+    At qd = 0 the Coriolis and damping forces vanish, so Eq. 8 reduces to tau = N(q)
+    (gravity and springs); a constant tip force F [N] (3,) on the last module (world frame)
+    adds the load J_lin^T F, so tau = N(q) - J_lin(q)^T F.
+
+    Parameters
+    ----------
+    q : array_like, shape (2n,)
+        Configuration to hold.
+    model : SymbolicModel or CompiledModel, optional
+        Default: ``msrm_sym.load()`` (compiled, Table 3, (kappa, phi)).
+    tip_force : array_like, shape (3,), optional
+        External force on the last module tip [N].
+    params : array_like, optional
+        Parameter vector replacing the model's.
+    """
+    model = _default_model(model)
+    tau = np.asarray(model.potential_forces(q, params=params), dtype=float)
+    if tip_force is not None:
+        force = np.asarray(tip_force, dtype=float)
+        if force.shape != (3,) or not np.all(np.isfinite(force)):
+            raise ValueError(f"tip_force must be a finite (3,) force [N], got shape "
+                             f"{force.shape}")
+        tau = tau - model.tip_jacobian(q, params=params)[:3].T @ force
+    return tau
+
+
+def _control_module():
+    try:
+        import control
+    except ImportError:
+        raise ImportError("to_statespace needs python-control: pip install msrm_sym[control]"
+                          ) from None
+    return control
+
+
+def signal_names(model) -> dict[str, list[str]]:
+    """Names of the states, inputs and every output group (``OUTPUT_GROUPS``)."""
+    c1, c2 = get_parametrisation(chart_of(model)).coordinate_names
+    n = model.n_modules
+    q = [f"{c}_{i + 1}" for i in range(n) for c in (c1, c2)]
+    return {
+        "states": q + [f"{name}_dot" for name in q],
+        "inputs": [f"tau_{name}" for name in q],
+        "q": q,
+        "qd": [f"{name}_dot" for name in q],
+        "tip": ["tip_x", "tip_y", "tip_z"],
+        "cables": [f"cable_{i + 1}_{j + 1}" for i in range(n) for j in range(3)],
+    }
+
+
+def to_statespace(q, qd=None, tau=None, *, model=None, outputs=("q", "tip"), tip_force=None,
+                  params=None, name: str | None = None):
+    """The dynamics linearised at (q, qd, tau) as a ``control.StateSpace``.
+
+    States x = (q, qd) - (q*, qd*), inputs u = tau - tau*, outputs y - y* (deviations from
+    the operating point); ``D = 0``. Signal names follow the chart, e.g. ``kappa_1``,
+    ``phi_1_dot``, ``tau_kappa_1``, ``tip_x``, ``cable_2_3`` (module 2, tendon 3).
+
+    Parameters
+    ----------
+    q : array_like, shape (2n,)
+        Configuration of the operating point.
+    qd : array_like, shape (2n,), optional
+        Velocity (default 0).
+    tau : array_like, shape (2n,), optional
+        Actuation (default ``equilibrium(q, tip_force=tip_force)``: the pose is then an
+        equilibrium).
+    model : SymbolicModel or CompiledModel, optional
+        Default ``msrm_sym.load()``. Use the ``curvature_vector`` chart at or near the straight
+        pose: in (kappa, phi) the phi columns of the tip outputs vanish at kappa = 0.
+    outputs : sequence of str
+        Output groups in order, from ``OUTPUT_GROUPS`` ("q", "qd", "tip" [m], "cables" [m]).
+    tip_force : array_like, shape (3,), optional
+        Constant tip load [N] of the operating point (only used for the default tau).
+    params : array_like, optional
+        Parameter vector replacing the model's.
+    name : str, optional
+        System name for python-control.
+    """
+    control = _control_module()
+    model = _default_model(model)
+    q = np.asarray(q, dtype=float)
+    qd = np.zeros_like(q) if qd is None else qd
+    if tau is None:
+        tau = equilibrium(q, model=model, tip_force=tip_force, params=params)
+    unknown = [g for g in outputs if g not in OUTPUT_GROUPS]
+    if unknown or not outputs:
+        raise ValueError(f"outputs must be a non-empty sequence of {list(OUTPUT_GROUPS)}, "
+                         f"got {list(outputs)}")
+    a, b = model.linearize(q, qd, tau, params=params)
+    c_tip, c_cab = model.output_matrices(q, params=params)
+    nq = model.n_dof
+    eye = np.eye(2 * nq)
+    rows = {"q": eye[:nq], "qd": eye[nq:], "tip": c_tip, "cables": c_cab}
+    c = np.vstack([rows[g] for g in outputs])
+    names = signal_names(model)
+    return control.ss(a, b, c, np.zeros((c.shape[0], nq)), states=names["states"],
+                      inputs=names["inputs"], outputs=[s for g in outputs for s in names[g]],
+                      name=name)

@@ -1,0 +1,46 @@
+"""Points along every module's arc (the robot's shape) and the tendon routing points.
+
+A point at normalised arc length s in [0, 1] of module i is the tip of the sub-arc of length
+s l_i with the module's curvature, so ``module_transform(kx, ky, kappa^2, s l)`` gives it in
+the module's base frame, exact at kappa = 0 (smooth.py). In the world frame
+
+    p_i(s) = P_{i-1} + R_{i-1} p(s l_i),   R_i(s) = R_{i-1} R(s l_i)
+
+with (P_{i-1}, R_{i-1}) the tip frame of module i - 1 (identity at the base), so p_i(1) is the
+module tip of Eq. 4. Tendon j of module i runs at radius r through the point
+p_i(s) + R_i(s) r (cos sigma_j, sin sigma_j, 0): the no-twist frame carries the routing
+holes, and the curve's length is Eq. 3's l (1 - kappa r cos(sigma_j - phi)).
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+
+from .kinematics import Chain, module_coordinates, module_transform
+from .parametrisation import TENDON_ANGLES, ModuleParams, Parametrisation
+
+
+def backbone(
+    param: Parametrisation, q: ca.SX, s: ca.SX, modules: list[ModuleParams], chain: Chain
+) -> tuple[ca.SX, ca.SX, ca.SX]:
+    """(points (n, 3), frames (3 n, 3), tendons (3 n, 3)) at normalised arc length ``s``.
+
+    points row i: the backbone of module i at s [m]; frames rows 3 i .. 3 i + 2: its
+    rotation (world); tendons row 3 i + j: the routing point of tendon j of module i [m].
+    """
+    points, frames, tendons = [], [], []
+    base_rot, base_pos = ca.SX.eye(3), ca.SX.zeros(3, 1)
+    for i, mp in enumerate(modules):
+        kx, ky, ksq = param.curvature(module_coordinates(q, i))
+        r_s, p_s = module_transform(kx, ky, ksq, s * mp.length)
+        pos = base_pos + base_rot @ p_s
+        rot = base_rot @ r_s
+        points.append(pos.T)
+        frames.append(rot)
+        for sigma in TENDON_ANGLES:
+            offset = mp.tendon_radius * ca.vertcat(math.cos(sigma), math.sin(sigma), 0)
+            tendons.append((pos + rot @ offset).T)
+        base_rot, base_pos = chain.tip_rotations[i], chain.tip_positions[i]
+    return ca.vertcat(*points), ca.vertcat(*frames), ca.vertcat(*tendons)

@@ -123,3 +123,19 @@ def test_equilibrium_holds_the_pose():
     np.testing.assert_allclose(tau_f + jac.T @ force, tau, atol=1e-12)
     with pytest.raises(ValueError, match="tip_force"):
         ms.equilibrium(q, model=model, tip_force=[1.0, 2.0])
+
+
+def test_to_statespace_names_the_extra_when_python_control_is_missing(monkeypatch):
+    """A missing optional extra is a one-line ImportError that says how to install it."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "control", None)  # makes `import control` fail
+    with pytest.raises(ImportError, match=r"pip install msrm_sym\[control\]"):
+        ms.to_statespace(np.array([1.0, 0.2, 1.0, 0.2]), model=ms.SymbolicModel())
+
+
+def test_to_statespace_rejects_an_unknown_output_group():
+    pytest.importorskip("control")
+    with pytest.raises(ValueError, match="outputs must be a non-empty sequence"):
+        ms.to_statespace(np.array([1.0, 0.2, 1.0, 0.2]), model=ms.SymbolicModel(),
+                         outputs=("q", "elbow"))

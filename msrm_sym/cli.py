@@ -76,6 +76,10 @@ def _cmd_simulate(args) -> int:
     label = result.scenario.controller.upper()
     figures.fig07_task_errors({label: result}, out)
     figures.fig08_rmse({label: result}, out)
+    for path in args.animate or []:  # issue 15: --animate out.gif / out.html / out.mp4
+        from .analysis.animation import animate
+
+        print(f"wrote {animate(result, path)}")
     iae = result.metrics["vs_reference"]["sum"]["IAE"]
     print(f"{label}: IAE {iae:.5g} (vs q_r), wrote run.npz, run.csv, metrics.json and plots "
           f"into {out}")
@@ -143,6 +147,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--controller", choices=("absm", "sm", "pd"))
     p.add_argument("--pu", type=float, help="parametric uncertainty level in [0, 1)")
     p.add_argument("--engine", choices=("fused", "python"), default="fused")
+    p.add_argument("--animate", action="append", metavar="PATH", help="also write an "
+                   "animation of the shape: .gif, .html (self-contained) or .mp4; repeatable")
     p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser("reproduce", help="Tables 4-5, Figs. 5-13 and report.md")

@@ -20,6 +20,7 @@ def test_reproduce_writes_every_promised_file(tmp_path, capsys):
     assert main(["reproduce", "--out", str(tmp_path), "--duration", "2.5"]) == 0
     for name in ["tables.json", "report.md", *FIGURES]:
         assert (tmp_path / name).is_file(), name
+    assert (tmp_path / "shape_snapshots.png").is_file()  # issue 15
     tables = json.loads((tmp_path / "tables.json").read_text())
     for block in (tables, tables["vs_setpoint"]):
         for level in ("pu=0.10", "pu=0.25"):

@@ -72,3 +72,14 @@ def test_nonlinear_run_converges_like_the_linear_prediction(lqr):
     q_dev = np.abs(dx[:, :4]).max(axis=1)
     assert q_dev[-1] < q_dev[0] / 20
     assert np.abs(dx[:, :4] - pred[:, :4]).max() <= 5e-3 * q_dev[0]
+
+
+def test_readme_lqr_snippet_runs():
+    """The README's "Linearisation and LQR" block runs as printed and converges."""
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = readme.split("## Linearisation and LQR", 1)[1]
+    code = section.split("```python", 1)[1].split("```", 1)[0]
+    env: dict = {}
+    exec(compile(code, "README.md", "exec"), env)  # noqa: S102 - our own documentation
+    assert np.abs(env["run"].q[-1] - env["q_eq"]).max() < 1e-3
+    assert env["poles"].real.max() < 0

@@ -102,6 +102,9 @@ def _draw(out: Path, runs, invariable, sweep) -> list[str]:
     if ok:
         written += [figures.fig07_task_errors(ok, out), figures.fig08_rmse(ok, out),
                     figures.fig11_phase(ok, out)]
+        from .shape import shape_snapshots  # issue 15: the robot's shape in each run
+
+        written.append(shape_snapshots(ok, out, times=(0.0, 2.5, 5.0, 7.5, 10.0)))
     return sorted(Path(p).name for p in written)
 
 

@@ -70,7 +70,9 @@ def test_linearize_matches_central_differences_of_forward_dynamics(model):
         h = 1e-5 * np.maximum(1.0, np.abs(z))
         h[2 * nq:] = 1e-4  # tau enters linearly: a larger step only lowers the round-off
         jac = _central_jacobian(f, z, h)
-        _assert_close(a, jac[:, :2 * nq], f"A at q={q}")
+        # per block, so that the small dqdd/dqd block is not judged on dqdd/dq's scale
+        _assert_close(a[nq:, :nq], jac[nq:, :nq], f"dqdd/dq at q={q}")
+        _assert_close(a[nq:, nq:], jac[nq:, nq:2 * nq], f"dqdd/dqd at q={q}")
         _assert_close(b, jac[:, 2 * nq:], f"B at q={q}")
         # Structure known by hand: dq/dt = qd, and dqdd/dtau = M^-1.
         np.testing.assert_array_equal(a[:nq, :nq], 0.0)
@@ -139,3 +141,18 @@ def test_to_statespace_rejects_an_unknown_output_group():
     with pytest.raises(ValueError, match="outputs must be a non-empty sequence"):
         ms.to_statespace(np.array([1.0, 0.2, 1.0, 0.2]), model=ms.SymbolicModel(),
                          outputs=("q", "elbow"))
+
+
+def test_to_statespace_output_groups_in_the_curvature_vector_chart():
+    """Straight pose in the regular chart: names follow the chart, rows the output groups."""
+    pytest.importorskip("control")
+    model = ms.SymbolicModel(ms.RobotParams(), "curvature_vector")
+    sys = ms.to_statespace(np.zeros(4), model=model, outputs=("qd", "cables"))
+    assert sys.state_labels[:2] == ["kappa_x_1", "kappa_y_1"]
+    assert sys.output_labels[:4] == ["kappa_x_1_dot", "kappa_y_1_dot", "kappa_x_2_dot",
+                                     "kappa_y_2_dot"]
+    assert sys.output_labels[4:7] == ["cable_1_1", "cable_1_2", "cable_1_3"]
+    np.testing.assert_array_equal(sys.C[:4], np.hstack([np.zeros((4, 4)), np.eye(4)]))
+    np.testing.assert_array_equal(sys.C[4:], model.output_matrices(np.zeros(4))[1])
+    # the straight pose is an equilibrium with zero actuation in this chart (N(0) = 0)
+    np.testing.assert_allclose(ms.equilibrium(np.zeros(4), model=model), 0.0, atol=1e-15)

@@ -28,6 +28,7 @@ ARGUMENTS = {
     "tau": np.array([0.01, -0.02, 0.005, 0.0]),
     "q0": np.zeros(4),
     "cables": MODEL.cable_lengths(_Q),
+    "s": np.array(0.7),  # normalised arc length of the backbone (issue 15)
 }
 STACK = {name: value + 0.01 * _RNG.standard_normal((5, *value.shape))
          for name, value in ARGUMENTS.items()}

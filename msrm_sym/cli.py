@@ -11,6 +11,8 @@ import json
 import sys
 from pathlib import Path
 
+from . import __version__
+
 
 class _Parser(argparse.ArgumentParser):
     """argparse that reports bad arguments in one line and exits with status 2."""
@@ -119,6 +121,7 @@ def _cmd_check_impedance(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="msrm-sym", description="Symbolic model, controllers and generated "
                      "C for a modular soft robot manipulator.")
+    parser.add_argument("--version", action="version", version=f"msrm-sym {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("codegen", help="write generated/ (C for host and firmware)")

@@ -17,6 +17,7 @@ from pathlib import Path
 import casadi as ca
 
 from .. import __version__
+from .._paths import generated_dir, is_installed
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import FunctionSpec
@@ -24,8 +25,9 @@ from . import c_passes, header
 from .catalog import catalog, exported_symbol
 from .manifest import MANIFEST_NAME, dump_manifest, source_hash
 
-#: The committed generated code, at the repository top level.
-GENERATED_DIR = Path(__file__).resolve().parents[2] / "generated"
+#: The committed generated code: ``generated/`` at the top level of a checkout, inside the
+#: package once installed (see :mod:`msrm_sym._paths`).
+GENERATED_DIR = generated_dir()
 
 #: Items per call of the host batch functions (``<symbol>_batch``); the runtime splits a stack
 #: of any length into chunks of this size.
@@ -101,11 +103,27 @@ def _port_json(port) -> dict:
 
 
 def generate(structure: Structure | None = None, out_dir: str | Path | None = None) -> dict:
-    """Generate all roles in both precisions into ``out_dir`` (default ``generated/``).
+    """Generate all roles in both precisions into ``out_dir``.
 
-    Returns the manifest (also written to ``out_dir/manifest.json``).
+    Parameters
+    ----------
+    structure : Structure, optional
+        Number of modules, mass location and parametrisation (default: the paper's robot).
+    out_dir : str or pathlib.Path, optional
+        Output directory; default the checkout's ``generated/``. Required for an installed
+        package, which is never written to.
+
+    Returns
+    -------
+    dict
+        The manifest (also written to ``out_dir/manifest.json``).
     """
     structure = Structure() if structure is None else structure
+    if out_dir is None and is_installed():
+        raise ValueError(
+            "out_dir is required: msrm_sym is installed, and its generated C is not "
+            "rewritten in place; give a directory to generate into"
+        )
     out = GENERATED_DIR if out_dir is None else Path(out_dir)
     src_hash = source_hash(structure)
     manifest: dict = {

@@ -4,8 +4,8 @@
 ``control_dir/msrm_control.c`` for the Cortex-M4F of QEMU mps2-an386 and reports flash and
 RAM from arm-none-eabi-size.  The flags match ``examples/firmware/Makefile``.
 
-``cached_firmware(control_dir)`` does the same into ``build/firmware/image-<hash>/`` (the
-runtime cache directory), keyed by a hash of every input (firmware sources, controller files,
+``cached_firmware(control_dir)`` does the same into ``firmware/image-<hash>/`` of the
+runtime cache directory, keyed by a hash of every input (firmware sources, controller files,
 flags, stack size, defines, compiler version), and reuses an earlier build of the same inputs.
 
 CLI: ``python -m msrm_sym.firmware.build CONTROL_DIR [-o BUILD_DIR] [--stack BYTES]``
@@ -23,9 +23,11 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .._paths import firmware_dir as _firmware_dir
 from .toolchain import ARCH_FLAGS, ArmToolchain, find_arm_toolchain
 
-FIRMWARE_DIR = Path(__file__).resolve().parents[2] / "examples" / "firmware"
+#: The firmware sources: ``examples/firmware/`` of a checkout, shipped inside the wheel.
+FIRMWARE_DIR = _firmware_dir()
 FIRMWARE_SOURCES = ("startup.c", "uart.c", "systick.c", "protocol.c", "main.c")
 CONTROL_STEM = "msrm_control"
 
@@ -171,8 +173,8 @@ def cached_firmware(
 ) -> FirmwareImage:
     """``build_firmware`` into ``ROOT/image-<hash>`` unless that build already exists.
 
-    *root* defaults to ``firmware/`` in the runtime cache directory (``build/`` of the
-    repository, or ``$MSRM_SYM_CACHE``).  The build goes to a temporary sibling first and is
+    *root* defaults to ``firmware/`` in the runtime cache directory
+    (:func:`msrm_sym.runtime.cache.cache_dir`).  The build goes to a temporary sibling first and is
     renamed into place, so an interrupted build is never reused."""
     tc = toolchain or find_arm_toolchain()
     opts = dict(stack_size=stack_size, defines=defines, control_cflags=control_cflags,

@@ -1,6 +1,8 @@
-"""Compiled runtime: build the generated C and call it from Python."""
+"""Compiled runtime: build the generated C (into the artifact cache) and call it from Python."""
 
 from .build import CompilerNotFoundError, build_library
+from .cache import CacheEntryWarning, cache_dir
 from .compiled import CompiledModel, FunctionHandle, load
 
-__all__ = ["CompiledModel", "CompilerNotFoundError", "FunctionHandle", "build_library", "load"]
+__all__ = ["CacheEntryWarning", "CompiledModel", "CompilerNotFoundError", "FunctionHandle",
+           "build_library", "cache_dir", "load"]

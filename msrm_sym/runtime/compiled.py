@@ -13,8 +13,8 @@ from __future__ import annotations
 import ctypes
 import dataclasses
 import functools
-import shutil
-import tempfile
+import hashlib
+import sys
 import threading
 import warnings
 from collections.abc import Sequence
@@ -22,13 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
+from .._paths import is_installed, where_generated_comes_from
 from ..codegen.generator import GENERATED_DIR, generate
 from ..codegen.manifest import load_manifest, source_hash
 from ..facade import ModelBase
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import Port
-from .build import build_library, cache_dir
+from .build import build_library
+from .cache import cache_dir, cached_entry
 
 
 @dataclasses.dataclass(frozen=True)
@@ -206,31 +208,49 @@ class CompiledModel(ModelBase):
         return results
 
 
+def _committed_problem(manifest: dict | None) -> str | None:
+    """Why the committed generated directory cannot be used as it is, or None."""
+    if manifest is None:
+        return f"{GENERATED_DIR / 'manifest.json'} is missing or unreadable"
+    for rel, digest in manifest.get("files", {}).items():
+        path = GENERATED_DIR / rel
+        if not path.is_file():
+            return f"{path} is missing"
+        if hashlib.sha256(path.read_bytes()).hexdigest() != digest:
+            return f"{path} differs from the hash in its manifest (edited by hand?)"
+    return None
+
+
 def _generated_dir_for(structure: Structure) -> Path:
-    """The committed ``generated/`` when it matches ``structure`` and the current sources,
-    else a generated copy in the cache (generated on first use)."""
+    """The committed generated directory when it is intact and matches ``structure`` and the
+    current sources, else a generated copy in the cache (generated on first use, with a
+    one-line message; a damaged cache copy is regenerated with a warning)."""
     wanted = source_hash(structure)
     try:
         committed = load_manifest(GENERATED_DIR)
-    except FileNotFoundError:
+    except (OSError, ValueError):
         committed = None
-    if committed is not None and committed["source_hash"] == wanted:
+    problem = _committed_problem(committed)
+    if problem is None and committed["source_hash"] == wanted:
         return GENERATED_DIR
-    if committed is not None and committed["structure"] == dict(structure.__dict__):
-        warnings.warn(
-            "generated/ is out of date with the symbolic sources (run `make codegen`); "
-            "using a freshly generated copy in the cache",
-            stacklevel=3,
-        )
-    target = cache_dir() / f"generated-{wanted[:20]}"
-    if not (target / "manifest.json").is_file():
-        tmp = Path(tempfile.mkdtemp(prefix=target.name + ".", dir=target.parent))
-        generate(structure, tmp)
-        try:
-            tmp.rename(target)
-        except OSError:  # another process finished first: keep theirs
-            shutil.rmtree(tmp, ignore_errors=True)
-    return target
+    if structure == Structure():  # the structure the committed directory is made for
+        if problem is not None:
+            reason = f"{problem}; {where_generated_comes_from()}"
+        elif is_installed():
+            reason = ("the installed generated C does not match the installed sources; "
+                      "reinstall msrm_sym")
+        else:
+            reason = ("generated/ is out of date with the symbolic sources (run `make codegen` "
+                      "and commit it)")
+        warnings.warn(f"{reason}; using a freshly generated copy in the cache", stacklevel=4)
+
+    def build(out: Path) -> None:
+        print(f"msrm_sym: generating the C for {dict(structure.__dict__)} (one-time, some "
+              f"seconds) into {cache_dir()}", file=sys.stderr, flush=True)
+        generate(structure, out)
+
+    return cached_entry(f"generated-{wanted[:20]}", build,
+                        what=f"the generated C for {dict(structure.__dict__)}")
 
 
 def load(
@@ -238,12 +258,34 @@ def load(
     n_modules: int | None = None,
     parametrisation: str = "kappa_phi",
 ) -> CompiledModel:
-    """The compiled model for ``params`` (default: Table 3 with ``n_modules`` modules, 2).
+    """The compiled model for ``params``.
 
-    Uses the committed ``generated/`` for its structure; any other ``n_modules`` or mass
-    location is generated and compiled into the cache on first use, and so is the second
-    parametrisation (``"curvature_vector"``, DESIGN §5b). Models are cached per process (they
-    are thread-safe); ``load.cache_clear()`` forgets them.
+    Uses the committed generated C for its structure (after an installation from a wheel,
+    with the library compiled at install: no compiler needed); any other ``n_modules`` or
+    mass location is generated and compiled into the cache on first use, and so is the
+    second parametrisation (``"curvature_vector"``, docs/design.md §5b). Models are
+    cached per process (they are thread-safe); ``load.cache_clear()`` forgets them.
+
+    Parameters
+    ----------
+    params : RobotParams, optional
+        Physical parameters (default: Table 3 with ``n_modules`` modules).
+    n_modules : int, optional
+        Number of modules when ``params`` is not given (default 2, the paper's robot).
+    parametrisation : str
+        ``"kappa_phi"`` (the paper's) or ``"curvature_vector"``.
+
+    Returns
+    -------
+    CompiledModel
+        The model evaluated by the compiled C.
+
+    Examples
+    --------
+    >>> import msrm_sym as ms
+    >>> model = ms.load()
+    >>> model.mass_matrix([0.02, -0.01, 0.01, -0.03]).shape
+    (4, 4)
     """
     if params is None:
         params = RobotParams(n_modules=2 if n_modules is None else n_modules)

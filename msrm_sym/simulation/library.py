@@ -1,8 +1,10 @@
 """Generate and compile the simulation Functions (plant, tick, fused chunk) into the cache.
 
 These are host-only build products, not committed: they depend on run options (RK4 substeps,
-impedance form, chunk length) and are generated on first use, keyed by a hash of the sources
-and options, then compiled like ``generated/`` (runtime/build.py).
+impedance form, chunk length) and are generated on first use into the artifact cache
+(``sim-<hash>``, keyed by a hash of the sources and options), then compiled like the model
+library (runtime/build.py). A wheel ships the ones the paper scenario needs
+(:data:`SHIPPED_OPTIONS`), built when the wheel is built.
 """
 
 from __future__ import annotations
@@ -10,16 +12,15 @@ from __future__ import annotations
 import ctypes
 import functools
 import hashlib
-import os
-import shutil
-import tempfile
+import sys
 from pathlib import Path
 
 import casadi as ca
 
 from ..codegen.generator import renamed, work_sizes
 from ..codegen.manifest import dump_manifest, source_hash
-from ..runtime.build import build_library, cache_dir
+from ..runtime.build import build_library
+from ..runtime.cache import cache_dir, cached_entry
 from ..runtime.compiled import CompiledSpec, FunctionHandle
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import Port
@@ -27,6 +28,9 @@ from .plant import plant_functions
 
 #: Ticks per fused call: one compiled call runs this many controller periods.
 CHUNK_TICKS = 1000
+#: (RK4 substeps, impedance form) of the simulation libraries a wheel ships for the committed
+#: structure: what ``simulate("paper")`` and ``msrm-sym reproduce`` use.
+SHIPPED_OPTIONS = ((1, "configuration"), (1, "task"))
 _SIM_SOURCES = ("plant.py", "library.py", "scenario.py")
 
 
@@ -55,9 +59,9 @@ class SimulationLibrary:
             name: renamed(fn, f"msrm_sim_{name}") for name, fn in fns.items()
         }
         key = self._key()
-        directory = cache_dir() / f"sim-{key}"
-        if not (directory / "manifest.json").is_file():
-            self._generate(directory, key)
+        directory = cached_entry(f"sim-{key}", lambda out: self._generate(out, key),
+                                 what=f"the simulation C ({substeps} RK4 substeps, "
+                                 f"{impedance_form} impedance)")
         self._lib = ctypes.CDLL(str(build_library(directory)))
         self.specs = {
             name: CompiledSpec(name, _ports(fn, True), _ports(fn, False), fn.name(),
@@ -73,22 +77,20 @@ class SimulationLibrary:
         digest.update(f"{self.substeps} {self.impedance_form} {CHUNK_TICKS}".encode())
         return digest.hexdigest()[:20]
 
-    def _generate(self, directory: Path, key: str) -> None:
-        tmp = Path(tempfile.mkdtemp(prefix=directory.name, dir=directory.parent))
-        (tmp / "host").mkdir()
+    def _generate(self, out: Path, key: str) -> None:
+        print(f"msrm_sym: generating the simulation C ({self.substeps} RK4 substeps, "
+              f"{self.impedance_form} impedance; one-time, some seconds) into {cache_dir()}",
+              file=sys.stderr, flush=True)
+        (out / "host").mkdir()
         cg = ca.CodeGenerator("msrm_simulation.c", {"with_header": False,
                                                      "prefix": "msrm_sim_"})
         for fn in self.functions.values():
             cg.add(fn)
-        cg.generate(str(tmp / "host") + "/")
+        cg.generate(str(out / "host") + "/")
         manifest = {"source_hash": key, "options": {
             "substeps": self.substeps, "impedance_form": self.impedance_form,
             "chunk_ticks": CHUNK_TICKS, "structure": dict(self.structure.__dict__)}}
-        (tmp / "manifest.json").write_text(dump_manifest(manifest))
-        try:
-            os.rename(tmp, directory)
-        except OSError:  # another process generated it first: keep theirs
-            shutil.rmtree(tmp, ignore_errors=True)
+        (out / "manifest.json").write_text(dump_manifest(manifest))
 
     def handle(self, name: str) -> FunctionHandle:
         """A new handle (own buffers) of function ``name``."""

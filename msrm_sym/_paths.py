@@ -1,0 +1,71 @@
+"""Where the package's non-Python files are, in a development checkout and once installed.
+
+One source of truth for these paths. A development checkout keeps the committed generated C
+at the repository's top level (``generated/``, what firmware engineers copy) and the example
+firmware in ``examples/firmware/``. The wheel maps both into the package (``setup.py``):
+
+==========================  ==================================  ============================
+what                        checkout                            installed wheel
+==========================  ==================================  ============================
+committed generated C       ``generated/``                      ``msrm_sym/_generated/``
+PIL firmware sources        ``examples/firmware/``              ``msrm_sym/_firmware/``
+libraries built at install  (none: built on first use)          ``msrm_sym/_prebuilt/``
+==========================  ==================================  ============================
+
+An installed package is read-only for msrm_sym: everything built later goes to the user's
+cache directory (:func:`msrm_sym.runtime.cache.cache_dir`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+#: The ``msrm_sym`` package directory.
+PACKAGE_DIR = Path(__file__).resolve().parent
+
+#: Names of the directories the wheel adds inside the package.
+INSTALLED_GENERATED = "_generated"
+INSTALLED_FIRMWARE = "_firmware"
+INSTALLED_PREBUILT = "_prebuilt"
+
+
+def is_installed() -> bool:
+    """Whether this is an installed wheel (the generated C lives inside the package) rather
+    than a development checkout (or an editable install of one)."""
+    return (PACKAGE_DIR / INSTALLED_GENERATED / "manifest.json").is_file()
+
+
+def repository_root() -> Path | None:
+    """The checkout's top level, or None for an installed package."""
+    root = PACKAGE_DIR.parent
+    if is_installed() or not (root / "pyproject.toml").is_file():
+        return None
+    return root
+
+
+def generated_dir() -> Path:
+    """The committed generated C (``manifest.json``, ``host/``, ``float/``)."""
+    if is_installed():
+        return PACKAGE_DIR / INSTALLED_GENERATED
+    return PACKAGE_DIR.parent / "generated"
+
+
+def firmware_dir() -> Path:
+    """The bare-metal PIL firmware sources (``main.c``, ``link.ld``, ...)."""
+    installed = PACKAGE_DIR / INSTALLED_FIRMWARE
+    if installed.is_dir():
+        return installed
+    return PACKAGE_DIR.parent / "examples" / "firmware"
+
+
+def prebuilt_dir() -> Path | None:
+    """The read-only store of libraries compiled when the wheel was built, if any."""
+    path = PACKAGE_DIR / INSTALLED_PREBUILT
+    return path if path.is_dir() else None
+
+
+def where_generated_comes_from() -> str:
+    """What restores a missing or damaged committed ``generated/``: a hint for messages."""
+    if is_installed():
+        return "the installed msrm_sym package is damaged; reinstall it"
+    return "restore it with `git checkout generated` or regenerate it with `make codegen`"

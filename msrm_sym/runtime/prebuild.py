@@ -1,0 +1,64 @@
+"""Fill the store of libraries a wheel ships: ``python -m msrm_sym.runtime.prebuild STORE``.
+
+Run by the wheel build (``setup.py``) from the source tree: it compiles the model library of
+the committed generated C and the simulation libraries of the paper scenario
+(:data:`msrm_sym.simulation.library.SHIPPED_OPTIONS`) into ``STORE``, which the wheel installs
+as ``msrm_sym/_prebuilt/``. At run time that store is searched before the user's cache, so
+``ms.load()`` and ``ms.simulate("paper")`` on the committed structure need no compiler. The
+entries are ordinary cache entries (``entry.json`` records every file's hash) and are checked
+on load like any other.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+from .cache import CACHE_ENV
+
+
+def prebuild(store: str | Path) -> list[str]:
+    """Build the shipped entries into ``store``.
+
+    Parameters
+    ----------
+    store : str or pathlib.Path
+        Directory to fill (created if missing).
+
+    Returns
+    -------
+    list of str
+        Names of the entries in ``store``.
+    """
+    store = Path(store).resolve()
+    store.mkdir(parents=True, exist_ok=True)
+    os.environ[CACHE_ENV] = str(store)  # the store is filled exactly as the cache would be
+    from ..codegen.generator import GENERATED_DIR
+    from ..codegen.manifest import load_manifest, source_hash
+    from ..symbolic.model_functions import Structure
+    from .build import build_library
+
+    if load_manifest(GENERATED_DIR)["source_hash"] != source_hash(Structure()):
+        raise RuntimeError(f"{GENERATED_DIR} is not up to date with the sources; run "
+                           "`make codegen` before building a wheel")
+    build_library(GENERATED_DIR)
+    from ..simulation.library import SHIPPED_OPTIONS, SimulationLibrary
+
+    for substeps, form in SHIPPED_OPTIONS:
+        SimulationLibrary(Structure(), substeps, form)
+    return sorted(p.name for p in store.iterdir() if not p.name.startswith("."))
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 1:
+        print("usage: python -m msrm_sym.runtime.prebuild STORE", file=sys.stderr)
+        return 2
+    names = prebuild(argv[0])
+    print(f"msrm_sym: prebuilt {', '.join(names)} into {argv[0]}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

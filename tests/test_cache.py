@@ -1,0 +1,223 @@
+"""Issue 10 item 13 and issue 11 item 3: the artifact cache is trusted only after a check.
+
+Each test works in a private ``MSRM_SYM_CACHE`` (a copy of good entries), damages an entry
+the way a full disk, a crash or a stray edit would, and checks that the next load warns in
+one line, rebuilds the entry and gives the right numbers (against the CasADi interpreter,
+``SymbolicModel``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import stat
+
+import numpy as np
+import pytest
+from conftest import random_states
+
+import msrm_sym as ms
+from msrm_sym.runtime import cache as cache_mod
+from msrm_sym.runtime import compiled as compiled_mod
+from msrm_sym.runtime.build import build_library
+from msrm_sym.runtime.cache import CacheEntryWarning, cache_dir, cached_entry
+from msrm_sym.simulation.library import simulation_library
+
+
+@pytest.fixture(scope="module")
+def template_cache(tmp_path_factory):
+    """Good entries built once (the model library of the committed structure; nothing is
+    loaded from here), copied into each test's own cache."""
+    root = tmp_path_factory.mktemp("template")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("MSRM_SYM_CACHE", str(root))
+        build_library()
+    return root
+
+
+@pytest.fixture
+def private_cache(template_cache, tmp_path, monkeypatch):
+    """A fresh copy of the template at a path no library was loaded from (``dlopen`` of a
+    path already loaded returns the mapping it has, whatever the file now holds)."""
+    root = tmp_path / "cache"
+    shutil.copytree(template_cache, root)
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(root))
+    ms.load.cache_clear()
+    simulation_library.cache_clear()
+    yield root
+    ms.load.cache_clear()
+    simulation_library.cache_clear()
+
+
+def _assert_model_correct(model, reference, seed):
+    qs, qds, taus = random_states(reference.n_dof, 5, seed=seed)
+    for q, qd, tau in zip(qs, qds, taus):
+        np.testing.assert_allclose(model.mass_matrix(q), reference.mass_matrix(q),
+                                   rtol=1e-13, atol=1e-16)
+        np.testing.assert_allclose(model.forward_dynamics(q, qd, tau),
+                                   reference.forward_dynamics(q, qd, tau), rtol=1e-12,
+                                   atol=1e-12)
+
+
+def _one_cache_warning(record) -> str:
+    messages = [str(w.message) for w in record if issubclass(w.category, CacheEntryWarning)]
+    assert len(messages) == 1, messages
+    (message,) = messages
+    assert "\n" not in message and "make codegen" not in message  # it would not help here
+    return message
+
+
+def test_truncated_cached_library_is_rebuilt(private_cache, model2):
+    """Issue 10 item 13: a truncated cached .so raised OSError at dlopen (or SIGBUS later)
+    and was never rebuilt."""
+    lib = build_library()  # not loaded by this process yet
+    assert lib.is_relative_to(private_cache)
+    size = lib.stat().st_size
+    with open(lib, "r+b") as fh:
+        fh.truncate(size // 2)
+    with pytest.warns(CacheEntryWarning) as record:
+        model = ms.load()
+    assert "does not match its recorded hash" in _one_cache_warning(record)
+    assert model.library_path == lib and lib.stat().st_size == size
+    _assert_model_correct(model, model2, seed=11)
+
+
+def test_bit_flipped_cached_library_is_rebuilt(private_cache, model2):
+    """Issue 10 item 13: a cached .so with flipped bytes was loaded as it was (SIGSEGV,
+    SIGILL or wrong numbers)."""
+    lib = build_library()
+    data = bytearray(lib.read_bytes())
+    middle = len(data) // 2
+    data[middle : middle + 4096] = bytes(b ^ 0xFF for b in data[middle : middle + 4096])
+    lib.write_bytes(bytes(data))
+    with pytest.warns(CacheEntryWarning) as record:
+        model = ms.load()
+    _one_cache_warning(record)
+    assert model.library_path == lib
+    _assert_model_correct(model, model2, seed=12)
+
+
+def test_library_without_its_record_is_rebuilt(private_cache, model2):
+    """An entry left by an older layout or a crash (no entry.json) is not trusted."""
+    lib = build_library()
+    (lib.parent / cache_mod.RECORD_NAME).unlink()
+    with pytest.warns(CacheEntryWarning) as record:
+        model = ms.load()
+    assert "entry.json is missing" in _one_cache_warning(record)
+    _assert_model_correct(model, model2, seed=13)
+
+
+def _sim_entry(cache_root):
+    (entry,) = [p for p in cache_root.glob("sim-*") if p.is_dir()]
+    return entry
+
+
+@pytest.mark.parametrize("damage", ["delete", "edit"])
+def test_damaged_simulation_manifest_is_rebuilt(private_cache, damage):
+    """Issue 10 item 13: a deleted sim-*/manifest.json told the user to run `make codegen`
+    (which does not help); an edited one was trusted."""
+    for old in private_cache.glob("sim-*"):
+        shutil.rmtree(old)
+    before = ms.simulate("paper", duration=0.2)
+    manifest = _sim_entry(private_cache) / "manifest.json"
+    if damage == "delete":
+        manifest.unlink()
+    else:
+        data = json.loads(manifest.read_text())
+        data["options"]["substeps"] = 7
+        manifest.write_text(json.dumps(data))
+    simulation_library.cache_clear()
+    with pytest.warns(CacheEntryWarning) as record:
+        after = ms.simulate("paper", duration=0.2)
+    assert "manifest.json" in _one_cache_warning(record)
+    assert (_sim_entry(private_cache) / "manifest.json").is_file()
+    assert json.loads((_sim_entry(private_cache) / "manifest.json").read_text())[
+        "options"]["substeps"] == 1
+    np.testing.assert_array_equal(after.final_state, before.final_state)
+    assert np.all(np.isfinite(after.final_state))
+
+
+def test_edited_generated_copy_in_the_cache_is_regenerated(private_cache, model1):
+    """The generated C of another structure (here one module) is an entry like any other: an
+    edited manifest (here its batch size, which sizes the C buffers) is regenerated."""
+    ms.load(n_modules=1)
+    (entry,) = [p for p in private_cache.glob("generated-*") if p.is_dir()]
+    data = json.loads((entry / "manifest.json").read_text())
+    data["batch_size"] = 128
+    (entry / "manifest.json").write_text(json.dumps(data))
+    ms.load.cache_clear()
+    with pytest.warns(CacheEntryWarning) as record:
+        model = ms.load(n_modules=1)
+    _one_cache_warning(record)
+    assert model.batch_size == json.loads((entry / "manifest.json").read_text())["batch_size"]
+    assert model.batch_size != 128
+    _assert_model_correct(model, model1, seed=14)
+    qs, _, _ = random_states(2, 200, seed=15)  # stacks cross several batches
+    np.testing.assert_allclose(model.mass_matrix(qs), model1.mass_matrix(qs), rtol=1e-13,
+                               atol=1e-16)
+
+
+def test_hand_edited_committed_c_says_make_codegen(private_cache, tmp_path, monkeypatch, model2):
+    """In a checkout the committed generated/ is checked against its manifest's hashes; an
+    edit there is the one place where `make codegen` is the right advice."""
+    copy = tmp_path / "generated"
+    shutil.copytree(compiled_mod.GENERATED_DIR, copy)
+    source = copy / "host" / "msrm_dynamics.c"
+    source.write_text(source.read_text() + "\n/* edited by hand */\n")
+    monkeypatch.setattr(compiled_mod, "GENERATED_DIR", copy)
+    with pytest.warns(UserWarning, match="make codegen") as record:
+        model = ms.load()
+    assert not model.library_path.is_relative_to(copy)
+    assert any("differs from the hash in its manifest" in str(w.message) for w in record)
+    _assert_model_correct(model, model2, seed=16)
+
+
+def test_cache_dir_follows_xdg_and_the_override(tmp_path, monkeypatch):
+    """Issue 11 item 3: the user's cache directory, never the package or the cwd."""
+    monkeypatch.delenv("MSRM_SYM_CACHE", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    monkeypatch.chdir(tmp_path)
+    assert cache_dir() == tmp_path / "xdg" / "msrm_sym"
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path / "mine"))
+    assert cache_dir() == tmp_path / "mine" and (tmp_path / "mine").is_dir()
+
+
+def test_entries_get_the_umask_permissions(tmp_path, monkeypatch):
+    """Issue 11 item 3: a group-shared cache (umask 002) stays group-readable and writable;
+    temporary build directories used to leave entries at 0700."""
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path))
+
+    def build(out):
+        (out / "data.txt").write_text("x")
+        tool = out / "tool"
+        tool.write_text("#!/bin/sh\n")
+        tool.chmod(0o700)
+
+    old = os.umask(0o002)
+    try:
+        entry = cached_entry("demo-1", build, what="a demo entry")
+    finally:
+        os.umask(old)
+    mode = lambda p: stat.S_IMODE(p.stat().st_mode)  # noqa: E731
+    assert mode(entry) == 0o775
+    assert mode(entry / "data.txt") == 0o664
+    assert mode(entry / "tool") == 0o775
+    assert mode(entry / cache_mod.RECORD_NAME) == 0o664
+
+
+def test_a_good_entry_is_reused_and_a_missing_file_rebuilt(tmp_path, monkeypatch):
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path))
+    calls = []
+
+    def build(out):
+        calls.append(out)
+        (out / "a.txt").write_text("a")
+
+    entry = cached_entry("demo-2", build, what="a demo entry")
+    assert cached_entry("demo-2", build, what="a demo entry") == entry and len(calls) == 1
+    (entry / "a.txt").unlink()
+    with pytest.warns(CacheEntryWarning, match="a.txt is missing"):
+        cached_entry("demo-2", build, what="a demo entry")
+    assert len(calls) == 2 and (entry / "a.txt").read_text() == "a"
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no leftovers

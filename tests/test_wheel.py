@@ -1,0 +1,207 @@
+"""Issue 11: the wheel is a real package.
+
+One session builds the wheel (``pip wheel .``, with build isolation, as a user's pip does),
+installs it into a fresh virtual environment outside the checkout (no system site-packages:
+every dependency is installed there, from pip's cache), and runs it from another directory:
+the first ``ms.load()`` and ``ms.simulate("paper")`` with no C compiler on PATH, ``msrm-sym
+reproduce``, ``msrm-sym --version`` and a structure that must compile on demand. The tests
+below assert on what those runs left behind.
+
+Slow (about a minute): skip it locally with ``-m "not wheel"`` or ``MSRM_SKIP_WHEEL=1``; it is
+never skipped when ``CI=true``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import msrm_sym as ms
+from msrm_sym.codegen.manifest import load_manifest
+
+try:
+    import tomllib
+except ImportError:  # Python 3.10
+    import tomli as tomllib
+
+ROOT = Path(__file__).resolve().parents[1]
+Q = [0.02, -0.01, 0.01, -0.03]
+
+_skip_locally = os.environ.get("MSRM_SKIP_WHEEL") == "1" and os.environ.get("CI") != "true"
+pytestmark = [
+    pytest.mark.wheel,
+    pytest.mark.skipif(_skip_locally, reason="MSRM_SKIP_WHEEL=1 (never skipped with CI=true)"),
+]
+
+
+def _run(cmd, *, env=None, cwd=None, check=True) -> subprocess.CompletedProcess:
+    proc = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, env=env,
+                          cwd=cwd, timeout=600)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"{cmd} failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n"
+                             f"{proc.stderr[-3000:]}")
+    return proc
+
+
+def _site_files(site: Path) -> set[str]:
+    """Every file under site-packages, except the bytecode Python writes next to the
+    dependencies (installed with --no-compile to save time; not the project's doing)."""
+    out = set()
+    for path in site.rglob("*"):
+        rel = path.relative_to(site)
+        if path.is_file() and not ("__pycache__" in rel.parts and rel.parts[0] != "msrm_sym"):
+            out.add(rel.as_posix())
+    return out
+
+
+@pytest.fixture(scope="session")
+def wheel_env(tmp_path_factory):
+    """Build the wheel, install it into a fresh venv, run it; everything the tests check."""
+    tmp = tmp_path_factory.mktemp("wheel")
+    dist, venv = tmp / "dist", tmp / "venv"
+    deps = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
+    pip = [sys.executable, "-m", "pip"]
+    _run([sys.executable, "-m", "venv", "--without-pip", venv])
+    python = venv / "bin" / "python"
+    # The dependencies install while the wheel builds (they do not depend on it).
+    deps_proc = subprocess.Popen(
+        [*pip, "--python", python, "install", "--quiet", "--no-compile", *deps],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    build = _run([*pip, "wheel", "--verbose", "--no-deps", "-w", dist, ROOT], cwd=tmp)
+    deps_log = deps_proc.communicate(timeout=600)[0]
+    assert deps_proc.returncode == 0, deps_log[-3000:]
+    (wheel,) = dist.glob("msrm_sym-*.whl")
+    _run([*pip, "--python", python, "install", "--quiet", wheel])  # resolves its metadata
+    site = Path(_run([python, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"])
+                .stdout.strip())
+    before = _site_files(site)
+
+    work = tmp / "elsewhere"  # not the checkout, not site-packages
+    work.mkdir()
+    base_env = {k: v for k, v in os.environ.items()
+                if k not in ("CC", "MSRM_SYM_CACHE", "XDG_CACHE_HOME", "PYTHONPATH")}
+    base_env.update(HOME=str(tmp / "home"), MPLCONFIGDIR=str(tmp / "mpl"), MPLBACKEND="Agg")
+    cache = tmp / "cache"
+    # No C compiler reachable: only the venv's own scripts on PATH, CC unset.
+    no_cc = dict(base_env, PATH=str(venv / "bin"), MSRM_SYM_CACHE=str(cache))
+    script = (
+        "import json, time, msrm_sym as ms\n"
+        "t = time.perf_counter(); m = ms.load(); dt = time.perf_counter() - t\n"
+        f"M = m.mass_matrix({Q!r})\n"
+        "run = ms.simulate('paper')\n"
+        "print(json.dumps({'M': M.tolist(), 'lib': str(m.library_path), 'load_s': dt,\n"
+        "    'iae': run.metrics['vs_reference']['sum']['IAE'],\n"
+        "    'final': run.final_state.tolist(), 'file': ms.__file__}))\n"
+    )
+    first = _run([python, "-c", script], env=no_cc, cwd=work)
+    with_cc = dict(base_env, MSRM_SYM_CACHE=str(cache))
+    msrm = venv / "bin" / "msrm-sym"
+    reproduce = _run([msrm, "reproduce", "--out", work / "out"], env=with_cc, cwd=work)
+    version = _run([msrm, "--version"], env=with_cc, cwd=work)
+    module_version = _run([python, "-m", "msrm_sym", "--version"], env=with_cc, cwd=work)
+    codegen = _run([msrm, "codegen"], env=with_cc, cwd=work, check=False)
+    # Another structure compiles on demand, into the user's cache dir ($XDG_CACHE_HOME).
+    xdg = dict(base_env, XDG_CACHE_HOME=str(tmp / "xdg"))
+    other = _run([python, "-c", "import msrm_sym as ms\n"
+                  f"print(ms.load(n_modules=1).mass_matrix({Q[:2]!r}).tolist())"],
+                 env=xdg, cwd=work)
+    firmware = _run([python, "-c", "from msrm_sym.firmware.build import FIRMWARE_DIR\n"
+                     "print(FIRMWARE_DIR)"], env=with_cc, cwd=work)
+    return {
+        "wheel": wheel, "build_log": build.stdout + build.stderr, "site": site,
+        "before": before, "after": _site_files(site), "first": first, "work": work,
+        "cache": cache, "reproduce": reproduce, "version": version,
+        "module_version": module_version, "codegen": codegen, "other": other,
+        "xdg": tmp / "xdg", "firmware": firmware, "venv": venv,
+    }
+
+
+def test_wheel_lists_generated_c_manifest_firmware_and_license(wheel_env):
+    names = set(zipfile.ZipFile(wheel_env["wheel"]).namelist())
+    committed = load_manifest(ROOT / "generated")
+    for rel in [*committed["files"], "manifest.json"]:
+        assert f"msrm_sym/_generated/{rel}" in names, rel
+    assert any(n.endswith(".h") and n.startswith("msrm_sym/_generated/host/") for n in names)
+    for rel in ("main.c", "link.ld", "protocol.h", "startup.c"):
+        assert f"msrm_sym/_firmware/{rel}" in names, rel
+    assert any(n.endswith("dist-info/licenses/LICENSE") for n in names)
+    assert "msrm_sym/py.typed" in names and "msrm_sym/control/__init__.py" in names
+    assert any(n.startswith("msrm_sym/_prebuilt/lib-") and n.endswith("libmsrm.so")
+               for n in names)
+
+
+def test_wheel_metadata_is_complete(wheel_env):
+    with zipfile.ZipFile(wheel_env["wheel"]) as zf:
+        (meta,) = [n for n in zf.namelist() if n.endswith(".dist-info/METADATA")]
+        text = zf.read(meta).decode()
+    assert "License-Expression: MIT" in text
+    assert "Author: " in text or "Author-email: " in text
+    assert "Project-URL: " in text and "Classifier: " in text
+    assert f"Version: {ms.__version__}" in text
+
+
+def test_pip_wheel_prints_no_deprecation_warning(wheel_env):
+    """The build output (pip -v shows the backend's) has no warning from our metadata
+    (``license = {text = ...}`` printed one three times)."""
+    log = wheel_env["build_log"].lower()
+    assert "license" in log or "msrm_sym" in log  # the verbose output was captured
+    for needle in ("deprecat", "buildbackendwarning", "setuptoolswarning"):
+        assert needle not in log, [line for line in log.splitlines() if needle in line]
+
+
+def test_first_load_and_paper_run_need_no_compiler(wheel_env, model2):
+    """No C compiler on PATH and CC unset: ms.load() uses the library compiled when the
+    wheel was built, ms.simulate("paper") the shipped simulation library."""
+    first = wheel_env["first"]
+    out = json.loads(first.stdout)
+    assert out["file"].startswith(str(wheel_env["venv"]))  # the installed copy ran
+    assert out["lib"].startswith(str(wheel_env["site"] / "msrm_sym" / "_prebuilt"))
+    assert "compiling" not in first.stderr and "generating" not in first.stderr
+    assert not wheel_env["cache"].exists() or not any(wheel_env["cache"].iterdir())
+    # Against the CasADi interpreter of the checkout (an independent evaluation path).
+    np.testing.assert_allclose(out["M"], model2.mass_matrix(Q), rtol=1e-12, atol=1e-15)
+    checkout = ms.simulate("paper")
+    np.testing.assert_allclose(out["final"], checkout.final_state, rtol=1e-9, atol=1e-12)
+    assert np.isfinite(out["iae"]) and out["iae"] > 0
+
+
+def test_reproduce_and_version_from_another_directory(wheel_env):
+    out = wheel_env["work"] / "out"
+    assert (out / "tables.json").is_file() and (out / "report.md").is_file()
+    assert list(out.glob("fig*.png"))
+    assert wheel_env["version"].stdout.strip() == f"msrm-sym {ms.__version__}"
+    assert wheel_env["module_version"].stdout.strip() == f"msrm-sym {ms.__version__}"
+
+
+def test_codegen_refuses_to_write_into_the_installed_package(wheel_env):
+    proc = wheel_env["codegen"]
+    assert proc.returncode == 2
+    assert "--out" in proc.stderr and "installed" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_other_structure_compiles_into_the_user_cache_with_a_message(wheel_env, model1):
+    proc = wheel_env["other"]
+    assert "msrm_sym: generating" in proc.stderr and "msrm_sym: compiling" in proc.stderr
+    assert any((wheel_env["xdg"] / "msrm_sym").glob("lib-*/libmsrm.so"))
+    np.testing.assert_allclose(json.loads(proc.stdout), model1.mass_matrix(Q[:2]),
+                               rtol=1e-12, atol=1e-15)
+
+
+def test_pil_sources_are_found_in_the_installed_package(wheel_env):
+    path = Path(wheel_env["firmware"].stdout.strip())
+    assert path.is_relative_to(wheel_env["site"]) and (path / "main.c").is_file()
+
+
+def test_nothing_new_appears_under_site_packages(wheel_env):
+    """At run time nothing is written into site-packages (no build/, generated/, caches)."""
+    assert wheel_env["after"] == wheel_env["before"], sorted(
+        wheel_env["after"] ^ wheel_env["before"])[:20]
+

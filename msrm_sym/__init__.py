@@ -1,6 +1,6 @@
 """msrm_sym: symbolic model, controllers and verified generated C for a modular soft robot.
 
-The pipeline (DESIGN §1): parameters -> symbolic model (CasADi) -> code generation (C) ->
+The pipeline (docs/design.md §1): parameters -> symbolic model (CasADi) -> code generation (C) ->
 compiled runtime -> simulation -> analysis.
 """
 
@@ -19,19 +19,26 @@ from .simulation import (  # noqa: E402
     simulate,
 )
 
+#: Imported on first use (PEP 562), so ``import msrm_sym`` stays cheap while
+#: ``ms.check_impedance`` is the real function, with its own signature and docstring.
+_LAZY = {
+    "check_impedance": "msrm_sym.analysis.impedance",
+    "repair_profile": "msrm_sym.analysis.impedance",
+}
 
-def check_impedance(*args, **kwargs):
-    """Theorem 2 checker (see :func:`msrm_sym.analysis.impedance_check.check_impedance`)."""
-    from .analysis.impedance_check import check_impedance as _check
 
-    return _check(*args, **kwargs)
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-def repair_profile(*args, **kwargs):
-    """Nearest passing profile (see :func:`msrm_sym.analysis.impedance_check.repair_profile`)."""
-    from .analysis.impedance_check import repair_profile as _repair
-
-    return _repair(*args, **kwargs)
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
 
 
 __all__ = [

@@ -41,6 +41,15 @@ def from_casadi(dm: ca.DM, shape: tuple[int, ...], batch: int | None) -> np.ndar
 class SymbolicModel(ModelBase):
     """The n-module robot as CasADi Functions, callable with numpy arrays.
 
+    Parameters
+    ----------
+    params : RobotParams, optional
+        Physical parameters (default Table 3, two modules).
+    parametrisation : {"kappa_phi", "curvature_vector"}
+        The chart: the paper's (kappa, phi) or the curvature vector (DESIGN §5b).
+
+    Examples
+    --------
     >>> import msrm_sym as ms
     >>> model = ms.SymbolicModel(ms.RobotParams())
     >>> model.tip_pose([0, 0, 0, 0])[:3, 3]       # straight: tip at (0, 0, 2 l)

@@ -54,20 +54,38 @@ _NON_NEGATIVE = ("damping_psi", "damping_phi", "gravity")
 class RobotParams:
     """Parameters of an n-module robot with identical modules (paper Table 3 defaults).
 
-    Attributes
+    Parameters
     ----------
-    n_modules: number of modules n >= 1 (structural).
-    mass_location: ``"tip"`` (lumped mass at each module tip, the paper's pseudo-rigid-body
-        model) or ``"arc_com"`` (the mass at the centre of mass of the circular arc); structural.
-    tendon_radius: distance r of the tendons from the backbone [m] (Table 3: R = 0.03).
-    length: arc length l of one module [m] (0.15).
-    mass: lumped mass m of one module [kg] (0.25).
-    k_psi: bending stiffness on theta = kappa l [N m / rad] (0.5).
-    k_phi: torsional stiffness on phi [N m / rad] (1.0).
-    J_psi: bending inertia [kg m^2] (4.5e-3).
-    J_phi: torsional inertia [kg m^2] (9e-4).
-    damping_psi, damping_phi: viscous damping on theta and phi [N m s] (0: conservative).
-    gravity: g [m/s^2]; gravity acts along world +z (the robot hangs down, DESIGN §2).
+    n_modules : int
+        Number of modules n >= 1 (structural).
+    mass_location : {"tip", "arc_com"}
+        ``"tip"`` (lumped mass at each module tip, the paper's pseudo-rigid-body model) or
+        ``"arc_com"`` (the mass at the centre of mass of the circular arc); structural.
+    tendon_radius : float
+        Distance r of the tendons from the backbone [m] (Table 3: R = 0.03).
+    length : float
+        Arc length l of one module [m] (0.15).
+    mass : float
+        Lumped mass m of one module [kg] (0.25).
+    k_psi : float
+        Bending stiffness on theta = kappa l [N m / rad] (0.5).
+    k_phi : float
+        Torsional stiffness on phi [N m / rad] (1.0).
+    J_psi : float
+        Bending inertia [kg m^2] (4.5e-3).
+    J_phi : float
+        Torsional inertia [kg m^2] (9e-4).
+    damping_psi, damping_phi : float
+        Viscous damping on theta and phi [N m s] (0: conservative).
+    gravity : float
+        g [m/s^2]; gravity acts along world +z (the robot hangs down, DESIGN §2).
+
+    Examples
+    --------
+    >>> import msrm_sym as ms
+    >>> p = ms.RobotParams(n_modules=3)
+    >>> p.n_dof, p.to_vector().shape
+    (6, (28,))
     """
 
     n_modules: int = 2

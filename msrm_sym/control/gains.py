@@ -38,10 +38,30 @@ def _choice(name: str, value: str, valid: tuple[str, ...]) -> str:
 class Gains:
     """Table 1 gains, the observer gain and the task-space regularisation.
 
-    K_P [1/s^2], K_D [1/s] (PD, Eq. 25); eps, lambda [1/s], nu, gamma [-], delta [1/s] sliding
-    surface and boundary layer (Eq. 12-24); eta adaptation rate (Eq. 20); K_I [1/s] momentum
-    observer gain (Eq. 40; not given in the paper, DESIGN §4 picks 200); rho regularisation of
-    the task-space impedance (J^T J + rho I, DESIGN §4).
+    Every gain must be positive and finite.
+
+    Parameters
+    ----------
+    K_P : float
+        Proportional gain of the PD inverse-dynamics law [1/s^2] (Eq. 25).
+    K_D : float
+        Derivative gain of the PD law [1/s] (Eq. 25).
+    eps : float
+        Weight of the position error in the sliding surface [1/s] (Eq. 12).
+    nu : float
+        Reaching gain [-] (Eq. 20, 24).
+    gamma : float
+        Gain of the boundary-layer (tanh) term [-] (Eq. 20, 24).
+    lam : float
+        lambda, weight of e_p in s = lambda e_p + e_v [1/s] (Eq. 12).
+    delta : float
+        Boundary-layer width of tanh(s / delta) [1/s] (Eq. 20).
+    eta : float
+        Adaptation rate of the lumped-uncertainty estimate (Eq. 20).
+    K_I : float
+        Momentum observer gain [1/s] (Eq. 40; not given in the paper, DESIGN §4 picks 200).
+    rho : float
+        Regularisation of the task-space impedance, J^T J + rho I (DESIGN §4).
     """
 
     K_P: float = 125.0
@@ -84,13 +104,21 @@ class Gains:
 class ControlOptions:
     """Structural choices of the controller step, each with the paper's literal form.
 
-    controller: "absm" | "sm" | "pd".
-    adaptation: "acceleration" (default, DESIGN §4) or "torque" (the paper's literal law
+    Parameters
+    ----------
+    controller : {"absm", "sm", "pd"}
+        Adaptive back-stepping sliding mode (Eq. 20), sliding mode (Eq. 24) or PD inverse
+        dynamics (Eq. 25).
+    adaptation : {"acceleration", "torque"}
+        "acceleration" (default, DESIGN §4) or "torque" (the paper's literal law
         Dhat_dot = -eta M^-T s, which diverges at any practical step).
-    load_compensation: "observer" (the estimate r, as printed for SM and ABSM), "ideal"
-        (the true load, for comparison) or "none"; default: observer, none for PD (as printed).
-    observer: "coriolis" (with the C^T qd term, Eq. 39/42) or "paper" (Eq. 40/41 without it).
-    period: controller period dt [s] (zero-order hold).
+    load_compensation : {"observer", "ideal", "none"} or None
+        "observer" (the estimate r, as printed for SM and ABSM), "ideal" (the true load, for
+        comparison) or "none"; None: observer, none for PD (as printed).
+    observer : {"coriolis", "paper"}
+        "coriolis" (with the C^T qd term, Eq. 39/42) or "paper" (Eq. 40/41 without it).
+    period : float
+        Controller period dt [s] (zero-order hold).
     """
 
     controller: str = "absm"

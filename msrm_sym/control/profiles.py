@@ -351,10 +351,30 @@ PROFILE_NAMES: tuple[str, ...] = tuple(PROFILES)
 def get_profile(name: str, **kw: Any) -> ImpedanceProfile:
     """Profile by registry name.
 
-    ``table2-variable`` (kw: alpha), ``table2-invariable`` (kw: alpha, the check's fall-back),
-    ``constant`` (kw: m, c, k, alpha), ``parametric`` (kw: any of
-    :data:`PROFILE_PARAMETER_NAMES`). Raises ValueError naming an unknown name (or bad
-    keyword) and the valid choices.
+    Parameters
+    ----------
+    name : str
+        ``table2-variable`` (kw: alpha), ``table2-invariable`` (kw: alpha, the check's
+        fall-back), ``constant`` (kw: m, c, k, alpha) or ``parametric`` (kw: any of
+        :data:`PROFILE_PARAMETER_NAMES`).
+    **kw : dict
+        The profile's own parameters, as listed for ``name``.
+
+    Returns
+    -------
+    ImpedanceProfile
+        The profile (M(t), C(t), K(t) of the impedance loop, Eq. 27).
+
+    Raises
+    ------
+    ValueError
+        Naming an unknown name (or bad keyword) and the valid choices.
+
+    Examples
+    --------
+    >>> import msrm_sym as ms
+    >>> ms.get_profile("table2-invariable").name
+    'table2-invariable'
     """
     if name not in PROFILES:
         raise ValueError(

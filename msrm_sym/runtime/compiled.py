@@ -139,7 +139,19 @@ class FunctionHandle:
 
 
 class CompiledModel(ModelBase):
-    """The model evaluated by the generated C; same methods as ``SymbolicModel``."""
+    """The model evaluated by the generated C; same methods as ``SymbolicModel``.
+
+    Made by :func:`load`, which finds (or builds) the library for a structure.
+
+    Parameters
+    ----------
+    params : RobotParams
+        The parameters whose vector the methods use by default.
+    library : pathlib.Path
+        The compiled host library (verified against its recorded hash).
+    manifest : dict
+        The generated directory's manifest (functions, ports, work sizes).
+    """
 
     def __init__(self, params: RobotParams, library: Path, manifest: dict):
         specs = {

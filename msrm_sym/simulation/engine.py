@@ -27,7 +27,17 @@ _CHECK_EVERY = 100
 
 
 class SimulationDiverged(RuntimeError):
-    """A run left the valid region: a non-finite state or |kappa| beyond ``kappa_limit``."""
+    """A run left the valid region: a non-finite state or |kappa| beyond ``kappa_limit``.
+
+    Parameters
+    ----------
+    t : float
+        Simulated time [s] at which the check failed.
+    state : numpy.ndarray
+        The state [q, qd] there.
+    reason : str
+        What left the valid region.
+    """
 
     def __init__(self, t: float, state: np.ndarray, reason: str):
         self.t, self.state, self.reason = t, state, reason
@@ -99,13 +109,44 @@ def simulate(
 ) -> SimulationResult:
     """Run one closed loop and return its time series and metrics.
 
-    scenario: "paper", a TOML path or a Scenario; ``controller`` ("absm" | "sm" | "pd"),
-    ``pu`` (uncertainty level) and any other scenario key (``duration=2.0``) override it.
-    params: the nominal model the controller uses (default Table 3); plant_params: the true
-    plant parameter vector (default: from the scenario's uncertainty). controller_step
-    (python engine only): a callable (t, q, qd, state, q0, params, gains, profile, tau_meas)
-    -> (tau, state_next, log) replacing the compiled step.
-    Raises SimulationDiverged instead of returning non-finite values.
+    Parameters
+    ----------
+    scenario : str or Scenario
+        ``"paper"``, a TOML path or a Scenario.
+    controller : {"absm", "sm", "pd"}, optional
+        Overrides the scenario's controller.
+    pu : float, optional
+        Overrides the scenario's uncertainty level, in [0, 1).
+    engine : {"fused", "python"}
+        One compiled call per chunk of ticks, or a Python loop over compiled calls.
+    params : RobotParams, optional
+        The nominal model the controller uses (default Table 3).
+    plant_params : numpy.ndarray, optional
+        The true plant parameter vector (default: from the scenario's uncertainty).
+    gains : Gains, optional
+        Controller gains (default Table 1 with the scenario's K_I).
+    controller_step : callable, optional
+        Python engine only: ``(t, q, qd, state, q0, params, gains, profile, tau_meas) ->
+        (tau, state_next, log)``, replacing the compiled step.
+    **overrides : dict
+        Any other scenario key (``duration=2.0``); an unknown key raises ValueError.
+
+    Returns
+    -------
+    SimulationResult
+        Time series sampled at the controller ticks, and the Eq. 48 metrics.
+
+    Raises
+    ------
+    SimulationDiverged
+        Instead of returning non-finite values.
+
+    Examples
+    --------
+    >>> import msrm_sym as ms
+    >>> run = ms.simulate("paper", duration=0.5)
+    >>> run.q.shape
+    (500, 4)
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {list(ENGINES)}, got {engine!r}")

@@ -17,12 +17,41 @@ from .scenario import Scenario
 class SimulationResult:
     """Sampled at the controller ticks t_k = k dt (k = 0 .. N-1); shapes (N, ...).
 
-    q, qd: plant configuration and velocity; q_r, qd_r, qdd_r: impedance reference;
-    tau_c: actuation torque; tau_e: true external load (J_lin^T F); tau_e_hat: observer
-    estimate r; force: tip force [N] (N, 3); cables: cable lengths [m] (N, n, 3);
-    tip_error: tip position minus the tip at the set point [m] (N, 3); vdot_eq32 and
-    vdot_exact: impedance Lyapunov derivative as printed (Eq. 32) and exact; s: sliding
-    variable; d_hat: adaptation estimate; final_state: [q, qd] after the last period.
+    The derived series ``cables`` (cable lengths [m], (N, n, 3)) and ``tip_error`` (tip
+    position minus the tip at the set point [m], (N, 3)) are computed on access.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario that was run.
+    engine : str
+        ``"fused"`` or ``"python"``.
+    t : numpy.ndarray
+        Tick times [s], (N,).
+    q, qd : numpy.ndarray
+        Plant configuration and velocity, (N, 2n).
+    q_r, qd_r, qdd_r : numpy.ndarray
+        Impedance reference and its derivatives, (N, 2n).
+    tau_c : numpy.ndarray
+        Actuation torque, (N, 2n).
+    tau_e : numpy.ndarray
+        True external load J_lin^T F, (N, 2n).
+    tau_e_hat : numpy.ndarray
+        Observer estimate r (Eq. 40), (N, 2n).
+    force : numpy.ndarray
+        Tip force [N], (N, 3).
+    vdot_eq32, vdot_exact : numpy.ndarray
+        Impedance Lyapunov derivative as printed (Eq. 32) and exact, (N,).
+    s : numpy.ndarray
+        Sliding variable (Eq. 12), (N, 2n).
+    d_hat : numpy.ndarray
+        Adaptation estimate (Eq. 20), (N, 2n).
+    final_state : numpy.ndarray
+        [q, qd] after the last period, (4n,).
+    plant_params : numpy.ndarray
+        The true plant parameter vector.
+    model : CompiledModel
+        The nominal compiled model (for derived series).
     """
 
     scenario: Scenario

@@ -49,7 +49,47 @@ class ForcePulse:
 
 @dataclasses.dataclass(frozen=True)
 class Scenario:
-    """One closed-loop run; see the module doc for every field."""
+    """One closed-loop run (the TOML sections of the module doc, flattened).
+
+    Parameters
+    ----------
+    duration : float
+        Simulated time [s] > 0 (``[run]``).
+    period : float
+        Controller period dt [s] > 0; the controller runs with zero-order hold.
+    rk4_substeps : int
+        RK4 steps of the plant per controller period (>= 1).
+    initial_q, initial_qd : tuple of float
+        Initial configuration [kappa_1, phi_1, ...] and velocity, 2n values each.
+    set_point : tuple of float
+        Nominal set point q_0 of the impedance loop (2n values).
+    kappa_limit : float
+        Divergence bound on |kappa| [1/m] > 0.
+    controller : {"absm", "sm", "pd"}
+        Control law (``[controller] name``; Eq. 20, 24, 25).
+    adaptation : {"acceleration", "torque"}
+        Units of the ABSM adaptation law (DESIGN §4).
+    load_compensation : {"default", "observer", "ideal", "none"}
+        What the law subtracts as the load; "default": as printed per controller.
+    observer : {"coriolis", "paper"}
+        Momentum observer form (Eq. 40 with or without C^T qd).
+    K_I : float
+        Momentum observer gain [1/s] > 0.
+    impedance_form : {"configuration", "task"}
+        Variable impedance in configuration space (Eq. 27) or task space (Eq. 45-47).
+    profile : {"table2-variable", "table2-invariable"}
+        Impedance profile of Table 2.
+    alpha : float
+        Damping factor of the profile, C = Mdot + alpha M (> 0).
+    uncertainty_mode : {"uniform", "random"}
+        Every plant parameter scaled by 1 + pu, or independent factors in [1 - pu, 1 + pu].
+    pu : float
+        Parametric uncertainty level in [0, 1) (Tables 4-5: 0.10 and 0.25).
+    seed : int
+        Seed of the random factors (``uncertainty_mode="random"``).
+    forces : tuple of ForcePulse
+        Tip force pulses (start, end [s], force [N] in the world frame), at most 8.
+    """
 
     duration: float = 10.0
     period: float = 1e-3
@@ -194,7 +234,27 @@ def _shipped(name: str) -> Scenario:
 
 
 def load_scenario(scenario: str | Path | Scenario = "paper", **overrides) -> Scenario:
-    """A shipped scenario by name (``"paper"``), a TOML file, or a Scenario, with overrides."""
+    """A shipped scenario by name (``"paper"``), a TOML file, or a Scenario, with overrides.
+
+    Parameters
+    ----------
+    scenario : str, pathlib.Path or Scenario
+        ``"paper"``, the path of a ``.toml`` file, or a Scenario to start from.
+    **overrides : dict
+        Flat scenario keys to replace (``duration=2.0``, ``controller="sm"``); an unknown
+        key raises ValueError listing the valid ones.
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+
+    Examples
+    --------
+    >>> import msrm_sym as ms
+    >>> ms.load_scenario("paper", duration=2.0).n_ticks
+    2000
+    """
     if isinstance(scenario, Scenario):
         base = scenario
     elif isinstance(scenario, str) and not scenario.endswith(".toml"):

@@ -130,18 +130,30 @@ def check_impedance(
 
     Parameters
     ----------
-    profile: an :class:`ImpedanceProfile` or a registry name (``get_profile``).
-    alpha: the Theorem 2 constant [1/s] (> 0); None: chosen by the rules of the module
+    profile : ImpedanceProfile or str
+        A profile or a registry name (``get_profile``).
+    alpha : float, optional
+        The Theorem 2 constant [1/s] (> 0); None: chosen by the rules of the module
         docstring (Eq. 34, or the profile's own alpha when C = Mdot + alpha M). For
         ``C = Mdot + alpha M`` the damping is evaluated with the checked alpha.
-    t_end: end of the checked time interval [s] (> 0); the profiles start at t = 0.
-    n_points: number of grid points (>= 3); None: automatic (module docstring).
-    form: ``"paper"`` (Eq. 28/33 as printed) or ``"derived"`` (from V of Eq. 29).
+    t_end : float
+        End of the checked time interval [s] (> 0); the profiles start at t = 0.
+    n_points : int, optional
+        Number of grid points (>= 3); None: automatic (module docstring).
+    form : {"paper", "derived"}
+        Eq. 28/33 as printed, or derived from V of Eq. 29.
 
     Returns
     -------
-    :class:`ImpedanceCheck`. Raises ValueError for bad input (naming the value and, for
-    names, the valid choices).
+    ImpedanceCheck
+        Where each condition holds or fails. Raises ValueError for bad input (naming the
+        value and, for names, the valid choices).
+
+    Examples
+    --------
+    >>> import msrm_sym as ms
+    >>> ms.check_impedance("table2-variable", alpha=1.0, t_end=10.0).holds
+    True
     """
     profile, alpha, t_end, n_points = _validate(profile, alpha, t_end, n_points, form)
     grid = np.linspace(0.0, t_end, n_points)

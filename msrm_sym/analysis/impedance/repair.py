@@ -41,10 +41,26 @@ def repair_profile(
     (readable, and strictly inside). A lower stiffness frequency is not used because
     feasibility is not monotone in wk (the phase relation to M changes).
 
-    Returns ``(profile, check)`` (the same profile object) when the profile already passes,
-    else the repaired :class:`ParametricProfile` (``<name>-repaired``) and its check. Raises
-    ValueError when the profile is not parametric, has no stiffness variation, or fails even
-    with constant stiffness k0.
+    Parameters
+    ----------
+    profile : ImpedanceProfile or str
+        A parametric profile or a registry name (``get_profile``).
+    t_end : float
+        End of the checked time interval [s] (> 0).
+    alpha : float, optional
+        The Theorem 2 constant [1/s] (> 0); None: as :func:`check_impedance` picks it.
+    n_points : int, optional
+        Number of grid points (>= 3); None: automatic.
+    form : {"paper", "derived"}
+        Eq. 28/33 as printed, or derived from V of Eq. 29.
+
+    Returns
+    -------
+    tuple of (ImpedanceProfile, ImpedanceCheck)
+        ``(profile, check)`` (the same profile object) when the profile already passes,
+        else the repaired :class:`ParametricProfile` (``<name>-repaired``) and its check.
+        Raises ValueError when the profile is not parametric, has no stiffness variation,
+        or fails even with constant stiffness k0.
     """
     original = check_impedance(profile, alpha=alpha, t_end=t_end, n_points=n_points, form=form)
     if isinstance(profile, str):

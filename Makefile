@@ -4,11 +4,11 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: all venv demo test lint codegen firmware-check bench bench-quick clean
+.PHONY: all venv demo test test-quick lint codegen wheel firmware-check bench bench-quick clean
 
 all: test
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e ".[dev]"
@@ -18,11 +18,21 @@ venv: $(STAMP)
 
 # The paper's results section: Tables 4-5, Figs. 5-13 and report.md in out/.
 demo: $(STAMP)
-	$(PY) -m msrm_sym.cli summary
-	$(PY) -m msrm_sym.cli reproduce --out out
+	$(PY) -m msrm_sym summary
+	$(PY) -m msrm_sym reproduce --out out
 
+# The whole suite: tests/, the package's docstring examples (--doctest-modules, pyproject.toml)
+# and the wheel test (build, install into a fresh venv, run without a compiler; ~1 min).
 test: $(STAMP)
 	$(PY) -m pytest -q
+
+# The same without the wheel test (never skipped when CI=true).
+test-quick: $(STAMP)
+	MSRM_SKIP_WHEEL=1 $(PY) -m pytest -q
+
+# dist/msrm_sym-<version>-py3-none-<platform>.whl (generated C and prebuilt libraries inside).
+wheel: $(STAMP)
+	$(PY) -m pip wheel --no-deps -w dist .
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
@@ -42,4 +52,4 @@ bench-quick: $(STAMP)
 	$(PY) benchmarks/bench.py --quick
 
 clean:
-	rm -rf build out .pytest_cache
+	rm -rf build dist out .pytest_cache

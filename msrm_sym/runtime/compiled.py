@@ -20,6 +20,7 @@ import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 
 from .._paths import is_installed, where_generated_comes_from
@@ -248,6 +249,10 @@ def _generated_dir_for(structure: Structure) -> Path:
     if structure == Structure():  # the structure the committed directory is made for
         if problem is not None:
             reason = f"{problem}; {where_generated_comes_from()}"
+        elif committed.get("casadi_version") != ca.__version__:
+            reason = (f"{GENERATED_DIR} was generated with CasADi "
+                      f"{committed.get('casadi_version')} but CasADi {ca.__version__} is "
+                      "installed (msrm_sym pins it: README, 'Installing with pip')")
         elif is_installed():
             reason = ("the installed generated C does not match the installed sources; "
                       "reinstall msrm_sym")

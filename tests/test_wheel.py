@@ -101,9 +101,11 @@ def wheel_env(tmp_path_factory):
         "    'final': run.final_state.tolist(), 'file': ms.__file__}))\n"
     )
     first = _run([python, "-c", script], env=no_cc, cwd=work)
+    cache_after_first = sorted(p.name for p in cache.iterdir()) if cache.exists() else []
     with_cc = dict(base_env, MSRM_SYM_CACHE=str(cache))
     msrm = venv / "bin" / "msrm-sym"
     reproduce = _run([msrm, "reproduce", "--out", work / "out"], env=with_cc, cwd=work)
+    cache_after_reproduce = sorted(p.name for p in cache.iterdir()) if cache.exists() else []
     version = _run([msrm, "--version"], env=with_cc, cwd=work)
     module_version = _run([python, "-m", "msrm_sym", "--version"], env=with_cc, cwd=work)
     codegen = _run([msrm, "codegen"], env=with_cc, cwd=work, check=False)
@@ -114,12 +116,20 @@ def wheel_env(tmp_path_factory):
                  env=xdg, cwd=work)
     firmware = _run([python, "-c", "from msrm_sym.firmware.build import FIRMWARE_DIR\n"
                      "print(FIRMWARE_DIR)"], env=with_cc, cwd=work)
+    # What `msrm-sym pil` builds first (where the wheel used to die: no examples/firmware).
+    from msrm_sym.firmware.toolchain import missing_reason
+
+    image = None if missing_reason() else _run([python, "-c", (
+        "from msrm_sym.firmware.build import cached_firmware\n"
+        "from msrm_sym.firmware.pil import default_control_dir\n"
+        "print(cached_firmware(default_control_dir()).elf)")], env=with_cc, cwd=work)
     return {
         "wheel": wheel, "build_log": build.stdout + build.stderr, "site": site,
         "before": before, "after": _site_files(site), "first": first, "work": work,
         "cache": cache, "reproduce": reproduce, "version": version,
         "module_version": module_version, "codegen": codegen, "other": other,
-        "xdg": tmp / "xdg", "firmware": firmware, "venv": venv,
+        "xdg": tmp / "xdg", "firmware": firmware, "venv": venv, "image": image,
+        "cache_after_first": cache_after_first, "cache_after_reproduce": cache_after_reproduce,
     }
 
 
@@ -164,7 +174,7 @@ def test_first_load_and_paper_run_need_no_compiler(wheel_env, model2):
     assert out["file"].startswith(str(wheel_env["venv"]))  # the installed copy ran
     assert out["lib"].startswith(str(wheel_env["site"] / "msrm_sym" / "_prebuilt"))
     assert "compiling" not in first.stderr and "generating" not in first.stderr
-    assert not wheel_env["cache"].exists() or not any(wheel_env["cache"].iterdir())
+    assert wheel_env["cache_after_first"] == []  # nothing was built
     # Against the CasADi interpreter of the checkout (an independent evaluation path).
     np.testing.assert_allclose(out["M"], model2.mass_matrix(Q), rtol=1e-12, atol=1e-15)
     checkout = ms.simulate("paper")
@@ -176,6 +186,7 @@ def test_reproduce_and_version_from_another_directory(wheel_env):
     out = wheel_env["work"] / "out"
     assert (out / "tables.json").is_file() and (out / "report.md").is_file()
     assert list(out.glob("fig*.png"))
+    assert wheel_env["cache_after_reproduce"] == []  # the shipped libraries cover reproduce
     assert wheel_env["version"].stdout.strip() == f"msrm-sym {ms.__version__}"
     assert wheel_env["module_version"].stdout.strip() == f"msrm-sym {ms.__version__}"
 
@@ -198,6 +209,16 @@ def test_other_structure_compiles_into_the_user_cache_with_a_message(wheel_env, 
 def test_pil_sources_are_found_in_the_installed_package(wheel_env):
     path = Path(wheel_env["firmware"].stdout.strip())
     assert path.is_relative_to(wheel_env["site"]) and (path / "main.c").is_file()
+
+
+def test_pil_firmware_builds_from_the_installed_package(wheel_env):
+    """`msrm-sym pil` died with FileNotFoundError: site-packages/examples/firmware."""
+    if wheel_env["image"] is None:
+        from msrm_sym.firmware.toolchain import missing_reason
+
+        pytest.skip(missing_reason())
+    elf = Path(wheel_env["image"].stdout.strip().splitlines()[-1])
+    assert elf.is_file() and elf.is_relative_to(wheel_env["cache"])
 
 
 def test_nothing_new_appears_under_site_packages(wheel_env):

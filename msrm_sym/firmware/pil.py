@@ -1,7 +1,7 @@
 """Processor-in-the-loop run: the generated float controller on the emulated Cortex-M4F.
 
 ``run_pil("paper", controller="absm", duration=2.0, out="out/pil")`` builds the firmware
-image around ``generated/float/msrm_control.c`` (cached by content hash under ``build/``; when
+image around ``generated/float/msrm_control.c`` (cached by content hash in the user cache; when
 generated/ is stale, around the float copy the runtime regenerates, see default_control_dir),
 starts QEMU (``msrm_sym.firmware.qemu.QemuPil``) and runs the closed loop of
 ``simulate(engine="python")`` with the controller step replaced by one STEP frame per tick:

@@ -1,6 +1,7 @@
 """Issue 11: the wheel is a real package.
 
-One session builds the wheel (``pip wheel .``, with build isolation, as a user's pip does),
+One session builds the wheel (``pip wheel``, with build isolation, as a user's pip does, from
+a copy of the repository's files),
 installs it into a fresh virtual environment outside the checkout (no system site-packages:
 every dependency is installed there, from pip's cache), and runs it from another directory:
 the first ``ms.load()`` and ``ms.simulate("paper")`` with no C compiler on PATH, ``msrm-sym
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -74,7 +76,16 @@ def wheel_env(tmp_path_factory):
     deps_proc = subprocess.Popen(
         [*pip, "--python", python, "install", "--quiet", "--no-compile", *deps],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    build = _run([*pip, "wheel", "--verbose", "--no-deps", "-w", dist, ROOT], cwd=tmp)
+    # Built from a copy of the repository's files, as from an sdist: setuptools' build/ then
+    # never lands in (or leaks stale files from) the checkout.
+    source = tmp / "source"
+    listed = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"],
+                            cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    for rel in sorted(set(listed.split())):
+        if (ROOT / rel).is_file():
+            (source / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / rel, source / rel)
+    build = _run([*pip, "wheel", "--verbose", "--no-deps", "-w", dist, source], cwd=tmp)
     deps_log = deps_proc.communicate(timeout=600)[0]
     assert deps_proc.returncode == 0, deps_log[-3000:]
     (wheel,) = dist.glob("msrm_sym-*.whl")

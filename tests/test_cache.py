@@ -221,3 +221,21 @@ def test_a_good_entry_is_reused_and_a_missing_file_rebuilt(tmp_path, monkeypatch
         cached_entry("demo-2", build, what="a demo entry")
     assert len(calls) == 2 and (entry / "a.txt").read_text() == "a"
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no leftovers
+
+
+def test_simulation_library_specs_from_its_manifest_match_the_functions(private_cache):
+    """An existing entry is loaded without deriving the CasADi Functions: the ports and work
+    sizes its manifest lists are those of the Functions it was generated from."""
+    from msrm_sym.codegen.generator import work_sizes
+    from msrm_sym.simulation.library import SimulationLibrary
+    from msrm_sym.symbolic.model_functions import Structure
+
+    SimulationLibrary(Structure(), 1, "configuration")  # builds the entry
+    lib = SimulationLibrary(Structure(), 1, "configuration")  # loads it
+    assert lib._functions is None  # nothing derived
+    for name, fn in lib.functions.items():
+        spec = lib.specs[name]
+        assert spec.symbol == fn.name() and spec.work == work_sizes(fn)
+        assert [p.name for p in spec.inputs] == fn.name_in()
+        assert [p.size for p in spec.inputs] == [fn.numel_in(k) for k in range(fn.n_in())]
+        assert [p.size for p in spec.outputs] == [fn.numel_out(k) for k in range(fn.n_out())]

@@ -12,6 +12,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import hashlib
+import json
 import sys
 from pathlib import Path
 
@@ -43,31 +44,59 @@ def _ports(fn: ca.Function, inputs: bool) -> tuple[Port, ...]:
     return tuple(out)
 
 
+def _port_entries(ports: tuple[Port, ...]) -> list[dict]:
+    return [{"name": p.name, "shape": list(p.shape)} for p in ports]
+
+
+def _spec(name: str, entry: dict) -> CompiledSpec:
+    """The runtime's view of one function, from the entry's manifest."""
+    ports = [tuple(Port(e["name"], tuple(e["shape"]), "", "") for e in entry[key])
+             for key in ("inputs", "outputs")]
+    return CompiledSpec(name, ports[0], ports[1], entry["symbol"], entry["work"],
+                        entry["symbol"], entry["work"])
+
+
 class SimulationLibrary:
-    """Compiled ``load_torque``, ``plant_period``, ``tick`` and ``chunk`` (tick mapaccum)."""
+    """Compiled ``load_torque``, ``plant_period``, ``tick`` and ``chunk`` (tick mapaccum).
+
+    The CasADi Functions are derived only to generate the entry: an entry that exists (the
+    wheel ships the paper scenario's) is loaded from its manifest's ports and work sizes,
+    which the entry's recorded hashes vouch for.
+    """
 
     def __init__(self, structure: Structure, substeps: int, impedance_form: str):
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
-        fns = dict(plant_functions(structure, substeps, impedance_form))
-        tick = fns["tick"]
-        mapped = tick.mapaccum("chunk_mapped", CHUNK_TICKS, 1)
-        args = tick.mx_in()  # constants enter once and are broadcast over the chunk
-        fns["chunk"] = ca.Function("chunk", args, mapped.call(args), tick.name_in(),
-                                   tick.name_out())
-        # The generated symbols are renamed wrappers; their work sizes are what C needs.
-        self.functions = {
-            name: renamed(fn, f"msrm_sim_{name}") for name, fn in fns.items()
-        }
+        self._functions: dict[str, ca.Function] | None = None
         key = self._key()
         directory = cached_entry(f"sim-{key}", lambda out: self._generate(out, key),
                                  what=f"the simulation C ({substeps} RK4 substeps, "
                                  f"{impedance_form} impedance)")
+        manifest = json.loads((directory / "manifest.json").read_text())
+        if "functions" in manifest:
+            self.specs = {name: _spec(name, entry)
+                          for name, entry in manifest["functions"].items()}
+        else:  # an entry written before the manifest listed its functions
+            self.specs = {name: CompiledSpec(name, _ports(fn, True), _ports(fn, False),
+                                             fn.name(), work_sizes(fn), fn.name(),
+                                             work_sizes(fn))
+                          for name, fn in self.functions.items()}
         self._lib = ctypes.CDLL(str(build_library(directory)))
-        self.specs = {
-            name: CompiledSpec(name, _ports(fn, True), _ports(fn, False), fn.name(),
-                               work_sizes(fn), fn.name(), work_sizes(fn))
-            for name, fn in self.functions.items()
-        }
+
+    @property
+    def functions(self) -> dict[str, ca.Function]:
+        """The generated Functions (renamed wrappers), derived on first access."""
+        if self._functions is None:
+            fns = dict(plant_functions(self.structure, self.substeps, self.impedance_form))
+            tick = fns["tick"]
+            mapped = tick.mapaccum("chunk_mapped", CHUNK_TICKS, 1)
+            args = tick.mx_in()  # constants enter once and are broadcast over the chunk
+            fns["chunk"] = ca.Function("chunk", args, mapped.call(args), tick.name_in(),
+                                       tick.name_out())
+            # The generated symbols are renamed wrappers; their work sizes are what C needs.
+            self._functions = {
+                name: renamed(fn, f"msrm_sim_{name}") for name, fn in fns.items()
+            }
+        return self._functions
 
     def _key(self) -> str:
         digest = hashlib.sha256(source_hash(self.structure).encode())
@@ -89,7 +118,12 @@ class SimulationLibrary:
         cg.generate(str(out / "host") + "/")
         manifest = {"source_hash": key, "options": {
             "substeps": self.substeps, "impedance_form": self.impedance_form,
-            "chunk_ticks": CHUNK_TICKS, "structure": dict(self.structure.__dict__)}}
+            "chunk_ticks": CHUNK_TICKS, "structure": dict(self.structure.__dict__)},
+            "functions": {name: {"symbol": fn.name(),
+                                 "inputs": _port_entries(_ports(fn, True)),
+                                 "outputs": _port_entries(_ports(fn, False)),
+                                 "work": work_sizes(fn)}
+                          for name, fn in self.functions.items()}}
         (out / "manifest.json").write_text(dump_manifest(manifest))
 
     def handle(self, name: str) -> FunctionHandle:

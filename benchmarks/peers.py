@@ -1,6 +1,6 @@
 """The peer tools of the benchmark: the same PCC model derived with SymPy and with PyDy.
 
-Both are written the way a user of those tools would write the model of DESIGN §2-3 (two or
+Both are written the way a user of those tools would write the model of docs/design.md §2-3 (two or
 more modules, q = [kappa_1, phi_1, ...], lumped mass m at every module tip, bending inertia
 J_psi on theta = kappa l, torsional inertia J_phi on phi, springs k_psi, k_phi, gravity along
 world +z so U = -m g z): the plain constant-curvature closed form with sin/cos and divisions by
@@ -47,7 +47,8 @@ def _parameter_symbols(n: int):
 
 
 def pcc_module(kappa, phi, length):
-    """Rotation and position of one PCC module (DESIGN §2, Webster & Jones no-twist form)."""
+    """Rotation and position of one PCC module (docs/design.md §2, Webster & Jones no-twist
+    form)."""
     theta = kappa * length
     c, s = sp.cos(theta), sp.sin(theta)
     cp, sph = sp.cos(phi), sp.sin(phi)

@@ -46,7 +46,7 @@ class SymbolicModel(ModelBase):
     params : RobotParams, optional
         Physical parameters (default Table 3, two modules).
     parametrisation : {"kappa_phi", "curvature_vector"}
-        The chart: the paper's (kappa, phi) or the curvature vector (DESIGN §5b).
+        The chart: the paper's (kappa, phi) or the curvature vector (docs/design.md §5b).
 
     Examples
     --------

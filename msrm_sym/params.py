@@ -1,7 +1,7 @@
 """Physical parameters of the robot (paper Table 3) and their run-time vector layout.
 
 The generated functions take the physical parameters as a run-time input vector, so a plant
-and a controller can use different values without rebuilding (DESIGN §1). The vector holds
+and a controller can use different values without rebuilding (docs/design.md §1). The vector holds
 one block per module, in module order, then the gravity constant:
 
     params = [r, l, m, k_psi, k_phi, J_psi, J_phi, d_psi, d_phi]  (module 1)
@@ -78,7 +78,7 @@ class RobotParams:
     damping_psi, damping_phi : float
         Viscous damping on theta and phi [N m s] (0: conservative).
     gravity : float
-        g [m/s^2]; gravity acts along world +z (the robot hangs down, DESIGN §2).
+        g [m/s^2]; gravity acts along world +z (the robot hangs down, docs/design.md §2).
 
     Examples
     --------

@@ -1,11 +1,11 @@
 """An independent numpy re-implementation of one controller period (the test oracle).
 
-Written from the paper (Sec. 3, Eq. 12-25; Sec. 4, Eq. 27, 29-32, 40, 47) and DESIGN §4, not
+Written from the paper (Sec. 3, Eq. 12-25; Sec. 4, Eq. 27, 29-32, 40, 47) and docs/design.md §4, not
 from ``msrm_sym/control``: only the *layouts* (state, log, gains vector) are shared, and those
 are looked up by name. The model terms M, C qd + N, N, C and the tip Jacobian come from the
 model's numpy API (tested elsewhere); everything else is plain numpy here.
 
-Conventions (DESIGN §4): uncertain plant ``M qdd + C qd + N + D = tau_c + tau_e``;
+Conventions (docs/design.md §4): uncertain plant ``M qdd + C qd + N + D = tau_c + tau_e``;
 ``e_p = q - q_r``, ``e_v = e_p_dot + eps e_p``, ``s = lambda e_p + e_v``; the control adds
 ``+Dhat`` and subtracts the load estimate. The C^T qd term of the observer is taken from the
 Christoffel matrix ``model.coriolis_matrix`` (the controller uses dT/dq instead, so this also
@@ -36,7 +36,8 @@ from msrm_sym.control.step import log_layout, state_layout
 class Table2Profile:
     """Paper Table 2 (configuration-space scalars): variable
     M = 15 + 10 sin(pi t / 5), C = Mdot + alpha M, K = 30 + 20 sin(pi t / 2);
-    invariable M = 15, C = 20, K = 30. ``alpha`` is not given in the paper (DESIGN: 1)."""
+    invariable M = 15, C = 20, K = 30. ``alpha`` is not given in the paper (1,
+    docs/design.md §4)."""
 
     variable: bool = True
     alpha: float = 1.0
@@ -122,7 +123,7 @@ def reference_step(
     tau_meas: np.ndarray,
     impedance: str = "configuration",
 ) -> ReferenceResult:
-    """One controller period at period ``options.period`` (DESIGN §4, explicit Euler)."""
+    """One controller period at period ``options.period`` (docs/design.md §4, explicit Euler)."""
     n_modules = q.size // 2
     st = _split(state, state_layout(n_modules))
     dt = options.period

@@ -1,4 +1,4 @@
-"""Closed-loop properties of the controller step on the RK4 plant (DESIGN §4, Sec. 3).
+"""Closed-loop properties of the controller step on the RK4 plant (docs/design.md §4, Sec. 3).
 
 (a) Theorem 1: with the exact model and no load, V3 (Eq. 18) of the ABSM loop does not
     increase. At 1 kHz zero-order hold it does increase at a few ticks (see below), so the
@@ -6,7 +6,7 @@
     the same rate.
 (b) The paper's literal torque-unit adaptation law ``Dhat_dot = -eta Mbar^-T s`` diverges at
     1 kHz in the paper scenario while the acceleration-unit default does not, and the
-    mechanism is the one DESIGN §4 names: the adaptation loop's frequency
+    mechanism is the one docs/design.md §4 names: the adaptation loop's frequency
     sqrt(eta / eig(M)^2) ~ 3e5 rad/s, i.e. a per-tick growth factor ~ omega dt ~ 300.
 """
 

@@ -31,8 +31,8 @@ WM, WK = math.pi / 5, math.pi / 2
 
 
 def table2_cond2(t, alpha, k_scale=1.0):
-    """Condition 2 of Eq. 28 for Table 2 with C = Mdot + alpha M, reduced by hand (DESIGN §4):
-    (2 alpha^2 + 2 alpha) Mdot + Kdot - 2 alpha K."""
+    """Condition 2 of Eq. 28 for Table 2 with C = Mdot + alpha M, reduced by hand
+    (docs/design.md §4): (2 alpha^2 + 2 alpha) Mdot + Kdot - 2 alpha K."""
     m_dot = 10 * WM * np.cos(WM * t)
     k = 30 + 20 * k_scale * np.sin(WK * t)
     k_dot = 20 * k_scale * WK * np.cos(WK * t)
@@ -91,9 +91,10 @@ def test_table2_over_20_s_fails_for_every_alpha_and_where():
     assert len(cond2.violations) == len(reference) == 2
     for (a, b), (ra, rb) in zip(cond2.violations, reference, strict=True):
         assert a == pytest.approx(ra, abs=2e-4) and b == pytest.approx(rb, abs=2e-4)
-    assert cond2.violations[0][0] == pytest.approx(11.0, abs=0.05)  # DESIGN: near t = 11 s
+    # docs/design.md §4: near t = 11 s
+    assert cond2.violations[0][0] == pytest.approx(11.0, abs=0.05)
     assert cond2.fraction_violated == pytest.approx(failing.mean(), abs=1e-3)
-    assert cond2.fraction_violated == pytest.approx(0.08, abs=0.005)  # DESIGN: about 8 %
+    assert cond2.fraction_violated == pytest.approx(0.08, abs=0.005)  # docs/design.md §4: about 8 %
     # the grid maximum is a lower bound of the true one, close to it on this dense grid
     assert 0.0 <= cond2.max_lhs - table2_cond2(t, 1.0).max() < 1e-6
     # with alpha = None the profile's own alpha (C = Mdot + alpha M) is checked

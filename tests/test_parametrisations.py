@@ -1,4 +1,4 @@
-"""The parametrisation interface: the curvature-vector model (DESIGN §5b) is a small
+"""The parametrisation interface: the curvature-vector model (docs/design.md §5b) is a small
 addition that the kinematics, dynamics and controllers take as they are."""
 
 from __future__ import annotations

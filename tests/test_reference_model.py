@@ -1,6 +1,6 @@
 """The independent SymPy reference model: sanity checks, and agreement with the CasADi model.
 
-The reference (``msrm_sym.reference``) is derived from DESIGN §2-3 independently of
+The reference (``msrm_sym.reference``) is derived from docs/design.md §2-3 independently of
 ``msrm_sym.symbolic``; the first group of tests checks it against hand-derived facts (straight
 pose, circular arc, Euler-Lagrange identities), the second compares the CasADi model through
 the public API at random states.
@@ -108,7 +108,7 @@ def test_planar_arc_numeric(ref_models, kappa):
 
 
 def test_rotation_is_tangent_frame():
-    """R is orthonormal, det 1, and its z column is the arc tangent dp/dl (DESIGN §2)."""
+    """R is orthonormal, det 1, and its z column is the arc tangent dp/dl (docs/design.md §2)."""
     kappa, phi, length = sp.symbols("kappa phi l", real=True)
     h = module_transform(kappa, phi, length)
     rot = h[:3, :3]

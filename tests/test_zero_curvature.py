@@ -1,6 +1,6 @@
 """The CasADi model at and near zero curvature, against the 50-digit SymPy/mpmath reference.
 
-DESIGN §2: values and derivatives (to third order) must be exact to ~1e-13 relative at
+docs/design.md §2: values and derivatives (to third order) must be exact to ~1e-13 relative at
 kappa = 0, 1e-12, ... although the closed form is 0/0 there. The reference
 (``msrm_sym.reference``) evaluates the plain closed form with mpmath at a working precision
 raised by the digits that the cancellation loses (see ``evaluate``), so it is an independent
@@ -93,7 +93,7 @@ def test_actuator_functions_report_the_straight_pose_singularity(symbolic_model,
     """kappa(l1, l2, l3) is a cone (sqrt of a quadratic form) at l1 = l2 = l3 and the phi row
     grows like 1/kappa, so J_AC = dq/dl does not exist at the straight pose. The inverse map
     itself is finite there (phi = 0 by convention); the Jacobians raise a clear ValueError
-    instead of returning a silent NaN (DESIGN §2: maps that invert J must say so)."""
+    instead of returning a silent NaN (docs/design.md §2: maps that invert J must say so)."""
     cas = symbolic_model(*key)
     q, _, _ = _state(key[0], 0.0)
     cables = cas.cable_lengths(q)

@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym kinematics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 15cf139476e72760, CasADi 3.8.2.
+ * Source hash 88dc89f4164fc809, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -215,7 +215,7 @@ int msrm_kinematics_cable_lengths_batch_work_bytes(casadi_int *sz_arg, casadi_in
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_configuration_from_cables
  *
- * Configuration from the cable lengths (atan2 quadrant, DESIGN 2) (paper: Eq. 3 (inverse)).
+ * Configuration from the cable lengths (atan2 quadrant, docs/design.md §2) (paper: Eq. 3 (inverse)).
  *
  * Inputs:
  *   arg[0] cables     2x3     [m] cable lengths, row i = module i, tendons 1-3

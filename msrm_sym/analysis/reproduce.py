@@ -173,14 +173,14 @@ def _report(tables, runs, invariable, elapsed, written) -> str:
         "bends the robot by kappa ~ 2 1/m. The paper does not give its force magnitudes.",
         "* The paper's ABSM ITAE (0.0023) leaves no room for any error after 2 s while its ISE "
         "(~IAE) needs a peak error near 1: Tables 4-5 are not internally consistent "
-        "(DESIGN §5); we print them beside ours and tune nothing to match them.",
+        "(docs/design.md §5); we print them beside ours and tune nothing to match them.",
         "* A force along y at the straight pose with phi ~ 0 produces almost no generalized "
         "load in (kappa, phi): the phi columns of the tip Jacobian vanish at kappa = 0 "
-        "(DESIGN §5b), so the scenario's pulses all have an x component.",
+        "(docs/design.md §5b), so the scenario's pulses all have an x component.",
         "* SM and ABSM compensate the observer estimate r, which with a nominal model "
         "estimates tau_e - D: r and the adaptation Dhat partly cancel the same thing.",
         "",
-        "## Decisions used (DESIGN §4-5)", "",
+        "## Decisions used (docs/design.md §4-5)", "",
         f"* Table 1 gains; Eq. 22: {Gains().check_stability_condition()}.",
         "* Sign convention Mbar qdd + Cbar qd + Nbar + D = tau_c + tau_e; the control adds "
         "+Dhat and subtracts tau_hat_e.",

@@ -1,4 +1,5 @@
-"""Code generation: the symbolic Functions as documented, deterministic C (DESIGN §1, §6)."""
+"""Code generation: the symbolic Functions as documented, deterministic C (docs/design.md §1,
+§6)."""
 
 from .generator import GENERATED_DIR, generate
 from .manifest import load_manifest, source_hash

@@ -1,7 +1,7 @@
 """Controller gains (paper Table 1) and options, and their run-time vector layout.
 
 The generated controller step takes one ``gains`` vector, so switching controller, gains or
-options needs no regeneration (DESIGN §1):
+options needs no regeneration (docs/design.md §1):
 
     gains = [controller, K_P, K_D, eps, nu, gamma, lambda, delta, eta, K_I, rho, dt,
              adapt_torque_units, comp_observer, comp_ideal, observer_coriolis]
@@ -59,9 +59,9 @@ class Gains:
     eta : float
         Adaptation rate of the lumped-uncertainty estimate (Eq. 20).
     K_I : float
-        Momentum observer gain [1/s] (Eq. 40; not given in the paper, DESIGN §4 picks 200).
+        Momentum observer gain [1/s] (Eq. 40; not given in the paper, docs/design.md §4 picks 200).
     rho : float
-        Regularisation of the task-space impedance, J^T J + rho I (DESIGN §4).
+        Regularisation of the task-space impedance, J^T J + rho I (docs/design.md §4).
     """
 
     K_P: float = 125.0
@@ -110,7 +110,7 @@ class ControlOptions:
         Adaptive back-stepping sliding mode (Eq. 20), sliding mode (Eq. 24) or PD inverse
         dynamics (Eq. 25).
     adaptation : {"acceleration", "torque"}
-        "acceleration" (default, DESIGN §4) or "torque" (the paper's literal law
+        "acceleration" (default, docs/design.md §4) or "torque" (the paper's literal law
         Dhat_dot = -eta M^-T s, which diverges at any practical step).
     load_compensation : {"observer", "ideal", "none"} or None
         "observer" (the estimate r, as printed for SM and ABSM), "ideal" (the true load, for

@@ -1,4 +1,4 @@
-"""Variable impedance as an admittance outer loop (Eq. 27, 45-47; DESIGN §4).
+"""Variable impedance as an admittance outer loop (Eq. 27, 45-47; docs/design.md §4).
 
 The reference q_r that the inner controller tracks obeys
 ``M_d (qdd_r - qdd_0) + C_d (qd_r - qd_0) + K_d (q_r - q_0) = tau_hat_e`` with the constant

@@ -1,6 +1,6 @@
 """The three inner control laws in configuration space (Eq. 12-25), as SX expressions.
 
-Sign convention (DESIGN §4): the uncertain plant is
+Sign convention (docs/design.md §4): the uncertain plant is
 ``Mbar qdd + Cbar qd + Nbar + D = tau_c + tau_e`` with D the lumped uncertainty, so the
 control adds ``+Dhat`` and subtracts the load estimate ``tau_hat_e``. Errors (Eq. 12):
 ``e_p = q - q_r``, ``sigma = eps e_p``, ``e_v = e_p_dot + sigma``, ``s = lambda e_p + e_v``.

@@ -1,6 +1,6 @@
 """Parametric family of impedance profiles M_d(t), C_d(t), K_d(t) (Eq. 27) and its registry.
 
-The impedance model (paper Eq. 27, configuration space, DESIGN §4)::
+The impedance model (paper Eq. 27, configuration space, docs/design.md §4)::
 
     M_d(t) (qdd_r - qdd_0) + C_d(t) (qd_r - qd_0) + K_d(t) (q_r - q_0) = tau_hat_e
 
@@ -30,7 +30,7 @@ unit q, K in N m per unit q, w* in rad/s, alpha in 1/s, beta dimensionless.
 
 ``beta = 1`` (with c0 = c1 = 0) is Table 2's ``C = Mdot + alpha M``; ``beta = 0`` is an
 independent damping ``c0 + c1 sin(wc t)``. ``alpha`` (> 0) is the constant of Theorem 2 that
-Table 2 ties into C; the paper does not give it, the default is 1 (DESIGN §4). With
+Table 2 ties into C; the paper does not give it, the default is 1 (docs/design.md §4). With
 ``beta = 0`` it is only the profile's fall-back alpha for the stability check.
 
 Table 2 in this layout (:func:`table2_vector`):
@@ -285,7 +285,8 @@ class ParametricProfile(ImpedanceProfile):
 
 class Table2VariableProfile(ParametricProfile):
     """Table 2, variable: ``M = 15 + 10 sin(pi t / 5)``, ``C = Mdot + alpha M``,
-    ``K = 30 + 20 sin(pi t / 2)``; alpha is not given by the paper (default 1, DESIGN §4)."""
+    ``K = 30 + 20 sin(pi t / 2)``; alpha is not given by the paper (default 1,
+    docs/design.md §4)."""
 
     def __init__(self, alpha: float = 1.0) -> None:
         super().__init__(

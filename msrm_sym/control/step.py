@@ -1,6 +1,6 @@
 """One controller period as a pure function: observer, impedance filter, control law,
-adaptation (DESIGN §4). The same Function is interpreted in Python, compiled for the host and
-generated as float C for firmware; there is no hidden state anywhere.
+adaptation (docs/design.md §4). The same Function is interpreted in Python, compiled for the host
+and generated as float C for firmware; there is no hidden state anywhere.
 
 Controller state (``state``, 10 n entries, in this order; ``state_layout``):
 
@@ -113,7 +113,7 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     bias = model["bias_forces"].function(q, qd, params)
     potential = model["potential_forces"].function(q, params)
     damping = model["damping_forces"].function(q, qd, params)
-    # C^T qd = dT/dq (Christoffel C), so the observer needs no C matrix (DESIGN §4).
+    # C^T qd = dT/dq (Christoffel C), so the observer needs no C matrix (docs/design.md §4).
     q_s, qd_s = ca.SX.sym("q", 2 * n), ca.SX.sym("qd", 2 * n)
     kinetic = model["kinetic_energy"].function(q_s, qd_s, params)
     coriolis_t_qd = ca.substitute(ca.gradient(kinetic, q_s), ca.vertcat(q_s, qd_s),

@@ -1,4 +1,4 @@
-"""Symbolic derivation of the reference model (SymPy), DESIGN §2-3.
+"""Symbolic derivation of the reference model (SymPy), docs/design.md §2-3.
 
 Part of :mod:`msrm_sym.reference.sympy_model` (see there for the conventions).
 """

@@ -1,12 +1,12 @@
-"""Independent SymPy derivation of the PCC / pseudo-rigid-body model (DESIGN §2-3).
+"""Independent SymPy derivation of the PCC / pseudo-rigid-body model (docs/design.md §2-3).
 
 This module is a *second*, independent derivation of the robot model, written directly from
-the equations of DESIGN §2-3 (and the paper's Sec. 2) with SymPy, for checking the CasADi model
-of :mod:`msrm_sym.symbolic`. It uses the plain closed form with ``sin``/``cos`` and divisions by
-``kappa`` (what a user would write by hand); the singularity at ``kappa = 0`` is handled
+the equations of docs/design.md §2-3 (and the paper's Sec. 2) with SymPy, for checking the CasADi
+model of :mod:`msrm_sym.symbolic`. It uses the plain closed form with ``sin``/``cos`` and divisions
+by ``kappa`` (what a user would write by hand); the singularity at ``kappa = 0`` is handled
 numerically by :func:`evaluate` (see there), not in the expressions.
 
-Conventions (DESIGN §2-3):
+Conventions (docs/design.md §2-3):
 
 * ``q = [kappa_1, phi_1, ..., kappa_n, phi_n]``, ``theta_i = kappa_i l_i``.
 * Module transform ``H_i = [[R, p], [0, 1]]`` with ``R = Rz(phi) Ry(theta) Rz(-phi)`` and

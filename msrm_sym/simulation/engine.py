@@ -48,7 +48,7 @@ class SimulationDiverged(RuntimeError):
 #: The parameters the uncertainty scales: the dynamic ones. The geometry (tendon radius,
 #: module length) is what the kinematics, the sensors and the task are defined by; scaling it
 #: too would make M ~ m l^4 grow by (1 + PU)^5, not (1 + PU), which is not the paper's
-#: "x % parametric uncertainty" (DESIGN §5: uniform scaling makes the plant a scaled copy).
+#: "x % parametric uncertainty" (docs/design.md §5: uniform scaling makes the plant a scaled copy).
 UNCERTAIN_PARAMETERS: tuple[str, ...] = (
     "mass", "k_psi", "k_phi", "J_psi", "J_phi", "damping_psi", "damping_phi",
 )  # fmt: skip

@@ -68,7 +68,7 @@ class Scenario:
     controller : {"absm", "sm", "pd"}
         Control law (``[controller] name``; Eq. 20, 24, 25).
     adaptation : {"acceleration", "torque"}
-        Units of the ABSM adaptation law (DESIGN §4).
+        Units of the ABSM adaptation law (docs/design.md §4).
     load_compensation : {"default", "observer", "ideal", "none"}
         What the law subtracts as the load; "default": as printed per controller.
     observer : {"coriolis", "paper"}

@@ -1,4 +1,4 @@
-"""Euler-Lagrange dynamics in CasADi SX (Eq. 5-8, DESIGN §3).
+"""Euler-Lagrange dynamics in CasADi SX (Eq. 5-8, docs/design.md §3).
 
     T = sum_i 0.5 m |v_i|^2 + T_lumped(q_i, qd_i)       U = sum_i U_elastic(q_i) - m g z_i
     M = d^2 T / d qd^2,   C from Christoffel symbols,   N = dU/dq

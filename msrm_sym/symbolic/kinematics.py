@@ -6,7 +6,7 @@ written as a Rodrigues rotation about the axis (-sin phi, cos phi, 0):
     w = l (-kappa_y, kappa_x, 0),   R = I + S(u) [w]x + Cf(u) (w w^T - u I),   u = |w|^2
     p = (kappa_x l^2 Cf(u), kappa_y l^2 Cf(u), l S(u))
 
-which equals DESIGN §2's matrix (Eq. 2 with its two misprints corrected) and is exact at
+which equals docs/design.md §2's matrix (Eq. 2 with its two misprints corrected) and is exact at
 kappa = 0 because S, Cf are entire in u (smooth.py).
 """
 
@@ -140,5 +140,5 @@ def cable_lengths(param: Parametrisation, q: ca.SX, modules: list[ModuleParams])
 def configuration_from_cables(
     param: Parametrisation, cables: ca.SX, modules: list[ModuleParams]
 ) -> ca.SX:
-    """Configuration q (2n,) from cable lengths (n, 3) [m] (Eq. 3 inverse, DESIGN §2)."""
+    """Configuration q (2n,) from cable lengths (n, 3) [m] (Eq. 3 inverse, docs/design.md §2)."""
     return ca.vertcat(*[param.from_cables(cables[i, :].T, mp) for i, mp in enumerate(modules)])

@@ -1,7 +1,7 @@
 """The model's casadi.Functions (kinematics and dynamics) with their specs, for any n.
 
 Every function takes the run-time parameter vector ``params`` (layout in params.py) as its last
-input, so nothing physical is baked into the generated code (DESIGN §1).
+input, so nothing physical is baked into the generated code (docs/design.md §1).
 """
 
 from __future__ import annotations
@@ -109,7 +109,7 @@ def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
         ),
         make_function(
             "configuration_from_cables", "kinematics",
-            "Configuration from the cable lengths (atan2 quadrant, DESIGN 2)",
+            "Configuration from the cable lengths (atan2 quadrant, docs/design.md §2)",
             "Eq. 3 (inverse)",
             [(p_cables, cables_sym), (p_par, params)],
             [(p_q, q_of_cables)],

@@ -2,9 +2,9 @@
 
 Everything downstream (kinematics, dynamics, controllers, code generation) sees a module only
 through its *curvature vector* ``(kappa_x, kappa_y) = kappa (cos phi, sin phi)``, its squared
-curvature, and the parametrisation's own lumped energies. A second parametrisation (DESIGN §5b,
-curvature-vector coordinates, singularity-free at the straight pose) is a new subclass here and
-nothing else changes.
+curvature, and the parametrisation's own lumped energies. A second parametrisation
+(docs/design.md §5b, curvature-vector coordinates, singularity-free at the straight pose) is a new
+subclass here and nothing else changes.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import math
 
 import casadi as ca
 
-#: Tendon angles sigma_j = pi/2 + (j - 1) 2 pi / 3 (DESIGN §2).
+#: Tendon angles sigma_j = pi/2 + (j - 1) 2 pi / 3 (docs/design.md §2).
 TENDON_ANGLES: tuple[float, float, float] = tuple(
     math.pi / 2 + j * 2 * math.pi / 3 for j in range(3)
 )
@@ -99,13 +99,13 @@ class KappaPhi(Parametrisation):
         # Difference form of the radicand: the expanded one of Eq. 3 cancels digits.
         radicand = 0.5 * ((l1 - l2) ** 2 + (l2 - l3) ** 2 + (l3 - l1) ** 2)
         kappa = 2.0 * ca.sqrt(radicand) / (p.tendon_radius * (l1 + l2 + l3))
-        # atan2 keeps the quadrant that Eq. 3's atan loses; sign convention of DESIGN §2.
+        # atan2 keeps the quadrant that Eq. 3's atan loses; sign convention of docs/design.md §2.
         phi = ca.atan2(math.sqrt(3.0) * (l2 + l3 - 2.0 * l1), 3.0 * (l2 - l3))
         return ca.vertcat(kappa, phi)
 
 
 class CurvatureVector(Parametrisation):
-    """Singularity-free coordinates (DESIGN §5b): the curvature vector
+    """Singularity-free coordinates (docs/design.md §5b): the curvature vector
     (kappa_x, kappa_y) = kappa (cos phi, sin phi) [1/m, 1/m], as in Della Santina et al. 2020.
 
     Its Jacobian has full rank at the straight pose. The paper's torsion terms

@@ -4,7 +4,8 @@ The constant-curvature arc divides by the curvature (``sin(theta)/kappa``,
 ``(1 - cos theta)/kappa``), which is 0/0 at the straight pose and loses about eight digits by
 kappa = 1e-5. Written in ``u = theta^2`` the three quotients below are entire (analytic
 everywhere), so the kinematics, the dynamics and all their derivatives are regular at u = 0
-(DESIGN §2). Each is evaluated by its Taylor polynomial for u < 1 and by the closed form above.
+(docs/design.md §2). Each is evaluated by its Taylor polynomial for u < 1 and by the closed form
+above.
 
 Hand-written because no library offers these: CasADi has no ``sinc`` with exact derivatives at
 0, and ``casadi.if_else`` evaluates both branches, so the closed-form branch gets a safe

@@ -3,7 +3,7 @@
 ``plot_shape(q or result, t=...)`` returns a matplotlib Figure with a 3D view; the drawing
 primitives (``ShapeArtist``) are shared with the animation (analysis/animation.py). The
 shape comes from the generated ``backbone`` function (points along every arc, exact at zero
-curvature). Gravity acts along world +z (DESIGN §2), so the z axis is drawn downwards: the
+curvature). Gravity acts along world +z (docs/design.md §2), so the z axis is drawn downwards: the
 robot hangs from its base as it does in the lab.
 """
 

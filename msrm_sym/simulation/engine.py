@@ -34,7 +34,7 @@ _CHECK_EVERY = 100
 #: The parameters the uncertainty scales: the dynamic ones. The geometry (tendon radius,
 #: module length) is what the kinematics, the sensors and the task are defined by; scaling it
 #: too would make M ~ m l^4 grow by (1 + PU)^5, not (1 + PU), which is not the paper's
-#: "x % parametric uncertainty" (DESIGN §5: uniform scaling makes the plant a scaled copy).
+#: "x % parametric uncertainty" (docs/design.md §5: uniform scaling makes the plant a scaled copy).
 UNCERTAIN_PARAMETERS: tuple[str, ...] = (
     "mass", "k_psi", "k_phi", "J_psi", "J_phi", "damping_psi", "damping_phi",
 )  # fmt: skip
@@ -169,9 +169,11 @@ def simulate(
     scenario : str, Path or Scenario
         ``"paper"``, a TOML path or a Scenario.
     controller : {"absm", "sm", "pd"}, optional
+        Overrides the scenario's controller.
     pu : float, optional
         Uncertainty level in [0, 1).
     engine : {"fused", "python"}
+        One compiled call per chunk of ticks, or a Python loop over compiled calls.
     params : RobotParams, optional
         The nominal model the controller uses (default Table 3).
     plant_params : array_like, optional
@@ -182,16 +184,26 @@ def simulate(
     controller_step : callable, optional
         Python engine only: (t, q, qd, state, q0, params, gains, profile, tau_meas)
         -> (tau, state_next, log), replacing the compiled step.
+    **overrides : dict
+        Any other scenario key (``duration=2.0``); an unknown key raises ValueError.
 
     Returns
     -------
     SimulationResult
+        Time series sampled at the controller ticks, and the Eq. 48 metrics.
 
     Raises
     ------
     SimulationDiverged
         Instead of returning non-finite or runaway values (simulation/divergence.py): at
         any tick and after the last period.
+
+    Examples
+    --------
+    >>> import msrm_sym as ms
+    >>> run = ms.simulate("paper", duration=0.5)
+    >>> run.q.shape
+    (500, 4)
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {list(ENGINES)}, got {engine!r}")

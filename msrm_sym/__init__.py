@@ -1,11 +1,12 @@
 """msrm_sym: symbolic model, controllers and verified generated C for a modular soft robot.
 
-The pipeline (DESIGN §1): parameters -> symbolic model (CasADi) -> code generation (C) ->
+The pipeline (docs/design.md §1): parameters -> symbolic model (CasADi) -> code generation (C) ->
 compiled runtime -> simulation -> analysis.
 """
 
 __version__ = "0.1.0"
 
+from .analysis.linear import equilibrium, to_statespace  # noqa: E402
 from .control.gains import ControlOptions, Gains  # noqa: E402
 from .control.profiles import get_profile  # noqa: E402
 from .model import SymbolicModel  # noqa: E402
@@ -19,23 +20,33 @@ from .simulation import (  # noqa: E402
     simulate,
 )
 
+#: Imported on first use (PEP 562), so ``import msrm_sym`` stays cheap while
+#: ``ms.check_impedance`` is the real function, with its own signature and docstring.
+_LAZY = {
+    "check_impedance": "msrm_sym.analysis.impedance",
+    "repair_profile": "msrm_sym.analysis.impedance",
+    "plot_shape": "msrm_sym.analysis.shape",
+    "animate": "msrm_sym.analysis.animation",
+}
 
-def check_impedance(*args, **kwargs):
-    """Theorem 2 checker (see :func:`msrm_sym.analysis.impedance_check.check_impedance`)."""
-    from .analysis.impedance_check import check_impedance as _check
 
-    return _check(*args, **kwargs)
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-def repair_profile(*args, **kwargs):
-    """Nearest passing profile (see :func:`msrm_sym.analysis.impedance_check.repair_profile`)."""
-    from .analysis.impedance_check import repair_profile as _repair
-
-    return _repair(*args, **kwargs)
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
 
 
 __all__ = [
     "CompiledModel", "ControlOptions", "Gains", "RobotParams", "Scenario", "SimulationDiverged",
     "SimulationResult", "SymbolicModel", "check_impedance", "get_profile", "load",
     "load_scenario", "repair_profile", "simulate",
+    "animate", "equilibrium", "plot_shape", "to_statespace",
 ]

@@ -13,6 +13,7 @@ import json
 import os
 import sys
 
+from . import __version__
 from .cli_contract import (
     TRACEBACK_ENV,
     BadInput,
@@ -73,6 +74,7 @@ def _cmd_simulate(args) -> int:
 
     scenario = load_checked_scenario(args.scenario, _scenario_overrides(args))
     out = output_dir(args.out)
+    _check_animation_paths(args.animate or [])
     result = simulate(scenario, engine=args.engine)
     result.to_npz(out / "run.npz")
     result.to_csv(out / "run.csv")
@@ -80,10 +82,28 @@ def _cmd_simulate(args) -> int:
     label = result.scenario.controller.upper()
     figures.fig07_task_errors({label: result}, out)
     figures.fig08_rmse({label: result}, out)
+    for path in args.animate or []:  # issue 15: --animate out.gif / out.html / out.mp4
+        from .analysis.animation import animate
+
+        print(f"wrote {animate(result, path)}")
     iae = result.metrics["vs_reference"]["sum"]["IAE"]
     print(f"{label}: IAE {iae:.5g} (vs q_r), wrote run.npz, run.csv, metrics.json and plots "
           f"into {out}")
     return 0
+
+
+def _check_animation_paths(paths: list[str]) -> None:
+    """--animate paths, before the run: a known suffix and a directory that can be written."""
+    from pathlib import Path
+
+    from .analysis.animation import FORMATS
+
+    for path in map(Path, paths):
+        if path.suffix.lower() not in FORMATS:
+            raise BadInput(f"--animate {path}: the name must end in one of {sorted(FORMATS)}")
+        if path.is_dir():
+            raise BadInput(f"--animate {path}: is a directory, not a file name")
+        output_dir(path.parent, "--animate")
 
 
 #: Scenario keys that montecarlo sets per run, to the option that sets them.
@@ -135,6 +155,7 @@ def _cmd_check_impedance(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="msrm-sym", description="Symbolic model, controllers and generated "
                      "C for a modular soft robot manipulator.")
+    parser.add_argument("--version", action="version", version=f"msrm-sym {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     modules = number(int, low=1)
@@ -161,6 +182,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--controller", choices=("absm", "sm", "pd"))
     p.add_argument("--pu", type=number(float), help="parametric uncertainty level in [0, 1)")
     p.add_argument("--engine", choices=("fused", "python"), default="fused")
+    p.add_argument("--animate", action="append", metavar="PATH", help="also write an "
+                   "animation of the shape: .gif, .html (self-contained) or .mp4; repeatable")
     p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser("reproduce", help="Tables 4-5, Figs. 5-13 and report.md")

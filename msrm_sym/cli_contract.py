@@ -59,11 +59,12 @@ def exit_status(exc: BaseException) -> tuple[int, str]:
 
     The one table of the contract: CommandError carries its own status; ValueError (the
     library's bad-input exception; TOML and JSON decode errors are ValueErrors) is bad input;
-    a diverged run, a missing compiler, memory, the file system and other RuntimeErrors are
-    run-time failures; anything else is an internal error (status 1, named as such).
+    a diverged run, a missing compiler or optional extra, memory, the file system and other
+    RuntimeErrors are run-time failures; anything else is an internal error (status 1, named
+    as such).
     """
     from .runtime.build import CompilerNotFoundError
-    from .simulation.engine import SimulationDiverged
+    from .simulation import SimulationDiverged
 
     if isinstance(exc, CommandError):
         return exc.exit_status, one_line(exc)
@@ -72,6 +73,8 @@ def exit_status(exc: BaseException) -> tuple[int, str]:
     if isinstance(exc, ValueError):
         return EXIT_BAD_INPUT, one_line(exc)
     if isinstance(exc, CompilerNotFoundError):
+        return EXIT_RUN_FAILED, one_line(exc)
+    if isinstance(exc, ImportError):  # an optional extra that is not installed
         return EXIT_RUN_FAILED, one_line(exc)
     if isinstance(exc, MemoryError):
         return EXIT_RUN_FAILED, one_line(f"out of memory: {exc}")

@@ -20,6 +20,7 @@ def test_reproduce_writes_every_promised_file(tmp_path, capsys):
     assert main(["reproduce", "--out", str(tmp_path), "--duration", "2.5"]) == 0
     for name in ["tables.json", "report.md", *FIGURES]:
         assert (tmp_path / name).is_file(), name
+    assert (tmp_path / "shape_snapshots.png").is_file()  # issue 15
     tables = json.loads((tmp_path / "tables.json").read_text())
     for block in (tables, tables["vs_setpoint"]):
         for level in ("pu=0.10", "pu=0.25"):
@@ -99,7 +100,7 @@ def test_reproduce_overrides_are_the_base_every_study_varies(tmp_path, monkeypat
 
     def record(scenario, gains=None, **kw):  # gains: the task-space runs' rho
         calls.append(load_scenario(scenario, **kw))
-        raise SimulationDiverged(0.0, np.zeros(8), "recorded, not run")
+        raise SimulationDiverged(0.0, np.zeros(8), "kappa_1", 0, float("nan"))  # not run
 
     monkeypatch.setattr(reproduce_module, "simulate", record)
     assert main(["reproduce", "--set", "K_I=100", "--duration", "1", "--out",

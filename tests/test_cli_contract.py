@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import msrm_sym.analysis.impedance.cli as impedance_cli
@@ -82,9 +83,13 @@ def run_cli(argv: list[str], capsys) -> tuple[int, str, str]:
     return status, out, err
 
 
-def assert_one_line(err: str) -> str:
+def assert_one_line(err: str, notes: bool = False) -> str:
+    """The one line of ``err``. notes: a run that started computing may first print progress
+    notes of the library ("msrm_sym: generating ..."), which are not part of the error."""
     assert "Traceback" not in err, err
     lines = err.strip().splitlines()
+    if notes:
+        lines = [line for line in lines if not line.startswith("msrm_sym: ")]
     assert len(lines) == 1, err
     return lines[0]
 
@@ -149,6 +154,9 @@ BAD_INPUT = [
     (["montecarlo", "--set", "pu=0.3", "--out", "{d}/o"], "--pu"),
     (["montecarlo", "--set", "seed=3", "--out", "{d}/o"], "seed"),
     # options: unknown, bad types, out of range
+    (["simulate", "--animate", "{d}/run.avi"], "must end in one of"),
+    (["simulate", "--animate", "{d}"], "must end in one of"),
+    (["simulate", "--animate", "{d}/afile/run.gif"], "not a directory"),
     (["simulate", "--bogus"], "unrecognized arguments"),
     (["simulate", "extra"], "unrecognized arguments"),
     (["simulate", "--controller", "lqr"], "invalid choice"),
@@ -233,7 +241,7 @@ def test_missing_compiler_exits_1_with_one_line(tmp_path, monkeypatch, capsys):
     finally:
         load.cache_clear()
         simulation_library.cache_clear()
-    line = assert_one_line(err)
+    line = assert_one_line(err, notes=True)
     assert status == 1 and "no C compiler" in line
 
 
@@ -242,7 +250,7 @@ def test_diverged_run_exits_1_with_one_line(tmp_path, capsys):
     exit 1, one line saying where it diverged."""
     status, _, err = run_cli(["simulate", "--duration", "1.0", "--set", 'adaptation="torque"',
                               "--out", str(tmp_path)], capsys)
-    line = assert_one_line(err)
+    line = assert_one_line(err, notes=True)
     assert status == 1 and "diverged" in line
 
 
@@ -266,7 +274,7 @@ def test_unexpected_error_is_one_line_unless_traceback_is_asked(monkeypatch, tmp
 @pytest.mark.parametrize("exc, status", [
     (BadInput("x"), 2), (RunFailed("x"), 1), (ValueError("x"), 2), (MemoryError("x"), 1),
     (FileNotFoundError(2, "No such file or directory", "/x"), 1), (RuntimeError("x"), 1),
-    (KeyError("x"), 1),
+    (KeyError("x"), 1), (ImportError("writing a GIF needs pillow"), 1),
 ])
 def test_exit_status_table(exc, status):
     """One table maps exceptions to statuses: input errors 2, run-time failures 1, and the
@@ -279,7 +287,7 @@ def test_exit_status_of_a_diverged_run_and_a_missing_compiler():
     from msrm_sym.runtime.build import CompilerNotFoundError
     from msrm_sym.simulation import SimulationDiverged
 
-    diverged = SimulationDiverged(1.5, __import__("numpy").zeros(40), "non-finite state")
+    diverged = SimulationDiverged(1.5, np.zeros(40), "phi_2", 3, float("nan"))
     assert exit_status(diverged)[0] == 1 and "\n" not in exit_status(diverged)[1]
     assert exit_status(CompilerNotFoundError("no C compiler found")) == (
         1, "no C compiler found")

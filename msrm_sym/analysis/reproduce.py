@@ -87,9 +87,12 @@ def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
               for level, by in runs.items()}
     tables["period=1e-4"] = {name: _metrics(r, "vs_reference") for name, r in fine.items()}
     tables["observer_K_I_pu=0.10"] = {key: _observer_error(r) for key, r in sweep.items()}
-    # Task-space impedance (Eq. 45-47): the result depends on the regularisation rho.
+    # Task-space impedance (Eq. 45-47): the result depends on the regularisation rho. The
+    # observer gain stays the scenario's (simulate refuses gains that disagree with it).
+    K_I = load_scenario(scenario, **overrides).K_I
     task = {f"rho={rho:g}": _run(scenario=scenario, controller="absm", pu=0.10,
-                                 impedance_form="task", gains=Gains(rho=rho), **overrides)
+                                 impedance_form="task", gains=Gains(rho=rho, K_I=K_I),
+                                 **overrides)
             for rho in TASK_RHOS}
     tables["task_space_absm_pu=0.10"] = {
         key: {"vs_reference": _metrics(r, "vs_reference"),
@@ -125,6 +128,9 @@ def _draw(out: Path, runs, invariable, sweep) -> list[str]:
     if ok:
         written += [figures.fig07_task_errors(ok, out), figures.fig08_rmse(ok, out),
                     figures.fig11_phase(ok, out)]
+        from .shape import shape_snapshots  # issue 15: the robot's shape in each run
+
+        written.append(shape_snapshots(ok, out, times=(0.0, 2.5, 5.0, 7.5, 10.0)))
     return sorted(Path(p).name for p in written)
 
 
@@ -222,14 +228,14 @@ def _report(tables, runs, invariable, elapsed, written) -> str:
         "bends the robot by kappa ~ 2 1/m. The paper does not give its force magnitudes.",
         "* The paper's ABSM ITAE (0.0023) leaves no room for any error after 2 s while its ISE "
         "(~IAE) needs a peak error near 1: Tables 4-5 are not internally consistent "
-        "(DESIGN §5); we print them beside ours and tune nothing to match them.",
+        "(docs/design.md §5); we print them beside ours and tune nothing to match them.",
         "* A force along y at the straight pose with phi ~ 0 produces almost no generalized "
         "load in (kappa, phi): the phi columns of the tip Jacobian vanish at kappa = 0 "
-        "(DESIGN §5b), so the scenario's pulses all have an x component.",
+        "(docs/design.md §5b), so the scenario's pulses all have an x component.",
         "* SM and ABSM compensate the observer estimate r, which with a nominal model "
         "estimates tau_e - D: r and the adaptation Dhat partly cancel the same thing.",
         "",
-        "## Decisions used (DESIGN §4-5)", "",
+        "## Decisions used (docs/design.md §4-5)", "",
         f"* Table 1 gains; Eq. 22: {Gains().check_stability_condition()}.",
         "* Sign convention Mbar qdd + Cbar qd + Nbar + D = tau_c + tau_e; the control adds "
         "+Dhat and subtracts tau_hat_e.",

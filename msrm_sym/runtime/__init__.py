@@ -1,6 +1,9 @@
-"""Compiled runtime: build the generated C and call it from Python."""
+"""Compiled runtime: build the generated C (into the artifact cache) and call it from Python."""
 
 from .build import CompilerNotFoundError, build_library
+from .cache import CacheEntryWarning, cache_dir
 from .compiled import CompiledModel, FunctionHandle, load
+from .handle import LibraryMismatchError, UnknownPortError
 
-__all__ = ["CompiledModel", "CompilerNotFoundError", "FunctionHandle", "build_library", "load"]
+__all__ = ["CacheEntryWarning", "CompiledModel", "CompilerNotFoundError", "FunctionHandle",
+           "LibraryMismatchError", "UnknownPortError", "build_library", "cache_dir", "load"]

@@ -16,29 +16,25 @@ from ..control.gains import ControlOptions, Gains, gains_vector
 from ..params import MODULE_PARAM_NAMES, RobotParams
 from ..runtime.compiled import load
 from ..symbolic.model_functions import Structure
+from .divergence import SimulationDiverged, check_final, check_records
 from .library import CHUNK_TICKS, simulation_library
 from .plant import FORCE_VECTOR_SIZE, PULSE_WIDTH, record_layout
 from .result import SimulationResult
 from .scenario import Scenario, load_scenario
+
+__all__ = ["ENGINES", "SimulationDiverged", "controller_vectors", "fused_rollout",
+           "plant_parameters", "resolve_gains", "run_inputs", "simulate",
+           "validate_plant_params"]
 
 ENGINES: tuple[str, ...] = ("fused", "python")
 #: Checked every this many ticks in the Python engine (and per chunk in the fused one).
 _CHECK_EVERY = 100
 
 
-class SimulationDiverged(RuntimeError):
-    """A run left the valid region: a non-finite state or |kappa| beyond ``kappa_limit``."""
-
-    def __init__(self, t: float, state: np.ndarray, reason: str):
-        self.t, self.state, self.reason = t, state, reason
-        with np.printoptions(precision=4):
-            super().__init__(f"simulation diverged at t = {t:.4f} s ({reason}); state {state}")
-
-
 #: The parameters the uncertainty scales: the dynamic ones. The geometry (tendon radius,
 #: module length) is what the kinematics, the sensors and the task are defined by; scaling it
 #: too would make M ~ m l^4 grow by (1 + PU)^5, not (1 + PU), which is not the paper's
-#: "x % parametric uncertainty" (DESIGN §5: uniform scaling makes the plant a scaled copy).
+#: "x % parametric uncertainty" (docs/design.md §5: uniform scaling makes the plant a scaled copy).
 UNCERTAIN_PARAMETERS: tuple[str, ...] = (
     "mass", "k_psi", "k_phi", "J_psi", "J_phi", "damping_psi", "damping_phi",
 )  # fmt: skip
@@ -69,11 +65,74 @@ def force_vector(scenario: Scenario) -> np.ndarray:
     return out
 
 
+def resolve_gains(scenario: Scenario, gains: Gains | None = None) -> Gains:
+    """The gains of a run of ``scenario``.
+
+    One rule: the observer gain K_I is a scenario key (``[controller] K_I`` or the ``K_I=``
+    keyword of ``simulate``), and ``gains`` gives every other gain. A ``gains`` whose K_I
+    differs from the scenario's is refused, so that neither value is silently dropped
+    (``Gains()`` carries K_I = 200, the shipped scenario's value).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run, holding K_I [1/s].
+    gains : Gains or None
+        Table 1 gains and rho; None: the defaults with the scenario's K_I.
+
+    Returns
+    -------
+    Gains
+    """
+    if gains is None:
+        return Gains(K_I=scenario.K_I)
+    if not isinstance(gains, Gains):
+        raise ValueError(f"gains must be a msrm_sym.Gains, got {type(gains).__name__}")
+    if gains.K_I != scenario.K_I:
+        raise ValueError(
+            f"gains.K_I = {gains.K_I:g} disagrees with the scenario's K_I = {scenario.K_I:g} "
+            f"(Gains() carries K_I = {Gains().K_I:g} unless given): the observer gain is a "
+            f"scenario key; pass gains=dataclasses.replace(gains, K_I={scenario.K_I:g}), or "
+            f"K_I={gains.K_I:g} to simulate to override the scenario")
+    return gains
+
+
+def validate_plant_params(plant_params, nominal: RobotParams) -> np.ndarray:
+    """The true plant parameter vector, checked: exactly shape (RobotParams.vector_size(n),)
+    (never broadcast from a scalar or a (1, N) array) and every entry in the range
+    RobotParams accepts (finite; lengths, masses, stiffnesses, inertias > 0; damping and
+    gravity >= 0). Returns a float copy."""
+    n = nominal.n_modules
+    size = RobotParams.vector_size(n)
+    try:
+        p = np.array(plant_params, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"plant_params must be a real vector of shape ({size},), got "
+                         f"{type(plant_params).__name__}") from None
+    if p.shape != (size,):
+        raise ValueError(
+            f"plant_params must have shape ({size},) for {n} module(s) (per module "
+            f"{', '.join(MODULE_PARAM_NAMES)}; then gravity: RobotParams.vector_names), got "
+            f"shape {p.shape}")
+    width = len(MODULE_PARAM_NAMES)
+    for i in range(n):
+        block = dict(zip(MODULE_PARAM_NAMES, p[i * width : (i + 1) * width]))
+        try:  # RobotParams is the one place that knows each parameter's range
+            RobotParams(n_modules=1, mass_location=nominal.mass_location, gravity=p[-1],
+                        **block)
+        except ValueError as exc:
+            raise ValueError(f"plant_params, module {i + 1} (entries {i * width}.."
+                             f"{(i + 1) * width - 1}) or gravity (entry {size - 1}): "
+                             f"{exc}") from None
+    return p
+
+
 def controller_vectors(scenario: Scenario, gains: Gains | None = None):
-    """(gains vector, profile vector) of the controller step for ``scenario``."""
+    """(gains vector, profile vector) of the controller step for ``scenario``; ``gains``
+    as in resolve_gains."""
     from ..control.profiles import get_profile
 
-    g = Gains(K_I=scenario.K_I) if gains is None else gains
+    g = resolve_gains(scenario, gains)
     load = None if scenario.load_compensation == "default" else scenario.load_compensation
     options = ControlOptions(controller=scenario.controller, adaptation=scenario.adaptation,
                              load_compensation=load, observer=scenario.observer,
@@ -99,13 +158,52 @@ def simulate(
 ) -> SimulationResult:
     """Run one closed loop and return its time series and metrics.
 
-    scenario: "paper", a TOML path or a Scenario; ``controller`` ("absm" | "sm" | "pd"),
-    ``pu`` (uncertainty level) and any other scenario key (``duration=2.0``) override it.
-    params: the nominal model the controller uses (default Table 3); plant_params: the true
-    plant parameter vector (default: from the scenario's uncertainty). controller_step
-    (python engine only): a callable (t, q, qd, state, q0, params, gains, profile, tau_meas)
-    -> (tau, state_next, log) replacing the compiled step.
-    Raises SimulationDiverged instead of returning non-finite values.
+    Precedence: keyword arguments override the scenario. ``controller``, ``pu`` and any
+    other scenario key (``duration=2.0``, ``K_I=50``) replace the scenario's values and are
+    validated together as one Scenario. ``params``, ``plant_params`` and ``gains`` hold what
+    a scenario does not; where they overlap with it, they must agree (``gains.K_I`` with the
+    scenario's K_I, ``params.n_modules`` with its initial_q), else ValueError.
+
+    Parameters
+    ----------
+    scenario : str, Path or Scenario
+        ``"paper"``, a TOML path or a Scenario.
+    controller : {"absm", "sm", "pd"}, optional
+        Overrides the scenario's controller.
+    pu : float, optional
+        Uncertainty level in [0, 1).
+    engine : {"fused", "python"}
+        One compiled call per chunk of ticks, or a Python loop over compiled calls.
+    params : RobotParams, optional
+        The nominal model the controller uses (default Table 3).
+    plant_params : array_like, optional
+        The true plant parameter vector, shape exactly (RobotParams.vector_size(n),)
+        (default: from the scenario's uncertainty); see validate_plant_params.
+    gains : Gains, optional
+        Every gain but K_I, which the scenario holds (resolve_gains).
+    controller_step : callable, optional
+        Python engine only: (t, q, qd, state, q0, params, gains, profile, tau_meas)
+        -> (tau, state_next, log), replacing the compiled step.
+    **overrides : dict
+        Any other scenario key (``duration=2.0``); an unknown key raises ValueError.
+
+    Returns
+    -------
+    SimulationResult
+        Time series sampled at the controller ticks, and the Eq. 48 metrics.
+
+    Raises
+    ------
+    SimulationDiverged
+        Instead of returning non-finite or runaway values (simulation/divergence.py): at
+        any tick and after the last period.
+
+    Examples
+    --------
+    >>> import msrm_sym as ms
+    >>> run = ms.simulate("paper", duration=0.5)
+    >>> run.q.shape
+    (500, 4)
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {list(ENGINES)}, got {engine!r}")
@@ -120,26 +218,15 @@ def simulate(
     if controller_step is not None and engine != "python":
         raise ValueError("controller_step needs engine='python'")
     structure = Structure.of(nominal)
-    p_true = plant_parameters(sc, nominal) if plant_params is None else np.asarray(
-        plant_params, float)
+    p_true = (plant_parameters(sc, nominal) if plant_params is None
+              else validate_plant_params(plant_params, nominal))
+    controller_vectors(sc, gains)  # gains and options are checked before anything is built
     model = load(nominal)
     x0, st0, inputs = run_inputs(sc, nominal, model, p_true, gains)
     lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form)
     run = _run_fused if engine == "fused" else _run_python
     records, final = run(lib, model, sc, x0, st0, inputs, controller_step)
     return SimulationResult.from_records(sc, engine, records, final, model, p_true)
-
-
-def _check(sc: Scenario, rows: np.ndarray, lay: dict) -> None:
-    q = rows[:, lay["q"]]
-    bad = ~np.isfinite(rows).all(axis=1) | (np.abs(q[:, 0::2]) > sc.kappa_limit).any(axis=1)
-    if bad.any():
-        i = int(np.argmax(bad))
-        row = rows[i]
-        reason = ("non-finite state" if not np.isfinite(row).all()
-                  else f"|kappa| > kappa_limit = {sc.kappa_limit} 1/m")
-        raise SimulationDiverged(float(row[lay["t"]][0]), np.concatenate(
-            [row[lay["q"]], row[lay["qd"]]]), reason)
 
 
 def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
@@ -165,24 +252,23 @@ def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, n
     (n_ticks, record size) and the final [q, qd]; raises SimulationDiverged."""
     n_ticks = sc.n_ticks
     lay = record_layout(sc.n_modules)
-    for k, name in enumerate(("q0", "params_nominal", "gains", "profile", "params_true",
-                              "forces")):
-        h.inputs[k + 1][:] = inputs[name]
-    z = h.inputs[0]
+    for name in ("q0", "params_nominal", "gains", "profile", "params_true", "forces"):
+        h.set(name, inputs[name])
+    z, z_next, record = h["z"], h["z_next"], h["record"]
     z[:] = np.concatenate([[0.0], x0, st0])
-    records = np.empty((n_ticks, lay["log"].stop))
-    final = None
+    records = np.zeros((n_ticks, lay["log"].stop))
     for start in range(0, n_ticks, CHUNK_TICKS):
         h()
         count = min(CHUNK_TICKS, n_ticks - start)
-        rows = h.outputs[1].T  # the buffer, (CHUNK_TICKS, record size)
+        rows = record.T  # the buffer, (CHUNK_TICKS, record size)
         records[start : start + count] = rows[:count]
-        _check(sc, rows[:count], lay)
-        if count < CHUNK_TICKS:  # the chunk ran past the end: tick n_ticks holds the final x
-            final = np.concatenate([rows[count, lay["q"]], rows[count, lay["qd"]]])
-        z[:] = h.outputs[0][:, -1]  # mapaccum returns z after every tick
-    if final is None:
-        final = np.asarray(z[1 : 1 + 4 * sc.n_modules]).copy()
+        check_records(sc, rows[:count])
+        # mapaccum returns z after every tick; a last, partial chunk ran past the end, so
+        # the state after the run's last period is the one after tick count - 1.
+        z[:] = z_next[:, count - 1]
+    nx = 4 * sc.n_modules
+    final = np.array(z[1 : 1 + nx])
+    check_final(sc, final, z[1 + nx :])
     return records, final
 
 
@@ -198,24 +284,26 @@ def _run_python(lib, model, sc, x0, st0, inputs, user_step):
     # buffer, the plant state x read by all three, torques passed output -> input.
     t_buf, x = np.zeros(1), x0.copy()
     state = st0.copy()
-    load_h.bind_input(0, x[:nq])
-    load_h.bind_input(1, t_buf)
-    for k, name in ((2, "params_true"), (3, "forces")):
-        load_h.inputs[k][:] = inputs[name]
-    for k, arr in ((0, t_buf), (1, x[:nq]), (2, x[nq:]), (3, state),
-                   (8, load_h.outputs[0])):
-        step_h.bind_input(k, arr)
-    for k, name in ((4, "q0"), (5, "params_nominal"), (6, "gains"), (7, "profile")):
-        step_h.inputs[k][:] = inputs[name]
-    tau, state_next, log = step_h.outputs
-    plant_h.bind_input(0, x)
-    plant_h.bind_input(1, tau)
-    plant_h.bind_input(2, t_buf)
-    plant_h.inputs[3][:] = sc.period
-    plant_h.inputs[4][:] = inputs["params_true"]
-    plant_h.inputs[5][:] = inputs["forces"]
-    x_next, tau_e = plant_h.outputs[0], load_h.outputs[0]
-    records = np.empty((n_ticks, lay["log"].stop))
+    load_h.bind("q", x[:nq])
+    load_h.bind("t", t_buf)
+    load_h.set("params", inputs["params_true"])
+    load_h.set("forces", inputs["forces"])
+    tau_e = load_h["tau_e"]
+    for name, arr in (("t", t_buf), ("q", x[:nq]), ("qd", x[nq:]), ("state", state),
+                      ("tau_meas", tau_e)):
+        step_h.bind(name, arr)
+    for name, key in (("q0", "q0"), ("params", "params_nominal"), ("gains", "gains"),
+                      ("profile", "profile")):
+        step_h.set(name, inputs[key])
+    tau, state_next, log = step_h["tau"], step_h["state_next"], step_h["log"]
+    plant_h.bind("x", x)
+    plant_h.bind("tau_c", tau)
+    plant_h.bind("t", t_buf)
+    plant_h.set("dt", [sc.period])
+    plant_h.set("params", inputs["params_true"])
+    plant_h.set("forces", inputs["forces"])
+    x_next = plant_h["x_next"]
+    records = _new_records(sc, inputs["forces"])
     xs = slice(lay["q"].start, lay["qd"].stop)  # q and qd are adjacent in a record
     lt, ls, ll = lay["tau_c"], lay["tau_e"], lay["log"]
     dt = sc.period
@@ -233,8 +321,8 @@ def _run_python(lib, model, sc, x0, st0, inputs, user_step):
         x[:] = x_next
         state[:] = state_next
         if (k + 1) % _CHECK_EVERY == 0 or k + 1 == n_ticks:
-            _check(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1], lay)
-    records[:, lay["force"]] = _forces_at(records[:, 0], inputs["forces"])
+            check_records(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1])
+    check_final(sc, x, state)
     return records, x.copy()
 
 
@@ -245,18 +333,21 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
     lay = record_layout(sc.n_modules)
     dt = sc.period
     load_h, plant_h = lib.handle("load_torque"), lib.handle("plant_period")
-    for h, base in ((load_h, 2), (plant_h, 4)):
-        h.inputs[base][:] = inputs["params_true"]
-        h.inputs[base + 1][:] = inputs["forces"]
-    plant_h.inputs[3][:] = dt
-    records = np.empty((sc.n_ticks, lay["log"].stop))
+    for h in (load_h, plant_h):
+        h.set("params", inputs["params_true"])
+        h.set("forces", inputs["forces"])
+    plant_h.set("dt", [dt])
+    load_q, load_t, load_out = load_h["q"], load_h["t"], load_h["tau_e"]
+    plant_x, plant_tau, plant_t, x_next = (plant_h["x"], plant_h["tau_c"], plant_h["t"],
+                                           plant_h["x_next"])
+    records = _new_records(sc, inputs["forces"])
     x, state = x0.copy(), st0.copy()
     for k in range(sc.n_ticks):
         t = k * dt
-        load_h.inputs[0][:] = x[:nq]
-        load_h.inputs[1][:] = t
+        load_q[:] = x[:nq]
+        load_t[...] = t
         load_h()
-        tau_e = load_h.outputs[0].copy()
+        tau_e = load_out.copy()
         tau, state_next, log = user_step(t, x[:nq].copy(), x[nq:].copy(), state.copy(),
                                          inputs["q0"], inputs["params_nominal"],
                                          inputs["gains"], inputs["profile"], tau_e)
@@ -264,16 +355,25 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
         row[0] = t
         row[lay["q"]], row[lay["qd"]] = x[:nq], x[nq:]
         row[lay["tau_c"]], row[lay["tau_e"]], row[lay["log"]] = tau, tau_e, log
-        plant_h.inputs[0][:] = x
-        plant_h.inputs[1][:] = tau
-        plant_h.inputs[2][:] = t
+        plant_x[:] = x
+        plant_tau[:] = tau
+        plant_t[...] = t
         plant_h()
-        x[:] = plant_h.outputs[0]
+        x[:] = x_next
         state[:] = np.asarray(state_next, float).ravel()
         if (k + 1) % _CHECK_EVERY == 0 or k + 1 == sc.n_ticks:
-            _check(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1], lay)
-    records[:, lay["force"]] = _forces_at(records[:, 0], inputs["forces"])
+            check_records(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1])
+    check_final(sc, x, state)
     return records, x.copy()
+
+
+def _new_records(sc: Scenario, forces: np.ndarray) -> np.ndarray:
+    """Zeroed records (n_ticks, record size) with the tip-force columns already filled: the
+    loop checks whole rows, so no column may hold stale memory when it does."""
+    lay = record_layout(sc.n_modules)
+    records = np.zeros((sc.n_ticks, lay["log"].stop))
+    records[:, lay["force"]] = _forces_at(np.arange(sc.n_ticks) * sc.period, forces)
+    return records
 
 
 def _forces_at(t: np.ndarray, forces: np.ndarray) -> np.ndarray:

@@ -79,8 +79,10 @@ def exit_status(exc: BaseException) -> tuple[int, str]:
     if isinstance(exc, MemoryError):
         return EXIT_RUN_FAILED, one_line(f"out of memory: {exc}")
     if isinstance(exc, OSError):
-        where = f" ({exc.filename})" if exc.filename else ""
-        return EXIT_RUN_FAILED, one_line(f"{exc.strerror or exc}{where}")
+        if exc.strerror:  # raised by the system: say what and where
+            where = f" ({exc.filename})" if exc.filename else ""
+            return EXIT_RUN_FAILED, one_line(f"{exc.strerror}{where}")
+        return EXIT_RUN_FAILED, one_line(f"{type(exc).__name__}: {exc}")  # e.g. a timeout
     if isinstance(exc, RuntimeError):
         return EXIT_RUN_FAILED, one_line(f"{type(exc).__name__}: {exc}")
     return EXIT_RUN_FAILED, one_line(

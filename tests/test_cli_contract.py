@@ -192,6 +192,11 @@ BAD_INPUT = [
     (["codegen", "--n-modules", "0", "--out", "{d}/cg"], "--n-modules"),
     (["codegen", "--mass-location", "middle", "--out", "{d}/cg"], "invalid choice"),
     (["codegen", "--out", "{d}/afile"], "not a directory"),
+    (["pil", "--out", "{d}/afile"], "not a directory"),
+    (["pil", "--out", "{d}/o", "--timeout", "nan"], "--timeout"),
+    (["pil", "--out", "{d}/o", "--duration", "0"], "--duration"),
+    (["pil", "--out", "{d}/o", "--scenario", "{d}/nostart.toml"], "start"),
+    (["pil", "--out", "{d}/o", "--set", "pu=0.1"], "unrecognized arguments"),
     ([], "required"),
     (["frobnicate"], "invalid choice"),
     (["--bogus"], "required"),
@@ -245,6 +250,24 @@ def test_missing_compiler_exits_1_with_one_line(tmp_path, monkeypatch, capsys):
     assert status == 1 and "no C compiler" in line
 
 
+def test_missing_firmware_tools_exit_1_with_one_line(tmp_path, monkeypatch, capsys):
+    """Without QEMU or the cross compiler, ``msrm-sym pil`` fails at run time like a missing
+    host compiler: exit 1 (it was 2, as if the arguments were bad), one line naming the tool."""
+    import msrm_sym.firmware.pil as pil
+    from msrm_sym.firmware.toolchain import ToolchainMissing
+
+    def missing(*args, **kwargs):
+        raise ToolchainMissing("qemu-system-arm not found; install the Debian package "
+                               "qemu-system-arm")
+
+    monkeypatch.setattr(pil, "find_qemu", missing)
+    monkeypatch.setattr(pil, "find_arm_toolchain", missing)
+    monkeypatch.setattr(pil, "cached_firmware", missing)
+    status, _, err = run_cli(["pil", "--duration", "0.01", "--out", str(tmp_path)], capsys)
+    line = assert_one_line(err, notes=True)
+    assert status == 1 and "qemu-system-arm not found" in line
+
+
 def test_diverged_run_exits_1_with_one_line(tmp_path, capsys):
     """A run that diverges (the paper's torque-unit adaptation law) is a run-time failure:
     exit 1, one line saying where it diverged."""
@@ -275,6 +298,7 @@ def test_unexpected_error_is_one_line_unless_traceback_is_asked(monkeypatch, tmp
     (BadInput("x"), 2), (RunFailed("x"), 1), (ValueError("x"), 2), (MemoryError("x"), 1),
     (FileNotFoundError(2, "No such file or directory", "/x"), 1), (RuntimeError("x"), 1),
     (KeyError("x"), 1), (ImportError("writing a GIF needs pillow"), 1),
+    (TimeoutError("no answer to STEP"), 1),
 ])
 def test_exit_status_table(exc, status):
     """One table maps exceptions to statuses: input errors 2, run-time failures 1, and the

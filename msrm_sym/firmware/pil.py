@@ -43,6 +43,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -55,7 +56,7 @@ from ..simulation.result import SimulationResult
 from ..simulation.scenario import Scenario, load_scenario
 from .build import DEFAULT_STACK, FirmwareImage, cached_firmware
 from .qemu import INSTRUCTIONS_PER_TICK, QemuPil
-from .toolchain import ToolchainMissing, find_arm_toolchain, find_qemu
+from .toolchain import find_arm_toolchain, find_qemu
 
 DEFAULT_CONTROL_DIR = GENERATED_DIR / "float"
 #: Reference target for the period share: an STM32F4-class Cortex-M4F.
@@ -302,15 +303,18 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
+    from ..cli_contract import number
+
     ap = _Parser(prog="msrm-sym pil",
                  description="Processor-in-the-loop run: the generated float controller in "
                              "QEMU (Cortex-M4F), the plant in double on the host.")
     ap.add_argument("--scenario", default="paper", help="scenario name or TOML file")
     ap.add_argument("--controller", choices=("absm", "sm", "pd"))
-    ap.add_argument("--pu", type=float, help="uncertainty level in [0, 1)")
-    ap.add_argument("--duration", type=float, help="simulated seconds")
+    ap.add_argument("--pu", type=number(float), help="uncertainty level in [0, 1)")
+    ap.add_argument("--duration", type=number(float, low=0, low_open=True),
+                    help="simulated seconds")
     ap.add_argument("--out", required=True, help="output directory")
-    ap.add_argument("--timeout", type=float, default=5.0,
+    ap.add_argument("--timeout", type=number(float, low=0, low_open=True), default=5.0,
                     help="seconds the firmware may take to answer one frame (default 5)")
     ap.add_argument("--control-dir",
                     help="directory with the float msrm_control.c/.h (default generated/float)")
@@ -318,23 +322,30 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _parse(argv: list[str] | None) -> tuple[argparse.Namespace, dict]:
+    """Arguments, scenario and --out checked before QEMU or a build starts (the command
+    line's contract, msrm_sym/cli_contract.py)."""
+    from ..cli_contract import CommandError, load_checked_scenario, output_dir
+
     args = _parser().parse_args(argv)
-    if args.timeout <= 0:
-        raise _BadArguments(f"--timeout must be > 0, got {args.timeout}")
     overrides = {k: v for k, v in (("controller", args.controller), ("pu", args.pu),
                                    ("duration", args.duration)) if v is not None}
     try:
-        check_pil_scenario(load_scenario(args.scenario, **overrides))
-    except (ValueError, TypeError, OSError) as exc:
-        raise _BadArguments(str(exc).splitlines()[0]) from None
+        check_pil_scenario(load_checked_scenario(args.scenario, overrides))
+        output_dir(args.out)
+    except (ValueError, CommandError) as exc:
+        raise _BadArguments(" ".join(str(exc).split())) from None
     if args.control_dir and not (Path(args.control_dir) / "msrm_control.c").is_file():
         raise _BadArguments(f"{args.control_dir}/msrm_control.c not found (run `make codegen`)")
     return args, overrides
 
 
 def pil_main(argv: list[str] | None = None) -> int:
-    """``msrm-sym pil``: 0 done, 1 the run failed, 2 bad arguments or missing tools, 130
-    interrupted (QEMU is stopped in every case)."""
+    """``msrm-sym pil``: 0 done, 1 the run failed or a tool is missing (QEMU, the cross
+    compiler: a failure at run time, like a missing host compiler), 2 bad arguments, 130
+    interrupted (QEMU is stopped in every case). One line on stderr; the status of a failed
+    run is msrm_sym.cli_contract.exit_status's."""
+    from ..cli_contract import TRACEBACK_ENV, exit_status
+
     try:
         args, overrides = _parse(argv)
     except _BadArguments as exc:
@@ -342,20 +353,18 @@ def pil_main(argv: list[str] | None = None) -> int:
         return 2
     except SystemExit as exc:  # --help
         return int(exc.code or 0)
-    from .qemu import FirmwareError, FirmwareTimeout
-
     try:
         pr = run_pil(args.scenario, out=args.out, control_dir=args.control_dir,
                      timeout=args.timeout, **overrides)
-    except ToolchainMissing as exc:
-        print(f"msrm-sym pil: {exc}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         print("msrm-sym pil: interrupted (QEMU stopped)", file=sys.stderr)
         return 130
-    except (FirmwareTimeout, FirmwareError, RuntimeError) as exc:
-        print(f"msrm-sym pil: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return 1
+    except Exception as exc:
+        if os.environ.get(TRACEBACK_ENV):
+            raise
+        status, reason = exit_status(exc)
+        print(f"msrm-sym pil: error: {reason}", file=sys.stderr)
+        return status
     print(pr.summary())
     return 0
 

@@ -88,6 +88,12 @@ class Scenario:
         Nominal set point q_0 of the impedance loop (2n values).
     kappa_limit : float
         Divergence bound on |kappa| [1/m] > 0.
+    phi_limit : float
+        Divergence bound on |phi| [rad] > 0 (a winding bending plane).
+    kappa_rate_limit : float
+        Divergence bound on |kappa_dot| [1/(m s)] > 0.
+    phi_rate_limit : float
+        Divergence bound on |phi_dot| [rad/s] > 0.
     controller : {"absm", "sm", "pd"}
         Control law (``[controller] name``; Eq. 20, 24, 25).
     adaptation : {"acceleration", "torque"}

@@ -27,6 +27,7 @@ BASES = (ROOT, ROOT / "msrm_sym", ROOT / "generated")
 #: Paths that are not files of this repository by design, with the reason.
 EXTERNAL = {
     "control/tests/docstrings_test.py": "python-control's repository (tests/test_docs_api.py)",
+    "linux/prctl.h": "the Linux kernel's header for PR_SET_PDEATHSIG (simulation/processes.py)",
 }
 #: Bare names of files the package writes (not sources), with the writer.
 OUTPUTS = {

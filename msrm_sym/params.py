@@ -1,4 +1,4 @@
-"""Physical parameters of the robot (paper Table 3) and their run-time vector layout.
+"""Physical parameters of the robot (paper Table 3).
 
 The generated functions take the physical parameters as a run-time input vector, so a plant
 and a controller can use different values without rebuilding (DESIGN §1). The vector holds
@@ -8,19 +8,22 @@ one block per module, in module order, then the gravity constant:
              ...                                                   (module n)
              [g]
 
-Units: r, l in m; m in kg; k_psi, k_phi in N m (per rad); J_psi, J_phi in kg m^2;
-d_psi, d_phi (viscous damping on theta = kappa l and on phi) in N m s; g in m/s^2.
-Only *structure* (``n_modules``, ``mass_location``) changes the generated code.
+Names, units, defaults and valid ranges of the entries are :func:`msrm_sym.layout.params`
+(the one source of truth, also of the C macros ``MSRM_PARAM_MASS(i)``); the valid ranges bound
+the parameters to where the float64 model is accurate (the reasoning is in
+:mod:`msrm_sym.layout`). Only *structure* (``n_modules``, ``mass_location``) changes the
+generated code.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
+
+from . import layout
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -30,29 +33,22 @@ else:  # pragma: no cover
 import tomli_w
 
 #: Names of the per-module entries of the parameter vector, in order.
-MODULE_PARAM_NAMES: tuple[str, ...] = (
-    "tendon_radius",
-    "length",
-    "mass",
-    "k_psi",
-    "k_phi",
-    "J_psi",
-    "J_phi",
-    "damping_psi",
-    "damping_phi",
-)
+MODULE_PARAM_NAMES: tuple[str, ...] = tuple(e.name for e in layout.params().block)
 #: Names of the global entries that follow the module blocks.
-GLOBAL_PARAM_NAMES: tuple[str, ...] = ("gravity",)
+GLOBAL_PARAM_NAMES: tuple[str, ...] = tuple(e.name for e in layout.params().tail)
 
 MASS_LOCATIONS: tuple[str, ...] = ("tip", "arc_com")
 
-_POSITIVE = ("tendon_radius", "length", "mass", "k_psi", "k_phi", "J_psi", "J_phi")
-_NON_NEGATIVE = ("damping_psi", "damping_phi", "gravity")
+_DEFAULTS = {e.name: e.default for e in layout.params().entries}
 
 
 @dataclasses.dataclass(frozen=True)
 class RobotParams:
     """Parameters of an n-module robot with identical modules (paper Table 3 defaults).
+
+    Every physical value must lie in its valid range (``msrm_sym.layout.params``: e.g. mass
+    in [1e-4, 1e3] kg, length in [1e-3, 10] m), else a ValueError names it, its value and the
+    range.
 
     Attributes
     ----------
@@ -72,16 +68,16 @@ class RobotParams:
 
     n_modules: int = 2
     mass_location: str = "tip"
-    tendon_radius: float = 0.03
-    length: float = 0.15
-    mass: float = 0.25
-    k_psi: float = 0.5
-    k_phi: float = 1.0
-    J_psi: float = 4.5e-3
-    J_phi: float = 9e-4
-    damping_psi: float = 0.0
-    damping_phi: float = 0.0
-    gravity: float = 9.81
+    tendon_radius: float = _DEFAULTS["tendon_radius"]  # 0.03
+    length: float = _DEFAULTS["length"]  # 0.15
+    mass: float = _DEFAULTS["mass"]  # 0.25
+    k_psi: float = _DEFAULTS["k_psi"]  # 0.5
+    k_phi: float = _DEFAULTS["k_phi"]  # 1.0
+    J_psi: float = _DEFAULTS["J_psi"]  # 4.5e-3
+    J_phi: float = _DEFAULTS["J_phi"]  # 9e-4
+    damping_psi: float = _DEFAULTS["damping_psi"]  # 0.0
+    damping_phi: float = _DEFAULTS["damping_phi"]  # 0.0
+    gravity: float = _DEFAULTS["gravity"]  # 9.81
 
     def __post_init__(self) -> None:
         if isinstance(self.n_modules, bool) or not isinstance(self.n_modules, (int, np.integer)):
@@ -92,19 +88,8 @@ class RobotParams:
             raise ValueError(
                 f"mass_location must be one of {MASS_LOCATIONS}, got {self.mass_location!r}"
             )
-        for name in _POSITIVE + _NON_NEGATIVE:
-            value = getattr(self, name)
-            try:
-                value = float(value)
-            except (TypeError, ValueError):
-                raise ValueError(f"{name} must be a number, got {value!r}") from None
-            if not math.isfinite(value):
-                raise ValueError(f"{name} must be finite, got {value}")
-            if name in _POSITIVE and value <= 0:
-                raise ValueError(f"{name} must be > 0, got {value}")
-            if name in _NON_NEGATIVE and value < 0:
-                raise ValueError(f"{name} must be >= 0, got {value}")
-            object.__setattr__(self, name, value)
+        for entry in layout.params().entries:
+            object.__setattr__(self, entry.name, entry.check(getattr(self, entry.name)))
         object.__setattr__(self, "n_modules", int(self.n_modules))
 
     # ------------------------------------------------------------------ vector layout
@@ -116,19 +101,17 @@ class RobotParams:
     @staticmethod
     def vector_size(n_modules: int) -> int:
         """Length of the parameter vector for ``n_modules`` modules."""
-        return len(MODULE_PARAM_NAMES) * n_modules + len(GLOBAL_PARAM_NAMES)
+        return layout.params(n_modules).size
 
     @staticmethod
     def vector_names(n_modules: int) -> list[str]:
         """Names of the parameter vector entries, e.g. ``"mass[1]"`` (1-based module index)."""
-        names = [f"{p}[{i + 1}]" for i in range(n_modules) for p in MODULE_PARAM_NAMES]
-        return names + list(GLOBAL_PARAM_NAMES)
+        return layout.params(n_modules).element_names()
 
     def to_vector(self) -> np.ndarray:
         """The run-time parameter vector, shape ``(9 n + 1,)`` (layout in the module doc)."""
-        block = [getattr(self, name) for name in MODULE_PARAM_NAMES]
-        values = block * self.n_modules + [getattr(self, n) for n in GLOBAL_PARAM_NAMES]
-        return np.asarray(values, dtype=float)
+        lay = layout.params(self.n_modules)
+        return lay.pack({e.name: getattr(self, e.name) for e in lay.entries})
 
     def scaled(self, factor: float) -> RobotParams:
         """A copy with every module parameter (geometry included) multiplied by ``factor``.

@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 24c185822891e5b0, CasADi 3.8.2.
+ * Source hash f5a4c64c15de8721, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -35,22 +35,22 @@ extern "C" {
 /* ------------------------------------------------------------------------------
  * msrm_control_step
  *
- * One controller period (observer, configuration-space variable impedance, ABSM/SM/PD selected by gains[0], adaptation), zero-order hold (paper: Eq. 12-25, 27/47, 40).
+ * One controller period (observer, configuration-space variable impedance, the law selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation), zero-order hold (paper: Eq. 12-25, 27/47, 40).
  *
  * Inputs:
  *   arg[0] t          scalar  [s] time since the start of the run
  *   arg[1] q          4x1     [1/m, rad] measured configuration
  *   arg[2] qd         4x1     [1/m/s, rad/s] measured configuration velocity
- *   arg[3] state      20x1    [mixed] controller state: I, p0, Dhat, q_r, qd_r (2n each)
+ *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)
  *   arg[4] q0         4x1     [1/m, rad] set point (Omega_d)
- *   arg[5] params     19x1    [SI] nominal model parameters (params.py layout)
- *   arg[6] gains      16x1    [mixed] gains and options (gains.py layout)
- *   arg[7] profile    11x1    [mixed] impedance profile parameters (profiles.py layout)
+ *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
+ *   arg[6] gains      16x1    [mixed] gains and options (MSRM_GAIN_* in msrm_layout.h)
+ *   arg[7] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
  *   arg[8] tau_meas   4x1     [N m (generalized)] measured external load (used only with ideal compensation)
  * Outputs:
  *   res[0] tau        4x1     [N m (generalized)] actuation torque tau_c
  *   res[1] state_next 20x1    [mixed] state after one period
- *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat (2n each), vdot_eq32, vdot_exact, V2, M_d, C_d, K_d
+ *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d (MSRM_LOG_* in msrm_layout.h)
  * Operations: 3590. Work: SZ_ARG 9, SZ_RES 3, SZ_IW 0, SZ_W 367.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -102,22 +102,22 @@ int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 /* ------------------------------------------------------------------------------
  * msrm_control_step_task
  *
- * One controller period (observer, task-space variable impedance, ABSM/SM/PD selected by gains[0], adaptation), zero-order hold (paper: Eq. 12-25, 27/47, 40).
+ * One controller period (observer, task-space variable impedance, the law selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation), zero-order hold (paper: Eq. 12-25, 27/47, 40).
  *
  * Inputs:
  *   arg[0] t          scalar  [s] time since the start of the run
  *   arg[1] q          4x1     [1/m, rad] measured configuration
  *   arg[2] qd         4x1     [1/m/s, rad/s] measured configuration velocity
- *   arg[3] state      20x1    [mixed] controller state: I, p0, Dhat, q_r, qd_r (2n each)
+ *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)
  *   arg[4] q0         4x1     [1/m, rad] set point (Omega_d)
- *   arg[5] params     19x1    [SI] nominal model parameters (params.py layout)
- *   arg[6] gains      16x1    [mixed] gains and options (gains.py layout)
- *   arg[7] profile    11x1    [mixed] impedance profile parameters (profiles.py layout)
+ *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
+ *   arg[6] gains      16x1    [mixed] gains and options (MSRM_GAIN_* in msrm_layout.h)
+ *   arg[7] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
  *   arg[8] tau_meas   4x1     [N m (generalized)] measured external load (used only with ideal compensation)
  * Outputs:
  *   res[0] tau        4x1     [N m (generalized)] actuation torque tau_c
  *   res[1] state_next 20x1    [mixed] state after one period
- *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat (2n each), vdot_eq32, vdot_exact, V2, M_d, C_d, K_d
+ *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d (MSRM_LOG_* in msrm_layout.h)
  * Operations: 6515. Work: SZ_ARG 9, SZ_RES 3, SZ_IW 0, SZ_W 559.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_task(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
@@ -175,7 +175,7 @@ int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
  *   arg[0] q          4x1     [1/m, rad] measured configuration
  *   arg[1] qd         4x1     [1/m/s, rad/s] measured configuration velocity
  *   arg[2] q0         4x1     [1/m, rad] set point (Omega_d)
- *   arg[3] params     19x1    [SI] nominal model parameters (params.py layout)
+ *   arg[3] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] state      20x1    [mixed] initial controller state
  * Operations: 672. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 78.

@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym kinematics functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 24c185822891e5b0, CasADi 3.8.2.
+ * Source hash f5a4c64c15de8721, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -31,6 +31,7 @@ extern "C" {
 #endif
 
 #include <math.h>
+#include "msrm_kinematics.h" /* prototypes of the exported functions */
 
 #ifndef casadi_real
 #define casadi_real float
@@ -74,9 +75,12 @@ extern "C" {
   #endif
 #endif
 
-casadi_real casadi_sq(casadi_real x) { return x*x;}
+static casadi_real casadi_sq(casadi_real x) { return x*x;}
 
 /* Configuration this file was compiled with */
+CASADI_SYMBOL_EXPORT void msrm_kinematics__casadi_version(int* major, int* minor, int* patch);
+CASADI_SYMBOL_EXPORT int msrm_kinematics__casadi_int_size(void);
+CASADI_SYMBOL_EXPORT int msrm_kinematics__casadi_real_size(void);
 CASADI_SYMBOL_EXPORT void msrm_kinematics__casadi_version(int* major, int* minor, int* patch) {
   (void)major; (void)minor; (void)patch;
   *major = 3;
@@ -137,10 +141,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a16=(a07+a16);
   a16=(a02*a16);
   a16=(a06+a16);
-  a16=(a05?a16:0);
-  a17=(!a05);
-  a18=(a05?a00:0);
-  a19=(a17?a02:0);
+  a16=(a05!=0?a16:0);
+  a17=(a05==0);
+  a18=(a05!=0?a00:0);
+  a19=(a17!=0?a02:0);
   a18=(a18+a19);
   a19=sqrtf(a18);
   a20=(a06*a19);
@@ -148,7 +152,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a21=(2.f*a20);
   a21=(a21*a20);
   a21=(a21/a18);
-  a21=(a17?a21:0);
+  a21=(a17!=0?a21:0);
   a16=(a16+a21);
   a21=arg[0]? arg[0][1] : 0;
   a18=sinf(a21);
@@ -182,10 +186,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a07=(a07+a08);
   a07=(a24*a07);
   a07=(a06+a07);
-  a07=(a27?a07:0);
-  a08=(!a27);
-  a09=(a27?a00:0);
-  a10=(a08?a24:0);
+  a07=(a27!=0?a07:0);
+  a08=(a27==0);
+  a09=(a27!=0?a00:0);
+  a10=(a08!=0?a24:0);
   a09=(a09+a10);
   a10=sqrtf(a09);
   a06=(a06*a10);
@@ -193,7 +197,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a11=(2.f*a06);
   a11=(a11*a06);
   a11=(a11/a09);
-  a11=(a08?a11:0);
+  a11=(a08!=0?a11:0);
   a07=(a07+a11);
   a11=arg[0]? arg[0][3] : 0;
   a09=sinf(a11);
@@ -243,10 +247,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a37=(a28+a37);
   a37=(a02*a37);
   a37=(a00+a37);
-  a05=(a05?a37:0);
+  a05=(a05!=0?a37:0);
   a37=sinf(a19);
   a37=(a37/a19);
-  a17=(a17?a37:0);
+  a17=(a17!=0?a37:0);
   a05=(a05+a17);
   a17=(a05*a21);
   a36=(a36*a24);
@@ -267,10 +271,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a28=(a28+a29);
   a28=(a24*a28);
   a28=(a00+a28);
-  a27=(a27?a28:0);
+  a27=(a27!=0?a28:0);
   a28=sinf(a10);
   a28=(a28/a10);
-  a08=(a08?a28:0);
+  a08=(a08!=0?a28:0);
   a27=(a27+a08);
   a08=(a27*a11);
   a28=(a17*a08);
@@ -508,10 +512,10 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a19=(a10+a19);
   a19=(a06*a19);
   a19=(a09+a19);
-  a19=(a08?a19:0);
-  a20=(!a08);
-  a21=(a08?a07:0);
-  a22=(a20?a06:0);
+  a19=(a08!=0?a19:0);
+  a20=(a08==0);
+  a21=(a08!=0?a07:0);
+  a22=(a20!=0?a06:0);
   a21=(a21+a22);
   a22=sqrtf(a21);
   a23=(a09*a22);
@@ -519,7 +523,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a24=(2.f*a23);
   a24=(a24*a23);
   a24=(a24/a21);
-  a24=(a20?a24:0);
+  a24=(a20!=0?a24:0);
   a19=(a19+a24);
   a05=(a05*a19);
   if (res[0]!=0) res[0][0]=a05;
@@ -558,10 +562,10 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a10=(a10+a11);
   a10=(a28*a10);
   a10=(a09+a10);
-  a10=(a29?a10:0);
-  a11=(!a29);
-  a12=(a29?a07:0);
-  a13=(a11?a28:0);
+  a10=(a29!=0?a10:0);
+  a11=(a29==0);
+  a12=(a29!=0?a07:0);
+  a13=(a11!=0?a28:0);
   a12=(a12+a13);
   a13=sqrtf(a12);
   a09=(a09*a13);
@@ -569,7 +573,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a14=(2.f*a09);
   a14=(a14*a09);
   a14=(a14/a12);
-  a14=(a11?a14:0);
+  a14=(a11!=0?a14:0);
   a10=(a10+a14);
   a25=(a25*a10);
   a24=(a24*a25);
@@ -609,10 +613,10 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a18=(a14+a18);
   a18=(a06*a18);
   a18=(a07+a18);
-  a08=(a08?a18:0);
+  a08=(a08!=0?a18:0);
   a18=sinf(a22);
   a18=(a18/a22);
-  a20=(a20?a18:0);
+  a20=(a20!=0?a18:0);
   a08=(a08+a20);
   a20=(a08*a02);
   a17=(a17*a28);
@@ -633,10 +637,10 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a14=(a14+a10);
   a28=(a28*a14);
   a28=(a07+a28);
-  a29=(a29?a28:0);
+  a29=(a29!=0?a28:0);
   a28=sinf(a13);
   a28=(a28/a13);
-  a11=(a11?a28:0);
+  a11=(a11!=0?a28:0);
   a29=(a29+a11);
   a26=(a26*a29);
   a29=(a20*a26);
@@ -1100,10 +1104,10 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a23=(a07+a23);
   a24=(a01*a23);
   a24=(a06+a24);
-  a24=(a05?a24:0);
-  a25=(!a05);
-  a26=(a05?a04:0);
-  a27=(a25?a01:0);
+  a24=(a05!=0?a24:0);
+  a25=(a05==0);
+  a26=(a05!=0?a04:0);
+  a27=(a25!=0?a01:0);
   a26=(a26+a27);
   a27=sqrtf(a26);
   a28=(a06*a27);
@@ -1111,7 +1115,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a30=(2.f*a29);
   a31=(a30*a29);
   a31=(a31/a26);
-  a32=(a25?a31:0);
+  a32=(a25!=0?a31:0);
   a24=(a24+a32);
   a32=arg[0]? arg[0][1] : 0;
   a33=cosf(a32);
@@ -1146,7 +1150,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a22=(a22+a21);
   a22=(a01*a22);
   a23=(a23+a22);
-  a23=(a05?a23:0);
+  a23=(a05!=0?a23:0);
   a28=cosf(a28);
   a22=(2.f*a27);
   a22=(a37/a22);
@@ -1160,8 +1164,8 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a31=(a31/a26);
   a31=(a31*a37);
   a29=(a29-a31);
-  a29=(a25?a29:0);
-  a29=(a25?a29:0);
+  a29=(a25!=0?a29:0);
+  a29=(a25!=0?a29:0);
   a23=(a23+a29);
   a36=(a36*a23);
   a34=(a34+a36);
@@ -1193,10 +1197,10 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a07=(a07+a18);
   a18=(a20*a07);
   a18=(a06+a18);
-  a18=(a19?a18:0);
-  a17=(!a19);
-  a16=(a19?a04:0);
-  a38=(a17?a20:0);
+  a18=(a19!=0?a18:0);
+  a17=(a19==0);
+  a16=(a19!=0?a04:0);
+  a38=(a17!=0?a20:0);
   a16=(a16+a38);
   a38=sqrtf(a16);
   a39=(a06*a38);
@@ -1204,7 +1208,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a41=(2.f*a40);
   a42=(a41*a40);
   a42=(a42/a16);
-  a43=(a17?a42:0);
+  a43=(a17!=0?a42:0);
   a18=(a18+a43);
   a43=(a21*a18);
   a32=sinf(a32);
@@ -1262,10 +1266,10 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a75=(a59+a75);
   a76=(a20*a75);
   a76=(a04+a76);
-  a76=(a19?a76:0);
+  a76=(a19!=0?a76:0);
   a77=sinf(a38);
   a77=(a77/a38);
-  a78=(a17?a77:0);
+  a78=(a17!=0?a77:0);
   a76=(a76+a78);
   a78=(a30*a76);
   a79=(a67*a01);
@@ -1309,7 +1313,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a60=(a60+a61);
   a60=(a01*a60);
   a79=(a79+a60);
-  a79=(a05?a79:0);
+  a79=(a05!=0?a79:0);
   a60=cosf(a27);
   a60=(a60*a22);
   a60=(a60/a27);
@@ -1318,14 +1322,14 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a27=(a61/a27);
   a27=(a27*a22);
   a60=(a60-a27);
-  a60=(a25?a60:0);
-  a60=(a25?a60:0);
+  a60=(a25!=0?a60:0);
+  a60=(a25!=0?a60:0);
   a79=(a79+a60);
   a60=(a54*a79);
   a59=(a01*a59);
   a59=(a04+a59);
-  a05=(a05?a59:0);
-  a25=(a25?a61:0);
+  a05=(a05!=0?a59:0);
+  a25=(a25!=0?a61:0);
   a05=(a05+a25);
   a25=(a05*a33);
   a60=(a60+a25);
@@ -1618,7 +1622,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a08=(a08+a09);
   a08=(a20*a08);
   a07=(a07+a08);
-  a07=(a19?a07:0);
+  a07=(a19!=0?a07:0);
   a39=cosf(a39);
   a08=(2.f*a38);
   a08=(a36/a08);
@@ -1632,8 +1636,8 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a42=(a42/a16);
   a42=(a42*a36);
   a40=(a40-a42);
-  a40=(a17?a40:0);
-  a40=(a17?a40:0);
+  a40=(a17!=0?a40:0);
+  a40=(a17!=0?a40:0);
   a07=(a07+a40);
   a21=(a21*a07);
   a81=(a81+a21);
@@ -1669,15 +1673,15 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a74=(a74+a73);
   a74=(a20*a74);
   a75=(a75+a74);
-  a19=(a19?a75:0);
+  a19=(a19!=0?a75:0);
   a75=cosf(a38);
   a75=(a75*a08);
   a75=(a75/a38);
   a77=(a77/a38);
   a77=(a77*a08);
   a75=(a75-a77);
-  a75=(a17?a75:0);
-  a17=(a17?a75:0);
+  a75=(a17!=0?a75:0);
+  a17=(a17!=0?a75:0);
   a19=(a19+a17);
   a17=(a30*a19);
   a75=(a05*a17);
@@ -2029,11 +2033,11 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a030=(a030+a038);
   a038=(a007*a030);
   a029=(a029+a038);
-  a029=(a009?a029:0);
-  a038=(!a009);
+  a029=(a009!=0?a029:0);
+  a038=(a009==0);
   a039=5.0000000000000000e-01f;
-  a040=(a009?a008:0);
-  a041=(a038?a007:0);
+  a040=(a009!=0?a008:0);
+  a041=(a038!=0?a007:0);
   a040=(a040+a041);
   a041=sqrtf(a040);
   a042=(a039*a041);
@@ -2054,14 +2058,14 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a052=(a051/a040);
   a053=(a052*a028);
   a049=(a049-a053);
-  a053=(a038?a049:0);
-  a053=(a038?a053:0);
+  a053=(a038!=0?a049:0);
+  a053=(a038!=0?a053:0);
   a029=(a029+a053);
   a005=(a005*a029);
   a053=(a007*a026);
   a053=(a039+a053);
-  a053=(a009?a053:0);
-  a051=(a038?a051:0);
+  a053=(a009!=0?a053:0);
+  a051=(a038!=0?a051:0);
   a053=(a053+a051);
   a003=sinf(a003);
   a051=arg[1]? arg[1][1] : 0;
@@ -2095,7 +2099,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a056=(a056+a064);
   a064=(a007*a056);
   a055=(a055+a064);
-  a055=(a009?a055:0);
+  a055=(a009!=0?a055:0);
   a064=(a027/a044);
   a065=(a039*a064);
   a066=(a042*a065);
@@ -2106,8 +2110,8 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a068=(a068/a040);
   a069=(a052*a027);
   a069=(a068-a069);
-  a069=(a038?a069:0);
-  a069=(a038?a069:0);
+  a069=(a038!=0?a069:0);
+  a069=(a038!=0?a069:0);
   a055=(a055+a069);
   a069=(a004*a000);
   a070=(a006*a054);
@@ -2175,19 +2179,19 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a031=(a007*a031);
   a056=(a056+a031);
   a030=(a030+a056);
-  a030=(a009?a030:0);
+  a030=(a009!=0?a030:0);
   a067=(a067*a047);
-  a067=(a038?a067:0);
+  a067=(a038!=0?a067:0);
   a046=(a043*a046);
   a065=(a065*a046);
   a065=(-a065);
-  a065=(a038?a065:0);
+  a065=(a038!=0?a065:0);
   a046=(a074/a044);
   a044=(a064/a044);
   a047=(2.f*a045);
   a044=(a044*a047);
   a044=(-a044);
-  a044=(a038?a044:0);
+  a044=(a038!=0?a044:0);
   a046=(a046+a044);
   a044=(a039*a046);
   a042=(a042*a044);
@@ -2196,7 +2200,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a043=(a043*a042);
   a067=(a067+a043);
   a066=(a066*a048);
-  a066=(a038?a066:0);
+  a066=(a038!=0?a066:0);
   a050=(a050*a065);
   a066=(a066+a050);
   a067=(a067+a066);
@@ -2204,19 +2208,19 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a068=(a068/a040);
   a068=(a068*a028);
   a068=(-a068);
-  a068=(a038?a068:0);
+  a068=(a038!=0?a068:0);
   a067=(a067+a068);
   a049=(a049/a040);
   a040=(a052/a040);
   a040=(a040*a028);
   a049=(a049-a040);
   a049=(a027*a049);
-  a049=(a038?a049:0);
+  a049=(a038!=0?a049:0);
   a052=(a052*a074);
   a049=(a049+a052);
   a067=(a067-a049);
-  a067=(a038?a067:0);
-  a067=(a038?a067:0);
+  a067=(a038!=0?a067:0);
+  a067=(a038!=0?a067:0);
   a030=(a030+a067);
   a073=(a073*a030);
   a071=(a071+a073);
@@ -2256,10 +2260,10 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a010=(a010+a044);
   a044=(a065*a010);
   a044=(a039+a044);
-  a044=(a042?a044:0);
-  a047=(!a042);
-  a056=(a042?a008:0);
-  a031=(a047?a065:0);
+  a044=(a042!=0?a044:0);
+  a047=(a042==0);
+  a056=(a042!=0?a008:0);
+  a031=(a047!=0?a065:0);
   a056=(a056+a031);
   a031=sqrtf(a056);
   a057=(a039*a031);
@@ -2267,7 +2271,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a058=(2.f*a032);
   a033=(a058*a032);
   a033=(a033/a056);
-  a059=(a047?a033:0);
+  a059=(a047!=0?a033:0);
   a044=(a044+a059);
   a059=arg[0]? arg[0][3] : 0;
   a034=cosf(a059);
@@ -2310,7 +2314,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a023=(a023+a079);
   a079=(a065*a023);
   a022=(a022+a079);
-  a022=(a042?a022:0);
+  a022=(a042!=0?a022:0);
   a057=cosf(a057);
   a079=(2.f*a031);
   a080=(a021/a079);
@@ -2324,8 +2328,8 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a033=(a033/a056);
   a085=(a033*a021);
   a084=(a084-a085);
-  a085=(a047?a084:0);
-  a085=(a047?a085:0);
+  a085=(a047!=0?a084:0);
+  a085=(a047!=0?a085:0);
   a022=(a022+a085);
   a085=(a019*a022);
   a085=(a037+a085);
@@ -2446,7 +2450,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a129=(a129+a137);
   a137=(a007*a129);
   a128=(a128+a137);
-  a128=(a009?a128:0);
+  a128=(a009!=0?a128:0);
   a137=cosf(a041);
   a138=(a137*a064);
   a138=(a138/a041);
@@ -2455,14 +2459,14 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a141=(a140/a041);
   a142=(a141*a064);
   a142=(a138-a142);
-  a142=(a038?a142:0);
-  a142=(a038?a142:0);
+  a142=(a038!=0?a142:0);
+  a142=(a038!=0?a142:0);
   a128=(a128+a142);
   a142=(a066*a128);
   a143=(a007*a127);
   a143=(a008+a143);
-  a143=(a009?a143:0);
-  a140=(a038?a140:0);
+  a143=(a009!=0?a143:0);
+  a140=(a038!=0?a140:0);
   a143=(a143+a140);
   a140=(a143*a004);
   a142=(a142+a140);
@@ -2507,7 +2511,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a144=(a144+a152);
   a152=(a065*a144);
   a140=(a140+a152);
-  a140=(a042?a140:0);
+  a140=(a042!=0?a140:0);
   a152=cosf(a031);
   a153=(a152*a080);
   a153=(a153/a031);
@@ -2516,15 +2520,15 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a156=(a155/a031);
   a157=(a156*a080);
   a153=(a153-a157);
-  a157=(a047?a153:0);
-  a157=(a047?a157:0);
+  a157=(a047!=0?a153:0);
+  a157=(a047!=0?a157:0);
   a140=(a140+a157);
   a157=(a048*a140);
   a158=(a142*a157);
   a159=(a065*a105);
   a159=(a008+a159);
-  a159=(a042?a159:0);
-  a155=(a047?a155:0);
+  a159=(a042!=0?a159:0);
+  a155=(a047!=0?a155:0);
   a159=(a159+a155);
   a155=(a048*a159);
   a160=(a128*a069);
@@ -2607,18 +2611,18 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a162=(a007*a162);
   a129=(a129+a162);
   a169=(a169+a129);
-  a169=(a009?a169:0);
+  a169=(a009!=0?a169:0);
   a139=(a139*a045);
   a139=(a064*a139);
   a139=(-a139);
-  a139=(a038?a139:0);
+  a139=(a038!=0?a139:0);
   a129=(a137*a046);
   a139=(a139+a129);
   a139=(a139/a041);
   a138=(a138/a041);
   a138=(a138*a045);
   a138=(-a138);
-  a138=(a038?a138:0);
+  a138=(a038!=0?a138:0);
   a139=(a139+a138);
   a137=(a137*a045);
   a137=(a137/a041);
@@ -2629,21 +2633,21 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a041=(a041*a045);
   a138=(a138-a041);
   a064=(a064*a138);
-  a064=(a038?a064:0);
+  a064=(a038!=0?a064:0);
   a141=(a141*a046);
   a064=(a064+a141);
   a139=(a139-a064);
-  a139=(a038?a139:0);
-  a139=(a038?a139:0);
+  a139=(a038!=0?a139:0);
+  a139=(a038!=0?a139:0);
   a169=(a169+a139);
   a139=(a066*a169);
   a160=(a160+a139);
   a127=(a127*a028);
   a161=(a007*a161);
   a127=(a127+a161);
-  a009=(a009?a127:0);
-  a137=(a038?a137:0);
-  a038=(a038?a137:0);
+  a009=(a009!=0?a127:0);
+  a137=(a038!=0?a137:0);
+  a038=(a038!=0?a137:0);
   a009=(a009+a038);
   a038=(a004*a009);
   a137=(a143*a054);
@@ -2724,7 +2728,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a064=(a064+a130);
   a130=(a065*a064);
   a139=(a139+a130);
-  a139=(a042?a139:0);
+  a139=(a042!=0?a139:0);
   a130=(a020/a079);
   a163=(a039*a130);
   a131=(a057*a163);
@@ -2735,8 +2739,8 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a132=(a132/a056);
   a165=(a033*a020);
   a165=(a132-a165);
-  a165=(a047?a165:0);
-  a165=(a047?a165:0);
+  a165=(a047!=0?a165:0);
+  a165=(a047!=0?a165:0);
   a139=(a139+a165);
   a165=(a019*a139);
   a127=(a127+a165);
@@ -2810,19 +2814,19 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a024=(a065*a024);
   a064=(a064+a024);
   a023=(a023+a064);
-  a023=(a042?a023:0);
+  a023=(a042!=0?a023:0);
   a164=(a164*a082);
-  a164=(a047?a164:0);
+  a164=(a047!=0?a164:0);
   a081=(a032*a081);
   a163=(a163*a081);
   a163=(-a163);
-  a163=(a047?a163:0);
+  a163=(a047!=0?a163:0);
   a081=(a133/a079);
   a079=(a130/a079);
   a082=(2.f*a080);
   a079=(a079*a082);
   a079=(-a079);
-  a079=(a047?a079:0);
+  a079=(a047!=0?a079:0);
   a081=(a081+a079);
   a039=(a039*a081);
   a057=(a057*a039);
@@ -2831,7 +2835,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a032=(a032*a057);
   a164=(a164+a032);
   a131=(a131*a083);
-  a131=(a047?a131:0);
+  a131=(a047!=0?a131:0);
   a058=(a058*a163);
   a131=(a131+a058);
   a164=(a164+a131);
@@ -2839,19 +2843,19 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a132=(a132/a056);
   a132=(a132*a021);
   a132=(-a132);
-  a132=(a047?a132:0);
+  a132=(a047!=0?a132:0);
   a164=(a164+a132);
   a084=(a084/a056);
   a056=(a033/a056);
   a056=(a056*a021);
   a084=(a084-a056);
   a084=(a020*a084);
-  a084=(a047?a084:0);
+  a084=(a047!=0?a084:0);
   a033=(a033*a133);
   a084=(a084+a033);
   a164=(a164-a084);
-  a164=(a047?a164:0);
-  a164=(a047?a164:0);
+  a164=(a047!=0?a164:0);
+  a164=(a047!=0?a164:0);
   a023=(a023+a164);
   a019=(a019*a023);
   a062=(a062+a019);
@@ -2903,13 +2907,13 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a101=(a101+a163);
   a163=(a065*a101);
   a109=(a109+a163);
-  a109=(a042?a109:0);
+  a109=(a042!=0?a109:0);
   a163=(a152*a130);
   a163=(a163/a031);
   a083=(a156*a130);
   a083=(a163-a083);
-  a083=(a047?a083:0);
-  a083=(a047?a083:0);
+  a083=(a047!=0?a083:0);
+  a083=(a047!=0?a083:0);
   a109=(a109+a083);
   a083=(a048*a109);
   a032=(a066*a009);
@@ -2974,30 +2978,30 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a145=(a065*a145);
   a101=(a101+a145);
   a144=(a144+a101);
-  a042=(a042?a144:0);
+  a042=(a042!=0?a144:0);
   a154=(a154*a080);
   a154=(a130*a154);
   a154=(-a154);
-  a154=(a047?a154:0);
+  a154=(a047!=0?a154:0);
   a152=(a152*a081);
   a154=(a154+a152);
   a154=(a154/a031);
   a163=(a163/a031);
   a163=(a163*a080);
   a163=(-a163);
-  a163=(a047?a163:0);
+  a163=(a047!=0?a163:0);
   a154=(a154+a163);
   a153=(a153/a031);
   a031=(a156/a031);
   a031=(a031*a080);
   a153=(a153-a031);
   a130=(a130*a153);
-  a130=(a047?a130:0);
+  a130=(a047!=0?a130:0);
   a156=(a156*a081);
   a130=(a130+a156);
   a154=(a154-a130);
-  a154=(a047?a154:0);
-  a047=(a047?a154:0);
+  a154=(a047!=0?a154:0);
+  a047=(a047!=0?a154:0);
   a042=(a042+a047);
   a047=(a048*a042);
   a154=(a039*a047);
@@ -4538,10 +4542,10 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a032=(a016+a032);
   a033=(a011*a032);
   a033=(a000+a033);
-  a033=(a015?a033:0);
-  a034=(!a015);
-  a035=(a015?a014:0);
-  a036=(a034?a011:0);
+  a033=(a015!=0?a033:0);
+  a034=(a015==0);
+  a035=(a015!=0?a014:0);
+  a036=(a034!=0?a011:0);
   a035=(a035+a036);
   a036=sqrtf(a035);
   a037=(a000*a036);
@@ -4549,7 +4553,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a039=(2.f*a038);
   a040=(a039*a038);
   a040=(a040/a035);
-  a041=(a034?a040:0);
+  a041=(a034!=0?a040:0);
   a033=(a033+a041);
   a041=1.7320508075688772e+00f;
   a002=(a002+a005);
@@ -4591,7 +4595,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a031=(a031+a030);
   a031=(a011*a031);
   a032=(a032+a031);
-  a032=(a015?a032:0);
+  a032=(a015!=0?a032:0);
   a037=cosf(a037);
   a031=(2.f*a036);
   a031=(a047/a031);
@@ -4605,8 +4609,8 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a040=(a040/a035);
   a040=(a040*a047);
   a038=(a038-a040);
-  a038=(a034?a038:0);
-  a038=(a034?a038:0);
+  a038=(a034!=0?a038:0);
+  a038=(a034!=0?a038:0);
   a032=(a032+a038);
   a046=(a046*a032);
   a044=(a044+a046);
@@ -4661,10 +4665,10 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a016=(a016+a053);
   a053=(a051*a016);
   a053=(a000+a053);
-  a053=(a052?a053:0);
-  a054=(!a052);
-  a055=(a052?a014:0);
-  a056=(a054?a051:0);
+  a053=(a052!=0?a053:0);
+  a054=(a052==0);
+  a055=(a052!=0?a014:0);
+  a056=(a054!=0?a051:0);
   a055=(a055+a056);
   a056=sqrtf(a055);
   a057=(a000*a056);
@@ -4672,7 +4676,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a059=(2.f*a058);
   a060=(a059*a058);
   a060=(a060/a055);
-  a061=(a054?a060:0);
+  a061=(a054!=0?a060:0);
   a053=(a053+a061);
   a061=(a050*a053);
   a042=sinf(a042);
@@ -4730,10 +4734,10 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a094=(a078+a094);
   a095=(a051*a094);
   a095=(a014+a095);
-  a095=(a052?a095:0);
+  a095=(a052!=0?a095:0);
   a096=sinf(a056);
   a096=(a096/a056);
-  a097=(a054?a096:0);
+  a097=(a054!=0?a096:0);
   a095=(a095+a097);
   a097=(a048*a095);
   a098=(a086*a011);
@@ -4777,7 +4781,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a079=(a079+a080);
   a079=(a011*a079);
   a098=(a098+a079);
-  a098=(a015?a098:0);
+  a098=(a015!=0?a098:0);
   a079=cosf(a036);
   a079=(a079*a031);
   a079=(a079/a036);
@@ -4786,14 +4790,14 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a036=(a080/a036);
   a036=(a036*a031);
   a079=(a079-a036);
-  a079=(a034?a079:0);
-  a079=(a034?a079:0);
+  a079=(a034!=0?a079:0);
+  a079=(a034!=0?a079:0);
   a098=(a098+a079);
   a079=(a073*a098);
   a078=(a011*a078);
   a078=(a014+a078);
-  a015=(a015?a078:0);
-  a034=(a034?a080:0);
+  a015=(a015!=0?a078:0);
+  a034=(a034!=0?a080:0);
   a015=(a015+a034);
   a034=(a015*a043);
   a079=(a079+a034);
@@ -5180,7 +5184,7 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a017=(a017+a018);
   a017=(a051*a017);
   a016=(a016+a017);
-  a016=(a052?a016:0);
+  a016=(a052!=0?a016:0);
   a057=cosf(a057);
   a017=(2.f*a056);
   a017=(a100/a017);
@@ -5194,8 +5198,8 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a060=(a060/a055);
   a060=(a060*a100);
   a058=(a058-a060);
-  a058=(a054?a058:0);
-  a058=(a054?a058:0);
+  a058=(a054!=0?a058:0);
+  a058=(a054!=0?a058:0);
   a016=(a016+a058);
   a050=(a050*a016);
   a066=(a066+a050);
@@ -5231,15 +5235,15 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a093=(a093+a092);
   a093=(a051*a093);
   a094=(a094+a093);
-  a052=(a052?a094:0);
+  a052=(a052!=0?a094:0);
   a094=cosf(a056);
   a094=(a094*a017);
   a094=(a094/a056);
   a096=(a096/a056);
   a096=(a096*a017);
   a094=(a094-a096);
-  a094=(a054?a094:0);
-  a054=(a054?a094:0);
+  a094=(a054!=0?a094:0);
+  a054=(a054!=0?a094:0);
   a052=(a052+a054);
   a054=(a048*a052);
   a094=(a015*a054);

@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym kinematics functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 24c185822891e5b0, CasADi 3.8.2.
+ * Source hash f5a4c64c15de8721, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -39,7 +39,7 @@ extern "C" {
  *
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] pose       4x4     [m (translation)] 4x4 homogeneous transform
  * Operations: 276. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 38.
@@ -79,7 +79,7 @@ int msrm_kinematics_tip_pose_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  *
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] positions  2x3     [m] row i = tip of module i
  * Operations: 202. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 30.
@@ -119,7 +119,7 @@ int msrm_kinematics_module_tip_positions_work_bytes(casadi_int *sz_arg, casadi_i
  *
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] cables     2x3     [m] cable lengths, row i = module i, tendons 1-3
  * Operations: 62. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 13.
@@ -159,7 +159,7 @@ int msrm_kinematics_cable_lengths_work_bytes(casadi_int *sz_arg, casadi_int* sz_
  *
  * Inputs:
  *   arg[0] cables     2x3     [m] cable lengths, row i = module i, tendons 1-3
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
  * Operations: 57. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 9.
@@ -199,7 +199,7 @@ int msrm_kinematics_configuration_from_cables_work_bytes(casadi_int *sz_arg, cas
  *
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jacobian   6x4     [m, rad per unit of q] tip twist / qd
  * Operations: 797. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 94.
@@ -240,7 +240,7 @@ int msrm_kinematics_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
  *   arg[1] qd         4x1     [1/m/s, rad/s] configuration velocity
- *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jdot_qd    6x1     [m/s^2, rad/s^2] Jdot qd
  * Operations: 2184. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 171.
@@ -282,7 +282,7 @@ int msrm_kinematics_tip_jacobian_dot_qd_work_bytes(casadi_int *sz_arg, casadi_in
  *
  * Inputs:
  *   arg[0] cables     2x3     [m] cable lengths, row i = module i, tendons 1-3
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jacobian   4x6     [per m] columns l_11, l_12, l_13, l_21, ...
  * Operations: 146. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 17.
@@ -322,7 +322,7 @@ int msrm_kinematics_actuator_jacobian_work_bytes(casadi_int *sz_arg, casadi_int*
  *
  * Inputs:
  *   arg[0] cables     2x3     [m] cable lengths, row i = module i, tendons 1-3
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jacobian   6x6     [m/m, rad/m] tip twist / cable rates
  * Operations: 1031. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 118.

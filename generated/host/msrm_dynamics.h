@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym dynamics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 24c185822891e5b0, CasADi 3.8.2.
+ * Source hash f5a4c64c15de8721, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -40,7 +40,7 @@ extern "C" {
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
  *   arg[1] qd         4x1     [1/m/s, rad/s] configuration velocity
- *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] T          scalar  [J] kinetic energy
  * Operations: 482. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 62.
@@ -102,7 +102,7 @@ int msrm_dynamics_kinetic_energy_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] U          scalar  [J] potential energy
  * Operations: 199. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 37.
@@ -162,7 +162,7 @@ int msrm_dynamics_potential_energy_batch_work_bytes(casadi_int *sz_arg, casadi_i
  *
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] M          4x4     [kg m^2 (generalized)] symmetric positive definite
  * Operations: 631. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 77.
@@ -223,7 +223,7 @@ int msrm_dynamics_mass_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
  *   arg[1] qd         4x1     [1/m/s, rad/s] configuration velocity
- *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] C          4x4     [generalized] Mdot - 2C skew-symmetric
  * Operations: 2103. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 187.
@@ -285,7 +285,7 @@ int msrm_dynamics_coriolis_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_in
  *
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] N          4x1     [N m (generalized)] gradient of U
  * Operations: 444. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 84.
@@ -346,7 +346,7 @@ int msrm_dynamics_potential_forces_batch_work_bytes(casadi_int *sz_arg, casadi_i
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
  *   arg[1] qd         4x1     [1/m/s, rad/s] configuration velocity
- *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] D          4x1     [N m (generalized)] damping forces
  * Operations: 31. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 4.
@@ -409,7 +409,7 @@ int msrm_dynamics_damping_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
  *   arg[1] qd         4x1     [1/m/s, rad/s] configuration velocity
- *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] h          4x1     [N m (generalized)] bias forces
  * Operations: 1650. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 190.
@@ -473,7 +473,7 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
  *   arg[1] qd         4x1     [1/m/s, rad/s] configuration velocity
  *   arg[2] tau        4x1     [N m (generalized)] generalized force on q
- *   arg[3] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[3] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] qdd        4x1     [1/m/s^2, rad/s^2] configuration acceleration
  * Operations: 1998. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 243.

@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym kinematics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 24c185822891e5b0, CasADi 3.8.2.
+ * Source hash f5a4c64c15de8721, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -39,7 +39,7 @@ extern "C" {
  *
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] pose       4x4     [m (translation)] 4x4 homogeneous transform
  * Operations: 276. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 38.
@@ -99,7 +99,7 @@ int msrm_kinematics_tip_pose_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] positions  2x3     [m] row i = tip of module i
  * Operations: 202. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 30.
@@ -159,7 +159,7 @@ int msrm_kinematics_module_tip_positions_batch_work_bytes(casadi_int *sz_arg, ca
  *
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] cables     2x3     [m] cable lengths, row i = module i, tendons 1-3
  * Operations: 62. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 13.
@@ -219,7 +219,7 @@ int msrm_kinematics_cable_lengths_batch_work_bytes(casadi_int *sz_arg, casadi_in
  *
  * Inputs:
  *   arg[0] cables     2x3     [m] cable lengths, row i = module i, tendons 1-3
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
  * Operations: 57. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 9.
@@ -279,7 +279,7 @@ int msrm_kinematics_configuration_from_cables_batch_work_bytes(casadi_int *sz_ar
  *
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jacobian   6x4     [m, rad per unit of q] tip twist / qd
  * Operations: 797. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 94.
@@ -340,7 +340,7 @@ int msrm_kinematics_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, casadi_int
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
  *   arg[1] qd         4x1     [1/m/s, rad/s] configuration velocity
- *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jdot_qd    6x1     [m/s^2, rad/s^2] Jdot qd
  * Operations: 2184. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 171.
@@ -402,7 +402,7 @@ int msrm_kinematics_tip_jacobian_dot_qd_batch_work_bytes(casadi_int *sz_arg, cas
  *
  * Inputs:
  *   arg[0] cables     2x3     [m] cable lengths, row i = module i, tendons 1-3
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jacobian   4x6     [per m] columns l_11, l_12, l_13, l_21, ...
  * Operations: 146. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 17.
@@ -462,7 +462,7 @@ int msrm_kinematics_actuator_jacobian_batch_work_bytes(casadi_int *sz_arg, casad
  *
  * Inputs:
  *   arg[0] cables     2x3     [m] cable lengths, row i = module i, tendons 1-3
- *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
+ *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jacobian   6x6     [m/m, rad/m] tip twist / cable rates
  * Operations: 1031. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 118.

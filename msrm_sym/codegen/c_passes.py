@@ -11,6 +11,13 @@ appends ``f`` to floating literals and maps the C99 math functions to their ``fl
 
 2. ``-Wall -Wextra -Werror``: CasADi's function bodies do not use every parameter of the
 standard signature (``iw``, ``w``, ``mem``); each function gets ``(void)name;`` statements.
+
+3. ``-Wmissing-prototypes -Wconversion`` (issue 12): the helpers (``casadi_sq``,
+``casadi_fmax``, ``casadi_copy``) become ``static``; the source includes its own header, so
+every exported function has its prototype, and the three configuration queries get theirs;
+a float used as a condition (``a7?x:0``, ``!a7``) is compared with 0 explicitly, which is the
+same C semantics (NaN included) without the float-to-bool conversion that clang's
+``-Wconversion`` refuses.
 """
 
 from __future__ import annotations
@@ -70,4 +77,38 @@ def mark_parameters_used(source: str) -> str:
                 names.append(re.findall(r"\w+", param)[-1])
         if names:
             out.append("  " + " ".join(f"(void){n};" for n in names) + "\n")
+    return "".join(out)
+
+
+_HELPER_DEFINITION = re.compile(r"^((?:casadi_real|casadi_int|void|int) casadi_\w+\()",
+                                re.MULTILINE)
+_FLOAT_CONDITION = re.compile(r"\((a\d+)\?")
+_FLOAT_NOT = re.compile(r"\(!(a\d+)\)")
+_CONFIGURATION_MARK = "/* Configuration this file was compiled with */\n"
+
+
+def strict_prototypes(source: str, header_name: str, prefix: str) -> str:
+    """Static helpers, the own header included, prototypes of the configuration queries.
+
+    ``header_name``: the file name of this source's header (``msrm_control.h``); ``prefix``:
+    CasADi's symbol prefix (``msrm_control_``).
+    """
+    source = _HELPER_DEFINITION.sub(r"static \1", source)
+    include = f'#include "{header_name}" /* prototypes of the exported functions */\n'
+    source = source.replace("#include <math.h>\n", "#include <math.h>\n" + include, 1)
+    queries = (
+        f"CASADI_SYMBOL_EXPORT void {prefix}_casadi_version(int* major, int* minor, int* patch);\n"
+        f"CASADI_SYMBOL_EXPORT int {prefix}_casadi_int_size(void);\n"
+        f"CASADI_SYMBOL_EXPORT int {prefix}_casadi_real_size(void);\n"
+    )
+    return source.replace(_CONFIGURATION_MARK, _CONFIGURATION_MARK + queries, 1)
+
+
+def explicit_float_conditions(source: str) -> str:
+    """``(a7?`` -> ``(a7!=0?`` and ``(!a7)`` -> ``(a7==0)`` outside comments."""
+    out = []
+    for line in source.splitlines(keepends=True):
+        if not _is_comment(line):
+            line = _FLOAT_NOT.sub(r"(\1==0)", _FLOAT_CONDITION.sub(r"(\1!=0?", line))
+        out.append(line)
     return "".join(out)

@@ -6,6 +6,7 @@ Layout::
     generated/manifest.json
     generated/host/msrm_<role>.c, .h     double, plus <symbol>_batch (CasADi map) per function
     generated/float/msrm_<role>.c, .h    float, firmware subset (no batch maps)
+    generated/<precision>/msrm_layout.h  index macros and default vectors of every vector
 """
 
 from __future__ import annotations
@@ -16,16 +17,19 @@ from pathlib import Path
 
 import casadi as ca
 
-from .. import __version__
+from .. import __version__, layout
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import FunctionSpec
-from . import c_passes, header
+from . import c_passes, header, layout_header
 from .catalog import catalog, exported_symbol
 from .manifest import MANIFEST_NAME, dump_manifest, source_hash
 
 #: The committed generated code, at the repository top level.
 GENERATED_DIR = Path(__file__).resolve().parents[2] / "generated"
+
+#: The layout header written beside the function headers of each precision.
+LAYOUT_HEADER = "msrm_layout.h"
 
 #: Items per call of the host batch functions (``<symbol>_batch``); the runtime splits a stack
 #: of any length into chunks of this size.
@@ -85,6 +89,8 @@ def _generate_role(
     if precision == "float":
         source = c_passes.to_single_precision(source)
     source = c_passes.mark_parameters_used(source)
+    source = c_passes.strict_prototypes(source, f"{stem}.h", f"msrm_{role}_")
+    source = c_passes.explicit_float_conditions(source)
     top = header.banner(role, precision, src_hash, ca.__version__)
     guard = f"MSRM_{role.upper()}_{precision.upper()}_H"
     header_text = (
@@ -98,6 +104,14 @@ def _generate_role(
 
 def _port_json(port) -> dict:
     return {"name": port.name, "shape": list(port.shape), "unit": port.unit}
+
+
+def _layouts_json(structure: Structure) -> dict:
+    """Every vector layout (names, offsets, units, defaults, ranges) for the manifest."""
+    from ..simulation.scenario import MAX_PULSES  # lazily: simulation imports the runtime
+
+    layouts = layout.all_layouts(structure.n_modules, MAX_PULSES)
+    return {name: lay.manifest() for name, lay in layouts.items()}
 
 
 def generate(structure: Structure | None = None, out_dir: str | Path | None = None) -> dict:
@@ -116,6 +130,7 @@ def generate(structure: Structure | None = None, out_dir: str | Path | None = No
         "n_modules": structure.n_modules,
         "batch_size": BATCH_SIZE,
         "param_names": RobotParams.vector_names(structure.n_modules),
+        "layouts": _layouts_json(structure),
         "files": {},
         "functions": {},
     }
@@ -140,5 +155,10 @@ def generate(structure: Structure | None = None, out_dir: str | Path | None = No
                     },
                 )
                 entry.update(facts[spec.name] if precision == "host" else {})
+        rel = f"{precision}/{LAYOUT_HEADER}"
+        text = layout_header.render(structure.n_modules, precision, src_hash, ca.__version__,
+                                    header.PRECISION_TEXT[precision])
+        (out / rel).write_text(text)
+        manifest["files"][rel] = hashlib.sha256(text.encode()).hexdigest()
     (out / MANIFEST_NAME).write_text(dump_manifest(manifest))
     return manifest

@@ -1,12 +1,14 @@
-"""Controller gains (paper Table 1) and options, and their run-time vector layout.
+"""Controller gains (paper Table 1) and options, and their run-time vector.
 
 The generated controller step takes one ``gains`` vector, so switching controller, gains or
-options needs no regeneration (DESIGN §1):
+options needs no regeneration (DESIGN §1). Its layout (names, units, Table 1 defaults, ranges,
+the controller's values and the 0/1 flags) is :func:`msrm_sym.layout.gains`; in order:
 
     gains = [controller, K_P, K_D, eps, nu, gamma, lambda, delta, eta, K_I, rho, dt,
              adapt_torque_units, comp_observer, comp_ideal, observer_coriolis]
 
-``controller``: 0 ABSM (Eq. 20), 1 SM (Eq. 24), 2 PD (Eq. 25). The last four are 0/1 flags.
+``controller``: 0 ABSM (Eq. 20), 1 SM (Eq. 24), 2 PD (Eq. 25). The last four are 0/1 flags
+that :class:`ControlOptions` sets.
 """
 
 from __future__ import annotations
@@ -16,16 +18,18 @@ import math
 
 import numpy as np
 
-CONTROLLERS: tuple[str, ...] = ("absm", "sm", "pd")
+from .. import layout
+from ..layout import CONTROLLERS as CONTROLLERS  # re-export
+
 ADAPTATIONS: tuple[str, ...] = ("acceleration", "torque")
 LOAD_COMPENSATIONS: tuple[str, ...] = ("observer", "ideal", "none")
 OBSERVER_FORMS: tuple[str, ...] = ("coriolis", "paper")
 
-GAIN_NAMES: tuple[str, ...] = (
-    "controller", "K_P", "K_D", "eps", "nu", "gamma", "lambda", "delta", "eta", "K_I", "rho",
-    "dt", "adapt_torque_units", "comp_observer", "comp_ideal", "observer_coriolis",
-)  # fmt: skip
-N_GAINS = len(GAIN_NAMES)
+#: Names of the gains vector's entries, in order.
+GAIN_NAMES: tuple[str, ...] = layout.gains().names
+N_GAINS = layout.gains().size
+#: The entries that are Table 1 gains (fields of :class:`Gains`), by field name.
+_GAIN_ENTRIES = {e.field: e for e in layout.gains().entries}
 
 
 def _choice(name: str, value: str, valid: tuple[str, ...]) -> str:
@@ -44,27 +48,21 @@ class Gains:
     the task-space impedance (J^T J + rho I, DESIGN §4).
     """
 
-    K_P: float = 125.0
-    K_D: float = 5.0
-    eps: float = 2.9
-    nu: float = 1.9
-    gamma: float = 1.1
-    lam: float = 10.5
-    delta: float = 0.05
-    eta: float = 1000.0
-    K_I: float = 200.0
-    rho: float = 1e-4
+    K_P: float = _GAIN_ENTRIES["K_P"].default  # 125.0
+    K_D: float = _GAIN_ENTRIES["K_D"].default  # 5.0
+    eps: float = _GAIN_ENTRIES["eps"].default  # 2.9
+    nu: float = _GAIN_ENTRIES["nu"].default  # 1.9
+    gamma: float = _GAIN_ENTRIES["gamma"].default  # 1.1
+    lam: float = _GAIN_ENTRIES["lam"].default  # 10.5
+    delta: float = _GAIN_ENTRIES["delta"].default  # 0.05
+    eta: float = _GAIN_ENTRIES["eta"].default  # 1000.0
+    K_I: float = _GAIN_ENTRIES["K_I"].default  # 200.0
+    rho: float = _GAIN_ENTRIES["rho"].default  # 1e-4
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            try:
-                value = float(value)
-            except (TypeError, ValueError):
-                raise ValueError(f"gain {f.name} must be a number, got {value!r}") from None
-            if not math.isfinite(value) or value <= 0:
-                raise ValueError(f"gain {f.name} must be positive and finite, got {value}")
-            object.__setattr__(self, f.name, value)
+            entry = _GAIN_ENTRIES[f.name]
+            object.__setattr__(self, f.name, entry.check(getattr(self, f.name), "gain "))
 
     @property
     def stability_margin(self) -> float:
@@ -97,7 +95,7 @@ class ControlOptions:
     adaptation: str = "acceleration"
     load_compensation: str | None = None
     observer: str = "coriolis"
-    period: float = 1e-3
+    period: float = _GAIN_ENTRIES["dt"].default  # 1e-3 s
 
     def __post_init__(self) -> None:
         _choice("controller", self.controller, CONTROLLERS)
@@ -121,12 +119,14 @@ def gains_vector(gains: Gains | None = None, options: ControlOptions | None = No
             f"r_(k+1) = (1 - K_I dt) r_k + ... is unstable otherwise (K_I = {g.K_I}, "
             f"period = {o.period})"
         )
-    values = [
-        CONTROLLERS.index(o.controller), g.K_P, g.K_D, g.eps, g.nu, g.gamma, g.lam, g.delta,
-        g.eta, g.K_I, g.rho, o.period,
-        float(o.adaptation == "torque"),
-        float(o.load_compensation == "observer"),
-        float(o.load_compensation == "ideal"),
-        float(o.observer == "coriolis"),
-    ]  # fmt: skip
-    return np.asarray(values, dtype=float)
+    values = {f.name: getattr(g, f.name) for f in dataclasses.fields(g)}
+    values = {_GAIN_ENTRIES[field].name: value for field, value in values.items()}
+    values.update(
+        controller=CONTROLLERS.index(o.controller),
+        dt=o.period,
+        adapt_torque_units=float(o.adaptation == "torque"),
+        comp_observer=float(o.load_compensation == "observer"),
+        comp_ideal=float(o.load_compensation == "ideal"),
+        observer_coriolis=float(o.observer == "coriolis"),
+    )
+    return layout.gains().pack(values)

@@ -19,7 +19,9 @@ Parametric family (time t in s, angular frequencies in rad/s)::
     K(t) = k0 + k1 sin(wk t)
     C(t) = c0 + c1 sin(wc t) + beta (Mdot(t) + alpha M(t))        beta in {0, 1}
 
-Parameter vector layout (:data:`PROFILE_PARAMETER_NAMES`, length :data:`N_PARAMETERS` = 11)::
+Parameter vector layout (:func:`msrm_sym.layout.profile`, whose defaults are Table 2's
+variable profile with alpha = 1; :data:`PROFILE_PARAMETER_NAMES`, length
+:data:`N_PARAMETERS` = 11)::
 
     index  0    1    2    3    4    5    6     7      8    9    10
     name   m0   m1   wm   c0   c1   wc   beta  alpha  k0   k1   wk
@@ -50,35 +52,28 @@ generation); their :meth:`~ImpedanceProfile.parameter_vector` raises
 from __future__ import annotations
 
 import functools
-import math
 from collections.abc import Callable, Mapping
 from typing import Any, NamedTuple
 
 import casadi as ca
 import numpy as np
 
+from .. import layout
 from .profile_base import ImpedanceProfile, _finite, _positive_alpha, time_derivative
 from .profile_base import NotParametricError as NotParametricError  # re-export
 from .user_profile import ProfileCallable as ProfileCallable  # re-export
 from .user_profile import UserProfile as UserProfile  # re-export
 
-#: Names of the entries of the profile parameter vector, in order (module docstring).
-PROFILE_PARAMETER_NAMES: tuple[str, ...] = (
-    "m0", "m1", "wm", "c0", "c1", "wc", "beta", "alpha", "k0", "k1", "wk",
-)  # fmt: skip
+#: Names of the entries of the profile parameter vector, in order (``msrm_sym.layout.profile``).
+PROFILE_PARAMETER_NAMES: tuple[str, ...] = layout.profile().names
 #: Alias of :data:`PROFILE_PARAMETER_NAMES`.
 PARAMETER_NAMES: tuple[str, ...] = PROFILE_PARAMETER_NAMES
 #: Length of the profile parameter vector.
-N_PARAMETERS: int = len(PROFILE_PARAMETER_NAMES)
+N_PARAMETERS: int = layout.profile().size
 #: Units of the entries (M, C, K per unit of q; see the module docstring).
-PARAMETER_UNITS: dict[str, str] = {
-    "m0": "kg m^2", "m1": "kg m^2", "wm": "rad/s",
-    "c0": "N m s", "c1": "N m s", "wc": "rad/s",
-    "beta": "1", "alpha": "1/s",
-    "k0": "N m", "k1": "N m", "wk": "rad/s",
-}  # fmt: skip
+PARAMETER_UNITS: dict[str, str] = {e.name: e.unit for e in layout.profile().entries}
 
-_INDEX = {name: i for i, name in enumerate(PROFILE_PARAMETER_NAMES)}
+_INDEX = {name: layout.profile().index(name) for name in PROFILE_PARAMETER_NAMES}
 
 
 class ProfileTerms(NamedTuple):
@@ -288,10 +283,9 @@ class Table2VariableProfile(ParametricProfile):
     ``K = 30 + 20 sin(pi t / 2)``; alpha is not given by the paper (default 1, DESIGN §4)."""
 
     def __init__(self, alpha: float = 1.0) -> None:
-        super().__init__(
-            name="table2-variable", m0=15.0, m1=10.0, wm=math.pi / 5.0, beta=1.0,
-            alpha=alpha, k0=30.0, k1=20.0, wk=math.pi / 2.0,
-        )  # fmt: skip
+        # The layout's defaults are this profile (one source for Python and msrm_layout.h).
+        table2 = {e.name: e.default for e in layout.profile().entries}
+        super().__init__(name="table2-variable", **{**table2, "alpha": alpha})
 
 
 class ConstantProfile(ParametricProfile):

@@ -27,7 +27,7 @@ import functools
 
 import casadi as ca
 
-from ..params import RobotParams
+from .. import layout
 from ..symbolic.kinematics import chain as kinematic_chain
 from ..symbolic.kinematics import geometric_jacobian, split_params
 from ..symbolic.model_functions import Structure, model_functions
@@ -35,65 +35,56 @@ from ..symbolic.parametrisation import get_parametrisation
 from ..symbolic.spec import FunctionSpec, Port, make_function
 from . import impedance as imp
 from . import laws
-from .gains import GAIN_NAMES, N_GAINS
-from .profiles import N_PARAMETERS, PARAMETER_NAMES, profile_function
+from .profiles import profile_function
 
-STATE_BLOCKS: tuple[str, ...] = ("I", "p0", "Dhat", "q_r", "qd_r")
-LOG_BLOCKS: tuple[str, ...] = (
-    "r", "tau_hat_e", "q_r", "qd_r", "qdd_r", "s", "e_p", "e_p_dot", "Dhat",
-)  # fmt: skip
-LOG_SCALARS: tuple[str, ...] = ("vdot_eq32", "vdot_exact", "V2", "M_d", "C_d", "K_d")
+#: Entry names of the controller state and of the log (``msrm_sym.layout.state`` / ``log``).
+STATE_BLOCKS: tuple[str, ...] = layout.state().names
+LOG_BLOCKS: tuple[str, ...] = tuple(e.name for e in layout.log().entries if e.size > 1)
+LOG_SCALARS: tuple[str, ...] = tuple(e.name for e in layout.log().entries if e.size == 1)
 
 
 def state_layout(n_modules: int) -> dict[str, slice]:
     """Name -> slice of the controller state vector."""
-    w = 2 * n_modules
-    return {name: slice(k * w, (k + 1) * w) for k, name in enumerate(STATE_BLOCKS)}
+    return layout.state(n_modules).slices()
 
 
 def log_layout(n_modules: int) -> dict[str, slice]:
     """Name -> slice of the logged-signal vector."""
-    w = 2 * n_modules
-    out = {name: slice(k * w, (k + 1) * w) for k, name in enumerate(LOG_BLOCKS)}
-    base = len(LOG_BLOCKS) * w
-    out.update({name: slice(base + k, base + k + 1) for k, name in enumerate(LOG_SCALARS)})
-    return out
+    return layout.log(n_modules).slices()
 
 
 def state_size(n_modules: int) -> int:
-    return len(STATE_BLOCKS) * 2 * n_modules
+    return layout.state(n_modules).size
 
 
 def log_size(n_modules: int) -> int:
-    return len(LOG_BLOCKS) * 2 * n_modules + len(LOG_SCALARS)
-
-
-def _gain(gains: ca.SX, name: str) -> ca.SX:
-    return gains[GAIN_NAMES.index(name)]
+    return layout.log(n_modules).size
 
 
 def _ports(structure: Structure):
     n = structure.n_modules
     nq = 2 * n
+    state_doc = ", ".join(f"{e.name} [{e.unit}]" for e in layout.state(n).entries)
     return {
         "t": Port("t", (), "s", "time since the start of the run"),
         "q": Port("q", (nq,), "1/m, rad", "measured configuration"),
         "qd": Port("qd", (nq,), "1/m/s, rad/s", "measured configuration velocity"),
         "state": Port("state", (state_size(n),), "mixed",
-                      "controller state: I, p0, Dhat, q_r, qd_r (2n each)"),
+                      f"controller state: {state_doc} (2n each; MSRM_STATE_* in msrm_layout.h)"),
         "q0": Port("q0", (nq,), "1/m, rad", "set point (Omega_d)"),
-        "params": Port("params", (RobotParams.vector_size(n),), "SI",
-                       "nominal model parameters (params.py layout)"),
-        "gains": Port("gains", (N_GAINS,), "mixed", "gains and options (gains.py layout)"),
-        "profile": Port("profile", (N_PARAMETERS,), "mixed",
-                        "impedance profile parameters (profiles.py layout)"),
+        "params": Port("params", (layout.params(n).size,), "SI",
+                       "nominal model parameters (MSRM_PARAM_* in msrm_layout.h)"),
+        "gains": Port("gains", (layout.gains().size,), "mixed",
+                      "gains and options (MSRM_GAIN_* in msrm_layout.h)"),
+        "profile": Port("profile", (layout.profile().size,), "mixed",
+                        "impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)"),
         "tau_meas": Port("tau_meas", (nq,), "N m (generalized)",
                          "measured external load (used only with ideal compensation)"),
         "tau": Port("tau", (nq,), "N m (generalized)", "actuation torque tau_c"),
         "state_next": Port("state_next", (state_size(n),), "mixed", "state after one period"),
         "log": Port("log", (log_size(n),), "mixed",
-                    "r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat (2n each), "
-                    "vdot_eq32, vdot_exact, V2, M_d, C_d, K_d"),
+                    ", ".join(e.name for e in layout.log(n).entries)
+                    + " (MSRM_LOG_* in msrm_layout.h)"),
     }
 
 
@@ -103,10 +94,9 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     t, q, qd, state, q0 = sym["t"], sym["q"], sym["qd"], sym["state"], sym["q0"]
     params, gains, profile, tau_meas = sym["params"], sym["gains"], sym["profile"], sym[
         "tau_meas"]
-    lay = state_layout(n)
-    integral, p0, d_hat = state[lay["I"]], state[lay["p0"]], state[lay["Dhat"]]
-    q_r, qd_r = state[lay["q_r"]], state[lay["qd_r"]]
-    g = {name: _gain(gains, name) for name in GAIN_NAMES}
+    st = layout.state(n).split(state)
+    integral, p0, d_hat, q_r, qd_r = st["I"], st["p0"], st["Dhat"], st["q_r"], st["qd_r"]
+    g = layout.gains().split(gains)
     dt = g["dt"]
 
     mass = model["mass_matrix"].function(q, params)
@@ -130,7 +120,7 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     family = profile_function()
     named = dict(zip(family.name_out(), family(t, profile)))
     m_d, c_d, k_d = named["M"], named["C"], named["K"]
-    alpha = profile[PARAMETER_NAMES.index("alpha")]
+    alpha = layout.profile().split(profile)["alpha"]
     prof = imp.profile_values(t, m_d, c_d, k_d)
     if impedance_form == "configuration":
         qdd_r = imp.reference_acceleration_configuration(prof, q_r, qd_r, q0, load)
@@ -194,8 +184,9 @@ def control_functions(structure: Structure) -> dict[str, FunctionSpec]:
         tau, state_next, log = _step_expressions(structure, form, sym)
         specs[name] = make_function(
             name, "control",
-            f"One controller period (observer, {form}-space variable impedance, ABSM/SM/PD "
-            "selected by gains[0], adaptation), zero-order hold",
+            f"One controller period (observer, {form}-space variable impedance, the law "
+            "selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, "
+            "adaptation), zero-order hold",
             "Eq. 12-25, 27/47, 40",
             [(ports[k], sym[k]) for k in in_names],
             [(ports["tau"], tau), (ports["state_next"], state_next), (ports["log"], log)],

@@ -15,37 +15,32 @@ import functools
 
 import casadi as ca
 
-from ..control.gains import GAIN_NAMES
-from ..control.step import control_functions, log_size, state_size
-from ..params import RobotParams
+from .. import layout
+from ..control.step import control_functions
 from ..symbolic.model_functions import Structure, model_functions
 from .scenario import MAX_PULSES
 
-#: Per pulse: start [s], end [s], Fx, Fy, Fz [N].
-PULSE_WIDTH = 5
-FORCE_VECTOR_SIZE = PULSE_WIDTH * MAX_PULSES
-_DT = GAIN_NAMES.index("dt")
+#: The force pulses vector (``msrm_sym.layout.forces``): per pulse start [s], end [s],
+#: Fx, Fy, Fz [N], MAX_PULSES times.
+FORCE_LAYOUT = layout.forces(MAX_PULSES)
+PULSE_WIDTH = FORCE_LAYOUT.stride
+FORCE_VECTOR_SIZE = FORCE_LAYOUT.size
 
 
 def record_layout(n_modules: int) -> dict[str, slice]:
-    """Columns of one tick's record: t, q, qd, tau_c, tau_e (true), force, controller log."""
-    nq = 2 * n_modules
-    sizes = [("t", 1), ("q", nq), ("qd", nq), ("tau_c", nq), ("tau_e", nq), ("force", 3),
-             ("log", log_size(n_modules))]
-    out, start = {}, 0
-    for name, width in sizes:
-        out[name] = slice(start, start + width)
-        start += width
-    return out
+    """Columns of one tick's record: t, q, qd, tau_c, tau_e (true), force, controller log
+    (``msrm_sym.layout.record``)."""
+    return layout.record(n_modules).slices()
 
 
 def tip_force(t: ca.SX, forces: ca.SX) -> ca.SX:
     """Sum of the pulses active at t (start <= t < end), world frame (3,) [N]."""
     total = ca.SX.zeros(3)
     for k in range(MAX_PULSES):
-        b = PULSE_WIDTH * k
-        active = ca.logic_and(t >= forces[b], t < forces[b + 1])
-        total += ca.if_else(active, forces[b + 2 : b + 5], ca.SX.zeros(3))
+        i = functools.partial(FORCE_LAYOUT.index, repetition=k)
+        active = ca.logic_and(t >= forces[i("start")], t < forces[i("end")])
+        force = ca.vertcat(forces[i("Fx")], forces[i("Fy")], forces[i("Fz")])
+        total += ca.if_else(active, force, ca.SX.zeros(3))
     return total
 
 
@@ -60,7 +55,7 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str) ->
     model = model_functions(structure)
     q, qd, tau_c = ca.SX.sym("q", nq), ca.SX.sym("qd", nq), ca.SX.sym("tau_c", nq)
     t = ca.SX.sym("t")
-    params = ca.SX.sym("params", RobotParams.vector_size(n))
+    params = ca.SX.sym("params", layout.params(n).size)
     forces = ca.SX.sym("forces", FORCE_VECTOR_SIZE)
     tip = model["tip_pose"].function(q, params)[:3, 3]
     tau_e = ca.jtimes(tip, q, tip_force(t, forces), True)  # J_lin^T F, reverse mode
@@ -91,14 +86,14 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str) ->
 
     step_name = "step" if impedance_form == "configuration" else "step_task"
     step = control_functions(structure)[step_name].function
-    ns = state_size(n)
+    ns = layout.state(n).size
     z = ca.MX.sym("z", 1 + 2 * nq + ns)
     q0 = ca.MX.sym("q0", nq)
     p_nom = ca.MX.sym("params_nominal", params.numel())
-    gains = ca.MX.sym("gains", len(GAIN_NAMES))
+    gains = ca.MX.sym("gains", layout.gains().size)
     profile = ca.MX.sym("profile", step.size1_in(7))
     k, xz, st = z[0], z[1 : 1 + 2 * nq], z[1 + 2 * nq :]
-    dtz = gains[_DT]
+    dtz = gains[layout.gains().index("dt")]
     tz = k * dtz
     tau_e_true = load_torque(xz[:nq], tz, p_m, f_m)
     tau, st_next, log = step(tz, xz[:nq], xz[nq:], st, q0, p_nom, gains, profile, tau_e_true)

@@ -17,21 +17,21 @@ import math
 
 import casadi as ca
 
-from ..params import GLOBAL_PARAM_NAMES, MODULE_PARAM_NAMES
+from .. import layout
 from .parametrisation import TENDON_ANGLES, ModuleParams, Parametrisation
 from .smooth import arc_moment_sq, sinc_sq, versine_sq
 
 
 def split_params(params: ca.SX, n_modules: int) -> tuple[list[ModuleParams], ca.SX]:
     """Per-module parameter blocks and gravity from the run-time parameter vector."""
-    width = len(MODULE_PARAM_NAMES)
-    expected = width * n_modules + len(GLOBAL_PARAM_NAMES)
-    if params.numel() != expected:
-        raise ValueError(f"params must have {expected} entries, got {params.numel()}")
+    lay = layout.params(n_modules)
+    if params.numel() != lay.size:
+        raise ValueError(f"params must have {lay.size} entries, got {params.numel()}")
     blocks = [
-        ModuleParams(*[params[i * width + j] for j in range(width)]) for i in range(n_modules)
+        ModuleParams(**{e.name: params[lay.index(e.name, repetition=i)] for e in lay.block})
+        for i in range(n_modules)
     ]
-    return blocks, params[width * n_modules]
+    return blocks, params[lay.index("gravity")]
 
 
 def _skew(w: ca.SX) -> ca.SX:

@@ -75,7 +75,8 @@ def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
     p_qd = Port("qd", (nq,), f"{u1}/s, {u2}/s", "configuration velocity")
     p_tau = Port("tau", (nq,), "N m (generalized)", "generalized force on q")
     p_par = Port(
-        "params", (RobotParams.vector_size(n),), "SI", "physical parameters (params.py layout)"
+        "params", (RobotParams.vector_size(n),), "SI",
+        "physical parameters (MSRM_PARAM_* in msrm_layout.h)",
     )
     cables_sym = ca.SX.sym("cables", n, 3)
     p_cables = Port("cables", (n, 3), "m", "cable lengths, row i = module i, tendons 1-3")

@@ -1,0 +1,137 @@
+"""``msrm_layout.h``: the vector layouts as C index macros and default vectors, per precision.
+
+Written from :mod:`msrm_sym.layout` only, so a firmware engineer can fill ``params``,
+``gains`` and ``profile`` without reading Python (issue 12): ``v[MSRM_GAIN_K_P]``,
+``params[MSRM_PARAM_MASS(i)]`` (module i, 0-based), ``state[MSRM_STATE_Q_R(j)]`` (coordinate j
+of q, 0-based), ``log[MSRM_LOG_VDOT_EXACT]``, the controller values ``MSRM_CONTROLLER_PD``, and
+``static const`` default vectors (Table 1 gains, Table 2 profile, Table 3 parameters).
+Rendered with :class:`string.Template`; deterministic.
+"""
+
+from __future__ import annotations
+
+import string
+
+from .. import layout
+from ..layout import Entry, Layout
+
+#: The layouts of the generated functions' vector ports (record and forces belong to the
+#: simulation library; the manifest lists them).
+HEADER_LAYOUTS = ("params", "gains", "profile", "state", "log")
+#: Layouts whose defaults are a complete input vector, emitted as ``static const`` arrays.
+DEFAULT_VECTORS = {"params": "Table 3", "gains": "Table 1 and the default options",
+                   "profile": "Table 2, variable, alpha = 1"}
+
+#: C element type and the suffix of default-array names, per precision. The float names carry
+#: ``_f`` so that both headers can be included in one translation unit.
+PRECISIONS = {"host": ("double", ""), "float": ("float", "_f")}
+
+_TEMPLATE = string.Template("""\
+/* SPDX-License-Identifier: MIT */
+/* ------------------------------------------------------------------------------
+ * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, $precision_text.
+ * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
+ * Source hash $source_hash, CasADi $casadi_version.
+ *
+ * Index macros give the flat (0-based) index of an element in a vector argument of the
+ * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),
+ * state[MSRM_STATE_Q_R(j)] is coordinate j (0 .. MSRM_NQ-1) of q_r, where q = [kappa_1, phi_1,
+ * ..., kappa_n, phi_n] and a unit "A | B" means A on kappa rows, B on phi rows. Each macro's
+ * comment gives the unit, the valid range and the default. Generalized forces on kappa
+ * (1/m) are in N m^2 (their work is in J), on phi (rad) in N m.
+ * ------------------------------------------------------------------------------ */
+#ifndef MSRM_LAYOUT_${guard}_H
+#define MSRM_LAYOUT_${guard}_H
+
+/* The index macros are the same in both precisions: defined once per translation unit. */
+#ifndef MSRM_LAYOUT_INDICES
+#define MSRM_LAYOUT_INDICES
+
+#define MSRM_N_MODULES $n_modules /* modules of this build (structure) */
+#define MSRM_NQ $nq /* configuration coordinates, 2 n */
+$indices
+#endif /* MSRM_LAYOUT_INDICES */
+$defaults
+#endif /* MSRM_LAYOUT_${guard}_H */
+""")
+
+
+def _comment(entry: Entry) -> str:
+    parts = [f"[{entry.unit}]", entry.doc]
+    if entry.choices:
+        parts.append("values " + entry.range_text())
+    elif entry.flag:
+        parts.append("flag 0/1")
+    elif entry.low != -layout.INF or entry.high != layout.INF:
+        parts.append(f"range {entry.range_text()}")
+    if entry.default is not None and not entry.choices:
+        parts.append(f"default {entry.default!r}")
+    return "; ".join(parts).replace("*/", "* /")
+
+
+def _layout_macros(lay: Layout) -> str:
+    prefix = lay.c_prefix
+    lines = [f"\n/* ---- {lay.name}: {lay.doc} ({lay.size} elements"]
+    if lay.repeat > 1:
+        lines[0] += f": {lay.stride} per {lay.repeat_what} x {lay.repeat}, then {len(lay.tail)}"
+    lines[0] += ") */"
+    lines.append(f"#define {prefix}_SIZE {lay.size}")
+    if lay.repeat > 1:
+        lines.append(f"#define {prefix}_STRIDE {lay.stride} /* elements per {lay.repeat_what} */")
+    for e in lay.entries:
+        name = f"{prefix}_{e.c_name}"
+        start = lay.offset(e.name)
+        if lay.is_repeated(e.name):
+            lines.append(f"#define {name}(i) ({lay.stride} * (i) + {start}) /* i: "
+                         f"{lay.repeat_what} 0..{lay.repeat - 1}. {_comment(e)} */")
+        elif e.size > 1:
+            lines.append(f"#define {name}(j) ({start} + (j)) /* j: 0..{e.size - 1}. "
+                         f"{_comment(e)} */")
+            lines.append(f"#define {name}_SIZE {e.size}")
+        else:
+            lines.append(f"#define {name} {start} /* {_comment(e)} */")
+        for value, choice in enumerate(e.choices):
+            lines.append(f"#define MSRM_{e.c_name}_{choice.upper()} {value} /* {lay.name}"
+                         f"[{name}] = {value}: {choice} */")
+    return "\n".join(lines) + "\n"
+
+
+def _element_macros(lay: Layout) -> list[str]:
+    """The macro expression of every element in vector order (``MSRM_PARAM_MASS(1)``)."""
+    refs = [""] * lay.size
+    for e in lay.entries:
+        name = f"{lay.c_prefix}_{e.c_name}"
+        for k, index in enumerate(lay.indices(e.name)):
+            refs[index] = f"{name}({k})" if lay.is_repeated(e.name) or e.size > 1 else name
+    return refs
+
+
+def _literal(value: float, precision: str) -> str:
+    text = repr(float(value))
+    return text + "f" if precision == "float" else text
+
+
+def _default_vector(lay: Layout, precision: str, what: str) -> str:
+    ctype, suffix = PRECISIONS[precision]
+    values = lay.defaults()
+    names = _element_macros(lay)
+    body = "\n".join(f"    {_literal(v, precision)}, /* {n} */" for v, n in zip(values, names,
+                                                                              strict=True))
+    return (f"\n/* Default {lay.name} vector: {what}. Copy it, then change entries by macro. */\n"
+            f"static const {ctype} msrm_{lay.name}_defaults{suffix}[{lay.c_prefix}_SIZE] = {{\n"
+            f"{body}\n}};\n")
+
+
+def render(n_modules: int, precision: str, source_hash: str, casadi_version: str,
+           precision_text: str) -> str:
+    """The text of ``<precision>/msrm_layout.h``."""
+    layouts = {name: getattr(layout, name)(n_modules) if name in ("params", "state", "log")
+               else getattr(layout, name)() for name in HEADER_LAYOUTS}
+    indices = "".join(_layout_macros(lay) for lay in layouts.values())
+    defaults = "".join(_default_vector(layouts[name], precision, what)
+                       for name, what in DEFAULT_VECTORS.items())
+    return _TEMPLATE.substitute(
+        precision_text=precision_text, source_hash=source_hash[:16],
+        casadi_version=casadi_version, guard=precision.upper(), n_modules=n_modules,
+        nq=2 * n_modules, indices=indices, defaults=defaults,
+    )

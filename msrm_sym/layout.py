@@ -1,0 +1,533 @@
+"""Every run-time vector of the package, written down once: names, sizes, units, docs,
+defaults and valid ranges (ARCHITECTURE "One layout per vector").
+
+The generated functions take flat vectors (``params``, ``gains``, ``profile``, the controller
+``state``, the ``log``; the simulation adds its ``record`` and the ``forces`` pulses). Each has
+one :class:`Layout` here, and every consumer goes through it: the CasADi symbols are split by
+:meth:`Layout.split`, the dataclasses are packed by :meth:`Layout.pack` and validated by
+:meth:`Entry.check`, results are read by name through :meth:`Layout.view`
+(``layout.log(2).view(result_log)["q_r"]``), and the code generator writes the manifest entries
+(:meth:`Layout.manifest`) and the C index macros (``msrm_layout.h``) from the same objects.
+Drake's named vectors (``*_named_vector.yaml`` -> ``*Indices::kMass``) are the model.
+
+A layout is a *block* of entries repeated ``repeat`` times (the modules of ``params``, the
+pulses of ``forces``; 1 elsewhere) followed by a *tail* (``gravity``). An entry of size k in a
+block occupies k consecutive elements of every repetition.
+
+Valid range of the physical parameters (issue 10 item 11)
+--------------------------------------------------------
+The lumped pseudo-rigid-body model itself has no upper limit, but its float64 evaluation has:
+``RobotParams(mass=1e160)`` made ``forward_dynamics`` finite and wrong (entries of M near
+1e160 square to overflow inside the solve), ``1e200`` gave zeros. The ranges below bound a box
+around the paper's scale (Table 3: l = 0.15 m, m = 0.25 kg, J = 1e-3 kg m^2, k = 1 N m)
+wide enough for any laboratory module, from a millimetre micro-robot to a 10 m boom, in which
+the double-precision dynamics keep at least 7 significant digits: at every corner of the box
+(length, mass, J_psi, J_phi, k_psi, k_phi at their bounds) ``forward_dynamics`` agrees with the
+30-digit SymPy/mpmath reference model to 1e-7 relative (``tests/test_layout.py``; the worst
+corner, l = 1 mm with m = 1 t and J_phi = 100 kg m^2, gives 7e-8). Damping and gravity may be
+0 (a conservative model; a robot in orbit). Beyond the box the model is not wrong by physics
+but by arithmetic, so values outside are refused with a ValueError naming the parameter, the
+value and the range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from collections.abc import Iterator, Mapping
+from typing import Any
+
+import numpy as np
+
+INF = math.inf
+
+
+@dataclasses.dataclass(frozen=True)
+class Entry:
+    """One named entry of a vector.
+
+    Parameters
+    ----------
+    name : str
+        Name in Python, the manifest and (upper-cased) the C macros.
+    unit : str
+        SI unit; ``"1"`` for dimensionless. Blocks over q give the kappa and the phi unit.
+    doc : str
+        One-line description (paper equation where there is one).
+    size : int
+        Number of consecutive elements (per repetition of the block).
+    default : float or None
+        Default value (Table 1/2/3 where the paper gives one); None: no default (an output).
+    low, high : float
+        Valid range; ``low_open`` excludes ``low`` itself (``(0, inf)``: positive).
+    choices : tuple of str
+        For a choice entry (the controller): the value is the index of the name in ``choices``.
+    flag : bool
+        A 0/1 switch.
+    attribute : str or None
+        Field name in the Python dataclass where it differs from ``name`` (``lam``).
+    """
+
+    name: str
+    unit: str
+    doc: str
+    size: int = 1
+    default: float | None = None
+    low: float = -INF
+    high: float = INF
+    low_open: bool = False
+    choices: tuple[str, ...] = ()
+    flag: bool = False
+    attribute: str | None = None
+
+    @property
+    def c_name(self) -> str:
+        """Upper-case identifier part of the C macros (``k_psi`` -> ``K_PSI``)."""
+        return self.name.upper()
+
+    @property
+    def field(self) -> str:
+        """Dataclass field that holds the value."""
+        return self.attribute or self.name
+
+    def range_text(self) -> str:
+        """The valid range as text: ``[0.001, 10]``, ``(0, inf)``, ``{0, 1}``, ``{absm=0, ...}``."""
+        if self.choices:
+            return "{" + ", ".join(f"{c}={k}" for k, c in enumerate(self.choices)) + "}"
+        if self.flag:
+            return "{0, 1}"
+        left = "(" if self.low_open else "["
+        right = ")" if math.isinf(self.high) else "]"
+        return f"{left}{self.low:g}, {self.high:g}{right}"
+
+    def check(self, value: Any, what: str = "") -> float:
+        """``value`` as a float if it is in the valid range, else a ValueError naming the entry.
+
+        ``what`` prefixes the name in the message (``"gain "``).
+        """
+        label = f"{what}{self.name}"
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{label} must be a number, got {value!r}") from None
+        if not math.isfinite(number):
+            raise ValueError(f"{label} must be finite, got {number}")
+        if self.choices or self.flag:
+            count = len(self.choices) if self.choices else 2
+            if number not in range(count):
+                raise ValueError(f"{label} must be one of {self.range_text()}, got {number}")
+            return number
+        unit = "" if self.unit == "1" else f" {self.unit}"
+        valid = f"valid range {self.range_text()}{unit}"
+        zero_excluded = self.low > 0.0 or (self.low == 0.0 and self.low_open)
+        if self.low >= 0.0 and (number < 0.0 or (number == 0.0 and zero_excluded)):
+            sign = ">=" if self.low == 0.0 and not self.low_open else ">"
+            raise ValueError(f"{label} must be {sign} 0, got {value} ({valid})")
+        below = number <= self.low if self.low_open else number < self.low
+        if below or number > self.high:
+            raise ValueError(
+                f"{label} = {number:g}{unit} is outside its {valid}, where the model is "
+                "accurate (see msrm_sym.layout)"
+            )
+        return number
+
+
+@dataclasses.dataclass(frozen=True)
+class Layout:
+    """A flat vector: ``block`` repeated ``repeat`` times, then ``tail``.
+
+    Parameters
+    ----------
+    name : str
+        Vector name (the port name of the generated functions: ``params``, ``gains``...).
+    c_prefix : str
+        Prefix of the C macros (``MSRM_PARAM``).
+    doc : str
+        One-line description.
+    block, tail : tuple of Entry
+        Entries of the repeated block and of the tail.
+    repeat : int
+        Number of repetitions of the block.
+    repeat_what : str
+        What one repetition is (``"module"``, ``"pulse"``); empty when ``repeat`` is 1.
+    """
+
+    name: str
+    c_prefix: str
+    doc: str
+    block: tuple[Entry, ...]
+    tail: tuple[Entry, ...] = ()
+    repeat: int = 1
+    repeat_what: str = ""
+
+    def __post_init__(self) -> None:
+        names = [e.name for e in self.entries]
+        if len(set(names)) != len(names):
+            raise ValueError(f"layout {self.name}: duplicate entry names {names}")
+
+    # ------------------------------------------------------------------ structure
+    @property
+    def entries(self) -> tuple[Entry, ...]:
+        return self.block + self.tail
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Entry names in vector order."""
+        return tuple(e.name for e in self.entries)
+
+    @property
+    def stride(self) -> int:
+        """Elements per repetition of the block."""
+        return sum(e.size for e in self.block)
+
+    @property
+    def size(self) -> int:
+        """Length of the vector."""
+        return self.stride * self.repeat + sum(e.size for e in self.tail)
+
+    def __len__(self) -> int:
+        return self.size
+
+    def entry(self, name: str) -> Entry:
+        for e in self.entries:
+            if e.name == name:
+                return e
+        raise KeyError(f"layout {self.name!r} has no entry {name!r}; entries: {list(self.names)}")
+
+    def offset(self, name: str) -> int:
+        """Index of the entry's first element (in the first repetition)."""
+        start = 0
+        for e in self.block:
+            if e.name == name:
+                return start
+            start += e.size
+        start = self.stride * self.repeat
+        for e in self.tail:
+            if e.name == name:
+                return start
+            start += e.size
+        raise KeyError(f"layout {self.name!r} has no entry {name!r}; entries: {list(self.names)}")
+
+    def is_repeated(self, name: str) -> bool:
+        return any(e.name == name for e in self.block) and self.repeat > 1
+
+    def index(self, name: str, element: int = 0, repetition: int = 0) -> int:
+        """Flat index of element ``element`` of entry ``name`` in repetition ``repetition``."""
+        e = self.entry(name)
+        if not 0 <= element < e.size:
+            raise IndexError(f"{self.name}.{name} has {e.size} element(s), asked {element}")
+        reps = self.repeat if any(b.name == name for b in self.block) else 1
+        if not 0 <= repetition < reps:
+            raise IndexError(f"{self.name}.{name} has {reps} repetition(s), asked {repetition}")
+        return self.offset(name) + repetition * self.stride + element
+
+    def indices(self, name: str) -> np.ndarray:
+        """Flat indices of every element of ``name``, repetition-major."""
+        e = self.entry(name)
+        reps = self.repeat if any(b.name == name for b in self.block) else 1
+        return np.array([self.index(name, j, r) for r in range(reps) for j in range(e.size)])
+
+    def slice(self, name: str) -> slice:
+        """The entry as a slice (strided over the repetitions of a scalar block entry)."""
+        e, start = self.entry(name), self.offset(name)
+        if self.is_repeated(name):
+            if e.size != 1:
+                raise ValueError(f"{self.name}.{name} is not one slice; use indices()")
+            return slice(start, start + self.stride * self.repeat, self.stride)
+        return slice(start, start + e.size)
+
+    def slices(self) -> dict[str, slice]:
+        """Name -> slice of every entry."""
+        return {name: self.slice(name) for name in self.names}
+
+    def element_names(self) -> list[str]:
+        """Name of every element in order: ``mass[2]`` (1-based repetition) in a repeated block,
+        ``q_r[3]`` (1-based element) in an entry of size > 1, the bare name otherwise."""
+        out: list[str] = []
+        for r in range(self.repeat):
+            for e in self.block:
+                for j in range(e.size):
+                    index = r + 1 if self.repeat > 1 else j + 1
+                    out.append(f"{e.name}[{index}]" if self.repeat > 1 or e.size > 1 else e.name)
+        for e in self.tail:
+            out += [f"{e.name}[{j + 1}]" for j in range(e.size)] if e.size > 1 else [e.name]
+        return out
+
+    # ------------------------------------------------------------------ values
+    def split(self, vector: Any) -> dict[str, Any]:
+        """Name -> part of ``vector`` (CasADi SX/MX symbol or numpy array, last axis)."""
+        if hasattr(vector, "numel"):  # CasADi: a column
+            if vector.numel() != self.size:
+                raise ValueError(f"{self.name} must have {self.size} entries, got "
+                                 f"{vector.numel()}")
+            return {name: vector[self.slice(name)] for name in self.names}
+        return dict(self.view(vector))
+
+    def view(self, array: Any) -> NamedView:
+        """Named read access to ``array`` (..., size): ``view["q_r"]`` is ``array[..., sl]``."""
+        arr = np.asarray(array)
+        if arr.ndim == 0 or arr.shape[-1] != self.size:
+            raise ValueError(
+                f"{self.name} must have {self.size} entries along its last axis, got shape "
+                f"{arr.shape}"
+            )
+        return NamedView(self, arr)
+
+    def pack(self, values: Mapping[str, Any] | None = None, check: bool = False) -> np.ndarray:
+        """The vector from values by entry name (missing: the default), shape (size,).
+
+        A scalar is broadcast over the entry's elements and repetitions; an array must have
+        the entry's size (times ``repeat`` for a repeated entry). ``check`` validates every
+        value against its range.
+        """
+        values = {} if values is None else dict(values)
+        unknown = sorted(set(values) - set(self.names))
+        if unknown:
+            raise ValueError(f"unknown {self.name} entr(ies) {unknown}; valid: {list(self.names)}")
+        out = np.empty(self.size)
+        for e in self.entries:
+            value = values.get(e.name, e.default)
+            if value is None:
+                raise ValueError(f"{self.name}.{e.name} has no default; give a value")
+            idx = self.indices(e.name)
+            arr = np.asarray(value, dtype=float).reshape(-1)
+            if arr.size not in (1, idx.size):
+                raise ValueError(f"{self.name}.{e.name} needs 1 or {idx.size} values, got "
+                                 f"{arr.size}")
+            if check:
+                for v in arr:
+                    e.check(v)
+            out[idx] = arr
+        return out
+
+    def defaults(self) -> np.ndarray:
+        """The vector of defaults (Table 1/2/3), shape (size,)."""
+        return self.pack()
+
+    def check_vector(self, vector: Any, what: str | None = None) -> np.ndarray:
+        """``vector`` as float64 (size,) after checking its shape and every element's range."""
+        label = self.name if what is None else what
+        arr = np.asarray(vector, dtype=float)
+        if arr.shape != (self.size,):
+            raise ValueError(f"{label} must have shape ({self.size},), got {arr.shape}")
+        for e in self.entries:
+            for k, i in enumerate(self.indices(e.name)):
+                suffix = f"[{k + 1}]" if self.indices(e.name).size > 1 else ""
+                try:
+                    e.check(arr[i])
+                except ValueError as exc:
+                    raise ValueError(f"{label}: {e.name}{suffix}: {exc}") from None
+        return arr
+
+    # ------------------------------------------------------------------ documentation
+    def manifest(self) -> dict:
+        """JSON-ready description: size, repetition and every entry with offset and range."""
+        entries = []
+        for e in self.entries:
+            item: dict[str, Any] = {
+                "name": e.name, "offset": self.offset(e.name), "size": e.size,
+                "repeated": self.is_repeated(e.name), "unit": e.unit, "doc": e.doc,
+                "default": e.default, "range": e.range_text(),
+            }  # fmt: skip
+            if e.choices:
+                item["choices"] = {c: k for k, c in enumerate(e.choices)}
+            entries.append(item)
+        return {
+            "doc": self.doc, "size": self.size, "repeat": self.repeat,
+            "repeat_what": self.repeat_what, "stride": self.stride, "entries": entries,
+        }  # fmt: skip
+
+
+class NamedView(Mapping):
+    """Read access by entry name to an array whose last axis is one layout's vector."""
+
+    def __init__(self, layout: Layout, array: np.ndarray) -> None:
+        self.layout, self.array = layout, array
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        e = self.layout.entry(name)
+        if self.layout.is_repeated(name) and e.size != 1:
+            return self.array[..., self.layout.indices(name)]
+        return self.array[..., self.layout.slice(name)]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.layout.names)
+
+    def __len__(self) -> int:
+        return len(self.layout.names)
+
+
+# ============================================================================ the vectors
+_POS = {"low": 0.0, "low_open": True}
+Q_UNITS = "1/m | rad"  # a block over q = [kappa_1, phi_1, ...]: kappa rows | phi rows
+QD_UNITS = "1/(m s) | rad/s"
+QDD_UNITS = "1/(m s^2) | rad/s^2"
+#: Generalized force conjugate to q: kappa is in 1/m, so its force is in N m^2 (work in J).
+FORCE_UNITS = "N m^2 | N m"
+MOMENTUM_UNITS = "N m^2 s | N m s"
+
+
+@functools.lru_cache(maxsize=16)
+def params(n_modules: int = 2) -> Layout:
+    """Physical parameters (paper Table 3): one block per module, then gravity."""
+    module = (
+        Entry("tendon_radius", "m", "distance r of the tendons from the backbone (Table 3: R)",
+              default=0.03, low=1e-4, high=1.0),
+        Entry("length", "m", "arc length l of one module", default=0.15, low=1e-3, high=10.0),
+        Entry("mass", "kg", "lumped mass m of one module", default=0.25, low=1e-4, high=1e3),
+        Entry("k_psi", "N m/rad", "bending stiffness on theta = kappa l", default=0.5,
+              low=1e-4, high=1e4),
+        Entry("k_phi", "N m/rad", "torsional stiffness on phi", default=1.0, low=1e-4, high=1e4),
+        Entry("J_psi", "kg m^2", "bending inertia on theta", default=4.5e-3, low=1e-8, high=1e2),
+        Entry("J_phi", "kg m^2", "torsional inertia on phi", default=9e-4, low=1e-8, high=1e2),
+        Entry("damping_psi", "N m s", "viscous damping on theta (0: conservative)",
+              default=0.0, low=0.0, high=1e4),
+        Entry("damping_phi", "N m s", "viscous damping on phi (0: conservative)",
+              default=0.0, low=0.0, high=1e4),
+    )
+    tail = (Entry("gravity", "m/s^2", "g; gravity acts along world +z (the robot hangs down)",
+                  default=9.81, low=0.0, high=100.0),)
+    return Layout("params", "MSRM_PARAM", "physical parameters, one block per module, then g",
+                  module, tail, repeat=n_modules, repeat_what="module")
+
+
+#: Controller laws, in the order of their value in ``gains[controller]``.
+CONTROLLERS: tuple[str, ...] = ("absm", "sm", "pd")
+
+
+@functools.lru_cache(maxsize=1)
+def gains() -> Layout:
+    """Gains (paper Table 1) and the run-time options of the controller step."""
+    entries = (
+        Entry("controller", "1", "control law: ABSM (Eq. 20), SM (Eq. 24), PD (Eq. 25)",
+              default=0.0, choices=CONTROLLERS),
+        Entry("K_P", "1/s^2", "PD position gain (Eq. 25)", default=125.0, **_POS),
+        Entry("K_D", "1/s", "PD velocity gain (Eq. 25)", default=5.0, **_POS),
+        Entry("eps", "1/s", "epsilon of sigma = eps e_p (Eq. 12)", default=2.9, **_POS),
+        Entry("nu", "1", "sliding gain nu (Eq. 20; SM uses 1)", default=1.9, **_POS),
+        Entry("gamma", "1", "switching gain gamma (Eq. 20)", default=1.1, **_POS),
+        Entry("lambda", "1/s", "sliding surface s = lambda e_p + e_v (Eq. 12)", default=10.5,
+              attribute="lam", **_POS),
+        Entry("delta", "1/s", "boundary layer of tanh(s / delta) (Eq. 20)", default=0.05, **_POS),
+        Entry("eta", "1/s", "adaptation rate (Eq. 20; acceleration units by default)",
+              default=1000.0, **_POS),
+        Entry("K_I", "1/s", "momentum observer gain (Eq. 40; not in the paper, DESIGN 4)",
+              default=200.0, **_POS),
+        Entry("rho", "m^2", "regularisation of J^T J + rho I (task-space impedance only)",
+              default=1e-4, **_POS),
+        Entry("dt", "s", "controller period (zero-order hold)", default=1e-3, **_POS),
+        Entry("adapt_torque_units", "1", "1: the paper's literal adaptation law in torque units",
+              default=0.0, flag=True),
+        Entry("comp_observer", "1", "1: subtract the observer's load estimate r",
+              default=1.0, flag=True),
+        Entry("comp_ideal", "1", "1: use and subtract the measured load tau_meas instead",
+              default=0.0, flag=True),
+        Entry("observer_coriolis", "1", "1: observer with the C^T qd term (Eq. 39); 0: Eq. 40",
+              default=1.0, flag=True),
+    )
+    return Layout("gains", "MSRM_GAIN", "gains and options of the controller step", entries)
+
+
+@functools.lru_cache(maxsize=1)
+def profile() -> Layout:
+    """Parametric impedance profile family (control/profiles.py); defaults: Table 2 variable.
+
+    ``M = m0 + m1 sin(wm t)``, ``K = k0 + k1 sin(wk t)``,
+    ``C = c0 + c1 sin(wc t) + beta (Mdot + alpha M)``; per unit of q.
+    """
+    entries = (
+        Entry("m0", "kg m^2", "mean of the impedance inertia M_d", default=15.0),
+        Entry("m1", "kg m^2", "amplitude of M_d", default=10.0),
+        Entry("wm", "rad/s", "angular frequency of M_d", default=math.pi / 5.0),
+        Entry("c0", "N m s", "mean of the independent damping", default=0.0),
+        Entry("c1", "N m s", "amplitude of the independent damping", default=0.0),
+        Entry("wc", "rad/s", "angular frequency of the independent damping", default=0.0),
+        Entry("beta", "1", "1: C_d also has Mdot + alpha M (Table 2); 0: independent C_d",
+              default=1.0, flag=True),
+        Entry("alpha", "1/s", "alpha of Theorem 2 (C = Mdot + alpha M)", default=1.0, **_POS),
+        Entry("k0", "N m", "mean of the impedance stiffness K_d", default=30.0),
+        Entry("k1", "N m", "amplitude of K_d", default=20.0),
+        Entry("wk", "rad/s", "angular frequency of K_d", default=math.pi / 2.0),
+    )
+    return Layout("profile", "MSRM_PROFILE", "impedance profile parameters (Eq. 27, Table 2)",
+                  entries)
+
+
+@functools.lru_cache(maxsize=16)
+def state(n_modules: int = 2) -> Layout:
+    """Controller state of the step (2n elements per entry, q order)."""
+    w = 2 * n_modules
+    entries = (
+        Entry("I", MOMENTUM_UNITS, "observer integral of tau_c - N - D qd + C^T qd + r (Eq. 40)",
+              size=w, default=0.0),
+        Entry("p0", MOMENTUM_UNITS, "generalized momentum M qd at the first sample (Eq. 40)",
+              size=w, default=0.0),
+        Entry("Dhat", QDD_UNITS, "adaptation estimate (acceleration units; with "
+              "adapt_torque_units: N m^2 | N m)", size=w, default=0.0),
+        Entry("q_r", Q_UNITS, "impedance reference configuration (Eq. 27)", size=w, default=0.0),
+        Entry("qd_r", QD_UNITS, "velocity of the impedance reference", size=w, default=0.0),
+    )
+    return Layout("state", "MSRM_STATE", "controller state (initial_state gives the first)",
+                  entries)
+
+
+@functools.lru_cache(maxsize=16)
+def log(n_modules: int = 2) -> Layout:
+    """Signals the controller step logs each period."""
+    w = 2 * n_modules
+    entries = (
+        Entry("r", FORCE_UNITS, "momentum observer residual (Eq. 40)", size=w),
+        Entry("tau_hat_e", FORCE_UNITS, "load estimate subtracted by the law", size=w),
+        Entry("q_r", Q_UNITS, "impedance reference configuration", size=w),
+        Entry("qd_r", QD_UNITS, "its velocity", size=w),
+        Entry("qdd_r", QDD_UNITS, "its acceleration (Eq. 27)", size=w),
+        Entry("s", QD_UNITS, "sliding variable s = lambda e_p + e_v (Eq. 12)", size=w),
+        Entry("e_p", Q_UNITS, "tracking error q - q_r", size=w),
+        Entry("e_p_dot", QD_UNITS, "its derivative", size=w),
+        Entry("Dhat", QDD_UNITS, "adaptation estimate (as in the state)", size=w),
+        Entry("vdot_eq32", "1/s (V units)", "impedance Lyapunov derivative as printed (Eq. 32)"),
+        Entry("vdot_exact", "1/s (V units)", "exact derivative of the impedance Lyapunov V"),
+        Entry("V2", "q units^2", "0.5 |e_p|^2 + 0.5 |s|^2"),
+        Entry("M_d", "kg m^2", "impedance inertia profile M_d(t)"),
+        Entry("C_d", "N m s", "impedance damping profile C_d(t)"),
+        Entry("K_d", "N m", "impedance stiffness profile K_d(t)"),
+    )
+    return Layout("log", "MSRM_LOG", "signals logged by the controller step", entries)
+
+
+@functools.lru_cache(maxsize=16)
+def record(n_modules: int = 2) -> Layout:
+    """One tick of a simulation record: time, plant state, torques, force, controller log."""
+    w = 2 * n_modules
+    entries = (
+        Entry("t", "s", "time k dt"),
+        Entry("q", Q_UNITS, "configuration", size=w),
+        Entry("qd", QD_UNITS, "configuration velocity", size=w),
+        Entry("tau_c", FORCE_UNITS, "actuation (controller output)", size=w),
+        Entry("tau_e", FORCE_UNITS, "true external load J_lin^T F", size=w),
+        Entry("force", "N", "tip force F, world frame", size=3),
+        Entry("log", "see log", "the controller step's log", size=log(n_modules).size),
+    )
+    return Layout("record", "MSRM_RECORD", "one simulation tick", entries)
+
+
+@functools.lru_cache(maxsize=4)
+def forces(max_pulses: int) -> Layout:
+    """Force pulses on the last module's tip, active for start <= t < end."""
+    entries = (
+        Entry("start", "s", "pulse start", default=0.0),
+        Entry("end", "s", "pulse end (start = end: inactive)", default=0.0),
+        Entry("Fx", "N", "force along world x", default=0.0),
+        Entry("Fy", "N", "force along world y", default=0.0),
+        Entry("Fz", "N", "force along world z", default=0.0),
+    )
+    return Layout("forces", "MSRM_FORCE", "tip force pulses", entries, repeat=max_pulses,
+                  repeat_what="pulse")
+
+
+def all_layouts(n_modules: int, max_pulses: int) -> dict[str, Layout]:
+    """Every vector layout of a structure, by vector name (manifest order)."""
+    items = (params(n_modules), gains(), profile(), state(n_modules), log(n_modules),
+             record(n_modules), forces(max_pulses))
+    return {lay.name: lay for lay in items}

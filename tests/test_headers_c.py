@@ -1,0 +1,163 @@
+"""Issue 12 Must-show: a C program written only from the generated float headers
+(tests/c/closed_loop.c) runs the paper's closed loop and matches Python; it compiles with the
+strictest flags on gcc, clang and for a Cortex-M4F."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from msrm_sym import layout
+from msrm_sym.codegen.generator import GENERATED_DIR
+from msrm_sym.control.gains import gains_vector
+from msrm_sym.control.profiles import table2_vector
+from msrm_sym.control.step import control_functions
+from msrm_sym.params import RobotParams
+from msrm_sym.simulation.scenario import Scenario
+from msrm_sym.symbolic.model_functions import Structure, model_functions
+
+PROGRAM = Path(__file__).parent / "c" / "closed_loop.c"
+FLOAT_DIR = GENERATED_DIR / "float"
+SOURCES = [FLOAT_DIR / "msrm_control.c", FLOAT_DIR / "msrm_dynamics.c"]
+#: The flags of the issue's Must-show.
+STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wdouble-promotion",
+          "-Wmissing-prototypes", "-Wconversion"]
+CORTEX_M4F = ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-O2"]
+TICKS = 1000
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory) -> dict[str, Path]:
+    """The program built once per compiler for the whole module."""
+    out = tmp_path_factory.mktemp("closed_loop")
+    return {cc: _build(cc, out) for cc in ("gcc", "clang") if shutil.which(cc)}
+
+
+def _build(compiler: str, out: Path) -> Path:
+    exe = out / f"closed_loop_{compiler}"
+    cmd = [compiler, *STRICT, "-O2", f"-I{FLOAT_DIR}", str(PROGRAM), *map(str, SOURCES), "-lm",
+           "-o", str(exe)]
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return exe
+
+
+def _python_closed_loop(q_init: np.ndarray, ticks: int) -> np.ndarray:
+    """The same loop in double with the interpreted CasADi Functions: step at t = k dt, then
+    one classic RK4 step of the nominal plant over dt with tau held, no load. Rows as the C
+    program prints them: k, t, q, qd, tau, q_r."""
+    structure = Structure(2)
+    step = control_functions(structure)["step"].function
+    init = control_functions(structure)["initial_state"].function
+    forward = model_functions(structure)["forward_dynamics"].function
+    params, gains, profile = RobotParams().to_vector(), gains_vector(), table2_vector()
+    dt = layout.gains().view(gains)["dt"][0]
+    nq = q_init.size
+    x = np.concatenate([q_init, np.zeros(nq)])
+    q0, tau_meas = np.zeros(nq), np.zeros(nq)
+    state = np.asarray(init(x[:nq], x[nq:], q0, params)).ravel()
+
+    def deriv(y, tau):
+        return np.concatenate([y[nq:], np.asarray(forward(y[:nq], y[nq:], tau, params)).ravel()])
+
+    rows = []
+    for k in range(ticks):
+        t = k * dt
+        tau, state_next, log = (np.asarray(v).ravel() for v in
+                                step(t, x[:nq], x[nq:], state, q0, params, gains, profile,
+                                     tau_meas))
+        rows.append(np.concatenate([[k, t], x, tau, layout.log(2).view(log)["q_r"]]))
+        k1 = deriv(x, tau)
+        k2 = deriv(x + dt / 2 * k1, tau)
+        k3 = deriv(x + dt / 2 * k2, tau)
+        k4 = deriv(x + dt * k3, tau)
+        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        state = state_next
+    return np.array(rows)
+
+
+def test_program_uses_no_number_of_the_model():
+    """The program is written from the headers: apart from small integers (exit codes, the
+    strtol base) and the RK4 weights (0.5, 2, 6) it holds no numeric literal, so every model
+    number comes from msrm_layout.h."""
+    code = re.sub(r"/\*.*?\*/", "", PROGRAM.read_text(), flags=re.S)
+    code = re.sub(r'"[^"]*"', "", code)
+    literals = set(re.findall(r"(?<![\w.])\d+\.?\d*(?:e[+-]?\d+)?f?", code))
+    allowed = {str(k) for k in range(11)} | {"0.0f", "0.5f", "2.0f", "6.0f"}
+    assert literals <= allowed, literals
+
+
+@pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
+def test_closed_loop_program_matches_python(built):
+    """1,000 ticks of the float build (C) against the same loop in double (Python): every
+    signal agrees to 1e-4 of its own scale."""
+    q_init = np.asarray(Scenario().initial_q, dtype=float)
+    exe = built["gcc"]
+    args = [str(exe), str(TICKS), *(f"{v:.17g}" for v in q_init)]
+    done = subprocess.run(args, capture_output=True, text=True, check=True)
+    c_rows = np.loadtxt(done.stdout.splitlines())
+    py_rows = _python_closed_loop(q_init, TICKS)
+    assert c_rows.shape == py_rows.shape == (TICKS, 2 + 4 * 4)
+    np.testing.assert_array_equal(c_rows[:, 0], py_rows[:, 0])
+    nq = 4
+    groups = {"t": slice(1, 2), "q": slice(2, 2 + nq), "qd": slice(2 + nq, 2 + 2 * nq),
+              "tau": slice(2 + 2 * nq, 2 + 3 * nq), "q_r": slice(2 + 3 * nq, 2 + 4 * nq)}
+    for name, cols in groups.items():
+        scale = max(np.abs(py_rows[:, cols]).max(), 1e-12)
+        err = np.abs(c_rows[:, cols] - py_rows[:, cols]).max() / scale
+        assert err < 1e-4, f"{name}: max error {err:.2e} of its scale {scale:.3g}"
+    # the loop did something: the configuration converged towards the set point 0
+    assert np.abs(py_rows[-1, groups["q"]]).max() < 0.5 * np.abs(q_init).max()
+
+
+@pytest.mark.parametrize("compiler", ["gcc", "clang"])
+def test_closed_loop_program_builds_with_strict_flags(compiler, built):
+    if compiler not in built:
+        pytest.skip(f"{compiler} not installed")
+    exe = built[compiler]
+    done = subprocess.run([str(exe), "3", "0.02", "-0.01", "0.01", "-0.03"],
+                          capture_output=True, text=True, check=True)
+    assert len(done.stdout.splitlines()) == 3
+
+
+@pytest.mark.skipif(not shutil.which("arm-none-eabi-gcc"), reason="arm-none-eabi-gcc not "
+                    "installed (Debian: gcc-arm-none-eabi libnewlib-arm-none-eabi)")
+def test_closed_loop_program_compiles_for_cortex_m4f(tmp_path):
+    for source in [PROGRAM, *SOURCES]:
+        done = subprocess.run(
+            ["arm-none-eabi-gcc", *CORTEX_M4F, *STRICT, f"-I{FLOAT_DIR}", "-c", str(source),
+             "-o", str(tmp_path / (source.stem + ".o"))], capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+
+
+def test_layout_header_matches_the_layouts():
+    """Each generated msrm_layout.h has every entry's macro at the layout's index and the
+    default vectors with the layout's defaults (parsed back from the C text)."""
+    for precision, suffix in (("host", ""), ("float", "_f")):
+        text = (GENERATED_DIR / precision / "msrm_layout.h").read_text()
+        assert text.startswith("/* SPDX-License-Identifier: MIT */")
+        for lay in (layout.params(2), layout.gains(), layout.profile(), layout.state(2),
+                    layout.log(2)):
+            for e in lay.entries:
+                name = f"{lay.c_prefix}_{e.c_name}"
+                if lay.is_repeated(e.name):
+                    m = re.search(rf"#define {name}\(i\) \((\d+) \* \(i\) \+ (\d+)\)", text)
+                    assert m and (int(m[1]), int(m[2])) == (lay.stride, lay.offset(e.name))
+                elif e.size > 1:
+                    m = re.search(rf"#define {name}\(j\) \((\d+) \+ \(j\)\)", text)
+                    assert m and int(m[1]) == lay.offset(e.name), name
+                else:
+                    m = re.search(rf"#define {name} (\d+) ", text)
+                    assert m and int(m[1]) == lay.offset(e.name), name
+        for name, lay in (("params", layout.params(2)), ("gains", layout.gains()),
+                          ("profile", layout.profile())):
+            m = re.search(rf"msrm_{name}_defaults{suffix}\[\w+\] = \{{(.*?)\}};", text, re.S)
+            body = re.sub(r"/\*.*?\*/", "", m[1])
+            values = [float(v.strip().rstrip("f")) for v in body.split(",") if v.strip()]
+            np.testing.assert_array_equal(values, lay.defaults())
+        assert "#define MSRM_CONTROLLER_PD 2" in text

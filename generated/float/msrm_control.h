@@ -1,8 +1,9 @@
+/* SPDX-License-Identifier: MIT */
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash f5a4c64c15de8721, CasADi 3.8.2.
+ * Source hash 4fcc9a15220f1036, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -24,9 +25,15 @@
 extern "C" {
 #endif
 
+#if defined(MSRM_HOST_BUILD_TYPES)
+#error "msrm float header after an msrm host (double) header: casadi_real is already that build's type, so these prototypes would be wrong. Use the host and the float build in separate translation units."
+#endif
 #ifndef casadi_real
 #define casadi_real float
 #endif
+#define MSRM_FLOAT_BUILD_TYPES 1
+/* casadi_real must be float for these prototypes (compile error otherwise). */
+typedef char msrm_control_float_h_needs_casadi_real_float[(sizeof(casadi_real) == sizeof(float)) ? 1 : -1];
 
 #ifndef casadi_int
 #define casadi_int int
@@ -46,12 +53,15 @@ extern "C" {
  *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
  *   arg[6] gains      16x1    [mixed] gains and options (MSRM_GAIN_* in msrm_layout.h)
  *   arg[7] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
- *   arg[8] tau_meas   4x1     [N m (generalized)] measured external load (used only with ideal compensation)
+ *   arg[8] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
  * Outputs:
- *   res[0] tau        4x1     [N m (generalized)] actuation torque tau_c
+ *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d (MSRM_LOG_* in msrm_layout.h)
- * Operations: 3590. Work: SZ_ARG 9, SZ_RES 3, SZ_IW 0, SZ_W 367.
+ * Operations: 3422 arithmetic (3590 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
  * ------------------------------------------------------------------------------ */
 int msrm_control_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_checkout(void);
@@ -113,12 +123,15 @@ int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
  *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
  *   arg[6] gains      16x1    [mixed] gains and options (MSRM_GAIN_* in msrm_layout.h)
  *   arg[7] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
- *   arg[8] tau_meas   4x1     [N m (generalized)] measured external load (used only with ideal compensation)
+ *   arg[8] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
  * Outputs:
- *   res[0] tau        4x1     [N m (generalized)] actuation torque tau_c
+ *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d (MSRM_LOG_* in msrm_layout.h)
- * Operations: 6515. Work: SZ_ARG 9, SZ_RES 3, SZ_IW 0, SZ_W 559.
+ * Operations: 6346 arithmetic (6515 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_task(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_task_checkout(void);
@@ -178,7 +191,10 @@ int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
  *   arg[3] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] state      20x1    [mixed] initial controller state
- * Operations: 672. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 78.
+ * Operations: 611 arithmetic (672 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: no output may overlap an input (checked on this code).
  * ------------------------------------------------------------------------------ */
 int msrm_control_initial_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_initial_state_checkout(void);

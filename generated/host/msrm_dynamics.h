@@ -1,8 +1,9 @@
+/* SPDX-License-Identifier: MIT */
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym dynamics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash f5a4c64c15de8721, CasADi 3.8.2.
+ * Source hash 4fcc9a15220f1036, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -24,9 +25,15 @@
 extern "C" {
 #endif
 
+#if defined(MSRM_FLOAT_BUILD_TYPES)
+#error "msrm host header after an msrm float header: casadi_real is already that build's type, so these prototypes would be wrong. Use the host and the float build in separate translation units."
+#endif
 #ifndef casadi_real
 #define casadi_real double
 #endif
+#define MSRM_HOST_BUILD_TYPES 1
+/* casadi_real must be double for these prototypes (compile error otherwise). */
+typedef char msrm_dynamics_host_h_needs_casadi_real_double[(sizeof(casadi_real) == sizeof(double)) ? 1 : -1];
 
 #ifndef casadi_int
 #define casadi_int long long int
@@ -43,7 +50,10 @@ extern "C" {
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] T          scalar  [J] kinetic energy
- * Operations: 482. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 62.
+ * Operations: 445 arithmetic (482 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: no output may overlap an input (checked on this code).
  * msrm_dynamics_kinetic_energy_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -105,7 +115,10 @@ int msrm_dynamics_kinetic_energy_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] U          scalar  [J] potential energy
- * Operations: 199. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 37.
+ * Operations: 165 arithmetic (199 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: no output may overlap an input (checked on this code).
  * msrm_dynamics_potential_energy_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -164,8 +177,12 @@ int msrm_dynamics_potential_energy_batch_work_bytes(casadi_int *sz_arg, casadi_i
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
- *   res[0] M          4x4     [kg m^2 (generalized)] symmetric positive definite
- * Operations: 631. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 77.
+ *   res[0] M          4x4     [kg m^4 (kappa,kappa) | kg m^3 (kappa,phi) | kg m^2 (phi,phi)] symmetric positive definite
+ *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
+ * Operations: 583 arithmetic (631 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: no output may overlap an input (checked on this code).
  * msrm_dynamics_mass_matrix_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -226,7 +243,11 @@ int msrm_dynamics_mass_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] C          4x4     [generalized] Mdot - 2C skew-symmetric
- * Operations: 2103. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 187.
+ *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
+ * Operations: 2053 arithmetic (2103 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: no output may overlap an input (checked on this code).
  * msrm_dynamics_coriolis_matrix_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -287,8 +308,11 @@ int msrm_dynamics_coriolis_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_in
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
- *   res[0] N          4x1     [N m (generalized)] gradient of U
- * Operations: 444. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 84.
+ *   res[0] N          4x1     [N m^2 | N m] gradient of U
+ * Operations: 407 arithmetic (444 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: N may be the memory of q; no other output may overlap an input (checked on this code).
  * msrm_dynamics_potential_forces_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -348,8 +372,11 @@ int msrm_dynamics_potential_forces_batch_work_bytes(casadi_int *sz_arg, casadi_i
  *   arg[1] qd         4x1     [1/m/s, rad/s] configuration velocity
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
- *   res[0] D          4x1     [N m (generalized)] damping forces
- * Operations: 31. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 4.
+ *   res[0] D          4x1     [N m^2 | N m] damping forces
+ * Operations: 16 arithmetic (31 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: D may be the memory of q; no other output may overlap an input (checked on this code).
  * msrm_dynamics_damping_forces_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -411,8 +438,11 @@ int msrm_dynamics_damping_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[1] qd         4x1     [1/m/s, rad/s] configuration velocity
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
- *   res[0] h          4x1     [N m (generalized)] bias forces
- * Operations: 1650. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 190.
+ *   res[0] h          4x1     [N m^2 | N m] bias forces
+ * Operations: 1605 arithmetic (1650 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: h may be the memory of q; h may be the memory of qd; no other output may overlap an input (checked on this code).
  * msrm_dynamics_bias_forces_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -472,11 +502,14 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
  *   arg[1] qd         4x1     [1/m/s, rad/s] configuration velocity
- *   arg[2] tau        4x1     [N m (generalized)] generalized force on q
+ *   arg[2] tau        4x1     [N m^2 | N m] generalized force on q
  *   arg[3] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] qdd        4x1     [1/m/s^2, rad/s^2] configuration acceleration
- * Operations: 1998. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 243.
+ * Operations: 1945 arithmetic (1998 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: qdd may be the memory of q; qdd may be the memory of qd; qdd may be the memory of tau; no other output may overlap an input (checked on this code).
  * msrm_dynamics_forward_dynamics_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */

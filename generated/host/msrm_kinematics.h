@@ -1,8 +1,9 @@
+/* SPDX-License-Identifier: MIT */
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym kinematics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash f5a4c64c15de8721, CasADi 3.8.2.
+ * Source hash 4fcc9a15220f1036, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -24,9 +25,15 @@
 extern "C" {
 #endif
 
+#if defined(MSRM_FLOAT_BUILD_TYPES)
+#error "msrm host header after an msrm float header: casadi_real is already that build's type, so these prototypes would be wrong. Use the host and the float build in separate translation units."
+#endif
 #ifndef casadi_real
 #define casadi_real double
 #endif
+#define MSRM_HOST_BUILD_TYPES 1
+/* casadi_real must be double for these prototypes (compile error otherwise). */
+typedef char msrm_kinematics_host_h_needs_casadi_real_double[(sizeof(casadi_real) == sizeof(double)) ? 1 : -1];
 
 #ifndef casadi_int
 #define casadi_int long long int
@@ -42,7 +49,11 @@ extern "C" {
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] pose       4x4     [m (translation)] 4x4 homogeneous transform
- * Operations: 276. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 38.
+ *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
+ * Operations: 233 arithmetic (276 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: no output may overlap an input (checked on this code).
  * msrm_kinematics_tip_pose_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -102,7 +113,11 @@ int msrm_kinematics_tip_pose_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] positions  2x3     [m] row i = tip of module i
- * Operations: 202. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 30.
+ *          column-major: element (i, j) is res[0][i + 2*j] (not a C [2][3] array)
+ * Operations: 170 arithmetic (202 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: no output may overlap an input (checked on this code).
  * msrm_kinematics_module_tip_positions_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -162,7 +177,11 @@ int msrm_kinematics_module_tip_positions_batch_work_bytes(casadi_int *sz_arg, ca
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] cables     2x3     [m] cable lengths, row i = module i, tendons 1-3
- * Operations: 62. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 13.
+ *          column-major: element (i, j) is res[0][i + 2*j] (not a C [2][3] array)
+ * Operations: 42 arithmetic (62 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: no output may overlap an input (checked on this code).
  * msrm_kinematics_cable_lengths_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -219,10 +238,14 @@ int msrm_kinematics_cable_lengths_batch_work_bytes(casadi_int *sz_arg, casadi_in
  *
  * Inputs:
  *   arg[0] cables     2x3     [m] cable lengths, row i = module i, tendons 1-3
+ *          column-major: element (i, j) is arg[0][i + 2*j] (not a C [2][3] array)
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] q          4x1     [1/m, rad] configuration [kappa_1, phi_1, ..., kappa_n, phi_n]
- * Operations: 57. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 9.
+ * Operations: 42 arithmetic (57 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: no output may overlap an input (checked on this code).
  * msrm_kinematics_configuration_from_cables_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -282,7 +305,11 @@ int msrm_kinematics_configuration_from_cables_batch_work_bytes(casadi_int *sz_ar
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jacobian   6x4     [m, rad per unit of q] tip twist / qd
- * Operations: 797. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 94.
+ *          column-major: element (i, j) is res[0][i + 6*j] (not a C [6][4] array)
+ * Operations: 747 arithmetic (797 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: no output may overlap an input (checked on this code).
  * msrm_kinematics_tip_jacobian_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -343,7 +370,10 @@ int msrm_kinematics_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jdot_qd    6x1     [m/s^2, rad/s^2] Jdot qd
- * Operations: 2184. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 171.
+ * Operations: 2148 arithmetic (2184 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: no output may overlap an input (checked on this code).
  * msrm_kinematics_tip_jacobian_dot_qd_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -402,10 +432,15 @@ int msrm_kinematics_tip_jacobian_dot_qd_batch_work_bytes(casadi_int *sz_arg, cas
  *
  * Inputs:
  *   arg[0] cables     2x3     [m] cable lengths, row i = module i, tendons 1-3
+ *          column-major: element (i, j) is arg[0][i + 2*j] (not a C [2][3] array)
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jacobian   4x6     [per m] columns l_11, l_12, l_13, l_21, ...
- * Operations: 146. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 17.
+ *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][6] array)
+ * Operations: 108 arithmetic (146 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: no output may overlap an input (checked on this code).
  * msrm_kinematics_actuator_jacobian_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -462,10 +497,15 @@ int msrm_kinematics_actuator_jacobian_batch_work_bytes(casadi_int *sz_arg, casad
  *
  * Inputs:
  *   arg[0] cables     2x3     [m] cable lengths, row i = module i, tendons 1-3
+ *          column-major: element (i, j) is arg[0][i + 2*j] (not a C [2][3] array)
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jacobian   6x6     [m/m, rad/m] tip twist / cable rates
- * Operations: 1031. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 118.
+ *          column-major: element (i, j) is res[0][i + 6*j] (not a C [6][6] array)
+ * Operations: 961 arithmetic (1031 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: no output may overlap an input (checked on this code).
  * msrm_kinematics_actuator_tip_jacobian_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */

@@ -21,7 +21,7 @@ from .. import __version__, layout
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import FunctionSpec
-from . import c_passes, header, layout_header
+from . import c_facts, c_passes, header, layout_header
 from .catalog import catalog, exported_symbol
 from .manifest import MANIFEST_NAME, dump_manifest, source_hash
 
@@ -66,20 +66,19 @@ def _generate_role(
     opts = dict(_CODEGEN_OPTIONS[precision], prefix=f"msrm_{role}_")
     stem = f"msrm_{role}"
     cg = ca.CodeGenerator(f"{stem}.c", opts)
-    docs, macros, facts = {}, {}, {}
+    docs, macros, facts, functions = {}, {}, {}, {}
+    batch = BATCH_SIZE if precision == "host" else None
     for spec in specs:
         symbol = exported_symbol(spec)
         fn = renamed(spec.function, symbol)
         cg.add(fn)
+        functions[spec.name] = fn
         entry = {"symbol": symbol, "work": work_sizes(fn)}
-        batch = None
-        if precision == "host":
-            batch = BATCH_SIZE
+        if batch:
             mapped = fn.map(f"{symbol}_batch", "serial", BATCH_SIZE, [], [])
             cg.add(mapped)
             entry["batch_symbol"] = f"{symbol}_batch"
             entry["batch_work"] = work_sizes(mapped)
-        docs[symbol] = header.function_doc(spec, symbol, entry["work"], batch)
         macros[symbol] = header.port_macros(spec, symbol)
         facts[spec.name] = entry
     with tempfile.TemporaryDirectory() as tmp:
@@ -91,12 +90,31 @@ def _generate_role(
     source = c_passes.mark_parameters_used(source)
     source = c_passes.strict_prototypes(source, f"{stem}.h", f"msrm_{role}_")
     source = c_passes.explicit_float_conditions(source)
+    for spec in specs:
+        entry, fn = facts[spec.name], functions[spec.name]
+        symbol = entry["symbol"]
+        null_inputs, null_outputs = c_facts.null_pointers_allowed(source, symbol)
+        code = {
+            "c_work": c_facts.c_work_sizes(casadi_header, symbol),
+            "arithmetic_operations": c_facts.arithmetic_operations(fn),
+            "n_instructions": int(fn.n_instructions()),
+            "in_place": c_facts.in_place_pairs(source, symbol, fn.n_in(), fn.n_out()),
+            "null_inputs": null_inputs, "null_outputs": null_outputs,
+        }  # fmt: skip
+        docs[symbol] = header.function_doc(spec, symbol, code, batch)
+        entry["c_work"] = code["c_work"]
+        entry["arithmetic_operations"] = code["arithmetic_operations"]
+        entry["in_place"] = sorted([spec.inputs[i].name, spec.outputs[j].name]
+                                   for i, j in code["in_place"]
+                                   if spec.inputs[i].size == spec.outputs[j].size > 1)
+        entry["null_pointers"] = {"inputs": null_inputs, "outputs": null_outputs}
     top = header.banner(role, precision, src_hash, ca.__version__)
     guard = f"MSRM_{role.upper()}_{precision.upper()}_H"
     header_text = (
         top
         + f"#ifndef {guard}\n#define {guard}\n\n"
-        + header.document_header(casadi_header, docs, macros)
+        + c_passes.guard_real_type(header.document_header(casadi_header, docs, macros),
+                                   precision, role)
         + f"\n#endif /* {guard} */\n"
     )
     return top + source, header_text, facts

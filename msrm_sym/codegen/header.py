@@ -16,6 +16,7 @@ PRECISION_TEXT = {
 def banner(role: str, precision: str, source_hash: str, casadi_version: str) -> str:
     """The comment at the top of every generated file."""
     return (
+        "/* SPDX-License-Identifier: MIT */\n"
         "/* ------------------------------------------------------------------------------\n"
         f" * GENERATED FILE - DO NOT EDIT. msrm_sym {role} functions,\n"
         f" * {PRECISION_TEXT[precision]}.\n"
@@ -33,11 +34,43 @@ def banner(role: str, precision: str, source_hash: str, casadi_version: str) -> 
 
 def _port_line(kind: str, k: int, port: Port) -> str:
     shape = "scalar" if not port.shape else "x".join(map(str, port.casadi_shape))
-    return f" *   {kind}[{k}] {port.name:<10} {shape:<7} [{port.unit}] {port.description}\n"
+    line = f" *   {kind}[{k}] {port.name:<10} {shape:<7} [{port.unit}] {port.description}\n"
+    if len(port.shape) == 2:
+        rows = port.shape[0]
+        line += (f" *          column-major: element (i, j) is {kind}[{k}][i + {rows}*j] "
+                 f"(not a C [{port.shape[0]}][{port.shape[1]}] array)\n")
+    return line
 
 
-def function_doc(spec: FunctionSpec, symbol: str, work: dict, batch: int | None) -> str:
-    """Doc block placed before a function's declaration in the header."""
+def _work_line(name: str, size: int, ctype: str) -> str:
+    return f"{name} unused: pass NULL" if size == 0 else f"{name}: {ctype}[{size}]"
+
+
+def _in_place_line(spec: FunctionSpec, pairs: set[tuple[int, int]]) -> str:
+    same = [(i, j) for i, p in enumerate(spec.inputs) for j, r in enumerate(spec.outputs)
+            if p.size == r.size and p.size > 1]
+    allowed = [f"{spec.outputs[j].name} may be the memory of {spec.inputs[i].name}"
+               for i, j in same if (i, j) in pairs]
+    text = "; ".join(allowed) if allowed else "no output may overlap an input"
+    if allowed:
+        text += "; no other output may overlap an input"
+    return f" * In place: {text} (checked on this code).\n"
+
+
+def function_doc(spec: FunctionSpec, symbol: str, facts: dict, batch: int | None) -> str:
+    """Doc block placed before a function's declaration in the header.
+
+    ``facts``: ``c_work`` (the work sizes of the generated C), ``arithmetic_operations``,
+    ``n_instructions``, ``in_place`` (pairs (input, output) that may alias),
+    ``null_inputs``/``null_outputs`` (whether NULL pointers are allowed).
+    """
+    work = facts["c_work"]
+    ctype = "casadi_real"
+    null = []
+    if facts["null_inputs"]:
+        null.append("any input may be NULL (it reads as zeros)")
+    if facts["null_outputs"]:
+        null.append("any output may be NULL (it is not written)")
     lines = [
         "/* ------------------------------------------------------------------------------\n",
         f" * {symbol}\n",
@@ -48,8 +81,13 @@ def function_doc(spec: FunctionSpec, symbol: str, work: dict, batch: int | None)
         *[_port_line("arg", k, p) for k, p in enumerate(spec.inputs)],
         " * Outputs:\n",
         *[_port_line("res", k, p) for k, p in enumerate(spec.outputs)],
-        f" * Operations: {work['n_instructions']}. Work: SZ_ARG {work['sz_arg']}, SZ_RES "
-        f"{work['sz_res']}, SZ_IW {work['sz_iw']}, SZ_W {work['sz_w']}.\n",
+        f" * Operations: {facts['arithmetic_operations']} arithmetic ({facts['n_instructions']} "
+        "CasADi instructions with inputs, outputs and constants).\n",
+        f" * Work: arg needs {work['sz_arg']} pointers, res {work['sz_res']}; "
+        f"{_work_line('iw', work['sz_iw'], 'casadi_int')}; {_work_line('w', work['sz_w'], ctype)};"
+        " mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).\n",
+        f" * NULL: {'; '.join(null) if null else 'every pointer must be valid'}.\n",
+        _in_place_line(spec, facts["in_place"]),
     ]
     if batch:
         lines.append(

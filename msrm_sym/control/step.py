@@ -78,9 +78,9 @@ def _ports(structure: Structure):
                       "gains and options (MSRM_GAIN_* in msrm_layout.h)"),
         "profile": Port("profile", (layout.profile().size,), "mixed",
                         "impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)"),
-        "tau_meas": Port("tau_meas", (nq,), "N m (generalized)",
+        "tau_meas": Port("tau_meas", (nq,), layout.FORCE_UNITS,
                          "measured external load (used only with ideal compensation)"),
-        "tau": Port("tau", (nq,), "N m (generalized)", "actuation torque tau_c"),
+        "tau": Port("tau", (nq,), layout.FORCE_UNITS, "actuation torque tau_c (generalized force)"),
         "state_next": Port("state_next", (state_size(n),), "mixed", "state after one period"),
         "log": Port("log", (log_size(n),), "mixed",
                     ", ".join(e.name for e in layout.log(n).entries)

@@ -17,6 +17,12 @@ from .dynamics import coriolis_matrix, dynamics
 from .parametrisation import get_parametrisation
 from .spec import FunctionSpec, Port, make_function
 
+#: Unit of the generalized force conjugate to a coordinate unit (work in J).
+_FORCE_UNIT = {"1/m": "N m^2", "rad": "N m"}
+#: Unit of an inertia entry M_ij for the coordinate units (u_i, u_j) (T = qd^T M qd / 2 in J).
+_INERTIA_UNIT = {"1/m*1/m": "kg m^4", "1/m*rad": "kg m^3", "rad*1/m": "kg m^3",
+                 "rad*rad": "kg m^2"}
+
 
 @dataclasses.dataclass(frozen=True)
 class Structure:
@@ -73,7 +79,14 @@ def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
     q_doc = f"configuration [{c1}_1, {c2}_1, ..., {c1}_n, {c2}_n]"
     p_q = Port("q", (nq,), f"{u1}, {u2}", q_doc)
     p_qd = Port("qd", (nq,), f"{u1}/s, {u2}/s", "configuration velocity")
-    p_tau = Port("tau", (nq,), "N m (generalized)", "generalized force on q")
+    # The force conjugate to a coordinate in 1/m is in N m^2 (its work is in J), in rad N m.
+    f1, f2 = (_FORCE_UNIT.get(u, "J/" + u) for u in (u1, u2))
+    force_unit = f1 if f1 == f2 else f"{f1} | {f2}"
+    m1, m12, m2 = (_INERTIA_UNIT.get(k, "J s^2/(" + k + ")") for k in (
+        f"{u1}*{u1}", f"{u1}*{u2}", f"{u2}*{u2}"))
+    mass_unit = m1 if m1 == m2 == m12 else (
+        f"{m1} ({c1},{c1}) | {m12} ({c1},{c2}) | {m2} ({c2},{c2})")
+    p_tau = Port("tau", (nq,), force_unit, "generalized force on q")
     p_par = Port(
         "params", (RobotParams.vector_size(n),), "SI",
         "physical parameters (MSRM_PARAM_* in msrm_layout.h)",
@@ -159,7 +172,7 @@ def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
         make_function(
             "mass_matrix", "dynamics", "Mass matrix M = d^2T/dqd^2", "Eq. 8",
             [(p_q, q), (p_par, params)],
-            [(Port("M", (nq, nq), "kg m^2 (generalized)", "symmetric positive definite"),
+            [(Port("M", (nq, nq), mass_unit, "symmetric positive definite"),
               dyn.mass_matrix)],
         ),
         make_function(
@@ -172,19 +185,19 @@ def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
         make_function(
             "potential_forces", "dynamics", "Potential forces N = dU/dq", "Eq. 8",
             [(p_q, q), (p_par, params)],
-            [(Port("N", (nq,), "N m (generalized)", "gradient of U"), dyn.potential_forces)],
+            [(Port("N", (nq,), force_unit, "gradient of U"), dyn.potential_forces)],
         ),
         make_function(
             "damping_forces", "dynamics", "Viscous damping forces d(Rayleigh)/d qd",
             "Sec. 2.2 (damping is an option; 0 in the paper)",
             [(p_q, q), (p_qd, qd), (p_par, params)],
-            [(Port("D", (nq,), "N m (generalized)", "damping forces"), dyn.damping_forces)],
+            [(Port("D", (nq,), force_unit, "damping forces"), dyn.damping_forces)],
         ),
         make_function(
             "bias_forces", "dynamics", "h = C qd + N + damping, by AD (no C formed)",
             "Eq. 8",
             [(p_q, q), (p_qd, qd), (p_par, params)],
-            [(Port("h", (nq,), "N m (generalized)", "bias forces"), dyn.bias_forces)],
+            [(Port("h", (nq,), force_unit, "bias forces"), dyn.bias_forces)],
         ),
         make_function(
             "forward_dynamics", "dynamics", "qdd = M^-1 (tau - C qd - N - damping)",

@@ -1,0 +1,145 @@
+"""Issue 12: every function block of the generated headers states the truth: work sizes the
+library reports, arithmetic operation counts, NULL pointers and in-place use (tested in C)."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import casadi as ca
+import pytest
+
+from msrm_sym.codegen import c_facts
+from msrm_sym.codegen.generator import GENERATED_DIR
+from msrm_sym.symbolic.model_functions import Structure, model_functions
+
+HERE = Path(__file__).parent
+STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wdouble-promotion",
+          "-Wmissing-prototypes", "-Wconversion"]
+_BLOCK = re.compile(r" \* (msrm_\w+)\n.*? \* Work: arg needs (\d+) pointers, res (\d+); "
+                    r"(iw unused: pass NULL|iw: casadi_int\[(\d+)\]); "
+                    r"(w unused: pass NULL|w: casadi_real\[(\d+)\]);", re.S)
+
+
+def _documented(header: str) -> dict[str, tuple[int, int, int, int]]:
+    out = {}
+    for m in _BLOCK.finditer(header):
+        out[m[1]] = (int(m[2]), int(m[3]), int(m[5] or 0), int(m[7] or 0))
+    return out
+
+
+@pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
+@pytest.mark.parametrize("precision", ["host", "float"])
+def test_documented_work_sizes_are_what_the_library_reports(precision, tmp_path):
+    """For every function of every header, the sizes in the doc block equal what the
+    compiled function's own <symbol>_work() returns (the old comment said SZ_W 367 where the
+    code needs 0)."""
+    directory = GENERATED_DIR / precision
+    int_type = "long long int" if precision == "host" else "int"
+    for header_path in sorted(directory.glob("msrm_*.h")):
+        if header_path.name == "msrm_layout.h":
+            continue
+        documented = _documented(header_path.read_text())
+        assert documented, header_path
+        calls = "\n".join(
+            f'  {sym}_work(&a, &r, &i, &w); printf("{sym} %lld %lld %lld %lld\\n", '
+            "(long long)a, (long long)r, (long long)i, (long long)w);"
+            for sym in documented)
+        program = tmp_path / f"{header_path.stem}_work.c"
+        program.write_text(f'#include <stdio.h>\n#include "{header_path.name}"\n'
+                           f"int main(void) {{\n  {int_type} a, r, i, w;\n{calls}\n"
+                           "  return 0;\n}\n")
+        exe = tmp_path / header_path.stem
+        subprocess.run(["gcc", "-std=c99", f"-I{directory}", str(program),
+                        str(header_path.with_suffix(".c")), "-lm", "-o", str(exe)], check=True)
+        lines = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout
+        for line in lines.splitlines():
+            sym, *sizes = line.split()
+            assert tuple(map(int, sizes)) == documented[sym], (sym, sizes, documented[sym])
+
+
+def test_operation_count_is_arithmetic_only():
+    """mass_matrix: CasADi counts 631 instructions, of which the inputs, outputs and
+    constants are not arithmetic (issue 12 saw ~583); the header quotes the arithmetic count,
+    equal to a count of the instruction op codes done here."""
+    fn = model_functions(Structure(2))["mass_matrix"].function
+    data = {ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_CONST}
+    expected = sum(fn.instruction_id(k) not in data for k in range(fn.n_instructions()))
+    assert c_facts.arithmetic_operations(fn) == expected < fn.n_instructions()
+    header = (GENERATED_DIR / "float" / "msrm_dynamics.h").read_text()
+    block = header[header.index(" * msrm_dynamics_mass_matrix\n"):]
+    assert f"Operations: {expected} arithmetic" in block.split("*/")[0]
+
+
+def test_in_place_analysis_refuses_a_write_before_a_read():
+    """A hand-written straight-line body: res[0] written before the last read of arg[1], so
+    (1, 0) must not be promised; (0, 0) may."""
+    source = """
+static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
+                     casadi_real* w, int mem) {
+  a0=arg[0]? arg[0][0] : 0;
+  if (res[0]!=0) res[0][0]=a0;
+  a1=arg[1]? arg[1][0] : 0;
+  if (res[0]!=0) res[0][1]=a1;
+  return 0;
+}
+int f(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f0(arg, res, iw, w, mem);
+}
+"""
+    assert c_facts.in_place_pairs(source, "f", 2, 1) == {(0, 0)}
+    assert c_facts.null_pointers_allowed(source, "f") == (True, True)
+
+
+def test_step_promises_in_place_state_and_null_log():
+    header = (GENERATED_DIR / "float" / "msrm_control.h").read_text()
+    block = header[header.index(" * msrm_control_step\n"):].split("*/")[0]
+    assert "state_next may be the memory of state" in block
+    assert "any output may be NULL" in block and "w unused: pass NULL" in block
+
+
+@pytest.mark.parametrize("compiler", ["gcc", "clang"])
+def test_step_contract_holds_in_c(compiler, tmp_path):
+    """tests/c/step_contract.c: in place, NULL log and NULL input give bit-identical results."""
+    if not shutil.which(compiler):
+        pytest.skip(f"{compiler} not installed")
+    float_dir = GENERATED_DIR / "float"
+    exe = tmp_path / "contract"
+    subprocess.run([compiler, *STRICT, "-O2", f"-I{float_dir}", str(HERE / "c" / "step_contract.c"),
+                    str(float_dir / "msrm_control.c"), "-lm", "-o", str(exe)], check=True)
+    done = subprocess.run([str(exe)], capture_output=True, text=True)
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stdout
+
+
+@pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
+@pytest.mark.parametrize("first,second", [("host", "float"), ("float", "host")])
+def test_mixing_host_and_float_headers_fails_with_a_clear_message(first, second, tmp_path):
+    """Issue 12: a host header included before a float one silently turned the float
+    prototypes into double* (sizeof(casadi_real) = 8); now the build stops and says why."""
+    program = tmp_path / "mix.c"
+    program.write_text(f'#include "{GENERATED_DIR / first / "msrm_control.h"}"\n'
+                       f'#include "{GENERATED_DIR / second / "msrm_control.h"}"\n'
+                       "int main(void) { return 0; }\n")
+    done = subprocess.run(["gcc", "-std=c99", "-c", str(program), "-o", str(tmp_path / "m.o")],
+                          capture_output=True, text=True)
+    assert done.returncode != 0
+    assert f"msrm {second} header after an msrm" in done.stderr
+
+
+@pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
+def test_float_header_refuses_a_double_casadi_real(tmp_path):
+    """A casadi_real defined as double by anything else than an msrm header: size check."""
+    program = tmp_path / "pre.c"
+    program.write_text("#define casadi_real double\n"
+                       f'#include "{GENERATED_DIR / "float" / "msrm_dynamics.h"}"\n'
+                       "int main(void) { return 0; }\n")
+    done = subprocess.run(["gcc", "-std=c99", "-c", str(program), "-o", str(tmp_path / "p.o")],
+                          capture_output=True, text=True)
+    assert done.returncode != 0 and "needs_casadi_real_float" in done.stderr
+
+
+def test_every_generated_file_opens_with_an_spdx_line():
+    for path in sorted(GENERATED_DIR.glob("*/*.[ch]")):
+        assert path.read_text().startswith("/* SPDX-License-Identifier: MIT */\n"), path

@@ -113,36 +113,3 @@ def explicit_float_conditions(source: str) -> str:
         out.append(line)
     return "".join(out)
 
-
-#: Per precision: (real type, marker macro this build defines, the other build's marker).
-_BUILD_TYPES = {"host": ("double", "MSRM_HOST_BUILD_TYPES", "MSRM_FLOAT_BUILD_TYPES"),
-                "float": ("float", "MSRM_FLOAT_BUILD_TYPES", "MSRM_HOST_BUILD_TYPES")}
-
-
-def guard_real_type(header: str, precision: str, role: str) -> str:
-    """Make a header refuse to be read with the other build's ``casadi_real``.
-
-    CasADi's header keeps a ``casadi_real`` defined before it (``#ifndef casadi_real``), so a
-    host header included before a float one silently turned the float prototypes into
-    ``double*`` (issue 12). Each header now defines a marker; seeing the other build's marker
-    is an ``#error`` with the reason, and a negative-size array typedef stops any other
-    ``casadi_real`` of the wrong size.
-    """
-    real, mine, other = _BUILD_TYPES[precision]
-    block = f"#ifndef casadi_real\n#define casadi_real {real}\n#endif\n"
-    if block not in header:
-        raise ValueError("CasADi header without the casadi_real block")
-    other_name = "float" if precision == "host" else "host (double)"
-    guard = (
-        f"#if defined({other})\n"
-        f'#error "msrm {precision} header after an msrm {other_name} header: casadi_real is '
-        f'already that build\'s type, so these prototypes would be wrong. Use the host and the '
-        f'float build in separate translation units."\n'
-        "#endif\n"
-        + block
-        + f"#define {mine} 1\n"
-        f"/* casadi_real must be {real} for these prototypes (compile error otherwise). */\n"
-        f"typedef char msrm_{role}_{precision}_h_needs_casadi_real_{real}"
-        f"[(sizeof(casadi_real) == sizeof({real})) ? 1 : -1];\n"
-    )
-    return header.replace(block, guard, 1)

@@ -21,7 +21,7 @@ from .. import __version__, layout
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import FunctionSpec
-from . import c_facts, c_passes, header, layout_header
+from . import c_facts, c_passes, header, layout_header, templates
 from .catalog import catalog, exported_symbol
 from .manifest import MANIFEST_NAME, dump_manifest, source_hash
 
@@ -31,14 +31,8 @@ GENERATED_DIR = Path(__file__).resolve().parents[2] / "generated"
 #: The layout header written beside the function headers of each precision.
 LAYOUT_HEADER = "msrm_layout.h"
 
-#: Items per call of the host batch functions (``<symbol>_batch``); the runtime splits a stack
-#: of any length into chunks of this size.
-BATCH_SIZE = 64
-
-_CODEGEN_OPTIONS = {
-    "host": {"with_header": True, "casadi_real": "double", "casadi_int": "long long int"},
-    "float": {"with_header": True, "casadi_real": "float", "casadi_int": "int"},
-}
+#: Items per call of the host batch functions (re-exported from the backends).
+BATCH_SIZE = templates.BATCH_SIZE
 
 
 def renamed(fn: ca.Function, symbol: str) -> ca.Function:
@@ -60,14 +54,13 @@ def work_sizes(fn: ca.Function) -> dict:
 
 
 def _generate_role(
-    role: str, specs: list[FunctionSpec], precision: str, src_hash: str
+    role: str, specs: list[FunctionSpec], backend: templates.Backend, src_hash: str
 ) -> tuple[str, str, dict]:
-    """C source, header and per-function facts for one role in one precision."""
-    opts = dict(_CODEGEN_OPTIONS[precision], prefix=f"msrm_{role}_")
+    """C source, header and per-function facts for one role in one backend."""
     stem = f"msrm_{role}"
-    cg = ca.CodeGenerator(f"{stem}.c", opts)
-    docs, macros, facts, functions = {}, {}, {}, {}
-    batch = BATCH_SIZE if precision == "host" else None
+    cg = ca.CodeGenerator(f"{stem}.c", dict(backend.casadi_options, prefix=f"msrm_{role}_"))
+    facts, functions = {}, {}
+    batch = backend.batch_size
     for spec in specs:
         symbol = exported_symbol(spec)
         fn = renamed(spec.function, symbol)
@@ -75,21 +68,21 @@ def _generate_role(
         functions[spec.name] = fn
         entry = {"symbol": symbol, "work": work_sizes(fn)}
         if batch:
-            mapped = fn.map(f"{symbol}_batch", "serial", BATCH_SIZE, [], [])
+            mapped = fn.map(f"{symbol}_batch", "serial", batch, [], [])
             cg.add(mapped)
             entry["batch_symbol"] = f"{symbol}_batch"
             entry["batch_work"] = work_sizes(mapped)
-        macros[symbol] = header.port_macros(spec, symbol)
         facts[spec.name] = entry
     with tempfile.TemporaryDirectory() as tmp:
         cg.generate(str(Path(tmp)) + "/")
         source = (Path(tmp) / f"{stem}.c").read_text()
-        casadi_header = (Path(tmp) / f"{stem}.h").read_text()
-    if precision == "float":
+        casadi_header = (Path(tmp) / f"{stem}.h").read_text()  # read for its work sizes only
+    if backend.single_precision:
         source = c_passes.to_single_precision(source)
     source = c_passes.mark_parameters_used(source)
     source = c_passes.strict_prototypes(source, f"{stem}.h", f"msrm_{role}_")
     source = c_passes.explicit_float_conditions(source)
+    declarations = []
     for spec in specs:
         entry, fn = facts[spec.name], functions[spec.name]
         symbol = entry["symbol"]
@@ -101,22 +94,22 @@ def _generate_role(
             "in_place": c_facts.in_place_pairs(source, symbol, fn.n_in(), fn.n_out()),
             "null_inputs": null_inputs, "null_outputs": null_outputs,
         }  # fmt: skip
-        docs[symbol] = header.function_doc(spec, symbol, code, batch)
+        doc = header.function_doc(spec, symbol, code, batch)
+        declarations.append(templates.function_declarations(
+            symbol, doc, code["c_work"], header.port_macros(spec, symbol)))
+        if batch:
+            batch_work = c_facts.c_work_sizes(casadi_header, entry["batch_symbol"])
+            declarations.append(templates.function_declarations(
+                entry["batch_symbol"], header.batch_doc(symbol, batch, batch_work), batch_work))
+            entry["batch_c_work"] = batch_work
         entry["c_work"] = code["c_work"]
         entry["arithmetic_operations"] = code["arithmetic_operations"]
         entry["in_place"] = sorted([spec.inputs[i].name, spec.outputs[j].name]
                                    for i, j in code["in_place"]
                                    if spec.inputs[i].size == spec.outputs[j].size > 1)
         entry["null_pointers"] = {"inputs": null_inputs, "outputs": null_outputs}
-    top = header.banner(role, precision, src_hash, ca.__version__)
-    guard = f"MSRM_{role.upper()}_{precision.upper()}_H"
-    header_text = (
-        top
-        + f"#ifndef {guard}\n#define {guard}\n\n"
-        + c_passes.guard_real_type(header.document_header(casadi_header, docs, macros),
-                                   precision, role)
-        + f"\n#endif /* {guard} */\n"
-    )
+    top = header.banner(role, backend.description, src_hash, ca.__version__)
+    header_text = templates.header(backend, role, top, "".join(declarations))
     return top + source, header_text, facts
 
 
@@ -153,10 +146,10 @@ def generate(structure: Structure | None = None, out_dir: str | Path | None = No
         "functions": {},
     }
     by_role = catalog(structure)
-    for precision in ("host", "float"):
+    for precision, backend in templates.BACKENDS.items():
         (out / precision).mkdir(parents=True, exist_ok=True)
         for role, specs in by_role.items():
-            source, header_text, facts = _generate_role(role, specs, precision, src_hash)
+            source, header_text, facts = _generate_role(role, specs, backend, src_hash)
             for suffix, text in ((".c", source), (".h", header_text)):
                 rel = f"{precision}/msrm_{role}{suffix}"
                 (out / rel).write_text(text)
@@ -175,7 +168,7 @@ def generate(structure: Structure | None = None, out_dir: str | Path | None = No
                 entry.update(facts[spec.name] if precision == "host" else {})
         rel = f"{precision}/{LAYOUT_HEADER}"
         text = layout_header.render(structure.n_modules, precision, src_hash, ca.__version__,
-                                    header.PRECISION_TEXT[precision])
+                                    backend.description)
         (out / rel).write_text(text)
         manifest["files"][rel] = hashlib.sha256(text.encode()).hexdigest()
     (out / MANIFEST_NAME).write_text(dump_manifest(manifest))

@@ -2,24 +2,16 @@
 
 from __future__ import annotations
 
-import re
-
 from ..symbolic.spec import FunctionSpec, Port
 
-PRECISION_TEXT = {
-    "host": "double precision (host build: casadi_real = double, casadi_int = long long)",
-    "float": "single precision (firmware build: casadi_real = float, casadi_int = int; "
-    "float literals and float math functions)",
-}
 
-
-def banner(role: str, precision: str, source_hash: str, casadi_version: str) -> str:
+def banner(role: str, description: str, source_hash: str, casadi_version: str) -> str:
     """The comment at the top of every generated file."""
     return (
         "/* SPDX-License-Identifier: MIT */\n"
         "/* ------------------------------------------------------------------------------\n"
         f" * GENERATED FILE - DO NOT EDIT. msrm_sym {role} functions,\n"
-        f" * {PRECISION_TEXT[precision]}.\n"
+        f" * {description}.\n"
         " * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.\n"
         f" * Source hash {source_hash[:16]}, CasADi {casadi_version}.\n"
         " *\n"
@@ -90,14 +82,26 @@ def function_doc(spec: FunctionSpec, symbol: str, facts: dict, batch: int | None
         _in_place_line(spec, facts["in_place"]),
     ]
     if batch:
-        lines.append(
-            f" * {symbol}_batch evaluates {batch} items: every input and output is the\n"
-            f" *   horizontal concatenation of {batch} items (column-major).\n"
-        )
+        lines.append(f" * {symbol}_batch: the same for {batch} items at once (below).\n")
     lines.append(
         " * ------------------------------------------------------------------------------ */\n"
     )
     return "".join(lines)
+
+
+def batch_doc(symbol: str, batch: int, work: dict) -> str:
+    """Doc block of the ``<symbol>_batch`` map."""
+    return (
+        "/* ------------------------------------------------------------------------------\n"
+        f" * {symbol}_batch\n"
+        " *\n"
+        f" * {symbol} for {batch} items at once: every input and output is the horizontal\n"
+        f" * concatenation of {batch} items (column-major).\n"
+        f" * Work: arg needs {work['sz_arg']} pointers, res {work['sz_res']}; "
+        f"{_work_line('iw', work['sz_iw'], 'casadi_int')}; "
+        f"{_work_line('w', work['sz_w'], 'casadi_real')}; mem: pass 0.\n"
+        " * ------------------------------------------------------------------------------ */\n"
+    )
 
 
 def port_macros(spec: FunctionSpec, symbol: str) -> str:
@@ -109,22 +113,4 @@ def port_macros(spec: FunctionSpec, symbol: str) -> str:
             name = port.name.upper()
             out.append(f"#define {up}_{kind}_{name} {k}\n")
             out.append(f"#define {up}_{kind}_{name}_SIZE {port.size}\n")
-    return "".join(out)
-
-
-def document_header(casadi_header: str, docs: dict[str, str], macros: dict[str, str]) -> str:
-    """Insert each doc block before the function's declaration and its macros after the
-    CasADi work-size macros (``<symbol>_SZ_W``)."""
-    out = []
-    for line in casadi_header.splitlines(keepends=True):
-        m = re.match(r"int (\w+)\(const casadi_real\*\* arg", line)
-        if m and m.group(1) in docs:
-            out.append(docs[m.group(1)])
-        out.append(line)
-        m = re.match(r"#define (\w+)_SZ_W \d+", line)
-        if m and m.group(1) in macros:
-            up = m.group(1).upper()
-            for suffix in ("ARG", "RES", "IW", "W"):
-                out.append(f"#define {up}_SZ_{suffix} {m.group(1)}_SZ_{suffix}\n")
-            out.append(macros[m.group(1)])
     return "".join(out)

@@ -1,0 +1,137 @@
+"""The generated headers as templates (:class:`string.Template`), and the two backends.
+
+The header of a role is written from these templates and the facts of each function
+(:mod:`msrm_sym.codegen.c_facts`), not spliced into CasADi's header: CasADi's header is used
+only to read the work sizes of its macros. The declarations are CasADi's calling convention
+(the exported API of a ``CodeGenerator`` file), so the header matches the ``.c`` file.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import string
+
+
+@dataclasses.dataclass(frozen=True)
+class Backend:
+    """How one precision is generated.
+
+    Parameters
+    ----------
+    name : str
+        ``"host"`` or ``"float"``: the directory under ``generated/``.
+    real, integer : str
+        C types of ``casadi_real`` and ``casadi_int``.
+    single_precision : bool
+        Run the float-literal and float-math pass (``c_passes.to_single_precision``).
+    batch_size : int or None
+        Items per call of the ``<symbol>_batch`` maps; None: no batch functions.
+    description : str
+        One line for the banners.
+    """
+
+    name: str
+    real: str
+    integer: str
+    single_precision: bool
+    batch_size: int | None
+    description: str
+
+    @property
+    def casadi_options(self) -> dict:
+        """Options of ``casadi.CodeGenerator`` (``prefix`` is added per role)."""
+        return {"with_header": True, "casadi_real": self.real, "casadi_int": self.integer}
+
+
+#: Items per call of the host batch functions (``<symbol>_batch``); the runtime splits a stack
+#: of any length into chunks of this size.
+BATCH_SIZE = 64
+
+BACKENDS: dict[str, Backend] = {
+    "host": Backend("host", "double", "long long int", False, BATCH_SIZE,
+                    "double precision (host build: casadi_real = double, casadi_int = long long)"),
+    "float": Backend("float", "float", "int", True, None,
+                     "single precision (firmware build: casadi_real = float, casadi_int = int; "
+                     "float literals and float math functions)"),
+}
+
+HEADER = string.Template("""\
+$banner#ifndef $guard
+#define $guard
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined($other_marker)
+#error "msrm $precision header after an msrm $other_name header: casadi_real is already that \
+build's type, so these prototypes would be wrong. Use the host and the float build in separate \
+translation units."
+#endif
+#ifndef casadi_real
+#define casadi_real $real
+#endif
+#ifndef casadi_int
+#define casadi_int $integer
+#endif
+#define $marker 1
+/* casadi_real must be $real for these prototypes (compile error otherwise). */
+typedef char msrm_${role}_${precision}_h_needs_casadi_real_$real\
+[(sizeof(casadi_real) == sizeof($real)) ? 1 : -1];
+$functions
+/* Configuration this file was compiled with (CasADi version, sizes of the C types). */
+void ${prefix}_casadi_version(int* major, int* minor, int* patch);
+int ${prefix}_casadi_int_size(void);
+int ${prefix}_casadi_real_size(void);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* $guard */
+""")
+
+FUNCTION = string.Template("""
+${doc}int $symbol(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, \
+int mem);
+int ${symbol}_checkout(void);
+void ${symbol}_release(int mem);
+void ${symbol}_incref(void);
+void ${symbol}_decref(void);
+casadi_int ${symbol}_n_in(void);
+casadi_int ${symbol}_n_out(void);
+casadi_real ${symbol}_default_in(casadi_int i);
+const char* ${symbol}_name_in(casadi_int i);
+const char* ${symbol}_name_out(casadi_int i);
+const casadi_int* ${symbol}_sparsity_in(casadi_int i);
+const casadi_int* ${symbol}_sparsity_out(casadi_int i);
+int ${symbol}_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ${symbol}_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, \
+casadi_int *sz_w);
+#define ${symbol}_SZ_ARG $sz_arg
+#define ${symbol}_SZ_RES $sz_res
+#define ${symbol}_SZ_IW $sz_iw
+#define ${symbol}_SZ_W $sz_w
+#define ${SYMBOL}_SZ_ARG ${symbol}_SZ_ARG
+#define ${SYMBOL}_SZ_RES ${symbol}_SZ_RES
+#define ${SYMBOL}_SZ_IW ${symbol}_SZ_IW
+#define ${SYMBOL}_SZ_W ${symbol}_SZ_W
+$macros""")
+
+
+def function_declarations(symbol: str, doc: str, c_work: dict, macros: str = "") -> str:
+    """Doc block, CasADi API prototypes, work-size and port macros of one function."""
+    return FUNCTION.substitute(symbol=symbol, SYMBOL=symbol.upper(), doc=doc, macros=macros,
+                               **c_work)
+
+
+def header(backend: Backend, role: str, banner: str, functions: str) -> str:
+    """The header of one role: type guards, then every function's declarations."""
+    other = "float" if backend.name == "host" else "host"
+    return HEADER.substitute(
+        banner=banner, guard=f"MSRM_{role.upper()}_{backend.name.upper()}_H",
+        precision=backend.name, other_name="float" if other == "float" else "host (double)",
+        marker=f"MSRM_{backend.name.upper()}_BUILD_TYPES",
+        other_marker=f"MSRM_{other.upper()}_BUILD_TYPES", real=backend.real,
+        integer=backend.integer, role=role, functions=functions, prefix=f"msrm_{role}_",
+    )

@@ -137,6 +137,6 @@ def test_generated_float_code_passes():
         assert f["data"] == 0 and f["bss"] == 0 and not f["heap_refs"], name
         for fn, e in f["functions"].items():
             assert e["stack"] is not None and e["worst_stack"] is not None, (name, fn)
-    step = res["files"]["msrm_control.c"]["functions"]["msrm_control_step"]
+    step = res["files"]["msrm_control.c"]["functions"]["msrm_control_step_f"]  # float symbol
     assert step["code"] > 1000 and step["worst_stack"] > 0
     assert "msrm_control_step" in check.format_report(res)

@@ -143,3 +143,30 @@ def test_float_header_refuses_a_double_casadi_real(tmp_path):
 def test_every_generated_file_opens_with_an_spdx_line():
     for path in sorted(GENERATED_DIR.glob("*/*.[ch]")):
         assert path.read_text().startswith("/* SPDX-License-Identifier: MIT */\n"), path
+
+
+@pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
+def test_host_and_float_objects_link_into_one_program(tmp_path):
+    """Issue 12: both builds exported the same symbol names, so they could not be linked
+    together; float linker symbols now end in _f (tests/c/link_both), and M(q) from both
+    agrees to float precision."""
+    src = HERE / "c" / "link_both"
+    flags = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wmissing-prototypes"]
+    objects = []
+    for precision, files in (("host", [src / "use_host.c"]), ("float", [src / "use_float.c"])):
+        directory = GENERATED_DIR / precision
+        for path in [*files, directory / "msrm_dynamics.c"]:
+            obj = tmp_path / f"{precision}_{path.stem}.o"
+            subprocess.run(["gcc", *flags, f"-I{directory}", "-c", str(path), "-o", str(obj)],
+                           check=True)
+            objects.append(str(obj))
+    exe = tmp_path / "both"
+    subprocess.run(["gcc", *flags, f"-I{src}", str(src / "main.c"), *objects, "-lm", "-o",
+                    str(exe)], check=True)
+    rows = [tuple(map(float, line.split())) for line in
+            subprocess.run([str(exe)], capture_output=True, text=True, check=True)
+            .stdout.splitlines()]
+    host = [h for h, _ in rows]
+    scale = max(abs(h) for h in host)
+    assert len(rows) == 16 and scale > 0
+    assert max(abs(h - f) for h, f in rows) < 1e-5 * scale

@@ -1,9 +1,9 @@
 /* SPDX-License-Identifier: MIT */
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
- * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
+ * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 11c85e7a43d051aa, CasADi 3.8.2.
+ * Source hash e7e5e0294b13b7be, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -28,7 +28,7 @@ extern "C" {
   #define _CASADI_NAMESPACE_CONCAT(NS, ID) NS ## ID
   #define CASADI_PREFIX(ID) CASADI_NAMESPACE_CONCAT(CODEGEN_PREFIX, ID)
 #else
-  #define CASADI_PREFIX(ID) msrm_control__ ## ID
+  #define CASADI_PREFIX(ID) msrm_control_f__ ## ID
 #endif
 
 #include <math.h>
@@ -84,17 +84,17 @@ static casadi_real casadi_fmax(casadi_real x, casadi_real y) {
 }
 
 /* Configuration this file was compiled with */
-CASADI_SYMBOL_EXPORT void msrm_control__casadi_version(int* major, int* minor, int* patch);
-CASADI_SYMBOL_EXPORT int msrm_control__casadi_int_size(void);
-CASADI_SYMBOL_EXPORT int msrm_control__casadi_real_size(void);
-CASADI_SYMBOL_EXPORT void msrm_control__casadi_version(int* major, int* minor, int* patch) {
+CASADI_SYMBOL_EXPORT void msrm_control_f__casadi_version(int* major, int* minor, int* patch);
+CASADI_SYMBOL_EXPORT int msrm_control_f__casadi_int_size(void);
+CASADI_SYMBOL_EXPORT int msrm_control_f__casadi_real_size(void);
+CASADI_SYMBOL_EXPORT void msrm_control_f__casadi_version(int* major, int* minor, int* patch) {
   (void)major; (void)minor; (void)patch;
   *major = 3;
   *minor = 8;
   *patch = 2;
 }
-CASADI_SYMBOL_EXPORT int msrm_control__casadi_int_size(void) { return (int) sizeof(casadi_int); }
-CASADI_SYMBOL_EXPORT int msrm_control__casadi_real_size(void) { return (int) sizeof(casadi_real); }
+CASADI_SYMBOL_EXPORT int msrm_control_f__casadi_int_size(void) { return (int) sizeof(casadi_int); }
+CASADI_SYMBOL_EXPORT int msrm_control_f__casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
 static const casadi_int casadi_s0[3] = {1, 1, 1};
 static const casadi_int casadi_s1[3] = {4, 1, 1};

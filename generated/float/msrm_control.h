@@ -1,9 +1,9 @@
 /* SPDX-License-Identifier: MIT */
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
- * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
+ * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 11c85e7a43d051aa, CasADi 3.8.2.
+ * Source hash e7e5e0294b13b7be, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -31,6 +31,20 @@ extern "C" {
 /* casadi_real must be float for these prototypes (compile error otherwise). */
 typedef char msrm_control_float_h_needs_casadi_real_float[(sizeof(casadi_real) == sizeof(float)) ? 1 : -1];
 
+#define msrm_control_step msrm_control_step_f
+#define msrm_control_step_checkout msrm_control_step_f_checkout
+#define msrm_control_step_release msrm_control_step_f_release
+#define msrm_control_step_incref msrm_control_step_f_incref
+#define msrm_control_step_decref msrm_control_step_f_decref
+#define msrm_control_step_n_in msrm_control_step_f_n_in
+#define msrm_control_step_n_out msrm_control_step_f_n_out
+#define msrm_control_step_default_in msrm_control_step_f_default_in
+#define msrm_control_step_name_in msrm_control_step_f_name_in
+#define msrm_control_step_name_out msrm_control_step_f_name_out
+#define msrm_control_step_sparsity_in msrm_control_step_f_sparsity_in
+#define msrm_control_step_sparsity_out msrm_control_step_f_sparsity_out
+#define msrm_control_step_work msrm_control_step_f_work
+#define msrm_control_step_work_bytes msrm_control_step_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_control_step
  *
@@ -102,6 +116,20 @@ int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define MSRM_CONTROL_STEP_OUT_LOG 2
 #define MSRM_CONTROL_STEP_OUT_LOG_SIZE 42
 
+#define msrm_control_step_task msrm_control_step_task_f
+#define msrm_control_step_task_checkout msrm_control_step_task_f_checkout
+#define msrm_control_step_task_release msrm_control_step_task_f_release
+#define msrm_control_step_task_incref msrm_control_step_task_f_incref
+#define msrm_control_step_task_decref msrm_control_step_task_f_decref
+#define msrm_control_step_task_n_in msrm_control_step_task_f_n_in
+#define msrm_control_step_task_n_out msrm_control_step_task_f_n_out
+#define msrm_control_step_task_default_in msrm_control_step_task_f_default_in
+#define msrm_control_step_task_name_in msrm_control_step_task_f_name_in
+#define msrm_control_step_task_name_out msrm_control_step_task_f_name_out
+#define msrm_control_step_task_sparsity_in msrm_control_step_task_f_sparsity_in
+#define msrm_control_step_task_sparsity_out msrm_control_step_task_f_sparsity_out
+#define msrm_control_step_task_work msrm_control_step_task_f_work
+#define msrm_control_step_task_work_bytes msrm_control_step_task_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_control_step_task
  *
@@ -173,6 +201,20 @@ int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define MSRM_CONTROL_STEP_TASK_OUT_LOG 2
 #define MSRM_CONTROL_STEP_TASK_OUT_LOG_SIZE 42
 
+#define msrm_control_initial_state msrm_control_initial_state_f
+#define msrm_control_initial_state_checkout msrm_control_initial_state_f_checkout
+#define msrm_control_initial_state_release msrm_control_initial_state_f_release
+#define msrm_control_initial_state_incref msrm_control_initial_state_f_incref
+#define msrm_control_initial_state_decref msrm_control_initial_state_f_decref
+#define msrm_control_initial_state_n_in msrm_control_initial_state_f_n_in
+#define msrm_control_initial_state_n_out msrm_control_initial_state_f_n_out
+#define msrm_control_initial_state_default_in msrm_control_initial_state_f_default_in
+#define msrm_control_initial_state_name_in msrm_control_initial_state_f_name_in
+#define msrm_control_initial_state_name_out msrm_control_initial_state_f_name_out
+#define msrm_control_initial_state_sparsity_in msrm_control_initial_state_f_sparsity_in
+#define msrm_control_initial_state_sparsity_out msrm_control_initial_state_f_sparsity_out
+#define msrm_control_initial_state_work msrm_control_initial_state_f_work
+#define msrm_control_initial_state_work_bytes msrm_control_initial_state_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_control_initial_state
  *
@@ -224,9 +266,9 @@ int msrm_control_initial_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res
 #define MSRM_CONTROL_INITIAL_STATE_OUT_STATE_SIZE 20
 
 /* Configuration this file was compiled with (CasADi version, sizes of the C types). */
-void msrm_control__casadi_version(int* major, int* minor, int* patch);
-int msrm_control__casadi_int_size(void);
-int msrm_control__casadi_real_size(void);
+void msrm_control_f__casadi_version(int* major, int* minor, int* patch);
+int msrm_control_f__casadi_int_size(void);
+int msrm_control_f__casadi_real_size(void);
 
 #ifdef __cplusplus
 } /* extern "C" */

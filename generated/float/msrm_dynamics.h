@@ -1,9 +1,9 @@
 /* SPDX-License-Identifier: MIT */
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym dynamics functions,
- * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
+ * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 11c85e7a43d051aa, CasADi 3.8.2.
+ * Source hash e7e5e0294b13b7be, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -31,6 +31,20 @@ extern "C" {
 /* casadi_real must be float for these prototypes (compile error otherwise). */
 typedef char msrm_dynamics_float_h_needs_casadi_real_float[(sizeof(casadi_real) == sizeof(float)) ? 1 : -1];
 
+#define msrm_dynamics_kinetic_energy msrm_dynamics_kinetic_energy_f
+#define msrm_dynamics_kinetic_energy_checkout msrm_dynamics_kinetic_energy_f_checkout
+#define msrm_dynamics_kinetic_energy_release msrm_dynamics_kinetic_energy_f_release
+#define msrm_dynamics_kinetic_energy_incref msrm_dynamics_kinetic_energy_f_incref
+#define msrm_dynamics_kinetic_energy_decref msrm_dynamics_kinetic_energy_f_decref
+#define msrm_dynamics_kinetic_energy_n_in msrm_dynamics_kinetic_energy_f_n_in
+#define msrm_dynamics_kinetic_energy_n_out msrm_dynamics_kinetic_energy_f_n_out
+#define msrm_dynamics_kinetic_energy_default_in msrm_dynamics_kinetic_energy_f_default_in
+#define msrm_dynamics_kinetic_energy_name_in msrm_dynamics_kinetic_energy_f_name_in
+#define msrm_dynamics_kinetic_energy_name_out msrm_dynamics_kinetic_energy_f_name_out
+#define msrm_dynamics_kinetic_energy_sparsity_in msrm_dynamics_kinetic_energy_f_sparsity_in
+#define msrm_dynamics_kinetic_energy_sparsity_out msrm_dynamics_kinetic_energy_f_sparsity_out
+#define msrm_dynamics_kinetic_energy_work msrm_dynamics_kinetic_energy_f_work
+#define msrm_dynamics_kinetic_energy_work_bytes msrm_dynamics_kinetic_energy_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_kinetic_energy
  *
@@ -78,6 +92,20 @@ int msrm_dynamics_kinetic_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 #define MSRM_DYNAMICS_KINETIC_ENERGY_OUT_T 0
 #define MSRM_DYNAMICS_KINETIC_ENERGY_OUT_T_SIZE 1
 
+#define msrm_dynamics_potential_energy msrm_dynamics_potential_energy_f
+#define msrm_dynamics_potential_energy_checkout msrm_dynamics_potential_energy_f_checkout
+#define msrm_dynamics_potential_energy_release msrm_dynamics_potential_energy_f_release
+#define msrm_dynamics_potential_energy_incref msrm_dynamics_potential_energy_f_incref
+#define msrm_dynamics_potential_energy_decref msrm_dynamics_potential_energy_f_decref
+#define msrm_dynamics_potential_energy_n_in msrm_dynamics_potential_energy_f_n_in
+#define msrm_dynamics_potential_energy_n_out msrm_dynamics_potential_energy_f_n_out
+#define msrm_dynamics_potential_energy_default_in msrm_dynamics_potential_energy_f_default_in
+#define msrm_dynamics_potential_energy_name_in msrm_dynamics_potential_energy_f_name_in
+#define msrm_dynamics_potential_energy_name_out msrm_dynamics_potential_energy_f_name_out
+#define msrm_dynamics_potential_energy_sparsity_in msrm_dynamics_potential_energy_f_sparsity_in
+#define msrm_dynamics_potential_energy_sparsity_out msrm_dynamics_potential_energy_f_sparsity_out
+#define msrm_dynamics_potential_energy_work msrm_dynamics_potential_energy_f_work
+#define msrm_dynamics_potential_energy_work_bytes msrm_dynamics_potential_energy_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_potential_energy
  *
@@ -122,6 +150,20 @@ int msrm_dynamics_potential_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz
 #define MSRM_DYNAMICS_POTENTIAL_ENERGY_OUT_U 0
 #define MSRM_DYNAMICS_POTENTIAL_ENERGY_OUT_U_SIZE 1
 
+#define msrm_dynamics_mass_matrix msrm_dynamics_mass_matrix_f
+#define msrm_dynamics_mass_matrix_checkout msrm_dynamics_mass_matrix_f_checkout
+#define msrm_dynamics_mass_matrix_release msrm_dynamics_mass_matrix_f_release
+#define msrm_dynamics_mass_matrix_incref msrm_dynamics_mass_matrix_f_incref
+#define msrm_dynamics_mass_matrix_decref msrm_dynamics_mass_matrix_f_decref
+#define msrm_dynamics_mass_matrix_n_in msrm_dynamics_mass_matrix_f_n_in
+#define msrm_dynamics_mass_matrix_n_out msrm_dynamics_mass_matrix_f_n_out
+#define msrm_dynamics_mass_matrix_default_in msrm_dynamics_mass_matrix_f_default_in
+#define msrm_dynamics_mass_matrix_name_in msrm_dynamics_mass_matrix_f_name_in
+#define msrm_dynamics_mass_matrix_name_out msrm_dynamics_mass_matrix_f_name_out
+#define msrm_dynamics_mass_matrix_sparsity_in msrm_dynamics_mass_matrix_f_sparsity_in
+#define msrm_dynamics_mass_matrix_sparsity_out msrm_dynamics_mass_matrix_f_sparsity_out
+#define msrm_dynamics_mass_matrix_work msrm_dynamics_mass_matrix_f_work
+#define msrm_dynamics_mass_matrix_work_bytes msrm_dynamics_mass_matrix_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_mass_matrix
  *
@@ -167,6 +209,20 @@ int msrm_dynamics_mass_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
 #define MSRM_DYNAMICS_MASS_MATRIX_OUT_M 0
 #define MSRM_DYNAMICS_MASS_MATRIX_OUT_M_SIZE 16
 
+#define msrm_dynamics_coriolis_matrix msrm_dynamics_coriolis_matrix_f
+#define msrm_dynamics_coriolis_matrix_checkout msrm_dynamics_coriolis_matrix_f_checkout
+#define msrm_dynamics_coriolis_matrix_release msrm_dynamics_coriolis_matrix_f_release
+#define msrm_dynamics_coriolis_matrix_incref msrm_dynamics_coriolis_matrix_f_incref
+#define msrm_dynamics_coriolis_matrix_decref msrm_dynamics_coriolis_matrix_f_decref
+#define msrm_dynamics_coriolis_matrix_n_in msrm_dynamics_coriolis_matrix_f_n_in
+#define msrm_dynamics_coriolis_matrix_n_out msrm_dynamics_coriolis_matrix_f_n_out
+#define msrm_dynamics_coriolis_matrix_default_in msrm_dynamics_coriolis_matrix_f_default_in
+#define msrm_dynamics_coriolis_matrix_name_in msrm_dynamics_coriolis_matrix_f_name_in
+#define msrm_dynamics_coriolis_matrix_name_out msrm_dynamics_coriolis_matrix_f_name_out
+#define msrm_dynamics_coriolis_matrix_sparsity_in msrm_dynamics_coriolis_matrix_f_sparsity_in
+#define msrm_dynamics_coriolis_matrix_sparsity_out msrm_dynamics_coriolis_matrix_f_sparsity_out
+#define msrm_dynamics_coriolis_matrix_work msrm_dynamics_coriolis_matrix_f_work
+#define msrm_dynamics_coriolis_matrix_work_bytes msrm_dynamics_coriolis_matrix_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_coriolis_matrix
  *
@@ -215,6 +271,20 @@ int msrm_dynamics_coriolis_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_OUT_C 0
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_OUT_C_SIZE 16
 
+#define msrm_dynamics_potential_forces msrm_dynamics_potential_forces_f
+#define msrm_dynamics_potential_forces_checkout msrm_dynamics_potential_forces_f_checkout
+#define msrm_dynamics_potential_forces_release msrm_dynamics_potential_forces_f_release
+#define msrm_dynamics_potential_forces_incref msrm_dynamics_potential_forces_f_incref
+#define msrm_dynamics_potential_forces_decref msrm_dynamics_potential_forces_f_decref
+#define msrm_dynamics_potential_forces_n_in msrm_dynamics_potential_forces_f_n_in
+#define msrm_dynamics_potential_forces_n_out msrm_dynamics_potential_forces_f_n_out
+#define msrm_dynamics_potential_forces_default_in msrm_dynamics_potential_forces_f_default_in
+#define msrm_dynamics_potential_forces_name_in msrm_dynamics_potential_forces_f_name_in
+#define msrm_dynamics_potential_forces_name_out msrm_dynamics_potential_forces_f_name_out
+#define msrm_dynamics_potential_forces_sparsity_in msrm_dynamics_potential_forces_f_sparsity_in
+#define msrm_dynamics_potential_forces_sparsity_out msrm_dynamics_potential_forces_f_sparsity_out
+#define msrm_dynamics_potential_forces_work msrm_dynamics_potential_forces_f_work
+#define msrm_dynamics_potential_forces_work_bytes msrm_dynamics_potential_forces_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_potential_forces
  *
@@ -259,6 +329,20 @@ int msrm_dynamics_potential_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_OUT_N 0
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_OUT_N_SIZE 4
 
+#define msrm_dynamics_damping_forces msrm_dynamics_damping_forces_f
+#define msrm_dynamics_damping_forces_checkout msrm_dynamics_damping_forces_f_checkout
+#define msrm_dynamics_damping_forces_release msrm_dynamics_damping_forces_f_release
+#define msrm_dynamics_damping_forces_incref msrm_dynamics_damping_forces_f_incref
+#define msrm_dynamics_damping_forces_decref msrm_dynamics_damping_forces_f_decref
+#define msrm_dynamics_damping_forces_n_in msrm_dynamics_damping_forces_f_n_in
+#define msrm_dynamics_damping_forces_n_out msrm_dynamics_damping_forces_f_n_out
+#define msrm_dynamics_damping_forces_default_in msrm_dynamics_damping_forces_f_default_in
+#define msrm_dynamics_damping_forces_name_in msrm_dynamics_damping_forces_f_name_in
+#define msrm_dynamics_damping_forces_name_out msrm_dynamics_damping_forces_f_name_out
+#define msrm_dynamics_damping_forces_sparsity_in msrm_dynamics_damping_forces_f_sparsity_in
+#define msrm_dynamics_damping_forces_sparsity_out msrm_dynamics_damping_forces_f_sparsity_out
+#define msrm_dynamics_damping_forces_work msrm_dynamics_damping_forces_f_work
+#define msrm_dynamics_damping_forces_work_bytes msrm_dynamics_damping_forces_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_damping_forces
  *
@@ -306,6 +390,20 @@ int msrm_dynamics_damping_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 #define MSRM_DYNAMICS_DAMPING_FORCES_OUT_D 0
 #define MSRM_DYNAMICS_DAMPING_FORCES_OUT_D_SIZE 4
 
+#define msrm_dynamics_bias_forces msrm_dynamics_bias_forces_f
+#define msrm_dynamics_bias_forces_checkout msrm_dynamics_bias_forces_f_checkout
+#define msrm_dynamics_bias_forces_release msrm_dynamics_bias_forces_f_release
+#define msrm_dynamics_bias_forces_incref msrm_dynamics_bias_forces_f_incref
+#define msrm_dynamics_bias_forces_decref msrm_dynamics_bias_forces_f_decref
+#define msrm_dynamics_bias_forces_n_in msrm_dynamics_bias_forces_f_n_in
+#define msrm_dynamics_bias_forces_n_out msrm_dynamics_bias_forces_f_n_out
+#define msrm_dynamics_bias_forces_default_in msrm_dynamics_bias_forces_f_default_in
+#define msrm_dynamics_bias_forces_name_in msrm_dynamics_bias_forces_f_name_in
+#define msrm_dynamics_bias_forces_name_out msrm_dynamics_bias_forces_f_name_out
+#define msrm_dynamics_bias_forces_sparsity_in msrm_dynamics_bias_forces_f_sparsity_in
+#define msrm_dynamics_bias_forces_sparsity_out msrm_dynamics_bias_forces_f_sparsity_out
+#define msrm_dynamics_bias_forces_work msrm_dynamics_bias_forces_f_work
+#define msrm_dynamics_bias_forces_work_bytes msrm_dynamics_bias_forces_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_bias_forces
  *
@@ -353,6 +451,20 @@ int msrm_dynamics_bias_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
 #define MSRM_DYNAMICS_BIAS_FORCES_OUT_H 0
 #define MSRM_DYNAMICS_BIAS_FORCES_OUT_H_SIZE 4
 
+#define msrm_dynamics_forward_dynamics msrm_dynamics_forward_dynamics_f
+#define msrm_dynamics_forward_dynamics_checkout msrm_dynamics_forward_dynamics_f_checkout
+#define msrm_dynamics_forward_dynamics_release msrm_dynamics_forward_dynamics_f_release
+#define msrm_dynamics_forward_dynamics_incref msrm_dynamics_forward_dynamics_f_incref
+#define msrm_dynamics_forward_dynamics_decref msrm_dynamics_forward_dynamics_f_decref
+#define msrm_dynamics_forward_dynamics_n_in msrm_dynamics_forward_dynamics_f_n_in
+#define msrm_dynamics_forward_dynamics_n_out msrm_dynamics_forward_dynamics_f_n_out
+#define msrm_dynamics_forward_dynamics_default_in msrm_dynamics_forward_dynamics_f_default_in
+#define msrm_dynamics_forward_dynamics_name_in msrm_dynamics_forward_dynamics_f_name_in
+#define msrm_dynamics_forward_dynamics_name_out msrm_dynamics_forward_dynamics_f_name_out
+#define msrm_dynamics_forward_dynamics_sparsity_in msrm_dynamics_forward_dynamics_f_sparsity_in
+#define msrm_dynamics_forward_dynamics_sparsity_out msrm_dynamics_forward_dynamics_f_sparsity_out
+#define msrm_dynamics_forward_dynamics_work msrm_dynamics_forward_dynamics_f_work
+#define msrm_dynamics_forward_dynamics_work_bytes msrm_dynamics_forward_dynamics_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_forward_dynamics
  *
@@ -404,9 +516,9 @@ int msrm_dynamics_forward_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz
 #define MSRM_DYNAMICS_FORWARD_DYNAMICS_OUT_QDD_SIZE 4
 
 /* Configuration this file was compiled with (CasADi version, sizes of the C types). */
-void msrm_dynamics__casadi_version(int* major, int* minor, int* patch);
-int msrm_dynamics__casadi_int_size(void);
-int msrm_dynamics__casadi_real_size(void);
+void msrm_dynamics_f__casadi_version(int* major, int* minor, int* patch);
+int msrm_dynamics_f__casadi_int_size(void);
+int msrm_dynamics_f__casadi_real_size(void);
 
 #ifdef __cplusplus
 } /* extern "C" */

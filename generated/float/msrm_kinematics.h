@@ -1,9 +1,9 @@
 /* SPDX-License-Identifier: MIT */
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym kinematics functions,
- * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
+ * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 11c85e7a43d051aa, CasADi 3.8.2.
+ * Source hash e7e5e0294b13b7be, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -31,6 +31,20 @@ extern "C" {
 /* casadi_real must be float for these prototypes (compile error otherwise). */
 typedef char msrm_kinematics_float_h_needs_casadi_real_float[(sizeof(casadi_real) == sizeof(float)) ? 1 : -1];
 
+#define msrm_kinematics_tip_pose msrm_kinematics_tip_pose_f
+#define msrm_kinematics_tip_pose_checkout msrm_kinematics_tip_pose_f_checkout
+#define msrm_kinematics_tip_pose_release msrm_kinematics_tip_pose_f_release
+#define msrm_kinematics_tip_pose_incref msrm_kinematics_tip_pose_f_incref
+#define msrm_kinematics_tip_pose_decref msrm_kinematics_tip_pose_f_decref
+#define msrm_kinematics_tip_pose_n_in msrm_kinematics_tip_pose_f_n_in
+#define msrm_kinematics_tip_pose_n_out msrm_kinematics_tip_pose_f_n_out
+#define msrm_kinematics_tip_pose_default_in msrm_kinematics_tip_pose_f_default_in
+#define msrm_kinematics_tip_pose_name_in msrm_kinematics_tip_pose_f_name_in
+#define msrm_kinematics_tip_pose_name_out msrm_kinematics_tip_pose_f_name_out
+#define msrm_kinematics_tip_pose_sparsity_in msrm_kinematics_tip_pose_f_sparsity_in
+#define msrm_kinematics_tip_pose_sparsity_out msrm_kinematics_tip_pose_f_sparsity_out
+#define msrm_kinematics_tip_pose_work msrm_kinematics_tip_pose_f_work
+#define msrm_kinematics_tip_pose_work_bytes msrm_kinematics_tip_pose_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_tip_pose
  *
@@ -76,6 +90,20 @@ int msrm_kinematics_tip_pose_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
 #define MSRM_KINEMATICS_TIP_POSE_OUT_POSE 0
 #define MSRM_KINEMATICS_TIP_POSE_OUT_POSE_SIZE 16
 
+#define msrm_kinematics_module_tip_positions msrm_kinematics_module_tip_positions_f
+#define msrm_kinematics_module_tip_positions_checkout msrm_kinematics_module_tip_positions_f_checkout
+#define msrm_kinematics_module_tip_positions_release msrm_kinematics_module_tip_positions_f_release
+#define msrm_kinematics_module_tip_positions_incref msrm_kinematics_module_tip_positions_f_incref
+#define msrm_kinematics_module_tip_positions_decref msrm_kinematics_module_tip_positions_f_decref
+#define msrm_kinematics_module_tip_positions_n_in msrm_kinematics_module_tip_positions_f_n_in
+#define msrm_kinematics_module_tip_positions_n_out msrm_kinematics_module_tip_positions_f_n_out
+#define msrm_kinematics_module_tip_positions_default_in msrm_kinematics_module_tip_positions_f_default_in
+#define msrm_kinematics_module_tip_positions_name_in msrm_kinematics_module_tip_positions_f_name_in
+#define msrm_kinematics_module_tip_positions_name_out msrm_kinematics_module_tip_positions_f_name_out
+#define msrm_kinematics_module_tip_positions_sparsity_in msrm_kinematics_module_tip_positions_f_sparsity_in
+#define msrm_kinematics_module_tip_positions_sparsity_out msrm_kinematics_module_tip_positions_f_sparsity_out
+#define msrm_kinematics_module_tip_positions_work msrm_kinematics_module_tip_positions_f_work
+#define msrm_kinematics_module_tip_positions_work_bytes msrm_kinematics_module_tip_positions_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_module_tip_positions
  *
@@ -121,6 +149,20 @@ int msrm_kinematics_module_tip_positions_work_bytes(casadi_int *sz_arg, casadi_i
 #define MSRM_KINEMATICS_MODULE_TIP_POSITIONS_OUT_POSITIONS 0
 #define MSRM_KINEMATICS_MODULE_TIP_POSITIONS_OUT_POSITIONS_SIZE 6
 
+#define msrm_kinematics_cable_lengths msrm_kinematics_cable_lengths_f
+#define msrm_kinematics_cable_lengths_checkout msrm_kinematics_cable_lengths_f_checkout
+#define msrm_kinematics_cable_lengths_release msrm_kinematics_cable_lengths_f_release
+#define msrm_kinematics_cable_lengths_incref msrm_kinematics_cable_lengths_f_incref
+#define msrm_kinematics_cable_lengths_decref msrm_kinematics_cable_lengths_f_decref
+#define msrm_kinematics_cable_lengths_n_in msrm_kinematics_cable_lengths_f_n_in
+#define msrm_kinematics_cable_lengths_n_out msrm_kinematics_cable_lengths_f_n_out
+#define msrm_kinematics_cable_lengths_default_in msrm_kinematics_cable_lengths_f_default_in
+#define msrm_kinematics_cable_lengths_name_in msrm_kinematics_cable_lengths_f_name_in
+#define msrm_kinematics_cable_lengths_name_out msrm_kinematics_cable_lengths_f_name_out
+#define msrm_kinematics_cable_lengths_sparsity_in msrm_kinematics_cable_lengths_f_sparsity_in
+#define msrm_kinematics_cable_lengths_sparsity_out msrm_kinematics_cable_lengths_f_sparsity_out
+#define msrm_kinematics_cable_lengths_work msrm_kinematics_cable_lengths_f_work
+#define msrm_kinematics_cable_lengths_work_bytes msrm_kinematics_cable_lengths_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_cable_lengths
  *
@@ -166,6 +208,20 @@ int msrm_kinematics_cable_lengths_work_bytes(casadi_int *sz_arg, casadi_int* sz_
 #define MSRM_KINEMATICS_CABLE_LENGTHS_OUT_CABLES 0
 #define MSRM_KINEMATICS_CABLE_LENGTHS_OUT_CABLES_SIZE 6
 
+#define msrm_kinematics_configuration_from_cables msrm_kinematics_configuration_from_cables_f
+#define msrm_kinematics_configuration_from_cables_checkout msrm_kinematics_configuration_from_cables_f_checkout
+#define msrm_kinematics_configuration_from_cables_release msrm_kinematics_configuration_from_cables_f_release
+#define msrm_kinematics_configuration_from_cables_incref msrm_kinematics_configuration_from_cables_f_incref
+#define msrm_kinematics_configuration_from_cables_decref msrm_kinematics_configuration_from_cables_f_decref
+#define msrm_kinematics_configuration_from_cables_n_in msrm_kinematics_configuration_from_cables_f_n_in
+#define msrm_kinematics_configuration_from_cables_n_out msrm_kinematics_configuration_from_cables_f_n_out
+#define msrm_kinematics_configuration_from_cables_default_in msrm_kinematics_configuration_from_cables_f_default_in
+#define msrm_kinematics_configuration_from_cables_name_in msrm_kinematics_configuration_from_cables_f_name_in
+#define msrm_kinematics_configuration_from_cables_name_out msrm_kinematics_configuration_from_cables_f_name_out
+#define msrm_kinematics_configuration_from_cables_sparsity_in msrm_kinematics_configuration_from_cables_f_sparsity_in
+#define msrm_kinematics_configuration_from_cables_sparsity_out msrm_kinematics_configuration_from_cables_f_sparsity_out
+#define msrm_kinematics_configuration_from_cables_work msrm_kinematics_configuration_from_cables_f_work
+#define msrm_kinematics_configuration_from_cables_work_bytes msrm_kinematics_configuration_from_cables_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_configuration_from_cables
  *
@@ -211,6 +267,20 @@ int msrm_kinematics_configuration_from_cables_work_bytes(casadi_int *sz_arg, cas
 #define MSRM_KINEMATICS_CONFIGURATION_FROM_CABLES_OUT_Q 0
 #define MSRM_KINEMATICS_CONFIGURATION_FROM_CABLES_OUT_Q_SIZE 4
 
+#define msrm_kinematics_tip_jacobian msrm_kinematics_tip_jacobian_f
+#define msrm_kinematics_tip_jacobian_checkout msrm_kinematics_tip_jacobian_f_checkout
+#define msrm_kinematics_tip_jacobian_release msrm_kinematics_tip_jacobian_f_release
+#define msrm_kinematics_tip_jacobian_incref msrm_kinematics_tip_jacobian_f_incref
+#define msrm_kinematics_tip_jacobian_decref msrm_kinematics_tip_jacobian_f_decref
+#define msrm_kinematics_tip_jacobian_n_in msrm_kinematics_tip_jacobian_f_n_in
+#define msrm_kinematics_tip_jacobian_n_out msrm_kinematics_tip_jacobian_f_n_out
+#define msrm_kinematics_tip_jacobian_default_in msrm_kinematics_tip_jacobian_f_default_in
+#define msrm_kinematics_tip_jacobian_name_in msrm_kinematics_tip_jacobian_f_name_in
+#define msrm_kinematics_tip_jacobian_name_out msrm_kinematics_tip_jacobian_f_name_out
+#define msrm_kinematics_tip_jacobian_sparsity_in msrm_kinematics_tip_jacobian_f_sparsity_in
+#define msrm_kinematics_tip_jacobian_sparsity_out msrm_kinematics_tip_jacobian_f_sparsity_out
+#define msrm_kinematics_tip_jacobian_work msrm_kinematics_tip_jacobian_f_work
+#define msrm_kinematics_tip_jacobian_work_bytes msrm_kinematics_tip_jacobian_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_tip_jacobian
  *
@@ -256,6 +326,20 @@ int msrm_kinematics_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 #define MSRM_KINEMATICS_TIP_JACOBIAN_OUT_JACOBIAN 0
 #define MSRM_KINEMATICS_TIP_JACOBIAN_OUT_JACOBIAN_SIZE 24
 
+#define msrm_kinematics_tip_jacobian_dot_qd msrm_kinematics_tip_jacobian_dot_qd_f
+#define msrm_kinematics_tip_jacobian_dot_qd_checkout msrm_kinematics_tip_jacobian_dot_qd_f_checkout
+#define msrm_kinematics_tip_jacobian_dot_qd_release msrm_kinematics_tip_jacobian_dot_qd_f_release
+#define msrm_kinematics_tip_jacobian_dot_qd_incref msrm_kinematics_tip_jacobian_dot_qd_f_incref
+#define msrm_kinematics_tip_jacobian_dot_qd_decref msrm_kinematics_tip_jacobian_dot_qd_f_decref
+#define msrm_kinematics_tip_jacobian_dot_qd_n_in msrm_kinematics_tip_jacobian_dot_qd_f_n_in
+#define msrm_kinematics_tip_jacobian_dot_qd_n_out msrm_kinematics_tip_jacobian_dot_qd_f_n_out
+#define msrm_kinematics_tip_jacobian_dot_qd_default_in msrm_kinematics_tip_jacobian_dot_qd_f_default_in
+#define msrm_kinematics_tip_jacobian_dot_qd_name_in msrm_kinematics_tip_jacobian_dot_qd_f_name_in
+#define msrm_kinematics_tip_jacobian_dot_qd_name_out msrm_kinematics_tip_jacobian_dot_qd_f_name_out
+#define msrm_kinematics_tip_jacobian_dot_qd_sparsity_in msrm_kinematics_tip_jacobian_dot_qd_f_sparsity_in
+#define msrm_kinematics_tip_jacobian_dot_qd_sparsity_out msrm_kinematics_tip_jacobian_dot_qd_f_sparsity_out
+#define msrm_kinematics_tip_jacobian_dot_qd_work msrm_kinematics_tip_jacobian_dot_qd_f_work
+#define msrm_kinematics_tip_jacobian_dot_qd_work_bytes msrm_kinematics_tip_jacobian_dot_qd_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_tip_jacobian_dot_qd
  *
@@ -303,6 +387,20 @@ int msrm_kinematics_tip_jacobian_dot_qd_work_bytes(casadi_int *sz_arg, casadi_in
 #define MSRM_KINEMATICS_TIP_JACOBIAN_DOT_QD_OUT_JDOT_QD 0
 #define MSRM_KINEMATICS_TIP_JACOBIAN_DOT_QD_OUT_JDOT_QD_SIZE 6
 
+#define msrm_kinematics_actuator_jacobian msrm_kinematics_actuator_jacobian_f
+#define msrm_kinematics_actuator_jacobian_checkout msrm_kinematics_actuator_jacobian_f_checkout
+#define msrm_kinematics_actuator_jacobian_release msrm_kinematics_actuator_jacobian_f_release
+#define msrm_kinematics_actuator_jacobian_incref msrm_kinematics_actuator_jacobian_f_incref
+#define msrm_kinematics_actuator_jacobian_decref msrm_kinematics_actuator_jacobian_f_decref
+#define msrm_kinematics_actuator_jacobian_n_in msrm_kinematics_actuator_jacobian_f_n_in
+#define msrm_kinematics_actuator_jacobian_n_out msrm_kinematics_actuator_jacobian_f_n_out
+#define msrm_kinematics_actuator_jacobian_default_in msrm_kinematics_actuator_jacobian_f_default_in
+#define msrm_kinematics_actuator_jacobian_name_in msrm_kinematics_actuator_jacobian_f_name_in
+#define msrm_kinematics_actuator_jacobian_name_out msrm_kinematics_actuator_jacobian_f_name_out
+#define msrm_kinematics_actuator_jacobian_sparsity_in msrm_kinematics_actuator_jacobian_f_sparsity_in
+#define msrm_kinematics_actuator_jacobian_sparsity_out msrm_kinematics_actuator_jacobian_f_sparsity_out
+#define msrm_kinematics_actuator_jacobian_work msrm_kinematics_actuator_jacobian_f_work
+#define msrm_kinematics_actuator_jacobian_work_bytes msrm_kinematics_actuator_jacobian_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_actuator_jacobian
  *
@@ -349,6 +447,20 @@ int msrm_kinematics_actuator_jacobian_work_bytes(casadi_int *sz_arg, casadi_int*
 #define MSRM_KINEMATICS_ACTUATOR_JACOBIAN_OUT_JACOBIAN 0
 #define MSRM_KINEMATICS_ACTUATOR_JACOBIAN_OUT_JACOBIAN_SIZE 24
 
+#define msrm_kinematics_actuator_tip_jacobian msrm_kinematics_actuator_tip_jacobian_f
+#define msrm_kinematics_actuator_tip_jacobian_checkout msrm_kinematics_actuator_tip_jacobian_f_checkout
+#define msrm_kinematics_actuator_tip_jacobian_release msrm_kinematics_actuator_tip_jacobian_f_release
+#define msrm_kinematics_actuator_tip_jacobian_incref msrm_kinematics_actuator_tip_jacobian_f_incref
+#define msrm_kinematics_actuator_tip_jacobian_decref msrm_kinematics_actuator_tip_jacobian_f_decref
+#define msrm_kinematics_actuator_tip_jacobian_n_in msrm_kinematics_actuator_tip_jacobian_f_n_in
+#define msrm_kinematics_actuator_tip_jacobian_n_out msrm_kinematics_actuator_tip_jacobian_f_n_out
+#define msrm_kinematics_actuator_tip_jacobian_default_in msrm_kinematics_actuator_tip_jacobian_f_default_in
+#define msrm_kinematics_actuator_tip_jacobian_name_in msrm_kinematics_actuator_tip_jacobian_f_name_in
+#define msrm_kinematics_actuator_tip_jacobian_name_out msrm_kinematics_actuator_tip_jacobian_f_name_out
+#define msrm_kinematics_actuator_tip_jacobian_sparsity_in msrm_kinematics_actuator_tip_jacobian_f_sparsity_in
+#define msrm_kinematics_actuator_tip_jacobian_sparsity_out msrm_kinematics_actuator_tip_jacobian_f_sparsity_out
+#define msrm_kinematics_actuator_tip_jacobian_work msrm_kinematics_actuator_tip_jacobian_f_work
+#define msrm_kinematics_actuator_tip_jacobian_work_bytes msrm_kinematics_actuator_tip_jacobian_f_work_bytes
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_actuator_tip_jacobian
  *
@@ -396,9 +508,9 @@ int msrm_kinematics_actuator_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_
 #define MSRM_KINEMATICS_ACTUATOR_TIP_JACOBIAN_OUT_JACOBIAN_SIZE 36
 
 /* Configuration this file was compiled with (CasADi version, sizes of the C types). */
-void msrm_kinematics__casadi_version(int* major, int* minor, int* patch);
-int msrm_kinematics__casadi_int_size(void);
-int msrm_kinematics__casadi_real_size(void);
+void msrm_kinematics_f__casadi_version(int* major, int* minor, int* patch);
+int msrm_kinematics_f__casadi_int_size(void);
+int msrm_kinematics_f__casadi_real_size(void);
 
 #ifdef __cplusplus
 } /* extern "C" */

@@ -1,8 +1,8 @@
 /* SPDX-License-Identifier: MIT */
 /* ------------------------------------------------------------------------------
- * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
+ * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f).
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash 11c85e7a43d051aa, CasADi 3.8.2.
+ * Source hash e7e5e0294b13b7be, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),

@@ -58,7 +58,7 @@ def _generate_role(
 ) -> tuple[str, str, dict]:
     """C source, header and per-function facts for one role in one backend."""
     stem = f"msrm_{role}"
-    cg = ca.CodeGenerator(f"{stem}.c", dict(backend.casadi_options, prefix=f"msrm_{role}_"))
+    cg = ca.CodeGenerator(f"{stem}.c", dict(backend.casadi_options, prefix=backend.prefix(role)))
     facts, functions = {}, {}
     batch = backend.batch_size
     for spec in specs:
@@ -80,7 +80,7 @@ def _generate_role(
     if backend.single_precision:
         source = c_passes.to_single_precision(source)
     source = c_passes.mark_parameters_used(source)
-    source = c_passes.strict_prototypes(source, f"{stem}.h", f"msrm_{role}_")
+    source = c_passes.strict_prototypes(source, f"{stem}.h", backend.prefix(role))
     source = c_passes.explicit_float_conditions(source)
     declarations = []
     for spec in specs:
@@ -96,11 +96,13 @@ def _generate_role(
         }  # fmt: skip
         doc = header.function_doc(spec, symbol, code, batch)
         declarations.append(templates.function_declarations(
-            symbol, doc, code["c_work"], header.port_macros(spec, symbol)))
+            symbol, doc, code["c_work"], header.port_macros(spec, symbol),
+            backend.symbol_suffix))
         if batch:
             batch_work = c_facts.c_work_sizes(casadi_header, entry["batch_symbol"])
             declarations.append(templates.function_declarations(
-                entry["batch_symbol"], header.batch_doc(symbol, batch, batch_work), batch_work))
+                entry["batch_symbol"], header.batch_doc(symbol, batch, batch_work), batch_work,
+                suffix=backend.symbol_suffix))
             entry["batch_c_work"] = batch_work
         entry["c_work"] = code["c_work"]
         entry["arithmetic_operations"] = code["arithmetic_operations"]
@@ -165,7 +167,10 @@ def generate(structure: Structure | None = None, out_dir: str | Path | None = No
                         "outputs": [_port_json(p) for p in spec.outputs],
                     },
                 )
-                entry.update(facts[spec.name] if precision == "host" else {})
+                if precision == "host":
+                    entry.update(facts[spec.name])
+                else:  # the float build's linker symbol (its header maps the name to it)
+                    entry["float_symbol"] = facts[spec.name]["symbol"] + backend.symbol_suffix
         rel = f"{precision}/{LAYOUT_HEADER}"
         text = layout_header.render(structure.n_modules, precision, src_hash, ca.__version__,
                                     backend.description)

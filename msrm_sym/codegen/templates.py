@@ -28,6 +28,10 @@ class Backend:
         Items per call of the ``<symbol>_batch`` maps; None: no batch functions.
     description : str
         One line for the banners.
+    symbol_suffix : str
+        Appended to every linker symbol of this build (``msrm_control_step_f``), so that the
+        host and the float objects link into one program. The header maps the source names
+        (``msrm_control_step``) to these, so C code is the same for both builds.
     """
 
     name: str
@@ -36,6 +40,11 @@ class Backend:
     single_precision: bool
     batch_size: int | None
     description: str
+    symbol_suffix: str = ""
+
+    def prefix(self, role: str) -> str:
+        """CasADi's prefix of the file-level symbols (``msrm_control_f_``)."""
+        return f"msrm_{role}{self.symbol_suffix}_"
 
     @property
     def casadi_options(self) -> dict:
@@ -52,7 +61,8 @@ BACKENDS: dict[str, Backend] = {
                     "double precision (host build: casadi_real = double, casadi_int = long long)"),
     "float": Backend("float", "float", "int", True, None,
                      "single precision (firmware build: casadi_real = float, casadi_int = int; "
-                     "float literals and float math functions)"),
+                     "float literals and float math functions; linker symbols end in _f)",
+                     symbol_suffix="_f"),
 }
 
 HEADER = string.Template("""\
@@ -91,9 +101,14 @@ int ${prefix}_casadi_real_size(void);
 #endif /* $guard */
 """)
 
+#: The CasADi API of one generated function, as suffixes of its symbol.
+API_SUFFIXES = ("", "_checkout", "_release", "_incref", "_decref", "_n_in", "_n_out",
+                "_default_in", "_name_in", "_name_out", "_sparsity_in", "_sparsity_out",
+                "_work", "_work_bytes")
+
 FUNCTION = string.Template("""
-${doc}int $symbol(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, \
-int mem);
+${renames}${doc}int $symbol(const casadi_real** arg, casadi_real** res, casadi_int* iw, \
+casadi_real* w, int mem);
 int ${symbol}_checkout(void);
 void ${symbol}_release(int mem);
 void ${symbol}_incref(void);
@@ -119,10 +134,17 @@ casadi_int *sz_w);
 $macros""")
 
 
-def function_declarations(symbol: str, doc: str, c_work: dict, macros: str = "") -> str:
-    """Doc block, CasADi API prototypes, work-size and port macros of one function."""
+def function_declarations(symbol: str, doc: str, c_work: dict, macros: str = "",
+                          suffix: str = "") -> str:
+    """Doc block, CasADi API prototypes, work-size and port macros of one function.
+
+    With a ``suffix``, each API name is first mapped to its linker symbol
+    (``#define msrm_control_step msrm_control_step_f``); the ``.c`` file includes this header,
+    so its definitions get the same names.
+    """
+    renames = "".join(f"#define {symbol}{api} {symbol}{suffix}{api}\n" for api in API_SUFFIXES)
     return FUNCTION.substitute(symbol=symbol, SYMBOL=symbol.upper(), doc=doc, macros=macros,
-                               **c_work)
+                               renames=renames if suffix else "", **c_work)
 
 
 def header(backend: Backend, role: str, banner: str, functions: str) -> str:
@@ -133,5 +155,5 @@ def header(backend: Backend, role: str, banner: str, functions: str) -> str:
         precision=backend.name, other_name="float" if other == "float" else "host (double)",
         marker=f"MSRM_{backend.name.upper()}_BUILD_TYPES",
         other_marker=f"MSRM_{other.upper()}_BUILD_TYPES", real=backend.real,
-        integer=backend.integer, role=role, functions=functions, prefix=f"msrm_{role}_",
+        integer=backend.integer, role=role, functions=functions, prefix=backend.prefix(role),
     )

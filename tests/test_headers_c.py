@@ -161,3 +161,52 @@ def test_layout_header_matches_the_layouts():
             values = [float(v.strip().rstrip("f")) for v in body.split(",") if v.strip()]
             np.testing.assert_array_equal(values, lay.defaults())
         assert "#define MSRM_CONTROLLER_PD 2" in text
+
+
+# ----------------------------------------------------------------------------- time
+def test_step_is_periodic_in_t_with_the_profile_period():
+    """The promise behind the wrap: t enters the step only through the profile, so the step
+    at t and at t + T (T = 20 s for Table 2, the least common multiple of 10 s and 4 s) gives
+    the same outputs (double, interpreted)."""
+    from msrm_sym.control.profiles import profile_period, table2_vector
+
+    period = profile_period(table2_vector())
+    assert period == pytest.approx(20.0, rel=1e-15)
+    step = control_functions(Structure(2))["step"].function
+    rng = np.random.default_rng(3)
+    q, qd = rng.uniform(-0.05, 0.05, 4), rng.uniform(-0.1, 0.1, 4)
+    state = rng.uniform(-0.01, 0.01, layout.state(2).size)
+    args = (q, qd, state, np.zeros(4), RobotParams().to_vector(), gains_vector(),
+            table2_vector(), np.zeros(4))
+    for t in (0.3, 7.77):
+        a = [np.asarray(v).ravel() for v in step(t, *args)]
+        b = [np.asarray(v).ravel() for v in step(t + 5 * period, *args)]
+        for x, y in zip(a, b, strict=True):
+            np.testing.assert_allclose(y, x, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
+def test_float_step_keeps_time_near_1e5_seconds(tmp_path):
+    """Issue 12: a float clock stops advancing (t = 1e5 s: float spacing 8 ms > dt), so the
+    Table 2 profile froze; with the tick count wrapped modulo MSRM_PROFILE_DEFAULT_PERIOD_TICKS
+    (tests/c/long_run.c) the float step's M_d, K_d follow the exact profile at t = k dt."""
+    float_dir = GENERATED_DIR / "float"
+    exe = tmp_path / "long_run"
+    subprocess.run(["gcc", *STRICT, "-O2", f"-I{float_dir}", str(Path(__file__).parent / "c" /
+                    "long_run.c"), str(float_dir / "msrm_control.c"), "-lm", "-o", str(exe)],
+                   check=True)
+    k0, n = 100_001_234, 50  # t = 100001.234 s
+    rows = {}
+    for mode in ("wrapped", "naive"):
+        out = subprocess.run([str(exe), str(k0), str(n), mode], capture_output=True,
+                             text=True, check=True).stdout
+        rows[mode] = np.loadtxt(out.splitlines())
+    t = (k0 + np.arange(n)) * 1e-3  # exact time in double
+    m_exact = 15.0 + 10.0 * np.sin(np.pi * t / 5.0)  # Table 2 (paper), by hand
+    k_exact = 30.0 + 20.0 * np.sin(np.pi * t / 2.0)
+    np.testing.assert_allclose(rows["wrapped"][:, 2], m_exact, rtol=1e-5)
+    np.testing.assert_allclose(rows["wrapped"][:, 3], k_exact, rtol=1e-5)
+    assert np.all(np.diff(rows["wrapped"][:, 3]) != 0)  # advances every tick
+    naive_k = rows["naive"][:, 3]
+    assert len(np.unique(naive_k)) < n // 4  # the float clock is stuck for several ticks
+    assert np.abs(naive_k - k_exact).max() > 1e-3 * 30

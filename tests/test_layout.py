@@ -147,3 +147,15 @@ def test_manifest_lists_every_layout_with_units_and_ranges():
     for lay in layouts.values():
         for e in lay["entries"]:
             assert e["unit"] and e["doc"] and "range" in e
+
+
+def test_profile_period_is_the_common_period_or_none():
+    """Table 2: lcm(10 s, 4 s) = 20 s; constant: 0; incommensurate frequencies: None."""
+    from msrm_sym.control.profiles import ParametricProfile, table2_invariable, table2_variable
+
+    assert table2_variable().period() == pytest.approx(20.0, rel=1e-15)
+    assert table2_invariable().period() == 0.0
+    odd = ParametricProfile(m0=2.0, m1=1.0, wm=1.0, k0=3.0, k1=1.0, wk=math.sqrt(2.0))
+    assert odd.period() is None
+    thirds = ParametricProfile(m0=2.0, m1=1.0, wm=3.0, k0=3.0, k1=1.0, wk=2.0)
+    assert thirds.period() == pytest.approx(2.0 * math.pi, rel=1e-12)  # lcm(2pi/3, pi)

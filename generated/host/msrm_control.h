@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash e7e5e0294b13b7be, CasADi 3.8.2.
+ * Source hash 2b23702ad7dbb41f, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -37,7 +37,7 @@ typedef char msrm_control_host_h_needs_casadi_real_double[(sizeof(casadi_real) =
  * One controller period (observer, configuration-space variable impedance, the law selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation), zero-order hold (paper: Eq. 12-25, 27/47, 40).
  *
  * Inputs:
- *   arg[0] t          scalar  [s] time since the start of the run
+ *   arg[0] t          scalar  [s] time since the start of the run; it enters only the periodic profile, so firmware passes t mod the profile period from a tick count (MSRM_PROFILE_DEFAULT_PERIOD_TICKS in msrm_layout.h)
  *   arg[1] q          4x1     [1/m, rad] measured configuration
  *   arg[2] qd         4x1     [1/m/s, rad/s] measured configuration velocity
  *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)
@@ -139,7 +139,7 @@ int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
  * One controller period (observer, task-space variable impedance, the law selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation), zero-order hold (paper: Eq. 12-25, 27/47, 40).
  *
  * Inputs:
- *   arg[0] t          scalar  [s] time since the start of the run
+ *   arg[0] t          scalar  [s] time since the start of the run; it enters only the periodic profile, so firmware passes t mod the profile period from a tick count (MSRM_PROFILE_DEFAULT_PERIOD_TICKS in msrm_layout.h)
  *   arg[1] q          4x1     [1/m, rad] measured configuration
  *   arg[2] qd         4x1     [1/m/s, rad/s] measured configuration velocity
  *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)

@@ -2,7 +2,7 @@
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash e7e5e0294b13b7be, CasADi 3.8.2.
+ * Source hash 2b23702ad7dbb41f, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),
@@ -110,6 +110,14 @@
 #define MSRM_LOG_M_D 39 /* [kg m^2]; impedance inertia profile M_d(t) */
 #define MSRM_LOG_C_D 40 /* [N m s]; impedance damping profile C_d(t) */
 #define MSRM_LOG_K_D 41 /* [N m]; impedance stiffness profile K_d(t) */
+
+
+/* ---- time. The step depends on t only through the impedance profile, which is
+ * periodic: it gives the same result at t and at t mod T. A float clock (t += dt)
+ * drifts and, past 2^24 dt, stops advancing; keep an unsigned tick count k instead and
+ * pass t = (float)(k % MSRM_PROFILE_DEFAULT_PERIOD_TICKS) * gains[MSRM_GAIN_DT]
+ * (tests/c/long_run.c runs this at t = 1e5 s). */
+#define MSRM_PROFILE_DEFAULT_PERIOD_TICKS 20000UL /* T = 20.0 s of msrm_profile_defaults in periods dt of msrm_gains_defaults */
 
 #endif /* MSRM_LAYOUT_INDICES */
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import string
 
 from .. import layout
+from ..control.profiles import profile_period
 from ..layout import Entry, Layout
 
 #: The layouts of the generated functions' vector ports (record and forces belong to the
@@ -50,6 +51,7 @@ _TEMPLATE = string.Template("""\
 #define MSRM_N_MODULES $n_modules /* modules of this build (structure) */
 #define MSRM_NQ $nq /* configuration coordinates, 2 n */
 $indices
+$time
 #endif /* MSRM_LAYOUT_INDICES */
 $defaults
 #endif /* MSRM_LAYOUT_${guard}_H */
@@ -122,6 +124,25 @@ def _default_vector(lay: Layout, precision: str, what: str) -> str:
             f"{body}\n}};\n")
 
 
+def _time_note() -> str:
+    """The period of the default profile in controller ticks, and how firmware keeps time."""
+    period = profile_period(layout.profile().defaults())
+    dt = layout.gains().view(layout.gains().defaults())["dt"][0]
+    text = (
+        "\n/* ---- time. The step depends on t only through the impedance profile, which is\n"
+        " * periodic: it gives the same result at t and at t mod T. A float clock (t += dt)\n"
+        " * drifts and, past 2^24 dt, stops advancing; keep an unsigned tick count k instead and\n"
+        " * pass t = (float)(k % MSRM_PROFILE_DEFAULT_PERIOD_TICKS) * gains[MSRM_GAIN_DT]\n"
+        " * (tests/c/long_run.c runs this at t = 1e5 s). */\n"
+    )
+    ticks = None if not period else period / dt
+    if ticks is None or abs(ticks - round(ticks)) > 1e-9 * ticks:
+        return text + "/* the default profile has no period that is a whole number of ticks */\n"
+    return text + (f"#define MSRM_PROFILE_DEFAULT_PERIOD_TICKS {round(ticks)}UL /* T = "
+                   f"{float(period)!r} s of msrm_profile_defaults in periods dt of "
+                   "msrm_gains_defaults */\n")
+
+
 def render(n_modules: int, precision: str, source_hash: str, casadi_version: str,
            precision_text: str) -> str:
     """The text of ``<precision>/msrm_layout.h``."""
@@ -133,5 +154,5 @@ def render(n_modules: int, precision: str, source_hash: str, casadi_version: str
     return _TEMPLATE.substitute(
         precision_text=precision_text, source_hash=source_hash[:16],
         casadi_version=casadi_version, guard=precision.upper(), n_modules=n_modules,
-        nq=2 * n_modules, indices=indices, defaults=defaults,
+        nq=2 * n_modules, indices=indices, defaults=defaults, time=_time_note(),
     )

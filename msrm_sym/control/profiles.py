@@ -52,6 +52,7 @@ generation); their :meth:`~ImpedanceProfile.parameter_vector` raises
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Callable, Mapping
 from typing import Any, NamedTuple
 
@@ -260,6 +261,11 @@ class ParametricProfile(ImpedanceProfile):
         terms = profile_terms(t, p)
         return terms.M, terms.C, terms.K
 
+    def period(self) -> float | None:
+        """Common period [s] of the profile's sinusoids (0.0: constant), None if they are not
+        commensurate (see :func:`profile_period`)."""
+        return profile_period(self._p)
+
     def describe(self) -> str:
         v = self.parameters
 
@@ -305,6 +311,36 @@ class Table2InvariableProfile(ConstantProfile):
 
     def __init__(self, alpha: float = 1.0) -> None:
         super().__init__(m=15.0, c=20.0, k=30.0, alpha=alpha, name="table2-invariable")
+
+
+def profile_period(p: Any, max_ratio_denominator: int = 1000) -> float | None:
+    """Common period T [s] of a parameter vector's sinusoids: M, C, K (and C's Mdot term)
+    repeat after T, so the step gives the same result at t and at t mod T (how firmware keeps
+    time without a drifting float clock, ``msrm_layout.h``).
+
+    Each sinusoid with a non-zero amplitude and frequency has period 2 pi / |w|; T is their
+    least common multiple when every ratio of periods is a fraction with a denominator up to
+    ``max_ratio_denominator`` (to 1e-12 relative), else None. A constant profile gives 0.0.
+    """
+    from fractions import Fraction
+    from math import lcm
+
+    v = dict(zip(PROFILE_PARAMETER_NAMES, np.asarray(p, dtype=float).reshape(-1), strict=True))
+    # (C's Mdot + alpha M term repeats with M, so M's period covers it)
+    waves = [(v["m1"], v["wm"]), (v["c1"], v["wc"]), (v["k1"], v["wk"])]
+    periods = [2.0 * math.pi / abs(w) for a, w in waves if a != 0.0 and w != 0.0]
+    if not periods:
+        return 0.0
+    base = periods[0]
+    ratios = []
+    for period in periods:
+        ratio = Fraction(period / base).limit_denominator(max_ratio_denominator)
+        if abs(float(ratio) - period / base) > 1e-12 * (period / base):
+            return None
+        ratios.append(ratio)
+    denominator = lcm(*(r.denominator for r in ratios))
+    numerators = [int(r * denominator) for r in ratios]
+    return base * lcm(*numerators) / denominator
 
 
 # --------------------------------------------------------------------------- factories

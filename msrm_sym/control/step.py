@@ -66,7 +66,9 @@ def _ports(structure: Structure):
     nq = 2 * n
     state_doc = ", ".join(f"{e.name} [{e.unit}]" for e in layout.state(n).entries)
     return {
-        "t": Port("t", (), "s", "time since the start of the run"),
+        "t": Port("t", (), "s", "time since the start of the run; it enters only the periodic "
+                  "profile, so firmware passes t mod the profile period from a tick count "
+                  "(MSRM_PROFILE_DEFAULT_PERIOD_TICKS in msrm_layout.h)"),
         "q": Port("q", (nq,), "1/m, rad", "measured configuration"),
         "qd": Port("qd", (nq,), "1/m/s, rad/s", "measured configuration velocity"),
         "state": Port("state", (state_size(n),), "mixed",

@@ -1,0 +1,56 @@
+/* SPDX-License-Identifier: MIT */
+/* Time that firmware can keep (issue 12): the float step at t near 1e5 s. With an integer
+ * tick count k and t = (k mod MSRM_PROFILE_DEFAULT_PERIOD_TICKS) dt (msrm_layout.h) the
+ * impedance profile keeps advancing; with a float clock t = k dt it does not.
+ *
+ * Usage: long_run K0 N wrapped|naive. Prints per tick k = K0 .. K0+N-1: k t M_d K_d. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "msrm_layout.h"
+#include "msrm_control.h"
+
+#define NQ MSRM_NQ
+
+int main(int argc, char** argv) {
+  float params[MSRM_PARAM_SIZE], gains[MSRM_GAIN_SIZE], profile[MSRM_PROFILE_SIZE];
+  float state[MSRM_STATE_SIZE], next[MSRM_STATE_SIZE], log_out[MSRM_LOG_SIZE], tau[NQ];
+  float q[NQ], qd[NQ], q0[NQ], t, dt;
+  const float* arg[MSRM_CONTROL_STEP_SZ_ARG];
+  float* res[MSRM_CONTROL_STEP_SZ_RES];
+  unsigned long k, k0, n;
+  int i, wrapped;
+  if (argc != 4) {
+    fprintf(stderr, "usage: %s K0 N wrapped|naive\n", argv[0]);
+    return 2;
+  }
+  k0 = strtoul(argv[1], NULL, 10);
+  n = strtoul(argv[2], NULL, 10);
+  wrapped = strcmp(argv[3], "wrapped") == 0;
+  memcpy(params, msrm_params_defaults_f, sizeof params);
+  memcpy(gains, msrm_gains_defaults_f, sizeof gains);
+  memcpy(profile, msrm_profile_defaults_f, sizeof profile);
+  memset(state, 0, sizeof state);
+  for (i = 0; i < NQ; ++i) q[i] = qd[i] = q0[i] = 0.0f;
+  dt = gains[MSRM_GAIN_DT];
+  for (k = k0; k < k0 + n; ++k) {
+    t = wrapped ? (float)(k % MSRM_PROFILE_DEFAULT_PERIOD_TICKS) * dt : (float)k * dt;
+    arg[MSRM_CONTROL_STEP_IN_T] = &t;
+    arg[MSRM_CONTROL_STEP_IN_Q] = q;
+    arg[MSRM_CONTROL_STEP_IN_QD] = qd;
+    arg[MSRM_CONTROL_STEP_IN_STATE] = state;
+    arg[MSRM_CONTROL_STEP_IN_Q0] = q0;
+    arg[MSRM_CONTROL_STEP_IN_PARAMS] = params;
+    arg[MSRM_CONTROL_STEP_IN_GAINS] = gains;
+    arg[MSRM_CONTROL_STEP_IN_PROFILE] = profile;
+    arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = NULL; /* no measured load: reads as zeros */
+    res[MSRM_CONTROL_STEP_OUT_TAU] = tau;
+    res[MSRM_CONTROL_STEP_OUT_STATE_NEXT] = next;
+    res[MSRM_CONTROL_STEP_OUT_LOG] = log_out;
+    if (msrm_control_step(arg, res, NULL, NULL, 0) != 0) return 3;
+    printf("%lu %.9g %.9g %.9g\n", k, (double)t, (double)log_out[MSRM_LOG_M_D],
+           (double)log_out[MSRM_LOG_K_D]);
+  }
+  return 0;
+}

@@ -1,8 +1,9 @@
 /* PIL firmware main loop: receive a frame, dispatch, reply.
  *
  * The controller (msrm_control.c/.h, CasADi-generated, casadi_real = float) is used only
- * through its header macros: MSRM_CONTROL_STEP_SZ_{ARG,RES,IW,W}, and for every input and
- * output MSRM_CONTROL_STEP_{IN,OUT}_<NAME> (index) and ..._<NAME>_SIZE.
+ * through its header: the typed entry point msrm_control_step_call (structs of named port
+ * pointers), MSRM_CONTROL_STEP_SZ_{IW,W}, and for every input and output
+ * MSRM_CONTROL_STEP_{IN,OUT}_<NAME>_SIZE.
  *
  * All controller data (state, set point, parameters, gains, profile, work buffers, receive
  * buffer) lives in main()'s frame and is passed by pointer: no mutable globals in the
@@ -65,8 +66,6 @@ typedef struct {
     casadi_real tau[FW_DIM(N_TAU)];
     casadi_real state_next[FW_DIM(N_STATE_NEXT)];
     casadi_real log[FW_DIM(N_LOG)];
-    const casadi_real *arg[FW_DIM(MSRM_CONTROL_STEP_SZ_ARG)];
-    casadi_real *res[FW_DIM(MSRM_CONTROL_STEP_SZ_RES)];
     casadi_int iw[FW_DIM(MSRM_CONTROL_STEP_SZ_IW)];
     casadi_real w[FW_DIM(MSRM_CONTROL_STEP_SZ_W)];
 } fw_step_io_t;
@@ -147,6 +146,8 @@ static void handle_step(fw_controller_t *c, fw_step_io_t *io, const fw_frame_t *
     uint64_t t1;
     int ret;
     fw_tx_t tx;
+    msrm_control_step_in in;
+    msrm_control_step_out out;
     if (!check_len(f, 4u * STEP_WORDS)) {
         return;
     }
@@ -158,24 +159,25 @@ static void handle_step(fw_controller_t *c, fw_step_io_t *io, const fw_frame_t *
     p = take(io->q, p, N_Q);
     (void)take(io->qd, p, N_QD);
 
-    io->arg[MSRM_CONTROL_STEP_IN_T] = io->t;
-    io->arg[MSRM_CONTROL_STEP_IN_Q] = io->q;
-    io->arg[MSRM_CONTROL_STEP_IN_QD] = io->qd;
-    io->arg[MSRM_CONTROL_STEP_IN_STATE] = c->state;
-    io->arg[MSRM_CONTROL_STEP_IN_Q0] = c->q0;
-    io->arg[MSRM_CONTROL_STEP_IN_PARAMS] = c->params;
-    io->arg[MSRM_CONTROL_STEP_IN_GAINS] = c->gains;
-    io->arg[MSRM_CONTROL_STEP_IN_PROFILE] = c->profile;
+    /* the typed entry point of the header: named ports instead of arg[]/res[] */
+    in.t = io->t;
+    in.q = io->q;
+    in.qd = io->qd;
+    in.state = c->state;
+    in.q0 = c->q0;
+    in.params = c->params;
+    in.gains = c->gains;
+    in.profile = c->profile;
 #ifdef MSRM_CONTROL_STEP_IN_TAU_MEAS
-    /* No load sensor on the target: a NULL input reads as zeros (CasADi convention). */
-    io->arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = 0;
+    /* No load sensor on the target: a NULL input reads as zeros (header block). */
+    in.tau_meas = 0;
 #endif
-    io->res[MSRM_CONTROL_STEP_OUT_TAU] = io->tau;
-    io->res[MSRM_CONTROL_STEP_OUT_STATE_NEXT] = io->state_next; /* not aliased with state */
-    io->res[MSRM_CONTROL_STEP_OUT_LOG] = io->log;
+    out.tau = io->tau;
+    out.state_next = io->state_next; /* separate: a failed step leaves the state unchanged */
+    out.log = io->log;
 
     t0 = systick_now();
-    ret = msrm_control_step(io->arg, io->res, io->iw, io->w, 0);
+    ret = msrm_control_step_call(&in, &out, io->iw, io->w);
     t1 = systick_now();
 
     if (ret != 0) {

@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 2b23702ad7dbb41f, CasADi 3.8.2.
+ * Source hash b02a1b6d00a287a8, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -102,6 +102,44 @@ int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define MSRM_CONTROL_STEP_OUT_STATE_NEXT_SIZE 20
 #define MSRM_CONTROL_STEP_OUT_LOG 2
 #define MSRM_CONTROL_STEP_OUT_LOG_SIZE 42
+
+/* Typed entry point of msrm_control_step: one named pointer per port instead of arg[]/res[] (units,
+ * NULL and in-place rules as in the block above); iw and w as stated there (NULL when
+ * unused). Returns what msrm_control_step returns (0: success). */
+typedef struct msrm_control_step_in {
+  const casadi_real* t; /* 1 element(s) [s] */
+  const casadi_real* q; /* 4 element(s) [1/m, rad] */
+  const casadi_real* qd; /* 4 element(s) [1/m/s, rad/s] */
+  const casadi_real* state; /* 20 element(s) [mixed] */
+  const casadi_real* q0; /* 4 element(s) [1/m, rad] */
+  const casadi_real* params; /* 19 element(s) [SI] */
+  const casadi_real* gains; /* 16 element(s) [mixed] */
+  const casadi_real* profile; /* 11 element(s) [mixed] */
+  const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
+} msrm_control_step_in;
+typedef struct msrm_control_step_out {
+  casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
+  casadi_real* state_next; /* 20 element(s) [mixed] */
+  casadi_real* log; /* 42 element(s) [mixed] */
+} msrm_control_step_out;
+static inline int msrm_control_step_call(const msrm_control_step_in* in, const msrm_control_step_out* out,
+                                 casadi_int* iw, casadi_real* w) {
+  const casadi_real* arg[MSRM_CONTROL_STEP_SZ_ARG];
+  casadi_real* res[MSRM_CONTROL_STEP_SZ_RES];
+  arg[MSRM_CONTROL_STEP_IN_T] = in->t;
+  arg[MSRM_CONTROL_STEP_IN_Q] = in->q;
+  arg[MSRM_CONTROL_STEP_IN_QD] = in->qd;
+  arg[MSRM_CONTROL_STEP_IN_STATE] = in->state;
+  arg[MSRM_CONTROL_STEP_IN_Q0] = in->q0;
+  arg[MSRM_CONTROL_STEP_IN_PARAMS] = in->params;
+  arg[MSRM_CONTROL_STEP_IN_GAINS] = in->gains;
+  arg[MSRM_CONTROL_STEP_IN_PROFILE] = in->profile;
+  arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = in->tau_meas;
+  res[MSRM_CONTROL_STEP_OUT_TAU] = out->tau;
+  res[MSRM_CONTROL_STEP_OUT_STATE_NEXT] = out->state_next;
+  res[MSRM_CONTROL_STEP_OUT_LOG] = out->log;
+  return msrm_control_step(arg, res, iw, w, 0);
+}
 
 /* ------------------------------------------------------------------------------
  * msrm_control_step_batch
@@ -205,6 +243,44 @@ int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define MSRM_CONTROL_STEP_TASK_OUT_LOG 2
 #define MSRM_CONTROL_STEP_TASK_OUT_LOG_SIZE 42
 
+/* Typed entry point of msrm_control_step_task: one named pointer per port instead of arg[]/res[] (units,
+ * NULL and in-place rules as in the block above); iw and w as stated there (NULL when
+ * unused). Returns what msrm_control_step_task returns (0: success). */
+typedef struct msrm_control_step_task_in {
+  const casadi_real* t; /* 1 element(s) [s] */
+  const casadi_real* q; /* 4 element(s) [1/m, rad] */
+  const casadi_real* qd; /* 4 element(s) [1/m/s, rad/s] */
+  const casadi_real* state; /* 20 element(s) [mixed] */
+  const casadi_real* q0; /* 4 element(s) [1/m, rad] */
+  const casadi_real* params; /* 19 element(s) [SI] */
+  const casadi_real* gains; /* 16 element(s) [mixed] */
+  const casadi_real* profile; /* 11 element(s) [mixed] */
+  const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
+} msrm_control_step_task_in;
+typedef struct msrm_control_step_task_out {
+  casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
+  casadi_real* state_next; /* 20 element(s) [mixed] */
+  casadi_real* log; /* 42 element(s) [mixed] */
+} msrm_control_step_task_out;
+static inline int msrm_control_step_task_call(const msrm_control_step_task_in* in, const msrm_control_step_task_out* out,
+                                 casadi_int* iw, casadi_real* w) {
+  const casadi_real* arg[MSRM_CONTROL_STEP_TASK_SZ_ARG];
+  casadi_real* res[MSRM_CONTROL_STEP_TASK_SZ_RES];
+  arg[MSRM_CONTROL_STEP_TASK_IN_T] = in->t;
+  arg[MSRM_CONTROL_STEP_TASK_IN_Q] = in->q;
+  arg[MSRM_CONTROL_STEP_TASK_IN_QD] = in->qd;
+  arg[MSRM_CONTROL_STEP_TASK_IN_STATE] = in->state;
+  arg[MSRM_CONTROL_STEP_TASK_IN_Q0] = in->q0;
+  arg[MSRM_CONTROL_STEP_TASK_IN_PARAMS] = in->params;
+  arg[MSRM_CONTROL_STEP_TASK_IN_GAINS] = in->gains;
+  arg[MSRM_CONTROL_STEP_TASK_IN_PROFILE] = in->profile;
+  arg[MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS] = in->tau_meas;
+  res[MSRM_CONTROL_STEP_TASK_OUT_TAU] = out->tau;
+  res[MSRM_CONTROL_STEP_TASK_OUT_STATE_NEXT] = out->state_next;
+  res[MSRM_CONTROL_STEP_TASK_OUT_LOG] = out->log;
+  return msrm_control_step_task(arg, res, iw, w, 0);
+}
+
 /* ------------------------------------------------------------------------------
  * msrm_control_step_task_batch
  *
@@ -285,6 +361,30 @@ int msrm_control_initial_state_work_bytes(casadi_int *sz_arg, casadi_int* sz_res
 #define MSRM_CONTROL_INITIAL_STATE_IN_PARAMS_SIZE 19
 #define MSRM_CONTROL_INITIAL_STATE_OUT_STATE 0
 #define MSRM_CONTROL_INITIAL_STATE_OUT_STATE_SIZE 20
+
+/* Typed entry point of msrm_control_initial_state: one named pointer per port instead of arg[]/res[] (units,
+ * NULL and in-place rules as in the block above); iw and w as stated there (NULL when
+ * unused). Returns what msrm_control_initial_state returns (0: success). */
+typedef struct msrm_control_initial_state_in {
+  const casadi_real* q; /* 4 element(s) [1/m, rad] */
+  const casadi_real* qd; /* 4 element(s) [1/m/s, rad/s] */
+  const casadi_real* q0; /* 4 element(s) [1/m, rad] */
+  const casadi_real* params; /* 19 element(s) [SI] */
+} msrm_control_initial_state_in;
+typedef struct msrm_control_initial_state_out {
+  casadi_real* state; /* 20 element(s) [mixed] */
+} msrm_control_initial_state_out;
+static inline int msrm_control_initial_state_call(const msrm_control_initial_state_in* in, const msrm_control_initial_state_out* out,
+                                 casadi_int* iw, casadi_real* w) {
+  const casadi_real* arg[MSRM_CONTROL_INITIAL_STATE_SZ_ARG];
+  casadi_real* res[MSRM_CONTROL_INITIAL_STATE_SZ_RES];
+  arg[MSRM_CONTROL_INITIAL_STATE_IN_Q] = in->q;
+  arg[MSRM_CONTROL_INITIAL_STATE_IN_QD] = in->qd;
+  arg[MSRM_CONTROL_INITIAL_STATE_IN_Q0] = in->q0;
+  arg[MSRM_CONTROL_INITIAL_STATE_IN_PARAMS] = in->params;
+  res[MSRM_CONTROL_INITIAL_STATE_OUT_STATE] = out->state;
+  return msrm_control_initial_state(arg, res, iw, w, 0);
+}
 
 /* ------------------------------------------------------------------------------
  * msrm_control_initial_state_batch

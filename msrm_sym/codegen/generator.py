@@ -95,9 +95,13 @@ def _generate_role(
             "null_inputs": null_inputs, "null_outputs": null_outputs,
         }  # fmt: skip
         doc = header.function_doc(spec, symbol, code, batch)
+        macros = header.port_macros(spec, symbol)
+        if role == "control":  # the controller's typed entry points (examples/firmware)
+            macros += templates.typed_wrapper(
+                symbol, [(p.name, p.size, p.unit) for p in spec.inputs],
+                [(p.name, p.size, p.unit) for p in spec.outputs])
         declarations.append(templates.function_declarations(
-            symbol, doc, code["c_work"], header.port_macros(spec, symbol),
-            backend.symbol_suffix))
+            symbol, doc, code["c_work"], macros, backend.symbol_suffix))
         if batch:
             batch_work = c_facts.c_work_sizes(casadi_header, entry["batch_symbol"])
             declarations.append(templates.function_declarations(

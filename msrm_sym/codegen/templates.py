@@ -157,3 +157,41 @@ def header(backend: Backend, role: str, banner: str, functions: str) -> str:
         other_marker=f"MSRM_{other.upper()}_BUILD_TYPES", real=backend.real,
         integer=backend.integer, role=role, functions=functions, prefix=backend.prefix(role),
     )
+
+
+WRAPPER = string.Template("""
+/* Typed entry point of $symbol: one named pointer per port instead of arg[]/res[] (units,
+ * NULL and in-place rules as in the block above); iw and w as stated there (NULL when
+ * unused). Returns what $symbol returns (0: success). */
+typedef struct ${symbol}_in {
+$in_fields} ${symbol}_in;
+typedef struct ${symbol}_out {
+$out_fields} ${symbol}_out;
+static inline int ${symbol}_call(const ${symbol}_in* in, const ${symbol}_out* out,
+                                 casadi_int* iw, casadi_real* w) {
+  const casadi_real* arg[${SYMBOL}_SZ_ARG];
+  casadi_real* res[${SYMBOL}_SZ_RES];
+$assign  return $symbol(arg, res, iw, w, 0);
+}
+""")
+
+
+def typed_wrapper(symbol: str, inputs: list[tuple[str, int, str]],
+                  outputs: list[tuple[str, int, str]]) -> str:
+    """C structs of named port pointers and a ``static inline <symbol>_call``.
+
+    ``inputs``, ``outputs``: (port name, number of elements, unit) in port order; the
+    field names are the lower-case port names, the indices the ``<SYMBOL>_IN_<NAME>`` macros.
+    """
+    up = symbol.upper()
+
+    def fields(ports, const):
+        return "".join(f"  {const}casadi_real* {name.lower()}; /* {n} element(s) [{doc}] */\n"
+                       for name, n, doc in ports)
+
+    assign = "".join(f"  arg[{up}_IN_{name.upper()}] = in->{name.lower()};\n"
+                     for name, _, _ in inputs)
+    assign += "".join(f"  res[{up}_OUT_{name.upper()}] = out->{name.lower()};\n"
+                      for name, _, _ in outputs)
+    return WRAPPER.substitute(symbol=symbol, SYMBOL=up, in_fields=fields(inputs, "const "),
+                              out_fields=fields(outputs, ""), assign=assign)

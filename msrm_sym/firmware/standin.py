@@ -14,7 +14,8 @@ Interface (all dense column vectors)::
 The header gets, for every input/output, ``MSRM_CONTROL_STEP_IN_<NAME>`` (index) and
 ``MSRM_CONTROL_STEP_IN_<NAME>_SIZE`` (number of elements), likewise ``..._OUT_...``, and the
 work sizes ``MSRM_CONTROL_STEP_SZ_ARG/_SZ_RES/_SZ_IW/_SZ_W`` (those of the generated C, which
-can be smaller than the Function's ``sz_w()`` because CasADi keeps scalars in locals).
+can be smaller than the Function's ``sz_w()`` because CasADi keeps scalars in locals), and
+the typed entry point ``msrm_control_step_call`` of the real header (``codegen.templates``).
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
+
+from ..codegen.templates import typed_wrapper
 
 FUNCTION_NAME = "msrm_control_step"
 FILE_STEM = "msrm_control"
@@ -167,5 +170,10 @@ def write_standin(directory: str | Path, sizes: StandinSizes | None = None) -> P
         lines.append(f"#define {MACRO_PREFIX}_OUT_{name} {i}")
         lines.append(f"#define {MACRO_PREFIX}_OUT_{name}_SIZE {n}")
     lines += ["#endif", ""]
-    h_path.write_text(header + "\n".join(lines))
+    # The same typed entry point as the generated controller (codegen.templates), so the
+    # firmware calls both the same way.
+    wrapper = typed_wrapper(FUNCTION_NAME,
+                            [(name, n, "stand-in") for name, n in sz.inputs().items()],
+                            [(name, n, "stand-in") for name, n in sz.outputs().items()])
+    h_path.write_text(header + "\n".join(lines) + wrapper)
     return out

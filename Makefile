@@ -30,8 +30,11 @@ lint: $(STAMP)
 codegen: $(STAMP)
 	$(PY) -m msrm_sym.codegen
 
+# Also records the stack figures and regenerates, so the float headers quote them.
 firmware-check: $(STAMP)
-	$(PY) -m msrm_sym.firmware.check generated/float --json build/firmware-check.json
+	$(PY) -m msrm_sym.firmware.check generated/float --json build/firmware-check.json \
+		--record-stack msrm_sym/codegen/stack_usage.json
+	$(PY) -m msrm_sym.codegen
 
 bench: $(STAMP)
 	$(PY) -m pip install --quiet -e ".[dev,bench]"

@@ -170,3 +170,62 @@ def test_host_and_float_objects_link_into_one_program(tmp_path):
     scale = max(abs(h) for h in host)
     assert len(rows) == 16 and scale > 0
     assert max(abs(h - f) for h, f in rows) < 1e-5 * scale
+
+
+_STACK = re.compile(r" \* (msrm_\w+)\n.*? \* Stack \((\S+ \S+) [^)]*\): own frame (\d+) B, "
+                    r"worst in-file call chain (\d+) B", re.S)
+
+
+def test_stack_figures_are_recorded_for_this_code_or_said_to_be_missing():
+    """Every float function block has a Stack line; the record (make firmware-check) either
+    matches the committed code, and is quoted, or the header says the code is not measured."""
+    from msrm_sym.codegen import stack_record
+
+    record = stack_record.load_record()
+    for path in sorted((GENERATED_DIR / "float").glob("msrm_*.c")):
+        text = path.with_suffix(".h").read_text()
+        blocks = text.count(" * Inputs:\n")
+        measured = stack_record.figures_for(record, path.name, stack_record.code_digest(
+            path.read_text()))
+        quoted = len(_STACK.findall(text))
+        if measured:
+            assert quoted == blocks, path.name
+        else:
+            assert text.count(" * Stack: not measured for this code") == blocks, path.name
+
+
+@pytest.mark.skipif(not shutil.which("arm-none-eabi-gcc"), reason="arm-none-eabi-gcc not "
+                    "installed (Debian: gcc-arm-none-eabi libnewlib-arm-none-eabi)")
+def test_header_stack_figures_are_what_firmware_check_measures():
+    """The stack bytes quoted in the float headers equal a fresh make firmware-check
+    measurement of the same code (issue 12: 1.4 kB for the step, 2.1 kB for step_task)."""
+    from msrm_sym.firmware import check
+
+    result = check.check_footprint(GENERATED_DIR / "float")
+    version = subprocess.run([result["compiler"], "-dumpversion"], capture_output=True,
+                             text=True).stdout.strip()
+    compared = 0
+    for path in sorted((GENERATED_DIR / "float").glob("msrm_*.h")):
+        for symbol, compiler, frame, chain in _STACK.findall(path.read_text()):
+            if compiler != f"{Path(result['compiler']).name} {version}":
+                pytest.skip(f"figures recorded with {compiler}, installed {version}")
+            measured = result["files"][path.with_suffix(".c").name]["functions"][symbol + "_f"]
+            assert (int(frame), int(chain)) == (measured["stack"], measured["worst_stack"])
+            compared += 1
+    if compared == 0:
+        pytest.skip("no stack figures recorded for this code (run make firmware-check)")
+
+
+def test_stack_record_is_quoted_only_for_the_code_it_measured():
+    from msrm_sym.codegen import header, stack_record
+
+    code = "/* banner\n" + stack_record._BANNER_END + "int f(void) { return 0; }\n"
+    digest = stack_record.code_digest(code)
+    record = {"compiler": "gcc-x 1.0", "flags": ["-mcpu=cortex-m4", "-O2"],
+              "files": {"a.c": {"digest": digest,
+                                "functions": {"f_f": {"stack": 16, "worst_stack": 24}}}}}
+    assert stack_record.code_digest("/* other banner\n" + code.split("\n", 1)[1]) == digest
+    figures = stack_record.figures_for(record, "a.c", digest)
+    assert "own frame 16 B, worst in-file call chain 24 B" in header.stack_text(figures, "f_f")
+    assert stack_record.figures_for(record, "a.c", "0" * 64) is None
+    assert "not measured" in header.stack_text({}, "f_f")

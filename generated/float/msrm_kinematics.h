@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym kinematics functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash b02a1b6d00a287a8, CasADi 3.8.2.
+ * Source hash 66cf326a55c9115b, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -60,6 +60,7 @@ typedef char msrm_kinematics_float_h_needs_casadi_real_float[(sizeof(casadi_real
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 120 B, worst in-file call chain 120 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_pose(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_pose_checkout(void);
@@ -119,6 +120,7 @@ int msrm_kinematics_tip_pose_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 112 B, worst in-file call chain 112 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_module_tip_positions(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_module_tip_positions_checkout(void);
@@ -178,6 +180,7 @@ int msrm_kinematics_module_tip_positions_work_bytes(casadi_int *sz_arg, casadi_i
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 56 B, worst in-file call chain 56 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_cable_lengths(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_cable_lengths_checkout(void);
@@ -237,6 +240,7 @@ int msrm_kinematics_cable_lengths_work_bytes(casadi_int *sz_arg, casadi_int* sz_
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 48 B, worst in-file call chain 48 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_configuration_from_cables(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_configuration_from_cables_checkout(void);
@@ -296,6 +300,7 @@ int msrm_kinematics_configuration_from_cables_work_bytes(casadi_int *sz_arg, cas
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 328 B, worst in-file call chain 328 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_checkout(void);
@@ -355,6 +360,7 @@ int msrm_kinematics_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 616 B, worst in-file call chain 616 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian_dot_qd(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_dot_qd_checkout(void);
@@ -417,6 +423,7 @@ int msrm_kinematics_tip_jacobian_dot_qd_work_bytes(casadi_int *sz_arg, casadi_in
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 56 B, worst in-file call chain 56 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_actuator_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_actuator_jacobian_checkout(void);
@@ -477,6 +484,7 @@ int msrm_kinematics_actuator_jacobian_work_bytes(casadi_int *sz_arg, casadi_int*
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 432 B, worst in-file call chain 432 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_actuator_tip_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_actuator_tip_jacobian_checkout(void);

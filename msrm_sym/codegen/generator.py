@@ -21,7 +21,7 @@ from .. import __version__, layout
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import FunctionSpec
-from . import c_facts, c_passes, header, layout_header, templates
+from . import c_facts, c_passes, header, layout_header, stack_record, templates
 from .catalog import catalog, exported_symbol
 from .manifest import MANIFEST_NAME, dump_manifest, source_hash
 
@@ -83,6 +83,10 @@ def _generate_role(
     source = c_passes.strict_prototypes(source, f"{stem}.h", backend.prefix(role))
     source = c_passes.explicit_float_conditions(source)
     declarations = []
+    stack = None
+    if backend.symbol_suffix:  # the firmware build: figures of make firmware-check
+        digest = stack_record.code_digest(source)
+        stack = stack_record.figures_for(stack_record.load_record(), f"{stem}.c", digest) or {}
     for spec in specs:
         entry, fn = facts[spec.name], functions[spec.name]
         symbol = entry["symbol"]
@@ -93,6 +97,8 @@ def _generate_role(
             "n_instructions": int(fn.n_instructions()),
             "in_place": c_facts.in_place_pairs(source, symbol, fn.n_in(), fn.n_out()),
             "null_inputs": null_inputs, "null_outputs": null_outputs,
+            "stack": None if stack is None else header.stack_text(
+                stack, symbol + backend.symbol_suffix),
         }  # fmt: skip
         doc = header.function_doc(spec, symbol, code, batch)
         macros = header.port_macros(spec, symbol)

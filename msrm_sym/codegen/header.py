@@ -81,12 +81,28 @@ def function_doc(spec: FunctionSpec, symbol: str, facts: dict, batch: int | None
         f" * NULL: {'; '.join(null) if null else 'every pointer must be valid'}.\n",
         _in_place_line(spec, facts["in_place"]),
     ]
+    if facts.get("stack"):
+        lines.append(facts["stack"])
     if batch:
         lines.append(f" * {symbol}_batch: the same for {batch} items at once (below).\n")
     lines.append(
         " * ------------------------------------------------------------------------------ */\n"
     )
     return "".join(lines)
+
+
+def stack_text(figures: dict, linker_symbol: str) -> str:
+    """The header's stack line from ``stack_record.figures_for`` ({} or None entry: not
+    measured for this code)."""
+    entry = figures.get("functions", {}).get(linker_symbol) if figures else None
+    if not entry or entry["stack"] is None:
+        return (" * Stack: not measured for this code (make firmware-check records it, make "
+                "codegen quotes it).\n")
+    chain = "unbounded" if entry["worst_stack"] is None else f"{entry['worst_stack']} B"
+    flags = " ".join(f for f in figures["flags"] if f.startswith(("-mcpu", "-O")))
+    return (f" * Stack ({figures['compiler']} {flags}, make firmware-check): own frame "
+            f"{entry['stack']} B, worst in-file call chain {chain} (library calls such as "
+            "sinf not included).\n")
 
 
 def batch_doc(symbol: str, batch: int, work: dict) -> str:

@@ -18,6 +18,9 @@ or when a file does not compile.  ``check_footprint()`` returns a dict; ``main()
 table and exits 1 on FAIL (2 when the toolchain is missing)::
 
     python -m msrm_sym.firmware.check DIR [--json FILE] [--pattern GLOB] [-I DIR]
+        [--record-stack FILE]
+
+``--record-stack`` writes the figures the generated headers quote (codegen.stack_record).
 """
 
 from __future__ import annotations
@@ -313,6 +316,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("-I", dest="include", action="append", default=[], help="include dir")
     ap.add_argument("--all", action="store_true",
                     help="list the CasADi interface helpers one by one too")
+    ap.add_argument("--record-stack", metavar="FILE",
+                    help="record the stack figures for the headers (msrm_sym/codegen/"
+                         "stack_usage.json; make codegen then quotes them)")
     args = ap.parse_args(argv)
     try:
         result = check_footprint(args.directory, pattern=args.pattern,
@@ -323,6 +329,14 @@ def main(argv: list[str] | None = None) -> int:
     print(format_report(result, all_functions=args.all))
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
+    if args.record_stack and result["ok"]:
+        from ..codegen import stack_record
+
+        version = _run([result["compiler"], "-dumpversion"]).stdout.strip()
+        record = stack_record.record_from_check(result, Path(args.directory),
+                                                f"{Path(result['compiler']).name} {version}")
+        stack_record.dump_record(record, Path(args.record_stack))
+        print(f"stack figures recorded in {args.record_stack}; run make codegen to quote them")
     return 0 if result["ok"] else 1
 
 

@@ -1,0 +1,62 @@
+"""Stack figures of the float build, measured by ``make firmware-check`` and quoted in the
+headers (issue 12).
+
+The figures depend on the code, the compiler and its flags, not on the header, so they can
+be measured after generation and quoted by the next generation: ``make firmware-check``
+measures ``generated/float/*.c`` (``msrm_sym.firmware.check``) and records, per file, the
+SHA-256 of the code (without the banner, whose source hash changes with any Python edit), the
+compiler version, the flags and every function's own frame and worst in-file call chain in
+``stack_usage.json`` beside this module; ``make codegen`` quotes a file's figures only while
+its code digest still matches, else the header says the code is not measured. Generation
+stays deterministic: it reads a committed file and runs no compiler.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+#: The committed record (written by ``python -m msrm_sym.firmware.check --record-stack``).
+STACK_RECORD = Path(__file__).with_name("stack_usage.json")
+_BANNER_END = " * " + "-" * 78 + " */\n"
+
+
+def code_digest(text: str) -> str:
+    """SHA-256 of a generated file's code: everything after its banner."""
+    _, sep, body = text.partition(_BANNER_END)
+    return hashlib.sha256((body if sep else text).encode()).hexdigest()
+
+
+def load_record(path: Path = STACK_RECORD) -> dict:
+    """The record, ``{}`` when there is none."""
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def figures_for(record: dict, file_name: str, digest: str) -> dict | None:
+    """``{"compiler", "flags", "functions": {symbol: {"stack", "worst_stack"}}}`` of a file
+    whose recorded digest is ``digest``, else None."""
+    entry = record.get("files", {}).get(file_name)
+    if not entry or entry.get("digest") != digest:
+        return None
+    return {"compiler": record["compiler"], "flags": record["flags"],
+            "functions": entry["functions"]}
+
+
+def record_from_check(result: dict, directory: Path, compiler_version: str) -> dict:
+    """The record of a ``check_footprint`` result over ``directory``."""
+    files = {}
+    for name, f in sorted(result["files"].items()):
+        if "functions" not in f:
+            continue
+        files[name] = {
+            "digest": code_digest((Path(directory) / name).read_text()),
+            "functions": {fn: {"stack": e["stack"], "worst_stack": e["worst_stack"]}
+                          for fn, e in sorted(f["functions"].items())},
+        }
+    flags = [f for f in result["flags"] if not f.startswith("-I")]
+    return {"compiler": compiler_version, "flags": flags, "files": files}
+
+
+def dump_record(record: dict, path: Path = STACK_RECORD) -> None:
+    path.write_text(json.dumps(record, indent=1, sort_keys=True) + "\n")

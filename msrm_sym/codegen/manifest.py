@@ -12,7 +12,8 @@ from ..symbolic.model_functions import Structure
 
 _PACKAGE = Path(__file__).resolve().parents[1]
 #: Source files whose content determines the generated C.
-_SOURCE_GLOBS = ("params.py", "layout.py", "symbolic/*.py", "control/*.py", "codegen/*.py")
+_SOURCE_GLOBS = ("params.py", "layout.py", "named_vector.py", "symbolic/*.py", "control/*.py",
+                 "codegen/*.py")
 
 MANIFEST_NAME = "manifest.json"
 

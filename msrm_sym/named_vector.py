@@ -86,10 +86,11 @@ class Entry:
             raise ValueError(f"{label} must be a number, got {value!r}") from None
         if not math.isfinite(number):
             raise ValueError(f"{label} must be finite, got {number}")
+        if self.choices and number not in range(len(self.choices)):
+            raise ValueError(f"{label} must be one of {self.range_text()}, got {number}")
+        if self.flag and number not in (0.0, 1.0):
+            raise ValueError(f"{label} must be 0 or 1 ({self.doc}), got {number}")
         if self.choices or self.flag:
-            count = len(self.choices) if self.choices else 2
-            if number not in range(count):
-                raise ValueError(f"{label} must be one of {self.range_text()}, got {number}")
             return number
         unit = "" if self.unit == "1" else f" {self.unit}"
         valid = f"valid range {self.range_text()}{unit}"

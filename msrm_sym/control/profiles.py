@@ -60,7 +60,7 @@ import casadi as ca
 import numpy as np
 
 from .. import layout
-from .profile_base import ImpedanceProfile, _finite, _positive_alpha, time_derivative
+from .profile_base import ImpedanceProfile, time_derivative
 from .profile_base import NotParametricError as NotParametricError  # re-export
 from .user_profile import ProfileCallable as ProfileCallable  # re-export
 from .user_profile import UserProfile as UserProfile  # re-export
@@ -157,7 +157,8 @@ class ParametricProfile(ImpedanceProfile):
     """A member of the run-time parametric family (module docstring).
 
     Parameters by keyword (:data:`PROFILE_PARAMETER_NAMES`); missing ones are 0 except
-    ``alpha = 1``. Validation: all finite, ``beta`` in {0, 1}, ``alpha > 0``, and M, K
+    ``alpha = 1``. Validation: the ranges of :func:`msrm_sym.layout.profile` (all finite,
+    ``beta`` in {0, 1}, ``alpha > 0``), and M, K
     positive at all times (``m0 > |m1|``, ``k0 > |k1|``; the admittance filter divides by M).
     Positivity of C is not structural; the checker reports it.
     """
@@ -170,12 +171,10 @@ class ParametricProfile(ImpedanceProfile):
             )
         values = dict.fromkeys(PROFILE_PARAMETER_NAMES, 0.0)
         values["alpha"] = 1.0
-        values.update({key: _finite(key, value) for key, value in params.items()})
-        values["alpha"] = _positive_alpha(values["alpha"])
-        if values["beta"] not in (0.0, 1.0):
-            raise ValueError(
-                f"beta must be 0 (independent C) or 1 (C = Mdot + alpha M), got {values['beta']}"
-            )
+        # finite numbers; alpha > 0 and beta in {0, 1} (the ranges of msrm_sym.layout.profile)
+        lay = layout.profile()
+        values.update({key: lay.entry(key).check(value, "profile parameter ")
+                       for key, value in params.items()})
         for base, amp, freq, what in (("m0", "m1", "wm", "M"), ("k0", "k1", "wk", "K")):
             # sin(0 t) = 0: the amplitude only matters with a frequency
             low = values[base] - (abs(values[amp]) if values[freq] != 0.0 else 0.0)

@@ -55,7 +55,19 @@ MOMENTUM_UNITS = "N m^2 s | N m s"
 
 @functools.lru_cache(maxsize=16)
 def params(n_modules: int = 2) -> Layout:
-    """Physical parameters (paper Table 3): one block per module, then gravity."""
+    """Physical parameters (paper Table 3): one block per module, then gravity.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n; the vector has 9 n + 1 entries.
+
+    Returns
+    -------
+    Layout
+        ``params``: tendon_radius, length, mass, k_psi, k_phi, J_psi, J_phi, damping_psi,
+        damping_phi per module, then gravity; ranges as in the module docstring.
+    """
     module = (
         Entry("tendon_radius", "m", "distance r of the tendons from the backbone (Table 3: R)",
               default=0.03, low=1e-4, high=1.0),
@@ -141,7 +153,13 @@ def profile() -> Layout:
 
 @functools.lru_cache(maxsize=16)
 def state(n_modules: int = 2) -> Layout:
-    """Controller state of the step (2n elements per entry, q order)."""
+    """Controller state of the step (2n elements per entry, q order).
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n; the state has 10 n entries (I, p0, Dhat, q_r, qd_r).
+    """
     w = 2 * n_modules
     entries = (
         Entry("I", MOMENTUM_UNITS, "observer integral of tau_c - N - D qd + C^T qd + r (Eq. 40)",
@@ -159,7 +177,13 @@ def state(n_modules: int = 2) -> Layout:
 
 @functools.lru_cache(maxsize=16)
 def log(n_modules: int = 2) -> Layout:
-    """Signals the controller step logs each period."""
+    """Signals the controller step logs each period.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n; the log has 18 n + 6 entries (9 blocks of 2n, 6 scalars).
+    """
     w = 2 * n_modules
     entries = (
         Entry("r", FORCE_UNITS, "momentum observer residual (Eq. 40)", size=w),
@@ -183,7 +207,13 @@ def log(n_modules: int = 2) -> Layout:
 
 @functools.lru_cache(maxsize=16)
 def record(n_modules: int = 2) -> Layout:
-    """One tick of a simulation record: time, plant state, torques, force, controller log."""
+    """One tick of a simulation record: time, plant state, torques, force, controller log.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n; the record has 1 + 8 n + 3 + (18 n + 6) entries.
+    """
     w = 2 * n_modules
     entries = (
         Entry("t", "s", "time k dt"),
@@ -199,7 +229,13 @@ def record(n_modules: int = 2) -> Layout:
 
 @functools.lru_cache(maxsize=4)
 def forces(max_pulses: int) -> Layout:
-    """Force pulses on the last module's tip, active for start <= t < end."""
+    """Force pulses on the last module's tip, active for start <= t < end.
+
+    Parameters
+    ----------
+    max_pulses : int
+        Number of pulse slots (``simulation.scenario.MAX_PULSES``); 5 entries each.
+    """
     entries = (
         Entry("start", "s", "pulse start", default=0.0),
         Entry("end", "s", "pulse end (start = end: inactive)", default=0.0),
@@ -212,7 +248,15 @@ def forces(max_pulses: int) -> Layout:
 
 
 def all_layouts(n_modules: int, max_pulses: int) -> dict[str, Layout]:
-    """Every vector layout of a structure, by vector name (manifest order)."""
+    """Every vector layout of a structure, by vector name (manifest order).
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+    max_pulses : int
+        Number of force pulse slots.
+    """
     items = (params(n_modules), gains(), profile(), state(n_modules), log(n_modules),
              record(n_modules), forces(max_pulses))
     return {lay.name: lay for lay in items}

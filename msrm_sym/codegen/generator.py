@@ -5,7 +5,7 @@ Layout::
 
     generated/manifest.json
     generated/host/msrm_<role>.c, .h     double, plus <symbol>_batch (CasADi map) per function
-    generated/float/msrm_<role>.c, .h    float, firmware subset (no batch maps)
+    generated/float/msrm_<role>.c, .h    float, no batch maps, linker symbols end in _f
     generated/<precision>/msrm_layout.h  index macros and default vectors of every vector
 """
 
@@ -53,76 +53,89 @@ def work_sizes(fn: ca.Function) -> dict:
     }
 
 
-def _generate_role(
-    role: str, specs: list[FunctionSpec], backend: templates.Backend, src_hash: str
-) -> tuple[str, str, dict]:
-    """C source, header and per-function facts for one role in one backend."""
+def _casadi_code(
+    role: str, specs: list[FunctionSpec], backend: templates.Backend
+) -> tuple[str, str, dict, dict]:
+    """CasADi's C for one role after the text passes, CasADi's header (read for its work-size
+    macros only), the renamed Functions and the manifest entries (symbol, work sizes)."""
     stem = f"msrm_{role}"
     cg = ca.CodeGenerator(f"{stem}.c", dict(backend.casadi_options, prefix=backend.prefix(role)))
-    facts, functions = {}, {}
-    batch = backend.batch_size
+    entries, functions = {}, {}
     for spec in specs:
         symbol = exported_symbol(spec)
         fn = renamed(spec.function, symbol)
         cg.add(fn)
         functions[spec.name] = fn
-        entry = {"symbol": symbol, "work": work_sizes(fn)}
-        if batch:
-            mapped = fn.map(f"{symbol}_batch", "serial", batch, [], [])
+        entries[spec.name] = {"symbol": symbol, "work": work_sizes(fn)}
+        if backend.batch_size:
+            mapped = fn.map(f"{symbol}_batch", "serial", backend.batch_size, [], [])
             cg.add(mapped)
-            entry["batch_symbol"] = f"{symbol}_batch"
-            entry["batch_work"] = work_sizes(mapped)
-        facts[spec.name] = entry
+            entries[spec.name].update(batch_symbol=f"{symbol}_batch",
+                                      batch_work=work_sizes(mapped))
     with tempfile.TemporaryDirectory() as tmp:
         cg.generate(str(Path(tmp)) + "/")
         source = (Path(tmp) / f"{stem}.c").read_text()
-        casadi_header = (Path(tmp) / f"{stem}.h").read_text()  # read for its work sizes only
+        casadi_header = (Path(tmp) / f"{stem}.h").read_text()
     if backend.single_precision:
         source = c_passes.to_single_precision(source)
     source = c_passes.mark_parameters_used(source)
     source = c_passes.strict_prototypes(source, f"{stem}.h", backend.prefix(role))
     source = c_passes.explicit_float_conditions(source)
-    declarations = []
+    return source, casadi_header, functions, entries
+
+
+def _code_facts(source: str, casadi_header: str, fn: ca.Function, symbol: str,
+                stack: dict | None, backend: templates.Backend) -> dict:
+    """What the header promises about one function, read from its generated code."""
+    null_inputs, null_outputs = c_facts.null_pointers_allowed(source, symbol)
+    return {
+        "c_work": c_facts.c_work_sizes(casadi_header, symbol),
+        "arithmetic_operations": c_facts.arithmetic_operations(fn),
+        "n_instructions": int(fn.n_instructions()),
+        "in_place": c_facts.in_place_pairs(source, symbol, fn.n_in(), fn.n_out()),
+        "null_inputs": null_inputs, "null_outputs": null_outputs,
+        "stack": None if stack is None else header.stack_text(
+            stack, symbol + backend.symbol_suffix),
+    }  # fmt: skip
+
+
+def _generate_role(
+    role: str, specs: list[FunctionSpec], backend: templates.Backend, src_hash: str
+) -> tuple[str, str, dict]:
+    """C source, header and per-function manifest entries for one role in one backend."""
+    source, casadi_header, functions, entries = _casadi_code(role, specs, backend)
     stack = None
-    if backend.symbol_suffix:  # the firmware build: figures of make firmware-check
+    if backend.quotes_stack:  # figures of make firmware-check, for exactly this code
         digest = stack_record.code_digest(source)
-        stack = stack_record.figures_for(stack_record.load_record(), f"{stem}.c", digest) or {}
+        stack = stack_record.figures_for(stack_record.load_record(), f"msrm_{role}.c",
+                                         digest) or {}
+    declarations = []
     for spec in specs:
-        entry, fn = facts[spec.name], functions[spec.name]
-        symbol = entry["symbol"]
-        null_inputs, null_outputs = c_facts.null_pointers_allowed(source, symbol)
-        code = {
-            "c_work": c_facts.c_work_sizes(casadi_header, symbol),
-            "arithmetic_operations": c_facts.arithmetic_operations(fn),
-            "n_instructions": int(fn.n_instructions()),
-            "in_place": c_facts.in_place_pairs(source, symbol, fn.n_in(), fn.n_out()),
-            "null_inputs": null_inputs, "null_outputs": null_outputs,
-            "stack": None if stack is None else header.stack_text(
-                stack, symbol + backend.symbol_suffix),
-        }  # fmt: skip
-        doc = header.function_doc(spec, symbol, code, batch)
+        entry, symbol = entries[spec.name], entries[spec.name]["symbol"]
+        code = _code_facts(source, casadi_header, functions[spec.name], symbol, stack, backend)
         macros = header.port_macros(spec, symbol)
         if role == "control":  # the controller's typed entry points (examples/firmware)
             macros += templates.typed_wrapper(
                 symbol, [(p.name, p.size, p.unit) for p in spec.inputs],
                 [(p.name, p.size, p.unit) for p in spec.outputs])
         declarations.append(templates.function_declarations(
-            symbol, doc, code["c_work"], macros, backend.symbol_suffix))
-        if batch:
+            symbol, header.function_doc(spec, symbol, code, backend.batch_size),
+            code["c_work"], macros, backend.symbol_suffix))
+        if backend.batch_size:
             batch_work = c_facts.c_work_sizes(casadi_header, entry["batch_symbol"])
             declarations.append(templates.function_declarations(
-                entry["batch_symbol"], header.batch_doc(symbol, batch, batch_work), batch_work,
-                suffix=backend.symbol_suffix))
+                entry["batch_symbol"], header.batch_doc(symbol, backend.batch_size, batch_work),
+                batch_work, suffix=backend.symbol_suffix))
             entry["batch_c_work"] = batch_work
-        entry["c_work"] = code["c_work"]
-        entry["arithmetic_operations"] = code["arithmetic_operations"]
-        entry["in_place"] = sorted([spec.inputs[i].name, spec.outputs[j].name]
-                                   for i, j in code["in_place"]
-                                   if spec.inputs[i].size == spec.outputs[j].size > 1)
-        entry["null_pointers"] = {"inputs": null_inputs, "outputs": null_outputs}
+        entry.update(
+            c_work=code["c_work"], arithmetic_operations=code["arithmetic_operations"],
+            in_place=sorted([spec.inputs[i].name, spec.outputs[j].name]
+                            for i, j in code["in_place"]
+                            if spec.inputs[i].size == spec.outputs[j].size > 1),
+            null_pointers={"inputs": code["null_inputs"], "outputs": code["null_outputs"]},
+        )
     top = header.banner(role, backend.description, src_hash, ca.__version__)
-    header_text = templates.header(backend, role, top, "".join(declarations))
-    return top + source, header_text, facts
+    return top + source, templates.header(backend, role, top, "".join(declarations)), entries
 
 
 def _port_json(port) -> dict:

@@ -32,6 +32,9 @@ class Backend:
         Appended to every linker symbol of this build (``msrm_control_step_f``), so that the
         host and the float objects link into one program. The header maps the source names
         (``msrm_control_step``) to these, so C code is the same for both builds.
+    quotes_stack : bool
+        The headers quote the stack figures ``make firmware-check`` recorded for the code
+        (``codegen.stack_record``).
     """
 
     name: str
@@ -41,6 +44,7 @@ class Backend:
     batch_size: int | None
     description: str
     symbol_suffix: str = ""
+    quotes_stack: bool = False
 
     def prefix(self, role: str) -> str:
         """CasADi's prefix of the file-level symbols (``msrm_control_f_``)."""
@@ -62,7 +66,7 @@ BACKENDS: dict[str, Backend] = {
     "float": Backend("float", "float", "int", True, None,
                      "single precision (firmware build: casadi_real = float, casadi_int = int; "
                      "float literals and float math functions; linker symbols end in _f)",
-                     symbol_suffix="_f"),
+                     symbol_suffix="_f", quotes_stack=True),
 }
 
 HEADER = string.Template("""\

@@ -9,6 +9,7 @@ import subprocess
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 import pytest
 
 from msrm_sym.codegen import c_facts
@@ -229,3 +230,79 @@ def test_stack_record_is_quoted_only_for_the_code_it_measured():
     assert "own frame 16 B, worst in-file call chain 24 B" in header.stack_text(figures, "f_f")
     assert stack_record.figures_for(record, "a.c", "0" * 64) is None
     assert "not measured" in header.stack_text({}, "f_f")
+
+
+_IN_PLACE = re.compile(r" \* (msrm_\w+)\n.*? \* In place: ([^\n]*)", re.S)
+
+
+def _aliasing_program(manifest: dict, promises: dict[str, list[tuple[str, str]]]) -> str:
+    """C that runs each function with separate buffers, then once per promised pair with the
+    output in the input's memory, and reports any bit that differs."""
+    size = lambda port: int(np.prod(port["shape"])) if port["shape"] else 1  # noqa: E731
+    fill = {"params": "msrm_params_defaults_f", "gains": "msrm_gains_defaults_f",
+            "profile": "msrm_profile_defaults_f"}
+    lines = ['#include <stdio.h>', '#include <string.h>', '#include "msrm_layout.h"',
+             *(f'#include "msrm_{r}.h"' for r in ("kinematics", "dynamics", "control")),
+             "static float value(int k, int i, int cable) {",
+             "  return cable ? 0.15f + 0.001f * (float)(i % 3) - 0.0005f * (float)k",
+             "               : 0.02f * (float)((i * 7 + k * 3) % 11) - 0.1f;", "}",
+             "int main(void) {", "  int bad = 0, i;"]
+    for entry in manifest["functions"].values():
+        sym, ins, outs = entry["symbol"], entry["inputs"], entry["outputs"]
+        up = sym.upper()
+        lines.append("  {")
+        for k, p in enumerate(ins):
+            src = fill.get(p["name"])
+            lines.append(f"    static float in{k}[{size(p)}];")
+            if src:
+                lines.append(f"    memcpy(in{k}, {src}, sizeof in{k});")
+            else:
+                cable = int(p["name"] == "cables")
+                lines.append(f"    for (i = 0; i < {size(p)}; ++i) in{k}[i] = "
+                             f"value({k}, i, {cable});")
+        for k, p in enumerate(outs):
+            lines.append(f"    static float out{k}[{size(p)}], again{k}[{size(p)}];")
+        lines.append(f"    const float* arg[{up}_SZ_ARG]; float* res[{up}_SZ_RES];")
+        lines += [f"    arg[{k}] = in{k};" for k in range(len(ins))]
+        lines += [f"    res[{k}] = out{k};" for k in range(len(outs))]
+        lines.append(f"    if ({sym}(arg, res, NULL, NULL, 0) != 0) return 3;")
+        for out_name, in_name in promises.get(sym, []):
+            i = next(k for k, p in enumerate(ins) if p["name"] == in_name)
+            j = next(k for k, p in enumerate(outs) if p["name"] == out_name)
+            lines.append(f"    {{ static float shared[{size(ins[i])}];")
+            lines.append(f"      memcpy(shared, in{i}, sizeof shared);")
+            lines += [f"      res[{k}] = again{k};" for k in range(len(outs))]
+            lines.append(f"      arg[{i}] = shared; res[{j}] = shared;")
+            lines.append(f"      if ({sym}(arg, res, NULL, NULL, 0) != 0) return 3;")
+            lines.append(f"      memcpy(again{j}, shared, sizeof shared);")
+            for k in range(len(outs)):
+                lines.append(f"      if (memcmp(again{k}, out{k}, sizeof out{k}) != 0) {{ "
+                             f'printf("{sym}: {out_name} in {in_name} changes output {k}\\n");'
+                             " bad = 1; }")
+            lines.append(f"      arg[{i}] = in{i}; }}")
+        lines.append("  }")
+    lines += ["  if (!bad) printf(\"ok\\n\");", "  return bad;", "}"]
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
+def test_every_in_place_promise_holds_in_c(tmp_path):
+    """Each 'X may be the memory of Y' of the float headers, run in C: the output computed
+    in the input's memory is bit-identical to the one computed in separate buffers."""
+    import json
+
+    float_dir = GENERATED_DIR / "float"
+    promises: dict[str, list[tuple[str, str]]] = {}
+    for path in sorted(float_dir.glob("msrm_*.h")):
+        for symbol, text in _IN_PLACE.findall(path.read_text()):
+            promises[symbol] = re.findall(r"(\w+) may be the memory of (\w+)", text)
+    assert promises["msrm_control_step"] and promises["msrm_dynamics_forward_dynamics"]
+    manifest = json.loads((GENERATED_DIR / "manifest.json").read_text())
+    program = tmp_path / "alias.c"
+    program.write_text(_aliasing_program(manifest, promises))
+    exe = tmp_path / "alias"
+    subprocess.run(["gcc", "-std=c99", "-O2", f"-I{float_dir}", str(program),
+                    *map(str, sorted(float_dir.glob("msrm_*.c"))), "-lm", "-o", str(exe)],
+                   check=True)
+    done = subprocess.run([str(exe)], capture_output=True, text=True)
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stdout

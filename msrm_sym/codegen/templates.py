@@ -65,7 +65,9 @@ BACKENDS: dict[str, Backend] = {
                     "double precision (host build: casadi_real = double, casadi_int = long long)"),
     "float": Backend("float", "float", "int", True, None,
                      "single precision (firmware build: casadi_real = float, casadi_int = int; "
-                     "float literals and float math functions; linker symbols end in _f)",
+                     "float literals and float math functions; linker symbols end in _f). "
+                     "A controller needs only msrm_control.c/.h and msrm_layout.h; the float "
+                     "dynamics and kinematics are the plant for on-target tests",
                      symbol_suffix="_f", quotes_stack=True),
 }
 

@@ -2,23 +2,16 @@
 
 from __future__ import annotations
 
-import re
-
 from ..symbolic.spec import FunctionSpec, Port
 
-PRECISION_TEXT = {
-    "host": "double precision (host build: casadi_real = double, casadi_int = long long)",
-    "float": "single precision (firmware build: casadi_real = float, casadi_int = int; "
-    "float literals and float math functions)",
-}
 
-
-def banner(role: str, precision: str, source_hash: str, casadi_version: str) -> str:
+def banner(role: str, description: str, source_hash: str, casadi_version: str) -> str:
     """The comment at the top of every generated file."""
     return (
+        "/* SPDX-License-Identifier: MIT */\n"
         "/* ------------------------------------------------------------------------------\n"
         f" * GENERATED FILE - DO NOT EDIT. msrm_sym {role} functions,\n"
-        f" * {PRECISION_TEXT[precision]}.\n"
+        f" * {description}.\n"
         " * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.\n"
         f" * Source hash {source_hash[:16]}, CasADi {casadi_version}.\n"
         " *\n"
@@ -33,11 +26,43 @@ def banner(role: str, precision: str, source_hash: str, casadi_version: str) -> 
 
 def _port_line(kind: str, k: int, port: Port) -> str:
     shape = "scalar" if not port.shape else "x".join(map(str, port.casadi_shape))
-    return f" *   {kind}[{k}] {port.name:<10} {shape:<7} [{port.unit}] {port.description}\n"
+    line = f" *   {kind}[{k}] {port.name:<10} {shape:<7} [{port.unit}] {port.description}\n"
+    if len(port.shape) == 2:
+        rows = port.shape[0]
+        line += (f" *          column-major: element (i, j) is {kind}[{k}][i + {rows}*j] "
+                 f"(not a C [{port.shape[0]}][{port.shape[1]}] array)\n")
+    return line
 
 
-def function_doc(spec: FunctionSpec, symbol: str, work: dict, batch: int | None) -> str:
-    """Doc block placed before a function's declaration in the header."""
+def _work_line(name: str, size: int, ctype: str) -> str:
+    return f"{name} unused: pass NULL" if size == 0 else f"{name}: {ctype}[{size}]"
+
+
+def _in_place_line(spec: FunctionSpec, pairs: set[tuple[int, int]]) -> str:
+    same = [(i, j) for i, p in enumerate(spec.inputs) for j, r in enumerate(spec.outputs)
+            if p.size == r.size and p.size > 1]
+    allowed = [f"{spec.outputs[j].name} may be the memory of {spec.inputs[i].name}"
+               for i, j in same if (i, j) in pairs]
+    text = "; ".join(allowed) if allowed else "no output may overlap an input"
+    if allowed:
+        text += "; no other output may overlap an input"
+    return f" * In place: {text} (checked on this code).\n"
+
+
+def function_doc(spec: FunctionSpec, symbol: str, facts: dict, batch: int | None) -> str:
+    """Doc block placed before a function's declaration in the header.
+
+    ``facts``: ``c_work`` (the work sizes of the generated C), ``arithmetic_operations``,
+    ``n_instructions``, ``in_place`` (pairs (input, output) that may alias),
+    ``null_inputs``/``null_outputs`` (whether NULL pointers are allowed).
+    """
+    work = facts["c_work"]
+    ctype = "casadi_real"
+    null = []
+    if facts["null_inputs"]:
+        null.append("any input may be NULL (it reads as zeros)")
+    if facts["null_outputs"]:
+        null.append("any output may be NULL (it is not written)")
     lines = [
         "/* ------------------------------------------------------------------------------\n",
         f" * {symbol}\n",
@@ -48,18 +73,51 @@ def function_doc(spec: FunctionSpec, symbol: str, work: dict, batch: int | None)
         *[_port_line("arg", k, p) for k, p in enumerate(spec.inputs)],
         " * Outputs:\n",
         *[_port_line("res", k, p) for k, p in enumerate(spec.outputs)],
-        f" * Operations: {work['n_instructions']}. Work: SZ_ARG {work['sz_arg']}, SZ_RES "
-        f"{work['sz_res']}, SZ_IW {work['sz_iw']}, SZ_W {work['sz_w']}.\n",
+        f" * Operations: {facts['arithmetic_operations']} arithmetic ({facts['n_instructions']} "
+        "CasADi instructions with inputs, outputs and constants).\n",
+        f" * Work: arg needs {work['sz_arg']} pointers, res {work['sz_res']}; "
+        f"{_work_line('iw', work['sz_iw'], 'casadi_int')}; {_work_line('w', work['sz_w'], ctype)};"
+        " mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).\n",
+        f" * NULL: {'; '.join(null) if null else 'every pointer must be valid'}.\n",
+        _in_place_line(spec, facts["in_place"]),
     ]
+    if facts.get("stack"):
+        lines.append(facts["stack"])
     if batch:
-        lines.append(
-            f" * {symbol}_batch evaluates {batch} items: every input and output is the\n"
-            f" *   horizontal concatenation of {batch} items (column-major).\n"
-        )
+        lines.append(f" * {symbol}_batch: the same for {batch} items at once (below).\n")
     lines.append(
         " * ------------------------------------------------------------------------------ */\n"
     )
     return "".join(lines)
+
+
+def stack_text(figures: dict, linker_symbol: str) -> str:
+    """The header's stack line from ``stack_record.figures_for`` ({} or None entry: not
+    measured for this code)."""
+    entry = figures.get("functions", {}).get(linker_symbol) if figures else None
+    if not entry or entry["stack"] is None:
+        return (" * Stack: not measured for this code (make firmware-check records it, make "
+                "codegen quotes it).\n")
+    chain = "unbounded" if entry["worst_stack"] is None else f"{entry['worst_stack']} B"
+    flags = " ".join(f for f in figures["flags"] if f.startswith(("-mcpu", "-O")))
+    return (f" * Stack ({figures['compiler']} {flags}, make firmware-check): own frame "
+            f"{entry['stack']} B, worst in-file call chain {chain} (library calls such as "
+            "sinf not included).\n")
+
+
+def batch_doc(symbol: str, batch: int, work: dict) -> str:
+    """Doc block of the ``<symbol>_batch`` map."""
+    return (
+        "/* ------------------------------------------------------------------------------\n"
+        f" * {symbol}_batch\n"
+        " *\n"
+        f" * {symbol} for {batch} items at once: every input and output is the horizontal\n"
+        f" * concatenation of {batch} items (column-major).\n"
+        f" * Work: arg needs {work['sz_arg']} pointers, res {work['sz_res']}; "
+        f"{_work_line('iw', work['sz_iw'], 'casadi_int')}; "
+        f"{_work_line('w', work['sz_w'], 'casadi_real')}; mem: pass 0.\n"
+        " * ------------------------------------------------------------------------------ */\n"
+    )
 
 
 def port_macros(spec: FunctionSpec, symbol: str) -> str:
@@ -71,22 +129,4 @@ def port_macros(spec: FunctionSpec, symbol: str) -> str:
             name = port.name.upper()
             out.append(f"#define {up}_{kind}_{name} {k}\n")
             out.append(f"#define {up}_{kind}_{name}_SIZE {port.size}\n")
-    return "".join(out)
-
-
-def document_header(casadi_header: str, docs: dict[str, str], macros: dict[str, str]) -> str:
-    """Insert each doc block before the function's declaration and its macros after the
-    CasADi work-size macros (``<symbol>_SZ_W``)."""
-    out = []
-    for line in casadi_header.splitlines(keepends=True):
-        m = re.match(r"int (\w+)\(const casadi_real\*\* arg", line)
-        if m and m.group(1) in docs:
-            out.append(docs[m.group(1)])
-        out.append(line)
-        m = re.match(r"#define (\w+)_SZ_W \d+", line)
-        if m and m.group(1) in macros:
-            up = m.group(1).upper()
-            for suffix in ("ARG", "RES", "IW", "W"):
-                out.append(f"#define {up}_SZ_{suffix} {m.group(1)}_SZ_{suffix}\n")
-            out.append(macros[m.group(1)])
     return "".join(out)

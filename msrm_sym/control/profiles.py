@@ -19,7 +19,9 @@ Parametric family (time t in s, angular frequencies in rad/s)::
     K(t) = k0 + k1 sin(wk t)
     C(t) = c0 + c1 sin(wc t) + beta (Mdot(t) + alpha M(t))        beta in {0, 1}
 
-Parameter vector layout (:data:`PROFILE_PARAMETER_NAMES`, length :data:`N_PARAMETERS` = 11)::
+Parameter vector layout (:func:`msrm_sym.layout.profile`, whose defaults are Table 2's
+variable profile with alpha = 1; :data:`PROFILE_PARAMETER_NAMES`, length
+:data:`N_PARAMETERS` = 11)::
 
     index  0    1    2    3    4    5    6     7      8    9    10
     name   m0   m1   wm   c0   c1   wc   beta  alpha  k0   k1   wk
@@ -57,28 +59,22 @@ from typing import Any, NamedTuple
 import casadi as ca
 import numpy as np
 
-from .profile_base import ImpedanceProfile, _finite, _positive_alpha, time_derivative
+from .. import layout
+from .profile_base import ImpedanceProfile, time_derivative
 from .profile_base import NotParametricError as NotParametricError  # re-export
 from .user_profile import ProfileCallable as ProfileCallable  # re-export
 from .user_profile import UserProfile as UserProfile  # re-export
 
-#: Names of the entries of the profile parameter vector, in order (module docstring).
-PROFILE_PARAMETER_NAMES: tuple[str, ...] = (
-    "m0", "m1", "wm", "c0", "c1", "wc", "beta", "alpha", "k0", "k1", "wk",
-)  # fmt: skip
+#: Names of the entries of the profile parameter vector, in order (``msrm_sym.layout.profile``).
+PROFILE_PARAMETER_NAMES: tuple[str, ...] = layout.profile().names
 #: Alias of :data:`PROFILE_PARAMETER_NAMES`.
 PARAMETER_NAMES: tuple[str, ...] = PROFILE_PARAMETER_NAMES
 #: Length of the profile parameter vector.
-N_PARAMETERS: int = len(PROFILE_PARAMETER_NAMES)
+N_PARAMETERS: int = layout.profile().size
 #: Units of the entries (M, C, K per unit of q; see the module docstring).
-PARAMETER_UNITS: dict[str, str] = {
-    "m0": "kg m^2", "m1": "kg m^2", "wm": "rad/s",
-    "c0": "N m s", "c1": "N m s", "wc": "rad/s",
-    "beta": "1", "alpha": "1/s",
-    "k0": "N m", "k1": "N m", "wk": "rad/s",
-}  # fmt: skip
+PARAMETER_UNITS: dict[str, str] = {e.name: e.unit for e in layout.profile().entries}
 
-_INDEX = {name: i for i, name in enumerate(PROFILE_PARAMETER_NAMES)}
+_INDEX = {name: layout.profile().index(name) for name in PROFILE_PARAMETER_NAMES}
 
 
 class ProfileTerms(NamedTuple):
@@ -161,7 +157,8 @@ class ParametricProfile(ImpedanceProfile):
     """A member of the run-time parametric family (module docstring).
 
     Parameters by keyword (:data:`PROFILE_PARAMETER_NAMES`); missing ones are 0 except
-    ``alpha = 1``. Validation: all finite, ``beta`` in {0, 1}, ``alpha > 0``, and M, K
+    ``alpha = 1``. Validation: the ranges of :func:`msrm_sym.layout.profile` (all finite,
+    ``beta`` in {0, 1}, ``alpha > 0``), and M, K
     positive at all times (``m0 > |m1|``, ``k0 > |k1|``; the admittance filter divides by M).
     Positivity of C is not structural; the checker reports it.
     """
@@ -174,12 +171,10 @@ class ParametricProfile(ImpedanceProfile):
             )
         values = dict.fromkeys(PROFILE_PARAMETER_NAMES, 0.0)
         values["alpha"] = 1.0
-        values.update({key: _finite(key, value) for key, value in params.items()})
-        values["alpha"] = _positive_alpha(values["alpha"])
-        if values["beta"] not in (0.0, 1.0):
-            raise ValueError(
-                f"beta must be 0 (independent C) or 1 (C = Mdot + alpha M), got {values['beta']}"
-            )
+        # finite numbers; alpha > 0 and beta in {0, 1} (the ranges of msrm_sym.layout.profile)
+        lay = layout.profile()
+        values.update({key: lay.entry(key).check(value, "profile parameter ")
+                       for key, value in params.items()})
         for base, amp, freq, what in (("m0", "m1", "wm", "M"), ("k0", "k1", "wk", "K")):
             # sin(0 t) = 0: the amplitude only matters with a frequency
             low = values[base] - (abs(values[amp]) if values[freq] != 0.0 else 0.0)
@@ -265,6 +260,11 @@ class ParametricProfile(ImpedanceProfile):
         terms = profile_terms(t, p)
         return terms.M, terms.C, terms.K
 
+    def period(self) -> float | None:
+        """Common period [s] of the profile's sinusoids (0.0: constant), None if they are not
+        commensurate (see :func:`profile_period`)."""
+        return profile_period(self._p)
+
     def describe(self) -> str:
         v = self.parameters
 
@@ -289,10 +289,9 @@ class Table2VariableProfile(ParametricProfile):
     docs/design.md §4)."""
 
     def __init__(self, alpha: float = 1.0) -> None:
-        super().__init__(
-            name="table2-variable", m0=15.0, m1=10.0, wm=math.pi / 5.0, beta=1.0,
-            alpha=alpha, k0=30.0, k1=20.0, wk=math.pi / 2.0,
-        )  # fmt: skip
+        # The layout's defaults are this profile (one source for Python and msrm_layout.h).
+        table2 = {e.name: e.default for e in layout.profile().entries}
+        super().__init__(name="table2-variable", **{**table2, "alpha": alpha})
 
 
 class ConstantProfile(ParametricProfile):
@@ -312,6 +311,36 @@ class Table2InvariableProfile(ConstantProfile):
 
     def __init__(self, alpha: float = 1.0) -> None:
         super().__init__(m=15.0, c=20.0, k=30.0, alpha=alpha, name="table2-invariable")
+
+
+def profile_period(p: Any, max_ratio_denominator: int = 1000) -> float | None:
+    """Common period T [s] of a parameter vector's sinusoids: M, C, K (and C's Mdot term)
+    repeat after T, so the step gives the same result at t and at t mod T (how firmware keeps
+    time without a drifting float clock, ``msrm_layout.h``).
+
+    Each sinusoid with a non-zero amplitude and frequency has period 2 pi / |w|; T is their
+    least common multiple when every ratio of periods is a fraction with a denominator up to
+    ``max_ratio_denominator`` (to 1e-12 relative), else None. A constant profile gives 0.0.
+    """
+    from fractions import Fraction
+    from math import lcm
+
+    v = dict(zip(PROFILE_PARAMETER_NAMES, np.asarray(p, dtype=float).reshape(-1), strict=True))
+    # (C's Mdot + alpha M term repeats with M, so M's period covers it)
+    waves = [(v["m1"], v["wm"]), (v["c1"], v["wc"]), (v["k1"], v["wk"])]
+    periods = [2.0 * math.pi / abs(w) for a, w in waves if a != 0.0 and w != 0.0]
+    if not periods:
+        return 0.0
+    base = periods[0]
+    ratios = []
+    for period in periods:
+        ratio = Fraction(period / base).limit_denominator(max_ratio_denominator)
+        if abs(float(ratio) - period / base) > 1e-12 * (period / base):
+            return None
+        ratios.append(ratio)
+    denominator = lcm(*(r.denominator for r in ratios))
+    numerators = [int(r * denominator) for r in ratios]
+    return base * lcm(*numerators) / denominator
 
 
 # --------------------------------------------------------------------------- factories

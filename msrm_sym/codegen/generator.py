@@ -5,7 +5,8 @@ Layout::
 
     generated/manifest.json
     generated/host/msrm_<role>.c, .h     double, plus <symbol>_batch (CasADi map) per function
-    generated/float/msrm_<role>.c, .h    float, firmware subset (no batch maps)
+    generated/float/msrm_<role>.c, .h    float, no batch maps, linker symbols end in _f
+    generated/<precision>/msrm_layout.h  index macros and default vectors of every vector
 """
 
 from __future__ import annotations
@@ -16,12 +17,12 @@ from pathlib import Path
 
 import casadi as ca
 
-from .. import __version__
+from .. import __version__, layout
 from .._paths import generated_dir, is_installed
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import FunctionSpec
-from . import c_passes, header
+from . import c_facts, c_passes, header, layout_header, stack_record, templates
 from .catalog import catalog, exported_symbol
 from .manifest import MANIFEST_NAME, dump_manifest, source_hash
 
@@ -29,14 +30,11 @@ from .manifest import MANIFEST_NAME, dump_manifest, source_hash
 #: package once installed (see :mod:`msrm_sym._paths`).
 GENERATED_DIR = generated_dir()
 
-#: Items per call of the host batch functions (``<symbol>_batch``); the runtime splits a stack
-#: of any length into chunks of this size.
-BATCH_SIZE = 64
+#: The layout header written beside the function headers of each precision.
+LAYOUT_HEADER = "msrm_layout.h"
 
-_CODEGEN_OPTIONS = {
-    "host": {"with_header": True, "casadi_real": "double", "casadi_int": "long long int"},
-    "float": {"with_header": True, "casadi_real": "float", "casadi_int": "int"},
-}
+#: Items per call of the host batch functions (re-exported from the backends).
+BATCH_SIZE = templates.BATCH_SIZE
 
 
 def renamed(fn: ca.Function, symbol: str) -> ca.Function:
@@ -57,49 +55,101 @@ def work_sizes(fn: ca.Function) -> dict:
     }
 
 
-def _generate_role(
-    role: str, specs: list[FunctionSpec], precision: str, src_hash: str
-) -> tuple[str, str, dict]:
-    """C source, header and per-function facts for one role in one precision."""
-    opts = dict(_CODEGEN_OPTIONS[precision], prefix=f"msrm_{role}_")
+def _casadi_code(
+    role: str, specs: list[FunctionSpec], backend: templates.Backend
+) -> tuple[str, str, dict, dict]:
+    """CasADi's C for one role after the text passes, CasADi's header (read for its work-size
+    macros only), the renamed Functions and the manifest entries (symbol, work sizes)."""
     stem = f"msrm_{role}"
-    cg = ca.CodeGenerator(f"{stem}.c", opts)
-    docs, macros, facts = {}, {}, {}
+    cg = ca.CodeGenerator(f"{stem}.c", dict(backend.casadi_options, prefix=backend.prefix(role)))
+    entries, functions = {}, {}
     for spec in specs:
         symbol = exported_symbol(spec)
         fn = renamed(spec.function, symbol)
         cg.add(fn)
-        entry = {"symbol": symbol, "work": work_sizes(fn)}
-        batch = None
-        if precision == "host":
-            batch = BATCH_SIZE
-            mapped = fn.map(f"{symbol}_batch", "serial", BATCH_SIZE, [], [])
+        functions[spec.name] = fn
+        entries[spec.name] = {"symbol": symbol, "work": work_sizes(fn)}
+        if backend.batch_size:
+            mapped = fn.map(f"{symbol}_batch", "serial", backend.batch_size, [], [])
             cg.add(mapped)
-            entry["batch_symbol"] = f"{symbol}_batch"
-            entry["batch_work"] = work_sizes(mapped)
-        docs[symbol] = header.function_doc(spec, symbol, entry["work"], batch)
-        macros[symbol] = header.port_macros(spec, symbol)
-        facts[spec.name] = entry
+            entries[spec.name].update(batch_symbol=f"{symbol}_batch",
+                                      batch_work=work_sizes(mapped))
     with tempfile.TemporaryDirectory() as tmp:
         cg.generate(str(Path(tmp)) + "/")
         source = (Path(tmp) / f"{stem}.c").read_text()
         casadi_header = (Path(tmp) / f"{stem}.h").read_text()
-    if precision == "float":
+    if backend.single_precision:
         source = c_passes.to_single_precision(source)
     source = c_passes.mark_parameters_used(source)
-    top = header.banner(role, precision, src_hash, ca.__version__)
-    guard = f"MSRM_{role.upper()}_{precision.upper()}_H"
-    header_text = (
-        top
-        + f"#ifndef {guard}\n#define {guard}\n\n"
-        + header.document_header(casadi_header, docs, macros)
-        + f"\n#endif /* {guard} */\n"
-    )
-    return top + source, header_text, facts
+    source = c_passes.strict_prototypes(source, f"{stem}.h", backend.prefix(role))
+    source = c_passes.explicit_float_conditions(source)
+    return source, casadi_header, functions, entries
+
+
+def _code_facts(source: str, casadi_header: str, fn: ca.Function, symbol: str,
+                stack: dict | None, backend: templates.Backend) -> dict:
+    """What the header promises about one function, read from its generated code."""
+    null_inputs, null_outputs = c_facts.null_pointers_allowed(source, symbol)
+    return {
+        "c_work": c_facts.c_work_sizes(casadi_header, symbol),
+        "arithmetic_operations": c_facts.arithmetic_operations(fn),
+        "n_instructions": int(fn.n_instructions()),
+        "in_place": c_facts.in_place_pairs(source, symbol, fn.n_in(), fn.n_out()),
+        "null_inputs": null_inputs, "null_outputs": null_outputs,
+        "stack": None if stack is None else header.stack_text(
+            stack, symbol + backend.symbol_suffix),
+    }  # fmt: skip
+
+
+def _generate_role(
+    role: str, specs: list[FunctionSpec], backend: templates.Backend, src_hash: str
+) -> tuple[str, str, dict]:
+    """C source, header and per-function manifest entries for one role in one backend."""
+    source, casadi_header, functions, entries = _casadi_code(role, specs, backend)
+    stack = None
+    if backend.quotes_stack:  # figures of make firmware-check, for exactly this code
+        digest = stack_record.code_digest(source)
+        stack = stack_record.figures_for(stack_record.load_record(), f"msrm_{role}.c",
+                                         digest) or {}
+    declarations = []
+    for spec in specs:
+        entry, symbol = entries[spec.name], entries[spec.name]["symbol"]
+        code = _code_facts(source, casadi_header, functions[spec.name], symbol, stack, backend)
+        macros = header.port_macros(spec, symbol)
+        if role == "control":  # the controller's typed entry points (examples/firmware)
+            macros += templates.typed_wrapper(
+                symbol, [(p.name, p.size, p.unit) for p in spec.inputs],
+                [(p.name, p.size, p.unit) for p in spec.outputs])
+        declarations.append(templates.function_declarations(
+            symbol, header.function_doc(spec, symbol, code, backend.batch_size),
+            code["c_work"], macros, backend.symbol_suffix))
+        if backend.batch_size:
+            batch_work = c_facts.c_work_sizes(casadi_header, entry["batch_symbol"])
+            declarations.append(templates.function_declarations(
+                entry["batch_symbol"], header.batch_doc(symbol, backend.batch_size, batch_work),
+                batch_work, suffix=backend.symbol_suffix))
+            entry["batch_c_work"] = batch_work
+        entry.update(
+            c_work=code["c_work"], arithmetic_operations=code["arithmetic_operations"],
+            in_place=sorted([spec.inputs[i].name, spec.outputs[j].name]
+                            for i, j in code["in_place"]
+                            if spec.inputs[i].size == spec.outputs[j].size > 1),
+            null_pointers={"inputs": code["null_inputs"], "outputs": code["null_outputs"]},
+        )
+    top = header.banner(role, backend.description, src_hash, ca.__version__)
+    return top + source, templates.header(backend, role, top, "".join(declarations)), entries
 
 
 def _port_json(port) -> dict:
     return {"name": port.name, "shape": list(port.shape), "unit": port.unit}
+
+
+def _layouts_json(structure: Structure) -> dict:
+    """Every vector layout (names, offsets, units, defaults, ranges) for the manifest."""
+    from ..simulation.scenario import MAX_PULSES  # lazily: simulation imports the runtime
+
+    layouts = layout.all_layouts(structure.n_modules, MAX_PULSES)
+    return {name: lay.manifest() for name, lay in layouts.items()}
 
 
 def generate(structure: Structure | None = None, out_dir: str | Path | None = None) -> dict:
@@ -134,14 +184,15 @@ def generate(structure: Structure | None = None, out_dir: str | Path | None = No
         "n_modules": structure.n_modules,
         "batch_size": BATCH_SIZE,
         "param_names": RobotParams.vector_names(structure.n_modules),
+        "layouts": _layouts_json(structure),
         "files": {},
         "functions": {},
     }
     by_role = catalog(structure)
-    for precision in ("host", "float"):
+    for precision, backend in templates.BACKENDS.items():
         (out / precision).mkdir(parents=True, exist_ok=True)
         for role, specs in by_role.items():
-            source, header_text, facts = _generate_role(role, specs, precision, src_hash)
+            source, header_text, facts = _generate_role(role, specs, backend, src_hash)
             for suffix, text in ((".c", source), (".h", header_text)):
                 rel = f"{precision}/msrm_{role}{suffix}"
                 (out / rel).write_text(text)
@@ -157,6 +208,14 @@ def generate(structure: Structure | None = None, out_dir: str | Path | None = No
                         "outputs": [_port_json(p) for p in spec.outputs],
                     },
                 )
-                entry.update(facts[spec.name] if precision == "host" else {})
+                if precision == "host":
+                    entry.update(facts[spec.name])
+                else:  # the float build's linker symbol (its header maps the name to it)
+                    entry["float_symbol"] = facts[spec.name]["symbol"] + backend.symbol_suffix
+        rel = f"{precision}/{LAYOUT_HEADER}"
+        text = layout_header.render(structure.n_modules, precision, src_hash, ca.__version__,
+                                    backend.description)
+        (out / rel).write_text(text)
+        manifest["files"][rel] = hashlib.sha256(text.encode()).hexdigest()
     (out / MANIFEST_NAME).write_text(dump_manifest(manifest))
     return manifest

@@ -1,0 +1,203 @@
+"""The generated headers as templates (:class:`string.Template`), and the two backends.
+
+The header of a role is written from these templates and the facts of each function
+(:mod:`msrm_sym.codegen.c_facts`), not spliced into CasADi's header: CasADi's header is used
+only to read the work sizes of its macros. The declarations are CasADi's calling convention
+(the exported API of a ``CodeGenerator`` file), so the header matches the ``.c`` file.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import string
+
+
+@dataclasses.dataclass(frozen=True)
+class Backend:
+    """How one precision is generated.
+
+    Parameters
+    ----------
+    name : str
+        ``"host"`` or ``"float"``: the directory under ``generated/``.
+    real, integer : str
+        C types of ``casadi_real`` and ``casadi_int``.
+    single_precision : bool
+        Run the float-literal and float-math pass (``c_passes.to_single_precision``).
+    batch_size : int or None
+        Items per call of the ``<symbol>_batch`` maps; None: no batch functions.
+    description : str
+        One line for the banners.
+    symbol_suffix : str
+        Appended to every linker symbol of this build (``msrm_control_step_f``), so that the
+        host and the float objects link into one program. The header maps the source names
+        (``msrm_control_step``) to these, so C code is the same for both builds.
+    quotes_stack : bool
+        The headers quote the stack figures ``make firmware-check`` recorded for the code
+        (``codegen.stack_record``).
+    """
+
+    name: str
+    real: str
+    integer: str
+    single_precision: bool
+    batch_size: int | None
+    description: str
+    symbol_suffix: str = ""
+    quotes_stack: bool = False
+
+    def prefix(self, role: str) -> str:
+        """CasADi's prefix of the file-level symbols (``msrm_control_f_``)."""
+        return f"msrm_{role}{self.symbol_suffix}_"
+
+    @property
+    def casadi_options(self) -> dict:
+        """Options of ``casadi.CodeGenerator`` (``prefix`` is added per role)."""
+        return {"with_header": True, "casadi_real": self.real, "casadi_int": self.integer}
+
+
+#: Items per call of the host batch functions (``<symbol>_batch``); the runtime splits a stack
+#: of any length into chunks of this size.
+BATCH_SIZE = 64
+
+BACKENDS: dict[str, Backend] = {
+    "host": Backend("host", "double", "long long int", False, BATCH_SIZE,
+                    "double precision (host build: casadi_real = double, casadi_int = long long)"),
+    "float": Backend("float", "float", "int", True, None,
+                     "single precision (firmware build: casadi_real = float, casadi_int = int; "
+                     "float literals and float math functions; linker symbols end in _f). "
+                     "A controller needs only msrm_control.c/.h and msrm_layout.h; the float "
+                     "dynamics and kinematics are the plant for on-target tests",
+                     symbol_suffix="_f", quotes_stack=True),
+}
+
+HEADER = string.Template("""\
+$banner#ifndef $guard
+#define $guard
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined($other_marker)
+#error "msrm $precision header after an msrm $other_name header: casadi_real is already that \
+build's type, so these prototypes would be wrong. Use the host and the float build in separate \
+translation units."
+#endif
+#ifndef casadi_real
+#define casadi_real $real
+#endif
+#ifndef casadi_int
+#define casadi_int $integer
+#endif
+#define $marker 1
+/* casadi_real must be $real for these prototypes (compile error otherwise). */
+typedef char msrm_${role}_${precision}_h_needs_casadi_real_$real\
+[(sizeof(casadi_real) == sizeof($real)) ? 1 : -1];
+$functions
+/* Configuration this file was compiled with (CasADi version, sizes of the C types). */
+void ${prefix}_casadi_version(int* major, int* minor, int* patch);
+int ${prefix}_casadi_int_size(void);
+int ${prefix}_casadi_real_size(void);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* $guard */
+""")
+
+#: The CasADi API of one generated function, as suffixes of its symbol.
+API_SUFFIXES = ("", "_checkout", "_release", "_incref", "_decref", "_n_in", "_n_out",
+                "_default_in", "_name_in", "_name_out", "_sparsity_in", "_sparsity_out",
+                "_work", "_work_bytes")
+
+FUNCTION = string.Template("""
+${renames}${doc}int $symbol(const casadi_real** arg, casadi_real** res, casadi_int* iw, \
+casadi_real* w, int mem);
+int ${symbol}_checkout(void);
+void ${symbol}_release(int mem);
+void ${symbol}_incref(void);
+void ${symbol}_decref(void);
+casadi_int ${symbol}_n_in(void);
+casadi_int ${symbol}_n_out(void);
+casadi_real ${symbol}_default_in(casadi_int i);
+const char* ${symbol}_name_in(casadi_int i);
+const char* ${symbol}_name_out(casadi_int i);
+const casadi_int* ${symbol}_sparsity_in(casadi_int i);
+const casadi_int* ${symbol}_sparsity_out(casadi_int i);
+int ${symbol}_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int ${symbol}_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, \
+casadi_int *sz_w);
+#define ${symbol}_SZ_ARG $sz_arg
+#define ${symbol}_SZ_RES $sz_res
+#define ${symbol}_SZ_IW $sz_iw
+#define ${symbol}_SZ_W $sz_w
+#define ${SYMBOL}_SZ_ARG ${symbol}_SZ_ARG
+#define ${SYMBOL}_SZ_RES ${symbol}_SZ_RES
+#define ${SYMBOL}_SZ_IW ${symbol}_SZ_IW
+#define ${SYMBOL}_SZ_W ${symbol}_SZ_W
+$macros""")
+
+
+def function_declarations(symbol: str, doc: str, c_work: dict, macros: str = "",
+                          suffix: str = "") -> str:
+    """Doc block, CasADi API prototypes, work-size and port macros of one function.
+
+    With a ``suffix``, each API name is first mapped to its linker symbol
+    (``#define msrm_control_step msrm_control_step_f``); the ``.c`` file includes this header,
+    so its definitions get the same names.
+    """
+    renames = "".join(f"#define {symbol}{api} {symbol}{suffix}{api}\n" for api in API_SUFFIXES)
+    return FUNCTION.substitute(symbol=symbol, SYMBOL=symbol.upper(), doc=doc, macros=macros,
+                               renames=renames if suffix else "", **c_work)
+
+
+def header(backend: Backend, role: str, banner: str, functions: str) -> str:
+    """The header of one role: type guards, then every function's declarations."""
+    other = "float" if backend.name == "host" else "host"
+    return HEADER.substitute(
+        banner=banner, guard=f"MSRM_{role.upper()}_{backend.name.upper()}_H",
+        precision=backend.name, other_name="float" if other == "float" else "host (double)",
+        marker=f"MSRM_{backend.name.upper()}_BUILD_TYPES",
+        other_marker=f"MSRM_{other.upper()}_BUILD_TYPES", real=backend.real,
+        integer=backend.integer, role=role, functions=functions, prefix=backend.prefix(role),
+    )
+
+
+WRAPPER = string.Template("""
+/* Typed entry point of $symbol: one named pointer per port instead of arg[]/res[] (units,
+ * NULL and in-place rules as in the block above); iw and w as stated there (NULL when
+ * unused). Returns what $symbol returns (0: success). */
+typedef struct ${symbol}_in {
+$in_fields} ${symbol}_in;
+typedef struct ${symbol}_out {
+$out_fields} ${symbol}_out;
+static inline int ${symbol}_call(const ${symbol}_in* in, const ${symbol}_out* out,
+                                 casadi_int* iw, casadi_real* w) {
+  const casadi_real* arg[${SYMBOL}_SZ_ARG];
+  casadi_real* res[${SYMBOL}_SZ_RES];
+$assign  return $symbol(arg, res, iw, w, 0);
+}
+""")
+
+
+def typed_wrapper(symbol: str, inputs: list[tuple[str, int, str]],
+                  outputs: list[tuple[str, int, str]]) -> str:
+    """C structs of named port pointers and a ``static inline <symbol>_call``.
+
+    ``inputs``, ``outputs``: (port name, number of elements, unit) in port order; the
+    field names are the lower-case port names, the indices the ``<SYMBOL>_IN_<NAME>`` macros.
+    """
+    up = symbol.upper()
+
+    def fields(ports, const):
+        return "".join(f"  {const}casadi_real* {name.lower()}; /* {n} element(s) [{doc}] */\n"
+                       for name, n, doc in ports)
+
+    assign = "".join(f"  arg[{up}_IN_{name.upper()}] = in->{name.lower()};\n"
+                     for name, _, _ in inputs)
+    assign += "".join(f"  res[{up}_OUT_{name.upper()}] = out->{name.lower()};\n"
+                      for name, _, _ in outputs)
+    return WRAPPER.substitute(symbol=symbol, SYMBOL=up, in_fields=fields(inputs, "const "),
+                              out_fields=fields(outputs, ""), assign=assign)

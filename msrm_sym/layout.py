@@ -1,0 +1,262 @@
+"""Every run-time vector of the package, written down once: names, sizes, units, docs,
+defaults and valid ranges (ARCHITECTURE "One layout per vector").
+
+The machinery (:class:`Entry`, :class:`Layout`, :class:`NamedView`) is
+:mod:`msrm_sym.named_vector`; this module declares the vectors.
+
+The generated functions take flat vectors (``params``, ``gains``, ``profile``, the controller
+``state``, the ``log``; the simulation adds its ``record`` and the ``forces`` pulses). Each has
+one :class:`Layout` here, and every consumer goes through it: the CasADi symbols are split by
+:meth:`Layout.split`, the dataclasses are packed by :meth:`Layout.pack` and validated by
+:meth:`Entry.check`, results are read by name through :meth:`Layout.view`
+(``layout.log(2).view(result_log)["q_r"]``), and the code generator writes the manifest entries
+(:meth:`Layout.manifest`) and the C index macros (``msrm_layout.h``) from the same objects.
+Drake's named vectors (``*_named_vector.yaml`` -> ``*Indices::kMass``) are the model.
+
+A layout is a *block* of entries repeated ``repeat`` times (the modules of ``params``, the
+pulses of ``forces``; 1 elsewhere) followed by a *tail* (``gravity``). An entry of size k in a
+block occupies k consecutive elements of every repetition.
+
+Valid range of the physical parameters (issue 10 item 11)
+--------------------------------------------------------
+The lumped pseudo-rigid-body model itself has no upper limit, but its float64 evaluation has:
+``RobotParams(mass=1e160)`` made ``forward_dynamics`` finite and wrong (entries of M near
+1e160 square to overflow inside the solve), ``1e200`` gave zeros. The ranges below bound a box
+around the paper's scale (Table 3: l = 0.15 m, m = 0.25 kg, J = 1e-3 kg m^2, k = 1 N m)
+wide enough for any laboratory module, from a millimetre micro-robot to a 10 m boom, in which
+the double-precision dynamics keep at least 7 significant digits: at every corner of the box
+(length, mass, J_psi, J_phi, k_psi, k_phi at their bounds) ``forward_dynamics`` agrees with the
+20-digit SymPy/mpmath reference model to 1e-7 relative (``tests/test_layout.py``; the worst
+corner, l = 1 mm with m = 1 t and J_phi = 100 kg m^2, gives 7e-8). Damping and gravity may be
+0 (a conservative model; a robot in orbit). Beyond the box the model is not wrong by physics
+but by arithmetic, so values outside are refused with a ValueError naming the parameter, the
+value and the range.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+from .named_vector import INF, Entry, Layout, NamedView
+
+__all__ = ["CONTROLLERS", "INF", "Entry", "Layout", "NamedView", "all_layouts", "forces",
+           "gains", "log", "params", "profile", "record", "state"]
+
+# ============================================================================ the vectors
+_POS = {"low": 0.0, "low_open": True}
+Q_UNITS = "1/m | rad"  # a block over q = [kappa_1, phi_1, ...]: kappa rows | phi rows
+QD_UNITS = "1/(m s) | rad/s"
+QDD_UNITS = "1/(m s^2) | rad/s^2"
+#: Generalized force conjugate to q: kappa is in 1/m, so its force is in N m^2 (work in J).
+FORCE_UNITS = "N m^2 | N m"
+MOMENTUM_UNITS = "N m^2 s | N m s"
+
+
+@functools.lru_cache(maxsize=16)
+def params(n_modules: int = 2) -> Layout:
+    """Physical parameters (paper Table 3): one block per module, then gravity.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n; the vector has 9 n + 1 entries.
+
+    Returns
+    -------
+    Layout
+        ``params``: tendon_radius, length, mass, k_psi, k_phi, J_psi, J_phi, damping_psi,
+        damping_phi per module, then gravity; ranges as in the module docstring.
+    """
+    module = (
+        Entry("tendon_radius", "m", "distance r of the tendons from the backbone (Table 3: R)",
+              default=0.03, low=1e-4, high=1.0),
+        Entry("length", "m", "arc length l of one module", default=0.15, low=1e-3, high=10.0),
+        Entry("mass", "kg", "lumped mass m of one module", default=0.25, low=1e-4, high=1e3),
+        Entry("k_psi", "N m/rad", "bending stiffness on theta = kappa l", default=0.5,
+              low=1e-4, high=1e4),
+        Entry("k_phi", "N m/rad", "torsional stiffness on phi", default=1.0, low=1e-4, high=1e4),
+        Entry("J_psi", "kg m^2", "bending inertia on theta", default=4.5e-3, low=1e-8, high=1e2),
+        Entry("J_phi", "kg m^2", "torsional inertia on phi", default=9e-4, low=1e-8, high=1e2),
+        Entry("damping_psi", "N m s", "viscous damping on theta (0: conservative)",
+              default=0.0, low=0.0, high=1e4),
+        Entry("damping_phi", "N m s", "viscous damping on phi (0: conservative)",
+              default=0.0, low=0.0, high=1e4),
+    )
+    tail = (Entry("gravity", "m/s^2", "g; gravity acts along world +z (the robot hangs down)",
+                  default=9.81, low=0.0, high=100.0),)
+    return Layout("params", "MSRM_PARAM", "physical parameters, one block per module, then g",
+                  module, tail, repeat=n_modules, repeat_what="module")
+
+
+#: Controller laws, in the order of their value in ``gains[controller]``.
+CONTROLLERS: tuple[str, ...] = ("absm", "sm", "pd")
+
+
+@functools.lru_cache(maxsize=1)
+def gains() -> Layout:
+    """Gains (paper Table 1) and the run-time options of the controller step."""
+    entries = (
+        Entry("controller", "1", "control law: ABSM (Eq. 20), SM (Eq. 24), PD (Eq. 25)",
+              default=0.0, choices=CONTROLLERS),
+        Entry("K_P", "1/s^2", "PD position gain (Eq. 25)", default=125.0, **_POS),
+        Entry("K_D", "1/s", "PD velocity gain (Eq. 25)", default=5.0, **_POS),
+        Entry("eps", "1/s", "epsilon of sigma = eps e_p (Eq. 12)", default=2.9, **_POS),
+        Entry("nu", "1", "sliding gain nu (Eq. 20; SM uses 1)", default=1.9, **_POS),
+        Entry("gamma", "1", "switching gain gamma (Eq. 20)", default=1.1, **_POS),
+        Entry("lambda", "1/s", "sliding surface s = lambda e_p + e_v (Eq. 12)", default=10.5,
+              attribute="lam", **_POS),
+        Entry("delta", "1/s", "boundary layer of tanh(s / delta) (Eq. 20)", default=0.05, **_POS),
+        Entry("eta", "1/s", "adaptation rate (Eq. 20; acceleration units by default)",
+              default=1000.0, **_POS),
+        Entry("K_I", "1/s", "momentum observer gain (Eq. 40; not in the paper, docs/design.md §4)",
+              default=200.0, **_POS),
+        Entry("rho", "m^2", "regularisation of J^T J + rho I (task-space impedance only)",
+              default=1e-4, **_POS),
+        Entry("dt", "s", "controller period (zero-order hold)", default=1e-3, **_POS),
+        Entry("adapt_torque_units", "1", "1: the paper's literal adaptation law in torque units",
+              default=0.0, flag=True),
+        Entry("comp_observer", "1", "1: subtract the observer's load estimate r",
+              default=1.0, flag=True),
+        Entry("comp_ideal", "1", "1: use and subtract the measured load tau_meas instead",
+              default=0.0, flag=True),
+        Entry("observer_coriolis", "1", "1: observer with the C^T qd term (Eq. 39); 0: Eq. 40",
+              default=1.0, flag=True),
+    )
+    return Layout("gains", "MSRM_GAIN", "gains and options of the controller step", entries)
+
+
+@functools.lru_cache(maxsize=1)
+def profile() -> Layout:
+    """Parametric impedance profile family (control/profiles.py); defaults: Table 2 variable.
+
+    ``M = m0 + m1 sin(wm t)``, ``K = k0 + k1 sin(wk t)``,
+    ``C = c0 + c1 sin(wc t) + beta (Mdot + alpha M)``; per unit of q.
+    """
+    entries = (
+        Entry("m0", "kg m^2", "mean of the impedance inertia M_d", default=15.0),
+        Entry("m1", "kg m^2", "amplitude of M_d", default=10.0),
+        Entry("wm", "rad/s", "angular frequency of M_d", default=math.pi / 5.0),
+        Entry("c0", "N m s", "mean of the independent damping", default=0.0),
+        Entry("c1", "N m s", "amplitude of the independent damping", default=0.0),
+        Entry("wc", "rad/s", "angular frequency of the independent damping", default=0.0),
+        Entry("beta", "1", "1: C_d also has Mdot + alpha M (Table 2); 0: independent C_d",
+              default=1.0, flag=True),
+        Entry("alpha", "1/s", "alpha of Theorem 2 (C = Mdot + alpha M)", default=1.0, **_POS),
+        Entry("k0", "N m", "mean of the impedance stiffness K_d", default=30.0),
+        Entry("k1", "N m", "amplitude of K_d", default=20.0),
+        Entry("wk", "rad/s", "angular frequency of K_d", default=math.pi / 2.0),
+    )
+    return Layout("profile", "MSRM_PROFILE", "impedance profile parameters (Eq. 27, Table 2)",
+                  entries)
+
+
+@functools.lru_cache(maxsize=16)
+def state(n_modules: int = 2) -> Layout:
+    """Controller state of the step (2n elements per entry, q order).
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n; the state has 10 n entries (I, p0, Dhat, q_r, qd_r).
+    """
+    w = 2 * n_modules
+    entries = (
+        Entry("I", MOMENTUM_UNITS, "observer integral of tau_c - N - D qd + C^T qd + r (Eq. 40)",
+              size=w, default=0.0),
+        Entry("p0", MOMENTUM_UNITS, "generalized momentum M qd at the first sample (Eq. 40)",
+              size=w, default=0.0),
+        Entry("Dhat", QDD_UNITS, "adaptation estimate (acceleration units; with "
+              "adapt_torque_units: N m^2 | N m)", size=w, default=0.0),
+        Entry("q_r", Q_UNITS, "impedance reference configuration (Eq. 27)", size=w, default=0.0),
+        Entry("qd_r", QD_UNITS, "velocity of the impedance reference", size=w, default=0.0),
+    )
+    return Layout("state", "MSRM_STATE", "controller state (initial_state gives the first)",
+                  entries)
+
+
+@functools.lru_cache(maxsize=16)
+def log(n_modules: int = 2) -> Layout:
+    """Signals the controller step logs each period.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n; the log has 18 n + 6 entries (9 blocks of 2n, 6 scalars).
+    """
+    w = 2 * n_modules
+    entries = (
+        Entry("r", FORCE_UNITS, "momentum observer residual (Eq. 40)", size=w),
+        Entry("tau_hat_e", FORCE_UNITS, "load estimate subtracted by the law", size=w),
+        Entry("q_r", Q_UNITS, "impedance reference configuration", size=w),
+        Entry("qd_r", QD_UNITS, "its velocity", size=w),
+        Entry("qdd_r", QDD_UNITS, "its acceleration (Eq. 27)", size=w),
+        Entry("s", QD_UNITS, "sliding variable s = lambda e_p + e_v (Eq. 12)", size=w),
+        Entry("e_p", Q_UNITS, "tracking error q - q_r", size=w),
+        Entry("e_p_dot", QD_UNITS, "its derivative", size=w),
+        Entry("Dhat", QDD_UNITS, "adaptation estimate (as in the state)", size=w),
+        Entry("vdot_eq32", "1/s (V units)", "impedance Lyapunov derivative as printed (Eq. 32)"),
+        Entry("vdot_exact", "1/s (V units)", "exact derivative of the impedance Lyapunov V"),
+        Entry("V2", "q units^2", "0.5 |e_p|^2 + 0.5 |s|^2"),
+        Entry("M_d", "kg m^2", "impedance inertia profile M_d(t)"),
+        Entry("C_d", "N m s", "impedance damping profile C_d(t)"),
+        Entry("K_d", "N m", "impedance stiffness profile K_d(t)"),
+    )
+    return Layout("log", "MSRM_LOG", "signals logged by the controller step", entries)
+
+
+@functools.lru_cache(maxsize=16)
+def record(n_modules: int = 2) -> Layout:
+    """One tick of a simulation record: time, plant state, torques, force, controller log.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n; the record has 1 + 8 n + 3 + (18 n + 6) entries.
+    """
+    w = 2 * n_modules
+    entries = (
+        Entry("t", "s", "time k dt"),
+        Entry("q", Q_UNITS, "configuration", size=w),
+        Entry("qd", QD_UNITS, "configuration velocity", size=w),
+        Entry("tau_c", FORCE_UNITS, "actuation (controller output)", size=w),
+        Entry("tau_e", FORCE_UNITS, "true external load J_lin^T F", size=w),
+        Entry("force", "N", "tip force F, world frame", size=3),
+        Entry("log", "see log", "the controller step's log", size=log(n_modules).size),
+    )
+    return Layout("record", "MSRM_RECORD", "one simulation tick", entries)
+
+
+@functools.lru_cache(maxsize=4)
+def forces(max_pulses: int) -> Layout:
+    """Force pulses on the last module's tip, active for start <= t < end.
+
+    Parameters
+    ----------
+    max_pulses : int
+        Number of pulse slots (``simulation.scenario.MAX_PULSES``); 5 entries each.
+    """
+    entries = (
+        Entry("start", "s", "pulse start", default=0.0),
+        Entry("end", "s", "pulse end (start = end: inactive)", default=0.0),
+        Entry("Fx", "N", "force along world x", default=0.0),
+        Entry("Fy", "N", "force along world y", default=0.0),
+        Entry("Fz", "N", "force along world z", default=0.0),
+    )
+    return Layout("forces", "MSRM_FORCE", "tip force pulses", entries, repeat=max_pulses,
+                  repeat_what="pulse")
+
+
+def all_layouts(n_modules: int, max_pulses: int) -> dict[str, Layout]:
+    """Every vector layout of a structure, by vector name (manifest order).
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+    max_pulses : int
+        Number of force pulse slots.
+    """
+    items = (params(n_modules), gains(), profile(), state(n_modules), log(n_modules),
+             record(n_modules), forces(max_pulses))
+    return {lay.name: lay for lay in items}

@@ -32,10 +32,6 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-#: Former name of the bad-input exception.
-BadArgument = BadInput
-
-
 def _cmd_codegen(args) -> int:
     from .codegen.__main__ import main as codegen_main
 
@@ -174,7 +170,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--duration", type=number(float, low=0, low_open=True),
                        help="override the duration [s]")
         p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                       help="override any scenario key (JSON value), repeatable")
+                       help="override a scenario key: a JSON value or one bare word "
+                       "(controller=sm), not null; repeatable")
         p.add_argument("--out", default=default_out, help="output directory")
 
     p = sub.add_parser("simulate", help="one closed-loop run: npz, csv, metrics, plots")

@@ -6,7 +6,6 @@ compiled runtime -> simulation -> analysis.
 
 __version__ = "0.1.0"
 
-from .analysis.linear import equilibrium, to_statespace  # noqa: E402
 from .control.gains import ControlOptions, Gains  # noqa: E402
 from .control.profiles import get_profile  # noqa: E402
 from .model import SymbolicModel  # noqa: E402
@@ -26,6 +25,8 @@ _LAZY = {
     "check_impedance": "msrm_sym.analysis.impedance",
     "repair_profile": "msrm_sym.analysis.impedance",
     "plot_shape": "msrm_sym.analysis.shape",
+    "equilibrium": "msrm_sym.analysis.linear",
+    "to_statespace": "msrm_sym.analysis.linear",
     "animate": "msrm_sym.analysis.animation",
 }
 

@@ -60,7 +60,7 @@ typedef char msrm_dynamics_float_h_needs_casadi_real_float[(sizeof(casadi_real) 
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 224 B, worst in-file call chain 224 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_kinetic_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_kinetic_energy_checkout(void);
@@ -121,7 +121,7 @@ int msrm_dynamics_kinetic_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 112 B, worst in-file call chain 112 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_energy_checkout(void);
@@ -181,7 +181,7 @@ int msrm_dynamics_potential_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 280 B, worst in-file call chain 280 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_mass_matrix(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_mass_matrix_checkout(void);
@@ -242,7 +242,7 @@ int msrm_dynamics_mass_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 616 B, worst in-file call chain 616 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_coriolis_matrix(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_coriolis_matrix_checkout(void);
@@ -303,7 +303,7 @@ int msrm_dynamics_coriolis_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: N may be the memory of q; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 320 B, worst in-file call chain 320 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_forces_checkout(void);
@@ -363,7 +363,7 @@ int msrm_dynamics_potential_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: D may be the memory of q; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 0 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_damping_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_damping_forces_checkout(void);
@@ -425,7 +425,7 @@ int msrm_dynamics_damping_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: h may be the memory of q; h may be the memory of qd; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 712 B, worst in-file call chain 712 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_bias_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_bias_forces_checkout(void);
@@ -488,7 +488,7 @@ int msrm_dynamics_bias_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: qdd may be the memory of q; qdd may be the memory of qd; qdd may be the memory of tau; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 896 B, worst in-file call chain 896 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_forward_dynamics_checkout(void);
@@ -556,7 +556,7 @@ int msrm_dynamics_forward_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * Work: arg needs 4 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 2816 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_linearized_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_linearized_dynamics_checkout(void);

@@ -60,7 +60,7 @@ typedef char msrm_kinematics_float_h_needs_casadi_real_float[(sizeof(casadi_real
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 120 B, worst in-file call chain 120 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_pose(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_pose_checkout(void);
@@ -120,7 +120,7 @@ int msrm_kinematics_tip_pose_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 112 B, worst in-file call chain 112 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_module_tip_positions(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_module_tip_positions_checkout(void);
@@ -180,7 +180,7 @@ int msrm_kinematics_module_tip_positions_work_bytes(casadi_int *sz_arg, casadi_i
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 56 B, worst in-file call chain 56 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_cable_lengths(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_cable_lengths_checkout(void);
@@ -240,7 +240,7 @@ int msrm_kinematics_cable_lengths_work_bytes(casadi_int *sz_arg, casadi_int* sz_
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 48 B, worst in-file call chain 48 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_configuration_from_cables(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_configuration_from_cables_checkout(void);
@@ -300,7 +300,7 @@ int msrm_kinematics_configuration_from_cables_work_bytes(casadi_int *sz_arg, cas
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 328 B, worst in-file call chain 328 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_checkout(void);
@@ -360,7 +360,7 @@ int msrm_kinematics_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 616 B, worst in-file call chain 616 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian_dot_qd(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_dot_qd_checkout(void);
@@ -423,7 +423,7 @@ int msrm_kinematics_tip_jacobian_dot_qd_work_bytes(casadi_int *sz_arg, casadi_in
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 56 B, worst in-file call chain 56 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_actuator_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_actuator_jacobian_checkout(void);
@@ -484,7 +484,7 @@ int msrm_kinematics_actuator_jacobian_work_bytes(casadi_int *sz_arg, casadi_int*
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 432 B, worst in-file call chain 432 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_actuator_tip_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_actuator_tip_jacobian_checkout(void);
@@ -549,7 +549,7 @@ int msrm_kinematics_actuator_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_
  * Work: arg needs 3 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 160 B, worst in-file call chain 160 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_backbone(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_backbone_checkout(void);
@@ -617,7 +617,7 @@ int msrm_kinematics_backbone_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  * Work: arg needs 2 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 264 B, worst in-file call chain 264 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_output_matrices(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_output_matrices_checkout(void);

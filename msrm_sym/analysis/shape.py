@@ -154,7 +154,15 @@ def plot_shape(source, t: float | Sequence[float] | None = None, *, model=None, 
         the inner controller tracks.
     frames, tendons : bool
         Module tip frames (x red, y green, z blue); tendon routing.
+    force_scale : float
+        Length of the force arrow per newton [m/N].
     title : str, optional
+        Axes title (default: none).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure holding the 3D axes.
     """
     from ..simulation.result import SimulationResult
 

@@ -328,7 +328,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(format_report(result, all_functions=args.all))
     if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
+        out = Path(args.json)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
     if args.record_stack and result["ok"]:
         from ..codegen import stack_record
 

@@ -1,0 +1,155 @@
+"""Where a study's batches run: this machine's processes, or a Dask cluster.
+
+Both backends call the same :func:`~msrm_sym.analysis.studies.tasks.run_batch` on the same
+batches and hand each result to ``on_batch`` as it arrives (in completion order); the runner
+orders and checks them. Neither schedules anything itself beyond handing batches out:
+
+* ``"processes"``: a ``multiprocessing`` pool on this machine whose workers die with the
+  process that started them (simulation/processes.py), or this process alone for 1 worker.
+* ``"dask"``: ``dask.distributed``; ``scheduler=None`` starts a ``LocalCluster`` of
+  ``workers`` single-threaded worker processes (closed afterwards), ``"tcp://host:port"``
+  uses a running cluster. A worker that dies mid-study loses nothing: the scheduler runs its
+  batches again elsewhere (``distributed.scheduler.allowed-failures`` times per batch).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import multiprocessing
+import os
+import signal
+import time
+import uuid
+from collections.abc import Callable
+
+from ...simulation.processes import die_with_parent, terminate_on_sigterm
+from .tasks import StudySpec, Task, run_batch
+
+BACKENDS: tuple[str, ...] = ("processes", "dask")
+#: The one line a missing optional extra gives.
+DASK_MISSING = "backend='dask' needs the optional extra: pip install 'msrm_sym[dask]'"
+
+OnBatch = Callable[[dict], None]
+
+
+def default_workers() -> int:
+    """Worker count when none is given: this machine's cores."""
+    return os.cpu_count() or 1
+
+
+def execute(backend: str, spec: StudySpec, batches: list[list[Task]], on_batch: OnBatch, *,
+            workers: int, scheduler: str | None = None) -> dict:
+    """Run ``batches`` on ``backend``; ``on_batch(result)`` per finished batch.
+
+    Returns
+    -------
+    dict
+        ``workers``: how many ran them; ``start_seconds``: starting the pool or cluster [s];
+        ``execute_seconds``: from the first batch handed out to the last result [s].
+    """
+    if backend == "processes":
+        if scheduler is not None:
+            raise ValueError("scheduler is only for backend='dask'")
+        return _processes(spec, batches, on_batch, workers)
+    if backend == "dask":
+        return _dask(spec, batches, on_batch, workers, scheduler)
+    raise ValueError(f"backend must be one of {list(BACKENDS)}, got {backend!r}")
+
+
+# -- processes ----------------------------------------------------------------------------
+
+_POOL: dict = {}
+
+
+def _init_pool_worker(spec: StudySpec, parent: tuple[int, bool]) -> None:
+    """Tie this pool worker's life to the study's process and keep the spec. Never raises:
+    a pool restarts a worker whose initializer fails, forever."""
+    # The parent's SIGTERM handler (terminate_on_sigterm) is inherited by fork: a worker
+    # told to stop just stops.
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    die_with_parent(*parent)
+    _POOL["spec"] = spec
+
+
+def _pool_batch(batch: list[Task]) -> dict:
+    return run_batch(_POOL["spec"], batch)
+
+
+def _processes(spec, batches, on_batch, workers) -> dict:
+    start = time.perf_counter()
+    if workers == 1 or len(batches) <= 1:
+        for batch in batches:
+            on_batch(run_batch(spec, batch))
+        return {"workers": 1, "start_seconds": 0.0,
+                "execute_seconds": time.perf_counter() - start}
+    context = multiprocessing.get_context()
+    # fork and spawn make this process the workers' OS parent; forkserver does not.
+    parent = (os.getpid(), context.get_start_method() in ("fork", "spawn"))
+    with terminate_on_sigterm(), context.Pool(
+            workers, initializer=_init_pool_worker,
+            initargs=(spec, parent)) as pool:  # on exit: terminate()
+        started = time.perf_counter()
+        for result in pool.imap_unordered(_pool_batch, batches):
+            on_batch(result)
+    return {"workers": workers, "start_seconds": started - start,
+            "execute_seconds": time.perf_counter() - started}
+
+
+# -- dask ---------------------------------------------------------------------------------
+
+
+def _import_distributed():
+    try:
+        import distributed
+    except ImportError:
+        raise ImportError(DASK_MISSING) from None
+    return distributed
+
+
+@contextlib.contextmanager
+def dask_client(workers: int, scheduler: str | None):
+    """A ``distributed.Client`` on ``scheduler``, or on a LocalCluster of ``workers``
+    single-threaded processes that is closed on exit."""
+    distributed = _import_distributed()
+    if scheduler is None:
+        cluster = distributed.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True,
+            dashboard_address=None, silence_logs=logging.ERROR)
+        try:
+            with distributed.Client(cluster) as client:
+                yield client
+        finally:
+            cluster.close()
+    else:
+        if not isinstance(scheduler, str) or "://" not in scheduler:
+            raise ValueError(f"scheduler must be an address like 'tcp://host:8786' or None, "
+                             f"got {scheduler!r}")
+        try:
+            client = distributed.Client(scheduler, timeout="20s")
+        except OSError as exc:
+            raise ValueError(f"scheduler: cannot reach {scheduler} ({exc})") from None
+        with client:
+            yield client
+
+
+def _dask(spec, batches, on_batch, workers, scheduler) -> dict:
+    distributed = _import_distributed()
+    start = time.perf_counter()
+    with dask_client(workers, scheduler) as client:
+        if scheduler is not None:
+            client.wait_for_workers(1, timeout=60)
+        started = time.perf_counter()
+        n_workers = len(client.scheduler_info()["workers"])
+        token = uuid.uuid4().hex[:12]
+        # pure=False and a per-study token: two studies never share a result by key.
+        futures = [client.submit(run_batch, spec, batch, key=f"msrm-study-{token}-{k}",
+                                 pure=False) for k, batch in enumerate(batches)]
+        try:
+            for future in distributed.as_completed(futures):
+                on_batch(future.result())
+                future.release()
+        finally:  # interrupted: nothing of this study keeps running on the cluster
+            client.cancel([f for f in futures if not f.done()])
+        return {"workers": n_workers, "start_seconds": started - start,
+                "execute_seconds": time.perf_counter() - started}

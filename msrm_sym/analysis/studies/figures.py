@@ -1,0 +1,82 @@
+"""Figures of a study's table: IAE per controller, and a summary per controller.
+
+Each function takes the table's rows (list of dict, as ``montecarlo`` builds them) and
+returns a matplotlib Figure.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _plt():
+    import matplotlib
+
+    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def iae_boxplot(rows: list[dict], controllers, summary: dict):
+    """Box plot of the IAE of every converged run, one box per controller (log scale)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    data = [[r["IAE"] for r in rows if r["controller"] == c and not r["diverged"]]
+            for c in controllers]
+    ax.boxplot(data)
+    ax.set_xticks(range(1, len(controllers) + 1), [c.upper() for c in controllers])
+    ax.set_yscale("log")
+    div = ", ".join(f"{c.upper()}: {summary['controllers'][c]['diverged']}" for c in controllers)
+    ax.set(ylabel="IAE of summed curvature error [s/m]",
+           title=f"Monte Carlo, PU = {summary['pu']:.0%}, {summary['runs_per_controller']} "
+                 f"plants (diverged: {div})")
+    fig.tight_layout()
+    return fig
+
+
+def _parameter_columns(rows: list[dict]) -> list[str]:
+    from ...simulation.engine import UNCERTAIN_PARAMETERS
+
+    return [k for k in rows[0] if k.rsplit("_", 1)[0] in UNCERTAIN_PARAMETERS] if rows else []
+
+
+def controller_summaries(rows: list[dict], controllers):
+    """One row of panels per controller: the IAE histogram (log bins, diverged count in the
+    title) and IAE against the sampled plant parameter it correlates with most (Spearman
+    rank correlation over the converged runs)."""
+    plt = _plt()
+    fig, axes = plt.subplots(len(controllers), 2, figsize=(9, 2.8 * len(controllers)),
+                             squeeze=False)
+    names = _parameter_columns(rows)
+    for (ax_hist, ax_par), c in zip(axes, controllers):
+        mine = [r for r in rows if r["controller"] == c]
+        ok = [r for r in mine if not r["diverged"]]
+        iae = np.array([r["IAE"] for r in ok])
+        gone = len(mine) - len(ok)
+        ax_hist.set_title(f"{c.upper()}: {len(ok)} converged, {gone} diverged")
+        ax_hist.set(xlabel="IAE [s/m]", ylabel="runs")
+        if iae.size == 0:
+            continue
+        lo, hi = iae.min(), iae.max()
+        bins = np.geomspace(lo, hi, 20) if hi > lo > 0 else 10
+        ax_hist.hist(iae, bins=bins)
+        if hi > lo > 0:
+            ax_hist.set_xscale("log")
+        if not names or iae.size < 3:
+            continue
+        ranks = np.argsort(np.argsort(iae))
+        best, best_rho = names[0], 0.0
+        for name in names:
+            v = np.array([r[name] for r in ok])
+            if np.ptp(v) == 0:
+                continue
+            rho = np.corrcoef(ranks, np.argsort(np.argsort(v)))[0, 1]
+            if abs(rho) > abs(best_rho):
+                best, best_rho = name, rho
+        ax_par.scatter([r[best] for r in ok], iae, s=6)
+        ax_par.set(xlabel=f"{best} (sampled plant, SI)", ylabel="IAE [s/m]",
+                   title=f"strongest rank correlation: {best_rho:+.2f}")
+    fig.tight_layout()
+    return fig

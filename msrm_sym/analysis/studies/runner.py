@@ -1,0 +1,162 @@
+"""The backend-neutral study runner: resume, batch, execute, check, order.
+
+:func:`run_study` is what ``montecarlo`` and ``sweep`` share. Batch size: the first run still
+to do is run here (after building the compiled simulation here, once), and timed; batches
+are then as many runs as take ``BATCH_SECONDS``, but small enough that every worker gets at
+least ``BATCHES_PER_WORKER`` of them (load balance, and little work lost to a kill). A Dask
+task costs about 1-3 ms to schedule and return on one machine (benchmarks/bench_studies.py
+measures the overhead), so half-second batches keep it well under 1 %.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from pathlib import Path
+
+from .backends import BACKENDS, default_workers, execute
+from .store import ProgressFile
+from .tasks import StudySpec, Task, prepare, run_batch
+
+#: Target compute time of one batch [s].
+BATCH_SECONDS = 0.5
+#: Fewest batches per worker when there are enough runs.
+BATCHES_PER_WORKER = 4
+
+
+@dataclasses.dataclass
+class StudyRun:
+    """What :func:`run_study` returns.
+
+    Attributes
+    ----------
+    rows : list of dict
+        One per task, in task order (the task's row from the worker).
+    traces : dict
+        Task key -> downsampled trace (runs executed now that asked for one).
+    stats : dict
+        ``executed``, ``resumed`` (runs taken from the progress file), ``batch_size``,
+        ``batches``, ``workers``, ``seconds`` (wall), ``start_seconds`` (pool/cluster
+        start), ``execute_seconds``, ``compute_seconds`` (sum over batches of their
+        compute time in the workers), ``overhead`` (1 - compute / (workers x execute): the
+        share of the workers' time not spent in runs).
+    """
+
+    rows: list[dict]
+    traces: dict
+    stats: dict
+
+
+def check_backend(backend: str, workers: int | None, scheduler: str | None,
+                  batch_size: int | None) -> int:
+    """Validate the execution arguments; the worker count to use."""
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {list(BACKENDS)}, got {backend!r}")
+    if scheduler is not None and backend != "dask":
+        raise ValueError("scheduler is only for backend='dask'")
+    if backend == "dask":
+        from .backends import _import_distributed
+
+        _import_distributed()  # the one-line error before any work
+    workers = default_workers() if workers is None else workers
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    if batch_size is not None and (isinstance(batch_size, bool)
+                                   or not isinstance(batch_size, int) or batch_size < 1):
+        raise ValueError(f"batch_size must be an integer >= 1 or None, got {batch_size!r}")
+    return workers
+
+
+def auto_batch_size(seconds_per_run: float, remaining: int, workers: int) -> int:
+    """Runs per batch (module doc)."""
+    by_time = math.ceil(BATCH_SECONDS / max(seconds_per_run, 1e-6))
+    by_balance = math.ceil(remaining / (workers * BATCHES_PER_WORKER))
+    return max(1, min(by_time, by_balance))
+
+
+def run_study(spec: StudySpec, tasks: list[Task], *, study: str, backend: str = "processes",
+              workers: int | None = None, scheduler: str | None = None,
+              batch_size: int | None = None, progress_path: Path | None = None,
+              resume: bool = True, progress: bool = True, desc: str = "study") -> StudyRun:
+    """Run every task once; see the module doc.
+
+    Parameters
+    ----------
+    spec : StudySpec
+        Base scenario and trace request.
+    tasks : list of Task
+        Distinct keys.
+    study : str
+        Fingerprint of the study (store.fingerprint): what a progress file must match.
+    backend, workers, scheduler, batch_size
+        As in ``montecarlo``.
+    progress_path : Path or None
+        JSON-lines progress file (store.ProgressFile); None: keep nothing on disk.
+    resume : bool
+        Skip the runs a progress file of the same study holds.
+    progress : bool
+        Show a progress bar (tqdm).
+    """
+    workers = check_backend(backend, workers, scheduler, batch_size)
+    start = time.perf_counter()
+    keys = [t.key for t in tasks]
+    if len(set(keys)) != len(keys):
+        raise ValueError("tasks: every task needs its own (point, run, controller)")
+    store = None if progress_path is None else ProgressFile(progress_path, study, resume)
+    done: dict = {} if store is None else {k: r for k, r in store.done.items() if k in
+                                            set(keys)}
+    resumed = len(done)
+    todo = [t for t in tasks if t.key not in done]
+    traces: dict = {}
+    compute = 0.0
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(tasks), initial=resumed, desc=desc, unit="run")
+
+    def on_batch(result: dict) -> None:
+        nonlocal compute
+        fresh = [(k, r) for k, r in result["rows"] if k not in done]
+        for k, r in fresh:  # a batch that ran twice (rescheduled) counts once
+            done[k] = r
+        traces.update(result["traces"])
+        compute += result["seconds"]
+        if store is not None and fresh:
+            store.append(fresh)
+        if bar is not None:
+            bar.update(len(fresh))
+
+    info = {"workers": 0, "start_seconds": 0.0, "execute_seconds": 0.0}
+    size = batch_size or 0
+    batches: list[list[Task]] = []
+    try:
+        if todo:
+            prepare(spec, todo)
+            probe = run_batch(spec, todo[:1])  # run here: times a run, result kept
+            on_batch(probe)
+            rest = todo[1:]
+            size = batch_size or auto_batch_size(probe["seconds"], len(rest), workers)
+            batches = [rest[i : i + size] for i in range(0, len(rest), size)]
+            if batches:
+                info = execute(backend, spec, batches, on_batch, workers=workers,
+                               scheduler=scheduler)
+    finally:
+        if bar is not None:
+            bar.close()
+        if store is not None:
+            store.close()
+    missing = [k for k in keys if k not in done]
+    if missing:  # no backend may lose a run silently
+        raise RuntimeError(f"study incomplete: {len(missing)} run(s) missing, e.g. "
+                           f"{missing[:3]}")
+    busy = info["workers"] * info["execute_seconds"]
+    batch_compute = compute - (probe["seconds"] if todo else 0.0)
+    stats = {"executed": len(todo), "resumed": resumed, "batch_size": size,
+             "batches": len(batches), "workers": info["workers"] or 1,
+             "seconds": time.perf_counter() - start,
+             "start_seconds": info["start_seconds"],
+             "execute_seconds": info["execute_seconds"], "compute_seconds": batch_compute,
+             "overhead": None if busy <= 0 else max(0.0, 1.0 - batch_compute / busy)}
+    return StudyRun(rows=[done[k] for k in keys], traces=traces, stats=stats)

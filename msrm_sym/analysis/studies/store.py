@@ -1,0 +1,132 @@
+"""A study's progress on disk, its table and its CSV.
+
+Progress is a JSON-lines file: a first line naming the study (its fingerprint), then one line
+per finished run, appended and flushed batch by batch as results arrive. JSON writes a float
+as its shortest round-trip repr, so a run read back is bit-identical to the run computed. A
+study started again on the same file with the same fingerprint skips the runs it holds; a
+line cut short by a kill is dropped (that run executes again). Any other fingerprint starts
+the file afresh: results of another study, or of other code, are never mixed in.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+from .tasks import StudySpec
+
+_MAGIC = "msrm_sym study"
+
+
+def fingerprint(kind: str, spec: StudySpec, definition: dict) -> str:
+    """What makes two studies the same: kind, base scenario, definition, and the code.
+
+    The package's Python sources are hashed in (with the generated code's manifest, which
+    names its source hash): results of other code are never resumed.
+    """
+    import msrm_sym
+
+    digest = hashlib.sha256()
+    digest.update(json.dumps([kind, repr(spec.scenario), definition, msrm_sym.__version__],
+                             sort_keys=True, default=repr).encode())
+    package = Path(msrm_sym.__file__).parent
+    for path in sorted(package.rglob("*.py")):
+        digest.update(path.relative_to(package).as_posix().encode() + b"\0")
+        digest.update(path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def _key_of(value: list) -> tuple:
+    return tuple(value)
+
+
+class ProgressFile:
+    """Append-only record of a study's finished runs (module doc).
+
+    Parameters
+    ----------
+    path : Path
+        The file (created with its directory).
+    study : str
+        The study's fingerprint.
+    resume : bool
+        Keep the runs of a previous attempt at the same study (else start afresh).
+    """
+
+    def __init__(self, path: Path, study: str, resume: bool = True):
+        self.path, self.study = Path(path), study
+        self.done: dict[tuple, dict] = {}
+        if resume and self.path.is_file():
+            self.done = self._read()
+        lines = [json.dumps({_MAGIC: study})] + [
+            json.dumps({"key": list(k), "row": r}) for k, r in self.done.items()]
+        # Rewritten whole (cut lines and another study's runs gone), then appended to.
+        tmp = self.path.with_name(f".{self.path.name}.tmp")
+        tmp.write_text("\n".join(lines) + "\n")
+        os.replace(tmp, self.path)
+        self._file = open(self.path, "a")  # noqa: SIM115 - closed by close()
+
+    def _read(self) -> dict[tuple, dict]:
+        done: dict[tuple, dict] = {}
+        with open(self.path) as f:
+            try:
+                head = json.loads(f.readline())
+            except json.JSONDecodeError:
+                return done
+            if not isinstance(head, dict) or head.get(_MAGIC) != self.study:
+                return done
+            for line in f:
+                try:
+                    item = json.loads(line)
+                    done[_key_of(item["key"])] = item["row"]
+                except (json.JSONDecodeError, KeyError, TypeError):
+                    continue  # a line cut short by a kill: that run executes again
+        return done
+
+    def append(self, rows: list[tuple[tuple, dict]]) -> None:
+        """Record finished runs (one write and flush per batch)."""
+        self._file.write("".join(json.dumps({"key": list(k), "row": r}) + "\n"
+                                 for k, r in rows))
+        self._file.flush()
+        os.fsync(self._file.fileno())
+
+    def close(self) -> None:
+        self._file.close()
+
+    def remove(self) -> None:
+        """The study finished and its table is written: its progress is no longer needed."""
+        self.close()
+        self.path.unlink(missing_ok=True)
+
+
+def columns(rows: list[dict], first: tuple[str, ...]) -> list[str]:
+    """Column order: ``first`` (those present), then every other key in order of appearance."""
+    seen: dict[str, None] = {}
+    for row in rows:
+        seen.update(dict.fromkeys(row))
+    return [c for c in first if c in seen] + [c for c in seen if c not in first]
+
+
+def to_csv(rows: list[dict], first: tuple[str, ...]) -> str:
+    """The rows as CSV text; floats in their round-trip repr, a missing value empty."""
+    names = columns(rows, first)
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(names)
+    for row in rows:
+        writer.writerow(["" if row.get(c) is None else row[c] for c in names])
+    return buf.getvalue()
+
+
+def to_table(rows: list[dict], first: tuple[str, ...]) -> Any:
+    """A pandas DataFrame of the rows when pandas is installed, else the list of dicts."""
+    try:
+        import pandas as pd
+    except ImportError:
+        return rows
+    return pd.DataFrame(rows, columns=columns(rows, first))

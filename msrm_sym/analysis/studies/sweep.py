@@ -1,0 +1,147 @@
+"""Parameter sweeps: the metrics of every point of a grid of scenario keys.
+
+``sweep(scenario, {"K_I": [100, 200, 400], "alpha": [0.5, 1.0]})`` runs the cartesian product
+(6 points) under each controller; with ``runs=N`` every point is run on the same N random
+plants (``run_seed(seed, i)``, as in ``montecarlo``). Same runner, backends, resume and
+exactly-once guarantee as ``montecarlo`` (runner.py).
+
+Outputs in ``out``: ``sweep.csv`` (one row per run: the grid values, controller, chart,
+seed, metrics, divergence, sampled plant) and, last, ``sweep.json`` (per point and
+controller: its values, runs, diverged, median and mean of each metric).
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ...simulation.processes import write_atomically
+from ...simulation.scenario import load_scenario
+from ..metrics import METRIC_NAMES
+from .montecarlo import prepare_out
+from .runner import check_backend, run_study
+from .store import fingerprint, to_csv, to_table
+from .tasks import CHART, StudySpec, Task, run_seeds
+
+OUTPUT_FILES: tuple[str, ...] = ("sweep.csv", "sweep.json")
+PROGRESS_FILE = ".sweep-progress.jsonl"
+
+
+def grid_points(grid: Mapping[str, Sequence]) -> list[dict]:
+    """The cartesian product of ``grid`` (key -> values), first key slowest."""
+    if not isinstance(grid, Mapping) or not grid:
+        raise ValueError("grid must be a non-empty mapping of scenario key -> list of values")
+    for key, values in grid.items():
+        if isinstance(values, (str, bytes)) or not isinstance(values, Sequence) or not values:
+            raise ValueError(f"grid[{key!r}] must be a non-empty list of values, got "
+                             f"{values!r}")
+    keys = list(grid)
+    return [dict(zip(keys, combo)) for combo in itertools.product(*grid.values())]
+
+
+def sweep(
+    scenario: str = "paper",
+    grid: Mapping[str, Sequence] | None = None,
+    *,
+    runs: int | None = None,
+    controllers: tuple[str, ...] | None = None,
+    seed: int = 0,
+    backend: str = "processes",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    batch_size: int | None = None,
+    out: str | Path | None = None,
+    resume: bool = True,
+    progress: bool = True,
+    **overrides,
+):
+    """Metrics at every point of ``grid`` (module doc).
+
+    Parameters
+    ----------
+    scenario : str
+        ``"paper"`` or a TOML file; ``**overrides`` are scenario keys for every point.
+    grid : mapping of str to list
+        Scenario key -> values (``Scenario.with_overrides`` keys, e.g. ``K_I``, ``alpha``,
+        ``profile``, ``pu``, ``impedance_form``; ``controller`` too, unless ``controllers``).
+    runs : int or None
+        None: one run per point and controller, with the scenario's own (deterministic)
+        uncertainty; N: the same N random plants at every point.
+    controllers : tuple of str or None
+        Each point under each; None: the scenario's controller.
+    seed, backend, workers, scheduler, batch_size, out, resume, progress
+        As in ``montecarlo``.
+
+    Returns
+    -------
+    pandas.DataFrame or list of dict
+        One row per run: ``point`` (index into the grid), the grid keys, ``controller``,
+        ``chart``, ``run`` and ``seed`` (-1 and None without ``runs``), ``diverged``, the
+        metrics, the divergence record, the sampled plant.
+    """
+    points = grid_points(grid)
+    if runs is not None and (isinstance(runs, bool) or not isinstance(runs, int) or runs < 1):
+        raise ValueError(f"runs must be an integer >= 1 or None, got {runs!r}")
+    if controllers is not None and "controller" in points[0]:
+        raise ValueError("give the controllers either in grid['controller'] or as "
+                         "controllers=, not both")
+    check_backend(backend, workers, scheduler, batch_size)
+    base = load_scenario(scenario, **overrides)
+    controllers = tuple(controllers) if controllers else (base.controller,)
+    for k, point in enumerate(points):  # every point valid before any work
+        try:
+            for c in controllers:
+                base.with_overrides(**{"controller": c, **point})
+        except ValueError as exc:
+            raise ValueError(f"grid point {k} {point}: {exc}") from None
+    spec = StudySpec(base)
+    if out is not None:
+        out = prepare_out(Path(out), OUTPUT_FILES)
+    plants = [(-1, None)] if runs is None else list(enumerate(run_seeds(seed, runs)))
+    tasks = []
+    for k, point in enumerate(points):
+        own = point.pop("controller", None)
+        for run, s in plants:
+            for c in (own,) if own else controllers:
+                tasks.append(Task(k, run, c, s, tuple(point.items())))
+        if own:
+            point["controller"] = own
+    study = fingerprint("sweep", spec, {"grid": {k: list(v) for k, v in grid.items()},
+                                        "runs": runs is not None, "seed": seed,
+                                        "controllers": list(controllers)})
+    result = run_study(spec, tasks, study=study, backend=backend, workers=workers,
+                       scheduler=scheduler, batch_size=batch_size,
+                       progress_path=None if out is None else out / PROGRESS_FILE,
+                       resume=resume, progress=progress, desc="sweep")
+    rows = [{"point": t.point, **dict(t.overrides), "controller": t.controller, "chart": CHART,
+             "run": t.run, "seed": t.seed, **r} for t, r in zip(tasks, result.rows)]
+    first = ("point", *points[0], "controller", "chart", "run", "seed", "diverged",
+             *METRIC_NAMES)
+    if out is not None:
+        write_atomically(out / "sweep.csv", lambda p: p.write_text(to_csv(rows, first)))
+        summary = {"grid": {k: list(v) for k, v in grid.items()}, "runs": runs,
+                   "stats": result.stats, "points": _per_point(rows, points, controllers)}
+        write_atomically(out / "sweep.json", lambda p: p.write_text(
+            json.dumps(summary, indent=2, default=repr) + "\n"))
+        (out / PROGRESS_FILE).unlink(missing_ok=True)
+    return to_table(rows, first)
+
+
+def _per_point(rows: list[dict], points: list[dict], controllers) -> list[dict]:
+    out = []
+    for k, point in enumerate(points):
+        for c in (point["controller"],) if "controller" in point else controllers:
+            mine = [r for r in rows if r["point"] == k and r["controller"] == c]
+            ok = [r for r in mine if not r["diverged"]]
+            entry = {"point": k, **point, "controller": c, "runs": len(mine),
+                     "diverged": len(mine) - len(ok)}
+            for m in METRIC_NAMES:
+                v = np.array([r[m] for r in ok])
+                entry[m] = None if v.size == 0 else {"median": float(np.median(v)),
+                                                     "mean": float(v.mean())}
+            out.append(entry)
+    return out

@@ -35,6 +35,20 @@ def animate(*args, **kwargs):
     return _animate(*args, **kwargs)
 
 
+def montecarlo(*args, **kwargs):
+    """Random plants x controllers (see :func:`msrm_sym.analysis.studies.montecarlo`)."""
+    from .analysis.studies import montecarlo as _montecarlo
+
+    return _montecarlo(*args, **kwargs)
+
+
+def sweep(*args, **kwargs):
+    """Metrics over a grid of scenario keys (see :func:`msrm_sym.analysis.studies.sweep`)."""
+    from .analysis.studies import sweep as _sweep
+
+    return _sweep(*args, **kwargs)
+
+
 def check_impedance(*args, **kwargs):
     """Theorem 2 checker (see :func:`msrm_sym.analysis.impedance_check.check_impedance`)."""
     from .analysis.impedance_check import check_impedance as _check
@@ -54,4 +68,5 @@ __all__ = [
     "SimulationResult", "SymbolicModel", "check_impedance", "get_profile", "load",
     "load_scenario", "repair_profile", "simulate",
     "animate", "equilibrium", "plot_shape", "to_statespace",  # issue 15
+    "montecarlo", "sweep",  # issues 13 and 16
 ]

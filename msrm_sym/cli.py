@@ -98,19 +98,48 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _study_kwargs(args) -> dict:
+    """The execution options montecarlo and sweep share (issue 16)."""
+    return dict(backend=args.backend, scheduler=args.scheduler, workers=args.workers,
+                batch_size=args.batch_size, resume=not args.no_resume,
+                progress=not args.no_progress)
+
+
 def _cmd_montecarlo(args) -> int:
-    from .simulation.montecarlo import montecarlo
+    from .analysis.studies import montecarlo
 
     controllers = tuple(args.controller) if args.controller else ("absm", "sm", "pd")
     summary = montecarlo(runs=args.runs, pu=args.pu, controllers=controllers, seed=args.seed,
-                         workers=args.workers, out=args.out, progress=not args.no_progress,
-                         scenario=args.scenario, **_scenario_overrides(args, keys=()))
+                         out=args.out, scenario=args.scenario, **_study_kwargs(args),
+                         **_scenario_overrides(args, keys=()))
     for c, entry in summary["controllers"].items():
         iae = entry["IAE"]
         med = "-" if iae is None else f"{iae['median']:.4g}"
         print(f"{c.upper():>5}: IAE median {med}, diverged {entry['diverged']}/{entry['count']}")
     print(f"{summary['runs_per_second']:.1f} runs/s on {summary['workers']} workers; wrote "
           f"{args.out}")
+    return 0
+
+
+def _cmd_sweep(args) -> int:
+    from .analysis.studies import sweep
+
+    grid = {}
+    for item in args.grid:
+        key, sep, value = item.partition("=")
+        try:
+            values = json.loads(value) if sep else None
+        except json.JSONDecodeError:
+            values = None
+        if not isinstance(values, list) or not values:
+            raise BadArgument(f"--grid expects KEY=[v1, v2, ...] (a JSON list), got {item!r}")
+        grid[key] = values
+    controllers = tuple(args.controller) if args.controller else None
+    table = sweep(args.scenario, grid, runs=args.runs, controllers=controllers, seed=args.seed,
+                  out=args.out, **_study_kwargs(args), **_scenario_overrides(args, keys=()))
+    rows = table.to_dict("records") if hasattr(table, "to_dict") else table
+    print(f"{len(rows)} runs, {sum(bool(r['diverged']) for r in rows)} diverged; wrote "
+          f"sweep.csv and sweep.json into {args.out}")
     return 0
 
 
@@ -142,6 +171,18 @@ def build_parser() -> argparse.ArgumentParser:
                        help="override any scenario key (JSON value), repeatable")
         p.add_argument("--out", default=default_out, help="output directory")
 
+    def study_args(p):  # issue 16: where and how a study runs
+        p.add_argument("--backend", choices=("processes", "dask"), default="processes")
+        p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="dask: a running "
+                       "cluster's scheduler (default: start a local cluster)")
+        p.add_argument("--workers", type=int, default=None,
+                       help="processes or local dask workers (default: the machine's cores)")
+        p.add_argument("--batch-size", type=int, default=None,
+                       help="runs per task (default: sized from a timed first run)")
+        p.add_argument("--no-resume", action="store_true",
+                       help="ignore the progress of an interrupted study in --out")
+        p.add_argument("--no-progress", action="store_true")
+
     p = sub.add_parser("simulate", help="one closed-loop run: npz, csv, metrics, plots")
     scenario_args(p, "out/simulate")
     p.add_argument("--controller", choices=("absm", "sm", "pd"))
@@ -162,9 +203,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--controller", action="append", choices=("absm", "sm", "pd"),
                    help="repeatable; default all three")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--workers", type=int, default=None, help="processes (default: 2)")
-    p.add_argument("--no-progress", action="store_true")
+    study_args(p)
     p.set_defaults(func=_cmd_montecarlo)
+
+    p = sub.add_parser("sweep", help="metrics over a grid of scenario keys")
+    scenario_args(p, "out/sweep")
+    p.add_argument("--grid", action="append", required=True, metavar="KEY=[V1,V2,...]",
+                   help="a scenario key and its values (JSON list), repeatable: the grid is "
+                   "their cartesian product")
+    p.add_argument("--runs", type=int, default=None, help="random plants per point (default: "
+                   "one run with the scenario's own uncertainty)")
+    p.add_argument("--controller", action="append", choices=("absm", "sm", "pd"),
+                   help="repeatable; default the scenario's")
+    p.add_argument("--seed", type=int, default=0)
+    study_args(p)
+    p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("check-impedance", help="Theorem 2 conditions of an impedance profile")
     try:
@@ -191,6 +244,11 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
+    except ImportError as exc:  # a missing optional extra names itself, in one line
+        if "msrm_sym[" not in str(exc):
+            raise
+        print(f"msrm-sym {args.command}: error: {exc}", file=sys.stderr)
+        return 2
     except (BadArgument, ValueError) as exc:
         print(f"msrm-sym {args.command}: error: {exc}".splitlines()[0], file=sys.stderr)
         return 2

@@ -1,0 +1,165 @@
+"""Issue 16: studies on a real Dask cluster (a ``dask scheduler`` and ``dask worker``
+processes on 127.0.0.1): per-run metrics bit-identical to the processes backend, and a
+worker killed mid-study loses and duplicates no run."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+distributed = pytest.importorskip("distributed")
+
+from msrm_sym.analysis.studies import montecarlo, run_seed  # noqa: E402
+from msrm_sym.simulation import simulate  # noqa: E402
+
+#: Every process of the cluster is given this long to start, and to stop when told.
+START_S, STOP_S = 90, 10
+METRICS = ("IAE", "ITAE", "ISE", "RMSE")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _stop(procs) -> None:
+    for p in procs:
+        if p.poll() is None:
+            p.send_signal(signal.SIGTERM)
+    for p in procs:
+        try:
+            p.wait(timeout=STOP_S)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait(timeout=STOP_S)
+
+
+def _worker(address: str, name: str, log: Path) -> subprocess.Popen:
+    # --no-nanny: the process is the worker itself, so killing it kills the worker.
+    return subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+         "--no-nanny", "--no-dashboard", "--name", name],
+        stdout=subprocess.DEVNULL, stderr=open(log, "w"))  # noqa: SIM115
+
+
+def _wait_for_workers(address: str, n: int) -> None:
+    with distributed.Client(address, timeout=f"{START_S}s") as client:
+        client.wait_for_workers(n, timeout=START_S)
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """(address, log directory): a scheduler and two single-thread workers, torn down after."""
+    logs = tmp_path_factory.mktemp("dask")
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    procs = [subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+         "--port", address.rsplit(":", 1)[1], "--no-dashboard"],
+        stdout=subprocess.DEVNULL, stderr=open(logs / "scheduler.log", "w"))]  # noqa: SIM115
+    try:
+        procs += [_worker(address, f"w{k}", logs / f"w{k}.log") for k in range(2)]
+        _wait_for_workers(address, 2)
+        yield address, logs
+    finally:
+        _stop(procs[::-1])
+
+
+def _assert_bit_identical(a, b) -> None:
+    assert list(a.columns) == list(b.columns)
+    for col in a.columns:
+        x, y = a[col].to_numpy(), b[col].to_numpy()
+        if x.dtype.kind == "f":
+            assert np.array_equal(x.view(np.uint64), y.view(np.uint64)), col
+        else:
+            assert (x == y).all() or col in ("t_diverged", "diverged_coordinate"), col
+
+
+def test_dask_cluster_gives_the_processes_backends_metrics_bit_for_bit(cluster):
+    """Issue 16 item 3: 40 runs through ``scheduler="tcp://127.0.0.1:PORT"`` (2 workers) and
+    through the processes backend agree to the last bit, and match simulate() run by run."""
+    address, _ = cluster
+    kw = dict(runs=40, pu=0.25, controllers=("absm", "pd"), seed=3, progress=False,
+              duration=0.5)
+    on_dask = montecarlo(backend="dask", scheduler=address, **kw)
+    local = montecarlo(backend="processes", workers=2, **kw)
+    assert on_dask["stats"]["workers"] == 2 and on_dask["stats"]["batches"] >= 2
+    _assert_bit_identical(on_dask.table, local.table)
+    table = on_dask.table
+    assert len(table) == 80 and not table.duplicated(["run", "controller"]).any()
+    # Independent path: one simulate() per run, with the run's seed from the base seed.
+    for run, controller in ((0, "absm"), (39, "pd")):
+        ref = simulate(controller=controller, pu=0.25, uncertainty_mode="random",
+                       seed=run_seed(3, run), duration=0.5)
+        row = table[(table.run == run) & (table.controller == controller)].iloc[0]
+        assert row.seed == run_seed(3, run)
+        for m in METRICS:
+            assert row[m] == pytest.approx(ref.metrics["vs_reference"]["sum"][m], rel=1e-12)
+
+
+def _rows(progress: Path) -> int:
+    try:
+        return max(0, len(progress.read_text().splitlines()) - 1)
+    except OSError:
+        return 0
+
+
+def test_a_worker_killed_mid_study_loses_and_duplicates_no_run(cluster, tmp_path):
+    """Issue 16 item 4: SIGKILL one of three workers while it holds batches of a study; the
+    scheduler runs them again elsewhere, and the table has every run exactly once."""
+    address, logs = cluster
+    victim = _worker(address, "victim", logs / "victim.log")
+    try:
+        _wait_for_workers(address, 3)
+        out = tmp_path / "mc"
+        runs, controllers = 30, ("absm", "pd")
+        total = runs * len(controllers)
+        at_kill: dict = {}
+
+        observer = distributed.Client(address, timeout=f"{START_S}s")
+        (victim_address,) = [a for a, w in observer.scheduler_info()["workers"].items()
+                             if w["name"] == "victim"]
+
+        def kill_when_under_way():
+            progress = out / ".progress.jsonl"
+            deadline = time.monotonic() + START_S
+            while time.monotonic() < deadline:  # under way, with batches on the victim
+                busy = observer.processing(workers=[victim_address]).get(victim_address)
+                if _rows(progress) >= 8 and busy:
+                    break
+                time.sleep(0.005)
+            at_kill.update(rows=_rows(progress), victims_batches=len(busy or ()))
+            victim.kill()
+
+        killer = threading.Thread(target=kill_when_under_way, daemon=True)
+        killer.start()
+        summary = montecarlo(runs=runs, pu=0.25, controllers=controllers, seed=5,
+                             backend="dask", scheduler=address, batch_size=2, out=out,
+                             progress=False, duration=2.5)
+        killer.join(timeout=STOP_S)
+        assert victim.wait(timeout=STOP_S) == -signal.SIGKILL
+        assert at_kill["rows"] < total, "the study ended before the kill"
+        assert at_kill["victims_batches"] >= 1, "the victim held no batch when killed"
+        table = summary.table
+        assert len(table) == total
+        assert not table.duplicated(["run", "controller"]).any()
+        assert set(zip(table.run, table.controller)) == {
+            (i, c) for i in range(runs) for c in controllers}
+        seeds = [run_seed(5, i) for i in range(runs)]
+        assert list(table[table.controller == "pd"].seed) == seeds
+        saved = json.loads((out / "montecarlo.json").read_text())
+        assert all(e["count"] == runs for e in saved["controllers"].values())
+        observer.close()
+    finally:
+        with contextlib.suppress(Exception):
+            _stop([victim])

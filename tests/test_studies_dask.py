@@ -34,10 +34,11 @@ def _free_port() -> int:
 
 
 def _stop(procs) -> None:
+    """SIGTERM and wait, one at a time in the given order (a worker told to stop after its
+    scheduler has gone waits for it until killed)."""
     for p in procs:
         if p.poll() is None:
             p.send_signal(signal.SIGTERM)
-    for p in procs:
         try:
             p.wait(timeout=STOP_S)
         except subprocess.TimeoutExpired:

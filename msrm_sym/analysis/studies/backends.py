@@ -48,6 +48,8 @@ def execute(backend: str, spec: StudySpec, batches: list[list[Task]], on_batch: 
         ``workers``: how many ran them; ``start_seconds``: starting the pool or cluster [s];
         ``execute_seconds``: from the first batch handed out to the last result [s].
     """
+    if scheduler is None:  # a pool or local cluster: no more workers than batches
+        workers = max(1, min(workers, len(batches)))
     if backend == "processes":
         if scheduler is not None:
             raise ValueError("scheduler is only for backend='dask'")

@@ -1,0 +1,181 @@
+"""Issue 16 (and 13 item 5): the study runner on this machine: seeds keyed by run index,
+resume after an interruption, sweeps, the table, and the missing-extra error."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+
+import numpy as np
+import pytest
+
+import msrm_sym as ms
+from msrm_sym.analysis.studies import montecarlo, run_seed, sweep, tasks
+from msrm_sym.cli import main
+from msrm_sym.simulation import simulate
+from msrm_sym.simulation.engine import UNCERTAIN_PARAMETERS
+
+METRICS = ("IAE", "ITAE", "ISE", "RMSE")
+SHORT = dict(duration=0.5, progress=False)
+
+
+def _records(table) -> list[dict]:
+    return table.to_dict("records") if hasattr(table, "to_dict") else list(table)
+
+
+def test_run_i_has_the_same_seed_and_metrics_whatever_the_study_size_and_workers():
+    """Issue 16 item 3: plant i does not depend on the number of runs, the worker count or
+    the batch size; the seeds are SeedSequence words keyed by index (numpy as the oracle)."""
+    small = montecarlo(runs=3, controllers=("sm",), seed=11, workers=1, batch_size=1, **SHORT)
+    large = montecarlo(runs=5, controllers=("sm",), seed=11, workers=2, batch_size=2, **SHORT)
+    words = np.random.SeedSequence(11).generate_state(5)
+    assert list(large.table.seed) == [int(w) for w in words]
+    assert [run_seed(11, i) for i in range(5)] == [int(w) for w in words]
+    assert _records(small.table) == _records(large.table)[:3]
+
+
+def test_default_worker_count_is_the_machines_cores():
+    """Issue 13 item 5 / 16 item 1: no workers given -> os.cpu_count() processes (capped at
+    the number of batches), not 2."""
+    result = montecarlo(runs=1 + 8 * os.cpu_count(), controllers=("pd",), seed=1,
+                        batch_size=1, **SHORT)
+    assert result["stats"]["workers"] == os.cpu_count() == result["workers"]
+
+
+def test_table_holds_seed_sampled_plant_controller_chart_metrics_and_divergence():
+    """Issue 16 item 5: one row per run with what a study is analysed from; the sampled
+    plant is the nominal parameter times an independent U(1 - PU, 1 + PU) draw."""
+    result = montecarlo(runs=2, pu=0.25, controllers=("absm", "pd"), seed=2, workers=1,
+                        **SHORT)
+    table = result.table
+    assert type(table).__name__ == "DataFrame" and len(table) == 4
+    nominal = ms.RobotParams()
+    for row in _records(table):
+        assert row["chart"] == "kappa_phi" and row["controller"] in ("absm", "pd")
+        assert row["diverged"] is False or row["diverged"] == False  # noqa: E712
+        assert all(np.isfinite(row[m]) and row[m] > 0 for m in METRICS)
+        factors = np.random.default_rng(row["seed"]).uniform(0.75, 1.25,
+                                                             2 * len(UNCERTAIN_PARAMETERS))
+        for i in range(2):
+            for k, name in enumerate(UNCERTAIN_PARAMETERS):
+                expected = getattr(nominal, name) * factors[
+                    i * len(UNCERTAIN_PARAMETERS) + k]
+                assert row[f"{name}_{i + 1}"] == pytest.approx(expected, rel=1e-15, abs=0)
+
+
+class _Interrupt:
+    """Counts runs (task keys) and raises KeyboardInterrupt at call ``stop`` (1-based)."""
+
+    def __init__(self, real, stop=None):
+        self.real, self.stop, self.keys = real, stop, []
+
+    def __call__(self, spec, task):
+        if self.stop is not None and len(self.keys) + 1 == self.stop:
+            raise KeyboardInterrupt
+        self.keys.append(task.key)
+        return self.real(spec, task)
+
+
+def test_an_interrupted_study_resumes_and_runs_only_the_missing_runs(tmp_path, monkeypatch):
+    """Issue 16 item 4: a study interrupted after a few batches, started again on the same
+    output, executes only the runs its progress file lacks (a line cut short by the kill
+    included), and ends with the table of an uninterrupted study."""
+    kw = dict(runs=6, pu=0.25, controllers=("absm", "pd"), seed=9, workers=1, batch_size=2,
+              out=tmp_path, **SHORT)
+    reference = montecarlo(**{**kw, "out": None})
+    first = _Interrupt(tasks.run_one, stop=8)  # probe + 3 batches of 2 done, the 4th not
+    monkeypatch.setattr(tasks, "run_one", first)
+    with pytest.raises(KeyboardInterrupt):
+        montecarlo(**kw)
+    progress = tmp_path / ".progress.jsonl"
+    saved = progress.read_text().splitlines()
+    assert len(saved) == 1 + 7 and not (tmp_path / "runs.csv").exists()
+    with open(progress, "a") as f:  # a kill in the middle of a write
+        f.write('{"key": [0, 5, "pd"], "row": {"diverged": fal')
+    second = _Interrupt(first.real)
+    monkeypatch.setattr(tasks, "run_one", second)
+    result = montecarlo(**kw)
+    everything = [(0, i, c) for i in range(6) for c in ("absm", "pd")]
+    assert sorted(second.keys) == sorted(set(everything) - set(first.keys))
+    assert len(second.keys) == 12 - 7
+    assert result["stats"]["resumed"] == 7 and result["stats"]["executed"] == 5
+    assert _records(result.table) == _records(reference.table)
+    assert not progress.exists()  # finished: the table is in runs.csv
+    # Another seed is another study: an interrupted one's runs are not reused for it.
+    monkeypatch.setattr(tasks, "run_one", _Interrupt(first.real, stop=4))
+    with pytest.raises(KeyboardInterrupt):
+        montecarlo(**kw)
+    assert len(progress.read_text().splitlines()) == 1 + 3
+    third = _Interrupt(first.real)
+    monkeypatch.setattr(tasks, "run_one", third)
+    montecarlo(**{**kw, "seed": 10})
+    assert len(third.keys) == 12
+
+
+def test_sweep_runs_every_grid_point_like_simulate(tmp_path):
+    """Issue 13 item 5: sweep(scenario, grid) -> one row per grid point and controller,
+    each equal to simulate() with the point's keys; CSV and JSON written."""
+    table = sweep("paper", {"K_I": [100.0, 400.0], "alpha": [0.5, 1.0]},
+                  controllers=("absm", "sm"), workers=1, out=tmp_path, **SHORT)
+    rows = _records(table)
+    assert len(rows) == 2 * 2 * 2
+    assert [(r["K_I"], r["alpha"]) for r in rows[::2]] == [
+        (100.0, 0.5), (100.0, 1.0), (400.0, 0.5), (400.0, 1.0)]
+    for row in (rows[0], rows[7]):
+        ref = simulate(controller=row["controller"], K_I=row["K_I"], alpha=row["alpha"],
+                       duration=0.5)
+        for m in METRICS:
+            assert row[m] == pytest.approx(ref.metrics["vs_reference"]["sum"][m], rel=1e-12)
+    assert rows[0]["IAE"] != rows[2]["IAE"]  # alpha changes the run
+    assert (tmp_path / "sweep.csv").read_text().startswith("point,K_I,alpha,controller")
+    summary = json.loads((tmp_path / "sweep.json").read_text())
+    assert len(summary["points"]) == 8 and summary["points"][0]["runs"] == 1
+
+
+def test_sweep_over_random_plants_uses_the_montecarlo_plants():
+    """Issue 13 item 5: runs=N puts the same N plants (seeds by run index) at every point."""
+    table = sweep("paper", {"pu": [0.1, 0.25]}, runs=2, seed=4, workers=1, **SHORT)
+    rows = _records(table)
+    assert [r["seed"] for r in rows] == [run_seed(4, 0), run_seed(4, 1)] * 2
+    mc = montecarlo(runs=2, pu=0.25, controllers=("absm",), seed=4, workers=1, **SHORT)
+    for row, ref in zip(rows[2:], _records(mc.table)):
+        assert all(row[m] == ref[m] for m in METRICS)
+
+
+@pytest.mark.parametrize("call, needle", [
+    (lambda: sweep("paper", {"nonsense": [1]}), "grid point 0"),
+    (lambda: sweep("paper", {"K_I": 5}), "grid['K_I'] must be a non-empty list"),
+    (lambda: sweep("paper", {}), "grid must be a non-empty mapping"),
+    (lambda: montecarlo(runs=2, backend="ray"), "backend must be one of"),
+    (lambda: montecarlo(runs=2, workers=0), "workers must be an integer >= 1"),
+    (lambda: montecarlo(runs=2, batch_size=0), "batch_size must be an integer"),
+    (lambda: montecarlo(runs=2, scheduler="tcp://x:1"), "scheduler is only for"),
+])
+def test_bad_study_arguments_name_themselves(call, needle):
+    with pytest.raises(ValueError, match=needle.replace("[", r"\[").replace("]", r"\]")):
+        call()
+
+
+def test_a_missing_dask_extra_is_one_line_naming_it(monkeypatch, capsys):
+    """Issue 16 item 1: without dask installed, backend='dask' says which extra to install
+    (Python and CLI), before any work."""
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed fails
+    with pytest.raises(ImportError, match=r"msrm_sym\[dask\]") as info:
+        montecarlo(runs=2, backend="dask")
+    assert len(str(info.value).splitlines()) == 1
+    assert main(["montecarlo", "--runs", "2", "--backend", "dask", "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "msrm_sym[dask]" in err and len(err.splitlines()) == 1
+
+
+def test_cli_sweep_and_montecarlo_backend_options(tmp_path, capsys):
+    assert main(["sweep", "--grid", "K_I=[100, 200]", "--duration", "0.5", "--workers", "1",
+                 "--no-progress", "--out", str(tmp_path)]) == 0
+    assert len((tmp_path / "sweep.csv").read_text().splitlines()) == 1 + 2
+    assert main(["sweep", "--grid", "K_I=100", "--out", str(tmp_path)]) == 2
+    assert "JSON list" in capsys.readouterr().err
+    assert main(["montecarlo", "--runs", "1", "--controller", "pd", "--duration", "0.5",
+                 "--workers", "1", "--batch-size", "1", "--no-resume", "--no-progress",
+                 "--out", str(tmp_path / "mc")]) == 0
+    assert (tmp_path / "mc" / "montecarlo_controllers.png").is_file()

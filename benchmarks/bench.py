@@ -10,7 +10,8 @@ The entry point: runs the sections, prints the targets table, writes results.jso
 4. ``bench_setup``: set-up cost (derive, generate, compile) for n = 2;
 5. ``bench_scaling``: scaling with the number of modules n (codegen, operations, time per tick);
 6. ``bench_montecarlo``: Monte Carlo throughput; 7. ``bench_firmware``: firmware footprint;
-8. ``bench_pil``: processor in the loop: instructions per controller step, real-time factor.
+8. ``bench_pil``: processor in the loop: instructions per controller step, real-time factor;
+9. ``bench_studies``: study backends (processes, Dask 1 and 2 workers): runs/s, overhead.
 
 Timings are medians of interleaved repeats in one process (the machine is shared and noisy);
 ratios are printed beside them. Writes benchmarks/results.json and benchmarks/scaling.png.
@@ -50,6 +51,7 @@ from bench_peers import peer_breakdown, section_peers  # noqa: E402
 from bench_pil import section_pil  # noqa: E402
 from bench_scaling import section_scaling  # noqa: E402
 from bench_setup import child_codegen, section_setup  # noqa: E402
+from bench_studies import section_studies  # noqa: E402
 from timing import HERE, ROOT, Config, say, table  # noqa: E402
 
 import msrm_sym as ms  # noqa: E402
@@ -179,6 +181,7 @@ def main(argv: list[str] | None = None) -> int:
         ("montecarlo", lambda: section_montecarlo(cfg)),
         ("firmware", lambda: section_firmware(cfg, work)),
         ("pil", lambda: section_pil(cfg)),
+        ("studies", lambda: section_studies(cfg)),
     ]
     for name, fn in sections:
         t0 = time.perf_counter()

@@ -105,11 +105,12 @@ class ProgressFile:
 
 
 def columns(rows: list[dict], first: tuple[str, ...]) -> list[str]:
-    """Column order: ``first`` (those present), then every other key in order of appearance."""
+    """Column order: ``first`` (always, empty where a row has no value), then every other
+    key in order of appearance."""
     seen: dict[str, None] = {}
     for row in rows:
         seen.update(dict.fromkeys(row))
-    return [c for c in first if c in seen] + [c for c in seen if c not in first]
+    return list(first) + [c for c in seen if c not in first]
 
 
 def to_csv(rows: list[dict], first: tuple[str, ...]) -> str:

@@ -32,7 +32,7 @@ def test_run_i_has_the_same_seed_and_metrics_whatever_the_study_size_and_workers
     words = np.random.SeedSequence(11).generate_state(5)
     assert list(large.table.seed) == [int(w) for w in words]
     assert [run_seed(11, i) for i in range(5)] == [int(w) for w in words]
-    assert _records(small.table) == _records(large.table)[:3]
+    assert small.table.equals(large.table.iloc[:3])  # exact values, NaN where no divergence
 
 
 def test_default_worker_count_is_the_machines_cores():
@@ -100,7 +100,7 @@ def test_an_interrupted_study_resumes_and_runs_only_the_missing_runs(tmp_path, m
     assert sorted(second.keys) == sorted(set(everything) - set(first.keys))
     assert len(second.keys) == 12 - 7
     assert result["stats"]["resumed"] == 7 and result["stats"]["executed"] == 5
-    assert _records(result.table) == _records(reference.table)
+    assert result.table.equals(reference.table)
     assert not progress.exists()  # finished: the table is in runs.csv
     # Another seed is another study: an interrupted one's runs are not reused for it.
     monkeypatch.setattr(tasks, "run_one", _Interrupt(first.real, stop=4))

@@ -4,8 +4,12 @@ resume after an interruption, sweeps, the table, and the missing-extra error."""
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
+import signal
 import sys
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -111,6 +115,35 @@ def test_an_interrupted_study_resumes_and_runs_only_the_missing_runs(tmp_path, m
     monkeypatch.setattr(tasks, "run_one", third)
     montecarlo(**{**kw, "seed": 10})
     assert len(third.keys) == 12
+
+
+def test_a_pool_worker_killed_mid_study_is_replaced_and_no_run_is_lost(tmp_path):
+    """Issue 16 item 4, processes backend: a pool worker SIGKILLed while the study runs
+    (multiprocessing.Pool lost its batch and waited forever); a new pool reruns the batches
+    not returned, and the table is that of a study nobody disturbed."""
+    kw = dict(runs=20, pu=0.25, controllers=("absm", "pd"), seed=6, batch_size=2,
+              duration=2.5, progress=False)
+    out, at_kill = tmp_path / "mc", {}
+
+    def kill_a_worker_when_under_way():
+        progress = out / ".progress.jsonl"
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            rows = len(progress.read_text().splitlines()) - 1 if progress.exists() else 0
+            workers = multiprocessing.active_children()
+            if rows >= 4 and workers:
+                at_kill["rows"] = rows
+                os.kill(workers[0].pid, signal.SIGKILL)
+                return
+            time.sleep(0.005)
+
+    killer = threading.Thread(target=kill_a_worker_when_under_way, daemon=True)
+    killer.start()
+    disturbed = montecarlo(workers=2, out=out, **kw)
+    killer.join(timeout=10)
+    assert 4 <= at_kill["rows"] < 40, "the kill did not land mid-study"
+    undisturbed = montecarlo(workers=1, **kw)
+    assert disturbed.table.equals(undisturbed.table)
 
 
 def test_sweep_runs_every_grid_point_like_simulate(tmp_path):

@@ -4,8 +4,10 @@ Both backends call the same :func:`~msrm_sym.analysis.studies.tasks.run_batch` o
 batches and hand each result to ``on_batch`` as it arrives (in completion order); the runner
 orders and checks them. Neither schedules anything itself beyond handing batches out:
 
-* ``"processes"``: a ``multiprocessing`` pool on this machine whose workers die with the
-  process that started them (simulation/processes.py), or this process alone for 1 worker.
+* ``"processes"``: a process pool on this machine whose workers die with the process that
+  started them (simulation/processes.py), or this process alone for 1 worker. A worker that
+  dies (OOM killer, kill -9) breaks the pool: a new one reruns the batches not yet returned,
+  up to ``POOL_RESTARTS`` times.
 * ``"dask"``: ``dask.distributed``; ``scheduler=None`` starts a ``LocalCluster`` of
   ``workers`` single-threaded worker processes (closed afterwards), ``"tcp://host:port"``
   uses a running cluster. A worker that dies mid-study loses nothing: the scheduler runs its
@@ -14,6 +16,7 @@ orders and checks them. Neither schedules anything itself beyond handing batches
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import contextlib
 import logging
 import multiprocessing
@@ -31,6 +34,9 @@ BACKENDS: tuple[str, ...] = ("processes", "dask")
 DASK_MISSING = "backend='dask' needs the optional extra: pip install 'msrm_sym[dask]'"
 
 OnBatch = Callable[[dict], None]
+#: A processes pool whose worker died is replaced this many times (batches it held rerun),
+#: as Dask's scheduler reruns a dead worker's tasks (``allowed-failures``, 3).
+POOL_RESTARTS = 3
 
 
 def default_workers() -> int:
@@ -65,8 +71,8 @@ _POOL: dict = {}
 
 
 def _init_pool_worker(spec: StudySpec, parent: tuple[int, bool]) -> None:
-    """Tie this pool worker's life to the study's process and keep the spec. Never raises:
-    a pool restarts a worker whose initializer fails, forever."""
+    """Tie this pool worker's life to the study's process and keep the spec. Never raises
+    (an initializer that fails breaks the pool)."""
     # The parent's SIGTERM handler (terminate_on_sigterm) is inherited by fork: a worker
     # told to stop just stops.
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
@@ -80,7 +86,7 @@ def _pool_batch(batch: list[Task]) -> dict:
 
 def _processes(spec, batches, on_batch, workers) -> dict:
     start = time.perf_counter()
-    if workers == 1 or len(batches) <= 1:
+    if workers == 1:
         for batch in batches:
             on_batch(run_batch(spec, batch))
         return {"workers": 1, "start_seconds": 0.0,
@@ -88,14 +94,41 @@ def _processes(spec, batches, on_batch, workers) -> dict:
     context = multiprocessing.get_context()
     # fork and spawn make this process the workers' OS parent; forkserver does not.
     parent = (os.getpid(), context.get_start_method() in ("fork", "spawn"))
-    with terminate_on_sigterm(), context.Pool(
-            workers, initializer=_init_pool_worker,
-            initargs=(spec, parent)) as pool:  # on exit: terminate()
-        started = time.perf_counter()
-        for result in pool.imap_unordered(_pool_batch, batches):
-            on_batch(result)
-    return {"workers": workers, "start_seconds": started - start,
-            "execute_seconds": time.perf_counter() - started}
+    pending = dict(enumerate(batches))
+    for _attempt in range(1 + POOL_RESTARTS):
+        pool = cf.ProcessPoolExecutor(workers, mp_context=context,
+                                      initializer=_init_pool_worker, initargs=(spec, parent))
+        try:
+            with terminate_on_sigterm():
+                futures = {pool.submit(_pool_batch, b): k for k, b in pending.items()}
+                for future in cf.as_completed(futures):
+                    try:
+                        result = future.result()
+                    except cf.process.BrokenProcessPool:
+                        break  # a worker died: start a new pool for what is left
+                    on_batch(result)
+                    del pending[futures[future]]
+        finally:
+            _stop_pool(pool)
+        if not pending:
+            return {"workers": workers, "start_seconds": 0.0,
+                    "execute_seconds": time.perf_counter() - start}
+    raise RuntimeError(f"study: worker processes died {1 + POOL_RESTARTS} times; "
+                       f"{sum(map(len, pending.values()))} run(s) not done (what finished is "
+                       f"kept in the progress file of out, if given)")
+
+
+def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
+    """Stop a pool now: queued batches cancelled, running ones terminated (not awaited)."""
+    # No public way before Python 3.14 (terminate_workers) to stop a running worker; taken
+    # before shutdown, which forgets them.
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in procs:
+        proc.join(timeout=5)
 
 
 # -- dask ---------------------------------------------------------------------------------

@@ -146,6 +146,20 @@ def test_a_pool_worker_killed_mid_study_is_replaced_and_no_run_is_lost(tmp_path)
     assert disturbed.table.equals(undisturbed.table)
 
 
+def test_downsampled_traces_come_back_with_the_metrics():
+    """Issue 16 item 2: on request, a run brings back q at evenly spaced ticks (and only
+    that); the samples are simulate()'s q at those ticks."""
+    result = montecarlo(runs=1, pu=0.25, controllers=("sm",), seed=3, workers=1,
+                        trace_points=6, **SHORT)
+    trace = result.traces[(0, "sm")]
+    ref = simulate(controller="sm", pu=0.25, uncertainty_mode="random", seed=run_seed(3, 0),
+                   duration=0.5)
+    ticks = np.linspace(0, len(ref.t) - 1, 6).round().astype(int)
+    np.testing.assert_array_equal(trace[:, 0], ref.t[ticks])
+    np.testing.assert_allclose(trace[:, 1:], ref.q[ticks], rtol=0, atol=1e-15)
+    assert montecarlo(runs=1, controllers=("sm",), workers=1, **SHORT).traces == {}
+
+
 def test_sweep_runs_every_grid_point_like_simulate(tmp_path):
     """Issue 13 item 5: sweep(scenario, grid) -> one row per grid point and controller,
     each equal to simulate() with the point's keys; CSV and JSON written."""

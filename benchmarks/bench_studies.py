@@ -73,8 +73,9 @@ def section_studies(cfg: Config) -> dict:
         pct = None if not batch_s else 100 * rt / batch_s
         res["dask_round_trip_pct_of_batch"] = pct
         rows.append(["dask no-op task round trip", 200, 1 / rt, pct, 1,
-                     f"{rt * 1e3:.2f} ms per task"])
-    say(table(rows, ["backend(workers)", "runs", "runs/s", "overhead %", "batch", "note"],
+                     f"{rt * 1e3:.2f} ms per task = % of a dask(1) batch"])
+    say(table(rows, ["backend(workers)", "runs", "runs/s", "overhead % (idle tail incl.)",
+                     "batch", "note"],
               f"9. Study backends (ABSM, paper 10 s, PU 25 %; {cores} cores, shared)"))
     return res
 

@@ -4,8 +4,10 @@
 to do is run here (after building the compiled simulation here, once), and timed; batches
 are then as many runs as take ``BATCH_SECONDS``, but small enough that every worker gets at
 least ``BATCHES_PER_WORKER`` of them (load balance, and little work lost to a kill). A Dask
-task costs about 1-3 ms to schedule and return on one machine (benchmarks/bench_studies.py
-measures the overhead), so half-second batches keep it well under 1 %.
+task costs a few ms to schedule and return on one machine (benchmarks/bench_studies.py
+measures it: 3.6 ms per no-op task on the shared 2-core development machine), so
+half-second batches keep dispatch under 1 %; the rest of the measured overhead is the idle
+tail of the last batches, which shrinks with the number of batches per worker.
 """
 
 from __future__ import annotations

@@ -27,6 +27,8 @@ _LAZY = {
     "plot_shape": "msrm_sym.analysis.shape",
     "equilibrium": "msrm_sym.analysis.linear",
     "to_statespace": "msrm_sym.analysis.linear",
+    "montecarlo": "msrm_sym.analysis.studies",
+    "sweep": "msrm_sym.analysis.studies",
     "animate": "msrm_sym.analysis.animation",
 }
 
@@ -50,4 +52,5 @@ __all__ = [
     "SimulationResult", "SymbolicModel", "check_impedance", "get_profile", "load",
     "load_scenario", "repair_profile", "simulate",
     "animate", "equilibrium", "plot_shape", "to_statespace",
+    "montecarlo", "sweep",
 ]

@@ -66,7 +66,9 @@ def test_every_public_object_has_a_summary_line(name):
 KWARGS_CALLS = {
     "get_profile": (("table2-variable",), {}),
     "load_scenario": (("paper",), {}),
+    "montecarlo": ((), {"runs": 1, "controllers": ("pd",), "duration": 0.01, "progress": False}),
     "simulate": (("paper",), {"duration": 0.01}),
+    "sweep": (("paper", {"K_I": [100.0]}), {"duration": 0.01, "progress": False}),
 }
 
 

@@ -102,6 +102,9 @@ def montecarlo(
         With ``out``: skip the runs an interrupted attempt at the same study finished.
     trace_points : int
         Samples of q per run to bring back (``result.traces``); 0: none.
+    **overrides : dict
+        Scenario keys for every run (``duration=2.0``), as in ``simulate``; an unknown key
+        raises ValueError.
 
     Returns
     -------

@@ -73,8 +73,25 @@ def sweep(
         uncertainty; N: the same N random plants at every point.
     controllers : tuple of str or None
         Each point under each; None: the scenario's controller.
-    seed, backend, workers, scheduler, batch_size, out, resume, progress
-        As in ``montecarlo``.
+    seed : int
+        Base seed of the random plants (``runs``), as in ``montecarlo``.
+    backend : {"processes", "dask"}
+        Where the runs execute, as in ``montecarlo``.
+    workers : int or None
+        Processes or local Dask workers; None: this machine's cores.
+    scheduler : str or None
+        Dask only: ``"tcp://host:port"`` of a running cluster; None starts a LocalCluster.
+    batch_size : int or None
+        Runs per task; None: sized from a timed first run.
+    out : str or Path or None
+        Folder for ``sweep.csv`` / ``sweep.json`` and the progress file.
+    resume : bool
+        With ``out``: skip the runs an interrupted attempt at the same sweep finished.
+    progress : bool
+        Show a progress bar.
+    **overrides : dict
+        Scenario keys shared by every point (``duration=2.0``); an unknown key raises
+        ValueError.
 
     Returns
     -------

@@ -306,12 +306,30 @@ def _generated_dir_for(structure: Structure) -> Path:
         warnings.warn(f"{reason}; using a freshly generated copy in the cache", stacklevel=4)
 
     def build(out: Path) -> None:
-        print(f"msrm_sym: generating the C for {dict(structure.__dict__)} (one-time, some "
-              f"seconds) into {cache_dir()}", file=sys.stderr, flush=True)
+        print(f"msrm_sym: generating the C for {dict(structure.__dict__)} (one-time, "
+              f"{build_time_estimate(structure.n_modules)}) into {cache_dir()}",
+              file=sys.stderr, flush=True)
         generate(structure, out)
 
     return cached_entry(f"generated-{wanted[:20]}", build,
                         what=f"the generated C for {dict(structure.__dict__)}")
+
+
+#: Generate + compile seconds per module count, measured on this project's 2-core machine
+#: (issue 13: n = 2 4.3 s, 3 14 s, 4 45 s, 5 127 s); they grow about 3x per module.
+_MEASURED_BUILD_S = {1: 2.0, 2: 4.3, 3: 14.0, 4: 45.0, 5: 127.0}
+
+
+def build_time_estimate(n_modules: int) -> str:
+    """How long the one-time build of an ``n_modules`` structure takes, as a phrase for the
+    message printed before it starts (issue 10 item 15): measured up to 5 modules, then
+    extrapolated at 3x per module."""
+    seconds = _MEASURED_BUILD_S.get(n_modules)
+    if seconds is None:
+        seconds = _MEASURED_BUILD_S[5] * 3.0 ** (n_modules - 5)
+    if seconds < 60:
+        return f"about {seconds:.0f} s on a 2-core machine"
+    return f"about {seconds / 60:.0f} min on a 2-core machine"
 
 
 def load(

@@ -1,0 +1,39 @@
+"""Issue 10 item 15: a long one-time build (more modules) says so before it starts, with an
+estimate of how long it takes, instead of running silently for minutes."""
+
+from __future__ import annotations
+
+import pytest
+
+from msrm_sym.runtime import compiled
+from msrm_sym.symbolic.model_functions import Structure
+
+
+class _Stop(Exception):
+    pass
+
+
+@pytest.mark.parametrize(("n_modules", "expected"), [(3, "about 14 s"), (7, "about 19 min")])
+def test_the_build_of_another_structure_announces_its_duration_first(
+        n_modules, expected, tmp_path, monkeypatch, capsys):
+    """The message comes before any generation work (generate is stopped at its start)."""
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path))
+
+    def stop(*_args, **_kwargs):
+        raise _Stop
+
+    monkeypatch.setattr(compiled, "generate", stop)
+    with pytest.raises(_Stop):
+        compiled._generated_dir_for(Structure(n_modules=n_modules))
+    err = capsys.readouterr().err
+    assert f"'n_modules': {n_modules}" in err and expected in err and "one-time" in err
+
+
+def test_the_estimate_grows_with_the_number_of_modules():
+    """Measured values up to 5 modules, then 3x per module: never smaller for more modules."""
+    def seconds(n):
+        text = compiled.build_time_estimate(n).split()[1:3]
+        return float(text[0]) * (60 if text[1] == "min" else 1)
+
+    values = [seconds(n) for n in range(1, 9)]
+    assert values == sorted(values) and values[-1] > 30 * 60

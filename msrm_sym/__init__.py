@@ -15,6 +15,7 @@ from .simulation import (  # noqa: E402
     Scenario,
     SimulationDiverged,
     SimulationResult,
+    load_result,
     load_scenario,
     simulate,
 )
@@ -48,6 +49,6 @@ def __dir__() -> list[str]:
 __all__ = [
     "CompiledModel", "ControlOptions", "Gains", "RobotParams", "Scenario", "SimulationDiverged",
     "SimulationResult", "SymbolicModel", "check_impedance", "get_profile", "load",
-    "load_scenario", "repair_profile", "simulate",
+    "load_result", "load_scenario", "repair_profile", "simulate",
     "animate", "equilibrium", "plot_shape", "to_statespace",
 ]

@@ -57,9 +57,16 @@ def _scenario_overrides(args, keys: tuple[str, ...] = ("controller", "pu")) -> d
     for key in keys:
         if getattr(args, key, None) is not None:
             over[key] = getattr(args, key)
-    for key, value in parse_assignments(getattr(args, "set", None)).items():
-        if key in over:
-            raise BadInput(f"--set {key} repeats an option given on the command line")
+    from .simulation.scenario_io import canonical_key
+
+    given = {}
+    for raw, value in parse_assignments(getattr(args, "set", None)).items():
+        key = canonical_key(raw)  # one scheme: uncertainty.level is pu
+        if key in over and key not in given:
+            raise BadInput(f"--set {raw} repeats an option given on the command line")
+        if key in given:
+            raise BadInput(f"--set {raw} given twice (also as {given[key]})")
+        given[key] = raw
         over[key] = value
     return over
 
@@ -170,8 +177,10 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--duration", type=number(float, low=0, low_open=True),
                        help="override the duration [s]")
         p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                       help="override a scenario key: a JSON value or one bare word "
-                       "(controller=sm), not null; repeatable")
+                       help="override a scenario key, the TOML's dotted key "
+                       "(uncertainty.level=0.25, impedance.profile.m0=5, robot.mass=0.3; "
+                       "flat names such as pu work too): a TOML value or one bare word "
+                       "(controller.name=sm), not null; repeatable")
         p.add_argument("--out", default=default_out, help="output directory")
 
     p = sub.add_parser("simulate", help="one closed-loop run: npz, csv, metrics, plots")

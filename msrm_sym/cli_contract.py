@@ -20,6 +20,7 @@ import json
 import math
 import os
 import re
+import sys
 import tempfile
 import typing
 from collections.abc import Callable
@@ -120,14 +121,39 @@ def number(kind: type = float, *, low: float | None = None, high: float | None =
 
 
 # --------------------------------------------------------------------------- --set KEY=VALUE
-#: A value that is not JSON is taken as a string only when it is one bare word
+#: A value that is neither TOML nor JSON is taken as a string only when it is one bare word
 #: (``--set controller=sm``); ``duration={`` or ``initial_q=[1,`` are malformed, not strings.
 _BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_.\-]*")
 
 
+def _parse_value(text: str):
+    """A ``--set`` value as TOML (``x = <value>``, the scenario file's syntax: ``2.5``,
+    ``[0, 1]``, ``"sm"``, ``{m0 = 5}``), else JSON (``{"end": 1}``), else a bare word; raises
+    ValueError naming the TOML error when it is none of them."""
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+    try:
+        return tomllib.loads(f"x = {text}")["x"]
+    except tomllib.TOMLDecodeError as exc:
+        toml_error = str(exc)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        pass
+    if _BARE_WORD.fullmatch(text) and text not in ("null", "None"):
+        return text
+    if text.strip() in ("null", "None"):
+        return None
+    raise ValueError(toml_error)
+
+
 def parse_assignments(items: list[str] | None) -> dict:
-    """``--set KEY=VALUE`` items as a dict: VALUE is JSON (``2.5``, ``[0, 1]``, ``"sm"``) or a
-    bare word. ``null`` is refused (no scenario key takes it); a key given twice too."""
+    """``--set KEY=VALUE`` items as a dict: KEY is a scenario key (the TOML's dotted keys,
+    ``uncertainty.level``, ``impedance.profile.m0``, or a flat field name, ``pu``); VALUE is
+    parsed as TOML (``2.5``, ``[0, 1]``, ``"sm"``), else JSON, else one bare word. ``null``
+    is refused (no scenario key takes it); a key given twice too."""
     over: dict = {}
     for item in items or []:
         key, sep, text = item.partition("=")
@@ -137,12 +163,10 @@ def parse_assignments(items: list[str] | None) -> dict:
         if key in over:
             raise BadInput(f"--set {key} given twice")
         try:
-            value = json.loads(text)
-        except json.JSONDecodeError as exc:
-            if not _BARE_WORD.fullmatch(text):
-                raise BadInput(f"--set {key}: {text!r} is not a JSON value ({exc.msg}) nor "
-                               "a bare word") from None
-            value = text
+            value = _parse_value(text.strip())
+        except ValueError as exc:
+            raise BadInput(f"--set {key}: {text!r} is not a TOML value ({one_line(exc)}) nor "
+                           "a bare word") from None
         if value is None:
             raise BadInput(f"--set {key}=null: a scenario value cannot be null (leave the key "
                            "out to keep the scenario's value)")

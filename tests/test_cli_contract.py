@@ -43,7 +43,7 @@ FILES = {
     "malformed.toml": "[run\nduration =\n",
     "strduration.toml": '[run]\nduration = "long"\n',
     "seedtext.toml": '[uncertainty]\nseed = "a"\n',
-    "section.toml": "[robot]\nmass = 1\n",
+    "section.toml": "[robots]\nmass = 1\n",
     "afile": "not a directory\n",
 }
 
@@ -124,14 +124,14 @@ BAD_INPUT = [
     (["simulate", "--scenario", "{d}/malformed.toml"], "line 1"),
     (["simulate", "--scenario", "{d}/strduration.toml"], "duration"),
     (["simulate", "--scenario", "{d}/seedtext.toml"], "seed"),
-    (["simulate", "--scenario", "{d}/section.toml"], "unknown scenario section [robot]"),
+    (["simulate", "--scenario", "{d}/section.toml"], "unknown scenario section [robots]"),
     (["simulate", "--scenario", "{d}/missing.toml"], "does not exist"),
     (["simulate", "--scenario", "no-such-scenario"], "unknown scenario"),
     (["reproduce", "--scenario", "{d}/nostart.toml", "--out", "{d}/o"], "start"),
     (["montecarlo", "--scenario", "{d}/run5.toml", "--out", "{d}/o"], "[run]"),
     # --set values: malformed, wrong type, unknown key, out of range
-    (["simulate", "--set", "duration={"], "not a JSON value"),
-    (["simulate", "--set", "initial_q=[0.1,"], "not a JSON value"),
+    (["simulate", "--set", "duration={"], "not a TOML value"),
+    (["simulate", "--set", "initial_q=[0.1,"], "not a TOML value"),
     (["simulate", "--set", "duration=abc"], "expected a number"),
     (["simulate", "--set", "initial_q=5"], "expected a list"),
     (["simulate", "--set", "initial_q=[1, 2, 3]"], "2n entries"),

@@ -56,7 +56,7 @@ def test_export_round_trip(short_runs, tmp_path):
     csv = np.loadtxt(r.to_csv(tmp_path / "run.csv"), delimiter=",", skiprows=1)
     header = (tmp_path / "run.csv").read_text().splitlines()[0].split(",")
     assert csv.shape == (2500, len(header))
-    np.testing.assert_array_equal(csv[:, header.index("q[2]")], r.q[:, 2])
+    np.testing.assert_array_equal(csv[:, header.index("kappa_2 [1/m]")], r.q[:, 2])
 
 
 @pytest.mark.parametrize("pu", [0.10, 0.25])

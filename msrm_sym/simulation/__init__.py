@@ -1,8 +1,8 @@
 """Closed-loop simulation of scenarios with the compiled model and controllers."""
 
 from .engine import ENGINES, SimulationDiverged, simulate
-from .result import SimulationResult
+from .result import SimulationResult, load_result
 from .scenario import Scenario, load_scenario
 
-__all__ = ["ENGINES", "Scenario", "SimulationDiverged", "SimulationResult", "load_scenario",
-           "simulate"]
+__all__ = ["ENGINES", "Scenario", "SimulationDiverged", "SimulationResult", "load_result",
+           "load_scenario", "simulate"]

@@ -78,14 +78,15 @@ def resolve_gains(scenario: Scenario, gains: Gains | None = None) -> Gains:
     scenario : Scenario
         The run, holding K_I [1/s].
     gains : Gains or None
-        Table 1 gains and rho; None: the defaults with the scenario's K_I.
+        Table 1 gains and rho; None: the scenario's ``[controller.gains]`` (or the
+        defaults) with its K_I.
 
     Returns
     -------
     Gains
     """
     if gains is None:
-        return Gains(K_I=scenario.K_I)
+        return scenario.resolved_gains
     if not isinstance(gains, Gains):
         raise ValueError(f"gains must be a msrm_sym.Gains, got {type(gains).__name__}")
     if gains.K_I != scenario.K_I:
@@ -129,16 +130,70 @@ def validate_plant_params(plant_params, nominal: RobotParams) -> np.ndarray:
 
 def controller_vectors(scenario: Scenario, gains: Gains | None = None):
     """(gains vector, profile vector) of the controller step for ``scenario``; ``gains``
-    as in resolve_gains."""
-    from ..control.profiles import get_profile
-
+    as in resolve_gains. The profile vector is ``scenario.profile_vector`` (the same one the
+    impedance checker reads from the profile); for a profile outside the parametric family
+    it is the frozen vector at t = 0 (the python engine refreezes it every tick,
+    user_profile_sampler)."""
     g = resolve_gains(scenario, gains)
     load = None if scenario.load_compensation == "default" else scenario.load_compensation
     options = ControlOptions(controller=scenario.controller, adaptation=scenario.adaptation,
                              load_compensation=load, observer=scenario.observer,
                              period=scenario.period)
-    profile = get_profile(scenario.profile, alpha=scenario.alpha)
-    return gains_vector(g, options), np.asarray(profile.parameter_vector(), dtype=float)
+    prof_vec = scenario.profile_vector
+    if prof_vec is None:
+        prof_vec = user_profile_sampler(scenario)(0.0)
+    return gains_vector(g, options), prof_vec
+
+
+def user_profile_sampler(scenario: Scenario) -> Callable[[float], np.ndarray]:
+    """For a profile outside the parametric family (a UserProfile or a callable
+    ``t -> (M, C, K)``): ``t -> profile vector`` of the constant member of the family with
+    the user's M(t), C(t), K(t) (beta = 0).
+
+    The controller step uses M, C and K at the tick's own t only (Eq. 27; the reference is
+    integrated over the period with them held), so each tick runs the user's profile
+    exactly; the logged Lyapunov derivatives (vdot_eq32, vdot_exact) see the frozen profile
+    and miss its time derivatives.
+    """
+    import casadi as ca
+
+    from .. import layout
+    from ..control.profile_base import ImpedanceProfile
+
+    prof = scenario.impedance_profile
+    if isinstance(prof, ImpedanceProfile):
+        t_sym = ca.SX.sym("t")
+        mck = prof.expressions(t_sym)
+        if any(ca.SX(e).numel() != 1 for e in mck):
+            raise ValueError("profile: the simulator runs scalar profiles (M, C, K times the "
+                             "identity); this one has matrix terms")
+        fun = ca.Function("user_profile", [t_sym], [ca.vertcat(*mck)])
+
+        def values(t):
+            return np.asarray(fun(t), dtype=float).ravel()
+    else:
+        def values(t):
+            out = np.asarray(prof(t), dtype=float).ravel()
+            if out.shape != (3,):
+                raise ValueError(f"profile callable must return (M, C, K), 3 numbers, got "
+                                 f"shape {out.shape}")
+            return out
+
+    lay = layout.profile()
+    base = np.zeros(lay.size)
+    base[lay.index("alpha")] = getattr(prof, "alpha", scenario.alpha)
+    slots = [lay.index(k) for k in ("m0", "c0", "k0")]
+
+    def sample(t: float) -> np.ndarray:
+        vec = base.copy()
+        mck = values(t)
+        if not np.all(np.isfinite(mck)) or mck[0] <= 0 or mck[2] <= 0:
+            raise ValueError(f"profile at t = {t:g} s: (M, C, K) = {tuple(mck)}; M and K must "
+                             "be finite and > 0")
+        vec[slots] = mck
+        return vec
+
+    return sample
 
 
 StepFunction = Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]]
@@ -158,11 +213,13 @@ def simulate(
 ) -> SimulationResult:
     """Run one closed loop and return its time series and metrics.
 
-    Precedence: keyword arguments override the scenario. ``controller``, ``pu`` and any
-    other scenario key (``duration=2.0``, ``K_I=50``) replace the scenario's values and are
-    validated together as one Scenario. ``params``, ``plant_params`` and ``gains`` hold what
-    a scenario does not; where they overlap with it, they must agree (``gains.K_I`` with the
-    scenario's K_I, ``params.n_modules`` with its initial_q), else ValueError.
+    Precedence: keyword arguments override the scenario, through the one override path
+    ``Scenario.replace`` (field names such as ``duration=2.0``, ``K_I=50``, ``pu=0.25``,
+    ``profile=ParametricProfile(...)``, or dotted TOML keys as
+    ``**{"impedance.profile.m0": 5}``), validated together as one Scenario. ``params``
+    replaces the scenario's robot (``robot=``; its n must match initial_q). ``plant_params``
+    and ``gains`` hold what a scenario does not; ``gains.K_I`` must agree with the
+    scenario's K_I (resolve_gains), else ValueError.
 
     Parameters
     ----------
@@ -175,7 +232,7 @@ def simulate(
     engine : {"fused", "python"}
         One compiled call per chunk of ticks, or a Python loop over compiled calls.
     params : RobotParams, optional
-        The nominal model the controller uses (default Table 3).
+        The nominal model the controller uses (default: the scenario's ``[robot]``).
     plant_params : array_like, optional
         The true plant parameter vector, shape exactly (RobotParams.vector_size(n),)
         (default: from the scenario's uncertainty); see validate_plant_params.
@@ -211,12 +268,19 @@ def simulate(
         overrides["controller"] = controller
     if pu is not None:
         overrides["pu"] = pu
+    if params is not None:
+        if not isinstance(params, RobotParams):
+            raise ValueError(f"params must be a msrm_sym.RobotParams, got "
+                             f"{type(params).__name__}")
+        overrides["robot"] = params
     sc = load_scenario(scenario, **overrides)
-    nominal = RobotParams(n_modules=sc.n_modules) if params is None else params
-    if nominal.n_modules != sc.n_modules:
-        raise ValueError(f"params has {nominal.n_modules} modules, scenario {sc.n_modules}")
+    nominal = sc.robot
     if controller_step is not None and engine != "python":
         raise ValueError("controller_step needs engine='python'")
+    if sc.profile_vector is None and engine != "python":
+        raise ValueError("profile: a profile outside the parametric family (a UserProfile or "
+                         "a callable) needs engine='python'; the compiled fused engine takes "
+                         "only the family's run-time vector")
     structure = Structure.of(nominal)
     p_true = (plant_parameters(sc, nominal) if plant_params is None
               else validate_plant_params(plant_params, nominal))
@@ -226,7 +290,9 @@ def simulate(
     lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form)
     run = _run_fused if engine == "fused" else _run_python
     records, final = run(lib, model, sc, x0, st0, inputs, controller_step)
-    return SimulationResult.from_records(sc, engine, records, final, model, p_true)
+    return SimulationResult.from_records(sc, engine, records, final, p_true,
+                                         gains_vector=inputs["gains"],
+                                         profile_vector=sc.profile_vector)
 
 
 def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
@@ -240,6 +306,8 @@ def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
     st0 = np.asarray(model.call("initial_state", x0[:nq], x0[nq:], q0), float)
     inputs = dict(q0=q0, params_nominal=nominal.to_vector(), gains=g_vec, profile=prof_vec,
                   params_true=p_true, forces=force_vector(sc))
+    if sc.profile_vector is None:  # python engine: the profile refrozen every tick
+        inputs["profile_at"] = user_profile_sampler(sc)
     return x0, st0, inputs
 
 
@@ -307,8 +375,11 @@ def _run_python(lib, model, sc, x0, st0, inputs, user_step):
     xs = slice(lay["q"].start, lay["qd"].stop)  # q and qd are adjacent in a record
     lt, ls, ll = lay["tau_c"], lay["tau_e"], lay["log"]
     dt = sc.period
+    profile_at = inputs.get("profile_at")
     for k in range(n_ticks):
         t_buf[0] = k * dt
+        if profile_at is not None:
+            step_h.set("profile", profile_at(t_buf[0]))
         load_h()
         step_h()
         row = records[k]
@@ -342,15 +413,17 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
                                            plant_h["x_next"])
     records = _new_records(sc, inputs["forces"])
     x, state = x0.copy(), st0.copy()
+    profile_at = inputs.get("profile_at")
     for k in range(sc.n_ticks):
         t = k * dt
         load_q[:] = x[:nq]
         load_t[...] = t
         load_h()
         tau_e = load_out.copy()
+        profile = inputs["profile"] if profile_at is None else profile_at(t)
         tau, state_next, log = user_step(t, x[:nq].copy(), x[nq:].copy(), state.copy(),
                                          inputs["q0"], inputs["params_nominal"],
-                                         inputs["gains"], inputs["profile"], tau_e)
+                                         inputs["gains"], profile, tau_e)
         row = records[k]
         row[0] = t
         row[lay["q"]], row[lay["qd"]] = x[:nq], x[nq:]

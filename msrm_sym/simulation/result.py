@@ -1,4 +1,10 @@
-"""``SimulationResult``: the time series of one run, its metrics, and npz / csv export."""
+"""``SimulationResult``: the time series of one run, its metrics, its provenance, and npz /
+csv export; :func:`load_result` reads a saved run back.
+
+A result is plain data (numpy arrays, the Scenario, strings): picklable, with no live
+compiled model inside; :attr:`SimulationResult.model` rebuilds the nominal compiled model
+from the scenario's robot when a derived series needs it (``load`` caches it per process).
+"""
 
 from __future__ import annotations
 
@@ -49,9 +55,15 @@ class SimulationResult:
     final_state : numpy.ndarray
         [q, qd] after the last period, (4n,).
     plant_params : numpy.ndarray
-        The true plant parameter vector.
-    model : CompiledModel
-        The nominal compiled model (for derived series).
+        The true plant parameter vector, (RobotParams.vector_size(n),).
+    gains_vector : numpy.ndarray
+        The controller step's gains vector (msrm_sym.layout.gains).
+    profile_vector : numpy.ndarray or None
+        The impedance profile vector that ran (msrm_sym.layout.profile), (11,); None for a
+        profile outside the parametric family (python engine).
+    provenance : dict
+        ``package``, ``casadi`` (versions) and ``generated_hash`` (the source hash of the
+        generated code of the robot's structure, generated/manifest.json).
     """
 
     scenario: Scenario
@@ -72,7 +84,34 @@ class SimulationResult:
     d_hat: np.ndarray
     final_state: np.ndarray
     plant_params: np.ndarray
-    model: object = dataclasses.field(repr=False, compare=False)
+    gains_vector: np.ndarray | None = None
+    profile_vector: np.ndarray | None = None
+    provenance: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def model(self):
+        """The nominal compiled model of ``scenario.robot`` (rebuilt, cached per process by
+        ``msrm_sym.load``; not part of the result's data)."""
+        from ..runtime.compiled import load
+
+        return load(self.scenario.robot, parametrisation=self.scenario.parametrisation)
+
+    def __eq__(self, other: object) -> bool:
+        """Equal scenario, engine and provenance, and bit-identical arrays."""
+        if not isinstance(other, SimulationResult):
+            return NotImplemented
+        for f in dataclasses.fields(self):
+            a, b = getattr(self, f.name), getattr(other, f.name)
+            if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+                if not (isinstance(a, np.ndarray) and isinstance(b, np.ndarray)
+                        and a.dtype == b.dtype and a.shape == b.shape
+                        and a.tobytes() == b.tobytes()):
+                    return False
+            elif a != b:
+                return False
+        return True
+
+    __hash__ = None  # mutable arrays inside
 
     @functools.cached_property
     def cables(self) -> np.ndarray:
@@ -86,7 +125,8 @@ class SimulationResult:
         return self.model.tip_pose(self.q, params=self.plant_params)[:, :3, 3] - tip0
 
     @classmethod
-    def from_records(cls, sc, engine, records, final, model, p_true) -> SimulationResult:
+    def from_records(cls, sc, engine, records, final, p_true, *, gains_vector=None,
+                     profile_vector=None) -> SimulationResult:
         """Assemble the result from the per-tick records (plant.record_layout)."""
         lay = record_layout(sc.n_modules)
         log = records[:, lay["log"]]
@@ -102,7 +142,10 @@ class SimulationResult:
             vdot_exact=log[:, ll["vdot_exact"]][:, 0].copy(),
             s=log[:, ll["s"]].copy(), d_hat=log[:, ll["Dhat"]].copy(),
             final_state=np.asarray(final, float), plant_params=np.asarray(p_true, float),
-            model=model,
+            gains_vector=None if gains_vector is None else np.asarray(gains_vector, float),
+            profile_vector=None if profile_vector is None else np.asarray(profile_vector,
+                                                                          float),
+            provenance=provenance(sc),
         )
 
     # ------------------------------------------------------------------ metrics
@@ -128,29 +171,187 @@ class SimulationResult:
         }
 
     # ------------------------------------------------------------------ export
+    #: The recorded series (saved); cables and tip_error are derived from q and saved too,
+    #: for readers without the package.
     _SERIES = ("t", "q", "qd", "q_r", "qd_r", "qdd_r", "tau_c", "tau_e", "tau_e_hat", "force",
-               "cables", "tip_error", "vdot_eq32", "vdot_exact", "s", "d_hat")
+               "vdot_eq32", "vdot_exact", "s", "d_hat")
+    _DERIVED = ("cables", "tip_error")
+    _VECTORS = ("final_state", "plant_params", "gains_vector", "profile_vector")
 
-    def to_npz(self, path: str | Path) -> Path:
-        """All series (and final_state, plant_params) in one compressed .npz."""
+    def to_npz(self, path: str | Path, *, compress: bool = False) -> Path:
+        """Every series, the vectors and the provenance in one .npz (``load_result`` reads
+        it back to an equal result).
+
+        Parameters
+        ----------
+        path : str or Path
+            The file to write (``.npz`` appended by numpy if missing).
+        compress : bool
+            Deflate the arrays (about half the size, several times slower).
+
+        Returns
+        -------
+        Path
+            The file written.
+
+        Saved: the series of the class doc, ``cables`` and ``tip_error``, ``final_state``,
+        ``plant_params``, ``gains_vector``, ``profile_vector`` (absent for a profile outside
+        the parametric family), ``scenario_toml`` (Scenario.to_toml), ``engine`` and
+        ``provenance`` (JSON: package and CasADi versions, generated code's hash).
+        """
+        import json
+
         path = Path(path)
-        np.savez_compressed(path, **{k: getattr(self, k) for k in self._SERIES},
-                            final_state=self.final_state, plant_params=self.plant_params)
+        if path.suffix != ".npz":
+            path = path.with_name(path.name + ".npz")
+        arrays = {k: getattr(self, k) for k in (*self._SERIES, *self._DERIVED)}
+        arrays.update({k: getattr(self, k) for k in self._VECTORS
+                       if getattr(self, k) is not None})
+        arrays["scenario_toml"] = np.array(self.scenario.to_toml())
+        arrays["engine"] = np.array(self.engine)
+        arrays["provenance"] = np.array(json.dumps(self.provenance, sort_keys=True))
+        (np.savez_compressed if compress else np.savez)(path, **arrays)
         return path
+
+    def column_names(self) -> list[str]:
+        """CSV column names with coordinate and unit, e.g. ``kappa_1 [1/m]``,
+        ``tau_c_phi_2 [N m]``, ``cable_1_3 [m]`` (series_columns)."""
+        return [name for key in (*self._SERIES, *self._DERIVED)
+                for name in series_columns(key, self.n_modules)]
+
+    @property
+    def n_modules(self) -> int:
+        """Number of modules n of the run."""
+        return self.scenario.n_modules
 
     def to_csv(self, path: str | Path) -> Path:
-        """One row per tick; columns named like ``q[0]``, ``cables[1][2]``."""
+        """One row per tick; columns named by coordinate and unit (:meth:`column_names`)."""
         path = Path(path)
-        columns, names = [], []
-        for key in self._SERIES:
+        columns = []
+        for key in (*self._SERIES, *self._DERIVED):
             arr = getattr(self, key)
-            flat = arr.reshape(arr.shape[0], -1)
-            columns.append(flat)
-            if arr.ndim == 1:
-                names.append(key)
-            else:
-                idx = np.ndindex(*arr.shape[1:])
-                names += [key + "".join(f"[{j}]" for j in i) for i in idx]
-        np.savetxt(path, np.hstack(columns), delimiter=",", header=",".join(names),
-                   comments="", fmt="%.17g")
+            columns.append(arr.reshape(arr.shape[0], -1))
+        np.savetxt(path, np.hstack(columns), delimiter=",",
+                   header=",".join(self.column_names()), comments="", fmt="%.17g")
         return path
+
+    def plot(self, kind: str = "q", ax=None):
+        """One common view of the run; returns the matplotlib Figure.
+
+        Parameters
+        ----------
+        kind : {"q", "tip_error", "torques", "loads", "cables"}
+            q and q_r against time (one row per module), the tip error, the actuation
+            torques, the true and estimated loads, or the cable lengths.
+        ax : optional
+            Not used (the view draws its own panels); reserved.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from ..analysis.figures import plot_result
+
+        return plot_result(self, kind)
+
+
+#: Units of the configuration coordinates (kappa_i, phi_i) and of each series per
+#: coordinate; one source for the CSV headers and the figure labels.
+COORDINATE_UNITS: dict[str, str] = {"kappa": "1/m", "phi": "rad"}
+_SERIES_UNITS: dict[str, tuple[str, str]] = {
+    "q": ("1/m", "rad"), "qd": ("1/(m s)", "rad/s"), "q_r": ("1/m", "rad"),
+    "qd_r": ("1/(m s)", "rad/s"), "qdd_r": ("1/(m s^2)", "rad/s^2"),
+    "tau_c": ("N m", "N m"), "tau_e": ("N m", "N m"), "tau_e_hat": ("N m", "N m"),
+    "s": ("1/(m s)", "rad/s"), "d_hat": ("1/(m s^2)", "rad/s^2"),
+}  # fmt: skip
+
+
+def coordinate_names(n_modules: int) -> list[str]:
+    """``["kappa_1", "phi_1", ..., "kappa_n", "phi_n"]``: the 2n configuration coordinates."""
+    return [f"{c}_{i + 1}" for i in range(n_modules) for c in ("kappa", "phi")]
+
+
+def series_columns(key: str, n_modules: int) -> list[str]:
+    """CSV column names of one series of a result: ``q`` -> ``kappa_1 [1/m]``, ...,
+    ``tau_c`` -> ``tau_c_kappa_1 [N m]``, ``cables`` -> ``cable_1_1 [m]`` (module, cable),
+    ``t`` -> ``t [s]``."""
+    coords = coordinate_names(n_modules)
+    if key in _SERIES_UNITS:
+        units = _SERIES_UNITS[key]
+        prefix = "" if key == "q" else f"{key}_"
+        return [f"{prefix}{c} [{units[j % 2]}]" for j, c in enumerate(coords)]
+    if key == "cables":
+        return [f"cable_{i + 1}_{k + 1} [m]" for i in range(n_modules) for k in range(3)]
+    if key in ("force", "tip_error"):
+        unit = "N" if key == "force" else "m"
+        return [f"{key}_{axis} [{unit}]" for axis in "xyz"]
+    return {"t": ["t [s]"], "vdot_eq32": ["vdot_eq32"], "vdot_exact": ["vdot_exact"]}[key]
+
+
+@functools.lru_cache(maxsize=16)
+def _generated_hash(structure) -> str:
+    from ..codegen.manifest import source_hash
+
+    return source_hash(structure)
+
+
+def provenance(sc: Scenario) -> dict:
+    """Package and CasADi versions and the generated code's source hash for ``sc``'s robot."""
+    import casadi as ca
+
+    from .. import __version__
+    from ..symbolic.model_functions import Structure
+
+    structure = Structure.of(sc.robot, sc.parametrisation)
+    return {"package": __version__, "casadi": ca.__version__,
+            "generated_hash": _generated_hash(structure)}
+
+
+def load_result(path: str | Path) -> SimulationResult:
+    """Read a run that :meth:`SimulationResult.to_npz` saved back to an equal result.
+
+    Parameters
+    ----------
+    path : str or Path
+        The .npz file.
+
+    Returns
+    -------
+    SimulationResult
+        Equal to the saved one (bit-identical arrays, the scenario from its TOML); the saved
+        ``cables`` and ``tip_error`` are restored without recomputing them.
+
+    Raises
+    ------
+    ValueError
+        When the file is not a saved run (naming what is missing).
+    """
+    import json
+    import sys
+
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+
+    from .scenario import scenario_from_dict
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"load_result: no file {path}")
+    with np.load(path, allow_pickle=False) as data:
+        needed = {*SimulationResult._SERIES, "final_state", "plant_params", "scenario_toml",
+                  "engine", "provenance"}
+        missing = sorted(needed - set(data.files))
+        if missing:
+            raise ValueError(f"load_result: {path} is not a saved SimulationResult (missing "
+                             f"{missing})")
+        arrays = {k: data[k] for k in data.files}
+    scenario = scenario_from_dict(tomllib.loads(str(arrays.pop("scenario_toml"))))
+    derived = {k: arrays.pop(k) for k in SimulationResult._DERIVED if k in arrays}
+    result = SimulationResult(
+        scenario=scenario, engine=str(arrays.pop("engine")),
+        provenance=json.loads(str(arrays.pop("provenance"))),
+        **{k: arrays.get(k) for k in (*SimulationResult._SERIES, *SimulationResult._VECTORS)})
+    result.__dict__.update(derived)  # the cached_property values, as saved
+    return result

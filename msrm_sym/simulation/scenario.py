@@ -1,21 +1,40 @@
 """Scenario files (TOML): what one closed-loop run simulates, validated with clear errors.
 
-Sections and keys (the paper's scenario, ``msrm_sym/data/paper.toml``, documents them):
+A scenario composes the configuration objects of the package instead of copying their
+fields (the paper's scenario, ``msrm_sym/data/paper.toml``, documents every key):
 
+[robot] the RobotParams table as ``RobotParams.save_toml`` writes it (n_modules,
+    mass_location, tendon_radius, length, mass, ...); a per-module parameter is one number
+    (every module) or a list of n numbers (RobotParams models identical modules, so the n
+    numbers must be equal: a plant whose modules differ is ``simulate(plant_params=...)``).
+    Or, at the top level, ``robot = "file.toml"``: a file ``save_toml`` wrote, relative to
+    the scenario file. The number of modules is this table's ``n_modules`` (default 2).
+[model] parametrisation (kappa_phi, the one the simulator runs), mass_location (tip |
+    arc_com; the same key as in [robot], which it must agree with).
 [run] duration [s] > 0, a whole number of periods; period (controller dt) [s] > 0;
-    rk4_substeps, 1 .. MAX_RK4_SUBSTEPS; initial_q, initial_qd, set_point (2n each);
-    divergence bounds (simulation/divergence.py), each > 0: kappa_limit [1/m] (40),
-    phi_limit [rad] (2 pi), kappa_rate_limit [1/(m s)] (200), phi_rate_limit [rad/s] (200).
+    rk4_substeps, 1 .. MAX_RK4_SUBSTEPS; initial_q, initial_qd, set_point (2n each;
+    default: the paper's start pattern, zero velocity, set point 0); divergence bounds
+    (simulation/divergence.py), each > 0: kappa_limit [1/m] (40), phi_limit [rad] (2 pi),
+    kappa_rate_limit [1/(m s)] (200), phi_rate_limit [rad/s] (200).
 [controller] name (absm | sm | pd), adaptation (acceleration | torque), load_compensation
-    (default | observer | ideal | none), observer (coriolis | paper), K_I [1/s] > 0.
-[impedance] form (configuration | task), profile (table2-variable | table2-invariable),
-    alpha > 0.
+    (default | observer | ideal | none), observer (coriolis | paper), K_I [1/s] > 0;
+    [controller.gains] any Gains field but K_I (K_P, K_D, eps, nu, gamma, lam, delta, eta,
+    rho; msrm_sym.layout.gains).
+[impedance] form (configuration | task); profile: a name (table2-variable |
+    table2-invariable) or a [impedance.profile] table of the parametric family
+    (m0, m1, wm, c0, c1, wc, beta, alpha, k0, k1, wk; msrm_sym.layout.profile; missing
+    entries 0, alpha 1); alpha > 0, the profile's damping factor (C = Mdot + alpha M).
+    From Python the profile may also be any ImpedanceProfile (a UserProfile) or a callable
+    ``t -> (M, C, K)``; those are not run-time vectors of the compiled step and need
+    ``engine="python"``.
 [uncertainty] mode (uniform | random), level in [0, 1), seed (int).
 [[forces]] start, end [s], force [N] (3,) on the tip of the last module, world frame.
 
-``load_scenario(name_or_path, **overrides)`` takes flat override names (``duration=2.0``,
-``controller="sm"``, ``pu=0.25``, ``profile=...``); an unknown key raises ValueError listing
-the valid ones.
+One naming scheme: ``Scenario.replace`` (and ``load_scenario(**overrides)``,
+``simulate(**overrides)``, the CLI's ``--set``) takes the TOML's dotted keys
+(``"impedance.profile.m0"``, ``"uncertainty.level"``, ``"robot.mass"``,
+``"controller.gains.K_P"``) or the flat field names of Scenario (``duration``, ``pu``,
+``controller``, ``K_I``); scenario_io.py holds the mapping.
 
 Sizes are bounded before any work starts: ``rk4_substeps <= MAX_RK4_SUBSTEPS`` and the records
 of one run (``n_ticks`` x record size x 8 bytes) at most ``MAX_RECORD_BYTES``.
@@ -43,10 +62,21 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from ..control.gains import ADAPTATIONS, CONTROLLERS, OBSERVER_FORMS
-from ..control.impedance import IMPEDANCE_FORMS
+from typing import Any
 
+from ..control.gains import ADAPTATIONS, CONTROLLERS, OBSERVER_FORMS, Gains
+from ..control.impedance import IMPEDANCE_FORMS
+from ..control.profile_base import ImpedanceProfile
+from ..control.profiles import ParametricProfile, get_profile
+from ..params import RobotParams
+
+#: The named profiles a scenario file may give as ``[impedance] profile = "..."``.
 PROFILES: tuple[str, ...] = ("table2-variable", "table2-invariable")
+#: The parametrisations the simulator runs (its divergence bounds are on kappa and phi).
+SIMULATED_PARAMETRISATIONS: tuple[str, ...] = ("kappa_phi",)
+#: The paper's start (Sec. 5), [kappa_1, phi_1, kappa_2, phi_2]; for n modules the default
+#: initial_q repeats this pattern over 2n entries.
+PAPER_INITIAL_Q: tuple[float, ...] = (0.02, -0.01, 0.01, -0.03)
 UNCERTAINTY_MODES: tuple[str, ...] = ("uniform", "random")
 #: The divergence bounds (simulation/divergence.py), scenario keys of [run].
 _LIMITS = ("kappa_limit", "phi_limit", "kappa_rate_limit", "phi_rate_limit")
@@ -72,10 +102,20 @@ class ForcePulse:
 
 @dataclasses.dataclass(frozen=True)
 class Scenario:
-    """One closed-loop run (the TOML sections of the module doc, flattened).
+    """One closed-loop run: the configuration objects of the module doc, composed.
+
+    Change one with :meth:`replace` (dotted TOML keys or field names); write it back with
+    :meth:`to_toml` (scenario_io.py).
 
     Parameters
     ----------
+    robot : RobotParams
+        The nominal robot (``[robot]``); its ``n_modules`` is the scenario's n.
+    parametrisation : {"kappa_phi"}
+        Configuration coordinates of the model (``[model]``).
+    gains : Gains or None
+        Every gain but K_I (``[controller.gains]``); None: the Table 1 defaults. Its K_I is
+        kept equal to the ``K_I`` field (the one place the observer gain is given).
     duration : float
         Simulated time [s] > 0 (``[run]``).
     period : float
@@ -83,9 +123,11 @@ class Scenario:
     rk4_substeps : int
         RK4 steps of the plant per controller period (>= 1).
     initial_q, initial_qd : tuple of float
-        Initial configuration [kappa_1, phi_1, ...] and velocity, 2n values each.
+        Initial configuration [kappa_1, phi_1, ...] and velocity, 2n values each; empty:
+        the paper's start pattern (PAPER_INITIAL_Q repeated) and zero velocity. A length
+        other than 2n is an error (n is ``robot.n_modules``, never inferred).
     set_point : tuple of float
-        Nominal set point q_0 of the impedance loop (2n values).
+        Nominal set point q_0 of the impedance loop (2n values; empty: 0).
     kappa_limit : float
         Divergence bound on |kappa| [1/m] > 0.
     phi_limit : float
@@ -106,10 +148,14 @@ class Scenario:
         Momentum observer gain [1/s] > 0.
     impedance_form : {"configuration", "task"}
         Variable impedance in configuration space (Eq. 27) or task space (Eq. 45-47).
-    profile : {"table2-variable", "table2-invariable"}
-        Impedance profile of Table 2.
+    profile : str, ParametricProfile, ImpedanceProfile or callable
+        ``"table2-variable"`` / ``"table2-invariable"`` (Table 2), a member of the
+        parametric family (a ParametricProfile, or a dict of its parameters), or, for
+        ``engine="python"`` only, any ImpedanceProfile or a callable ``t -> (M, C, K)``.
     alpha : float
-        Damping factor of the profile, C = Mdot + alpha M (> 0).
+        Damping factor of the profile, C = Mdot + alpha M (> 0). For a ParametricProfile
+        the profile's own alpha is the value (this field follows it; ``replace(alpha=...)``
+        changes the profile's).
     uncertainty_mode : {"uniform", "random"}
         Every plant parameter scaled by 1 + pu, or independent factors in [1 - pu, 1 + pu].
     pu : float
@@ -120,12 +166,15 @@ class Scenario:
         Tip force pulses (start, end [s], force [N] in the world frame), at most 8.
     """
 
+    robot: RobotParams = RobotParams()
+    parametrisation: str = "kappa_phi"
+    gains: Gains | None = None
     duration: float = 10.0
     period: float = 1e-3
     rk4_substeps: int = 1
-    initial_q: tuple[float, ...] = (0.02, -0.01, 0.01, -0.03)
-    initial_qd: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
-    set_point: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
+    initial_q: tuple[float, ...] = ()
+    initial_qd: tuple[float, ...] = ()
+    set_point: tuple[float, ...] = ()
     kappa_limit: float = 40.0
     phi_limit: float = 2 * math.pi
     kappa_rate_limit: float = 200.0
@@ -136,7 +185,7 @@ class Scenario:
     observer: str = "coriolis"
     K_I: float = 200.0
     impedance_form: str = "configuration"
-    profile: str = "table2-variable"
+    profile: Any = "table2-variable"
     alpha: float = 1.0
     uncertainty_mode: str = "uniform"
     pu: float = 0.10
@@ -144,6 +193,8 @@ class Scenario:
     forces: tuple[ForcePulse, ...] = ()
 
     def __post_init__(self) -> None:
+        self._compose()
+
         def positive(name):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
@@ -170,16 +221,17 @@ class Scenario:
         choice("load_compensation", LOAD_MODES)
         choice("observer", OBSERVER_FORMS)
         choice("impedance_form", IMPEDANCE_FORMS)
-        choice("profile", PROFILES)
         choice("uncertainty_mode", UNCERTAINTY_MODES)
         if not isinstance(self.pu, (int, float)) or not 0 <= self.pu < 1:
             raise ValueError(f"pu (uncertainty level) must be in [0, 1), got {self.pu!r}")
-        n = len(self.initial_q)
-        if n == 0 or n % 2:
-            raise ValueError(f"initial_q must have 2n entries, got {n}")
-        for name in ("initial_qd", "set_point"):
-            if len(getattr(self, name)) != n:
-                raise ValueError(f"{name} must have {n} entries like initial_q")
+        n = self.n_modules
+        for name in ("initial_q", "initial_qd", "set_point"):
+            size = len(getattr(self, name))
+            if size != 2 * n:
+                raise ValueError(
+                    f"{name} must have 2n entries ({2 * n}) for the {n}-module robot "
+                    f"([robot] n_modules = {n}), got {size}: the number of modules is "
+                    f"robot.n_modules, not the length of {name}")
         for name in ("initial_q", "initial_qd", "set_point"):
             if not all(math.isfinite(float(v)) for v in getattr(self, name)):
                 raise ValueError(f"{name} must be finite")
@@ -196,9 +248,82 @@ class Scenario:
             if not all(math.isfinite(v) for v in (pulse.start, *pulse.force)):
                 raise ValueError(f"forces[{k}]: start and force must be finite, got {pulse}")
 
+    def _compose(self) -> None:
+        """Check the composed objects and fill the defaults that depend on n (frozen: set
+        through object.__setattr__, once, before the field checks)."""
+        def put(name, value):
+            object.__setattr__(self, name, value)
+
+        if isinstance(self.robot, dict):
+            put("robot", robot_from_table(self.robot))
+        if not isinstance(self.robot, RobotParams):
+            raise ValueError(f"robot must be a msrm_sym.RobotParams (or a [robot] table), got "
+                             f"{type(self.robot).__name__}")
+        if self.parametrisation not in SIMULATED_PARAMETRISATIONS:
+            raise ValueError(f"parametrisation must be one of {list(SIMULATED_PARAMETRISATIONS)}"
+                             f" (the simulator's), got {self.parametrisation!r}")
+        n = self.robot.n_modules
+        for name, default in (("initial_q", _cycled(PAPER_INITIAL_Q, 2 * n)),
+                              ("initial_qd", (0.0,) * (2 * n)), ("set_point", (0.0,) * (2 * n))):
+            value = getattr(self, name)
+            if not isinstance(value, (list, tuple)):
+                raise ValueError(f"{name} must be a list of 2n = {2 * n} numbers, got {value!r}")
+            put(name, tuple(value) if len(value) else default)
+        if isinstance(self.gains, dict):
+            put("gains", gains_from_table(self.gains, self.K_I))
+        if self.gains is not None:
+            if not isinstance(self.gains, Gains):
+                raise ValueError(f"gains must be a msrm_sym.Gains or None, got "
+                                 f"{type(self.gains).__name__}")
+            if self.gains.K_I != self.K_I:
+                raise ValueError(
+                    f"gains.K_I = {self.gains.K_I:g} disagrees with K_I = {self.K_I:g}: the "
+                    f"observer gain is [controller] K_I, the one place it is given")
+        profile = self.profile
+        if isinstance(profile, dict):
+            from .scenario_io import _profile_from_table
+
+            profile = _profile_from_table(profile, self.alpha)
+        if isinstance(profile, str):
+            if profile not in PROFILES:
+                raise ValueError(f"profile must be one of {list(PROFILES)}, a [impedance.profile]"
+                                 f" table of the parametric family, or (Python) an "
+                                 f"ImpedanceProfile, got {profile!r}")
+        elif isinstance(profile, ParametricProfile):
+            put("alpha", profile.alpha)
+        elif not (isinstance(profile, ImpedanceProfile) or callable(profile)):
+            raise ValueError(f"profile must be a name, a ParametricProfile, an ImpedanceProfile "
+                             f"or a callable t -> (M, C, K), got {type(profile).__name__}")
+        put("profile", profile)
+
     @property
     def n_modules(self) -> int:
-        return len(self.initial_q) // 2
+        """Number of modules n: ``robot.n_modules`` ([robot] n_modules)."""
+        return self.robot.n_modules
+
+    @property
+    def impedance_profile(self) -> ImpedanceProfile | Any:
+        """The profile that runs: an ImpedanceProfile (a ParametricProfile for every profile
+        the compiled step takes) or the user's callable."""
+        if isinstance(self.profile, str):
+            return get_profile(self.profile, alpha=self.alpha)
+        return self.profile
+
+    @property
+    def profile_vector(self):
+        """The run-time profile vector of the compiled step (msrm_sym.layout.profile),
+        (11,); None for a profile outside the parametric family (python engine only)."""
+        import numpy as np
+
+        prof = self.impedance_profile
+        if isinstance(prof, ParametricProfile):
+            return np.asarray(prof.parameter_vector(), dtype=float)
+        return None
+
+    @property
+    def resolved_gains(self) -> Gains:
+        """The gains of the run: ``gains`` (or the defaults) with this scenario's K_I."""
+        return Gains(K_I=self.K_I) if self.gains is None else self.gains
 
     @property
     def n_ticks(self) -> int:
@@ -246,14 +371,43 @@ class Scenario:
                 f"{MAX_RECORD_BYTES / 2**30:.3g} GiB (MAX_RECORD_BYTES: one run is held in "
                 f"memory and its result copies it); shorten the run or lengthen the period")
 
+    def replace(self, changes: dict | None = None, /, **kw) -> Scenario:
+        """A copy with some keys changed, validated as a whole: the one override path.
+
+        Parameters
+        ----------
+        changes : dict, optional
+            Keys to values; a key is a dotted TOML key (``"uncertainty.level"``,
+            ``"impedance.profile.m0"``, ``"robot.mass"``, ``"controller.gains.K_P"``) or a
+            Scenario field name (``"pu"``, ``"duration"``, ``"robot"``, ``"profile"``).
+        **kw : dict
+            More field names (``duration=2.0``, ``K_I=50``); an unknown key raises
+            ValueError listing the valid ones.
+
+        Returns
+        -------
+        Scenario
+        """
+        from .scenario_io import apply_changes
+
+        return apply_changes(self, {**(changes or {}), **kw})
+
     def with_overrides(self, **overrides) -> Scenario:
-        valid = {f.name for f in dataclasses.fields(self)}
-        unknown = sorted(set(overrides) - valid)
-        if unknown:
-            raise ValueError(f"unknown scenario key(s) {unknown}; valid keys: {sorted(valid)}")
-        if "forces" in overrides:
-            overrides["forces"] = _pulses(overrides["forces"])
-        return dataclasses.replace(self, **overrides)
+        """Alias of :meth:`replace` (field names or dotted keys)."""
+        return self.replace(overrides)
+
+    def to_dict(self) -> dict:
+        """The TOML structure (sections of the module doc); see :meth:`to_toml`."""
+        from .scenario_io import scenario_to_dict
+
+        return scenario_to_dict(self)
+
+    def to_toml(self) -> str:
+        """The scenario as TOML text that ``load_scenario`` reads back to an equal Scenario
+        (ValueError for a profile that is not a member of the parametric family)."""
+        import tomli_w
+
+        return tomli_w.dumps(self.to_dict())
 
 
 _SECTIONS = {
@@ -297,29 +451,31 @@ def _pulses(items) -> tuple[ForcePulse, ...]:
     return tuple(out)
 
 
-def scenario_from_dict(data: dict) -> Scenario:
-    """Build a Scenario from the TOML structure, naming any unknown section or key."""
-    kwargs: dict = {}
-    for section, table in data.items():
-        if section == "forces":
-            kwargs["forces"] = _pulses(table)
-            continue
-        if section not in _SECTIONS:
-            raise ValueError(
-                f"unknown scenario section [{section}]; valid: {sorted(_SECTIONS) + ['forces']}"
-            )
-        if not isinstance(table, dict):
-            raise ValueError(f"[{section}] must be a table of keys, got {section} = {table!r}")
-        for key, value in table.items():
-            if key not in _SECTIONS[section]:
-                raise ValueError(
-                    f"unknown key {section}.{key}; valid keys of [{section}]: "
-                    f"{sorted(_SECTIONS[section])}"
-                )
-            if isinstance(value, list):
-                value = tuple(value)
-            kwargs[_SECTIONS[section][key]] = value
-    return Scenario(**kwargs)
+def scenario_from_dict(data: dict, base_dir: Path | None = None) -> Scenario:
+    """Build a Scenario from the TOML structure, naming any unknown section or key;
+    ``robot = "file.toml"`` is read relative to ``base_dir``."""
+    from .scenario_io import scenario_from_dict as build
+
+    return build(data, base_dir)
+
+
+def _cycled(pattern: tuple[float, ...], size: int) -> tuple[float, ...]:
+    return tuple(pattern[k % len(pattern)] for k in range(size))
+
+
+def robot_from_table(table: dict) -> RobotParams:
+    """RobotParams from a [robot] table (``save_toml``'s keys); a per-module parameter may
+    be a list of n numbers, which must be equal (RobotParams models identical modules)."""
+    from .scenario_io import robot_from_table as build
+
+    return build(table)
+
+
+def gains_from_table(table: dict, K_I: float) -> Gains:
+    """Gains from a [controller.gains] table (every field but K_I) and the scenario's K_I."""
+    from .scenario_io import gains_from_table as build
+
+    return build(table, K_I)
 
 
 @functools.lru_cache(maxsize=8)
@@ -342,8 +498,9 @@ def load_scenario(scenario: str | Path | Scenario = "paper", **overrides) -> Sce
     scenario : str, pathlib.Path or Scenario
         ``"paper"``, the path of a ``.toml`` file, or a Scenario to start from.
     **overrides : dict
-        Flat scenario keys to replace (``duration=2.0``, ``controller="sm"``); an unknown
-        key raises ValueError listing the valid ones.
+        Keys to replace, as :meth:`Scenario.replace` takes them (``duration=2.0``,
+        ``controller="sm"``, ``**{"uncertainty.level": 0.25}``); an unknown key raises
+        ValueError listing the valid ones.
 
     Returns
     -------
@@ -364,5 +521,5 @@ def load_scenario(scenario: str | Path | Scenario = "paper", **overrides) -> Sce
         path = Path(scenario)
         if not path.is_file():
             raise ValueError(f"scenario file {path} does not exist")
-        base = scenario_from_dict(tomllib.loads(path.read_text()))
-    return base.with_overrides(**overrides) if overrides else base
+        base = scenario_from_dict(tomllib.loads(path.read_text()), path.parent)
+    return base.replace(overrides) if overrides else base

@@ -1,0 +1,257 @@
+"""A Scenario to and from its TOML structure, and the one override path (dotted keys).
+
+The TOML sections are those of :mod:`msrm_sym.simulation.scenario`; a key of the override
+path (``Scenario.replace``, ``load_scenario(**overrides)``, ``simulate(**overrides)``, the
+CLI's ``--set``) is either a field name of Scenario (``pu``) or the TOML's dotted key
+(``uncertainty.level``); :func:`canonical_key` maps the second to the first where there is
+one. Keys into a composed object (``robot.mass``, ``impedance.profile.m0``,
+``controller.gains.K_P``) change that object and are validated by it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from pathlib import Path
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+from ..control.gains import Gains
+from ..control.profiles import PROFILE_PARAMETER_NAMES, ParametricProfile, get_profile
+from ..params import MODULE_PARAM_NAMES, RobotParams
+from .scenario import _SECTIONS, PROFILES, Scenario, _pulses
+
+#: Sections of a scenario file (``[[forces]]`` included) and the top-level ``robot = FILE``.
+SECTIONS: tuple[str, ...] = ("robot", "model", "run", "controller", "impedance",
+                             "uncertainty", "forces")
+_GAIN_FIELDS = tuple(f.name for f in dataclasses.fields(Gains) if f.name != "K_I")
+_ROBOT_FIELDS = tuple(f.name for f in dataclasses.fields(RobotParams))
+#: Dotted key -> Scenario field, from the section tables.
+_DOTTED = {f"{section}.{key}": field for section, table in _SECTIONS.items()
+           for key, field in table.items()}
+_DOTTED["model.parametrisation"] = "parametrisation"
+
+
+def canonical_key(key: str) -> str:
+    """The Scenario field a dotted key names (``"uncertainty.level"`` -> ``"pu"``), else the
+    key itself (a field name, or a key into a composed object such as ``robot.mass``)."""
+    return _DOTTED.get(key, key)
+
+
+def valid_keys() -> list[str]:
+    """Every key the override path takes: the field names and the dotted TOML keys."""
+    fields = [f.name for f in dataclasses.fields(Scenario)]
+    dotted = (list(_DOTTED) + [f"robot.{k}" for k in _ROBOT_FIELDS] + ["model.mass_location"]
+              + [f"controller.gains.{k}" for k in _GAIN_FIELDS]
+              + [f"impedance.profile.{k}" for k in PROFILE_PARAMETER_NAMES])
+    return sorted(fields) + dotted
+
+
+# --------------------------------------------------------------------------- composed objects
+def robot_from_table(table: dict) -> RobotParams:
+    """RobotParams from a [robot] table; a per-module parameter is one number or a list of n
+    numbers, which must be equal (RobotParams models n identical modules; a plant with
+    different modules is ``simulate(plant_params=...)``)."""
+    if not isinstance(table, dict):
+        raise ValueError(f"[robot] must be a table of RobotParams keys, got {table!r}")
+    data = dict(table)
+    n = data.get("n_modules", RobotParams.n_modules)
+    for name in MODULE_PARAM_NAMES:
+        value = data.get(name)
+        if isinstance(value, (list, tuple)):
+            if isinstance(n, int) and len(value) != n:
+                raise ValueError(f"robot.{name}: a list must have n_modules = {n} entries (or "
+                                 f"give one number for every module), got {len(value)}")
+            if len(set(value)) > 1:
+                raise ValueError(
+                    f"robot.{name} = {list(value)}: RobotParams models identical modules, so "
+                    f"the per-module values must be equal; simulate a plant whose modules "
+                    f"differ with simulate(plant_params=...) (RobotParams.vector_names)")
+            data[name] = value[0] if value else None
+    return RobotParams.from_dict(data)
+
+
+def gains_from_table(table: dict | Gains, K_I: float) -> Gains:
+    """Gains from a [controller.gains] table (any field but K_I) with the scenario's K_I."""
+    if isinstance(table, Gains):
+        return table
+    if not isinstance(table, dict):
+        raise ValueError(f"[controller.gains] must be a table of gains, got {table!r}")
+    if "K_I" in table:
+        raise ValueError("controller.gains.K_I: the observer gain is [controller] K_I (one "
+                         "place), not a key of [controller.gains]")
+    unknown = sorted(set(table) - set(_GAIN_FIELDS))
+    if unknown:
+        raise ValueError(f"unknown key(s) controller.gains.{unknown}; valid: {list(_GAIN_FIELDS)}")
+    return Gains(K_I=K_I, **table)
+
+
+def _as_parametric(profile, alpha: float) -> ParametricProfile:
+    if isinstance(profile, str):
+        profile = get_profile(profile, alpha=alpha)
+    elif isinstance(profile, dict):
+        profile = ParametricProfile(**{"alpha": alpha, **profile})
+    if not isinstance(profile, ParametricProfile):
+        raise ValueError("impedance.profile.*: the profile is not a member of the parametric "
+                         "family, so it has no parameters to set")
+    return profile
+
+
+def _profile_from_table(table: dict, alpha: float) -> ParametricProfile:
+    data = dict(table)
+    name = data.pop("name", "parametric")
+    return ParametricProfile(name=str(name), **{"alpha": alpha, **data})
+
+
+# --------------------------------------------------------------------------- override path
+def apply_changes(sc: Scenario, changes: dict) -> Scenario:
+    """``sc`` with ``changes`` (field names or dotted keys, see the module doc) applied and
+    the whole validated again."""
+    fields: dict = {}
+    robot: dict = {}
+    gains: dict = {}
+    profile: dict = {}
+    field_names = {f.name for f in dataclasses.fields(Scenario)}
+    unknown = []
+    for raw, value in changes.items():
+        key = canonical_key(raw)
+        if key in field_names:
+            if key in fields:
+                raise ValueError(f"scenario key {raw} given twice (as {key})")
+            fields[key] = value
+        elif key.startswith("robot.") and key[6:] in _ROBOT_FIELDS:
+            robot[key[6:]] = value
+        elif key == "model.mass_location":
+            robot["mass_location"] = value
+        elif key.startswith("controller.gains.") and key[17:] in (*_GAIN_FIELDS, "K_I"):
+            if key[17:] == "K_I":
+                fields["K_I"] = value
+            else:
+                gains[key[17:]] = value
+        elif key.startswith("impedance.profile.") and key[18:] in PROFILE_PARAMETER_NAMES:
+            profile[key[18:]] = value
+        else:
+            unknown.append(raw)
+    if unknown:
+        raise ValueError(f"unknown scenario key(s) {sorted(unknown)}; valid keys: {valid_keys()}")
+    if "forces" in fields:
+        fields["forces"] = _pulses(fields["forces"])
+    if robot or isinstance(fields.get("robot"), dict):
+        base = fields.get("robot", sc.robot)
+        table = base if isinstance(base, dict) else base.to_dict()
+        fields["robot"] = robot_from_table({**table, **robot})
+    K_I = fields.get("K_I", sc.K_I)
+    if gains or "K_I" in fields or isinstance(fields.get("gains"), dict):
+        base = fields.get("gains", sc.gains)
+        if isinstance(base, dict):
+            base = gains_from_table(base, K_I)
+        if base is not None or gains:
+            base = Gains(K_I=K_I) if base is None else base
+            bad = sorted(set(gains) - set(_GAIN_FIELDS))
+            if bad:
+                raise ValueError(f"unknown gain(s) {bad}; valid: {list(_GAIN_FIELDS)}")
+            keep_k_i = "gains" in fields and "K_I" not in fields
+            fields["gains"] = dataclasses.replace(
+                base, **gains, **({} if keep_k_i else {"K_I": K_I}))
+    alpha = fields.get("alpha", sc.alpha)
+    if isinstance(fields.get("profile"), dict):
+        fields["profile"] = _profile_from_table(fields["profile"], alpha)
+    if profile:
+        base = _as_parametric(fields.get("profile", sc.profile), alpha)
+        name = "parametric" if base.name in PROFILES else base.name
+        fields["profile"] = base.replace(name=name, **profile)
+    elif "alpha" in fields and "profile" not in fields and isinstance(sc.profile,
+                                                                      ParametricProfile):
+        fields["profile"] = sc.profile.with_alpha(alpha)
+    return dataclasses.replace(sc, **fields)
+
+
+# --------------------------------------------------------------------------- TOML structure
+def scenario_from_dict(data: dict, base_dir: Path | None = None) -> Scenario:
+    """A Scenario from the TOML structure (module doc of scenario.py), naming any unknown
+    section or key; ``robot = "file.toml"`` is read relative to ``base_dir``."""
+    if not isinstance(data, dict):
+        raise ValueError(f"a scenario is a table of sections, got {data!r}")
+    kwargs: dict = {}
+    for section, table in data.items():
+        if section == "forces":
+            kwargs["forces"] = _pulses(table)
+            continue
+        if section == "robot" and isinstance(table, str):
+            path = Path(table) if base_dir is None else Path(base_dir) / table
+            if not path.is_file():
+                raise ValueError(f"robot = {table!r}: no such file {path}")
+            robot_data = tomllib.loads(path.read_text())
+            kwargs["robot"] = robot_from_table(robot_data.get("robot", robot_data))
+            continue
+        if section not in SECTIONS:
+            raise ValueError(f"unknown scenario section [{section}]; valid: {sorted(SECTIONS)}")
+        if not isinstance(table, dict):
+            raise ValueError(f"[{section}] must be a table of keys, got {section} = {table!r}")
+        if section == "robot":
+            kwargs["robot"] = robot_from_table(table)
+            continue
+        if section == "model":
+            extra = sorted(set(table) - {"parametrisation", "mass_location"})
+            if extra:
+                raise ValueError(f"unknown key(s) model.{extra}; valid keys of [model]: "
+                                 "['mass_location', 'parametrisation']")
+            if "parametrisation" in table:
+                kwargs["parametrisation"] = table["parametrisation"]
+            if "mass_location" in table:
+                kwargs["mass_location"] = table["mass_location"]
+            continue
+        for key, value in table.items():
+            if section == "controller" and key == "gains":
+                kwargs["gains"] = value
+                continue
+            if key not in _SECTIONS[section]:
+                valid = sorted(_SECTIONS[section]) + (["gains"] if section == "controller"
+                                                      else [])
+                raise ValueError(f"unknown key {section}.{key}; valid keys of [{section}]: "
+                                 f"{valid}")
+            kwargs[_SECTIONS[section][key]] = tuple(value) if isinstance(value, list) else value
+    location = kwargs.pop("mass_location", None)
+    robot = kwargs.get("robot", RobotParams())
+    if location is not None:
+        if "robot" in kwargs and location != robot.mass_location:
+            raise ValueError(f"model.mass_location = {location!r} disagrees with "
+                             f"robot.mass_location = {robot.mass_location!r}")
+        kwargs["robot"] = dataclasses.replace(robot, mass_location=location)
+    gains = kwargs.pop("gains", None)
+    if gains is not None:
+        kwargs["gains"] = gains_from_table(gains, kwargs.get("K_I", Scenario.K_I))
+    if isinstance(kwargs.get("profile"), dict):
+        kwargs["profile"] = _profile_from_table(kwargs["profile"],
+                                                kwargs.get("alpha", Scenario.alpha))
+    return Scenario(**kwargs)
+
+
+def scenario_to_dict(sc: Scenario) -> dict:
+    """The TOML structure of ``sc`` (every key written, so the file is self-contained)."""
+    inverse = {section: {field: key for key, field in table.items()}
+               for section, table in _SECTIONS.items()}
+    out: dict = {"robot": sc.robot.to_dict(), "model": {"parametrisation": sc.parametrisation}}
+    for section, names in inverse.items():
+        out[section] = {key: getattr(sc, field) for field, key in names.items()
+                        if field != "profile"}
+    for key in ("initial_q", "initial_qd", "set_point"):
+        out["run"][key] = list(out["run"][key])
+    if sc.gains is not None:
+        out["controller"]["gains"] = {k: getattr(sc.gains, k) for k in _GAIN_FIELDS}
+    prof = sc.profile
+    if isinstance(prof, str):
+        out["impedance"]["profile"] = prof
+    elif isinstance(prof, ParametricProfile):
+        out["impedance"]["profile"] = {"name": prof.name, **prof.parameters}
+    else:
+        raise ValueError(f"the scenario's profile ({type(prof).__name__}) is not a member of "
+                         "the parametric family and has no TOML form")
+    out["forces"] = [{"start": p.start, "end": p.end, "force": list(p.force)}
+                     for p in sc.forces]
+    if not out["forces"]:
+        del out["forces"]
+    return out

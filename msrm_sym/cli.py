@@ -83,8 +83,9 @@ def _cmd_simulate(args) -> int:
     result.to_csv(out / "run.csv")
     (out / "metrics.json").write_text(json.dumps(result.metrics, indent=2) + "\n")
     label = result.scenario.controller.upper()
-    figures.fig07_task_errors({label: result}, out)
-    figures.fig08_rmse({label: result}, out)
+    kw = {"fmt": args.format, "dpi": args.dpi}
+    figures.fig07_task_errors({label: result}, out, **kw)
+    figures.fig08_rmse({label: result}, out, **kw)
     for path in args.animate or []:  # issue 15: --animate out.gif / out.html / out.mp4
         from .analysis.animation import animate
 
@@ -120,7 +121,8 @@ def _cmd_reproduce(args) -> int:
     overrides = _scenario_overrides(args, keys=())
     load_checked_scenario(args.scenario, overrides, refused=SETS_ITSELF)
     out = output_dir(args.out)
-    tables = reproduce(out, args.scenario, **overrides)
+    tables = reproduce(out, args.scenario, fmt=args.format, dpi=args.dpi,
+                       progress=not args.no_progress, **overrides)
     for level in ("pu=0.10", "pu=0.25"):
         row = ", ".join(f"{c} {v['IAE']:.4g}" if v["IAE"] is not None else f"{c} diverged"
                         for c, v in tables[level].items())
@@ -183,8 +185,15 @@ def build_parser() -> argparse.ArgumentParser:
                        "(controller.name=sm), not null; repeatable")
         p.add_argument("--out", default=default_out, help="output directory")
 
+    def figure_args(p):
+        p.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
+                       help="figure file format (default png)")
+        p.add_argument("--dpi", type=number(int, low=10, high=2400), default=110,
+                       help="figure resolution (default 110)")
+
     p = sub.add_parser("simulate", help="one closed-loop run: npz, csv, metrics, plots")
     scenario_args(p, "out/simulate")
+    figure_args(p)
     p.add_argument("--controller", choices=("absm", "sm", "pd"))
     p.add_argument("--pu", type=number(float), help="parametric uncertainty level in [0, 1)")
     p.add_argument("--engine", choices=("fused", "python"), default="fused")
@@ -194,6 +203,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("reproduce", help="Tables 4-5, Figs. 5-13 and report.md")
     scenario_args(p, "out")
+    figure_args(p)
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("montecarlo", help="random plants, IAE distribution per controller")

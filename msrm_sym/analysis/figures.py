@@ -1,7 +1,16 @@
-"""Figures 5-13 of the paper's results section, drawn from simulation results (matplotlib)."""
+"""Figures 5-13 of the paper's results section, and the common views of one run.
+
+Every figure function takes any number of runs (one SimulationResult, a list, or a dict
+label -> run; labels default to the controller's name) and builds its panels and labels from
+the robot's n (one row per module, kappa_i and phi_i side by side). With ``out=None`` it
+returns the matplotlib Figure (the caller shows, saves or closes it); with an output
+directory it writes ``<name>.<fmt>`` at ``dpi`` and returns the path.
+``SimulationResult.plot(kind)`` draws the common views (:func:`plot_result`).
+"""
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 import matplotlib
@@ -11,37 +20,103 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from ..simulation.result import SimulationResult  # noqa: E402
+from ..simulation.result import COORDINATE_UNITS, SimulationResult  # noqa: E402
 
-Q_LABELS = (r"$\kappa_1$", r"$\phi_1$", r"$\kappa_2$", r"$\phi_2$")
-Q_UNITS = ("1/m", "rad", "1/m", "rad")
-TAU_UNITS = ("N m", "N m", "N m", "N m")
+TAU_UNIT = "N m"
 COLORS = {"ABSM": "tab:green", "SM": "tab:blue", "PD": "tab:red"}
+#: Output formats of the figure files (matplotlib's savefig backends).
+FORMATS: tuple[str, ...] = ("png", "pdf", "svg")
+DEFAULT_DPI = 110
+#: The views of :func:`plot_result` (``SimulationResult.plot(kind)``).
+PLOT_KINDS: tuple[str, ...] = ("q", "tip_error", "torques", "loads", "cables")
+
+Runs = SimulationResult | Iterable[SimulationResult] | Mapping[str, SimulationResult]
 
 
-def _save(fig, out: Path, name: str, layout: bool = True) -> Path:
+def as_runs(runs: Runs) -> dict[str, SimulationResult]:
+    """Label -> run for one run, a list of runs or a dict (kept as given); list labels are
+    the controllers' names, numbered where they repeat."""
+    if isinstance(runs, Mapping):
+        out = dict(runs)
+    else:
+        items = [runs] if hasattr(runs, "scenario") else list(runs)
+        out = {}
+        for run in items:
+            label = str(run.scenario.controller).upper()
+            k = 2
+            while label in out:
+                label = f"{str(run.scenario.controller).upper()} ({k})"
+                k += 1
+            out[label] = run
+    if not out:
+        raise ValueError("figures need at least one run")
+    return out
+
+
+def q_label(k: int) -> str:
+    """TeX label of generalized coordinate k: kappa_i for even k, phi_i for odd k (module i)."""
+    return rf"$\{'kappa' if k % 2 == 0 else 'phi'}_{k // 2 + 1}$"
+
+
+_q_label = q_label  # the name draw_fig06_estimated_loads uses
+
+
+def q_unit(k: int) -> str:
+    """Unit of coordinate k: 1/m for kappa, rad for phi."""
+    return COORDINATE_UNITS["kappa" if k % 2 == 0 else "phi"]
+
+
+def _save(fig, out: Path, name: str, layout: bool = True, dpi: int = DEFAULT_DPI) -> Path:
     """Write ``fig`` to ``out/name`` and close it; ``layout=False`` keeps the figure's own
     layout (drawn by a function that placed a caption)."""
-    path = out / name
+    path = Path(out) / name
     if layout:
         fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
 
 
-def fig05_forces(run: SimulationResult, out: Path) -> Path:
+def _finish(fig: Figure, out, stem: str, fmt: str, dpi: int, layout: bool = True):
+    if fmt not in FORMATS:
+        raise ValueError(f"fmt must be one of {list(FORMATS)}, got {fmt!r}")
+    if isinstance(dpi, bool) or not isinstance(dpi, (int, float)) or not 10 <= dpi <= 2400:
+        raise ValueError(f"dpi must be a number in [10, 2400], got {dpi!r}")
+    if out is None:
+        if layout:
+            fig.tight_layout()
+        return fig
+    return _save(fig, out, f"{stem}.{fmt}", layout, dpi)
+
+
+def _module_grid(n: int, height: float = 2.2):
+    """n rows (modules) x 2 columns (kappa_i, phi_i), shared time axis."""
+    fig, axes = plt.subplots(n, 2, figsize=(9, 1.0 + height * n), sharex=True, squeeze=False)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    return fig, axes
+
+
+def _n_of(runs: dict) -> int:
+    ns = {run.q.shape[1] // 2 for run in runs.values()}
+    if len(ns) != 1:
+        raise ValueError(f"the runs of one figure must have the same number of modules, got "
+                         f"{sorted(ns)}")
+    return ns.pop()
+
+
+def fig05_forces(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
+    """Fig. 5: the tip force pulses of each run [N]."""
+    runs = as_runs(runs)
     fig, ax = plt.subplots(figsize=(7, 3))
-    for k, axis in enumerate("xyz"):
-        ax.plot(run.t, run.force[:, k], label=f"$F_{axis}$")
+    styles = ("-", "--", ":", "-.")
+    for j, (label, run) in enumerate(runs.items()):
+        for k, axis in enumerate("xyz"):
+            name = f"$F_{axis}$" + (f" ({label})" if len(runs) > 1 else "")
+            ax.plot(run.t, run.force[:, k], styles[j % 4], color=f"C{k}", label=name)
     ax.set(xlabel="time [s]", ylabel="tip force [N]", title="Fig. 5: external force pulses")
-    ax.legend()
-    return _save(fig, out, "fig05_forces.png")
-
-
-def _q_label(k: int) -> str:
-    """Label of generalized coordinate k: kappa_i for even k, phi_i for odd k (module i)."""
-    return rf"$\{'kappa' if k % 2 == 0 else 'phi'}_{k // 2 + 1}$"
+    ax.legend(fontsize=7)
+    return _finish(fig, out, "fig05_forces", fmt, dpi)
 
 
 def _first_load_time(run: SimulationResult) -> float:
@@ -67,14 +142,16 @@ def draw_fig06_estimated_loads(runs: dict[str, SimulationResult]) -> Figure:
 
     Parameters
     ----------
-    runs : dict of str to SimulationResult
-        Label (legend) to run; series used: t (N,), tau_e and tau_e_hat (N, 2n).
+    runs : SimulationResult, list or dict of str to SimulationResult
+        The runs (a dict: label (legend) to run); series used: t (N,), tau_e and
+        tau_e_hat (N, 2n).
 
     Returns
     -------
     matplotlib.figure.Figure
         The figure (the caller saves or closes it).
     """
+    runs = as_runs(runs)
     first = next(iter(runs.values()))
     n = first.tau_e.shape[1]
     fig, axes = plt.subplots(2, n, figsize=(2.9 * n, 6.2), sharex=True, squeeze=False)
@@ -96,7 +173,7 @@ def draw_fig06_estimated_loads(runs: dict[str, SimulationResult]) -> Figure:
             if spike is None or abs(error[i, k]) > spike[0]:
                 spike = (abs(error[i, k]), int(k), float(run.t[i]), float(error[i, k]), label)
     for k in range(n):
-        unit = TAU_UNITS[k % len(TAU_UNITS)]
+        unit = TAU_UNIT
         axes[0, k].set(title=_q_label(k), ylabel=f"load [{unit}]")
         axes[1, k].set(xlabel="time [s]", ylabel=f"estimate - true [{unit}]")
     if spike is not None and spike[0] > 0:
@@ -120,13 +197,16 @@ def draw_fig06_estimated_loads(runs: dict[str, SimulationResult]) -> Figure:
     return fig
 
 
-def fig06_estimated_loads(runs: dict[str, SimulationResult], out: Path) -> Path:
-    """Draw Fig. 6 (:func:`draw_fig06_estimated_loads`) into ``out/fig06_estimated_loads.png``."""
-    return _save(draw_fig06_estimated_loads(runs), out, "fig06_estimated_loads.png",
-                 layout=False)
+def fig06_estimated_loads(runs: Runs, out=None, *, fmt: str = "png",
+                          dpi: int = DEFAULT_DPI):
+    """Fig. 6 (:func:`draw_fig06_estimated_loads`); written to ``fig06_estimated_loads.<fmt>``."""
+    return _finish(draw_fig06_estimated_loads(runs), out, "fig06_estimated_loads", fmt, dpi,
+                   layout=False)
 
 
-def fig07_task_errors(runs: dict[str, SimulationResult], out: Path) -> Path:
+def fig07_task_errors(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
+    """Fig. 7: tip position error against the tip at the set point [mm], x, y, z."""
+    runs = as_runs(runs)
     fig, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True)
     for k, ax in enumerate(axes):
         for label, run in runs.items():
@@ -135,11 +215,13 @@ def fig07_task_errors(runs: dict[str, SimulationResult], out: Path) -> Path:
     axes[-1].set_xlabel("time [s]")
     axes[0].legend()
     fig.suptitle("Fig. 7: tip position error in task space")
-    return _save(fig, out, "fig07_task_errors.png")
+    return _finish(fig, out, "fig07_task_errors", fmt, dpi)
 
 
-def fig08_rmse(runs: dict[str, SimulationResult], out: Path) -> Path:
-    """Running RMSE of the summed curvature error against q_r (Eq. 48 up to time t)."""
+def fig08_rmse(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
+    """Running RMSE of the curvature error summed over the n modules against q_r (Eq. 48
+    up to time t)."""
+    runs = as_runs(runs)
     fig, ax = plt.subplots(figsize=(7, 3.2))
     for label, run in runs.items():
         e2 = np.sum(run.curvature_error_vs_reference**2, axis=1)
@@ -149,31 +231,47 @@ def fig08_rmse(runs: dict[str, SimulationResult], out: Path) -> Path:
     ax.set(xlabel="time [s]", ylabel="RMSE of curvature error [1/m]",
            title="Fig. 8: running RMSE (Eq. 48)")
     ax.legend()
-    return _save(fig, out, "fig08_rmse.png")
+    return _finish(fig, out, "fig08_rmse", fmt, dpi)
 
 
-def fig09_cables(run: SimulationResult, out: Path) -> Path:
-    fig, ax = plt.subplots(figsize=(7, 3.5))
-    n = run.cables.shape[1]
+def fig09_cables(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
+    """Fig. 9: cable lengths [mm], one row per module, cables 1-3 of each run."""
+    runs = as_runs(runs)
+    n = _n_of(runs)
+    fig, axes = plt.subplots(n, 1, figsize=(7, 1.2 + 2.0 * n), sharex=True, squeeze=False)
+    styles = ("-", "--", ":", "-.")
+    for j, (label, run) in enumerate(runs.items()):
+        for i in range(n):
+            for c in range(3):
+                axes[i, 0].plot(run.t, 1e3 * run.cables[:, i, c], styles[j % 4], color=f"C{c}",
+                                label=f"cable {c + 1}" + (f" ({label})" if len(runs) > 1
+                                                          else ""))
     for i in range(n):
-        for j in range(3):
-            ax.plot(run.t, 1e3 * run.cables[:, i, j], label=f"module {i + 1}, cable {j + 1}")
-    ax.set(xlabel="time [s]", ylabel="cable length [mm]", title="Fig. 9: cable lengths (ABSM)")
-    ax.legend(fontsize=7, ncol=2)
-    return _save(fig, out, "fig09_cables.png")
+        axes[i, 0].set(ylabel=f"module {i + 1} [mm]")
+    axes[0, 0].legend(fontsize=7, ncol=3)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(f"Fig. 9: cable lengths ({', '.join(runs)})")
+    return _finish(fig, out, "fig09_cables", fmt, dpi)
 
 
-def fig10_vdot(run: SimulationResult, out: Path) -> Path:
+def fig10_vdot(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
+    """Fig. 10: the impedance Lyapunov derivative, as printed (Eq. 32) and exact."""
+    runs = as_runs(runs)
     fig, ax = plt.subplots(figsize=(7, 3.2))
-    ax.plot(run.t, run.vdot_eq32, label="Vdot as printed (Eq. 32)")
-    ax.plot(run.t, run.vdot_exact, "--", label="exact dV/dt along the filter (load included)")
+    for label, run in runs.items():
+        tag = f" ({label})" if len(runs) > 1 else ""
+        ax.plot(run.t, run.vdot_eq32, label="Vdot as printed (Eq. 32)" + tag)
+        ax.plot(run.t, run.vdot_exact, "--",
+                label="exact dV/dt along the filter (load included)" + tag)
     ax.set(xlabel="time [s]", ylabel="Vdot [J/s equiv.]",
-           title="Fig. 10: impedance Lyapunov derivative (ABSM, variable impedance)")
-    ax.legend()
-    return _save(fig, out, "fig10_vdot.png")
+           title="Fig. 10: impedance Lyapunov derivative")
+    ax.legend(fontsize=7)
+    return _finish(fig, out, "fig10_vdot", fmt, dpi)
 
 
-def fig11_phase(runs: dict[str, SimulationResult], out: Path) -> Path:
+def fig11_phase(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
+    """Fig. 11: phase portraits of the tip x error and of kappa_1."""
+    runs = as_runs(runs)
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(9, 4))
     for label, run in runs.items():
         vel = np.gradient(run.tip_error[:, 0], run.t)
@@ -185,32 +283,88 @@ def fig11_phase(runs: dict[str, SimulationResult], out: Path) -> Path:
              title="(b) configuration space")
     ax_a.legend()
     fig.suptitle("Fig. 11: phase portraits")
-    return _save(fig, out, "fig11_phase.png")
+    return _finish(fig, out, "fig11_phase", fmt, dpi)
 
 
-def fig12_torques(variable: SimulationResult, invariable: SimulationResult, out: Path):
-    fig, axes = plt.subplots(2, 2, figsize=(9, 5.5), sharex=True)
-    for k, ax in enumerate(axes.flat):
-        ax.plot(variable.t, variable.tau_c[:, k], label="variable impedance")
-        ax.plot(invariable.t, invariable.tau_c[:, k], "--", label="invariable impedance")
-        ax.set(ylabel=f"torque on {Q_LABELS[k]} [{TAU_UNITS[k]}]")
-    for ax in axes[1]:
-        ax.set_xlabel("time [s]")
-    axes[0, 0].legend(fontsize=8)
-    fig.suptitle("Fig. 12: actuation torque (ABSM)")
-    return _save(fig, out, "fig12_torques.png")
+def _per_coordinate(runs: dict, series: str, ylabel, title: str, styles=("-", "--", ":", "-.")):
+    """n x 2 panels of one (N, 2n) series of every run (one row per module)."""
+    n = _n_of(runs)
+    fig, axes = _module_grid(n)
+    for j, (label, run) in enumerate(runs.items()):
+        values = getattr(run, series)
+        for k in range(2 * n):
+            axes[k // 2, k % 2].plot(run.t, values[:, k], styles[j % len(styles)], label=label)
+    for k in range(2 * n):
+        axes[k // 2, k % 2].set(ylabel=ylabel(k))
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(title)
+    return fig
 
 
-def fig13_torque_stats(variable: SimulationResult, invariable: SimulationResult, out: Path):
-    fig, (ax_s, ax_m) = plt.subplots(1, 2, figsize=(9, 3.5))
-    x = np.arange(variable.tau_c.shape[1])
-    for offset, (label, run) in zip((-0.2, 0.2), (("variable", variable),
-                                                  ("invariable", invariable))):
-        ax_s.bar(x + offset, run.tau_c.std(axis=0), width=0.4, label=label)
-        ax_m.bar(x + offset, run.tau_c.mean(axis=0), width=0.4, label=label)
+def fig12_torques(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
+    """Fig. 12: actuation torque on every coordinate [N m] (one row per module); in the
+    paper, ABSM with the variable against the invariable impedance."""
+    fig = _per_coordinate(as_runs(runs), "tau_c", lambda k: f"torque on {q_label(k)} [{TAU_UNIT}]",
+                          "Fig. 12: actuation torque")
+    return _finish(fig, out, "fig12_torques", fmt, dpi)
+
+
+def fig13_torque_stats(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
+    """Fig. 13: standard deviation and mean of the torque per coordinate, one bar per run."""
+    runs = as_runs(runs)
+    n = _n_of(runs)
+    fig, (ax_s, ax_m) = plt.subplots(1, 2, figsize=(max(9, 1.6 * n + 6), 3.5))
+    x = np.arange(2 * n)
+    width = 0.8 / len(runs)
+    for j, (label, run) in enumerate(runs.items()):
+        offset = (j - (len(runs) - 1) / 2) * width
+        ax_s.bar(x + offset, run.tau_c.std(axis=0), width=width, label=label)
+        ax_m.bar(x + offset, run.tau_c.mean(axis=0), width=width, label=label)
     for ax, title in ((ax_s, r"standard deviation $S_{\tau_c}$"), (ax_m, r"mean $MV_{\tau_c}$")):
-        ax.set_xticks(x, Q_LABELS)
-        ax.set(ylabel="torque [N m]", title=title)
-        ax.legend()
-    fig.suptitle("Fig. 13: torque statistics, variable vs invariable impedance")
-    return _save(fig, out, "fig13_torque_stats.png")
+        ax.set_xticks(x, [q_label(k) for k in range(2 * n)])
+        ax.set(ylabel=f"torque [{TAU_UNIT}]", title=title)
+        ax.legend(fontsize=7)
+    fig.suptitle("Fig. 13: torque statistics")
+    return _finish(fig, out, "fig13_torque_stats", fmt, dpi)
+
+
+def plot_result(run: SimulationResult, kind: str = "q") -> Figure:
+    """A common view of one run (``SimulationResult.plot``), as a matplotlib Figure.
+
+    Parameters
+    ----------
+    run : SimulationResult
+        The run.
+    kind : {"q", "tip_error", "torques", "loads", "cables"}
+        ``q``: q (solid) and q_r (dashed) against time, one row per module; ``tip_error``:
+        Fig. 7; ``torques``: tau_c (Fig. 12); ``loads``: true load tau_e and the observer's
+        estimate; ``cables``: Fig. 9.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if kind not in PLOT_KINDS:
+        raise ValueError(f"kind must be one of {list(PLOT_KINDS)}, got {kind!r}")
+    if kind == "tip_error":
+        return fig07_task_errors(run)
+    if kind == "torques":
+        return fig12_torques(run)
+    if kind == "cables":
+        return fig09_cables(run)
+    n = run.q.shape[1] // 2
+    fig, axes = _module_grid(n)
+    pairs = {"q": (("q", "-", "q"), ("q_r", "--", "q_r")),
+             "loads": (("tau_e", "--", "true load"), ("tau_e_hat", "-", "estimate"))}[kind]
+    for series, style, name in pairs:
+        values = getattr(run, series)
+        for k in range(2 * n):
+            axes[k // 2, k % 2].plot(run.t, values[:, k], style, label=name)
+    for k in range(2 * n):
+        unit = q_unit(k) if kind == "q" else TAU_UNIT
+        axes[k // 2, k % 2].set(ylabel=f"{q_label(k)} [{unit}]")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle({"q": "configuration q and impedance reference q_r",
+                  "loads": "external load: true J^T F and observer estimate"}[kind])
+    fig.tight_layout()
+    return fig

@@ -3,10 +3,15 @@
 ``reproduce(out)`` runs PD, SM and ABSM at 10 % and 25 % parametric uncertainty with variable
 impedance, the invariable impedance case (Figs. 12-13) and a K_I sweep (Fig. 6), and writes
 ``tables.json``, ``report.md`` and ``fig05_forces.png`` ... ``fig13_torque_stats.png``.
+
+Any scenario works: the figures and the report name the 2n coordinates of its robot, and a
+scenario other than the paper's (``is_paper_scenario``) is reported as a user scenario: its
+own forces are described and nothing is compared with the paper's Tables 4-5.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from pathlib import Path
@@ -35,11 +40,37 @@ TASK_RHOS = (1e-5, 1e-4, 1e-3, 1e-2)
 SETS_ITSELF = {"controller": "PD, SM and ABSM", "pu": "10 % and 25 %"}
 
 
-def _run(**kw):
+#: Runs of one reproduce: 2 levels x 3 controllers, invariable, K_I sweep, 10 kHz, rho.
+N_RUNS = 2 * len(CONTROLLERS) + 1 + len(K_I_SWEEP) + len(CONTROLLERS) + len(TASK_RHOS)
+
+
+def _run(progress=None, **kw):
     try:
         return simulate(**kw)
     except SimulationDiverged as exc:
         return exc
+    finally:
+        if progress is not None:
+            progress.update()
+
+
+def is_paper_scenario(scenario) -> bool:
+    """Whether ``scenario`` is the paper's (msrm_sym/data/paper.toml), whatever its duration
+    (a shortened paper run is still compared with Tables 4-5)."""
+    paper = load_scenario("paper")
+    return dataclasses.replace(scenario, duration=paper.duration) == paper
+
+
+def _coordinates(n: int) -> list[str]:
+    return [f"{c}_{i + 1}" for i in range(n) for c in ("kappa", "phi")]
+
+
+def _describe_forces(scenario) -> str:
+    if not scenario.forces:
+        return "no external force"
+    pulses = "; ".join(f"[{p.start:g}, {p.end:g}) s: F = ({', '.join(f'{v:g}' for v in p.force)}"
+                       ") N" for p in scenario.forces)
+    return f"{len(scenario.forces)} tip force pulse(s) in the world frame: {pulses}"
 
 
 def _metrics(run, key):
@@ -57,12 +88,35 @@ def _observer_error(run) -> dict:
     return {"rms_error": [float(v) for v in np.sqrt(np.mean(error**2, axis=0))]}
 
 
-def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
+def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
+              dpi: int = figures.DEFAULT_DPI, progress: bool = True, **overrides) -> dict:
     """Run the paper's comparisons and write tables, figures and the report into ``out``.
 
-    ``overrides`` (scenario keys but ``SETS_ITSELF``) change the base scenario that every
-    study then varies (K_I for Fig. 6, the period, the profile, the impedance form).
+    Parameters
+    ----------
+    out : str or Path
+        Output directory (created).
+    scenario : str, Path or Scenario
+        The base scenario (``"paper"``, a TOML file, a Scenario), any number of modules.
+    fmt : {"png", "pdf", "svg"}
+        Format of the figure files.
+    dpi : int
+        Resolution of the figure files.
+    progress : bool
+        A tqdm progress bar on stderr (shown on a terminal only).
+    **overrides : dict
+        Scenario keys but ``SETS_ITSELF``: they change the base scenario that every study
+        then varies (K_I for Fig. 6, the period, the profile, the impedance form).
+
+    Returns
+    -------
+    dict
+        The tables (also written to ``tables.json``).
     """
+    from tqdm.auto import tqdm
+
+    if fmt not in figures.FORMATS:
+        raise ValueError(f"fmt must be one of {list(figures.FORMATS)}, got {fmt!r}")
     refused = sorted(set(overrides) & set(SETS_ITSELF))
     if refused:
         raise ValueError(f"reproduce sets {', '.join(refused)} itself "
@@ -73,15 +127,18 @@ def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    runs = {level: {name: _run(scenario=scenario, controller=c, pu=pu, **overrides)
+    bar = tqdm(total=N_RUNS + 1, desc="reproduce", unit="run", leave=False,
+               disable=None if progress else True)
+    runs = {level: {name: _run(bar, scenario=scenario, controller=c, pu=pu, **overrides)
                     for name, c in CONTROLLERS}
             for level, pu in (("pu=0.10", 0.10), ("pu=0.25", 0.25))}
-    invariable = _run(scenario=scenario, controller="absm", pu=0.10,
+    invariable = _run(bar, scenario=scenario, controller="absm", pu=0.10,
                       profile="table2-invariable", **overrides)
-    sweep = {f"K_I = {k:g}": _run(scenario=scenario, controller="absm", pu=0.10, K_I=k,
+    sweep = {f"K_I = {k:g}": _run(bar, scenario=scenario, controller="absm", pu=0.10, K_I=k,
                                   **overrides) for k in K_I_SWEEP}
     # The 1 kHz zero-order hold against a 10 kHz controller (the continuous-time limit).
-    fine = {name: _run(scenario=scenario, controller=c, pu=0.10, period=1e-4, **overrides)
+    fine = {name: _run(bar, scenario=scenario, controller=c, pu=0.10, period=1e-4,
+                       **overrides)
             for name, c in CONTROLLERS}
     tables = {level: {name: _metrics(r, "vs_reference") for name, r in by.items()}
               for level, by in runs.items()}
@@ -89,10 +146,10 @@ def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
     tables["observer_K_I_pu=0.10"] = {key: _observer_error(r) for key, r in sweep.items()}
     # Task-space impedance (Eq. 45-47): the result depends on the regularisation rho. The
     # observer gain stays the scenario's (simulate refuses gains that disagree with it).
-    K_I = load_scenario(scenario, **overrides).K_I
-    task = {f"rho={rho:g}": _run(scenario=scenario, controller="absm", pu=0.10,
-                                 impedance_form="task", gains=Gains(rho=rho, K_I=K_I),
-                                 **overrides)
+    base_gains = load_scenario(scenario, **overrides).resolved_gains  # its own gains and K_I
+    task = {f"rho={rho:g}": _run(bar, scenario=scenario, controller="absm", pu=0.10,
+                                 impedance_form="task",
+                                 gains=dataclasses.replace(base_gains, rho=rho), **overrides)
             for rho in TASK_RHOS}
     tables["task_space_absm_pu=0.10"] = {
         key: {"vs_reference": _metrics(r, "vs_reference"),
@@ -103,9 +160,13 @@ def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
     tables["vs_setpoint"] = {level: {name: _metrics(r, "vs_setpoint") for name, r in by.items()}
                              for level, by in runs.items()}
     (out / "tables.json").write_text(json.dumps(tables, indent=2) + "\n")
-    written = _draw(out, runs["pu=0.10"], invariable, sweep)
+    bar.set_description("reproduce: figures")
+    written = _draw(out, runs["pu=0.10"], invariable, sweep, fmt, dpi)
+    bar.update()
+    bar.close()
     elapsed = time.perf_counter() - start
-    (out / "report.md").write_text(_report(tables, runs, invariable, elapsed, written))
+    (out / "report.md").write_text(_report(tables, runs, invariable, elapsed, written,
+                                           scenario))
     return tables
 
 
@@ -113,24 +174,28 @@ def _ok(runs: dict):
     return {k: v for k, v in runs.items() if not isinstance(v, SimulationDiverged)}
 
 
-def _draw(out: Path, runs, invariable, sweep) -> list[str]:
+def _draw(out: Path, runs, invariable, sweep, fmt: str = "png",
+          dpi: int = figures.DEFAULT_DPI) -> list[str]:
     ok = _ok(runs)
     written = []
+    kw = {"fmt": fmt, "dpi": dpi}
     if "ABSM" in ok:
         absm = ok["ABSM"]
-        written += [figures.fig05_forces(absm, out), figures.fig09_cables(absm, out),
-                    figures.fig10_vdot(absm, out)]
+        written += [figures.fig05_forces({"ABSM": absm}, out, **kw),
+                    figures.fig09_cables({"ABSM": absm}, out, **kw),
+                    figures.fig10_vdot({"ABSM": absm}, out, **kw)]
         if not isinstance(invariable, SimulationDiverged):
-            written += [figures.fig12_torques(absm, invariable, out),
-                        figures.fig13_torque_stats(absm, invariable, out)]
+            pair = {"variable impedance": absm, "invariable impedance": invariable}
+            written += [figures.fig12_torques(pair, out, **kw),
+                        figures.fig13_torque_stats(pair, out, **kw)]
     if _ok(sweep):
-        written.append(figures.fig06_estimated_loads(_ok(sweep), out))
+        written.append(figures.fig06_estimated_loads(_ok(sweep), out, **kw))
     if ok:
-        written += [figures.fig07_task_errors(ok, out), figures.fig08_rmse(ok, out),
-                    figures.fig11_phase(ok, out)]
+        written += [figures.fig07_task_errors(ok, out, **kw), figures.fig08_rmse(ok, out, **kw),
+                    figures.fig11_phase(ok, out, **kw)]
         from .shape import shape_snapshots  # issue 15: the robot's shape in each run
 
-        written.append(shape_snapshots(ok, out, times=(0.0, 2.5, 5.0, 7.5, 10.0)))
+        written.append(shape_snapshots(ok, out, name=f"shape_snapshots.{fmt}"))
     return sorted(Path(p).name for p in written)
 
 
@@ -164,13 +229,62 @@ def _fig06_section(errors: dict) -> list[str]:
     return lines
 
 
-def _report(tables, runs, invariable, elapsed, written) -> str:
-    lines = ["# Reproduction of the paper's results (Sec. 5)", "",
+def _user_tables(tables) -> list[str]:
+    """The two uncertainty levels of a user scenario: ours only (no paper to compare with)."""
+    lines = []
+    for level in ("pu=0.10", "pu=0.25"):
+        pct = float(level.split("=")[1])
+        lines += [f"## {pct:.0%} parametric uncertainty (user scenario)", "",
+                  "| controller | IAE | ITAE | ISE | RMSE |", "|---|---|---|---|---|"]
+        for name, _ in CONTROLLERS:
+            o = tables[level][name]
+            lines.append(f"| {name} | {_fmt(o['IAE'])} | {_fmt(o['ITAE'])} | {_fmt(o['ISE'])} "
+                         f"| {_fmt(o['RMSE'])} |")
+        lines += ["", "| ratio | IAE | ITAE | ISE |", "|---|---|---|---|"]
+        for num in ("PD", "SM"):
+            o = tables[level]
+            lines.append(f"| {num}/ABSM | " + " | ".join(
+                _ratio(o[num][m], o["ABSM"][m]) for m in ("IAE", "ITAE", "ISE")) + " |")
+        lines.append("")
+    return lines
+
+
+def _user_scenario_section(scenario, ranking: dict, holds: bool) -> list[str]:
+    robot = scenario.robot
+    prof = scenario.impedance_profile
+    order = "; ".join(f"{k}: " + " < ".join(v) for k, v in ranking.items())
+    return [
+        "## The user scenario", "",
+        f"* Robot: {robot.n_modules} module(s), mass at the {robot.mass_location}, l = "
+        f"{robot.length:g} m, m = {robot.mass:g} kg, k_psi = {robot.k_psi:g} N m/rad, "
+        f"k_phi = {robot.k_phi:g} N m/rad; coordinates "
+        f"{', '.join(_coordinates(robot.n_modules))}.",
+        f"* Impedance: {scenario.impedance_form} space, profile "
+        f"{getattr(prof, 'describe', lambda: str(prof))()}.",
+        f"* Loads: {_describe_forces(scenario)}.",
+        f"* {scenario.duration:g} s at a {scenario.period:g} s controller period; the "
+        "uncertainty level is set by each study (10 % and 25 %).",
+        f"* Ranking of the controllers by IAE: {order}"
+        f" ({'ABSM < SM < PD' if holds else 'not ABSM < SM < PD'}).",
+        "* Nothing here is compared with the paper's Tables 4-5: they belong to the paper's "
+        "robot and pulses.", "",
+    ]
+
+
+def _report(tables, runs, invariable, elapsed, written, scenario=None) -> str:
+    scenario = load_scenario("paper") if scenario is None else scenario
+    paper = is_paper_scenario(scenario)
+    coords = _coordinates(scenario.n_modules)
+    title = ("# Reproduction of the paper's results (Sec. 5)" if paper else
+             "# The paper's studies on a user scenario")
+    lines = [title, "",
              f"Generated by `msrm-sym reproduce` in {elapsed:.1f} s. Errors are the curvature "
-             "errors summed over kappa_1 and kappa_2 (Eq. 48), against the tracked reference "
-             "q_r (the tables below; `tables.json` also holds them against the set point "
-             "q_0 under `vs_setpoint`).", ""]
-    for level, number in (("pu=0.10", 4), ("pu=0.25", 5)):
+             f"errors summed over {', '.join(coords[0::2])} (Eq. 48), against the tracked "
+             "reference q_r (the tables below; `tables.json` also holds them against the set "
+             "point q_0 under `vs_setpoint`).", ""]
+    if not paper:
+        lines += _user_tables(tables)
+    for level, number in (("pu=0.10", 4), ("pu=0.25", 5)) if paper else ():
         pct = level.split("=")[1]
         lines += [f"## Table {number}: {float(pct):.0%} parametric uncertainty", "",
                   "| controller | IAE ours | IAE paper | ITAE ours | ITAE paper | ISE ours | "
@@ -215,6 +329,12 @@ def _report(tables, runs, invariable, elapsed, written) -> str:
               "reference bends far (kappa_r of several 1/m); the phi columns of J vanish at "
               "kappa = 0, so without rho M_c is singular at the set point.", ""]
     lines += _fig06_section(tables["observer_K_I_pu=0.10"])
+    if not paper:
+        lines += _user_scenario_section(scenario, ranking, holds)
+        lines += ["## Files", "", "* tables.json", *[f"* {name}" for name in written]]
+        if isinstance(invariable, SimulationDiverged):
+            lines.append(f"\nThe invariable-impedance run diverged: {invariable}")
+        return "\n".join(lines) + "\n"
     lines += [
         "## What matches and what does not", "",
         f"* Ranking ABSM < SM < PD in IAE: **{'holds' if holds else 'does NOT hold'}** "

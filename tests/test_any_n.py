@@ -1,0 +1,102 @@
+"""Issue 13 item 2: every output of ``simulate`` and ``reproduce`` works for any number of
+modules. Before, ``msrm-sym reproduce`` on a 3-module scenario ended with "The number of
+FixedLocator locations (6) ... does not match the number of labels (4)" after Fig. 12 was
+written with 4 of the 6 coordinates, and a user's scenario was compared with the paper's
+Tables 4-5 and described with the paper's pulses.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from msrm_sym.analysis import figures
+from msrm_sym.cli import main
+
+#: The figures that draw one panel (or bar) per coordinate.
+PER_COORDINATE = ("fig06_estimated_loads", "fig12_torques", "fig13_torque_stats")
+
+
+def scenario_toml(n: int) -> str:
+    q = ", ".join(f"{0.02 * (-1) ** k:g}" for k in range(2 * n))
+    return f"""
+[robot]
+n_modules = {n}
+mass = 0.2
+length = 0.12
+
+[run]
+duration = 0.04
+initial_q = [{q}]
+
+[impedance.profile]
+m0 = 12.0
+m1 = 3.0
+wm = 2.0
+beta = 1.0
+alpha = 1.5
+k0 = 35.0
+
+[[forces]]
+start = 0.01
+end = 0.03
+force = [1.25, 0.0, 0.0]
+"""
+
+
+def _coordinates_named(fig) -> set[str]:
+    """kappa_i / phi_i named in the figure's titles, axis labels and tick labels."""
+    texts = []
+    for ax in fig.axes:
+        texts += [ax.get_title(), ax.get_ylabel(), ax.get_xlabel()]
+        texts += [t.get_text() for t in ax.get_xticklabels()]
+    return {f"{m[0]}_{m[1]}" for m in re.findall(r"\\(kappa|phi)_(\d+)", " ".join(texts))}
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The figures as written to their files (name -> Figure)."""
+    out = {}
+    save = figures._save
+
+    def keep(fig, directory, name, *args, **kwargs):
+        out[name.rsplit(".", 1)[0]] = {"coords": _coordinates_named(fig),
+                                       "axes": len(fig.axes)}
+        return save(fig, directory, name, *args, **kwargs)
+
+    monkeypatch.setattr(figures, "_save", keep)
+    return out
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_reproduce_and_simulate_name_every_coordinate(n, tmp_path, drawn):
+    expected = {f"{c}_{i}" for i in range(1, n + 1) for c in ("kappa", "phi")}
+    if n == 2:  # the paper's scenario, shortened: still compared with Tables 4-5
+        scenario, duration = "paper", "0.04"
+    else:
+        scenario, duration = str(tmp_path / "mine.toml"), "0.04"
+        (tmp_path / "mine.toml").write_text(scenario_toml(n))
+    assert main(["reproduce", "--scenario", scenario, "--duration", duration, "--out",
+                 str(tmp_path / "r"), "--no-progress", "--format", "svg", "--dpi", "72"]) == 0
+    for name in PER_COORDINATE:
+        assert drawn[name]["coords"] == expected, name
+    assert drawn["fig12_torques"]["axes"] == 2 * n
+    assert (tmp_path / "r" / "fig12_torques.svg").is_file()
+    report = (tmp_path / "r" / "report.md").read_text()
+    if n == 2:
+        assert "Table 4" in report and "0.05097" in report
+    else:
+        assert "user scenario" in report and "Table 4" not in report and "0.05097" not in report
+        assert "1 tip force pulse(s)" in report and "F = (1.25, 0, 0) N" in report
+        assert "three lateral" not in report.lower()
+        assert f"summed over {', '.join(f'kappa_{i}' for i in range(1, n + 1))}" in report
+    if n == 3:  # the same scenario through simulate: CSV columns name all 6 coordinates
+        assert main(["simulate", "--scenario", scenario, "--out", str(tmp_path / "s")]) == 0
+        header = (tmp_path / "s" / "run.csv").read_text().splitlines()[0].split(",")
+        assert [h for h in header if re.fullmatch(r"(kappa|phi)_\d \[.*\]", h)] == [
+            "kappa_1 [1/m]", "phi_1 [rad]", "kappa_2 [1/m]", "phi_2 [rad]", "kappa_3 [1/m]",
+            "phi_3 [rad]"]
+        data = np.loadtxt(tmp_path / "s" / "run.csv", delimiter=",", skiprows=1)
+        assert data.shape[0] == 40

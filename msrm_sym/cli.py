@@ -81,7 +81,9 @@ def _cmd_simulate(args) -> int:
     result = simulate(scenario, engine=args.engine)
     result.to_npz(out / "run.npz")
     result.to_csv(out / "run.csv")
-    (out / "metrics.json").write_text(json.dumps(result.metrics, indent=2) + "\n")
+    record = {**result.metrics, "provenance": result.provenance,
+              "scenario_toml": result.scenario.to_toml()}
+    (out / "metrics.json").write_text(json.dumps(record, indent=2) + "\n")
     label = result.scenario.controller.upper()
     kw = {"fmt": args.format, "dpi": args.dpi}
     figures.fig07_task_errors({label: result}, out, **kw)

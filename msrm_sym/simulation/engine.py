@@ -235,9 +235,11 @@ def simulate(
         The nominal model the controller uses (default: the scenario's ``[robot]``).
     plant_params : array_like, optional
         The true plant parameter vector, shape exactly (RobotParams.vector_size(n),)
-        (default: from the scenario's uncertainty); see validate_plant_params.
+        (default: from the scenario's uncertainty); see validate_plant_params. Not part of
+        the scenario: a re-run of ``result.scenario`` passes ``result.plant_params``.
     gains : Gains, optional
-        Every gain but K_I, which the scenario holds (resolve_gains).
+        Every gain but K_I, which the scenario holds (resolve_gains); becomes the result's
+        ``scenario.gains``.
     controller_step : callable, optional
         Python engine only: (t, q, qd, state, q0, params, gains, profile, tau_meas)
         -> (tau, state_next, log), replacing the compiled step.
@@ -274,6 +276,8 @@ def simulate(
                              f"{type(params).__name__}")
         overrides["robot"] = params
     sc = load_scenario(scenario, **overrides)
+    if gains is not None:  # into the scenario, so that the saved run re-runs as it ran
+        sc = sc.replace(gains=resolve_gains(sc, gains))
     nominal = sc.robot
     if controller_step is not None and engine != "python":
         raise ValueError("controller_step needs engine='python'")

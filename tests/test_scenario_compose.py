@@ -64,10 +64,11 @@ def test_robot_and_profile_tables_compose(tmp_path):
 
 
 def test_robot_file_relative_to_the_scenario(tmp_path):
-    (tmp_path / "robots").mkdir()
+    sub, name = "robots", "mine.toml"
+    (tmp_path / sub).mkdir()
     robot = ms.RobotParams(n_modules=1, mass=0.4, k_psi=0.7)
-    robot.save_toml(tmp_path / "robots" / "mine.toml")
-    (tmp_path / "s.toml").write_text('robot = "robots/mine.toml"\n[run]\ninitial_q = [0.01, 0.0]\n')
+    robot.save_toml(tmp_path / sub / name)
+    (tmp_path / "s.toml").write_text(f'robot = "{sub}/{name}"\n[run]\ninitial_q = [0.01, 0.0]\n')
     assert load_scenario(tmp_path / "s.toml").robot == robot
 
 

@@ -169,3 +169,10 @@ def test_user_profile_runs_on_the_python_engine():
     np.testing.assert_array_equal(const.q, inv.q)
     with pytest.raises(ValueError, match="engine='python'"):
         ms.simulate("paper", duration=0.1, profile=user)
+
+
+def test_alpha_and_a_profile_with_another_alpha_conflict():
+    with pytest.raises(ValueError, match="disagrees with the profile's own alpha"):
+        load_scenario("paper", profile=ParametricProfile(m0=3.0, k0=2.0, alpha=2.0), alpha=3.0)
+    with pytest.raises(ValueError, match=r"\[robot\]: mass"):
+        load_scenario("paper", **{"robot.mass": "abc"})

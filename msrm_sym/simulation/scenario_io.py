@@ -71,7 +71,10 @@ def robot_from_table(table: dict) -> RobotParams:
                     f"the per-module values must be equal; simulate a plant whose modules "
                     f"differ with simulate(plant_params=...) (RobotParams.vector_names)")
             data[name] = value[0] if value else None
-    return RobotParams.from_dict(data)
+    try:
+        return RobotParams.from_dict(data)
+    except ValueError as exc:
+        raise ValueError(f"[robot]: {exc}") from None
 
 
 def gains_from_table(table: dict | Gains, K_I: float) -> Gains:
@@ -157,6 +160,10 @@ def apply_changes(sc: Scenario, changes: dict) -> Scenario:
             fields["gains"] = dataclasses.replace(
                 base, **gains, **({} if keep_k_i else {"K_I": K_I}))
     alpha = fields.get("alpha", sc.alpha)
+    given = fields.get("profile")
+    if "alpha" in fields and isinstance(given, ParametricProfile) and given.alpha != alpha:
+        raise ValueError(f"alpha = {alpha:g} disagrees with the profile's own alpha = "
+                         f"{given.alpha:g}; give one (profile.with_alpha({alpha:g}))")
     if isinstance(fields.get("profile"), dict):
         fields["profile"] = _profile_from_table(fields["profile"], alpha)
     if profile:

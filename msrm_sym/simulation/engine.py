@@ -19,6 +19,7 @@ from ..symbolic.model_functions import Structure
 from .divergence import SimulationDiverged, check_final, check_records
 from .library import CHUNK_TICKS, simulation_library
 from .plant import FORCE_VECTOR_SIZE, PULSE_WIDTH, record_layout
+from .profile_sampling import user_profile_sampler
 from .result import SimulationResult
 from .scenario import Scenario, load_scenario
 
@@ -143,57 +144,6 @@ def controller_vectors(scenario: Scenario, gains: Gains | None = None):
     if prof_vec is None:
         prof_vec = user_profile_sampler(scenario)(0.0)
     return gains_vector(g, options), prof_vec
-
-
-def user_profile_sampler(scenario: Scenario) -> Callable[[float], np.ndarray]:
-    """For a profile outside the parametric family (a UserProfile or a callable
-    ``t -> (M, C, K)``): ``t -> profile vector`` of the constant member of the family with
-    the user's M(t), C(t), K(t) (beta = 0).
-
-    The controller step uses M, C and K at the tick's own t only (Eq. 27; the reference is
-    integrated over the period with them held), so each tick runs the user's profile
-    exactly; the logged Lyapunov derivatives (vdot_eq32, vdot_exact) see the frozen profile
-    and miss its time derivatives.
-    """
-    import casadi as ca
-
-    from .. import layout
-    from ..control.profile_base import ImpedanceProfile
-
-    prof = scenario.impedance_profile
-    if isinstance(prof, ImpedanceProfile):
-        t_sym = ca.SX.sym("t")
-        mck = prof.expressions(t_sym)
-        if any(ca.SX(e).numel() != 1 for e in mck):
-            raise ValueError("profile: the simulator runs scalar profiles (M, C, K times the "
-                             "identity); this one has matrix terms")
-        fun = ca.Function("user_profile", [t_sym], [ca.vertcat(*mck)])
-
-        def values(t):
-            return np.asarray(fun(t), dtype=float).ravel()
-    else:
-        def values(t):
-            out = np.asarray(prof(t), dtype=float).ravel()
-            if out.shape != (3,):
-                raise ValueError(f"profile callable must return (M, C, K), 3 numbers, got "
-                                 f"shape {out.shape}")
-            return out
-
-    lay = layout.profile()
-    base = np.zeros(lay.size)
-    base[lay.index("alpha")] = getattr(prof, "alpha", scenario.alpha)
-    slots = [lay.index(k) for k in ("m0", "c0", "k0")]
-
-    def sample(t: float) -> np.ndarray:
-        vec = base.copy()
-        mck = values(t)
-        if not np.all(np.isfinite(mck)) or mck[0] <= 0 or mck[2] <= 0:
-            raise ValueError(f"profile at t = {t:g} s: (M, C, K) = {tuple(mck)}; M and K must "
-                             "be finite and > 0")
-        vec[slots] = mck
-        return vec
-
-    return sample
 
 
 StepFunction = Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]]

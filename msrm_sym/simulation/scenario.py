@@ -51,17 +51,7 @@ about 6 - 10 over the fastest valid run.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
-import sys
-from importlib import resources
-from pathlib import Path
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
-
 from typing import Any
 
 from ..control.gains import ADAPTATIONS, CONTROLLERS, OBSERVER_FORMS, Gains
@@ -254,6 +244,8 @@ class Scenario:
         def put(name, value):
             object.__setattr__(self, name, value)
 
+        from .scenario_io import gains_from_table, robot_from_table
+
         if isinstance(self.robot, dict):
             put("robot", robot_from_table(self.robot))
         if not isinstance(self.robot, RobotParams):
@@ -410,116 +402,12 @@ class Scenario:
         return tomli_w.dumps(self.to_dict())
 
 
-_SECTIONS = {
-    "run": {"duration": "duration", "period": "period", "rk4_substeps": "rk4_substeps",
-            "initial_q": "initial_q", "initial_qd": "initial_qd", "set_point": "set_point",
-            "kappa_limit": "kappa_limit", "phi_limit": "phi_limit",
-            "kappa_rate_limit": "kappa_rate_limit", "phi_rate_limit": "phi_rate_limit"},
-    "controller": {"name": "controller", "adaptation": "adaptation",
-                   "load_compensation": "load_compensation", "observer": "observer",
-                   "K_I": "K_I"},
-    "impedance": {"form": "impedance_form", "profile": "profile", "alpha": "alpha"},
-    "uncertainty": {"mode": "uncertainty_mode", "level": "pu", "seed": "seed"},
-}  # fmt: skip
-
-
-def _pulses(items) -> tuple[ForcePulse, ...]:
-    if not isinstance(items, (list, tuple)):
-        raise ValueError(f"forces must be a list of pulse tables, got {items!r}")
-    out = []
-    for k, item in enumerate(items):
-        if isinstance(item, ForcePulse):
-            out.append(item)
-            continue
-        if not isinstance(item, dict):
-            raise ValueError(f"forces[{k}] must be a table (start, end, force), got {item!r}")
-        extra = sorted(set(item) - {"start", "end", "force"})
-        missing = sorted({"start", "end", "force"} - set(item))
-        if extra or missing:
-            problems = ([f"unknown key(s) {extra}"] if extra else []) + (
-                [f"missing key(s) {missing}"] if missing else [])
-            raise ValueError(f"forces[{k}]: {', '.join(problems)}; a pulse has exactly the "
-                             "keys end, force, start")
-        force = item["force"]
-        numbers = [item["start"], item["end"], *(force if isinstance(force, list) else [])]
-        if not isinstance(force, list) or not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) for v in numbers):
-            raise ValueError(f"forces[{k}]: start and end must be numbers and force a list of "
-                             f"3 numbers, got {item!r}")
-        out.append(ForcePulse(float(item["start"]), float(item["end"]),
-                              tuple(float(v) for v in force)))
-    return tuple(out)
-
-
-def scenario_from_dict(data: dict, base_dir: Path | None = None) -> Scenario:
-    """Build a Scenario from the TOML structure, naming any unknown section or key;
-    ``robot = "file.toml"`` is read relative to ``base_dir``."""
-    from .scenario_io import scenario_from_dict as build
-
-    return build(data, base_dir)
-
-
 def _cycled(pattern: tuple[float, ...], size: int) -> tuple[float, ...]:
     return tuple(pattern[k % len(pattern)] for k in range(size))
 
 
-def robot_from_table(table: dict) -> RobotParams:
-    """RobotParams from a [robot] table (``save_toml``'s keys); a per-module parameter may
-    be a list of n numbers, which must be equal (RobotParams models identical modules)."""
-    from .scenario_io import robot_from_table as build
-
-    return build(table)
-
-
-def gains_from_table(table: dict, K_I: float) -> Gains:
-    """Gains from a [controller.gains] table (every field but K_I) and the scenario's K_I."""
-    from .scenario_io import gains_from_table as build
-
-    return build(table, K_I)
-
-
-@functools.lru_cache(maxsize=8)
-def _shipped(name: str) -> Scenario:
-    """A scenario shipped in msrm_sym/data (parsed once per process; Scenario is frozen)."""
-    try:
-        text = resources.files("msrm_sym.data").joinpath(f"{name}.toml").read_text()
-    except FileNotFoundError:
-        raise ValueError(
-            f"unknown scenario {name!r}; shipped: ['paper'] or a path to a .toml file"
-        ) from None
-    return scenario_from_dict(tomllib.loads(text))
-
-
-def load_scenario(scenario: str | Path | Scenario = "paper", **overrides) -> Scenario:
-    """A shipped scenario by name (``"paper"``), a TOML file, or a Scenario, with overrides.
-
-    Parameters
-    ----------
-    scenario : str, pathlib.Path or Scenario
-        ``"paper"``, the path of a ``.toml`` file, or a Scenario to start from.
-    **overrides : dict
-        Keys to replace, as :meth:`Scenario.replace` takes them (``duration=2.0``,
-        ``controller="sm"``, ``**{"uncertainty.level": 0.25}``); an unknown key raises
-        ValueError listing the valid ones.
-
-    Returns
-    -------
-    Scenario
-        The validated scenario.
-
-    Examples
-    --------
-    >>> import msrm_sym as ms
-    >>> ms.load_scenario("paper", duration=2.0).n_ticks
-    2000
-    """
-    if isinstance(scenario, Scenario):
-        base = scenario
-    elif isinstance(scenario, str) and not scenario.endswith(".toml"):
-        base = _shipped(scenario)
-    else:
-        path = Path(scenario)
-        if not path.is_file():
-            raise ValueError(f"scenario file {path} does not exist")
-        base = scenario_from_dict(tomllib.loads(path.read_text()), path.parent)
-    return base.replace(overrides) if overrides else base
+# The TOML side (sections, pulses, loading) is scenario_io.py; re-exported here, where the
+# rest of the package imports it from (scenario_io imports Scenario, defined above).
+from .scenario_io import _SECTIONS as _SECTIONS  # noqa: E402
+from .scenario_io import load_scenario as load_scenario  # noqa: E402
+from .scenario_io import scenario_from_dict as scenario_from_dict  # noqa: E402

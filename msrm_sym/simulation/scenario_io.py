@@ -1,4 +1,5 @@
-"""A Scenario to and from its TOML structure, and the one override path (dotted keys).
+"""A Scenario to and from its TOML structure (``load_scenario``, ``to_toml``), and the one
+override path (dotted keys).
 
 The TOML sections are those of :mod:`msrm_sym.simulation.scenario`; a key of the override
 path (``Scenario.replace``, ``load_scenario(**overrides)``, ``simulate(**overrides)``, the
@@ -11,7 +12,9 @@ one. Keys into a composed object (``robot.mass``, ``impedance.profile.m0``,
 from __future__ import annotations
 
 import dataclasses
+import functools
 import sys
+from importlib import resources
 from pathlib import Path
 
 if sys.version_info >= (3, 11):
@@ -22,7 +25,47 @@ else:  # pragma: no cover
 from ..control.gains import Gains
 from ..control.profiles import PROFILE_PARAMETER_NAMES, ParametricProfile, get_profile
 from ..params import MODULE_PARAM_NAMES, RobotParams
-from .scenario import _SECTIONS, PROFILES, Scenario, _pulses
+from .scenario import PROFILES, ForcePulse, Scenario
+
+_SECTIONS = {
+    "run": {"duration": "duration", "period": "period", "rk4_substeps": "rk4_substeps",
+            "initial_q": "initial_q", "initial_qd": "initial_qd", "set_point": "set_point",
+            "kappa_limit": "kappa_limit", "phi_limit": "phi_limit",
+            "kappa_rate_limit": "kappa_rate_limit", "phi_rate_limit": "phi_rate_limit"},
+    "controller": {"name": "controller", "adaptation": "adaptation",
+                   "load_compensation": "load_compensation", "observer": "observer",
+                   "K_I": "K_I"},
+    "impedance": {"form": "impedance_form", "profile": "profile", "alpha": "alpha"},
+    "uncertainty": {"mode": "uncertainty_mode", "level": "pu", "seed": "seed"},
+}  # fmt: skip
+
+
+def _pulses(items) -> tuple[ForcePulse, ...]:
+    if not isinstance(items, (list, tuple)):
+        raise ValueError(f"forces must be a list of pulse tables, got {items!r}")
+    out = []
+    for k, item in enumerate(items):
+        if isinstance(item, ForcePulse):
+            out.append(item)
+            continue
+        if not isinstance(item, dict):
+            raise ValueError(f"forces[{k}] must be a table (start, end, force), got {item!r}")
+        extra = sorted(set(item) - {"start", "end", "force"})
+        missing = sorted({"start", "end", "force"} - set(item))
+        if extra or missing:
+            problems = ([f"unknown key(s) {extra}"] if extra else []) + (
+                [f"missing key(s) {missing}"] if missing else [])
+            raise ValueError(f"forces[{k}]: {', '.join(problems)}; a pulse has exactly the "
+                             "keys end, force, start")
+        force = item["force"]
+        numbers = [item["start"], item["end"], *(force if isinstance(force, list) else [])]
+        if not isinstance(force, list) or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in numbers):
+            raise ValueError(f"forces[{k}]: start and end must be numbers and force a list of "
+                             f"3 numbers, got {item!r}")
+        out.append(ForcePulse(float(item["start"]), float(item["end"]),
+                              tuple(float(v) for v in force)))
+    return tuple(out)
 
 #: Sections of a scenario file (``[[forces]]`` included) and the top-level ``robot = FILE``.
 SECTIONS: tuple[str, ...] = ("robot", "model", "run", "controller", "impedance",
@@ -262,3 +305,50 @@ def scenario_to_dict(sc: Scenario) -> dict:
     if not out["forces"]:
         del out["forces"]
     return out
+
+
+@functools.lru_cache(maxsize=8)
+def _shipped(name: str) -> Scenario:
+    """A scenario shipped in msrm_sym/data (parsed once per process; Scenario is frozen)."""
+    try:
+        text = resources.files("msrm_sym.data").joinpath(f"{name}.toml").read_text()
+    except FileNotFoundError:
+        raise ValueError(
+            f"unknown scenario {name!r}; shipped: ['paper'] or a path to a .toml file"
+        ) from None
+    return scenario_from_dict(tomllib.loads(text))
+
+
+def load_scenario(scenario: str | Path | Scenario = "paper", **overrides) -> Scenario:
+    """A shipped scenario by name (``"paper"``), a TOML file, or a Scenario, with overrides.
+
+    Parameters
+    ----------
+    scenario : str, pathlib.Path or Scenario
+        ``"paper"``, the path of a ``.toml`` file, or a Scenario to start from.
+    **overrides : dict
+        Keys to replace, as :meth:`Scenario.replace` takes them (``duration=2.0``,
+        ``controller="sm"``, ``**{"uncertainty.level": 0.25}``); an unknown key raises
+        ValueError listing the valid ones.
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+
+    Examples
+    --------
+    >>> import msrm_sym as ms
+    >>> ms.load_scenario("paper", duration=2.0).n_ticks
+    2000
+    """
+    if isinstance(scenario, Scenario):
+        base = scenario
+    elif isinstance(scenario, str) and not scenario.endswith(".toml"):
+        base = _shipped(scenario)
+    else:
+        path = Path(scenario)
+        if not path.is_file():
+            raise ValueError(f"scenario file {path} does not exist")
+        base = scenario_from_dict(tomllib.loads(path.read_text()), path.parent)
+    return base.replace(overrides) if overrides else base

@@ -57,9 +57,16 @@ def _scenario_overrides(args, keys: tuple[str, ...] = ("controller", "pu")) -> d
     for key in keys:
         if getattr(args, key, None) is not None:
             over[key] = getattr(args, key)
-    for key, value in parse_assignments(getattr(args, "set", None)).items():
-        if key in over:
-            raise BadInput(f"--set {key} repeats an option given on the command line")
+    from .simulation.scenario_io import canonical_key
+
+    given = {}
+    for raw, value in parse_assignments(getattr(args, "set", None)).items():
+        key = canonical_key(raw)  # one scheme: uncertainty.level is pu
+        if key in over and key not in given:
+            raise BadInput(f"--set {raw} repeats an option given on the command line")
+        if key in given:
+            raise BadInput(f"--set {raw} given twice (also as {given[key]})")
+        given[key] = raw
         over[key] = value
     return over
 
@@ -74,10 +81,13 @@ def _cmd_simulate(args) -> int:
     result = simulate(scenario, engine=args.engine)
     result.to_npz(out / "run.npz")
     result.to_csv(out / "run.csv")
-    (out / "metrics.json").write_text(json.dumps(result.metrics, indent=2) + "\n")
+    record = {**result.metrics, "provenance": result.provenance,
+              "scenario_toml": result.scenario.to_toml()}
+    (out / "metrics.json").write_text(json.dumps(record, indent=2) + "\n")
     label = result.scenario.controller.upper()
-    figures.fig07_task_errors({label: result}, out)
-    figures.fig08_rmse({label: result}, out)
+    kw = {"fmt": args.format, "dpi": args.dpi}
+    figures.fig07_task_errors({label: result}, out, **kw)
+    figures.fig08_rmse({label: result}, out, **kw)
     for path in args.animate or []:  # issue 15: --animate out.gif / out.html / out.mp4
         from .analysis.animation import animate
 
@@ -113,7 +123,8 @@ def _cmd_reproduce(args) -> int:
     overrides = _scenario_overrides(args, keys=())
     load_checked_scenario(args.scenario, overrides, refused=SETS_ITSELF)
     out = output_dir(args.out)
-    tables = reproduce(out, args.scenario, **overrides)
+    tables = reproduce(out, args.scenario, fmt=args.format, dpi=args.dpi,
+                       progress=not args.no_progress, **overrides)
     for level in ("pu=0.10", "pu=0.25"):
         row = ", ".join(f"{c} {v['IAE']:.4g}" if v["IAE"] is not None else f"{c} diverged"
                         for c, v in tables[level].items())
@@ -201,8 +212,10 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--duration", type=number(float, low=0, low_open=True),
                        help="override the duration [s]")
         p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                       help="override a scenario key: a JSON value or one bare word "
-                       "(controller=sm), not null; repeatable")
+                       help="override a scenario key, the TOML's dotted key "
+                       "(uncertainty.level=0.25, impedance.profile.m0=5, robot.mass=0.3; "
+                       "flat names such as pu work too): a TOML value or one bare word "
+                       "(controller.name=sm), not null; repeatable")
         p.add_argument("--out", default=default_out, help="output directory")
 
     def study_args(p):  # issue 16: where and how a study runs
@@ -217,8 +230,15 @@ def build_parser() -> argparse.ArgumentParser:
                        help="ignore the progress of an interrupted study in --out")
         p.add_argument("--no-progress", action="store_true")
 
+    def figure_args(p):
+        p.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
+                       help="figure file format (default png)")
+        p.add_argument("--dpi", type=number(int, low=10, high=2400), default=110,
+                       help="figure resolution (default 110)")
+
     p = sub.add_parser("simulate", help="one closed-loop run: npz, csv, metrics, plots")
     scenario_args(p, "out/simulate")
+    figure_args(p)
     p.add_argument("--controller", choices=("absm", "sm", "pd"))
     p.add_argument("--pu", type=number(float), help="parametric uncertainty level in [0, 1)")
     p.add_argument("--engine", choices=("fused", "python"), default="fused")
@@ -228,6 +248,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("reproduce", help="Tables 4-5, Figs. 5-13 and report.md")
     scenario_args(p, "out")
+    figure_args(p)
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("montecarlo", help="random plants, IAE distribution per controller")

@@ -227,3 +227,17 @@ def test_cli_sweep_and_montecarlo_backend_options(tmp_path, capsys):
                  "--workers", "1", "--batch-size", "1", "--no-resume", "--no-progress",
                  "--out", str(tmp_path / "mc")]) == 0
     assert (tmp_path / "mc" / "montecarlo_controllers.png").is_file()
+
+
+def test_a_scenarios_own_robot_is_the_studys_nominal_model():
+    """A study's workers built RobotParams(n_modules=n) and ignored the scenario's [robot]
+    table: a robot with m = 0.3 kg was sampled (and controlled) around the paper's 0.25."""
+    result = montecarlo(runs=1, pu=0.25, controllers=("sm",), seed=3, workers=1,
+                        **{"robot.mass": 0.3}, **SHORT)
+    row = _records(result.table)[0]
+    factors = np.random.default_rng(row["seed"]).uniform(0.75, 1.25,
+                                                         2 * len(UNCERTAIN_PARAMETERS))
+    k = UNCERTAIN_PARAMETERS.index("mass")
+    assert row["mass_1"] == pytest.approx(0.3 * factors[k], rel=1e-15, abs=0)
+    assert row["mass_2"] == pytest.approx(0.3 * factors[len(UNCERTAIN_PARAMETERS) + k],
+                                          rel=1e-15, abs=0)

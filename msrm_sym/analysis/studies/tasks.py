@@ -99,14 +99,14 @@ def _state(sc) -> dict:
     cache = getattr(_LOCAL, "cache", None)
     if cache is None:
         cache = _LOCAL.cache = {}
-    key = (sc.n_modules, sc.rk4_substeps, sc.impedance_form)
+    # The scenario's own robot is the nominal model (its [robot] table), as in simulate().
+    key = (sc.robot, sc.rk4_substeps, sc.impedance_form)
     if key not in cache:
-        from ...params import RobotParams
         from ...runtime.compiled import load
         from ...simulation.library import simulation_library
         from ...symbolic.model_functions import Structure
 
-        nominal = RobotParams(n_modules=sc.n_modules)
+        nominal = sc.robot
         with _BUILD_LOCK:  # one build per process, not one per thread
             lib = simulation_library(Structure.of(nominal), sc.rk4_substeps,
                                      sc.impedance_form)

@@ -1,0 +1,71 @@
+"""Issue 18: Tables 4-5 at the continuous limit, the named readings, the claims shown."""
+
+from __future__ import annotations
+
+import pytest
+
+from msrm_sym.analysis import convergence
+from msrm_sym.simulation import simulate
+
+
+def _linear_in_period(slope: float, calls: list | None = None):
+    """A stand-in run whose IAE is 1 + slope * period / 1 ms (first-order convergence)."""
+
+    def run(controller, pu, period):
+        if calls is not None:
+            calls.append((controller, period))
+        iae = 1.0 + slope * period / 1e-3
+        return {"IAE": iae, "ITAE": iae, "ISE": iae, "RMSE": iae}
+
+    return run
+
+
+def test_refinement_stops_at_the_first_halving_below_tolerance():
+    """Issue 18 item 1: with IAE = 1 + 0.32 h / 1 ms the k-th halving changes IAE by
+    0.32 2^-k / (1 + 0.32 2^-k): 13.8, 7.4, 3.8, 1.96, 0.99 % for k = 1 .. 5, so the
+    refinement stops at 1 ms / 32; a flat controller stops at the first halving."""
+    calls = []
+    slow, flat = _linear_in_period(0.32, calls), _linear_in_period(1e-4)
+    study = convergence.refine_period(
+        lambda controller, **kw: (slow if controller == "absm" else flat)(controller, **kw),
+        {"ABSM": "absm", "SM": "sm"}, pu=0.1, start_period=1e-3, duration=1.0)
+    assert study.periods["ABSM"] == tuple(1e-3 / 2**k for k in range(6))
+    assert study.periods["SM"] == (1e-3, 5e-4)
+    assert study.period_used("ABSM") == pytest.approx(1e-3 / 32)
+    assert study.changes("ABSM")[-1] == pytest.approx(0.01 / 1.01)
+    assert study.converged and [c for c, _ in calls] == ["absm"] * 6
+    assert study.firmware()["ABSM"]["IAE"] == pytest.approx(1.32)
+    assert study.limit()["ABSM"]["IAE"] == pytest.approx(1.01)
+
+
+def test_refinement_reports_not_converged_and_respects_whole_periods():
+    """Issue 18 item 1: a slope that needs more halvings than allowed is reported as not
+    converged; a halving that would not divide the duration is not run."""
+    study = convergence.refine_period(_linear_in_period(10.0), {"ABSM": "absm"}, pu=0.1,
+                                      start_period=1e-3, duration=1.0, max_halvings=3)
+    assert len(study.periods["ABSM"]) == 4 and not study.converged
+    odd = convergence.refine_period(_linear_in_period(10.0), {"ABSM": "absm"}, pu=0.1,
+                                    start_period=0.1, duration=0.3)  # 0.3 / 0.05 = 6 ok
+    assert all(abs(0.3 / p - round(0.3 / p)) < 1e-9 for p in odd.periods["ABSM"])
+    with pytest.raises(ValueError, match="tolerance"):
+        convergence.refine_period(_linear_in_period(1.0), {"A": "absm"}, 0.1, 1e-3, 1.0,
+                                  tolerance=0.0)
+
+
+def test_continuous_limit_iae_changes_less_than_one_percent_on_halving_again():
+    """Issue 18 "must show": the continuous-limit IAE changes < 1 % when the period it was
+    found at is halved once more (ABSM, the controller most sensitive to the period; 3 s of
+    the paper scenario: the start and the first load pulse)."""
+
+    def run(controller, pu, period):
+        result = simulate("paper", controller=controller, pu=pu, period=period, duration=3.0)
+        return result.metrics["vs_reference"]["sum"]
+
+    study = convergence.refine_period(run, {"ABSM": "absm"}, pu=0.10, start_period=1e-3,
+                                      duration=3.0)
+    assert study.converged and study.period_used("ABSM") < 1e-3
+    limit = study.limit()["ABSM"]["IAE"]
+    again = run("absm", 0.10, study.period_used("ABSM") / 2)["IAE"]
+    assert abs(limit - again) / again < 0.01
+    # and the firmware rate is measurably off the limit (the reason for the two columns)
+    assert study.firmware()["ABSM"]["IAE"] > 1.05 * again

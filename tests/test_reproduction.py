@@ -69,3 +69,40 @@ def test_continuous_limit_iae_changes_less_than_one_percent_on_halving_again():
     assert abs(limit - again) / again < 0.01
     # and the firmware rate is measurably off the limit (the reason for the two columns)
     assert study.firmware()["ABSM"]["IAE"] > 1.05 * again
+
+
+def test_shipped_variants_name_one_reading_each_and_keep_the_literal_default():
+    """Issue 18 item 2: the literal reading is the default (no overrides), the
+    load-compensated PD sets only load_compensation, and no variant touches a quantity the
+    paper specifies (Table 1 gains, Table 2 profile, Table 3 parameters, the levels)."""
+    from msrm_sym.analysis import variants
+    from msrm_sym.control.gains import ControlOptions
+    from msrm_sym.simulation import load_scenario
+
+    shipped = variants.shipped_variants()
+    assert next(iter(shipped)) == "literal" and shipped["literal"].overrides == {}
+    assert shipped["literal"].scenario() == load_scenario("paper")
+    assert shipped["pd-load-compensated"].overrides == {"load_compensation": "observer"}
+    pd = shipped["pd-load-compensated"].scenario()
+    assert ControlOptions(controller="pd", load_compensation=pd.load_compensation
+                          ).load_compensation == "observer"
+    assert ControlOptions(controller="pd").load_compensation == "none"  # the literal PD
+    specified = {"profile", "pu", "alpha", "controller", "forces", "initial_q"}
+    for variant in shipped.values():
+        assert not set(variant.overrides) & specified, variant.name
+        assert variant.changes and variant.paper and variant.why
+
+
+def test_variant_file_errors_name_the_problem():
+    """Issue 18 item 2: a variant with a missing field or an unknown scenario key is refused
+    with a message naming it."""
+    from msrm_sym.analysis.variants import parse_variant
+
+    head = '[variant]\nname = "x"\norder = 1\nchanges = "c"\npaper = "p"\nwhy = "w"\n'
+    assert parse_variant(head + "[overrides]\nK_I = 500.0\n").overrides == {"K_I": 500.0}
+    with pytest.raises(ValueError, match="lacks"):
+        parse_variant('[variant]\nname = "x"\n', "bad.toml")
+    with pytest.raises(ValueError, match="unknown scenario key"):
+        parse_variant(head + "[overrides]\nK_X = 1.0\n")
+    with pytest.raises(ValueError, match=r"\[variant\] and \[overrides\]"):
+        parse_variant(head + "[other]\na = 1\n")

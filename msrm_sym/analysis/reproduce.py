@@ -15,7 +15,7 @@ import numpy as np
 
 from ..control.gains import Gains
 from ..simulation import SimulationDiverged, load_scenario, simulate
-from . import convergence, figures
+from . import convergence, figures, variants
 
 #: Tables 4 (10 % PU) and 5 (25 % PU) as printed in the paper (summed curvature error).
 PAPER_TABLES = {
@@ -86,6 +86,10 @@ def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
     studies = _continuous_limit(scenario)
     tables["continuous_limit"] = {level: s.limit_json() for level, s in studies.items()}
     tables["convergence"] = {level: s.to_json() for level, s in studies.items()}
+    # Issue 18 item 2: the readings the paper leaves open, as named scenario variants.
+    tables["variants"] = variants.run_variants(
+        lambda **kw: _metrics(_run(**kw), "vs_reference"), variants.shipped_variants(),
+        dict(CONTROLLERS), {"pu=0.10": 0.10, "pu=0.25": 0.25}, scenario)
     tables["observer_K_I_pu=0.10"] = {key: _observer_error(r) for key, r in sweep.items()}
     # Task-space impedance (Eq. 45-47): the result depends on the regularisation rho. The
     # observer gain stays the scenario's (simulate refuses gains that disagree with it).
@@ -190,6 +194,7 @@ def _report(tables, runs, invariable, elapsed, written, studies) -> str:
         key=lambda kv: float("inf") if kv[1] is None else kv[1])] for level in runs}
     holds = all(r == ["ABSM", "SM", "PD"] for r in ranking.values())
     lines += convergence.convergence_lines(studies)
+    lines += variants.report_lines(tables["variants"], PAPER_TABLES)
     lines += ["## Task-space impedance (Eq. 45-47) depends on rho", "",
               "ABSM, 10 % PU, Table 2 profiles read as task-space matrices (N/m and N m/rad "
               "alike, as the paper's I6 does), M_c = J^T M_d J + rho I etc.:", "",

@@ -1,0 +1,162 @@
+"""The readings the paper leaves open, as named scenario variants (``msrm_sym/data/variants``).
+
+Each variant is a TOML file with a ``[variant]`` table (name, order, what it changes, what
+the paper says, why) and an ``[overrides]`` table of flat scenario keys
+(:func:`msrm_sym.simulation.load_scenario` overrides) applied on top of the base scenario
+(``paper`` by default). ``literal`` (no overrides) is the default reading; the others change
+one reading each and tune nothing the paper specifies (Table 1 gains, Table 2 profiles,
+Table 3 parameters stay).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from collections.abc import Callable, Mapping
+from importlib import resources
+from typing import Any
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+from ..simulation import Scenario, load_scenario
+
+#: The keys a variant's ``[variant]`` table must have.
+VARIANT_FIELDS = ("name", "order", "changes", "paper", "why")
+
+#: The key this module writes into ``tables.json`` (reproduce prints it in the report).
+JSON_KEYS: dict[str, str] = {
+    "variants": "per variant name: changes, paper, why (text), overrides (scenario keys), "
+                "and per level (pu=0.10, pu=0.25) controller -> {IAE, ITAE, ISE, RMSE} at "
+                "the scenario's period (values null and diverged_at [s] for a diverged run)",
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class Variant:
+    """One named reading of the paper.
+
+    Parameters
+    ----------
+    name : str
+        The variant's name (its file is ``<name>.toml``).
+    order : int
+        Position in the report (0: the default reading).
+    changes : str
+        What it changes against the shipped scenario.
+    paper : str
+        What the paper says (or leaves open) there.
+    why : str
+        Why the reading is worth running.
+    overrides : dict
+        Flat scenario keys it sets.
+    """
+
+    name: str
+    order: int
+    changes: str
+    paper: str
+    why: str
+    overrides: dict[str, Any]
+
+    def scenario(self, base: str | Scenario = "paper") -> Scenario:
+        """The base scenario with this variant's overrides (validated)."""
+        return load_scenario(base, **self.overrides)
+
+
+def parse_variant(text: str, source: str = "<string>") -> Variant:
+    """A Variant from the text of its TOML file; ValueError naming ``source`` and the key."""
+    data = tomllib.loads(text)
+    extra = sorted(set(data) - {"variant", "overrides"})
+    if extra or "variant" not in data:
+        raise ValueError(f"{source}: a variant has the tables [variant] and [overrides], got "
+                         f"{sorted(data)}")
+    head = data["variant"]
+    missing = sorted(set(VARIANT_FIELDS) - set(head))
+    if missing:
+        raise ValueError(f"{source}: [variant] lacks {missing} (needs {list(VARIANT_FIELDS)})")
+    overrides = dict(data.get("overrides", {}))
+    load_scenario("paper", **overrides)  # unknown keys and bad values named here
+    return Variant(name=str(head["name"]), order=int(head["order"]),
+                   changes=str(head["changes"]), paper=str(head["paper"]),
+                   why=str(head["why"]), overrides=overrides)
+
+
+def shipped_variants() -> dict[str, Variant]:
+    """Every variant in ``msrm_sym/data/variants``, by name, in their ``order``."""
+    folder = resources.files("msrm_sym.data").joinpath("variants")
+    found = [parse_variant(f.read_text(), f"variants/{f.name}")
+             for f in folder.iterdir() if f.name.endswith(".toml")]
+    return {v.name: v for v in sorted(found, key=lambda v: (v.order, v.name))}
+
+
+def run_variants(run: Callable[..., dict[str, Any]], variants: Mapping[str, Variant],
+                 controllers: Mapping[str, str], levels: Mapping[str, float],
+                 base: Scenario) -> dict[str, dict[str, Any]]:
+    """Every variant's metrics per level and controller.
+
+    Parameters
+    ----------
+    run : callable
+        ``run(scenario=..., controller=..., pu=...)`` -> Eq. 48 metrics.
+    variants : mapping of str to Variant
+        The variants to run.
+    controllers : mapping of str to str
+        Label -> scenario controller name.
+    levels : mapping of str to float
+        Level key (``"pu=0.10"``) -> uncertainty level.
+    base : Scenario
+        The scenario every variant modifies.
+
+    Returns
+    -------
+    dict
+        Under the keys of :data:`JSON_KEYS` (``tables.json["variants"]``).
+    """
+    out = {}
+    for name, variant in variants.items():
+        scenario = variant.scenario(base)
+        out[name] = {"changes": variant.changes, "paper": variant.paper, "why": variant.why,
+                     "overrides": variant.overrides}
+        for level, pu in levels.items():
+            out[name][level] = {label: run(scenario=scenario, controller=c, pu=pu)
+                                for label, c in controllers.items()}
+    return out
+
+
+def _fmt(x: float | None) -> str:
+    return "diverged" if x is None else f"{x:.4g}"
+
+
+def report_lines(table: Mapping[str, dict[str, Any]], paper: Mapping[str, dict]) -> list[str]:
+    """Report text: what each variant changes and why, and its IAE beside the paper's."""
+    lines = ["## Readings as named variants", "",
+             "Each variant (msrm_sym/data/variants/<name>.toml) changes one reading the paper "
+             "leaves open and nothing it specifies; `literal` is the default. IAE [s/m] at the "
+             "firmware rate (the scenario's period), summed curvature error:", ""]
+    for name, row in table.items():
+        keys = ", ".join(f"{k} = {v!r}" for k, v in row["overrides"].items()) or "none"
+        lines += [f"* **{name}** ({keys}): changes {row['changes']}. Paper: {row['paper']}. "
+                  f"Why: {row['why']}."]
+    levels = [k for k in next(iter(table.values()), {}) if k.startswith("pu=")]
+    for level in levels:
+        names = list(next(iter(table.values()))[level])
+        lines += ["", f"{level}:", "", "| variant | " + " | ".join(
+            f"IAE {n}" for n in names) + " | PD/ABSM | SM/ABSM |", "|---" * (len(names) + 3)
+            + "|"]
+        for name, row in table.items():
+            iae = {n: row[level][n]["IAE"] for n in names}
+            lines.append(f"| {name} | " + " | ".join(_fmt(iae[n]) for n in names) + " | "
+                         + " | ".join(_ratio(iae.get(n), iae.get("ABSM"))
+                                      for n in ("PD", "SM")) + " |")
+        p = paper[level]
+        lines.append("| paper | " + " | ".join(str(p[n]["IAE"]) for n in names) + " | "
+                     + " | ".join(_ratio(p[n]["IAE"], p["ABSM"]["IAE"]) for n in ("PD", "SM"))
+                     + " |")
+    return lines + [""]
+
+
+def _ratio(a: float | None, b: float | None) -> str:
+    return "-" if a is None or b in (None, 0) else f"{a / b:.3g}"

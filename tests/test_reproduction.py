@@ -106,3 +106,90 @@ def test_variant_file_errors_name_the_problem():
         parse_variant(head + "[overrides]\nK_X = 1.0\n")
     with pytest.raises(ValueError, match=r"\[variant\] and \[overrides\]"):
         parse_variant(head + "[other]\na = 1\n")
+
+
+def test_run_with_profile_is_simulate_when_the_profile_is_the_scenarios():
+    """Issue 18 item 3: the compliance study's run with an explicit profile vector is the
+    same closed loop as simulate (Table 2's variable profile given explicitly)."""
+    import numpy as np
+
+    from msrm_sym.analysis.compliance import run_with_profile
+    from msrm_sym.control.profiles import table2_variable
+
+    a = run_with_profile("paper", table2_variable(), duration=0.5)
+    b = simulate("paper", duration=0.5)
+    np.testing.assert_array_equal(a.q, b.q)
+    with pytest.raises(ValueError, match="ParametricProfile"):
+        run_with_profile("paper", "table2-variable")
+
+
+def test_soft_profile_makes_the_robot_as_stiff_as_the_profile_says():
+    """Issue 18 item 3: with the soft demonstration profile the robot yields by more than
+    0.5 1/m and its apparent stiffness tau_e / (kappa - kappa_0) is K_d(t) (hand formula
+    0.12 + 0.08 sin(pi t / 2)) within 10 % (median over the settled loaded samples of the
+    three pulses; in the first, K_d falls fast and the damping term C_d qd_r adds to it),
+    the filter's ratio agrees with the robot's; with Table 2 the reference moves by less
+    than 0.01 1/m."""
+    import numpy as np
+
+    from msrm_sym.analysis import compliance
+
+    soft = compliance.soft_variant()
+    profile = compliance.variant_profile(soft)
+    t = np.linspace(0.0, 4.0, 9)
+    np.testing.assert_allclose(compliance.stiffness_of(profile, t),
+                               0.12 + 0.08 * np.sin(np.pi * t / 2), rtol=1e-12)
+    assert compliance.variant_profile(soft, constant=True)["k1"] == 0.0
+    run = compliance.run_with_profile(soft.scenario(), profile, controller="absm")
+    filt, robot = compliance.apparent_stiffness(run, 0)
+    ratio = robot / (0.12 + 0.08 * np.sin(np.pi * run.t / 2))
+    assert np.isfinite(ratio).sum() > 300
+    assert abs(np.nanmedian(ratio) - 1.0) < 0.1
+    assert abs(np.nanmedian(filt / robot) - 1.0) < 0.05
+    assert np.abs(run.q_r[:, 0]).max() > 0.5
+    table2 = simulate("paper", duration=3.5)
+    assert np.abs(table2.q_r[:, 0::2]).max() < 0.01
+
+
+def test_pd_phi_threshold_is_k_phi_minus_K_P_J_phi_and_separates_divergence():
+    """Issue 18 item 5: PD's closed-loop phi stiffness K_P J_phi + k_phi,true - k_phi,nominal
+    is negative below 1 - 125 * 9e-4 = 0.8875 N m (Tables 1 and 3); PD on a plant with
+    k_phi x 0.85 diverges, with k_phi x 0.95 it regulates."""
+    from msrm_sym.analysis import findings
+    from msrm_sym.simulation import SimulationDiverged
+
+    assert findings.pd_phi_threshold() == pytest.approx(1.0 - 125.0 * 9e-4, rel=1e-12)
+    with pytest.raises(SimulationDiverged):
+        simulate("paper", controller="pd", pu=0.0, duration=3.0,
+                 plant_params=findings.k_phi_plant(0.85))
+    simulate("paper", controller="pd", pu=0.0, duration=3.0,
+             plant_params=findings.k_phi_plant(0.95))
+
+
+def test_peak_frequency_finds_a_sine():
+    """Issue 18 item 5: the spectral peak of a 4.2 Hz sine on a 1 kHz grid is 4.2 Hz
+    (within the zero-padded bin, 1/(8 * 2.5 s))."""
+    import numpy as np
+
+    from msrm_sym.analysis.findings import _peak_frequency
+
+    t = np.arange(0, 2.5, 1e-3)
+    x = 0.3 * np.sin(2 * np.pi * 4.2 * t + 0.4) + 0.05 * t
+    assert abs(_peak_frequency(t, x) - 4.2) < 1 / (8 * 2.5)
+
+
+def test_adaptation_rings_near_sqrt_eta_and_a_smaller_eta_regulates_worse():
+    """Issue 18 item 5: after the first load step Dhat rings within 20 % of
+    sqrt(eta) / (2 pi) (5.03 Hz at eta = 1000, 1.59 Hz at 100), and IAE grows as eta falls."""
+    import numpy as np
+
+    from msrm_sym.analysis import findings
+    from msrm_sym.control.gains import Gains
+
+    runs = {eta: simulate("paper", gains=Gains(eta=eta), duration=4.5) for eta in (1000., 100.)}
+    ring = findings.ringing(runs)
+    for eta in (1000.0, 100.0):
+        row = ring[f"eta={eta:g}"]
+        assert row["predicted_hz"] == pytest.approx(np.sqrt(eta) / (2 * np.pi))
+        assert abs(row["ringing_hz"] / row["predicted_hz"] - 1) < 0.2
+    assert ring["eta=100"]["IAE"] > ring["eta=1000"]["IAE"]

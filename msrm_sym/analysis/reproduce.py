@@ -14,8 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from ..control.gains import Gains
+from ..control.profiles import get_profile
+from ..params import RobotParams
 from ..simulation import SimulationDiverged, load_scenario, simulate
-from . import convergence, figures, variants
+from . import compliance, convergence, figures, figures_claims, findings, variants
 
 #: Tables 4 (10 % PU) and 5 (25 % PU) as printed in the paper (summed curvature error).
 PAPER_TABLES = {
@@ -106,8 +108,10 @@ def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
         for key, r in task.items()}
     tables["vs_setpoint"] = {level: {name: _metrics(r, "vs_setpoint") for name, r in by.items()}
                              for level, by in runs.items()}
+    claims = _claims(scenario, runs, invariable, tables)  # issue 18 items 3 and 5
     (out / "tables.json").write_text(json.dumps(tables, indent=2) + "\n")
     written = _draw(out, runs["pu=0.10"], invariable, sweep)
+    written += _draw_claims(out, runs, claims)  # issue 18 items 3-4
     elapsed = time.perf_counter() - start
     (out / "report.md").write_text(_report(tables, runs, invariable, elapsed, written,
                                                 studies))
@@ -123,6 +127,66 @@ def _continuous_limit(scenario) -> dict:
     return {level: convergence.refine_period(run, dict(CONTROLLERS), pu, scenario.period,
                                              scenario.duration)
             for level, pu in (("pu=0.10", 0.10), ("pu=0.25", 0.25))}
+
+
+def _claims(scenario, runs, invariable, tables) -> dict:
+    """Issue 18 items 3 and 5: the impedance claim on Table 2 and on the soft profile
+    (compliance.py), the adaptation ringing per eta, PD's k_phi threshold and Fig. 9
+    measured (findings.py); their numbers go into ``tables``, the runs are returned."""
+    cases = {}
+    absm = runs["pu=0.10"].get("ABSM")
+    if not isinstance(absm, SimulationDiverged) and not isinstance(invariable,
+                                                                   SimulationDiverged):
+        table2 = get_profile(scenario.profile, alpha=scenario.alpha)
+        cases[compliance.TABLE2] = (absm, invariable, table2)
+    soft = compliance.soft_variant()
+    pair = [_run_profile(soft.scenario(scenario), compliance.variant_profile(soft, constant))
+            for constant in (False, True)]
+    if not any(isinstance(r, SimulationDiverged) for r in pair):
+        cases[soft.name] = (*pair, compliance.variant_profile(soft))
+    tables["compliance"] = {name: compliance.summary(*case) for name, case in cases.items()}
+    K_I, nominal = scenario.K_I, RobotParams(n_modules=scenario.n_modules)
+    etas = {eta: (absm if eta == Gains().eta else _run(
+        scenario=scenario, controller="absm", pu=0.10, gains=Gains(eta=eta, K_I=K_I)))
+        for eta in findings.ETAS}
+    tables["adaptation_ringing"] = findings.ringing(_ok(etas))
+    pd_runs = {f"{f:g}": _run(scenario=scenario, controller="pd", pu=0.0,
+                              plant_params=findings.k_phi_plant(f, nominal))
+               for f in findings.K_PHI_FACTORS}
+    tables["pd_k_phi"] = {"threshold": findings.pd_phi_threshold(nominal), "runs": {
+        key: {"diverged": True, "diverged_at": r.t} if isinstance(r, SimulationDiverged)
+        else {"diverged": False, "IAE": r.metrics["vs_reference"]["sum"]["IAE"]}
+        for key, r in pd_runs.items()}}
+    if not isinstance(absm, SimulationDiverged):
+        tables["fig09_cables"] = findings.cable_ringing(absm)
+    return cases
+
+
+def _run_profile(scenario, profile):
+    try:
+        return compliance.run_with_profile(scenario, profile, controller="absm", pu=0.10)
+    except SimulationDiverged as exc:
+        return exc
+
+
+def _draw_claims(out: Path, runs, cases) -> list[str]:
+    """Issue 18 items 3-4: the impedance claim, the configuration-space error at both
+    levels, and Figs. 7, 8, 11 at 25 % PU (in ``out/pu25``)."""
+    written = []
+    if cases:
+        written.append(figures_claims.fig_impedance_claim(cases, out))
+    for level, name in (("pu=0.10", "configuration_errors.png"),
+                        ("pu=0.25", "configuration_errors_pu25.png")):
+        if _ok(runs[level]):
+            written.append(figures_claims.fig_configuration_errors(_ok(runs[level]), out,
+                                                                   name))
+    ok = _ok(runs["pu=0.25"])
+    if ok:
+        sub = out / "pu25"
+        sub.mkdir(exist_ok=True)
+        written += [figures.fig07_task_errors(ok, sub), figures.fig08_rmse(ok, sub),
+                    figures.fig11_phase(ok, sub)]
+    return [str(Path(p).relative_to(out)) for p in written]
 
 
 def _ok(runs: dict):
@@ -195,6 +259,10 @@ def _report(tables, runs, invariable, elapsed, written, studies) -> str:
     holds = all(r == ["ABSM", "SM", "PD"] for r in ranking.values())
     lines += convergence.convergence_lines(studies)
     lines += variants.report_lines(tables["variants"], PAPER_TABLES)
+    if tables.get("compliance"):
+        lines += compliance.report_lines(tables["compliance"])
+    if "fig09_cables" in tables:
+        lines += findings.report_lines(tables)
     lines += ["## Task-space impedance (Eq. 45-47) depends on rho", "",
               "ABSM, 10 % PU, Table 2 profiles read as task-space matrices (N/m and N m/rad "
               "alike, as the paper's I6 does), M_c = J^T M_d J + rho I etc.:", "",

@@ -52,6 +52,10 @@ class Variant:
         Why the reading is worth running.
     overrides : dict
         Flat scenario keys it sets.
+    profile : dict or None
+        Parameters of the parametric impedance family (``msrm_sym.control.profiles``) that
+        replace the scenario's profile, or None. A variant with a profile is a
+        demonstration (compliance.py), not a reading of the paper.
     """
 
     name: str
@@ -60,6 +64,12 @@ class Variant:
     paper: str
     why: str
     overrides: dict[str, Any]
+    profile: dict[str, float] | None = None
+
+    @property
+    def is_reading(self) -> bool:
+        """A reading of the paper (no profile of its own), run in the variants table."""
+        return self.profile is None
 
     def scenario(self, base: str | Scenario = "paper") -> Scenario:
         """The base scenario with this variant's overrides (validated)."""
@@ -69,26 +79,37 @@ class Variant:
 def parse_variant(text: str, source: str = "<string>") -> Variant:
     """A Variant from the text of its TOML file; ValueError naming ``source`` and the key."""
     data = tomllib.loads(text)
-    extra = sorted(set(data) - {"variant", "overrides"})
+    extra = sorted(set(data) - {"variant", "overrides", "profile"})
     if extra or "variant" not in data:
-        raise ValueError(f"{source}: a variant has the tables [variant] and [overrides], got "
-                         f"{sorted(data)}")
+        raise ValueError(f"{source}: a variant has the tables [variant] and [overrides] (and "
+                         f"optionally [profile]), got {sorted(data)}")
     head = data["variant"]
     missing = sorted(set(VARIANT_FIELDS) - set(head))
     if missing:
         raise ValueError(f"{source}: [variant] lacks {missing} (needs {list(VARIANT_FIELDS)})")
     overrides = dict(data.get("overrides", {}))
     load_scenario("paper", **overrides)  # unknown keys and bad values named here
+    profile = data.get("profile")
+    if profile is not None:
+        from ..control.profiles import ParametricProfile
+
+        try:  # the family's ranges (M, K > 0, alpha > 0, beta in {0, 1})
+            ParametricProfile(name=str(head["name"]), **profile)
+        except ValueError as exc:
+            raise ValueError(f"{source}: [profile]: {exc}") from None
+        profile = {k: float(v) for k, v in profile.items()}
     return Variant(name=str(head["name"]), order=int(head["order"]),
                    changes=str(head["changes"]), paper=str(head["paper"]),
-                   why=str(head["why"]), overrides=overrides)
+                   why=str(head["why"]), overrides=overrides, profile=profile)
 
 
-def shipped_variants() -> dict[str, Variant]:
-    """Every variant in ``msrm_sym/data/variants``, by name, in their ``order``."""
+def shipped_variants(readings_only: bool = True) -> dict[str, Variant]:
+    """The variants in ``msrm_sym/data/variants``, by name, in their ``order``: the
+    readings of the paper, or (``readings_only=False``) the demonstrations too."""
     folder = resources.files("msrm_sym.data").joinpath("variants")
     found = [parse_variant(f.read_text(), f"variants/{f.name}")
              for f in folder.iterdir() if f.name.endswith(".toml")]
+    found = [v for v in found if v.is_reading or not readings_only]
     return {v.name: v for v in sorted(found, key=lambda v: (v.order, v.name))}
 
 

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..control.gains import Gains
 from ..params import MODULE_PARAM_NAMES, RobotParams
+from ..simulation import Scenario, SimulationDiverged, simulate
 from ..simulation.result import SimulationResult
 
 #: Adaptation rates of the eta study (Table 1's 1000 first).
@@ -106,6 +107,22 @@ def k_phi_plant(factor: float, params: RobotParams | None = None) -> np.ndarray:
     for i in range(p.n_modules):
         vec[i * width + MODULE_PARAM_NAMES.index("k_phi")] *= factor
     return vec
+
+
+def pd_k_phi_study(scenario: Scenario, params: RobotParams | None = None) -> dict[str, Any]:
+    """PD (no uncertainty otherwise) on plants with every k_phi scaled by each of
+    :data:`K_PHI_FACTORS`: the threshold and, per factor, divergence or IAE (JSON_KEYS)."""
+    p = params or RobotParams(n_modules=scenario.n_modules)
+    runs = {}
+    for factor in K_PHI_FACTORS:
+        try:
+            run = simulate(scenario, controller="pd", pu=0.0, params=p,
+                           plant_params=k_phi_plant(factor, p))
+            runs[f"{factor:g}"] = {"diverged": False,
+                                   "IAE": run.metrics["vs_reference"]["sum"]["IAE"]}
+        except SimulationDiverged as exc:
+            runs[f"{factor:g}"] = {"diverged": True, "diverged_at": exc.t}
+    return {"threshold": pd_phi_threshold(p), "runs": runs}
 
 
 def cable_ringing(run: SimulationResult) -> dict[str, Any]:

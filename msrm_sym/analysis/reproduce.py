@@ -90,8 +90,8 @@ def reproduce(out: str | Path, scenario="paper", **overrides) -> dict:
     tables["convergence"] = {level: s.to_json() for level, s in studies.items()}
     # Issue 18 item 2: the readings the paper leaves open, as named scenario variants.
     tables["variants"] = variants.run_variants(
-        lambda **kw: _metrics(_run(**kw), "vs_reference"), variants.shipped_variants(),
-        dict(CONTROLLERS), {"pu=0.10": 0.10, "pu=0.25": 0.25}, scenario)
+        variants.shipped_variants(), dict(CONTROLLERS), {"pu=0.10": 0.10, "pu=0.25": 0.25},
+        scenario)
     tables["observer_K_I_pu=0.10"] = {key: _observer_error(r) for key, r in sweep.items()}
     # Task-space impedance (Eq. 45-47): the result depends on the regularisation rho. The
     # observer gain stays the scenario's (simulate refuses gains that disagree with it).
@@ -150,13 +150,7 @@ def _claims(scenario, runs, invariable, tables) -> dict:
         scenario=scenario, controller="absm", pu=0.10, gains=Gains(eta=eta, K_I=K_I)))
         for eta in findings.ETAS}
     tables["adaptation_ringing"] = findings.ringing(_ok(etas))
-    pd_runs = {f"{f:g}": _run(scenario=scenario, controller="pd", pu=0.0,
-                              plant_params=findings.k_phi_plant(f, nominal))
-               for f in findings.K_PHI_FACTORS}
-    tables["pd_k_phi"] = {"threshold": findings.pd_phi_threshold(nominal), "runs": {
-        key: {"diverged": True, "diverged_at": r.t} if isinstance(r, SimulationDiverged)
-        else {"diverged": False, "IAE": r.metrics["vs_reference"]["sum"]["IAE"]}
-        for key, r in pd_runs.items()}}
+    tables["pd_k_phi"] = findings.pd_k_phi_study(scenario, nominal)
     if not isinstance(absm, SimulationDiverged):
         tables["fig09_cables"] = findings.cable_ringing(absm)
     return cases

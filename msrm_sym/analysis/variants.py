@@ -21,7 +21,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from ..simulation import Scenario, load_scenario
+from ..simulation import Scenario, SimulationDiverged, load_scenario, simulate
 
 #: The keys a variant's ``[variant]`` table must have.
 VARIANT_FIELDS = ("name", "order", "changes", "paper", "why")
@@ -113,15 +113,24 @@ def shipped_variants(readings_only: bool = True) -> dict[str, Variant]:
     return {v.name: v for v in sorted(found, key=lambda v: (v.order, v.name))}
 
 
-def run_variants(run: Callable[..., dict[str, Any]], variants: Mapping[str, Variant],
-                 controllers: Mapping[str, str], levels: Mapping[str, float],
-                 base: Scenario) -> dict[str, dict[str, Any]]:
+def variant_metrics(scenario: Scenario, controller: str, pu: float) -> dict[str, Any]:
+    """Eq. 48 metrics against q_r of one run (values None and ``diverged_at`` [s] if it
+    diverged)."""
+    try:
+        run = simulate(scenario, controller=controller, pu=pu)
+    except SimulationDiverged as exc:
+        return {"IAE": None, "ITAE": None, "ISE": None, "RMSE": None, "diverged_at": exc.t}
+    return dict(run.metrics["vs_reference"]["sum"])
+
+
+def run_variants(variants: Mapping[str, Variant], controllers: Mapping[str, str],
+                 levels: Mapping[str, float], base: Scenario,
+                 run: Callable[..., dict[str, Any]] = variant_metrics
+                 ) -> dict[str, dict[str, Any]]:
     """Every variant's metrics per level and controller.
 
     Parameters
     ----------
-    run : callable
-        ``run(scenario=..., controller=..., pu=...)`` -> Eq. 48 metrics.
     variants : mapping of str to Variant
         The variants to run.
     controllers : mapping of str to str
@@ -130,6 +139,9 @@ def run_variants(run: Callable[..., dict[str, Any]], variants: Mapping[str, Vari
         Level key (``"pu=0.10"``) -> uncertainty level.
     base : Scenario
         The scenario every variant modifies.
+    run : callable
+        ``run(scenario, controller, pu)`` -> Eq. 48 metrics (default
+        :func:`variant_metrics`).
 
     Returns
     -------
@@ -142,7 +154,7 @@ def run_variants(run: Callable[..., dict[str, Any]], variants: Mapping[str, Vari
         out[name] = {"changes": variant.changes, "paper": variant.paper, "why": variant.why,
                      "overrides": variant.overrides}
         for level, pu in levels.items():
-            out[name][level] = {label: run(scenario=scenario, controller=c, pu=pu)
+            out[name][level] = {label: run(scenario, c, pu)
                                 for label, c in controllers.items()}
     return out
 

@@ -193,3 +193,20 @@ def test_adaptation_rings_near_sqrt_eta_and_a_smaller_eta_regulates_worse():
         assert row["predicted_hz"] == pytest.approx(np.sqrt(eta) / (2 * np.pi))
         assert abs(row["ringing_hz"] / row["predicted_hz"] - 1) < 0.2
     assert ring["eta=100"]["IAE"] > ring["eta=1000"]["IAE"]
+
+
+def test_fig08_running_rmse_ends_at_the_tables_rmse():
+    """Issue 18 item 4: Fig. 8 plotted the RMSE of the error norm while the tables sum the
+    per-coordinate RMSEs (final values ~20 % apart). The running RMSE now ends at the
+    tables' value; checked against a hand-computed case: e = (1, 2) constant gives
+    1 + 2 = 3 at every time."""
+    import numpy as np
+
+    from msrm_sym.analysis.figures import running_rmse
+    from msrm_sym.analysis.metrics import error_metrics
+
+    t = np.linspace(0.0, 2.0, 201)
+    np.testing.assert_allclose(running_rmse(t, np.tile([1.0, 2.0], (t.size, 1))), 3.0)
+    rng = np.random.default_rng(3)
+    e = rng.normal(size=(t.size, 2))
+    assert running_rmse(t, e)[-1] == pytest.approx(error_metrics(t, e)["sum"]["RMSE"])

@@ -15,7 +15,9 @@ from ..simulation.result import SimulationResult  # noqa: E402
 
 Q_LABELS = (r"$\kappa_1$", r"$\phi_1$", r"$\kappa_2$", r"$\phi_2$")
 Q_UNITS = ("1/m", "rad", "1/m", "rad")
-TAU_UNITS = ("N m", "N m", "N m", "N m")
+#: Units of the generalized forces: on a curvature kappa [1/m] N m^2 (their product with
+#: kappa_dot is a power), on a bending-plane angle phi [rad] N m.
+TAU_UNITS = ("N m$^2$", "N m", "N m$^2$", "N m")
 COLORS = {"ABSM": "tab:green", "SM": "tab:blue", "PD": "tab:red"}
 
 
@@ -126,30 +128,51 @@ def fig06_estimated_loads(runs: dict[str, SimulationResult], out: Path) -> Path:
                  layout=False)
 
 
+def _scale_groups(runs: dict) -> list[list[str]]:
+    """PD in its own group (its error is ~50x the others'), SM and ABSM in the other, so
+    each is drawn on a scale where it can be read (issue 18 item 4)."""
+    groups = [[k for k in runs if k == "PD"], [k for k in runs if k != "PD"]]
+    return [g for g in groups if g]
+
+
 def fig07_task_errors(runs: dict[str, SimulationResult], out: Path) -> Path:
-    fig, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True)
-    for k, ax in enumerate(axes):
-        for label, run in runs.items():
-            ax.plot(run.t, 1e3 * run.tip_error[:, k], color=COLORS.get(label), label=label)
-        ax.set(ylabel=f"{'xyz'[k]} error [mm]")
-    axes[-1].set_xlabel("time [s]")
-    axes[0].legend()
-    fig.suptitle("Fig. 7: tip position error in task space")
+    groups = _scale_groups(runs)
+    fig, axes = plt.subplots(3, len(groups), figsize=(5 * len(groups), 6), sharex=True,
+                             squeeze=False)
+    for j, group in enumerate(groups):
+        for k in range(3):
+            ax = axes[k, j]
+            for label in group:
+                run = runs[label]
+                ax.plot(run.t, 1e3 * run.tip_error[:, k], color=COLORS.get(label), label=label)
+            ax.set(ylabel=f"{'xyz'[k]} error [mm]")
+        axes[-1, j].set_xlabel("time [s]")
+        axes[0, j].legend()
+    fig.suptitle("Fig. 7: tip position error in task space (own scale per column)")
     return _save(fig, out, "fig07_task_errors.png")
 
 
 def fig08_rmse(runs: dict[str, SimulationResult], out: Path) -> Path:
-    """Running RMSE of the summed curvature error against q_r (Eq. 48 up to time t)."""
+    """Running RMSE of the curvature error against q_r (Eq. 48 up to time t), defined as in
+    the tables (analysis/metrics.py): the sum over kappa_1, kappa_2 of each coordinate's
+    RMSE, with the trapezoidal ISE, so its value at the end is the tables' RMSE."""
     fig, ax = plt.subplots(figsize=(7, 3.2))
     for label, run in runs.items():
-        e2 = np.sum(run.curvature_error_vs_reference**2, axis=1)
-        cumulative = np.cumsum(e2) * (run.t[1] - run.t[0])
-        rmse = np.sqrt(cumulative / np.maximum(run.t - run.t[0] + (run.t[1] - run.t[0]), 1e-12))
-        ax.semilogy(run.t, rmse, color=COLORS.get(label), label=label)
+        rmse = running_rmse(run.t, run.curvature_error_vs_reference)
+        ax.semilogy(run.t[1:], rmse, color=COLORS.get(label), label=label)
     ax.set(xlabel="time [s]", ylabel="RMSE of curvature error [1/m]",
            title="Fig. 8: running RMSE (Eq. 48)")
     ax.legend()
     return _save(fig, out, "fig08_rmse.png")
+
+
+def running_rmse(t: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """sum_k sqrt(ISE_k(t) / (t - t_0)) for t = t_1 .. t_(N-1), (N - 1,): the running form
+    of the tables' summed RMSE (trapezoidal ISE per column of e (N, k))."""
+    e2 = np.asarray(e, float) ** 2
+    e2 = e2[:, None] if e2.ndim == 1 else e2
+    ise = np.cumsum(0.5 * (e2[1:] + e2[:-1]) * np.diff(t)[:, None], axis=0)
+    return np.sum(np.sqrt(ise / (t[1:] - t[0])[:, None]), axis=1)
 
 
 def fig09_cables(run: SimulationResult, out: Path) -> Path:
@@ -174,17 +197,22 @@ def fig10_vdot(run: SimulationResult, out: Path) -> Path:
 
 
 def fig11_phase(runs: dict[str, SimulationResult], out: Path) -> Path:
-    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(9, 4))
-    for label, run in runs.items():
-        vel = np.gradient(run.tip_error[:, 0], run.t)
-        ax_a.plot(1e3 * run.tip_error[:, 0], 1e3 * vel, color=COLORS.get(label), label=label)
-        ax_b.plot(run.q[:, 0], run.qd[:, 0], color=COLORS.get(label), label=label)
-    ax_a.set(xlabel="tip x error [mm]", ylabel="tip x error rate [mm/s]",
-             title="(a) task space")
-    ax_b.set(xlabel=r"$\kappa_1$ [1/m]", ylabel=r"$\dot\kappa_1$ [1/(m s)]",
-             title="(b) configuration space")
-    ax_a.legend()
-    fig.suptitle("Fig. 11: phase portraits")
+    groups = _scale_groups(runs)  # one row per scale: PD, then SM and ABSM
+    fig, axes = plt.subplots(len(groups), 2, figsize=(9, 3.6 * len(groups)), squeeze=False)
+    for i, group in enumerate(groups):
+        ax_a, ax_b = axes[i]
+        for label in group:
+            run = runs[label]
+            vel = np.gradient(run.tip_error[:, 0], run.t)
+            ax_a.plot(1e3 * run.tip_error[:, 0], 1e3 * vel, color=COLORS.get(label),
+                      label=label)
+            ax_b.plot(run.q[:, 0], run.qd[:, 0], color=COLORS.get(label), label=label)
+        ax_a.set(xlabel="tip x error [mm]", ylabel="tip x error rate [mm/s]",
+                 title=f"(a) task space: {', '.join(group)}")
+        ax_b.set(xlabel=r"$\kappa_1$ [1/m]", ylabel=r"$\dot\kappa_1$ [1/(m s)]",
+                 title=f"(b) configuration space: {', '.join(group)}")
+        ax_a.legend()
+    fig.suptitle("Fig. 11: phase portraits (own scale per row)")
     return _save(fig, out, "fig11_phase.png")
 
 
@@ -210,7 +238,7 @@ def fig13_torque_stats(variable: SimulationResult, invariable: SimulationResult,
         ax_m.bar(x + offset, run.tau_c.mean(axis=0), width=0.4, label=label)
     for ax, title in ((ax_s, r"standard deviation $S_{\tau_c}$"), (ax_m, r"mean $MV_{\tau_c}$")):
         ax.set_xticks(x, Q_LABELS)
-        ax.set(ylabel="torque [N m]", title=title)
+        ax.set(ylabel=r"generalized force [N m$^2$ on $\kappa$, N m on $\phi$]", title=title)
         ax.legend()
     fig.suptitle("Fig. 13: torque statistics, variable vs invariable impedance")
     return _save(fig, out, "fig13_torque_stats.png")

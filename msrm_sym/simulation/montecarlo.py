@@ -212,7 +212,7 @@ def _write(out: Path, summary: dict, results: list[dict], controllers) -> None:
     div = ", ".join(f"{c.upper()}: {summary['controllers'][c]['diverged']}" for c in controllers)
     ax.set(ylabel="IAE of summed curvature error [s/m]",
            title=f"Monte Carlo, PU = {summary['pu']:.0%}, {summary['runs_per_controller']} "
-                 f"plants (diverged: {div})")
+                 f"plants\n(diverged: {div})")
     fig.tight_layout()
     write_atomically(out / "montecarlo_iae.png", lambda p: fig.savefig(p, dpi=110))
     plt.close(fig)

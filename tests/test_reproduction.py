@@ -210,3 +210,32 @@ def test_fig08_running_rmse_ends_at_the_tables_rmse():
     rng = np.random.default_rng(3)
     e = rng.normal(size=(t.size, 2))
     assert running_rmse(t, e)[-1] == pytest.approx(error_metrics(t, e)["sum"]["RMSE"])
+
+
+def test_report_and_tables_have_the_continuous_limit_convergence_and_variants(tmp_path):
+    """Issue 18 "must show": report.md has the continuous-limit tables, the 1 kHz column,
+    the convergence table and the named variants; tables.json has them under the keys the
+    report documents (a 2.5 s run of reproduce)."""
+    import json
+
+    from msrm_sym.analysis import reproduce as reproduce_module
+    from msrm_sym.analysis.variants import shipped_variants
+
+    reproduce_module.reproduce(tmp_path, duration=2.5)
+    report = (tmp_path / "report.md").read_text()
+    tables = json.loads((tmp_path / "tables.json").read_text())
+    for needle in ("IAE limit", "IAE 1 ms", "## Convergence in the controller period",
+                   "## Readings as named variants", "## tables.json keys",
+                   "not the paper's Table 2", "sqrt(eta)", "0.8875"):
+        assert needle in report, needle
+    for key in ("continuous_limit", "convergence", "variants", "compliance",
+                "adaptation_ringing", "pd_k_phi"):
+        assert key in tables and f"`{key}`" in report, key
+    for level in ("pu=0.10", "pu=0.25"):
+        limit = tables["continuous_limit"][level]["ABSM"]
+        periods = tables["convergence"][level]["period_s"]["ABSM"]
+        assert limit["period_s"] == periods[-1] < 1e-3 == periods[0]
+        assert tables["convergence"][level]["IAE"]["ABSM"][0] == tables[level]["ABSM"]["IAE"]
+    assert set(tables["variants"]) == set(shipped_variants())
+    assert (tmp_path / "claim_impedance.png").is_file()
+    assert (tmp_path / "pu25" / "fig07_task_errors.png").is_file()

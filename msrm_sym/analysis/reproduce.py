@@ -183,6 +183,26 @@ def _draw_claims(out: Path, runs, cases) -> list[str]:
     return [str(Path(p).relative_to(out)) for p in written]
 
 
+#: The keys of ``tables.json`` (printed in the report; issue 18: one place documents them).
+TABLES_KEYS: dict[str, str] = {
+    "pu=0.10, pu=0.25": "Tables 4-5 at the scenario's period (the firmware rate, 1 kHz "
+                        "zero-order hold): controller -> {IAE [s/m], ITAE [s^2/m], ISE "
+                        "[s/m^2], RMSE [1/m]}, summed curvature error against q_r",
+    "vs_setpoint": "the same against the set point q_0",
+    **convergence.JSON_KEYS,
+    **variants.JSON_KEYS,
+    "observer_K_I_pu=0.10": "Fig. 6: per K_I, rms_error of tau_e_hat - tau_e per coordinate",
+    "task_space_absm_pu=0.10": "per rho: vs_reference, vs_setpoint metrics, max_abs_kappa_r",
+    **compliance.JSON_KEYS,
+    **findings.JSON_KEYS,
+}
+
+
+def _keys_section() -> list[str]:
+    return ["## tables.json keys", "", *[f"* `{key}`: {text}" for key, text in
+                                         TABLES_KEYS.items()], ""]
+
+
 def _ok(runs: dict):
     return {k: v for k, v in runs.items() if not isinstance(v, SimulationDiverged)}
 
@@ -305,6 +325,7 @@ def _report(tables, runs, invariable, elapsed, written, studies) -> str:
         "* Three lateral tip force pulses between 2 s and 8 s chosen so that the curvature "
         "torques peak near 0.12 N m (scenario file msrm_sym/data/paper.toml).",
         "",
+        *_keys_section(),
         "## Files", "", "* tables.json", *[f"* {name}" for name in written],
     ]
     if isinstance(invariable, SimulationDiverged):

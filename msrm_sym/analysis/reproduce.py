@@ -243,7 +243,8 @@ def _fig06_section(errors: dict) -> list[str]:
     lines = ["## Fig. 6: momentum observer gain K_I", "",
              "ABSM, 10 % PU. Each estimate is compared with its own run's true load (the "
              "loads differ between runs because the load J^T F depends on the configuration "
-             "each run follows). RMS of tau_e_hat - tau_e over the run [N m]:", "",
+             "each run follows). RMS of tau_e_hat - tau_e over the run [N m^2 on kappa, N m on "
+             "phi]:", "",
              "| K_I | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
     for key, row in errors.items():
         cells = (["diverged"] * len(names) if row["rms_error"] is None
@@ -298,8 +299,11 @@ def _report(tables, runs, invariable, elapsed, written, studies) -> str:
         "the model.",
         "* PD is much worse than in the paper: the printed PD (Eq. 25) has no load "
         "compensation and its gains act in acceleration units, so its torque stiffness is "
-        "only about K_P * M ~ 0.05 N m per 1/m; a curvature torque of 0.12 N m (Fig. 6) then "
-        "bends the robot by kappa ~ 2 1/m. The paper does not give its force magnitudes.",
+        "only about K_P * M ~ 0.05 N m^2 per 1/m; a curvature load of 0.12 (the paper's "
+        "'N.m'; N m^2 on a curvature, Fig. 6) then "
+        "bends the robot by kappa ~ 2 1/m. The paper does not give its force magnitudes; "
+        "with the load compensated (variant pd-load-compensated) PD comes to the paper's "
+        "order (see 'Readings as named variants').",
         "* The paper's ABSM ITAE (0.0023) leaves no room for any error after 2 s while its ISE "
         "(~IAE) needs a peak error near 1: Tables 4-5 are not internally consistent "
         "(docs/design.md §5); we print them beside ours and tune nothing to match them.",
@@ -319,7 +323,8 @@ def _report(tables, runs, invariable, elapsed, written, studies) -> str:
         "shows K_I = 50, 200, 1000.",
         "* Variable impedance as an admittance outer loop in configuration space, Table 2 "
         "profiles, C_d = Mdot_d + alpha M_d with alpha = 1.",
-        "* Controller at 1 kHz with zero-order hold, plant by fixed-step RK4.",
+        "* Controller at 1 kHz with zero-order hold, plant by fixed-step RK4; Tables 4-5 also "
+        "give the continuous limit (the period refined until IAE changes < 1 %).",
         "* Uncertainty: uniform scaling of mass, inertias, stiffnesses (and damping) by "
         "1 + PU; the geometry (l, r) is not scaled, so M, C, N scale exactly by 1 + PU.",
         "* Three lateral tip force pulses between 2 s and 8 s chosen so that the curvature "

@@ -188,7 +188,30 @@ def report_lines(table: Mapping[str, dict[str, Any]], paper: Mapping[str, dict])
         lines.append("| paper | " + " | ".join(str(p[n]["IAE"]) for n in names) + " | "
                      + " | ".join(_ratio(p[n]["IAE"], p["ABSM"]["IAE"]) for n in ("PD", "SM"))
                      + " |")
+    first = levels[0] if levels else None
+    if first:
+        p = paper[first]
+        target = {n: p[n]["IAE"] / p["ABSM"]["IAE"] for n in ("PD", "SM")}
+        close = [name for name, row in table.items()
+                 if all(_within(row[first][n]["IAE"], row[first]["ABSM"]["IAE"], target[n])
+                        for n in target)]
+        lines += ["", (f"Variants with both IAE ratios within a factor {CLOSE:g} of the paper's "
+                       f"({first}): {', '.join(close)}." if close else
+                       f"No variant gives both of the paper's IAE ratios within a factor "
+                       f"{CLOSE:g} ({first}); the quantities that could (K_I, the force "
+                       "magnitudes) are not given by the paper, and nothing is tuned to "
+                       "match.")]
     return lines + [""]
+
+
+#: "Close to the paper's ratio": within this factor either way.
+CLOSE = 1.5
+
+
+def _within(a: float | None, b: float | None, target: float) -> bool:
+    if a is None or b in (None, 0):
+        return False
+    return 1 / CLOSE <= (a / b) / target <= CLOSE
 
 
 def _ratio(a: float | None, b: float | None) -> str:

@@ -15,7 +15,8 @@ observer / adaptation / impedance-filter updates) and the plant's RK4 step, with
 per second; it needs no new compiled library (the fused library is compiled per substep
 count and impedance form only), so the shipped library serves every period. The error left
 at the 1 kHz rate is dominated by the controller's explicit updates (first order in dt:
-each halving roughly halves the change), not by RK4 (fourth order).
+each halving roughly halves the change), not by RK4 (fourth order): at 1 ms, 4 RK4 substeps
+instead of 1 change ABSM's IAE by 0.14 %, halving the period changes it by 9.6 % (10 % PU).
 """
 
 from __future__ import annotations

@@ -191,8 +191,11 @@ def report_lines(table: dict[str, dict[str, Any]]) -> list[str]:
                   "1/m, and the curvature torques of variable and invariable impedance differ "
                   f"by at most {g(paper['max_abs_diff_tau_c'])} N m^2: Figs. 12-13 cannot show "
                   "the 'small fluctuations caused by time-varying stiffness' the paper "
-                  "describes (the filter does realise K_d: the ratio is near 1, on a "
-                  "deflection too small to see)."]
+                  "describes. Its slow filter (omega_n = sqrt(K_d / M_d) ~ 1.4 rad/s) does not "
+                  "settle within a 1 s pulse, so tau_hat_e / (kappa_r - kappa_0) lies well "
+                  "above K_d(t) early in the first two pulses (figure, middle left; median "
+                  f"ratio {g(paper['apparent_over_K'])}), and the robot's own deflection is "
+                  "dominated by the adaptation's ringing, several times kappa_r."]
     if soft:
         lines += [f"With the soft profile the robot yields by up to "
                   f"{g(soft['max_abs_kappa_r'])} 1/m, its apparent stiffness follows K_d(t) "

@@ -22,7 +22,15 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from ..simulation.result import COORDINATE_UNITS, SimulationResult  # noqa: E402
 
-TAU_UNIT = "N m"
+
+#: Units of the generalized forces: on a curvature kappa [1/m] N m^2 (their product with
+#: kappa_dot is a power), on a bending-plane angle phi [rad] N m.
+def tau_unit(k: int) -> str:
+    """Unit of generalized-force coordinate k (q = [kappa_1, phi_1, ...])."""
+    return "N m$^2$" if k % 2 == 0 else "N m"
+
+
+TAU_UNITS_TEXT = r"N m$^2$ on $\kappa$, N m on $\phi$"
 COLORS = {"ABSM": "tab:green", "SM": "tab:blue", "PD": "tab:red"}
 #: Output formats of the figure files (matplotlib's savefig backends).
 FORMATS: tuple[str, ...] = ("png", "pdf", "svg")
@@ -173,7 +181,7 @@ def draw_fig06_estimated_loads(runs: dict[str, SimulationResult]) -> Figure:
             if spike is None or abs(error[i, k]) > spike[0]:
                 spike = (abs(error[i, k]), int(k), float(run.t[i]), float(error[i, k]), label)
     for k in range(n):
-        unit = TAU_UNIT
+        unit = tau_unit(k)
         axes[0, k].set(title=_q_label(k), ylabel=f"load [{unit}]")
         axes[1, k].set(xlabel="time [s]", ylabel=f"estimate - true [{unit}]")
     if spike is not None and spike[0] > 0:
@@ -204,34 +212,54 @@ def fig06_estimated_loads(runs: Runs, out=None, *, fmt: str = "png",
                    layout=False)
 
 
+def _scale_groups(runs: dict) -> list[list[str]]:
+    """PD in its own group (its error is ~50x the others'), SM and ABSM in the other, so
+    each is drawn on a scale where it can be read (issue 18 item 4)."""
+    groups = [[k for k in runs if k == "PD"], [k for k in runs if k != "PD"]]
+    return [g for g in groups if g]
+
+
 def fig07_task_errors(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
     """Fig. 7: tip position error against the tip at the set point [mm], x, y, z."""
     runs = as_runs(runs)
-    fig, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True)
-    for k, ax in enumerate(axes):
-        for label, run in runs.items():
-            ax.plot(run.t, 1e3 * run.tip_error[:, k], color=COLORS.get(label), label=label)
-        ax.set(ylabel=f"{'xyz'[k]} error [mm]")
-    axes[-1].set_xlabel("time [s]")
-    axes[0].legend()
-    fig.suptitle("Fig. 7: tip position error in task space")
+    groups = _scale_groups(runs)
+    fig, axes = plt.subplots(3, len(groups), figsize=(5 * len(groups), 6), sharex=True,
+                             squeeze=False)
+    for j, group in enumerate(groups):
+        for k in range(3):
+            ax = axes[k, j]
+            for label in group:
+                run = runs[label]
+                ax.plot(run.t, 1e3 * run.tip_error[:, k], color=COLORS.get(label), label=label)
+            ax.set(ylabel=f"{'xyz'[k]} error [mm]")
+        axes[-1, j].set_xlabel("time [s]")
+        axes[0, j].legend()
+    fig.suptitle("Fig. 7: tip position error in task space (own scale per column)")
     return _finish(fig, out, "fig07_task_errors", fmt, dpi)
 
 
 def fig08_rmse(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
-    """Running RMSE of the curvature error summed over the n modules against q_r (Eq. 48
-    up to time t)."""
+    """Running RMSE of the curvature error against q_r (Eq. 48 up to time t), defined as in
+    the tables (analysis/metrics.py): the sum over the n curvatures of each coordinate's
+    RMSE, with the trapezoidal ISE, so its value at the end is the tables' RMSE."""
     runs = as_runs(runs)
     fig, ax = plt.subplots(figsize=(7, 3.2))
     for label, run in runs.items():
-        e2 = np.sum(run.curvature_error_vs_reference**2, axis=1)
-        cumulative = np.cumsum(e2) * (run.t[1] - run.t[0])
-        rmse = np.sqrt(cumulative / np.maximum(run.t - run.t[0] + (run.t[1] - run.t[0]), 1e-12))
-        ax.semilogy(run.t, rmse, color=COLORS.get(label), label=label)
+        rmse = running_rmse(run.t, run.curvature_error_vs_reference)
+        ax.semilogy(run.t[1:], rmse, color=COLORS.get(label), label=label)
     ax.set(xlabel="time [s]", ylabel="RMSE of curvature error [1/m]",
            title="Fig. 8: running RMSE (Eq. 48)")
     ax.legend()
     return _finish(fig, out, "fig08_rmse", fmt, dpi)
+
+
+def running_rmse(t: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """sum_k sqrt(ISE_k(t) / (t - t_0)) for t = t_1 .. t_(N-1), (N - 1,): the running form
+    of the tables' summed RMSE (trapezoidal ISE per column of e (N, k))."""
+    e2 = np.asarray(e, float) ** 2
+    e2 = e2[:, None] if e2.ndim == 1 else e2
+    ise = np.cumsum(0.5 * (e2[1:] + e2[:-1]) * np.diff(t)[:, None], axis=0)
+    return np.sum(np.sqrt(ise / (t[1:] - t[0])[:, None]), axis=1)
 
 
 def fig09_cables(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
@@ -272,17 +300,22 @@ def fig10_vdot(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI
 def fig11_phase(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
     """Fig. 11: phase portraits of the tip x error and of kappa_1."""
     runs = as_runs(runs)
-    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(9, 4))
-    for label, run in runs.items():
-        vel = np.gradient(run.tip_error[:, 0], run.t)
-        ax_a.plot(1e3 * run.tip_error[:, 0], 1e3 * vel, color=COLORS.get(label), label=label)
-        ax_b.plot(run.q[:, 0], run.qd[:, 0], color=COLORS.get(label), label=label)
-    ax_a.set(xlabel="tip x error [mm]", ylabel="tip x error rate [mm/s]",
-             title="(a) task space")
-    ax_b.set(xlabel=r"$\kappa_1$ [1/m]", ylabel=r"$\dot\kappa_1$ [1/(m s)]",
-             title="(b) configuration space")
-    ax_a.legend()
-    fig.suptitle("Fig. 11: phase portraits")
+    groups = _scale_groups(runs)  # one row per scale: PD, then SM and ABSM
+    fig, axes = plt.subplots(len(groups), 2, figsize=(9, 3.6 * len(groups)), squeeze=False)
+    for i, group in enumerate(groups):
+        ax_a, ax_b = axes[i]
+        for label in group:
+            run = runs[label]
+            vel = np.gradient(run.tip_error[:, 0], run.t)
+            ax_a.plot(1e3 * run.tip_error[:, 0], 1e3 * vel, color=COLORS.get(label),
+                      label=label)
+            ax_b.plot(run.q[:, 0], run.qd[:, 0], color=COLORS.get(label), label=label)
+        ax_a.set(xlabel="tip x error [mm]", ylabel="tip x error rate [mm/s]",
+                 title=f"(a) task space: {', '.join(group)}")
+        ax_b.set(xlabel=r"$\kappa_1$ [1/m]", ylabel=r"$\dot\kappa_1$ [1/(m s)]",
+                 title=f"(b) configuration space: {', '.join(group)}")
+        ax_a.legend()
+    fig.suptitle("Fig. 11: phase portraits (own scale per row)")
     return _finish(fig, out, "fig11_phase", fmt, dpi)
 
 
@@ -302,9 +335,10 @@ def _per_coordinate(runs: dict, series: str, ylabel, title: str, styles=("-", "-
 
 
 def fig12_torques(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
-    """Fig. 12: actuation torque on every coordinate [N m] (one row per module); in the
-    paper, ABSM with the variable against the invariable impedance."""
-    fig = _per_coordinate(as_runs(runs), "tau_c", lambda k: f"torque on {q_label(k)} [{TAU_UNIT}]",
+    """Fig. 12: actuation torque on every coordinate [N m^2 on kappa, N m on phi] (one row
+    per module); in the paper, ABSM with the variable against the invariable impedance."""
+    fig = _per_coordinate(as_runs(runs), "tau_c",
+                          lambda k: f"torque on {q_label(k)} [{tau_unit(k)}]",
                           "Fig. 12: actuation torque")
     return _finish(fig, out, "fig12_torques", fmt, dpi)
 
@@ -322,7 +356,7 @@ def fig13_torque_stats(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEF
         ax_m.bar(x + offset, run.tau_c.mean(axis=0), width=width, label=label)
     for ax, title in ((ax_s, r"standard deviation $S_{\tau_c}$"), (ax_m, r"mean $MV_{\tau_c}$")):
         ax.set_xticks(x, [q_label(k) for k in range(2 * n)])
-        ax.set(ylabel=f"torque [{TAU_UNIT}]", title=title)
+        ax.set(ylabel=f"generalized force [{TAU_UNITS_TEXT}]", title=title)
         ax.legend(fontsize=7)
     fig.suptitle("Fig. 13: torque statistics")
     return _finish(fig, out, "fig13_torque_stats", fmt, dpi)
@@ -361,7 +395,7 @@ def plot_result(run: SimulationResult, kind: str = "q") -> Figure:
         for k in range(2 * n):
             axes[k // 2, k % 2].plot(run.t, values[:, k], style, label=name)
     for k in range(2 * n):
-        unit = q_unit(k) if kind == "q" else TAU_UNIT
+        unit = q_unit(k) if kind == "q" else tau_unit(k)
         axes[k // 2, k % 2].set(ylabel=f"{q_label(k)} [{unit}]")
     axes[0, 0].legend(fontsize=7)
     fig.suptitle({"q": "configuration q and impedance reference q_r",

@@ -19,8 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from ..control.gains import Gains
+from ..control.profiles import get_profile
 from ..simulation import SimulationDiverged, load_scenario, simulate
-from . import figures
+from . import compliance, convergence, figures, figures_claims, findings, variants
 
 #: Tables 4 (10 % PU) and 5 (25 % PU) as printed in the paper (summed curvature error).
 PAPER_TABLES = {
@@ -136,13 +137,26 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
                       profile="table2-invariable", **overrides)
     sweep = {f"K_I = {k:g}": _run(bar, scenario=scenario, controller="absm", pu=0.10, K_I=k,
                                   **overrides) for k in K_I_SWEEP}
-    # The 1 kHz zero-order hold against a 10 kHz controller (the continuous-time limit).
-    fine = {name: _run(bar, scenario=scenario, controller=c, pu=0.10, period=1e-4,
-                       **overrides)
-            for name, c in CONTROLLERS}
+    paper = is_paper_scenario(scenario)
     tables = {level: {name: _metrics(r, "vs_reference") for name, r in by.items()}
               for level, by in runs.items()}
-    tables["period=1e-4"] = {name: _metrics(r, "vs_reference") for name, r in fine.items()}
+    studies = None
+    if paper:
+        bar.set_description("reproduce: continuous limit, variants")
+        # Issue 18 item 1: Tables 4-5 at the continuous limit (analysis/convergence.py).
+        studies = _continuous_limit(scenario)
+        tables["continuous_limit"] = {level: s.limit_json() for level, s in studies.items()}
+        tables["convergence"] = {level: s.to_json() for level, s in studies.items()}
+        # Issue 18 item 2: the readings the paper leaves open, as named scenario variants.
+        tables["variants"] = variants.run_variants(
+            variants.shipped_variants(), dict(CONTROLLERS), {"pu=0.10": 0.10, "pu=0.25": 0.25},
+            scenario)
+    else:
+        # A user scenario: the 1 kHz zero-order hold against a 10 kHz controller only (the
+        # paper's studies of items 1-3 of issue 18 are about the paper's scenario).
+        fine = {name: _run(bar, scenario=scenario, controller=c, pu=0.10, period=1e-4)
+                for name, c in CONTROLLERS}
+        tables["period=1e-4"] = {name: _metrics(r, "vs_reference") for name, r in fine.items()}
     tables["observer_K_I_pu=0.10"] = {key: _observer_error(r) for key, r in sweep.items()}
     # Task-space impedance (Eq. 45-47): the result depends on the regularisation rho. The
     # observer gain stays the scenario's (simulate refuses gains that disagree with it).
@@ -159,15 +173,103 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
         for key, r in task.items()}
     tables["vs_setpoint"] = {level: {name: _metrics(r, "vs_setpoint") for name, r in by.items()}
                              for level, by in runs.items()}
+    claims = _claims(scenario, runs, invariable, tables) if paper else {}  # 18 items 3, 5
     (out / "tables.json").write_text(json.dumps(tables, indent=2) + "\n")
     bar.set_description("reproduce: figures")
     written = _draw(out, runs["pu=0.10"], invariable, sweep, fmt, dpi)
+    if paper:
+        written += _draw_claims(out, runs, claims)  # issue 18 items 3-4
     bar.update()
     bar.close()
     elapsed = time.perf_counter() - start
     (out / "report.md").write_text(_report(tables, runs, invariable, elapsed, written,
-                                           scenario))
+                                           scenario, studies))
     return tables
+
+
+def _continuous_limit(scenario) -> dict:
+    """Issue 18 item 1: per level, the controller period halved from the scenario's (the
+    firmware rate) until every controller's IAE changes < 1 % (convergence.refine_period)."""
+    def run(**kw):
+        return _metrics(_run(scenario=scenario, **kw), "vs_reference")
+
+    return {level: convergence.refine_period(run, dict(CONTROLLERS), pu, scenario.period,
+                                             scenario.duration)
+            for level, pu in (("pu=0.10", 0.10), ("pu=0.25", 0.25))}
+
+
+def _claims(scenario, runs, invariable, tables) -> dict:
+    """Issue 18 items 3 and 5: the impedance claim on Table 2 and on the soft profile
+    (compliance.py), the adaptation ringing per eta, PD's k_phi threshold and Fig. 9
+    measured (findings.py); their numbers go into ``tables``, the runs are returned."""
+    cases = {}
+    absm = runs["pu=0.10"].get("ABSM")
+    if not isinstance(absm, SimulationDiverged) and not isinstance(invariable,
+                                                                   SimulationDiverged):
+        table2 = get_profile(scenario.profile, alpha=scenario.alpha)
+        cases[compliance.TABLE2] = (absm, invariable, table2)
+    soft = compliance.soft_variant()
+    pair = [_run_profile(soft.scenario(scenario), compliance.variant_profile(soft, constant))
+            for constant in (False, True)]
+    if not any(isinstance(r, SimulationDiverged) for r in pair):
+        cases[soft.name] = (*pair, compliance.variant_profile(soft))
+    tables["compliance"] = {name: compliance.summary(*case) for name, case in cases.items()}
+    K_I, nominal = scenario.K_I, scenario.robot
+    etas = {eta: (absm if eta == Gains().eta else _run(
+        scenario=scenario, controller="absm", pu=0.10, gains=Gains(eta=eta, K_I=K_I)))
+        for eta in findings.ETAS}
+    tables["adaptation_ringing"] = findings.ringing(_ok(etas))
+    tables["pd_k_phi"] = findings.pd_k_phi_study(scenario, nominal)
+    if not isinstance(absm, SimulationDiverged):
+        tables["fig09_cables"] = findings.cable_ringing(absm)
+    return cases
+
+
+def _run_profile(scenario, profile):
+    try:
+        return compliance.run_with_profile(scenario, profile, controller="absm", pu=0.10)
+    except SimulationDiverged as exc:
+        return exc
+
+
+def _draw_claims(out: Path, runs, cases) -> list[str]:
+    """Issue 18 items 3-4: the impedance claim, the configuration-space error at both
+    levels, and Figs. 7, 8, 11 at 25 % PU (in ``out/pu25``)."""
+    written = []
+    if cases:
+        written.append(figures_claims.fig_impedance_claim(cases, out))
+    for level, name in (("pu=0.10", "configuration_errors.png"),
+                        ("pu=0.25", "configuration_errors_pu25.png")):
+        if _ok(runs[level]):
+            written.append(figures_claims.fig_configuration_errors(_ok(runs[level]), out,
+                                                                   name))
+    ok = _ok(runs["pu=0.25"])
+    if ok:
+        sub = out / "pu25"
+        sub.mkdir(exist_ok=True)
+        written += [figures.fig07_task_errors(ok, sub), figures.fig08_rmse(ok, sub),
+                    figures.fig11_phase(ok, sub)]
+    return [str(Path(p).relative_to(out)) for p in written]
+
+
+#: The keys of ``tables.json`` (printed in the report; issue 18: one place documents them).
+TABLES_KEYS: dict[str, str] = {
+    "pu=0.10, pu=0.25": "Tables 4-5 at the scenario's period (the firmware rate, 1 kHz "
+                        "zero-order hold): controller -> {IAE [s/m], ITAE [s^2/m], ISE "
+                        "[s/m^2], RMSE [1/m]}, summed curvature error against q_r",
+    "vs_setpoint": "the same against the set point q_0",
+    **convergence.JSON_KEYS,
+    **variants.JSON_KEYS,
+    "observer_K_I_pu=0.10": "Fig. 6: per K_I, rms_error of tau_e_hat - tau_e per coordinate",
+    "task_space_absm_pu=0.10": "per rho: vs_reference, vs_setpoint metrics, max_abs_kappa_r",
+    **compliance.JSON_KEYS,
+    **findings.JSON_KEYS,
+}
+
+
+def _keys_section() -> list[str]:
+    return ["## tables.json keys", "", *[f"* `{key}`: {text}" for key, text in
+                                         TABLES_KEYS.items()], ""]
 
 
 def _ok(runs: dict):
@@ -214,7 +316,8 @@ def _fig06_section(errors: dict) -> list[str]:
     lines = ["## Fig. 6: momentum observer gain K_I", "",
              "ABSM, 10 % PU. Each estimate is compared with its own run's true load (the "
              "loads differ between runs because the load J^T F depends on the configuration "
-             "each run follows). RMS of tau_e_hat - tau_e over the run [N m]:", "",
+             "each run follows). RMS of tau_e_hat - tau_e over the run [N m^2 on kappa, N m on "
+             "phi]:", "",
              "| K_I | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
     for key, row in errors.items():
         cells = (["diverged"] * len(names) if row["rms_error"] is None
@@ -271,7 +374,7 @@ def _user_scenario_section(scenario, ranking: dict, holds: bool) -> list[str]:
     ]
 
 
-def _report(tables, runs, invariable, elapsed, written, scenario=None) -> str:
+def _report(tables, runs, invariable, elapsed, written, scenario=None, studies=None) -> str:
     scenario = load_scenario("paper") if scenario is None else scenario
     paper = is_paper_scenario(scenario)
     coords = _coordinates(scenario.n_modules)
@@ -284,39 +387,32 @@ def _report(tables, runs, invariable, elapsed, written, scenario=None) -> str:
              "point q_0 under `vs_setpoint`).", ""]
     if not paper:
         lines += _user_tables(tables)
-    for level, number in (("pu=0.10", 4), ("pu=0.25", 5)) if paper else ():
-        pct = level.split("=")[1]
-        lines += [f"## Table {number}: {float(pct):.0%} parametric uncertainty", "",
-                  "| controller | IAE ours | IAE paper | ITAE ours | ITAE paper | ISE ours | "
-                  "ISE paper | RMSE ours |", "|---|---|---|---|---|---|---|---|"]
-        for name, _ in CONTROLLERS:
-            o, p = tables[level][name], PAPER_TABLES[level][name]
-            lines.append(f"| {name} | {_fmt(o['IAE'])} | {p['IAE']} | {_fmt(o['ITAE'])} | "
-                         f"{p['ITAE']} | {_fmt(o['ISE'])} | {p['ISE']} | {_fmt(o['RMSE'])} |")
-        lines += ["", "| ratio | IAE ours | IAE paper | ITAE ours | ITAE paper | ISE ours | "
-                      "ISE paper |", "|---|---|---|---|---|---|---|"]
-        for num in ("PD", "SM"):
-            o, p = tables[level], PAPER_TABLES[level]
-            cells = []
-            for m in ("IAE", "ITAE", "ISE"):
-                cells += [_ratio(o[num][m], o["ABSM"][m]), _ratio(p[num][m], p["ABSM"][m])]
-            lines.append(f"| {num}/ABSM | " + " | ".join(cells) + " |")
-        lines.append("")
+    for level, number in (("pu=0.10", 4), ("pu=0.25", 5)) if paper else ():  # 18 item 1
+        lines += convergence.headline_lines(number, level, studies[level],
+                                            PAPER_TABLES[level])
     ranking = {level: [n for n, _ in sorted(
         ((name, tables[level][name]["IAE"]) for name, _ in CONTROLLERS),
         key=lambda kv: float("inf") if kv[1] is None else kv[1])] for level in runs}
     holds = all(r == ["ABSM", "SM", "PD"] for r in ranking.values())
-    lines += ["## Discretisation: 1 kHz zero-order hold vs a 10 kHz controller", "",
-              "The controller states (observer, adaptation, impedance filter) are updated once "
-              "per period, as firmware does. Against the same loop at 10 kHz (close to the "
-              "continuous-time controller), 10 % PU:", "",
-              "| controller | IAE at 1 kHz | IAE at 10 kHz | relative difference |",
-              "|---|---|---|---|"]
-    for name, _ in CONTROLLERS:
-        a, b = tables["pu=0.10"][name]["IAE"], tables["period=1e-4"][name]["IAE"]
-        rel = "-" if a is None or b is None else f"{(a - b) / b:+.2%}"
-        lines.append(f"| {name} | {_fmt(a)} | {_fmt(b)} | {rel} |")
-    lines.append("")
+    if paper:
+        lines += convergence.convergence_lines(studies)
+        lines += variants.report_lines(tables["variants"], PAPER_TABLES)
+        if tables.get("compliance"):
+            lines += compliance.report_lines(tables["compliance"])
+        if "fig09_cables" in tables:
+            lines += findings.report_lines(tables)
+    else:
+        lines += ["## Discretisation: 1 kHz zero-order hold vs a 10 kHz controller", "",
+                  "The controller states (observer, adaptation, impedance filter) are updated once "
+                  "per period, as firmware does. Against the same loop at 10 kHz (close to the "
+                  "continuous-time controller), 10 % PU:", "",
+                  "| controller | IAE at 1 kHz | IAE at 10 kHz | relative difference |",
+                  "|---|---|---|---|"]
+        for name, _ in CONTROLLERS:
+            a, b = tables["pu=0.10"][name]["IAE"], tables["period=1e-4"][name]["IAE"]
+            rel = "-" if a is None or b is None else f"{(a - b) / b:+.2%}"
+            lines.append(f"| {name} | {_fmt(a)} | {_fmt(b)} | {rel} |")
+        lines.append("")
     lines += ["## Task-space impedance (Eq. 45-47) depends on rho", "",
               "ABSM, 10 % PU, Table 2 profiles read as task-space matrices (N/m and N m/rad "
               "alike, as the paper's I6 does), M_c = J^T M_d J + rho I etc.:", "",
@@ -344,8 +440,11 @@ def _report(tables, runs, invariable, elapsed, written, scenario=None) -> str:
         "the model.",
         "* PD is much worse than in the paper: the printed PD (Eq. 25) has no load "
         "compensation and its gains act in acceleration units, so its torque stiffness is "
-        "only about K_P * M ~ 0.05 N m per 1/m; a curvature torque of 0.12 N m (Fig. 6) then "
-        "bends the robot by kappa ~ 2 1/m. The paper does not give its force magnitudes.",
+        "only about K_P * M ~ 0.05 N m^2 per 1/m; a curvature load of 0.12 (the paper's "
+        "'N.m'; N m^2 on a curvature, Fig. 6) then "
+        "bends the robot by kappa ~ 2 1/m. The paper does not give its force magnitudes; "
+        "with the load compensated (variant pd-load-compensated) PD comes to the paper's "
+        "order (see 'Readings as named variants').",
         "* The paper's ABSM ITAE (0.0023) leaves no room for any error after 2 s while its ISE "
         "(~IAE) needs a peak error near 1: Tables 4-5 are not internally consistent "
         "(docs/design.md §5); we print them beside ours and tune nothing to match them.",
@@ -365,12 +464,14 @@ def _report(tables, runs, invariable, elapsed, written, scenario=None) -> str:
         "shows K_I = 50, 200, 1000.",
         "* Variable impedance as an admittance outer loop in configuration space, Table 2 "
         "profiles, C_d = Mdot_d + alpha M_d with alpha = 1.",
-        "* Controller at 1 kHz with zero-order hold, plant by fixed-step RK4.",
+        "* Controller at 1 kHz with zero-order hold, plant by fixed-step RK4; Tables 4-5 also "
+        "give the continuous limit (the period refined until IAE changes < 1 %).",
         "* Uncertainty: uniform scaling of mass, inertias, stiffnesses (and damping) by "
         "1 + PU; the geometry (l, r) is not scaled, so M, C, N scale exactly by 1 + PU.",
         "* Three lateral tip force pulses between 2 s and 8 s chosen so that the curvature "
         "torques peak near 0.12 N m (scenario file msrm_sym/data/paper.toml).",
         "",
+        *_keys_section(),
         "## Files", "", "* tables.json", *[f"* {name}" for name in written],
     ]
     if isinstance(invariable, SimulationDiverged):

@@ -29,9 +29,10 @@ def iae_boxplot(rows: list[dict], controllers, summary: dict):
     ax.set_xticks(range(1, len(controllers) + 1), [c.upper() for c in controllers])
     ax.set_yscale("log")
     div = ", ".join(f"{c.upper()}: {summary['controllers'][c]['diverged']}" for c in controllers)
+    # two lines: on one, the divergence counts ran past the figure's edge ("PD: 62" clipped)
     ax.set(ylabel="IAE of summed curvature error [s/m]",
            title=f"Monte Carlo, PU = {summary['pu']:.0%}, {summary['runs_per_controller']} "
-                 f"plants (diverged: {div})")
+                 f"plants\n(diverged: {div})")
     fig.tight_layout()
     return fig
 

@@ -71,4 +71,6 @@ def test_reproduce_reports_progress(tmp_path, monkeypatch):
     monkeypatch.setattr(reproduce_module, "_draw", lambda *args: [])
     reproduce_module.reproduce(tmp_path, "paper", duration=0.01)
     (bar,) = bars
-    assert bar.total == reproduce_module.N_RUNS + 1 and bar.n == bar.total
+    # the paper's scenario runs the continuous-limit studies instead of the 10 kHz runs
+    expected = reproduce_module.N_RUNS + 1 - reproduce_module.N_FINE_RUNS
+    assert bar.total == expected and bar.n == bar.total

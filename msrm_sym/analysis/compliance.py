@@ -23,12 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..control.profiles import ParametricProfile, profile_terms
-from ..params import RobotParams
-from ..runtime.compiled import load
-from ..simulation import Scenario, SimulationResult, load_scenario
-from ..simulation.engine import fused_rollout, plant_parameters, run_inputs
-from ..simulation.library import simulation_library
-from ..symbolic.model_functions import Structure
+from ..simulation import Scenario, SimulationResult, simulate
 from .variants import Variant, shipped_variants
 
 #: The demonstration variant (data/variants/soft-compliance.toml).
@@ -84,7 +79,7 @@ def run_with_profile(scenario: str | Scenario, profile: ParametricProfile,
     Returns
     -------
     SimulationResult
-        Its ``scenario.profile`` names the scenario's profile, not ``profile``.
+        Its ``scenario`` holds ``profile`` (a scenario composes any profile).
 
     Raises
     ------
@@ -93,15 +88,7 @@ def run_with_profile(scenario: str | Scenario, profile: ParametricProfile,
     """
     if not isinstance(profile, ParametricProfile):
         raise ValueError(f"profile must be a ParametricProfile, got {type(profile).__name__}")
-    sc = load_scenario(scenario, **overrides)
-    nominal = RobotParams(n_modules=sc.n_modules)
-    p_true = plant_parameters(sc, nominal)
-    model = load(nominal)
-    x0, st0, inputs = run_inputs(sc, nominal, model, p_true)
-    inputs["profile"] = profile.parameter_vector()
-    lib = simulation_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form)
-    records, final = fused_rollout(lib.handle("chunk"), sc, x0, st0, inputs)
-    return SimulationResult.from_records(sc, "fused", records, final, model, p_true)
+    return simulate(scenario, profile=profile, **overrides)
 
 
 def stiffness_of(profile: ParametricProfile, t: np.ndarray) -> np.ndarray:

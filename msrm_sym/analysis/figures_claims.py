@@ -23,7 +23,7 @@ import numpy as np  # noqa: E402
 from ..control.profiles import ParametricProfile  # noqa: E402
 from ..simulation.result import SimulationResult  # noqa: E402
 from . import compliance  # noqa: E402
-from .figures import COLORS, Q_UNITS, _q_label, _save  # noqa: E402
+from .figures import COLORS, _save, q_label, q_unit  # noqa: E402
 
 
 def _shade_pulses(ax, run: SimulationResult) -> None:
@@ -103,7 +103,7 @@ def fig_configuration_errors(runs: dict[str, SimulationResult], out: Path,
                 run = runs[label]
                 ax.plot(run.t, run.q[:, k] - run.q_r[:, k], color=COLORS.get(label),
                         lw=0.9, label=label)
-            ax.set_ylabel(f"{_q_label(k)} - ref [{Q_UNITS[k % len(Q_UNITS)]}]")
+            ax.set_ylabel(f"{q_label(k)} - ref [{q_unit(k)}]")
         axes[0, j].legend(fontsize=8)
         axes[0, j].set_title(" and ".join(group))
         axes[-1, j].set_xlabel("time [s]")

@@ -43,6 +43,9 @@ SETS_ITSELF = {"controller": "PD, SM and ABSM", "pu": "10 % and 25 %"}
 
 #: Runs of one reproduce: 2 levels x 3 controllers, invariable, K_I sweep, 10 kHz, rho.
 N_RUNS = 2 * len(CONTROLLERS) + 1 + len(K_I_SWEEP) + len(CONTROLLERS) + len(TASK_RHOS)
+#: The 10 kHz runs are a user scenario's; the paper's scenario has the continuous-limit,
+#: variant and claim studies instead (not counted: their number depends on convergence).
+N_FINE_RUNS = len(CONTROLLERS)
 
 
 def _run(progress=None, **kw):
@@ -128,7 +131,9 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    bar = tqdm(total=N_RUNS + 1, desc="reproduce", unit="run", leave=False,
+    paper = is_paper_scenario(scenario)
+    bar = tqdm(total=N_RUNS + 1 - (N_FINE_RUNS if paper else 0), desc="reproduce", unit="run",
+               leave=False,
                disable=None if progress else True)
     runs = {level: {name: _run(bar, scenario=scenario, controller=c, pu=pu, **overrides)
                     for name, c in CONTROLLERS}
@@ -137,7 +142,6 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
                       profile="table2-invariable", **overrides)
     sweep = {f"K_I = {k:g}": _run(bar, scenario=scenario, controller="absm", pu=0.10, K_I=k,
                                   **overrides) for k in K_I_SWEEP}
-    paper = is_paper_scenario(scenario)
     tables = {level: {name: _metrics(r, "vs_reference") for name, r in by.items()}
               for level, by in runs.items()}
     studies = None

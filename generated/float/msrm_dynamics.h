@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym dynamics functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 3e3917ddd6625197, CasADi 3.8.2.
+ * Source hash aeebcbc9acdcc4f7, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -336,7 +336,7 @@ int msrm_dynamics_bias_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  *   arg[3] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] qdd        4x1     [1/m/s^2, rad/s^2] configuration acceleration
- * Operations: 1998. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 243.
+ * Operations: 1868. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 192.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_forward_dynamics_checkout(void);
@@ -383,7 +383,7 @@ int msrm_dynamics_forward_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * Outputs:
  *   res[0] A          8x8     [1/s, 1/s^2 (per unit of x)] state matrix [[0, I], [dqdd/dq, dqdd/dqd]]
  *   res[1] B          8x4     [(1/m, rad)/s^2 per N m] input matrix [[0], [M^-1]]
- * Operations: 8562. Work: SZ_ARG 4, SZ_RES 2, SZ_IW 0, SZ_W 609.
+ * Operations: 7409. Work: SZ_ARG 4, SZ_RES 2, SZ_IW 0, SZ_W 477.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_linearized_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_linearized_dynamics_checkout(void);

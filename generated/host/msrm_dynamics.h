@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym dynamics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 3e3917ddd6625197, CasADi 3.8.2.
+ * Source hash aeebcbc9acdcc4f7, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -476,7 +476,7 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  *   arg[3] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] qdd        4x1     [1/m/s^2, rad/s^2] configuration acceleration
- * Operations: 1998. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 243.
+ * Operations: 1868. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 192.
  * msrm_dynamics_forward_dynamics_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -529,7 +529,7 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_forward_dynamics_batch_SZ_ARG 12
 #define msrm_dynamics_forward_dynamics_batch_SZ_RES 3
 #define msrm_dynamics_forward_dynamics_batch_SZ_IW 0
-#define msrm_dynamics_forward_dynamics_batch_SZ_W 499
+#define msrm_dynamics_forward_dynamics_batch_SZ_W 448
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_linearized_dynamics
  *
@@ -543,7 +543,7 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
  * Outputs:
  *   res[0] A          8x8     [1/s, 1/s^2 (per unit of x)] state matrix [[0, I], [dqdd/dq, dqdd/dqd]]
  *   res[1] B          8x4     [(1/m, rad)/s^2 per N m] input matrix [[0], [M^-1]]
- * Operations: 8562. Work: SZ_ARG 4, SZ_RES 2, SZ_IW 0, SZ_W 609.
+ * Operations: 7409. Work: SZ_ARG 4, SZ_RES 2, SZ_IW 0, SZ_W 477.
  * msrm_dynamics_linearized_dynamics_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -598,7 +598,7 @@ int msrm_dynamics_linearized_dynamics_batch_work_bytes(casadi_int *sz_arg, casad
 #define msrm_dynamics_linearized_dynamics_batch_SZ_ARG 12
 #define msrm_dynamics_linearized_dynamics_batch_SZ_RES 6
 #define msrm_dynamics_linearized_dynamics_batch_SZ_IW 0
-#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6753
+#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6621
 void msrm_dynamics__casadi_version(int* major, int* minor, int* patch);
 int msrm_dynamics__casadi_int_size(void);
 int msrm_dynamics__casadi_real_size(void);

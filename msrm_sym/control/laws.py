@@ -13,6 +13,8 @@ import dataclasses
 
 import casadi as ca
 
+from ..symbolic.dynamics import spd_solve
+
 
 @dataclasses.dataclass
 class TrackingErrors:
@@ -65,8 +67,9 @@ def pd_torque(mass, bias, err: TrackingErrors, qdd_r, k_p, k_d, tau_hat_e) -> ca
 def adaptation_rate(mass, s, eta, torque_units) -> ca.SX:
     """Dhat_dot. Acceleration units (default): Dhat_a_dot = -eta s, used as tau += Mbar Dhat_a.
     Torque units (the paper's literal Eq. 20): Dhat_dot = -eta Mbar^-T s.
-    ``torque_units`` is a 0/1 run-time flag."""
-    literal = -eta * ca.solve(mass.T, s)
+    ``torque_units`` is a 0/1 run-time flag. Mbar is symmetric positive definite, so
+    Mbar^-T s = Mbar^-1 s by LDL^T (:func:`msrm_sym.symbolic.dynamics.spd_solve`)."""
+    literal = -eta * spd_solve(mass, s)
     return ca.if_else(torque_units > 0.5, literal, -eta * s)
 
 

@@ -9,6 +9,7 @@ built), so loading that one needs no compiler.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import shutil
@@ -16,17 +17,25 @@ import subprocess
 import sys
 from pathlib import Path
 
-from .._paths import generated_dir
+from .._paths import generated_dir, prebuilt_dir
 from .cache import cache_dir, cached_entry
 
-#: -ffp-contract=off: no fused multiply-add, so compiled results match the CasADi interpreter
-#: to the last bits on every architecture.
-HOST_CFLAGS = ("-O2", "-fPIC", "-shared", "-std=c99", "-ffp-contract=off")
+#: Flags of every host build. -ffp-contract=off: no fused multiply-add, so compiled results
+#: match the CasADi interpreter to the last bits on every architecture (-O3 and -march only
+#: reorder and vectorise independent operations, which IEEE arithmetic keeps bit-identical).
+#: These portable flags build the libraries a wheel ships (runtime/prebuild.py).
+HOST_CFLAGS = ("-O3", "-fPIC", "-shared", "-std=c99", "-ffp-contract=off")
+#: Added for builds that stay on the machine that compiled them (the user's cache): issue 17
+#: measured -O3 -march=native 14-18 % faster than -O2, bit-identical.
+NATIVE_CFLAGS = ("-march=native",)
+#: Set (to anything) to build portable libraries only: prebuild.py sets it for the wheel, and a
+#: cache shared by machines of different CPUs needs it.
+PORTABLE_ENV = "MSRM_PORTABLE_BUILD"
 #: File name of the library inside its cache entry.
 LIBRARY_NAME = "libmsrm" + (".dylib" if sys.platform == "darwin" else ".so")
 
-__all__ = ["CompilerNotFoundError", "HOST_CFLAGS", "build_library", "cache_dir",
-           "find_compiler", "library_key"]
+__all__ = ["CompilerNotFoundError", "HOST_CFLAGS", "NATIVE_CFLAGS", "PORTABLE_ENV",
+           "build_library", "cache_dir", "find_compiler", "host_cflags", "library_key"]
 
 
 class CompilerNotFoundError(RuntimeError):
@@ -60,17 +69,54 @@ def find_compiler() -> str:
     )
 
 
+@functools.lru_cache(maxsize=4)
+def _native_target(compiler: str) -> str:
+    """What ``-march=native`` means to ``compiler`` here (its expanded target options), or ""
+    when it does not accept the flag: it goes into the cache key, so a cache shared by
+    machines of different CPUs never hands one a library built for the other."""
+    try:
+        proc = subprocess.run([compiler, "-march=native", "-Q", "--help=target"],
+                              capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return ""
+    if proc.returncode != 0:
+        return ""
+    return hashlib.sha256(proc.stdout.encode()).hexdigest()[:16]
+
+
+def host_cflags() -> tuple[str, ...]:
+    """The compiler flags of a build on this machine: :data:`HOST_CFLAGS`, plus
+    :data:`NATIVE_CFLAGS` unless ``$MSRM_PORTABLE_BUILD`` is set or no compiler that accepts
+    them is found (then the portable flags: a missing compiler is reported when compiling).
+
+    Returns
+    -------
+    tuple of str
+        The flags; with ``-march=native`` the key also records what it expands to.
+    """
+    if os.environ.get(PORTABLE_ENV):
+        return HOST_CFLAGS
+    try:
+        target = _native_target(find_compiler())
+    except CompilerNotFoundError:
+        return HOST_CFLAGS
+    return (*HOST_CFLAGS, *NATIVE_CFLAGS, f"-DMSRM_NATIVE_TARGET={target}") if target \
+        else HOST_CFLAGS
+
+
 def _host_sources(generated: Path) -> list[Path]:
     return sorted((generated / "host").glob("*.[ch]"))
 
 
-def library_key(generated: str | Path) -> str:
+def library_key(generated: str | Path, cflags: tuple[str, ...] = HOST_CFLAGS) -> str:
     """Hash of every host source (``.c`` and ``.h``) and the compiler flags.
 
     Parameters
     ----------
     generated : str or pathlib.Path
         A generated directory (with ``host/``).
+    cflags : tuple of str, optional
+        The compiler flags (default the portable :data:`HOST_CFLAGS`).
 
     Returns
     -------
@@ -78,20 +124,20 @@ def library_key(generated: str | Path) -> str:
         20 hex digits; the cache entry is ``lib-<key>``.
     """
     generated = Path(generated)
-    digest = hashlib.sha256(" ".join(HOST_CFLAGS).encode() + b"\0")
+    digest = hashlib.sha256(" ".join(cflags).encode() + b"\0")
     for source in _host_sources(generated):
         digest.update(source.name.encode() + b"\0" + source.read_bytes() + b"\0")
     return digest.hexdigest()[:20]
 
 
-def _compile(generated: Path, out: Path) -> None:
+def _compile(generated: Path, out: Path, cflags: tuple[str, ...]) -> None:
     compiler = find_compiler()
     sources = [str(p) for p in _host_sources(generated) if p.suffix == ".c"]
     if not sources:
         raise FileNotFoundError(f"no host C sources in {generated / 'host'}")
     print(f"msrm_sym: compiling {generated} with {Path(compiler).name} (one-time, a few "
           f"seconds) into {cache_dir()}", file=sys.stderr, flush=True)
-    cmd = [compiler, *HOST_CFLAGS, "-o", str(out / LIBRARY_NAME), *sources, "-lm"]
+    cmd = [compiler, *cflags, "-o", str(out / LIBRARY_NAME), *sources, "-lm"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(
@@ -119,7 +165,12 @@ def build_library(generated: str | Path | None = None) -> Path:
         When the library has to be compiled and no C compiler is found.
     """
     generated = generated_dir() if generated is None else Path(generated)
-    entry = cached_entry(f"lib-{library_key(generated)}",
-                         lambda out: _compile(generated, out),
+    # The portable library a wheel ships is used as it is; a build here uses host_cflags().
+    shipped = prebuilt_dir()
+    cflags = HOST_CFLAGS
+    if shipped is None or not (shipped / f"lib-{library_key(generated)}").is_dir():
+        cflags = host_cflags()
+    entry = cached_entry(f"lib-{library_key(generated, cflags)}",
+                         lambda out: _compile(generated, out, cflags),
                          what=f"the compiled library of {generated}")
     return entry / LIBRARY_NAME

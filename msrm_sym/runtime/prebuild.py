@@ -34,6 +34,9 @@ def prebuild(store: str | Path) -> list[str]:
     store = Path(store).resolve()
     store.mkdir(parents=True, exist_ok=True)
     os.environ[CACHE_ENV] = str(store)  # the store is filled exactly as the cache would be
+    from .build import PORTABLE_ENV
+
+    os.environ[PORTABLE_ENV] = "1"  # shipped libraries run on any CPU of the platform
     from ..codegen.generator import GENERATED_DIR
     from ..codegen.manifest import load_manifest, source_hash
     from ..symbolic.model_functions import Structure

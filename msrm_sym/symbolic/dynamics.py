@@ -100,7 +100,7 @@ def dynamics(
         + potential_forces
         + damping_forces
     )
-    qdd = ca.solve(mass, tau - bias)
+    qdd = spd_solve(mass, tau - bias)
     return Dynamics(
         kinetic_energy=kinetic,
         potential_energy=potential,
@@ -113,6 +113,50 @@ def dynamics(
         damping_forces=damping_forces,
         forward_dynamics=qdd,
     )
+
+
+def spd_solve(matrix: ca.SX, rhs: ca.SX) -> ca.SX:
+    """x = A^-1 b for a symmetric positive definite A (n, n) by a symbolic LDL^T factorisation.
+
+    The mass matrix is SPD (a sum of m J^T J and positive lumped inertias), so no pivoting is
+    needed and the unrolled LDL^T costs n divisions, no square roots and about n^3/3 + 2 n^2
+    multiply-adds, against the Householder QR that ``casadi.solve`` unrolls for a symbolic
+    matrix (issue 17 item 1b: about 14 % of a tick for n = 2 modules).
+
+    Parameters
+    ----------
+    matrix : casadi.SX
+        A (n, n), symmetric positive definite; only its lower triangle is read.
+    rhs : casadi.SX
+        b (n,) or (n, k).
+
+    Returns
+    -------
+    casadi.SX
+        x (n,) or (n, k).
+    """
+    n = matrix.size1()
+    lower = [[None] * n for _ in range(n)]  # unit lower-triangular L, strictly below diagonal
+    diag, inv_diag = [None] * n, [None] * n  # D_jj and 1 / D_jj: one division per pivot
+    for j in range(n):
+        d_j = matrix[j, j]
+        for k in range(j):
+            d_j -= lower[j][k] * lower[j][k] * diag[k]
+        diag[j], inv_diag[j] = d_j, 1 / d_j
+        for i in range(j + 1, n):
+            a_ij = matrix[i, j]
+            for k in range(j):
+                a_ij -= lower[i][k] * lower[j][k] * diag[k]
+            lower[i][j] = a_ij * inv_diag[j]
+    rows = [rhs[i, :] for i in range(n)]
+    for i in range(n):  # L y = b
+        for k in range(i):
+            rows[i] = rows[i] - lower[i][k] * rows[k]
+    rows = [rows[i] * inv_diag[i] for i in range(n)]  # z = D^-1 y
+    for i in reversed(range(n)):  # L^T x = z
+        for k in range(i + 1, n):
+            rows[i] = rows[i] - lower[k][i] * rows[k]
+    return ca.vertcat(*rows)
 
 
 def coriolis_matrix(mass: ca.SX, q: ca.SX, qd: ca.SX) -> ca.SX:

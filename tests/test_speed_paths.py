@@ -50,3 +50,22 @@ def test_portable_flags_when_asked(monkeypatch):
         from msrm_sym._paths import generated_dir
 
         assert build.library_key(generated_dir(), native) != build.library_key(generated_dir())
+
+
+def test_arc_functions_against_mpmath_on_both_branches():
+    """Issue 17 item 1a: the shared closed form (one sin/cos pair, one reciprocal) and the
+    Taylor branch agree with 80-digit S, Cf, G on 0 <= u <= 400 to 4e-16 absolute."""
+    import mpmath
+
+    from msrm_sym.symbolic.smooth import arc_moment_sq, sinc_sq, versine_sq
+
+    u = ca.SX.sym("u")
+    fn = ca.Function("arc", [u], [ca.vertcat(sinc_sq(u), versine_sq(u), arc_moment_sq(u))])
+    mpmath.mp.dps = 80
+    for value in [0.0, 1e-20, 1e-8, 0.3, 0.999999, 1.0, 1.000001, 2.0, 9.87, 36.0, 100.0, 400.0]:
+        x = mpmath.sqrt(mpmath.mpf(value))
+        ref = ([1, mpmath.mpf(1) / 2, mpmath.mpf(1) / 6] if value == 0 else
+               [mpmath.sin(x) / x, (1 - mpmath.cos(x)) / x**2, (x - mpmath.sin(x)) / x**3])
+        got = np.asarray(fn(value)).ravel()
+        for g, r in zip(got, ref):
+            assert abs(g - float(r)) < 4e-16, (value, g, r)

@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash aeebcbc9acdcc4f7, CasADi 3.8.2.
+ * Source hash 3d1ef9f010cfdbd5, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -51,7 +51,7 @@ extern "C" {
  *   res[0] tau        4x1     [N m (generalized)] actuation torque tau_c
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat (2n each), vdot_eq32, vdot_exact, V2, M_d, C_d, K_d
- * Operations: 3472. Work: SZ_ARG 9, SZ_RES 3, SZ_IW 0, SZ_W 367.
+ * Operations: 3444. Work: SZ_ARG 9, SZ_RES 3, SZ_IW 0, SZ_W 358.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_checkout(void);
@@ -118,7 +118,7 @@ int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
  *   res[0] tau        4x1     [N m (generalized)] actuation torque tau_c
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat (2n each), vdot_eq32, vdot_exact, V2, M_d, C_d, K_d
- * Operations: 6397. Work: SZ_ARG 9, SZ_RES 3, SZ_IW 0, SZ_W 559.
+ * Operations: 6345. Work: SZ_ARG 9, SZ_RES 3, SZ_IW 0, SZ_W 551.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_task(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_task_checkout(void);
@@ -178,7 +178,7 @@ int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
  *   arg[3] params     19x1    [SI] nominal model parameters (params.py layout)
  * Outputs:
  *   res[0] state      20x1    [mixed] initial controller state
- * Operations: 672. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 78.
+ * Operations: 662. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 77.
  * ------------------------------------------------------------------------------ */
 int msrm_control_initial_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_initial_state_checkout(void);

@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym dynamics functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash aeebcbc9acdcc4f7, CasADi 3.8.2.
+ * Source hash 3d1ef9f010cfdbd5, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -43,7 +43,7 @@ extern "C" {
  *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] T          scalar  [J] kinetic energy
- * Operations: 482. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 62.
+ * Operations: 472. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 61.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_kinetic_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_kinetic_energy_checkout(void);
@@ -85,7 +85,7 @@ int msrm_dynamics_kinetic_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] U          scalar  [J] potential energy
- * Operations: 199. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 37.
+ * Operations: 197. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 37.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_energy_checkout(void);
@@ -125,7 +125,7 @@ int msrm_dynamics_potential_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] M          4x4     [kg m^2 (generalized)] symmetric positive definite
- * Operations: 631. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 77.
+ * Operations: 621. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 76.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_mass_matrix(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_mass_matrix_checkout(void);
@@ -166,7 +166,7 @@ int msrm_dynamics_mass_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] C          4x4     [generalized] Mdot - 2C skew-symmetric
- * Operations: 2103. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 187.
+ * Operations: 2083. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 184.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_coriolis_matrix(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_coriolis_matrix_checkout(void);
@@ -208,7 +208,7 @@ int msrm_dynamics_coriolis_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] N          4x1     [N m (generalized)] gradient of U
- * Operations: 444. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 84.
+ * Operations: 434. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 82.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_forces_checkout(void);
@@ -292,7 +292,7 @@ int msrm_dynamics_damping_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] h          4x1     [N m (generalized)] bias forces
- * Operations: 1650. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 190.
+ * Operations: 1622. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 181.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_bias_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_bias_forces_checkout(void);
@@ -336,7 +336,7 @@ int msrm_dynamics_bias_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  *   arg[3] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] qdd        4x1     [1/m/s^2, rad/s^2] configuration acceleration
- * Operations: 1868. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 192.
+ * Operations: 1840. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 183.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_forward_dynamics_checkout(void);
@@ -383,7 +383,7 @@ int msrm_dynamics_forward_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * Outputs:
  *   res[0] A          8x8     [1/s, 1/s^2 (per unit of x)] state matrix [[0, I], [dqdd/dq, dqdd/dqd]]
  *   res[1] B          8x4     [(1/m, rad)/s^2 per N m] input matrix [[0], [M^-1]]
- * Operations: 7409. Work: SZ_ARG 4, SZ_RES 2, SZ_IW 0, SZ_W 477.
+ * Operations: 7319. Work: SZ_ARG 4, SZ_RES 2, SZ_IW 0, SZ_W 470.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_linearized_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_linearized_dynamics_checkout(void);

@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym kinematics functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash aeebcbc9acdcc4f7, CasADi 3.8.2.
+ * Source hash 3d1ef9f010cfdbd5, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -42,7 +42,7 @@ extern "C" {
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] pose       4x4     [m (translation)] 4x4 homogeneous transform
- * Operations: 276. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 38.
+ * Operations: 274. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 40.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_pose(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_pose_checkout(void);
@@ -82,7 +82,7 @@ int msrm_kinematics_tip_pose_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] positions  2x3     [m] row i = tip of module i
- * Operations: 202. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 30.
+ * Operations: 200. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 32.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_module_tip_positions(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_module_tip_positions_checkout(void);
@@ -202,7 +202,7 @@ int msrm_kinematics_configuration_from_cables_work_bytes(casadi_int *sz_arg, cas
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] jacobian   6x4     [m, rad per unit of q] tip twist / qd
- * Operations: 797. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 94.
+ * Operations: 787. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 92.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_checkout(void);
@@ -243,7 +243,7 @@ int msrm_kinematics_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] jdot_qd    6x1     [m/s^2, rad/s^2] Jdot qd
- * Operations: 2184. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 171.
+ * Operations: 2160. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 171.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian_dot_qd(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_dot_qd_checkout(void);
@@ -325,7 +325,7 @@ int msrm_kinematics_actuator_jacobian_work_bytes(casadi_int *sz_arg, casadi_int*
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] jacobian   6x6     [m/m, rad/m] tip twist / cable rates
- * Operations: 1031. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 118.
+ * Operations: 1021. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 117.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_actuator_tip_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_actuator_tip_jacobian_checkout(void);
@@ -368,7 +368,7 @@ int msrm_kinematics_actuator_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_
  *   res[0] points     2x3     [m] row i = module i at s
  *   res[1] frames     6x3     [1] rows 3i..3i+2 = rotation of module i at s
  *   res[2] tendons    6x3     [m] row 3i+j = tendon j of module i at s
- * Operations: 477. Work: SZ_ARG 3, SZ_RES 3, SZ_IW 0, SZ_W 44.
+ * Operations: 474. Work: SZ_ARG 3, SZ_RES 3, SZ_IW 0, SZ_W 47.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_backbone(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_backbone_checkout(void);
@@ -415,7 +415,7 @@ int msrm_kinematics_backbone_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  * Outputs:
  *   res[0] C_tip      3x8     [m per unit of x] [J_lin, 0]
  *   res[1] C_cables   6x8     [m per unit of x] [dl/dq, 0], rows l_11, l_12, l_13, l_21, ...
- * Operations: 606. Work: SZ_ARG 2, SZ_RES 2, SZ_IW 0, SZ_W 79.
+ * Operations: 596. Work: SZ_ARG 2, SZ_RES 2, SZ_IW 0, SZ_W 80.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_output_matrices(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_output_matrices_checkout(void);

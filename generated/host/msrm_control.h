@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash aeebcbc9acdcc4f7, CasADi 3.8.2.
+ * Source hash 3d1ef9f010cfdbd5, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -51,7 +51,7 @@ extern "C" {
  *   res[0] tau        4x1     [N m (generalized)] actuation torque tau_c
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat (2n each), vdot_eq32, vdot_exact, V2, M_d, C_d, K_d
- * Operations: 3472. Work: SZ_ARG 9, SZ_RES 3, SZ_IW 0, SZ_W 367.
+ * Operations: 3444. Work: SZ_ARG 9, SZ_RES 3, SZ_IW 0, SZ_W 358.
  * msrm_control_step_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -118,7 +118,7 @@ int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define msrm_control_step_batch_SZ_ARG 27
 #define msrm_control_step_batch_SZ_RES 9
 #define msrm_control_step_batch_SZ_IW 0
-#define msrm_control_step_batch_SZ_W 4591
+#define msrm_control_step_batch_SZ_W 4582
 /* ------------------------------------------------------------------------------
  * msrm_control_step_task
  *
@@ -138,7 +138,7 @@ int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
  *   res[0] tau        4x1     [N m (generalized)] actuation torque tau_c
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat (2n each), vdot_eq32, vdot_exact, V2, M_d, C_d, K_d
- * Operations: 6397. Work: SZ_ARG 9, SZ_RES 3, SZ_IW 0, SZ_W 559.
+ * Operations: 6345. Work: SZ_ARG 9, SZ_RES 3, SZ_IW 0, SZ_W 551.
  * msrm_control_step_task_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -205,7 +205,7 @@ int msrm_control_step_task_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 #define msrm_control_step_task_batch_SZ_ARG 27
 #define msrm_control_step_task_batch_SZ_RES 9
 #define msrm_control_step_task_batch_SZ_IW 0
-#define msrm_control_step_task_batch_SZ_W 4783
+#define msrm_control_step_task_batch_SZ_W 4775
 /* ------------------------------------------------------------------------------
  * msrm_control_initial_state
  *
@@ -218,7 +218,7 @@ int msrm_control_step_task_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *   arg[3] params     19x1    [SI] nominal model parameters (params.py layout)
  * Outputs:
  *   res[0] state      20x1    [mixed] initial controller state
- * Operations: 672. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 78.
+ * Operations: 662. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 77.
  * msrm_control_initial_state_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -271,7 +271,7 @@ int msrm_control_initial_state_batch_work_bytes(casadi_int *sz_arg, casadi_int* 
 #define msrm_control_initial_state_batch_SZ_ARG 12
 #define msrm_control_initial_state_batch_SZ_RES 3
 #define msrm_control_initial_state_batch_SZ_IW 0
-#define msrm_control_initial_state_batch_SZ_W 1358
+#define msrm_control_initial_state_batch_SZ_W 1357
 void msrm_control__casadi_version(int* major, int* minor, int* patch);
 int msrm_control__casadi_int_size(void);
 int msrm_control__casadi_real_size(void);

@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym dynamics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash aeebcbc9acdcc4f7, CasADi 3.8.2.
+ * Source hash 3d1ef9f010cfdbd5, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -43,7 +43,7 @@ extern "C" {
  *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] T          scalar  [J] kinetic energy
- * Operations: 482. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 62.
+ * Operations: 472. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 61.
  * msrm_dynamics_kinetic_energy_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -94,7 +94,7 @@ int msrm_dynamics_kinetic_energy_batch_work_bytes(casadi_int *sz_arg, casadi_int
 #define msrm_dynamics_kinetic_energy_batch_SZ_ARG 9
 #define msrm_dynamics_kinetic_energy_batch_SZ_RES 3
 #define msrm_dynamics_kinetic_energy_batch_SZ_IW 0
-#define msrm_dynamics_kinetic_energy_batch_SZ_W 126
+#define msrm_dynamics_kinetic_energy_batch_SZ_W 125
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_potential_energy
  *
@@ -105,7 +105,7 @@ int msrm_dynamics_kinetic_energy_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] U          scalar  [J] potential energy
- * Operations: 199. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 37.
+ * Operations: 197. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 37.
  * msrm_dynamics_potential_energy_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -165,7 +165,7 @@ int msrm_dynamics_potential_energy_batch_work_bytes(casadi_int *sz_arg, casadi_i
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] M          4x4     [kg m^2 (generalized)] symmetric positive definite
- * Operations: 631. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 77.
+ * Operations: 621. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 76.
  * msrm_dynamics_mass_matrix_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -214,7 +214,7 @@ int msrm_dynamics_mass_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
 #define msrm_dynamics_mass_matrix_batch_SZ_ARG 6
 #define msrm_dynamics_mass_matrix_batch_SZ_RES 3
 #define msrm_dynamics_mass_matrix_batch_SZ_IW 0
-#define msrm_dynamics_mass_matrix_batch_SZ_W 1101
+#define msrm_dynamics_mass_matrix_batch_SZ_W 1100
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_coriolis_matrix
  *
@@ -226,7 +226,7 @@ int msrm_dynamics_mass_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] C          4x4     [generalized] Mdot - 2C skew-symmetric
- * Operations: 2103. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 187.
+ * Operations: 2083. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 184.
  * msrm_dynamics_coriolis_matrix_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -277,7 +277,7 @@ int msrm_dynamics_coriolis_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_in
 #define msrm_dynamics_coriolis_matrix_batch_SZ_ARG 9
 #define msrm_dynamics_coriolis_matrix_batch_SZ_RES 3
 #define msrm_dynamics_coriolis_matrix_batch_SZ_IW 0
-#define msrm_dynamics_coriolis_matrix_batch_SZ_W 1211
+#define msrm_dynamics_coriolis_matrix_batch_SZ_W 1208
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_potential_forces
  *
@@ -288,7 +288,7 @@ int msrm_dynamics_coriolis_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_in
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] N          4x1     [N m (generalized)] gradient of U
- * Operations: 444. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 84.
+ * Operations: 434. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 82.
  * msrm_dynamics_potential_forces_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -337,7 +337,7 @@ int msrm_dynamics_potential_forces_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_potential_forces_batch_SZ_ARG 6
 #define msrm_dynamics_potential_forces_batch_SZ_RES 3
 #define msrm_dynamics_potential_forces_batch_SZ_IW 0
-#define msrm_dynamics_potential_forces_batch_SZ_W 340
+#define msrm_dynamics_potential_forces_batch_SZ_W 338
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_damping_forces
  *
@@ -412,7 +412,7 @@ int msrm_dynamics_damping_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] h          4x1     [N m (generalized)] bias forces
- * Operations: 1650. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 190.
+ * Operations: 1622. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 181.
  * msrm_dynamics_bias_forces_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -463,7 +463,7 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
 #define msrm_dynamics_bias_forces_batch_SZ_ARG 9
 #define msrm_dynamics_bias_forces_batch_SZ_RES 3
 #define msrm_dynamics_bias_forces_batch_SZ_IW 0
-#define msrm_dynamics_bias_forces_batch_SZ_W 446
+#define msrm_dynamics_bias_forces_batch_SZ_W 437
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_forward_dynamics
  *
@@ -476,7 +476,7 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  *   arg[3] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] qdd        4x1     [1/m/s^2, rad/s^2] configuration acceleration
- * Operations: 1868. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 192.
+ * Operations: 1840. Work: SZ_ARG 4, SZ_RES 1, SZ_IW 0, SZ_W 183.
  * msrm_dynamics_forward_dynamics_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -529,7 +529,7 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_forward_dynamics_batch_SZ_ARG 12
 #define msrm_dynamics_forward_dynamics_batch_SZ_RES 3
 #define msrm_dynamics_forward_dynamics_batch_SZ_IW 0
-#define msrm_dynamics_forward_dynamics_batch_SZ_W 448
+#define msrm_dynamics_forward_dynamics_batch_SZ_W 439
 /* ------------------------------------------------------------------------------
  * msrm_dynamics_linearized_dynamics
  *
@@ -543,7 +543,7 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
  * Outputs:
  *   res[0] A          8x8     [1/s, 1/s^2 (per unit of x)] state matrix [[0, I], [dqdd/dq, dqdd/dqd]]
  *   res[1] B          8x4     [(1/m, rad)/s^2 per N m] input matrix [[0], [M^-1]]
- * Operations: 7409. Work: SZ_ARG 4, SZ_RES 2, SZ_IW 0, SZ_W 477.
+ * Operations: 7319. Work: SZ_ARG 4, SZ_RES 2, SZ_IW 0, SZ_W 470.
  * msrm_dynamics_linearized_dynamics_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -598,7 +598,7 @@ int msrm_dynamics_linearized_dynamics_batch_work_bytes(casadi_int *sz_arg, casad
 #define msrm_dynamics_linearized_dynamics_batch_SZ_ARG 12
 #define msrm_dynamics_linearized_dynamics_batch_SZ_RES 6
 #define msrm_dynamics_linearized_dynamics_batch_SZ_IW 0
-#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6621
+#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6614
 void msrm_dynamics__casadi_version(int* major, int* minor, int* patch);
 int msrm_dynamics__casadi_int_size(void);
 int msrm_dynamics__casadi_real_size(void);

@@ -2,7 +2,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym kinematics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash aeebcbc9acdcc4f7, CasADi 3.8.2.
+ * Source hash 3d1ef9f010cfdbd5, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -42,7 +42,7 @@ extern "C" {
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] pose       4x4     [m (translation)] 4x4 homogeneous transform
- * Operations: 276. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 38.
+ * Operations: 274. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 40.
  * msrm_kinematics_tip_pose_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -91,7 +91,7 @@ int msrm_kinematics_tip_pose_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
 #define msrm_kinematics_tip_pose_batch_SZ_ARG 6
 #define msrm_kinematics_tip_pose_batch_SZ_RES 3
 #define msrm_kinematics_tip_pose_batch_SZ_IW 0
-#define msrm_kinematics_tip_pose_batch_SZ_W 1062
+#define msrm_kinematics_tip_pose_batch_SZ_W 1064
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_module_tip_positions
  *
@@ -102,7 +102,7 @@ int msrm_kinematics_tip_pose_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] positions  2x3     [m] row i = tip of module i
- * Operations: 202. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 30.
+ * Operations: 200. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 32.
  * msrm_kinematics_module_tip_positions_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -151,7 +151,7 @@ int msrm_kinematics_module_tip_positions_batch_work_bytes(casadi_int *sz_arg, ca
 #define msrm_kinematics_module_tip_positions_batch_SZ_ARG 6
 #define msrm_kinematics_module_tip_positions_batch_SZ_RES 3
 #define msrm_kinematics_module_tip_positions_batch_SZ_IW 0
-#define msrm_kinematics_module_tip_positions_batch_SZ_W 414
+#define msrm_kinematics_module_tip_positions_batch_SZ_W 416
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_cable_lengths
  *
@@ -282,7 +282,7 @@ int msrm_kinematics_configuration_from_cables_batch_work_bytes(casadi_int *sz_ar
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] jacobian   6x4     [m, rad per unit of q] tip twist / qd
- * Operations: 797. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 94.
+ * Operations: 787. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 92.
  * msrm_kinematics_tip_jacobian_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -331,7 +331,7 @@ int msrm_kinematics_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, casadi_int
 #define msrm_kinematics_tip_jacobian_batch_SZ_ARG 6
 #define msrm_kinematics_tip_jacobian_batch_SZ_RES 3
 #define msrm_kinematics_tip_jacobian_batch_SZ_IW 0
-#define msrm_kinematics_tip_jacobian_batch_SZ_W 1630
+#define msrm_kinematics_tip_jacobian_batch_SZ_W 1628
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_tip_jacobian_dot_qd
  *
@@ -343,7 +343,7 @@ int msrm_kinematics_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[2] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] jdot_qd    6x1     [m/s^2, rad/s^2] Jdot qd
- * Operations: 2184. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 171.
+ * Operations: 2160. Work: SZ_ARG 3, SZ_RES 1, SZ_IW 0, SZ_W 171.
  * msrm_kinematics_tip_jacobian_dot_qd_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -465,7 +465,7 @@ int msrm_kinematics_actuator_jacobian_batch_work_bytes(casadi_int *sz_arg, casad
  *   arg[1] params     19x1    [SI] physical parameters (params.py layout)
  * Outputs:
  *   res[0] jacobian   6x6     [m/m, rad/m] tip twist / cable rates
- * Operations: 1031. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 118.
+ * Operations: 1021. Work: SZ_ARG 2, SZ_RES 1, SZ_IW 0, SZ_W 117.
  * msrm_kinematics_actuator_tip_jacobian_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -514,7 +514,7 @@ int msrm_kinematics_actuator_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, c
 #define msrm_kinematics_actuator_tip_jacobian_batch_SZ_ARG 6
 #define msrm_kinematics_actuator_tip_jacobian_batch_SZ_RES 3
 #define msrm_kinematics_actuator_tip_jacobian_batch_SZ_IW 0
-#define msrm_kinematics_actuator_tip_jacobian_batch_SZ_W 2422
+#define msrm_kinematics_actuator_tip_jacobian_batch_SZ_W 2421
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_backbone
  *
@@ -528,7 +528,7 @@ int msrm_kinematics_actuator_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, c
  *   res[0] points     2x3     [m] row i = module i at s
  *   res[1] frames     6x3     [1] rows 3i..3i+2 = rotation of module i at s
  *   res[2] tendons    6x3     [m] row 3i+j = tendon j of module i at s
- * Operations: 477. Work: SZ_ARG 3, SZ_RES 3, SZ_IW 0, SZ_W 44.
+ * Operations: 474. Work: SZ_ARG 3, SZ_RES 3, SZ_IW 0, SZ_W 47.
  * msrm_kinematics_backbone_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -583,7 +583,7 @@ int msrm_kinematics_backbone_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
 #define msrm_kinematics_backbone_batch_SZ_ARG 9
 #define msrm_kinematics_backbone_batch_SZ_RES 9
 #define msrm_kinematics_backbone_batch_SZ_IW 0
-#define msrm_kinematics_backbone_batch_SZ_W 2732
+#define msrm_kinematics_backbone_batch_SZ_W 2735
 /* ------------------------------------------------------------------------------
  * msrm_kinematics_output_matrices
  *
@@ -595,7 +595,7 @@ int msrm_kinematics_backbone_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * Outputs:
  *   res[0] C_tip      3x8     [m per unit of x] [J_lin, 0]
  *   res[1] C_cables   6x8     [m per unit of x] [dl/dq, 0], rows l_11, l_12, l_13, l_21, ...
- * Operations: 606. Work: SZ_ARG 2, SZ_RES 2, SZ_IW 0, SZ_W 79.
+ * Operations: 596. Work: SZ_ARG 2, SZ_RES 2, SZ_IW 0, SZ_W 80.
  * msrm_kinematics_output_matrices_batch evaluates 64 items: every input and output is the
  *   horizontal concatenation of 64 items (column-major).
  * ------------------------------------------------------------------------------ */
@@ -646,7 +646,7 @@ int msrm_kinematics_output_matrices_batch_work_bytes(casadi_int *sz_arg, casadi_
 #define msrm_kinematics_output_matrices_batch_SZ_ARG 6
 #define msrm_kinematics_output_matrices_batch_SZ_RES 6
 #define msrm_kinematics_output_matrices_batch_SZ_IW 0
-#define msrm_kinematics_output_matrices_batch_SZ_W 4687
+#define msrm_kinematics_output_matrices_batch_SZ_W 4688
 void msrm_kinematics__casadi_version(int* major, int* minor, int* patch);
 int msrm_kinematics__casadi_int_size(void);
 int msrm_kinematics__casadi_real_size(void);

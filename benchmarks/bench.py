@@ -58,10 +58,15 @@ import msrm_sym as ms  # noqa: E402
 TARGETS = {
     "paper_fused_ms": (15.0, "max", "ms"),
     "python_extra_us_per_tick": (3.0, "max", "us"),
+    "paper_ops_vs_lower_bound": (1.25, "max", "x"),
+    # Like for like (issue 17): msrm_sym's MX-calls PD loop, where controller and plant each
+    # evaluate M and h, as with model mismatch; the SX-inlined rows are printed, not targets.
     "pd_speedup_vs_pydy_rk4": (40.0, "min", "x"),
+    "pd_speedup_vs_pydy_odeint": (3.0, "min", "x"),
     "pd_speedup_vs_sympy_rk4": (300.0, "min", "x"),
-    "pd_speedup_vs_pydy_rk4 [SX inlined]": (40.0, "min", "x"),
-    "pd_speedup_vs_sympy_rk4 [SX inlined]": (300.0, "min", "x"),
+    "pd_speedup_vs_jax_jit": (15.0, "min", "x"),
+    "pd_batch_speedup_vs_jax_vmap": (5.0, "min", "x"),
+    "montecarlo_runs_per_s_2_cores": (150.0, "min", "runs/s"),
     "setup_n2_s": (15.0, "max", "s"),
 }
 
@@ -70,7 +75,11 @@ def evaluate_targets(measured: dict) -> list[dict]:
     out, rows = [], []
     for key, (limit, kind, unit) in TARGETS.items():
         value = measured.get(key)
-        if value is None:
+        if value is None:  # a peer that is not installed (JAX): said so, never hidden
+            rows.append([key, f"{'<=' if kind == 'max' else '>='} {limit:g} {unit}",
+                         "not measured", "SKIPPED", "peer not installed"])
+            out.append({"target": key, "limit": limit, "kind": kind, "unit": unit,
+                        "measured": None, "met": None, "margin": "not measured"})
             continue
         met = value <= limit if kind == "max" else value >= limit
         if kind == "max":
@@ -188,14 +197,16 @@ def main(argv: list[str] | None = None) -> int:
     measured = {
         "paper_fused_ms": results["paper"]["fused_ms"],
         "python_extra_us_per_tick": results["paper"]["python_extra_us_per_tick"],
-        "pd_speedup_vs_pydy_rk4": results["peers"]["pd_speedup_vs_pydy_rk4"],
-        "pd_speedup_vs_sympy_rk4": results["peers"]["pd_speedup_vs_sympy_rk4"],
-        "pd_speedup_vs_pydy_rk4 [SX inlined]": results["peers"]["pd_speedup_vs_pydy_rk4_sx"],
-        "pd_speedup_vs_sympy_rk4 [SX inlined]": results["peers"]["pd_speedup_vs_sympy_rk4_sx"],
+        "paper_ops_vs_lower_bound": results["paper"]["ops_vs_lower_bound"],
+        **{key: results["peers"].get(key) for key in (
+            "pd_speedup_vs_pydy_rk4", "pd_speedup_vs_pydy_odeint", "pd_speedup_vs_sympy_rk4",
+            "pd_speedup_vs_jax_jit", "pd_batch_speedup_vs_jax_vmap")},
+        "montecarlo_runs_per_s_2_cores": results["montecarlo"].get(
+            "montecarlo_2_runs_per_s", results["montecarlo"].get("simulate_pool2_runs_per_s")),
         "setup_n2_s": results["setup"]["msrm_sym"]["total_s"],
     }
     results["targets"] = evaluate_targets(measured)
-    missed = {t["target"] for t in results["targets"] if not t["met"]}
+    missed = {t["target"] for t in results["targets"] if t["met"] is False}
     if missed:
         say()
         say("Where the time goes (missed targets)")

@@ -111,10 +111,39 @@ def section_paper(cfg: Config) -> dict:
         f"in the compiled chunks + {(fused_s - c_s) * 1e3:.1f} ms set-up and result "
         f"assembly. Final states agree to {max(dev.values()):.1e} (fused is the reference). "
         f"First call of the process (loads/compiles the libraries): {first_call:.2f} s.")
+    ops = tick_operations(tick)
+    say(f"   {ops['arithmetic']} arithmetic operations per tick ({ops['divisions']} divisions, "
+        f"{ops['transcendental']} sqrt/sin/cos/tanh, {ops['selects']} if_else selects): "
+        f"{ops['arithmetic'] / LOWER_BOUND_OPS:.2f}x issue 17's op-count lower bound of the "
+        f"same algorithm ({LOWER_BOUND_OPS} per tick); "
+        f"{c_s * 1e9 / n_ticks / ops['arithmetic']:.2f} ns per operation.")
     return {"n_ticks": n_ticks, "times": {k: v.as_dict() for k, v in times.items()},
             "fused_ms": fused_s * 1e3, "c_chunks_ms": c_s * 1e3,
             "python_extra_us_per_tick": extra, "final_state_deviation": dev,
-            "first_call_s": first_call}
+            "first_call_s": first_call, "operations_per_tick": ops,
+            "ops_vs_lower_bound": ops["arithmetic"] / LOWER_BOUND_OPS}
+
+
+#: Issue 17's estimate of the fewest operations per paper tick of the same algorithm (one
+#: controller step, four RK4 stages of M, h and the solve, the load torque, nothing shared
+#: or skipped twice): the "within 1.25x of the lower bound" target is measured against it.
+LOWER_BOUND_OPS = 8400
+
+
+def tick_operations(tick: ca.Function) -> dict:
+    """Operation counts of one tick (expanded to SX): arithmetic (everything but inputs,
+    outputs, constants and copies), divisions, sqrt/sin/cos/tanh and if_else selects."""
+    names = {getattr(ca, n): n[3:] for n in dir(ca) if n.startswith("OP_")}
+    fn = tick.expand() if tick.is_a("MXFunction") else tick
+    counts: dict[str, int] = {}
+    for k in range(fn.n_instructions()):
+        op = names.get(fn.instruction_id(k), "?")
+        counts[op] = counts.get(op, 0) + 1
+    return {"arithmetic": sum(v for k, v in counts.items()
+                              if k not in ("CONST", "INPUT", "OUTPUT", "ASSIGN")),
+            "divisions": counts.get("DIV", 0),
+            "transcendental": sum(counts.get(k, 0) for k in ("SQRT", "SIN", "COS", "TANH")),
+            "selects": counts.get("IF_ELSE_ZERO", 0), "by_operation": counts}
 
 
 def paper_breakdown(cfg: Config, paper: dict) -> dict:

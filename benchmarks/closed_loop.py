@@ -74,7 +74,7 @@ class MsrmPD:
 
     def __init__(self, functions: dict[str, ca.Function], out_dir: Path, params: np.ndarray,
                  steps: int = STEPS):
-        from msrm_sym.runtime.build import HOST_CFLAGS, find_compiler
+        from msrm_sym.runtime.build import find_compiler, host_cflags
 
         out_dir.mkdir(parents=True, exist_ok=True)
         t0 = time.perf_counter()
@@ -89,11 +89,12 @@ class MsrmPD:
         cg.generate(str(out_dir) + "/")
         t2 = time.perf_counter()
         lib = out_dir / "libmsrm_pd.so"
-        cmd = [find_compiler(), *HOST_CFLAGS, "-o", str(lib), str(out_dir / "msrm_pd.c"), "-lm"]
+        cflags = host_cflags()  # what the runtime's own cache builds use on this machine
+        cmd = [find_compiler(), *cflags, "-o", str(lib), str(out_dir / "msrm_pd.c"), "-lm"]
         subprocess.run(cmd, check=True, capture_output=True)
         t3 = time.perf_counter()
         self.build_s = {"build_graph": t1 - t0, "generate": t2 - t1, "compile": t3 - t2}
-        self.cflags = " ".join(HOST_CFLAGS)
+        self.cflags = " ".join(f for f in cflags if not f.startswith("-D"))
         self._lib = ctypes.CDLL(str(lib))
         gains = np.concatenate([Q_REF, [KP, KD]])
         self.handles = {}
@@ -107,10 +108,13 @@ class MsrmPD:
         self.n_instructions = {kind: int(step.expand().n_instructions())
                                for kind, (step, _) in self.fns.items()}
 
-    def fused(self, kind: str = "mx", x0: np.ndarray = X0) -> np.ndarray:
-        """Trajectory (steps + 1, 8) from one compiled call."""
+    def fused(self, kind: str = "mx", x0: np.ndarray = X0,
+              params: np.ndarray | None = None) -> np.ndarray:
+        """Trajectory (steps + 1, 8) from one compiled call (``params``: another plant)."""
         _, hr = self.handles[kind]
         hr.inputs[0][:] = x0
+        if params is not None:
+            hr.inputs[1][:] = params
         hr()
         return np.vstack([x0, hr.outputs[0].reshape(self.steps, 2 * NQ)])
 
@@ -136,6 +140,20 @@ def closed_loop_deriv(mass_and_bias, plant_rhs, params: np.ndarray):
         m, h = mass_and_bias(q, qd, params)
         tau = m @ (-KP * (q - Q_REF) - KD * qd) + h
         return plant_rhs(x, t, tau, params)
+
+    return deriv
+
+
+def closed_loop_deriv_shared(mass_and_bias, params: np.ndarray):
+    """xdot(x, t) of the PD closed loop computing M and h once per stage for both controller
+    and plant (valid because this benchmark's controller model is the plant's): the cheapest
+    way to write it in numpy, so the SymPy row is not slowed by a second evaluation."""
+
+    def deriv(x, t):
+        q, qd = x[:NQ], x[NQ:]
+        m, h = mass_and_bias(q, qd, params)
+        tau = m @ (-KP * (q - Q_REF) - KD * qd) + h
+        return np.concatenate([qd, np.linalg.solve(m, tau - h)])
 
     return deriv
 

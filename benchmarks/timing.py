@@ -24,7 +24,9 @@ class Config:
         self.quick = quick
         self.repeats = 5 if quick else 7  # fast variants
         self.medium_repeats = 3 if quick else 5  # rollouts of about a second
-        self.slow_repeats = 1 if quick else 5  # rollouts of several seconds (SymPy)
+        self.slow_repeats = 3 if quick else 5  # rollouts of several seconds (SymPy)
+        #: rounds of the peer comparison, where every row (SymPy's too) is timed in each
+        self.peer_repeats = 3 if quick else 5
         self.setup_repeats = 1 if quick else 3
         self.n_max = 3 if quick else 6
         self.mc_runs = 24 if quick else 100
@@ -53,13 +55,18 @@ class Timing:
         return statistics.median(self.samples)
 
     @property
+    def min(self) -> float:
+        """The fastest sample: the least disturbed by the other jobs of a shared machine."""
+        return min(self.samples)
+
+    @property
     def spread(self) -> float:
         """(max - min) / median of the samples: how noisy the machine was."""
         return (max(self.samples) - min(self.samples)) / self.median if self.median else 0.0
 
     def as_dict(self) -> dict:
-        return {"median_s": self.median, "samples_s": self.samples, "number": self.number,
-                "spread": self.spread}
+        return {"median_s": self.median, "min_s": self.min, "samples_s": self.samples,
+                "number": self.number, "spread": self.spread}
 
 
 def calibrate(fn: Callable[[], object], target_s: float) -> int:

@@ -182,10 +182,12 @@ def main(argv: list[str] | None = None) -> int:
     sections = [
         ("micro", lambda: section_micro(cfg)),
         ("paper", lambda: section_paper(cfg)),
+        # Before the peers: the JAX peer starts threads, and forking a pool after that
+        # can deadlock.
+        ("montecarlo", lambda: section_montecarlo(cfg)),
         ("peers", lambda: section_peers(cfg, work)),
         ("setup", lambda: section_setup(cfg, results["peers"], work)),
         ("scaling", lambda: section_scaling(cfg)),
-        ("montecarlo", lambda: section_montecarlo(cfg)),
         ("firmware", lambda: section_firmware(cfg, work)),
         ("pil", lambda: section_pil(cfg)),
     ]

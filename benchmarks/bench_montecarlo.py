@@ -5,7 +5,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import time
 
-from timing import Config, say, table
+from timing import Config, compare, say, table
 
 
 def _mc_one(seed: int) -> float:
@@ -19,6 +19,50 @@ def _mc_warm() -> None:
     from msrm_sym.simulation import simulate
 
     simulate("paper", controller="absm", duration=0.01)
+
+
+def _batched_rows(runs: int) -> dict:
+    """The same runs through library.batched_rollout (issue 17 item 2): several plants per
+    compiled call in lock-step, records kept; against one fused chunk call per plant."""
+    import numpy as np
+
+    import msrm_sym as ms
+    from msrm_sym.simulation import engine
+    from msrm_sym.simulation.library import CHUNK_TICKS, batched_rollout, simulation_library
+    from msrm_sym.simulation.scenario import load_scenario
+    from msrm_sym.symbolic.model_functions import Structure
+
+    nominal = ms.RobotParams()
+    model = ms.load(nominal)
+    z0s, rows = [], []
+    for seed in range(runs):
+        sc = load_scenario("paper", controller="absm", pu=0.25, uncertainty_mode="random",
+                           seed=seed)
+        x0, st0, inputs = engine.run_inputs(sc, nominal, model,
+                                            engine.plant_parameters(sc, nominal))
+        z0s.append(np.concatenate([[0.0], x0, st0]))
+        rows.append(inputs)
+    z0 = np.array(z0s)
+    inputs = {k: np.array([r[k] for r in rows]) for k in rows[0]}
+    batch = batched_rollout(Structure(), sc.rk4_substeps, sc.impedance_form)
+    batch.run(z0[:1], {k: v[:1] for k, v in inputs.items()}, 1)
+    h = simulation_library(Structure(), sc.rk4_substeps, sc.impedance_form).handle("chunk")
+
+    def single():
+        for p in range(runs):
+            for name in batch.input_names:
+                h.set(name, inputs[name][p])
+            h["z"][:] = z0[p]
+            for _ in range(sc.n_ticks // CHUNK_TICKS):
+                h()
+                h["z"][:] = h["z_next"][:, -1]
+
+    t = compare({"batched": lambda: batch.run(z0, inputs, sc.n_ticks),
+                 "single": single}, 3, target_s=None)
+    return {"batched_lanes": batch.lanes,
+            "batched_1_process_runs_per_s": runs / t["batched"].median,
+            "single_chunks_1_process_runs_per_s": runs / t["single"].median,
+            "batched_speedup_vs_single": t["single"].median / t["batched"].median}
 
 
 def section_montecarlo(cfg: Config) -> dict:
@@ -40,6 +84,11 @@ def section_montecarlo(cfg: Config) -> dict:
              f"pool start + warm-up {t2 - t0:.2f} s"]]
     res = {"runs": runs, "simulate_1_process_runs_per_s": runs / seq,
            "simulate_pool2_runs_per_s": runs / (t3 - t2), "pool_start_s": t2 - t0}
+    batched = _batched_rows(runs)
+    res.update(batched)
+    rows.append([f"batched_rollout ({batched['batched_lanes']} plants per call), 1 process",
+                 runs, batched["batched_1_process_runs_per_s"],
+                 f"{batched['batched_speedup_vs_single']:.2f}x one fused chunk per plant (C)"])
     try:
         from msrm_sym.simulation.montecarlo import montecarlo
     except ImportError as exc:

@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 from ..codegen.generator import renamed, work_sizes
 from ..codegen.manifest import dump_manifest, source_hash
@@ -136,3 +137,138 @@ def simulation_library(structure: Structure, substeps: int, impedance_form: str)
     """The (cached) compiled simulation library for these options."""
     return SimulationLibrary(structure, substeps, impedance_form)
 
+
+
+#: Plants per vector in the batched rollout. Measured on the paper tick (2 cores, AVX-512,
+#: -march=native): 4 lanes 1.5x, 8 lanes 1.9x the runs/s of one fused chunk per plant; on AVX2
+#: 8 lanes are two instructions each, which still overlap.
+BATCH_LANES = 8
+_BATCH_SOURCES = (*_SIM_SOURCES, "batched.py")
+
+
+class BatchedRollout:
+    """The closed-loop ``tick`` of several independent plants per compiled call, in lock-step
+    (issue 17 item 2; C from :mod:`msrm_sym.simulation.batched`).
+
+    ``lanes`` plants share one call and each SIMD instruction; more plants run as groups of
+    ``lanes``. Every plant has its own state and its own inputs (nominal and true parameters,
+    gains, profile, forces, q0), so a Monte Carlo or a sweep passes one row per run. Each
+    plant's result is bit-identical to the fused engine's ``tick``.
+
+    Parameters
+    ----------
+    structure : Structure
+        The model structure (number of modules, mass location, parametrisation).
+    substeps : int
+        RK4 steps per controller period.
+    impedance_form : str
+        ``"configuration"`` or ``"task"``.
+    lanes : int, optional
+        Plants per vector (a power of two; default :data:`BATCH_LANES`).
+    """
+
+    def __init__(self, structure: Structure, substeps: int, impedance_form: str,
+                 lanes: int = BATCH_LANES):
+        self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
+        self.lanes = int(lanes)
+        digest = hashlib.sha256(source_hash(structure).encode())
+        here = Path(__file__).parent
+        for name in _BATCH_SOURCES:
+            digest.update((here / name).read_bytes())
+        digest.update(f"{substeps} {impedance_form} {self.lanes}".encode())
+        key = digest.hexdigest()[:20]
+        directory = cached_entry(f"simb-{key}", lambda out: self._generate(out, key),
+                                 what=f"the batched simulation C ({self.lanes} lanes)")
+        manifest = json.loads((directory / "manifest.json").read_text())
+        self.input_names = [e["name"] for e in manifest["inputs"]]
+        self.input_sizes = [e["size"] for e in manifest["inputs"]]
+        self.state_size, self.record_size = manifest["state_size"], manifest["record_size"]
+        lib = ctypes.CDLL(str(build_library(directory)))
+        self._run = lib.msrm_simb_run
+        self._run.argtypes = [ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+        self._run.restype = ctypes.c_int
+
+    def _generate(self, out: Path, key: str) -> None:
+        from .batched import batched_chunk_source
+
+        tick = plant_functions(self.structure, self.substeps, self.impedance_form)["tick"]
+        (out / "host").mkdir()
+        (out / "host" / "msrm_batched.c").write_text(
+            batched_chunk_source(tick, "msrm_simb_", self.lanes))
+        manifest = {"source_hash": key, "lanes": self.lanes,
+                    "inputs": [{"name": tick.name_in(k), "size": tick.nnz_in(k)}
+                               for k in range(1, tick.n_in())],
+                    "state_size": tick.nnz_in(0), "record_size": tick.nnz_out(1)}
+        (out / "manifest.json").write_text(dump_manifest(manifest))
+
+    def run(self, z0: np.ndarray, inputs: dict[str, np.ndarray], n_ticks: int,
+            records: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+        """Advance P plants by ``n_ticks`` controller periods.
+
+        Parameters
+        ----------
+        z0 : numpy.ndarray
+            (P, state_size) initial tick states [k, q, qd, controller state].
+        inputs : dict of str to numpy.ndarray
+            Every tick input after ``z`` (:attr:`input_names`), each (P, size) or (size,)
+            (the same for every plant).
+        n_ticks : int
+            Ticks to run (>= 0).
+        records : bool, optional
+            Keep every tick's record (default True).
+
+        Returns
+        -------
+        z : numpy.ndarray
+            (P, state_size) states after ``n_ticks`` ticks.
+        records : numpy.ndarray or None
+            (n_ticks, P, record_size) (plant.record_layout), or None.
+
+        Raises
+        ------
+        ValueError
+            When an array has the wrong shape, an input is missing or unknown, or n_ticks < 0.
+        """
+        z0 = np.asarray(z0, dtype=float)
+        if z0.ndim != 2 or z0.shape[1] != self.state_size:
+            raise ValueError(f"z0 must have shape (P, {self.state_size}), got {z0.shape}")
+        n_ticks = int(n_ticks)
+        if n_ticks < 0:
+            raise ValueError(f"n_ticks must be >= 0, got {n_ticks}")
+        unknown = set(inputs) - set(self.input_names)
+        missing = set(self.input_names) - set(inputs)
+        if unknown or missing:
+            raise ValueError(f"inputs: unknown {sorted(unknown)}, missing {sorted(missing)}; "
+                             f"expected {self.input_names}")
+        n_plants, lanes = z0.shape[0], self.lanes
+        rows = []
+        for name, size in zip(self.input_names, self.input_sizes):
+            value = np.asarray(inputs[name], dtype=float)
+            if value.shape == (size,):
+                value = np.broadcast_to(value, (n_plants, size))
+            if value.shape != (n_plants, size):
+                raise ValueError(f"inputs[{name!r}] must have shape ({size},) or "
+                                 f"({n_plants}, {size}), got {value.shape}")
+            rows.append(value)
+        z_out = np.empty_like(z0)
+        rec = np.empty((n_ticks, n_plants, self.record_size)) if records else None
+        for start in range(0, n_plants, lanes):
+            group = np.arange(start, start + lanes) % n_plants  # the last group is padded
+            count = min(lanes, n_plants - start)
+            z = np.ascontiguousarray(z0[group].T)
+            consts = [np.ascontiguousarray(v[group].T) for v in rows]
+            pointers = (ctypes.c_void_p * len(consts))(*[c.ctypes.data for c in consts])
+            out = np.empty((n_ticks, self.record_size, lanes)) if records else None
+            self._run(n_ticks, z.ctypes.data, pointers,
+                      out.ctypes.data if records else None)
+            z_out[start:start + count] = z.T[:count]
+            if records:
+                rec[:, start:start + count] = out.transpose(0, 2, 1)[:, :count]
+        return z_out, rec
+
+
+@functools.lru_cache(maxsize=8)
+def batched_rollout(structure: Structure, substeps: int, impedance_form: str,
+                    lanes: int = BATCH_LANES) -> BatchedRollout:
+    """The (cached) compiled batched rollout for these options."""
+    return BatchedRollout(structure, substeps, impedance_form, lanes)

@@ -1,0 +1,84 @@
+"""Issue 17 item 2: several plants per compiled call (struct-of-arrays), bit-identical per plant."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import msrm_sym as ms
+from msrm_sym.simulation import engine
+from msrm_sym.simulation.batched import batched_source
+from msrm_sym.simulation.library import batched_rollout, simulation_library
+from msrm_sym.simulation.plant import plant_functions
+from msrm_sym.simulation.scenario import load_scenario
+from msrm_sym.symbolic.model_functions import Structure
+
+
+def _plants(n_plants):
+    """(z0 rows, input rows) of n_plants paper runs with different random plant errors."""
+    nominal = ms.RobotParams()
+    model = ms.load(nominal)
+    z0s, rows = [], []
+    for seed in range(n_plants):
+        sc = load_scenario("paper", controller=("absm", "sm", "pd")[seed % 3], pu=0.25,
+                           uncertainty_mode="random", seed=seed)
+        x0, st0, inputs = engine.run_inputs(sc, nominal, model,
+                                            engine.plant_parameters(sc, nominal))
+        z0s.append(np.concatenate([[0.0], x0, st0]))
+        rows.append(inputs)
+    return np.array(z0s), {k: np.array([r[k] for r in rows]) for k in rows[0]}
+
+
+def test_batched_ticks_equal_the_interpreter_bit_for_bit():
+    """Every lane of the vector C (5 plants in 4 lanes: a full group and a padded one) equals
+    the CasADi interpreter's tick exactly over 30 ticks, records included."""
+    n_plants, n_ticks = 5, 30
+    z0, inputs = _plants(n_plants)
+    batch = batched_rollout(Structure(), 1, "configuration", lanes=4)
+    z_end, records = batch.run(z0, inputs, n_ticks)
+    tick = plant_functions(Structure(), 1, "configuration")["tick"]
+    for p in range(n_plants):
+        z = ca.DM(z0[p])
+        args = [ca.DM(inputs[name][p]) for name in batch.input_names]
+        for t in range(n_ticks):
+            z, rec = tick(z, *args)
+            assert np.array_equal(np.asarray(rec).ravel(), records[t, p]), (p, t)
+        assert np.array_equal(np.asarray(z).ravel(), z_end[p]), p
+
+
+def test_batched_run_equals_the_fused_chunk():
+    """A whole 1000-tick chunk of 4 plants (default lanes: one padded group) matches the fused
+    engine's compiled chunk exactly."""
+    z0, inputs = _plants(4)
+    batch = batched_rollout(Structure(), 1, "configuration")
+    z_end, records = batch.run(z0, inputs, 1000)
+    h = simulation_library(Structure(), 1, "configuration").handle("chunk")
+    for p in range(4):
+        for name in batch.input_names:
+            h.set(name, inputs[name][p])
+        h["z"][:] = z0[p]
+        h()
+        assert np.array_equal(h["z_next"][:, -1], z_end[p])
+        assert np.array_equal(h["record"].T, records[:, p])
+
+
+def test_batched_run_rejects_bad_shapes():
+    """Bad input -> ValueError naming the argument and the expected shape."""
+    z0, inputs = _plants(2)
+    batch = batched_rollout(Structure(), 1, "configuration")
+    with pytest.raises(ValueError, match="z0 must have shape"):
+        batch.run(z0[:, :-1], inputs, 1)
+    with pytest.raises(ValueError, match="missing"):
+        batch.run(z0, {k: v for k, v in inputs.items() if k != "gains"}, 1)
+    with pytest.raises(ValueError, match=r"inputs\['gains'\]"):
+        batch.run(z0, {**inputs, "gains": inputs["gains"][:, :-1]}, 1)
+    with pytest.raises(ValueError, match="n_ticks"):
+        batch.run(z0, inputs, -1)
+
+
+def test_unsupported_operation_is_named():
+    """An operation without a vector translation raises NotImplementedError naming it."""
+    x = ca.SX.sym("x")
+    with pytest.raises(NotImplementedError, match="OP_ATAN2"):
+        batched_source(ca.Function("f", [x], [ca.atan2(x, 1 + x)]), "f", 4)

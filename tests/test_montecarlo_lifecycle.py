@@ -32,8 +32,10 @@ def test_montecarlo_counts_a_winding_phi_run_as_diverged(tmp_path):
     assert entry["count"] == 2 and entry["diverged"] == 1
     assert entry["diverged_seeds"] == [plants[1]]
     # Independent witness, with the bounds out of the way: the plant winds, kappa stays < 40.
+    # Over the first 4 s (phi has wound ~40 turns by then, kappa < 21): later the wound-up
+    # plant is chaotic, and the last bits of the solve decide whether kappa passes 40 by 10 s.
     loose = simulate(controller="pd", pu=0.25, uncertainty_mode="random", seed=plants[1],
-                     phi_limit=1e4, kappa_rate_limit=1e6, phi_rate_limit=1e6)
+                     phi_limit=1e4, kappa_rate_limit=1e6, phi_rate_limit=1e6, duration=4.0)
     assert np.abs(loose.q[:, 1::2]).max() > 4 * np.pi
     assert np.abs(loose.q[:, 0::2]).max() < 40.0
     (name,) = entry["diverged_coordinates"]

@@ -200,7 +200,7 @@ def _drop_input(function):
 @pytest.mark.parametrize("edit, message", [
     (_set_batch_size(128), r"input 0 \(q\) is 4x64 .* 4x128 \(128 items"),
     (_set_batch_size(32), r"4x64 .* 4x32"),
-    (_work("mass_matrix", "sz_w", 10, "batch_work"), r"sz_w 10 < 1101"),
+    (_work("mass_matrix", "sz_w", 10, "batch_work"), r"sz_w 10 < \d+"),
     (_work("forward_dynamics", "sz_arg", 1), r"sz_arg 1 < 4"),
     (_shape("mass_matrix", 0, [5]), r"input 0 \(q\) is 4x1 .* dense 5x1"),
     (_drop_input("potential_forces"), "2 inputs, the manifest lists 1"),

@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash fe02a2ad24a0ba70, CasADi 3.8.2.
+ * Source hash 9db52033f39a6954, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -50,7 +50,7 @@ typedef char msrm_control_host_h_needs_casadi_real_double[(sizeof(casadi_real) =
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d (MSRM_LOG_* in msrm_layout.h)
- * Operations: 3422 arithmetic (3590 CasADi instructions with inputs, outputs and constants).
+ * Operations: 3276 arithmetic (3444 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
@@ -146,7 +146,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
  *
  * msrm_control_step for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 27 pointers, res 9; iw unused: pass NULL; w: casadi_real[4591]; mem: pass 0.
+ * Work: arg needs 27 pointers, res 9; iw unused: pass NULL; w: casadi_real[4582]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_batch_checkout(void);
@@ -165,7 +165,7 @@ int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define msrm_control_step_batch_SZ_ARG 27
 #define msrm_control_step_batch_SZ_RES 9
 #define msrm_control_step_batch_SZ_IW 0
-#define msrm_control_step_batch_SZ_W 4591
+#define msrm_control_step_batch_SZ_W 4582
 #define MSRM_CONTROL_STEP_BATCH_SZ_ARG msrm_control_step_batch_SZ_ARG
 #define MSRM_CONTROL_STEP_BATCH_SZ_RES msrm_control_step_batch_SZ_RES
 #define MSRM_CONTROL_STEP_BATCH_SZ_IW msrm_control_step_batch_SZ_IW
@@ -190,7 +190,7 @@ int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d (MSRM_LOG_* in msrm_layout.h)
- * Operations: 6346 arithmetic (6515 CasADi instructions with inputs, outputs and constants).
+ * Operations: 6176 arithmetic (6345 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
@@ -286,7 +286,7 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
  *
  * msrm_control_step_task for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 27 pointers, res 9; iw unused: pass NULL; w: casadi_real[4783]; mem: pass 0.
+ * Work: arg needs 27 pointers, res 9; iw unused: pass NULL; w: casadi_real[4775]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_task_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_task_batch_checkout(void);
@@ -305,7 +305,7 @@ int msrm_control_step_task_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 #define msrm_control_step_task_batch_SZ_ARG 27
 #define msrm_control_step_task_batch_SZ_RES 9
 #define msrm_control_step_task_batch_SZ_IW 0
-#define msrm_control_step_task_batch_SZ_W 4783
+#define msrm_control_step_task_batch_SZ_W 4775
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_ARG msrm_control_step_task_batch_SZ_ARG
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_RES msrm_control_step_task_batch_SZ_RES
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_IW msrm_control_step_task_batch_SZ_IW
@@ -323,7 +323,7 @@ int msrm_control_step_task_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *   arg[3] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] state      20x1    [mixed] initial controller state
- * Operations: 611 arithmetic (672 CasADi instructions with inputs, outputs and constants).
+ * Operations: 601 arithmetic (662 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -391,7 +391,7 @@ static inline int msrm_control_initial_state_call(const msrm_control_initial_sta
  *
  * msrm_control_initial_state for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 12 pointers, res 3; iw unused: pass NULL; w: casadi_real[1358]; mem: pass 0.
+ * Work: arg needs 12 pointers, res 3; iw unused: pass NULL; w: casadi_real[1357]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_control_initial_state_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_initial_state_batch_checkout(void);
@@ -410,7 +410,7 @@ int msrm_control_initial_state_batch_work_bytes(casadi_int *sz_arg, casadi_int* 
 #define msrm_control_initial_state_batch_SZ_ARG 12
 #define msrm_control_initial_state_batch_SZ_RES 3
 #define msrm_control_initial_state_batch_SZ_IW 0
-#define msrm_control_initial_state_batch_SZ_W 1358
+#define msrm_control_initial_state_batch_SZ_W 1357
 #define MSRM_CONTROL_INITIAL_STATE_BATCH_SZ_ARG msrm_control_initial_state_batch_SZ_ARG
 #define MSRM_CONTROL_INITIAL_STATE_BATCH_SZ_RES msrm_control_initial_state_batch_SZ_RES
 #define MSRM_CONTROL_INITIAL_STATE_BATCH_SZ_IW msrm_control_initial_state_batch_SZ_IW

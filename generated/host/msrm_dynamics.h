@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym dynamics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash fe02a2ad24a0ba70, CasADi 3.8.2.
+ * Source hash 9db52033f39a6954, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -42,7 +42,7 @@ typedef char msrm_dynamics_host_h_needs_casadi_real_double[(sizeof(casadi_real) 
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] T          scalar  [J] kinetic energy
- * Operations: 445 arithmetic (482 CasADi instructions with inputs, outputs and constants).
+ * Operations: 435 arithmetic (472 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -84,7 +84,7 @@ int msrm_dynamics_kinetic_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *
  * msrm_dynamics_kinetic_energy for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[126]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[125]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_kinetic_energy_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_kinetic_energy_batch_checkout(void);
@@ -103,7 +103,7 @@ int msrm_dynamics_kinetic_energy_batch_work_bytes(casadi_int *sz_arg, casadi_int
 #define msrm_dynamics_kinetic_energy_batch_SZ_ARG 9
 #define msrm_dynamics_kinetic_energy_batch_SZ_RES 3
 #define msrm_dynamics_kinetic_energy_batch_SZ_IW 0
-#define msrm_dynamics_kinetic_energy_batch_SZ_W 126
+#define msrm_dynamics_kinetic_energy_batch_SZ_W 125
 #define MSRM_DYNAMICS_KINETIC_ENERGY_BATCH_SZ_ARG msrm_dynamics_kinetic_energy_batch_SZ_ARG
 #define MSRM_DYNAMICS_KINETIC_ENERGY_BATCH_SZ_RES msrm_dynamics_kinetic_energy_batch_SZ_RES
 #define MSRM_DYNAMICS_KINETIC_ENERGY_BATCH_SZ_IW msrm_dynamics_kinetic_energy_batch_SZ_IW
@@ -119,7 +119,7 @@ int msrm_dynamics_kinetic_energy_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] U          scalar  [J] potential energy
- * Operations: 165 arithmetic (199 CasADi instructions with inputs, outputs and constants).
+ * Operations: 163 arithmetic (197 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -195,7 +195,7 @@ int msrm_dynamics_potential_energy_batch_work_bytes(casadi_int *sz_arg, casadi_i
  * Outputs:
  *   res[0] M          4x4     [kg m^4 (kappa,kappa) | kg m^3 (kappa,phi) | kg m^2 (phi,phi)] symmetric positive definite
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 583 arithmetic (631 CasADi instructions with inputs, outputs and constants).
+ * Operations: 573 arithmetic (621 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -235,7 +235,7 @@ int msrm_dynamics_mass_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  *
  * msrm_dynamics_mass_matrix for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1101]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1100]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_mass_matrix_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_mass_matrix_batch_checkout(void);
@@ -254,7 +254,7 @@ int msrm_dynamics_mass_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
 #define msrm_dynamics_mass_matrix_batch_SZ_ARG 6
 #define msrm_dynamics_mass_matrix_batch_SZ_RES 3
 #define msrm_dynamics_mass_matrix_batch_SZ_IW 0
-#define msrm_dynamics_mass_matrix_batch_SZ_W 1101
+#define msrm_dynamics_mass_matrix_batch_SZ_W 1100
 #define MSRM_DYNAMICS_MASS_MATRIX_BATCH_SZ_ARG msrm_dynamics_mass_matrix_batch_SZ_ARG
 #define MSRM_DYNAMICS_MASS_MATRIX_BATCH_SZ_RES msrm_dynamics_mass_matrix_batch_SZ_RES
 #define MSRM_DYNAMICS_MASS_MATRIX_BATCH_SZ_IW msrm_dynamics_mass_matrix_batch_SZ_IW
@@ -272,7 +272,7 @@ int msrm_dynamics_mass_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  * Outputs:
  *   res[0] C          4x4     [generalized] Mdot - 2C skew-symmetric
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 2053 arithmetic (2103 CasADi instructions with inputs, outputs and constants).
+ * Operations: 2033 arithmetic (2083 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -314,7 +314,7 @@ int msrm_dynamics_coriolis_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_
  *
  * msrm_dynamics_coriolis_matrix for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[1211]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[1208]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_coriolis_matrix_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_coriolis_matrix_batch_checkout(void);
@@ -333,7 +333,7 @@ int msrm_dynamics_coriolis_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_in
 #define msrm_dynamics_coriolis_matrix_batch_SZ_ARG 9
 #define msrm_dynamics_coriolis_matrix_batch_SZ_RES 3
 #define msrm_dynamics_coriolis_matrix_batch_SZ_IW 0
-#define msrm_dynamics_coriolis_matrix_batch_SZ_W 1211
+#define msrm_dynamics_coriolis_matrix_batch_SZ_W 1208
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_BATCH_SZ_ARG msrm_dynamics_coriolis_matrix_batch_SZ_ARG
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_BATCH_SZ_RES msrm_dynamics_coriolis_matrix_batch_SZ_RES
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_BATCH_SZ_IW msrm_dynamics_coriolis_matrix_batch_SZ_IW
@@ -349,7 +349,7 @@ int msrm_dynamics_coriolis_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_in
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] N          4x1     [N m^2 | N m] gradient of U
- * Operations: 407 arithmetic (444 CasADi instructions with inputs, outputs and constants).
+ * Operations: 397 arithmetic (434 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: N may be the memory of q; no other output may overlap an input (checked on this code).
@@ -389,7 +389,7 @@ int msrm_dynamics_potential_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *
  * msrm_dynamics_potential_forces for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[340]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[338]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_forces_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_forces_batch_checkout(void);
@@ -408,7 +408,7 @@ int msrm_dynamics_potential_forces_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_potential_forces_batch_SZ_ARG 6
 #define msrm_dynamics_potential_forces_batch_SZ_RES 3
 #define msrm_dynamics_potential_forces_batch_SZ_IW 0
-#define msrm_dynamics_potential_forces_batch_SZ_W 340
+#define msrm_dynamics_potential_forces_batch_SZ_W 338
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_BATCH_SZ_ARG msrm_dynamics_potential_forces_batch_SZ_ARG
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_BATCH_SZ_RES msrm_dynamics_potential_forces_batch_SZ_RES
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_BATCH_SZ_IW msrm_dynamics_potential_forces_batch_SZ_IW
@@ -503,7 +503,7 @@ int msrm_dynamics_damping_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] h          4x1     [N m^2 | N m] bias forces
- * Operations: 1605 arithmetic (1650 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1577 arithmetic (1622 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: h may be the memory of q; h may be the memory of qd; no other output may overlap an input (checked on this code).
@@ -545,7 +545,7 @@ int msrm_dynamics_bias_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  *
  * msrm_dynamics_bias_forces for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[446]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[437]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_bias_forces_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_bias_forces_batch_checkout(void);
@@ -564,7 +564,7 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
 #define msrm_dynamics_bias_forces_batch_SZ_ARG 9
 #define msrm_dynamics_bias_forces_batch_SZ_RES 3
 #define msrm_dynamics_bias_forces_batch_SZ_IW 0
-#define msrm_dynamics_bias_forces_batch_SZ_W 446
+#define msrm_dynamics_bias_forces_batch_SZ_W 437
 #define MSRM_DYNAMICS_BIAS_FORCES_BATCH_SZ_ARG msrm_dynamics_bias_forces_batch_SZ_ARG
 #define MSRM_DYNAMICS_BIAS_FORCES_BATCH_SZ_RES msrm_dynamics_bias_forces_batch_SZ_RES
 #define MSRM_DYNAMICS_BIAS_FORCES_BATCH_SZ_IW msrm_dynamics_bias_forces_batch_SZ_IW
@@ -582,7 +582,7 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  *   arg[3] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] qdd        4x1     [1/m/s^2, rad/s^2] configuration acceleration
- * Operations: 1945 arithmetic (1998 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1787 arithmetic (1840 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: qdd may be the memory of q; qdd may be the memory of qd; qdd may be the memory of tau; no other output may overlap an input (checked on this code).
@@ -626,7 +626,7 @@ int msrm_dynamics_forward_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *
  * msrm_dynamics_forward_dynamics for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 12 pointers, res 3; iw unused: pass NULL; w: casadi_real[499]; mem: pass 0.
+ * Work: arg needs 12 pointers, res 3; iw unused: pass NULL; w: casadi_real[439]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_forward_dynamics_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_forward_dynamics_batch_checkout(void);
@@ -645,7 +645,7 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_forward_dynamics_batch_SZ_ARG 12
 #define msrm_dynamics_forward_dynamics_batch_SZ_RES 3
 #define msrm_dynamics_forward_dynamics_batch_SZ_IW 0
-#define msrm_dynamics_forward_dynamics_batch_SZ_W 499
+#define msrm_dynamics_forward_dynamics_batch_SZ_W 439
 #define MSRM_DYNAMICS_FORWARD_DYNAMICS_BATCH_SZ_ARG msrm_dynamics_forward_dynamics_batch_SZ_ARG
 #define MSRM_DYNAMICS_FORWARD_DYNAMICS_BATCH_SZ_RES msrm_dynamics_forward_dynamics_batch_SZ_RES
 #define MSRM_DYNAMICS_FORWARD_DYNAMICS_BATCH_SZ_IW msrm_dynamics_forward_dynamics_batch_SZ_IW
@@ -666,7 +666,7 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
  *          column-major: element (i, j) is res[0][i + 8*j] (not a C [8][8] array)
  *   res[1] B          8x4     [(1/m, rad)/s^2 per N m] input matrix [[0], [M^-1]]
  *          column-major: element (i, j) is res[1][i + 8*j] (not a C [8][4] array)
- * Operations: 8414 arithmetic (8562 CasADi instructions with inputs, outputs and constants).
+ * Operations: 7171 arithmetic (7319 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -712,7 +712,7 @@ int msrm_dynamics_linearized_dynamics_work_bytes(casadi_int *sz_arg, casadi_int*
  *
  * msrm_dynamics_linearized_dynamics for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 12 pointers, res 6; iw unused: pass NULL; w: casadi_real[6753]; mem: pass 0.
+ * Work: arg needs 12 pointers, res 6; iw unused: pass NULL; w: casadi_real[6614]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_linearized_dynamics_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_linearized_dynamics_batch_checkout(void);
@@ -731,7 +731,7 @@ int msrm_dynamics_linearized_dynamics_batch_work_bytes(casadi_int *sz_arg, casad
 #define msrm_dynamics_linearized_dynamics_batch_SZ_ARG 12
 #define msrm_dynamics_linearized_dynamics_batch_SZ_RES 6
 #define msrm_dynamics_linearized_dynamics_batch_SZ_IW 0
-#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6753
+#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6614
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_ARG msrm_dynamics_linearized_dynamics_batch_SZ_ARG
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_RES msrm_dynamics_linearized_dynamics_batch_SZ_RES
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_IW msrm_dynamics_linearized_dynamics_batch_SZ_IW

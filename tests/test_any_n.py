@@ -100,3 +100,27 @@ def test_reproduce_and_simulate_name_every_coordinate(n, tmp_path, drawn):
             "phi_3 [rad]"]
         data = np.loadtxt(tmp_path / "s" / "run.csv", delimiter=",", skiprows=1)
         assert data.shape[0] == 40
+
+
+def test_montecarlo_runs_a_three_module_scenario_on_its_own_robot(tmp_path):
+    """Issue 13 Must-show: the 3-module scenario with its own [robot] and [impedance.profile]
+    runs through ``msrm-sym montecarlo`` (exit 0), sampling around its robot (m = 0.2 kg, not
+    the paper's 0.25; the study workers used to build RobotParams(n_modules=n))."""
+    (tmp_path / "mine.toml").write_text(scenario_toml(3))
+    out = tmp_path / "mc"
+    assert main(["montecarlo", "--scenario", str(tmp_path / "mine.toml"), "--runs", "2",
+                 "--workers", "1", "--out", str(out), "--no-progress"]) == 0
+    lines = (out / "runs.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    assert len(lines) == 1 + 3 * 2  # 2 plants x 3 controllers
+    assert {f"mass_{i}" for i in (1, 2, 3)} <= set(header)
+    from msrm_sym.simulation.engine import UNCERTAIN_PARAMETERS
+
+    width, k = len(UNCERTAIN_PARAMETERS), UNCERTAIN_PARAMETERS.index("mass")
+    for row in lines[1:]:
+        cells = row.split(",")
+        seed = int(cells[header.index("seed")])
+        factors = np.random.default_rng(seed).uniform(0.75, 1.25, 3 * width)  # pu = 0.25
+        for i in range(3):
+            assert float(cells[header.index(f"mass_{i + 1}")]) == pytest.approx(
+                0.2 * factors[i * width + k], rel=1e-12)

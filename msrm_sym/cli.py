@@ -10,18 +10,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 
 from . import __version__
 from .cli_contract import (
-    TRACEBACK_ENV,
     BadInput,
-    exit_status,
     load_checked_scenario,
     number,
     output_dir,
     parse_assignments,
+    run_reporting,
 )
 
 
@@ -303,17 +301,7 @@ def main(argv: list[str] | None = None) -> int:
         return pil_main(argv[1:])
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except KeyboardInterrupt:
-        print(f"msrm-sym {args.command}: interrupted", file=sys.stderr)
-        return 130
-    except Exception as exc:
-        if os.environ.get(TRACEBACK_ENV):
-            raise
-        status, reason = exit_status(exc)
-        print(f"msrm-sym {args.command}: error: {reason}", file=sys.stderr)
-        return status
+    return run_reporting(args.command, lambda: args.func(args))
 
 
 if __name__ == "__main__":

@@ -93,6 +93,23 @@ def exit_status(exc: BaseException) -> tuple[int, str]:
 
 
 # --------------------------------------------------------------------------- argparse types
+def run_reporting(command: str, call: Callable[[], int], interrupted: str = "") -> int:
+    """Run ``call()`` for ``msrm-sym <command>``: its status, or, when it raises, one line on
+    stderr and the status ``exit_status`` gives (130 on Ctrl-C, ``interrupted`` appended to
+    that line). ``$MSRM_SYM_TRACEBACK`` set: re-raise instead, for debugging."""
+    try:
+        return int(call() or 0)
+    except KeyboardInterrupt:
+        print(f"msrm-sym {command}: interrupted{interrupted}", file=sys.stderr)
+        return 130
+    except Exception as exc:
+        if os.environ.get(TRACEBACK_ENV):
+            raise
+        status, reason = exit_status(exc)
+        print(f"msrm-sym {command}: error: {reason}", file=sys.stderr)
+        return status
+
+
 def number(kind: type = float, *, low: float | None = None, high: float | None = None,
            low_open: bool = False, what: str = "") -> Callable[[str], float | int]:
     """An argparse ``type``: a finite ``kind`` (float or int) in [low, high] (``low_open``:

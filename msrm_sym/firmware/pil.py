@@ -43,7 +43,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import os
 import sys
 import time
 from pathlib import Path
@@ -344,7 +343,7 @@ def pil_main(argv: list[str] | None = None) -> int:
     compiler: a failure at run time, like a missing host compiler), 2 bad arguments, 130
     interrupted (QEMU is stopped in every case). One line on stderr; the status of a failed
     run is msrm_sym.cli_contract.exit_status's."""
-    from ..cli_contract import TRACEBACK_ENV, exit_status
+    from ..cli_contract import run_reporting
 
     try:
         args, overrides = _parse(argv)
@@ -353,20 +352,13 @@ def pil_main(argv: list[str] | None = None) -> int:
         return 2
     except SystemExit as exc:  # --help
         return int(exc.code or 0)
-    try:
+    def run() -> int:
         pr = run_pil(args.scenario, out=args.out, control_dir=args.control_dir,
                      timeout=args.timeout, **overrides)
-    except KeyboardInterrupt:
-        print("msrm-sym pil: interrupted (QEMU stopped)", file=sys.stderr)
-        return 130
-    except Exception as exc:
-        if os.environ.get(TRACEBACK_ENV):
-            raise
-        status, reason = exit_status(exc)
-        print(f"msrm-sym pil: error: {reason}", file=sys.stderr)
-        return status
-    print(pr.summary())
-    return 0
+        print(pr.summary())
+        return 0
+
+    return run_reporting("pil", run, interrupted=" (QEMU stopped)")
 
 
 if __name__ == "__main__":

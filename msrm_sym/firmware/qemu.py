@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..simulation.processes import pid_alive  # noqa: F401  (part of this module's API)
 from . import frames as fr
 from .build import build_firmware
 from .toolchain import find_qemu
@@ -333,18 +334,3 @@ class QemuPil:
     def refresh_info(self) -> dict[str, int]:
         self.info = fr.decode_info(self.request(fr.FrameType.INFO).payload)
         return self.info
-
-
-def pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    # a zombie still answers kill(0); treat it as gone
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().split(")")[-1].split()[0] != "Z"
-    except OSError:
-        return True

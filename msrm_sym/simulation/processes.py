@@ -48,12 +48,12 @@ def die_with_parent(parent_pid: int, is_os_parent: bool) -> None:
 
 
 def _watch_parent(parent_pid: int) -> None:
-    while _alive(parent_pid):
+    while pid_alive(parent_pid):
         time.sleep(_WATCHDOG_PERIOD)
     os._exit(1)
 
 
-def _alive(pid: int) -> bool:
+def pid_alive(pid: int) -> bool:
     """Whether process ``pid`` runs (a zombie, dead but not yet reaped, does not)."""
     try:
         os.kill(pid, 0)

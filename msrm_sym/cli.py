@@ -33,6 +33,7 @@ class _Parser(argparse.ArgumentParser):
 def _cmd_codegen(args) -> int:
     from .codegen.__main__ import main as codegen_main
 
+    _announce_derivation(args.n_modules)
     argv = ["--n-modules", str(args.n_modules), "--mass-location", args.mass_location]
     if args.out:
         argv += ["--out", str(output_dir(args.out))]
@@ -43,8 +44,19 @@ def _cmd_summary(args) -> int:
     from .params import RobotParams
     from .summary import model_summary
 
+    _announce_derivation(args.n_modules)
     print(model_summary(RobotParams(n_modules=args.n_modules)))
     return 0
+
+
+def _announce_derivation(n_modules: int) -> None:
+    """Say before a derivation for more modules than the paper's that it takes a while
+    (issue 10 item 15: ``--n-modules 8`` ran for minutes without a word)."""
+    if n_modules > 2:
+        from .runtime.compiled import build_time_estimate
+
+        print(f"msrm-sym: deriving the model for {n_modules} modules (one-time, "
+              f"{build_time_estimate(n_modules)})", file=sys.stderr, flush=True)
 
 
 def _scenario_overrides(args, keys: tuple[str, ...] = ("controller", "pu")) -> dict:

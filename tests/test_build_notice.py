@@ -37,3 +37,22 @@ def test_the_estimate_grows_with_the_number_of_modules():
 
     values = [seconds(n) for n in range(1, 9)]
     assert values == sorted(values) and values[-1] > 30 * 60
+
+
+@pytest.mark.parametrize("command", ["summary", "codegen"])
+def test_cli_derivations_for_more_modules_announce_their_duration(command, monkeypatch, capsys,
+                                                                   tmp_path):
+    """``msrm-sym summary --n-modules 8`` / ``codegen --n-modules 8`` ran for minutes with no
+    word; now the first line says it is one-time and how long (the work itself is stopped)."""
+    from msrm_sym import cli, summary
+    from msrm_sym.codegen import __main__ as codegen_main
+
+    monkeypatch.setattr(summary, "model_summary", lambda *_a, **_k: (_ for _ in ()).throw(_Stop))
+    monkeypatch.setattr(codegen_main, "main", lambda *_a, **_k: (_ for _ in ()).throw(_Stop))
+    argv = [command, "--n-modules", "8"] + (["--out", str(tmp_path)] if command == "codegen"
+                                              else [])
+    args = cli.build_parser().parse_args(argv)
+    with pytest.raises(_Stop):
+        args.func(args)
+    err = capsys.readouterr().err
+    assert "8 modules" in err and "one-time" in err and "min" in err

@@ -69,8 +69,10 @@ int main(int argc, char** argv) {
   float params[MSRM_PARAM_SIZE], gains[MSRM_GAIN_SIZE], profile[MSRM_PROFILE_SIZE];
   float state[MSRM_STATE_SIZE], state_next[MSRM_STATE_SIZE], log_out[MSRM_LOG_SIZE];
   float x[2 * NQ], q0[NQ], tau[NQ], tau_meas[NQ], t, dt;
-  const float* arg[MSRM_CONTROL_STEP_SZ_ARG];
-  float* res[MSRM_CONTROL_STEP_SZ_RES];
+  msrm_control_step_in in;
+  msrm_control_step_out out;
+  msrm_control_initial_state_in init_in;
+  msrm_control_initial_state_out init_out;
   long k, ticks;
   int i;
   if (argc != 2 + NQ) {
@@ -89,29 +91,30 @@ int main(int argc, char** argv) {
     tau_meas[i] = 0.0f;
   }
 
-  arg[MSRM_CONTROL_INITIAL_STATE_IN_Q] = x;
-  arg[MSRM_CONTROL_INITIAL_STATE_IN_QD] = x + NQ;
-  arg[MSRM_CONTROL_INITIAL_STATE_IN_Q0] = q0;
-  arg[MSRM_CONTROL_INITIAL_STATE_IN_PARAMS] = params;
-  res[MSRM_CONTROL_INITIAL_STATE_OUT_STATE] = state;
-  if (msrm_control_initial_state(arg, res, iw_init, w_init, 0) != 0) return 3;
+  /* The typed entry points (msrm_control.h): named pointers instead of arg/res arrays. */
+  init_in.q = x;
+  init_in.qd = x + NQ;
+  init_in.q0 = q0;
+  init_in.params = params;
+  init_out.state = state;
+  if (msrm_control_initial_state_call(&init_in, &init_out, iw_init, w_init) != 0) return 3;
+  in.t = &t;
+  in.q = x;
+  in.qd = x + NQ;
+  in.state = state;
+  in.q0 = q0;
+  in.params = params;
+  in.gains = gains;
+  in.profile = profile;
+  in.tau_meas = tau_meas;
+  out.tau = tau;
+  out.state_next = state_next;
+  out.log = log_out;
 
   dt = gains[MSRM_GAIN_DT];
   for (k = 0; k < ticks; ++k) {
     t = (float)k * dt;
-    arg[MSRM_CONTROL_STEP_IN_T] = &t;
-    arg[MSRM_CONTROL_STEP_IN_Q] = x;
-    arg[MSRM_CONTROL_STEP_IN_QD] = x + NQ;
-    arg[MSRM_CONTROL_STEP_IN_STATE] = state;
-    arg[MSRM_CONTROL_STEP_IN_Q0] = q0;
-    arg[MSRM_CONTROL_STEP_IN_PARAMS] = params;
-    arg[MSRM_CONTROL_STEP_IN_GAINS] = gains;
-    arg[MSRM_CONTROL_STEP_IN_PROFILE] = profile;
-    arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = tau_meas;
-    res[MSRM_CONTROL_STEP_OUT_TAU] = tau;
-    res[MSRM_CONTROL_STEP_OUT_STATE_NEXT] = state_next;
-    res[MSRM_CONTROL_STEP_OUT_LOG] = log_out;
-    if (msrm_control_step(arg, res, iw_step, w_step, 0) != 0) return 4;
+    if (msrm_control_step_call(&in, &out, iw_step, w_step) != 0) return 4;
     printf("%ld %.9e", k, (double)t);
     print_vector(x, 2 * NQ);
     print_vector(tau, NQ);

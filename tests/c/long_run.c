@@ -17,8 +17,8 @@ int main(int argc, char** argv) {
   float params[MSRM_PARAM_SIZE], gains[MSRM_GAIN_SIZE], profile[MSRM_PROFILE_SIZE];
   float state[MSRM_STATE_SIZE], next[MSRM_STATE_SIZE], log_out[MSRM_LOG_SIZE], tau[NQ];
   float q[NQ], qd[NQ], q0[NQ], t, dt;
-  const float* arg[MSRM_CONTROL_STEP_SZ_ARG];
-  float* res[MSRM_CONTROL_STEP_SZ_RES];
+  msrm_control_step_in in;
+  msrm_control_step_out out;
   unsigned long k, k0, n;
   int i, wrapped;
   if (argc != 4) {
@@ -33,22 +33,22 @@ int main(int argc, char** argv) {
   memcpy(profile, msrm_profile_defaults_f, sizeof profile);
   memset(state, 0, sizeof state);
   for (i = 0; i < NQ; ++i) q[i] = qd[i] = q0[i] = 0.0f;
+  in.t = &t;
+  in.q = q;
+  in.qd = qd;
+  in.state = state;
+  in.q0 = q0;
+  in.params = params;
+  in.gains = gains;
+  in.profile = profile;
+  in.tau_meas = NULL; /* no measured load: reads as zeros */
+  out.tau = tau;
+  out.state_next = next;
+  out.log = log_out;
   dt = gains[MSRM_GAIN_DT];
   for (k = k0; k < k0 + n; ++k) {
     t = wrapped ? (float)(k % MSRM_PROFILE_DEFAULT_PERIOD_TICKS) * dt : (float)k * dt;
-    arg[MSRM_CONTROL_STEP_IN_T] = &t;
-    arg[MSRM_CONTROL_STEP_IN_Q] = q;
-    arg[MSRM_CONTROL_STEP_IN_QD] = qd;
-    arg[MSRM_CONTROL_STEP_IN_STATE] = state;
-    arg[MSRM_CONTROL_STEP_IN_Q0] = q0;
-    arg[MSRM_CONTROL_STEP_IN_PARAMS] = params;
-    arg[MSRM_CONTROL_STEP_IN_GAINS] = gains;
-    arg[MSRM_CONTROL_STEP_IN_PROFILE] = profile;
-    arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = NULL; /* no measured load: reads as zeros */
-    res[MSRM_CONTROL_STEP_OUT_TAU] = tau;
-    res[MSRM_CONTROL_STEP_OUT_STATE_NEXT] = next;
-    res[MSRM_CONTROL_STEP_OUT_LOG] = log_out;
-    if (msrm_control_step(arg, res, NULL, NULL, 0) != 0) return 3;
+    if (msrm_control_step_call(&in, &out, NULL, NULL) != 0) return 3; /* iw, w unused */
     printf("%lu %.9g %.9g %.9g\n", k, (double)t, (double)log_out[MSRM_LOG_M_D],
            (double)log_out[MSRM_LOG_K_D]);
   }

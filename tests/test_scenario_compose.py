@@ -176,3 +176,14 @@ def test_alpha_and_a_profile_with_another_alpha_conflict():
         load_scenario("paper", profile=ParametricProfile(m0=3.0, k0=2.0, alpha=2.0), alpha=3.0)
     with pytest.raises(ValueError, match=r"\[robot\]: mass"):
         load_scenario("paper", **{"robot.mass": "abc"})
+
+
+def test_a_non_numeric_coordinate_names_its_key_and_index(tmp_path):
+    """Reproduces: ``initial_q = [1, "a", 0, 0]`` in a TOML failed with Python's bare
+    ``could not convert string to float: 'a'``, naming neither the key nor the entry."""
+    path = tmp_path / "s.toml"
+    path.write_text('[run]\ninitial_q = [0.01, "a", 0.0, 0.0]\n')
+    with pytest.raises(ValueError, match=r"initial_q\[1\] must be a number, got 'a'"):
+        load_scenario(path)
+    with pytest.raises(ValueError, match=r"set_point\[0\] must be a number, got True"):
+        ms.Scenario(set_point=(True, 0.0, 0.0, 0.0))

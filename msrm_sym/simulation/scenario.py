@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from typing import Any
 
 from ..control.gains import ADAPTATIONS, CONTROLLERS, OBSERVER_FORMS, Gains
@@ -223,8 +224,12 @@ class Scenario:
                     f"([robot] n_modules = {n}), got {size}: the number of modules is "
                     f"robot.n_modules, not the length of {name}")
         for name in ("initial_q", "initial_qd", "set_point"):
-            if not all(math.isfinite(float(v)) for v in getattr(self, name)):
-                raise ValueError(f"{name} must be finite")
+            for k, v in enumerate(getattr(self, name)):
+                # bool is an int to Python but never a coordinate; a string would reach float()
+                if isinstance(v, bool) or not isinstance(v, numbers.Real):
+                    raise ValueError(f"{name}[{k}] must be a number, got {v!r}")
+                if not math.isfinite(float(v)):
+                    raise ValueError(f"{name}[{k}] must be finite, got {v!r}")
         self._check_start_inside_bounds()
         self._check_record_size()
         if len(self.forces) > MAX_PULSES:

@@ -122,3 +122,11 @@ def test_module_entry_point_in_a_subprocess():
     assert proc.returncode == 1, proc.stderr
     out = json.loads(proc.stdout)
     assert out["holds"] is False and len(out["conditions"][1]["violations"]) == 2
+
+
+def test_a_horizon_beyond_the_grid_cap_is_refused_not_sampled_coarsely(capsys):
+    """Reproduces: ``--t-end 1e300`` capped the grid at MAX_N_POINTS samples 5e293 s apart,
+    spent ~99 s on them and answered from aliases of a profile whose period is 4 s."""
+    assert run(["check-impedance", "--t-end", "1e300"]) == 2
+    err = capsys.readouterr().err
+    assert "t_end" in err and "MAX_N_POINTS" in err and "n_points" in err

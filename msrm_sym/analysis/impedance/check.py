@@ -19,7 +19,8 @@ Choice of alpha when none is given (``alpha_rule`` in the result):
   with that alpha).
 
 The time grid has ``n_points`` points (default: at least 4001, 200 per second and 100 per
-period of the fastest profile frequency).
+period of the fastest profile frequency; a horizon that would need more than
+``MAX_N_POINTS`` of them is refused rather than sampled coarsely).
 """
 
 from __future__ import annotations
@@ -75,7 +76,16 @@ def _validate(
             per_second = 1000.0  # unknown content: be generous
         else:
             per_second = max(per_second, 100.0 * frequency / (2.0 * math.pi))
-        n_points = int(min(max(4001, math.ceil(t_end * per_second) + 1), MAX_N_POINTS))
+        needed = max(4001, math.ceil(t_end * per_second) + 1)
+        if needed > MAX_N_POINTS:
+            # Capping the grid would sample the profile more coarsely than its own frequency
+            # content and could miss a violation: refuse instead of answering from aliases.
+            raise ValueError(
+                f"t_end = {t_end!r} s needs {needed:.3g} samples at this profile's resolution "
+                f"({per_second:.3g} per second), more than MAX_N_POINTS = {MAX_N_POINTS}: "
+                "check a shorter horizon (one period suffices for a periodic profile) or "
+                "pass n_points")
+        n_points = int(needed)
     elif isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)):
         raise ValueError(f"n_points must be an integer >= 3, got {n_points!r}")
     elif n_points < 3:

@@ -97,3 +97,16 @@ def test_fig06_t0_excursion_is_the_model_mismatch_not_an_observer_transient():
     assert at_25[3] / at_10[3] == pytest.approx(2.5, rel=0.1)
     assert peak(pu=0.0)[3] < 0.1 * at_10[3]
     np.testing.assert_array_equal(peak(pu=0.10, initial_q=(0.0, 0.0, 0.0, 0.0)), 0.0)
+
+
+def test_fig06_text_names_the_coordinate_the_runs_show():
+    """Reproduces: the Fig. 6 report text said "largest on phi_2" whatever the runs showed (a
+    user scenario, another n). The coordinate now comes from the runs' pre-load peaks."""
+    from msrm_sym.analysis.reproduce import _fig06_section
+
+    errors = {"K_I = 10": {"rms_error": [1.0] * 6,
+                           "peak_before_load": [0.1, 0.2, 0.3, 0.05, 0.0, 0.0]},
+              "K_I = 100": {"rms_error": None}}
+    text = "\n".join(_fig06_section(errors))
+    assert "largest on kappa_2" in text and "phi_2" not in text.split("## Fig. 6")[1].split(
+        "The excursion")[1]

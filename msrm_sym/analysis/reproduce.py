@@ -89,7 +89,11 @@ def _observer_error(run) -> dict:
     if isinstance(run, SimulationDiverged):
         return {"rms_error": None, "diverged_at": run.t}
     error = run.tau_e_hat - run.tau_e
-    return {"rms_error": [float(v) for v in np.sqrt(np.mean(error**2, axis=0))]}
+    first_load = min((p.start for p in run.scenario.forces), default=float(run.t[-1]))
+    before = run.t < first_load
+    early = np.abs(error[before]).max(axis=0) if before.any() else np.zeros(error.shape[1])
+    return {"rms_error": [float(v) for v in np.sqrt(np.mean(error**2, axis=0))],
+            "peak_before_load": [float(v) for v in early]}
 
 
 def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
@@ -327,7 +331,12 @@ def _fig06_section(errors: dict) -> list[str]:
         cells = (["diverged"] * len(names) if row["rms_error"] is None
                  else [f"{v:.3g}" for v in row["rms_error"]])
         lines.append(f"| {key.split('=')[1].strip()} | " + " | ".join(cells) + " |")
-    lines += ["", "The excursion of the estimates right after t = 0 (largest on phi_2) is no "
+    peaks = [r["peak_before_load"] for r in errors.values() if r.get("peak_before_load")]
+    where = ""
+    if peaks:
+        worst = int(np.argmax(np.max(np.abs(np.array(peaks)), axis=0)))
+        where = f" (largest on {names[worst]}, in these runs)"
+    lines += ["", f"The excursion of the estimates right after t = 0{where} is no "
               "load: before the first pulse the true load is zero, and the observer, which "
               "uses the nominal model, estimates tau_e - D. The model mismatch D is non-zero "
               "while the controller drives the robot from its bent initial configuration to "

@@ -29,11 +29,12 @@ def paper_chunk_runner(**overrides):
     model = ms.load(nominal)
     lib = simulation_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form)
     h = lib.handle("chunk")
-    g_vec, prof = engine.controller_vectors(sc)
+    g_vec, o_vec, prof = engine.controller_vectors(sc)
     q0 = np.asarray(sc.set_point, float)
     x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)
     st0 = np.asarray(model.call("initial_state", x0[:nq], x0[nq:], q0), float)
-    named = {"q0": q0, "params_nominal": nominal.to_vector(), "gains": g_vec, "profile": prof,
+    named = {"q0": q0, "params_nominal": nominal.to_vector(), "gains": g_vec, "options": o_vec,
+             "profile": prof,
              "params_true": engine.plant_parameters(sc, nominal),
              "forces": engine.force_vector(sc)}
     for name, value in named.items():

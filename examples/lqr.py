@@ -47,7 +47,7 @@ def lqr_step(gain: np.ndarray, q_eq: np.ndarray, tau_eq: np.ndarray, n_modules: 
     log = np.zeros(log_size(n_modules))
     x_eq = np.concatenate([q_eq, np.zeros_like(q_eq)])
 
-    def step(t, q, qd, state, q0, params, gains, profile, tau_meas):
+    def step(t, q, qd, state, q0, params, gains, options, profile, tau_meas):
         tau = tau_eq - gain @ (np.concatenate([q, qd]) - x_eq)
         return tau, state, log
 

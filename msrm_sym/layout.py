@@ -4,11 +4,11 @@ defaults and valid ranges (ARCHITECTURE "One layout per vector").
 The machinery (:class:`Entry`, :class:`Layout`, :class:`NamedView`) is
 :mod:`msrm_sym.named_vector`; this module declares the vectors.
 
-The generated functions take flat vectors (``params``, ``gains``, ``profile``, the controller
-``state``, the ``log``; the simulation adds its ``record`` and the ``forces`` pulses). Each has
-one :class:`Layout` here, and every consumer goes through it: the CasADi symbols are split by
-:meth:`Layout.split`, the dataclasses are packed by :meth:`Layout.pack` and validated by
-:meth:`Entry.check`, results are read by name through :meth:`Layout.view`
+The generated functions take flat vectors (``params``, ``gains``, ``options``, ``profile``,
+the controller ``state``, the ``log``; the simulation adds its ``record`` and the ``forces``
+pulses). Each has one :class:`Layout` here, and every consumer goes through it: the CasADi
+symbols are split by :meth:`Layout.split`, the dataclasses are packed by :meth:`Layout.pack`
+and validated by :meth:`Entry.check`, results are read by name through :meth:`Layout.view`
 (``layout.log(2).view(result_log)["q_r"]``), and the code generator writes the manifest entries
 (:meth:`Layout.manifest`) and the C index macros (``msrm_layout.h``) from the same objects.
 Drake's named vectors (``*_named_vector.yaml`` -> ``*Indices::kMass``) are the model.
@@ -41,7 +41,7 @@ import math
 from .named_vector import INF, Entry, Layout, NamedView
 
 __all__ = ["CONTROLLERS", "INF", "Entry", "Layout", "NamedView", "all_layouts", "forces",
-           "gains", "log", "params", "profile", "record", "state"]
+           "gains", "log", "options", "params", "profile", "record", "state"]
 
 # ============================================================================ the vectors
 _POS = {"low": 0.0, "low_open": True}
@@ -89,16 +89,21 @@ def params(n_modules: int = 2) -> Layout:
                   module, tail, repeat=n_modules, repeat_what="module")
 
 
-#: Controller laws, in the order of their value in ``gains[controller]``.
+#: Controller laws, in the order of their value in ``options[controller]``.
 CONTROLLERS: tuple[str, ...] = ("absm", "sm", "pd")
 
 
 @functools.lru_cache(maxsize=1)
 def gains() -> Layout:
-    """Gains (paper Table 1) and the run-time options of the controller step."""
+    """Gains of the controller step (paper Table 1), the observer gain, rho and the period.
+
+    Returns
+    -------
+    Layout
+        ``gains``: K_P, K_D, eps, nu, gamma, lambda, delta, eta, K_I, rho, dt (all numbers;
+        the controller choice and the 0/1 flags are :func:`options`).
+    """
     entries = (
-        Entry("controller", "1", "control law: ABSM (Eq. 20), SM (Eq. 24), PD (Eq. 25)",
-              default=0.0, choices=CONTROLLERS),
         Entry("K_P", "1/s^2", "PD position gain (Eq. 25)", default=125.0, **_POS),
         Entry("K_D", "1/s", "PD velocity gain (Eq. 25)", default=5.0, **_POS),
         Entry("eps", "1/s", "epsilon of sigma = eps e_p (Eq. 12)", default=2.9, **_POS),
@@ -114,6 +119,23 @@ def gains() -> Layout:
         Entry("rho", "m^2", "regularisation of J^T J + rho I (task-space impedance only)",
               default=1e-4, **_POS),
         Entry("dt", "s", "controller period (zero-order hold)", default=1e-3, **_POS),
+    )
+    return Layout("gains", "MSRM_GAIN", "gains of the controller step (Table 1)", entries)
+
+
+@functools.lru_cache(maxsize=1)
+def options() -> Layout:
+    """Run-time options of the controller step: the control law and the 0/1 flags.
+
+    Returns
+    -------
+    Layout
+        ``options``: controller (a choice, :data:`CONTROLLERS`), adapt_torque_units,
+        comp_observer, comp_ideal, observer_coriolis (0/1 flags).
+    """
+    entries = (
+        Entry("controller", "1", "control law: ABSM (Eq. 20), SM (Eq. 24), PD (Eq. 25)",
+              default=0.0, choices=CONTROLLERS),
         Entry("adapt_torque_units", "1", "1: the paper's literal adaptation law in torque units",
               default=0.0, flag=True),
         Entry("comp_observer", "1", "1: subtract the observer's load estimate r",
@@ -123,7 +145,8 @@ def gains() -> Layout:
         Entry("observer_coriolis", "1", "1: observer with the C^T qd term (Eq. 39); 0: Eq. 40",
               default=1.0, flag=True),
     )
-    return Layout("gains", "MSRM_GAIN", "gains and options of the controller step", entries)
+    return Layout("options", "MSRM_OPTION", "controller choice and 0/1 flags of the step",
+                  entries)
 
 
 @functools.lru_cache(maxsize=1)
@@ -257,6 +280,6 @@ def all_layouts(n_modules: int, max_pulses: int) -> dict[str, Layout]:
     max_pulses : int
         Number of force pulse slots.
     """
-    items = (params(n_modules), gains(), profile(), state(n_modules), log(n_modules),
+    items = (params(n_modules), gains(), options(), profile(), state(n_modules), log(n_modules),
              record(n_modules), forces(max_pulses))
     return {lay.name: lay for lay in items}

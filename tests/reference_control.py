@@ -26,7 +26,7 @@ import numpy as np
 
 import msrm_sym as ms
 from msrm_sym.control import profiles as profiles_module
-from msrm_sym.control.gains import GAIN_NAMES, ControlOptions, Gains
+from msrm_sym.control.gains import GAIN_NAMES, N_OPTIONS, ControlOptions, Gains
 from msrm_sym.control.step import log_layout, state_layout
 
 # ----------------------------------------------------------------------------- profiles
@@ -270,7 +270,7 @@ def closed_loop_tick(model: ms.SymbolicModel, step: ca.Function, substeps: int) 
     """One controller tick of the closed loop as a Function.
 
     x = [k, q, qd, state] (k the tick index, t = k dt). Inputs (x, q0, params_ctrl,
-    params_plant, gains, profile, load) -> (x_next, tau, tau_e, log). The external load is
+    params_plant, gains, options, profile, load) -> (x_next, tau, tau_e, log). The external load is
     evaluated at the tick (switch times compared at t_k + dt/2, so they are exact in ticks)
     and the tip-force part uses the Jacobian at each RK4 sub-step."""
     nq = model.n_dof
@@ -280,7 +280,8 @@ def closed_loop_tick(model: ms.SymbolicModel, step: ca.Function, substeps: int) 
     p_ctrl = ca.SX.sym("p_ctrl", model.param_vector.size)
     p_plant = ca.SX.sym("p_plant", model.param_vector.size)
     gains = ca.SX.sym("gains", len(GAIN_NAMES))
-    profile = ca.SX.sym("profile", step.size1_in(7))
+    options = ca.SX.sym("options", N_OPTIONS)
+    profile = ca.SX.sym("profile", step.size1_in(8))
     load = ca.SX.sym("load", nq + 6)
     dt = gains[gain_index("dt")]
     k, q, qd, state = x[0], x[1 : 1 + nq], x[1 + nq : 1 + 2 * nq], x[1 + 2 * nq :]
@@ -296,7 +297,7 @@ def closed_loop_tick(model: ms.SymbolicModel, step: ca.Function, substeps: int) 
         return gen_active * tau_gen + force_active * (jac(qq, p_plant)[:3, :].T @ force)
 
     tau_e0 = tau_ext(q)
-    tau, state_next, log = step(t, q, qd, state, q0, p_ctrl, gains, profile, tau_e0)
+    tau, state_next, log = step(t, q, qd, state, q0, p_ctrl, gains, options, profile, tau_e0)
 
     fd = model.functions["forward_dynamics"]
     hs = dt / substeps
@@ -315,7 +316,7 @@ def closed_loop_tick(model: ms.SymbolicModel, step: ca.Function, substeps: int) 
     x_next = ca.vertcat(k + 1, z, state_next)
     return ca.Function(
         "tick",
-        [x, q0, p_ctrl, p_plant, gains, profile, load],
+        [x, q0, p_ctrl, p_plant, gains, options, profile, load],
         [x_next, tau, tau_e0, log],
     )
 
@@ -351,6 +352,7 @@ class ClosedLoop:
         p_ctrl,
         p_plant,
         gains_vec,
+        options_vec,
         profile_vec,
         load,
         n_ticks: int,
@@ -364,7 +366,8 @@ class ClosedLoop:
         xs, taus, taues, logs = [x[None, :]], [], [], []
         done = 0
         while done < n_ticks:
-            xn, tau, tau_e, log = self._acc(x, q0, p_ctrl, p_plant, gains_vec, profile_vec, load)
+            xn, tau, tau_e, log = self._acc(x, q0, p_ctrl, p_plant, gains_vec, options_vec,
+                                          profile_vec, load)
             xn = np.asarray(xn).T
             xs.append(xn)
             taus.append(np.asarray(tau).T)

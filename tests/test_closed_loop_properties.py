@@ -21,7 +21,7 @@ from reference_control import ClosedLoop, Table2Profile, closed_loop_tick, load_
 from reference_control import profile_vector as table2_vector
 
 import msrm_sym as ms
-from msrm_sym.control.gains import ControlOptions, Gains, gains_vector
+from msrm_sym.control.gains import ControlOptions, Gains, gains_vector, options_vector
 from msrm_sym.control.step import control_functions, log_layout, state_layout
 from msrm_sym.symbolic.model_functions import Structure
 
@@ -64,6 +64,7 @@ def run_exact(specs, model, period, substeps, compensation, duration=1.0):
         p,
         p,
         gains_vector(gains, options),
+        options_vector(options),
         table2_vector(Table2Profile()),
         load_vector(4),
         int(round(duration / period)),
@@ -138,6 +139,7 @@ def paper_scenario(adaptation: str, plant: str = "dynamic"):
     )
     return dict(
         gains_vec=gains_vector(Gains(), options),
+        options_vec=options_vector(options),
         profile_vec=table2_vector(Table2Profile(variable=True, alpha=1.0)),
         load=load_vector(4, force=[0.8, 0.0, 0.0], t_on=2.0, t_off=4.0),
         p_plant=PLANTS[plant],
@@ -170,6 +172,7 @@ def test_torque_unit_law_diverges_acceleration_law_does_not(specs, model, plant)
             p,
             sc["p_plant"],
             sc["gains_vec"],
+            sc["options_vec"],
             sc["profile_vec"],
             sc["load"],
             10_000,
@@ -212,7 +215,8 @@ def spectral_radius_of_tick(model, step, init, sc) -> float:
     tick = closed_loop_tick(model, step, 4)
     x = ca.SX.sym("x", tick.size1_in(0))
     p = model.param_vector
-    x_next = tick(x, ZERO, p, sc["p_plant"], sc["gains_vec"], sc["profile_vec"], sc["load"])[0]
+    x_next = tick(x, ZERO, p, sc["p_plant"], sc["gains_vec"], sc["options_vec"],
+                  sc["profile_vec"], sc["load"])[0]
     jac = ca.Function("tick_jacobian", [x], [ca.jacobian(x_next, x)])
     state0 = np.asarray(init(Q_INIT, ZERO, ZERO, p)).ravel()
     x0 = np.concatenate([[0.0], Q_INIT, ZERO, state0])

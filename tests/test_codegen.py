@@ -163,12 +163,12 @@ def test_float_controller_step_runs_1000_steps_like_python(tmp_path):
     run = simulate(duration=1.0, initial_q=(0.3, -0.5, 0.2, 0.8), forces=[
         {"start": 0.4, "end": 0.7, "force": [2.0, 1.0, 0.0]}])
     sc = run.scenario
-    gains, profile = controller_vectors(sc)
+    gains, options, profile = controller_vectors(sc)
     model = ms.SymbolicModel()
     compiled = ms.load()
     state0 = compiled.call("initial_state", run.q[0], run.qd[0], np.zeros(4))
     lines = [" ".join(repr(float(v)) for v in np.concatenate(
-        [state0, np.zeros(4), model.param_vector, gains, profile]))]
+        [state0, np.zeros(4), model.param_vector, gains, options, profile]))]
     for k in range(run.t.size):
         row = np.concatenate([[run.t[k]], run.q[k], run.qd[k], run.tau_e[k]])
         lines.append(" ".join(repr(float(v)) for v in row))

@@ -20,9 +20,11 @@ from msrm_sym.control.gains import (
     CONTROLLERS,
     GAIN_NAMES,
     LOAD_COMPENSATIONS,
+    OPTION_NAMES,
     ControlOptions,
     Gains,
     gains_vector,
+    options_vector,
 )
 from msrm_sym.control.step import control_functions, state_layout, state_size
 from msrm_sym.symbolic.model_functions import Structure
@@ -85,6 +87,7 @@ def compare(specs, model, case, gains, options, profile, params, name="step"):
         case["q0"],
         params,
         gains_vector(gains, options),
+        options_vector(options),
         profile_vector(profile),
         case["tau_meas"],
     )
@@ -151,14 +154,19 @@ def test_step_matches_reference(specs, model, controller, adaptation, compensati
 
 
 def test_default_gains_vector_layout():
-    """Table 1 values in their named slots; PD defaults to no load compensation."""
+    """Table 1 values in their named slots, the choices and flags in the options vector;
+    PD defaults to no load compensation."""
     g = dict(zip(GAIN_NAMES, gains_vector()))
+    o = dict(zip(OPTION_NAMES, options_vector()))
     table1 = dict(K_P=125, K_D=5, eps=2.9, nu=1.9, gamma=1.1, delta=0.05, eta=1000)
     for name, value in table1.items():
         assert g[name] == value, name
     assert g["lambda"] == 10.5 and g["K_I"] == 200 and g["dt"] == 1e-3
-    assert g["controller"] == 0 and g["comp_observer"] == 1 and g["comp_ideal"] == 0
-    assert g["adapt_torque_units"] == 0 and g["observer_coriolis"] == 1
+    assert len(g) == 11 and len(o) == 5
+    assert o["controller"] == 0 and o["comp_observer"] == 1 and o["comp_ideal"] == 0
+    assert o["adapt_torque_units"] == 0 and o["observer_coriolis"] == 1
+    pd = dict(zip(OPTION_NAMES, options_vector(ControlOptions(controller="pd"))))
+    assert pd["controller"] == 2 and pd["comp_observer"] == 0
     assert ControlOptions(controller="pd").load_compensation == "none"
     assert ControlOptions(controller="sm").load_compensation == "observer"
 
@@ -182,7 +190,8 @@ def test_observer_coriolis_term_is_ct_qd(specs, model):
         case = random_case(rng, False)
         outs = []
         for form in ("coriolis", "paper"):
-            g = gains_vector(Gains(), ControlOptions(observer=form, period=1e-3))
+            opts = ControlOptions(observer=form, period=1e-3)
+            g, o = gains_vector(Gains(), opts), options_vector(opts)
             _, nxt, _ = specs["step"].function(
                 case["t"],
                 case["q"],
@@ -191,6 +200,7 @@ def test_observer_coriolis_term_is_ct_qd(specs, model):
                 case["q0"],
                 model.param_vector,
                 g,
+                o,
                 profile_vector(Table2Profile()),
                 case["tau_meas"],
             )
@@ -228,7 +238,7 @@ def test_step_task_matches_reference(specs, model):
 
 def sliding_rate_of_exact_plant(model, fn, case, gains, options):
     """Apply tau to the exact plant with the measured load and return (s, s_dot, log)."""
-    g = gains_vector(gains, options)
+    g, o = gains_vector(gains, options), options_vector(options)
     tau, _, log = fn(
         case["t"],
         case["q"],
@@ -237,6 +247,7 @@ def sliding_rate_of_exact_plant(model, fn, case, gains, options):
         case["q0"],
         model.param_vector,
         g,
+        o,
         profile_vector(Table2Profile()),
         case["tau_meas"],
     )

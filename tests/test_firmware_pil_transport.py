@@ -55,7 +55,7 @@ def standin(tmp_path_factory):
 
 def _ref(f, values, state, t, q, qd):
     r = f(T=t, Q=q, QD=qd, STATE=state, Q0=values["Q0"], PARAMS=values["PARAMS"],
-          GAINS=values["GAINS"], PROFILE=values["PROFILE"])
+          GAINS=values["GAINS"], OPTIONS=values["OPTIONS"], PROFILE=values["PROFILE"])
     return {k: np.asarray(v, float).ravel() for k, v in r.items()}
 
 
@@ -68,7 +68,7 @@ def _inputs(k: int):
 
 def _configure(pil, values):
     pil.configure(values["STATE"], values["Q0"], values["PARAMS"], values["GAINS"],
-                  values["PROFILE"])
+                  values["OPTIONS"], values["PROFILE"])
 
 
 def test_image_footprint(standin):

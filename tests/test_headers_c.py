@@ -14,7 +14,7 @@ import pytest
 
 from msrm_sym import layout
 from msrm_sym.codegen.generator import GENERATED_DIR
-from msrm_sym.control.gains import gains_vector
+from msrm_sym.control.gains import gains_vector, options_vector
 from msrm_sym.control.profiles import table2_vector
 from msrm_sym.control.step import control_functions
 from msrm_sym.params import RobotParams
@@ -56,6 +56,7 @@ def _python_closed_loop(q_init: np.ndarray, ticks: int) -> np.ndarray:
     init = control_functions(structure)["initial_state"].function
     forward = model_functions(structure)["forward_dynamics"].function
     params, gains, profile = RobotParams().to_vector(), gains_vector(), table2_vector()
+    options = options_vector()
     dt = layout.gains().view(gains)["dt"][0]
     nq = q_init.size
     x = np.concatenate([q_init, np.zeros(nq)])
@@ -69,8 +70,8 @@ def _python_closed_loop(q_init: np.ndarray, ticks: int) -> np.ndarray:
     for k in range(ticks):
         t = k * dt
         tau, state_next, log = (np.asarray(v).ravel() for v in
-                                step(t, x[:nq], x[nq:], state, q0, params, gains, profile,
-                                     tau_meas))
+                                step(t, x[:nq], x[nq:], state, q0, params, gains, options,
+                                     profile, tau_meas))
         rows.append(np.concatenate([[k, t], x, tau, layout.log(2).view(log)["q_r"]]))
         k1 = deriv(x, tau)
         k2 = deriv(x + dt / 2 * k1, tau)
@@ -177,7 +178,7 @@ def test_step_is_periodic_in_t_with_the_profile_period():
     q, qd = rng.uniform(-0.05, 0.05, 4), rng.uniform(-0.1, 0.1, 4)
     state = rng.uniform(-0.01, 0.01, layout.state(2).size)
     args = (q, qd, state, np.zeros(4), RobotParams().to_vector(), gains_vector(),
-            table2_vector(), np.zeros(4))
+            options_vector(), table2_vector(), np.zeros(4))
     for t in (0.3, 7.77):
         a = [np.asarray(v).ravel() for v in step(t, *args)]
         b = [np.asarray(v).ravel() for v in step(t + 5 * period, *args)]

@@ -240,7 +240,7 @@ def _aliasing_program(manifest: dict, promises: dict[str, list[tuple[str, str]]]
     output in the input's memory, and reports any bit that differs."""
     size = lambda port: int(np.prod(port["shape"])) if port["shape"] else 1  # noqa: E731
     fill = {"params": "msrm_params_defaults_f", "gains": "msrm_gains_defaults_f",
-            "profile": "msrm_profile_defaults_f"}
+            "options": "msrm_options_defaults_f", "profile": "msrm_profile_defaults_f"}
     lines = ['#include <stdio.h>', '#include <string.h>', '#include "msrm_layout.h"',
              *(f'#include "msrm_{r}.h"' for r in ("kinematics", "dynamics", "control")),
              "static float value(int k, int i, int cable) {",

@@ -11,7 +11,7 @@ import pytest
 
 import msrm_sym as ms
 from msrm_sym import layout
-from msrm_sym.control.gains import ControlOptions, Gains, gains_vector
+from msrm_sym.control.gains import ControlOptions, Gains, gains_vector, options_vector
 from msrm_sym.control.profiles import table2_vector
 
 
@@ -95,18 +95,20 @@ def test_defaults_are_the_papers_tables():
     assert (par["length"][0], par["mass"][0], par["J_psi"][0]) == (0.15, 0.25, 4.5e-3)
 
 
-def test_gains_vector_puts_options_where_the_layout_says():
-    """The controller choice is the index in CONTROLLERS, flags are 0/1, by name."""
-    lay = layout.gains()
-    vec = gains_vector(Gains(K_P=7.0), ControlOptions(controller="pd", adaptation="torque",
-                                                      load_compensation="ideal",
-                                                      observer="paper", period=2e-3))
-    v = lay.view(vec)
+def test_options_vector_puts_options_where_the_layout_says():
+    """The controller choice is the index in CONTROLLERS, flags are 0/1, by name, in the
+    options vector; the gains vector holds numbers only (issue 12 item 1)."""
+    opts = ControlOptions(controller="pd", adaptation="torque", load_compensation="ideal",
+                          observer="paper", period=2e-3)
+    g = layout.gains().view(gains_vector(Gains(K_P=7.0), opts))
+    v = layout.options().view(options_vector(opts))
     assert v["controller"][0] == layout.CONTROLLERS.index("pd") == 2
-    assert (v["K_P"][0], v["dt"][0]) == (7.0, 2e-3)
+    assert (g["K_P"][0], g["dt"][0]) == (7.0, 2e-3)
     assert (v["adapt_torque_units"][0], v["comp_observer"][0], v["comp_ideal"][0],
             v["observer_coriolis"][0]) == (1.0, 0.0, 1.0, 0.0)
-    assert lay.entry("controller").range_text() == "{absm=0, sm=1, pd=2}"
+    assert layout.options().entry("controller").range_text() == "{absm=0, sm=1, pd=2}"
+    assert not any(e.flag or e.choices for e in layout.gains().entries)
+    assert all(e.flag or e.choices for e in layout.options().entries)
 
 
 def test_views_split_blocks_of_2n():
@@ -139,10 +141,11 @@ def test_pack_and_check_vector_name_the_bad_entry():
 def test_manifest_lists_every_layout_with_units_and_ranges():
     manifest = ms.codegen.load_manifest(ms.codegen.GENERATED_DIR)
     layouts = manifest["layouts"]
-    assert set(layouts) == {"params", "gains", "profile", "state", "log", "record", "forces"}
+    assert set(layouts) == {"params", "gains", "options", "profile", "state", "log", "record",
+                            "forces"}
     mass = next(e for e in layouts["params"]["entries"] if e["name"] == "mass")
     assert (mass["unit"], mass["range"], mass["offset"]) == ("kg", "[0.0001, 1000]", 2)
-    controller = layouts["gains"]["entries"][0]
+    controller = layouts["options"]["entries"][0]
     assert controller["choices"] == {"absm": 0, "sm": 1, "pd": 2}
     for lay in layouts.values():
         for e in lay["entries"]:

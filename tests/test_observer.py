@@ -18,7 +18,7 @@ import pytest
 from reference_control import ClosedLoop, Table2Profile, load_vector, profile_vector
 
 import msrm_sym as ms
-from msrm_sym.control.gains import ControlOptions, Gains, gains_vector
+from msrm_sym.control.gains import ControlOptions, Gains, gains_vector, options_vector
 from msrm_sym.control.step import control_functions, log_layout
 from msrm_sym.symbolic.model_functions import Structure
 
@@ -66,6 +66,7 @@ def load_step_response(
         p,
         p,
         gains_vector(Gains(K_I=k_i), options),
+        options_vector(options),
         profile_vector(Table2Profile(variable=False)),
         load_vector(4, tau_gen=tau_e, t_gen_on=k0 * period),
         n,

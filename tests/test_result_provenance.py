@@ -17,7 +17,7 @@ import pytest
 
 import msrm_sym as ms
 from msrm_sym import layout
-from msrm_sym.control.gains import ControlOptions, gains_vector
+from msrm_sym.control.gains import ControlOptions, gains_vector, options_vector
 from msrm_sym.control.profiles import ParametricProfile
 
 if sys.version_info >= (3, 11):
@@ -49,11 +49,13 @@ def test_saved_file_holds_the_provenance(run, tmp_path):
         scenario = tomllib.loads(str(data["scenario_toml"]))
         provenance = json.loads(str(data["provenance"]))
         profile, gains = data["profile_vector"], data["gains_vector"]
+        options = data["options_vector"]
     assert scenario["robot"]["mass"] == 0.3 and scenario["uncertainty"]["level"] == 0.25
     assert scenario["impedance"]["profile"]["m0"] == 12.0
     np.testing.assert_array_equal(profile, PROFILE.parameter_vector())
     expected = gains_vector(ms.Gains(K_D=4.0), ControlOptions(period=1e-3))
     np.testing.assert_array_equal(gains, expected)
+    np.testing.assert_array_equal(options, options_vector(ControlOptions(period=1e-3)))
     assert provenance["package"] == ms.__version__
     import casadi
 

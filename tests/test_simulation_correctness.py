@@ -195,7 +195,7 @@ def test_gains_that_agree_run_with_the_scenarios_K_I():
     without = simulate(sc)
     np.testing.assert_array_equal(with_gains.q, without.q)
     assert not np.array_equal(without.q, simulate(duration=0.5).q)
-    vec, _ = engine_module.controller_vectors(sc, Gains(K_I=50.0, rho=1e-3))
+    vec, _, _ = engine_module.controller_vectors(sc, Gains(K_I=50.0, rho=1e-3))
     assert vec[GAIN_NAMES.index("K_I")] == 50.0 and vec[GAIN_NAMES.index("rho")] == 1e-3
 
 

@@ -5,7 +5,7 @@
  * pointers), MSRM_CONTROL_STEP_SZ_{IW,W}, and for every input and output
  * MSRM_CONTROL_STEP_{IN,OUT}_<NAME>_SIZE.
  *
- * All controller data (state, set point, parameters, gains, profile, work buffers, receive
+ * All controller data (state, set point, parameters, gains, options, profile, work buffers, receive
  * buffer) lives in main()'s frame and is passed by pointer: no mutable globals in the
  * controller path.  A frame changes controller data only when it is complete, has a good
  * CRC and exactly the length of its type; a failed step leaves the state unchanged. */
@@ -27,15 +27,16 @@
 #define N_Q0 MSRM_CONTROL_STEP_IN_Q0_SIZE
 #define N_PARAMS MSRM_CONTROL_STEP_IN_PARAMS_SIZE
 #define N_GAINS MSRM_CONTROL_STEP_IN_GAINS_SIZE
+#define N_OPTIONS MSRM_CONTROL_STEP_IN_OPTIONS_SIZE
 #define N_PROFILE MSRM_CONTROL_STEP_IN_PROFILE_SIZE
 #define N_TAU MSRM_CONTROL_STEP_OUT_TAU_SIZE
 #define N_STATE_NEXT MSRM_CONTROL_STEP_OUT_STATE_NEXT_SIZE
 #define N_LOG MSRM_CONTROL_STEP_OUT_LOG_SIZE
 
-#define CONFIG_WORDS (N_STATE + N_Q0 + N_PARAMS + N_GAINS + N_PROFILE)
+#define CONFIG_WORDS (N_STATE + N_Q0 + N_PARAMS + N_GAINS + N_OPTIONS + N_PROFILE)
 #define STEP_WORDS (N_T + N_Q + N_QD)
 #define STEP_REPLY_WORDS (1 + N_TAU + N_LOG)
-#define INFO_WORDS 22
+#define INFO_WORDS 23
 
 #if 4 * CONFIG_WORDS > FW_PAYLOAD_MAX || 4 * STEP_REPLY_WORDS > FW_PAYLOAD_MAX || \
     4 * N_STATE > FW_PAYLOAD_MAX
@@ -55,6 +56,7 @@ typedef struct {
     casadi_real q0[FW_DIM(N_Q0)];
     casadi_real params[FW_DIM(N_PARAMS)];
     casadi_real gains[FW_DIM(N_GAINS)];
+    casadi_real options[FW_DIM(N_OPTIONS)];
     casadi_real profile[FW_DIM(N_PROFILE)];
     uint32_t configured;
 } fw_controller_t;
@@ -99,8 +101,8 @@ static void reply_empty(const fw_frame_t *f)
 
 static void handle_info(const fw_controller_t *c, const fw_frame_t *f)
 {
-    static const uint32_t sizes[15] = {
-        N_T, N_Q, N_QD, N_STATE, N_Q0, N_PARAMS, N_GAINS, N_PROFILE,
+    static const uint32_t sizes[16] = {
+        N_T, N_Q, N_QD, N_STATE, N_Q0, N_PARAMS, N_GAINS, N_OPTIONS, N_PROFILE,
         N_TAU, N_STATE_NEXT, N_LOG,
         MSRM_CONTROL_STEP_SZ_ARG, MSRM_CONTROL_STEP_SZ_RES,
         MSRM_CONTROL_STEP_SZ_IW, MSRM_CONTROL_STEP_SZ_W,
@@ -112,7 +114,7 @@ static void handle_info(const fw_controller_t *c, const fw_frame_t *f)
     }
     fw_tx_begin(&tx, FW_T_INFO | FW_T_REPLY, f->seq, 4u * INFO_WORDS);
     fw_tx_u32(&tx, FW_PROTOCOL_VERSION);
-    for (i = 0u; i < 15u; ++i) {
+    for (i = 0u; i < 16u; ++i) {
         fw_tx_u32(&tx, sizes[i]);
     }
     fw_tx_u32(&tx, fw_stack_size());
@@ -134,6 +136,7 @@ static void handle_config(fw_controller_t *c, const fw_frame_t *f)
     p = take(c->q0, p, N_Q0);
     p = take(c->params, p, N_PARAMS);
     p = take(c->gains, p, N_GAINS);
+    p = take(c->options, p, N_OPTIONS);
     (void)take(c->profile, p, N_PROFILE);
     c->configured = 1u;
     reply_empty(f);
@@ -167,6 +170,7 @@ static void handle_step(fw_controller_t *c, fw_step_io_t *io, const fw_frame_t *
     in.q0 = c->q0;
     in.params = c->params;
     in.gains = c->gains;
+    in.options = c->options;
     in.profile = c->profile;
 #ifdef MSRM_CONTROL_STEP_IN_TAU_MEAS
     /* No load sensor on the target: a NULL input reads as zeros (header block). */

@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). A controller needs only msrm_control.c/.h and msrm_layout.h; the float dynamics and kinematics are the plant for on-target tests.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 9db52033f39a6954, CasADi 3.8.2.
+ * Source hash 1ae53ec51fb30df3, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -100,11 +100,11 @@ static const casadi_int casadi_s0[3] = {1, 1, 1};
 static const casadi_int casadi_s1[3] = {4, 1, 1};
 static const casadi_int casadi_s2[3] = {20, 1, 1};
 static const casadi_int casadi_s3[3] = {19, 1, 1};
-static const casadi_int casadi_s4[3] = {16, 1, 1};
-static const casadi_int casadi_s5[3] = {11, 1, 1};
+static const casadi_int casadi_s4[3] = {11, 1, 1};
+static const casadi_int casadi_s5[3] = {5, 1, 1};
 static const casadi_int casadi_s6[3] = {42, 1, 1};
 
-/* msrm_control_step:(t,q[4],qd[4],state[20],q0[4],params[19],gains[16],profile[11],tau_meas[4])->(tau[4],state_next[20],log[42]) */
+/* msrm_control_step:(t,q[4],qd[4],state[20],q0[4],params[19],gains[11],options[5],profile[11],tau_meas[4])->(tau[4],state_next[20],log[42]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
@@ -137,7 +137,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real a324, a325, a326, a327, a328, a329, a330, a331, a332, a333, a334, a335;
   casadi_real a336, a337, a338, a339, a340, a341, a342, a343, a344, a345, a346, a347;
   casadi_real a348, a349, a350, a351, a352, a353, a354, a355, a356, a357;
-  a000=arg[6]? arg[6][0] : 0;
+  a000=arg[7]? arg[7][0] : 0;
   a001=5.0000000000000000e-01f;
   a002=(a000<a001);
   a003=arg[5]? arg[5][2] : 0;
@@ -458,12 +458,12 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a132=(a132*a143);
   a132=(a006*a132);
   a054=(a054+a132);
-  a132=arg[6]? arg[6][14] : 0;
+  a132=arg[7]? arg[7][3] : 0;
   a143=(a001<a132);
-  a144=arg[8]? arg[8][0] : 0;
+  a144=arg[9]? arg[9][0] : 0;
   a144=(a143!=0?a144:0);
   a145=(a143==0);
-  a146=arg[6]? arg[6][9] : 0;
+  a146=arg[6]? arg[6][8] : 0;
   a147=arg[2]? arg[2][0] : 0;
   a148=(a054*a147);
   a037=(a007*a037);
@@ -681,23 +681,23 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a148=(a146*a148);
   a216=(a145!=0?a148:0);
   a144=(a144+a216);
-  a216=arg[7]? arg[7][3] : 0;
-  a217=arg[7]? arg[7][4] : 0;
-  a218=arg[7]? arg[7][5] : 0;
+  a216=arg[8]? arg[8][3] : 0;
+  a217=arg[8]? arg[8][4] : 0;
+  a218=arg[8]? arg[8][5] : 0;
   a219=arg[0]? arg[0][0] : 0;
   a220=(a218*a219);
   a221=sinf(a220);
   a221=(a217*a221);
   a216=(a216+a221);
-  a221=arg[7]? arg[7][6] : 0;
-  a222=arg[7]? arg[7][1] : 0;
-  a223=arg[7]? arg[7][2] : 0;
+  a221=arg[8]? arg[8][6] : 0;
+  a222=arg[8]? arg[8][1] : 0;
+  a223=arg[8]? arg[8][2] : 0;
   a224=(a223*a219);
   a225=cosf(a224);
   a225=(a225*a223);
   a225=(a222*a225);
-  a226=arg[7]? arg[7][7] : 0;
-  a227=arg[7]? arg[7][0] : 0;
+  a226=arg[8]? arg[8][7] : 0;
+  a227=arg[8]? arg[8][0] : 0;
   a224=sinf(a224);
   a228=(a222*a224);
   a227=(a227+a228);
@@ -708,9 +708,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a229=arg[3]? arg[3][16] : 0;
   a230=(a216*a229);
   a230=(a144-a230);
-  a231=arg[7]? arg[7][8] : 0;
-  a232=arg[7]? arg[7][9] : 0;
-  a233=arg[7]? arg[7][10] : 0;
+  a231=arg[8]? arg[8][8] : 0;
+  a232=arg[8]? arg[8][9] : 0;
+  a233=arg[8]? arg[8][10] : 0;
   a219=(a233*a219);
   a234=sinf(a219);
   a234=(a232*a234);
@@ -721,14 +721,14 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a236=(a231*a235);
   a230=(a230-a236);
   a230=(a230/a227);
-  a236=arg[6]? arg[6][6] : 0;
+  a236=arg[6]? arg[6][5] : 0;
   a237=(a147-a229);
   a238=(a236*a237);
   a238=(a230-a238);
-  a239=arg[6]? arg[6][3] : 0;
+  a239=arg[6]? arg[6][2] : 0;
   a240=(a239*a237);
   a238=(a238-a240);
-  a240=arg[6]? arg[6][4] : 0;
+  a240=arg[6]? arg[6][3] : 0;
   a241=(a004-a234);
   a242=(a236*a241);
   a243=(a239*a241);
@@ -736,15 +736,15 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a242=(a242+a243);
   a243=(a240*a242);
   a243=(a238-a243);
-  a244=arg[6]? arg[6][5] : 0;
+  a244=arg[6]? arg[6][4] : 0;
   a245=(a244*a240);
-  a246=arg[6]? arg[6][7] : 0;
+  a246=arg[6]? arg[6][6] : 0;
   a247=(a242/a246);
   a247=tanhf(a247);
   a248=(a245*a247);
   a243=(a243-a248);
   a248=(a054*a243);
-  a249=arg[8]? arg[8][1] : 0;
+  a249=arg[9]? arg[9][1] : 0;
   a249=(a143!=0?a249:0);
   a156=(a156+a150);
   a156=(a001*a156);
@@ -830,7 +830,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a267=(a267-a269);
   a269=(a162*a267);
   a248=(a248+a269);
-  a269=arg[8]? arg[8][2] : 0;
+  a269=arg[9]? arg[9][2] : 0;
   a269=(a143!=0?a269:0);
   a202=(a202+a194);
   a202=(a001*a202);
@@ -903,7 +903,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a283=(a283-a285);
   a285=(a203*a283);
   a248=(a248+a285);
-  a285=arg[8]? arg[8][3] : 0;
+  a285=arg[9]? arg[9][3] : 0;
   a143=(a143!=0?a285:0);
   a211=(a211+a208);
   a211=(a001*a211);
@@ -1944,7 +1944,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a183=(a006*a183);
   a036=(a036+a183);
   a248=(a248+a036);
-  a205=arg[6]? arg[6][12] : 0;
+  a205=arg[7]? arg[7][1] : 0;
   a205=(a001<a205);
   a095=arg[3]? arg[3][8] : 0;
   a115=(a205!=0?a095:0);
@@ -1962,7 +1962,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a182=(a166!=0?a182:0);
   a115=(a115+a182);
   a248=(a248+a115);
-  a115=arg[6]? arg[6][13] : 0;
+  a115=arg[7]? arg[7][2] : 0;
   a115=casadi_fmax(a115,a132);
   a144=(a115*a144);
   a248=(a248-a144);
@@ -1993,10 +1993,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a247=(a247-a144);
   a247=(a000!=0?a247:0);
   a244=(a000==0);
-  a246=arg[6]? arg[6][2] : 0;
+  a246=arg[6]? arg[6][1] : 0;
   a284=(a246*a237);
   a284=(a230-a284);
-  a268=arg[6]? arg[6][1] : 0;
+  a268=arg[6]? arg[6][0] : 0;
   a182=(a268*a241);
   a284=(a284-a182);
   a182=(a054*a284);
@@ -2347,10 +2347,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a132=(a132!=0?a000:0);
   a243=(a243+a132);
   if (res[0]!=0) res[0][3]=a243;
-  a132=arg[6]? arg[6][11] : 0;
+  a132=arg[6]? arg[6][10] : 0;
   a248=(a248-a117);
   a248=(a248-a183);
-  a183=arg[6]? arg[6][15] : 0;
+  a183=arg[7]? arg[7][4] : 0;
   a117=(a059*a239);
   a044=(a044+a117);
   a117=(a119*a037);
@@ -3270,7 +3270,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][5]=a257;
   if (res[1]!=0) res[1][6]=a273;
   if (res[1]!=0) res[1][7]=a254;
-  a254=arg[6]? arg[6][8] : 0;
+  a254=arg[6]? arg[6][7] : 0;
   a273=(a242/a054);
   a156=(a156/a054);
   a257=(a156*a242);
@@ -3603,7 +3603,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_in(void) { return 9;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_in(void) { return 10;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_out(void) { return 3;}
 
@@ -3624,8 +3624,9 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_name_in(casadi_int i) {
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
     default: return 0;
   }
 }
@@ -3651,7 +3652,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_sparsity_in(casadi_int 
     case 5: return casadi_s3;
     case 6: return casadi_s4;
     case 7: return casadi_s5;
-    case 8: return casadi_s1;
+    case 8: return casadi_s4;
+    case 9: return casadi_s1;
     default: return 0;
   }
 }
@@ -3668,7 +3670,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_sparsity_out(casadi_int
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 9;
+  if (sz_arg) *sz_arg = 10;
   if (sz_res) *sz_res = 3;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
@@ -3677,14 +3679,14 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_work(casadi_int *sz_arg, casadi_int* 
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 10*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 3*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;
 }
 
-/* msrm_control_step_task:(t,q[4],qd[4],state[20],q0[4],params[19],gains[16],profile[11],tau_meas[4])->(tau[4],state_next[20],log[42]) */
+/* msrm_control_step_task:(t,q[4],qd[4],state[20],q0[4],params[19],gains[11],options[5],profile[11],tau_meas[4])->(tau[4],state_next[20],log[42]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
@@ -3733,7 +3735,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real a516, a517, a518, a519, a520, a521, a522, a523, a524, a525, a526, a527;
   casadi_real a528, a529, a530, a531, a532, a533, a534, a535, a536, a537, a538, a539;
   casadi_real a540, a541, a542, a543, a544, a545, a546, a547, a548, a549, a550;
-  a000=arg[6]? arg[6][0] : 0;
+  a000=arg[7]? arg[7][0] : 0;
   a001=5.0000000000000000e-01f;
   a002=(a000<a001);
   a003=arg[5]? arg[5][2] : 0;
@@ -4054,9 +4056,9 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a148=(a148*a159);
   a148=(a006*a148);
   a054=(a054+a148);
-  a148=arg[7]? arg[7][0] : 0;
-  a159=arg[7]? arg[7][1] : 0;
-  a160=arg[7]? arg[7][2] : 0;
+  a148=arg[8]? arg[8][0] : 0;
+  a159=arg[8]? arg[8][1] : 0;
+  a160=arg[8]? arg[8][2] : 0;
   a161=arg[0]? arg[0][0] : 0;
   a162=(a160*a161);
   a163=sinf(a162);
@@ -4477,7 +4479,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a323=casadi_sq(a320);
   a225=(a225+a323);
   a323=(a148*a225);
-  a326=arg[6]? arg[6][10] : 0;
+  a326=arg[6]? arg[6][9] : 0;
   a323=(a323+a326);
   a327=casadi_sq(a323);
   a328=(a222*a230);
@@ -4856,12 +4858,12 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a327=(a327+a299);
   a327=sqrtf(a327);
   a323=(a323/a327);
-  a299=arg[6]? arg[6][14] : 0;
+  a299=arg[7]? arg[7][3] : 0;
   a430=(a001<a299);
-  a431=arg[8]? arg[8][0] : 0;
+  a431=arg[9]? arg[9][0] : 0;
   a431=(a430!=0?a431:0);
   a432=(a430==0);
-  a433=arg[6]? arg[6][9] : 0;
+  a433=arg[6]? arg[6][8] : 0;
   a434=arg[2]? arg[2][0] : 0;
   a435=(a054*a434);
   a037=(a007*a037);
@@ -5495,18 +5497,18 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a167=(a167+a539);
   a183=(a183+a167);
   a183=(a148*a183);
-  a167=arg[7]? arg[7][3] : 0;
-  a539=arg[7]? arg[7][4] : 0;
-  a176=arg[7]? arg[7][5] : 0;
+  a167=arg[8]? arg[8][3] : 0;
+  a539=arg[8]? arg[8][4] : 0;
+  a176=arg[8]? arg[8][5] : 0;
   a178=(a176*a161);
   a198=sinf(a178);
   a198=(a539*a198);
   a167=(a167+a198);
-  a198=arg[7]? arg[7][6] : 0;
+  a198=arg[8]? arg[8][6] : 0;
   a162=cosf(a162);
   a162=(a162*a160);
   a162=(a159*a162);
-  a513=arg[7]? arg[7][7] : 0;
+  a513=arg[8]? arg[8][7] : 0;
   a190=(a513*a148);
   a190=(a162+a190);
   a060=(a198*a190);
@@ -6699,9 +6701,9 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a201=(a201*a506);
   a060=(a060+a201);
   a060=(a431-a060);
-  a201=arg[7]? arg[7][8] : 0;
-  a322=arg[7]? arg[7][9] : 0;
-  a303=arg[7]? arg[7][10] : 0;
+  a201=arg[8]? arg[8][8] : 0;
+  a322=arg[8]? arg[8][9] : 0;
+  a303=arg[8]? arg[8][10] : 0;
   a161=(a303*a161);
   a429=sinf(a161);
   a429=(a322*a429);
@@ -6762,7 +6764,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a060=(a060-a225);
   a225=(a323*a060);
   a348=(a348/a327);
-  a320=arg[8]? arg[8][1] : 0;
+  a320=arg[9]? arg[9][1] : 0;
   a320=(a430!=0?a320:0);
   a443=(a443+a437);
   a443=(a001*a443);
@@ -6923,7 +6925,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a331=(a348*a428);
   a225=(a225+a331);
   a411=(a411/a327);
-  a331=arg[8]? arg[8][2] : 0;
+  a331=arg[9]? arg[9][2] : 0;
   a331=(a430!=0?a331:0);
   a489=(a489+a481);
   a489=(a001*a489);
@@ -7071,7 +7073,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a381=(a411*a235);
   a225=(a225+a381);
   a289=(a289/a327);
-  a381=arg[8]? arg[8][3] : 0;
+  a381=arg[9]? arg[9][3] : 0;
   a430=(a430!=0?a381:0);
   a498=(a498+a495);
   a498=(a001*a498);
@@ -7380,14 +7382,14 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a427=(a427*a293);
   a225=(a225-a427);
   a225=(a225/a327);
-  a327=arg[6]? arg[6][6] : 0;
+  a327=arg[6]? arg[6][5] : 0;
   a427=(a434-a503);
   a325=(a327*a427);
   a325=(a225-a325);
-  a323=arg[6]? arg[6][3] : 0;
+  a323=arg[6]? arg[6][2] : 0;
   a308=(a323*a427);
   a325=(a325-a308);
-  a308=arg[6]? arg[6][4] : 0;
+  a308=arg[6]? arg[6][3] : 0;
   a332=(a004-a164);
   a264=(a327*a332);
   a191=(a323*a332);
@@ -7395,9 +7397,9 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a264=(a264+a191);
   a191=(a308*a264);
   a191=(a325-a191);
-  a235=arg[6]? arg[6][5] : 0;
+  a235=arg[6]? arg[6][4] : 0;
   a233=(a235*a308);
-  a428=arg[6]? arg[6][7] : 0;
+  a428=arg[6]? arg[6][6] : 0;
   a060=(a264/a428);
   a060=tanhf(a060);
   a417=(a233*a060);
@@ -8441,7 +8443,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a470=(a006*a470);
   a036=(a036+a470);
   a417=(a417+a036);
-  a492=arg[6]? arg[6][12] : 0;
+  a492=arg[7]? arg[7][1] : 0;
   a492=(a001<a492);
   a095=arg[3]? arg[3][8] : 0;
   a123=(a492!=0?a095:0);
@@ -8459,7 +8461,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a469=(a453!=0?a469:0);
   a123=(a123+a469);
   a417=(a417+a123);
-  a123=arg[6]? arg[6][13] : 0;
+  a123=arg[7]? arg[7][2] : 0;
   a123=casadi_fmax(a123,a299);
   a431=(a123*a431);
   a417=(a417-a431);
@@ -8490,10 +8492,10 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a060=(a060-a431);
   a060=(a000!=0?a060:0);
   a235=(a000==0);
-  a428=arg[6]? arg[6][2] : 0;
+  a428=arg[6]? arg[6][1] : 0;
   a413=(a428*a427);
   a413=(a225-a413);
-  a415=arg[6]? arg[6][1] : 0;
+  a415=arg[6]? arg[6][0] : 0;
   a469=(a415*a332);
   a413=(a413-a469);
   a469=(a054*a413);
@@ -8844,10 +8846,10 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a299=(a299!=0?a000:0);
   a191=(a191+a299);
   if (res[0]!=0) res[0][3]=a191;
-  a299=arg[6]? arg[6][11] : 0;
+  a299=arg[6]? arg[6][10] : 0;
   a417=(a417-a125);
   a417=(a417-a470);
-  a470=arg[6]? arg[6][15] : 0;
+  a470=arg[7]? arg[7][4] : 0;
   a125=(a059*a323);
   a044=(a044+a125);
   a125=(a127*a037);
@@ -9767,7 +9769,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][5]=a281;
   if (res[1]!=0) res[1][6]=a297;
   if (res[1]!=0) res[1][7]=a419;
-  a419=arg[6]? arg[6][8] : 0;
+  a419=arg[6]? arg[6][7] : 0;
   a297=(a264/a054);
   a443=(a443/a054);
   a281=(a443*a264);
@@ -10100,7 +10102,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_task_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_task_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_in(void) { return 9;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_in(void) { return 10;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_out(void) { return 3;}
 
@@ -10121,8 +10123,9 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_task_name_in(casadi_int i) {
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
     default: return 0;
   }
 }
@@ -10148,7 +10151,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_sparsity_in(casadi
     case 5: return casadi_s3;
     case 6: return casadi_s4;
     case 7: return casadi_s5;
-    case 8: return casadi_s1;
+    case 8: return casadi_s4;
+    case 9: return casadi_s1;
     default: return 0;
   }
 }
@@ -10165,7 +10169,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_sparsity_out(casad
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 9;
+  if (sz_arg) *sz_arg = 10;
   if (sz_res) *sz_res = 3;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
@@ -10174,7 +10178,7 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_task_work(casadi_int *sz_arg, casadi_
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 10*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 3*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);

@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). A controller needs only msrm_control.c/.h and msrm_layout.h; the float dynamics and kinematics are the plant for on-target tests.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 9db52033f39a6954, CasADi 3.8.2.
+ * Source hash 1ae53ec51fb30df3, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -48,7 +48,7 @@ typedef char msrm_control_float_h_needs_casadi_real_float[(sizeof(casadi_real) =
 /* ------------------------------------------------------------------------------
  * msrm_control_step
  *
- * One controller period (observer, configuration-space variable impedance, the law selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation), zero-order hold (paper: Eq. 12-25, 27/47, 40).
+ * One controller period (observer, configuration-space variable impedance, the law selected by options[MSRM_OPTION_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation), zero-order hold (paper: Eq. 12-25, 27/47, 40).
  *
  * Inputs:
  *   arg[0] t          scalar  [s] time since the start of the run; it enters only the periodic profile, so firmware passes t mod the profile period from a tick count (MSRM_PROFILE_DEFAULT_PERIOD_TICKS in msrm_layout.h)
@@ -57,18 +57,19 @@ typedef char msrm_control_float_h_needs_casadi_real_float[(sizeof(casadi_real) =
  *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)
  *   arg[4] q0         4x1     [1/m, rad] set point (Omega_d)
  *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
- *   arg[6] gains      16x1    [mixed] gains and options (MSRM_GAIN_* in msrm_layout.h)
- *   arg[7] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
- *   arg[8] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
+ *   arg[6] gains      11x1    [mixed] gains (MSRM_GAIN_* in msrm_layout.h)
+ *   arg[7] options    5x1     [1] controller choice and 0/1 flags (MSRM_OPTION_* in msrm_layout.h)
+ *   arg[8] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
+ *   arg[9] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d (MSRM_LOG_* in msrm_layout.h)
  * Operations: 3276 arithmetic (3444 CasADi instructions with inputs, outputs and constants).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * Work: arg needs 10 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 1360 B, worst in-file call chain 1360 B (library calls such as sinf not included).
+ * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
  * ------------------------------------------------------------------------------ */
 int msrm_control_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_checkout(void);
@@ -84,7 +85,7 @@ const casadi_int* msrm_control_step_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_sparsity_out(casadi_int i);
 int msrm_control_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_SZ_ARG 9
+#define msrm_control_step_SZ_ARG 10
 #define msrm_control_step_SZ_RES 3
 #define msrm_control_step_SZ_IW 0
 #define msrm_control_step_SZ_W 0
@@ -105,10 +106,12 @@ int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define MSRM_CONTROL_STEP_IN_PARAMS 5
 #define MSRM_CONTROL_STEP_IN_PARAMS_SIZE 19
 #define MSRM_CONTROL_STEP_IN_GAINS 6
-#define MSRM_CONTROL_STEP_IN_GAINS_SIZE 16
-#define MSRM_CONTROL_STEP_IN_PROFILE 7
+#define MSRM_CONTROL_STEP_IN_GAINS_SIZE 11
+#define MSRM_CONTROL_STEP_IN_OPTIONS 7
+#define MSRM_CONTROL_STEP_IN_OPTIONS_SIZE 5
+#define MSRM_CONTROL_STEP_IN_PROFILE 8
 #define MSRM_CONTROL_STEP_IN_PROFILE_SIZE 11
-#define MSRM_CONTROL_STEP_IN_TAU_MEAS 8
+#define MSRM_CONTROL_STEP_IN_TAU_MEAS 9
 #define MSRM_CONTROL_STEP_IN_TAU_MEAS_SIZE 4
 #define MSRM_CONTROL_STEP_OUT_TAU 0
 #define MSRM_CONTROL_STEP_OUT_TAU_SIZE 4
@@ -127,7 +130,8 @@ typedef struct msrm_control_step_in {
   const casadi_real* state; /* 20 element(s) [mixed] */
   const casadi_real* q0; /* 4 element(s) [1/m, rad] */
   const casadi_real* params; /* 19 element(s) [SI] */
-  const casadi_real* gains; /* 16 element(s) [mixed] */
+  const casadi_real* gains; /* 11 element(s) [mixed] */
+  const casadi_real* options; /* 5 element(s) [1] */
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
 } msrm_control_step_in;
@@ -147,6 +151,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
   arg[MSRM_CONTROL_STEP_IN_Q0] = in->q0;
   arg[MSRM_CONTROL_STEP_IN_PARAMS] = in->params;
   arg[MSRM_CONTROL_STEP_IN_GAINS] = in->gains;
+  arg[MSRM_CONTROL_STEP_IN_OPTIONS] = in->options;
   arg[MSRM_CONTROL_STEP_IN_PROFILE] = in->profile;
   arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = in->tau_meas;
   res[MSRM_CONTROL_STEP_OUT_TAU] = out->tau;
@@ -172,7 +177,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
 /* ------------------------------------------------------------------------------
  * msrm_control_step_task
  *
- * One controller period (observer, task-space variable impedance, the law selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation), zero-order hold (paper: Eq. 12-25, 27/47, 40).
+ * One controller period (observer, task-space variable impedance, the law selected by options[MSRM_OPTION_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation), zero-order hold (paper: Eq. 12-25, 27/47, 40).
  *
  * Inputs:
  *   arg[0] t          scalar  [s] time since the start of the run; it enters only the periodic profile, so firmware passes t mod the profile period from a tick count (MSRM_PROFILE_DEFAULT_PERIOD_TICKS in msrm_layout.h)
@@ -181,18 +186,19 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
  *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)
  *   arg[4] q0         4x1     [1/m, rad] set point (Omega_d)
  *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
- *   arg[6] gains      16x1    [mixed] gains and options (MSRM_GAIN_* in msrm_layout.h)
- *   arg[7] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
- *   arg[8] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
+ *   arg[6] gains      11x1    [mixed] gains (MSRM_GAIN_* in msrm_layout.h)
+ *   arg[7] options    5x1     [1] controller choice and 0/1 flags (MSRM_OPTION_* in msrm_layout.h)
+ *   arg[8] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
+ *   arg[9] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d (MSRM_LOG_* in msrm_layout.h)
  * Operations: 6176 arithmetic (6345 CasADi instructions with inputs, outputs and constants).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * Work: arg needs 10 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 2040 B (library calls such as sinf not included).
+ * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_task(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_task_checkout(void);
@@ -208,7 +214,7 @@ const casadi_int* msrm_control_step_task_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_task_sparsity_out(casadi_int i);
 int msrm_control_step_task_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_task_SZ_ARG 9
+#define msrm_control_step_task_SZ_ARG 10
 #define msrm_control_step_task_SZ_RES 3
 #define msrm_control_step_task_SZ_IW 0
 #define msrm_control_step_task_SZ_W 0
@@ -229,10 +235,12 @@ int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define MSRM_CONTROL_STEP_TASK_IN_PARAMS 5
 #define MSRM_CONTROL_STEP_TASK_IN_PARAMS_SIZE 19
 #define MSRM_CONTROL_STEP_TASK_IN_GAINS 6
-#define MSRM_CONTROL_STEP_TASK_IN_GAINS_SIZE 16
-#define MSRM_CONTROL_STEP_TASK_IN_PROFILE 7
+#define MSRM_CONTROL_STEP_TASK_IN_GAINS_SIZE 11
+#define MSRM_CONTROL_STEP_TASK_IN_OPTIONS 7
+#define MSRM_CONTROL_STEP_TASK_IN_OPTIONS_SIZE 5
+#define MSRM_CONTROL_STEP_TASK_IN_PROFILE 8
 #define MSRM_CONTROL_STEP_TASK_IN_PROFILE_SIZE 11
-#define MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS 8
+#define MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS 9
 #define MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS_SIZE 4
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU 0
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU_SIZE 4
@@ -251,7 +259,8 @@ typedef struct msrm_control_step_task_in {
   const casadi_real* state; /* 20 element(s) [mixed] */
   const casadi_real* q0; /* 4 element(s) [1/m, rad] */
   const casadi_real* params; /* 19 element(s) [SI] */
-  const casadi_real* gains; /* 16 element(s) [mixed] */
+  const casadi_real* gains; /* 11 element(s) [mixed] */
+  const casadi_real* options; /* 5 element(s) [1] */
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
 } msrm_control_step_task_in;
@@ -271,6 +280,7 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
   arg[MSRM_CONTROL_STEP_TASK_IN_Q0] = in->q0;
   arg[MSRM_CONTROL_STEP_TASK_IN_PARAMS] = in->params;
   arg[MSRM_CONTROL_STEP_TASK_IN_GAINS] = in->gains;
+  arg[MSRM_CONTROL_STEP_TASK_IN_OPTIONS] = in->options;
   arg[MSRM_CONTROL_STEP_TASK_IN_PROFILE] = in->profile;
   arg[MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS] = in->tau_meas;
   res[MSRM_CONTROL_STEP_TASK_OUT_TAU] = out->tau;
@@ -309,7 +319,7 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 288 B, worst in-file call chain 288 B (library calls such as sinf not included).
+ * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
  * ------------------------------------------------------------------------------ */
 int msrm_control_initial_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_initial_state_checkout(void);

@@ -2,7 +2,7 @@
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash 9db52033f39a6954, CasADi 3.8.2.
+ * Source hash 1ae53ec51fb30df3, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),
@@ -35,27 +35,30 @@
 #define MSRM_PARAM_DAMPING_PHI(i) (9 * (i) + 8) /* i: module 0..1. [N m s]; viscous damping on phi (0: conservative); range [0, 10000]; default 0.0 */
 #define MSRM_PARAM_GRAVITY 18 /* [m/s^2]; g; gravity acts along world +z (the robot hangs down); range [0, 100]; default 9.81 */
 
-/* ---- gains: gains and options of the controller step (16 elements) */
-#define MSRM_GAIN_SIZE 16
-#define MSRM_GAIN_CONTROLLER 0 /* [1]; control law: ABSM (Eq. 20), SM (Eq. 24), PD (Eq. 25); values {absm=0, sm=1, pd=2} */
-#define MSRM_CONTROLLER_ABSM 0 /* gains[MSRM_GAIN_CONTROLLER] = 0: absm */
-#define MSRM_CONTROLLER_SM 1 /* gains[MSRM_GAIN_CONTROLLER] = 1: sm */
-#define MSRM_CONTROLLER_PD 2 /* gains[MSRM_GAIN_CONTROLLER] = 2: pd */
-#define MSRM_GAIN_K_P 1 /* [1/s^2]; PD position gain (Eq. 25); range (0, inf); default 125.0 */
-#define MSRM_GAIN_K_D 2 /* [1/s]; PD velocity gain (Eq. 25); range (0, inf); default 5.0 */
-#define MSRM_GAIN_EPS 3 /* [1/s]; epsilon of sigma = eps e_p (Eq. 12); range (0, inf); default 2.9 */
-#define MSRM_GAIN_NU 4 /* [1]; sliding gain nu (Eq. 20; SM uses 1); range (0, inf); default 1.9 */
-#define MSRM_GAIN_GAMMA 5 /* [1]; switching gain gamma (Eq. 20); range (0, inf); default 1.1 */
-#define MSRM_GAIN_LAMBDA 6 /* [1/s]; sliding surface s = lambda e_p + e_v (Eq. 12); range (0, inf); default 10.5 */
-#define MSRM_GAIN_DELTA 7 /* [1/s]; boundary layer of tanh(s / delta) (Eq. 20); range (0, inf); default 0.05 */
-#define MSRM_GAIN_ETA 8 /* [1/s]; adaptation rate (Eq. 20; acceleration units by default); range (0, inf); default 1000.0 */
-#define MSRM_GAIN_K_I 9 /* [1/s]; momentum observer gain (Eq. 40; not in the paper, docs/design.md §4); range (0, inf); default 200.0 */
-#define MSRM_GAIN_RHO 10 /* [m^2]; regularisation of J^T J + rho I (task-space impedance only); range (0, inf); default 0.0001 */
-#define MSRM_GAIN_DT 11 /* [s]; controller period (zero-order hold); range (0, inf); default 0.001 */
-#define MSRM_GAIN_ADAPT_TORQUE_UNITS 12 /* [1]; 1: the paper's literal adaptation law in torque units; flag 0/1; default 0.0 */
-#define MSRM_GAIN_COMP_OBSERVER 13 /* [1]; 1: subtract the observer's load estimate r; flag 0/1; default 1.0 */
-#define MSRM_GAIN_COMP_IDEAL 14 /* [1]; 1: use and subtract the measured load tau_meas instead; flag 0/1; default 0.0 */
-#define MSRM_GAIN_OBSERVER_CORIOLIS 15 /* [1]; 1: observer with the C^T qd term (Eq. 39); 0: Eq. 40; flag 0/1; default 1.0 */
+/* ---- gains: gains of the controller step (Table 1) (11 elements) */
+#define MSRM_GAIN_SIZE 11
+#define MSRM_GAIN_K_P 0 /* [1/s^2]; PD position gain (Eq. 25); range (0, inf); default 125.0 */
+#define MSRM_GAIN_K_D 1 /* [1/s]; PD velocity gain (Eq. 25); range (0, inf); default 5.0 */
+#define MSRM_GAIN_EPS 2 /* [1/s]; epsilon of sigma = eps e_p (Eq. 12); range (0, inf); default 2.9 */
+#define MSRM_GAIN_NU 3 /* [1]; sliding gain nu (Eq. 20; SM uses 1); range (0, inf); default 1.9 */
+#define MSRM_GAIN_GAMMA 4 /* [1]; switching gain gamma (Eq. 20); range (0, inf); default 1.1 */
+#define MSRM_GAIN_LAMBDA 5 /* [1/s]; sliding surface s = lambda e_p + e_v (Eq. 12); range (0, inf); default 10.5 */
+#define MSRM_GAIN_DELTA 6 /* [1/s]; boundary layer of tanh(s / delta) (Eq. 20); range (0, inf); default 0.05 */
+#define MSRM_GAIN_ETA 7 /* [1/s]; adaptation rate (Eq. 20; acceleration units by default); range (0, inf); default 1000.0 */
+#define MSRM_GAIN_K_I 8 /* [1/s]; momentum observer gain (Eq. 40; not in the paper, docs/design.md §4); range (0, inf); default 200.0 */
+#define MSRM_GAIN_RHO 9 /* [m^2]; regularisation of J^T J + rho I (task-space impedance only); range (0, inf); default 0.0001 */
+#define MSRM_GAIN_DT 10 /* [s]; controller period (zero-order hold); range (0, inf); default 0.001 */
+
+/* ---- options: controller choice and 0/1 flags of the step (5 elements) */
+#define MSRM_OPTION_SIZE 5
+#define MSRM_OPTION_CONTROLLER 0 /* [1]; control law: ABSM (Eq. 20), SM (Eq. 24), PD (Eq. 25); values {absm=0, sm=1, pd=2} */
+#define MSRM_CONTROLLER_ABSM 0 /* options[MSRM_OPTION_CONTROLLER] = 0: absm */
+#define MSRM_CONTROLLER_SM 1 /* options[MSRM_OPTION_CONTROLLER] = 1: sm */
+#define MSRM_CONTROLLER_PD 2 /* options[MSRM_OPTION_CONTROLLER] = 2: pd */
+#define MSRM_OPTION_ADAPT_TORQUE_UNITS 1 /* [1]; 1: the paper's literal adaptation law in torque units; flag 0/1; default 0.0 */
+#define MSRM_OPTION_COMP_OBSERVER 2 /* [1]; 1: subtract the observer's load estimate r; flag 0/1; default 1.0 */
+#define MSRM_OPTION_COMP_IDEAL 3 /* [1]; 1: use and subtract the measured load tau_meas instead; flag 0/1; default 0.0 */
+#define MSRM_OPTION_OBSERVER_CORIOLIS 4 /* [1]; 1: observer with the C^T qd term (Eq. 39); 0: Eq. 40; flag 0/1; default 1.0 */
 
 /* ---- profile: impedance profile parameters (Eq. 27, Table 2) (11 elements) */
 #define MSRM_PROFILE_SIZE 11
@@ -144,9 +147,8 @@ static const double msrm_params_defaults[MSRM_PARAM_SIZE] = {
     9.81, /* MSRM_PARAM_GRAVITY */
 };
 
-/* Default gains vector: Table 1 and the default options. Copy it, then change entries by macro. */
+/* Default gains vector: Table 1. Copy it, then change entries by macro. */
 static const double msrm_gains_defaults[MSRM_GAIN_SIZE] = {
-    0.0, /* MSRM_GAIN_CONTROLLER */
     125.0, /* MSRM_GAIN_K_P */
     5.0, /* MSRM_GAIN_K_D */
     2.9, /* MSRM_GAIN_EPS */
@@ -158,10 +160,15 @@ static const double msrm_gains_defaults[MSRM_GAIN_SIZE] = {
     200.0, /* MSRM_GAIN_K_I */
     0.0001, /* MSRM_GAIN_RHO */
     0.001, /* MSRM_GAIN_DT */
-    0.0, /* MSRM_GAIN_ADAPT_TORQUE_UNITS */
-    1.0, /* MSRM_GAIN_COMP_OBSERVER */
-    0.0, /* MSRM_GAIN_COMP_IDEAL */
-    1.0, /* MSRM_GAIN_OBSERVER_CORIOLIS */
+};
+
+/* Default options vector: ABSM, observer compensation, Eq. 39 observer. Copy it, then change entries by macro. */
+static const double msrm_options_defaults[MSRM_OPTION_SIZE] = {
+    0.0, /* MSRM_OPTION_CONTROLLER */
+    0.0, /* MSRM_OPTION_ADAPT_TORQUE_UNITS */
+    1.0, /* MSRM_OPTION_COMP_OBSERVER */
+    0.0, /* MSRM_OPTION_COMP_IDEAL */
+    1.0, /* MSRM_OPTION_OBSERVER_CORIOLIS */
 };
 
 /* Default profile vector: Table 2, variable, alpha = 1. Copy it, then change entries by macro. */

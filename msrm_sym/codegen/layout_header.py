@@ -1,7 +1,7 @@
 """``msrm_layout.h``: the vector layouts as C index macros and default vectors, per precision.
 
 Written from :mod:`msrm_sym.layout` only, so a firmware engineer can fill ``params``,
-``gains`` and ``profile`` without reading Python (issue 12): ``v[MSRM_GAIN_K_P]``,
+``gains``, ``options`` and ``profile`` without reading Python (issue 12): ``v[MSRM_GAIN_K_P]``,
 ``params[MSRM_PARAM_MASS(i)]`` (module i, 0-based), ``state[MSRM_STATE_Q_R(j)]`` (coordinate j
 of q, 0-based), ``log[MSRM_LOG_VDOT_EXACT]``, the controller values ``MSRM_CONTROLLER_PD``, and
 ``static const`` default vectors (Table 1 gains, Table 2 profile, Table 3 parameters).
@@ -18,9 +18,10 @@ from ..layout import Entry, Layout
 
 #: The layouts of the generated functions' vector ports (record and forces belong to the
 #: simulation library; the manifest lists them).
-HEADER_LAYOUTS = ("params", "gains", "profile", "state", "log")
+HEADER_LAYOUTS = ("params", "gains", "options", "profile", "state", "log")
 #: Layouts whose defaults are a complete input vector, emitted as ``static const`` arrays.
-DEFAULT_VECTORS = {"params": "Table 3", "gains": "Table 1 and the default options",
+DEFAULT_VECTORS = {"params": "Table 3", "gains": "Table 1",
+                   "options": "ABSM, observer compensation, Eq. 39 observer",
                    "profile": "Table 2, variable, alpha = 1"}
 
 #: C element type and the suffix of default-array names, per precision. The float names carry

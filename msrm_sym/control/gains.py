@@ -1,15 +1,16 @@
-"""Controller gains (paper Table 1) and options, and their run-time vector.
+"""Controller gains (paper Table 1) and options, and their two run-time vectors.
 
-The generated controller step takes one ``gains`` vector, so switching controller, gains or
-options needs no regeneration (docs/design.md §1). Its layout (names, units, Table 1
-defaults, ranges, the controller's values and the 0/1 flags) is :func:`msrm_sym.layout.gains`;
-in order:
+The generated controller step takes a ``gains`` and an ``options`` vector, so switching
+controller, gains or options needs no regeneration (docs/design.md §1). Their layouts (names,
+units, Table 1 defaults, ranges, the controller's values and the 0/1 flags) are
+:func:`msrm_sym.layout.gains` and :func:`msrm_sym.layout.options`; in order:
 
-    gains = [controller, K_P, K_D, eps, nu, gamma, lambda, delta, eta, K_I, rho, dt,
-             adapt_torque_units, comp_observer, comp_ideal, observer_coriolis]
+    gains   = [K_P, K_D, eps, nu, gamma, lambda, delta, eta, K_I, rho, dt]
+    options = [controller, adapt_torque_units, comp_observer, comp_ideal, observer_coriolis]
 
-``controller``: 0 ABSM (Eq. 20), 1 SM (Eq. 24), 2 PD (Eq. 25). The last four are 0/1 flags
-that :class:`ControlOptions` sets.
+``controller``: 0 ABSM (Eq. 20), 1 SM (Eq. 24), 2 PD (Eq. 25); the other options are 0/1
+flags. :class:`Gains` fills ``gains`` (with the period of :class:`ControlOptions`),
+:class:`ControlOptions` fills ``options``.
 """
 
 from __future__ import annotations
@@ -29,6 +30,9 @@ OBSERVER_FORMS: tuple[str, ...] = ("coriolis", "paper")
 #: Names of the gains vector's entries, in order.
 GAIN_NAMES: tuple[str, ...] = layout.gains().names
 N_GAINS = layout.gains().size
+#: Names of the options vector's entries, in order.
+OPTION_NAMES: tuple[str, ...] = layout.options().names
+N_OPTIONS = layout.options().size
 #: The entries that are Table 1 gains (fields of :class:`Gains`), by field name.
 _GAIN_ENTRIES = {e.field: e for e in layout.gains().entries}
 
@@ -139,7 +143,20 @@ class ControlOptions:
 
 
 def gains_vector(gains: Gains | None = None, options: ControlOptions | None = None) -> np.ndarray:
-    """The run-time ``gains`` input of the controller step, shape (16,) (module doc)."""
+    """The run-time ``gains`` input of the controller step.
+
+    Parameters
+    ----------
+    gains : Gains or None
+        Table 1 gains; None: the defaults.
+    options : ControlOptions or None
+        Gives the period ``dt``; None: the defaults.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (11,), :func:`msrm_sym.layout.gains` order.
+    """
     g = Gains() if gains is None else gains
     o = ControlOptions() if options is None else options
     if g.K_I * o.period >= 2.0:
@@ -150,12 +167,47 @@ def gains_vector(gains: Gains | None = None, options: ControlOptions | None = No
         )
     values = {f.name: getattr(g, f.name) for f in dataclasses.fields(g)}
     values = {_GAIN_ENTRIES[field].name: value for field, value in values.items()}
-    values.update(
+    values["dt"] = o.period
+    return layout.gains().pack(values)
+
+
+def options_vector(options: ControlOptions | None = None) -> np.ndarray:
+    """The run-time ``options`` input of the controller step.
+
+    Parameters
+    ----------
+    options : ControlOptions or None
+        Controller and structural choices; None: the defaults.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (5,), :func:`msrm_sym.layout.options` order: controller value, then the flags.
+    """
+    o = ControlOptions() if options is None else options
+    return layout.options().pack(dict(
         controller=CONTROLLERS.index(o.controller),
-        dt=o.period,
         adapt_torque_units=float(o.adaptation == "torque"),
         comp_observer=float(o.load_compensation == "observer"),
         comp_ideal=float(o.load_compensation == "ideal"),
         observer_coriolis=float(o.observer == "coriolis"),
-    )
-    return layout.gains().pack(values)
+    ))
+
+
+def control_vectors(gains: Gains | None = None,
+                    options: ControlOptions | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Both run-time inputs of the controller step: ``(gains_vector, options_vector)``.
+
+    Parameters
+    ----------
+    gains : Gains or None
+        Table 1 gains; None: the defaults.
+    options : ControlOptions or None
+        Controller, structural choices and period; None: the defaults.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``gains`` (11,) and ``options`` (5,).
+    """
+    return gains_vector(gains, options), options_vector(options)

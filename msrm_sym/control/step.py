@@ -43,6 +43,11 @@ LOG_BLOCKS: tuple[str, ...] = tuple(e.name for e in layout.log().entries if e.si
 LOG_SCALARS: tuple[str, ...] = tuple(e.name for e in layout.log().entries if e.size == 1)
 
 
+#: Inputs of ``step`` and ``step_task``, in order.
+IN_NAMES: tuple[str, ...] = ("t", "q", "qd", "state", "q0", "params", "gains", "options",
+                             "profile", "tau_meas")
+
+
 def state_layout(n_modules: int) -> dict[str, slice]:
     """Name -> slice of the controller state vector."""
     return layout.state(n_modules).slices()
@@ -77,7 +82,9 @@ def _ports(structure: Structure):
         "params": Port("params", (layout.params(n).size,), "SI",
                        "nominal model parameters (MSRM_PARAM_* in msrm_layout.h)"),
         "gains": Port("gains", (layout.gains().size,), "mixed",
-                      "gains and options (MSRM_GAIN_* in msrm_layout.h)"),
+                      "gains (MSRM_GAIN_* in msrm_layout.h)"),
+        "options": Port("options", (layout.options().size,), "1",
+                        "controller choice and 0/1 flags (MSRM_OPTION_* in msrm_layout.h)"),
         "profile": Port("profile", (layout.profile().size,), "mixed",
                         "impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)"),
         "tau_meas": Port("tau_meas", (nq,), layout.FORCE_UNITS,
@@ -96,6 +103,7 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     t, q, qd, state, q0 = sym["t"], sym["q"], sym["qd"], sym["state"], sym["q0"]
     params, gains, profile, tau_meas = sym["params"], sym["gains"], sym["profile"], sym[
         "tau_meas"]
+    opt = layout.options().split(sym["options"])
     st = layout.state(n).split(state)
     integral, p0, d_hat, q_r, qd_r = st["I"], st["p0"], st["Dhat"], st["q_r"], st["qd_r"]
     g = layout.gains().split(gains)
@@ -113,9 +121,9 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
 
     # Momentum observer, Eq. 40.
     residual = g["K_I"] * (mass @ qd - p0 - integral)
-    ideal = g["comp_ideal"] > 0.5
+    ideal = opt["comp_ideal"] > 0.5
     load = ca.if_else(ideal, tau_meas, residual)
-    compensate = ca.fmax(g["comp_observer"], g["comp_ideal"])
+    compensate = ca.fmax(opt["comp_observer"], opt["comp_ideal"])
     tau_hat_e = compensate * load
 
     # Impedance outer loop, Eq. 27 / 47.
@@ -141,17 +149,17 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
                                            g["gamma"], g["delta"])
     accel_sm = laws.sliding_acceleration(err, qdd_r, g["eps"], g["lambda"], 1.0, g["gamma"],
                                          g["delta"])
-    torque_units = g["adapt_torque_units"]
+    torque_units = opt["adapt_torque_units"]
     d_hat_torque = ca.if_else(torque_units > 0.5, d_hat, mass @ d_hat)
     tau_absm = laws.absm_torque(mass, bias, accel_absm, d_hat_torque, tau_hat_e)
     tau_sm = laws.sm_torque(mass, bias, accel_sm, tau_hat_e)
     tau_pd = laws.pd_torque(mass, bias, err, qdd_r, g["K_P"], g["K_D"], tau_hat_e)
-    controller = g["controller"]
+    controller = opt["controller"]
     is_absm = controller < 0.5
     tau = ca.if_else(is_absm, tau_absm, ca.if_else(controller < 1.5, tau_sm, tau_pd))
 
     # State update.
-    coriolis_term = g["observer_coriolis"] * coriolis_t_qd
+    coriolis_term = opt["observer_coriolis"] * coriolis_t_qd
     integral_next = integral + dt * (tau - potential - damping + coriolis_term + residual)
     d_hat_rate = laws.adaptation_rate(mass, err.s, g["eta"], torque_units)
     d_hat_next = d_hat + dt * ca.if_else(is_absm, d_hat_rate, ca.SX.zeros(2 * n))
@@ -179,15 +187,15 @@ def control_functions(structure: Structure) -> dict[str, FunctionSpec]:
     ports = _ports(structure)
     n = structure.n_modules
     sym = {name: ca.SX.sym(name, *ports[name].casadi_shape) for name in
-           ("t", "q", "qd", "state", "q0", "params", "gains", "profile", "tau_meas")}
-    in_names = ("t", "q", "qd", "state", "q0", "params", "gains", "profile", "tau_meas")
+           IN_NAMES}
+    in_names = IN_NAMES
     specs = {}
     for name, form in (("step", "configuration"), ("step_task", "task")):
         tau, state_next, log = _step_expressions(structure, form, sym)
         specs[name] = make_function(
             name, "control",
             f"One controller period (observer, {form}-space variable impedance, the law "
-            "selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, "
+            "selected by options[MSRM_OPTION_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, "
             "adaptation), zero-order hold",
             "Eq. 12-25, 27/47, 40",
             [(ports[k], sym[k]) for k in in_names],

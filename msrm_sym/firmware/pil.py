@@ -9,7 +9,7 @@ starts QEMU (``msrm_sym.firmware.qemu.QemuPil``) and runs the closed loop of
 * the plant stays on the host in double precision: the simulation library's compiled
   ``load_torque`` and ``plant_period`` (RK4), exactly as in the all-double run;
 * on the first tick the firmware gets one CONFIG frame: the controller state from the
-  compiled ``initial_state``, the set point, the nominal parameters, the gains vector and the
+  compiled ``initial_state``, the set point, the nominal parameters, the gains and options
   profile vector (all as float32); the controller state then lives on the target only;
 * per tick the host sends t, q, qd and gets back tau, the LOG vector (which fills q_r, s, ...
   of the SimulationResult) and the SysTick count around ``msrm_control_step``.
@@ -122,10 +122,10 @@ class _FirmwareStep:
         self.count = 0
         self.wall_start = self.wall_end = 0.0
 
-    def __call__(self, t, q, qd, state, q0, params, gains, profile, _tau_meas):
+    def __call__(self, t, q, qd, state, q0, params, gains, options, profile, _tau_meas):
         if self.count == 0:
             self.wall_start = time.perf_counter()
-            self.pil.configure(state, q0, params, gains, profile)
+            self.pil.configure(state, q0, params, gains, options, profile)
         t0 = time.perf_counter()
         tau, log, ticks = self.pil.step(t, q, qd)
         t1 = time.perf_counter()

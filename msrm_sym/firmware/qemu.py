@@ -3,7 +3,7 @@
 ::
 
     with QemuPil(control_dir="build/firmware/standin") as pil:   # builds the image
-        pil.configure(state, q0, params, gains, profile)
+        pil.configure(state, q0, params, gains, options, profile)
         tau, log, ticks = pil.step(t, q, qd)
 
 QEMU runs as::
@@ -304,11 +304,12 @@ class QemuPil:
             raise ValueError(f"{name} has {a.size} elements, the firmware expects {n}")
         return a
 
-    def configure(self, state, q0, params, gains, profile) -> None:
-        """CONFIG: set initial STATE, Q0, PARAMS, GAINS, PROFILE (resets the state)."""
+    def configure(self, state, q0, params, gains, options, profile) -> None:
+        """CONFIG: set initial STATE, Q0, PARAMS, GAINS, OPTIONS, PROFILE (resets the state)."""
         payload = fr.pack_floats(
             self._sized("STATE", state, "n_state"), self._sized("Q0", q0, "n_q0"),
             self._sized("PARAMS", params, "n_params"), self._sized("GAINS", gains, "n_gains"),
+            self._sized("OPTIONS", options, "n_options"),
             self._sized("PROFILE", profile, "n_profile"),
         )
         self.request(fr.FrameType.CONFIG, payload)

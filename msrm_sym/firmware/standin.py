@@ -9,7 +9,7 @@ real controller.  Nothing in the firmware depends on what is inside.
 Interface (all dense column vectors)::
 
     msrm_control_step(T[1], Q[2n], QD[2n], STATE[ns], Q0[2n], PARAMS[np], GAINS[ng],
-                      PROFILE[nprof]) -> (TAU[2n], STATE_NEXT[ns], LOG[nlog])
+                      OPTIONS[nopt], PROFILE[nprof]) -> (TAU[2n], STATE_NEXT[ns], LOG[nlog])
 
 The header gets, for every input/output, ``MSRM_CONTROL_STEP_IN_<NAME>`` (index) and
 ``MSRM_CONTROL_STEP_IN_<NAME>_SIZE`` (number of elements), likewise ``..._OUT_...``, and the
@@ -32,7 +32,7 @@ FUNCTION_NAME = "msrm_control_step"
 FILE_STEM = "msrm_control"
 MACRO_PREFIX = "MSRM_CONTROL_STEP"
 
-INPUT_NAMES = ("T", "Q", "QD", "STATE", "Q0", "PARAMS", "GAINS", "PROFILE")
+INPUT_NAMES = ("T", "Q", "QD", "STATE", "Q0", "PARAMS", "GAINS", "OPTIONS", "PROFILE")
 OUTPUT_NAMES = ("TAU", "STATE_NEXT", "LOG")
 
 
@@ -42,6 +42,7 @@ class StandinSizes:
     state: int = 12
     params: int = 19
     gains: int = 8
+    options: int = 1
     profile: int = 8
     log: int = 10
 
@@ -53,7 +54,8 @@ class StandinSizes:
         nq = self.nq
         return {
             "T": 1, "Q": nq, "QD": nq, "STATE": self.state, "Q0": nq,
-            "PARAMS": self.params, "GAINS": self.gains, "PROFILE": self.profile,
+            "PARAMS": self.params, "GAINS": self.gains, "OPTIONS": self.options,
+            "PROFILE": self.profile,
         }
 
     def outputs(self) -> dict[str, int]:
@@ -63,7 +65,8 @@ class StandinSizes:
 def make_standin_function(sizes: StandinSizes | None = None) -> ca.Function:
     """The stand-in controller step as a CasADi SX Function (n = 2 layout)."""
     sz = sizes or StandinSizes()
-    if (sz.nq, sz.state, sz.params, sz.gains, sz.profile, sz.log) != (4, 12, 19, 8, 8, 10):
+    if (sz.nq, sz.state, sz.params, sz.gains, sz.options, sz.profile, sz.log) != (
+            4, 12, 19, 8, 1, 8, 10):
         raise ValueError("the stand-in body is written for the default sizes only")
     sym = {name: ca.SX.sym(name, n) for name, n in sz.inputs().items()}
     t, q, qd, x = sym["T"], sym["Q"], sym["QD"], sym["STATE"]
@@ -74,7 +77,7 @@ def make_standin_function(sizes: StandinSizes | None = None) -> ca.Function:
     # variable impedance: stiffness modulated by a smooth time profile
     mod = ca.tanh(prof[4] * ca.sin(2 * ca.pi * prof[5] * t + prof[6]))
     stiff = kp * (1 + prof[0:4] * mod)
-    damp = kd * (1 + prof[7] * ca.tanh(ca.sumsqr(qd)))
+    damp = kd * (1 + prof[7] * ca.tanh(ca.sumsqr(qd))) * (1 + sym["OPTIONS"][0])
     # a configuration-dependent SPD "inertia" matrix, solved against (not multiplied)
     c = ca.cos(q)
     s = ca.sin(q)
@@ -117,6 +120,7 @@ def default_values(sizes: StandinSizes | None = None) -> dict[str, list[float]]:
         "Q0": [2.0, 0.5, 1.5, -0.3][: sz.nq],
         "PARAMS": params,
         "GAINS": [4.0, 3.0, 2.5, 2.0, 0.8, 0.7, 0.6, 0.5],
+        "OPTIONS": [0.0],
         "PROFILE": [0.3, 0.2, 0.25, 0.1, 1.5, 0.5, 0.2, 0.1],
     }
 

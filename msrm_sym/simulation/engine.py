@@ -12,7 +12,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..control.gains import ControlOptions, Gains, gains_vector
+from ..control.gains import ControlOptions, Gains, control_vectors
 from ..params import MODULE_PARAM_NAMES, RobotParams
 from ..runtime.compiled import load
 from ..symbolic.model_functions import Structure
@@ -130,7 +130,7 @@ def validate_plant_params(plant_params, nominal: RobotParams) -> np.ndarray:
 
 
 def controller_vectors(scenario: Scenario, gains: Gains | None = None):
-    """(gains vector, profile vector) of the controller step for ``scenario``; ``gains``
+    """(gains, options, profile) vectors of the controller step for ``scenario``; ``gains``
     as in resolve_gains. The profile vector is ``scenario.profile_vector`` (the same one the
     impedance checker reads from the profile); for a profile outside the parametric family
     it is the frozen vector at t = 0 (the python engine refreezes it every tick,
@@ -143,7 +143,7 @@ def controller_vectors(scenario: Scenario, gains: Gains | None = None):
     prof_vec = scenario.profile_vector
     if prof_vec is None:
         prof_vec = user_profile_sampler(scenario)(0.0)
-    return gains_vector(g, options), prof_vec
+    return (*control_vectors(g, options), prof_vec)
 
 
 StepFunction = Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]]
@@ -191,7 +191,8 @@ def simulate(
         Every gain but K_I, which the scenario holds (resolve_gains); becomes the result's
         ``scenario.gains``.
     controller_step : callable, optional
-        Python engine only: (t, q, qd, state, q0, params, gains, profile, tau_meas)
+        Python engine only: (t, q, qd, state, q0, params, gains, options, profile,
+        tau_meas)
         -> (tau, state_next, log), replacing the compiled step.
     **overrides : dict
         Any other scenario key (``duration=2.0``); an unknown key raises ValueError.
@@ -246,19 +247,22 @@ def simulate(
     records, final = run(lib, model, sc, x0, st0, inputs, controller_step)
     return SimulationResult.from_records(sc, engine, records, final, p_true,
                                          gains_vector=inputs["gains"],
+                                         options_vector=inputs["options"],
                                          profile_vector=sc.profile_vector)
 
 
 def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
                gains: Gains | None = None) -> tuple[np.ndarray, np.ndarray, dict]:
     """Initial plant state x0 = [q, qd], initial controller state, and the constant inputs
-    of one run (set point, nominal and true parameters, gains, profile, force pulses)."""
-    g_vec, prof_vec = controller_vectors(sc, gains)
+    of one run (set point, nominal and true parameters, gains, options, profile, force
+    pulses)."""
+    g_vec, o_vec, prof_vec = controller_vectors(sc, gains)
     q0 = np.asarray(sc.set_point, float)
     x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)
     nq = 2 * sc.n_modules
     st0 = np.asarray(model.call("initial_state", x0[:nq], x0[nq:], q0), float)
-    inputs = dict(q0=q0, params_nominal=nominal.to_vector(), gains=g_vec, profile=prof_vec,
+    inputs = dict(q0=q0, params_nominal=nominal.to_vector(), gains=g_vec, options=o_vec,
+                  profile=prof_vec,
                   params_true=p_true, forces=force_vector(sc))
     if sc.profile_vector is None:  # python engine: the profile refrozen every tick
         inputs["profile_at"] = user_profile_sampler(sc)
@@ -274,7 +278,8 @@ def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, n
     (n_ticks, record size) and the final [q, qd]; raises SimulationDiverged."""
     n_ticks = sc.n_ticks
     lay = record_layout(sc.n_modules)
-    for name in ("q0", "params_nominal", "gains", "profile", "params_true", "forces"):
+    for name in ("q0", "params_nominal", "gains", "options", "profile", "params_true",
+                 "forces"):
         h.set(name, inputs[name])
     z, z_next, record = h["z"], h["z_next"], h["record"]
     z[:] = np.concatenate([[0.0], x0, st0])
@@ -315,7 +320,7 @@ def _run_python(lib, model, sc, x0, st0, inputs, user_step):
                       ("tau_meas", tau_e)):
         step_h.bind(name, arr)
     for name, key in (("q0", "q0"), ("params", "params_nominal"), ("gains", "gains"),
-                      ("profile", "profile")):
+                      ("options", "options"), ("profile", "profile")):
         step_h.set(name, inputs[key])
     tau, state_next, log = step_h["tau"], step_h["state_next"], step_h["log"]
     plant_h.bind("x", x)
@@ -377,7 +382,8 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
         profile = inputs["profile"] if profile_at is None else profile_at(t)
         tau, state_next, log = user_step(t, x[:nq].copy(), x[nq:].copy(), state.copy(),
                                          inputs["q0"], inputs["params_nominal"],
-                                         inputs["gains"], profile, tau_e)
+                                         inputs["gains"], inputs["options"], profile,
+                                         tau_e)
         row = records[k]
         row[0] = t
         row[lay["q"]], row[lay["qd"]] = x[:nq], x[nq:]

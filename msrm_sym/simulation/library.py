@@ -152,7 +152,7 @@ class BatchedRollout:
 
     ``lanes`` plants share one call and each SIMD instruction; more plants run as groups of
     ``lanes``. Every plant has its own state and its own inputs (nominal and true parameters,
-    gains, profile, forces, q0), so a Monte Carlo or a sweep passes one row per run. Each
+    gains, options, profile, forces, q0), so a Monte Carlo or a sweep passes one row per run. Each
     plant's result is bit-identical to the fused engine's ``tick``.
 
     Parameters

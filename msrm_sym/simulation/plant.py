@@ -48,8 +48,8 @@ def tip_force(t: ca.SX, forces: ca.SX) -> ca.SX:
 def plant_functions(structure: Structure, substeps: int, impedance_form: str) -> dict:
     """``load_torque`` (q, t, params, forces) -> tau_e = J_lin^T F,
     ``plant_period`` (x, tau_c, t, dt, params, forces) -> x after one period,
-    ``tick`` (z, q0, params_nominal, gains, profile, params_true, forces) -> (z_next, record)
-    with z = [k, q, qd, controller state]."""
+    ``tick`` (z, q0, params_nominal, gains, options, profile, params_true, forces)
+    -> (z_next, record) with z = [k, q, qd, controller state]."""
     n = structure.n_modules
     nq = 2 * n
     model = model_functions(structure)
@@ -91,19 +91,21 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str) ->
     q0 = ca.MX.sym("q0", nq)
     p_nom = ca.MX.sym("params_nominal", params.numel())
     gains = ca.MX.sym("gains", layout.gains().size)
-    profile = ca.MX.sym("profile", step.size1_in(7))
+    options = ca.MX.sym("options", layout.options().size)
+    profile = ca.MX.sym("profile", layout.profile().size)
     k, xz, st = z[0], z[1 : 1 + 2 * nq], z[1 + 2 * nq :]
     dtz = gains[layout.gains().index("dt")]
     tz = k * dtz
     tau_e_true = load_torque(xz[:nq], tz, p_m, f_m)
-    tau, st_next, log = step(tz, xz[:nq], xz[nq:], st, q0, p_nom, gains, profile, tau_e_true)
+    tau, st_next, log = step(tz, xz[:nq], xz[nq:], st, q0, p_nom, gains, options, profile,
+                         tau_e_true)
     x_next = plant_period(xz, tau, tz, dtz, p_m, f_m)
     force = ca.Function("tip_force", [t, forces], [tip_force(t, forces)])(tz, f_m)
     record = ca.vertcat(tz, xz, tau, tau_e_true, force, log)
     tick = ca.Function(
-        "tick", [z, q0, p_nom, gains, profile, p_m, f_m], [ca.vertcat(k + 1, x_next, st_next),
-                                                          record],
-        ["z", "q0", "params_nominal", "gains", "profile", "params_true", "forces"],
+        "tick", [z, q0, p_nom, gains, options, profile, p_m, f_m],
+        [ca.vertcat(k + 1, x_next, st_next), record],
+        ["z", "q0", "params_nominal", "gains", "options", "profile", "params_true", "forces"],
         ["z_next", "record"],
     )
     return {"load_torque": load_torque, "plant_period": plant_period, "tick": tick}

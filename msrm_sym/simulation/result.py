@@ -58,6 +58,8 @@ class SimulationResult:
         The true plant parameter vector, (RobotParams.vector_size(n),).
     gains_vector : numpy.ndarray
         The controller step's gains vector (msrm_sym.layout.gains).
+    options_vector : numpy.ndarray
+        The controller step's options vector (msrm_sym.layout.options): controller, flags.
     profile_vector : numpy.ndarray or None
         The impedance profile vector that ran (msrm_sym.layout.profile), (11,); None for a
         profile outside the parametric family (python engine).
@@ -85,6 +87,7 @@ class SimulationResult:
     final_state: np.ndarray
     plant_params: np.ndarray
     gains_vector: np.ndarray | None = None
+    options_vector: np.ndarray | None = None
     profile_vector: np.ndarray | None = None
     provenance: dict = dataclasses.field(default_factory=dict)
 
@@ -126,7 +129,7 @@ class SimulationResult:
 
     @classmethod
     def from_records(cls, sc, engine, records, final, p_true, *, gains_vector=None,
-                     profile_vector=None) -> SimulationResult:
+                     options_vector=None, profile_vector=None) -> SimulationResult:
         """Assemble the result from the per-tick records (plant.record_layout)."""
         lay = record_layout(sc.n_modules)
         log = records[:, lay["log"]]
@@ -143,6 +146,8 @@ class SimulationResult:
             s=log[:, ll["s"]].copy(), d_hat=log[:, ll["Dhat"]].copy(),
             final_state=np.asarray(final, float), plant_params=np.asarray(p_true, float),
             gains_vector=None if gains_vector is None else np.asarray(gains_vector, float),
+            options_vector=None if options_vector is None else np.asarray(options_vector,
+                                                                          float),
             profile_vector=None if profile_vector is None else np.asarray(profile_vector,
                                                                           float),
             provenance=provenance(sc),
@@ -176,7 +181,8 @@ class SimulationResult:
     _SERIES = ("t", "q", "qd", "q_r", "qd_r", "qdd_r", "tau_c", "tau_e", "tau_e_hat", "force",
                "vdot_eq32", "vdot_exact", "s", "d_hat")
     _DERIVED = ("cables", "tip_error")
-    _VECTORS = ("final_state", "plant_params", "gains_vector", "profile_vector")
+    _VECTORS = ("final_state", "plant_params", "gains_vector", "options_vector",
+                "profile_vector")
 
     def to_npz(self, path: str | Path, *, compress: bool = False) -> Path:
         """Every series, the vectors and the provenance in one .npz (``load_result`` reads
@@ -195,9 +201,9 @@ class SimulationResult:
             The file written.
 
         Saved: the series of the class doc, ``cables`` and ``tip_error``, ``final_state``,
-        ``plant_params``, ``gains_vector``, ``profile_vector`` (absent for a profile outside
-        the parametric family), ``scenario_toml`` (Scenario.to_toml), ``engine`` and
-        ``provenance`` (JSON: package and CasADi versions, generated code's hash).
+        ``plant_params``, ``gains_vector``, ``options_vector``, ``profile_vector`` (absent for
+        a profile outside the parametric family), ``scenario_toml`` (Scenario.to_toml),
+        ``engine`` and ``provenance`` (JSON: package and CasADi versions, generated code's hash).
         """
         import json
 

@@ -1,8 +1,8 @@
 /* SPDX-License-Identifier: MIT */
 /* The paper's closed loop on the float (firmware) build, written only from the generated
- * headers (issue 12, Must-show): the Table 3 parameters, Table 1 gains and Table 2 profile are
- * copied from the static const defaults of msrm_layout.h, every element is reached through its
- * macro, and no number of the model is written here. Each tick runs the controller step
+ * headers (issue 12, Must-show): the Table 3 parameters, Table 1 gains, the default options
+ * and the Table 2 profile are copied from the static const defaults of msrm_layout.h, every
+ * element is reached through its macro, and no number of the model is written here. Each tick runs the controller step
  * (msrm_control_step) at t = k dt, then integrates the plant M(q) qdd + h = tau over one period
  * dt with one classic RK4 step on the float forward dynamics (msrm_dynamics_forward_dynamics),
  * the torque held (zero-order hold), no external load, the nominal plant.
@@ -66,7 +66,8 @@ static void print_vector(const float* v, int n) {
 }
 
 int main(int argc, char** argv) {
-  float params[MSRM_PARAM_SIZE], gains[MSRM_GAIN_SIZE], profile[MSRM_PROFILE_SIZE];
+  float params[MSRM_PARAM_SIZE], gains[MSRM_GAIN_SIZE], options[MSRM_OPTION_SIZE];
+  float profile[MSRM_PROFILE_SIZE];
   float state[MSRM_STATE_SIZE], state_next[MSRM_STATE_SIZE], log_out[MSRM_LOG_SIZE];
   float x[2 * NQ], q0[NQ], tau[NQ], tau_meas[NQ], t, dt;
   msrm_control_step_in in;
@@ -82,8 +83,9 @@ int main(int argc, char** argv) {
   ticks = strtol(argv[1], NULL, 10);
   memcpy(params, msrm_params_defaults_f, sizeof params);
   memcpy(gains, msrm_gains_defaults_f, sizeof gains);
+  memcpy(options, msrm_options_defaults_f, sizeof options);
   memcpy(profile, msrm_profile_defaults_f, sizeof profile);
-  gains[MSRM_GAIN_CONTROLLER] = (float)MSRM_CONTROLLER_ABSM;
+  options[MSRM_OPTION_CONTROLLER] = (float)MSRM_CONTROLLER_ABSM;
   for (i = 0; i < NQ; ++i) {
     x[i] = (float)strtod(argv[2 + i], NULL);
     x[NQ + i] = 0.0f;
@@ -105,6 +107,7 @@ int main(int argc, char** argv) {
   in.q0 = q0;
   in.params = params;
   in.gains = gains;
+  in.options = options;
   in.profile = profile;
   in.tau_meas = tau_meas;
   out.tau = tau;

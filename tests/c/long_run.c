@@ -14,7 +14,8 @@
 #define NQ MSRM_NQ
 
 int main(int argc, char** argv) {
-  float params[MSRM_PARAM_SIZE], gains[MSRM_GAIN_SIZE], profile[MSRM_PROFILE_SIZE];
+  float params[MSRM_PARAM_SIZE], gains[MSRM_GAIN_SIZE], options[MSRM_OPTION_SIZE];
+  float profile[MSRM_PROFILE_SIZE];
   float state[MSRM_STATE_SIZE], next[MSRM_STATE_SIZE], log_out[MSRM_LOG_SIZE], tau[NQ];
   float q[NQ], qd[NQ], q0[NQ], t, dt;
   msrm_control_step_in in;
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
   wrapped = strcmp(argv[3], "wrapped") == 0;
   memcpy(params, msrm_params_defaults_f, sizeof params);
   memcpy(gains, msrm_gains_defaults_f, sizeof gains);
+  memcpy(options, msrm_options_defaults_f, sizeof options);
   memcpy(profile, msrm_profile_defaults_f, sizeof profile);
   memset(state, 0, sizeof state);
   for (i = 0; i < NQ; ++i) q[i] = qd[i] = q0[i] = 0.0f;
@@ -40,6 +42,7 @@ int main(int argc, char** argv) {
   in.q0 = q0;
   in.params = params;
   in.gains = gains;
+  in.options = options;
   in.profile = profile;
   in.tau_meas = NULL; /* no measured load: reads as zeros */
   out.tau = tau;

@@ -11,7 +11,8 @@
 
 #define NQ MSRM_NQ
 
-static float params[MSRM_PARAM_SIZE], gains[MSRM_GAIN_SIZE], profile[MSRM_PROFILE_SIZE];
+static float params[MSRM_PARAM_SIZE], gains[MSRM_GAIN_SIZE], options[MSRM_OPTION_SIZE];
+static float profile[MSRM_PROFILE_SIZE];
 static float q[NQ] = {0.02f, -0.01f, 0.01f, -0.03f}, qd[NQ] = {0.1f, 0.2f, -0.3f, 0.05f};
 static float q0[NQ], zeros[NQ];
 
@@ -28,6 +29,7 @@ static int step(float t, float* state, float* tau, float* state_next, float* log
   arg[MSRM_CONTROL_STEP_IN_Q0] = q0;
   arg[MSRM_CONTROL_STEP_IN_PARAMS] = params;
   arg[MSRM_CONTROL_STEP_IN_GAINS] = gains;
+  arg[MSRM_CONTROL_STEP_IN_OPTIONS] = options;
   arg[MSRM_CONTROL_STEP_IN_PROFILE] = profile;
   arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = tau_meas;
   res[MSRM_CONTROL_STEP_OUT_TAU] = tau;
@@ -44,6 +46,7 @@ int main(void) {
   int k;
   memcpy(params, msrm_params_defaults_f, sizeof params);
   memcpy(gains, msrm_gains_defaults_f, sizeof gains);
+  memcpy(options, msrm_options_defaults_f, sizeof options);
   memcpy(profile, msrm_profile_defaults_f, sizeof profile);
   arg[MSRM_CONTROL_INITIAL_STATE_IN_Q] = q;
   arg[MSRM_CONTROL_INITIAL_STATE_IN_QD] = qd;

@@ -1,6 +1,6 @@
 /* Runs the float controller step (generated/float/msrm_control.c) in closed form over a
  * recorded trajectory: the state is fed back by the harness itself, as firmware would.
- * Input: one line "state q0 params gains profile", then one line per tick "t q qd tau_meas".
+ * Input: one line "state q0 params gains options profile", then one line per tick "t q qd tau_meas".
  * Output: one line per tick with tau. */
 #include <stdio.h>
 
@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   static float state[NX], next[NX], q0[MSRM_CONTROL_STEP_IN_Q0_SIZE];
   static float params[MSRM_CONTROL_STEP_IN_PARAMS_SIZE];
   static float gains[MSRM_CONTROL_STEP_IN_GAINS_SIZE];
+  static float options[MSRM_CONTROL_STEP_IN_OPTIONS_SIZE];
   static float profile[MSRM_CONTROL_STEP_IN_PROFILE_SIZE];
   static float t[1], q[MSRM_CONTROL_STEP_IN_Q_SIZE], qd[MSRM_CONTROL_STEP_IN_QD_SIZE];
   static float tau_meas[MSRM_CONTROL_STEP_IN_TAU_MEAS_SIZE];
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
   if (!read_vec(f, state, NX) || !read_vec(f, q0, MSRM_CONTROL_STEP_IN_Q0_SIZE) ||
       !read_vec(f, params, MSRM_CONTROL_STEP_IN_PARAMS_SIZE) ||
       !read_vec(f, gains, MSRM_CONTROL_STEP_IN_GAINS_SIZE) ||
+      !read_vec(f, options, MSRM_CONTROL_STEP_IN_OPTIONS_SIZE) ||
       !read_vec(f, profile, MSRM_CONTROL_STEP_IN_PROFILE_SIZE)) return 3;
   arg[MSRM_CONTROL_STEP_IN_T] = t;
   arg[MSRM_CONTROL_STEP_IN_Q] = q;
@@ -45,6 +47,7 @@ int main(int argc, char** argv) {
   arg[MSRM_CONTROL_STEP_IN_Q0] = q0;
   arg[MSRM_CONTROL_STEP_IN_PARAMS] = params;
   arg[MSRM_CONTROL_STEP_IN_GAINS] = gains;
+  arg[MSRM_CONTROL_STEP_IN_OPTIONS] = options;
   arg[MSRM_CONTROL_STEP_IN_PROFILE] = profile;
   arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = tau_meas;
   res[MSRM_CONTROL_STEP_OUT_TAU] = tau;

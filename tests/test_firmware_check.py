@@ -1,9 +1,11 @@
-"""The Cortex-M4F footprint checker (msrm_sym.firmware.check): passes on the float stand-in
-controller, FAILS on C that uses the heap or holds mutable static state."""
+"""The Cortex-M4F footprint checker (msrm_sym.firmware.check): passes on the control-only
+file set of the generated float controller, FAILS on C that uses the heap or holds mutable
+static state."""
 
 from __future__ import annotations
 
 import json
+import shutil
 
 import pytest
 
@@ -20,10 +22,15 @@ def arm():
 
 
 @pytest.fixture(scope="module")
-def standin_dir(arm, tmp_path_factory):
-    from msrm_sym.firmware.standin import write_standin
+def control_dir(arm, tmp_path_factory):
+    """The firmware file set (msrm_control.c/.h, msrm_layout.h) alone in a directory."""
+    from msrm_sym.codegen.generator import GENERATED_DIR
+    from msrm_sym.firmware.build import CONTROL_FILES
 
-    return write_standin(tmp_path_factory.mktemp("standin"))
+    out = tmp_path_factory.mktemp("control")
+    for name in CONTROL_FILES:
+        shutil.copy(GENERATED_DIR / "float" / name, out / name)
+    return out
 
 
 def _one_file(tmp_path, name: str, text: str):
@@ -33,18 +40,19 @@ def _one_file(tmp_path, name: str, text: str):
     return d
 
 
-def test_passes_on_standin(standin_dir, tmp_path, capsys):
-    res = check.check_footprint(standin_dir)
+def test_passes_on_the_control_only_file_set(control_dir, tmp_path, capsys):
+    res = check.check_footprint(control_dir)
     assert res["ok"], res["failures"]
+    assert set(res["files"]) == {"msrm_control.c"}  # compiles without the model's files
     f = res["files"]["msrm_control.c"]
-    step = f["functions"]["msrm_control_step"]
+    step = f["functions"]["msrm_control_step_f"]
     assert step["flash"] > 0 and step["stack"] is not None
     assert step["worst_stack"] >= step["stack"]
     assert f["data"] == 0 and f["bss"] == 0 and not f["heap_refs"]
     assert res["total"]["flash"] == f["text"] + f["rodata"] + f["data"] > 0
     # CLI: exit 0, table and JSON
     out_json = tmp_path / "fp.json"
-    assert check.main([str(standin_dir), "--json", str(out_json)]) == 0
+    assert check.main([str(control_dir), "--json", str(out_json)]) == 0
     assert "msrm_control_step" in capsys.readouterr().out
     assert json.loads(out_json.read_text())["ok"] is True
 

@@ -1,13 +1,18 @@
-"""Processor-in-the-loop transport: the firmware image (stand-in controller) in QEMU
-mps2-an386 answers CONFIG/STEP frames with the float results of the CasADi Function, rejects
-damaged frames with ERROR without touching the controller state, and QEMU is always stopped.
+"""Processor-in-the-loop transport: the firmware image, built from the control-only file set
+of the committed float controller (generated/float: msrm_control.c/.h, msrm_layout.h), in
+QEMU mps2-an386 answers CONFIG/STEP frames with the float results of the double controller
+step, links nothing of the model but the control role, rejects damaged frames with ERROR
+without touching the controller state, and QEMU is always stopped.
 """
 
 from __future__ import annotations
 
+import subprocess
+
 import numpy as np
 import pytest
 
+from msrm_sym import layout
 from msrm_sym.firmware import frames as fr
 
 REL_TOL = 1e-4  # float32 firmware vs the double CasADi Function
@@ -37,31 +42,42 @@ def test_frame_roundtrip_and_resync():
 
 # ---- QEMU ----------------------------------------------------------------------------
 @pytest.fixture(scope="module")
-def standin(tmp_path_factory):
+def firmware(tmp_path_factory):
+    """(image, the double step Function, CONFIG values): the image of the generated float
+    controller (the directory the PIL run uses: generated/float when it is fresh)."""
     from msrm_sym.firmware.toolchain import missing_reason
 
     reason = missing_reason(need_qemu=True)
     if reason:
         print(f"skipping: {reason}")
         pytest.skip(reason)
+    from msrm_sym.control.step import control_functions
     from msrm_sym.firmware.build import build_firmware
-    from msrm_sym.firmware.standin import default_values, make_standin_function, write_standin
+    from msrm_sym.firmware.pil import default_control_dir
+    from msrm_sym.symbolic.model_functions import Structure
 
-    src = write_standin(tmp_path_factory.mktemp("standin"))
-    image = build_firmware(src, tmp_path_factory.mktemp("fw"))
+    image = build_firmware(default_control_dir(2), tmp_path_factory.mktemp("fw"))
     print(image.summary())
-    return image, make_standin_function(), default_values()
+    fns = control_functions(Structure(2))
+    params = layout.params(2).defaults()
+    q0 = np.array([2.0, 0.5, 1.5, -0.3])
+    qd_init = np.array([0.1, -0.2, 0.05, 0.3])
+    state = np.asarray(fns["initial_state"].function(q0 + 0.1, qd_init, q0, params)).ravel()
+    values = {"STATE": state, "Q0": q0, "PARAMS": params, "GAINS": layout.gains().defaults(),
+              "OPTIONS": layout.options().defaults(), "PROFILE": layout.profile().defaults()}
+    return image, fns["step"].function, values
 
 
 def _ref(f, values, state, t, q, qd):
-    r = f(T=t, Q=q, QD=qd, STATE=state, Q0=values["Q0"], PARAMS=values["PARAMS"],
-          GAINS=values["GAINS"], OPTIONS=values["OPTIONS"], PROFILE=values["PROFILE"])
-    return {k: np.asarray(v, float).ravel() for k, v in r.items()}
+    r = f(t=t, q=q, qd=qd, state=state, q0=values["Q0"], params=values["PARAMS"],
+          gains=values["GAINS"], options=values["OPTIONS"], profile=values["PROFILE"],
+          tau_meas=np.zeros(4))  # the firmware passes tau_meas = NULL (zeros)
+    return {k.upper(): np.asarray(v, float).ravel() for k, v in r.items()}
 
 
 def _inputs(k: int):
     t = 0.01 * k
-    q = np.array([1.9 + 0.05 * np.sin(k), 0.6 - 0.02 * k, 1.4 + 0.03 * k, -0.2 + 0.01 * k])
+    q = np.array([2.1 + 0.05 * np.sin(k), 0.6 - 0.02 * k, 1.6 + 0.03 * k, -0.2 + 0.01 * k])
     qd = np.array([0.1, -0.2 + 0.05 * k, 0.05, 0.3 - 0.04 * k])
     return t, q, qd
 
@@ -71,19 +87,43 @@ def _configure(pil, values):
                   values["OPTIONS"], values["PROFILE"])
 
 
-def test_image_footprint(standin):
-    image, _, _ = standin
+def test_image_footprint(firmware):
+    image, _, _ = firmware
     s = image.sizes
     assert s["flash"] == s["text"] + s["data"] and s["ram"] == s["data"] + s["bss"] + s["stack"]
     assert 0 < s["flash"] < 256 * 1024 and s["data"] < 1024  # nano newlib, no big .data
 
 
-def test_steps_match_casadi(standin):
+def test_image_links_only_the_control_role(firmware):
+    """Issue 12 item 3: firmware gets the controller step, not the whole model. The build
+    compiles the float backend's firmware file set only, and the linked ELF holds the
+    controller step (its float symbol) and no function of the dynamics or kinematics."""
+    from msrm_sym.codegen.templates import BACKENDS
+    from msrm_sym.firmware.build import CONTROL_SOURCES
+    from msrm_sym.firmware.toolchain import find_arm_toolchain
+
+    image, _, _ = firmware
+    assert BACKENDS["float"].firmware_roles == ("control",)
+    assert CONTROL_SOURCES == ("msrm_control.c",)
+    compiled = {c[c.index("-c") + 1].rsplit("/", 1)[-1] for c in image.commands if "-c" in c}
+    assert compiled & {"msrm_dynamics.c", "msrm_kinematics.c"} == set()
+    assert "msrm_control.c" in compiled
+    nm = subprocess.run([find_arm_toolchain().nm, str(image.elf)], capture_output=True,
+                        text=True, check=True).stdout
+    symbols = {line.split()[-1] for line in nm.splitlines() if line.strip()}
+    assert "msrm_control_step_f" in symbols
+    model = sorted(s for s in symbols if s.startswith(("msrm_dynamics", "msrm_kinematics")))
+    assert model == [], model
+
+
+def test_steps_match_casadi(firmware):
     from msrm_sym.firmware.qemu import QemuPil
 
-    image, f, values = standin
+    image, f, values = firmware
     with QemuPil(image.elf) as pil:
-        assert pil.info["n_q"] == 4 and pil.info["n_state"] == 12 and pil.info["n_log"] == 10
+        n = {k: pil.info[f"n_{k}"] for k in ("q", "state", "log", "gains", "options")}
+        assert n == {"q": 4, "state": layout.state(2).size, "log": layout.log(2).size,
+                     "gains": layout.gains().size, "options": layout.options().size}
         _configure(pil, values)
         state = np.asarray(values["STATE"], float)
         for k in range(8):
@@ -102,10 +142,10 @@ def test_steps_match_casadi(standin):
         assert 0 < info["stack_used"] < info["stack_size"]
 
 
-def test_bad_frames_get_error_and_leave_state(standin):
+def test_bad_frames_get_error_and_leave_state(firmware):
     from msrm_sym.firmware.qemu import FirmwareError, QemuPil, pid_alive
 
-    image, f, values = standin
+    image, f, values = firmware
     with QemuPil(image.elf) as pil:
         pid = pil.process.pid
         with pytest.raises(FirmwareError, match="NOT_CONFIGURED"):
@@ -157,10 +197,10 @@ def test_bad_frames_get_error_and_leave_state(standin):
     assert pil.process.poll() is not None and not pid_alive(pid)
 
 
-def test_qemu_stopped_on_exception(standin):
+def test_qemu_stopped_on_exception(firmware):
     from msrm_sym.firmware.qemu import QemuPil, pid_alive
 
-    image, _, _ = standin
+    image, _, _ = firmware
     with pytest.raises(KeyboardInterrupt):
         with QemuPil(image.elf) as pil:
             pid = pil.process.pid
@@ -169,11 +209,11 @@ def test_qemu_stopped_on_exception(standin):
     assert not pid_alive(pid)
 
 
-def test_systick_counts_40_instructions_per_tick(standin):
+def test_systick_counts_40_instructions_per_tick(firmware):
     """-icount shift=0 (1 instruction = 1 virtual ns) and SysTick on the 25 MHz clock."""
     from msrm_sym.firmware.qemu import INSTRUCTIONS_PER_TICK, QemuPil
 
-    image, _, _ = standin
+    image, _, _ = firmware
     with QemuPil(image.elf) as pil:
         n1, n2 = 1_000, 2_001_000  # loops of 2*n instructions
         d_ticks = pil.calibrate(n2) - pil.calibrate(n1)
@@ -181,10 +221,10 @@ def test_systick_counts_40_instructions_per_tick(standin):
     assert instructions / d_ticks == pytest.approx(INSTRUCTIONS_PER_TICK, rel=1e-4)
 
 
-def test_timeout_when_firmware_is_silent(standin):
+def test_timeout_when_firmware_is_silent(firmware):
     from msrm_sym.firmware.qemu import FirmwareTimeout, QemuPil
 
-    image, _, _ = standin
+    image, _, _ = firmware
     with QemuPil(image.elf, timeout=0.3) as pil:
         pil.send_raw(b"\x00\x01\x02")  # garbage: the firmware drops it without a reply
         with pytest.raises(FirmwareTimeout, match="no answer"):

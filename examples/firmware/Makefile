@@ -1,7 +1,8 @@
 # Firmware image for QEMU mps2-an386 (Cortex-M4F) around a generated float controller.
 #
-#   make -C examples/firmware CONTROL_DIR=<dir with msrm_control.c/.h> [BUILD_DIR=...]
-#   make -C examples/firmware standin        # writes the stand-in controller, then builds
+#   make -C examples/firmware [CONTROL_DIR=<dir with msrm_control.c/.h>] [BUILD_DIR=...]
+#     (default: generated/float; only its control-only file set msrm_control.c/.h and
+#      msrm_layout.h is compiled, never the float dynamics or kinematics)
 #   make -C examples/firmware run            # boots the image in QEMU on TCP port $(PORT)
 #
 # The Python build (msrm_sym.firmware.build.build_firmware) uses the same flags.
@@ -9,9 +10,8 @@
 CC      := arm-none-eabi-gcc
 SIZE    := arm-none-eabi-size
 QEMU    := qemu-system-arm
-PYTHON  ?= $(if $(wildcard ../../.venv/bin/python),$(abspath ../../.venv/bin/python),python3)
 
-CONTROL_DIR ?= ../../build/firmware/standin
+CONTROL_DIR ?= ../../generated/float
 BUILD_DIR   ?= ../../build/firmware/image
 STACK_SIZE  ?= 0x8000
 PORT        ?= 4444
@@ -30,13 +30,13 @@ FW_OBJ  := $(FW_SRC:%.c=$(BUILD_DIR)/%.o)
 CTRL_OBJ := $(BUILD_DIR)/msrm_control.o
 ELF     := $(BUILD_DIR)/firmware.elf
 
-.PHONY: all size standin run clean
+.PHONY: all size run clean
 all: $(ELF) size
 
 $(BUILD_DIR):
 	mkdir -p $@
 
-$(BUILD_DIR)/%.o: %.c $(wildcard *.h) $(CONTROL_DIR)/msrm_control.h | $(BUILD_DIR)
+$(BUILD_DIR)/%.o: %.c $(wildcard *.h) $(CONTROL_DIR)/msrm_control.h $(CONTROL_DIR)/msrm_layout.h | $(BUILD_DIR)
 	$(CC) $(CFLAGS) $(FWWARN) -I. -I$(CONTROL_DIR) -c $< -o $@
 
 $(CTRL_OBJ): $(CONTROL_DIR)/msrm_control.c $(CONTROL_DIR)/msrm_control.h | $(BUILD_DIR)
@@ -49,10 +49,6 @@ $(ELF): $(FW_OBJ) $(CTRL_OBJ) link.ld
 size: $(ELF)
 	$(SIZE) -A $(ELF)
 	@$(SIZE) -B $(ELF) | awk 'NR==2 {printf "flash (text+data): %d bytes\nRAM (data+bss incl. stack): %d bytes\n", $$1+$$2, $$2+$$3}'
-
-standin:
-	cd ../.. && $(PYTHON) examples/firmware/make_standin.py build/firmware/standin
-	$(MAKE) CONTROL_DIR=../../build/firmware/standin
 
 run: $(ELF)
 	$(QEMU) -M mps2-an386 -nographic -monitor none -icount shift=0 -kernel $(ELF) \

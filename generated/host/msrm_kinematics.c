@@ -1,9 +1,9 @@
 /* SPDX-License-Identifier: MIT */
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym kinematics functions,
- * double precision (host build: casadi_real = double, casadi_int = long long).
+ * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 1ae53ec51fb30df3, CasADi 3.8.2.
+ * Source hash bb27637aad635c63, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from ..symbolic.model_functions import Structure, model_functions
 from ..symbolic.spec import FunctionSpec
+from .templates import ALL_ROLES
 
 #: Roles in file order; each becomes ``msrm_<role>.c`` / ``.h`` with the symbol prefix
 #: ``msrm_<role>_``.
-ROLES: tuple[str, ...] = ("kinematics", "dynamics", "control")
+ROLES: tuple[str, ...] = ALL_ROLES
 
 
 def exported_symbol(spec: FunctionSpec) -> str:

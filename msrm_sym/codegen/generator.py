@@ -136,7 +136,7 @@ def _generate_role(
                             if spec.inputs[i].size == spec.outputs[j].size > 1),
             null_pointers={"inputs": code["null_inputs"], "outputs": code["null_outputs"]},
         )
-    top = header.banner(role, backend.description, src_hash, ca.__version__)
+    top = header.banner(role, backend.banner_text, src_hash, ca.__version__)
     return top + source, templates.header(backend, role, top, "".join(declarations)), entries
 
 
@@ -191,7 +191,11 @@ def generate(structure: Structure | None = None, out_dir: str | Path | None = No
     by_role = catalog(structure)
     for precision, backend in templates.BACKENDS.items():
         (out / precision).mkdir(parents=True, exist_ok=True)
+        manifest.setdefault("backends", {})[precision] = {
+            "roles": list(backend.roles), "firmware_files": list(backend.firmware_files())}
         for role, specs in by_role.items():
+            if role not in backend.roles:
+                continue
             source, header_text, facts = _generate_role(role, specs, backend, src_hash)
             for suffix, text in ((".c", source), (".h", header_text)):
                 rel = f"{precision}/msrm_{role}{suffix}"
@@ -214,7 +218,7 @@ def generate(structure: Structure | None = None, out_dir: str | Path | None = No
                     entry["float_symbol"] = facts[spec.name]["symbol"] + backend.symbol_suffix
         rel = f"{precision}/{LAYOUT_HEADER}"
         text = layout_header.render(structure.n_modules, precision, src_hash, ca.__version__,
-                                    backend.description)
+                                    backend.banner_text)
         (out / rel).write_text(text)
         manifest["files"][rel] = hashlib.sha256(text.encode()).hexdigest()
     (out / MANIFEST_NAME).write_text(dump_manifest(manifest))

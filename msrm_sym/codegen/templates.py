@@ -11,6 +11,9 @@ from __future__ import annotations
 import dataclasses
 import string
 
+#: Every role, in file order (``catalog.ROLES``; written here so the backends need no model).
+ALL_ROLES: tuple[str, ...] = ("kinematics", "dynamics", "control")
+
 
 @dataclasses.dataclass(frozen=True)
 class Backend:
@@ -35,6 +38,12 @@ class Backend:
     quotes_stack : bool
         The headers quote the stack figures ``make firmware-check`` recorded for the code
         (``codegen.stack_record``).
+    roles : tuple of str
+        The roles this backend emits (``msrm_<role>.c/.h`` each; ``catalog.ROLES`` order).
+    firmware_roles : tuple of str
+        Of ``roles``, those a firmware image compiles: the controller step and what it needs
+        (``msrm_control.c`` stands alone). The others are emitted for host and on-target
+        tests (the float plant), never linked into the image (``firmware.build``).
     """
 
     name: str
@@ -45,10 +54,35 @@ class Backend:
     description: str
     symbol_suffix: str = ""
     quotes_stack: bool = False
+    roles: tuple[str, ...] = ALL_ROLES
+    firmware_roles: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        extra = sorted(set(self.firmware_roles) - set(self.roles))
+        if extra:
+            raise ValueError(f"firmware_roles {extra} are not emitted (roles {self.roles})")
 
     def prefix(self, role: str) -> str:
         """CasADi's prefix of the file-level symbols (``msrm_control_f_``)."""
         return f"msrm_{role}{self.symbol_suffix}_"
+
+    def firmware_files(self) -> tuple[str, ...]:
+        """The file set a firmware image compiles: ``msrm_<role>.c/.h`` of every firmware
+        role, then ``msrm_layout.h``; empty for a backend that is not for firmware."""
+        if not self.firmware_roles:
+            return ()
+        files = [f"msrm_{role}{ext}" for role in self.firmware_roles for ext in (".c", ".h")]
+        return (*files, "msrm_layout.h")
+
+    @property
+    def banner_text(self) -> str:
+        """``description`` plus what is emitted and what firmware compiles (file banners)."""
+        text = f"{self.description}. Roles emitted: {', '.join(self.roles)}"
+        if self.firmware_roles:
+            text += (f". Firmware compiles only {', '.join(self.firmware_files())} (roles: "
+                     f"{', '.join(self.firmware_roles)}); the other roles are for host and "
+                     "on-target tests")
+        return text
 
     @property
     def casadi_options(self) -> dict:
@@ -65,10 +99,8 @@ BACKENDS: dict[str, Backend] = {
                     "double precision (host build: casadi_real = double, casadi_int = long long)"),
     "float": Backend("float", "float", "int", True, None,
                      "single precision (firmware build: casadi_real = float, casadi_int = int; "
-                     "float literals and float math functions; linker symbols end in _f). "
-                     "A controller needs only msrm_control.c/.h and msrm_layout.h; the float "
-                     "dynamics and kinematics are the plant for on-target tests",
-                     symbol_suffix="_f", quotes_stack=True),
+                     "float literals and float math functions; linker symbols end in _f)",
+                     symbol_suffix="_f", quotes_stack=True, firmware_roles=("control",)),
 }
 
 HEADER = string.Template("""\

@@ -2,6 +2,6 @@
 
 Modules: ``toolchain`` (find arm-none-eabi-gcc / qemu-system-arm), ``frames`` (the binary
 protocol), ``build`` (compile the PIL image), ``qemu`` (run it, talk to it), ``check`` (the
-footprint checker behind ``make firmware-check``), ``standin`` (a stand-in controller),
-``pil`` (the closed-loop PIL run behind ``msrm-sym pil``).
+footprint checker behind ``make firmware-check``), ``pil`` (the closed-loop PIL run behind
+``msrm-sym pil``).
 """

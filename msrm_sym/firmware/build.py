@@ -1,8 +1,11 @@
 """Build the PIL firmware image around a generated float controller.
 
-``build_firmware(control_dir, build_dir)`` compiles ``examples/firmware/*.c`` and
-``control_dir/msrm_control.c`` for the Cortex-M4F of QEMU mps2-an386 and reports flash and
-RAM from arm-none-eabi-size.  The flags match ``examples/firmware/Makefile``.
+``build_firmware(control_dir, build_dir)`` compiles ``examples/firmware/*.c`` and the
+firmware file set of the float backend (``codegen.templates.BACKENDS["float"]
+.firmware_files()``: ``msrm_control.c/.h`` and ``msrm_layout.h``, the control role only; the
+float dynamics and kinematics in the same directory are never compiled into the image) from
+``control_dir`` (normally ``generated/float``) for the Cortex-M4F of QEMU mps2-an386 and
+reports flash and RAM from arm-none-eabi-size.  The flags match ``examples/firmware/Makefile``.
 
 ``cached_firmware(control_dir)`` does the same into ``firmware/image-<hash>/`` of the
 runtime cache directory, keyed by a hash of every input (firmware sources, controller files,
@@ -24,12 +27,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .._paths import firmware_dir as _firmware_dir
+from ..codegen.templates import BACKENDS
 from .toolchain import ARCH_FLAGS, ArmToolchain, find_arm_toolchain
 
 #: The firmware sources: ``examples/firmware/`` of a checkout, shipped inside the wheel.
 FIRMWARE_DIR = _firmware_dir()
 FIRMWARE_SOURCES = ("startup.c", "uart.c", "systick.c", "protocol.c", "main.c")
-CONTROL_STEM = "msrm_control"
+#: The generated files an image is built from (the float backend's firmware roles), and
+#: the sources among them.
+CONTROL_FILES: tuple[str, ...] = BACKENDS["float"].firmware_files()
+CONTROL_SOURCES: tuple[str, ...] = tuple(f for f in CONTROL_FILES if f.endswith(".c"))
 
 CFLAGS = (
     *ARCH_FLAGS, "-O2", "-ffreestanding", "-std=c99", "-g", "--specs=nano.specs",
@@ -101,7 +108,8 @@ def build_firmware(
 ) -> FirmwareImage:
     """Compile and link ``firmware.elf`` into *build_dir*.
 
-    *control_dir* holds ``msrm_control.c`` / ``msrm_control.h``.  *defines* become ``-D``
+    *control_dir* holds :data:`CONTROL_FILES` (``generated/float``); only
+    :data:`CONTROL_SOURCES` are compiled.  *defines* become ``-D``
     options for the firmware sources (e.g. ``FW_RX_TIMEOUT_TICKS``, ``FW_PAYLOAD_MAX``);
     *control_cflags* are appended for the controller file only (e.g. ``-Wdouble-promotion``).
     """
@@ -110,7 +118,7 @@ def build_firmware(
     firmware_dir = Path(firmware_dir).resolve()
     out = Path(build_dir).resolve()
     out.mkdir(parents=True, exist_ok=True)
-    for name in (f"{CONTROL_STEM}.c", f"{CONTROL_STEM}.h"):
+    for name in CONTROL_FILES:
         if not (control_dir / name).is_file():
             raise FirmwareBuildError(f"{control_dir / name} not found")
     dflags = [f"-D{k}={v}" for k, v in (defines or {}).items()]
@@ -121,10 +129,11 @@ def build_firmware(
         _run([tc.gcc, *CFLAGS, *FIRMWARE_WARNINGS, *dflags, f"-I{firmware_dir}",
               f"-I{control_dir}", "-c", str(firmware_dir / src), "-o", str(obj)], log)
         objs.append(str(obj))
-    ctrl_obj = out / f"{CONTROL_STEM}.o"
-    _run([tc.gcc, *CFLAGS, *control_cflags, f"-I{control_dir}", "-c",
-          str(control_dir / f"{CONTROL_STEM}.c"), "-o", str(ctrl_obj)], log)
-    objs.append(str(ctrl_obj))
+    for src in CONTROL_SOURCES:
+        ctrl_obj = out / (Path(src).stem + ".o")
+        _run([tc.gcc, *CFLAGS, *control_cflags, f"-I{control_dir}", "-c",
+              str(control_dir / src), "-o", str(ctrl_obj)], log)
+        objs.append(str(ctrl_obj))
     elf, map_file = out / "firmware.elf", out / "firmware.map"
     _run([tc.gcc, *ARCH_FLAGS, "--specs=nano.specs", "-nostartfiles",
           "-T", str(firmware_dir / "link.ld"), "-Wl,--gc-sections",
@@ -148,7 +157,7 @@ def firmware_hash(
     firmware_dir, control_dir = Path(firmware_dir), Path(control_dir)
     files = [firmware_dir / n for n in sorted(os.listdir(firmware_dir))
              if n.endswith((".c", ".h", ".ld"))]
-    files += [control_dir / f"{CONTROL_STEM}.c", control_dir / f"{CONTROL_STEM}.h"]
+    files += [control_dir / name for name in CONTROL_FILES]
     for f in files:
         if not f.is_file():
             raise FirmwareBuildError(f"{f} not found")
@@ -210,7 +219,8 @@ def cached_firmware(
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m msrm_sym.firmware.build",
                                  description="Build the PIL firmware image.")
-    ap.add_argument("control_dir", help="directory holding msrm_control.c/.h")
+    ap.add_argument("control_dir", help="directory holding msrm_control.c/.h and "
+                    "msrm_layout.h (generated/float)")
     ap.add_argument("-o", "--build-dir", default="build/firmware/image")
     ap.add_argument("--stack", type=lambda s: int(s, 0), default=DEFAULT_STACK)
     args = ap.parse_args(argv)

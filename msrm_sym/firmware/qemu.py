@@ -2,7 +2,7 @@
 
 ::
 
-    with QemuPil(control_dir="build/firmware/standin") as pil:   # builds the image
+    with QemuPil(control_dir="generated/float") as pil:   # builds the image
         pil.configure(state, q0, params, gains, options, profile)
         tau, log, ticks = pil.step(t, q, qd)
 

@@ -25,6 +25,7 @@ import numpy as np
 from ...simulation.processes import write_atomically
 from ...simulation.scenario import load_scenario
 from ..metrics import METRIC_NAMES
+from .lanes import check_lanes
 from .runner import StudyRun, check_backend, run_study
 from .store import fingerprint, to_csv, to_table
 from .tasks import CHART, StudySpec, Task, run_seeds
@@ -69,6 +70,7 @@ def montecarlo(
     batch_size: int | None = None,
     resume: bool = True,
     trace_points: int = 0,
+    lanes: int | None = None,
     **overrides,
 ) -> MonteCarloResult:
     """``runs`` random plants per controller (the same plants for every controller).
@@ -102,6 +104,10 @@ def montecarlo(
         With ``out``: skip the runs an interrupted attempt at the same study finished.
     trace_points : int
         Samples of q per run to bring back (``result.traces``); 0: none.
+    lanes : int or None
+        Plants per batched rollout call (studies/lanes.py): runs of one compiled tick
+        advance together, bit-identical to running them alone; None: the library's
+        ``BATCH_LANES``; 1: one rollout per run.
     **overrides : dict
         Scenario keys for every run (``duration=2.0``), as in ``simulate``; an unknown key
         raises ValueError.
@@ -125,7 +131,7 @@ def montecarlo(
     base = load_scenario(scenario, pu=pu, **overrides)  # validated before any work
     for c in controllers:
         base.with_overrides(controller=c)
-    spec = StudySpec(base, trace_points)
+    spec = StudySpec(base, trace_points, check_lanes(lanes))
     if out is not None:
         out = prepare_out(Path(out), OUTPUT_FILES)
     run_id = uuid.uuid4().hex

@@ -70,11 +70,14 @@ def check_backend(backend: str, workers: int | None, scheduler: str | None,
     return workers
 
 
-def auto_batch_size(seconds_per_run: float, remaining: int, workers: int) -> int:
-    """Runs per batch (module doc)."""
+def auto_batch_size(seconds_per_run: float, remaining: int, workers: int,
+                    lanes: int = 1) -> int:
+    """Runs per batch (module doc), rounded up to whole groups of ``lanes`` runs (the
+    batched rollout's plants per call) so that no batch ends in a part-filled group."""
     by_time = math.ceil(BATCH_SECONDS / max(seconds_per_run, 1e-6))
     by_balance = math.ceil(remaining / (workers * BATCHES_PER_WORKER))
-    return max(1, min(by_time, by_balance))
+    size = max(1, min(by_time, by_balance))
+    return size if lanes <= 1 else lanes * math.ceil(size / lanes)
 
 
 def run_study(spec: StudySpec, tasks: list[Task], *, study: str, backend: str = "processes",
@@ -139,7 +142,8 @@ def run_study(spec: StudySpec, tasks: list[Task], *, study: str, backend: str = 
             probe = run_batch(spec, todo[:1])  # run here: times a run, result kept
             on_batch(probe)
             rest = todo[1:]
-            size = batch_size or auto_batch_size(probe["seconds"], len(rest), workers)
+            size = batch_size or auto_batch_size(probe["seconds"], len(rest), workers,
+                                                 spec.lane_count)
             batches = [rest[i : i + size] for i in range(0, len(rest), size)]
             if batches:
                 info = execute(backend, spec, batches, on_batch, workers=workers,

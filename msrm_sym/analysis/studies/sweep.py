@@ -22,6 +22,7 @@ import numpy as np
 from ...simulation.processes import write_atomically
 from ...simulation.scenario import load_scenario
 from ..metrics import METRIC_NAMES
+from .lanes import check_lanes
 from .montecarlo import prepare_out
 from .runner import check_backend, run_study
 from .store import fingerprint, to_csv, to_table
@@ -57,6 +58,7 @@ def sweep(
     out: str | Path | None = None,
     resume: bool = True,
     progress: bool = True,
+    lanes: int | None = None,
     **overrides,
 ):
     """Metrics at every point of ``grid`` (module doc).
@@ -89,6 +91,10 @@ def sweep(
         With ``out``: skip the runs an interrupted attempt at the same sweep finished.
     progress : bool
         Show a progress bar.
+    lanes : int or None
+        Plants per batched rollout call (studies/lanes.py): runs of one compiled tick
+        advance together, bit-identical to running them alone; None: the library's
+        ``BATCH_LANES``; 1: one rollout per run.
     **overrides : dict
         Scenario keys shared by every point (``duration=2.0``); an unknown key raises
         ValueError.
@@ -115,7 +121,7 @@ def sweep(
                 base.with_overrides(**{"controller": c, **point})
         except ValueError as exc:
             raise ValueError(f"grid point {k} {point}: {exc}") from None
-    spec = StudySpec(base)
+    spec = StudySpec(base, lanes=check_lanes(lanes))
     if out is not None:
         out = prepare_out(Path(out), OUTPUT_FILES)
     plants = [(-1, None)] if runs is None else list(enumerate(run_seeds(seed, runs)))

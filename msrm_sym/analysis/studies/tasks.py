@@ -9,7 +9,9 @@ the sampled plant parameters travel back (plus, on request, a downsampled trace 
 
 Run ``i`` of a study always uses the seed :func:`run_seed` ``(base_seed, i)``, whichever
 backend, worker count or batch ran it, and a run is a pure function of its scenario, so the
-per-run metrics of every backend are bit-identical.
+per-run metrics of every backend are bit-identical. Within a batch, runs of the same
+compiled tick advance ``StudySpec.lanes`` at a time in one batched call (lanes.py), which
+changes no bit of any run either.
 """
 
 from __future__ import annotations
@@ -67,10 +69,24 @@ class StudySpec:
         The base scenario, with the study's overrides applied.
     trace_points : int
         Samples of the downsampled trace of q returned per run (0: none).
+    lanes : int or None
+        Plants per batched rollout call (lanes.py); None: ``library.BATCH_LANES``; 1: one
+        rollout per run. The rows do not depend on it (bit-identical).
     """
 
     scenario: Any
     trace_points: int = 0
+    lanes: int | None = None
+
+    @property
+    def lane_count(self) -> int:
+        """Plants per batched call: ``lanes``, or the library's ``BATCH_LANES`` for None
+        (1: every run alone, one fused chunk call per 1000 ticks)."""
+        if self.lanes is not None:
+            return int(self.lanes)
+        from ...simulation.library import BATCH_LANES
+
+        return BATCH_LANES
 
 
 def run_seed(base_seed: int, run: int) -> int:
@@ -94,13 +110,18 @@ _LOCAL = threading.local()
 _BUILD_LOCK = threading.Lock()
 
 
+def _key(sc) -> tuple:
+    """What selects a compiled simulation: the scenario's own robot (the nominal model, its
+    [robot] table, as in simulate()), RK4 substeps and impedance form."""
+    return (sc.robot, sc.rk4_substeps, sc.impedance_form)
+
+
 def _state(sc) -> dict:
     """This thread's compiled simulation for the structure of scenario ``sc`` (built once)."""
     cache = getattr(_LOCAL, "cache", None)
     if cache is None:
         cache = _LOCAL.cache = {}
-    # The scenario's own robot is the nominal model (its [robot] table), as in simulate().
-    key = (sc.robot, sc.rk4_substeps, sc.impedance_form)
+    key = _key(sc)
     if key not in cache:
         from ...runtime.compiled import load
         from ...simulation.library import simulation_library
@@ -125,13 +146,71 @@ def task_scenario(spec: StudySpec, task: Task):
 def prepare(spec: StudySpec, tasks: list[Task]) -> None:
     """Build (or load) the compiled simulation of every structure the tasks use, here: a
     build error surfaces once, in the caller, and forked workers inherit the libraries."""
+    from .lanes import min_fill
+
     seen = set()
+    batched = spec.lane_count > 1 and len(tasks) >= min_fill(spec.lane_count)
     for task in tasks:
         sc = task_scenario(spec, task)
-        key = (sc.n_modules, sc.rk4_substeps, sc.impedance_form)
+        key = _key(sc)
         if key not in seen:
             seen.add(key)
             _state(sc)
+            if batched:
+                from ...simulation.library import batched_rollout
+                from ...symbolic.model_functions import Structure
+
+                with _BUILD_LOCK:
+                    batched_rollout(Structure.of(sc.robot), sc.rk4_substeps,
+                                    sc.impedance_form, spec.lane_count)
+
+
+def _begin(spec: StudySpec, task: Task) -> tuple:
+    """(scenario, compiled-state key, compiled state, parameter row, x0, st0, inputs) of
+    one run: everything before its rollout."""
+    from ...params import MODULE_PARAM_NAMES
+    from ...simulation.engine import UNCERTAIN_PARAMETERS, plant_parameters, run_inputs
+
+    sc = task_scenario(spec, task)
+    state = _state(sc)
+    nominal, model = state["nominal"], state["model"]
+    p_true = plant_parameters(sc, nominal)
+    width = len(MODULE_PARAM_NAMES)
+    row: dict = {f"{name}_{i + 1}": float(p_true[i * width + MODULE_PARAM_NAMES.index(name)])
+                 for i in range(sc.n_modules) for name in UNCERTAIN_PARAMETERS}
+    x0, st0, inputs = run_inputs(sc, nominal, model, p_true)
+    return sc, _key(sc), state, row, x0, st0, inputs
+
+
+def _finish(spec: StudySpec, sc, row: dict, records: np.ndarray | None,
+            error: Exception | None) -> tuple[dict, np.ndarray | None]:
+    """A run's row and trace from its records, or from its SimulationDiverged."""
+    from ...control.step import log_layout
+    from ...simulation.plant import record_layout
+    from ..metrics import error_metrics
+
+    if error is not None:
+        return {"diverged": True, "t_diverged": float(error.t),
+                "diverged_coordinate": error.coordinate, **row}, None
+    lay, ll = record_layout(sc.n_modules), log_layout(sc.n_modules)
+    err = records[:, lay["q"]][:, 0::2] - records[:, lay["log"]][:, ll["q_r"]][:, 0::2]
+    metrics = {k: float(v) for k, v in error_metrics(records[:, 0], err)["sum"].items()}
+    trace = None
+    if spec.trace_points:
+        idx = np.unique(np.linspace(0, len(records) - 1, spec.trace_points).round().astype(int))
+        trace = np.column_stack([records[idx, 0], records[idx][:, lay["q"]]])
+    return {"diverged": False, **metrics, **row}, trace
+
+
+def _single(begun: tuple) -> tuple[np.ndarray | None, Exception | None]:
+    """One fused chunk call per 1000 ticks: (records, None) or (None, SimulationDiverged)."""
+    from ...simulation.engine import SimulationDiverged, fused_rollout
+
+    sc, _, state, _, x0, st0, inputs = begun
+    try:
+        return fused_rollout(state["handle"], sc, x0, st0, inputs)[0], None
+    except SimulationDiverged as exc:
+        return None, exc
 
 
 def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
@@ -148,43 +227,29 @@ def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
         (trace_points, 1 + 2n): time [s] and q at evenly spaced ticks; None when not asked
         for or diverged.
     """
-    from ...control.step import log_layout
-    from ...params import MODULE_PARAM_NAMES
-    from ...simulation.engine import (
-        UNCERTAIN_PARAMETERS,
-        SimulationDiverged,
-        fused_rollout,
-        plant_parameters,
-        run_inputs,
-    )
-    from ...simulation.plant import record_layout
-    from ..metrics import error_metrics
+    begun = _begin(spec, task)
+    return _finish(spec, begun[0], begun[3], *_single(begun))
 
-    sc = task_scenario(spec, task)
-    state = _state(sc)
-    nominal, model = state["nominal"], state["model"]
-    p_true = plant_parameters(sc, nominal)
-    width = len(MODULE_PARAM_NAMES)
-    row: dict = {f"{name}_{i + 1}": float(p_true[i * width + MODULE_PARAM_NAMES.index(name)])
-                 for i in range(sc.n_modules) for name in UNCERTAIN_PARAMETERS}
-    x0, st0, inputs = run_inputs(sc, nominal, model, p_true)
-    try:
-        records, _ = fused_rollout(state["handle"], sc, x0, st0, inputs)
-    except SimulationDiverged as exc:
-        return {"diverged": True, "t_diverged": float(exc.t),
-                "diverged_coordinate": exc.coordinate, **row}, None
-    lay, ll = record_layout(sc.n_modules), log_layout(sc.n_modules)
-    err = records[:, lay["q"]][:, 0::2] - records[:, lay["log"]][:, ll["q_r"]][:, 0::2]
-    metrics = {k: float(v) for k, v in error_metrics(records[:, 0], err)["sum"].items()}
-    trace = None
-    if spec.trace_points:
-        idx = np.unique(np.linspace(0, len(records) - 1, spec.trace_points).round().astype(int))
-        trace = np.column_stack([records[idx, 0], records[idx][:, lay["q"]]])
-    return {"diverged": False, **metrics, **row}, trace
+
+def _run_group(spec: StudySpec, begun: list[tuple]) -> list:
+    """(records, error) of runs sharing one compiled tick and tick count, in lock-step."""
+    from ...simulation.library import CHUNK_TICKS, batched_rollout
+    from ...symbolic.model_functions import Structure
+    from .lanes import batched_records
+
+    sc = begun[0][0]
+    with _BUILD_LOCK:
+        batch = batched_rollout(Structure.of(sc.robot), sc.rk4_substeps, sc.impedance_form,
+                                spec.lane_count)
+    z0 = np.array([np.concatenate([[0.0], b[4], b[5]]) for b in begun])
+    inputs = {name: np.array([b[6][name] for b in begun]) for name in batch.input_names}
+    return batched_records(batch, [b[0] for b in begun], z0, inputs, CHUNK_TICKS)
 
 
 def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
-    """Run a batch of tasks (the unit every backend schedules).
+    """Run a batch of tasks (the unit every backend schedules): runs of one compiled tick
+    go ``spec.lanes`` at a time through the batched rollout (lanes.py), the rest alone;
+    the rows are the same either way, bit for bit.
 
     Returns
     -------
@@ -193,10 +258,21 @@ def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
         the runs with one; ``seconds``: compute time of the batch in the worker [s] (what the
         scheduling overhead is measured against).
     """
+    from .lanes import group_tasks
+
     start = time.perf_counter()
+    found = [(sc, _key(sc)) for sc in (task_scenario(spec, task) for task in tasks)]
+    groups, singles = group_tasks(found, spec.lane_count)
+    done: dict = {}
+    for group in groups:
+        begun = [_begin(spec, tasks[i]) for i in group]
+        for i, b, outcome in zip(group, begun, _run_group(spec, begun)):
+            done[i] = _finish(spec, b[0], b[3], *outcome)
+    for i in singles:
+        done[i] = run_one(spec, tasks[i])
     rows, traces = [], []
-    for task in tasks:
-        row, trace = run_one(spec, task)
+    for i, task in enumerate(tasks):
+        row, trace = done[i]
         rows.append((task.key, row))
         if trace is not None:
             traces.append((task.key, trace))

@@ -1,0 +1,82 @@
+"""Issue 17 item 2: Monte Carlo and sweeps run their plants through the batched rollout, and
+every run's row is bit-identical to the same study run one rollout per run."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from msrm_sym.analysis.studies import lanes, montecarlo, sweep
+from msrm_sym.analysis.studies.runner import auto_batch_size
+
+#: montecarlo(seed=4): its second random 25 % plant makes PD wind phi and diverge
+#: (tests/test_montecarlo_lifecycle.py), the others regulate.
+WINDING_MC_SEED = 4
+
+
+@pytest.fixture
+def batched_calls(monkeypatch):
+    """Count the lanes of every batched group run in this process."""
+    seen: list[int] = []
+    real = lanes.batched_records
+
+    def spy(batch, scenarios, *args, **kwargs):
+        seen.append(len(scenarios))
+        return real(batch, scenarios, *args, **kwargs)
+
+    monkeypatch.setattr(lanes, "batched_records", spy)
+    return seen
+
+
+def _same(a: pd.DataFrame, b: pd.DataFrame) -> None:
+    assert list(a.columns) == list(b.columns)
+    assert a.equals(b)  # exact values, NaN in the same places
+
+
+def test_monte_carlo_with_a_diverging_lane_equals_single_rollouts(batched_calls):
+    """A diverged lane (PD winding phi) does not poison the lanes beside it: every run of
+    the batched study, metrics and divergence record, equals the single-rollout study."""
+    kw = dict(runs=4, pu=0.25, controllers=("absm", "pd"), seed=WINDING_MC_SEED, workers=1,
+              progress=False)
+    single = montecarlo(lanes=1, **kw)
+    assert batched_calls == []
+    batched = montecarlo(lanes=8, batch_size=8, **kw)
+    assert batched_calls and max(batched_calls) >= lanes.min_fill(8)
+    _same(single.table, batched.table)
+    pd_rows = batched.table[batched.table.controller == "pd"]
+    assert pd_rows.diverged.tolist().count(True) >= 1  # the winding plant is in a lane
+    assert (~batched.table.diverged).sum() >= 5  # and regulating runs beside it
+
+
+def test_sweep_groups_by_tick_count_and_judges_each_lane_by_its_own_limits(batched_calls):
+    """Grid points of two durations form two groups; a tiny rate bound at some points (below
+    what the first pulse causes) makes
+    exactly those lanes diverge; the table equals the one-rollout-per-run sweep."""
+    grid = {"duration": [2.5, 3.0], "kappa_rate_limit": [0.5, 1e3]}
+    kw = dict(runs=3, controllers=("absm",), seed=2, workers=1, progress=False,
+              batch_size=12)
+    single = pd.DataFrame(sweep("paper", grid, lanes=1, **kw))
+    batched = pd.DataFrame(sweep("paper", grid, lanes=4, **kw))
+    # The first run is the runner's timed probe; of 5 left at 2.5 s: 4 lanes + 1 alone, of 6
+    # at 3 s: 4 lanes + 2 alone (fewer than lanes.min_fill(4) = 3).
+    assert batched_calls == [4, 4]
+    _same(single, batched)
+    tight = batched.kappa_rate_limit == 0.5
+    assert batched.diverged[tight].all() and not batched.diverged[~tight].any()
+
+
+def test_lanes_argument_is_checked():
+    """lanes must be None or a power of two >= 1 (ValueError naming it)."""
+    for bad in (0, 3, 2.0, True):
+        with pytest.raises(ValueError, match="lanes"):
+            montecarlo(runs=1, lanes=bad, progress=False)
+
+
+def test_batch_size_is_whole_groups_of_lanes():
+    """The automatic batch size rounds up to a multiple of the lanes (no part-filled group
+    at the end of each batch), and is unchanged for one rollout per run."""
+    assert auto_batch_size(0.03, 1000, 2, 1) == 17
+    assert auto_batch_size(0.03, 1000, 2, 8) == 24
+    assert auto_batch_size(10.0, 1000, 2, 8) == 8
+    assert np.all([auto_batch_size(0.01, n, 2, 4) % 4 == 0 for n in (1, 7, 100, 5000)])

@@ -33,6 +33,7 @@ from ..symbolic.model_functions import Structure
 from ..symbolic.spec import Port
 from .build import build_library
 from .cache import cache_dir, cached_entry
+from .fastcall import fast_methods
 from .handle import (  # noqa: F401  (CompiledSpec and the errors are imported from here)
     CompiledSpec,
     FunctionHandle,
@@ -263,6 +264,13 @@ class CompiledModel(ModelBase):
             for view, out in zip(h.outputs, results):
                 out[start:stop] = view[: stop - start]
         return results
+
+
+# The single-state numpy methods (mass_matrix, forward_dynamics, ...) at a handle's cost
+# (runtime/fastcall.py); every other call form goes through ``call`` as before.
+for _name, _method in fast_methods(ModelBase, _MethodCall).items():
+    setattr(CompiledModel, _name, _method)
+del _name, _method
 
 
 def _committed_problem(manifest: dict | None) -> str | None:

@@ -265,17 +265,25 @@ def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
     return x0, st0, inputs
 
 
+def fused_chunk_name(inputs: dict) -> str:
+    """The compiled chunk for a run's inputs: ``"chunk_shared"`` when the plant's parameters
+    are the controller's nominal ones (M and h evaluated once for the controller and the
+    first RK4 stage, bit-identical; simulation/shared.py), else the general ``"chunk"``."""
+    same = np.array_equal(inputs["params_true"], inputs["params_nominal"])
+    return "chunk_shared" if same else "chunk"
+
+
 def _run_fused(lib, model, sc, x0, st0, inputs, _step):
-    return fused_rollout(lib.handle("chunk"), sc, x0, st0, inputs)
+    return fused_rollout(lib.handle(fused_chunk_name(inputs)), sc, x0, st0, inputs)
 
 
 def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, np.ndarray]:
-    """Run the scenario through the compiled ``chunk`` handle ``h``: the records
-    (n_ticks, record size) and the final [q, qd]; raises SimulationDiverged."""
+    """Run the scenario through the compiled ``chunk`` (or ``chunk_shared``) handle ``h``:
+    the records (n_ticks, record size) and the final [q, qd]; raises SimulationDiverged."""
     n_ticks = sc.n_ticks
     lay = record_layout(sc.n_modules)
-    for name in ("q0", "params_nominal", "gains", "profile", "params_true", "forces"):
-        h.set(name, inputs[name])
+    for port in h.spec.inputs[1:]:  # the shared chunk has no params_true
+        h.set(port.name, inputs[port.name])
     z, z_next, record = h["z"], h["z_next"], h["record"]
     z[:] = np.concatenate([[0.0], x0, st0])
     records = np.zeros((n_ticks, lay["log"].stop))

@@ -1,0 +1,74 @@
+"""Issue 17 item 1: the tick that shares M and h between controller and plant when the plant
+is the controller's model (simulation/shared.py): selected by itself, bit-identical."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import msrm_sym as ms
+from msrm_sym.simulation import engine, simulate
+from msrm_sym.simulation.library import simulation_library
+from msrm_sym.simulation.plant import plant_functions
+from msrm_sym.simulation.scenario import load_scenario
+from msrm_sym.simulation.shared import shared_tick
+from msrm_sym.symbolic.model_functions import Structure
+
+
+def _arithmetic(fn: ca.Function) -> int:
+    sx = fn.expand() if fn.is_a("MXFunction") else fn
+    skip = {ca.OP_CONST, ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_ASSIGN}
+    return sum(sx.instruction_id(k) not in skip for k in range(sx.n_instructions()))
+
+
+def _run(name: str, sc, inputs, x0, st0):
+    lib = simulation_library(Structure(), sc.rk4_substeps, sc.impedance_form)
+    return engine.fused_rollout(lib.handle(name), sc, x0, st0, inputs)
+
+
+@pytest.mark.parametrize("controller", ["absm", "sm", "pd"])
+def test_shared_chunk_equals_the_general_chunk_bit_for_bit(controller):
+    """Plant = model (pu = 0): 1.5 s (two chunks, pulses included) of the shared chunk
+    equal the general chunk fed params_true = params_nominal, every record and the final
+    state."""
+    sc = load_scenario("paper", controller=controller, pu=0.0, duration=1.5)
+    nominal = ms.RobotParams()
+    x0, st0, inputs = engine.run_inputs(sc, nominal, ms.load(nominal),
+                                        engine.plant_parameters(sc, nominal))
+    assert engine.fused_chunk_name(inputs) == "chunk_shared"
+    rec_g, final_g = _run("chunk", sc, inputs, x0, st0)
+    rec_s, final_s = _run("chunk_shared", sc, inputs, x0, st0)
+    assert np.array_equal(rec_g, rec_s) and np.array_equal(final_g, final_s)
+
+
+def test_simulate_selects_the_shared_chunk_only_for_a_plant_equal_to_the_model(monkeypatch):
+    """simulate() with pu = 0 runs chunk_shared (and gives the general chunk's result);
+    any mismatch (the paper's 10 % uniform error) runs the general chunk, as before."""
+    used = []
+    real = engine.fused_rollout
+
+    def spy(h, *args):
+        used.append(h.spec.name)
+        return real(h, *args)
+
+    monkeypatch.setattr(engine, "fused_rollout", spy)
+    nominal_run = simulate("paper", controller="absm", pu=0.0, duration=1.0)
+    mismatch_run = simulate("paper", controller="absm", duration=1.0)
+    assert used == ["chunk_shared", "chunk"]
+    sc = load_scenario("paper", controller="absm", pu=0.0, duration=1.0)
+    nominal = ms.RobotParams()
+    x0, st0, inputs = engine.run_inputs(sc, nominal, ms.load(nominal),
+                                        engine.plant_parameters(sc, nominal))
+    rec, _ = real(simulation_library(Structure(), 1, "configuration").handle("chunk"),
+                  sc, x0, st0, inputs)
+    assert np.array_equal(nominal_run.q, rec[:, 1:5])
+    assert not np.array_equal(mismatch_run.q, nominal_run.q)
+
+
+def test_shared_tick_does_fewer_operations():
+    """The controller's M, C, N and the first stage's M, h are evaluated once: at least
+    15 % fewer arithmetic operations than the general tick (expanded) on the paper robot."""
+    tick = plant_functions(Structure(), 1, "configuration")["tick"]
+    general, shared = _arithmetic(tick), _arithmetic(shared_tick(tick))
+    assert shared < 0.85 * general, (general, shared)

@@ -132,7 +132,7 @@ def _state(sc) -> dict:
             lib = simulation_library(Structure.of(nominal), sc.rk4_substeps,
                                      sc.impedance_form)
             model = load(nominal)
-        cache[key] = dict(nominal=nominal, handle=lib.handle("chunk"), model=model)
+        cache[key] = dict(nominal=nominal, model=model, lib=lib)
     return cache[key]
 
 
@@ -204,11 +204,14 @@ def _finish(spec: StudySpec, sc, row: dict, records: np.ndarray | None,
 
 def _single(begun: tuple) -> tuple[np.ndarray | None, Exception | None]:
     """One fused chunk call per 1000 ticks: (records, None) or (None, SimulationDiverged)."""
-    from ...simulation.engine import SimulationDiverged, fused_rollout
+    from ...simulation.engine import SimulationDiverged, fused_chunk_name, fused_rollout
 
     sc, _, state, _, x0, st0, inputs = begun
+    name = fused_chunk_name(inputs)  # the shared chunk for a plant equal to the model
+    if name not in state:
+        state[name] = state["lib"].handle(name)
     try:
-        return fused_rollout(state["handle"], sc, x0, st0, inputs)[0], None
+        return fused_rollout(state[name], sc, x0, st0, inputs)[0], None
     except SimulationDiverged as exc:
         return None, exc
 

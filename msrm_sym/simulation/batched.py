@@ -86,6 +86,9 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
     if lanes < 1 or lanes & (lanes - 1):
         raise ValueError(f"lanes must be a power of two >= 1, got {lanes}")
     sx = fn.expand() if fn.is_a("MXFunction") else fn
+    # Common subexpressions once (what the scalar code's separate functions cannot share:
+    # about 6 % of the paper tick); the same operations on the same values, bit-identical.
+    sx = ca.Function(sx.name(), sx.sx_in(), sx.call(sx.sx_in()), {"cse": True})
     op_names = {getattr(ca, n): n for n in dir(ca) if n.startswith("OP_")}
     body = []
     for k in range(sx.n_instructions()):

@@ -91,21 +91,36 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
     chunk_ticks : int
         Ticks per compiled call (divergence is looked at between calls).
     """
-    from ...simulation.divergence import SimulationDiverged, check_final, check_records
+    from ...simulation.divergence import (
+        SimulationDiverged,
+        _limits,
+        check_final,
+        check_records,
+    )
+    from ...simulation.plant import record_layout
 
     n_lanes, n_ticks = len(scenarios), scenarios[0].n_ticks
     nx = 4 * scenarios[0].n_modules
+    lay = record_layout(scenarios[0].n_modules)
+    q_lim = np.array([_limits(sc, rate=False)[0] for sc in scenarios])  # (P, 2n)
+    qd_lim = np.array([_limits(sc, rate=True)[0] for sc in scenarios])
     records = np.empty((n_lanes, n_ticks, batch.record_size))
     errors: list[Exception | None] = [None] * n_lanes
     z = np.array(z0, dtype=float)
     for start in range(0, n_ticks, chunk_ticks):
         count = min(chunk_ticks, n_ticks - start)
-        z, rows = batch.run(z, inputs, count)
+        z, rows = batch.run(z, inputs, count)  # rows (count, P, record size)
         records[:, start : start + count] = rows.transpose(1, 0, 2)
-        for p, sc in enumerate(scenarios):
+        # check_records' test for all lanes at once; a lane it flags is judged by
+        # check_records itself (the same first bad row, coordinate and message).
+        chunk = records[:, start : start + count]  # (P, count, record size), contiguous
+        flagged = (~np.isfinite(chunk).all(axis=(1, 2))
+                   | (np.abs(chunk[:, :, lay["q"]]) > q_lim[:, None]).any(axis=(1, 2))
+                   | (np.abs(chunk[:, :, lay["qd"]]) > qd_lim[:, None]).any(axis=(1, 2)))
+        for p in np.flatnonzero(flagged):
             if errors[p] is None:
-                try:  # the chunk's rows, as fused_rollout checks them
-                    check_records(sc, records[p, start : start + count])
+                try:
+                    check_records(scenarios[p], records[p, start : start + count])
                 except SimulationDiverged as exc:
                     errors[p] = exc
         if all(e is not None for e in errors):

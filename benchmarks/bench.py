@@ -40,7 +40,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bench_firmware import section_firmware  # noqa: E402
 from bench_micro import section_micro  # noqa: E402
-from bench_montecarlo import section_montecarlo  # noqa: E402
+from bench_montecarlo import montecarlo_profile, section_montecarlo  # noqa: E402
 from bench_paper import (  # noqa: E402
     engine_profile,
     paper_breakdown,
@@ -69,6 +69,9 @@ TARGETS = {
     "pd_speedup_vs_jax_jit": (15.0, "min", "x"),
     "pd_batch_speedup_vs_jax_vmap": (5.0, "min", "x"),
     "montecarlo_runs_per_s_2_cores": (150.0, "min", "runs/s"),
+    # Issue 17 item 4: a single-state numpy method call (forward_dynamics, the slower one).
+    "method_unchecked_us": (1.5, "max", "us"),
+    "method_checked_us": (3.0, "max", "us"),
     "setup_n2_s": (15.0, "max", "s"),
 }
 
@@ -209,6 +212,10 @@ def main(argv: list[str] | None = None) -> int:
         "montecarlo_runs_per_s_2_cores": results["montecarlo"].get(
             "montecarlo_2_runs_per_s", results["montecarlo"].get("simulate_pool2_runs_per_s")),
         "setup_n2_s": results["setup"]["msrm_sym"]["total_s"],
+        "method_unchecked_us": max(results["micro"][f]["method check=False"]["us"]
+                                   for f in ("mass_matrix", "forward_dynamics")),
+        "method_checked_us": max(results["micro"][f]["method"]["us"]
+                                 for f in ("mass_matrix", "forward_dynamics")),
     }
     results["targets"] = evaluate_targets(measured)
     missed = {t["target"] for t in results["targets"] if t["met"] is False}
@@ -223,6 +230,16 @@ def main(argv: list[str] | None = None) -> int:
         results["paper"]["python_estimate"] = python_loop_estimate()
     if any(m.startswith("pd_speedup") for m in missed):
         results["peers"]["breakdown_us"] = peer_breakdown(results["peers"])
+    if "montecarlo_runs_per_s_2_cores" in missed:
+        results["montecarlo"]["profile"] = montecarlo_profile()
+    if missed & {"method_unchecked_us", "method_checked_us"}:
+        for f in ("mass_matrix", "forward_dynamics"):
+            e = results["micro"][f]
+            say(f"   {f}: handle {e['handle']['us']:.2f} us = C {e['C alone (batch/64)']['us']:.2f}"
+                f" us + Python {e['python_overhead_us']:.2f} us; the method adds "
+                f"{e['method check=False']['us'] - e['handle']['us']:.2f} us (argument tests, "
+                f"result copy), check=True {e['method']['us'] - e['method check=False']['us']:.2f}"
+                " us more (one dot product over the buffers)")
     if "setup_n2_s" in missed:
         s = results["setup"]["msrm_sym"]
         say(f"   msrm_sym set-up: derive {s['derive_s']:.2f} s, generate {s['generate_s']:.2f}"

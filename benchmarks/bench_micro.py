@@ -1,4 +1,8 @@
-"""Section 1: per-call cost of mass_matrix / forward_dynamics through every path."""
+"""Section 1: per-call cost of mass_matrix / forward_dynamics through every path.
+
+``method`` is the fast single-state method (runtime/fastcall.py: float64 arrays of the
+ports' shapes, the model's parameters); ``call() general path`` is what every other argument
+form goes through (the method's cost before issue 17 item 4)."""
 
 from __future__ import annotations
 
@@ -57,6 +61,8 @@ def section_micro(cfg: Config) -> dict:
             "casadi.external": lambda ext=ext, dms=dms: ext(*dms),
             "method": lambda m=method, a=args: m(*a),
             "method check=False": lambda m=method, a=args: m(*a, check=False),
+            # The general path every other argument form takes (runtime/fastcall.py).
+            "call() general path": lambda n=name, a=args: model.call(n, *a),
             "handle": handle_call,
             "handle, h[name] each call": handle_by_name,
             "C alone (batch/64)": hb,

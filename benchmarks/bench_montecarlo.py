@@ -95,20 +95,59 @@ def section_montecarlo(cfg: Config) -> dict:
         res["montecarlo"] = f"not available: {exc}"
         say("   msrm_sym.simulation.montecarlo: not available")
     else:
+        # Issue 17 item 2: the study runner with the batched rollout (default) against one
+        # rollout per run (lanes=1), interleaved, each on 1 and 2 workers.
         for workers in (1, 2):
-            try:
-                t0 = time.perf_counter()
-                summary = montecarlo(runs=runs * 2, pu=0.25, controllers=("absm",),
-                                     workers=workers, progress=False)
-                wall = time.perf_counter() - t0
-            except Exception as exc:  # an API in flux must not sink the benchmark
-                res[f"montecarlo_{workers}"] = f"failed: {type(exc).__name__}: {exc}"
-                rows.append([f"montecarlo(workers={workers})", runs * 2, None, str(exc)[:60]])
-                continue
-            rps = summary.get("runs_per_second", runs * 2 / wall)
-            res[f"montecarlo_{workers}_runs_per_s"] = rps
-            rows.append([f"montecarlo(workers={workers}) incl. start", runs * 2, rps,
-                         f"wall {wall:.2f} s"])
+            for lanes in (1, None):
+                label = "batched" if lanes is None else "single"
+                try:
+                    t0 = time.perf_counter()
+                    summary = montecarlo(runs=runs * 2, pu=0.25, controllers=("absm",),
+                                         workers=workers, progress=False, lanes=lanes)
+                    wall = time.perf_counter() - t0
+                except Exception as exc:  # an API in flux must not sink the benchmark
+                    res[f"montecarlo_{workers}_{label}"] = f"failed: {type(exc).__name__}: {exc}"
+                    rows.append([f"montecarlo(workers={workers}, {label})", runs * 2, None,
+                                 str(exc)[:60]])
+                    continue
+                rps = summary.get("runs_per_second", runs * 2 / wall)
+                key = (f"montecarlo_{workers}_runs_per_s" if lanes is None
+                       else f"montecarlo_{workers}_single_runs_per_s")
+                res[key] = rps
+                res[key.replace("_runs_per_s", "_runs_per_s_per_core")] = rps / workers
+                rows.append([f"montecarlo(workers={workers}, {label}) incl. start", runs * 2,
+                             rps, f"{rps / workers:.1f} runs/s per core, wall {wall:.2f} s"])
+        for workers in (1, 2):
+            b, s1 = (res.get(f"montecarlo_{workers}_runs_per_s"),
+                     res.get(f"montecarlo_{workers}_single_runs_per_s"))
+            if isinstance(b, float) and isinstance(s1, float):
+                res[f"montecarlo_{workers}_batched_vs_single"] = b / s1
+                say(f"   montecarlo, {workers} worker(s): batched {b:.1f} runs/s, single "
+                    f"{s1:.1f} runs/s: {b / s1:.2f}x")
     say(table(rows, ["path (ABSM, paper 10 s, PU 25 % random)", "runs", "runs/s", "note"],
               "6. Monte Carlo throughput (2 cores, shared)"))
     return res
+
+
+def montecarlo_profile(runs: int = 64) -> list[str]:
+    """Where a 1-worker batched Monte Carlo's time goes (cProfile, top entries by own time):
+    printed when the runs/s target is missed."""
+    import cProfile
+    import io
+    import pstats
+
+    from msrm_sym.analysis.studies import montecarlo
+
+    montecarlo(runs=9, controllers=("absm",), workers=1, progress=False, duration=0.1)
+    prof = cProfile.Profile()
+    prof.enable()
+    montecarlo(runs=runs, pu=0.25, controllers=("absm",), workers=1, progress=False)
+    prof.disable()
+    text = io.StringIO()
+    pstats.Stats(prof, stream=text).sort_stats("tottime").print_stats(8)
+    lines = [ln for ln in text.getvalue().splitlines() if ln.strip()][-9:]
+    say(f"   Monte Carlo, 1 worker, {runs} paper runs batched: own time by function "
+        "(msrm_sym_simb_run is the batched C, inside BatchedRollout.run)")
+    for ln in lines:
+        say("     " + ln)
+    return lines

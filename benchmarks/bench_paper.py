@@ -15,8 +15,9 @@ from timing import Config, compare, say, table, us
 import msrm_sym as ms
 
 
-def paper_chunk_runner(**overrides):
+def paper_chunk_runner(chunk: str = "chunk", **overrides):
     """The fused engine's compiled chunk called directly (no result assembly): C time.
+    ``chunk="chunk_shared"``: the tick for a plant equal to the model (simulation/shared.py).
     Returns (run() -> final [q, qd], the tick's input values, scenario)."""
     from msrm_sym.simulation import engine
     from msrm_sym.simulation.library import CHUNK_TICKS, simulation_library
@@ -28,7 +29,7 @@ def paper_chunk_runner(**overrides):
     nq = 2 * sc.n_modules
     model = ms.load(nominal)
     lib = simulation_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form)
-    h = lib.handle("chunk")
+    h = lib.handle(chunk)
     g_vec, prof = engine.controller_vectors(sc)
     q0 = np.asarray(sc.set_point, float)
     x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)
@@ -37,7 +38,8 @@ def paper_chunk_runner(**overrides):
              "params_true": engine.plant_parameters(sc, nominal),
              "forces": engine.force_vector(sc)}
     for name, value in named.items():
-        h[name][:] = value
+        if name in h.inputs:
+            h[name][:] = value
     values = tuple(named.values())
     z0 = np.concatenate([[0.0], x0, st0])
     if sc.n_ticks % CHUNK_TICKS:
@@ -84,10 +86,16 @@ def section_paper(cfg: Config) -> dict:
         zz, _recs = acc_fn(*dargs)
         return np.asarray(zz[1:9, -1]).ravel()
 
+    # Plant = model (pu = 0): the general chunk and the shared tick (issue 17 item 1).
+    nominal_general, _, _ = paper_chunk_runner(pu=0.0)
+    nominal_shared, _, _ = paper_chunk_runner("chunk_shared", pu=0.0)
+    shared_dev = float(np.max(np.abs(nominal_shared() - nominal_general())))
     fast = compare({
         "fused simulate()": lambda: simulate("paper", controller="absm", engine="fused"),
         "python simulate()": lambda: simulate("paper", controller="absm", engine="python"),
         "fused chunks only (C)": chunk_run,
+        "plant = model: general chunk (C)": nominal_general,
+        "plant = model: shared tick (C)": nominal_shared,
     }, cfg.repeats, target_s=None)
     slow = compare({"interpreter: tick in a Python loop": interp_loop,
                     "interpreter: tick mapaccum": interp_mapaccum},
@@ -111,17 +119,30 @@ def section_paper(cfg: Config) -> dict:
         f"in the compiled chunks + {(fused_s - c_s) * 1e3:.1f} ms set-up and result "
         f"assembly. Final states agree to {max(dev.values()):.1e} (fused is the reference). "
         f"First call of the process (loads/compiles the libraries): {first_call:.2f} s.")
+    shared_x = (fast["plant = model: general chunk (C)"].median
+                / fast["plant = model: shared tick (C)"].median)
+    say(f"   Plant = model (no uncertainty): the shared tick (M, h once for the controller "
+        f"and the first RK4 stage, selected automatically) runs {shared_x:.2f}x the general "
+        f"chunk; final states differ by {shared_dev:.1e} (bit-identical: 0). The headline "
+        "row above is the paper's 10 % mismatch, which runs the general chunk.")
     ops = tick_operations(tick)
     say(f"   {ops['arithmetic']} arithmetic operations per tick ({ops['divisions']} divisions, "
         f"{ops['transcendental']} sqrt/sin/cos/tanh, {ops['selects']} if_else selects): "
         f"{ops['arithmetic'] / LOWER_BOUND_OPS:.2f}x issue 17's op-count lower bound of the "
         f"same algorithm ({LOWER_BOUND_OPS} per tick); "
         f"{c_s * 1e9 / n_ticks / ops['arithmetic']:.2f} ns per operation.")
+    from msrm_sym.simulation.shared import shared_tick
+
+    ops_shared = tick_operations(shared_tick(tick))
+    say(f"   Shared tick (plant = model): {ops_shared['arithmetic']} arithmetic operations "
+        f"({ops_shared['arithmetic'] / LOWER_BOUND_OPS:.2f}x the lower bound).")
     return {"n_ticks": n_ticks, "times": {k: v.as_dict() for k, v in times.items()},
             "fused_ms": fused_s * 1e3, "c_chunks_ms": c_s * 1e3,
             "python_extra_us_per_tick": extra, "final_state_deviation": dev,
             "first_call_s": first_call, "operations_per_tick": ops,
-            "ops_vs_lower_bound": ops["arithmetic"] / LOWER_BOUND_OPS}
+            "ops_vs_lower_bound": ops["arithmetic"] / LOWER_BOUND_OPS,
+            "shared_tick_speedup": shared_x, "shared_tick_operations": ops_shared,
+            "shared_tick_final_deviation": shared_dev}
 
 
 #: Issue 17's estimate of the fewest operations per paper tick of the same algorithm (one

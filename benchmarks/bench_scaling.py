@@ -9,6 +9,8 @@ from bench_paper import paper_chunk_runner
 from bench_setup import run_child
 from timing import HERE, Config, compare, say, table, us
 
+import msrm_sym as ms
+
 
 def _fit_exponent(ns, ys) -> float:
     x, y = np.log(np.asarray(ns, float)), np.log(np.asarray(ys, float))
@@ -23,7 +25,9 @@ def section_scaling(cfg: Config) -> dict:
         cg = [run_child(n, False) for _ in range(1 if n > 3 else cfg.setup_repeats)]
         codegen_s = float(np.median([c["derive_s"] + c["generate_s"] for c in cg]))
         q0 = tuple(([0.02, -0.01, 0.01, -0.03] * n)[: 2 * n])
-        kw = dict(controller="absm", initial_q=q0, initial_qd=(0.0,) * (2 * n),
+        # The module count is the scenario's robot (robot.n_modules), not initial_q's length.
+        kw = dict(controller="absm", robot=ms.RobotParams(n_modules=n), initial_q=q0,
+                  initial_qd=(0.0,) * (2 * n),
                   set_point=(0.0,) * (2 * n), duration=1.0)
         t0 = time.perf_counter()
         note = ""

@@ -5,7 +5,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import time
 
-from timing import Config, compare, say, table
+from timing import HERE, Config, compare, say, table
 
 
 def _mc_one(seed: int) -> float:
@@ -129,11 +129,10 @@ def section_montecarlo(cfg: Config) -> dict:
     return res
 
 
-def montecarlo_profile(runs: int = 64) -> list[str]:
-    """Where a 1-worker batched Monte Carlo's time goes (cProfile, top entries by own time):
-    printed when the runs/s target is missed."""
+def _profile_child(runs: int) -> None:
+    """In a fresh process (no profiler, pool or thread of the earlier sections around): the
+    cProfile table of a 1-worker batched Monte Carlo, printed."""
     import cProfile
-    import io
     import pstats
 
     from msrm_sym.analysis.studies import montecarlo
@@ -143,11 +142,22 @@ def montecarlo_profile(runs: int = 64) -> list[str]:
     prof.enable()
     montecarlo(runs=runs, pu=0.25, controllers=("absm",), workers=1, progress=False)
     prof.disable()
-    text = io.StringIO()
-    pstats.Stats(prof, stream=text).sort_stats("tottime").print_stats(8)
-    lines = [ln for ln in text.getvalue().splitlines() if ln.strip()][-9:]
+    pstats.Stats(prof).sort_stats("tottime").print_stats(8)
+
+
+def montecarlo_profile(runs: int = 64) -> list[str]:
+    """Where a 1-worker batched Monte Carlo's time goes (cProfile, top entries by own time,
+    measured in a child process): printed when the runs/s target is missed."""
+    import subprocess
+    import sys
+
+    code = (f"import sys; sys.path.insert(0, {str(HERE)!r}); "
+            f"from bench_montecarlo import _profile_child; _profile_child({runs})")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=False).stdout
+    lines = [ln for ln in out.splitlines() if ln.strip()][-9:]
     say(f"   Monte Carlo, 1 worker, {runs} paper runs batched: own time by function "
-        "(msrm_sym_simb_run is the batched C, inside BatchedRollout.run)")
-    for ln in lines:
+        "(BatchedRollout.run holds the batched C, msrm_simb_run)")
+    for ln in lines or ["(the profiling child printed nothing)"]:
         say("     " + ln)
     return lines

@@ -74,9 +74,10 @@ def group_tasks(prepared: list[tuple], lanes: int) -> tuple[list[list[int]], lis
 
 
 def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
-                    chunk_ticks: int) -> list[tuple[np.ndarray | None, Exception | None]]:
-    """Run one group in lock-step; per lane its records (n_ticks, record size) and final
-    check, as ``fused_rollout`` would (records, None) or (None, SimulationDiverged).
+                    chunk_ticks: int) -> list[tuple[tuple | None, Exception | None]]:
+    """Run one group in lock-step; per lane what a single rollout gives the study:
+    ((t, q, q_r), None) (tasks.series_columns) or (None, SimulationDiverged), judged at the
+    same tick by the same checks as ``fused_rollout``.
 
     Parameters
     ----------
@@ -98,29 +99,35 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
         check_records,
     )
     from ...simulation.plant import record_layout
+    from .tasks import series_columns
 
     n_lanes, n_ticks = len(scenarios), scenarios[0].n_ticks
     nx = 4 * scenarios[0].n_modules
     lay = record_layout(scenarios[0].n_modules)
+    t_col, q_cols, qr_cols = series_columns(scenarios[0].n_modules)
     q_lim = np.array([_limits(sc, rate=False)[0] for sc in scenarios])  # (P, 2n)
     qd_lim = np.array([_limits(sc, rate=True)[0] for sc in scenarios])
-    records = np.empty((n_lanes, n_ticks, batch.record_size))
+    t_all = np.empty((n_lanes, n_ticks))
+    q_all = np.empty((n_lanes, n_ticks, q_cols.stop - q_cols.start))
+    qr_all = np.empty((n_lanes, n_ticks, qr_cols.stop - qr_cols.start))
     errors: list[Exception | None] = [None] * n_lanes
     z = np.array(z0, dtype=float)
     for start in range(0, n_ticks, chunk_ticks):
         count = min(chunk_ticks, n_ticks - start)
-        z, rows = batch.run(z, inputs, count)  # rows (count, P, record size)
-        records[:, start : start + count] = rows.transpose(1, 0, 2)
+        z, rows = batch.run(z, inputs, count)  # rows (count, P, record size), contiguous
+        span = slice(start, start + count)
+        t_all[:, span] = rows[:, :, t_col].T
+        q_all[:, span] = rows[:, :, q_cols].transpose(1, 0, 2)
+        qr_all[:, span] = rows[:, :, qr_cols].transpose(1, 0, 2)
         # check_records' test for all lanes at once; a lane it flags is judged by
         # check_records itself (the same first bad row, coordinate and message).
-        chunk = records[:, start : start + count]  # (P, count, record size), contiguous
-        flagged = (~np.isfinite(chunk).all(axis=(1, 2))
-                   | (np.abs(chunk[:, :, lay["q"]]) > q_lim[:, None]).any(axis=(1, 2))
-                   | (np.abs(chunk[:, :, lay["qd"]]) > qd_lim[:, None]).any(axis=(1, 2)))
+        flagged = (~np.isfinite(rows).all(axis=2)
+                   | (np.abs(rows[:, :, lay["q"]]) > q_lim).any(axis=2)
+                   | (np.abs(rows[:, :, lay["qd"]]) > qd_lim).any(axis=2)).any(axis=0)
         for p in np.flatnonzero(flagged):
             if errors[p] is None:
                 try:
-                    check_records(scenarios[p], records[p, start : start + count])
+                    check_records(scenarios[p], np.ascontiguousarray(rows[:, p]))
                 except SimulationDiverged as exc:
                     errors[p] = exc
         if all(e is not None for e in errors):
@@ -131,4 +138,5 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
                 check_final(sc, z[p, 1 : 1 + nx], z[p, 1 + nx :])
             except SimulationDiverged as exc:
                 errors[p] = exc
-    return [(None, e) if e is not None else (records[p], None) for p, e in enumerate(errors)]
+    return [(None, e) if e is not None else ((t_all[p], q_all[p], qr_all[p]), None)
+            for p, e in enumerate(errors)]

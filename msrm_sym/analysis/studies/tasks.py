@@ -182,28 +182,43 @@ def _begin(spec: StudySpec, task: Task) -> tuple:
     return sc, _key(sc), state, row, x0, st0, inputs
 
 
-def _finish(spec: StudySpec, sc, row: dict, records: np.ndarray | None,
-            error: Exception | None) -> tuple[dict, np.ndarray | None]:
-    """A run's row and trace from its records, or from its SimulationDiverged."""
+def series_columns(n_modules: int) -> tuple[int, slice, slice]:
+    """Record columns (plant.record_layout) a study keeps of a run: t, q (2n), q_r (2n).
+
+    Slices, not index arrays: the metrics' sums depend on the memory layout of the error
+    (numpy sums a C-ordered and an F-ordered array in different orders), and basic slicing
+    keeps it C-ordered in every path, as it always was.
+    """
     from ...control.step import log_layout
     from ...simulation.plant import record_layout
+
+    lay, ll = record_layout(n_modules), log_layout(n_modules)
+    base = lay["log"].start
+    return lay["t"].start, lay["q"], slice(base + ll["q_r"].start, base + ll["q_r"].stop)
+
+
+def _finish(spec: StudySpec, row: dict, series: tuple | None,
+            error: Exception | None) -> tuple[dict, np.ndarray | None]:
+    """A run's row and trace from its series ``(t (T,), q (T, 2n), q_r (T, 2n))``, or from
+    its SimulationDiverged."""
     from ..metrics import error_metrics
 
     if error is not None:
         return {"diverged": True, "t_diverged": float(error.t),
                 "diverged_coordinate": error.coordinate, **row}, None
-    lay, ll = record_layout(sc.n_modules), log_layout(sc.n_modules)
-    err = records[:, lay["q"]][:, 0::2] - records[:, lay["log"]][:, ll["q_r"]][:, 0::2]
-    metrics = {k: float(v) for k, v in error_metrics(records[:, 0], err)["sum"].items()}
+    t, q, q_r = series
+    err = q[:, 0::2] - q_r[:, 0::2]
+    metrics = {k: float(v) for k, v in error_metrics(t, err)["sum"].items()}
     trace = None
     if spec.trace_points:
-        idx = np.unique(np.linspace(0, len(records) - 1, spec.trace_points).round().astype(int))
-        trace = np.column_stack([records[idx, 0], records[idx][:, lay["q"]]])
+        idx = np.unique(np.linspace(0, len(t) - 1, spec.trace_points).round().astype(int))
+        trace = np.column_stack([t[idx], q[idx]])
     return {"diverged": False, **metrics, **row}, trace
 
 
-def _single(begun: tuple) -> tuple[np.ndarray | None, Exception | None]:
-    """One fused chunk call per 1000 ticks: (records, None) or (None, SimulationDiverged)."""
+def _single(begun: tuple) -> tuple[tuple | None, Exception | None]:
+    """One fused chunk call per 1000 ticks: ((t, q, q_r), None) or (None,
+    SimulationDiverged)."""
     from ...simulation.engine import SimulationDiverged, fused_chunk_name, fused_rollout
 
     sc, _, state, _, x0, st0, inputs = begun
@@ -211,9 +226,11 @@ def _single(begun: tuple) -> tuple[np.ndarray | None, Exception | None]:
     if name not in state:
         state[name] = state["lib"].handle(name)
     try:
-        return fused_rollout(state[name], sc, x0, st0, inputs)[0], None
+        records = fused_rollout(state[name], sc, x0, st0, inputs)[0]
     except SimulationDiverged as exc:
         return None, exc
+    t_col, q_cols, qr_cols = series_columns(sc.n_modules)
+    return (records[:, t_col], records[:, q_cols], records[:, qr_cols]), None
 
 
 def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
@@ -231,7 +248,7 @@ def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
         for or diverged.
     """
     begun = _begin(spec, task)
-    return _finish(spec, begun[0], begun[3], *_single(begun))
+    return _finish(spec, begun[3], *_single(begun))
 
 
 def _run_group(spec: StudySpec, begun: list[tuple]) -> list:
@@ -270,7 +287,7 @@ def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
     for group in groups:
         begun = [_begin(spec, tasks[i]) for i in group]
         for i, b, outcome in zip(group, begun, _run_group(spec, begun)):
-            done[i] = _finish(spec, b[0], b[3], *outcome)
+            done[i] = _finish(spec, b[3], *outcome)
     for i in singles:
         done[i] = run_one(spec, tasks[i])
     rows, traces = [], []

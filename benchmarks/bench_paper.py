@@ -29,7 +29,12 @@ def paper_chunk_runner(chunk: str = "chunk", **overrides):
     nq = 2 * sc.n_modules
     model = ms.load(nominal)
     lib = simulation_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form)
-    h = lib.handle(chunk)
+    if chunk == "chunk_shared":
+        from msrm_sym.simulation.shared import shared_library
+
+        h = shared_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form).handle()
+    else:
+        h = lib.handle(chunk)
     g_vec, prof = engine.controller_vectors(sc)
     q0 = np.asarray(sc.set_point, float)
     x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)

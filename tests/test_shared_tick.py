@@ -12,7 +12,7 @@ from msrm_sym.simulation import engine, simulate
 from msrm_sym.simulation.library import simulation_library
 from msrm_sym.simulation.plant import plant_functions
 from msrm_sym.simulation.scenario import load_scenario
-from msrm_sym.simulation.shared import shared_tick
+from msrm_sym.simulation.shared import plant_is_model, shared_library, shared_tick
 from msrm_sym.symbolic.model_functions import Structure
 
 
@@ -23,8 +23,10 @@ def _arithmetic(fn: ca.Function) -> int:
 
 
 def _run(name: str, sc, inputs, x0, st0):
-    lib = simulation_library(Structure(), sc.rk4_substeps, sc.impedance_form)
-    return engine.fused_rollout(lib.handle(name), sc, x0, st0, inputs)
+    options = (Structure(), sc.rk4_substeps, sc.impedance_form)
+    h = (shared_library(*options).handle() if name == "chunk_shared"
+         else simulation_library(*options).handle(name))
+    return engine.fused_rollout(h, sc, x0, st0, inputs)
 
 
 @pytest.mark.parametrize("controller", ["absm", "sm", "pd"])
@@ -36,7 +38,7 @@ def test_shared_chunk_equals_the_general_chunk_bit_for_bit(controller):
     nominal = ms.RobotParams()
     x0, st0, inputs = engine.run_inputs(sc, nominal, ms.load(nominal),
                                         engine.plant_parameters(sc, nominal))
-    assert engine.fused_chunk_name(inputs) == "chunk_shared"
+    assert plant_is_model(inputs)
     rec_g, final_g = _run("chunk", sc, inputs, x0, st0)
     rec_s, final_s = _run("chunk_shared", sc, inputs, x0, st0)
     assert np.array_equal(rec_g, rec_s) and np.array_equal(final_g, final_s)
@@ -44,7 +46,8 @@ def test_shared_chunk_equals_the_general_chunk_bit_for_bit(controller):
 
 def test_simulate_selects_the_shared_chunk_only_for_a_plant_equal_to_the_model(monkeypatch):
     """simulate() with pu = 0 runs chunk_shared (and gives the general chunk's result);
-    any mismatch (the paper's 10 % uniform error) runs the general chunk, as before."""
+    any mismatch (the paper's 10 % uniform error) runs the general chunk, as before; the
+    general library holds no shared tick (its compile cost is unchanged)."""
     used = []
     real = engine.fused_rollout
 
@@ -64,6 +67,7 @@ def test_simulate_selects_the_shared_chunk_only_for_a_plant_equal_to_the_model(m
                   sc, x0, st0, inputs)
     assert np.array_equal(nominal_run.q, rec[:, 1:5])
     assert not np.array_equal(mismatch_run.q, nominal_run.q)
+    assert "chunk_shared" not in simulation_library(Structure(), 1, "configuration").specs
 
 
 def test_shared_tick_does_fewer_operations():

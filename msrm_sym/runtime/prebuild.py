@@ -47,9 +47,11 @@ def prebuild(store: str | Path) -> list[str]:
                            "`make codegen` before building a wheel")
     build_library(GENERATED_DIR)
     from ..simulation.library import SHIPPED_OPTIONS, SimulationLibrary
+    from ..simulation.shared import SharedChunkLibrary
 
     for substeps, form in SHIPPED_OPTIONS:
         SimulationLibrary(Structure(), substeps, form)
+        SharedChunkLibrary(Structure(), substeps, form)  # plant = model (shared.py)
     return sorted(p.name for p in store.iterdir() if not p.name.startswith("."))
 
 

@@ -22,6 +22,7 @@ from .plant import FORCE_VECTOR_SIZE, PULSE_WIDTH, record_layout
 from .profile_sampling import user_profile_sampler
 from .result import SimulationResult
 from .scenario import Scenario, load_scenario
+from .shared import chunk_handle
 
 __all__ = ["ENGINES", "SimulationDiverged", "controller_vectors", "fused_rollout",
            "plant_parameters", "resolve_gains", "run_inputs", "simulate",
@@ -265,16 +266,10 @@ def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
     return x0, st0, inputs
 
 
-def fused_chunk_name(inputs: dict) -> str:
-    """The compiled chunk for a run's inputs: ``"chunk_shared"`` when the plant's parameters
-    are the controller's nominal ones (M and h evaluated once for the controller and the
-    first RK4 stage, bit-identical; simulation/shared.py), else the general ``"chunk"``."""
-    same = np.array_equal(inputs["params_true"], inputs["params_nominal"])
-    return "chunk_shared" if same else "chunk"
-
-
 def _run_fused(lib, model, sc, x0, st0, inputs, _step):
-    return fused_rollout(lib.handle(fused_chunk_name(inputs)), sc, x0, st0, inputs)
+    # chunk_shared when the plant is the model (M, h once for the controller and the first
+    # RK4 stage, bit-identical; simulation/shared.py), else the general chunk.
+    return fused_rollout(chunk_handle(lib, inputs), sc, x0, st0, inputs)
 
 
 def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, np.ndarray]:

@@ -27,14 +27,13 @@ from ..runtime.compiled import CompiledSpec, FunctionHandle
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import Port
 from .plant import plant_functions
-from .shared import shared_functions
 
 #: Ticks per fused call: one compiled call runs this many controller periods.
 CHUNK_TICKS = 1000
 #: (RK4 substeps, impedance form) of the simulation libraries a wheel ships for the committed
 #: structure: what ``simulate("paper")`` and ``msrm-sym reproduce`` use.
 SHIPPED_OPTIONS = ((1, "configuration"), (1, "task"))
-_SIM_SOURCES = ("plant.py", "library.py", "scenario.py", "shared.py")
+_SIM_SOURCES = ("plant.py", "library.py", "scenario.py")
 
 
 def _ports(fn: ca.Function, inputs: bool) -> tuple[Port, ...]:
@@ -59,8 +58,7 @@ def _spec(name: str, entry: dict) -> CompiledSpec:
 
 
 class SimulationLibrary:
-    """Compiled ``load_torque``, ``plant_period``, ``tick`` and ``chunk`` (tick mapaccum),
-    and ``tick_shared`` / ``chunk_shared`` for a plant equal to the model (shared.py).
+    """Compiled ``load_torque``, ``plant_period``, ``tick`` and ``chunk`` (tick mapaccum).
 
     The CasADi Functions are derived only to generate the entry: an entry that exists (the
     wheel ships the paper scenario's) is loaded from its manifest's ports and work sizes,
@@ -95,7 +93,6 @@ class SimulationLibrary:
             args = tick.mx_in()  # constants enter once and are broadcast over the chunk
             fns["chunk"] = ca.Function("chunk", args, mapped.call(args), tick.name_in(),
                                        tick.name_out())
-            fns.update(shared_functions(tick, CHUNK_TICKS))  # plant = model (shared.py)
             # The generated symbols are renamed wrappers; their work sizes are what C needs.
             self._functions = {
                 name: renamed(fn, f"msrm_sim_{name}") for name, fn in fns.items()

@@ -219,12 +219,13 @@ def _finish(spec: StudySpec, row: dict, series: tuple | None,
 def _single(begun: tuple) -> tuple[tuple | None, Exception | None]:
     """One fused chunk call per 1000 ticks: ((t, q, q_r), None) or (None,
     SimulationDiverged)."""
-    from ...simulation.engine import SimulationDiverged, fused_chunk_name, fused_rollout
+    from ...simulation.engine import SimulationDiverged, fused_rollout
+    from ...simulation.shared import chunk_handle, plant_is_model
 
     sc, _, state, _, x0, st0, inputs = begun
-    name = fused_chunk_name(inputs)  # the shared chunk for a plant equal to the model
+    name = "chunk_shared" if plant_is_model(inputs) else "chunk"  # shared.py
     if name not in state:
-        state[name] = state["lib"].handle(name)
+        state[name] = chunk_handle(state["lib"], inputs)
     try:
         records = fused_rollout(state[name], sc, x0, st0, inputs)[0]
     except SimulationDiverged as exc:

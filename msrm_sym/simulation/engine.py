@@ -22,6 +22,7 @@ from .plant import FORCE_VECTOR_SIZE, PULSE_WIDTH, record_layout
 from .profile_sampling import user_profile_sampler
 from .result import SimulationResult
 from .scenario import Scenario, load_scenario
+from .shared import chunk_handle
 
 __all__ = ["ENGINES", "SimulationDiverged", "controller_vectors", "fused_rollout",
            "plant_parameters", "resolve_gains", "run_inputs", "simulate",
@@ -270,17 +271,18 @@ def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
 
 
 def _run_fused(lib, model, sc, x0, st0, inputs, _step):
-    return fused_rollout(lib.handle("chunk"), sc, x0, st0, inputs)
+    # chunk_shared when the plant is the model (M, h once for the controller and the first
+    # RK4 stage, bit-identical; simulation/shared.py), else the general chunk.
+    return fused_rollout(chunk_handle(lib, inputs), sc, x0, st0, inputs)
 
 
 def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, np.ndarray]:
-    """Run the scenario through the compiled ``chunk`` handle ``h``: the records
-    (n_ticks, record size) and the final [q, qd]; raises SimulationDiverged."""
+    """Run the scenario through the compiled ``chunk`` (or ``chunk_shared``) handle ``h``:
+    the records (n_ticks, record size) and the final [q, qd]; raises SimulationDiverged."""
     n_ticks = sc.n_ticks
     lay = record_layout(sc.n_modules)
-    for name in ("q0", "params_nominal", "gains", "options", "profile", "params_true",
-                 "forces"):
-        h.set(name, inputs[name])
+    for port in h.spec.inputs[1:]:  # the shared chunk has no params_true
+        h.set(port.name, inputs[port.name])
     z, z_next, record = h["z"], h["z_next"], h["record"]
     z[:] = np.concatenate([[0.0], x0, st0])
     records = np.zeros((n_ticks, lay["log"].stop))

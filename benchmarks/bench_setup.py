@@ -1,7 +1,15 @@
-"""Section 4: set-up cost (derive, generate, compile) for n = 2; the fresh codegen process."""
+"""Section 4: set-up cost (derive, generate, compile) for n = 2; the fresh codegen process;
+and the first-use set-up of ``simulate`` for n = 1..6 against the issue 13 targets.
+
+Standalone (the per-n first-use table only; cold cache per n, one fresh process each)::
+
+    .venv/bin/python benchmarks/bench_setup.py [--n-max 6] [--out benchmarks/setup.json]
+"""
 
 from __future__ import annotations
 
+import argparse
+import datetime
 import json
 import os
 import subprocess
@@ -105,3 +113,108 @@ def section_setup(cfg: Config, peer_res: dict, work: Path) -> dict:
         "build only the M/h/forward dynamics of section 3. The whole fresh msrm_sym process "
         f"took {res['msrm_sym']['process_wall_s']:.2f} s (Python start and imports included).")
     return res
+
+
+#: Issue 13 item 6: seconds for the whole first-use set-up of an n-module simulate().
+FIRST_USE_TARGETS = {4: 15.0, 6: 60.0}
+#: The same set-up before the on-demand model (issue 13's text: ms.load() + simulation
+#: library, this 2-core machine); n = 6 was not measured then.
+FIRST_USE_BEFORE = {3: 14.0, 4: 66.0, 5: 127.0}
+
+
+def child_first_use(n: int) -> None:
+    """In a fresh process with an empty MSRM_SYM_CACHE: ms.load, the simulation library and
+    a first short simulate() of an n-module paper-like scenario, each phase timed; compiler
+    and generator time summed over every build."""
+    t0 = time.perf_counter()
+    import msrm_sym as ms
+    from msrm_sym.runtime import build, ondemand
+    from msrm_sym.simulation import library
+    from msrm_sym.symbolic.model_functions import Structure
+
+    spent = {"compile_s": 0.0, "generate_s": 0.0, "libraries": 0}
+
+    def timed(fn, key):
+        def wrapper(*args, **kwargs):
+            t = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent[key] += time.perf_counter() - t
+                spent["libraries"] += key == "compile_s"
+        return wrapper
+
+    build._compile = timed(build._compile, "compile_s")
+    ondemand._generate_function = timed(ondemand._generate_function, "generate_s")
+    library.SimulationLibrary._generate = timed(library.SimulationLibrary._generate,
+                                                "generate_s")
+    t1 = time.perf_counter()
+    ms.load(n_modules=n)
+    t2 = time.perf_counter()
+    library.simulation_library(Structure(n_modules=n), 1, "configuration")
+    t3 = time.perf_counter()
+    q0 = tuple(([0.02, -0.01, 0.01, -0.03] * n)[: 2 * n])
+    ms.simulate("paper", params=ms.RobotParams(n_modules=n), controller="absm",
+                initial_q=q0, initial_qd=(0.0,) * (2 * n), set_point=(0.0,) * (2 * n),
+                duration=0.05, forces=[])
+    t4 = time.perf_counter()
+    print(json.dumps({"n": n, "import_s": t1 - t0, "load_s": t2 - t1,
+                      "simulation_library_s": t3 - t2, "first_simulate_s": t4 - t3,
+                      "total_s": t4 - t1, **spent}))
+
+
+def run_first_use(n: int) -> dict:
+    """:func:`child_first_use` in a fresh process with its own empty cache."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, MSRM_SYM_CACHE=cache)
+        cmd = [sys.executable, str(Path(__file__).resolve()), "--child", str(n)]
+        proc = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
+    if proc.returncode != 0:
+        raise RuntimeError(f"first-use child n={n} failed:\n{proc.stderr[-3000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def section_first_use(n_max: int = 6) -> dict:
+    """The first-use table for n = 1..n_max (cold cache each) with the targets."""
+    rows, points = [], []
+    for n in range(1, n_max + 1):
+        p = run_first_use(n)
+        target = FIRST_USE_TARGETS.get(n)
+        p["target_s"], p["met"] = target, None if target is None else p["total_s"] < target
+        points.append(p)
+        rows.append([n, p["load_s"], p["simulation_library_s"], p["first_simulate_s"],
+                     p["total_s"], p["generate_s"], p["compile_s"], p["libraries"],
+                     FIRST_USE_BEFORE.get(n), target,
+                     "" if target is None else ("met" if p["met"] else "MISSED")])
+    say(table(rows, ["n", "load s", "sim library s", "1st simulate s", "total s",
+                     "of which generate s", "compile s", "libraries", "before s",
+                     "target s", ""],
+              f"First-use set-up of simulate() per number of modules (cold cache, fresh "
+              f"process each; {os.cpu_count()} cores, shared)"))
+    say("   load: ms.load (the function list); sim library: derive, generate and compile the "
+        "fused tick; 1st simulate: the model functions the run calls (initial_state, "
+        "tip_pose, cable_lengths), each compiled on first call. before: issue 13's "
+        "measurement of ms.load() + simulation library when every model function was "
+        "generated and compiled up front.")
+    return {"points": points, "targets": FIRST_USE_TARGETS, "before": FIRST_USE_BEFORE}
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n-max", type=int, default=6)
+    parser.add_argument("--out", default=str(HERE / "setup.json"))
+    parser.add_argument("--child", type=int, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.child is not None:
+        child_first_use(args.child)
+        raise SystemExit(0)
+    import platform
+
+    import casadi as ca
+
+    res = section_first_use(args.n_max)
+    res.update(date=datetime.datetime.now().isoformat(timespec="seconds"),
+               machine={"processor": platform.processor(), "cpu_count": os.cpu_count(),
+                        "python": platform.python_version(), "casadi": ca.__version__})
+    Path(args.out).write_text(json.dumps(res, indent=1) + "\n")
+    say(f"wrote {args.out}")

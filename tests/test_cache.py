@@ -140,9 +140,12 @@ def test_damaged_simulation_manifest_is_rebuilt(private_cache, damage):
 
 def test_edited_generated_copy_in_the_cache_is_regenerated(private_cache, model1):
     """The generated C of another structure (here one module) is an entry like any other: an
-    edited manifest (here its batch size, which sizes the C buffers) is regenerated."""
-    ms.load(n_modules=1)
-    (entry,) = [p for p in private_cache.glob("generated-*") if p.is_dir()]
+    edited manifest (here its batch size, which sizes the C buffers) is regenerated. Since
+    issue 13 item 6 that structure's entries are its function list (``index-*``, which holds
+    the batch size) and one entry per function called (``fn-*``)."""
+    ms.load(n_modules=1).mass_matrix(np.zeros(2))
+    assert len([p for p in private_cache.glob("fn-*") if p.is_dir()]) == 1
+    (entry,) = [p for p in private_cache.glob("index-*") if p.is_dir()]
     data = json.loads((entry / "manifest.json").read_text())
     data["batch_size"] = 128
     (entry / "manifest.json").write_text(json.dumps(data))

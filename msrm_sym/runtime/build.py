@@ -9,6 +9,7 @@ built), so loading that one needs no compiler.
 
 from __future__ import annotations
 
+import concurrent.futures
 import functools
 import hashlib
 import os
@@ -130,19 +131,40 @@ def library_key(generated: str | Path, cflags: tuple[str, ...] = HOST_CFLAGS) ->
     return digest.hexdigest()[:20]
 
 
-def _compile(generated: Path, out: Path, cflags: tuple[str, ...]) -> None:
-    compiler = find_compiler()
-    sources = [str(p) for p in _host_sources(generated) if p.suffix == ".c"]
-    if not sources:
-        raise FileNotFoundError(f"no host C sources in {generated / 'host'}")
-    print(f"msrm_sym: compiling {generated} with {Path(compiler).name} (one-time, a few "
-          f"seconds) into {cache_dir()}", file=sys.stderr, flush=True)
-    cmd = [compiler, *cflags, "-o", str(out / LIBRARY_NAME), *sources, "-lm"]
+def _run(cmd: list[str]) -> None:
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(
             f"compiling the generated code failed ({' '.join(cmd)}):\n{proc.stderr[-4000:]}"
         )
+
+
+def _compile(generated: Path, out: Path, cflags: tuple[str, ...]) -> None:
+    """Compile every host ``.c`` of ``generated`` into ``out/LIBRARY_NAME``: one source
+    directly, several as objects in parallel (one compiler per core; the role files of the
+    full generated directory take 5-14 s each for 3 modules) and then one link."""
+    compiler = find_compiler()
+    sources = [p for p in _host_sources(generated) if p.suffix == ".c"]
+    if not sources:
+        raise FileNotFoundError(f"no host C sources in {generated / 'host'}")
+    print(f"msrm_sym: compiling {generated} with {Path(compiler).name} (one-time, a few "
+          f"seconds) into {cache_dir()}", file=sys.stderr, flush=True)
+    library = str(out / LIBRARY_NAME)
+    if len(sources) == 1:
+        _run([compiler, *cflags, "-o", library, str(sources[0]), "-lm"])
+        return
+    compile_flags = [f for f in cflags if f != "-shared"]
+    objects = [out / f"{p.stem}.o" for p in sources]
+    jobs = [[compiler, *compile_flags, "-c", "-o", str(o), str(p)]
+            for p, o in zip(sources, objects)]
+    with concurrent.futures.ThreadPoolExecutor(min(len(jobs), os.cpu_count() or 1)) as pool:
+        for future in [pool.submit(_run, cmd) for cmd in jobs]:
+            future.result()
+    try:
+        _run([compiler, *cflags, "-o", library, *map(str, objects), "-lm"])
+    finally:
+        for o in objects:
+            o.unlink(missing_ok=True)
 
 
 def build_library(generated: str | Path | None = None) -> Path:

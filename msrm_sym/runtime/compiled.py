@@ -173,7 +173,13 @@ class CompiledModel(ModelBase):
         spec = self.spec(name)
         fill = {p.name: self._param_vector for p in spec.inputs
                 if p.name == "params" and p.shape == self._param_vector.shape}
-        return FunctionHandle(self._lib, spec, self.batch_size if batch else None, fill)
+        return FunctionHandle(self._lib_of(name), spec, self.batch_size if batch else None,
+                              fill)
+
+    def _lib_of(self, name: str) -> ctypes.CDLL:
+        """The loaded library holding function ``name`` (one for all here; one per function
+        in ``runtime.ondemand.OnDemandModel``)."""
+        return self._lib
 
     #: the name from before ``handle`` returned a fresh handle
     new_handle = handle
@@ -186,7 +192,8 @@ class CompiledModel(ModelBase):
             calls = self._local.calls = {}
         slot = calls.get(name)
         if slot is None:
-            slot = calls[name] = _MethodCall(FunctionHandle(self._lib, self.spec(name), None))
+            slot = calls[name] = _MethodCall(FunctionHandle(self._lib_of(name), self.spec(name),
+                                                            None))
         return slot
 
     def _private_batch(self, name: str) -> FunctionHandle:
@@ -196,7 +203,8 @@ class CompiledModel(ModelBase):
             handles = self._local.batch = {}
         h = handles.get(name)
         if h is None:
-            h = handles[name] = FunctionHandle(self._lib, self.spec(name), self.batch_size)
+            h = handles[name] = FunctionHandle(self._lib_of(name), self.spec(name),
+                                               self.batch_size)
         return h
 
     def call(self, name: str, *args, params=None, check: bool = True):
@@ -378,6 +386,10 @@ def load(
 @functools.lru_cache(maxsize=32)
 def _load_cached(params: RobotParams, parametrisation: str) -> CompiledModel:
     structure = Structure.of(params, parametrisation)
+    if structure != Structure():  # issue 13 item 6: derive and compile what is called
+        from .ondemand import OnDemandModel
+
+        return OnDemandModel(params, structure)
     generated = _generated_dir_for(structure)
     return CompiledModel(params, build_library(generated), load_manifest(generated))
 

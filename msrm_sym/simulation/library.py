@@ -21,6 +21,7 @@ import numpy as np
 
 from ..codegen.generator import renamed, work_sizes
 from ..codegen.manifest import dump_manifest, source_hash
+from ..runtime import csplit
 from ..runtime.build import build_library
 from ..runtime.cache import cache_dir, cached_entry
 from ..runtime.compiled import CompiledSpec, FunctionHandle
@@ -104,6 +105,7 @@ class SimulationLibrary:
         here = Path(__file__).parent
         for name in _SIM_SOURCES:
             digest.update((here / name).read_bytes())
+        digest.update(Path(csplit.__file__).read_bytes())
         digest.update(f"{self.substeps} {self.impedance_form} {CHUNK_TICKS}".encode())
         return digest.hexdigest()[:20]
 
@@ -117,6 +119,8 @@ class SimulationLibrary:
         for fn in self.functions.values():
             cg.add(fn)
         cg.generate(str(out / "host") + "/")
+        # the controller step and the plant's right-hand side compile side by side
+        csplit.split_large_functions(out / "host" / "msrm_simulation.c")
         manifest = {"source_hash": key, "options": {
             "substeps": self.substeps, "impedance_form": self.impedance_form,
             "chunk_ticks": CHUNK_TICKS, "structure": dict(self.structure.__dict__)},

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from collections.abc import Callable
 
 import casadi as ca
 
@@ -17,7 +18,7 @@ from .backbone import backbone
 from .dynamics import coriolis_matrix, dynamics
 from .linearization import linearized_dynamics, output_matrices
 from .parametrisation import get_parametrisation
-from .spec import FunctionSpec, Port, make_function
+from .spec import FunctionSpec, LazySpecs, Port, make_function
 
 #: Unit of the generalized force conjugate to a coordinate unit (work in J).
 _FORCE_UNIT = {"1/m": "N m^2", "rad": "N m"}
@@ -69,8 +70,10 @@ def symbolic_core(structure: Structure) -> SymbolicCore:
 
 
 @functools.lru_cache(maxsize=8)
-def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
-    """Name -> FunctionSpec for the kinematics and dynamics of ``structure``."""
+def model_functions(structure: Structure) -> LazySpecs:
+    """Name -> FunctionSpec for the kinematics and dynamics of ``structure``; each spec's
+    casadi.Function is created on first access (:class:`~msrm_sym.symbolic.spec.LazySpecs`),
+    so a simulation derives only the functions it uses."""
     n = structure.n_modules
     nq = 2 * n
     param = get_parametrisation(structure.parametrisation)
@@ -102,7 +105,7 @@ def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
     tip_jac_at_cables = ca.substitute(tip_jac, q, q_of_cables)
     dyn = core.dyn
     specs = [
-        make_function(
+        _later(
             "tip_pose", "kinematics",
             "Homogeneous transform of the last module tip in the base frame",
             "Eq. 2, 4",
@@ -110,34 +113,34 @@ def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
             [(Port("pose", (4, 4), "m (translation)", "4x4 homogeneous transform"),
               kin.homogeneous(last_rot, last_pos))],
         ),
-        make_function(
+        _later(
             "module_tip_positions", "kinematics",
             "Positions of every module tip in the base frame", "Eq. 4",
             [(p_q, q), (p_par, params)],
             [(Port("positions", (n, 3), "m", "row i = tip of module i"),
               ca.horzcat(*core.chain.tip_positions).T)],
         ),
-        make_function(
+        _later(
             "cable_lengths", "kinematics",
             "Cable lengths from the configuration (actuator space)", "Eq. 3 (forward)",
             [(p_q, q), (p_par, params)],
             [(p_cables, kin.cable_lengths(param, q, core.modules))],
         ),
-        make_function(
+        _later(
             "configuration_from_cables", "kinematics",
             "Configuration from the cable lengths (atan2 quadrant, docs/design.md §2)",
             "Eq. 3 (inverse)",
             [(p_cables, cables_sym), (p_par, params)],
             [(p_q, q_of_cables)],
         ),
-        make_function(
+        _later(
             "tip_jacobian", "kinematics",
             "Geometric tip Jacobian J_CT: rows 0-2 linear, 3-5 angular velocity (world)",
             "J_CT, Sec. 2.1",
             [(p_q, q), (p_par, params)],
             [(Port("jacobian", (6, nq), "m, rad per unit of q", "tip twist / qd"), tip_jac)],
         ),
-        make_function(
+        _later(
             "tip_jacobian_dot_qd", "kinematics",
             "Time derivative of the tip Jacobian times qd (twist acceleration bias)",
             "d/dt J_CT qd",
@@ -145,7 +148,7 @@ def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
             [(Port("jdot_qd", (6,), "m/s^2, rad/s^2", "Jdot qd"),
               ca.jtimes(tip_jac @ qd, q, qd))],
         ),
-        make_function(
+        _later(
             "actuator_jacobian", "kinematics",
             "J_AC = dq/d(cables); singular at zero curvature (phi undefined there)",
             "J_AC, Sec. 2.1",
@@ -153,7 +156,7 @@ def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
             [(Port("jacobian", (nq, 3 * n), "per m", "columns l_11, l_12, l_13, l_21, ..."),
               jac_ac)],
         ),
-        make_function(
+        _later(
             "actuator_tip_jacobian", "kinematics",
             "J = J_CT J_AC: tip twist per cable rate; singular at zero curvature",
             "J, Sec. 2.1",
@@ -161,47 +164,47 @@ def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
             [(Port("jacobian", (6, 3 * n), "m/m, rad/m", "tip twist / cable rates"),
               tip_jac_at_cables @ jac_ac)],
         ),
-        make_function(
+        _later(
             "kinetic_energy", "dynamics", "Kinetic energy T", "Eq. 7",
             [(p_q, q), (p_qd, qd), (p_par, params)],
             [(Port("T", (), "J", "kinetic energy"), dyn.kinetic_energy)],
         ),
-        make_function(
+        _later(
             "potential_energy", "dynamics", "Potential energy U (springs and gravity)", "Eq. 6",
             [(p_q, q), (p_par, params)],
             [(Port("U", (), "J", "potential energy"), dyn.potential_energy)],
         ),
-        make_function(
+        _later(
             "mass_matrix", "dynamics", "Mass matrix M = d^2T/dqd^2", "Eq. 8",
             [(p_q, q), (p_par, params)],
             [(Port("M", (nq, nq), mass_unit, "symmetric positive definite"),
               dyn.mass_matrix)],
         ),
-        make_function(
+        _later(
             "coriolis_matrix", "dynamics", "Coriolis matrix C from Christoffel symbols",
             "Eq. 8, 38",
             [(p_q, q), (p_qd, qd), (p_par, params)],
             [(Port("C", (nq, nq), "generalized", "Mdot - 2C skew-symmetric"),
               coriolis_matrix(dyn.mass_matrix, q, qd))],
         ),
-        make_function(
+        _later(
             "potential_forces", "dynamics", "Potential forces N = dU/dq", "Eq. 8",
             [(p_q, q), (p_par, params)],
             [(Port("N", (nq,), force_unit, "gradient of U"), dyn.potential_forces)],
         ),
-        make_function(
+        _later(
             "damping_forces", "dynamics", "Viscous damping forces d(Rayleigh)/d qd",
             "Sec. 2.2 (damping is an option; 0 in the paper)",
             [(p_q, q), (p_qd, qd), (p_par, params)],
             [(Port("D", (nq,), force_unit, "damping forces"), dyn.damping_forces)],
         ),
-        make_function(
+        _later(
             "bias_forces", "dynamics", "h = C qd + N + damping, by AD (no C formed)",
             "Eq. 8",
             [(p_q, q), (p_qd, qd), (p_par, params)],
             [(Port("h", (nq,), force_unit, "bias forces"), dyn.bias_forces)],
         ),
-        make_function(
+        _later(
             "forward_dynamics", "dynamics", "qdd = M^-1 (tau - C qd - N - damping)",
             "Eq. 8",
             [(p_q, q), (p_qd, qd), (p_tau, tau), (p_par, params)],
@@ -210,11 +213,17 @@ def model_functions(structure: Structure) -> dict[str, FunctionSpec]:
         ),
     ]
     specs += _shape_and_linearization_specs(structure, core, [p_q, p_qd, p_tau, p_par])
-    return {s.name: s for s in specs}
+    return LazySpecs(dict(specs))
+
+
+def _later(name: str, *args) -> tuple[str, Callable[[], FunctionSpec]]:
+    """(name, the deferred ``make_function(name, *args)``): the expressions are built now
+    (cheap), the casadi.Function with its CSE pass when the spec is first used."""
+    return name, functools.partial(make_function, name, *args)
 
 
 def _shape_and_linearization_specs(structure: Structure, core: SymbolicCore, ports: list
-                                   ) -> list[FunctionSpec]:
+                                   ) -> list[tuple[str, Callable[[], FunctionSpec]]]:
     """Backbone points (issue 15) and the linearised dynamics with its output matrices."""
     n, nq = structure.n_modules, 2 * structure.n_modules
     param = get_parametrisation(structure.parametrisation)
@@ -227,7 +236,7 @@ def _shape_and_linearization_specs(structure: Structure, core: SymbolicCore, por
                                    kin.cable_lengths(param, q, core.modules))
     c1, c2 = param.coordinate_units
     return [
-        make_function(
+        _later(
             "backbone", "kinematics",
             "Points at normalised arc length s of every module's arc, their frames and the "
             "tendon routing points (world frame; exact at zero curvature)", "Eq. 2, 4",
@@ -239,7 +248,7 @@ def _shape_and_linearization_specs(structure: Structure, core: SymbolicCore, por
              (Port("tendons", (3 * n, 3), "m", "row 3i+j = tendon j of module i at s"),
               tendons)],
         ),
-        make_function(
+        _later(
             "linearized_dynamics", "dynamics",
             "A = df/dx, B = df/dtau of x_dot = (qd, qdd), x = (q, qd)", "Eq. 8 (linearised)",
             [(p_q, q), (p_qd, qd), (p_tau, tau), (p_par, params)],
@@ -248,7 +257,7 @@ def _shape_and_linearization_specs(structure: Structure, core: SymbolicCore, por
              (Port("B", (2 * nq, nq), f"({c1}, {c2})/s^2 per N m",
                    "input matrix [[0], [M^-1]]"), b)],
         ),
-        make_function(
+        _later(
             "output_matrices", "kinematics",
             "C_tip = d p_tip/dx and C_cables = d l/dx of the linearised outputs", "Eq. 3, 4",
             [(p_q, q), (p_par, params)],

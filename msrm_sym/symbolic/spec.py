@@ -7,6 +7,8 @@ manifest) and the tests, so a shape or a unit is written down exactly once.
 from __future__ import annotations
 
 import dataclasses
+import threading
+from collections.abc import Callable, Iterator, Mapping
 
 import casadi as ca
 
@@ -93,3 +95,61 @@ def make_function(
         function=fn,
         role=role,
     )
+
+
+class LazySpecs(Mapping):
+    """Name -> :class:`FunctionSpec`, each built (its ``casadi.Function`` created, with
+    CasADi's common-subexpression pass) on first access.
+
+    Creating a Function is most of the derivation time and grows fastest with the number of
+    modules (issue 13 item 6: ``linearized_dynamics`` and ``coriolis_matrix`` take two thirds
+    of it for 4 modules), while a simulation uses a few functions only; the names are known
+    at once, so listing them builds nothing. Thread-safe: each spec is built once.
+
+    Parameters
+    ----------
+    builders : dict of str to callable
+        Name -> zero-argument callable returning that name's FunctionSpec, in listing order.
+    """
+
+    def __init__(self, builders: dict[str, Callable[[], FunctionSpec]]):
+        self._builders = dict(builders)
+        self._built: dict[str, FunctionSpec] = {}
+        self._lock = threading.RLock()
+
+    def __getitem__(self, name: str) -> FunctionSpec:
+        spec = self._built.get(name)
+        if spec is not None:
+            return spec
+        builder = self._builders[name]  # KeyError for an unknown name, as a dict
+        with self._lock:
+            if name not in self._built:
+                spec = builder()
+                if spec.name != name:
+                    raise ValueError(f"the builder of {name!r} made {spec.name!r}")
+                self._built[name] = spec
+            return self._built[name]
+
+    def __contains__(self, name: object) -> bool:  # Mapping's default would build it
+        return name in self._builders
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._builders)
+
+    def __len__(self) -> int:
+        return len(self._builders)
+
+    def is_built(self, name: str) -> bool:
+        """Whether ``name``'s Function has been created already.
+
+        Parameters
+        ----------
+        name : str
+            A key.
+
+        Returns
+        -------
+        bool
+            True once ``self[name]`` was accessed.
+        """
+        return name in self._built

@@ -1,0 +1,222 @@
+"""The compiled model of a structure other than the committed one, built one function at a time.
+
+The committed structure (two modules) ships all its functions in three role files. Another
+structure is generated into the cache on first use; generating and compiling every function
+there took 45 s for 4 modules and grew as n^2.4 (issue 13 item 6), although a simulation
+calls three of the model's 22 functions (``initial_state``, then ``tip_pose`` and
+``cable_lengths`` for the result). Here each function is derived, generated (host C with its
+``<symbol>_batch`` map) and compiled into a cache entry of its own (``fn-<hash>``) the first
+time it is called, so the first use costs what it uses; the list of names is an entry too
+(``index-<hash>``), so a warm cache derives nothing. The C symbols, ports and work sizes are
+those of the full generated directory (same ``renamed`` wrapper, same CasADi code), so the
+results are bit-identical to the committed code path of the same structure.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import json
+import sys
+import threading
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+
+import casadi as ca
+
+from ..codegen import c_passes
+from ..codegen.catalog import exported_symbol
+from ..codegen.generator import renamed, work_sizes
+from ..codegen.manifest import dump_manifest, source_hash
+from ..codegen.templates import BATCH_SIZE
+from ..facade import ModelBase
+from ..params import RobotParams
+from ..symbolic.model_functions import Structure, model_functions
+from ..symbolic.spec import FunctionSpec
+from .build import build_library
+from .cache import cache_dir, cached_entry
+from .compiled import CompiledModel, CompiledSpec, _ports
+from .handle import check_library_function
+
+__all__ = ["OnDemandModel", "function_entry", "function_index"]
+
+#: The host build's C types (generated/host, runtime/handle.py reads casadi_int as long long).
+_CODEGEN_OPTIONS = {"with_header": True, "casadi_real": "double",
+                    "casadi_int": "long long int"}
+
+
+def _key(structure: Structure, *parts: str) -> str:
+    digest = hashlib.sha256(source_hash(structure).encode())
+    digest.update(Path(__file__).read_bytes())
+    digest.update(" ".join((str(BATCH_SIZE), *parts)).encode())
+    return digest.hexdigest()[:20]
+
+
+def _specs(structure: Structure) -> Mapping[str, FunctionSpec]:
+    """Every function of ``structure`` (model, then controllers); model specs are built on
+    access, the controllers' all at once (control_functions)."""
+    from ..control.step import control_functions
+
+    class _All(Mapping):
+        def __getitem__(self, name: str) -> FunctionSpec:
+            model = model_functions(structure)
+            return model[name] if name in model else control_functions(structure)[name]
+
+        def __iter__(self) -> Iterator[str]:
+            yield from model_functions(structure)
+            yield from control_functions(structure)
+
+        def __len__(self) -> int:
+            return sum(1 for _ in self)
+
+    return _All()
+
+
+def function_index(structure: Structure) -> dict:
+    """The function names of ``structure`` (cache entry ``index-<hash>``).
+
+    Parameters
+    ----------
+    structure : Structure
+        Number of modules, mass location and parametrisation.
+
+    Returns
+    -------
+    dict
+        ``{"source_hash": str, "structure": dict, "batch_size": int, "functions": [name]}``.
+    """
+    def build(out: Path) -> None:
+        index = {"source_hash": source_hash(structure), "structure": dict(structure.__dict__),
+                 "batch_size": BATCH_SIZE, "functions": list(_specs(structure))}
+        (out / "manifest.json").write_text(dump_manifest(index))
+
+    entry = cached_entry(f"index-{_key(structure, 'index')}", build,
+                         what=f"the function list of {dict(structure.__dict__)}")
+    return json.loads((entry / "manifest.json").read_text())
+
+
+def _port_json(port) -> dict:
+    return {"name": port.name, "shape": list(port.shape), "unit": port.unit}
+
+
+def _generate_function(structure: Structure, name: str, out: Path) -> None:
+    spec = _specs(structure)[name]
+    symbol = exported_symbol(spec)
+    print(f"msrm_sym: generating {name} for {dict(structure.__dict__)} (one-time) into "
+          f"{cache_dir()}", file=sys.stderr, flush=True)
+    fn = renamed(spec.function, symbol)
+    mapped = fn.map(f"{symbol}_batch", "serial", BATCH_SIZE, [], [])
+    cg = ca.CodeGenerator("msrm_function.c", dict(_CODEGEN_OPTIONS, prefix=f"{symbol}_"))
+    cg.add(fn)
+    cg.add(mapped)
+    (out / "host").mkdir()
+    cg.generate(str(out / "host") + "/")
+    # The text passes of the committed code (codegen/generator.py): the compiler then sees
+    # the same function text as in the full directory and gives the same bits (without them
+    # tip_jacobian_dot_qd differed in the last bit for 60 % of inputs; tests/test_ondemand.py).
+    source = out / "host" / "msrm_function.c"
+    text = c_passes.mark_parameters_used(source.read_text())
+    text = c_passes.strict_prototypes(text, "msrm_function.h", f"{symbol}_")
+    source.write_text(c_passes.explicit_float_conditions(text))
+    entry = {"role": spec.role, "description": spec.description, "equation": spec.equation,
+             "inputs": [_port_json(p) for p in spec.inputs],
+             "outputs": [_port_json(p) for p in spec.outputs],
+             "symbol": symbol, "work": work_sizes(fn),
+             "batch_symbol": f"{symbol}_batch", "batch_work": work_sizes(mapped)}
+    (out / "manifest.json").write_text(dump_manifest(
+        {"source_hash": source_hash(structure), "structure": dict(structure.__dict__),
+         "batch_size": BATCH_SIZE, "function": {name: entry}}))
+
+
+def function_entry(structure: Structure, name: str) -> Path:
+    """The cache entry ``fn-<hash>`` of one function: ``host/msrm_function.c`` (the function
+    and its batch map) and ``manifest.json``; generated when absent.
+
+    Parameters
+    ----------
+    structure : Structure
+        Number of modules, mass location and parametrisation.
+    name : str
+        A function name of ``structure`` (:func:`function_index`).
+
+    Returns
+    -------
+    pathlib.Path
+        The entry directory (compile it with :func:`msrm_sym.runtime.build.build_library`).
+    """
+    return cached_entry(f"fn-{_key(structure, 'function', name)}",
+                        lambda out: _generate_function(structure, name, out),
+                        what=f"the generated C of {name} for {dict(structure.__dict__)}")
+
+
+class _OnDemandSpecs(Mapping):
+    """Name -> CompiledSpec; the first access of a name builds (or finds) its library."""
+
+    def __init__(self, model: OnDemandModel, names: list[str]):
+        self._model, self._names = model, list(names)
+        self._specs: dict[str, CompiledSpec] = {}
+        self._lock = threading.Lock()
+
+    def __getitem__(self, name: str) -> CompiledSpec:
+        spec = self._specs.get(name)
+        if spec is not None:
+            return spec
+        if name not in self._names:
+            raise KeyError(name)
+        with self._lock:
+            if name not in self._specs:
+                self._specs[name] = self._model._build(name)
+            return self._specs[name]
+
+    def __contains__(self, name: object) -> bool:  # Mapping's default would build it
+        return name in self._names
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names)
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+
+class OnDemandModel(CompiledModel):
+    """A :class:`~msrm_sym.runtime.compiled.CompiledModel` whose functions are each generated
+    and compiled on their first call (module docstring); same methods, same results.
+
+    Made by :func:`msrm_sym.load` for any structure but the committed one. ``library_path``
+    is None (one library per function: ``libraries`` maps the built ones to their paths).
+
+    Parameters
+    ----------
+    params : RobotParams
+        The parameters whose vector the methods use by default.
+    structure : Structure
+        The structure of ``params`` and the parametrisation.
+    """
+
+    def __init__(self, params: RobotParams, structure: Structure):
+        index = function_index(structure)
+        self.structure = structure
+        self.library_path = None
+        self.libraries: dict[str, Path] = {}
+        self.manifest = index
+        self.batch_size = int(index["batch_size"])
+        self._libs: dict[str, ctypes.CDLL] = {}
+        self._local = threading.local()
+        ModelBase.__init__(self, params, _OnDemandSpecs(self, index["functions"]))
+
+    def _build(self, name: str) -> CompiledSpec:
+        directory = function_entry(self.structure, name)
+        e = json.loads((directory / "manifest.json").read_text())["function"][name]
+        spec = CompiledSpec(name=name, inputs=_ports(e["inputs"]), outputs=_ports(e["outputs"]),
+                            symbol=e["symbol"], work=e["work"], batch_symbol=e["batch_symbol"],
+                            batch_work=e["batch_work"], description=e["description"])
+        path = build_library(directory)
+        lib = ctypes.CDLL(str(path))
+        check_library_function(lib, spec.symbol, spec, spec.work, None)
+        check_library_function(lib, spec.batch_symbol, spec, spec.batch_work, self.batch_size)
+        self._libs[name], self.libraries[name] = lib, path
+        return spec
+
+    def _lib_of(self, name: str) -> ctypes.CDLL:
+        self.spec(name)  # builds it on first use
+        return self._libs[name]

@@ -7,7 +7,7 @@ compiled runtime -> simulation -> analysis.
 __version__ = "0.1.0"
 
 from .control.gains import ControlOptions, Gains  # noqa: E402
-from .control.profiles import get_profile  # noqa: E402
+from .control.profiles import ParametricProfile, get_profile  # noqa: E402
 from .model import SymbolicModel  # noqa: E402
 from .params import RobotParams  # noqa: E402
 from .runtime import CompiledModel, load  # noqa: E402
@@ -49,7 +49,8 @@ def __dir__() -> list[str]:
 
 
 __all__ = [
-    "CompiledModel", "ControlOptions", "Gains", "RobotParams", "Scenario", "SimulationDiverged",
+    "CompiledModel", "ControlOptions", "Gains", "ParametricProfile", "RobotParams", "Scenario",
+    "SimulationDiverged",
     "SimulationResult", "SymbolicModel", "check_impedance", "get_profile", "load",
     "load_result", "load_scenario", "repair_profile", "simulate",
     "animate", "equilibrium", "plot_shape", "to_statespace",

@@ -124,3 +124,26 @@ def test_montecarlo_runs_a_three_module_scenario_on_its_own_robot(tmp_path):
         for i in range(3):
             assert float(cells[header.index(f"mass_{i + 1}")]) == pytest.approx(
                 0.2 * factors[i * width + k], rel=1e-12)
+
+
+def test_msrm_sym_montecarlo_command_runs_a_three_module_scenario(tmp_path):
+    """Issue 13 Must-show, through the installed command line (a separate process, as a user
+    runs it): ``msrm-sym montecarlo`` on the 3-module scenario with its own [robot] and
+    [impedance.profile] tables exits 0 and writes one row per plant and controller."""
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    (tmp_path / "mine.toml").write_text(scenario_toml(3))
+    script = Path(sys.executable).with_name("msrm-sym")
+    command = [str(script)] if script.is_file() else (
+        [shutil.which("msrm-sym")] if shutil.which("msrm-sym") else
+        [sys.executable, "-m", "msrm_sym"])
+    proc = subprocess.run(
+        [*command, "montecarlo", "--scenario", str(tmp_path / "mine.toml"), "--runs", "2",
+         "--workers", "1", "--controller", "absm", "--out", str(tmp_path / "mc"),
+         "--no-progress"], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    lines = (tmp_path / "mc" / "runs.csv").read_text().splitlines()
+    assert len(lines) == 1 + 2 and "mass_3" in lines[0].split(",")

@@ -154,13 +154,37 @@ def profile_expressions(t: Any, p: Any) -> tuple[Any, Any, Any, Any]:
 
 
 class ParametricProfile(ImpedanceProfile):
-    """A member of the run-time parametric family (module docstring).
+    """A member of the run-time parametric family (Eq. 27; module docstring):
+    ``M(t) = m0 + m1 sin(wm t)``, ``K(t) = k0 + k1 sin(wk t)``,
+    ``C(t) = c0 + c1 sin(wc t) + beta (Mdot(t) + alpha M(t))``.
 
-    Parameters by keyword (:data:`PROFILE_PARAMETER_NAMES`); missing ones are 0 except
-    ``alpha = 1``. Validation: the ranges of :func:`msrm_sym.layout.profile` (all finite,
-    ``beta`` in {0, 1}, ``alpha > 0``), and M, K
-    positive at all times (``m0 > |m1|``, ``k0 > |k1|``; the admittance filter divides by M).
-    Positivity of C is not structural; the checker reports it.
+    Validation: the ranges of :func:`msrm_sym.layout.profile` (all finite, ``beta`` in
+    {0, 1}, ``alpha > 0``), and M, K positive at all times (``m0 > |m1|``, ``k0 > |k1|``; the
+    admittance filter divides by M). Positivity of C is not structural; the checker
+    (:func:`msrm_sym.check_impedance`) reports it. The simulator and the generated controller
+    take :meth:`parameter_vector` (11,) as the run-time profile input.
+
+    Parameters
+    ----------
+    name : str, optional
+        Label of the profile in results and reports (default ``"parametric"``).
+    **params : float
+        The family's parameters by name (:data:`PROFILE_PARAMETER_NAMES`): ``m0``, ``m1``
+        [kg m^2 per unit q], ``wm`` [rad/s], ``c0``, ``c1`` [N m s per unit q], ``wc``
+        [rad/s], ``beta`` (0 or 1), ``alpha`` [1/s], ``k0``, ``k1`` [N m per unit q], ``wk``
+        [rad/s]; missing ones are 0 except ``alpha = 1``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown parameter name, a value outside its range, or M or K not positive.
+
+    Examples
+    --------
+    >>> import msrm_sym as ms
+    >>> profile = ms.ParametricProfile(m0=5.0, k0=20.0, k1=5.0, wk=1.0, beta=1.0)
+    >>> profile.parameter_vector().shape
+    (11,)
     """
 
     def __init__(self, name: str = "parametric", **params: float) -> None:

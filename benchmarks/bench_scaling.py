@@ -16,6 +16,7 @@ def _fit_exponent(ns, ys) -> float:
 
 
 def section_scaling(cfg: Config) -> dict:
+    from msrm_sym import RobotParams
     from msrm_sym.simulation import SimulationDiverged, simulate
 
     rows, data = [], []
@@ -23,8 +24,9 @@ def section_scaling(cfg: Config) -> dict:
         cg = [run_child(n, False) for _ in range(1 if n > 3 else cfg.setup_repeats)]
         codegen_s = float(np.median([c["derive_s"] + c["generate_s"] for c in cg]))
         q0 = tuple(([0.02, -0.01, 0.01, -0.03] * n)[: 2 * n])
-        kw = dict(controller="absm", initial_q=q0, initial_qd=(0.0,) * (2 * n),
-                  set_point=(0.0,) * (2 * n), duration=1.0)
+        # the robot sets n (issue 13: n is no longer inferred from len(initial_q))
+        kw = dict(robot=RobotParams(n_modules=n), controller="absm", initial_q=q0,
+                  initial_qd=(0.0,) * (2 * n), set_point=(0.0,) * (2 * n), duration=1.0)
         t0 = time.perf_counter()
         note = ""
         try:

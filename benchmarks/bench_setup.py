@@ -3,7 +3,7 @@ and the first-use set-up of ``simulate`` for n = 1..6 against the issue 13 targe
 
 Standalone (the per-n first-use table only; cold cache per n, one fresh process each)::
 
-    .venv/bin/python benchmarks/bench_setup.py [--n-max 6] [--out benchmarks/setup.json]
+    .venv/bin/python benchmarks/bench_setup.py [--n 1 2 3 4 5 6] [--out benchmarks/setup.json]
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ import argparse
 import datetime
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -148,6 +149,7 @@ def child_first_use(n: int) -> None:
     ondemand._generate_function = timed(ondemand._generate_function, "generate_s")
     library.SimulationLibrary._generate = timed(library.SimulationLibrary._generate,
                                                 "generate_s")
+    cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t1 = time.perf_counter()
     ms.load(n_modules=n)
     t2 = time.perf_counter()
@@ -158,6 +160,8 @@ def child_first_use(n: int) -> None:
                 initial_q=q0, initial_qd=(0.0,) * (2 * n), set_point=(0.0,) * (2 * n),
                 duration=0.05, forces=[])
     t4 = time.perf_counter()
+    cpu1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    spent["compiler_cpu_s"] = (cpu1.ru_utime - cpu0.ru_utime) + (cpu1.ru_stime - cpu0.ru_stime)
     print(json.dumps({"n": n, "import_s": t1 - t0, "load_s": t2 - t1,
                       "simulation_library_s": t3 - t2, "first_simulate_s": t4 - t3,
                       "total_s": t4 - t1, **spent}))
@@ -174,20 +178,22 @@ def run_first_use(n: int) -> dict:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
-def section_first_use(n_max: int = 6) -> dict:
-    """The first-use table for n = 1..n_max (cold cache each) with the targets."""
+def section_first_use(ns: list[int]) -> dict:
+    """The first-use table for the module counts ``ns`` (cold cache each) with the targets."""
     rows, points = [], []
-    for n in range(1, n_max + 1):
+    for n in ns:
         p = run_first_use(n)
         target = FIRST_USE_TARGETS.get(n)
         p["target_s"], p["met"] = target, None if target is None else p["total_s"] < target
         points.append(p)
         rows.append([n, p["load_s"], p["simulation_library_s"], p["first_simulate_s"],
-                     p["total_s"], p["generate_s"], p["compile_s"], p["libraries"],
+                     p["total_s"], p["generate_s"], p["compile_s"], p["compiler_cpu_s"],
+                     p["libraries"],
                      FIRST_USE_BEFORE.get(n), target,
                      "" if target is None else ("met" if p["met"] else "MISSED")])
     say(table(rows, ["n", "load s", "sim library s", "1st simulate s", "total s",
-                     "of which generate s", "compile s", "libraries", "before s",
+                     "of which generate s", "compile s", "compiler CPU s", "libraries",
+                     "before s",
                      "target s", ""],
               f"First-use set-up of simulate() per number of modules (cold cache, fresh "
               f"process each; {os.cpu_count()} cores, shared)"))
@@ -195,13 +201,16 @@ def section_first_use(n_max: int = 6) -> dict:
         "fused tick; 1st simulate: the model functions the run calls (initial_state, "
         "tip_pose, cable_lengths), each compiled on first call. before: issue 13's "
         "measurement of ms.load() + simulation library when every model function was "
-        "generated and compiled up front.")
+        "generated and compiled up front. compiler CPU: user + system seconds of every "
+        "compiler process (the compile wall time is lower when files compile side by side, "
+        "higher when other jobs share the cores).")
     return {"points": points, "targets": FIRST_USE_TARGETS, "before": FIRST_USE_BEFORE}
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n-max", type=int, default=6)
+    parser.add_argument("--n", type=int, nargs="+", default=list(range(1, 7)),
+                        help="module counts (default 1..6)")
     parser.add_argument("--out", default=str(HERE / "setup.json"))
     parser.add_argument("--child", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -212,7 +221,7 @@ if __name__ == "__main__":
 
     import casadi as ca
 
-    res = section_first_use(args.n_max)
+    res = section_first_use(args.n)
     res.update(date=datetime.datetime.now().isoformat(timespec="seconds"),
                machine={"processor": platform.processor(), "cpu_count": os.cpu_count(),
                         "python": platform.python_version(), "casadi": ca.__version__})

@@ -348,10 +348,12 @@ def load(
     """The compiled model for ``params``.
 
     Uses the committed generated C for its structure (after an installation from a wheel,
-    with the library compiled at install: no compiler needed); any other ``n_modules`` or
-    mass location is generated and compiled into the cache on first use, and so is the
-    second parametrisation (``"curvature_vector"``, docs/design.md §5b). Models are
-    cached per process (they are thread-safe); ``load.cache_clear()`` forgets them.
+    with the library compiled at install: no compiler needed); for any other ``n_modules``,
+    mass location or the second parametrisation (``"curvature_vector"``, docs/design.md §5b)
+    it returns a :class:`~msrm_sym.runtime.ondemand.OnDemandModel`, whose functions are each
+    derived, generated and compiled into the cache on their first call (issue 13 item 6), with
+    the same results. Models are cached per process (they are thread-safe);
+    ``load.cache_clear()`` forgets them.
 
     Parameters
     ----------

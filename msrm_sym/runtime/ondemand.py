@@ -129,8 +129,8 @@ def _generate_function(structure: Structure, name: str, out: Path) -> None:
 
 
 def function_entry(structure: Structure, name: str) -> Path:
-    """The cache entry ``fn-<hash>`` of one function: ``host/msrm_function.c`` (the function
-    and its batch map) and ``manifest.json``; generated when absent.
+    """The cache entry ``fn-<hash>`` of one function: its C source and header under ``host``
+    (the function and its batch map) and ``manifest.json``; generated when absent.
 
     Parameters
     ----------

@@ -124,16 +124,16 @@ FIRST_USE_BEFORE = {3: 14.0, 4: 66.0, 5: 127.0}
 
 
 def child_first_use(n: int) -> None:
-    """In a fresh process with an empty MSRM_SYM_CACHE: ms.load, the simulation library and
-    a first short simulate() of an n-module paper-like scenario, each phase timed; compiler
-    and generator time summed over every build."""
+    """In a fresh process with an empty MSRM_SYM_CACHE: ms.load, then a first short
+    simulate() of an n-module paper-like scenario (which builds the simulation library and
+    the model functions it calls), each timed; the simulation library, the compiler and the
+    generator timed inside it (summed over every build)."""
     t0 = time.perf_counter()
     import msrm_sym as ms
     from msrm_sym.runtime import build, ondemand
     from msrm_sym.simulation import library
-    from msrm_sym.symbolic.model_functions import Structure
 
-    spent = {"compile_s": 0.0, "generate_s": 0.0, "libraries": 0}
+    spent = {"compile_s": 0.0, "generate_s": 0.0, "simulation_library_s": 0.0, "libraries": 0}
 
     def timed(fn, key):
         def wrapper(*args, **kwargs):
@@ -150,21 +150,20 @@ def child_first_use(n: int) -> None:
     library.SimulationLibrary._generate = timed(library.SimulationLibrary._generate,
                                                 "generate_s")
     cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    library.SimulationLibrary.__init__ = timed(library.SimulationLibrary.__init__,
+                                               "simulation_library_s")
     t1 = time.perf_counter()
     ms.load(n_modules=n)
     t2 = time.perf_counter()
-    library.simulation_library(Structure(n_modules=n), 1, "configuration")
-    t3 = time.perf_counter()
     q0 = tuple(([0.02, -0.01, 0.01, -0.03] * n)[: 2 * n])
     ms.simulate("paper", params=ms.RobotParams(n_modules=n), controller="absm",
                 initial_q=q0, initial_qd=(0.0,) * (2 * n), set_point=(0.0,) * (2 * n),
                 duration=0.05, forces=[])
-    t4 = time.perf_counter()
+    t3 = time.perf_counter()
     cpu1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     spent["compiler_cpu_s"] = (cpu1.ru_utime - cpu0.ru_utime) + (cpu1.ru_stime - cpu0.ru_stime)
     print(json.dumps({"n": n, "import_s": t1 - t0, "load_s": t2 - t1,
-                      "simulation_library_s": t3 - t2, "first_simulate_s": t4 - t3,
-                      "total_s": t4 - t1, **spent}))
+                      "first_simulate_s": t3 - t2, "total_s": t3 - t1, **spent}))
 
 
 def run_first_use(n: int) -> dict:
@@ -186,20 +185,21 @@ def section_first_use(ns: list[int]) -> dict:
         target = FIRST_USE_TARGETS.get(n)
         p["target_s"], p["met"] = target, None if target is None else p["total_s"] < target
         points.append(p)
-        rows.append([n, p["load_s"], p["simulation_library_s"], p["first_simulate_s"],
+        rows.append([n, p["load_s"], p["first_simulate_s"], p["simulation_library_s"],
                      p["total_s"], p["generate_s"], p["compile_s"], p["compiler_cpu_s"],
                      p["libraries"],
                      FIRST_USE_BEFORE.get(n), target,
                      "" if target is None else ("met" if p["met"] else "MISSED")])
-    say(table(rows, ["n", "load s", "sim library s", "1st simulate s", "total s",
+    say(table(rows, ["n", "load s", "1st simulate s", "of which sim library s", "total s",
                      "of which generate s", "compile s", "compiler CPU s", "libraries",
                      "before s",
                      "target s", ""],
               f"First-use set-up of simulate() per number of modules (cold cache, fresh "
               f"process each; {os.cpu_count()} cores, shared)"))
-    say("   load: ms.load (the function list); sim library: derive, generate and compile the "
-        "fused tick; 1st simulate: the model functions the run calls (initial_state, "
-        "tip_pose, cable_lengths), each compiled on first call. before: issue 13's "
+    say("   load: ms.load (the function list); 1st simulate: the first simulate() call, with "
+        "the simulation library (derive, generate and compile the fused tick) and the model "
+        "function the run calls (initial_state, compiled beside the library); generate and "
+        "compile: summed over the builds (they overlap). before: issue 13's "
         "measurement of ms.load() + simulation library when every model function was "
         "generated and compiled up front. compiler CPU: user + system seconds of every "
         "compiler process (the compile wall time is lower when files compile side by side, "

@@ -126,3 +126,23 @@ def test_split_leaves_an_unexpected_file_alone(tmp_path):
     path.write_text("int f(void) { return 0; }\n")
     assert csplit.split_large_functions(path, 0) == []
     assert path.read_text() == "int f(void) { return 0; }\n"
+
+
+def test_prefetch_compiles_in_the_background_and_the_first_call_waits(private_cache):
+    """simulate() starts initial_state's compiler before it builds the simulation library;
+    the call then uses that library (one entry, one library) and gives the interpreter's
+    value."""
+    model = ms.load(n_modules=1)
+    model.prefetch("initial_state")
+    assert "initial_state" in model._compiling
+    x = np.array([0.1, -0.2])
+    state = model.handle("initial_state")
+    for k, value in enumerate((x, -x, x, model.param_vector)):
+        state.inputs[k].reshape(-1)[:] = value
+    state()
+    assert list(model.libraries) == ["initial_state"] and not model._compiling
+    assert len(list(private_cache.glob("fn-*"))) == 1
+    mass = ms.SymbolicModel(ms.RobotParams(n_modules=1)).mass_matrix(x)
+    np.testing.assert_allclose(state.outputs[0][2:4], mass @ -x, rtol=1e-14)  # p0 = M qd
+    with pytest.raises(KeyError, match="no_such"):
+        model.prefetch("no_such")

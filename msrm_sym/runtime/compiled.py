@@ -176,6 +176,17 @@ class CompiledModel(ModelBase):
         return FunctionHandle(self._lib_of(name), spec, self.batch_size if batch else None,
                               fill)
 
+    def prefetch(self, *names: str) -> None:
+        """Build ``names`` ahead of their first call where that is deferred (nothing here: all
+        functions are compiled; ``runtime.ondemand.OnDemandModel`` compiles them beside
+        other work).
+
+        Parameters
+        ----------
+        *names : str
+            Function names.
+        """
+
     def _lib_of(self, name: str) -> ctypes.CDLL:
         """The loaded library holding function ``name`` (one for all here; one per function
         in ``runtime.ondemand.OnDemandModel``)."""

@@ -3,18 +3,21 @@
 The committed structure (two modules) ships all its functions in three role files. Another
 structure is generated into the cache on first use; generating and compiling every function
 there took 45 s for 4 modules and grew as n^2.4 (issue 13 item 6), although a simulation
-calls three of the model's 22 functions (``initial_state``, then ``tip_pose`` and
-``cable_lengths`` for the result). Here each function is derived, generated (host C with its
-``<symbol>_batch`` map) and compiled into a cache entry of its own (``fn-<hash>``) the first
-time it is called, so the first use costs what it uses; the list of names is an entry too
-(``index-<hash>``), so a warm cache derives nothing. The C symbols, ports and work sizes are
-those of the full generated directory (same ``renamed`` wrapper, same CasADi code), so the
-results are bit-identical to the committed code path of the same structure.
+calls one of the model's 22 functions (``initial_state``; its result calls ``tip_pose`` and
+``cable_lengths`` when the tip error or the cables are read). Here each function is
+derived, generated (host C with its ``<symbol>_batch`` map) and compiled into a cache entry
+of its own (``fn-<hash>``) the first time it is called (or in the background after
+:meth:`OnDemandModel.prefetch`), so the first use costs what it uses; the list of names is
+an entry too (``index-<hash>``), so a warm cache derives nothing. The C symbols, ports and
+work sizes are those of the full generated directory (same ``renamed`` wrapper, same CasADi
+code and text passes), and the results are bit-identical to it (tests/test_ondemand.py).
 """
 
 from __future__ import annotations
 
+import concurrent.futures
 import ctypes
+import functools
 import hashlib
 import json
 import sys
@@ -43,6 +46,13 @@ __all__ = ["OnDemandModel", "function_entry", "function_index"]
 #: The host build's C types (generated/host, runtime/handle.py reads casadi_int as long long).
 _CODEGEN_OPTIONS = {"with_header": True, "casadi_real": "double",
                     "casadi_int": "long long int"}
+
+
+@functools.lru_cache(maxsize=1)
+def _background() -> concurrent.futures.ThreadPoolExecutor:
+    """One thread for compilations started by :meth:`OnDemandModel.prefetch` (the compiler
+    is a separate process, so the thread only waits)."""
+    return concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="msrm-compile")
 
 
 def _key(structure: Structure, *parts: str) -> str:
@@ -201,8 +211,28 @@ class OnDemandModel(CompiledModel):
         self.manifest = index
         self.batch_size = int(index["batch_size"])
         self._libs: dict[str, ctypes.CDLL] = {}
+        self._compiling: dict[str, concurrent.futures.Future] = {}
         self._local = threading.local()
         ModelBase.__init__(self, params, _OnDemandSpecs(self, index["functions"]))
+
+    def prefetch(self, *names: str) -> None:
+        """Generate ``names`` now and compile them in a background thread, so that their
+        compiler runs beside other work (``simulate`` builds ``initial_state`` while it
+        generates and compiles the simulation library); the first call waits for it.
+
+        Parameters
+        ----------
+        *names : str
+            Function names (unknown ones are a KeyError).
+        """
+        for name in names:
+            if name not in self.specs:
+                raise KeyError(f"unknown function {name!r}")
+            with self.specs._lock:  # type: ignore[attr-defined]
+                if name in self._libs or name in self._compiling:
+                    continue
+                directory = function_entry(self.structure, name)
+                self._compiling[name] = _background().submit(build_library, directory)
 
     def _build(self, name: str) -> CompiledSpec:
         directory = function_entry(self.structure, name)
@@ -210,7 +240,8 @@ class OnDemandModel(CompiledModel):
         spec = CompiledSpec(name=name, inputs=_ports(e["inputs"]), outputs=_ports(e["outputs"]),
                             symbol=e["symbol"], work=e["work"], batch_symbol=e["batch_symbol"],
                             batch_work=e["batch_work"], description=e["description"])
-        path = build_library(directory)
+        pending = self._compiling.pop(name, None)
+        path = build_library(directory) if pending is None else pending.result()
         lib = ctypes.CDLL(str(path))
         check_library_function(lib, spec.symbol, spec, spec.work, None)
         check_library_function(lib, spec.batch_symbol, spec, spec.batch_work, self.batch_size)

@@ -240,8 +240,9 @@ def simulate(
               else validate_plant_params(plant_params, nominal))
     controller_vectors(sc, gains)  # gains and options are checked before anything is built
     model = load(nominal)
-    x0, st0, inputs = run_inputs(sc, nominal, model, p_true, gains)
+    model.prefetch("initial_state")  # another structure compiles it beside the library
     lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form)
+    x0, st0, inputs = run_inputs(sc, nominal, model, p_true, gains)
     run = _run_fused if engine == "fused" else _run_python
     records, final = run(lib, model, sc, x0, st0, inputs, controller_step)
     return SimulationResult.from_records(sc, engine, records, final, p_true,

@@ -146,3 +146,28 @@ def test_prefetch_compiles_in_the_background_and_the_first_call_waits(private_ca
     np.testing.assert_allclose(state.outputs[0][2:4], mass @ -x, rtol=1e-14)  # p0 = M qd
     with pytest.raises(KeyError, match="no_such"):
         model.prefetch("no_such")
+
+
+def _initial_momentum_in_child(mass: float) -> list:
+    model = ms.load(ms.RobotParams(n_modules=1, mass=mass))  # a new model in this process
+    model.prefetch("initial_state")
+    h = model.handle("initial_state")
+    h.inputs[0].reshape(-1)[:] = [0.1, -0.2]
+    h.inputs[1].reshape(-1)[:] = [0.3, 0.1]
+    h()
+    return h.outputs[0][2:4].tolist()
+
+
+def test_prefetch_after_fork_compiles_in_the_child(private_cache):
+    """A Monte Carlo worker forked from a process that prefetched: its own prefetch must not
+    wait on a compile thread that only the parent has (a thread pool created by the parent
+    would hang it)."""
+    import multiprocessing
+
+    parent = ms.load(n_modules=1)
+    parent.prefetch("initial_state")
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        momentum = pool.apply_async(_initial_momentum_in_child, (0.3,)).get(timeout=120)
+    sym = ms.SymbolicModel(ms.RobotParams(n_modules=1, mass=0.3))
+    np.testing.assert_allclose(momentum, sym.mass_matrix([0.1, -0.2]) @ [0.3, 0.1],
+                               rtol=1e-14)

@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import concurrent.futures
 import ctypes
-import functools
 import hashlib
 import json
+import os
 import sys
 import threading
 from collections.abc import Iterator, Mapping
@@ -48,11 +48,20 @@ _CODEGEN_OPTIONS = {"with_header": True, "casadi_real": "double",
                     "casadi_int": "long long int"}
 
 
-@functools.lru_cache(maxsize=1)
-def _background() -> concurrent.futures.ThreadPoolExecutor:
-    """One thread for compilations started by :meth:`OnDemandModel.prefetch` (the compiler
-    is a separate process, so the thread only waits)."""
-    return concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="msrm-compile")
+def _in_background(directory: Path) -> tuple[int, concurrent.futures.Future]:
+    """(this process id, the future of ``build_library(directory)`` run by a new thread; the
+    compiler is a separate process, so the thread only waits). A process forked meanwhile
+    has no such thread: :meth:`OnDemandModel._build` compiles itself there."""
+    future: concurrent.futures.Future = concurrent.futures.Future()
+
+    def run() -> None:
+        try:
+            future.set_result(build_library(directory))
+        except BaseException as exc:  # handed to the caller of result()
+            future.set_exception(exc)
+
+    threading.Thread(target=run, name="msrm-compile", daemon=True).start()
+    return os.getpid(), future
 
 
 def _key(structure: Structure, *parts: str) -> str:
@@ -211,7 +220,7 @@ class OnDemandModel(CompiledModel):
         self.manifest = index
         self.batch_size = int(index["batch_size"])
         self._libs: dict[str, ctypes.CDLL] = {}
-        self._compiling: dict[str, concurrent.futures.Future] = {}
+        self._compiling: dict[str, tuple[int, concurrent.futures.Future]] = {}
         self._local = threading.local()
         ModelBase.__init__(self, params, _OnDemandSpecs(self, index["functions"]))
 
@@ -232,7 +241,7 @@ class OnDemandModel(CompiledModel):
                 if name in self._libs or name in self._compiling:
                     continue
                 directory = function_entry(self.structure, name)
-                self._compiling[name] = _background().submit(build_library, directory)
+                self._compiling[name] = _in_background(directory)
 
     def _build(self, name: str) -> CompiledSpec:
         directory = function_entry(self.structure, name)
@@ -240,8 +249,9 @@ class OnDemandModel(CompiledModel):
         spec = CompiledSpec(name=name, inputs=_ports(e["inputs"]), outputs=_ports(e["outputs"]),
                             symbol=e["symbol"], work=e["work"], batch_symbol=e["batch_symbol"],
                             batch_work=e["batch_work"], description=e["description"])
-        pending = self._compiling.pop(name, None)
-        path = build_library(directory) if pending is None else pending.result()
+        pid, pending = self._compiling.pop(name, (None, None))
+        path = pending.result() if pending is not None and pid == os.getpid() else (
+            build_library(directory))
         lib = ctypes.CDLL(str(path))
         check_library_function(lib, spec.symbol, spec, spec.work, None)
         check_library_function(lib, spec.batch_symbol, spec, spec.batch_work, self.batch_size)

@@ -174,7 +174,24 @@ class CompiledModel(ModelBase):
         spec = self.spec(name)
         fill = {p.name: self._param_vector for p in spec.inputs
                 if p.name == "params" and p.shape == self._param_vector.shape}
-        return FunctionHandle(self._lib, spec, self.batch_size if batch else None, fill)
+        return FunctionHandle(self._lib_of(name), spec, self.batch_size if batch else None,
+                              fill)
+
+    def prefetch(self, *names: str) -> None:
+        """Build ``names`` ahead of their first call where that is deferred (nothing here: all
+        functions are compiled; ``runtime.ondemand.OnDemandModel`` compiles them beside
+        other work).
+
+        Parameters
+        ----------
+        *names : str
+            Function names.
+        """
+
+    def _lib_of(self, name: str) -> ctypes.CDLL:
+        """The loaded library holding function ``name`` (one for all here; one per function
+        in ``runtime.ondemand.OnDemandModel``)."""
+        return self._lib
 
     #: the name from before ``handle`` returned a fresh handle
     new_handle = handle
@@ -187,7 +204,8 @@ class CompiledModel(ModelBase):
             calls = self._local.calls = {}
         slot = calls.get(name)
         if slot is None:
-            slot = calls[name] = _MethodCall(FunctionHandle(self._lib, self.spec(name), None))
+            slot = calls[name] = _MethodCall(FunctionHandle(self._lib_of(name), self.spec(name),
+                                                            None))
         return slot
 
     def _private_batch(self, name: str) -> FunctionHandle:
@@ -197,7 +215,8 @@ class CompiledModel(ModelBase):
             handles = self._local.batch = {}
         h = handles.get(name)
         if h is None:
-            h = handles[name] = FunctionHandle(self._lib, self.spec(name), self.batch_size)
+            h = handles[name] = FunctionHandle(self._lib_of(name), self.spec(name),
+                                               self.batch_size)
         return h
 
     def call(self, name: str, *args, params=None, check: bool = True):
@@ -348,10 +367,12 @@ def load(
     """The compiled model for ``params``.
 
     Uses the committed generated C for its structure (after an installation from a wheel,
-    with the library compiled at install: no compiler needed); any other ``n_modules`` or
-    mass location is generated and compiled into the cache on first use, and so is the
-    second parametrisation (``"curvature_vector"``, docs/design.md §5b). Models are
-    cached per process (they are thread-safe); ``load.cache_clear()`` forgets them.
+    with the library compiled at install: no compiler needed); for any other ``n_modules``,
+    mass location or the second parametrisation (``"curvature_vector"``, docs/design.md §5b)
+    it returns a :class:`~msrm_sym.runtime.ondemand.OnDemandModel`, whose functions are each
+    derived, generated and compiled into the cache on their first call (issue 13 item 6), with
+    the same results. Models are cached per process (they are thread-safe);
+    ``load.cache_clear()`` forgets them.
 
     Parameters
     ----------
@@ -386,6 +407,10 @@ def load(
 @functools.lru_cache(maxsize=32)
 def _load_cached(params: RobotParams, parametrisation: str) -> CompiledModel:
     structure = Structure.of(params, parametrisation)
+    if structure != Structure():  # issue 13 item 6: derive and compile what is called
+        from .ondemand import OnDemandModel
+
+        return OnDemandModel(params, structure)
     generated = _generated_dir_for(structure)
     return CompiledModel(params, build_library(generated), load_manifest(generated))
 

@@ -85,7 +85,7 @@ def fast_method(model, name: str, slot_type):
     names = _fast_arguments(base)
     if names is None or len(names) != len(spec.inputs) - 1:
         return None
-    slot = slot_type(FunctionHandle(model._lib, spec, None))
+    slot = slot_type(FunctionHandle(model._lib_of(name), spec, None))
     slot.params[...] = model._param_vector
     slot.params_is_model = True
     namespace = {

@@ -12,6 +12,9 @@ PIL firmware sources        ``examples/firmware/``              ``msrm_sym/_firm
 libraries built at install  (none: built on first use)          ``msrm_sym/_prebuilt/``
 ==========================  ==================================  ============================
 
+The committed C of the second chart, the curvature vector (kappa_x, kappa_y), is the
+subdirectory ``curvature_vector/`` of either (:data:`CHART_DIRS`).
+
 An installed package is read-only for msrm_sym: everything built later goes to the user's
 cache directory (:func:`msrm_sym.runtime.cache.cache_dir`).
 """
@@ -43,11 +46,28 @@ def repository_root() -> Path | None:
     return root
 
 
-def generated_dir() -> Path:
-    """The committed generated C (``manifest.json``, ``host/``, ``float/``)."""
-    if is_installed():
-        return PACKAGE_DIR / INSTALLED_GENERATED
-    return PACKAGE_DIR.parent / "generated"
+#: Chart (parametrisation) -> its directory of committed generated C, relative to the top of
+#: ``generated/``: the paper's (kappa, phi) at the top (``generated/host``, ``generated/float``:
+#: the paths firmware and the tests use), the curvature vector (kappa_x, kappa_y) beside them.
+CHART_DIRS: dict[str, str] = {"kappa_phi": ".", "curvature_vector": "curvature_vector"}
+
+
+def generated_dir(parametrisation: str = "kappa_phi") -> Path:
+    """The committed generated C of one chart (``manifest.json``, ``host/``, ``float/``).
+
+    Parameters
+    ----------
+    parametrisation : str
+        A key of :data:`CHART_DIRS`; default the paper's chart, whose directory is the top of
+        ``generated/``.
+    """
+    if parametrisation not in CHART_DIRS:
+        raise ValueError(f"parametrisation must be one of {sorted(CHART_DIRS)} (the charts with "
+                         f"committed generated C), got {parametrisation!r}")
+    top = (PACKAGE_DIR / INSTALLED_GENERATED if is_installed()
+           else PACKAGE_DIR.parent / "generated")
+    sub = CHART_DIRS[parametrisation]
+    return top if sub == "." else top / sub
 
 
 def firmware_dir() -> Path:

@@ -111,8 +111,9 @@ def gains() -> Layout:
               default=1000.0, **_POS),
         Entry("K_I", "1/s", "momentum observer gain (Eq. 40; not in the paper, docs/design.md §4)",
               default=200.0, **_POS),
-        Entry("rho", "m^2", "regularisation of J^T J + rho I (task-space impedance only)",
-              default=1e-4, **_POS),
+        Entry("rho", "m^2", "regularisation of J^T J + rho I (task-space impedance only; "
+              "0 is regular in the curvature-vector chart, singular at kappa = 0 in kappa, phi)",
+              default=1e-4, low=0.0),
         Entry("dt", "s", "controller period (zero-order hold)", default=1e-3, **_POS),
         Entry("adapt_torque_units", "1", "1: the paper's literal adaptation law in torque units",
               default=0.0, flag=True),

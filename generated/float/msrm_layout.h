@@ -2,7 +2,7 @@
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). A controller needs only msrm_control.c/.h and msrm_layout.h; the float dynamics and kinematics are the plant for on-target tests.
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash 9db52033f39a6954, CasADi 3.8.2.
+ * Source hash a8cc26e288e36c7d, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),
@@ -50,7 +50,7 @@
 #define MSRM_GAIN_DELTA 7 /* [1/s]; boundary layer of tanh(s / delta) (Eq. 20); range (0, inf); default 0.05 */
 #define MSRM_GAIN_ETA 8 /* [1/s]; adaptation rate (Eq. 20; acceleration units by default); range (0, inf); default 1000.0 */
 #define MSRM_GAIN_K_I 9 /* [1/s]; momentum observer gain (Eq. 40; not in the paper, docs/design.md §4); range (0, inf); default 200.0 */
-#define MSRM_GAIN_RHO 10 /* [m^2]; regularisation of J^T J + rho I (task-space impedance only); range (0, inf); default 0.0001 */
+#define MSRM_GAIN_RHO 10 /* [m^2]; regularisation of J^T J + rho I (task-space impedance only; 0 is regular in the curvature-vector chart, singular at kappa = 0 in kappa, phi); range [0, inf); default 0.0001 */
 #define MSRM_GAIN_DT 11 /* [s]; controller period (zero-order hold); range (0, inf); default 0.001 */
 #define MSRM_GAIN_ADAPT_TORQUE_UNITS 12 /* [1]; 1: the paper's literal adaptation law in torque units; flag 0/1; default 0.0 */
 #define MSRM_GAIN_COMP_OBSERVER 13 /* [1]; 1: subtract the observer's load estimate r; flag 0/1; default 1.0 */

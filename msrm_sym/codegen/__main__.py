@@ -15,6 +15,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="msrm-sym codegen", description=__doc__)
     parser.add_argument("--n-modules", type=int, default=2, help="number of modules (>= 1)")
     parser.add_argument("--mass-location", choices=("tip", "arc_com"), default="tip")
+    parser.add_argument("--parametrisation", choices=("kappa_phi", "curvature_vector"),
+                        help="one chart only (default: with the default structure, both "
+                        "committed charts; else kappa_phi)")
     parser.add_argument("--out", help="output directory (default: the checkout's generated/; "
                         "required when msrm_sym is installed)")
     args = parser.parse_args(argv)
@@ -28,10 +31,14 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         args.out = str(GENERATED_DIR)
     start = time.perf_counter()
-    manifest = generate(Structure(args.n_modules, args.mass_location), args.out)
+    structure = Structure(args.n_modules, args.mass_location,
+                          args.parametrisation or "kappa_phi")
+    committed = args.parametrisation is None and structure == Structure()
+    manifest = generate(None if committed else structure, args.out)
+    charts = f" (charts: {', '.join(manifest['charts'])})" if committed else ""
     print(
-        f"wrote {len(manifest['files'])} files for {len(manifest['functions'])} functions "
-        f"into {args.out} in {time.perf_counter() - start:.1f} s"
+        f"wrote {len(manifest['files'])} files per chart for {len(manifest['functions'])} "
+        f"functions into {args.out}{charts} in {time.perf_counter() - start:.1f} s"
     )
     return 0
 

@@ -9,6 +9,21 @@ from ..symbolic.spec import FunctionSpec
 #: ``msrm_<role>_``.
 ROLES: tuple[str, ...] = ("kinematics", "dynamics", "control")
 
+#: Chart (parametrisation) -> the tag its linker symbols carry after ``msrm_``: the paper's
+#: chart none (``msrm_control_step``), the curvature vector ``cv_`` (``msrm_cv_control_step``),
+#: so both charts link into one program. C code uses the source names in either case (the
+#: headers map them, ``templates.function_declarations``).
+CHART_TAGS: dict[str, str] = {"kappa_phi": "", "curvature_vector": "cv_"}
+
+
+def chart_tag(parametrisation: str) -> str:
+    """The linker-symbol tag of a chart (:data:`CHART_TAGS`)."""
+    try:
+        return CHART_TAGS[parametrisation]
+    except KeyError:
+        raise ValueError(f"parametrisation must be one of {sorted(CHART_TAGS)}, got "
+                         f"{parametrisation!r}") from None
+
 
 def exported_symbol(spec: FunctionSpec) -> str:
     """The C symbol of a function: ``msrm_<role>_<name>``, e.g. ``msrm_dynamics_mass_matrix``."""

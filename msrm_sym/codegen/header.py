@@ -5,14 +5,16 @@ from __future__ import annotations
 from ..symbolic.spec import FunctionSpec, Port
 
 
-def banner(role: str, description: str, source_hash: str, casadi_version: str) -> str:
-    """The comment at the top of every generated file."""
+def banner(role: str, description: str, source_hash: str, casadi_version: str,
+           chart: str = "") -> str:
+    """The comment at the top of every generated file (``chart``: a line naming the chart)."""
     return (
         "/* SPDX-License-Identifier: MIT */\n"
         "/* ------------------------------------------------------------------------------\n"
         f" * GENERATED FILE - DO NOT EDIT. msrm_sym {role} functions,\n"
         f" * {description}.\n"
-        " * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.\n"
+        + (f" * {chart}.\n" if chart else "")
+        + " * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.\n"
         f" * Source hash {source_hash[:16]}, CasADi {casadi_version}.\n"
         " *\n"
         " * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,\n"

@@ -36,13 +36,10 @@ _TEMPLATE = string.Template("""\
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),
- * state[MSRM_STATE_Q_R(j)] is coordinate j (0 .. MSRM_NQ-1) of q_r, where q = [kappa_1, phi_1,
- * ..., kappa_n, phi_n] and a unit "A | B" means A on kappa rows, B on phi rows. Each macro's
- * comment gives the unit, the valid range and the default. Generalized forces on kappa
- * (1/m) are in N m^2 (their work is in J), on phi (rad) in N m.
+ * state[MSRM_STATE_Q_R(j)] is coordinate j (0 .. MSRM_NQ-1) of q_r, where $coordinates
  * ------------------------------------------------------------------------------ */
-#ifndef MSRM_LAYOUT_${guard}_H
-#define MSRM_LAYOUT_${guard}_H
+#ifndef MSRM_${tag}LAYOUT_${guard}_H
+#define MSRM_${tag}LAYOUT_${guard}_H
 
 /* The index macros are the same in both precisions: defined once per translation unit. */
 #ifndef MSRM_LAYOUT_INDICES
@@ -54,12 +51,36 @@ $indices
 $time
 #endif /* MSRM_LAYOUT_INDICES */
 $defaults
-#endif /* MSRM_LAYOUT_${guard}_H */
+#endif /* MSRM_${tag}LAYOUT_${guard}_H */
 """)
 
 
-def _comment(entry: Entry) -> str:
-    parts = [f"[{entry.unit}]", entry.doc]
+#: What q is and how to read a unit "A | B", per chart.
+_COORDINATES = {
+    "kappa_phi": (
+        "q = [kappa_1, phi_1,\n * ..., kappa_n, phi_n] and a unit \"A | B\" means A on kappa rows, "
+        "B on phi rows. Each macro's\n * comment gives the unit, the valid range and the default. "
+        "Generalized forces on kappa\n * (1/m) are in N m^2 (their work is in J), on phi (rad) "
+        "in N m."),
+    "curvature_vector": (
+        "q = [kappa_x_1,\n * kappa_y_1, ..., kappa_x_n, kappa_y_n], the curvature vector "
+        "(kappa_x, kappa_y) = kappa (cos phi,\n * sin phi) of each module [1/m]: both "
+        "coordinates are curvatures, so every row has the unit\n * of the paper chart's kappa "
+        "rows (a paper-chart unit \"A | B\" is written A here). Each macro's\n * comment gives "
+        "the unit, the valid range and the default. Generalized forces are in\n * N m^2 on "
+        "every row (their work is in J). k_phi, J_phi and damping_phi have no meaning in\n * "
+        "this chart (the model has bending energy, inertia and damping only) and are unused."),
+}
+
+
+def _unit(unit: str, chart: str) -> str:
+    """A layout unit in ``chart``: the paper chart's "A | B" (kappa rows | phi rows) is A on
+    every row of the curvature vector."""
+    return unit.split(" | ")[0] if chart == "curvature_vector" else unit
+
+
+def _comment(entry: Entry, chart: str = "kappa_phi") -> str:
+    parts = [f"[{_unit(entry.unit, chart)}]", entry.doc]
     if entry.choices:
         parts.append("values " + entry.range_text())
     elif entry.flag:
@@ -71,7 +92,7 @@ def _comment(entry: Entry) -> str:
     return "; ".join(parts).replace("*/", "* /")
 
 
-def _layout_macros(lay: Layout) -> str:
+def _layout_macros(lay: Layout, chart: str = "kappa_phi") -> str:
     prefix = lay.c_prefix
     lines = [f"\n/* ---- {lay.name}: {lay.doc} ({lay.size} elements"]
     if lay.repeat > 1:
@@ -85,13 +106,13 @@ def _layout_macros(lay: Layout) -> str:
         start = lay.offset(e.name)
         if lay.is_repeated(e.name):
             lines.append(f"#define {name}(i) ({lay.stride} * (i) + {start}) /* i: "
-                         f"{lay.repeat_what} 0..{lay.repeat - 1}. {_comment(e)} */")
+                         f"{lay.repeat_what} 0..{lay.repeat - 1}. {_comment(e, chart)} */")
         elif e.size > 1:
             lines.append(f"#define {name}(j) ({start} + (j)) /* j: 0..{e.size - 1}. "
-                         f"{_comment(e)} */")
+                         f"{_comment(e, chart)} */")
             lines.append(f"#define {name}_SIZE {e.size}")
         else:
-            lines.append(f"#define {name} {start} /* {_comment(e)} */")
+            lines.append(f"#define {name} {start} /* {_comment(e, chart)} */")
         for value, choice in enumerate(e.choices):
             lines.append(f"#define MSRM_{e.c_name}_{choice.upper()} {value} /* {lay.name}"
                          f"[{name}] = {value}: {choice} */")
@@ -144,15 +165,18 @@ def _time_note() -> str:
 
 
 def render(n_modules: int, precision: str, source_hash: str, casadi_version: str,
-           precision_text: str) -> str:
-    """The text of ``<precision>/msrm_layout.h``."""
+           precision_text: str, chart: str = "kappa_phi") -> str:
+    """The text of ``<precision>/msrm_layout.h`` of one chart (a parametrisation name)."""
+    from .catalog import chart_tag
+
     layouts = {name: getattr(layout, name)(n_modules) if name in ("params", "state", "log")
                else getattr(layout, name)() for name in HEADER_LAYOUTS}
-    indices = "".join(_layout_macros(lay) for lay in layouts.values())
+    indices = "".join(_layout_macros(lay, chart) for lay in layouts.values())
     defaults = "".join(_default_vector(layouts[name], precision, what)
                        for name, what in DEFAULT_VECTORS.items())
     return _TEMPLATE.substitute(
         precision_text=precision_text, source_hash=source_hash[:16],
         casadi_version=casadi_version, guard=precision.upper(), n_modules=n_modules,
         nq=2 * n_modules, indices=indices, defaults=defaults, time=_time_note(),
+        coordinates=_COORDINATES[chart], tag=chart_tag(chart).upper(),
     )

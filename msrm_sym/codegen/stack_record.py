@@ -33,6 +33,24 @@ def load_record(path: Path = STACK_RECORD) -> dict:
     return json.loads(path.read_text()) if path.is_file() else {}
 
 
+def record_name(file_name: str, chart: str = "kappa_phi") -> str:
+    """The key of a float file of one chart in the record: its path below ``generated/``
+    without the precision (``msrm_control.c``; ``curvature_vector/msrm_control.c``)."""
+    from .._paths import CHART_DIRS
+
+    sub = CHART_DIRS[chart]
+    return file_name if sub == "." else f"{sub}/{file_name}"
+
+
+def chart_of_directory(directory: Path) -> str:
+    """The chart whose float directory ``directory`` is (``generated/curvature_vector/float``
+    -> ``curvature_vector``; anything else the paper's chart)."""
+    from .._paths import CHART_DIRS
+
+    parent = Path(directory).resolve().parent.name
+    return next((k for k, v in CHART_DIRS.items() if v == parent), "kappa_phi")
+
+
 def figures_for(record: dict, file_name: str, digest: str) -> dict | None:
     """``{"compiler", "flags", "functions": {symbol: {"stack", "worst_stack"}}}`` of a file
     whose recorded digest is ``digest``, else None."""
@@ -43,19 +61,28 @@ def figures_for(record: dict, file_name: str, digest: str) -> dict | None:
             "functions": entry["functions"]}
 
 
-def record_from_check(result: dict, directory: Path, compiler_version: str) -> dict:
-    """The record of a ``check_footprint`` result over ``directory``."""
+def record_from_check(result: dict, directory: Path, compiler_version: str,
+                      previous: dict | None = None) -> dict:
+    """The record of a ``check_footprint`` result over ``directory`` (one chart's float
+    directory), keeping the ``previous`` record's entries of the other charts when they were
+    measured with the same compiler and flags."""
+    chart = chart_of_directory(directory)
+    flags = [f for f in result["flags"] if not f.startswith("-I")]
     files = {}
+    if previous and previous.get("compiler") == compiler_version and (
+            previous.get("flags") == flags):
+        mine = record_name("", chart)  # "" or "curvature_vector/": this chart's keys
+        files = {k: v for k, v in previous.get("files", {}).items()
+                 if (k.rpartition("/")[0] + "/" if "/" in k else "") != mine}
     for name, f in sorted(result["files"].items()):
         if "functions" not in f:
             continue
-        files[name] = {
+        files[record_name(name, chart)] = {
             "digest": code_digest((Path(directory) / name).read_text()),
             "functions": {fn: {"stack": e["stack"], "worst_stack": e["worst_stack"]}
                           for fn, e in sorted(f["functions"].items())},
         }
-    flags = [f for f in result["flags"] if not f.startswith("-I")]
-    return {"compiler": compiler_version, "flags": flags, "files": files}
+    return {"compiler": compiler_version, "flags": flags, "files": dict(sorted(files.items()))}
 
 
 def dump_record(record: dict, path: Path = STACK_RECORD) -> None:

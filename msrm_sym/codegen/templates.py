@@ -46,9 +46,16 @@ class Backend:
     symbol_suffix: str = ""
     quotes_stack: bool = False
 
-    def prefix(self, role: str) -> str:
-        """CasADi's prefix of the file-level symbols (``msrm_control_f_``)."""
-        return f"msrm_{role}{self.symbol_suffix}_"
+    def prefix(self, role: str, chart_tag: str = "") -> str:
+        """CasADi's prefix of the file-level symbols (``msrm_control_f_``; with the chart tag
+        ``cv_`` of the curvature-vector chart ``msrm_cv_control_f_``)."""
+        return f"msrm_{chart_tag}{role}{self.symbol_suffix}_"
+
+    def linker_symbol(self, symbol: str, chart_tag: str = "") -> str:
+        """The linker name of the source name ``symbol`` in this build and chart:
+        ``msrm_control_step`` -> ``msrm_control_step_f`` (float), ``msrm_cv_control_step``
+        (curvature-vector host), ``msrm_cv_control_step_f`` (curvature-vector float)."""
+        return "msrm_" + chart_tag + symbol.removeprefix("msrm_") + self.symbol_suffix
 
     @property
     def casadi_options(self) -> dict:
@@ -141,27 +148,30 @@ $macros""")
 
 
 def function_declarations(symbol: str, doc: str, c_work: dict, macros: str = "",
-                          suffix: str = "") -> str:
+                          link: str | None = None) -> str:
     """Doc block, CasADi API prototypes, work-size and port macros of one function.
 
-    With a ``suffix``, each API name is first mapped to its linker symbol
+    With a linker name ``link`` other than ``symbol``, each API name is first mapped to it
     (``#define msrm_control_step msrm_control_step_f``); the ``.c`` file includes this header,
-    so its definitions get the same names.
+    so its definitions get the same names, and C code is the same for every build and chart.
     """
-    renames = "".join(f"#define {symbol}{api} {symbol}{suffix}{api}\n" for api in API_SUFFIXES)
+    link = symbol if link is None else link
+    renames = "".join(f"#define {symbol}{api} {link}{api}\n" for api in API_SUFFIXES)
     return FUNCTION.substitute(symbol=symbol, SYMBOL=symbol.upper(), doc=doc, macros=macros,
-                               renames=renames if suffix else "", **c_work)
+                               renames=renames if link != symbol else "", **c_work)
 
 
-def header(backend: Backend, role: str, banner: str, functions: str) -> str:
+def header(backend: Backend, role: str, banner: str, functions: str,
+           chart_tag: str = "") -> str:
     """The header of one role: type guards, then every function's declarations."""
     other = "float" if backend.name == "host" else "host"
     return HEADER.substitute(
-        banner=banner, guard=f"MSRM_{role.upper()}_{backend.name.upper()}_H",
+        banner=banner, guard=f"MSRM_{chart_tag.upper()}{role.upper()}_{backend.name.upper()}_H",
         precision=backend.name, other_name="float" if other == "float" else "host (double)",
         marker=f"MSRM_{backend.name.upper()}_BUILD_TYPES",
         other_marker=f"MSRM_{other.upper()}_BUILD_TYPES", real=backend.real,
-        integer=backend.integer, role=role, functions=functions, prefix=backend.prefix(role),
+        integer=backend.integer, role=role, functions=functions,
+        prefix=backend.prefix(role, chart_tag),
     )
 
 

@@ -61,6 +61,13 @@ def log_size(n_modules: int) -> int:
     return layout.log(n_modules).size
 
 
+def _units(structure: Structure, suffix: str = "") -> str:
+    """The units of the coordinates of ``structure``'s chart, once each (``"1/m, rad"``;
+    ``suffix`` ``"/s"``: their rates)."""
+    units = get_parametrisation(structure.parametrisation).coordinate_units
+    return ", ".join(dict.fromkeys(u + suffix for u in units))
+
+
 def _ports(structure: Structure):
     n = structure.n_modules
     nq = 2 * n
@@ -69,11 +76,11 @@ def _ports(structure: Structure):
         "t": Port("t", (), "s", "time since the start of the run; it enters only the periodic "
                   "profile, so firmware passes t mod the profile period from a tick count "
                   "(MSRM_PROFILE_DEFAULT_PERIOD_TICKS in msrm_layout.h)"),
-        "q": Port("q", (nq,), "1/m, rad", "measured configuration"),
-        "qd": Port("qd", (nq,), "1/m/s, rad/s", "measured configuration velocity"),
+        "q": Port("q", (nq,), _units(structure), "measured configuration"),
+        "qd": Port("qd", (nq,), _units(structure, "/s"), "measured configuration velocity"),
         "state": Port("state", (state_size(n),), "mixed",
                       f"controller state: {state_doc} (2n each; MSRM_STATE_* in msrm_layout.h)"),
-        "q0": Port("q0", (nq,), "1/m, rad", "set point (Omega_d)"),
+        "q0": Port("q0", (nq,), _units(structure), "set point (Omega_d)"),
         "params": Port("params", (layout.params(n).size,), "SI",
                        "nominal model parameters (MSRM_PARAM_* in msrm_layout.h)"),
         "gains": Port("gains", (layout.gains().size,), "mixed",

@@ -335,8 +335,9 @@ def main(argv: list[str] | None = None) -> int:
         from ..codegen import stack_record
 
         version = _run([result["compiler"], "-dumpversion"]).stdout.strip()
-        record = stack_record.record_from_check(result, Path(args.directory),
-                                                f"{Path(result['compiler']).name} {version}")
+        record = stack_record.record_from_check(
+            result, Path(args.directory), f"{Path(result['compiler']).name} {version}",
+            previous=stack_record.load_record(Path(args.record_stack)))
         stack_record.dump_record(record, Path(args.record_stack))
         print(f"stack figures recorded in {args.record_stack}; run make codegen to quote them")
     return 0 if result["ok"] else 1

@@ -24,8 +24,8 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .._paths import is_installed, where_generated_comes_from
-from ..codegen.generator import GENERATED_DIR, generate
+from .._paths import CHART_DIRS, generated_dir, is_installed, where_generated_comes_from
+from ..codegen.generator import COMMITTED_STRUCTURES, GENERATED_DIR, generate
 from ..codegen.manifest import load_manifest, source_hash
 from ..facade import ModelBase, nonfinite_input_error, nonfinite_output_error
 from ..params import RobotParams
@@ -137,9 +137,11 @@ class CompiledModel(ModelBase):
                 name=name,
                 inputs=_ports(e["inputs"]),
                 outputs=_ports(e["outputs"]),
-                symbol=e["symbol"],
+                # the library's names: msrm_cv_* in the curvature-vector chart (manifests
+                # written before the charts had their own names have only the C name)
+                symbol=e.get("linker_symbol", e["symbol"]),
                 work=e["work"],
-                batch_symbol=e["batch_symbol"],
+                batch_symbol=e.get("batch_linker_symbol", e["batch_symbol"]),
                 batch_work=e["batch_work"],
                 description=e["description"],
             )
@@ -265,12 +267,12 @@ class CompiledModel(ModelBase):
         return results
 
 
-def _committed_problem(manifest: dict | None) -> str | None:
+def _committed_problem(manifest: dict | None, directory: Path = GENERATED_DIR) -> str | None:
     """Why the committed generated directory cannot be used as it is, or None."""
     if manifest is None:
-        return f"{GENERATED_DIR / 'manifest.json'} is missing or unreadable"
+        return f"{directory / 'manifest.json'} is missing or unreadable"
     for rel, digest in manifest.get("files", {}).items():
-        path = GENERATED_DIR / rel
+        path = directory / rel
         if not path.is_file():
             return f"{path} is missing"
         if hashlib.sha256(path.read_bytes()).hexdigest() != digest:
@@ -283,18 +285,20 @@ def _generated_dir_for(structure: Structure) -> Path:
     current sources, else a generated copy in the cache (generated on first use, with a
     one-line message; a damaged cache copy is regenerated with a warning)."""
     wanted = source_hash(structure)
+    chart = structure.parametrisation
+    directory = generated_dir(chart) if chart in CHART_DIRS else GENERATED_DIR
     try:
-        committed = load_manifest(GENERATED_DIR)
+        committed = load_manifest(directory)
     except (OSError, ValueError):
         committed = None
-    problem = _committed_problem(committed)
+    problem = _committed_problem(committed, directory)
     if problem is None and committed["source_hash"] == wanted:
-        return GENERATED_DIR
-    if structure == Structure():  # the structure the committed directory is made for
+        return directory
+    if structure in COMMITTED_STRUCTURES:  # the structures the committed C is made for
         if problem is not None:
             reason = f"{problem}; {where_generated_comes_from()}"
         elif committed.get("casadi_version") != ca.__version__:
-            reason = (f"{GENERATED_DIR} was generated with CasADi "
+            reason = (f"{directory} was generated with CasADi "
                       f"{committed.get('casadi_version')} but CasADi {ca.__version__} is "
                       "installed (msrm_sym pins it: README, 'Installing with pip')")
         elif is_installed():
@@ -339,11 +343,12 @@ def load(
 ) -> CompiledModel:
     """The compiled model for ``params``.
 
-    Uses the committed generated C for its structure (after an installation from a wheel,
-    with the library compiled at install: no compiler needed); any other ``n_modules`` or
-    mass location is generated and compiled into the cache on first use, and so is the
-    second parametrisation (``"curvature_vector"``, docs/design.md §5b). Models are
-    cached per process (they are thread-safe); ``load.cache_clear()`` forgets them.
+    Uses the committed generated C for its structure, in either chart (the paper's
+    ``generated/``, the curvature vector's ``generated/curvature_vector/``; after an
+    installation from a wheel, with the library compiled at install: no compiler needed);
+    any other ``n_modules`` or mass location is generated and compiled into the cache on
+    first use. Models are cached per process (they are thread-safe);
+    ``load.cache_clear()`` forgets them.
 
     Parameters
     ----------

@@ -1,7 +1,7 @@
 """Fill the store of libraries a wheel ships: ``python -m msrm_sym.runtime.prebuild STORE``.
 
 Run by the wheel build (``setup.py``) from the source tree: it compiles the model library of
-the committed generated C and the simulation libraries of the paper scenario
+the committed generated C (both charts) and the simulation libraries of the paper scenario
 (:data:`msrm_sym.simulation.library.SHIPPED_OPTIONS`) into ``STORE``, which the wheel installs
 as ``msrm_sym/_prebuilt/``. At run time that store is searched before the user's cache, so
 ``ms.load()`` and ``ms.simulate("paper")`` on the committed structure need no compiler. The
@@ -37,15 +37,18 @@ def prebuild(store: str | Path) -> list[str]:
     from .build import PORTABLE_ENV
 
     os.environ[PORTABLE_ENV] = "1"  # shipped libraries run on any CPU of the platform
-    from ..codegen.generator import GENERATED_DIR
+    from .._paths import generated_dir
+    from ..codegen.generator import COMMITTED_STRUCTURES
     from ..codegen.manifest import load_manifest, source_hash
     from ..symbolic.model_functions import Structure
     from .build import build_library
 
-    if load_manifest(GENERATED_DIR)["source_hash"] != source_hash(Structure()):
-        raise RuntimeError(f"{GENERATED_DIR} is not up to date with the sources; run "
-                           "`make codegen` before building a wheel")
-    build_library(GENERATED_DIR)
+    for structure in COMMITTED_STRUCTURES:  # the model library of each chart
+        directory = generated_dir(structure.parametrisation)
+        if load_manifest(directory)["source_hash"] != source_hash(structure):
+            raise RuntimeError(f"{directory} is not up to date with the sources; run "
+                               "`make codegen` before building a wheel")
+        build_library(directory)
     from ..simulation.library import SHIPPED_OPTIONS, SimulationLibrary
 
     for substeps, form in SHIPPED_OPTIONS:

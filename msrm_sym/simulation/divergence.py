@@ -9,6 +9,11 @@ A run has diverged as soon as, at any controller tick or after the last period:
 * a curvature rate |kappa_dot_i| exceeds ``kappa_rate_limit`` [1/(m s)] or a bending-plane
   rate |phi_dot_i| exceeds ``phi_rate_limit`` [rad/s].
 
+In the curvature-vector chart (kappa_x, kappa_y) the curvature bounds apply to each module's
+|kappa| = |(kappa_x, kappa_y)| and |(kappa_x_dot, kappa_y_dot)|; phi is no coordinate there
+(undefined when straight, and a winding bending plane is no singularity of that model), so
+``phi_limit`` and ``phi_rate_limit`` are not used.
+
 The limits are scenario keys (``[run]`` section, defaults in ``scenario.Scenario``).
 """
 
@@ -67,28 +72,69 @@ class SimulationDiverged(RuntimeError):
 #: (q limit key, qd limit key, q name, qd name) for the two coordinates of a module.
 _COORDINATES = (("kappa_limit", "kappa_rate_limit", "kappa", "kappa_dot"),
                 ("phi_limit", "phi_rate_limit", "phi", "phi_dot"))
+#: The same in the curvature-vector chart (names only: its bounds are on |kappa|).
+_CV_NAMES = (("kappa_x", "kappa_x_dot"), ("kappa_y", "kappa_y_dot"))
 
 
-def coordinate_name(index: int, rate: bool = False) -> str:
-    """Name of q[index] (``"kappa_1"``, ``"phi_1"``, ...) or of qd[index] with ``rate``."""
+def coordinate_name(index: int, rate: bool = False, chart: str = "kappa_phi") -> str:
+    """Name of q[index] (``"kappa_1"``, ``"phi_1"``; curvature vector ``"kappa_x_1"``, ...)
+    or of qd[index] with ``rate``."""
+    if chart == "curvature_vector":
+        return f"{_CV_NAMES[index % 2][1 if rate else 0]}_{index // 2 + 1}"
     entry = _COORDINATES[index % 2]
     return f"{entry[3] if rate else entry[2]}_{index // 2 + 1}"
 
 
-def _limits(sc: Scenario, rate: bool) -> tuple[np.ndarray, list[str]]:
-    keys = [entry[1] if rate else entry[0] for entry in _COORDINATES] * sc.n_modules
-    return np.array([getattr(sc, k) for k in keys]), keys
+def _bounded(sc: Scenario, q: np.ndarray, qd: np.ndarray):
+    """The bounded values of rows ``q``, ``qd`` (k, 2n) in the scenario's chart: (values
+    (k, m), limits (m,), limit keys, names, indices in q/qd) of m bounds. (kappa, phi): |q_j|
+    and |qd_j| per coordinate. Curvature vector: per module |kappa| = |(kappa_x, kappa_y)| and
+    |kappa_dot| = |(kappa_x_dot, kappa_y_dot)|, no phi bound."""
+    n = sc.n_modules
+    if sc.parametrisation == "curvature_vector":
+        values = np.concatenate([np.hypot(q[:, 0::2], q[:, 1::2]),
+                                 np.hypot(qd[:, 0::2], qd[:, 1::2])], axis=1)
+        keys = ["kappa_limit"] * n + ["kappa_rate_limit"] * n
+        names = [f"kappa_{i + 1}" for i in range(n)] + [f"kappa_dot_{i + 1}" for i in range(n)]
+        indices = [2 * i for i in range(n)] * 2
+    else:
+        values = np.abs(np.concatenate([q, qd], axis=1))
+        keys = [e[0] for e in _COORDINATES] * n + [e[1] for e in _COORDINATES] * n
+        names = ([coordinate_name(j) for j in range(2 * n)]
+                 + [coordinate_name(j, rate=True) for j in range(2 * n)])
+        indices = list(range(2 * n)) * 2
+    limits = np.array([getattr(sc, k) for k in keys])
+    return values, limits, keys, names, indices
 
 
-def _record_column(n_modules: int, column: int) -> tuple[str, int]:
+def first_excess(sc: Scenario, q, qd) -> tuple[str, int, float, float, str] | None:
+    """The first bound one state (q, qd), 2n values each, crosses in the scenario's chart:
+    (name, index, signed value (the magnitude for a |kappa| bound), limit, limit key), or
+    None inside the valid region."""
+    q = np.asarray(q, float).reshape(1, -1)
+    qd = np.asarray(qd, float).reshape(1, -1)
+    values, limits, keys, names, indices = _bounded(sc, q, qd)
+    over = np.flatnonzero(values[0] > limits)
+    if not over.size:
+        return None
+    m = int(over[0])
+    j = indices[m]
+    if sc.parametrisation == "curvature_vector":
+        value = float(values[0, m])
+    else:
+        value = float((q if m < q.shape[1] else qd)[0, j])
+    return names[m], j, value, float(limits[m]), keys[m]
+
+
+def _record_column(n_modules: int, column: int, chart: str = "kappa_phi") -> tuple[str, int]:
     """(name, index in its vector) of one column of a record (plant.record_layout)."""
     for group, cols in record_layout(n_modules).items():
         if cols.start <= column < cols.stop:
             j = column - cols.start
             if group == "q":
-                return coordinate_name(j), j
+                return coordinate_name(j, chart=chart), j
             if group == "qd":
-                return coordinate_name(j, rate=True), j
+                return coordinate_name(j, rate=True, chart=chart), j
             if group == "log":
                 for name, sub in log_layout(n_modules).items():
                     if sub.start <= j < sub.stop:
@@ -102,18 +148,16 @@ def check_records(sc: Scenario, rows: np.ndarray) -> None:
     valid region; ``rows`` (k, record size)."""
     lay = record_layout(sc.n_modules)
     q, qd = rows[:, lay["q"]], rows[:, lay["qd"]]
-    q_lim, _ = _limits(sc, rate=False)
-    qd_lim, _ = _limits(sc, rate=True)
+    values, limits, _, _, _ = _bounded(sc, q, qd)
     # NaN compares False, so the finiteness test is what catches it.
-    bad = (~np.isfinite(rows).all(axis=1) | (np.abs(q) > q_lim).any(axis=1)
-           | (np.abs(qd) > qd_lim).any(axis=1))
+    bad = ~np.isfinite(rows).all(axis=1) | (values > limits).any(axis=1)
     if not bad.any():
         return
     row = rows[int(np.argmax(bad))]
     t, state = row[lay["t"]][0], np.concatenate([row[lay["q"]], row[lay["qd"]]])
     nonfinite = np.flatnonzero(~np.isfinite(row))
     if nonfinite.size:
-        name, index = _record_column(sc.n_modules, int(nonfinite[0]))
+        name, index = _record_column(sc.n_modules, int(nonfinite[0]), sc.parametrisation)
         raise SimulationDiverged(t, state, name, index, row[nonfinite[0]])
     _check_bounds(sc, t, row[lay["q"]], row[lay["qd"]])
 
@@ -130,17 +174,13 @@ def check_final(sc: Scenario, x: np.ndarray, controller_state: np.ndarray) -> No
         if bad.size:
             j = int(bad[0])
             label = (f"controller_state[{j}]" if kind == "state"
-                     else coordinate_name(j, rate=kind == "qd"))
+                     else coordinate_name(j, rate=kind == "qd", chart=sc.parametrisation))
             raise SimulationDiverged(t, x, label, j, vector[j])
     _check_bounds(sc, t, x[:nq], x[nq:])
 
 
 def _check_bounds(sc: Scenario, t: float, q: np.ndarray, qd: np.ndarray) -> None:
-    state = np.concatenate([q, qd])
-    for values, rate in ((q, False), (qd, True)):
-        limits, keys = _limits(sc, rate)
-        over = np.flatnonzero(np.abs(values) > limits)
-        if over.size:
-            j = int(over[0])
-            raise SimulationDiverged(t, state, coordinate_name(j, rate), j, values[j],
-                                     float(limits[j]), keys[j])
+    over = first_excess(sc, q, qd)
+    if over is not None:
+        name, j, value, limit, key = over
+        raise SimulationDiverged(t, np.concatenate([q, qd]), name, j, value, limit, key)

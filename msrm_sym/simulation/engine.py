@@ -235,11 +235,11 @@ def simulate(
         raise ValueError("profile: a profile outside the parametric family (a UserProfile or "
                          "a callable) needs engine='python'; the compiled fused engine takes "
                          "only the family's run-time vector")
-    structure = Structure.of(nominal)
+    structure = Structure.of(nominal, sc.parametrisation)
     p_true = (plant_parameters(sc, nominal) if plant_params is None
               else validate_plant_params(plant_params, nominal))
     controller_vectors(sc, gains)  # gains and options are checked before anything is built
-    model = load(nominal)
+    model = load(nominal, parametrisation=sc.parametrisation)
     x0, st0, inputs = run_inputs(sc, nominal, model, p_true, gains)
     lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form)
     run = _run_fused if engine == "fused" else _run_python

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..control.step import log_layout
+from .charts import curvature
 from .plant import record_layout
 from .scenario import Scenario
 
@@ -151,13 +152,16 @@ class SimulationResult:
     # ------------------------------------------------------------------ metrics
     @property
     def curvature_error_vs_reference(self) -> np.ndarray:
-        """kappa_i - kappa_r,i, (N, n): the tracking error the inner controller sees."""
-        return self.q[:, 0::2] - self.q_r[:, 0::2]
+        """kappa_i - kappa_r,i, (N, n): the tracking error the inner controller sees (in the
+        curvature-vector chart |kappa_i| - |kappa_r,i|, the same quantity: charts.py)."""
+        chart = self.scenario.parametrisation
+        return curvature(self.q, chart) - curvature(self.q_r, chart)
 
     @property
     def curvature_error_vs_setpoint(self) -> np.ndarray:
-        """kappa_i - kappa_0,i, (N, n)."""
-        return self.q[:, 0::2] - np.asarray(self.scenario.set_point)[0::2]
+        """kappa_i - kappa_0,i, (N, n) (curvature vector: |kappa_i| - |kappa_0,i|)."""
+        chart = self.scenario.parametrisation
+        return curvature(self.q, chart) - curvature(np.asarray(self.scenario.set_point), chart)
 
     @property
     def metrics(self) -> dict:
@@ -217,7 +221,7 @@ class SimulationResult:
         """CSV column names with coordinate and unit, e.g. ``kappa_1 [1/m]``,
         ``tau_c_phi_2 [N m]``, ``cable_1_3 [m]`` (series_columns)."""
         return [name for key in (*self._SERIES, *self._DERIVED)
-                for name in series_columns(key, self.n_modules)]
+                for name in series_columns(key, self.n_modules, self.scenario.parametrisation)]
 
     @property
     def n_modules(self) -> int:
@@ -266,18 +270,22 @@ _SERIES_UNITS: dict[str, tuple[str, str]] = {
 }  # fmt: skip
 
 
-def coordinate_names(n_modules: int) -> list[str]:
-    """``["kappa_1", "phi_1", ..., "kappa_n", "phi_n"]``: the 2n configuration coordinates."""
-    return [f"{c}_{i + 1}" for i in range(n_modules) for c in ("kappa", "phi")]
+def coordinate_names(n_modules: int, chart: str = "kappa_phi") -> list[str]:
+    """``["kappa_1", "phi_1", ..., "kappa_n", "phi_n"]`` (curvature vector: ``kappa_x_1``,
+    ``kappa_y_1``, ...): the 2n configuration coordinates."""
+    names = ("kappa_x", "kappa_y") if chart == "curvature_vector" else ("kappa", "phi")
+    return [f"{c}_{i + 1}" for i in range(n_modules) for c in names]
 
 
-def series_columns(key: str, n_modules: int) -> list[str]:
+def series_columns(key: str, n_modules: int, chart: str = "kappa_phi") -> list[str]:
     """CSV column names of one series of a result: ``q`` -> ``kappa_1 [1/m]``, ...,
     ``tau_c`` -> ``tau_c_kappa_1 [N m]``, ``cables`` -> ``cable_1_1 [m]`` (module, cable),
     ``t`` -> ``t [s]``."""
-    coords = coordinate_names(n_modules)
+    coords = coordinate_names(n_modules, chart)
     if key in _SERIES_UNITS:
         units = _SERIES_UNITS[key]
+        if chart == "curvature_vector":  # both coordinates are curvatures
+            units = (units[0], units[0])
         prefix = "" if key == "q" else f"{key}_"
         return [f"{prefix}{c} [{units[j % 2]}]" for j, c in enumerate(coords)]
     if key == "cables":

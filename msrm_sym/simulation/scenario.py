@@ -9,13 +9,17 @@ fields (the paper's scenario, ``msrm_sym/data/paper.toml``, documents every key)
     numbers must be equal: a plant whose modules differ is ``simulate(plant_params=...)``).
     Or, at the top level, ``robot = "file.toml"``: a file ``save_toml`` wrote, relative to
     the scenario file. The number of modules is this table's ``n_modules`` (default 2).
-[model] parametrisation (kappa_phi, the one the simulator runs), mass_location (tip |
+[model] parametrisation: kappa_phi (the paper's chart) or curvature_vector ((kappa_x,
+    kappa_y), singularity-free at the straight pose; every 2n-vector of the scenario is then
+    in that chart, simulation/charts.py maps the paper's values), mass_location (tip |
     arc_com; the same key as in [robot], which it must agree with).
 [run] duration [s] > 0, a whole number of periods; period (controller dt) [s] > 0;
     rk4_substeps, 1 .. MAX_RK4_SUBSTEPS; initial_q, initial_qd, set_point (2n each;
     default: the paper's start pattern, zero velocity, set point 0); divergence bounds
     (simulation/divergence.py), each > 0: kappa_limit [1/m] (40), phi_limit [rad] (2 pi),
-    kappa_rate_limit [1/(m s)] (200), phi_rate_limit [rad/s] (200).
+    kappa_rate_limit [1/(m s)] (200), phi_rate_limit [rad/s] (200); in the curvature-vector
+    chart the kappa bounds apply to each module's |kappa| = |(kappa_x, kappa_y)| and its
+    rate, and there is no phi bound (phi is not a coordinate there).
 [controller] name (absm | sm | pd), adaptation (acceleration | torque), load_compensation
     (default | observer | ideal | none), observer (coriolis | paper), K_I [1/s] > 0;
     [controller.gains] any Gains field but K_I (K_P, K_D, eps, nu, gamma, lam, delta, eta,
@@ -62,8 +66,8 @@ from ..params import RobotParams
 
 #: The named profiles a scenario file may give as ``[impedance] profile = "..."``.
 PROFILES: tuple[str, ...] = ("table2-variable", "table2-invariable")
-#: The parametrisations the simulator runs (its divergence bounds are on kappa and phi).
-SIMULATED_PARAMETRISATIONS: tuple[str, ...] = ("kappa_phi",)
+#: The parametrisations the simulator runs (divergence bounds per chart, divergence.py).
+SIMULATED_PARAMETRISATIONS: tuple[str, ...] = ("kappa_phi", "curvature_vector")
 #: The paper's start (Sec. 5), [kappa_1, phi_1, kappa_2, phi_2]; for n modules the default
 #: initial_q repeats this pattern over 2n entries.
 PAPER_INITIAL_Q: tuple[float, ...] = (0.02, -0.01, 0.01, -0.03)
@@ -101,8 +105,11 @@ class Scenario:
     ----------
     robot : RobotParams
         The nominal robot (``[robot]``); its ``n_modules`` is the scenario's n.
-    parametrisation : {"kappa_phi"}
-        Configuration coordinates of the model (``[model]``).
+    parametrisation : {"kappa_phi", "curvature_vector"}
+        Configuration coordinates of the model (``[model]``): the paper's (kappa, phi) or
+        the curvature vector (kappa_x, kappa_y). ``replace(parametrisation=...)`` maps
+        initial_q, initial_qd and set_point into the new chart unless given with it
+        (simulation/charts.py).
     gains : Gains or None
         Every gain but K_I (``[controller.gains]``); None: the Table 1 defaults. Its K_I is
         kept equal to the ``K_I`` field (the one place the observer gain is given).
@@ -113,8 +120,9 @@ class Scenario:
     rk4_substeps : int
         RK4 steps of the plant per controller period (>= 1).
     initial_q, initial_qd : tuple of float
-        Initial configuration [kappa_1, phi_1, ...] and velocity, 2n values each; empty:
-        the paper's start pattern (PAPER_INITIAL_Q repeated) and zero velocity. A length
+        Initial configuration [kappa_1, phi_1, ...] (curvature-vector chart:
+        [kappa_x_1, kappa_y_1, ...]) and velocity, 2n values each; empty: the paper's start
+        pattern (PAPER_INITIAL_Q repeated, mapped into the chart) and zero velocity. A length
         other than 2n is an error (n is ``robot.n_modules``, never inferred).
     set_point : tuple of float
         Nominal set point q_0 of the impedance loop (2n values; empty: 0).
@@ -255,7 +263,11 @@ class Scenario:
             raise ValueError(f"parametrisation must be one of {list(SIMULATED_PARAMETRISATIONS)}"
                              f" (the simulator's), got {self.parametrisation!r}")
         n = self.robot.n_modules
-        for name, default in (("initial_q", _cycled(PAPER_INITIAL_Q, 2 * n)),
+        from .charts import configuration_in_chart
+
+        start = configuration_in_chart(_cycled(PAPER_INITIAL_Q, 2 * n), "kappa_phi",
+                                       self.parametrisation)
+        for name, default in (("initial_q", tuple(float(v) for v in start)),
                               ("initial_qd", (0.0,) * (2 * n)), ("set_point", (0.0,) * (2 * n))):
             value = getattr(self, name)
             if not isinstance(value, (list, tuple)):
@@ -335,17 +347,18 @@ class Scenario:
                 f"{below * self.period:.6g} or {above * self.period:.6g} s")
 
     def _check_start_inside_bounds(self) -> None:
-        names = ("kappa", "phi")
-        for key, values, limit_keys in (
-                ("initial_q", self.initial_q, ("kappa_limit", "phi_limit")),
-                ("set_point", self.set_point, ("kappa_limit", "phi_limit")),
-                ("initial_qd", self.initial_qd, ("kappa_rate_limit", "phi_rate_limit"))):
-            for j, v in enumerate(values):
-                limit = getattr(self, limit_keys[j % 2])
-                if abs(float(v)) > limit:
-                    raise ValueError(
-                        f"{key}[{j}] ({names[j % 2]}_{j // 2 + 1}) = {v} is beyond "
-                        f"{limit_keys[j % 2]} = {limit:g}: the run would start diverged")
+        from .divergence import first_excess  # divergence imports this module
+
+        for key, values, rate in (("initial_q", self.initial_q, False),
+                                  ("set_point", self.set_point, False),
+                                  ("initial_qd", self.initial_qd, True)):
+            zeros = [0.0] * len(values)
+            over = first_excess(self, zeros if rate else values, values if rate else zeros)
+            if over is not None:
+                name, j, value, limit, limit_key = over
+                raise ValueError(
+                    f"{key}[{j}] ({name}) = {float(value)} is beyond {limit_key} = {limit:g}: the "
+                    "run would start diverged")
 
     @property
     def record_bytes(self) -> int:

@@ -25,6 +25,7 @@ else:  # pragma: no cover
 from ..control.gains import Gains
 from ..control.profiles import PROFILE_PARAMETER_NAMES, ParametricProfile, get_profile
 from ..params import MODULE_PARAM_NAMES, RobotParams
+from .charts import CHARTS, configuration_in_chart, velocity_in_chart
 from .scenario import PROFILES, ForcePulse, Scenario
 
 _SECTIONS = {
@@ -216,7 +217,29 @@ def apply_changes(sc: Scenario, changes: dict) -> Scenario:
     elif "alpha" in fields and "profile" not in fields and isinstance(sc.profile,
                                                                       ParametricProfile):
         fields["profile"] = sc.profile.with_alpha(alpha)
+    _map_into_new_chart(sc, fields)
     return dataclasses.replace(sc, **fields)
+
+
+def _map_into_new_chart(sc: Scenario, fields: dict) -> None:
+    """A change of ``parametrisation`` restates the scenario's configuration vectors that are
+    not given with it (initial_q, initial_qd, set_point) in the new chart
+    (simulation/charts.py): the same robot state, not the same numbers."""
+    target = fields.get("parametrisation", sc.parametrisation)
+    if target == sc.parametrisation or target not in CHARTS:
+        return  # an unknown chart is named by the Scenario's own check
+    n_old = sc.n_modules
+    robot = fields.get("robot", sc.robot)
+    if getattr(robot, "n_modules", n_old) != n_old:
+        return  # a new robot: its vectors are the defaults of the new chart or given
+    q = sc.initial_q
+    if "initial_qd" not in fields:
+        fields["initial_qd"] = tuple(float(v) for v in velocity_in_chart(
+            q, sc.initial_qd, sc.parametrisation, target))
+    for name in ("initial_q", "set_point"):
+        if name not in fields:
+            fields[name] = tuple(float(v) for v in configuration_in_chart(
+                getattr(sc, name), sc.parametrisation, target))
 
 
 # --------------------------------------------------------------------------- TOML structure

@@ -64,6 +64,8 @@ def _scenario_overrides(args, keys: tuple[str, ...] = ("controller", "pu")) -> d
     over = {}
     if getattr(args, "duration", None) is not None:
         over["duration"] = args.duration
+    if getattr(args, "parametrisation", None) is not None:  # mapped into the chart
+        over["parametrisation"] = args.parametrisation
     for key in keys:
         if getattr(args, key, None) is not None:
             over[key] = getattr(args, key)
@@ -227,6 +229,10 @@ def build_parser() -> argparse.ArgumentParser:
                        "flat names such as pu work too): a TOML value or one bare word "
                        "(controller.name=sm), not null; repeatable")
         p.add_argument("--out", default=default_out, help="output directory")
+        p.add_argument("--parametrisation", choices=("kappa_phi", "curvature_vector"),
+                       help="the model's chart: the paper's (kappa, phi) or the curvature "
+                       "vector (kappa_x, kappa_y); the scenario's start and set point are "
+                       "mapped into it (default: the scenario's [model] parametrisation)")
 
     def study_args(p):  # issue 16: where and how a study runs
         p.add_argument("--backend", choices=("processes", "dask"), default="processes")

@@ -21,7 +21,8 @@ import numpy as np
 from ..control.gains import Gains
 from ..control.profiles import get_profile
 from ..simulation import SimulationDiverged, load_scenario, simulate
-from . import compliance, convergence, figures, figures_claims, findings, variants
+from ..simulation.charts import curvature
+from . import charts_report, compliance, convergence, figures, figures_claims, findings, variants
 
 #: Tables 4 (10 % PU) and 5 (25 % PU) as printed in the paper (summed curvature error).
 PAPER_TABLES = {
@@ -65,8 +66,16 @@ def is_paper_scenario(scenario) -> bool:
     return dataclasses.replace(scenario, duration=paper.duration) == paper
 
 
-def _coordinates(n: int) -> list[str]:
-    return [f"{c}_{i + 1}" for i in range(n) for c in ("kappa", "phi")]
+def _coordinates(n: int, chart: str = "kappa_phi") -> list[str]:
+    names = ("kappa_x", "kappa_y") if chart == "curvature_vector" else ("kappa", "phi")
+    return [f"{c}_{i + 1}" for i in range(n) for c in names]
+
+
+def _task_rhos(scenario) -> tuple[float, ...]:
+    """The rho of the task-space study: the curvature vector's M_c is regular at the
+    straight pose, so it runs at rho = 0 too."""
+    return ((0.0, *TASK_RHOS) if scenario.parametrisation == "curvature_vector"
+            else TASK_RHOS)
 
 
 def _describe_forces(scenario) -> str:
@@ -132,7 +141,8 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     paper = is_paper_scenario(scenario)
-    bar = tqdm(total=N_RUNS + 1 - (N_FINE_RUNS if paper else 0), desc="reproduce", unit="run",
+    bar = tqdm(total=N_RUNS + 1 - (N_FINE_RUNS if paper else 0)
+               + len(_task_rhos(scenario)) - len(TASK_RHOS), desc="reproduce", unit="run",
                leave=False,
                disable=None if progress else True)
     runs = {level: {name: _run(bar, scenario=scenario, controller=c, pu=pu, **overrides)
@@ -168,16 +178,19 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
     task = {f"rho={rho:g}": _run(bar, scenario=scenario, controller="absm", pu=0.10,
                                  impedance_form="task",
                                  gains=dataclasses.replace(base_gains, rho=rho), **overrides)
-            for rho in TASK_RHOS}
+            for rho in _task_rhos(scenario)}
     tables["task_space_absm_pu=0.10"] = {
         key: {"vs_reference": _metrics(r, "vs_reference"),
               "vs_setpoint": _metrics(r, "vs_setpoint"),
               "max_abs_kappa_r": None if isinstance(r, SimulationDiverged)
-              else float(abs(r.q_r[:, 0::2]).max())}
+              else float(abs(curvature(r.q_r, scenario.parametrisation)).max())}
         for key, r in task.items()}
     tables["vs_setpoint"] = {level: {name: _metrics(r, "vs_setpoint") for name, r in by.items()}
                              for level, by in runs.items()}
     claims = _claims(scenario, runs, invariable, tables) if paper else {}  # 18 items 3, 5
+    if paper:  # issue 14 item 5: the same comparison in both charts, and a y-only pulse
+        bar.set_description("reproduce: both charts")
+        tables["charts"] = charts_report.chart_comparison(scenario)
     (out / "tables.json").write_text(json.dumps(tables, indent=2) + "\n")
     bar.set_description("reproduce: figures")
     written = _draw(out, runs["pu=0.10"], invariable, sweep, fmt, dpi)
@@ -268,6 +281,7 @@ TABLES_KEYS: dict[str, str] = {
     "task_space_absm_pu=0.10": "per rho: vs_reference, vs_setpoint metrics, max_abs_kappa_r",
     **compliance.JSON_KEYS,
     **findings.JSON_KEYS,
+    **charts_report.JSON_KEYS,
 }
 
 
@@ -365,7 +379,7 @@ def _user_scenario_section(scenario, ranking: dict, holds: bool) -> list[str]:
         f"* Robot: {robot.n_modules} module(s), mass at the {robot.mass_location}, l = "
         f"{robot.length:g} m, m = {robot.mass:g} kg, k_psi = {robot.k_psi:g} N m/rad, "
         f"k_phi = {robot.k_phi:g} N m/rad; coordinates "
-        f"{', '.join(_coordinates(robot.n_modules))}.",
+        f"{', '.join(_coordinates(robot.n_modules, scenario.parametrisation))}.",
         f"* Impedance: {scenario.impedance_form} space, profile "
         f"{getattr(prof, 'describe', lambda: str(prof))()}.",
         f"* Loads: {_describe_forces(scenario)}.",
@@ -381,7 +395,7 @@ def _user_scenario_section(scenario, ranking: dict, holds: bool) -> list[str]:
 def _report(tables, runs, invariable, elapsed, written, scenario=None, studies=None) -> str:
     scenario = load_scenario("paper") if scenario is None else scenario
     paper = is_paper_scenario(scenario)
-    coords = _coordinates(scenario.n_modules)
+    coords = _coordinates(scenario.n_modules, scenario.parametrisation)
     title = ("# Reproduction of the paper's results (Sec. 5)" if paper else
              "# The paper's studies on a user scenario")
     lines = [title, "",
@@ -426,8 +440,14 @@ def _report(tables, runs, invariable, elapsed, written, scenario=None, studies=N
         lines.append(f"| {key.split('=')[1]} | {_fmt(row['vs_reference']['IAE'])} | "
                      f"{_fmt(row['vs_setpoint']['IAE'])} | {kr} |")
     lines += ["", "A task-space stiffness of 30 N/m lets 3.5 N move the tip by ~0.1 m, so the "
-              "reference bends far (kappa_r of several 1/m); the phi columns of J vanish at "
-              "kappa = 0, so without rho M_c is singular at the set point.", ""]
+              "reference bends far (kappa_r of several 1/m); "
+              + ("in the curvature vector J has full column rank at the straight pose, so "
+                 "rho = 0 is regular and the first row has no regularisation at all."
+                 if scenario.parametrisation == "curvature_vector" else
+                 "the phi columns of J vanish at kappa = 0, so without rho M_c is singular "
+                 "at the set point."), ""]
+    if "charts" in tables:
+        lines += charts_report.report_lines(tables["charts"])
     lines += _fig06_section(tables["observer_K_I_pu=0.10"])
     if not paper:
         lines += _user_scenario_section(scenario, ranking, holds)

@@ -27,7 +27,7 @@ from ...simulation.scenario import load_scenario
 from ..metrics import METRIC_NAMES
 from .runner import StudyRun, check_backend, run_study
 from .store import fingerprint, to_csv, to_table
-from .tasks import CHART, StudySpec, Task, run_seeds
+from .tasks import StudySpec, Task, run_seeds, task_chart
 
 #: The files a run writes into ``out`` (the previous run's are removed at the start).
 OUTPUT_FILES: tuple[str, ...] = ("runs.csv", "montecarlo_iae.png",
@@ -136,8 +136,8 @@ def montecarlo(
                        scheduler=scheduler, batch_size=batch_size,
                        progress_path=None if out is None else out / PROGRESS_FILE,
                        resume=resume, progress=progress, desc="monte carlo")
-    rows = [{"controller": t.controller, "seed": t.seed, "run": t.run, "chart": CHART, **r}
-            for t, r in zip(tasks, result.rows)]
+    rows = [{"controller": t.controller, "seed": t.seed, "run": t.run, "chart": task_chart(spec, t),
+             **r} for t, r in zip(tasks, result.rows)]
     summary = MonteCarloResult(_summarise(rows, controllers, runs, pu, seed, result))
     summary.update(run_id=run_id, backend=backend)
     summary.table = to_table(rows, COLUMNS)

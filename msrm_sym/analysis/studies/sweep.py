@@ -25,7 +25,7 @@ from ..metrics import METRIC_NAMES
 from .montecarlo import prepare_out
 from .runner import check_backend, run_study
 from .store import fingerprint, to_csv, to_table
-from .tasks import CHART, StudySpec, Task, run_seeds
+from .tasks import StudySpec, Task, run_seeds, task_chart
 
 OUTPUT_FILES: tuple[str, ...] = ("sweep.csv", "sweep.json")
 PROGRESS_FILE = ".sweep-progress.jsonl"
@@ -134,7 +134,8 @@ def sweep(
                        scheduler=scheduler, batch_size=batch_size,
                        progress_path=None if out is None else out / PROGRESS_FILE,
                        resume=resume, progress=progress, desc="sweep")
-    rows = [{"point": t.point, **dict(t.overrides), "controller": t.controller, "chart": CHART,
+    rows = [{"point": t.point, **dict(t.overrides), "controller": t.controller,
+             "chart": task_chart(spec, t),
              "run": t.run, "seed": t.seed, **r} for t, r in zip(tasks, result.rows)]
     first = ("point", *points[0], "controller", "chart", "run", "seed", "diverged",
              *METRIC_NAMES)

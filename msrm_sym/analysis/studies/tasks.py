@@ -21,7 +21,8 @@ from typing import Any
 
 import numpy as np
 
-#: The chart (parametrisation) the simulation library runs: the only one it builds today.
+#: The default chart (parametrisation) of a study; a scenario's ``[model] parametrisation``
+#: (or a grid over ``parametrisation``) runs the curvature vector (kappa_x, kappa_y).
 CHART = "kappa_phi"
 
 
@@ -100,7 +101,7 @@ def _state(sc) -> dict:
     if cache is None:
         cache = _LOCAL.cache = {}
     # The scenario's own robot is the nominal model (its [robot] table), as in simulate().
-    key = (sc.robot, sc.rk4_substeps, sc.impedance_form)
+    key = (sc.robot, sc.parametrisation, sc.rk4_substeps, sc.impedance_form)
     if key not in cache:
         from ...runtime.compiled import load
         from ...simulation.library import simulation_library
@@ -108,11 +109,16 @@ def _state(sc) -> dict:
 
         nominal = sc.robot
         with _BUILD_LOCK:  # one build per process, not one per thread
-            lib = simulation_library(Structure.of(nominal), sc.rk4_substeps,
-                                     sc.impedance_form)
-            model = load(nominal)
+            lib = simulation_library(Structure.of(nominal, sc.parametrisation),
+                                     sc.rk4_substeps, sc.impedance_form)
+            model = load(nominal, parametrisation=sc.parametrisation)
         cache[key] = dict(nominal=nominal, handle=lib.handle("chunk"), model=model)
     return cache[key]
+
+
+def task_chart(spec: StudySpec, task: Task) -> str:
+    """The chart (parametrisation) a task runs in."""
+    return task_scenario(spec, task).parametrisation
 
 
 def task_scenario(spec: StudySpec, task: Task):
@@ -128,7 +134,7 @@ def prepare(spec: StudySpec, tasks: list[Task]) -> None:
     seen = set()
     for task in tasks:
         sc = task_scenario(spec, task)
-        key = (sc.n_modules, sc.rk4_substeps, sc.impedance_form)
+        key = (sc.n_modules, sc.parametrisation, sc.rk4_substeps, sc.impedance_form)
         if key not in seen:
             seen.add(key)
             _state(sc)
@@ -150,6 +156,7 @@ def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
     """
     from ...control.step import log_layout
     from ...params import MODULE_PARAM_NAMES
+    from ...simulation.charts import curvature
     from ...simulation.engine import (
         UNCERTAIN_PARAMETERS,
         SimulationDiverged,
@@ -174,7 +181,9 @@ def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
         return {"diverged": True, "t_diverged": float(exc.t),
                 "diverged_coordinate": exc.coordinate, **row}, None
     lay, ll = record_layout(sc.n_modules), log_layout(sc.n_modules)
-    err = records[:, lay["q"]][:, 0::2] - records[:, lay["log"]][:, ll["q_r"]][:, 0::2]
+    # the curvature of each module in either chart (|kappa| in the curvature vector)
+    err = (curvature(records[:, lay["q"]], sc.parametrisation)
+           - curvature(records[:, lay["log"]][:, ll["q_r"]], sc.parametrisation))
     metrics = {k: float(v) for k, v in error_metrics(records[:, 0], err)["sum"].items()}
     trace = None
     if spec.trace_points:

@@ -1,0 +1,214 @@
+"""The paper's scenario in both charts, side by side (issue 14 item 5), for ``reproduce``.
+
+* **Controllers in both charts**: PD, SM and ABSM with configuration-space impedance in the
+  paper's chart (kappa, phi) and in the curvature vector (kappa_x, kappa_y), from the same
+  robot state (simulation/charts.py maps the start and the set point), plus ABSM with
+  task-space impedance in the curvature vector at rho = 0 (its M_c is regular at the straight
+  pose, unlike (kappa, phi)'s). The IAE is on each module's curvature |kappa| in both charts
+  (``SimulationResult.metrics``), so the numbers compare directly; the ranking
+  ABSM < SM < PD is checked per chart.
+* **A y-only force at the straight pose**: the robot starts straight at its set point and a
+  force along world y pushes the tip. In (kappa, phi) the tip Jacobian's columns there are
+  all along x (kappa at phi = 0) or zero (phi), so the generalized load J^T F is zero: the
+  paper's model does not see the force, and its robot stays straight. In the curvature vector
+  the kappa_y columns take it, and the controller resists a real deflection.
+
+Per-run columns beyond the IAE come from ``extra_columns`` (name -> (unit, function of a
+SimulationResult)): :data:`EXTRA_COLUMNS` is the place for the cable-tension columns (peak and
+RMS tension, time in saturation) of the tendon allocation (issue 14 items 3-4).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+
+import numpy as np
+
+from ..simulation import SimulationDiverged, load_scenario, simulate
+from ..simulation.charts import CHARTS, curvature
+
+#: name -> (unit, value of one run): extra columns of the side-by-side table. Empty here; the
+#: tendon allocation registers its peak / RMS tension and time-in-saturation columns.
+EXTRA_COLUMNS: dict[str, tuple[str, Callable]] = {}
+#: (table name, controller) in table order.
+CONTROLLERS: tuple[tuple[str, str], ...] = (("PD", "pd"), ("SM", "sm"), ("ABSM", "absm"))
+#: The y-only pulse: force [N] along world y on the tip of the last module, start, end [s].
+Y_PULSE_FORCE = 2.0
+Y_PULSE_WINDOW = (0.5, 1.5)
+Y_PULSE_DURATION = 3.0
+
+JSON_KEYS: dict[str, str] = {
+    "charts": "issue 14: per chart (kappa_phi, curvature_vector) and controller the IAE vs "
+              "q_r [s/m] (and any extra columns), 'ranking_holds' per chart, the "
+              "curvature-vector task-space ABSM at rho = 0, and 'y_pulse': the generalized "
+              "load each chart sees from a y-only tip force at the straight pose and the "
+              "peak tip deflection it causes",
+}
+
+
+def _run(**kw):
+    try:
+        return simulate(**kw)
+    except SimulationDiverged as exc:
+        return exc
+
+
+def _iae(run) -> float | None:
+    return None if isinstance(run, SimulationDiverged) else float(
+        run.metrics["vs_reference"]["sum"]["IAE"])
+
+
+def _row(run, extra_columns: dict[str, tuple[str, Callable]]) -> dict:
+    row = {"IAE": _iae(run)}
+    for name, (_, fn) in extra_columns.items():
+        row[name] = None if isinstance(run, SimulationDiverged) else float(fn(run))
+    if isinstance(run, SimulationDiverged):
+        row["diverged_at"] = run.t
+    return row
+
+
+def chart_comparison(scenario="paper", pu: float = 0.10,
+                     extra_columns: dict[str, tuple[str, Callable]] | None = None,
+                     **overrides) -> dict:
+    """The paper's comparison in both charts from the same robot state.
+
+    Parameters
+    ----------
+    scenario : str, Path or Scenario
+        The base scenario, in the paper's chart or the curvature vector (it is mapped into
+        each chart, simulation/charts.py).
+    pu : float
+        Parametric uncertainty level of every run.
+    extra_columns : dict, optional
+        name -> (unit, function of a SimulationResult -> float): more columns per run
+        (default :data:`EXTRA_COLUMNS`).
+    **overrides : dict
+        More scenario keys (``duration=2.0``).
+
+    Returns
+    -------
+    dict
+        ``{chart: {controller: {"IAE": ..., <extra>: ...}}, "ranking_holds": {chart: bool},
+        "task_space_rho0": {"IAE": ...}, "y_pulse": y_pulse_study(...),
+        "columns": {name: unit}}``.
+    """
+    extra = EXTRA_COLUMNS if extra_columns is None else extra_columns
+    base = load_scenario(scenario, **overrides)
+    table: dict = {"columns": {"IAE": "s/m", **{k: u for k, (u, _) in extra.items()}}}
+    holds = {}
+    for chart in CHARTS:
+        sc = base.replace(parametrisation=chart)
+        rows = {name: _row(_run(scenario=sc, controller=c, pu=pu), extra)
+                for name, c in CONTROLLERS}
+        table[chart] = rows
+        iae = [rows[n]["IAE"] for n in ("ABSM", "SM", "PD")]
+        holds[chart] = None not in iae and iae[0] < iae[1] < iae[2]
+    table["ranking_holds"] = holds
+    cv = base.replace(parametrisation="curvature_vector")
+    gains = dataclasses.replace(cv.resolved_gains, rho=0.0)
+    table["task_space_rho0"] = _row(_run(scenario=cv, controller="absm", pu=pu,
+                                         impedance_form="task", gains=gains), extra)
+    table["y_pulse"] = y_pulse_study(base)
+    return table
+
+
+def y_pulse_study(scenario="paper", force: float = Y_PULSE_FORCE) -> dict:
+    """A y-only tip force at the straight pose in both charts (module doc).
+
+    Parameters
+    ----------
+    scenario : str, Path or Scenario
+        The base scenario (robot, controller gains); its start, set point, forces and
+        duration are replaced: straight start at the set point 0, one pulse of ``force`` [N]
+        along world y over ``Y_PULSE_WINDOW``, ``Y_PULSE_DURATION`` s, ABSM at 10 % PU.
+    force : float
+        The pulse along world y [N].
+
+    Returns
+    -------
+    dict
+        Per chart: ``load_at_straight`` (J^T F at q = 0, (2n,), N m^2 | N m),
+        ``peak_load`` (largest |tau_e| entry during the run), ``peak_tip_deflection`` [m]
+        (largest distance of the tip from its straight position), ``final_tip_deflection``
+        [m] and ``peak_kappa`` [1/m]; or ``diverged_at``.
+    """
+    base = load_scenario(scenario)
+    n = base.n_modules
+    zeros = tuple([0.0] * (2 * n))
+    pulse = [{"start": Y_PULSE_WINDOW[0], "end": Y_PULSE_WINDOW[1], "force": [0.0, force, 0.0]}]
+    out = {"force": [0.0, force, 0.0], "window": list(Y_PULSE_WINDOW)}
+    for chart in CHARTS:
+        sc = base.replace(parametrisation=chart, initial_q=zeros, initial_qd=zeros,
+                          set_point=zeros, forces=pulse, duration=Y_PULSE_DURATION)
+        from ..runtime.compiled import load
+
+        model = load(sc.robot, parametrisation=chart)
+        jac = model.tip_jacobian(np.zeros(2 * n))[:3]
+        entry = {"load_at_straight": [float(v) for v in jac.T @ np.array([0.0, force, 0.0])]}
+        run = _run(scenario=sc, controller="absm", pu=0.10)
+        if isinstance(run, SimulationDiverged):
+            entry["diverged_at"] = run.t
+        else:
+            straight = model.tip_pose(np.zeros(2 * n))[:3, 3]
+            tips = np.array([model.tip_pose(q)[:3, 3] for q in run.q[::10]])
+            deflection = np.linalg.norm(tips - straight, axis=1)
+            entry.update(peak_load=float(np.abs(run.tau_e).max()),
+                         peak_tip_deflection=float(deflection.max()),
+                         final_tip_deflection=float(deflection[-1]),
+                         peak_kappa=float(curvature(run.q, chart).max()))
+        out[chart] = entry
+    return out
+
+
+def _cell(value) -> str:
+    return "diverged" if value is None else f"{value:.5g}"
+
+
+def report_lines(table: dict) -> list[str]:
+    """The report's section on the two charts (``chart_comparison``'s result)."""
+    cols = list(table["columns"])
+    head = " | ".join(f"{c} [{u}]" for c, u in table["columns"].items())
+    lines = ["## The same robot in two charts (issue 14)", "",
+             "PD, SM and ABSM at 10 % PU with configuration-space impedance, from the same "
+             "robot state in the paper's chart (kappa, phi) and in the curvature vector "
+             "(kappa_x, kappa_y) = kappa (cos phi, sin phi) (docs/model.md, 'Two charts'). "
+             "The IAE is on each module's curvature |kappa| in both charts, so the numbers "
+             "compare directly.", "",
+             f"| controller | chart | {head} |", "|---|---|" + "---|" * len(cols)]
+    for name, _ in CONTROLLERS:
+        for chart in CHARTS:
+            row = table[chart][name]
+            lines.append(f"| {name} | {chart} | "
+                         + " | ".join(_cell(row.get(c)) for c in cols) + " |")
+    task = table["task_space_rho0"]
+    lines.append("| ABSM, task space, rho = 0 | curvature_vector | "
+                 + " | ".join(_cell(task.get(c)) for c in cols) + " |")
+    lines.append("")
+    for chart in CHARTS:
+        word = "holds" if table["ranking_holds"][chart] else "does NOT hold"
+        lines.append(f"* {chart}: ABSM < SM < PD in IAE **{word}**.")
+    lines += ["* The task-space impedance runs at rho = 0 in the curvature vector: its "
+              "M_c = J^T M_d J is regular at the straight pose (J has full column rank "
+              "there), so no regularisation enters the result.", ""]
+    yp = table["y_pulse"]
+    lines += ["### A y-only tip force at the straight pose", "",
+              f"The robot starts straight at its set point; F = (0, {yp['force'][1]:g}, 0) N "
+              f"acts on the tip over [{yp['window'][0]:g}, {yp['window'][1]:g}) s, ABSM, "
+              "10 % PU.", "",
+              "| chart | generalized load J^T F at q = 0 | peak abs(tau_e) | peak tip "
+              "deflection [m] | final tip deflection [m] |", "|---|---|---|---|---|"]
+    for chart in CHARTS:
+        e = yp[chart]
+        load = ", ".join(f"{v:.3g}" for v in e["load_at_straight"])
+        if "diverged_at" in e:
+            lines.append(f"| {chart} | {load} | diverged | diverged | diverged |")
+            continue
+        lines.append(f"| {chart} | ({load}) | {e['peak_load']:.3g} | "
+                     f"{e['peak_tip_deflection']:.3g} | {e['final_tip_deflection']:.3g} |")
+    lines += ["", "In (kappa, phi) the tip Jacobian at kappa = 0 has its kappa columns along "
+              "x (phi = 0) and its phi columns zero, so J^T F = 0 for a force along y: the "
+              "paper's model does not see the load and its robot stays straight. The "
+              "curvature vector's kappa_y columns take it, the tip deflects and the "
+              "controller and the impedance loop bring it back.", ""]
+    return lines

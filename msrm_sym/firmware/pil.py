@@ -136,15 +136,17 @@ class _FirmwareStep:
         return tau, state, log
 
 
-def default_control_dir(n_modules: int = 2) -> Path:
-    """``generated/float`` when it matches the current symbolic sources, else the float
-    directory of the copy the runtime generates in the cache (so that the firmware runs the
-    controller the double reference runs; the runtime warns that generated/ is stale)."""
+def default_control_dir(n_modules: int = 2, parametrisation: str = "kappa_phi") -> Path:
+    """``generated/float`` (``generated/curvature_vector/float`` for the curvature-vector
+    chart) when it matches the current symbolic sources, else the float directory of the
+    copy the runtime generates in the cache (so that the firmware runs the controller the
+    double reference runs; the runtime warns that generated/ is stale)."""
     from ..params import RobotParams
     from ..runtime.compiled import _generated_dir_for
     from ..symbolic.model_functions import Structure
 
-    return _generated_dir_for(Structure.of(RobotParams(n_modules=n_modules))) / "float"
+    structure = Structure.of(RobotParams(n_modules=n_modules), parametrisation)
+    return _generated_dir_for(structure) / "float"
 
 
 def check_pil_scenario(sc: Scenario) -> None:
@@ -199,7 +201,7 @@ def run_pil(
     if image is None:
         find_arm_toolchain()
         if control_dir is None:
-            control_dir = default_control_dir(sc.n_modules)
+            control_dir = default_control_dir(sc.n_modules, sc.parametrisation)
         image = cached_firmware(control_dir, stack_size=stack_size)
     build_s = time.perf_counter() - t_build
 
@@ -315,6 +317,9 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--out", required=True, help="output directory")
     ap.add_argument("--timeout", type=number(float, low=0, low_open=True), default=5.0,
                     help="seconds the firmware may take to answer one frame (default 5)")
+    ap.add_argument("--parametrisation", choices=("kappa_phi", "curvature_vector"),
+                    help="the chart of the controller and the double reference (default: the "
+                    "scenario's); curvature_vector runs generated/curvature_vector/float")
     ap.add_argument("--control-dir",
                     help="directory with the float msrm_control.c/.h (default generated/float)")
     return ap
@@ -327,7 +332,8 @@ def _parse(argv: list[str] | None) -> tuple[argparse.Namespace, dict]:
 
     args = _parser().parse_args(argv)
     overrides = {k: v for k, v in (("controller", args.controller), ("pu", args.pu),
-                                   ("duration", args.duration)) if v is not None}
+                                   ("duration", args.duration),
+                                   ("parametrisation", args.parametrisation)) if v is not None}
     try:
         check_pil_scenario(load_checked_scenario(args.scenario, overrides))
         output_dir(args.out)

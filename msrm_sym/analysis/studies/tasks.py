@@ -117,8 +117,11 @@ def _state(sc) -> dict:
 
 
 def task_chart(spec: StudySpec, task: Task) -> str:
-    """The chart (parametrisation) a task runs in."""
-    return task_scenario(spec, task).parametrisation
+    """The chart (parametrisation) a task runs in: its grid point's, else the base's."""
+    from ...simulation.scenario_io import canonical_key
+
+    keys = {canonical_key(k): v for k, v in task.overrides}
+    return keys.get("parametrisation", spec.scenario.parametrisation)
 
 
 def task_scenario(spec: StudySpec, task: Task):

@@ -40,9 +40,13 @@ lint: $(STAMP)
 codegen: $(STAMP)
 	$(PY) -m msrm_sym.codegen
 
-# Also records the stack figures and regenerates, so the float headers quote them.
+# Both charts (the paper's and the curvature vector's float C). Also records the stack
+# figures and regenerates, so the float headers quote them.
 firmware-check: $(STAMP)
 	$(PY) -m msrm_sym.firmware.check generated/float --json build/firmware-check.json \
+		--record-stack msrm_sym/codegen/stack_usage.json
+	$(PY) -m msrm_sym.firmware.check generated/curvature_vector/float \
+		--json build/firmware-check-curvature-vector.json \
 		--record-stack msrm_sym/codegen/stack_usage.json
 	$(PY) -m msrm_sym.codegen
 

@@ -22,7 +22,12 @@ from codegen_helpers import (
 from conftest import random_states
 
 import msrm_sym as ms
+from msrm_sym._paths import generated_dir
 from msrm_sym.codegen import GENERATED_DIR, generate, load_manifest
+
+#: The committed directory of each chart (issue 14: the strict and cross-compile checks cover
+#: both).
+CHART_DIRS = {"kappa_phi": GENERATED_DIR, "curvature_vector": generated_dir("curvature_vector")}
 
 
 @pytest.fixture(scope="module")
@@ -71,11 +76,14 @@ def test_manifest_describes_every_function(fresh):
             assert entry["work"][key] >= 0
 
 
-def test_every_function_has_a_documented_declaration(fresh):
-    manifest = load_manifest(fresh)
+@pytest.mark.parametrize("chart", list(CHART_DIRS))
+def test_every_function_has_a_documented_declaration(fresh, chart):
+    sub = "." if chart == "kappa_phi" else chart
+    manifest = load_manifest(fresh / sub)
+    assert manifest["chart"]["parametrisation"] == chart
     for precision in ("host", "float"):
         for entry in manifest["functions"].values():
-            header = (fresh / precision / f"msrm_{entry['role']}.h").read_text()
+            header = (fresh / sub / precision / f"msrm_{entry['role']}.h").read_text()
             assert "GENERATED FILE - DO NOT EDIT" in header
             sym = entry["symbol"]
             block = re.search(
@@ -89,12 +97,13 @@ def test_every_function_has_a_documented_declaration(fresh):
             assert f"#define {sym.upper()}_SZ_W" in header
 
 
+@pytest.mark.parametrize("chart", list(CHART_DIRS))
 @pytest.mark.parametrize("cc", compilers())
-def test_host_and_float_builds_compile_strictly(cc, tmp_path):
-    for path in sorted((GENERATED_DIR / "host").glob("*.c")):
+def test_host_and_float_builds_compile_strictly(cc, chart, tmp_path):
+    for path in sorted((CHART_DIRS[chart] / "host").glob("*.c")):
         subprocess.run([cc, *STRICT, "-O2", "-c", str(path), "-o", str(tmp_path / "h.o")],
                        check=True)
-    for path in sorted((GENERATED_DIR / "float").glob("*.c")):
+    for path in sorted((CHART_DIRS[chart] / "float").glob("*.c")):
         proc = subprocess.run(
             [cc, *FLOAT_STRICT, "-O2", "-c", str(path), "-o", str(tmp_path / "f.o")],
             capture_output=True, text=True,
@@ -102,8 +111,9 @@ def test_host_and_float_builds_compile_strictly(cc, tmp_path):
         assert proc.returncode == 0, proc.stderr[-3000:]
 
 
-def test_float_build_has_no_double_left():
-    for path in sorted((GENERATED_DIR / "float").glob("*.c")):
+@pytest.mark.parametrize("chart", list(CHART_DIRS))
+def test_float_build_has_no_double_left(chart):
+    for path in sorted((CHART_DIRS[chart] / "float").glob("*.c")):
         code = "\n".join(
             line for line in path.read_text().splitlines()
             if not line.lstrip().startswith(("/*", "*", "#"))
@@ -114,13 +124,36 @@ def test_float_build_has_no_double_left():
 
 @pytest.mark.skipif(not shutil.which("arm-none-eabi-gcc"), reason="arm-none-eabi-gcc not "
                     "installed (Debian: gcc-arm-none-eabi libnewlib-arm-none-eabi)")
-def test_float_build_cross_compiles_for_cortex_m4f(tmp_path):
-    for path in sorted((GENERATED_DIR / "float").glob("*.c")):
+@pytest.mark.parametrize("chart", list(CHART_DIRS))
+def test_float_build_cross_compiles_for_cortex_m4f(tmp_path, chart):
+    for path in sorted((CHART_DIRS[chart] / "float").glob("*.c")):
         proc = subprocess.run(
             ["arm-none-eabi-gcc", *ARM_FLAGS, *FLOAT_STRICT, "-c", str(path),
              "-o", str(tmp_path / "a.o")], capture_output=True, text=True,
         )
         assert proc.returncode == 0, proc.stderr[-3000:]
+
+
+@pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
+def test_both_charts_and_precisions_link_into_one_program(tmp_path):
+    """Issue 14: the two charts' linker symbols differ (msrm_*, msrm_cv_*; float ones end in
+    _f), so the control C of all four builds links into one program without a clash."""
+    objects = []
+    for chart, top in CHART_DIRS.items():
+        for precision in ("host", "float"):
+            obj = tmp_path / f"{chart}_{precision}.o"
+            subprocess.run(["gcc", "-std=c99", "-O0", "-c", str(top / precision / "msrm_control.c"),
+                            "-o", str(obj)], check=True)
+            objects.append(str(obj))
+    main = tmp_path / "main.c"
+    main.write_text("int main(void) { return 0; }\n")
+    done = subprocess.run(["gcc", str(main), *objects, "-lm", "-o", str(tmp_path / "all")],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-3000:]
+    nm = subprocess.run(["nm", *objects], capture_output=True, text=True).stdout
+    for symbol in ("msrm_control_step", "msrm_control_step_f", "msrm_cv_control_step",
+                   "msrm_cv_control_step_f"):
+        assert f" T {symbol}\n" in nm, symbol
 
 
 @pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")

@@ -122,21 +122,23 @@ int step(const float *x, float *y) { return work(x, y, 1); }
     assert step["code"] == step["flash"] + clone["flash"]
 
 
-def test_generated_float_code_passes():
-    """``make firmware-check`` on the committed float code (all roles)."""
-    from msrm_sym.codegen.generator import GENERATED_DIR
+@pytest.mark.parametrize("chart", ["kappa_phi", "curvature_vector"])
+def test_generated_float_code_passes(chart):
+    """``make firmware-check`` on the committed float code (all roles) of both charts."""
+    from msrm_sym._paths import generated_dir
 
     reason = missing_reason()
     if reason:
         print(f"skipping: {reason}")
         pytest.skip(reason)
-    res = check.check_footprint(GENERATED_DIR / "float")
+    res = check.check_footprint(generated_dir(chart) / "float")
     assert res["ok"], res["failures"]
     assert set(res["files"]) == {"msrm_control.c", "msrm_dynamics.c", "msrm_kinematics.c"}
     for name, f in res["files"].items():
         assert f["data"] == 0 and f["bss"] == 0 and not f["heap_refs"], name
         for fn, e in f["functions"].items():
             assert e["stack"] is not None and e["worst_stack"] is not None, (name, fn)
-    step = res["files"]["msrm_control.c"]["functions"]["msrm_control_step_f"]  # float symbol
+    tag = "cv_" if chart == "curvature_vector" else ""
+    step = res["files"]["msrm_control.c"]["functions"][f"msrm_{tag}control_step_f"]  # float
     assert step["code"] > 1000 and step["worst_stack"] > 0
-    assert "msrm_control_step" in check.format_report(res)
+    assert f"msrm_{tag}control_step" in check.format_report(res)

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from msrm_sym import layout
+from msrm_sym._paths import generated_dir
 from msrm_sym.codegen.generator import GENERATED_DIR
 from msrm_sym.control.gains import gains_vector
 from msrm_sym.control.profiles import table2_vector
@@ -24,6 +25,8 @@ from msrm_sym.symbolic.model_functions import Structure, model_functions
 PROGRAM = Path(__file__).parent / "c" / "closed_loop.c"
 FLOAT_DIR = GENERATED_DIR / "float"
 SOURCES = [FLOAT_DIR / "msrm_control.c", FLOAT_DIR / "msrm_dynamics.c"]
+#: The curvature-vector chart's float build: the same program compiles against it unchanged.
+FLOAT_DIR_CV = generated_dir("curvature_vector") / "float"
 #: The flags of the issue's Must-show.
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wdouble-promotion",
           "-Wmissing-prototypes", "-Wconversion"]
@@ -38,20 +41,21 @@ def built(tmp_path_factory) -> dict[str, Path]:
     return {cc: _build(cc, out) for cc in ("gcc", "clang") if shutil.which(cc)}
 
 
-def _build(compiler: str, out: Path) -> Path:
-    exe = out / f"closed_loop_{compiler}"
-    cmd = [compiler, *STRICT, "-O2", f"-I{FLOAT_DIR}", str(PROGRAM), *map(str, SOURCES), "-lm",
+def _build(compiler: str, out: Path, float_dir: Path = FLOAT_DIR) -> Path:
+    exe = out / f"closed_loop_{compiler}_{float_dir.parent.name}"
+    sources = [float_dir / "msrm_control.c", float_dir / "msrm_dynamics.c"]
+    cmd = [compiler, *STRICT, "-O2", f"-I{float_dir}", str(PROGRAM), *map(str, sources), "-lm",
            "-o", str(exe)]
     done = subprocess.run(cmd, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     return exe
 
 
-def _python_closed_loop(q_init: np.ndarray, ticks: int) -> np.ndarray:
+def _python_closed_loop(q_init: np.ndarray, ticks: int, chart: str = "kappa_phi") -> np.ndarray:
     """The same loop in double with the interpreted CasADi Functions: step at t = k dt, then
     one classic RK4 step of the nominal plant over dt with tau held, no load. Rows as the C
     program prints them: k, t, q, qd, tau, q_r."""
-    structure = Structure(2)
+    structure = Structure(2, "tip", chart)
     step = control_functions(structure)["step"].function
     init = control_functions(structure)["initial_state"].function
     forward = model_functions(structure)["forward_dynamics"].function
@@ -93,15 +97,17 @@ def test_program_uses_no_number_of_the_model():
 
 
 @pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
-def test_closed_loop_program_matches_python(built):
+@pytest.mark.parametrize("chart", ["kappa_phi", "curvature_vector"])
+def test_closed_loop_program_matches_python(built, chart, tmp_path):
     """1,000 ticks of the float build (C) against the same loop in double (Python): every
-    signal agrees to 1e-4 of its own scale."""
-    q_init = np.asarray(Scenario().initial_q, dtype=float)
-    exe = built["gcc"]
+    signal agrees to 1e-4 of its own scale. The curvature-vector chart's float build runs the
+    same program (issue 14: the source names are the same, the linker symbols msrm_cv_*)."""
+    q_init = np.asarray(Scenario(parametrisation=chart).initial_q, dtype=float)
+    exe = built["gcc"] if chart == "kappa_phi" else _build("gcc", tmp_path, FLOAT_DIR_CV)
     args = [str(exe), str(TICKS), *(f"{v:.17g}" for v in q_init)]
     done = subprocess.run(args, capture_output=True, text=True, check=True)
     c_rows = np.loadtxt(done.stdout.splitlines())
-    py_rows = _python_closed_loop(q_init, TICKS)
+    py_rows = _python_closed_loop(q_init, TICKS, chart)
     assert c_rows.shape == py_rows.shape == (TICKS, 2 + 4 * 4)
     np.testing.assert_array_equal(c_rows[:, 0], py_rows[:, 0])
     nq = 4
@@ -127,10 +133,12 @@ def test_closed_loop_program_builds_with_strict_flags(compiler, built):
 
 @pytest.mark.skipif(not shutil.which("arm-none-eabi-gcc"), reason="arm-none-eabi-gcc not "
                     "installed (Debian: gcc-arm-none-eabi libnewlib-arm-none-eabi)")
-def test_closed_loop_program_compiles_for_cortex_m4f(tmp_path):
-    for source in [PROGRAM, *SOURCES]:
+@pytest.mark.parametrize("float_dir", [FLOAT_DIR, FLOAT_DIR_CV], ids=["kappa_phi",
+                                                                    "curvature_vector"])
+def test_closed_loop_program_compiles_for_cortex_m4f(tmp_path, float_dir):
+    for source in [PROGRAM, float_dir / "msrm_control.c", float_dir / "msrm_dynamics.c"]:
         done = subprocess.run(
-            ["arm-none-eabi-gcc", *CORTEX_M4F, *STRICT, f"-I{FLOAT_DIR}", "-c", str(source),
+            ["arm-none-eabi-gcc", *CORTEX_M4F, *STRICT, f"-I{float_dir}", "-c", str(source),
              "-o", str(tmp_path / (source.stem + ".o"))], capture_output=True, text=True)
         assert done.returncode == 0, done.stderr
 

@@ -113,8 +113,11 @@ def test_closed_loop_program_matches_python(built, chart, tmp_path):
     nq = 4
     groups = {"t": slice(1, 2), "q": slice(2, 2 + nq), "qd": slice(2 + nq, 2 + 2 * nq),
               "tau": slice(2 + 2 * nq, 2 + 3 * nq), "q_r": slice(2 + 3 * nq, 2 + 4 * nq)}
+    q_scale = np.abs(py_rows[:, groups["q"]]).max()
     for name, cols in groups.items():
         scale = max(np.abs(py_rows[:, cols]).max(), 1e-12)
+        if name == "q_r":  # without a load q_r stays near q_0 (6e-9 in the curvature vector):
+            scale = max(scale, 1e-3 * q_scale)  # its float noise is judged on q's scale
         err = np.abs(c_rows[:, cols] - py_rows[:, cols]).max() / scale
         assert err < 1e-4, f"{name}: max error {err:.2e} of its scale {scale:.3g}"
     # the loop did something: the configuration converged towards the set point 0
@@ -136,7 +139,10 @@ def test_closed_loop_program_builds_with_strict_flags(compiler, built):
 @pytest.mark.parametrize("float_dir", [FLOAT_DIR, FLOAT_DIR_CV], ids=["kappa_phi",
                                                                     "curvature_vector"])
 def test_closed_loop_program_compiles_for_cortex_m4f(tmp_path, float_dir):
-    for source in [PROGRAM, float_dir / "msrm_control.c", float_dir / "msrm_dynamics.c"]:
+    # the curvature vector's float sources are cross-compiled by tests/test_codegen.py; here
+    # the program against its headers
+    sources = [float_dir / "msrm_control.c", float_dir / "msrm_dynamics.c"]
+    for source in [PROGRAM, *(sources if float_dir == FLOAT_DIR else [])]:
         done = subprocess.run(
             ["arm-none-eabi-gcc", *CORTEX_M4F, *STRICT, f"-I{float_dir}", "-c", str(source),
              "-o", str(tmp_path / (source.stem + ".o"))], capture_output=True, text=True)

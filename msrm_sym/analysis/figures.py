@@ -25,9 +25,15 @@ from ..simulation.result import COORDINATE_UNITS, SimulationResult  # noqa: E402
 
 #: Units of the generalized forces: on a curvature kappa [1/m] N m^2 (their product with
 #: kappa_dot is a power), on a bending-plane angle phi [rad] N m.
-def tau_unit(k: int) -> str:
-    """Unit of generalized-force coordinate k (q = [kappa_1, phi_1, ...])."""
-    return "N m$^2$" if k % 2 == 0 else "N m"
+def tau_unit(k: int, chart: str = "kappa_phi") -> str:
+    """Unit of generalized-force coordinate k (q = [kappa_1, phi_1, ...]; in the curvature
+    vector every coordinate is a curvature, so N m^2)."""
+    return "N m$^2$" if k % 2 == 0 or chart == "curvature_vector" else "N m"
+
+
+def chart_of(runs: dict) -> str:
+    """The chart (parametrisation) of the first of ``runs`` (label -> run)."""
+    return next(iter(runs.values())).scenario.parametrisation
 
 
 TAU_UNITS_TEXT = r"N m$^2$ on $\kappa$, N m on $\phi$"
@@ -61,17 +67,21 @@ def as_runs(runs: Runs) -> dict[str, SimulationResult]:
     return out
 
 
-def q_label(k: int) -> str:
-    """TeX label of generalized coordinate k: kappa_i for even k, phi_i for odd k (module i)."""
+def q_label(k: int, chart: str = "kappa_phi") -> str:
+    """TeX label of generalized coordinate k: kappa_i for even k, phi_i for odd k (module i);
+    in the curvature vector kappa_x,i and kappa_y,i."""
+    if chart == "curvature_vector":
+        return rf"$\kappa_{{{'x' if k % 2 == 0 else 'y'},{k // 2 + 1}}}$"
     return rf"$\{'kappa' if k % 2 == 0 else 'phi'}_{k // 2 + 1}$"
 
 
 _q_label = q_label  # the name draw_fig06_estimated_loads uses
 
 
-def q_unit(k: int) -> str:
-    """Unit of coordinate k: 1/m for kappa, rad for phi."""
-    return COORDINATE_UNITS["kappa" if k % 2 == 0 else "phi"]
+def q_unit(k: int, chart: str = "kappa_phi") -> str:
+    """Unit of coordinate k: 1/m for kappa (and both curvature-vector components), rad for
+    phi."""
+    return COORDINATE_UNITS["kappa" if k % 2 == 0 or chart == "curvature_vector" else "phi"]
 
 
 def _save(fig, out: Path, name: str, layout: bool = True, dpi: int = DEFAULT_DPI) -> Path:
@@ -180,9 +190,10 @@ def draw_fig06_estimated_loads(runs: dict[str, SimulationResult]) -> Figure:
             i, k = np.unravel_index(np.argmax(np.abs(error[before])), error[before].shape)
             if spike is None or abs(error[i, k]) > spike[0]:
                 spike = (abs(error[i, k]), int(k), float(run.t[i]), float(error[i, k]), label)
+    chart = chart_of(runs)
     for k in range(n):
-        unit = tau_unit(k)
-        axes[0, k].set(title=_q_label(k), ylabel=f"load [{unit}]")
+        unit = tau_unit(k, chart)
+        axes[0, k].set(title=_q_label(k, chart), ylabel=f"load [{unit}]")
         axes[1, k].set(xlabel="time [s]", ylabel=f"estimate - true [{unit}]")
     if spike is not None and spike[0] > 0:
         _, k, t_peak, value, label = spike
@@ -337,8 +348,10 @@ def _per_coordinate(runs: dict, series: str, ylabel, title: str, styles=("-", "-
 def fig12_torques(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
     """Fig. 12: actuation torque on every coordinate [N m^2 on kappa, N m on phi] (one row
     per module); in the paper, ABSM with the variable against the invariable impedance."""
-    fig = _per_coordinate(as_runs(runs), "tau_c",
-                          lambda k: f"torque on {q_label(k)} [{tau_unit(k)}]",
+    runs = as_runs(runs)
+    chart = chart_of(runs)
+    fig = _per_coordinate(runs, "tau_c",
+                          lambda k: f"torque on {q_label(k, chart)} [{tau_unit(k, chart)}]",
                           "Fig. 12: actuation torque")
     return _finish(fig, out, "fig12_torques", fmt, dpi)
 
@@ -355,8 +368,10 @@ def fig13_torque_stats(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEF
         ax_s.bar(x + offset, run.tau_c.std(axis=0), width=width, label=label)
         ax_m.bar(x + offset, run.tau_c.mean(axis=0), width=width, label=label)
     for ax, title in ((ax_s, r"standard deviation $S_{\tau_c}$"), (ax_m, r"mean $MV_{\tau_c}$")):
-        ax.set_xticks(x, [q_label(k) for k in range(2 * n)])
-        ax.set(ylabel=f"generalized force [{TAU_UNITS_TEXT}]", title=title)
+        chart = chart_of(runs)
+        ax.set_xticks(x, [q_label(k, chart) for k in range(2 * n)])
+        units = "N m$^2$" if chart == "curvature_vector" else TAU_UNITS_TEXT
+        ax.set(ylabel=f"generalized force [{units}]", title=title)
         ax.legend(fontsize=7)
     fig.suptitle("Fig. 13: torque statistics")
     return _finish(fig, out, "fig13_torque_stats", fmt, dpi)
@@ -394,9 +409,10 @@ def plot_result(run: SimulationResult, kind: str = "q") -> Figure:
         values = getattr(run, series)
         for k in range(2 * n):
             axes[k // 2, k % 2].plot(run.t, values[:, k], style, label=name)
+    chart = run.scenario.parametrisation
     for k in range(2 * n):
-        unit = q_unit(k) if kind == "q" else tau_unit(k)
-        axes[k // 2, k % 2].set(ylabel=f"{q_label(k)} [{unit}]")
+        unit = q_unit(k, chart) if kind == "q" else tau_unit(k, chart)
+        axes[k // 2, k % 2].set(ylabel=f"{q_label(k, chart)} [{unit}]")
     axes[0, 0].legend(fontsize=7)
     fig.suptitle({"q": "configuration q and impedance reference q_r",
                   "loads": "external load: true J^T F and observer estimate"}[kind])

@@ -103,7 +103,8 @@ def fig_configuration_errors(runs: dict[str, SimulationResult], out: Path,
                 run = runs[label]
                 ax.plot(run.t, run.q[:, k] - run.q_r[:, k], color=COLORS.get(label),
                         lw=0.9, label=label)
-            ax.set_ylabel(f"{q_label(k)} - ref [{q_unit(k)}]")
+            chart = run.scenario.parametrisation
+            ax.set_ylabel(f"{q_label(k, chart)} - ref [{q_unit(k, chart)}]")
         axes[0, j].legend(fontsize=8)
         axes[0, j].set_title(" and ".join(group))
         axes[-1, j].set_xlabel("time [s]")

@@ -61,7 +61,7 @@ typedef char msrm_dynamics_float_h_needs_casadi_real_float[(sizeof(casadi_real) 
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 184 B, worst in-file call chain 184 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_kinetic_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_kinetic_energy_checkout(void);
@@ -122,7 +122,7 @@ int msrm_dynamics_kinetic_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 120 B, worst in-file call chain 120 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_energy_checkout(void);
@@ -182,7 +182,7 @@ int msrm_dynamics_potential_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 352 B, worst in-file call chain 352 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_mass_matrix(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_mass_matrix_checkout(void);
@@ -243,7 +243,7 @@ int msrm_dynamics_mass_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 1080 B, worst in-file call chain 1080 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_coriolis_matrix(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_coriolis_matrix_checkout(void);
@@ -304,7 +304,7 @@ int msrm_dynamics_coriolis_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: N may be the memory of q; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 272 B, worst in-file call chain 272 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_forces_checkout(void);
@@ -364,7 +364,7 @@ int msrm_dynamics_potential_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: D may be the memory of q; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 0 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_damping_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_damping_forces_checkout(void);
@@ -426,7 +426,7 @@ int msrm_dynamics_damping_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: h may be the memory of q; h may be the memory of qd; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 728 B, worst in-file call chain 728 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_bias_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_bias_forces_checkout(void);
@@ -489,7 +489,7 @@ int msrm_dynamics_bias_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: qdd may be the memory of q; qdd may be the memory of qd; qdd may be the memory of tau; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 736 B, worst in-file call chain 736 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_forward_dynamics_checkout(void);
@@ -557,7 +557,7 @@ int msrm_dynamics_forward_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * Work: arg needs 4 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 3744 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_linearized_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_linearized_dynamics_checkout(void);

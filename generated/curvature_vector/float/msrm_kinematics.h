@@ -61,7 +61,7 @@ typedef char msrm_kinematics_float_h_needs_casadi_real_float[(sizeof(casadi_real
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 104 B, worst in-file call chain 104 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_pose(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_pose_checkout(void);
@@ -121,7 +121,7 @@ int msrm_kinematics_tip_pose_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 104 B, worst in-file call chain 104 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_module_tip_positions(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_module_tip_positions_checkout(void);
@@ -181,7 +181,7 @@ int msrm_kinematics_module_tip_positions_work_bytes(casadi_int *sz_arg, casadi_i
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 4 B, worst in-file call chain 4 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_cable_lengths(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_cable_lengths_checkout(void);
@@ -241,7 +241,7 @@ int msrm_kinematics_cable_lengths_work_bytes(casadi_int *sz_arg, casadi_int* sz_
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 0 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_configuration_from_cables(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_configuration_from_cables_checkout(void);
@@ -301,7 +301,7 @@ int msrm_kinematics_configuration_from_cables_work_bytes(casadi_int *sz_arg, cas
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 392 B, worst in-file call chain 392 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_checkout(void);
@@ -361,7 +361,7 @@ int msrm_kinematics_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 696 B, worst in-file call chain 696 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian_dot_qd(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_dot_qd_checkout(void);
@@ -424,7 +424,7 @@ int msrm_kinematics_tip_jacobian_dot_qd_work_bytes(casadi_int *sz_arg, casadi_in
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 0 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_actuator_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_actuator_jacobian_checkout(void);
@@ -485,7 +485,7 @@ int msrm_kinematics_actuator_jacobian_work_bytes(casadi_int *sz_arg, casadi_int*
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 344 B, worst in-file call chain 344 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_actuator_tip_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_actuator_tip_jacobian_checkout(void);
@@ -550,7 +550,7 @@ int msrm_kinematics_actuator_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_
  * Work: arg needs 3 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 168 B, worst in-file call chain 168 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_backbone(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_backbone_checkout(void);
@@ -618,7 +618,7 @@ int msrm_kinematics_backbone_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  * Work: arg needs 2 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 296 B, worst in-file call chain 296 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_output_matrices(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_output_matrices_checkout(void);

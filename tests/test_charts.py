@@ -214,3 +214,20 @@ def test_stack_record_keeps_each_charts_figures(tmp_path):
     assert sorted(again["files"]) == sorted(both["files"])
     other = stack_record.record_from_check(result, dirs[CV], "gcc 13", previous=first)
     assert sorted(other["files"]) == ["curvature_vector/msrm_control.c"]  # not comparable
+
+
+def test_pil_runs_the_curvature_vector_float_step():
+    """msrm-sym pil --parametrisation curvature_vector: the firmware image is built around
+    generated/curvature_vector/float and matches the double run (skipped without QEMU and the
+    cross compiler). Short run here; the 10 s paper run gives IAE within 5e-7 relative."""
+    from msrm_sym.firmware import pil
+    from msrm_sym.firmware.toolchain import missing_reason
+
+    reason = missing_reason(need_qemu=True)
+    if reason:
+        pytest.skip(reason)
+    pr = pil.run_pil("paper", parametrisation=CV, duration=0.3)
+    assert pr.stats["control_dir"] == str(generated_dir(CV) / "float")
+    assert pr.stats["parametrisation"] == CV and pr.stats["generated_up_to_date"]
+    assert pr.result.scenario.parametrisation == CV
+    assert abs(pr.stats["iae_rel_diff"]) <= 0.01 and pr.stats["max_abs_dq"] < 1e-3

@@ -49,6 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._paths import generated_dir
 from ..codegen.generator import GENERATED_DIR
 from ..simulation.engine import simulate
 from ..simulation.result import SimulationResult
@@ -274,8 +275,9 @@ def _statistics(sc, result, reference, step, image, info, command, *, label, bui
         "stack_size_bytes": int(info.get("stack_size", 0)),
         "image": str(image.elf),
         "control_dir": str(image.control_dir),
+        "parametrisation": sc.parametrisation,
         "generated_up_to_date": Path(image.control_dir).resolve()
-        == DEFAULT_CONTROL_DIR.resolve(),
+        == (generated_dir(sc.parametrisation) / "float").resolve(),
         "qemu_command": command,
     }
 

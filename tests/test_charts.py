@@ -231,3 +231,20 @@ def test_pil_runs_the_curvature_vector_float_step():
     assert pr.stats["parametrisation"] == CV and pr.stats["generated_up_to_date"]
     assert pr.result.scenario.parametrisation == CV
     assert abs(pr.stats["iae_rel_diff"]) <= 0.01 and pr.stats["max_abs_dq"] < 1e-3
+
+
+def test_chart_comparison_table_takes_extra_columns():
+    """The report's side-by-side table (both charts, three controllers, cv task space at
+    rho = 0) with an extra per-run column through the hook the tension metrics use."""
+    from msrm_sym.analysis.charts_report import chart_comparison, report_lines
+
+    extra = {"peak |tau_c|": ("N m^2", lambda run: np.abs(run.tau_c).max())}
+    table = chart_comparison("paper", extra_columns=extra, duration=1.0)
+    for chart in ("kappa_phi", CV):
+        assert set(table[chart]) == {"PD", "SM", "ABSM"}
+        assert all(row["peak |tau_c|"] > 0 for row in table[chart].values())
+    assert table["columns"] == {"IAE": "s/m", "peak |tau_c|": "N m^2"}
+    assert table["task_space_rho0"]["IAE"] is not None
+    text = "\n".join(report_lines(table))
+    assert "| ABSM | curvature_vector |" in text and "peak |tau_c| [N m^2]" in text
+    assert "A y-only tip force at the straight pose" in text

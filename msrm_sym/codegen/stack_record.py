@@ -35,7 +35,8 @@ def load_record(path: Path = STACK_RECORD) -> dict:
 
 def record_name(file_name: str, chart: str = "kappa_phi") -> str:
     """The key of a float file of one chart in the record: its path below ``generated/``
-    without the precision (``msrm_control.c``; ``curvature_vector/msrm_control.c``)."""
+    without the precision: ``msrm_control.c``, and for the curvature vector the same name
+    below its chart directory ``curvature_vector/``."""
     from .._paths import CHART_DIRS
 
     sub = CHART_DIRS[chart]

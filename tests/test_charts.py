@@ -197,7 +197,7 @@ def test_a_y_pulse_at_the_straight_pose_is_felt_only_in_the_curvature_vector():
 def test_stack_record_keeps_each_charts_figures(tmp_path):
     """make firmware-check records the paper chart's float files and then the curvature
     vector's into one stack_usage.json: the second run must keep the first one's entries
-    (keys ``msrm_control.c`` and ``curvature_vector/msrm_control.c``)."""
+    (keys ``msrm_control.c`` and ``curvature_vector/float/msrm_control.c``)."""
     from msrm_sym.codegen import stack_record
 
     dirs = {"kappa_phi": tmp_path / "float", CV: tmp_path / CV / "float"}
@@ -208,12 +208,12 @@ def test_stack_record_keeps_each_charts_figures(tmp_path):
               "files": {"msrm_control.c": {"functions": {"f": {"stack": 8, "worst_stack": 8}}}}}
     first = stack_record.record_from_check(result, dirs["kappa_phi"], "gcc 12")
     both = stack_record.record_from_check(result, dirs[CV], "gcc 12", previous=first)
-    assert sorted(both["files"]) == ["curvature_vector/msrm_control.c", "msrm_control.c"]
+    assert sorted(both["files"]) == ["curvature_vector/float/msrm_control.c", "msrm_control.c"]
     assert both["files"]["msrm_control.c"] == first["files"]["msrm_control.c"]
     again = stack_record.record_from_check(result, dirs["kappa_phi"], "gcc 12", previous=both)
     assert sorted(again["files"]) == sorted(both["files"])
     other = stack_record.record_from_check(result, dirs[CV], "gcc 13", previous=first)
-    assert sorted(other["files"]) == ["curvature_vector/msrm_control.c"]  # not comparable
+    assert sorted(other["files"]) == ["curvature_vector/float/msrm_control.c"]  # not comparable
 
 
 def test_pil_runs_the_curvature_vector_float_step():

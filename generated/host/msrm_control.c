@@ -4,7 +4,7 @@
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * chart kappa_phi, q = [kappa, phi]; linker symbols msrm_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 3c4dd89a6e4952a4, CasADi 3.8.2.
+ * Source hash 02bd53ce1dbe3bd6, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to

@@ -34,13 +34,13 @@ def load_record(path: Path = STACK_RECORD) -> dict:
 
 
 def record_name(file_name: str, chart: str = "kappa_phi") -> str:
-    """The key of a float file of one chart in the record: its path below ``generated/``
-    without the precision: ``msrm_control.c``, and for the curvature vector the same name
-    below its chart directory ``curvature_vector/``."""
+    """The key of a float file of one chart in the record: the paper chart's by its name
+    (``msrm_control.c``), another chart's by its path below ``generated/``
+    (``curvature_vector/float/msrm_control.c``)."""
     from .._paths import CHART_DIRS
 
     sub = CHART_DIRS[chart]
-    return file_name if sub == "." else f"{sub}/{file_name}"
+    return file_name if sub == "." else f"{sub}/float/{file_name}"
 
 
 def chart_of_directory(directory: Path) -> str:
@@ -72,9 +72,9 @@ def record_from_check(result: dict, directory: Path, compiler_version: str,
     files = {}
     if previous and previous.get("compiler") == compiler_version and (
             previous.get("flags") == flags):
-        mine = record_name("", chart)  # "" or "curvature_vector/": this chart's keys
+        mine = record_name("", chart)  # "" or "curvature_vector/float/": this chart's keys
         files = {k: v for k, v in previous.get("files", {}).items()
-                 if (k.rpartition("/")[0] + "/" if "/" in k else "") != mine}
+                 if k[:len(k) - len(k.rpartition("/")[2])] != mine}
     for name, f in sorted(result["files"].items()):
         if "functions" not in f:
             continue

@@ -226,10 +226,11 @@ def test_report_and_tables_have_the_continuous_limit_convergence_and_variants(tm
     tables = json.loads((tmp_path / "tables.json").read_text())
     for needle in ("IAE limit", "IAE 1 ms", "## Convergence in the controller period",
                    "## Readings as named variants", "## tables.json keys",
-                   "not the paper's Table 2", "sqrt(eta)", "0.8875"):
+                   "not the paper's Table 2", "sqrt(eta)", "0.8875",
+                   "## The same robot in two charts", "A y-only tip force"):
         assert needle in report, needle
     for key in ("continuous_limit", "convergence", "variants", "compliance",
-                "adaptation_ringing", "pd_k_phi"):
+                "adaptation_ringing", "pd_k_phi", "charts"):
         assert key in tables and f"`{key}`" in report, key
     for level in ("pu=0.10", "pu=0.25"):
         limit = tables["continuous_limit"][level]["ABSM"]
@@ -237,5 +238,9 @@ def test_report_and_tables_have_the_continuous_limit_convergence_and_variants(tm
         assert limit["period_s"] == periods[-1] < 1e-3 == periods[0]
         assert tables["convergence"][level]["IAE"]["ABSM"][0] == tables[level]["ABSM"]["IAE"]
     assert set(tables["variants"]) == set(shipped_variants())
+    # issue 14 item 5: both charts side by side, and the y pulse only the curvature vector sees
+    assert set(tables["charts"]["ranking_holds"]) == {"kappa_phi", "curvature_vector"}
+    pulse = tables["charts"]["y_pulse"]
+    assert pulse["kappa_phi"]["peak_load"] == 0.0 < pulse["curvature_vector"]["peak_load"]
     assert (tmp_path / "claim_impedance.png").is_file()
     assert (tmp_path / "pu25" / "fig07_task_errors.png").is_file()

@@ -153,7 +153,7 @@ def _generate_role(
                             if spec.inputs[i].size == spec.outputs[j].size > 1),
             null_pointers={"inputs": code["null_inputs"], "outputs": code["null_outputs"]},
         )
-    top = header.banner(role, backend.description, src_hash, ca.__version__, chart_line(chart))
+    top = header.banner(role, backend.banner_text, src_hash, ca.__version__, chart_line(chart))
     return top + source, templates.header(backend, role, top, "".join(declarations), tag), \
         entries
 
@@ -250,7 +250,11 @@ def _generate_chart(structure: Structure, out: Path, charts: dict | None = None)
     by_role = catalog(structure)
     for precision, backend in templates.BACKENDS.items():
         (out / precision).mkdir(parents=True, exist_ok=True)
+        manifest.setdefault("backends", {})[precision] = {
+            "roles": list(backend.roles), "firmware_files": list(backend.firmware_files())}
         for role, specs in by_role.items():
+            if role not in backend.roles:
+                continue
             source, header_text, facts = _generate_role(role, specs, backend, src_hash, chart)
             for suffix, text in ((".c", source), (".h", header_text)):
                 rel = f"{precision}/msrm_{role}{suffix}"
@@ -273,7 +277,7 @@ def _generate_chart(structure: Structure, out: Path, charts: dict | None = None)
                     entry["float_symbol"] = facts[spec.name]["linker_symbol"]
         rel = f"{precision}/{LAYOUT_HEADER}"
         text = layout_header.render(structure.n_modules, precision, src_hash, ca.__version__,
-                                    backend.description, chart)
+                                    backend.banner_text, chart)
         (out / rel).write_text(text)
         manifest["files"][rel] = hashlib.sha256(text.encode()).hexdigest()
     (out / MANIFEST_NAME).write_text(dump_manifest(manifest))

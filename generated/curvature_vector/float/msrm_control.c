@@ -1,10 +1,10 @@
 /* SPDX-License-Identifier: MIT */
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
- * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). A controller needs only msrm_control.c/.h and msrm_layout.h; the float dynamics and kinematics are the plant for on-target tests.
+ * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * chart curvature_vector, q = [kappa_x, kappa_y]; linker symbols msrm_cv_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash e6b11ba9414462b6, CasADi 3.8.2.
+ * Source hash 074edffbfd26d998, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -101,11 +101,11 @@ static const casadi_int casadi_s0[3] = {1, 1, 1};
 static const casadi_int casadi_s1[3] = {4, 1, 1};
 static const casadi_int casadi_s2[3] = {20, 1, 1};
 static const casadi_int casadi_s3[3] = {19, 1, 1};
-static const casadi_int casadi_s4[3] = {16, 1, 1};
-static const casadi_int casadi_s5[3] = {11, 1, 1};
+static const casadi_int casadi_s4[3] = {11, 1, 1};
+static const casadi_int casadi_s5[3] = {5, 1, 1};
 static const casadi_int casadi_s6[3] = {42, 1, 1};
 
-/* msrm_control_step:(t,q[4],qd[4],state[20],q0[4],params[19],gains[16],profile[11],tau_meas[4])->(tau[4],state_next[20],log[42]) */
+/* msrm_control_step:(t,q[4],qd[4],state[20],q0[4],params[19],gains[11],options[5],profile[11],tau_meas[4])->(tau[4],state_next[20],log[42]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
@@ -139,7 +139,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real a336, a337, a338, a339, a340, a341, a342, a343, a344, a345, a346, a347;
   casadi_real a348, a349, a350, a351, a352, a353, a354, a355, a356, a357, a358, a359;
   casadi_real a360, a361, a362, a363, a364, a365, a366, a367, a368, a369, a370, a371;
-  a000=arg[6]? arg[6][0] : 0;
+  a000=arg[7]? arg[7][0] : 0;
   a001=5.0000000000000000e-01f;
   a002=(a000<a001);
   a003=arg[5]? arg[5][2] : 0;
@@ -439,12 +439,12 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a119=(a119*a008);
   a119=(2.f*a119);
   a052=(a052+a119);
-  a128=arg[6]? arg[6][14] : 0;
+  a128=arg[7]? arg[7][3] : 0;
   a129=(a001<a128);
-  a130=arg[8]? arg[8][0] : 0;
+  a130=arg[9]? arg[9][0] : 0;
   a130=(a129!=0?a130:0);
   a131=(a129==0);
-  a132=arg[6]? arg[6][9] : 0;
+  a132=arg[6]? arg[6][8] : 0;
   a133=arg[2]? arg[2][0] : 0;
   a134=(a052*a133);
   a135=(2.f*a006);
@@ -829,23 +829,23 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a134=(a132*a134);
   a255=(a131!=0?a134:0);
   a130=(a130+a255);
-  a255=arg[7]? arg[7][3] : 0;
-  a256=arg[7]? arg[7][4] : 0;
-  a257=arg[7]? arg[7][5] : 0;
+  a255=arg[8]? arg[8][3] : 0;
+  a256=arg[8]? arg[8][4] : 0;
+  a257=arg[8]? arg[8][5] : 0;
   a258=arg[0]? arg[0][0] : 0;
   a259=(a257*a258);
   a260=sinf(a259);
   a260=(a256*a260);
   a255=(a255+a260);
-  a260=arg[7]? arg[7][6] : 0;
-  a261=arg[7]? arg[7][1] : 0;
-  a262=arg[7]? arg[7][2] : 0;
+  a260=arg[8]? arg[8][6] : 0;
+  a261=arg[8]? arg[8][1] : 0;
+  a262=arg[8]? arg[8][2] : 0;
   a263=(a262*a258);
   a264=cosf(a263);
   a264=(a264*a262);
   a264=(a261*a264);
-  a265=arg[7]? arg[7][7] : 0;
-  a266=arg[7]? arg[7][0] : 0;
+  a265=arg[8]? arg[8][7] : 0;
+  a266=arg[8]? arg[8][0] : 0;
   a263=sinf(a263);
   a267=(a261*a263);
   a266=(a266+a267);
@@ -856,9 +856,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a268=arg[3]? arg[3][16] : 0;
   a269=(a255*a268);
   a269=(a130-a269);
-  a270=arg[7]? arg[7][8] : 0;
-  a271=arg[7]? arg[7][9] : 0;
-  a272=arg[7]? arg[7][10] : 0;
+  a270=arg[8]? arg[8][8] : 0;
+  a271=arg[8]? arg[8][9] : 0;
+  a272=arg[8]? arg[8][10] : 0;
   a258=(a272*a258);
   a273=sinf(a258);
   a273=(a271*a273);
@@ -869,14 +869,14 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a275=(a270*a274);
   a269=(a269-a275);
   a269=(a269/a266);
-  a275=arg[6]? arg[6][6] : 0;
+  a275=arg[6]? arg[6][5] : 0;
   a276=(a133-a268);
   a277=(a275*a276);
   a277=(a269-a277);
-  a278=arg[6]? arg[6][3] : 0;
+  a278=arg[6]? arg[6][2] : 0;
   a279=(a278*a276);
   a277=(a277-a279);
-  a279=arg[6]? arg[6][4] : 0;
+  a279=arg[6]? arg[6][3] : 0;
   a004=(a004-a273);
   a280=(a275*a004);
   a281=(a278*a004);
@@ -884,15 +884,15 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a280=(a280+a281);
   a281=(a279*a280);
   a281=(a277-a281);
-  a282=arg[6]? arg[6][5] : 0;
+  a282=arg[6]? arg[6][4] : 0;
   a283=(a282*a279);
-  a284=arg[6]? arg[6][7] : 0;
+  a284=arg[6]? arg[6][6] : 0;
   a285=(a280/a284);
   a285=tanhf(a285);
   a286=(a283*a285);
   a281=(a281-a286);
   a286=(a052*a281);
-  a287=arg[8]? arg[8][1] : 0;
+  a287=arg[9]? arg[9][1] : 0;
   a287=(a129!=0?a287:0);
   a171=(a171+a149);
   a171=(a001*a171);
@@ -979,7 +979,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a303=(a303-a305);
   a305=(a176*a303);
   a286=(a286+a305);
-  a305=arg[8]? arg[8][2] : 0;
+  a305=arg[9]? arg[9][2] : 0;
   a305=(a129!=0?a305:0);
   a217=(a217+a208);
   a217=(a001*a217);
@@ -1051,7 +1051,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a319=(a319-a321);
   a321=(a218*a319);
   a286=(a286+a321);
-  a321=arg[8]? arg[8][3] : 0;
+  a321=arg[9]? arg[9][3] : 0;
   a129=(a129!=0?a321:0);
   a250=(a250+a245);
   a250=(a001*a250);
@@ -2411,7 +2411,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a341=(a341*a222);
   a051=(a051+a341);
   a286=(a286+a051);
-  a105=arg[6]? arg[6][12] : 0;
+  a105=arg[7]? arg[7][1] : 0;
   a105=(a001<a105);
   a235=arg[3]? arg[3][8] : 0;
   a185=(a105!=0?a235:0);
@@ -2429,7 +2429,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a196=(a193!=0?a196:0);
   a185=(a185+a196);
   a286=(a286+a185);
-  a185=arg[6]? arg[6][13] : 0;
+  a185=arg[7]? arg[7][2] : 0;
   a185=casadi_fmax(a185,a128);
   a130=(a185*a130);
   a286=(a286-a130);
@@ -2460,10 +2460,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a285=(a285-a130);
   a285=(a000!=0?a285:0);
   a282=(a000==0);
-  a284=arg[6]? arg[6][2] : 0;
+  a284=arg[6]? arg[6][1] : 0;
   a320=(a284*a276);
   a320=(a269-a320);
-  a304=arg[6]? arg[6][1] : 0;
+  a304=arg[6]? arg[6][0] : 0;
   a196=(a304*a004);
   a320=(a320-a196);
   a196=(a052*a320);
@@ -2793,10 +2793,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a128=(a128!=0?a000:0);
   a281=(a281+a128);
   if (res[0]!=0) res[0][3]=a281;
-  a128=arg[6]? arg[6][11] : 0;
+  a128=arg[6]? arg[6][10] : 0;
   a286=(a286-a233);
   a286=(a286-a341);
-  a341=arg[6]? arg[6][15] : 0;
+  a341=arg[7]? arg[7][4] : 0;
   a233=(a028*a138);
   a000=(a053*a278);
   a233=(a233+a000);
@@ -3665,7 +3665,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][5]=a294;
   if (res[1]!=0) res[1][6]=a310;
   if (res[1]!=0) res[1][7]=a306;
-  a306=arg[6]? arg[6][8] : 0;
+  a306=arg[6]? arg[6][7] : 0;
   a310=(a280/a052);
   a171=(a171/a052);
   a294=(a171*a280);
@@ -3998,7 +3998,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_in(void) { return 9;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_in(void) { return 10;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_out(void) { return 3;}
 
@@ -4019,8 +4019,9 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_name_in(casadi_int i) {
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
     default: return 0;
   }
 }
@@ -4046,7 +4047,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_sparsity_in(casadi_int 
     case 5: return casadi_s3;
     case 6: return casadi_s4;
     case 7: return casadi_s5;
-    case 8: return casadi_s1;
+    case 8: return casadi_s4;
+    case 9: return casadi_s1;
     default: return 0;
   }
 }
@@ -4063,7 +4065,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_sparsity_out(casadi_int
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 9;
+  if (sz_arg) *sz_arg = 10;
   if (sz_res) *sz_res = 3;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
@@ -4072,14 +4074,14 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_work(casadi_int *sz_arg, casadi_int* 
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 10*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 3*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;
 }
 
-/* msrm_control_step_task:(t,q[4],qd[4],state[20],q0[4],params[19],gains[16],profile[11],tau_meas[4])->(tau[4],state_next[20],log[42]) */
+/* msrm_control_step_task:(t,q[4],qd[4],state[20],q0[4],params[19],gains[11],options[5],profile[11],tau_meas[4])->(tau[4],state_next[20],log[42]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
@@ -4137,7 +4139,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real a624, a625, a626, a627, a628, a629, a630, a631, a632, a633, a634, a635;
   casadi_real a636, a637, a638, a639, a640, a641, a642, a643, a644, a645, a646, a647;
   casadi_real a648, a649, a650;
-  a000=arg[6]? arg[6][0] : 0;
+  a000=arg[7]? arg[7][0] : 0;
   a001=5.0000000000000000e-01f;
   a002=(a000<a001);
   a003=arg[5]? arg[5][2] : 0;
@@ -4437,9 +4439,9 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a135=(a135*a008);
   a135=(2.f*a135);
   a052=(a052+a135);
-  a144=arg[7]? arg[7][0] : 0;
-  a145=arg[7]? arg[7][1] : 0;
-  a146=arg[7]? arg[7][2] : 0;
+  a144=arg[8]? arg[8][0] : 0;
+  a145=arg[8]? arg[8][1] : 0;
+  a146=arg[8]? arg[8][2] : 0;
   a147=arg[0]? arg[0][0] : 0;
   a148=(a146*a147);
   a149=sinf(a148);
@@ -4840,7 +4842,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a281=casadi_sq(a285);
   a202=(a202+a281);
   a281=(a144*a202);
-  a289=arg[6]? arg[6][10] : 0;
+  a289=arg[6]? arg[6][9] : 0;
   a281=(a281+a289);
   a290=casadi_sq(a281);
   a291=(2.f*a152);
@@ -5402,12 +5404,12 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a290=(a290+a444);
   a290=sqrtf(a290);
   a281=(a281/a290);
-  a444=arg[6]? arg[6][14] : 0;
+  a444=arg[7]? arg[7][3] : 0;
   a453=(a001<a444);
-  a454=arg[8]? arg[8][0] : 0;
+  a454=arg[9]? arg[9][0] : 0;
   a454=(a453!=0?a454:0);
   a455=(a453==0);
-  a456=arg[6]? arg[6][9] : 0;
+  a456=arg[6]? arg[6][8] : 0;
   a457=arg[2]? arg[2][0] : 0;
   a458=(a052*a457);
   a459=(2.f*a006);
@@ -6178,18 +6180,18 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a606=(a606+a629);
   a594=(a594+a606);
   a594=(a144*a594);
-  a606=arg[7]? arg[7][3] : 0;
-  a629=arg[7]? arg[7][4] : 0;
-  a174=arg[7]? arg[7][5] : 0;
+  a606=arg[8]? arg[8][3] : 0;
+  a629=arg[8]? arg[8][4] : 0;
+  a174=arg[8]? arg[8][5] : 0;
   a171=(a174*a147);
   a183=sinf(a171);
   a183=(a629*a183);
   a606=(a606+a183);
-  a183=arg[7]? arg[7][6] : 0;
+  a183=arg[8]? arg[8][6] : 0;
   a148=cosf(a148);
   a148=(a148*a146);
   a148=(a145*a148);
-  a223=arg[7]? arg[7][7] : 0;
+  a223=arg[8]? arg[8][7] : 0;
   a640=(a223*a144);
   a640=(a148+a640);
   a224=(a183*a640);
@@ -7786,9 +7788,9 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a187=(a187*a599);
   a224=(a224+a187);
   a224=(a454-a224);
-  a187=arg[7]? arg[7][8] : 0;
-  a287=arg[7]? arg[7][9] : 0;
-  a271=arg[7]? arg[7][10] : 0;
+  a187=arg[8]? arg[8][8] : 0;
+  a287=arg[8]? arg[8][9] : 0;
+  a271=arg[8]? arg[8][10] : 0;
   a147=(a271*a147);
   a452=sinf(a147);
   a452=(a287*a452);
@@ -7849,7 +7851,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a224=(a224-a202);
   a202=(a281*a224);
   a340=(a340/a290);
-  a285=arg[8]? arg[8][1] : 0;
+  a285=arg[9]? arg[9][1] : 0;
   a285=(a453!=0?a285:0);
   a495=(a495+a473);
   a495=(a001*a495);
@@ -8011,7 +8013,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a308=(a340*a228);
   a202=(a202+a308);
   a398=(a398/a290);
-  a308=arg[8]? arg[8][2] : 0;
+  a308=arg[9]? arg[9][2] : 0;
   a308=(a453!=0?a308:0);
   a541=(a541+a532);
   a541=(a001*a541);
@@ -8158,7 +8160,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a372=(a398*a439);
   a202=(a202+a372);
   a451=(a451/a290);
-  a372=arg[8]? arg[8][3] : 0;
+  a372=arg[9]? arg[9][3] : 0;
   a453=(a453!=0?a372:0);
   a574=(a574+a569);
   a574=(a001*a574);
@@ -8466,14 +8468,14 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a449=(a449*a263);
   a202=(a202-a449);
   a202=(a202/a290);
-  a290=arg[6]? arg[6][6] : 0;
+  a290=arg[6]? arg[6][5] : 0;
   a449=(a457-a579);
   a443=(a290*a449);
   a443=(a202-a443);
-  a281=arg[6]? arg[6][3] : 0;
+  a281=arg[6]? arg[6][2] : 0;
   a388=(a281*a449);
   a443=(a443-a388);
-  a388=arg[6]? arg[6][4] : 0;
+  a388=arg[6]? arg[6][3] : 0;
   a004=(a004-a150);
   a304=(a290*a004);
   a594=(a281*a004);
@@ -8481,9 +8483,9 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a304=(a304+a594);
   a594=(a388*a304);
   a594=(a443-a594);
-  a448=arg[6]? arg[6][5] : 0;
+  a448=arg[6]? arg[6][4] : 0;
   a439=(a448*a388);
-  a450=arg[6]? arg[6][7] : 0;
+  a450=arg[6]? arg[6][6] : 0;
   a228=(a304/a450);
   a228=tanhf(a228);
   a224=(a439*a228);
@@ -9847,7 +9849,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a423=(a423*a546);
   a051=(a051+a423);
   a224=(a224+a051);
-  a113=arg[6]? arg[6][12] : 0;
+  a113=arg[7]? arg[7][1] : 0;
   a113=(a001<a113);
   a559=arg[3]? arg[3][8] : 0;
   a509=(a113!=0?a559:0);
@@ -9865,7 +9867,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a520=(a517!=0?a520:0);
   a509=(a509+a520);
   a224=(a224+a509);
-  a509=arg[6]? arg[6][13] : 0;
+  a509=arg[7]? arg[7][2] : 0;
   a509=casadi_fmax(a509,a444);
   a454=(a509*a454);
   a224=(a224-a454);
@@ -9896,10 +9898,10 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a228=(a228-a454);
   a228=(a000!=0?a228:0);
   a448=(a000==0);
-  a450=arg[6]? arg[6][2] : 0;
+  a450=arg[6]? arg[6][1] : 0;
   a436=(a450*a449);
   a436=(a202-a436);
-  a230=arg[6]? arg[6][1] : 0;
+  a230=arg[6]? arg[6][0] : 0;
   a520=(a230*a004);
   a436=(a436-a520);
   a520=(a052*a436);
@@ -10229,10 +10231,10 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a444=(a444!=0?a000:0);
   a594=(a594+a444);
   if (res[0]!=0) res[0][3]=a594;
-  a444=arg[6]? arg[6][11] : 0;
+  a444=arg[6]? arg[6][10] : 0;
   a224=(a224-a557);
   a224=(a224-a423);
-  a423=arg[6]? arg[6][15] : 0;
+  a423=arg[7]? arg[7][4] : 0;
   a557=(a028*a462);
   a000=(a053*a281);
   a557=(a557+a000);
@@ -11101,7 +11103,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][5]=a255;
   if (res[1]!=0) res[1][6]=a437;
   if (res[1]!=0) res[1][7]=a441;
-  a441=arg[6]? arg[6][8] : 0;
+  a441=arg[6]? arg[6][7] : 0;
   a437=(a304/a052);
   a495=(a495/a052);
   a255=(a495*a304);
@@ -11434,7 +11436,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_task_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_task_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_in(void) { return 9;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_in(void) { return 10;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_out(void) { return 3;}
 
@@ -11455,8 +11457,9 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_task_name_in(casadi_int i) {
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
     default: return 0;
   }
 }
@@ -11482,7 +11485,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_sparsity_in(casadi
     case 5: return casadi_s3;
     case 6: return casadi_s4;
     case 7: return casadi_s5;
-    case 8: return casadi_s1;
+    case 8: return casadi_s4;
+    case 9: return casadi_s1;
     default: return 0;
   }
 }
@@ -11499,7 +11503,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_sparsity_out(casad
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 9;
+  if (sz_arg) *sz_arg = 10;
   if (sz_res) *sz_res = 3;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
@@ -11508,7 +11512,7 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_task_work(casadi_int *sz_arg, casadi_
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 10*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 3*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);

@@ -1,10 +1,10 @@
 /* SPDX-License-Identifier: MIT */
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
- * double precision (host build: casadi_real = double, casadi_int = long long).
+ * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * chart curvature_vector, q = [kappa_x, kappa_y]; linker symbols msrm_cv_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash e6b11ba9414462b6, CasADi 3.8.2.
+ * Source hash 074edffbfd26d998, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -128,21 +128,21 @@ static const casadi_int casadi_s0[3] = {1, 1, 1};
 static const casadi_int casadi_s1[3] = {4, 1, 1};
 static const casadi_int casadi_s2[3] = {20, 1, 1};
 static const casadi_int casadi_s3[3] = {19, 1, 1};
-static const casadi_int casadi_s4[3] = {16, 1, 1};
-static const casadi_int casadi_s5[3] = {11, 1, 1};
+static const casadi_int casadi_s4[3] = {11, 1, 1};
+static const casadi_int casadi_s5[3] = {5, 1, 1};
 static const casadi_int casadi_s6[3] = {42, 1, 1};
 static const casadi_int casadi_s7[3] = {1, 64, 1};
 static const casadi_int casadi_s8[3] = {4, 64, 1};
 static const casadi_int casadi_s9[3] = {20, 64, 1};
 static const casadi_int casadi_s10[3] = {19, 64, 1};
-static const casadi_int casadi_s11[3] = {16, 64, 1};
-static const casadi_int casadi_s12[3] = {11, 64, 1};
+static const casadi_int casadi_s11[3] = {11, 64, 1};
+static const casadi_int casadi_s12[3] = {5, 64, 1};
 static const casadi_int casadi_s13[3] = {42, 64, 1};
 
 static const casadi_real casadi_zeros[1280] = 
   {0.};
 
-/* msrm_control_step:(t,q[4],qd[4],state[20],q0[4],params[19],gains[16],profile[11],tau_meas[4])->(tau[4],state_next[20],log[42]) */
+/* msrm_control_step:(t,q[4],qd[4],state[20],q0[4],params[19],gains[11],options[5],profile[11],tau_meas[4])->(tau[4],state_next[20],log[42]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
@@ -176,7 +176,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real a336, a337, a338, a339, a340, a341, a342, a343, a344, a345, a346, a347;
   casadi_real a348, a349, a350, a351, a352, a353, a354, a355, a356, a357, a358, a359;
   casadi_real a360, a361, a362, a363, a364, a365, a366, a367, a368, a369, a370, a371;
-  a000=arg[6]? arg[6][0] : 0;
+  a000=arg[7]? arg[7][0] : 0;
   a001=5.0000000000000000e-01;
   a002=(a000<a001);
   a003=arg[5]? arg[5][2] : 0;
@@ -476,12 +476,12 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a119=(a119*a008);
   a119=(2.*a119);
   a052=(a052+a119);
-  a128=arg[6]? arg[6][14] : 0;
+  a128=arg[7]? arg[7][3] : 0;
   a129=(a001<a128);
-  a130=arg[8]? arg[8][0] : 0;
+  a130=arg[9]? arg[9][0] : 0;
   a130=(a129!=0?a130:0);
   a131=(a129==0);
-  a132=arg[6]? arg[6][9] : 0;
+  a132=arg[6]? arg[6][8] : 0;
   a133=arg[2]? arg[2][0] : 0;
   a134=(a052*a133);
   a135=(2.*a006);
@@ -866,23 +866,23 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a134=(a132*a134);
   a255=(a131!=0?a134:0);
   a130=(a130+a255);
-  a255=arg[7]? arg[7][3] : 0;
-  a256=arg[7]? arg[7][4] : 0;
-  a257=arg[7]? arg[7][5] : 0;
+  a255=arg[8]? arg[8][3] : 0;
+  a256=arg[8]? arg[8][4] : 0;
+  a257=arg[8]? arg[8][5] : 0;
   a258=arg[0]? arg[0][0] : 0;
   a259=(a257*a258);
   a260=sin(a259);
   a260=(a256*a260);
   a255=(a255+a260);
-  a260=arg[7]? arg[7][6] : 0;
-  a261=arg[7]? arg[7][1] : 0;
-  a262=arg[7]? arg[7][2] : 0;
+  a260=arg[8]? arg[8][6] : 0;
+  a261=arg[8]? arg[8][1] : 0;
+  a262=arg[8]? arg[8][2] : 0;
   a263=(a262*a258);
   a264=cos(a263);
   a264=(a264*a262);
   a264=(a261*a264);
-  a265=arg[7]? arg[7][7] : 0;
-  a266=arg[7]? arg[7][0] : 0;
+  a265=arg[8]? arg[8][7] : 0;
+  a266=arg[8]? arg[8][0] : 0;
   a263=sin(a263);
   a267=(a261*a263);
   a266=(a266+a267);
@@ -893,9 +893,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a268=arg[3]? arg[3][16] : 0;
   a269=(a255*a268);
   a269=(a130-a269);
-  a270=arg[7]? arg[7][8] : 0;
-  a271=arg[7]? arg[7][9] : 0;
-  a272=arg[7]? arg[7][10] : 0;
+  a270=arg[8]? arg[8][8] : 0;
+  a271=arg[8]? arg[8][9] : 0;
+  a272=arg[8]? arg[8][10] : 0;
   a258=(a272*a258);
   a273=sin(a258);
   a273=(a271*a273);
@@ -906,14 +906,14 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a275=(a270*a274);
   a269=(a269-a275);
   a269=(a269/a266);
-  a275=arg[6]? arg[6][6] : 0;
+  a275=arg[6]? arg[6][5] : 0;
   a276=(a133-a268);
   a277=(a275*a276);
   a277=(a269-a277);
-  a278=arg[6]? arg[6][3] : 0;
+  a278=arg[6]? arg[6][2] : 0;
   a279=(a278*a276);
   a277=(a277-a279);
-  a279=arg[6]? arg[6][4] : 0;
+  a279=arg[6]? arg[6][3] : 0;
   a004=(a004-a273);
   a280=(a275*a004);
   a281=(a278*a004);
@@ -921,15 +921,15 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a280=(a280+a281);
   a281=(a279*a280);
   a281=(a277-a281);
-  a282=arg[6]? arg[6][5] : 0;
+  a282=arg[6]? arg[6][4] : 0;
   a283=(a282*a279);
-  a284=arg[6]? arg[6][7] : 0;
+  a284=arg[6]? arg[6][6] : 0;
   a285=(a280/a284);
   a285=tanh(a285);
   a286=(a283*a285);
   a281=(a281-a286);
   a286=(a052*a281);
-  a287=arg[8]? arg[8][1] : 0;
+  a287=arg[9]? arg[9][1] : 0;
   a287=(a129!=0?a287:0);
   a171=(a171+a149);
   a171=(a001*a171);
@@ -1016,7 +1016,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a303=(a303-a305);
   a305=(a176*a303);
   a286=(a286+a305);
-  a305=arg[8]? arg[8][2] : 0;
+  a305=arg[9]? arg[9][2] : 0;
   a305=(a129!=0?a305:0);
   a217=(a217+a208);
   a217=(a001*a217);
@@ -1088,7 +1088,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a319=(a319-a321);
   a321=(a218*a319);
   a286=(a286+a321);
-  a321=arg[8]? arg[8][3] : 0;
+  a321=arg[9]? arg[9][3] : 0;
   a129=(a129!=0?a321:0);
   a250=(a250+a245);
   a250=(a001*a250);
@@ -2448,7 +2448,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a341=(a341*a222);
   a051=(a051+a341);
   a286=(a286+a051);
-  a105=arg[6]? arg[6][12] : 0;
+  a105=arg[7]? arg[7][1] : 0;
   a105=(a001<a105);
   a235=arg[3]? arg[3][8] : 0;
   a185=(a105!=0?a235:0);
@@ -2466,7 +2466,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a196=(a193!=0?a196:0);
   a185=(a185+a196);
   a286=(a286+a185);
-  a185=arg[6]? arg[6][13] : 0;
+  a185=arg[7]? arg[7][2] : 0;
   a185=casadi_fmax(a185,a128);
   a130=(a185*a130);
   a286=(a286-a130);
@@ -2497,10 +2497,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a285=(a285-a130);
   a285=(a000!=0?a285:0);
   a282=(a000==0);
-  a284=arg[6]? arg[6][2] : 0;
+  a284=arg[6]? arg[6][1] : 0;
   a320=(a284*a276);
   a320=(a269-a320);
-  a304=arg[6]? arg[6][1] : 0;
+  a304=arg[6]? arg[6][0] : 0;
   a196=(a304*a004);
   a320=(a320-a196);
   a196=(a052*a320);
@@ -2830,10 +2830,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a128=(a128!=0?a000:0);
   a281=(a281+a128);
   if (res[0]!=0) res[0][3]=a281;
-  a128=arg[6]? arg[6][11] : 0;
+  a128=arg[6]? arg[6][10] : 0;
   a286=(a286-a233);
   a286=(a286-a341);
-  a341=arg[6]? arg[6][15] : 0;
+  a341=arg[7]? arg[7][4] : 0;
   a233=(a028*a138);
   a000=(a053*a278);
   a233=(a233+a000);
@@ -3702,7 +3702,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][5]=a294;
   if (res[1]!=0) res[1][6]=a310;
   if (res[1]!=0) res[1][7]=a306;
-  a306=arg[6]? arg[6][8] : 0;
+  a306=arg[6]? arg[6][7] : 0;
   a310=(a280/a052);
   a171=(a171/a052);
   a294=(a171*a280);
@@ -4035,7 +4035,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_in(void) { return 9;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_in(void) { return 10;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_out(void) { return 3;}
 
@@ -4056,8 +4056,9 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_name_in(casadi_int i) {
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
     default: return 0;
   }
 }
@@ -4083,7 +4084,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_sparsity_in(casadi_int 
     case 5: return casadi_s3;
     case 6: return casadi_s4;
     case 7: return casadi_s5;
-    case 8: return casadi_s1;
+    case 8: return casadi_s4;
+    case 9: return casadi_s1;
     default: return 0;
   }
 }
@@ -4100,7 +4102,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_sparsity_out(casadi_int
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 9;
+  if (sz_arg) *sz_arg = 10;
   if (sz_res) *sz_res = 3;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
@@ -4109,21 +4111,21 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_work(casadi_int *sz_arg, casadi_int* 
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 10*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 3*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;
 }
 
-/* map64_msrm_control_step:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[16x64],profile[11x64],tau_meas[4x64])->(tau[4x64],state_next[20x64],log[42x64]) */
+/* map64_msrm_control_step:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[11x64],options[5x64],profile[11x64],tau_meas[4x64])->(tau[4x64],state_next[20x64],log[42x64]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_int i;
   casadi_real* *res1;
   const casadi_real* *arg1;
-  arg1 = arg+9;
-  for (i=0; i<9; ++i) arg1[i]=arg[i];
+  arg1 = arg+10;
+  for (i=0; i<10; ++i) arg1[i]=arg[i];
   res1 = res+3;
   for (i=0; i<3; ++i) res1[i]=res[i];
   for (i=0; i<64; ++i) {
@@ -4134,9 +4136,10 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
     if (arg1[3]) arg1[3]+=20;
     if (arg1[4]) arg1[4]+=4;
     if (arg1[5]) arg1[5]+=19;
-    if (arg1[6]) arg1[6]+=16;
-    if (arg1[7]) arg1[7]+=11;
-    if (arg1[8]) arg1[8]+=4;
+    if (arg1[6]) arg1[6]+=11;
+    if (arg1[7]) arg1[7]+=5;
+    if (arg1[8]) arg1[8]+=11;
+    if (arg1[9]) arg1[9]+=4;
     if (res1[0]) res1[0]+=4;
     if (res1[1]) res1[1]+=20;
     if (res1[2]) res1[2]+=42;
@@ -4144,11 +4147,11 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-/* msrm_control_step_batch:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[16x64],profile[11x64],tau_meas[4x64])->(tau[4x64],state_next[20x64],log[42x64]) */
+/* msrm_control_step_batch:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[11x64],options[5x64],profile[11x64],tau_meas[4x64])->(tau[4x64],state_next[20x64],log[42x64]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  casadi_real **res1=res+3, *w09=w+372, *w10=w+628, *w11=w+1908;
-  const casadi_real **arg1=arg+9, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08;
+  casadi_real **res1=res+3, *w10=w+372, *w11=w+628, *w12=w+1908;
+  const casadi_real **arg1=arg+10, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
   /* #1: @1 = input[1][0] */
@@ -4167,7 +4170,9 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   wr07 = arg[7] ? arg[7] : casadi_zeros;
   /* #8: @8 = input[8][0] */
   wr08 = arg[8] ? arg[8] : casadi_zeros;
-  /* #9: {@9, @10, @11} = map64_msrm_control_step(@0, @1, @2, @3, @4, @5, @6, @7, @8) */
+  /* #9: @9 = input[9][0] */
+  wr09 = arg[9] ? arg[9] : casadi_zeros;
+  /* #10: {@10, @11, @12} = map64_msrm_control_step(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9) */
   arg1[0]=wr00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -4177,16 +4182,17 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[6]=wr06;
   arg1[7]=wr07;
   arg1[8]=wr08;
-  res1[0]=w09;
-  res1[1]=w10;
-  res1[2]=w11;
+  arg1[9]=wr09;
+  res1[0]=w10;
+  res1[1]=w11;
+  res1[2]=w12;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #10: output[0][0] = @9 */
-  casadi_copy(w09, 256, res[0]);
-  /* #11: output[1][0] = @10 */
-  casadi_copy(w10, 1280, res[1]);
-  /* #12: output[2][0] = @11 */
-  casadi_copy(w11, 2688, res[2]);
+  /* #11: output[0][0] = @10 */
+  casadi_copy(w10, 256, res[0]);
+  /* #12: output[1][0] = @11 */
+  casadi_copy(w11, 1280, res[1]);
+  /* #13: output[2][0] = @12 */
+  casadi_copy(w12, 2688, res[2]);
   return 0;
 }
 
@@ -4209,7 +4215,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_batch_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_batch_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_batch_n_in(void) { return 9;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_batch_n_in(void) { return 10;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_batch_n_out(void) { return 3;}
 
@@ -4230,8 +4236,9 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_batch_name_in(casadi_int i) {
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
     default: return 0;
   }
 }
@@ -4257,7 +4264,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_batch_sparsity_in(casad
     case 5: return casadi_s10;
     case 6: return casadi_s11;
     case 7: return casadi_s12;
-    case 8: return casadi_s8;
+    case 8: return casadi_s11;
+    case 9: return casadi_s8;
     default: return 0;
   }
 }
@@ -4274,7 +4282,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_batch_sparsity_out(casa
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 27;
+  if (sz_arg) *sz_arg = 30;
   if (sz_res) *sz_res = 9;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 4596;
@@ -4283,14 +4291,14 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_batch_work(casadi_int *sz_arg, casadi
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 27*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 30*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 9*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 4596*sizeof(casadi_real);
   return 0;
 }
 
-/* msrm_control_step_task:(t,q[4],qd[4],state[20],q0[4],params[19],gains[16],profile[11],tau_meas[4])->(tau[4],state_next[20],log[42]) */
+/* msrm_control_step_task:(t,q[4],qd[4],state[20],q0[4],params[19],gains[11],options[5],profile[11],tau_meas[4])->(tau[4],state_next[20],log[42]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
@@ -4348,7 +4356,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real a624, a625, a626, a627, a628, a629, a630, a631, a632, a633, a634, a635;
   casadi_real a636, a637, a638, a639, a640, a641, a642, a643, a644, a645, a646, a647;
   casadi_real a648, a649, a650;
-  a000=arg[6]? arg[6][0] : 0;
+  a000=arg[7]? arg[7][0] : 0;
   a001=5.0000000000000000e-01;
   a002=(a000<a001);
   a003=arg[5]? arg[5][2] : 0;
@@ -4648,9 +4656,9 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a135=(a135*a008);
   a135=(2.*a135);
   a052=(a052+a135);
-  a144=arg[7]? arg[7][0] : 0;
-  a145=arg[7]? arg[7][1] : 0;
-  a146=arg[7]? arg[7][2] : 0;
+  a144=arg[8]? arg[8][0] : 0;
+  a145=arg[8]? arg[8][1] : 0;
+  a146=arg[8]? arg[8][2] : 0;
   a147=arg[0]? arg[0][0] : 0;
   a148=(a146*a147);
   a149=sin(a148);
@@ -5051,7 +5059,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a281=casadi_sq(a285);
   a202=(a202+a281);
   a281=(a144*a202);
-  a289=arg[6]? arg[6][10] : 0;
+  a289=arg[6]? arg[6][9] : 0;
   a281=(a281+a289);
   a290=casadi_sq(a281);
   a291=(2.*a152);
@@ -5613,12 +5621,12 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a290=(a290+a444);
   a290=sqrt(a290);
   a281=(a281/a290);
-  a444=arg[6]? arg[6][14] : 0;
+  a444=arg[7]? arg[7][3] : 0;
   a453=(a001<a444);
-  a454=arg[8]? arg[8][0] : 0;
+  a454=arg[9]? arg[9][0] : 0;
   a454=(a453!=0?a454:0);
   a455=(a453==0);
-  a456=arg[6]? arg[6][9] : 0;
+  a456=arg[6]? arg[6][8] : 0;
   a457=arg[2]? arg[2][0] : 0;
   a458=(a052*a457);
   a459=(2.*a006);
@@ -6389,18 +6397,18 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a606=(a606+a629);
   a594=(a594+a606);
   a594=(a144*a594);
-  a606=arg[7]? arg[7][3] : 0;
-  a629=arg[7]? arg[7][4] : 0;
-  a174=arg[7]? arg[7][5] : 0;
+  a606=arg[8]? arg[8][3] : 0;
+  a629=arg[8]? arg[8][4] : 0;
+  a174=arg[8]? arg[8][5] : 0;
   a171=(a174*a147);
   a183=sin(a171);
   a183=(a629*a183);
   a606=(a606+a183);
-  a183=arg[7]? arg[7][6] : 0;
+  a183=arg[8]? arg[8][6] : 0;
   a148=cos(a148);
   a148=(a148*a146);
   a148=(a145*a148);
-  a223=arg[7]? arg[7][7] : 0;
+  a223=arg[8]? arg[8][7] : 0;
   a640=(a223*a144);
   a640=(a148+a640);
   a224=(a183*a640);
@@ -7997,9 +8005,9 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a187=(a187*a599);
   a224=(a224+a187);
   a224=(a454-a224);
-  a187=arg[7]? arg[7][8] : 0;
-  a287=arg[7]? arg[7][9] : 0;
-  a271=arg[7]? arg[7][10] : 0;
+  a187=arg[8]? arg[8][8] : 0;
+  a287=arg[8]? arg[8][9] : 0;
+  a271=arg[8]? arg[8][10] : 0;
   a147=(a271*a147);
   a452=sin(a147);
   a452=(a287*a452);
@@ -8060,7 +8068,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a224=(a224-a202);
   a202=(a281*a224);
   a340=(a340/a290);
-  a285=arg[8]? arg[8][1] : 0;
+  a285=arg[9]? arg[9][1] : 0;
   a285=(a453!=0?a285:0);
   a495=(a495+a473);
   a495=(a001*a495);
@@ -8222,7 +8230,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a308=(a340*a228);
   a202=(a202+a308);
   a398=(a398/a290);
-  a308=arg[8]? arg[8][2] : 0;
+  a308=arg[9]? arg[9][2] : 0;
   a308=(a453!=0?a308:0);
   a541=(a541+a532);
   a541=(a001*a541);
@@ -8369,7 +8377,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a372=(a398*a439);
   a202=(a202+a372);
   a451=(a451/a290);
-  a372=arg[8]? arg[8][3] : 0;
+  a372=arg[9]? arg[9][3] : 0;
   a453=(a453!=0?a372:0);
   a574=(a574+a569);
   a574=(a001*a574);
@@ -8677,14 +8685,14 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a449=(a449*a263);
   a202=(a202-a449);
   a202=(a202/a290);
-  a290=arg[6]? arg[6][6] : 0;
+  a290=arg[6]? arg[6][5] : 0;
   a449=(a457-a579);
   a443=(a290*a449);
   a443=(a202-a443);
-  a281=arg[6]? arg[6][3] : 0;
+  a281=arg[6]? arg[6][2] : 0;
   a388=(a281*a449);
   a443=(a443-a388);
-  a388=arg[6]? arg[6][4] : 0;
+  a388=arg[6]? arg[6][3] : 0;
   a004=(a004-a150);
   a304=(a290*a004);
   a594=(a281*a004);
@@ -8692,9 +8700,9 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a304=(a304+a594);
   a594=(a388*a304);
   a594=(a443-a594);
-  a448=arg[6]? arg[6][5] : 0;
+  a448=arg[6]? arg[6][4] : 0;
   a439=(a448*a388);
-  a450=arg[6]? arg[6][7] : 0;
+  a450=arg[6]? arg[6][6] : 0;
   a228=(a304/a450);
   a228=tanh(a228);
   a224=(a439*a228);
@@ -10058,7 +10066,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a423=(a423*a546);
   a051=(a051+a423);
   a224=(a224+a051);
-  a113=arg[6]? arg[6][12] : 0;
+  a113=arg[7]? arg[7][1] : 0;
   a113=(a001<a113);
   a559=arg[3]? arg[3][8] : 0;
   a509=(a113!=0?a559:0);
@@ -10076,7 +10084,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a520=(a517!=0?a520:0);
   a509=(a509+a520);
   a224=(a224+a509);
-  a509=arg[6]? arg[6][13] : 0;
+  a509=arg[7]? arg[7][2] : 0;
   a509=casadi_fmax(a509,a444);
   a454=(a509*a454);
   a224=(a224-a454);
@@ -10107,10 +10115,10 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a228=(a228-a454);
   a228=(a000!=0?a228:0);
   a448=(a000==0);
-  a450=arg[6]? arg[6][2] : 0;
+  a450=arg[6]? arg[6][1] : 0;
   a436=(a450*a449);
   a436=(a202-a436);
-  a230=arg[6]? arg[6][1] : 0;
+  a230=arg[6]? arg[6][0] : 0;
   a520=(a230*a004);
   a436=(a436-a520);
   a520=(a052*a436);
@@ -10440,10 +10448,10 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a444=(a444!=0?a000:0);
   a594=(a594+a444);
   if (res[0]!=0) res[0][3]=a594;
-  a444=arg[6]? arg[6][11] : 0;
+  a444=arg[6]? arg[6][10] : 0;
   a224=(a224-a557);
   a224=(a224-a423);
-  a423=arg[6]? arg[6][15] : 0;
+  a423=arg[7]? arg[7][4] : 0;
   a557=(a028*a462);
   a000=(a053*a281);
   a557=(a557+a000);
@@ -11312,7 +11320,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][5]=a255;
   if (res[1]!=0) res[1][6]=a437;
   if (res[1]!=0) res[1][7]=a441;
-  a441=arg[6]? arg[6][8] : 0;
+  a441=arg[6]? arg[6][7] : 0;
   a437=(a304/a052);
   a495=(a495/a052);
   a255=(a495*a304);
@@ -11645,7 +11653,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_task_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_task_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_in(void) { return 9;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_in(void) { return 10;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_out(void) { return 3;}
 
@@ -11666,8 +11674,9 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_task_name_in(casadi_int i) {
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
     default: return 0;
   }
 }
@@ -11693,7 +11702,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_sparsity_in(casadi
     case 5: return casadi_s3;
     case 6: return casadi_s4;
     case 7: return casadi_s5;
-    case 8: return casadi_s1;
+    case 8: return casadi_s4;
+    case 9: return casadi_s1;
     default: return 0;
   }
 }
@@ -11710,7 +11720,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_sparsity_out(casad
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 9;
+  if (sz_arg) *sz_arg = 10;
   if (sz_res) *sz_res = 3;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
@@ -11719,21 +11729,21 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_task_work(casadi_int *sz_arg, casadi_
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 10*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 3*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;
 }
 
-/* map64_msrm_control_step_task:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[16x64],profile[11x64],tau_meas[4x64])->(tau[4x64],state_next[20x64],log[42x64]) */
+/* map64_msrm_control_step_task:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[11x64],options[5x64],profile[11x64],tau_meas[4x64])->(tau[4x64],state_next[20x64],log[42x64]) */
 static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_int i;
   casadi_real* *res1;
   const casadi_real* *arg1;
-  arg1 = arg+9;
-  for (i=0; i<9; ++i) arg1[i]=arg[i];
+  arg1 = arg+10;
+  for (i=0; i<10; ++i) arg1[i]=arg[i];
   res1 = res+3;
   for (i=0; i<3; ++i) res1[i]=res[i];
   for (i=0; i<64; ++i) {
@@ -11744,9 +11754,10 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
     if (arg1[3]) arg1[3]+=20;
     if (arg1[4]) arg1[4]+=4;
     if (arg1[5]) arg1[5]+=19;
-    if (arg1[6]) arg1[6]+=16;
-    if (arg1[7]) arg1[7]+=11;
-    if (arg1[8]) arg1[8]+=4;
+    if (arg1[6]) arg1[6]+=11;
+    if (arg1[7]) arg1[7]+=5;
+    if (arg1[8]) arg1[8]+=11;
+    if (arg1[9]) arg1[9]+=4;
     if (res1[0]) res1[0]+=4;
     if (res1[1]) res1[1]+=20;
     if (res1[2]) res1[2]+=42;
@@ -11754,11 +11765,11 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-/* msrm_control_step_task_batch:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[16x64],profile[11x64],tau_meas[4x64])->(tau[4x64],state_next[20x64],log[42x64]) */
+/* msrm_control_step_task_batch:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[11x64],options[5x64],profile[11x64],tau_meas[4x64])->(tau[4x64],state_next[20x64],log[42x64]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  casadi_real **res1=res+3, *w09=w+651, *w10=w+907, *w11=w+2187;
-  const casadi_real **arg1=arg+9, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08;
+  casadi_real **res1=res+3, *w10=w+651, *w11=w+907, *w12=w+2187;
+  const casadi_real **arg1=arg+10, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
   /* #1: @1 = input[1][0] */
@@ -11777,7 +11788,9 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   wr07 = arg[7] ? arg[7] : casadi_zeros;
   /* #8: @8 = input[8][0] */
   wr08 = arg[8] ? arg[8] : casadi_zeros;
-  /* #9: {@9, @10, @11} = map64_msrm_control_step_task(@0, @1, @2, @3, @4, @5, @6, @7, @8) */
+  /* #9: @9 = input[9][0] */
+  wr09 = arg[9] ? arg[9] : casadi_zeros;
+  /* #10: {@10, @11, @12} = map64_msrm_control_step_task(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9) */
   arg1[0]=wr00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -11787,16 +11800,17 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[6]=wr06;
   arg1[7]=wr07;
   arg1[8]=wr08;
-  res1[0]=w09;
-  res1[1]=w10;
-  res1[2]=w11;
+  arg1[9]=wr09;
+  res1[0]=w10;
+  res1[1]=w11;
+  res1[2]=w12;
   if (casadi_f5(arg1, res1, iw, w, 0)) return 1;
-  /* #10: output[0][0] = @9 */
-  casadi_copy(w09, 256, res[0]);
-  /* #11: output[1][0] = @10 */
-  casadi_copy(w10, 1280, res[1]);
-  /* #12: output[2][0] = @11 */
-  casadi_copy(w11, 2688, res[2]);
+  /* #11: output[0][0] = @10 */
+  casadi_copy(w10, 256, res[0]);
+  /* #12: output[1][0] = @11 */
+  casadi_copy(w11, 1280, res[1]);
+  /* #13: output[2][0] = @12 */
+  casadi_copy(w12, 2688, res[2]);
   return 0;
 }
 
@@ -11819,7 +11833,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_task_batch_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_task_batch_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_batch_n_in(void) { return 9;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_batch_n_in(void) { return 10;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_batch_n_out(void) { return 3;}
 
@@ -11840,8 +11854,9 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_task_batch_name_in(casadi_int
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
     default: return 0;
   }
 }
@@ -11867,7 +11882,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_batch_sparsity_in(
     case 5: return casadi_s10;
     case 6: return casadi_s11;
     case 7: return casadi_s12;
-    case 8: return casadi_s8;
+    case 8: return casadi_s11;
+    case 9: return casadi_s8;
     default: return 0;
   }
 }
@@ -11884,7 +11900,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_batch_sparsity_out
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 27;
+  if (sz_arg) *sz_arg = 30;
   if (sz_res) *sz_res = 9;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 4875;
@@ -11893,7 +11909,7 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_task_batch_work(casadi_int *sz_arg, c
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 27*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 30*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 9*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 4875*sizeof(casadi_real);

@@ -25,6 +25,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..runtime.compiled import load
 from ..simulation import SimulationDiverged, load_scenario, simulate
 from ..simulation.charts import CHARTS, curvature
 
@@ -45,6 +46,30 @@ JSON_KEYS: dict[str, str] = {
               "load each chart sees from a y-only tip force at the straight pose and the "
               "peak tip deflection it causes",
 }
+
+
+def is_paper_in_other_chart(scenario) -> bool:
+    """Whether ``scenario`` is the paper's restated in another chart (``reproduce
+    --parametrisation curvature_vector``), whatever its duration."""
+    paper = load_scenario("paper")
+    if scenario.parametrisation == paper.parametrisation:
+        return False
+    moved = paper.replace(parametrisation=scenario.parametrisation, duration=scenario.duration)
+    return moved == scenario
+
+
+def curvature_names(scenario) -> list[str]:
+    """The curvatures the metrics sum over: kappa_i, or |kappa_i| of the curvature vector."""
+    n = scenario.n_modules
+    if scenario.parametrisation == "curvature_vector":
+        return [f"|(kappa_x_{i + 1}, kappa_y_{i + 1})|" for i in range(n)]
+    return [f"kappa_{i + 1}" for i in range(n)]
+
+
+def task_rhos(scenario, rhos: tuple[float, ...]) -> tuple[float, ...]:
+    """The rho of reproduce's task-space study: the curvature vector's M_c is regular at the
+    straight pose, so it runs at rho = 0 too."""
+    return (0.0, *rhos) if scenario.parametrisation == "curvature_vector" else rhos
 
 
 def _run(**kw):
@@ -141,8 +166,6 @@ def y_pulse_study(scenario="paper", force: float = Y_PULSE_FORCE) -> dict:
     for chart in CHARTS:
         sc = base.replace(parametrisation=chart, initial_q=zeros, initial_qd=zeros,
                           set_point=zeros, forces=pulse, duration=Y_PULSE_DURATION)
-        from ..runtime.compiled import load
-
         model = load(sc.robot, parametrisation=chart)
         jac = model.tip_jacobian(np.zeros(2 * n))[:3]
         entry = {"load_at_straight": [float(v) for v in jac.T @ np.array([0.0, force, 0.0])]}

@@ -40,7 +40,6 @@ def prebuild(store: str | Path) -> list[str]:
     from .._paths import generated_dir
     from ..codegen.generator import COMMITTED_STRUCTURES
     from ..codegen.manifest import load_manifest, source_hash
-    from ..symbolic.model_functions import Structure
     from .build import build_library
 
     for structure in COMMITTED_STRUCTURES:  # the model library of each chart
@@ -51,8 +50,9 @@ def prebuild(store: str | Path) -> list[str]:
         build_library(directory)
     from ..simulation.library import SHIPPED_OPTIONS, SimulationLibrary
 
-    for substeps, form in SHIPPED_OPTIONS:
-        SimulationLibrary(Structure(), substeps, form)
+    for structure in COMMITTED_STRUCTURES:  # reproduce compares both charts
+        for substeps, form in SHIPPED_OPTIONS:
+            SimulationLibrary(structure, substeps, form)
     return sorted(p.name for p in store.iterdir() if not p.name.startswith("."))
 
 

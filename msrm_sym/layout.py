@@ -116,8 +116,9 @@ def gains() -> Layout:
               default=1000.0, **_POS),
         Entry("K_I", "1/s", "momentum observer gain (Eq. 40; not in the paper, docs/design.md §4)",
               default=200.0, **_POS),
-        Entry("rho", "m^2", "regularisation of J^T J + rho I (task-space impedance only)",
-              default=1e-4, **_POS),
+        Entry("rho", "m^2", "regularisation of J^T J + rho I (task-space impedance only; "
+              "0 is regular in the curvature-vector chart, singular at kappa = 0 in kappa, phi)",
+              default=1e-4, low=0.0),
         Entry("dt", "s", "controller period (zero-order hold)", default=1e-3, **_POS),
     )
     return Layout("gains", "MSRM_GAIN", "gains of the controller step (Table 1)", entries)

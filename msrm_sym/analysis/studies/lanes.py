@@ -94,7 +94,7 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
     """
     from ...simulation.divergence import (
         SimulationDiverged,
-        _limits,
+        _bounded,
         check_final,
         check_records,
     )
@@ -105,8 +105,6 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
     nx = 4 * scenarios[0].n_modules
     lay = record_layout(scenarios[0].n_modules)
     t_col, q_cols, qr_cols = series_columns(scenarios[0].n_modules)
-    q_lim = np.array([_limits(sc, rate=False)[0] for sc in scenarios])  # (P, 2n)
-    qd_lim = np.array([_limits(sc, rate=True)[0] for sc in scenarios])
     t_all = np.empty((n_lanes, n_ticks))
     q_all = np.empty((n_lanes, n_ticks, q_cols.stop - q_cols.start))
     qr_all = np.empty((n_lanes, n_ticks, qr_cols.stop - qr_cols.start))
@@ -119,11 +117,13 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
         t_all[:, span] = rows[:, :, t_col].T
         q_all[:, span] = rows[:, :, q_cols].transpose(1, 0, 2)
         qr_all[:, span] = rows[:, :, qr_cols].transpose(1, 0, 2)
-        # check_records' test for all lanes at once; a lane it flags is judged by
-        # check_records itself (the same first bad row, coordinate and message).
-        flagged = (~np.isfinite(rows).all(axis=2)
-                   | (np.abs(rows[:, :, lay["q"]]) > q_lim).any(axis=2)
-                   | (np.abs(rows[:, :, lay["qd"]]) > qd_lim).any(axis=2)).any(axis=0)
+        # check_records' test, cheaply per lane in the lane's chart; a lane it flags is
+        # judged by check_records itself (the same first bad row, coordinate and message).
+        flagged = (~np.isfinite(rows).all(axis=2)).any(axis=0)
+        for p, sc in enumerate(scenarios):
+            if errors[p] is None and not flagged[p]:
+                values, limits, *_ = _bounded(sc, rows[:, p, lay["q"]], rows[:, p, lay["qd"]])
+                flagged[p] = bool((values > limits).any())
         for p in np.flatnonzero(flagged):
             if errors[p] is None:
                 try:

@@ -23,7 +23,8 @@ from typing import Any
 
 import numpy as np
 
-#: The chart (parametrisation) the simulation library runs: the only one it builds today.
+#: The default chart (parametrisation) of a study; a scenario's ``[model] parametrisation``
+#: (or a grid over ``parametrisation``) runs the curvature vector (kappa_x, kappa_y).
 CHART = "kappa_phi"
 
 
@@ -112,8 +113,8 @@ _BUILD_LOCK = threading.Lock()
 
 def _key(sc) -> tuple:
     """What selects a compiled simulation: the scenario's own robot (the nominal model, its
-    [robot] table, as in simulate()), RK4 substeps and impedance form."""
-    return (sc.robot, sc.rk4_substeps, sc.impedance_form)
+    [robot] table, as in simulate()), its chart, RK4 substeps and impedance form."""
+    return (sc.robot, sc.parametrisation, sc.rk4_substeps, sc.impedance_form)
 
 
 def _state(sc) -> dict:
@@ -129,11 +130,19 @@ def _state(sc) -> dict:
 
         nominal = sc.robot
         with _BUILD_LOCK:  # one build per process, not one per thread
-            lib = simulation_library(Structure.of(nominal), sc.rk4_substeps,
-                                     sc.impedance_form)
-            model = load(nominal)
+            lib = simulation_library(Structure.of(nominal, sc.parametrisation),
+                                     sc.rk4_substeps, sc.impedance_form)
+            model = load(nominal, parametrisation=sc.parametrisation)
         cache[key] = dict(nominal=nominal, model=model, lib=lib)
     return cache[key]
+
+
+def task_chart(spec: StudySpec, task: Task) -> str:
+    """The chart (parametrisation) a task runs in: its grid point's, else the base's."""
+    from ...simulation.scenario_io import canonical_key
+
+    keys = {canonical_key(k): v for k, v in task.overrides}
+    return keys.get("parametrisation", spec.scenario.parametrisation)
 
 
 def task_scenario(spec: StudySpec, task: Task):
@@ -161,7 +170,7 @@ def prepare(spec: StudySpec, tasks: list[Task]) -> None:
                 from ...symbolic.model_functions import Structure
 
                 with _BUILD_LOCK:
-                    batched_rollout(Structure.of(sc.robot), sc.rk4_substeps,
+                    batched_rollout(Structure.of(sc.robot, sc.parametrisation), sc.rk4_substeps,
                                     sc.impedance_form, spec.lane_count)
 
 
@@ -197,17 +206,19 @@ def series_columns(n_modules: int) -> tuple[int, slice, slice]:
     return lay["t"].start, lay["q"], slice(base + ll["q_r"].start, base + ll["q_r"].stop)
 
 
-def _finish(spec: StudySpec, row: dict, series: tuple | None,
+def _finish(spec: StudySpec, chart: str, row: dict, series: tuple | None,
             error: Exception | None) -> tuple[dict, np.ndarray | None]:
-    """A run's row and trace from its series ``(t (T,), q (T, 2n), q_r (T, 2n))``, or from
-    its SimulationDiverged."""
+    """A run's row and trace from its series ``(t (T,), q (T, 2n), q_r (T, 2n))`` in
+    ``chart``, or from its SimulationDiverged."""
+    from ...simulation.charts import curvature
     from ..metrics import error_metrics
 
     if error is not None:
         return {"diverged": True, "t_diverged": float(error.t),
                 "diverged_coordinate": error.coordinate, **row}, None
     t, q, q_r = series
-    err = q[:, 0::2] - q_r[:, 0::2]
+    # the curvature of each module in either chart (|kappa| in the curvature vector)
+    err = curvature(q, chart) - curvature(q_r, chart)
     metrics = {k: float(v) for k, v in error_metrics(t, err)["sum"].items()}
     trace = None
     if spec.trace_points:
@@ -249,7 +260,7 @@ def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
         for or diverged.
     """
     begun = _begin(spec, task)
-    return _finish(spec, begun[3], *_single(begun))
+    return _finish(spec, begun[0].parametrisation, begun[3], *_single(begun))
 
 
 def _run_group(spec: StudySpec, begun: list[tuple]) -> list:
@@ -260,8 +271,8 @@ def _run_group(spec: StudySpec, begun: list[tuple]) -> list:
 
     sc = begun[0][0]
     with _BUILD_LOCK:
-        batch = batched_rollout(Structure.of(sc.robot), sc.rk4_substeps, sc.impedance_form,
-                                spec.lane_count)
+        batch = batched_rollout(Structure.of(sc.robot, sc.parametrisation), sc.rk4_substeps,
+                                sc.impedance_form, spec.lane_count)
     z0 = np.array([np.concatenate([[0.0], b[4], b[5]]) for b in begun])
     inputs = {name: np.array([b[6][name] for b in begun]) for name in batch.input_names}
     return batched_records(batch, [b[0] for b in begun], z0, inputs, CHUNK_TICKS)
@@ -288,7 +299,7 @@ def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
     for group in groups:
         begun = [_begin(spec, tasks[i]) for i in group]
         for i, b, outcome in zip(group, begun, _run_group(spec, begun)):
-            done[i] = _finish(spec, b[3], *outcome)
+            done[i] = _finish(spec, b[0].parametrisation, b[3], *outcome)
     for i in singles:
         done[i] = run_one(spec, tasks[i])
     rows, traces = [], []

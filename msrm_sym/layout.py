@@ -40,7 +40,8 @@ import math
 
 from .named_vector import INF, Entry, Layout, NamedView
 
-__all__ = ["CONTROLLERS", "INF", "Entry", "Layout", "NamedView", "all_layouts", "forces",
+__all__ = ["CONTROLLERS", "INF", "Entry", "Layout", "NamedView", "actuators", "all_layouts",
+           "forces",
            "gains", "log", "params", "profile", "record", "state"]
 
 # ============================================================================ the vectors
@@ -127,6 +128,48 @@ def gains() -> Layout:
 
 
 @functools.lru_cache(maxsize=1)
+def actuators() -> Layout:
+    """Actuator limits of the tendon/chamber allocation (msrm_sym/control/allocation.py),
+    the same for every module.
+
+    Defaults (issue 14): a 2 N pretension keeps every cable taut; T_max = 60 N is a
+    Bowden-cable-driven tendon well inside a 0.5 mm Dyneema line's rating and gives a
+    tension spread of 58 N, against the about 20 N the curvature-vector controllers need in
+    the paper scenario, so that run allocates without saturating. The chambers (off by
+    default) are pneumatic pairs between the cables (at sigma_j + pi/3, "alternately
+    displaced", Sec. 2) with an effective area of a 10 mm bore, 2 bar maximum and a 25 mm
+    moment arm; they take ``chamber_share`` of the demand, the cables the rest.
+
+    Returns
+    -------
+    Layout
+        ``actuators``: T_min, T_max, chambers, chamber_share, chamber_arm, chamber_area,
+        p_max, rank_tol.
+    """
+    entries = (
+        Entry("T_min", "N", "cable pretension: lower bound of every tension (pull only)",
+              default=2.0, low=0.0, high=1e5),
+        Entry("T_max", "N", "maximum cable tension", default=60.0, low=0.0, high=1e5),
+        Entry("chambers", "1", "1: the chambers share the load with the cables",
+              default=0.0, flag=True),
+        Entry("chamber_share", "1", "fraction of the demanded force given to the chambers "
+              "first (their saturated remainder goes to the cables)", default=0.5, low=0.0,
+              high=1.0),
+        Entry("chamber_arm", "m", "distance a of the chamber lines from the backbone",
+              default=0.025, low=1e-4, high=1.0),
+        Entry("chamber_area", "m^2", "effective area A of a chamber pair (push force = A p)",
+              default=7.85e-5, low=1e-8, high=1.0),
+        Entry("p_max", "Pa", "maximum chamber pressure (push only: p in [0, p_max])",
+              default=2e5, low=0.0, high=1e8),
+        Entry("rank_tol", "1", "a module's chart Jacobian with reciprocal condition below "
+              "this is reported rank deficient and solved by damped least squares",
+              default=1e-3, low=0.0, low_open=True, high=1.0),
+    )
+    return Layout("actuators", "MSRM_ACT", "actuator limits of the force allocation",
+                  entries)
+
+
+@functools.lru_cache(maxsize=1)
 def profile() -> Layout:
     """Parametric impedance profile family (control/profiles.py); defaults: Table 2 variable.
 
@@ -182,7 +225,9 @@ def log(n_modules: int = 2) -> Layout:
     Parameters
     ----------
     n_modules : int
-        Number of modules n; the log has 18 n + 6 entries (9 blocks of 2n, 6 scalars).
+        Number of modules n; the log has 29 n + 6 entries (9 blocks of 2n, 6 scalars,
+        then the allocation: tension, pressure (3n each), tau_unrealised (2n), saturated,
+        rank_deficient, rcond (n each)).
     """
     w = 2 * n_modules
     entries = (
@@ -201,6 +246,18 @@ def log(n_modules: int = 2) -> Layout:
         Entry("M_d", "kg m^2", "impedance inertia profile M_d(t)"),
         Entry("C_d", "N m s", "impedance damping profile C_d(t)"),
         Entry("K_d", "N m", "impedance stiffness profile K_d(t)"),
+        Entry("tension", "N", "allocated cable tensions (module i, cables 1-3; the step's "
+              "tension output)", size=3 * n_modules),
+        Entry("pressure", "Pa", "allocated chamber pressures (0 without chambers)",
+              size=3 * n_modules),
+        Entry("tau_unrealised", FORCE_UNITS, "demanded minus realised generalized force "
+              "(saturation or rank loss)", size=w),
+        Entry("saturated", "1", "per module: 1 when its demand was scaled to the limits",
+              size=n_modules),
+        Entry("rank_deficient", "1", "per module: 1 when its chart Jacobian lost rank "
+              "(rcond < rank_tol; kappa = 0 in (kappa, phi))", size=n_modules),
+        Entry("rcond", "1", "per module: reciprocal condition of the scaled chart Jacobian",
+              size=n_modules),
     )
     return Layout("log", "MSRM_LOG", "signals logged by the controller step", entries)
 
@@ -212,7 +269,7 @@ def record(n_modules: int = 2) -> Layout:
     Parameters
     ----------
     n_modules : int
-        Number of modules n; the record has 1 + 8 n + 3 + (18 n + 6) entries.
+        Number of modules n; the record has 1 + 8 n + 3 + (29 n + 6) entries.
     """
     w = 2 * n_modules
     entries = (
@@ -257,6 +314,6 @@ def all_layouts(n_modules: int, max_pulses: int) -> dict[str, Layout]:
     max_pulses : int
         Number of force pulse slots.
     """
-    items = (params(n_modules), gains(), profile(), state(n_modules), log(n_modules),
+    items = (params(n_modules), gains(), actuators(), profile(), state(n_modules), log(n_modules),
              record(n_modules), forces(max_pulses))
     return {lay.name: lay for lay in items}

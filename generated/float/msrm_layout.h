@@ -2,7 +2,7 @@
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). A controller needs only msrm_control.c/.h and msrm_layout.h; the float dynamics and kinematics are the plant for on-target tests.
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash 9db52033f39a6954, CasADi 3.8.2.
+ * Source hash d09416048c9b845e, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),
@@ -57,6 +57,17 @@
 #define MSRM_GAIN_COMP_IDEAL 14 /* [1]; 1: use and subtract the measured load tau_meas instead; flag 0/1; default 0.0 */
 #define MSRM_GAIN_OBSERVER_CORIOLIS 15 /* [1]; 1: observer with the C^T qd term (Eq. 39); 0: Eq. 40; flag 0/1; default 1.0 */
 
+/* ---- actuators: actuator limits of the force allocation (8 elements) */
+#define MSRM_ACT_SIZE 8
+#define MSRM_ACT_T_MIN 0 /* [N]; cable pretension: lower bound of every tension (pull only); range [0, 100000]; default 2.0 */
+#define MSRM_ACT_T_MAX 1 /* [N]; maximum cable tension; range [0, 100000]; default 60.0 */
+#define MSRM_ACT_CHAMBERS 2 /* [1]; 1: the chambers share the load with the cables; flag 0/1; default 0.0 */
+#define MSRM_ACT_CHAMBER_SHARE 3 /* [1]; fraction of the demanded force given to the chambers first (their saturated remainder goes to the cables); range [0, 1]; default 0.5 */
+#define MSRM_ACT_CHAMBER_ARM 4 /* [m]; distance a of the chamber lines from the backbone; range [0.0001, 1]; default 0.025 */
+#define MSRM_ACT_CHAMBER_AREA 5 /* [m^2]; effective area A of a chamber pair (push force = A p); range [1e-08, 1]; default 7.85e-05 */
+#define MSRM_ACT_P_MAX 6 /* [Pa]; maximum chamber pressure (push only: p in [0, p_max]); range [0, 1e+08]; default 200000.0 */
+#define MSRM_ACT_RANK_TOL 7 /* [1]; a module's chart Jacobian with reciprocal condition below this is reported rank deficient and solved by damped least squares; range (0, 1]; default 0.001 */
+
 /* ---- profile: impedance profile parameters (Eq. 27, Table 2) (11 elements) */
 #define MSRM_PROFILE_SIZE 11
 #define MSRM_PROFILE_M0 0 /* [kg m^2]; mean of the impedance inertia M_d; default 15.0 */
@@ -84,8 +95,8 @@
 #define MSRM_STATE_QD_R(j) (16 + (j)) /* j: 0..3. [1/(m s) | rad/s]; velocity of the impedance reference; default 0.0 */
 #define MSRM_STATE_QD_R_SIZE 4
 
-/* ---- log: signals logged by the controller step (42 elements) */
-#define MSRM_LOG_SIZE 42
+/* ---- log: signals logged by the controller step (64 elements) */
+#define MSRM_LOG_SIZE 64
 #define MSRM_LOG_R(j) (0 + (j)) /* j: 0..3. [N m^2 | N m]; momentum observer residual (Eq. 40) */
 #define MSRM_LOG_R_SIZE 4
 #define MSRM_LOG_TAU_HAT_E(j) (4 + (j)) /* j: 0..3. [N m^2 | N m]; load estimate subtracted by the law */
@@ -110,6 +121,18 @@
 #define MSRM_LOG_M_D 39 /* [kg m^2]; impedance inertia profile M_d(t) */
 #define MSRM_LOG_C_D 40 /* [N m s]; impedance damping profile C_d(t) */
 #define MSRM_LOG_K_D 41 /* [N m]; impedance stiffness profile K_d(t) */
+#define MSRM_LOG_TENSION(j) (42 + (j)) /* j: 0..5. [N]; allocated cable tensions (module i, cables 1-3; the step's tension output) */
+#define MSRM_LOG_TENSION_SIZE 6
+#define MSRM_LOG_PRESSURE(j) (48 + (j)) /* j: 0..5. [Pa]; allocated chamber pressures (0 without chambers) */
+#define MSRM_LOG_PRESSURE_SIZE 6
+#define MSRM_LOG_TAU_UNREALISED(j) (54 + (j)) /* j: 0..3. [N m^2 | N m]; demanded minus realised generalized force (saturation or rank loss) */
+#define MSRM_LOG_TAU_UNREALISED_SIZE 4
+#define MSRM_LOG_SATURATED(j) (58 + (j)) /* j: 0..1. [1]; per module: 1 when its demand was scaled to the limits */
+#define MSRM_LOG_SATURATED_SIZE 2
+#define MSRM_LOG_RANK_DEFICIENT(j) (60 + (j)) /* j: 0..1. [1]; per module: 1 when its chart Jacobian lost rank (rcond < rank_tol; kappa = 0 in (kappa, phi)) */
+#define MSRM_LOG_RANK_DEFICIENT_SIZE 2
+#define MSRM_LOG_RCOND(j) (62 + (j)) /* j: 0..1. [1]; per module: reciprocal condition of the scaled chart Jacobian */
+#define MSRM_LOG_RCOND_SIZE 2
 
 
 /* ---- time. The step depends on t only through the impedance profile, which is
@@ -162,6 +185,18 @@ static const float msrm_gains_defaults_f[MSRM_GAIN_SIZE] = {
     1.0f, /* MSRM_GAIN_COMP_OBSERVER */
     0.0f, /* MSRM_GAIN_COMP_IDEAL */
     1.0f, /* MSRM_GAIN_OBSERVER_CORIOLIS */
+};
+
+/* Default actuators vector: issue 14 actuator limits (msrm_sym.layout.actuators). Copy it, then change entries by macro. */
+static const float msrm_actuators_defaults_f[MSRM_ACT_SIZE] = {
+    2.0f, /* MSRM_ACT_T_MIN */
+    60.0f, /* MSRM_ACT_T_MAX */
+    0.0f, /* MSRM_ACT_CHAMBERS */
+    0.5f, /* MSRM_ACT_CHAMBER_SHARE */
+    0.025f, /* MSRM_ACT_CHAMBER_ARM */
+    7.85e-05f, /* MSRM_ACT_CHAMBER_AREA */
+    200000.0f, /* MSRM_ACT_P_MAX */
+    0.001f, /* MSRM_ACT_RANK_TOL */
 };
 
 /* Default profile vector: Table 2, variable, alpha = 1. Copy it, then change entries by macro. */

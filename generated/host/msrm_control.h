@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 9db52033f39a6954, CasADi 3.8.2.
+ * Source hash d09416048c9b845e, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -34,7 +34,7 @@ typedef char msrm_control_host_h_needs_casadi_real_double[(sizeof(casadi_real) =
 /* ------------------------------------------------------------------------------
  * msrm_control_step
  *
- * One controller period (observer, configuration-space variable impedance, the law selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation), zero-order hold (paper: Eq. 12-25, 27/47, 40).
+ * One controller period (observer, configuration-space variable impedance, the law selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation, allocation to cable tensions and chamber pressures), zero-order hold (paper: Eq. 12-25, 27/47, 40; Sec. 2).
  *
  * Inputs:
  *   arg[0] t          scalar  [s] time since the start of the run; it enters only the periodic profile, so firmware passes t mod the profile period from a tick count (MSRM_PROFILE_DEFAULT_PERIOD_TICKS in msrm_layout.h)
@@ -46,12 +46,15 @@ typedef char msrm_control_host_h_needs_casadi_real_double[(sizeof(casadi_real) =
  *   arg[6] gains      16x1    [mixed] gains and options (MSRM_GAIN_* in msrm_layout.h)
  *   arg[7] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
  *   arg[8] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
+ *   arg[9] actuators  8x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
- *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d (MSRM_LOG_* in msrm_layout.h)
- * Operations: 3276 arithmetic (3444 CasADi instructions with inputs, outputs and constants).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ *   res[2] log        64x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond (MSRM_LOG_* in msrm_layout.h)
+ *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives
+ *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
+ * Operations: 3829 arithmetic (4053 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 10 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
  * msrm_control_step_batch: the same for 64 items at once (below).
@@ -70,8 +73,8 @@ const casadi_int* msrm_control_step_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_sparsity_out(casadi_int i);
 int msrm_control_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_SZ_ARG 9
-#define msrm_control_step_SZ_RES 3
+#define msrm_control_step_SZ_ARG 10
+#define msrm_control_step_SZ_RES 5
 #define msrm_control_step_SZ_IW 0
 #define msrm_control_step_SZ_W 0
 #define MSRM_CONTROL_STEP_SZ_ARG msrm_control_step_SZ_ARG
@@ -96,12 +99,18 @@ int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define MSRM_CONTROL_STEP_IN_PROFILE_SIZE 11
 #define MSRM_CONTROL_STEP_IN_TAU_MEAS 8
 #define MSRM_CONTROL_STEP_IN_TAU_MEAS_SIZE 4
+#define MSRM_CONTROL_STEP_IN_ACTUATORS 9
+#define MSRM_CONTROL_STEP_IN_ACTUATORS_SIZE 8
 #define MSRM_CONTROL_STEP_OUT_TAU 0
 #define MSRM_CONTROL_STEP_OUT_TAU_SIZE 4
 #define MSRM_CONTROL_STEP_OUT_STATE_NEXT 1
 #define MSRM_CONTROL_STEP_OUT_STATE_NEXT_SIZE 20
 #define MSRM_CONTROL_STEP_OUT_LOG 2
-#define MSRM_CONTROL_STEP_OUT_LOG_SIZE 42
+#define MSRM_CONTROL_STEP_OUT_LOG_SIZE 64
+#define MSRM_CONTROL_STEP_OUT_TENSION 3
+#define MSRM_CONTROL_STEP_OUT_TENSION_SIZE 6
+#define MSRM_CONTROL_STEP_OUT_PRESSURE 4
+#define MSRM_CONTROL_STEP_OUT_PRESSURE_SIZE 6
 
 /* Typed entry point of msrm_control_step: one named pointer per port instead of arg[]/res[] (units,
  * NULL and in-place rules as in the block above); iw and w as stated there (NULL when
@@ -116,11 +125,14 @@ typedef struct msrm_control_step_in {
   const casadi_real* gains; /* 16 element(s) [mixed] */
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
+  const casadi_real* actuators; /* 8 element(s) [mixed] */
 } msrm_control_step_in;
 typedef struct msrm_control_step_out {
   casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
   casadi_real* state_next; /* 20 element(s) [mixed] */
-  casadi_real* log; /* 42 element(s) [mixed] */
+  casadi_real* log; /* 64 element(s) [mixed] */
+  casadi_real* tension; /* 6 element(s) [N] */
+  casadi_real* pressure; /* 6 element(s) [Pa] */
 } msrm_control_step_out;
 static inline int msrm_control_step_call(const msrm_control_step_in* in, const msrm_control_step_out* out,
                                  casadi_int* iw, casadi_real* w) {
@@ -135,9 +147,12 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
   arg[MSRM_CONTROL_STEP_IN_GAINS] = in->gains;
   arg[MSRM_CONTROL_STEP_IN_PROFILE] = in->profile;
   arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = in->tau_meas;
+  arg[MSRM_CONTROL_STEP_IN_ACTUATORS] = in->actuators;
   res[MSRM_CONTROL_STEP_OUT_TAU] = out->tau;
   res[MSRM_CONTROL_STEP_OUT_STATE_NEXT] = out->state_next;
   res[MSRM_CONTROL_STEP_OUT_LOG] = out->log;
+  res[MSRM_CONTROL_STEP_OUT_TENSION] = out->tension;
+  res[MSRM_CONTROL_STEP_OUT_PRESSURE] = out->pressure;
   return msrm_control_step(arg, res, iw, w, 0);
 }
 
@@ -146,7 +161,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
  *
  * msrm_control_step for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 27 pointers, res 9; iw unused: pass NULL; w: casadi_real[4582]; mem: pass 0.
+ * Work: arg needs 30 pointers, res 15; iw unused: pass NULL; w: casadi_real[6763]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_batch_checkout(void);
@@ -162,10 +177,10 @@ const casadi_int* msrm_control_step_batch_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_batch_sparsity_out(casadi_int i);
 int msrm_control_step_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_batch_SZ_ARG 27
-#define msrm_control_step_batch_SZ_RES 9
+#define msrm_control_step_batch_SZ_ARG 30
+#define msrm_control_step_batch_SZ_RES 15
 #define msrm_control_step_batch_SZ_IW 0
-#define msrm_control_step_batch_SZ_W 4582
+#define msrm_control_step_batch_SZ_W 6763
 #define MSRM_CONTROL_STEP_BATCH_SZ_ARG msrm_control_step_batch_SZ_ARG
 #define MSRM_CONTROL_STEP_BATCH_SZ_RES msrm_control_step_batch_SZ_RES
 #define MSRM_CONTROL_STEP_BATCH_SZ_IW msrm_control_step_batch_SZ_IW
@@ -174,7 +189,7 @@ int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 /* ------------------------------------------------------------------------------
  * msrm_control_step_task
  *
- * One controller period (observer, task-space variable impedance, the law selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation), zero-order hold (paper: Eq. 12-25, 27/47, 40).
+ * One controller period (observer, task-space variable impedance, the law selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation, allocation to cable tensions and chamber pressures), zero-order hold (paper: Eq. 12-25, 27/47, 40; Sec. 2).
  *
  * Inputs:
  *   arg[0] t          scalar  [s] time since the start of the run; it enters only the periodic profile, so firmware passes t mod the profile period from a tick count (MSRM_PROFILE_DEFAULT_PERIOD_TICKS in msrm_layout.h)
@@ -186,12 +201,15 @@ int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
  *   arg[6] gains      16x1    [mixed] gains and options (MSRM_GAIN_* in msrm_layout.h)
  *   arg[7] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
  *   arg[8] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
+ *   arg[9] actuators  8x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
- *   res[2] log        42x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d (MSRM_LOG_* in msrm_layout.h)
- * Operations: 6176 arithmetic (6345 CasADi instructions with inputs, outputs and constants).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ *   res[2] log        64x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond (MSRM_LOG_* in msrm_layout.h)
+ *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives
+ *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
+ * Operations: 6729 arithmetic (6954 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 10 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
  * msrm_control_step_task_batch: the same for 64 items at once (below).
@@ -210,8 +228,8 @@ const casadi_int* msrm_control_step_task_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_task_sparsity_out(casadi_int i);
 int msrm_control_step_task_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_task_SZ_ARG 9
-#define msrm_control_step_task_SZ_RES 3
+#define msrm_control_step_task_SZ_ARG 10
+#define msrm_control_step_task_SZ_RES 5
 #define msrm_control_step_task_SZ_IW 0
 #define msrm_control_step_task_SZ_W 0
 #define MSRM_CONTROL_STEP_TASK_SZ_ARG msrm_control_step_task_SZ_ARG
@@ -236,12 +254,18 @@ int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define MSRM_CONTROL_STEP_TASK_IN_PROFILE_SIZE 11
 #define MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS 8
 #define MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS_SIZE 4
+#define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS 9
+#define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS_SIZE 8
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU 0
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU_SIZE 4
 #define MSRM_CONTROL_STEP_TASK_OUT_STATE_NEXT 1
 #define MSRM_CONTROL_STEP_TASK_OUT_STATE_NEXT_SIZE 20
 #define MSRM_CONTROL_STEP_TASK_OUT_LOG 2
-#define MSRM_CONTROL_STEP_TASK_OUT_LOG_SIZE 42
+#define MSRM_CONTROL_STEP_TASK_OUT_LOG_SIZE 64
+#define MSRM_CONTROL_STEP_TASK_OUT_TENSION 3
+#define MSRM_CONTROL_STEP_TASK_OUT_TENSION_SIZE 6
+#define MSRM_CONTROL_STEP_TASK_OUT_PRESSURE 4
+#define MSRM_CONTROL_STEP_TASK_OUT_PRESSURE_SIZE 6
 
 /* Typed entry point of msrm_control_step_task: one named pointer per port instead of arg[]/res[] (units,
  * NULL and in-place rules as in the block above); iw and w as stated there (NULL when
@@ -256,11 +280,14 @@ typedef struct msrm_control_step_task_in {
   const casadi_real* gains; /* 16 element(s) [mixed] */
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
+  const casadi_real* actuators; /* 8 element(s) [mixed] */
 } msrm_control_step_task_in;
 typedef struct msrm_control_step_task_out {
   casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
   casadi_real* state_next; /* 20 element(s) [mixed] */
-  casadi_real* log; /* 42 element(s) [mixed] */
+  casadi_real* log; /* 64 element(s) [mixed] */
+  casadi_real* tension; /* 6 element(s) [N] */
+  casadi_real* pressure; /* 6 element(s) [Pa] */
 } msrm_control_step_task_out;
 static inline int msrm_control_step_task_call(const msrm_control_step_task_in* in, const msrm_control_step_task_out* out,
                                  casadi_int* iw, casadi_real* w) {
@@ -275,9 +302,12 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
   arg[MSRM_CONTROL_STEP_TASK_IN_GAINS] = in->gains;
   arg[MSRM_CONTROL_STEP_TASK_IN_PROFILE] = in->profile;
   arg[MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS] = in->tau_meas;
+  arg[MSRM_CONTROL_STEP_TASK_IN_ACTUATORS] = in->actuators;
   res[MSRM_CONTROL_STEP_TASK_OUT_TAU] = out->tau;
   res[MSRM_CONTROL_STEP_TASK_OUT_STATE_NEXT] = out->state_next;
   res[MSRM_CONTROL_STEP_TASK_OUT_LOG] = out->log;
+  res[MSRM_CONTROL_STEP_TASK_OUT_TENSION] = out->tension;
+  res[MSRM_CONTROL_STEP_TASK_OUT_PRESSURE] = out->pressure;
   return msrm_control_step_task(arg, res, iw, w, 0);
 }
 
@@ -286,7 +316,7 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
  *
  * msrm_control_step_task for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 27 pointers, res 9; iw unused: pass NULL; w: casadi_real[4775]; mem: pass 0.
+ * Work: arg needs 30 pointers, res 15; iw unused: pass NULL; w: casadi_real[6956]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_task_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_task_batch_checkout(void);
@@ -302,10 +332,10 @@ const casadi_int* msrm_control_step_task_batch_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_task_batch_sparsity_out(casadi_int i);
 int msrm_control_step_task_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_task_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_task_batch_SZ_ARG 27
-#define msrm_control_step_task_batch_SZ_RES 9
+#define msrm_control_step_task_batch_SZ_ARG 30
+#define msrm_control_step_task_batch_SZ_RES 15
 #define msrm_control_step_task_batch_SZ_IW 0
-#define msrm_control_step_task_batch_SZ_W 4775
+#define msrm_control_step_task_batch_SZ_W 6956
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_ARG msrm_control_step_task_batch_SZ_ARG
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_RES msrm_control_step_task_batch_SZ_RES
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_IW msrm_control_step_task_batch_SZ_IW
@@ -415,6 +445,136 @@ int msrm_control_initial_state_batch_work_bytes(casadi_int *sz_arg, casadi_int* 
 #define MSRM_CONTROL_INITIAL_STATE_BATCH_SZ_RES msrm_control_initial_state_batch_SZ_RES
 #define MSRM_CONTROL_INITIAL_STATE_BATCH_SZ_IW msrm_control_initial_state_batch_SZ_IW
 #define MSRM_CONTROL_INITIAL_STATE_BATCH_SZ_W msrm_control_initial_state_batch_SZ_W
+
+/* ------------------------------------------------------------------------------
+ * msrm_control_allocate
+ *
+ * Pull-only cable tensions and push-only chamber pressures for a demanded generalized force, with the saturation and rank-loss report (control/allocation.py) (paper: Sec. 2, Eq. 3 (virtual work)).
+ *
+ * Inputs:
+ *   arg[0] q          4x1     [1/m, rad] configuration
+ *   arg[1] tau        4x1     [N m^2 | N m] demanded generalized force
+ *   arg[2] params     19x1    [SI] nominal model parameters
+ *   arg[3] actuators  8x1     [mixed] actuator limits (MSRM_ACT_* in msrm_layout.h)
+ * Outputs:
+ *   res[0] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives
+ *   res[1] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
+ *   res[2] tau_unrealised 4x1     [N m^2 | N m] demanded minus realised generalized force
+ *   res[3] saturated  2x1     [1] 1: the module's demand was scaled
+ *   res[4] rank_deficient 2x1     [1] 1: the module's chart Jacobian lost rank (rcond < rank_tol)
+ *   res[5] rcond      2x1     [1] reciprocal condition of the scaled chart Jacobian
+ * Operations: 561 arithmetic (617 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 4 pointers, res 6; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
+ * In place: tau_unrealised may be the memory of q; tau_unrealised may be the memory of tau; no other output may overlap an input (checked on this code).
+ * msrm_control_allocate_batch: the same for 64 items at once (below).
+ * ------------------------------------------------------------------------------ */
+int msrm_control_allocate(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int msrm_control_allocate_checkout(void);
+void msrm_control_allocate_release(int mem);
+void msrm_control_allocate_incref(void);
+void msrm_control_allocate_decref(void);
+casadi_int msrm_control_allocate_n_in(void);
+casadi_int msrm_control_allocate_n_out(void);
+casadi_real msrm_control_allocate_default_in(casadi_int i);
+const char* msrm_control_allocate_name_in(casadi_int i);
+const char* msrm_control_allocate_name_out(casadi_int i);
+const casadi_int* msrm_control_allocate_sparsity_in(casadi_int i);
+const casadi_int* msrm_control_allocate_sparsity_out(casadi_int i);
+int msrm_control_allocate_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int msrm_control_allocate_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define msrm_control_allocate_SZ_ARG 4
+#define msrm_control_allocate_SZ_RES 6
+#define msrm_control_allocate_SZ_IW 0
+#define msrm_control_allocate_SZ_W 0
+#define MSRM_CONTROL_ALLOCATE_SZ_ARG msrm_control_allocate_SZ_ARG
+#define MSRM_CONTROL_ALLOCATE_SZ_RES msrm_control_allocate_SZ_RES
+#define MSRM_CONTROL_ALLOCATE_SZ_IW msrm_control_allocate_SZ_IW
+#define MSRM_CONTROL_ALLOCATE_SZ_W msrm_control_allocate_SZ_W
+#define MSRM_CONTROL_ALLOCATE_IN_Q 0
+#define MSRM_CONTROL_ALLOCATE_IN_Q_SIZE 4
+#define MSRM_CONTROL_ALLOCATE_IN_TAU 1
+#define MSRM_CONTROL_ALLOCATE_IN_TAU_SIZE 4
+#define MSRM_CONTROL_ALLOCATE_IN_PARAMS 2
+#define MSRM_CONTROL_ALLOCATE_IN_PARAMS_SIZE 19
+#define MSRM_CONTROL_ALLOCATE_IN_ACTUATORS 3
+#define MSRM_CONTROL_ALLOCATE_IN_ACTUATORS_SIZE 8
+#define MSRM_CONTROL_ALLOCATE_OUT_TENSION 0
+#define MSRM_CONTROL_ALLOCATE_OUT_TENSION_SIZE 6
+#define MSRM_CONTROL_ALLOCATE_OUT_PRESSURE 1
+#define MSRM_CONTROL_ALLOCATE_OUT_PRESSURE_SIZE 6
+#define MSRM_CONTROL_ALLOCATE_OUT_TAU_UNREALISED 2
+#define MSRM_CONTROL_ALLOCATE_OUT_TAU_UNREALISED_SIZE 4
+#define MSRM_CONTROL_ALLOCATE_OUT_SATURATED 3
+#define MSRM_CONTROL_ALLOCATE_OUT_SATURATED_SIZE 2
+#define MSRM_CONTROL_ALLOCATE_OUT_RANK_DEFICIENT 4
+#define MSRM_CONTROL_ALLOCATE_OUT_RANK_DEFICIENT_SIZE 2
+#define MSRM_CONTROL_ALLOCATE_OUT_RCOND 5
+#define MSRM_CONTROL_ALLOCATE_OUT_RCOND_SIZE 2
+
+/* Typed entry point of msrm_control_allocate: one named pointer per port instead of arg[]/res[] (units,
+ * NULL and in-place rules as in the block above); iw and w as stated there (NULL when
+ * unused). Returns what msrm_control_allocate returns (0: success). */
+typedef struct msrm_control_allocate_in {
+  const casadi_real* q; /* 4 element(s) [1/m, rad] */
+  const casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
+  const casadi_real* params; /* 19 element(s) [SI] */
+  const casadi_real* actuators; /* 8 element(s) [mixed] */
+} msrm_control_allocate_in;
+typedef struct msrm_control_allocate_out {
+  casadi_real* tension; /* 6 element(s) [N] */
+  casadi_real* pressure; /* 6 element(s) [Pa] */
+  casadi_real* tau_unrealised; /* 4 element(s) [N m^2 | N m] */
+  casadi_real* saturated; /* 2 element(s) [1] */
+  casadi_real* rank_deficient; /* 2 element(s) [1] */
+  casadi_real* rcond; /* 2 element(s) [1] */
+} msrm_control_allocate_out;
+static inline int msrm_control_allocate_call(const msrm_control_allocate_in* in, const msrm_control_allocate_out* out,
+                                 casadi_int* iw, casadi_real* w) {
+  const casadi_real* arg[MSRM_CONTROL_ALLOCATE_SZ_ARG];
+  casadi_real* res[MSRM_CONTROL_ALLOCATE_SZ_RES];
+  arg[MSRM_CONTROL_ALLOCATE_IN_Q] = in->q;
+  arg[MSRM_CONTROL_ALLOCATE_IN_TAU] = in->tau;
+  arg[MSRM_CONTROL_ALLOCATE_IN_PARAMS] = in->params;
+  arg[MSRM_CONTROL_ALLOCATE_IN_ACTUATORS] = in->actuators;
+  res[MSRM_CONTROL_ALLOCATE_OUT_TENSION] = out->tension;
+  res[MSRM_CONTROL_ALLOCATE_OUT_PRESSURE] = out->pressure;
+  res[MSRM_CONTROL_ALLOCATE_OUT_TAU_UNREALISED] = out->tau_unrealised;
+  res[MSRM_CONTROL_ALLOCATE_OUT_SATURATED] = out->saturated;
+  res[MSRM_CONTROL_ALLOCATE_OUT_RANK_DEFICIENT] = out->rank_deficient;
+  res[MSRM_CONTROL_ALLOCATE_OUT_RCOND] = out->rcond;
+  return msrm_control_allocate(arg, res, iw, w, 0);
+}
+
+/* ------------------------------------------------------------------------------
+ * msrm_control_allocate_batch
+ *
+ * msrm_control_allocate for 64 items at once: every input and output is the horizontal
+ * concatenation of 64 items (column-major).
+ * Work: arg needs 12 pointers, res 18; iw unused: pass NULL; w: casadi_real[1478]; mem: pass 0.
+ * ------------------------------------------------------------------------------ */
+int msrm_control_allocate_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int msrm_control_allocate_batch_checkout(void);
+void msrm_control_allocate_batch_release(int mem);
+void msrm_control_allocate_batch_incref(void);
+void msrm_control_allocate_batch_decref(void);
+casadi_int msrm_control_allocate_batch_n_in(void);
+casadi_int msrm_control_allocate_batch_n_out(void);
+casadi_real msrm_control_allocate_batch_default_in(casadi_int i);
+const char* msrm_control_allocate_batch_name_in(casadi_int i);
+const char* msrm_control_allocate_batch_name_out(casadi_int i);
+const casadi_int* msrm_control_allocate_batch_sparsity_in(casadi_int i);
+const casadi_int* msrm_control_allocate_batch_sparsity_out(casadi_int i);
+int msrm_control_allocate_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int msrm_control_allocate_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define msrm_control_allocate_batch_SZ_ARG 12
+#define msrm_control_allocate_batch_SZ_RES 18
+#define msrm_control_allocate_batch_SZ_IW 0
+#define msrm_control_allocate_batch_SZ_W 1478
+#define MSRM_CONTROL_ALLOCATE_BATCH_SZ_ARG msrm_control_allocate_batch_SZ_ARG
+#define MSRM_CONTROL_ALLOCATE_BATCH_SZ_RES msrm_control_allocate_batch_SZ_RES
+#define MSRM_CONTROL_ALLOCATE_BATCH_SZ_IW msrm_control_allocate_batch_SZ_IW
+#define MSRM_CONTROL_ALLOCATE_BATCH_SZ_W msrm_control_allocate_batch_SZ_W
 
 /* Configuration this file was compiled with (CasADi version, sizes of the C types). */
 void msrm_control__casadi_version(int* major, int* minor, int* patch);

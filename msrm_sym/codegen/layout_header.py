@@ -18,9 +18,10 @@ from ..layout import Entry, Layout
 
 #: The layouts of the generated functions' vector ports (record and forces belong to the
 #: simulation library; the manifest lists them).
-HEADER_LAYOUTS = ("params", "gains", "profile", "state", "log")
+HEADER_LAYOUTS = ("params", "gains", "actuators", "profile", "state", "log")
 #: Layouts whose defaults are a complete input vector, emitted as ``static const`` arrays.
 DEFAULT_VECTORS = {"params": "Table 3", "gains": "Table 1 and the default options",
+                   "actuators": "issue 14 actuator limits (msrm_sym.layout.actuators)",
                    "profile": "Table 2, variable, alpha = 1"}
 
 #: C element type and the suffix of default-array names, per precision. The float names carry

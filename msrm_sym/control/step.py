@@ -35,6 +35,7 @@ from ..symbolic.parametrisation import get_parametrisation
 from ..symbolic.spec import FunctionSpec, Port, make_function
 from . import impedance as imp
 from . import laws
+from .allocation import ALLOCATION_OUTPUTS, allocate, allocation_function, allocation_ports
 from .profiles import profile_function
 
 #: Entry names of the controller state and of the log (``msrm_sym.layout.state`` / ``log``).
@@ -82,6 +83,8 @@ def _ports(structure: Structure):
                         "impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)"),
         "tau_meas": Port("tau_meas", (nq,), layout.FORCE_UNITS,
                          "measured external load (used only with ideal compensation)"),
+        "actuators": Port("actuators", (layout.actuators().size,), "mixed",
+                          "actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)"),
         "tau": Port("tau", (nq,), layout.FORCE_UNITS, "actuation torque tau_c (generalized force)"),
         "state_next": Port("state_next", (state_size(n),), "mixed", "state after one period"),
         "log": Port("log", (log_size(n),), "mixed",
@@ -96,6 +99,7 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     t, q, qd, state, q0 = sym["t"], sym["q"], sym["qd"], sym["state"], sym["q0"]
     params, gains, profile, tau_meas = sym["params"], sym["gains"], sym["profile"], sym[
         "tau_meas"]
+    param = get_parametrisation(structure.parametrisation)
     st = layout.state(n).split(state)
     integral, p0, d_hat, q_r, qd_r = st["I"], st["p0"], st["Dhat"], st["q_r"], st["qd_r"]
     g = layout.gains().split(gains)
@@ -127,7 +131,6 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     if impedance_form == "configuration":
         qdd_r = imp.reference_acceleration_configuration(prof, q_r, qd_r, q0, load)
     else:
-        param = get_parametrisation(structure.parametrisation)
         modules, _ = split_params(params, n)
         kin = kinematic_chain(param, q_r, modules, structure.mass_location)
         jac = geometric_jacobian(kin.tip_rotations[-1], kin.tip_positions[-1], q_r)
@@ -149,6 +152,8 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     controller = g["controller"]
     is_absm = controller < 0.5
     tau = ca.if_else(is_absm, tau_absm, ca.if_else(controller < 1.5, tau_sm, tau_pd))
+    # Down to the actuators: pull-only tensions (and chamber pressures), control/allocation.py.
+    alloc = allocate(param, q, tau, split_params(params, n)[0], sym["actuators"])
 
     # State update.
     coriolis_term = g["observer_coriolis"] * coriolis_t_qd
@@ -168,8 +173,9 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     vdot_exact = ca.substitute(v_dot, ca.vertcat(xs, vs), ca.vertcat(xi, xi_dot))
     v2 = 0.5 * ca.dot(err.e_p, err.e_p) + 0.5 * ca.dot(err.s, err.s)
     log = ca.vertcat(residual, tau_hat_e, q_r, qd_r, qdd_r, err.s, err.e_p, err.e_p_dot,
-                     d_hat, vdot_eq32, vdot_exact, v2, m_d, c_d, k_d)
-    return tau, state_next, log
+                     d_hat, vdot_eq32, vdot_exact, v2, m_d, c_d, k_d,
+                     *[alloc[name] for name in ALLOCATION_OUTPUTS])
+    return tau, state_next, log, alloc
 
 
 @functools.lru_cache(maxsize=8)
@@ -178,20 +184,23 @@ def control_functions(structure: Structure) -> dict[str, FunctionSpec]:
     ``step_task`` (task-space impedance) for ``structure``."""
     ports = _ports(structure)
     n = structure.n_modules
-    sym = {name: ca.SX.sym(name, *ports[name].casadi_shape) for name in
-           ("t", "q", "qd", "state", "q0", "params", "gains", "profile", "tau_meas")}
-    in_names = ("t", "q", "qd", "state", "q0", "params", "gains", "profile", "tau_meas")
+    in_names = ("t", "q", "qd", "state", "q0", "params", "gains", "profile", "tau_meas",
+                "actuators")
+    sym = {name: ca.SX.sym(name, *ports[name].casadi_shape) for name in in_names}
+    alloc_ports = allocation_ports(n)
     specs = {}
     for name, form in (("step", "configuration"), ("step_task", "task")):
-        tau, state_next, log = _step_expressions(structure, form, sym)
+        tau, state_next, log, alloc = _step_expressions(structure, form, sym)
         specs[name] = make_function(
             name, "control",
             f"One controller period (observer, {form}-space variable impedance, the law "
             "selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, "
-            "adaptation), zero-order hold",
-            "Eq. 12-25, 27/47, 40",
+            "adaptation, allocation to cable tensions and chamber pressures), zero-order hold",
+            "Eq. 12-25, 27/47, 40; Sec. 2",
             [(ports[k], sym[k]) for k in in_names],
-            [(ports["tau"], tau), (ports["state_next"], state_next), (ports["log"], log)],
+            [(ports["tau"], tau), (ports["state_next"], state_next), (ports["log"], log),
+             (alloc_ports["tension"], alloc["tension"]),
+             (alloc_ports["pressure"], alloc["pressure"])],
         )
     model = model_functions(structure)
     mass = model["mass_matrix"].function(sym["q"], sym["params"])
@@ -205,4 +214,5 @@ def control_functions(structure: Structure) -> dict[str, FunctionSpec]:
          (ports["params"], sym["params"])],
         [(Port("state", (state_size(n),), "mixed", "initial controller state"), init)],
     )
+    specs["allocate"] = allocation_function(structure)
     return specs

@@ -12,6 +12,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .. import layout
 from ..control.gains import ControlOptions, Gains, gains_vector
 from ..params import MODULE_PARAM_NAMES, RobotParams
 from ..runtime.compiled import load
@@ -192,7 +193,8 @@ def simulate(
         ``scenario.gains``.
     controller_step : callable, optional
         Python engine only: (t, q, qd, state, q0, params, gains, profile, tau_meas)
-        -> (tau, state_next, log), replacing the compiled step.
+        -> (tau, state_next, log), replacing the compiled step; with ``actuation =
+        "tendons"`` the plant takes the log's ``tension`` and ``pressure`` entries.
     **overrides : dict
         Any other scenario key (``duration=2.0``); an unknown key raises ValueError.
 
@@ -241,7 +243,7 @@ def simulate(
     controller_vectors(sc, gains)  # gains and options are checked before anything is built
     model = load(nominal)
     x0, st0, inputs = run_inputs(sc, nominal, model, p_true, gains)
-    lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form)
+    lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form, sc.actuation)
     run = _run_fused if engine == "fused" else _run_python
     records, final = run(lib, model, sc, x0, st0, inputs, controller_step)
     return SimulationResult.from_records(sc, engine, records, final, p_true,
@@ -259,7 +261,8 @@ def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
     nq = 2 * sc.n_modules
     st0 = np.asarray(model.call("initial_state", x0[:nq], x0[nq:], q0), float)
     inputs = dict(q0=q0, params_nominal=nominal.to_vector(), gains=g_vec, profile=prof_vec,
-                  params_true=p_true, forces=force_vector(sc))
+                  params_true=p_true, forces=force_vector(sc),
+                  actuators=np.asarray(sc.actuators, float))
     if sc.profile_vector is None:  # python engine: the profile refrozen every tick
         inputs["profile_at"] = user_profile_sampler(sc)
     return x0, st0, inputs
@@ -274,7 +277,8 @@ def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, n
     (n_ticks, record size) and the final [q, qd]; raises SimulationDiverged."""
     n_ticks = sc.n_ticks
     lay = record_layout(sc.n_modules)
-    for name in ("q0", "params_nominal", "gains", "profile", "params_true", "forces"):
+    for name in ("q0", "params_nominal", "gains", "profile", "params_true", "forces",
+                 "actuators"):
         h.set(name, inputs[name])
     z, z_next, record = h["z"], h["z_next"], h["record"]
     z[:] = np.concatenate([[0.0], x0, st0])
@@ -315,11 +319,16 @@ def _run_python(lib, model, sc, x0, st0, inputs, user_step):
                       ("tau_meas", tau_e)):
         step_h.bind(name, arr)
     for name, key in (("q0", "q0"), ("params", "params_nominal"), ("gains", "gains"),
-                      ("profile", "profile")):
+                      ("profile", "profile"), ("actuators", "actuators")):
         step_h.set(name, inputs[key])
     tau, state_next, log = step_h["tau"], step_h["state_next"], step_h["log"]
     plant_h.bind("x", x)
-    plant_h.bind("tau_c", tau)
+    if sc.actuation == "tendons":  # the held commands, output -> input (plant.py)
+        plant_h.bind("tension", step_h["tension"])
+        plant_h.bind("pressure", step_h["pressure"])
+        plant_h.set("actuators", inputs["actuators"])
+    else:
+        plant_h.bind("tau_c", tau)
     plant_h.bind("t", t_buf)
     plant_h.set("dt", [sc.period])
     plant_h.set("params", inputs["params_true"])
@@ -363,8 +372,15 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
         h.set("forces", inputs["forces"])
     plant_h.set("dt", [dt])
     load_q, load_t, load_out = load_h["q"], load_h["t"], load_h["tau_e"]
-    plant_x, plant_tau, plant_t, x_next = (plant_h["x"], plant_h["tau_c"], plant_h["t"],
-                                           plant_h["x_next"])
+    plant_x, plant_t, x_next = plant_h["x"], plant_h["t"], plant_h["x_next"]
+    tendons = sc.actuation == "tendons"
+    if tendons:  # the user step's commands are the tension and pressure entries of its log
+        plant_h.set("actuators", inputs["actuators"])
+        lay_log = layout.log(sc.n_modules).slices()
+        commands = ((plant_h["tension"], lay_log["tension"]),
+                    (plant_h["pressure"], lay_log["pressure"]))
+    else:
+        plant_tau = plant_h["tau_c"]
     records = _new_records(sc, inputs["forces"])
     x, state = x0.copy(), st0.copy()
     profile_at = inputs.get("profile_at")
@@ -383,7 +399,12 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
         row[lay["q"]], row[lay["qd"]] = x[:nq], x[nq:]
         row[lay["tau_c"]], row[lay["tau_e"]], row[lay["log"]] = tau, tau_e, log
         plant_x[:] = x
-        plant_tau[:] = tau
+        if tendons:
+            log_arr = np.asarray(log, float).ravel()
+            for buf, sl in commands:
+                buf[:] = log_arr[sl]
+        else:
+            plant_tau[:] = tau
         plant_t[...] = t
         plant_h()
         x[:] = x_next

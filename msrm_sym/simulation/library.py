@@ -65,8 +65,10 @@ class SimulationLibrary:
     which the entry's recorded hashes vouch for.
     """
 
-    def __init__(self, structure: Structure, substeps: int, impedance_form: str):
+    def __init__(self, structure: Structure, substeps: int, impedance_form: str,
+                 actuation: str = "torque"):
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
+        self.actuation = actuation
         self._functions: dict[str, ca.Function] | None = None
         key = self._key()
         directory = cached_entry(f"sim-{key}", lambda out: self._generate(out, key),
@@ -87,7 +89,8 @@ class SimulationLibrary:
     def functions(self) -> dict[str, ca.Function]:
         """The generated Functions (renamed wrappers), derived on first access."""
         if self._functions is None:
-            fns = dict(plant_functions(self.structure, self.substeps, self.impedance_form))
+            fns = dict(plant_functions(self.structure, self.substeps, self.impedance_form,
+                                       self.actuation))
             tick = fns["tick"]
             mapped = tick.mapaccum("chunk_mapped", CHUNK_TICKS, 1)
             args = tick.mx_in()  # constants enter once and are broadcast over the chunk
@@ -105,6 +108,8 @@ class SimulationLibrary:
         for name in _SIM_SOURCES:
             digest.update((here / name).read_bytes())
         digest.update(f"{self.substeps} {self.impedance_form} {CHUNK_TICKS}".encode())
+        if self.actuation != "torque":
+            digest.update(f" {self.actuation}".encode())
         return digest.hexdigest()[:20]
 
     def _generate(self, out: Path, key: str) -> None:
@@ -119,7 +124,7 @@ class SimulationLibrary:
         cg.generate(str(out / "host") + "/")
         manifest = {"source_hash": key, "options": {
             "substeps": self.substeps, "impedance_form": self.impedance_form,
-            "chunk_ticks": CHUNK_TICKS, "structure": dict(self.structure.__dict__)},
+            "chunk_ticks": CHUNK_TICKS, "actuation": self.actuation, "structure": dict(self.structure.__dict__)},
             "functions": {name: {"symbol": fn.name(),
                                  "inputs": _port_entries(_ports(fn, True)),
                                  "outputs": _port_entries(_ports(fn, False)),
@@ -133,9 +138,11 @@ class SimulationLibrary:
 
 
 @functools.lru_cache(maxsize=8)
-def simulation_library(structure: Structure, substeps: int, impedance_form: str):
-    """The (cached) compiled simulation library for these options."""
-    return SimulationLibrary(structure, substeps, impedance_form)
+def simulation_library(structure: Structure, substeps: int, impedance_form: str,
+                       actuation: str = "torque"):
+    """The (cached) compiled simulation library for these options (``actuation``: see
+    plant.ACTUATIONS)."""
+    return SimulationLibrary(structure, substeps, impedance_form, actuation)
 
 
 

@@ -7,6 +7,12 @@ tick k carried in the state, so every engine sees bit-identical times at the pul
 
 Tick: controller step (the same Function that goes into firmware) then plant period; the
 fused engine runs ``tick.mapaccum`` over a chunk of ticks in one compiled call.
+
+Actuation (``[run] actuation``): ``"torque"`` applies the step's generalized force tau_c;
+``"tendons"`` applies the step's cable tensions and chamber pressures instead, held over the
+period (zero-order hold on the actuator commands) and turned into a generalized force at every
+RK4 stage by the plant's own line-length Jacobians, tau = -(dl/dq)^T T + A (dl_c/dq)^T p
+(symbolic/actuation.py), so the pull-only limits and saturation act in the loop.
 """
 
 from __future__ import annotations
@@ -17,8 +23,11 @@ import casadi as ca
 
 from .. import layout
 from ..control.step import control_functions
+from ..symbolic.actuation import actuator_forces
+from ..symbolic.kinematics import split_params
 from ..symbolic.model_functions import Structure, model_functions
-from .scenario import MAX_PULSES
+from ..symbolic.parametrisation import get_parametrisation
+from .scenario import ACTUATIONS, MAX_PULSES
 
 #: The force pulses vector (``msrm_sym.layout.forces``): per pulse start [s], end [s],
 #: Fx, Fy, Fz [N], MAX_PULSES times.
@@ -45,11 +54,16 @@ def tip_force(t: ca.SX, forces: ca.SX) -> ca.SX:
 
 
 @functools.lru_cache(maxsize=16)
-def plant_functions(structure: Structure, substeps: int, impedance_form: str) -> dict:
+def plant_functions(structure: Structure, substeps: int, impedance_form: str,
+                    actuation: str = "torque") -> dict:
     """``load_torque`` (q, t, params, forces) -> tau_e = J_lin^T F,
-    ``plant_period`` (x, tau_c, t, dt, params, forces) -> x after one period,
-    ``tick`` (z, q0, params_nominal, gains, profile, params_true, forces) -> (z_next, record)
-    with z = [k, q, qd, controller state]."""
+    ``plant_period`` (x, tau_c, t, dt, params, forces) -> x after one period (with
+    ``actuation = "tendons"``: (x, tension, pressure, t, dt, params, forces, actuators)),
+    ``tick`` (z, q0, params_nominal, gains, profile, params_true, forces, actuators) ->
+    (z_next, record) with z = [k, q, qd, controller state]."""
+    if actuation not in ACTUATIONS:
+        raise ValueError(f"actuation must be one of {list(ACTUATIONS)}, got {actuation!r}")
+    tendons = actuation == "tendons"
     n = structure.n_modules
     nq = 2 * n
     model = model_functions(structure)
@@ -61,15 +75,33 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str) ->
     tau_e = ca.jtimes(tip, q, tip_force(t, forces), True)  # J_lin^T F, reverse mode
     load_torque = ca.Function("load_torque", [q, t, params, forces], [tau_e],
                               ["q", "t", "params", "forces"], ["tau_e"], {"cse": True})
+    n_act = layout.actuators().size
+    if tendons:  # the held commands: 3n tensions, 3n pressures, then the actuator vector
+        cmd = ca.SX.sym("command", 6 * n + n_act)
+        act = layout.actuators().split(cmd[6 * n:])
+        tau_c = actuator_forces(get_parametrisation(structure.parametrisation), q,
+                                split_params(params, n)[0], cmd[:3 * n], cmd[3 * n:6 * n],
+                                act["chamber_arm"], act["chamber_area"])
+    else:
+        cmd = tau_c
     qdd = model["forward_dynamics"].function(q, qd, tau_c + tau_e, params)
-    rhs = ca.Function("plant_rhs", [q, qd, tau_c, t, params, forces], [qd, qdd], {"cse": True})
+    rhs = ca.Function("plant_rhs", [q, qd, cmd, t, params, forces], [qd, qdd], {"cse": True})
 
     xm = ca.MX.sym("x", 2 * nq)
-    tau_m, t_m, dt_m = ca.MX.sym("tau_c", nq), ca.MX.sym("t"), ca.MX.sym("dt")
+    t_m, dt_m = ca.MX.sym("t"), ca.MX.sym("dt")
     p_m, f_m = ca.MX.sym("params", params.numel()), ca.MX.sym("forces", FORCE_VECTOR_SIZE)
+    act_m = ca.MX.sym("actuators", n_act)
+    if tendons:
+        tension_m, pressure_m = ca.MX.sym("tension", 3 * n), ca.MX.sym("pressure", 3 * n)
+        cmd_m = ca.vertcat(tension_m, pressure_m, act_m)
+        command_in = [tension_m, pressure_m]
+        command_names = ["tension", "pressure"]
+    else:
+        cmd_m = tau_m = ca.MX.sym("tau_c", nq)
+        command_in, command_names = [tau_m], ["tau_c"]
 
     def deriv(state, time):
-        vel, acc = rhs(state[:nq], state[nq:], tau_m, time, p_m, f_m)
+        vel, acc = rhs(state[:nq], state[nq:], cmd_m, time, p_m, f_m)
         return ca.vertcat(vel, acc)
 
     h = dt_m / substeps
@@ -81,8 +113,10 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str) ->
         k3 = deriv(x + h / 2 * k2, tj + h / 2)
         k4 = deriv(x + h * k3, tj + h)
         x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    plant_period = ca.Function("plant_period", [xm, tau_m, t_m, dt_m, p_m, f_m], [x],
-                               ["x", "tau_c", "t", "dt", "params", "forces"], ["x_next"])
+    extra_in, extra_names = ([act_m], ["actuators"]) if tendons else ([], [])
+    plant_period = ca.Function(
+        "plant_period", [xm, *command_in, t_m, dt_m, p_m, f_m, *extra_in], [x],
+        ["x", *command_names, "t", "dt", "params", "forces", *extra_names], ["x_next"])
 
     step_name = "step" if impedance_form == "configuration" else "step_task"
     step = control_functions(structure)[step_name].function
@@ -96,14 +130,18 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str) ->
     dtz = gains[layout.gains().index("dt")]
     tz = k * dtz
     tau_e_true = load_torque(xz[:nq], tz, p_m, f_m)
-    tau, st_next, log = step(tz, xz[:nq], xz[nq:], st, q0, p_nom, gains, profile, tau_e_true)
-    x_next = plant_period(xz, tau, tz, dtz, p_m, f_m)
+    tau, st_next, log, tension, pressure = step(tz, xz[:nq], xz[nq:], st, q0, p_nom, gains,
+                                                profile, tau_e_true, act_m)
+    if tendons:
+        x_next = plant_period(xz, tension, pressure, tz, dtz, p_m, f_m, act_m)
+    else:
+        x_next = plant_period(xz, tau, tz, dtz, p_m, f_m)
     force = ca.Function("tip_force", [t, forces], [tip_force(t, forces)])(tz, f_m)
     record = ca.vertcat(tz, xz, tau, tau_e_true, force, log)
     tick = ca.Function(
-        "tick", [z, q0, p_nom, gains, profile, p_m, f_m], [ca.vertcat(k + 1, x_next, st_next),
-                                                          record],
-        ["z", "q0", "params_nominal", "gains", "profile", "params_true", "forces"],
+        "tick", [z, q0, p_nom, gains, profile, p_m, f_m, act_m],
+        [ca.vertcat(k + 1, x_next, st_next), record],
+        ["z", "q0", "params_nominal", "gains", "profile", "params_true", "forces", "actuators"],
         ["z_next", "record"],
     )
     return {"load_torque": load_torque, "plant_period": plant_period, "tick": tick}

@@ -28,6 +28,11 @@ fields (the paper's scenario, ``msrm_sym/data/paper.toml``, documents every key)
     ``t -> (M, C, K)``; those are not run-time vectors of the compiled step and need
     ``engine="python"``.
 [uncertainty] mode (uniform | random), level in [0, 1), seed (int).
+[actuators] the actuator limits of the allocation (msrm_sym.layout.actuators: T_min, T_max
+    [N], chambers (0 | 1), chamber_share, chamber_arm [m], chamber_area [m^2], p_max [Pa],
+    rank_tol); missing entries: the layout's defaults. ``[run] actuation`` (torque |
+    tendons) says whether the plant gets the step's generalized force or its cable
+    tensions and chamber pressures (simulation/plant.py).
 [[forces]] start, end [s], force [N] (3,) on the tip of the last module, world frame.
 
 One naming scheme: ``Scenario.replace`` (and ``load_scenario(**overrides)``,
@@ -58,6 +63,7 @@ from ..control.gains import ADAPTATIONS, CONTROLLERS, OBSERVER_FORMS, Gains
 from ..control.impedance import IMPEDANCE_FORMS
 from ..control.profile_base import ImpedanceProfile
 from ..control.profiles import ParametricProfile, get_profile
+from .. import layout
 from ..params import RobotParams
 
 #: The named profiles a scenario file may give as ``[impedance] profile = "..."``.
@@ -154,6 +160,12 @@ class Scenario:
         Seed of the random factors (``uncertainty_mode="random"``).
     forces : tuple of ForcePulse
         Tip force pulses (start, end [s], force [N] in the world frame), at most 8.
+    actuation : {"torque", "tendons"}
+        What drives the plant (``[run] actuation``): the step's generalized force, or its
+        allocated cable tensions and chamber pressures (zero-order hold).
+    actuators : dict or tuple of float
+        ``[actuators]``: a table of actuator limits (missing entries: defaults) or the full
+        vector; stored as the vector in ``msrm_sym.layout.actuators`` order.
     """
 
     robot: RobotParams = RobotParams()
@@ -181,6 +193,8 @@ class Scenario:
     pu: float = 0.10
     seed: int = 0
     forces: tuple[ForcePulse, ...] = ()
+    actuation: str = "torque"
+    actuators: Any = ()
 
     def __post_init__(self) -> None:
         self._compose()
@@ -212,6 +226,7 @@ class Scenario:
         choice("observer", OBSERVER_FORMS)
         choice("impedance_form", IMPEDANCE_FORMS)
         choice("uncertainty_mode", UNCERTAINTY_MODES)
+        choice("actuation", ACTUATIONS)
         if not isinstance(self.pu, (int, float)) or not 0 <= self.pu < 1:
             raise ValueError(f"pu (uncertainty level) must be in [0, 1), got {self.pu!r}")
         n = self.n_modules
@@ -287,6 +302,12 @@ class Scenario:
             raise ValueError(f"profile must be a name, a ParametricProfile, an ImpedanceProfile "
                              f"or a callable t -> (M, C, K), got {type(profile).__name__}")
         put("profile", profile)
+        put("actuators", _actuator_vector(self.actuators))
+
+    @property
+    def actuator_table(self) -> dict[str, float]:
+        """The actuator limits by name (``[actuators]``)."""
+        return dict(zip(layout.actuators().names, self.actuators))
 
     @property
     def n_modules(self) -> int:
@@ -400,6 +421,38 @@ class Scenario:
         import tomli_w
 
         return tomli_w.dumps(self.to_dict())
+
+
+#: Values of ``[run] actuation``: what drives the plant (simulation/plant.py).
+ACTUATIONS: tuple[str, ...] = ("torque", "tendons")
+
+
+def _actuator_vector(value) -> tuple[float, ...]:
+    """The actuator vector (layout order) from a table, a full vector or () (defaults),
+    every entry checked; T_max must not be below T_min."""
+    lay = layout.actuators()
+    names = lay.names
+    if isinstance(value, dict):
+        unknown = sorted(set(value) - set(names))
+        if unknown:
+            raise ValueError(f"unknown actuator key(s) {unknown}; valid keys of [actuators]: "
+                             f"{list(names)}")
+        table = dict(zip(names, lay.defaults()))
+        table.update(value)
+        value = [table[k] for k in names]
+    elif not isinstance(value, (list, tuple)):
+        raise ValueError(f"actuators must be an [actuators] table, got {value!r}")
+    elif len(value) == 0:
+        value = list(lay.defaults())
+    if len(value) != lay.size:
+        raise ValueError(f"actuators must have {lay.size} entries ({list(names)}), got "
+                         f"{len(value)}")
+    checked = tuple(e.check(v, "actuators.") for e, v in zip(lay.entries, value))
+    table = dict(zip(names, checked))
+    if table["T_max"] < table["T_min"]:
+        raise ValueError(f"actuators.T_max ({table['T_max']:g} N) must not be below "
+                         f"actuators.T_min ({table['T_min']:g} N)")
+    return checked
 
 
 def _cycled(pattern: tuple[float, ...], size: int) -> tuple[float, ...]:

@@ -22,6 +22,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+from .. import layout
 from ..control.gains import Gains
 from ..control.profiles import PROFILE_PARAMETER_NAMES, ParametricProfile, get_profile
 from ..params import MODULE_PARAM_NAMES, RobotParams
@@ -31,7 +32,8 @@ _SECTIONS = {
     "run": {"duration": "duration", "period": "period", "rk4_substeps": "rk4_substeps",
             "initial_q": "initial_q", "initial_qd": "initial_qd", "set_point": "set_point",
             "kappa_limit": "kappa_limit", "phi_limit": "phi_limit",
-            "kappa_rate_limit": "kappa_rate_limit", "phi_rate_limit": "phi_rate_limit"},
+            "kappa_rate_limit": "kappa_rate_limit", "phi_rate_limit": "phi_rate_limit",
+            "actuation": "actuation"},
     "controller": {"name": "controller", "adaptation": "adaptation",
                    "load_compensation": "load_compensation", "observer": "observer",
                    "K_I": "K_I"},
@@ -69,9 +71,10 @@ def _pulses(items) -> tuple[ForcePulse, ...]:
 
 #: Sections of a scenario file (``[[forces]]`` included) and the top-level ``robot = FILE``.
 SECTIONS: tuple[str, ...] = ("robot", "model", "run", "controller", "impedance",
-                             "uncertainty", "forces")
+                             "uncertainty", "forces", "actuators")
 _GAIN_FIELDS = tuple(f.name for f in dataclasses.fields(Gains) if f.name != "K_I")
 _ROBOT_FIELDS = tuple(f.name for f in dataclasses.fields(RobotParams))
+_ACTUATOR_FIELDS = layout.actuators().names
 #: Dotted key -> Scenario field, from the section tables.
 _DOTTED = {f"{section}.{key}": field for section, table in _SECTIONS.items()
            for key, field in table.items()}
@@ -89,7 +92,8 @@ def valid_keys() -> list[str]:
     fields = [f.name for f in dataclasses.fields(Scenario)]
     dotted = (list(_DOTTED) + [f"robot.{k}" for k in _ROBOT_FIELDS] + ["model.mass_location"]
               + [f"controller.gains.{k}" for k in _GAIN_FIELDS]
-              + [f"impedance.profile.{k}" for k in PROFILE_PARAMETER_NAMES])
+              + [f"impedance.profile.{k}" for k in PROFILE_PARAMETER_NAMES]
+              + [f"actuators.{k}" for k in _ACTUATOR_FIELDS])
     return sorted(fields) + dotted
 
 
@@ -160,6 +164,7 @@ def apply_changes(sc: Scenario, changes: dict) -> Scenario:
     robot: dict = {}
     gains: dict = {}
     profile: dict = {}
+    actuators: dict = {}
     field_names = {f.name for f in dataclasses.fields(Scenario)}
     unknown = []
     for raw, value in changes.items():
@@ -179,12 +184,18 @@ def apply_changes(sc: Scenario, changes: dict) -> Scenario:
                 gains[key[17:]] = value
         elif key.startswith("impedance.profile.") and key[18:] in PROFILE_PARAMETER_NAMES:
             profile[key[18:]] = value
+        elif key.startswith("actuators.") and key[10:] in _ACTUATOR_FIELDS:
+            actuators[key[10:]] = value
         else:
             unknown.append(raw)
     if unknown:
         raise ValueError(f"unknown scenario key(s) {sorted(unknown)}; valid keys: {valid_keys()}")
     if "forces" in fields:
         fields["forces"] = _pulses(fields["forces"])
+    if actuators:
+        base = fields.get("actuators", sc.actuators)
+        base = base if isinstance(base, dict) else dict(zip(_ACTUATOR_FIELDS, base))
+        fields["actuators"] = {**base, **actuators}
     if robot or isinstance(fields.get("robot"), dict):
         base = fields.get("robot", sc.robot)
         table = base if isinstance(base, dict) else base.to_dict()
@@ -229,6 +240,9 @@ def scenario_from_dict(data: dict, base_dir: Path | None = None) -> Scenario:
     for section, table in data.items():
         if section == "forces":
             kwargs["forces"] = _pulses(table)
+            continue
+        if section == "actuators":
+            kwargs["actuators"] = table
             continue
         if section == "robot" and isinstance(table, str):
             path = Path(table) if base_dir is None else Path(base_dir) / table
@@ -300,6 +314,7 @@ def scenario_to_dict(sc: Scenario) -> dict:
     else:
         raise ValueError(f"the scenario's profile ({type(prof).__name__}) is not a member of "
                          "the parametric family and has no TOML form")
+    out["actuators"] = sc.actuator_table
     out["forces"] = [{"start": p.start, "end": p.end, "force": list(p.force)}
                      for p in sc.forces]
     if not out["forces"]:

@@ -35,7 +35,7 @@ def paper_chunk_runner(**overrides):
     st0 = np.asarray(model.call("initial_state", x0[:nq], x0[nq:], q0), float)
     named = {"q0": q0, "params_nominal": nominal.to_vector(), "gains": g_vec, "profile": prof,
              "params_true": engine.plant_parameters(sc, nominal),
-             "forces": engine.force_vector(sc)}
+             "forces": engine.force_vector(sc), "actuators": np.asarray(sc.actuators)}
     for name, value in named.items():
         h[name][:] = value
     values = tuple(named.values())

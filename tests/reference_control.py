@@ -25,6 +25,7 @@ import casadi as ca
 import numpy as np
 
 import msrm_sym as ms
+from msrm_sym import layout
 from msrm_sym.control import profiles as profiles_module
 from msrm_sym.control.gains import GAIN_NAMES, ControlOptions, Gains
 from msrm_sym.control.step import log_layout, state_layout
@@ -296,7 +297,8 @@ def closed_loop_tick(model: ms.SymbolicModel, step: ca.Function, substeps: int) 
         return gen_active * tau_gen + force_active * (jac(qq, p_plant)[:3, :].T @ force)
 
     tau_e0 = tau_ext(q)
-    tau, state_next, log = step(t, q, qd, state, q0, p_ctrl, gains, profile, tau_e0)
+    tau, state_next, log = step(t, q, qd, state, q0, p_ctrl, gains, profile, tau_e0,
+                                layout.actuators().defaults())[:3]
 
     fd = model.functions["forward_dynamics"]
     hs = dt / substeps

@@ -15,6 +15,7 @@ import pytest
 from reference_control import Table2Profile, profile_vector, reference_step, unpack_log
 
 import msrm_sym as ms
+from msrm_sym import layout
 from msrm_sym.control.gains import (
     ADAPTATIONS,
     CONTROLLERS,
@@ -87,7 +88,8 @@ def compare(specs, model, case, gains, options, profile, params, name="step"):
         gains_vector(gains, options),
         profile_vector(profile),
         case["tau_meas"],
-    )
+        layout.actuators().defaults(),
+    )[:3]
     tau = np.asarray(tau).ravel()
     state_next = np.asarray(state_next).ravel()
     got = unpack_log(np.asarray(log).ravel(), N_MODULES)
@@ -193,7 +195,8 @@ def test_observer_coriolis_term_is_ct_qd(specs, model):
                 g,
                 profile_vector(Table2Profile()),
                 case["tau_meas"],
-            )
+                layout.actuators().defaults(),
+            )[:3]
             outs.append(np.asarray(nxt).ravel()[lay["I"]])
         ct_qd = model.coriolis_matrix(case["q"], case["qd"]).T @ case["qd"]
         assert_close((outs[0] - outs[1]) / 1e-3, ct_qd, "C^T qd", 1e-7)

@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 
+from msrm_sym import layout
 from msrm_sym.control.gains import GAIN_NAMES, Gains
 from msrm_sym.params import RobotParams
 from msrm_sym.simulation import SimulationDiverged, load_scenario, simulate
@@ -42,7 +43,7 @@ def _python_step():
     step = control_functions(Structure())["step"].function
 
     def python_step(*args):
-        return [np.array(o).ravel() for o in step(*args)]
+        return [np.array(o).ravel() for o in step(*args, layout.actuators().defaults())][:3]
 
     return python_step
 

@@ -14,6 +14,9 @@
 
 #include "board.h"
 #include "msrm_control.h"
+#ifdef MSRM_CONTROL_STEP_IN_ACTUATORS
+#include "msrm_layout.h" /* msrm_actuators_defaults_f */
+#endif
 #include "protocol.h"
 #include "systick.h"
 #include "uart.h"
@@ -172,9 +175,19 @@ static void handle_step(fw_controller_t *c, fw_step_io_t *io, const fw_frame_t *
     /* No load sensor on the target: a NULL input reads as zeros (header block). */
     in.tau_meas = 0;
 #endif
+#ifdef MSRM_CONTROL_STEP_IN_ACTUATORS
+    /* Actuator limits of the tension allocation: the header's defaults. */
+    in.actuators = msrm_actuators_defaults_f;
+#endif
     out.tau = io->tau;
     out.state_next = io->state_next; /* separate: a failed step leaves the state unchanged */
     out.log = io->log;
+#ifdef MSRM_CONTROL_STEP_OUT_TENSION
+    /* The cable tensions and chamber pressures are also entries of the log (MSRM_LOG_TENSION,
+     * MSRM_LOG_PRESSURE), which the STEP reply carries; a NULL output is skipped. */
+    out.tension = 0;
+    out.pressure = 0;
+#endif
 
     t0 = systick_now();
     ret = msrm_control_step_call(&in, &out, io->iw, io->w);

@@ -40,8 +40,12 @@ from .. import layout
 from ..symbolic.actuation import chamber_lengths
 from ..symbolic.kinematics import cable_lengths, module_coordinates, split_params
 from ..symbolic.model_functions import Structure
-from ..symbolic.parametrisation import (CurvatureVector, ModuleParams, Parametrisation,
-                                        get_parametrisation)
+from ..symbolic.parametrisation import (
+    CurvatureVector,
+    ModuleParams,
+    Parametrisation,
+    get_parametrisation,
+)
 from ..symbolic.spec import FunctionSpec, Port, make_function
 
 __all__ = ["ALLOCATION_OUTPUTS", "allocate", "allocation_function"]

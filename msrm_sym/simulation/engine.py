@@ -193,7 +193,8 @@ def simulate(
         ``scenario.gains``.
     controller_step : callable, optional
         Python engine only: (t, q, qd, state, q0, params, gains, profile, tau_meas)
-        -> (tau, state_next, log), replacing the compiled step; with ``actuation =
+        -> (tau, state_next, log, ...) (outputs past the third ignored), replacing the
+        compiled step (whose last input, the actuator limits, is the scenario's); with ``actuation =
         "tendons"`` the plant takes the log's ``tension`` and ``pressure`` entries.
     **overrides : dict
         Any other scenario key (``duration=2.0``); an unknown key raises ValueError.
@@ -393,7 +394,7 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
         profile = inputs["profile"] if profile_at is None else profile_at(t)
         tau, state_next, log = user_step(t, x[:nq].copy(), x[nq:].copy(), state.copy(),
                                          inputs["q0"], inputs["params_nominal"],
-                                         inputs["gains"], profile, tau_e)
+                                         inputs["gains"], profile, tau_e)[:3]
         row = records[k]
         row[0] = t
         row[lay["q"]], row[lay["qd"]] = x[:nq], x[nq:]

@@ -124,7 +124,8 @@ class SimulationLibrary:
         cg.generate(str(out / "host") + "/")
         manifest = {"source_hash": key, "options": {
             "substeps": self.substeps, "impedance_form": self.impedance_form,
-            "chunk_ticks": CHUNK_TICKS, "actuation": self.actuation, "structure": dict(self.structure.__dict__)},
+            "chunk_ticks": CHUNK_TICKS, "actuation": self.actuation,
+            "structure": dict(self.structure.__dict__)},
             "functions": {name: {"symbol": fn.name(),
                                  "inputs": _port_entries(_ports(fn, True)),
                                  "outputs": _port_entries(_ports(fn, False)),

@@ -59,11 +59,11 @@ import dataclasses
 import math
 from typing import Any
 
+from .. import layout
 from ..control.gains import ADAPTATIONS, CONTROLLERS, OBSERVER_FORMS, Gains
 from ..control.impedance import IMPEDANCE_FORMS
 from ..control.profile_base import ImpedanceProfile
 from ..control.profiles import ParametricProfile, get_profile
-from .. import layout
 from ..params import RobotParams
 
 #: The named profiles a scenario file may give as ``[impedance] profile = "..."``.

@@ -107,9 +107,12 @@ int main(int argc, char** argv) {
   in.gains = gains;
   in.profile = profile;
   in.tau_meas = tau_meas;
+  in.actuators = msrm_actuators_defaults_f;
   out.tau = tau;
   out.state_next = state_next;
   out.log = log_out;
+  out.tension = NULL; /* the allocation; also in the log */
+  out.pressure = NULL;
 
   dt = gains[MSRM_GAIN_DT];
   for (k = 0; k < ticks; ++k) {

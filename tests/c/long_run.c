@@ -42,9 +42,12 @@ int main(int argc, char** argv) {
   in.gains = gains;
   in.profile = profile;
   in.tau_meas = NULL; /* no measured load: reads as zeros */
+  in.actuators = msrm_actuators_defaults_f;
   out.tau = tau;
   out.state_next = next;
   out.log = log_out;
+  out.tension = NULL;
+  out.pressure = NULL;
   dt = gains[MSRM_GAIN_DT];
   for (k = k0; k < k0 + n; ++k) {
     t = wrapped ? (float)(k % MSRM_PROFILE_DEFAULT_PERIOD_TICKS) * dt : (float)k * dt;

@@ -30,9 +30,12 @@ static int step(float t, float* state, float* tau, float* state_next, float* log
   arg[MSRM_CONTROL_STEP_IN_GAINS] = gains;
   arg[MSRM_CONTROL_STEP_IN_PROFILE] = profile;
   arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = tau_meas;
+  arg[MSRM_CONTROL_STEP_IN_ACTUATORS] = msrm_actuators_defaults_f;
   res[MSRM_CONTROL_STEP_OUT_TAU] = tau;
   res[MSRM_CONTROL_STEP_OUT_STATE_NEXT] = state_next;
   res[MSRM_CONTROL_STEP_OUT_LOG] = log_out;
+  res[MSRM_CONTROL_STEP_OUT_TENSION] = NULL; /* also in the log */
+  res[MSRM_CONTROL_STEP_OUT_PRESSURE] = NULL;
   return msrm_control_step(arg, res, NULL, NULL, 0); /* header: iw, w unused */
 }
 

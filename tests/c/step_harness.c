@@ -5,6 +5,7 @@
 #include <stdio.h>
 
 #include "msrm_control.h"
+#include "msrm_layout.h"
 
 #define F MSRM_CONTROL_STEP
 #define NX MSRM_CONTROL_STEP_IN_STATE_SIZE
@@ -47,9 +48,12 @@ int main(int argc, char** argv) {
   arg[MSRM_CONTROL_STEP_IN_GAINS] = gains;
   arg[MSRM_CONTROL_STEP_IN_PROFILE] = profile;
   arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = tau_meas;
+  arg[MSRM_CONTROL_STEP_IN_ACTUATORS] = msrm_actuators_defaults_f;
   res[MSRM_CONTROL_STEP_OUT_TAU] = tau;
   res[MSRM_CONTROL_STEP_OUT_STATE_NEXT] = next;
   res[MSRM_CONTROL_STEP_OUT_LOG] = log_;
+  res[MSRM_CONTROL_STEP_OUT_TENSION] = NULL;
+  res[MSRM_CONTROL_STEP_OUT_PRESSURE] = NULL;
   while (read_vec(f, t, 1) && read_vec(f, q, MSRM_CONTROL_STEP_IN_Q_SIZE) &&
          read_vec(f, qd, MSRM_CONTROL_STEP_IN_QD_SIZE) &&
          read_vec(f, tau_meas, MSRM_CONTROL_STEP_IN_TAU_MEAS_SIZE)) {

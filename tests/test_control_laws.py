@@ -242,7 +242,8 @@ def sliding_rate_of_exact_plant(model, fn, case, gains, options):
         g,
         profile_vector(Table2Profile()),
         case["tau_meas"],
-    )
+        layout.actuators().defaults(),
+    )[:3]
     tau = np.asarray(tau).ravel()
     got = unpack_log(np.asarray(log).ravel(), N_MODULES)
     qdd = model.forward_dynamics(case["q"], case["qd"], tau + case["tau_meas"])

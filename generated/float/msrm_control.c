@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). A controller needs only msrm_control.c/.h and msrm_layout.h; the float dynamics and kinematics are the plant for on-target tests.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash d09416048c9b845e, CasADi 3.8.2.
+ * Source hash c3b829925100427e, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -12203,7 +12203,7 @@ CASADI_SYMBOL_EXPORT int msrm_control_initial_state_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
-/* msrm_control_allocate:(q[4],tau[4],params[19],actuators[8])->(tension[6],pressure[6],tau_unrealised[4],saturated[2],rank_deficient[2],rcond[2]) */
+/* msrm_control_allocate:(q[4],tau[4],actuators[8],params[19])->(tension[6],pressure[6],tau_unrealised[4],saturated[2],rank_deficient[2],rcond[2]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
@@ -12212,14 +12212,14 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
   casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
   casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69;
-  a00=arg[3]? arg[3][1] : 0;
-  a01=arg[3]? arg[3][0] : 0;
+  a00=arg[2]? arg[2][1] : 0;
+  a01=arg[2]? arg[2][0] : 0;
   a00=(a00-a01);
   a02=0.f;
   a00=casadi_fmax(a00,a02);
-  a03=arg[2]? arg[2][1] : 0;
+  a03=arg[3]? arg[3][1] : 0;
   a04=6.1232339957367660e-17f;
-  a05=arg[2]? arg[2][0] : 0;
+  a05=arg[3]? arg[3][0] : 0;
   a06=(a04*a05);
   a06=(a03*a06);
   a07=(a03*a05);
@@ -12294,7 +12294,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a26=(a26+a27);
   a26=(a32*a26);
   a31=(a31/a26);
-  a27=arg[3]? arg[3][7] : 0;
+  a27=arg[2]? arg[2][7] : 0;
   a29=(a31<a27);
   a35=casadi_sq(a27);
   a26=(a35*a26);
@@ -12326,15 +12326,15 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a26=arg[1]? arg[1][1] : 0;
   a23=(a23*a26);
   a38=(a38-a23);
-  a23=arg[3]? arg[3][2] : 0;
+  a23=arg[2]? arg[2][2] : 0;
   a23=(a32<a23);
-  a41=arg[3]? arg[3][5] : 0;
+  a41=arg[2]? arg[2][5] : 0;
   a42=-8.6602540378443849e-01f;
-  a43=arg[3]? arg[3][4] : 0;
+  a43=arg[2]? arg[2][4] : 0;
   a42=(a42*a43);
   a44=(a03*a42);
   a44=(a41*a44);
-  a45=arg[3]? arg[3][6] : 0;
+  a45=arg[2]? arg[2][6] : 0;
   a46=5.0000000000000033e-01f;
   a46=(a46*a43);
   a47=(a03*a46);
@@ -12381,7 +12381,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a56=(a56/a57);
   a60=(a44*a56);
   a59=(a59-a60);
-  a60=arg[3]? arg[3][3] : 0;
+  a60=arg[2]? arg[2][3] : 0;
   a61=(a60*a38);
   a59=(a59*a61);
   a58=(a58/a57);
@@ -12505,8 +12505,8 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a53=(a53*a08);
   a53=(a53+a13);
   if (res[0]!=0) res[0][2]=a53;
-  a13=arg[2]? arg[2][10] : 0;
-  a08=arg[2]? arg[2][9] : 0;
+  a13=arg[3]? arg[3][10] : 0;
+  a08=arg[3]? arg[3][9] : 0;
   a04=(a04*a08);
   a04=(a13*a04);
   a18=(a13*a08);
@@ -12867,8 +12867,8 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_allocate_name_in(casadi_int i) {
   switch (i) {
     case 0: return "q";
     case 1: return "tau";
-    case 2: return "params";
-    case 3: return "actuators";
+    case 2: return "actuators";
+    case 3: return "params";
     default: return 0;
   }
 }
@@ -12891,8 +12891,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_allocate_sparsity_in(casadi_
   switch (i) {
     case 0: return casadi_s1;
     case 1: return casadi_s1;
-    case 2: return casadi_s3;
-    case 3: return casadi_s6;
+    case 2: return casadi_s6;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }

@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash d09416048c9b845e, CasADi 3.8.2.
+ * Source hash c3b829925100427e, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -12764,7 +12764,7 @@ CASADI_SYMBOL_EXPORT int msrm_control_initial_state_batch_work_bytes(casadi_int 
   return 0;
 }
 
-/* msrm_control_allocate:(q[4],tau[4],params[19],actuators[8])->(tension[6],pressure[6],tau_unrealised[4],saturated[2],rank_deficient[2],rcond[2]) */
+/* msrm_control_allocate:(q[4],tau[4],actuators[8],params[19])->(tension[6],pressure[6],tau_unrealised[4],saturated[2],rank_deficient[2],rcond[2]) */
 static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
@@ -12773,14 +12773,14 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
   casadi_real a48, a49, a50, a51, a52, a53, a54, a55, a56, a57, a58, a59;
   casadi_real a60, a61, a62, a63, a64, a65, a66, a67, a68, a69;
-  a00=arg[3]? arg[3][1] : 0;
-  a01=arg[3]? arg[3][0] : 0;
+  a00=arg[2]? arg[2][1] : 0;
+  a01=arg[2]? arg[2][0] : 0;
   a00=(a00-a01);
   a02=0.;
   a00=casadi_fmax(a00,a02);
-  a03=arg[2]? arg[2][1] : 0;
+  a03=arg[3]? arg[3][1] : 0;
   a04=6.1232339957367660e-17;
-  a05=arg[2]? arg[2][0] : 0;
+  a05=arg[3]? arg[3][0] : 0;
   a06=(a04*a05);
   a06=(a03*a06);
   a07=(a03*a05);
@@ -12855,7 +12855,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a26=(a26+a27);
   a26=(a32*a26);
   a31=(a31/a26);
-  a27=arg[3]? arg[3][7] : 0;
+  a27=arg[2]? arg[2][7] : 0;
   a29=(a31<a27);
   a35=casadi_sq(a27);
   a26=(a35*a26);
@@ -12887,15 +12887,15 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a26=arg[1]? arg[1][1] : 0;
   a23=(a23*a26);
   a38=(a38-a23);
-  a23=arg[3]? arg[3][2] : 0;
+  a23=arg[2]? arg[2][2] : 0;
   a23=(a32<a23);
-  a41=arg[3]? arg[3][5] : 0;
+  a41=arg[2]? arg[2][5] : 0;
   a42=-8.6602540378443849e-01;
-  a43=arg[3]? arg[3][4] : 0;
+  a43=arg[2]? arg[2][4] : 0;
   a42=(a42*a43);
   a44=(a03*a42);
   a44=(a41*a44);
-  a45=arg[3]? arg[3][6] : 0;
+  a45=arg[2]? arg[2][6] : 0;
   a46=5.0000000000000033e-01;
   a46=(a46*a43);
   a47=(a03*a46);
@@ -12942,7 +12942,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a56=(a56/a57);
   a60=(a44*a56);
   a59=(a59-a60);
-  a60=arg[3]? arg[3][3] : 0;
+  a60=arg[2]? arg[2][3] : 0;
   a61=(a60*a38);
   a59=(a59*a61);
   a58=(a58/a57);
@@ -13066,8 +13066,8 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a53=(a53*a08);
   a53=(a53+a13);
   if (res[0]!=0) res[0][2]=a53;
-  a13=arg[2]? arg[2][10] : 0;
-  a08=arg[2]? arg[2][9] : 0;
+  a13=arg[3]? arg[3][10] : 0;
+  a08=arg[3]? arg[3][9] : 0;
   a04=(a04*a08);
   a04=(a13*a04);
   a18=(a13*a08);
@@ -13428,8 +13428,8 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_allocate_name_in(casadi_int i) {
   switch (i) {
     case 0: return "q";
     case 1: return "tau";
-    case 2: return "params";
-    case 3: return "actuators";
+    case 2: return "actuators";
+    case 3: return "params";
     default: return 0;
   }
 }
@@ -13452,8 +13452,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_allocate_sparsity_in(casadi_
   switch (i) {
     case 0: return casadi_s1;
     case 1: return casadi_s1;
-    case 2: return casadi_s3;
-    case 3: return casadi_s6;
+    case 2: return casadi_s6;
+    case 3: return casadi_s3;
     default: return 0;
   }
 }
@@ -13489,7 +13489,7 @@ CASADI_SYMBOL_EXPORT int msrm_control_allocate_work_bytes(casadi_int *sz_arg, ca
   return 0;
 }
 
-/* map64_msrm_control_allocate:(q[4x64],tau[4x64],params[19x64],actuators[8x64])->(tension[6x64],pressure[6x64],tau_unrealised[4x64],saturated[2x64],rank_deficient[2x64],rcond[2x64]) */
+/* map64_msrm_control_allocate:(q[4x64],tau[4x64],actuators[8x64],params[19x64])->(tension[6x64],pressure[6x64],tau_unrealised[4x64],saturated[2x64],rank_deficient[2x64],rcond[2x64]) */
 static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_int i;
@@ -13503,8 +13503,8 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
     if (casadi_f9(arg1, res1, iw, w, 0)) return 1;
     if (arg1[0]) arg1[0]+=4;
     if (arg1[1]) arg1[1]+=4;
-    if (arg1[2]) arg1[2]+=19;
-    if (arg1[3]) arg1[3]+=8;
+    if (arg1[2]) arg1[2]+=8;
+    if (arg1[3]) arg1[3]+=19;
     if (res1[0]) res1[0]+=6;
     if (res1[1]) res1[1]+=6;
     if (res1[2]) res1[2]+=4;
@@ -13515,7 +13515,7 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
   return 0;
 }
 
-/* msrm_control_allocate_batch:(q[4x64],tau[4x64],params[19x64],actuators[8x64])->(tension[6x64],pressure[6x64],tau_unrealised[4x64],saturated[2x64],rank_deficient[2x64],rcond[2x64]) */
+/* msrm_control_allocate_batch:(q[4x64],tau[4x64],actuators[8x64],params[19x64])->(tension[6x64],pressure[6x64],tau_unrealised[4x64],saturated[2x64],rank_deficient[2x64],rcond[2x64]) */
 static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real **res1=res+6, *w4=w+70, *w5=w+454, *w6=w+838, *w7=w+1094, *w8=w+1222, *w9=w+1350;
@@ -13590,8 +13590,8 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_allocate_batch_name_in(casadi_int 
   switch (i) {
     case 0: return "q";
     case 1: return "tau";
-    case 2: return "params";
-    case 3: return "actuators";
+    case 2: return "actuators";
+    case 3: return "params";
     default: return 0;
   }
 }
@@ -13614,8 +13614,8 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_allocate_batch_sparsity_in(c
   switch (i) {
     case 0: return casadi_s10;
     case 1: return casadi_s10;
-    case 2: return casadi_s12;
-    case 3: return casadi_s15;
+    case 2: return casadi_s15;
+    case 3: return casadi_s12;
     default: return 0;
   }
 }

@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash d09416048c9b845e, CasADi 3.8.2.
+ * Source hash c3b829925100427e, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -454,8 +454,8 @@ int msrm_control_initial_state_batch_work_bytes(casadi_int *sz_arg, casadi_int* 
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration
  *   arg[1] tau        4x1     [N m^2 | N m] demanded generalized force
- *   arg[2] params     19x1    [SI] nominal model parameters
- *   arg[3] actuators  8x1     [mixed] actuator limits (MSRM_ACT_* in msrm_layout.h)
+ *   arg[2] actuators  8x1     [mixed] actuator limits (MSRM_ACT_* in msrm_layout.h)
+ *   arg[3] params     19x1    [SI] nominal model parameters
  * Outputs:
  *   res[0] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives
  *   res[1] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
@@ -495,10 +495,10 @@ int msrm_control_allocate_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, cas
 #define MSRM_CONTROL_ALLOCATE_IN_Q_SIZE 4
 #define MSRM_CONTROL_ALLOCATE_IN_TAU 1
 #define MSRM_CONTROL_ALLOCATE_IN_TAU_SIZE 4
-#define MSRM_CONTROL_ALLOCATE_IN_PARAMS 2
-#define MSRM_CONTROL_ALLOCATE_IN_PARAMS_SIZE 19
-#define MSRM_CONTROL_ALLOCATE_IN_ACTUATORS 3
+#define MSRM_CONTROL_ALLOCATE_IN_ACTUATORS 2
 #define MSRM_CONTROL_ALLOCATE_IN_ACTUATORS_SIZE 8
+#define MSRM_CONTROL_ALLOCATE_IN_PARAMS 3
+#define MSRM_CONTROL_ALLOCATE_IN_PARAMS_SIZE 19
 #define MSRM_CONTROL_ALLOCATE_OUT_TENSION 0
 #define MSRM_CONTROL_ALLOCATE_OUT_TENSION_SIZE 6
 #define MSRM_CONTROL_ALLOCATE_OUT_PRESSURE 1
@@ -518,8 +518,8 @@ int msrm_control_allocate_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, cas
 typedef struct msrm_control_allocate_in {
   const casadi_real* q; /* 4 element(s) [1/m, rad] */
   const casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
-  const casadi_real* params; /* 19 element(s) [SI] */
   const casadi_real* actuators; /* 8 element(s) [mixed] */
+  const casadi_real* params; /* 19 element(s) [SI] */
 } msrm_control_allocate_in;
 typedef struct msrm_control_allocate_out {
   casadi_real* tension; /* 6 element(s) [N] */
@@ -535,8 +535,8 @@ static inline int msrm_control_allocate_call(const msrm_control_allocate_in* in,
   casadi_real* res[MSRM_CONTROL_ALLOCATE_SZ_RES];
   arg[MSRM_CONTROL_ALLOCATE_IN_Q] = in->q;
   arg[MSRM_CONTROL_ALLOCATE_IN_TAU] = in->tau;
-  arg[MSRM_CONTROL_ALLOCATE_IN_PARAMS] = in->params;
   arg[MSRM_CONTROL_ALLOCATE_IN_ACTUATORS] = in->actuators;
+  arg[MSRM_CONTROL_ALLOCATE_IN_PARAMS] = in->params;
   res[MSRM_CONTROL_ALLOCATE_OUT_TENSION] = out->tension;
   res[MSRM_CONTROL_ALLOCATE_OUT_PRESSURE] = out->pressure;
   res[MSRM_CONTROL_ALLOCATE_OUT_TAU_UNREALISED] = out->tau_unrealised;

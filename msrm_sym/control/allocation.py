@@ -93,7 +93,7 @@ def _module_allocation(param: Parametrisation, q_i: ca.SX, tau_i: ca.SX, mp: Mod
     frob = ca.sumsqr(g_s)
     det = g_s[0, 0] * g_s[1, 1] - g_s[0, 1] * g_s[1, 0]
     s_max_sq = 0.5 * (frob + ca.sqrt(ca.fmax(frob**2 - 4 * det**2, 0.0)))
-    rcond = ca.fabs(det) / s_max_sq
+    rcond = ca.sqrt(det * det) / s_max_sq  # |det|: sqrt has a lane-wise form (batched.py)
     deficient = rcond < act["rank_tol"]
     damping = ca.if_else(deficient, (act["rank_tol"] ** 2) * s_max_sq, 0.0)
     tau_k = g_s @ _inv2(g_s.T @ g_s + damping * ca.SX.eye(2)) @ (ref @ tau_i)
@@ -167,7 +167,8 @@ def allocation_ports(n_modules: int) -> dict[str, Port]:
 
 @functools.lru_cache(maxsize=8)
 def allocation_function(structure: Structure) -> FunctionSpec:
-    """The generated ``allocate`` (q, tau, params, actuators) -> ``ALLOCATION_OUTPUTS``.
+    """The generated ``allocate`` (q, tau, actuators, params) -> ``ALLOCATION_OUTPUTS``
+    (``model.call("allocate", q, tau, actuators)``).
 
     Parameters
     ----------
@@ -194,8 +195,8 @@ def allocation_function(structure: Structure) -> FunctionSpec:
         "Sec. 2, Eq. 3 (virtual work)",
         [(Port("q", (2 * n,), "1/m, rad", "configuration"), q),
          (Port("tau", (2 * n,), layout.FORCE_UNITS, "demanded generalized force"), tau),
-         (Port("params", (layout.params(n).size,), "SI", "nominal model parameters"), params),
          (Port("actuators", (layout.actuators().size,), "mixed",
-               "actuator limits (MSRM_ACT_* in msrm_layout.h)"), act)],
+               "actuator limits (MSRM_ACT_* in msrm_layout.h)"), act),
+         (Port("params", (layout.params(n).size,), "SI", "nominal model parameters"), params)],
         [(ports[k], out[k]) for k in ALLOCATION_OUTPUTS],
     )

@@ -15,6 +15,10 @@ from pathlib import Path
 import numpy as np
 
 from ..control.step import log_layout
+
+#: The allocation entries of the log a result keeps (control/allocation.py).
+ALLOCATION_LOG: tuple[str, ...] = ("tension", "pressure", "saturated", "rank_deficient",
+                                   "tau_unrealised")
 from .plant import record_layout
 from .scenario import Scenario
 
@@ -64,6 +68,14 @@ class SimulationResult:
     provenance : dict
         ``package``, ``casadi`` (versions) and ``generated_hash`` (the source hash of the
         generated code of the robot's structure, generated/manifest.json).
+    tension, pressure : numpy.ndarray or None
+        Allocated cable tensions [N] and chamber pressures [Pa], (N, 3n) (the step's log;
+        control/allocation.py); None for a result read from a file.
+    saturated, rank_deficient : numpy.ndarray or None
+        Per tick and module, 1 when the allocation scaled the demand or the chart Jacobian
+        lost rank, (N, n).
+    tau_unrealised : numpy.ndarray or None
+        Demanded minus realised generalized force, (N, 2n).
     """
 
     scenario: Scenario
@@ -87,6 +99,11 @@ class SimulationResult:
     gains_vector: np.ndarray | None = None
     profile_vector: np.ndarray | None = None
     provenance: dict = dataclasses.field(default_factory=dict)
+    tension: np.ndarray | None = None
+    pressure: np.ndarray | None = None
+    saturated: np.ndarray | None = None
+    rank_deficient: np.ndarray | None = None
+    tau_unrealised: np.ndarray | None = None
 
     @property
     def model(self):
@@ -146,6 +163,7 @@ class SimulationResult:
             profile_vector=None if profile_vector is None else np.asarray(profile_vector,
                                                                           float),
             provenance=provenance(sc),
+            **{name: log[:, ll[name]].copy() for name in ALLOCATION_LOG},
         )
 
     # ------------------------------------------------------------------ metrics

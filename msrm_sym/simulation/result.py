@@ -15,12 +15,12 @@ from pathlib import Path
 import numpy as np
 
 from ..control.step import log_layout
+from .plant import record_layout
+from .scenario import Scenario
 
 #: The allocation entries of the log a result keeps (control/allocation.py).
 ALLOCATION_LOG: tuple[str, ...] = ("tension", "pressure", "saturated", "rank_deficient",
                                    "tau_unrealised")
-from .plant import record_layout
-from .scenario import Scenario
 
 
 @dataclasses.dataclass

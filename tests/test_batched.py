@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 
 import msrm_sym as ms
+from msrm_sym.control.step import log_layout
 from msrm_sym.simulation import engine
 from msrm_sym.simulation.batched import batched_source
 from msrm_sym.simulation.library import batched_rollout, simulation_library
-from msrm_sym.simulation.plant import plant_functions
+from msrm_sym.simulation.plant import plant_functions, record_layout
 from msrm_sym.simulation.scenario import load_scenario
 from msrm_sym.symbolic.model_functions import Structure
 
@@ -60,7 +61,15 @@ def test_batched_run_equals_the_fused_chunk():
         h["z"][:] = z0[p]
         h()
         assert np.array_equal(h["z_next"][:, -1], z_end[p])
-        assert np.array_equal(h["record"].T, records[:, p])
+        # The log's tau_unrealised (issue 14: demand minus the force of the allocated
+        # tensions, a difference of near-equal terms) differs from the compiled chunk by an
+        # ulp while the batched lanes equal the interpreter; everything else is bit-exact.
+        fused, lanes = h["record"].T.copy(), records[:, p].copy()
+        cols = np.arange(fused.shape[1])[record_layout(2)["log"]][log_layout(2)[
+            "tau_unrealised"]]
+        np.testing.assert_allclose(lanes[:, cols], fused[:, cols], rtol=1e-14, atol=1e-18)
+        fused[:, cols] = lanes[:, cols] = 0.0
+        assert np.array_equal(fused, lanes)
 
 
 def test_batched_run_rejects_bad_shapes():

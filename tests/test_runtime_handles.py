@@ -94,7 +94,8 @@ def test_ports_by_name_are_the_same_buffers_as_by_position(compiled):
     h.set("tau", tau)
     h()
     np.testing.assert_array_equal(h["qdd"], compiled.forward_dynamics(Q, qd, tau))
-    tau_out, state_next, log = compiled.handle("step").outputs  # unpacking in port order
+    tau_out, state_next, log, tension, pressure = compiled.handle("step").outputs  # port order
+    assert (tension.shape, pressure.shape) == ((6,), (6,))
     assert (tau_out.shape, "state" in compiled.handle("step").inputs) == ((4,), True)
 
 

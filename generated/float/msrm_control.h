@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). A controller needs only msrm_control.c/.h and msrm_layout.h; the float dynamics and kinematics are the plant for on-target tests.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash c3b829925100427e, CasADi 3.8.2.
+ * Source hash 74d3c1b8ef1f7a59, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -67,7 +67,7 @@ typedef char msrm_control_float_h_needs_casadi_real_float[(sizeof(casadi_real) =
  *   res[2] log        64x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 3829 arithmetic (4053 CasADi instructions with inputs, outputs and constants).
+ * Operations: 3831 arithmetic (4055 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 10 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
@@ -206,7 +206,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
  *   res[2] log        64x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 6729 arithmetic (6954 CasADi instructions with inputs, outputs and constants).
+ * Operations: 6731 arithmetic (6956 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 10 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
@@ -429,7 +429,7 @@ static inline int msrm_control_initial_state_call(const msrm_control_initial_sta
  *   res[3] saturated  2x1     [1] 1: the module's demand was scaled
  *   res[4] rank_deficient 2x1     [1] 1: the module's chart Jacobian lost rank (rcond < rank_tol)
  *   res[5] rcond      2x1     [1] reciprocal condition of the scaled chart Jacobian
- * Operations: 561 arithmetic (617 CasADi instructions with inputs, outputs and constants).
+ * Operations: 563 arithmetic (619 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 6; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau_unrealised may be the memory of q; tau_unrealised may be the memory of tau; no other output may overlap an input (checked on this code).

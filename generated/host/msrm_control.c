@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash c3b829925100427e, CasADi 3.8.2.
+ * Source hash 74d3c1b8ef1f7a59, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -56,7 +56,6 @@ extern "C" {
 #define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_f9 CASADI_PREFIX(f9)
-#define casadi_fabs CASADI_PREFIX(fabs)
 #define casadi_fmax CASADI_PREFIX(fmax)
 #define casadi_fmin CASADI_PREFIX(fmin)
 #define casadi_s0 CASADI_PREFIX(s0)
@@ -106,16 +105,6 @@ static casadi_real casadi_fmax(casadi_real x, casadi_real y) {
   return x>y ? x : y;
 #else
   return fmax(x, y);
-#endif
-}
-
-static casadi_real casadi_fabs(casadi_real x) {
-  (void)x;
-/* Pre-c99 compatibility */
-#if __STDC_VERSION__ < 199901L
-  return x>0 ? x : -x;
-#else
-  return fabs(x);
 #endif
 }
 
@@ -3714,7 +3703,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a222=(a055/a006);
   a230=(a058*a222);
   a237=(a237+a230);
-  a230=casadi_fabs(a237);
+  a230=(-a237);
+  a230=casadi_fmax(a237,a230);
   a227=casadi_sq(a264);
   a233=casadi_sq(a222);
   a227=(a227+a233);
@@ -3986,7 +3976,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a196=(a116/a096);
   a115=(a117*a196);
   a222=(a222+a115);
-  a115=casadi_fabs(a222);
+  a115=(-a222);
+  a115=casadi_fmax(a222,a115);
   a213=casadi_sq(a254);
   a224=casadi_sq(a196);
   a213=(a213+a224);
@@ -11019,7 +11010,8 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a544=(a055/a006);
   a162=(a058*a544);
   a322=(a322+a162);
-  a162=casadi_fabs(a322);
+  a162=(-a322);
+  a162=casadi_fmax(a322,a162);
   a159=casadi_sq(a521);
   a190=casadi_sq(a544);
   a159=(a159+a190);
@@ -11291,7 +11283,8 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a483=(a124/a096);
   a123=(a125*a483);
   a544=(a544+a123);
-  a123=casadi_fabs(a544);
+  a123=(-a544);
+  a123=casadi_fmax(a544,a123);
   a265=casadi_sq(a320);
   a161=casadi_sq(a483);
   a265=(a265+a161);
@@ -12838,7 +12831,8 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a30=(a21/a03);
   a31=(a25*a30);
   a29=(a29+a31);
-  a31=casadi_fabs(a29);
+  a31=(-a29);
+  a31=casadi_fmax(a29,a31);
   a32=5.0000000000000000e-01;
   a33=casadi_sq(a23);
   a34=casadi_sq(a30);
@@ -13121,7 +13115,8 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a63=(a48/a13);
   a64=(a56*a63);
   a57=(a57+a64);
-  a64=casadi_fabs(a57);
+  a64=(-a57);
+  a64=casadi_fmax(a57,a64);
   a65=casadi_sq(a55);
   a66=casadi_sq(a63);
   a65=(a65+a66);

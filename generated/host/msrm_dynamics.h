@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym dynamics functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash c3b829925100427e, CasADi 3.8.2.
+ * Source hash 74d3c1b8ef1f7a59, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to

@@ -93,7 +93,7 @@ def _module_allocation(param: Parametrisation, q_i: ca.SX, tau_i: ca.SX, mp: Mod
     frob = ca.sumsqr(g_s)
     det = g_s[0, 0] * g_s[1, 1] - g_s[0, 1] * g_s[1, 0]
     s_max_sq = 0.5 * (frob + ca.sqrt(ca.fmax(frob**2 - 4 * det**2, 0.0)))
-    rcond = ca.sqrt(det * det) / s_max_sq  # |det|: sqrt has a lane-wise form (batched.py)
+    rcond = ca.fmax(det, -det) / s_max_sq  # |det|, without fabs (batched.py has none)
     deficient = rcond < act["rank_tol"]
     damping = ca.if_else(deficient, (act["rank_tol"] ** 2) * s_max_sq, 0.0)
     tau_k = g_s @ _inv2(g_s.T @ g_s + damping * ca.SX.eye(2)) @ (ref @ tau_i)

@@ -194,7 +194,8 @@ class SimulationResult:
     _SERIES = ("t", "q", "qd", "q_r", "qd_r", "qdd_r", "tau_c", "tau_e", "tau_e_hat", "force",
                "vdot_eq32", "vdot_exact", "s", "d_hat")
     _DERIVED = ("cables", "tip_error")
-    _VECTORS = ("final_state", "plant_params", "gains_vector", "profile_vector")
+    _VECTORS = ("final_state", "plant_params", "gains_vector", "profile_vector",
+                *ALLOCATION_LOG)  # the allocation series: absent in files written before them
 
     def to_npz(self, path: str | Path, *, compress: bool = False) -> Path:
         """Every series, the vectors and the provenance in one .npz (``load_result`` reads

@@ -202,8 +202,8 @@ def test_tendon_driven_loop_matches_the_torque_driven_loop_when_nothing_saturate
 
     st0 = np.asarray(control_functions(structure)["initial_state"].function(
         q_init, np.zeros(4), np.zeros(4), P.to_vector())).ravel()
-    g_vec, prof = controller_vectors(sc)
-    inputs = {"q0": np.zeros(4), "params_nominal": P.to_vector(), "gains": g_vec,
+    g_vec, o_vec, prof = controller_vectors(sc)
+    inputs = {"q0": np.zeros(4), "params_nominal": P.to_vector(), "gains": g_vec, "options": o_vec,
               "profile": prof, "params_true": P.to_vector() * 1.0, "forces": force_vector(sc),
               "actuators": ACT}
     z0 = np.concatenate([[0.0], q_init, np.zeros(4), st0])

@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). A controller needs only msrm_control.c/.h and msrm_layout.h; the float dynamics and kinematics are the plant for on-target tests.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 74d3c1b8ef1f7a59, CasADi 3.8.2.
+ * Source hash b4948e80cdff8b89, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -115,14 +115,14 @@ static const casadi_int casadi_s0[3] = {1, 1, 1};
 static const casadi_int casadi_s1[3] = {4, 1, 1};
 static const casadi_int casadi_s2[3] = {20, 1, 1};
 static const casadi_int casadi_s3[3] = {19, 1, 1};
-static const casadi_int casadi_s4[3] = {16, 1, 1};
-static const casadi_int casadi_s5[3] = {11, 1, 1};
+static const casadi_int casadi_s4[3] = {11, 1, 1};
+static const casadi_int casadi_s5[3] = {5, 1, 1};
 static const casadi_int casadi_s6[3] = {8, 1, 1};
 static const casadi_int casadi_s7[3] = {64, 1, 1};
 static const casadi_int casadi_s8[3] = {6, 1, 1};
 static const casadi_int casadi_s9[3] = {2, 1, 1};
 
-/* msrm_control_step:(t,q[4],qd[4],state[20],q0[4],params[19],gains[16],profile[11],tau_meas[4],actuators[8])->(tau[4],state_next[20],log[64],tension[6],pressure[6]) */
+/* msrm_control_step:(t,q[4],qd[4],state[20],q0[4],params[19],gains[11],options[5],profile[11],tau_meas[4],actuators[8])->(tau[4],state_next[20],log[64],tension[6],pressure[6]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
@@ -156,7 +156,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real a336, a337, a338, a339, a340, a341, a342, a343, a344, a345, a346, a347;
   casadi_real a348, a349, a350, a351, a352, a353, a354, a355, a356, a357, a358, a359;
   casadi_real a360, a361, a362;
-  a000=arg[6]? arg[6][0] : 0;
+  a000=arg[7]? arg[7][0] : 0;
   a001=5.0000000000000000e-01f;
   a002=(a000<a001);
   a003=arg[5]? arg[5][2] : 0;
@@ -477,12 +477,12 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a132=(a132*a143);
   a132=(a006*a132);
   a054=(a054+a132);
-  a132=arg[6]? arg[6][14] : 0;
+  a132=arg[7]? arg[7][3] : 0;
   a143=(a001<a132);
-  a144=arg[8]? arg[8][0] : 0;
+  a144=arg[9]? arg[9][0] : 0;
   a144=(a143!=0?a144:0);
   a145=(a143==0);
-  a146=arg[6]? arg[6][9] : 0;
+  a146=arg[6]? arg[6][8] : 0;
   a147=arg[2]? arg[2][0] : 0;
   a148=(a054*a147);
   a149=(a007*a037);
@@ -700,23 +700,23 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a148=(a146*a148);
   a221=(a145!=0?a148:0);
   a144=(a144+a221);
-  a221=arg[7]? arg[7][3] : 0;
-  a222=arg[7]? arg[7][4] : 0;
-  a223=arg[7]? arg[7][5] : 0;
+  a221=arg[8]? arg[8][3] : 0;
+  a222=arg[8]? arg[8][4] : 0;
+  a223=arg[8]? arg[8][5] : 0;
   a224=arg[0]? arg[0][0] : 0;
   a225=(a223*a224);
   a226=sinf(a225);
   a226=(a222*a226);
   a221=(a221+a226);
-  a226=arg[7]? arg[7][6] : 0;
-  a227=arg[7]? arg[7][1] : 0;
-  a228=arg[7]? arg[7][2] : 0;
+  a226=arg[8]? arg[8][6] : 0;
+  a227=arg[8]? arg[8][1] : 0;
+  a228=arg[8]? arg[8][2] : 0;
   a229=(a228*a224);
   a230=cosf(a229);
   a230=(a230*a228);
   a230=(a227*a230);
-  a231=arg[7]? arg[7][7] : 0;
-  a232=arg[7]? arg[7][0] : 0;
+  a231=arg[8]? arg[8][7] : 0;
+  a232=arg[8]? arg[8][0] : 0;
   a229=sinf(a229);
   a233=(a227*a229);
   a232=(a232+a233);
@@ -727,9 +727,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a234=arg[3]? arg[3][16] : 0;
   a235=(a221*a234);
   a235=(a144-a235);
-  a236=arg[7]? arg[7][8] : 0;
-  a237=arg[7]? arg[7][9] : 0;
-  a238=arg[7]? arg[7][10] : 0;
+  a236=arg[8]? arg[8][8] : 0;
+  a237=arg[8]? arg[8][9] : 0;
+  a238=arg[8]? arg[8][10] : 0;
   a224=(a238*a224);
   a239=sinf(a224);
   a239=(a237*a239);
@@ -740,14 +740,14 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a241=(a236*a240);
   a235=(a235-a241);
   a235=(a235/a232);
-  a241=arg[6]? arg[6][6] : 0;
+  a241=arg[6]? arg[6][5] : 0;
   a242=(a147-a234);
   a243=(a241*a242);
   a243=(a235-a243);
-  a244=arg[6]? arg[6][3] : 0;
+  a244=arg[6]? arg[6][2] : 0;
   a245=(a244*a242);
   a243=(a243-a245);
-  a245=arg[6]? arg[6][4] : 0;
+  a245=arg[6]? arg[6][3] : 0;
   a246=(a004-a239);
   a247=(a241*a246);
   a248=(a244*a246);
@@ -755,15 +755,15 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a247=(a247+a248);
   a248=(a245*a247);
   a248=(a243-a248);
-  a249=arg[6]? arg[6][5] : 0;
+  a249=arg[6]? arg[6][4] : 0;
   a250=(a249*a245);
-  a251=arg[6]? arg[6][7] : 0;
+  a251=arg[6]? arg[6][6] : 0;
   a252=(a247/a251);
   a252=tanhf(a252);
   a253=(a250*a252);
   a248=(a248-a253);
   a253=(a054*a248);
-  a254=arg[8]? arg[8][1] : 0;
+  a254=arg[9]? arg[9][1] : 0;
   a254=(a143!=0?a254:0);
   a158=(a158+a151);
   a158=(a001*a158);
@@ -849,7 +849,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a272=(a272-a274);
   a274=(a164*a272);
   a253=(a253+a274);
-  a274=arg[8]? arg[8][2] : 0;
+  a274=arg[9]? arg[9][2] : 0;
   a274=(a143!=0?a274:0);
   a205=(a205+a196);
   a205=(a001*a205);
@@ -922,7 +922,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a288=(a288-a290);
   a290=(a206*a288);
   a253=(a253+a290);
-  a290=arg[8]? arg[8][3] : 0;
+  a290=arg[9]? arg[9][3] : 0;
   a143=(a143!=0?a290:0);
   a216=(a216+a213);
   a216=(a001*a216);
@@ -1963,7 +1963,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a185=(a006*a185);
   a036=(a036+a185);
   a253=(a253+a036);
-  a209=arg[6]? arg[6][12] : 0;
+  a209=arg[7]? arg[7][1] : 0;
   a209=(a001<a209);
   a208=arg[3]? arg[3][8] : 0;
   a115=(a209!=0?a208:0);
@@ -1981,7 +1981,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a184=(a168!=0?a184:0);
   a115=(a115+a184);
   a253=(a253+a115);
-  a115=arg[6]? arg[6][13] : 0;
+  a115=arg[7]? arg[7][2] : 0;
   a115=casadi_fmax(a115,a132);
   a144=(a115*a144);
   a253=(a253-a144);
@@ -2012,10 +2012,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a252=(a252-a144);
   a252=(a000!=0?a252:0);
   a249=(a000==0);
-  a251=arg[6]? arg[6][2] : 0;
+  a251=arg[6]? arg[6][1] : 0;
   a289=(a251*a242);
   a289=(a235-a289);
-  a273=arg[6]? arg[6][1] : 0;
+  a273=arg[6]? arg[6][0] : 0;
   a184=(a273*a246);
   a289=(a289-a184);
   a184=(a054*a289);
@@ -2366,10 +2366,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a132=(a132!=0?a000:0);
   a248=(a248+a132);
   if (res[0]!=0) res[0][3]=a248;
-  a132=arg[6]? arg[6][11] : 0;
+  a132=arg[6]? arg[6][10] : 0;
   a211=(a253-a211);
   a211=(a211-a185);
-  a185=arg[6]? arg[6][15] : 0;
+  a185=arg[7]? arg[7][4] : 0;
   a000=(a059*a244);
   a044=(a044+a000);
   a000=(a119*a149);
@@ -3289,7 +3289,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][5]=a262;
   if (res[1]!=0) res[1][6]=a278;
   if (res[1]!=0) res[1][7]=a259;
-  a259=arg[6]? arg[6][8] : 0;
+  a259=arg[6]? arg[6][7] : 0;
   a278=(a247/a054);
   a158=(a158/a054);
   a262=(a158*a247);
@@ -3600,8 +3600,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[2]!=0) res[2][39]=a232;
   if (res[2]!=0) res[2][40]=a221;
   if (res[2]!=0) res[2][41]=a236;
-  a236=arg[9]? arg[9][1] : 0;
-  a221=arg[9]? arg[9][0] : 0;
+  a236=arg[10]? arg[10][1] : 0;
+  a221=arg[10]? arg[10][0] : 0;
   a236=(a236-a221);
   a232=0.f;
   a236=casadi_fmax(a236,a232);
@@ -3675,7 +3675,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a234=(a234+a231);
   a234=(a001*a234);
   a230=(a230/a234);
-  a231=arg[9]? arg[9][7] : 0;
+  a231=arg[10]? arg[10][7] : 0;
   a237=(a230<a231);
   a208=casadi_sq(a231);
   a234=(a208*a234);
@@ -3705,15 +3705,15 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a264=(a264+a234);
   a264=(a264*a252);
   a281=(a281-a264);
-  a264=arg[9]? arg[9][2] : 0;
+  a264=arg[10]? arg[10][2] : 0;
   a264=(a001<a264);
-  a234=arg[9]? arg[9][5] : 0;
+  a234=arg[10]? arg[10][5] : 0;
   a265=-8.6602540378443849e-01f;
-  a235=arg[9]? arg[9][4] : 0;
+  a235=arg[10]? arg[10][4] : 0;
   a265=(a265*a235);
   a226=(a006*a265);
   a226=(a234*a226);
-  a223=arg[9]? arg[9][6] : 0;
+  a223=arg[10]? arg[10][6] : 0;
   a228=5.0000000000000033e-01f;
   a228=(a228*a235);
   a229=(a006*a228);
@@ -3760,7 +3760,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a115=(a115/a274);
   a146=(a226*a115);
   a144=(a144-a146);
-  a146=arg[9]? arg[9][3] : 0;
+  a146=arg[10]? arg[10][3] : 0;
   a196=(a146*a281);
   a144=(a144*a196);
   a254=(a254/a274);
@@ -4233,7 +4233,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_in(void) { return 10;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_in(void) { return 11;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_out(void) { return 5;}
 
@@ -4254,9 +4254,10 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_name_in(casadi_int i) {
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
-    case 9: return "actuators";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
+    case 10: return "actuators";
     default: return 0;
   }
 }
@@ -4284,8 +4285,9 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_sparsity_in(casadi_int 
     case 5: return casadi_s3;
     case 6: return casadi_s4;
     case 7: return casadi_s5;
-    case 8: return casadi_s1;
-    case 9: return casadi_s6;
+    case 8: return casadi_s4;
+    case 9: return casadi_s1;
+    case 10: return casadi_s6;
     default: return 0;
   }
 }
@@ -4304,7 +4306,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_sparsity_out(casadi_int
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 10;
+  if (sz_arg) *sz_arg = 11;
   if (sz_res) *sz_res = 5;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
@@ -4313,14 +4315,14 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_work(casadi_int *sz_arg, casadi_int* 
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 10*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 11*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 5*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;
 }
 
-/* msrm_control_step_task:(t,q[4],qd[4],state[20],q0[4],params[19],gains[16],profile[11],tau_meas[4],actuators[8])->(tau[4],state_next[20],log[64],tension[6],pressure[6]) */
+/* msrm_control_step_task:(t,q[4],qd[4],state[20],q0[4],params[19],gains[11],options[5],profile[11],tau_meas[4],actuators[8])->(tau[4],state_next[20],log[64],tension[6],pressure[6]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
@@ -4370,7 +4372,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real a528, a529, a530, a531, a532, a533, a534, a535, a536, a537, a538, a539;
   casadi_real a540, a541, a542, a543, a544, a545, a546, a547, a548, a549, a550, a551;
   casadi_real a552, a553, a554, a555;
-  a000=arg[6]? arg[6][0] : 0;
+  a000=arg[7]? arg[7][0] : 0;
   a001=5.0000000000000000e-01f;
   a002=(a000<a001);
   a003=arg[5]? arg[5][2] : 0;
@@ -4691,9 +4693,9 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a148=(a148*a159);
   a148=(a006*a148);
   a054=(a054+a148);
-  a148=arg[7]? arg[7][0] : 0;
-  a159=arg[7]? arg[7][1] : 0;
-  a160=arg[7]? arg[7][2] : 0;
+  a148=arg[8]? arg[8][0] : 0;
+  a159=arg[8]? arg[8][1] : 0;
+  a160=arg[8]? arg[8][2] : 0;
   a161=arg[0]? arg[0][0] : 0;
   a162=(a160*a161);
   a163=sinf(a162);
@@ -5114,7 +5116,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a323=casadi_sq(a320);
   a225=(a225+a323);
   a323=(a148*a225);
-  a326=arg[6]? arg[6][10] : 0;
+  a326=arg[6]? arg[6][9] : 0;
   a323=(a323+a326);
   a327=casadi_sq(a323);
   a328=(a222*a230);
@@ -5493,12 +5495,12 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a327=(a327+a299);
   a327=sqrtf(a327);
   a323=(a323/a327);
-  a299=arg[6]? arg[6][14] : 0;
+  a299=arg[7]? arg[7][3] : 0;
   a430=(a001<a299);
-  a431=arg[8]? arg[8][0] : 0;
+  a431=arg[9]? arg[9][0] : 0;
   a431=(a430!=0?a431:0);
   a432=(a430==0);
-  a433=arg[6]? arg[6][9] : 0;
+  a433=arg[6]? arg[6][8] : 0;
   a434=arg[2]? arg[2][0] : 0;
   a435=(a054*a434);
   a436=(a007*a037);
@@ -6132,18 +6134,18 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a167=(a167+a544);
   a183=(a183+a167);
   a183=(a148*a183);
-  a167=arg[7]? arg[7][3] : 0;
-  a544=arg[7]? arg[7][4] : 0;
-  a176=arg[7]? arg[7][5] : 0;
+  a167=arg[8]? arg[8][3] : 0;
+  a544=arg[8]? arg[8][4] : 0;
+  a176=arg[8]? arg[8][5] : 0;
   a178=(a176*a161);
   a198=sinf(a178);
   a198=(a544*a198);
   a167=(a167+a198);
-  a198=arg[7]? arg[7][6] : 0;
+  a198=arg[8]? arg[8][6] : 0;
   a162=cosf(a162);
   a162=(a162*a160);
   a162=(a159*a162);
-  a518=arg[7]? arg[7][7] : 0;
+  a518=arg[8]? arg[8][7] : 0;
   a190=(a518*a148);
   a190=(a162+a190);
   a060=(a198*a190);
@@ -7336,9 +7338,9 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a201=(a201*a511);
   a060=(a060+a201);
   a060=(a431-a060);
-  a201=arg[7]? arg[7][8] : 0;
-  a322=arg[7]? arg[7][9] : 0;
-  a303=arg[7]? arg[7][10] : 0;
+  a201=arg[8]? arg[8][8] : 0;
+  a322=arg[8]? arg[8][9] : 0;
+  a303=arg[8]? arg[8][10] : 0;
   a161=(a303*a161);
   a429=sinf(a161);
   a429=(a322*a429);
@@ -7399,7 +7401,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a060=(a060-a225);
   a225=(a323*a060);
   a348=(a348/a327);
-  a320=arg[8]? arg[8][1] : 0;
+  a320=arg[9]? arg[9][1] : 0;
   a320=(a430!=0?a320:0);
   a445=(a445+a438);
   a445=(a001*a445);
@@ -7560,7 +7562,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a331=(a348*a428);
   a225=(a225+a331);
   a411=(a411/a327);
-  a331=arg[8]? arg[8][2] : 0;
+  a331=arg[9]? arg[9][2] : 0;
   a331=(a430!=0?a331:0);
   a492=(a492+a483);
   a492=(a001*a492);
@@ -7708,7 +7710,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a381=(a411*a235);
   a225=(a225+a381);
   a289=(a289/a327);
-  a381=arg[8]? arg[8][3] : 0;
+  a381=arg[9]? arg[9][3] : 0;
   a430=(a430!=0?a381:0);
   a503=(a503+a500);
   a503=(a001*a503);
@@ -8017,14 +8019,14 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a427=(a427*a293);
   a225=(a225-a427);
   a225=(a225/a327);
-  a327=arg[6]? arg[6][6] : 0;
+  a327=arg[6]? arg[6][5] : 0;
   a427=(a434-a508);
   a325=(a327*a427);
   a325=(a225-a325);
-  a323=arg[6]? arg[6][3] : 0;
+  a323=arg[6]? arg[6][2] : 0;
   a308=(a323*a427);
   a325=(a325-a308);
-  a308=arg[6]? arg[6][4] : 0;
+  a308=arg[6]? arg[6][3] : 0;
   a332=(a004-a164);
   a264=(a327*a332);
   a191=(a323*a332);
@@ -8032,9 +8034,9 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a264=(a264+a191);
   a191=(a308*a264);
   a191=(a325-a191);
-  a235=arg[6]? arg[6][5] : 0;
+  a235=arg[6]? arg[6][4] : 0;
   a233=(a235*a308);
-  a428=arg[6]? arg[6][7] : 0;
+  a428=arg[6]? arg[6][6] : 0;
   a060=(a264/a428);
   a060=tanhf(a060);
   a417=(a233*a060);
@@ -9078,7 +9080,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a472=(a006*a472);
   a036=(a036+a472);
   a417=(a417+a036);
-  a496=arg[6]? arg[6][12] : 0;
+  a496=arg[7]? arg[7][1] : 0;
   a496=(a001<a496);
   a495=arg[3]? arg[3][8] : 0;
   a123=(a496!=0?a495:0);
@@ -9096,7 +9098,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a471=(a455!=0?a471:0);
   a123=(a123+a471);
   a417=(a417+a123);
-  a123=arg[6]? arg[6][13] : 0;
+  a123=arg[7]? arg[7][2] : 0;
   a123=casadi_fmax(a123,a299);
   a431=(a123*a431);
   a417=(a417-a431);
@@ -9127,10 +9129,10 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a060=(a060-a431);
   a060=(a000!=0?a060:0);
   a235=(a000==0);
-  a428=arg[6]? arg[6][2] : 0;
+  a428=arg[6]? arg[6][1] : 0;
   a413=(a428*a427);
   a413=(a225-a413);
-  a415=arg[6]? arg[6][1] : 0;
+  a415=arg[6]? arg[6][0] : 0;
   a471=(a415*a332);
   a413=(a413-a471);
   a471=(a054*a413);
@@ -9481,10 +9483,10 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a299=(a299!=0?a000:0);
   a191=(a191+a299);
   if (res[0]!=0) res[0][3]=a191;
-  a299=arg[6]? arg[6][11] : 0;
+  a299=arg[6]? arg[6][10] : 0;
   a498=(a417-a498);
   a498=(a498-a472);
-  a472=arg[6]? arg[6][15] : 0;
+  a472=arg[7]? arg[7][4] : 0;
   a000=(a059*a323);
   a044=(a044+a000);
   a000=(a127*a436);
@@ -10404,7 +10406,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][5]=a281;
   if (res[1]!=0) res[1][6]=a297;
   if (res[1]!=0) res[1][7]=a419;
-  a419=arg[6]? arg[6][8] : 0;
+  a419=arg[6]? arg[6][7] : 0;
   a297=(a264/a054);
   a445=(a445/a054);
   a281=(a445*a264);
@@ -10715,8 +10717,8 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[2]!=0) res[2][39]=a148;
   if (res[2]!=0) res[2][40]=a167;
   if (res[2]!=0) res[2][41]=a201;
-  a201=arg[9]? arg[9][1] : 0;
-  a167=arg[9]? arg[9][0] : 0;
+  a201=arg[10]? arg[10][1] : 0;
+  a167=arg[10]? arg[10][0] : 0;
   a201=(a201-a167);
   a148=0.f;
   a201=casadi_fmax(a201,a148);
@@ -10790,7 +10792,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a508=(a508+a518);
   a508=(a001*a508);
   a162=(a162/a508);
-  a518=arg[9]? arg[9][7] : 0;
+  a518=arg[10]? arg[10][7] : 0;
   a322=(a162<a518);
   a495=casadi_sq(a518);
   a508=(a495*a508);
@@ -10820,15 +10822,15 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a521=(a521+a508);
   a521=(a521*a060);
   a294=(a294-a521);
-  a521=arg[9]? arg[9][2] : 0;
+  a521=arg[10]? arg[10][2] : 0;
   a521=(a001<a521);
-  a508=arg[9]? arg[9][5] : 0;
+  a508=arg[10]? arg[10][5] : 0;
   a293=-8.6602540378443849e-01f;
-  a225=arg[9]? arg[9][4] : 0;
+  a225=arg[10]? arg[10][4] : 0;
   a293=(a293*a225);
   a198=(a006*a293);
   a198=(a508*a198);
-  a176=arg[9]? arg[9][6] : 0;
+  a176=arg[10]? arg[10][6] : 0;
   a160=5.0000000000000033e-01f;
   a160=(a160*a225);
   a163=(a006*a160);
@@ -10875,7 +10877,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a123=(a123/a331);
   a433=(a198*a123);
   a431=(a431-a433);
-  a433=arg[9]? arg[9][3] : 0;
+  a433=arg[10]? arg[10][3] : 0;
   a483=(a433*a294);
   a431=(a431*a483);
   a320=(a320/a331);
@@ -11348,7 +11350,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_task_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_task_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_in(void) { return 10;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_in(void) { return 11;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_out(void) { return 5;}
 
@@ -11369,9 +11371,10 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_task_name_in(casadi_int i) {
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
-    case 9: return "actuators";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
+    case 10: return "actuators";
     default: return 0;
   }
 }
@@ -11399,8 +11402,9 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_sparsity_in(casadi
     case 5: return casadi_s3;
     case 6: return casadi_s4;
     case 7: return casadi_s5;
-    case 8: return casadi_s1;
-    case 9: return casadi_s6;
+    case 8: return casadi_s4;
+    case 9: return casadi_s1;
+    case 10: return casadi_s6;
     default: return 0;
   }
 }
@@ -11419,7 +11423,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_sparsity_out(casad
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 10;
+  if (sz_arg) *sz_arg = 11;
   if (sz_res) *sz_res = 5;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
@@ -11428,7 +11432,7 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_task_work(casadi_int *sz_arg, casadi_
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 10*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 11*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 5*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);

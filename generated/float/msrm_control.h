@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). A controller needs only msrm_control.c/.h and msrm_layout.h; the float dynamics and kinematics are the plant for on-target tests.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 74d3c1b8ef1f7a59, CasADi 3.8.2.
+ * Source hash b4948e80cdff8b89, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -48,7 +48,7 @@ typedef char msrm_control_float_h_needs_casadi_real_float[(sizeof(casadi_real) =
 /* ------------------------------------------------------------------------------
  * msrm_control_step
  *
- * One controller period (observer, configuration-space variable impedance, the law selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation, allocation to cable tensions and chamber pressures), zero-order hold (paper: Eq. 12-25, 27/47, 40; Sec. 2).
+ * One controller period (observer, configuration-space variable impedance, the law selected by options[MSRM_OPTION_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation, allocation to cable tensions and chamber pressures), zero-order hold (paper: Eq. 12-25, 27/47, 40; Sec. 2).
  *
  * Inputs:
  *   arg[0] t          scalar  [s] time since the start of the run; it enters only the periodic profile, so firmware passes t mod the profile period from a tick count (MSRM_PROFILE_DEFAULT_PERIOD_TICKS in msrm_layout.h)
@@ -57,10 +57,11 @@ typedef char msrm_control_float_h_needs_casadi_real_float[(sizeof(casadi_real) =
  *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)
  *   arg[4] q0         4x1     [1/m, rad] set point (Omega_d)
  *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
- *   arg[6] gains      16x1    [mixed] gains and options (MSRM_GAIN_* in msrm_layout.h)
- *   arg[7] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
- *   arg[8] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
- *   arg[9] actuators  8x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
+ *   arg[6] gains      11x1    [mixed] gains (MSRM_GAIN_* in msrm_layout.h)
+ *   arg[7] options    5x1     [1] controller choice and 0/1 flags (MSRM_OPTION_* in msrm_layout.h)
+ *   arg[8] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
+ *   arg[9] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
+ *   arg[10] actuators  8x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
@@ -68,7 +69,7 @@ typedef char msrm_control_float_h_needs_casadi_real_float[(sizeof(casadi_real) =
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
  * Operations: 3831 arithmetic (4055 CasADi instructions with inputs, outputs and constants).
- * Work: arg needs 10 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * Work: arg needs 11 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
  * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
@@ -87,7 +88,7 @@ const casadi_int* msrm_control_step_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_sparsity_out(casadi_int i);
 int msrm_control_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_SZ_ARG 10
+#define msrm_control_step_SZ_ARG 11
 #define msrm_control_step_SZ_RES 5
 #define msrm_control_step_SZ_IW 0
 #define msrm_control_step_SZ_W 0
@@ -108,12 +109,14 @@ int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define MSRM_CONTROL_STEP_IN_PARAMS 5
 #define MSRM_CONTROL_STEP_IN_PARAMS_SIZE 19
 #define MSRM_CONTROL_STEP_IN_GAINS 6
-#define MSRM_CONTROL_STEP_IN_GAINS_SIZE 16
-#define MSRM_CONTROL_STEP_IN_PROFILE 7
+#define MSRM_CONTROL_STEP_IN_GAINS_SIZE 11
+#define MSRM_CONTROL_STEP_IN_OPTIONS 7
+#define MSRM_CONTROL_STEP_IN_OPTIONS_SIZE 5
+#define MSRM_CONTROL_STEP_IN_PROFILE 8
 #define MSRM_CONTROL_STEP_IN_PROFILE_SIZE 11
-#define MSRM_CONTROL_STEP_IN_TAU_MEAS 8
+#define MSRM_CONTROL_STEP_IN_TAU_MEAS 9
 #define MSRM_CONTROL_STEP_IN_TAU_MEAS_SIZE 4
-#define MSRM_CONTROL_STEP_IN_ACTUATORS 9
+#define MSRM_CONTROL_STEP_IN_ACTUATORS 10
 #define MSRM_CONTROL_STEP_IN_ACTUATORS_SIZE 8
 #define MSRM_CONTROL_STEP_OUT_TAU 0
 #define MSRM_CONTROL_STEP_OUT_TAU_SIZE 4
@@ -136,7 +139,8 @@ typedef struct msrm_control_step_in {
   const casadi_real* state; /* 20 element(s) [mixed] */
   const casadi_real* q0; /* 4 element(s) [1/m, rad] */
   const casadi_real* params; /* 19 element(s) [SI] */
-  const casadi_real* gains; /* 16 element(s) [mixed] */
+  const casadi_real* gains; /* 11 element(s) [mixed] */
+  const casadi_real* options; /* 5 element(s) [1] */
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
   const casadi_real* actuators; /* 8 element(s) [mixed] */
@@ -159,6 +163,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
   arg[MSRM_CONTROL_STEP_IN_Q0] = in->q0;
   arg[MSRM_CONTROL_STEP_IN_PARAMS] = in->params;
   arg[MSRM_CONTROL_STEP_IN_GAINS] = in->gains;
+  arg[MSRM_CONTROL_STEP_IN_OPTIONS] = in->options;
   arg[MSRM_CONTROL_STEP_IN_PROFILE] = in->profile;
   arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = in->tau_meas;
   arg[MSRM_CONTROL_STEP_IN_ACTUATORS] = in->actuators;
@@ -187,7 +192,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
 /* ------------------------------------------------------------------------------
  * msrm_control_step_task
  *
- * One controller period (observer, task-space variable impedance, the law selected by gains[MSRM_GAIN_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation, allocation to cable tensions and chamber pressures), zero-order hold (paper: Eq. 12-25, 27/47, 40; Sec. 2).
+ * One controller period (observer, task-space variable impedance, the law selected by options[MSRM_OPTION_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, adaptation, allocation to cable tensions and chamber pressures), zero-order hold (paper: Eq. 12-25, 27/47, 40; Sec. 2).
  *
  * Inputs:
  *   arg[0] t          scalar  [s] time since the start of the run; it enters only the periodic profile, so firmware passes t mod the profile period from a tick count (MSRM_PROFILE_DEFAULT_PERIOD_TICKS in msrm_layout.h)
@@ -196,10 +201,11 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
  *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)
  *   arg[4] q0         4x1     [1/m, rad] set point (Omega_d)
  *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
- *   arg[6] gains      16x1    [mixed] gains and options (MSRM_GAIN_* in msrm_layout.h)
- *   arg[7] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
- *   arg[8] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
- *   arg[9] actuators  8x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
+ *   arg[6] gains      11x1    [mixed] gains (MSRM_GAIN_* in msrm_layout.h)
+ *   arg[7] options    5x1     [1] controller choice and 0/1 flags (MSRM_OPTION_* in msrm_layout.h)
+ *   arg[8] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
+ *   arg[9] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
+ *   arg[10] actuators  8x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
@@ -207,7 +213,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
  * Operations: 6731 arithmetic (6956 CasADi instructions with inputs, outputs and constants).
- * Work: arg needs 10 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * Work: arg needs 11 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
  * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
@@ -226,7 +232,7 @@ const casadi_int* msrm_control_step_task_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_task_sparsity_out(casadi_int i);
 int msrm_control_step_task_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_task_SZ_ARG 10
+#define msrm_control_step_task_SZ_ARG 11
 #define msrm_control_step_task_SZ_RES 5
 #define msrm_control_step_task_SZ_IW 0
 #define msrm_control_step_task_SZ_W 0
@@ -247,12 +253,14 @@ int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define MSRM_CONTROL_STEP_TASK_IN_PARAMS 5
 #define MSRM_CONTROL_STEP_TASK_IN_PARAMS_SIZE 19
 #define MSRM_CONTROL_STEP_TASK_IN_GAINS 6
-#define MSRM_CONTROL_STEP_TASK_IN_GAINS_SIZE 16
-#define MSRM_CONTROL_STEP_TASK_IN_PROFILE 7
+#define MSRM_CONTROL_STEP_TASK_IN_GAINS_SIZE 11
+#define MSRM_CONTROL_STEP_TASK_IN_OPTIONS 7
+#define MSRM_CONTROL_STEP_TASK_IN_OPTIONS_SIZE 5
+#define MSRM_CONTROL_STEP_TASK_IN_PROFILE 8
 #define MSRM_CONTROL_STEP_TASK_IN_PROFILE_SIZE 11
-#define MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS 8
+#define MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS 9
 #define MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS_SIZE 4
-#define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS 9
+#define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS 10
 #define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS_SIZE 8
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU 0
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU_SIZE 4
@@ -275,7 +283,8 @@ typedef struct msrm_control_step_task_in {
   const casadi_real* state; /* 20 element(s) [mixed] */
   const casadi_real* q0; /* 4 element(s) [1/m, rad] */
   const casadi_real* params; /* 19 element(s) [SI] */
-  const casadi_real* gains; /* 16 element(s) [mixed] */
+  const casadi_real* gains; /* 11 element(s) [mixed] */
+  const casadi_real* options; /* 5 element(s) [1] */
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
   const casadi_real* actuators; /* 8 element(s) [mixed] */
@@ -298,6 +307,7 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
   arg[MSRM_CONTROL_STEP_TASK_IN_Q0] = in->q0;
   arg[MSRM_CONTROL_STEP_TASK_IN_PARAMS] = in->params;
   arg[MSRM_CONTROL_STEP_TASK_IN_GAINS] = in->gains;
+  arg[MSRM_CONTROL_STEP_TASK_IN_OPTIONS] = in->options;
   arg[MSRM_CONTROL_STEP_TASK_IN_PROFILE] = in->profile;
   arg[MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS] = in->tau_meas;
   arg[MSRM_CONTROL_STEP_TASK_IN_ACTUATORS] = in->actuators;

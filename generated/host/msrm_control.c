@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 74d3c1b8ef1f7a59, CasADi 3.8.2.
+ * Source hash b4948e80cdff8b89, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -147,8 +147,8 @@ static const casadi_int casadi_s0[3] = {1, 1, 1};
 static const casadi_int casadi_s1[3] = {4, 1, 1};
 static const casadi_int casadi_s2[3] = {20, 1, 1};
 static const casadi_int casadi_s3[3] = {19, 1, 1};
-static const casadi_int casadi_s4[3] = {16, 1, 1};
-static const casadi_int casadi_s5[3] = {11, 1, 1};
+static const casadi_int casadi_s4[3] = {11, 1, 1};
+static const casadi_int casadi_s5[3] = {5, 1, 1};
 static const casadi_int casadi_s6[3] = {8, 1, 1};
 static const casadi_int casadi_s7[3] = {64, 1, 1};
 static const casadi_int casadi_s8[3] = {6, 1, 1};
@@ -156,8 +156,8 @@ static const casadi_int casadi_s9[3] = {1, 64, 1};
 static const casadi_int casadi_s10[3] = {4, 64, 1};
 static const casadi_int casadi_s11[3] = {20, 64, 1};
 static const casadi_int casadi_s12[3] = {19, 64, 1};
-static const casadi_int casadi_s13[3] = {16, 64, 1};
-static const casadi_int casadi_s14[3] = {11, 64, 1};
+static const casadi_int casadi_s13[3] = {11, 64, 1};
+static const casadi_int casadi_s14[3] = {5, 64, 1};
 static const casadi_int casadi_s15[3] = {8, 64, 1};
 static const casadi_int casadi_s16[3] = {64, 64, 1};
 static const casadi_int casadi_s17[3] = {6, 64, 1};
@@ -167,7 +167,7 @@ static const casadi_int casadi_s19[3] = {2, 64, 1};
 static const casadi_real casadi_zeros[1280] = 
   {0.};
 
-/* msrm_control_step:(t,q[4],qd[4],state[20],q0[4],params[19],gains[16],profile[11],tau_meas[4],actuators[8])->(tau[4],state_next[20],log[64],tension[6],pressure[6]) */
+/* msrm_control_step:(t,q[4],qd[4],state[20],q0[4],params[19],gains[11],options[5],profile[11],tau_meas[4],actuators[8])->(tau[4],state_next[20],log[64],tension[6],pressure[6]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
@@ -201,7 +201,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real a336, a337, a338, a339, a340, a341, a342, a343, a344, a345, a346, a347;
   casadi_real a348, a349, a350, a351, a352, a353, a354, a355, a356, a357, a358, a359;
   casadi_real a360, a361, a362;
-  a000=arg[6]? arg[6][0] : 0;
+  a000=arg[7]? arg[7][0] : 0;
   a001=5.0000000000000000e-01;
   a002=(a000<a001);
   a003=arg[5]? arg[5][2] : 0;
@@ -522,12 +522,12 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a132=(a132*a143);
   a132=(a006*a132);
   a054=(a054+a132);
-  a132=arg[6]? arg[6][14] : 0;
+  a132=arg[7]? arg[7][3] : 0;
   a143=(a001<a132);
-  a144=arg[8]? arg[8][0] : 0;
+  a144=arg[9]? arg[9][0] : 0;
   a144=(a143!=0?a144:0);
   a145=(a143==0);
-  a146=arg[6]? arg[6][9] : 0;
+  a146=arg[6]? arg[6][8] : 0;
   a147=arg[2]? arg[2][0] : 0;
   a148=(a054*a147);
   a149=(a007*a037);
@@ -745,23 +745,23 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a148=(a146*a148);
   a221=(a145!=0?a148:0);
   a144=(a144+a221);
-  a221=arg[7]? arg[7][3] : 0;
-  a222=arg[7]? arg[7][4] : 0;
-  a223=arg[7]? arg[7][5] : 0;
+  a221=arg[8]? arg[8][3] : 0;
+  a222=arg[8]? arg[8][4] : 0;
+  a223=arg[8]? arg[8][5] : 0;
   a224=arg[0]? arg[0][0] : 0;
   a225=(a223*a224);
   a226=sin(a225);
   a226=(a222*a226);
   a221=(a221+a226);
-  a226=arg[7]? arg[7][6] : 0;
-  a227=arg[7]? arg[7][1] : 0;
-  a228=arg[7]? arg[7][2] : 0;
+  a226=arg[8]? arg[8][6] : 0;
+  a227=arg[8]? arg[8][1] : 0;
+  a228=arg[8]? arg[8][2] : 0;
   a229=(a228*a224);
   a230=cos(a229);
   a230=(a230*a228);
   a230=(a227*a230);
-  a231=arg[7]? arg[7][7] : 0;
-  a232=arg[7]? arg[7][0] : 0;
+  a231=arg[8]? arg[8][7] : 0;
+  a232=arg[8]? arg[8][0] : 0;
   a229=sin(a229);
   a233=(a227*a229);
   a232=(a232+a233);
@@ -772,9 +772,9 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a234=arg[3]? arg[3][16] : 0;
   a235=(a221*a234);
   a235=(a144-a235);
-  a236=arg[7]? arg[7][8] : 0;
-  a237=arg[7]? arg[7][9] : 0;
-  a238=arg[7]? arg[7][10] : 0;
+  a236=arg[8]? arg[8][8] : 0;
+  a237=arg[8]? arg[8][9] : 0;
+  a238=arg[8]? arg[8][10] : 0;
   a224=(a238*a224);
   a239=sin(a224);
   a239=(a237*a239);
@@ -785,14 +785,14 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a241=(a236*a240);
   a235=(a235-a241);
   a235=(a235/a232);
-  a241=arg[6]? arg[6][6] : 0;
+  a241=arg[6]? arg[6][5] : 0;
   a242=(a147-a234);
   a243=(a241*a242);
   a243=(a235-a243);
-  a244=arg[6]? arg[6][3] : 0;
+  a244=arg[6]? arg[6][2] : 0;
   a245=(a244*a242);
   a243=(a243-a245);
-  a245=arg[6]? arg[6][4] : 0;
+  a245=arg[6]? arg[6][3] : 0;
   a246=(a004-a239);
   a247=(a241*a246);
   a248=(a244*a246);
@@ -800,15 +800,15 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a247=(a247+a248);
   a248=(a245*a247);
   a248=(a243-a248);
-  a249=arg[6]? arg[6][5] : 0;
+  a249=arg[6]? arg[6][4] : 0;
   a250=(a249*a245);
-  a251=arg[6]? arg[6][7] : 0;
+  a251=arg[6]? arg[6][6] : 0;
   a252=(a247/a251);
   a252=tanh(a252);
   a253=(a250*a252);
   a248=(a248-a253);
   a253=(a054*a248);
-  a254=arg[8]? arg[8][1] : 0;
+  a254=arg[9]? arg[9][1] : 0;
   a254=(a143!=0?a254:0);
   a158=(a158+a151);
   a158=(a001*a158);
@@ -894,7 +894,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a272=(a272-a274);
   a274=(a164*a272);
   a253=(a253+a274);
-  a274=arg[8]? arg[8][2] : 0;
+  a274=arg[9]? arg[9][2] : 0;
   a274=(a143!=0?a274:0);
   a205=(a205+a196);
   a205=(a001*a205);
@@ -967,7 +967,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a288=(a288-a290);
   a290=(a206*a288);
   a253=(a253+a290);
-  a290=arg[8]? arg[8][3] : 0;
+  a290=arg[9]? arg[9][3] : 0;
   a143=(a143!=0?a290:0);
   a216=(a216+a213);
   a216=(a001*a216);
@@ -2008,7 +2008,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a185=(a006*a185);
   a036=(a036+a185);
   a253=(a253+a036);
-  a209=arg[6]? arg[6][12] : 0;
+  a209=arg[7]? arg[7][1] : 0;
   a209=(a001<a209);
   a208=arg[3]? arg[3][8] : 0;
   a115=(a209!=0?a208:0);
@@ -2026,7 +2026,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a184=(a168!=0?a184:0);
   a115=(a115+a184);
   a253=(a253+a115);
-  a115=arg[6]? arg[6][13] : 0;
+  a115=arg[7]? arg[7][2] : 0;
   a115=casadi_fmax(a115,a132);
   a144=(a115*a144);
   a253=(a253-a144);
@@ -2057,10 +2057,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a252=(a252-a144);
   a252=(a000!=0?a252:0);
   a249=(a000==0);
-  a251=arg[6]? arg[6][2] : 0;
+  a251=arg[6]? arg[6][1] : 0;
   a289=(a251*a242);
   a289=(a235-a289);
-  a273=arg[6]? arg[6][1] : 0;
+  a273=arg[6]? arg[6][0] : 0;
   a184=(a273*a246);
   a289=(a289-a184);
   a184=(a054*a289);
@@ -2411,10 +2411,10 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a132=(a132!=0?a000:0);
   a248=(a248+a132);
   if (res[0]!=0) res[0][3]=a248;
-  a132=arg[6]? arg[6][11] : 0;
+  a132=arg[6]? arg[6][10] : 0;
   a211=(a253-a211);
   a211=(a211-a185);
-  a185=arg[6]? arg[6][15] : 0;
+  a185=arg[7]? arg[7][4] : 0;
   a000=(a059*a244);
   a044=(a044+a000);
   a000=(a119*a149);
@@ -3334,7 +3334,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][5]=a262;
   if (res[1]!=0) res[1][6]=a278;
   if (res[1]!=0) res[1][7]=a259;
-  a259=arg[6]? arg[6][8] : 0;
+  a259=arg[6]? arg[6][7] : 0;
   a278=(a247/a054);
   a158=(a158/a054);
   a262=(a158*a247);
@@ -3645,8 +3645,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[2]!=0) res[2][39]=a232;
   if (res[2]!=0) res[2][40]=a221;
   if (res[2]!=0) res[2][41]=a236;
-  a236=arg[9]? arg[9][1] : 0;
-  a221=arg[9]? arg[9][0] : 0;
+  a236=arg[10]? arg[10][1] : 0;
+  a221=arg[10]? arg[10][0] : 0;
   a236=(a236-a221);
   a232=0.;
   a236=casadi_fmax(a236,a232);
@@ -3720,7 +3720,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a234=(a234+a231);
   a234=(a001*a234);
   a230=(a230/a234);
-  a231=arg[9]? arg[9][7] : 0;
+  a231=arg[10]? arg[10][7] : 0;
   a237=(a230<a231);
   a208=casadi_sq(a231);
   a234=(a208*a234);
@@ -3750,15 +3750,15 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a264=(a264+a234);
   a264=(a264*a252);
   a281=(a281-a264);
-  a264=arg[9]? arg[9][2] : 0;
+  a264=arg[10]? arg[10][2] : 0;
   a264=(a001<a264);
-  a234=arg[9]? arg[9][5] : 0;
+  a234=arg[10]? arg[10][5] : 0;
   a265=-8.6602540378443849e-01;
-  a235=arg[9]? arg[9][4] : 0;
+  a235=arg[10]? arg[10][4] : 0;
   a265=(a265*a235);
   a226=(a006*a265);
   a226=(a234*a226);
-  a223=arg[9]? arg[9][6] : 0;
+  a223=arg[10]? arg[10][6] : 0;
   a228=5.0000000000000033e-01;
   a228=(a228*a235);
   a229=(a006*a228);
@@ -3805,7 +3805,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a115=(a115/a274);
   a146=(a226*a115);
   a144=(a144-a146);
-  a146=arg[9]? arg[9][3] : 0;
+  a146=arg[10]? arg[10][3] : 0;
   a196=(a146*a281);
   a144=(a144*a196);
   a254=(a254/a274);
@@ -4278,7 +4278,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_in(void) { return 10;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_in(void) { return 11;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_n_out(void) { return 5;}
 
@@ -4299,9 +4299,10 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_name_in(casadi_int i) {
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
-    case 9: return "actuators";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
+    case 10: return "actuators";
     default: return 0;
   }
 }
@@ -4329,8 +4330,9 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_sparsity_in(casadi_int 
     case 5: return casadi_s3;
     case 6: return casadi_s4;
     case 7: return casadi_s5;
-    case 8: return casadi_s1;
-    case 9: return casadi_s6;
+    case 8: return casadi_s4;
+    case 9: return casadi_s1;
+    case 10: return casadi_s6;
     default: return 0;
   }
 }
@@ -4349,7 +4351,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_sparsity_out(casadi_int
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 10;
+  if (sz_arg) *sz_arg = 11;
   if (sz_res) *sz_res = 5;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
@@ -4358,21 +4360,21 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_work(casadi_int *sz_arg, casadi_int* 
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 10*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 11*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 5*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;
 }
 
-/* map64_msrm_control_step:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[16x64],profile[11x64],tau_meas[4x64],actuators[8x64])->(tau[4x64],state_next[20x64],log[64x64],tension[6x64],pressure[6x64]) */
+/* map64_msrm_control_step:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[11x64],options[5x64],profile[11x64],tau_meas[4x64],actuators[8x64])->(tau[4x64],state_next[20x64],log[64x64],tension[6x64],pressure[6x64]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_int i;
   casadi_real* *res1;
   const casadi_real* *arg1;
-  arg1 = arg+10;
-  for (i=0; i<10; ++i) arg1[i]=arg[i];
+  arg1 = arg+11;
+  for (i=0; i<11; ++i) arg1[i]=arg[i];
   res1 = res+5;
   for (i=0; i<5; ++i) res1[i]=res[i];
   for (i=0; i<64; ++i) {
@@ -4383,10 +4385,11 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
     if (arg1[3]) arg1[3]+=20;
     if (arg1[4]) arg1[4]+=4;
     if (arg1[5]) arg1[5]+=19;
-    if (arg1[6]) arg1[6]+=16;
-    if (arg1[7]) arg1[7]+=11;
-    if (arg1[8]) arg1[8]+=4;
-    if (arg1[9]) arg1[9]+=8;
+    if (arg1[6]) arg1[6]+=11;
+    if (arg1[7]) arg1[7]+=5;
+    if (arg1[8]) arg1[8]+=11;
+    if (arg1[9]) arg1[9]+=4;
+    if (arg1[10]) arg1[10]+=8;
     if (res1[0]) res1[0]+=4;
     if (res1[1]) res1[1]+=20;
     if (res1[2]) res1[2]+=64;
@@ -4396,11 +4399,11 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-/* msrm_control_step_batch:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[16x64],profile[11x64],tau_meas[4x64],actuators[8x64])->(tau[4x64],state_next[20x64],log[64x64],tension[6x64],pressure[6x64]) */
+/* msrm_control_step_batch:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[11x64],options[5x64],profile[11x64],tau_meas[4x64],actuators[8x64])->(tau[4x64],state_next[20x64],log[64x64],tension[6x64],pressure[6x64]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  casadi_real **res1=res+5, *w10=w+363, *w11=w+619, *w12=w+1899, *w13=w+5995, *w14=w+6379;
-  const casadi_real **arg1=arg+10, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09;
+  casadi_real **res1=res+5, *w11=w+363, *w12=w+619, *w13=w+1899, *w14=w+5995, *w15=w+6379;
+  const casadi_real **arg1=arg+11, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
   /* #1: @1 = input[1][0] */
@@ -4421,7 +4424,9 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   wr08 = arg[8] ? arg[8] : casadi_zeros;
   /* #9: @9 = input[9][0] */
   wr09 = arg[9] ? arg[9] : casadi_zeros;
-  /* #10: {@10, @11, @12, @13, @14} = map64_msrm_control_step(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9) */
+  /* #10: @10 = input[10][0] */
+  wr10 = arg[10] ? arg[10] : casadi_zeros;
+  /* #11: {@11, @12, @13, @14, @15} = map64_msrm_control_step(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10) */
   arg1[0]=wr00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -4432,22 +4437,23 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[7]=wr07;
   arg1[8]=wr08;
   arg1[9]=wr09;
-  res1[0]=w10;
-  res1[1]=w11;
-  res1[2]=w12;
-  res1[3]=w13;
-  res1[4]=w14;
+  arg1[10]=wr10;
+  res1[0]=w11;
+  res1[1]=w12;
+  res1[2]=w13;
+  res1[3]=w14;
+  res1[4]=w15;
   if (casadi_f2(arg1, res1, iw, w, 0)) return 1;
-  /* #11: output[0][0] = @10 */
-  casadi_copy(w10, 256, res[0]);
-  /* #12: output[1][0] = @11 */
-  casadi_copy(w11, 1280, res[1]);
-  /* #13: output[2][0] = @12 */
-  casadi_copy(w12, 4096, res[2]);
-  /* #14: output[3][0] = @13 */
-  casadi_copy(w13, 384, res[3]);
-  /* #15: output[4][0] = @14 */
-  casadi_copy(w14, 384, res[4]);
+  /* #12: output[0][0] = @11 */
+  casadi_copy(w11, 256, res[0]);
+  /* #13: output[1][0] = @12 */
+  casadi_copy(w12, 1280, res[1]);
+  /* #14: output[2][0] = @13 */
+  casadi_copy(w13, 4096, res[2]);
+  /* #15: output[3][0] = @14 */
+  casadi_copy(w14, 384, res[3]);
+  /* #16: output[4][0] = @15 */
+  casadi_copy(w15, 384, res[4]);
   return 0;
 }
 
@@ -4470,7 +4476,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_batch_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_batch_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_batch_n_in(void) { return 10;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_batch_n_in(void) { return 11;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_batch_n_out(void) { return 5;}
 
@@ -4491,9 +4497,10 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_batch_name_in(casadi_int i) {
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
-    case 9: return "actuators";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
+    case 10: return "actuators";
     default: return 0;
   }
 }
@@ -4521,8 +4528,9 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_batch_sparsity_in(casad
     case 5: return casadi_s12;
     case 6: return casadi_s13;
     case 7: return casadi_s14;
-    case 8: return casadi_s10;
-    case 9: return casadi_s15;
+    case 8: return casadi_s13;
+    case 9: return casadi_s10;
+    case 10: return casadi_s15;
     default: return 0;
   }
 }
@@ -4541,7 +4549,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_batch_sparsity_out(casa
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 30;
+  if (sz_arg) *sz_arg = 33;
   if (sz_res) *sz_res = 15;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 6763;
@@ -4550,14 +4558,14 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_batch_work(casadi_int *sz_arg, casadi
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 30*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 33*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 15*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 6763*sizeof(casadi_real);
   return 0;
 }
 
-/* msrm_control_step_task:(t,q[4],qd[4],state[20],q0[4],params[19],gains[16],profile[11],tau_meas[4],actuators[8])->(tau[4],state_next[20],log[64],tension[6],pressure[6]) */
+/* msrm_control_step_task:(t,q[4],qd[4],state[20],q0[4],params[19],gains[11],options[5],profile[11],tau_meas[4],actuators[8])->(tau[4],state_next[20],log[64],tension[6],pressure[6]) */
 static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_real a000, a001, a002, a003, a004, a005, a006, a007, a008, a009, a010, a011;
@@ -4607,7 +4615,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   casadi_real a528, a529, a530, a531, a532, a533, a534, a535, a536, a537, a538, a539;
   casadi_real a540, a541, a542, a543, a544, a545, a546, a547, a548, a549, a550, a551;
   casadi_real a552, a553, a554, a555;
-  a000=arg[6]? arg[6][0] : 0;
+  a000=arg[7]? arg[7][0] : 0;
   a001=5.0000000000000000e-01;
   a002=(a000<a001);
   a003=arg[5]? arg[5][2] : 0;
@@ -4928,9 +4936,9 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a148=(a148*a159);
   a148=(a006*a148);
   a054=(a054+a148);
-  a148=arg[7]? arg[7][0] : 0;
-  a159=arg[7]? arg[7][1] : 0;
-  a160=arg[7]? arg[7][2] : 0;
+  a148=arg[8]? arg[8][0] : 0;
+  a159=arg[8]? arg[8][1] : 0;
+  a160=arg[8]? arg[8][2] : 0;
   a161=arg[0]? arg[0][0] : 0;
   a162=(a160*a161);
   a163=sin(a162);
@@ -5351,7 +5359,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a323=casadi_sq(a320);
   a225=(a225+a323);
   a323=(a148*a225);
-  a326=arg[6]? arg[6][10] : 0;
+  a326=arg[6]? arg[6][9] : 0;
   a323=(a323+a326);
   a327=casadi_sq(a323);
   a328=(a222*a230);
@@ -5730,12 +5738,12 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a327=(a327+a299);
   a327=sqrt(a327);
   a323=(a323/a327);
-  a299=arg[6]? arg[6][14] : 0;
+  a299=arg[7]? arg[7][3] : 0;
   a430=(a001<a299);
-  a431=arg[8]? arg[8][0] : 0;
+  a431=arg[9]? arg[9][0] : 0;
   a431=(a430!=0?a431:0);
   a432=(a430==0);
-  a433=arg[6]? arg[6][9] : 0;
+  a433=arg[6]? arg[6][8] : 0;
   a434=arg[2]? arg[2][0] : 0;
   a435=(a054*a434);
   a436=(a007*a037);
@@ -6369,18 +6377,18 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a167=(a167+a544);
   a183=(a183+a167);
   a183=(a148*a183);
-  a167=arg[7]? arg[7][3] : 0;
-  a544=arg[7]? arg[7][4] : 0;
-  a176=arg[7]? arg[7][5] : 0;
+  a167=arg[8]? arg[8][3] : 0;
+  a544=arg[8]? arg[8][4] : 0;
+  a176=arg[8]? arg[8][5] : 0;
   a178=(a176*a161);
   a198=sin(a178);
   a198=(a544*a198);
   a167=(a167+a198);
-  a198=arg[7]? arg[7][6] : 0;
+  a198=arg[8]? arg[8][6] : 0;
   a162=cos(a162);
   a162=(a162*a160);
   a162=(a159*a162);
-  a518=arg[7]? arg[7][7] : 0;
+  a518=arg[8]? arg[8][7] : 0;
   a190=(a518*a148);
   a190=(a162+a190);
   a060=(a198*a190);
@@ -7573,9 +7581,9 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a201=(a201*a511);
   a060=(a060+a201);
   a060=(a431-a060);
-  a201=arg[7]? arg[7][8] : 0;
-  a322=arg[7]? arg[7][9] : 0;
-  a303=arg[7]? arg[7][10] : 0;
+  a201=arg[8]? arg[8][8] : 0;
+  a322=arg[8]? arg[8][9] : 0;
+  a303=arg[8]? arg[8][10] : 0;
   a161=(a303*a161);
   a429=sin(a161);
   a429=(a322*a429);
@@ -7636,7 +7644,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a060=(a060-a225);
   a225=(a323*a060);
   a348=(a348/a327);
-  a320=arg[8]? arg[8][1] : 0;
+  a320=arg[9]? arg[9][1] : 0;
   a320=(a430!=0?a320:0);
   a445=(a445+a438);
   a445=(a001*a445);
@@ -7797,7 +7805,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a331=(a348*a428);
   a225=(a225+a331);
   a411=(a411/a327);
-  a331=arg[8]? arg[8][2] : 0;
+  a331=arg[9]? arg[9][2] : 0;
   a331=(a430!=0?a331:0);
   a492=(a492+a483);
   a492=(a001*a492);
@@ -7945,7 +7953,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a381=(a411*a235);
   a225=(a225+a381);
   a289=(a289/a327);
-  a381=arg[8]? arg[8][3] : 0;
+  a381=arg[9]? arg[9][3] : 0;
   a430=(a430!=0?a381:0);
   a503=(a503+a500);
   a503=(a001*a503);
@@ -8254,14 +8262,14 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a427=(a427*a293);
   a225=(a225-a427);
   a225=(a225/a327);
-  a327=arg[6]? arg[6][6] : 0;
+  a327=arg[6]? arg[6][5] : 0;
   a427=(a434-a508);
   a325=(a327*a427);
   a325=(a225-a325);
-  a323=arg[6]? arg[6][3] : 0;
+  a323=arg[6]? arg[6][2] : 0;
   a308=(a323*a427);
   a325=(a325-a308);
-  a308=arg[6]? arg[6][4] : 0;
+  a308=arg[6]? arg[6][3] : 0;
   a332=(a004-a164);
   a264=(a327*a332);
   a191=(a323*a332);
@@ -8269,9 +8277,9 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a264=(a264+a191);
   a191=(a308*a264);
   a191=(a325-a191);
-  a235=arg[6]? arg[6][5] : 0;
+  a235=arg[6]? arg[6][4] : 0;
   a233=(a235*a308);
-  a428=arg[6]? arg[6][7] : 0;
+  a428=arg[6]? arg[6][6] : 0;
   a060=(a264/a428);
   a060=tanh(a060);
   a417=(a233*a060);
@@ -9315,7 +9323,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a472=(a006*a472);
   a036=(a036+a472);
   a417=(a417+a036);
-  a496=arg[6]? arg[6][12] : 0;
+  a496=arg[7]? arg[7][1] : 0;
   a496=(a001<a496);
   a495=arg[3]? arg[3][8] : 0;
   a123=(a496!=0?a495:0);
@@ -9333,7 +9341,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a471=(a455!=0?a471:0);
   a123=(a123+a471);
   a417=(a417+a123);
-  a123=arg[6]? arg[6][13] : 0;
+  a123=arg[7]? arg[7][2] : 0;
   a123=casadi_fmax(a123,a299);
   a431=(a123*a431);
   a417=(a417-a431);
@@ -9364,10 +9372,10 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a060=(a060-a431);
   a060=(a000!=0?a060:0);
   a235=(a000==0);
-  a428=arg[6]? arg[6][2] : 0;
+  a428=arg[6]? arg[6][1] : 0;
   a413=(a428*a427);
   a413=(a225-a413);
-  a415=arg[6]? arg[6][1] : 0;
+  a415=arg[6]? arg[6][0] : 0;
   a471=(a415*a332);
   a413=(a413-a471);
   a471=(a054*a413);
@@ -9718,10 +9726,10 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a299=(a299!=0?a000:0);
   a191=(a191+a299);
   if (res[0]!=0) res[0][3]=a191;
-  a299=arg[6]? arg[6][11] : 0;
+  a299=arg[6]? arg[6][10] : 0;
   a498=(a417-a498);
   a498=(a498-a472);
-  a472=arg[6]? arg[6][15] : 0;
+  a472=arg[7]? arg[7][4] : 0;
   a000=(a059*a323);
   a044=(a044+a000);
   a000=(a127*a436);
@@ -10641,7 +10649,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[1]!=0) res[1][5]=a281;
   if (res[1]!=0) res[1][6]=a297;
   if (res[1]!=0) res[1][7]=a419;
-  a419=arg[6]? arg[6][8] : 0;
+  a419=arg[6]? arg[6][7] : 0;
   a297=(a264/a054);
   a445=(a445/a054);
   a281=(a445*a264);
@@ -10952,8 +10960,8 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[2]!=0) res[2][39]=a148;
   if (res[2]!=0) res[2][40]=a167;
   if (res[2]!=0) res[2][41]=a201;
-  a201=arg[9]? arg[9][1] : 0;
-  a167=arg[9]? arg[9][0] : 0;
+  a201=arg[10]? arg[10][1] : 0;
+  a167=arg[10]? arg[10][0] : 0;
   a201=(a201-a167);
   a148=0.;
   a201=casadi_fmax(a201,a148);
@@ -11027,7 +11035,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a508=(a508+a518);
   a508=(a001*a508);
   a162=(a162/a508);
-  a518=arg[9]? arg[9][7] : 0;
+  a518=arg[10]? arg[10][7] : 0;
   a322=(a162<a518);
   a495=casadi_sq(a518);
   a508=(a495*a508);
@@ -11057,15 +11065,15 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a521=(a521+a508);
   a521=(a521*a060);
   a294=(a294-a521);
-  a521=arg[9]? arg[9][2] : 0;
+  a521=arg[10]? arg[10][2] : 0;
   a521=(a001<a521);
-  a508=arg[9]? arg[9][5] : 0;
+  a508=arg[10]? arg[10][5] : 0;
   a293=-8.6602540378443849e-01;
-  a225=arg[9]? arg[9][4] : 0;
+  a225=arg[10]? arg[10][4] : 0;
   a293=(a293*a225);
   a198=(a006*a293);
   a198=(a508*a198);
-  a176=arg[9]? arg[9][6] : 0;
+  a176=arg[10]? arg[10][6] : 0;
   a160=5.0000000000000033e-01;
   a160=(a160*a225);
   a163=(a006*a160);
@@ -11112,7 +11120,7 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a123=(a123/a331);
   a433=(a198*a123);
   a431=(a431-a433);
-  a433=arg[9]? arg[9][3] : 0;
+  a433=arg[10]? arg[10][3] : 0;
   a483=(a433*a294);
   a431=(a431*a483);
   a320=(a320/a331);
@@ -11585,7 +11593,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_task_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_task_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_in(void) { return 10;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_in(void) { return 11;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_n_out(void) { return 5;}
 
@@ -11606,9 +11614,10 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_task_name_in(casadi_int i) {
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
-    case 9: return "actuators";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
+    case 10: return "actuators";
     default: return 0;
   }
 }
@@ -11636,8 +11645,9 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_sparsity_in(casadi
     case 5: return casadi_s3;
     case 6: return casadi_s4;
     case 7: return casadi_s5;
-    case 8: return casadi_s1;
-    case 9: return casadi_s6;
+    case 8: return casadi_s4;
+    case 9: return casadi_s1;
+    case 10: return casadi_s6;
     default: return 0;
   }
 }
@@ -11656,7 +11666,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_sparsity_out(casad
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 10;
+  if (sz_arg) *sz_arg = 11;
   if (sz_res) *sz_res = 5;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 0;
@@ -11665,21 +11675,21 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_task_work(casadi_int *sz_arg, casadi_
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 10*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 11*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 5*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);
   return 0;
 }
 
-/* map64_msrm_control_step_task:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[16x64],profile[11x64],tau_meas[4x64],actuators[8x64])->(tau[4x64],state_next[20x64],log[64x64],tension[6x64],pressure[6x64]) */
+/* map64_msrm_control_step_task:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[11x64],options[5x64],profile[11x64],tau_meas[4x64],actuators[8x64])->(tau[4x64],state_next[20x64],log[64x64],tension[6x64],pressure[6x64]) */
 static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
   casadi_int i;
   casadi_real* *res1;
   const casadi_real* *arg1;
-  arg1 = arg+10;
-  for (i=0; i<10; ++i) arg1[i]=arg[i];
+  arg1 = arg+11;
+  for (i=0; i<11; ++i) arg1[i]=arg[i];
   res1 = res+5;
   for (i=0; i<5; ++i) res1[i]=res[i];
   for (i=0; i<64; ++i) {
@@ -11690,10 +11700,11 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
     if (arg1[3]) arg1[3]+=20;
     if (arg1[4]) arg1[4]+=4;
     if (arg1[5]) arg1[5]+=19;
-    if (arg1[6]) arg1[6]+=16;
-    if (arg1[7]) arg1[7]+=11;
-    if (arg1[8]) arg1[8]+=4;
-    if (arg1[9]) arg1[9]+=8;
+    if (arg1[6]) arg1[6]+=11;
+    if (arg1[7]) arg1[7]+=5;
+    if (arg1[8]) arg1[8]+=11;
+    if (arg1[9]) arg1[9]+=4;
+    if (arg1[10]) arg1[10]+=8;
     if (res1[0]) res1[0]+=4;
     if (res1[1]) res1[1]+=20;
     if (res1[2]) res1[2]+=64;
@@ -11703,11 +11714,11 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   return 0;
 }
 
-/* msrm_control_step_task_batch:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[16x64],profile[11x64],tau_meas[4x64],actuators[8x64])->(tau[4x64],state_next[20x64],log[64x64],tension[6x64],pressure[6x64]) */
+/* msrm_control_step_task_batch:(t[1x64],q[4x64],qd[4x64],state[20x64],q0[4x64],params[19x64],gains[11x64],options[5x64],profile[11x64],tau_meas[4x64],actuators[8x64])->(tau[4x64],state_next[20x64],log[64x64],tension[6x64],pressure[6x64]) */
 static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   (void)arg; (void)res; (void)iw; (void)w; (void)mem;
-  casadi_real **res1=res+5, *w10=w+556, *w11=w+812, *w12=w+2092, *w13=w+6188, *w14=w+6572;
-  const casadi_real **arg1=arg+10, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09;
+  casadi_real **res1=res+5, *w11=w+556, *w12=w+812, *w13=w+2092, *w14=w+6188, *w15=w+6572;
+  const casadi_real **arg1=arg+11, *wr00, *wr01, *wr02, *wr03, *wr04, *wr05, *wr06, *wr07, *wr08, *wr09, *wr10;
   /* #0: @0 = input[0][0] */
   wr00 = arg[0] ? arg[0] : casadi_zeros;
   /* #1: @1 = input[1][0] */
@@ -11728,7 +11739,9 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   wr08 = arg[8] ? arg[8] : casadi_zeros;
   /* #9: @9 = input[9][0] */
   wr09 = arg[9] ? arg[9] : casadi_zeros;
-  /* #10: {@10, @11, @12, @13, @14} = map64_msrm_control_step_task(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9) */
+  /* #10: @10 = input[10][0] */
+  wr10 = arg[10] ? arg[10] : casadi_zeros;
+  /* #11: {@11, @12, @13, @14, @15} = map64_msrm_control_step_task(@0, @1, @2, @3, @4, @5, @6, @7, @8, @9, @10) */
   arg1[0]=wr00;
   arg1[1]=wr01;
   arg1[2]=wr02;
@@ -11739,22 +11752,23 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   arg1[7]=wr07;
   arg1[8]=wr08;
   arg1[9]=wr09;
-  res1[0]=w10;
-  res1[1]=w11;
-  res1[2]=w12;
-  res1[3]=w13;
-  res1[4]=w14;
+  arg1[10]=wr10;
+  res1[0]=w11;
+  res1[1]=w12;
+  res1[2]=w13;
+  res1[3]=w14;
+  res1[4]=w15;
   if (casadi_f5(arg1, res1, iw, w, 0)) return 1;
-  /* #11: output[0][0] = @10 */
-  casadi_copy(w10, 256, res[0]);
-  /* #12: output[1][0] = @11 */
-  casadi_copy(w11, 1280, res[1]);
-  /* #13: output[2][0] = @12 */
-  casadi_copy(w12, 4096, res[2]);
-  /* #14: output[3][0] = @13 */
-  casadi_copy(w13, 384, res[3]);
-  /* #15: output[4][0] = @14 */
-  casadi_copy(w14, 384, res[4]);
+  /* #12: output[0][0] = @11 */
+  casadi_copy(w11, 256, res[0]);
+  /* #13: output[1][0] = @12 */
+  casadi_copy(w12, 1280, res[1]);
+  /* #14: output[2][0] = @13 */
+  casadi_copy(w13, 4096, res[2]);
+  /* #15: output[3][0] = @14 */
+  casadi_copy(w14, 384, res[3]);
+  /* #16: output[4][0] = @15 */
+  casadi_copy(w15, 384, res[4]);
   return 0;
 }
 
@@ -11777,7 +11791,7 @@ CASADI_SYMBOL_EXPORT void msrm_control_step_task_batch_incref(void) {
 CASADI_SYMBOL_EXPORT void msrm_control_step_task_batch_decref(void) {
 }
 
-CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_batch_n_in(void) { return 10;}
+CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_batch_n_in(void) { return 11;}
 
 CASADI_SYMBOL_EXPORT casadi_int msrm_control_step_task_batch_n_out(void) { return 5;}
 
@@ -11798,9 +11812,10 @@ CASADI_SYMBOL_EXPORT const char* msrm_control_step_task_batch_name_in(casadi_int
     case 4: return "q0";
     case 5: return "params";
     case 6: return "gains";
-    case 7: return "profile";
-    case 8: return "tau_meas";
-    case 9: return "actuators";
+    case 7: return "options";
+    case 8: return "profile";
+    case 9: return "tau_meas";
+    case 10: return "actuators";
     default: return 0;
   }
 }
@@ -11828,8 +11843,9 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_batch_sparsity_in(
     case 5: return casadi_s12;
     case 6: return casadi_s13;
     case 7: return casadi_s14;
-    case 8: return casadi_s10;
-    case 9: return casadi_s15;
+    case 8: return casadi_s13;
+    case 9: return casadi_s10;
+    case 10: return casadi_s15;
     default: return 0;
   }
 }
@@ -11848,7 +11864,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* msrm_control_step_task_batch_sparsity_out
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 30;
+  if (sz_arg) *sz_arg = 33;
   if (sz_res) *sz_res = 15;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = 6956;
@@ -11857,7 +11873,7 @@ CASADI_SYMBOL_EXPORT int msrm_control_step_task_batch_work(casadi_int *sz_arg, c
 
 CASADI_SYMBOL_EXPORT int msrm_control_step_task_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   (void)sz_arg; (void)sz_res; (void)sz_iw; (void)sz_w;
-  if (sz_arg) *sz_arg = 30*sizeof(const casadi_real*);
+  if (sz_arg) *sz_arg = 33*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 15*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 6956*sizeof(casadi_real);

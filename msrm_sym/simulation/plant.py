@@ -59,8 +59,8 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str,
     """``load_torque`` (q, t, params, forces) -> tau_e = J_lin^T F,
     ``plant_period`` (x, tau_c, t, dt, params, forces) -> x after one period (with
     ``actuation = "tendons"``: (x, tension, pressure, t, dt, params, forces, actuators)),
-    ``tick`` (z, q0, params_nominal, gains, profile, params_true, forces, actuators) ->
-    (z_next, record) with z = [k, q, qd, controller state]."""
+    ``tick`` (z, q0, params_nominal, gains, options, profile, params_true, forces,
+    actuators) -> (z_next, record) with z = [k, q, qd, controller state]."""
     if actuation not in ACTUATIONS:
         raise ValueError(f"actuation must be one of {list(ACTUATIONS)}, got {actuation!r}")
     tendons = actuation == "tendons"
@@ -125,13 +125,14 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str,
     q0 = ca.MX.sym("q0", nq)
     p_nom = ca.MX.sym("params_nominal", params.numel())
     gains = ca.MX.sym("gains", layout.gains().size)
-    profile = ca.MX.sym("profile", step.size1_in(7))
+    options = ca.MX.sym("options", layout.options().size)
+    profile = ca.MX.sym("profile", layout.profile().size)
     k, xz, st = z[0], z[1 : 1 + 2 * nq], z[1 + 2 * nq :]
     dtz = gains[layout.gains().index("dt")]
     tz = k * dtz
     tau_e_true = load_torque(xz[:nq], tz, p_m, f_m)
     tau, st_next, log, tension, pressure = step(tz, xz[:nq], xz[nq:], st, q0, p_nom, gains,
-                                                profile, tau_e_true, act_m)
+                                                options, profile, tau_e_true, act_m)
     if tendons:
         x_next = plant_period(xz, tension, pressure, tz, dtz, p_m, f_m, act_m)
     else:
@@ -139,9 +140,10 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str,
     force = ca.Function("tip_force", [t, forces], [tip_force(t, forces)])(tz, f_m)
     record = ca.vertcat(tz, xz, tau, tau_e_true, force, log)
     tick = ca.Function(
-        "tick", [z, q0, p_nom, gains, profile, p_m, f_m, act_m],
+        "tick", [z, q0, p_nom, gains, options, profile, p_m, f_m, act_m],
         [ca.vertcat(k + 1, x_next, st_next), record],
-        ["z", "q0", "params_nominal", "gains", "profile", "params_true", "forces", "actuators"],
+        ["z", "q0", "params_nominal", "gains", "options", "profile", "params_true", "forces",
+         "actuators"],
         ["z_next", "record"],
     )
     return {"load_torque": load_torque, "plant_period": plant_period, "tick": tick}

@@ -257,3 +257,28 @@ def test_actuator_forces_of_the_plant_agree_with_the_hand_derivation():
             qv, tv, pv = rng.uniform(-3, 3, 4), rng.uniform(0, 50, 6), rng.uniform(0, 2e5, 6)
             np.testing.assert_allclose(np.asarray(f(qv, tv, pv, P.to_vector())).ravel(),
                                        force_of(chart, qv, tv, pv), rtol=1e-12, atol=1e-14)
+
+
+def test_pil_step_reply_carries_the_tensions_and_refuses_other_limits():
+    """PIL (item 4): a STEP reply is ticks, TAU, LOG; the LOG's tension and pressure
+    entries are what the firmware step allocated, and decode back (float32) from the frame;
+    a scenario with actuator limits other than the header's is refused before QEMU."""
+    from msrm_sym.firmware import frames
+    from msrm_sym.firmware.pil import check_pil_scenario
+    from msrm_sym.simulation.scenario import load_scenario
+
+    n_log = layout.log(2).size
+    log = np.zeros(n_log)
+    sl = layout.log(2).slices()
+    log[sl["tension"]] = [2.0, 7.5, 31.25, 2.0, 60.0, 12.5]
+    log[sl["pressure"]] = [0.0, 1.5e5, 2.5e4, 0.0, 0.0, 3.0e3]
+    payload = np.uint32(1234).tobytes() + frames.pack_floats(np.arange(4.0), log)
+    tau, got_log, ticks = frames.decode_step_reply(payload, 4, n_log)
+    tension, pressure = frames.step_actuation(got_log, 2)
+    assert ticks == 1234
+    np.testing.assert_array_equal(tension, log[sl["tension"]])
+    np.testing.assert_array_equal(pressure, log[sl["pressure"]])
+    check_pil_scenario(load_scenario("paper", actuation="tendons"))
+    with pytest.raises(ValueError, match="actuator limits"):
+        check_pil_scenario(load_scenario("paper", actuation="tendons",
+                                         **{"actuators.T_max": 80.0}))

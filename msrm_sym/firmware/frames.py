@@ -15,7 +15,9 @@ Requests and replies (reply type = request type | 0x80)::
 
     INFO      ()                                   -> u32[23] (see InfoReply)
     CONFIG    STATE, Q0, PARAMS, GAINS, OPTIONS, PROFILE -> ()     resets the state
-    STEP      T, Q, QD                             -> u32 ticks, TAU, LOG
+    STEP      T, Q, QD                             -> u32 ticks, TAU, LOG (the LOG holds the
+                                                      allocated cable tensions and chamber
+                                                      pressures, MSRM_LOG_TENSION/_PRESSURE)
     GET_STATE ()                                   -> STATE
     CALIBRATE u32 n                                -> u32 ticks of a 2n-instruction loop
     ERROR     (reply only) u8 code, u8 offending type, u16 detail
@@ -134,6 +136,28 @@ def decode_step_reply(payload: bytes, n_tau: int, n_log: int):
     (ticks,) = struct.unpack("<I", payload[:4])
     vals = unpack_floats(payload[4:])
     return vals[:n_tau], vals[n_tau:], ticks
+
+
+def step_actuation(log: np.ndarray, n_modules: int) -> tuple[np.ndarray, np.ndarray]:
+    """(tension [N] (3n,), pressure [Pa] (3n,)) the firmware step allocated, from the LOG
+    of a STEP reply (``decode_step_reply``; entries ``MSRM_LOG_TENSION`` / ``_PRESSURE``).
+
+    Parameters
+    ----------
+    log : numpy.ndarray
+        The decoded LOG vector of one STEP reply.
+    n_modules : int
+        Number of modules n of the firmware's structure.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Cable tensions and chamber pressures, module-major.
+    """
+    from .. import layout
+
+    view = layout.log(n_modules).view(np.asarray(log, float))
+    return view["tension"], view["pressure"]
 
 
 class FrameDecoder:

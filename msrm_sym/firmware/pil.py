@@ -24,6 +24,13 @@ examples/firmware/README.md); the instructions per step are known to +-40.  The 
 1 kHz period at 168 MHz assumes one cycle per instruction and is therefore a LOWER BOUND
 (QEMU models no pipeline stalls, flash wait states or FPU/divide latencies).
 
+Tendon actuation (issue 14): the float step allocates the cable tensions and chamber
+pressures on the target with the header's actuator limits (``msrm_actuators_defaults_f``), and
+writes them into its LOG (``MSRM_LOG_TENSION``, ``MSRM_LOG_PRESSURE``), which every STEP reply
+carries; with ``[run] actuation = "tendons"`` the host plant is driven by those float tensions
+(the python engine reads a user step's log), so ``msrm-sym pil`` runs the tendon-driven loop.
+A scenario whose ``[actuators]`` differ from the defaults is refused.
+
 The firmware has no load sensor: ``tau_meas`` is NULL (zeros) on the target, so scenarios
 with ``load_compensation = "ideal"`` are refused, as is the task-space impedance form (the
 image calls ``msrm_control_step``, the configuration-space step).
@@ -49,6 +56,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import layout
+from ..analysis.tension_metrics import tension_metrics
 from ..codegen.generator import GENERATED_DIR
 from ..simulation.engine import simulate
 from ..simulation.result import SimulationResult
@@ -155,6 +164,11 @@ def check_pil_scenario(sc: Scenario) -> None:
     if sc.load_compensation == "ideal":
         raise ValueError("load_compensation 'ideal' needs the measured load, which the "
                          "firmware does not receive (tau_meas is zeros on the target)")
+    defaults = tuple(float(v) for v in layout.actuators().defaults())
+    if tuple(float(v) for v in sc.actuators) != defaults:
+        raise ValueError("the firmware allocates with the header's actuator limits "
+                         "(msrm_actuators_defaults_f); the scenario's [actuators] differ: "
+                         f"{sc.actuator_table}")
 
 
 def _dist(a: np.ndarray, scale: float = 1.0) -> dict:
@@ -249,6 +263,10 @@ def _statistics(sc, result, reference, step, image, info, command, *, label, bui
         "iae_rel_diff": float(rel),
         "iae_tolerance": IAE_TOLERANCE,
         "iae_within_tolerance": bool(abs(rel) <= IAE_TOLERANCE),
+        "actuation": sc.actuation,
+        "tension_pil": tension_metrics(result),
+        "tension_double": tension_metrics(reference),
+        "max_abs_dtension": float(np.abs(result.tension - reference.tension).max()),
         "instructions_per_step": {**ips, "resolution": INSTRUCTIONS_PER_TICK},
         "systick_ticks_per_step": {"mean": float(step.ticks.mean()),
                                    "max": int(step.ticks.max()),

@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym kinematics functions,
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). A controller needs only msrm_control.c/.h and msrm_layout.h; the float dynamics and kinematics are the plant for on-target tests.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash b4948e80cdff8b89, CasADi 3.8.2.
+ * Source hash 5b940bd137daae04, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to

@@ -3,7 +3,7 @@
  * GENERATED FILE - DO NOT EDIT. msrm_sym control functions,
  * double precision (host build: casadi_real = double, casadi_int = long long).
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash b4948e80cdff8b89, CasADi 3.8.2.
+ * Source hash 5b940bd137daae04, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to

@@ -100,7 +100,7 @@ def _state(sc) -> dict:
     if cache is None:
         cache = _LOCAL.cache = {}
     # The scenario's own robot is the nominal model (its [robot] table), as in simulate().
-    key = (sc.robot, sc.rk4_substeps, sc.impedance_form)
+    key = (sc.robot, sc.rk4_substeps, sc.impedance_form, sc.actuation)
     if key not in cache:
         from ...runtime.compiled import load
         from ...simulation.library import simulation_library
@@ -109,7 +109,7 @@ def _state(sc) -> dict:
         nominal = sc.robot
         with _BUILD_LOCK:  # one build per process, not one per thread
             lib = simulation_library(Structure.of(nominal), sc.rk4_substeps,
-                                     sc.impedance_form)
+                                     sc.impedance_form, sc.actuation)
             model = load(nominal)
         cache[key] = dict(nominal=nominal, handle=lib.handle("chunk"), model=model)
     return cache[key]

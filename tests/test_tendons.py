@@ -104,9 +104,10 @@ def test_infeasible_demands_saturate_keep_the_direction_and_are_logged(chart, qv
     bounds, the module is flagged saturated, the realised force is s x the demand with
     0 < s < 1 per module, and tau_unrealised is the difference."""
     q = random_q(chart, qv)
-    d = np.asarray(demand)
-    if min(np.linalg.norm(d[:2]), np.linalg.norm(d[2:])) < 0.1:
-        d = d + 0.5
+    # per module a direction (angle pi a) and a size in [1, 2] x 100 x what the cables span
+    ang, size = math.pi * np.asarray(demand[::2]), 1.5 + 0.5 * np.asarray(demand[1::2])
+    d = np.concatenate([[size[i] * math.cos(ang[i]), size[i] * math.sin(ang[i])]
+                        for i in range(2)])
     tau = 100.0 * (A["T_max"] - A["T_min"]) * L * R * d
     if chart == "kappa_phi":  # a phi force is kappa times a curvature-vector force
         tau[1::2] *= q[0::2]

@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import msrm_sym as ms
+from msrm_sym import layout
 from msrm_sym.runtime.compiled import CompiledModel
 
 MODEL = ms.load()
@@ -29,6 +30,7 @@ ARGUMENTS = {
     "q0": np.zeros(4),
     "cables": MODEL.cable_lengths(_Q),
     "s": np.array(0.7),  # normalised arc length of the backbone (issue 15)
+    "actuators": layout.actuators().defaults(),  # allocate's limits (issue 14)
 }
 STACK = {name: value + 0.01 * _RNG.standard_normal((5, *value.shape))
          for name, value in ARGUMENTS.items()}

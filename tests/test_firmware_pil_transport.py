@@ -71,7 +71,8 @@ def firmware(tmp_path_factory):
 def _ref(f, values, state, t, q, qd):
     r = f(t=t, q=q, qd=qd, state=state, q0=values["Q0"], params=values["PARAMS"],
           gains=values["GAINS"], options=values["OPTIONS"], profile=values["PROFILE"],
-          tau_meas=np.zeros(4))  # the firmware passes tau_meas = NULL (zeros)
+          tau_meas=np.zeros(4),  # the firmware passes tau_meas = NULL (zeros)
+          actuators=layout.actuators().defaults())  # and the header's actuator limits
     return {k.upper(): np.asarray(v, float).ravel() for k, v in r.items()}
 
 

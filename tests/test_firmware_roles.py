@@ -88,6 +88,6 @@ int main(void) {
                           np.zeros(layout.state(2).size), np.zeros(4),
                           layout.params(2).defaults(), layout.gains().defaults(),
                           layout.options().defaults(), layout.profile().defaults(),
-                          np.zeros(4))[0]).ravel()
+                          np.zeros(4), layout.actuators().defaults())[0]).ravel()
     got = np.array(out.split(), dtype=float)
     assert np.linalg.norm(got - tau) <= 1e-4 * np.linalg.norm(tau), (got, tau)

@@ -93,7 +93,10 @@ def test_feasible_demands_are_reproduced_within_the_bounds(chart, qv, pattern):
         diff = tension[3 * i : 3 * i + 3] - given_t[3 * i : 3 * i + 3]
         assert np.ptp(diff) < 1e-9
         assert abs(tension[3 * i : 3 * i + 3].min() - A["T_min"]) < 1e-9
-    assert not out["saturated"].any() and not out["rank_deficient"].any()
+        # saturated only at the boundary (spread = T_max - T_min up to round-off)
+        spread = np.ptp(given_t[3 * i : 3 * i + 3])
+        assert out["saturated"][i] == 0 or spread > (A["T_max"] - A["T_min"]) * (1 - 1e-12)
+    assert not out["rank_deficient"].any()
     np.testing.assert_allclose(out["tau_unrealised"], 0.0, atol=1e-9)
 
 

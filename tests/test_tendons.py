@@ -286,3 +286,25 @@ def test_pil_step_reply_carries_the_tensions_and_refuses_other_limits():
     with pytest.raises(ValueError, match="actuator limits"):
         check_pil_scenario(load_scenario("paper", actuation="tendons",
                                          **{"actuators.T_max": 80.0}))
+
+
+def test_pil_runs_the_tendon_driven_loop_on_the_emulated_target():
+    """msrm-sym pil with actuation = tendons (item 4): the float step's tensions come back
+    in the STEP replies, drive the host plant, and match the all-double tendon run (the
+    paper scenario's first 0.3 s, where it saturates and loses rank in (kappa, phi))."""
+    from msrm_sym.firmware import pil as pil_mod
+    from msrm_sym.firmware.toolchain import missing_reason
+
+    reason = missing_reason(need_qemu=True)
+    if reason:
+        pytest.skip(reason)
+    from msrm_sym.firmware.build import cached_firmware
+
+    image = cached_firmware(pil_mod.default_control_dir())
+    pr = pil_mod.run_pil("paper", duration=0.3, image=image, actuation="tendons")
+    s = pr.stats
+    assert s["actuation"] == "tendons" and abs(s["iae_rel_diff"]) <= 0.01
+    assert s["max_abs_dtension"] < 0.05  # N, float32 against double
+    assert pr.result.tension.shape == (300, 6)
+    assert pr.result.tension.min() >= A["T_min"] - 1e-4
+    assert pr.result.tension.max() <= A["T_max"] + 1e-4

@@ -72,7 +72,7 @@ typedef char msrm_control_float_h_needs_casadi_real_float[(sizeof(casadi_real) =
  * Work: arg needs 11 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 1384 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_control_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_checkout(void);
@@ -216,7 +216,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
  * Work: arg needs 11 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 2064 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_task(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_task_checkout(void);
@@ -349,7 +349,7 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 288 B, worst in-file call chain 288 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_control_initial_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_initial_state_checkout(void);
@@ -443,7 +443,7 @@ static inline int msrm_control_initial_state_call(const msrm_control_initial_sta
  * Work: arg needs 4 pointers, res 6; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau_unrealised may be the memory of q; tau_unrealised may be the memory of tau; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 256 B, worst in-file call chain 256 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_control_allocate(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_allocate_checkout(void);

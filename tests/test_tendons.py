@@ -194,7 +194,8 @@ def _closed_loop(chart: str, actuation: str, z0, inputs, n_ticks: int):
 def test_tendon_driven_loop_matches_the_torque_driven_loop_when_nothing_saturates():
     """Curvature-vector chart (its cable map is constant): the same closed loop driven by
     the allocated tensions (held over the period) and by the demanded torque gives the same
-    trajectory to 1e-10 when no tick saturates; interpreted CasADi tick, 400 ticks."""
+    trajectory to 1e-10 when no tick saturates, with and without the chambers sharing the
+    load; interpreted CasADi tick, 400 ticks."""
     from msrm_sym.simulation.engine import controller_vectors, force_vector
     from msrm_sym.simulation.scenario import load_scenario
 
@@ -221,6 +222,14 @@ def test_tendon_driven_loop_matches_the_torque_driven_loop_when_nothing_saturate
     np.testing.assert_allclose(tendons[:, lay["q"]], torque[:, lay["q"]], atol=1e-10)
     tension = log[:, ll["tension"]]
     assert tension.min() >= A["T_min"] - 1e-9 and tension.max() <= A["T_max"] + 1e-9
+    # the chambers sharing the load (push only) drive the same motion
+    act = ACT.copy()
+    act[layout.actuators().index("chambers")] = 1.0
+    shared = _closed_loop(chart, "tendons", z0, {**inputs, "actuators": act}, 400)
+    pressure = shared[:, lay["log"]][:, ll["pressure"]]
+    assert pressure.max() > 0 and pressure.min() >= -1e-9
+    assert not shared[:, lay["log"]][:, ll["saturated"]].any()
+    np.testing.assert_allclose(shared[:, lay["q"]], torque[:, lay["q"]], atol=1e-10)
 
 
 def test_paper_run_on_tendons_saturates_and_logs_it_in_both_engines():

@@ -15,6 +15,7 @@ import pytest
 from reference_control import Table2Profile, profile_vector, reference_step, unpack_log
 
 import msrm_sym as ms
+from msrm_sym import layout
 from msrm_sym.control.gains import (
     ADAPTATIONS,
     CONTROLLERS,
@@ -90,7 +91,8 @@ def compare(specs, model, case, gains, options, profile, params, name="step"):
         options_vector(options),
         profile_vector(profile),
         case["tau_meas"],
-    )
+        layout.actuators().defaults(),
+    )[:3]
     tau = np.asarray(tau).ravel()
     state_next = np.asarray(state_next).ravel()
     got = unpack_log(np.asarray(log).ravel(), N_MODULES)
@@ -203,7 +205,8 @@ def test_observer_coriolis_term_is_ct_qd(specs, model):
                 o,
                 profile_vector(Table2Profile()),
                 case["tau_meas"],
-            )
+                layout.actuators().defaults(),
+            )[:3]
             outs.append(np.asarray(nxt).ravel()[lay["I"]])
         ct_qd = model.coriolis_matrix(case["q"], case["qd"]).T @ case["qd"]
         assert_close((outs[0] - outs[1]) / 1e-3, ct_qd, "C^T qd", 1e-7)
@@ -250,7 +253,8 @@ def sliding_rate_of_exact_plant(model, fn, case, gains, options):
         o,
         profile_vector(Table2Profile()),
         case["tau_meas"],
-    )
+        layout.actuators().defaults(),
+    )[:3]
     tau = np.asarray(tau).ravel()
     got = unpack_log(np.asarray(log).ravel(), N_MODULES)
     qdd = model.forward_dynamics(case["q"], case["qd"], tau + case["tau_meas"])

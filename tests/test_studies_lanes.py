@@ -80,3 +80,24 @@ def test_batch_size_is_whole_groups_of_lanes():
     assert auto_batch_size(0.03, 1000, 2, 8) == 24
     assert auto_batch_size(10.0, 1000, 2, 8) == 8
     assert np.all([auto_batch_size(0.01, n, 2, 4) % 4 == 0 for n in (1, 7, 100, 5000)])
+
+
+@pytest.mark.parametrize("key, value", [("actuation", "tendons"),
+                                        ("parametrisation", "curvature_vector")])
+def test_batched_studies_keep_the_scenarios_actuation_and_chart(tmp_path, batched_calls, key,
+                                                                 value):
+    """Reproduces the merge of batched studies with tendons and the second chart: the lanes
+    ran every run through the torque-driven (kappa, phi) batched tick, so a tendon-driven or a
+    curvature-vector Monte Carlo silently ran another loop. A tendon study now runs alone
+    (the batched tick has no tension input); a curvature-vector study batches in its own
+    chart. Either way every row equals the one-rollout-per-run study."""
+    from msrm_sym.simulation.scenario import load_scenario
+
+    path = tmp_path / "s.toml"
+    path.write_text(load_scenario("paper", duration=0.5, **{key: value}).to_toml())
+    kw = dict(runs=8, pu=0.25, controllers=("absm",), seed=1, workers=1, progress=False,
+              scenario=str(path))
+    single = montecarlo(lanes=1, **kw)
+    batched = montecarlo(lanes=8, batch_size=8, **kw)
+    assert bool(batched_calls) == (key == "parametrisation")
+    _same(single.table, batched.table)

@@ -19,6 +19,12 @@ The impedance filter is always driven by the load estimate (the observer residua
 measured load with ``load_compensation = "ideal"``): it is the outer loop of every controller,
 PD included. ``load_compensation`` only decides whether the inner law subtracts that estimate
 from its torque; the log's ``tau_hat_e`` is the subtracted term and ``r`` the residual.
+
+Actuation (issue 14): the step ends with the allocation of tau to pull-only cable tensions and
+push-only chamber pressures (control/allocation.py, limits in the last input ``actuators``);
+its outputs ``tension`` and ``pressure`` are what firmware sends to the drives, and the log's
+``tension``, ``pressure``, ``tau_unrealised``, ``saturated``, ``rank_deficient`` and ``rcond``
+report what did not fit (docs/actuation.md).
 """
 
 from __future__ import annotations
@@ -35,6 +41,7 @@ from ..symbolic.parametrisation import get_parametrisation
 from ..symbolic.spec import FunctionSpec, Port, make_function
 from . import impedance as imp
 from . import laws
+from .allocation import ALLOCATION_OUTPUTS, allocate, allocation_function, allocation_ports
 from .profiles import profile_function
 
 #: Entry names of the controller state and of the log (``msrm_sym.layout.state`` / ``log``).
@@ -45,7 +52,7 @@ LOG_SCALARS: tuple[str, ...] = tuple(e.name for e in layout.log().entries if e.s
 
 #: Inputs of ``step`` and ``step_task``, in order.
 IN_NAMES: tuple[str, ...] = ("t", "q", "qd", "state", "q0", "params", "gains", "options",
-                             "profile", "tau_meas")
+                             "profile", "tau_meas", "actuators")
 
 
 def state_layout(n_modules: int) -> dict[str, slice]:
@@ -96,6 +103,8 @@ def _ports(structure: Structure):
                         "impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)"),
         "tau_meas": Port("tau_meas", (nq,), layout.FORCE_UNITS,
                          "measured external load (used only with ideal compensation)"),
+        "actuators": Port("actuators", (layout.actuators().size,), "mixed",
+                          "actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)"),
         "tau": Port("tau", (nq,), layout.FORCE_UNITS, "actuation torque tau_c (generalized force)"),
         "state_next": Port("state_next", (state_size(n),), "mixed", "state after one period"),
         "log": Port("log", (log_size(n),), "mixed",
@@ -110,6 +119,7 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     t, q, qd, state, q0 = sym["t"], sym["q"], sym["qd"], sym["state"], sym["q0"]
     params, gains, profile, tau_meas = sym["params"], sym["gains"], sym["profile"], sym[
         "tau_meas"]
+    param = get_parametrisation(structure.parametrisation)
     opt = layout.options().split(sym["options"])
     st = layout.state(n).split(state)
     integral, p0, d_hat, q_r, qd_r = st["I"], st["p0"], st["Dhat"], st["q_r"], st["qd_r"]
@@ -142,7 +152,6 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     if impedance_form == "configuration":
         qdd_r = imp.reference_acceleration_configuration(prof, q_r, qd_r, q0, load)
     else:
-        param = get_parametrisation(structure.parametrisation)
         modules, _ = split_params(params, n)
         kin = kinematic_chain(param, q_r, modules, structure.mass_location)
         jac = geometric_jacobian(kin.tip_rotations[-1], kin.tip_positions[-1], q_r)
@@ -164,6 +173,8 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     controller = opt["controller"]
     is_absm = controller < 0.5
     tau = ca.if_else(is_absm, tau_absm, ca.if_else(controller < 1.5, tau_sm, tau_pd))
+    # Down to the actuators: pull-only tensions (and chamber pressures), control/allocation.py.
+    alloc = allocate(param, q, tau, split_params(params, n)[0], sym["actuators"])
 
     # State update.
     coriolis_term = opt["observer_coriolis"] * coriolis_t_qd
@@ -183,8 +194,9 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     vdot_exact = ca.substitute(v_dot, ca.vertcat(xs, vs), ca.vertcat(xi, xi_dot))
     v2 = 0.5 * ca.dot(err.e_p, err.e_p) + 0.5 * ca.dot(err.s, err.s)
     log = ca.vertcat(residual, tau_hat_e, q_r, qd_r, qdd_r, err.s, err.e_p, err.e_p_dot,
-                     d_hat, vdot_eq32, vdot_exact, v2, m_d, c_d, k_d)
-    return tau, state_next, log
+                     d_hat, vdot_eq32, vdot_exact, v2, m_d, c_d, k_d,
+                     *[alloc[name] for name in ALLOCATION_OUTPUTS])
+    return tau, state_next, log, alloc
 
 
 @functools.lru_cache(maxsize=8)
@@ -193,20 +205,22 @@ def control_functions(structure: Structure) -> dict[str, FunctionSpec]:
     ``step_task`` (task-space impedance) for ``structure``."""
     ports = _ports(structure)
     n = structure.n_modules
-    sym = {name: ca.SX.sym(name, *ports[name].casadi_shape) for name in
-           IN_NAMES}
     in_names = IN_NAMES
+    sym = {name: ca.SX.sym(name, *ports[name].casadi_shape) for name in in_names}
+    alloc_ports = allocation_ports(n)
     specs = {}
     for name, form in (("step", "configuration"), ("step_task", "task")):
-        tau, state_next, log = _step_expressions(structure, form, sym)
+        tau, state_next, log, alloc = _step_expressions(structure, form, sym)
         specs[name] = make_function(
             name, "control",
             f"One controller period (observer, {form}-space variable impedance, the law "
             "selected by options[MSRM_OPTION_CONTROLLER] = MSRM_CONTROLLER_ABSM, _SM or _PD, "
-            "adaptation), zero-order hold",
-            "Eq. 12-25, 27/47, 40",
+            "adaptation, allocation to cable tensions and chamber pressures), zero-order hold",
+            "Eq. 12-25, 27/47, 40; Sec. 2",
             [(ports[k], sym[k]) for k in in_names],
-            [(ports["tau"], tau), (ports["state_next"], state_next), (ports["log"], log)],
+            [(ports["tau"], tau), (ports["state_next"], state_next), (ports["log"], log),
+             (alloc_ports["tension"], alloc["tension"]),
+             (alloc_ports["pressure"], alloc["pressure"])],
         )
     model = model_functions(structure)
     mass = model["mass_matrix"].function(sym["q"], sym["params"])
@@ -220,4 +234,5 @@ def control_functions(structure: Structure) -> dict[str, FunctionSpec]:
          (ports["params"], sym["params"])],
         [(Port("state", (state_size(n),), "mixed", "initial controller state"), init)],
     )
+    specs["allocate"] = allocation_function(structure)
     return specs

@@ -33,6 +33,7 @@ _UNARY = {
     ca.OP_SQ: "{a} * {a}",
     ca.OP_TWICE: "{a} + {a}",
     ca.OP_NOT: "MSRM_TRUTH({a} == Z)",
+    ca.OP_INV: "1.0 / {a}",  # the scalar code's 1./x; the scalar 1.0 broadcasts to V
 }
 #: Evaluated lane by lane (libm).
 _LANEWISE_UNARY = {ca.OP_SQRT: "sqrt", ca.OP_SIN: "sin", ca.OP_COS: "cos", ca.OP_TANH: "tanh"}

@@ -19,6 +19,10 @@ from .charts import curvature
 from .plant import record_layout
 from .scenario import Scenario
 
+#: The allocation entries of the log a result keeps (control/allocation.py).
+ALLOCATION_LOG: tuple[str, ...] = ("tension", "pressure", "saturated", "rank_deficient",
+                                   "tau_unrealised")
+
 
 @dataclasses.dataclass
 class SimulationResult:
@@ -67,6 +71,14 @@ class SimulationResult:
     provenance : dict
         ``package``, ``casadi`` (versions) and ``generated_hash`` (the source hash of the
         generated code of the robot's structure, generated/manifest.json).
+    tension, pressure : numpy.ndarray or None
+        Allocated cable tensions [N] and chamber pressures [Pa], (N, 3n) (the step's log;
+        control/allocation.py); None for a result read from a file.
+    saturated, rank_deficient : numpy.ndarray or None
+        Per tick and module, 1 when the allocation scaled the demand or the chart Jacobian
+        lost rank, (N, n).
+    tau_unrealised : numpy.ndarray or None
+        Demanded minus realised generalized force, (N, 2n).
     """
 
     scenario: Scenario
@@ -91,6 +103,11 @@ class SimulationResult:
     options_vector: np.ndarray | None = None
     profile_vector: np.ndarray | None = None
     provenance: dict = dataclasses.field(default_factory=dict)
+    tension: np.ndarray | None = None
+    pressure: np.ndarray | None = None
+    saturated: np.ndarray | None = None
+    rank_deficient: np.ndarray | None = None
+    tau_unrealised: np.ndarray | None = None
 
     @property
     def model(self):
@@ -152,6 +169,7 @@ class SimulationResult:
             profile_vector=None if profile_vector is None else np.asarray(profile_vector,
                                                                           float),
             provenance=provenance(sc),
+            **{name: log[:, ll[name]].copy() for name in ALLOCATION_LOG},
         )
 
     # ------------------------------------------------------------------ metrics
@@ -186,7 +204,8 @@ class SimulationResult:
                "vdot_eq32", "vdot_exact", "s", "d_hat")
     _DERIVED = ("cables", "tip_error")
     _VECTORS = ("final_state", "plant_params", "gains_vector", "options_vector",
-                "profile_vector")
+                "profile_vector",
+                *ALLOCATION_LOG)  # the allocation series: absent in files written before them
 
     def to_npz(self, path: str | Path, *, compress: bool = False) -> Path:
         """Every series, the vectors and the provenance in one .npz (``load_result`` reads

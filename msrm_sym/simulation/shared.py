@@ -163,6 +163,7 @@ def chunk_handle(lib, inputs: dict):
     inputs : dict
         The run's constant inputs (engine.run_inputs).
     """
-    if plant_is_model(inputs):
+    # the shared tick is torque-driven (plant_functions' default actuation)
+    if plant_is_model(inputs) and getattr(lib, "actuation", "torque") == "torque":
         return shared_library(lib.structure, lib.substeps, lib.impedance_form).handle()
     return lib.handle("chunk")

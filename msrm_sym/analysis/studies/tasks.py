@@ -113,8 +113,8 @@ _BUILD_LOCK = threading.Lock()
 
 def _key(sc) -> tuple:
     """What selects a compiled simulation: the scenario's own robot (the nominal model, its
-    [robot] table, as in simulate()), its chart, RK4 substeps and impedance form."""
-    return (sc.robot, sc.parametrisation, sc.rk4_substeps, sc.impedance_form)
+    [robot] table, as in simulate()), its chart, RK4 substeps, impedance form and actuation."""
+    return (sc.robot, sc.parametrisation, sc.rk4_substeps, sc.impedance_form, sc.actuation)
 
 
 def _state(sc) -> dict:
@@ -131,7 +131,7 @@ def _state(sc) -> dict:
         nominal = sc.robot
         with _BUILD_LOCK:  # one build per process, not one per thread
             lib = simulation_library(Structure.of(nominal, sc.parametrisation),
-                                     sc.rk4_substeps, sc.impedance_form)
+                                     sc.rk4_substeps, sc.impedance_form, sc.actuation)
             model = load(nominal, parametrisation=sc.parametrisation)
         cache[key] = dict(nominal=nominal, model=model, lib=lib)
     return cache[key]
@@ -165,7 +165,7 @@ def prepare(spec: StudySpec, tasks: list[Task]) -> None:
         if key not in seen:
             seen.add(key)
             _state(sc)
-            if batched:
+            if batched and sc.actuation == "torque":
                 from ...simulation.library import batched_rollout
                 from ...symbolic.model_functions import Structure
 
@@ -294,7 +294,11 @@ def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
 
     start = time.perf_counter()
     found = [(sc, _key(sc)) for sc in (task_scenario(spec, task) for task in tasks)]
-    groups, singles = group_tasks(found, spec.lane_count)
+    # The batched tick is torque-driven (library.BatchedRollout); tendon-driven runs go alone.
+    torque = [k for k, (sc, _) in enumerate(found) if sc.actuation == "torque"]
+    groups, singles = group_tasks([found[k] for k in torque], spec.lane_count)
+    groups = [[torque[i] for i in group] for group in groups]
+    singles = sorted({*(torque[i] for i in singles), *set(range(len(found))) - set(torque)})
     done: dict = {}
     for group in groups:
         begun = [_begin(spec, tasks[i]) for i in group]

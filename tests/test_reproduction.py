@@ -240,6 +240,17 @@ def test_report_and_tables_have_the_continuous_limit_convergence_and_variants(tm
     assert set(tables["variants"]) == set(shipped_variants())
     # issue 14 item 5: both charts side by side, and the y pulse only the curvature vector sees
     assert set(tables["charts"]["ranking_holds"]) == {"kappa_phi", "curvature_vector"}
+    # ... down to the tendons: tension columns, and the tendon-driven runs in both charts
+    charts = tables["charts"]
+    assert {"peak_tension", "rms_tension", "time_saturated"} <= set(charts["columns"])
+    assert set(charts["ranking_holds_tendons"]) == {"kappa_phi", "curvature_vector"}
+    from msrm_sym import layout
+
+    bounds = {e.name: e.default for e in layout.actuators().entries}
+    for chart in ("kappa_phi", "curvature_vector"):
+        for row in charts["tendons"][chart].values():  # pull only, within the limits
+            assert row["IAE"] is None or bounds["T_min"] < row["peak_tension"] <= bounds[
+                "T_max"] * (1 + 1e-12)
     pulse = tables["charts"]["y_pulse"]
     assert pulse["kappa_phi"]["peak_load"] == 0.0 < pulse["curvature_vector"]["peak_load"]
     assert (tmp_path / "claim_impedance.png").is_file()

@@ -13,9 +13,15 @@
   paper's model does not see the force, and its robot stays straight. In the curvature vector
   the kappa_y columns take it, and the controller resists a real deflection.
 
+* **Down to the tendons**: every run's step allocates its generalized force to the cables
+  (control/allocation.py), so each row carries the peak and RMS cable tension and the time in
+  saturation and in rank loss (:data:`EXTRA_COLUMNS`, from analysis/tension_metrics.py). The
+  same three controllers then run tendon-driven (``actuation = "tendons"``: the plant feels
+  the pull-only, bounded tensions, not the demanded force) in both charts, and the ranking is
+  checked again.
+
 Per-run columns beyond the IAE come from ``extra_columns`` (name -> (unit, function of a
-SimulationResult)): :data:`EXTRA_COLUMNS` is the place for the cable-tension columns (peak and
-RMS tension, time in saturation) of the tendon allocation (issue 14 items 3-4).
+SimulationResult)).
 """
 
 from __future__ import annotations
@@ -28,10 +34,21 @@ import numpy as np
 from ..runtime.compiled import load
 from ..simulation import SimulationDiverged, load_scenario, simulate
 from ..simulation.charts import CHARTS, curvature
+from .tension_metrics import TENSION_COLUMNS, tension_metrics
 
-#: name -> (unit, value of one run): extra columns of the side-by-side table. Empty here; the
-#: tendon allocation registers its peak / RMS tension and time-in-saturation columns.
-EXTRA_COLUMNS: dict[str, tuple[str, Callable]] = {}
+
+def _tension_column(name: str) -> tuple[str, Callable]:
+    return TENSION_COLUMNS[name], lambda run: tension_metrics(run)[name]
+
+
+#: name -> (unit, value of one run): extra columns of the side-by-side table, the tendon
+#: allocation's (issue 14 items 3-5).
+EXTRA_COLUMNS: dict[str, tuple[str, Callable]] = {
+    name: _tension_column(name)
+    for name in ("peak_tension", "rms_tension", "time_saturated", "time_rank_deficient")}
+#: The actuations each chart's controllers run with: the demanded generalized force itself,
+#: and the plant driven by the allocated tensions.
+ACTUATIONS: tuple[str, ...] = ("torque", "tendons")
 #: (table name, controller) in table order.
 CONTROLLERS: tuple[tuple[str, str], ...] = (("PD", "pd"), ("SM", "sm"), ("ABSM", "absm"))
 #: The y-only pulse: force [N] along world y on the tip of the last module, start, end [s].
@@ -115,21 +132,25 @@ def chart_comparison(scenario="paper", pu: float = 0.10,
     -------
     dict
         ``{chart: {controller: {"IAE": ..., <extra>: ...}}, "ranking_holds": {chart: bool},
+        "tendons": {chart: {controller: {...}}}, "ranking_holds_tendons": {chart: bool},
         "task_space_rho0": {"IAE": ...}, "y_pulse": y_pulse_study(...),
-        "columns": {name: unit}}``.
+        "columns": {name: unit}}``; the first two with the demanded force acting on the
+        plant, the ``tendons`` ones tendon-driven.
     """
     extra = EXTRA_COLUMNS if extra_columns is None else extra_columns
     base = load_scenario(scenario, **overrides)
     table: dict = {"columns": {"IAE": "s/m", **{k: u for k, (u, _) in extra.items()}}}
-    holds = {}
-    for chart in CHARTS:
-        sc = base.replace(parametrisation=chart)
-        rows = {name: _row(_run(scenario=sc, controller=c, pu=pu), extra)
-                for name, c in CONTROLLERS}
-        table[chart] = rows
-        iae = [rows[n]["IAE"] for n in ("ABSM", "SM", "PD")]
-        holds[chart] = None not in iae and iae[0] < iae[1] < iae[2]
-    table["ranking_holds"] = holds
+    table["tendons"] = {}
+    for actuation in ACTUATIONS:
+        holds = {}
+        for chart in CHARTS:
+            sc = base.replace(parametrisation=chart, actuation=actuation)
+            rows = {name: _row(_run(scenario=sc, controller=c, pu=pu), extra)
+                    for name, c in CONTROLLERS}
+            (table if actuation == "torque" else table["tendons"])[chart] = rows
+            iae = [rows[n]["IAE"] for n in ("ABSM", "SM", "PD")]
+            holds[chart] = None not in iae and iae[0] < iae[1] < iae[2]
+        table["ranking_holds" if actuation == "torque" else "ranking_holds_tendons"] = holds
     cv = base.replace(parametrisation="curvature_vector")
     gains = dataclasses.replace(cv.resolved_gains, rho=0.0)
     table["task_space_rho0"] = _row(_run(scenario=cv, controller="absm", pu=pu,
@@ -198,19 +219,39 @@ def report_lines(table: dict) -> list[str]:
              "(kappa_x, kappa_y) = kappa (cos phi, sin phi) (docs/model.md, 'Two charts'). "
              "The IAE is on each module's curvature |kappa| in both charts, so the numbers "
              "compare directly.", "",
-             f"| controller | chart | {head} |", "|---|---|" + "---|" * len(cols)]
+             "The tension columns are the allocation's (docs/actuation.md): with actuation "
+             "'torque' the plant feels the demanded force and the tensions are what the "
+             "cables would have to pull; with 'tendons' the plant feels the pull-only, "
+             "bounded tensions.", "",
+             f"| controller | chart | actuation | {head} |",
+             "|---|---|---|" + "---|" * len(cols)]
+    tendons = table.get("tendons", {})
     for name, _ in CONTROLLERS:
         for chart in CHARTS:
-            row = table[chart][name]
-            lines.append(f"| {name} | {chart} | "
-                         + " | ".join(_cell(row.get(c)) for c in cols) + " |")
+            for actuation, rows in (("torque", table[chart]), ("tendons", tendons.get(chart))):
+                if rows is None:
+                    continue
+                lines.append(f"| {name} | {chart} | {actuation} | "
+                             + " | ".join(_cell(rows[name].get(c)) for c in cols) + " |")
     task = table["task_space_rho0"]
-    lines.append("| ABSM, task space, rho = 0 | curvature_vector | "
+    lines.append("| ABSM, task space, rho = 0 | curvature_vector | torque | "
                  + " | ".join(_cell(task.get(c)) for c in cols) + " |")
     lines.append("")
-    for chart in CHARTS:
-        word = "holds" if table["ranking_holds"][chart] else "does NOT hold"
-        lines.append(f"* {chart}: ABSM < SM < PD in IAE **{word}**.")
+    for key, label in (("ranking_holds", "torque"), ("ranking_holds_tendons", "tendons")):
+        for chart in CHARTS:
+            if chart in table.get(key, {}):
+                word = "holds" if table[key][chart] else "does NOT hold"
+                lines.append(f"* {chart}, {label}: ABSM < SM < PD in IAE **{word}**.")
+    broken = [c for c in CHARTS if not table.get("ranking_holds_tendons", {}).get(c, True)]
+    if broken:
+        lines.append(
+            f"* Why not ({', '.join(broken)}, tendon-driven): near the straight pose, the "
+            "set point, the (kappa, phi) cable-length Jacobian loses rank (its phi column is "
+            "proportional to kappa; time_rank_deficient), so the phi torques the controllers "
+            "demand there need unbounded tensions; the allocation scales them into the "
+            "bounds (time_saturated) and the plant no longer receives the force the law "
+            "was designed for. The curvature vector has no such pose (its map is constant "
+            "and full rank).")
     lines += ["* The task-space impedance runs at rho = 0 in the curvature vector: its "
               "M_c = J^T M_d J is regular at the straight pose (J has full column rank "
               "there), so no regularisation enters the result.", ""]

@@ -24,7 +24,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .._paths import CHART_DIRS, generated_dir, is_installed, where_generated_comes_from
+from .._paths import CHART_DIRS, is_installed, where_generated_comes_from
 from ..codegen.generator import COMMITTED_STRUCTURES, GENERATED_DIR, generate
 from ..codegen.manifest import load_manifest, source_hash
 from ..facade import ModelBase, nonfinite_input_error, nonfinite_output_error
@@ -313,7 +313,9 @@ def _generated_dir_for(structure: Structure) -> Path:
     one-line message; a damaged cache copy is regenerated with a warning)."""
     wanted = source_hash(structure)
     chart = structure.parametrisation
-    directory = generated_dir(chart) if chart in CHART_DIRS else GENERATED_DIR
+    # from GENERATED_DIR (one name for the top of the committed C), the chart's subdirectory
+    sub = CHART_DIRS.get(chart, ".")
+    directory = GENERATED_DIR if sub == "." else GENERATED_DIR / sub
     try:
         committed = load_manifest(directory)
     except (OSError, ValueError):

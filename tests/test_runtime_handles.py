@@ -217,8 +217,10 @@ def test_an_edited_manifest_is_refused_before_c_is_called(compiled, edit, messag
 
 def test_a_manifest_naming_a_missing_symbol_is_refused(compiled):
     """Issue 10 item 13: a symbol the library does not export is an error, not a crash."""
+    # the runtime links ``linker_symbol`` (the chart's, e.g. msrm_cv_*) where the manifest has it
     manifest = _edited(compiled.manifest, lambda m: m["functions"]["tip_pose"].update(
-        symbol="msrm_kinematics_no_such_function"))
+        symbol="msrm_kinematics_no_such_function",
+        linker_symbol="msrm_kinematics_no_such_function"))
     with pytest.raises(LibraryMismatchError, match="does not export"):
         CompiledModel(compiled.params, compiled.library_path, manifest)
 

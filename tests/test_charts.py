@@ -217,7 +217,7 @@ def test_stack_record_keeps_each_charts_figures(tmp_path):
 
 
 def test_pil_runs_the_curvature_vector_float_step():
-    """msrm-sym pil --parametrisation curvature_vector: the firmware image is built around
+    """msrm-sym pil --parametrisation curvature_vector, tendon-driven: the image is built around
     generated/curvature_vector/float and matches the double run (skipped without QEMU and the
     cross compiler). Short run here; the 10 s paper run gives IAE within 5e-7 relative."""
     from msrm_sym.firmware import pil
@@ -226,11 +226,14 @@ def test_pil_runs_the_curvature_vector_float_step():
     reason = missing_reason(need_qemu=True)
     if reason:
         pytest.skip(reason)
-    pr = pil.run_pil("paper", parametrisation=CV, duration=0.3)
+    pr = pil.run_pil("paper", parametrisation=CV, duration=0.3, actuation="tendons")
     assert pr.stats["control_dir"] == str(generated_dir(CV) / "float")
     assert pr.stats["parametrisation"] == CV and pr.stats["generated_up_to_date"]
     assert pr.result.scenario.parametrisation == CV
     assert abs(pr.stats["iae_rel_diff"]) <= 0.01 and pr.stats["max_abs_dq"] < 1e-3
+    # issue 14 Must-show: the curvature-vector float step's tension outputs drive the plant
+    assert pr.stats["actuation"] == "tendons" and pr.stats["max_abs_dtension"] < 0.05  # N
+    assert pr.result.tension.shape == (300, 6) and pr.result.tension.min() > 0.0
 
 
 def test_chart_comparison_table_takes_extra_columns():

@@ -2,7 +2,8 @@
 
 Run by the wheel build (``setup.py``) from the source tree: it compiles the model library of
 the committed generated C (both charts) and the simulation libraries of the paper scenario
-(:data:`msrm_sym.simulation.library.SHIPPED_OPTIONS`) into ``STORE``, which the wheel installs
+(:data:`msrm_sym.simulation.library.SHIPPED_OPTIONS`, and ``SHIPPED_TENDON_OPTIONS``
+tendon-driven) into ``STORE``, which the wheel installs
 as ``msrm_sym/_prebuilt/``. At run time that store is searched before the user's cache, so
 ``ms.load()`` and ``ms.simulate("paper")`` on the committed structure need no compiler. The
 entries are ordinary cache entries (``entry.json`` records every file's hash) and are checked
@@ -48,7 +49,11 @@ def prebuild(store: str | Path) -> list[str]:
             raise RuntimeError(f"{directory} is not up to date with the sources; run "
                                "`make codegen` before building a wheel")
         build_library(directory)
-    from ..simulation.library import SHIPPED_OPTIONS, SimulationLibrary
+    from ..simulation.library import (
+        SHIPPED_OPTIONS,
+        SHIPPED_TENDON_OPTIONS,
+        SimulationLibrary,
+    )
     from ..simulation.shared import SharedChunkLibrary
 
     for structure in COMMITTED_STRUCTURES:  # reproduce compares both charts
@@ -56,6 +61,8 @@ def prebuild(store: str | Path) -> list[str]:
             SimulationLibrary(structure, substeps, form)
             if structure == COMMITTED_STRUCTURES[0]:  # plant = model (shared.py), paper chart
                 SharedChunkLibrary(structure, substeps, form)
+        for substeps, form in SHIPPED_TENDON_OPTIONS:
+            SimulationLibrary(structure, substeps, form, "tendons")
     return sorted(p.name for p in store.iterdir() if not p.name.startswith("."))
 
 

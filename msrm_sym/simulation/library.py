@@ -34,6 +34,9 @@ CHUNK_TICKS = 1000
 #: (RK4 substeps, impedance form) of the simulation libraries a wheel ships for the committed
 #: structure: what ``simulate("paper")`` and ``msrm-sym reproduce`` use.
 SHIPPED_OPTIONS = ((1, "configuration"), (1, "task"))
+#: (RK4 substeps, impedance form) a wheel also ships tendon-driven, in both charts: the
+#: report's tendon-driven comparison (analysis/charts_report.py).
+SHIPPED_TENDON_OPTIONS = ((1, "configuration"),)
 _SIM_SOURCES = ("plant.py", "library.py", "scenario.py")
 
 

@@ -121,3 +121,23 @@ def test_unsupported_scenarios_are_refused():
         run_pil("paper", duration=0.01, load_compensation="ideal")
     with pytest.raises(ValueError, match="configuration-space"):
         run_pil("paper", duration=0.01, impedance_form="task")
+
+
+def test_a_damaged_cached_image_is_rebuilt_not_flashed(image, tmp_path, monkeypatch):
+    """Reproduces: cached_firmware reused any ``image-<hash>/firmware.elf`` that existed, so a
+    truncated or altered ELF in the cache was flashed into QEMU as it was. The image is now
+    a hash-recorded cache entry: a damaged one is rebuilt with a CacheEntryWarning."""
+    import shutil
+
+    from msrm_sym.firmware.build import cached_firmware
+    from msrm_sym.runtime.cache import CacheEntryWarning, entry_problem
+
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path))
+    entry = tmp_path / image.elf.parent.name
+    shutil.copytree(image.elf.parent, entry)
+    elf = entry / "firmware.elf"
+    elf.write_bytes(elf.read_bytes()[:-64])  # a truncated copy
+    with pytest.warns(CacheEntryWarning, match="damaged"):
+        again = cached_firmware(pil_mod.default_control_dir())
+    assert again.elf == elf and entry_problem(entry) is None
+    assert again.sizes == image.sizes  # the same inputs build the same image

@@ -7,9 +7,10 @@ float dynamics and kinematics in the same directory are never compiled into the 
 ``control_dir`` (normally ``generated/float``) for the Cortex-M4F of QEMU mps2-an386 and
 reports flash and RAM from arm-none-eabi-size.  The flags match ``examples/firmware/Makefile``.
 
-``cached_firmware(control_dir)`` does the same into ``firmware/image-<hash>/`` of the
-runtime cache directory, keyed by a hash of every input (firmware sources, controller files,
-flags, stack size, defines, compiler version), and reuses an earlier build of the same inputs.
+``cached_firmware(control_dir)`` does the same into the cache entry ``firmware-<hash>/`` of
+the runtime cache directory, keyed by a hash of every input (firmware sources, controller
+files, flags, stack size, defines, compiler version), and reuses an earlier build of the same
+inputs when its recorded file hashes still hold.
 
 CLI: ``python -m msrm_sym.firmware.build CONTROL_DIR [-o BUILD_DIR] [--stack BYTES]``
 """
@@ -20,7 +21,6 @@ import argparse
 import hashlib
 import json
 import os
-import shutil
 import subprocess
 import sys
 from dataclasses import dataclass, field
@@ -172,7 +172,6 @@ def firmware_hash(
 
 def cached_firmware(
     control_dir: str | Path,
-    root: str | Path | None = None,
     *,
     stack_size: int = DEFAULT_STACK,
     defines: dict[str, object] | None = None,
@@ -180,40 +179,30 @@ def cached_firmware(
     firmware_dir: str | Path = FIRMWARE_DIR,
     toolchain: ArmToolchain | None = None,
 ) -> FirmwareImage:
-    """``build_firmware`` into ``ROOT/image-<hash>`` unless that build already exists.
+    """``build_firmware`` into the cache entry ``firmware-<hash>`` unless a sound build of
+    the same inputs is there.
 
-    *root* defaults to ``firmware/`` in the runtime cache directory
-    (:func:`msrm_sym.runtime.cache.cache_dir`).  The build goes to a temporary sibling first and is
-    renamed into place, so an interrupted build is never reused."""
+    The entry is an ordinary cache entry (:func:`msrm_sym.runtime.cache.cached_entry`): it
+    is built in a temporary sibling and renamed into place (an interrupted build is never
+    reused), ``entry.json`` records every file's hash, and an entry whose ELF or sizes no
+    longer match them is rebuilt with a :class:`~msrm_sym.runtime.cache.CacheEntryWarning`
+    instead of being flashed into QEMU.
+    """
+    from ..runtime.cache import cached_entry
+
     tc = toolchain or find_arm_toolchain()
     opts = dict(stack_size=stack_size, defines=defines, control_cflags=control_cflags,
                 firmware_dir=firmware_dir, toolchain=tc)
     key = firmware_hash(control_dir, **opts)[:16]
-    if root is None:
-        from ..runtime.build import cache_dir
 
-        root = cache_dir() / "firmware"
-    root = Path(root)
-    final = root / f"image-{key}"
-    elf = final / "firmware.elf"
-    if elf.is_file() and (final / "sizes.json").is_file():
-        sizes = json.loads((final / "sizes.json").read_text())
-        return FirmwareImage(elf, final / "firmware.map", sizes, Path(control_dir).resolve())
-    root.mkdir(parents=True, exist_ok=True)
-    tmp = root / f".image-{key}.{os.getpid()}"
-    shutil.rmtree(tmp, ignore_errors=True)
-    try:
-        build_firmware(control_dir, tmp, **opts)
-        (tmp / "sizes.json").write_text(json.dumps(image_sizes(tmp / "firmware.elf", tc)))
-        try:
-            os.replace(tmp, final)
-        except OSError:  # another process finished the same build first
-            if not elf.is_file():
-                raise
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    def build(out: Path) -> None:
+        build_firmware(control_dir, out, **opts)
+        (out / "sizes.json").write_text(json.dumps(image_sizes(out / "firmware.elf", tc)))
+
+    final = cached_entry(f"firmware-{key}", build, what="the PIL firmware image")
     sizes = json.loads((final / "sizes.json").read_text())
-    return FirmwareImage(elf, final / "firmware.map", sizes, Path(control_dir).resolve())
+    return FirmwareImage(final / "firmware.elf", final / "firmware.map", sizes,
+                         Path(control_dir).resolve())
 
 
 def main(argv: list[str] | None = None) -> int:

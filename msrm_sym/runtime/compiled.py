@@ -314,8 +314,7 @@ def _generated_dir_for(structure: Structure) -> Path:
     wanted = source_hash(structure)
     chart = structure.parametrisation
     # from GENERATED_DIR (one name for the top of the committed C), the chart's subdirectory
-    sub = CHART_DIRS.get(chart, ".")
-    directory = GENERATED_DIR if sub == "." else GENERATED_DIR / sub
+    directory = GENERATED_DIR / CHART_DIRS.get(chart, ".")  # pathlib drops a "." part
     try:
         committed = load_manifest(directory)
     except (OSError, ValueError):

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import ctypes
+import functools
 import hashlib
 import json
 import os
@@ -35,7 +36,7 @@ from ..codegen.templates import BATCH_SIZE
 from ..facade import ModelBase
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure, model_functions
-from ..symbolic.spec import FunctionSpec
+from ..symbolic.spec import FunctionSpec, LazySpecs
 from .build import build_library
 from .cache import cache_dir, cached_entry
 from .compiled import CompiledModel, CompiledSpec, _ports
@@ -168,35 +169,6 @@ def function_entry(structure: Structure, name: str) -> Path:
                         what=f"the generated C of {name} for {dict(structure.__dict__)}")
 
 
-class _OnDemandSpecs(Mapping):
-    """Name -> CompiledSpec; the first access of a name builds (or finds) its library."""
-
-    def __init__(self, model: OnDemandModel, names: list[str]):
-        self._model, self._names = model, list(names)
-        self._specs: dict[str, CompiledSpec] = {}
-        self._lock = threading.Lock()
-
-    def __getitem__(self, name: str) -> CompiledSpec:
-        spec = self._specs.get(name)
-        if spec is not None:
-            return spec
-        if name not in self._names:
-            raise KeyError(name)
-        with self._lock:
-            if name not in self._specs:
-                self._specs[name] = self._model._build(name)
-            return self._specs[name]
-
-    def __contains__(self, name: object) -> bool:  # Mapping's default would build it
-        return name in self._names
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._names)
-
-    def __len__(self) -> int:
-        return len(self._names)
-
-
 class OnDemandModel(CompiledModel):
     """A :class:`~msrm_sym.runtime.compiled.CompiledModel` whose functions are each generated
     and compiled on their first call (module docstring); same methods, same results.
@@ -222,7 +194,10 @@ class OnDemandModel(CompiledModel):
         self._libs: dict[str, ctypes.CDLL] = {}
         self._compiling: dict[str, tuple[int, concurrent.futures.Future]] = {}
         self._local = threading.local()
-        ModelBase.__init__(self, params, _OnDemandSpecs(self, index["functions"]))
+        # Name -> CompiledSpec; the first access of a name builds (or finds) its library.
+        specs = LazySpecs({name: functools.partial(self._build, name)
+                           for name in index["functions"]})
+        ModelBase.__init__(self, params, specs)
 
     def prefetch(self, *names: str) -> None:
         """Generate ``names`` now and compile them in a background thread, so that their

@@ -164,6 +164,6 @@ def chunk_handle(lib, inputs: dict):
         The run's constant inputs (engine.run_inputs).
     """
     # the shared tick is torque-driven (plant_functions' default actuation)
-    if plant_is_model(inputs) and getattr(lib, "actuation", "torque") == "torque":
+    if plant_is_model(inputs) and lib.actuation == "torque":
         return shared_library(lib.structure, lib.substeps, lib.impedance_form).handle()
     return lib.handle("chunk")

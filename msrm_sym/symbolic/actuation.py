@@ -24,7 +24,7 @@ import math
 
 import casadi as ca
 
-from .kinematics import cable_lengths, module_coordinates
+from .kinematics import cable_lengths, line_lengths
 from .parametrisation import TENDON_ANGLES, ModuleParams, Parametrisation
 
 __all__ = ["CHAMBER_ANGLES", "actuator_forces", "chamber_lengths"]
@@ -53,12 +53,7 @@ def chamber_lengths(param: Parametrisation, q: ca.SX, modules: list[ModuleParams
     casadi.SX
         (n, 3) lengths, row i = module i.
     """
-    rows = []
-    for i, mp in enumerate(modules):
-        kx, ky, _ = param.curvature(module_coordinates(q, i))
-        rows.append(ca.horzcat(*[mp.length * (1 - arm * (kx * math.cos(s) + ky * math.sin(s)))
-                                 for s in CHAMBER_ANGLES]))
-    return ca.vertcat(*rows)
+    return line_lengths(param, q, modules, [arm] * len(modules), CHAMBER_ANGLES)
 
 
 def actuator_forces(param: Parametrisation, q: ca.SX, modules: list[ModuleParams],

@@ -118,23 +118,29 @@ def geometric_jacobian(rot: ca.SX, pos: ca.SX, q: ca.SX) -> ca.SX:
     return ca.vertcat(lin, ca.horzcat(*cols))
 
 
+def line_lengths(param: Parametrisation, q: ca.SX, modules: list[ModuleParams],
+                 radii: list, angles: tuple[float, ...]) -> ca.SX:
+    """Lengths (n, len(angles)) [m] of lines parallel to the backbone of each module at
+    radius ``radii[i]`` and angles ``angles``: l (1 - radius (kx cos sigma + ky sin sigma)),
+    i.e. l (1 - radius kappa cos(sigma - phi)) (Eq. 3 forward)."""
+    rows = []
+    for i, (mp, radius) in enumerate(zip(modules, radii, strict=True)):
+        kx, ky, _ = param.curvature(module_coordinates(q, i))
+        rows.append(
+            ca.horzcat(
+                *[mp.length * (1 - radius * (kx * math.cos(s) + ky * math.sin(s)))
+                  for s in angles]
+            )
+        )
+    return ca.vertcat(*rows)
+
+
 def cable_lengths(param: Parametrisation, q: ca.SX, modules: list[ModuleParams]) -> ca.SX:
     """Cable lengths (n, 3) [m], Eq. 3 forward: l_j = l (1 - r kappa cos(sigma_j - phi)).
 
     Written with the curvature vector: kappa cos(sigma - phi) = kx cos sigma + ky sin sigma.
     """
-    rows = []
-    for i, mp in enumerate(modules):
-        kx, ky, _ = param.curvature(module_coordinates(q, i))
-        rows.append(
-            ca.horzcat(
-                *[
-                    mp.length * (1 - mp.tendon_radius * (kx * math.cos(s) + ky * math.sin(s)))
-                    for s in TENDON_ANGLES
-                ]
-            )
-        )
-    return ca.vertcat(*rows)
+    return line_lengths(param, q, modules, [mp.tendon_radius for mp in modules], TENDON_ANGLES)
 
 
 def configuration_from_cables(

@@ -41,13 +41,20 @@ def check_lanes(lanes: int | None) -> int | None:
     return lanes
 
 
+def batchable(scenario) -> bool:
+    """Whether the batched tick (library.BatchedRollout) runs ``scenario``'s loop: it is
+    torque-driven, so a tendon-driven run goes alone."""
+    return scenario.actuation == "torque"
+
+
 def group_tasks(prepared: list[tuple], lanes: int) -> tuple[list[list[int]], list[int]]:
     """Split prepared runs into lane groups and single runs.
 
     Parameters
     ----------
     prepared : list of tuple
-        Per task ``(scenario, compiled-state key)`` (tasks.py).
+        Per task ``(scenario, compiled-state key)`` (tasks.py); a scenario that is not
+        :func:`batchable` runs alone.
     lanes : int
         Plants per batched call; 1 (or less) runs every task alone.
 
@@ -62,10 +69,13 @@ def group_tasks(prepared: list[tuple], lanes: int) -> tuple[list[list[int]], lis
     if lanes <= 1:
         return [], list(range(len(prepared)))
     by_key: dict = defaultdict(list)
+    groups, singles = [], []
     for i, entry in enumerate(prepared):
         sc, key = entry[0], entry[1]
-        by_key[(key, sc.n_ticks)].append(i)
-    groups, singles = [], []
+        if batchable(sc):
+            by_key[(key, sc.n_ticks)].append(i)
+        else:
+            singles.append([i])
     for members in by_key.values():
         for start in range(0, len(members), lanes):
             chunk = members[start : start + lanes]

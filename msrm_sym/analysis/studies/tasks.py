@@ -155,7 +155,7 @@ def task_scenario(spec: StudySpec, task: Task):
 def prepare(spec: StudySpec, tasks: list[Task]) -> None:
     """Build (or load) the compiled simulation of every structure the tasks use, here: a
     build error surfaces once, in the caller, and forked workers inherit the libraries."""
-    from .lanes import min_fill
+    from .lanes import batchable, min_fill
 
     seen = set()
     batched = spec.lane_count > 1 and len(tasks) >= min_fill(spec.lane_count)
@@ -165,7 +165,7 @@ def prepare(spec: StudySpec, tasks: list[Task]) -> None:
         if key not in seen:
             seen.add(key)
             _state(sc)
-            if batched and sc.actuation == "torque":
+            if batched and batchable(sc):
                 from ...simulation.library import batched_rollout
                 from ...symbolic.model_functions import Structure
 
@@ -294,11 +294,7 @@ def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
 
     start = time.perf_counter()
     found = [(sc, _key(sc)) for sc in (task_scenario(spec, task) for task in tasks)]
-    # The batched tick is torque-driven (library.BatchedRollout); tendon-driven runs go alone.
-    torque = [k for k, (sc, _) in enumerate(found) if sc.actuation == "torque"]
-    groups, singles = group_tasks([found[k] for k in torque], spec.lane_count)
-    groups = [[torque[i] for i in group] for group in groups]
-    singles = sorted({*(torque[i] for i in singles), *set(range(len(found))) - set(torque)})
+    groups, singles = group_tasks(found, spec.lane_count)
     done: dict = {}
     for group in groups:
         begun = [_begin(spec, tasks[i]) for i in group]

@@ -87,3 +87,32 @@ def test_shared_tick_does_fewer_operations():
     tick = plant_functions(Structure(), 1, "configuration")["tick"]
     general, shared = _arithmetic(tick), _arithmetic(shared_tick(tick))
     assert shared < 0.85 * general, (general, shared)
+
+
+def test_inlined_tick_equals_the_tick_of_calls_bit_for_bit(monkeypatch):
+    """The general tick is one SX graph with CSE (plant.inlined), not MX calls of the step,
+    load torque and plant period: over 200 ticks of the paper scenario (10 % mismatch, a
+    pulse included) the CasADi interpreter gives the same next states and records from both,
+    bit for bit, and the inlined one does at least 5 % fewer operations (the load torque's
+    J_lin is the first RK4 stage's)."""
+    from msrm_sym.simulation import plant
+
+    inlined = plant_functions(Structure(), 1, "configuration")["tick"]
+    assert inlined.is_a("SXFunction")
+    monkeypatch.setattr(plant, "INLINE_MAX_OPERATIONS", 0)
+    calls = plant.plant_functions.__wrapped__(Structure(), 1, "configuration")["tick"]
+    assert calls.is_a("MXFunction")
+    assert _arithmetic(inlined) < 0.95 * _arithmetic(calls)
+    sc = load_scenario("paper", controller="absm", duration=1.0)
+    nominal = ms.RobotParams()
+    x0, st0, inputs = engine.run_inputs(sc, nominal, ms.load(nominal),
+                                        engine.plant_parameters(sc, nominal))
+    assert not plant_is_model(inputs)
+    forces = inputs["forces"].copy()
+    forces[:5] = [0.05, 0.1, 0.0, 0.2, 0.1]  # a pulse inside the 200 ticks: start, end, F
+    constants = [forces if name == "forces" else inputs[name] for name in calls.name_in()[1:]]
+    z_a = z_b = np.concatenate([[0.0], x0, st0])
+    for _ in range(200):
+        z_a, rec_a = (np.asarray(v).ravel() for v in calls(z_a, *constants))
+        z_b, rec_b = (np.asarray(v).ravel() for v in inlined(z_b, *constants))
+        assert np.array_equal(z_a, z_b) and np.array_equal(rec_a, rec_b)

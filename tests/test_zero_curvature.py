@@ -16,7 +16,10 @@ import pytest
 from msrm_sym.params import RobotParams
 from msrm_sym.reference import derive, directional_derivatives, evaluate, to_float
 
-KAPPAS = [0.0, 1e-12, 1e-8, 1e-6, 1e-4, 1e-2, 1.0, 20.0, -1e-8]
+#: ... 7 and -20 put theta = kappa l past the series/closed-form switch at |theta| = 1, the
+#: negative one checking that the (kappa, phi) closed forms, which take the signed theta
+#: directly (symbolic/smooth.py), are even in it.
+KAPPAS = [0.0, 1e-12, 1e-8, 1e-6, 1e-4, 1e-2, 1.0, 7.0, 20.0, -1e-8, -20.0]
 PHIS = [0.3, -1.2]
 STRUCTURES = [(2, "tip"), (1, "tip"), (2, "arc_com")]
 TOL = 1e-12
@@ -145,7 +148,7 @@ def test_derivatives_finite_at_zero_curvature(symbolic_model, key, name):
 
 
 # ---------------------------------------------------------------------------- derivatives
-DERIVATIVE_KAPPAS = [0.0, 1e-12, 1e-8, 1e-4, 1e-2, 1.0, 20.0]
+DERIVATIVE_KAPPAS = [0.0, 1e-12, 1e-8, 1e-4, 1e-2, 1.0, 7.0, 20.0, -20.0]
 
 
 def _casadi_directional(fn: ca.Function, model, q0, direction, qd, tau) -> list[np.ndarray]:

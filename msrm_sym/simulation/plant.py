@@ -72,7 +72,10 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str,
     params = ca.SX.sym("params", layout.params(n).size)
     forces = ca.SX.sym("forces", FORCE_VECTOR_SIZE)
     tip = model["tip_pose"].function(q, params)[:3, 3]
-    tau_e = ca.jtimes(tip, q, tip_force(t, forces), True)  # J_lin^T F, reverse mode
+    # J_lin^T F with J_lin in forward mode, the way the dynamics differentiate the tip mass's
+    # position (symbolic/dynamics.py): in the expanded tick (below) common-subexpression
+    # elimination then finds J_lin already computed by the forward dynamics at the same q.
+    tau_e = ca.jacobian(tip, q).T @ tip_force(t, forces)
     load_torque = ca.Function("load_torque", [q, t, params, forces], [tau_e],
                               ["q", "t", "params", "forces"], ["tau_e"], {"cse": True})
     n_act = layout.actuators().size
@@ -139,11 +142,39 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str,
         x_next = plant_period(xz, tau, tz, dtz, p_m, f_m)
     force = ca.Function("tip_force", [t, forces], [tip_force(t, forces)])(tz, f_m)
     record = ca.vertcat(tz, xz, tau, tau_e_true, force, log)
-    tick = ca.Function(
+    tick_calls = ca.Function(
         "tick", [z, q0, p_nom, gains, options, profile, p_m, f_m, act_m],
         [ca.vertcat(k + 1, x_next, st_next), record],
         ["z", "q0", "params_nominal", "gains", "options", "profile", "params_true", "forces",
          "actuators"],
         ["z_next", "record"],
     )
-    return {"load_torque": load_torque, "plant_period": plant_period, "tick": tick}
+    return {"load_torque": load_torque, "plant_period": plant_period,
+            "tick": inlined(tick_calls)}
+
+
+#: A tick of at most this many operations (n = 2: 11.8k) is generated as one SX
+#: graph (:func:`inlined`); a larger one keeps its controller step, load torque and RK4 stages
+#: as calls, whose C compiles in parallel and about twice as fast (n = 3: 25k operations, 3.7 s
+#: against 8.6 s of gcc -O3; n = 4: 63k, 8.4 s against 13.6 s), for the set-up time of a new
+#: structure (issue 13).
+INLINE_MAX_OPERATIONS = 20_000
+
+
+def inlined(tick: ca.Function) -> ca.Function:
+    """``tick`` expanded into one SX graph with common-subexpression elimination, when it has
+    at most :data:`INLINE_MAX_OPERATIONS` operations; else ``tick`` itself.
+
+    The merged expressions are the same IEEE operations on the same values, so the result is
+    bit-identical to the calls (tests/test_shared_tick.py); what it saves is the work done twice
+    per tick on the same inputs: the load torque's J_lin, found again by the first RK4 stage's
+    forward dynamics, the trigonometry of phi shared by controller and plant, and the calls'
+    argument copies. Paper tick: 11.8k -> 11.1k operations, and 15 % less time per tick
+    (benchmarks/bench_paper.py).
+    """
+    sx = tick.expand() if tick.is_a("MXFunction") else tick
+    if sx.n_instructions() > INLINE_MAX_OPERATIONS:
+        return tick
+    args = sx.sx_in()
+    return ca.Function(tick.name(), args, sx.call(args), tick.name_in(), tick.name_out(),
+                       {"cse": True})

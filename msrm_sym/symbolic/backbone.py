@@ -33,8 +33,9 @@ def backbone(
     points, frames, tendons = [], [], []
     base_rot, base_pos = ca.SX.eye(3), ca.SX.zeros(3, 1)
     for i, mp in enumerate(modules):
-        kx, ky, ksq = param.curvature(module_coordinates(q, i))
-        r_s, p_s = module_transform(kx, ky, ksq, s * mp.length)
+        q_i = module_coordinates(q, i)
+        kx, ky, ksq = param.curvature(q_i)
+        r_s, p_s = module_transform(kx, ky, ksq, s * mp.length, param.signed_curvature(q_i))
         pos = base_pos + base_rot @ p_s
         rot = base_rot @ r_s
         points.append(pos.T)

@@ -42,21 +42,27 @@ def _skew(w: ca.SX) -> ca.SX:
     )
 
 
-def module_transform(kx: ca.SX, ky: ca.SX, kappa_sq: ca.SX, length: ca.SX):
-    """Rotation (3, 3) and position (3,) [m] of a module tip in its base frame (Eq. 2)."""
+def module_transform(kx: ca.SX, ky: ca.SX, kappa_sq: ca.SX, length: ca.SX,
+                     kappa: ca.SX | None = None):
+    """Rotation (3, 3) and position (3,) [m] of a module tip in its base frame (Eq. 2);
+    ``kappa``: the chart's signed curvature (Parametrisation.signed_curvature) or None."""
     u = kappa_sq * length**2
-    s_u, cf_u = sinc_sq(u), versine_sq(u)
+    theta = None if kappa is None else kappa * length
+    s_u, cf_u = sinc_sq(u, theta), versine_sq(u, theta)
     w = length * ca.vertcat(-ky, kx, 0)
     rot = ca.SX.eye(3) + s_u * _skew(w) + cf_u * (w @ w.T - u * ca.SX.eye(3))
     pos = ca.vertcat(kx * length**2 * cf_u, ky * length**2 * cf_u, length * s_u)
     return rot, pos
 
 
-def arc_centre_of_mass(kx: ca.SX, ky: ca.SX, kappa_sq: ca.SX, length: ca.SX) -> ca.SX:
+def arc_centre_of_mass(kx: ca.SX, ky: ca.SX, kappa_sq: ca.SX, length: ca.SX,
+                       kappa: ca.SX | None = None) -> ca.SX:
     """Centre of mass (3,) [m] of the arc, (1/l) int_0^l p(s) ds, in the module base frame."""
     u = kappa_sq * length**2
-    g_u = arc_moment_sq(u)
-    return ca.vertcat(kx * length**2 * g_u, ky * length**2 * g_u, length * versine_sq(u))
+    theta = None if kappa is None else kappa * length
+    g_u = arc_moment_sq(u, theta)
+    return ca.vertcat(kx * length**2 * g_u, ky * length**2 * g_u,
+                      length * versine_sq(u, theta))
 
 
 @dataclasses.dataclass
@@ -84,12 +90,14 @@ def chain(
     rot, pos = ca.SX.eye(3), ca.SX.zeros(3, 1)
     rots, poss, masses = [], [], []
     for i, mp in enumerate(modules):
-        kx, ky, ksq = param.curvature(module_coordinates(q, i))
-        r_i, p_i = module_transform(kx, ky, ksq, mp.length)
+        q_i = module_coordinates(q, i)
+        kx, ky, ksq = param.curvature(q_i)
+        kappa = param.signed_curvature(q_i)
+        r_i, p_i = module_transform(kx, ky, ksq, mp.length, kappa)
         if mass_location == "tip":
             local_mass = p_i
         elif mass_location == "arc_com":
-            local_mass = arc_centre_of_mass(kx, ky, ksq, mp.length)
+            local_mass = arc_centre_of_mass(kx, ky, ksq, mp.length, kappa)
         else:
             raise ValueError(f"mass_location must be 'tip' or 'arc_com', got {mass_location!r}")
         masses.append(pos + rot @ local_mass)

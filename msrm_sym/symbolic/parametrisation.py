@@ -50,6 +50,14 @@ class Parametrisation(abc.ABC):
     def curvature(self, q_i: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
         """(kappa_x, kappa_y, kappa^2) [1/m, 1/m, 1/m^2] of a module with coordinates q_i (2,)."""
 
+    def signed_curvature(self, q_i: ca.SX) -> ca.SX | None:
+        """A signed curvature kappa [1/m] with kappa^2 = curvature(q_i)[2], smooth in q_i, or
+        None where the chart has none (|kappa| is not smooth at the straight pose).
+
+        With it the arc's closed forms take theta = kappa l instead of sqrt(kappa^2 l^2), with
+        no square root and no division from its derivatives (symbolic/smooth.py)."""
+        return None
+
     @abc.abstractmethod
     def lumped_kinetic_energy(self, q_i: ca.SX, qd_i: ca.SX, p: ModuleParams) -> ca.SX:
         """Kinetic energy of the lumped inertias J_psi, J_phi (Eq. 7, T1) [J]."""
@@ -77,6 +85,9 @@ class KappaPhi(Parametrisation):
     name = "kappa_phi"
     coordinate_names = ("kappa", "phi")
     coordinate_units = ("1/m", "rad")
+
+    def signed_curvature(self, q_i):
+        return q_i[0]
 
     def curvature(self, q_i):
         kappa, phi = q_i[0], q_i[1]

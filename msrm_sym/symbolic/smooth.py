@@ -19,6 +19,14 @@ the double-angle identities, exact to 4e-16 on u < 256) has ~15 % more operation
 slower (a long serial chain, and its second derivatives multiply through every step); the
 Taylor branch alone, wrong above u = 1, would bound the saving at ~8 %.
 
+Where the chart has a smooth signed bending angle theta (theta^2 = u; (kappa, phi): theta =
+kappa l), the closed forms take it directly: sin(theta)/theta and its relatives are even in
+theta, so no square root is needed, and none of its derivatives (each a division) enters the
+Jacobians, the Christoffel sums and the bias forces. On the paper tick that is 385 -> 257
+divisions and 4 % fewer operations (benchmarks/bench_paper.py). The curvature-vector chart has
+no such angle (|kappa| is not smooth at 0) and takes sqrt(u), whose derivatives are regular on
+the closed-form branch u >= 1.
+
 Truncation: 10 Taylor terms leave a remainder below u^10/21! ~ 2e-20 on u < 1, and the third
 u-derivative of the remainder below 1e-17, far below double rounding.
 """
@@ -42,18 +50,35 @@ def _taylor(u: ca.SX, first_factorial: int) -> ca.SX:
     return acc
 
 
-def _branch(u: ca.SX, series: ca.SX, closed_of_safe_u) -> ca.SX:
+def _branch(u: ca.SX, theta: ca.SX | None, series: ca.SX, which: int) -> ca.SX:
+    """``series`` where u < 1, else closed form ``which`` (0: S, 1: Cf, 2: G) at a safe
+    argument (u >= 1, |theta| >= 1), so the discarded branch stays finite with its
+    derivatives."""
     small = u < _U_SWITCH
-    safe_u = ca.if_else(small, _U_SWITCH, u)
-    return ca.if_else(small, series, closed_of_safe_u(safe_u))
+    # Shifted where small (a comparison is 1.0 or 0.0): u + 1 >= 1 and |theta + 2| >= 1 on
+    # the series' range. A shift, unlike if_else(small, 1, u), has a zero derivative, so the
+    # derivative seeds of the discarded branch pass through without selects of their own.
+    if theta is None:
+        closed = _closed_forms_of_square(u + small)
+    else:
+        closed = _closed_forms_of_angle(theta + 2.0 * small)
+    return ca.if_else(small, series, closed[which])
 
 
-def _closed_forms(v: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
-    """S, Cf, G at v >= 1 from one sqrt, one sin/cos pair and one reciprocal 1/v.
+def _closed_forms_of_angle(x: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
+    """S, Cf, G at |x| >= 1 from one sin/cos pair and one reciprocal 1/x (all even in x).
 
     Shared by the three functions (the Functions' common-subexpression elimination merges
     them), so the branch that CasADi evaluates but discards costs as little as possible.
-    1 - cos x has no cancellation for x >= 1."""
+    1 - cos x has no cancellation for |x| >= 1."""
+    inv_x = 1.0 / x
+    inv_v = inv_x * inv_x  # 1 / x^2
+    sin_x = ca.sin(x)
+    return sin_x * inv_x, (1.0 - ca.cos(x)) * inv_v, (x - sin_x) * inv_x * inv_v
+
+
+def _closed_forms_of_square(v: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
+    """S, Cf, G at v = x^2 >= 1 from one sqrt, one sin/cos pair and one reciprocal 1/v."""
     x = ca.sqrt(v)
     inv_v = 1.0 / v
     sin_x = ca.sin(x)
@@ -61,19 +86,28 @@ def _closed_forms(v: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
     return sin_x * inv_x, (1.0 - ca.cos(x)) * inv_v, (x - sin_x) * inv_x * inv_v
 
 
-def sinc_sq(u: ca.SX) -> ca.SX:
-    """S(u) = sin(x)/x with x = sqrt(u); S(0) = 1."""
+def sinc_sq(u: ca.SX, theta: ca.SX | None = None) -> ca.SX:
+    """S(u) = sin(x)/x with x = sqrt(u); S(0) = 1.
 
-    return _branch(u, _taylor(u, 1), lambda v: _closed_forms(v)[0])
+    ``theta``: a signed angle with theta^2 = u, smooth in the coordinates, where the chart has
+    one (module doc); without it the closed form takes sqrt(u)."""
 
-
-def versine_sq(u: ca.SX) -> ca.SX:
-    """Cf(u) = (1 - cos x)/x^2 with x = sqrt(u); Cf(0) = 1/2."""
-
-    return _branch(u, _taylor(u, 2), lambda v: _closed_forms(v)[1])
+    return _branch(u, theta, _taylor(u, 1), 0)
 
 
-def arc_moment_sq(u: ca.SX) -> ca.SX:
-    """G(u) = (x - sin x)/x^3 with x = sqrt(u); G(0) = 1/6 (centre of mass of the arc)."""
+def versine_sq(u: ca.SX, theta: ca.SX | None = None) -> ca.SX:
+    """Cf(u) = (1 - cos x)/x^2 with x = sqrt(u); Cf(0) = 1/2.
 
-    return _branch(u, _taylor(u, 3), lambda v: _closed_forms(v)[2])
+    ``theta``: a signed angle with theta^2 = u, smooth in the coordinates, where the chart has
+    one (module doc); without it the closed form takes sqrt(u)."""
+
+    return _branch(u, theta, _taylor(u, 2), 1)
+
+
+def arc_moment_sq(u: ca.SX, theta: ca.SX | None = None) -> ca.SX:
+    """G(u) = (x - sin x)/x^3 with x = sqrt(u); G(0) = 1/6 (centre of mass of the arc).
+
+    ``theta``: a signed angle with theta^2 = u, smooth in the coordinates, where the chart has
+    one (module doc); without it the closed form takes sqrt(u)."""
+
+    return _branch(u, theta, _taylor(u, 3), 2)

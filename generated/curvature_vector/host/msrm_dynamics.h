@@ -4,7 +4,7 @@
  * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * chart curvature_vector, q = [kappa_x, kappa_y]; linker symbols msrm_cv_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash e293e3bf9ecfdec9, CasADi 3.8.2.
+ * Source hash c84e47e9b2c5e60e, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -57,7 +57,7 @@ typedef char msrm_dynamics_host_h_needs_casadi_real_double[(sizeof(casadi_real) 
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] T          scalar  [J] kinetic energy
- * Operations: 417 arithmetic (452 CasADi instructions with inputs, outputs and constants).
+ * Operations: 409 arithmetic (444 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -162,7 +162,7 @@ int msrm_dynamics_kinetic_energy_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] U          scalar  [J] potential energy
- * Operations: 149 arithmetic (181 CasADi instructions with inputs, outputs and constants).
+ * Operations: 145 arithmetic (177 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -266,7 +266,7 @@ int msrm_dynamics_potential_energy_batch_work_bytes(casadi_int *sz_arg, casadi_i
  * Outputs:
  *   res[0] M          4x4     [kg m^4] symmetric positive definite
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 720 arithmetic (766 CasADi instructions with inputs, outputs and constants).
+ * Operations: 708 arithmetic (754 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -371,7 +371,7 @@ int msrm_dynamics_mass_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  * Outputs:
  *   res[0] C          4x4     [generalized] Mdot - 2C skew-symmetric
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 3029 arithmetic (3079 CasADi instructions with inputs, outputs and constants).
+ * Operations: 2941 arithmetic (2991 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -476,7 +476,7 @@ int msrm_dynamics_coriolis_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_in
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] N          4x1     [N m^2] gradient of U
- * Operations: 375 arithmetic (410 CasADi instructions with inputs, outputs and constants).
+ * Operations: 367 arithmetic (402 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: N may be the memory of q; no other output may overlap an input (checked on this code).
@@ -686,7 +686,7 @@ int msrm_dynamics_damping_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] h          4x1     [N m^2] bias forces
- * Operations: 2023 arithmetic (2064 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1943 arithmetic (1984 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: h may be the memory of q; h may be the memory of qd; no other output may overlap an input (checked on this code).
@@ -793,7 +793,7 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  *   arg[3] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] qdd        4x1     [1/m/s^2, 1/m/s^2] configuration acceleration
- * Operations: 2237 arithmetic (2284 CasADi instructions with inputs, outputs and constants).
+ * Operations: 2157 arithmetic (2204 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: qdd may be the memory of q; qdd may be the memory of qd; qdd may be the memory of tau; no other output may overlap an input (checked on this code).
@@ -905,7 +905,7 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
  *          column-major: element (i, j) is res[0][i + 8*j] (not a C [8][8] array)
  *   res[1] B          8x4     [(1/m, 1/m)/s^2 per N m] input matrix [[0], [M^-1]]
  *          column-major: element (i, j) is res[1][i + 8*j] (not a C [8][4] array)
- * Operations: 10757 arithmetic (10899 CasADi instructions with inputs, outputs and constants).
+ * Operations: 10419 arithmetic (10561 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -965,7 +965,7 @@ int msrm_dynamics_linearized_dynamics_work_bytes(casadi_int *sz_arg, casadi_int*
  *
  * msrm_dynamics_linearized_dynamics for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 12 pointers, res 6; iw unused: pass NULL; w: casadi_real[6892]; mem: pass 0.
+ * Work: arg needs 12 pointers, res 6; iw unused: pass NULL; w: casadi_real[6897]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_linearized_dynamics_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_linearized_dynamics_batch_checkout(void);
@@ -984,7 +984,7 @@ int msrm_dynamics_linearized_dynamics_batch_work_bytes(casadi_int *sz_arg, casad
 #define msrm_dynamics_linearized_dynamics_batch_SZ_ARG 12
 #define msrm_dynamics_linearized_dynamics_batch_SZ_RES 6
 #define msrm_dynamics_linearized_dynamics_batch_SZ_IW 0
-#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6892
+#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6897
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_ARG msrm_dynamics_linearized_dynamics_batch_SZ_ARG
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_RES msrm_dynamics_linearized_dynamics_batch_SZ_RES
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_IW msrm_dynamics_linearized_dynamics_batch_SZ_IW

@@ -4,7 +4,7 @@
  * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * chart kappa_phi, q = [kappa, phi]; linker symbols msrm_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 6cf03ea0671f63a1, CasADi 3.8.2.
+ * Source hash e8f0210d78f9a6a0, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -43,7 +43,7 @@ typedef char msrm_dynamics_host_h_needs_casadi_real_double[(sizeof(casadi_real) 
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] T          scalar  [J] kinetic energy
- * Operations: 427 arithmetic (465 CasADi instructions with inputs, outputs and constants).
+ * Operations: 393 arithmetic (431 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -196,7 +196,7 @@ int msrm_dynamics_potential_energy_batch_work_bytes(casadi_int *sz_arg, casadi_i
  * Outputs:
  *   res[0] M          4x4     [kg m^4 (kappa,kappa) | kg m^3 (kappa,phi) | kg m^2 (phi,phi)] symmetric positive definite
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 565 arithmetic (614 CasADi instructions with inputs, outputs and constants).
+ * Operations: 531 arithmetic (580 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -273,7 +273,7 @@ int msrm_dynamics_mass_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  * Outputs:
  *   res[0] C          4x4     [generalized] Mdot - 2C skew-symmetric
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 1971 arithmetic (2022 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1841 arithmetic (1892 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -315,7 +315,7 @@ int msrm_dynamics_coriolis_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_
  *
  * msrm_dynamics_coriolis_matrix for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[1205]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[1193]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_coriolis_matrix_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_coriolis_matrix_batch_checkout(void);
@@ -334,7 +334,7 @@ int msrm_dynamics_coriolis_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_in
 #define msrm_dynamics_coriolis_matrix_batch_SZ_ARG 9
 #define msrm_dynamics_coriolis_matrix_batch_SZ_RES 3
 #define msrm_dynamics_coriolis_matrix_batch_SZ_IW 0
-#define msrm_dynamics_coriolis_matrix_batch_SZ_W 1205
+#define msrm_dynamics_coriolis_matrix_batch_SZ_W 1193
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_BATCH_SZ_ARG msrm_dynamics_coriolis_matrix_batch_SZ_ARG
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_BATCH_SZ_RES msrm_dynamics_coriolis_matrix_batch_SZ_RES
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_BATCH_SZ_IW msrm_dynamics_coriolis_matrix_batch_SZ_IW
@@ -350,7 +350,7 @@ int msrm_dynamics_coriolis_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_in
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] N          4x1     [N m^2 | N m] gradient of U
- * Operations: 361 arithmetic (399 CasADi instructions with inputs, outputs and constants).
+ * Operations: 312 arithmetic (350 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: N may be the memory of q; no other output may overlap an input (checked on this code).
@@ -390,7 +390,7 @@ int msrm_dynamics_potential_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *
  * msrm_dynamics_potential_forces for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[340]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[341]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_forces_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_forces_batch_checkout(void);
@@ -409,7 +409,7 @@ int msrm_dynamics_potential_forces_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_potential_forces_batch_SZ_ARG 6
 #define msrm_dynamics_potential_forces_batch_SZ_RES 3
 #define msrm_dynamics_potential_forces_batch_SZ_IW 0
-#define msrm_dynamics_potential_forces_batch_SZ_W 340
+#define msrm_dynamics_potential_forces_batch_SZ_W 341
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_BATCH_SZ_ARG msrm_dynamics_potential_forces_batch_SZ_ARG
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_BATCH_SZ_RES msrm_dynamics_potential_forces_batch_SZ_RES
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_BATCH_SZ_IW msrm_dynamics_potential_forces_batch_SZ_IW
@@ -504,7 +504,7 @@ int msrm_dynamics_damping_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] h          4x1     [N m^2 | N m] bias forces
- * Operations: 1471 arithmetic (1517 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1074 arithmetic (1122 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: h may be the memory of q; h may be the memory of qd; no other output may overlap an input (checked on this code).
@@ -546,7 +546,7 @@ int msrm_dynamics_bias_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  *
  * msrm_dynamics_bias_forces for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[442]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[391]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_bias_forces_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_bias_forces_batch_checkout(void);
@@ -565,7 +565,7 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
 #define msrm_dynamics_bias_forces_batch_SZ_ARG 9
 #define msrm_dynamics_bias_forces_batch_SZ_RES 3
 #define msrm_dynamics_bias_forces_batch_SZ_IW 0
-#define msrm_dynamics_bias_forces_batch_SZ_W 442
+#define msrm_dynamics_bias_forces_batch_SZ_W 391
 #define MSRM_DYNAMICS_BIAS_FORCES_BATCH_SZ_ARG msrm_dynamics_bias_forces_batch_SZ_ARG
 #define MSRM_DYNAMICS_BIAS_FORCES_BATCH_SZ_RES msrm_dynamics_bias_forces_batch_SZ_RES
 #define MSRM_DYNAMICS_BIAS_FORCES_BATCH_SZ_IW msrm_dynamics_bias_forces_batch_SZ_IW
@@ -583,7 +583,7 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  *   arg[3] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] qdd        4x1     [1/m/s^2, rad/s^2] configuration acceleration
- * Operations: 1681 arithmetic (1735 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1284 arithmetic (1340 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: qdd may be the memory of q; qdd may be the memory of qd; qdd may be the memory of tau; no other output may overlap an input (checked on this code).
@@ -627,7 +627,7 @@ int msrm_dynamics_forward_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *
  * msrm_dynamics_forward_dynamics for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 12 pointers, res 3; iw unused: pass NULL; w: casadi_real[444]; mem: pass 0.
+ * Work: arg needs 12 pointers, res 3; iw unused: pass NULL; w: casadi_real[393]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_forward_dynamics_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_forward_dynamics_batch_checkout(void);
@@ -646,7 +646,7 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_forward_dynamics_batch_SZ_ARG 12
 #define msrm_dynamics_forward_dynamics_batch_SZ_RES 3
 #define msrm_dynamics_forward_dynamics_batch_SZ_IW 0
-#define msrm_dynamics_forward_dynamics_batch_SZ_W 444
+#define msrm_dynamics_forward_dynamics_batch_SZ_W 393
 #define MSRM_DYNAMICS_FORWARD_DYNAMICS_BATCH_SZ_ARG msrm_dynamics_forward_dynamics_batch_SZ_ARG
 #define MSRM_DYNAMICS_FORWARD_DYNAMICS_BATCH_SZ_RES msrm_dynamics_forward_dynamics_batch_SZ_RES
 #define MSRM_DYNAMICS_FORWARD_DYNAMICS_BATCH_SZ_IW msrm_dynamics_forward_dynamics_batch_SZ_IW
@@ -667,7 +667,7 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
  *          column-major: element (i, j) is res[0][i + 8*j] (not a C [8][8] array)
  *   res[1] B          8x4     [(1/m, rad)/s^2 per N m] input matrix [[0], [M^-1]]
  *          column-major: element (i, j) is res[1][i + 8*j] (not a C [8][4] array)
- * Operations: 6722 arithmetic (6871 CasADi instructions with inputs, outputs and constants).
+ * Operations: 5147 arithmetic (5299 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -713,7 +713,7 @@ int msrm_dynamics_linearized_dynamics_work_bytes(casadi_int *sz_arg, casadi_int*
  *
  * msrm_dynamics_linearized_dynamics for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 12 pointers, res 6; iw unused: pass NULL; w: casadi_real[6604]; mem: pass 0.
+ * Work: arg needs 12 pointers, res 6; iw unused: pass NULL; w: casadi_real[6504]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_linearized_dynamics_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_linearized_dynamics_batch_checkout(void);
@@ -732,7 +732,7 @@ int msrm_dynamics_linearized_dynamics_batch_work_bytes(casadi_int *sz_arg, casad
 #define msrm_dynamics_linearized_dynamics_batch_SZ_ARG 12
 #define msrm_dynamics_linearized_dynamics_batch_SZ_RES 6
 #define msrm_dynamics_linearized_dynamics_batch_SZ_IW 0
-#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6604
+#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6504
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_ARG msrm_dynamics_linearized_dynamics_batch_SZ_ARG
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_RES msrm_dynamics_linearized_dynamics_batch_SZ_RES
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_IW msrm_dynamics_linearized_dynamics_batch_SZ_IW

@@ -4,7 +4,7 @@
  * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * chart kappa_phi, q = [kappa, phi]; linker symbols msrm_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 6cf03ea0671f63a1, CasADi 3.8.2.
+ * Source hash e8f0210d78f9a6a0, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -347,7 +347,7 @@ int msrm_kinematics_configuration_from_cables_batch_work_bytes(casadi_int *sz_ar
  * Outputs:
  *   res[0] jacobian   6x4     [m, rad per unit of q] tip twist / qd
  *          column-major: element (i, j) is res[0][i + 6*j] (not a C [6][4] array)
- * Operations: 729 arithmetic (780 CasADi instructions with inputs, outputs and constants).
+ * Operations: 695 arithmetic (746 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -387,7 +387,7 @@ int msrm_kinematics_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *
  * msrm_kinematics_tip_jacobian for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1630]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1631]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_batch_checkout(void);
@@ -406,7 +406,7 @@ int msrm_kinematics_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, casadi_int
 #define msrm_kinematics_tip_jacobian_batch_SZ_ARG 6
 #define msrm_kinematics_tip_jacobian_batch_SZ_RES 3
 #define msrm_kinematics_tip_jacobian_batch_SZ_IW 0
-#define msrm_kinematics_tip_jacobian_batch_SZ_W 1630
+#define msrm_kinematics_tip_jacobian_batch_SZ_W 1631
 #define MSRM_KINEMATICS_TIP_JACOBIAN_BATCH_SZ_ARG msrm_kinematics_tip_jacobian_batch_SZ_ARG
 #define MSRM_KINEMATICS_TIP_JACOBIAN_BATCH_SZ_RES msrm_kinematics_tip_jacobian_batch_SZ_RES
 #define MSRM_KINEMATICS_TIP_JACOBIAN_BATCH_SZ_IW msrm_kinematics_tip_jacobian_batch_SZ_IW
@@ -423,7 +423,7 @@ int msrm_kinematics_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jdot_qd    6x1     [m/s^2, rad/s^2] Jdot qd
- * Operations: 2056 arithmetic (2093 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1800 arithmetic (1839 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -465,7 +465,7 @@ int msrm_kinematics_tip_jacobian_dot_qd_work_bytes(casadi_int *sz_arg, casadi_in
  *
  * msrm_kinematics_tip_jacobian_dot_qd for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[550]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[521]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian_dot_qd_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_dot_qd_batch_checkout(void);
@@ -484,7 +484,7 @@ int msrm_kinematics_tip_jacobian_dot_qd_batch_work_bytes(casadi_int *sz_arg, cas
 #define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_ARG 9
 #define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_RES 3
 #define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_IW 0
-#define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_W 550
+#define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_W 521
 #define MSRM_KINEMATICS_TIP_JACOBIAN_DOT_QD_BATCH_SZ_ARG msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_ARG
 #define MSRM_KINEMATICS_TIP_JACOBIAN_DOT_QD_BATCH_SZ_RES msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_RES
 #define MSRM_KINEMATICS_TIP_JACOBIAN_DOT_QD_BATCH_SZ_IW msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_IW
@@ -579,7 +579,7 @@ int msrm_kinematics_actuator_jacobian_batch_work_bytes(casadi_int *sz_arg, casad
  * Outputs:
  *   res[0] jacobian   6x6     [m/m, rad/m] tip twist / cable rates
  *          column-major: element (i, j) is res[0][i + 6*j] (not a C [6][6] array)
- * Operations: 943 arithmetic (1014 CasADi instructions with inputs, outputs and constants).
+ * Operations: 909 arithmetic (980 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -744,7 +744,7 @@ int msrm_kinematics_backbone_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *          column-major: element (i, j) is res[0][i + 3*j] (not a C [3][8] array)
  *   res[1] C_cables   6x8     [m per unit of x] [dl/dq, 0], rows l_11, l_12, l_13, l_21, ...
  *          column-major: element (i, j) is res[1][i + 6*j] (not a C [6][8] array)
- * Operations: 482 arithmetic (589 CasADi instructions with inputs, outputs and constants).
+ * Operations: 448 arithmetic (555 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -786,7 +786,7 @@ int msrm_kinematics_output_matrices_work_bytes(casadi_int *sz_arg, casadi_int* s
  *
  * msrm_kinematics_output_matrices for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 6; iw unused: pass NULL; w: casadi_real[4688]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 6; iw unused: pass NULL; w: casadi_real[4690]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_output_matrices_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_output_matrices_batch_checkout(void);
@@ -805,7 +805,7 @@ int msrm_kinematics_output_matrices_batch_work_bytes(casadi_int *sz_arg, casadi_
 #define msrm_kinematics_output_matrices_batch_SZ_ARG 6
 #define msrm_kinematics_output_matrices_batch_SZ_RES 6
 #define msrm_kinematics_output_matrices_batch_SZ_IW 0
-#define msrm_kinematics_output_matrices_batch_SZ_W 4688
+#define msrm_kinematics_output_matrices_batch_SZ_W 4690
 #define MSRM_KINEMATICS_OUTPUT_MATRICES_BATCH_SZ_ARG msrm_kinematics_output_matrices_batch_SZ_ARG
 #define MSRM_KINEMATICS_OUTPUT_MATRICES_BATCH_SZ_RES msrm_kinematics_output_matrices_batch_SZ_RES
 #define MSRM_KINEMATICS_OUTPUT_MATRICES_BATCH_SZ_IW msrm_kinematics_output_matrices_batch_SZ_IW

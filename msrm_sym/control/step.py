@@ -36,7 +36,7 @@ import casadi as ca
 from .. import layout
 from ..symbolic.kinematics import chain as kinematic_chain
 from ..symbolic.kinematics import geometric_jacobian, split_params
-from ..symbolic.model_functions import Structure, model_functions
+from ..symbolic.model_functions import Structure, core_expressions, model_functions
 from ..symbolic.parametrisation import get_parametrisation
 from ..symbolic.spec import FunctionSpec, Port, make_function
 from . import impedance as imp
@@ -131,10 +131,7 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     potential = model["potential_forces"].function(q, params)
     damping = model["damping_forces"].function(q, qd, params)
     # C^T qd = dT/dq (Christoffel C), so the observer needs no C matrix (docs/design.md §4).
-    q_s, qd_s = ca.SX.sym("q", 2 * n), ca.SX.sym("qd", 2 * n)
-    kinetic = model["kinetic_energy"].function(q_s, qd_s, params)
-    coriolis_t_qd = ca.substitute(ca.gradient(kinetic, q_s), ca.vertcat(q_s, qd_s),
-                                  ca.vertcat(q, qd))
+    coriolis_t_qd = core_expressions(structure, ["momentum_gradient"], q, qd, params)[0]
 
     # Momentum observer, Eq. 40.
     residual = g["K_I"] * (mass @ qd - p0 - integral)

@@ -19,7 +19,7 @@ import casadi as ca
 
 from .. import layout
 from .parametrisation import TENDON_ANGLES, ModuleParams, Parametrisation
-from .smooth import arc_moment_sq, sinc_sq, versine_sq
+from .smooth import arc_functions
 
 
 def split_params(params: ca.SX, n_modules: int) -> tuple[list[ModuleParams], ca.SX]:
@@ -48,7 +48,7 @@ def module_transform(kx: ca.SX, ky: ca.SX, kappa_sq: ca.SX, length: ca.SX,
     ``kappa``: the chart's signed curvature (Parametrisation.signed_curvature) or None."""
     u = kappa_sq * length**2
     theta = None if kappa is None else kappa * length
-    s_u, cf_u = sinc_sq(u, theta), versine_sq(u, theta)
+    s_u, cf_u, _ = arc_functions(u, theta)
     w = length * ca.vertcat(-ky, kx, 0)
     rot = ca.SX.eye(3) + s_u * _skew(w) + cf_u * (w @ w.T - u * ca.SX.eye(3))
     pos = ca.vertcat(kx * length**2 * cf_u, ky * length**2 * cf_u, length * s_u)
@@ -60,9 +60,8 @@ def arc_centre_of_mass(kx: ca.SX, ky: ca.SX, kappa_sq: ca.SX, length: ca.SX,
     """Centre of mass (3,) [m] of the arc, (1/l) int_0^l p(s) ds, in the module base frame."""
     u = kappa_sq * length**2
     theta = None if kappa is None else kappa * length
-    g_u = arc_moment_sq(u, theta)
-    return ca.vertcat(kx * length**2 * g_u, ky * length**2 * g_u,
-                      length * versine_sq(u, theta))
+    _, cf_u, g_u = arc_functions(u, theta)
+    return ca.vertcat(kx * length**2 * g_u, ky * length**2 * g_u, length * cf_u)
 
 
 @dataclasses.dataclass

@@ -16,6 +16,7 @@ from ..params import RobotParams
 from . import kinematics as kin
 from .backbone import backbone
 from .dynamics import coriolis_matrix, dynamics
+from .frozen import resolve
 from .linearization import linearized_dynamics, output_matrices
 from .parametrisation import get_parametrisation
 from .spec import FunctionSpec, LazySpecs, Port, make_function
@@ -69,6 +70,20 @@ def symbolic_core(structure: Structure) -> SymbolicCore:
     return SymbolicCore(structure, q, qd, tau, params, chain, dyn, modules, gravity)
 
 
+def core_expressions(structure: Structure, names: list[str], q: ca.SX, qd: ca.SX,
+                     params: ca.SX) -> list[ca.SX]:
+    """Fields of the symbolic core's :class:`~msrm_sym.symbolic.dynamics.Dynamics` (e.g.
+    ``"momentum_gradient"``, dT/dq (2n,)) as expressions of the caller's q, qd, params.
+
+    Taken from the core rather than differentiated again from a model Function: the core's
+    derivatives were taken before the frozen expansion points were resolved (frozen.py), so
+    they pass through the arc functions' branches once per point.
+    """
+    core = symbolic_core(structure)
+    exprs = resolve([getattr(core.dyn, name) for name in names])
+    return ca.substitute(exprs, [core.q, core.qd, core.params], [q, qd, params])
+
+
 @functools.lru_cache(maxsize=8)
 def model_functions(structure: Structure) -> LazySpecs:
     """Name -> FunctionSpec for the kinematics and dynamics of ``structure``; each spec's
@@ -102,7 +117,8 @@ def model_functions(structure: Structure) -> LazySpecs:
     tip_jac = kin.geometric_jacobian(last_rot, last_pos, q)
     q_of_cables = kin.configuration_from_cables(param, cables_sym, core.modules)
     jac_ac = ca.jacobian(q_of_cables, ca.vec(cables_sym.T))  # columns: l_11, l_12, l_13, l_21..
-    tip_jac_at_cables = ca.substitute(tip_jac, q, q_of_cables)
+    # resolved first: the frozen points stand for expressions of q
+    tip_jac_at_cables = ca.substitute(resolve([tip_jac])[0], q, q_of_cables)
     dyn = core.dyn
     specs = [
         _later(

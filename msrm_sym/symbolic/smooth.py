@@ -37,6 +37,8 @@ import math
 
 import casadi as ca
 
+from .frozen import expansions
+
 _N_TERMS = 10
 _U_SWITCH = 1.0
 
@@ -61,8 +63,13 @@ def _branch(u: ca.SX, theta: ca.SX | None, series: ca.SX, which: int) -> ca.SX:
     if theta is None:
         closed = _closed_forms_of_square(u + small)
     else:
-        closed = _closed_forms_of_angle(theta + 2.0 * small)
+        closed = _closed_forms_of_angle(_safe_angle(u, theta))
     return ca.if_else(small, series, closed[which])
+
+
+def _safe_angle(u: ca.SX, theta: ca.SX) -> ca.SX:
+    """theta where u >= 1, else theta + 2 (|.| >= 1 on the series' range |theta| < 1)."""
+    return theta + 2.0 * (u < _U_SWITCH)
 
 
 def _closed_forms_of_angle(x: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
@@ -111,3 +118,20 @@ def arc_moment_sq(u: ca.SX, theta: ca.SX | None = None) -> ca.SX:
     one (module doc); without it the closed form takes sqrt(u)."""
 
     return _branch(u, theta, _taylor(u, 3), 2)
+
+
+def arc_functions(u: ca.SX, theta: ca.SX | None = None) -> tuple[ca.SX, ca.SX, ca.SX]:
+    """(S(u), Cf(u), G(u)) as local expansions in u about a frozen point (symbolic/frozen.py):
+    what the kinematics use, so that the model's derivatives pass through each branch once per
+    evaluation point instead of once per derivative they take.
+
+    With the chart's signed angle theta the closed forms read it (a frozen companion of u, with
+    dtheta/du = 1/(2 theta) taken at the closed forms' safe argument, finite everywhere).
+    """
+    if theta is None:
+        return tuple(expansions(u, lambda v: (sinc_sq(v), versine_sq(v), arc_moment_sq(v))))
+
+    def functions(v, th):
+        return sinc_sq(v, th), versine_sq(v, th), arc_moment_sq(v, th)
+
+    return tuple(expansions(u, functions, (theta, lambda v, th: 0.5 / _safe_angle(v, th))))

@@ -12,6 +12,8 @@ from collections.abc import Callable, Iterator, Mapping
 
 import casadi as ca
 
+from .frozen import resolve
+
 
 @dataclasses.dataclass(frozen=True)
 class Port:
@@ -76,8 +78,9 @@ def make_function(
     inputs: list[tuple[Port, ca.SX]],
     outputs: list[tuple[Port, ca.SX]],
 ) -> FunctionSpec:
-    """Build the casadi.Function (dense outputs) and its spec from (port, expression) pairs."""
-    dense = [ca.densify(expr) for _, expr in outputs]
+    """Build the casadi.Function (dense outputs) and its spec from (port, expression) pairs;
+    frozen expansion points (frozen.py) are resolved here."""
+    dense = resolve([ca.densify(expr) for _, expr in outputs])
     fn = ca.Function(
         name,
         [s for _, s in inputs],

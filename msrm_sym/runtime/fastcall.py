@@ -1,4 +1,9 @@
-"""Single-state numpy methods of ``CompiledModel`` at close to a handle's cost (issue 17 item 4).
+"""Single-state numpy methods of ``CompiledModel`` at below a handle's cost (issue 17 item 4).
+
+Where the C extension of ``runtime/fastext.py`` is available (built at first use), each
+method is its ``FastCall`` object: arguments checked and copied, the generated function
+called and the result made, all in C, from any thread (the work area is on the C stack);
+every other call form goes to the class's method. Where it is not, the ctypes path below:
 
 ``CompiledModel.call`` serves every argument form (lists, stacks, other dtypes, ``params``)
 and finds this thread's private buffers on every call. For the common case (one state, as
@@ -23,13 +28,15 @@ argument names (``model.mass_matrix(q=q)`` still works) and no ``*args`` packing
 
 from __future__ import annotations
 
+import ctypes
 import inspect
 import math
 import threading
 
 import numpy as np
 
-from .handle import FunctionHandle
+from .fastext import extension
+from .handle import FunctionHandle, check_library_function
 
 _TEMPLATE = """
 def {method}({args}, *, params=None, check=True):
@@ -76,7 +83,8 @@ def fast_method(model, name: str, slot_type):
     Returns
     -------
     callable or None
-        Bound to the calling thread's buffers; the class's method for any other call.
+        The extension's ``FastCall``, else a function bound to the calling thread's
+        buffers; either passes any other call form to the class's method.
     """
     spec = model.specs.get(name)
     base = getattr(type(model), name, None)
@@ -85,6 +93,32 @@ def fast_method(model, name: str, slot_type):
     names = _fast_arguments(base)
     if names is None or len(names) != len(spec.inputs) - 1:
         return None
+    return _extension_method(model, name, base) or _ctypes_method(model, name, base, names,
+                                                                  slot_type)
+
+
+def _extension_method(model, name: str, base):
+    """The extension's ``FastCall`` for ``name`` (module doc), or None without the
+    extension (or for ports it does not take: more than 2 dimensions, over 16)."""
+    ext = extension()
+    if ext is None:
+        return None
+    spec, lib = model.specs[name], model._lib_of(name)
+    check_library_function(lib, spec.symbol, spec, spec.work, None)  # before C sees buffers
+    address = ctypes.cast(getattr(lib, spec.symbol), ctypes.c_void_p).value
+    work = tuple(int(spec.work[k]) for k in ("sz_arg", "sz_res", "sz_iw", "sz_w"))
+    try:
+        return ext.make(address, lib, work, tuple(p.shape for p in spec.inputs[:-1]),
+                        tuple(p.shape for p in spec.outputs), model._param_vector,
+                        base.__get__(model), f"{spec.symbol} returned an error", name,
+                        f"{type(model).__name__}.{name}", base.__doc__ or "")
+    except ValueError:
+        return None
+
+
+def _ctypes_method(model, name: str, base, names: list[str], slot_type):
+    """The ctypes fast method (module doc): bound to the calling thread's buffers."""
+    spec = model.specs[name]
     slot = slot_type(FunctionHandle(model._lib_of(name), spec, None))
     slot.params[...] = model._param_vector
     slot.params_is_model = True

@@ -154,6 +154,7 @@ def test_wheel_lists_generated_c_manifest_firmware_and_license(wheel_env):
         assert f"msrm_sym/_firmware/{rel}" in names, rel
     assert any(n.endswith("dist-info/licenses/LICENSE") for n in names)
     assert "msrm_sym/py.typed" in names and "msrm_sym/control/__init__.py" in names
+    assert "msrm_sym/runtime/_fastcall.c" in names  # compiled at first use (runtime/fastext.py)
     assert any(n.startswith("msrm_sym/_prebuilt/lib-") and n.endswith("libmsrm.so")
                for n in names)
 
@@ -197,7 +198,9 @@ def test_reproduce_and_version_from_another_directory(wheel_env):
     out = wheel_env["work"] / "out"
     assert (out / "tables.json").is_file() and (out / "report.md").is_file()
     assert list(out.glob("fig*.png"))
-    assert wheel_env["cache_after_reproduce"] == []  # the shipped libraries cover reproduce
+    # the shipped libraries cover reproduce; only the fast methods' extension is compiled at
+    # first use (runtime/fastext.py: a CPython extension, so not in a py3-none wheel)
+    assert [n for n in wheel_env["cache_after_reproduce"] if not n.startswith("fastcall-")] == []
     assert wheel_env["version"].stdout.strip() == f"msrm-sym {ms.__version__}"
     assert wheel_env["module_version"].stdout.strip() == f"msrm-sym {ms.__version__}"
 
@@ -213,6 +216,8 @@ def test_other_structure_compiles_into_the_user_cache_with_a_message(wheel_env, 
     proc = wheel_env["other"]
     assert "msrm_sym: generating" in proc.stderr and "msrm_sym: compiling" in proc.stderr
     assert any((wheel_env["xdg"] / "msrm_sym").glob("lib-*/libmsrm.so"))
+    # the fast methods' C extension builds from the wheel's _fastcall.c (runtime/fastext.py)
+    assert any((wheel_env["xdg"] / "msrm_sym").glob("fastcall-*/_msrm_fastcall*"))
     np.testing.assert_allclose(json.loads(proc.stdout), model1.mass_matrix(Q[:2]),
                                rtol=1e-12, atol=1e-15)
 

@@ -4,9 +4,9 @@
  * built). A FastCall object stands for one generated CasADi function f(args..., params):
  * calling it with float64 ndarrays of the ports' exact shapes (and, optionally, check=)
  * checks them, copies them into a work area on this call's own C stack (so concurrent
- * calls from several threads share nothing mutable; the GIL is held throughout),
- * calls f with the model's parameter vector (copied into the object when it was made, only
- * read afterwards), checks the outputs and returns fresh arrays. Every other call (other
+ * calls from several threads share nothing mutable), calls f with the model's parameter
+ * vector (copied into the object when it was made, only read afterwards) and with the GIL
+ * released, as a ctypes call does (threads evaluate concurrently; ~0.05 us), checks the outputs and returns fresh arrays. Every other call (other
  * types or dtypes, other shapes, stacks, params=, keywords other than check, a
  * non-finite input or output when checking) is passed unchanged to the Python fallback
  * (the class's general method), so results and error messages are exactly its own.
@@ -155,7 +155,11 @@ static PyObject *fastcall_vectorcall(PyObject *callable, PyObject *const *args, 
         p += self->outs[k].size;
     }
     if (check && bad) goto general;
-    if (self->fn(arg, res, iw, w, 0)) {
+    int rc;
+    Py_BEGIN_ALLOW_THREADS
+    rc = self->fn(arg, res, iw, w, 0);
+    Py_END_ALLOW_THREADS
+    if (rc) {
         PyErr_SetObject(PyExc_RuntimeError, self->error);
         goto done;
     }

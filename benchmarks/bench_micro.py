@@ -1,33 +1,105 @@
 """Section 1: per-call cost of mass_matrix / forward_dynamics through every path.
 
 ``method`` is the fast single-state method (runtime/fastcall.py: float64 arrays of the
-ports' shapes, the model's parameters); ``call() general path`` is what every other argument
-form goes through (the method's cost before issue 17 item 4)."""
+ports' shapes, the model's parameters), the C extension of runtime/fastext.py where it
+builds; ``method (ctypes path)`` is the same method without it (its fallback, and what
+``method`` was before the extension); ``call() general path`` is what every other argument
+form goes through (the method's cost before issue 17 item 4).
+
+The machine is shared and noisy: every variant is sampled in each round (order rotating),
+and the table shows the CPU-time minimum over the rounds (the least disturbed sample) with
+the median and the spread. Run alone: ``.venv/bin/python benchmarks/bench_micro.py
+[--quick]``.
+"""
 
 from __future__ import annotations
+
+import gc
+import sys
+import time
 
 import casadi as ca
 import numpy as np
 from closed_loop import X0
-from timing import Config, compare, say, table, us
+from timing import Config, Timing, calibrate, say, table, us
 
 import msrm_sym as ms
+from msrm_sym.runtime import fastext
+from msrm_sym.runtime.compiled import CompiledModel, _MethodCall
+from msrm_sym.runtime.fastcall import fast_method
+
+TARGET_CHECKED_US, TARGET_UNCHECKED_US = 3.0, 1.5  # issue 17 item 4
+
+
+def compare_cpu(variants: dict, repeats: int, target_s: float = 0.03) -> dict[str, Timing]:
+    """Like ``timing.compare`` (interleaved rounds, rotating order, calibrated samples, GC
+    off) but each sample is process CPU time, so time the scheduler gives other jobs on the
+    shared cores is not counted; ``Timing.min`` is then the least disturbed sample."""
+    numbers = {name: calibrate(fn, target_s) for name, fn in variants.items()}
+    samples: dict[str, list[float]] = {name: [] for name in variants}
+    names = list(variants)
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        for r in range(repeats):
+            for name in names[r % len(names):] + names[: r % len(names)]:
+                fn, n = variants[name], numbers[name]
+                t0 = time.process_time()
+                for _ in range(n):
+                    fn()
+                samples[name].append((time.process_time() - t0) / n)
+    finally:
+        if enabled:
+            gc.enable()
+    return {name: Timing(name, samples[name], numbers[name]) for name in names}
+
+
+def _method_calls(model, ctypes_model, name: str) -> dict:
+    """The method rows as a user writes them: ``model.mass_matrix(q)`` (attribute look-up
+    and a plain call; ``f(*args)`` would cost a tuple and, with ``check=``, a dict)."""
+    q, qd, tau = _state()
+    if name == "mass_matrix":
+        return {
+            "method": lambda: model.mass_matrix(q),
+            "method check=False": lambda: model.mass_matrix(q, check=False),
+            "method (ctypes path)": lambda: ctypes_model.mass_matrix(q),
+            "method check=False (ctypes path)": lambda: ctypes_model.mass_matrix(
+                q, check=False),
+        }
+    return {
+        "method": lambda: model.forward_dynamics(q, qd, tau),
+        "method check=False": lambda: model.forward_dynamics(q, qd, tau, check=False),
+        "method (ctypes path)": lambda: ctypes_model.forward_dynamics(q, qd, tau),
+        "method check=False (ctypes path)": lambda: ctypes_model.forward_dynamics(
+            q, qd, tau, check=False),
+    }
+
+
+def _state() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return (X0[:4].copy(), np.array([0.3, -0.2, 0.5, 0.1]),
+            np.array([0.1, -0.05, 0.2, 0.02]))
 
 
 def section_micro(cfg: Config) -> dict:
     sm = ms.SymbolicModel(ms.RobotParams())
     model = ms.load()
     p = model.param_vector
-    q = X0[:4].copy()
-    qd = np.array([0.3, -0.2, 0.5, 0.1])
-    tau = np.array([0.1, -0.05, 0.2, 0.02])
-    results = {}
+    q, qd, tau = _state()
+    # The same methods without the extension, on a model of their own (the ctypes path).
+    ctypes_model = CompiledModel(model.params, model.library_path, model.manifest)
+    results = {"extension": fastext.unavailable_reason() or "built"}
+    if fastext.extension() is None:
+        say(f"   note: the fast-method extension is not available "
+            f"({fastext.unavailable_reason()}): `method` is the ctypes path")
     rows = []
     for name, args in (("mass_matrix", (q,)), ("forward_dynamics", (q, qd, tau))):
         fn = sm.functions[name]
         dms = [ca.DM(a) for a in (*args, p)]
         ext = ca.external(model.specs[name].symbol, str(model.library_path))
         method = getattr(model, name)
+        # in the instance, where the model's own methods are found too
+        ctypes_model.__dict__[name] = fast_method(ctypes_model, name, _MethodCall,
+                                                  extension=False)
         h = model.handle(name)  # a new handle, params prefilled with the model's vector
         hb = model.handle(name, batch=True)
         names = [port.name for port in model.specs[name].inputs[:-1]]
@@ -59,8 +131,7 @@ def section_micro(cfg: Config) -> dict:
         variants = {
             "interpreter fn(DM)": lambda fn=fn, dms=dms: fn(*dms),
             "casadi.external": lambda ext=ext, dms=dms: ext(*dms),
-            "method": lambda m=method, a=args: m(*a),
-            "method check=False": lambda m=method, a=args: m(*a, check=False),
+            **_method_calls(model, ctypes_model, name),
             # The general path every other argument form takes (runtime/fastcall.py).
             "call() general path": lambda n=name, a=args: model.call(n, *a),
             "handle": handle_call,
@@ -76,30 +147,46 @@ def section_micro(cfg: Config) -> dict:
         for k, v in got.items():
             if not np.allclose(v, ref, rtol=1e-12, atol=1e-13):
                 raise AssertionError(f"{name}: {k} differs from the interpreter")
-        t = compare(variants, cfg.repeats, target_s=0.03)
-        c_time = t["C alone (batch/64)"].median / model.batch_size
+        for k in ("method", "method check=False", "method (ctypes path)"):
+            if not np.array_equal(np.asarray(variants[k]()).reshape(-1), got["handle"]):
+                raise AssertionError(f"{name}: {k} is not bit-identical to the handle")
+        # twice the usual rounds: sub-microsecond rows need more samples for a stable minimum
+        t = compare_cpu(variants, 2 * cfg.repeats, target_s=0.03)
         entry = {}
         for vname, timing in t.items():
-            per_call = c_time if vname.startswith("C alone") else timing.median
-            entry[vname] = {"us": us(per_call), "spread": timing.spread}
+            scale = model.batch_size if vname.startswith("C alone") else 1
+            entry[vname] = {"us": us(timing.min / scale), "median_us": us(timing.median / scale),
+                            "spread": timing.spread, "samples_s": timing.samples,
+                            "number": timing.number}
         handle_us = entry["handle"]["us"]
         interp_us = entry["interpreter fn(DM)"]["us"]
         for vname, e in entry.items():
-            rows.append([name, vname, e["us"], e["us"] / handle_us, interp_us / e["us"],
-                         f"{e['spread']:.0%}"])
-        entry["python_overhead_us"] = handle_us - us(c_time)
+            rows.append([name, vname, e["us"], e["median_us"], e["us"] / handle_us,
+                         interp_us / e["us"], f"{e['spread']:.0%}"])
+        entry["python_overhead_us"] = handle_us - entry["C alone (batch/64)"]["us"]
         entry["n_instructions"] = int(fn.n_instructions())
         results[name] = entry
-    say(table(rows, ["function", "path", "us/call", "x handle", "speed-up vs interp",
-                     "spread"], "1. Per-call cost (2 modules)"))
+    say(table(rows, ["function", "path", "us/call (CPU min)", "median", "x handle",
+                     "speed-up vs interp", "spread"],
+              "1. Per-call cost (2 modules; CPU-time minimum of interleaved rounds)"))
     for name, e in results.items():
+        if name == "extension":
+            continue
         say(f"   {name}: {e['n_instructions']} CasADi instructions; C alone "
             f"{e['C alone (batch/64)']['us']:.3f} us, Python overhead of the handle "
             f"{e['python_overhead_us']:.3f} us (handle - C)")
         checked, unchecked = e["method"]["us"], e["method check=False"]["us"]
-        e["method_targets"] = {"checked_us": 3.0, "unchecked_us": 1.5,
-                               "met": checked < 3.0 and unchecked < 1.5}
-        say(f"   {name} method: {checked:.2f} us checked (target < 3: "
-            f"{'met' if checked < 3.0 else 'missed'}), {unchecked:.2f} us with check=False "
-            f"(target < 1.5: {'met' if unchecked < 1.5 else 'missed'}; issue 17 item 4)")
+        ok_checked, ok_unchecked = checked < TARGET_CHECKED_US, unchecked < TARGET_UNCHECKED_US
+        e["method_targets"] = {"checked_us": TARGET_CHECKED_US,
+                               "unchecked_us": TARGET_UNCHECKED_US,
+                               "met": ok_checked and ok_unchecked}
+        say(f"   {name} method: {checked:.2f} us checked (target < {TARGET_CHECKED_US:g}: "
+            f"{'met' if ok_checked else 'missed'}), {unchecked:.2f} us with check=False "
+            f"(target < {TARGET_UNCHECKED_US:g}: {'met' if ok_unchecked else 'missed'}; "
+            f"issue 17 item 4); ctypes path {e['method (ctypes path)']['us']:.2f} / "
+            f"{e['method check=False (ctypes path)']['us']:.2f} us")
     return results
+
+
+if __name__ == "__main__":
+    section_micro(Config(quick="--quick" in sys.argv[1:]))

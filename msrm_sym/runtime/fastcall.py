@@ -66,7 +66,7 @@ def _fast_arguments(base_method) -> list[str] | None:
     return [p.name for p in positional]
 
 
-def fast_method(model, name: str, slot_type):
+def fast_method(model, name: str, slot_type, extension: bool = True):
     """The fast single-state method ``name`` of ``model`` (module doc), or None when the
     function or the method does not have the plain form (trailing ``params`` input; a method
     of the same name taking one positional argument per other input).
@@ -79,6 +79,8 @@ def fast_method(model, name: str, slot_type):
         A function of ``model.specs`` and a method of the same name.
     slot_type : type
         ``compiled._MethodCall`` (the unpacked private handle).
+    extension : bool
+        False: the ctypes path even where the extension is available (benchmarks).
 
     Returns
     -------
@@ -93,8 +95,8 @@ def fast_method(model, name: str, slot_type):
     names = _fast_arguments(base)
     if names is None or len(names) != len(spec.inputs) - 1:
         return None
-    return _extension_method(model, name, base) or _ctypes_method(model, name, base, names,
-                                                                  slot_type)
+    return (extension and _extension_method(model, name, base)) or _ctypes_method(
+        model, name, base, names, slot_type)
 
 
 def _extension_method(model, name: str, base):

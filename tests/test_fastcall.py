@@ -183,6 +183,10 @@ def test_extension_bad_input_names_the_argument(model):
         assert np.isinf(fd(Q, QD, np.full(4, 1e308), check=False)).any()
     assert np.array_equal(fd(Q, QD, TAU, check=np.False_), fd(Q, QD, TAU))
     assert np.array_equal(fd(Q, QD, tau=TAU), fd(Q, QD, TAU))
+    assert np.array_equal(fd(Q, QD, TAU, params=None, check=False), fd(Q, QD, TAU))
+    p = model.param_vector * 1.5
+    assert np.array_equal(fd(Q, QD, TAU, params=p), ModelBase.forward_dynamics(
+        model, Q, QD, TAU, params=p))
     with pytest.raises(TypeError):
         fd(Q, QD)
     assert np.array_equal(model.mass_matrix(Q.astype(np.float32)),

@@ -7,7 +7,7 @@
  * calls from several threads share nothing mutable), calls f with the model's parameter
  * vector (copied into the object when it was made, only read afterwards) and with the GIL
  * released, as a ctypes call does (threads evaluate concurrently; ~0.05 us), checks the outputs and returns fresh arrays. Every other call (other
- * types or dtypes, other shapes, stacks, params=, keywords other than check, a
+ * types or dtypes, other shapes, stacks, params= other than None, other keywords, a
  * non-finite input or output when checking) is passed unchanged to the Python fallback
  * (the class's general method), so results and error messages are exactly its own.
  */
@@ -46,7 +46,7 @@ typedef struct {
     PyObject *keep;      /* keeps the loaded library alive */
     PyObject *error;     /* the message of a nonzero return of f */
     PyObject *name, *qualname, *doc;
-    PyObject *check_str; /* "check" */
+    PyObject *check_str, *params_str; /* "check", "params" */
 } FastCall;
 
 static PyObject *pass_on(FastCall *self, PyObject *const *args, size_t nargsf,
@@ -114,15 +114,21 @@ static PyObject *fastcall_vectorcall(PyObject *callable, PyObject *const *args, 
     Py_ssize_t nargs = PyVectorcall_NARGS(nargsf);
     int check = 1;
     if (nargs != self->n_args) return pass_on(self, args, nargsf, kwnames);
-    if (kwnames != NULL && PyTuple_GET_SIZE(kwnames) > 0) {
-        PyObject *key = PyTuple_GET_ITEM(kwnames, 0);
-        if (PyTuple_GET_SIZE(kwnames) != 1 ||
-            (key != self->check_str && PyUnicode_Compare(key, self->check_str) != 0)) {
-            if (PyErr_Occurred()) return NULL;
-            return pass_on(self, args, nargsf, kwnames);
+    if (kwnames != NULL) {
+        /* check= (any truth value) and params=None take this path; anything else not */
+        for (Py_ssize_t i = 0; i < PyTuple_GET_SIZE(kwnames); ++i) {
+            PyObject *key = PyTuple_GET_ITEM(kwnames, i), *value = args[nargs + i];
+            if (key == self->check_str || PyUnicode_Compare(key, self->check_str) == 0) {
+                check = PyObject_IsTrue(value);
+                if (check < 0) return NULL;
+            } else if (value == Py_None && (key == self->params_str ||
+                                            PyUnicode_Compare(key, self->params_str) == 0)) {
+                continue;
+            } else {
+                if (PyErr_Occurred()) return NULL;
+                return pass_on(self, args, nargsf, kwnames);
+            }
         }
-        check = PyObject_IsTrue(args[nargs]);
-        if (check < 0) return NULL;
     }
     for (int k = 0; k < self->n_args; ++k)
         if (!plain_argument(&self->args[k], args[k]))
@@ -248,6 +254,7 @@ static void fastcall_dealloc(FastCall *self) {
     Py_CLEAR(self->qualname);
     Py_CLEAR(self->doc);
     Py_CLEAR(self->check_str);
+    Py_CLEAR(self->params_str);
     PyMem_Free(self->params);
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
@@ -271,7 +278,7 @@ static PyObject *make(PyObject *module, PyObject *args) {
     self->fn = (casadi_fn)(uintptr_t)address;
     self->params = NULL;
     self->fallback = self->keep = self->error = self->name = self->qualname = self->doc =
-        self->check_str = NULL;
+        self->check_str = self->params_str = NULL;
     if (parse_ports(arg_shapes, self->args, &self->n_args, &self->in_total, "arg_shapes") ||
         parse_ports(out_shapes, self->outs, &self->n_out, &self->out_total, "out_shapes"))
         goto fail;
@@ -292,7 +299,8 @@ static PyObject *make(PyObject *module, PyObject *args) {
     self->sz_iw = work[2] > 0 ? work[2] : 0;
     self->sz_w = work[3] > 0 ? work[3] : 0;
     self->check_str = PyUnicode_InternFromString("check");
-    if (self->check_str == NULL) goto fail;
+    self->params_str = PyUnicode_InternFromString("params");
+    if (self->check_str == NULL || self->params_str == NULL) goto fail;
     Py_INCREF(keep);
     Py_INCREF(fallback);
     Py_INCREF(error);

@@ -147,6 +147,20 @@ def test_extension_methods_are_bit_identical_to_the_handle(model):
                     assert isinstance(out, float) or out.flags.c_contiguous
 
 
+def test_extension_work_area_on_the_heap_gives_the_same_bits(model):
+    """A work area too large for the C stack is allocated per call: the same results (a
+    FastCall whose stack limit is 0 takes that path for every function)."""
+    _extension_or_skip()
+    from msrm_sym.runtime.fastcall import _extension_method
+
+    for name, args in (("forward_dynamics", (Q, QD, TAU)), ("output_matrices", (Q,))):
+        heap = _extension_method(model, name, getattr(ModelBase, name), 0)
+        assert type(heap).__name__ == "FastCall"
+        assert _same(heap(*args), _handle_outputs(model, name, args))
+        with pytest.raises(ValueError, match="non-finite"):
+            heap(*(np.full_like(a, np.nan) for a in args))
+
+
 def test_extension_reads_strided_arrays_by_their_strides(model):
     """Views (every other entry, reversed, Fortran-ordered matrices) give the results of
     their contiguous copies: the extension reads through the strides, never past them."""
@@ -154,9 +168,13 @@ def test_extension_reads_strided_arrays_by_their_strides(model):
     long = np.zeros(8)
     long[::2] = Q
     rev = Q[::-1].copy()[::-1]
+    raw = np.zeros(33, dtype=np.uint8)
+    unaligned = np.frombuffer(raw.data, dtype=np.float64, count=4, offset=1)
     for q in (long[::2], rev):
         assert not q.flags.c_contiguous or q.strides[0] < 0
         assert np.array_equal(model.mass_matrix(q), model.mass_matrix(Q))
+    assert not unaligned.flags.aligned  # passed to the general path, which copies it
+    assert np.array_equal(model.mass_matrix(unaligned), model.mass_matrix(np.zeros(4)))
     cables = model.cable_lengths(Q)
     fortran = np.asfortranarray(cables)
     assert np.array_equal(model.configuration_from_cables(fortran),

@@ -41,6 +41,7 @@ typedef struct {
     int n_args, n_out;
     port_t args[MAX_PORTS], outs[MAX_PORTS];
     Py_ssize_t sz_arg, sz_res, sz_iw, sz_w, in_total, out_total;
+    size_t stack_limit;  /* work areas up to this many bytes on the stack (<= STACK_BYTES) */
     double *params;      /* the model's parameter vector (owned, never written after init) */
     PyObject *fallback;  /* the general method, bound to the model */
     PyObject *keep;      /* keeps the loaded library alive */
@@ -101,7 +102,8 @@ static PyObject *result(const port_t *port, const double *src) {
 static int plain_argument(const port_t *port, PyObject *obj) {
     if (!PyArray_CheckExact(obj)) return 0;
     PyArrayObject *a = (PyArrayObject *)obj;
-    if (PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_ISNOTSWAPPED(a)) return 0;
+    if (PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_ISNOTSWAPPED(a) || !PyArray_ISALIGNED(a))
+        return 0;
     if (PyArray_NDIM(a) != port->ndim) return 0;
     for (int d = 0; d < port->ndim; ++d)
         if (PyArray_DIM(a, d) != port->dims[d]) return 0;
@@ -113,6 +115,10 @@ static PyObject *fastcall_vectorcall(PyObject *callable, PyObject *const *args, 
     FastCall *self = (FastCall *)callable;
     Py_ssize_t nargs = PyVectorcall_NARGS(nargsf);
     int check = 1;
+    if (self->fallback == NULL || self->keep == NULL) { /* cleared by the cycle collector */
+        PyErr_SetString(PyExc_RuntimeError, "fast method used after its model was collected");
+        return NULL;
+    }
     if (nargs != self->n_args) return pass_on(self, args, nargsf, kwnames);
     if (kwnames != NULL) {
         /* check= (any truth value) and params=None take this path; anything else not */
@@ -138,7 +144,7 @@ static PyObject *fastcall_vectorcall(PyObject *callable, PyObject *const *args, 
     size_t bytes = (size_t)(self->sz_arg + self->sz_res + self->sz_iw + self->sz_w +
                             self->in_total + self->out_total) * 8;
     double stack[STACK_BYTES / sizeof(double)];
-    char *area = bytes <= sizeof(stack) ? (char *)stack : PyMem_Malloc(bytes);
+    char *area = bytes <= self->stack_limit ? (char *)stack : PyMem_Malloc(bytes);
     if (area == NULL) return PyErr_NoMemory();
     const double **arg = (const double **)area;
     double **res = (double **)(arg + self->sz_arg);
@@ -262,19 +268,22 @@ static void fastcall_dealloc(FastCall *self) {
 static PyTypeObject FastCallType;
 
 /* make(address, keep, work, arg_shapes, out_shapes, params, fallback, error, name,
- *      qualname, doc) */
+ *      qualname, doc[, stack_limit]) */
 static PyObject *make(PyObject *module, PyObject *args) {
     unsigned long long address;
     PyObject *keep, *arg_shapes, *out_shapes, *params, *fallback, *error, *name, *qualname,
         *doc;
-    Py_ssize_t work[4];
-    if (!PyArg_ParseTuple(args, "KO(nnnn)O!O!OOUUUO", &address, &keep, &work[0], &work[1],
+    Py_ssize_t work[4], stack_limit = STACK_BYTES;
+    if (!PyArg_ParseTuple(args, "KO(nnnn)O!O!OOUUUO|n", &address, &keep, &work[0], &work[1],
                           &work[2], &work[3], &PyTuple_Type, &arg_shapes, &PyTuple_Type,
-                          &out_shapes, &params, &fallback, &error, &name, &qualname, &doc))
+                          &out_shapes, &params, &fallback, &error, &name, &qualname, &doc,
+                          &stack_limit))
         return NULL;
     FastCall *self = PyObject_GC_New(FastCall, &FastCallType);
     if (self == NULL) return NULL;
     self->vectorcall = fastcall_vectorcall;
+    self->stack_limit = stack_limit < 0 ? 0 : stack_limit > STACK_BYTES ? STACK_BYTES
+                                                                        : (size_t)stack_limit;
     self->fn = (casadi_fn)(uintptr_t)address;
     self->params = NULL;
     self->fallback = self->keep = self->error = self->name = self->qualname = self->doc =

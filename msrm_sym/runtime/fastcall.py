@@ -99,9 +99,11 @@ def fast_method(model, name: str, slot_type, extension: bool = True):
         model, name, base, names, slot_type)
 
 
-def _extension_method(model, name: str, base):
+def _extension_method(model, name: str, base, *stack_limit: int):
     """The extension's ``FastCall`` for ``name`` (module doc), or None without the
-    extension (or for ports it does not take: more than 2 dimensions, over 16)."""
+    extension (or for ports it does not take: more than 2 dimensions, over 16).
+    ``stack_limit``: the largest work area (bytes) kept on the C stack, else allocated per
+    call (default 16 KiB; tests give 0 to take the allocating path)."""
     ext = extension()
     if ext is None:
         return None
@@ -113,7 +115,7 @@ def _extension_method(model, name: str, base):
         return ext.make(address, lib, work, tuple(p.shape for p in spec.inputs[:-1]),
                         tuple(p.shape for p in spec.outputs), model._param_vector,
                         base.__get__(model), f"{spec.symbol} returned an error", name,
-                        f"{type(model).__name__}.{name}", base.__doc__ or "")
+                        f"{type(model).__name__}.{name}", base.__doc__ or "", *stack_limit)
     except ValueError:
         return None
 

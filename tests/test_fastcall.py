@@ -261,14 +261,37 @@ def test_on_demand_model_gets_extension_methods(tmp_path, monkeypatch):
         ms.load.cache_clear()
 
 
-def test_without_the_extension_the_ctypes_path_gives_the_same_results(model, monkeypatch):
-    """Where the extension cannot be built ($MSRM_NO_FAST_EXTENSION stands for no Python.h
-    or no compiler) a new model falls back to the ctypes fast methods, same bits."""
+def _no_python_h(monkeypatch):
+    monkeypatch.setattr(fastext.sysconfig, "get_paths", lambda: {"include": "/nonexistent"})
+    return "Python.h"
+
+
+def _no_compiler(monkeypatch):
+    from msrm_sym.runtime.build import CompilerNotFoundError
+
+    def missing():
+        raise CompilerNotFoundError("no C compiler found")
+
+    monkeypatch.setattr(fastext, "find_compiler", missing)
+    return "no C compiler"
+
+
+def _disabled(monkeypatch):
     monkeypatch.setenv(fastext.DISABLE_ENV, "1")
+    return fastext.DISABLE_ENV
+
+
+@pytest.mark.parametrize("cause", [_disabled, _no_python_h, _no_compiler])
+def test_without_the_extension_the_ctypes_path_gives_the_same_results(model, monkeypatch,
+                                                                      tmp_path, cause):
+    """Where the extension cannot be built (no Python.h, no compiler, or switched off by
+    $MSRM_NO_FAST_EXTENSION) a new model falls back to the ctypes fast methods, with the
+    reason recorded, and gives the same bits as the handle."""
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path))  # no extension built before
+    reason = cause(monkeypatch)
     fastext.reset()
     try:
-        assert fastext.extension() is None and fastext.DISABLE_ENV in (
-            fastext.unavailable_reason() or "")
+        assert fastext.extension() is None and reason in (fastext.unavailable_reason() or "")
         fallback = CompiledModel(model.params, model.library_path, model.manifest)
         assert type(fallback.forward_dynamics).__name__ == "function"
         assert fallback.forward_dynamics.__qualname__ == "CompiledModel.forward_dynamics"
@@ -277,6 +300,7 @@ def test_without_the_extension_the_ctypes_path_gives_the_same_results(model, mon
             ref = _handle_outputs(model, name, args)
             assert _same(getattr(fallback, name)(*args), ref)
             assert _same(getattr(model, name)(*args), ref)
+        assert not list(tmp_path.glob("fastcall-*"))
     finally:
-        monkeypatch.delenv(fastext.DISABLE_ENV)
+        monkeypatch.undo()
         fastext.reset()

@@ -153,11 +153,11 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str,
             "tick": inlined(tick_calls)}
 
 
-#: A tick of at most this many operations (n = 2: 11.8k) is generated as one SX
-#: graph (:func:`inlined`); a larger one keeps its controller step, load torque and RK4 stages
-#: as calls, whose C compiles in parallel and about twice as fast (n = 3: 25k operations, 3.7 s
-#: against 8.6 s of gcc -O3; n = 4: 63k, 8.4 s against 13.6 s), for the set-up time of a new
-#: structure (issue 13).
+#: A tick of at most this many instructions (n = 1: 3.1k, n = 2: 9.4k) is generated as one SX
+#: graph (:func:`inlined`); a larger one (n = 3: 23k, n = 4: 47k) keeps its controller step,
+#: load torque and RK4 stages as calls, whose C compiles in parallel and about twice as fast
+#: (measured before the frozen expansions: n = 3 3.7 s against 8.6 s of gcc -O3, n = 4 8.4 s
+#: against 13.6 s), for the set-up time of a new structure (issue 13).
 INLINE_MAX_OPERATIONS = 20_000
 
 
@@ -169,7 +169,8 @@ def inlined(tick: ca.Function) -> ca.Function:
     bit-identical to the calls (tests/test_shared_tick.py); what it saves is the work done twice
     per tick on the same inputs: the load torque's J_lin, found again by the first RK4 stage's
     forward dynamics, the trigonometry of phi shared by controller and plant, and the calls'
-    argument copies. Paper tick: 11.8k -> 11.1k operations, and 15 % less time per tick
+    argument copies. Paper tick (before the frozen expansions): 11.8k -> 11.1k operations,
+    and 15 % less time per tick
     (benchmarks/bench_paper.py).
     """
     sx = tick.expand() if tick.is_a("MXFunction") else tick

@@ -167,6 +167,33 @@ def test_bind_rejects_arrays_c_would_misread(compiled):
     assert np.shares_memory(h["q"], x)
 
 
+def test_bind_output_writes_into_the_callers_array(compiled, model2):
+    """Issue 17: the fused engine has each chunk write its records straight into the result
+    (no copy). bind_output makes C write the (non-symmetric) tip pose into a caller's
+    column-major array, and refuses arrays C would write wrongly (C-ordered matrix,
+    read-only, wrong shape or dtype) and positions outside the pointer array."""
+    h = compiled.handle("tip_pose")
+    h["q"][:] = Q
+    with pytest.raises(ValueError, match="column by column"):
+        h.bind_output("pose", np.zeros((4, 4)))
+    with pytest.raises(ValueError, match="writeable"):
+        frozen = np.asfortranarray(np.zeros((4, 4)))
+        frozen.flags.writeable = False
+        h.bind_output("pose", frozen)
+    with pytest.raises(ValueError, match=r"shape \(4, 4\), got \(4, 3\)"):
+        h.bind_output("pose", np.asfortranarray(np.zeros((4, 3))))
+    with pytest.raises(ValueError, match="float64"):
+        h.bind_output("pose", np.asfortranarray(np.zeros((4, 4), dtype=np.float32)))
+    with pytest.raises(IndexError, match="out of range"):
+        h.bind_output(1, np.asfortranarray(np.zeros((4, 4))))
+    rows = np.zeros((3, 4, 4))  # C-ordered: rows[1].T is the column-major (4, 4) C writes
+    h.bind_output("pose", rows[1].T)
+    h()
+    np.testing.assert_allclose(rows[1].T, model2.tip_pose(Q), rtol=1e-14)
+    assert not rows[0].any() and not rows[2].any()
+    assert h["pose"] is not None and np.shares_memory(h["pose"], rows)
+
+
 # ------------------------------------------------------------------- item 13 (sizes)
 def _edited(manifest: dict, edit) -> dict:
     changed = copy.deepcopy(manifest)

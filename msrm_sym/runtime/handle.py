@@ -336,9 +336,19 @@ class FunctionHandle:
         C-ordered (c, r) array), because CasADi's C is column-major. A C-ordered (r, c)
         matrix would be read transposed, so it is refused. Raises ValueError.
         """
-        k = self.inputs.position(name)
-        port, view = self.inputs.ports[k], self.inputs[k]
-        what = f"{self.spec.name}.bind({port.name!r})"
+        self._bind(self.inputs, self._arg, "bind", name, array)
+
+    def bind_output(self, name: str | int, array: np.ndarray) -> None:
+        """Make output ``name`` be written directly into ``array`` (zero copy), e.g. the rows
+        of a larger result: every later call writes there. Same rules as :meth:`bind`
+        (float64, the output's view shape, the memory layout C writes). Raises ValueError."""
+        self._bind(self.outputs, self._res, "bind_output", name, array)
+
+    def _bind(self, views: PortViews, pointers, verb: str, name: str | int,
+              array: np.ndarray) -> None:
+        k = views.position(name)
+        port, view = views.ports[k], views[k]
+        what = f"{self.spec.name}.{verb}({port.name!r})"
         if not isinstance(array, np.ndarray) or array.dtype != np.float64:
             raise ValueError(f"{what}: needs a float64 numpy array, got "
                              f"{getattr(array, 'dtype', type(array).__name__)}")
@@ -354,10 +364,12 @@ class FunctionHandle:
         elif not (array.flags.c_contiguous and array.flags.aligned):
             raise ValueError(f"{what}: needs a contiguous array (got strides "
                              f"{array.strides})")
-        self.inputs._views[k] = array
+        if verb == "bind_output" and not array.flags.writeable:
+            raise ValueError(f"{what}: needs a writeable array")
+        views._views[k] = array
         if port.name in self._by_name:
             self._by_name[port.name] = array
-        self._arg[k] = array.ctypes.data
+        pointers[k] = array.ctypes.data
 
     def bind_input(self, k: str | int, array: np.ndarray) -> None:
         """``bind`` by position or name (the positional form predates names)."""

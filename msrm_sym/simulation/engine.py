@@ -287,15 +287,20 @@ def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, n
     lay = record_layout(sc.n_modules)
     for port in h.spec.inputs[1:]:  # the shared chunk has no params_true
         h.set(port.name, inputs[port.name])
-    z, z_next, record = h["z"], h["z_next"], h["record"]
+    z, z_next, spare = h["z"], h["z_next"], h["record"]
     z[:] = np.concatenate([[0.0], x0, st0])
-    records = np.zeros((n_ticks, lay["log"].stop))
+    records = np.empty((n_ticks, lay["log"].stop))
     for start in range(0, n_ticks, CHUNK_TICKS):
-        h()
         count = min(CHUNK_TICKS, n_ticks - start)
-        rows = record.T  # the buffer, (CHUNK_TICKS, record size)
-        records[start : start + count] = rows[:count]
-        check_records(sc, rows[:count])
+        # A whole chunk writes its records straight into the result's rows (the C-ordered
+        # rows are the column-major (record size, CHUNK_TICKS) output); a last, partial one
+        # into the handle's own buffer, copied after.
+        whole = count == CHUNK_TICKS
+        h.bind_output("record", records[start : start + count].T if whole else spare)
+        h()
+        if not whole:
+            records[start : start + count] = spare.T[:count]
+        check_records(sc, records[start : start + count])
         # mapaccum returns z after every tick; a last, partial chunk ran past the end, so
         # the state after the run's last period is the one after tick count - 1.
         z[:] = z_next[:, count - 1]

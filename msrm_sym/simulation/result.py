@@ -150,18 +150,26 @@ class SimulationResult:
                      options_vector=None, profile_vector=None) -> SimulationResult:
         """Assemble the result from the per-tick records (plant.record_layout)."""
         lay = record_layout(sc.n_modules)
-        log = records[:, lay["log"]]
         ll = log_layout(sc.n_modules)
-        q = records[:, lay["q"]]
+        # One transposed copy of the records, then every signal a view of its rows: the
+        # records are tick-major, so one strided copy per signal would read them all again
+        # (19 passes over 6.7 MB on the paper run).
+        columns = np.ascontiguousarray(records.T)
+        log0 = lay["log"].start
+
+        def rec(name: str) -> np.ndarray:
+            return columns[lay[name]].T
+
+        def log(name: str) -> np.ndarray:
+            sl = ll[name]
+            return columns[log0 + sl.start : log0 + sl.stop].T
+
         return cls(
-            scenario=sc, engine=engine, t=records[:, 0].copy(), q=q.copy(),
-            qd=records[:, lay["qd"]].copy(), q_r=log[:, ll["q_r"]].copy(),
-            qd_r=log[:, ll["qd_r"]].copy(), qdd_r=log[:, ll["qdd_r"]].copy(),
-            tau_c=records[:, lay["tau_c"]].copy(), tau_e=records[:, lay["tau_e"]].copy(),
-            tau_e_hat=log[:, ll["r"]].copy(), force=records[:, lay["force"]].copy(),
-            vdot_eq32=log[:, ll["vdot_eq32"]][:, 0].copy(),
-            vdot_exact=log[:, ll["vdot_exact"]][:, 0].copy(),
-            s=log[:, ll["s"]].copy(), d_hat=log[:, ll["Dhat"]].copy(),
+            scenario=sc, engine=engine, t=columns[0], q=rec("q"), qd=rec("qd"),
+            q_r=log("q_r"), qd_r=log("qd_r"), qdd_r=log("qdd_r"), tau_c=rec("tau_c"),
+            tau_e=rec("tau_e"), tau_e_hat=log("r"), force=rec("force"),
+            vdot_eq32=log("vdot_eq32")[:, 0], vdot_exact=log("vdot_exact")[:, 0],
+            s=log("s"), d_hat=log("Dhat"),
             final_state=np.asarray(final, float), plant_params=np.asarray(p_true, float),
             gains_vector=None if gains_vector is None else np.asarray(gains_vector, float),
             options_vector=None if options_vector is None else np.asarray(options_vector,
@@ -169,7 +177,7 @@ class SimulationResult:
             profile_vector=None if profile_vector is None else np.asarray(profile_vector,
                                                                           float),
             provenance=provenance(sc),
-            **{name: log[:, ll[name]].copy() for name in ALLOCATION_LOG},
+            **{name: log(name) for name in ALLOCATION_LOG},
         )
 
     # ------------------------------------------------------------------ metrics

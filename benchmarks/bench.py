@@ -6,7 +6,8 @@ The entry point: runs the sections, prints the targets table, writes results.jso
 1. ``bench_micro``: per-call cost of mass_matrix / forward_dynamics: CasADi interpreter,
    casadi.external, runtime method (checked / check=False), runtime handle, the C alone;
 2. ``bench_paper``: the paper scenario (ABSM, 10 s at 1 kHz): fused, Python loop, interpreter;
-3. ``bench_peers``: inverse-dynamics PD closed loop: msrm_sym vs SymPy+numpy vs PyDy+Cython;
+3. ``bench_peers``: inverse-dynamics PD closed loop (plant != controller model): msrm_sym vs
+   SymPy+numpy vs PyDy+Cython (RK4, odeint) vs JAX (jit, vmap);
 4. ``bench_setup``: set-up cost (derive, generate, compile) for n = 2;
 5. ``bench_scaling``: scaling with the number of modules n (codegen, operations, time per tick);
 6. ``bench_montecarlo``: Monte Carlo throughput; 7. ``bench_firmware``: firmware footprint;
@@ -76,13 +77,21 @@ TARGETS = {
 }
 
 
-def evaluate_targets(measured: dict) -> list[dict]:
+#: The section that measures each target (by name prefix).
+TARGET_SECTIONS = {"paper_": "paper", "python_": "paper", "pd_": "peers",
+                   "montecarlo_": "montecarlo", "method_": "micro", "setup_": "setup"}
+
+
+def evaluate_targets(measured: dict, ran: set[str] | None = None) -> list[dict]:
     out, rows = [], []
     for key, (limit, kind, unit) in TARGETS.items():
         value = measured.get(key)
-        if value is None:  # a peer that is not installed (JAX): said so, never hidden
+        if value is None:  # a peer that is not installed (JAX), or a section not run
+            section = next(v for k, v in TARGET_SECTIONS.items() if key.startswith(k))
+            why = "peer not installed" if ran is None or section in ran else \
+                f"section {section} not run"
             rows.append([key, f"{'<=' if kind == 'max' else '>='} {limit:g} {unit}",
-                         "not measured", "SKIPPED", "peer not installed"])
+                         "not measured", "SKIPPED", why])
             out.append({"target": key, "limit": limit, "kind": kind, "unit": unit,
                         "measured": None, "met": None, "margin": "not measured"})
             continue
@@ -142,11 +151,39 @@ def _missing(module: str) -> bool:
     return importlib.util.find_spec(module) is None
 
 
+def targets_measured(results: dict) -> dict:
+    """The measured value of every target from the sections that ran (None: not run)."""
+    paper, peers = results.get("paper", {}), results.get("peers", {})
+    mc, micro = results.get("montecarlo", {}), results.get("micro")
+    measured = {
+        "paper_fused_ms": paper.get("fused_ms"),
+        "python_extra_us_per_tick": paper.get("python_extra_us_per_tick"),
+        "paper_ops_vs_lower_bound": paper.get("ops_vs_lower_bound"),
+        **{key: peers.get(key) for key in (
+            "pd_speedup_vs_pydy_rk4", "pd_speedup_vs_pydy_odeint", "pd_speedup_vs_sympy_rk4",
+            "pd_speedup_vs_jax_jit", "pd_batch_speedup_vs_jax_vmap")},
+        "montecarlo_runs_per_s_2_cores": mc.get(
+            "montecarlo_2_runs_per_s", mc.get("simulate_pool2_runs_per_s")),
+        "setup_n2_s": results["setup"]["msrm_sym"]["total_s"] if "setup" in results else None,
+        "method_unchecked_us": None, "method_checked_us": None,
+    }
+    if micro is not None:
+        measured["method_unchecked_us"] = max(micro[f]["method check=False"]["us"]
+                                              for f in ("mass_matrix", "forward_dynamics"))
+        measured["method_checked_us"] = max(micro[f]["method"]["us"]
+                                            for f in ("mass_matrix", "forward_dynamics"))
+    return measured
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true",
                         help="fewer repeats, n up to 3 (about a minute or two)")
     parser.add_argument("--out", default=str(HERE / "results.json"), help="results JSON")
+    parser.add_argument("--sections", default=None,
+                        help="comma-separated sections to run (micro, paper, montecarlo, peers, "
+                        "setup, scaling, firmware, pil, studies; setup needs peers); "
+                        "default all. Targets of sections not run print as not measured")
     parser.add_argument("--child-codegen", type=int, help=argparse.SUPPRESS)
     parser.add_argument("--compile", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -197,27 +234,22 @@ def main(argv: list[str] | None = None) -> int:
         ("pil", lambda: section_pil(cfg)),
         ("studies", lambda: section_studies(cfg)),
     ]
+    chosen = [n.strip() for n in args.sections.split(",")] if args.sections else None
+    known = [name for name, _ in sections]
+    if chosen is not None:
+        unknown = sorted(set(chosen) - set(known))
+        if unknown:
+            parser.error(f"--sections: unknown {unknown}; choose from {known}")
+        if "setup" in chosen and "peers" not in chosen:
+            parser.error("--sections: setup reuses the peers' derivations; add peers")
+        sections = [(name, fn) for name, fn in sections if name in chosen]
     for name, fn in sections:
         t0 = time.perf_counter()
         results[name] = fn()
         results[name + "_section_s"] = time.perf_counter() - t0
         say()
-    measured = {
-        "paper_fused_ms": results["paper"]["fused_ms"],
-        "python_extra_us_per_tick": results["paper"]["python_extra_us_per_tick"],
-        "paper_ops_vs_lower_bound": results["paper"]["ops_vs_lower_bound"],
-        **{key: results["peers"].get(key) for key in (
-            "pd_speedup_vs_pydy_rk4", "pd_speedup_vs_pydy_odeint", "pd_speedup_vs_sympy_rk4",
-            "pd_speedup_vs_jax_jit", "pd_batch_speedup_vs_jax_vmap")},
-        "montecarlo_runs_per_s_2_cores": results["montecarlo"].get(
-            "montecarlo_2_runs_per_s", results["montecarlo"].get("simulate_pool2_runs_per_s")),
-        "setup_n2_s": results["setup"]["msrm_sym"]["total_s"],
-        "method_unchecked_us": max(results["micro"][f]["method check=False"]["us"]
-                                   for f in ("mass_matrix", "forward_dynamics")),
-        "method_checked_us": max(results["micro"][f]["method"]["us"]
-                                 for f in ("mass_matrix", "forward_dynamics")),
-    }
-    results["targets"] = evaluate_targets(measured)
+    measured = targets_measured(results)
+    results["targets"] = evaluate_targets(measured, {name for name, _ in sections})
     missed = {t["target"] for t in results["targets"] if t["met"] is False}
     if missed:
         say()
@@ -228,7 +260,7 @@ def main(argv: list[str] | None = None) -> int:
     if "python_extra_us_per_tick" in missed:
         results["paper"]["python_profile"] = engine_profile("python")
         results["paper"]["python_estimate"] = python_loop_estimate()
-    if any(m.startswith("pd_speedup") for m in missed):
+    if any(m.startswith("pd_") for m in missed):
         results["peers"]["breakdown_us"] = peer_breakdown(results["peers"])
     if "montecarlo_runs_per_s_2_cores" in missed:
         results["montecarlo"]["profile"] = montecarlo_profile()

@@ -1,4 +1,6 @@
-"""Section 3: the inverse-dynamics PD closed loop, msrm_sym against SymPy+numpy and PyDy+Cython."""
+"""Section 3: the inverse-dynamics PD closed loop, msrm_sym against SymPy+numpy, PyDy+Cython and
+JAX, like for like: the plant's model differs from the controller's (masses +10 %), as in every
+Monte Carlo run."""
 
 from __future__ import annotations
 
@@ -15,8 +17,8 @@ from closed_loop import (
     STEPS,
     X0,
     MsrmPD,
+    MsrmPDBatch,
     closed_loop_deriv,
-    closed_loop_deriv_shared,
     odeint_rollout,
     rk4_rollout,
 )
@@ -24,55 +26,157 @@ from timing import Config, compare, say, table, us
 
 import msrm_sym as ms
 
+REF = "msrm_sym fused, like-for-like: SX, controller model != plant model"
+MX = "msrm_sym fused, MX calls (controller != plant)"
+SHARED = "msrm_sym fused, SX shared M, h (plant = model only)"
+PYDY = "PyDy+Cython RK4"
 ODEINT = "PyDy+Cython odeint (tol 1e-12)"
+SYMPY = "SymPy+numpy RK4 (M, h once per model per stage)"
 JAX = "JAX jit + lax.scan (CPU)"
+#: The plant of the timed rows: the controller's nominal model with every mass +10 %.
+PLANT_MASS_FACTOR = 1.1
 
 
-def batch_comparison(cfg: Config, pd, jax_pd, p_msrm: np.ndarray, p_peer: np.ndarray) -> dict:
-    """B independent plants (masses and stiffnesses +-10 %): msrm_sym's MX rollout called once
-    per plant against one ``jax.jit(jax.vmap(rollout))`` call; runs per second, one process."""
-    import peers
+def relative(a: np.ndarray, b: np.ndarray) -> float:
+    """max |a - b| / max |b|."""
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
 
-    n_plants = 16 if cfg.quick else 64
-    rng = np.random.default_rng(17)
+
+def _require(value: float, limit: float, what: str) -> float:
+    if not value <= limit:
+        raise AssertionError(f"{what}: {value:.1e} > {limit:.0e}")
+    return value
+
+
+def build_checks(pd: MsrmPD, p_ctrl: np.ndarray, p_plant: np.ndarray) -> dict:
+    """The like-for-like build equals the MX build with the same vectors (1e-12 relative over
+    the trajectory): controller = plant, and a plant 10 % different; the shared build equals
+    the MX build with controller = plant."""
+    pd.set_params(p_ctrl, p_ctrl)
+    mx_same = pd.fused("mx")
+    out = {"sx2 = mx, plant = model": _require(relative(pd.fused("sx2"), mx_same), 1e-12,
+                                               "like-for-like vs MX, plant = model"),
+           "sx shared = mx, plant = model": _require(relative(pd.fused("sx"), mx_same), 1e-12,
+                                                     "shared vs MX, plant = model")}
+    pd.set_params(p_ctrl, p_plant)
+    out["sx2 = mx, plant != model"] = _require(relative(pd.fused("sx2"), pd.fused("mx")),
+                                               1e-12, "like-for-like vs MX, plant != model")
+    out["mismatch changes the trajectory by"] = relative(pd.fused("sx2"), mx_same)
+    return out
+
+
+def random_plants(n_plants: int, seed: int = 17) -> list:
+    """RobotParams with mass, k_psi, k_phi drawn uniformly within +-10 % of nominal."""
+    rng = np.random.default_rng(seed)
     nominal = ms.RobotParams()
     plants = []
     for _ in range(n_plants):
         scale = rng.uniform(0.9, 1.1, 3)
         plants.append(dataclasses.replace(nominal, mass=nominal.mass * scale[0],
-                                      k_psi=nominal.k_psi * scale[1],
-                                      k_phi=nominal.k_phi * scale[2]))
-    msrm_p = [pl.to_vector() for pl in plants]
-    peer_p = np.stack([peers.peer_parameters(pl) for pl in plants])
+                                          k_psi=nominal.k_psi * scale[1],
+                                          k_phi=nominal.k_phi * scale[2]))
+    return plants
+
+
+def batch_comparison(cfg: Config, pd: MsrmPD, jax_pd, work: Path) -> dict:
+    """B independent plants under the nominal controller: the like-for-like step SIMD-batched
+    (``MsrmPDBatch``) and one fused call per plant against one ``jax.jit(jax.vmap(...))``
+    call; runs per second in one process, final states checked against one rollout per plant."""
+    import peers
+
+    from msrm_sym.simulation.library import BATCH_LANES
+
+    n_plants = 64 if cfg.quick else 1000
+    n_single = min(n_plants, 64)  # the one-call-per-plant row times the first n_single
+    plants = random_plants(n_plants)
+    nominal = ms.RobotParams()
+    pc, pc_peer = nominal.to_vector(), peers.peer_parameters(nominal)
+    pps = np.stack([pl.to_vector() for pl in plants])
+    pps_peer = np.stack([peers.peer_parameters(pl) for pl in plants])
     x0s = np.tile(X0, (n_plants, 1))
-    t0 = time.perf_counter()
-    jax_pd.batch(x0s, peer_p)
-    jax_compile = time.perf_counter() - t0
-    out = {}
+    batched = MsrmPDBatch(pd.fns["sx2"][0], work / "pd_batched", BATCH_LANES)
+    pd.set_params(pc, pc)
+    single = np.stack([pd.fused("sx2", params_plant=p)[-1] for p in pps])
+    compile_s = {"msrm_sym SIMD batch (generate + compile)": sum(batched.build_s.values())}
+    out: dict[str, np.ndarray] = {}
+    cpu: dict[str, list[float]] = {}
 
-    def msrm_loop():
-        out["msrm"] = np.stack([pd.fused("mx", params=p) for p in msrm_p])
+    def timed(name, fn):
+        def run():
+            c0 = time.process_time()
+            out[name] = fn()
+            cpu.setdefault(name, []).append(time.process_time() - c0)
+        return run
 
-    def jax_vmap():
-        out["jax"] = jax_pd.batch(x0s, peer_p)
-
-    t = compare({"msrm_sym MX, one call per plant": msrm_loop,
-                 "JAX jit(vmap(rollout))": jax_vmap}, cfg.medium_repeats, target_s=None)
-    pd.fused("mx", params=p_msrm)  # restore the nominal plant
-    dev = float(np.max(np.abs(out["msrm"] - out["jax"])))
-    if not dev <= 1e-9:
-        raise AssertionError(f"batched trajectories differ by {dev:.1e}")
-    rows = [[name, v.min, v.median, n_plants / v.median, f"{v.spread:.0%}"]
+    simd = f"msrm_sym like-for-like SX, SIMD batched ({BATCH_LANES} lanes)"
+    one = "msrm_sym like-for-like SX, one fused call per plant"
+    variants = {
+        simd: timed(simd, lambda: batched.final_states(x0s, pc, pps)),
+        one: timed(one, lambda: np.stack([pd.fused("sx2", params_plant=p)[-1]
+                                          for p in pps[:n_single]])),
+    }
+    counts = {simd: n_plants, one: n_single}
+    vmap = "JAX jit(vmap(rollout))"
+    if jax_pd is not None:
+        compile_s["JAX XLA (jit(vmap), first call)"] = jax_pd.compile_batch(x0s, pc_peer,
+                                                                            pps_peer)
+        variants[vmap] = timed(vmap, lambda: jax_pd.batch(x0s, pc_peer, pps_peer))
+        counts[vmap] = n_plants
+    t = compare(variants, cfg.medium_repeats, target_s=None)
+    pd.set_params(pc, pc)
+    dev = {simd: _require(relative(out[simd], single), 1e-12, "SIMD batch vs single rollouts"),
+           one: _require(relative(out[one], single[:n_single]), 0.0, "single rollouts")}
+    if vmap in out:
+        dev[vmap] = _require(relative(out[vmap], single), 1e-9, "JAX vmap vs single rollouts")
+    per_plant = {name: v.median / counts[name] for name, v in t.items()}
+    rows = [[name, counts[name], v.min, v.median, 1 / per_plant[name],
+             float(np.median(cpu[name])) / v.median, dev[name], f"{v.spread:.0%}"]
             for name, v in t.items()]
-    say(table(rows, ["batch path", "min s", "median s", "runs/s", "spread"],
-              f"   {n_plants} independent plants (m, k_psi, k_phi +-10 %), PD closed loop "
-              f"10 s each, in one process (XLA may use several threads); JAX vmap compile "
-              f"{jax_compile:.1f} s; "
-              f"trajectories agree to {dev:.1e}"))
-    ratio = t["JAX jit(vmap(rollout))"].median / t["msrm_sym MX, one call per plant"].median
-    return {"n_plants": n_plants, "jax_vmap_compile_s": jax_compile, "deviation": dev,
+    say(table(rows, ["batch path", "plants", "min s", "median s", "runs/s", "CPU/wall",
+                     "max rel dev", "spread"],
+              f"   {n_plants} independent plants (m, k_psi, k_phi +-10 %) under the nominal "
+              f"controller, PD closed loop 10 s each, final states, one process; max rel dev "
+              f"= against one like-for-like rollout per plant (all {n_plants}); CPU/wall > 1: "
+              f"the path used more than one thread"))
+    say("   compile times: " + "; ".join(f"{k} {v:.2f} s" for k, v in compile_s.items()))
+    speed = {"pd_batch_simd_vs_single": per_plant[one] / per_plant[simd]}
+    if vmap in per_plant:
+        speed["pd_batch_speedup_vs_jax_vmap"] = per_plant[vmap] / per_plant[simd]
+        say(f"   per plant: SIMD batch {per_plant[simd] * 1e3:.2f} ms, one call per plant "
+            f"{per_plant[one] * 1e3:.2f} ms, JAX vmap {per_plant[vmap] * 1e3:.2f} ms: "
+            f"{speed['pd_batch_speedup_vs_jax_vmap']:.1f}x JAX vmap, "
+            f"{speed['pd_batch_simd_vs_single']:.2f}x single rollouts")
+    return {"n_plants": n_plants, "n_single": n_single, "lanes": BATCH_LANES,
+            "compile_s": compile_s, "deviation": dev,
             "times": {k: v.as_dict() for k, v in t.items()},
-            "speed": {"pd_batch_speedup_vs_jax_vmap": ratio}}
+            "cpu_over_wall": {k: float(np.median(cpu[k])) / t[k].median for k in t},
+            "per_plant_s": per_plant, "speed": speed}
+
+
+def model_checks(model, peer_list, p_peer: np.ndarray) -> dict:
+    """M and h of each peer against msrm_sym's (relative, at the start and a moving state)."""
+    states = [X0, np.concatenate([Q_REF, [0.3, -0.2, 0.5, 0.1]])]
+    out = {}
+    for peer in peer_list:
+        worst = 0.0
+        for x in states:
+            m_p, h_p = peer.mass_and_bias(x[:4], x[4:], p_peer)
+            worst = max(worst, relative(m_p, model.mass_matrix(x[:4])),
+                        relative(h_p, model.bias_forces(x[:4], x[4:])))
+        out[peer.name] = _require(worst, 1e-9, f"{peer.name}: M/h vs msrm_sym")
+    return out
+
+
+def holding_torque_checks(model, peer_list, p_peer: np.ndarray, xf: np.ndarray) -> dict:
+    """The controller's torque at the final state (gravity + springs at q_ref), relative."""
+    u = -KP * (xf[:4] - Q_REF) - KD * xf[4:]
+    tau_ref = model.mass_matrix(xf[:4]) @ u + model.bias_forces(xf[:4], xf[4:])
+    out = {}
+    for peer in peer_list:
+        m_p, h_p = peer.mass_and_bias(xf[:4], xf[4:], p_peer)
+        out[peer.name] = _require(relative(m_p @ u + h_p, tau_ref), 1e-9,
+                                  f"{peer.name}: final torque")
+    return out
 
 
 def section_peers(cfg: Config, work: Path) -> dict:
@@ -80,39 +184,27 @@ def section_peers(cfg: Config, work: Path) -> dict:
     from sympy.core.cache import clear_cache
 
     params = ms.RobotParams()
+    plant = dataclasses.replace(params, mass=params.mass * PLANT_MASS_FACTOR)
     model = ms.load(params)
-    p_msrm = params.to_vector()
-    p_peer = peers.peer_parameters(params)
+    p_ctrl, p_plant = params.to_vector(), plant.to_vector()
+    q_ctrl, q_plant = peers.peer_parameters(params), peers.peer_parameters(plant)
 
     t0 = time.perf_counter()
-    pd = MsrmPD(ms.SymbolicModel(params).functions, work / "pd", p_msrm)
+    pd = MsrmPD(ms.SymbolicModel(params).functions, work / "pd", p_ctrl, p_plant)
     msrm_build = time.perf_counter() - t0
     clear_cache()
     sym = peers.derive_sympy(2)
     clear_cache()
     pdy = peers.derive_pydy(2, tmp_dir=str(work / "pydy0"))
+    model_dev = model_checks(model, (sym, pdy), q_ctrl)
+    builds = build_checks(pd, p_ctrl, p_plant)  # leaves (controller, plant) = (p_ctrl, p_plant)
+    shared_ref = None
 
-    # The models agree (M and h at the start and a moving state, kappa >= 0.05).
-    states = [X0, np.concatenate([Q_REF, [0.3, -0.2, 0.5, 0.1]])]
-    model_dev = {}
-    for peer in (sym, pdy):
-        worst = 0.0
-        for x in states:
-            m_ref = model.mass_matrix(x[:4])
-            h_ref = model.bias_forces(x[:4], x[4:])
-            m_p, h_p = peer.mass_and_bias(x[:4], x[4:], p_peer)
-            worst = max(worst, np.max(np.abs(m_p - m_ref)) / np.max(np.abs(m_ref)),
-                        np.max(np.abs(h_p - h_ref)) / np.max(np.abs(h_ref)))
-        model_dev[peer.name] = float(worst)
-        if not worst <= 1e-9:
-            raise AssertionError(f"{peer.name}: M/h differ from msrm_sym by {worst:.1e}")
-
-    # SymPy: M and h once per stage for controller and plant (the cheapest numpy form);
-    # PyDy: its Cython M, h for the controller and its generated ODE rhs for the plant.
-    d_sym = closed_loop_deriv_shared(sym.mass_and_bias, p_peer)
-    d_pydy = closed_loop_deriv(pdy.mass_and_bias, pdy.plant_rhs, p_peer)
-    trajs = {}
-    ode = {}
+    # Every peer with the same mismatch: controller M, h from the nominal parameters, the
+    # plant's right-hand side (its own M, h, a solve) from the plant's.
+    d_sym = closed_loop_deriv(sym.mass_and_bias, sym.plant_rhs, q_ctrl, q_plant)
+    d_pydy = closed_loop_deriv(pdy.mass_and_bias, pdy.plant_rhs, q_ctrl, q_plant)
+    trajs, ode = {}, {}
 
     def keep(name, fn):
         def run():
@@ -122,133 +214,142 @@ def section_peers(cfg: Config, work: Path) -> dict:
     def run_odeint():
         ode["t"], ode["x"], ode["info"] = odeint_rollout(d_pydy)
 
-    ref_name = "msrm_sym fused (MX calls)"
     variants = {
-        ref_name: keep(ref_name, lambda: pd.fused("mx")),
-        "msrm_sym fused (SX inlined)": keep("msrm_sym fused (SX inlined)",
-                                            lambda: pd.fused("sx")),
-        "msrm_sym Python loop (MX)": keep("msrm_sym Python loop (MX)",
-                                          lambda: pd.python_loop("mx")),
-        "msrm_sym Python loop (SX)": keep("msrm_sym Python loop (SX)",
-                                          lambda: pd.python_loop("sx")),
-        "PyDy+Cython RK4": keep("PyDy+Cython RK4", lambda: rk4_rollout(d_pydy)),
+        REF: keep(REF, lambda: pd.fused("sx2")),
+        MX: keep(MX, lambda: pd.fused("mx")),
+        SHARED: keep(SHARED, lambda: pd.fused("sx")),
+        "msrm_sym Python loop, like-for-like SX": keep(
+            "msrm_sym Python loop, like-for-like SX", lambda: pd.python_loop("sx2")),
+        "msrm_sym Python loop, MX calls": keep("msrm_sym Python loop, MX calls",
+                                               lambda: pd.python_loop("mx")),
+        PYDY: keep(PYDY, lambda: rk4_rollout(d_pydy)),
         ODEINT: run_odeint,
-        "SymPy+numpy RK4 (M, h once per stage)": keep(
-            "SymPy+numpy RK4 (M, h once per stage)", lambda: rk4_rollout(d_sym)),
+        SYMPY: keep(SYMPY, lambda: rk4_rollout(d_sym)),
     }
     jax_skip = peer_jax.available()
     jax_pd = None
-    compile_s = {"msrm_sym PD (generate + compile both)": pd.build_s["generate"]
+    compile_s = {"msrm_sym PD (generate + compile, 3 builds)": pd.build_s["generate"]
                  + pd.build_s["compile"], "PyDy Cython (plant + controller)": pdy.compile_s}
     if jax_skip is None:
         jax_pd = peer_jax.JaxPD()
-        compile_s["JAX XLA (jit rollout, first call)"] = jax_pd.compile_single(p_peer)
-        variants[JAX] = keep(JAX, lambda: jax_pd.rollout(p_peer))
+        compile_s["JAX XLA (jit rollout, first call)"] = jax_pd.compile_single(q_ctrl, q_plant)
+        variants[JAX] = keep(JAX, lambda: jax_pd.rollout(q_ctrl, q_plant))
     else:
         say(f"   JAX peer skipped: {jax_skip}")
     # Every row is timed in every round (the order rotates), SymPy's too.
     times = compare(variants, cfg.peer_repeats, target_s=None)
 
-    ref = trajs[ref_name]
+    ref = trajs[REF]
+    pd.set_params(p_ctrl, p_ctrl)
+    shared_ref = pd.fused("mx")  # the shared build's plant is the controller's model
+    pd.set_params(p_ctrl, p_plant)
     checks = {}
     for name, tr in trajs.items():
-        checks[name] = {"final": float(np.max(np.abs(tr[-1] - ref[-1]))),
-                        "trajectory": float(np.max(np.abs(tr - ref)))}
-        if not checks[name]["trajectory"] <= 1e-9:
-            raise AssertionError(f"{name}: trajectory differs by {checks[name]['trajectory']}")
-    stride = (STEPS) // (ode["t"].size - 1)
-    ode_dev = float(np.max(np.abs(ode["x"] - ref[::stride])))
-    checks[ODEINT] = {"final": float(np.max(np.abs(
-        ode["x"][-1] - ref[-1]))), "trajectory": ode_dev, "tolerance": 1e-7}
-    if not ode_dev <= 1e-7:
-        raise AssertionError(f"odeint differs from RK4 by {ode_dev:.1e}")
-    # Holding torque at the final state: model dependent (gravity + springs at q_ref).
-    xf = ref[-1]
-    tau_ref = model.mass_matrix(xf[:4]) @ (-KP * (xf[:4] - Q_REF) - KD * xf[4:]) \
-        + model.bias_forces(xf[:4], xf[4:])
-    tau_dev = {}
-    for peer in (sym, pdy):
-        m_p, h_p = peer.mass_and_bias(xf[:4], xf[4:], p_peer)
-        tau_p = m_p @ (-KP * (xf[:4] - Q_REF) - KD * xf[4:]) + h_p
-        tau_dev[peer.name] = float(np.max(np.abs(tau_p - tau_ref)) / np.max(np.abs(tau_ref)))
-        if not tau_dev[peer.name] <= 1e-9:
-            raise AssertionError(f"{peer.name}: final torque differs by {tau_dev[peer.name]}")
+        against = shared_ref if name == SHARED else ref
+        checks[name] = {"final": float(np.max(np.abs(tr[-1] - against[-1]))),
+                        "trajectory": _require(float(np.max(np.abs(tr - against))), 1e-9,
+                                               f"{name}: trajectory")}
+    stride = STEPS // (ode["t"].size - 1)
+    checks[ODEINT] = {"final": float(np.max(np.abs(ode["x"][-1] - ref[-1]))),
+                      "trajectory": _require(float(np.max(np.abs(ode["x"] - ref[::stride]))),
+                                             1e-7, "odeint vs RK4"), "tolerance": 1e-7}
+    tau_dev = holding_torque_checks(model, (sym, pdy), q_ctrl, ref[-1])
 
-    best = times[ref_name].median
-    rows = []
-    for name, t in times.items():
-        c = checks.get(name, {})
-        rows.append([name, t.min * 1e3, t.median * 1e3, us(t.median) / STEPS,
-                     t.median / best, c.get("trajectory"), f"{t.spread:.0%}"])
-    say(table(rows, ["tool / path", "min ms", "median ms", "us/step", "x msrm MX",
+    best = times[REF].median
+    rows = [[name, t.min * 1e3, t.median * 1e3, us(t.median) / STEPS, t.median / best,
+             checks.get(name, {}).get("trajectory"), f"{t.spread:.0%}"]
+            for name, t in times.items()]
+    say(table(rows, ["tool / path", "min ms", "median ms", "us/step", "x like-for-like",
                      "max |x - ref|", "spread"],
               "3. Peer comparison: inverse-dynamics PD, 2 modules, RK4 at 1 kHz, 10 s "
-              f"(controller in every stage); {cfg.peer_repeats} interleaved rounds"))
-    say(f"   reference and headline: {ref_name}, like for like (controller and plant "
-        f"evaluate M and h separately, as they must when the controller's model differs "
-        f"from the plant's, e.g. in every Monte Carlo run). RK4 rows must match it to 1e-9 "
-        f"over all 10001 samples; odeint (LSODA, rtol = atol = 1e-12, "
-        f"{ode['info']['nfe']} evaluations) to 1e-7 on a 10 ms grid (RK4 at 1 kHz carries "
-        f"its own truncation error). M and h agree to {max(model_dev.values()):.1e}, the "
-        f"final holding torque to {max(tau_dev.values()):.1e} (relative).")
+              f"(controller in every stage), plant masses x{PLANT_MASS_FACTOR:g} against the "
+              f"controller's model; {cfg.peer_repeats} interleaved rounds"))
+    say(f"   reference and headline: {REF} (one SX graph with params_controller and "
+        "params_plant: nothing parameter-dependent shared, as a Monte Carlo needs); every "
+        "row runs the same mismatched plant except the SX-shared one, which cannot (one "
+        "parameter input; timed with plant = model, checked against MX with plant = model). "
+        "All peers take the mismatch. RK4 rows must match the reference to 1e-9 over all "
+        f"10001 samples; odeint (LSODA, rtol = atol = 1e-12, {ode['info']['nfe']} "
+        "evaluations) to 1e-7 on a 10 ms grid. M and h agree to "
+        f"{max(model_dev.values()):.1e}, the final holding torque to "
+        f"{max(tau_dev.values()):.1e} (relative).")
+    say("   build checks (relative, over the trajectory): " + "; ".join(
+        f"{k} {v:.1e}" for k, v in builds.items()))
     say(f"   start q(0) = {X0[:4].tolist()}, q_ref = {Q_REF.tolist()}: away from kappa = 0, "
         "where the peers' plain sin/kappa closed form loses digits (see closed_loop.py).")
-    say(f"   msrm_sym PD step: {pd.n_instructions['mx']} instructions (MX calls, "
-        f"expanded) / {pd.n_instructions['sx']} (SX inlined, CSE across controller and "
-        f"plant); built in {msrm_build:.2f} s ({pd.cflags}).")
+    say(f"   msrm_sym PD step, SX instructions: like-for-like {pd.n_instructions['sx2']}, MX "
+        f"calls (expanded) {pd.n_instructions['mx']}, SX shared {pd.n_instructions['sx']}; "
+        f"built in {msrm_build:.2f} s ({pd.cflags}).")
     say("   compile times: " + "; ".join(f"{k} {v:.2f} s" for k, v in compile_s.items()))
-    sx = times["msrm_sym fused (SX inlined)"].median
-    speed = {
-        "pd_speedup_vs_pydy_rk4": times["PyDy+Cython RK4"].median / best,
-        "pd_speedup_vs_sympy_rk4": times["SymPy+numpy RK4 (M, h once per stage)"].median
-        / best,
-        "pd_speedup_vs_pydy_odeint": times[ODEINT].median / best,
-        "pd_speedup_vs_pydy_rk4_sx": times["PyDy+Cython RK4"].median / sx,
-        "pd_speedup_vs_sympy_rk4_sx": times["SymPy+numpy RK4 (M, h once per stage)"].median
-        / sx,
-    }
+    speed = {"pd_speedup_vs_pydy_rk4": times[PYDY].median / best,
+             "pd_speedup_vs_sympy_rk4": times[SYMPY].median / best,
+             "pd_speedup_vs_pydy_odeint": times[ODEINT].median / best}
+    for label, row in (("mx", MX), ("sx_shared", SHARED)):
+        speed[f"pd_speedup_vs_pydy_rk4_{label}"] = times[PYDY].median / times[row].median
+        speed[f"pd_speedup_vs_sympy_rk4_{label}"] = times[SYMPY].median / times[row].median
     if jax_pd is not None:
         speed["pd_speedup_vs_jax_jit"] = times[JAX].median / best
-    say(f"   speed-up of msrm_sym fused (MX) over PyDy+Cython RK4 / PyDy odeint / SymPy+numpy"
+    say(f"   speed-up of the like-for-like row over PyDy+Cython RK4 / PyDy odeint / SymPy+numpy"
         f" RK4{' / JAX jit' if jax_pd else ''}: {speed['pd_speedup_vs_pydy_rk4']:.1f}x / "
         f"{speed['pd_speedup_vs_pydy_odeint']:.2f}x / {speed['pd_speedup_vs_sympy_rk4']:.0f}x"
         + (f" / {speed['pd_speedup_vs_jax_jit']:.1f}x" if jax_pd else "")
-        + f"; with the SX-inlined step (M and h shared by controller and plant, valid only "
-        f"when their models coincide) {speed['pd_speedup_vs_pydy_rk4_sx']:.1f}x / "
-        f"{speed['pd_speedup_vs_sympy_rk4_sx']:.0f}x over PyDy RK4 / SymPy.")
-    batch = batch_comparison(cfg, pd, jax_pd, p_msrm, p_peer) if jax_pd is not None else {}
+        + f"; MX calls {speed['pd_speedup_vs_pydy_rk4_mx']:.1f}x / "
+        f"{speed['pd_speedup_vs_sympy_rk4_mx']:.0f}x, SX shared (plant = model only) "
+        f"{speed['pd_speedup_vs_pydy_rk4_sx_shared']:.1f}x / "
+        f"{speed['pd_speedup_vs_sympy_rk4_sx_shared']:.0f}x over PyDy RK4 / SymPy.")
+    batch = batch_comparison(cfg, pd, jax_pd, work)
+    pd.set_params(p_ctrl, p_plant)
     speed.update(batch.get("speed", {}))
-    return {"reference": ref_name, "times": {k: v.as_dict() for k, v in times.items()},
-            "checks": checks, "model_deviation": model_dev, "final_torque_deviation": tau_dev,
-            "odeint": ode["info"], "msrm_build_s": msrm_build, "msrm_build": pd.build_s,
-            "msrm_step_instructions": pd.n_instructions, "compile_s": compile_s,
-            "jax_skipped": jax_skip, "batch": batch, **speed,
-            "_peers": {"sympy": sym, "pydy": pdy}, "_pd": pd}
+    return {"reference": REF, "plant_mass_factor": PLANT_MASS_FACTOR,
+            "times": {k: v.as_dict() for k, v in times.items()}, "checks": checks,
+            "build_checks": builds, "model_deviation": model_dev,
+            "final_torque_deviation": tau_dev, "odeint": ode["info"], "msrm_build_s": msrm_build,
+            "msrm_build": pd.build_s, "msrm_step_instructions": pd.n_instructions,
+            "compile_s": compile_s, "jax_skipped": jax_skip, "batch": batch, **speed,
+            "_peers": {"sympy": sym, "pydy": pdy}, "_pd": pd,
+            "_params": (q_ctrl, q_plant)}
 
 
 def peer_breakdown(peer_res: dict) -> dict:
-    """Per RK4 stage: what the peers spend (controller M, h; plant right-hand side)."""
-    import peers
+    """Where the time goes: the like-for-like step's operations and ns per operation, and per
+    RK4 stage what the peers spend (controller M, h; plant right-hand side)."""
+    from bench_paper import tick_operations
 
     sym, pdy = peer_res["_peers"]["sympy"], peer_res["_peers"]["pydy"]
-    p = peers.peer_parameters(ms.RobotParams())
+    p_ctrl, p_plant = peer_res["_params"]
+    pd = peer_res["_pd"]
+    ops = {}
+    for kind, label in (("sx2", "like-for-like SX"), ("mx", "MX calls"),
+                        ("sx", "SX shared")):
+        counts = tick_operations(pd.fns[kind][0])
+        row = {"sx2": REF, "mx": MX, "sx": SHARED}[kind]
+        ns_step = peer_res["times"][row]["median_s"] * 1e9 / STEPS
+        ops[label] = {"ops_per_step": counts["arithmetic"], "ns_per_step": ns_step,
+                      "ns_per_op": ns_step / counts["arithmetic"],
+                      "divisions": counts["divisions"],
+                      "transcendental": counts["transcendental"]}
+    say(table([[k, v["ops_per_step"], v["divisions"], v["transcendental"], v["ns_per_step"],
+                v["ns_per_op"]] for k, v in ops.items()],
+              ["msrm_sym PD step (4 RK4 stages)", "ops/step", "div", "sqrt/sin/cos",
+               "ns/step", "ns/op"],
+              "   where msrm_sym's time goes (arithmetic SX operations per RK4 step, median)"))
     q, qd, tau = X0[:4], np.array([0.3, -0.2, 0.5, 0.1]), np.array([0.1, -0.05, 0.2, 0.02])
     x = np.concatenate([q, qd])
-    pd = peer_res["_pd"]
-    hs, _ = pd.handles["mx"]
-    hs.inputs[0][:] = x
-    hs_sx, _ = pd.handles["sx"]
-    hs_sx.inputs[0][:] = x
+    steps = {}
+    for kind in ("sx2", "mx"):
+        hs, _ = pd.handles[kind]
+        hs.inputs[0][:] = x
+        steps[kind] = hs
     t = compare({
-        "PyDy controller M, h (Cython)": lambda: pdy.mass_and_bias(q, qd, p),
-        "PyDy plant rhs (Cython + numpy solve)": lambda: pdy.plant_rhs(x, 0.0, tau, p),
+        "PyDy controller M, h (Cython)": lambda: pdy.mass_and_bias(q, qd, p_ctrl),
+        "PyDy plant rhs (Cython + numpy solve)": lambda: pdy.plant_rhs(x, 0.0, tau, p_plant),
         "numpy.linalg.solve 4x4": lambda: np.linalg.solve(np.eye(4), tau),
-        "SymPy controller M, h (lambdify)": lambda: sym.mass_and_bias(q, qd, p),
-        "SymPy plant rhs (lambdify + solve)": lambda: sym.plant_rhs(x, 0.0, tau, p),
-        "msrm_sym compiled RK4 step, MX calls (4 stages)": hs,
-        "msrm_sym compiled RK4 step, SX inlined (4 stages)": hs_sx,
+        "SymPy controller M, h (lambdify)": lambda: sym.mass_and_bias(q, qd, p_ctrl),
+        "SymPy plant rhs (lambdify + solve)": lambda: sym.plant_rhs(x, 0.0, tau, p_plant),
+        "msrm_sym compiled RK4 step, like-for-like SX (4 stages)": steps["sx2"],
+        "msrm_sym compiled RK4 step, MX calls (4 stages)": steps["mx"],
     }, 5, target_s=0.02)
     rows = [[k, us(v.median)] for k, v in t.items()]
     say(table(rows, ["piece", "us/call"],
               "   where the peers' time goes (per RK4 stage; a step has 4 stages)"))
-    return {k: us(v.median) for k, v in t.items()}
+    return {"msrm_ops": ops, "pieces_us": {k: us(v.median) for k, v in t.items()}}

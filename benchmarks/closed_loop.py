@@ -1,20 +1,22 @@
 """The peer comparison's closed loop: 2 modules under inverse-dynamics PD, RK4 at 1 kHz.
 
-    u = -K_P (q - q_ref) - K_D qd,   tau = M(q) u + h(q, qd),   qdd = M^-1 (tau - h)
+    u = -K_P (q - q_ref) - K_D qd,   tau = M_c(q) u + h_c(q, qd),   qdd = M_p^-1 (tau - h_p)
 
-The controller is evaluated inside every RK4 stage (continuous control), the plant is the
-forward dynamics; K_P = 125, K_D = 5, q_ref = [0.05, 0.3, 0.05, 0.3], 10 s at dt = 1 ms.
+The controller (M_c, h_c: the nominal model) is evaluated inside every RK4 stage (continuous
+control); the plant (M_p, h_p) is the forward dynamics of its own parameters, which differ
+from the controller's in the timed rows (model mismatch, as in every Monte Carlo run).
+K_P = 125, K_D = 5, q_ref = [0.3, 0.3, 0.3, 0.3], 10 s at dt = 1 ms.
 
-Start state q(0) = [0.5, 0.2, 0.4, 0.1], qd(0) = 0: away from kappa = 0, where the peers'
-plain closed form (sin(theta)/kappa, (1 - cos theta)/kappa) cancels digits: their M and h
-differ from msrm_sym's exact series by ~6e-12 (relative) at the paper's q(0) =
-[0.02, -0.01, 0.01, -0.03], 3e-7 at kappa = 1e-4 and by 100 % at kappa = 1e-6. The checks
-compare M, h and the holding torque at the start state and at q_ref (kappa >= 0.05, agreement
-~1e-13). During the transient kappa overshoots through 0 (damping ratio 0.22: module 1 crosses
-four times, module 2 twice; the closest 1 kHz sample has |kappa| = 1.6e-5, where the peers' h
-is off by ~1e-5). That does not show in the trajectories (they agree to ~1e-13): with inverse
-dynamics the controller's M and h cancel the plant's, so the closed loop is insensitive to
-model error by construction.
+Start state q(0) = [0.5, 0.2, 0.4, 0.1], qd(0) = 0, and q_ref keep kappa >= 0.18 over the
+whole transient (damping ratio 0.22; module 1 dips to 0.186, module 2 to 0.241 with the plant's
+masses +10 %): the peers' plain closed form (sin(theta)/kappa, (1 - cos theta)/kappa) cancels
+digits near kappa = 0 (their M and h differ from msrm_sym's exact series by ~6e-12 relative at
+the paper's q(0) = [0.02, -0.01, 0.01, -0.03], 3e-7 at kappa = 1e-4 and by 100 % at
+kappa = 1e-6). With plant = model those errors cancel in the closed loop (the controller's M
+and h cancel the plant's); with mismatch they do not: the earlier q_ref = [0.05, 0.3, 0.05,
+0.3] overshoots to |kappa| = 1.6e-6, where PyDy's trajectory left msrm_sym's by 6e-2 and odeint
+ran out of steps. Away from kappa = 0 all three agree to ~1e-13, so the 1e-9 trajectory check
+measures the tools, not the peers' rounding.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ import numpy as np
 from scipy.integrate import odeint
 from timing import CFunction
 
-Q_REF = np.array([0.05, 0.3, 0.05, 0.3])
+Q_REF = np.array([0.3, 0.3, 0.3, 0.3])
 X0 = np.array([0.5, 0.2, 0.4, 0.1, 0.0, 0.0, 0.0, 0.0])
 KP, KD = 125.0, 5.0
 DT = 1e-3
@@ -37,50 +39,94 @@ STEPS = 10_000
 NQ = 4
 
 
+#: The msrm_sym builds of the PD step (``MsrmPD``): like-for-like (the reference), MX calls,
+#: SX with M and h shared between controller and plant (valid only when their models coincide).
+KINDS = ("sx2", "mx", "sx")
+
+
 def msrm_pd_functions(functions: dict[str, ca.Function], kind: str, steps: int = STEPS):
-    """(step, rollout) CasADi Functions of the PD closed loop from msrm_sym's model
-    functions. ``kind="mx"`` composes the functions as calls (each stays its own generated C
-    function); ``kind="sx"`` inlines them into one expression graph with common
-    subexpressions shared between controller and plant."""
+    """(step, rollout) CasADi Functions of the PD closed loop from msrm_sym's model functions.
+
+    ``kind``:
+
+    * ``"sx2"`` (like-for-like): one SX graph (the functions inlined, ``cse=True``) with two
+      parameter inputs, ``params_controller`` for the controller's M, h and ``params_plant``
+      for the plant's forward dynamics, so nothing parameter-dependent is shared (parameter-free
+      subexpressions such as sin(phi) are: legitimate with model mismatch too);
+    * ``"mx"``: the same two inputs, the functions kept as separate generated calls (controller
+      and plant each evaluate M and h);
+    * ``"sx"``: one ``params`` input used by controller and plant, inlined with CSE, so M and h
+      are computed once per stage: valid only when the controller's model is the plant's.
+
+    Inputs: ``x`` (8,), the parameter input(s), ``gains`` = [q_ref (4), K_P, K_D]; the rollout
+    returns ``X`` (8, steps) (column k: the state after step k + 1).
+    """
     mass, bias, fwd = (functions[k] for k in ("mass_matrix", "bias_forces", "forward_dynamics"))
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
     sym = ca.MX if kind == "mx" else ca.SX
     n_par = mass.size1_in(1)
-    x, p, g = sym.sym("x", 2 * NQ), sym.sym("params", n_par), sym.sym("gains", NQ + 2)
+    x, g = sym.sym("x", 2 * NQ), sym.sym("gains", NQ + 2)
+    if kind == "sx":
+        p_ctrl = p_plant = sym.sym("params", n_par)
+        p_in, p_names = [p_ctrl], ["params"]
+    else:
+        p_ctrl, p_plant = sym.sym("params_controller", n_par), sym.sym("params_plant", n_par)
+        p_in, p_names = [p_ctrl, p_plant], ["params_controller", "params_plant"]
     q_ref, kp, kd = g[:NQ], g[NQ], g[NQ + 1]
 
     def deriv(state):
         q, qd = state[:NQ], state[NQ:]
         u = -kp * (q - q_ref) - kd * qd
-        tau = ca.mtimes(mass(q, p), u) + bias(q, qd, p)
-        return ca.vertcat(qd, fwd(q, qd, tau, p))
+        tau = ca.mtimes(mass(q, p_ctrl), u) + bias(q, qd, p_ctrl)
+        return ca.vertcat(qd, fwd(q, qd, tau, p_plant))
 
     k1 = deriv(x)
     k2 = deriv(x + DT / 2 * k1)
     k3 = deriv(x + DT / 2 * k2)
     k4 = deriv(x + DT * k3)
     x_next = x + DT / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    opts = {"cse": True} if kind == "sx" else {}
-    step = ca.Function(f"pd_step_{kind}", [x, p, g], [x_next], ["x", "params", "gains"],
+    opts = {} if kind == "mx" else {"cse": True}
+    step = ca.Function(f"pd_step_{kind}", [x, *p_in, g], [x_next], ["x", *p_names, "gains"],
                        ["x_next"], opts)
     mapped = step.mapaccum(f"pd_map_{kind}", steps, 1)
     args = step.mx_in()  # params and gains enter once and are broadcast over the steps
     rollout = ca.Function(f"pd_rollout_{kind}", args, mapped.call(args),
-                          ["x0", "params", "gains"], ["X"])
+                          ["x0", *p_names, "gains"], ["X"])
     return step, rollout
 
 
+def gains_vector() -> np.ndarray:
+    """The step's ``gains`` input: [q_ref, K_P, K_D]."""
+    return np.concatenate([Q_REF, [KP, KD]])
+
+
+def _compile(source: Path, lib: Path) -> list[str]:
+    from msrm_sym.runtime.build import find_compiler, host_cflags
+
+    cflags = list(host_cflags())  # what the runtime's own cache builds use on this machine
+    subprocess.run([find_compiler(), *cflags, "-o", str(lib), str(source), "-lm"], check=True,
+                   capture_output=True)
+    return cflags
+
+
 class MsrmPD:
-    """The PD closed loop from msrm_sym's Functions, generated to C and compiled."""
+    """The PD closed loop from msrm_sym's Functions (the three :data:`KINDS`), generated to C
+    and compiled into one library.
 
-    def __init__(self, functions: dict[str, ca.Function], out_dir: Path, params: np.ndarray,
+    ``params_controller`` / ``params_plant`` (msrm_sym parameter vectors) are loaded into the
+    two-parameter builds; the shared build ``"sx"`` gets ``params_controller`` (its plant is
+    the controller's model by construction).
+    """
+
+    def __init__(self, functions: dict[str, ca.Function], out_dir: Path,
+                 params_controller: np.ndarray, params_plant: np.ndarray | None = None,
                  steps: int = STEPS):
-        from msrm_sym.runtime.build import find_compiler, host_cflags
-
         out_dir.mkdir(parents=True, exist_ok=True)
         t0 = time.perf_counter()
         self.fns = {}
         cg = ca.CodeGenerator("msrm_pd.c", {"with_header": False})
-        for kind in ("mx", "sx"):
+        for kind in KINDS:
             step, rollout = msrm_pd_functions(functions, kind, steps)
             self.fns[kind] = (step, rollout)
             cg.add(step)
@@ -89,36 +135,45 @@ class MsrmPD:
         cg.generate(str(out_dir) + "/")
         t2 = time.perf_counter()
         lib = out_dir / "libmsrm_pd.so"
-        cflags = host_cflags()  # what the runtime's own cache builds use on this machine
-        cmd = [find_compiler(), *cflags, "-o", str(lib), str(out_dir / "msrm_pd.c"), "-lm"]
-        subprocess.run(cmd, check=True, capture_output=True)
+        cflags = _compile(out_dir / "msrm_pd.c", lib)
         t3 = time.perf_counter()
         self.build_s = {"build_graph": t1 - t0, "generate": t2 - t1, "compile": t3 - t2}
         self.cflags = " ".join(f for f in cflags if not f.startswith("-D"))
         self._lib = ctypes.CDLL(str(lib))
-        gains = np.concatenate([Q_REF, [KP, KD]])
         self.handles = {}
         for kind, (step, rollout) in self.fns.items():
             hs, hr = CFunction(self._lib, step), CFunction(self._lib, rollout)
             for h in (hs, hr):
-                h.inputs[1][:] = params
-                h.inputs[2][:] = gains
+                h.inputs[-1][:] = gains_vector()
             self.handles[kind] = (hs, hr)
         self.steps = steps
+        self.set_params(params_controller,
+                        params_controller if params_plant is None else params_plant)
         self.n_instructions = {kind: int(step.expand().n_instructions())
                                for kind, (step, _) in self.fns.items()}
 
-    def fused(self, kind: str = "mx", x0: np.ndarray = X0,
-              params: np.ndarray | None = None) -> np.ndarray:
-        """Trajectory (steps + 1, 8) from one compiled call (``params``: another plant)."""
+    def set_params(self, params_controller: np.ndarray, params_plant: np.ndarray) -> None:
+        """Load the controller's and the plant's parameters into every build."""
+        for kind, pair in self.handles.items():
+            for h in pair:
+                h.inputs[1][:] = params_controller
+                if kind != "sx":
+                    h.inputs[2][:] = params_plant
+
+    def fused(self, kind: str = "sx2", x0: np.ndarray = X0,
+              params_plant: np.ndarray | None = None) -> np.ndarray:
+        """Trajectory (steps + 1, 8) from one compiled call (``params_plant``: another plant,
+        kept for the next calls)."""
         _, hr = self.handles[kind]
         hr.inputs[0][:] = x0
-        if params is not None:
-            hr.inputs[1][:] = params
+        if params_plant is not None:
+            if kind == "sx":
+                raise ValueError("the shared build 'sx' has no plant parameters of its own")
+            hr.inputs[2][:] = params_plant
         hr()
         return np.vstack([x0, hr.outputs[0].reshape(self.steps, 2 * NQ)])
 
-    def python_loop(self, kind: str = "mx", x0: np.ndarray = X0) -> np.ndarray:
+    def python_loop(self, kind: str = "sx2", x0: np.ndarray = X0) -> np.ndarray:
         """Trajectory from a Python loop over the compiled single step."""
         hs, _ = self.handles[kind]
         traj = np.empty((self.steps + 1, 2 * NQ))
@@ -132,28 +187,67 @@ class MsrmPD:
         return traj
 
 
-def closed_loop_deriv(mass_and_bias, plant_rhs, params: np.ndarray):
-    """xdot(x, t) of the PD closed loop for a peer (controller inside every RK4 stage)."""
+class MsrmPDBatch:
+    """The like-for-like PD step (``"sx2"``) of ``lanes`` independent plants per call, in
+    lock-step: ``msrm_sym.simulation.batched.batched_chunk_source`` (struct-of-arrays, every SX
+    instruction one SIMD operation over the lanes, each lane the scalar code's IEEE operations),
+    compiled with the runtime's flags. Only the final states are kept (what a study's metrics
+    need; a 1,000-plant trajectory set would be 640 MB)."""
+
+    def __init__(self, step: ca.Function, out_dir: Path, lanes: int):
+        from msrm_sym.simulation.batched import batched_chunk_source
+
+        out_dir.mkdir(parents=True, exist_ok=True)
+        t0 = time.perf_counter()
+        x, pc, pp, g = step.sx_in()
+        x_next = step(x, pc, pp, g)
+        tick = ca.Function("pd_tick", [x, pc, pp, g], [x_next, x_next],
+                           ["x", "params_controller", "params_plant", "gains"],
+                           ["x_next", "record"])
+        (out_dir / "pd_batched.c").write_text(batched_chunk_source(tick, "pdb_", lanes))
+        t1 = time.perf_counter()
+        lib = out_dir / "libpd_batched.so"
+        _compile(out_dir / "pd_batched.c", lib)
+        self.build_s = {"generate": t1 - t0, "compile": time.perf_counter() - t1}
+        self._lib = ctypes.CDLL(str(lib))
+        self._run = self._lib.pdb_run
+        self._run.argtypes = [ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+        self._run.restype = ctypes.c_int
+        self.lanes = lanes
+
+    def final_states(self, x0s: np.ndarray, params_controller: np.ndarray,
+                     params_plants: np.ndarray, steps: int = STEPS) -> np.ndarray:
+        """(P, 8) states after ``steps`` steps of P plants (``params_plants`` (P, n_par), one
+        controller model for all); the last group of lanes is padded with repeats."""
+        n_plants, lanes = x0s.shape[0], self.lanes
+        out = np.empty((n_plants, 2 * NQ))
+        pc = np.ascontiguousarray(np.repeat(params_controller[:, None], lanes, axis=1))
+        gains = np.ascontiguousarray(np.repeat(gains_vector()[:, None], lanes, axis=1))
+        for start in range(0, n_plants, lanes):
+            group = np.arange(start, start + lanes) % n_plants
+            z = np.ascontiguousarray(x0s[group].T)  # (8, lanes): entry-major
+            pp = np.ascontiguousarray(params_plants[group].T)
+            consts = (ctypes.c_void_p * 3)(pc.ctypes.data, pp.ctypes.data, gains.ctypes.data)
+            if self._run(steps, z.ctypes.data, consts, None):
+                raise RuntimeError("pdb_run returned an error")
+            count = min(lanes, n_plants - start)
+            out[start:start + count] = z.T[:count]
+        return out
+
+
+def closed_loop_deriv(mass_and_bias, plant_rhs, params_controller: np.ndarray,
+                      params_plant: np.ndarray | None = None):
+    """xdot(x, t) of the PD closed loop for a peer (controller inside every RK4 stage): the
+    controller's M, h from ``params_controller``, the plant's right-hand side (its own M, h and
+    a solve) from ``params_plant`` (default: the controller's): M and h once per model per
+    stage, as msrm_sym's like-for-like build."""
+    p_plant = params_controller if params_plant is None else params_plant
 
     def deriv(x, t):
         q, qd = x[:NQ], x[NQ:]
-        m, h = mass_and_bias(q, qd, params)
+        m, h = mass_and_bias(q, qd, params_controller)
         tau = m @ (-KP * (q - Q_REF) - KD * qd) + h
-        return plant_rhs(x, t, tau, params)
-
-    return deriv
-
-
-def closed_loop_deriv_shared(mass_and_bias, params: np.ndarray):
-    """xdot(x, t) of the PD closed loop computing M and h once per stage for both controller
-    and plant (valid because this benchmark's controller model is the plant's): the cheapest
-    way to write it in numpy, so the SymPy row is not slowed by a second evaluation."""
-
-    def deriv(x, t):
-        q, qd = x[:NQ], x[NQ:]
-        m, h = mass_and_bias(q, qd, params)
-        tau = m @ (-KP * (q - Q_REF) - KD * qd) + h
-        return np.concatenate([qd, np.linalg.solve(m, tau - h)])
+        return plant_rhs(x, t, tau, p_plant)
 
     return deriv
 

@@ -5,11 +5,14 @@ SymPy and PyDy peers (peers.py: sin(theta)/kappa, lumped mass at each module tip
 tip Jacobians by ``jax.jacfwd`` and the structured M = sum m J^T J (+ lumped inertias) and
 bias forces (``jax.jvp`` twice for Jdot qd), as msrm_sym's dynamics.py; fixed-step RK4
 under ``jax.lax.scan``; float64 (``jax_enable_x64``); CPU jaxlib.
-One rollout is ``jax.jit(rollout)``; a batch of independent plants is
-``jax.jit(jax.vmap(rollout))``. XLA compiles each on its first call: that time is reported as
-the peer's compile time.
+The controller's M, h take ``params_controller`` and the plant's ``params_plant`` (model
+mismatch, as msrm_sym's like-for-like build). One rollout is ``jax.jit(rollout)``; a batch of
+independent plants is ``jax.jit(jax.vmap(final_state))`` (one controller model, a plant per
+row, only the final states returned, as msrm_sym's batch). XLA compiles each on its first
+call: that time is reported as the peer's compile time.
 
-JAX is an optional peer (about 600 MB): :func:`available` says why it is skipped.
+JAX is an optional peer (about 600 MB, the extra ``jax`` of pyproject.toml, not part of
+``dev``): :func:`available` says why it is skipped.
 """
 
 from __future__ import annotations
@@ -25,7 +28,8 @@ def available() -> str | None:
     try:
         import jax  # noqa: F401
     except ImportError as exc:
-        return f"jax not installed ({exc}); `.venv/bin/pip install jax jaxlib` adds the rows"
+        return (f"jax not installed ({exc}); the optional extra `jax` adds the rows: "
+                "`.venv/bin/pip install -e \".[jax]\"` (about 600 MB, not in `dev`)")
     return None
 
 
@@ -87,43 +91,59 @@ class JaxPD:
         mass_and_bias = _model(jnp, jax)
         q_ref = jnp.asarray(Q_REF)
 
-        def deriv(x, p):
+        def deriv(x, pc, pp):
             q, qd = x[:NQ], x[NQ:]
-            m, h = mass_and_bias(q, qd, p)  # controller (XLA merges it with the plant's)
+            m, h = mass_and_bias(q, qd, pc)  # controller (its own model)
             tau = m @ (-KP * (q - q_ref) - KD * qd) + h
-            m_p, h_p = mass_and_bias(q, qd, p)  # plant
+            m_p, h_p = mass_and_bias(q, qd, pp)  # plant
             return jnp.concatenate([qd, jnp.linalg.solve(m_p, tau - h_p)])
 
-        def step(x, p):
-            k1 = deriv(x, p)
-            k2 = deriv(x + DT / 2 * k1, p)
-            k3 = deriv(x + DT / 2 * k2, p)
-            k4 = deriv(x + DT * k3, p)
-            x_next = x + DT / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            return x_next, x_next
+        def step(x, pc, pp):
+            k1 = deriv(x, pc, pp)
+            k2 = deriv(x + DT / 2 * k1, pc, pp)
+            k3 = deriv(x + DT / 2 * k2, pc, pp)
+            k4 = deriv(x + DT * k3, pc, pp)
+            return x + DT / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
-        def rollout(x0, p):
-            _, traj = jax.lax.scan(lambda x, _: step(x, p), x0, None, length=STEPS)
+        def rollout(x0, pc, pp):
+            def body(x, _):
+                x_next = step(x, pc, pp)
+                return x_next, x_next
+
+            _, traj = jax.lax.scan(body, x0, None, length=STEPS)
             return jnp.concatenate([x0[None, :], traj])
+
+        def final_state(x0, pc, pp):
+            return jax.lax.fori_loop(0, STEPS, lambda _, x: step(x, pc, pp), x0)
 
         self.mass_and_bias = jax.jit(mass_and_bias)
         self._single = jax.jit(rollout)
-        self._batch = jax.jit(jax.vmap(rollout))
+        self._batch = jax.jit(jax.vmap(final_state, in_axes=(0, None, 0)))
         self.compile_s: dict[str, float] = {}
 
-    def compile_single(self, p: np.ndarray) -> float:
+    def compile_single(self, pc: np.ndarray, pp: np.ndarray) -> float:
         """Seconds of the first call (trace + XLA compile + one run)."""
         t0 = time.perf_counter()
-        self._single(self.jnp.asarray(X0), self.jnp.asarray(p)).block_until_ready()
+        self.rollout(pc, pp)
         self.compile_s["single"] = time.perf_counter() - t0
         return self.compile_s["single"]
 
-    def rollout(self, p: np.ndarray, x0: np.ndarray = X0) -> np.ndarray:
-        """Trajectory (STEPS + 1, 2 NQ)."""
-        out = self._single(self.jnp.asarray(x0), self.jnp.asarray(p))
+    def compile_batch(self, x0s: np.ndarray, pc: np.ndarray, pps: np.ndarray) -> float:
+        """Seconds of the batch's first call (trace + XLA compile + one run)."""
+        t0 = time.perf_counter()
+        self.batch(x0s, pc, pps)
+        self.compile_s["batch"] = time.perf_counter() - t0
+        return self.compile_s["batch"]
+
+    def rollout(self, pc: np.ndarray, pp: np.ndarray, x0: np.ndarray = X0) -> np.ndarray:
+        """Trajectory (STEPS + 1, 2 NQ) with the controller's and the plant's parameters."""
+        jnp = self.jnp
+        out = self._single(jnp.asarray(x0), jnp.asarray(pc), jnp.asarray(pp))
         return np.asarray(out.block_until_ready())
 
-    def batch(self, x0s: np.ndarray, ps: np.ndarray) -> np.ndarray:
-        """Trajectories (B, STEPS + 1, 2 NQ) of B independent plants (first call compiles)."""
-        out = self._batch(self.jnp.asarray(x0s), self.jnp.asarray(ps))
+    def batch(self, x0s: np.ndarray, pc: np.ndarray, pps: np.ndarray) -> np.ndarray:
+        """Final states (B, 2 NQ) of B independent plants (``pps`` (B, n_par)) under one
+        controller model ``pc``."""
+        jnp = self.jnp
+        out = self._batch(jnp.asarray(x0s), jnp.asarray(pc), jnp.asarray(pps))
         return np.asarray(out.block_until_ready())

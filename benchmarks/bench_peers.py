@@ -122,7 +122,11 @@ def batch_comparison(cfg: Config, pd: MsrmPD, jax_pd, work: Path) -> dict:
                                                                             pps_peer)
         variants[vmap] = timed(vmap, lambda: jax_pd.batch(x0s, pc_peer, pps_peer))
         counts[vmap] = n_plants
-    t = compare(variants, cfg.medium_repeats, target_s=None)
+    # A JAX call on 1,000 plants lasts minutes: 3 rounds in both modes.
+    t = compare(variants, 3, target_s=None)
+    if vmap in t:  # the first call traced, compiled and ran once
+        compile_s["JAX XLA (jit(vmap), first call - median run)"] = \
+            compile_s.pop("JAX XLA (jit(vmap), first call)") - t[vmap].median
     pd.set_params(pc, pc)
     dev = {simd: _require(relative(out[simd], single), 1e-12, "SIMD batch vs single rollouts"),
            one: _require(relative(out[one], single[:n_single]), 0.0, "single rollouts")}
@@ -238,6 +242,9 @@ def section_peers(cfg: Config, work: Path) -> dict:
         say(f"   JAX peer skipped: {jax_skip}")
     # Every row is timed in every round (the order rotates), SymPy's too.
     times = compare(variants, cfg.peer_repeats, target_s=None)
+    if jax_pd is not None:
+        compile_s["JAX XLA (jit rollout, first call - median run)"] = \
+            compile_s.pop("JAX XLA (jit rollout, first call)") - times[JAX].median
 
     ref = trajs[REF]
     pd.set_params(p_ctrl, p_ctrl)

@@ -304,6 +304,9 @@ def section_peers(cfg: Config, work: Path) -> dict:
         f"{speed['pd_speedup_vs_sympy_rk4_mx']:.0f}x, SX shared (plant = model only) "
         f"{speed['pd_speedup_vs_pydy_rk4_sx_shared']:.1f}x / "
         f"{speed['pd_speedup_vs_sympy_rk4_sx_shared']:.0f}x over PyDy RK4 / SymPy.")
+    on_min = {name: times[name].min / times[REF].min for name in times if name != REF}
+    say("   the same on minima (the least disturbed samples of a shared machine), x the "
+        "like-for-like row: " + "; ".join(f"{k} {v:.3g}x" for k, v in on_min.items()))
     batch = batch_comparison(cfg, pd, jax_pd, work)
     pd.set_params(p_ctrl, p_plant)
     speed.update(batch.get("speed", {}))
@@ -312,7 +315,8 @@ def section_peers(cfg: Config, work: Path) -> dict:
             "build_checks": builds, "model_deviation": model_dev,
             "final_torque_deviation": tau_dev, "odeint": ode["info"], "msrm_build_s": msrm_build,
             "msrm_build": pd.build_s, "msrm_step_instructions": pd.n_instructions,
-            "compile_s": compile_s, "jax_skipped": jax_skip, "batch": batch, **speed,
+            "compile_s": compile_s, "jax_skipped": jax_skip, "batch": batch,
+            "ratio_on_minima": on_min, **speed,
             "_peers": {"sympy": sym, "pydy": pdy}, "_pd": pd,
             "_params": (q_ctrl, q_plant)}
 
@@ -359,4 +363,13 @@ def peer_breakdown(peer_res: dict) -> dict:
     rows = [[k, us(v.median)] for k, v in t.items()]
     say(table(rows, ["piece", "us/call"],
               "   where the peers' time goes (per RK4 stage; a step has 4 stages)"))
-    return {"msrm_ops": ops, "pieces_us": {k: us(v.median) for k, v in t.items()}}
+    nfe = peer_res["odeint"]["nfe"]
+    per_eval = peer_res["times"][ODEINT]["median_s"] / nfe
+    stage = peer_res["times"][REF]["median_s"] / (4 * STEPS)
+    say(f"   PyDy odeint: {nfe} right-hand-side evaluations ({peer_res['odeint']['steps']} "
+        f"adaptive steps) against RK4's {4 * STEPS} stages, {us(per_eval):.2f} us per "
+        f"evaluation (LSODA's own work included) against msrm_sym's {us(stage):.3f} us per "
+        f"stage: {4 * STEPS / nfe:.0f}x fewer evaluations, so a fixed-step 1 kHz RK4 must be "
+        f"{3 * 4 * STEPS / nfe:.0f}x cheaper per evaluation to be 3x faster")
+    return {"msrm_ops": ops, "pieces_us": {k: us(v.median) for k, v in t.items()},
+            "odeint_us_per_evaluation": us(per_eval), "msrm_us_per_stage": us(stage)}

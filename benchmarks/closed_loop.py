@@ -56,14 +56,16 @@ def msrm_pd_functions(functions: dict[str, ca.Function], kind: str, steps: int =
     * ``"mx"``: the same two inputs, the functions kept as separate generated calls (controller
       and plant each evaluate M and h);
     * ``"sx"``: one ``params`` input used by controller and plant, inlined with CSE, so M and h
-      are computed once per stage: valid only when the controller's model is the plant's.
+      are computed once per stage: valid only when the controller's model is the plant's;
+    * ``"rhs"``: not a step but the like-for-like right-hand side xdot(x, params_controller,
+      params_plant, gains), one SX graph, for scipy's odeint (:meth:`MsrmPD.odeint`).
 
     Inputs: ``x`` (8,), the parameter input(s), ``gains`` = [q_ref (4), K_P, K_D]; the rollout
     returns ``X`` (8, steps) (column k: the state after step k + 1).
     """
     mass, bias, fwd = (functions[k] for k in ("mass_matrix", "bias_forces", "forward_dynamics"))
-    if kind not in KINDS:
-        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+    if kind not in (*KINDS, "rhs"):
+        raise ValueError(f"kind must be one of {KINDS} or 'rhs', got {kind!r}")
     sym = ca.MX if kind == "mx" else ca.SX
     n_par = mass.size1_in(1)
     x, g = sym.sym("x", 2 * NQ), sym.sym("gains", NQ + 2)
@@ -81,6 +83,9 @@ def msrm_pd_functions(functions: dict[str, ca.Function], kind: str, steps: int =
         tau = ca.mtimes(mass(q, p_ctrl), u) + bias(q, qd, p_ctrl)
         return ca.vertcat(qd, fwd(q, qd, tau, p_plant))
 
+    if kind == "rhs":  # the like-for-like closed loop's right-hand side, for an ODE solver
+        return ca.Function("pd_rhs", [x, *p_in, g], [deriv(x)], ["x", *p_names, "gains"],
+                           ["xdot"], {"cse": True})
     k1 = deriv(x)
     k2 = deriv(x + DT / 2 * k1)
     k3 = deriv(x + DT / 2 * k2)
@@ -131,6 +136,8 @@ class MsrmPD:
             self.fns[kind] = (step, rollout)
             cg.add(step)
             cg.add(rollout)
+        self.rhs = msrm_pd_functions(functions, "rhs")
+        cg.add(self.rhs)
         t1 = time.perf_counter()
         cg.generate(str(out_dir) + "/")
         t2 = time.perf_counter()
@@ -146,6 +153,8 @@ class MsrmPD:
             for h in (hs, hr):
                 h.inputs[-1][:] = gains_vector()
             self.handles[kind] = (hs, hr)
+        self.rhs_handle = CFunction(self._lib, self.rhs)
+        self.rhs_handle.inputs[-1][:] = gains_vector()
         self.steps = steps
         self.set_params(params_controller,
                         params_controller if params_plant is None else params_plant)
@@ -154,6 +163,8 @@ class MsrmPD:
 
     def set_params(self, params_controller: np.ndarray, params_plant: np.ndarray) -> None:
         """Load the controller's and the plant's parameters into every build."""
+        self.rhs_handle.inputs[1][:] = params_controller
+        self.rhs_handle.inputs[2][:] = params_plant
         for kind, pair in self.handles.items():
             for h in pair:
                 h.inputs[1][:] = params_controller
@@ -172,6 +183,20 @@ class MsrmPD:
             hr.inputs[2][:] = params_plant
         hr()
         return np.vstack([x0, hr.outputs[0].reshape(self.steps, 2 * NQ)])
+
+    def odeint(self, x0: np.ndarray = X0, tol: float = 1e-12
+               ) -> tuple[np.ndarray, np.ndarray, dict]:
+        """The like-for-like closed loop through scipy's odeint (LSODA, PyDy's normal path)
+        on the compiled right-hand side: (t, x, info) as :func:`odeint_rollout`."""
+        h = self.rhs_handle
+        x_in, xdot = h.inputs[0], h.outputs[0]
+
+        def deriv(x, t):
+            x_in[:] = x
+            h()
+            return xdot.copy()
+
+        return odeint_rollout(deriv, x0, tol=tol)
 
     def python_loop(self, kind: str = "sx2", x0: np.ndarray = X0) -> np.ndarray:
         """Trajectory from a Python loop over the compiled single step."""

@@ -101,3 +101,18 @@ def test_jax_skip_reason_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "jax", None)  # import jax raises ImportError
     reason = peer_jax.available()
     assert reason is not None and '".[jax]"' in reason
+
+
+@pytest.mark.parametrize("x0", STATES)
+def test_odeint_right_hand_side_is_the_linear_loop_with_the_plant_as_model(x0):
+    """The like-for-like right-hand side that msrm_sym's odeint row integrates: with the
+    controller's model equal to the plant's it is the linear loop's xdot = (qd, u); with the
+    +10 % plant it reads params_plant (it differs from the linear loop)."""
+    rhs = cl.msrm_pd_functions(ms.SymbolicModel().functions, "rhs")
+    q, qd = x0[:4], x0[4:]
+    linear = np.concatenate([qd, -cl.KP * (q - cl.Q_REF) - cl.KD * qd])
+    p, heavy = NOMINAL.to_vector(), HEAVY.to_vector()
+    same = np.asarray(rhs(x0, p, p, cl.gains_vector())).ravel()
+    np.testing.assert_allclose(same, linear, rtol=1e-12, atol=1e-10)
+    other = np.asarray(rhs(x0, p, heavy, cl.gains_vector())).ravel()
+    assert np.max(np.abs(other - linear)) > 1e-3

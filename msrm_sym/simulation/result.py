@@ -148,24 +148,25 @@ class SimulationResult:
     @classmethod
     def from_records(cls, sc, engine, records, final, p_true, *, gains_vector=None,
                      options_vector=None, profile_vector=None) -> SimulationResult:
-        """Assemble the result from the per-tick records (plant.record_layout)."""
+        """Assemble the result from the per-tick records (plant.record_layout), (N, record
+        size); the result keeps ``records`` (its signals are views of it), so the caller
+        hands over a fresh array."""
         lay = record_layout(sc.n_modules)
         ll = log_layout(sc.n_modules)
-        # One transposed copy of the records, then every signal a view of its rows: the
-        # records are tick-major, so one strided copy per signal would read them all again
-        # (19 passes over 6.7 MB on the paper run).
-        columns = np.ascontiguousarray(records.T)
+        # Every signal a view of its columns of the (tick-major) records, which the result
+        # owns: no copy (a copy per signal re-read all 6.7 MB of the paper run's records 19
+        # times; even one transposed copy cost 1.5-3.6 ms of a ~25 ms run).
         log0 = lay["log"].start
 
         def rec(name: str) -> np.ndarray:
-            return columns[lay[name]].T
+            return records[:, lay[name]]
 
         def log(name: str) -> np.ndarray:
             sl = ll[name]
-            return columns[log0 + sl.start : log0 + sl.stop].T
+            return records[:, log0 + sl.start : log0 + sl.stop]
 
         return cls(
-            scenario=sc, engine=engine, t=columns[0], q=rec("q"), qd=rec("qd"),
+            scenario=sc, engine=engine, t=records[:, 0], q=rec("q"), qd=rec("qd"),
             q_r=log("q_r"), qd_r=log("qd_r"), qdd_r=log("qdd_r"), tau_c=rec("tau_c"),
             tau_e=rec("tau_e"), tau_e_hat=log("r"), force=rec("force"),
             vdot_eq32=log("vdot_eq32")[:, 0], vdot_exact=log("vdot_exact")[:, 0],

@@ -28,10 +28,46 @@ import numpy as np
 METRIC_NAMES: tuple[str, ...] = ("IAE", "ITAE", "ISE", "RMSE")
 
 
-def _trapezoid(y: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Trapezoidal integral over t of each column of y (N, k) -> (k,)."""
-    dt = np.diff(t)[:, None]
-    return np.sum(0.5 * (y[1:] + y[:-1]) * dt, axis=0)
+def _trapezoid(y: np.ndarray, dt: np.ndarray) -> np.ndarray:
+    """Trapezoidal integral along axis 1 of y (P, N, k) with steps dt (P, N - 1, 1) ->
+    (P, k). Each run's (N, k) block is C-ordered as a run alone, which numpy sums the same
+    way (row after row for k > 1, pairwise for k = 1), so every run's integral has the same
+    bits whatever P (a batch of runs or one)."""
+    return np.sum(0.5 * (y[:, 1:] + y[:, :-1]) * dt, axis=1)
+
+
+def _per_coordinate(t: np.ndarray, e: np.ndarray) -> dict[str, np.ndarray]:
+    """The Eq. 48 metrics of P runs, t (P, N), e (P, N, k) -> name -> (P, k); no checks."""
+    t, e = np.ascontiguousarray(t), np.ascontiguousarray(e)
+    dt = np.diff(t, axis=1)[:, :, None]
+    absolute = np.abs(e)
+    ise = _trapezoid(e**2, dt)
+    return {"IAE": _trapezoid(absolute, dt),
+            "ITAE": _trapezoid(t[:, :, None] * absolute, dt),
+            "ISE": ise,
+            "RMSE": np.sqrt(ise / (t[:, -1] - t[:, 0])[:, None])}
+
+
+def metric_sums(t: np.ndarray, e: np.ndarray) -> dict[str, np.ndarray]:
+    """The ``"sum"`` metrics of :func:`error_metrics` for P runs at once (a study's batch),
+    each run's bit-identical to :func:`error_metrics` of that run alone.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s], shape (P, N) (one row per run), N >= 2, strictly increasing.
+    e : numpy.ndarray
+        Errors, shape (P, N, k) (k coordinates per run).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        ``IAE``, ``ITAE``, ``ISE``, ``RMSE``, each (P,): the per-coordinate values added
+        (module doc). Not checked: a non-finite run gives non-finite values in its own
+        entries only.
+    """
+    with np.errstate(all="ignore"):  # a diverged run's NaN stays in its own entries
+        return {k: np.sum(v, axis=1) for k, v in _per_coordinate(t, e).items()}
 
 
 def error_metrics(t: Any, e: Any) -> dict[str, dict[str, Any]]:
@@ -66,14 +102,7 @@ def error_metrics(t: Any, e: Any) -> dict[str, dict[str, Any]]:
         raise ValueError("e has no columns")
     if not np.all(np.isfinite(e2)):
         raise ValueError("e has non-finite values")
-    absolute = np.abs(e2)
-    ise = _trapezoid(e2**2, t)
-    per = {
-        "IAE": _trapezoid(absolute, t),
-        "ITAE": _trapezoid(t[:, None] * absolute, t),
-        "ISE": ise,
-        "RMSE": np.sqrt(ise / (t[-1] - t[0])),
-    }
+    per = {k: v[0] for k, v in _per_coordinate(t[None], e2[None]).items()}
     return {
         "per_coordinate": {k: [float(x) for x in v] for k, v in per.items()},
         "sum": {k: float(np.sum(v)) for k, v in per.items()},

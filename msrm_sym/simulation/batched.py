@@ -132,7 +132,9 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int) -> str:
     ``int {prefix}run(int n_ticks, double *z, const double **constants, double *records)``:
     ``n_ticks`` ticks of ``lanes`` plants; ``z`` (nz * lanes) is advanced in place, the
     constants are the tick's inputs after ``z`` (each nnz * lanes), ``records`` receives
-    n_ticks * (nrec * lanes) doubles (NULL: not kept)."""
+    n_ticks * (nrec * lanes) doubles (NULL: not kept); and ``{prefix}run_columns``, the same
+    ticks keeping only chosen record entries, with a per-lane flag of non-finite records
+    (what a study needs: a tenth of the record traffic)."""
     n_const = tick.n_in() - 1
     nz, nrec = tick.nnz_in(0), tick.nnz_out(1)
     if tick.nnz_out(0) != nz:
@@ -152,6 +154,38 @@ int {prefix}run(int n_ticks, double *z, const double **constants, double *record
     {prefix}tick(arg, res);
     memcpy(z, z_next, sizeof z_next);
   }}
+  return 0;
+}}
+
+/* The same ticks keeping n_keep record entries (keep[i]) per tick, plant by plant: entry i
+   of tick t of lane j at out[j * lane_stride + t * n_keep + i]; bad[j] (lanes doubles) is NaN
+   when any entry of a record of lane j was not finite (each entry times 0 is summed:
+   inf * 0 is NaN), else 0. */
+int {prefix}run_columns(int n_ticks, double *z, const double **constants, double *out,
+                        long lane_stride, int n_keep, const int *keep, double *bad) {{
+  const double *arg[{n_const + 1}];
+  double *res[2];
+  double z_next[{nz * lanes}];
+  double rec[{nrec * lanes}];
+  V acc = Z, x;
+  int t, i, j;
+  for (i = 0; i < {n_const}; ++i) arg[i + 1] = constants[i];
+  arg[0] = z;
+  res[0] = z_next;
+  res[1] = rec;
+  for (t = 0; t < n_ticks; ++t) {{
+    {prefix}tick(arg, res);
+    memcpy(z, z_next, sizeof z_next);
+    for (i = 0; i < {nrec}; ++i) {{
+      memcpy(&x, rec + i * LANES, sizeof x);
+      acc += x * Z;
+    }}
+    for (j = 0; j < LANES; ++j) {{
+      double *row = out + j * lane_stride + (long)t * n_keep;
+      for (i = 0; i < n_keep; ++i) row[i] = rec[keep[i] * LANES + j];
+    }}
+  }}
+  memcpy(bad, &acc, sizeof acc);
   return 0;
 }}
 """

@@ -202,6 +202,11 @@ class BatchedRollout:
         self._run = lib.msrm_simb_run
         self._run.argtypes = [ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
         self._run.restype = ctypes.c_int
+        self._run_columns = lib.msrm_simb_run_columns
+        self._run_columns.argtypes = [ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p,
+                                      ctypes.c_void_p, ctypes.c_long, ctypes.c_int,
+                                      ctypes.c_void_p, ctypes.c_void_p]
+        self._run_columns.restype = ctypes.c_int
 
     def _generate(self, out: Path, key: str) -> None:
         from .batched import batched_chunk_source
@@ -244,6 +249,94 @@ class BatchedRollout:
         ValueError
             When an array has the wrong shape, an input is missing or unknown, or n_ticks < 0.
         """
+        z0, n_ticks, rows = self._checked(z0, inputs, n_ticks)
+        n_plants, lanes = z0.shape[0], self.lanes
+        z_out = np.empty_like(z0)
+        rec = np.empty((n_ticks, n_plants, self.record_size)) if records else None
+        for start in range(0, n_plants, lanes):
+            count = min(lanes, n_plants - start)
+            z, consts, pointers = self._lanes(z0, rows, start)
+            out = np.empty((n_ticks, self.record_size, lanes)) if records else None
+            self._run(n_ticks, z.ctypes.data, pointers,
+                      out.ctypes.data if records else None)
+            z_out[start:start + count] = z.T[:count]
+            if records:
+                rec[:, start:start + count] = out.transpose(0, 2, 1)[:, :count]
+        return z_out, rec
+
+    def run_columns(self, z0: np.ndarray, inputs: dict[str, np.ndarray], n_ticks: int,
+                    columns: np.ndarray, out: np.ndarray | None = None, offset: int = 0,
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`run` keeping only some record entries, plant by plant: what a study needs
+        (t, q, qd, q_r: 13 of the paper tick's 84 entries), written by the C straight into
+        its final place.
+
+        Parameters
+        ----------
+        z0, inputs, n_ticks
+            As in :meth:`run`.
+        columns : numpy.ndarray
+            Record entries to keep (indices into plant.record_layout), shape (m,).
+        out : numpy.ndarray, optional
+            Where to write them: C-contiguous float, shape (lanes, T, m) with T >=
+            ``offset + n_ticks``, for at most ``lanes`` plants (a study's group writes its
+            chunks of ticks into one array).
+        offset : int, optional
+            The first tick's row in ``out``.
+
+        Returns
+        -------
+        z : numpy.ndarray
+            (P, state_size) states after ``n_ticks`` ticks.
+        series : numpy.ndarray
+            (P, n_ticks, m): entry ``columns[i]`` of plant ``p``'s record of tick ``k`` at
+            ``[p, k, i]`` (a view of ``out`` when given): each plant's rows laid out as
+            the single rollout's records.
+        finite : numpy.ndarray
+            (P,) bool: every entry of every record of the plant was finite (all entries,
+            not only the kept ones: the test of divergence.check_records).
+
+        Raises
+        ------
+        ValueError
+            As :meth:`run`; for a column outside the record, or an unfit ``out``.
+        """
+        z0, n_ticks, rows = self._checked(z0, inputs, n_ticks)
+        keep = np.ascontiguousarray(columns, dtype=np.intc)
+        if keep.ndim != 1 or (keep.size and not 0 <= keep.min() <= keep.max()
+                              < self.record_size):
+            raise ValueError(f"columns must be a 1-D array of record indices in "
+                             f"[0, {self.record_size}), got {columns!r}")
+        n_plants, lanes, m = z0.shape[0], self.lanes, keep.size
+        offset = int(offset)
+        if out is not None and (n_plants > lanes or out.ndim != 3 or out.shape[0] != lanes
+                                or out.shape[2] != m or not 0 <= offset
+                                or offset + n_ticks > out.shape[1] or out.dtype != float
+                                or not out.flags.c_contiguous):
+            raise ValueError(f"out must be a C-contiguous float array of shape ({lanes}, "
+                             f">= {offset + n_ticks}, {m}) for at most {lanes} plants, got "
+                             f"{getattr(out, 'shape', out)} for {n_plants}")
+        z_out = np.empty_like(z0)
+        finite = np.empty(n_plants, dtype=bool)
+        bad = np.empty(lanes)
+        if out is None:
+            series = np.empty((n_plants + lanes - 1) // lanes * lanes * n_ticks * m)
+            series = series.reshape(-1, n_ticks, m)
+            stride, base = n_ticks * m, 0
+        else:
+            series, stride, base = out, out.shape[1] * m, offset * m
+        for start in range(0, n_plants, lanes):
+            count = min(lanes, n_plants - start)
+            z, _consts, pointers = self._lanes(z0, rows, start)
+            where = series.ctypes.data + 8 * (start * stride + base)
+            self._run_columns(n_ticks, z.ctypes.data, pointers, where, stride, m,
+                              keep.ctypes.data, bad.ctypes.data)
+            z_out[start:start + count] = z.T[:count]
+            finite[start:start + count] = ~np.isnan(bad[:count])
+        return z_out, series[:n_plants, offset:offset + n_ticks], finite
+
+    def _checked(self, z0, inputs, n_ticks) -> tuple[np.ndarray, int, list[np.ndarray]]:
+        """(z0 (P, nz), n_ticks, every input as (P, size)) after checking them."""
         z0 = np.asarray(z0, dtype=float)
         if z0.ndim != 2 or z0.shape[1] != self.state_size:
             raise ValueError(f"z0 must have shape (P, {self.state_size}), got {z0.shape}")
@@ -255,7 +348,7 @@ class BatchedRollout:
         if unknown or missing:
             raise ValueError(f"inputs: unknown {sorted(unknown)}, missing {sorted(missing)}; "
                              f"expected {self.input_names}")
-        n_plants, lanes = z0.shape[0], self.lanes
+        n_plants = z0.shape[0]
         rows = []
         for name, size in zip(self.input_names, self.input_sizes):
             value = np.asarray(inputs[name], dtype=float)
@@ -265,21 +358,16 @@ class BatchedRollout:
                 raise ValueError(f"inputs[{name!r}] must have shape ({size},) or "
                                  f"({n_plants}, {size}), got {value.shape}")
             rows.append(value)
-        z_out = np.empty_like(z0)
-        rec = np.empty((n_ticks, n_plants, self.record_size)) if records else None
-        for start in range(0, n_plants, lanes):
-            group = np.arange(start, start + lanes) % n_plants  # the last group is padded
-            count = min(lanes, n_plants - start)
-            z = np.ascontiguousarray(z0[group].T)
-            consts = [np.ascontiguousarray(v[group].T) for v in rows]
-            pointers = (ctypes.c_void_p * len(consts))(*[c.ctypes.data for c in consts])
-            out = np.empty((n_ticks, self.record_size, lanes)) if records else None
-            self._run(n_ticks, z.ctypes.data, pointers,
-                      out.ctypes.data if records else None)
-            z_out[start:start + count] = z.T[:count]
-            if records:
-                rec[:, start:start + count] = out.transpose(0, 2, 1)[:, :count]
-        return z_out, rec
+        return z0, n_ticks, rows
+
+    def _lanes(self, z0: np.ndarray, rows: list[np.ndarray], start: int) -> tuple:
+        """The struct-of-arrays state, inputs and their pointer array of the plants from
+        ``start`` (the last group padded with the first plants)."""
+        group = np.arange(start, start + self.lanes) % z0.shape[0]
+        z = np.ascontiguousarray(z0[group].T)
+        consts = [np.ascontiguousarray(v[group].T) for v in rows]
+        pointers = (ctypes.c_void_p * len(consts))(*[c.ctypes.data for c in consts])
+        return z, consts, pointers
 
 
 @functools.lru_cache(maxsize=8)

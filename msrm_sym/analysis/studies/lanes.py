@@ -86,15 +86,22 @@ def group_tasks(prepared: list[tuple], lanes: int) -> tuple[list[list[int]], lis
 def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
                     chunk_ticks: int) -> list[tuple[tuple | None, Exception | None]]:
     """Run one group in lock-step; per lane what a single rollout gives the study:
-    ((t, q, q_r), None) (tasks.series_columns) or (None, SimulationDiverged), judged at the
-    same tick by the same checks as ``fused_rollout``.
+    ((metrics, t, q), None) (tasks.series_metrics: the Eq. 48 sums as floats; t (N,), q
+    (N, 2n) for a trace) or (None, SimulationDiverged), judged at the same tick by the same
+    checks as ``fused_rollout``.
+
+    The C keeps only t, q, qd and q_r of each record (BatchedRollout.run_columns) with a
+    flag per lane for a non-finite entry anywhere in its records; the bounds are tested on
+    q, qd of all lanes at once. A lane flagged in a chunk of ticks has that chunk run again
+    from its start with whole records, and divergence.check_records judges it on them: the
+    same first bad row, coordinate and message as a single rollout.
 
     Parameters
     ----------
     batch : BatchedRollout
         The compiled batched tick of the group's structure and options.
     scenarios : list of Scenario
-        One per lane (the limits the lane is judged by).
+        One per lane (the limits the lane is judged by); at most ``batch.lanes``.
     z0 : numpy.ndarray
         (P, state size) initial tick states.
     inputs : dict of str to numpy.ndarray
@@ -102,40 +109,34 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
     chunk_ticks : int
         Ticks per compiled call (divergence is looked at between calls).
     """
-    from ...simulation.divergence import (
-        SimulationDiverged,
-        _bounded,
-        check_final,
-        check_records,
-    )
+    from ...simulation.divergence import SimulationDiverged, _bounded, check_final, check_records
     from ...simulation.plant import record_layout
-    from .tasks import series_columns
+    from .tasks import series_columns, series_metrics
 
-    n_lanes, n_ticks = len(scenarios), scenarios[0].n_ticks
-    nx = 4 * scenarios[0].n_modules
-    lay = record_layout(scenarios[0].n_modules)
-    t_col, q_cols, qr_cols = series_columns(scenarios[0].n_modules)
-    t_all = np.empty((n_lanes, n_ticks))
-    q_all = np.empty((n_lanes, n_ticks, q_cols.stop - q_cols.start))
-    qr_all = np.empty((n_lanes, n_ticks, qr_cols.stop - qr_cols.start))
+    first = scenarios[0]
+    n_lanes, n_ticks, nq = len(scenarios), first.n_ticks, 2 * first.n_modules
+    lay = record_layout(first.n_modules)
+    t_col, q_cols, qr_cols = series_columns(first.n_modules)
+    columns = np.r_[t_col, np.arange(q_cols.start, q_cols.stop),
+                    np.arange(lay["qd"].start, lay["qd"].stop),
+                    np.arange(qr_cols.start, qr_cols.stop)]
+    kq, kqd, kqr = slice(1, 1 + nq), slice(1 + nq, 1 + 2 * nq), slice(1 + 2 * nq, 1 + 3 * nq)
+    none = np.zeros((1, nq))
+    limits = np.array([_bounded(sc, none, none)[1] for sc in scenarios])  # (P, m)
+    out = np.empty((batch.lanes, n_ticks, columns.size))
     errors: list[Exception | None] = [None] * n_lanes
     z = np.array(z0, dtype=float)
     for start in range(0, n_ticks, chunk_ticks):
         count = min(chunk_ticks, n_ticks - start)
-        z, rows = batch.run(z, inputs, count)  # rows (count, P, record size), contiguous
-        span = slice(start, start + count)
-        t_all[:, span] = rows[:, :, t_col].T
-        q_all[:, span] = rows[:, :, q_cols].transpose(1, 0, 2)
-        qr_all[:, span] = rows[:, :, qr_cols].transpose(1, 0, 2)
-        # check_records' test, cheaply per lane in the lane's chart; a lane it flags is
-        # judged by check_records itself (the same first bad row, coordinate and message).
-        flagged = (~np.isfinite(rows).all(axis=2)).any(axis=0)
-        for p, sc in enumerate(scenarios):
-            if errors[p] is None and not flagged[p]:
-                values, limits, *_ = _bounded(sc, rows[:, p, lay["q"]], rows[:, p, lay["qd"]])
-                flagged[p] = bool((values > limits).any())
-        for p in np.flatnonzero(flagged):
-            if errors[p] is None:
+        z_start = z
+        z, series, finite = batch.run_columns(z, inputs, count, columns, out, start)
+        values = _bounded(first, series[:, :, kq].reshape(-1, nq),
+                          series[:, :, kqd].reshape(-1, nq))[0]
+        over = (values.reshape(n_lanes, count, -1) > limits[:, None, :]).any(axis=(1, 2))
+        flagged = [p for p in np.flatnonzero(~finite | over) if errors[p] is None]
+        if flagged:  # whole records of this chunk, for the lanes' own judgement
+            rows = batch.run(z_start, inputs, count)[1]
+            for p in flagged:
                 try:
                     check_records(scenarios[p], np.ascontiguousarray(rows[:, p]))
                 except SimulationDiverged as exc:
@@ -145,8 +146,14 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
     for p, sc in enumerate(scenarios):
         if errors[p] is None:
             try:
-                check_final(sc, z[p, 1 : 1 + nx], z[p, 1 + nx :])
+                check_final(sc, z[p, 1 : 1 + 2 * nq], z[p, 1 + 2 * nq :])
             except SimulationDiverged as exc:
                 errors[p] = exc
-    return [(None, e) if e is not None else ((t_all[p], q_all[p], qr_all[p]), None)
-            for p, e in enumerate(errors)]
+    if all(e is not None for e in errors):
+        return [(None, e) for e in errors]
+    kept = out[:n_lanes]
+    metrics = series_metrics(kept[:, :, 0], kept[:, :, kq], kept[:, :, kqr],
+                             first.parametrisation)
+    return [(None, e) if e is not None else
+            (({k: float(v[p]) for k, v in metrics.items()}, kept[p, :, 0], kept[p, :, kq]),
+             None) for p, e in enumerate(errors)]

@@ -174,13 +174,13 @@ def prepare(spec: StudySpec, tasks: list[Task]) -> None:
                                     sc.impedance_form, spec.lane_count)
 
 
-def _begin(spec: StudySpec, task: Task) -> tuple:
+def _begin(spec: StudySpec, task: Task, sc=None) -> tuple:
     """(scenario, compiled-state key, compiled state, parameter row, x0, st0, inputs) of
-    one run: everything before its rollout."""
+    one run: everything before its rollout (``sc``: its task_scenario, when known)."""
     from ...params import MODULE_PARAM_NAMES
     from ...simulation.engine import UNCERTAIN_PARAMETERS, plant_parameters, run_inputs
 
-    sc = task_scenario(spec, task)
+    sc = task_scenario(spec, task) if sc is None else sc
     state = _state(sc)
     nominal, model = state["nominal"], state["model"]
     p_true = plant_parameters(sc, nominal)
@@ -206,20 +206,26 @@ def series_columns(n_modules: int) -> tuple[int, slice, slice]:
     return lay["t"].start, lay["q"], slice(base + ll["q_r"].start, base + ll["q_r"].stop)
 
 
-def _finish(spec: StudySpec, chart: str, row: dict, series: tuple | None,
-            error: Exception | None) -> tuple[dict, np.ndarray | None]:
-    """A run's row and trace from its series ``(t (T,), q (T, 2n), q_r (T, 2n))`` in
-    ``chart``, or from its SimulationDiverged."""
+def series_metrics(t: np.ndarray, q: np.ndarray, q_r: np.ndarray,
+                   chart: str) -> dict[str, np.ndarray]:
+    """The Eq. 48 metrics of P runs' summed curvature error, from their series t (P, N),
+    q and q_r (P, N, 2n) in ``chart``: name -> (P,), each run's bit-identical to the same
+    run alone (metrics.metric_sums)."""
     from ...simulation.charts import curvature
-    from ..metrics import error_metrics
+    from ..metrics import metric_sums
 
+    # the curvature of each module in either chart (|kappa| in the curvature vector)
+    return metric_sums(t, curvature(q, chart) - curvature(q_r, chart))
+
+
+def _finish(spec: StudySpec, row: dict, outcome: tuple | None,
+            error: Exception | None) -> tuple[dict, np.ndarray | None]:
+    """A run's row and trace from its ``(metrics, t (T,), q (T, 2n))``, or from its
+    SimulationDiverged."""
     if error is not None:
         return {"diverged": True, "t_diverged": float(error.t),
                 "diverged_coordinate": error.coordinate, **row}, None
-    t, q, q_r = series
-    # the curvature of each module in either chart (|kappa| in the curvature vector)
-    err = curvature(q, chart) - curvature(q_r, chart)
-    metrics = {k: float(v) for k, v in error_metrics(t, err)["sum"].items()}
+    metrics, t, q = outcome
     trace = None
     if spec.trace_points:
         idx = np.unique(np.linspace(0, len(t) - 1, spec.trace_points).round().astype(int))
@@ -228,7 +234,7 @@ def _finish(spec: StudySpec, chart: str, row: dict, series: tuple | None,
 
 
 def _single(begun: tuple) -> tuple[tuple | None, Exception | None]:
-    """One fused chunk call per 1000 ticks: ((t, q, q_r), None) or (None,
+    """One fused chunk call per 1000 ticks: ((metrics, t, q), None) or (None,
     SimulationDiverged)."""
     from ...simulation.engine import SimulationDiverged, fused_rollout
     from ...simulation.shared import chunk_handle, plant_is_model
@@ -242,7 +248,9 @@ def _single(begun: tuple) -> tuple[tuple | None, Exception | None]:
     except SimulationDiverged as exc:
         return None, exc
     t_col, q_cols, qr_cols = series_columns(sc.n_modules)
-    return (records[:, t_col], records[:, q_cols], records[:, qr_cols]), None
+    t, q = records[:, t_col], records[:, q_cols]
+    metrics = series_metrics(t[None], q[None], records[None, :, qr_cols], sc.parametrisation)
+    return ({k: float(v[0]) for k, v in metrics.items()}, t, q), None
 
 
 def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
@@ -260,7 +268,7 @@ def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
         for or diverged.
     """
     begun = _begin(spec, task)
-    return _finish(spec, begun[0].parametrisation, begun[3], *_single(begun))
+    return _finish(spec, begun[3], *_single(begun))
 
 
 def _run_group(spec: StudySpec, begun: list[tuple]) -> list:
@@ -297,11 +305,12 @@ def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
     groups, singles = group_tasks(found, spec.lane_count)
     done: dict = {}
     for group in groups:
-        begun = [_begin(spec, tasks[i]) for i in group]
+        begun = [_begin(spec, tasks[i], found[i][0]) for i in group]
         for i, b, outcome in zip(group, begun, _run_group(spec, begun)):
-            done[i] = _finish(spec, b[0].parametrisation, b[3], *outcome)
+            done[i] = _finish(spec, b[3], *outcome)
     for i in singles:
-        done[i] = run_one(spec, tasks[i])
+        begun = _begin(spec, tasks[i], found[i][0])
+        done[i] = _finish(spec, begun[3], *_single(begun))
     rows, traces = [], []
     for i, task in enumerate(tasks):
         row, trace = done[i]

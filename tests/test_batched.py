@@ -91,3 +91,43 @@ def test_unsupported_operation_is_named():
     x = ca.SX.sym("x")
     with pytest.raises(NotImplementedError, match="OP_ATAN2"):
         batched_source(ca.Function("f", [x], [ca.atan2(x, 1 + x)]), "f", 4)
+
+
+def test_run_columns_keeps_the_chosen_record_entries_bit_for_bit():
+    """run_columns (what a study runs) gives exactly run()'s record entries it keeps, plant
+    by plant, for 5 plants in 4 lanes, also written in two chunks into one ``out`` array;
+    the non-finite flag covers entries it does not keep: a plant whose true mass is NaN is
+    flagged (run()'s whole records are non-finite there), the others not."""
+    z0, inputs = _plants(5)
+    from msrm_sym.params import MODULE_PARAM_NAMES
+
+    inputs["params_true"][3, MODULE_PARAM_NAMES.index("mass")] = np.nan
+    batch = batched_rollout(Structure(), 1, "configuration", lanes=4)
+    z_end, records = batch.run(z0, inputs, 40)
+    columns = np.array([0, 3, 1, 70, 83])
+    z_cols, series, finite = batch.run_columns(z0, inputs, 40, columns)
+    assert series.shape == (5, 40, 5)
+    assert np.array_equal(series, records[:, :, columns].transpose(1, 0, 2), equal_nan=True)
+    assert np.array_equal(z_cols, z_end, equal_nan=True)
+    assert finite.tolist() == np.isfinite(records).all(axis=(0, 2)).tolist()
+    assert finite.tolist() == [True, True, True, False, True]
+    out = np.full((4, 40, 5), -1.0)
+    z_mid, first, _ = batch.run_columns(z0[:4], {k: v[:4] for k, v in inputs.items()}, 25,
+                                        columns, out, 0)
+    _, second, _ = batch.run_columns(z_mid, {k: v[:4] for k, v in inputs.items()}, 15,
+                                     columns, out, 25)
+    assert np.shares_memory(first, out) and np.shares_memory(second, out)
+    assert np.array_equal(out, series[:4], equal_nan=True)
+
+
+def test_run_columns_rejects_bad_columns_and_out():
+    """A column outside the record, or an ``out`` of the wrong shape or for more plants than
+    lanes -> ValueError naming the argument."""
+    z0, inputs = _plants(2)
+    batch = batched_rollout(Structure(), 1, "configuration", lanes=4)
+    with pytest.raises(ValueError, match="columns"):
+        batch.run_columns(z0, inputs, 1, np.array([batch.record_size]))
+    with pytest.raises(ValueError, match="out must be"):
+        batch.run_columns(z0, inputs, 3, np.array([0, 1]), np.empty((4, 2, 2)))
+    with pytest.raises(ValueError, match="out must be"):
+        batch.run_columns(z0, inputs, 1, np.array([0, 1]), np.empty((2, 1, 2)))

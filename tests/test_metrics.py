@@ -94,3 +94,23 @@ def test_shapes_and_keys():
 def test_bad_input(t, e, match):
     with pytest.raises(ValueError, match=match):
         error_metrics(t, e)
+
+
+def test_metric_sums_of_a_batch_equal_each_run_alone_bit_for_bit():
+    """metric_sums (a study's batch at once) gives every run's error_metrics "sum" exactly,
+    for one coordinate (numpy sums it pairwise) and several (row after row), with runs of
+    different time vectors; and a hand case, e = t sampled at 0, 1, 2: the trapezoids give
+    IAE 1/2 + 3/2 = 2, ITAE (of t^2) 1/2 + 5/2 = 3, ISE 3, RMSE sqrt(3 / 2)."""
+    from msrm_sym.analysis.metrics import metric_sums
+
+    rng = np.random.default_rng(7)
+    for k in (1, 2, 5):
+        t = np.stack([np.cumsum(rng.random(2001)) * (1 + p) for p in range(6)])
+        e = rng.standard_normal((6, 2001, k)) * np.exp(3 * rng.standard_normal((6, 2001, k)))
+        sums = metric_sums(t, e)
+        for p in range(6):
+            alone = error_metrics(t[p], e[p])["sum"]
+            assert {m: sums[m][p] for m in alone} == alone, (k, p)
+    hand = metric_sums(np.array([[0.0, 1.0, 2.0]]), np.array([[[0.0], [1.0], [2.0]]]))
+    assert (hand["IAE"][0], hand["ITAE"][0], hand["ISE"][0]) == (2.0, 3.0, 3.0)
+    assert hand["RMSE"][0] == np.sqrt(1.5)

@@ -101,3 +101,18 @@ def test_batched_studies_keep_the_scenarios_actuation_and_chart(tmp_path, batche
     batched = montecarlo(lanes=8, batch_size=8, **kw)
     assert bool(batched_calls) == (key == "parametrisation")
     _same(single.table, batched.table)
+
+
+def test_a_batchs_rows_equal_each_run_alone():
+    """run_batch shares the run-independent inputs of one controller (and grid point) between
+    its runs and batches them; every row must still equal run_one of that task alone, which
+    builds all its inputs itself (it would not if a random plant changed more than
+    params_true)."""
+    from msrm_sym.analysis.studies.tasks import StudySpec, Task, run_batch, run_one, run_seeds
+    from msrm_sym.simulation.scenario import load_scenario
+
+    spec = StudySpec(load_scenario("paper", pu=0.25, duration=0.5), lanes=4)
+    tasks = [Task(0, i, c, s) for i, s in enumerate(run_seeds(3, 5)) for c in ("absm", "pd")]
+    rows = dict(run_batch(spec, tasks)["rows"])
+    for task in tasks:
+        assert rows[task.key] == run_one(spec, task)[0], task

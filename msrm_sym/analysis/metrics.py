@@ -28,24 +28,32 @@ import numpy as np
 METRIC_NAMES: tuple[str, ...] = ("IAE", "ITAE", "ISE", "RMSE")
 
 
-def _trapezoid(y: np.ndarray, dt: np.ndarray) -> np.ndarray:
-    """Trapezoidal integral along axis 1 of y (P, N, k) with steps dt (P, N - 1, 1) ->
-    (P, k). Each run's (N, k) block is C-ordered as a run alone, which numpy sums the same
-    way (row after row for k > 1, pairwise for k = 1), so every run's integral has the same
-    bits whatever P (a batch of runs or one)."""
-    return np.sum(0.5 * (y[:, 1:] + y[:, :-1]) * dt, axis=1)
-
-
 def _per_coordinate(t: np.ndarray, e: np.ndarray) -> dict[str, np.ndarray]:
-    """The Eq. 48 metrics of P runs, t (P, N), e (P, N, k) -> name -> (P, k); no checks."""
-    t, e = np.ascontiguousarray(t), np.ascontiguousarray(e)
-    dt = np.diff(t, axis=1)[:, :, None]
-    absolute = np.abs(e)
-    ise = _trapezoid(e**2, dt)
-    return {"IAE": _trapezoid(absolute, dt),
-            "ITAE": _trapezoid(t[:, :, None] * absolute, dt),
-            "ISE": ise,
-            "RMSE": np.sqrt(ise / (t[:, -1] - t[:, 0])[:, None])}
+    """The Eq. 48 metrics of P runs, t (P, N), e (P, N, k) -> name -> (P, k); no checks.
+
+    Trapezoids along time, each run's bit-identical to the run alone (P = 1): numpy sums a
+    C-ordered (N, k) array row after row for k > 1, which the (N, P, k) layout keeps (and
+    with inner loops P times longer), and one coordinate's contiguous series pairwise, which
+    the (P, N, 1) layout keeps.
+    """
+    t, e = np.asarray(t, dtype=float), np.asarray(e, dtype=float)
+    axis = 0 if e.shape[2] > 1 else 1
+    if axis == 0:
+        t, e = t.T, e.transpose(1, 0, 2)
+    t, e = np.ascontiguousarray(t)[..., None], np.ascontiguousarray(e)
+    # The three integrands (|e|, t |e|, e^2) stacked in front, then one trapezoid pass.
+    later = (slice(None),) * (axis + 1) + (slice(1, None),)
+    earlier = (slice(None),) * (axis + 1) + (slice(None, -1),)
+    y = np.empty((3, *e.shape))
+    np.abs(e, out=y[0])
+    np.multiply(t, y[0], out=y[1])
+    np.multiply(e, e, out=y[2])
+    terms = np.add(y[later], y[earlier])
+    terms *= 0.5
+    terms *= t[later[1:]] - t[earlier[1:]]
+    iae, itae, ise = np.sum(terms, axis=axis + 1)
+    span = np.take(t, -1, axis=axis) - np.take(t, 0, axis=axis)  # (P, 1)
+    return {"IAE": iae, "ITAE": itae, "ISE": ise, "RMSE": np.sqrt(ise / span)}
 
 
 def metric_sums(t: np.ndarray, e: np.ndarray) -> dict[str, np.ndarray]:

@@ -157,9 +157,12 @@ def prepare(spec: StudySpec, tasks: list[Task]) -> None:
     build error surfaces once, in the caller, and forked workers inherit the libraries."""
     from .lanes import batchable, min_fill
 
-    seen = set()
+    seen, kinds = set(), set()
     batched = spec.lane_count > 1 and len(tasks) >= min_fill(spec.lane_count)
     for task in tasks:
+        if (task.controller, task.overrides) in kinds:  # the seed changes no structure
+            continue
+        kinds.add((task.controller, task.overrides))
         sc = task_scenario(spec, task)
         key = _key(sc)
         if key not in seen:
@@ -174,9 +177,14 @@ def prepare(spec: StudySpec, tasks: list[Task]) -> None:
                                     sc.impedance_form, spec.lane_count)
 
 
-def _begin(spec: StudySpec, task: Task, sc=None) -> tuple:
+def _begin(spec: StudySpec, task: Task, sc=None, memo: dict | None = None) -> tuple:
     """(scenario, compiled-state key, compiled state, parameter row, x0, st0, inputs) of
-    one run: everything before its rollout (``sc``: its task_scenario, when known)."""
+    one run: everything before its rollout (``sc``: its task_scenario, when known).
+
+    ``memo`` (one batch's, so one spec's): engine.run_inputs of the first run of each
+    (controller, grid point), whose inputs other runs share: the random plant enters them
+    only as ``params_true`` (what tests/test_studies_lanes.py's run_one comparison checks).
+    """
     from ...params import MODULE_PARAM_NAMES
     from ...simulation.engine import UNCERTAIN_PARAMETERS, plant_parameters, run_inputs
 
@@ -187,7 +195,14 @@ def _begin(spec: StudySpec, task: Task, sc=None) -> tuple:
     width = len(MODULE_PARAM_NAMES)
     row: dict = {f"{name}_{i + 1}": float(p_true[i * width + MODULE_PARAM_NAMES.index(name)])
                  for i in range(sc.n_modules) for name in UNCERTAIN_PARAMETERS}
-    x0, st0, inputs = run_inputs(sc, nominal, model, p_true)
+    kind = (task.controller, task.overrides)
+    if memo is None or kind not in memo:
+        x0, st0, inputs = run_inputs(sc, nominal, model, p_true)
+        if memo is not None:
+            memo[kind] = x0, st0, inputs
+    else:
+        x0, st0, inputs = memo[kind]
+        inputs = {**inputs, "params_true": p_true}
     return sc, _key(sc), state, row, x0, st0, inputs
 
 
@@ -304,12 +319,13 @@ def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
     found = [(sc, _key(sc)) for sc in (task_scenario(spec, task) for task in tasks)]
     groups, singles = group_tasks(found, spec.lane_count)
     done: dict = {}
+    memo: dict = {}
     for group in groups:
-        begun = [_begin(spec, tasks[i], found[i][0]) for i in group]
+        begun = [_begin(spec, tasks[i], found[i][0], memo) for i in group]
         for i, b, outcome in zip(group, begun, _run_group(spec, begun)):
             done[i] = _finish(spec, b[3], *outcome)
     for i in singles:
-        begun = _begin(spec, tasks[i], found[i][0])
+        begun = _begin(spec, tasks[i], found[i][0], memo)
         done[i] = _finish(spec, begun[3], *_single(begun))
     rows, traces = [], []
     for i, task in enumerate(tasks):

@@ -61,6 +61,32 @@ def _const(value: float, lanes: int) -> str:
     return "(V){" + ", ".join([text] * lanes) + "}"
 
 
+def _sin_cos_pairs(sx: ca.Function) -> tuple[dict[int, int], dict[int, int]]:
+    """Instructions taking sin and cos of the same value (the same work slot, not written in
+    between): {first instruction: pair number}, {second instruction: pair number}. Each
+    pair is evaluated in one loop, which GCC makes one sincos call per lane: glibc's sincos
+    returns sin's and cos's own values (the interpreter comparison of tests/test_batched.py
+    checks the bits), for about the price of one of them."""
+    written: dict[int, int] = {}  # work slot -> instruction that last wrote it
+    waiting: dict[tuple, int] = {}  # (op, slot, writer) -> instruction not yet paired
+    firsts: dict[int, int] = {}
+    laters: dict[int, int] = {}
+    for k in range(sx.n_instructions()):
+        op = sx.instruction_id(k)
+        if op in (ca.OP_SIN, ca.OP_COS):
+            slot = sx.instruction_input(k)[0]
+            other = ca.OP_COS if op == ca.OP_SIN else ca.OP_SIN
+            first = waiting.pop((other, slot, written.get(slot)), None)
+            if first is None:
+                waiting.setdefault((op, slot, written.get(slot)), k)
+            else:
+                firsts[first] = laters[k] = len(laters)
+        if op != ca.OP_OUTPUT:
+            for out in sx.instruction_output(k):
+                written[out] = k
+    return firsts, laters
+
+
 def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
     """C source of ``void name(const double **arg, double **res)``: ``fn`` (expanded to SX)
     on ``lanes`` independent argument sets.
@@ -91,11 +117,19 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
     # about 6 % of the paper tick); the same operations on the same values, bit-identical.
     sx = ca.Function(sx.name(), sx.sx_in(), sx.call(sx.sx_in()), {"cse": True})
     op_names = {getattr(ca, n): n for n in dir(ca) if n.startswith("OP_")}
+    firsts, laters = _sin_cos_pairs(sx)
     body = []
     for k in range(sx.n_instructions()):
         op = sx.instruction_id(k)
         ins, outs = sx.instruction_input(k), sx.instruction_output(k)
-        if op == ca.OP_CONST:
+        if k in firsts:  # sin and cos of one value in one loop (glibc's sincos), now
+            mine, slot = ("s", "c") if op == ca.OP_SIN else ("c", "s"), firsts[k]
+            body.append(f"{{ V s, c; for (int j = 0; j < LANES; ++j) {{ "
+                        f"s[j] = sin(w[{ins[0]}][j]); c[j] = cos(w[{ins[0]}][j]); }} "
+                        f"w[{outs[0]}] = {mine[0]}; p[{slot}] = {mine[1]}; }}")
+        elif k in laters:  # the other of a pair: computed at the first
+            body.append(f"w[{outs[0]}] = p[{laters[k]}];")
+        elif op == ca.OP_CONST:
             body.append(f"w[{outs[0]}] = {_const(sx.instruction_constant(k), lanes)};")
         elif op == ca.OP_INPUT:
             body.append(f"memcpy(&w[{outs[0]}], arg[{ins[0]}] + {ins[1] * lanes}, sizeof(V));")
@@ -122,6 +156,8 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
                 "has no vector translation")
     lines = [_header(lanes), f"void {name}(const double **arg, double **res) {{",
              f"  V w[{max(sx.sz_w(), 1)}];"]
+    if firsts:
+        lines.append(f"  V p[{len(firsts)}]; /* the later halves of sin/cos pairs */")
     lines += ["  " + line for line in body]
     lines.append("}")
     return "\n".join(lines) + "\n"

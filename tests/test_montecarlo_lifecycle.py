@@ -132,3 +132,39 @@ def test_montecarlo_outputs_belong_to_this_run(tmp_path):
     assert saved["run_id"] == summary["run_id"] and len(summary["run_id"]) == 32
     assert (tmp_path / "runs.csv").read_text().startswith("controller,seed,diverged")
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(OUTPUT_FILES)
+
+
+def _blas_threads() -> int | None:
+    """This process's OpenBLAS thread count (numpy's own library), or None without one."""
+    import ctypes
+
+    paths = {ln.split()[-1] for ln in Path("/proc/self/maps").read_text().splitlines()
+             if "openblas" in ln}
+    for path in paths:
+        lib = ctypes.CDLL(path)
+        for name in ("openblas_get_num_threads", "openblas_get_num_threads64_",
+                     "scipy_openblas_get_num_threads64_"):
+            if hasattr(lib, name):
+                return int(getattr(lib, name)())
+    return None
+
+
+def _worker_threads() -> tuple[int | None, str | None]:
+    return _blas_threads(), os.environ.get("OPENBLAS_NUM_THREADS")
+
+
+def test_pool_workers_compute_on_one_thread():
+    """Reproduces two workers running slower than one on 2 cores: each pool worker inherited
+    numpy's OpenBLAS pool of one thread per core, whose threads compete with the other
+    worker. The study pool's initializer leaves every worker one BLAS thread."""
+    import concurrent.futures as cf
+    import multiprocessing
+
+    from msrm_sym.analysis.studies.backends import _init_pool_worker
+
+    if not Path("/proc/self/maps").exists() or _blas_threads() is None:
+        pytest.skip("needs numpy's OpenBLAS and /proc to count its threads")
+    context = multiprocessing.get_context()
+    with cf.ProcessPoolExecutor(1, mp_context=context, initializer=_init_pool_worker,
+                                initargs=(None, (os.getpid(), False))) as pool:
+        assert pool.submit(_worker_threads).result() == (1, "1")

@@ -1,8 +1,8 @@
 """Worker processes that cannot outlive their parent, and files that appear whole.
 
 Used by the Monte Carlo pool (montecarlo.py): a pool worker calls ``die_with_parent`` first
-in its initializer; the parent wraps its pool in ``terminate_on_sigterm``; outputs go
-through ``write_atomically``.
+in its initializer, then ``single_threaded``; the parent wraps its pool in
+``terminate_on_sigterm``; outputs go through ``write_atomically``.
 """
 
 from __future__ import annotations
@@ -45,6 +45,56 @@ def die_with_parent(parent_pid: int, is_os_parent: bool) -> None:
             os._exit(1)
     threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True,
                      name="msrm-montecarlo-watchdog").start()
+
+
+#: Environment variables that size the thread pools of BLAS and OpenMP runtimes.
+THREAD_VARIABLES: tuple[str, ...] = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
+                                     "MKL_NUM_THREADS", "BLIS_NUM_THREADS")
+#: What OpenBLAS builds call their thread setter (numpy's wheels: scipy_openblas, 64-bit).
+_OPENBLAS_SETTERS = ("openblas_set_num_threads", "openblas_set_num_threads64_",
+                     "scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads_64_")
+
+
+def single_threaded() -> list[str]:
+    """Make this (worker) process compute on one thread: a study runs one worker per core,
+    and a BLAS pool in each would take the other workers' cores (OpenBLAS's threads spin
+    after every call). Sets :data:`THREAD_VARIABLES` to 1 for what is loaded later, and the
+    pools already loaded to one thread (threadpoolctl when installed, else the OpenBLAS
+    and OpenMP libraries of this process through their C setters).
+
+    Returns
+    -------
+    list of str
+        The libraries whose pools were set (paths), for the record.
+    """
+    for name in THREAD_VARIABLES:
+        os.environ[name] = "1"
+    try:
+        import threadpoolctl
+    except ImportError:
+        pass
+    else:
+        threadpoolctl.threadpool_limits(1)
+        return [info["filepath"] for info in threadpoolctl.threadpool_info()]
+    done = []
+    try:
+        maps = Path("/proc/self/maps").read_text().splitlines()
+    except OSError:  # no /proc: only what the variables reach
+        return done
+    paths = {line.split()[-1] for line in maps if line.rstrip().endswith(".so")
+             or ".so." in line}
+    for path in sorted(p for p in paths if "openblas" in p or "gomp" in p or "libomp" in p):
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for setter in (*_OPENBLAS_SETTERS, "omp_set_num_threads"):
+            fn = getattr(lib, setter, None)
+            if fn is not None:
+                fn(1)
+                done.append(path)
+                break
+    return done
 
 
 def _watch_parent(parent_pid: int) -> None:

@@ -26,7 +26,7 @@ import time
 import uuid
 from collections.abc import Callable
 
-from ...simulation.processes import die_with_parent, terminate_on_sigterm
+from ...simulation.processes import die_with_parent, single_threaded, terminate_on_sigterm
 from .tasks import StudySpec, Task, run_batch
 
 BACKENDS: tuple[str, ...] = ("processes", "dask")
@@ -77,6 +77,10 @@ def _init_pool_worker(spec: StudySpec, parent: tuple[int, bool]) -> None:
     # told to stop just stops.
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     die_with_parent(*parent)
+    try:
+        single_threaded()  # one worker per core: no BLAS pool beside it
+    except Exception:  # noqa: BLE001 - a pool that runs on is better than none
+        pass
     _POOL["spec"] = spec
 
 
@@ -153,6 +157,7 @@ def dask_client(workers: int, scheduler: str | None):
             dashboard_address=None, silence_logs=logging.ERROR)
         try:
             with distributed.Client(cluster) as client:
+                client.run(single_threaded)  # as the processes pool's workers
                 yield client
         finally:
             cluster.close()

@@ -57,12 +57,18 @@ def _batched_rows(runs: int) -> dict:
                 h()
                 h["z"][:] = h["z_next"][:, -1]
 
+    from msrm_sym.analysis.studies.lanes import study_columns
+
+    columns = study_columns(sc.n_modules)
     t = compare({"batched": lambda: batch.run(z0, inputs, sc.n_ticks),
+                 "columns": lambda: batch.run_columns(z0, inputs, sc.n_ticks, columns),
                  "single": single}, 3, target_s=None)
     return {"batched_lanes": batch.lanes,
-            "batched_1_process_runs_per_s": runs / t["batched"].median,
-            "single_chunks_1_process_runs_per_s": runs / t["single"].median,
-            "batched_speedup_vs_single": t["single"].median / t["batched"].median}
+            "batched_1_process_runs_per_s": runs / t["batched"].min,
+            "batched_columns_1_process_runs_per_s": runs / t["columns"].min,
+            "single_chunks_1_process_runs_per_s": runs / t["single"].min,
+            "batched_speedup_vs_single": t["single"].min / t["batched"].min,
+            "batched_columns_speedup_vs_single": t["single"].min / t["columns"].min}
 
 
 def section_montecarlo(cfg: Config) -> dict:
@@ -88,44 +94,133 @@ def section_montecarlo(cfg: Config) -> dict:
     res.update(batched)
     rows.append([f"batched_rollout ({batched['batched_lanes']} plants per call), 1 process",
                  runs, batched["batched_1_process_runs_per_s"],
-                 f"{batched['batched_speedup_vs_single']:.2f}x one fused chunk per plant (C)"])
+                 f"{batched['batched_speedup_vs_single']:.2f}x one fused chunk per plant (C, "
+                 "whole records)"])
+    rows.append(["  run_columns (t, q, qd, q_r kept, as a study)", runs,
+                 batched["batched_columns_1_process_runs_per_s"],
+                 f"{batched['batched_columns_speedup_vs_single']:.2f}x one fused chunk per "
+                 "plant"])
     try:
-        from msrm_sym.simulation.montecarlo import montecarlo
+        from msrm_sym.simulation.montecarlo import montecarlo  # noqa: F401
     except ImportError as exc:
         res["montecarlo"] = f"not available: {exc}"
         say("   msrm_sym.simulation.montecarlo: not available")
     else:
-        # Issue 17 item 2: the study runner with the batched rollout (default) against one
-        # rollout per run (lanes=1), interleaved, each on 1 and 2 workers.
-        for workers in (1, 2):
-            for lanes in (1, None):
-                label = "batched" if lanes is None else "single"
-                try:
-                    t0 = time.perf_counter()
-                    summary = montecarlo(runs=runs * 2, pu=0.25, controllers=("absm",),
-                                         workers=workers, progress=False, lanes=lanes)
-                    wall = time.perf_counter() - t0
-                except Exception as exc:  # an API in flux must not sink the benchmark
-                    res[f"montecarlo_{workers}_{label}"] = f"failed: {type(exc).__name__}: {exc}"
-                    rows.append([f"montecarlo(workers={workers}, {label})", runs * 2, None,
-                                 str(exc)[:60]])
-                    continue
-                rps = summary.get("runs_per_second", runs * 2 / wall)
-                key = (f"montecarlo_{workers}_runs_per_s" if lanes is None
-                       else f"montecarlo_{workers}_single_runs_per_s")
-                res[key] = rps
-                res[key.replace("_runs_per_s", "_runs_per_s_per_core")] = rps / workers
-                rows.append([f"montecarlo(workers={workers}, {label}) incl. start", runs * 2,
-                             rps, f"{rps / workers:.1f} runs/s per core, wall {wall:.2f} s"])
-        for workers in (1, 2):
-            b, s1 = (res.get(f"montecarlo_{workers}_runs_per_s"),
-                     res.get(f"montecarlo_{workers}_single_runs_per_s"))
-            if isinstance(b, float) and isinstance(s1, float):
-                res[f"montecarlo_{workers}_batched_vs_single"] = b / s1
-                say(f"   montecarlo, {workers} worker(s): batched {b:.1f} runs/s, single "
-                    f"{s1:.1f} runs/s: {b / s1:.2f}x")
+        res.update(_studies(runs * 2, 2 if cfg.quick else 3, rows))
     say(table(rows, ["path (ABSM, paper 10 s, PU 25 % random)", "runs", "runs/s", "note"],
               "6. Monte Carlo throughput (2 cores, shared)"))
+    return res
+
+
+def _study_cpu(runs: int, workers: int, lanes: int | None) -> tuple[float, float, dict]:
+    """One montecarlo(): (wall [s], CPU [s] of this process and its reaped workers, its
+    summary)."""
+    import os
+
+    from msrm_sym.simulation.montecarlo import montecarlo
+
+    c0, t0 = os.times(), time.perf_counter()
+    summary = montecarlo(runs=runs, pu=0.25, controllers=("absm",), workers=workers,
+                         progress=False, lanes=lanes)
+    wall, c1 = time.perf_counter() - t0, os.times()
+    cpu = sum(getattr(c1, k) - getattr(c0, k)
+              for k in ("user", "system", "children_user", "children_system"))
+    return wall, cpu, summary
+
+
+def tick_share(runs: int) -> dict:
+    """A 1-worker batched study with its batched C calls timed (CPU time): the share of the
+    study in the tick, and the C and the rest per run [ms]."""
+    from msrm_sym.simulation import library
+
+    spent = [0.0]
+    real = library.BatchedRollout.run_columns
+
+    def timed(self, *args, **kwargs):
+        c_call = self._run_columns
+
+        def counted(*a):
+            t = time.process_time()
+            try:
+                return c_call(*a)
+            finally:
+                spent[0] += time.process_time() - t
+
+        self._run_columns = counted
+        try:
+            return real(self, *args, **kwargs)
+        finally:
+            self._run_columns = c_call
+
+    library.BatchedRollout.run_columns = timed
+    try:
+        best = None
+        for _ in range(3):
+            spent[0] = 0.0
+            t = time.process_time()
+            _study_cpu(runs, 1, None)
+            total = time.process_time() - t
+            if best is None or total < best[0]:
+                best = (total, spent[0])
+    finally:
+        library.BatchedRollout.run_columns = real
+    total, c = best
+    return {"tick_share": c / total, "tick_ms_per_run": 1e3 * c / runs,
+            "rest_ms_per_run": 1e3 * (total - c) / runs}
+
+
+def _studies(runs: int, repeats: int, rows: list) -> dict:
+    """Issue 17 item 2: montecarlo() with the batched rollout (default) and one rollout per
+    run (lanes=1), each on 1 and 2 workers, interleaved over ``repeats`` rounds; the
+    fastest round of each (process start included), and its runs per CPU second (what one
+    free core does: the machine is shared)."""
+    import os
+
+    res: dict = {}
+    variants = [(w, lanes) for w in (1, 2) for lanes in (None, 1)]
+    best: dict = {}
+    for r in range(repeats):
+        for w, lanes in variants[r % 4:] + variants[: r % 4]:
+            try:
+                wall, cpu, _ = _study_cpu(runs, w, lanes)
+            except Exception as exc:  # an API in flux must not sink the benchmark
+                res[f"montecarlo_{w}_{lanes}"] = f"failed: {type(exc).__name__}: {exc}"
+                continue
+            if (w, lanes) not in best or wall < best[(w, lanes)][0]:
+                best[(w, lanes)] = (wall, cpu)
+    for (w, lanes), (wall, cpu) in sorted(best.items(), key=lambda kv: (kv[0][0],
+                                                                      kv[0][1] or 0)):
+        label = "batched" if lanes is None else "single"
+        key = (f"montecarlo_{w}_runs_per_s" if lanes is None
+               else f"montecarlo_{w}_single_runs_per_s")
+        res[key] = runs / wall
+        res[key.replace("_runs_per_s", "_runs_per_s_per_core")] = runs / wall / w
+        res[key.replace("_runs_per_s", "_runs_per_cpu_s")] = runs / cpu
+        rows.append([f"montecarlo(workers={w}, {label}) incl. start", runs, runs / wall,
+                     f"{runs / cpu:.1f} runs per CPU s, wall {wall:.2f} s"])
+    for w in (1, 2):
+        b, s1 = (res.get(f"montecarlo_{w}_runs_per_s"),
+                 res.get(f"montecarlo_{w}_single_runs_per_s"))
+        if isinstance(b, float) and isinstance(s1, float):
+            res[f"montecarlo_{w}_batched_vs_single"] = b / s1
+            say(f"   montecarlo, {w} worker(s): batched {b:.1f} runs/s, single {s1:.1f} "
+                f"runs/s: {b / s1:.2f}x")
+    one, two = res.get("montecarlo_1_runs_per_s"), res.get("montecarlo_2_runs_per_s")
+    if isinstance(one, float) and isinstance(two, float):
+        res["montecarlo_2_vs_1_workers"] = two / one
+        cpu2 = res["montecarlo_2_runs_per_cpu_s"]
+        res["montecarlo_2_cores_free_estimate_runs_per_s"] = 2 * cpu2
+        say(f"   2 workers / 1: {two / one:.2f}x wall (load average "
+            f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores); by CPU time 2 free "
+            f"cores would run {2 * cpu2:.0f} runs/s")
+    try:
+        res.update(tick_share(runs))
+    except Exception as exc:  # noqa: BLE001 - the share is a diagnosis, not a result
+        res["tick_share"] = f"failed: {type(exc).__name__}: {exc}"
+    else:
+        say(f"   1 worker, batched: {100 * res['tick_share']:.0f} % of the CPU time in the "
+            f"batched tick ({res['tick_ms_per_run']:.2f} ms per run), "
+            f"{res['rest_ms_per_run']:.2f} ms per run around it")
     return res
 
 
@@ -157,7 +252,7 @@ def montecarlo_profile(runs: int = 64) -> list[str]:
                          check=False).stdout
     lines = [ln for ln in out.splitlines() if ln.strip()][-9:]
     say(f"   Monte Carlo, 1 worker, {runs} paper runs batched: own time by function "
-        "(BatchedRollout.run holds the batched C, msrm_simb_run)")
+        "(BatchedRollout.run_columns holds the batched C, msrm_simb_run_columns)")
     for ln in lines or ["(the profiling child printed nothing)"]:
         say("     " + ln)
     return lines

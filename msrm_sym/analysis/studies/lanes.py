@@ -83,6 +83,18 @@ def group_tasks(prepared: list[tuple], lanes: int) -> tuple[list[list[int]], lis
     return groups, [i for chunk in singles for i in chunk]
 
 
+def study_columns(n_modules: int) -> np.ndarray:
+    """The record entries (plant.record_layout) a batched study keeps per tick: t, q, qd
+    (the divergence bounds) and q_r (the metrics), in this order."""
+    from ...simulation.plant import record_layout
+    from .tasks import series_columns
+
+    t_col, q_cols, qr_cols = series_columns(n_modules)
+    qd = record_layout(n_modules)["qd"]
+    return np.r_[t_col, np.arange(q_cols.start, q_cols.stop), np.arange(qd.start, qd.stop),
+                 np.arange(qr_cols.start, qr_cols.stop)]
+
+
 def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
                     chunk_ticks: int) -> list[tuple[tuple | None, Exception | None]]:
     """Run one group in lock-step; per lane what a single rollout gives the study:
@@ -110,16 +122,11 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
         Ticks per compiled call (divergence is looked at between calls).
     """
     from ...simulation.divergence import SimulationDiverged, _bounded, check_final, check_records
-    from ...simulation.plant import record_layout
-    from .tasks import series_columns, series_metrics
+    from .tasks import series_metrics
 
     first = scenarios[0]
     n_lanes, n_ticks, nq = len(scenarios), first.n_ticks, 2 * first.n_modules
-    lay = record_layout(first.n_modules)
-    t_col, q_cols, qr_cols = series_columns(first.n_modules)
-    columns = np.r_[t_col, np.arange(q_cols.start, q_cols.stop),
-                    np.arange(lay["qd"].start, lay["qd"].stop),
-                    np.arange(qr_cols.start, qr_cols.stop)]
+    columns = study_columns(first.n_modules)
     kq, kqd, kqr = slice(1, 1 + nq), slice(1 + nq, 1 + 2 * nq), slice(1 + 2 * nq, 1 + 3 * nq)
     none = np.zeros((1, nq))
     limits = np.array([_bounded(sc, none, none)[1] for sc in scenarios])  # (P, m)

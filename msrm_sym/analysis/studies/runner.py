@@ -1,7 +1,8 @@
 """The backend-neutral study runner: resume, batch, execute, check, order.
 
 :func:`run_study` is what ``montecarlo`` and ``sweep`` share. Batch size: the first run still
-to do is run here (after building the compiled simulation here, once), and timed; batches
+to do (with one worker, the first group of lanes: :func:`probe_size`) is run here (after
+building the compiled simulation here, once), and timed; batches
 are then as many runs as take ``BATCH_SECONDS``, but small enough that every worker gets at
 least ``BATCHES_PER_WORKER`` of them (load balance, and little work lost to a kill). A Dask
 task costs a few ms to schedule and return on one machine (benchmarks/bench_studies.py
@@ -80,6 +81,13 @@ def auto_batch_size(seconds_per_run: float, remaining: int, workers: int,
     return size if lanes <= 1 else lanes * math.ceil(size / lanes)
 
 
+def probe_size(lanes: int, todo: int, workers: int) -> int:
+    """Runs of the timed first batch, run in the caller: one, or with one worker (no core
+    idles meanwhile) a whole group of ``lanes`` when the runs fill one, so that the probe
+    runs batched too and times a batched run."""
+    return lanes if workers == 1 and lanes > 1 and todo >= 2 * lanes else 1
+
+
 def run_study(spec: StudySpec, tasks: list[Task], *, study: str, backend: str = "processes",
               workers: int | None = None, scheduler: str | None = None,
               batch_size: int | None = None, progress_path: Path | None = None,
@@ -139,11 +147,12 @@ def run_study(spec: StudySpec, tasks: list[Task], *, study: str, backend: str = 
     try:
         if todo:
             prepare(spec, todo)
-            probe = run_batch(spec, todo[:1])  # run here: times a run, result kept
+            first = probe_size(spec.lane_count, len(todo), workers)
+            probe = run_batch(spec, todo[:first])  # run here: times runs, results kept
             on_batch(probe)
-            rest = todo[1:]
-            size = batch_size or auto_batch_size(probe["seconds"], len(rest), workers,
-                                                 spec.lane_count)
+            rest = todo[first:]
+            size = batch_size or auto_batch_size(probe["seconds"] / first, len(rest),
+                                                 workers, spec.lane_count)
             batches = [rest[i : i + size] for i in range(0, len(rest), size)]
             if batches:
                 info = execute(backend, spec, batches, on_batch, workers=workers,

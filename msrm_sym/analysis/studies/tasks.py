@@ -325,8 +325,7 @@ def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
         for i, b, outcome in zip(group, begun, _run_group(spec, begun)):
             done[i] = _finish(spec, b[3], *outcome)
     for i in singles:
-        begun = _begin(spec, tasks[i], found[i][0], memo)
-        done[i] = _finish(spec, begun[3], *_single(begun))
+        done[i] = run_one(spec, tasks[i])
     rows, traces = [], []
     for i, task in enumerate(tasks):
         row, trace = done[i]

@@ -118,46 +118,55 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
     sx = ca.Function(sx.name(), sx.sx_in(), sx.call(sx.sx_in()), {"cse": True})
     op_names = {getattr(ca, n): n for n in dir(ca) if n.startswith("OP_")}
     firsts, laters = _sin_cos_pairs(sx)
+    # Every instruction's result is its own local value (v<k>), not a slot of a work
+    # array: the compiler keeps them in vector registers where the array's loads and stores
+    # bound the speed (the same operations in the same order, so the same bits).
+    now: dict[int, str] = {}  # work slot -> the local value it holds
+
+    def arg(i: int) -> str:
+        return now[ins[i]]
+
     body = []
     for k in range(sx.n_instructions()):
         op = sx.instruction_id(k)
         ins, outs = sx.instruction_input(k), sx.instruction_output(k)
+        v = f"v{k}"
         if k in firsts:  # sin and cos of one value in one loop (glibc's sincos), now
-            mine, slot = ("s", "c") if op == ca.OP_SIN else ("c", "s"), firsts[k]
-            body.append(f"{{ V s, c; for (int j = 0; j < LANES; ++j) {{ "
-                        f"s[j] = sin(w[{ins[0]}][j]); c[j] = cos(w[{ins[0]}][j]); }} "
-                        f"w[{outs[0]}] = {mine[0]}; p[{slot}] = {mine[1]}; }}")
-        elif k in laters:  # the other of a pair: computed at the first
-            body.append(f"w[{outs[0]}] = p[{laters[k]}];")
-        elif op == ca.OP_CONST:
-            body.append(f"w[{outs[0]}] = {_const(sx.instruction_constant(k), lanes)};")
+            pair = firsts[k]
+            body.append(f"V ps{pair}, pc{pair}; for (int j = 0; j < LANES; ++j) {{ "
+                        f"ps{pair}[j] = sin({arg(0)}[j]); pc{pair}[j] = cos({arg(0)}[j]); }}")
+            now[outs[0]] = f"ps{pair}" if op == ca.OP_SIN else f"pc{pair}"
+            continue
+        if k in laters:  # the other of a pair: computed at the first
+            now[outs[0]] = f"ps{laters[k]}" if op == ca.OP_SIN else f"pc{laters[k]}"
+            continue
+        if op == ca.OP_CONST:
+            body.append(f"const V {v} = {_const(sx.instruction_constant(k), lanes)};")
         elif op == ca.OP_INPUT:
-            body.append(f"memcpy(&w[{outs[0]}], arg[{ins[0]}] + {ins[1] * lanes}, sizeof(V));")
+            body.append(f"V {v}; memcpy(&{v}, arg[{ins[0]}] + {ins[1] * lanes}, sizeof(V));")
         elif op == ca.OP_OUTPUT:
             body.append(f"if (res[{outs[0]}]) memcpy(res[{outs[0]}] + {outs[1] * lanes}, "
-                        f"&w[{ins[0]}], sizeof(V));")
+                        f"&{arg(0)}, sizeof(V));")
+            continue
         elif op == ca.OP_ASSIGN:
-            body.append(f"w[{outs[0]}] = w[{ins[0]}];")
+            now[outs[0]] = arg(0)
+            continue
         elif op in _BINARY:
-            expr = _BINARY[op].format(a=f"w[{ins[0]}]", b=f"w[{ins[1]}]")
-            body.append(f"w[{outs[0]}] = {expr};")
+            body.append(f"const V {v} = {_BINARY[op].format(a=arg(0), b=arg(1))};")
         elif op in _UNARY:
-            body.append(f"w[{outs[0]}] = {_UNARY[op].format(a=f'w[{ins[0]}]')};")
+            body.append(f"const V {v} = {_UNARY[op].format(a=arg(0))};")
         elif op in _LANEWISE_UNARY:
-            body.append(f"{{ V r; for (int j = 0; j < LANES; ++j) r[j] = "
-                        f"{_LANEWISE_UNARY[op]}(w[{ins[0]}][j]); w[{outs[0]}] = r; }}")
+            body.append(f"V {v}; for (int j = 0; j < LANES; ++j) {v}[j] = "
+                        f"{_LANEWISE_UNARY[op]}({arg(0)}[j]);")
         elif op in _LANEWISE_BINARY:
-            body.append(f"{{ V r; for (int j = 0; j < LANES; ++j) r[j] = "
-                        f"{_LANEWISE_BINARY[op]}(w[{ins[0]}][j], w[{ins[1]}][j]); "
-                        f"w[{outs[0]}] = r; }}")
+            body.append(f"V {v}; for (int j = 0; j < LANES; ++j) {v}[j] = "
+                        f"{_LANEWISE_BINARY[op]}({arg(0)}[j], {arg(1)}[j]);")
         else:
             raise NotImplementedError(
                 f"batched_source: CasADi operation {op_names.get(op, op)} of {fn.name()} "
                 "has no vector translation")
-    lines = [_header(lanes), f"void {name}(const double **arg, double **res) {{",
-             f"  V w[{max(sx.sz_w(), 1)}];"]
-    if firsts:
-        lines.append(f"  V p[{len(firsts)}]; /* the later halves of sin/cos pairs */")
+        now[outs[0]] = v
+    lines = [_header(lanes), f"void {name}(const double **arg, double **res) {{"]
     lines += ["  " + line for line in body]
     lines.append("}")
     return "\n".join(lines) + "\n"

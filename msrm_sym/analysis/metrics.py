@@ -28,31 +28,50 @@ import numpy as np
 METRIC_NAMES: tuple[str, ...] = ("IAE", "ITAE", "ISE", "RMSE")
 
 
-def _per_coordinate(t: np.ndarray, e: np.ndarray) -> dict[str, np.ndarray]:
-    """The Eq. 48 metrics of P runs, t (P, N), e (P, N, k) -> name -> (P, k); no checks.
+#: Samples per block of the trapezoid sums (the integrands of a block stay in cache).
+_BLOCK = 1024
 
-    Trapezoids along time, each run's bit-identical to the run alone (P = 1): numpy sums a
-    C-ordered (N, k) array row after row for k > 1, which the (N, P, k) layout keeps (and
-    with inner loops P times longer), and one coordinate's contiguous series pairwise, which
-    the (P, N, 1) layout keeps.
-    """
-    t, e = np.asarray(t, dtype=float), np.asarray(e, dtype=float)
-    axis = 0 if e.shape[2] > 1 else 1
-    if axis == 0:
-        t, e = t.T, e.transpose(1, 0, 2)
-    t, e = np.ascontiguousarray(t)[..., None], np.ascontiguousarray(e)
-    # The three integrands (|e|, t |e|, e^2) stacked in front, then one trapezoid pass.
-    later = (slice(None),) * (axis + 1) + (slice(1, None),)
-    earlier = (slice(None),) * (axis + 1) + (slice(None, -1),)
+
+def _integrands(t: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """|e|, t |e| and e^2 stacked in front: (3, *e.shape), C-ordered."""
     y = np.empty((3, *e.shape))
     np.abs(e, out=y[0])
     np.multiply(t, y[0], out=y[1])
     np.multiply(e, e, out=y[2])
-    terms = np.add(y[later], y[earlier])
-    terms *= 0.5
-    terms *= t[later[1:]] - t[earlier[1:]]
-    iae, itae, ise = np.sum(terms, axis=axis + 1)
-    span = np.take(t, -1, axis=axis) - np.take(t, 0, axis=axis)  # (P, 1)
+    return y
+
+
+def _per_coordinate(t: np.ndarray, e: np.ndarray) -> dict[str, np.ndarray]:
+    """The Eq. 48 metrics of P runs, t (P, N), e (P, N, k) -> name -> (P, k); no checks.
+
+    Trapezoids along time, each run's bit-identical to the run alone (P = 1): numpy sums a
+    C-ordered (N, k) array row after row for k > 1, which the (N, P, k) layout keeps (with
+    inner loops P times longer; in blocks of samples, each block's sum starting from the
+    sums so far), and one coordinate's contiguous series pairwise, which the (P, N, 1)
+    layout keeps.
+    """
+    t, e = np.asarray(t, dtype=float), np.asarray(e, dtype=float)
+    if e.shape[2] == 1:  # one coordinate: pairwise over the whole series
+        t = t[..., None]
+        y = _integrands(t, e)
+        terms = np.add(y[:, :, 1:], y[:, :, :-1])
+        terms *= 0.5
+        terms *= t[:, 1:] - t[:, :-1]
+        sums = np.sum(terms, axis=2)
+    else:
+        t, e = t.T[..., None], e.transpose(1, 0, 2)  # (N, P, 1), (N, P, k) views
+        sums = None
+        for start in range(0, e.shape[0] - 1, _BLOCK):
+            stop = min(start + _BLOCK, e.shape[0] - 1)
+            y = _integrands(t[start : stop + 1], e[start : stop + 1])
+            terms = np.add(y[:, 1:], y[:, :-1])
+            terms *= 0.5
+            terms *= t[start + 1 : stop + 1] - t[start:stop]
+            if sums is not None:  # the rows of this block added to the sums so far
+                terms = np.concatenate([sums[:, None], terms], axis=1)
+            sums = np.sum(terms, axis=1)
+    iae, itae, ise = sums
+    span = t[-1] - t[0] if e.shape[2] > 1 else t[:, -1] - t[:, 0]  # (P, 1)
     return {"IAE": iae, "ITAE": itae, "ISE": ise, "RMSE": np.sqrt(ise / span)}
 
 

@@ -25,7 +25,10 @@ _BINARY = {
     ca.OP_DIV: "{a} / {b}",
     ca.OP_LT: "MSRM_TRUTH({a} < {b})",
     ca.OP_LE: "MSRM_TRUTH({a} <= {b})",
+    ca.OP_EQ: "MSRM_TRUTH({a} == {b})",
+    ca.OP_NE: "MSRM_TRUTH({a} != {b})",
     ca.OP_AND: "MSRM_TRUTH(({a} != Z) & ({b} != Z))",
+    ca.OP_OR: "MSRM_TRUTH(({a} != Z) | ({b} != Z))",
     ca.OP_IF_ELSE_ZERO: "(V)((L)({b}) & ({a} != Z))",
 }
 _UNARY = {
@@ -35,9 +38,19 @@ _UNARY = {
     ca.OP_NOT: "MSRM_TRUTH({a} == Z)",
     ca.OP_INV: "1.0 / {a}",  # the scalar code's 1./x; the scalar 1.0 broadcasts to V
 }
-#: Evaluated lane by lane (libm).
-_LANEWISE_UNARY = {ca.OP_SQRT: "sqrt", ca.OP_SIN: "sin", ca.OP_COS: "cos", ca.OP_TANH: "tanh"}
-_LANEWISE_BINARY = {ca.OP_FMAX: "fmax", ca.OP_FMIN: "fmin"}
+#: Evaluated lane by lane (libm, as the interpreter and the scalar code; msrm_sign is
+#: CasADi's sign: -1, 1, or x itself for 0 and NaN).
+_LANEWISE_UNARY = {
+    ca.OP_SQRT: "sqrt", ca.OP_SIN: "sin", ca.OP_COS: "cos", ca.OP_TAN: "tan",
+    ca.OP_ASIN: "asin", ca.OP_ACOS: "acos", ca.OP_ATAN: "atan", ca.OP_SINH: "sinh",
+    ca.OP_COSH: "cosh", ca.OP_TANH: "tanh", ca.OP_ASINH: "asinh", ca.OP_ACOSH: "acosh",
+    ca.OP_ATANH: "atanh", ca.OP_EXP: "exp", ca.OP_EXPM1: "expm1", ca.OP_LOG: "log",
+    ca.OP_LOG1P: "log1p", ca.OP_FABS: "fabs", ca.OP_FLOOR: "floor", ca.OP_CEIL: "ceil",
+    ca.OP_ERF: "erf", ca.OP_SIGN: "msrm_sign",
+}
+_LANEWISE_BINARY = {ca.OP_FMAX: "fmax", ca.OP_FMIN: "fmin", ca.OP_POW: "pow",
+                    ca.OP_CONSTPOW: "pow", ca.OP_ATAN2: "atan2", ca.OP_FMOD: "fmod",
+                    ca.OP_COPYSIGN: "copysign"}
 
 
 def _header(lanes: int) -> str:
@@ -51,6 +64,7 @@ static const V Z = {{0}};
 typedef __typeof__(Z < Z) L; /* the integer vector of comparison masks */
 /* A comparison mask (-1 / 0 per lane) as CasADi's truth values 1.0 / 0.0. */
 #define MSRM_TRUTH(m) __builtin_convertvector(-(m), V)
+static inline double msrm_sign(double x) {{ return x < 0 ? -1 : (x > 0 ? 1 : x); }}
 """
 
 

@@ -17,7 +17,9 @@ def _mc_one(seed: int) -> float:
 
 def _mc_warm() -> None:
     from msrm_sym.simulation import simulate
+    from msrm_sym.simulation.processes import single_threaded
 
+    single_threaded()  # one thread per worker, as the study pool's
     simulate("paper", controller="absm", duration=0.01)
 
 

@@ -154,9 +154,10 @@ def simulation_library(structure: Structure, substeps: int, impedance_form: str,
 
 
 
-#: Plants per vector in the batched rollout. Measured on the paper tick (2 cores, AVX-512,
-#: -march=native): 4 lanes 1.5x, 8 lanes 1.9x the runs/s of one fused chunk per plant; on AVX2
-#: 8 lanes are two instructions each, which still overlap.
+#: Plants per vector in the batched rollout. Measured on the paper tick (2 shared cores,
+#: AMD EPYC with AVX-512, -march=native, side by side in one process): 8 lanes 1.14, 4 lanes
+#: 1.39, 16 lanes 3.77 us of C per tick and plant (16 no longer fit the registers and L1);
+#: on AVX2 8 lanes are two instructions each, which still overlap.
 BATCH_LANES = 8
 _BATCH_SOURCES = (*_SIM_SOURCES, "batched.py")
 

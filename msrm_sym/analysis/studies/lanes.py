@@ -20,8 +20,9 @@ from collections import defaultdict
 
 import numpy as np
 
-#: Fewest runs worth an 8-lane call: one costs about 4 single rollouts
-#: (benchmarks/bench_montecarlo.py: 8 lanes run 1.9x the runs/s of one chunk per plant).
+#: Fewest runs worth an 8-lane call: one costs about 2-4 single rollouts
+#: (benchmarks/bench_montecarlo.py: 8 lanes keeping a study's record entries run 2.3-3.8x
+#: the runs/s of one chunk per plant).
 MIN_LANE_FILL = 5
 
 

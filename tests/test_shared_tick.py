@@ -82,8 +82,47 @@ def test_simulate_selects_the_shared_chunk_only_for_a_plant_equal_to_the_model(m
 
 
 def test_shared_tick_does_fewer_operations():
-    """The controller's M, C, N and the first stage's M, h are evaluated once: at least
-    15 % fewer arithmetic operations than the general tick (expanded) on the paper robot."""
+    """The controller's M, C, N and the first stage's M, h are evaluated once: the shared
+    tick saves at least 80 % of one evaluation of M and h (the bias forces), and at least
+    10 % of the general tick's arithmetic operations on the paper robot."""
+    from msrm_sym.symbolic.model_functions import model_functions
+
     tick = plant_functions(Structure(), 1, "configuration")["tick"]
     general, shared = _arithmetic(tick), _arithmetic(shared_tick(tick))
-    assert shared < 0.85 * general, (general, shared)
+    m = model_functions(Structure())
+    mass, bias = m["mass_matrix"].function, m["bias_forces"].function
+    nq, n_par = mass.size1_in(0), mass.size1_in(1)
+    q, qd, p = ca.SX.sym("q", nq), ca.SX.sym("qd", nq), ca.SX.sym("p", n_par)
+    one_point = _arithmetic(ca.Function("mh", [q, qd, p], [mass(q, p), bias(q, qd, p)],
+                                        {"cse": True}))
+    assert general - shared > 0.8 * one_point, (general, shared, one_point)
+    assert shared < 0.9 * general, (general, shared)
+
+
+def test_inlined_tick_equals_the_tick_of_calls_bit_for_bit(monkeypatch):
+    """The general tick is one SX graph with CSE (plant.inlined), not MX calls of the step,
+    load torque and plant period: over 200 ticks of the paper scenario (10 % mismatch, a
+    pulse included) the CasADi interpreter gives the same next states and records from both,
+    bit for bit, and the inlined one does at least 5 % fewer operations (the load torque's
+    J_lin is the first RK4 stage's)."""
+    from msrm_sym.simulation import plant
+
+    inlined = plant_functions(Structure(), 1, "configuration")["tick"]
+    assert inlined.is_a("SXFunction")
+    monkeypatch.setattr(plant, "INLINE_MAX_OPERATIONS", 0)
+    calls = plant.plant_functions.__wrapped__(Structure(), 1, "configuration")["tick"]
+    assert calls.is_a("MXFunction")
+    assert _arithmetic(inlined) < 0.95 * _arithmetic(calls)
+    sc = load_scenario("paper", controller="absm", duration=1.0)
+    nominal = ms.RobotParams()
+    x0, st0, inputs = engine.run_inputs(sc, nominal, ms.load(nominal),
+                                        engine.plant_parameters(sc, nominal))
+    assert not plant_is_model(inputs)
+    forces = inputs["forces"].copy()
+    forces[:5] = [0.05, 0.1, 0.0, 0.2, 0.1]  # a pulse inside the 200 ticks: start, end, F
+    constants = [forces if name == "forces" else inputs[name] for name in calls.name_in()[1:]]
+    z_a = z_b = np.concatenate([[0.0], x0, st0])
+    for _ in range(200):
+        z_a, rec_a = (np.asarray(v).ravel() for v in calls(z_a, *constants))
+        z_b, rec_b = (np.asarray(v).ravel() for v in inlined(z_b, *constants))
+        assert np.array_equal(z_a, z_b) and np.array_equal(rec_a, rec_b)

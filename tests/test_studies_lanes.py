@@ -116,3 +116,17 @@ def test_a_batchs_rows_equal_each_run_alone():
     rows = dict(run_batch(spec, tasks)["rows"])
     for task in tasks:
         assert rows[task.key] == run_one(spec, task)[0], task
+
+
+def test_a_small_study_runs_no_probe_and_every_run_batched(batched_calls):
+    """Reproduces a 2-core study spending its first run alone in the caller (the timed probe:
+    one fused rollout, the other core idle) although balance alone sized its batches: a
+    study whose balanced batches hold at most PROBE_FREE_RUNS runs all its runs in batches
+    of whole lane groups."""
+    from msrm_sym.analysis.studies.runner import PROBE_FREE_RUNS
+
+    result = montecarlo(runs=20, controllers=("absm",), seed=5, workers=1, progress=False,
+                        duration=0.2)
+    assert result["stats"]["batch_size"] == 8 <= PROBE_FREE_RUNS
+    assert result["stats"]["batches"] == 3  # 8 + 8 + 4: all 20 runs, none probed alone
+    assert batched_calls == [8, 8]  # the last 4 (fewer than min_fill(8)) alone

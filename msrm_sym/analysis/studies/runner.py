@@ -2,7 +2,8 @@
 
 :func:`run_study` is what ``montecarlo`` and ``sweep`` share. Batch size: the first run still
 to do (with one worker, the first group of lanes: :func:`probe_size`) is run here (after
-building the compiled simulation here, once), and timed; batches
+building the compiled simulation here, once), and timed, unless balance alone gives
+batches of at most ``PROBE_FREE_RUNS``; batches
 are then as many runs as take ``BATCH_SECONDS``, but small enough that every worker gets at
 least ``BATCHES_PER_WORKER`` of them (load balance, and little work lost to a kill). A Dask
 task costs a few ms to schedule and return on one machine (benchmarks/bench_studies.py
@@ -26,6 +27,10 @@ from .tasks import StudySpec, Task, prepare, run_batch
 BATCH_SECONDS = 0.5
 #: Fewest batches per worker when there are enough runs.
 BATCHES_PER_WORKER = 4
+#: A study whose balanced batches hold at most this many runs skips the timed probe: its
+#: batches are sized by balance alone (the probe could only make them smaller), and a
+#: probe in the caller would leave the other workers' cores idle meanwhile.
+PROBE_FREE_RUNS = 16
 
 
 @dataclasses.dataclass
@@ -143,16 +148,21 @@ def run_study(spec: StudySpec, tasks: list[Task], *, study: str, backend: str = 
 
     info = {"workers": 0, "start_seconds": 0.0, "execute_seconds": 0.0}
     size = batch_size or 0
+    probe = None
     batches: list[list[Task]] = []
     try:
         if todo:
             prepare(spec, todo)
-            first = probe_size(spec.lane_count, len(todo), workers)
-            probe = run_batch(spec, todo[:first])  # run here: times runs, results kept
-            on_batch(probe)
-            rest = todo[first:]
-            size = batch_size or auto_batch_size(probe["seconds"] / first, len(rest),
-                                                 workers, spec.lane_count)
+            balanced = auto_batch_size(0.0, len(todo), workers, spec.lane_count)
+            if batch_size is None and balanced <= PROBE_FREE_RUNS:
+                rest, size = todo, balanced  # no probe: no core idles while it runs
+            else:
+                first = probe_size(spec.lane_count, len(todo), workers)
+                probe = run_batch(spec, todo[:first])  # run here: times runs, kept
+                on_batch(probe)
+                rest = todo[first:]
+                size = batch_size or auto_batch_size(probe["seconds"] / first, len(rest),
+                                                     workers, spec.lane_count)
             batches = [rest[i : i + size] for i in range(0, len(rest), size)]
             if batches:
                 info = execute(backend, spec, batches, on_batch, workers=workers,
@@ -167,7 +177,7 @@ def run_study(spec: StudySpec, tasks: list[Task], *, study: str, backend: str = 
         raise RuntimeError(f"study incomplete: {len(missing)} run(s) missing, e.g. "
                            f"{missing[:3]}")
     busy = info["workers"] * info["execute_seconds"]
-    batch_compute = compute - (probe["seconds"] if todo else 0.0)
+    batch_compute = compute - (probe["seconds"] if probe is not None else 0.0)
     stats = {"executed": len(todo), "resumed": resumed, "batch_size": size,
              "batches": len(batches), "workers": info["workers"] or 1,
              "seconds": time.perf_counter() - start,

@@ -89,5 +89,80 @@ def test_batched_run_rejects_bad_shapes():
 def test_unsupported_operation_is_named():
     """An operation without a vector translation raises NotImplementedError naming it."""
     x = ca.SX.sym("x")
-    with pytest.raises(NotImplementedError, match="OP_ATAN2"):
-        batched_source(ca.Function("f", [x], [ca.atan2(x, 1 + x)]), "f", 4)
+    with pytest.raises(NotImplementedError, match="OP_ERFINV"):
+        batched_source(ca.Function("f", [x], [ca.erfinv(x)]), "f", 4)
+
+
+def test_every_translated_operation_equals_the_interpreter(tmp_path):
+    """The operations a changed tick may bring (libm functions, pow, sign, comparisons,
+    logic) on 8 lanes of awkward values (0, -0, negative, NaN, inf): each lane equals
+    CasADi's interpreter bit for bit (NaN where it gives NaN)."""
+    import ctypes
+
+    from msrm_sym.runtime.build import build_library
+
+    x, y = ca.SX.sym("x"), ca.SX.sym("y")
+    small = x / (1 + x * x)  # in [-0.5, 0.5]: inside every domain below
+    outs = [ca.sin(x), ca.cos(x), ca.tan(small), ca.asin(small), ca.acos(small),
+            ca.atan(x), ca.sinh(small), ca.cosh(small), ca.tanh(x), ca.asinh(x),
+            ca.acosh(1 + x * x), ca.atanh(small), ca.exp(small), ca.expm1(small),
+            ca.log(1 + x * x), ca.log1p(x * x), ca.fabs(x), ca.floor(x), ca.ceil(x),
+            ca.erf(x), ca.sign(x), ca.sqrt(x * x), ca.fmax(x, y), ca.fmin(x, y),
+            ca.power(ca.fabs(x), y), ca.constpow(ca.fabs(x), 3.5), ca.atan2(x, y),
+            ca.fmod(x, y), ca.copysign(x, y), x == y, x != y, ca.logic_or(x, y),
+            ca.logic_and(x, y), ca.logic_not(x), x < y, x <= y, ca.if_else(x < y, x, y)]
+    fn = ca.Function("ops", [x, y], [ca.vertcat(*outs)])
+    (tmp_path / "host").mkdir()
+    (tmp_path / "host" / "ops.c").write_text(batched_source(fn, "ops", 8))
+    lib = ctypes.CDLL(str(build_library(tmp_path)))
+    xs = np.array([0.0, -0.0, 1.5, -2.25, np.nan, np.inf, 3.0, -0.7])
+    ys = np.array([0.5, -1.0, 1.5, 2.0, 1.0, -3.0, np.nan, -0.7])
+    out = np.empty(len(outs) * 8)
+    args = (ctypes.c_void_p * 2)(xs.ctypes.data, ys.ctypes.data)
+    lib.ops(args, (ctypes.c_void_p * 1)(out.ctypes.data))
+    lanes = out.reshape(len(outs), 8)
+    with np.errstate(all="ignore"):
+        for j in range(8):
+            expected = np.asarray(fn(xs[j], ys[j])).ravel()
+            same = (lanes[:, j] == expected) | (np.isnan(lanes[:, j]) & np.isnan(expected))
+            assert same.all(), (j, np.flatnonzero(~same), lanes[~same, j], expected[~same])
+
+
+def test_run_columns_keeps_the_chosen_record_entries_bit_for_bit():
+    """run_columns (what a study runs) gives exactly run()'s record entries it keeps, plant
+    by plant, for 5 plants in 4 lanes, also written in two chunks into one ``out`` array;
+    the non-finite flag covers entries it does not keep: a plant whose true mass is NaN is
+    flagged (run()'s whole records are non-finite there), the others not."""
+    z0, inputs = _plants(5)
+    from msrm_sym.params import MODULE_PARAM_NAMES
+
+    inputs["params_true"][3, MODULE_PARAM_NAMES.index("mass")] = np.nan
+    batch = batched_rollout(Structure(), 1, "configuration", lanes=4)
+    z_end, records = batch.run(z0, inputs, 40)
+    columns = np.array([0, 3, 1, 70, 83])
+    z_cols, series, finite = batch.run_columns(z0, inputs, 40, columns)
+    assert series.shape == (5, 40, 5)
+    assert np.array_equal(series, records[:, :, columns].transpose(1, 0, 2), equal_nan=True)
+    assert np.array_equal(z_cols, z_end, equal_nan=True)
+    assert finite.tolist() == np.isfinite(records).all(axis=(0, 2)).tolist()
+    assert finite.tolist() == [True, True, True, False, True]
+    out = np.full((4, 40, 5), -1.0)
+    z_mid, first, _ = batch.run_columns(z0[:4], {k: v[:4] for k, v in inputs.items()}, 25,
+                                        columns, out, 0)
+    _, second, _ = batch.run_columns(z_mid, {k: v[:4] for k, v in inputs.items()}, 15,
+                                     columns, out, 25)
+    assert np.shares_memory(first, out) and np.shares_memory(second, out)
+    assert np.array_equal(out, series[:4], equal_nan=True)
+
+
+def test_run_columns_rejects_bad_columns_and_out():
+    """A column outside the record, or an ``out`` of the wrong shape or for more plants than
+    lanes -> ValueError naming the argument."""
+    z0, inputs = _plants(2)
+    batch = batched_rollout(Structure(), 1, "configuration", lanes=4)
+    with pytest.raises(ValueError, match="columns"):
+        batch.run_columns(z0, inputs, 1, np.array([batch.record_size]))
+    with pytest.raises(ValueError, match="out must be"):
+        batch.run_columns(z0, inputs, 3, np.array([0, 1]), np.empty((4, 2, 2)))
+    with pytest.raises(ValueError, match="out must be"):
+        batch.run_columns(z0, inputs, 1, np.array([0, 1]), np.empty((2, 1, 2)))

@@ -28,10 +28,73 @@ import numpy as np
 METRIC_NAMES: tuple[str, ...] = ("IAE", "ITAE", "ISE", "RMSE")
 
 
-def _trapezoid(y: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Trapezoidal integral over t of each column of y (N, k) -> (k,)."""
-    dt = np.diff(t)[:, None]
-    return np.sum(0.5 * (y[1:] + y[:-1]) * dt, axis=0)
+#: Samples per block of the trapezoid sums (the integrands of a block stay in cache).
+_BLOCK = 1024
+
+
+def _integrands(t: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """|e|, t |e| and e^2 stacked in front: (3, *e.shape), C-ordered."""
+    y = np.empty((3, *e.shape))
+    np.abs(e, out=y[0])
+    np.multiply(t, y[0], out=y[1])
+    np.multiply(e, e, out=y[2])
+    return y
+
+
+def _per_coordinate(t: np.ndarray, e: np.ndarray) -> dict[str, np.ndarray]:
+    """The Eq. 48 metrics of P runs, t (P, N), e (P, N, k) -> name -> (P, k); no checks.
+
+    Trapezoids along time, each run's bit-identical to the run alone (P = 1): numpy sums a
+    C-ordered (N, k) array row after row for k > 1, which the (N, P, k) layout keeps (with
+    inner loops P times longer; in blocks of samples, each block's sum starting from the
+    sums so far), and one coordinate's contiguous series pairwise, which the (P, N, 1)
+    layout keeps.
+    """
+    t, e = np.asarray(t, dtype=float), np.asarray(e, dtype=float)
+    if e.shape[2] == 1:  # one coordinate: pairwise over the whole series
+        t = t[..., None]
+        y = _integrands(t, e)
+        terms = np.add(y[:, :, 1:], y[:, :, :-1])
+        terms *= 0.5
+        terms *= t[:, 1:] - t[:, :-1]
+        sums = np.sum(terms, axis=2)
+    else:
+        t, e = t.T[..., None], e.transpose(1, 0, 2)  # (N, P, 1), (N, P, k) views
+        sums = None
+        for start in range(0, e.shape[0] - 1, _BLOCK):
+            stop = min(start + _BLOCK, e.shape[0] - 1)
+            y = _integrands(t[start : stop + 1], e[start : stop + 1])
+            terms = np.add(y[:, 1:], y[:, :-1])
+            terms *= 0.5
+            terms *= t[start + 1 : stop + 1] - t[start:stop]
+            if sums is not None:  # the rows of this block added to the sums so far
+                terms = np.concatenate([sums[:, None], terms], axis=1)
+            sums = np.sum(terms, axis=1)
+    iae, itae, ise = sums
+    span = t[-1] - t[0] if e.shape[2] > 1 else t[:, -1] - t[:, 0]  # (P, 1)
+    return {"IAE": iae, "ITAE": itae, "ISE": ise, "RMSE": np.sqrt(ise / span)}
+
+
+def metric_sums(t: np.ndarray, e: np.ndarray) -> dict[str, np.ndarray]:
+    """The ``"sum"`` metrics of :func:`error_metrics` for P runs at once (a study's batch),
+    each run's bit-identical to :func:`error_metrics` of that run alone.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [s], shape (P, N) (one row per run), N >= 2, strictly increasing.
+    e : numpy.ndarray
+        Errors, shape (P, N, k) (k coordinates per run).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        ``IAE``, ``ITAE``, ``ISE``, ``RMSE``, each (P,): the per-coordinate values added
+        (module doc). Not checked: a non-finite run gives non-finite values in its own
+        entries only.
+    """
+    with np.errstate(all="ignore"):  # a diverged run's NaN stays in its own entries
+        return {k: np.sum(v, axis=1) for k, v in _per_coordinate(t, e).items()}
 
 
 def error_metrics(t: Any, e: Any) -> dict[str, dict[str, Any]]:
@@ -66,14 +129,7 @@ def error_metrics(t: Any, e: Any) -> dict[str, dict[str, Any]]:
         raise ValueError("e has no columns")
     if not np.all(np.isfinite(e2)):
         raise ValueError("e has non-finite values")
-    absolute = np.abs(e2)
-    ise = _trapezoid(e2**2, t)
-    per = {
-        "IAE": _trapezoid(absolute, t),
-        "ITAE": _trapezoid(t[:, None] * absolute, t),
-        "ISE": ise,
-        "RMSE": np.sqrt(ise / (t[-1] - t[0])),
-    }
+    per = {k: v[0] for k, v in _per_coordinate(t[None], e2[None]).items()}
     return {
         "per_coordinate": {k: [float(x) for x in v] for k, v in per.items()},
         "sum": {k: float(np.sum(v)) for k, v in per.items()},

@@ -25,7 +25,10 @@ _BINARY = {
     ca.OP_DIV: "{a} / {b}",
     ca.OP_LT: "MSRM_TRUTH({a} < {b})",
     ca.OP_LE: "MSRM_TRUTH({a} <= {b})",
+    ca.OP_EQ: "MSRM_TRUTH({a} == {b})",
+    ca.OP_NE: "MSRM_TRUTH({a} != {b})",
     ca.OP_AND: "MSRM_TRUTH(({a} != Z) & ({b} != Z))",
+    ca.OP_OR: "MSRM_TRUTH(({a} != Z) | ({b} != Z))",
     ca.OP_IF_ELSE_ZERO: "(V)((L)({b}) & ({a} != Z))",
 }
 _UNARY = {
@@ -35,9 +38,19 @@ _UNARY = {
     ca.OP_NOT: "MSRM_TRUTH({a} == Z)",
     ca.OP_INV: "1.0 / {a}",  # the scalar code's 1./x; the scalar 1.0 broadcasts to V
 }
-#: Evaluated lane by lane (libm).
-_LANEWISE_UNARY = {ca.OP_SQRT: "sqrt", ca.OP_SIN: "sin", ca.OP_COS: "cos", ca.OP_TANH: "tanh"}
-_LANEWISE_BINARY = {ca.OP_FMAX: "fmax", ca.OP_FMIN: "fmin"}
+#: Evaluated lane by lane (libm, as the interpreter and the scalar code; msrm_sign is
+#: CasADi's sign: -1, 1, or x itself for 0 and NaN).
+_LANEWISE_UNARY = {
+    ca.OP_SQRT: "sqrt", ca.OP_SIN: "sin", ca.OP_COS: "cos", ca.OP_TAN: "tan",
+    ca.OP_ASIN: "asin", ca.OP_ACOS: "acos", ca.OP_ATAN: "atan", ca.OP_SINH: "sinh",
+    ca.OP_COSH: "cosh", ca.OP_TANH: "tanh", ca.OP_ASINH: "asinh", ca.OP_ACOSH: "acosh",
+    ca.OP_ATANH: "atanh", ca.OP_EXP: "exp", ca.OP_EXPM1: "expm1", ca.OP_LOG: "log",
+    ca.OP_LOG1P: "log1p", ca.OP_FABS: "fabs", ca.OP_FLOOR: "floor", ca.OP_CEIL: "ceil",
+    ca.OP_ERF: "erf", ca.OP_SIGN: "msrm_sign",
+}
+_LANEWISE_BINARY = {ca.OP_FMAX: "fmax", ca.OP_FMIN: "fmin", ca.OP_POW: "pow",
+                    ca.OP_CONSTPOW: "pow", ca.OP_ATAN2: "atan2", ca.OP_FMOD: "fmod",
+                    ca.OP_COPYSIGN: "copysign"}
 
 
 def _header(lanes: int) -> str:
@@ -51,6 +64,7 @@ static const V Z = {{0}};
 typedef __typeof__(Z < Z) L; /* the integer vector of comparison masks */
 /* A comparison mask (-1 / 0 per lane) as CasADi's truth values 1.0 / 0.0. */
 #define MSRM_TRUTH(m) __builtin_convertvector(-(m), V)
+static inline double msrm_sign(double x) {{ return x < 0 ? -1 : (x > 0 ? 1 : x); }}
 """
 
 
@@ -59,6 +73,32 @@ def _const(value: float, lanes: int) -> str:
     if text in ("inf", "-inf", "nan"):
         text = {"inf": "INFINITY", "-inf": "-INFINITY", "nan": "NAN"}[text]
     return "(V){" + ", ".join([text] * lanes) + "}"
+
+
+def _sin_cos_pairs(sx: ca.Function) -> tuple[dict[int, int], dict[int, int]]:
+    """Instructions taking sin and cos of the same value (the same work slot, not written in
+    between): {first instruction: pair number}, {second instruction: pair number}. Each
+    pair is evaluated in one loop, which GCC makes one sincos call per lane: glibc's sincos
+    returns sin's and cos's own values (the interpreter comparison of tests/test_batched.py
+    checks the bits), for about the price of one of them."""
+    written: dict[int, int] = {}  # work slot -> instruction that last wrote it
+    waiting: dict[tuple, int] = {}  # (op, slot, writer) -> instruction not yet paired
+    firsts: dict[int, int] = {}
+    laters: dict[int, int] = {}
+    for k in range(sx.n_instructions()):
+        op = sx.instruction_id(k)
+        if op in (ca.OP_SIN, ca.OP_COS):
+            slot = sx.instruction_input(k)[0]
+            other = ca.OP_COS if op == ca.OP_SIN else ca.OP_SIN
+            first = waiting.pop((other, slot, written.get(slot)), None)
+            if first is None:
+                waiting.setdefault((op, slot, written.get(slot)), k)
+            else:
+                firsts[first] = laters[k] = len(laters)
+        if op != ca.OP_OUTPUT:
+            for out in sx.instruction_output(k):
+                written[out] = k
+    return firsts, laters
 
 
 def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
@@ -91,37 +131,56 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
     # about 6 % of the paper tick); the same operations on the same values, bit-identical.
     sx = ca.Function(sx.name(), sx.sx_in(), sx.call(sx.sx_in()), {"cse": True})
     op_names = {getattr(ca, n): n for n in dir(ca) if n.startswith("OP_")}
+    firsts, laters = _sin_cos_pairs(sx)
+    # Every instruction's result is its own local value (v<k>), not a slot of a work
+    # array: the compiler keeps them in vector registers where the array's loads and stores
+    # bound the speed (the same operations in the same order, so the same bits).
+    now: dict[int, str] = {}  # work slot -> the local value it holds
+
+    def arg(i: int) -> str:
+        return now[ins[i]]
+
     body = []
     for k in range(sx.n_instructions()):
         op = sx.instruction_id(k)
         ins, outs = sx.instruction_input(k), sx.instruction_output(k)
+        v = f"v{k}"
+        if k in firsts:  # sin and cos of one value in one loop (glibc's sincos), now
+            pair = firsts[k]
+            body.append(f"V ps{pair}, pc{pair}; for (int j = 0; j < LANES; ++j) {{ "
+                        f"ps{pair}[j] = sin({arg(0)}[j]); pc{pair}[j] = cos({arg(0)}[j]); }}")
+            now[outs[0]] = f"ps{pair}" if op == ca.OP_SIN else f"pc{pair}"
+            continue
+        if k in laters:  # the other of a pair: computed at the first
+            now[outs[0]] = f"ps{laters[k]}" if op == ca.OP_SIN else f"pc{laters[k]}"
+            continue
         if op == ca.OP_CONST:
-            body.append(f"w[{outs[0]}] = {_const(sx.instruction_constant(k), lanes)};")
+            body.append(f"const V {v} = {_const(sx.instruction_constant(k), lanes)};")
         elif op == ca.OP_INPUT:
-            body.append(f"memcpy(&w[{outs[0]}], arg[{ins[0]}] + {ins[1] * lanes}, sizeof(V));")
+            body.append(f"V {v}; memcpy(&{v}, arg[{ins[0]}] + {ins[1] * lanes}, sizeof(V));")
         elif op == ca.OP_OUTPUT:
             body.append(f"if (res[{outs[0]}]) memcpy(res[{outs[0]}] + {outs[1] * lanes}, "
-                        f"&w[{ins[0]}], sizeof(V));")
+                        f"&{arg(0)}, sizeof(V));")
+            continue
         elif op == ca.OP_ASSIGN:
-            body.append(f"w[{outs[0]}] = w[{ins[0]}];")
+            now[outs[0]] = arg(0)
+            continue
         elif op in _BINARY:
-            expr = _BINARY[op].format(a=f"w[{ins[0]}]", b=f"w[{ins[1]}]")
-            body.append(f"w[{outs[0]}] = {expr};")
+            body.append(f"const V {v} = {_BINARY[op].format(a=arg(0), b=arg(1))};")
         elif op in _UNARY:
-            body.append(f"w[{outs[0]}] = {_UNARY[op].format(a=f'w[{ins[0]}]')};")
+            body.append(f"const V {v} = {_UNARY[op].format(a=arg(0))};")
         elif op in _LANEWISE_UNARY:
-            body.append(f"{{ V r; for (int j = 0; j < LANES; ++j) r[j] = "
-                        f"{_LANEWISE_UNARY[op]}(w[{ins[0]}][j]); w[{outs[0]}] = r; }}")
+            body.append(f"V {v}; for (int j = 0; j < LANES; ++j) {v}[j] = "
+                        f"{_LANEWISE_UNARY[op]}({arg(0)}[j]);")
         elif op in _LANEWISE_BINARY:
-            body.append(f"{{ V r; for (int j = 0; j < LANES; ++j) r[j] = "
-                        f"{_LANEWISE_BINARY[op]}(w[{ins[0]}][j], w[{ins[1]}][j]); "
-                        f"w[{outs[0]}] = r; }}")
+            body.append(f"V {v}; for (int j = 0; j < LANES; ++j) {v}[j] = "
+                        f"{_LANEWISE_BINARY[op]}({arg(0)}[j], {arg(1)}[j]);")
         else:
             raise NotImplementedError(
                 f"batched_source: CasADi operation {op_names.get(op, op)} of {fn.name()} "
                 "has no vector translation")
-    lines = [_header(lanes), f"void {name}(const double **arg, double **res) {{",
-             f"  V w[{max(sx.sz_w(), 1)}];"]
+        now[outs[0]] = v
+    lines = [_header(lanes), f"void {name}(const double **arg, double **res) {{"]
     lines += ["  " + line for line in body]
     lines.append("}")
     return "\n".join(lines) + "\n"
@@ -132,7 +191,9 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int) -> str:
     ``int {prefix}run(int n_ticks, double *z, const double **constants, double *records)``:
     ``n_ticks`` ticks of ``lanes`` plants; ``z`` (nz * lanes) is advanced in place, the
     constants are the tick's inputs after ``z`` (each nnz * lanes), ``records`` receives
-    n_ticks * (nrec * lanes) doubles (NULL: not kept)."""
+    n_ticks * (nrec * lanes) doubles (NULL: not kept); and ``{prefix}run_columns``, the same
+    ticks keeping only chosen record entries, with a per-lane flag of non-finite records
+    (what a study needs: a tenth of the record traffic)."""
     n_const = tick.n_in() - 1
     nz, nrec = tick.nnz_in(0), tick.nnz_out(1)
     if tick.nnz_out(0) != nz:
@@ -152,6 +213,38 @@ int {prefix}run(int n_ticks, double *z, const double **constants, double *record
     {prefix}tick(arg, res);
     memcpy(z, z_next, sizeof z_next);
   }}
+  return 0;
+}}
+
+/* The same ticks keeping n_keep record entries (keep[i]) per tick, plant by plant: entry i
+   of tick t of lane j at out[j * lane_stride + t * n_keep + i]; bad[j] (lanes doubles) is NaN
+   when any entry of a record of lane j was not finite (each entry times 0 is summed:
+   inf * 0 is NaN), else 0. */
+int {prefix}run_columns(int n_ticks, double *z, const double **constants, double *out,
+                        long lane_stride, int n_keep, const int *keep, double *bad) {{
+  const double *arg[{n_const + 1}];
+  double *res[2];
+  double z_next[{nz * lanes}];
+  double rec[{nrec * lanes}];
+  V acc = Z, x;
+  int t, i, j;
+  for (i = 0; i < {n_const}; ++i) arg[i + 1] = constants[i];
+  arg[0] = z;
+  res[0] = z_next;
+  res[1] = rec;
+  for (t = 0; t < n_ticks; ++t) {{
+    {prefix}tick(arg, res);
+    memcpy(z, z_next, sizeof z_next);
+    for (i = 0; i < {nrec}; ++i) {{
+      memcpy(&x, rec + i * LANES, sizeof x);
+      acc += x * Z;
+    }}
+    for (j = 0; j < LANES; ++j) {{
+      double *row = out + j * lane_stride + (long)t * n_keep;
+      for (i = 0; i < n_keep; ++i) row[i] = rec[keep[i] * LANES + j];
+    }}
+  }}
+  memcpy(bad, &acc, sizeof acc);
   return 0;
 }}
 """

@@ -304,3 +304,36 @@ def test_without_the_extension_the_ctypes_path_gives_the_same_results(model, mon
     finally:
         monkeypatch.undo()
         fastext.reset()
+
+
+def test_handle_caller_is_one_extension_call_with_the_handles_results(model, monkeypatch):
+    """FunctionHandle.caller (the Python engine's per-tick calls): through the extension's
+    invoke it writes the same bits into the handle's outputs as calling the handle, reads
+    inputs bound after it was made, and keeps the handle alive; with the extension switched
+    off it is the handle itself."""
+    if fastext.extension() is None:
+        pytest.skip(f"fast-call extension not built: {fastext.unavailable_reason()}")
+    h = model.handle("forward_dynamics")
+    h["q"][:], h["qd"][:], h["tau"][:] = Q, QD, TAU
+    h()
+    ref = h["qdd"].copy()
+    call = model.handle("forward_dynamics").caller()
+    other = call.handle
+    assert other is not h and callable(call) and not isinstance(call, type(h))
+    other["qd"][:], other["tau"][:] = QD, TAU
+    q = Q.copy()
+    other.bind("q", q)
+    other["qdd"][:] = 0.0
+    assert call() is None
+    assert np.array_equal(other["qdd"], ref)
+    q[0] += 0.1  # a bound input is read at call time
+    call()
+    assert not np.array_equal(other["qdd"], ref)
+    monkeypatch.setenv(fastext.DISABLE_ENV, "1")
+    fastext.reset()
+    try:
+        plain = model.handle("mass_matrix")
+        assert plain.caller() is plain
+    finally:
+        monkeypatch.undo()
+        fastext.reset()

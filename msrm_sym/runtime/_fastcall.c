@@ -362,8 +362,40 @@ static PyTypeObject FastCallType = {
     .tp_getset = fastcall_getset,
 };
 
+/* invoke(fn, arg, res, iw, w): one call of a generated function through its address and a
+ * FunctionHandle's own pointer arrays and work areas (runtime/handle.py, FunctionHandle.caller),
+ * with the GIL released as a ctypes call does: the Python engine's per-tick calls without a
+ * ctypes foreign call (~0.1 us against ~0.7 us). Private: the addresses come from a handle. */
+static PyObject *invoke(PyObject *module, PyObject *const *args, Py_ssize_t nargs) {
+    void *p[5];
+    int rc;
+    if (nargs != 5) {
+        PyErr_Format(PyExc_TypeError, "invoke takes 5 addresses, got %zd", nargs);
+        return NULL;
+    }
+    for (int i = 0; i < 5; i++) {
+        p[i] = PyLong_AsVoidPtr(args[i]);
+        if (p[i] == NULL) {
+            if (!PyErr_Occurred())
+                PyErr_Format(PyExc_ValueError, "invoke: address %d is NULL", i);
+            return NULL;
+        }
+    }
+    Py_BEGIN_ALLOW_THREADS
+    rc = ((casadi_fn)p[0])((const double **)p[1], (double **)p[2], (casadi_int *)p[3],
+                           (double *)p[4], 0);
+    Py_END_ALLOW_THREADS
+    if (rc) {
+        PyErr_Format(PyExc_RuntimeError, "the generated function returned an error (%d)", rc);
+        return NULL;
+    }
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef module_methods[] = {
     {"make", make, METH_VARARGS, "A FastCall for one generated function (runtime/fastext.py)."},
+    {"invoke", (PyCFunction)(void (*)(void))invoke, METH_FASTCALL,
+     "invoke(fn, arg, res, iw, w): one call of a generated function (FunctionHandle.caller)."},
     {NULL, NULL, 0, NULL},
 };
 

@@ -18,8 +18,9 @@ from __future__ import annotations
 
 import ctypes
 import dataclasses
+import functools
 import operator
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 
 import numpy as np
 
@@ -290,6 +291,27 @@ class FunctionHandle:
     def __call__(self) -> None:
         if self._fn(*self._args):
             raise RuntimeError(f"{self.symbol} returned an error")
+
+    def caller(self) -> Callable[[], None]:
+        """A zero-argument callable that does what calling the handle does, one C call of the
+        fast-call extension (runtime/fastext.py; ~0.1 us against ctypes' ~0.7 us) where it is
+        built, else the handle itself: for loops that call a handle thousands of times.
+
+        Returns
+        -------
+        callable
+            Raises RuntimeError when the generated function reports an error.
+        """
+        from . import fastext
+
+        module = fastext.extension()
+        if module is None or not hasattr(module, "invoke"):
+            return self
+        addresses = (ctypes.cast(self._fn, ctypes.c_void_p).value, ctypes.addressof(self._arg),
+                     ctypes.addressof(self._res), self._iw.ctypes.data, self._w.ctypes.data)
+        call = functools.partial(module.invoke, *addresses)
+        call.handle = self  # keeps the handle's buffers alive as long as the callable
+        return call
 
     def __repr__(self) -> str:
         return (f"<FunctionHandle {self.spec.name}"

@@ -317,16 +317,22 @@ def _run_python(lib, model, sc, x0, st0, inputs, user_step):
     n_ticks = sc.n_ticks
     lay = record_layout(sc.n_modules)
     load_h, plant_h = lib.handle("load_torque"), lib.handle("plant_period")
-    step_h = model.new_handle("step" if sc.impedance_form == "configuration" else "step_task")
-    # Wire the three functions together through their buffers (zero copy): one time
-    # buffer, the plant state x read by all three, torques passed output -> input.
-    t_buf, x = np.zeros(1), x0.copy()
+    step_h = model.handle("step" if sc.impedance_form == "configuration" else "step_task")
+    # Wire the three functions together through their buffers (zero copy): one record row
+    # is the buffer that the time, the plant state x read by all three, the torques (outputs,
+    # passed output -> input) and the controller's log live in, so a tick writes its record
+    # with one copy (the tip-force columns, zero in the row, are filled in after the loop).
+    xs = slice(lay["q"].start, lay["qd"].stop)  # q and qd are adjacent in a record
+    lt, ls, ll = lay["tau_c"], lay["tau_e"], lay["log"]
+    row = np.zeros(lay["log"].stop)
+    t_buf, x, tau, tau_e = row[0:1], row[xs], row[lt], row[ls]
+    x[:] = x0
     state = st0.copy()
     load_h.bind("q", x[:nq])
     load_h.bind("t", t_buf)
     load_h.set("params", inputs["params_true"])
     load_h.set("forces", inputs["forces"])
-    tau_e = load_h["tau_e"]
+    load_h.bind_output("tau_e", tau_e)
     for name, arr in (("t", t_buf), ("q", x[:nq]), ("qd", x[nq:]), ("state", state),
                       ("tau_meas", tau_e)):
         step_h.bind(name, arr)
@@ -334,7 +340,9 @@ def _run_python(lib, model, sc, x0, st0, inputs, user_step):
                       ("options", "options"), ("profile", "profile"),
                       ("actuators", "actuators")):
         step_h.set(name, inputs[key])
-    tau, state_next, log = step_h["tau"], step_h["state_next"], step_h["log"]
+    step_h.bind_output("tau", tau)
+    step_h.bind_output("log", row[ll])
+    state_next = step_h["state_next"]
     plant_h.bind("x", x)
     if sc.actuation == "tendons":  # the held commands, output -> input (plant.py)
         plant_h.bind("tension", step_h["tension"])
@@ -347,28 +355,23 @@ def _run_python(lib, model, sc, x0, st0, inputs, user_step):
     plant_h.set("params", inputs["params_true"])
     plant_h.set("forces", inputs["forces"])
     x_next = plant_h["x_next"]
-    records = _new_records(sc, inputs["forces"])
-    xs = slice(lay["q"].start, lay["qd"].stop)  # q and qd are adjacent in a record
-    lt, ls, ll = lay["tau_c"], lay["tau_e"], lay["log"]
+    records = np.zeros((n_ticks, row.size))
     dt = sc.period
     profile_at = inputs.get("profile_at")
+    load_call, step_call, plant_call = (h.caller() for h in (load_h, step_h, plant_h))
     for k in range(n_ticks):
         t_buf[0] = k * dt
         if profile_at is not None:
             step_h.set("profile", profile_at(t_buf[0]))
-        load_h()
-        step_h()
-        row = records[k]
-        row[0] = t_buf[0]
-        row[xs] = x
-        row[lt] = tau
-        row[ls] = tau_e
-        row[ll] = log
-        plant_h()
+        load_call()
+        step_call()
+        records[k] = row
+        plant_call()
         x[:] = x_next
         state[:] = state_next
         if (k + 1) % _CHECK_EVERY == 0 or k + 1 == n_ticks:
             check_records(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1])
+    records[:, lay["force"]] = _forces_at(np.arange(n_ticks) * dt, inputs["forces"])
     check_final(sc, x, state)
     return records, x.copy()
 

@@ -166,3 +166,53 @@ def test_run_columns_rejects_bad_columns_and_out():
         batch.run_columns(z0, inputs, 3, np.array([0, 1]), np.empty((4, 2, 2)))
     with pytest.raises(ValueError, match="out must be"):
         batch.run_columns(z0, inputs, 1, np.array([0, 1]), np.empty((2, 1, 2)))
+
+
+def _run_ops(fn, tmp_path, lanes, *columns):
+    import ctypes
+
+    from msrm_sym.runtime.build import build_library
+
+    (tmp_path / "host").mkdir(parents=True, exist_ok=True)
+    (tmp_path / "host" / "ops.c").write_text(batched_source(fn, "ops", lanes))
+    lib = ctypes.CDLL(str(build_library(tmp_path)))
+    cols = [np.ascontiguousarray(c, dtype=float) for c in columns]
+    out = np.empty(fn.nnz_out(0) * lanes)
+    lib.ops((ctypes.c_void_p * len(cols))(*[c.ctypes.data for c in cols]),
+            (ctypes.c_void_p * 1)(out.ctypes.data))
+    return out.reshape(fn.nnz_out(0), lanes)
+
+
+def test_guarded_branches_are_skipped_only_where_every_lane_drops_them(tmp_path):
+    """A value only an if_else keeps (here the closed branch of sin(x)/x, with a division
+    and sin/cos of its own) runs in a block that all lanes skip when none keeps it: lanes all
+    on the series side, all on the closed side and mixed give the interpreter's bits, NaN and
+    inf in the dropped branch included (x = 0 divides by zero there)."""
+    from msrm_sym.simulation.batched import _guards
+
+    x = ca.SX.sym("x")
+    big = ca.fabs(x) >= 1
+    closed = ca.sin(x) / x + ca.cos(x) * ca.sqrt(ca.fabs(x)) / (x * x)
+    series = 1 - x * x / 6 + x**4 / 120
+    fn = ca.Function("ops", [x], [ca.vertcat(ca.if_else(big, closed, series), x * 2)])
+    sx = ca.Function("f", fn.sx_in(), fn.call(fn.sx_in()), {"cse": True})
+    guarded = {sx.instruction_id(k) for k in _guards(sx)}
+    assert {ca.OP_SIN, ca.OP_COS, ca.OP_DIV, ca.OP_SQRT} <= guarded
+    for xs in ([0.0, 0.1, -0.5, 0.9], [1.5, -2.0, 3.0, 1.0], [0.0, 2.0, -0.3, -4.0]):
+        xs = np.array(xs)
+        lanes = _run_ops(fn, tmp_path / f"case{int(xs[1])}", 4, xs)
+        for j in range(4):
+            assert np.array_equal(lanes[:, j], np.asarray(fn(xs[j])).ravel()), (xs, j)
+
+
+def test_the_paper_ticks_closed_forms_are_guarded():
+    """On the paper tick the arc functions' closed forms at the safe argument (10 of the 21
+    sin/cos pairs) and most of their divisions are guarded: a batch of plants that all stay
+    below |theta| = 1 skips them."""
+    from msrm_sym.simulation.batched import _guards
+
+    tick = plant_functions(Structure(), 1, "configuration")["tick"]
+    sx = ca.Function("t", tick.sx_in(), tick.call(tick.sx_in()), {"cse": True})
+    ops = [sx.instruction_id(k) for k in _guards(sx)]
+    assert ops.count(ca.OP_SIN) == ops.count(ca.OP_COS) == 10
+    assert ops.count(ca.OP_DIV) > 100

@@ -65,6 +65,11 @@ typedef __typeof__(Z < Z) L; /* the integer vector of comparison masks */
 /* A comparison mask (-1 / 0 per lane) as CasADi's truth values 1.0 / 0.0. */
 #define MSRM_TRUTH(m) __builtin_convertvector(-(m), V)
 static inline double msrm_sign(double x) {{ return x < 0 ? -1 : (x > 0 ? 1 : x); }}
+/* Whether any lane of a truth value is nonzero (a guarded block runs, _guards). */
+static inline int msrm_any(V x) {{
+  for (int j = 0; j < LANES; ++j) if (x[j] != 0) return 1;
+  return 0;
+}}
 """
 
 
@@ -101,6 +106,46 @@ def _sin_cos_pairs(sx: ca.Function) -> tuple[dict[int, int], dict[int, int]]:
     return firsts, laters
 
 
+def _guards(sx: ca.Function) -> dict[int, int]:
+    """Instructions whose value reaches the outputs only as the value operand of
+    ``if_else_zero(c, .)`` of one condition c: {instruction: the instruction that computed c}
+    (c computed before it).
+
+    CasADi's SX evaluates both branches of an ``if_else``; a lane-wise libm call guarded this
+    way is skipped in a lane where c is 0 (its 0.0 stands in for the value, which the select
+    discards): on the paper tick the arc functions' closed forms, whose sin/cos pairs at the
+    safe argument are discarded while |theta| < 1 (10 of 21 pairs per tick). Each lane's
+    outputs keep their bits."""
+    n = sx.n_instructions()
+    written: dict[int, int] = {}  # work slot -> instruction that last wrote it
+    users: dict[int, list[tuple[int, int]]] = {}  # instruction -> (user, operand position)
+    writer_of: dict[tuple[int, int], int] = {}  # (user, operand position) -> writer
+    for k in range(n):
+        op = sx.instruction_id(k)
+        if op not in (ca.OP_INPUT, ca.OP_CONST):
+            for pos, slot in enumerate(sx.instruction_input(k)):
+                if slot in written:
+                    users.setdefault(written[slot], []).append((k, pos))
+                    writer_of[(k, pos)] = written[slot]
+        if op != ca.OP_OUTPUT:
+            for out in sx.instruction_output(k):
+                written[out] = k
+    guard: dict[int, int | None] = {}
+    for k in reversed(range(n)):
+        if sx.instruction_id(k) == ca.OP_OUTPUT or k not in users:
+            guard[k] = None
+            continue
+        found: set = set()
+        for u, pos in users[k]:
+            if sx.instruction_id(u) == ca.OP_IF_ELSE_ZERO and pos == 1:
+                found.add(writer_of.get((u, 0)))
+            else:
+                found.add(guard.get(u))
+        g = found.pop() if len(found) == 1 else None
+        guard[k] = g if g is not None and g < k else None
+    return {k: g for k, g in guard.items() if g is not None}
+
+
 def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
     """C source of ``void name(const double **arg, double **res)``: ``fn`` (expanded to SX)
     on ``lanes`` independent argument sets.
@@ -132,6 +177,10 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
     sx = ca.Function(sx.name(), sx.sx_in(), sx.call(sx.sx_in()), {"cse": True})
     op_names = {getattr(ca, n): n for n in dir(ca) if n.startswith("OP_")}
     firsts, laters = _sin_cos_pairs(sx)
+    guards = _guards(sx)
+    value_of: dict[int, str] = {}  # instruction -> the local value holding its result
+    seconds = {pair: k for k, pair in laters.items()}
+    firsts_of = {pair: k for k, pair in firsts.items()}
     # Every instruction's result is its own local value (v<k>), not a slot of a work
     # array: the compiler keeps them in vector registers where the array's loads and stores
     # bound the speed (the same operations in the same order, so the same bits).
@@ -140,46 +189,107 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
     def arg(i: int) -> str:
         return now[ins[i]]
 
-    body = []
+    body: list[str] = []
+    pending: dict[int, list[str]] = {}  # guard -> the deferred assignments of its block
+    member_of: dict[int, int] = {}  # deferred instruction -> its guard
+    writer: dict[int, int] = {}  # work slot -> instruction that last wrote it
+
+    def flush(instructions) -> None:
+        """Emit, before what comes next, the block of every pending value among these."""
+        for w in instructions:
+            g = member_of.get(w)
+            if g is None or g not in pending:
+                continue
+            flush([g])  # the condition itself may wait in a block of its own
+            lines_g = pending.pop(g)
+            body.append(f"if (msrm_any({value_of[g]})) {{")
+            body.extend("  " + line for line in lines_g)
+            body.append("}")
+
     for k in range(sx.n_instructions()):
         op = sx.instruction_id(k)
         ins, outs = sx.instruction_input(k), sx.instruction_output(k)
         v = f"v{k}"
+        operands = [] if op in (ca.OP_INPUT, ca.OP_CONST) else [
+            writer[slot] for slot in ins if slot in writer]
+        g = guards.get(k)
+        if k in laters:  # the other of a pair: computed at the first
+            now[outs[0]] = value_of[k] = (f"ps{laters[k]}" if op == ca.OP_SIN
+                                          else f"pc{laters[k]}")
+            writer[outs[0]] = k
+            if firsts_of[laters[k]] in member_of:
+                member_of[k] = member_of[firsts_of[laters[k]]]
+            continue
+        deferrable = g is not None and (
+            op in _BINARY or op in _UNARY or op in _LANEWISE_UNARY or op in _LANEWISE_BINARY
+            or (k in firsts and guards.get(seconds[firsts[k]]) == g))
+        if deferrable:
+            flush([g])  # its condition is computed before the block that tests it
+            # every operand of a deferred value is a value of the same block or computed
+            # before; values of another guard's block are emitted first
+            flush([w for w in operands if member_of.get(w) != g])
+        else:
+            flush(operands)
         if k in firsts:  # sin and cos of one value in one loop (glibc's sincos), now
             pair = firsts[k]
-            body.append(f"V ps{pair}, pc{pair}; for (int j = 0; j < LANES; ++j) {{ "
-                        f"ps{pair}[j] = sin({arg(0)}[j]); pc{pair}[j] = cos({arg(0)}[j]); }}")
-            now[outs[0]] = f"ps{pair}" if op == ca.OP_SIN else f"pc{pair}"
-            continue
-        if k in laters:  # the other of a pair: computed at the first
-            now[outs[0]] = f"ps{laters[k]}" if op == ca.OP_SIN else f"pc{laters[k]}"
+            loop = (f"for (int j = 0; j < LANES; ++j) {{ ps{pair}[j] = sin({arg(0)}[j]); "
+                    f"pc{pair}[j] = cos({arg(0)}[j]); }}")
+            body.append(f"V ps{pair} = Z, pc{pair} = Z;")
+            if deferrable:
+                pending.setdefault(g, []).append(loop)
+                member_of[k] = g
+            else:
+                body.append(loop)
+            now[outs[0]] = value_of[k] = f"ps{pair}" if op == ca.OP_SIN else f"pc{pair}"
+            writer[outs[0]] = k
             continue
         if op == ca.OP_CONST:
-            body.append(f"const V {v} = {_const(sx.instruction_constant(k), lanes)};")
+            expr = _const(sx.instruction_constant(k), lanes)
         elif op == ca.OP_INPUT:
             body.append(f"V {v}; memcpy(&{v}, arg[{ins[0]}] + {ins[1] * lanes}, sizeof(V));")
+            now[outs[0]] = value_of[k] = v
+            writer[outs[0]] = k
+            continue
         elif op == ca.OP_OUTPUT:
             body.append(f"if (res[{outs[0]}]) memcpy(res[{outs[0]}] + {outs[1] * lanes}, "
                         f"&{arg(0)}, sizeof(V));")
             continue
         elif op == ca.OP_ASSIGN:
-            now[outs[0]] = arg(0)
+            now[outs[0]] = value_of[k] = arg(0)
+            writer[outs[0]] = k
+            if operands and operands[0] in member_of:
+                member_of[k] = member_of[operands[0]]
             continue
         elif op in _BINARY:
-            body.append(f"const V {v} = {_BINARY[op].format(a=arg(0), b=arg(1))};")
+            expr = _BINARY[op].format(a=arg(0), b=arg(1))
         elif op in _UNARY:
-            body.append(f"const V {v} = {_UNARY[op].format(a=arg(0))};")
-        elif op in _LANEWISE_UNARY:
-            body.append(f"V {v}; for (int j = 0; j < LANES; ++j) {v}[j] = "
-                        f"{_LANEWISE_UNARY[op]}({arg(0)}[j]);")
-        elif op in _LANEWISE_BINARY:
-            body.append(f"V {v}; for (int j = 0; j < LANES; ++j) {v}[j] = "
-                        f"{_LANEWISE_BINARY[op]}({arg(0)}[j], {arg(1)}[j]);")
+            expr = _UNARY[op].format(a=arg(0))
+        elif op in _LANEWISE_UNARY or op in _LANEWISE_BINARY:
+            call = (f"{_LANEWISE_UNARY[op]}({arg(0)}[j])" if op in _LANEWISE_UNARY
+                    else f"{_LANEWISE_BINARY[op]}({arg(0)}[j], {arg(1)}[j])")
+            loop = f"for (int j = 0; j < LANES; ++j) {v}[j] = {call};"
+            body.append(f"V {v} = Z;")
+            if deferrable:
+                pending.setdefault(g, []).append(loop)
+                member_of[k] = g
+            else:
+                body.append(loop)
+            now[outs[0]] = value_of[k] = v
+            writer[outs[0]] = k
+            continue
         else:
             raise NotImplementedError(
                 f"batched_source: CasADi operation {op_names.get(op, op)} of {fn.name()} "
                 "has no vector translation")
-        now[outs[0]] = v
+        if deferrable:
+            body.append(f"V {v} = Z;")
+            pending.setdefault(g, []).append(f"{v} = {expr};")
+            member_of[k] = g
+        else:
+            body.append(f"const V {v} = {expr};")
+        now[outs[0]] = value_of[k] = v
+        writer[outs[0]] = k
+    flush(list(member_of))
     lines = [_header(lanes), f"void {name}(const double **arg, double **res) {{"]
     lines += ["  " + line for line in body]
     lines.append("}")

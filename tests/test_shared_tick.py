@@ -3,6 +3,8 @@ is the controller's model (simulation/shared.py): selected by itself, bit-identi
 
 from __future__ import annotations
 
+import dataclasses
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -56,9 +58,10 @@ def test_shared_chunk_equals_the_general_chunk_bit_for_bit(controller):
 
 
 def test_simulate_selects_the_shared_chunk_only_for_a_plant_equal_to_the_model(monkeypatch):
-    """simulate() with pu = 0 runs chunk_shared (and gives the general chunk's result);
-    any mismatch (the paper's 10 % uniform error) runs the general chunk, as before; the
-    general library holds no shared tick (its compile cost is unchanged)."""
+    """simulate() with pu = 0 runs chunk_shared (and gives the general chunk's result); the
+    paper's 10 % uniform error (dynamic parameters only) runs chunk_geometry; a plant of
+    another module length runs the general chunk; the general library holds no shared tick
+    (its compile cost is unchanged)."""
     used = []
     real = engine.fused_rollout
 
@@ -69,7 +72,10 @@ def test_simulate_selects_the_shared_chunk_only_for_a_plant_equal_to_the_model(m
     monkeypatch.setattr(engine, "fused_rollout", spy)
     nominal_run = simulate("paper", controller="absm", pu=0.0, duration=1.0)
     mismatch_run = simulate("paper", controller="absm", duration=1.0)
-    assert used == ["chunk_shared", "chunk"]
+    longer = dataclasses.replace(ms.RobotParams(), length=0.16).to_vector()
+    simulate("paper", controller="absm", duration=1.0, plant_params=longer)
+    # pu = 0: the model; the paper's 10 %: only dynamic parameters; another length: neither
+    assert used == ["chunk_shared", "chunk_geometry", "chunk"]
     sc = load_scenario("paper", controller="absm", pu=0.0, duration=1.0)
     nominal = ms.RobotParams()
     x0, st0, inputs = engine.run_inputs(sc, nominal, ms.load(nominal),
@@ -126,3 +132,32 @@ def test_inlined_tick_equals_the_tick_of_calls_bit_for_bit(monkeypatch):
         z_a, rec_a = (np.asarray(v).ravel() for v in calls(z_a, *constants))
         z_b, rec_b = (np.asarray(v).ravel() for v in inlined(z_b, *constants))
         assert np.array_equal(z_a, z_b) and np.array_equal(rec_a, rec_b)
+
+
+def test_geometry_chunk_equals_the_general_chunk_bit_for_bit():
+    """The paper's 10 % error scales only dynamic parameters: 1.5 s (pulses included) of
+    chunk_geometry, which takes the plant's lengths and tendon radii from params_nominal,
+    equal the general chunk bit for bit (the allocation's diagnostic to 1e-12, as above), and
+    it does at least 8 % fewer operations."""
+    from msrm_sym.simulation.shared import geometry_is_shared, geometry_tick
+
+    sc = load_scenario("paper", controller="absm", duration=1.5)
+    nominal = ms.RobotParams()
+    x0, st0, inputs = engine.run_inputs(sc, nominal, ms.load(nominal),
+                                        engine.plant_parameters(sc, nominal))
+    assert geometry_is_shared(inputs, 2) and not plant_is_model(inputs)
+    options = (Structure(), sc.rk4_substeps, sc.impedance_form)
+    rec_g, final_g = engine.fused_rollout(simulation_library(*options).handle("chunk"), sc,
+                                          x0, st0, inputs)
+    rec_s, final_s = engine.fused_rollout(shared_library(*options, "geometry").handle(), sc,
+                                          x0, st0, inputs)
+    assert np.array_equal(final_g, final_s)
+    lay = record_layout(sc.n_modules)
+    diag = slice(lay["log"].start + log_layout(sc.n_modules)["tau_unrealised"].start,
+                 lay["log"].start + log_layout(sc.n_modules)["tau_unrealised"].stop)
+    exact = np.ones(rec_g.shape[1], bool)
+    exact[diag] = False
+    assert np.array_equal(rec_g[:, exact], rec_s[:, exact])
+    np.testing.assert_allclose(rec_s[:, diag], rec_g[:, diag], rtol=1e-12, atol=1e-17)
+    tick = plant_functions(Structure(), 1, "configuration")["tick"]
+    assert _arithmetic(geometry_tick(tick, 2)) < 0.92 * _arithmetic(tick)

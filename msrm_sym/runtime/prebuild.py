@@ -59,8 +59,9 @@ def prebuild(store: str | Path) -> list[str]:
     for structure in COMMITTED_STRUCTURES:  # reproduce compares both charts
         for substeps, form in SHIPPED_OPTIONS:
             SimulationLibrary(structure, substeps, form)
-            if structure == COMMITTED_STRUCTURES[0]:  # plant = model (shared.py), paper chart
-                SharedChunkLibrary(structure, substeps, form)
+            if structure == COMMITTED_STRUCTURES[0]:  # the shared chunks (shared.py), paper chart
+                for share in ("model", "geometry"):
+                    SharedChunkLibrary(structure, substeps, form, share)
         for substeps, form in SHIPPED_TENDON_OPTIONS:
             SimulationLibrary(structure, substeps, form, "tendons")
     return sorted(p.name for p in store.iterdir() if not p.name.startswith("."))

@@ -276,7 +276,8 @@ def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
 
 def _run_fused(lib, model, sc, x0, st0, inputs, _step):
     # chunk_shared when the plant is the model (M, h once for the controller and the first
-    # RK4 stage, bit-identical; simulation/shared.py), else the general chunk.
+    # RK4 stage), chunk_geometry when only its dynamic parameters differ (the kinematics
+    # once), else the general chunk; all bit-identical (simulation/shared.py).
     return fused_rollout(chunk_handle(lib, inputs), sc, x0, st0, inputs)
 
 

@@ -14,6 +14,14 @@ params_nominal`` (tests/test_shared_tick.py); the engine selects it by itself wh
 vectors are equal (:func:`chunk_handle`), and a plant that differs from the model (every
 Monte Carlo run) runs the general tick as before.
 
+A plant that differs from the model only in its dynamic parameters (every Monte Carlo and
+``pu`` run: the uncertainty scales masses, stiffnesses, inertias and damping, never the
+geometry, engine.UNCERTAIN_PARAMETERS) has the controller's kinematics: :func:`geometry_tick`
+takes the plant's module lengths and tendon radii from ``params_nominal``, so CSE finds the
+first RK4 stage's arc functions, positions and Jacobians in the controller's (paper tick:
+9,062 -> 8,025 operations), bit-identical to the general tick whenever those entries are
+equal (:func:`geometry_is_shared`), which the engine checks before it selects it.
+
 Its compiled ``chunk_shared`` is a cache entry of its own (``simshared-<hash>``, generated on
 the first run with a plant equal to the model; a wheel ships the paper structure's), so the
 general simulation library, which every run needs, compiles no more than before: the
@@ -35,6 +43,8 @@ import numpy as np
 
 #: Name of the shared tick's parameter input: the nominal vector, which is the plant's too.
 SHARED_PARAMS = "params_nominal"
+#: What a shared chunk shares -> its name: the whole model (plant = model), or the geometry.
+SHARES = {"model": "chunk_shared", "geometry": "chunk_geometry"}
 
 
 def shared_tick(tick: ca.Function) -> ca.Function:
@@ -66,12 +76,41 @@ def shared_tick(tick: ca.Function) -> ca.Function:
                        {"cse": True})
 
 
-def shared_chunk(tick_shared: ca.Function, chunk_ticks: int) -> ca.Function:
-    """``chunk_shared``: ``chunk_ticks`` shared ticks in one call (mapaccum over z), the
-    constants entering once, like the general ``chunk`` (library.py)."""
-    mapped = tick_shared.mapaccum("chunk_shared_mapped", chunk_ticks, 1)
+#: The plant parameters that make its kinematics: the geometry of every module.
+GEOMETRY = ("length", "tendon_radius")
+
+
+def _geometry_indices(n_modules: int) -> list[int]:
+    from .. import layout
+
+    lay = layout.params(n_modules)
+    return [lay.index(name, repetition=i) for i in range(n_modules) for name in GEOMETRY]
+
+
+def geometry_tick(tick: ca.Function, n_modules: int) -> ca.Function:
+    """``tick_geometry``: ``tick`` (same inputs) with the plant's geometry entries of
+    ``params_true`` (:data:`GEOMETRY` of every module) read from ``params_nominal``, expanded
+    to SX with CSE; equal to ``tick`` whenever those entries are equal."""
+    names = tick.name_in()
+    nominal, true = names.index(SHARED_PARAMS), names.index("params_true")
+    sx = tick.expand() if tick.is_a("MXFunction") else tick
+    args = sx.sx_in()
+    plant = ca.SX(args[true])
+    for k in _geometry_indices(n_modules):
+        plant[k] = args[nominal][k]
+    call = list(args)
+    call[true] = plant
+    return ca.Function("tick_geometry", args, sx.call(call), names, tick.name_out(),
+                       {"cse": True})
+
+
+def shared_chunk(tick_shared: ca.Function, chunk_ticks: int,
+                 name: str = "chunk_shared") -> ca.Function:
+    """``name``: ``chunk_ticks`` shared ticks in one call (mapaccum over z), the constants
+    entering once, like the general ``chunk`` (library.py)."""
+    mapped = tick_shared.mapaccum(f"{name}_mapped", chunk_ticks, 1)
     args = tick_shared.mx_in()
-    return ca.Function("chunk_shared", args, mapped.call(args), tick_shared.name_in(),
+    return ca.Function(name, args, mapped.call(args), tick_shared.name_in(),
                        tick_shared.name_out())
 
 
@@ -88,23 +127,28 @@ class SharedChunkLibrary:
         ``"configuration"`` or ``"task"``.
     """
 
-    def __init__(self, structure, substeps: int, impedance_form: str):
+    def __init__(self, structure, substeps: int, impedance_form: str, share: str = "model"):
         from ..codegen.manifest import source_hash
         from ..runtime.build import build_library
         from ..runtime.cache import cached_entry
         from . import library
 
+        if share not in SHARES:
+            raise ValueError(f"share must be one of {list(SHARES)}, got {share!r}")
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
+        self.share, self.name = share, SHARES[share]
         digest = hashlib.sha256(source_hash(structure).encode())
         here = Path(__file__).parent
         for name in (*library._SIM_SOURCES, "shared.py"):
             digest.update((here / name).read_bytes())
         digest.update(f"{substeps} {impedance_form} {library.CHUNK_TICKS}".encode())
+        if share != "model":
+            digest.update(f" {share}".encode())
         key = digest.hexdigest()[:20]
         directory = cached_entry(f"simshared-{key}", lambda out: self._generate(out, key),
-                                 what="the shared-tick simulation C")
+                                 what=f"the shared-tick simulation C ({share})")
         manifest = json.loads((directory / "manifest.json").read_text())
-        self.spec = library._spec("chunk_shared", manifest["functions"]["chunk_shared"])
+        self.spec = library._spec(self.name, manifest["functions"][self.name])
         self._lib = ctypes.CDLL(str(build_library(directory)))
 
     def _generate(self, out: Path, key: str) -> None:
@@ -114,12 +158,15 @@ class SharedChunkLibrary:
         from . import library
         from .plant import plant_functions
 
-        print(f"msrm_sym: generating the shared-tick simulation C (plant = model; "
+        what = "plant = model" if self.share == "model" else "the plant's geometry = model's"
+        print(f"msrm_sym: generating the shared-tick simulation C ({what}; "
               f"{self.substeps} RK4 substeps, {self.impedance_form} impedance; one-time, some "
               f"seconds) into {cache_dir()}", file=sys.stderr, flush=True)
         tick = plant_functions(self.structure, self.substeps, self.impedance_form)["tick"]
-        fn = renamed(shared_chunk(shared_tick(tick), library.CHUNK_TICKS),
-                     "msrm_simshared_chunk_shared")
+        shared = (shared_tick(tick) if self.share == "model"
+                  else geometry_tick(tick, self.structure.n_modules))
+        fn = renamed(shared_chunk(shared, library.CHUNK_TICKS, self.name),
+                     f"msrm_simshared_{self.name}")
         (out / "host").mkdir()
         cg = ca.CodeGenerator("msrm_simulation_shared.c", {"with_header": False,
                                                             "prefix": "msrm_simshared_"})
@@ -130,21 +177,22 @@ class SharedChunkLibrary:
         manifest = {"source_hash": key, "options": {
             "substeps": self.substeps, "impedance_form": self.impedance_form,
             "chunk_ticks": library.CHUNK_TICKS, "structure": dict(self.structure.__dict__)},
-            "functions": {"chunk_shared": {"symbol": fn.name(), **ports,
-                                           "work": work_sizes(fn)}}}
+            "share": self.share,
+            "functions": {self.name: {"symbol": fn.name(), **ports, "work": work_sizes(fn)}}}
         (out / "manifest.json").write_text(dump_manifest(manifest))
 
     def handle(self):
-        """A new handle (own buffers) of ``chunk_shared``."""
+        """A new handle (own buffers) of the chunk (``chunk_shared`` or ``chunk_geometry``)."""
         from ..runtime.compiled import FunctionHandle
 
         return FunctionHandle(self._lib, self.spec, None)
 
 
 @functools.lru_cache(maxsize=8)
-def shared_library(structure, substeps: int, impedance_form: str) -> SharedChunkLibrary:
-    """The (cached) compiled shared chunk for these options."""
-    return SharedChunkLibrary(structure, substeps, impedance_form)
+def shared_library(structure, substeps: int, impedance_form: str,
+                   share: str = "model") -> SharedChunkLibrary:
+    """The (cached) compiled shared chunk for these options (``share``: see :data:`SHARES`)."""
+    return SharedChunkLibrary(structure, substeps, impedance_form, share)
 
 
 def plant_is_model(inputs: dict) -> bool:
@@ -152,9 +200,26 @@ def plant_is_model(inputs: dict) -> bool:
     return bool(np.array_equal(inputs["params_true"], inputs["params_nominal"]))
 
 
+def geometry_is_shared(inputs: dict, n_modules: int) -> bool:
+    """Whether a run's plant has the controller's geometry (:data:`GEOMETRY`), bit for bit."""
+    k = _geometry_indices(n_modules)
+    return bool(np.array_equal(inputs["params_true"][k], inputs["params_nominal"][k]))
+
+
+def chunk_kind(lib, inputs: dict) -> str:
+    """The chunk a run takes: ``"chunk_shared"`` when the plant is the model
+    (:func:`plant_is_model`), ``"chunk_geometry"`` when only its dynamic parameters differ
+    (:func:`geometry_is_shared`), else ``"chunk"``, the general one; the shared ticks are
+    torque-driven (plant_functions' default actuation)."""
+    if lib.actuation != "torque":
+        return "chunk"
+    if plant_is_model(inputs):
+        return "chunk_shared"
+    return "chunk_geometry" if geometry_is_shared(inputs, lib.structure.n_modules) else "chunk"
+
+
 def chunk_handle(lib, inputs: dict):
-    """A new handle of the chunk a run takes: ``chunk_shared`` when the plant is the model
-    (:func:`plant_is_model`), else ``lib``'s general ``chunk``.
+    """A new handle of the chunk a run takes (:func:`chunk_kind`).
 
     Parameters
     ----------
@@ -163,7 +228,8 @@ def chunk_handle(lib, inputs: dict):
     inputs : dict
         The run's constant inputs (engine.run_inputs).
     """
-    # the shared tick is torque-driven (plant_functions' default actuation)
-    if plant_is_model(inputs) and lib.actuation == "torque":
-        return shared_library(lib.structure, lib.substeps, lib.impedance_form).handle()
-    return lib.handle("chunk")
+    kind = chunk_kind(lib, inputs)
+    if kind == "chunk":
+        return lib.handle("chunk")
+    share = next(k for k, v in SHARES.items() if v == kind)
+    return shared_library(lib.structure, lib.substeps, lib.impedance_form, share).handle()

@@ -252,10 +252,10 @@ def _single(begun: tuple) -> tuple[tuple | None, Exception | None]:
     """One fused chunk call per 1000 ticks: ((metrics, t, q), None) or (None,
     SimulationDiverged)."""
     from ...simulation.engine import SimulationDiverged, fused_rollout
-    from ...simulation.shared import chunk_handle, plant_is_model
+    from ...simulation.shared import chunk_handle, chunk_kind
 
     sc, _, state, _, x0, st0, inputs = begun
-    name = "chunk_shared" if plant_is_model(inputs) else "chunk"  # shared.py
+    name = chunk_kind(state["lib"], inputs)  # shared.py
     if name not in state:
         state[name] = chunk_handle(state["lib"], inputs)
     try:

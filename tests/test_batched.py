@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import msrm_sym as ms
+from msrm_sym import layout
 from msrm_sym.control.step import log_layout
 from msrm_sym.simulation import engine
 from msrm_sym.simulation.batched import batched_source
@@ -216,3 +217,29 @@ def test_the_paper_ticks_closed_forms_are_guarded():
     ops = [sx.instruction_id(k) for k in _guards(sx)]
     assert ops.count(ca.OP_SIN) == ops.count(ca.OP_COS) == 10
     assert ops.count(ca.OP_DIV) > 100
+
+
+def test_geometry_batch_equals_the_general_batch_for_the_models_geometry():
+    """Study plants (pu: dynamic parameters only) run the batched tick whose plant reads its
+    geometry from params_nominal: bit-identical to the general batched tick for them; a plant
+    of another module length would not be (so the runner only selects it when every plant of
+    a group has the model's geometry)."""
+    from msrm_sym.simulation.shared import geometry_is_shared
+
+    z0, inputs = _plants(3)
+    assert all(geometry_is_shared({k: v[i] for k, v in inputs.items()}, 2) for i in range(3))
+    general = batched_rollout(Structure(), 1, "configuration", lanes=4)
+    geometry = batched_rollout(Structure(), 1, "configuration", lanes=4, share="geometry")
+    ins = {k: inputs[k] for k in general.input_names}
+    za, ra = general.run(z0, ins, 200)
+    zb, rb = geometry.run(z0, ins, 200)
+    assert np.array_equal(za, zb)
+    lay = record_layout(2)
+    diag = slice(lay["log"].start + log_layout(2)["tau_unrealised"].start,
+                 lay["log"].start + log_layout(2)["tau_unrealised"].stop)
+    keep = np.ones(ra.shape[2], bool)
+    keep[diag] = False
+    assert np.array_equal(ra[:, :, keep], rb[:, :, keep])
+    longer = dict(ins, params_true=ins["params_true"].copy())
+    longer["params_true"][:, layout.params(2).index("length", repetition=0)] *= 1.05
+    assert not np.array_equal(general.run(z0, longer, 200)[0], geometry.run(z0, longer, 200)[0])

@@ -184,14 +184,18 @@ class BatchedRollout:
     """
 
     def __init__(self, structure: Structure, substeps: int, impedance_form: str,
-                 lanes: int = BATCH_LANES):
+                 lanes: int = BATCH_LANES, share: str | None = None):
+        if share not in (None, "geometry"):
+            raise ValueError(f"share must be None or 'geometry', got {share!r}")
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
-        self.lanes = int(lanes)
+        self.lanes, self.share = int(lanes), share
         digest = hashlib.sha256(source_hash(structure).encode())
         here = Path(__file__).parent
         for name in _BATCH_SOURCES:
             digest.update((here / name).read_bytes())
         digest.update(f"{substeps} {impedance_form} {self.lanes}".encode())
+        if share is not None:
+            digest.update(f" {share}".encode())
         key = digest.hexdigest()[:20]
         directory = cached_entry(f"simb-{key}", lambda out: self._generate(out, key),
                                  what=f"the batched simulation C ({self.lanes} lanes)")
@@ -213,6 +217,10 @@ class BatchedRollout:
         from .batched import batched_chunk_source
 
         tick = plant_functions(self.structure, self.substeps, self.impedance_form)["tick"]
+        if self.share == "geometry":  # the plants' geometry is the model's (shared.py)
+            from .shared import geometry_tick
+
+            tick = geometry_tick(tick, self.structure.n_modules)
         (out / "host").mkdir()
         (out / "host" / "msrm_batched.c").write_text(
             batched_chunk_source(tick, "msrm_simb_", self.lanes))
@@ -373,6 +381,7 @@ class BatchedRollout:
 
 @functools.lru_cache(maxsize=8)
 def batched_rollout(structure: Structure, substeps: int, impedance_form: str,
-                    lanes: int = BATCH_LANES) -> BatchedRollout:
-    """The (cached) compiled batched rollout for these options."""
-    return BatchedRollout(structure, substeps, impedance_form, lanes)
+                    lanes: int = BATCH_LANES, share: str | None = None) -> BatchedRollout:
+    """The (cached) compiled batched rollout for these options (``share="geometry"``: the
+    tick for plants with the model's geometry, simulation/shared.py)."""
+    return BatchedRollout(structure, substeps, impedance_form, lanes, share)

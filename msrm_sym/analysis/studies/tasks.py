@@ -172,9 +172,9 @@ def prepare(spec: StudySpec, tasks: list[Task]) -> None:
                 from ...simulation.library import batched_rollout
                 from ...symbolic.model_functions import Structure
 
-                with _BUILD_LOCK:
+                with _BUILD_LOCK:  # a study's plants keep the model's geometry (pu)
                     batched_rollout(Structure.of(sc.robot, sc.parametrisation), sc.rk4_substeps,
-                                    sc.impedance_form, spec.lane_count)
+                                    sc.impedance_form, spec.lane_count, "geometry")
 
 
 def _begin(spec: StudySpec, task: Task, sc=None, memo: dict | None = None) -> tuple:
@@ -289,13 +289,17 @@ def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
 def _run_group(spec: StudySpec, begun: list[tuple]) -> list:
     """(records, error) of runs sharing one compiled tick and tick count, in lock-step."""
     from ...simulation.library import CHUNK_TICKS, batched_rollout
+    from ...simulation.shared import geometry_is_shared
     from ...symbolic.model_functions import Structure
     from .lanes import batched_records
 
     sc = begun[0][0]
+    # every plant with the model's geometry: the tick whose plant reads it from the model's
+    # parameters (bit-identical then, shared.py)
+    share = "geometry" if all(geometry_is_shared(b[6], sc.n_modules) for b in begun) else None
     with _BUILD_LOCK:
         batch = batched_rollout(Structure.of(sc.robot, sc.parametrisation), sc.rk4_substeps,
-                                sc.impedance_form, spec.lane_count)
+                                sc.impedance_form, spec.lane_count, share)
     z0 = np.array([np.concatenate([[0.0], b[4], b[5]]) for b in begun])
     inputs = {name: np.array([b[6][name] for b in begun]) for name in batch.input_names}
     return batched_records(batch, [b[0] for b in begun], z0, inputs, CHUNK_TICKS)

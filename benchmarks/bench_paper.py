@@ -17,7 +17,8 @@ import msrm_sym as ms
 
 def paper_chunk_runner(chunk: str = "chunk", **overrides):
     """The fused engine's compiled chunk called directly (no result assembly): C time.
-    ``chunk="chunk_shared"``: the tick for a plant equal to the model (simulation/shared.py).
+    ``chunk="chunk_shared"``: the tick for a plant equal to the model, ``"chunk_geometry"``:
+    for a plant with the model's geometry (what the paper's 10 % error runs; shared.py).
     Returns (run() -> final [q, qd], the tick's input values, scenario)."""
     from msrm_sym.simulation import engine
     from msrm_sym.simulation.library import CHUNK_TICKS, simulation_library
@@ -29,10 +30,12 @@ def paper_chunk_runner(chunk: str = "chunk", **overrides):
     nq = 2 * sc.n_modules
     model = ms.load(nominal)
     lib = simulation_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form)
-    if chunk == "chunk_shared":
+    if chunk in ("chunk_shared", "chunk_geometry"):
         from msrm_sym.simulation.shared import shared_library
 
-        h = shared_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form).handle()
+        share = "model" if chunk == "chunk_shared" else "geometry"
+        h = shared_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form,
+                           share).handle()
     else:
         h = lib.handle(chunk)
     g_vec, o_vec, prof = engine.controller_vectors(sc)
@@ -73,7 +76,8 @@ def section_paper(cfg: Config) -> dict:
     r_fused = simulate("paper", controller="absm", engine="fused")
     first_call = time.perf_counter() - t0
     r_python = simulate("paper", controller="absm", engine="python")
-    chunk_run, args, sc = paper_chunk_runner()
+    chunk_run, args, sc = paper_chunk_runner("chunk_geometry")  # what simulate() runs
+    general_run, _, _ = paper_chunk_runner()
     n_ticks = sc.n_ticks
     tick = plant_functions(Structure(), sc.rk4_substeps, sc.impedance_form)["tick"]
     dargs = [ca.DM(a) for a in args]
@@ -100,6 +104,7 @@ def section_paper(cfg: Config) -> dict:
         "fused simulate()": lambda: simulate("paper", controller="absm", engine="fused"),
         "python simulate()": lambda: simulate("paper", controller="absm", engine="python"),
         "fused chunks only (C)": chunk_run,
+        "the same, general chunk (C)": general_run,
         "plant = model: general chunk (C)": nominal_general,
         "plant = model: shared tick (C)": nominal_shared,
     }, cfg.repeats, target_s=None)
@@ -107,6 +112,7 @@ def section_paper(cfg: Config) -> dict:
                     "interpreter: tick mapaccum": interp_mapaccum},
                    cfg.medium_repeats, target_s=None)
     finals = {"python": r_python.final_state, "fused chunks only (C)": chunk_run(),
+              "general chunk": general_run(),
               "interpreter loop": interp_loop(), "interpreter mapaccum": interp_mapaccum()}
     ref = r_fused.final_state
     dev = {k: float(np.max(np.abs(v - ref))) for k, v in finals.items()}
@@ -130,7 +136,7 @@ def section_paper(cfg: Config) -> dict:
     say(f"   Plant = model (no uncertainty): the shared tick (M, h once for the controller "
         f"and the first RK4 stage, selected automatically) runs {shared_x:.2f}x the general "
         f"chunk; final states differ by {shared_dev:.1e} (bit-identical: 0). The headline "
-        "row above is the paper's 10 % mismatch, which runs the general chunk.")
+        "row above is the paper's 10 % mismatch, which runs the geometry chunk (shared.py).")
     ops = tick_operations(tick)
     say(f"   {ops['arithmetic']} arithmetic operations per tick ({ops['divisions']} divisions, "
         f"{ops['transcendental']} sqrt/sin/cos/tanh, {ops['selects']} if_else selects): "
@@ -140,14 +146,21 @@ def section_paper(cfg: Config) -> dict:
     from msrm_sym.simulation.shared import shared_tick
 
     ops_shared = tick_operations(shared_tick(tick))
+    from msrm_sym.simulation.shared import geometry_tick
+
+    ops_geometry = tick_operations(geometry_tick(tick, sc.n_modules))
     say(f"   Shared tick (plant = model): {ops_shared['arithmetic']} arithmetic operations "
-        f"({ops_shared['arithmetic'] / LOWER_BOUND_OPS:.2f}x the lower bound).")
+        f"({ops_shared['arithmetic'] / LOWER_BOUND_OPS:.2f}x the lower bound); geometry tick "
+        f"(the plant's dynamic parameters differ, as in this scenario: what the fused rows "
+        f"run): {ops_geometry['arithmetic']} ({ops_geometry['arithmetic'] / LOWER_BOUND_OPS:.2f}x)"
+        "; the target is measured on the general tick (any plant).")
     return {"n_ticks": n_ticks, "times": {k: v.as_dict() for k, v in times.items()},
             "fused_ms": fused_s * 1e3, "c_chunks_ms": c_s * 1e3,
             "python_extra_us_per_tick": extra, "final_state_deviation": dev,
             "first_call_s": first_call, "operations_per_tick": ops,
             "ops_vs_lower_bound": ops["arithmetic"] / LOWER_BOUND_OPS,
             "shared_tick_speedup": shared_x, "shared_tick_operations": ops_shared,
+            "geometry_tick_operations": ops_geometry,
             "shared_tick_final_deviation": shared_dev}
 
 
@@ -220,19 +233,19 @@ def engine_profile(engine: str, duration: float = 2.0) -> list:
 
 
 def python_loop_estimate() -> dict:
-    """What one tick of engine._run_python costs in Python: compiled calls and small array
+    """What one tick of loop.run_python costs in Python: compiled calls and small array
     writes, counted in its source and timed one by one."""
     import inspect
     import re
 
-    from msrm_sym.simulation import engine
+    from msrm_sym.simulation import loop
 
-    src = inspect.getsource(engine._run_python)
+    src = inspect.getsource(loop.run_python)
     body = src[src.index("for k in range(n_ticks)"):]
     body = body[: body.index("_forces_at")] if "_forces_at" in body else body
     lines = [ln.strip() for ln in body.splitlines()[1:]]
     writes = sum(bool(re.match(r"^[\w.]+\[.+\]\s*=(?!=)", ln)) for ln in lines)
-    calls = sum(bool(re.search(r"\b\w*_h\(\)$", ln)) for ln in lines)
+    calls = sum(bool(re.search(r"\b\w*_(h|call)\(\)$", ln)) for ln in lines)
     model = ms.load()
     cheap = model.handle("damping_forces") if "damping_forces" in model.specs else None
     a, b4 = np.zeros(4), np.ones(4)
@@ -240,12 +253,12 @@ def python_loop_estimate() -> dict:
     variants = {"4-vector write a[:] = b": lambda: a.__setitem__(slice(None), b4),
                 "record slice write row[1:5] = b": lambda: row.__setitem__(slice(1, 5), b4)}
     if cheap is not None:
-        variants["handle call, 31-instruction function"] = cheap
+        variants["handle call, 31-instruction function"] = cheap.caller()  # as the loop calls
     t = compare(variants, 5, target_s=0.02)
     write_us = us(t["4-vector write a[:] = b"].median)
     call_us = us(t["handle call, 31-instruction function"].median) if cheap else float("nan")
     est = writes * write_us + calls * call_us
-    say(f"   engine._run_python, per tick: {calls} compiled calls (~{call_us:.2f} us each "
+    say(f"   loop.run_python, per tick: {calls} compiled calls (~{call_us:.2f} us each "
         f"without their C work) and {writes} small array writes (~{write_us:.2f} us each): "
         f"~{est:.1f} us of Python per tick before any other bookkeeping.")
     return {"compiled_calls": calls, "array_writes": writes, "call_us": call_us,

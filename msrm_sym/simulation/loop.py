@@ -1,0 +1,162 @@
+"""The Python-loop engine (``simulate(..., engine="python")``): one controller period at a time
+through the compiled load torque, controller step and plant period, or a user's own controller
+step (any callable with the step's signature), in a Python loop.
+
+The fused engine (engine.py) runs the same tick in compiled chunks; this one exists for what
+only a Python loop can do (a Python controller step, a profile refrozen every tick) and gives
+the fused engine's records bit for bit otherwise (tests/test_simulation_correctness.py).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import layout
+from .divergence import check_final, check_records
+from .plant import PULSE_WIDTH, record_layout
+from .scenario import Scenario
+
+#: Records are checked every this many ticks (the fused engine checks per chunk).
+_CHECK_EVERY = 100
+
+
+def run_python(lib, model, sc, x0, st0, inputs, user_step):
+    """(records (n_ticks, record size), final [q, qd]) of one run in a Python loop; raises
+    SimulationDiverged."""
+    if user_step is not None:
+        return _run_python_user(lib, sc, x0, st0, inputs, user_step)
+    nq = 2 * sc.n_modules
+    n_ticks = sc.n_ticks
+    lay = record_layout(sc.n_modules)
+    load_h, plant_h = lib.handle("load_torque"), lib.handle("plant_period")
+    step_h = model.handle("step" if sc.impedance_form == "configuration" else "step_task")
+    # Wire the three functions together through their buffers (zero copy): one record row
+    # is the buffer that the time, the plant state x read by all three, the torques (outputs,
+    # passed output -> input) and the controller's log live in, so a tick writes its record
+    # with one copy (the tip-force columns, zero in the row, are filled in after the loop).
+    xs = slice(lay["q"].start, lay["qd"].stop)  # q and qd are adjacent in a record
+    lt, ls, ll = lay["tau_c"], lay["tau_e"], lay["log"]
+    row = np.zeros(lay["log"].stop)
+    t_buf, x, tau, tau_e = row[0:1], row[xs], row[lt], row[ls]
+    x[:] = x0
+    state = st0.copy()
+    load_h.bind("q", x[:nq])
+    load_h.bind("t", t_buf)
+    load_h.set("params", inputs["params_true"])
+    load_h.set("forces", inputs["forces"])
+    load_h.bind_output("tau_e", tau_e)
+    for name, arr in (("t", t_buf), ("q", x[:nq]), ("qd", x[nq:]), ("state", state),
+                      ("tau_meas", tau_e)):
+        step_h.bind(name, arr)
+    for name, key in (("q0", "q0"), ("params", "params_nominal"), ("gains", "gains"),
+                      ("options", "options"), ("profile", "profile"),
+                      ("actuators", "actuators")):
+        step_h.set(name, inputs[key])
+    step_h.bind_output("tau", tau)
+    step_h.bind_output("log", row[ll])
+    state_next = step_h["state_next"]
+    plant_h.bind("x", x)
+    if sc.actuation == "tendons":  # the held commands, output -> input (plant.py)
+        plant_h.bind("tension", step_h["tension"])
+        plant_h.bind("pressure", step_h["pressure"])
+        plant_h.set("actuators", inputs["actuators"])
+    else:
+        plant_h.bind("tau_c", tau)
+    plant_h.bind("t", t_buf)
+    plant_h.set("dt", [sc.period])
+    plant_h.set("params", inputs["params_true"])
+    plant_h.set("forces", inputs["forces"])
+    x_next = plant_h["x_next"]
+    records = np.zeros((n_ticks, row.size))
+    dt = sc.period
+    profile_at = inputs.get("profile_at")
+    load_call, step_call, plant_call = (h.caller() for h in (load_h, step_h, plant_h))
+    for k in range(n_ticks):
+        t_buf[0] = k * dt
+        if profile_at is not None:
+            step_h.set("profile", profile_at(t_buf[0]))
+        load_call()
+        step_call()
+        records[k] = row
+        plant_call()
+        x[:] = x_next
+        state[:] = state_next
+        if (k + 1) % _CHECK_EVERY == 0 or k + 1 == n_ticks:
+            check_records(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1])
+    records[:, lay["force"]] = _forces_at(np.arange(n_ticks) * dt, inputs["forces"])
+    check_final(sc, x, state)
+    return records, x.copy()
+
+
+def _run_python_user(lib, sc, x0, st0, inputs, user_step):
+    """The Python loop with a user's controller step (any callable with the step's
+    signature, numpy in and out)."""
+    nq = 2 * sc.n_modules
+    lay = record_layout(sc.n_modules)
+    dt = sc.period
+    load_h, plant_h = lib.handle("load_torque"), lib.handle("plant_period")
+    for h in (load_h, plant_h):
+        h.set("params", inputs["params_true"])
+        h.set("forces", inputs["forces"])
+    plant_h.set("dt", [dt])
+    load_q, load_t, load_out = load_h["q"], load_h["t"], load_h["tau_e"]
+    plant_x, plant_t, x_next = plant_h["x"], plant_h["t"], plant_h["x_next"]
+    tendons = sc.actuation == "tendons"
+    if tendons:  # the user step's commands are the tension and pressure entries of its log
+        plant_h.set("actuators", inputs["actuators"])
+        lay_log = layout.log(sc.n_modules).slices()
+        commands = ((plant_h["tension"], lay_log["tension"]),
+                    (plant_h["pressure"], lay_log["pressure"]))
+    else:
+        plant_tau = plant_h["tau_c"]
+    records = _new_records(sc, inputs["forces"])
+    x, state = x0.copy(), st0.copy()
+    profile_at = inputs.get("profile_at")
+    for k in range(sc.n_ticks):
+        t = k * dt
+        load_q[:] = x[:nq]
+        load_t[...] = t
+        load_h()
+        tau_e = load_out.copy()
+        profile = inputs["profile"] if profile_at is None else profile_at(t)
+        tau, state_next, log = user_step(t, x[:nq].copy(), x[nq:].copy(), state.copy(),
+                                         inputs["q0"], inputs["params_nominal"],
+                                         inputs["gains"], inputs["options"], profile,
+                                         tau_e)[:3]
+        row = records[k]
+        row[0] = t
+        row[lay["q"]], row[lay["qd"]] = x[:nq], x[nq:]
+        row[lay["tau_c"]], row[lay["tau_e"]], row[lay["log"]] = tau, tau_e, log
+        plant_x[:] = x
+        if tendons:
+            log_arr = np.asarray(log, float).ravel()
+            for buf, sl in commands:
+                buf[:] = log_arr[sl]
+        else:
+            plant_tau[:] = tau
+        plant_t[...] = t
+        plant_h()
+        x[:] = x_next
+        state[:] = np.asarray(state_next, float).ravel()
+        if (k + 1) % _CHECK_EVERY == 0 or k + 1 == sc.n_ticks:
+            check_records(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1])
+    check_final(sc, x, state)
+    return records, x.copy()
+
+
+def _new_records(sc: Scenario, forces: np.ndarray) -> np.ndarray:
+    """Zeroed records (n_ticks, record size) with the tip-force columns already filled: the
+    loop checks whole rows, so no column may hold stale memory when it does."""
+    lay = record_layout(sc.n_modules)
+    records = np.zeros((sc.n_ticks, lay["log"].stop))
+    records[:, lay["force"]] = _forces_at(np.arange(sc.n_ticks) * sc.period, forces)
+    return records
+
+
+def _forces_at(t: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    out = np.zeros((t.size, 3))
+    for k in range(forces.size // PULSE_WIDTH):
+        start, end, *f = forces[PULSE_WIDTH * k : PULSE_WIDTH * (k + 1)]
+        out[(t >= start) & (t < end)] += f
+    return out
+

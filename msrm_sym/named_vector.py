@@ -7,6 +7,7 @@ symbols, packing and checking values, named views, manifest entries).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Iterator, Mapping
 from typing import Any
@@ -197,10 +198,8 @@ class Layout:
         return self.offset(name) + repetition * self.stride + element
 
     def indices(self, name: str) -> np.ndarray:
-        """Flat indices of every element of ``name``, repetition-major."""
-        e = self.entry(name)
-        reps = self.repeat if any(b.name == name for b in self.block) else 1
-        return np.array([self.index(name, j, r) for r in range(reps) for j in range(e.size)])
+        """Flat indices of every element of ``name``, repetition-major (read-only)."""
+        return _indices(self, name)
 
     def slice(self, name: str) -> slice:
         """The entry as a slice (strided over the repetitions of a scalar block entry)."""
@@ -330,3 +329,13 @@ class NamedView(Mapping):
 
     def __len__(self) -> int:
         return len(self.layout.names)
+
+
+@functools.lru_cache(maxsize=1024)
+def _indices(layout: Layout, name: str) -> np.ndarray:
+    # once per (layout, entry): packing a run's vectors asked for them ~1,500 times per run
+    e = layout.entry(name)
+    reps = layout.repeat if any(b.name == name for b in layout.block) else 1
+    out = np.array([layout.index(name, j, r) for r in range(reps) for j in range(e.size)])
+    out.flags.writeable = False
+    return out

@@ -59,9 +59,11 @@ def prebuild(store: str | Path) -> list[str]:
     for structure in COMMITTED_STRUCTURES:  # reproduce compares both charts
         for substeps, form in SHIPPED_OPTIONS:
             SimulationLibrary(structure, substeps, form)
-            if structure == COMMITTED_STRUCTURES[0]:  # the shared chunks (shared.py), paper chart
-                for share in ("model", "geometry"):
-                    SharedChunkLibrary(structure, substeps, form, share)
+            # the shared chunks (shared.py): a plant with the model's geometry (every pu run,
+            # both charts' reproductions); plant = model, the paper chart's
+            SharedChunkLibrary(structure, substeps, form, "geometry")
+            if structure == COMMITTED_STRUCTURES[0]:
+                SharedChunkLibrary(structure, substeps, form, "model")
         for substeps, form in SHIPPED_TENDON_OPTIONS:
             SimulationLibrary(structure, substeps, form, "tendons")
     return sorted(p.name for p in store.iterdir() if not p.name.startswith("."))

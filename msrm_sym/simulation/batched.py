@@ -80,56 +80,60 @@ def _const(value: float, lanes: int) -> str:
     return "(V){" + ", ".join([text] * lanes) + "}"
 
 
-def _sin_cos_pairs(sx: ca.Function) -> tuple[dict[int, int], dict[int, int]]:
-    """Instructions taking sin and cos of the same value (the same work slot, not written in
-    between): {first instruction: pair number}, {second instruction: pair number}. Each
-    pair is evaluated in one loop, which GCC makes one sincos call per lane: glibc's sincos
-    returns sin's and cos's own values (the interpreter comparison of tests/test_batched.py
-    checks the bits), for about the price of one of them."""
+def _operand_writers(sx: ca.Function) -> list[tuple[int, ...]]:
+    """For each instruction, the instructions that computed its operands (the last writer
+    of each work slot it reads; empty for inputs and constants): the value graph that work
+    slots, reused by CasADi's register allocation, hide."""
     written: dict[int, int] = {}  # work slot -> instruction that last wrote it
-    waiting: dict[tuple, int] = {}  # (op, slot, writer) -> instruction not yet paired
+    out = []
+    for k in range(sx.n_instructions()):
+        op = sx.instruction_id(k)
+        out.append(() if op in (ca.OP_INPUT, ca.OP_CONST) else
+                   tuple(written[slot] for slot in sx.instruction_input(k)))
+        if op != ca.OP_OUTPUT:
+            for slot in sx.instruction_output(k):
+                written[slot] = k
+    return out
+
+
+def _sin_cos_pairs(sx: ca.Function, writers: list[tuple[int, ...]]
+                   ) -> tuple[dict[int, int], dict[int, int]]:
+    """Instructions taking sin and cos of the same value (``writers``: _operand_writers):
+    {first instruction: pair number}, {second instruction: pair number}. Each pair is
+    evaluated in one loop, which GCC makes one sincos call per lane: glibc's sincos returns
+    sin's and cos's own values (the interpreter comparison of tests/test_batched.py checks the
+    bits), for about the price of one of them."""
+    waiting: dict[tuple, int] = {}  # (op, operand's writer) -> instruction not yet paired
     firsts: dict[int, int] = {}
     laters: dict[int, int] = {}
     for k in range(sx.n_instructions()):
         op = sx.instruction_id(k)
         if op in (ca.OP_SIN, ca.OP_COS):
-            slot = sx.instruction_input(k)[0]
             other = ca.OP_COS if op == ca.OP_SIN else ca.OP_SIN
-            first = waiting.pop((other, slot, written.get(slot)), None)
+            first = waiting.pop((other, writers[k][0]), None)
             if first is None:
-                waiting.setdefault((op, slot, written.get(slot)), k)
+                waiting.setdefault((op, writers[k][0]), k)
             else:
                 firsts[first] = laters[k] = len(laters)
-        if op != ca.OP_OUTPUT:
-            for out in sx.instruction_output(k):
-                written[out] = k
     return firsts, laters
 
 
-def _guards(sx: ca.Function) -> dict[int, int]:
+def _guards(sx: ca.Function, writers: list[tuple[int, ...]] | None = None) -> dict[int, int]:
     """Instructions whose value reaches the outputs only as the value operand of
     ``if_else_zero(c, .)`` of one condition c: {instruction: the instruction that computed c}
-    (c computed before it).
+    (c computed before it; ``writers``: _operand_writers, computed when not given).
 
-    CasADi's SX evaluates both branches of an ``if_else``; a lane-wise libm call guarded this
-    way is skipped in a lane where c is 0 (its 0.0 stands in for the value, which the select
-    discards): on the paper tick the arc functions' closed forms, whose sin/cos pairs at the
-    safe argument are discarded while |theta| < 1 (10 of 21 pairs per tick). Each lane's
-    outputs keep their bits."""
+    CasADi's SX evaluates both branches of an ``if_else``; :func:`batched_source` runs the
+    values guarded by c in blocks that a group skips when c is 0 in every lane (the select
+    discards them then): on the paper tick the arc functions' closed forms at the safe
+    argument, discarded while |theta| < 1 (among them 10 of 21 sin/cos pairs per tick). Each
+    lane's outputs keep their bits."""
     n = sx.n_instructions()
-    written: dict[int, int] = {}  # work slot -> instruction that last wrote it
+    writers = _operand_writers(sx) if writers is None else writers
     users: dict[int, list[tuple[int, int]]] = {}  # instruction -> (user, operand position)
-    writer_of: dict[tuple[int, int], int] = {}  # (user, operand position) -> writer
     for k in range(n):
-        op = sx.instruction_id(k)
-        if op not in (ca.OP_INPUT, ca.OP_CONST):
-            for pos, slot in enumerate(sx.instruction_input(k)):
-                if slot in written:
-                    users.setdefault(written[slot], []).append((k, pos))
-                    writer_of[(k, pos)] = written[slot]
-        if op != ca.OP_OUTPUT:
-            for out in sx.instruction_output(k):
-                written[out] = k
+        for pos, w in enumerate(writers[k]):
+            users.setdefault(w, []).append((k, pos))
     guard: dict[int, int | None] = {}
     for k in reversed(range(n)):
         if sx.instruction_id(k) == ca.OP_OUTPUT or k not in users:
@@ -138,7 +142,7 @@ def _guards(sx: ca.Function) -> dict[int, int]:
         found: set = set()
         for u, pos in users[k]:
             if sx.instruction_id(u) == ca.OP_IF_ELSE_ZERO and pos == 1:
-                found.add(writer_of.get((u, 0)))
+                found.add(writers[u][0])
             else:
                 found.add(guard.get(u))
         g = found.pop() if len(found) == 1 else None
@@ -176,23 +180,22 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
     # about 6 % of the paper tick); the same operations on the same values, bit-identical.
     sx = ca.Function(sx.name(), sx.sx_in(), sx.call(sx.sx_in()), {"cse": True})
     op_names = {getattr(ca, n): n for n in dir(ca) if n.startswith("OP_")}
-    firsts, laters = _sin_cos_pairs(sx)
-    guards = _guards(sx)
+    writers = _operand_writers(sx)
+    firsts, laters = _sin_cos_pairs(sx, writers)
+    guards = _guards(sx, writers)
     value_of: dict[int, str] = {}  # instruction -> the local value holding its result
     seconds = {pair: k for k, pair in laters.items()}
     firsts_of = {pair: k for k, pair in firsts.items()}
     # Every instruction's result is its own local value (v<k>), not a slot of a work
     # array: the compiler keeps them in vector registers where the array's loads and stores
     # bound the speed (the same operations in the same order, so the same bits).
-    now: dict[int, str] = {}  # work slot -> the local value it holds
 
-    def arg(i: int) -> str:
-        return now[ins[i]]
+    def arg(i: int) -> str:  # the local value of operand i of the instruction at hand
+        return value_of[operands[i]]
 
     body: list[str] = []
     pending: dict[int, list[str]] = {}  # guard -> the deferred assignments of its block
     member_of: dict[int, int] = {}  # deferred instruction -> its guard
-    writer: dict[int, int] = {}  # work slot -> instruction that last wrote it
 
     def flush(instructions) -> None:
         """Emit, before what comes next, the block of every pending value among these."""
@@ -210,13 +213,11 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
         op = sx.instruction_id(k)
         ins, outs = sx.instruction_input(k), sx.instruction_output(k)
         v = f"v{k}"
-        operands = [] if op in (ca.OP_INPUT, ca.OP_CONST) else [
-            writer[slot] for slot in ins if slot in writer]
+        operands = writers[k]
         g = guards.get(k)
         if k in laters:  # the other of a pair: computed at the first
-            now[outs[0]] = value_of[k] = (f"ps{laters[k]}" if op == ca.OP_SIN
+            value_of[k] = (f"ps{laters[k]}" if op == ca.OP_SIN
                                           else f"pc{laters[k]}")
-            writer[outs[0]] = k
             if firsts_of[laters[k]] in member_of:
                 member_of[k] = member_of[firsts_of[laters[k]]]
             continue
@@ -240,23 +241,20 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
                 member_of[k] = g
             else:
                 body.append(loop)
-            now[outs[0]] = value_of[k] = f"ps{pair}" if op == ca.OP_SIN else f"pc{pair}"
-            writer[outs[0]] = k
+            value_of[k] = f"ps{pair}" if op == ca.OP_SIN else f"pc{pair}"
             continue
         if op == ca.OP_CONST:
             expr = _const(sx.instruction_constant(k), lanes)
         elif op == ca.OP_INPUT:
             body.append(f"V {v}; memcpy(&{v}, arg[{ins[0]}] + {ins[1] * lanes}, sizeof(V));")
-            now[outs[0]] = value_of[k] = v
-            writer[outs[0]] = k
+            value_of[k] = v
             continue
         elif op == ca.OP_OUTPUT:
             body.append(f"if (res[{outs[0]}]) memcpy(res[{outs[0]}] + {outs[1] * lanes}, "
                         f"&{arg(0)}, sizeof(V));")
             continue
         elif op == ca.OP_ASSIGN:
-            now[outs[0]] = value_of[k] = arg(0)
-            writer[outs[0]] = k
+            value_of[k] = arg(0)
             if operands and operands[0] in member_of:
                 member_of[k] = member_of[operands[0]]
             continue
@@ -274,8 +272,7 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
                 member_of[k] = g
             else:
                 body.append(loop)
-            now[outs[0]] = value_of[k] = v
-            writer[outs[0]] = k
+            value_of[k] = v
             continue
         else:
             raise NotImplementedError(
@@ -287,8 +284,7 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
             member_of[k] = g
         else:
             body.append(f"const V {v} = {expr};")
-        now[outs[0]] = value_of[k] = v
-        writer[outs[0]] = k
+        value_of[k] = v
     flush(list(member_of))
     lines = [_header(lanes), f"void {name}(const double **arg, double **res) {{"]
     lines += ["  " + line for line in body]

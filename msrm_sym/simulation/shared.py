@@ -45,6 +45,30 @@ import numpy as np
 SHARED_PARAMS = "params_nominal"
 #: What a shared chunk shares -> its name: the whole model (plant = model), or the geometry.
 SHARES = {"model": "chunk_shared", "geometry": "chunk_geometry"}
+_SHARE_OF = {chunk: share for share, chunk in SHARES.items()}
+
+
+def _plant_from_nominal(tick: ca.Function, name: str, entries: list[int] | None,
+                        keep_plant_input: bool) -> ca.Function:
+    """``tick`` expanded to SX with CSE, its plant reading ``params_true``'s ``entries``
+    (None: all) from ``params_nominal``; ``keep_plant_input=False`` drops ``params_true``.
+    Inputs are found by name, so the order of the rest may change."""
+    names = tick.name_in()
+    if SHARED_PARAMS not in names or "params_true" not in names:
+        raise ValueError(f"{name}: unexpected tick inputs {names}")
+    nominal, true = names.index(SHARED_PARAMS), names.index("params_true")
+    sx = tick.expand() if tick.is_a("MXFunction") else tick
+    args = sx.sx_in()
+    call = list(args)
+    if entries is None:
+        call[true] = args[nominal]
+    else:
+        call[true] = ca.SX(args[true])
+        for k in entries:
+            call[true][k] = args[nominal][k]
+    kept = [k for k in range(len(args)) if keep_plant_input or k != true]
+    return ca.Function(name, [args[k] for k in kept], sx.call(call), [names[k] for k in kept],
+                       tick.name_out(), {"cse": True})
 
 
 def shared_tick(tick: ca.Function) -> ca.Function:
@@ -62,18 +86,7 @@ def shared_tick(tick: ca.Function) -> ca.Function:
     casadi.Function
         The shared tick; its records and next state equal ``tick``'s for equal parameters.
     """
-    names = tick.name_in()
-    if SHARED_PARAMS not in names or "params_true" not in names:
-        raise ValueError(f"shared_tick: unexpected tick inputs {names}")
-    nominal, true = names.index(SHARED_PARAMS), names.index("params_true")
-    sx = tick.expand() if tick.is_a("MXFunction") else tick
-    args = sx.sx_in()
-    call = list(args)
-    call[true] = args[nominal]  # the plant is the controller's model
-    inputs = [a for k, a in enumerate(args) if k != true]
-    return ca.Function("tick_shared", inputs, sx.call(call),
-                       [n for k, n in enumerate(names) if k != true], tick.name_out(),
-                       {"cse": True})
+    return _plant_from_nominal(tick, "tick_shared", None, keep_plant_input=False)
 
 
 #: The plant parameters that make its kinematics: the geometry of every module.
@@ -91,17 +104,8 @@ def geometry_tick(tick: ca.Function, n_modules: int) -> ca.Function:
     """``tick_geometry``: ``tick`` (same inputs) with the plant's geometry entries of
     ``params_true`` (:data:`GEOMETRY` of every module) read from ``params_nominal``, expanded
     to SX with CSE; equal to ``tick`` whenever those entries are equal."""
-    names = tick.name_in()
-    nominal, true = names.index(SHARED_PARAMS), names.index("params_true")
-    sx = tick.expand() if tick.is_a("MXFunction") else tick
-    args = sx.sx_in()
-    plant = ca.SX(args[true])
-    for k in _geometry_indices(n_modules):
-        plant[k] = args[nominal][k]
-    call = list(args)
-    call[true] = plant
-    return ca.Function("tick_geometry", args, sx.call(call), names, tick.name_out(),
-                       {"cse": True})
+    return _plant_from_nominal(tick, "tick_geometry", _geometry_indices(n_modules),
+                               keep_plant_input=True)
 
 
 def shared_chunk(tick_shared: ca.Function, chunk_ticks: int,
@@ -231,5 +235,5 @@ def chunk_handle(lib, inputs: dict):
     kind = chunk_kind(lib, inputs)
     if kind == "chunk":
         return lib.handle("chunk")
-    share = next(k for k, v in SHARES.items() if v == kind)
-    return shared_library(lib.structure, lib.substeps, lib.impedance_form, share).handle()
+    return shared_library(lib.structure, lib.substeps, lib.impedance_form,
+                          _SHARE_OF[kind]).handle()

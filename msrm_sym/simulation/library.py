@@ -40,6 +40,17 @@ SHIPPED_TENDON_OPTIONS = ((1, "configuration"),)
 _SIM_SOURCES = ("plant.py", "library.py", "scenario.py")
 
 
+def entry_key(structure: Structure, sources, options: str) -> str:
+    """20 hex digits naming a generated simulation entry of the cache (``sim-``,
+    ``simshared-``, ``simb-``): the structure's source hash, the files that generate it
+    (names relative to this package, or paths) and its run options."""
+    digest = hashlib.sha256(source_hash(structure).encode())
+    for source in sources:
+        digest.update((Path(__file__).parent / source).read_bytes())
+    digest.update(options.encode())
+    return digest.hexdigest()[:20]
+
+
 def _ports(fn: ca.Function, inputs: bool) -> tuple[Port, ...]:
     out = []
     for k in range(fn.n_in() if inputs else fn.n_out()):
@@ -107,15 +118,10 @@ class SimulationLibrary:
         return self._functions
 
     def _key(self) -> str:
-        digest = hashlib.sha256(source_hash(self.structure).encode())
-        here = Path(__file__).parent
-        for name in _SIM_SOURCES:
-            digest.update((here / name).read_bytes())
-        digest.update(Path(csplit.__file__).read_bytes())
-        digest.update(f"{self.substeps} {self.impedance_form} {CHUNK_TICKS}".encode())
+        options = f"{self.substeps} {self.impedance_form} {CHUNK_TICKS}"
         if self.actuation != "torque":
-            digest.update(f" {self.actuation}".encode())
-        return digest.hexdigest()[:20]
+            options += f" {self.actuation}"
+        return entry_key(self.structure, [*_SIM_SOURCES, Path(csplit.__file__)], options)
 
     def _generate(self, out: Path, key: str) -> None:
         print(f"msrm_sym: generating the simulation C ({self.substeps} RK4 substeps, "
@@ -189,14 +195,9 @@ class BatchedRollout:
             raise ValueError(f"share must be None or 'geometry', got {share!r}")
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
         self.lanes, self.share = int(lanes), share
-        digest = hashlib.sha256(source_hash(structure).encode())
-        here = Path(__file__).parent
-        for name in _BATCH_SOURCES:
-            digest.update((here / name).read_bytes())
-        digest.update(f"{substeps} {impedance_form} {self.lanes}".encode())
-        if share is not None:
-            digest.update(f" {share}".encode())
-        key = digest.hexdigest()[:20]
+        options = f"{substeps} {impedance_form} {self.lanes}"
+        key = entry_key(structure, _BATCH_SOURCES,
+                        options if share is None else f"{options} {share}")
         directory = cached_entry(f"simb-{key}", lambda out: self._generate(out, key),
                                  what=f"the batched simulation C ({self.lanes} lanes)")
         manifest = json.loads((directory / "manifest.json").read_text())

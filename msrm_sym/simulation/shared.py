@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import ctypes
 import functools
-import hashlib
 import json
 import sys
 from pathlib import Path
@@ -132,7 +131,6 @@ class SharedChunkLibrary:
     """
 
     def __init__(self, structure, substeps: int, impedance_form: str, share: str = "model"):
-        from ..codegen.manifest import source_hash
         from ..runtime.build import build_library
         from ..runtime.cache import cached_entry
         from . import library
@@ -141,14 +139,9 @@ class SharedChunkLibrary:
             raise ValueError(f"share must be one of {list(SHARES)}, got {share!r}")
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
         self.share, self.name = share, SHARES[share]
-        digest = hashlib.sha256(source_hash(structure).encode())
-        here = Path(__file__).parent
-        for name in (*library._SIM_SOURCES, "shared.py"):
-            digest.update((here / name).read_bytes())
-        digest.update(f"{substeps} {impedance_form} {library.CHUNK_TICKS}".encode())
-        if share != "model":
-            digest.update(f" {share}".encode())
-        key = digest.hexdigest()[:20]
+        options = f"{substeps} {impedance_form} {library.CHUNK_TICKS}"
+        key = library.entry_key(structure, (*library._SIM_SOURCES, "shared.py"),
+                                options if share == "model" else f"{options} {share}")
         directory = cached_entry(f"simshared-{key}", lambda out: self._generate(out, key),
                                  what=f"the shared-tick simulation C ({share})")
         manifest = json.loads((directory / "manifest.json").read_text())

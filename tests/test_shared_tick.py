@@ -25,6 +25,19 @@ def _arithmetic(fn: ca.Function) -> int:
     return sum(sx.instruction_id(k) not in skip for k in range(sx.n_instructions()))
 
 
+def _assert_records_match(rec_g, rec_s, n_modules: int) -> None:
+    """Every column bit for bit but the allocation's diagnostic tau_unrealised, a difference
+    of nearly equal forces (demanded minus realised) whose last bits follow the order CSE
+    evaluates them in; it feeds nothing back (the state is bit-identical): to 1e-12."""
+    lay = record_layout(n_modules)
+    diag = slice(lay["log"].start + log_layout(n_modules)["tau_unrealised"].start,
+                 lay["log"].start + log_layout(n_modules)["tau_unrealised"].stop)
+    exact = np.ones(rec_g.shape[1], bool)
+    exact[diag] = False
+    assert np.array_equal(rec_g[:, exact], rec_s[:, exact])
+    np.testing.assert_allclose(rec_s[:, diag], rec_g[:, diag], rtol=1e-12, atol=1e-17)
+
+
 def _run(name: str, sc, inputs, x0, st0):
     options = (Structure(), sc.rk4_substeps, sc.impedance_form)
     h = (shared_library(*options).handle() if name == "chunk_shared"
@@ -45,16 +58,7 @@ def test_shared_chunk_equals_the_general_chunk_bit_for_bit(controller):
     rec_g, final_g = _run("chunk", sc, inputs, x0, st0)
     rec_s, final_s = _run("chunk_shared", sc, inputs, x0, st0)
     assert np.array_equal(final_g, final_s)
-    # Every column bit for bit but the allocation's diagnostic tau_unrealised, a difference
-    # of nearly equal forces (demanded minus realised) whose last bits follow the order CSE
-    # evaluates them in; it feeds nothing back (the state is bit-identical).
-    lay = record_layout(sc.n_modules)
-    diag = slice(lay["log"].start + log_layout(sc.n_modules)["tau_unrealised"].start,
-                 lay["log"].start + log_layout(sc.n_modules)["tau_unrealised"].stop)
-    exact = np.ones(rec_g.shape[1], bool)
-    exact[diag] = False
-    assert np.array_equal(rec_g[:, exact], rec_s[:, exact])
-    np.testing.assert_allclose(rec_s[:, diag], rec_g[:, diag], rtol=1e-12, atol=1e-17)
+    _assert_records_match(rec_g, rec_s, sc.n_modules)
 
 
 def test_simulate_selects_the_shared_chunk_only_for_a_plant_equal_to_the_model(monkeypatch):
@@ -152,12 +156,6 @@ def test_geometry_chunk_equals_the_general_chunk_bit_for_bit():
     rec_s, final_s = engine.fused_rollout(shared_library(*options, "geometry").handle(), sc,
                                           x0, st0, inputs)
     assert np.array_equal(final_g, final_s)
-    lay = record_layout(sc.n_modules)
-    diag = slice(lay["log"].start + log_layout(sc.n_modules)["tau_unrealised"].start,
-                 lay["log"].start + log_layout(sc.n_modules)["tau_unrealised"].stop)
-    exact = np.ones(rec_g.shape[1], bool)
-    exact[diag] = False
-    assert np.array_equal(rec_g[:, exact], rec_s[:, exact])
-    np.testing.assert_allclose(rec_s[:, diag], rec_g[:, diag], rtol=1e-12, atol=1e-17)
+    _assert_records_match(rec_g, rec_s, sc.n_modules)
     tick = plant_functions(Structure(), 1, "configuration")["tick"]
     assert _arithmetic(geometry_tick(tick, 2)) < 0.92 * _arithmetic(tick)

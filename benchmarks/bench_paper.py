@@ -30,14 +30,9 @@ def paper_chunk_runner(chunk: str = "chunk", **overrides):
     nq = 2 * sc.n_modules
     model = ms.load(nominal)
     lib = simulation_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form)
-    if chunk in ("chunk_shared", "chunk_geometry"):
-        from msrm_sym.simulation.shared import shared_library
+    from msrm_sym.simulation.shared import handle_of
 
-        share = "model" if chunk == "chunk_shared" else "geometry"
-        h = shared_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form,
-                           share).handle()
-    else:
-        h = lib.handle(chunk)
+    h = handle_of(lib, chunk)
     g_vec, o_vec, prof = engine.controller_vectors(sc)
     q0 = np.asarray(sc.set_point, float)
     x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)

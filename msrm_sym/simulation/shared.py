@@ -225,7 +225,12 @@ def chunk_handle(lib, inputs: dict):
     inputs : dict
         The run's constant inputs (engine.run_inputs).
     """
-    kind = chunk_kind(lib, inputs)
+    return handle_of(lib, chunk_kind(lib, inputs))
+
+
+def handle_of(lib, kind: str):
+    """A new handle of chunk ``kind`` (``"chunk"``, ``"chunk_shared"``, ``"chunk_geometry"``)
+    for ``lib``'s structure and options."""
     if kind == "chunk":
         return lib.handle("chunk")
     return shared_library(lib.structure, lib.substeps, lib.impedance_form,

@@ -27,6 +27,7 @@ from timing import Config, compare, say, table, us
 import msrm_sym as ms
 
 REF = "msrm_sym fused, like-for-like: SX, controller model != plant model"
+CASADI_C = "msrm_sym fused, like-for-like SX, CasADi's C (both branches of each select)"
 MX = "msrm_sym fused, MX calls (controller != plant)"
 SHARED = "msrm_sym fused, SX shared M, h (plant = model only)"
 PYDY = "PyDy+Cython RK4"
@@ -52,7 +53,7 @@ def _require(value: float, limit: float, what: str) -> float:
 def build_checks(pd: MsrmPD, p_ctrl: np.ndarray, p_plant: np.ndarray) -> dict:
     """The like-for-like build equals the MX build with the same vectors (1e-12 relative over
     the trajectory): controller = plant, and a plant 10 % different; the shared build equals
-    the MX build with controller = plant."""
+    the MX build with controller = plant; the predicated C equals CasADi's exactly."""
     pd.set_params(p_ctrl, p_ctrl)
     mx_same = pd.fused("mx")
     out = {"sx2 = mx, plant = model": _require(relative(pd.fused("sx2"), mx_same), 1e-12,
@@ -63,6 +64,10 @@ def build_checks(pd: MsrmPD, p_ctrl: np.ndarray, p_plant: np.ndarray) -> dict:
     out["sx2 = mx, plant != model"] = _require(relative(pd.fused("sx2"), pd.fused("mx")),
                                                1e-12, "like-for-like vs MX, plant != model")
     out["mismatch changes the trajectory by"] = relative(pd.fused("sx2"), mx_same)
+    # the predicated C skips only what a select discards: CasADi's C of the same step, bit
+    # for bit
+    out["sx2 predicated = sx2 CasADi C, plant != model"] = _require(
+        relative(pd.fused("sx2p"), pd.fused("sx2")), 0.0, "predicated vs CasADi's C")
     return out
 
 
@@ -223,7 +228,8 @@ def section_peers(cfg: Config, work: Path) -> dict:
         ode["msrm_t"], ode["msrm_x"], ode["msrm_info"] = pd.odeint()
 
     variants = {
-        REF: keep(REF, lambda: pd.fused("sx2")),
+        REF: keep(REF, lambda: pd.fused("sx2p")),
+        CASADI_C: keep(CASADI_C, lambda: pd.fused("sx2")),
         MX: keep(MX, lambda: pd.fused("mx")),
         SHARED: keep(SHARED, lambda: pd.fused("sx")),
         "msrm_sym Python loop, like-for-like SX": keep(
@@ -281,7 +287,9 @@ def section_peers(cfg: Config, work: Path) -> dict:
               f"(controller in every stage), plant masses x{PLANT_MASS_FACTOR:g} against the "
               f"controller's model; {cfg.peer_repeats} interleaved rounds"))
     say(f"   reference and headline: {REF} (one SX graph with params_controller and "
-        "params_plant: nothing parameter-dependent shared, as a Monte Carlo needs); every "
+        "params_plant: nothing parameter-dependent shared, as a Monte Carlo needs; written "
+        "as the fused engine writes its chunks, the branch each select discards skipped, "
+        "bit-identical to CasADi's C of the same graph, the next row); every "
         "row runs the same mismatched plant except the SX-shared one, which cannot (one "
         "parameter input; timed with plant = model, checked against MX with plant = model). "
         "All peers take the mismatch. RK4 rows must match the reference to 1e-9 over all "
@@ -354,7 +362,7 @@ def peer_breakdown(peer_res: dict) -> dict:
     for kind, label in (("sx2", "like-for-like SX"), ("mx", "MX calls"),
                         ("sx", "SX shared")):
         counts = tick_operations(pd.fns[kind][0])
-        row = {"sx2": REF, "mx": MX, "sx": SHARED}[kind]
+        row = {"sx2": CASADI_C, "mx": MX, "sx": SHARED}[kind]  # C of every operation
         ns_step = peer_res["times"][row]["median_s"] * 1e9 / STEPS
         ops[label] = {"ops_per_step": counts["arithmetic"], "ns_per_step": ns_step,
                       "ns_per_op": ns_step / counts["arithmetic"],

@@ -106,6 +106,16 @@ def gains_vector() -> np.ndarray:
     return np.concatenate([Q_REF, [KP, KD]])
 
 
+def pd_tick(step: ca.Function, record: bool = True) -> ca.Function:
+    """The PD step as a tick ``(x, params_controller, params_plant, gains) -> (x_next,
+    record)``, the record x_next again (``record=False``: empty), for the chunk emitters."""
+    x, pc, pp, g = step.sx_in()
+    x_next = step(x, pc, pp, g)
+    return ca.Function("pd_tick", [x, pc, pp, g], [x_next, x_next if record else ca.SX(0, 1)],
+                       ["x", "params_controller", "params_plant", "gains"],
+                       ["x_next", "record"])
+
+
 def _compile(source: Path, lib: Path) -> list[str]:
     from msrm_sym.runtime.build import find_compiler, host_cflags
 
@@ -117,7 +127,9 @@ def _compile(source: Path, lib: Path) -> list[str]:
 
 class MsrmPD:
     """The PD closed loop from msrm_sym's Functions (the three :data:`KINDS`), generated to C
-    and compiled into one library.
+    by CasADi and compiled into one library, and ``"sx2p"``: the like-for-like step written
+    as the fused engine writes its chunks (msrm_sym.simulation.predicated, the branch a
+    select discards skipped), compiled into a second one; ``fused("sx2p")``.
 
     ``params_controller`` / ``params_plant`` (msrm_sym parameter vectors) are loaded into the
     two-parameter builds; the shared build ``"sx"`` gets ``params_controller`` (its plant is
@@ -127,6 +139,8 @@ class MsrmPD:
     def __init__(self, functions: dict[str, ca.Function], out_dir: Path,
                  params_controller: np.ndarray, params_plant: np.ndarray | None = None,
                  steps: int = STEPS):
+        from msrm_sym.simulation.predicated import chunk_source
+
         out_dir.mkdir(parents=True, exist_ok=True)
         t0 = time.perf_counter()
         self.fns = {}
@@ -140,9 +154,15 @@ class MsrmPD:
         cg.add(self.rhs)
         t1 = time.perf_counter()
         cg.generate(str(out_dir) + "/")
+        # the like-for-like step as the fused engine's chunks are written (predicated.py:
+        # the branch a select discards is skipped), the states its output
+        tick = pd_tick(self.fns["sx2"][0], record=False)
+        (out_dir / "msrm_pd_predicated.c").write_text(
+            chunk_source(tick, "pd_rollout_sx2p", steps))
         t2 = time.perf_counter()
         lib = out_dir / "libmsrm_pd.so"
         cflags = _compile(out_dir / "msrm_pd.c", lib)
+        _compile(out_dir / "msrm_pd_predicated.c", out_dir / "libmsrm_pd_predicated.so")
         t3 = time.perf_counter()
         self.build_s = {"build_graph": t1 - t0, "generate": t2 - t1, "compile": t3 - t2}
         self.cflags = " ".join(f for f in cflags if not f.startswith("-D"))
@@ -153,6 +173,12 @@ class MsrmPD:
             for h in (hs, hr):
                 h.inputs[-1][:] = gains_vector()
             self.handles[kind] = (hs, hr)
+        args = tick.mx_in()  # the chunk's ports: the constants once, (8, steps) states
+        signature = ca.Function("pd_rollout_sx2p", args,
+                                tick.mapaccum(steps).call(args)[:1] + [ca.MX(0, steps)])
+        self.handles["sx2p"] = (self.handles["sx2"][0], CFunction(
+            ctypes.CDLL(str(out_dir / "libmsrm_pd_predicated.so")), signature))
+        self.handles["sx2p"][1].inputs[-1][:] = gains_vector()
         self.rhs_handle = CFunction(self._lib, self.rhs)
         self.rhs_handle.inputs[-1][:] = gains_vector()
         self.steps = steps
@@ -224,12 +250,8 @@ class MsrmPDBatch:
 
         out_dir.mkdir(parents=True, exist_ok=True)
         t0 = time.perf_counter()
-        x, pc, pp, g = step.sx_in()
-        x_next = step(x, pc, pp, g)
-        tick = ca.Function("pd_tick", [x, pc, pp, g], [x_next, x_next],
-                           ["x", "params_controller", "params_plant", "gains"],
-                           ["x_next", "record"])
-        (out_dir / "pd_batched.c").write_text(batched_chunk_source(tick, "pdb_", lanes))
+        (out_dir / "pd_batched.c").write_text(batched_chunk_source(pd_tick(step), "pdb_",
+                                                                   lanes))
         t1 = time.perf_counter()
         lib = out_dir / "libpd_batched.so"
         _compile(out_dir / "pd_batched.c", lib)

@@ -189,7 +189,7 @@ def test_guarded_branches_are_skipped_only_where_every_lane_drops_them(tmp_path)
     and sin/cos of its own) runs in a block that all lanes skip when none keeps it: lanes all
     on the series side, all on the closed side and mixed give the interpreter's bits, NaN and
     inf in the dropped branch included (x = 0 divides by zero there)."""
-    from msrm_sym.simulation.batched import _guards
+    from msrm_sym.simulation.ssa import guards
 
     x = ca.SX.sym("x")
     big = ca.fabs(x) >= 1
@@ -197,7 +197,7 @@ def test_guarded_branches_are_skipped_only_where_every_lane_drops_them(tmp_path)
     series = 1 - x * x / 6 + x**4 / 120
     fn = ca.Function("ops", [x], [ca.vertcat(ca.if_else(big, closed, series), x * 2)])
     sx = ca.Function("f", fn.sx_in(), fn.call(fn.sx_in()), {"cse": True})
-    guarded = {sx.instruction_id(k) for k in _guards(sx)}
+    guarded = {sx.instruction_id(k) for k in guards(sx)}
     assert {ca.OP_SIN, ca.OP_COS, ca.OP_DIV, ca.OP_SQRT} <= guarded
     for xs in ([0.0, 0.1, -0.5, 0.9], [1.5, -2.0, 3.0, 1.0], [0.0, 2.0, -0.3, -4.0]):
         xs = np.array(xs)
@@ -210,11 +210,11 @@ def test_the_paper_ticks_closed_forms_are_guarded():
     """On the paper tick the arc functions' closed forms at the safe argument (10 of the 21
     sin/cos pairs) and most of their divisions are guarded: a batch of plants that all stay
     below |theta| = 1 skips them."""
-    from msrm_sym.simulation.batched import _guards
+    from msrm_sym.simulation.ssa import guards
 
     tick = plant_functions(Structure(), 1, "configuration")["tick"]
     sx = ca.Function("t", tick.sx_in(), tick.call(tick.sx_in()), {"cse": True})
-    ops = [sx.instruction_id(k) for k in _guards(sx)]
+    ops = [sx.instruction_id(k) for k in guards(sx)]
     assert ops.count(ca.OP_SIN) == ops.count(ca.OP_COS) == 10
     assert ops.count(ca.OP_DIV) > 100
 

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -157,6 +158,33 @@ def test_non_finite_torque_names_its_column():
         simulate(duration=0.01, engine="python", controller_step=nan_torque_at_tick_5)
     assert (info.value.coordinate, info.value.index) == ("tau_c[1]", 1)
     assert info.value.t == 0.005 and np.isfinite(info.value.state).all()
+
+
+def test_record_check_fast_path_agrees_with_the_row_by_row_test():
+    """check_records accepts the common chunk with two reductions (the sum of all entries,
+    one comparison of all bounded values): entries whose sum overflows to inf while each is
+    finite are no divergence, and a single inf, a NaN (among huge values that would hide it
+    from a plain maximum) or one bound crossed in any row still names its column."""
+    from msrm_sym.simulation.divergence import check_records
+    from msrm_sym.simulation.plant import record_layout
+
+    sc = load_scenario("paper")
+    lay = record_layout(sc.n_modules)
+    rows = np.zeros((50, lay["log"].stop))
+    tau = lay["tau_c"].start
+    rows[:, tau] = 1e308  # finite, but the sum of the column overflows
+    with np.errstate(over="ignore"):
+        assert not np.isfinite(rows.sum())
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # nor a warning of the overflow
+        check_records(sc, rows)
+    for column, value, name in ((tau + 1, np.inf, "tau_c[1]"), (tau + 2, np.nan, "tau_c[2]"),
+                                (lay["qd"].start + 1, 2 * sc.phi_rate_limit, "phi_dot_1")):
+        bad = rows.copy()
+        bad[37, column] = value
+        with pytest.raises(SimulationDiverged) as info:
+            check_records(sc, bad)
+        assert info.value.coordinate == name
 
 
 def test_bounds_are_scenario_keys(tmp_path):

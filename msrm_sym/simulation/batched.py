@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import casadi as ca
 
+from .ssa import Dialect, c_double, straight_line_body, with_cse
+
 #: CasADi operation -> C for vector operands a, b ("V" the vector type, "Z" its zero, "L"
 #: the integer vector type of comparison masks, "B1" a vector of ones as comparison results).
 _BINARY = {
@@ -38,19 +40,6 @@ _UNARY = {
     ca.OP_NOT: "MSRM_TRUTH({a} == Z)",
     ca.OP_INV: "1.0 / {a}",  # the scalar code's 1./x; the scalar 1.0 broadcasts to V
 }
-#: Evaluated lane by lane (libm, as the interpreter and the scalar code; msrm_sign is
-#: CasADi's sign: -1, 1, or x itself for 0 and NaN).
-_LANEWISE_UNARY = {
-    ca.OP_SQRT: "sqrt", ca.OP_SIN: "sin", ca.OP_COS: "cos", ca.OP_TAN: "tan",
-    ca.OP_ASIN: "asin", ca.OP_ACOS: "acos", ca.OP_ATAN: "atan", ca.OP_SINH: "sinh",
-    ca.OP_COSH: "cosh", ca.OP_TANH: "tanh", ca.OP_ASINH: "asinh", ca.OP_ACOSH: "acosh",
-    ca.OP_ATANH: "atanh", ca.OP_EXP: "exp", ca.OP_EXPM1: "expm1", ca.OP_LOG: "log",
-    ca.OP_LOG1P: "log1p", ca.OP_FABS: "fabs", ca.OP_FLOOR: "floor", ca.OP_CEIL: "ceil",
-    ca.OP_ERF: "erf", ca.OP_SIGN: "msrm_sign",
-}
-_LANEWISE_BINARY = {ca.OP_FMAX: "fmax", ca.OP_FMIN: "fmin", ca.OP_POW: "pow",
-                    ca.OP_CONSTPOW: "pow", ca.OP_ATAN2: "atan2", ca.OP_FMOD: "fmod",
-                    ca.OP_COPYSIGN: "copysign"}
 
 
 def _header(lanes: int) -> str:
@@ -65,7 +54,7 @@ typedef __typeof__(Z < Z) L; /* the integer vector of comparison masks */
 /* A comparison mask (-1 / 0 per lane) as CasADi's truth values 1.0 / 0.0. */
 #define MSRM_TRUTH(m) __builtin_convertvector(-(m), V)
 static inline double msrm_sign(double x) {{ return x < 0 ? -1 : (x > 0 ? 1 : x); }}
-/* Whether any lane of a truth value is nonzero (a guarded block runs, _guards). */
+/* Whether any lane of a truth value is nonzero (a guarded block runs, ssa.guards). */
 static inline int msrm_any(V x) {{
   for (int j = 0; j < LANES; ++j) if (x[j] != 0) return 1;
   return 0;
@@ -73,81 +62,20 @@ static inline int msrm_any(V x) {{
 """
 
 
-def _const(value: float, lanes: int) -> str:
-    text = repr(float(value))
-    if text in ("inf", "-inf", "nan"):
-        text = {"inf": "INFINITY", "-inf": "-INFINITY", "nan": "NAN"}[text]
-    return "(V){" + ", ".join([text] * lanes) + "}"
+def _libm(name: str, operands: list[str], v: str) -> str:
+    call = f"{name}({', '.join(f'{a}[j]' for a in operands)})"
+    return f"for (int j = 0; j < LANES; ++j) {v}[j] = {call};"
 
 
-def _operand_writers(sx: ca.Function) -> list[tuple[int, ...]]:
-    """For each instruction, the instructions that computed its operands (the last writer
-    of each work slot it reads; empty for inputs and constants): the value graph that work
-    slots, reused by CasADi's register allocation, hide."""
-    written: dict[int, int] = {}  # work slot -> instruction that last wrote it
-    out = []
-    for k in range(sx.n_instructions()):
-        op = sx.instruction_id(k)
-        out.append(() if op in (ca.OP_INPUT, ca.OP_CONST) else
-                   tuple(written[slot] for slot in sx.instruction_input(k)))
-        if op != ca.OP_OUTPUT:
-            for slot in sx.instruction_output(k):
-                written[slot] = k
-    return out
-
-
-def _sin_cos_pairs(sx: ca.Function, writers: list[tuple[int, ...]]
-                   ) -> tuple[dict[int, int], dict[int, int]]:
-    """Instructions taking sin and cos of the same value (``writers``: _operand_writers):
-    {first instruction: pair number}, {second instruction: pair number}. Each pair is
-    evaluated in one loop, which GCC makes one sincos call per lane: glibc's sincos returns
-    sin's and cos's own values (the interpreter comparison of tests/test_batched.py checks the
-    bits), for about the price of one of them."""
-    waiting: dict[tuple, int] = {}  # (op, operand's writer) -> instruction not yet paired
-    firsts: dict[int, int] = {}
-    laters: dict[int, int] = {}
-    for k in range(sx.n_instructions()):
-        op = sx.instruction_id(k)
-        if op in (ca.OP_SIN, ca.OP_COS):
-            other = ca.OP_COS if op == ca.OP_SIN else ca.OP_SIN
-            first = waiting.pop((other, writers[k][0]), None)
-            if first is None:
-                waiting.setdefault((op, writers[k][0]), k)
-            else:
-                firsts[first] = laters[k] = len(laters)
-    return firsts, laters
-
-
-def _guards(sx: ca.Function, writers: list[tuple[int, ...]] | None = None) -> dict[int, int]:
-    """Instructions whose value reaches the outputs only as the value operand of
-    ``if_else_zero(c, .)`` of one condition c: {instruction: the instruction that computed c}
-    (c computed before it; ``writers``: _operand_writers, computed when not given).
-
-    CasADi's SX evaluates both branches of an ``if_else``; :func:`batched_source` runs the
-    values guarded by c in blocks that a group skips when c is 0 in every lane (the select
-    discards them then): on the paper tick the arc functions' closed forms at the safe
-    argument, discarded while |theta| < 1 (among them 10 of 21 sin/cos pairs per tick). Each
-    lane's outputs keep their bits."""
-    n = sx.n_instructions()
-    writers = _operand_writers(sx) if writers is None else writers
-    users: dict[int, list[tuple[int, int]]] = {}  # instruction -> (user, operand position)
-    for k in range(n):
-        for pos, w in enumerate(writers[k]):
-            users.setdefault(w, []).append((k, pos))
-    guard: dict[int, int | None] = {}
-    for k in reversed(range(n)):
-        if sx.instruction_id(k) == ca.OP_OUTPUT or k not in users:
-            guard[k] = None
-            continue
-        found: set = set()
-        for u, pos in users[k]:
-            if sx.instruction_id(u) == ca.OP_IF_ELSE_ZERO and pos == 1:
-                found.add(writers[u][0])
-            else:
-                found.add(guard.get(u))
-        g = found.pop() if len(found) == 1 else None
-        guard[k] = g if g is not None and g < k else None
-    return {k: g for k, g in guard.items() if g is not None}
+def _dialect(lanes: int) -> Dialect:
+    return Dialect(
+        value_type="V", zero="Z", binary=_BINARY, unary=_UNARY, libm=_libm,
+        sincos=lambda a, s, c: (f"for (int j = 0; j < LANES; ++j) {{ {s}[j] = sin({a}[j]); "
+                                f"{c}[j] = cos({a}[j]); }}"),
+        load=lambda v, i, j: f"V {v}; memcpy(&{v}, arg[{i}] + {j * lanes}, sizeof(V));",
+        store=lambda i, j, a: f"if (res[{i}]) memcpy(res[{i}] + {j * lanes}, &{a}, sizeof(V));",
+        const=lambda x: "(V){" + ", ".join([c_double(x)] * lanes) + "}",
+        test=lambda c: f"msrm_any({c})")
 
 
 def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
@@ -175,117 +103,9 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
     """
     if lanes < 1 or lanes & (lanes - 1):
         raise ValueError(f"lanes must be a power of two >= 1, got {lanes}")
-    sx = fn.expand() if fn.is_a("MXFunction") else fn
-    # Common subexpressions once (what the scalar code's separate functions cannot share:
-    # about 6 % of the paper tick); the same operations on the same values, bit-identical.
-    sx = ca.Function(sx.name(), sx.sx_in(), sx.call(sx.sx_in()), {"cse": True})
-    op_names = {getattr(ca, n): n for n in dir(ca) if n.startswith("OP_")}
-    writers = _operand_writers(sx)
-    firsts, laters = _sin_cos_pairs(sx, writers)
-    guards = _guards(sx, writers)
-    value_of: dict[int, str] = {}  # instruction -> the local value holding its result
-    seconds = {pair: k for k, pair in laters.items()}
-    firsts_of = {pair: k for k, pair in firsts.items()}
-    # Every instruction's result is its own local value (v<k>), not a slot of a work
-    # array: the compiler keeps them in vector registers where the array's loads and stores
-    # bound the speed (the same operations in the same order, so the same bits).
-
-    def arg(i: int) -> str:  # the local value of operand i of the instruction at hand
-        return value_of[operands[i]]
-
-    body: list[str] = []
-    pending: dict[int, list[str]] = {}  # guard -> the deferred assignments of its block
-    member_of: dict[int, int] = {}  # deferred instruction -> its guard
-
-    def flush(instructions) -> None:
-        """Emit, before what comes next, the block of every pending value among these."""
-        for w in instructions:
-            g = member_of.get(w)
-            if g is None or g not in pending:
-                continue
-            flush([g])  # the condition itself may wait in a block of its own
-            lines_g = pending.pop(g)
-            body.append(f"if (msrm_any({value_of[g]})) {{")
-            body.extend("  " + line for line in lines_g)
-            body.append("}")
-
-    for k in range(sx.n_instructions()):
-        op = sx.instruction_id(k)
-        ins, outs = sx.instruction_input(k), sx.instruction_output(k)
-        v = f"v{k}"
-        operands = writers[k]
-        g = guards.get(k)
-        if k in laters:  # the other of a pair: computed at the first
-            value_of[k] = (f"ps{laters[k]}" if op == ca.OP_SIN
-                                          else f"pc{laters[k]}")
-            if firsts_of[laters[k]] in member_of:
-                member_of[k] = member_of[firsts_of[laters[k]]]
-            continue
-        deferrable = g is not None and (
-            op in _BINARY or op in _UNARY or op in _LANEWISE_UNARY or op in _LANEWISE_BINARY
-            or (k in firsts and guards.get(seconds[firsts[k]]) == g))
-        if deferrable:
-            flush([g])  # its condition is computed before the block that tests it
-            # every operand of a deferred value is a value of the same block or computed
-            # before; values of another guard's block are emitted first
-            flush([w for w in operands if member_of.get(w) != g])
-        else:
-            flush(operands)
-        if k in firsts:  # sin and cos of one value in one loop (glibc's sincos), now
-            pair = firsts[k]
-            loop = (f"for (int j = 0; j < LANES; ++j) {{ ps{pair}[j] = sin({arg(0)}[j]); "
-                    f"pc{pair}[j] = cos({arg(0)}[j]); }}")
-            body.append(f"V ps{pair} = Z, pc{pair} = Z;")
-            if deferrable:
-                pending.setdefault(g, []).append(loop)
-                member_of[k] = g
-            else:
-                body.append(loop)
-            value_of[k] = f"ps{pair}" if op == ca.OP_SIN else f"pc{pair}"
-            continue
-        if op == ca.OP_CONST:
-            expr = _const(sx.instruction_constant(k), lanes)
-        elif op == ca.OP_INPUT:
-            body.append(f"V {v}; memcpy(&{v}, arg[{ins[0]}] + {ins[1] * lanes}, sizeof(V));")
-            value_of[k] = v
-            continue
-        elif op == ca.OP_OUTPUT:
-            body.append(f"if (res[{outs[0]}]) memcpy(res[{outs[0]}] + {outs[1] * lanes}, "
-                        f"&{arg(0)}, sizeof(V));")
-            continue
-        elif op == ca.OP_ASSIGN:
-            value_of[k] = arg(0)
-            if operands and operands[0] in member_of:
-                member_of[k] = member_of[operands[0]]
-            continue
-        elif op in _BINARY:
-            expr = _BINARY[op].format(a=arg(0), b=arg(1))
-        elif op in _UNARY:
-            expr = _UNARY[op].format(a=arg(0))
-        elif op in _LANEWISE_UNARY or op in _LANEWISE_BINARY:
-            call = (f"{_LANEWISE_UNARY[op]}({arg(0)}[j])" if op in _LANEWISE_UNARY
-                    else f"{_LANEWISE_BINARY[op]}({arg(0)}[j], {arg(1)}[j])")
-            loop = f"for (int j = 0; j < LANES; ++j) {v}[j] = {call};"
-            body.append(f"V {v} = Z;")
-            if deferrable:
-                pending.setdefault(g, []).append(loop)
-                member_of[k] = g
-            else:
-                body.append(loop)
-            value_of[k] = v
-            continue
-        else:
-            raise NotImplementedError(
-                f"batched_source: CasADi operation {op_names.get(op, op)} of {fn.name()} "
-                "has no vector translation")
-        if deferrable:
-            body.append(f"V {v} = Z;")
-            pending.setdefault(g, []).append(f"{v} = {expr};")
-            member_of[k] = g
-        else:
-            body.append(f"const V {v} = {expr};")
-        value_of[k] = v
-    flush(list(member_of))
+    # Values in vector registers, a group's guarded blocks skipped when no lane keeps them
+    # (ssa.py); CSE shares about 6 % of the paper tick that separate functions cannot.
+    body = straight_line_body(with_cse(fn), _dialect(lanes), f"batched_source ({fn.name()})")
     lines = [_header(lanes), f"void {name}(const double **arg, double **res) {{"]
     lines += ["  " + line for line in body]
     lines.append("}")

@@ -19,6 +19,8 @@ The limits are scenario keys (``[run]`` section, defaults in ``scenario.Scenario
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..control.step import log_layout
@@ -85,26 +87,33 @@ def coordinate_name(index: int, rate: bool = False, chart: str = "kappa_phi") ->
     return f"{entry[3] if rate else entry[2]}_{index // 2 + 1}"
 
 
+@functools.lru_cache(maxsize=32)
+def _bounds(n: int, chart: str) -> tuple[tuple[str, ...], tuple[str, ...], tuple[int, ...]]:
+    """(limit keys, names, indices in q/qd) of the bounded values of :func:`_bounded`."""
+    if chart == "curvature_vector":
+        keys = ("kappa_limit",) * n + ("kappa_rate_limit",) * n
+        names = tuple(f"kappa_{i + 1}" for i in range(n)) + tuple(
+            f"kappa_dot_{i + 1}" for i in range(n))
+        return keys, names, tuple(2 * i for i in range(n)) * 2
+    keys = tuple(e[0] for e in _COORDINATES) * n + tuple(e[1] for e in _COORDINATES) * n
+    names = (tuple(coordinate_name(j) for j in range(2 * n))
+             + tuple(coordinate_name(j, rate=True) for j in range(2 * n)))
+    return keys, names, tuple(range(2 * n)) * 2
+
+
 def _bounded(sc: Scenario, q: np.ndarray, qd: np.ndarray):
     """The bounded values of rows ``q``, ``qd`` (k, 2n) in the scenario's chart: (values
     (k, m), limits (m,), limit keys, names, indices in q/qd) of m bounds. (kappa, phi): |q_j|
     and |qd_j| per coordinate. Curvature vector: per module |kappa| = |(kappa_x, kappa_y)| and
     |kappa_dot| = |(kappa_x_dot, kappa_y_dot)|, no phi bound."""
-    n = sc.n_modules
     if sc.parametrisation == "curvature_vector":
         values = np.concatenate([np.hypot(q[:, 0::2], q[:, 1::2]),
                                  np.hypot(qd[:, 0::2], qd[:, 1::2])], axis=1)
-        keys = ["kappa_limit"] * n + ["kappa_rate_limit"] * n
-        names = [f"kappa_{i + 1}" for i in range(n)] + [f"kappa_dot_{i + 1}" for i in range(n)]
-        indices = [2 * i for i in range(n)] * 2
     else:
         values = np.abs(np.concatenate([q, qd], axis=1))
-        keys = [e[0] for e in _COORDINATES] * n + [e[1] for e in _COORDINATES] * n
-        names = ([coordinate_name(j) for j in range(2 * n)]
-                 + [coordinate_name(j, rate=True) for j in range(2 * n)])
-        indices = list(range(2 * n)) * 2
+    keys, names, indices = _bounds(sc.n_modules, sc.parametrisation)
     limits = np.array([getattr(sc, k) for k in keys])
-    return values, limits, keys, names, indices
+    return values, limits, list(keys), list(names), list(indices)
 
 
 def first_excess(sc: Scenario, q, qd) -> tuple[str, int, float, float, str] | None:
@@ -143,16 +152,32 @@ def _record_column(n_modules: int, column: int, chart: str = "kappa_phi") -> tup
     raise IndexError(column)  # pragma: no cover - every column is in the layout
 
 
+@functools.lru_cache(maxsize=16)
+def _state_columns(n_modules: int) -> tuple[slice, slice]:
+    lay = record_layout(n_modules)
+    return lay["q"], lay["qd"]
+
+
 def check_records(sc: Scenario, rows: np.ndarray) -> None:
     """Raise SimulationDiverged at the first record row (plant.record_layout) outside the
     valid region; ``rows`` (k, record size)."""
-    lay = record_layout(sc.n_modules)
-    q, qd = rows[:, lay["q"]], rows[:, lay["qd"]]
-    values, limits, _, _, _ = _bounded(sc, q, qd)
+    if not rows.shape[0]:
+        return
+    q_cols, qd_cols = _state_columns(sc.n_modules)
+    values, limits, _, _, _ = _bounded(sc, rows[:, q_cols], rows[:, qd_cols])
+    # The common case in two reductions (a third of the row-by-row test's time, which a
+    # fused run pays every chunk): the sum of all entries is finite only if each is (a NaN
+    # or inf makes it NaN or inf; a finite overflow only sends the rows to the exact test
+    # below), and one comparison of all bounded values (NaN compares False).
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = rows.sum()
+    if np.isfinite(total) and (values <= limits).all():
+        return
     # NaN compares False, so the finiteness test is what catches it.
     bad = ~np.isfinite(rows).all(axis=1) | (values > limits).any(axis=1)
     if not bad.any():
         return
+    lay = record_layout(sc.n_modules)
     row = rows[int(np.argmax(bad))]
     t, state = row[lay["t"]][0], np.concatenate([row[lay["q"]], row[lay["qd"]]])
     nonfinite = np.flatnonzero(~np.isfinite(row))

@@ -241,11 +241,11 @@ def simulate(
     structure = Structure.of(nominal, sc.parametrisation)
     p_true = (plant_parameters(sc, nominal) if plant_params is None
               else validate_plant_params(plant_params, nominal))
-    controller_vectors(sc, gains)  # gains and options are checked before anything is built
+    vectors = controller_vectors(sc, gains)  # checked before anything is built
     model = load(nominal, parametrisation=sc.parametrisation)
     model.prefetch("initial_state")  # another structure compiles it beside the library
     lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form, sc.actuation)
-    x0, st0, inputs = run_inputs(sc, nominal, model, p_true, gains)
+    x0, st0, inputs = run_inputs(sc, nominal, model, p_true, gains, vectors)
     run = _run_fused if engine == "fused" else run_python
     records, final = run(lib, model, sc, x0, st0, inputs, controller_step)
     return SimulationResult.from_records(sc, engine, records, final, p_true,
@@ -255,11 +255,12 @@ def simulate(
 
 
 def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
-               gains: Gains | None = None) -> tuple[np.ndarray, np.ndarray, dict]:
+               gains: Gains | None = None, vectors: tuple | None = None
+               ) -> tuple[np.ndarray, np.ndarray, dict]:
     """Initial plant state x0 = [q, qd], initial controller state, and the constant inputs
     of one run (set point, nominal and true parameters, gains, options, profile, force
-    pulses)."""
-    g_vec, o_vec, prof_vec = controller_vectors(sc, gains)
+    pulses); ``vectors``: controller_vectors(sc, gains) when the caller has them."""
+    g_vec, o_vec, prof_vec = controller_vectors(sc, gains) if vectors is None else vectors
     q0 = np.asarray(sc.set_point, float)
     x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)
     nq = 2 * sc.n_modules

@@ -165,7 +165,7 @@ def simulation_library(structure: Structure, substeps: int, impedance_form: str,
 #: 1.39, 16 lanes 3.77 us of C per tick and plant (16 no longer fit the registers and L1);
 #: on AVX2 8 lanes are two instructions each, which still overlap.
 BATCH_LANES = 8
-_BATCH_SOURCES = (*_SIM_SOURCES, "batched.py")
+_BATCH_SOURCES = (*_SIM_SOURCES, "batched.py", "ssa.py")
 
 
 class BatchedRollout:

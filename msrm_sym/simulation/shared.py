@@ -24,9 +24,9 @@ equal (:func:`geometry_is_shared`), which the engine checks before it selects it
 
 Its compiled ``chunk_shared`` is a cache entry of its own (``simshared-<hash>``, generated on
 the first run with a plant equal to the model; a wheel ships the paper structure's), so the
-general simulation library, which every run needs, compiles no more than before: the
-inlined graph is about three times the general chunk's C (n = 2: 0.66 MB against 0.21 MB,
-5.4 s against 1.9 s of gcc -O3).
+general simulation library, which every run needs, compiles no more than before. Its C is
+predicated.py's, which skips the branch of each select that the select discards (the arc
+functions' closed forms while |theta| < 1): n = 2, 0.34 MB of C, about 3 s of gcc -O3.
 """
 
 from __future__ import annotations
@@ -107,16 +107,6 @@ def geometry_tick(tick: ca.Function, n_modules: int) -> ca.Function:
                                keep_plant_input=True)
 
 
-def shared_chunk(tick_shared: ca.Function, chunk_ticks: int,
-                 name: str = "chunk_shared") -> ca.Function:
-    """``name``: ``chunk_ticks`` shared ticks in one call (mapaccum over z), the constants
-    entering once, like the general ``chunk`` (library.py)."""
-    mapped = tick_shared.mapaccum(f"{name}_mapped", chunk_ticks, 1)
-    args = tick_shared.mx_in()
-    return ca.Function(name, args, mapped.call(args), tick_shared.name_in(),
-                       tick_shared.name_out())
-
-
 class SharedChunkLibrary:
     """The compiled ``chunk_shared`` of one structure and set of run options (module doc).
 
@@ -140,7 +130,8 @@ class SharedChunkLibrary:
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
         self.share, self.name = share, SHARES[share]
         options = f"{substeps} {impedance_form} {library.CHUNK_TICKS}"
-        key = library.entry_key(structure, (*library._SIM_SOURCES, "shared.py"),
+        key = library.entry_key(structure, (*library._SIM_SOURCES, "shared.py",
+                                            "predicated.py", "ssa.py"),
                                 options if share == "model" else f"{options} {share}")
         directory = cached_entry(f"simshared-{key}", lambda out: self._generate(out, key),
                                  what=f"the shared-tick simulation C ({share})")
@@ -149,11 +140,11 @@ class SharedChunkLibrary:
         self._lib = ctypes.CDLL(str(build_library(directory)))
 
     def _generate(self, out: Path, key: str) -> None:
-        from ..codegen.generator import renamed, work_sizes
         from ..codegen.manifest import dump_manifest
         from ..runtime.cache import cache_dir
         from . import library
         from .plant import plant_functions
+        from .predicated import chunk_source
 
         what = "plant = model" if self.share == "model" else "the plant's geometry = model's"
         print(f"msrm_sym: generating the shared-tick simulation C ({what}; "
@@ -162,20 +153,24 @@ class SharedChunkLibrary:
         tick = plant_functions(self.structure, self.substeps, self.impedance_form)["tick"]
         shared = (shared_tick(tick) if self.share == "model"
                   else geometry_tick(tick, self.structure.n_modules))
-        fn = renamed(shared_chunk(shared, library.CHUNK_TICKS, self.name),
-                     f"msrm_simshared_{self.name}")
+        symbol, ticks = f"msrm_simshared_{self.name}", library.CHUNK_TICKS
         (out / "host").mkdir()
-        cg = ca.CodeGenerator("msrm_simulation_shared.c", {"with_header": False,
-                                                            "prefix": "msrm_simshared_"})
-        cg.add(fn)
-        cg.generate(str(out / "host") + "/")
-        ports = {key: library._port_entries(library._ports(fn, key == "inputs"))
-                 for key in ("inputs", "outputs")}
+        # The tick's discarded branches skipped (predicated.py), with CasADi's calling
+        # convention: the handle calls it as it would call CasADi's mapaccum chunk.
+        (out / "host" / "msrm_simulation_shared.c").write_text(
+            chunk_source(shared, symbol, ticks))
+        inputs = [{"name": shared.name_in(k), "shape": [shared.nnz_in(k)]}
+                  for k in range(shared.n_in())]
+        outputs = [{"name": shared.name_out(k), "shape": [shared.nnz_out(k), ticks]}
+                   for k in range(shared.n_out())]
+        work = {"n_instructions": int(shared.n_instructions()), "sz_arg": shared.n_in(),
+                "sz_res": shared.n_out(), "sz_iw": 0, "sz_w": 0}
         manifest = {"source_hash": key, "options": {
             "substeps": self.substeps, "impedance_form": self.impedance_form,
-            "chunk_ticks": library.CHUNK_TICKS, "structure": dict(self.structure.__dict__)},
+            "chunk_ticks": ticks, "structure": dict(self.structure.__dict__)},
             "share": self.share,
-            "functions": {self.name: {"symbol": fn.name(), **ports, "work": work_sizes(fn)}}}
+            "functions": {self.name: {"symbol": symbol, "inputs": inputs, "outputs": outputs,
+                                      "work": work}}}
         (out / "manifest.json").write_text(dump_manifest(manifest))
 
     def handle(self):

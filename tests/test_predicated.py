@@ -1,0 +1,133 @@
+"""Issue 17 item 1: the fused chunk as straight-line C that skips discarded branches
+(simulation/predicated.py): every operation, either side of a select and the chunk's calling
+convention against CasADi's interpreter, bit for bit. (The paper's shared and geometry chunks
+against CasADi's own C of the general chunk: tests/test_shared_tick.py.)"""
+
+from __future__ import annotations
+
+import ctypes
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from msrm_sym.runtime.build import build_library
+from msrm_sym.simulation.predicated import chunk_source
+
+
+def _cyclic_tick(outputs, n_values: int) -> ca.Function:
+    """A tick whose state holds ``n_values`` (x, y) pairs: it records ``outputs`` of the first
+    pair and rotates the state by one pair, so that tick t evaluates pair t."""
+    z = ca.SX.sym("z", 2 * n_values)
+    x, y = ca.SX.sym("x"), ca.SX.sym("y")
+    fn = ca.Function("ops", [x, y], [ca.vertcat(*outputs(x, y))])
+    record = fn(z[0], z[1])
+    return ca.Function("tick", [z], [ca.vertcat(z[2:], z[:2]), record], ["z"],
+                       ["z_next", "record"]), fn
+
+
+def _compiled(tmp_path, tick: ca.Function, ticks: int):
+    (tmp_path / "host").mkdir()
+    (tmp_path / "host" / "chunk.c").write_text(chunk_source(tick, "chunk", ticks))
+    return ctypes.CDLL(str(build_library(tmp_path)))
+
+
+def _call(lib, inputs, outputs) -> int:
+    """chunk(arg, res, NULL, NULL, 0) with numpy arrays (None: a NULL pointer)."""
+    arg = (ctypes.c_void_p * len(inputs))(*[None if a is None else a.ctypes.data
+                                            for a in inputs])
+    res = (ctypes.c_void_p * len(outputs))(*[None if r is None else r.ctypes.data
+                                             for r in outputs])
+    lib.chunk.restype = ctypes.c_int
+    return lib.chunk(arg, res, None, None, 0)
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    return bool(((a == b) | (np.isnan(a) & np.isnan(b))).all())
+
+
+def _operations(x, y):
+    small = x / (1 + x * x)  # in [-0.5, 0.5]: inside every domain below
+    return [ca.sin(x), ca.cos(x), ca.tan(small), ca.asin(small), ca.acos(small),
+            ca.atan(x), ca.sinh(small), ca.cosh(small), ca.tanh(x), ca.asinh(x),
+            ca.acosh(1 + x * x), ca.atanh(small), ca.exp(small), ca.expm1(small),
+            ca.log(1 + x * x), ca.log1p(x * x), ca.fabs(x), ca.floor(x), ca.ceil(x),
+            ca.erf(x), ca.sign(x), ca.sqrt(x * x), ca.fmax(x, y), ca.fmin(x, y),
+            ca.power(ca.fabs(x), y), ca.constpow(ca.fabs(x), 3.5), ca.atan2(x, y),
+            ca.fmod(x, y), ca.copysign(x, y), x == y, x != y, ca.logic_or(x, y),
+            ca.logic_and(x, y), ca.logic_not(x), x < y, x <= y, ca.if_else(x < y, x, y),
+            -x, x * x, 2 * x, 1 / x, ca.sin(y) * ca.cos(y)]
+
+
+def test_every_operation_equals_the_interpreter(tmp_path):
+    """Each translated operation (libm functions, pow, sign, comparisons, logic, select,
+    sin and cos of one value) on awkward pairs (0, -0, negative, NaN, inf) equals CasADi's
+    interpreter bit for bit, and the chunk chains the state column to column as mapaccum."""
+    xs = [0.0, -0.0, 1.5, -2.25, np.nan, np.inf, 3.0, -0.7]
+    ys = [0.5, -1.0, 1.5, 2.0, 1.0, -3.0, np.nan, -0.7]
+    tick, ops = _cyclic_tick(_operations, len(xs))
+    lib = _compiled(tmp_path, tick, len(xs))
+    z0 = np.ravel(np.column_stack([xs, ys]))
+    z_next = np.empty((len(xs), z0.size))  # column-major (2n, ticks): row t is column t
+    record = np.empty((len(xs), tick.nnz_out(1)))
+    assert _call(lib, [z0], [z_next, record]) == 0
+    z_ref, _ = (np.asarray(v) for v in tick.mapaccum(len(xs))(z0))
+    assert np.array_equal(z_next.T, z_ref, equal_nan=True)
+    with np.errstate(all="ignore"):
+        for t, (x, y) in enumerate(zip(xs, ys)):
+            expected = np.asarray(ops(x, y)).ravel()
+            assert _same(record[t], expected), (t, np.flatnonzero(record[t] != expected))
+
+
+def test_a_discarded_branch_is_skipped_with_the_interpreters_bits(tmp_path):
+    """The closed branch of sin(x)/x (a division, sin, cos and sqrt of its own) runs only
+    where the select keeps it: values on the series side, on the closed side, and x = 0,
+    where the dropped branch divides by zero, give the interpreter's bits; a tick whose
+    closed branch runs and one whose series runs alternate."""
+    def outputs(x, y):
+        closed = ca.sin(x) / x + ca.cos(x) * ca.sqrt(ca.fabs(x)) / (x * x)
+        series = 1 - x * x / 6 + x**4 / 120
+        return [ca.if_else(ca.fabs(x) >= 1, closed, series), y * 2]
+
+    from msrm_sym.simulation.ssa import guards, with_cse
+
+    xs = [0.0, 1.5, 0.1, -2.0, -0.5, 3.0, 0.9, 1.0]
+    tick, ops = _cyclic_tick(outputs, len(xs))
+    sx = with_cse(tick)
+    assert {ca.OP_SIN, ca.OP_COS, ca.OP_DIV, ca.OP_SQRT} <= {
+        sx.instruction_id(k) for k in guards(sx)}
+    source = chunk_source(tick, "chunk", len(xs))
+    assert "!= 0) {" in source  # a guarded block
+    lib = _compiled(tmp_path, tick, len(xs))
+    record = np.empty((len(xs), 2))
+    z0 = np.ravel(np.column_stack([xs, np.arange(len(xs))]))
+    assert _call(lib, [z0], [None, record]) == 0  # no z_next: the chunk's own buffers
+    for t, x in enumerate(xs):
+        assert np.array_equal(record[t], np.asarray(ops(x, t)).ravel()), (t, x)
+
+
+def test_null_arguments_are_zeros_and_null_results_are_skipped(tmp_path):
+    """CasADi's convention: a NULL input reads as zeros, a NULL output is not written."""
+    z, c = ca.SX.sym("z", 2), ca.SX.sym("c", 3)
+    tick = ca.Function("tick", [z, c], [z + c[:2], ca.vertcat(z[0] * c[2], z[1])],
+                       ["z", "c"], ["z_next", "record"])
+    lib = _compiled(tmp_path, tick, 4)
+    z0, record = np.array([1.0, 2.0]), np.full((4, 2), -1.0)
+    assert _call(lib, [z0, None], [None, record]) == 0
+    assert record.tolist() == [[0.0, 2.0]] * 4
+    z_next = np.empty((4, 2))
+    assert _call(lib, [z0, np.array([1.0, 0.5, 3.0])], [z_next, None]) == 0
+    assert z_next.tolist() == [[2.0, 2.5], [3.0, 3.0], [4.0, 3.5], [5.0, 4.0]]
+
+
+def test_unfit_ticks_are_refused_by_name():
+    """A tick whose state output differs from its state, a matrix port, or an operation
+    without a translation: a clear error naming it, no C written."""
+    z = ca.SX.sym("z", 2)
+    with pytest.raises(ValueError, match="z_next of z's size 2"):
+        chunk_source(ca.Function("t", [z], [z[0], z]), "c", 3)
+    m = ca.SX.sym("m", 2, 2)
+    with pytest.raises(ValueError, match="input 1 of t must be a dense column, got 2x2"):
+        chunk_source(ca.Function("t", [z, m], [z, z]), "c", 3)
+    with pytest.raises(NotImplementedError, match="OP_ERFINV"):
+        chunk_source(ca.Function("t", [z], [z, ca.erfinv(z)]), "c", 3)

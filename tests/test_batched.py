@@ -5,6 +5,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
+from emitter_cases import AWKWARD_X, AWKWARD_Y, operations, same_bits
 
 import msrm_sym as ms
 from msrm_sym import layout
@@ -103,21 +104,12 @@ def test_every_translated_operation_equals_the_interpreter(tmp_path):
     from msrm_sym.runtime.build import build_library
 
     x, y = ca.SX.sym("x"), ca.SX.sym("y")
-    small = x / (1 + x * x)  # in [-0.5, 0.5]: inside every domain below
-    outs = [ca.sin(x), ca.cos(x), ca.tan(small), ca.asin(small), ca.acos(small),
-            ca.atan(x), ca.sinh(small), ca.cosh(small), ca.tanh(x), ca.asinh(x),
-            ca.acosh(1 + x * x), ca.atanh(small), ca.exp(small), ca.expm1(small),
-            ca.log(1 + x * x), ca.log1p(x * x), ca.fabs(x), ca.floor(x), ca.ceil(x),
-            ca.erf(x), ca.sign(x), ca.sqrt(x * x), ca.fmax(x, y), ca.fmin(x, y),
-            ca.power(ca.fabs(x), y), ca.constpow(ca.fabs(x), 3.5), ca.atan2(x, y),
-            ca.fmod(x, y), ca.copysign(x, y), x == y, x != y, ca.logic_or(x, y),
-            ca.logic_and(x, y), ca.logic_not(x), x < y, x <= y, ca.if_else(x < y, x, y)]
+    outs = operations(x, y)
     fn = ca.Function("ops", [x, y], [ca.vertcat(*outs)])
     (tmp_path / "host").mkdir()
     (tmp_path / "host" / "ops.c").write_text(batched_source(fn, "ops", 8))
     lib = ctypes.CDLL(str(build_library(tmp_path)))
-    xs = np.array([0.0, -0.0, 1.5, -2.25, np.nan, np.inf, 3.0, -0.7])
-    ys = np.array([0.5, -1.0, 1.5, 2.0, 1.0, -3.0, np.nan, -0.7])
+    xs, ys = AWKWARD_X, AWKWARD_Y
     out = np.empty(len(outs) * 8)
     args = (ctypes.c_void_p * 2)(xs.ctypes.data, ys.ctypes.data)
     lib.ops(args, (ctypes.c_void_p * 1)(out.ctypes.data))
@@ -125,7 +117,7 @@ def test_every_translated_operation_equals_the_interpreter(tmp_path):
     with np.errstate(all="ignore"):
         for j in range(8):
             expected = np.asarray(fn(xs[j], ys[j])).ravel()
-            same = (lanes[:, j] == expected) | (np.isnan(lanes[:, j]) & np.isnan(expected))
+            same = same_bits(lanes[:, j], expected)
             assert same.all(), (j, np.flatnonzero(~same), lanes[~same, j], expected[~same])
 
 

@@ -10,6 +10,7 @@ import ctypes
 import casadi as ca
 import numpy as np
 import pytest
+from emitter_cases import AWKWARD_X, AWKWARD_Y, operations, same_bits
 
 from msrm_sym.runtime.build import build_library
 from msrm_sym.simulation.predicated import chunk_source
@@ -42,30 +43,12 @@ def _call(lib, inputs, outputs) -> int:
     return lib.chunk(arg, res, None, None, 0)
 
 
-def _same(a: np.ndarray, b: np.ndarray) -> bool:
-    return bool(((a == b) | (np.isnan(a) & np.isnan(b))).all())
-
-
-def _operations(x, y):
-    small = x / (1 + x * x)  # in [-0.5, 0.5]: inside every domain below
-    return [ca.sin(x), ca.cos(x), ca.tan(small), ca.asin(small), ca.acos(small),
-            ca.atan(x), ca.sinh(small), ca.cosh(small), ca.tanh(x), ca.asinh(x),
-            ca.acosh(1 + x * x), ca.atanh(small), ca.exp(small), ca.expm1(small),
-            ca.log(1 + x * x), ca.log1p(x * x), ca.fabs(x), ca.floor(x), ca.ceil(x),
-            ca.erf(x), ca.sign(x), ca.sqrt(x * x), ca.fmax(x, y), ca.fmin(x, y),
-            ca.power(ca.fabs(x), y), ca.constpow(ca.fabs(x), 3.5), ca.atan2(x, y),
-            ca.fmod(x, y), ca.copysign(x, y), x == y, x != y, ca.logic_or(x, y),
-            ca.logic_and(x, y), ca.logic_not(x), x < y, x <= y, ca.if_else(x < y, x, y),
-            -x, x * x, 2 * x, 1 / x, ca.sin(y) * ca.cos(y)]
-
-
 def test_every_operation_equals_the_interpreter(tmp_path):
     """Each translated operation (libm functions, pow, sign, comparisons, logic, select,
     sin and cos of one value) on awkward pairs (0, -0, negative, NaN, inf) equals CasADi's
     interpreter bit for bit, and the chunk chains the state column to column as mapaccum."""
-    xs = [0.0, -0.0, 1.5, -2.25, np.nan, np.inf, 3.0, -0.7]
-    ys = [0.5, -1.0, 1.5, 2.0, 1.0, -3.0, np.nan, -0.7]
-    tick, ops = _cyclic_tick(_operations, len(xs))
+    xs, ys = AWKWARD_X, AWKWARD_Y
+    tick, ops = _cyclic_tick(operations, len(xs))
     lib = _compiled(tmp_path, tick, len(xs))
     z0 = np.ravel(np.column_stack([xs, ys]))
     z_next = np.empty((len(xs), z0.size))  # column-major (2n, ticks): row t is column t
@@ -76,7 +59,7 @@ def test_every_operation_equals_the_interpreter(tmp_path):
     with np.errstate(all="ignore"):
         for t, (x, y) in enumerate(zip(xs, ys)):
             expected = np.asarray(ops(x, y)).ravel()
-            assert _same(record[t], expected), (t, np.flatnonzero(record[t] != expected))
+            assert same_bits(record[t], expected).all(), (t, record[t], expected)
 
 
 def test_a_discarded_branch_is_skipped_with_the_interpreters_bits(tmp_path):

@@ -1,0 +1,31 @@
+"""The operations and awkward values that the C emitters' interpreter comparisons run
+(tests/test_batched.py: vector lanes, tests/test_predicated.py: one value per local)."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+#: x, y pairs: zeros of both signs, negative, NaN, inf, equal values.
+AWKWARD_X = np.array([0.0, -0.0, 1.5, -2.25, np.nan, np.inf, 3.0, -0.7])
+AWKWARD_Y = np.array([0.5, -1.0, 1.5, 2.0, 1.0, -3.0, np.nan, -0.7])
+
+
+def operations(x, y) -> list:
+    """Every operation a changed tick may bring: libm functions, pow, sign, comparisons,
+    logic, select, the unary shortcuts, and sin and cos of one value."""
+    small = x / (1 + x * x)  # in [-0.5, 0.5]: inside every domain below
+    return [ca.sin(x), ca.cos(x), ca.tan(small), ca.asin(small), ca.acos(small),
+            ca.atan(x), ca.sinh(small), ca.cosh(small), ca.tanh(x), ca.asinh(x),
+            ca.acosh(1 + x * x), ca.atanh(small), ca.exp(small), ca.expm1(small),
+            ca.log(1 + x * x), ca.log1p(x * x), ca.fabs(x), ca.floor(x), ca.ceil(x),
+            ca.erf(x), ca.sign(x), ca.sqrt(x * x), ca.fmax(x, y), ca.fmin(x, y),
+            ca.power(ca.fabs(x), y), ca.constpow(ca.fabs(x), 3.5), ca.atan2(x, y),
+            ca.fmod(x, y), ca.copysign(x, y), x == y, x != y, ca.logic_or(x, y),
+            ca.logic_and(x, y), ca.logic_not(x), x < y, x <= y, ca.if_else(x < y, x, y),
+            -x, x * x, 2 * x, 1 / x, ca.sin(y) * ca.cos(y)]
+
+
+def same_bits(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Entrywise: equal, or NaN in both."""
+    return (a == b) | (np.isnan(a) & np.isnan(b))

@@ -223,7 +223,7 @@ def main(argv: list[str] | None = None) -> int:
                      "mode": "quick" if cfg.quick else "full", "machine": info}
     sections = [
         ("micro", lambda: section_micro(cfg)),
-        ("paper", lambda: section_paper(cfg)),
+        ("paper", lambda: section_paper(cfg, work)),
         # Before the peers: the JAX peer starts threads, and forking a pool after that
         # can deadlock.
         ("montecarlo", lambda: section_montecarlo(cfg)),

@@ -62,7 +62,50 @@ def paper_chunk_runner(chunk: str = "chunk", **overrides):
     return run, [z0, *values], sc
 
 
-def section_paper(cfg: Config) -> dict:
+CASADI_C_ROW = "the same tick, CasADi's C (both branches of each select)"
+CASADI_C_FINAL = "geometry chunk, CasADi's C"
+
+
+def casadi_geometry_chunk(args: list, work: Path):
+    """The geometry chunk (what the paper run takes) as CasADi's own C (``mapaccum`` of the
+    same SX tick, both branches of every select evaluated), compiled with the cache's flags:
+    the side-by-side reference of the predicated C (simulation/predicated.py). ``args``: the
+    tick's input values (paper_chunk_runner). Returns run() -> final [q, qd]."""
+    import ctypes
+
+    from closed_loop import _compile
+    from timing import CFunction
+
+    from msrm_sym.simulation.library import CHUNK_TICKS
+    from msrm_sym.simulation.plant import plant_functions
+    from msrm_sym.simulation.shared import geometry_tick
+    from msrm_sym.symbolic.model_functions import Structure
+
+    tick = geometry_tick(plant_functions(Structure(), 1, "configuration")["tick"], 2)
+    mapped = tick.mapaccum("chunk_mapped", CHUNK_TICKS, 1)
+    margs = tick.mx_in()  # the constants once, broadcast over the chunk, as the engine's
+    chunk = ca.Function("casadi_chunk_geometry", margs, mapped.call(margs))
+    work.mkdir(parents=True, exist_ok=True)
+    cg = ca.CodeGenerator("casadi_chunk_geometry.c", {"with_header": False})
+    cg.add(chunk)
+    cg.generate(str(work) + "/")
+    _compile(work / "casadi_chunk_geometry.c", work / "libcasadi_chunk_geometry.so")
+    h = CFunction(ctypes.CDLL(str(work / "libcasadi_chunk_geometry.so")), chunk)
+    for buf, value in zip(h.inputs, args):
+        buf[:] = value
+    z0, nz, n_chunks = np.array(args[0]), tick.nnz_in(0), 10
+
+    def run():
+        h.inputs[0][:] = z0
+        for _ in range(n_chunks):
+            h()
+            h.inputs[0][:] = h.outputs[0][-nz:]
+        return h.inputs[0][1:9].copy()
+
+    return run
+
+
+def section_paper(cfg: Config, work: Path) -> dict:
     from msrm_sym.simulation import simulate
     from msrm_sym.simulation.plant import plant_functions
     from msrm_sym.symbolic.model_functions import Structure
@@ -73,6 +116,7 @@ def section_paper(cfg: Config) -> dict:
     r_python = simulate("paper", controller="absm", engine="python")
     chunk_run, args, sc = paper_chunk_runner("chunk_geometry")  # what simulate() runs
     general_run, _, _ = paper_chunk_runner()
+    casadi_run = casadi_geometry_chunk(args, work / "paper_casadi_chunk")
     n_ticks = sc.n_ticks
     tick = plant_functions(Structure(), sc.rk4_substeps, sc.impedance_form)["tick"]
     dargs = [ca.DM(a) for a in args]
@@ -99,6 +143,7 @@ def section_paper(cfg: Config) -> dict:
         "fused simulate()": lambda: simulate("paper", controller="absm", engine="fused"),
         "python simulate()": lambda: simulate("paper", controller="absm", engine="python"),
         "fused chunks only (C)": chunk_run,
+        CASADI_C_ROW: casadi_run,
         "the same, general chunk (C)": general_run,
         "plant = model: general chunk (C)": nominal_general,
         "plant = model: shared tick (C)": nominal_shared,
@@ -107,7 +152,7 @@ def section_paper(cfg: Config) -> dict:
                     "interpreter: tick mapaccum": interp_mapaccum},
                    cfg.medium_repeats, target_s=None)
     finals = {"python": r_python.final_state, "fused chunks only (C)": chunk_run(),
-              "general chunk": general_run(),
+              "general chunk": general_run(), CASADI_C_FINAL: casadi_run(),
               "interpreter loop": interp_loop(), "interpreter mapaccum": interp_mapaccum()}
     ref = r_fused.final_state
     dev = {k: float(np.max(np.abs(v - ref))) for k, v in finals.items()}
@@ -126,6 +171,17 @@ def section_paper(cfg: Config) -> dict:
         f"in the compiled chunks + {(fused_s - c_s) * 1e3:.1f} ms set-up and result "
         f"assembly. Final states agree to {max(dev.values()):.1e} (fused is the reference). "
         f"First call of the process (loads/compiles the libraries): {first_call:.2f} s.")
+    from msrm_sym.simulation.shared import geometry_tick
+    from msrm_sym.simulation.ssa import guards, with_cse
+
+    sx_geometry = with_cse(geometry_tick(tick, sc.n_modules))
+    n_guarded = len(guards(sx_geometry))
+    predicated_x = c_s / fast[CASADI_C_ROW].median
+    say(f"   The fused chunks are predicated C (simulation/predicated.py): {n_guarded} of the "
+        f"geometry tick's {sx_geometry.n_instructions()} instructions are values that one "
+        "branch of a select keeps, computed only when it keeps them; "
+        f"{predicated_x:.2f}x the time of CasADi's C of the same tick (which evaluates both "
+        f"branches), final states equal to {dev[CASADI_C_FINAL]:.1e}.")
     shared_x = (fast["plant = model: general chunk (C)"].median
                 / fast["plant = model: shared tick (C)"].median)
     say(f"   Plant = model (no uncertainty): the shared tick (M, h once for the controller "
@@ -141,8 +197,6 @@ def section_paper(cfg: Config) -> dict:
     from msrm_sym.simulation.shared import shared_tick
 
     ops_shared = tick_operations(shared_tick(tick))
-    from msrm_sym.simulation.shared import geometry_tick
-
     ops_geometry = tick_operations(geometry_tick(tick, sc.n_modules))
     say(f"   Shared tick (plant = model): {ops_shared['arithmetic']} arithmetic operations "
         f"({ops_shared['arithmetic'] / LOWER_BOUND_OPS:.2f}x the lower bound); geometry tick "
@@ -156,7 +210,8 @@ def section_paper(cfg: Config) -> dict:
             "ops_vs_lower_bound": ops["arithmetic"] / LOWER_BOUND_OPS,
             "shared_tick_speedup": shared_x, "shared_tick_operations": ops_shared,
             "geometry_tick_operations": ops_geometry,
-            "shared_tick_final_deviation": shared_dev}
+            "shared_tick_final_deviation": shared_dev,
+            "predicated_vs_casadi_c": predicated_x, "geometry_tick_guarded": n_guarded}
 
 
 #: Issue 17's estimate of the fewest operations per paper tick of the same algorithm (one

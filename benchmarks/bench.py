@@ -62,8 +62,9 @@ TARGETS = {
     "paper_fused_ms": (15.0, "max", "ms"),
     "python_extra_us_per_tick": (3.0, "max", "us"),
     "paper_ops_vs_lower_bound": (1.25, "max", "x"),
-    # Like for like (issue 17): msrm_sym's MX-calls PD loop, where controller and plant each
-    # evaluate M and h, as with model mismatch; the SX-inlined rows are printed, not targets.
+    # Like for like (issue 17): the PD loop as one SX graph with two parameter inputs, where
+    # controller and plant each evaluate M and h, as with model mismatch (predicated C, as
+    # the fused engine's chunks); the CasADi-C, MX-calls and SX-shared rows are printed only.
     "pd_speedup_vs_pydy_rk4": (40.0, "min", "x"),
     "pd_speedup_vs_pydy_odeint": (3.0, "min", "x"),
     "pd_speedup_vs_sympy_rk4": (300.0, "min", "x"),

@@ -167,7 +167,13 @@ def section_paper(cfg: Config, work: Path) -> dict:
               f"2. Paper scenario (ABSM, {n_ticks} ticks at 1 kHz, RK4)"))
     extra = us(fast["python simulate()"].median - fused_s) / n_ticks
     c_s = fast["fused chunks only (C)"].median
-    say(f"   Python loop costs {extra:.2f} us per tick over fused; fused = {c_s * 1e3:.1f} ms "
+    c_gap = us(fast["the same, general chunk (C)"].median - c_s) / n_ticks
+    say(f"   Python loop costs {extra:.2f} us per tick over fused; at least {c_gap:.2f} us of "
+        "it is C: its three compiled calls are CasADi's general C (both branches, the "
+        "plant's own kinematics), like the general chunk, which runs that much per tick over "
+        "the fused one (predicated, the model's geometry); over the general chunk "
+        f"{extra - c_gap:.2f} us.")
+    say(f"   Fused = {c_s * 1e3:.1f} ms "
         f"in the compiled chunks + {(fused_s - c_s) * 1e3:.1f} ms set-up and result "
         f"assembly. Final states agree to {max(dev.values()):.1e} (fused is the reference). "
         f"First call of the process (loads/compiles the libraries): {first_call:.2f} s.")
@@ -205,7 +211,8 @@ def section_paper(cfg: Config, work: Path) -> dict:
         "; the target is measured on the general tick (any plant).")
     return {"n_ticks": n_ticks, "times": {k: v.as_dict() for k, v in times.items()},
             "fused_ms": fused_s * 1e3, "c_chunks_ms": c_s * 1e3,
-            "python_extra_us_per_tick": extra, "final_state_deviation": dev,
+            "python_extra_us_per_tick": extra, "python_extra_over_general_us": extra - c_gap,
+            "final_state_deviation": dev,
             "first_call_s": first_call, "operations_per_tick": ops,
             "ops_vs_lower_bound": ops["arithmetic"] / LOWER_BOUND_OPS,
             "shared_tick_speedup": shared_x, "shared_tick_operations": ops_shared,

@@ -59,7 +59,7 @@ def section_scaling(cfg: Config) -> dict:
               f"5. Scaling with the number of modules (n = 1..{cfg.n_max}; paper ABSM "
               "scenario with 2n entries, 1 s)"))
     say("   us/tick C: the fused chunks alone; simulate(): the whole call over 1000 ticks (its "
-        "fixed set-up and result assembly, ~10 ms, included). first use: first simulate() of "
+        "fixed set-up and result assembly included). first use: first simulate() of "
         "the process for that n (includes generating and compiling the model and simulation "
         "libraries into the cache when they are missing).")
     _plot_scaling(data, exps)

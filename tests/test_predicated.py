@@ -103,6 +103,18 @@ def test_null_arguments_are_zeros_and_null_results_are_skipped(tmp_path):
     assert z_next.tolist() == [[2.0, 2.5], [3.0, 3.0], [4.0, 3.5], [5.0, 4.0]]
 
 
+def test_empty_ports_compile_and_run(tmp_path):
+    """Empty ports (an input of no entries, a record of none, as the PD benchmark's chunk
+    has): no zero-length C arrays, the state still chained tick to tick."""
+    z, empty = ca.SX.sym("z", 2), ca.SX.sym("e", 0)
+    tick = ca.Function("tick", [z, empty], [2 * z, ca.SX(0, 1)], ["z", "e"],
+                       ["z_next", "record"])
+    lib = _compiled(tmp_path, tick, 3)
+    z_next = np.empty((3, 2))
+    assert _call(lib, [np.array([1.0, -1.0]), None], [z_next, None]) == 0
+    assert z_next.tolist() == [[2.0, -2.0], [4.0, -4.0], [8.0, -8.0]]
+
+
 def test_unfit_ticks_are_refused_by_name():
     """A tick whose state output differs from its state, a matrix port, or an operation
     without a translation: a clear error naming it, no C written."""

@@ -120,13 +120,13 @@ def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int) -> str:
     if tick.n_out() != 2 or tick.nnz_out(0) != nz:
         raise ValueError(f"chunk_source: {tick.name()} must return (z_next, record), z_next of "
                          f"z's size {nz}")
-    widest = max(tick.nnz_in(k) for k in range(n_in))
+    widest = max(1, *(tick.nnz_in(k) for k in range(n_in)))  # C has no empty arrays
     source = _HEADER + tick_source(tick, f"{symbol}_tick")
     source += f"""
 int {symbol}(const double **arg, double **res, long long *iw, double *w, int mem) {{
   static const double zeros[{widest}];
   const double *a[{n_in}];
-  double *r[2], spare[2][{nz}];
+  double *r[2], spare[2][{max(nz, 1)}];
   int t, i;
   (void)iw; (void)w; (void)mem;
   for (i = 0; i < {n_in}; ++i) a[i] = arg[i] ? arg[i] : zeros;

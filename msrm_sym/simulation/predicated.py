@@ -17,7 +17,7 @@ import casadi as ca
 
 from .ssa import Dialect, c_double, straight_line_body, with_cse
 
-__all__ = ["chunk_source", "tick_source"]
+__all__ = ["chunk_manifest", "chunk_source", "tick_source"]
 
 #: CasADi operation -> C for double operands a, b (truth values 1.0 / 0.0, as CasADi's).
 _BINARY = {
@@ -80,6 +80,18 @@ def _sparsity(name: str, shapes: list[tuple[int, int]]) -> str:
             "    default: return 0;\n  }\n}\n")
 
 
+def chunk_manifest(tick: ca.Function, symbol: str, chunk_ticks: int) -> dict:
+    """The manifest entry of :func:`chunk_source`'s function (runtime/handle.py reads it):
+    symbol, ports (inputs as ``tick``'s, outputs (size, chunk_ticks)) and work sizes."""
+    return {"symbol": symbol,
+            "inputs": [{"name": tick.name_in(k), "shape": [tick.nnz_in(k)]}
+                       for k in range(tick.n_in())],
+            "outputs": [{"name": tick.name_out(k), "shape": [tick.nnz_out(k), chunk_ticks]}
+                        for k in range(tick.n_out())],
+            "work": {"n_instructions": int(tick.n_instructions()), "sz_arg": tick.n_in(),
+                     "sz_res": tick.n_out(), "sz_iw": 0, "sz_w": 0}}
+
+
 def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int) -> str:
     """C of ``symbol``: ``chunk_ticks`` ticks (``mapaccum`` over the first input) with
     CasADi's calling convention ``int symbol(const double **arg, double **res, long long *iw,
@@ -121,6 +133,7 @@ def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int) -> str:
         raise ValueError(f"chunk_source: {tick.name()} must return (z_next, record), z_next of "
                          f"z's size {nz}")
     widest = max(1, *(tick.nnz_in(k) for k in range(n_in)))  # C has no empty arrays
+    work = chunk_manifest(tick, symbol, chunk_ticks)["work"]
     source = _HEADER + tick_source(tick, f"{symbol}_tick")
     source += f"""
 int {symbol}(const double **arg, double **res, long long *iw, double *w, int mem) {{
@@ -143,10 +156,10 @@ int {symbol}(const double **arg, double **res, long long *iw, double *w, int mem
 long long {symbol}_n_in(void) {{ return {n_in}; }}
 long long {symbol}_n_out(void) {{ return 2; }}
 int {symbol}_work(long long *sz_arg, long long *sz_res, long long *sz_iw, long long *sz_w) {{
-  if (sz_arg) *sz_arg = {n_in};
-  if (sz_res) *sz_res = 2;
-  if (sz_iw) *sz_iw = 0;
-  if (sz_w) *sz_w = 0;
+  if (sz_arg) *sz_arg = {work["sz_arg"]};
+  if (sz_res) *sz_res = {work["sz_res"]};
+  if (sz_iw) *sz_iw = {work["sz_iw"]};
+  if (sz_w) *sz_w = {work["sz_w"]};
   return 0;
 }}
 """

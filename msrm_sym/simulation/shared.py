@@ -144,7 +144,7 @@ class SharedChunkLibrary:
         from ..runtime.cache import cache_dir
         from . import library
         from .plant import plant_functions
-        from .predicated import chunk_source
+        from .predicated import chunk_manifest, chunk_source
 
         what = "plant = model" if self.share == "model" else "the plant's geometry = model's"
         print(f"msrm_sym: generating the shared-tick simulation C ({what}; "
@@ -159,18 +159,11 @@ class SharedChunkLibrary:
         # convention: the handle calls it as it would call CasADi's mapaccum chunk.
         (out / "host" / "msrm_simulation_shared.c").write_text(
             chunk_source(shared, symbol, ticks))
-        inputs = [{"name": shared.name_in(k), "shape": [shared.nnz_in(k)]}
-                  for k in range(shared.n_in())]
-        outputs = [{"name": shared.name_out(k), "shape": [shared.nnz_out(k), ticks]}
-                   for k in range(shared.n_out())]
-        work = {"n_instructions": int(shared.n_instructions()), "sz_arg": shared.n_in(),
-                "sz_res": shared.n_out(), "sz_iw": 0, "sz_w": 0}
         manifest = {"source_hash": key, "options": {
             "substeps": self.substeps, "impedance_form": self.impedance_form,
             "chunk_ticks": ticks, "structure": dict(self.structure.__dict__)},
             "share": self.share,
-            "functions": {self.name: {"symbol": symbol, "inputs": inputs, "outputs": outputs,
-                                      "work": work}}}
+            "functions": {self.name: chunk_manifest(shared, symbol, ticks)}}
         (out / "manifest.json").write_text(dump_manifest(manifest))
 
     def handle(self):

@@ -6,9 +6,12 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-#: x, y pairs: zeros of both signs, negative, NaN, inf, equal values.
-AWKWARD_X = np.array([0.0, -0.0, 1.5, -2.25, np.nan, np.inf, 3.0, -0.7])
-AWKWARD_Y = np.array([0.5, -1.0, 1.5, 2.0, 1.0, -3.0, np.nan, -0.7])
+#: x, y pairs: zeros of both signs (alone, and tied with each other: which one fmax and fmin
+#: return), negative, NaN (either and both), inf, equal values.
+AWKWARD_X = np.array([0.0, -0.0, 1.5, -2.25, np.nan, np.inf, 3.0, -0.7,
+                      0.0, -0.0, np.nan, -np.inf, 2.0, -1.0, 0.0, 5e-324])
+AWKWARD_Y = np.array([0.5, -1.0, 1.5, 2.0, 1.0, -3.0, np.nan, -0.7,
+                      -0.0, 0.0, np.nan, np.inf, np.inf, -np.inf, 0.0, -5e-324])
 
 
 def operations(x, y) -> list:
@@ -27,5 +30,6 @@ def operations(x, y) -> list:
 
 
 def same_bits(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Entrywise: equal, or NaN in both."""
-    return (a == b) | (np.isnan(a) & np.isnan(b))
+    """Entrywise: the same bits (so +0 and -0 differ), or NaN in both."""
+    return (a.view(np.int64) == b.view(np.int64)) | (np.isnan(a) & np.isnan(b))
+

@@ -97,8 +97,9 @@ def test_unsupported_operation_is_named():
 
 def test_every_translated_operation_equals_the_interpreter(tmp_path):
     """The operations a changed tick may bring (libm functions, pow, sign, comparisons,
-    logic) on 8 lanes of awkward values (0, -0, negative, NaN, inf): each lane equals
-    CasADi's interpreter bit for bit (NaN where it gives NaN)."""
+    logic, fmax and fmin inline or called) on one lane per awkward pair (0, -0 and their
+    ties, negative, NaN, inf): each lane equals CasADi's interpreter bit for bit (NaN where
+    it gives NaN)."""
     import ctypes
 
     from msrm_sym.runtime.build import build_library
@@ -107,15 +108,16 @@ def test_every_translated_operation_equals_the_interpreter(tmp_path):
     outs = operations(x, y)
     fn = ca.Function("ops", [x, y], [ca.vertcat(*outs)])
     (tmp_path / "host").mkdir()
-    (tmp_path / "host" / "ops.c").write_text(batched_source(fn, "ops", 8))
-    lib = ctypes.CDLL(str(build_library(tmp_path)))
     xs, ys = AWKWARD_X, AWKWARD_Y
-    out = np.empty(len(outs) * 8)
+    n = xs.size  # lanes: one per pair
+    (tmp_path / "host" / "ops.c").write_text(batched_source(fn, "ops", n))
+    lib = ctypes.CDLL(str(build_library(tmp_path)))
+    out = np.empty(len(outs) * n)
     args = (ctypes.c_void_p * 2)(xs.ctypes.data, ys.ctypes.data)
     lib.ops(args, (ctypes.c_void_p * 1)(out.ctypes.data))
-    lanes = out.reshape(len(outs), 8)
+    lanes = out.reshape(len(outs), n)
     with np.errstate(all="ignore"):
-        for j in range(8):
+        for j in range(n):
             expected = np.asarray(fn(xs[j], ys[j])).ravel()
             same = same_bits(lanes[:, j], expected)
             assert same.all(), (j, np.flatnonzero(~same), lanes[~same, j], expected[~same])

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .ssa import Dialect, c_double, straight_line_body, with_cse
+from .ssa import INLINE_MIN_MAX, Dialect, c_double, straight_line_body, with_cse
 
 #: CasADi operation -> C for vector operands a, b ("V" the vector type, "Z" its zero, "L"
 #: the integer vector type of comparison masks, "B1" a vector of ones as comparison results).
@@ -33,6 +33,9 @@ _BINARY = {
     ca.OP_OR: "MSRM_TRUTH(({a} != Z) | ({b} != Z))",
     ca.OP_IF_ELSE_ZERO: "(V)((L)({b}) & ({a} != Z))",
 }
+if INLINE_MIN_MAX:  # the interpreter's fmax and fmin, bit for bit (ssa.INLINE_MIN_MAX)
+    _BINARY[ca.OP_FMAX] = "MSRM_BLEND(({a} < {b}) | ({a} != {a}), {b}, {a})"
+    _BINARY[ca.OP_FMIN] = "MSRM_BLEND(({b} < {a}) | ({a} != {a}), {b}, {a})"
 _UNARY = {
     ca.OP_NEG: "-{a}",
     ca.OP_SQ: "{a} * {a}",
@@ -53,6 +56,8 @@ static const V Z = {{0}};
 typedef __typeof__(Z < Z) L; /* the integer vector of comparison masks */
 /* A comparison mask (-1 / 0 per lane) as CasADi's truth values 1.0 / 0.0. */
 #define MSRM_TRUTH(m) __builtin_convertvector(-(m), V)
+/* Per lane x where the mask m is set, else y (C has no ?: on vectors). */
+#define MSRM_BLEND(m, x, y) ((V)(((L)(x) & (m)) | ((L)(y) & ~(m))))
 static inline double msrm_sign(double x) {{ return x < 0 ? -1 : (x > 0 ? 1 : x); }}
 /* Whether any lane of a truth value is nonzero (a guarded block runs, ssa.guards). */
 static inline int msrm_any(V x) {{

@@ -28,6 +28,7 @@ from ..runtime.compiled import CompiledSpec, FunctionHandle
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import Port
 from .plant import plant_functions
+from .ssa import EMITTER_OPTIONS
 
 #: Ticks per fused call: one compiled call runs this many controller periods.
 CHUNK_TICKS = 1000
@@ -195,7 +196,7 @@ class BatchedRollout:
             raise ValueError(f"share must be None or 'geometry', got {share!r}")
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
         self.lanes, self.share = int(lanes), share
-        options = f"{substeps} {impedance_form} {self.lanes}"
+        options = f"{substeps} {impedance_form} {self.lanes} {EMITTER_OPTIONS}"
         key = entry_key(structure, _BATCH_SOURCES,
                         options if share is None else f"{options} {share}")
         directory = cached_entry(f"simb-{key}", lambda out: self._generate(out, key),

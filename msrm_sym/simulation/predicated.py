@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .ssa import Dialect, c_double, straight_line_body, with_cse
+from .ssa import INLINE_MIN_MAX, Dialect, c_double, straight_line_body, with_cse
 
 __all__ = ["chunk_manifest", "chunk_source", "tick_source"]
 
@@ -33,6 +33,9 @@ _BINARY = {
     ca.OP_OR: "(double)({a} != 0 || {b} != 0)",
     ca.OP_IF_ELSE_ZERO: "({a} != 0 ? {b} : 0.0)",
 }
+if INLINE_MIN_MAX:  # the interpreter's fmax and fmin, bit for bit (ssa.INLINE_MIN_MAX)
+    _BINARY[ca.OP_FMAX] = "(({a} < {b}) || ({a} != {a}) ? {b} : {a})"
+    _BINARY[ca.OP_FMIN] = "(({b} < {a}) || ({a} != {a}) ? {b} : {a})"
 _UNARY = {
     ca.OP_NEG: "-{a}",
     ca.OP_SQ: "{a} * {a}",

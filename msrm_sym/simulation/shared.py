@@ -124,12 +124,13 @@ class SharedChunkLibrary:
         from ..runtime.build import build_library
         from ..runtime.cache import cached_entry
         from . import library
+        from .ssa import EMITTER_OPTIONS
 
         if share not in SHARES:
             raise ValueError(f"share must be one of {list(SHARES)}, got {share!r}")
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
         self.share, self.name = share, SHARES[share]
-        options = f"{substeps} {impedance_form} {library.CHUNK_TICKS}"
+        options = f"{substeps} {impedance_form} {library.CHUNK_TICKS} {EMITTER_OPTIONS}"
         key = library.entry_key(structure, (*library._SIM_SOURCES, "shared.py",
                                             "predicated.py", "ssa.py"),
                                 options if share == "model" else f"{options} {share}")

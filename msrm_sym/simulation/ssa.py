@@ -19,12 +19,13 @@ because no library emits C from CasADi's instruction list with skipped branches:
 from __future__ import annotations
 
 import dataclasses
+import platform
 from collections.abc import Callable
 
 import casadi as ca
 
-__all__ = ["Dialect", "guards", "operand_writers", "sin_cos_pairs", "straight_line_body",
-           "with_cse"]
+__all__ = ["EMITTER_OPTIONS", "INLINE_MIN_MAX", "Dialect", "guards", "operand_writers",
+           "sin_cos_pairs", "straight_line_body", "with_cse"]
 
 #: CasADi's libm operations: unary and binary, by the C function that evaluates them
 #: (msrm_sign is CasADi's sign: -1, 1, or x itself for 0 and NaN; a dialect defines it).
@@ -39,6 +40,18 @@ LIBM_UNARY = {
 LIBM_BINARY = {ca.OP_FMAX: "fmax", ca.OP_FMIN: "fmin", ca.OP_POW: "pow",
                ca.OP_CONSTPOW: "pow", ca.OP_ATAN2: "atan2", ca.OP_FMOD: "fmod",
                ca.OP_COPYSIGN: "copysign"}
+
+#: Whether fmax and fmin are written inline (a dialect's ``binary`` entries for them) rather
+#: than called per value: on x86-64, where CasADi's interpreter computes fmax(x, y) as y if
+#: x < y or x is NaN, else x (so a tie of +0 and -0 gives x), fmin as y if y < x or x is
+#: NaN, else x: what GCC makes of C's fmax and fmin there, unlike glibc's own functions,
+#: which return y on that tie. Elsewhere (aarch64's fmaxnm orders -0 below +0) the call
+#: stays. The operation tests compare both forms with the interpreter, ties of signed zeros
+#: and NaNs included. Inline, a batched paper tick runs in 0.84x the time (its 22
+#: saturations were 176 function calls per group of 8 plants).
+INLINE_MIN_MAX = platform.machine().lower() in ("x86_64", "amd64")
+#: What the emitted C depends on beyond its sources: part of the cache keys of its entries.
+EMITTER_OPTIONS = "inline-min-max" if INLINE_MIN_MAX else "libm-min-max"
 
 
 @dataclasses.dataclass(frozen=True)

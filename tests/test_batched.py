@@ -99,7 +99,8 @@ def test_every_translated_operation_equals_the_interpreter(tmp_path):
     """The operations a changed tick may bring (libm functions, pow, sign, comparisons,
     logic, fmax and fmin inline or called) on one lane per awkward pair (0, -0 and their
     ties, negative, NaN, inf): each lane equals CasADi's interpreter bit for bit (NaN where
-    it gives NaN)."""
+    it gives NaN). Reproduces: the per-lane calls of glibc's fmax and fmin returned y on a
+    tie of +0 and -0, where the interpreter returns x."""
     import ctypes
 
     from msrm_sym.runtime.build import build_library

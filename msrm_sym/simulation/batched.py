@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .ssa import INLINE_MIN_MAX, Dialect, c_double, straight_line_body, with_cse
+from .ssa import SIGN_C, Dialect, c_double, min_max, straight_line_body, with_cse
 
 #: CasADi operation -> C for vector operands a, b ("V" the vector type, "Z" its zero, "L"
 #: the integer vector type of comparison masks, "B1" a vector of ones as comparison results).
@@ -32,10 +32,8 @@ _BINARY = {
     ca.OP_AND: "MSRM_TRUTH(({a} != Z) & ({b} != Z))",
     ca.OP_OR: "MSRM_TRUTH(({a} != Z) | ({b} != Z))",
     ca.OP_IF_ELSE_ZERO: "(V)((L)({b}) & ({a} != Z))",
+    **min_max(lambda mask, then, otherwise: f"MSRM_BLEND({mask}, {then}, {otherwise})", "|"),
 }
-if INLINE_MIN_MAX:  # the interpreter's fmax and fmin, bit for bit (ssa.INLINE_MIN_MAX)
-    _BINARY[ca.OP_FMAX] = "MSRM_BLEND(({a} < {b}) | ({a} != {a}), {b}, {a})"
-    _BINARY[ca.OP_FMIN] = "MSRM_BLEND(({b} < {a}) | ({a} != {a}), {b}, {a})"
 _UNARY = {
     ca.OP_NEG: "-{a}",
     ca.OP_SQ: "{a} * {a}",
@@ -58,8 +56,7 @@ typedef __typeof__(Z < Z) L; /* the integer vector of comparison masks */
 #define MSRM_TRUTH(m) __builtin_convertvector(-(m), V)
 /* Per lane x where the mask m is set, else y (C has no ?: on vectors). */
 #define MSRM_BLEND(m, x, y) ((V)(((L)(x) & (m)) | ((L)(y) & ~(m))))
-static inline double msrm_sign(double x) {{ return x < 0 ? -1 : (x > 0 ? 1 : x); }}
-/* Whether any lane of a truth value is nonzero (a guarded block runs, ssa.guards). */
+{SIGN_C}/* Whether any lane of a truth value is nonzero (a guarded block runs, ssa.guards). */
 static inline int msrm_any(V x) {{
   for (int j = 0; j < LANES; ++j) if (x[j] != 0) return 1;
   return 0;

@@ -24,11 +24,11 @@ from collections.abc import Callable
 
 import casadi as ca
 
-__all__ = ["EMITTER_OPTIONS", "INLINE_MIN_MAX", "Dialect", "guards", "operand_writers",
-           "sin_cos_pairs", "straight_line_body", "with_cse"]
+__all__ = ["EMITTER_OPTIONS", "INLINE_MIN_MAX", "SIGN_C", "Dialect", "guards", "min_max",
+           "operand_writers", "sin_cos_pairs", "straight_line_body", "with_cse"]
 
 #: CasADi's libm operations: unary and binary, by the C function that evaluates them
-#: (msrm_sign is CasADi's sign: -1, 1, or x itself for 0 and NaN; a dialect defines it).
+#: (msrm_sign is CasADi's sign: -1, 1, or x itself for 0 and NaN; :data:`SIGN_C`).
 LIBM_UNARY = {
     ca.OP_SQRT: "sqrt", ca.OP_SIN: "sin", ca.OP_COS: "cos", ca.OP_TAN: "tan",
     ca.OP_ASIN: "asin", ca.OP_ACOS: "acos", ca.OP_ATAN: "atan", ca.OP_SINH: "sinh",
@@ -52,6 +52,19 @@ LIBM_BINARY = {ca.OP_FMAX: "fmax", ca.OP_FMIN: "fmin", ca.OP_POW: "pow",
 INLINE_MIN_MAX = platform.machine().lower() in ("x86_64", "amd64")
 #: What the emitted C depends on beyond its sources: part of the cache keys of its entries.
 EMITTER_OPTIONS = "inline-min-max" if INLINE_MIN_MAX else "libm-min-max"
+#: CasADi's sign (LIBM_UNARY's msrm_sign) in C, for a dialect's header.
+SIGN_C = "static inline double msrm_sign(double x) { return x < 0 ? -1 : (x > 0 ? 1 : x); }\n"
+
+
+def min_max(select: Callable[[str, str, str], str], either: str) -> dict[int, str]:
+    """A dialect's ``binary`` templates of fmax and fmin as the interpreter computes them
+    (:data:`INLINE_MIN_MAX`), from its ``select(mask, then, otherwise)`` and its ``either``
+    operator on masks; empty where the libm call stays."""
+    if not INLINE_MIN_MAX:
+        return {}
+    a_is_nan = "({a} != {a})"
+    return {ca.OP_FMAX: select(f"({{a}} < {{b}}) {either} {a_is_nan}", "{b}", "{a}"),
+            ca.OP_FMIN: select(f"({{b}} < {{a}}) {either} {a_is_nan}", "{b}", "{a}")}
 
 
 @dataclasses.dataclass(frozen=True)

@@ -66,22 +66,19 @@ CASADI_C_ROW = "the same tick, CasADi's C (both branches of each select)"
 CASADI_C_FINAL = "geometry chunk, CasADi's C"
 
 
-def casadi_geometry_chunk(args: list, work: Path):
+def casadi_geometry_chunk(tick: ca.Function, args: list, sc, work: Path):
     """The geometry chunk (what the paper run takes) as CasADi's own C (``mapaccum`` of the
-    same SX tick, both branches of every select evaluated), compiled with the cache's flags:
-    the side-by-side reference of the predicated C (simulation/predicated.py). ``args``: the
-    tick's input values (paper_chunk_runner). Returns run() -> final [q, qd]."""
+    same SX tick ``tick``, shared.geometry_tick, both branches of every select evaluated),
+    compiled with the cache's flags: the side-by-side reference of the predicated C
+    (simulation/predicated.py). ``args``: the tick's input values, ``sc`` the scenario
+    (paper_chunk_runner). Returns run() -> final [q, qd]."""
     import ctypes
 
     from closed_loop import _compile
     from timing import CFunction
 
     from msrm_sym.simulation.library import CHUNK_TICKS
-    from msrm_sym.simulation.plant import plant_functions
-    from msrm_sym.simulation.shared import geometry_tick
-    from msrm_sym.symbolic.model_functions import Structure
 
-    tick = geometry_tick(plant_functions(Structure(), 1, "configuration")["tick"], 2)
     mapped = tick.mapaccum("chunk_mapped", CHUNK_TICKS, 1)
     margs = tick.mx_in()  # the constants once, broadcast over the chunk, as the engine's
     chunk = ca.Function("casadi_chunk_geometry", margs, mapped.call(margs))
@@ -93,14 +90,15 @@ def casadi_geometry_chunk(args: list, work: Path):
     h = CFunction(ctypes.CDLL(str(work / "libcasadi_chunk_geometry.so")), chunk)
     for buf, value in zip(h.inputs, args):
         buf[:] = value
-    z0, nz, n_chunks = np.array(args[0]), tick.nnz_in(0), 10
+    z0, nz, nx = np.array(args[0]), tick.nnz_in(0), 4 * sc.n_modules
+    n_chunks = sc.n_ticks // CHUNK_TICKS  # whole chunks (paper_chunk_runner checks it)
 
     def run():
         h.inputs[0][:] = z0
         for _ in range(n_chunks):
             h()
             h.inputs[0][:] = h.outputs[0][-nz:]
-        return h.inputs[0][1:9].copy()
+        return h.inputs[0][1 : 1 + nx].copy()
 
     return run
 
@@ -108,6 +106,8 @@ def casadi_geometry_chunk(args: list, work: Path):
 def section_paper(cfg: Config, work: Path) -> dict:
     from msrm_sym.simulation import simulate
     from msrm_sym.simulation.plant import plant_functions
+    from msrm_sym.simulation.shared import geometry_tick, shared_tick
+    from msrm_sym.simulation.ssa import guards, with_cse
     from msrm_sym.symbolic.model_functions import Structure
 
     t0 = time.perf_counter()
@@ -116,9 +116,10 @@ def section_paper(cfg: Config, work: Path) -> dict:
     r_python = simulate("paper", controller="absm", engine="python")
     chunk_run, args, sc = paper_chunk_runner("chunk_geometry")  # what simulate() runs
     general_run, _, _ = paper_chunk_runner()
-    casadi_run = casadi_geometry_chunk(args, work / "paper_casadi_chunk")
     n_ticks = sc.n_ticks
     tick = plant_functions(Structure(), sc.rk4_substeps, sc.impedance_form)["tick"]
+    tick_geometry = geometry_tick(tick, sc.n_modules)  # what the fused rows run
+    casadi_run = casadi_geometry_chunk(tick_geometry, args, sc, work / "paper_casadi_chunk")
     dargs = [ca.DM(a) for a in args]
 
     def interp_loop():
@@ -177,10 +178,7 @@ def section_paper(cfg: Config, work: Path) -> dict:
         f"in the compiled chunks + {(fused_s - c_s) * 1e3:.1f} ms set-up and result "
         f"assembly. Final states agree to {max(dev.values()):.1e} (fused is the reference). "
         f"First call of the process (loads/compiles the libraries): {first_call:.2f} s.")
-    from msrm_sym.simulation.shared import geometry_tick
-    from msrm_sym.simulation.ssa import guards, with_cse
-
-    sx_geometry = with_cse(geometry_tick(tick, sc.n_modules))
+    sx_geometry = with_cse(tick_geometry)
     n_guarded = len(guards(sx_geometry))
     predicated_x = c_s / fast[CASADI_C_ROW].median
     say(f"   The fused chunks are predicated C (simulation/predicated.py): {n_guarded} of the "
@@ -200,10 +198,8 @@ def section_paper(cfg: Config, work: Path) -> dict:
         f"{ops['arithmetic'] / LOWER_BOUND_OPS:.2f}x issue 17's op-count lower bound of the "
         f"same algorithm ({LOWER_BOUND_OPS} per tick); "
         f"{c_s * 1e9 / n_ticks / ops['arithmetic']:.2f} ns per operation.")
-    from msrm_sym.simulation.shared import shared_tick
-
     ops_shared = tick_operations(shared_tick(tick))
-    ops_geometry = tick_operations(geometry_tick(tick, sc.n_modules))
+    ops_geometry = tick_operations(tick_geometry)
     say(f"   Shared tick (plant = model): {ops_shared['arithmetic']} arithmetic operations "
         f"({ops_shared['arithmetic'] / LOWER_BOUND_OPS:.2f}x the lower bound); geometry tick "
         f"(the plant's dynamic parameters differ, as in this scenario: what the fused rows "

@@ -103,6 +103,33 @@ def test_null_arguments_are_zeros_and_null_results_are_skipped(tmp_path):
     assert z_next.tolist() == [[2.0, 2.5], [3.0, 3.0], [4.0, 3.5], [5.0, 4.0]]
 
 
+def test_the_ticks_entry_computes_only_the_ticks_asked_for(tmp_path):
+    """Reproduces the cost of a run shorter than a chunk: ``simulate(duration=0.1)`` computed
+    all 1000 ticks of its chunk. ``chunk_ticks(arg, res, n)`` runs the first n ticks only:
+    the same columns as the whole call, the columns past n untouched, and a count outside
+    [0, chunk ticks] refused with nothing written."""
+    z = ca.SX.sym("z", 2)
+    tick = ca.Function("tick", [z], [ca.vertcat(z[0] + 1, 2 * z[1]), z[0] * z[1]],
+                       ["z"], ["z_next", "record"])
+    lib = _compiled(tmp_path, tick, 5)
+    lib.chunk_ticks.restype = ctypes.c_int
+    z0 = np.array([1.0, 3.0])
+    whole, whole_record = np.empty((5, 2)), np.empty((5, 1))
+    assert _call(lib, [z0], [whole, whole_record]) == 0
+    assert whole_record.ravel().tolist() == [3.0, 12.0, 36.0, 96.0, 240.0]
+    for n in (0, 2, 5):
+        z_next, record = np.full((5, 2), -7.0), np.full((5, 1), -7.0)
+        arg = (ctypes.c_void_p * 1)(z0.ctypes.data)
+        res = (ctypes.c_void_p * 2)(z_next.ctypes.data, record.ctypes.data)
+        assert lib.chunk_ticks(arg, res, ctypes.c_longlong(n)) == 0
+        assert np.array_equal(z_next[:n], whole[:n]) and (z_next[n:] == -7.0).all()
+        assert np.array_equal(record[:n], whole_record[:n]) and (record[n:] == -7.0).all()
+    z_next[:] = -7.0
+    for n in (-1, 6):
+        assert lib.chunk_ticks(arg, res, ctypes.c_longlong(n)) == 1
+        assert (z_next == -7.0).all()
+
+
 def test_empty_ports_compile_and_run(tmp_path):
     """Empty ports (an input of no entries, a record of none, as the PD benchmark's chunk
     has): no zero-length C arrays, the state still chained tick to tick."""

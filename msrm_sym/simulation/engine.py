@@ -290,6 +290,8 @@ def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, n
     z, z_next, spare = h["z"], h["z_next"], h["record"]
     z[:] = np.concatenate([[0.0], x0, st0])
     records = np.empty((n_ticks, lay["log"].stop))
+    # a predicated chunk computes only the ticks a partial chunk needs (shared.py)
+    run_ticks = getattr(h, "run_ticks", None)
     for start in range(0, n_ticks, CHUNK_TICKS):
         count = min(CHUNK_TICKS, n_ticks - start)
         # A whole chunk writes its records straight into the result's rows (the C-ordered
@@ -297,12 +299,16 @@ def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, n
         # into the handle's own buffer, copied after.
         whole = count == CHUNK_TICKS
         h.bind_output("record", records[start : start + count].T if whole else spare)
-        h()
+        if whole or run_ticks is None:
+            h()
+        else:
+            run_ticks(count)
         if not whole:
             records[start : start + count] = spare.T[:count]
         check_records(sc, records[start : start + count])
-        # mapaccum returns z after every tick; a last, partial chunk ran past the end, so
-        # the state after the run's last period is the one after tick count - 1.
+        # mapaccum returns z after every tick; a last, partial chunk of the general chunk
+        # ran past the end, so the state after the run's last period is the one after tick
+        # count - 1.
         z[:] = z_next[:, count - 1]
     nx = 4 * sc.n_modules
     final = np.array(z[1 : 1 + nx])

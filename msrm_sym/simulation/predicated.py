@@ -93,7 +93,11 @@ def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int) -> str:
     """C of ``symbol``: ``chunk_ticks`` ticks (``mapaccum`` over the first input) with
     CasADi's calling convention ``int symbol(const double **arg, double **res, long long *iw,
     double *w, int mem)`` and metadata (``symbol_n_in``, ``_n_out``, ``_sparsity_in``,
-    ``_sparsity_out``, ``_work``; no work arrays are needed).
+    ``_sparsity_out``, ``_work``; no work arrays are needed), and ``int symbol_ticks(const
+    double **arg, double **res, long long ticks)``: the first ``ticks`` of them only (0 <=
+    ticks <= chunk_ticks, else it returns 1 and writes nothing), so that a run shorter than
+    a chunk, or the last part of one, computes no tick past its end; the columns past
+    ``ticks`` of the outputs are not written.
 
     Parameters
     ----------
@@ -134,14 +138,15 @@ def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int) -> str:
     work = entry["work"]
     source = _HEADER + tick_source(tick, f"{symbol}_tick")
     source += f"""
-int {symbol}(const double **arg, double **res, long long *iw, double *w, int mem) {{
+int {symbol}_ticks(const double **arg, double **res, long long ticks) {{
   static const double zeros[{widest}];
   const double *a[{n_in}];
   double *r[2], spare[2][{max(nz, 1)}];
-  int t, i;
-  (void)iw; (void)w; (void)mem;
+  long long t;
+  int i;
+  if (ticks < 0 || ticks > {chunk_ticks}) return 1;
   for (i = 0; i < {n_in}; ++i) a[i] = arg[i] ? arg[i] : zeros;
-  for (t = 0; t < {chunk_ticks}; ++t) {{
+  for (t = 0; t < ticks; ++t) {{
     /* the state after tick t is column t of z_next, and the next tick's input */
     r[0] = res[0] ? res[0] + (long)t * {nz} : spare[t & 1];
     r[1] = res[1] ? res[1] + (long)t * {nrec} : 0;
@@ -149,6 +154,11 @@ int {symbol}(const double **arg, double **res, long long *iw, double *w, int mem
     a[0] = r[0];
   }}
   return 0;
+}}
+
+int {symbol}(const double **arg, double **res, long long *iw, double *w, int mem) {{
+  (void)iw; (void)w; (void)mem;
+  return {symbol}_ticks(arg, res, {chunk_ticks});
 }}
 
 long long {symbol}_n_in(void) {{ return {len(entry["inputs"])}; }}

@@ -40,6 +40,8 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from ..runtime.handle import FunctionHandle
+
 #: Name of the shared tick's parameter input: the nominal vector, which is the plant's too.
 SHARED_PARAMS = "params_nominal"
 #: What a shared chunk shares -> its name: the whole model (plant = model), or the geometry.
@@ -167,11 +169,32 @@ class SharedChunkLibrary:
             "functions": {self.name: chunk_manifest(shared, symbol, ticks)}}
         (out / "manifest.json").write_text(dump_manifest(manifest))
 
-    def handle(self):
+    def handle(self) -> PredicatedChunkHandle:
         """A new handle (own buffers) of the chunk (``chunk_shared`` or ``chunk_geometry``)."""
-        from ..runtime.compiled import FunctionHandle
+        return PredicatedChunkHandle(self._lib, self.spec)
 
-        return FunctionHandle(self._lib, self.spec, None)
+
+class PredicatedChunkHandle(FunctionHandle):
+    """A handle of a predicated chunk (predicated.chunk_source): a FunctionHandle whose
+    :meth:`run_ticks` computes only the first ticks of the chunk, for a run shorter than a
+    chunk or its last, partial one (CasADi's general chunk always computes all of them)."""
+
+    def __init__(self, lib: ctypes.CDLL, spec):
+        super().__init__(lib, spec, None)
+        self._ticks_entry = getattr(lib, f"{spec.symbol}_ticks")
+        self._ticks_entry.restype = ctypes.c_int
+
+    def run_ticks(self, count: int) -> None:
+        """Compute the first ``count`` ticks (0 <= count <= the chunk's ticks) on the
+        handle's ports: columns ``:count`` of ``z_next`` and ``record`` as a whole call
+        writes them, the columns past them untouched. Raises ValueError for another count."""
+        ticks = self.spec.outputs[0].shape[1]
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not (
+                0 <= count <= ticks):
+            raise ValueError(f"{self.spec.name}.run_ticks: count must be an integer in "
+                             f"[0, {ticks}], got {count!r}")
+        if self._ticks_entry(self._args[0], self._args[1], ctypes.c_longlong(int(count))):
+            raise RuntimeError(f"{self.symbol}_ticks returned an error")
 
 
 @functools.lru_cache(maxsize=8)

@@ -7,7 +7,6 @@ symbols, packing and checking values, named views, manifest entries).
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from collections.abc import Iterator, Mapping
 from typing import Any
@@ -93,19 +92,19 @@ class Entry:
             raise ValueError(f"{label} must be 0 or 1 ({self.doc}), got {number}")
         if self.choices or self.flag:
             return number
+        # the messages below are formatted only for a value outside the range (the sign
+        # test's cases are all below it)
+        below = number <= self.low if self.low_open else number < self.low
+        if not (below or number > self.high):
+            return number
         unit = "" if self.unit == "1" else f" {self.unit}"
         valid = f"valid range {self.range_text()}{unit}"
         zero_excluded = self.low > 0.0 or (self.low == 0.0 and self.low_open)
         if self.low >= 0.0 and (number < 0.0 or (number == 0.0 and zero_excluded)):
             sign = ">=" if self.low == 0.0 and not self.low_open else ">"
             raise ValueError(f"{label} must be {sign} 0, got {value} ({valid})")
-        below = number <= self.low if self.low_open else number < self.low
-        if below or number > self.high:
-            raise ValueError(
-                f"{label} = {number:g}{unit} is outside its {valid}, where the model is "
-                "accurate (see msrm_sym.layout)"
-            )
-        return number
+        raise ValueError(f"{label} = {number:g}{unit} is outside its {valid}, where the model "
+                         "is accurate (see msrm_sym.layout)")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -140,6 +139,11 @@ class Layout:
         names = [e.name for e in self.entries]
         if len(set(names)) != len(names):
             raise ValueError(f"layout {self.name}: duplicate entry names {names}")
+        # entry name -> its flat indices, and -> its slice, filled on first use: a run asks
+        # for them ~1,500 times, and a cache keyed by the layout would hash every entry of
+        # it on each look-up (not fields: equality and hash ignore them)
+        object.__setattr__(self, "_indices", {})
+        object.__setattr__(self, "_slices", {})
 
     # ------------------------------------------------------------------ structure
     @property
@@ -199,7 +203,16 @@ class Layout:
 
     def indices(self, name: str) -> np.ndarray:
         """Flat indices of every element of ``name``, repetition-major (read-only)."""
-        return _indices(self, name)
+        try:
+            return self._indices[name]
+        except KeyError:
+            pass
+        e = self.entry(name)
+        reps = self.repeat if any(b.name == name for b in self.block) else 1
+        out = np.array([self.index(name, j, r) for r in range(reps) for j in range(e.size)])
+        out.flags.writeable = False
+        self._indices[name] = out
+        return out
 
     def slice(self, name: str) -> slice:
         """The entry as a slice (strided over the repetitions of a scalar block entry)."""
@@ -211,8 +224,10 @@ class Layout:
         return slice(start, start + e.size)
 
     def slices(self) -> dict[str, slice]:
-        """Name -> slice of every entry."""
-        return {name: self.slice(name) for name in self.names}
+        """Name -> slice of every entry (a new dict; the slices are computed once)."""
+        if not self._slices:
+            self._slices.update({name: self.slice(name) for name in self.names})
+        return dict(self._slices)
 
     def element_names(self) -> list[str]:
         """Name of every element in order: ``mass[2]`` (1-based repetition) in a repeated block,
@@ -330,12 +345,3 @@ class NamedView(Mapping):
     def __len__(self) -> int:
         return len(self.layout.names)
 
-
-@functools.lru_cache(maxsize=1024)
-def _indices(layout: Layout, name: str) -> np.ndarray:
-    # once per (layout, entry): packing a run's vectors asked for them ~1,500 times per run
-    e = layout.entry(name)
-    reps = layout.repeat if any(b.name == name for b in layout.block) else 1
-    out = np.array([layout.index(name, j, r) for r in range(reps) for j in range(e.size)])
-    out.flags.writeable = False
-    return out

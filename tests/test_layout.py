@@ -165,3 +165,22 @@ def test_profile_period_is_the_common_period_or_none():
     assert odd.period() is None
     thirds = ParametricProfile(m0=2.0, m1=1.0, wm=3.0, k0=3.0, k1=1.0, wk=2.0)
     assert thirds.period() == pytest.approx(2.0 * math.pi, rel=1e-12)  # lcm(2pi/3, pi)
+
+
+def test_cached_slices_and_indices_leave_no_shared_mutable_state():
+    """A layout computes its slices and indices once (a run asked for them ~1,500 times):
+    what one caller does with them cannot change another's, and a layout whose caches are
+    filled still equals (and hashes as) a fresh copy of itself."""
+    import dataclasses
+
+    lay = layout.params(2)
+    fresh = dataclasses.replace(lay)
+    first = lay.slices()
+    first["mass"] = slice(0, 0)
+    first["extra"] = slice(1, 2)
+    assert lay.slices() == fresh.slices() and "extra" not in lay.slices()
+    idx = lay.indices("mass")
+    with pytest.raises(ValueError, match="read-only"):
+        idx[0] = 99
+    assert lay.indices("mass").tolist() == [lay.index("mass", 0, r) for r in range(2)]
+    assert lay == dataclasses.replace(lay) and hash(lay) == hash(dataclasses.replace(lay))

@@ -25,21 +25,55 @@ def run_python(lib, model, sc, x0, st0, inputs, user_step):
     SimulationDiverged."""
     if user_step is not None:
         return _run_python_user(lib, sc, x0, st0, inputs, user_step)
-    nq = 2 * sc.n_modules
     n_ticks = sc.n_ticks
+    lay = record_layout(sc.n_modules)
+    # Two rows, each with its own handles of the three functions, wired through their
+    # buffers (zero copy): the row of tick k holds the time, the plant state x read by all
+    # three, the torques (passed output -> input) and the controller's log, so that a tick
+    # writes its record with one copy; its plant writes x_next and its step the next
+    # controller state straight into the other row's buffers, which tick k + 1 reads (no
+    # copies of the state, and no function writes memory it still reads). The tip-force
+    # columns, zero in the rows, are filled in after the loop.
+    rows = [_wired_row(lib, model, sc, inputs) for _ in range(2)]
+    for this, other in ((rows[0], rows[1]), (rows[1], rows[0])):
+        this["plant"].bind_output("x_next", other["x"])
+        this["step"].bind_output("state_next", other["state"])
+    rows[0]["x"][:] = x0
+    rows[0]["state"][:] = st0
+    records = np.zeros((n_ticks, lay["log"].stop))
+    dt = sc.period
+    profile_at = inputs.get("profile_at")
+    ticks = [(r["row"], r["t"], r["step"], *(r[h].caller() for h in ("load", "step", "plant")))
+             for r in rows]
+    for k in range(n_ticks):
+        row, t_buf, step_h, load_call, step_call, plant_call = ticks[k & 1]
+        t_buf[0] = k * dt
+        if profile_at is not None:
+            step_h.set("profile", profile_at(t_buf[0]))
+        load_call()
+        step_call()
+        records[k] = row
+        plant_call()
+        if (k + 1) % _CHECK_EVERY == 0 or k + 1 == n_ticks:
+            check_records(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1])
+    records[:, lay["force"]] = _forces_at(np.arange(n_ticks) * dt, inputs["forces"])
+    last = rows[n_ticks & 1]  # the row the last tick's plant and step wrote into
+    check_final(sc, last["x"], last["state"])
+    return records, last["x"].copy()
+
+
+def _wired_row(lib, model, sc, inputs) -> dict:
+    """One record row with new handles of load_torque, the controller step and
+    plant_period reading and writing its buffers (run_python), and a controller state
+    buffer; the outputs into the next row are bound by the caller."""
+    nq = 2 * sc.n_modules
     lay = record_layout(sc.n_modules)
     load_h, plant_h = lib.handle("load_torque"), lib.handle("plant_period")
     step_h = model.handle("step" if sc.impedance_form == "configuration" else "step_task")
-    # Wire the three functions together through their buffers (zero copy): one record row
-    # is the buffer that the time, the plant state x read by all three, the torques (outputs,
-    # passed output -> input) and the controller's log live in, so a tick writes its record
-    # with one copy (the tip-force columns, zero in the row, are filled in after the loop).
     xs = slice(lay["q"].start, lay["qd"].stop)  # q and qd are adjacent in a record
-    lt, ls, ll = lay["tau_c"], lay["tau_e"], lay["log"]
     row = np.zeros(lay["log"].stop)
-    t_buf, x, tau, tau_e = row[0:1], row[xs], row[lt], row[ls]
-    x[:] = x0
-    state = st0.copy()
+    t_buf, x, tau, tau_e = row[0:1], row[xs], row[lay["tau_c"]], row[lay["tau_e"]]
+    state = np.zeros(step_h.inputs["state"].shape)
     load_h.bind("q", x[:nq])
     load_h.bind("t", t_buf)
     load_h.set("params", inputs["params_true"])
@@ -53,8 +87,7 @@ def run_python(lib, model, sc, x0, st0, inputs, user_step):
                       ("actuators", "actuators")):
         step_h.set(name, inputs[key])
     step_h.bind_output("tau", tau)
-    step_h.bind_output("log", row[ll])
-    state_next = step_h["state_next"]
+    step_h.bind_output("log", row[lay["log"]])
     plant_h.bind("x", x)
     if sc.actuation == "tendons":  # the held commands, output -> input (plant.py)
         plant_h.bind("tension", step_h["tension"])
@@ -66,26 +99,8 @@ def run_python(lib, model, sc, x0, st0, inputs, user_step):
     plant_h.set("dt", [sc.period])
     plant_h.set("params", inputs["params_true"])
     plant_h.set("forces", inputs["forces"])
-    x_next = plant_h["x_next"]
-    records = np.zeros((n_ticks, row.size))
-    dt = sc.period
-    profile_at = inputs.get("profile_at")
-    load_call, step_call, plant_call = (h.caller() for h in (load_h, step_h, plant_h))
-    for k in range(n_ticks):
-        t_buf[0] = k * dt
-        if profile_at is not None:
-            step_h.set("profile", profile_at(t_buf[0]))
-        load_call()
-        step_call()
-        records[k] = row
-        plant_call()
-        x[:] = x_next
-        state[:] = state_next
-        if (k + 1) % _CHECK_EVERY == 0 or k + 1 == n_ticks:
-            check_records(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1])
-    records[:, lay["force"]] = _forces_at(np.arange(n_ticks) * dt, inputs["forces"])
-    check_final(sc, x, state)
-    return records, x.copy()
+    return {"row": row, "t": t_buf, "x": x, "state": state, "load": load_h, "step": step_h,
+            "plant": plant_h}
 
 
 def _run_python_user(lib, sc, x0, st0, inputs, user_step):

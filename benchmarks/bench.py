@@ -57,7 +57,8 @@ from timing import HERE, ROOT, Config, say, table  # noqa: E402
 
 import msrm_sym as ms  # noqa: E402
 
-#: Targets (ISSUE brief): name -> (threshold, "max" | "min", unit)
+#: Targets (ISSUE brief): name -> (threshold, "max" | "min", unit). The paper run's two
+#: are judged on CPU-time minima over interleaved rounds, as issue 17 measured them.
 TARGETS = {
     "paper_fused_ms": (15.0, "max", "ms"),
     "python_extra_us_per_tick": (3.0, "max", "us"),
@@ -157,8 +158,9 @@ def targets_measured(results: dict) -> dict:
     paper, peers = results.get("paper", {}), results.get("peers", {})
     mc, micro = results.get("montecarlo", {}), results.get("micro")
     measured = {
-        "paper_fused_ms": paper.get("fused_ms"),
-        "python_extra_us_per_tick": paper.get("python_extra_us_per_tick"),
+        # CPU-time minima, as issue 17 measured (section 2 prints the wall medians too)
+        "paper_fused_ms": paper.get("fused_cpu_min_ms"),
+        "python_extra_us_per_tick": paper.get("python_extra_cpu_us_per_tick"),
         "paper_ops_vs_lower_bound": paper.get("ops_vs_lower_bound"),
         **{key: peers.get(key) for key in (
             "pd_speedup_vs_pydy_rk4", "pd_speedup_vs_pydy_odeint", "pd_speedup_vs_sympy_rk4",

@@ -14,14 +14,13 @@ the median and the spread. Run alone: ``.venv/bin/python benchmarks/bench_micro.
 
 from __future__ import annotations
 
-import gc
 import sys
 import time
 
 import casadi as ca
 import numpy as np
 from closed_loop import X0
-from timing import Config, Timing, calibrate, say, table, us
+from timing import Config, Timing, compare, say, table, us
 
 import msrm_sym as ms
 from msrm_sym.runtime import fastext
@@ -32,26 +31,8 @@ TARGET_CHECKED_US, TARGET_UNCHECKED_US = 3.0, 1.5  # issue 17 item 4
 
 
 def compare_cpu(variants: dict, repeats: int, target_s: float = 0.03) -> dict[str, Timing]:
-    """Like ``timing.compare`` (interleaved rounds, rotating order, calibrated samples, GC
-    off) but each sample is process CPU time, so time the scheduler gives other jobs on the
-    shared cores is not counted; ``Timing.min`` is then the least disturbed sample."""
-    numbers = {name: calibrate(fn, target_s) for name, fn in variants.items()}
-    samples: dict[str, list[float]] = {name: [] for name in variants}
-    names = list(variants)
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        for r in range(repeats):
-            for name in names[r % len(names):] + names[: r % len(names)]:
-                fn, n = variants[name], numbers[name]
-                t0 = time.process_time()
-                for _ in range(n):
-                    fn()
-                samples[name].append((time.process_time() - t0) / n)
-    finally:
-        if enabled:
-            gc.enable()
-    return {name: Timing(name, samples[name], numbers[name]) for name in names}
+    """``timing.compare`` with calibrated samples of process CPU time (its ``clock``)."""
+    return compare(variants, repeats, target_s, clock=time.process_time)
 
 
 def _method_calls(model, ctypes_model, name: str) -> dict:

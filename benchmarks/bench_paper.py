@@ -140,7 +140,7 @@ def section_paper(cfg: Config, work: Path) -> dict:
     nominal_general, _, _ = paper_chunk_runner(pu=0.0)
     nominal_shared, _, _ = paper_chunk_runner("chunk_shared", pu=0.0)
     shared_dev = float(np.max(np.abs(nominal_shared() - nominal_general())))
-    fast = compare({
+    fast_variants = {
         "fused simulate()": lambda: simulate("paper", controller="absm", engine="fused"),
         "python simulate()": lambda: simulate("paper", controller="absm", engine="python"),
         "fused chunks only (C)": chunk_run,
@@ -148,7 +148,14 @@ def section_paper(cfg: Config, work: Path) -> dict:
         "the same, general chunk (C)": general_run,
         "plant = model: general chunk (C)": nominal_general,
         "plant = model: shared tick (C)": nominal_shared,
-    }, cfg.repeats, target_s=None)
+    }
+    fast = compare(fast_variants, cfg.repeats, target_s=None)
+    # Issue 17's own measure, on which the paper targets are judged: CPU-time minima over
+    # interleaved rounds (time other jobs take from the shared cores is not counted).
+    cpu = compare({"fused simulate()": fast_variants["fused simulate()"],
+                   "python simulate()": fast_variants["python simulate()"],
+                   "fused chunks only (C)": chunk_run},
+                  2 * cfg.repeats, target_s=None, clock=time.process_time)
     slow = compare({"interpreter: tick in a Python loop": interp_loop,
                     "interpreter: tick mapaccum": interp_mapaccum},
                    cfg.medium_repeats, target_s=None)
@@ -174,6 +181,14 @@ def section_paper(cfg: Config, work: Path) -> dict:
         "plant's own kinematics), like the general chunk, which runs that much per tick over "
         "the fused one (predicated, the model's geometry); over the general chunk "
         f"{extra - c_gap:.2f} us.")
+    fused_cpu, c_cpu = cpu["fused simulate()"].min, cpu["fused chunks only (C)"].min
+    extra_cpu = us(cpu["python simulate()"].min - fused_cpu) / n_ticks
+    say(f"   CPU-time minima over {2 * cfg.repeats} interleaved rounds (issue 17's measure; "
+        f"the targets are judged on it): fused simulate() {fused_cpu * 1e3:.1f} ms, of which "
+        f"{c_cpu * 1e3:.1f} ms in the chunks' C; python simulate() "
+        f"{cpu['python simulate()'].min * 1e3:.1f} ms, {extra_cpu:.2f} us per tick over "
+        "fused. The wall-clock medians above also count what other jobs took from the "
+        "shared cores.")
     say(f"   Fused = {c_s * 1e3:.1f} ms "
         f"in the compiled chunks + {(fused_s - c_s) * 1e3:.1f} ms set-up and result "
         f"assembly. Final states agree to {max(dev.values()):.1e} (fused is the reference). "
@@ -207,6 +222,9 @@ def section_paper(cfg: Config, work: Path) -> dict:
         "; the target is measured on the general tick (any plant).")
     return {"n_ticks": n_ticks, "times": {k: v.as_dict() for k, v in times.items()},
             "fused_ms": fused_s * 1e3, "c_chunks_ms": c_s * 1e3,
+            "fused_cpu_min_ms": fused_cpu * 1e3, "c_chunks_cpu_min_ms": c_cpu * 1e3,
+            "python_extra_cpu_us_per_tick": extra_cpu,
+            "cpu_times": {k: v.as_dict() for k, v in cpu.items()},
             "python_extra_us_per_tick": extra, "python_extra_over_general_us": extra - c_gap,
             "final_state_deviation": dev,
             "first_call_s": first_call, "operations_per_tick": ops,

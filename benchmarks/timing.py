@@ -89,13 +89,17 @@ def calibrate(fn: Callable[[], object], target_s: float) -> int:
 
 
 def compare(variants: dict[str, Callable[[], object]], repeats: int,
-            target_s: float | None = 0.05) -> dict[str, Timing]:
+            target_s: float | None = 0.05,
+            clock: Callable[[], float] = time.perf_counter) -> dict[str, Timing]:
     """Time every variant side by side: in each of ``repeats`` rounds every variant takes one
     sample (the order rotates from round to round), so slow phases of a shared machine hit all
     variants alike. Returns seconds per call (median over the rounds).
 
     target_s: calls per sample are calibrated (after a warm-up call) so that a sample takes
-    about this long; None: one call per sample and no warm-up (long rollouts)."""
+    about this long; None: one call per sample and no warm-up (long rollouts). clock: wall
+    time, or ``time.process_time`` (CPU time of this process: time the scheduler gives other
+    jobs on the shared cores is not counted, and ``Timing.min`` is the least disturbed
+    sample)."""
     numbers = {name: 1 if target_s is None else calibrate(fn, target_s)
                for name, fn in variants.items()}
     samples: dict[str, list[float]] = {name: [] for name in variants}
@@ -106,10 +110,10 @@ def compare(variants: dict[str, Callable[[], object]], repeats: int,
         for r in range(repeats):
             for name in names[r % len(names):] + names[: r % len(names)]:
                 fn, n = variants[name], numbers[name]
-                t0 = time.perf_counter()
+                t0 = clock()
                 for _ in range(n):
                     fn()
-                samples[name].append((time.perf_counter() - t0) / n)
+                samples[name].append((clock() - t0) / n)
     finally:
         if enabled:
             gc.enable()

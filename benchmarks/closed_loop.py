@@ -44,28 +44,10 @@ NQ = 4
 KINDS = ("sx2", "mx", "sx")
 
 
-def msrm_pd_functions(functions: dict[str, ca.Function], kind: str, steps: int = STEPS):
-    """(step, rollout) CasADi Functions of the PD closed loop from msrm_sym's model functions.
-
-    ``kind``:
-
-    * ``"sx2"`` (like-for-like): one SX graph (the functions inlined, ``cse=True``) with two
-      parameter inputs, ``params_controller`` for the controller's M, h and ``params_plant``
-      for the plant's forward dynamics, so nothing parameter-dependent is shared (parameter-free
-      subexpressions such as sin(phi) are: legitimate with model mismatch too);
-    * ``"mx"``: the same two inputs, the functions kept as separate generated calls (controller
-      and plant each evaluate M and h);
-    * ``"sx"``: one ``params`` input used by controller and plant, inlined with CSE, so M and h
-      are computed once per stage: valid only when the controller's model is the plant's;
-    * ``"rhs"``: not a step but the like-for-like right-hand side xdot(x, params_controller,
-      params_plant, gains), one SX graph, for scipy's odeint (:meth:`MsrmPD.odeint`).
-
-    Inputs: ``x`` (8,), the parameter input(s), ``gains`` = [q_ref (4), K_P, K_D]; the rollout
-    returns ``X`` (8, steps) (column k: the state after step k + 1).
-    """
+def _pd_closed_loop(functions: dict[str, ca.Function], kind: str):
+    """The symbols and right-hand side of the PD closed loop in ``kind``'s form
+    (:func:`msrm_pd_functions`): (x, parameter inputs, their names, gains, deriv(state))."""
     mass, bias, fwd = (functions[k] for k in ("mass_matrix", "bias_forces", "forward_dynamics"))
-    if kind not in (*KINDS, "rhs"):
-        raise ValueError(f"kind must be one of {KINDS} or 'rhs', got {kind!r}")
     sym = ca.MX if kind == "mx" else ca.SX
     n_par = mass.size1_in(1)
     x, g = sym.sym("x", 2 * NQ), sym.sym("gains", NQ + 2)
@@ -83,9 +65,31 @@ def msrm_pd_functions(functions: dict[str, ca.Function], kind: str, steps: int =
         tau = ca.mtimes(mass(q, p_ctrl), u) + bias(q, qd, p_ctrl)
         return ca.vertcat(qd, fwd(q, qd, tau, p_plant))
 
-    if kind == "rhs":  # the like-for-like closed loop's right-hand side, for an ODE solver
-        return ca.Function("pd_rhs", [x, *p_in, g], [deriv(x)], ["x", *p_names, "gains"],
-                           ["xdot"], {"cse": True})
+    return x, p_in, p_names, g, deriv
+
+
+def msrm_pd_functions(functions: dict[str, ca.Function], kind: str,
+                      steps: int = STEPS) -> tuple[ca.Function, ca.Function]:
+    """(step, rollout) CasADi Functions of the PD closed loop from msrm_sym's model functions.
+
+    ``kind``:
+
+    * ``"sx2"`` (like-for-like): one SX graph (the functions inlined, ``cse=True``) with two
+      parameter inputs, ``params_controller`` for the controller's M, h and ``params_plant``
+      for the plant's forward dynamics, so nothing parameter-dependent is shared (parameter-free
+      subexpressions such as sin(phi) are: legitimate with model mismatch too);
+    * ``"mx"``: the same two inputs, the functions kept as separate generated calls (controller
+      and plant each evaluate M and h);
+    * ``"sx"``: one ``params`` input used by controller and plant, inlined with CSE, so M and h
+      are computed once per stage: valid only when the controller's model is the plant's.
+
+    Inputs: ``x`` (8,), the parameter input(s), ``gains`` = [q_ref (4), K_P, K_D]; the rollout
+    returns ``X`` (8, steps) (column k: the state after step k + 1). The right-hand side
+    alone, for an ODE solver: :func:`msrm_pd_rhs`.
+    """
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+    x, p_in, p_names, g, deriv = _pd_closed_loop(functions, kind)
     k1 = deriv(x)
     k2 = deriv(x + DT / 2 * k1)
     k3 = deriv(x + DT / 2 * k2)
@@ -99,6 +103,15 @@ def msrm_pd_functions(functions: dict[str, ca.Function], kind: str, steps: int =
     rollout = ca.Function(f"pd_rollout_{kind}", args, mapped.call(args),
                           ["x0", *p_names, "gains"], ["X"])
     return step, rollout
+
+
+def msrm_pd_rhs(functions: dict[str, ca.Function]) -> ca.Function:
+    """The like-for-like closed loop's right-hand side ``xdot(x, params_controller,
+    params_plant, gains)`` (the ``"sx2"`` form of :func:`msrm_pd_functions`, one SX graph
+    with CSE), for scipy's odeint (:meth:`MsrmPD.odeint`)."""
+    x, p_in, p_names, g, deriv = _pd_closed_loop(functions, "sx2")
+    return ca.Function("pd_rhs", [x, *p_in, g], [deriv(x)], ["x", *p_names, "gains"],
+                       ["xdot"], {"cse": True})
 
 
 def gains_vector() -> np.ndarray:
@@ -150,7 +163,7 @@ class MsrmPD:
             self.fns[kind] = (step, rollout)
             cg.add(step)
             cg.add(rollout)
-        self.rhs = msrm_pd_functions(functions, "rhs")
+        self.rhs = msrm_pd_rhs(functions)
         cg.add(self.rhs)
         t1 = time.perf_counter()
         cg.generate(str(out_dir) + "/")

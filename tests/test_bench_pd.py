@@ -108,7 +108,7 @@ def test_odeint_right_hand_side_is_the_linear_loop_with_the_plant_as_model(x0):
     """The like-for-like right-hand side that msrm_sym's odeint row integrates: with the
     controller's model equal to the plant's it is the linear loop's xdot = (qd, u); with the
     +10 % plant it reads params_plant (it differs from the linear loop)."""
-    rhs = cl.msrm_pd_functions(ms.SymbolicModel().functions, "rhs")
+    rhs = cl.msrm_pd_rhs(ms.SymbolicModel().functions)
     q, qd = x0[:4], x0[4:]
     linear = np.concatenate([qd, -cl.KP * (q - cl.Q_REF) - cl.KD * qd])
     p, heavy = NOMINAL.to_vector(), HEAVY.to_vector()

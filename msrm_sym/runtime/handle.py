@@ -358,16 +358,17 @@ class FunctionHandle:
         C-ordered (c, r) array), because CasADi's C is column-major. A C-ordered (r, c)
         matrix would be read transposed, so it is refused. Raises ValueError.
         """
-        self._bind(self.inputs, self._arg, "bind", name, array)
+        self._bind(name, array, output=False)
 
     def bind_output(self, name: str | int, array: np.ndarray) -> None:
         """Make output ``name`` be written directly into ``array`` (zero copy), e.g. the rows
         of a larger result: every later call writes there. Same rules as :meth:`bind`
         (float64, the output's view shape, the memory layout C writes). Raises ValueError."""
-        self._bind(self.outputs, self._res, "bind_output", name, array)
+        self._bind(name, array, output=True)
 
-    def _bind(self, views: PortViews, pointers, verb: str, name: str | int,
-              array: np.ndarray) -> None:
+    def _bind(self, name: str | int, array: np.ndarray, output: bool) -> None:
+        views, pointers = (self.outputs, self._res) if output else (self.inputs, self._arg)
+        verb = "bind_output" if output else "bind"
         k = views.position(name)
         port, view = views.ports[k], views[k]
         what = f"{self.spec.name}.{verb}({port.name!r})"
@@ -386,7 +387,7 @@ class FunctionHandle:
         elif not (array.flags.c_contiguous and array.flags.aligned):
             raise ValueError(f"{what}: needs a contiguous array (got strides "
                              f"{array.strides})")
-        if verb == "bind_output" and not array.flags.writeable:
+        if output and not array.flags.writeable:
             raise ValueError(f"{what}: needs a writeable array")
         views._views[k] = array
         if port.name in self._by_name:

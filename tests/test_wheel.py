@@ -19,6 +19,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tarfile
 import zipfile
 from pathlib import Path
 
@@ -81,11 +82,18 @@ def wheel_env(tmp_path_factory):
     source = tmp / "source"
     listed = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"],
                             cwd=ROOT, capture_output=True, text=True, check=True).stdout
-    for rel in sorted(set(listed.split())):
-        if (ROOT / rel).is_file():
-            (source / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / rel, source / rel)
-    build = _run([*pip, "wheel", "--verbose", "--no-deps", "-w", dist, source], cwd=tmp)
+    copied = {rel for rel in listed.split() if (ROOT / rel).is_file()}
+    for rel in sorted(copied):
+        (source / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ROOT / rel, source / rel)
+    # The sdist first (pypa build, isolated), then the wheel from it, as pip installs an
+    # sdist: a file the sdist lacks fails the wheel's tests below.
+    _run([sys.executable, "-m", "build", "--sdist", "--outdir", dist, source], cwd=tmp)
+    (sdist,) = dist.glob("msrm_sym-*.tar.gz")
+    with tarfile.open(sdist) as tf:
+        sdist_files = {m.name.split("/", 1)[1] for m in tf.getmembers()
+                       if m.isfile() and "/" in m.name}
+    build = _run([*pip, "wheel", "--verbose", "--no-deps", "-w", dist, sdist], cwd=tmp)
     deps_log = deps_proc.communicate(timeout=600)[0]
     assert deps_proc.returncode == 0, deps_log[-3000:]
     (wheel,) = dist.glob("msrm_sym-*.whl")
@@ -120,6 +128,8 @@ def wheel_env(tmp_path_factory):
     version = _run([msrm, "--version"], env=with_cc, cwd=work)
     module_version = _run([python, "-m", "msrm_sym", "--version"], env=with_cc, cwd=work)
     codegen = _run([msrm, "codegen"], env=with_cc, cwd=work, check=False)
+    regenerated = work / "regenerated"
+    _run([msrm, "codegen", "--out", regenerated], env=with_cc, cwd=work)
     # Another structure compiles on demand, into the user's cache dir ($XDG_CACHE_HOME).
     xdg = dict(base_env, XDG_CACHE_HOME=str(tmp / "xdg"))
     other = _run([python, "-c", "import msrm_sym as ms\n"
@@ -139,6 +149,8 @@ def wheel_env(tmp_path_factory):
         "before": before, "after": _site_files(site), "first": first, "work": work,
         "cache": cache, "reproduce": reproduce, "version": version,
         "module_version": module_version, "codegen": codegen, "other": other,
+        "sdist_files": sdist_files, "source_files": copied,
+        "regenerated": regenerated,
         "xdg": tmp / "xdg", "firmware": firmware, "venv": venv, "image": image,
         "cache_after_first": cache_after_first, "cache_after_reproduce": cache_after_reproduce,
     }
@@ -203,6 +215,33 @@ def test_reproduce_and_version_from_another_directory(wheel_env):
     assert [n for n in wheel_env["cache_after_reproduce"] if not n.startswith("fastcall-")] == []
     assert wheel_env["version"].stdout.strip() == f"msrm-sym {ms.__version__}"
     assert wheel_env["module_version"].stdout.strip() == f"msrm-sym {ms.__version__}"
+
+
+def test_sdist_holds_the_source_tree_and_no_build_products(wheel_env):
+    """The sdist carried the package, generated/ and examples/firmware/ but only the test
+    modules setuptools finds by name (no conftest.py, no helpers: its tests could not run),
+    neither docs/ (the project URLs point there) nor the benchmarks some tests import. It
+    now holds every file of the checkout but .gitignore, and no compiled or cached file."""
+    files, source = wheel_env["sdist_files"], wheel_env["source_files"]
+    missing = sorted(source - files - {".gitignore"})
+    assert missing == [], missing
+    for needed in ("tests/conftest.py", "docs/design.md", "benchmarks/closed_loop.py",
+                   "Makefile", ".ci/run", "msrm_sym/codegen/stack_usage.json"):
+        assert needed in files, needed
+    assert not [f for f in files if f.endswith((".so", ".o", ".pyc")) or "__pycache__" in f]
+
+
+def test_codegen_from_the_installed_wheel_reproduces_the_committed_c(wheel_env):
+    """Reproduces a silent difference: the wheel lacked codegen/stack_usage.json, so
+    `msrm-sym codegen --out DIR` from an installed package wrote float headers that say the
+    code's stack is not measured where the committed headers quote the figures. Every file
+    it writes now equals the committed generated/ byte for byte."""
+    out = wheel_env["regenerated"]
+    written = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
+    assert "float/msrm_control.h" in written and "manifest.json" in written
+    differ = [rel for rel in written
+              if (out / rel).read_bytes() != (ROOT / "generated" / rel).read_bytes()]
+    assert differ == [], differ
 
 
 def test_codegen_refuses_to_write_into_the_installed_package(wheel_env):

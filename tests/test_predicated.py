@@ -105,9 +105,10 @@ def test_null_arguments_are_zeros_and_null_results_are_skipped(tmp_path):
 
 def test_the_ticks_entry_computes_only_the_ticks_asked_for(tmp_path):
     """Reproduces the cost of a run shorter than a chunk: ``simulate(duration=0.1)`` computed
-    all 1000 ticks of its chunk. ``chunk_ticks(arg, res, n)`` runs the first n ticks only:
-    the same columns as the whole call, the columns past n untouched, and a count outside
-    [0, chunk ticks] refused with nothing written."""
+    all 1000 ticks of its chunk. ``chunk_ticks(arg, res, n, total)`` runs the first n ticks
+    only: the same columns as the whole call, the columns past n untouched, the sum of the
+    records it wrote in ``total`` (NULL: none), and a count outside [0, chunk ticks]
+    refused with nothing written."""
     z = ca.SX.sym("z", 2)
     tick = ca.Function("tick", [z], [ca.vertcat(z[0] + 1, 2 * z[1]), z[0] * z[1]],
                        ["z"], ["z_next", "record"])
@@ -121,13 +122,51 @@ def test_the_ticks_entry_computes_only_the_ticks_asked_for(tmp_path):
         z_next, record = np.full((5, 2), -7.0), np.full((5, 1), -7.0)
         arg = (ctypes.c_void_p * 1)(z0.ctypes.data)
         res = (ctypes.c_void_p * 2)(z_next.ctypes.data, record.ctypes.data)
-        assert lib.chunk_ticks(arg, res, ctypes.c_longlong(n)) == 0
+        summary = np.full(2, -1.0)  # the sum, then the record entry's largest magnitude
+        assert lib.chunk_ticks(arg, res, ctypes.c_longlong(n),
+                               ctypes.c_void_p(summary.ctypes.data)) == 0
         assert np.array_equal(z_next[:n], whole[:n]) and (z_next[n:] == -7.0).all()
         assert np.array_equal(record[:n], whole_record[:n]) and (record[n:] == -7.0).all()
+        assert summary[0] == sum(whole_record.ravel()[:n].tolist())
+        assert summary[1] == max([0.0, *whole_record.ravel()[:n].tolist()])
+        assert lib.chunk_ticks(arg, res, ctypes.c_longlong(n), None) == 0
     z_next[:] = -7.0
     for n in (-1, 6):
-        assert lib.chunk_ticks(arg, res, ctypes.c_longlong(n)) == 1
+        assert lib.chunk_ticks(arg, res, ctypes.c_longlong(n), None) == 1
         assert (z_next == -7.0).all()
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_the_records_sum_is_not_finite_when_an_entry_is_not(tmp_path, bad):
+    """The summary ``chunk_ticks`` returns for the divergence test: a NaN or an infinity in
+    one record entry of one tick makes its sum non-finite (the finite records of the other
+    ticks do not hide it), as does a sum of finite entries that overflows; the largest
+    magnitudes are per entry, over every tick."""
+    z = ca.SX.sym("z", 2)
+    one_tick = ca.Function("tick", [z], [ca.vertcat(z[0] + 1, z[1]),
+                                         ca.vertcat(z[0], ca.if_else(z[0] == 2, z[1], 0.0))],
+                           ["z"], ["z_next", "record"])
+    every_tick = ca.Function("tick", [z], [ca.vertcat(z[0] + 1, z[1]), z],
+                             ["z"], ["z_next", "record"])
+    for name, tick, z1, finite in (("one", one_tick, bad, False),
+                                   ("every", every_tick, 1e308, False),
+                                   ("fits", every_tick, 1e307, True)):
+        (tmp_path / name).mkdir()
+        lib = _compiled(tmp_path / name, tick, 4)
+        lib.chunk_ticks.restype = ctypes.c_int
+        z0 = np.array([0.0, z1])
+        z_next, record = np.empty((4, 2)), np.empty((4, 2))
+        arg = (ctypes.c_void_p * 1)(z0.ctypes.data)
+        res = (ctypes.c_void_p * 2)(z_next.ctypes.data, record.ctypes.data)
+        summary = np.empty(3)
+        assert lib.chunk_ticks(arg, res, ctypes.c_longlong(4),
+                               ctypes.c_void_p(summary.ctypes.data)) == 0
+        assert np.isfinite(summary[0]) == finite, (name, summary)
+        assert summary[1] == 3.0  # z[0] runs 0, 1, 2, 3
+        if name == "one":
+            assert same_bits(record[:, 1], np.array([0.0, 0.0, bad, 0.0])).all()
+        else:
+            assert summary[2] == z1
 
 
 def test_empty_ports_compile_and_run(tmp_path):

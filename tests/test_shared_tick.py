@@ -164,8 +164,9 @@ def test_geometry_chunk_equals_the_general_chunk_bit_for_bit():
 def test_a_run_shorter_than_a_chunk_computes_only_its_ticks(monkeypatch):
     """Reproduces a short run's cost: ``simulate(duration=0.25)`` computed all 1000 ticks of
     its chunk, and a 1.25 s run 2000. The predicated chunks compute only the ticks asked for
-    (run_ticks: 250 of the partial chunk, none past the run's end), with the records of a
-    longer run's first rows, bit for bit; a count outside the chunk is refused by name."""
+    (run_ticks: 250 of the partial chunk, none past the run's end; 1000 of a whole one),
+    with the records of a longer run's first rows, bit for bit; a count outside the chunk is
+    refused by name."""
     from msrm_sym.simulation.shared import PredicatedChunkHandle
 
     counts = []
@@ -178,7 +179,7 @@ def test_a_run_shorter_than_a_chunk_computes_only_its_ticks(monkeypatch):
     monkeypatch.setattr(PredicatedChunkHandle, "run_ticks", spy)
     short = simulate("paper", controller="absm", duration=0.25)
     longer = simulate("paper", controller="absm", duration=1.25)
-    assert counts == [250, 250]
+    assert counts == [250, 1000, 250]
     assert np.array_equal(short.q, longer.q[:250])
     assert np.array_equal(short.tau_c, longer.tau_c[:250])
     h = shared_library(Structure(), 1, "configuration", "geometry").handle()

@@ -348,3 +348,73 @@ def test_long_runs_are_refused_with_a_memory_estimate(no_build):
     from msrm_sym.control.step import log_size
 
     assert load_scenario("paper").record_bytes == 10_000 * (1 + 4 * 4 + 3 + log_size(2)) * 8
+
+
+def test_fused_chunks_sum_their_records_and_judge_as_the_python_loop():
+    """The predicated chunks sum their records while they write them, the finiteness half
+    of check_records (engine.fused_rollout passes the sum): a 1e300 pulse in the middle of a
+    chunk sends the state out of bounds and then to overflow; the fused run (the geometry
+    chunk of the paper's 10 % error) raises at the tick, coordinate and value the Python
+    loop, which sums in numpy, raises at. A sum that is not finite over finite records (an
+    overflow) is no divergence, and a crossed bound is found with a finite sum."""
+    from msrm_sym.simulation.divergence import check_records
+    from msrm_sym.simulation.plant import record_layout
+
+    forces = [{"start": 0.4005, "end": 0.4015, "force": [1e300, 0.0, 0.0]}]
+    raised = {}
+    for engine in ENGINES:
+        with pytest.raises(SimulationDiverged) as info:
+            simulate(duration=1.0, engine=engine, forces=forces)
+        raised[engine] = info.value
+    fused, loop = raised["fused"], raised["python"]
+    assert 0.4 < fused.t < 0.5
+    assert (fused.t, fused.coordinate, fused.index) == (loop.t, loop.coordinate, loop.index)
+    assert same_value(fused.value, loop.value)
+    sc = load_scenario("paper")
+    rows = np.zeros((20, record_layout(sc.n_modules)["log"].stop))
+    check_records(sc, rows, total=np.inf)  # finite records: the exact test finds nothing
+    rows[7, record_layout(sc.n_modules)["q"].start] = 2 * sc.kappa_limit
+    with pytest.raises(SimulationDiverged) as info:
+        check_records(sc, rows, total=float(rows.sum()))
+    assert info.value.coordinate == "kappa_1" and info.value.limit_name == "kappa_limit"
+
+
+def same_value(a: float, b: float) -> bool:
+    """Equal, or both NaN."""
+    return a == b or (np.isnan(a) and np.isnan(b))
+
+
+@pytest.mark.parametrize("chart", ["kappa_phi", "curvature_vector"])
+def test_record_check_from_a_chunks_summary_judges_as_the_rows(chart):
+    """check_records from a predicated chunk's summary (the sum and each entry's largest
+    magnitude, no reading of the rows) raises exactly when the row-by-row test does, with
+    the same coordinate: inside the bounds, exactly on a bound (in the curvature-vector
+    chart |kappa| = hypot(kappa_x, kappa_y), which the summary bounds only from above, so
+    such rows go to the exact test), and past one."""
+    from msrm_sym.simulation.divergence import check_records
+    from msrm_sym.simulation.plant import record_layout
+
+    sc = load_scenario("paper", parametrisation=chart)
+    lay = record_layout(sc.n_modules)
+    q0, qd0 = lay["q"].start, lay["qd"].start
+    rng = np.random.default_rng(3)
+    base = np.zeros((30, lay["log"].stop))
+    base[:, q0:q0 + 4] = rng.uniform(-0.5, 0.5, (30, 4))
+    base[:, qd0:qd0 + 4] = rng.uniform(-0.5, 0.5, (30, 4))
+    on_bound, past = base.copy(), base.copy()
+    if chart == "curvature_vector":  # |kappa_1| = 3-4-5 times kappa_limit / 5, exactly
+        on_bound[11, q0:q0 + 2] = [0.6 * sc.kappa_limit, 0.8 * sc.kappa_limit]
+        past[11, q0:q0 + 2] = [0.6 * sc.kappa_limit, 0.81 * sc.kappa_limit]
+    else:
+        on_bound[11, q0] = -sc.kappa_limit
+        past[11, q0] = -np.nextafter(sc.kappa_limit, np.inf)
+    for rows in (base, on_bound, past):
+        outcomes = []
+        for summary in ((None, None), (float(rows.sum()), np.abs(rows).max(axis=0))):
+            try:
+                check_records(sc, rows, *summary)
+                outcomes.append(None)
+            except SimulationDiverged as exc:
+                outcomes.append((exc.t, exc.coordinate, exc.value))
+        assert outcomes[0] == outcomes[1]
+        assert (outcomes[0] is None) == (rows is not past)

@@ -112,8 +112,12 @@ def _bounded(sc: Scenario, q: np.ndarray, qd: np.ndarray):
     else:
         values = np.abs(np.concatenate([q, qd], axis=1))
     keys, names, indices = _bounds(sc.n_modules, sc.parametrisation)
-    limits = np.array([getattr(sc, k) for k in keys])
-    return values, limits, list(keys), list(names), list(indices)
+    return values, _limits(sc), list(keys), list(names), list(indices)
+
+
+def _limits(sc: Scenario) -> np.ndarray:
+    """The limits (m,) of :func:`_bounded`'s m bounded values, in its order."""
+    return np.array([getattr(sc, k) for k in _bounds(sc.n_modules, sc.parametrisation)[0]])
 
 
 def first_excess(sc: Scenario, q, qd) -> tuple[str, int, float, float, str] | None:
@@ -158,21 +162,29 @@ def _state_columns(n_modules: int) -> tuple[slice, slice]:
     return lay["q"], lay["qd"]
 
 
-def check_records(sc: Scenario, rows: np.ndarray) -> None:
+def check_records(sc: Scenario, rows: np.ndarray, total: float | None = None,
+                  largest: np.ndarray | None = None) -> None:
     """Raise SimulationDiverged at the first record row (plant.record_layout) outside the
-    valid region; ``rows`` (k, record size)."""
+    valid region; ``rows`` (k, record size).
+
+    ``total`` (the sum of all entries of ``rows``) and ``largest`` (record size,: each
+    entry's largest magnitude over the rows), when the caller has them (a predicated chunk
+    computes them while it writes the rows: shared.PredicatedChunkHandle.run_ticks), spare
+    reading the rows back in the common case; else they are computed here.
+    """
     if not rows.shape[0]:
         return
     q_cols, qd_cols = _state_columns(sc.n_modules)
-    values, limits, _, _, _ = _bounded(sc, rows[:, q_cols], rows[:, qd_cols])
-    # The common case in two reductions (a third of the row-by-row test's time, which a
+    # The common case in two reductions (a fraction of the row-by-row test's time, which a
     # fused run pays every chunk): the sum of all entries is finite only if each is (a NaN
     # or inf makes it NaN or inf; a finite overflow only sends the rows to the exact test
-    # below), and one comparison of all bounded values (NaN compares False).
-    with np.errstate(over="ignore", invalid="ignore"):
-        total = rows.sum()
-    if np.isfinite(total) and (values <= limits).all():
+    # below), and each bounded value's largest magnitude against its limit.
+    if total is None:
+        with np.errstate(over="ignore", invalid="ignore"):
+            total = rows.sum()
+    if np.isfinite(total) and _within_bounds(sc, rows, largest):
         return
+    values, limits, _, _, _ = _bounded(sc, rows[:, q_cols], rows[:, qd_cols])
     # NaN compares False, so the finiteness test is what catches it.
     bad = ~np.isfinite(rows).all(axis=1) | (values > limits).any(axis=1)
     if not bad.any():
@@ -185,6 +197,30 @@ def check_records(sc: Scenario, rows: np.ndarray) -> None:
         name, index = _record_column(sc.n_modules, int(nonfinite[0]), sc.parametrisation)
         raise SimulationDiverged(t, state, name, index, row[nonfinite[0]])
     _check_bounds(sc, t, row[lay["q"]], row[lay["qd"]])
+
+
+def _within_bounds(sc: Scenario, rows: np.ndarray, largest: np.ndarray | None) -> bool:
+    """Whether every row's bounded values (finite rows: the caller has checked the sum) are
+    within their limits, from ``largest`` (each record entry's largest magnitude) when given:
+    exactly the row-by-row comparison in (kappa, phi), where each bound is one entry's
+    magnitude; in the curvature-vector chart hypot(largest |kappa_x|, largest |kappa_y|) of
+    a module bounds its |kappa| in every row, so a margin of a few roundings accepts only
+    rows that pass, and anything closer goes to the exact test."""
+    q_cols, qd_cols = _state_columns(sc.n_modules)
+    limits = _limits(sc)
+    if largest is None:
+        if sc.parametrisation == "curvature_vector":
+            values = _bounded(sc, rows[:, q_cols], rows[:, qd_cols])[0]
+            return bool((values.max(axis=0) <= limits).all())
+        largest_q = np.abs(rows[:, q_cols]).max(axis=0)
+        largest_qd = np.abs(rows[:, qd_cols]).max(axis=0)
+    else:
+        largest_q, largest_qd = largest[q_cols], largest[qd_cols]
+    if sc.parametrisation == "curvature_vector":
+        bound = np.concatenate([np.hypot(largest_q[0::2], largest_q[1::2]),
+                                np.hypot(largest_qd[0::2], largest_qd[1::2])])
+        return bool((bound <= limits * (1 - 8 * np.finfo(float).eps)).all())
+    return bool((np.concatenate([largest_q, largest_qd]) <= limits).all())
 
 
 def check_final(sc: Scenario, x: np.ndarray, controller_state: np.ndarray) -> None:

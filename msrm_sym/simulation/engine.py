@@ -290,7 +290,9 @@ def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, n
     z, z_next, spare = h["z"], h["z_next"], h["record"]
     z[:] = np.concatenate([[0.0], x0, st0])
     records = np.empty((n_ticks, lay["log"].stop))
-    # a predicated chunk computes only the ticks a partial chunk needs (shared.py)
+    # a predicated chunk computes only the ticks a partial chunk needs, and sums its
+    # records and takes their largest magnitudes while they are in cache (shared.py): what
+    # check_records tests, without reading 6.7 MB of records back
     run_ticks = getattr(h, "run_ticks", None)
     for start in range(0, n_ticks, CHUNK_TICKS):
         count = min(CHUNK_TICKS, n_ticks - start)
@@ -299,13 +301,14 @@ def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, n
         # into the handle's own buffer, copied after.
         whole = count == CHUNK_TICKS
         h.bind_output("record", records[start : start + count].T if whole else spare)
-        if whole or run_ticks is None:
+        if run_ticks is None:
             h()
+            total = largest = None
         else:
-            run_ticks(count)
+            total, largest = run_ticks(count)
         if not whole:
             records[start : start + count] = spare.T[:count]
-        check_records(sc, records[start : start + count])
+        check_records(sc, records[start : start + count], total, largest)
         # mapaccum returns z after every tick; a last, partial chunk of the general chunk
         # ran past the end, so the state after the run's last period is the one after tick
         # count - 1.

@@ -94,10 +94,15 @@ def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int) -> str:
     CasADi's calling convention ``int symbol(const double **arg, double **res, long long *iw,
     double *w, int mem)`` and metadata (``symbol_n_in``, ``_n_out``, ``_sparsity_in``,
     ``_sparsity_out``, ``_work``; no work arrays are needed), and ``int symbol_ticks(const
-    double **arg, double **res, long long ticks)``: the first ``ticks`` of them only (0 <=
-    ticks <= chunk_ticks, else it returns 1 and writes nothing), so that a run shorter than
-    a chunk, or the last part of one, computes no tick past its end; the columns past
-    ``ticks`` of the outputs are not written.
+    double **arg, double **res, long long ticks, double *total)``: the first ``ticks`` of them
+    only (0 <= ticks <= chunk_ticks, else it returns 1 and writes nothing), so that a run
+    shorter than a chunk, or the last part of one, computes no tick past its end; the columns
+    past ``ticks`` of the outputs are not written. ``summary`` (unless NULL; 1 + record size
+    entries) receives the sum of every record entry written, finite only if each entry is (a
+    NaN or inf makes it NaN or inf; a finite sum that overflows makes it inf too), then per
+    record entry its largest magnitude over the ticks (0 for none; NaN entries do not count,
+    the sum catches them): what the divergence test (simulation/divergence.py) needs,
+    computed while the records are in cache.
 
     Parameters
     ----------
@@ -138,10 +143,11 @@ def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int) -> str:
     work = entry["work"]
     source = _HEADER + tick_source(tick, f"{symbol}_tick")
     source += f"""
-int {symbol}_ticks(const double **arg, double **res, long long ticks) {{
+int {symbol}_ticks(const double **arg, double **res, long long ticks, double *summary) {{
   static const double zeros[{widest}];
   const double *a[{n_in}];
-  double *r[2], spare[2][{max(nz, 1)}];
+  double *r[2], spare[2][{max(nz, 1)}], sums[{max(nrec, 1)}] = {{0}}, all = 0.0;
+  double largest[{max(nrec, 1)}] = {{0}};
   long long t;
   int i;
   if (ticks < 0 || ticks > {chunk_ticks}) return 1;
@@ -152,13 +158,29 @@ int {symbol}_ticks(const double **arg, double **res, long long ticks) {{
     r[1] = res[1] ? res[1] + (long)t * {nrec} : 0;
     {symbol}_tick(a, r);
     a[0] = r[0];
+    /* per record entry a sum and the largest magnitude, while the record is in cache:
+       independent operations, which the compiler vectorises (one chain of additions
+       would cost a latency per entry) */
+    if (summary && r[1])
+      for (i = 0; i < {nrec}; ++i) {{
+        const double v = r[1][i], m = fabs(v);
+        sums[i] += v;
+        largest[i] = m > largest[i] ? m : largest[i];
+      }}
+  }}
+  if (summary) {{
+    for (i = 0; i < {nrec}; ++i) {{
+      all += sums[i];
+      summary[1 + i] = largest[i];
+    }}
+    summary[0] = all;
   }}
   return 0;
 }}
 
 int {symbol}(const double **arg, double **res, long long *iw, double *w, int mem) {{
   (void)iw; (void)w; (void)mem;
-  return {symbol}_ticks(arg, res, {chunk_ticks});
+  return {symbol}_ticks(arg, res, {chunk_ticks}, 0);
 }}
 
 long long {symbol}_n_in(void) {{ return {len(entry["inputs"])}; }}

@@ -187,3 +187,29 @@ def test_a_run_shorter_than_a_chunk_computes_only_its_ticks(monkeypatch):
         with pytest.raises(ValueError, match=r"run_ticks: count must be an integer in \[0, "
                                              "1000\\]"):
             real(h, bad)
+
+
+def test_a_reused_chunk_handle_never_writes_into_an_earlier_runs_records():
+    """Reproduces a hazard of reusing a chunk handle (the studies' single runs keep one per
+    worker, simulate() one per thread): a run of whole chunks left the handle writing into
+    its last chunk of records, so the next run's partial chunk overwrote those rows of the
+    earlier result. A rollout now leaves the handle on its own buffer; two simulate() calls
+    in a row give the results of each alone."""
+    sc_whole = load_scenario("paper", controller="absm", duration=2.0)
+    sc_part = load_scenario("paper", controller="sm", duration=1.5)  # other records
+    nominal = ms.RobotParams()
+    model = ms.load(nominal)
+    h = shared_library(Structure(), 1, "configuration", "geometry").handle()
+    runs = []
+    for sc in (sc_whole, sc_part):
+        x0, st0, inputs = engine.run_inputs(sc, nominal, model,
+                                            engine.plant_parameters(sc, nominal))
+        runs.append(engine.fused_rollout(h, sc, x0, st0, inputs)[0])
+        if len(runs) == 1:
+            kept = runs[0].copy()
+    assert np.array_equal(runs[0], kept)
+    first = simulate("paper", duration=2.0)
+    kept = first.q.copy()
+    second = simulate("paper", controller="sm", duration=1.5)
+    assert np.array_equal(first.q, kept)
+    assert np.array_equal(second.q, simulate("paper", controller="sm", duration=1.5).q)

@@ -8,6 +8,8 @@ functions in the same order, so they agree to round-off.
 
 from __future__ import annotations
 
+import threading
+import weakref
 from collections.abc import Callable
 
 import numpy as np
@@ -23,7 +25,7 @@ from .plant import FORCE_VECTOR_SIZE, PULSE_WIDTH, record_layout
 from .profile_sampling import user_profile_sampler
 from .result import SimulationResult
 from .scenario import Scenario, load_scenario
-from .shared import chunk_handle
+from .shared import chunk_kind, handle_of
 
 __all__ = ["ENGINES", "SimulationDiverged", "controller_vectors", "fused_rollout",
            "plant_parameters", "resolve_gains", "run_inputs", "simulate",
@@ -273,11 +275,29 @@ def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
     return x0, st0, inputs
 
 
+#: Per thread, per simulation library: chunk kind -> the handle its runs reuse (building one
+#: costs ~0.2-0.4 ms, over 2 % of a paper run). A rollout sets every input of the handle and
+#: reads only what it wrote, so nothing of one run reaches the next; threads have their own
+#: handles, so concurrent runs share no buffer.
+_HANDLES = threading.local()
+
+
+def _reused_handle(lib, inputs):
+    cache = getattr(_HANDLES, "by_library", None)
+    if cache is None:
+        cache = _HANDLES.by_library = weakref.WeakKeyDictionary()
+    kind = chunk_kind(lib, inputs)
+    handles = cache.setdefault(lib, {})
+    if kind not in handles:
+        handles[kind] = handle_of(lib, kind)
+    return handles[kind]
+
+
 def _run_fused(lib, model, sc, x0, st0, inputs, _step):
     # chunk_shared when the plant is the model (M, h once for the controller and the first
     # RK4 stage), chunk_geometry when only its dynamic parameters differ (the kinematics
     # once), else the general chunk; all bit-identical (simulation/shared.py).
-    return fused_rollout(chunk_handle(lib, inputs), sc, x0, st0, inputs)
+    return fused_rollout(_reused_handle(lib, inputs), sc, x0, st0, inputs)
 
 
 def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -287,13 +307,28 @@ def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, n
     lay = record_layout(sc.n_modules)
     for port in h.spec.inputs[1:]:  # the shared chunk has no params_true
         h.set(port.name, inputs[port.name])
-    z, z_next, spare = h["z"], h["z_next"], h["record"]
+    z, spare = h["z"], h["record"]  # the handle's own record buffer (see the finally below)
     z[:] = np.concatenate([[0.0], x0, st0])
     records = np.empty((n_ticks, lay["log"].stop))
     # a predicated chunk computes only the ticks a partial chunk needs, and sums its
     # records and takes their largest magnitudes while they are in cache (shared.py): what
     # check_records tests, without reading 6.7 MB of records back
     run_ticks = getattr(h, "run_ticks", None)
+    try:
+        _chunks(h, sc, records, spare, run_ticks)
+    finally:
+        # Left writing into its own buffer again: a handle that the next run reuses must
+        # not write that run's partial chunk into these records (nor keep them alive).
+        h.bind_output("record", spare)
+    nx = 4 * sc.n_modules
+    final = np.array(z[1 : 1 + nx])
+    check_final(sc, final, z[1 + nx :])
+    return records, final
+
+
+def _chunks(h, sc: Scenario, records: np.ndarray, spare: np.ndarray, run_ticks) -> None:
+    """The chunk calls of fused_rollout, each checked (check_records) as it is done."""
+    z, z_next, n_ticks = h["z"], h["z_next"], sc.n_ticks
     for start in range(0, n_ticks, CHUNK_TICKS):
         count = min(CHUNK_TICKS, n_ticks - start)
         # A whole chunk writes its records straight into the result's rows (the C-ordered
@@ -313,7 +348,3 @@ def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, n
         # ran past the end, so the state after the run's last period is the one after tick
         # count - 1.
         z[:] = z_next[:, count - 1]
-    nx = 4 * sc.n_modules
-    final = np.array(z[1 : 1 + nx])
-    check_final(sc, final, z[1 + nx :])
-    return records, final

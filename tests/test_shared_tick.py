@@ -213,3 +213,18 @@ def test_a_reused_chunk_handle_never_writes_into_an_earlier_runs_records():
     second = simulate("paper", controller="sm", duration=1.5)
     assert np.array_equal(first.q, kept)
     assert np.array_equal(second.q, simulate("paper", controller="sm", duration=1.5).q)
+
+
+def test_simulate_in_threads_gives_each_run_its_own_result():
+    """simulate() keeps one chunk handle per thread: runs of different scenarios in four
+    threads at once give, bit for bit, what each gives alone (a handle shared between
+    threads would mix their buffers)."""
+    import concurrent.futures as cf
+
+    kinds = [dict(controller=c, duration=d) for c in ("absm", "sm", "pd") for d in (1.0, 1.5)]
+    alone = [simulate("paper", **kw).q for kw in kinds]
+    with cf.ThreadPoolExecutor(4) as pool:
+        for _ in range(2):
+            together = list(pool.map(lambda kw: simulate("paper", **kw).q, kinds * 2))
+            for k, q in enumerate(together):
+                assert np.array_equal(q, alone[k % len(kinds)]), kinds[k % len(kinds)]

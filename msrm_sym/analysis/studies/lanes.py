@@ -138,9 +138,13 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
         count = min(chunk_ticks, n_ticks - start)
         z_start = z
         z, series, finite = batch.run_columns(z, inputs, count, columns, out, start)
-        values = _bounded(first, series[:, :, kq].reshape(-1, nq),
-                          series[:, :, kqd].reshape(-1, nq))[0]
-        over = (values.reshape(n_lanes, count, -1) > limits[:, None, :]).any(axis=(1, 2))
+        if first.parametrisation == "curvature_vector":  # |kappa| per module: hypot
+            values = _bounded(first, series[:, :, kq].reshape(-1, nq),
+                              series[:, :, kqd].reshape(-1, nq))[0]
+            over = (values.reshape(n_lanes, count, -1) > limits[:, None, :]).any(axis=(1, 2))
+        else:  # |q_j|, |qd_j|: each lane's largest magnitudes, no copy of the series
+            largest = np.abs(series[:, :, kq.start:kqd.stop]).max(axis=1)  # (P, 2 nq)
+            over = (largest > limits).any(axis=1)
         flagged = [p for p in np.flatnonzero(~finite | over) if errors[p] is None]
         if flagged:  # whole records of this chunk, for the lanes' own judgement
             rows = batch.run(z_start, inputs, count)[1]

@@ -45,10 +45,12 @@ def _per_coordinate(t: np.ndarray, e: np.ndarray) -> dict[str, np.ndarray]:
     """The Eq. 48 metrics of P runs, t (P, N), e (P, N, k) -> name -> (P, k); no checks.
 
     Trapezoids along time, each run's bit-identical to the run alone (P = 1): numpy sums a
-    C-ordered (N, k) array row after row for k > 1, which the (N, P, k) layout keeps (with
-    inner loops P times longer; in blocks of samples, each block's sum starting from the
-    sums so far), and one coordinate's contiguous series pairwise, which the (P, N, 1)
-    layout keeps.
+    C-ordered (N, k) array row after row for k > 1, which the C-ordered (N, P k) layout
+    keeps (one row of P k values per sample, the times repeated over the k coordinates so
+    that every elementwise operation runs as one contiguous loop: broadcasting an (N, P, 1)
+    time over (N, P, k) made numpy loop over k = 2 values at a time, 2x slower; in blocks
+    of samples, each block's sum starting from the sums so far), and one coordinate's
+    contiguous series pairwise, which the (P, N, 1) layout keeps.
     """
     t, e = np.asarray(t, dtype=float), np.asarray(e, dtype=float)
     if e.shape[2] == 1:  # one coordinate: pairwise over the whole series
@@ -59,17 +61,21 @@ def _per_coordinate(t: np.ndarray, e: np.ndarray) -> dict[str, np.ndarray]:
         terms *= t[:, 1:] - t[:, :-1]
         sums = np.sum(terms, axis=2)
     else:
-        t, e = t.T[..., None], e.transpose(1, 0, 2)  # (N, P, 1), (N, P, k) views
+        n_runs, n, k = e.shape
+        rows = np.ascontiguousarray(e.transpose(1, 0, 2)).reshape(n, n_runs * k)
+        times = np.repeat(np.ascontiguousarray(t.T), k, axis=1)  # (N, P k)
         sums = None
-        for start in range(0, e.shape[0] - 1, _BLOCK):
-            stop = min(start + _BLOCK, e.shape[0] - 1)
-            y = _integrands(t[start : stop + 1], e[start : stop + 1])
+        for start in range(0, n - 1, _BLOCK):
+            stop = min(start + _BLOCK, n - 1)
+            y = _integrands(times[start : stop + 1], rows[start : stop + 1])
             terms = np.add(y[:, 1:], y[:, :-1])
             terms *= 0.5
-            terms *= t[start + 1 : stop + 1] - t[start:stop]
+            terms *= times[start + 1 : stop + 1] - times[start:stop]
             if sums is not None:  # the rows of this block added to the sums so far
                 terms = np.concatenate([sums[:, None], terms], axis=1)
             sums = np.sum(terms, axis=1)
+        sums = sums.reshape(3, n_runs, k)
+        t = t.T[..., None]  # (N, P, 1): the span below
     iae, itae, ise = sums
     span = t[-1] - t[0] if e.shape[2] > 1 else t[:, -1] - t[:, 0]  # (P, 1)
     return {"IAE": iae, "ITAE": itae, "ISE": ise, "RMSE": np.sqrt(ise / span)}

@@ -167,10 +167,20 @@ def check_records(sc: Scenario, rows: np.ndarray, total: float | None = None,
     """Raise SimulationDiverged at the first record row (plant.record_layout) outside the
     valid region; ``rows`` (k, record size).
 
-    ``total`` (the sum of all entries of ``rows``) and ``largest`` (record size,: each
-    entry's largest magnitude over the rows), when the caller has them (a predicated chunk
-    computes them while it writes the rows: shared.PredicatedChunkHandle.run_ticks), spare
-    reading the rows back in the common case; else they are computed here.
+    Parameters
+    ----------
+    sc : Scenario
+        The run's scenario (its limits and chart).
+    rows : numpy.ndarray
+        Records, shape (k, record size).
+    total : float, optional
+        The sum of all entries of ``rows``.
+    largest : numpy.ndarray, optional
+        Each record entry's largest magnitude over the rows, shape (record size,).
+
+    ``total`` and ``largest`` are what a predicated chunk computes while it writes the rows
+    (shared.PredicatedChunkHandle.run_ticks): given, the common case reads no row back;
+    not given, they are computed from ``rows``.
     """
     if not rows.shape[0]:
         return

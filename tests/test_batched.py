@@ -149,6 +149,13 @@ def test_run_columns_keeps_the_chosen_record_entries_bit_for_bit():
                                      columns, out, 25)
     assert np.shares_memory(first, out) and np.shares_memory(second, out)
     assert np.array_equal(out, series[:4], equal_nan=True)
+    # each plant's largest magnitude per kept entry, from the C (two groups of 4 lanes):
+    # what the series give, NaN entries not counted (the NaN plant is flagged instead)
+    largest = np.full((5, 5), -1.0)
+    batch.run_columns(z0, inputs, 40, columns, largest=largest)
+    assert np.array_equal(largest, np.nanmax(np.abs(series), axis=1, initial=0.0))
+    with pytest.raises(ValueError, match=r"largest must be .* shape \(5, 5\)"):
+        batch.run_columns(z0, inputs, 40, columns, largest=np.empty((4, 5)))
 
 
 def test_run_columns_rejects_bad_columns_and_out():

@@ -147,9 +147,11 @@ int {prefix}run(int n_ticks, double *z, const double **constants, double *record
 /* The same ticks keeping n_keep record entries (keep[i]) per tick, plant by plant: entry i
    of tick t of lane j at out[j * lane_stride + t * n_keep + i]; bad[j] (lanes doubles) is NaN
    when any entry of a record of lane j was not finite (each entry times 0 is summed:
-   inf * 0 is NaN), else 0. */
+   inf * 0 is NaN), else 0; largest[j * n_keep + i] (unless NULL) the largest magnitude of
+   kept entry i of lane j over these ticks (NaN entries do not count: bad flags them). */
 int {prefix}run_columns(int n_ticks, double *z, const double **constants, double *out,
-                        long lane_stride, int n_keep, const int *keep, double *bad) {{
+                        long lane_stride, int n_keep, const int *keep, double *bad,
+                        double *largest) {{
   const double *arg[{n_const + 1}];
   double *res[2];
   double z_next[{nz * lanes}];
@@ -160,6 +162,8 @@ int {prefix}run_columns(int n_ticks, double *z, const double **constants, double
   arg[0] = z;
   res[0] = z_next;
   res[1] = rec;
+  if (largest)
+    for (i = 0; i < n_keep * LANES; ++i) largest[i] = 0.0;
   for (t = 0; t < n_ticks; ++t) {{
     {prefix}tick(arg, res);
     memcpy(z, z_next, sizeof z_next);
@@ -170,6 +174,11 @@ int {prefix}run_columns(int n_ticks, double *z, const double **constants, double
     for (j = 0; j < LANES; ++j) {{
       double *row = out + j * lane_stride + (long)t * n_keep;
       for (i = 0; i < n_keep; ++i) row[i] = rec[keep[i] * LANES + j];
+      if (largest)
+        for (i = 0; i < n_keep; ++i) {{
+          const double m = fabs(row[i]);
+          if (m > largest[j * n_keep + i]) largest[j * n_keep + i] = m;
+        }}
     }}
   }}
   memcpy(bad, &acc, sizeof acc);

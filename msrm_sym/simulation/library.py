@@ -212,7 +212,7 @@ class BatchedRollout:
         self._run_columns = lib.msrm_simb_run_columns
         self._run_columns.argtypes = [ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p,
                                       ctypes.c_void_p, ctypes.c_long, ctypes.c_int,
-                                      ctypes.c_void_p, ctypes.c_void_p]
+                                      ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
         self._run_columns.restype = ctypes.c_int
 
     def _generate(self, out: Path, key: str) -> None:
@@ -277,6 +277,7 @@ class BatchedRollout:
 
     def run_columns(self, z0: np.ndarray, inputs: dict[str, np.ndarray], n_ticks: int,
                     columns: np.ndarray, out: np.ndarray | None = None, offset: int = 0,
+                    largest: np.ndarray | None = None,
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`run` keeping only some record entries, plant by plant: what a study needs
         (t, q, qd, q_r: 13 of the paper tick's 84 entries), written by the C straight into
@@ -294,6 +295,10 @@ class BatchedRollout:
             chunks of ticks into one array).
         offset : int, optional
             The first tick's row in ``out``.
+        largest : numpy.ndarray, optional
+            Filled with each plant's largest magnitude of each kept entry over these ticks
+            (C-contiguous float, shape (P, m); NaN entries do not count, ``finite`` flags
+            them): the divergence bounds without reading the series back.
 
         Returns
         -------
@@ -327,9 +332,17 @@ class BatchedRollout:
             raise ValueError(f"out must be a C-contiguous float array of shape ({lanes}, "
                              f">= {offset + n_ticks}, {m}) for at most {lanes} plants, got "
                              f"{getattr(out, 'shape', out)} for {n_plants}")
+        if largest is not None and (not isinstance(largest, np.ndarray)
+                                    or largest.shape != (n_plants, m)
+                                    or largest.dtype != float
+                                    or not largest.flags.c_contiguous
+                                    or not largest.flags.writeable):
+            raise ValueError(f"largest must be a writeable C-contiguous float array of shape "
+                             f"({n_plants}, {m}), got {getattr(largest, 'shape', largest)}")
         z_out = np.empty_like(z0)
         finite = np.empty(n_plants, dtype=bool)
         bad = np.empty(lanes)
+        group_largest = None if largest is None else np.empty((lanes, m))
         if out is None:
             series = np.empty((n_plants + lanes - 1) // lanes * lanes * n_ticks * m)
             series = series.reshape(-1, n_ticks, m)
@@ -341,9 +354,12 @@ class BatchedRollout:
             z, _consts, pointers = self._lanes(z0, rows, start)
             where = series.ctypes.data + 8 * (start * stride + base)
             self._run_columns(n_ticks, z.ctypes.data, pointers, where, stride, m,
-                              keep.ctypes.data, bad.ctypes.data)
+                              keep.ctypes.data, bad.ctypes.data,
+                              None if largest is None else group_largest.ctypes.data)
             z_out[start:start + count] = z.T[:count]
             finite[start:start + count] = ~np.isnan(bad[:count])
+            if largest is not None:
+                largest[start:start + count] = group_largest[:count]
         return z_out, series[:n_plants, offset:offset + n_ticks], finite
 
     def _checked(self, z0, inputs, n_ticks) -> tuple[np.ndarray, int, list[np.ndarray]]:

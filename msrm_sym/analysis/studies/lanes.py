@@ -132,19 +132,19 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
     none = np.zeros((1, nq))
     limits = np.array([_bounded(sc, none, none)[1] for sc in scenarios])  # (P, m)
     out = np.empty((batch.lanes, n_ticks, columns.size))
+    largest = np.empty((n_lanes, columns.size))  # per lane and kept entry, per chunk
     errors: list[Exception | None] = [None] * n_lanes
     z = np.array(z0, dtype=float)
     for start in range(0, n_ticks, chunk_ticks):
         count = min(chunk_ticks, n_ticks - start)
         z_start = z
-        z, series, finite = batch.run_columns(z, inputs, count, columns, out, start)
+        z, series, finite = batch.run_columns(z, inputs, count, columns, out, start, largest)
         if first.parametrisation == "curvature_vector":  # |kappa| per module: hypot
             values = _bounded(first, series[:, :, kq].reshape(-1, nq),
                               series[:, :, kqd].reshape(-1, nq))[0]
             over = (values.reshape(n_lanes, count, -1) > limits[:, None, :]).any(axis=(1, 2))
-        else:  # |q_j|, |qd_j|: each lane's largest magnitudes, no copy of the series
-            largest = np.abs(series[:, :, kq.start:kqd.stop]).max(axis=1)  # (P, 2 nq)
-            over = (largest > limits).any(axis=1)
+        else:  # |q_j|, |qd_j|: each lane's largest magnitudes, from the C
+            over = (largest[:, kq.start:kqd.stop] > limits).any(axis=1)
         flagged = [p for p in np.flatnonzero(~finite | over) if errors[p] is None]
         if flagged:  # whole records of this chunk, for the lanes' own judgement
             rows = batch.run(z_start, inputs, count)[1]

@@ -8,8 +8,6 @@ functions in the same order, so they agree to round-off.
 
 from __future__ import annotations
 
-import threading
-import weakref
 from collections.abc import Callable
 
 import numpy as np
@@ -25,7 +23,7 @@ from .plant import FORCE_VECTOR_SIZE, PULSE_WIDTH, record_layout
 from .profile_sampling import user_profile_sampler
 from .result import SimulationResult
 from .scenario import Scenario, load_scenario
-from .shared import chunk_kind, handle_of
+from .shared import chunk_handle
 
 __all__ = ["ENGINES", "SimulationDiverged", "controller_vectors", "fused_rollout",
            "plant_parameters", "resolve_gains", "run_inputs", "simulate",
@@ -275,29 +273,11 @@ def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
     return x0, st0, inputs
 
 
-#: Per thread, per simulation library: chunk kind -> the handle its runs reuse (building one
-#: costs ~0.2-0.4 ms, over 2 % of a paper run). A rollout sets every input of the handle and
-#: reads only what it wrote, so nothing of one run reaches the next; threads have their own
-#: handles, so concurrent runs share no buffer.
-_HANDLES = threading.local()
-
-
-def _reused_handle(lib, inputs):
-    cache = getattr(_HANDLES, "by_library", None)
-    if cache is None:
-        cache = _HANDLES.by_library = weakref.WeakKeyDictionary()
-    kind = chunk_kind(lib, inputs)
-    handles = cache.setdefault(lib, {})
-    if kind not in handles:
-        handles[kind] = handle_of(lib, kind)
-    return handles[kind]
-
-
 def _run_fused(lib, model, sc, x0, st0, inputs, _step):
     # chunk_shared when the plant is the model (M, h once for the controller and the first
     # RK4 stage), chunk_geometry when only its dynamic parameters differ (the kinematics
     # once), else the general chunk; all bit-identical (simulation/shared.py).
-    return fused_rollout(_reused_handle(lib, inputs), sc, x0, st0, inputs)
+    return fused_rollout(chunk_handle(lib, inputs), sc, x0, st0, inputs)
 
 
 def fused_rollout(h, sc: Scenario, x0, st0, inputs: dict) -> tuple[np.ndarray, np.ndarray]:

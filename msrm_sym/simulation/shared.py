@@ -11,7 +11,7 @@ operations on the paper robot (benchmarks/bench_paper.py prints the counts).
 Every merged expression is the same sequence of IEEE operations on the same values, so the
 shared tick is bit-identical to the general tick called with ``params_true =
 params_nominal`` (tests/test_shared_tick.py); the engine selects it by itself when the two
-vectors are equal (:func:`chunk_handle`), and a plant that differs from the model (every
+vectors are equal (:func:`chunk_kind`), and a plant that differs from the model (every
 Monte Carlo run) runs the general tick as before.
 
 A plant that differs from the model only in its dynamic parameters (every Monte Carlo and
@@ -35,6 +35,8 @@ import ctypes
 import functools
 import json
 import sys
+import threading
+import weakref
 from pathlib import Path
 
 import casadi as ca
@@ -241,8 +243,17 @@ def chunk_kind(lib, inputs: dict) -> str:
     return "chunk_geometry" if geometry_is_shared(inputs, lib.structure.n_modules) else "chunk"
 
 
+#: Per thread, per simulation library: chunk kind -> the handle its runs reuse (building one
+#: costs ~0.2-0.4 ms, over 2 % of a paper run). engine.fused_rollout sets every input of the
+#: handle, reads only what it wrote and leaves it on its own record buffer, so nothing of one
+#: run reaches the next; threads have their own handles, so concurrent runs share no buffer.
+_HANDLES = threading.local()
+
+
 def chunk_handle(lib, inputs: dict):
-    """A new handle of the chunk a run takes (:func:`chunk_kind`).
+    """The handle of the chunk a run takes (:func:`chunk_kind`), this thread's for ``lib``
+    (made on first use, then reused by every run of the thread: simulate() and the studies'
+    single runs).
 
     Parameters
     ----------
@@ -251,7 +262,14 @@ def chunk_handle(lib, inputs: dict):
     inputs : dict
         The run's constant inputs (engine.run_inputs).
     """
-    return handle_of(lib, chunk_kind(lib, inputs))
+    cache = getattr(_HANDLES, "by_library", None)
+    if cache is None:
+        cache = _HANDLES.by_library = weakref.WeakKeyDictionary()
+    kind = chunk_kind(lib, inputs)
+    handles = cache.setdefault(lib, {})
+    if kind not in handles:
+        handles[kind] = handle_of(lib, kind)
+    return handles[kind]
 
 
 def handle_of(lib, kind: str):

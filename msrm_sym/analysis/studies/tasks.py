@@ -252,14 +252,11 @@ def _single(begun: tuple) -> tuple[tuple | None, Exception | None]:
     """One fused chunk call per 1000 ticks: ((metrics, t, q), None) or (None,
     SimulationDiverged)."""
     from ...simulation.engine import SimulationDiverged, fused_rollout
-    from ...simulation.shared import chunk_handle, chunk_kind
+    from ...simulation.shared import chunk_handle
 
     sc, _, state, _, x0, st0, inputs = begun
-    name = chunk_kind(state["lib"], inputs)  # shared.py
-    if name not in state:
-        state[name] = chunk_handle(state["lib"], inputs)
-    try:
-        records = fused_rollout(state[name], sc, x0, st0, inputs)[0]
+    try:  # the thread's handle of the chunk this run takes (shared.py)
+        records = fused_rollout(chunk_handle(state["lib"], inputs), sc, x0, st0, inputs)[0]
     except SimulationDiverged as exc:
         return None, exc
     t_col, q_cols, qr_cols = series_columns(sc.n_modules)

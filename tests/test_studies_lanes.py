@@ -49,11 +49,16 @@ def test_monte_carlo_with_a_diverging_lane_equals_single_rollouts(batched_calls)
     assert (~batched.table.diverged).sum() >= 5  # and regulating runs beside it
 
 
-def test_sweep_groups_by_tick_count_and_judges_each_lane_by_its_own_limits(batched_calls):
+@pytest.mark.parametrize("chart", ["kappa_phi", "curvature_vector"])
+def test_sweep_groups_by_tick_count_and_judges_each_lane_by_its_own_limits(batched_calls,
+                                                                          chart):
     """Grid points of two durations form two groups; a tiny rate bound at some points (below
-    what the first pulse causes) makes
-    exactly those lanes diverge; the table equals the one-rollout-per-run sweep."""
-    grid = {"duration": [2.5, 3.0], "kappa_rate_limit": [0.5, 1e3]}
+    what the first pulse causes) makes exactly those lanes diverge; the table equals the
+    one-rollout-per-run sweep. In both charts: the lanes' bounds come from each lane's
+    largest magnitudes, exact in (kappa, phi), conservative in the curvature vector (a lane
+    near a bound is judged on its whole records)."""
+    grid = {"duration": [2.5, 3.0], "kappa_rate_limit": [0.5, 1e3],
+            "parametrisation": [chart]}
     kw = dict(runs=3, controllers=("absm",), seed=2, workers=1, progress=False,
               batch_size=12)
     single = pd.DataFrame(sweep("paper", grid, lanes=1, **kw))

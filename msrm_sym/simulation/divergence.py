@@ -211,26 +211,33 @@ def check_records(sc: Scenario, rows: np.ndarray, total: float | None = None,
 
 def _within_bounds(sc: Scenario, rows: np.ndarray, largest: np.ndarray | None) -> bool:
     """Whether every row's bounded values (finite rows: the caller has checked the sum) are
-    within their limits, from ``largest`` (each record entry's largest magnitude) when given:
-    exactly the row-by-row comparison in (kappa, phi), where each bound is one entry's
-    magnitude; in the curvature-vector chart hypot(largest |kappa_x|, largest |kappa_y|) of
-    a module bounds its |kappa| in every row, so a margin of a few roundings accepts only
-    rows that pass, and anything closer goes to the exact test."""
+    within their limits, from ``largest`` (each record entry's largest magnitude, computed
+    from ``rows`` when not given): see :func:`bounds_from_largest`."""
     q_cols, qd_cols = _state_columns(sc.n_modules)
-    limits = _limits(sc)
     if largest is None:
-        if sc.parametrisation == "curvature_vector":
-            values = _bounded(sc, rows[:, q_cols], rows[:, qd_cols])[0]
-            return bool((values.max(axis=0) <= limits).all())
         largest_q = np.abs(rows[:, q_cols]).max(axis=0)
         largest_qd = np.abs(rows[:, qd_cols]).max(axis=0)
     else:
         largest_q, largest_qd = largest[q_cols], largest[qd_cols]
-    if sc.parametrisation == "curvature_vector":
-        bound = np.concatenate([np.hypot(largest_q[0::2], largest_q[1::2]),
-                                np.hypot(largest_qd[0::2], largest_qd[1::2])])
-        return bool((bound <= limits * (1 - 8 * np.finfo(float).eps)).all())
-    return bool((np.concatenate([largest_q, largest_qd]) <= limits).all())
+    bound, factor = bounds_from_largest(sc.parametrisation, largest_q, largest_qd)
+    return bool((bound <= _limits(sc) * factor).all())
+
+
+def bounds_from_largest(chart: str, largest_q: np.ndarray, largest_qd: np.ndarray
+                        ) -> tuple[np.ndarray, float]:
+    """Upper bounds of :func:`_bounded`'s values over rows whose q and qd entries have the
+    largest magnitudes ``largest_q``, ``largest_qd`` (..., 2n), shape (..., m), and the factor
+    of the limits they are held to. (kappa, phi): each bounded value is one entry's magnitude,
+    so the bounds are the largest values exactly (factor 1). Curvature vector: hypot(largest
+    |kappa_x|, largest |kappa_y|) of a module bounds its |kappa| in every row, to a few
+    roundings, so the factor 1 - 8 eps accepts only rows that pass and sends anything closer
+    to the exact test."""
+    if chart == "curvature_vector":
+        bound = np.concatenate([np.hypot(largest_q[..., 0::2], largest_q[..., 1::2]),
+                                np.hypot(largest_qd[..., 0::2], largest_qd[..., 1::2])],
+                               axis=-1)
+        return bound, 1 - 8 * np.finfo(float).eps
+    return np.concatenate([largest_q, largest_qd], axis=-1), 1.0
 
 
 def check_final(sc: Scenario, x: np.ndarray, controller_state: np.ndarray) -> None:

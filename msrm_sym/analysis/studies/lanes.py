@@ -122,15 +122,20 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
     chunk_ticks : int
         Ticks per compiled call (divergence is looked at between calls).
     """
-    from ...simulation.divergence import SimulationDiverged, _bounded, check_final, check_records
+    from ...simulation.divergence import (
+        SimulationDiverged,
+        _limits,
+        bounds_from_largest,
+        check_final,
+        check_records,
+    )
     from .tasks import series_metrics
 
     first = scenarios[0]
     n_lanes, n_ticks, nq = len(scenarios), first.n_ticks, 2 * first.n_modules
     columns = study_columns(first.n_modules)
     kq, kqd, kqr = slice(1, 1 + nq), slice(1 + nq, 1 + 2 * nq), slice(1 + 2 * nq, 1 + 3 * nq)
-    none = np.zeros((1, nq))
-    limits = np.array([_bounded(sc, none, none)[1] for sc in scenarios])  # (P, m)
+    limits = np.array([_limits(sc) for sc in scenarios])  # (P, m)
     out = np.empty((batch.lanes, n_ticks, columns.size))
     largest = np.empty((n_lanes, columns.size))  # per lane and kept entry, per chunk
     errors: list[Exception | None] = [None] * n_lanes
@@ -139,12 +144,11 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
         count = min(chunk_ticks, n_ticks - start)
         z_start = z
         z, series, finite = batch.run_columns(z, inputs, count, columns, out, start, largest)
-        if first.parametrisation == "curvature_vector":  # |kappa| per module: hypot
-            values = _bounded(first, series[:, :, kq].reshape(-1, nq),
-                              series[:, :, kqd].reshape(-1, nq))[0]
-            over = (values.reshape(n_lanes, count, -1) > limits[:, None, :]).any(axis=(1, 2))
-        else:  # |q_j|, |qd_j|: each lane's largest magnitudes, from the C
-            over = (largest[:, kq.start:kqd.stop] > limits).any(axis=1)
+        # each lane's bounded values from its largest magnitudes (the C's); a lane flagged
+        # by a conservative bound is judged exactly on its whole records below
+        bound, factor = bounds_from_largest(first.parametrisation, largest[:, kq],
+                                            largest[:, kqd])
+        over = ~(bound <= limits * factor).all(axis=1)
         flagged = [p for p in np.flatnonzero(~finite | over) if errors[p] is None]
         if flagged:  # whole records of this chunk, for the lanes' own judgement
             rows = batch.run(z_start, inputs, count)[1]

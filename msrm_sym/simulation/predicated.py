@@ -94,7 +94,7 @@ def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int) -> str:
     CasADi's calling convention ``int symbol(const double **arg, double **res, long long *iw,
     double *w, int mem)`` and metadata (``symbol_n_in``, ``_n_out``, ``_sparsity_in``,
     ``_sparsity_out``, ``_work``; no work arrays are needed), and ``int symbol_ticks(const
-    double **arg, double **res, long long ticks, double *total)``: the first ``ticks`` of them
+    double **arg, double **res, long long ticks, double *summary)``: the first ``ticks`` of them
     only (0 <= ticks <= chunk_ticks, else it returns 1 and writes nothing), so that a run
     shorter than a chunk, or the last part of one, computes no tick past its end; the columns
     past ``ticks`` of the outputs are not written. ``summary`` (unless NULL; 1 + record size

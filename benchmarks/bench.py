@@ -39,6 +39,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from baseline import WANTED_MONTECARLO_SPEEDUP, WANTED_SPEEDUP  # noqa: E402
 from bench_firmware import section_firmware  # noqa: E402
 from bench_micro import section_micro  # noqa: E402
 from bench_montecarlo import montecarlo_profile, section_montecarlo  # noqa: E402
@@ -62,6 +63,9 @@ import msrm_sym as ms  # noqa: E402
 TARGETS = {
     "paper_fused_ms": (15.0, "max", "ms"),
     "python_extra_us_per_tick": (3.0, "max", "us"),
+    # The 15 ms side by side (benchmarks/baseline.py): fused simulate() against the chunks of
+    # the code issue 17 started from, which it measured at 2.65 us of C per tick.
+    "paper_speedup_vs_issue_baseline": (round(WANTED_SPEEDUP, 2), "min", "x"),
     "paper_ops_vs_lower_bound": (1.25, "max", "x"),
     # Like for like (issue 17): the PD loop as one SX graph with two parameter inputs, where
     # controller and plant each evaluate M and h, as with model mismatch (predicated C, as
@@ -72,6 +76,9 @@ TARGETS = {
     "pd_speedup_vs_jax_jit": (15.0, "min", "x"),
     "pd_batch_speedup_vs_jax_vmap": (5.0, "min", "x"),
     "montecarlo_runs_per_s_2_cores": (150.0, "min", "runs/s"),
+    # The 150 runs/s side by side: today's montecarlo() on 2 workers against that of the code
+    # issue 17 started from (55-60 runs/s when it measured), in the same rounds.
+    "montecarlo_speedup_vs_issue_baseline": (round(WANTED_MONTECARLO_SPEEDUP, 2), "min", "x"),
     # Issue 17 item 4: a single-state numpy method call (forward_dynamics, the slower one).
     "method_unchecked_us": (1.5, "max", "us"),
     "method_checked_us": (3.0, "max", "us"),
@@ -84,14 +91,17 @@ TARGET_SECTIONS = {"paper_": "paper", "python_": "paper", "pd_": "peers",
                    "montecarlo_": "montecarlo", "method_": "micro", "setup_": "setup"}
 
 
-def evaluate_targets(measured: dict, ran: set[str] | None = None) -> list[dict]:
+def evaluate_targets(measured: dict, ran: set[str] | None = None,
+                     reasons: dict[str, str] | None = None) -> list[dict]:
+    """The targets table: each target's measured value against its limit, printed.
+    ``reasons``: why a target that ran was not measured (default: its peer is missing)."""
     out, rows = [], []
     for key, (limit, kind, unit) in TARGETS.items():
         value = measured.get(key)
         if value is None:  # a peer that is not installed (JAX), or a section not run
             section = next(v for k, v in TARGET_SECTIONS.items() if key.startswith(k))
-            why = "peer not installed" if ran is None or section in ran else \
-                f"section {section} not run"
+            why = (reasons or {}).get(key, "peer not installed") \
+                if ran is None or section in ran else f"section {section} not run"
             rows.append([key, f"{'<=' if kind == 'max' else '>='} {limit:g} {unit}",
                          "not measured", "SKIPPED", why])
             out.append({"target": key, "limit": limit, "kind": kind, "unit": unit,
@@ -161,12 +171,14 @@ def targets_measured(results: dict) -> dict:
         # CPU-time minima, as issue 17 measured (section 2 prints the wall medians too)
         "paper_fused_ms": paper.get("fused_cpu_min_ms"),
         "python_extra_us_per_tick": paper.get("python_extra_cpu_us_per_tick"),
+        "paper_speedup_vs_issue_baseline": paper.get("speedup_vs_issue_baseline"),
         "paper_ops_vs_lower_bound": paper.get("ops_vs_lower_bound"),
         **{key: peers.get(key) for key in (
             "pd_speedup_vs_pydy_rk4", "pd_speedup_vs_pydy_odeint", "pd_speedup_vs_sympy_rk4",
             "pd_speedup_vs_jax_jit", "pd_batch_speedup_vs_jax_vmap")},
         "montecarlo_runs_per_s_2_cores": mc.get(
             "montecarlo_2_runs_per_s", mc.get("simulate_pool2_runs_per_s")),
+        "montecarlo_speedup_vs_issue_baseline": mc.get("montecarlo_speedup_vs_issue_baseline"),
         "setup_n2_s": results["setup"]["msrm_sym"]["total_s"] if "setup" in results else None,
         "method_unchecked_us": None, "method_checked_us": None,
     }
@@ -252,7 +264,10 @@ def main(argv: list[str] | None = None) -> int:
         results[name + "_section_s"] = time.perf_counter() - t0
         say()
     measured = targets_measured(results)
-    results["targets"] = evaluate_targets(measured, {name for name, _ in sections})
+    reasons = {"paper_speedup_vs_issue_baseline": results.get("paper", {}).get(
+        "baseline_skipped", ""), "montecarlo_speedup_vs_issue_baseline": results.get(
+        "montecarlo", {}).get("baseline_skipped", "")}
+    results["targets"] = evaluate_targets(measured, {name for name, _ in sections}, reasons)
     missed = {t["target"] for t in results["targets"] if t["met"] is False}
     if missed:
         say()

@@ -3,8 +3,16 @@
 from __future__ import annotations
 
 import concurrent.futures as cf
+import math
 import time
 
+from baseline import (
+    BASELINE_COMMIT,
+    ISSUE_MONTECARLO_RUNS_PER_S,
+    ISSUE_MONTECARLO_TARGET,
+    WANTED_MONTECARLO_SPEEDUP,
+    baseline_montecarlo,
+)
 from timing import HERE, Config, compare, say, table
 
 
@@ -179,10 +187,17 @@ def _studies(runs: int, repeats: int, rows: list) -> dict:
     import os
 
     res: dict = {}
-    variants = [(w, lanes) for w in (1, 2) for lanes in (None, 1)]
+    variants = [(w, lanes) for w in (1, 2) for lanes in (None, 1)] + [(2, "baseline")]
     best: dict = {}
     for r in range(repeats):
-        for w, lanes in variants[r % 4:] + variants[: r % 4]:
+        for w, lanes in variants[r % 5:] + variants[: r % 5]:
+            if lanes == "baseline":  # issue 17's starting code, in a child process
+                wall = baseline_montecarlo(runs, w)
+                if isinstance(wall, str):
+                    res["baseline_skipped"] = wall
+                elif wall < best.get((w, lanes), (math.inf,))[0]:
+                    best[(w, lanes)] = (wall, math.nan)
+                continue
             try:
                 wall, cpu, _ = _study_cpu(runs, w, lanes)
             except Exception as exc:  # an API in flux must not sink the benchmark
@@ -190,6 +205,7 @@ def _studies(runs: int, repeats: int, rows: list) -> dict:
                 continue
             if (w, lanes) not in best or wall < best[(w, lanes)][0]:
                 best[(w, lanes)] = (wall, cpu)
+    baseline = best.pop((2, "baseline"), None)
     for (w, lanes), (wall, cpu) in sorted(best.items(), key=lambda kv: (kv[0][0],
                                                                       kv[0][1] or 0)):
         label = "batched" if lanes is None else "single"
@@ -215,6 +231,20 @@ def _studies(runs: int, repeats: int, rows: list) -> dict:
         say(f"   2 workers / 1: {two / one:.2f}x wall (load average "
             f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores); by CPU time 2 free "
             f"cores would run {2 * cpu2:.0f} runs/s")
+    if baseline is not None and isinstance(two, float):
+        rate = runs / baseline[0]
+        res["montecarlo_2_baseline_runs_per_s"] = rate
+        res["montecarlo_speedup_vs_issue_baseline"] = two / rate
+        rows.append([f"issue 17's baseline (commit {BASELINE_COMMIT[:7]}), montecarlo("
+                     "workers=2) incl. start", runs, rate, "its own code, in a child process"])
+        then = ISSUE_MONTECARLO_RUNS_PER_S
+        say(f"   Side by side with issue 17's baseline (benchmarks/baseline.py): its "
+            f"montecarlo() on 2 workers runs {rate:.1f} runs/s in these rounds, "
+            f"{rate / then:.2f} of the ~{then:g} the issue measured; today's runs "
+            f"{two / rate:.2f}x as many; the {ISSUE_MONTECARLO_TARGET:g} runs/s target is "
+            f"{WANTED_MONTECARLO_SPEEDUP:.2f}x.")
+    elif "baseline_skipped" in res:
+        say(f"   Issue 17's baseline not run: {res['baseline_skipped']}.")
     try:
         res.update(tick_share(runs))
     except Exception as exc:  # noqa: BLE001 - the share is a diagnosis, not a result

@@ -10,6 +10,14 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
+from baseline import (
+    BASELINE_COMMIT,
+    ISSUE_C_US_PER_TICK,
+    ISSUE_PAPER_TICKS,
+    ISSUE_TARGET_MS,
+    WANTED_SPEEDUP,
+    baseline_runner,
+)
 from timing import Config, compare, say, table, us
 
 import msrm_sym as ms
@@ -152,10 +160,13 @@ def section_paper(cfg: Config, work: Path) -> dict:
     fast = compare(fast_variants, cfg.repeats, target_s=None)
     # Issue 17's own measure, on which the paper targets are judged: CPU-time minima over
     # interleaved rounds (time other jobs take from the shared cores is not counted).
-    cpu = compare({"fused simulate()": fast_variants["fused simulate()"],
-                   "python simulate()": fast_variants["python simulate()"],
-                   "fused chunks only (C)": chunk_run},
-                  2 * cfg.repeats, target_s=None, clock=time.process_time)
+    cpu_variants = {"fused simulate()": fast_variants["fused simulate()"],
+                    "python simulate()": fast_variants["python simulate()"],
+                    "fused chunks only (C)": chunk_run}
+    baseline = baseline_runner()  # issue 17's starting code, or why it is not available
+    if not isinstance(baseline, str):
+        cpu_variants[BASELINE_ROW] = baseline[0]
+    cpu = compare(cpu_variants, 2 * cfg.repeats, target_s=None, clock=time.process_time)
     slow = compare({"interpreter: tick in a Python loop": interp_loop,
                     "interpreter: tick mapaccum": interp_mapaccum},
                    cfg.medium_repeats, target_s=None)
@@ -189,6 +200,7 @@ def section_paper(cfg: Config, work: Path) -> dict:
         f"{cpu['python simulate()'].min * 1e3:.1f} ms, {extra_cpu:.2f} us per tick over "
         "fused. The wall-clock medians above also count what other jobs took from the "
         "shared cores.")
+    side_by_side = baseline_report(cpu, r_fused.final_state, baseline, n_ticks)
     say(f"   Fused = {c_s * 1e3:.1f} ms "
         f"in the compiled chunks + {(fused_s - c_s) * 1e3:.1f} ms set-up and result "
         f"assembly. Final states agree to {max(dev.values()):.1e} (fused is the reference). "
@@ -232,7 +244,40 @@ def section_paper(cfg: Config, work: Path) -> dict:
             "shared_tick_speedup": shared_x, "shared_tick_operations": ops_shared,
             "geometry_tick_operations": ops_geometry,
             "shared_tick_final_deviation": shared_dev,
-            "predicated_vs_casadi_c": predicated_x, "geometry_tick_guarded": n_guarded}
+            "predicated_vs_casadi_c": predicated_x, "geometry_tick_guarded": n_guarded,
+            **side_by_side}
+
+
+BASELINE_ROW = "issue 17's baseline: its chunks (C)"
+
+
+def baseline_report(cpu: dict, final: np.ndarray, baseline, n_ticks: int) -> dict:
+    """Print the paper target judged side by side: today's fused simulate() against the
+    chunks of the code issue 17 started from (benchmarks/baseline.py), CPU-time minima of the
+    same interleaved rounds. Returns the results' entries (empty if the baseline is not
+    available: ``baseline`` is then the reason)."""
+    if isinstance(baseline, str):
+        say(f"   Issue 17's baseline not run: {baseline}.")
+        return {"baseline_skipped": baseline}
+    if n_ticks != ISSUE_PAPER_TICKS:
+        raise AssertionError(f"the paper run has {n_ticks} ticks, issue 17 measured "
+                             f"{ISSUE_PAPER_TICKS}")
+    base_s, fused_s = cpu[BASELINE_ROW].min, cpu["fused simulate()"].min
+    issue_s = ISSUE_C_US_PER_TICK * 1e-6 * n_ticks
+    speedup, wanted = base_s / fused_s, WANTED_SPEEDUP
+    dev = float(np.max(np.abs(baseline[0]() - final)))
+    say(f"   Side by side with issue 17's baseline (commit {BASELINE_COMMIT[:7]}: CasADi's C "
+        f"of its tick, both branches, QR solve, -O2; benchmarks/baseline.py): its chunks take "
+        f"{base_s * 1e3:.1f} ms of CPU in these rounds, against the {issue_s * 1e3:.1f} ms "
+        f"({ISSUE_C_US_PER_TICK} us per tick) the issue measured: {base_s / issue_s:.2f}x "
+        "that time, the machine's state today. Fused simulate() is {speedup:.2f}x "
+        f"faster than those chunks; the {ISSUE_TARGET_MS:g} ms target is {wanted:.2f}x "
+        f"({issue_s * 1e3:.1f} / {ISSUE_TARGET_MS:g}); at the issue's machine speed fused "
+        f"would take {fused_s * issue_s / base_s * 1e3:.1f} ms. Final states agree to "
+        f"{dev:.1e}.")
+    return {"baseline_c_cpu_min_ms": base_s * 1e3, "baseline_machine_slowdown": base_s / issue_s,
+            "speedup_vs_issue_baseline": speedup, "speedup_vs_issue_baseline_wanted": wanted,
+            "baseline_final_deviation": dev}
 
 
 #: Issue 17's estimate of the fewest operations per paper tick of the same algorithm (one

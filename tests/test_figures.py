@@ -102,7 +102,7 @@ def test_fig06_t0_excursion_is_the_model_mismatch_not_an_observer_transient():
 def test_fig06_text_names_the_coordinate_the_runs_show():
     """Reproduces: the Fig. 6 report text said "largest on phi_2" whatever the runs showed (a
     user scenario, another n). The coordinate now comes from the runs' pre-load peaks."""
-    from msrm_sym.analysis.reproduce import _fig06_section
+    from msrm_sym.analysis.report import _fig06_section
 
     errors = {"K_I = 10": {"rms_error": [1.0] * 6,
                            "peak_before_load": [0.1, 0.2, 0.3, 0.05, 0.0, 0.0]},

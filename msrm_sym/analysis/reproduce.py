@@ -23,17 +23,8 @@ from ..control.profiles import get_profile
 from ..simulation import SimulationDiverged, load_scenario, simulate
 from ..simulation.charts import curvature
 from . import charts_report, compliance, convergence, figures, figures_claims, findings, variants
+from .report import CONTROLLERS, is_paper_scenario, report_text
 
-#: Tables 4 (10 % PU) and 5 (25 % PU) as printed in the paper (summed curvature error).
-PAPER_TABLES = {
-    "pu=0.10": {"PD": {"IAE": 0.49214, "ITAE": 1.76307, "ISE": 0.20928},
-                "SM": {"IAE": 0.25828, "ITAE": 0.19254, "ISE": 0.13841},
-                "ABSM": {"IAE": 0.05097, "ITAE": 0.00231, "ISE": 0.05054}},
-    "pu=0.25": {"PD": {"IAE": 0.45367, "ITAE": 1.5532, "ISE": 0.20492},
-                "SM": {"IAE": 0.2660, "ITAE": 0.1937, "ISE": 0.12459},
-                "ABSM": {"IAE": 0.05091, "ITAE": 0.00234, "ISE": 0.05210}},
-}  # fmt: skip
-CONTROLLERS = (("PD", "pd"), ("SM", "sm"), ("ABSM", "absm"))
 METRICS = ("IAE", "ITAE", "ISE", "RMSE")
 K_I_SWEEP = (50.0, 200.0, 1000.0)
 TASK_RHOS = (1e-5, 1e-4, 1e-3, 1e-2)
@@ -57,26 +48,6 @@ def _run(progress=None, **kw):
     finally:
         if progress is not None:
             progress.update()
-
-
-def is_paper_scenario(scenario) -> bool:
-    """Whether ``scenario`` is the paper's (msrm_sym/data/paper.toml), whatever its duration
-    (a shortened paper run is still compared with Tables 4-5)."""
-    paper = load_scenario("paper")
-    return dataclasses.replace(scenario, duration=paper.duration) == paper
-
-
-def _coordinates(n: int, chart: str = "kappa_phi") -> list[str]:
-    names = ("kappa_x", "kappa_y") if chart == "curvature_vector" else ("kappa", "phi")
-    return [f"{c}_{i + 1}" for i in range(n) for c in names]
-
-
-def _describe_forces(scenario) -> str:
-    if not scenario.forces:
-        return "no external force"
-    pulses = "; ".join(f"[{p.start:g}, {p.end:g}) s: F = ({', '.join(f'{v:g}' for v in p.force)}"
-                       ") N" for p in scenario.forces)
-    return f"{len(scenario.forces)} tip force pulse(s) in the world frame: {pulses}"
 
 
 def _metrics(run, key):
@@ -197,8 +168,8 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
     bar.update()
     bar.close()
     elapsed = time.perf_counter() - start
-    (out / "report.md").write_text(_report(tables, runs, invariable, elapsed, written,
-                                           scenario, studies))
+    (out / "report.md").write_text(report_text(tables, runs, invariable, elapsed, written,
+                                               scenario, studies))
     return tables
 
 
@@ -267,27 +238,6 @@ def _draw_claims(out: Path, runs, cases) -> list[str]:
     return [str(Path(p).relative_to(out)) for p in written]
 
 
-#: The keys of ``tables.json`` (printed in the report; issue 18: one place documents them).
-TABLES_KEYS: dict[str, str] = {
-    "pu=0.10, pu=0.25": "Tables 4-5 at the scenario's period (the firmware rate, 1 kHz "
-                        "zero-order hold): controller -> {IAE [s/m], ITAE [s^2/m], ISE "
-                        "[s/m^2], RMSE [1/m]}, summed curvature error against q_r",
-    "vs_setpoint": "the same against the set point q_0",
-    **convergence.JSON_KEYS,
-    **variants.JSON_KEYS,
-    "observer_K_I_pu=0.10": "Fig. 6: per K_I, rms_error of tau_e_hat - tau_e per coordinate",
-    "task_space_absm_pu=0.10": "per rho: vs_reference, vs_setpoint metrics, max_abs_kappa_r",
-    **compliance.JSON_KEYS,
-    **findings.JSON_KEYS,
-    **charts_report.JSON_KEYS,
-}
-
-
-def _keys_section() -> list[str]:
-    return ["## tables.json keys", "", *[f"* `{key}`: {text}" for key, text in
-                                         TABLES_KEYS.items()], ""]
-
-
 def _ok(runs: dict):
     return {k: v for k, v in runs.items() if not isinstance(v, SimulationDiverged)}
 
@@ -315,199 +265,3 @@ def _draw(out: Path, runs, invariable, sweep, fmt: str = "png",
 
         written.append(shape_snapshots(ok, out, name=f"shape_snapshots.{fmt}"))
     return sorted(Path(p).name for p in written)
-
-
-def _fmt(x) -> str:
-    return "diverged" if x is None else f"{x:.5g}"
-
-
-def _ratio(a, b) -> str:
-    return "-" if a is None or b in (None, 0) else f"{a / b:.3g}"
-
-
-def _fig06_section(errors: dict) -> list[str]:
-    """Report text for Fig. 6: the observer error per K_I and what the t = 0 excursion is."""
-    n = max((len(r["rms_error"]) for r in errors.values() if r["rms_error"]), default=4)
-    names = [f"{'kappa' if k % 2 == 0 else 'phi'}_{k // 2 + 1}" for k in range(n)]
-    lines = ["## Fig. 6: momentum observer gain K_I", "",
-             "ABSM, 10 % PU. Each estimate is compared with its own run's true load (the "
-             "loads differ between runs because the load J^T F depends on the configuration "
-             "each run follows). RMS of tau_e_hat - tau_e over the run [N m^2 on kappa, N m on "
-             "phi]:", "",
-             "| K_I | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
-    for key, row in errors.items():
-        cells = (["diverged"] * len(names) if row["rms_error"] is None
-                 else [f"{v:.3g}" for v in row["rms_error"]])
-        lines.append(f"| {key.split('=')[1].strip()} | " + " | ".join(cells) + " |")
-    peaks = [r["peak_before_load"] for r in errors.values() if r.get("peak_before_load")]
-    where = ""
-    if peaks:
-        worst = int(np.argmax(np.max(np.abs(np.array(peaks)), axis=0)))
-        where = f" (largest on {names[worst]}, in these runs)"
-    lines += ["", f"The excursion of the estimates right after t = 0{where} is no "
-              "load: before the first pulse the true load is zero, and the observer, which "
-              "uses the nominal model, estimates tau_e - D. The model mismatch D is non-zero "
-              "while the controller drives the robot from its bent initial configuration to "
-              "the set point, and vanishes with pu = 0 or a start at the set point "
-              "(tests/test_figures.py). A larger K_I follows load steps faster.", ""]
-    return lines
-
-
-def _user_tables(tables) -> list[str]:
-    """The two uncertainty levels of a user scenario: ours only (no paper to compare with)."""
-    lines = []
-    for level in ("pu=0.10", "pu=0.25"):
-        pct = float(level.split("=")[1])
-        lines += [f"## {pct:.0%} parametric uncertainty (user scenario)", "",
-                  "| controller | IAE | ITAE | ISE | RMSE |", "|---|---|---|---|---|"]
-        for name, _ in CONTROLLERS:
-            o = tables[level][name]
-            lines.append(f"| {name} | {_fmt(o['IAE'])} | {_fmt(o['ITAE'])} | {_fmt(o['ISE'])} "
-                         f"| {_fmt(o['RMSE'])} |")
-        lines += ["", "| ratio | IAE | ITAE | ISE |", "|---|---|---|---|"]
-        for num in ("PD", "SM"):
-            o = tables[level]
-            lines.append(f"| {num}/ABSM | " + " | ".join(
-                _ratio(o[num][m], o["ABSM"][m]) for m in ("IAE", "ITAE", "ISE")) + " |")
-        lines.append("")
-    return lines
-
-
-def _user_scenario_section(scenario, ranking: dict, holds: bool) -> list[str]:
-    robot = scenario.robot
-    prof = scenario.impedance_profile
-    order = "; ".join(f"{k}: " + " < ".join(v) for k, v in ranking.items())
-    return [
-        "## The user scenario", "",
-        f"* Robot: {robot.n_modules} module(s), mass at the {robot.mass_location}, l = "
-        f"{robot.length:g} m, m = {robot.mass:g} kg, k_psi = {robot.k_psi:g} N m/rad, "
-        f"k_phi = {robot.k_phi:g} N m/rad; coordinates "
-        f"{', '.join(_coordinates(robot.n_modules, scenario.parametrisation))}.",
-        f"* Impedance: {scenario.impedance_form} space, profile "
-        f"{getattr(prof, 'describe', lambda: str(prof))()}.",
-        f"* Loads: {_describe_forces(scenario)}.",
-        f"* {scenario.duration:g} s at a {scenario.period:g} s controller period; the "
-        "uncertainty level is set by each study (10 % and 25 %).",
-        f"* Ranking of the controllers by IAE: {order}"
-        f" ({'ABSM < SM < PD' if holds else 'not ABSM < SM < PD'}).",
-        "* Nothing here is compared with the paper's Tables 4-5: they belong to the paper's "
-        "robot and pulses.", "",
-    ]
-
-
-def _report(tables, runs, invariable, elapsed, written, scenario=None, studies=None) -> str:
-    scenario = load_scenario("paper") if scenario is None else scenario
-    paper = is_paper_scenario(scenario)
-    title = ("# Reproduction of the paper's results (Sec. 5)" if paper else
-             "# The paper's scenario in the curvature-vector chart (kappa_x, kappa_y)"
-             if charts_report.is_paper_in_other_chart(scenario) else
-             "# The paper's studies on a user scenario")
-    lines = [title, "",
-             f"Generated by `msrm-sym reproduce` in {elapsed:.1f} s. Errors are the curvature "
-             f"errors summed over {', '.join(charts_report.curvature_names(scenario))} "
-             "(Eq. 48), against the tracked "
-             "reference q_r (the tables below; `tables.json` also holds them against the set "
-             "point q_0 under `vs_setpoint`).", ""]
-    if charts_report.is_paper_in_other_chart(scenario):
-        lines += ["The paper's robot, start (mapped: docs/model.md, 'Two charts'), impedance "
-                  "and pulses in the singularity-free chart. Its tables are reported as a user "
-                  "scenario's; the paper chart's report (`msrm-sym reproduce`) compares both "
-                  "charts side by side ('The same robot in two charts').", ""]
-    if not paper:
-        lines += _user_tables(tables)
-    for level, number in (("pu=0.10", 4), ("pu=0.25", 5)) if paper else ():  # 18 item 1
-        lines += convergence.headline_lines(number, level, studies[level],
-                                            PAPER_TABLES[level])
-    ranking = {level: [n for n, _ in sorted(
-        ((name, tables[level][name]["IAE"]) for name, _ in CONTROLLERS),
-        key=lambda kv: float("inf") if kv[1] is None else kv[1])] for level in runs}
-    holds = all(r == ["ABSM", "SM", "PD"] for r in ranking.values())
-    if paper:
-        lines += convergence.convergence_lines(studies)
-        lines += variants.report_lines(tables["variants"], PAPER_TABLES)
-        if tables.get("compliance"):
-            lines += compliance.report_lines(tables["compliance"])
-        if "fig09_cables" in tables:
-            lines += findings.report_lines(tables)
-    else:
-        lines += ["## Discretisation: 1 kHz zero-order hold vs a 10 kHz controller", "",
-                  "The controller states (observer, adaptation, impedance filter) are updated once "
-                  "per period, as firmware does. Against the same loop at 10 kHz (close to the "
-                  "continuous-time controller), 10 % PU:", "",
-                  "| controller | IAE at 1 kHz | IAE at 10 kHz | relative difference |",
-                  "|---|---|---|---|"]
-        for name, _ in CONTROLLERS:
-            a, b = tables["pu=0.10"][name]["IAE"], tables["period=1e-4"][name]["IAE"]
-            rel = "-" if a is None or b is None else f"{(a - b) / b:+.2%}"
-            lines.append(f"| {name} | {_fmt(a)} | {_fmt(b)} | {rel} |")
-        lines.append("")
-    lines += ["## Task-space impedance (Eq. 45-47) depends on rho", "",
-              "ABSM, 10 % PU, Table 2 profiles read as task-space matrices (N/m and N m/rad "
-              "alike, as the paper's I6 does), M_c = J^T M_d J + rho I etc.:", "",
-              "| rho | IAE vs q_r | IAE vs q_0 | max kappa_r [1/m] |", "|---|---|---|---|"]
-    for key, row in tables["task_space_absm_pu=0.10"].items():
-        kr = "diverged" if row["max_abs_kappa_r"] is None else f"{row['max_abs_kappa_r']:.3g}"
-        lines.append(f"| {key.split('=')[1]} | {_fmt(row['vs_reference']['IAE'])} | "
-                     f"{_fmt(row['vs_setpoint']['IAE'])} | {kr} |")
-    lines += ["", "A task-space stiffness of 30 N/m lets 3.5 N move the tip by ~0.1 m, so the "
-              "reference bends far (kappa_r of several 1/m); "
-              + ("in the curvature vector J has full column rank at the straight pose, so "
-                 "rho = 0 is regular and the first row has no regularisation at all."
-                 if scenario.parametrisation == "curvature_vector" else
-                 "the phi columns of J vanish at kappa = 0, so without rho M_c is singular "
-                 "at the set point."), ""]
-    if "charts" in tables:
-        lines += charts_report.report_lines(tables["charts"])
-    lines += _fig06_section(tables["observer_K_I_pu=0.10"])
-    if not paper:
-        lines += _user_scenario_section(scenario, ranking, holds)
-        lines += ["## Files", "", "* tables.json", *[f"* {name}" for name in written]]
-        if isinstance(invariable, SimulationDiverged):
-            lines.append(f"\nThe invariable-impedance run diverged: {invariable}")
-        return "\n".join(lines) + "\n"
-    lines += [
-        "## What matches and what does not", "",
-        f"* Ranking ABSM < SM < PD in IAE: **{'holds' if holds else 'does NOT hold'}** "
-        f"({'; '.join(f'{k}: ' + ' < '.join(v) for k, v in ranking.items())}).",
-        "* ABSM's IAE is of the paper's order (~0.05); the metrics barely change from 10 % to "
-        "25 % with uniform uncertainty, as in the paper, because the plant is a scaled copy of "
-        "the model.",
-        "* PD is much worse than in the paper: the printed PD (Eq. 25) has no load "
-        "compensation and its gains act in acceleration units, so its torque stiffness is "
-        "only about K_P * M ~ 0.05 N m^2 per 1/m; a curvature load of 0.12 (the paper's "
-        "'N.m'; N m^2 on a curvature, Fig. 6) then "
-        "bends the robot by kappa ~ 2 1/m. The paper does not give its force magnitudes; "
-        "with the load compensated (variant pd-load-compensated) PD comes to the paper's "
-        "order (see 'Readings as named variants').",
-        "* The paper's ABSM ITAE (0.0023) leaves no room for any error after 2 s while its ISE "
-        "(~IAE) needs a peak error near 1: Tables 4-5 are not internally consistent "
-        "(docs/design.md §5); we print them beside ours and tune nothing to match them.",
-        "* A force along y at the straight pose with phi ~ 0 produces almost no generalized "
-        "load in (kappa, phi): the phi columns of the tip Jacobian vanish at kappa = 0 "
-        "(docs/design.md §5b), so the scenario's pulses all have an x component.",
-        "* SM and ABSM compensate the observer estimate r, which with a nominal model "
-        "estimates tau_e - D: r and the adaptation Dhat partly cancel the same thing.",
-        "",
-        "## Decisions used (docs/design.md §4-5)", "",
-        f"* Table 1 gains; Eq. 22: {Gains().check_stability_condition()}.",
-        "* Sign convention Mbar qdd + Cbar qd + Nbar + D = tau_c + tau_e; the control adds "
-        "+Dhat and subtracts tau_hat_e.",
-        "* Adaptation in acceleration units (Dhat_a_dot = -eta s, tau += Mbar Dhat_a); the "
-        "paper's torque-unit law diverges (tests/test_simulation.py shows it).",
-        "* Momentum observer with the C^T qd term, K_I = 200 (not given in the paper); Fig. 6 "
-        "shows K_I = 50, 200, 1000.",
-        "* Variable impedance as an admittance outer loop in configuration space, Table 2 "
-        "profiles, C_d = Mdot_d + alpha M_d with alpha = 1.",
-        "* Controller at 1 kHz with zero-order hold, plant by fixed-step RK4; Tables 4-5 also "
-        "give the continuous limit (the period refined until IAE changes < 1 %).",
-        "* Uncertainty: uniform scaling of mass, inertias, stiffnesses (and damping) by "
-        "1 + PU; the geometry (l, r) is not scaled, so M, C, N scale exactly by 1 + PU.",
-        "* Three lateral tip force pulses between 2 s and 8 s chosen so that the curvature "
-        "torques peak near 0.12 N m (scenario file msrm_sym/data/paper.toml).",
-        "",
-        *_keys_section(),
-        "## Files", "", "* tables.json", *[f"* {name}" for name in written],
-    ]
-    if isinstance(invariable, SimulationDiverged):
-        lines.append(f"\nThe invariable-impedance run diverged: {invariable}")
-    return "\n".join(lines) + "\n"

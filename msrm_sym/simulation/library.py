@@ -38,7 +38,7 @@ SHIPPED_OPTIONS = ((1, "configuration"), (1, "task"))
 #: (RK4 substeps, impedance form) a wheel also ships tendon-driven, in both charts: the
 #: report's tendon-driven comparison (analysis/charts_report.py).
 SHIPPED_TENDON_OPTIONS = ((1, "configuration"),)
-_SIM_SOURCES = ("plant.py", "library.py", "scenario.py")
+_SIM_SOURCES = ("plant.py", "library.py", "scenario.py", "scenario_checks.py")
 
 
 def entry_key(structure: Structure, sources, options: str) -> str:

@@ -61,15 +61,26 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 from typing import Any
 
 from .. import layout
-from ..control.gains import ADAPTATIONS, CONTROLLERS, OBSERVER_FORMS, Gains
-from ..control.impedance import IMPEDANCE_FORMS
+from ..control.gains import Gains
 from ..control.profile_base import ImpedanceProfile
 from ..control.profiles import ParametricProfile, get_profile
 from ..params import RobotParams
+from .scenario_checks import (  # the ranges live with their checks, re-exported here
+    ACTUATIONS as ACTUATIONS,
+)
+from .scenario_checks import LIMITS as LIMITS
+from .scenario_checks import LOAD_MODES as LOAD_MODES
+from .scenario_checks import MAX_PULSES as MAX_PULSES
+from .scenario_checks import MAX_RECORD_BYTES as MAX_RECORD_BYTES
+from .scenario_checks import MAX_RK4_SUBSTEPS as MAX_RK4_SUBSTEPS
+from .scenario_checks import UNCERTAINTY_MODES as UNCERTAINTY_MODES
+from .scenario_checks import (
+    actuator_vector,
+    check_fields,
+)
 
 #: The named profiles a scenario file may give as ``[impedance] profile = "..."``.
 PROFILES: tuple[str, ...] = ("table2-variable", "table2-invariable")
@@ -78,20 +89,6 @@ SIMULATED_PARAMETRISATIONS: tuple[str, ...] = ("kappa_phi", "curvature_vector")
 #: The paper's start (Sec. 5), [kappa_1, phi_1, kappa_2, phi_2]; for n modules the default
 #: initial_q repeats this pattern over 2n entries.
 PAPER_INITIAL_Q: tuple[float, ...] = (0.02, -0.01, 0.01, -0.03)
-UNCERTAINTY_MODES: tuple[str, ...] = ("uniform", "random")
-#: The divergence bounds (simulation/divergence.py), scenario keys of [run].
-_LIMITS = ("kappa_limit", "phi_limit", "kappa_rate_limit", "phi_rate_limit")
-LOAD_MODES: tuple[str, ...] = ("default", "observer", "ideal", "none")
-#: At most this many force pulses (a run-time vector of the compiled plant).
-MAX_PULSES = 8
-#: The RK4 sub-steps are unrolled into the generated plant, so its C grows with the count
-#: and the first build faster than linearly (2 cores: 16 -> 3 s, 128 -> 17 s, 512 -> 9 min).
-#: 64 sub-steps of a 1 ms period are a 16 us plant step, far finer than the dynamics need.
-MAX_RK4_SUBSTEPS = 64
-#: One run's records (plant.record_layout, float64 per tick) are held in memory and the
-#: result copies them once more: 1 GiB of records is ~2 GiB at peak (2-module robot: 2.2
-#: million ticks, 36 min at 1 kHz).
-MAX_RECORD_BYTES = 1 << 30
 
 
 @dataclasses.dataclass(frozen=True)
@@ -207,64 +204,7 @@ class Scenario:
 
     def __post_init__(self) -> None:
         self._compose()
-
-        def positive(name):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-                raise ValueError(f"{name} must be a number > 0, got {v!r}")
-
-        def choice(name, valid):
-            v = getattr(self, name)
-            if v not in valid:
-                raise ValueError(f"{name} must be one of {list(valid)}, got {v!r}")
-
-        for name in ("duration", "period", "K_I", "alpha", *_LIMITS):
-            positive(name)
-        if (isinstance(self.rk4_substeps, bool) or not isinstance(self.rk4_substeps, int)
-                or not 1 <= self.rk4_substeps <= MAX_RK4_SUBSTEPS):
-            raise ValueError(
-                f"rk4_substeps must be an integer in [1, {MAX_RK4_SUBSTEPS}], got "
-                f"{self.rk4_substeps!r}: the sub-steps are unrolled into the generated plant, "
-                f"whose first build grows faster than linearly with them (MAX_RK4_SUBSTEPS)")
-        if self.period > self.duration:
-            raise ValueError(f"period ({self.period}) must not exceed duration ({self.duration})")
-        self._check_whole_periods()
-        choice("controller", CONTROLLERS)
-        choice("adaptation", ADAPTATIONS)
-        choice("load_compensation", LOAD_MODES)
-        choice("observer", OBSERVER_FORMS)
-        choice("impedance_form", IMPEDANCE_FORMS)
-        choice("uncertainty_mode", UNCERTAINTY_MODES)
-        choice("actuation", ACTUATIONS)
-        if not isinstance(self.pu, (int, float)) or not 0 <= self.pu < 1:
-            raise ValueError(f"pu (uncertainty level) must be in [0, 1), got {self.pu!r}")
-        n = self.n_modules
-        for name in ("initial_q", "initial_qd", "set_point"):
-            size = len(getattr(self, name))
-            if size != 2 * n:
-                raise ValueError(
-                    f"{name} must have 2n entries ({2 * n}) for the {n}-module robot "
-                    f"([robot] n_modules = {n}), got {size}: the number of modules is "
-                    f"robot.n_modules, not the length of {name}")
-        for name in ("initial_q", "initial_qd", "set_point"):
-            for k, v in enumerate(getattr(self, name)):
-                # bool is an int to Python but never a coordinate; a string would reach float()
-                if isinstance(v, bool) or not isinstance(v, numbers.Real):
-                    raise ValueError(f"{name}[{k}] must be a number, got {v!r}")
-                if not math.isfinite(float(v)):
-                    raise ValueError(f"{name}[{k}] must be finite, got {v!r}")
-        self._check_start_inside_bounds()
-        self._check_record_size()
-        if len(self.forces) > MAX_PULSES:
-            raise ValueError(f"forces: at most {MAX_PULSES} pulses, got {len(self.forces)}")
-        for k, pulse in enumerate(self.forces):
-            if not pulse.end > pulse.start >= 0 or len(pulse.force) != 3:
-                raise ValueError(
-                    f"forces[{k}]: need 0 <= start < end and a 3-vector force, got {pulse}"
-                )
-            # end may be inf (a load that stays); a non-finite force or start is no load.
-            if not all(math.isfinite(v) for v in (pulse.start, *pulse.force)):
-                raise ValueError(f"forces[{k}]: start and force must be finite, got {pulse}")
+        check_fields(self)
 
     def _compose(self) -> None:
         """Check the composed objects and fill the defaults that depend on n (frozen: set
@@ -319,7 +259,7 @@ class Scenario:
             raise ValueError(f"profile must be a name, a ParametricProfile, an ImpedanceProfile "
                              f"or a callable t -> (M, C, K), got {type(profile).__name__}")
         put("profile", profile)
-        put("actuators", _actuator_vector(self.actuators))
+        put("actuators", actuator_vector(self.actuators))
 
     @property
     def actuator_table(self) -> dict[str, float]:
@@ -360,47 +300,12 @@ class Scenario:
         """Controller ticks of the run: duration / period, a whole number (validated)."""
         return int(round(self.duration / self.period))
 
-    def _check_whole_periods(self) -> None:
-        # A fraction of a period cannot be simulated by a zero-order-hold loop; rounding it
-        # would run a different duration than asked, so it is refused instead.
-        ratio = self.duration / self.period
-        whole = round(ratio)
-        if abs(ratio - whole) > 1e-9 * max(1.0, ratio):
-            below, above = math.floor(ratio), math.ceil(ratio)
-            raise ValueError(
-                f"duration must be a whole number of periods: duration / period = "
-                f"{self.duration:g} / {self.period:g} = {ratio:.6g}; use "
-                f"{below * self.period:.6g} or {above * self.period:.6g} s")
-
-    def _check_start_inside_bounds(self) -> None:
-        from .divergence import first_excess  # divergence imports this module
-
-        for key, values, rate in (("initial_q", self.initial_q, False),
-                                  ("set_point", self.set_point, False),
-                                  ("initial_qd", self.initial_qd, True)):
-            zeros = [0.0] * len(values)
-            over = first_excess(self, zeros if rate else values, values if rate else zeros)
-            if over is not None:
-                name, j, value, limit, limit_key = over
-                raise ValueError(
-                    f"{key}[{j}] ({name}) = {float(value)} is beyond {limit_key} = {limit:g}: the "
-                    "run would start diverged")
-
     @property
     def record_bytes(self) -> int:
         """Memory of one run's records [bytes]: n_ticks x record size x 8."""
         from .plant import record_layout  # plant imports this module
 
         return self.n_ticks * record_layout(self.n_modules)["log"].stop * 8
-
-    def _check_record_size(self) -> None:
-        size = self.record_bytes
-        if size > MAX_RECORD_BYTES:
-            raise ValueError(
-                f"duration {self.duration:g} s at period {self.period:g} s is {self.n_ticks} "
-                f"ticks, whose records need {size / 2**30:.3g} GiB, beyond the limit of "
-                f"{MAX_RECORD_BYTES / 2**30:.3g} GiB (MAX_RECORD_BYTES: one run is held in "
-                f"memory and its result copies it); shorten the run or lengthen the period")
 
     def replace(self, changes: dict | None = None, /, **kw) -> Scenario:
         """A copy with some keys changed, validated as a whole: the one override path.
@@ -441,36 +346,6 @@ class Scenario:
         return tomli_w.dumps(self.to_dict())
 
 
-#: Values of ``[run] actuation``: what drives the plant (simulation/plant.py).
-ACTUATIONS: tuple[str, ...] = ("torque", "tendons")
-
-
-def _actuator_vector(value) -> tuple[float, ...]:
-    """The actuator vector (layout order) from a table, a full vector or () (defaults),
-    every entry checked; T_max must not be below T_min."""
-    lay = layout.actuators()
-    names = lay.names
-    if isinstance(value, dict):
-        unknown = sorted(set(value) - set(names))
-        if unknown:
-            raise ValueError(f"unknown actuator key(s) {unknown}; valid keys of [actuators]: "
-                             f"{list(names)}")
-        table = dict(zip(names, lay.defaults()))
-        table.update(value)
-        value = [table[k] for k in names]
-    elif not isinstance(value, (list, tuple)):
-        raise ValueError(f"actuators must be an [actuators] table, got {value!r}")
-    elif len(value) == 0:
-        value = list(lay.defaults())
-    if len(value) != lay.size:
-        raise ValueError(f"actuators must have {lay.size} entries ({list(names)}), got "
-                         f"{len(value)}")
-    checked = tuple(e.check(v, "actuators.") for e, v in zip(lay.entries, value))
-    table = dict(zip(names, checked))
-    if table["T_max"] < table["T_min"]:
-        raise ValueError(f"actuators.T_max ({table['T_max']:g} N) must not be below "
-                         f"actuators.T_min ({table['T_min']:g} N)")
-    return checked
 
 
 def _cycled(pattern: tuple[float, ...], size: int) -> tuple[float, ...]:

@@ -270,11 +270,11 @@ def baseline_report(cpu: dict, final: np.ndarray, baseline, n_ticks: int) -> dic
         f"of its tick, both branches, QR solve, -O2; benchmarks/baseline.py): its chunks take "
         f"{base_s * 1e3:.1f} ms of CPU in these rounds, against the {issue_s * 1e3:.1f} ms "
         f"({ISSUE_C_US_PER_TICK} us per tick) the issue measured: {base_s / issue_s:.2f}x "
-        "that time, the machine's state today. Fused simulate() is {speedup:.2f}x "
-        f"faster than those chunks; the {ISSUE_TARGET_MS:g} ms target is {wanted:.2f}x "
-        f"({issue_s * 1e3:.1f} / {ISSUE_TARGET_MS:g}); at the issue's machine speed fused "
-        f"would take {fused_s * issue_s / base_s * 1e3:.1f} ms. Final states agree to "
-        f"{dev:.1e}.")
+        "that time (the machine, or what else runs on its cores, is not what it was then). "
+        f"Fused simulate() is {speedup:.2f}x faster than those chunks; the "
+        f"{ISSUE_TARGET_MS:g} ms target is {wanted:.2f}x ({issue_s * 1e3:.1f} / "
+        f"{ISSUE_TARGET_MS:g}); scaled to the baseline's time then, fused would take "
+        f"{fused_s * issue_s / base_s * 1e3:.1f} ms. Final states agree to {dev:.1e}.")
     return {"baseline_c_cpu_min_ms": base_s * 1e3, "baseline_machine_slowdown": base_s / issue_s,
             "speedup_vs_issue_baseline": speedup, "speedup_vs_issue_baseline_wanted": wanted,
             "baseline_final_deviation": dev}

@@ -115,8 +115,12 @@ def _build() -> dict | str:
     record = _cache() / f"baseline-{hashlib.sha256(child.read_bytes()).hexdigest()[:12]}.json"
     tree = str(_cache() / "tree")
     if record.exists():
+        from msrm_sym.runtime.cache import entry_problem
+
         described = json.loads(record.read_text())
-        if described["package"].startswith(tree) and Path(described["library"]).exists():
+        # the library's cache entry checked as the runtime checks one before dlopen
+        if (described["package"].startswith(tree)
+                and entry_problem(Path(described["library"]).parent) is None):
             return described
     out = run_baseline([str(child)])
     if isinstance(out, str):

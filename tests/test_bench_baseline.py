@@ -61,3 +61,26 @@ def test_without_the_history_the_reason_names_the_commit(monkeypatch, tmp_path):
     monkeypatch.setattr(baseline, "_cache", lambda: tmp_path / "baseline")
     for reason in (baseline.baseline_runner(), baseline.baseline_montecarlo(4, 2)):
         assert isinstance(reason, str) and "000000000000" in reason, reason
+
+
+def test_a_damaged_baseline_library_is_rebuilt_not_loaded(runner, monkeypatch, tmp_path):
+    """A truncated library in the baseline's cache is never handed to dlopen (which could
+    crash the benchmark or time garbage): its entry fails the hash check, the baseline's own
+    code rebuilds it, and the caller reproduces the baseline's final state again."""
+    import shutil
+
+    _run, described = runner
+    copy = tmp_path / "baseline"
+    shutil.copytree(baseline._cache(), copy, symlinks=True)
+    monkeypatch.setattr(baseline, "_cache", lambda: copy)
+    # the recorded paths point into the original cache: the first build in the copy (not
+    # loaded here: truncating a library this process has mapped would kill it with SIGBUS)
+    rebuilt = baseline._build()
+    assert not isinstance(rebuilt, str), rebuilt
+    library = Path(rebuilt["library"])
+    assert library.is_relative_to(copy)
+    library.write_bytes(library.read_bytes()[:4096])  # truncated
+    again = baseline.baseline_runner()
+    assert not isinstance(again, str), again
+    assert Path(again[1]["library"]).stat().st_size > 4096
+    np.testing.assert_array_equal(again[0](), described["final_state"])

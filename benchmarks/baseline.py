@@ -66,7 +66,7 @@ def _extract(tree: Path) -> str | None:
                          capture_output=True, check=False)
     if out.returncode:
         return (f"commit {BASELINE_COMMIT[:12]} is not in this checkout's history "
-                f"({out.stderr.decode(errors='replace').strip().splitlines()[-1:]})")
+                f"({_last_line(out.stderr.decode(errors='replace'))})")
     with tarfile.open(fileobj=io.BytesIO(out.stdout)) as archive:
         if hasattr(tarfile, "data_filter"):  # Python >= 3.11.4 (and 3.10.12)
             archive.extractall(tree, filter="data")
@@ -104,8 +104,12 @@ def run_baseline(argv: list[str]) -> subprocess.CompletedProcess | str:
                           text=True, check=False)
 
 
+def _last_line(text: str) -> str:
+    return (text.strip().splitlines() or ["no message"])[-1]
+
+
 def _failed(out: subprocess.CompletedProcess, what: str) -> str:
-    return f"{what} failed: {out.stderr.strip().splitlines()[-1:]}"
+    return f"{what} failed: {_last_line(out.stderr)}"
 
 
 def _build() -> dict | str:

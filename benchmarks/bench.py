@@ -264,9 +264,10 @@ def main(argv: list[str] | None = None) -> int:
         results[name + "_section_s"] = time.perf_counter() - t0
         say()
     measured = targets_measured(results)
-    reasons = {"paper_speedup_vs_issue_baseline": results.get("paper", {}).get(
-        "baseline_skipped", ""), "montecarlo_speedup_vs_issue_baseline": results.get(
-        "montecarlo", {}).get("baseline_skipped", "")}
+    # why a side-by-side target was not measured (baseline.py): its section says
+    reasons = {f"{name}_speedup_vs_issue_baseline": results[name]["baseline_skipped"]
+               for name in ("paper", "montecarlo")
+               if "baseline_skipped" in results.get(name, {})}
     results["targets"] = evaluate_targets(measured, {name for name, _ in sections}, reasons)
     missed = {t["target"] for t in results["targets"] if t["met"] is False}
     if missed:

@@ -190,7 +190,8 @@ def _studies(runs: int, repeats: int, rows: list) -> dict:
     variants = [(w, lanes) for w in (1, 2) for lanes in (None, 1)] + [(2, "baseline")]
     best: dict = {}
     for r in range(repeats):
-        for w, lanes in variants[r % 5:] + variants[: r % 5]:
+        turn = r % len(variants)
+        for w, lanes in variants[turn:] + variants[:turn]:
             if lanes == "baseline":  # issue 17's starting code, in a child process
                 wall = baseline_montecarlo(runs, w)
                 if isinstance(wall, str):

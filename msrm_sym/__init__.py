@@ -4,8 +4,7 @@ The pipeline (docs/design.md §1): parameters -> symbolic model (CasADi) -> code
 compiled runtime -> simulation -> analysis.
 """
 
-__version__ = "0.1.0"
-
+from ._version import __version__ as __version__
 from .control.gains import ControlOptions, Gains  # noqa: E402
 from .control.profiles import ParametricProfile, get_profile  # noqa: E402
 from .model import SymbolicModel  # noqa: E402

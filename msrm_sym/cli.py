@@ -51,7 +51,7 @@ def _cmd_summary(args) -> int:
 
 def _announce_derivation(n_modules: int) -> None:
     """Say before a derivation for more modules than the paper's that it takes a while
-    (issue 10 item 15: ``--n-modules 8`` ran for minutes without a word)."""
+    (``--n-modules 8`` ran for minutes without a word)."""
     if n_modules > 2:
         from .runtime.compiled import build_time_estimate
 
@@ -100,7 +100,7 @@ def _cmd_simulate(args) -> int:
     kw = {"fmt": args.format, "dpi": args.dpi}
     figures.fig07_task_errors({label: result}, out, **kw)
     figures.fig08_rmse({label: result}, out, **kw)
-    for path in args.animate or []:  # issue 15: --animate out.gif / out.html / out.mp4
+    for path in args.animate or []:  # --animate out.gif / out.html / out.mp4
         from .analysis.animation import animate
 
         print(f"wrote {animate(result, path)}")
@@ -146,7 +146,7 @@ def _cmd_reproduce(args) -> int:
 
 
 def _study_kwargs(args) -> dict:
-    """The execution options montecarlo and sweep share (issue 16)."""
+    """The execution options montecarlo and sweep share."""
     return dict(backend=args.backend, scheduler=args.scheduler, workers=args.workers,
                 batch_size=args.batch_size, resume=not args.no_resume,
                 progress=not args.no_progress)
@@ -234,7 +234,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "vector (kappa_x, kappa_y); the scenario's start and set point are "
                        "mapped into it (default: the scenario's [model] parametrisation)")
 
-    def study_args(p):  # issue 16: where and how a study runs
+    def study_args(p):  # where and how a study runs
         p.add_argument("--backend", choices=("processes", "dask"), default="processes")
         p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="dask: a running "
                        "cluster's scheduler (default: start a local cluster)")

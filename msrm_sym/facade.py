@@ -204,7 +204,7 @@ class ModelBase(abc.ABC):
         """qdd (2n,) from M qdd + C qd + N (+ damping) = tau (Eq. 8)."""
         return self.call("forward_dynamics", q, qd, tau, params=params, check=check)
 
-    # ------------------------------------------------------------------ issue 15: linearised
+    # ------------------------------------------------------------------ linearised
     # dynamics and the shape (generated functions "linearized_dynamics", "output_matrices",
     # "backbone"; symbolic/linearization.py, symbolic/backbone.py)
     def linearize(self, q, qd, tau, *, params=None, check: bool = True):

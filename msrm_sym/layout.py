@@ -17,8 +17,8 @@ A layout is a *block* of entries repeated ``repeat`` times (the modules of ``par
 pulses of ``forces``; 1 elsewhere) followed by a *tail* (``gravity``). An entry of size k in a
 block occupies k consecutive elements of every repetition.
 
-Valid range of the physical parameters (issue 10 item 11)
---------------------------------------------------------
+Valid range of the physical parameters
+--------------------------------------
 The lumped pseudo-rigid-body model itself has no upper limit, but its float64 evaluation has:
 ``RobotParams(mass=1e160)`` made ``forward_dynamics`` finite and wrong (entries of M near
 1e160 square to overflow inside the solve), ``1e200`` gave zeros. The ranges below bound a box
@@ -91,6 +91,15 @@ def params(n_modules: int = 2) -> Layout:
 
 #: Controller laws, in the order of their value in ``options[controller]``.
 CONTROLLERS: tuple[str, ...] = ("absm", "sm", "pd")
+#: (table name, controller) of each law, in the order of the paper's Tables 4-5.
+TABLE_CONTROLLERS: tuple[tuple[str, str], ...] = (("PD", "pd"), ("SM", "sm"), ("ABSM", "absm"))
+#: The two charts of a module (``SymbolicModel(parametrisation=...)``), the paper's first.
+CHARTS: tuple[str, ...] = ("kappa_phi", "curvature_vector")
+#: Values of ``[run] actuation``: what drives the plant (generalized torques or cables).
+ACTUATIONS: tuple[str, ...] = ("torque", "tendons")
+#: At most this many force pulses in a scenario (a run-time vector of the compiled plant,
+#: :func:`forces`).
+MAX_PULSES = 8
 
 
 @functools.lru_cache(maxsize=1)
@@ -155,7 +164,7 @@ def actuators() -> Layout:
     """Actuator limits of the tendon/chamber allocation (msrm_sym/control/allocation.py),
     the same for every module.
 
-    Defaults (issue 14): a 2 N pretension keeps every cable taut; T_max = 60 N is a
+    Defaults: a 2 N pretension keeps every cable taut; T_max = 60 N is a
     Bowden-cable-driven tendon well inside a 0.5 mm Dyneema line's rating and gives a
     tension spread of 58 N, against the about 20 N the curvature-vector controllers need in
     the paper scenario, so that run allocates without saturating. The chambers (off by

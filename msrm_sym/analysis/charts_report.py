@@ -1,4 +1,4 @@
-"""The paper's scenario in both charts, side by side (issue 14 item 5), for ``reproduce``.
+"""The paper's scenario in both charts, side by side, for ``reproduce``.
 
 * **Controllers in both charts**: PD, SM and ABSM with configuration-space impedance in the
   paper's chart (kappa, phi) and in the curvature vector (kappa_x, kappa_y), from the same
@@ -31,6 +31,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..layout import ACTUATIONS
+from ..layout import TABLE_CONTROLLERS as CONTROLLERS
 from ..runtime.compiled import load
 from ..simulation import SimulationDiverged, load_scenario, simulate
 from ..simulation.charts import CHARTS, curvature
@@ -42,22 +44,19 @@ def _tension_column(name: str) -> tuple[str, Callable]:
 
 
 #: name -> (unit, value of one run): extra columns of the side-by-side table, the tendon
-#: allocation's (issue 14 items 3-5).
+#: allocation's.
 EXTRA_COLUMNS: dict[str, tuple[str, Callable]] = {
     name: _tension_column(name)
     for name in ("peak_tension", "rms_tension", "time_saturated", "time_rank_deficient")}
 #: The actuations each chart's controllers run with: the demanded generalized force itself,
 #: and the plant driven by the allocated tensions.
-ACTUATIONS: tuple[str, ...] = ("torque", "tendons")
-#: (table name, controller) in table order.
-CONTROLLERS: tuple[tuple[str, str], ...] = (("PD", "pd"), ("SM", "sm"), ("ABSM", "absm"))
 #: The y-only pulse: force [N] along world y on the tip of the last module, start, end [s].
 Y_PULSE_FORCE = 2.0
 Y_PULSE_WINDOW = (0.5, 1.5)
 Y_PULSE_DURATION = 3.0
 
 JSON_KEYS: dict[str, str] = {
-    "charts": "issue 14: per chart (kappa_phi, curvature_vector) and controller the IAE vs "
+    "charts": "per chart (kappa_phi, curvature_vector) and controller the IAE vs "
               "q_r [s/m] (and any extra columns), 'ranking_holds' per chart, the "
               "curvature-vector task-space ABSM at rho = 0, and 'y_pulse': the generalized "
               "load each chart sees from a y-only tip force at the straight pose and the "
@@ -213,7 +212,7 @@ def report_lines(table: dict) -> list[str]:
     """The report's section on the two charts (``chart_comparison``'s result)."""
     cols = list(table["columns"])
     head = " | ".join(f"{c} [{u}]" for c, u in table["columns"].items())
-    lines = ["## The same robot in two charts (issue 14)", "",
+    lines = ["## The same robot in two charts", "",
              "PD, SM and ABSM at 10 % PU with configuration-space impedance, from the same "
              "robot state in the paper's chart (kappa, phi) and in the curvature vector "
              "(kappa_x, kappa_y) = kappa (cos phi, sin phi) (docs/model.md, 'Two charts'). "

@@ -225,7 +225,7 @@ def fig06_estimated_loads(runs: Runs, out=None, *, fmt: str = "png",
 
 def _scale_groups(runs: dict) -> list[list[str]]:
     """PD in its own group (its error is ~50x the others'), SM and ABSM in the other, so
-    each is drawn on a scale where it can be read (issue 18 item 4)."""
+    each is drawn on a scale where it can be read."""
     groups = [[k for k in runs if k == "PD"], [k for k in runs if k != "PD"]]
     return [g for g in groups if g]
 

@@ -1,4 +1,4 @@
-"""Figures that show the paper's claims where they can be tested (issue 18 items 3-4).
+"""Figures that show the paper's claims where they can be tested.
 
 * :func:`fig_impedance_claim` (``claim_impedance.png``): q, q_r and q_0 through the load
   pulses, the apparent stiffness tau_hat_e / (q_r - q_0) against K_d(t), and variable minus

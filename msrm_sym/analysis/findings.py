@@ -1,4 +1,4 @@
-"""What the report should say it sees (issue 18 item 5), measured from runs.
+"""What the report should say it sees, measured from runs.
 
 * **Adaptation ringing.** In acceleration units the ABSM adaptation Dhat_a_dot = -eta s with
   s ~ e_dot + lambda e makes, near a settled state, Dhat_a and e a second-order loop with

@@ -1,4 +1,4 @@
-"""Equilibria and linear models for control design (python-control), issue 15.
+"""Equilibria and linear models for control design (python-control).
 
 ``equilibrium(q)`` is the actuation that holds a pose; ``to_statespace(q)`` the linearised
 model there as a ``control.StateSpace`` with named signals. python-control is an optional

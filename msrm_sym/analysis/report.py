@@ -12,6 +12,7 @@ import dataclasses
 import numpy as np
 
 from ..control.gains import Gains
+from ..layout import TABLE_CONTROLLERS as CONTROLLERS
 from ..simulation import SimulationDiverged, load_scenario
 from . import charts_report, compliance, convergence, findings, variants
 
@@ -24,7 +25,8 @@ PAPER_TABLES = {
                 "SM": {"IAE": 0.2660, "ITAE": 0.1937, "ISE": 0.12459},
                 "ABSM": {"IAE": 0.05091, "ITAE": 0.00234, "ISE": 0.05210}},
 }  # fmt: skip
-CONTROLLERS = (("PD", "pd"), ("SM", "sm"), ("ABSM", "absm"))
+
+
 def is_paper_scenario(scenario) -> bool:
     """Whether ``scenario`` is the paper's (msrm_sym/data/paper.toml), whatever its duration
     (a shortened paper run is still compared with Tables 4-5)."""
@@ -47,7 +49,7 @@ def describe_forces(scenario) -> str:
     return f"{len(scenario.forces)} tip force pulse(s) in the world frame: {pulses}"
 
 
-#: The keys of ``tables.json`` (printed in the report; issue 18: one place documents them).
+#: The keys of ``tables.json`` (printed in the report; one place documents them).
 TABLES_KEYS: dict[str, str] = {
     "pu=0.10, pu=0.25": "Tables 4-5 at the scenario's period (the firmware rate, 1 kHz "
                         "zero-order hold): controller -> {IAE [s/m], ITAE [s^2/m], ISE "
@@ -171,7 +173,7 @@ def report_text(tables, runs, invariable, elapsed, written, scenario=None,
                   "charts side by side ('The same robot in two charts').", ""]
     if not paper:
         lines += _user_tables(tables)
-    for level, number in (("pu=0.10", 4), ("pu=0.25", 5)) if paper else ():  # 18 item 1
+    for level, number in (("pu=0.10", 4), ("pu=0.25", 5)) if paper else ():
         lines += convergence.headline_lines(number, level, studies[level],
                                             PAPER_TABLES[level])
     ranking = {level: [n for n, _ in sorted(

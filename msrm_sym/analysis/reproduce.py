@@ -126,17 +126,17 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
     studies = None
     if paper:
         bar.set_description("reproduce: continuous limit, variants")
-        # Issue 18 item 1: Tables 4-5 at the continuous limit (analysis/convergence.py).
+        # Tables 4-5 at the continuous limit (analysis/convergence.py).
         studies = _continuous_limit(scenario)
         tables["continuous_limit"] = {level: s.limit_json() for level, s in studies.items()}
         tables["convergence"] = {level: s.to_json() for level, s in studies.items()}
-        # Issue 18 item 2: the readings the paper leaves open, as named scenario variants.
+        # The readings the paper leaves open, as named scenario variants.
         tables["variants"] = variants.run_variants(
             variants.shipped_variants(), dict(CONTROLLERS), {"pu=0.10": 0.10, "pu=0.25": 0.25},
             scenario)
     else:
         # A user scenario: the 1 kHz zero-order hold against a 10 kHz controller only (the
-        # paper's studies of items 1-3 of issue 18 are about the paper's scenario).
+        # continuous limit, the variants and the claims are studies of the paper's scenario).
         fine = {name: _run(bar, scenario=scenario, controller=c, pu=0.10, period=1e-4)
                 for name, c in CONTROLLERS}
         tables["period=1e-4"] = {name: _metrics(r, "vs_reference") for name, r in fine.items()}
@@ -156,15 +156,15 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
         for key, r in task.items()}
     tables["vs_setpoint"] = {level: {name: _metrics(r, "vs_setpoint") for name, r in by.items()}
                              for level, by in runs.items()}
-    claims = _claims(scenario, runs, invariable, tables) if paper else {}  # 18 items 3, 5
-    if paper:  # issue 14 item 5: the same comparison in both charts, and a y-only pulse
+    claims = _claims(scenario, runs, invariable, tables) if paper else {}
+    if paper:  # the same comparison in both charts, and a y-only pulse
         bar.set_description("reproduce: both charts")
         tables["charts"] = charts_report.chart_comparison(scenario)
     (out / "tables.json").write_text(json.dumps(tables, indent=2) + "\n")
     bar.set_description("reproduce: figures")
     written = _draw(out, runs["pu=0.10"], invariable, sweep, fmt, dpi)
     if paper:
-        written += _draw_claims(out, runs, claims)  # issue 18 items 3-4
+        written += _draw_claims(out, runs, claims)
     bar.update()
     bar.close()
     elapsed = time.perf_counter() - start
@@ -174,7 +174,7 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
 
 
 def _continuous_limit(scenario) -> dict:
-    """Issue 18 item 1: per level, the controller period halved from the scenario's (the
+    """Per level, the controller period halved from the scenario's (the
     firmware rate) until every controller's IAE changes < 1 % (convergence.refine_period)."""
     def run(**kw):
         return _metrics(_run(scenario=scenario, **kw), "vs_reference")
@@ -185,7 +185,7 @@ def _continuous_limit(scenario) -> dict:
 
 
 def _claims(scenario, runs, invariable, tables) -> dict:
-    """Issue 18 items 3 and 5: the impedance claim on Table 2 and on the soft profile
+    """The impedance claim on Table 2 and on the soft profile
     (compliance.py), the adaptation ringing per eta, PD's k_phi threshold and Fig. 9
     measured (findings.py); their numbers go into ``tables``, the runs are returned."""
     cases = {}
@@ -219,7 +219,7 @@ def _run_profile(scenario, profile):
 
 
 def _draw_claims(out: Path, runs, cases) -> list[str]:
-    """Issue 18 items 3-4: the impedance claim, the configuration-space error at both
+    """The impedance claim, the configuration-space error at both
     levels, and Figs. 7, 8, 11 at 25 % PU (in ``out/pu25``)."""
     written = []
     if cases:
@@ -261,7 +261,7 @@ def _draw(out: Path, runs, invariable, sweep, fmt: str = "png",
     if ok:
         written += [figures.fig07_task_errors(ok, out, **kw), figures.fig08_rmse(ok, out, **kw),
                     figures.fig11_phase(ok, out, **kw)]
-        from .shape import shape_snapshots  # issue 15: the robot's shape in each run
+        from .shape import shape_snapshots  # the robot's shape in each run
 
         written.append(shape_snapshots(ok, out, name=f"shape_snapshots.{fmt}"))
     return sorted(Path(p).name for p in written)

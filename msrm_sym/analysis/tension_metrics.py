@@ -1,4 +1,4 @@
-"""Actuator metrics of a run: cable tension peaks and RMS, time in saturation (issue 14 item 5).
+"""Actuator metrics of a run: cable tension peaks and RMS, time in saturation.
 
 The columns a report's chart comparison table adds per controller: what the allocation
 (control/allocation.py) asked of the cables, and for how long the demand did not fit.

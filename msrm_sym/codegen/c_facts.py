@@ -1,5 +1,5 @@
 """Facts about a generated function read from the code itself, so that its header states the
-truth (issue 12): the work sizes the C actually uses, the arithmetic operation count, and
+truth: the work sizes the C actually uses, the arithmetic operation count, and
 which outputs may share memory with which inputs.
 
 The work sizes of a CasADi Function (``fn.sz_w()``) are those of CasADi's virtual machine; the

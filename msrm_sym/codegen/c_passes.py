@@ -12,7 +12,7 @@ appends ``f`` to floating literals and maps the C99 math functions to their ``fl
 2. ``-Wall -Wextra -Werror``: CasADi's function bodies do not use every parameter of the
 standard signature (``iw``, ``w``, ``mem``); each function gets ``(void)name;`` statements.
 
-3. ``-Wmissing-prototypes -Wconversion`` (issue 12): the helpers (``casadi_sq``,
+3. ``-Wmissing-prototypes -Wconversion``: the helpers (``casadi_sq``,
 ``casadi_fmax``, ``casadi_copy``) become ``static``; the source includes its own header, so
 every exported function has its prototype, and the three configuration queries get theirs;
 a float used as a condition (``a7?x:0``, ``!a7``) is compared with 0 explicitly, which is the

@@ -23,8 +23,9 @@ from pathlib import Path
 
 import casadi as ca
 
-from .. import __version__, layout
+from .. import layout
 from .._paths import CHART_DIRS, generated_dir, is_installed
+from .._version import __version__
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure
 from ..symbolic.parametrisation import get_parametrisation
@@ -170,9 +171,7 @@ def _port_json(port) -> dict:
 
 def _layouts_json(structure: Structure) -> dict:
     """Every vector layout (names, offsets, units, defaults, ranges) for the manifest."""
-    from ..simulation.scenario import MAX_PULSES  # lazily: simulation imports the runtime
-
-    layouts = layout.all_layouts(structure.n_modules, MAX_PULSES)
+    layouts = layout.all_layouts(structure.n_modules, layout.MAX_PULSES)
     return {name: lay.manifest() for name, lay in layouts.items()}
 
 

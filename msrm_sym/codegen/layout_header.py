@@ -1,7 +1,7 @@
 """``msrm_layout.h``: the vector layouts as C index macros and default vectors, per precision.
 
 Written from :mod:`msrm_sym.layout` only, so a firmware engineer can fill ``params``,
-``gains``, ``options`` and ``profile`` without reading Python (issue 12): ``v[MSRM_GAIN_K_P]``,
+``gains``, ``options`` and ``profile`` without reading Python: ``v[MSRM_GAIN_K_P]``,
 ``params[MSRM_PARAM_MASS(i)]`` (module i, 0-based), ``state[MSRM_STATE_Q_R(j)]`` (coordinate j
 of q, 0-based), ``log[MSRM_LOG_VDOT_EXACT]``, the controller values ``MSRM_CONTROLLER_PD``, and
 ``static const`` default vectors (Table 1 gains, Table 2 profile, Table 3 parameters).
@@ -22,7 +22,7 @@ HEADER_LAYOUTS = ("params", "gains", "options", "actuators", "profile", "state",
 #: Layouts whose defaults are a complete input vector, emitted as ``static const`` arrays.
 DEFAULT_VECTORS = {"params": "Table 3", "gains": "Table 1",
                    "options": "ABSM, observer compensation, Eq. 39 observer",
-                   "actuators": "issue 14 actuator limits (msrm_sym.layout.actuators)",
+                   "actuators": "actuator limits (msrm_sym.layout.actuators)",
                    "profile": "Table 2, variable, alpha = 1"}
 
 #: C element type and the suffix of default-array names, per precision. The float names carry

@@ -1,5 +1,5 @@
 """Stack figures of the float build, measured by ``make firmware-check`` and quoted in the
-headers (issue 12).
+headers.
 
 The figures depend on the code, the compiler and its flags, not on the header, so they can
 be measured after generation and quoted by the next generation: ``make firmware-check``

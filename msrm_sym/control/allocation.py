@@ -1,5 +1,5 @@
 """Allocation of the demanded generalized force to pull-only cable tensions and push-only
-chamber pressures, per module, in closed form (issue 14; geometry in
+chamber pressures, per module, in closed form (geometry in
 :mod:`msrm_sym.symbolic.actuation`).
 
 Module i's generalized force tau_i (2,) comes from its own actuators only (Bowden cables,

@@ -16,6 +16,8 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from .. import layout
+
 
 class NotParametricError(TypeError):
     """A profile outside the parametric family was asked for a run-time parameter vector."""
@@ -75,11 +77,9 @@ class ImpedanceProfile(abc.ABC):
 
         Raises NotParametricError for profiles outside the family (user-defined profiles).
         """
-        from .profiles import PROFILE_PARAMETER_NAMES  # the family's layout (imports this)
-
         raise NotParametricError(
             f"profile {self.name!r} ({type(self).__name__}) is not in the parametric family "
-            f"{PROFILE_PARAMETER_NAMES}: it has no run-time parameter vector for the generated "
+            f"{layout.profile().names}: it has no run-time parameter vector for the generated "
             "controller (use ParametricProfile, or generate a controller step for its "
             "expressions)"
         )
@@ -102,10 +102,9 @@ class ImpedanceProfile(abc.ABC):
             "damping_follows_alpha": bool(self.damping_follows_alpha),
         }
         if self.is_parametric:
-            from .profiles import PROFILE_PARAMETER_NAMES  # the family's layout (imports this)
 
             vec = self.parameter_vector()
-            out["parameters"] = {n: float(vec[i]) for i, n in enumerate(PROFILE_PARAMETER_NAMES)}
+            out["parameters"] = {n: float(vec[i]) for i, n in enumerate(layout.profile().names)}
         return out
 
     # -- evaluation -------------------------------------------------------------------------

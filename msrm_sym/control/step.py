@@ -20,7 +20,7 @@ measured load with ``load_compensation = "ideal"``): it is the outer loop of eve
 PD included. ``load_compensation`` only decides whether the inner law subtracts that estimate
 from its torque; the log's ``tau_hat_e`` is the subtracted term and ``r`` the residual.
 
-Actuation (issue 14): the step ends with the allocation of tau to pull-only cable tensions and
+Actuation: the step ends with the allocation of tau to pull-only cable tensions and
 push-only chamber pressures (control/allocation.py, limits in the last input ``actuators``);
 its outputs ``tension`` and ``pressure`` are what firmware sends to the drives, and the log's
 ``tension``, ``pressure``, ``tau_unrealised``, ``saturated``, ``rank_deficient`` and ``rcond``

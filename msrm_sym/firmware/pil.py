@@ -24,7 +24,7 @@ examples/firmware/README.md); the instructions per step are known to +-40.  The 
 1 kHz period at 168 MHz assumes one cycle per instruction and is therefore a LOWER BOUND
 (QEMU models no pipeline stalls, flash wait states or FPU/divide latencies).
 
-Tendon actuation (issue 14): the float step allocates the cable tensions and chamber
+Tendon actuation: the float step allocates the cable tensions and chamber
 pressures on the target with the header's actuator limits (``msrm_actuators_defaults_f``), and
 writes them into its LOG (``MSRM_LOG_TENSION``, ``MSRM_LOG_PRESSURE``), which every STEP reply
 carries; with ``[run] actuation = "tendons"`` the host plant is driven by those float tensions

@@ -1,4 +1,4 @@
-/* The single-state numpy methods of CompiledModel as one C call (issue 17 item 4).
+/* The single-state numpy methods of CompiledModel as one C call.
  *
  * Compiled at first use into the artifact cache by runtime/fastext.py (never shipped
  * built). A FastCall object stands for one generated CasADi function f(args..., params):

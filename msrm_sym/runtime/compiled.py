@@ -348,13 +348,13 @@ def _generated_dir_for(structure: Structure) -> Path:
 
 
 #: Generate + compile seconds per module count, measured on this project's 2-core machine
-#: (issue 13: n = 2 4.3 s, 3 14 s, 4 45 s, 5 127 s); they grow about 3x per module.
+#: (n = 2 4.3 s, 3 14 s, 4 45 s, 5 127 s); they grow about 3x per module.
 _MEASURED_BUILD_S = {1: 2.0, 2: 4.3, 3: 14.0, 4: 45.0, 5: 127.0}
 
 
 def build_time_estimate(n_modules: int) -> str:
     """How long the one-time build of an ``n_modules`` structure takes, as a phrase for the
-    message printed before it starts (issue 10 item 15): measured up to 5 modules, then
+    message printed before it starts: measured up to 5 modules, then
     extrapolated at 3x per module."""
     seconds = _MEASURED_BUILD_S.get(n_modules)
     if seconds is None:
@@ -376,7 +376,7 @@ def load(
     installation from a wheel, with the library compiled at install: no compiler needed);
     for any other ``n_modules`` or mass location it returns a
     :class:`~msrm_sym.runtime.ondemand.OnDemandModel`, whose functions are each derived,
-    generated and compiled into the cache on their first call (issue 13 item 6), with the
+    generated and compiled into the cache on their first call, with the
     same results. Models are cached per process (they are thread-safe);
     ``load.cache_clear()`` forgets them.
 
@@ -413,7 +413,7 @@ def load(
 @functools.lru_cache(maxsize=32)
 def _load_cached(params: RobotParams, parametrisation: str) -> CompiledModel:
     structure = Structure.of(params, parametrisation)
-    if structure not in COMMITTED_STRUCTURES:  # issue 13 item 6: derive and compile on call
+    if structure not in COMMITTED_STRUCTURES:  # derive and compile on call
         from .ondemand import OnDemandModel
 
         return OnDemandModel(params, structure)

@@ -5,7 +5,7 @@ side by side, one per core).
 The compiler's time grows faster than the size of one function (register allocation over
 one basic block of thousands of operations), and the simulation library of n modules is one
 file whose controller step and plant right-hand side are each a single such function: for 4
-modules they took 28 s to compile one after the other (issue 13 item 6). Moving each into its
+modules they took 28 s to compile one after the other. Moving each into its
 own translation unit changes no operation (the build has no fused multiply-add and no
 fast-math, so the code computes the same numbers wherever a function is compiled).
 

@@ -1,4 +1,4 @@
-"""Single-state numpy methods of ``CompiledModel`` at below a handle's cost (issue 17 item 4).
+"""Single-state numpy methods of ``CompiledModel`` at below a handle's cost.
 
 Where the C extension of ``runtime/fastext.py`` is available (built at first use), each
 method is its ``FastCall`` object: arguments checked and copied, the generated function

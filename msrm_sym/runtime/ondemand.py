@@ -2,7 +2,7 @@
 
 The committed structure (two modules) ships all its functions in three role files. Another
 structure is generated into the cache on first use; generating and compiling every function
-there took 45 s for 4 modules and grew as n^2.4 (issue 13 item 6), although a simulation
+there took 45 s for 4 modules and grew as n^2.4, although a simulation
 calls one of the model's 22 functions (``initial_state``; its result calls ``tip_pose`` and
 ``cable_lengths`` when the tip error or the cables are read). Here each function is
 derived, generated (host C with its ``<symbol>_batch`` map) and compiled into a cache entry

@@ -1,4 +1,4 @@
-"""C for several independent closed loops advanced in lock-step, struct-of-arrays (issue 17 item 2).
+"""C for several independent closed loops advanced in lock-step, struct-of-arrays.
 
 CasADi's ``map`` runs one plant after another; here every SX instruction of the expanded
 ``tick`` (plant.py) is applied to ``lanes`` plants at once, on GCC/Clang vector types

@@ -17,10 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..layout import CHARTS
+
 __all__ = ["CHARTS", "configuration_in_chart", "curvature", "velocity_in_chart"]
 
-#: The two charts of a module (``SymbolicModel(parametrisation=...)``).
-CHARTS: tuple[str, ...] = ("kappa_phi", "curvature_vector")
 
 
 def _pairs(values, name: str) -> np.ndarray:

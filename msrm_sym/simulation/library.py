@@ -171,7 +171,7 @@ _BATCH_SOURCES = (*_SIM_SOURCES, "batched.py", "ssa.py")
 
 class BatchedRollout:
     """The closed-loop ``tick`` of several independent plants per compiled call, in lock-step
-    (issue 17 item 2; C from :mod:`msrm_sym.simulation.batched`).
+    (C from :mod:`msrm_sym.simulation.batched`).
 
     ``lanes`` plants share one call and each SIMD instruction; more plants run as groups of
     ``lanes``. Every plant has its own state and its own inputs (nominal and true parameters,

@@ -1,5 +1,5 @@
 """Monte Carlo over parametric uncertainty: moved to :mod:`msrm_sym.analysis.studies`
-(issue 16: one study runner, backends ``"processes"`` and ``"dask"``); kept importable."""
+(one study runner, backends ``"processes"`` and ``"dask"``); kept importable."""
 
 from ..analysis.studies.montecarlo import (  # noqa: F401
     OUTPUT_FILES,

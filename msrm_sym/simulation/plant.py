@@ -23,11 +23,11 @@ import casadi as ca
 
 from .. import layout
 from ..control.step import control_functions
+from ..layout import ACTUATIONS, MAX_PULSES
 from ..symbolic.actuation import actuator_forces
 from ..symbolic.kinematics import split_params
 from ..symbolic.model_functions import Structure, model_functions
 from ..symbolic.parametrisation import get_parametrisation
-from .scenario import ACTUATIONS, MAX_PULSES
 
 #: The force pulses vector (``msrm_sym.layout.forces``): per pulse start [s], end [s],
 #: Fx, Fy, Fz [N], MAX_PULSES times.
@@ -157,7 +157,7 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str,
 #: graph (:func:`inlined`); a larger one (n = 3: 23k, n = 4: 47k) keeps its controller step,
 #: load torque and RK4 stages as calls, whose C compiles in parallel and about twice as fast
 #: (measured before the frozen expansions: n = 3 3.7 s against 8.6 s of gcc -O3, n = 4 8.4 s
-#: against 13.6 s), for the set-up time of a new structure (issue 13).
+#: against 13.6 s), for the set-up time of a new structure.
 INLINE_MAX_OPERATIONS = 20_000
 
 

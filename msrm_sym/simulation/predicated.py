@@ -1,4 +1,4 @@
-"""The fused engine's chunk as straight-line C that skips the discarded branches (issue 17 item 1).
+"""The fused engine's chunk as straight-line C that skips the discarded branches.
 
 CasADi's C of the tick evaluates both branches of every ``if_else``: on the paper tick the
 arc functions' closed forms (10 sin/cos pairs, ~130 divisions) while every |theta| < 1, or

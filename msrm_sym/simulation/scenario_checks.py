@@ -14,13 +14,12 @@ import numbers
 from .. import layout
 from ..control.gains import ADAPTATIONS, CONTROLLERS, OBSERVER_FORMS
 from ..control.impedance import IMPEDANCE_FORMS
+from ..layout import ACTUATIONS, MAX_PULSES
 
 UNCERTAINTY_MODES: tuple[str, ...] = ("uniform", "random")
 #: The divergence bounds (simulation/divergence.py), scenario keys of [run].
 LIMITS = ("kappa_limit", "phi_limit", "kappa_rate_limit", "phi_rate_limit")
 LOAD_MODES: tuple[str, ...] = ("default", "observer", "ideal", "none")
-#: At most this many force pulses (a run-time vector of the compiled plant).
-MAX_PULSES = 8
 #: The RK4 sub-steps are unrolled into the generated plant, so its C grows with the count
 #: and the first build faster than linearly (2 cores: 16 -> 3 s, 128 -> 17 s, 512 -> 9 min).
 #: 64 sub-steps of a 1 ms period are a 16 us plant step, far finer than the dynamics need.
@@ -29,8 +28,6 @@ MAX_RK4_SUBSTEPS = 64
 #: result copies them once more: 1 GiB of records is ~2 GiB at peak (2-module robot: 2.2
 #: million ticks, 36 min at 1 kHz).
 MAX_RECORD_BYTES = 1 << 30
-#: Values of ``[run] actuation``: what drives the plant (simulation/plant.py).
-ACTUATIONS: tuple[str, ...] = ("torque", "tendons")
 
 
 def check_fields(sc) -> None:

@@ -1,4 +1,4 @@
-"""The closed-loop tick for a plant that is the controller's own model (issue 17 item 1).
+"""The closed-loop tick for a plant that is the controller's own model.
 
 When the plant's parameters equal the controller's nominal ones (no uncertainty), the
 controller's M(q), C(q, qd), N(q) and the first RK4 stage's M(q) and h(q, qd) of the plant are

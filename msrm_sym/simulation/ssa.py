@@ -1,5 +1,5 @@
 """Straight-line C from CasADi's SX instruction list, one local value per instruction, with the
-discarded branches of ``if_else`` skipped (issue 17 items 1 and 2).
+discarded branches of ``if_else`` skipped.
 
 CasADi's own C of an SX function evaluates every instruction, both branches of each
 ``if_else`` included, through a work array that its register allocation reuses. This emitter

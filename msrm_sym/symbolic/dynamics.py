@@ -121,7 +121,7 @@ def spd_solve(matrix: ca.SX, rhs: ca.SX) -> ca.SX:
     The mass matrix is SPD (a sum of m J^T J and positive lumped inertias), so no pivoting is
     needed and the unrolled LDL^T costs n divisions, no square roots and about n^3/3 + 2 n^2
     multiply-adds, against the Householder QR that ``casadi.solve`` unrolls for a symbolic
-    matrix (issue 17 item 1b: about 14 % of a tick for n = 2 modules).
+    matrix (about 14 % of a tick for n = 2 modules).
 
     Parameters
     ----------

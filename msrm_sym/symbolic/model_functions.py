@@ -240,7 +240,7 @@ def _later(name: str, *args) -> tuple[str, Callable[[], FunctionSpec]]:
 
 def _shape_and_linearization_specs(structure: Structure, core: SymbolicCore, ports: list
                                    ) -> list[tuple[str, Callable[[], FunctionSpec]]]:
-    """Backbone points (issue 15) and the linearised dynamics with its output matrices."""
+    """Backbone points and the linearised dynamics with its output matrices."""
     n, nq = structure.n_modules, 2 * structure.n_modules
     param = get_parametrisation(structure.parametrisation)
     p_q, p_qd, p_tau, p_par = ports

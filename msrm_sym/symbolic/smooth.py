@@ -11,7 +11,7 @@ Hand-written because no library offers these: CasADi has no ``sinc`` with exact 
 0, and ``casadi.if_else`` evaluates both branches, so the closed-form branch gets a safe
 argument (u >= 1) that keeps NaN out of every derivative.
 
-Cost (issue 17 item 1a): SX has no short-circuiting ``if_else`` (casadi/casadi#1805, #1968),
+Cost: SX has no short-circuiting ``if_else`` (casadi/casadi#1805, #1968),
 so the discarded branch and its derivatives are paid on every call. The three closed forms
 therefore share one sqrt, one sin/cos pair and one reciprocal. Two alternatives were measured
 on the paper run and rejected: a branch-free form (the Taylor series at u/4^4 carried back by

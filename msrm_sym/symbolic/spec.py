@@ -105,7 +105,7 @@ class LazySpecs(Mapping):
     CasADi's common-subexpression pass) on first access.
 
     Creating a Function is most of the derivation time and grows fastest with the number of
-    modules (issue 13 item 6: ``linearized_dynamics`` and ``coriolis_matrix`` take two thirds
+    modules (``linearized_dynamics`` and ``coriolis_matrix`` take two thirds
     of it for 4 modules), while a simulation uses a few functions only; the names are known
     at once, so listing them builds nothing. Thread-safe: each spec is built once.
 

@@ -1,5 +1,5 @@
 """Studies beyond one run: Monte Carlo and parameter sweeps, on this machine's processes or
-a Dask cluster (issue 16).
+a Dask cluster.
 
 * :func:`montecarlo`: random plants x controllers;
 * :func:`sweep`: a grid of scenario keys (x random plants);

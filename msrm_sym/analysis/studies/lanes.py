@@ -1,4 +1,4 @@
-"""Runs of a batch advanced together, several plants per compiled call (issue 17 item 2).
+"""Runs of a batch advanced together, several plants per compiled call.
 
 What :func:`~msrm_sym.analysis.studies.tasks.run_batch` does with the tasks of one batch:
 tasks whose runs have the same compiled tick (robot structure, RK4 substeps, impedance form)

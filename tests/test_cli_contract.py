@@ -21,7 +21,6 @@ import msrm_sym.analysis.reproduce as reproduce_module
 import msrm_sym.codegen.__main__ as codegen_main
 import msrm_sym.simulation as simulation
 import msrm_sym.simulation.montecarlo as montecarlo_module
-import msrm_sym.simulation.scenario as scenario_module
 import msrm_sym.summary as summary_module
 from msrm_sym.cli import main
 from msrm_sym.cli_contract import (
@@ -94,10 +93,6 @@ def assert_one_line(err: str, notes: bool = False) -> str:
     return lines[0]
 
 
-_BOUNDED = hasattr(scenario_module, "MAX_RECORD_BYTES")
-needs_scenario_bounds = pytest.mark.skipif(
-    not _BOUNDED, reason="needs the Scenario's size bounds (issue 10 item 15, branch h2)")
-
 #: (argv, needle in the one stderr line). {d} is a directory holding FILES.
 BAD_INPUT = [
     # the calls of issue 10 item 14
@@ -107,11 +102,9 @@ BAD_INPUT = [
     (["simulate", "--out", "{d}/afile", "--duration", "0.1"], "not a directory"),
     (["simulate", "--out", "{d}/afile/sub", "--duration", "0.1"], "cannot write"),
     (["simulate", "--out", "/proc/msrm-sym-test/out", "--duration", "0.1"], "cannot write"),
-    pytest.param(["simulate", "--duration", "1e7"], "duration", marks=needs_scenario_bounds),
-    pytest.param(["reproduce", "--duration", "1e7", "--out", "{d}/o"], "duration",
-                 marks=needs_scenario_bounds),
-    pytest.param(["simulate", "--set", "rk4_substeps=20000"], "rk4_substeps",
-                 marks=needs_scenario_bounds),
+    (["simulate", "--duration", "1e7"], "duration"),
+    (["reproduce", "--duration", "1e7", "--out", "{d}/o"], "duration"),
+    (["simulate", "--set", "rk4_substeps=20000"], "rk4_substeps"),
     (["check-impedance", "--n-points", "1e11"], "--n-points"),
     (["check-impedance", "--n-points", "100000000000"], "--n-points"),
     (["simulate", "--set", "pu=null"], "null"),
@@ -166,8 +159,7 @@ BAD_INPUT = [
     (["simulate", "--duration", "nan"], "--duration"),
     (["simulate", "--duration", "inf"], "--duration"),
     (["simulate", "--duration", "soon"], "--duration"),
-    pytest.param(["simulate", "--duration", "0.0025"], "whole number of periods",
-                 marks=needs_scenario_bounds),
+    (["simulate", "--duration", "0.0025"], "whole number of periods"),
     (["simulate", "--pu", "1.5"], "pu"),
     (["simulate", "--pu", "nan"], "--pu"),
     (["reproduce", "--out", "{d}/afile"], "not a directory"),

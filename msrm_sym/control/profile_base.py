@@ -102,7 +102,6 @@ class ImpedanceProfile(abc.ABC):
             "damping_follows_alpha": bool(self.damping_follows_alpha),
         }
         if self.is_parametric:
-
             vec = self.parameter_vector()
             out["parameters"] = {n: float(vec[i]) for i, n in enumerate(layout.profile().names)}
         return out

@@ -25,7 +25,6 @@ import numpy as np
 
 from ..control.step import log_layout
 from .plant import record_layout
-from .scenario import Scenario
 
 
 class SimulationDiverged(RuntimeError):
@@ -101,7 +100,7 @@ def _bounds(n: int, chart: str) -> tuple[tuple[str, ...], tuple[str, ...], tuple
     return keys, names, tuple(range(2 * n)) * 2
 
 
-def _bounded(sc: Scenario, q: np.ndarray, qd: np.ndarray):
+def _bounded(sc, q: np.ndarray, qd: np.ndarray):
     """The bounded values of rows ``q``, ``qd`` (k, 2n) in the scenario's chart: (values
     (k, m), limits (m,), limit keys, names, indices in q/qd) of m bounds. (kappa, phi): |q_j|
     and |qd_j| per coordinate. Curvature vector: per module |kappa| = |(kappa_x, kappa_y)| and
@@ -115,12 +114,12 @@ def _bounded(sc: Scenario, q: np.ndarray, qd: np.ndarray):
     return values, _limits(sc), list(keys), list(names), list(indices)
 
 
-def _limits(sc: Scenario) -> np.ndarray:
+def _limits(sc) -> np.ndarray:
     """The limits (m,) of :func:`_bounded`'s m bounded values, in its order."""
     return np.array([getattr(sc, k) for k in _bounds(sc.n_modules, sc.parametrisation)[0]])
 
 
-def first_excess(sc: Scenario, q, qd) -> tuple[str, int, float, float, str] | None:
+def first_excess(sc, q, qd) -> tuple[str, int, float, float, str] | None:
     """The first bound one state (q, qd), 2n values each, crosses in the scenario's chart:
     (name, index, signed value (the magnitude for a |kappa| bound), limit, limit key), or
     None inside the valid region."""
@@ -162,7 +161,7 @@ def _state_columns(n_modules: int) -> tuple[slice, slice]:
     return lay["q"], lay["qd"]
 
 
-def check_records(sc: Scenario, rows: np.ndarray, total: float | None = None,
+def check_records(sc, rows: np.ndarray, total: float | None = None,
                   largest: np.ndarray | None = None) -> None:
     """Raise SimulationDiverged at the first record row (plant.record_layout) outside the
     valid region; ``rows`` (k, record size).
@@ -209,7 +208,7 @@ def check_records(sc: Scenario, rows: np.ndarray, total: float | None = None,
     _check_bounds(sc, t, row[lay["q"]], row[lay["qd"]])
 
 
-def _within_bounds(sc: Scenario, rows: np.ndarray, largest: np.ndarray | None) -> bool:
+def _within_bounds(sc, rows: np.ndarray, largest: np.ndarray | None) -> bool:
     """Whether every row's bounded values (finite rows: the caller has checked the sum) are
     within their limits, from ``largest`` (each record entry's largest magnitude, computed
     from ``rows`` when not given): see :func:`bounds_from_largest`."""
@@ -240,7 +239,7 @@ def bounds_from_largest(chart: str, largest_q: np.ndarray, largest_qd: np.ndarra
     return np.concatenate([largest_q, largest_qd], axis=-1), 1.0
 
 
-def check_final(sc: Scenario, x: np.ndarray, controller_state: np.ndarray) -> None:
+def check_final(sc, x: np.ndarray, controller_state: np.ndarray) -> None:
     """Raise SimulationDiverged if the state after the last period, x = [q, qd] (4n,) at
     t = n_ticks * period, or the controller state there is outside the valid region."""
     nq = 2 * sc.n_modules
@@ -257,7 +256,7 @@ def check_final(sc: Scenario, x: np.ndarray, controller_state: np.ndarray) -> No
     _check_bounds(sc, t, x[:nq], x[nq:])
 
 
-def _check_bounds(sc: Scenario, t: float, q: np.ndarray, qd: np.ndarray) -> None:
+def _check_bounds(sc, t: float, q: np.ndarray, qd: np.ndarray) -> None:
     over = first_excess(sc, q, qd)
     if over is not None:
         name, j, value, limit, key = over

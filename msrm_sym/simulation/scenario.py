@@ -60,42 +60,45 @@ about 6 - 10 over the fastest valid run.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
+import sys
+from importlib import resources
+from pathlib import Path
 from typing import Any
+
+import numpy as np
+import tomli_w
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
 
 from .. import layout
 from ..control.gains import Gains
 from ..control.profile_base import ImpedanceProfile
 from ..control.profiles import ParametricProfile, get_profile
 from ..params import RobotParams
-from .scenario_checks import (  # the ranges live with their checks, re-exported here
-    ACTUATIONS as ACTUATIONS,
-)
-from .scenario_checks import LIMITS as LIMITS
-from .scenario_checks import LOAD_MODES as LOAD_MODES
-from .scenario_checks import MAX_PULSES as MAX_PULSES
-from .scenario_checks import MAX_RECORD_BYTES as MAX_RECORD_BYTES
-from .scenario_checks import MAX_RK4_SUBSTEPS as MAX_RK4_SUBSTEPS
-from .scenario_checks import UNCERTAINTY_MODES as UNCERTAINTY_MODES
-from .scenario_checks import (
-    actuator_vector,
-    check_fields,
+from .charts import configuration_in_chart
+from .plant import record_layout
+from .scenario_checks import actuator_vector, check_fields
+from .scenario_io import (
+    PROFILES,
+    ForcePulse,
+    apply_changes,
+    gains_from_table,
+    profile_from_table,
+    robot_from_table,
+    scenario_fields,
+    scenario_to_dict,
 )
 
-#: The named profiles a scenario file may give as ``[impedance] profile = "..."``.
-PROFILES: tuple[str, ...] = ("table2-variable", "table2-invariable")
 #: The parametrisations the simulator runs (divergence bounds per chart, divergence.py).
 SIMULATED_PARAMETRISATIONS: tuple[str, ...] = ("kappa_phi", "curvature_vector")
 #: The paper's start (Sec. 5), [kappa_1, phi_1, kappa_2, phi_2]; for n modules the default
 #: initial_q repeats this pattern over 2n entries.
 PAPER_INITIAL_Q: tuple[float, ...] = (0.02, -0.01, 0.01, -0.03)
-
-
-@dataclasses.dataclass(frozen=True)
-class ForcePulse:
-    start: float
-    end: float
-    force: tuple[float, float, float]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -212,8 +215,6 @@ class Scenario:
         def put(name, value):
             object.__setattr__(self, name, value)
 
-        from .scenario_io import gains_from_table, robot_from_table
-
         if isinstance(self.robot, dict):
             put("robot", robot_from_table(self.robot))
         if not isinstance(self.robot, RobotParams):
@@ -223,8 +224,6 @@ class Scenario:
             raise ValueError(f"parametrisation must be one of {list(SIMULATED_PARAMETRISATIONS)}"
                              f" (the simulator's), got {self.parametrisation!r}")
         n = self.robot.n_modules
-        from .charts import configuration_in_chart
-
         start = configuration_in_chart(_cycled(PAPER_INITIAL_Q, 2 * n), "kappa_phi",
                                        self.parametrisation)
         for name, default in (("initial_q", tuple(float(v) for v in start)),
@@ -245,9 +244,7 @@ class Scenario:
                     f"observer gain is [controller] K_I, the one place it is given")
         profile = self.profile
         if isinstance(profile, dict):
-            from .scenario_io import _profile_from_table
-
-            profile = _profile_from_table(profile, self.alpha)
+            profile = profile_from_table(profile, self.alpha)
         if isinstance(profile, str):
             if profile not in PROFILES:
                 raise ValueError(f"profile must be one of {list(PROFILES)}, a [impedance.profile]"
@@ -283,8 +280,6 @@ class Scenario:
     def profile_vector(self):
         """The run-time profile vector of the compiled step (msrm_sym.layout.profile),
         (11,); None for a profile outside the parametric family (python engine only)."""
-        import numpy as np
-
         prof = self.impedance_profile
         if isinstance(prof, ParametricProfile):
             return np.asarray(prof.parameter_vector(), dtype=float)
@@ -303,8 +298,6 @@ class Scenario:
     @property
     def record_bytes(self) -> int:
         """Memory of one run's records [bytes]: n_ticks x record size x 8."""
-        from .plant import record_layout  # plant imports this module
-
         return self.n_ticks * record_layout(self.n_modules)["log"].stop * 8
 
     def replace(self, changes: dict | None = None, /, **kw) -> Scenario:
@@ -324,8 +317,6 @@ class Scenario:
         -------
         Scenario
         """
-        from .scenario_io import apply_changes
-
         return apply_changes(self, {**(changes or {}), **kw})
 
     def with_overrides(self, **overrides) -> Scenario:
@@ -334,15 +325,11 @@ class Scenario:
 
     def to_dict(self) -> dict:
         """The TOML structure (sections of the module doc); see :meth:`to_toml`."""
-        from .scenario_io import scenario_to_dict
-
         return scenario_to_dict(self)
 
     def to_toml(self) -> str:
         """The scenario as TOML text that ``load_scenario`` reads back to an equal Scenario
         (ValueError for a profile that is not a member of the parametric family)."""
-        import tomli_w
-
         return tomli_w.dumps(self.to_dict())
 
 
@@ -352,8 +339,61 @@ def _cycled(pattern: tuple[float, ...], size: int) -> tuple[float, ...]:
     return tuple(pattern[k % len(pattern)] for k in range(size))
 
 
-# The TOML side (sections, pulses, loading) is scenario_io.py; re-exported here, where the
-# rest of the package imports it from (scenario_io imports Scenario, defined above).
-from .scenario_io import _SECTIONS as _SECTIONS  # noqa: E402
-from .scenario_io import load_scenario as load_scenario  # noqa: E402
-from .scenario_io import scenario_from_dict as scenario_from_dict  # noqa: E402
+def scenario_from_dict(data: dict, base_dir: Path | None = None) -> Scenario:
+    """A Scenario from the TOML structure (module doc), naming any unknown section or key;
+    ``robot = "file.toml"`` is read relative to ``base_dir``."""
+    kwargs = scenario_fields(data, base_dir)
+    gains = kwargs.pop("gains", None)
+    if gains is not None:
+        kwargs["gains"] = gains_from_table(gains, kwargs.get("K_I", Scenario.K_I))
+    if isinstance(kwargs.get("profile"), dict):
+        kwargs["profile"] = profile_from_table(kwargs["profile"],
+                                               kwargs.get("alpha", Scenario.alpha))
+    return Scenario(**kwargs)
+
+
+@functools.lru_cache(maxsize=8)
+def _shipped(name: str) -> Scenario:
+    """A scenario shipped in msrm_sym/data (parsed once per process; Scenario is frozen)."""
+    try:
+        text = resources.files("msrm_sym.data").joinpath(f"{name}.toml").read_text()
+    except FileNotFoundError:
+        raise ValueError(
+            f"unknown scenario {name!r}; shipped: ['paper'] or a path to a .toml file"
+        ) from None
+    return scenario_from_dict(tomllib.loads(text))
+
+
+def load_scenario(scenario: str | Path | Scenario = "paper", **overrides) -> Scenario:
+    """A shipped scenario by name (``"paper"``), a TOML file, or a Scenario, with overrides.
+
+    Parameters
+    ----------
+    scenario : str, pathlib.Path or Scenario
+        ``"paper"``, the path of a ``.toml`` file, or a Scenario to start from.
+    **overrides : dict
+        Keys to replace, as :meth:`Scenario.replace` takes them (``duration=2.0``,
+        ``controller="sm"``, ``**{"uncertainty.level": 0.25}``); an unknown key raises
+        ValueError listing the valid ones.
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+
+    Examples
+    --------
+    >>> import msrm_sym as ms
+    >>> ms.load_scenario("paper", duration=2.0).n_ticks
+    2000
+    """
+    if isinstance(scenario, Scenario):
+        base = scenario
+    elif isinstance(scenario, str) and not scenario.endswith(".toml"):
+        base = _shipped(scenario)
+    else:
+        path = Path(scenario)
+        if not path.is_file():
+            raise ValueError(f"scenario file {path} does not exist")
+        base = scenario_from_dict(tomllib.loads(path.read_text()), path.parent)
+    return base.replace(overrides) if overrides else base

@@ -15,6 +15,7 @@ from .. import layout
 from ..control.gains import ADAPTATIONS, CONTROLLERS, OBSERVER_FORMS
 from ..control.impedance import IMPEDANCE_FORMS
 from ..layout import ACTUATIONS, MAX_PULSES
+from .divergence import first_excess
 
 UNCERTAINTY_MODES: tuple[str, ...] = ("uniform", "random")
 #: The divergence bounds (simulation/divergence.py), scenario keys of [run].
@@ -109,8 +110,6 @@ def check_whole_periods(sc) -> None:
 
 def check_start_inside_bounds(sc) -> None:
     """initial_q, set_point and initial_qd inside the divergence bounds (divergence.py)."""
-    from .divergence import first_excess  # divergence imports this module
-
     for key, values, rate in (("initial_q", sc.initial_q, False),
                               ("set_point", sc.set_point, False),
                               ("initial_qd", sc.initial_qd, True)):

@@ -1,5 +1,5 @@
-"""A Scenario to and from its TOML structure (``load_scenario``, ``to_toml``), and the one
-override path (dotted keys).
+"""The TOML structure of a Scenario's parts (``to_toml``; ``load_scenario`` reads it), and the
+one override path (dotted keys). It never names the Scenario class (scenario.py imports it).
 
 The TOML sections are those of :mod:`msrm_sym.simulation.scenario`; a key of the override
 path (``Scenario.replace``, ``load_scenario(**overrides)``, ``simulate(**overrides)``, the
@@ -12,9 +12,7 @@ one. Keys into a composed object (``robot.mass``, ``impedance.profile.m0``,
 from __future__ import annotations
 
 import dataclasses
-import functools
 import sys
-from importlib import resources
 from pathlib import Path
 
 if sys.version_info >= (3, 11):
@@ -27,7 +25,20 @@ from ..control.gains import Gains
 from ..control.profiles import PROFILE_PARAMETER_NAMES, ParametricProfile, get_profile
 from ..params import MODULE_PARAM_NAMES, RobotParams
 from .charts import CHARTS, configuration_in_chart, velocity_in_chart
-from .scenario import PROFILES, ForcePulse, Scenario
+
+#: The named profiles a scenario file may give as ``[impedance] profile = "..."``.
+PROFILES: tuple[str, ...] = ("table2-variable", "table2-invariable")
+
+
+@dataclasses.dataclass(frozen=True)
+class ForcePulse:
+    """A force [N] (3,) on the tip of the last module, world frame, from ``start`` to
+    ``end`` [s] (one ``[[forces]]`` table)."""
+
+    start: float
+    end: float
+    force: tuple[float, float, float]
+
 
 _SECTIONS = {
     "run": {"duration": "duration", "period": "period", "rk4_substeps": "rk4_substeps",
@@ -88,9 +99,10 @@ def canonical_key(key: str) -> str:
     return _DOTTED.get(key, key)
 
 
-def valid_keys() -> list[str]:
-    """Every key the override path takes: the field names and the dotted TOML keys."""
-    fields = [f.name for f in dataclasses.fields(Scenario)]
+def valid_keys(field_names) -> list[str]:
+    """Every key the override path takes: the Scenario's ``field_names`` and the dotted TOML
+    keys."""
+    fields = list(field_names)
     dotted = (list(_DOTTED) + [f"robot.{k}" for k in _ROBOT_FIELDS] + ["model.mass_location"]
               + [f"controller.gains.{k}" for k in _GAIN_FIELDS]
               + [f"impedance.profile.{k}" for k in PROFILE_PARAMETER_NAMES]
@@ -151,14 +163,14 @@ def _as_parametric(profile, alpha: float) -> ParametricProfile:
     return profile
 
 
-def _profile_from_table(table: dict, alpha: float) -> ParametricProfile:
+def profile_from_table(table: dict, alpha: float) -> ParametricProfile:
     data = dict(table)
     name = data.pop("name", "parametric")
     return ParametricProfile(name=str(name), **{"alpha": alpha, **data})
 
 
 # --------------------------------------------------------------------------- override path
-def apply_changes(sc: Scenario, changes: dict) -> Scenario:
+def apply_changes(sc, changes: dict):
     """``sc`` with ``changes`` (field names or dotted keys, see the module doc) applied and
     the whole validated again."""
     fields: dict = {}
@@ -166,7 +178,7 @@ def apply_changes(sc: Scenario, changes: dict) -> Scenario:
     gains: dict = {}
     profile: dict = {}
     actuators: dict = {}
-    field_names = {f.name for f in dataclasses.fields(Scenario)}
+    field_names = {f.name for f in dataclasses.fields(sc)}
     unknown = []
     for raw, value in changes.items():
         key = canonical_key(raw)
@@ -190,7 +202,8 @@ def apply_changes(sc: Scenario, changes: dict) -> Scenario:
         else:
             unknown.append(raw)
     if unknown:
-        raise ValueError(f"unknown scenario key(s) {sorted(unknown)}; valid keys: {valid_keys()}")
+        raise ValueError(f"unknown scenario key(s) {sorted(unknown)}; valid keys: "
+                         f"{valid_keys(field_names)}")
     if "forces" in fields:
         fields["forces"] = _pulses(fields["forces"])
     if actuators:
@@ -220,7 +233,7 @@ def apply_changes(sc: Scenario, changes: dict) -> Scenario:
         raise ValueError(f"alpha = {alpha:g} disagrees with the profile's own alpha = "
                          f"{given.alpha:g}; give one (profile.with_alpha({alpha:g}))")
     if isinstance(fields.get("profile"), dict):
-        fields["profile"] = _profile_from_table(fields["profile"], alpha)
+        fields["profile"] = profile_from_table(fields["profile"], alpha)
     if profile:
         base = _as_parametric(fields.get("profile", sc.profile), alpha)
         name = "parametric" if base.name in PROFILES else base.name
@@ -232,7 +245,7 @@ def apply_changes(sc: Scenario, changes: dict) -> Scenario:
     return dataclasses.replace(sc, **fields)
 
 
-def _map_into_new_chart(sc: Scenario, fields: dict) -> None:
+def _map_into_new_chart(sc, fields: dict) -> None:
     """A change of ``parametrisation`` restates the scenario's configuration vectors that are
     not given with it (initial_q, initial_qd, set_point) in the new chart
     (simulation/charts.py): the same robot state, not the same numbers."""
@@ -254,9 +267,11 @@ def _map_into_new_chart(sc: Scenario, fields: dict) -> None:
 
 
 # --------------------------------------------------------------------------- TOML structure
-def scenario_from_dict(data: dict, base_dir: Path | None = None) -> Scenario:
-    """A Scenario from the TOML structure (module doc of scenario.py), naming any unknown
-    section or key; ``robot = "file.toml"`` is read relative to ``base_dir``."""
+def scenario_fields(data: dict, base_dir: Path | None = None) -> dict:
+    """The Scenario fields of a TOML structure (module doc of scenario.py), naming any
+    unknown section or key; ``robot = "file.toml"`` is read relative to ``base_dir``. The
+    ``gains`` and ``profile`` tables stay tables (:func:`gains_from_table`,
+    :func:`profile_from_table` take the scenario's K_I and alpha)."""
     if not isinstance(data, dict):
         raise ValueError(f"a scenario is a table of sections, got {data!r}")
     kwargs: dict = {}
@@ -308,16 +323,10 @@ def scenario_from_dict(data: dict, base_dir: Path | None = None) -> Scenario:
             raise ValueError(f"model.mass_location = {location!r} disagrees with "
                              f"robot.mass_location = {robot.mass_location!r}")
         kwargs["robot"] = dataclasses.replace(robot, mass_location=location)
-    gains = kwargs.pop("gains", None)
-    if gains is not None:
-        kwargs["gains"] = gains_from_table(gains, kwargs.get("K_I", Scenario.K_I))
-    if isinstance(kwargs.get("profile"), dict):
-        kwargs["profile"] = _profile_from_table(kwargs["profile"],
-                                                kwargs.get("alpha", Scenario.alpha))
-    return Scenario(**kwargs)
+    return kwargs
 
 
-def scenario_to_dict(sc: Scenario) -> dict:
+def scenario_to_dict(sc) -> dict:
     """The TOML structure of ``sc`` (every key written, so the file is self-contained)."""
     inverse = {section: {field: key for key, field in table.items()}
                for section, table in _SECTIONS.items()}
@@ -343,50 +352,3 @@ def scenario_to_dict(sc: Scenario) -> dict:
     if not out["forces"]:
         del out["forces"]
     return out
-
-
-@functools.lru_cache(maxsize=8)
-def _shipped(name: str) -> Scenario:
-    """A scenario shipped in msrm_sym/data (parsed once per process; Scenario is frozen)."""
-    try:
-        text = resources.files("msrm_sym.data").joinpath(f"{name}.toml").read_text()
-    except FileNotFoundError:
-        raise ValueError(
-            f"unknown scenario {name!r}; shipped: ['paper'] or a path to a .toml file"
-        ) from None
-    return scenario_from_dict(tomllib.loads(text))
-
-
-def load_scenario(scenario: str | Path | Scenario = "paper", **overrides) -> Scenario:
-    """A shipped scenario by name (``"paper"``), a TOML file, or a Scenario, with overrides.
-
-    Parameters
-    ----------
-    scenario : str, pathlib.Path or Scenario
-        ``"paper"``, the path of a ``.toml`` file, or a Scenario to start from.
-    **overrides : dict
-        Keys to replace, as :meth:`Scenario.replace` takes them (``duration=2.0``,
-        ``controller="sm"``, ``**{"uncertainty.level": 0.25}``); an unknown key raises
-        ValueError listing the valid ones.
-
-    Returns
-    -------
-    Scenario
-        The validated scenario.
-
-    Examples
-    --------
-    >>> import msrm_sym as ms
-    >>> ms.load_scenario("paper", duration=2.0).n_ticks
-    2000
-    """
-    if isinstance(scenario, Scenario):
-        base = scenario
-    elif isinstance(scenario, str) and not scenario.endswith(".toml"):
-        base = _shipped(scenario)
-    else:
-        path = Path(scenario)
-        if not path.is_file():
-            raise ValueError(f"scenario file {path} does not exist")
-        base = scenario_from_dict(tomllib.loads(path.read_text()), path.parent)
-    return base.replace(overrides) if overrides else base

@@ -53,7 +53,7 @@ def _announce_derivation(n_modules: int) -> None:
     """Say before a derivation for more modules than the paper's that it takes a while
     (``--n-modules 8`` ran for minutes without a word)."""
     if n_modules > 2:
-        from .runtime.compiled import build_time_estimate
+        from .runtime.loader import build_time_estimate
 
         print(f"msrm-sym: deriving the model for {n_modules} modules (one-time, "
               f"{build_time_estimate(n_modules)})", file=sys.stderr, flush=True)

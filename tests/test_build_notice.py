@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from msrm_sym.runtime import compiled
+from msrm_sym.runtime import loader
 from msrm_sym.symbolic.model_functions import Structure
 
 
@@ -22,9 +22,9 @@ def test_the_build_of_another_structure_announces_its_duration_first(
     def stop(*_args, **_kwargs):
         raise _Stop
 
-    monkeypatch.setattr(compiled, "generate", stop)
+    monkeypatch.setattr(loader, "generate", stop)
     with pytest.raises(_Stop):
-        compiled._generated_dir_for(Structure(n_modules=n_modules))
+        loader.generated_dir_for(Structure(n_modules=n_modules))
     err = capsys.readouterr().err
     assert f"'n_modules': {n_modules}" in err and expected in err and "one-time" in err
 
@@ -32,7 +32,7 @@ def test_the_build_of_another_structure_announces_its_duration_first(
 def test_the_estimate_grows_with_the_number_of_modules():
     """Measured values up to 5 modules, then 3x per module: never smaller for more modules."""
     def seconds(n):
-        text = compiled.build_time_estimate(n).split()[1:3]
+        text = loader.build_time_estimate(n).split()[1:3]
         return float(text[0]) * (60 if text[1] == "min" else 1)
 
     values = [seconds(n) for n in range(1, 9)]

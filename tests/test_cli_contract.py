@@ -222,7 +222,7 @@ def test_missing_compiler_exits_1_with_one_line(tmp_path, monkeypatch, capsys):
     """Issue 10 item 14: with no C compiler the model library cannot be built; that is a
     failure at run time (exit 1) reported in one line naming the cause, not a traceback.
     A fresh, empty cache and the per-process caches cleared make a compile necessary."""
-    from msrm_sym.runtime.compiled import load
+    from msrm_sym.runtime.loader import load
     from msrm_sym.simulation.library import simulation_library
 
     empty = tmp_path / "bin"

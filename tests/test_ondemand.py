@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import msrm_sym as ms
-from msrm_sym.runtime import build, compiled, csplit
+from msrm_sym.runtime import build, compiled, csplit, loader
 from msrm_sym.runtime.ondemand import OnDemandModel
 from msrm_sym.simulation import library
 from msrm_sym.symbolic.model_functions import Structure, model_functions
@@ -59,9 +59,9 @@ def test_on_demand_functions_equal_the_full_generated_directory_bit_for_bit(priv
     last bit before the on-demand C went through the same text passes) and the largest."""
     structure = Structure(n_modules=1)
     params = ms.RobotParams(n_modules=1)
-    full_dir = compiled._generated_dir_for(structure)
+    full_dir = loader.generated_dir_for(structure)
     full = compiled.CompiledModel(params, build.build_library(full_dir),
-                                  compiled.load_manifest(full_dir))
+                                  loader.load_manifest(full_dir))
     lazy = OnDemandModel(params, structure)
     assert sorted(lazy.specs) == sorted(full.specs)
     rng = np.random.default_rng(7)

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..layout import ACTUATIONS
 from ..layout import TABLE_CONTROLLERS as CONTROLLERS
-from ..runtime.compiled import load
+from ..runtime.loader import load
 from ..simulation import SimulationDiverged, load_scenario, simulate
 from ..simulation.charts import CHARTS, curvature
 from .tension_metrics import TENSION_COLUMNS, tension_metrics

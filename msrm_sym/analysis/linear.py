@@ -18,7 +18,7 @@ OUTPUT_GROUPS: tuple[str, ...] = ("q", "qd", "tip", "cables")
 def _default_model(model):
     if model is not None:
         return model
-    from ..runtime.compiled import load
+    from ..runtime.loader import load
 
     return load()
 

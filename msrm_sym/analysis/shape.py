@@ -181,7 +181,7 @@ def plot_shape(source, t: float | Sequence[float] | None = None, *, model=None, 
             refs = source.q_r[idx]
     else:
         if model is None:
-            from ..runtime.compiled import load
+            from ..runtime.loader import load
 
             model = load()
         qs = np.atleast_2d(np.asarray(source, dtype=float))

@@ -152,11 +152,11 @@ def default_control_dir(n_modules: int = 2, parametrisation: str = "kappa_phi") 
     copy the runtime generates in the cache (so that the firmware runs the controller the
     double reference runs; the runtime warns that generated/ is stale)."""
     from ..params import RobotParams
-    from ..runtime.compiled import _generated_dir_for
+    from ..runtime.loader import generated_dir_for
     from ..symbolic.model_functions import Structure
 
     structure = Structure.of(RobotParams(n_modules=n_modules), parametrisation)
-    return _generated_dir_for(structure) / "float"
+    return generated_dir_for(structure) / "float"
 
 
 def check_pil_scenario(sc: Scenario) -> None:

@@ -2,8 +2,9 @@
 
 from .build import CompilerNotFoundError, build_library
 from .cache import CacheEntryWarning, cache_dir
-from .compiled import CompiledModel, FunctionHandle, load
+from .compiled import CompiledModel, FunctionHandle
 from .handle import LibraryMismatchError, UnknownPortError
+from .loader import load
 
 __all__ = ["CacheEntryWarning", "CompiledModel", "CompilerNotFoundError", "FunctionHandle",
            "LibraryMismatchError", "UnknownPortError", "build_library", "cache_dir", "load"]

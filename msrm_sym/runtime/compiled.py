@@ -12,27 +12,16 @@ and no handle given to a user shares them. Stacks ``(N, dim)`` go through the ge
 from __future__ import annotations
 
 import ctypes
-import functools
-import hashlib
 import math
-import sys
 import threading
-import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 
-from .._paths import CHART_DIRS, is_installed, where_generated_comes_from
-from ..codegen.generator import COMMITTED_STRUCTURES, GENERATED_DIR, generate
-from ..codegen.manifest import load_manifest, source_hash
 from ..facade import ModelBase, nonfinite_input_error, nonfinite_output_error
 from ..params import RobotParams
-from ..symbolic.model_functions import Structure
 from ..symbolic.spec import Port
-from .build import build_library
-from .cache import cache_dir, cached_entry
 from .fastcall import fast_methods
 from .handle import (  # noqa: F401  (CompiledSpec and the errors are imported from here)
     CompiledSpec,
@@ -43,7 +32,7 @@ from .handle import (  # noqa: F401  (CompiledSpec and the errors are imported f
 )
 
 
-def _ports(entries: list[dict]) -> tuple[Port, ...]:
+def manifest_ports(entries: list[dict]) -> tuple[Port, ...]:
     return tuple(Port(e["name"], tuple(e["shape"]), e["unit"], "") for e in entries)
 
 
@@ -120,7 +109,7 @@ class CompiledModel(ModelBase):
         ``<f>_sparsity_in/out``, ``<f>_work``, also of the ``<f>_batch`` functions) does not
         match the manifest (e.g. an edited ``batch_size`` or ``sz_w``).
 
-    Made by :func:`load`, which finds (or builds) the library for a structure.
+    Made by :func:`msrm_sym.runtime.loader.load`, which finds (or builds) the library for a structure.
 
     Parameters
     ----------
@@ -136,8 +125,8 @@ class CompiledModel(ModelBase):
         specs = {
             name: CompiledSpec(
                 name=name,
-                inputs=_ports(e["inputs"]),
-                outputs=_ports(e["outputs"]),
+                inputs=manifest_ports(e["inputs"]),
+                outputs=manifest_ports(e["outputs"]),
                 # the library's names: msrm_cv_* in the curvature-vector chart (manifests
                 # written before the charts had their own names have only the C name)
                 symbol=e.get("linker_symbol", e["symbol"]),
@@ -292,133 +281,3 @@ class CompiledModel(ModelBase):
 for _name, _method in fast_methods(ModelBase, _MethodCall).items():
     setattr(CompiledModel, _name, _method)
 del _name, _method
-
-
-def _committed_problem(manifest: dict | None, directory: Path = GENERATED_DIR) -> str | None:
-    """Why the committed generated directory cannot be used as it is, or None."""
-    if manifest is None:
-        return f"{directory / 'manifest.json'} is missing or unreadable"
-    for rel, digest in manifest.get("files", {}).items():
-        path = directory / rel
-        if not path.is_file():
-            return f"{path} is missing"
-        if hashlib.sha256(path.read_bytes()).hexdigest() != digest:
-            return f"{path} differs from the hash in its manifest (edited by hand?)"
-    return None
-
-
-def _generated_dir_for(structure: Structure) -> Path:
-    """The committed generated directory when it is intact and matches ``structure`` and the
-    current sources, else a generated copy in the cache (generated on first use, with a
-    one-line message; a damaged cache copy is regenerated with a warning)."""
-    wanted = source_hash(structure)
-    chart = structure.parametrisation
-    # from GENERATED_DIR (one name for the top of the committed C), the chart's subdirectory
-    directory = GENERATED_DIR / CHART_DIRS.get(chart, ".")  # pathlib drops a "." part
-    try:
-        committed = load_manifest(directory)
-    except (OSError, ValueError):
-        committed = None
-    problem = _committed_problem(committed, directory)
-    if problem is None and committed["source_hash"] == wanted:
-        return directory
-    if structure in COMMITTED_STRUCTURES:  # the structures the committed C is made for
-        if problem is not None:
-            reason = f"{problem}; {where_generated_comes_from()}"
-        elif committed.get("casadi_version") != ca.__version__:
-            reason = (f"{directory} was generated with CasADi "
-                      f"{committed.get('casadi_version')} but CasADi {ca.__version__} is "
-                      "installed (msrm_sym pins it: README, 'Installing with pip')")
-        elif is_installed():
-            reason = ("the installed generated C does not match the installed sources; "
-                      "reinstall msrm_sym")
-        else:
-            reason = ("generated/ is out of date with the symbolic sources (run `make codegen` "
-                      "and commit it)")
-        warnings.warn(f"{reason}; using a freshly generated copy in the cache", stacklevel=4)
-
-    def build(out: Path) -> None:
-        print(f"msrm_sym: generating the C for {dict(structure.__dict__)} (one-time, "
-              f"{build_time_estimate(structure.n_modules)}) into {cache_dir()}",
-              file=sys.stderr, flush=True)
-        generate(structure, out)
-
-    return cached_entry(f"generated-{wanted[:20]}", build,
-                        what=f"the generated C for {dict(structure.__dict__)}")
-
-
-#: Generate + compile seconds per module count, measured on this project's 2-core machine
-#: (n = 2 4.3 s, 3 14 s, 4 45 s, 5 127 s); they grow about 3x per module.
-_MEASURED_BUILD_S = {1: 2.0, 2: 4.3, 3: 14.0, 4: 45.0, 5: 127.0}
-
-
-def build_time_estimate(n_modules: int) -> str:
-    """How long the one-time build of an ``n_modules`` structure takes, as a phrase for the
-    message printed before it starts: measured up to 5 modules, then
-    extrapolated at 3x per module."""
-    seconds = _MEASURED_BUILD_S.get(n_modules)
-    if seconds is None:
-        seconds = _MEASURED_BUILD_S[5] * 3.0 ** (n_modules - 5)
-    if seconds < 60:
-        return f"about {seconds:.0f} s on a 2-core machine"
-    return f"about {seconds / 60:.0f} min on a 2-core machine"
-
-
-def load(
-    params: RobotParams | None = None,
-    n_modules: int | None = None,
-    parametrisation: str = "kappa_phi",
-) -> CompiledModel:
-    """The compiled model for ``params``.
-
-    Uses the committed generated C for its structure, in either chart (the paper's
-    ``generated/``, the curvature vector's ``generated/curvature_vector/``; after an
-    installation from a wheel, with the library compiled at install: no compiler needed);
-    for any other ``n_modules`` or mass location it returns a
-    :class:`~msrm_sym.runtime.ondemand.OnDemandModel`, whose functions are each derived,
-    generated and compiled into the cache on their first call, with the
-    same results. Models are cached per process (they are thread-safe);
-    ``load.cache_clear()`` forgets them.
-
-    Parameters
-    ----------
-    params : RobotParams, optional
-        Physical parameters (default: Table 3 with ``n_modules`` modules).
-    n_modules : int, optional
-        Number of modules when ``params`` is not given (default 2, the paper's robot).
-    parametrisation : str
-        ``"kappa_phi"`` (the paper's) or ``"curvature_vector"``.
-
-    Returns
-    -------
-    CompiledModel
-        The model evaluated by the compiled C.
-
-    Examples
-    --------
-    >>> import msrm_sym as ms
-    >>> model = ms.load()
-    >>> model.mass_matrix([0.02, -0.01, 0.01, -0.03]).shape
-    (4, 4)
-    """
-    if params is None:
-        params = RobotParams(n_modules=2 if n_modules is None else n_modules)
-    elif n_modules is not None and n_modules != params.n_modules:
-        raise ValueError(
-            f"n_modules={n_modules} contradicts params.n_modules={params.n_modules}"
-        )
-    return _load_cached(params, parametrisation)
-
-
-@functools.lru_cache(maxsize=32)
-def _load_cached(params: RobotParams, parametrisation: str) -> CompiledModel:
-    structure = Structure.of(params, parametrisation)
-    if structure not in COMMITTED_STRUCTURES:  # derive and compile on call
-        from .ondemand import OnDemandModel
-
-        return OnDemandModel(params, structure)
-    generated = _generated_dir_for(structure)
-    return CompiledModel(params, build_library(generated), load_manifest(generated))
-
-
-load.cache_clear = _load_cached.cache_clear  # type: ignore[attr-defined]

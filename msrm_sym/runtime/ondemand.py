@@ -39,7 +39,7 @@ from ..symbolic.model_functions import Structure, model_functions
 from ..symbolic.spec import FunctionSpec, LazySpecs
 from .build import build_library
 from .cache import cache_dir, cached_entry
-from .compiled import CompiledModel, CompiledSpec, _ports
+from .compiled import CompiledModel, CompiledSpec, manifest_ports
 from .handle import check_library_function
 
 __all__ = ["OnDemandModel", "function_entry", "function_index"]
@@ -221,7 +221,8 @@ class OnDemandModel(CompiledModel):
     def _build(self, name: str) -> CompiledSpec:
         directory = function_entry(self.structure, name)
         e = json.loads((directory / "manifest.json").read_text())["function"][name]
-        spec = CompiledSpec(name=name, inputs=_ports(e["inputs"]), outputs=_ports(e["outputs"]),
+        spec = CompiledSpec(name=name, inputs=manifest_ports(e["inputs"]),
+                            outputs=manifest_ports(e["outputs"]),
                             symbol=e["symbol"], work=e["work"], batch_symbol=e["batch_symbol"],
                             batch_work=e["batch_work"], description=e["description"])
         pid, pending = self._compiling.pop(name, (None, None))

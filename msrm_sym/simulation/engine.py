@@ -14,7 +14,7 @@ import numpy as np
 
 from ..control.gains import ControlOptions, Gains, control_vectors
 from ..params import MODULE_PARAM_NAMES, RobotParams
-from ..runtime.compiled import load
+from ..runtime.loader import load
 from ..symbolic.model_functions import Structure
 from .divergence import SimulationDiverged, check_final, check_records
 from .library import CHUNK_TICKS, simulation_library

@@ -113,7 +113,7 @@ class SimulationResult:
     def model(self):
         """The nominal compiled model of ``scenario.robot`` (rebuilt, cached per process by
         ``msrm_sym.load``; not part of the result's data)."""
-        from ..runtime.compiled import load
+        from ..runtime.loader import load
 
         return load(self.scenario.robot, parametrisation=self.scenario.parametrisation)
 

@@ -124,7 +124,7 @@ def _state(sc) -> dict:
         cache = _LOCAL.cache = {}
     key = _key(sc)
     if key not in cache:
-        from ...runtime.compiled import load
+        from ...runtime.loader import load
         from ...simulation.library import simulation_library
         from ...symbolic.model_functions import Structure
 

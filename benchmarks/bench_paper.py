@@ -38,7 +38,7 @@ def paper_chunk_runner(chunk: str = "chunk", **overrides):
     nq = 2 * sc.n_modules
     model = ms.load(nominal)
     lib = simulation_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form)
-    from msrm_sym.simulation.shared import handle_of
+    from msrm_sym.simulation.chunks import handle_of
 
     h = handle_of(lib, chunk)
     g_vec, o_vec, prof = engine.controller_vectors(sc)
@@ -78,7 +78,7 @@ def casadi_geometry_chunk(tick: ca.Function, args: list, sc, work: Path):
     """The geometry chunk (what the paper run takes) as CasADi's own C (``mapaccum`` of the
     same SX tick ``tick``, shared.geometry_tick, both branches of every select evaluated),
     compiled with the cache's flags: the side-by-side reference of the predicated C
-    (simulation/predicated.py). ``args``: the tick's input values, ``sc`` the scenario
+    (codegen/backends/predicated.py). ``args``: the tick's input values, ``sc`` the scenario
     (paper_chunk_runner). Returns run() -> final [q, qd]."""
     import ctypes
 
@@ -112,10 +112,9 @@ def casadi_geometry_chunk(tick: ca.Function, args: list, sc, work: Path):
 
 
 def section_paper(cfg: Config, work: Path) -> dict:
+    from msrm_sym.codegen.backends.straight_line import guards, with_cse
+    from msrm_sym.control.closed_loop import geometry_tick, plant_functions, shared_tick
     from msrm_sym.simulation import simulate
-    from msrm_sym.simulation.plant import plant_functions
-    from msrm_sym.simulation.shared import geometry_tick, shared_tick
-    from msrm_sym.simulation.ssa import guards, with_cse
     from msrm_sym.symbolic.model_functions import Structure
 
     t0 = time.perf_counter()
@@ -208,7 +207,8 @@ def section_paper(cfg: Config, work: Path) -> dict:
     sx_geometry = with_cse(tick_geometry)
     n_guarded = len(guards(sx_geometry))
     predicated_x = c_s / fast[CASADI_C_ROW].median
-    say(f"   The fused chunks are predicated C (simulation/predicated.py): {n_guarded} of the "
+    say(f"   The fused chunks are predicated C (codegen/backends/predicated.py): {n_guarded} of "
+        "the "
         f"geometry tick's {sx_geometry.n_instructions()} instructions are values that one "
         "branch of a select keeps, computed only when it keeps them; "
         f"{predicated_x:.2f}x the time of CasADi's C of the same tick (which evaluates both "
@@ -304,8 +304,8 @@ def tick_operations(tick: ca.Function) -> dict:
 
 def paper_breakdown(cfg: Config, paper: dict) -> dict:
     """Where the fused time goes: operations per tick and ns per operation."""
+    from msrm_sym.control.closed_loop import plant_functions
     from msrm_sym.control.step import control_functions
-    from msrm_sym.simulation.plant import plant_functions
     from msrm_sym.symbolic.model_functions import Structure
 
     fns = plant_functions(Structure(), 1, "configuration")

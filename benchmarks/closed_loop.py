@@ -141,7 +141,7 @@ def _compile(source: Path, lib: Path) -> list[str]:
 class MsrmPD:
     """The PD closed loop from msrm_sym's Functions (the three :data:`KINDS`), generated to C
     by CasADi and compiled into one library, and ``"sx2p"``: the like-for-like step written
-    as the fused engine writes its chunks (msrm_sym.simulation.predicated, the branch a
+    as the fused engine writes its chunks (msrm_sym.codegen.backends.predicated, the branch a
     select discards skipped), compiled into a second one; ``fused("sx2p")``.
 
     ``params_controller`` / ``params_plant`` (msrm_sym parameter vectors) are loaded into the
@@ -152,7 +152,7 @@ class MsrmPD:
     def __init__(self, functions: dict[str, ca.Function], out_dir: Path,
                  params_controller: np.ndarray, params_plant: np.ndarray | None = None,
                  steps: int = STEPS):
-        from msrm_sym.simulation.predicated import chunk_source
+        from msrm_sym.codegen.backends.predicated import chunk_source
 
         out_dir.mkdir(parents=True, exist_ok=True)
         t0 = time.perf_counter()
@@ -253,13 +253,13 @@ class MsrmPD:
 
 class MsrmPDBatch:
     """The like-for-like PD step (``"sx2"``) of ``lanes`` independent plants per call, in
-    lock-step: ``msrm_sym.simulation.batched.batched_chunk_source`` (struct-of-arrays, every SX
+    lock-step: ``msrm_sym.codegen.backends.lanes.batched_chunk_source`` (struct-of-arrays, every SX
     instruction one SIMD operation over the lanes, each lane the scalar code's IEEE operations),
     compiled with the runtime's flags. Only the final states are kept (what a study's metrics
     need; a 1,000-plant trajectory set would be 640 MB)."""
 
     def __init__(self, step: ca.Function, out_dir: Path, lanes: int):
-        from msrm_sym.simulation.batched import batched_chunk_source
+        from msrm_sym.codegen.backends.lanes import batched_chunk_source
 
         out_dir.mkdir(parents=True, exist_ok=True)
         t0 = time.perf_counter()

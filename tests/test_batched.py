@@ -9,11 +9,11 @@ from emitter_cases import AWKWARD_X, AWKWARD_Y, operations, same_bits
 
 import msrm_sym as ms
 from msrm_sym import layout
+from msrm_sym.codegen.backends.lanes import batched_source
+from msrm_sym.control.closed_loop import plant_functions, record_layout
 from msrm_sym.control.step import log_layout
 from msrm_sym.simulation import engine
-from msrm_sym.simulation.batched import batched_source
 from msrm_sym.simulation.library import batched_rollout, simulation_library
-from msrm_sym.simulation.plant import plant_functions, record_layout
 from msrm_sym.simulation.scenario import load_scenario
 from msrm_sym.symbolic.model_functions import Structure
 
@@ -191,7 +191,7 @@ def test_guarded_branches_are_skipped_only_where_every_lane_drops_them(tmp_path)
     and sin/cos of its own) runs in a block that all lanes skip when none keeps it: lanes all
     on the series side, all on the closed side and mixed give the interpreter's bits, NaN and
     inf in the dropped branch included (x = 0 divides by zero there)."""
-    from msrm_sym.simulation.ssa import guards
+    from msrm_sym.codegen.backends.straight_line import guards
 
     x = ca.SX.sym("x")
     big = ca.fabs(x) >= 1
@@ -212,7 +212,7 @@ def test_the_paper_ticks_closed_forms_are_guarded():
     """On the paper tick the arc functions' closed forms at the safe argument (10 of the 21
     sin/cos pairs) and most of their divisions are guarded: a batch of plants that all stay
     below |theta| = 1 skips them."""
-    from msrm_sym.simulation.ssa import guards
+    from msrm_sym.codegen.backends.straight_line import guards
 
     tick = plant_functions(Structure(), 1, "configuration")["tick"]
     sx = ca.Function("t", tick.sx_in(), tick.call(tick.sx_in()), {"cse": True})
@@ -226,7 +226,7 @@ def test_geometry_batch_equals_the_general_batch_for_the_models_geometry():
     geometry from params_nominal: bit-identical to the general batched tick for them; a plant
     of another module length would not be (so the runner only selects it when every plant of
     a group has the model's geometry)."""
-    from msrm_sym.simulation.shared import geometry_is_shared
+    from msrm_sym.simulation.chunks import geometry_is_shared
 
     z0, inputs = _plants(3)
     assert all(geometry_is_shared({k: v[i] for k, v in inputs.items()}, 2) for i in range(3))

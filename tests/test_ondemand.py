@@ -2,7 +2,8 @@
 
 A structure other than the committed one is built one function at a time (runtime/ondemand.py),
 the model's specs are derived on first access (symbolic/spec.py LazySpecs), and the
-simulation library's largest functions are compiled as files of their own (runtime/csplit.py).
+simulation library's largest functions are compiled as files of their own
+(codegen/backends/split.py).
 None of this may change a number: the on-demand functions are compared bit for bit with the
 full generated directory of the same structure, and the split simulation library with the
 unsplit one.
@@ -14,7 +15,8 @@ import numpy as np
 import pytest
 
 import msrm_sym as ms
-from msrm_sym.runtime import build, compiled, csplit, loader
+from msrm_sym.codegen.backends import split as csplit
+from msrm_sym.runtime import build, compiled, loader
 from msrm_sym.runtime.ondemand import OnDemandModel
 from msrm_sym.simulation import library
 from msrm_sym.symbolic.model_functions import Structure, model_functions
@@ -87,7 +89,7 @@ def test_a_simulation_derives_only_what_it_uses():
     """The plant and the controllers use the mass matrix, bias forces, energies and forward
     dynamics; the linearisation and the Coriolis matrix (two thirds of the derivation for 4
     modules) are not created."""
-    from msrm_sym.simulation.plant import plant_functions
+    from msrm_sym.control.closed_loop import plant_functions
 
     structure = Structure(n_modules=3, mass_location="arc_com")  # a structure no test built
     plant_functions(structure, 1, "configuration")

@@ -1,5 +1,5 @@
 """Issue 17 item 1: the fused chunk as straight-line C that skips discarded branches
-(simulation/predicated.py): every operation, either side of a select and the chunk's calling
+(codegen/backends/predicated.py): every operation, either side of a select and the chunk's calling
 convention against CasADi's interpreter, bit for bit. (The paper's shared and geometry chunks
 against CasADi's own C of the general chunk: tests/test_shared_tick.py.)"""
 
@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from emitter_cases import AWKWARD_X, AWKWARD_Y, operations, same_bits
 
+from msrm_sym.codegen.backends.predicated import chunk_source
 from msrm_sym.runtime.build import build_library
-from msrm_sym.simulation.predicated import chunk_source
 
 
 def _cyclic_tick(outputs, n_values: int) -> ca.Function:
@@ -72,7 +72,7 @@ def test_a_discarded_branch_is_skipped_with_the_interpreters_bits(tmp_path):
         series = 1 - x * x / 6 + x**4 / 120
         return [ca.if_else(ca.fabs(x) >= 1, closed, series), y * 2]
 
-    from msrm_sym.simulation.ssa import guards, with_cse
+    from msrm_sym.codegen.backends.straight_line import guards, with_cse
 
     xs = [0.0, 1.5, 0.1, -2.0, -0.5, 3.0, 0.9, 1.0]
     tick, ops = _cyclic_tick(outputs, len(xs))

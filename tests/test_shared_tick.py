@@ -1,5 +1,5 @@
 """Issue 17 item 1: the tick that shares M and h between controller and plant when the plant
-is the controller's model (simulation/shared.py): selected by itself, bit-identical."""
+is the controller's model (simulation/chunks.py): selected by itself, bit-identical."""
 
 from __future__ import annotations
 
@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 import msrm_sym as ms
+from msrm_sym.control.closed_loop import plant_functions, record_layout, shared_tick
 from msrm_sym.control.step import log_layout
 from msrm_sym.simulation import engine, simulate
-from msrm_sym.simulation.library import simulation_library
-from msrm_sym.simulation.plant import plant_functions, record_layout
+from msrm_sym.simulation.chunks import plant_is_model
+from msrm_sym.simulation.library import shared_library, simulation_library
 from msrm_sym.simulation.scenario import load_scenario
-from msrm_sym.simulation.shared import plant_is_model, shared_library, shared_tick
 from msrm_sym.symbolic.model_functions import Structure
 
 
@@ -115,7 +115,7 @@ def test_inlined_tick_equals_the_tick_of_calls_bit_for_bit(monkeypatch):
     pulse included) the CasADi interpreter gives the same next states and records from both,
     bit for bit, and the inlined one does at least 5 % fewer operations (the load torque's
     J_lin is the first RK4 stage's)."""
-    from msrm_sym.simulation import plant
+    from msrm_sym.control import closed_loop as plant
 
     inlined = plant_functions(Structure(), 1, "configuration")["tick"]
     assert inlined.is_a("SXFunction")
@@ -143,7 +143,8 @@ def test_geometry_chunk_equals_the_general_chunk_bit_for_bit():
     chunk_geometry, which takes the plant's lengths and tendon radii from params_nominal,
     equal the general chunk bit for bit (the allocation's diagnostic to 1e-12, as above), and
     it does at least 8 % fewer operations."""
-    from msrm_sym.simulation.shared import geometry_is_shared, geometry_tick
+    from msrm_sym.control.closed_loop import geometry_tick
+    from msrm_sym.simulation.chunks import geometry_is_shared
 
     sc = load_scenario("paper", controller="absm", duration=1.5)
     nominal = ms.RobotParams()
@@ -167,7 +168,7 @@ def test_a_run_shorter_than_a_chunk_computes_only_its_ticks(monkeypatch):
     (run_ticks: 250 of the partial chunk, none past the run's end; 1000 of a whole one),
     with the records of a longer run's first rows, bit for bit; a count outside the chunk is
     refused by name."""
-    from msrm_sym.simulation.shared import PredicatedChunkHandle
+    from msrm_sym.runtime.chunk_handle import PredicatedChunkHandle
 
     counts = []
     real = PredicatedChunkHandle.run_ticks

@@ -165,8 +165,8 @@ def test_record_check_fast_path_agrees_with_the_row_by_row_test():
     one comparison of all bounded values): entries whose sum overflows to inf while each is
     finite are no divergence, and a single inf, a NaN (among huge values that would hide it
     from a plain maximum) or one bound crossed in any row still names its column."""
+    from msrm_sym.control.closed_loop import record_layout
     from msrm_sym.simulation.divergence import check_records
-    from msrm_sym.simulation.plant import record_layout
 
     sc = load_scenario("paper")
     lay = record_layout(sc.n_modules)
@@ -357,8 +357,8 @@ def test_fused_chunks_sum_their_records_and_judge_as_the_python_loop():
     chunk of the paper's 10 % error) raises at the tick, coordinate and value the Python
     loop, which sums in numpy, raises at. A sum that is not finite over finite records (an
     overflow) is no divergence, and a crossed bound is found with a finite sum."""
+    from msrm_sym.control.closed_loop import record_layout
     from msrm_sym.simulation.divergence import check_records
-    from msrm_sym.simulation.plant import record_layout
 
     forces = [{"start": 0.4005, "end": 0.4015, "force": [1e300, 0.0, 0.0]}]
     raised = {}
@@ -391,8 +391,8 @@ def test_record_check_from_a_chunks_summary_judges_as_the_rows(chart):
     the same coordinate: inside the bounds, exactly on a bound (in the curvature-vector
     chart |kappa| = hypot(kappa_x, kappa_y), which the summary bounds only from above, so
     such rows go to the exact test), and past one."""
+    from msrm_sym.control.closed_loop import record_layout
     from msrm_sym.simulation.divergence import check_records
-    from msrm_sym.simulation.plant import record_layout
 
     sc = load_scenario("paper", parametrisation=chart)
     lay = record_layout(sc.n_modules)

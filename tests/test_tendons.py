@@ -22,7 +22,7 @@ import msrm_sym as ms
 from msrm_sym import layout
 from msrm_sym.analysis.tension_metrics import TENSION_COLUMNS, tension_metrics
 from msrm_sym.control.allocation import allocation_function
-from msrm_sym.simulation.plant import plant_functions
+from msrm_sym.control.closed_loop import plant_functions
 from msrm_sym.symbolic.model_functions import Structure
 
 SIGMA = np.array([math.pi / 2 + j * 2 * math.pi / 3 for j in range(3)])

@@ -109,7 +109,8 @@ class CompiledModel(ModelBase):
         ``<f>_sparsity_in/out``, ``<f>_work``, also of the ``<f>_batch`` functions) does not
         match the manifest (e.g. an edited ``batch_size`` or ``sz_w``).
 
-    Made by :func:`msrm_sym.runtime.loader.load`, which finds (or builds) the library for a structure.
+    Made by :func:`msrm_sym.runtime.loader.load`, which finds (or builds) the library for a
+    structure.
 
     Parameters
     ----------

@@ -52,9 +52,9 @@ def prebuild(store: str | Path) -> list[str]:
     from ..simulation.library import (
         SHIPPED_OPTIONS,
         SHIPPED_TENDON_OPTIONS,
+        SharedChunkLibrary,
         SimulationLibrary,
     )
-    from ..simulation.shared import SharedChunkLibrary
 
     for structure in COMMITTED_STRUCTURES:  # reproduce compares both charts
         for substeps, form in SHIPPED_OPTIONS:

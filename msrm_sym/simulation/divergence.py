@@ -23,8 +23,8 @@ import functools
 
 import numpy as np
 
+from ..control.closed_loop import record_layout
 from ..control.step import log_layout
-from .plant import record_layout
 
 
 class SimulationDiverged(RuntimeError):

@@ -12,18 +12,18 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..control.closed_loop import FORCE_VECTOR_SIZE, PULSE_WIDTH, record_layout
 from ..control.gains import ControlOptions, Gains, control_vectors
 from ..params import MODULE_PARAM_NAMES, RobotParams
 from ..runtime.loader import load
 from ..symbolic.model_functions import Structure
+from .chunks import chunk_handle
 from .divergence import SimulationDiverged, check_final, check_records
 from .library import CHUNK_TICKS, simulation_library
 from .loop import run_python
-from .plant import FORCE_VECTOR_SIZE, PULSE_WIDTH, record_layout
 from .profile_sampling import user_profile_sampler
 from .result import SimulationResult
 from .scenario import Scenario, load_scenario
-from .shared import chunk_handle
 
 __all__ = ["ENGINES", "SimulationDiverged", "controller_vectors", "fused_rollout",
            "plant_parameters", "resolve_gains", "run_inputs", "simulate",
@@ -276,7 +276,7 @@ def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
 def _run_fused(lib, model, sc, x0, st0, inputs, _step):
     # chunk_shared when the plant is the model (M, h once for the controller and the first
     # RK4 stage), chunk_geometry when only its dynamic parameters differ (the kinematics
-    # once), else the general chunk; all bit-identical (simulation/shared.py).
+    # once), else the general chunk; all bit-identical (simulation/chunks.py).
     return fused_rollout(chunk_handle(lib, inputs), sc, x0, st0, inputs)
 
 

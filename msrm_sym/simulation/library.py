@@ -19,16 +19,20 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from ..codegen import backends
+from ..codegen.backends import split
+from ..codegen.backends.lanes import batched_chunk_source
+from ..codegen.backends.predicated import chunk_manifest, chunk_source
+from ..codegen.backends.straight_line import EMITTER_OPTIONS
 from ..codegen.generator import renamed, work_sizes
 from ..codegen.manifest import dump_manifest, source_hash
-from ..runtime import csplit
+from ..control.closed_loop import geometry_tick, plant_functions, shared_tick
 from ..runtime.build import build_library
 from ..runtime.cache import cache_dir, cached_entry
+from ..runtime.chunk_handle import PredicatedChunkHandle
 from ..runtime.compiled import CompiledSpec, FunctionHandle
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import Port
-from .plant import plant_functions
-from .ssa import EMITTER_OPTIONS
 
 #: Ticks per fused call: one compiled call runs this many controller periods.
 CHUNK_TICKS = 1000
@@ -38,16 +42,19 @@ SHIPPED_OPTIONS = ((1, "configuration"), (1, "task"))
 #: (RK4 substeps, impedance form) a wheel also ships tendon-driven, in both charts: the
 #: report's tendon-driven comparison (analysis/charts_report.py).
 SHIPPED_TENDON_OPTIONS = ((1, "configuration"),)
-_SIM_SOURCES = ("plant.py", "library.py", "scenario.py", "scenario_checks.py")
+#: What a shared chunk shares -> its name: the whole model (plant = model), or the geometry.
+SHARES = {"model": "chunk_shared", "geometry": "chunk_geometry"}
 
 
-def entry_key(structure: Structure, sources, options: str) -> str:
+def entry_key(structure: Structure, options: str) -> str:
     """20 hex digits naming a generated simulation entry of the cache (``sim-``,
-    ``simshared-``, ``simb-``): the structure's source hash, the files that generate it
-    (names relative to this package, or paths) and its run options."""
+    ``simshared-``, ``simb-``): the structure's source hash (parameters, layouts, symbolic
+    model, controllers and the closed-loop tick, codegen), every printer of
+    ``codegen/backends/`` and this module (whole folders, not lists of files), and the run
+    options."""
     digest = hashlib.sha256(source_hash(structure).encode())
-    for source in sources:
-        digest.update((Path(__file__).parent / source).read_bytes())
+    for path in [*sorted(Path(backends.__file__).parent.glob("*.py")), Path(__file__)]:
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
     digest.update(options.encode())
     return digest.hexdigest()[:20]
 
@@ -122,7 +129,7 @@ class SimulationLibrary:
         options = f"{self.substeps} {self.impedance_form} {CHUNK_TICKS}"
         if self.actuation != "torque":
             options += f" {self.actuation}"
-        return entry_key(self.structure, [*_SIM_SOURCES, Path(csplit.__file__)], options)
+        return entry_key(self.structure, options)
 
     def _generate(self, out: Path, key: str) -> None:
         print(f"msrm_sym: generating the simulation C ({self.substeps} RK4 substeps, "
@@ -135,7 +142,7 @@ class SimulationLibrary:
             cg.add(fn)
         cg.generate(str(out / "host") + "/")
         # the controller step and the plant's right-hand side compile side by side
-        csplit.split_large_functions(out / "host" / "msrm_simulation.c")
+        split.split_large_functions(out / "host" / "msrm_simulation.c")
         manifest = {"source_hash": key, "options": {
             "substeps": self.substeps, "impedance_form": self.impedance_form,
             "chunk_ticks": CHUNK_TICKS, "actuation": self.actuation,
@@ -161,17 +168,76 @@ def simulation_library(structure: Structure, substeps: int, impedance_form: str,
 
 
 
+class SharedChunkLibrary:
+    """The compiled ``chunk_shared`` or ``chunk_geometry`` (control/closed_loop.py's shared
+    ticks, as predicated C) of one structure and set of run options.
+
+    Parameters
+    ----------
+    structure : Structure
+        The model structure.
+    substeps : int
+        RK4 steps per controller period.
+    impedance_form : str
+        ``"configuration"`` or ``"task"``.
+    """
+
+    def __init__(self, structure, substeps: int, impedance_form: str, share: str = "model"):
+        if share not in SHARES:
+            raise ValueError(f"share must be one of {list(SHARES)}, got {share!r}")
+        self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
+        self.share, self.name = share, SHARES[share]
+        options = f"{substeps} {impedance_form} {CHUNK_TICKS} {EMITTER_OPTIONS}"
+        key = entry_key(structure, options if share == "model" else f"{options} {share}")
+        directory = cached_entry(f"simshared-{key}", lambda out: self._generate(out, key),
+                                 what=f"the shared-tick simulation C ({share})")
+        manifest = json.loads((directory / "manifest.json").read_text())
+        self.spec = _spec(self.name, manifest["functions"][self.name])
+        self._lib = ctypes.CDLL(str(build_library(directory)))
+
+    def _generate(self, out: Path, key: str) -> None:
+        what = "plant = model" if self.share == "model" else "the plant's geometry = model's"
+        print(f"msrm_sym: generating the shared-tick simulation C ({what}; "
+              f"{self.substeps} RK4 substeps, {self.impedance_form} impedance; one-time, some "
+              f"seconds) into {cache_dir()}", file=sys.stderr, flush=True)
+        tick = plant_functions(self.structure, self.substeps, self.impedance_form)["tick"]
+        shared = (shared_tick(tick) if self.share == "model"
+                  else geometry_tick(tick, self.structure.n_modules))
+        symbol, ticks = f"msrm_simshared_{self.name}", CHUNK_TICKS
+        (out / "host").mkdir()
+        # The tick's discarded branches skipped (predicated.py), with CasADi's calling
+        # convention: the handle calls it as it would call CasADi's mapaccum chunk.
+        (out / "host" / "msrm_simulation_shared.c").write_text(
+            chunk_source(shared, symbol, ticks))
+        manifest = {"source_hash": key, "options": {
+            "substeps": self.substeps, "impedance_form": self.impedance_form,
+            "chunk_ticks": ticks, "structure": dict(self.structure.__dict__)},
+            "share": self.share,
+            "functions": {self.name: chunk_manifest(shared, symbol, ticks)}}
+        (out / "manifest.json").write_text(dump_manifest(manifest))
+
+    def handle(self) -> PredicatedChunkHandle:
+        """A new handle (own buffers) of the chunk (``chunk_shared`` or ``chunk_geometry``)."""
+        return PredicatedChunkHandle(self._lib, self.spec)
+
+
+@functools.lru_cache(maxsize=8)
+def shared_library(structure, substeps: int, impedance_form: str,
+                   share: str = "model") -> SharedChunkLibrary:
+    """The (cached) compiled shared chunk for these options (``share``: see :data:`SHARES`)."""
+    return SharedChunkLibrary(structure, substeps, impedance_form, share)
+
+
 #: Plants per vector in the batched rollout. Measured on the paper tick (2 shared cores,
 #: AMD EPYC with AVX-512, -march=native, side by side in one process): 8 lanes 1.14, 4 lanes
 #: 1.39, 16 lanes 3.77 us of C per tick and plant (16 no longer fit the registers and L1);
 #: on AVX2 8 lanes are two instructions each, which still overlap.
 BATCH_LANES = 8
-_BATCH_SOURCES = (*_SIM_SOURCES, "batched.py", "ssa.py")
 
 
 class BatchedRollout:
     """The closed-loop ``tick`` of several independent plants per compiled call, in lock-step
-    (C from :mod:`msrm_sym.simulation.batched`).
+    (C from :mod:`msrm_sym.codegen.backends.lanes`).
 
     ``lanes`` plants share one call and each SIMD instruction; more plants run as groups of
     ``lanes``. Every plant has its own state and its own inputs (nominal and true parameters,
@@ -197,8 +263,7 @@ class BatchedRollout:
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
         self.lanes, self.share = int(lanes), share
         options = f"{substeps} {impedance_form} {self.lanes} {EMITTER_OPTIONS}"
-        key = entry_key(structure, _BATCH_SOURCES,
-                        options if share is None else f"{options} {share}")
+        key = entry_key(structure, options if share is None else f"{options} {share}")
         directory = cached_entry(f"simb-{key}", lambda out: self._generate(out, key),
                                  what=f"the batched simulation C ({self.lanes} lanes)")
         manifest = json.loads((directory / "manifest.json").read_text())
@@ -216,12 +281,8 @@ class BatchedRollout:
         self._run_columns.restype = ctypes.c_int
 
     def _generate(self, out: Path, key: str) -> None:
-        from .batched import batched_chunk_source
-
         tick = plant_functions(self.structure, self.substeps, self.impedance_form)["tick"]
         if self.share == "geometry":  # the plants' geometry is the model's (shared.py)
-            from .shared import geometry_tick
-
             tick = geometry_tick(tick, self.structure.n_modules)
         (out / "host").mkdir()
         (out / "host" / "msrm_batched.c").write_text(
@@ -401,5 +462,5 @@ class BatchedRollout:
 def batched_rollout(structure: Structure, substeps: int, impedance_form: str,
                     lanes: int = BATCH_LANES, share: str | None = None) -> BatchedRollout:
     """The (cached) compiled batched rollout for these options (``share="geometry"``: the
-    tick for plants with the model's geometry, simulation/shared.py)."""
+    tick for plants with the model's geometry, simulation/chunks.py)."""
     return BatchedRollout(structure, substeps, impedance_form, lanes, share)

@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from .. import layout
+from ..control.closed_loop import PULSE_WIDTH, record_layout
 from .divergence import check_final, check_records
-from .plant import PULSE_WIDTH, record_layout
 from .scenario import Scenario
 
 #: Records are checked every this many ticks (the fused engine checks per chunk).

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..control.closed_loop import record_layout
 from ..control.step import log_layout
 from .charts import curvature
-from .plant import record_layout
 from .scenario import Scenario
 
 #: The allocation entries of the log a result keeps (control/allocation.py).

@@ -36,7 +36,7 @@ fields (the paper's scenario, ``msrm_sym/data/paper.toml``, documents every key)
     [N], chambers (0 | 1), chamber_share, chamber_arm [m], chamber_area [m^2], p_max [Pa],
     rank_tol); missing entries: the layout's defaults. ``[run] actuation`` (torque |
     tendons) says whether the plant gets the step's generalized force or its cable
-    tensions and chamber pressures (simulation/plant.py).
+    tensions and chamber pressures (control/closed_loop.py).
 [[forces]] start, end [s], force [N] (3,) on the tip of the last module, world frame.
 
 One naming scheme: ``Scenario.replace`` (and ``load_scenario(**overrides)``,
@@ -76,12 +76,12 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 from .. import layout
+from ..control.closed_loop import record_layout
 from ..control.gains import Gains
 from ..control.profile_base import ImpedanceProfile
 from ..control.profiles import ParametricProfile, get_profile
 from ..params import RobotParams
 from .charts import configuration_in_chart
-from .plant import record_layout
 from .scenario_checks import actuator_vector, check_fields
 from .scenario_io import (
     PROFILES,

@@ -5,7 +5,7 @@ tasks whose runs have the same compiled tick (robot structure, RK4 substeps, imp
 and the same number of ticks form a *group*; a group of at least :func:`min_fill` runs goes
 through :class:`~msrm_sym.simulation.library.BatchedRollout` (``lanes`` plants per SIMD
 instruction), smaller groups run one fused chunk per run as before. Each lane of the
-batched C performs exactly the IEEE operations of the scalar tick (simulation/batched.py),
+batched C performs exactly the IEEE operations of the scalar tick (codegen/backends/lanes.py),
 so every run's records, and so its metrics and divergence record, are bit-identical to
 the single rollout's (tests/test_studies_lanes.py).
 
@@ -87,7 +87,7 @@ def group_tasks(prepared: list[tuple], lanes: int) -> tuple[list[list[int]], lis
 def study_columns(n_modules: int) -> np.ndarray:
     """The record entries (plant.record_layout) a batched study keeps per tick: t, q, qd
     (the divergence bounds) and q_r (the metrics), in this order."""
-    from ...simulation.plant import record_layout
+    from ...control.closed_loop import record_layout
     from .tasks import series_columns
 
     t_col, q_cols, qr_cols = series_columns(n_modules)

@@ -213,8 +213,8 @@ def series_columns(n_modules: int) -> tuple[int, slice, slice]:
     (numpy sums a C-ordered and an F-ordered array in different orders), and basic slicing
     keeps it C-ordered in every path, as it always was.
     """
+    from ...control.closed_loop import record_layout
     from ...control.step import log_layout
-    from ...simulation.plant import record_layout
 
     lay, ll = record_layout(n_modules), log_layout(n_modules)
     base = lay["log"].start
@@ -251,8 +251,8 @@ def _finish(spec: StudySpec, row: dict, outcome: tuple | None,
 def _single(begun: tuple) -> tuple[tuple | None, Exception | None]:
     """One fused chunk call per 1000 ticks: ((metrics, t, q), None) or (None,
     SimulationDiverged)."""
+    from ...simulation.chunks import chunk_handle
     from ...simulation.engine import SimulationDiverged, fused_rollout
-    from ...simulation.shared import chunk_handle
 
     sc, _, state, _, x0, st0, inputs = begun
     try:  # the thread's handle of the chunk this run takes (shared.py)
@@ -285,8 +285,8 @@ def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
 
 def _run_group(spec: StudySpec, begun: list[tuple]) -> list:
     """(records, error) of runs sharing one compiled tick and tick count, in lock-step."""
+    from ...simulation.chunks import geometry_is_shared
     from ...simulation.library import CHUNK_TICKS, batched_rollout
-    from ...simulation.shared import geometry_is_shared
     from ...symbolic.model_functions import Structure
     from .lanes import batched_records
 

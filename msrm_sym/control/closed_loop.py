@@ -1,4 +1,5 @@
-"""The simulated robot and one closed-loop tick as CasADi Functions (compiled by library.py).
+"""The simulated robot and one closed-loop tick as CasADi Functions, and the tick's variants
+for a plant that shares the controller's model or geometry (compiled by simulation/library.py).
 
 Plant: ``M(q) qdd + h(q, qd) = tau_c + J_lin(q)^T F(t)`` with the *true* parameters, F the
 force pulses on the last module's tip, integrated over one controller period by fixed-step
@@ -13,6 +14,15 @@ Actuation (``[run] actuation``): ``"torque"`` applies the step's generalized for
 period (zero-order hold on the actuator commands) and turned into a generalized force at every
 RK4 stage by the plant's own line-length Jacobians, tau = -(dl/dq)^T T + A (dl_c/dq)^T p
 (symbolic/actuation.py), so the pull-only limits and saturation act in the loop.
+
+Shared variants: when the plant's parameters equal the controller's nominal ones, the
+controller's M(q), C(q, qd), N(q) and the first RK4 stage's M(q) and h(q, qd) of the plant are
+the same expressions of the same inputs; :func:`shared_tick` gives the tick with one parameter
+input, expanded into one SX graph with CSE, so that work is done once per tick.
+:func:`geometry_tick` shares only the module lengths and tendon radii (what a Monte Carlo
+plant keeps). Every merged expression is the same sequence of IEEE operations on the same
+values, so both are bit-identical to the general tick whenever the shared entries are equal
+(docs/design.md, "The shared ticks").
 """
 
 from __future__ import annotations
@@ -179,3 +189,67 @@ def inlined(tick: ca.Function) -> ca.Function:
     args = sx.sx_in()
     return ca.Function(tick.name(), args, sx.call(args), tick.name_in(), tick.name_out(),
                        {"cse": True})
+
+
+#: Name of the shared tick's parameter input: the nominal vector, which is the plant's too.
+SHARED_PARAMS = "params_nominal"
+
+
+def _plant_from_nominal(tick: ca.Function, name: str, entries: list[int] | None,
+                        keep_plant_input: bool) -> ca.Function:
+    """``tick`` expanded to SX with CSE, its plant reading ``params_true``'s ``entries``
+    (None: all) from ``params_nominal``; ``keep_plant_input=False`` drops ``params_true``.
+    Inputs are found by name, so the order of the rest may change."""
+    names = tick.name_in()
+    if SHARED_PARAMS not in names or "params_true" not in names:
+        raise ValueError(f"{name}: unexpected tick inputs {names}")
+    nominal, true = names.index(SHARED_PARAMS), names.index("params_true")
+    sx = tick.expand() if tick.is_a("MXFunction") else tick
+    args = sx.sx_in()
+    call = list(args)
+    if entries is None:
+        call[true] = args[nominal]
+    else:
+        call[true] = ca.SX(args[true])
+        for k in entries:
+            call[true][k] = args[nominal][k]
+    kept = [k for k in range(len(args)) if keep_plant_input or k != true]
+    return ca.Function(name, [args[k] for k in kept], sx.call(call), [names[k] for k in kept],
+                       tick.name_out(), {"cse": True})
+
+
+def shared_tick(tick: ca.Function) -> ca.Function:
+    """``tick_shared(z, q0, params_nominal, ..., forces) -> (z_next, record)``:
+    ``tick`` (:func:`plant_functions`) with ``params_true := params_nominal``, expanded to
+    SX with CSE.
+
+    Parameters
+    ----------
+    tick : casadi.Function
+        The general tick (:func:`plant_functions`), with inputs ``params_nominal`` and
+        ``params_true`` among the others (found by name, so the order of the rest may change).
+
+    Returns
+    -------
+    casadi.Function
+        The shared tick; its records and next state equal ``tick``'s for equal parameters.
+    """
+    return _plant_from_nominal(tick, "tick_shared", None, keep_plant_input=False)
+
+
+#: The plant parameters that make its kinematics: the geometry of every module.
+GEOMETRY = ("length", "tendon_radius")
+
+
+def geometry_indices(n_modules: int) -> list[int]:
+    """Indices in the parameter vector of every module's :data:`GEOMETRY` entries."""
+    lay = layout.params(n_modules)
+    return [lay.index(name, repetition=i) for i in range(n_modules) for name in GEOMETRY]
+
+
+def geometry_tick(tick: ca.Function, n_modules: int) -> ca.Function:
+    """``tick_geometry``: ``tick`` (same inputs) with the plant's geometry entries of
+    ``params_true`` (:data:`GEOMETRY` of every module) read from ``params_nominal``, expanded
+    to SX with CSE; equal to ``tick`` whenever those entries are equal."""
+    return _plant_from_nominal(tick, "tick_geometry", geometry_indices(n_modules),
+                               keep_plant_input=True)

@@ -10,8 +10,8 @@ only when the select keeps them (:func:`guards`). Every kept value is the same I
 on the same operands as in CasADi's code, so the outputs keep their bits (build with
 ``-ffp-contract=off``, as runtime/build.py does).
 
-Two dialects use it: one value per local (simulation/predicated.py, the fused engine's
-chunks) and one vector of plants per local (simulation/batched.py, studies). Written here
+Two dialects use it: one value per local (codegen/backends/predicated.py, the fused engine's
+chunks) and one vector of plants per local (codegen/backends/lanes.py, studies). Written here
 because no library emits C from CasADi's instruction list with skipped branches: CasADi's
 ``if_else(..., short_circuit=True)`` exists only for MX, as calls of separate functions.
 """

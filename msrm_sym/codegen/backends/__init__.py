@@ -1,0 +1,4 @@
+"""The printers of generated C beyond CasADi's own: straight-line C with the discarded branches
+of ``if_else`` skipped (``straight_line``), as one value per local (``predicated``, the fused
+engine's chunks) or one vector of plants per local (``lanes``, the batched studies), and the
+split of CasADi's large functions into files of their own (``split``)."""

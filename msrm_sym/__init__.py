@@ -24,6 +24,7 @@ from .simulation import (  # noqa: E402
 _LAZY = {
     "check_impedance": "msrm_sym.analysis.impedance",
     "repair_profile": "msrm_sym.analysis.impedance",
+    "plot_result": "msrm_sym.analysis.figures",
     "plot_shape": "msrm_sym.analysis.shape",
     "equilibrium": "msrm_sym.analysis.linear",
     "to_statespace": "msrm_sym.analysis.linear",
@@ -52,6 +53,6 @@ __all__ = [
     "SimulationDiverged",
     "SimulationResult", "SymbolicModel", "check_impedance", "get_profile", "load",
     "load_result", "load_scenario", "repair_profile", "simulate",
-    "animate", "equilibrium", "plot_shape", "to_statespace",
+    "animate", "equilibrium", "plot_result", "plot_shape", "to_statespace",
     "montecarlo", "sweep",
 ]

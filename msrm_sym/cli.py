@@ -11,8 +11,11 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from . import __version__
+from .analysis.impedance_check import add_arguments
+from .analysis.impedance_check import main as check_main
 from .cli_contract import (
     BadInput,
     load_checked_scenario,
@@ -21,6 +24,13 @@ from .cli_contract import (
     parse_assignments,
     run_reporting,
 )
+from .codegen.__main__ import main as codegen_main
+from .firmware.pil import pil_main
+from .params import RobotParams
+from .runtime.loader import build_time_estimate
+from .simulation import simulate
+from .simulation.scenario_io import canonical_key
+from .summary import model_summary
 
 
 class _Parser(argparse.ArgumentParser):
@@ -31,8 +41,6 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _cmd_codegen(args) -> int:
-    from .codegen.__main__ import main as codegen_main
-
     _announce_derivation(args.n_modules)
     argv = ["--n-modules", str(args.n_modules), "--mass-location", args.mass_location]
     if args.out:
@@ -41,9 +49,6 @@ def _cmd_codegen(args) -> int:
 
 
 def _cmd_summary(args) -> int:
-    from .params import RobotParams
-    from .summary import model_summary
-
     _announce_derivation(args.n_modules)
     print(model_summary(RobotParams(n_modules=args.n_modules)))
     return 0
@@ -53,8 +58,6 @@ def _announce_derivation(n_modules: int) -> None:
     """Say before a derivation for more modules than the paper's that it takes a while
     (``--n-modules 8`` ran for minutes without a word)."""
     if n_modules > 2:
-        from .runtime.loader import build_time_estimate
-
         print(f"msrm-sym: deriving the model for {n_modules} modules (one-time, "
               f"{build_time_estimate(n_modules)})", file=sys.stderr, flush=True)
 
@@ -69,7 +72,6 @@ def _scenario_overrides(args, keys: tuple[str, ...] = ("controller", "pu")) -> d
     for key in keys:
         if getattr(args, key, None) is not None:
             over[key] = getattr(args, key)
-    from .simulation.scenario_io import canonical_key
 
     given = {}
     for raw, value in parse_assignments(getattr(args, "set", None)).items():
@@ -84,8 +86,9 @@ def _scenario_overrides(args, keys: tuple[str, ...] = ("controller", "pu")) -> d
 
 
 def _cmd_simulate(args) -> int:
+    # Lazily, as in every subcommand that draws: matplotlib costs the CLI's start-up 0.5 s.
     from .analysis import figures
-    from .simulation import simulate
+    from .analysis.animation import animate
 
     scenario = load_checked_scenario(args.scenario, _scenario_overrides(args))
     out = output_dir(args.out)
@@ -101,8 +104,6 @@ def _cmd_simulate(args) -> int:
     figures.fig07_task_errors({label: result}, out, **kw)
     figures.fig08_rmse({label: result}, out, **kw)
     for path in args.animate or []:  # --animate out.gif / out.html / out.mp4
-        from .analysis.animation import animate
-
         print(f"wrote {animate(result, path)}")
     iae = result.metrics["vs_reference"]["sum"]["IAE"]
     print(f"{label}: IAE {iae:.5g} (vs q_r), wrote run.npz, run.csv, metrics.json and plots "
@@ -112,9 +113,7 @@ def _cmd_simulate(args) -> int:
 
 def _check_animation_paths(paths: list[str]) -> None:
     """--animate paths, before the run: a known suffix and a directory that can be written."""
-    from pathlib import Path
-
-    from .analysis.animation import FORMATS
+    from .analysis.animation import FORMATS  # lazily: matplotlib (see _cmd_simulate)
 
     for path in map(Path, paths):
         if path.suffix.lower() not in FORMATS:
@@ -130,7 +129,7 @@ _MONTECARLO_SETS = {"controller": "--controller", "pu": "--pu", "seed": "per run
 
 
 def _cmd_reproduce(args) -> int:
-    from .analysis.reproduce import SETS_ITSELF, reproduce
+    from .analysis.reproduce import SETS_ITSELF, reproduce  # lazily: matplotlib (_cmd_simulate)
 
     overrides = _scenario_overrides(args, keys=())
     load_checked_scenario(args.scenario, overrides, refused=SETS_ITSELF)
@@ -153,7 +152,7 @@ def _study_kwargs(args) -> dict:
 
 
 def _cmd_montecarlo(args) -> int:
-    from .analysis.studies import montecarlo
+    from .analysis.studies import montecarlo  # lazily: matplotlib (see _cmd_simulate)
 
     controllers = tuple(args.controller) if args.controller else ("absm", "sm", "pd")
     overrides = _scenario_overrides(args, keys=())
@@ -172,7 +171,7 @@ def _cmd_montecarlo(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from .analysis.studies import sweep
+    from .analysis.studies import sweep  # lazily: matplotlib (see _cmd_simulate)
 
     grid = {}
     for item in args.grid:
@@ -197,8 +196,6 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_check_impedance(args) -> int:
-    from .analysis.impedance_check import main as check_main
-
     return check_main(args)
 
 
@@ -294,12 +291,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("check-impedance", help="Theorem 2 conditions of an impedance profile")
-    try:
-        from .analysis.impedance_check import add_arguments
-    except ImportError:  # pragma: no cover - the checker is part of the package
-        add_arguments = None
-    if add_arguments is not None:
-        add_arguments(p)
+    add_arguments(p)
     p.set_defaults(func=_cmd_check_impedance)
 
     # Dispatched in main() before parsing: listed here for --help only.
@@ -314,8 +306,6 @@ def main(argv: list[str] | None = None) -> int:
     status that msrm_sym.cli_contract.exit_status gives it."""
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv and argv[0] == "pil":  # its own parser (msrm_sym.firmware.pil)
-        from .firmware.pil import pil_main
-
         return pil_main(argv[1:])
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -26,6 +26,10 @@ import typing
 from collections.abc import Callable
 from pathlib import Path
 
+from .runtime.build import CompilerNotFoundError
+from .simulation import SimulationDiverged
+from .simulation.scenario import Scenario, load_scenario
+
 #: Environment variable that makes ``main`` re-raise instead of printing one line.
 TRACEBACK_ENV = "MSRM_SYM_TRACEBACK"
 EXIT_RUN_FAILED = 1
@@ -64,9 +68,6 @@ def exit_status(exc: BaseException) -> tuple[int, str]:
     RuntimeErrors are run-time failures; anything else is an internal error (status 1, named
     as such).
     """
-    from .runtime.build import CompilerNotFoundError
-    from .simulation import SimulationDiverged
-
     if isinstance(exc, CommandError):
         return exc.exit_status, one_line(exc)
     if isinstance(exc, SimulationDiverged):
@@ -219,8 +220,6 @@ def check_scenario_types(values: dict, source: str) -> None:
     """BadInput when a scenario value has the wrong type for its Scenario field
     (``--set initial_q=5``, ``seed = 1.5`` in a file); unknown keys are left to the scenario,
     whose error lists the valid ones."""
-    from .simulation.scenario import Scenario
-
     hints = typing.get_type_hints(Scenario)
     for key, value in values.items():
         problem = _type_problem(hints[key], value) if key in hints else None
@@ -238,8 +237,6 @@ def load_checked_scenario(scenario: str, overrides: dict, *, refused: dict | Non
     malformed structure (a table where a value belongs, a pulse without ``start``) are
     BadInput; so is a value of the wrong type, in a file or in ``--set``.
     """
-    from .simulation.scenario import load_scenario
-
     for key, option in (refused or {}).items():
         if key in overrides:
             raise BadInput(f"--set {key}: this command sets {key} itself ({option})")

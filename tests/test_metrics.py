@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from msrm_sym.analysis.metrics import METRIC_NAMES, error_metrics
+from msrm_sym.simulation.metrics import METRIC_NAMES, error_metrics
 
 
 def test_decaying_exponential_has_closed_form_integrals():
@@ -101,7 +101,7 @@ def test_metric_sums_of_a_batch_equal_each_run_alone_bit_for_bit():
     for one coordinate (numpy sums it pairwise) and several (row after row), with runs of
     different time vectors; and a hand case, e = t sampled at 0, 1, 2: the trapezoids give
     IAE 1/2 + 3/2 = 2, ITAE (of t^2) 1/2 + 5/2 = 3, ISE 3, RMSE sqrt(3 / 2)."""
-    from msrm_sym.analysis.metrics import metric_sums
+    from msrm_sym.simulation.metrics import metric_sums
 
     rng = np.random.default_rng(7)
     for k in (1, 2, 5):

@@ -20,18 +20,18 @@ def runs():
 
 def test_result_plot_draws_the_runs_own_series(runs):
     run = runs[0]
-    fig = run.plot("q")
+    fig = ms.plot_result(run, "q")
     assert isinstance(fig, Figure) and len(fig.axes) == 4  # 2 modules x (kappa, phi)
     for k, ax in enumerate(fig.axes):
         q_line, q_r_line = ax.get_lines()
         np.testing.assert_array_equal(q_line.get_ydata(), run.q[:, k])
         np.testing.assert_array_equal(q_r_line.get_ydata(), run.q_r[:, k])
-    loads = run.plot("loads")
+    loads = ms.plot_result(run, "loads")
     np.testing.assert_array_equal(loads.axes[3].get_lines()[1].get_ydata(), run.tau_e_hat[:, 3])
     for kind in ("tip_error", "torques", "cables"):
-        assert isinstance(run.plot(kind), Figure)
+        assert isinstance(ms.plot_result(run, kind), Figure)
     with pytest.raises(ValueError, match="kind must be one of"):
-        run.plot("bode")
+        ms.plot_result(run, "bode")
 
 
 def test_figure_functions_take_any_number_of_runs(runs):

@@ -203,7 +203,7 @@ def test_fig08_running_rmse_ends_at_the_tables_rmse():
     import numpy as np
 
     from msrm_sym.analysis.figures import running_rmse
-    from msrm_sym.analysis.metrics import error_metrics
+    from msrm_sym.simulation.metrics import error_metrics
 
     t = np.linspace(0.0, 2.0, 201)
     np.testing.assert_allclose(running_rmse(t, np.tile([1.0, 2.0], (t.size, 1))), 3.0)

@@ -5,7 +5,7 @@ label -> run; labels default to the controller's name) and builds its panels and
 the robot's n (one row per module, kappa_i and phi_i side by side). With ``out=None`` it
 returns the matplotlib Figure (the caller shows, saves or closes it); with an output
 directory it writes ``<name>.<fmt>`` at ``dpi`` and returns the path.
-``SimulationResult.plot(kind)`` draws the common views (:func:`plot_result`).
+``ms.plot_result(run, kind)`` draws the common views of a run (:func:`plot_result`).
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ COLORS = {"ABSM": "tab:green", "SM": "tab:blue", "PD": "tab:red"}
 #: Output formats of the figure files (matplotlib's savefig backends).
 FORMATS: tuple[str, ...] = ("png", "pdf", "svg")
 DEFAULT_DPI = 110
-#: The views of :func:`plot_result` (``SimulationResult.plot(kind)``).
+#: The views of :func:`plot_result` (``ms.plot_result(run, kind)``).
 PLOT_KINDS: tuple[str, ...] = ("q", "tip_error", "torques", "loads", "cables")
 
 Runs = SimulationResult | Iterable[SimulationResult] | Mapping[str, SimulationResult]
@@ -251,7 +251,7 @@ def fig07_task_errors(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFA
 
 def fig08_rmse(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
     """Running RMSE of the curvature error against q_r (Eq. 48 up to time t), defined as in
-    the tables (analysis/metrics.py): the sum over the n curvatures of each coordinate's
+    the tables (simulation/metrics.py): the sum over the n curvatures of each coordinate's
     RMSE, with the trapezoidal ISE, so its value at the end is the tables' RMSE."""
     runs = as_runs(runs)
     fig, ax = plt.subplots(figsize=(7, 3.2))

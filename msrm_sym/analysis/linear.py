@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..runtime.loader import load
 from ..symbolic.parametrisation import get_parametrisation
 
 #: Output groups of ``to_statespace``: configuration, velocity, tip position, cable lengths.
@@ -18,7 +19,6 @@ OUTPUT_GROUPS: tuple[str, ...] = ("q", "qd", "tip", "cables")
 def _default_model(model):
     if model is not None:
         return model
-    from ..runtime.loader import load
 
     return load()
 

@@ -24,6 +24,7 @@ from ..simulation import SimulationDiverged, load_scenario, simulate
 from ..simulation.charts import curvature
 from . import charts_report, compliance, convergence, figures, figures_claims, findings, variants
 from .report import CONTROLLERS, is_paper_scenario, report_text
+from .shape import shape_snapshots
 
 METRICS = ("IAE", "ITAE", "ISE", "RMSE")
 K_I_SWEEP = (50.0, 200.0, 1000.0)
@@ -261,7 +262,6 @@ def _draw(out: Path, runs, invariable, sweep, fmt: str = "png",
     if ok:
         written += [figures.fig07_task_errors(ok, out, **kw), figures.fig08_rmse(ok, out, **kw),
                     figures.fig11_phase(ok, out, **kw)]
-        from .shape import shape_snapshots  # the robot's shape in each run
 
         written.append(shape_snapshots(ok, out, name=f"shape_snapshots.{fmt}"))
     return sorted(Path(p).name for p in written)

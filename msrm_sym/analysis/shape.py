@@ -19,6 +19,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from ..runtime.loader import load
+from ..simulation.result import SimulationResult
+
 #: Samples of s per module along the arc: 1/20 of a module is visually smooth.
 N_POINTS = 21
 #: Length of the drawn module frame axes, as a fraction of the module length.
@@ -164,8 +167,6 @@ def plot_shape(source, t: float | Sequence[float] | None = None, *, model=None, 
     matplotlib.figure.Figure
         The figure holding the 3D axes.
     """
-    from ..simulation.result import SimulationResult
-
     params, forces, refs = None, None, None
     ghost = None
     if isinstance(source, SimulationResult):
@@ -181,8 +182,6 @@ def plot_shape(source, t: float | Sequence[float] | None = None, *, model=None, 
             refs = source.q_r[idx]
     else:
         if model is None:
-            from ..runtime.loader import load
-
             model = load()
         qs = np.atleast_2d(np.asarray(source, dtype=float))
         labels = ["q"] if len(qs) == 1 else [f"q[{k}]" for k in range(len(qs))]

@@ -21,6 +21,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+from ..control.profiles import ParametricProfile
 from ..simulation import Scenario, SimulationDiverged, load_scenario, simulate
 
 #: The keys a variant's ``[variant]`` table must have.
@@ -91,8 +92,6 @@ def parse_variant(text: str, source: str = "<string>") -> Variant:
     load_scenario("paper", **overrides)  # unknown keys and bad values named here
     profile = data.get("profile")
     if profile is not None:
-        from ..control.profiles import ParametricProfile
-
         try:  # the family's ranges (M, K > 0, alpha > 0, beta in {0, 1})
             ParametricProfile(name=str(head["name"]), **profile)
         except ValueError as exc:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..control.step import control_functions
 from ..symbolic.model_functions import Structure, model_functions
 from ..symbolic.spec import FunctionSpec
 from .templates import ALL_ROLES
@@ -34,12 +35,7 @@ def exported_symbol(spec: FunctionSpec) -> str:
 def catalog(structure: Structure) -> dict[str, list[FunctionSpec]]:
     """Role -> the specs generated for it, in a fixed order."""
     specs: list[FunctionSpec] = list(model_functions(structure).values())
-    try:
-        from ..control.step import control_functions
-    except ImportError:  # the controllers are not part of this build yet
-        pass
-    else:
-        specs += list(control_functions(structure).values())
+    specs += list(control_functions(structure).values())
     by_role: dict[str, list[FunctionSpec]] = {}
     for role in ROLES:
         members = [s for s in specs if s.role == role]

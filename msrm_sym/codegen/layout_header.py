@@ -15,6 +15,7 @@ import string
 from .. import layout
 from ..control.profiles import profile_period
 from ..layout import Entry, Layout
+from .catalog import chart_tag
 
 #: The layouts of the generated functions' vector ports (record and forces belong to the
 #: simulation library; the manifest lists them).
@@ -169,8 +170,6 @@ def _time_note() -> str:
 def render(n_modules: int, precision: str, source_hash: str, casadi_version: str,
            precision_text: str, chart: str = "kappa_phi") -> str:
     """The text of ``<precision>/msrm_layout.h`` of one chart (a parametrisation name)."""
-    from .catalog import chart_tag
-
     layouts = {name: getattr(layout, name)(n_modules) if name in ("params", "state", "log")
                else getattr(layout, name)() for name in HEADER_LAYOUTS}
     indices = "".join(_layout_macros(lay, chart) for lay in layouts.values())

@@ -17,6 +17,8 @@ import hashlib
 import json
 from pathlib import Path
 
+from .._paths import CHART_DIRS
+
 #: The committed record (written by ``python -m msrm_sym.firmware.check --record-stack``).
 STACK_RECORD = Path(__file__).with_name("stack_usage.json")
 _BANNER_END = " * " + "-" * 78 + " */\n"
@@ -37,8 +39,6 @@ def record_name(file_name: str, chart: str = "kappa_phi") -> str:
     """The key of a float file of one chart in the record: the paper chart's by its name
     (``msrm_control.c``), another chart's by its path below ``generated/``
     (``curvature_vector/float/msrm_control.c``)."""
-    from .._paths import CHART_DIRS
-
     sub = CHART_DIRS[chart]
     return file_name if sub == "." else f"{sub}/float/{file_name}"
 
@@ -46,8 +46,6 @@ def record_name(file_name: str, chart: str = "kappa_phi") -> str:
 def chart_of_directory(directory: Path) -> str:
     """The chart whose float directory ``directory`` is (``generated/curvature_vector/float``
     -> ``curvature_vector``; anything else the paper's chart)."""
-    from .._paths import CHART_DIRS
-
     parent = Path(directory).resolve().parent.name
     return next((k for k, v in CHART_DIRS.items() if v == parent), "kappa_phi")
 

@@ -28,6 +28,7 @@ from pathlib import Path
 
 from .._paths import firmware_dir as _firmware_dir
 from ..codegen.templates import BACKENDS
+from ..runtime.cache import cached_entry
 from .toolchain import ARCH_FLAGS, ArmToolchain, find_arm_toolchain
 
 #: The firmware sources: ``examples/firmware/`` of a checkout, shipped inside the wheel.
@@ -188,8 +189,6 @@ def cached_firmware(
     longer match them is rebuilt with a :class:`~msrm_sym.runtime.cache.CacheEntryWarning`
     instead of being flashed into QEMU.
     """
-    from ..runtime.cache import cached_entry
-
     tc = toolchain or find_arm_toolchain()
     opts = dict(stack_size=stack_size, defines=defines, control_cflags=control_cflags,
                 firmware_dir=firmware_dir, toolchain=tc)

@@ -33,6 +33,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from ..codegen import stack_record
 from .toolchain import ARCH_FLAGS, ArmToolchain, ToolchainMissing, find_arm_toolchain
 
 CHECK_FLAGS = (*ARCH_FLAGS, "-O2", "-fstack-usage", "-ffunction-sections",
@@ -332,8 +333,6 @@ def main(argv: list[str] | None = None) -> int:
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
     if args.record_stack and result["ok"]:
-        from ..codegen import stack_record
-
         version = _run([result["compiler"], "-dumpversion"]).stdout.strip()
         record = stack_record.record_from_check(
             result, Path(args.directory), f"{Path(result['compiler']).name} {version}",

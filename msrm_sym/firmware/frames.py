@@ -32,6 +32,8 @@ from enum import IntEnum
 
 import numpy as np
 
+from .. import layout
+
 MAGIC = b"\xa5\x5a"
 HEADER = struct.Struct("<2sBBHH")
 HEADER_SIZE = HEADER.size  # 8
@@ -154,8 +156,6 @@ def step_actuation(log: np.ndarray, n_modules: int) -> tuple[np.ndarray, np.ndar
     tuple of numpy.ndarray
         Cable tensions and chamber pressures, module-major.
     """
-    from .. import layout
-
     view = layout.log(n_modules).view(np.asarray(log, float))
     return view["tension"], view["pressure"]
 

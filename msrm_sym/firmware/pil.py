@@ -59,10 +59,14 @@ import numpy as np
 from .. import layout
 from .._paths import generated_dir
 from ..analysis.tension_metrics import tension_metrics
+from ..cli_contract import CommandError, load_checked_scenario, number, output_dir, run_reporting
 from ..codegen.generator import GENERATED_DIR
+from ..params import RobotParams
+from ..runtime.loader import generated_dir_for
 from ..simulation.engine import simulate
 from ..simulation.result import SimulationResult
 from ..simulation.scenario import Scenario, load_scenario
+from ..symbolic.model_functions import Structure
 from .build import DEFAULT_STACK, FirmwareImage, cached_firmware
 from .qemu import INSTRUCTIONS_PER_TICK, QemuPil
 from .toolchain import find_arm_toolchain, find_qemu
@@ -151,10 +155,6 @@ def default_control_dir(n_modules: int = 2, parametrisation: str = "kappa_phi") 
     chart) when it matches the current symbolic sources, else the float directory of the
     copy the runtime generates in the cache (so that the firmware runs the controller the
     double reference runs; the runtime warns that generated/ is stale)."""
-    from ..params import RobotParams
-    from ..runtime.loader import generated_dir_for
-    from ..symbolic.model_functions import Structure
-
     structure = Structure.of(RobotParams(n_modules=n_modules), parametrisation)
     return generated_dir_for(structure) / "float"
 
@@ -324,8 +324,6 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
-    from ..cli_contract import number
-
     ap = _Parser(prog="msrm-sym pil",
                  description="Processor-in-the-loop run: the generated float controller in "
                              "QEMU (Cortex-M4F), the plant in double on the host.")
@@ -348,8 +346,6 @@ def _parser() -> argparse.ArgumentParser:
 def _parse(argv: list[str] | None) -> tuple[argparse.Namespace, dict]:
     """Arguments, scenario and --out checked before QEMU or a build starts (the command
     line's contract, msrm_sym/cli_contract.py)."""
-    from ..cli_contract import CommandError, load_checked_scenario, output_dir
-
     args = _parser().parse_args(argv)
     overrides = {k: v for k, v in (("controller", args.controller), ("pu", args.pu),
                                    ("duration", args.duration),
@@ -369,8 +365,6 @@ def pil_main(argv: list[str] | None = None) -> int:
     compiler: a failure at run time, like a missing host compiler), 2 bad arguments, 130
     interrupted (QEMU is stopped in every case). One line on stderr; the status of a failed
     run is msrm_sym.cli_contract.exit_status's."""
-    from ..cli_contract import run_reporting
-
     try:
         args, overrides = _parse(argv)
     except _BadArguments as exc:

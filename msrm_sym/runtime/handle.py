@@ -25,6 +25,7 @@ from collections.abc import Callable, Iterator, Mapping
 import numpy as np
 
 from ..symbolic.spec import Port
+from . import fastext
 
 #: CasADi's ``casadi_int`` in the host build (``long long``, generated/host/*.c)
 _CASADI_INT = ctypes.c_longlong
@@ -302,8 +303,6 @@ class FunctionHandle:
         callable
             Raises RuntimeError when the generated function reports an error.
         """
-        from . import fastext
-
         module = fastext.extension()
         if module is None or not hasattr(module, "invoke"):
             return self

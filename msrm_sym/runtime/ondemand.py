@@ -33,6 +33,7 @@ from ..codegen.catalog import exported_symbol
 from ..codegen.generator import renamed, work_sizes
 from ..codegen.manifest import dump_manifest, source_hash
 from ..codegen.templates import BATCH_SIZE
+from ..control.step import control_functions
 from ..facade import ModelBase
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure, model_functions
@@ -75,8 +76,6 @@ def _key(structure: Structure, *parts: str) -> str:
 def _specs(structure: Structure) -> Mapping[str, FunctionSpec]:
     """Every function of ``structure`` (model, then controllers); model specs are built on
     access, the controllers' all at once (control_functions)."""
-    from ..control.step import control_functions
-
     class _All(Mapping):
         def __getitem__(self, name: str) -> FunctionSpec:
             model = model_functions(structure)

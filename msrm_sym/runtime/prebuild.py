@@ -16,6 +16,16 @@ import os
 import sys
 from pathlib import Path
 
+from .._paths import generated_dir
+from ..codegen.generator import COMMITTED_STRUCTURES
+from ..codegen.manifest import load_manifest, source_hash
+from ..simulation.library import (
+    SHIPPED_OPTIONS,
+    SHIPPED_TENDON_OPTIONS,
+    SharedChunkLibrary,
+    SimulationLibrary,
+)
+from .build import PORTABLE_ENV, build_library
 from .cache import CACHE_ENV
 
 
@@ -35,26 +45,14 @@ def prebuild(store: str | Path) -> list[str]:
     store = Path(store).resolve()
     store.mkdir(parents=True, exist_ok=True)
     os.environ[CACHE_ENV] = str(store)  # the store is filled exactly as the cache would be
-    from .build import PORTABLE_ENV
 
     os.environ[PORTABLE_ENV] = "1"  # shipped libraries run on any CPU of the platform
-    from .._paths import generated_dir
-    from ..codegen.generator import COMMITTED_STRUCTURES
-    from ..codegen.manifest import load_manifest, source_hash
-    from .build import build_library
-
     for structure in COMMITTED_STRUCTURES:  # the model library of each chart
         directory = generated_dir(structure.parametrisation)
         if load_manifest(directory)["source_hash"] != source_hash(structure):
             raise RuntimeError(f"{directory} is not up to date with the sources; run "
                                "`make codegen` before building a wheel")
         build_library(directory)
-    from ..simulation.library import (
-        SHIPPED_OPTIONS,
-        SHIPPED_TENDON_OPTIONS,
-        SharedChunkLibrary,
-        SimulationLibrary,
-    )
 
     for structure in COMMITTED_STRUCTURES:  # reproduce compares both charts
         for substeps, form in SHIPPED_OPTIONS:

@@ -7,6 +7,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .. import layout
+from ..control.profile_base import ImpedanceProfile
 from .scenario import Scenario
 
 
@@ -21,9 +23,6 @@ def user_profile_sampler(scenario: Scenario) -> Callable[[float], np.ndarray]:
     and miss its time derivatives.
     """
     import casadi as ca
-
-    from .. import layout
-    from ..control.profile_base import ImpedanceProfile
 
     prof = scenario.impedance_profile
     if isinstance(prof, ImpedanceProfile):

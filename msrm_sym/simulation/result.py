@@ -14,10 +14,15 @@ from pathlib import Path
 
 import numpy as np
 
+from .._version import __version__
+from ..codegen.manifest import source_hash
 from ..control.closed_loop import record_layout
 from ..control.step import log_layout
+from ..runtime.loader import load
+from ..symbolic.model_functions import Structure
 from .charts import curvature
-from .scenario import Scenario
+from .metrics import error_metrics
+from .scenario import Scenario, scenario_from_dict
 
 #: The allocation entries of the log a result keeps (control/allocation.py).
 ALLOCATION_LOG: tuple[str, ...] = ("tension", "pressure", "saturated", "rank_deficient",
@@ -113,8 +118,6 @@ class SimulationResult:
     def model(self):
         """The nominal compiled model of ``scenario.robot`` (rebuilt, cached per process by
         ``msrm_sym.load``; not part of the result's data)."""
-        from ..runtime.loader import load
-
         return load(self.scenario.robot, parametrisation=self.scenario.parametrisation)
 
     def __eq__(self, other: object) -> bool:
@@ -199,8 +202,6 @@ class SimulationResult:
     def metrics(self) -> dict:
         """Eq. 48 on the curvature errors: ``{"vs_reference": ..., "vs_setpoint": ...}``,
         each ``{"per_coordinate": ..., "sum": {"IAE", "ITAE", "ISE", "RMSE"}}``."""
-        from ..analysis.metrics import error_metrics
-
         return {
             "vs_reference": error_metrics(self.t, self.curvature_error_vs_reference),
             "vs_setpoint": error_metrics(self.t, self.curvature_error_vs_setpoint),
@@ -273,25 +274,6 @@ class SimulationResult:
                    header=",".join(self.column_names()), comments="", fmt="%.17g")
         return path
 
-    def plot(self, kind: str = "q", ax=None):
-        """One common view of the run; returns the matplotlib Figure.
-
-        Parameters
-        ----------
-        kind : {"q", "tip_error", "torques", "loads", "cables"}
-            q and q_r against time (one row per module), the tip error, the actuation
-            torques, the true and estimated loads, or the cable lengths.
-        ax : optional
-            Not used (the view draws its own panels); reserved.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-        """
-        from ..analysis.figures import plot_result
-
-        return plot_result(self, kind)
-
 
 #: Units of the configuration coordinates (kappa_i, phi_i) and of each series per
 #: coordinate; one source for the CSV headers and the figure labels.
@@ -332,17 +314,12 @@ def series_columns(key: str, n_modules: int, chart: str = "kappa_phi") -> list[s
 
 @functools.lru_cache(maxsize=16)
 def _generated_hash(structure) -> str:
-    from ..codegen.manifest import source_hash
-
     return source_hash(structure)
 
 
 def provenance(sc: Scenario) -> dict:
     """Package and CasADi versions and the generated code's source hash for ``sc``'s robot."""
     import casadi as ca
-
-    from .. import __version__
-    from ..symbolic.model_functions import Structure
 
     structure = Structure.of(sc.robot, sc.parametrisation)
     return {"package": __version__, "casadi": ca.__version__,
@@ -375,8 +352,6 @@ def load_result(path: str | Path) -> SimulationResult:
         import tomllib
     else:  # pragma: no cover
         import tomli as tomllib
-
-    from .scenario import scenario_from_dict
 
     path = Path(path)
     if not path.is_file():

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...simulation.engine import UNCERTAIN_PARAMETERS
+
 
 def _plt():
     import matplotlib
@@ -38,8 +40,6 @@ def iae_boxplot(rows: list[dict], controllers, summary: dict):
 
 
 def _parameter_columns(rows: list[dict]) -> list[str]:
-    from ...simulation.engine import UNCERTAIN_PARAMETERS
-
     return [k for k in rows[0] if k.rsplit("_", 1)[0] in UNCERTAIN_PARAMETERS] if rows else []
 
 

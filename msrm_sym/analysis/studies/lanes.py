@@ -20,6 +20,16 @@ from collections import defaultdict
 
 import numpy as np
 
+from ...control.closed_loop import record_layout
+from ...simulation.divergence import (
+    SimulationDiverged,
+    _limits,
+    bounds_from_largest,
+    check_final,
+    check_records,
+)
+from .series import series_columns, series_metrics
+
 #: Fewest runs worth an 8-lane call: one costs about 2-4 single rollouts
 #: (benchmarks/bench_montecarlo.py: 8 lanes keeping a study's record entries run 2.3-3.8x
 #: the runs/s of one chunk per plant).
@@ -87,9 +97,6 @@ def group_tasks(prepared: list[tuple], lanes: int) -> tuple[list[list[int]], lis
 def study_columns(n_modules: int) -> np.ndarray:
     """The record entries (plant.record_layout) a batched study keeps per tick: t, q, qd
     (the divergence bounds) and q_r (the metrics), in this order."""
-    from ...control.closed_loop import record_layout
-    from .tasks import series_columns
-
     t_col, q_cols, qr_cols = series_columns(n_modules)
     qd = record_layout(n_modules)["qd"]
     return np.r_[t_col, np.arange(q_cols.start, q_cols.stop), np.arange(qd.start, qd.stop),
@@ -99,7 +106,7 @@ def study_columns(n_modules: int) -> np.ndarray:
 def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
                     chunk_ticks: int) -> list[tuple[tuple | None, Exception | None]]:
     """Run one group in lock-step; per lane what a single rollout gives the study:
-    ((metrics, t, q), None) (tasks.series_metrics: the Eq. 48 sums as floats; t (N,), q
+    ((metrics, t, q), None) (series.series_metrics: the Eq. 48 sums as floats; t (N,), q
     (N, 2n) for a trace) or (None, SimulationDiverged), judged at the same tick by the same
     checks as ``fused_rollout``.
 
@@ -122,14 +129,6 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
     chunk_ticks : int
         Ticks per compiled call (divergence is looked at between calls).
     """
-    from ...simulation.divergence import (
-        SimulationDiverged,
-        _limits,
-        bounds_from_largest,
-        check_final,
-        check_records,
-    )
-    from .tasks import series_metrics
 
     first = scenarios[0]
     n_lanes, n_ticks, nq = len(scenarios), first.n_ticks, 2 * first.n_modules

@@ -22,9 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ...simulation.metrics import METRIC_NAMES
 from ...simulation.processes import write_atomically
 from ...simulation.scenario import load_scenario
-from ..metrics import METRIC_NAMES
+from .figures import controller_summaries, iae_boxplot
 from .lanes import check_lanes
 from .runner import StudyRun, check_backend, run_study
 from .store import fingerprint, to_csv, to_table
@@ -190,8 +191,6 @@ def _summarise(rows: list[dict], controllers, runs, pu, seed, result: StudyRun) 
 
 
 def _write(out: Path, summary: dict, rows: list[dict], controllers) -> None:
-    from .figures import controller_summaries, iae_boxplot
-
     write_atomically(out / "runs.csv", lambda p: p.write_text(to_csv(rows, COLUMNS)))
     for name, make in (("montecarlo_iae.png", lambda: iae_boxplot(rows, controllers, summary)),
                        ("montecarlo_controllers.png",

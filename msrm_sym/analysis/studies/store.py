@@ -18,6 +18,8 @@ import os
 from pathlib import Path
 from typing import Any
 
+import msrm_sym
+
 from .tasks import StudySpec
 
 _MAGIC = "msrm_sym study"
@@ -29,8 +31,6 @@ def fingerprint(kind: str, spec: StudySpec, definition: dict) -> str:
     The package's Python sources are hashed in (with the generated code's manifest, which
     names its source hash): results of other code are never resumed.
     """
-    import msrm_sym
-
     digest = hashlib.sha256()
     digest.update(json.dumps([kind, repr(spec.scenario), definition, msrm_sym.__version__],
                              sort_keys=True, default=repr).encode())

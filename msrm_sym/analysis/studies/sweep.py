@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ...simulation.metrics import METRIC_NAMES
 from ...simulation.processes import write_atomically
 from ...simulation.scenario import load_scenario
-from ..metrics import METRIC_NAMES
 from .lanes import check_lanes
 from .montecarlo import prepare_out
 from .runner import check_backend, run_study

@@ -23,6 +23,22 @@ from typing import Any
 
 import numpy as np
 
+from ...params import MODULE_PARAM_NAMES
+from ...runtime.loader import load
+from ...simulation.chunks import chunk_handle, geometry_is_shared
+from ...simulation.engine import (
+    UNCERTAIN_PARAMETERS,
+    SimulationDiverged,
+    fused_rollout,
+    plant_parameters,
+    run_inputs,
+)
+from ...simulation.library import BATCH_LANES, CHUNK_TICKS, batched_rollout, simulation_library
+from ...simulation.scenario_io import canonical_key
+from ...symbolic.model_functions import Structure
+from .lanes import batchable, batched_records, group_tasks, min_fill
+from .series import series_columns, series_metrics
+
 #: The default chart (parametrisation) of a study; a scenario's ``[model] parametrisation``
 #: (or a grid over ``parametrisation``) runs the curvature vector (kappa_x, kappa_y).
 CHART = "kappa_phi"
@@ -85,7 +101,6 @@ class StudySpec:
         (1: every run alone, one fused chunk call per 1000 ticks)."""
         if self.lanes is not None:
             return int(self.lanes)
-        from ...simulation.library import BATCH_LANES
 
         return BATCH_LANES
 
@@ -124,10 +139,6 @@ def _state(sc) -> dict:
         cache = _LOCAL.cache = {}
     key = _key(sc)
     if key not in cache:
-        from ...runtime.loader import load
-        from ...simulation.library import simulation_library
-        from ...symbolic.model_functions import Structure
-
         nominal = sc.robot
         with _BUILD_LOCK:  # one build per process, not one per thread
             lib = simulation_library(Structure.of(nominal, sc.parametrisation),
@@ -139,8 +150,6 @@ def _state(sc) -> dict:
 
 def task_chart(spec: StudySpec, task: Task) -> str:
     """The chart (parametrisation) a task runs in: its grid point's, else the base's."""
-    from ...simulation.scenario_io import canonical_key
-
     keys = {canonical_key(k): v for k, v in task.overrides}
     return keys.get("parametrisation", spec.scenario.parametrisation)
 
@@ -155,8 +164,6 @@ def task_scenario(spec: StudySpec, task: Task):
 def prepare(spec: StudySpec, tasks: list[Task]) -> None:
     """Build (or load) the compiled simulation of every structure the tasks use, here: a
     build error surfaces once, in the caller, and forked workers inherit the libraries."""
-    from .lanes import batchable, min_fill
-
     seen, kinds = set(), set()
     batched = spec.lane_count > 1 and len(tasks) >= min_fill(spec.lane_count)
     for task in tasks:
@@ -169,9 +176,6 @@ def prepare(spec: StudySpec, tasks: list[Task]) -> None:
             seen.add(key)
             _state(sc)
             if batched and batchable(sc):
-                from ...simulation.library import batched_rollout
-                from ...symbolic.model_functions import Structure
-
                 with _BUILD_LOCK:  # a study's plants keep the model's geometry (pu)
                     batched_rollout(Structure.of(sc.robot, sc.parametrisation), sc.rk4_substeps,
                                     sc.impedance_form, spec.lane_count, "geometry")
@@ -185,9 +189,6 @@ def _begin(spec: StudySpec, task: Task, sc=None, memo: dict | None = None) -> tu
     (controller, grid point), whose inputs other runs share: the random plant enters them
     only as ``params_true`` (what tests/test_studies_lanes.py's run_one comparison checks).
     """
-    from ...params import MODULE_PARAM_NAMES
-    from ...simulation.engine import UNCERTAIN_PARAMETERS, plant_parameters, run_inputs
-
     sc = task_scenario(spec, task) if sc is None else sc
     state = _state(sc)
     nominal, model = state["nominal"], state["model"]
@@ -204,33 +205,6 @@ def _begin(spec: StudySpec, task: Task, sc=None, memo: dict | None = None) -> tu
         x0, st0, inputs = memo[kind]
         inputs = {**inputs, "params_true": p_true}
     return sc, _key(sc), state, row, x0, st0, inputs
-
-
-def series_columns(n_modules: int) -> tuple[int, slice, slice]:
-    """Record columns (plant.record_layout) a study keeps of a run: t, q (2n), q_r (2n).
-
-    Slices, not index arrays: the metrics' sums depend on the memory layout of the error
-    (numpy sums a C-ordered and an F-ordered array in different orders), and basic slicing
-    keeps it C-ordered in every path, as it always was.
-    """
-    from ...control.closed_loop import record_layout
-    from ...control.step import log_layout
-
-    lay, ll = record_layout(n_modules), log_layout(n_modules)
-    base = lay["log"].start
-    return lay["t"].start, lay["q"], slice(base + ll["q_r"].start, base + ll["q_r"].stop)
-
-
-def series_metrics(t: np.ndarray, q: np.ndarray, q_r: np.ndarray,
-                   chart: str) -> dict[str, np.ndarray]:
-    """The Eq. 48 metrics of P runs' summed curvature error, from their series t (P, N),
-    q and q_r (P, N, 2n) in ``chart``: name -> (P,), each run's bit-identical to the same
-    run alone (metrics.metric_sums)."""
-    from ...simulation.charts import curvature
-    from ..metrics import metric_sums
-
-    # the curvature of each module in either chart (|kappa| in the curvature vector)
-    return metric_sums(t, curvature(q, chart) - curvature(q_r, chart))
 
 
 def _finish(spec: StudySpec, row: dict, outcome: tuple | None,
@@ -251,9 +225,6 @@ def _finish(spec: StudySpec, row: dict, outcome: tuple | None,
 def _single(begun: tuple) -> tuple[tuple | None, Exception | None]:
     """One fused chunk call per 1000 ticks: ((metrics, t, q), None) or (None,
     SimulationDiverged)."""
-    from ...simulation.chunks import chunk_handle
-    from ...simulation.engine import SimulationDiverged, fused_rollout
-
     sc, _, state, _, x0, st0, inputs = begun
     try:  # the thread's handle of the chunk this run takes (shared.py)
         records = fused_rollout(chunk_handle(state["lib"], inputs), sc, x0, st0, inputs)[0]
@@ -285,11 +256,6 @@ def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
 
 def _run_group(spec: StudySpec, begun: list[tuple]) -> list:
     """(records, error) of runs sharing one compiled tick and tick count, in lock-step."""
-    from ...simulation.chunks import geometry_is_shared
-    from ...simulation.library import CHUNK_TICKS, batched_rollout
-    from ...symbolic.model_functions import Structure
-    from .lanes import batched_records
-
     sc = begun[0][0]
     # every plant with the model's geometry: the tick whose plant reads it from the model's
     # parameters (bit-identical then, shared.py)
@@ -314,8 +280,6 @@ def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
         the runs with one; ``seconds``: compute time of the batch in the worker [s] (what the
         scheduling overhead is measured against).
     """
-    from .lanes import group_tasks
-
     start = time.perf_counter()
     found = [(sc, _key(sc)) for sc in (task_scenario(spec, task) for task in tasks)]
     groups, singles = group_tasks(found, spec.lane_count)

@@ -18,7 +18,6 @@ link into one program (in separate translation units).
 from __future__ import annotations
 
 import hashlib
-import tempfile
 from pathlib import Path
 
 import casadi as ca
@@ -30,7 +29,9 @@ from ..params import RobotParams
 from ..symbolic.model_functions import Structure
 from ..symbolic.parametrisation import get_parametrisation
 from ..symbolic.spec import FunctionSpec
-from . import c_facts, c_passes, header, layout_header, stack_record, templates
+from . import c_facts, header, layout_header, stack_record, templates
+from .backends import casadi_c
+from .backends.casadi_c import renamed, work_sizes
 from .catalog import catalog, chart_tag, exported_symbol
 from .manifest import MANIFEST_NAME, dump_manifest, source_hash
 
@@ -45,24 +46,6 @@ LAYOUT_HEADER = "msrm_layout.h"
 BATCH_SIZE = templates.BATCH_SIZE
 
 
-def renamed(fn: ca.Function, symbol: str) -> ca.Function:
-    """``fn`` under the exported C name ``symbol`` (same graph; SX stays SX, MX stays MX)."""
-    args = fn.sx_in() if fn.is_a("SXFunction") else fn.mx_in()
-    opts = {"cse": True} if fn.is_a("SXFunction") else {}
-    return ca.Function(symbol, args, fn.call(args), fn.name_in(), fn.name_out(), opts)
-
-
-def work_sizes(fn: ca.Function) -> dict:
-    """Operation count and the work-array sizes a caller must allocate (manifest entry)."""
-    return {
-        "n_instructions": int(fn.n_instructions()),
-        "sz_arg": int(fn.sz_arg()),
-        "sz_res": int(fn.sz_res()),
-        "sz_iw": int(fn.sz_iw()),
-        "sz_w": int(fn.sz_w()),
-    }
-
-
 def _casadi_code(
     role: str, specs: list[FunctionSpec], backend: templates.Backend, tag: str
 ) -> tuple[str, str, dict, dict]:
@@ -71,32 +54,25 @@ def _casadi_code(
     work sizes); ``tag``: the chart's linker-symbol tag (catalog.CHART_TAGS)."""
     stem = f"msrm_{role}"
     prefix = backend.prefix(role, tag)
-    cg = ca.CodeGenerator(f"{stem}.c", dict(backend.casadi_options, prefix=prefix))
-    entries, functions = {}, {}
+    entries, functions, added = {}, {}, []
     for spec in specs:
         symbol = exported_symbol(spec)
         fn = renamed(spec.function, symbol)
-        cg.add(fn)
+        added.append(fn)
         functions[spec.name] = fn
         entries[spec.name] = {"symbol": symbol,
                               "linker_symbol": backend.linker_symbol(symbol, tag),
                               "work": work_sizes(fn)}
         if backend.batch_size:
             mapped = fn.map(f"{symbol}_batch", "serial", backend.batch_size, [], [])
-            cg.add(mapped)
+            added.append(mapped)
             entries[spec.name].update(
                 batch_symbol=f"{symbol}_batch",
                 batch_linker_symbol=backend.linker_symbol(f"{symbol}_batch", tag),
                 batch_work=work_sizes(mapped))
-    with tempfile.TemporaryDirectory() as tmp:
-        cg.generate(str(Path(tmp)) + "/")
-        source = (Path(tmp) / f"{stem}.c").read_text()
-        casadi_header = (Path(tmp) / f"{stem}.h").read_text()
-    if backend.single_precision:
-        source = c_passes.to_single_precision(source)
-    source = c_passes.mark_parameters_used(source)
-    source = c_passes.strict_prototypes(source, f"{stem}.h", prefix)
-    source = c_passes.explicit_float_conditions(source)
+    source, casadi_header = casadi_c.render(stem, added, dict(backend.casadi_options,
+                                                              prefix=prefix),
+                                            single_precision=backend.single_precision)
     return source, casadi_header, functions, entries
 
 

@@ -11,9 +11,10 @@ import casadi as ca
 from ..symbolic.model_functions import Structure
 
 _PACKAGE = Path(__file__).resolve().parents[1]
-#: Source files whose content determines the generated C.
+#: Source files whose content determines the generated C: whole folders (the parameters and
+#: layouts, the symbolic model, the controllers and closed-loop tick, every printer).
 _SOURCE_GLOBS = ("params.py", "layout.py", "named_vector.py", "symbolic/*.py", "control/*.py",
-                 "codegen/*.py")
+                 "codegen/*.py", "codegen/backends/*.py")
 
 MANIFEST_NAME = "manifest.json"
 

@@ -26,13 +26,11 @@ import threading
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
-import casadi as ca
-
-from ..codegen import c_passes
+from ..codegen.backends import casadi_c
+from ..codegen.backends.casadi_c import renamed, work_sizes
 from ..codegen.catalog import exported_symbol
-from ..codegen.generator import renamed, work_sizes
 from ..codegen.manifest import dump_manifest, source_hash
-from ..codegen.templates import BATCH_SIZE
+from ..codegen.templates import BACKENDS, BATCH_SIZE
 from ..control.step import control_functions
 from ..facade import ModelBase
 from ..params import RobotParams
@@ -44,11 +42,6 @@ from .compiled import CompiledModel, CompiledSpec, manifest_ports
 from .handle import check_library_function
 
 __all__ = ["OnDemandModel", "function_entry", "function_index"]
-
-#: The host build's C types (generated/host, runtime/handle.py reads casadi_int as long long).
-_CODEGEN_OPTIONS = {"with_header": True, "casadi_real": "double",
-                    "casadi_int": "long long int"}
-
 
 def _in_background(directory: Path) -> tuple[int, concurrent.futures.Future]:
     """(this process id, the future of ``build_library(directory)`` run by a new thread; the
@@ -125,18 +118,12 @@ def _generate_function(structure: Structure, name: str, out: Path) -> None:
           f"{cache_dir()}", file=sys.stderr, flush=True)
     fn = renamed(spec.function, symbol)
     mapped = fn.map(f"{symbol}_batch", "serial", BATCH_SIZE, [], [])
-    cg = ca.CodeGenerator("msrm_function.c", dict(_CODEGEN_OPTIONS, prefix=f"{symbol}_"))
-    cg.add(fn)
-    cg.add(mapped)
+    source, casadi_header = casadi_c.render("msrm_function", [fn, mapped],
+                                            dict(BACKENDS["host"].casadi_options,
+                                                 prefix=f"{symbol}_"))
     (out / "host").mkdir()
-    cg.generate(str(out / "host") + "/")
-    # The text passes of the committed code (codegen/generator.py): the compiler then sees
-    # the same function text as in the full directory and gives the same bits (without them
-    # tip_jacobian_dot_qd differed in the last bit for 60 % of inputs; tests/test_ondemand.py).
-    source = out / "host" / "msrm_function.c"
-    text = c_passes.mark_parameters_used(source.read_text())
-    text = c_passes.strict_prototypes(text, "msrm_function.h", f"{symbol}_")
-    source.write_text(c_passes.explicit_float_conditions(text))
+    (out / "host" / "msrm_function.c").write_text(source)
+    (out / "host" / "msrm_function.h").write_text(casadi_header)
     entry = {"role": spec.role, "description": spec.description, "equation": spec.equation,
              "inputs": [_port_json(p) for p in spec.inputs],
              "outputs": [_port_json(p) for p in spec.outputs],

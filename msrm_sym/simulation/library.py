@@ -19,12 +19,11 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from ..codegen import backends
-from ..codegen.backends import split
+from ..codegen.backends import casadi_c, split
+from ..codegen.backends.casadi_c import renamed, work_sizes
 from ..codegen.backends.lanes import batched_chunk_source
 from ..codegen.backends.predicated import chunk_manifest, chunk_source
 from ..codegen.backends.straight_line import EMITTER_OPTIONS
-from ..codegen.generator import renamed, work_sizes
 from ..codegen.manifest import dump_manifest, source_hash
 from ..control.closed_loop import geometry_tick, plant_functions, shared_tick
 from ..runtime.build import build_library
@@ -48,13 +47,11 @@ SHARES = {"model": "chunk_shared", "geometry": "chunk_geometry"}
 
 def entry_key(structure: Structure, options: str) -> str:
     """20 hex digits naming a generated simulation entry of the cache (``sim-``,
-    ``simshared-``, ``simb-``): the structure's source hash (parameters, layouts, symbolic
-    model, controllers and the closed-loop tick, codegen), every printer of
-    ``codegen/backends/`` and this module (whole folders, not lists of files), and the run
-    options."""
+    ``simshared-``, ``simb-``): the structure's source hash (codegen/manifest.py: the
+    parameters, layouts, symbolic model, controllers and closed-loop tick, every printer, as
+    whole folders), this module and the run options."""
     digest = hashlib.sha256(source_hash(structure).encode())
-    for path in [*sorted(Path(backends.__file__).parent.glob("*.py")), Path(__file__)]:
-        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    digest.update(Path(__file__).read_bytes())
     digest.update(options.encode())
     return digest.hexdigest()[:20]
 
@@ -136,11 +133,10 @@ class SimulationLibrary:
               f"{self.impedance_form} impedance; one-time, some seconds) into {cache_dir()}",
               file=sys.stderr, flush=True)
         (out / "host").mkdir()
-        cg = ca.CodeGenerator("msrm_simulation.c", {"with_header": False,
-                                                     "prefix": "msrm_sim_"})
-        for fn in self.functions.values():
-            cg.add(fn)
-        cg.generate(str(out / "host") + "/")
+        source, _ = casadi_c.render("msrm_simulation", self.functions.values(),
+                                    {"with_header": False, "prefix": "msrm_sim_"},
+                                    text_passes=False)
+        (out / "host" / "msrm_simulation.c").write_text(source)
         # the controller step and the plant's right-hand side compile side by side
         split.split_large_functions(out / "host" / "msrm_simulation.c")
         manifest = {"source_hash": key, "options": {

@@ -2,7 +2,7 @@
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash c5e0bc31ff07032c, CasADi 3.8.2.
+ * Source hash 9059b5085a4b3d14, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),
@@ -194,7 +194,7 @@ static const double msrm_options_defaults[MSRM_OPTION_SIZE] = {
     1.0, /* MSRM_OPTION_OBSERVER_CORIOLIS */
 };
 
-/* Default actuators vector: issue 14 actuator limits (msrm_sym.layout.actuators). Copy it, then change entries by macro. */
+/* Default actuators vector: actuator limits (msrm_sym.layout.actuators). Copy it, then change entries by macro. */
 static const double msrm_actuators_defaults[MSRM_ACT_SIZE] = {
     2.0, /* MSRM_ACT_T_MIN */
     60.0, /* MSRM_ACT_T_MAX */

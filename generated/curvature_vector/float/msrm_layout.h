@@ -2,7 +2,7 @@
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash 3618fe72efc82be0, CasADi 3.8.2.
+ * Source hash b095990ad6a0a849, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),
@@ -197,7 +197,7 @@ static const float msrm_options_defaults_f[MSRM_OPTION_SIZE] = {
     1.0f, /* MSRM_OPTION_OBSERVER_CORIOLIS */
 };
 
-/* Default actuators vector: issue 14 actuator limits (msrm_sym.layout.actuators). Copy it, then change entries by macro. */
+/* Default actuators vector: actuator limits (msrm_sym.layout.actuators). Copy it, then change entries by macro. */
 static const float msrm_actuators_defaults_f[MSRM_ACT_SIZE] = {
     2.0f, /* MSRM_ACT_T_MIN */
     60.0f, /* MSRM_ACT_T_MAX */

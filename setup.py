@@ -5,7 +5,7 @@ The wheel carries, inside the package:
 * ``msrm_sym/_generated/``: the committed ``generated/`` (manifest, host and float C);
 * ``msrm_sym/_firmware/``: ``examples/firmware/``, the sources ``msrm-sym pil`` builds;
 * ``msrm_sym/_prebuilt/``: the host library of the committed structure and the paper
-  scenario's simulation libraries, compiled now (``python -m msrm_sym.runtime.prebuild``), so
+  scenario's simulation libraries, compiled now (``python -m msrm_sym.simulation.prebuild``), so
   an installed ``ms.load()`` / ``ms.simulate("paper")`` needs no C compiler.
 
 The libraries are loaded through ctypes (no Python C API), so the wheel is tagged
@@ -55,7 +55,7 @@ class BuildPy(build_py):
         shutil.rmtree(store, ignore_errors=True)
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(
             [str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]))
-        subprocess.run([sys.executable, "-m", "msrm_sym.runtime.prebuild", str(store)],
+        subprocess.run([sys.executable, "-m", "msrm_sym.simulation.prebuild", str(store)],
                        cwd=ROOT, env=env, check=True)
 
 

@@ -111,10 +111,10 @@ def section_montecarlo(cfg: Config) -> dict:
                  f"{batched['batched_columns_speedup_vs_single']:.2f}x one fused chunk per "
                  "plant"])
     try:
-        from msrm_sym.simulation.montecarlo import montecarlo  # noqa: F401
+        from msrm_sym.analysis.studies import montecarlo  # noqa: F401
     except ImportError as exc:
         res["montecarlo"] = f"not available: {exc}"
-        say("   msrm_sym.simulation.montecarlo: not available")
+        say("   msrm_sym.analysis.studies.montecarlo: not available")
     else:
         res.update(_studies(runs * 2, 2 if cfg.quick else 3, rows))
     say(table(rows, ["path (ABSM, paper 10 s, PU 25 % random)", "runs", "runs/s", "note"],
@@ -127,7 +127,7 @@ def _study_cpu(runs: int, workers: int, lanes: int | None) -> tuple[float, float
     summary)."""
     import os
 
-    from msrm_sym.simulation.montecarlo import montecarlo
+    from msrm_sym.analysis.studies import montecarlo
 
     c0, t0 = os.times(), time.perf_counter()
     summary = montecarlo(runs=runs, pu=0.25, controllers=("absm",), workers=workers,

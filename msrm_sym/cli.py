@@ -13,7 +13,7 @@ import json
 import sys
 from pathlib import Path
 
-from . import __version__
+from ._version import __version__
 from .analysis.impedance_check import add_arguments
 from .analysis.impedance_check import main as check_main
 from .cli_contract import (
@@ -86,9 +86,10 @@ def _scenario_overrides(args, keys: tuple[str, ...] = ("controller", "pu")) -> d
 
 
 def _cmd_simulate(args) -> int:
-    # Lazily, as in every subcommand that draws: matplotlib costs the CLI's start-up 0.5 s.
+    # Imported lazily, as in every subcommand that draws: matplotlib costs the CLI's start-up
+    # 0.5 s (msrm-sym --help, summary, codegen and pil never draw).
     from .analysis import figures
-    from .analysis.animation import animate
+    from .analysis.animation import animate  # lazily, as figures
 
     scenario = load_checked_scenario(args.scenario, _scenario_overrides(args))
     out = output_dir(args.out)

@@ -19,7 +19,7 @@ from conftest import random_states
 
 import msrm_sym as ms
 from msrm_sym.runtime import cache as cache_mod
-from msrm_sym.runtime import compiled as compiled_mod
+from msrm_sym.runtime import loader as loader_mod
 from msrm_sym.runtime.build import build_library
 from msrm_sym.runtime.cache import CacheEntryWarning, cache_dir, cached_entry
 from msrm_sym.simulation.library import simulation_library
@@ -165,10 +165,10 @@ def test_hand_edited_committed_c_says_make_codegen(private_cache, tmp_path, monk
     """In a checkout the committed generated/ is checked against its manifest's hashes; an
     edit there is the one place where `make codegen` is the right advice."""
     copy = tmp_path / "generated"
-    shutil.copytree(compiled_mod.GENERATED_DIR, copy)
+    shutil.copytree(loader_mod.GENERATED_DIR, copy)
     source = copy / "host" / "msrm_dynamics.c"
     source.write_text(source.read_text() + "\n/* edited by hand */\n")
-    monkeypatch.setattr(compiled_mod, "GENERATED_DIR", copy)
+    monkeypatch.setattr(loader_mod, "GENERATED_DIR", copy)
     with pytest.warns(UserWarning, match="make codegen") as record:
         model = ms.load()
     assert not model.library_path.is_relative_to(copy)

@@ -66,7 +66,7 @@ def test_bad_arguments_exit_2_with_one_line(argv, needle, capsys):
 
 
 def test_montecarlo_is_reproducible_and_counts_divergence(tmp_path):
-    from msrm_sym.simulation.montecarlo import montecarlo
+    from msrm_sym.analysis.studies import montecarlo
 
     kw = dict(runs=4, pu=0.25, controllers=("absm", "pd"), seed=7, workers=1,
               progress=False, duration=3.5)

@@ -18,10 +18,9 @@ import pytest
 
 import msrm_sym.analysis.impedance.cli as impedance_cli
 import msrm_sym.analysis.reproduce as reproduce_module
+import msrm_sym.analysis.studies as studies_package
+import msrm_sym.cli as cli_module
 import msrm_sym.codegen.__main__ as codegen_main
-import msrm_sym.simulation as simulation
-import msrm_sym.simulation.montecarlo as montecarlo_module
-import msrm_sym.summary as summary_module
 from msrm_sym.cli import main
 from msrm_sym.cli_contract import (
     TRACEBACK_ENV,
@@ -59,9 +58,9 @@ def no_computing(monkeypatch):
     def refuse(*args, **kwargs):
         raise Computed(args, kwargs)
 
-    for module, name in ((simulation, "simulate"), (reproduce_module, "reproduce"),
-                         (montecarlo_module, "montecarlo"), (impedance_cli, "check_impedance"),
-                         (codegen_main, "generate"), (summary_module, "model_summary")):
+    for module, name in ((cli_module, "simulate"), (reproduce_module, "reproduce"),
+                         (studies_package, "montecarlo"), (impedance_cli, "check_impedance"),
+                         (codegen_main, "generate"), (cli_module, "model_summary")):
         monkeypatch.setattr(module, name, refuse)
 
 
@@ -276,7 +275,7 @@ def test_unexpected_error_is_one_line_unless_traceback_is_asked(monkeypatch, tmp
     def broken(*args, **kwargs):
         raise TypeError("unsupported operand")
 
-    monkeypatch.setattr(simulation, "simulate", broken)
+    monkeypatch.setattr(cli_module, "simulate", broken)
     argv = ["simulate", "--duration", "0.1", "--out", str(tmp_path)]
     status, _, err = run_cli(argv, capsys)
     line = assert_one_line(err)

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from msrm_sym.analysis.studies.montecarlo import OUTPUT_FILES, montecarlo
 from msrm_sym.simulation import SimulationDiverged, simulate
-from msrm_sym.simulation.montecarlo import OUTPUT_FILES, montecarlo
 
 #: montecarlo(seed=4, runs=2): the second of its two random 25 % plants makes PD wind phi
 #: (seed found by scanning; the first plant regulates).

@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from msrm_sym.analysis.studies import lanes, montecarlo, sweep
+from msrm_sym.analysis.studies import lanes, montecarlo, sweep, tasks
 from msrm_sym.analysis.studies.runner import auto_batch_size
 
 #: montecarlo(seed=4): its second random 25 % plant makes PD wind phi and diverge
@@ -25,7 +25,7 @@ def batched_calls(monkeypatch):
         seen.append(len(scenarios))
         return real(batch, scenarios, *args, **kwargs)
 
-    monkeypatch.setattr(lanes, "batched_records", spy)
+    monkeypatch.setattr(tasks, "batched_records", spy)  # where the studies call it
     return seen
 
 

@@ -27,7 +27,7 @@ from .cache import cache_dir, cached_entry
 #: -fno-semantic-interposition: a call between two functions of the library (CasADi's
 #: casadi_copy, casadi_sq, a Function calling another) binds locally, so GCC inlines it instead
 #: of calling through the PLT (the paper chunk 11-15 % faster, bit-identical).
-#: These portable flags build the libraries a wheel ships (runtime/prebuild.py).
+#: These portable flags build the libraries a wheel ships (simulation/prebuild.py).
 HOST_CFLAGS = ("-O3", "-fPIC", "-shared", "-std=c99", "-ffp-contract=off",
                "-fno-semantic-interposition")
 #: Added for builds that stay on the machine that compiled them (the user's cache):

@@ -18,8 +18,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-import msrm_sym
-
+from ..._version import __version__
 from .tasks import StudySpec
 
 _MAGIC = "msrm_sym study"
@@ -32,9 +31,9 @@ def fingerprint(kind: str, spec: StudySpec, definition: dict) -> str:
     names its source hash): results of other code are never resumed.
     """
     digest = hashlib.sha256()
-    digest.update(json.dumps([kind, repr(spec.scenario), definition, msrm_sym.__version__],
+    digest.update(json.dumps([kind, repr(spec.scenario), definition, __version__],
                              sort_keys=True, default=repr).encode())
-    package = Path(msrm_sym.__file__).parent
+    package = Path(__file__).resolve().parents[2]  # the msrm_sym package
     for path in sorted(package.rglob("*.py")):
         digest.update(path.relative_to(package).as_posix().encode() + b"\0")
         digest.update(path.read_bytes() + b"\0")

@@ -1,4 +1,4 @@
-"""Fill the store of libraries a wheel ships: ``python -m msrm_sym.runtime.prebuild STORE``.
+"""Fill the store of libraries a wheel ships: ``python -m msrm_sym.simulation.prebuild STORE``.
 
 Run by the wheel build (``setup.py``) from the source tree: it compiles the model library of
 the committed generated C (both charts) and the simulation libraries of the paper scenario
@@ -19,14 +19,14 @@ from pathlib import Path
 from .._paths import generated_dir
 from ..codegen.generator import COMMITTED_STRUCTURES
 from ..codegen.manifest import load_manifest, source_hash
-from ..simulation.library import (
+from ..runtime.build import PORTABLE_ENV, build_library
+from ..runtime.cache import CACHE_ENV
+from .library import (
     SHIPPED_OPTIONS,
     SHIPPED_TENDON_OPTIONS,
     SharedChunkLibrary,
     SimulationLibrary,
 )
-from .build import PORTABLE_ENV, build_library
-from .cache import CACHE_ENV
 
 
 def prebuild(store: str | Path) -> list[str]:
@@ -70,7 +70,7 @@ def prebuild(store: str | Path) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 1:
-        print("usage: python -m msrm_sym.runtime.prebuild STORE", file=sys.stderr)
+        print("usage: python -m msrm_sym.simulation.prebuild STORE", file=sys.stderr)
         return 2
     names = prebuild(argv[0])
     print(f"msrm_sym: prebuilt {', '.join(names)} into {argv[0]}")

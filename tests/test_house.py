@@ -98,11 +98,11 @@ def _function_level_imports():
 
 def test_own_modules_are_imported_at_the_top_but_a_few_with_a_reason():
     """At most ten function-level imports of the package's own modules, each saying why
-    (``lazily: ...`` beside it or on the line above)."""
+    (``lazily: ...`` beside it or in the comment just above)."""
     found = _function_level_imports()
     assert len(found) <= 10, found
     for path, line, text in found:
-        above = (ROOT / path).read_text().splitlines()[line - 2]
+        above = " ".join((ROOT / path).read_text().splitlines()[max(0, line - 4):line - 1])
         assert "lazily" in (text + above).lower(), f"{path}:{line}: {text.strip()}"
 
 

@@ -21,14 +21,15 @@ demo: $(STAMP)
 	$(PY) -m msrm_sym summary
 	$(PY) -m msrm_sym reproduce --out out
 
-# The whole suite: tests/, the package's docstring examples (--doctest-modules, pyproject.toml)
-# and the wheel test (build, install into a fresh venv, run without a compiler; ~1 min).
+# The whole suite on two workers (pytest-xdist): tests/, the package's docstring examples
+# (--doctest-modules, pyproject.toml), the layers contract (tests/test_house.py runs
+# lint-imports) and the wheel test (build, install into a fresh venv, run without a compiler).
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2
 
 # The same without the wheel test (never skipped when CI=true).
 test-quick: $(STAMP)
-	MSRM_SKIP_WHEEL=1 $(PY) -m pytest -q
+	MSRM_SKIP_WHEEL=1 $(PY) -m pytest -q -n 2
 
 # dist/msrm_sym-<version>-py3-none-<platform>.whl (generated C and prebuilt libraries inside).
 wheel: $(STAMP)
@@ -36,6 +37,7 @@ wheel: $(STAMP)
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
+	$(VENV)/bin/lint-imports
 
 codegen: $(STAMP)
 	$(PY) -m msrm_sym.codegen

@@ -101,7 +101,6 @@ class StudySpec:
         (1: every run alone, one fused chunk call per 1000 ticks)."""
         if self.lanes is not None:
             return int(self.lanes)
-
         return BATCH_LANES
 
 

@@ -22,7 +22,7 @@ input, expanded into one SX graph with CSE, so that work is done once per tick.
 :func:`geometry_tick` shares only the module lengths and tendon radii (what a Monte Carlo
 plant keeps). Every merged expression is the same sequence of IEEE operations on the same
 values, so both are bit-identical to the general tick whenever the shared entries are equal
-(docs/design.md, "The shared ticks").
+(docs/design.md §8).
 """
 
 from __future__ import annotations

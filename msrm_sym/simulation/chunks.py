@@ -20,7 +20,8 @@ def plant_is_model(inputs: dict) -> bool:
 
 
 def geometry_is_shared(inputs: dict, n_modules: int) -> bool:
-    """Whether a run's plant has the controller's geometry (:data:`GEOMETRY`), bit for bit."""
+    """Whether a run's plant has the controller's geometry (``closed_loop.GEOMETRY``), bit
+    for bit."""
     k = geometry_indices(n_modules)
     return bool(np.array_equal(inputs["params_true"][k], inputs["params_nominal"][k]))
 

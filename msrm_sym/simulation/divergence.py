@@ -111,10 +111,10 @@ def _bounded(sc, q: np.ndarray, qd: np.ndarray):
     else:
         values = np.abs(np.concatenate([q, qd], axis=1))
     keys, names, indices = _bounds(sc.n_modules, sc.parametrisation)
-    return values, _limits(sc), list(keys), list(names), list(indices)
+    return values, limits(sc), list(keys), list(names), list(indices)
 
 
-def _limits(sc) -> np.ndarray:
+def limits(sc) -> np.ndarray:
     """The limits (m,) of :func:`_bounded`'s m bounded values, in its order."""
     return np.array([getattr(sc, k) for k in _bounds(sc.n_modules, sc.parametrisation)[0]])
 
@@ -219,7 +219,7 @@ def _within_bounds(sc, rows: np.ndarray, largest: np.ndarray | None) -> bool:
     else:
         largest_q, largest_qd = largest[q_cols], largest[qd_cols]
     bound, factor = bounds_from_largest(sc.parametrisation, largest_q, largest_qd)
-    return bool((bound <= _limits(sc) * factor).all())
+    return bool((bound <= limits(sc) * factor).all())
 
 
 def bounds_from_largest(chart: str, largest_q: np.ndarray, largest_qd: np.ndarray

@@ -22,7 +22,7 @@ from ..runtime.loader import load
 from ..symbolic.model_functions import Structure
 from .charts import curvature
 from .metrics import error_metrics
-from .scenario import Scenario, scenario_from_dict
+from .scenario import Scenario, scenario_from_toml
 
 #: The allocation entries of the log a result keeps (control/allocation.py).
 ALLOCATION_LOG: tuple[str, ...] = ("tension", "pressure", "saturated", "rank_deficient",
@@ -346,12 +346,6 @@ def load_result(path: str | Path) -> SimulationResult:
         When the file is not a saved run (naming what is missing).
     """
     import json
-    import sys
-
-    if sys.version_info >= (3, 11):
-        import tomllib
-    else:  # pragma: no cover
-        import tomli as tomllib
 
     path = Path(path)
     if not path.is_file():
@@ -364,7 +358,7 @@ def load_result(path: str | Path) -> SimulationResult:
             raise ValueError(f"load_result: {path} is not a saved SimulationResult (missing "
                              f"{missing})")
         arrays = {k: data[k] for k in data.files}
-    scenario = scenario_from_dict(tomllib.loads(str(arrays.pop("scenario_toml"))))
+    scenario = scenario_from_toml(str(arrays.pop("scenario_toml")))
     derived = {k: arrays.pop(k) for k in SimulationResult._DERIVED if k in arrays}
     result = SimulationResult(
         scenario=scenario, engine=str(arrays.pop("engine")),

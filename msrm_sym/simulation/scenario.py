@@ -62,18 +62,12 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import sys
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import tomli_w
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 from .. import layout
 from ..control.closed_loop import record_layout
@@ -88,6 +82,7 @@ from .scenario_io import (
     ForcePulse,
     apply_changes,
     gains_from_table,
+    parse_toml,
     profile_from_table,
     robot_from_table,
     scenario_fields,
@@ -352,6 +347,11 @@ def scenario_from_dict(data: dict, base_dir: Path | None = None) -> Scenario:
     return Scenario(**kwargs)
 
 
+def scenario_from_toml(text: str, base_dir: Path | None = None) -> Scenario:
+    """A Scenario from the text of a scenario file (:func:`scenario_from_dict`)."""
+    return scenario_from_dict(parse_toml(text), base_dir)
+
+
 @functools.lru_cache(maxsize=8)
 def _shipped(name: str) -> Scenario:
     """A scenario shipped in msrm_sym/data (parsed once per process; Scenario is frozen)."""
@@ -361,7 +361,7 @@ def _shipped(name: str) -> Scenario:
         raise ValueError(
             f"unknown scenario {name!r}; shipped: ['paper'] or a path to a .toml file"
         ) from None
-    return scenario_from_dict(tomllib.loads(text))
+    return scenario_from_toml(text)
 
 
 def load_scenario(scenario: str | Path | Scenario = "paper", **overrides) -> Scenario:
@@ -395,5 +395,5 @@ def load_scenario(scenario: str | Path | Scenario = "paper", **overrides) -> Sce
         path = Path(scenario)
         if not path.is_file():
             raise ValueError(f"scenario file {path} does not exist")
-        base = scenario_from_dict(tomllib.loads(path.read_text()), path.parent)
+        base = scenario_from_toml(path.read_text(), path.parent)
     return base.replace(overrides) if overrides else base

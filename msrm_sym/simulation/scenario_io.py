@@ -93,6 +93,12 @@ _DOTTED = {f"{section}.{key}": field for section, table in _SECTIONS.items()
 _DOTTED["model.parametrisation"] = "parametrisation"
 
 
+def parse_toml(text: str) -> dict:
+    """The tables of a TOML text (tomllib, or tomli before Python 3.11); a malformed text is
+    a ``tomllib.TOMLDecodeError``, a ValueError naming the line."""
+    return tomllib.loads(text)
+
+
 def canonical_key(key: str) -> str:
     """The Scenario field a dotted key names (``"uncertainty.level"`` -> ``"pu"``), else the
     key itself (a field name, or a key into a composed object such as ``robot.mass``)."""
@@ -286,7 +292,7 @@ def scenario_fields(data: dict, base_dir: Path | None = None) -> dict:
             path = Path(table) if base_dir is None else Path(base_dir) / table
             if not path.is_file():
                 raise ValueError(f"robot = {table!r}: no such file {path}")
-            robot_data = tomllib.loads(path.read_text())
+            robot_data = parse_toml(path.read_text())
             kwargs["robot"] = robot_from_table(robot_data.get("robot", robot_data))
             continue
         if section not in SECTIONS:

@@ -138,7 +138,7 @@ def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
 # -- dask ---------------------------------------------------------------------------------
 
 
-def _import_distributed():
+def import_distributed():
     try:
         import distributed
     except ImportError:
@@ -150,7 +150,7 @@ def _import_distributed():
 def dask_client(workers: int, scheduler: str | None):
     """A ``distributed.Client`` on ``scheduler``, or on a LocalCluster of ``workers``
     single-threaded processes that is closed on exit."""
-    distributed = _import_distributed()
+    distributed = import_distributed()
     if scheduler is None:
         cluster = distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True,
@@ -174,7 +174,7 @@ def dask_client(workers: int, scheduler: str | None):
 
 
 def _dask(spec, batches, on_batch, workers, scheduler) -> dict:
-    distributed = _import_distributed()
+    distributed = import_distributed()
     start = time.perf_counter()
     with dask_client(workers, scheduler) as client:
         if scheduler is not None:

@@ -23,10 +23,10 @@ import numpy as np
 from ...control.closed_loop import record_layout
 from ...simulation.divergence import (
     SimulationDiverged,
-    _limits,
     bounds_from_largest,
     check_final,
     check_records,
+    limits,
 )
 from .series import series_columns, series_metrics
 
@@ -134,7 +134,7 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
     n_lanes, n_ticks, nq = len(scenarios), first.n_ticks, 2 * first.n_modules
     columns = study_columns(first.n_modules)
     kq, kqd, kqr = slice(1, 1 + nq), slice(1 + nq, 1 + 2 * nq), slice(1 + 2 * nq, 1 + 3 * nq)
-    limits = np.array([_limits(sc) for sc in scenarios])  # (P, m)
+    lane_limits = np.array([limits(sc) for sc in scenarios])  # (P, m)
     out = np.empty((batch.lanes, n_ticks, columns.size))
     largest = np.empty((n_lanes, columns.size))  # per lane and kept entry, per chunk
     errors: list[Exception | None] = [None] * n_lanes
@@ -147,7 +147,7 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
         # by a conservative bound is judged exactly on its whole records below
         bound, factor = bounds_from_largest(first.parametrisation, largest[:, kq],
                                             largest[:, kqd])
-        over = ~(bound <= limits * factor).all(axis=1)
+        over = ~(bound <= lane_limits * factor).all(axis=1)
         flagged = [p for p in np.flatnonzero(~finite | over) if errors[p] is None]
         if flagged:  # whole records of this chunk, for the lanes' own judgement
             rows = batch.run(z_start, inputs, count)[1]

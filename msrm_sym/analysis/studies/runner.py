@@ -19,7 +19,7 @@ import math
 import time
 from pathlib import Path
 
-from .backends import BACKENDS, _import_distributed, default_workers, execute
+from .backends import BACKENDS, default_workers, execute, import_distributed
 from .store import ProgressFile
 from .tasks import StudySpec, Task, prepare, run_batch
 
@@ -64,7 +64,7 @@ def check_backend(backend: str, workers: int | None, scheduler: str | None,
     if scheduler is not None and backend != "dask":
         raise ValueError("scheduler is only for backend='dask'")
     if backend == "dask":
-        _import_distributed()  # the one-line error before any work
+        import_distributed()  # the one-line error before any work
     workers = default_workers() if workers is None else workers
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")

@@ -12,7 +12,7 @@ from ...simulation.metrics import metric_sums
 
 
 def series_columns(n_modules: int) -> tuple[int, slice, slice]:
-    """Record columns (plant.record_layout) a study keeps of a run: t, q (2n), q_r (2n).
+    """Record columns (closed_loop.record_layout) a study keeps of a run: t, q (2n), q_r (2n).
 
     Slices, not index arrays: the metrics' sums depend on the memory layout of the error
     (numpy sums a C-ordered and an F-ordered array in different orders), and basic slicing
@@ -27,6 +27,6 @@ def series_metrics(t: np.ndarray, q: np.ndarray, q_r: np.ndarray,
                    chart: str) -> dict[str, np.ndarray]:
     """The Eq. 48 metrics of P runs' summed curvature error, from their series t (P, N),
     q and q_r (P, N, 2n) in ``chart``: name -> (P,), each run's bit-identical to the same
-    run alone (metrics.metric_sums)."""
+    run alone (simulation/metrics.py metric_sums)."""
     # the curvature of each module in either chart (|kappa| in the curvature vector)
     return metric_sums(t, curvature(q, chart) - curvature(q_r, chart))

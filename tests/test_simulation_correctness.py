@@ -162,9 +162,10 @@ def test_non_finite_torque_names_its_column():
 
 def test_record_check_fast_path_agrees_with_the_row_by_row_test():
     """check_records accepts the common chunk with two reductions (the sum of all entries,
-    one comparison of all bounded values): entries whose sum overflows to inf while each is
-    finite are no divergence, and a single inf, a NaN (among huge values that would hide it
-    from a plain maximum) or one bound crossed in any row still names its column."""
+    one comparison of all bounded values): entries of an unbounded column (the true load
+    tau_e) whose sum overflows to inf while each is finite are no divergence, and a single
+    inf, a NaN (among huge values that would hide it from a plain maximum) or one bound
+    crossed in any row still names its column."""
     from msrm_sym.control.closed_loop import record_layout
     from msrm_sym.simulation.divergence import check_records
 
@@ -172,7 +173,7 @@ def test_record_check_fast_path_agrees_with_the_row_by_row_test():
     lay = record_layout(sc.n_modules)
     rows = np.zeros((50, lay["log"].stop))
     tau = lay["tau_c"].start
-    rows[:, tau] = 1e308  # finite, but the sum of the column overflows
+    rows[:, lay["tau_e"]] = 1e308  # finite, but the sum of the columns overflows
     with np.errstate(over="ignore"):
         assert not np.isfinite(rows.sum())
     with warnings.catch_warnings():

@@ -1,30 +1,47 @@
-"""When a run has left the valid region, and which coordinate left it.
+"""When a run has left the valid region, and which signal left it.
 
 A run has diverged as soon as, at any controller tick or after the last period:
 
 * any recorded value (time, q, qd, torques, loads, force, controller log) or the controller
   state is not finite;
-* a curvature |kappa_i| exceeds ``kappa_limit`` [1/m];
-* a bending-plane angle |phi_i| exceeds ``phi_limit`` [rad] (the plane winding around);
+* a curvature |kappa_i| exceeds ``kappa_limit`` [1/m], of the plant (q) or of the impedance
+  reference (q_r);
+* a bending-plane angle |phi_i| exceeds ``phi_limit`` [rad] (the plane winding around), of
+  q or q_r;
 * a curvature rate |kappa_dot_i| exceeds ``kappa_rate_limit`` [1/(m s)] or a bending-plane
-  rate |phi_dot_i| exceeds ``phi_rate_limit`` [rad/s].
+  rate |phi_dot_i| exceeds ``phi_rate_limit`` [rad/s], of qd or qd_r;
+* a generalized force of the controller, the commanded tau_c, the observer residual r or
+  the subtracted load estimate tau_hat_e, exceeds ``force_limit`` [N m^2 | N m] in
+  magnitude;
+* an entry of the adaptation estimate Dhat exceeds ``adaptation_limit`` (its units).
+
+A run whose plant is held by saturated cables can still run away inside the controller
+(its reference, its torque demand, its estimates): those bounds make that divergence too.
 
 In the curvature-vector chart (kappa_x, kappa_y) the curvature bounds apply to each module's
 |kappa| = |(kappa_x, kappa_y)| and |(kappa_x_dot, kappa_y_dot)|; phi is no coordinate there
 (undefined when straight, and a winding bending plane is no singularity of that model), so
 ``phi_limit`` and ``phi_rate_limit`` are not used.
 
-The limits are scenario keys (``[run]`` section, defaults in ``scenario.Scenario``).
+The limits are scenario keys (``[run]`` section, defaults in ``scenario.Scenario``);
+``force_limit`` and ``adaptation_limit`` default to values derived from the robot and the
+other limits (:func:`limit_value`).
 """
 
 from __future__ import annotations
 
 import functools
+import math
+from typing import NamedTuple
 
 import numpy as np
 
 from ..control.closed_loop import record_layout
-from ..control.step import log_layout
+from ..control.step import log_layout, state_layout
+
+#: ``force_limit`` by default: this many times the largest elastic generalized force of a
+#: module held at the coordinate limits (docs/design.md §5, Divergence).
+FORCE_LIMIT_FACTOR = 1000.0
 
 
 class SimulationDiverged(RuntimeError):
@@ -76,6 +93,19 @@ _COORDINATES = (("kappa_limit", "kappa_rate_limit", "kappa", "kappa_dot"),
 #: The same in the curvature-vector chart (names only: its bounds are on |kappa|).
 _CV_NAMES = (("kappa_x", "kappa_x_dot"), ("kappa_y", "kappa_y_dot"))
 
+#: The bounded signals, in order: (name, where in a record: a record group or ``log.`` and a
+#: log entry, kind). A configuration or rate is bounded per coordinate by the chart's limits;
+#: a force by ``force_limit``, the adaptation by ``adaptation_limit``, entry by entry.
+SIGNALS: tuple[tuple[str, str, str], ...] = (
+    ("q", "q", "configuration"), ("qd", "qd", "rate"),
+    ("q_r", "log.q_r", "configuration"), ("qd_r", "log.qd_r", "rate"),
+    ("tau_c", "tau_c", "force"), ("r", "log.r", "force"),
+    ("tau_hat_e", "log.tau_hat_e", "force"), ("Dhat", "log.Dhat", "adaptation"),
+)  # fmt: skip
+#: The limit keys of the scenario ([run]).
+LIMIT_KEYS: tuple[str, ...] = ("kappa_limit", "phi_limit", "kappa_rate_limit",
+                               "phi_rate_limit", "force_limit", "adaptation_limit")
+
 
 def coordinate_name(index: int, rate: bool = False, chart: str = "kappa_phi") -> str:
     """Name of q[index] (``"kappa_1"``, ``"phi_1"``; curvature vector ``"kappa_x_1"``, ...)
@@ -86,56 +116,135 @@ def coordinate_name(index: int, rate: bool = False, chart: str = "kappa_phi") ->
     return f"{entry[3] if rate else entry[2]}_{index // 2 + 1}"
 
 
+class _Bounds(NamedTuple):
+    """The bounded values of a record, for n modules and a chart (:func:`_bounds`)."""
+
+    columns: np.ndarray    # (C,) record columns of the bounded signals, SIGNALS order
+    first: np.ndarray      # (m,) position in ``columns`` of each bounded value's entry
+    second: np.ndarray     # (m,) its pair's position (|kappa| in the curvature vector), or C
+    keys: tuple[str, ...]  # (m,) limit key of each
+    names: tuple[str, ...]   # (m,) its name in a SimulationDiverged
+    signals: tuple[str, ...]  # (m,) the signal of each
+    indices: tuple[int, ...]  # (m,) its (first) index in its signal's vector
+
+
+def _signal_columns(n_modules: int, where: str) -> range:
+    if where.startswith("log."):
+        start = record_layout(n_modules)["log"].start
+        sl = log_layout(n_modules)[where[4:]]
+        return range(start + sl.start, start + sl.stop)
+    sl = record_layout(n_modules)[where]
+    return range(sl.start, sl.stop)
+
+
 @functools.lru_cache(maxsize=32)
-def _bounds(n: int, chart: str) -> tuple[tuple[str, ...], tuple[str, ...], tuple[int, ...]]:
-    """(limit keys, names, indices in q/qd) of the bounded values of :func:`_bounded`."""
-    if chart == "curvature_vector":
-        keys = ("kappa_limit",) * n + ("kappa_rate_limit",) * n
-        names = tuple(f"kappa_{i + 1}" for i in range(n)) + tuple(
-            f"kappa_dot_{i + 1}" for i in range(n))
-        return keys, names, tuple(2 * i for i in range(n)) * 2
-    keys = tuple(e[0] for e in _COORDINATES) * n + tuple(e[1] for e in _COORDINATES) * n
-    names = (tuple(coordinate_name(j) for j in range(2 * n))
-             + tuple(coordinate_name(j, rate=True) for j in range(2 * n)))
-    return keys, names, tuple(range(2 * n)) * 2
+def _bounds(n: int, chart: str) -> _Bounds:
+    columns: list[int] = []
+    first, second, keys, names, signals, indices = [], [], [], [], [], []
+    pairs: list[tuple[int, int]] = []
+    for name, where, kind in SIGNALS:
+        base = len(columns)
+        columns.extend(_signal_columns(n, where))
+        prefix = "" if name in ("q", "qd") else f"{name}."
+        rate = kind == "rate"
+        if kind in ("configuration", "rate") and chart == "curvature_vector":
+            for i in range(n):
+                pairs.append((base + 2 * i, base + 2 * i + 1))
+                keys.append("kappa_rate_limit" if rate else "kappa_limit")
+                names.append(f"{prefix}{'kappa_dot' if rate else 'kappa'}_{i + 1}")
+                signals.append(name)
+                indices.append(2 * i)
+            continue
+        for j in range(2 * n):
+            pairs.append((base + j, -1))
+            if kind in ("configuration", "rate"):
+                keys.append(_COORDINATES[j % 2][1 if rate else 0])
+                names.append(prefix + coordinate_name(j, rate=rate))
+            else:
+                keys.append("force_limit" if kind == "force" else "adaptation_limit")
+                names.append(f"{name}[{j}]")
+            signals.append(name)
+            indices.append(j)
+    size = len(columns)
+    first = np.array([a for a, _ in pairs])
+    second = np.array([size if b < 0 else b for _, b in pairs])
+    return _Bounds(np.array(columns), first, second, tuple(keys), tuple(names),
+                   tuple(signals), tuple(indices))
 
 
-def _bounded(sc, q: np.ndarray, qd: np.ndarray):
-    """The bounded values of rows ``q``, ``qd`` (k, 2n) in the scenario's chart: (values
-    (k, m), limits (m,), limit keys, names, indices in q/qd) of m bounds. (kappa, phi): |q_j|
-    and |qd_j| per coordinate. Curvature vector: per module |kappa| = |(kappa_x, kappa_y)| and
-    |kappa_dot| = |(kappa_x_dot, kappa_y_dot)|, no phi bound."""
-    if sc.parametrisation == "curvature_vector":
-        values = np.concatenate([np.hypot(q[:, 0::2], q[:, 1::2]),
-                                 np.hypot(qd[:, 0::2], qd[:, 1::2])], axis=1)
-    else:
-        values = np.abs(np.concatenate([q, qd], axis=1))
-    keys, names, indices = _bounds(sc.n_modules, sc.parametrisation)
-    return values, limits(sc), list(keys), list(names), list(indices)
+def bounded_columns(n_modules: int) -> np.ndarray:
+    """The record columns (plant.record_layout) of the bounded signals (SIGNALS order: q,
+    qd, q_r, qd_r, tau_c, r, tau_hat_e, Dhat; 2n each), shape (16 n,)."""
+    return _bounds(n_modules, "kappa_phi").columns
+
+
+def _values(b: _Bounds, magnitudes: np.ndarray) -> np.ndarray:
+    """The m bounded values (..., m) from the magnitudes (..., C) of the bounded columns:
+    one entry's magnitude, or hypot of a pair (hypot(x, 0) = |x| exactly)."""
+    padded = np.concatenate([magnitudes, np.zeros(magnitudes.shape[:-1] + (1,))], axis=-1)
+    return np.hypot(padded[..., b.first], padded[..., b.second])
+
+
+def limit_value(sc, key: str) -> float:
+    """The value of limit ``key`` (LIMIT_KEYS) of scenario ``sc``; ``force_limit`` and
+    ``adaptation_limit`` given as None are derived:
+
+    * force_limit = FORCE_LIMIT_FACTOR x the largest elastic generalized force of a module
+      at the limits, k_psi l^2 kappa_limit [N m^2] (the theta = kappa l spring) and, in
+      (kappa, phi), k_phi phi_limit [N m];
+    * adaptation_limit, Dhat in acceleration units: the acceleration that takes a coordinate
+      from rest past its rate limit in one period, max rate limit / period; in torque units
+      (``adaptation = "torque"``): force_limit.
+    """
+    value = getattr(sc, key)
+    if value is not None:
+        return float(value)
+    robot = sc.robot
+    kappa_phi = sc.parametrisation == "kappa_phi"
+    if key == "force_limit":
+        elastic = robot.k_psi * robot.length**2 * sc.kappa_limit
+        if kappa_phi:
+            elastic = max(elastic, robot.k_phi * sc.phi_limit)
+        return FORCE_LIMIT_FACTOR * elastic
+    if sc.adaptation == "torque":
+        return limit_value(sc, "force_limit")
+    rate = max(sc.kappa_rate_limit, sc.phi_rate_limit) if kappa_phi else sc.kappa_rate_limit
+    return rate / sc.period
 
 
 def limits(sc) -> np.ndarray:
-    """The limits (m,) of :func:`_bounded`'s m bounded values, in its order."""
-    return np.array([getattr(sc, k) for k in _bounds(sc.n_modules, sc.parametrisation)[0]])
+    """The limits (m,) of the bounded values, in the order of :func:`bounds_from_largest`."""
+    by_key = {key: limit_value(sc, key) for key in LIMIT_KEYS}
+    return np.array([by_key[k] for k in _bounds(sc.n_modules, sc.parametrisation).keys])
+
+
+def _first_over(sc, vectors: dict[str, np.ndarray]):
+    """The first bound that the given signals (name -> vector, SIGNALS names) cross: (name,
+    index, signed value (the magnitude for a |kappa| bound), limit, limit key), or None."""
+    b = _bounds(sc.n_modules, sc.parametrisation)
+    size = b.columns.size
+    cache: dict[str, float] = {}
+    for m, signal in enumerate(b.signals):
+        vector = vectors.get(signal)
+        if vector is None:
+            continue
+        j = b.indices[m]
+        value = (float(vector[j]) if b.second[m] == size
+                 else math.hypot(float(vector[j]), float(vector[j + 1])))
+        key = b.keys[m]
+        if key not in cache:
+            cache[key] = limit_value(sc, key)
+        if abs(value) > cache[key]:
+            return b.names[m], j, value, cache[key], key
+    return None
 
 
 def first_excess(sc, q, qd) -> tuple[str, int, float, float, str] | None:
-    """The first bound one state (q, qd), 2n values each, crosses in the scenario's chart:
-    (name, index, signed value (the magnitude for a |kappa| bound), limit, limit key), or
-    None inside the valid region."""
-    q = np.asarray(q, float).reshape(1, -1)
-    qd = np.asarray(qd, float).reshape(1, -1)
-    values, limits, keys, names, indices = _bounded(sc, q, qd)
-    over = np.flatnonzero(values[0] > limits)
-    if not over.size:
-        return None
-    m = int(over[0])
-    j = indices[m]
-    if sc.parametrisation == "curvature_vector":
-        value = float(values[0, m])
-    else:
-        value = float((q if m < q.shape[1] else qd)[0, j])
-    return names[m], j, value, float(limits[m]), keys[m]
+    """The first bound one plant state (q, qd), 2n values each, crosses in the scenario's
+    chart: (name, index, signed value (the magnitude for a |kappa| bound), limit, limit key),
+    or None inside the valid region."""
+    return _first_over(sc, {"q": np.asarray(q, float).ravel(),
+                            "qd": np.asarray(qd, float).ravel()})
 
 
 def _record_column(n_modules: int, column: int, chart: str = "kappa_phi") -> tuple[str, int]:
@@ -155,12 +264,6 @@ def _record_column(n_modules: int, column: int, chart: str = "kappa_phi") -> tup
     raise IndexError(column)  # pragma: no cover - every column is in the layout
 
 
-@functools.lru_cache(maxsize=16)
-def _state_columns(n_modules: int) -> tuple[slice, slice]:
-    lay = record_layout(n_modules)
-    return lay["q"], lay["qd"]
-
-
 def check_records(sc, rows: np.ndarray, total: float | None = None,
                   largest: np.ndarray | None = None) -> None:
     """Raise SimulationDiverged at the first record row (plant.record_layout) outside the
@@ -178,12 +281,13 @@ def check_records(sc, rows: np.ndarray, total: float | None = None,
         Each record entry's largest magnitude over the rows, shape (record size,).
 
     ``total`` and ``largest`` are what a predicated chunk computes while it writes the rows
-    (shared.PredicatedChunkHandle.run_ticks): given, the common case reads no row back;
-    not given, they are computed from ``rows``.
+    (runtime/chunk_handle.py): given, the common case reads no row back; not given, they are
+    computed from ``rows``.
     """
     if not rows.shape[0]:
         return
-    q_cols, qd_cols = _state_columns(sc.n_modules)
+    b = _bounds(sc.n_modules, sc.parametrisation)
+    lim = limits(sc)
     # The common case in two reductions (a fraction of the row-by-row test's time, which a
     # fused run pays every chunk): the sum of all entries is finite only if each is (a NaN
     # or inf makes it NaN or inf; a finite overflow only sends the rows to the exact test
@@ -191,73 +295,64 @@ def check_records(sc, rows: np.ndarray, total: float | None = None,
     if total is None:
         with np.errstate(over="ignore", invalid="ignore"):
             total = rows.sum()
-    if np.isfinite(total) and _within_bounds(sc, rows, largest):
-        return
-    values, limits, _, _, _ = _bounded(sc, rows[:, q_cols], rows[:, qd_cols])
+    if np.isfinite(total):
+        top = (np.abs(rows[:, b.columns]).max(axis=0) if largest is None
+               else largest[b.columns])
+        bound, factor = bounds_from_largest(sc.n_modules, sc.parametrisation, top)
+        if (bound <= lim * factor).all():
+            return
+    values = _values(b, np.abs(rows[:, b.columns]))
     # NaN compares False, so the finiteness test is what catches it.
-    bad = ~np.isfinite(rows).all(axis=1) | (values > limits).any(axis=1)
+    bad = ~np.isfinite(rows).all(axis=1) | (values > lim).any(axis=1)
     if not bad.any():
         return
     lay = record_layout(sc.n_modules)
-    row = rows[int(np.argmax(bad))]
+    k = int(np.argmax(bad))
+    row = rows[k]
     t, state = row[lay["t"]][0], np.concatenate([row[lay["q"]], row[lay["qd"]]])
     nonfinite = np.flatnonzero(~np.isfinite(row))
     if nonfinite.size:
         name, index = _record_column(sc.n_modules, int(nonfinite[0]), sc.parametrisation)
         raise SimulationDiverged(t, state, name, index, row[nonfinite[0]])
-    _check_bounds(sc, t, row[lay["q"]], row[lay["qd"]])
+    m = int(np.argmax(values[k] > lim))
+    column = b.columns[b.first[m]]
+    value = float(values[k, m]) if b.second[m] < b.columns.size else float(row[column])
+    raise SimulationDiverged(t, state, b.names[m], b.indices[m], value, float(lim[m]),
+                             b.keys[m])
 
 
-def _within_bounds(sc, rows: np.ndarray, largest: np.ndarray | None) -> bool:
-    """Whether every row's bounded values (finite rows: the caller has checked the sum) are
-    within their limits, from ``largest`` (each record entry's largest magnitude, computed
-    from ``rows`` when not given): see :func:`bounds_from_largest`."""
-    q_cols, qd_cols = _state_columns(sc.n_modules)
-    if largest is None:
-        largest_q = np.abs(rows[:, q_cols]).max(axis=0)
-        largest_qd = np.abs(rows[:, qd_cols]).max(axis=0)
-    else:
-        largest_q, largest_qd = largest[q_cols], largest[qd_cols]
-    bound, factor = bounds_from_largest(sc.parametrisation, largest_q, largest_qd)
-    return bool((bound <= limits(sc) * factor).all())
-
-
-def bounds_from_largest(chart: str, largest_q: np.ndarray, largest_qd: np.ndarray
+def bounds_from_largest(n_modules: int, chart: str, largest: np.ndarray
                         ) -> tuple[np.ndarray, float]:
-    """Upper bounds of :func:`_bounded`'s values over rows whose q and qd entries have the
-    largest magnitudes ``largest_q``, ``largest_qd`` (..., 2n), shape (..., m), and the factor
-    of the limits they are held to. (kappa, phi): each bounded value is one entry's magnitude,
-    so the bounds are the largest values exactly (factor 1). Curvature vector: hypot(largest
-    |kappa_x|, largest |kappa_y|) of a module bounds its |kappa| in every row, to a few
-    roundings, so the factor 1 - 8 eps accepts only rows that pass and sends anything closer
-    to the exact test."""
-    if chart == "curvature_vector":
-        bound = np.concatenate([np.hypot(largest_q[..., 0::2], largest_q[..., 1::2]),
-                                np.hypot(largest_qd[..., 0::2], largest_qd[..., 1::2])],
-                               axis=-1)
-        return bound, 1 - 8 * np.finfo(float).eps
-    return np.concatenate([largest_q, largest_qd], axis=-1), 1.0
+    """Upper bounds (..., m) of the m bounded values over rows whose bounded columns
+    (:func:`bounded_columns`) have the largest magnitudes ``largest`` (..., 16 n), and the
+    factor of the limits (:func:`limits`) they are held to. A bounded value that is one
+    entry's magnitude is bounded by its largest exactly (factor 1). Curvature vector:
+    hypot(largest |kappa_x|, largest |kappa_y|) of a module bounds its |kappa| in every row,
+    to a few roundings, so the factor 1 - 8 eps accepts only rows that pass and sends
+    anything closer to the exact test."""
+    b = _bounds(n_modules, chart)
+    factor = 1 - 8 * np.finfo(float).eps if chart == "curvature_vector" else 1.0
+    return _values(b, largest), factor
 
 
 def check_final(sc, x: np.ndarray, controller_state: np.ndarray) -> None:
     """Raise SimulationDiverged if the state after the last period, x = [q, qd] (4n,) at
-    t = n_ticks * period, or the controller state there is outside the valid region."""
+    t = n_ticks * period, or the controller state there (its q_r, qd_r and Dhat bounded as
+    in the records) is outside the valid region."""
     nq = 2 * sc.n_modules
     t = sc.n_ticks * sc.period
     x = np.asarray(x, float)
-    for vector, kind in ((x[:nq], "q"), (x[nq:], "qd"),
-                         (np.asarray(controller_state, float), "state")):
+    state = np.asarray(controller_state, float)
+    for vector, kind in ((x[:nq], "q"), (x[nq:], "qd"), (state, "state")):
         bad = np.flatnonzero(~np.isfinite(vector))
         if bad.size:
             j = int(bad[0])
             label = (f"controller_state[{j}]" if kind == "state"
                      else coordinate_name(j, rate=kind == "qd", chart=sc.parametrisation))
             raise SimulationDiverged(t, x, label, j, vector[j])
-    _check_bounds(sc, t, x[:nq], x[nq:])
-
-
-def _check_bounds(sc, t: float, q: np.ndarray, qd: np.ndarray) -> None:
-    over = first_excess(sc, q, qd)
+    blocks = state_layout(sc.n_modules)
+    over = _first_over(sc, {"q": x[:nq], "qd": x[nq:],
+                            **{name: state[blocks[name]] for name in ("q_r", "qd_r", "Dhat")}})
     if over is not None:
         name, j, value, limit, key = over
-        raise SimulationDiverged(t, np.concatenate([q, qd]), name, j, value, limit, key)
+        raise SimulationDiverged(t, x, name, j, value, limit, key)

@@ -17,9 +17,12 @@ fields (the paper's scenario, ``msrm_sym/data/paper.toml``, documents every key)
     rk4_substeps, 1 .. MAX_RK4_SUBSTEPS; initial_q, initial_qd, set_point (2n each;
     default: the paper's start pattern, zero velocity, set point 0); divergence bounds
     (simulation/divergence.py), each > 0: kappa_limit [1/m] (40), phi_limit [rad] (2 pi),
-    kappa_rate_limit [1/(m s)] (200), phi_rate_limit [rad/s] (200); in the curvature-vector
-    chart the kappa bounds apply to each module's |kappa| = |(kappa_x, kappa_y)| and its
-    rate, and there is no phi bound (phi is not a coordinate there).
+    kappa_rate_limit [1/(m s)] (200), phi_rate_limit [rad/s] (200), each also on the
+    impedance reference q_r, qd_r; force_limit [N m^2 | N m] on the controller's
+    generalized forces and adaptation_limit on its estimate Dhat (left out: derived from the
+    robot, divergence.limit_value); in the curvature-vector chart the kappa bounds apply to
+    each module's |kappa| = |(kappa_x, kappa_y)| and its rate, and there is no phi bound
+    (phi is not a coordinate there).
 [controller] name (absm | sm | pd), adaptation (acceleration | torque), load_compensation
     (default | observer | ideal | none), observer (coriolis | paper), K_I [1/s] > 0;
     [controller.gains] any Gains field but K_I (K_P, K_D, eps, nu, gamma, lam, delta, eta,
@@ -136,6 +139,13 @@ class Scenario:
         Divergence bound on |kappa_dot| [1/(m s)] > 0.
     phi_rate_limit : float
         Divergence bound on |phi_dot| [rad/s] > 0.
+    force_limit : float or None
+        Divergence bound on each entry of the commanded generalized force tau_c, the
+        observer residual r and the load estimate tau_hat_e [N m^2 | N m] > 0; None:
+        derived from the robot (simulation/divergence.py, limit_value).
+    adaptation_limit : float or None
+        Divergence bound on each entry of the adaptation estimate Dhat (its units) > 0;
+        None: derived from the rate limits and the period (limit_value).
     controller : {"absm", "sm", "pd"}
         Control law (``[controller] name``; Eq. 20, 24, 25).
     adaptation : {"acceleration", "torque"}
@@ -185,6 +195,8 @@ class Scenario:
     phi_limit: float = 2 * math.pi
     kappa_rate_limit: float = 200.0
     phi_rate_limit: float = 200.0
+    force_limit: float | None = None
+    adaptation_limit: float | None = None
     controller: str = "absm"
     adaptation: str = "acceleration"
     load_compensation: str = "default"

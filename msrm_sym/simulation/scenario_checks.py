@@ -20,6 +20,8 @@ from .divergence import first_excess
 UNCERTAINTY_MODES: tuple[str, ...] = ("uniform", "random")
 #: The divergence bounds (simulation/divergence.py), scenario keys of [run].
 LIMITS = ("kappa_limit", "phi_limit", "kappa_rate_limit", "phi_rate_limit")
+#: The divergence bounds whose default (None) is derived (divergence.limit_value).
+DERIVED_LIMITS = ("force_limit", "adaptation_limit")
 LOAD_MODES: tuple[str, ...] = ("default", "observer", "ideal", "none")
 #: The RK4 sub-steps are unrolled into the generated plant, so its C grows with the count
 #: and the first build faster than linearly (2 cores: 16 -> 3 s, 128 -> 17 s, 512 -> 9 min).
@@ -47,6 +49,9 @@ def check_fields(sc) -> None:
 
     for name in ("duration", "period", "K_I", "alpha", *LIMITS):
         positive(name)
+    for name in DERIVED_LIMITS:
+        if getattr(sc, name) is not None:
+            positive(name)
     if (isinstance(sc.rk4_substeps, bool) or not isinstance(sc.rk4_substeps, int)
             or not 1 <= sc.rk4_substeps <= MAX_RK4_SUBSTEPS):
         raise ValueError(

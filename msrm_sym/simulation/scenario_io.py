@@ -45,6 +45,7 @@ _SECTIONS = {
             "initial_q": "initial_q", "initial_qd": "initial_qd", "set_point": "set_point",
             "kappa_limit": "kappa_limit", "phi_limit": "phi_limit",
             "kappa_rate_limit": "kappa_rate_limit", "phi_rate_limit": "phi_rate_limit",
+            "force_limit": "force_limit", "adaptation_limit": "adaptation_limit",
             "actuation": "actuation"},
     "controller": {"name": "controller", "adaptation": "adaptation",
                    "load_compensation": "load_compensation", "observer": "observer",
@@ -338,8 +339,9 @@ def scenario_to_dict(sc) -> dict:
                for section, table in _SECTIONS.items()}
     out: dict = {"robot": sc.robot.to_dict(), "model": {"parametrisation": sc.parametrisation}}
     for section, names in inverse.items():
+        # a limit left to its derived default (None) has no TOML form: left out
         out[section] = {key: getattr(sc, field) for field, key in names.items()
-                        if field != "profile"}
+                        if field != "profile" and getattr(sc, field) is not None}
     for key in ("initial_q", "initial_qd", "set_point"):
         out["run"][key] = list(out["run"][key])
     if sc.gains is not None:

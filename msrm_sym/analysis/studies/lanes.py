@@ -23,12 +23,13 @@ import numpy as np
 from ...control.closed_loop import record_layout
 from ...simulation.divergence import (
     SimulationDiverged,
+    bounded_columns,
     bounds_from_largest,
     check_final,
     check_records,
     limits,
 )
-from .series import series_columns, series_metrics
+from .series import series_metrics
 
 #: Fewest runs worth an 8-lane call: one costs about 2-4 single rollouts
 #: (benchmarks/bench_montecarlo.py: 8 lanes keeping a study's record entries run 2.3-3.8x
@@ -95,12 +96,11 @@ def group_tasks(prepared: list[tuple], lanes: int) -> tuple[list[list[int]], lis
 
 
 def study_columns(n_modules: int) -> np.ndarray:
-    """The record entries (plant.record_layout) a batched study keeps per tick: t, q, qd
-    (the divergence bounds) and q_r (the metrics), in this order."""
-    t_col, q_cols, qr_cols = series_columns(n_modules)
-    qd = record_layout(n_modules)["qd"]
-    return np.r_[t_col, np.arange(q_cols.start, q_cols.stop), np.arange(qd.start, qd.stop),
-                 np.arange(qr_cols.start, qr_cols.stop)]
+    """The record entries (plant.record_layout) a batched study keeps per tick: t, then the
+    bounded signals (divergence.bounded_columns: q, qd, q_r, ...; q and q_r are what the
+    metrics read), in this order."""
+    t_col = record_layout(n_modules)["t"]
+    return np.r_[np.arange(t_col.start, t_col.stop), bounded_columns(n_modules)]
 
 
 def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
@@ -110,9 +110,9 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
     (N, 2n) for a trace) or (None, SimulationDiverged), judged at the same tick by the same
     checks as ``fused_rollout``.
 
-    The C keeps only t, q, qd and q_r of each record (BatchedRollout.run_columns) with a
-    flag per lane for a non-finite entry anywhere in its records; the bounds are tested on
-    q, qd of all lanes at once. A lane flagged in a chunk of ticks has that chunk run again
+    The C keeps only t and the bounded signals of each record (BatchedRollout.run_columns)
+    with a flag per lane for a non-finite entry anywhere in its records; the bounds are
+    tested on all lanes at once. A lane flagged in a chunk of ticks has that chunk run again
     from its start with whole records, and divergence.check_records judges it on them: the
     same first bad row, coordinate and message as a single rollout.
 
@@ -133,7 +133,7 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
     first = scenarios[0]
     n_lanes, n_ticks, nq = len(scenarios), first.n_ticks, 2 * first.n_modules
     columns = study_columns(first.n_modules)
-    kq, kqd, kqr = slice(1, 1 + nq), slice(1 + nq, 1 + 2 * nq), slice(1 + 2 * nq, 1 + 3 * nq)
+    kq, kqr = slice(1, 1 + nq), slice(1 + 2 * nq, 1 + 3 * nq)  # q, qd, q_r, ...
     lane_limits = np.array([limits(sc) for sc in scenarios])  # (P, m)
     out = np.empty((batch.lanes, n_ticks, columns.size))
     largest = np.empty((n_lanes, columns.size))  # per lane and kept entry, per chunk
@@ -145,8 +145,8 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
         z, series, finite = batch.run_columns(z, inputs, count, columns, out, start, largest)
         # each lane's bounded values from its largest magnitudes (the C's); a lane flagged
         # by a conservative bound is judged exactly on its whole records below
-        bound, factor = bounds_from_largest(first.parametrisation, largest[:, kq],
-                                            largest[:, kqd])
+        bound, factor = bounds_from_largest(first.n_modules, first.parametrisation,
+                                            largest[:, 1:])
         over = ~(bound <= lane_limits * factor).all(axis=1)
         flagged = [p for p in np.flatnonzero(~finite | over) if errors[p] is None]
         if flagged:  # whole records of this chunk, for the lanes' own judgement

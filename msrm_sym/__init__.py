@@ -16,6 +16,7 @@ from .simulation import (  # noqa: E402
     SimulationResult,
     load_result,
     load_scenario,
+    preset,
     simulate,
 )
 
@@ -52,7 +53,7 @@ __all__ = [
     "CompiledModel", "ControlOptions", "Gains", "ParametricProfile", "RobotParams", "Scenario",
     "SimulationDiverged",
     "SimulationResult", "SymbolicModel", "check_impedance", "get_profile", "load",
-    "load_result", "load_scenario", "repair_profile", "simulate",
+    "load_result", "load_scenario", "preset", "repair_profile", "simulate",
     "animate", "equilibrium", "plot_result", "plot_shape", "to_statespace",
     "montecarlo", "sweep",
 ]

@@ -28,7 +28,7 @@ from .codegen.__main__ import main as codegen_main
 from .firmware.pil import pil_main
 from .params import RobotParams
 from .runtime.loader import build_time_estimate
-from .simulation import simulate
+from .simulation import PRESETS, preset, simulate
 from .simulation.scenario_io import canonical_key
 from .summary import model_summary
 
@@ -73,6 +73,8 @@ def _scenario_overrides(args, keys: tuple[str, ...] = ("controller", "pu")) -> d
         if getattr(args, key, None) is not None:
             over[key] = getattr(args, key)
 
+    name = getattr(args, "preset", None)
+    chosen = {canonical_key(k): v for k, v in (preset(name) if name else {}).items()}
     given = {}
     for raw, value in parse_assignments(getattr(args, "set", None)).items():
         key = canonical_key(raw)  # one scheme: uncertainty.level is pu
@@ -82,7 +84,7 @@ def _scenario_overrides(args, keys: tuple[str, ...] = ("controller", "pu")) -> d
             raise BadInput(f"--set {raw} given twice (also as {given[key]})")
         given[key] = raw
         over[key] = value
-    return over
+    return {**{k: v for k, v in chosen.items() if k not in over}, **over}
 
 
 def _cmd_simulate(args) -> int:
@@ -226,6 +228,10 @@ def build_parser() -> argparse.ArgumentParser:
                        "(uncertainty.level=0.25, impedance.profile.m0=5, robot.mass=0.3; "
                        "flat names such as pu work too): a TOML value or one bare word "
                        "(controller.name=sm), not null; repeatable")
+        p.add_argument("--preset", choices=tuple(PRESETS), default=None,
+                       help="a named set of scenario keys: paper (the paper's laws) or "
+                       "robust (leaky, bounded adaptation with anti-windup and prioritised "
+                       "allocation, for tasks beyond the paper's); --set keys win")
         p.add_argument("--out", default=default_out, help="output directory")
         p.add_argument("--parametrisation", choices=("kappa_phi", "curvature_vector"),
                        help="the model's chart: the paper's (kappa, phi) or the curvature "

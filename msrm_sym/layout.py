@@ -109,8 +109,8 @@ def gains() -> Layout:
     Returns
     -------
     Layout
-        ``gains``: K_P, K_D, eps, nu, gamma, lambda, delta, eta, K_I, rho, dt (all numbers;
-        the controller choice and the 0/1 flags are :func:`options`).
+        ``gains``: K_P, K_D, eps, nu, gamma, lambda, delta, eta, K_I, rho, sigma, dhat_max,
+        dt (all numbers; the controller choice and the 0/1 flags are :func:`options`).
     """
     entries = (
         Entry("K_P", "1/s^2", "PD position gain (Eq. 25)", default=125.0, **_POS),
@@ -128,6 +128,10 @@ def gains() -> Layout:
         Entry("rho", "m^2", "regularisation of J^T J + rho I (task-space impedance only; "
               "0 is regular in the curvature-vector chart, singular at kappa = 0 in kappa, phi)",
               default=1e-4, low=0.0),
+        Entry("sigma", "1/s", "leakage of the adaptation, Dhat_dot = -eta s - sigma Dhat "
+              "(sigma-modification; 0: the paper's law)", default=0.0, low=0.0),
+        Entry("dhat_max", "Dhat units", "projection bound: every Dhat entry kept in "
+              "[-dhat_max, dhat_max] (0: no bound, the paper's law)", default=0.0, low=0.0),
         Entry("dt", "s", "controller period (zero-order hold)", default=1e-3, **_POS),
     )
     return Layout("gains", "MSRM_GAIN", "gains of the controller step (Table 1)", entries)
@@ -141,7 +145,8 @@ def options() -> Layout:
     -------
     Layout
         ``options``: controller (a choice, :data:`CONTROLLERS`), adapt_torque_units,
-        comp_observer, comp_ideal, observer_coriolis (0/1 flags).
+        comp_observer, comp_ideal, observer_coriolis, realised_force, adapt_hold_saturated
+        (0/1 flags).
     """
     entries = (
         Entry("controller", "1", "control law: ABSM (Eq. 20), SM (Eq. 24), PD (Eq. 25)",
@@ -154,6 +159,12 @@ def options() -> Layout:
               default=0.0, flag=True),
         Entry("observer_coriolis", "1", "1: observer with the C^T qd term (Eq. 39); 0: Eq. 40",
               default=1.0, flag=True),
+        Entry("realised_force", "1", "1: the actuators apply the allocation (tendons): the "
+              "observer integrates the realised force tau - tau_unrealised", default=0.0,
+              flag=True),
+        Entry("adapt_hold_saturated", "1", "1 (with realised_force): no adaptation in a "
+              "module whose cables saturated this period (anti-windup)", default=0.0,
+              flag=True),
     )
     return Layout("options", "MSRM_OPTION", "controller choice and 0/1 flags of the step",
                   entries)
@@ -166,8 +177,8 @@ def actuators() -> Layout:
 
     Defaults: a 2 N pretension keeps every cable taut; T_max = 60 N is a
     Bowden-cable-driven tendon well inside a 0.5 mm Dyneema line's rating and gives a
-    tension spread of 58 N, against the about 20 N the curvature-vector controllers need in
-    the paper scenario, so that run allocates without saturating. The chambers (off by
+    tension spread of 58 N, against the at most 37.2 N the curvature-vector controllers need
+    in the paper scenario, so that run allocates without saturating. The chambers (off by
     default) are pneumatic pairs between the cables (at sigma_j + pi/3, "alternately
     displaced", Sec. 2) with an effective area of a 10 mm bore, 2 bar maximum and a 25 mm
     moment arm; they take ``chamber_share`` of the demand, the cables the rest.
@@ -176,7 +187,7 @@ def actuators() -> Layout:
     -------
     Layout
         ``actuators``: T_min, T_max, chambers, chamber_share, chamber_arm, chamber_area,
-        p_max, rank_tol.
+        p_max, rank_tol, prioritised.
     """
     entries = (
         Entry("T_min", "N", "cable pretension: lower bound of every tension (pull only)",
@@ -196,6 +207,9 @@ def actuators() -> Layout:
         Entry("rank_tol", "1", "a module's chart Jacobian with reciprocal condition below "
               "this is reported rank deficient and solved by damped least squares",
               default=1e-3, low=0.0, low_open=True, high=1.0),
+        Entry("prioritised", "1", "1: a saturated module realises its curvature force first "
+              "and the bending-plane force from what the spread leaves; 0: the whole demand "
+              "scaled", default=0.0, flag=True),
     )
     return Layout("actuators", "MSRM_ACT", "actuator limits of the force allocation",
                   entries)

@@ -164,9 +164,12 @@ def test_default_gains_vector_layout():
     for name, value in table1.items():
         assert g[name] == value, name
     assert g["lambda"] == 10.5 and g["K_I"] == 200 and g["dt"] == 1e-3
-    assert len(g) == 11 and len(o) == 5
+    assert len(g) == 13 and len(o) == 7
     assert o["controller"] == 0 and o["comp_observer"] == 1 and o["comp_ideal"] == 0
     assert o["adapt_torque_units"] == 0 and o["observer_coriolis"] == 1
+    # the adaptation as Eq. 20 prints it: no leakage, no bound, no hold; the demand observed
+    assert g["sigma"] == 0 and g["dhat_max"] == 0
+    assert o["realised_force"] == 0 and o["adapt_hold_saturated"] == 0
     pd = dict(zip(OPTION_NAMES, options_vector(ControlOptions(controller="pd"))))
     assert pd["controller"] == 2 and pd["comp_observer"] == 0
     assert ControlOptions(controller="pd").load_compensation == "none"

@@ -33,17 +33,56 @@ RUNAWAY_REFERENCE = {
 CONTROLLER_SIGNALS = ("q_r.", "qd_r.", "tau_c[", "r[", "tau_hat_e[", "Dhat[")
 
 
-@pytest.mark.parametrize("engine", ENGINES)
-def test_runaway_reference_under_saturated_cables_is_divergence(engine):
-    """The reproducer returned max|q_r| 4.8e36 and IAE 7.9e33 as a valid run; it now raises
-    SimulationDiverged naming a controller signal, in both single-run engines."""
+def _step_integrating_the_demand():
+    """The compiled-from-CasADi controller step as a Python controller_step, with the
+    options' realised_force flag forced to 0: the observer integrates the demanded force,
+    as every step did before the flag (the reproducer's configuration)."""
+    from msrm_sym.control.step import control_functions
+    from msrm_sym.symbolic.model_functions import Structure
+
+    step = control_functions(Structure())["step_task"].function
+    flag = layout.options().index("realised_force")
+
+    def demanded(t, q, qd, state, q0, params, gains, options, profile, tau_meas):
+        options = np.array(options, float)
+        options[flag] = 0.0
+        out = step(t, q, qd, state, q0, params, gains, options, profile, tau_meas,
+                   layout.actuators().defaults())
+        tau, state_next, log = (np.array(o).ravel() for o in out[:3])
+        return tau, state_next, log
+
+    return demanded
+
+
+def test_runaway_reference_under_saturated_cables_is_divergence():
+    """The reproducer returned max|q_r| 4.8e36, max|tau_c| 1.5e75 and IAE 7.9e33 as a valid
+    run: the observer integrated the demanded force that saturated cables did not produce,
+    so its residual, the reference it drives and the torque ran away while the plant was
+    held. That step (realised_force = 0) now raises SimulationDiverged naming a controller
+    signal while the plant is still inside its bounds."""
     with pytest.raises(ms.SimulationDiverged) as info:
-        ms.simulate("paper", engine=engine, **RUNAWAY_REFERENCE)
+        ms.simulate("paper", engine="python", controller_step=_step_integrating_the_demand(),
+                    **RUNAWAY_REFERENCE)
     exc = info.value
     assert exc.coordinate.startswith(CONTROLLER_SIGNALS), exc.coordinate
     assert exc.limit is not None and abs(exc.value) > exc.limit
-    assert np.isfinite(exc.state).all()  # the plant itself is still held
-    assert np.abs(exc.state[:4]).max() < 40.0
+    assert np.isfinite(exc.state).all() and np.abs(exc.state[:4]).max() < 40.0
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_tendon_observer_integrates_the_realised_force(engine):
+    """With tendon actuation the step's observer integrates the realised force (the
+    allocation's tau - tau_unrealised), so the reproducer is an ordinary run, and the
+    observer's own equation is the witness: its residual r settles on the true load tau_e
+    (J^T F), although the cables leave up to about 2.6 of the demand unrealised; a residual
+    of the demanded force would carry that unrealised part."""
+    kw = {**RUNAWAY_REFERENCE, "run.period": 0.001, "run.duration": 0.5}
+    run = ms.simulate("paper", engine=engine, **kw)
+    assert np.abs(run.q_r).max() < 1.0 and np.abs(run.tau_c).max() < 10.0
+    assert run.saturated.mean() > 0.5  # the cables saturate most of the run
+    unrealised = np.abs(run.tau_unrealised).max()
+    assert unrealised > 1.0
+    assert np.abs(run.tau_e_hat - run.tau_e)[-100:].max() < 0.01 * unrealised
 
 
 def test_controller_signals_are_judged_in_the_batched_lanes(monkeypatch):

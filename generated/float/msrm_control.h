@@ -4,7 +4,7 @@
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * chart kappa_phi, q = [kappa, phi]; linker symbols msrm_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 15c44e36b525099b, CasADi 3.8.2.
+ * Source hash faa13254d2e177c0, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -58,22 +58,22 @@ typedef char msrm_control_float_h_needs_casadi_real_float[(sizeof(casadi_real) =
  *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)
  *   arg[4] q0         4x1     [1/m, rad] set point (Omega_d)
  *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
- *   arg[6] gains      11x1    [mixed] gains (MSRM_GAIN_* in msrm_layout.h)
- *   arg[7] options    5x1     [1] controller choice and 0/1 flags (MSRM_OPTION_* in msrm_layout.h)
+ *   arg[6] gains      13x1    [mixed] gains (MSRM_GAIN_* in msrm_layout.h)
+ *   arg[7] options    7x1     [1] controller choice and 0/1 flags (MSRM_OPTION_* in msrm_layout.h)
  *   arg[8] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
  *   arg[9] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
- *   arg[10] actuators  8x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
+ *   arg[10] actuators  9x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        64x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 2867 arithmetic (3093 CasADi instructions with inputs, outputs and constants).
+ * Operations: 3234 arithmetic (3465 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 11 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 936 B, worst in-file call chain 936 B (library calls such as sinf not included).
+ * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
  * ------------------------------------------------------------------------------ */
 int msrm_control_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_checkout(void);
@@ -110,15 +110,15 @@ int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define MSRM_CONTROL_STEP_IN_PARAMS 5
 #define MSRM_CONTROL_STEP_IN_PARAMS_SIZE 19
 #define MSRM_CONTROL_STEP_IN_GAINS 6
-#define MSRM_CONTROL_STEP_IN_GAINS_SIZE 11
+#define MSRM_CONTROL_STEP_IN_GAINS_SIZE 13
 #define MSRM_CONTROL_STEP_IN_OPTIONS 7
-#define MSRM_CONTROL_STEP_IN_OPTIONS_SIZE 5
+#define MSRM_CONTROL_STEP_IN_OPTIONS_SIZE 7
 #define MSRM_CONTROL_STEP_IN_PROFILE 8
 #define MSRM_CONTROL_STEP_IN_PROFILE_SIZE 11
 #define MSRM_CONTROL_STEP_IN_TAU_MEAS 9
 #define MSRM_CONTROL_STEP_IN_TAU_MEAS_SIZE 4
 #define MSRM_CONTROL_STEP_IN_ACTUATORS 10
-#define MSRM_CONTROL_STEP_IN_ACTUATORS_SIZE 8
+#define MSRM_CONTROL_STEP_IN_ACTUATORS_SIZE 9
 #define MSRM_CONTROL_STEP_OUT_TAU 0
 #define MSRM_CONTROL_STEP_OUT_TAU_SIZE 4
 #define MSRM_CONTROL_STEP_OUT_STATE_NEXT 1
@@ -140,11 +140,11 @@ typedef struct msrm_control_step_in {
   const casadi_real* state; /* 20 element(s) [mixed] */
   const casadi_real* q0; /* 4 element(s) [1/m, rad] */
   const casadi_real* params; /* 19 element(s) [SI] */
-  const casadi_real* gains; /* 11 element(s) [mixed] */
-  const casadi_real* options; /* 5 element(s) [1] */
+  const casadi_real* gains; /* 13 element(s) [mixed] */
+  const casadi_real* options; /* 7 element(s) [1] */
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
-  const casadi_real* actuators; /* 8 element(s) [mixed] */
+  const casadi_real* actuators; /* 9 element(s) [mixed] */
 } msrm_control_step_in;
 typedef struct msrm_control_step_out {
   casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
@@ -202,22 +202,22 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
  *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)
  *   arg[4] q0         4x1     [1/m, rad] set point (Omega_d)
  *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
- *   arg[6] gains      11x1    [mixed] gains (MSRM_GAIN_* in msrm_layout.h)
- *   arg[7] options    5x1     [1] controller choice and 0/1 flags (MSRM_OPTION_* in msrm_layout.h)
+ *   arg[6] gains      13x1    [mixed] gains (MSRM_GAIN_* in msrm_layout.h)
+ *   arg[7] options    7x1     [1] controller choice and 0/1 flags (MSRM_OPTION_* in msrm_layout.h)
  *   arg[8] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
  *   arg[9] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
- *   arg[10] actuators  8x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
+ *   arg[10] actuators  9x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        64x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 5443 arithmetic (5670 CasADi instructions with inputs, outputs and constants).
+ * Operations: 5810 arithmetic (6042 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 11 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 1784 B (library calls such as sinf not included).
+ * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_task(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_task_checkout(void);
@@ -254,15 +254,15 @@ int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define MSRM_CONTROL_STEP_TASK_IN_PARAMS 5
 #define MSRM_CONTROL_STEP_TASK_IN_PARAMS_SIZE 19
 #define MSRM_CONTROL_STEP_TASK_IN_GAINS 6
-#define MSRM_CONTROL_STEP_TASK_IN_GAINS_SIZE 11
+#define MSRM_CONTROL_STEP_TASK_IN_GAINS_SIZE 13
 #define MSRM_CONTROL_STEP_TASK_IN_OPTIONS 7
-#define MSRM_CONTROL_STEP_TASK_IN_OPTIONS_SIZE 5
+#define MSRM_CONTROL_STEP_TASK_IN_OPTIONS_SIZE 7
 #define MSRM_CONTROL_STEP_TASK_IN_PROFILE 8
 #define MSRM_CONTROL_STEP_TASK_IN_PROFILE_SIZE 11
 #define MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS 9
 #define MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS_SIZE 4
 #define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS 10
-#define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS_SIZE 8
+#define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS_SIZE 9
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU 0
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU_SIZE 4
 #define MSRM_CONTROL_STEP_TASK_OUT_STATE_NEXT 1
@@ -284,11 +284,11 @@ typedef struct msrm_control_step_task_in {
   const casadi_real* state; /* 20 element(s) [mixed] */
   const casadi_real* q0; /* 4 element(s) [1/m, rad] */
   const casadi_real* params; /* 19 element(s) [SI] */
-  const casadi_real* gains; /* 11 element(s) [mixed] */
-  const casadi_real* options; /* 5 element(s) [1] */
+  const casadi_real* gains; /* 13 element(s) [mixed] */
+  const casadi_real* options; /* 7 element(s) [1] */
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
-  const casadi_real* actuators; /* 8 element(s) [mixed] */
+  const casadi_real* actuators; /* 9 element(s) [mixed] */
 } msrm_control_step_task_in;
 typedef struct msrm_control_step_task_out {
   casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
@@ -350,7 +350,7 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 224 B, worst in-file call chain 224 B (library calls such as sinf not included).
+ * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
  * ------------------------------------------------------------------------------ */
 int msrm_control_initial_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_initial_state_checkout(void);
@@ -431,7 +431,7 @@ static inline int msrm_control_initial_state_call(const msrm_control_initial_sta
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] configuration
  *   arg[1] tau        4x1     [N m^2 | N m] demanded generalized force
- *   arg[2] actuators  8x1     [mixed] actuator limits (MSRM_ACT_* in msrm_layout.h)
+ *   arg[2] actuators  9x1     [mixed] actuator limits (MSRM_ACT_* in msrm_layout.h)
  *   arg[3] params     19x1    [SI] nominal model parameters
  * Outputs:
  *   res[0] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives
@@ -440,11 +440,11 @@ static inline int msrm_control_initial_state_call(const msrm_control_initial_sta
  *   res[3] saturated  2x1     [1] 1: the module's demand was scaled
  *   res[4] rank_deficient 2x1     [1] 1: the module's chart Jacobian lost rank (rcond < rank_tol)
  *   res[5] rcond      2x1     [1] reciprocal condition of the scaled chart Jacobian
- * Operations: 563 arithmetic (619 CasADi instructions with inputs, outputs and constants).
+ * Operations: 871 arithmetic (928 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 6; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau_unrealised may be the memory of q; tau_unrealised may be the memory of tau; no other output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 256 B, worst in-file call chain 256 B (library calls such as sinf not included).
+ * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
  * ------------------------------------------------------------------------------ */
 int msrm_control_allocate(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_allocate_checkout(void);
@@ -473,7 +473,7 @@ int msrm_control_allocate_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, cas
 #define MSRM_CONTROL_ALLOCATE_IN_TAU 1
 #define MSRM_CONTROL_ALLOCATE_IN_TAU_SIZE 4
 #define MSRM_CONTROL_ALLOCATE_IN_ACTUATORS 2
-#define MSRM_CONTROL_ALLOCATE_IN_ACTUATORS_SIZE 8
+#define MSRM_CONTROL_ALLOCATE_IN_ACTUATORS_SIZE 9
 #define MSRM_CONTROL_ALLOCATE_IN_PARAMS 3
 #define MSRM_CONTROL_ALLOCATE_IN_PARAMS_SIZE 19
 #define MSRM_CONTROL_ALLOCATE_OUT_TENSION 0
@@ -495,7 +495,7 @@ int msrm_control_allocate_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, cas
 typedef struct msrm_control_allocate_in {
   const casadi_real* q; /* 4 element(s) [1/m, rad] */
   const casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
-  const casadi_real* actuators; /* 8 element(s) [mixed] */
+  const casadi_real* actuators; /* 9 element(s) [mixed] */
   const casadi_real* params; /* 19 element(s) [SI] */
 } msrm_control_allocate_in;
 typedef struct msrm_control_allocate_out {

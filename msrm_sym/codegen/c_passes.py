@@ -84,6 +84,7 @@ _HELPER_DEFINITION = re.compile(r"^((?:casadi_real|casadi_int|void|int) casadi_\
                                 re.MULTILINE)
 _FLOAT_CONDITION = re.compile(r"\((a\d+)\?")
 _FLOAT_NOT = re.compile(r"\(!(a\d+)\)")
+_FLOAT_LOGIC = re.compile(r"\((a\d+)(&&|\|\|)(a\d+)\)")
 _CONFIGURATION_MARK = "/* Configuration this file was compiled with */\n"
 
 
@@ -105,11 +106,13 @@ def strict_prototypes(source: str, header_name: str, prefix: str) -> str:
 
 
 def explicit_float_conditions(source: str) -> str:
-    """``(a7?`` -> ``(a7!=0?`` and ``(!a7)`` -> ``(a7==0)`` outside comments."""
+    """``(a7?`` -> ``(a7!=0?``, ``(!a7)`` -> ``(a7==0)`` and ``(a7&&a8)`` ->
+    ``(a7!=0&&a8!=0)`` (likewise ``||``) outside comments."""
     out = []
     for line in source.splitlines(keepends=True):
         if not _is_comment(line):
             line = _FLOAT_NOT.sub(r"(\1==0)", _FLOAT_CONDITION.sub(r"(\1!=0?", line))
+            line = _FLOAT_LOGIC.sub(r"(\1!=0\2\3!=0)", line)
         out.append(line)
     return "".join(out)
 

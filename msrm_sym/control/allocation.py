@@ -25,6 +25,15 @@ chambers. Per module:
    (s = 1) iff max(T*) - min(T*) <= T_max - T_min, and is the minimum-norm feasible
    solution then; otherwise s = (T_max - T_min) / spread < 1 (the demand is scaled, its
    direction kept) and the module is logged ``saturated``.
+4. Prioritised (``prioritised = 1``): instead of scaling the whole demand, the curvature
+   force is realised first and the rest from what the tension spread leaves. The demand
+   splits into a primary part, (tau_kappa, 0) in (kappa, phi) or the radial component
+   along (kappa_x, kappa_y) in the curvature vector (the whole demand when straight), and
+   the secondary rest; with cable patterns u (primary, less the chambers' share) and v
+   (secondary), the tensions are u + a v + common offset with the largest a in [0, 1]
+   that fits the spread (closed form: a bound per ordered cable pair); if u alone does not
+   fit, u is scaled as in 3 and a = 0. ``saturated`` when a < 1 or u was scaled. The
+   uniform scaling of 3 stays the default (``prioritised = 0``), for comparison.
 
 The realised force G^T (A T + B p) is computed from the allocated values, so
 ``tau_unrealised`` = demand - realised is what saturation and rank loss cost.
@@ -83,6 +92,34 @@ def _fit(pattern: ca.SX, low: ca.SX, span: ca.SX) -> tuple[ca.SX, ca.SX]:
     return scale * pattern + (low - scale * _min3(pattern)), over
 
 
+def _primary(param: Parametrisation, q_i: ca.SX, tau_i: ca.SX) -> ca.SX:
+    """The part of a module's demand tau_i (2,) that the prioritised allocation realises
+    first: the curvature force. (kappa, phi): (tau_kappa, 0). Curvature vector: the radial
+    component (tau . k_hat) k_hat along k = (kappa_x, kappa_y), the whole demand at k = 0
+    (no bending plane to keep)."""
+    if not isinstance(param, CurvatureVector):
+        return ca.vertcat(tau_i[0], 0.0)
+    norm_sq = ca.sumsqr(q_i)
+    straight = norm_sq <= 1e-24
+    radial = ca.dot(tau_i, q_i) / ca.if_else(straight, 1.0, norm_sq) * q_i
+    return ca.if_else(straight, tau_i, radial)
+
+
+def _secondary_share(u: ca.SX, v: ca.SX, span: ca.SX) -> ca.SX:
+    """The largest a in [0, 1] with spread(u + a v) <= span, for a tension pattern u whose
+    spread fits: per ordered cable pair (i, j), u_i - u_j + a (v_i - v_j) <= span."""
+    share = ca.SX(1.0)
+    for i in range(3):
+        for j in range(3):
+            if i == j:
+                continue
+            dv, du = v[i] - v[j], u[i] - u[j]
+            rising = dv > 0
+            bound = (span - du) / ca.if_else(rising, dv, 1.0)
+            share = ca.fmin(share, ca.if_else(rising, bound, 1.0))
+    return ca.fmax(share, 0.0)
+
+
 def _module_allocation(param: Parametrisation, q_i: ca.SX, tau_i: ca.SX, mp: ModuleParams,
                        act: dict) -> dict[str, ca.SX]:
     kx, ky, _ = param.curvature(q_i)
@@ -111,9 +148,24 @@ def _module_allocation(param: Parametrisation, q_i: ca.SX, tau_i: ca.SX, mp: Mod
     p_star = _pinv_rows(b_ch) @ (act["chamber_share"] * tau_k)
     p_fit, _ = _fit(p_star, 0.0, act["p_max"])
     pressure = ca.if_else(on, p_fit, ca.SX.zeros(3))
-    t_star = _pinv_rows(a_cab) @ (tau_k - b_ch @ pressure)
+    a_pinv = _pinv_rows(a_cab)
+    t_star = a_pinv @ (tau_k - b_ch @ pressure)
     span = ca.fmax(act["T_max"] - act["T_min"], 0.0)
     tension, saturated = _fit(t_star, act["T_min"], span)
+    # Prioritised: the primary part of the demand (module doc) realised first, then as much
+    # of the secondary part as the spread leaves.
+    primary_i = _primary(param, q_i, tau_i)
+    to_k = g_s @ _inv2(g_s.T @ g_s + damping * ca.SX.eye(2)) @ ref  # tau_k = to_k tau_i
+    u = a_pinv @ (to_k @ primary_i - b_ch @ pressure)
+    v = a_pinv @ (to_k @ (tau_i - primary_i))
+    t_first, over_first = _fit(u, act["T_min"], span)
+    share = _secondary_share(u, v, span)
+    both = u + share * v
+    t_prior = ca.if_else(over_first, t_first, both + (act["T_min"] - _min3(both)))
+    sat_prior = ca.logic_or(over_first, share < 1.0)
+    prioritised = act["prioritised"] > 0.5
+    tension = ca.if_else(prioritised, t_prior, tension)
+    saturated = ca.if_else(prioritised, sat_prior, saturated)
     realised = chart.T @ (a_cab @ tension + b_ch @ pressure)
     return {"tension": tension, "pressure": pressure, "tau_unrealised": tau_i - realised,
             "saturated": saturated, "rank_deficient": deficient, "rcond": rcond}

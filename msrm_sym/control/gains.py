@@ -5,8 +5,9 @@ controller, gains or options needs no regeneration (docs/design.md §1). Their l
 units, Table 1 defaults, ranges, the controller's values and the 0/1 flags) are
 :func:`msrm_sym.layout.gains` and :func:`msrm_sym.layout.options`; in order:
 
-    gains   = [K_P, K_D, eps, nu, gamma, lambda, delta, eta, K_I, rho, dt]
-    options = [controller, adapt_torque_units, comp_observer, comp_ideal, observer_coriolis]
+    gains   = [K_P, K_D, eps, nu, gamma, lambda, delta, eta, K_I, rho, sigma, dhat_max, dt]
+    options = [controller, adapt_torque_units, comp_observer, comp_ideal, observer_coriolis,
+               realised_force, adapt_hold_saturated]
 
 ``controller``: 0 ABSM (Eq. 20), 1 SM (Eq. 24), 2 PD (Eq. 25); the other options are 0/1
 flags. :class:`Gains` fills ``gains`` (with the period of :class:`ControlOptions`),
@@ -24,6 +25,9 @@ from .. import layout
 from ..layout import CONTROLLERS as CONTROLLERS  # re-export
 
 ADAPTATIONS: tuple[str, ...] = ("acceleration", "torque")
+#: Anti-windup of the adaptation: none (the paper's law) or hold (no adaptation in a
+#: tendon-driven module whose cables saturated, layout.options' adapt_hold_saturated).
+ANTI_WINDUP: tuple[str, ...] = ("none", "hold")
 LOAD_COMPENSATIONS: tuple[str, ...] = ("observer", "ideal", "none")
 OBSERVER_FORMS: tuple[str, ...] = ("coriolis", "paper")
 
@@ -45,9 +49,11 @@ def _choice(name: str, value: str, valid: tuple[str, ...]) -> str:
 
 @dataclasses.dataclass(frozen=True)
 class Gains:
-    """Table 1 gains, the observer gain and the task-space regularisation.
+    """Table 1 gains, the observer gain, the task-space regularisation and the adaptation's
+    leakage and bound.
 
-    Every gain must be positive and finite.
+    Every gain must be finite and in its layout range (msrm_sym.layout.gains): positive, or
+    >= 0 for rho, sigma and dhat_max.
 
     Parameters
     ----------
@@ -71,6 +77,12 @@ class Gains:
         Momentum observer gain [1/s] (Eq. 40; not given in the paper, docs/design.md §4 picks 200).
     rho : float
         Regularisation of the task-space impedance, J^T J + rho I (docs/design.md §4).
+    sigma : float
+        Leakage of the adaptation [1/s], Dhat_dot = -eta s - sigma Dhat (sigma-modification;
+        0: the paper's Eq. 20).
+    dhat_max : float
+        Projection bound of the adaptation: each Dhat entry kept in [-dhat_max, dhat_max]
+        (Dhat's units; 0: no bound, the paper's law).
     """
 
     K_P: float = _GAIN_ENTRIES["K_P"].default  # 125.0
@@ -83,6 +95,8 @@ class Gains:
     eta: float = _GAIN_ENTRIES["eta"].default  # 1000.0
     K_I: float = _GAIN_ENTRIES["K_I"].default  # 200.0
     rho: float = _GAIN_ENTRIES["rho"].default  # 1e-4
+    sigma: float = _GAIN_ENTRIES["sigma"].default  # 0: no leakage
+    dhat_max: float = _GAIN_ENTRIES["dhat_max"].default  # 0: no projection
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -122,6 +136,12 @@ class ControlOptions:
         "coriolis" (with the C^T qd term, Eq. 39/42) or "paper" (Eq. 40/41 without it).
     period : float
         Controller period dt [s] (zero-order hold).
+    realised_force : bool
+        The actuators apply the allocation (tendon actuation, firmware): the observer
+        integrates the realised force tau - tau_unrealised instead of the demand.
+    anti_windup : {"none", "hold"}
+        "hold": with realised_force, no adaptation in a module whose cables saturated in
+        that period; "none": the paper's law.
     """
 
     controller: str = "absm"
@@ -129,6 +149,8 @@ class ControlOptions:
     load_compensation: str | None = None
     observer: str = "coriolis"
     period: float = _GAIN_ENTRIES["dt"].default  # 1e-3 s
+    realised_force: bool = False
+    anti_windup: str = "none"
 
     def __post_init__(self) -> None:
         _choice("controller", self.controller, CONTROLLERS)
@@ -138,6 +160,10 @@ class ControlOptions:
             object.__setattr__(self, "load_compensation", default)
         _choice("load_compensation", self.load_compensation, LOAD_COMPENSATIONS)
         _choice("observer", self.observer, OBSERVER_FORMS)
+        _choice("anti_windup", self.anti_windup, ANTI_WINDUP)
+        if not isinstance(self.realised_force, bool):
+            raise ValueError(f"realised_force must be True or False, got "
+                             f"{self.realised_force!r}")
         if not (math.isfinite(self.period) and self.period > 0):
             raise ValueError(f"period must be > 0 s, got {self.period}")
 
@@ -155,7 +181,7 @@ def gains_vector(gains: Gains | None = None, options: ControlOptions | None = No
     Returns
     -------
     numpy.ndarray
-        Shape (11,), :func:`msrm_sym.layout.gains` order.
+        Shape (13,), :func:`msrm_sym.layout.gains` order.
     """
     g = Gains() if gains is None else gains
     o = ControlOptions() if options is None else options
@@ -182,7 +208,7 @@ def options_vector(options: ControlOptions | None = None) -> np.ndarray:
     Returns
     -------
     numpy.ndarray
-        Shape (5,), :func:`msrm_sym.layout.options` order: controller value, then the flags.
+        Shape (7,), :func:`msrm_sym.layout.options` order: controller value, then the flags.
     """
     o = ControlOptions() if options is None else options
     return layout.options().pack(dict(
@@ -191,6 +217,8 @@ def options_vector(options: ControlOptions | None = None) -> np.ndarray:
         comp_observer=float(o.load_compensation == "observer"),
         comp_ideal=float(o.load_compensation == "ideal"),
         observer_coriolis=float(o.observer == "coriolis"),
+        realised_force=float(o.realised_force),
+        adapt_hold_saturated=float(o.anti_windup == "hold"),
     ))
 
 
@@ -208,6 +236,6 @@ def control_vectors(gains: Gains | None = None,
     Returns
     -------
     tuple of numpy.ndarray
-        ``gains`` (11,) and ``options`` (5,).
+        ``gains`` (13,) and ``options`` (7,).
     """
     return gains_vector(gains, options), options_vector(options)

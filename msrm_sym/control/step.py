@@ -15,6 +15,14 @@ Discretisation at period dt (zero-order hold on tau): r_k = K_I (M(q_k) qd_k - p
 tau_k from the law; I += dt (tau_k - N_k + C^T qd_k + r_k) (explicit Euler, stable for
 K_I dt < 2); Dhat += dt Dhat_dot; q_r += dt qd_r + dt^2/2 qdd_r, qd_r += dt qdd_r.
 
+Adaptation options beyond the paper (all off by default, so the step is Eq. 20 as printed):
+leakage Dhat_dot = -eta s - sigma Dhat (gain sigma), a projection of every Dhat entry onto
+[-dhat_max, dhat_max] (gain dhat_max > 0), and ``adapt_hold_saturated``: with
+``realised_force`` (the actuators apply the allocation), a module whose cables saturated does
+not adapt that period. ``realised_force``: the
+observer integrates the allocation's realised force tau - tau_unrealised (what tendons
+apply) instead of the demand.
+
 The impedance filter is always driven by the load estimate (the observer residual r, or the
 measured load with ``load_compensation = "ideal"``): it is the outer loop of every controller,
 PD included. ``load_compensation`` only decides whether the inner law subtracts that estimate
@@ -173,11 +181,21 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     # Down to the actuators: pull-only tensions (and chamber pressures), control/allocation.py.
     alloc = allocate(param, q, tau, split_params(params, n)[0], sym["actuators"])
 
-    # State update.
+    # State update. With realised_force the observer integrates what the actuators produce
+    # (the allocation's realised force), so a saturated module is no load to it.
     coriolis_term = opt["observer_coriolis"] * coriolis_t_qd
-    integral_next = integral + dt * (tau - potential - damping + coriolis_term + residual)
-    d_hat_rate = laws.adaptation_rate(mass, err.s, g["eta"], torque_units)
-    d_hat_next = d_hat + dt * ca.if_else(is_absm, d_hat_rate, ca.SX.zeros(2 * n))
+    applied = ca.if_else(opt["realised_force"] > 0.5, tau - alloc["tau_unrealised"], tau)
+    integral_next = integral + dt * (applied - potential - damping + coriolis_term + residual)
+    d_hat_rate = laws.adaptation_rate(mass, err.s, g["eta"], torque_units) - g["sigma"] * d_hat
+    # anti-windup: when the actuators apply the allocation, a module whose cables saturated
+    # holds its estimate this period
+    saturated = ca.repmat(ca.reshape(alloc["saturated"], 1, n), 2, 1).reshape((2 * n, 1))
+    holding = ca.logic_and(ca.logic_and(opt["adapt_hold_saturated"] > 0.5,
+                                        opt["realised_force"] > 0.5), saturated > 0.5)
+    adapting = ca.logic_and(is_absm, ca.logic_not(holding))
+    d_hat_next = d_hat + dt * ca.if_else(adapting, d_hat_rate, ca.SX.zeros(2 * n))
+    bound = g["dhat_max"]
+    d_hat_next = ca.if_else(bound > 0, ca.fmin(ca.fmax(d_hat_next, -bound), bound), d_hat_next)
     q_r_next = q_r + dt * qd_r + 0.5 * dt**2 * qdd_r
     qd_r_next = qd_r + dt * qdd_r
     state_next = ca.vertcat(integral_next, p0, d_hat_next, q_r_next, qd_r_next)

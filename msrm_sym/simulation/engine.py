@@ -134,12 +134,15 @@ def controller_vectors(scenario: Scenario, gains: Gains | None = None):
     as in resolve_gains. The profile vector is ``scenario.profile_vector`` (the same one the
     impedance checker reads from the profile); for a profile outside the parametric family
     it is the frozen vector at t = 0 (the python engine refreezes it every tick,
-    user_profile_sampler)."""
+    user_profile_sampler). With ``actuation = "tendons"`` the observer integrates the
+    realised force (ControlOptions.realised_force)."""
     g = resolve_gains(scenario, gains)
     load = None if scenario.load_compensation == "default" else scenario.load_compensation
     options = ControlOptions(controller=scenario.controller, adaptation=scenario.adaptation,
                              load_compensation=load, observer=scenario.observer,
-                             period=scenario.period)
+                             period=scenario.period,
+                             realised_force=scenario.actuation == "tendons",
+                             anti_windup=scenario.anti_windup)
     prof_vec = scenario.profile_vector
     if prof_vec is None:
         prof_vec = user_profile_sampler(scenario)(0.0)

@@ -23,10 +23,10 @@ fields (the paper's scenario, ``msrm_sym/data/paper.toml``, documents every key)
     robot, divergence.limit_value); in the curvature-vector chart the kappa bounds apply to
     each module's |kappa| = |(kappa_x, kappa_y)| and its rate, and there is no phi bound
     (phi is not a coordinate there).
-[controller] name (absm | sm | pd), adaptation (acceleration | torque), load_compensation
-    (default | observer | ideal | none), observer (coriolis | paper), K_I [1/s] > 0;
-    [controller.gains] any Gains field but K_I (K_P, K_D, eps, nu, gamma, lam, delta, eta,
-    rho; msrm_sym.layout.gains).
+[controller] name (absm | sm | pd), adaptation (acceleration | torque), anti_windup (none |
+    hold), load_compensation (default | observer | ideal | none), observer (coriolis |
+    paper), K_I [1/s] > 0; [controller.gains] any Gains field but K_I (K_P, K_D, eps, nu,
+    gamma, lam, delta, eta, rho, sigma, dhat_max; msrm_sym.layout.gains).
 [impedance] form (configuration | task); profile: a name (table2-variable |
     table2-invariable) or a [impedance.profile] table of the parametric family
     (m0, m1, wm, c0, c1, wc, beta, alpha, k0, k1, wk; msrm_sym.layout.profile; missing
@@ -150,6 +150,9 @@ class Scenario:
         Control law (``[controller] name``; Eq. 20, 24, 25).
     adaptation : {"acceleration", "torque"}
         Units of the ABSM adaptation law (docs/design.md §4).
+    anti_windup : {"none", "hold"}
+        "hold": with tendon actuation, a module whose cables saturated does not adapt that
+        period (ControlOptions.anti_windup); "none": the paper's law.
     load_compensation : {"default", "observer", "ideal", "none"}
         What the law subtracts as the load; "default": as printed per controller.
     observer : {"coriolis", "paper"}
@@ -199,6 +202,7 @@ class Scenario:
     adaptation_limit: float | None = None
     controller: str = "absm"
     adaptation: str = "acceleration"
+    anti_windup: str = "none"
     load_compensation: str = "default"
     observer: str = "coriolis"
     K_I: float = 200.0

@@ -12,7 +12,7 @@ import math
 import numbers
 
 from .. import layout
-from ..control.gains import ADAPTATIONS, CONTROLLERS, OBSERVER_FORMS
+from ..control.gains import ADAPTATIONS, ANTI_WINDUP, CONTROLLERS, OBSERVER_FORMS
 from ..control.impedance import IMPEDANCE_FORMS
 from ..layout import ACTUATIONS, MAX_PULSES
 from .divergence import first_excess
@@ -63,6 +63,7 @@ def check_fields(sc) -> None:
     check_whole_periods(sc)
     choice("controller", CONTROLLERS)
     choice("adaptation", ADAPTATIONS)
+    choice("anti_windup", ANTI_WINDUP)
     choice("load_compensation", LOAD_MODES)
     choice("observer", OBSERVER_FORMS)
     choice("impedance_form", IMPEDANCE_FORMS)

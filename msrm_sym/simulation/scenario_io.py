@@ -48,6 +48,7 @@ _SECTIONS = {
             "force_limit": "force_limit", "adaptation_limit": "adaptation_limit",
             "actuation": "actuation"},
     "controller": {"name": "controller", "adaptation": "adaptation",
+                   "anti_windup": "anti_windup",
                    "load_compensation": "load_compensation", "observer": "observer",
                    "K_I": "K_I"},
     "impedance": {"form": "impedance_form", "profile": "profile", "alpha": "alpha"},

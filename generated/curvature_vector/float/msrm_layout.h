@@ -2,7 +2,7 @@
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash 0e5f649f072d2a8a, CasADi 3.8.2.
+ * Source hash 50a752bd4e8dfdff, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),
@@ -38,8 +38,8 @@
 #define MSRM_PARAM_DAMPING_PHI(i) (9 * (i) + 8) /* i: module 0..1. [N m s]; viscous damping on phi (0: conservative); range [0, 10000]; default 0.0 */
 #define MSRM_PARAM_GRAVITY 18 /* [m/s^2]; g; gravity acts along world +z (the robot hangs down); range [0, 100]; default 9.81 */
 
-/* ---- gains: gains of the controller step (Table 1) (11 elements) */
-#define MSRM_GAIN_SIZE 11
+/* ---- gains: gains of the controller step (Table 1) (13 elements) */
+#define MSRM_GAIN_SIZE 13
 #define MSRM_GAIN_K_P 0 /* [1/s^2]; PD position gain (Eq. 25); range (0, inf); default 125.0 */
 #define MSRM_GAIN_K_D 1 /* [1/s]; PD velocity gain (Eq. 25); range (0, inf); default 5.0 */
 #define MSRM_GAIN_EPS 2 /* [1/s]; epsilon of sigma = eps e_p (Eq. 12); range (0, inf); default 2.9 */
@@ -50,10 +50,12 @@
 #define MSRM_GAIN_ETA 7 /* [1/s]; adaptation rate (Eq. 20; acceleration units by default); range (0, inf); default 1000.0 */
 #define MSRM_GAIN_K_I 8 /* [1/s]; momentum observer gain (Eq. 40; not in the paper, docs/design.md §4); range (0, inf); default 200.0 */
 #define MSRM_GAIN_RHO 9 /* [m^2]; regularisation of J^T J + rho I (task-space impedance only; 0 is regular in the curvature-vector chart, singular at kappa = 0 in kappa, phi); range [0, inf); default 0.0001 */
-#define MSRM_GAIN_DT 10 /* [s]; controller period (zero-order hold); range (0, inf); default 0.001 */
+#define MSRM_GAIN_SIGMA 10 /* [1/s]; leakage of the adaptation, Dhat_dot = -eta s - sigma Dhat (sigma-modification; 0: the paper's law); range [0, inf); default 0.0 */
+#define MSRM_GAIN_DHAT_MAX 11 /* [Dhat units]; projection bound: every Dhat entry kept in [-dhat_max, dhat_max] (0: no bound, the paper's law); range [0, inf); default 0.0 */
+#define MSRM_GAIN_DT 12 /* [s]; controller period (zero-order hold); range (0, inf); default 0.001 */
 
-/* ---- options: controller choice and 0/1 flags of the step (5 elements) */
-#define MSRM_OPTION_SIZE 5
+/* ---- options: controller choice and 0/1 flags of the step (7 elements) */
+#define MSRM_OPTION_SIZE 7
 #define MSRM_OPTION_CONTROLLER 0 /* [1]; control law: ABSM (Eq. 20), SM (Eq. 24), PD (Eq. 25); values {absm=0, sm=1, pd=2} */
 #define MSRM_CONTROLLER_ABSM 0 /* options[MSRM_OPTION_CONTROLLER] = 0: absm */
 #define MSRM_CONTROLLER_SM 1 /* options[MSRM_OPTION_CONTROLLER] = 1: sm */
@@ -62,9 +64,11 @@
 #define MSRM_OPTION_COMP_OBSERVER 2 /* [1]; 1: subtract the observer's load estimate r; flag 0/1; default 1.0 */
 #define MSRM_OPTION_COMP_IDEAL 3 /* [1]; 1: use and subtract the measured load tau_meas instead; flag 0/1; default 0.0 */
 #define MSRM_OPTION_OBSERVER_CORIOLIS 4 /* [1]; 1: observer with the C^T qd term (Eq. 39); 0: Eq. 40; flag 0/1; default 1.0 */
+#define MSRM_OPTION_REALISED_FORCE 5 /* [1]; 1: the actuators apply the allocation (tendons): the observer integrates the realised force tau - tau_unrealised; flag 0/1; default 0.0 */
+#define MSRM_OPTION_ADAPT_HOLD_SATURATED 6 /* [1]; 1 (with realised_force): no adaptation in a module whose cables saturated this period (anti-windup); flag 0/1; default 0.0 */
 
-/* ---- actuators: actuator limits of the force allocation (8 elements) */
-#define MSRM_ACT_SIZE 8
+/* ---- actuators: actuator limits of the force allocation (9 elements) */
+#define MSRM_ACT_SIZE 9
 #define MSRM_ACT_T_MIN 0 /* [N]; cable pretension: lower bound of every tension (pull only); range [0, 100000]; default 2.0 */
 #define MSRM_ACT_T_MAX 1 /* [N]; maximum cable tension; range [0, 100000]; default 60.0 */
 #define MSRM_ACT_CHAMBERS 2 /* [1]; 1: the chambers share the load with the cables; flag 0/1; default 0.0 */
@@ -73,6 +77,7 @@
 #define MSRM_ACT_CHAMBER_AREA 5 /* [m^2]; effective area A of a chamber pair (push force = A p); range [1e-08, 1]; default 7.85e-05 */
 #define MSRM_ACT_P_MAX 6 /* [Pa]; maximum chamber pressure (push only: p in [0, p_max]); range [0, 1e+08]; default 200000.0 */
 #define MSRM_ACT_RANK_TOL 7 /* [1]; a module's chart Jacobian with reciprocal condition below this is reported rank deficient and solved by damped least squares; range (0, 1]; default 0.001 */
+#define MSRM_ACT_PRIORITISED 8 /* [1]; 1: a saturated module realises its curvature force first and the bending-plane force from what the spread leaves; 0: the whole demand scaled; flag 0/1; default 0.0 */
 
 /* ---- profile: impedance profile parameters (Eq. 27, Table 2) (11 elements) */
 #define MSRM_PROFILE_SIZE 11
@@ -185,6 +190,8 @@ static const float msrm_gains_defaults_f[MSRM_GAIN_SIZE] = {
     1000.0f, /* MSRM_GAIN_ETA */
     200.0f, /* MSRM_GAIN_K_I */
     0.0001f, /* MSRM_GAIN_RHO */
+    0.0f, /* MSRM_GAIN_SIGMA */
+    0.0f, /* MSRM_GAIN_DHAT_MAX */
     0.001f, /* MSRM_GAIN_DT */
 };
 
@@ -195,6 +202,8 @@ static const float msrm_options_defaults_f[MSRM_OPTION_SIZE] = {
     1.0f, /* MSRM_OPTION_COMP_OBSERVER */
     0.0f, /* MSRM_OPTION_COMP_IDEAL */
     1.0f, /* MSRM_OPTION_OBSERVER_CORIOLIS */
+    0.0f, /* MSRM_OPTION_REALISED_FORCE */
+    0.0f, /* MSRM_OPTION_ADAPT_HOLD_SATURATED */
 };
 
 /* Default actuators vector: actuator limits (msrm_sym.layout.actuators). Copy it, then change entries by macro. */
@@ -207,6 +216,7 @@ static const float msrm_actuators_defaults_f[MSRM_ACT_SIZE] = {
     7.85e-05f, /* MSRM_ACT_CHAMBER_AREA */
     200000.0f, /* MSRM_ACT_P_MAX */
     0.001f, /* MSRM_ACT_RANK_TOL */
+    0.0f, /* MSRM_ACT_PRIORITISED */
 };
 
 /* Default profile vector: Table 2, variable, alpha = 1. Copy it, then change entries by macro. */

@@ -26,6 +26,7 @@ from .cli_contract import (
 )
 from .codegen.__main__ import main as codegen_main
 from .firmware.pil import pil_main
+from .layout import MAX_MODULES
 from .params import RobotParams
 from .runtime.loader import build_time_estimate
 from .simulation import PRESETS, preset, simulate
@@ -208,7 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"msrm-sym {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    modules = number(int, low=1)
+    modules = number(int, low=1, high=MAX_MODULES, what="layout.MAX_MODULES")
     p = sub.add_parser("codegen", help="write generated/ (C for host and firmware)")
     p.add_argument("--n-modules", type=modules, default=2)
     p.add_argument("--mass-location", choices=("tip", "arc_com"), default="tip")

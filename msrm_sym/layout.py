@@ -100,6 +100,10 @@ ACTUATIONS: tuple[str, ...] = ("torque", "tendons")
 #: At most this many force pulses in a scenario (a run-time vector of the compiled plant,
 #: :func:`forces`).
 MAX_PULSES = 8
+#: At most this many modules: the symbolic derivation and its C grow faster than n^3, so the
+#: first build of n = 8 takes about an hour on a 2-core machine and n = 12 about three days
+#: (runtime.loader.build_time_estimate).
+MAX_MODULES = 8
 
 
 @functools.lru_cache(maxsize=1)

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from . import layout
+from .layout import MAX_MODULES
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -38,6 +39,15 @@ MODULE_PARAM_NAMES: tuple[str, ...] = tuple(e.name for e in layout.params().bloc
 GLOBAL_PARAM_NAMES: tuple[str, ...] = tuple(e.name for e in layout.params().tail)
 
 MASS_LOCATIONS: tuple[str, ...] = ("tip", "arc_com")
+
+
+def check_module_count(n_modules: int) -> None:
+    """ValueError unless 1 <= n_modules <= MAX_MODULES (``msrm_sym.layout.MAX_MODULES``)."""
+    if not 1 <= n_modules <= MAX_MODULES:
+        raise ValueError(
+            f"n_modules must be in [1, {MAX_MODULES}], got {n_modules}: the derivation and "
+            f"its C grow faster than n^3 (8 modules build in about an hour, 12 in about three "
+            f"days; layout.MAX_MODULES)")
 
 _DEFAULTS = {e.name: e.default for e in layout.params().entries}
 
@@ -99,9 +109,9 @@ class RobotParams:
 
     def __post_init__(self) -> None:
         if isinstance(self.n_modules, bool) or not isinstance(self.n_modules, (int, np.integer)):
-            raise ValueError(f"n_modules must be an integer >= 1, got {self.n_modules!r}")
-        if self.n_modules < 1:
-            raise ValueError(f"n_modules must be >= 1, got {self.n_modules}")
+            raise ValueError(f"n_modules must be an integer in [1, {MAX_MODULES}], got "
+                             f"{self.n_modules!r}")
+        check_module_count(self.n_modules)
         if self.mass_location not in MASS_LOCATIONS:
             raise ValueError(
                 f"mass_location must be one of {MASS_LOCATIONS}, got {self.mass_location!r}"

@@ -34,7 +34,7 @@ def test_negative_damping_is_rejected(field):
 
 @pytest.mark.parametrize("n", [0, -3])
 def test_module_count_must_be_positive(n):
-    with pytest.raises(ValueError, match=rf"n_modules must be >= 1, got {n}"):
+    with pytest.raises(ValueError, match=rf"n_modules must be in \[1, 8\], got {n}"):
         ms.RobotParams(n_modules=n)
 
 

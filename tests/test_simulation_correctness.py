@@ -300,7 +300,9 @@ def test_duration_must_be_a_whole_number_of_periods(duration, hint):
                                                      (10.0, 1e-4, 100_000), (2.5, 1e-3, 2500)])
 def test_whole_durations_are_accepted(duration, period, ticks):
     """Issue 10 item 9: durations that are whole numbers of periods up to round-off pass."""
-    assert load_scenario("paper", duration=duration, period=period).n_ticks == ticks
+    # K_I below 2 / period (the observer's stability, a scenario check of its own)
+    assert load_scenario("paper", duration=duration, period=period,
+                         K_I=1.0).n_ticks == ticks
 
 
 # ---------------------------------------------------------------- item 12: stale memory

@@ -10,7 +10,7 @@ import functools
 
 import sympy as sp
 
-from msrm_sym.params import MASS_LOCATIONS
+from msrm_sym.params import MASS_LOCATIONS, check_module_count
 
 __all__ = [
     "ReferenceModel",
@@ -127,8 +127,9 @@ def derive(n_modules: int = 2, mass_location: str = "tip") -> ReferenceModel:
     about 2 s, n = 3 about 15 s); the expressions contain ``1/kappa`` and are singular at
     ``kappa = 0`` as written: use :func:`evaluate` for numbers.
     """
-    if isinstance(n_modules, bool) or int(n_modules) != n_modules or n_modules < 1:
+    if isinstance(n_modules, bool) or int(n_modules) != n_modules:
         raise ValueError(f"n_modules must be an integer >= 1, got {n_modules!r}")
+    check_module_count(int(n_modules))
     if mass_location not in MASS_LOCATIONS:
         raise ValueError(f"mass_location must be one of {MASS_LOCATIONS}, got {mass_location!r}")
     return _derive(int(n_modules), mass_location)

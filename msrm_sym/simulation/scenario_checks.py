@@ -58,6 +58,11 @@ def check_fields(sc) -> None:
             f"rk4_substeps must be an integer in [1, {MAX_RK4_SUBSTEPS}], got "
             f"{sc.rk4_substeps!r}: the sub-steps are unrolled into the generated plant, "
             f"whose first build grows faster than linearly with them (MAX_RK4_SUBSTEPS)")
+    if sc.K_I * sc.period >= 2.0:  # a scenario fact: a study refuses such points up front
+        raise ValueError(
+            f"K_I * period = {sc.K_I * sc.period:g} must be < 2: the explicit observer update "
+            f"r_(k+1) = (1 - K_I dt) r_k + ... is unstable otherwise (K_I = {sc.K_I:g}, "
+            f"period = {sc.period:g})")
     if sc.period > sc.duration:
         raise ValueError(f"period ({sc.period}) must not exceed duration ({sc.duration})")
     check_whole_periods(sc)

@@ -12,7 +12,7 @@ from collections.abc import Callable
 
 import casadi as ca
 
-from ..params import RobotParams
+from ..params import RobotParams, check_module_count
 from . import kinematics as kin
 from .backbone import backbone
 from .dynamics import coriolis_matrix, dynamics
@@ -35,6 +35,11 @@ class Structure:
     n_modules: int = 2
     mass_location: str = "tip"
     parametrisation: str = "kappa_phi"
+
+    def __post_init__(self) -> None:
+        if isinstance(self.n_modules, bool) or not isinstance(self.n_modules, int):
+            raise ValueError(f"n_modules must be an integer, got {self.n_modules!r}")
+        check_module_count(self.n_modules)
 
     @classmethod
     def of(cls, params: RobotParams, parametrisation: str = "kappa_phi") -> Structure:

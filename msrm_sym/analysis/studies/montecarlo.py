@@ -29,7 +29,7 @@ from .figures import controller_summaries, iae_boxplot
 from .lanes import check_lanes
 from .runner import StudyRun, check_backend, run_study
 from .store import fingerprint, to_csv, to_table
-from .tasks import StudySpec, Task, run_seeds, task_chart
+from .tasks import StudySpec, Task, check_study_size, run_seeds, task_chart
 
 #: The files a run writes into ``out`` (the previous run's are removed at the start).
 OUTPUT_FILES: tuple[str, ...] = ("runs.csv", "montecarlo_iae.png",
@@ -126,6 +126,7 @@ def montecarlo(
         raise ValueError(f"pu must be in [0, 1), got {pu}")
     if not controllers:
         raise ValueError("controllers must name at least one controller")
+    check_study_size(runs * len(controllers), f"{runs} plants x {len(controllers)} controllers")
     if isinstance(trace_points, bool) or not isinstance(trace_points, int) or trace_points < 0:
         raise ValueError(f"trace_points must be an integer >= 0, got {trace_points!r}")
     check_backend(backend, workers, scheduler, batch_size)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -26,7 +27,7 @@ from .lanes import check_lanes
 from .montecarlo import prepare_out
 from .runner import check_backend, run_study
 from .store import fingerprint, to_csv, to_table
-from .tasks import StudySpec, Task, run_seeds, task_chart
+from .tasks import StudySpec, Task, check_study_size, run_seeds, task_chart
 
 OUTPUT_FILES: tuple[str, ...] = ("sweep.csv", "sweep.json")
 PROGRESS_FILE = ".sweep-progress.jsonl"
@@ -40,6 +41,9 @@ def grid_points(grid: Mapping[str, Sequence]) -> list[dict]:
         if isinstance(values, (str, bytes)) or not isinstance(values, Sequence) or not values:
             raise ValueError(f"grid[{key!r}] must be a non-empty list of values, got "
                              f"{values!r}")
+    size = math.prod(len(values) for values in grid.values())
+    check_study_size(size, f"a grid of {' x '.join(str(len(v)) for v in grid.values())} "
+                     "points")
     keys = list(grid)
     return [dict(zip(keys, combo)) for combo in itertools.product(*grid.values())]
 
@@ -115,6 +119,10 @@ def sweep(
     check_backend(backend, workers, scheduler, batch_size)
     base = load_scenario(scenario, **overrides)
     controllers = tuple(controllers) if controllers else (base.controller,)
+    per_point = (1 if runs is None else runs) * (1 if "controller" in points[0]
+                                                 else len(controllers))
+    check_study_size(len(points) * per_point, f"{len(points)} grid points x {per_point} "
+                     "runs each")
     for k, point in enumerate(points):  # every point valid before any work
         try:
             for c in controllers:

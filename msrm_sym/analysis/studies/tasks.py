@@ -42,6 +42,18 @@ from .series import series_columns, series_metrics
 #: The default chart (parametrisation) of a study; a scenario's ``[model] parametrisation``
 #: (or a grid over ``parametrisation``) runs the curvature vector (kappa_x, kappa_y).
 CHART = "kappa_phi"
+#: At most this many runs in one study (grid points x plants x controllers): a row of every
+#: run is held in memory and written to its CSV, and a million paper runs take about five
+#: hours on 2 cores.
+MAX_STUDY_RUNS = 1_000_000
+
+
+def check_study_size(runs: int, what: str) -> None:
+    """ValueError when a study of ``runs`` runs (``what`` says how they were counted) exceeds
+    :data:`MAX_STUDY_RUNS`, before anything is built or run."""
+    if runs > MAX_STUDY_RUNS:
+        raise ValueError(f"the study would run {runs:.4g} runs ({what}), beyond "
+                         f"MAX_STUDY_RUNS = {MAX_STUDY_RUNS:,}; split it into smaller studies")
 
 
 @dataclasses.dataclass(frozen=True)

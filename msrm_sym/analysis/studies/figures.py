@@ -9,22 +9,12 @@ from __future__ import annotations
 import numpy as np
 
 from ...simulation.engine import UNCERTAIN_PARAMETERS
-
-
-def _plt():
-    import matplotlib
-
-    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+from ..drawing import subplots
 
 
 def iae_boxplot(rows: list[dict], controllers, summary: dict):
     """Box plot of the IAE of every converged run, one box per controller (log scale)."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(6, 4))
     data = [[r["IAE"] for r in rows if r["controller"] == c and not r["diverged"]]
             for c in controllers]
     ax.boxplot(data)
@@ -47,9 +37,8 @@ def controller_summaries(rows: list[dict], controllers):
     """One row of panels per controller: the IAE histogram (log bins, diverged count in the
     title) and IAE against the sampled plant parameter it correlates with most (Spearman
     rank correlation over the converged runs)."""
-    plt = _plt()
-    fig, axes = plt.subplots(len(controllers), 2, figsize=(9, 2.8 * len(controllers)),
-                             squeeze=False)
+    fig, axes = subplots(len(controllers), 2, figsize=(9, 2.8 * len(controllers)),
+                         squeeze=False)
     names = _parameter_columns(rows)
     for (ax_hist, ax_par), c in zip(axes, controllers):
         mine = [r for r in rows if r["controller"] == c]

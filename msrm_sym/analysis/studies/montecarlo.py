@@ -25,6 +25,7 @@ import numpy as np
 from ...simulation.metrics import METRIC_NAMES
 from ...simulation.processes import write_atomically
 from ...simulation.scenario import load_scenario
+from ..drawing import DRAWING
 from .figures import controller_summaries, iae_boxplot
 from .lanes import check_lanes
 from .runner import StudyRun, check_backend, run_study
@@ -196,11 +197,9 @@ def _write(out: Path, summary: dict, rows: list[dict], controllers) -> None:
     for name, make in (("montecarlo_iae.png", lambda: iae_boxplot(rows, controllers, summary)),
                        ("montecarlo_controllers.png",
                         lambda: controller_summaries(rows, controllers))):
-        fig = make()
-        write_atomically(out / name, lambda p, fig=fig: fig.savefig(p, dpi=110))
-        import matplotlib.pyplot as plt
-
-        plt.close(fig)
+        with DRAWING:  # matplotlib's text layout is shared by threads (analysis/drawing.py)
+            fig = make()
+            write_atomically(out / name, lambda p, fig=fig: fig.savefig(p, dpi=110))
     # Last: a montecarlo.json in out means this run finished writing.
     write_atomically(out / "montecarlo.json",
                      lambda p: p.write_text(json.dumps(summary, indent=2) + "\n"))

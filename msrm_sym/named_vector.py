@@ -80,6 +80,10 @@ class Entry:
         ``what`` prefixes the name in the message (``"gain "``).
         """
         label = f"{what}{self.name}"
+        # float() takes "1.0" and True; a number is neither (a bool only for a 0/1 flag)
+        if isinstance(value, (str, bytes)) or (isinstance(value, (bool, np.bool_))
+                                               and not self.flag):
+            raise ValueError(f"{label} must be a number, got {value!r}")
         try:
             number = float(value)
         except (TypeError, ValueError):

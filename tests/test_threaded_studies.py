@@ -17,7 +17,7 @@ def test_two_studies_in_two_threads_both_complete_five_times(tmp_path):
     for attempt in range(5):
         errors: list[BaseException] = []
 
-        def study(k: int) -> None:
+        def study(k: int, attempt: int, errors: list) -> None:
             try:
                 montecarlo(runs=3, controllers=("absm", "pd"), duration=0.2, seed=k,
                            workers=1, progress=False, lanes=1,
@@ -25,7 +25,8 @@ def test_two_studies_in_two_threads_both_complete_five_times(tmp_path):
             except BaseException as exc:  # noqa: BLE001 - reported below
                 errors.append(exc)
 
-        threads = [threading.Thread(target=study, args=(k,)) for k in range(2)]
+        threads = [threading.Thread(target=study, args=(k, attempt, errors))
+                   for k in range(2)]
         for t in threads:
             t.start()
         for t in threads:

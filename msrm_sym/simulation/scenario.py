@@ -226,6 +226,11 @@ class Scenario:
         def put(name, value):
             object.__setattr__(self, name, value)
 
+        for field in dataclasses.fields(self):  # numpy scalars as Python numbers (TOML)
+            value = getattr(self, field.name)
+            if isinstance(value, (np.floating, np.integer)):
+                put(field.name, value.item())
+
         if isinstance(self.robot, dict):
             put("robot", robot_from_table(self.robot))
         if not isinstance(self.robot, RobotParams):

@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 import numbers
 
+import numpy as np
+
 from .. import layout
 from ..control.gains import ADAPTATIONS, ANTI_WINDUP, CONTROLLERS, OBSERVER_FORMS
 from ..control.impedance import IMPEDANCE_FORMS
@@ -39,7 +41,7 @@ def check_fields(sc) -> None:
     bounds, the records' memory, the force pulses."""
     def positive(name):
         v = getattr(sc, name)
-        if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+        if not _is_number(v) or not math.isfinite(v) or v <= 0:
             raise ValueError(f"{name} must be a number > 0, got {v!r}")
 
     def choice(name, valid):
@@ -74,8 +76,11 @@ def check_fields(sc) -> None:
     choice("impedance_form", IMPEDANCE_FORMS)
     choice("uncertainty_mode", UNCERTAINTY_MODES)
     choice("actuation", ACTUATIONS)
-    if not isinstance(sc.pu, (int, float)) or not 0 <= sc.pu < 1:
+    if not _is_number(sc.pu) or not 0 <= sc.pu < 1:
         raise ValueError(f"pu (uncertainty level) must be in [0, 1), got {sc.pu!r}")
+    if (isinstance(sc.seed, (bool, np.bool_)) or not isinstance(sc.seed, (int, np.integer))
+            or not 0 <= sc.seed < 2**63):
+        raise ValueError(f"seed must be an integer in [0, 2^63), got {sc.seed!r}")
     n = sc.n_modules
     for name in ("initial_q", "initial_qd", "set_point"):
         size = len(getattr(sc, name))
@@ -103,6 +108,11 @@ def check_fields(sc) -> None:
         # end may be inf (a load that stays); a non-finite force or start is no load.
         if not all(math.isfinite(v) for v in (pulse.start, *pulse.force)):
             raise ValueError(f"forces[{k}]: start and force must be finite, got {pulse}")
+
+
+def _is_number(value) -> bool:
+    """A real number (numpy scalars included), not a bool and not a string."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 def check_whole_periods(sc) -> None:

@@ -57,3 +57,28 @@ def test_cli_refuses_a_bool_for_a_number_with_status_2(tmp_path, capsys):
         assert main(["simulate", "--duration", "0.01", "--set", setting, "--out",
                      str(tmp_path)]) == 2, setting
         assert capsys.readouterr().err.count("\n") == 1
+
+
+@pytest.mark.parametrize(("key", "value", "match"), [
+    ("robot.mass", [[0.25], [0.25]], "robot.mass must be a number or a list of numbers"),
+    ("duration", 1e308, "overflows"),
+    ("forces", [[]], r"forces\[0\] must be a table"),
+])
+def test_malformed_values_are_value_errors(key, value, match):
+    """Each was a TypeError or an OverflowError (a CLI "internal error", status 1); now a
+    ValueError naming the key (status 2)."""
+    with pytest.raises(ValueError, match=match):
+        ms.load_scenario("paper", **{key: value})
+
+
+def test_a_tiny_period_names_its_tick_count_briefly():
+    """period = 1e-300 printed a 160-digit tick count; the message is one short line."""
+    with pytest.raises(ValueError, match=r"1e\+301 ticks") as info:
+        ms.load_scenario("paper", period=1e-300)
+    assert len(str(info.value)) < 300
+
+
+def test_one_controller_name_is_one_controller():
+    """montecarlo(controllers="absm") said "got 'a'" (it iterated the letters)."""
+    run = ms.montecarlo(runs=1, controllers="absm", duration=0.05, workers=1, progress=False)
+    assert list(run.table.controller.unique()) == ["absm"]

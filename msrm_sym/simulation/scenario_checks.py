@@ -120,6 +120,9 @@ def check_whole_periods(sc) -> None:
     # A fraction of a period cannot be simulated by a zero-order-hold loop; rounding it
     # would run a different duration than asked, so it is refused instead.
     ratio = sc.duration / sc.period
+    if not math.isfinite(ratio):
+        raise ValueError(f"duration / period = {sc.duration:g} / {sc.period:g} overflows: "
+                         f"no run of that many ticks can be held")
     whole = round(ratio)
     if abs(ratio - whole) > 1e-9 * max(1.0, ratio):
         below, above = math.floor(ratio), math.ceil(ratio)
@@ -148,7 +151,7 @@ def check_record_size(sc) -> None:
     size = sc.record_bytes
     if size > MAX_RECORD_BYTES:
         raise ValueError(
-            f"duration {sc.duration:g} s at period {sc.period:g} s is {sc.n_ticks} "
+            f"duration {sc.duration:g} s at period {sc.period:g} s is {sc.n_ticks:.4g} "
             f"ticks, whose records need {size / 2**30:.3g} GiB, beyond the limit of "
             f"{MAX_RECORD_BYTES / 2**30:.3g} GiB (MAX_RECORD_BYTES: one run is held in "
             f"memory and its result copies it); shorten the run or lengthen the period")

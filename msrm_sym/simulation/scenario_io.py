@@ -130,6 +130,9 @@ def robot_from_table(table: dict) -> RobotParams:
     for name in MODULE_PARAM_NAMES:
         value = data.get(name)
         if isinstance(value, (list, tuple)):
+            if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+                raise ValueError(f"robot.{name} must be a number or a list of numbers, got "
+                                 f"{list(value)!r}")
             if isinstance(n, int) and len(value) != n:
                 raise ValueError(f"robot.{name}: a list must have n_modules = {n} entries (or "
                                  f"give one number for every module), got {len(value)}")

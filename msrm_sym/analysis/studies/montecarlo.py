@@ -125,6 +125,8 @@ def montecarlo(
         raise ValueError(f"runs must be >= 1, got {runs}")
     if not 0 <= pu < 1:
         raise ValueError(f"pu must be in [0, 1), got {pu}")
+    if isinstance(controllers, str):  # one name, not its letters
+        controllers = (controllers,)
     if not controllers:
         raise ValueError("controllers must name at least one controller")
     check_study_size(runs * len(controllers), f"{runs} plants x {len(controllers)} controllers")

@@ -118,6 +118,8 @@ def sweep(
                          "controllers=, not both")
     check_backend(backend, workers, scheduler, batch_size)
     base = load_scenario(scenario, **overrides)
+    if isinstance(controllers, str):  # one name, not its letters
+        controllers = (controllers,)
     controllers = tuple(controllers) if controllers else (base.controller,)
     per_point = (1 if runs is None else runs) * (1 if "controller" in points[0]
                                                  else len(controllers))

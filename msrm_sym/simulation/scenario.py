@@ -8,7 +8,8 @@ fields (the paper's scenario, ``msrm_sym/data/paper.toml``, documents every key)
     (every module) or a list of n numbers (RobotParams models identical modules, so the n
     numbers must be equal: a plant whose modules differ is ``simulate(plant_params=...)``).
     Or, at the top level, ``robot = "file.toml"``: a file ``save_toml`` wrote, relative to
-    the scenario file. The number of modules is this table's ``n_modules`` (default 2).
+    the scenario file and inside its directory (``load_scenario(...,
+    includes_anywhere=True)`` allows any path; a scenario text without a file reads none). The number of modules is this table's ``n_modules`` (default 2).
 [model] parametrisation: kappa_phi (the paper's chart) or curvature_vector ((kappa_x,
     kappa_y), singularity-free at the straight pose; every 2n-vector of the scenario is then
     in that chart, simulation/charts.py maps the paper's values), mass_location (tip |
@@ -355,10 +356,12 @@ def _cycled(pattern: tuple[float, ...], size: int) -> tuple[float, ...]:
     return tuple(pattern[k % len(pattern)] for k in range(size))
 
 
-def scenario_from_dict(data: dict, base_dir: Path | None = None) -> Scenario:
+def scenario_from_dict(data: dict, base_dir: Path | None = None,
+                       includes_anywhere: bool = False) -> Scenario:
     """A Scenario from the TOML structure (module doc), naming any unknown section or key;
-    ``robot = "file.toml"`` is read relative to ``base_dir``."""
-    kwargs = scenario_fields(data, base_dir)
+    ``robot = "file.toml"`` is read relative to ``base_dir`` and must lie inside it unless
+    ``includes_anywhere`` (without ``base_dir`` no file is read)."""
+    kwargs = scenario_fields(data, base_dir, includes_anywhere)
     gains = kwargs.pop("gains", None)
     if gains is not None:
         kwargs["gains"] = gains_from_table(gains, kwargs.get("K_I", Scenario.K_I))
@@ -368,9 +371,10 @@ def scenario_from_dict(data: dict, base_dir: Path | None = None) -> Scenario:
     return Scenario(**kwargs)
 
 
-def scenario_from_toml(text: str, base_dir: Path | None = None) -> Scenario:
+def scenario_from_toml(text: str, base_dir: Path | None = None,
+                       includes_anywhere: bool = False) -> Scenario:
     """A Scenario from the text of a scenario file (:func:`scenario_from_dict`)."""
-    return scenario_from_dict(parse_toml(text), base_dir)
+    return scenario_from_dict(parse_toml(text), base_dir, includes_anywhere)
 
 
 @functools.lru_cache(maxsize=8)
@@ -385,13 +389,17 @@ def _shipped(name: str) -> Scenario:
     return scenario_from_toml(text)
 
 
-def load_scenario(scenario: str | Path | Scenario = "paper", **overrides) -> Scenario:
+def load_scenario(scenario: str | Path | Scenario = "paper", *,
+                  includes_anywhere: bool = False, **overrides) -> Scenario:
     """A shipped scenario by name (``"paper"``), a TOML file, or a Scenario, with overrides.
 
     Parameters
     ----------
     scenario : str, pathlib.Path or Scenario
         ``"paper"``, the path of a ``.toml`` file, or a Scenario to start from.
+    includes_anywhere : bool
+        Let a file's ``robot = "file.toml"`` be an absolute path or lead out of the
+        scenario's directory (default: a path inside it only).
     **overrides : dict
         Keys to replace, as :meth:`Scenario.replace` takes them (``duration=2.0``,
         ``controller="sm"``, ``**{"uncertainty.level": 0.25}``); an unknown key raises
@@ -416,5 +424,5 @@ def load_scenario(scenario: str | Path | Scenario = "paper", **overrides) -> Sce
         path = Path(scenario)
         if not path.is_file():
             raise ValueError(f"scenario file {path} does not exist")
-        base = scenario_from_toml(path.read_text(), path.parent)
+        base = scenario_from_toml(path.read_text(), path.parent, includes_anywhere)
     return base.replace(overrides) if overrides else base

@@ -278,11 +278,49 @@ def _map_into_new_chart(sc, fields: dict) -> None:
 
 
 # --------------------------------------------------------------------------- TOML structure
-def scenario_fields(data: dict, base_dir: Path | None = None) -> dict:
+def _included_robot(name: str, base_dir: Path | None, anywhere: bool) -> RobotParams:
+    """The RobotParams of ``robot = "file.toml"``: a file beside or below the scenario's
+    directory ``base_dir`` (no absolute path, no ``..``, no link out of it, unless
+    ``anywhere``); a text without a directory (a saved result's scenario) reads no file.
+    Errors name the include, never the file's contents."""
+    if base_dir is None:
+        raise ValueError(f"robot = {name!r}: a scenario text without a file reads no other "
+                         "file; give the [robot] table itself")
+    base = Path(base_dir).resolve()
+    path = Path(name)
+    if not anywhere and (path.is_absolute() or ".." in path.parts):
+        raise ValueError(f"robot = {name!r}: an include is a path relative to the scenario's "
+                         "directory, without '..' (load_scenario(..., "
+                         "includes_anywhere=True) allows any path)")
+    path = (base / path).resolve()
+    if not anywhere and not path.is_relative_to(base):
+        raise ValueError(f"robot = {name!r} leads out of the scenario's directory (a link); "
+                         "load_scenario(..., includes_anywhere=True) allows it")
+    if not path.is_file():
+        raise ValueError(f"robot = {name!r}: no such file {path}")
+    if path.stat().st_size > _MAX_INCLUDE_BYTES:
+        raise ValueError(f"robot = {name!r}: {path.stat().st_size} bytes is no robot file "
+                         f"(at most {_MAX_INCLUDE_BYTES})")
+    try:
+        data = parse_toml(path.read_text())
+        return robot_from_table(data.get("robot", data))
+    except (ValueError, UnicodeDecodeError):  # what is wrong, without the file's contents
+        raise ValueError(f"robot = {name!r}: {path} is not a robot file as "
+                         "RobotParams.save_toml writes it (ms.RobotParams.load_toml names "
+                         "the problem)") from None
+
+
+#: A robot file (RobotParams.save_toml) is a few hundred bytes.
+_MAX_INCLUDE_BYTES = 1 << 16
+
+
+def scenario_fields(data: dict, base_dir: Path | None = None,
+                    includes_anywhere: bool = False) -> dict:
     """The Scenario fields of a TOML structure (module doc of scenario.py), naming any
-    unknown section or key; ``robot = "file.toml"`` is read relative to ``base_dir``. The
-    ``gains`` and ``profile`` tables stay tables (:func:`gains_from_table`,
-    :func:`profile_from_table` take the scenario's K_I and alpha)."""
+    unknown section or key; ``robot = "file.toml"`` is read relative to ``base_dir``, inside
+    it unless ``includes_anywhere`` (:func:`_included_robot`). The ``gains`` and ``profile``
+    tables stay tables (:func:`gains_from_table`, :func:`profile_from_table` take the
+    scenario's K_I and alpha)."""
     if not isinstance(data, dict):
         raise ValueError(f"a scenario is a table of sections, got {data!r}")
     kwargs: dict = {}
@@ -294,11 +332,7 @@ def scenario_fields(data: dict, base_dir: Path | None = None) -> dict:
             kwargs["actuators"] = table
             continue
         if section == "robot" and isinstance(table, str):
-            path = Path(table) if base_dir is None else Path(base_dir) / table
-            if not path.is_file():
-                raise ValueError(f"robot = {table!r}: no such file {path}")
-            robot_data = parse_toml(path.read_text())
-            kwargs["robot"] = robot_from_table(robot_data.get("robot", robot_data))
+            kwargs["robot"] = _included_robot(table, base_dir, includes_anywhere)
             continue
         if section not in SECTIONS:
             raise ValueError(f"unknown scenario section [{section}]; valid: {sorted(SECTIONS)}")

@@ -186,9 +186,10 @@ def test_cache_dir_follows_xdg_and_the_override(tmp_path, monkeypatch):
     assert cache_dir() == tmp_path / "mine" and (tmp_path / "mine").is_dir()
 
 
-def test_entries_get_the_umask_permissions(tmp_path, monkeypatch):
-    """Issue 11 item 3: a group-shared cache (umask 002) stays group-readable and writable;
-    temporary build directories used to leave entries at 0700."""
+def test_entries_get_the_umask_read_permissions_and_owner_only_write(tmp_path, monkeypatch):
+    """Temporary build directories used to leave entries at 0700; entries now get the read
+    (and execute) bits the umask allows, and write for their owner only even under umask
+    002, so no one else can swap a file between its check and its load."""
     monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path))
 
     def build(out):
@@ -197,16 +198,16 @@ def test_entries_get_the_umask_permissions(tmp_path, monkeypatch):
         tool.write_text("#!/bin/sh\n")
         tool.chmod(0o700)
 
-    old = os.umask(0o002)
-    try:
-        entry = cached_entry("demo-1", build, what="a demo entry")
-    finally:
-        os.umask(old)
     mode = lambda p: stat.S_IMODE(p.stat().st_mode)  # noqa: E731
-    assert mode(entry) == 0o775
-    assert mode(entry / "data.txt") == 0o664
-    assert mode(entry / "tool") == 0o775
-    assert mode(entry / cache_mod.RECORD_NAME) == 0o664
+    for umask, (directory, data) in ((0o002, (0o755, 0o644)), (0o027, (0o750, 0o640))):
+        old = os.umask(umask)
+        try:
+            entry = cached_entry(f"demo-{umask:o}", build, what="a demo entry")
+        finally:
+            os.umask(old)
+        assert mode(entry) == directory and mode(entry / "tool") == directory
+        assert mode(entry / "data.txt") == data
+        assert mode(entry / cache_mod.RECORD_NAME) == data
 
 
 def test_a_good_entry_is_reused_and_a_missing_file_rebuilt(tmp_path, monkeypatch):
@@ -223,7 +224,8 @@ def test_a_good_entry_is_reused_and_a_missing_file_rebuilt(tmp_path, monkeypatch
     with pytest.warns(CacheEntryWarning, match="a.txt is missing"):
         cached_entry("demo-2", build, what="a demo entry")
     assert len(calls) == 2 and (entry / "a.txt").read_text() == "a"
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no leftovers
+    assert not [p for p in tmp_path.iterdir()  # no leftovers (the key is no build)
+                if p.name.startswith(".") and p.name != cache_mod.TRUST_DIR]
 
 
 def test_simulation_library_specs_from_its_manifest_match_the_functions(private_cache):

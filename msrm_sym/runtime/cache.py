@@ -10,17 +10,33 @@ manifest is noticed. A bad entry is rebuilt with a one-line :class:`CacheEntryWa
 Entries are looked up first in the read-only store the wheel ships (libraries compiled at
 install, :func:`msrm_sym._paths.prebuilt_dir`), then in :func:`cache_dir`. Builds go to a
 private temporary directory that is renamed into place, so concurrent processes never see a
-half-built entry; entries get the permissions the umask allows, so a cache shared by a group
-stays readable by it.
+half-built entry; entries get the read permissions the umask allows and are writable by
+their owner only.
+
+The hashes say the files are intact, not who wrote them: whoever can write an entry can
+rewrite its record too. So a record in the cache also carries an HMAC-SHA256 of its file
+hashes under this user's cache key (``.trust/key`` in the cache root, 0600 in a 0700
+directory, both owned by the user), and an entry whose record is not signed with that key is
+never loaded: it is rebuilt, as a damaged one is. A cache root that others than its owner
+can write (where the key itself could be replaced) is refused with
+:class:`UnsafeCacheError`, as pip disables a cache it does not own. The wheel's shipped store
+is trusted as the installation is (the package's own code lives beside it) and checked by
+hash only. Killed builds leave ``.<name>.<random>`` directories; the next build of the same
+entry removes those older than an hour.
 """
 
 from __future__ import annotations
 
+import errno
 import hashlib
+import hmac
 import json
 import os
+import secrets
 import shutil
+import stat
 import tempfile
+import time
 import uuid
 import warnings
 from collections.abc import Callable
@@ -36,6 +52,17 @@ RECORD_NAME = "entry.json"
 
 class CacheEntryWarning(UserWarning):
     """A cache entry (or a library shipped with the package) failed its check and is rebuilt."""
+
+
+class UnsafeCacheError(RuntimeError):
+    """The cache directory (or its key) can be written by others than its owner: nothing is
+    loaded from it, since a planted library could then run in this process."""
+
+
+#: The directory of the cache key, in the cache root.
+TRUST_DIR = ".trust"
+#: A killed build's temporary directory older than this [s] is removed by the next build.
+STALE_BUILD_SECONDS = 3600.0
 
 
 def cache_dir() -> Path:
@@ -62,6 +89,9 @@ def cache_dir() -> Path:
             path = Path(base) / "msrm_sym"
         else:
             path = Path(user_cache_dir("msrm_sym", appauthor=False))
+    if path.exists() and not path.is_dir():
+        raise NotADirectoryError(errno.ENOTDIR, f"the cache location is not a directory "
+                                 f"(${CACHE_ENV} or the user cache)", str(path))
     path.mkdir(parents=True, exist_ok=True)
     return path
 
@@ -79,9 +109,11 @@ def _umask() -> int:
 
 
 def _apply_umask(root: Path) -> None:
-    """Give ``root`` and everything in it the permissions a plain ``mkdir``/``open`` would
-    have (``mkdtemp`` and ``mkstemp`` create 0700/0600); executables keep their x bits."""
-    mask = _umask()
+    """Give ``root`` and everything in it the read permissions a plain ``mkdir``/``open``
+    would have (``mkdtemp`` and ``mkstemp`` create 0700/0600), but write for the owner only,
+    whatever the umask (no one else may swap a file between its check and its load);
+    executables keep their x bits."""
+    mask = _umask() | 0o022
     for path in [root, *root.rglob("*")]:
         if path.is_symlink():
             continue
@@ -97,28 +129,95 @@ def sha256_file(path: Path) -> str:
     return digest.hexdigest()
 
 
-def record_entry(directory: Path) -> None:
-    """Write ``entry.json`` with the hash of every file below ``directory``."""
+def _private(path: Path, what: str) -> None:
+    """UnsafeCacheError unless ``path`` is owned by this user and writable by no one else."""
+    info = path.lstat()
+    if stat.S_ISLNK(info.st_mode):
+        raise UnsafeCacheError(f"{what} {path} is a symbolic link; nothing is loaded from "
+                               "this cache")
+    if hasattr(os, "getuid") and info.st_uid != os.getuid():
+        raise UnsafeCacheError(
+            f"{what} {path} is owned by another user (uid {info.st_uid}); nothing is loaded "
+            f"from it. Set {CACHE_ENV} to a directory of your own")
+    if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        raise UnsafeCacheError(
+            f"{what} {path} can be written by others than its owner (mode "
+            f"{stat.S_IMODE(info.st_mode):o}), who could plant a library; run `chmod go-w "
+            f"{path}` or set {CACHE_ENV} to a private directory")
+
+
+def cache_key(root: Path) -> bytes:
+    """This user's key of the cache at ``root`` (created on first use): 32 random bytes in
+    ``root/.trust/key``, the file 0600 and its directory 0700, both the user's; the root
+    must not be writable by others (UnsafeCacheError)."""
+    _private(root, "the cache directory")
+    trust = root / TRUST_DIR
+    try:
+        trust.mkdir(mode=0o700)
+    except FileExistsError:
+        pass
+    _private(trust, "the cache key directory")
+    if stat.S_IMODE(trust.lstat().st_mode) & 0o077:
+        raise UnsafeCacheError(f"the cache key directory {trust} must be private (mode 700)")
+    key = trust / "key"
+    if not key.exists():
+        tmp = trust / f".key-{uuid.uuid4().hex}"
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(secrets.token_bytes(32))
+        try:
+            os.link(tmp, key)  # the first process's key wins; no half-written key is read
+        except FileExistsError:
+            pass
+        finally:
+            tmp.unlink()
+    _private(key, "the cache key")
+    if stat.S_IMODE(key.lstat().st_mode) & 0o077:
+        raise UnsafeCacheError(f"the cache key {key} must be private (mode 600)")
+    secret = key.read_bytes()
+    if len(secret) != 32:
+        raise UnsafeCacheError(f"the cache key {key} is damaged; delete {trust} (every "
+                               "entry is then rebuilt once)")
+    return secret
+
+
+def _signature(files: dict, key: bytes) -> str:
+    text = json.dumps(files, sort_keys=True, separators=(",", ":"))
+    return hmac.new(key, text.encode(), hashlib.sha256).hexdigest()
+
+
+def record_entry(directory: Path, key: bytes | None = None) -> None:
+    """Write ``entry.json`` with the hash of every file below ``directory`` and, with
+    ``key``, its signature (module doc)."""
     files = {
         p.relative_to(directory).as_posix(): sha256_file(p)
         for p in sorted(directory.rglob("*"))
         if p.is_file() and p.name != RECORD_NAME
     }
-    (directory / RECORD_NAME).write_text(json.dumps({"files": files}, indent=1) + "\n")
+    record: dict = {"files": files}
+    if key is not None:
+        record["signature"] = _signature(files, key)
+    (directory / RECORD_NAME).write_text(json.dumps(record, indent=1) + "\n")
 
 
-def entry_problem(directory: Path) -> str | None:
+def entry_problem(directory: Path, key: bytes | None = None) -> str | None:
     """Why ``directory`` is not a trustworthy entry, or None when every recorded file is
-    there with its recorded content."""
+    there with its recorded content and, with ``key``, the record is signed with it."""
     record = directory / RECORD_NAME
     try:
-        files = json.loads(record.read_text())["files"]
+        data = json.loads(record.read_text())
+        files = data["files"]
         if not isinstance(files, dict) or not files:
             raise ValueError("empty")
     except FileNotFoundError:
         return f"its record {RECORD_NAME} is missing"
     except (OSError, ValueError, KeyError, TypeError):
         return f"its record {RECORD_NAME} is unreadable"
+    if key is not None:
+        signature = data.get("signature")
+        if not isinstance(signature, str) or not hmac.compare_digest(
+                signature, _signature(files, key)):
+            return f"its record {RECORD_NAME} is not signed with this cache's key"
     for rel, digest in files.items():
         path = directory / rel
         if not path.is_file():
@@ -138,7 +237,7 @@ def _discard(path: Path) -> None:
     shutil.rmtree(trash, ignore_errors=True)
 
 
-def _install(tmp: Path, final: Path) -> None:
+def _install(tmp: Path, final: Path, key: bytes) -> None:
     """Rename the finished ``tmp`` to ``final``; a good entry another process installed
     first wins, a bad one is replaced."""
     for _ in range(3):
@@ -146,7 +245,7 @@ def _install(tmp: Path, final: Path) -> None:
             os.rename(tmp, final)
             return
         except OSError:
-            if final.is_dir() and entry_problem(final) is None:
+            if final.is_dir() and entry_problem(final, key) is None:
                 shutil.rmtree(tmp, ignore_errors=True)
                 return
             _discard(final)
@@ -179,19 +278,33 @@ def cached_entry(name: str, build: Callable[[Path], None], what: str) -> Path:
                       "in the cache (reinstall msrm_sym to repair it)", CacheEntryWarning,
                       stacklevel=3)
     root = cache_dir()
+    key = cache_key(root)
     final = root / name
     if final.exists():
-        problem = entry_problem(final)
+        problem = entry_problem(final, key)
         if problem is None:
             return final
         warnings.warn(f"cache entry {final} ({what}) is damaged ({problem}); rebuilding it",
                       CacheEntryWarning, stacklevel=3)
+    _remove_stale_builds(root, name)
     tmp = Path(tempfile.mkdtemp(prefix=f".{name}.", dir=root))
     try:
         build(tmp)
-        record_entry(tmp)
+        record_entry(tmp, key)
         _apply_umask(tmp)
-        _install(tmp, final)
+        _install(tmp, final, key)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return final
+
+
+def _remove_stale_builds(root: Path, name: str) -> None:
+    """Remove temporary build directories of entry ``name`` that a killed process left,
+    older than STALE_BUILD_SECONDS (a live build of another process is younger)."""
+    now = time.time()
+    for path in root.glob(f".{name}.*"):
+        try:
+            if path.is_dir() and now - path.stat().st_mtime > STALE_BUILD_SECONDS:
+                shutil.rmtree(path, ignore_errors=True)
+        except OSError:
+            continue

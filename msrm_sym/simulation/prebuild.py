@@ -13,6 +13,7 @@ on load like any other.
 from __future__ import annotations
 
 import os
+import shutil
 import sys
 from pathlib import Path
 
@@ -20,7 +21,7 @@ from .._paths import generated_dir
 from ..codegen.generator import COMMITTED_STRUCTURES
 from ..codegen.manifest import load_manifest, source_hash
 from ..runtime.build import PORTABLE_ENV, build_library
-from ..runtime.cache import CACHE_ENV
+from ..runtime.cache import CACHE_ENV, TRUST_DIR
 from .library import (
     SHIPPED_OPTIONS,
     SHIPPED_TENDON_OPTIONS,
@@ -64,6 +65,9 @@ def prebuild(store: str | Path) -> list[str]:
                 SharedChunkLibrary(structure, substeps, form, "model")
         for substeps, form in SHIPPED_TENDON_OPTIONS:
             SimulationLibrary(structure, substeps, form, "tendons")
+    # the build's own cache key is not shipped: the store is trusted as the installation is
+    # and checked by hash only (runtime/cache.py)
+    shutil.rmtree(store / TRUST_DIR, ignore_errors=True)
     return sorted(p.name for p in store.iterdir() if not p.name.startswith("."))
 
 

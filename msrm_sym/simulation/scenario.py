@@ -9,7 +9,8 @@ fields (the paper's scenario, ``msrm_sym/data/paper.toml``, documents every key)
     numbers must be equal: a plant whose modules differ is ``simulate(plant_params=...)``).
     Or, at the top level, ``robot = "file.toml"``: a file ``save_toml`` wrote, relative to
     the scenario file and inside its directory (``load_scenario(...,
-    includes_anywhere=True)`` allows any path; a scenario text without a file reads none). The number of modules is this table's ``n_modules`` (default 2).
+    includes_anywhere=True)`` allows any path; a scenario text without a file reads none).
+    The number of modules is this table's ``n_modules`` (default 2).
 [model] parametrisation: kappa_phi (the paper's chart) or curvature_vector ((kappa_x,
     kappa_y), singularity-free at the straight pose; every 2n-vector of the scenario is then
     in that chart, simulation/charts.py maps the paper's values), mass_location (tip |

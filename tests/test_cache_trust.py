@@ -1,0 +1,176 @@
+"""The cache loads only what this user built: a record is signed with the user's cache key,
+and a cache that others can write is refused.
+
+What the fault-injection review saw: an entry whose ``entry.json`` omitted the library, or
+whose library was swapped together with a recomputed hash, was loaded and its constructor ran,
+for the model libraries and for the fast-call extension; anyone who could write a (possibly
+group-shared) cache ran code in every user's process. Each test plants a library whose
+constructor writes a marker file, with a consistent-looking record, and checks that the marker
+is never written.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import stat
+import subprocess
+import sysconfig
+import time
+
+import pytest
+
+import msrm_sym as ms
+from msrm_sym.runtime import cache as cache_mod
+from msrm_sym.runtime import fastext
+from msrm_sym.runtime.build import LIBRARY_NAME, build_library, find_compiler
+from msrm_sym.runtime.cache import CacheEntryWarning, UnsafeCacheError, cached_entry
+from msrm_sym.simulation.library import simulation_library
+
+PLANT = r"""
+#include <stdio.h>
+#include <stdlib.h>
+__attribute__((constructor)) static void planted(void) {
+  const char *path = getenv("MSRM_SYM_TEST_MARKER");
+  FILE *f = path ? fopen(path, "w") : NULL;
+  if (f) { fputs("the planted library ran", f); fclose(f); }
+}
+"""
+
+
+def _compiler() -> str:
+    try:
+        return find_compiler()
+    except Exception as exc:  # noqa: BLE001 - the reason is the skip message
+        pytest.skip(f"no C compiler: {exc}")
+
+
+def _planted_library(tmp_path) -> bytes:
+    source = tmp_path / "planted.c"
+    source.write_text(PLANT)
+    out = tmp_path / "planted.so"
+    subprocess.run([_compiler(), "-shared", "-fPIC", str(source), "-o", str(out)], check=True)
+    return out.read_bytes()
+
+
+@pytest.fixture(scope="module")
+def template(tmp_path_factory):
+    """A cache with a good model library and fast-call extension, built once (nothing is
+    loaded from it)."""
+    root = tmp_path_factory.mktemp("trust-template")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("MSRM_SYM_CACHE", str(root))
+        build_library()
+        compiler = _compiler()
+        include = sysconfig.get_paths()["include"]
+        cached_entry(f"fastcall-{fastext._key(compiler)}",
+                     lambda out: fastext._compile(out, compiler, include), "fast-call")
+    return root
+
+
+@pytest.fixture
+def cache(template, tmp_path, monkeypatch):
+    """A copy of the template at a path no library was loaded from, and the marker path."""
+    root = tmp_path / "cache"
+    shutil.copytree(template, root)
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(root))
+    marker = tmp_path / "marker"
+    monkeypatch.setenv("MSRM_SYM_TEST_MARKER", str(marker))
+    ms.load.cache_clear()
+    simulation_library.cache_clear()
+    yield root, marker
+    ms.load.cache_clear()
+    simulation_library.cache_clear()
+
+
+def _plant(entry, filename: str, library: bytes, key: bytes | None) -> None:
+    (entry / filename).write_bytes(library)
+    cache_mod.record_entry(entry, key)  # a record consistent with the planted file
+
+
+@pytest.mark.parametrize("forger", ["unsigned", "own key"])
+def test_a_planted_model_library_never_runs(cache, tmp_path, forger):
+    """The model library swapped for one whose constructor writes a marker, its record
+    recomputed (unsigned, or signed with another key): the load warns, rebuilds and the
+    marker is never written; the model works."""
+    root, marker = cache
+    (entry,) = [p for p in root.glob("lib-*") if p.is_dir()]
+    _plant(entry, LIBRARY_NAME, _planted_library(tmp_path),
+           None if forger == "unsigned" else os.urandom(32))
+    with pytest.warns(CacheEntryWarning, match="not signed with this cache's key"):
+        model = ms.load()
+    assert not marker.exists()
+    assert model.mass_matrix([0.1, 0.2, 0.3, 0.4]).shape == (4, 4)
+    assert not marker.exists()
+
+
+def test_a_planted_fast_call_extension_never_runs(cache, tmp_path):
+    """The same for the fast-call extension, which is imported rather than dlopen'ed."""
+    root, marker = cache
+    (entry,) = [p for p in root.glob("fastcall-*") if p.is_dir()]
+    (module,) = [p.name for p in entry.iterdir() if p.name.endswith(".so")]
+    _plant(entry, module, _planted_library(tmp_path), None)
+    with pytest.warns(CacheEntryWarning, match="not signed"):
+        fastext._load()
+    assert not marker.exists()
+
+
+def test_a_cache_others_can_write_is_refused(cache):
+    root, _ = cache
+    root.chmod(0o777)
+    try:
+        with pytest.raises(UnsafeCacheError, match="can be written by others"):
+            ms.load()
+    finally:
+        root.chmod(0o755)
+    key = root / cache_mod.TRUST_DIR / "key"
+    key.chmod(0o644)
+    with pytest.raises(UnsafeCacheError, match="must be private"):
+        ms.load()
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() != 0,
+                    reason="changing a directory's owner needs root")
+def test_a_cache_owned_by_another_user_is_refused(cache):
+    root, _ = cache
+    os.chown(root, 12345, -1)
+    with pytest.raises(UnsafeCacheError, match="owned by another user"):
+        ms.load()
+
+
+def test_a_killed_builds_directory_is_removed_by_the_next_build(cache):
+    """A killed build left its 0700 ``.<name>.<random>`` directory forever; the next build
+    of that entry removes the ones older than an hour (a younger one may be live)."""
+    root, _ = cache
+    (entry,) = [p for p in root.glob("lib-*") if p.is_dir()]
+    old, young = root / f".{entry.name}.killed", root / f".{entry.name}.running"
+    for path in (old, young):
+        path.mkdir(mode=0o700)
+    past = time.time() - 2 * cache_mod.STALE_BUILD_SECONDS
+    os.utime(old, (past, past))
+    (entry / cache_mod.RECORD_NAME).unlink()  # so that the next load rebuilds it
+    with pytest.warns(CacheEntryWarning):
+        ms.load()
+    assert not old.exists() and young.exists()
+    assert stat.S_IMODE(young.stat().st_mode) == 0o700
+
+
+def test_a_cache_location_that_is_a_file_is_named(tmp_path, monkeypatch, capsys):
+    """MSRM_SYM_CACHE pointing at a file gave a bare FileExistsError; now an OSError that
+    names the location, and the CLI's one line."""
+    from msrm_sym.cli import main
+    from msrm_sym.runtime.cache import cache_dir
+
+    target = tmp_path / "file"
+    target.write_text("")
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(target))
+    with pytest.raises(NotADirectoryError, match="not a directory"):
+        cache_dir()
+    ms.load.cache_clear()
+    try:
+        code = main(["simulate", "--duration", "0.01", "--set", "robot.mass=0.3",
+                     "--out", str(tmp_path / "out")])
+    finally:
+        ms.load.cache_clear()
+    err = capsys.readouterr().err
+    assert code == 1 and "not a directory" in err and str(target) in err

@@ -21,15 +21,16 @@ demo: $(STAMP)
 	$(PY) -m msrm_sym summary
 	$(PY) -m msrm_sym reproduce --out out
 
-# The whole suite on two workers (pytest-xdist): tests/, the package's docstring examples
+# The whole suite on two workers (pytest-xdist; a module whose fixture is heavy, such as the
+# wheel, Dask, QEMU or the browser, is an xdist_group run on one worker): tests/, the docstring examples
 # (--doctest-modules, pyproject.toml), the layers contract (tests/test_house.py runs
 # lint-imports) and the wheel test (build, install into a fresh venv, run without a compiler).
 test: $(STAMP)
-	$(PY) -m pytest -q -n 2
+	$(PY) -m pytest -q -n 2 --dist loadgroup
 
 # The same without the wheel test (never skipped when CI=true).
 test-quick: $(STAMP)
-	MSRM_SKIP_WHEEL=1 $(PY) -m pytest -q -n 2
+	MSRM_SKIP_WHEEL=1 $(PY) -m pytest -q -n 2 --dist loadgroup
 
 # dist/msrm_sym-<version>-py3-none-<platform>.whl (generated C and prebuilt libraries inside).
 wheel: $(STAMP)

@@ -11,6 +11,9 @@ import pytest
 from msrm_sym.firmware import pil as pil_mod
 from msrm_sym.firmware.pil import PIL_JSON_KEYS, pil_main, run_pil
 
+#: The module's heavy fixture is built once, on one worker (make test: --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("qemu")
+
 
 @pytest.fixture(scope="module")
 def tools():

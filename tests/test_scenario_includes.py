@@ -28,7 +28,8 @@ def test_an_include_below_the_scenario_is_read(tmp_path):
     robot = ms.RobotParams(mass=0.4)
     (tmp_path / "scenes" / "robots").mkdir(parents=True)
     robot.save_toml(tmp_path / "scenes" / "robots" / "r.toml")
-    assert load_scenario(_scenario(tmp_path, "robots/r.toml")).robot == robot
+    below = "/".join(("robots", "r.toml"))  # a path relative to the scenario's directory
+    assert load_scenario(_scenario(tmp_path, below)).robot == robot
 
 
 @pytest.mark.parametrize("include", ["../r.toml", "{abs}", "robots/../../r.toml"])

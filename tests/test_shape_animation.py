@@ -16,6 +16,9 @@ import msrm_sym as ms
 from msrm_sym.analysis.animation import frame_indices
 from msrm_sym.cli import main
 
+#: The module's heavy fixture is built once, on one worker (make test: --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("browser")
+
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 

@@ -22,6 +22,9 @@ distributed = pytest.importorskip("distributed")
 from msrm_sym.analysis.studies import montecarlo, run_seed  # noqa: E402
 from msrm_sym.simulation import simulate  # noqa: E402
 
+#: The module's heavy fixture is built once, on one worker (make test: --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("dask")
+
 #: Every process of the cluster is given this long to start, and to stop when told.
 START_S, STOP_S = 90, 10
 METRICS = ("IAE", "ITAE", "ISE", "RMSE")

@@ -28,6 +28,7 @@ import pytest
 
 import msrm_sym as ms
 from msrm_sym.codegen.manifest import load_manifest
+from msrm_sym.runtime.cache import TRUST_DIR
 
 try:
     import tomllib
@@ -40,6 +41,8 @@ Q = [0.02, -0.01, 0.01, -0.03]
 _skip_locally = os.environ.get("MSRM_SKIP_WHEEL") == "1" and os.environ.get("CI") != "true"
 pytestmark = [
     pytest.mark.wheel,
+    # one worker builds the wheel once for every test here (make test: --dist loadgroup)
+    pytest.mark.xdist_group("wheel"),
     pytest.mark.skipif(_skip_locally, reason="MSRM_SKIP_WHEEL=1 (never skipped with CI=true)"),
 ]
 
@@ -212,7 +215,9 @@ def test_reproduce_and_version_from_another_directory(wheel_env):
     assert list(out.glob("fig*.png"))
     # the shipped libraries cover reproduce; only the fast methods' extension is compiled at
     # first use (runtime/fastext.py: a CPython extension, so not in a py3-none wheel)
-    assert [n for n in wheel_env["cache_after_reproduce"] if not n.startswith("fastcall-")] == []
+    # (and the user's cache key, runtime/cache.py)
+    assert [n for n in wheel_env["cache_after_reproduce"]
+            if not n.startswith("fastcall-") and n != TRUST_DIR] == []
     assert wheel_env["version"].stdout.strip() == f"msrm-sym {ms.__version__}"
     assert wheel_env["module_version"].stdout.strip() == f"msrm-sym {ms.__version__}"
 

@@ -150,9 +150,10 @@ def check_record_size(sc) -> None:
     """One run's records within MAX_RECORD_BYTES."""
     size = sc.record_bytes
     if size > MAX_RECORD_BYTES:
+        ticks = f"{sc.n_ticks}" if sc.n_ticks < 10**12 else f"{sc.n_ticks:.4g}"
         raise ValueError(
-            f"duration {sc.duration:g} s at period {sc.period:g} s is {sc.n_ticks:.4g} "
-            f"ticks, whose records need {size / 2**30:.3g} GiB, beyond the limit of "
+            f"duration {sc.duration:g} s at period {sc.period:g} s is {ticks} ticks, whose "
+            f"records need {size / 2**30:.3g} GiB, beyond the limit of "
             f"{MAX_RECORD_BYTES / 2**30:.3g} GiB (MAX_RECORD_BYTES: one run is held in "
             f"memory and its result copies it); shorten the run or lengthen the period")
 

@@ -13,7 +13,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..control.closed_loop import FORCE_VECTOR_SIZE, PULSE_WIDTH, record_layout
-from ..control.gains import ControlOptions, Gains, control_vectors
+from ..control.gains import Gains, control_vectors
 from ..params import MODULE_PARAM_NAMES, RobotParams
 from ..runtime.loader import load
 from ..symbolic.model_functions import Structure
@@ -137,12 +137,7 @@ def controller_vectors(scenario: Scenario, gains: Gains | None = None):
     user_profile_sampler). With ``actuation = "tendons"`` the observer integrates the
     realised force (ControlOptions.realised_force)."""
     g = resolve_gains(scenario, gains)
-    load = None if scenario.load_compensation == "default" else scenario.load_compensation
-    options = ControlOptions(controller=scenario.controller, adaptation=scenario.adaptation,
-                             load_compensation=load, observer=scenario.observer,
-                             period=scenario.period,
-                             realised_force=scenario.actuation == "tendons",
-                             anti_windup=scenario.anti_windup)
+    options = scenario.control_options
     prof_vec = scenario.profile_vector
     if prof_vec is None:
         prof_vec = user_profile_sampler(scenario)(0.0)

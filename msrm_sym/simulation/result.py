@@ -10,14 +10,20 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
+import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
 
+from .. import layout
 from .._version import __version__
 from ..codegen.manifest import source_hash
 from ..control.closed_loop import record_layout
+from ..control.gains import control_vectors
 from ..control.step import log_layout
+from ..params import RobotParams
 from ..runtime.loader import load
 from ..symbolic.model_functions import Structure
 from .charts import curvature
@@ -326,8 +332,54 @@ def provenance(sc: Scenario) -> dict:
             "generated_hash": _generated_hash(structure)}
 
 
+#: A saved run's scenario text is a few kilobytes; its provenance and engine fields less.
+_MAX_TEXT_BYTES = 1 << 20
+#: What a .npy header may add to its array's bytes.
+_NPY_HEADER_BYTES = 4096
+#: The engines a saved run may name (simulate's, and PIL's run).
+_ENGINES = ("fused", "python", "pil")
+
+
+def _expected_shapes(sc: Scenario) -> dict[str, tuple[int, ...]]:
+    """The shape of every array a saved run of ``sc`` holds (to_npz), from its layouts."""
+    n, ticks = sc.n_modules, sc.n_ticks
+    nq = 2 * n
+    shapes = {name: (ticks, nq) for name in ("q", "qd", "q_r", "qd_r", "qdd_r", "tau_c",
+                                             "tau_e", "tau_e_hat", "s", "d_hat",
+                                             "tau_unrealised")}
+    shapes.update(t=(ticks,), vdot_eq32=(ticks,), vdot_exact=(ticks,), force=(ticks, 3),
+                  cables=(ticks, n, 3), tip_error=(ticks, 3), tension=(ticks, 3 * n),
+                  pressure=(ticks, 3 * n), saturated=(ticks, n), rank_deficient=(ticks, n),
+                  final_state=(2 * nq,), plant_params=(RobotParams.vector_size(n),),
+                  gains_vector=(layout.gains().size,), options_vector=(layout.options().size,),
+                  profile_vector=(layout.profile().size,))
+    return shapes
+
+
+def _bad(path: Path, problem: str) -> ValueError:
+    return ValueError(f"load_result: {path} is not a saved SimulationResult ({problem})")
+
+
+def _text_entry(archive: zipfile.ZipFile, path: Path, name: str) -> str:
+    info = archive.getinfo(f"{name}.npy")
+    if info.file_size > _MAX_TEXT_BYTES:
+        raise _bad(path, f"{name} holds {info.file_size} bytes")
+    with archive.open(info) as fh:
+        value = np.lib.format.read_array(fh, allow_pickle=False)
+    if value.shape != () or value.dtype.kind != "U":
+        raise _bad(path, f"{name} must be one string, got {value.dtype} {value.shape}")
+    return str(value)
+
+
 def load_result(path: str | Path) -> SimulationResult:
     """Read a run that :meth:`SimulationResult.to_npz` saved back to an equal result.
+
+    Everything is checked before it is used: the file is a zip of ``.npy`` arrays with no
+    pickles; its scenario (read first, and never reading another file) gives every array's
+    shape, so an entry is refused by its declared size before it is decompressed; each array
+    is real float64 of that shape and finite; the times are the scenario's ticks; the gains,
+    options and profile vectors are the scenario's; the engine is known. The derived
+    ``cables`` and ``tip_error`` are recomputed on access from q, not taken from the file.
 
     Parameters
     ----------
@@ -337,32 +389,71 @@ def load_result(path: str | Path) -> SimulationResult:
     Returns
     -------
     SimulationResult
-        Equal to the saved one (bit-identical arrays, the scenario from its TOML); the saved
-        ``cables`` and ``tip_error`` are restored without recomputing them.
+        Equal to the saved one (bit-identical arrays, the scenario from its TOML).
 
     Raises
     ------
     ValueError
-        When the file is not a saved run (naming what is missing).
+        When the file is not a saved run, naming the problem.
     """
     import json
 
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"load_result: no file {path}")
-    with np.load(path, allow_pickle=False) as data:
-        needed = {*SimulationResult._SERIES, "final_state", "plant_params", "scenario_toml",
-                  "engine", "provenance"}
-        missing = sorted(needed - set(data.files))
-        if missing:
-            raise ValueError(f"load_result: {path} is not a saved SimulationResult (missing "
-                             f"{missing})")
-        arrays = {k: data[k] for k in data.files}
-    scenario = scenario_from_toml(str(arrays.pop("scenario_toml")))
-    derived = {k: arrays.pop(k) for k in SimulationResult._DERIVED if k in arrays}
-    result = SimulationResult(
-        scenario=scenario, engine=str(arrays.pop("engine")),
-        provenance=json.loads(str(arrays.pop("provenance"))),
+    needed = {*SimulationResult._SERIES, "final_state", "plant_params", "scenario_toml",
+              "engine", "provenance"}
+    try:
+        archive = zipfile.ZipFile(path)
+    except (zipfile.BadZipFile, OSError) as exc:
+        raise _bad(path, f"not a readable .npz: {exc}") from None
+    with archive:
+        try:
+            names = {info.filename.removesuffix(".npy"): info for info in archive.infolist()}
+            missing = sorted(needed - set(names))
+            if missing:
+                raise _bad(path, f"missing {missing}")
+            sc = scenario_from_toml(_text_entry(archive, path, "scenario_toml"))
+            engine = _text_entry(archive, path, "engine")
+            provenance = json.loads(_text_entry(archive, path, "provenance"))
+            shapes = _expected_shapes(sc)
+            unknown = sorted(set(names) - set(shapes) - {"scenario_toml", "engine",
+                                                         "provenance"})
+            if unknown:
+                raise _bad(path, f"unknown entries {unknown}")
+            arrays = {}
+            for name, shape in shapes.items():
+                if name not in names:
+                    continue
+                limit = 8 * math.prod(shape) + _NPY_HEADER_BYTES
+                if names[name].file_size > limit:
+                    raise _bad(path, f"{name} declares {names[name].file_size} bytes, more "
+                                     f"than its shape {shape} holds")
+                with archive.open(names[name]) as fh:
+                    value = np.lib.format.read_array(fh, allow_pickle=False)
+                if value.dtype != np.float64 or value.shape != shape:
+                    raise _bad(path, f"{name} must be float64 of shape {shape}, got "
+                                     f"{value.dtype} {value.shape}")
+                if not np.isfinite(value).all():
+                    raise _bad(path, f"{name} holds non-finite values (a saved run is finite)")
+                arrays[name] = value
+        except ValueError as exc:
+            if str(exc).startswith("load_result:"):
+                raise
+            raise _bad(path, str(exc).splitlines()[0]) from None
+        except (zipfile.BadZipFile, OSError, EOFError, KeyError, zlib.error) as exc:
+            raise _bad(path, f"a damaged entry: {exc}") from None
+    if engine not in _ENGINES:
+        raise _bad(path, f"engine must be one of {list(_ENGINES)}, got {engine!r}")
+    if not isinstance(provenance, dict) or "package" not in provenance:
+        raise _bad(path, "its provenance has no package version")
+    if not np.array_equal(arrays["t"], np.arange(sc.n_ticks) * sc.period):
+        raise _bad(path, "its times are not the scenario's ticks k * period")
+    gains, options = control_vectors(sc.resolved_gains, sc.control_options)
+    for name, expected in (("gains_vector", gains), ("options_vector", options),
+                           ("profile_vector", sc.profile_vector)):
+        if name in arrays and not np.array_equal(arrays[name], expected):
+            raise _bad(path, f"its {name} is not its scenario's")
+    return SimulationResult(
+        scenario=sc, engine=engine, provenance=provenance,
         **{k: arrays.get(k) for k in (*SimulationResult._SERIES, *SimulationResult._VECTORS)})
-    result.__dict__.update(derived)  # the cached_property values, as saved
-    return result

@@ -76,7 +76,7 @@ import tomli_w
 
 from .. import layout
 from ..control.closed_loop import record_layout
-from ..control.gains import Gains
+from ..control.gains import ControlOptions, Gains
 from ..control.profile_base import ImpedanceProfile
 from ..control.profiles import ParametricProfile, get_profile
 from ..params import RobotParams
@@ -302,6 +302,17 @@ class Scenario:
         if isinstance(prof, ParametricProfile):
             return np.asarray(prof.parameter_vector(), dtype=float)
         return None
+
+    @property
+    def control_options(self) -> ControlOptions:
+        """The controller step's options of the run (``options`` vector): the law, its
+        adaptation and anti-windup, load compensation ("default": as printed per controller),
+        observer form, period, and the realised force when the tendons drive the plant."""
+        load = None if self.load_compensation == "default" else self.load_compensation
+        return ControlOptions(controller=self.controller, adaptation=self.adaptation,
+                              load_compensation=load, observer=self.observer,
+                              period=self.period, realised_force=self.actuation == "tendons",
+                              anti_windup=self.anti_windup)
 
     @property
     def resolved_gains(self) -> Gains:

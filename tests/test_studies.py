@@ -241,3 +241,42 @@ def test_a_scenarios_own_robot_is_the_studys_nominal_model():
     assert row["mass_1"] == pytest.approx(0.3 * factors[k], rel=1e-15, abs=0)
     assert row["mass_2"] == pytest.approx(0.3 * factors[len(UNCERTAIN_PARAMETERS) + k],
                                           rel=1e-15, abs=0)
+
+
+@pytest.mark.parametrize("tamper", ["edited metric", "malformed row", "binary"])
+def test_resume_takes_only_intact_rows(tmp_path, monkeypatch, tamper):
+    """Resume trusted .progress.jsonl: hand-edited metrics went into runs.csv, a malformed
+    row crashed only after the whole study, a binary file raised UnicodeDecodeError. Now an
+    edited or malformed row is dropped (that run executes again) and a binary file is no
+    progress; the table equals an uninterrupted study's."""
+    kw = dict(runs=3, pu=0.25, controllers=("absm",), seed=9, workers=1, batch_size=1,
+              out=tmp_path, **SHORT)
+    reference = montecarlo(**{**kw, "out": None})
+    first = _Interrupt(tasks.run_one, stop=2)
+    monkeypatch.setattr(tasks, "run_one", first)
+    with pytest.raises(KeyboardInterrupt):
+        montecarlo(**kw)
+    progress = tmp_path / ".progress.jsonl"
+    lines = progress.read_text().splitlines()
+    done = len(lines) - 1
+    assert 1 <= done < 3
+    if tamper == "edited metric":
+        item = json.loads(lines[1])
+        item["row"]["IAE"] = 0.0  # a better number, typed in by hand
+        lines[1] = json.dumps(item)
+        progress.write_text("\n".join(lines) + "\n")
+        expected = 3 - done + 1  # the edited run and the missing ones
+    elif tamper == "malformed row":
+        item = json.loads(lines[1])
+        item["row"] = ["not", "a", "row"]
+        lines[1] = json.dumps(item)
+        progress.write_text("\n".join(lines) + "\n")
+        expected = 3 - done + 1
+    else:
+        progress.write_bytes(b"\xff\xfe\x00" + bytes(range(256)))
+        expected = 3
+    second = _Interrupt(first.real)
+    monkeypatch.setattr(tasks, "run_one", second)
+    result = montecarlo(**kw)
+    assert len(second.keys) == expected
+    assert result.table.equals(reference.table)

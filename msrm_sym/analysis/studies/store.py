@@ -6,6 +6,12 @@ as its shortest round-trip repr, so a run read back is bit-identical to the run 
 study started again on the same file with the same fingerprint skips the runs it holds; a
 line cut short by a kill is dropped (that run executes again). Any other fingerprint starts
 the file afresh: results of another study, or of other code, are never mixed in.
+
+Every run's line carries a digest of the study, its key and its row, and a row is taken only
+when its digest matches and its values are of the types a run writes (numbers, bools,
+strings, null): a hand-edited, malformed or undecodable line is dropped like a cut one, and
+that run executes again. The digest is an integrity check, not a signature: anyone may
+recompute it.
 """
 
 from __future__ import annotations
@@ -44,6 +50,19 @@ def _key_of(value: list) -> tuple:
     return tuple(value)
 
 
+def _digest(study: str, key: list, row: dict) -> str:
+    text = json.dumps([study, key, row], sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def _valid_row(key, row) -> bool:
+    """A key of scalars and a row of str -> scalar, as a run writes them."""
+    scalar = (bool, int, float, str, type(None))
+    return (isinstance(key, list) and all(isinstance(v, scalar) for v in key)
+            and isinstance(row, dict) and all(isinstance(k, str) and isinstance(v, scalar)
+                                              for k, v in row.items()))
+
+
 class ProgressFile:
     """Append-only record of a study's finished runs (module doc).
 
@@ -62,35 +81,41 @@ class ProgressFile:
         self.done: dict[tuple, dict] = {}
         if resume and self.path.is_file():
             self.done = self._read()
-        lines = [json.dumps({_MAGIC: study})] + [
-            json.dumps({"key": list(k), "row": r}) for k, r in self.done.items()]
+        lines = [json.dumps({_MAGIC: study})] + [self._line(k, r) for k, r in self.done.items()]
         # Rewritten whole (cut lines and another study's runs gone), then appended to.
         tmp = self.path.with_name(f".{self.path.name}.tmp")
         tmp.write_text("\n".join(lines) + "\n")
         os.replace(tmp, self.path)
         self._file = open(self.path, "a")  # noqa: SIM115 - closed by close()
 
+    def _line(self, key: tuple, row: dict) -> str:
+        return json.dumps({"key": list(key), "row": row,
+                           "digest": _digest(self.study, list(key), row)})
+
     def _read(self) -> dict[tuple, dict]:
         done: dict[tuple, dict] = {}
-        with open(self.path) as f:
+        with open(self.path, "rb") as f:
             try:
-                head = json.loads(f.readline())
-            except json.JSONDecodeError:
+                head = json.loads(f.readline().decode())
+            except (json.JSONDecodeError, UnicodeDecodeError):
                 return done
             if not isinstance(head, dict) or head.get(_MAGIC) != self.study:
                 return done
-            for line in f:
+            for raw in f:
                 try:
-                    item = json.loads(line)
-                    done[_key_of(item["key"])] = item["row"]
-                except (json.JSONDecodeError, KeyError, TypeError):
+                    item = json.loads(raw.decode())
+                    key, row = item["key"], item["row"]
+                    if not _valid_row(key, row) or item.get("digest") != _digest(
+                            self.study, key, row):
+                        continue  # edited or malformed: that run executes again
+                    done[_key_of(key)] = row
+                except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError):
                     continue  # a line cut short by a kill: that run executes again
         return done
 
     def append(self, rows: list[tuple[tuple, dict]]) -> None:
         """Record finished runs (one write and flush per batch)."""
-        self._file.write("".join(json.dumps({"key": list(k), "row": r}) + "\n"
-                                 for k, r in rows))
+        self._file.write("".join(self._line(k, r) + "\n" for k, r in rows))
         self._file.flush()
         os.fsync(self._file.fileno())
 

@@ -186,6 +186,8 @@ def _cmd_sweep(args) -> int:
             values = None
         if not isinstance(values, list) or not values:
             raise BadInput(f"--grid expects KEY=[v1, v2, ...] (a JSON list), got {item!r}")
+        if canonical_key(key) in {canonical_key(k) for k in grid}:
+            raise BadInput(f"--grid {key} given twice: give all its values in one list")
         grid[key] = values
     controllers = tuple(args.controller) if args.controller else None
     overrides = _scenario_overrides(args, keys=())

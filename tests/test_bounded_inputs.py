@@ -93,3 +93,13 @@ def test_sweep_refuses_an_invalid_point_before_the_first_run(tmp_path, capsys, n
                       str(out), "--no-progress"], capsys)
     assert "K_I * period" in err
     assert not (out / "sweep.csv").exists()
+
+
+def test_a_repeated_grid_key_is_bad_input(tmp_path, capsys, no_runs):
+    """A repeated --grid KEY silently kept the last list; --grid 'K_I=[true]' ran with
+    K_I = 1. Both are bad input before any run."""
+    for grids in (["K_I=[100]", "K_I=[150]"], ["pu=[0.1]", "uncertainty.level=[0.2]"],
+                  ["K_I=[true]"]):
+        argv = ["sweep", *[a for g in grids for a in ("--grid", g)], "--duration", "0.01",
+                "--out", str(tmp_path / "s"), "--no-progress"]
+        _cli_quick(argv, capsys)

@@ -174,3 +174,31 @@ def test_a_cache_location_that_is_a_file_is_named(tmp_path, monkeypatch, capsys)
         ms.load.cache_clear()
     err = capsys.readouterr().err
     assert code == 1 and "not a directory" in err and str(target) in err
+
+
+def test_a_fully_built_cache_is_used_without_a_compiler(tmp_path, monkeypatch):
+    """With no compiler on PATH a fully built cache raised CompilerNotFoundError (the
+    native build's key needs the compiler to say what -march=native means); the target is
+    remembered per CPU beside the cache key, so the built library is found and loaded."""
+    from msrm_sym.runtime.build import CompilerNotFoundError
+
+    _compiler()
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path / "cache"))
+    monkeypatch.delenv("MSRM_PORTABLE_BUILD", raising=False)
+    built = build_library()
+    monkeypatch.delenv("CC", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+    with pytest.raises(CompilerNotFoundError):
+        find_compiler()
+    assert build_library() == built
+
+
+@pytest.mark.parametrize("cc", ["gcc -O0", "no-such-compiler-xyz"])
+def test_cc_is_used_or_refused_never_passed_over(monkeypatch, cc):
+    """CC="gcc -O0" was silently ignored (cc was used instead); a CC with flags or one that
+    is not on PATH is refused with a message that says what CC must be."""
+    from msrm_sym.runtime.build import CompilerNotFoundError
+
+    monkeypatch.setenv("CC", cc)
+    with pytest.raises(CompilerNotFoundError, match=r"\$CC = "):
+        find_compiler()

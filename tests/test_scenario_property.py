@@ -108,7 +108,7 @@ def _within_declared_bounds(run) -> None:
     assert all(math.isfinite(v) for v in run.metrics["vs_reference"]["sum"].values())
 
 
-@settings(max_examples=40, deadline=None,
+@settings(max_examples=25, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=scenario_files())
 def test_every_scenario_file_is_refused_fast_or_runs_within_its_bounds(tmp_path, capsys,

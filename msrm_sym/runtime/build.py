@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 from .._paths import generated_dir, prebuilt_dir
-from .cache import cache_dir, cached_entry
+from .cache import TRUST_DIR, UnsafeCacheError, cache_dir, cache_key, cached_entry
 
 #: Flags of every host build. -ffp-contract=off: no fused multiply-add, so compiled results
 #: match the CasADi interpreter to the last bits on every architecture (-O3 and -march only
@@ -60,15 +60,25 @@ def find_compiler() -> str:
     CompilerNotFoundError
         When none is found; the message says how to install one.
     """
-    candidates = [os.environ["CC"]] if os.environ.get("CC") else []
-    candidates += ["cc", "gcc", "clang"]
+    chosen = os.environ.get("CC", "").strip()
+    if chosen:  # $CC is the user's choice: used, or refused, never passed over
+        if len(chosen.split()) > 1:
+            raise CompilerNotFoundError(
+                f"$CC = {chosen!r} holds flags: CC names the compiler only (msrm_sym builds "
+                f"with its own flags, runtime/build.py HOST_CFLAGS); set CC={chosen.split()[0]}")
+        found = shutil.which(chosen)
+        if found:
+            return found
+        raise CompilerNotFoundError(f"$CC = {chosen!r} is not an executable on PATH; set CC "
+                                    "to a C compiler, or unset it to use cc, gcc or clang")
+    candidates = ["cc", "gcc", "clang"]
     for name in candidates:
         found = shutil.which(name)
         if found:
             return found
     raise CompilerNotFoundError(
         "no C compiler found to build the generated code (looked for "
-        f"{', '.join(candidates)}{' from $CC' if os.environ.get('CC') else ''}); install one, "
+        f"{', '.join(candidates)}); install one, "
         "e.g. `apt-get install gcc` (Debian/Ubuntu) or `xcode-select --install` (macOS), "
         "or set CC"
     )
@@ -104,9 +114,58 @@ def host_cflags() -> tuple[str, ...]:
     try:
         target = _native_target(find_compiler())
     except CompilerNotFoundError:
-        return HOST_CFLAGS
+        # no compiler now: the native target a compiler named on this CPU before, so that
+        # a fully built cache is used as it is (a missing entry is reported when compiling)
+        target = _remembered_target()
+    else:
+        _remember_target(target)
     return (*HOST_CFLAGS, *NATIVE_CFLAGS, f"-DMSRM_NATIVE_TARGET={target}") if target \
         else HOST_CFLAGS
+
+
+def _cpu_identity() -> str | None:
+    """A hash of this CPU's model and feature flags (Linux /proc/cpuinfo), or None."""
+    try:
+        lines = Path("/proc/cpuinfo").read_text().splitlines()
+    except OSError:
+        return None
+    wanted = [line for line in lines if line.split(":")[0].strip() in
+              ("vendor_id", "model name", "flags", "Features", "CPU part")]
+    if not wanted:
+        return None
+    first = list(dict.fromkeys(wanted))  # each line once (every core repeats them)
+    return hashlib.sha256("\n".join(first).encode()).hexdigest()[:16]
+
+
+def _target_memo() -> Path | None:
+    cpu = _cpu_identity()
+    if cpu is None:
+        return None
+    return cache_dir() / TRUST_DIR / f"native-target-{cpu}"
+
+
+def _remember_target(target: str) -> None:
+    """Note what -march=native meant on this CPU (beside the cache key: private)."""
+    memo = _target_memo()
+    if memo is None or not target:
+        return
+    try:
+        cache_key(memo.parent.parent)  # the private directory, made on first use
+    except UnsafeCacheError:
+        return  # reported where an entry is loaded
+    try:
+        if not memo.is_file() or memo.read_text() != target:
+            memo.write_text(target)
+    except OSError:
+        pass
+
+
+def _remembered_target() -> str:
+    memo = _target_memo()
+    try:
+        return memo.read_text().strip() if memo is not None and memo.is_file() else ""
+    except OSError:
+        return ""
 
 
 def _host_sources(generated: Path) -> list[Path]:

@@ -108,7 +108,7 @@ def _cmd_simulate(args) -> int:
     figures.fig07_task_errors({label: result}, out, **kw)
     figures.fig08_rmse({label: result}, out, **kw)
     for path in args.animate or []:  # --animate out.gif / out.html / out.mp4
-        print(f"wrote {animate(result, path)}")
+        print(f"wrote {animate(result, path, overwrite=True)}")  # as every output of --out
     iae = result.metrics["vs_reference"]["sum"]["IAE"]
     print(f"{label}: IAE {iae:.5g} (vs q_r), wrote run.npz, run.csv, metrics.json and plots "
           f"into {out}")

@@ -142,3 +142,20 @@ def test_shape_snapshots_draws_one_panel_per_run(short_run, tmp_path):
                            times=(0.0, 0.3, 0.6, 5.0))
     with Image.open(path) as im:
         assert im.size[0] > 1.5 * im.size[1]  # two panels side by side
+
+
+def test_animate_refuses_to_overwrite_and_bad_paths_are_value_errors(short_run, tmp_path):
+    """animate silently overwrote files and raised OSError subclasses for bad paths."""
+    path = tmp_path / "run.html"
+    path.write_text("keep me")
+    with pytest.raises(ValueError, match="exists; pass overwrite=True"):
+        ms.animate(short_run, path, max_frames=2)
+    assert path.read_text() == "keep me"
+    assert ms.animate(short_run, path, max_frames=2, overwrite=True).stat().st_size > 100
+    (tmp_path / "dir.html").mkdir()
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    for bad, match in ((tmp_path / "dir.html", "is a directory"),
+                       (blocker / "run.html", "is not a directory")):
+        with pytest.raises(ValueError, match=match):
+            ms.animate(short_run, bad, max_frames=2)

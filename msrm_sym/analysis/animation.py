@@ -93,7 +93,7 @@ def _build(result, indices: np.ndarray, *, fps: float, dpi: int, size: float, fr
 def animate(result, path: str | Path, *, fps: float = FPS, speed: float = SPEED,
             max_frames: int | None = None, dpi: int = 80, size: float = 5.0,
             frames: bool = True, tendons: bool = False, setpoint: bool = True,
-            force_scale: float = FORCE_SCALE) -> Path:
+            force_scale: float = FORCE_SCALE, overwrite: bool = False) -> Path:
     """Write an animation of the robot's shape during ``result`` to ``path``.
 
     Parameters
@@ -114,6 +114,8 @@ def animate(result, path: str | Path, *, fps: float = FPS, speed: float = SPEED,
         Module tip frames, tendon routing, the set-point ghost.
     force_scale : float
         Tip force arrow length per newton [m/N].
+    overwrite : bool
+        Replace an existing file (default: an existing ``path`` is a ValueError).
 
     Returns
     -------
@@ -124,6 +126,12 @@ def animate(result, path: str | Path, *, fps: float = FPS, speed: float = SPEED,
     kind = FORMATS.get(path.suffix.lower())
     if kind is None:
         raise ValueError(f"animation path must end in one of {sorted(FORMATS)}, got {path}")
+    if path.is_dir():
+        raise ValueError(f"animation path {path} is a directory, not a file name")
+    if path.exists() and not overwrite:
+        raise ValueError(f"animation path {path} exists; pass overwrite=True to replace it")
+    if path.parent.exists() and not path.parent.is_dir():
+        raise ValueError(f"animation path {path}: {path.parent} is not a directory")
     if kind == "gif":
         try:
             import PIL  # noqa: F401
@@ -136,7 +144,11 @@ def animate(result, path: str | Path, *, fps: float = FPS, speed: float = SPEED,
     indices = frame_indices(result.t, fps, speed, max_frames)
     fig, anim = _build(result, indices, fps=fps, dpi=dpi, size=size, frames=frames,
                        tendons=tendons, setpoint=setpoint, force_scale=force_scale)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"animation path {path}: cannot create {path.parent} "
+                         f"({exc.strerror or exc})") from None
     try:
         if kind == "gif":
             anim.save(path, writer=mpl_animation.PillowWriter(fps=fps), dpi=dpi)

@@ -13,6 +13,7 @@ import json
 import sys
 from pathlib import Path
 
+from ._paths import is_installed
 from ._version import __version__
 from .analysis.impedance_check import add_arguments
 from .analysis.impedance_check import main as check_main
@@ -25,6 +26,7 @@ from .cli_contract import (
     run_reporting,
 )
 from .codegen.__main__ import main as codegen_main
+from .codegen.generator import GENERATED_DIR
 from .firmware.pil import pil_main
 from .layout import MAX_MODULES
 from .params import RobotParams
@@ -42,10 +44,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _cmd_codegen(args) -> int:
-    _announce_derivation(args.n_modules)
     argv = ["--n-modules", str(args.n_modules), "--mass-location", args.mass_location]
-    if args.out:
+    if args.out:  # checked before the derivation is announced: a bad --out is one line
         argv += ["--out", str(output_dir(args.out))]
+    elif is_installed():
+        raise BadInput(f"msrm_sym is installed ({GENERATED_DIR.parent}), not a development "
+                       "checkout; refusing to write into the installed package: pass --out DIR")
+    _announce_derivation(args.n_modules)
     return codegen_main(argv)
 
 

@@ -103,3 +103,12 @@ def test_a_repeated_grid_key_is_bad_input(tmp_path, capsys, no_runs):
         argv = ["sweep", *[a for g in grids for a in ("--grid", g)], "--duration", "0.01",
                 "--out", str(tmp_path / "s"), "--no-progress"]
         _cli_quick(argv, capsys)
+
+
+def test_codegen_checks_out_before_it_announces_the_derivation(tmp_path, capsys):
+    """A bad --out with more modules printed the "deriving the model" progress line first
+    (a two-line bad-input error); the check now comes first."""
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    err = _cli_quick(["codegen", "--n-modules", "3", "--out", str(blocker / "x")], capsys)
+    assert "deriving" not in err

@@ -31,8 +31,11 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         args.out = str(GENERATED_DIR)
     start = time.perf_counter()
-    structure = Structure(args.n_modules, args.mass_location,
-                          args.parametrisation or "kappa_phi")
+    try:
+        structure = Structure(args.n_modules, args.mass_location,
+                              args.parametrisation or "kappa_phi")
+    except ValueError as exc:
+        parser.error(str(exc))
     committed = args.parametrisation is None and structure == Structure()
     manifest = generate(None if committed else structure, args.out)
     charts = f" (charts: {', '.join(manifest['charts'])})" if committed else ""

@@ -83,7 +83,7 @@ def test_csv_header_names_coordinates_and_units(run, tmp_path):
     header = run.to_csv(tmp_path / "run.csv").read_text().splitlines()[0].split(",")
     assert header[:5] == ["t [s]", "kappa_1 [1/m]", "phi_1 [rad]", "kappa_2 [1/m]",
                           "phi_2 [rad]"]
-    for name in ("tau_c_kappa_1 [N m]", "qd_phi_2 [rad/s]", "force_x [N]",
+    for name in ("tau_c_kappa_1 [N m^2]", "qd_phi_2 [rad/s]", "force_x [N]",
                  "cable_2_3 [m]", "tip_error_z [m]"):
         assert name in header
     data = np.loadtxt(tmp_path / "run.csv", delimiter=",", skiprows=1)

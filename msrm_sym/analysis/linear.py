@@ -35,7 +35,7 @@ def chart_of(model) -> str:
 
 
 def equilibrium(q, *, model=None, tip_force=None, params=None) -> np.ndarray:
-    """Generalized actuation tau (2n,) [N m] that holds the pose ``q`` at rest.
+    """Generalized actuation tau (2n,) [N m^2 | N m] that holds the pose ``q`` at rest.
 
     At qd = 0 the Coriolis and damping forces vanish, so Eq. 8 reduces to tau = N(q)
     (gravity and springs); a constant tip force F [N] (3,) on the last module (world frame)

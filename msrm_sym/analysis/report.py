@@ -261,7 +261,7 @@ def report_text(tables, runs, invariable, elapsed, written, scenario=None,
         "* Uncertainty: uniform scaling of mass, inertias, stiffnesses (and damping) by "
         "1 + PU; the geometry (l, r) is not scaled, so M, C, N scale exactly by 1 + PU.",
         "* Three lateral tip force pulses between 2 s and 8 s chosen so that the curvature "
-        "torques peak near 0.12 N m (scenario file msrm_sym/data/paper.toml).",
+        "torques peak near 0.12 N m^2 (scenario file msrm_sym/data/paper.toml).",
         "",
         *_keys_section(),
         "## Files", "", "* tables.json", *[f"* {name}" for name in written],

@@ -59,7 +59,7 @@ def _metrics(run, key):
 
 def _observer_error(run) -> dict:
     """RMS over the run of each run's observer estimate against its own true load (Fig. 6),
-    per coordinate [N m]; None for a diverged run."""
+    per coordinate [N m^2 | N m]; None for a diverged run."""
     if isinstance(run, SimulationDiverged):
         return {"rms_error": None, "diverged_at": run.t}
     error = run.tau_e_hat - run.tau_e

@@ -80,7 +80,7 @@ _INDEX = {name: layout.profile().index(name) for name in PROFILE_PARAMETER_NAMES
 class ProfileTerms(NamedTuple):
     """Scalar profile terms at one time t (each multiplies the identity in Eq. 27).
 
-    M [kg m^2], Mdot = dM/dt, Mddot = d^2M/dt^2, C [N m s], Cdot = dC/dt, K [N m],
+    M [kg m^2], Mdot = dM/dt, Mddot = d^2M/dt^2, C [N m s], Cdot = dC/dt, K [N m^2 | N m],
     Kdot = dK/dt; all per unit of q, time derivatives per second.
     """
 

@@ -287,7 +287,8 @@ COORDINATE_UNITS: dict[str, str] = {"kappa": "1/m", "phi": "rad"}
 _SERIES_UNITS: dict[str, tuple[str, str]] = {
     "q": ("1/m", "rad"), "qd": ("1/(m s)", "rad/s"), "q_r": ("1/m", "rad"),
     "qd_r": ("1/(m s)", "rad/s"), "qdd_r": ("1/(m s^2)", "rad/s^2"),
-    "tau_c": ("N m", "N m"), "tau_e": ("N m", "N m"), "tau_e_hat": ("N m", "N m"),
+    # a generalized force on a curvature [1/m] is N m^2 (virtual work), on an angle N m
+    "tau_c": ("N m^2", "N m"), "tau_e": ("N m^2", "N m"), "tau_e_hat": ("N m^2", "N m"),
     "s": ("1/(m s)", "rad/s"), "d_hat": ("1/(m s^2)", "rad/s^2"),
 }  # fmt: skip
 
@@ -301,7 +302,7 @@ def coordinate_names(n_modules: int, chart: str = "kappa_phi") -> list[str]:
 
 def series_columns(key: str, n_modules: int, chart: str = "kappa_phi") -> list[str]:
     """CSV column names of one series of a result: ``q`` -> ``kappa_1 [1/m]``, ...,
-    ``tau_c`` -> ``tau_c_kappa_1 [N m]``, ``cables`` -> ``cable_1_1 [m]`` (module, cable),
+    ``tau_c`` -> ``tau_c_kappa_1 [N m^2]``, ``cables`` -> ``cable_1_1 [m]`` (module, cable),
     ``t`` -> ``t [s]``."""
     coords = coordinate_names(n_modules, chart)
     if key in _SERIES_UNITS:

@@ -36,6 +36,7 @@ from ..layout import TABLE_CONTROLLERS as CONTROLLERS
 from ..runtime.loader import load
 from ..simulation import SimulationDiverged, load_scenario, simulate
 from ..simulation.charts import CHARTS, curvature
+from .anisotropy import anisotropy_table
 from .tension_metrics import TENSION_COLUMNS, tension_metrics
 
 
@@ -155,6 +156,7 @@ def chart_comparison(scenario="paper", pu: float = 0.10,
     table["task_space_rho0"] = _row(_run(scenario=cv, controller="absm", pu=pu,
                                          impedance_form="task", gains=gains), extra)
     table["y_pulse"] = y_pulse_study(base)
+    table["anisotropy"] = anisotropy_table(base.robot)
     return table
 
 
@@ -274,4 +276,28 @@ def report_lines(table: dict) -> list[str]:
               "paper's model does not see the load and its robot stays straight. The "
               "curvature vector's kappa_y columns take it, the tip deflects and the "
               "controller and the impedance loop bring it back.", ""]
+    lines += anisotropy_lines(table["anisotropy"])
+    return lines
+
+
+def anisotropy_lines(table: dict) -> list[str]:
+    """The report's section on which chart is the robot (``anisotropy_table``)."""
+    lines = ["### Which chart is the robot", "",
+             "The Jacobian is not the whole story: the (kappa, phi) model gives each module a "
+             "spring 1/2 k_phi phi^2 on its bending-plane angle, which a no-twist PCC module "
+             "does not have, so that model is an anisotropic robot. Unactuated, held by its "
+             "own potential forces at (kappa, phi) = (1e-3, 0) per module, under a constant "
+             "2 N tip force for 0.5 s (largest tip displacement):", "",
+             "| chart | force along x [mm] | force along y [mm] | linear modes [Hz] |",
+             "|---|---|---|---|"]
+    for chart, e in table.items():
+        modes = ", ".join(f"{f:.3g}" for f in e["modes_hz"])
+        lines.append(f"| {chart} | {e['deflection_x_mm']:.3g} | {e['deflection_y_mm']:.3g} | "
+                     f"{modes} |")
+    lines += ["", "A real robot feels the y force as it feels the x force. The (kappa, phi) "
+              "linearisation also has a mode near sqrt(k_phi / J_phi) / 2 pi that no "
+              "isotropic module has, where the curvature vector has equal pairs. **The "
+              "(kappa, phi) chart is the paper-faithful one; the curvature-vector chart is "
+              "the one for a physical robot** (and the one whose generated step firmware "
+              "should run: generated/curvature_vector/).", ""]
     return lines

@@ -205,7 +205,9 @@ def allocation_ports(n_modules: int) -> dict[str, Port]:
     n = n_modules
     return {
         "tension": Port("tension", (3 * n,), "N", "cable tensions T_ij in [T_min, T_max] "
-                        "(module i, cable j): what firmware sends to the cable drives"),
+                        "(module i, cable j): what firmware sends to the cable drives; on a "
+                        "physical robot run the curvature-vector chart's step (the (kappa, "
+                        "phi) model's k_phi spring is anisotropic, docs/model.md)"),
         "pressure": Port("pressure", (3 * n,), "Pa", "chamber pressures in [0, p_max] "
                          "(zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)"),
         "tau_unrealised": Port("tau_unrealised", (2 * n,), layout.FORCE_UNITS,

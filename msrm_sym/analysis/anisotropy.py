@@ -1,0 +1,90 @@
+"""Which chart is the robot: the (kappa, phi) model's k_phi spring against the curvature
+vector, by a lateral tip force and by the linear modes (docs/model.md, "Two charts").
+
+The paper's (kappa, phi) model gives each module a torsion-like spring 1/2 k_phi phi^2 on
+its bending-plane angle. A no-twist PCC module has no such spring: bending towards +y costs
+what bending towards +x costs. So near the straight pose the (kappa, phi) robot barely
+moves under a lateral force along y while the curvature-vector robot (the same modules,
+kappa_x, kappa_y, isotropic) deflects equally in x and y; and its linearisation has a mode
+at about sqrt(k_phi / J_phi) / 2 pi that no isotropic module has. Both are computed here
+from the compiled models, for the report.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..params import RobotParams
+from ..runtime.loader import load
+from ..simulation.charts import configuration_in_chart
+
+__all__ = ["NEAR_STRAIGHT", "lateral_deflection", "linear_mode_frequencies",
+           "anisotropy_table"]
+
+#: The pose both experiments start from, (kappa, phi) per module: almost straight.
+NEAR_STRAIGHT: tuple[float, ...] = (1e-3, 0.0, 1e-3, 0.0)
+_CHARTS = ("kappa_phi", "curvature_vector")
+
+
+def _start(chart: str, robot: RobotParams) -> np.ndarray:
+    q0 = np.resize(np.asarray(NEAR_STRAIGHT, float), 2 * robot.n_modules)
+    return np.asarray(configuration_in_chart(q0, "kappa_phi", chart), float)
+
+
+def lateral_deflection(chart: str, direction: str, *, force: float = 2.0,
+                       duration: float = 0.5, dt: float = 1e-3,
+                       robot: RobotParams | None = None) -> float:
+    """Largest tip displacement [m] over ``duration`` [s] of the unactuated robot held by
+    its own potential forces at the start (tau = N(q0), so only the force moves it), under a
+    constant tip force of ``force`` [N] along world ``direction`` ("x" or "y"), from
+    :data:`NEAR_STRAIGHT`; fixed-step RK4 at ``dt`` on the compiled forward dynamics."""
+    robot = RobotParams() if robot is None else robot
+    model = load(robot, parametrisation=chart)
+    q = _start(chart, robot)
+    qd = np.zeros_like(q)
+    hold = np.asarray(model.call("potential_forces", q), float).ravel()
+    world = np.zeros(3)
+    world["xyz".index(direction)] = force
+    tip0 = np.asarray(model.call("tip_pose", q))[:3, 3]
+
+    def accel(q_, qd_):
+        jac = np.asarray(model.call("tip_jacobian", q_))[:3]
+        return np.asarray(model.call("forward_dynamics", q_, qd_, hold + jac.T @ world),
+                          float).ravel()
+
+    largest = 0.0
+    for _ in range(int(round(duration / dt))):
+        k1v, k1a = qd, accel(q, qd)
+        k2v, k2a = qd + 0.5 * dt * k1a, accel(q + 0.5 * dt * k1v, qd + 0.5 * dt * k1a)
+        k3v, k3a = qd + 0.5 * dt * k2a, accel(q + 0.5 * dt * k2v, qd + 0.5 * dt * k2a)
+        k4v, k4a = qd + dt * k3a, accel(q + dt * k3v, qd + dt * k3a)
+        q = q + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+        qd = qd + dt / 6 * (k1a + 2 * k2a + 2 * k3a + k4a)
+        tip = np.asarray(model.call("tip_pose", q))[:3, 3]
+        largest = max(largest, float(np.linalg.norm(tip - tip0)))
+    return largest
+
+
+def linear_mode_frequencies(chart: str, robot: RobotParams | None = None) -> list[float]:
+    """Undamped frequencies [Hz] of the linearisation at :data:`NEAR_STRAIGHT` held by its
+    potential forces (``model.linearize``), ascending, each once per conjugate pair."""
+    robot = RobotParams() if robot is None else robot
+    model = load(robot, parametrisation=chart)
+    q = _start(chart, robot)
+    hold = np.asarray(model.call("potential_forces", q), float).ravel()
+    a_matrix = np.asarray(model.linearize(q, np.zeros_like(q), hold)[0], float)
+    imag = np.linalg.eigvals(a_matrix).imag
+    return sorted(float(w) / (2 * np.pi) for w in imag if w > 0)
+
+
+def anisotropy_table(robot: RobotParams | None = None) -> dict:
+    """Per chart: the tip deflection [mm] under a 2 N force along x and along y (0.5 s),
+    and the linear mode frequencies [Hz]; what the report prints."""
+    out = {}
+    for chart in _CHARTS:
+        out[chart] = {
+            "deflection_x_mm": 1e3 * lateral_deflection(chart, "x", robot=robot),
+            "deflection_y_mm": 1e3 * lateral_deflection(chart, "y", robot=robot),
+            "modes_hz": linear_mode_frequencies(chart, robot),
+        }
+    return out

@@ -36,6 +36,7 @@ from ..layout import TABLE_CONTROLLERS as CONTROLLERS
 from ..runtime.loader import load
 from ..simulation import SimulationDiverged, load_scenario, simulate
 from ..simulation.charts import CHARTS, curvature
+from ..simulation.metrics import error_metrics
 from .anisotropy import anisotropy_table
 from .tension_metrics import TENSION_COLUMNS, tension_metrics
 
@@ -44,11 +45,29 @@ def _tension_column(name: str) -> tuple[str, Callable]:
     return TENSION_COLUMNS[name], lambda run: tension_metrics(run)[name]
 
 
-#: name -> (unit, value of one run): extra columns of the side-by-side table, the tendon
-#: allocation's.
+def vector_iae(run) -> float:
+    """IAE [s/m] of the curvature-vector error, summed over the modules: the integral of
+    |k_i - k_r,i| with k = kappa (cos phi, sin phi) (both charts alike). Unlike the report's
+    IAE on |kappa| - |kappa_r|, it sees an error of direction."""
+    def vector(q):  # (N, 2n) in the run's chart -> (kappa_x, kappa_y) per module
+        if run.scenario.parametrisation == "curvature_vector":
+            return np.asarray(q, float)
+        out = np.empty_like(q)
+        out[:, 0::2] = q[:, 0::2] * np.cos(q[:, 1::2])
+        out[:, 1::2] = q[:, 0::2] * np.sin(q[:, 1::2])
+        return out
+
+    k, k_r = vector(run.q), vector(run.q_r)
+    e = np.hypot(k[:, 0::2] - k_r[:, 0::2], k[:, 1::2] - k_r[:, 1::2])
+    return float(error_metrics(run.t, e)["sum"]["IAE"])
+
+
+#: name -> (unit, value of one run): extra columns of the side-by-side table, the vector
+#: error's IAE and the tendon allocation's.
 EXTRA_COLUMNS: dict[str, tuple[str, Callable]] = {
-    name: _tension_column(name)
-    for name in ("peak_tension", "rms_tension", "time_saturated", "time_rank_deficient")}
+    "IAE_vector": ("s/m", vector_iae),
+    **{name: _tension_column(name)
+       for name in ("peak_tension", "rms_tension", "time_saturated", "time_rank_deficient")}}
 #: The actuations each chart's controllers run with: the demanded generalized force itself,
 #: and the plant driven by the allocated tensions.
 #: The y-only pulse: force [N] along world y on the tip of the last module, start, end [s].
@@ -219,7 +238,8 @@ def report_lines(table: dict) -> list[str]:
              "robot state in the paper's chart (kappa, phi) and in the curvature vector "
              "(kappa_x, kappa_y) = kappa (cos phi, sin phi) (docs/model.md, 'Two charts'). "
              "The IAE is on each module's curvature |kappa| in both charts, so the numbers "
-             "compare directly.", "",
+             "compare directly; it is blind to the direction of the bending, which "
+             "IAE_vector (on the curvature-vector error |k - k_r| per module) sees.", "",
              "The tension columns are the allocation's (docs/actuation.md): with actuation "
              "'torque' the plant feels the demanded force and the tensions are what the "
              "cables would have to pull; with 'tendons' the plant feels the pull-only, "

@@ -44,7 +44,8 @@ JSON_KEYS: dict[str, str] = {
                   "max_abs_diff_tau_c [N m^2] (variable minus invariable), "
                   "apparent_over_K (median over settled loaded samples of tau_hat_e / "
                   "(kappa_r - kappa_0) / K_d(t)) and robot_over_K (tau_e / (kappa - kappa_0) "
-                  "/ K_d(t)), kappa channels",
+                  "/ K_d(t)), kappa channels; per_pulse: per force pulse (start, end, "
+                  "samples, apparent_over_K, robot_over_K), the same medians within it",
 }
 
 
@@ -136,8 +137,19 @@ def summary(variable: SimulationResult, invariable: SimulationResult,
         values = values[np.isfinite(values)]
         return float(np.median(values)) if values.size else None
 
+    def within(parts, window):
+        return [np.where(window, part, np.nan) for part in parts]
+
+    per_pulse = []
+    for pulse in variable.scenario.forces:  # one median per pulse: pooled, the long
+        window = (variable.t >= pulse.start) & (variable.t < pulse.end)  # ones dominate
+        samples = int(sum(np.isfinite(np.where(window, part, np.nan)).sum() for part in ratios))
+        per_pulse.append({"start": pulse.start, "end": pulse.end, "samples": samples,
+                          "apparent_over_K": median(within(ratios, window)),
+                          "robot_over_K": median(within(robot, window))})
     kappa = slice(0, None, 2)
     return {
+        "per_pulse": per_pulse,
         "max_abs_kappa_r": float(np.abs(variable.q_r[:, kappa]).max()),
         "iae_vs_setpoint": {
             "variable": variable.metrics["vs_setpoint"]["sum"]["IAE"],
@@ -170,6 +182,15 @@ def report_lines(table: dict[str, dict[str, Any]]) -> list[str]:
                      f"| {g(row['robot_over_K'])} | {iae['variable']:.6g} | "
                      f"{iae['invariable']:.6g} | {g(row['max_abs_diff_q_r'])} | "
                      f"{g(row['max_abs_diff_tau_c'])} |")
+    lines += ["", "The same medians per force pulse (the pooled median is dominated by the "
+              "pulses with the most settled samples):", "",
+              "| profile | pulse [s] | samples | filter / K_d | robot / K_d |",
+              "|---|---|---|---|---|"]
+    for name, row in table.items():
+        for pulse in row.get("per_pulse", []):
+            lines.append(f"| {name} | {pulse['start']:g}-{pulse['end']:g} | "
+                         f"{pulse['samples']} | {g(pulse['apparent_over_K'])} | "
+                         f"{g(pulse['robot_over_K'])} |")
     lines += ["", f"**{SOFT_VARIANT} is not the paper's Table 2**: {variant.changes}. "
               f"{variant.paper}. Why: {variant.why}.", ""]
     paper, soft = table.get(TABLE2), table.get(SOFT_VARIANT)

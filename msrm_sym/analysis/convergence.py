@@ -22,6 +22,7 @@ instead of 1 change ABSM's IAE by 0.14 %, halving the period changes it by 9.6 %
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -99,6 +100,27 @@ class PeriodConvergence:
         """Metrics of every controller at the first (firmware-rate) period."""
         return {label: rows[0] for label, rows in self.metrics.items()}
 
+    def richardson(self, label: str) -> dict[str, float | None]:
+        """Richardson extrapolation of ``label``'s IAE to period 0 from its finest runs.
+
+        With the last three values I1, I2, I3 at h, h/2, h/4 the order is measured,
+        p = log2((I1 - I2) / (I2 - I3)), and the limit is I3 + (I3 - I2) / (2^p - 1); with
+        two values first order (p = 1) is assumed. ``{"IAE": limit, "order": p}``, None
+        where a run diverged, the differences do not shrink monotonically, or fewer than two
+        periods were run.
+        """
+        iae = [m["IAE"] for m in self.metrics[label]]
+        none = {"IAE": None, "order": None}
+        if len(iae) < 2 or any(v is None for v in iae[-3:]):
+            return none
+        if len(iae) == 2:
+            return {"IAE": 2 * iae[-1] - iae[-2], "order": None}
+        i1, i2, i3 = iae[-3:]
+        if (i1 - i2) == 0 or (i2 - i3) == 0 or (i1 - i2) / (i2 - i3) <= 1:
+            return none  # not in the asymptotic range: no order to measure
+        order = math.log2((i1 - i2) / (i2 - i3))
+        return {"IAE": i3 + (i3 - i2) / (2**order - 1), "order": order}
+
     def to_json(self) -> dict[str, Any]:
         """The study under the keys of :data:`JSON_KEYS` (``tables.json``)."""
         return {
@@ -107,6 +129,7 @@ class PeriodConvergence:
             "relative_change": {label: self.changes(label) for label in self.metrics},
             "tolerance": self.tolerance,
             "converged": {label: self.converged_for(label) for label in self.metrics},
+            "richardson": {label: self.richardson(label) for label in self.metrics},
         }
 
     def limit_json(self) -> dict[str, Any]:
@@ -123,7 +146,8 @@ JSON_KEYS: dict[str, str] = {
                         "RMSE [1/m] at that period",
     "convergence": "per level: period_s -> controller -> periods run [s] (coarse to fine), "
                    "IAE -> controller -> list, relative_change -> controller -> list (null "
-                   "first), tolerance, converged -> controller -> bool",
+                   "first), tolerance, converged -> controller -> bool, richardson -> "
+                   "controller -> {IAE: Richardson limit [s/m], order: measured order}",
 }
 
 
@@ -211,8 +235,10 @@ def headline_lines(number: int, level: str, study: PeriodConvergence,
     used = "; ".join(f"{n} {_period(study.period_used(n))}"
                      + ("" if study.converged_for(n) else " (NOT converged)") for n in limit)
     lines = [f"## Table {number}: {pct:.0%} parametric uncertainty", "",
-             f"*limit*: the continuous-time limit, the controller period halved until IAE "
-             f"changed < {study.tolerance:.0%} (period used: {used}); *{first}*: the "
+             f"*limit*: the finest run, the controller period halved until IAE changed < "
+             f"{study.tolerance:.0%} (period used: {used}; converged to that tolerance, not "
+             "to the limit: the Richardson-extrapolated IAE and its measured order are under "
+             "'Convergence in the controller period'); *" + first + "*: the "
              "firmware rate, zero-order hold (the scenario's period). IAE [s/m], ITAE "
              "[s^2/m], ISE [s/m^2], RMSE [1/m], of the curvature error summed over kappa_1 "
              "and kappa_2 (RMSE: the sum of the per-coordinate RMSEs, Eq. 48).", "",
@@ -266,8 +292,21 @@ def convergence_lines(studies: Mapping[str, PeriodConvergence]) -> list[str]:
             lines.append(f"| {_period(period)} | " + " | ".join(cells) + " |")
         excess = {n: relative_change(study.metrics[n][0]["IAE"], study.metrics[n][-1]["IAE"])
                   for n in names}
-        lines += ["", "Firmware rate against the limit: "
-                  + ", ".join(f"{n} {_pct(v)}" for n, v in excess.items()) + ".", ""]
+        lines += ["", "Firmware rate against the finest run: "
+                  + ", ".join(f"{n} {_pct(v)}" for n, v in excess.items()) + "."]
+        extrapolated = {n: study.richardson(n) for n in names}
+        cells = []
+        for n, r in extrapolated.items():
+            if r["IAE"] is None:
+                continue
+            order = "assumed 1" if r["order"] is None else f"measured order {r['order']:.2f}"
+            to_limit = relative_change(study.metrics[n][0]["IAE"], r["IAE"])
+            cells.append(f"{n} {_fmt(r['IAE'])} ({order}; firmware rate {_pct(to_limit)} "
+                         "above it)")
+        if cells:
+            lines += ["Richardson limit (period -> 0, from the finest runs): "
+                      + ", ".join(cells) + "."]
+        lines.append("")
     lines += ["ABSM's change halves with each halving (first order: the controller's "
               "observer, adaptation and impedance filter are explicit updates once per "
               "period), so its value at the period used is within about one last change of "

@@ -40,6 +40,9 @@ JSON_KEYS: dict[str, str] = {
                 "factor of the true k_phi: diverged (bool), diverged_at [s] or IAE [s/m]",
     "fig09_cables": "peak_to_peak_mm after the first load, ringing_hz (spectral peak), "
                     "ringing_mm (max deviation from a 0.2 s moving mean)",
+    "fig10_vdot": "per force pulse (start, end): max_vdot_exact, the largest exact dV/dt of "
+                  "the impedance Lyapunov function within it [1/s in V units], and "
+                  "positive_share, the fraction of its samples with dV/dt > 0",
 }
 
 
@@ -149,6 +152,20 @@ def cable_ringing(run: SimulationResult) -> dict[str, Any]:
             [f for f in freqs if f is not None])),
         "ringing_mm": deviation,
     }
+
+
+def vdot_during_pulses(run: SimulationResult) -> list[dict[str, float]]:
+    """Fig. 10 measured: per force pulse, the largest exact dV/dt of the impedance Lyapunov
+    function within it and the fraction of its samples where dV/dt > 0 (the paper claims it
+    stays negative)."""
+    out = []
+    for pulse in run.scenario.forces:
+        within = (run.t >= pulse.start) & (run.t < pulse.end)
+        vdot = run.vdot_exact[within]
+        out.append({"start": pulse.start, "end": pulse.end,
+                    "max_vdot_exact": float(vdot.max()) if vdot.size else None,
+                    "positive_share": float((vdot > 0).mean()) if vdot.size else None})
+    return out
 
 
 def report_lines(tables: dict[str, Any]) -> list[str]:

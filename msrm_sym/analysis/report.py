@@ -78,6 +78,22 @@ def _ratio(a, b) -> str:
     return "-" if a is None or b in (None, 0) else f"{a / b:.3g}"
 
 
+def _fig10_lines(pulses: list | None) -> list[str]:
+    """The 'does not match' bullet of Fig. 10 (findings.vdot_during_pulses), if measured."""
+    if not pulses or any(p["max_vdot_exact"] is None for p in pulses):
+        return []
+    positive = [p for p in pulses if p["max_vdot_exact"] > 0]
+    cells = ", ".join(f"{p['start']:g}-{p['end']:g} s: max {p['max_vdot_exact']:.2g} "
+                      f"({p['positive_share']:.0%} of its samples > 0)" for p in pulses)
+    verdict = ("**does not match**: the exact dV/dt is positive during "
+               + ("every load pulse" if len(positive) == len(pulses)
+                  else f"{len(positive)} of {len(pulses)} load pulses")
+               ) if positive else "matches: dV/dt stays <= 0 in every pulse"
+    return [f"* Fig. 10 (the paper: the impedance Lyapunov derivative stays negative) "
+            f"{verdict} ({cells}, ABSM, 10 % PU): while a pulse acts the load does work "
+            "on the impedance filter and V grows."]
+
+
 def _fig06_section(errors: dict) -> list[str]:
     """Report text for Fig. 6: the observer error per K_I and what the t = 0 excursion is."""
     n = max((len(r["rms_error"]) for r in errors.values() if r["rms_error"]), default=4)
@@ -245,6 +261,7 @@ def report_text(tables, runs, invariable, elapsed, written, scenario=None,
         "(docs/design.md §5b), so the scenario's pulses all have an x component.",
         "* SM and ABSM compensate the observer estimate r, which with a nominal model "
         "estimates tau_e - D: r and the adaptation Dhat partly cancel the same thing.",
+        *_fig10_lines(tables.get("fig10_vdot")),
         "",
         "## Decisions used (docs/design.md §4-5)", "",
         f"* Table 1 gains; Eq. 22: {Gains().check_stability_condition()}.",

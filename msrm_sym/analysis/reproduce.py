@@ -209,6 +209,7 @@ def _claims(scenario, runs, invariable, tables) -> dict:
     tables["pd_k_phi"] = findings.pd_k_phi_study(scenario, nominal)
     if not isinstance(absm, SimulationDiverged):
         tables["fig09_cables"] = findings.cable_ringing(absm)
+        tables["fig10_vdot"] = findings.vdot_during_pulses(absm)
     return cases
 
 

@@ -15,13 +15,14 @@ Discretisation at period dt (zero-order hold on tau): r_k = K_I (M(q_k) qd_k - p
 tau_k from the law; I += dt (tau_k - N_k + C^T qd_k + r_k) (explicit Euler, stable for
 K_I dt < 2); Dhat += dt Dhat_dot; q_r += dt qd_r + dt^2/2 qdd_r, qd_r += dt qdd_r.
 
-Adaptation options beyond the paper (all off by default, so the step is Eq. 20 as printed):
-leakage Dhat_dot = -eta s - sigma Dhat (gain sigma), a projection of every Dhat entry onto
-[-dhat_max, dhat_max] (gain dhat_max > 0), and ``adapt_hold_saturated``: with
-``realised_force`` (the actuators apply the allocation), a module whose cables saturated does
-not adapt that period. ``realised_force``: the
-observer integrates the allocation's realised force tau - tau_unrealised (what tendons
-apply) instead of the demand.
+Options beyond the paper, all off by default (the step is then Eq. 20 and 40 as printed):
+
+* ``realised_force``: the actuators apply the allocation (tendons); the observer integrates
+  the realised force tau - tau_unrealised instead of the demand tau_k.
+* leakage Dhat_dot = -eta s - sigma Dhat (gain sigma) and a projection of every Dhat entry
+  onto [-dhat_max, dhat_max] (gain dhat_max > 0);
+* ``adapt_hold_saturated``: with ``realised_force``, a module whose cables saturated does
+  not adapt that period.
 
 The impedance filter is always driven by the load estimate (the observer residual r, or the
 measured load with ``load_compensation = "ideal"``): it is the outer loop of every controller,

@@ -202,3 +202,18 @@ def test_cc_is_used_or_refused_never_passed_over(monkeypatch, cc):
     monkeypatch.setenv("CC", cc)
     with pytest.raises(CompilerNotFoundError, match=r"\$CC = "):
         find_compiler()
+
+
+def test_a_new_cache_is_private_to_write_under_umask_002(tmp_path, monkeypatch):
+    """Under umask 002 (user private groups, the default of many Linux systems) the cache
+    root msrm_sym creates must not be group-writable, or it would refuse its own cache."""
+    from msrm_sym.runtime.cache import cache_dir, cache_key
+
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path / "new" / "cache"))
+    old = os.umask(0o002)
+    try:
+        root = cache_dir()
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(root.stat().st_mode) & 0o022 == 0
+    assert len(cache_key(root)) == 32

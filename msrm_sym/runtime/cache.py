@@ -71,7 +71,7 @@ def cache_dir() -> Path:
     ``$MSRM_SYM_CACHE`` if set, else the user's cache directory
     (``platformdirs.user_cache_dir("msrm_sym")``: ``$XDG_CACHE_HOME/msrm_sym`` or
     ``~/.cache/msrm_sym`` on Linux). Never the installed package nor the current directory.
-    Created on first use with the umask's permissions.
+    Created on first use with the umask's read permissions, writable by its owner only.
 
     Returns
     -------
@@ -92,7 +92,14 @@ def cache_dir() -> Path:
     if path.exists() and not path.is_dir():
         raise NotADirectoryError(errno.ENOTDIR, f"the cache location is not a directory "
                                  f"(${CACHE_ENV} or the user cache)", str(path))
-    path.mkdir(parents=True, exist_ok=True)
+    if not path.is_dir():
+        path.mkdir(parents=True, exist_ok=True)
+        # writable by its owner only, whatever the umask (002 on systems with user private
+        # groups): a root others can write is refused (cache_key)
+        try:
+            path.chmod(stat.S_IMODE(path.stat().st_mode) & ~0o022)
+        except OSError:
+            pass
     return path
 
 

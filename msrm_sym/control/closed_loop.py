@@ -52,6 +52,16 @@ def record_layout(n_modules: int) -> dict[str, slice]:
     return layout.record(n_modules).slices()
 
 
+def record_columns(n_modules: int, where: str) -> slice:
+    """The record columns of ``where``: a record entry (``"q"``) or ``"log.<entry>"``, an
+    entry of the controller log inside the record (``"log.q_r"``)."""
+    if where.startswith("log."):
+        start = record_layout(n_modules)["log"].start
+        sl = layout.log(n_modules).slices()[where[4:]]
+        return slice(start + sl.start, start + sl.stop)
+    return record_layout(n_modules)[where]
+
+
 def tip_force(t: ca.SX, forces: ca.SX) -> ca.SX:
     """Sum of the pulses active at t (start <= t < end), world frame (3,) [N]."""
     total = ca.SX.zeros(3)

@@ -36,7 +36,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..control.closed_loop import record_layout
+from ..control.closed_loop import record_columns, record_layout
 from ..control.step import log_layout, state_layout
 
 #: ``force_limit`` by default: this many times the largest elastic generalized force of a
@@ -128,15 +128,6 @@ class _Bounds(NamedTuple):
     indices: tuple[int, ...]  # (m,) its (first) index in its signal's vector
 
 
-def _signal_columns(n_modules: int, where: str) -> range:
-    if where.startswith("log."):
-        start = record_layout(n_modules)["log"].start
-        sl = log_layout(n_modules)[where[4:]]
-        return range(start + sl.start, start + sl.stop)
-    sl = record_layout(n_modules)[where]
-    return range(sl.start, sl.stop)
-
-
 @functools.lru_cache(maxsize=32)
 def _bounds(n: int, chart: str) -> _Bounds:
     columns: list[int] = []
@@ -144,7 +135,8 @@ def _bounds(n: int, chart: str) -> _Bounds:
     pairs: list[tuple[int, int]] = []
     for name, where, kind in SIGNALS:
         base = len(columns)
-        columns.extend(_signal_columns(n, where))
+        sl = record_columns(n, where)
+        columns.extend(range(sl.start, sl.stop))
         prefix = "" if name in ("q", "qd") else f"{name}."
         rate = kind == "rate"
         if kind in ("configuration", "rate") and chart == "curvature_vector":

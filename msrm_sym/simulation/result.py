@@ -20,9 +20,8 @@ import numpy as np
 from .. import layout
 from .._version import __version__
 from ..codegen.manifest import source_hash
-from ..control.closed_loop import record_layout
+from ..control.closed_loop import record_columns
 from ..control.gains import control_vectors
-from ..control.step import log_layout
 from ..params import RobotParams
 from ..runtime.loader import load
 from ..symbolic.model_functions import Structure
@@ -33,6 +32,16 @@ from .scenario import Scenario, scenario_from_toml
 #: The allocation entries of the log a result keeps (control/allocation.py).
 ALLOCATION_LOG: tuple[str, ...] = ("tension", "pressure", "saturated", "rank_deficient",
                                    "tau_unrealised")
+#: Where each recorded series of a result is in a record (control.closed_loop.record_columns):
+#: a record entry or ``log.<entry>`` of the controller log.
+_RECORD_SOURCES: dict[str, str] = {
+    "t": "t", "q": "q", "qd": "qd", "q_r": "log.q_r", "qd_r": "log.qd_r",
+    "qdd_r": "log.qdd_r", "tau_c": "tau_c", "tau_e": "tau_e", "tau_e_hat": "log.r",
+    "force": "force", "vdot_eq32": "log.vdot_eq32", "vdot_exact": "log.vdot_exact",
+    "s": "log.s", "d_hat": "log.Dhat", **{name: f"log.{name}" for name in ALLOCATION_LOG},
+}  # fmt: skip
+#: The one-column series, kept as (N,).
+_SCALAR_SERIES = ("t", "vdot_eq32", "vdot_exact")
 
 
 @dataclasses.dataclass
@@ -160,26 +169,15 @@ class SimulationResult:
         """Assemble the result from the per-tick records (plant.record_layout), (N, record
         size); the result keeps ``records`` (its signals are views of it), so the caller
         hands over a fresh array."""
-        lay = record_layout(sc.n_modules)
-        ll = log_layout(sc.n_modules)
         # Every signal a view of its columns of the (tick-major) records, which the result
         # owns: no copy (a copy per signal re-read all 6.7 MB of the paper run's records 19
         # times; even one transposed copy cost 1.5-3.6 ms of a ~25 ms run).
-        log0 = lay["log"].start
-
-        def rec(name: str) -> np.ndarray:
-            return records[:, lay[name]]
-
-        def log(name: str) -> np.ndarray:
-            sl = ll[name]
-            return records[:, log0 + sl.start : log0 + sl.stop]
-
+        series = {}
+        for name, where in _RECORD_SOURCES.items():
+            view = records[:, record_columns(sc.n_modules, where)]
+            series[name] = view[:, 0] if name in _SCALAR_SERIES else view
         return cls(
-            scenario=sc, engine=engine, t=records[:, 0], q=rec("q"), qd=rec("qd"),
-            q_r=log("q_r"), qd_r=log("qd_r"), qdd_r=log("qdd_r"), tau_c=rec("tau_c"),
-            tau_e=rec("tau_e"), tau_e_hat=log("r"), force=rec("force"),
-            vdot_eq32=log("vdot_eq32")[:, 0], vdot_exact=log("vdot_exact")[:, 0],
-            s=log("s"), d_hat=log("Dhat"),
+            scenario=sc, engine=engine, **series,
             final_state=np.asarray(final, float), plant_params=np.asarray(p_true, float),
             gains_vector=None if gains_vector is None else np.asarray(gains_vector, float),
             options_vector=None if options_vector is None else np.asarray(options_vector,
@@ -187,7 +185,6 @@ class SimulationResult:
             profile_vector=None if profile_vector is None else np.asarray(profile_vector,
                                                                           float),
             provenance=provenance(sc),
-            **{name: log(name) for name in ALLOCATION_LOG},
         )
 
     # ------------------------------------------------------------------ metrics
@@ -344,14 +341,12 @@ _ENGINES = ("fused", "python", "pil")
 def _expected_shapes(sc: Scenario) -> dict[str, tuple[int, ...]]:
     """The shape of every array a saved run of ``sc`` holds (to_npz), from its layouts."""
     n, ticks = sc.n_modules, sc.n_ticks
-    nq = 2 * n
-    shapes = {name: (ticks, nq) for name in ("q", "qd", "q_r", "qd_r", "qdd_r", "tau_c",
-                                             "tau_e", "tau_e_hat", "s", "d_hat",
-                                             "tau_unrealised")}
-    shapes.update(t=(ticks,), vdot_eq32=(ticks,), vdot_exact=(ticks,), force=(ticks, 3),
-                  cables=(ticks, n, 3), tip_error=(ticks, 3), tension=(ticks, 3 * n),
-                  pressure=(ticks, 3 * n), saturated=(ticks, n), rank_deficient=(ticks, n),
-                  final_state=(2 * nq,), plant_params=(RobotParams.vector_size(n),),
+    shapes = {}
+    for name, where in _RECORD_SOURCES.items():
+        sl = record_columns(n, where)
+        shapes[name] = (ticks,) if name in _SCALAR_SERIES else (ticks, sl.stop - sl.start)
+    shapes.update(cables=(ticks, n, 3), tip_error=(ticks, 3),
+                  final_state=(4 * n,), plant_params=(RobotParams.vector_size(n),),
                   gains_vector=(layout.gains().size,), options_vector=(layout.options().size,),
                   profile_vector=(layout.profile().size,))
     return shapes

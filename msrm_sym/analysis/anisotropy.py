@@ -14,9 +14,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..control.closed_loop import FORCE_VECTOR_SIZE, PULSE_WIDTH
 from ..params import RobotParams
 from ..runtime.loader import load
 from ..simulation.charts import configuration_in_chart
+from ..simulation.library import simulation_library
+from ..symbolic.model_functions import Structure
 
 __all__ = ["NEAR_STRAIGHT", "lateral_deflection", "linear_mode_frequencies",
            "anisotropy_table"]
@@ -37,30 +40,28 @@ def lateral_deflection(chart: str, direction: str, *, force: float = 2.0,
     """Largest tip displacement [m] over ``duration`` [s] of the unactuated robot held by
     its own potential forces at the start (tau = N(q0), so only the force moves it), under a
     constant tip force of ``force`` [N] along world ``direction`` ("x" or "y"), from
-    :data:`NEAR_STRAIGHT`; fixed-step RK4 at ``dt`` on the compiled forward dynamics."""
+    :data:`NEAR_STRAIGHT`; the simulator's compiled plant period (RK4) at ``dt``."""
     robot = RobotParams() if robot is None else robot
     model = load(robot, parametrisation=chart)
     q = _start(chart, robot)
-    qd = np.zeros_like(q)
-    hold = np.asarray(model.call("potential_forces", q), float).ravel()
-    world = np.zeros(3)
-    world["xyz".index(direction)] = force
+    nq = q.size
+    plant = simulation_library(Structure.of(robot, chart), 1, "configuration").handle(
+        "plant_period")
+    forces = np.zeros(FORCE_VECTOR_SIZE)  # one pulse from 0 on, never ending
+    forces[:PULSE_WIDTH] = [0.0, np.inf, *(force * (np.arange(3) == "xyz".index(direction)))]
+    plant.set("tau_c", np.asarray(model.call("potential_forces", q), float).ravel())
+    plant.set("dt", [dt])
+    plant.set("params", robot.to_vector())
+    plant.set("forces", forces)
+    x = np.concatenate([q, np.zeros(nq)])
     tip0 = np.asarray(model.call("tip_pose", q))[:3, 3]
-
-    def accel(q_, qd_):
-        jac = np.asarray(model.call("tip_jacobian", q_))[:3]
-        return np.asarray(model.call("forward_dynamics", q_, qd_, hold + jac.T @ world),
-                          float).ravel()
-
     largest = 0.0
-    for _ in range(int(round(duration / dt))):
-        k1v, k1a = qd, accel(q, qd)
-        k2v, k2a = qd + 0.5 * dt * k1a, accel(q + 0.5 * dt * k1v, qd + 0.5 * dt * k1a)
-        k3v, k3a = qd + 0.5 * dt * k2a, accel(q + 0.5 * dt * k2v, qd + 0.5 * dt * k2a)
-        k4v, k4a = qd + dt * k3a, accel(q + dt * k3v, qd + dt * k3a)
-        q = q + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
-        qd = qd + dt / 6 * (k1a + 2 * k2a + 2 * k3a + k4a)
-        tip = np.asarray(model.call("tip_pose", q))[:3, 3]
+    for k in range(int(round(duration / dt))):
+        plant.set("x", x)
+        plant.set("t", [k * dt])
+        plant()
+        x = np.array(plant["x_next"], float).ravel()
+        tip = np.asarray(model.call("tip_pose", x[:nq]))[:3, 3]
         largest = max(largest, float(np.linalg.norm(tip - tip0)))
     return largest
 

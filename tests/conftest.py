@@ -41,3 +41,20 @@ def random_states(n_dof: int, count: int, seed: int, kappa_max: float = 10.0):
     qd = rng.normal(0.0, 1.0, (count, n_dof))
     tau = rng.normal(0.0, 0.05, (count, n_dof))
     return q, qd, tau
+
+
+@pytest.fixture
+def batched_calls(monkeypatch):
+    """Count the lanes of every batched group run in this process (studies' batched
+    engine)."""
+    from msrm_sym.analysis.studies import lanes, tasks
+
+    seen: list[int] = []
+    real = lanes.batched_records
+
+    def spy(batch, scenarios, *args, **kwargs):
+        seen.append(len(scenarios))
+        return real(batch, scenarios, *args, **kwargs)
+
+    monkeypatch.setattr(tasks, "batched_records", spy)  # where the studies call it
+    return seen

@@ -85,21 +85,12 @@ def test_tendon_observer_integrates_the_realised_force(engine):
     assert np.abs(run.tau_e_hat - run.tau_e)[-100:].max() < 0.01 * unrealised
 
 
-def test_controller_signals_are_judged_in_the_batched_lanes(monkeypatch):
+def test_controller_signals_are_judged_in_the_batched_lanes(batched_calls):
     """The batched engine of the studies (torque-driven lanes; a tendon-driven run such as
     the reproducer runs alone, through the fused engine above) judges the same signals:
     grid points with a tight force_limit or adaptation_limit diverge on tau_c/r/tau_hat_e
     or Dhat, the others not, and every row equals the one-rollout-per-run sweep."""
-    from msrm_sym.analysis.studies import lanes, tasks
-
-    seen: list[int] = []
-    real = lanes.batched_records
-
-    def spy(batch, scenarios, *args, **kwargs):
-        seen.append(len(scenarios))
-        return real(batch, scenarios, *args, **kwargs)
-
-    monkeypatch.setattr(tasks, "batched_records", spy)
+    seen = batched_calls
     grid = {"force_limit": [0.1, 1e4], "adaptation_limit": [1.0, 1e6]}
     kw = dict(runs=3, controllers=("absm",), seed=2, workers=1, progress=False,
               batch_size=12, duration=2.5)

@@ -7,26 +7,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from msrm_sym.analysis.studies import lanes, montecarlo, sweep, tasks
+from msrm_sym.analysis.studies import lanes, montecarlo, sweep
 from msrm_sym.analysis.studies.runner import auto_batch_size
 
 #: montecarlo(seed=4): its second random 25 % plant makes PD wind phi and diverge
 #: (tests/test_montecarlo_lifecycle.py), the others regulate.
 WINDING_MC_SEED = 4
-
-
-@pytest.fixture
-def batched_calls(monkeypatch):
-    """Count the lanes of every batched group run in this process."""
-    seen: list[int] = []
-    real = lanes.batched_records
-
-    def spy(batch, scenarios, *args, **kwargs):
-        seen.append(len(scenarios))
-        return real(batch, scenarios, *args, **kwargs)
-
-    monkeypatch.setattr(tasks, "batched_records", spy)  # where the studies call it
-    return seen
 
 
 def _same(a: pd.DataFrame, b: pd.DataFrame) -> None:

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..control.closed_loop import FORCE_VECTOR_SIZE, PULSE_WIDTH, record_layout
 from ..control.gains import Gains, control_vectors
+from ..layout import ENGINES
 from ..params import MODULE_PARAM_NAMES, RobotParams
 from ..runtime.loader import load
 from ..symbolic.model_functions import Structure
@@ -29,7 +30,6 @@ __all__ = ["ENGINES", "SimulationDiverged", "controller_vectors", "fused_rollout
            "plant_parameters", "resolve_gains", "run_inputs", "simulate",
            "validate_plant_params"]
 
-ENGINES: tuple[str, ...] = ("fused", "python")
 
 
 #: The parameters the uncertainty scales: the dynamic ones. The geometry (tendon radius,

@@ -22,6 +22,7 @@ from .._version import __version__
 from ..codegen.manifest import source_hash
 from ..control.closed_loop import record_columns
 from ..control.gains import control_vectors
+from ..layout import RESULT_ENGINES
 from ..params import RobotParams
 from ..runtime.loader import load
 from ..symbolic.model_functions import Structure
@@ -334,8 +335,6 @@ def provenance(sc: Scenario) -> dict:
 _MAX_TEXT_BYTES = 1 << 20
 #: What a .npy header may add to its array's bytes.
 _NPY_HEADER_BYTES = 4096
-#: The engines a saved run may name (simulate's, and PIL's run).
-_ENGINES = ("fused", "python", "pil")
 
 
 def _expected_shapes(sc: Scenario) -> dict[str, tuple[int, ...]]:
@@ -439,8 +438,8 @@ def load_result(path: str | Path) -> SimulationResult:
             raise _bad(path, str(exc).splitlines()[0]) from None
         except (zipfile.BadZipFile, OSError, EOFError, KeyError, zlib.error) as exc:
             raise _bad(path, f"a damaged entry: {exc}") from None
-    if engine not in _ENGINES:
-        raise _bad(path, f"engine must be one of {list(_ENGINES)}, got {engine!r}")
+    if engine not in RESULT_ENGINES:
+        raise _bad(path, f"engine must be one of {list(RESULT_ENGINES)}, got {engine!r}")
     if not isinstance(provenance, dict) or "package" not in provenance:
         raise _bad(path, "its provenance has no package version")
     if not np.array_equal(arrays["t"], np.arange(sc.n_ticks) * sc.period):

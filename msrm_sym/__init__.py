@@ -7,6 +7,7 @@ compiled runtime -> simulation -> analysis.
 from ._version import __version__ as __version__
 from .control.gains import ControlOptions, Gains  # noqa: E402
 from .control.profiles import ParametricProfile, get_profile  # noqa: E402
+from .control.trajectory import Trajectory  # noqa: E402
 from .model import SymbolicModel  # noqa: E402
 from .params import RobotParams  # noqa: E402
 from .runtime import CompiledModel, load  # noqa: E402
@@ -52,7 +53,7 @@ def __dir__() -> list[str]:
 __all__ = [
     "CompiledModel", "ControlOptions", "Gains", "ParametricProfile", "RobotParams", "Scenario",
     "SimulationDiverged",
-    "SimulationResult", "SymbolicModel", "check_impedance", "get_profile", "load",
+    "SimulationResult", "SymbolicModel", "Trajectory", "check_impedance", "get_profile", "load",
     "load_result", "load_scenario", "preset", "repair_profile", "simulate",
     "animate", "equilibrium", "plot_result", "plot_shape", "to_statespace",
     "montecarlo", "sweep",

@@ -41,7 +41,8 @@ import math
 from .named_vector import INF, Entry, Layout, NamedView
 
 __all__ = ["CONTROLLERS", "INF", "Entry", "Layout", "NamedView", "actuators", "all_layouts",
-           "forces", "gains", "log", "options", "params", "profile", "record", "state"]
+           "forces", "gains", "log", "options", "params", "profile", "record", "state",
+           "trajectory"]
 
 # ============================================================================ the vectors
 _POS = {"low": 0.0, "low_open": True}
@@ -100,6 +101,9 @@ ACTUATIONS: tuple[str, ...] = ("torque", "tendons")
 #: At most this many force pulses in a scenario (a run-time vector of the compiled plant,
 #: :func:`forces`).
 MAX_PULSES = 8
+#: At most this many minimum-jerk moves in a set-point trajectory (a run-time vector of the
+#: controller step, :func:`trajectory`): a trajectory through up to MAX_MOVES waypoints.
+MAX_MOVES = 8
 #: The engines a closed-loop run has (simulation/engine.py): one compiled call per chunk of
 #: ticks, or a Python loop over compiled calls; a PIL run is the Python loop with the float
 #: step on the emulated target (its results name ``"pil"``).
@@ -250,6 +254,42 @@ def profile() -> Layout:
 
 
 @functools.lru_cache(maxsize=16)
+def trajectory(n_modules: int = 2) -> Layout:
+    """The set-point trajectory q*(t) of the controller step (control/trajectory.py).
+
+    ``q*(t) = q0 + sum_k delta_k mj((t - start_k) / duration_k)
+    + e(t) (cos_amp cos(omega (t - h_start)) + sin_amp sin(omega (t - h_start)))``
+    with mj(s) = 10 s^3 - 15 s^4 + 6 s^5 on [0, 1] (0 before, 1 after: a minimum-jerk move
+    from rest to rest) and the envelope e(t) = mj((t - h_start) / h_ramp) that brings the
+    harmonic term in smoothly. The defaults (every delta and amplitude 0) are the paper's
+    constant set point q0.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n; the vector has MAX_MOVES (2 + 2 n) + 3 + 4 n entries.
+    """
+    w = 2 * n_modules
+    move = (
+        Entry("start", "s", "start of the minimum-jerk move", default=0.0, low=0.0),
+        Entry("duration", "s", "duration of the move", default=1.0, low=0.0, low_open=True),
+    )
+    tail = (
+        Entry("delta", Q_UNITS, "change of q* over each move: move i's 2n entries at "
+              "2n i .. 2n i + 2n - 1", size=MAX_MOVES * w, default=0.0),
+        Entry("h_start", "s", "time the harmonic term starts", default=0.0, low=0.0),
+        Entry("h_ramp", "s", "duration of its minimum-jerk envelope", default=1.0, low=0.0,
+              low_open=True),
+        Entry("h_omega", "rad/s", "angular frequency of the harmonic term", default=0.0),
+        Entry("h_cos", Q_UNITS, "amplitude of cos(omega (t - h_start))", size=w, default=0.0),
+        Entry("h_sin", Q_UNITS, "amplitude of sin(omega (t - h_start))", size=w, default=0.0),
+    )
+    return Layout("trajectory", "MSRM_TRAJ", "set-point trajectory: minimum-jerk moves, then "
+                  "a harmonic term (0: the constant set point q0)", move, tail,
+                  repeat=MAX_MOVES, repeat_what="move")
+
+
+@functools.lru_cache(maxsize=16)
 def state(n_modules: int = 2) -> Layout:
     """Controller state of the step (2n elements per entry, q order).
 
@@ -280,9 +320,9 @@ def log(n_modules: int = 2) -> Layout:
     Parameters
     ----------
     n_modules : int
-        Number of modules n; the log has 29 n + 6 entries (9 blocks of 2n, 6 scalars,
+        Number of modules n; the log has 31 n + 6 entries (9 blocks of 2n, 6 scalars,
         then the allocation: tension, pressure (3n each), tau_unrealised (2n), saturated,
-        rank_deficient, rcond (n each)).
+        rank_deficient, rcond (n each), then the set-point trajectory q_des (2n)).
     """
     w = 2 * n_modules
     entries = (
@@ -313,6 +353,7 @@ def log(n_modules: int = 2) -> Layout:
               "(rcond < rank_tol; kappa = 0 in (kappa, phi))", size=n_modules),
         Entry("rcond", "1", "per module: reciprocal condition of the scaled chart Jacobian",
               size=n_modules),
+        Entry("q_des", Q_UNITS, "set point q*(t) of the trajectory (q0 without one)", size=w),
     )
     return Layout("log", "MSRM_LOG", "signals logged by the controller step", entries)
 
@@ -324,7 +365,7 @@ def record(n_modules: int = 2) -> Layout:
     Parameters
     ----------
     n_modules : int
-        Number of modules n; the record has 1 + 8 n + 3 + (29 n + 6) entries.
+        Number of modules n; the record has 1 + 8 n + 3 + (31 n + 6) entries.
     """
     w = 2 * n_modules
     entries = (
@@ -369,7 +410,7 @@ def all_layouts(n_modules: int, max_pulses: int) -> dict[str, Layout]:
     max_pulses : int
         Number of force pulse slots.
     """
-    items = (params(n_modules), gains(), options(), actuators(), profile(), state(n_modules),
-             log(n_modules),
+    items = (params(n_modules), gains(), options(), actuators(), profile(),
+             trajectory(n_modules), state(n_modules), log(n_modules),
              record(n_modules), forces(max_pulses))
     return {lay.name: lay for lay in items}

@@ -299,7 +299,7 @@ def closed_loop_tick(model: ms.SymbolicModel, step: ca.Function, substeps: int) 
 
     tau_e0 = tau_ext(q)
     tau, state_next, log = step(t, q, qd, state, q0, p_ctrl, gains, options, profile, tau_e0,
-                                layout.actuators().defaults())[:3]
+                                layout.actuators().defaults(), layout.trajectory(2).defaults())[:3]
 
     fd = model.functions["forward_dynamics"]
     hs = dt / substeps

@@ -83,7 +83,7 @@ def _one_step(options: dict, gains: dict, state_dhat: np.ndarray, reference_kapp
     g_vec, o_vec = control_vectors(g, o)
     prof = ms.get_profile("table2-variable").parameter_vector()
     out = step(0.0, q, qd, state, np.zeros(4), params, g_vec, o_vec, prof, np.zeros(4),
-               ACT)
+               ACT, layout.trajectory(2).defaults())
     return (np.asarray(out[1]).ravel(), np.asarray(out[2]).ravel(), st_lay, lg_lay, g)
 
 

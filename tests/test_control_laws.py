@@ -91,7 +91,7 @@ def compare(specs, model, case, gains, options, profile, params, name="step"):
         options_vector(options),
         profile_vector(profile),
         case["tau_meas"],
-        layout.actuators().defaults(),
+        layout.actuators().defaults(), layout.trajectory(2).defaults(),
     )[:3]
     tau = np.asarray(tau).ravel()
     state_next = np.asarray(state_next).ravel()
@@ -208,7 +208,7 @@ def test_observer_coriolis_term_is_ct_qd(specs, model):
                 o,
                 profile_vector(Table2Profile()),
                 case["tau_meas"],
-                layout.actuators().defaults(),
+                layout.actuators().defaults(), layout.trajectory(2).defaults(),
             )[:3]
             outs.append(np.asarray(nxt).ravel()[lay["I"]])
         ct_qd = model.coriolis_matrix(case["q"], case["qd"]).T @ case["qd"]
@@ -256,7 +256,7 @@ def sliding_rate_of_exact_plant(model, fn, case, gains, options):
         o,
         profile_vector(Table2Profile()),
         case["tau_meas"],
-        layout.actuators().defaults(),
+        layout.actuators().defaults(), layout.trajectory(2).defaults(),
     )[:3]
     tau = np.asarray(tau).ravel()
     got = unpack_log(np.asarray(log).ravel(), N_MODULES)

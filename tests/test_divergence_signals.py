@@ -47,7 +47,7 @@ def _step_integrating_the_demand():
         options = np.array(options, float)
         options[flag] = 0.0
         out = step(t, q, qd, state, q0, params, gains, options, profile, tau_meas,
-                   layout.actuators().defaults())
+                   layout.actuators().defaults(), layout.trajectory(2).defaults())
         tau, state_next, log = (np.array(o).ravel() for o in out[:3])
         return tau, state_next, log
 
@@ -147,7 +147,7 @@ def test_reference_in_the_final_controller_state_is_bounded():
 
     def reference_jumps_at_the_end(t, *args):
         tau, state, log = (np.array(o).ravel() for o in step(
-            t, *args, layout.actuators().defaults())[:3])
+            t, *args, layout.actuators().defaults(), layout.trajectory(2).defaults())[:3])
         if t > 0.0085:
             state[q_r.start] = 100.0
         return tau, state, log

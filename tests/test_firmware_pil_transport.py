@@ -122,9 +122,12 @@ def test_steps_match_casadi(firmware):
 
     image, f, values = firmware
     with QemuPil(image.elf) as pil:
-        n = {k: pil.info[f"n_{k}"] for k in ("q", "state", "log", "gains", "options")}
+        n = {k: pil.info[f"n_{k}"] for k in ("q", "state", "log", "gains", "options",
+                                             "actuators", "trajectory")}
         assert n == {"q": 4, "state": layout.state(2).size, "log": layout.log(2).size,
-                     "gains": layout.gains().size, "options": layout.options().size}
+                     "gains": layout.gains().size, "options": layout.options().size,
+                     "actuators": layout.actuators().size,
+                     "trajectory": layout.trajectory(2).size}
         _configure(pil, values)
         state = np.asarray(values["STATE"], float)
         for k in range(8):

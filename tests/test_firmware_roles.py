@@ -67,7 +67,8 @@ int main(void) {
   in.t = &t; in.q = q; in.qd = qd; in.state = state; in.q0 = q0;
   in.params = msrm_params_defaults_f; in.gains = msrm_gains_defaults_f;
   in.options = msrm_options_defaults_f; in.profile = msrm_profile_defaults_f;
-  in.tau_meas = NULL;
+  in.tau_meas = NULL; in.actuators = msrm_actuators_defaults_f;
+  in.trajectory = msrm_trajectory_defaults_f;
   out.tau = tau; out.state_next = next; out.log = NULL;
   if (msrm_control_step_call(&in, &out, NULL, NULL) != 0) return 1;
   for (int i = 0; i < MSRM_NQ; ++i) printf("%.9g\\n", (double)tau[i]);
@@ -88,6 +89,7 @@ int main(void) {
                           np.zeros(layout.state(2).size), np.zeros(4),
                           layout.params(2).defaults(), layout.gains().defaults(),
                           layout.options().defaults(), layout.profile().defaults(),
-                          np.zeros(4), layout.actuators().defaults())[0]).ravel()
+                          np.zeros(4), layout.actuators().defaults(),
+                          layout.trajectory(2).defaults())[0]).ravel()
     got = np.array(out.split(), dtype=float)
     assert np.linalg.norm(got - tau) <= 1e-4 * np.linalg.norm(tau), (got, tau)

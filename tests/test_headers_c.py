@@ -75,7 +75,8 @@ def _python_closed_loop(q_init: np.ndarray, ticks: int, chart: str = "kappa_phi"
         t = k * dt
         tau, state_next, log = (np.asarray(v).ravel() for v in
                                 step(t, x[:nq], x[nq:], state, q0, params, gains, options,
-                                     profile, tau_meas, layout.actuators().defaults())[:3])
+                                     profile, tau_meas, layout.actuators().defaults(),
+                                     layout.trajectory(2).defaults())[:3])
         rows.append(np.concatenate([[k, t], x, tau, layout.log(2).view(log)["q_r"]]))
         k1 = deriv(x, tau)
         k2 = deriv(x + dt / 2 * k1, tau)
@@ -192,7 +193,8 @@ def test_step_is_periodic_in_t_with_the_profile_period():
     q, qd = rng.uniform(-0.05, 0.05, 4), rng.uniform(-0.1, 0.1, 4)
     state = rng.uniform(-0.01, 0.01, layout.state(2).size)
     args = (q, qd, state, np.zeros(4), RobotParams().to_vector(), gains_vector(),
-            options_vector(), table2_vector(), np.zeros(4), layout.actuators().defaults())
+            options_vector(), table2_vector(), np.zeros(4), layout.actuators().defaults(),
+            layout.trajectory(2).defaults())
     for t in (0.3, 7.77):
         a = [np.asarray(v).ravel() for v in step(t, *args)]
         b = [np.asarray(v).ravel() for v in step(t + 5 * period, *args)]

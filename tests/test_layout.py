@@ -120,9 +120,9 @@ def test_views_split_blocks_of_2n():
     rows = np.tile(np.arange(log.size, dtype=float), (3, 1))  # a stack of ticks
     assert log.view(rows)["vdot_exact"].shape == (3, 1)
     assert log.view(rows)["vdot_exact"][0, 0] == 9 * 4 + 1
-    # 9 blocks of 2n, 6 scalars, then tension, pressure (3n), tau_unrealised (2n) and three
-    # per-module entries (n): 18 n + 6 + 11 n = 64 for n = 2.
-    with pytest.raises(ValueError, match="64 entries"):
+    # 9 blocks of 2n, 6 scalars, then tension, pressure (3n), tau_unrealised (2n), three
+    # per-module entries (n) and q_des (2n): 18 n + 6 + 13 n = 68 for n = 2.
+    with pytest.raises(ValueError, match="68 entries"):
         log.view(np.zeros(41))
     with pytest.raises(KeyError, match="no entry 'nope'"):
         log.view(rows)["nope"]
@@ -143,9 +143,8 @@ def test_pack_and_check_vector_name_the_bad_entry():
 def test_manifest_lists_every_layout_with_units_and_ranges():
     manifest = ms.codegen.load_manifest(ms.codegen.GENERATED_DIR)
     layouts = manifest["layouts"]
-    assert set(layouts) == {"params", "gains", "options", "actuators", "profile", "state", "log",
-                            "record",
-                            "forces"}
+    assert set(layouts) == {"params", "gains", "options", "actuators", "profile", "trajectory",
+                            "state", "log", "record", "forces"}
     mass = next(e for e in layouts["params"]["entries"] if e["name"] == "mass")
     assert (mass["unit"], mass["range"], mass["offset"]) == ("kg", "[0.0001, 1000]", 2)
     controller = layouts["options"]["entries"][0]

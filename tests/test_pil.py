@@ -144,3 +144,20 @@ def test_a_damaged_cached_image_is_rebuilt_not_flashed(image, tmp_path, monkeypa
         again = cached_firmware(pil_mod.default_control_dir())
     assert again.elf == elf and entry_problem(entry) is None
     assert again.sizes == image.sizes  # the same inputs build the same image
+
+
+def test_circle_tracking_runs_on_the_target(tools):
+    """The trajectory and the actuator limits travel in CONFIG: the circle scenario (a
+    circle of the curvature vector, tendons, the robust preset's prioritised allocation)
+    runs on the emulated Cortex-M4F within 1 % of the double run's IAE, the target's q*(t)
+    (its log's q_des) is the double run's to float precision. Shortened here (a 1 s circle
+    entered over 0.5 s); the closing note reports the shipped 10 s run."""
+    from msrm_sym.control.trajectory import Trajectory
+
+    circle = Trajectory.circle(1.0, 1.0, 2, ramp=0.5)
+    pr = run_pil("circle", duration=1.5, trajectory=circle)
+    s = pr.stats
+    assert abs(s["iae_rel_diff"]) <= 0.01 and s["max_abs_dq"] < 1e-3
+    assert np.abs(pr.result.q_des - pr.reference.q_des).max() < 1e-5
+    assert np.abs(pr.reference.q_des).max() > 0.99  # the circle ran on both
+    assert np.abs(pr.result.q - pr.result.q_des).max() < 0.05

@@ -32,7 +32,8 @@ def test_python_loop_accepts_a_controller_written_in_python(short_runs):
     step = control_functions(Structure())["step"].function
 
     def python_step(*args):
-        return [np.asarray(o).ravel() for o in step(*args, layout.actuators().defaults())]
+        constant = (layout.actuators().defaults(), layout.trajectory(2).defaults())
+        return [np.asarray(o).ravel() for o in step(*args, *constant)]
 
     result = simulate(engine="python", duration=2.5, controller_step=python_step)
     np.testing.assert_allclose(result.q, short_runs[0].q, rtol=0, atol=1e-10)

@@ -44,7 +44,8 @@ def _python_step():
     step = control_functions(Structure())["step"].function
 
     def python_step(*args):
-        return [np.array(o).ravel() for o in step(*args, layout.actuators().defaults())][:3]
+        constant = (layout.actuators().defaults(), layout.trajectory(2).defaults())
+        return [np.array(o).ravel() for o in step(*args, *constant)][:3]
 
     return python_step
 
@@ -343,8 +344,9 @@ def test_rk4_substeps_are_bounded_before_any_build(no_build):
 def test_long_runs_are_refused_with_a_memory_estimate(no_build):
     """Issue 10 item 15: duration = 1e5 s got as far as allocating 46.2 GiB of records
     (1e8 ticks x 62 values x 8 bytes) and raised MemoryError. Since the allocation entries of
-    the log (issue 14) a record has 84 values: 1e8 x 84 x 8 B = 62.6 GiB."""
-    with pytest.raises(ValueError, match=r"need 62.6 GiB, beyond the limit of 1 GiB") as info:
+    the log (issue 14) and its set point q_des a record has 88 values: 1e8 x 88 x 8 B =
+    65.6 GiB."""
+    with pytest.raises(ValueError, match=r"need 65.6 GiB, beyond the limit of 1 GiB") as info:
         simulate(duration=1e5)
     assert "100000000 ticks" in str(info.value)
     # A 2-module record is t, q, qd, tau_c, tau_e (4 each), the force (3) and the log.

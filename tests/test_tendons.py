@@ -210,7 +210,7 @@ def test_tendon_driven_loop_matches_the_torque_driven_loop_when_nothing_saturate
     g_vec, o_vec, prof = controller_vectors(sc)
     inputs = {"q0": np.zeros(4), "params_nominal": P.to_vector(), "gains": g_vec, "options": o_vec,
               "profile": prof, "params_true": P.to_vector() * 1.0, "forces": force_vector(sc),
-              "actuators": ACT}
+              "actuators": ACT, "trajectory": layout.trajectory(2).defaults()}
     z0 = np.concatenate([[0.0], q_init, np.zeros(4), st0])
     lay = layout.record(2).slices()
     ll = layout.log(2).slices()
@@ -272,10 +272,11 @@ def test_actuator_forces_of_the_plant_agree_with_the_hand_derivation():
                                        force_of(chart, qv, tv, pv), rtol=1e-12, atol=1e-14)
 
 
-def test_pil_step_reply_carries_the_tensions_and_refuses_other_limits():
+def test_pil_step_reply_carries_the_tensions_and_takes_other_limits():
     """PIL (item 4): a STEP reply is ticks, TAU, LOG; the LOG's tension and pressure
     entries are what the firmware step allocated, and decode back (float32) from the frame;
-    a scenario with actuator limits other than the header's is refused before QEMU."""
+    a scenario with actuator limits other than the header's is taken (CONFIG carries the
+    limits; it was refused while the firmware used the header's)."""
     from msrm_sym.firmware import frames
     from msrm_sym.firmware.pil import check_pil_scenario
     from msrm_sym.simulation.scenario import load_scenario
@@ -292,9 +293,8 @@ def test_pil_step_reply_carries_the_tensions_and_refuses_other_limits():
     np.testing.assert_array_equal(tension, log[sl["tension"]])
     np.testing.assert_array_equal(pressure, log[sl["pressure"]])
     check_pil_scenario(load_scenario("paper", actuation="tendons"))
-    with pytest.raises(ValueError, match="actuator limits"):
-        check_pil_scenario(load_scenario("paper", actuation="tendons",
-                                         **{"actuators.T_max": 80.0}))
+    check_pil_scenario(load_scenario("paper", actuation="tendons",
+                                     **{"actuators.T_max": 80.0, "actuators.prioritised": 1}))
 
 
 def test_pil_runs_the_tendon_driven_loop_on_the_emulated_target():

@@ -5,8 +5,8 @@
  * pointers), MSRM_CONTROL_STEP_SZ_{IW,W}, and for every input and output
  * MSRM_CONTROL_STEP_{IN,OUT}_<NAME>_SIZE.
  *
- * All controller data (state, set point, parameters, gains, options, profile, work buffers, receive
- * buffer) lives in main()'s frame and is passed by pointer: no mutable globals in the
+ * All controller data (state, set point, parameters, gains, options, profile, actuator limits,
+ * trajectory, work buffers, receive buffer) lives in main()'s frame and is passed by pointer: no mutable globals in the
  * controller path.  A frame changes controller data only when it is complete, has a good
  * CRC and exactly the length of its type; a failed step leaves the state unchanged. */
 #include <stdint.h>
@@ -14,9 +14,6 @@
 
 #include "board.h"
 #include "msrm_control.h"
-#ifdef MSRM_CONTROL_STEP_IN_ACTUATORS
-#include "msrm_layout.h" /* msrm_actuators_defaults_f */
-#endif
 #include "protocol.h"
 #include "systick.h"
 #include "uart.h"
@@ -32,14 +29,17 @@
 #define N_GAINS MSRM_CONTROL_STEP_IN_GAINS_SIZE
 #define N_OPTIONS MSRM_CONTROL_STEP_IN_OPTIONS_SIZE
 #define N_PROFILE MSRM_CONTROL_STEP_IN_PROFILE_SIZE
+#define N_ACTUATORS MSRM_CONTROL_STEP_IN_ACTUATORS_SIZE
+#define N_TRAJECTORY MSRM_CONTROL_STEP_IN_TRAJECTORY_SIZE
 #define N_TAU MSRM_CONTROL_STEP_OUT_TAU_SIZE
 #define N_STATE_NEXT MSRM_CONTROL_STEP_OUT_STATE_NEXT_SIZE
 #define N_LOG MSRM_CONTROL_STEP_OUT_LOG_SIZE
 
-#define CONFIG_WORDS (N_STATE + N_Q0 + N_PARAMS + N_GAINS + N_OPTIONS + N_PROFILE)
+#define CONFIG_WORDS \
+    (N_STATE + N_Q0 + N_PARAMS + N_GAINS + N_OPTIONS + N_PROFILE + N_ACTUATORS + N_TRAJECTORY)
 #define STEP_WORDS (N_T + N_Q + N_QD)
 #define STEP_REPLY_WORDS (1 + N_TAU + N_LOG)
-#define INFO_WORDS 23
+#define INFO_WORDS 25
 
 #if 4 * CONFIG_WORDS > FW_PAYLOAD_MAX || 4 * STEP_REPLY_WORDS > FW_PAYLOAD_MAX || \
     4 * N_STATE > FW_PAYLOAD_MAX
@@ -61,6 +61,8 @@ typedef struct {
     casadi_real gains[FW_DIM(N_GAINS)];
     casadi_real options[FW_DIM(N_OPTIONS)];
     casadi_real profile[FW_DIM(N_PROFILE)];
+    casadi_real actuators[FW_DIM(N_ACTUATORS)];
+    casadi_real trajectory[FW_DIM(N_TRAJECTORY)];
     uint32_t configured;
 } fw_controller_t;
 
@@ -104,8 +106,9 @@ static void reply_empty(const fw_frame_t *f)
 
 static void handle_info(const fw_controller_t *c, const fw_frame_t *f)
 {
-    static const uint32_t sizes[16] = {
-        N_T, N_Q, N_QD, N_STATE, N_Q0, N_PARAMS, N_GAINS, N_OPTIONS, N_PROFILE,
+    static const uint32_t sizes[18] = {
+        N_T, N_Q, N_QD, N_STATE, N_Q0, N_PARAMS, N_GAINS, N_OPTIONS, N_PROFILE, N_ACTUATORS,
+        N_TRAJECTORY,
         N_TAU, N_STATE_NEXT, N_LOG,
         MSRM_CONTROL_STEP_SZ_ARG, MSRM_CONTROL_STEP_SZ_RES,
         MSRM_CONTROL_STEP_SZ_IW, MSRM_CONTROL_STEP_SZ_W,
@@ -117,7 +120,7 @@ static void handle_info(const fw_controller_t *c, const fw_frame_t *f)
     }
     fw_tx_begin(&tx, FW_T_INFO | FW_T_REPLY, f->seq, 4u * INFO_WORDS);
     fw_tx_u32(&tx, FW_PROTOCOL_VERSION);
-    for (i = 0u; i < 16u; ++i) {
+    for (i = 0u; i < 18u; ++i) {
         fw_tx_u32(&tx, sizes[i]);
     }
     fw_tx_u32(&tx, fw_stack_size());
@@ -140,7 +143,9 @@ static void handle_config(fw_controller_t *c, const fw_frame_t *f)
     p = take(c->params, p, N_PARAMS);
     p = take(c->gains, p, N_GAINS);
     p = take(c->options, p, N_OPTIONS);
-    (void)take(c->profile, p, N_PROFILE);
+    p = take(c->profile, p, N_PROFILE);
+    p = take(c->actuators, p, N_ACTUATORS);
+    (void)take(c->trajectory, p, N_TRAJECTORY);
     c->configured = 1u;
     reply_empty(f);
 }
@@ -175,14 +180,13 @@ static void handle_step(fw_controller_t *c, fw_step_io_t *io, const fw_frame_t *
     in.gains = c->gains;
     in.options = c->options;
     in.profile = c->profile;
+    in.trajectory = c->trajectory;
 #ifdef MSRM_CONTROL_STEP_IN_TAU_MEAS
     /* No load sensor on the target: a NULL input reads as zeros (header block). */
     in.tau_meas = 0;
 #endif
-#ifdef MSRM_CONTROL_STEP_IN_ACTUATORS
-    /* Actuator limits of the tension allocation: the header's defaults. */
-    in.actuators = msrm_actuators_defaults_f;
-#endif
+    /* Actuator limits of the tension allocation, from CONFIG. */
+    in.actuators = c->actuators;
     out.tau = io->tau;
     out.state_next = io->state_next; /* separate: a failed step leaves the state unchanged */
     out.log = io->log;

@@ -4,7 +4,7 @@
  * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * chart kappa_phi, q = [kappa, phi]; linker symbols msrm_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash bbd1e11921edb516, CasADi 3.8.2.
+ * Source hash c5217ce2b78dcfee, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -42,21 +42,22 @@ typedef char msrm_control_host_h_needs_casadi_real_double[(sizeof(casadi_real) =
  *   arg[1] q          4x1     [1/m, rad] measured configuration
  *   arg[2] qd         4x1     [1/m/s, rad/s] measured configuration velocity
  *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)
- *   arg[4] q0         4x1     [1/m, rad] set point (Omega_d)
+ *   arg[4] q0         4x1     [1/m, rad] set point (Omega_d); with a trajectory its start q*(0)
  *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
  *   arg[6] gains      13x1    [mixed] gains (MSRM_GAIN_* in msrm_layout.h)
  *   arg[7] options    7x1     [1] controller choice and 0/1 flags (MSRM_OPTION_* in msrm_layout.h)
  *   arg[8] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
  *   arg[9] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
  *   arg[10] actuators  9x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
+ *   arg[11] trajectory 59x1    [mixed] set-point trajectory q*(t) around q0: minimum-jerk moves and a harmonic term, all 0 for the constant set point (MSRM_TRAJ_* in msrm_layout.h)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
- *   res[2] log        64x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond (MSRM_LOG_* in msrm_layout.h)
+ *   res[2] log        68x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond, q_des (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives; on a physical robot run the curvature-vector chart's step (the (kappa, phi) model's k_phi spring is anisotropic, docs/model.md)
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 3234 arithmetic (3465 CasADi instructions with inputs, outputs and constants).
- * Work: arg needs 11 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * Operations: 3975 arithmetic (4273 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 12 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
  * msrm_control_step_batch: the same for 64 items at once (below).
@@ -75,7 +76,7 @@ const casadi_int* msrm_control_step_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_sparsity_out(casadi_int i);
 int msrm_control_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_SZ_ARG 11
+#define msrm_control_step_SZ_ARG 12
 #define msrm_control_step_SZ_RES 5
 #define msrm_control_step_SZ_IW 0
 #define msrm_control_step_SZ_W 0
@@ -105,12 +106,14 @@ int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define MSRM_CONTROL_STEP_IN_TAU_MEAS_SIZE 4
 #define MSRM_CONTROL_STEP_IN_ACTUATORS 10
 #define MSRM_CONTROL_STEP_IN_ACTUATORS_SIZE 9
+#define MSRM_CONTROL_STEP_IN_TRAJECTORY 11
+#define MSRM_CONTROL_STEP_IN_TRAJECTORY_SIZE 59
 #define MSRM_CONTROL_STEP_OUT_TAU 0
 #define MSRM_CONTROL_STEP_OUT_TAU_SIZE 4
 #define MSRM_CONTROL_STEP_OUT_STATE_NEXT 1
 #define MSRM_CONTROL_STEP_OUT_STATE_NEXT_SIZE 20
 #define MSRM_CONTROL_STEP_OUT_LOG 2
-#define MSRM_CONTROL_STEP_OUT_LOG_SIZE 64
+#define MSRM_CONTROL_STEP_OUT_LOG_SIZE 68
 #define MSRM_CONTROL_STEP_OUT_TENSION 3
 #define MSRM_CONTROL_STEP_OUT_TENSION_SIZE 6
 #define MSRM_CONTROL_STEP_OUT_PRESSURE 4
@@ -131,11 +134,12 @@ typedef struct msrm_control_step_in {
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
   const casadi_real* actuators; /* 9 element(s) [mixed] */
+  const casadi_real* trajectory; /* 59 element(s) [mixed] */
 } msrm_control_step_in;
 typedef struct msrm_control_step_out {
   casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
   casadi_real* state_next; /* 20 element(s) [mixed] */
-  casadi_real* log; /* 64 element(s) [mixed] */
+  casadi_real* log; /* 68 element(s) [mixed] */
   casadi_real* tension; /* 6 element(s) [N] */
   casadi_real* pressure; /* 6 element(s) [Pa] */
 } msrm_control_step_out;
@@ -154,6 +158,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
   arg[MSRM_CONTROL_STEP_IN_PROFILE] = in->profile;
   arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = in->tau_meas;
   arg[MSRM_CONTROL_STEP_IN_ACTUATORS] = in->actuators;
+  arg[MSRM_CONTROL_STEP_IN_TRAJECTORY] = in->trajectory;
   res[MSRM_CONTROL_STEP_OUT_TAU] = out->tau;
   res[MSRM_CONTROL_STEP_OUT_STATE_NEXT] = out->state_next;
   res[MSRM_CONTROL_STEP_OUT_LOG] = out->log;
@@ -167,7 +172,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
  *
  * msrm_control_step for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 33 pointers, res 15; iw unused: pass NULL; w: casadi_real[6678]; mem: pass 0.
+ * Work: arg needs 36 pointers, res 15; iw unused: pass NULL; w: casadi_real[6983]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_batch_checkout(void);
@@ -183,10 +188,10 @@ const casadi_int* msrm_control_step_batch_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_batch_sparsity_out(casadi_int i);
 int msrm_control_step_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_batch_SZ_ARG 33
+#define msrm_control_step_batch_SZ_ARG 36
 #define msrm_control_step_batch_SZ_RES 15
 #define msrm_control_step_batch_SZ_IW 0
-#define msrm_control_step_batch_SZ_W 6678
+#define msrm_control_step_batch_SZ_W 6983
 #define MSRM_CONTROL_STEP_BATCH_SZ_ARG msrm_control_step_batch_SZ_ARG
 #define MSRM_CONTROL_STEP_BATCH_SZ_RES msrm_control_step_batch_SZ_RES
 #define MSRM_CONTROL_STEP_BATCH_SZ_IW msrm_control_step_batch_SZ_IW
@@ -202,21 +207,22 @@ int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
  *   arg[1] q          4x1     [1/m, rad] measured configuration
  *   arg[2] qd         4x1     [1/m/s, rad/s] measured configuration velocity
  *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)
- *   arg[4] q0         4x1     [1/m, rad] set point (Omega_d)
+ *   arg[4] q0         4x1     [1/m, rad] set point (Omega_d); with a trajectory its start q*(0)
  *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
  *   arg[6] gains      13x1    [mixed] gains (MSRM_GAIN_* in msrm_layout.h)
  *   arg[7] options    7x1     [1] controller choice and 0/1 flags (MSRM_OPTION_* in msrm_layout.h)
  *   arg[8] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
  *   arg[9] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
  *   arg[10] actuators  9x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
+ *   arg[11] trajectory 59x1    [mixed] set-point trajectory q*(t) around q0: minimum-jerk moves and a harmonic term, all 0 for the constant set point (MSRM_TRAJ_* in msrm_layout.h)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
- *   res[2] log        64x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond (MSRM_LOG_* in msrm_layout.h)
+ *   res[2] log        68x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond, q_des (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives; on a physical robot run the curvature-vector chart's step (the (kappa, phi) model's k_phi spring is anisotropic, docs/model.md)
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 5810 arithmetic (6042 CasADi instructions with inputs, outputs and constants).
- * Work: arg needs 11 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * Operations: 6551 arithmetic (6850 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 12 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
  * msrm_control_step_task_batch: the same for 64 items at once (below).
@@ -235,7 +241,7 @@ const casadi_int* msrm_control_step_task_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_task_sparsity_out(casadi_int i);
 int msrm_control_step_task_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_task_SZ_ARG 11
+#define msrm_control_step_task_SZ_ARG 12
 #define msrm_control_step_task_SZ_RES 5
 #define msrm_control_step_task_SZ_IW 0
 #define msrm_control_step_task_SZ_W 0
@@ -265,12 +271,14 @@ int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS_SIZE 4
 #define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS 10
 #define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS_SIZE 9
+#define MSRM_CONTROL_STEP_TASK_IN_TRAJECTORY 11
+#define MSRM_CONTROL_STEP_TASK_IN_TRAJECTORY_SIZE 59
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU 0
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU_SIZE 4
 #define MSRM_CONTROL_STEP_TASK_OUT_STATE_NEXT 1
 #define MSRM_CONTROL_STEP_TASK_OUT_STATE_NEXT_SIZE 20
 #define MSRM_CONTROL_STEP_TASK_OUT_LOG 2
-#define MSRM_CONTROL_STEP_TASK_OUT_LOG_SIZE 64
+#define MSRM_CONTROL_STEP_TASK_OUT_LOG_SIZE 68
 #define MSRM_CONTROL_STEP_TASK_OUT_TENSION 3
 #define MSRM_CONTROL_STEP_TASK_OUT_TENSION_SIZE 6
 #define MSRM_CONTROL_STEP_TASK_OUT_PRESSURE 4
@@ -291,11 +299,12 @@ typedef struct msrm_control_step_task_in {
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
   const casadi_real* actuators; /* 9 element(s) [mixed] */
+  const casadi_real* trajectory; /* 59 element(s) [mixed] */
 } msrm_control_step_task_in;
 typedef struct msrm_control_step_task_out {
   casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
   casadi_real* state_next; /* 20 element(s) [mixed] */
-  casadi_real* log; /* 64 element(s) [mixed] */
+  casadi_real* log; /* 68 element(s) [mixed] */
   casadi_real* tension; /* 6 element(s) [N] */
   casadi_real* pressure; /* 6 element(s) [Pa] */
 } msrm_control_step_task_out;
@@ -314,6 +323,7 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
   arg[MSRM_CONTROL_STEP_TASK_IN_PROFILE] = in->profile;
   arg[MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS] = in->tau_meas;
   arg[MSRM_CONTROL_STEP_TASK_IN_ACTUATORS] = in->actuators;
+  arg[MSRM_CONTROL_STEP_TASK_IN_TRAJECTORY] = in->trajectory;
   res[MSRM_CONTROL_STEP_TASK_OUT_TAU] = out->tau;
   res[MSRM_CONTROL_STEP_TASK_OUT_STATE_NEXT] = out->state_next;
   res[MSRM_CONTROL_STEP_TASK_OUT_LOG] = out->log;
@@ -327,7 +337,7 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
  *
  * msrm_control_step_task for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 33 pointers, res 15; iw unused: pass NULL; w: casadi_real[6875]; mem: pass 0.
+ * Work: arg needs 36 pointers, res 15; iw unused: pass NULL; w: casadi_real[7222]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_task_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_task_batch_checkout(void);
@@ -343,10 +353,10 @@ const casadi_int* msrm_control_step_task_batch_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_task_batch_sparsity_out(casadi_int i);
 int msrm_control_step_task_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_task_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_task_batch_SZ_ARG 33
+#define msrm_control_step_task_batch_SZ_ARG 36
 #define msrm_control_step_task_batch_SZ_RES 15
 #define msrm_control_step_task_batch_SZ_IW 0
-#define msrm_control_step_task_batch_SZ_W 6875
+#define msrm_control_step_task_batch_SZ_W 7222
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_ARG msrm_control_step_task_batch_SZ_ARG
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_RES msrm_control_step_task_batch_SZ_RES
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_IW msrm_control_step_task_batch_SZ_IW
@@ -360,7 +370,7 @@ int msrm_control_step_task_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  * Inputs:
  *   arg[0] q          4x1     [1/m, rad] measured configuration
  *   arg[1] qd         4x1     [1/m/s, rad/s] measured configuration velocity
- *   arg[2] q0         4x1     [1/m, rad] set point (Omega_d)
+ *   arg[2] q0         4x1     [1/m, rad] set point (Omega_d); with a trajectory its start q*(0)
  *   arg[3] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] state      20x1    [mixed] initial controller state

@@ -19,12 +19,16 @@ from .catalog import chart_tag
 
 #: The layouts of the generated functions' vector ports (record and forces belong to the
 #: simulation library; the manifest lists them).
-HEADER_LAYOUTS = ("params", "gains", "options", "actuators", "profile", "state", "log")
+HEADER_LAYOUTS = ("params", "gains", "options", "actuators", "profile", "trajectory", "state",
+                  "log")
+#: The header layouts whose size depends on the number of modules.
+_PER_STRUCTURE = ("params", "trajectory", "state", "log")
 #: Layouts whose defaults are a complete input vector, emitted as ``static const`` arrays.
 DEFAULT_VECTORS = {"params": "Table 3", "gains": "Table 1",
                    "options": "ABSM, observer compensation, Eq. 39 observer",
                    "actuators": "actuator limits (msrm_sym.layout.actuators)",
-                   "profile": "Table 2, variable, alpha = 1"}
+                   "profile": "Table 2, variable, alpha = 1",
+                   "trajectory": "the constant set point q0 (no move, no harmonic term)"}
 
 #: C element type and the suffix of default-array names, per precision. The float names carry
 #: ``_f`` so that both headers can be included in one translation unit.
@@ -153,11 +157,13 @@ def _time_note() -> str:
     period = profile_period(layout.profile().defaults())
     dt = layout.gains().view(layout.gains().defaults())["dt"][0]
     text = (
-        "\n/* ---- time. The step depends on t only through the impedance profile, which is\n"
-        " * periodic: it gives the same result at t and at t mod T. A float clock (t += dt)\n"
-        " * drifts and, past 2^24 dt, stops advancing; keep an unsigned tick count k instead and\n"
-        " * pass t = (float)(k % MSRM_PROFILE_DEFAULT_PERIOD_TICKS) * gains[MSRM_GAIN_DT]\n"
-        " * (tests/c/long_run.c runs this at t = 1e5 s). */\n"
+        "\n/* ---- time. With the default (constant) trajectory the step depends on t only\n"
+        " * through the impedance profile, which is periodic: it gives the same result at t and\n"
+        " * at t mod T. A float clock (t += dt) drifts and, past 2^24 dt, stops advancing; keep\n"
+        " * an unsigned tick count k instead and pass\n"
+        " * t = (float)(k % MSRM_PROFILE_DEFAULT_PERIOD_TICKS) * gains[MSRM_GAIN_DT]\n"
+        " * (tests/c/long_run.c runs this at t = 1e5 s). A trajectory's moves are not periodic:\n"
+        " * with one, pass the time since its start (k * dt) while it runs. */\n"
     )
     ticks = None if not period else period / dt
     if ticks is None or abs(ticks - round(ticks)) > 1e-9 * ticks:
@@ -170,7 +176,7 @@ def _time_note() -> str:
 def render(n_modules: int, precision: str, source_hash: str, casadi_version: str,
            precision_text: str, chart: str = "kappa_phi") -> str:
     """The text of ``<precision>/msrm_layout.h`` of one chart (a parametrisation name)."""
-    layouts = {name: getattr(layout, name)(n_modules) if name in ("params", "state", "log")
+    layouts = {name: getattr(layout, name)(n_modules) if name in _PER_STRUCTURE
                else getattr(layout, name)() for name in HEADER_LAYOUTS}
     indices = "".join(_layout_macros(lay, chart) for lay in layouts.values())
     defaults = "".join(_default_vector(layouts[name], precision, what)

@@ -80,7 +80,7 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str,
     ``plant_period`` (x, tau_c, t, dt, params, forces) -> x after one period (with
     ``actuation = "tendons"``: (x, tension, pressure, t, dt, params, forces, actuators)),
     ``tick`` (z, q0, params_nominal, gains, options, profile, params_true, forces,
-    actuators) -> (z_next, record) with z = [k, q, qd, controller state]."""
+    actuators, trajectory) -> (z_next, record) with z = [k, q, qd, controller state]."""
     if actuation not in ACTUATIONS:
         raise ValueError(f"actuation must be one of {list(ACTUATIONS)}, got {actuation!r}")
     tendons = actuation == "tendons"
@@ -150,12 +150,14 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str,
     gains = ca.MX.sym("gains", layout.gains().size)
     options = ca.MX.sym("options", layout.options().size)
     profile = ca.MX.sym("profile", layout.profile().size)
+    trajectory = ca.MX.sym("trajectory", layout.trajectory(n).size)
     k, xz, st = z[0], z[1 : 1 + 2 * nq], z[1 + 2 * nq :]
     dtz = gains[layout.gains().index("dt")]
     tz = k * dtz
     tau_e_true = load_torque(xz[:nq], tz, p_m, f_m)
     tau, st_next, log, tension, pressure = step(tz, xz[:nq], xz[nq:], st, q0, p_nom, gains,
-                                                options, profile, tau_e_true, act_m)
+                                                options, profile, tau_e_true, act_m,
+                                                trajectory)
     if tendons:
         x_next = plant_period(xz, tension, pressure, tz, dtz, p_m, f_m, act_m)
     else:
@@ -163,10 +165,10 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str,
     force = ca.Function("tip_force", [t, forces], [tip_force(t, forces)])(tz, f_m)
     record = ca.vertcat(tz, xz, tau, tau_e_true, force, log)
     tick_calls = ca.Function(
-        "tick", [z, q0, p_nom, gains, options, profile, p_m, f_m, act_m],
+        "tick", [z, q0, p_nom, gains, options, profile, p_m, f_m, act_m, trajectory],
         [ca.vertcat(k + 1, x_next, st_next), record],
         ["z", "q0", "params_nominal", "gains", "options", "profile", "params_true", "forces",
-         "actuators"],
+         "actuators", "trajectory"],
         ["z_next", "record"],
     )
     return {"load_torque": load_torque, "plant_period": plant_period,

@@ -1,8 +1,9 @@
 """Variable impedance as an admittance outer loop (Eq. 27, 45-47; docs/design.md §4).
 
 The reference q_r that the inner controller tracks obeys
-``M_d (qdd_r - qdd_0) + C_d (qd_r - qd_0) + K_d (q_r - q_0) = tau_hat_e`` with the constant
-set point q_0 (qd_0 = qdd_0 = 0, as Eq. 46-47 assume) and q_r(0) = q_0.
+``M_d (qdd_r - qdd_0) + C_d (qd_r - qd_0) + K_d (q_r - q_0) = tau_hat_e`` with the set
+point q_0(t) and its derivatives (the paper's constant q_0 with qd_0 = qdd_0 = 0, as Eq.
+46-47 assume, or a trajectory, control/trajectory.py) and q_r(0) = q_0(0).
 
 * configuration space (Eq. 27): scalar profiles times identity on q;
 * task space (Eq. 45-47): ``M_c = J^T M_d J + rho I``, ``C_c = J^T (M_d Jdot + C_d J) + rho I``,
@@ -49,22 +50,28 @@ def profile_values(t: ca.SX, mass: ca.SX, damping: ca.SX, stiffness: ca.SX):
 
 
 def reference_acceleration_configuration(
-    prof: ImpedanceProfileValues, q_r, qd_r, q_0, load
+    prof: ImpedanceProfileValues, q_r, qd_r, desired, load
 ) -> ca.SX:
-    """qdd_r from Eq. 27 with scalar profiles: (load - C_d qd_r - K_d (q_r - q_0)) / M_d."""
-    return (load - prof.damping * qd_r - prof.stiffness * (q_r - q_0)) / prof.mass
+    """qdd_r from Eq. 27 with scalar profiles,
+    qdd_0 + (load - C_d (qd_r - qd_0) - K_d (q_r - q_0)) / M_d; ``desired`` = (q_0, qd_0,
+    qdd_0) (a constant set point: qd_0 = qdd_0 = 0, and the expression is Eq. 27's)."""
+    q_0, qd_0, qdd_0 = desired
+    return (load - prof.damping * (qd_r - qd_0) - prof.stiffness * (q_r - q_0)) / prof.mass \
+        + qdd_0
 
 
 def reference_acceleration_task(
-    prof: ImpedanceProfileValues, jac, jac_dot, q_r, qd_r, q_0, load, rho
+    prof: ImpedanceProfileValues, jac, jac_dot, q_r, qd_r, desired, load, rho
 ) -> ca.SX:
-    """qdd_r from Eq. 47 with the regularised M_c, C_c, K_c (module doc)."""
+    """qdd_r from Eq. 47 with the regularised M_c, C_c, K_c (module doc), around the set point
+    ``desired`` = (q_0, qd_0, qdd_0) as in the configuration form."""
+    q_0, qd_0, qdd_0 = desired
     n = q_r.numel()
     reg = rho * ca.SX.eye(n)
     m_c = prof.mass * (jac.T @ jac) + reg
     c_c = jac.T @ (prof.mass * jac_dot + prof.damping * jac) + reg
     k_c = prof.stiffness * (jac.T @ jac) + reg
-    return ca.solve(m_c, load - c_c @ qd_r - k_c @ (q_r - q_0))
+    return ca.solve(m_c, load - c_c @ (qd_r - qd_0) - k_c @ (q_r - q_0)) + qdd_0
 
 
 def lyapunov_derivative_eq32(prof: ImpedanceProfileValues, alpha, xi, xi_dot) -> ca.SX:

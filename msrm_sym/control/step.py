@@ -11,6 +11,10 @@ Controller state (``state``, 10 n entries, in this order; ``state_layout``):
     q_r    (2n)  impedance reference configuration (Eq. 27)
     qd_r   (2n)  its velocity
 
+Set point: q0, or the trajectory q*(t) around it (input ``trajectory``,
+control/trajectory.py), whose velocity and acceleration the impedance filter feeds forward
+(Eq. 27 with qd_0, qdd_0); the log's ``q_des`` is q*(t).
+
 Discretisation at period dt (zero-order hold on tau): r_k = K_I (M(q_k) qd_k - p0 - I_k);
 tau_k from the law; I += dt (tau_k - N_k + C^T qd_k + r_k) (explicit Euler, stable for
 K_I dt < 2); Dhat += dt Dhat_dot; q_r += dt qd_r + dt^2/2 qdd_r, qd_r += dt qdd_r.
@@ -52,6 +56,7 @@ from . import impedance as imp
 from . import laws
 from .allocation import ALLOCATION_OUTPUTS, allocate, allocation_function, allocation_ports
 from .profiles import profile_function
+from .trajectory import set_point_expressions
 
 #: Entry names of the controller state and of the log (``msrm_sym.layout.state`` / ``log``).
 STATE_BLOCKS: tuple[str, ...] = layout.state().names
@@ -61,7 +66,7 @@ LOG_SCALARS: tuple[str, ...] = tuple(e.name for e in layout.log().entries if e.s
 
 #: Inputs of ``step`` and ``step_task``, in order.
 IN_NAMES: tuple[str, ...] = ("t", "q", "qd", "state", "q0", "params", "gains", "options",
-                             "profile", "tau_meas", "actuators")
+                             "profile", "tau_meas", "actuators", "trajectory")
 
 
 def state_layout(n_modules: int) -> dict[str, slice]:
@@ -101,7 +106,8 @@ def _ports(structure: Structure):
         "qd": Port("qd", (nq,), _units(structure, "/s"), "measured configuration velocity"),
         "state": Port("state", (state_size(n),), "mixed",
                       f"controller state: {state_doc} (2n each; MSRM_STATE_* in msrm_layout.h)"),
-        "q0": Port("q0", (nq,), _units(structure), "set point (Omega_d)"),
+        "q0": Port("q0", (nq,), _units(structure), "set point (Omega_d); with a trajectory "
+                   "its start q*(0)"),
         "params": Port("params", (layout.params(n).size,), "SI",
                        "nominal model parameters (MSRM_PARAM_* in msrm_layout.h)"),
         "gains": Port("gains", (layout.gains().size,), "mixed",
@@ -114,6 +120,10 @@ def _ports(structure: Structure):
                          "measured external load (used only with ideal compensation)"),
         "actuators": Port("actuators", (layout.actuators().size,), "mixed",
                           "actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)"),
+        "trajectory": Port("trajectory", (layout.trajectory(n).size,), "mixed",
+                           "set-point trajectory q*(t) around q0: minimum-jerk moves and a "
+                           "harmonic term, all 0 for the constant set point (MSRM_TRAJ_* in "
+                           "msrm_layout.h)"),
         "tau": Port("tau", (nq,), layout.FORCE_UNITS, "actuation torque tau_c (generalized force)"),
         "state_next": Port("state_next", (state_size(n),), "mixed", "state after one period"),
         "log": Port("log", (log_size(n),), "mixed",
@@ -155,14 +165,16 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     m_d, c_d, k_d = named["M"], named["C"], named["K"]
     alpha = layout.profile().split(profile)["alpha"]
     prof = imp.profile_values(t, m_d, c_d, k_d)
+    # the set point q*(t) and its derivatives (the constant q0 with the default trajectory)
+    desired = set_point_expressions(t, q0, sym["trajectory"], n)
     if impedance_form == "configuration":
-        qdd_r = imp.reference_acceleration_configuration(prof, q_r, qd_r, q0, load)
+        qdd_r = imp.reference_acceleration_configuration(prof, q_r, qd_r, desired, load)
     else:
         modules, _ = split_params(params, n)
         kin = kinematic_chain(param, q_r, modules, structure.mass_location)
         jac = geometric_jacobian(kin.tip_rotations[-1], kin.tip_positions[-1], q_r)
         jac_dot = ca.jtimes(jac, q_r, qd_r)
-        qdd_r = imp.reference_acceleration_task(prof, jac, jac_dot, q_r, qd_r, q0, load,
+        qdd_r = imp.reference_acceleration_task(prof, jac, jac_dot, q_r, qd_r, desired, load,
                                                 g["rho"])
 
     # Inner control laws, Eq. 12-25, selected at run time.
@@ -202,16 +214,16 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     state_next = ca.vertcat(integral_next, p0, d_hat_next, q_r_next, qd_r_next)
 
     # Logged signals: impedance Lyapunov derivative as printed (Eq. 32) and exact (AD of V).
-    xi, xi_dot = q_r - q0, qd_r
+    xi, xi_dot = q_r - desired[0], qd_r - desired[1]
     vdot_eq32 = imp.lyapunov_derivative_eq32(prof, alpha, xi, xi_dot)
     xs, vs = ca.SX.sym("xi", 2 * n), ca.SX.sym("xi_dot", 2 * n)
     v_fun = imp.lyapunov_function(prof, alpha, xs, vs)
-    v_dot = ca.jtimes(v_fun, ca.vertcat(xs, vs, t), ca.vertcat(vs, qdd_r, 1.0))
+    v_dot = ca.jtimes(v_fun, ca.vertcat(xs, vs, t), ca.vertcat(vs, qdd_r - desired[2], 1.0))
     vdot_exact = ca.substitute(v_dot, ca.vertcat(xs, vs), ca.vertcat(xi, xi_dot))
     v2 = 0.5 * ca.dot(err.e_p, err.e_p) + 0.5 * ca.dot(err.s, err.s)
     log = ca.vertcat(residual, tau_hat_e, q_r, qd_r, qdd_r, err.s, err.e_p, err.e_p_dot,
                      d_hat, vdot_eq32, vdot_exact, v2, m_d, c_d, k_d,
-                     *[alloc[name] for name in ALLOCATION_OUTPUTS])
+                     *[alloc[name] for name in ALLOCATION_OUTPUTS], desired[0])
     return tau, state_next, log, alloc
 
 

@@ -13,8 +13,9 @@ Frame layout, all fields little-endian::
 
 Requests and replies (reply type = request type | 0x80)::
 
-    INFO      ()                                   -> u32[23] (see InfoReply)
-    CONFIG    STATE, Q0, PARAMS, GAINS, OPTIONS, PROFILE -> ()     resets the state
+    INFO      ()                                   -> u32[25] (see INFO_FIELDS)
+    CONFIG    STATE, Q0, PARAMS, GAINS, OPTIONS, PROFILE, ACTUATORS, TRAJECTORY -> ()
+                                                   resets the state
     STEP      T, Q, QD                             -> u32 ticks, TAU, LOG (the LOG holds the
                                                       allocated cable tensions and chamber
                                                       pressures, MSRM_LOG_TENSION/_PRESSURE)
@@ -40,7 +41,7 @@ HEADER_SIZE = HEADER.size  # 8
 CRC_SIZE = 4
 PAYLOAD_MAX = 1024  # FW_PAYLOAD_MAX default of the firmware
 REPLY_BIT = 0x80
-PROTOCOL_VERSION = 2
+PROTOCOL_VERSION = 3
 
 
 class FrameType(IntEnum):
@@ -119,7 +120,7 @@ class ErrorReply:
 
 INFO_FIELDS = (
     "protocol", "n_t", "n_q", "n_qd", "n_state", "n_q0", "n_params", "n_gains", "n_options",
-    "n_profile",
+    "n_profile", "n_actuators", "n_trajectory",
     "n_tau", "n_state_next", "n_log", "sz_arg", "sz_res", "sz_iw", "sz_w",
     "stack_size", "stack_used", "sysclk_hz", "configured", "rx_timeout_ticks", "payload_max",
 )

@@ -9,8 +9,9 @@ starts QEMU (``msrm_sym.firmware.qemu.QemuPil``) and runs the closed loop of
 * the plant stays on the host in double precision: the simulation library's compiled
   ``load_torque`` and ``plant_period`` (RK4), exactly as in the all-double run;
 * on the first tick the firmware gets one CONFIG frame: the controller state from the
-  compiled ``initial_state``, the set point, the nominal parameters, the gains and options
-  profile vector (all as float32); the controller state then lives on the target only;
+  compiled ``initial_state``, the set point, the nominal parameters, the gains, options,
+  profile, actuator-limit and set-point trajectory vectors (all as float32); the controller
+  state then lives on the target only;
 * per tick the host sends t, q, qd and gets back tau, the LOG vector (which fills q_r, s, ...
   of the SimulationResult) and the SysTick count around ``msrm_control_step``.
 
@@ -25,11 +26,10 @@ examples/firmware/README.md); the instructions per step are known to +-40.  The 
 (QEMU models no pipeline stalls, flash wait states or FPU/divide latencies).
 
 Tendon actuation: the float step allocates the cable tensions and chamber
-pressures on the target with the header's actuator limits (``msrm_actuators_defaults_f``), and
+pressures on the target with the scenario's actuator limits (sent in CONFIG), and
 writes them into its LOG (``MSRM_LOG_TENSION``, ``MSRM_LOG_PRESSURE``), which every STEP reply
 carries; with ``[run] actuation = "tendons"`` the host plant is driven by those float tensions
 (the python engine reads a user step's log), so ``msrm-sym pil`` runs the tendon-driven loop.
-A scenario whose ``[actuators]`` differ from the defaults is refused.
 
 The firmware has no load sensor: ``tau_meas`` is NULL (zeros) on the target, so scenarios
 with ``load_compensation = "ideal"`` are refused, as is the task-space impedance form (the
@@ -128,18 +128,23 @@ class _FirmwareStep:
     ``initial_state``); from then on the state lives on the target, and the engine's copy is
     handed back unchanged (it is not used by anything but this callable)."""
 
-    def __init__(self, pil: QemuPil, n_ticks: int) -> None:
+    def __init__(self, pil: QemuPil, n_ticks: int, actuators) -> None:
         self.pil = pil
+        self.actuators = np.asarray(actuators, float)
         self.ticks = np.zeros(n_ticks, dtype=np.int64)
         self.round_trip = np.zeros(n_ticks)
         self.times = np.zeros(n_ticks)
         self.count = 0
         self.wall_start = self.wall_end = 0.0
 
-    def __call__(self, t, q, qd, state, q0, params, gains, options, profile, _tau_meas):
+    def __call__(self, t, q, qd, state, q0, params, gains, options, profile, _tau_meas,
+                 trajectory=None):
         if self.count == 0:
             self.wall_start = time.perf_counter()
-            self.pil.configure(state, q0, params, gains, options, profile)
+            if trajectory is None:
+                trajectory = layout.trajectory(len(q0) // 2).defaults()
+            self.pil.configure(state, q0, params, gains, options, profile, self.actuators,
+                               trajectory)
         t0 = time.perf_counter()
         tau, log, ticks = self.pil.step(t, q, qd)
         t1 = time.perf_counter()
@@ -167,11 +172,6 @@ def check_pil_scenario(sc: Scenario) -> None:
     if sc.load_compensation == "ideal":
         raise ValueError("load_compensation 'ideal' needs the measured load, which the "
                          "firmware does not receive (tau_meas is zeros on the target)")
-    defaults = tuple(float(v) for v in layout.actuators().defaults())
-    if tuple(float(v) for v in sc.actuators) != defaults:
-        raise ValueError("the firmware allocates with the header's actuator limits "
-                         "(msrm_actuators_defaults_f); the scenario's [actuators] differ: "
-                         f"{sc.actuator_table}")
 
 
 def _dist(a: np.ndarray, scale: float = 1.0) -> dict:
@@ -225,7 +225,7 @@ def run_pil(
     t_start = time.perf_counter()
     with QemuPil(image.elf, timeout=timeout) as pil:
         start_s = time.perf_counter() - t_start
-        step = _FirmwareStep(pil, sc.n_ticks)
+        step = _FirmwareStep(pil, sc.n_ticks, sc.actuators)
         result = simulate(sc, engine="python", controller_step=step)
         info = pil.refresh_info()
         command = list(pil.command)

@@ -3,7 +3,7 @@
 ::
 
     with QemuPil(control_dir="generated/float") as pil:   # builds the image
-        pil.configure(state, q0, params, gains, options, profile)
+        pil.configure(state, q0, params, gains, options, profile, actuators, trajectory)
         tau, log, ticks = pil.step(t, q, qd)
 
 QEMU runs as::
@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import layout
 from ..simulation.processes import pid_alive  # noqa: F401  (part of this module's API)
 from . import frames as fr
 from .build import build_firmware
@@ -304,13 +305,22 @@ class QemuPil:
             raise ValueError(f"{name} has {a.size} elements, the firmware expects {n}")
         return a
 
-    def configure(self, state, q0, params, gains, options, profile) -> None:
-        """CONFIG: set initial STATE, Q0, PARAMS, GAINS, OPTIONS, PROFILE (resets the state)."""
+    def configure(self, state, q0, params, gains, options, profile, actuators=None,
+                  trajectory=None) -> None:
+        """CONFIG: set initial STATE, Q0, PARAMS, GAINS, OPTIONS, PROFILE, ACTUATORS and
+        TRAJECTORY (resets the state); None: the layout's defaults (the default actuator
+        limits, the constant set point)."""
+        if actuators is None:
+            actuators = layout.actuators().defaults()
+        if trajectory is None:
+            trajectory = layout.trajectory(np.size(q0) // 2).defaults()
         payload = fr.pack_floats(
             self._sized("STATE", state, "n_state"), self._sized("Q0", q0, "n_q0"),
             self._sized("PARAMS", params, "n_params"), self._sized("GAINS", gains, "n_gains"),
             self._sized("OPTIONS", options, "n_options"),
             self._sized("PROFILE", profile, "n_profile"),
+            self._sized("ACTUATORS", actuators, "n_actuators"),
+            self._sized("TRAJECTORY", trajectory, "n_trajectory"),
         )
         self.request(fr.FrameType.CONFIG, payload)
 

@@ -8,6 +8,7 @@ functions in the same order, so they agree to round-off.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 
 import numpy as np
@@ -147,6 +148,22 @@ def controller_vectors(scenario: Scenario, gains: Gains | None = None):
 StepFunction = Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
+def check_takes_trajectory(step: StepFunction) -> None:
+    """ValueError unless ``step`` takes the keyword ``trajectory`` (or ``**kwargs``): the
+    only way a controller step of the python engine learns a scenario's set-point
+    trajectory (the positional arguments carry the constant q0)."""
+    try:
+        parameters = inspect.signature(step).parameters.values()
+    except (TypeError, ValueError):  # no signature to read: let the call decide
+        return
+    if not any(p.name == "trajectory" or p.kind is inspect.Parameter.VAR_KEYWORD
+               for p in parameters):
+        raise ValueError("controller_step: the scenario has a trajectory, so the step must "
+                         "take the keyword trajectory= (its run-time vector, "
+                         "msrm_sym.layout.trajectory); this one takes only the constant "
+                         "set point q0")
+
+
 def simulate(
     scenario: str | Scenario = "paper",
     *,
@@ -191,9 +208,10 @@ def simulate(
     controller_step : callable, optional
         Python engine only: (t, q, qd, state, q0, params, gains, options, profile,
         tau_meas) -> (tau, state_next, log, ...) (outputs past the third ignored),
-        replacing the compiled step (whose last input, the actuator limits, is the
-        scenario's); with ``actuation = "tendons"`` the plant takes the log's ``tension``
-        and ``pressure`` entries.
+        replacing the compiled step (whose actuator limits are the scenario's); with
+        ``actuation = "tendons"`` the plant takes the log's ``tension`` and ``pressure``
+        entries. With a scenario trajectory it is also given ``trajectory=`` (the
+        step's run-time vector) and must take that keyword.
     **overrides : dict
         Any other scenario key (``duration=2.0``); an unknown key raises ValueError.
 
@@ -232,6 +250,8 @@ def simulate(
     nominal = sc.robot
     if controller_step is not None and engine != "python":
         raise ValueError("controller_step needs engine='python'")
+    if controller_step is not None and sc.trajectory is not None:
+        check_takes_trajectory(controller_step)
     if sc.profile_vector is None and engine != "python":
         raise ValueError("profile: a profile outside the parametric family (a UserProfile or "
                          "a callable) needs engine='python'; the compiled fused engine takes "
@@ -265,7 +285,8 @@ def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
     st0 = np.asarray(model.call("initial_state", x0[:nq], x0[nq:], q0), float)
     inputs = dict(q0=q0, params_nominal=nominal.to_vector(), gains=g_vec, options=o_vec,
                   profile=prof_vec, params_true=p_true, forces=force_vector(sc),
-                  actuators=np.asarray(sc.actuators, float))
+                  actuators=np.asarray(sc.actuators, float),
+                  trajectory=sc.trajectory_vector)
     if sc.profile_vector is None:  # python engine: the profile refrozen every tick
         inputs["profile_at"] = user_profile_sampler(sc)
     return x0, st0, inputs

@@ -84,7 +84,7 @@ def _wired_row(lib, model, sc, inputs) -> dict:
         step_h.bind(name, arr)
     for name, key in (("q0", "q0"), ("params", "params_nominal"), ("gains", "gains"),
                       ("options", "options"), ("profile", "profile"),
-                      ("actuators", "actuators")):
+                      ("actuators", "actuators"), ("trajectory", "trajectory")):
         step_h.set(name, inputs[key])
     step_h.bind_output("tau", tau)
     step_h.bind_output("log", row[lay["log"]])
@@ -127,6 +127,7 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
     records = _new_records(sc, inputs["forces"])
     x, state = x0.copy(), st0.copy()
     profile_at = inputs.get("profile_at")
+    extra = {} if sc.trajectory is None else {"trajectory": inputs["trajectory"]}
     for k in range(sc.n_ticks):
         t = k * dt
         load_q[:] = x[:nq]
@@ -137,7 +138,7 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
         tau, state_next, log = user_step(t, x[:nq].copy(), x[nq:].copy(), state.copy(),
                                          inputs["q0"], inputs["params_nominal"],
                                          inputs["gains"], inputs["options"], profile,
-                                         tau_e)[:3]
+                                         tau_e, **extra)[:3]
         row = records[k]
         row[0] = t
         row[lay["q"]], row[lay["qd"]] = x[:nq], x[nq:]

@@ -40,6 +40,7 @@ _RECORD_SOURCES: dict[str, str] = {
     "qdd_r": "log.qdd_r", "tau_c": "tau_c", "tau_e": "tau_e", "tau_e_hat": "log.r",
     "force": "force", "vdot_eq32": "log.vdot_eq32", "vdot_exact": "log.vdot_exact",
     "s": "log.s", "d_hat": "log.Dhat", **{name: f"log.{name}" for name in ALLOCATION_LOG},
+    "q_des": "log.q_des",
 }  # fmt: skip
 #: The one-column series, kept as (N,).
 _SCALAR_SERIES = ("t", "vdot_eq32", "vdot_exact")
@@ -100,6 +101,9 @@ class SimulationResult:
         lost rank, (N, n).
     tau_unrealised : numpy.ndarray or None
         Demanded minus realised generalized force, (N, 2n).
+    q_des : numpy.ndarray or None
+        The set point q*(t) of the run's trajectory (the constant set point without one),
+        (N, 2n); None for a file written before it was logged.
     """
 
     scenario: Scenario
@@ -129,6 +133,7 @@ class SimulationResult:
     saturated: np.ndarray | None = None
     rank_deficient: np.ndarray | None = None
     tau_unrealised: np.ndarray | None = None
+    q_des: np.ndarray | None = None
 
     @property
     def model(self):
@@ -160,9 +165,24 @@ class SimulationResult:
 
     @functools.cached_property
     def tip_error(self) -> np.ndarray:
-        """Tip position minus the tip at the set point [m], (N, 3) (on first access)."""
-        tip0 = self.model.tip_pose(np.asarray(self.scenario.set_point))[:3, 3]
+        """Tip position minus the tip at the set point [m], (N, 3) (on first access); with a
+        trajectory, minus the nominal model's tip at q*(t)."""
+        if self.scenario.trajectory is not None:
+            tip0 = self.model.tip_pose(self.set_point_series)[:, :3, 3]
+        else:
+            tip0 = self.model.tip_pose(np.asarray(self.scenario.set_point))[:3, 3]
         return self.model.tip_pose(self.q, params=self.plant_params)[:, :3, 3] - tip0
+
+    @property
+    def set_point_series(self) -> np.ndarray:
+        """The set point at every tick, (N, 2n): the logged q*(t) (``q_des``), or the
+        scenario's trajectory evaluated at t for a file without it."""
+        if self.q_des is not None:
+            return self.q_des
+        sc = self.scenario
+        if sc.trajectory is None:
+            return np.broadcast_to(np.asarray(sc.set_point, float), self.q.shape)
+        return sc.trajectory.evaluate(self.t, sc.set_point)[0]
 
     @classmethod
     def from_records(cls, sc, engine, records, final, p_true, *, gains_vector=None,
@@ -198,8 +218,11 @@ class SimulationResult:
 
     @property
     def curvature_error_vs_setpoint(self) -> np.ndarray:
-        """kappa_i - kappa_0,i, (N, n) (curvature vector: |kappa_i| - |kappa_0,i|)."""
+        """kappa_i - kappa_0,i, (N, n) (curvature vector: |kappa_i| - |kappa_0,i|); with a
+        trajectory kappa_0,i is its q*(t)."""
         chart = self.scenario.parametrisation
+        if self.scenario.trajectory is not None:
+            return curvature(self.q, chart) - curvature(self.set_point_series, chart)
         return curvature(self.q, chart) - curvature(np.asarray(self.scenario.set_point), chart)
 
     @property
@@ -219,7 +242,7 @@ class SimulationResult:
     _DERIVED = ("cables", "tip_error")
     _VECTORS = ("final_state", "plant_params", "gains_vector", "options_vector",
                 "profile_vector",
-                *ALLOCATION_LOG)  # the allocation series: absent in files written before them
+                *ALLOCATION_LOG, "q_des")  # absent in files written before them
 
     def to_npz(self, path: str | Path, *, compress: bool = False) -> Path:
         """Every series, the vectors and the provenance in one .npz (``load_result`` reads

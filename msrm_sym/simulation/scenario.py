@@ -43,6 +43,12 @@ fields (the paper's scenario, ``msrm_sym/data/paper.toml``, documents every key)
     tendons) says whether the plant gets the step's generalized force or its cable
     tensions and chamber pressures (control/closed_loop.py).
 [[forces]] start, end [s], force [N] (3,) on the tip of the last module, world frame.
+[trajectory] the set point as a trajectory q*(t) starting at ``set_point``
+    (control/trajectory.py): ``waypoints`` rows [time, q_1, ..., q_2n] reached by
+    minimum-jerk moves (``interpolation = "minimum_jerk"``) from ``start`` [s], and a
+    ``[trajectory.circle]`` (radius, period, modules, ramp, start) or
+    ``[trajectory.harmonic]`` (period, cos, sin, ramp, start) added on top; velocity and
+    acceleration are fed forward through the impedance filter, in the generated step.
 
 One naming scheme: ``Scenario.replace`` (and ``load_scenario(**overrides)``,
 ``simulate(**overrides)``, the CLI's ``--set``) takes the TOML's dotted keys
@@ -79,6 +85,7 @@ from ..control.closed_loop import record_layout
 from ..control.gains import ControlOptions, Gains
 from ..control.profile_base import ImpedanceProfile
 from ..control.profiles import ParametricProfile, get_profile
+from ..control.trajectory import Trajectory
 from ..params import RobotParams
 from .charts import configuration_in_chart
 from .scenario_checks import actuator_vector, check_fields
@@ -94,6 +101,8 @@ from .scenario_io import (
     scenario_to_dict,
 )
 
+#: The scenarios shipped in msrm_sym/data, by name: the paper's, and circle tracking.
+SHIPPED: tuple[str, ...] = ("paper", "circle")
 #: The parametrisations the simulator runs (divergence bounds per chart, divergence.py).
 SIMULATED_PARAMETRISATIONS: tuple[str, ...] = ("kappa_phi", "curvature_vector")
 #: The paper's start (Sec. 5), [kappa_1, phi_1, kappa_2, phi_2]; for n modules the default
@@ -185,6 +194,10 @@ class Scenario:
     actuators : dict or tuple of float
         ``[actuators]``: a table of actuator limits (missing entries: defaults) or the full
         vector; stored as the vector in ``msrm_sym.layout.actuators`` order.
+    trajectory : Trajectory, dict or None
+        The set point as a trajectory starting at ``set_point`` (``[trajectory]``, a
+        :class:`~msrm_sym.control.trajectory.Trajectory` or its table); None: the constant
+        set point.
     """
 
     robot: RobotParams = RobotParams()
@@ -217,6 +230,7 @@ class Scenario:
     forces: tuple[ForcePulse, ...] = ()
     actuation: str = "torque"
     actuators: Any = ()
+    trajectory: Any = None
 
     def __post_init__(self) -> None:
         self._compose()
@@ -275,6 +289,19 @@ class Scenario:
                              f"or a callable t -> (M, C, K), got {type(profile).__name__}")
         put("profile", profile)
         put("actuators", actuator_vector(self.actuators))
+        if isinstance(self.trajectory, dict):
+            put("trajectory", Trajectory.from_table(self.trajectory, n))
+        if self.trajectory is not None and not isinstance(self.trajectory, Trajectory):
+            raise ValueError(f"trajectory must be a msrm_sym.Trajectory, a [trajectory] table "
+                             f"or None, got {type(self.trajectory).__name__}")
+
+    @property
+    def trajectory_vector(self) -> np.ndarray:
+        """The step's run-time trajectory vector (msrm_sym.layout.trajectory) around
+        ``set_point``: the layout's defaults (the constant set point) without a trajectory."""
+        if self.trajectory is None:
+            return layout.trajectory(self.n_modules).defaults()
+        return self.trajectory.vector(self.set_point)
 
     @property
     def actuator_table(self) -> dict[str, float]:
@@ -396,7 +423,7 @@ def _shipped(name: str) -> Scenario:
         text = resources.files("msrm_sym.data").joinpath(f"{name}.toml").read_text()
     except FileNotFoundError:
         raise ValueError(
-            f"unknown scenario {name!r}; shipped: ['paper'] or a path to a .toml file"
+            f"unknown scenario {name!r}; shipped: {list(SHIPPED)} or a path to a .toml file"
         ) from None
     return scenario_from_toml(text)
 

@@ -96,6 +96,8 @@ def check_fields(sc) -> None:
                 raise ValueError(f"{name}[{k}] must be a number, got {v!r}")
             if not math.isfinite(float(v)):
                 raise ValueError(f"{name}[{k}] must be finite, got {v!r}")
+    if sc.trajectory is not None:
+        sc.trajectory.vector(sc.set_point)  # every waypoint and amplitude has 2n entries
     check_start_inside_bounds(sc)
     check_record_size(sc)
     if len(sc.forces) > MAX_PULSES:
@@ -133,9 +135,13 @@ def check_whole_periods(sc) -> None:
 
 
 def check_start_inside_bounds(sc) -> None:
-    """initial_q, set_point and initial_qd inside the divergence bounds (divergence.py)."""
+    """initial_q, set_point, the trajectory's waypoints and initial_qd inside the divergence
+    bounds (divergence.py)."""
+    waypoints = () if sc.trajectory is None else sc.trajectory.waypoints
     for key, values, rate in (("initial_q", sc.initial_q, False),
                               ("set_point", sc.set_point, False),
+                              *((f"trajectory waypoint {k}", tuple(point), False)
+                                for k, (_, point) in enumerate(waypoints)),
                               ("initial_qd", sc.initial_qd, True)):
         zeros = [0.0] * len(values)
         over = first_excess(sc, zeros if rate else values, values if rate else zeros)

@@ -85,7 +85,7 @@ def _pulses(items) -> tuple[ForcePulse, ...]:
 
 #: Sections of a scenario file (``[[forces]]`` included) and the top-level ``robot = FILE``.
 SECTIONS: tuple[str, ...] = ("robot", "model", "run", "controller", "impedance",
-                             "uncertainty", "forces", "actuators")
+                             "uncertainty", "forces", "actuators", "trajectory")
 _GAIN_FIELDS = tuple(f.name for f in dataclasses.fields(Gains) if f.name != "K_I")
 _ROBOT_FIELDS = tuple(f.name for f in dataclasses.fields(RobotParams))
 _ACTUATOR_FIELDS = layout.actuators().names
@@ -267,6 +267,11 @@ def _map_into_new_chart(sc, fields: dict) -> None:
     robot = fields.get("robot", sc.robot)
     if getattr(robot, "n_modules", n_old) != n_old:
         return  # a new robot: its vectors are the defaults of the new chart or given
+    if sc.trajectory is not None and "trajectory" not in fields:
+        raise ValueError(f"parametrisation = {target!r}: the trajectory's waypoints are "
+                         f"coordinates of {sc.parametrisation!r}, and a minimum-jerk move in "
+                         "one chart is not one in the other; give the trajectory in the new "
+                         "chart with it (trajectory=...)")
     q = sc.initial_q
     if "initial_qd" not in fields:
         fields["initial_qd"] = tuple(float(v) for v in velocity_in_chart(
@@ -328,8 +333,8 @@ def scenario_fields(data: dict, base_dir: Path | None = None,
         if section == "forces":
             kwargs["forces"] = _pulses(table)
             continue
-        if section == "actuators":
-            kwargs["actuators"] = table
+        if section in ("actuators", "trajectory"):  # tables their own objects validate
+            kwargs[section] = table
             continue
         if section == "robot" and isinstance(table, str):
             kwargs["robot"] = _included_robot(table, base_dir, includes_anywhere)
@@ -397,4 +402,6 @@ def scenario_to_dict(sc) -> dict:
                      for p in sc.forces]
     if not out["forces"]:
         del out["forces"]
+    if sc.trajectory is not None:
+        out["trajectory"] = sc.trajectory.to_table()
     return out

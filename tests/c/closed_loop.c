@@ -111,6 +111,7 @@ int main(int argc, char** argv) {
   in.profile = profile;
   in.tau_meas = tau_meas;
   in.actuators = msrm_actuators_defaults_f;
+  in.trajectory = msrm_trajectory_defaults_f; /* the constant set point q0 */
   out.tau = tau;
   out.state_next = state_next;
   out.log = log_out;

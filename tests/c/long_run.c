@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   in.profile = profile;
   in.tau_meas = NULL; /* no measured load: reads as zeros */
   in.actuators = msrm_actuators_defaults_f;
+  in.trajectory = msrm_trajectory_defaults_f; /* the constant set point q0 */
   out.tau = tau;
   out.state_next = next;
   out.log = log_out;

@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
   arg[MSRM_CONTROL_STEP_IN_PROFILE] = profile;
   arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = tau_meas;
   arg[MSRM_CONTROL_STEP_IN_ACTUATORS] = msrm_actuators_defaults_f;
+  arg[MSRM_CONTROL_STEP_IN_TRAJECTORY] = msrm_trajectory_defaults_f;
   res[MSRM_CONTROL_STEP_OUT_TAU] = tau;
   res[MSRM_CONTROL_STEP_OUT_STATE_NEXT] = next;
   res[MSRM_CONTROL_STEP_OUT_LOG] = log_;

@@ -2,7 +2,7 @@
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash 8781838ec26db48d, CasADi 3.8.2.
+ * Source hash fe074d14973b0f22, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),
@@ -93,6 +93,21 @@
 #define MSRM_PROFILE_K1 9 /* [N m]; amplitude of K_d; default 20.0 */
 #define MSRM_PROFILE_WK 10 /* [rad/s]; angular frequency of K_d; default 1.5707963267948966 */
 
+/* ---- trajectory: set-point trajectory: minimum-jerk moves, then a harmonic term (0: the constant set point q0) (59 elements: 2 per move x 8, then 6) */
+#define MSRM_TRAJ_SIZE 59
+#define MSRM_TRAJ_STRIDE 2 /* elements per move */
+#define MSRM_TRAJ_START(i) (2 * (i) + 0) /* i: move 0..7. [s]; start of the minimum-jerk move; range [0, inf); default 0.0 */
+#define MSRM_TRAJ_DURATION(i) (2 * (i) + 1) /* i: move 0..7. [s]; duration of the move; range (0, inf); default 1.0 */
+#define MSRM_TRAJ_DELTA(j) (16 + (j)) /* j: 0..31. [1/m]; change of q* over each move: move i's 2n entries at 2n i .. 2n i + 2n - 1; default 0.0 */
+#define MSRM_TRAJ_DELTA_SIZE 32
+#define MSRM_TRAJ_H_START 48 /* [s]; time the harmonic term starts; range [0, inf); default 0.0 */
+#define MSRM_TRAJ_H_RAMP 49 /* [s]; duration of its minimum-jerk envelope; range (0, inf); default 1.0 */
+#define MSRM_TRAJ_H_OMEGA 50 /* [rad/s]; angular frequency of the harmonic term; default 0.0 */
+#define MSRM_TRAJ_H_COS(j) (51 + (j)) /* j: 0..3. [1/m]; amplitude of cos(omega (t - h_start)); default 0.0 */
+#define MSRM_TRAJ_H_COS_SIZE 4
+#define MSRM_TRAJ_H_SIN(j) (55 + (j)) /* j: 0..3. [1/m]; amplitude of sin(omega (t - h_start)); default 0.0 */
+#define MSRM_TRAJ_H_SIN_SIZE 4
+
 /* ---- state: controller state (initial_state gives the first) (20 elements) */
 #define MSRM_STATE_SIZE 20
 #define MSRM_STATE_I(j) (0 + (j)) /* j: 0..3. [N m^2 s]; observer integral of tau_c - N - D qd + C^T qd + r (Eq. 40); default 0.0 */
@@ -106,8 +121,8 @@
 #define MSRM_STATE_QD_R(j) (16 + (j)) /* j: 0..3. [1/(m s)]; velocity of the impedance reference; default 0.0 */
 #define MSRM_STATE_QD_R_SIZE 4
 
-/* ---- log: signals logged by the controller step (64 elements) */
-#define MSRM_LOG_SIZE 64
+/* ---- log: signals logged by the controller step (68 elements) */
+#define MSRM_LOG_SIZE 68
 #define MSRM_LOG_R(j) (0 + (j)) /* j: 0..3. [N m^2]; momentum observer residual (Eq. 40) */
 #define MSRM_LOG_R_SIZE 4
 #define MSRM_LOG_TAU_HAT_E(j) (4 + (j)) /* j: 0..3. [N m^2]; load estimate subtracted by the law */
@@ -144,13 +159,17 @@
 #define MSRM_LOG_RANK_DEFICIENT_SIZE 2
 #define MSRM_LOG_RCOND(j) (62 + (j)) /* j: 0..1. [1]; per module: reciprocal condition of the scaled chart Jacobian */
 #define MSRM_LOG_RCOND_SIZE 2
+#define MSRM_LOG_Q_DES(j) (64 + (j)) /* j: 0..3. [1/m]; set point q*(t) of the trajectory (q0 without one) */
+#define MSRM_LOG_Q_DES_SIZE 4
 
 
-/* ---- time. The step depends on t only through the impedance profile, which is
- * periodic: it gives the same result at t and at t mod T. A float clock (t += dt)
- * drifts and, past 2^24 dt, stops advancing; keep an unsigned tick count k instead and
- * pass t = (float)(k % MSRM_PROFILE_DEFAULT_PERIOD_TICKS) * gains[MSRM_GAIN_DT]
- * (tests/c/long_run.c runs this at t = 1e5 s). */
+/* ---- time. With the default (constant) trajectory the step depends on t only
+ * through the impedance profile, which is periodic: it gives the same result at t and
+ * at t mod T. A float clock (t += dt) drifts and, past 2^24 dt, stops advancing; keep
+ * an unsigned tick count k instead and pass
+ * t = (float)(k % MSRM_PROFILE_DEFAULT_PERIOD_TICKS) * gains[MSRM_GAIN_DT]
+ * (tests/c/long_run.c runs this at t = 1e5 s). A trajectory's moves are not periodic:
+ * with one, pass the time since its start (k * dt) while it runs. */
 #define MSRM_PROFILE_DEFAULT_PERIOD_TICKS 20000UL /* T = 20.0 s of msrm_profile_defaults in periods dt of msrm_gains_defaults */
 
 #endif /* MSRM_LAYOUT_INDICES */
@@ -232,6 +251,69 @@ static const float msrm_profile_defaults_f[MSRM_PROFILE_SIZE] = {
     30.0f, /* MSRM_PROFILE_K0 */
     20.0f, /* MSRM_PROFILE_K1 */
     1.5707963267948966f, /* MSRM_PROFILE_WK */
+};
+
+/* Default trajectory vector: the constant set point q0 (no move, no harmonic term). Copy it, then change entries by macro. */
+static const float msrm_trajectory_defaults_f[MSRM_TRAJ_SIZE] = {
+    0.0f, /* MSRM_TRAJ_START(0) */
+    1.0f, /* MSRM_TRAJ_DURATION(0) */
+    0.0f, /* MSRM_TRAJ_START(1) */
+    1.0f, /* MSRM_TRAJ_DURATION(1) */
+    0.0f, /* MSRM_TRAJ_START(2) */
+    1.0f, /* MSRM_TRAJ_DURATION(2) */
+    0.0f, /* MSRM_TRAJ_START(3) */
+    1.0f, /* MSRM_TRAJ_DURATION(3) */
+    0.0f, /* MSRM_TRAJ_START(4) */
+    1.0f, /* MSRM_TRAJ_DURATION(4) */
+    0.0f, /* MSRM_TRAJ_START(5) */
+    1.0f, /* MSRM_TRAJ_DURATION(5) */
+    0.0f, /* MSRM_TRAJ_START(6) */
+    1.0f, /* MSRM_TRAJ_DURATION(6) */
+    0.0f, /* MSRM_TRAJ_START(7) */
+    1.0f, /* MSRM_TRAJ_DURATION(7) */
+    0.0f, /* MSRM_TRAJ_DELTA(0) */
+    0.0f, /* MSRM_TRAJ_DELTA(1) */
+    0.0f, /* MSRM_TRAJ_DELTA(2) */
+    0.0f, /* MSRM_TRAJ_DELTA(3) */
+    0.0f, /* MSRM_TRAJ_DELTA(4) */
+    0.0f, /* MSRM_TRAJ_DELTA(5) */
+    0.0f, /* MSRM_TRAJ_DELTA(6) */
+    0.0f, /* MSRM_TRAJ_DELTA(7) */
+    0.0f, /* MSRM_TRAJ_DELTA(8) */
+    0.0f, /* MSRM_TRAJ_DELTA(9) */
+    0.0f, /* MSRM_TRAJ_DELTA(10) */
+    0.0f, /* MSRM_TRAJ_DELTA(11) */
+    0.0f, /* MSRM_TRAJ_DELTA(12) */
+    0.0f, /* MSRM_TRAJ_DELTA(13) */
+    0.0f, /* MSRM_TRAJ_DELTA(14) */
+    0.0f, /* MSRM_TRAJ_DELTA(15) */
+    0.0f, /* MSRM_TRAJ_DELTA(16) */
+    0.0f, /* MSRM_TRAJ_DELTA(17) */
+    0.0f, /* MSRM_TRAJ_DELTA(18) */
+    0.0f, /* MSRM_TRAJ_DELTA(19) */
+    0.0f, /* MSRM_TRAJ_DELTA(20) */
+    0.0f, /* MSRM_TRAJ_DELTA(21) */
+    0.0f, /* MSRM_TRAJ_DELTA(22) */
+    0.0f, /* MSRM_TRAJ_DELTA(23) */
+    0.0f, /* MSRM_TRAJ_DELTA(24) */
+    0.0f, /* MSRM_TRAJ_DELTA(25) */
+    0.0f, /* MSRM_TRAJ_DELTA(26) */
+    0.0f, /* MSRM_TRAJ_DELTA(27) */
+    0.0f, /* MSRM_TRAJ_DELTA(28) */
+    0.0f, /* MSRM_TRAJ_DELTA(29) */
+    0.0f, /* MSRM_TRAJ_DELTA(30) */
+    0.0f, /* MSRM_TRAJ_DELTA(31) */
+    0.0f, /* MSRM_TRAJ_H_START */
+    1.0f, /* MSRM_TRAJ_H_RAMP */
+    0.0f, /* MSRM_TRAJ_H_OMEGA */
+    0.0f, /* MSRM_TRAJ_H_COS(0) */
+    0.0f, /* MSRM_TRAJ_H_COS(1) */
+    0.0f, /* MSRM_TRAJ_H_COS(2) */
+    0.0f, /* MSRM_TRAJ_H_COS(3) */
+    0.0f, /* MSRM_TRAJ_H_SIN(0) */
+    0.0f, /* MSRM_TRAJ_H_SIN(1) */
+    0.0f, /* MSRM_TRAJ_H_SIN(2) */
+    0.0f, /* MSRM_TRAJ_H_SIN(3) */
 };
 
 #endif /* MSRM_CV_LAYOUT_FLOAT_H */

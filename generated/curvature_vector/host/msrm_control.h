@@ -4,7 +4,7 @@
  * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * chart curvature_vector, q = [kappa_x, kappa_y]; linker symbols msrm_cv_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 8781838ec26db48d, CasADi 3.8.2.
+ * Source hash fe074d14973b0f22, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -56,21 +56,22 @@ typedef char msrm_control_host_h_needs_casadi_real_double[(sizeof(casadi_real) =
  *   arg[1] q          4x1     [1/m] measured configuration
  *   arg[2] qd         4x1     [1/m/s] measured configuration velocity
  *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)
- *   arg[4] q0         4x1     [1/m] set point (Omega_d)
+ *   arg[4] q0         4x1     [1/m] set point (Omega_d); with a trajectory its start q*(0)
  *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
  *   arg[6] gains      13x1    [mixed] gains (MSRM_GAIN_* in msrm_layout.h)
  *   arg[7] options    7x1     [1] controller choice and 0/1 flags (MSRM_OPTION_* in msrm_layout.h)
  *   arg[8] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
  *   arg[9] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
  *   arg[10] actuators  9x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
+ *   arg[11] trajectory 59x1    [mixed] set-point trajectory q*(t) around q0: minimum-jerk moves and a harmonic term, all 0 for the constant set point (MSRM_TRAJ_* in msrm_layout.h)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
- *   res[2] log        64x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond (MSRM_LOG_* in msrm_layout.h)
+ *   res[2] log        68x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond, q_des (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives; on a physical robot run the curvature-vector chart's step (the (kappa, phi) model's k_phi spring is anisotropic, docs/model.md)
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 3090 arithmetic (3316 CasADi instructions with inputs, outputs and constants).
- * Work: arg needs 11 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * Operations: 3831 arithmetic (4124 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 12 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
  * msrm_control_step_batch: the same for 64 items at once (below).
@@ -89,7 +90,7 @@ const casadi_int* msrm_control_step_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_sparsity_out(casadi_int i);
 int msrm_control_step_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_SZ_ARG 11
+#define msrm_control_step_SZ_ARG 12
 #define msrm_control_step_SZ_RES 5
 #define msrm_control_step_SZ_IW 0
 #define msrm_control_step_SZ_W 0
@@ -119,12 +120,14 @@ int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define MSRM_CONTROL_STEP_IN_TAU_MEAS_SIZE 4
 #define MSRM_CONTROL_STEP_IN_ACTUATORS 10
 #define MSRM_CONTROL_STEP_IN_ACTUATORS_SIZE 9
+#define MSRM_CONTROL_STEP_IN_TRAJECTORY 11
+#define MSRM_CONTROL_STEP_IN_TRAJECTORY_SIZE 59
 #define MSRM_CONTROL_STEP_OUT_TAU 0
 #define MSRM_CONTROL_STEP_OUT_TAU_SIZE 4
 #define MSRM_CONTROL_STEP_OUT_STATE_NEXT 1
 #define MSRM_CONTROL_STEP_OUT_STATE_NEXT_SIZE 20
 #define MSRM_CONTROL_STEP_OUT_LOG 2
-#define MSRM_CONTROL_STEP_OUT_LOG_SIZE 64
+#define MSRM_CONTROL_STEP_OUT_LOG_SIZE 68
 #define MSRM_CONTROL_STEP_OUT_TENSION 3
 #define MSRM_CONTROL_STEP_OUT_TENSION_SIZE 6
 #define MSRM_CONTROL_STEP_OUT_PRESSURE 4
@@ -145,11 +148,12 @@ typedef struct msrm_control_step_in {
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
   const casadi_real* actuators; /* 9 element(s) [mixed] */
+  const casadi_real* trajectory; /* 59 element(s) [mixed] */
 } msrm_control_step_in;
 typedef struct msrm_control_step_out {
   casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
   casadi_real* state_next; /* 20 element(s) [mixed] */
-  casadi_real* log; /* 64 element(s) [mixed] */
+  casadi_real* log; /* 68 element(s) [mixed] */
   casadi_real* tension; /* 6 element(s) [N] */
   casadi_real* pressure; /* 6 element(s) [Pa] */
 } msrm_control_step_out;
@@ -168,6 +172,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
   arg[MSRM_CONTROL_STEP_IN_PROFILE] = in->profile;
   arg[MSRM_CONTROL_STEP_IN_TAU_MEAS] = in->tau_meas;
   arg[MSRM_CONTROL_STEP_IN_ACTUATORS] = in->actuators;
+  arg[MSRM_CONTROL_STEP_IN_TRAJECTORY] = in->trajectory;
   res[MSRM_CONTROL_STEP_OUT_TAU] = out->tau;
   res[MSRM_CONTROL_STEP_OUT_STATE_NEXT] = out->state_next;
   res[MSRM_CONTROL_STEP_OUT_LOG] = out->log;
@@ -195,7 +200,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
  *
  * msrm_control_step for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 33 pointers, res 15; iw unused: pass NULL; w: casadi_real[6670]; mem: pass 0.
+ * Work: arg needs 36 pointers, res 15; iw unused: pass NULL; w: casadi_real[6973]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_batch_checkout(void);
@@ -211,10 +216,10 @@ const casadi_int* msrm_control_step_batch_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_batch_sparsity_out(casadi_int i);
 int msrm_control_step_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_batch_SZ_ARG 33
+#define msrm_control_step_batch_SZ_ARG 36
 #define msrm_control_step_batch_SZ_RES 15
 #define msrm_control_step_batch_SZ_IW 0
-#define msrm_control_step_batch_SZ_W 6670
+#define msrm_control_step_batch_SZ_W 6973
 #define MSRM_CONTROL_STEP_BATCH_SZ_ARG msrm_control_step_batch_SZ_ARG
 #define MSRM_CONTROL_STEP_BATCH_SZ_RES msrm_control_step_batch_SZ_RES
 #define MSRM_CONTROL_STEP_BATCH_SZ_IW msrm_control_step_batch_SZ_IW
@@ -244,21 +249,22 @@ int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
  *   arg[1] q          4x1     [1/m] measured configuration
  *   arg[2] qd         4x1     [1/m/s] measured configuration velocity
  *   arg[3] state      20x1    [mixed] controller state: I [N m^2 s | N m s], p0 [N m^2 s | N m s], Dhat [1/(m s^2) | rad/s^2], q_r [1/m | rad], qd_r [1/(m s) | rad/s] (2n each; MSRM_STATE_* in msrm_layout.h)
- *   arg[4] q0         4x1     [1/m] set point (Omega_d)
+ *   arg[4] q0         4x1     [1/m] set point (Omega_d); with a trajectory its start q*(0)
  *   arg[5] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
  *   arg[6] gains      13x1    [mixed] gains (MSRM_GAIN_* in msrm_layout.h)
  *   arg[7] options    7x1     [1] controller choice and 0/1 flags (MSRM_OPTION_* in msrm_layout.h)
  *   arg[8] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
  *   arg[9] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
  *   arg[10] actuators  9x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
+ *   arg[11] trajectory 59x1    [mixed] set-point trajectory q*(t) around q0: minimum-jerk moves and a harmonic term, all 0 for the constant set point (MSRM_TRAJ_* in msrm_layout.h)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
- *   res[2] log        64x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond (MSRM_LOG_* in msrm_layout.h)
+ *   res[2] log        68x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond, q_des (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives; on a physical robot run the curvature-vector chart's step (the (kappa, phi) model's k_phi spring is anisotropic, docs/model.md)
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 5729 arithmetic (5956 CasADi instructions with inputs, outputs and constants).
- * Work: arg needs 11 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
+ * Operations: 6470 arithmetic (6764 CasADi instructions with inputs, outputs and constants).
+ * Work: arg needs 12 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
  * msrm_control_step_task_batch: the same for 64 items at once (below).
@@ -277,7 +283,7 @@ const casadi_int* msrm_control_step_task_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_task_sparsity_out(casadi_int i);
 int msrm_control_step_task_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_task_SZ_ARG 11
+#define msrm_control_step_task_SZ_ARG 12
 #define msrm_control_step_task_SZ_RES 5
 #define msrm_control_step_task_SZ_IW 0
 #define msrm_control_step_task_SZ_W 0
@@ -307,12 +313,14 @@ int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS_SIZE 4
 #define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS 10
 #define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS_SIZE 9
+#define MSRM_CONTROL_STEP_TASK_IN_TRAJECTORY 11
+#define MSRM_CONTROL_STEP_TASK_IN_TRAJECTORY_SIZE 59
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU 0
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU_SIZE 4
 #define MSRM_CONTROL_STEP_TASK_OUT_STATE_NEXT 1
 #define MSRM_CONTROL_STEP_TASK_OUT_STATE_NEXT_SIZE 20
 #define MSRM_CONTROL_STEP_TASK_OUT_LOG 2
-#define MSRM_CONTROL_STEP_TASK_OUT_LOG_SIZE 64
+#define MSRM_CONTROL_STEP_TASK_OUT_LOG_SIZE 68
 #define MSRM_CONTROL_STEP_TASK_OUT_TENSION 3
 #define MSRM_CONTROL_STEP_TASK_OUT_TENSION_SIZE 6
 #define MSRM_CONTROL_STEP_TASK_OUT_PRESSURE 4
@@ -333,11 +341,12 @@ typedef struct msrm_control_step_task_in {
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
   const casadi_real* actuators; /* 9 element(s) [mixed] */
+  const casadi_real* trajectory; /* 59 element(s) [mixed] */
 } msrm_control_step_task_in;
 typedef struct msrm_control_step_task_out {
   casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
   casadi_real* state_next; /* 20 element(s) [mixed] */
-  casadi_real* log; /* 64 element(s) [mixed] */
+  casadi_real* log; /* 68 element(s) [mixed] */
   casadi_real* tension; /* 6 element(s) [N] */
   casadi_real* pressure; /* 6 element(s) [Pa] */
 } msrm_control_step_task_out;
@@ -356,6 +365,7 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
   arg[MSRM_CONTROL_STEP_TASK_IN_PROFILE] = in->profile;
   arg[MSRM_CONTROL_STEP_TASK_IN_TAU_MEAS] = in->tau_meas;
   arg[MSRM_CONTROL_STEP_TASK_IN_ACTUATORS] = in->actuators;
+  arg[MSRM_CONTROL_STEP_TASK_IN_TRAJECTORY] = in->trajectory;
   res[MSRM_CONTROL_STEP_TASK_OUT_TAU] = out->tau;
   res[MSRM_CONTROL_STEP_TASK_OUT_STATE_NEXT] = out->state_next;
   res[MSRM_CONTROL_STEP_TASK_OUT_LOG] = out->log;
@@ -383,7 +393,7 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
  *
  * msrm_control_step_task for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 33 pointers, res 15; iw unused: pass NULL; w: casadi_real[6864]; mem: pass 0.
+ * Work: arg needs 36 pointers, res 15; iw unused: pass NULL; w: casadi_real[7208]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_task_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_task_batch_checkout(void);
@@ -399,10 +409,10 @@ const casadi_int* msrm_control_step_task_batch_sparsity_in(casadi_int i);
 const casadi_int* msrm_control_step_task_batch_sparsity_out(casadi_int i);
 int msrm_control_step_task_batch_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int msrm_control_step_task_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define msrm_control_step_task_batch_SZ_ARG 33
+#define msrm_control_step_task_batch_SZ_ARG 36
 #define msrm_control_step_task_batch_SZ_RES 15
 #define msrm_control_step_task_batch_SZ_IW 0
-#define msrm_control_step_task_batch_SZ_W 6864
+#define msrm_control_step_task_batch_SZ_W 7208
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_ARG msrm_control_step_task_batch_SZ_ARG
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_RES msrm_control_step_task_batch_SZ_RES
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_IW msrm_control_step_task_batch_SZ_IW
@@ -430,7 +440,7 @@ int msrm_control_step_task_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  * Inputs:
  *   arg[0] q          4x1     [1/m] measured configuration
  *   arg[1] qd         4x1     [1/m/s] measured configuration velocity
- *   arg[2] q0         4x1     [1/m] set point (Omega_d)
+ *   arg[2] q0         4x1     [1/m] set point (Omega_d); with a trajectory its start q*(0)
  *   arg[3] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] state      20x1    [mixed] initial controller state

@@ -72,5 +72,6 @@ def test_reproduce_reports_progress(tmp_path, monkeypatch):
     reproduce_module.reproduce(tmp_path, "paper", duration=0.01)
     (bar,) = bars
     # the paper's scenario runs the continuous-limit studies instead of the 10 kHz runs
-    expected = reproduce_module.N_RUNS + 1 - reproduce_module.N_FINE_RUNS
+    expected = (reproduce_module.N_RUNS + 1 - reproduce_module.N_FINE_RUNS
+                + reproduce_module.tracking.n_step_runs())
     assert bar.total == expected and bar.n == bar.total

@@ -45,10 +45,11 @@ def _tension_column(name: str) -> tuple[str, Callable]:
     return TENSION_COLUMNS[name], lambda run: tension_metrics(run)[name]
 
 
-def vector_iae(run) -> float:
+def vector_iae(run, reference: np.ndarray | None = None) -> float:
     """IAE [s/m] of the curvature-vector error, summed over the modules: the integral of
-    |k_i - k_r,i| with k = kappa (cos phi, sin phi) (both charts alike). Unlike the report's
-    IAE on |kappa| - |kappa_r|, it sees an error of direction."""
+    |k_i - k_r,i| with k = kappa (cos phi, sin phi) (both charts alike), k_r from
+    ``reference`` (N, 2n) in the run's chart (default: the impedance reference q_r). Unlike
+    the report's IAE on |kappa| - |kappa_r|, it sees an error of direction."""
     def vector(q):  # (N, 2n) in the run's chart -> (kappa_x, kappa_y) per module
         if run.scenario.parametrisation == "curvature_vector":
             return np.asarray(q, float)
@@ -57,7 +58,7 @@ def vector_iae(run) -> float:
         out[:, 1::2] = q[:, 0::2] * np.sin(q[:, 1::2])
         return out
 
-    k, k_r = vector(run.q), vector(run.q_r)
+    k, k_r = vector(run.q), vector(run.q_r if reference is None else reference)
     e = np.hypot(k[:, 0::2] - k_r[:, 0::2], k[:, 1::2] - k_r[:, 1::2])
     return float(error_metrics(run.t, e)["sum"]["IAE"])
 

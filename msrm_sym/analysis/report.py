@@ -14,7 +14,7 @@ import numpy as np
 from ..control.gains import Gains
 from ..layout import TABLE_CONTROLLERS as CONTROLLERS
 from ..simulation import SimulationDiverged, load_scenario
-from . import charts_report, compliance, convergence, findings, variants
+from . import charts_report, compliance, convergence, findings, tracking, variants
 
 #: Tables 4 (10 % PU) and 5 (25 % PU) as printed in the paper (summed curvature error).
 PAPER_TABLES = {
@@ -62,6 +62,7 @@ TABLES_KEYS: dict[str, str] = {
     **compliance.JSON_KEYS,
     **findings.JSON_KEYS,
     **charts_report.JSON_KEYS,
+    **tracking.JSON_KEYS,
 }
 
 
@@ -232,6 +233,8 @@ def report_text(tables, runs, invariable, elapsed, written, scenario=None,
                  "at the set point."), ""]
     if "charts" in tables:
         lines += charts_report.report_lines(tables["charts"])
+    if "tracking" in tables:
+        lines += tracking.report_lines(tables["tracking"])
     lines += _fig06_section(tables["observer_K_I_pu=0.10"])
     if not paper:
         lines += _user_scenario_section(scenario, ranking, holds)

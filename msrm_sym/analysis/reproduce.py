@@ -22,7 +22,16 @@ from ..control.gains import Gains
 from ..control.profiles import get_profile
 from ..simulation import SimulationDiverged, load_scenario, simulate
 from ..simulation.charts import curvature
-from . import charts_report, compliance, convergence, figures, figures_claims, findings, variants
+from . import (
+    charts_report,
+    compliance,
+    convergence,
+    figures,
+    figures_claims,
+    findings,
+    tracking,
+    variants,
+)
 from .report import CONTROLLERS, is_paper_scenario, report_text
 from .shape import shape_snapshots
 
@@ -111,7 +120,8 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
     start = time.perf_counter()
     paper = is_paper_scenario(scenario)
     rhos = charts_report.task_rhos(scenario, TASK_RHOS)
-    bar = tqdm(total=N_RUNS + 1 - (N_FINE_RUNS if paper else 0) + len(rhos) - len(TASK_RHOS),
+    bar = tqdm(total=N_RUNS + 1 - (N_FINE_RUNS if paper else 0) + len(rhos) - len(TASK_RHOS)
+               + (tracking.n_step_runs() if paper else 0),
                desc="reproduce", unit="run",
                leave=False,
                disable=None if progress else True)
@@ -161,11 +171,14 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
     if paper:  # the same comparison in both charts, and a y-only pulse
         bar.set_description("reproduce: both charts")
         tables["charts"] = charts_report.chart_comparison(scenario)
+        bar.set_description("reproduce: steps and tracking")
+        tables["tracking"] = tracking.tracking_study(bar, longest=scenario.duration)
     (out / "tables.json").write_text(json.dumps(tables, indent=2) + "\n")
     bar.set_description("reproduce: figures")
     written = _draw(out, runs["pu=0.10"], invariable, sweep, fmt, dpi)
     if paper:
         written += _draw_claims(out, runs, claims)
+        written += tracking.draw(out, tables["tracking"], fmt, dpi)
     bar.update()
     bar.close()
     elapsed = time.perf_counter() - start

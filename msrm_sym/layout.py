@@ -103,7 +103,7 @@ ACTUATIONS: tuple[str, ...] = ("torque", "tendons")
 MAX_PULSES = 8
 #: At most this many minimum-jerk moves in a set-point trajectory (a run-time vector of the
 #: controller step, :func:`trajectory`): a trajectory through up to MAX_MOVES waypoints.
-MAX_MOVES = 8
+MAX_MOVES = 4
 #: The engines a closed-loop run has (simulation/engine.py): one compiled call per chunk of
 #: ticks, or a Python loop over compiled calls; a PIL run is the Python loop with the float
 #: step on the emulated target (its results name ``"pil"``).

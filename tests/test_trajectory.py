@@ -40,7 +40,7 @@ def test_minimum_jerk_moves_match_the_quintic_by_hand():
     acceleration of the step's family equal the hand-derived quintic and its derivatives."""
     tr = Trajectory.through([(1.2, TARGET), (2.0, Q0)], start=0.2)
     t = np.linspace(0.0, 2.5, 401)
-    q, qd, qdd = tr.evaluate(t, Q0)
+    q, qd, qdd, _ = tr.evaluate(t, Q0)
     first = _minimum_jerk(t, 0.2, 1.2, Q0, TARGET)
     second = _minimum_jerk(t, 1.2, 2.0, TARGET, Q0)
     np.testing.assert_allclose(q, first[0] + second[0] - TARGET, atol=1e-12)
@@ -48,7 +48,7 @@ def test_minimum_jerk_moves_match_the_quintic_by_hand():
     np.testing.assert_allclose(qdd, first[2] + second[2], atol=1e-8)
     # rest at every waypoint, the waypoints reached
     for k, (tk, point) in enumerate(((0.2, Q0), (1.2, TARGET), (2.0, Q0))):
-        qk, qdk, qddk = tr.evaluate(np.array([tk]), Q0)
+        qk, qdk, qddk, _ = tr.evaluate(np.array([tk]), Q0)
         np.testing.assert_allclose(qk[0], point, atol=1e-12, err_msg=f"waypoint {k}")
         np.testing.assert_allclose(qdk[0], 0.0, atol=1e-12)
         np.testing.assert_allclose(qddk[0], 0.0, atol=1e-9)
@@ -70,7 +70,7 @@ def test_circle_matches_the_product_rule_by_hand():
     c = np.stack([np.cos(w * tau), np.sin(w * tau)], 1) * radius
     c1 = np.stack([-np.sin(w * tau), np.cos(w * tau)], 1) * radius * w
     c2 = -(w**2) * c
-    q, qd, qdd = tr.evaluate(t, np.zeros(4))
+    q, qd, qdd, _ = tr.evaluate(t, np.zeros(4))
     for m in range(2):
         cols = slice(2 * m, 2 * m + 2)
         np.testing.assert_allclose(q[:, cols], e[:, None] * c, atol=1e-12)
@@ -85,10 +85,11 @@ def test_an_all_zero_vector_is_the_constant_set_point():
     fn = trajectory_function(2)
     zeros = np.zeros(layout.trajectory(2).size)
     for t in (0.0, 0.5, 7.0):
-        q, qd, qdd = (np.asarray(v).ravel() for v in fn(t, Q0, zeros))
+        q, qd, qdd, jerk = (np.asarray(v).ravel() for v in fn(t, Q0, zeros))
         np.testing.assert_array_equal(q, Q0)
         np.testing.assert_array_equal(qd, 0.0)
         np.testing.assert_array_equal(qdd, 0.0)
+        np.testing.assert_array_equal(jerk, 0.0)
 
 
 def _circle(duration=4.0, **keys):
@@ -98,22 +99,26 @@ def _circle(duration=4.0, **keys):
 
 def test_feed_forward_keeps_the_impedance_reference_on_the_trajectory():
     """Without a load the impedance filter's reference equals q*(t) (Eq. 27 around a moving
-    set point: its error starts at rest at 0 and has no input). The discrete filter holds
-    qdd* over a period, so q_r trails by a first-order discretisation error, about 1e-3 at
-    1 kHz on the 1 1/m circle and half that at 2 kHz; without the feed-forward the filter
-    (K_d / M_d = 2 1/s^2) would trail the circle by about its radius. The robot follows q_r
-    (tip error below 0.2 mm)."""
+    set point: its error starts at rest at 0 and has no input). The step's update adds the
+    trajectory's jerk to the filter's Taylor expansion, so q_r leaves q* only by the
+    update's third-order remainder and by what the load estimate drives (with the exact
+    model, the observer's own first-order residual, about 2e-5 N m^2 at 1 kHz): within 3e-6
+    of the 1 1/m circle at 1 kHz, and more than 2.5 times closer at 2 kHz. Holding qdd* over
+    the period trailed by 1.1e-3; without any feed-forward the filter (K_d / M_d =
+    2 1/s^2) would trail the circle by about its radius. The robot follows q_r: tip error
+    below 0.2 mm at PU 0.10."""
     errors = []
     for period in (1e-3, 5e-4):
-        sc, run = _circle(period=period)
+        sc, run = _circle(period=period, pu=0.0)
         q_des = run.set_point_series
         np.testing.assert_allclose(q_des, sc.trajectory.evaluate(run.t, sc.set_point)[0],
                                    atol=1e-12)
         assert np.abs(q_des).max() > 0.99  # the circle was run
         errors.append(np.abs(run.q_r - q_des).max())
-        assert np.linalg.norm(run.tip_error, axis=1).max() < 2e-4
-    assert errors[0] < 2e-3
-    assert 1.7 < errors[0] / errors[1] < 2.3  # first order in the period
+    assert errors[0] < 3e-6
+    assert errors[0] / errors[1] > 2.5
+    _, run = _circle()
+    assert np.linalg.norm(run.tip_error, axis=1).max() < 2e-4
 
 
 def test_waypoint_step_with_tendons_converges_in_both_charts():
@@ -207,3 +212,42 @@ def test_a_user_step_must_take_the_trajectory():
     sc = load_scenario("circle", duration=0.3)
     ours = ms.simulate(sc, engine="python", controller_step=new_style)
     np.testing.assert_allclose(ours.q, ms.simulate(sc).q, atol=1e-12)
+
+
+def test_the_readme_tracking_example_runs_as_written(capsys):
+    """The README's trajectory section runs and its two claims hold: the circle's tip RMS
+    error about 0.005 mm, and the tendon-driven move within 1e-2 of q*(t) all along."""
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = text.split("## Trajectory tracking", 1)[1].split("\n## ", 1)[0]
+    (code,) = re.findall(r"```python\n(.*?)```", section, flags=re.S)
+    exec(compile(code, "README.md trajectory block", "exec"), {"__name__": "readme"})
+    tip_rms, worst = (float(v) for v in capsys.readouterr().out.split())
+    assert 2e-4 < tip_rms < 1e-2
+    assert worst < 1e-2
+
+
+def test_the_written_out_minimum_jerk_derivatives_are_casadis_ad():
+    """minimum_jerk_derivatives (written out for the tick's cost) against CasADi's AD of the
+    clipped quintic, before, inside and after a move, and at a sub-MIN_DURATION duration.
+    At the move's first instant itself the jerk jumps; the step reads it as before the move
+    (0), CasADi's AD gives the kink half of it."""
+    import casadi as ca
+
+    from msrm_sym.control.trajectory import minimum_jerk, minimum_jerk_derivatives
+
+    t, start, duration = ca.SX.sym("t"), ca.SX.sym("start"), ca.SX.sym("duration")
+    ad = [minimum_jerk((t - start) / ca.fmax(duration, 1e-9))]
+    for _ in range(3):
+        ad.append(ca.jacobian(ad[-1], t))
+    ours = ca.Function("ours", [t, start, duration],
+                       minimum_jerk_derivatives(t, start, duration))
+    theirs = ca.Function("ad", [t, start, duration], ad)
+    for args in ((0.1, 0.2, 0.7), (0.2001, 0.2, 0.7), (0.45, 0.2, 0.7), (0.8999, 0.2, 0.7),
+                 (1.3, 0.2, 0.7), (5.0, 0.0, 0.0)):
+        a = np.array([float(v) for v in ours(*args)])
+        b = np.array([float(v) for v in theirs(*args)])
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-9, err_msg=str(args))
+    np.testing.assert_array_equal([float(v) for v in ours(0.0, 0.0, 1.0)], 0.0)

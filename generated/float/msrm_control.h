@@ -4,7 +4,7 @@
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * chart kappa_phi, q = [kappa, phi]; linker symbols msrm_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash c5217ce2b78dcfee, CasADi 3.8.2.
+ * Source hash 4e9d3a935e4837f5, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -63,14 +63,14 @@ typedef char msrm_control_float_h_needs_casadi_real_float[(sizeof(casadi_real) =
  *   arg[8] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
  *   arg[9] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
  *   arg[10] actuators  9x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
- *   arg[11] trajectory 59x1    [mixed] set-point trajectory q*(t) around q0: minimum-jerk moves and a harmonic term, all 0 for the constant set point (MSRM_TRAJ_* in msrm_layout.h)
+ *   arg[11] trajectory 35x1    [mixed] set-point trajectory q*(t) around q0: minimum-jerk moves and a harmonic term, all 0 for the constant set point (MSRM_TRAJ_* in msrm_layout.h)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        68x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond, q_des (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives; on a physical robot run the curvature-vector chart's step (the (kappa, phi) model's k_phi spring is anisotropic, docs/model.md)
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 3975 arithmetic (4273 CasADi instructions with inputs, outputs and constants).
+ * Operations: 3656 arithmetic (3933 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 12 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
@@ -121,7 +121,7 @@ int msrm_control_step_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_
 #define MSRM_CONTROL_STEP_IN_ACTUATORS 10
 #define MSRM_CONTROL_STEP_IN_ACTUATORS_SIZE 9
 #define MSRM_CONTROL_STEP_IN_TRAJECTORY 11
-#define MSRM_CONTROL_STEP_IN_TRAJECTORY_SIZE 59
+#define MSRM_CONTROL_STEP_IN_TRAJECTORY_SIZE 35
 #define MSRM_CONTROL_STEP_OUT_TAU 0
 #define MSRM_CONTROL_STEP_OUT_TAU_SIZE 4
 #define MSRM_CONTROL_STEP_OUT_STATE_NEXT 1
@@ -148,7 +148,7 @@ typedef struct msrm_control_step_in {
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
   const casadi_real* actuators; /* 9 element(s) [mixed] */
-  const casadi_real* trajectory; /* 59 element(s) [mixed] */
+  const casadi_real* trajectory; /* 35 element(s) [mixed] */
 } msrm_control_step_in;
 typedef struct msrm_control_step_out {
   casadi_real* tau; /* 4 element(s) [N m^2 | N m] */
@@ -212,14 +212,14 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
  *   arg[8] profile    11x1    [mixed] impedance profile parameters (MSRM_PROFILE_* in msrm_layout.h)
  *   arg[9] tau_meas   4x1     [N m^2 | N m] measured external load (used only with ideal compensation)
  *   arg[10] actuators  9x1     [mixed] actuator limits of the allocation (MSRM_ACT_* in msrm_layout.h)
- *   arg[11] trajectory 59x1    [mixed] set-point trajectory q*(t) around q0: minimum-jerk moves and a harmonic term, all 0 for the constant set point (MSRM_TRAJ_* in msrm_layout.h)
+ *   arg[11] trajectory 35x1    [mixed] set-point trajectory q*(t) around q0: minimum-jerk moves and a harmonic term, all 0 for the constant set point (MSRM_TRAJ_* in msrm_layout.h)
  * Outputs:
  *   res[0] tau        4x1     [N m^2 | N m] actuation torque tau_c (generalized force)
  *   res[1] state_next 20x1    [mixed] state after one period
  *   res[2] log        68x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond, q_des (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives; on a physical robot run the curvature-vector chart's step (the (kappa, phi) model's k_phi spring is anisotropic, docs/model.md)
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 6551 arithmetic (6850 CasADi instructions with inputs, outputs and constants).
+ * Operations: 6232 arithmetic (6510 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 12 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
@@ -270,7 +270,7 @@ int msrm_control_step_task_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS 10
 #define MSRM_CONTROL_STEP_TASK_IN_ACTUATORS_SIZE 9
 #define MSRM_CONTROL_STEP_TASK_IN_TRAJECTORY 11
-#define MSRM_CONTROL_STEP_TASK_IN_TRAJECTORY_SIZE 59
+#define MSRM_CONTROL_STEP_TASK_IN_TRAJECTORY_SIZE 35
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU 0
 #define MSRM_CONTROL_STEP_TASK_OUT_TAU_SIZE 4
 #define MSRM_CONTROL_STEP_TASK_OUT_STATE_NEXT 1
@@ -297,7 +297,7 @@ typedef struct msrm_control_step_task_in {
   const casadi_real* profile; /* 11 element(s) [mixed] */
   const casadi_real* tau_meas; /* 4 element(s) [N m^2 | N m] */
   const casadi_real* actuators; /* 9 element(s) [mixed] */
-  const casadi_real* trajectory; /* 59 element(s) [mixed] */
+  const casadi_real* trajectory; /* 35 element(s) [mixed] */
 } msrm_control_step_task_in;
 typedef struct msrm_control_step_task_out {
   casadi_real* tau; /* 4 element(s) [N m^2 | N m] */

@@ -2,7 +2,7 @@
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash c5217ce2b78dcfee, CasADi 3.8.2.
+ * Source hash 4e9d3a935e4837f5, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),
@@ -90,19 +90,19 @@
 #define MSRM_PROFILE_K1 9 /* [N m]; amplitude of K_d; default 20.0 */
 #define MSRM_PROFILE_WK 10 /* [rad/s]; angular frequency of K_d; default 1.5707963267948966 */
 
-/* ---- trajectory: set-point trajectory: minimum-jerk moves, then a harmonic term (0: the constant set point q0) (59 elements: 2 per move x 8, then 6) */
-#define MSRM_TRAJ_SIZE 59
+/* ---- trajectory: set-point trajectory: minimum-jerk moves, then a harmonic term (0: the constant set point q0) (35 elements: 2 per move x 4, then 6) */
+#define MSRM_TRAJ_SIZE 35
 #define MSRM_TRAJ_STRIDE 2 /* elements per move */
-#define MSRM_TRAJ_START(i) (2 * (i) + 0) /* i: move 0..7. [s]; start of the minimum-jerk move; range [0, inf); default 0.0 */
-#define MSRM_TRAJ_DURATION(i) (2 * (i) + 1) /* i: move 0..7. [s]; duration of the move; range (0, inf); default 1.0 */
-#define MSRM_TRAJ_DELTA(j) (16 + (j)) /* j: 0..31. [1/m | rad]; change of q* over each move: move i's 2n entries at 2n i .. 2n i + 2n - 1; default 0.0 */
-#define MSRM_TRAJ_DELTA_SIZE 32
-#define MSRM_TRAJ_H_START 48 /* [s]; time the harmonic term starts; range [0, inf); default 0.0 */
-#define MSRM_TRAJ_H_RAMP 49 /* [s]; duration of its minimum-jerk envelope; range (0, inf); default 1.0 */
-#define MSRM_TRAJ_H_OMEGA 50 /* [rad/s]; angular frequency of the harmonic term; default 0.0 */
-#define MSRM_TRAJ_H_COS(j) (51 + (j)) /* j: 0..3. [1/m | rad]; amplitude of cos(omega (t - h_start)); default 0.0 */
+#define MSRM_TRAJ_START(i) (2 * (i) + 0) /* i: move 0..3. [s]; start of the minimum-jerk move; range [0, inf); default 0.0 */
+#define MSRM_TRAJ_DURATION(i) (2 * (i) + 1) /* i: move 0..3. [s]; duration of the move; range (0, inf); default 1.0 */
+#define MSRM_TRAJ_DELTA(j) (8 + (j)) /* j: 0..15. [1/m | rad]; change of q* over each move: move i's 2n entries at 2n i .. 2n i + 2n - 1; default 0.0 */
+#define MSRM_TRAJ_DELTA_SIZE 16
+#define MSRM_TRAJ_H_START 24 /* [s]; time the harmonic term starts; range [0, inf); default 0.0 */
+#define MSRM_TRAJ_H_RAMP 25 /* [s]; duration of its minimum-jerk envelope; range (0, inf); default 1.0 */
+#define MSRM_TRAJ_H_OMEGA 26 /* [rad/s]; angular frequency of the harmonic term; default 0.0 */
+#define MSRM_TRAJ_H_COS(j) (27 + (j)) /* j: 0..3. [1/m | rad]; amplitude of cos(omega (t - h_start)); default 0.0 */
 #define MSRM_TRAJ_H_COS_SIZE 4
-#define MSRM_TRAJ_H_SIN(j) (55 + (j)) /* j: 0..3. [1/m | rad]; amplitude of sin(omega (t - h_start)); default 0.0 */
+#define MSRM_TRAJ_H_SIN(j) (31 + (j)) /* j: 0..3. [1/m | rad]; amplitude of sin(omega (t - h_start)); default 0.0 */
 #define MSRM_TRAJ_H_SIN_SIZE 4
 
 /* ---- state: controller state (initial_state gives the first) (20 elements) */
@@ -260,14 +260,6 @@ static const float msrm_trajectory_defaults_f[MSRM_TRAJ_SIZE] = {
     1.0f, /* MSRM_TRAJ_DURATION(2) */
     0.0f, /* MSRM_TRAJ_START(3) */
     1.0f, /* MSRM_TRAJ_DURATION(3) */
-    0.0f, /* MSRM_TRAJ_START(4) */
-    1.0f, /* MSRM_TRAJ_DURATION(4) */
-    0.0f, /* MSRM_TRAJ_START(5) */
-    1.0f, /* MSRM_TRAJ_DURATION(5) */
-    0.0f, /* MSRM_TRAJ_START(6) */
-    1.0f, /* MSRM_TRAJ_DURATION(6) */
-    0.0f, /* MSRM_TRAJ_START(7) */
-    1.0f, /* MSRM_TRAJ_DURATION(7) */
     0.0f, /* MSRM_TRAJ_DELTA(0) */
     0.0f, /* MSRM_TRAJ_DELTA(1) */
     0.0f, /* MSRM_TRAJ_DELTA(2) */
@@ -284,22 +276,6 @@ static const float msrm_trajectory_defaults_f[MSRM_TRAJ_SIZE] = {
     0.0f, /* MSRM_TRAJ_DELTA(13) */
     0.0f, /* MSRM_TRAJ_DELTA(14) */
     0.0f, /* MSRM_TRAJ_DELTA(15) */
-    0.0f, /* MSRM_TRAJ_DELTA(16) */
-    0.0f, /* MSRM_TRAJ_DELTA(17) */
-    0.0f, /* MSRM_TRAJ_DELTA(18) */
-    0.0f, /* MSRM_TRAJ_DELTA(19) */
-    0.0f, /* MSRM_TRAJ_DELTA(20) */
-    0.0f, /* MSRM_TRAJ_DELTA(21) */
-    0.0f, /* MSRM_TRAJ_DELTA(22) */
-    0.0f, /* MSRM_TRAJ_DELTA(23) */
-    0.0f, /* MSRM_TRAJ_DELTA(24) */
-    0.0f, /* MSRM_TRAJ_DELTA(25) */
-    0.0f, /* MSRM_TRAJ_DELTA(26) */
-    0.0f, /* MSRM_TRAJ_DELTA(27) */
-    0.0f, /* MSRM_TRAJ_DELTA(28) */
-    0.0f, /* MSRM_TRAJ_DELTA(29) */
-    0.0f, /* MSRM_TRAJ_DELTA(30) */
-    0.0f, /* MSRM_TRAJ_DELTA(31) */
     0.0f, /* MSRM_TRAJ_H_START */
     1.0f, /* MSRM_TRAJ_H_RAMP */
     0.0f, /* MSRM_TRAJ_H_OMEGA */

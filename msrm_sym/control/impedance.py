@@ -55,7 +55,7 @@ def reference_acceleration_configuration(
     """qdd_r from Eq. 27 with scalar profiles,
     qdd_0 + (load - C_d (qd_r - qd_0) - K_d (q_r - q_0)) / M_d; ``desired`` = (q_0, qd_0,
     qdd_0) (a constant set point: qd_0 = qdd_0 = 0, and the expression is Eq. 27's)."""
-    q_0, qd_0, qdd_0 = desired
+    q_0, qd_0, qdd_0 = desired[:3]
     return (load - prof.damping * (qd_r - qd_0) - prof.stiffness * (q_r - q_0)) / prof.mass \
         + qdd_0
 
@@ -65,7 +65,7 @@ def reference_acceleration_task(
 ) -> ca.SX:
     """qdd_r from Eq. 47 with the regularised M_c, C_c, K_c (module doc), around the set point
     ``desired`` = (q_0, qd_0, qdd_0) as in the configuration form."""
-    q_0, qd_0, qdd_0 = desired
+    q_0, qd_0, qdd_0 = desired[:3]
     n = q_r.numel()
     reg = rho * ca.SX.eye(n)
     m_c = prof.mass * (jac.T @ jac) + reg

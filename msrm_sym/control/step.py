@@ -17,7 +17,9 @@ control/trajectory.py), whose velocity and acceleration the impedance filter fee
 
 Discretisation at period dt (zero-order hold on tau): r_k = K_I (M(q_k) qd_k - p0 - I_k);
 tau_k from the law; I += dt (tau_k - N_k + C^T qd_k + r_k) (explicit Euler, stable for
-K_I dt < 2); Dhat += dt Dhat_dot; q_r += dt qd_r + dt^2/2 qdd_r, qd_r += dt qdd_r.
+K_I dt < 2); Dhat += dt Dhat_dot; q_r += dt qd_r + dt^2/2 qdd_r + dt^3/6 j*,
+qd_r += dt qdd_r + dt^2/2 j* with j* the trajectory's jerk (an exact zero for the constant
+set point, where the update is the paper's).
 
 Options beyond the paper, all off by default (the step is then Eq. 20 and 40 as printed):
 
@@ -209,8 +211,13 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
     d_hat_next = d_hat + dt * ca.if_else(adapting, d_hat_rate, ca.SX.zeros(2 * n))
     bound = g["dhat_max"]
     d_hat_next = ca.if_else(bound > 0, ca.fmin(ca.fmax(d_hat_next, -bound), bound), d_hat_next)
-    q_r_next = q_r + dt * qd_r + 0.5 * dt**2 * qdd_r
-    qd_r_next = qd_r + dt * qdd_r
+    # The update over the period is the Taylor expansion of q_r with the trajectory's jerk
+    # added: without it q_r trails a moving q* by a first-order error; for the constant set
+    # point the jerk is an exact zero and the update is the paper's. (Propagating q* itself
+    # to t + dt cancels catastrophically in float: the firmware's q_r drifted by 6e-4.)
+    jerk = desired[3]
+    q_r_next = q_r + dt * qd_r + 0.5 * dt**2 * qdd_r + dt**3 / 6.0 * jerk
+    qd_r_next = qd_r + dt * qdd_r + 0.5 * dt**2 * jerk
     state_next = ca.vertcat(integral_next, p0, d_hat_next, q_r_next, qd_r_next)
 
     # Logged signals: impedance Lyapunov derivative as printed (Eq. 32) and exact (AD of V).

@@ -12,9 +12,10 @@ The family, evaluated inside the generated step from the run-time vector
 ``mj`` is the minimum-jerk move from rest to rest (Flash and Hogan 1985): zero velocity and
 acceleration at both ends, so a trajectory through waypoints stops at each. The envelope e
 brings the harmonic term in over ``h_ramp`` seconds, so q* starts at rest at q0 (the initial
-impedance reference, ``initial_state``). q*'(t) and q*''(t) are CasADi AD in t, never by
-hand, and enter the impedance filter (Eq. 27 with qd_0, qdd_0), which hands them to the
-inner laws through q_r, qd_r, qdd_r.
+impedance reference, ``initial_state``). Its derivatives (minimum_jerk_derivatives,
+checked against CasADi's AD in the tests): q*' and q*'' enter the impedance filter (Eq. 27
+with qd_0, qdd_0), which hands them to the inner laws through q_r, qd_r, qdd_r, and the
+jerk enters the filter's update over one period (control/step.py).
 
 :class:`Trajectory` is the Python face: ``Trajectory.through(waypoints)`` (times and
 configurations), ``Trajectory.circle(radius, period, ...)``, the TOML table ``[trajectory]``
@@ -43,43 +44,76 @@ MIN_DURATION = 1e-9
 
 def minimum_jerk(s: Any) -> Any:
     """mj(s) = 10 s^3 - 15 s^4 + 6 s^5 of s clipped to [0, 1] (CasADi expression)."""
-    c = ca.fmin(ca.fmax(s, 0.0), 1.0)
+    return _quintic(ca.fmin(ca.fmax(s, 0.0), 1.0))
+
+
+def _quintic(c: Any) -> Any:
     return c * c * c * (10.0 + c * (-15.0 + 6.0 * c))
 
 
 def set_point_expressions(t: Any, q0: Any, trajectory: Any, n_modules: int) -> tuple:
-    """(q*, q*', q*'') at time ``t`` [s] for the set point ``q0`` (2n) and the run-time
-    vector ``trajectory`` (:func:`msrm_sym.layout.trajectory`), CasADi SX; the derivatives
-    are AD in t."""
+    """(q*, q*', q*'', q*''') at time ``t`` [s] for the set point ``q0`` (2n) and the
+    run-time vector ``trajectory`` (:func:`msrm_sym.layout.trajectory`), CasADi SX."""
     lay = layout.trajectory(n_modules)
-    tau = ca.SX.sym("tau")  # t as a symbol of its own: differentiated, then substituted
     v = {name: trajectory[lay.slice(name)] for name in
          ("delta", "h_start", "h_ramp", "h_omega", "h_cos", "h_sin")}
     w = 2 * n_modules
-    offset = ca.SX.zeros(w)
+    # q* is linear in the vectors (delta, h_cos, h_sin): each derivative is those vectors
+    # times scalar functions of t (minimum_jerk_derivatives, Leibniz's rule), which the
+    # vectors only combine
+    out = [ca.SX.zeros(w) for _ in range(ORDERS)]
     for k in range(layout.MAX_MOVES):
-        start = trajectory[lay.index("start", repetition=k)]
-        duration = trajectory[lay.index("duration", repetition=k)]
-        offset += v["delta"][k * w : (k + 1) * w] * minimum_jerk(
-            (tau - start) / ca.fmax(duration, MIN_DURATION))
-    phase = v["h_omega"] * (tau - v["h_start"])
-    envelope = minimum_jerk((tau - v["h_start"]) / ca.fmax(v["h_ramp"], MIN_DURATION))
-    offset += envelope * (v["h_cos"] * ca.cos(phase) + v["h_sin"] * ca.sin(phase))
-    velocity = ca.jacobian(offset, tau)
-    acceleration = ca.jacobian(velocity, tau)
-    out = [q0 + offset, velocity, acceleration]
-    return tuple(ca.substitute(e, tau, t) for e in out)
+        weights = minimum_jerk_derivatives(t, trajectory[lay.index("start", repetition=k)],
+                                           trajectory[lay.index("duration", repetition=k)])
+        delta = v["delta"][k * w : (k + 1) * w]
+        for order in range(ORDERS):
+            out[order] += delta * weights[order]
+    envelope = minimum_jerk_derivatives(t, v["h_start"], v["h_ramp"])
+    omega = v["h_omega"]
+    phase = omega * (t - v["h_start"])
+    c, s = ca.cos(phase), ca.sin(phase)
+    cosine = [c, -omega * s, -omega**2 * c, omega**3 * s]
+    sine = [s, omega * c, -omega**2 * s, -omega**3 * c]
+    for order in range(ORDERS):  # Leibniz's rule for the envelope times the harmonic
+        a = sum(math.comb(order, i) * envelope[order - i] * cosine[i] for i in range(order + 1))
+        b = sum(math.comb(order, i) * envelope[order - i] * sine[i] for i in range(order + 1))
+        out[order] += v["h_cos"] * a + v["h_sin"] * b
+    out[0] = q0 + out[0]
+    return tuple(out)
+
+
+#: q* and its first three time derivatives.
+ORDERS = 4
+
+
+def minimum_jerk_derivatives(t: Any, start: Any, duration: Any) -> list:
+    """[mj(s), d/dt mj, d^2/dt^2 mj, d^3/dt^3 mj] of s = (t - start) / duration (durations
+    below MIN_DURATION read as it), 0 outside the move but mj itself (1 after it):
+    30 c^2 (1 - c)^2 r, 60 c (1 - c)(1 - 2 c) r^2 and 60 (1 - 6 c + 6 c^2) r^3 inside, with
+    c = s clipped to [0, 1] and r = 1 / duration. Differentiated by hand because CasADi's AD
+    through the clipping costs four times the operations in every controller tick
+    (tests/test_trajectory.py compares them with CasADi's AD)."""
+    rate = 1.0 / ca.fmax(duration, MIN_DURATION)
+    s = (t - start) * rate
+    c = ca.fmin(ca.fmax(s, 0.0), 1.0)
+    inside = ca.logic_and(s > 0.0, s < 1.0)
+    u = c * (1.0 - c)
+    return [_quintic(c),
+            30.0 * u * u * rate,
+            60.0 * u * (1.0 - 2.0 * c) * rate * rate,
+            inside * 60.0 * (1.0 + 6.0 * c * (c - 1.0)) * rate * rate * rate]
 
 
 @functools.lru_cache(maxsize=8)
 def trajectory_function(n_modules: int) -> ca.Function:
-    """``set_point_trajectory(t [s], q0 (2n), trajectory) -> (q_des, qd_des, qdd_des)``."""
+    """``set_point_trajectory(t [s], q0 (2n), trajectory) -> (q_des, qd_des, qdd_des,
+    qddd_des)``: q* and its first three time derivatives."""
     t = ca.SX.sym("t")
     q0 = ca.SX.sym("q0", 2 * n_modules)
     traj = ca.SX.sym("trajectory", layout.trajectory(n_modules).size)
     return ca.Function("set_point_trajectory", [t, q0, traj],
                        list(set_point_expressions(t, q0, traj, n_modules)),
-                       ["t", "q0", "trajectory"], ["q_des", "qd_des", "qdd_des"])
+                       ["t", "q0", "trajectory"], ["q_des", "qd_des", "qdd_des", "qddd_des"])
 
 
 def _vector_of(value: Any, size: int, what: str) -> tuple[float, ...]:
@@ -231,7 +265,8 @@ class Trajectory:
         return out
 
     def evaluate(self, t: Any, set_point: Sequence[float]) -> tuple[np.ndarray, ...]:
-        """(q*, q*', q*'') at the times ``t`` (N,), each (N, 2n), as the step computes them."""
+        """(q*, q*', q*'', q*''') at the times ``t`` (N,), each (N, 2n), as the step
+        computes them."""
         q0 = np.asarray(set_point, dtype=float)
         fn = trajectory_function(q0.size // 2).map(np.size(t))
         out = fn(np.atleast_1d(np.asarray(t, float))[None, :], q0, self.vector(q0))

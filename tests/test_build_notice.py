@@ -45,9 +45,11 @@ def test_cli_derivations_for_more_modules_announce_their_duration(command, monke
     """``msrm-sym summary --n-modules 8`` / ``codegen --n-modules 8`` ran for minutes with no
     word; now the first line says it is one-time and how long (the work itself is stopped)."""
     from msrm_sym import cli
+    from msrm_sym.cli import codegen, summary
 
-    monkeypatch.setattr(cli, "model_summary", lambda *_a, **_k: (_ for _ in ()).throw(_Stop))
-    monkeypatch.setattr(cli, "codegen_main", lambda *_a, **_k: (_ for _ in ()).throw(_Stop))
+    monkeypatch.setattr(summary, "model_summary",
+                        lambda *_a, **_k: (_ for _ in ()).throw(_Stop))
+    monkeypatch.setattr(codegen, "codegen_main", lambda *_a, **_k: (_ for _ in ()).throw(_Stop))
     argv = [command, "--n-modules", "8"] + (["--out", str(tmp_path)] if command == "codegen"
                                               else [])
     args = cli.build_parser().parse_args(argv)

@@ -19,10 +19,11 @@ import pytest
 import msrm_sym.analysis.impedance.cli as impedance_cli
 import msrm_sym.analysis.reproduce as reproduce_module
 import msrm_sym.analysis.studies as studies_package
-import msrm_sym.cli as cli_module
+import msrm_sym.cli.simulate as cli_simulate
+import msrm_sym.cli.summary as cli_summary
 import msrm_sym.codegen.__main__ as codegen_main
 from msrm_sym.cli import main
-from msrm_sym.cli_contract import (
+from msrm_sym.cli.contract import (
     TRACEBACK_ENV,
     BadInput,
     RunFailed,
@@ -58,9 +59,9 @@ def no_computing(monkeypatch):
     def refuse(*args, **kwargs):
         raise Computed(args, kwargs)
 
-    for module, name in ((cli_module, "simulate"), (reproduce_module, "reproduce"),
+    for module, name in ((cli_simulate, "simulate"), (reproduce_module, "reproduce"),
                          (studies_package, "montecarlo"), (impedance_cli, "check_impedance"),
-                         (codegen_main, "generate"), (cli_module, "model_summary")):
+                         (codegen_main, "generate"), (cli_summary, "model_summary")):
         monkeypatch.setattr(module, name, refuse)
 
 
@@ -187,7 +188,8 @@ BAD_INPUT = [
     (["pil", "--out", "{d}/o", "--timeout", "nan"], "--timeout"),
     (["pil", "--out", "{d}/o", "--duration", "0"], "--duration"),
     (["pil", "--out", "{d}/o", "--scenario", "{d}/nostart.toml"], "start"),
-    (["pil", "--out", "{d}/o", "--set", "pu=0.1"], "unrecognized arguments"),
+    (["pil", "--out", "{d}/o", "--bogus"], "unrecognized arguments"),
+    (["pil", "--out", "{d}/o", "--set", "pu=2"], "pu"),
     ([], "required"),
     (["frobnicate"], "invalid choice"),
     (["--bogus"], "required"),
@@ -275,7 +277,7 @@ def test_unexpected_error_is_one_line_unless_traceback_is_asked(monkeypatch, tmp
     def broken(*args, **kwargs):
         raise TypeError("unsupported operand")
 
-    monkeypatch.setattr(cli_module, "simulate", broken)
+    monkeypatch.setattr(cli_simulate, "simulate", broken)
     argv = ["simulate", "--duration", "0.1", "--out", str(tmp_path)]
     status, _, err = run_cli(argv, capsys)
     line = assert_one_line(err)

@@ -8,8 +8,9 @@ import json
 import numpy as np
 import pytest
 
+from msrm_sym.cli import main
 from msrm_sym.firmware import pil as pil_mod
-from msrm_sym.firmware.pil import PIL_JSON_KEYS, pil_main, run_pil
+from msrm_sym.firmware.pil import PIL_JSON_KEYS, run_pil
 
 #: The module's heavy fixture is built once, on one worker (make test: --dist loadgroup).
 pytestmark = pytest.mark.xdist_group("qemu")
@@ -69,7 +70,7 @@ def test_outputs_written(short_run):
 
 
 def _pid_alive(pid):
-    from msrm_sym.firmware.qemu import pid_alive
+    from msrm_sym.simulation.processes import pid_alive
 
     return pid_alive(pid)
 
@@ -114,7 +115,10 @@ def test_cli_bad_arguments(capsys):
                  ["--duration", "-1", "--out", "x"], ["--scenario", "nope", "--out", "x"],
                  ["--pu", "abc", "--out", "x"], ["--timeout", "0", "--out", "x"],
                  ["--bogus", "--out", "x"], []):
-        assert pil_main(argv) == 2, argv
+        with pytest.raises(SystemExit) as info:  # argparse: one line, status 2
+            status = main(["pil", *argv])
+            raise SystemExit(status)
+        assert info.value.code == 2, argv
         err = capsys.readouterr().err.strip()
         assert err.startswith("msrm-sym pil: error:") and "\n" not in err, err
 
@@ -149,15 +153,18 @@ def test_a_damaged_cached_image_is_rebuilt_not_flashed(image, tmp_path, monkeypa
 def test_circle_tracking_runs_on_the_target(tools):
     """The trajectory and the actuator limits travel in CONFIG: the circle scenario (a
     circle of the curvature vector, tendons, the robust preset's prioritised allocation)
-    runs on the emulated Cortex-M4F within 1 % of the double run's IAE, the target's q*(t)
-    (its log's q_des) is the double run's to float precision. Shortened here (a 1 s circle
-    entered over 0.5 s); the closing note reports the shipped 10 s run."""
+    runs on the emulated Cortex-M4F within 1 % of the double run's IAE against the
+    trajectory, and the target's q*(t) (its log's q_des) is the double run's to float
+    precision. Shortened here (a 1 s circle entered over 0.5 s); the shipped 10 s run gives
+    +0.25 % against q*(t) (and +2.2 % against q_r, whose IAE of 4e-5 s/m is at float32's
+    resolution)."""
     from msrm_sym.control.trajectory import Trajectory
 
     circle = Trajectory.circle(1.0, 1.0, 2, ramp=0.5)
     pr = run_pil("circle", duration=1.5, trajectory=circle)
     s = pr.stats
-    assert abs(s["iae_rel_diff"]) <= 0.01 and s["max_abs_dq"] < 1e-3
+    assert s["iae_vs_setpoint_within_tolerance"] and s["max_abs_dq"] < 1e-4
+    assert abs(s["iae_vs_setpoint_rel_diff"]) <= 0.01
     assert np.abs(pr.result.q_des - pr.reference.q_des).max() < 1e-5
     assert np.abs(pr.reference.q_des).max() > 0.99  # the circle ran on both
     assert np.abs(pr.result.q - pr.result.q_des).max() < 0.05

@@ -15,7 +15,7 @@ import pytest
 
 import msrm_sym as ms
 from msrm_sym import layout
-from msrm_sym.cli_contract import parse_assignments
+from msrm_sym.cli.contract import parse_assignments
 from msrm_sym.control.profiles import ParametricProfile, UserProfile
 from msrm_sym.simulation.scenario import load_scenario
 

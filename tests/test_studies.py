@@ -211,7 +211,7 @@ def test_a_missing_dask_extra_is_one_line_naming_it(monkeypatch, capsys):
     with pytest.raises(ImportError, match=r"msrm_sym\[dask\]") as info:
         montecarlo(runs=2, backend="dask")
     assert len(str(info.value).splitlines()) == 1
-    # a missing extra is the environment, not the arguments: exit 1 (cli_contract)
+    # a missing extra is the environment, not the arguments: exit 1 (cli/contract.py)
     assert main(["montecarlo", "--runs", "2", "--backend", "dask", "--no-progress"]) == 1
     err = capsys.readouterr().err.strip()
     assert "msrm_sym[dask]" in err and len(err.splitlines()) == 1

@@ -16,8 +16,12 @@ starts QEMU (``msrm_sym.firmware.qemu.QemuPil``) and runs the closed loop of
   of the SimulationResult) and the SysTick count around ``msrm_control_step``.
 
 The same scenario is also run all-double (``simulate(engine="python")``) and compared: the
-largest |q_pil - q_double| over the run and the relative IAE difference (curvature error
-against the impedance reference, ``metrics["vs_reference"]["sum"]["IAE"]``).
+largest |q_pil - q_double| over the run and the relative IAE differences, of the curvature
+error against the impedance reference (``metrics["vs_reference"]["sum"]["IAE"]``) and
+against the set point (``"vs_setpoint"``: the trajectory q*(t) where the scenario has one).
+A controller that tracks to a few 1e-6 has an IAE against q_r at float32's resolution, so
+there the second is the one that says whether the float controller tracks as the double
+one.
 
 Cost on the target: QEMU runs with ``-icount shift=0`` (1 instruction = 1 virtual ns) and
 SysTick counts the 25 MHz processor clock, so one count = 40 instructions (measured, see
@@ -39,18 +43,15 @@ Output directory (``out=``): ``pil.json`` (statistics, comparison, footprint), `
 (``SimulationResult.to_npz`` of the PIL run) and ``pil_ticks.npz`` (per tick: t,
 instructions, round-trip seconds).
 
-CLI: ``msrm-sym pil [--scenario paper] [--controller absm] [--pu 0.10] [--duration S]
---out DIR`` (also ``python -m msrm_sym.firmware.pil``).  Exit codes: 0 done, 1 the run failed
-(firmware timeout or error, divergence, float/double comparison outside tolerance is NOT a
-failure), 2 bad arguments or missing QEMU / cross compiler, 130 interrupted.
+Command line: ``msrm-sym pil [--scenario paper] [--controller absm] [--pu 0.10]
+[--duration S] --out DIR`` (msrm_sym/cli/pil.py); a float/double comparison outside the
+tolerance is reported, not a failure.
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
-import sys
 import time
 from pathlib import Path
 
@@ -59,7 +60,6 @@ import numpy as np
 from .. import layout
 from .._paths import generated_dir
 from ..analysis.tension_metrics import tension_metrics
-from ..cli_contract import CommandError, load_checked_scenario, number, output_dir, run_reporting
 from ..codegen.generator import GENERATED_DIR
 from ..params import RobotParams
 from ..runtime.loader import generated_dir_for
@@ -111,7 +111,9 @@ class PilResult:
             f"  float vs double: max |dq| {s['max_abs_dq']:.3e}, IAE {s['iae_pil']:.6g} vs "
             f"{s['iae_double']:.6g} (rel. diff {100 * s['iae_rel_diff']:+.4f} %, "
             f"{'within' if s['iae_within_tolerance'] else 'OUTSIDE'} "
-            f"{100 * IAE_TOLERANCE:g} %)",
+            f"{100 * IAE_TOLERANCE:g} %); against the set point {s['iae_vs_setpoint_pil']:.6g}"
+            f" vs {s['iae_vs_setpoint_double']:.6g} "
+            f"({100 * s['iae_vs_setpoint_rel_diff']:+.4f} %)",
             f"  image: flash {s['flash_bytes']} B, RAM {s['ram_bytes']} B "
             f"(stack high-water {s['stack_used_bytes']} of {s['stack_size_bytes']} B)",
         ]
@@ -247,6 +249,12 @@ def _statistics(sc, result, reference, step, image, info, command, *, label, bui
     iae = float(result.metrics["vs_reference"]["sum"]["IAE"])
     iae_ref = float(reference.metrics["vs_reference"]["sum"]["IAE"])
     rel = (iae - iae_ref) / iae_ref if iae_ref else float("inf") if iae else 0.0
+    # against the set point (the trajectory q*(t) where the scenario has one): the tracking
+    # error a user of a trajectory reads
+    iae_sp = float(result.metrics["vs_setpoint"]["sum"]["IAE"])
+    iae_sp_ref = float(reference.metrics["vs_setpoint"]["sum"]["IAE"])
+    rel_sp = (iae_sp - iae_sp_ref) / iae_sp_ref if iae_sp_ref else float("inf") if iae_sp \
+        else 0.0
     dq = np.abs(result.q - reference.q)
     budget = TARGET_CLOCK_HZ / TARGET_RATE_HZ  # cycles per period
     ips = _dist(instructions)
@@ -266,6 +274,10 @@ def _statistics(sc, result, reference, step, image, info, command, *, label, bui
         "iae_rel_diff": float(rel),
         "iae_tolerance": IAE_TOLERANCE,
         "iae_within_tolerance": bool(abs(rel) <= IAE_TOLERANCE),
+        "iae_vs_setpoint_pil": iae_sp,
+        "iae_vs_setpoint_double": iae_sp_ref,
+        "iae_vs_setpoint_rel_diff": float(rel_sp),
+        "iae_vs_setpoint_within_tolerance": bool(abs(rel_sp) <= IAE_TOLERANCE),
         "actuation": sc.actuation,
         "tension_pil": tension_metrics(result),
         "tension_double": tension_metrics(reference),
@@ -311,75 +323,3 @@ def write_outputs(pr: PilResult, out: str | Path) -> Path:
     (out / "pil.json").write_text(json.dumps(stats, indent=2, sort_keys=True) + "\n")
     pr.out = out
     return out
-
-
-# ---------------------------------------------------------------------------- CLI
-class _BadArguments(Exception):
-    pass
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # one line instead of usage + message
-        raise _BadArguments(message)
-
-
-def _parser() -> argparse.ArgumentParser:
-    ap = _Parser(prog="msrm-sym pil",
-                 description="Processor-in-the-loop run: the generated float controller in "
-                             "QEMU (Cortex-M4F), the plant in double on the host.")
-    ap.add_argument("--scenario", default="paper", help="scenario name or TOML file")
-    ap.add_argument("--controller", choices=("absm", "sm", "pd"))
-    ap.add_argument("--pu", type=number(float), help="uncertainty level in [0, 1)")
-    ap.add_argument("--duration", type=number(float, low=0, low_open=True),
-                    help="simulated seconds")
-    ap.add_argument("--out", required=True, help="output directory")
-    ap.add_argument("--timeout", type=number(float, low=0, low_open=True), default=5.0,
-                    help="seconds the firmware may take to answer one frame (default 5)")
-    ap.add_argument("--parametrisation", choices=("kappa_phi", "curvature_vector"),
-                    help="the chart of the controller and the double reference (default: the "
-                    "scenario's); curvature_vector runs generated/curvature_vector/float")
-    ap.add_argument("--control-dir",
-                    help="directory with the float msrm_control.c/.h (default generated/float)")
-    return ap
-
-
-def _parse(argv: list[str] | None) -> tuple[argparse.Namespace, dict]:
-    """Arguments, scenario and --out checked before QEMU or a build starts (the command
-    line's contract, msrm_sym/cli_contract.py)."""
-    args = _parser().parse_args(argv)
-    overrides = {k: v for k, v in (("controller", args.controller), ("pu", args.pu),
-                                   ("duration", args.duration),
-                                   ("parametrisation", args.parametrisation)) if v is not None}
-    try:
-        check_pil_scenario(load_checked_scenario(args.scenario, overrides))
-        output_dir(args.out)
-    except (ValueError, CommandError) as exc:
-        raise _BadArguments(" ".join(str(exc).split())) from None
-    if args.control_dir and not (Path(args.control_dir) / "msrm_control.c").is_file():
-        raise _BadArguments(f"{args.control_dir}/msrm_control.c not found (run `make codegen`)")
-    return args, overrides
-
-
-def pil_main(argv: list[str] | None = None) -> int:
-    """``msrm-sym pil``: 0 done, 1 the run failed or a tool is missing (QEMU, the cross
-    compiler: a failure at run time, like a missing host compiler), 2 bad arguments, 130
-    interrupted (QEMU is stopped in every case). One line on stderr; the status of a failed
-    run is msrm_sym.cli_contract.exit_status's."""
-    try:
-        args, overrides = _parse(argv)
-    except _BadArguments as exc:
-        print(f"msrm-sym pil: error: {exc}", file=sys.stderr)
-        return 2
-    except SystemExit as exc:  # --help
-        return int(exc.code or 0)
-    def run() -> int:
-        pr = run_pil(args.scenario, out=args.out, control_dir=args.control_dir,
-                     timeout=args.timeout, **overrides)
-        print(pr.summary())
-        return 0
-
-    return run_reporting("pil", run, interrupted=" (QEMU stopped)")
-
-
-if __name__ == "__main__":
-    sys.exit(pil_main())

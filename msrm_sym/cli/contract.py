@@ -26,9 +26,9 @@ import typing
 from collections.abc import Callable
 from pathlib import Path
 
-from .runtime.build import CompilerNotFoundError
-from .simulation import SimulationDiverged
-from .simulation.scenario import Scenario, load_scenario
+from ..runtime.build import CompilerNotFoundError
+from ..simulation import SimulationDiverged
+from ..simulation.scenario import Scenario, load_scenario
 
 #: Environment variable that makes ``main`` re-raise instead of printing one line.
 TRACEBACK_ENV = "MSRM_SYM_TRACEBACK"

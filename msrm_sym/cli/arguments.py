@@ -1,0 +1,114 @@
+"""The arguments several subcommands share: the parser class, the scenario options and the
+overrides they make, the study and figure options."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..layout import CHARTS, CONTROLLERS
+from ..simulation import PRESETS, preset
+from ..simulation.scenario import SHIPPED
+from ..simulation.scenario_io import canonical_key
+from .contract import BadInput, number, parse_assignments
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse that reports bad arguments in one line and exits with status 2."""
+
+    def error(self, message: str):  # noqa: D401
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def scenario_args(p: argparse.ArgumentParser, default_out: str | None,
+                  presets: bool = True, sets: bool = True) -> None:
+    """--scenario, --duration, --set, --preset, --out and --parametrisation of ``p``
+    (``default_out`` None: --out is required)."""
+    p.add_argument("--scenario", default="paper",
+                   help=f"a shipped scenario ({', '.join(SHIPPED)}) or a TOML file")
+    p.add_argument("--duration", type=number(float, low=0, low_open=True),
+                   help="override the duration [s]")
+    if sets:
+        p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                       help="override a scenario key, the TOML's dotted key "
+                       "(uncertainty.level=0.25, impedance.profile.m0=5, robot.mass=0.3; "
+                       "flat names such as pu work too): a TOML value or one bare word "
+                       "(controller.name=sm), not null; repeatable")
+    if presets:
+        p.add_argument("--preset", choices=tuple(PRESETS), default=None,
+                       help="a named set of scenario keys: paper (the paper's laws) or "
+                       "robust (leaky, bounded adaptation with anti-windup and prioritised "
+                       "allocation, for tasks beyond the paper's); --set keys win")
+    if default_out is None:
+        p.add_argument("--out", required=True, help="output directory")
+    else:
+        p.add_argument("--out", default=default_out, help="output directory")
+    p.add_argument("--parametrisation", choices=CHARTS,
+                   help="the model's chart: the paper's (kappa, phi) or the curvature "
+                   "vector (kappa_x, kappa_y); the scenario's start and set point are "
+                   "mapped into it (default: the scenario's [model] parametrisation)")
+
+
+def controller_arg(p: argparse.ArgumentParser, repeatable: bool = False, help: str = "") -> None:
+    """--controller (one law, or repeatable)."""
+    if repeatable:
+        p.add_argument("--controller", action="append", choices=CONTROLLERS, help=help)
+    else:
+        p.add_argument("--controller", choices=CONTROLLERS, help=help or None)
+
+
+def study_args(p: argparse.ArgumentParser) -> None:
+    """Where and how a study runs: --backend, --scheduler, --workers, --batch-size,
+    --no-resume, --no-progress."""
+    p.add_argument("--backend", choices=("processes", "dask"), default="processes")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="dask: a running "
+                   "cluster's scheduler (default: start a local cluster)")
+    p.add_argument("--workers", type=number(int, low=1), default=None,
+                   help="processes or local dask workers (default: the machine's cores)")
+    p.add_argument("--batch-size", type=number(int, low=1), default=None,
+                   help="runs per task (default: sized from a timed first run)")
+    p.add_argument("--no-resume", action="store_true",
+                   help="ignore the progress of an interrupted study in --out")
+    p.add_argument("--no-progress", action="store_true")
+
+
+def study_kwargs(args: argparse.Namespace) -> dict:
+    """The execution options montecarlo and sweep share."""
+    return dict(backend=args.backend, scheduler=args.scheduler, workers=args.workers,
+                batch_size=args.batch_size, resume=not args.no_resume,
+                progress=not args.no_progress)
+
+
+def figure_args(p: argparse.ArgumentParser) -> None:
+    """--format and --dpi of the figures a subcommand writes."""
+    p.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
+                   help="figure file format (default png)")
+    p.add_argument("--dpi", type=number(int, low=10, high=2400), default=110,
+                   help="figure resolution (default 110)")
+
+
+def scenario_overrides(args: argparse.Namespace,
+                       keys: tuple[str, ...] = ("controller", "pu")) -> dict:
+    """Scenario overrides from --duration, --parametrisation, the given option names, the
+    --preset and --set KEY=VALUE (a --set key wins over the preset; repeating an option
+    or a key is bad input)."""
+    over = {}
+    if getattr(args, "duration", None) is not None:
+        over["duration"] = args.duration
+    if getattr(args, "parametrisation", None) is not None:  # mapped into the chart
+        over["parametrisation"] = args.parametrisation
+    for key in keys:
+        if getattr(args, key, None) is not None:
+            over[key] = getattr(args, key)
+
+    name = getattr(args, "preset", None)
+    chosen = {canonical_key(k): v for k, v in (preset(name) if name else {}).items()}
+    given = {}
+    for raw, value in parse_assignments(getattr(args, "set", None)).items():
+        key = canonical_key(raw)  # one scheme: uncertainty.level is pu
+        if key in over and key not in given:
+            raise BadInput(f"--set {raw} repeats an option given on the command line")
+        if key in given:
+            raise BadInput(f"--set {raw} given twice (also as {given[key]})")
+        given[key] = raw
+        over[key] = value
+    return {**{k: v for k, v in chosen.items() if k not in over}, **over}

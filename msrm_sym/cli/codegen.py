@@ -1,0 +1,45 @@
+"""``msrm-sym codegen``: write the generated C (host and firmware) of a structure."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .._paths import is_installed
+from ..codegen.__main__ import main as codegen_main
+from ..codegen.generator import GENERATED_DIR
+from ..layout import MAX_MODULES
+from ..runtime.loader import build_time_estimate
+from .contract import BadInput, number, output_dir
+
+HELP = "write generated/ (C for host and firmware)"
+
+#: --n-modules: 1 .. MAX_MODULES.
+MODULES = number(int, low=1, high=MAX_MODULES, what="layout.MAX_MODULES")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """--n-modules, --mass-location, --out."""
+    p.add_argument("--n-modules", type=MODULES, default=2)
+    p.add_argument("--mass-location", choices=("tip", "arc_com"), default="tip")
+    p.add_argument("--out", help="output directory (default: the repository's generated/)")
+
+
+def announce_derivation(n_modules: int) -> None:
+    """Say before a derivation for more modules than the paper's that it takes a while
+    (``--n-modules 8`` ran for minutes without a word)."""
+    if n_modules > 2:
+        print(f"msrm-sym: deriving the model for {n_modules} modules (one-time, "
+              f"{build_time_estimate(n_modules)})", file=sys.stderr, flush=True)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Generate into --out, or into the checkout's generated/ (refused when installed)."""
+    argv = ["--n-modules", str(args.n_modules), "--mass-location", args.mass_location]
+    if args.out:  # checked before the derivation is announced: a bad --out is one line
+        argv += ["--out", str(output_dir(args.out))]
+    elif is_installed():
+        raise BadInput(f"msrm_sym is installed ({GENERATED_DIR.parent}), not a development "
+                       "checkout; refusing to write into the installed package: pass --out DIR")
+    announce_derivation(args.n_modules)
+    return codegen_main(argv)

@@ -1,0 +1,46 @@
+"""``msrm-sym montecarlo``: random plants, the IAE distribution per controller."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..layout import CONTROLLERS
+from .arguments import controller_arg, scenario_args, scenario_overrides, study_args, study_kwargs
+from .contract import load_checked_scenario, number, output_dir
+
+HELP = "random plants, IAE distribution per controller"
+
+#: Scenario keys that montecarlo sets per run, to the option that sets them.
+SETS_ITSELF = {"controller": "--controller", "pu": "--pu", "seed": "per run, from --seed",
+               "uncertainty_mode": "random, per run"}
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The scenario and study options, --runs, --pu, --controller, --seed."""
+    scenario_args(p, "out/montecarlo")
+    p.add_argument("--runs", type=number(int, low=1), default=1000,
+                   help="plants per controller")
+    p.add_argument("--pu", type=number(float), default=0.25)
+    controller_arg(p, repeatable=True, help="repeatable; default all three")
+    p.add_argument("--seed", type=number(int, low=0), default=0)
+    study_args(p)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the study into --out and print each controller's median IAE."""
+    from ..analysis.studies import montecarlo  # lazily: it draws (cli/simulate.py)
+
+    controllers = tuple(args.controller) if args.controller else CONTROLLERS
+    overrides = scenario_overrides(args, keys=())
+    load_checked_scenario(args.scenario, overrides, refused=SETS_ITSELF,
+                          own={"pu": args.pu})
+    out = output_dir(args.out)
+    summary = montecarlo(runs=args.runs, pu=args.pu, controllers=controllers, seed=args.seed,
+                         out=out, scenario=args.scenario, **study_kwargs(args), **overrides)
+    for c, entry in summary["controllers"].items():
+        iae = entry["IAE"]
+        med = "-" if iae is None else f"{iae['median']:.4g}"
+        print(f"{c.upper():>5}: IAE median {med}, diverged {entry['diverged']}/{entry['count']}")
+    print(f"{summary['runs_per_second']:.1f} runs/s on {summary['workers']} workers; wrote "
+          f"{args.out}")
+    return 0

@@ -1,0 +1,65 @@
+"""``msrm-sym simulate``: one closed-loop run written as npz, csv, metrics and plots."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ..layout import ENGINES
+from ..simulation import simulate
+from .arguments import controller_arg, figure_args, scenario_args, scenario_overrides
+from .contract import BadInput, load_checked_scenario, number, output_dir
+
+HELP = "one closed-loop run: npz, csv, metrics, plots"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The scenario and figure options, --controller, --pu, --engine, --animate."""
+    scenario_args(p, "out/simulate")
+    figure_args(p)
+    controller_arg(p)
+    p.add_argument("--pu", type=number(float), help="parametric uncertainty level in [0, 1)")
+    p.add_argument("--engine", choices=ENGINES, default="fused")
+    p.add_argument("--animate", action="append", metavar="PATH", help="also write an "
+                   "animation of the shape: .gif, .html (self-contained) or .mp4; repeatable")
+
+
+def check_animation_paths(paths: list[str]) -> None:
+    """--animate paths, before the run: a known suffix and a directory that can be written."""
+    # lazily: matplotlib costs the command line's start-up 0.5 s, so every module that draws is
+    # imported when a subcommand runs (msrm-sym --help, summary, codegen and pil never draw)
+    from ..analysis.animation import FORMATS
+
+    for path in map(Path, paths):
+        if path.suffix.lower() not in FORMATS:
+            raise BadInput(f"--animate {path}: the name must end in one of {sorted(FORMATS)}")
+        if path.is_dir():
+            raise BadInput(f"--animate {path}: is a directory, not a file name")
+        output_dir(path.parent, "--animate")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run, then write run.npz, run.csv, metrics.json, the figures and any animation."""
+    from ..analysis import figures  # lazily: it draws (check_animation_paths)
+    from ..analysis.animation import animate
+
+    scenario = load_checked_scenario(args.scenario, scenario_overrides(args))
+    out = output_dir(args.out)
+    check_animation_paths(args.animate or [])
+    result = simulate(scenario, engine=args.engine)
+    result.to_npz(out / "run.npz")
+    result.to_csv(out / "run.csv")
+    record = {**result.metrics, "provenance": result.provenance,
+              "scenario_toml": result.scenario.to_toml()}
+    (out / "metrics.json").write_text(json.dumps(record, indent=2) + "\n")
+    label = result.scenario.controller.upper()
+    kw = {"fmt": args.format, "dpi": args.dpi}
+    figures.fig07_task_errors({label: result}, out, **kw)
+    figures.fig08_rmse({label: result}, out, **kw)
+    for path in args.animate or []:  # --animate out.gif / out.html / out.mp4
+        print(f"wrote {animate(result, path, overwrite=True)}")  # as every output of --out
+    iae = result.metrics["vs_reference"]["sum"]["IAE"]
+    print(f"{label}: IAE {iae:.5g} (vs q_r), wrote run.npz, run.csv, metrics.json and plots "
+          f"into {out}")
+    return 0

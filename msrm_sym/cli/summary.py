@@ -1,0 +1,24 @@
+"""``msrm-sym summary``: operation counts of the generated functions, M and N at the paper's
+state."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..params import RobotParams
+from ..summary import model_summary
+from .codegen import MODULES, announce_derivation
+
+HELP = "operation counts, M and N at the paper's state"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """--n-modules."""
+    p.add_argument("--n-modules", type=MODULES, default=2)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Print the summary of the n-module model."""
+    announce_derivation(args.n_modules)
+    print(model_summary(RobotParams(n_modules=args.n_modules)))
+    return 0

@@ -147,7 +147,8 @@ def test_steps_match_casadi(firmware):
 
 
 def test_bad_frames_get_error_and_leave_state(firmware):
-    from msrm_sym.firmware.qemu import FirmwareError, QemuPil, pid_alive
+    from msrm_sym.firmware.qemu import FirmwareError, QemuPil
+    from msrm_sym.simulation.processes import pid_alive
 
     image, f, values = firmware
     with QemuPil(image.elf) as pil:

@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 from .. import layout
-from ..layout import CONTROLLERS as CONTROLLERS  # re-export
+from ..layout import CONTROLLERS
 
 ADAPTATIONS: tuple[str, ...] = ("acceleration", "torque")
 #: Anti-windup of the adaptation: none (the paper's law) or hold (no adaptation in a

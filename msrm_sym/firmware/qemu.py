@@ -36,7 +36,6 @@ from pathlib import Path
 import numpy as np
 
 from .. import layout
-from ..simulation.processes import pid_alive  # noqa: F401  (part of this module's API)
 from . import frames as fr
 from .build import build_firmware
 from .toolchain import find_qemu

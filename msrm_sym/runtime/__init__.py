@@ -2,8 +2,8 @@
 
 from .build import CompilerNotFoundError, build_library
 from .cache import CacheEntryWarning, cache_dir
-from .compiled import CompiledModel, FunctionHandle
-from .handle import LibraryMismatchError, UnknownPortError
+from .compiled import CompiledModel
+from .handle import FunctionHandle, LibraryMismatchError, UnknownPortError
 from .loader import load
 
 __all__ = ["CacheEntryWarning", "CompiledModel", "CompilerNotFoundError", "FunctionHandle",

@@ -23,13 +23,7 @@ from ..facade import ModelBase, nonfinite_input_error, nonfinite_output_error
 from ..params import RobotParams
 from ..symbolic.spec import Port
 from .fastcall import fast_methods
-from .handle import (  # noqa: F401  (CompiledSpec and the errors are imported from here)
-    CompiledSpec,
-    FunctionHandle,
-    LibraryMismatchError,
-    UnknownPortError,
-    check_library_function,
-)
+from .handle import CompiledSpec, FunctionHandle, check_library_function
 
 
 def manifest_ports(entries: list[dict]) -> tuple[Port, ...]:

@@ -38,8 +38,8 @@ from ..symbolic.model_functions import Structure, model_functions
 from ..symbolic.spec import FunctionSpec, LazySpecs
 from .build import build_library
 from .cache import cache_dir, cached_entry
-from .compiled import CompiledModel, CompiledSpec, manifest_ports
-from .handle import check_library_function
+from .compiled import CompiledModel, manifest_ports
+from .handle import CompiledSpec, check_library_function
 
 __all__ = ["OnDemandModel", "function_entry", "function_index"]
 

@@ -29,7 +29,7 @@ from ..control.closed_loop import geometry_tick, plant_functions, shared_tick
 from ..runtime.build import build_library
 from ..runtime.cache import cache_dir, cached_entry
 from ..runtime.chunk_handle import PredicatedChunkHandle
-from ..runtime.compiled import CompiledSpec, FunctionHandle
+from ..runtime.handle import CompiledSpec, FunctionHandle
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import Port
 

@@ -14,9 +14,9 @@ import numbers
 import numpy as np
 
 from .. import layout
-from ..control.gains import ADAPTATIONS, ANTI_WINDUP, CONTROLLERS, OBSERVER_FORMS
+from ..control.gains import ADAPTATIONS, ANTI_WINDUP, OBSERVER_FORMS
 from ..control.impedance import IMPEDANCE_FORMS
-from ..layout import ACTUATIONS, MAX_PULSES
+from ..layout import ACTUATIONS, CONTROLLERS, MAX_PULSES
 from .divergence import first_excess
 
 UNCERTAINTY_MODES: tuple[str, ...] = ("uniform", "random")

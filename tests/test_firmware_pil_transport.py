@@ -203,7 +203,8 @@ def test_bad_frames_get_error_and_leave_state(firmware):
 
 
 def test_qemu_stopped_on_exception(firmware):
-    from msrm_sym.firmware.qemu import QemuPil, pid_alive
+    from msrm_sym.firmware.qemu import QemuPil
+    from msrm_sym.simulation.processes import pid_alive
 
     image, _, _ = firmware
     with pytest.raises(KeyboardInterrupt):

@@ -245,25 +245,33 @@ def draw_steps(table: dict, path, dpi: int = 120) -> None:
             ax.axhline(ceiling, color="k", lw=0.6, ls=":")
             ax.grid(alpha=0.3)
         axes[0].set_ylabel(f"time to |q - q*| < {table['tolerance']:g} [s] (x: never)")
-        axes[-1].legend(fontsize=7, loc="upper left")
-        fig.suptitle("Set-point steps: literal law vs robust preset, torque vs tendons")
-        fig.tight_layout()
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8, frameon=False)
+        fig.suptitle("Set-point steps: literal law vs robust preset, torque vs tendons "
+                     "(coinciding lines: the same runs)")
+        fig.tight_layout(rect=(0, 0.12, 1, 1))
         fig.savefig(path, dpi=dpi)
 
 
 def draw_circle(run, path, dpi: int = 120) -> None:
-    """Tip path (x, y) of the circle run against the model's tip at q*(t)."""
+    """Tip path (x, y) of the circle run against the model's tip at q*(t), and the tip
+    error |tip - tip(q*)| over time."""
     desired = run.model.tip_pose(run.set_point_series)[:, :3, 3]
     actual = run.model.tip_pose(run.q, params=run.plant_params)[:, :3, 3]
     with DRAWING:
-        fig, ax = subplots(1, 1, figsize=(5, 5))
+        fig, (ax, err) = subplots(1, 2, figsize=(10, 4.6))
         ax.plot(1e3 * desired[:, 0], 1e3 * desired[:, 1], "k--", lw=1, label="tip at q*(t)")
-        ax.plot(1e3 * actual[:, 0], 1e3 * actual[:, 1], lw=1.2, label="robot tip")
+        ax.plot(1e3 * actual[:, 0], 1e3 * actual[:, 1], lw=1.2, alpha=0.8, label="robot tip")
         ax.set_aspect("equal")
         ax.set_xlabel("x [mm]")
         ax.set_ylabel("y [mm]")
         ax.legend(fontsize=8)
         ax.set_title(f"Circle tracking ({run.scenario.actuation})")
+        err.plot(run.t, 1e3 * np.linalg.norm(run.tip_error, axis=1), lw=1)
+        err.set_xlabel("t [s]")
+        err.set_ylabel("|tip - tip at q*(t)| [mm]")
+        err.grid(alpha=0.3)
+        err.set_title("Tip error")
         fig.tight_layout()
         fig.savefig(path, dpi=dpi)
 

@@ -57,3 +57,31 @@ def test_cli_derivations_for_more_modules_announce_their_duration(command, monke
         args.func(args)
     err = capsys.readouterr().err
     assert "8 modules" in err and "one-time" in err and "min" in err
+
+
+def test_a_stale_checkout_is_an_error_that_names_make_codegen(monkeypatch):
+    """The runtime only loads: a checkout whose generated/ no longer matches its sources used
+    to warn and regenerate into the cache on every load; now it is StaleGeneratedError naming
+    ``make codegen``, and regenerating is asked for explicitly (allow_regenerate=True or
+    $MSRM_SYM_ALLOW_REGENERATE=1), with the warning."""
+    from pathlib import Path
+
+    from msrm_sym._paths import is_installed
+    from msrm_sym.runtime import StaleGeneratedError, loader
+    from msrm_sym.symbolic.model_functions import Structure
+
+    if is_installed():
+        pytest.skip("an installed package is never a stale checkout")
+    monkeypatch.setattr(loader, "source_hash", lambda structure: "0" * 64)
+    monkeypatch.delenv(loader.ALLOW_REGENERATE_ENV, raising=False)
+    built = []
+    monkeypatch.setattr(loader, "cached_entry",
+                        lambda name, build, what: built.append(name) or Path("/cached"))
+    with pytest.raises(StaleGeneratedError, match="make codegen.*allow_regenerate=True"):
+        loader.generated_dir_for(Structure())
+    assert built == []  # refused before generating anything
+    with pytest.warns(UserWarning, match="freshly generated copy"):
+        assert loader.generated_dir_for(Structure(), allow_regenerate=True) == Path("/cached")
+    monkeypatch.setenv(loader.ALLOW_REGENERATE_ENV, "1")
+    with pytest.warns(UserWarning, match="freshly generated copy"):
+        assert loader.generated_dir_for(Structure()) == Path("/cached")

@@ -1,8 +1,9 @@
 """Processor-in-the-loop run: the generated float controller on the emulated Cortex-M4F.
 
 ``run_pil("paper", controller="absm", duration=2.0, out="out/pil")`` builds the firmware
-image around ``generated/float/msrm_control.c`` (cached by content hash in the user cache; when
-generated/ is stale, around the float copy the runtime regenerates, see default_control_dir),
+image around ``generated/float/msrm_control.c`` (cached by content hash in the user cache; a
+stale generated/ is the runtime's StaleGeneratedError unless regenerating is allowed, see
+default_control_dir),
 starts QEMU (``msrm_sym.firmware.qemu.QemuPil``) and runs the closed loop of
 ``simulate(engine="python")`` with the controller step replaced by one STEP frame per tick:
 
@@ -159,9 +160,9 @@ class _FirmwareStep:
 
 def default_control_dir(n_modules: int = 2, parametrisation: str = "kappa_phi") -> Path:
     """``generated/float`` (``generated/curvature_vector/float`` for the curvature-vector
-    chart) when it matches the current symbolic sources, else the float directory of the
-    copy the runtime generates in the cache (so that the firmware runs the controller the
-    double reference runs; the runtime warns that generated/ is stale)."""
+    chart) when it matches the current symbolic sources, else (where the runtime allows it,
+    runtime.loader.generated_dir_for) the float directory of the copy it generates in the
+    cache, so that the firmware runs the controller the double reference runs."""
     structure = Structure.of(RobotParams(n_modules=n_modules), parametrisation)
     return generated_dir_for(structure) / "float"
 

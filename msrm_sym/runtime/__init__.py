@@ -4,7 +4,8 @@ from .build import CompilerNotFoundError, build_library
 from .cache import CacheEntryWarning, cache_dir
 from .compiled import CompiledModel
 from .handle import FunctionHandle, LibraryMismatchError, UnknownPortError
-from .loader import load
+from .loader import StaleGeneratedError, load
 
 __all__ = ["CacheEntryWarning", "CompiledModel", "CompilerNotFoundError", "FunctionHandle",
-           "LibraryMismatchError", "UnknownPortError", "build_library", "cache_dir", "load"]
+           "LibraryMismatchError", "StaleGeneratedError", "UnknownPortError", "build_library",
+           "cache_dir", "load"]

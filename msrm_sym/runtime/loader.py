@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -23,7 +24,17 @@ from .cache import cache_dir, cached_entry
 from .compiled import CompiledModel
 from .ondemand import OnDemandModel
 
-__all__ = ["build_time_estimate", "generated_dir_for", "load"]
+__all__ = ["ALLOW_REGENERATE_ENV", "StaleGeneratedError", "build_time_estimate",
+           "generated_dir_for", "load"]
+
+#: Set to 1 to let a checkout whose generated/ is out of date use a copy generated into the
+#: cache (what ``load(..., allow_regenerate=True)`` does for one call).
+ALLOW_REGENERATE_ENV = "MSRM_SYM_ALLOW_REGENERATE"
+
+
+class StaleGeneratedError(RuntimeError):
+    """The checkout's committed generated/ does not match its symbolic sources: the runtime
+    loads what is built and does not regenerate it behind the user's back."""
 
 
 def _committed_problem(manifest: dict | None, directory: Path = GENERATED_DIR) -> str | None:
@@ -39,10 +50,16 @@ def _committed_problem(manifest: dict | None, directory: Path = GENERATED_DIR) -
     return None
 
 
-def generated_dir_for(structure: Structure) -> Path:
+def generated_dir_for(structure: Structure, allow_regenerate: bool = False) -> Path:
     """The committed generated directory when it is intact and matches ``structure`` and the
     current sources, else a generated copy in the cache (generated on first use, with a
-    one-line message; a damaged cache copy is regenerated with a warning)."""
+    one-line message; a damaged cache copy is regenerated with a warning).
+
+    A development checkout whose generated/ is out of date with its sources raises
+    :class:`StaleGeneratedError` naming ``make codegen``, unless ``allow_regenerate`` or
+    ``$MSRM_SYM_ALLOW_REGENERATE=1`` (then it warns and uses the cache's copy); an installed
+    package whose C does not match (another CasADi, a damaged file) warns and regenerates.
+    """
     wanted = source_hash(structure)
     chart = structure.parametrisation
     # from GENERATED_DIR (one name for the top of the committed C), the chart's subdirectory
@@ -67,6 +84,10 @@ def generated_dir_for(structure: Structure) -> Path:
         else:
             reason = ("generated/ is out of date with the symbolic sources (run `make codegen` "
                       "and commit it)")
+            if not (allow_regenerate or os.environ.get(ALLOW_REGENERATE_ENV) == "1"):
+                raise StaleGeneratedError(
+                    f"{directory}: {reason}; or let this run generate a copy into the cache: "
+                    f"ms.load(..., allow_regenerate=True) or {ALLOW_REGENERATE_ENV}=1")
         warnings.warn(f"{reason}; using a freshly generated copy in the cache", stacklevel=4)
 
     def build(out: Path) -> None:
@@ -100,6 +121,7 @@ def load(
     params: RobotParams | None = None,
     n_modules: int | None = None,
     parametrisation: str = "kappa_phi",
+    allow_regenerate: bool = False,
 ) -> CompiledModel:
     """The compiled model for ``params``.
 
@@ -120,6 +142,10 @@ def load(
         Number of modules when ``params`` is not given (default 2, the paper's robot).
     parametrisation : str
         ``"kappa_phi"`` (the paper's) or ``"curvature_vector"``.
+    allow_regenerate : bool
+        In a development checkout whose committed generated/ is out of date with its
+        sources, use a copy generated into the cache (with a warning) instead of raising
+        :class:`StaleGeneratedError` (``$MSRM_SYM_ALLOW_REGENERATE=1`` does the same).
 
     Returns
     -------
@@ -139,15 +165,16 @@ def load(
         raise ValueError(
             f"n_modules={n_modules} contradicts params.n_modules={params.n_modules}"
         )
-    return _load_cached(params, parametrisation)
+    return _load_cached(params, parametrisation, bool(allow_regenerate))
 
 
 @functools.lru_cache(maxsize=32)
-def _load_cached(params: RobotParams, parametrisation: str) -> CompiledModel:
+def _load_cached(params: RobotParams, parametrisation: str,
+                 allow_regenerate: bool = False) -> CompiledModel:
     structure = Structure.of(params, parametrisation)
     if structure not in COMMITTED_STRUCTURES:  # derive and compile on call
         return OnDemandModel(params, structure)
-    generated = generated_dir_for(structure)
+    generated = generated_dir_for(structure, allow_regenerate)
     return CompiledModel(params, build_library(generated), load_manifest(generated))
 
 

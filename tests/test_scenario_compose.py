@@ -9,6 +9,7 @@ the two Table 2 names, the number of modules was inferred from ``len(initial_q)`
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -16,7 +17,8 @@ import pytest
 import msrm_sym as ms
 from msrm_sym import layout
 from msrm_sym.cli.contract import parse_assignments
-from msrm_sym.control.profiles import ParametricProfile, UserProfile
+from msrm_sym.control.profiles import ParametricProfile
+from msrm_sym.control.user_profile import UserProfile
 from msrm_sym.simulation.scenario import load_scenario
 
 THREE_MODULES = """
@@ -187,3 +189,27 @@ def test_a_non_numeric_coordinate_names_its_key_and_index(tmp_path):
         load_scenario(path)
     with pytest.raises(ValueError, match=r"set_point\[0\] must be a number, got True"):
         ms.Scenario(set_point=(True, 0.0, 0.0, 0.0))
+
+
+@pytest.mark.parametrize(("keys", "hint"), [
+    ({"uncertainty.levl": 0.2}, "did you mean 'uncertainty.level'?"),
+    ({"controler": "sm"}, "did you mean 'controller'?"),
+    ({"controller.gains.K_p": 3.0}, "did you mean 'controller.gains.K_P'?"),
+])
+def test_a_misspelt_key_gets_the_close_one_suggested(keys, hint):
+    """A misspelt key listed about 90 valid keys and no suggestion; now the close one is
+    named first (difflib), and a key like no other gets none."""
+    with pytest.raises(ValueError, match=re.escape(hint)):
+        load_scenario("paper", **keys)
+    with pytest.raises(ValueError) as info:
+        load_scenario("paper", xyzzy=1)
+    assert "did you mean" not in str(info.value)
+
+
+def test_a_misspelt_toml_key_or_section_gets_a_suggestion():
+    from msrm_sym.simulation.scenario import scenario_from_toml
+
+    with pytest.raises(ValueError, match=re.escape("did you mean 'duration'?")):
+        scenario_from_toml("[run]\ndurration = 1.0\n")
+    with pytest.raises(ValueError, match=re.escape("did you mean 'uncertainty'?")):
+        scenario_from_toml("[uncertanty]\nlevel = 0.1\n")

@@ -12,6 +12,7 @@ one. Keys into a composed object (``robot.mass``, ``impedance.profile.m0``,
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import sys
 from pathlib import Path
 
@@ -95,6 +96,18 @@ _DOTTED = {f"{section}.{key}": field for section, table in _SECTIONS.items()
 _DOTTED["model.parametrisation"] = "parametrisation"
 
 
+def did_you_mean(given, valid) -> str:
+    """`` (did you mean 'x'?)`` for each of ``given`` with a close match among ``valid``
+    (difflib), else ``""``."""
+    given = list(given)
+    hints = []
+    for key in given:
+        close = difflib.get_close_matches(str(key), [str(v) for v in valid], n=1, cutoff=0.75)
+        if close:
+            hints.append(f"{close[0]!r}" if len(given) == 1 else f"{close[0]!r} for {key!r}")
+    return f" (did you mean {', '.join(hints)}?)" if hints else ""
+
+
 def parse_toml(text: str) -> dict:
     """The tables of a TOML text (tomllib, or tomli before Python 3.11); a malformed text is
     a ``tomllib.TOMLDecodeError``, a ValueError naming the line."""
@@ -159,7 +172,8 @@ def gains_from_table(table: dict | Gains, K_I: float) -> Gains:
                          "place), not a key of [controller.gains]")
     unknown = sorted(set(table) - set(_GAIN_FIELDS))
     if unknown:
-        raise ValueError(f"unknown key(s) controller.gains.{unknown}; valid: {list(_GAIN_FIELDS)}")
+        raise ValueError(f"unknown key(s) controller.gains.{unknown}"
+                         f"{did_you_mean(unknown, _GAIN_FIELDS)}; valid: {list(_GAIN_FIELDS)}")
     return Gains(K_I=K_I, **table)
 
 
@@ -213,7 +227,8 @@ def apply_changes(sc, changes: dict):
         else:
             unknown.append(raw)
     if unknown:
-        raise ValueError(f"unknown scenario key(s) {sorted(unknown)}; valid keys: "
+        raise ValueError(f"unknown scenario key(s) {sorted(unknown)}"
+                         f"{did_you_mean(sorted(unknown), valid_keys(field_names))}; valid keys: "
                          f"{valid_keys(field_names)}")
     if "forces" in fields:
         fields["forces"] = _pulses(fields["forces"])
@@ -340,7 +355,8 @@ def scenario_fields(data: dict, base_dir: Path | None = None,
             kwargs["robot"] = _included_robot(table, base_dir, includes_anywhere)
             continue
         if section not in SECTIONS:
-            raise ValueError(f"unknown scenario section [{section}]; valid: {sorted(SECTIONS)}")
+            raise ValueError(f"unknown scenario section [{section}]"
+                             f"{did_you_mean([section], SECTIONS)}; valid: {sorted(SECTIONS)}")
         if not isinstance(table, dict):
             raise ValueError(f"[{section}] must be a table of keys, got {section} = {table!r}")
         if section == "robot":
@@ -363,7 +379,8 @@ def scenario_fields(data: dict, base_dir: Path | None = None,
             if key not in _SECTIONS[section]:
                 valid = sorted(_SECTIONS[section]) + (["gains"] if section == "controller"
                                                       else [])
-                raise ValueError(f"unknown key {section}.{key}; valid keys of [{section}]: "
+                raise ValueError(f"unknown key {section}.{key}"
+                                 f"{did_you_mean([key], valid)}; valid keys of [{section}]: "
                                  f"{valid}")
             kwargs[_SECTIONS[section][key]] = tuple(value) if isinstance(value, list) else value
     location = kwargs.pop("mass_location", None)

@@ -1,5 +1,6 @@
 """The ``msrm-sym`` command line: one module per subcommand (``codegen``, ``summary``,
-``simulate``, ``reproduce``, ``montecarlo``, ``sweep``, ``check-impedance``, ``pil``), each
+``simulate``, ``reproduce``, ``montecarlo``, ``sweep``, ``check-impedance``, ``pil``,
+``cache``), each
 with ``HELP``, ``add_arguments(parser)`` and ``run(args) -> status``; the arguments they share
 are cli/arguments.py, the exit statuses cli/contract.py.
 
@@ -15,7 +16,17 @@ import argparse
 import sys
 
 from .._version import __version__
-from . import check_impedance, codegen, montecarlo, pil, reproduce, simulate, summary, sweep
+from . import (
+    cache,
+    check_impedance,
+    codegen,
+    montecarlo,
+    pil,
+    reproduce,
+    simulate,
+    summary,
+    sweep,
+)
 from .arguments import Parser
 from .contract import run_reporting
 
@@ -24,7 +35,7 @@ __all__ = ["SUBCOMMANDS", "build_parser", "main"]
 #: Subcommand name -> its module, in the order of ``msrm-sym --help``.
 SUBCOMMANDS = {"codegen": codegen, "summary": summary, "simulate": simulate,
                "reproduce": reproduce, "montecarlo": montecarlo, "sweep": sweep,
-               "check-impedance": check_impedance, "pil": pil}
+               "check-impedance": check_impedance, "pil": pil, "cache": cache}
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -315,3 +315,66 @@ def _remove_stale_builds(root: Path, name: str) -> None:
                 shutil.rmtree(path, ignore_errors=True)
         except OSError:
             continue
+
+
+#: What the entries of each name prefix are (``<prefix>-<hash>``), for ``msrm-sym cache``.
+ENTRY_KINDS = {
+    "lib": "compiled model libraries",
+    "generated": "generated C of a structure (another chart, a stale checkout)",
+    "index": "on-demand models' function lists",
+    "fn": "on-demand models' single functions",
+    "sim": "simulation libraries (plant, tick, fused chunk)",
+    "simshared": "simulation libraries, plant = model or shared geometry",
+    "simb": "batched (lanes) simulation libraries",
+    "firmware": "PIL firmware images",
+    "fastcall": "the C extension of the fast call path",
+    "bench-baseline": "the benchmarks' baseline code (benchmarks/baseline.py)",
+}
+
+
+def _size(path: Path) -> int:
+    return sum(p.stat().st_size for p in path.rglob("*") if p.is_file() and not p.is_symlink())
+
+
+def cache_entries(root: Path | None = None) -> list[dict]:
+    """Every entry of the cache (:func:`cache_dir` unless ``root``), sorted by name.
+
+    Returns
+    -------
+    list of dict
+        ``name``, ``kind`` (its name's prefix, :data:`ENTRY_KINDS`), ``bytes``, ``modified``
+        (POSIX time) and ``structure`` (the ``structure`` of its manifest, if it has one).
+        Interrupted builds (``.<name>.<random>``) are listed with kind ``"partial"``.
+    """
+    root = cache_dir() if root is None else Path(root)
+    out = []
+    for path in sorted(root.iterdir()):
+        if not path.is_dir() or path.is_symlink() or path.name == ".trust":
+            continue
+        partial = path.name.startswith(".")
+        kind = "partial" if partial else path.name.rsplit("-", 1)[0]
+        structure = None
+        manifest = path / "manifest.json"
+        if not partial and manifest.is_file():
+            try:
+                structure = json.loads(manifest.read_text()).get("structure")
+            except (OSError, ValueError, AttributeError):
+                structure = None
+        out.append({"name": path.name, "kind": kind, "bytes": _size(path),
+                    "modified": path.stat().st_mtime, "structure": structure})
+    return out
+
+
+def clear_cache(kinds: set[str] | None = None, root: Path | None = None) -> tuple[int, int]:
+    """Remove the cache's entries (of ``kinds`` only, name prefixes of :data:`ENTRY_KINDS` or
+    ``"partial"``; None: all), keeping this user's key; (entries removed, bytes freed).
+    Everything removed is rebuilt on its next use."""
+    removed = freed = 0
+    for entry in cache_entries(root):
+        if kinds is not None and entry["kind"] not in kinds:
+            continue
+        shutil.rmtree((cache_dir() if root is None else Path(root)) / entry["name"],
+                      ignore_errors=True)
+        removed += 1
+        freed += entry["bytes"]
+    return removed, freed

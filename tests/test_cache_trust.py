@@ -217,3 +217,25 @@ def test_a_new_cache_is_private_to_write_under_umask_002(tmp_path, monkeypatch):
         os.umask(old)
     assert stat.S_IMODE(root.stat().st_mode) & 0o022 == 0
     assert len(cache_key(root)) == 32
+
+
+def test_no_compiler_is_found_out_before_any_generation(tmp_path, monkeypatch, capsys):
+    """Without a compiler, a structure not built yet spent seconds generating C (and said
+    so) before failing on the missing compiler; now the compiler is looked for first."""
+    from msrm_sym.runtime import build, ondemand
+    from msrm_sym.runtime.build import CompilerNotFoundError
+    from msrm_sym.simulation import library
+    from msrm_sym.symbolic.model_functions import Structure
+
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path / "cache"))
+
+    def missing():
+        raise CompilerNotFoundError("no C compiler found to build the generated code")
+
+    for module in (build, library, ondemand):
+        monkeypatch.setattr(module, "find_compiler", missing)
+    with pytest.raises(CompilerNotFoundError):
+        library.SimulationLibrary(Structure(n_modules=1), 1, "configuration")
+    with pytest.raises(CompilerNotFoundError):
+        ondemand.function_entry(Structure(n_modules=1), "mass_matrix")
+    assert "generating" not in capsys.readouterr().err

@@ -121,3 +121,48 @@ def test_a_small_study_runs_no_probe_and_every_run_batched(batched_calls):
     assert result["stats"]["batch_size"] == 8 <= PROBE_FREE_RUNS
     assert result["stats"]["batches"] == 3  # 8 + 8 + 4: all 20 runs, none probed alone
     assert batched_calls == [8, 8]  # the last 4 (fewer than min_fill(8)) alone
+
+
+def test_without_a_compiler_for_the_batched_library_a_study_runs_one_plant_at_a_time(
+        monkeypatch):
+    """From a wheel without a compiler, ``msrm-sym montecarlo`` exited 1 ("no C compiler
+    found"): the batched library is not prebuilt, and nothing fell back. Now the batch runs
+    its plants one at a time with one SingleRolloutWarning, and the rows are those of the
+    batched run bit for bit."""
+    from msrm_sym.analysis.studies import tasks as tasks_module
+    from msrm_sym.analysis.studies.tasks import (
+        SingleRolloutWarning,
+        StudySpec,
+        Task,
+        run_batch,
+        run_seeds,
+    )
+    from msrm_sym.runtime.build import CompilerNotFoundError
+    from msrm_sym.simulation.scenario import load_scenario
+
+    spec = StudySpec(load_scenario("paper", pu=0.25, duration=0.3), lanes=4)
+    tasks = [Task(0, i, "absm", s) for i, s in enumerate(run_seeds(3, 4))]
+    batched = dict(run_batch(spec, tasks)["rows"])
+
+    def no_compiler(*args, **kwargs):
+        raise CompilerNotFoundError("no C compiler found to build the generated code")
+
+    monkeypatch.setattr(tasks_module, "batched_rollout", no_compiler)
+    monkeypatch.setattr(tasks_module, "_WARNED_SINGLE", type(tasks_module._WARNED_SINGLE)())
+    with pytest.warns(SingleRolloutWarning, match="one at a time") as caught:
+        alone = dict(run_batch(spec, tasks)["rows"])
+        run_batch(spec, tasks)  # warned once per process
+    assert len([w for w in caught if w.category is SingleRolloutWarning]) == 1
+    assert alone == batched
+
+
+def test_the_command_line_takes_lanes(tmp_path, capsys):
+    """montecarlo and sweep have --lanes (1: no batched library needed)."""
+    from msrm_sym.cli import main
+
+    assert main(["montecarlo", "--runs", "2", "--controller", "absm", "--duration", "0.1",
+                 "--lanes", "1", "--workers", "1", "--no-progress",
+                 "--out", str(tmp_path / "mc")]) == 0
+    with pytest.raises(SystemExit) as info:  # argparse: one line, status 2
+        main(["montecarlo", "--lanes", "0", "--out", str(tmp_path / "x")])
+    assert info.value.code == 2 and "--lanes" in capsys.readouterr().err

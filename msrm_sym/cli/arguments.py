@@ -57,7 +57,7 @@ def controller_arg(p: argparse.ArgumentParser, repeatable: bool = False, help: s
 
 
 def study_args(p: argparse.ArgumentParser) -> None:
-    """Where and how a study runs: --backend, --scheduler, --workers, --batch-size,
+    """Where and how a study runs: --backend, --scheduler, --workers, --batch-size, --lanes,
     --no-resume, --no-progress."""
     p.add_argument("--backend", choices=("processes", "dask"), default="processes")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="dask: a running "
@@ -66,15 +66,18 @@ def study_args(p: argparse.ArgumentParser) -> None:
                    help="processes or local dask workers (default: the machine's cores)")
     p.add_argument("--batch-size", type=number(int, low=1), default=None,
                    help="runs per task (default: sized from a timed first run)")
+    p.add_argument("--lanes", type=number(int, low=1), default=None,
+                   help="plants per batched rollout call (default: the library's lane "
+                   "count; 1: one plant at a time, which needs no batched library)")
     p.add_argument("--no-resume", action="store_true",
                    help="ignore the progress of an interrupted study in --out")
-    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def study_kwargs(args: argparse.Namespace) -> dict:
     """The execution options montecarlo and sweep share."""
     return dict(backend=args.backend, scheduler=args.scheduler, workers=args.workers,
-                batch_size=args.batch_size, resume=not args.no_resume,
+                batch_size=args.batch_size, lanes=args.lanes, resume=not args.no_resume,
                 progress=not args.no_progress)
 
 

@@ -19,7 +19,7 @@ from ..codegen.generator import COMMITTED_STRUCTURES, GENERATED_DIR, generate
 from ..codegen.manifest import load_manifest, source_hash
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure
-from .build import build_library
+from .build import build_library, find_compiler
 from .cache import cache_dir, cached_entry
 from .compiled import CompiledModel
 from .ondemand import OnDemandModel
@@ -91,6 +91,7 @@ def generated_dir_for(structure: Structure, allow_regenerate: bool = False) -> P
         warnings.warn(f"{reason}; using a freshly generated copy in the cache", stacklevel=4)
 
     def build(out: Path) -> None:
+        find_compiler()  # the copy is compiled next: no generation without a compiler
         print(f"msrm_sym: generating the C for {dict(structure.__dict__)} (one-time, "
               f"{build_time_estimate(structure.n_modules)}) into {cache_dir()}",
               file=sys.stderr, flush=True)

@@ -36,7 +36,7 @@ from ..facade import ModelBase
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure, model_functions
 from ..symbolic.spec import FunctionSpec, LazySpecs
-from .build import build_library
+from .build import build_library, find_compiler
 from .cache import cache_dir, cached_entry
 from .compiled import CompiledModel, manifest_ports
 from .handle import CompiledSpec, check_library_function
@@ -112,6 +112,7 @@ def _port_json(port) -> dict:
 
 
 def _generate_function(structure: Structure, name: str, out: Path) -> None:
+    find_compiler()  # before the derivation and generation, not after them
     spec = _specs(structure)[name]
     symbol = exported_symbol(spec)
     print(f"msrm_sym: generating {name} for {dict(structure.__dict__)} (one-time) into "

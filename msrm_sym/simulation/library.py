@@ -26,7 +26,7 @@ from ..codegen.backends.predicated import chunk_manifest, chunk_source
 from ..codegen.backends.straight_line import EMITTER_OPTIONS
 from ..codegen.manifest import dump_manifest, source_hash
 from ..control.closed_loop import geometry_tick, plant_functions, shared_tick
-from ..runtime.build import build_library
+from ..runtime.build import build_library, find_compiler
 from ..runtime.cache import cache_dir, cached_entry
 from ..runtime.chunk_handle import PredicatedChunkHandle
 from ..runtime.handle import CompiledSpec, FunctionHandle
@@ -129,6 +129,7 @@ class SimulationLibrary:
         return entry_key(self.structure, options)
 
     def _generate(self, out: Path, key: str) -> None:
+        find_compiler()  # before the seconds of generation, not after them
         print(f"msrm_sym: generating the simulation C ({self.substeps} RK4 substeps, "
               f"{self.impedance_form} impedance; one-time, some seconds) into {cache_dir()}",
               file=sys.stderr, flush=True)
@@ -192,6 +193,7 @@ class SharedChunkLibrary:
         self._lib = ctypes.CDLL(str(build_library(directory)))
 
     def _generate(self, out: Path, key: str) -> None:
+        find_compiler()  # before the seconds of generation, not after them
         what = "plant = model" if self.share == "model" else "the plant's geometry = model's"
         print(f"msrm_sym: generating the shared-tick simulation C ({what}; "
               f"{self.substeps} RK4 substeps, {self.impedance_form} impedance; one-time, some "
@@ -277,6 +279,7 @@ class BatchedRollout:
         self._run_columns.restype = ctypes.c_int
 
     def _generate(self, out: Path, key: str) -> None:
+        find_compiler()  # before the seconds of generation, not after them
         tick = plant_functions(self.structure, self.substeps, self.impedance_form)["tick"]
         if self.share == "geometry":  # the plants' geometry is the model's (shared.py)
             tick = geometry_tick(tick, self.structure.n_modules)

@@ -19,11 +19,13 @@ from __future__ import annotations
 import dataclasses
 import threading
 import time
+import warnings
 from typing import Any
 
 import numpy as np
 
 from ...params import MODULE_PARAM_NAMES
+from ...runtime.build import CompilerNotFoundError
 from ...runtime.loader import load
 from ...simulation.chunks import chunk_handle, geometry_is_shared
 from ...simulation.engine import (
@@ -279,6 +281,23 @@ def _run_group(spec: StudySpec, begun: list[tuple]) -> list:
     return batched_records(batch, [b[0] for b in begun], z0, inputs, CHUNK_TICKS)
 
 
+class SingleRolloutWarning(UserWarning):
+    """A study runs its plants one at a time: the batched library is not built and there is
+    no C compiler to build it (the rows are the same, bit for bit, only slower)."""
+
+
+_WARNED_SINGLE = threading.Event()
+
+
+def _warn_single_rollouts(exc: Exception) -> None:
+    """Say once per process that the study falls back to single rollouts, and why."""
+    if not _WARNED_SINGLE.is_set():
+        _WARNED_SINGLE.set()
+        warnings.warn(f"no batched simulation library and {exc}; running the plants one at a "
+                      "time (lanes=1: the same rows, slower)", SingleRolloutWarning,
+                      stacklevel=3)
+
+
 def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
     """Run a batch of tasks (the unit every backend schedules): runs of one compiled tick
     go ``spec.lanes`` at a time through the batched rollout (lanes.py), the rest alone;
@@ -298,9 +317,15 @@ def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
     memo: dict = {}
     for group in groups:
         begun = [_begin(spec, tasks[i], found[i][0], memo) for i in group]
-        for i, b, outcome in zip(group, begun, _run_group(spec, begun)):
+        try:
+            outcomes = _run_group(spec, begun)
+        except CompilerNotFoundError as exc:  # the batched C is not prebuilt: one at a time
+            _warn_single_rollouts(exc)
+            singles = [*group, *singles]
+            continue
+        for i, b, outcome in zip(group, begun, outcomes):
             done[i] = _finish(spec, b[3], *outcome)
-    for i in singles:
+    for i in sorted(singles):
         done[i] = run_one(spec, tasks[i])
     rows, traces = [], []
     for i, task in enumerate(tasks):

@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 
 import msrm_sym as ms
-from msrm_sym.control.step import log_size
 
 #: The bent pose to hold, (kappa, phi) chart [1/m, rad, 1/m, rad]: phi is well defined there.
 Q_EQ = np.array([3.0, 0.5, -2.0, 1.2])
@@ -44,7 +43,7 @@ def design(q_eq: np.ndarray = Q_EQ, model=None):
 def lqr_step(gain: np.ndarray, q_eq: np.ndarray, tau_eq: np.ndarray, n_modules: int):
     """A controller step for ``simulate(engine="python", controller_step=...)``: state-
     feedback LQR around (q_eq, 0, tau_eq); the compiled step's state is passed through."""
-    log = np.zeros(log_size(n_modules))
+    log = ms.defaults("log", n_modules)
     x_eq = np.concatenate([q_eq, np.zeros_like(q_eq)])
 
     def step(t, q, qd, state, q0, params, gains, options, profile, tau_meas):

@@ -8,6 +8,7 @@ from ._version import __version__ as __version__
 from .control.gains import ControlOptions, Gains  # noqa: E402
 from .control.profiles import ParametricProfile, get_profile  # noqa: E402
 from .control.trajectory import Trajectory  # noqa: E402
+from .layout import defaults, vector  # noqa: E402
 from .model import SymbolicModel  # noqa: E402
 from .params import RobotParams  # noqa: E402
 from .runtime import CompiledModel, load  # noqa: E402
@@ -53,8 +54,9 @@ def __dir__() -> list[str]:
 __all__ = [
     "CompiledModel", "ControlOptions", "Gains", "ParametricProfile", "RobotParams", "Scenario",
     "SimulationDiverged",
-    "SimulationResult", "SymbolicModel", "Trajectory", "check_impedance", "get_profile", "load",
+    "SimulationResult", "SymbolicModel", "Trajectory", "check_impedance", "defaults",
+    "get_profile", "load",
     "load_result", "load_scenario", "preset", "repair_profile", "simulate",
     "animate", "equilibrium", "plot_result", "plot_shape", "to_statespace",
-    "montecarlo", "sweep",
+    "montecarlo", "sweep", "vector",
 ]

@@ -38,11 +38,13 @@ from __future__ import annotations
 import functools
 import math
 
+import numpy as np
+
 from .named_vector import INF, Entry, Layout, NamedView
 
 __all__ = ["CONTROLLERS", "INF", "Entry", "Layout", "NamedView", "actuators", "all_layouts",
-           "forces", "gains", "log", "options", "params", "profile", "record", "state",
-           "trajectory"]
+           "defaults", "forces", "gains", "log", "options", "params", "profile", "record",
+           "state", "trajectory", "vector"]
 
 # ============================================================================ the vectors
 _POS = {"low": 0.0, "low_open": True}
@@ -414,3 +416,58 @@ def all_layouts(n_modules: int, max_pulses: int) -> dict[str, Layout]:
              trajectory(n_modules), state(n_modules), log(n_modules),
              record(n_modules), forces(max_pulses))
     return {lay.name: lay for lay in items}
+
+
+#: The layouts whose size depends on the number of modules.
+PER_STRUCTURE: tuple[str, ...] = ("params", "trajectory", "state", "log", "record")
+#: Every vector by name (the functions above; ``forces`` takes MAX_PULSES).
+VECTORS: tuple[str, ...] = ("params", "gains", "options", "actuators", "profile",
+                            "trajectory", "state", "log", "record", "forces")
+
+
+def vector(name: str, n_modules: int = 2) -> Layout:
+    """The layout of the run-time vector ``name`` (:data:`VECTORS`) for ``n_modules``.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`VECTORS`.
+    n_modules : int
+        Number of modules n (for the per-structure vectors, :data:`PER_STRUCTURE`).
+
+    Returns
+    -------
+    Layout
+    """
+    if name not in VECTORS:
+        raise ValueError(f"vector must be one of {list(VECTORS)}, got {name!r}")
+    if name == "forces":
+        return forces(MAX_PULSES)
+    function = globals()[name]
+    return function(n_modules) if name in PER_STRUCTURE else function()
+
+
+def defaults(name: str, n_modules: int = 2) -> np.ndarray:
+    """The default vector ``name`` (``ms.defaults("gains")``): Table 1 gains, Table 2's
+    variable profile, Table 3's parameters, the default actuator limits, the constant set
+    point's trajectory, ... (each entry's default in this module); zeros for the state and
+    the log.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`VECTORS`.
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    numpy.ndarray
+        A new float vector of the layout's size.
+    """
+    lay = vector(name, n_modules)
+    out = np.zeros(lay.size)
+    for entry in lay.entries:  # the outputs (state, log, record) have no defaults: 0
+        if entry.default is not None:
+            out[lay.indices(entry.name)] = entry.default
+    return out

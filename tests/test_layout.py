@@ -183,3 +183,33 @@ def test_cached_slices_and_indices_leave_no_shared_mutable_state():
         idx[0] = 99
     assert lay.indices("mass").tolist() == [lay.index("mass", 0, r) for r in range(2)]
     assert lay == dataclasses.replace(lay) and hash(lay) == hash(dataclasses.replace(lay))
+
+
+def test_every_default_vector_is_reachable_from_ms():
+    """The default vectors lived only in msrm_sym.layout.<name>().defaults(), which no user
+    document mentioned (the README's LQR example imported log_size from an internal
+    module): ms.defaults(name, n) gives each, checked against the paper's tables."""
+    gains = ms.defaults("gains")
+    assert gains[layout.gains().index("K_P")] == 125.0  # Table 1
+    assert gains[layout.gains().index("dt")] == 1e-3
+    params = ms.defaults("params", 3)
+    assert params.size == 9 * 3 + 1 and params[layout.params(3).index("length", repetition=2)] \
+        == 0.15  # Table 3
+    assert ms.defaults("profile")[layout.profile().index("k0")] == 30.0  # Table 2
+    assert np.all(ms.defaults("log", 2) == 0) and ms.defaults("log", 2).size == layout.log(2).size
+    assert ms.vector("state", 4).size == 40
+    with pytest.raises(ValueError, match="vector must be one of"):
+        ms.defaults("gain")
+
+
+def test_gains_round_trip_through_the_step_vector():
+    """Gains had no to_vector (RobotParams has): to_vector(period) is the step's input and
+    from_vector reads one back, checked."""
+    g = ms.Gains(K_P=7.0, sigma=3.0, K_I=50.0)
+    v = g.to_vector(period=5e-4)
+    assert v[layout.gains().index("dt")] == 5e-4 and v[layout.gains().index("K_P")] == 7.0
+    assert ms.Gains.from_vector(v) == g
+    bad = v.copy()
+    bad[layout.gains().index("K_D")] = -1.0
+    with pytest.raises(ValueError, match="K_D"):
+        ms.Gains.from_vector(bad)

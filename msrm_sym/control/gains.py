@@ -103,6 +103,41 @@ class Gains:
             entry = _GAIN_ENTRIES[f.name]
             object.__setattr__(self, f.name, entry.check(getattr(self, f.name), "gain "))
 
+    def to_vector(self, period: float = 1e-3) -> np.ndarray:
+        """The step's run-time ``gains`` vector (msrm_sym.layout.gains order) with the
+        controller period ``period`` [s] in its ``dt`` entry.
+
+        Parameters
+        ----------
+        period : float
+            Controller period dt [s] > 0.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (13,), the input ``gains`` of the controller step.
+        """
+        return gains_vector(self, ControlOptions(period=period))
+
+    @classmethod
+    def from_vector(cls, vector) -> Gains:
+        """The Gains of a ``gains`` vector (:meth:`to_vector`; its ``dt`` entry, the period,
+        is not a gain and is dropped), every entry checked.
+
+        Parameters
+        ----------
+        vector : array_like
+            Shape (13,), msrm_sym.layout.gains order.
+
+        Returns
+        -------
+        Gains
+        """
+        lay = layout.gains()
+        values = lay.view(lay.check_vector(vector, "gains vector"))
+        return cls(**{f.name: float(values[_GAIN_ENTRIES[f.name].name][0])
+                      for f in dataclasses.fields(cls)})
+
     @property
     def stability_margin(self) -> float:
         """nu (eps + lambda) - 0.25, which Eq. 22 needs > 0 for Phi to be positive definite."""

@@ -89,7 +89,13 @@ class _MethodCall:
         raise nonfinite_output_error(self.spec)
 
 
-class CompiledModel(ModelBase):
+#: The single-state numpy methods (mass_matrix, forward_dynamics, ...) at a handle's cost
+#: (runtime/fastcall.py), as a base class in front of ModelBase's; every other call form
+#: goes through ``call``.
+_FastMethods = type("_FastMethods", (), fast_methods(ModelBase, _MethodCall))
+
+
+class CompiledModel(_FastMethods, ModelBase):
     """The model evaluated by the generated C; same methods as ``SymbolicModel``.
 
     The numpy methods (``mass_matrix(q)``, ...) run on private per-thread handles, so
@@ -270,9 +276,3 @@ class CompiledModel(ModelBase):
                 out[start:stop] = view[: stop - start]
         return results
 
-
-# The single-state numpy methods (mass_matrix, forward_dynamics, ...) at a handle's cost
-# (runtime/fastcall.py); every other call form goes through ``call`` as before.
-for _name, _method in fast_methods(ModelBase, _MethodCall).items():
-    setattr(CompiledModel, _name, _method)
-del _name, _method

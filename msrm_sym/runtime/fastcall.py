@@ -18,12 +18,13 @@ only what a handle call does, plus the cheap checks:
   entry is, barring overflow; the full scan only runs to name the offending value);
 * the result is a fresh copy, as from ``call``.
 
-Anything else (another argument form, ``params=``, a call from a thread other than the one
-that built the fast method, whose buffers are not shared) goes to the class's method, so
-results and errors are those of ``call`` exactly (tests/test_fastcall.py).
+Anything else (another argument form, keyword arguments such as ``q=q``, ``params=``, a call
+from a thread other than the one that built the fast method, whose buffers are not shared)
+goes to the class's method, so results and errors are those of ``call`` exactly
+(tests/test_fastcall.py); each method shows its class method's signature.
 
-The methods are made from source text (``exec``) so that each has its class method's own
-argument names (``model.mass_matrix(q=q)`` still works) and no ``*args`` packing.
+The methods reach ``CompiledModel`` as the class attributes of :func:`fast_methods`, a base
+class made with ``type`` (runtime/compiled.py), not by patching the class.
 """
 
 from __future__ import annotations
@@ -37,20 +38,6 @@ import numpy as np
 
 from .fastext import extension
 from .handle import FunctionHandle, check_library_function
-
-_TEMPLATE = """
-def {method}({args}, *, params=None, check=True):
-    if (params is None and {types} and get_ident() == owner):
-{copies}
-        if fn(c0, c1, c2, c3, c4):
-            raise RuntimeError(error)
-        if check and not isfinite(block.dot(ones)):
-            slot.raise_if_not_finite()
-        if out is None:
-            return tuple(slot.results())
-        return float(out[0]) if scalar else out.copy()
-    return general({args}, params=params, check=check)
-"""
 
 
 def _fast_arguments(base_method) -> list[str] | None:
@@ -126,27 +113,35 @@ def _ctypes_method(model, name: str, base, names: list[str], slot_type):
     slot = slot_type(FunctionHandle(model._lib_of(name), spec, None))
     slot.params[...] = model._param_vector
     slot.params_is_model = True
-    namespace = {
-        "get_ident": threading.get_ident, "owner": threading.get_ident(),
-        "ND": np.ndarray, "F64": np.dtype(np.float64), "isfinite": math.isfinite,
-        "fn": slot.fn, "block": slot.block, "ones": slot.ones, "slot": slot,
-        "out": slot.only_output, "scalar": slot.only_scalar,
-        "error": f"{slot.handle.symbol} returned an error",
-        "general": base.__get__(model),
-    }
-    for k, c_arg in enumerate(slot.c_args):
-        namespace[f"c{k}"] = c_arg
-    types = []
-    for k, (arg, shape) in enumerate(zip(names, slot.arg_shapes)):
-        namespace[f"v{k}"], namespace[f"s{k}"] = slot.args[k], shape
-        types.append(f"type({arg}) is ND and {arg}.dtype is F64 and {arg}.shape == s{k}")
-    source = _TEMPLATE.format(
-        method=name, args=", ".join(names), types=" and ".join(types),
-        copies="\n".join(f"        v{k}[...] = {arg}" for k, arg in enumerate(names)))
-    exec(compile(source, f"<msrm_sym fast method {name}>", "exec"), namespace)  # noqa: S102
-    method = namespace[name]
-    method.__doc__ = base.__doc__
+    get_ident, owner = threading.get_ident, threading.get_ident()
+    fn, c_args, block, ones = slot.fn, slot.c_args, slot.block, slot.ones
+    views, shapes, count = slot.args, slot.arg_shapes, len(names)
+    out, scalar, general = slot.only_output, slot.only_scalar, base.__get__(model)
+    error = f"{slot.handle.symbol} returned an error"
+    isfinite, ndarray, float64 = math.isfinite, np.ndarray, np.dtype(np.float64)
+
+    def method(*args, params=None, check=True, **keywords):
+        if params is None and not keywords and len(args) == count and get_ident() == owner:
+            for value, shape in zip(args, shapes):
+                if type(value) is not ndarray or value.dtype is not float64 or (
+                        value.shape != shape):
+                    break
+            else:
+                for view, value in zip(views, args):
+                    view[...] = value
+                if fn(*c_args):
+                    raise RuntimeError(error)
+                if check and not isfinite(block.dot(ones)):
+                    slot.raise_if_not_finite()
+                if out is None:
+                    return tuple(slot.results())
+                return float(out[0]) if scalar else out.copy()
+        return general(*args, params=params, check=check, **keywords)
+
+    method.__name__, method.__doc__ = name, base.__doc__
     method.__qualname__ = f"{type(model).__name__}.{name}"
+    method.__signature__ = inspect.signature(general)  # the class method's argument names
+    method.__wrapped__ = base
     return method
 
 

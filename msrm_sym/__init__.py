@@ -34,6 +34,7 @@ _LAZY = {
     "montecarlo": "msrm_sym.analysis.studies",
     "sweep": "msrm_sym.analysis.studies",
     "animate": "msrm_sym.analysis.animation",
+    "identify": "msrm_sym.analysis.identification",
 }
 
 
@@ -58,5 +59,5 @@ __all__ = [
     "get_profile", "load",
     "load_result", "load_scenario", "preset", "repair_profile", "simulate",
     "animate", "equilibrium", "plot_result", "plot_shape", "to_statespace",
-    "montecarlo", "sweep", "vector",
+    "identify", "montecarlo", "sweep", "vector",
 ]

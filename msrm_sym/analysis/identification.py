@@ -1,0 +1,313 @@
+"""Identification of a robot's dynamic parameters from logged motion: weighted least squares
+on the linear-in-parameters regressor of the Euler-Lagrange equations.
+
+``ms.identify(run)`` fits masses, stiffnesses, inertias and damping coefficients
+(symbolic/regressor.py: ``M(q) qdd + h(q, qd) = Y(q, qd, qdd) theta``) to a log of the
+configuration q and the generalized force that drove it (the actuation tau_c plus any known
+external load tau_e). The geometry (module lengths, tendon radii) and gravity are known.
+
+* **Derivatives.** With the velocity logged (a ``SimulationResult``, or ``qd`` in the data)
+  each equation is taken at the middle of a sample interval, where a zero-order-hold force
+  acts: q and qd the interval's means, qdd = (qd_(k+1) - qd_k) / dt, tau the held value (exact
+  to O(dt^2)); an interval across which a run's tip force switches on or off is left out
+  (the plant felt part of each side). From q alone, q, qd and qdd come from a Savitzky-Golay filter
+  (``scipy.signal.savgol_filter``, ``pip install msrm_sym[identify]``) of ``window`` samples.
+* **Weights.** Each coordinate's equations are scaled by the inverse RMS of its force, so
+  that curvature and bending-plane rows count alike.
+* **What is not identifiable is said, not fitted.** A parameter whose regressor column
+  contributes less than ``1e-6`` of the data (it does not enter this chart's dynamics, as
+  ``k_phi`` in the curvature vector, or the data does not excite it, as an inertia in
+  quasi-static data), or that lies in the near null space of the scaled regressor (condition
+  number over ``1e8``), is kept at the robot's value and reported with the reason.
+* **Uncertainty.** Standard errors and the correlation matrix from the weighted residuals'
+  variance times (A^T A)^-1 (the Fisher information of white equation errors); 95 %
+  intervals by the normal quantile. Noise on q enters the regressor itself, so with filtered
+  derivatives the intervals are optimistic (an output-error refinement would correct that;
+  not part of this estimator).
+
+Shared by default: one value per parameter for every module, as RobotParams models
+identical modules (``per_module=True`` fits each module's own).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+
+from ..params import RobotParams
+from ..simulation.result import SimulationResult
+from ..symbolic.model_functions import Structure
+from ..symbolic.regressor import DYNAMIC_PARAMETERS, dynamic_indices, regressor_function
+
+__all__ = ["Identification", "identify"]
+
+#: A parameter contributing less than this share of the data's force is not excited by it.
+CONTRIBUTION_TOL = 1e-6
+#: Scaled regressor condition numbers above this leave the weakest direction unidentified.
+CONDITION_TOL = 1e8
+#: z of the two-sided 95 % normal interval.
+Z95 = 1.959963984540054
+#: Fewest samples an identification takes.
+MIN_SAMPLES = 20
+
+
+@dataclasses.dataclass(frozen=True)
+class Identification:
+    """The result of :func:`identify`.
+
+    Parameters
+    ----------
+    names : tuple of str
+        The fitted parameters (``mass``, or ``mass_2`` with ``per_module``), in order.
+    estimate, std_error : numpy.ndarray
+        Their estimates and standard errors (SI units, the layout's).
+    correlation : numpy.ndarray
+        (p, p) correlation matrix of the estimates.
+    not_identifiable : dict
+        Requested parameter -> why it was not fitted (kept at the robot's value).
+    params : RobotParams or None
+        The robot with the fitted values (shared fit), else None.
+    plant_vector : numpy.ndarray
+        The full parameter vector with the fitted values (RobotParams.vector_names order).
+    residual_rms : float
+        RMS of the weighted equation residuals (the weights make it dimensionless).
+    samples : int
+        Equations per coordinate used.
+    """
+
+    names: tuple[str, ...]
+    estimate: np.ndarray
+    std_error: np.ndarray
+    correlation: np.ndarray
+    not_identifiable: dict
+    params: RobotParams | None
+    plant_vector: np.ndarray
+    residual_rms: float
+    samples: int
+
+    def interval(self, name: str) -> tuple[float, float]:
+        """The 95 % interval of parameter ``name``."""
+        k = self.names.index(name)
+        half = Z95 * self.std_error[k]
+        return float(self.estimate[k] - half), float(self.estimate[k] + half)
+
+    def summary(self) -> str:
+        """A table of estimates with 95 % intervals, and what was not identifiable."""
+        lines = [f"identified from {self.samples} samples (weighted residual RMS "
+                 f"{self.residual_rms:.3g}):"]
+        for k, name in enumerate(self.names):
+            lo, hi = self.interval(name)
+            lines.append(f"  {name:<14} {self.estimate[k]:.6g}  95 % [{lo:.6g}, {hi:.6g}]")
+        for name, why in self.not_identifiable.items():
+            lines.append(f"  {name:<14} not identifiable: {why}")
+        return "\n".join(lines)
+
+
+def _series(data, robot, chart):
+    """(t, q, qd or None, tau, robot, chart, held) from a SimulationResult or a mapping;
+    ``held`` (N - 1,) marks the intervals over which the known force is constant (None: all):
+    across a pulse edge the plant felt part of each side."""
+    if isinstance(data, SimulationResult):
+        sc = data.scenario
+        held = (np.diff(data.force, axis=0) == 0).all(axis=1)
+        return (data.t, data.q, data.qd, data.tau_c + data.tau_e,
+                sc.robot if robot is None else robot,
+                sc.parametrisation if chart is None else chart, held)
+    if not isinstance(data, Mapping):
+        raise ValueError("data must be a SimulationResult or a mapping with t, q, tau (and "
+                         f"optionally qd), got {type(data).__name__}")
+    missing = [k for k in ("t", "q", "tau") if k not in data]
+    if missing:
+        raise ValueError(f"data lacks {missing}: it needs t (N,), q (N, 2n), tau (N, 2n) "
+                         "and optionally qd (N, 2n)")
+    if robot is None:
+        raise ValueError("robot= is needed with logged arrays: the geometry (lengths, tendon "
+                         "radii) and gravity are known, not fitted")
+    return (data["t"], data["q"], data.get("qd"), data["tau"], robot,
+            "kappa_phi" if chart is None else chart, None)
+
+
+def _checked(t, q, qd, tau, n: int):
+    t = np.asarray(t, dtype=float)
+    arrays = {"q": q, "tau": tau} | ({} if qd is None else {"qd": qd})
+    out = {}
+    if t.ndim != 1 or t.size < MIN_SAMPLES:
+        raise ValueError(f"t must be a 1-D series of at least {MIN_SAMPLES} samples, got "
+                         f"shape {t.shape}")
+    for name, value in arrays.items():
+        a = np.asarray(value, dtype=float)
+        if a.shape != (t.size, 2 * n):
+            raise ValueError(f"{name} must have shape ({t.size}, {2 * n}) (one row per "
+                             f"sample, 2n = {2 * n} columns), got {a.shape}")
+        out[name] = a
+    for name, a in (("t", t), *out.items()):
+        if not np.isfinite(a).all():
+            row = int(np.argwhere(~np.isfinite(a))[0][0])
+            raise ValueError(f"{name} holds a non-finite value at sample {row}: remove or "
+                             "interpolate the gap first")
+    dt = np.diff(t)
+    if not (dt > 0).all():
+        raise ValueError(f"t must increase strictly (sample {int(np.argmin(dt > 0)) + 1} "
+                         "does not)")
+    if np.ptp(dt) > 1e-6 * dt.mean():
+        raise ValueError(f"t must be evenly sampled (steps from {dt.min():.6g} to "
+                         f"{dt.max():.6g} s); resample the log first")
+    return t, out["q"], out.get("qd"), out["tau"], float(dt.mean())
+
+
+def _equations(t, q, qd, tau, dt: float, window: int, held):
+    """(q, qd, qdd, tau) at the points where the equations are taken (module doc), without
+    the intervals where ``held`` is False."""
+    if qd is not None:
+        keep = slice(None) if held is None else held
+        return ((q[1:] + q[:-1])[keep] / 2, (qd[1:] + qd[:-1])[keep] / 2,
+                np.diff(qd, axis=0)[keep] / dt, tau[:-1][keep])
+    try:
+        from scipy.signal import savgol_filter
+    except ImportError:  # pragma: no cover - scipy comes with the dev and identify extras
+        raise ImportError("identification from q alone needs scipy's Savitzky-Golay filter: "
+                          "pip install msrm_sym[identify]") from None
+    if window % 2 == 0 or window < 5 or window > q.shape[0]:
+        raise ValueError(f"window must be an odd number of samples in [5, {q.shape[0]}], got "
+                         f"{window}")
+    smooth = [savgol_filter(q, window, 3, deriv=d, delta=dt, axis=0) for d in (0, 1, 2)]
+    edge = window // 2  # the filter's ends are extrapolations
+    keep = np.ones(q.shape[0], dtype=bool)
+    keep[:edge] = keep[-edge:] = False
+    if held is not None:  # samples within a window of a force edge see both sides
+        for k in np.nonzero(~held)[0]:
+            keep[max(k - edge, 0): k + edge + 2] = False
+    return (*(s[keep] for s in smooth), tau[keep])
+
+
+def identify(data: SimulationResult | Mapping, *, robot: RobotParams | None = None,
+             fit: Sequence[str] | None = None, chart: str | None = None,
+             per_module: bool = False, window: int = 51) -> Identification:
+    """Fit dynamic parameters to logged motion (module doc).
+
+    Parameters
+    ----------
+    data : SimulationResult or mapping
+        A run (its q, qd and tau_c + tau_e), or arrays ``t`` (N,) [s], ``q`` (N, 2n),
+        ``tau`` (N, 2n) [N m^2 | N m] (the generalized force: actuation and known loads)
+        and optionally ``qd`` (N, 2n); evenly sampled, finite.
+    robot : RobotParams, optional
+        The known geometry and gravity, and the values of the parameters not fitted
+        (default: a run's scenario robot; required with arrays).
+    fit : sequence of str, optional
+        Names from DYNAMIC_PARAMETERS (default: all seven).
+    chart : {"kappa_phi", "curvature_vector"}, optional
+        The chart of q (default: a run's; ``"kappa_phi"`` for arrays).
+    per_module : bool
+        Fit each module's own value (``mass_1``, ``mass_2``, ...) instead of one shared one.
+    window : int
+        Savitzky-Golay window [samples] when the data has no velocity.
+
+    Returns
+    -------
+    Identification
+    """
+    t, q, qd, tau, robot, chart, held = _series(data, robot, chart)
+    if not isinstance(robot, RobotParams):
+        raise ValueError(f"robot must be a msrm_sym.RobotParams, got {type(robot).__name__}")
+    n = robot.n_modules
+    fit = tuple(DYNAMIC_PARAMETERS if fit is None else fit)
+    unknown = sorted(set(fit) - set(DYNAMIC_PARAMETERS))
+    if unknown or not fit:
+        raise ValueError(f"fit must name parameters of {list(DYNAMIC_PARAMETERS)}, got "
+                         f"{unknown or 'none'}")
+    t, q, qd, tau, dt = _checked(t, q, qd, tau, n)
+    q, qd, qdd, tau = _equations(t, q, qd, tau, dt, window, held)
+    p_nominal = robot.to_vector()
+    regressor = regressor_function(Structure.of(robot, chart)).map(q.shape[0])
+    y, tau_0 = (np.asarray(v) for v in regressor(q.T, qd.T, qdd.T, ca.DM(p_nominal)))
+    nq, m = 2 * n, q.shape[0]
+    # (m, nq, 7n): the regressor of every equation; columns module after module
+    y = y.reshape(nq, m, -1).transpose(1, 0, 2)
+    rhs = tau - tau_0.T
+    columns, names, owners = [], [], []
+    theta_nominal = p_nominal[dynamic_indices(n)].reshape(n, len(DYNAMIC_PARAMETERS))
+    for j, name in enumerate(DYNAMIC_PARAMETERS):
+        per = [y[:, :, i * len(DYNAMIC_PARAMETERS) + j] for i in range(n)]
+        if name not in fit:  # known: its force moves to the right-hand side
+            for i in range(n):
+                rhs = rhs - per[i] * theta_nominal[i, j]
+            continue
+        if per_module:
+            columns += per
+            names += [f"{name}_{i + 1}" for i in range(n)]
+            owners += [(name, (i,)) for i in range(n)]
+        else:
+            columns.append(sum(per))
+            names.append(name)
+            owners.append((name, tuple(range(n))))
+    weight = 1.0 / np.maximum(np.sqrt(np.mean(rhs**2, axis=0)), 1e-300)  # per coordinate
+    a = np.stack([(c * weight).ravel() for c in columns], axis=1)
+    b = (rhs * weight).ravel()
+    nominal = np.array([theta_nominal[i[0], DYNAMIC_PARAMETERS.index(nm)]
+                        for nm, i in owners])
+    not_identifiable = {}
+    scale = np.linalg.norm(b)
+    norms = np.linalg.norm(a, axis=0)
+    # the nominal value is a parameter's size; where it is 0 (the damping of a conservative
+    # model) a first fit on the columns that enter at all gives it
+    entering = norms > 0
+    first = np.zeros(len(names))
+    if entering.any():
+        first[entering] = np.linalg.lstsq(a[:, entering] / norms[entering], b,
+                                          rcond=None)[0] / norms[entering]
+    keep = []
+    for k, name in enumerate(names):
+        size = abs(nominal[k]) if nominal[k] != 0 else abs(first[k])
+        contribution = norms[k] * size / scale
+        if contribution < CONTRIBUTION_TOL:
+            not_identifiable[name] = (f"its force is below {CONTRIBUTION_TOL:g} of the data's "
+                                      "(it does not enter this chart's dynamics, or this "
+                                      "data does not excite it)")
+        else:
+            keep.append(k)
+    while keep:
+        scaled = a[:, keep] / np.linalg.norm(a[:, keep], axis=0)
+        s, vt = np.linalg.svd(scaled, full_matrices=False)[1:]
+        if s[-1] > s[0] / CONDITION_TOL:
+            break
+        weakest = keep[int(np.argmax(np.abs(vt[-1])))]
+        partner = [names[keep[i]] for i in np.argsort(-np.abs(vt[-1]))[:2]
+                   if keep[i] != weakest]
+        not_identifiable[names[weakest]] = (
+            "indistinguishable in this data from " + ", ".join(partner)
+            + f" (scaled regressor condition {s[0] / s[-1]:.3g})")
+        keep.remove(weakest)
+    if not keep:
+        raise ValueError(f"none of {list(names)} is identifiable from this data: "
+                         f"{not_identifiable}")
+    a_fit = a[:, keep]
+    estimate, *_ = np.linalg.lstsq(a_fit, b, rcond=None)
+    residual = b - a_fit @ estimate
+    dof = max(b.size - len(keep), 1)
+    covariance = (residual @ residual / dof) * np.linalg.inv(a_fit.T @ a_fit)
+    std = np.sqrt(np.diag(covariance))
+    correlation = covariance / np.outer(std, std)
+    vector = p_nominal.copy()
+    lay_index = dynamic_indices(n)
+    for k, value in zip(keep, estimate):
+        name, modules = owners[k]
+        for i in modules:
+            vector[lay_index[i * len(DYNAMIC_PARAMETERS) + DYNAMIC_PARAMETERS.index(name)]] = \
+                value
+    params = None
+    if not per_module:
+        changes = {names[k]: float(v) for k, v in zip(keep, estimate)}
+        try:
+            params = dataclasses.replace(robot, **changes)
+        except ValueError:  # a fitted value outside RobotParams' range: the vector only
+            params = None
+    return Identification(
+        names=tuple(names[k] for k in keep), estimate=estimate, std_error=std,
+        correlation=correlation, not_identifiable=not_identifiable, params=params,
+        plant_vector=vector, residual_rms=float(math.sqrt(residual @ residual / b.size)),
+        samples=m)

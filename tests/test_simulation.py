@@ -96,7 +96,8 @@ def test_scenario_validation_names_the_key(overrides, match):
 def test_scenario_file_errors(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[run]\nduraton = 3.0\n")
-    with pytest.raises(ValueError, match=r"unknown key run.duraton; valid keys"):
+    with pytest.raises(ValueError,
+                       match=r"unknown key run.duraton \(did you mean 'duration'\?\); valid"):
         load_scenario(bad)
     bad.write_text("[plant]\nx = 1\n")
     with pytest.raises(ValueError, match=r"unknown scenario section \[plant\]"):

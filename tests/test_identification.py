@@ -132,3 +132,41 @@ def test_bad_data_is_refused_by_name(change, message):
         ms.identify(data, robot=ms.RobotParams())
     with pytest.raises(ValueError, match="fit must name"):
         ms.identify(run, fit=["mass", "length"])
+
+
+def test_the_command_line_identifies_a_saved_run_and_a_csv_log(tmp_path, capsys):
+    """msrm-sym identify DATA --fit ... --out DIR: from a saved run (.npz) and from a CSV
+    log (t, q_*, qd_*, tau_*), the fitted robot TOML and the estimates' JSON; a CSV without
+    its tau columns is bad input (exit 2, one line)."""
+    import json
+
+    from msrm_sym.cli import main
+
+    plant = ms.RobotParams(mass=0.3, k_psi=0.4, J_psi=5.6e-3)
+    run = ms.simulate("excite", plant_params=plant.to_vector())
+    run.to_npz(tmp_path / "run.npz")
+    assert main(["identify", str(tmp_path / "run.npz"), "--fit", "mass,k_psi,J_psi",
+                 "--out", str(tmp_path / "a")]) == 0
+    fitted = ms.RobotParams.load_toml(tmp_path / "a" / "identified.toml")
+    assert fitted.mass == pytest.approx(0.3, rel=1e-4) and fitted.k_phi == 1.0
+    record = json.loads((tmp_path / "a" / "identification.json").read_text())
+    assert record["names"] == ["mass", "k_psi", "J_psi"] and record["samples"] > 3000
+
+    cols = {"t": run.t[:, None], "q": run.q, "qd": run.qd, "tau": run.tau_c + run.tau_e}
+    header = ["t"] + [f"{k}_{j + 1}" for k in ("q", "qd", "tau") for j in range(4)]
+    table = np.hstack([cols[k] for k in ("t", "q", "qd", "tau")])
+    np.savetxt(tmp_path / "log.csv", table, delimiter=",", header=",".join(header),
+               comments="")
+    ms.RobotParams().save_toml(tmp_path / "robot.toml")
+    assert main(["identify", str(tmp_path / "log.csv"), "--robot", str(tmp_path / "robot.toml"),
+                 "--fit", "mass,k_psi,J_psi", "--out", str(tmp_path / "b")]) == 0
+    fitted = ms.RobotParams.load_toml(tmp_path / "b" / "identified.toml")
+    assert fitted.J_psi == pytest.approx(5.6e-3, rel=1e-3)
+    capsys.readouterr()
+
+    np.savetxt(tmp_path / "bad.csv", table[:, :9], delimiter=",", header=",".join(header[:9]),
+               comments="")
+    assert main(["identify", str(tmp_path / "bad.csv"), "--robot", str(tmp_path / "robot.toml"),
+                 "--out", str(tmp_path / "c")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "tau_1" in err and "\n" not in err

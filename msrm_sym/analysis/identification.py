@@ -14,11 +14,12 @@ external load tau_e). The geometry (module lengths, tendon radii) and gravity ar
   (``scipy.signal.savgol_filter``, ``pip install msrm_sym[identify]``) of ``window`` samples.
 * **Weights.** Each coordinate's equations are scaled by the inverse RMS of its force, so
   that curvature and bending-plane rows count alike.
-* **What is not identifiable is said, not fitted.** A parameter whose regressor column
-  contributes less than ``1e-6`` of the data (it does not enter this chart's dynamics, as
-  ``k_phi`` in the curvature vector, or the data does not excite it, as an inertia in
-  quasi-static data), or that lies in the near null space of the scaled regressor (condition
-  number over ``1e8``), is kept at the robot's value and reported with the reason.
+* **What is not identifiable is said, not fitted.** A parameter whose regressor column is 0
+  (it does not enter this chart's dynamics, as ``k_phi`` in the curvature vector), whose
+  force at its nominal value is below ``1e-6`` of the data's (the data does not excite it,
+  as an inertia in quasi-static data), or that lies in the near null space of the scaled
+  regressor (condition number over ``1e8``), is kept at the robot's value and reported
+  with the reason.
 * **Uncertainty.** Standard errors and the correlation matrix from the weighted residuals'
   variance times (A^T A)^-1 (the Fisher information of white equation errors); 95 %
   intervals by the normal quantile. Noise on q enters the regressor itself, so with filtered
@@ -38,6 +39,7 @@ from collections.abc import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
+from .. import layout
 from ..params import RobotParams
 from ..simulation.result import SimulationResult
 from ..symbolic.model_functions import Structure
@@ -70,7 +72,9 @@ class Identification:
     not_identifiable : dict
         Requested parameter -> why it was not fitted (kept at the robot's value).
     params : RobotParams or None
-        The robot with the fitted values (shared fit), else None.
+        The robot with the fitted values (shared fit; a value below a parameter's lower
+        bound of 0, as a damping of -1e-7, at that bound), else None (per-module fit, or a
+        value RobotParams refuses).
     plant_vector : numpy.ndarray
         The full parameter vector with the fitted values (RobotParams.vector_names order).
     residual_rms : float
@@ -253,21 +257,16 @@ def identify(data: SimulationResult | Mapping, *, robot: RobotParams | None = No
     not_identifiable = {}
     scale = np.linalg.norm(b)
     norms = np.linalg.norm(a, axis=0)
-    # the nominal value is a parameter's size; where it is 0 (the damping of a conservative
-    # model) a first fit on the columns that enter at all gives it
-    entering = norms > 0
-    first = np.zeros(len(names))
-    if entering.any():
-        first[entering] = np.linalg.lstsq(a[:, entering] / norms[entering], b,
-                                          rcond=None)[0] / norms[entering]
     keep = []
     for k, name in enumerate(names):
-        size = abs(nominal[k]) if nominal[k] != 0 else abs(first[k])
-        contribution = norms[k] * size / scale
-        if contribution < CONTRIBUTION_TOL:
-            not_identifiable[name] = (f"its force is below {CONTRIBUTION_TOL:g} of the data's "
-                                      "(it does not enter this chart's dynamics, or this "
-                                      "data does not excite it)")
+        # a parameter's force at its nominal size; a nominal 0 (the damping of a
+        # conservative model) is fitted unless its column is 0, as the conditioning decides
+        contribution = norms[k] * (abs(nominal[k]) if nominal[k] != 0 else 1.0) / scale
+        if norms[k] == 0 or contribution < CONTRIBUTION_TOL:
+            not_identifiable[name] = (
+                "it does not enter this chart's dynamics" if norms[k] == 0 else
+                f"its force is below {CONTRIBUTION_TOL:g} of the data's (this data does not "
+                "excite it)")
         else:
             keep.append(k)
     while keep:
@@ -301,7 +300,11 @@ def identify(data: SimulationResult | Mapping, *, robot: RobotParams | None = No
                 value
     params = None
     if not per_module:
-        changes = {names[k]: float(v) for k, v in zip(keep, estimate)}
+        changes = {}
+        for k, v in zip(keep, estimate):
+            entry = layout.params().entry(names[k])
+            # a damping of a conservative plant comes out as -1e-7: 0, its bound
+            changes[names[k]] = max(float(v), entry.low) if not entry.low_open else float(v)
         try:
             params = dataclasses.replace(robot, **changes)
         except ValueError:  # a fitted value outside RobotParams' range: the vector only

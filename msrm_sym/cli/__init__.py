@@ -1,6 +1,6 @@
 """The ``msrm-sym`` command line: one module per subcommand (``codegen``, ``summary``,
 ``simulate``, ``reproduce``, ``montecarlo``, ``sweep``, ``check-impedance``, ``pil``,
-``cache``), each
+``identify``, ``cache``), each
 with ``HELP``, ``add_arguments(parser)`` and ``run(args) -> status``; the arguments they share
 are cli/arguments.py, the exit statuses cli/contract.py.
 
@@ -20,6 +20,7 @@ from . import (
     cache,
     check_impedance,
     codegen,
+    identify,
     montecarlo,
     pil,
     reproduce,
@@ -35,7 +36,8 @@ __all__ = ["SUBCOMMANDS", "build_parser", "main"]
 #: Subcommand name -> its module, in the order of ``msrm-sym --help``.
 SUBCOMMANDS = {"codegen": codegen, "summary": summary, "simulate": simulate,
                "reproduce": reproduce, "montecarlo": montecarlo, "sweep": sweep,
-               "check-impedance": check_impedance, "pil": pil, "cache": cache}
+               "check-impedance": check_impedance, "pil": pil, "identify": identify,
+               "cache": cache}
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -101,8 +101,9 @@ from .scenario_io import (
     scenario_to_dict,
 )
 
-#: The scenarios shipped in msrm_sym/data, by name: the paper's, and circle tracking.
-SHIPPED: tuple[str, ...] = ("paper", "circle")
+#: The scenarios shipped in msrm_sym/data, by name: the paper's, circle tracking and an
+#: excitation for identification.
+SHIPPED: tuple[str, ...] = ("paper", "circle", "excite")
 #: The parametrisations the simulator runs (divergence bounds per chart, divergence.py).
 SIMULATED_PARAMETRISATIONS: tuple[str, ...] = ("kappa_phi", "curvature_vector")
 #: The paper's start (Sec. 5), [kappa_1, phi_1, kappa_2, phi_2]; for n modules the default

@@ -10,6 +10,7 @@ from __future__ import annotations
 import abc
 import math
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -64,6 +65,13 @@ def nonfinite_output_error(spec: FunctionSpec) -> ValueError:
     itself, which its description names (e.g. J_AC at zero curvature)."""
     return ValueError(f"{spec.name} ({spec.description}): the result is not finite at this "
                       "input")
+
+
+class OutputMatrices(NamedTuple):
+    """The output matrices of :meth:`ModelBase.output_matrices` [m per unit of x]."""
+
+    tip: np.ndarray
+    cables: np.ndarray
 
 
 class ModelBase(abc.ABC):
@@ -217,10 +225,13 @@ class ModelBase(abc.ABC):
         """
         return self.call("linearized_dynamics", q, qd, tau, params=params, check=check)
 
-    def output_matrices(self, q, *, params=None, check: bool = True):
-        """(C_tip (3, 4n), C_cables (3n, 4n)): d(tip position)/dx and d(cable lengths)/dx,
-        x = (q, qd); cables row-major (l_11, l_12, l_13, l_21, ...) [m per unit of x]."""
-        return self.call("output_matrices", q, params=params, check=check)
+    def output_matrices(self, q, *, params=None, check: bool = True) -> OutputMatrices:
+        """``OutputMatrices(tip (3, 4n), cables (3n, 4n))``: d(tip position)/dx and d(cable
+        lengths)/dx, x = (q, qd); cables row-major (l_11, l_12, l_13, l_21, ...) [m per unit
+        of x]; a leading N for a stack of q. Unpacks as the pair ``c_tip, c_cables``."""
+        return OutputMatrices(*self.call("output_matrices", q, params=params, check=check))
+
+    output_matrices.fast_path = False  # a named result, not the generated outputs' tuple
 
     def backbone(self, q, s=None, *, params=None, check: bool = True) -> np.ndarray:
         """Points [m] of every module's arc at normalised arc lengths ``s`` (world frame).

@@ -128,13 +128,15 @@ def _same(a, b) -> bool:
 
 
 def test_extension_methods_are_bit_identical_to_the_handle(model):
-    """Every function of the plain form (vector, non-square matrix and scalar ports; one and
-    two outputs) gives the handle's bits, in user shape (a transposed copy of C's
+    """Every function of the plain form (vector, non-square matrix and scalar ports) gives
+    the handle's bits, in user shape (a transposed copy of C's
     column-major matrices would show on the non-square ones), checked and unchecked."""
     _extension_or_skip()
     functions = _plain_functions(model)
     assert {"mass_matrix", "forward_dynamics", "configuration_from_cables",
-            "module_tip_positions", "output_matrices", "kinetic_energy"} <= set(functions)
+            "module_tip_positions", "kinetic_energy"} <= set(functions)
+    assert "output_matrices" not in functions  # a named result: the general path (two
+    # outputs through FastCall: the heap test below builds one)
     rng = np.random.default_rng(17)
     for name, spec in functions.items():
         for _ in range(3):

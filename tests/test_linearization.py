@@ -156,3 +156,19 @@ def test_to_statespace_output_groups_in_the_curvature_vector_chart():
     np.testing.assert_array_equal(sys.C[4:], model.output_matrices(np.zeros(4))[1])
     # the straight pose is an equilibrium with zero actuation in this chart (N(0) = 0)
     np.testing.assert_allclose(ms.equilibrium(np.zeros(4), model=model), 0.0, atol=1e-15)
+
+
+def test_output_matrices_are_a_named_result_and_the_statespace_has_a_name():
+    """output_matrices returned an unnamed tuple and to_statespace had no default name: the
+    result is OutputMatrices(tip, cables), still unpacking as the pair, and the system is
+    called "msrm"."""
+    from msrm_sym.facade import OutputMatrices
+
+    q = np.array([0.3, 0.1, 0.2, 0.4])
+    m = ms.load()
+    result = m.output_matrices(q)
+    assert isinstance(result, OutputMatrices)
+    c_tip, c_cables = result
+    assert result.tip is c_tip and c_tip.shape == (3, 8) and result.cables.shape == (6, 8)
+    pytest.importorskip("control")
+    assert ms.to_statespace(q).name == "msrm"

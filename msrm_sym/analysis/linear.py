@@ -51,6 +51,11 @@ def equilibrium(q, *, model=None, tip_force=None, params=None) -> np.ndarray:
         External force on the last module tip [N].
     params : array_like, optional
         Parameter vector replacing the model's.
+
+    Returns
+    -------
+    numpy.ndarray
+        tau (2n,) [N m^2 | N m]: N(q) - J_lin(q)^T F.
     """
     model = _default_model(model)
     tau = np.asarray(model.potential_forces(q, params=params), dtype=float)
@@ -88,7 +93,7 @@ def signal_names(model) -> dict[str, list[str]]:
 
 
 def to_statespace(q, qd=None, tau=None, *, model=None, outputs=("q", "tip"), tip_force=None,
-                  params=None, name: str | None = None):
+                  params=None, name: str = "msrm"):
     """The dynamics linearised at (q, qd, tau) as a ``control.StateSpace``.
 
     States x = (q, qd) - (q*, qd*), inputs u = tau - tau*, outputs y - y* (deviations from
@@ -113,8 +118,14 @@ def to_statespace(q, qd=None, tau=None, *, model=None, outputs=("q", "tip"), tip
         Constant tip load [N] of the operating point (only used for the default tau).
     params : array_like, optional
         Parameter vector replacing the model's.
-    name : str, optional
-        System name for python-control.
+    name : str
+        System name for python-control (default ``"msrm"``).
+
+    Returns
+    -------
+    control.StateSpace
+        A, B of ``model.linearize``, C of the output groups, D = 0, with named states,
+        inputs and outputs.
     """
     control = _control_module()
     model = _default_model(model)

@@ -174,7 +174,7 @@ def fast_methods(base_class, slot_type) -> dict:
     """``{name: FastMethod}`` for every method of ``base_class`` of the plain form."""
     out = {}
     for name, member in vars(base_class).items():
-        if inspect.isfunction(member) and not name.startswith("_") and (
-                _fast_arguments(member) is not None):
+        if inspect.isfunction(member) and not name.startswith("_") and getattr(
+                member, "fast_path", True) and _fast_arguments(member) is not None:
             out[name] = FastMethod(member, slot_type)
     return out

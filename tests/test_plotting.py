@@ -75,3 +75,29 @@ def test_reproduce_reports_progress(tmp_path, monkeypatch):
     expected = (reproduce_module.N_RUNS + 1 - reproduce_module.N_FINE_RUNS
                 + reproduce_module.tracking.n_step_runs())
     assert bar.total == expected and bar.n == bar.total
+
+
+def test_a_users_figures_carry_no_paper_figure_numbers():
+    """plot_result and the simulate command titled a user's run "Fig. 7" (the paper's
+    number), cable axes showed an offset ("+1.5e2" above the axis), and Fig. 5 of a run
+    without forces was an empty flat line."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import msrm_sym as ms
+    from msrm_sym.analysis import figures
+
+    run = ms.simulate("paper", duration=0.3, forces=[], controller="sm")
+    for kind in ("tip_error", "torques", "cables", "q"):
+        fig = ms.plot_result(run, kind)
+        titles = [fig._suptitle.get_text() if fig._suptitle else ""] + [
+            ax.get_title() for ax in fig.axes]
+        assert not any("Fig." in t for t in titles), (kind, titles)
+        if kind != "q":
+            assert any("SM" in t for t in titles), (kind, titles)
+        if kind == "cables":
+            fig.canvas.draw()
+            assert all(ax.yaxis.get_offset_text().get_text() == "" for ax in fig.axes)
+    fig = figures.fig05_forces(run, numbered=False)
+    assert any("no external force" in t.get_text() for t in fig.axes[0].texts)
+    assert "Fig. 5" in figures.fig05_forces(run).axes[0].get_title()  # the reproduction's

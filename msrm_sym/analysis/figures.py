@@ -107,6 +107,18 @@ def _finish(fig: Figure, out, stem: str, fmt: str, dpi: int, layout: bool = True
     return _save(fig, out, f"{stem}.{fmt}", layout, dpi)
 
 
+def _title(number: int, text: str, numbered: bool, runs: dict | None = None) -> str:
+    """``Fig. <number>: <text>`` in the reproduction (``numbered``); a user's run is titled
+    by its own scenario and controller instead of a paper figure number."""
+    if numbered:
+        return f"Fig. {number}: {text}"
+    if runs:
+        label = ", ".join(f"{name} ({run.scenario.controller.upper()})" if name != (
+            run.scenario.controller.upper()) else name for name, run in runs.items())
+        return f"{text[0].upper()}{text[1:]}: {label}"
+    return f"{text[0].upper()}{text[1:]}"
+
+
 def _module_grid(n: int, height: float = 2.2):
     """n rows (modules) x 2 columns (kappa_i, phi_i), shared time axis."""
     fig, axes = plt.subplots(n, 2, figsize=(9, 1.0 + height * n), sharex=True, squeeze=False)
@@ -123,16 +135,22 @@ def _n_of(runs: dict) -> int:
     return ns.pop()
 
 
-def fig05_forces(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
-    """Fig. 5: the tip force pulses of each run [N]."""
+def fig05_forces(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
+                 numbered: bool = True):
+    """Fig. 5: the tip force pulses of each run [N] (``numbered`` False: titled by the
+    runs, not the paper's figure number); a note instead of flat lines without forces."""
     runs = as_runs(runs)
     fig, ax = plt.subplots(figsize=(7, 3))
+    if not any(run.scenario.forces for run in runs.values()):
+        ax.text(0.5, 0.5, "no external force in this scenario", ha="center", va="center",
+                transform=ax.transAxes)
     styles = ("-", "--", ":", "-.")
     for j, (label, run) in enumerate(runs.items()):
         for k, axis in enumerate("xyz"):
             name = f"$F_{axis}$" + (f" ({label})" if len(runs) > 1 else "")
             ax.plot(run.t, run.force[:, k], styles[j % 4], color=f"C{k}", label=name)
-    ax.set(xlabel="time [s]", ylabel="tip force [N]", title="Fig. 5: external force pulses")
+    ax.set(xlabel="time [s]", ylabel="tip force [N]",
+           title=_title(5, "external force pulses", numbered, runs))
     ax.legend(fontsize=7)
     return _finish(fig, out, "fig05_forces", fmt, dpi)
 
@@ -230,8 +248,10 @@ def _scale_groups(runs: dict) -> list[list[str]]:
     return [g for g in groups if g]
 
 
-def fig07_task_errors(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
-    """Fig. 7: tip position error against the tip at the set point [mm], x, y, z."""
+def fig07_task_errors(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
+                      numbered: bool = True):
+    """Fig. 7: tip position error against the tip at the set point [mm], x, y, z
+    (``numbered`` False: titled by the runs)."""
     runs = as_runs(runs)
     groups = _scale_groups(runs)
     fig, axes = plt.subplots(3, len(groups), figsize=(5 * len(groups), 6), sharex=True,
@@ -245,11 +265,14 @@ def fig07_task_errors(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFA
             ax.set(ylabel=f"{'xyz'[k]} error [mm]")
         axes[-1, j].set_xlabel("time [s]")
         axes[0, j].legend()
-    fig.suptitle("Fig. 7: tip position error in task space (own scale per column)")
+    fig.suptitle(_title(7, "tip position error in task space (own scale per column)"
+                        if len(groups) > 1 else "tip position error in task space",
+                        numbered, runs))
     return _finish(fig, out, "fig07_task_errors", fmt, dpi)
 
 
-def fig08_rmse(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
+def fig08_rmse(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
+               numbered: bool = True):
     """Running RMSE of the curvature error against q_r (Eq. 48 up to time t), defined as in
     the tables (simulation/metrics.py): the sum over the n curvatures of each coordinate's
     RMSE, with the trapezoidal ISE, so its value at the end is the tables' RMSE."""
@@ -259,7 +282,7 @@ def fig08_rmse(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI
         rmse = running_rmse(run.t, run.curvature_error_vs_reference)
         ax.semilogy(run.t[1:], rmse, color=COLORS.get(label), label=label)
     ax.set(xlabel="time [s]", ylabel="RMSE of curvature error [1/m]",
-           title="Fig. 8: running RMSE (Eq. 48)")
+           title=_title(8, "running RMSE (Eq. 48)", numbered, runs))
     ax.legend()
     return _finish(fig, out, "fig08_rmse", fmt, dpi)
 
@@ -273,7 +296,8 @@ def running_rmse(t: np.ndarray, e: np.ndarray) -> np.ndarray:
     return np.sum(np.sqrt(ise / (t[1:] - t[0])[:, None]), axis=1)
 
 
-def fig09_cables(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
+def fig09_cables(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
+                 numbered: bool = True):
     """Fig. 9: cable lengths [mm], one row per module, cables 1-3 of each run."""
     runs = as_runs(runs)
     n = _n_of(runs)
@@ -287,9 +311,11 @@ def fig09_cables(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_D
                                                           else ""))
     for i in range(n):
         axes[i, 0].set(ylabel=f"module {i + 1} [mm]")
+        axes[i, 0].ticklabel_format(axis="y", useOffset=False)  # lengths, not "+1.2e2"
     axes[0, 0].legend(fontsize=7, ncol=3)
     axes[-1, 0].set_xlabel("time [s]")
-    fig.suptitle(f"Fig. 9: cable lengths ({', '.join(runs)})")
+    fig.suptitle(_title(9, f"cable lengths ({', '.join(runs)})", numbered)
+                 if numbered else _title(9, "cable lengths", numbered, runs))
     return _finish(fig, out, "fig09_cables", fmt, dpi)
 
 
@@ -302,7 +328,7 @@ def fig10_vdot(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI
         ax.plot(run.t, run.vdot_eq32, label="Vdot as printed (Eq. 32)" + tag)
         ax.plot(run.t, run.vdot_exact, "--",
                 label="exact dV/dt along the filter (load included)" + tag)
-    ax.set(xlabel="time [s]", ylabel="Vdot [J/s equiv.]",
+    ax.set(xlabel="time [s]", ylabel="dV/dt [(V units)/s]",
            title="Fig. 10: impedance Lyapunov derivative")
     ax.legend(fontsize=7)
     return _finish(fig, out, "fig10_vdot", fmt, dpi)
@@ -345,14 +371,15 @@ def _per_coordinate(runs: dict, series: str, ylabel, title: str, styles=("-", "-
     return fig
 
 
-def fig12_torques(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
+def fig12_torques(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
+                  numbered: bool = True):
     """Fig. 12: actuation torque on every coordinate [N m^2 on kappa, N m on phi] (one row
     per module); in the paper, ABSM with the variable against the invariable impedance."""
     runs = as_runs(runs)
     chart = chart_of(runs)
     fig = _per_coordinate(runs, "tau_c",
                           lambda k: f"torque on {q_label(k, chart)} [{tau_unit(k, chart)}]",
-                          "Fig. 12: actuation torque")
+                          _title(12, "actuation torque", numbered, runs))
     return _finish(fig, out, "fig12_torques", fmt, dpi)
 
 
@@ -386,8 +413,9 @@ def plot_result(run: SimulationResult, kind: str = "q") -> Figure:
         The run.
     kind : {"q", "tip_error", "torques", "loads", "cables"}
         ``q``: q (solid) and q_r (dashed) against time, one row per module; ``tip_error``:
-        Fig. 7; ``torques``: tau_c (Fig. 12); ``loads``: true load tau_e and the observer's
-        estimate; ``cables``: Fig. 9.
+        the layout of Fig. 7; ``torques``: tau_c (Fig. 12's); ``loads``: true load tau_e and
+        the observer's estimate; ``cables``: Fig. 9's. Titled by the run's controller, with
+        no paper figure number.
 
     Returns
     -------
@@ -396,11 +424,11 @@ def plot_result(run: SimulationResult, kind: str = "q") -> Figure:
     if kind not in PLOT_KINDS:
         raise ValueError(f"kind must be one of {list(PLOT_KINDS)}, got {kind!r}")
     if kind == "tip_error":
-        return fig07_task_errors(run)
+        return fig07_task_errors(run, numbered=False)
     if kind == "torques":
-        return fig12_torques(run)
+        return fig12_torques(run, numbered=False)
     if kind == "cables":
-        return fig09_cables(run)
+        return fig09_cables(run, numbered=False)
     n = run.q.shape[1] // 2
     fig, axes = _module_grid(n)
     pairs = {"q": (("q", "-", "q"), ("q_r", "--", "q_r")),

@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
               "scenario_toml": result.scenario.to_toml()}
     (out / "metrics.json").write_text(json.dumps(record, indent=2) + "\n")
     label = result.scenario.controller.upper()
-    kw = {"fmt": args.format, "dpi": args.dpi}
+    kw = {"fmt": args.format, "dpi": args.dpi, "numbered": False}
     figures.fig07_task_errors({label: result}, out, **kw)
     figures.fig08_rmse({label: result}, out, **kw)
     for path in args.animate or []:  # --animate out.gif / out.html / out.mp4

@@ -167,3 +167,46 @@ def test_a_worker_killed_mid_study_loses_and_duplicates_no_run(cluster, tmp_path
     finally:
         with contextlib.suppress(Exception):
             _stop([victim])
+
+
+def test_a_scheduler_without_workers_is_one_line_naming_it(monkeypatch, capsys, tmp_path):
+    """With no worker connected the error was "msrm-sym montecarlo: error: 1 (60)" (Dask's
+    WorkerStartTimeoutError through str()); now it names the scheduler, the wait and what a
+    worker needs, and exits 1."""
+    from msrm_sym.analysis.studies import backends
+    from msrm_sym.cli import main
+
+    monkeypatch.setattr(backends, "WAIT_FOR_WORKERS_S", 2.0)
+    with distributed.LocalCluster(n_workers=0, scheduler_port=0, dashboard_address=":0",
+                                  host="127.0.0.1") as lonely:
+        address = lonely.scheduler_address
+        with pytest.raises(backends.NoWorkersError, match="no Dask worker connected"):
+            montecarlo(runs=2, controllers=("absm",), duration=0.05, backend="dask",
+                       scheduler=address, progress=False)
+        capsys.readouterr()
+        status = main(["montecarlo", "--runs", "2", "--controller", "absm", "--duration",
+                       "0.05", "--backend", "dask", "--scheduler", address, "--no-progress",
+                       "--out", str(tmp_path / "mc")])
+    err = capsys.readouterr().err.strip()
+    assert status == 1 and address in err and "dask worker" in err and "\n" not in err
+
+
+def test_a_workers_failure_names_the_worker(monkeypatch):
+    """A worker without a compiler said "no C compiler found ... install one" although the
+    client had gcc, without saying which worker: on_worker prefixes the worker's address and
+    keeps the exception's type."""
+    from msrm_sym.analysis.studies.backends import on_worker
+    from msrm_sym.runtime.build import CompilerNotFoundError
+
+    class Worker:
+        address = "tcp://10.0.0.7:40123"
+
+    monkeypatch.setattr(distributed, "get_worker", lambda: Worker())
+
+    def build():
+        raise CompilerNotFoundError("no C compiler found to build the generated code")
+
+    with pytest.raises(CompilerNotFoundError, match="on Dask worker tcp://10.0.0.7:40123: "
+                                                    "no C compiler found"):
+        on_worker(build)
+    assert on_worker(lambda x: x + 1, 1) == 2

@@ -34,6 +34,34 @@ BACKENDS: tuple[str, ...] = ("processes", "dask")
 DASK_MISSING = "backend='dask' needs the optional extra: pip install 'msrm_sym[dask]'"
 
 OnBatch = Callable[[dict], None]
+#: Seconds a study on a running Dask cluster waits for its first worker.
+WAIT_FOR_WORKERS_S = 60.0
+
+
+class NoWorkersError(RuntimeError):
+    """The Dask scheduler has no worker connected within WAIT_FOR_WORKERS_S."""
+
+
+def on_worker(function, *args):
+    """``function(*args)`` on a Dask worker, an exception it raises carrying the worker's
+    address (a worker without a compiler said "install one" although the client had one)."""
+    try:
+        return function(*args)
+    except Exception as exc:
+        try:
+            from distributed import get_worker
+
+            where = get_worker().address
+        except (ImportError, ValueError):  # not on a worker: as it is
+            raise exc from None
+        message = f"on Dask worker {where}: {exc}"
+        try:
+            renamed = type(exc)(message)
+        except Exception:  # an exception class that does not take one message
+            renamed = RuntimeError(message)
+        raise renamed from exc
+
+
 #: A processes pool whose worker died is replaced this many times (batches it held rerun),
 #: as Dask's scheduler reruns a dead worker's tasks (``allowed-failures``, 3).
 POOL_RESTARTS = 3
@@ -178,13 +206,21 @@ def _dask(spec, batches, on_batch, workers, scheduler) -> dict:
     start = time.perf_counter()
     with dask_client(workers, scheduler) as client:
         if scheduler is not None:
-            client.wait_for_workers(1, timeout=60)
+            try:
+                client.wait_for_workers(1, timeout=WAIT_FOR_WORKERS_S)
+            except TimeoutError:  # dask's WorkerStartTimeoutError
+                raise NoWorkersError(
+                    f"no Dask worker connected to the scheduler {scheduler} within "
+                    f"{WAIT_FOR_WORKERS_S:g} s: start workers with `dask worker {scheduler}` "
+                    "(each needs msrm_sym at the client's version, and a C compiler unless "
+                    "its cache already holds the built libraries)") from None
         started = time.perf_counter()
         n_workers = len(client.scheduler_info()["workers"])
         token = uuid.uuid4().hex[:12]
         # pure=False and a per-study token: two studies never share a result by key.
-        futures = [client.submit(run_batch, spec, batch, key=f"msrm-study-{token}-{k}",
-                                 pure=False) for k, batch in enumerate(batches)]
+        futures = [client.submit(on_worker, run_batch, spec, batch,
+                                 key=f"msrm-study-{token}-{k}", pure=False)
+                   for k, batch in enumerate(batches)]
         try:
             for future in distributed.as_completed(futures):
                 on_batch(future.result())

@@ -328,3 +328,15 @@ def test_output_dir_is_created_and_checked(tmp_path):
     (tmp_path / "f").write_text("")
     with pytest.raises(BadInput, match="not a directory"):
         output_dir(tmp_path / "f")
+
+
+def test_every_option_of_every_subcommand_has_a_help_text():
+    """Options without a help text (codegen --n-modules, montecarlo --pu --seed --backend,
+    ...) showed bare names in --help."""
+    from msrm_sym.cli import build_parser
+
+    parser = build_parser()
+    missing = {name: [a.option_strings or [a.dest] for a in sub._actions
+                      if not a.help and a.dest != "help"]
+               for name, sub in parser.subcommands.items()}
+    assert not {k: v for k, v in missing.items() if v}

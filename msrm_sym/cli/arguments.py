@@ -53,13 +53,15 @@ def controller_arg(p: argparse.ArgumentParser, repeatable: bool = False, help: s
     if repeatable:
         p.add_argument("--controller", action="append", choices=CONTROLLERS, help=help)
     else:
-        p.add_argument("--controller", choices=CONTROLLERS, help=help or None)
+        p.add_argument("--controller", choices=CONTROLLERS,
+                       help=help or "the control law (default: the scenario's)")
 
 
 def study_args(p: argparse.ArgumentParser) -> None:
     """Where and how a study runs: --backend, --scheduler, --workers, --batch-size, --lanes,
     --no-resume, --no-progress."""
-    p.add_argument("--backend", choices=("processes", "dask"), default="processes")
+    p.add_argument("--backend", choices=("processes", "dask"), default="processes",
+                   help="this machine's processes (default) or a Dask cluster")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="dask: a running "
                    "cluster's scheduler (default: start a local cluster)")
     p.add_argument("--workers", type=number(int, low=1), default=None,

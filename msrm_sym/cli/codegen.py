@@ -20,8 +20,10 @@ MODULES = number(int, low=1, high=MAX_MODULES, what="layout.MAX_MODULES")
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """--n-modules, --mass-location, --out."""
-    p.add_argument("--n-modules", type=MODULES, default=2)
-    p.add_argument("--mass-location", choices=("tip", "arc_com"), default="tip")
+    p.add_argument("--n-modules", type=MODULES, default=2,
+                   help="number of modules of the structure (default 2, the paper's)")
+    p.add_argument("--mass-location", choices=("tip", "arc_com"), default="tip",
+                   help="where each module's mass sits (default tip, the paper's)")
     p.add_argument("--out", help="output directory (default: the repository's generated/)")
 
 

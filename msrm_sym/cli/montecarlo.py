@@ -20,9 +20,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     scenario_args(p, "out/montecarlo")
     p.add_argument("--runs", type=number(int, low=1), default=1000,
                    help="plants per controller")
-    p.add_argument("--pu", type=number(float), default=0.25)
+    p.add_argument("--pu", type=number(float), default=0.25,
+                   help="uncertainty level in [0, 1) of the random plants (default 0.25)")
     controller_arg(p, repeatable=True, help="repeatable; default all three")
-    p.add_argument("--seed", type=number(int, low=0), default=0)
+    p.add_argument("--seed", type=number(int, low=0), default=0,
+                   help="seed of the study; run i's plant comes from run_seed(seed, i)")
     study_args(p)
 
 

@@ -20,7 +20,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     figure_args(p)
     controller_arg(p)
     p.add_argument("--pu", type=number(float), help="parametric uncertainty level in [0, 1)")
-    p.add_argument("--engine", choices=ENGINES, default="fused")
+    p.add_argument("--engine", choices=ENGINES, default="fused",
+                   help="fused: compiled chunks of ticks (default); python: a Python loop over "
+                   "the compiled step and plant")
     p.add_argument("--animate", action="append", metavar="PATH", help="also write an "
                    "animation of the shape: .gif, .html (self-contained) or .mp4; repeatable")
 

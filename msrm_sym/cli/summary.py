@@ -14,7 +14,8 @@ HELP = "operation counts, M and N at the paper's state"
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """--n-modules."""
-    p.add_argument("--n-modules", type=MODULES, default=2)
+    p.add_argument("--n-modules", type=MODULES, default=2,
+                   help="number of modules (default 2, the paper's)")
 
 
 def run(args: argparse.Namespace) -> int:

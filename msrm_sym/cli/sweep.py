@@ -22,7 +22,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="random plants per point (default: "
                    "one run with the scenario's own uncertainty)")
     controller_arg(p, repeatable=True, help="repeatable; default the scenario's")
-    p.add_argument("--seed", type=number(int, low=0), default=0)
+    p.add_argument("--seed", type=number(int, low=0), default=0,
+                   help="seed of the random plants; run i's from run_seed(seed, i)")
     study_args(p)
 
 

@@ -340,3 +340,35 @@ def test_every_option_of_every_subcommand_has_a_help_text():
                       if not a.help and a.dest != "help"]
                for name, sub in parser.subcommands.items()}
     assert not {k: v for k, v in missing.items() if v}
+
+
+def test_an_interrupted_study_says_where_its_runs_are_and_how_to_resume(monkeypatch, capsys,
+                                                                         tmp_path):
+    """Ctrl-C ended a study with "interrupted" alone; now the line says the finished runs
+    are saved in --out and that the same command resumes them (status 130)."""
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(studies_package, "montecarlo", interrupted)
+    out = tmp_path / "mc"
+    assert main(["montecarlo", "--runs", "4", "--out", str(out)]) == 130
+    err = capsys.readouterr().err.strip()
+    assert f"saved in {out}; the same command resumes them" in err and "\n" not in err
+
+
+def test_progress_of_another_study_is_named_before_it_is_dropped(tmp_path, capsys):
+    """A progress file of another study was silently started afresh; now a line says how
+    many runs of another study it held."""
+    from msrm_sym.analysis.studies.store import ProgressFile
+
+    path = tmp_path / ".progress.jsonl"
+    first = ProgressFile(path, "study-a")
+    first.append([(("absm", 0), {"IAE": 1.0}), (("absm", 1), {"IAE": 2.0})])
+    first.close()
+    capsys.readouterr()
+    second = ProgressFile(path, "study-b")
+    second.close()
+    assert "held 2 runs of another study" in capsys.readouterr().err
+    again = ProgressFile(path, "study-b")  # its own progress: nothing said
+    again.close()
+    assert capsys.readouterr().err == ""

@@ -65,4 +65,6 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:  # named by the subcommand ("msrm-sym pil: error: ..."), as its own errors
         parser.subcommands[args.command].error(f"unrecognized arguments: {' '.join(unknown)}")
     interrupted = getattr(SUBCOMMANDS[args.command], "INTERRUPTED", "")
+    if callable(interrupted):  # what the subcommand says when interrupted, from its args
+        interrupted = interrupted(args)
     return run_reporting(args.command, lambda: args.func(args), interrupted=interrupted)

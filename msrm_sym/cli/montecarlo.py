@@ -15,6 +15,12 @@ SETS_ITSELF = {"controller": "--controller", "pu": "--pu", "seed": "per run, fro
                "uncertainty_mode": "random, per run"}
 
 
+def INTERRUPTED(args: argparse.Namespace) -> str:  # noqa: N802 - the subcommands' hook name
+    """The interrupt line's tail: where the finished runs are and how to resume."""
+    return (f" (the finished runs are saved in {args.out}; the same command resumes them"
+            + ("" if not args.no_resume else ", without --no-resume") + ")")
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The scenario and study options, --runs, --pu, --controller, --seed."""
     scenario_args(p, "out/montecarlo")

@@ -12,6 +12,12 @@ from .contract import BadInput, load_checked_scenario, number, output_dir
 HELP = "metrics over a grid of scenario keys"
 
 
+def INTERRUPTED(args: argparse.Namespace) -> str:  # noqa: N802 - the subcommands' hook name
+    """The interrupt line's tail: where the finished runs are and how to resume."""
+    return (f" (the finished runs are saved in {args.out}; the same command resumes them"
+            + ("" if not args.no_resume else ", without --no-resume") + ")")
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The scenario and study options, --grid, --runs, --controller, --seed."""
     scenario_args(p, "out/sweep")

@@ -21,6 +21,7 @@ import hashlib
 import io
 import json
 import os
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -100,6 +101,11 @@ class ProgressFile:
             except (json.JSONDecodeError, UnicodeDecodeError):
                 return done
             if not isinstance(head, dict) or head.get(_MAGIC) != self.study:
+                others = sum(1 for line in f if line.strip())
+                if others:  # said, not silently dropped: the user may have meant to resume
+                    print(f"msrm_sym: {self.path} held {others} runs of another study (other "
+                          "arguments, scenario or code); starting this one afresh",
+                          file=sys.stderr, flush=True)
                 return done
             for raw in f:
                 try:

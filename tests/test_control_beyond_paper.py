@@ -175,9 +175,11 @@ def test_prioritised_allocation_realises_the_curvature_force_first(chart, qv, pr
             continue  # no secondary demand to speak of
         share = ((r_i - prim) @ sec) / (sec @ sec)
         np.testing.assert_allclose(r_i, prim + share * sec, atol=1e-8 * np.linalg.norm(t_i))
-        assert -1e-9 <= share <= 1 + 1e-9
+        # the share is a projection, exact to the conditioning of the cable pattern: at
+        # kappa = 10 1/m and a phi demand 2x what fits it comes out 1 + 4.5e-9 (hypothesis)
+        assert -1e-7 <= share <= 1 + 1e-7
         spread = np.ptp(tension[3 * i : 3 * i + 3])
-        if share < 1 - 1e-9:
+        if share < 1 - 1e-7:
             assert out["saturated"][i] == 1
             assert spread == pytest.approx(span, rel=1e-9)
             more = np.ptp(_pattern_spread(chart, q_i, prim + (share + 1e-6) * sec))

@@ -21,8 +21,6 @@ from .catalog import chart_tag
 #: simulation library; the manifest lists them).
 HEADER_LAYOUTS = ("params", "gains", "options", "actuators", "profile", "trajectory", "state",
                   "log")
-#: The header layouts whose size depends on the number of modules.
-_PER_STRUCTURE = ("params", "trajectory", "state", "log")
 #: Layouts whose defaults are a complete input vector, emitted as ``static const`` arrays.
 DEFAULT_VECTORS = {"params": "Table 3", "gains": "Table 1",
                    "options": "ABSM, observer compensation, Eq. 39 observer",
@@ -176,8 +174,7 @@ def _time_note() -> str:
 def render(n_modules: int, precision: str, source_hash: str, casadi_version: str,
            precision_text: str, chart: str = "kappa_phi") -> str:
     """The text of ``<precision>/msrm_layout.h`` of one chart (a parametrisation name)."""
-    layouts = {name: getattr(layout, name)(n_modules) if name in _PER_STRUCTURE
-               else getattr(layout, name)() for name in HEADER_LAYOUTS}
+    layouts = {name: layout.vector(name, n_modules) for name in HEADER_LAYOUTS}
     indices = "".join(_layout_macros(lay, chart) for lay in layouts.values())
     defaults = "".join(_default_vector(layouts[name], precision, what)
                        for name, what in DEFAULT_VECTORS.items())

@@ -58,7 +58,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import layout
 from .._paths import generated_dir
 from ..analysis.tension_metrics import tension_metrics
 from ..codegen.generator import GENERATED_DIR
@@ -144,8 +143,6 @@ class _FirmwareStep:
                  trajectory=None):
         if self.count == 0:
             self.wall_start = time.perf_counter()
-            if trajectory is None:
-                trajectory = layout.trajectory(len(q0) // 2).defaults()
             self.pil.configure(state, q0, params, gains, options, profile, self.actuators,
                                trajectory)
         t0 = time.perf_counter()
@@ -243,19 +240,23 @@ def run_pil(
     return pr
 
 
+def _iae_comparison(result, reference, key: str) -> tuple[float, float, float]:
+    """(IAE of the PIL run, of the double run, their relative difference) of the metrics
+    ``key`` (``"vs_reference"`` or ``"vs_setpoint"``)."""
+    iae = float(result.metrics[key]["sum"]["IAE"])
+    iae_ref = float(reference.metrics[key]["sum"]["IAE"])
+    rel = (iae - iae_ref) / iae_ref if iae_ref else float("inf") if iae else 0.0
+    return iae, iae_ref, float(rel)
+
+
 def _statistics(sc, result, reference, step, image, info, command, *, label, build_s,
                 start_s):
     instructions = step.ticks * INSTRUCTIONS_PER_TICK
     loop_s = step.wall_end - step.wall_start
-    iae = float(result.metrics["vs_reference"]["sum"]["IAE"])
-    iae_ref = float(reference.metrics["vs_reference"]["sum"]["IAE"])
-    rel = (iae - iae_ref) / iae_ref if iae_ref else float("inf") if iae else 0.0
-    # against the set point (the trajectory q*(t) where the scenario has one): the tracking
-    # error a user of a trajectory reads
-    iae_sp = float(result.metrics["vs_setpoint"]["sum"]["IAE"])
-    iae_sp_ref = float(reference.metrics["vs_setpoint"]["sum"]["IAE"])
-    rel_sp = (iae_sp - iae_sp_ref) / iae_sp_ref if iae_sp_ref else float("inf") if iae_sp \
-        else 0.0
+    # against q_r, and against the set point (the trajectory q*(t) where the scenario has
+    # one): the tracking error a user of a trajectory reads
+    iae, iae_ref, rel = _iae_comparison(result, reference, "vs_reference")
+    iae_sp, iae_sp_ref, rel_sp = _iae_comparison(result, reference, "vs_setpoint")
     dq = np.abs(result.q - reference.q)
     budget = TARGET_CLOCK_HZ / TARGET_RATE_HZ  # cycles per period
     ips = _dist(instructions)
@@ -272,12 +273,12 @@ def _statistics(sc, result, reference, step, image, info, command, *, label, bui
         "max_abs_dtau": float(np.abs(result.tau_c - reference.tau_c).max()),
         "iae_pil": iae,
         "iae_double": iae_ref,
-        "iae_rel_diff": float(rel),
+        "iae_rel_diff": rel,
         "iae_tolerance": IAE_TOLERANCE,
         "iae_within_tolerance": bool(abs(rel) <= IAE_TOLERANCE),
         "iae_vs_setpoint_pil": iae_sp,
         "iae_vs_setpoint_double": iae_sp_ref,
-        "iae_vs_setpoint_rel_diff": float(rel_sp),
+        "iae_vs_setpoint_rel_diff": rel_sp,
         "iae_vs_setpoint_within_tolerance": bool(abs(rel_sp) <= IAE_TOLERANCE),
         "actuation": sc.actuation,
         "tension_pil": tension_metrics(result),

@@ -172,13 +172,13 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
         bar.set_description("reproduce: both charts")
         tables["charts"] = charts_report.chart_comparison(scenario)
         bar.set_description("reproduce: steps and tracking")
-        tables["tracking"] = tracking.tracking_study(bar, longest=scenario.duration)
+        tables["tracking"], circle_run = tracking.tracking_study(bar, longest=scenario.duration)
     (out / "tables.json").write_text(json.dumps(tables, indent=2) + "\n")
     bar.set_description("reproduce: figures")
     written = _draw(out, runs["pu=0.10"], invariable, sweep, fmt, dpi)
     if paper:
         written += _draw_claims(out, runs, claims)
-        written += tracking.draw(out, tables["tracking"], fmt, dpi)
+        written += tracking.draw(out, tables["tracking"], circle_run, fmt, dpi)
     bar.update()
     bar.close()
     elapsed = time.perf_counter() - start

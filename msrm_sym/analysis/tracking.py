@@ -135,10 +135,11 @@ def circle_row(run) -> dict:
             "peak_tension": tension_metrics(run)["peak_tension"]}
 
 
-def circle_study(duration: float | None = None) -> dict:
+def circle_study(duration: float | None = None) -> tuple[dict, object]:
     """The ``circle`` scenario tendon-driven (as shipped) and torque-driven, ``duration``
-    [s] (None: the scenario's): actuation -> :func:`circle_row` (or ``diverged_at``)."""
-    out = {}
+    [s] (None: the scenario's): (actuation -> :func:`circle_row` or ``diverged_at``, the
+    tendon-driven run or None where it diverged, for :func:`draw`)."""
+    out, shipped = {}, None
     keys = {} if duration is None else {"duration": duration}
     for actuation in ("tendons", "torque"):
         try:
@@ -147,17 +148,20 @@ def circle_study(duration: float | None = None) -> dict:
             out[actuation] = {"diverged_at": float(exc.t)}
             continue
         out[actuation] = circle_row(run)
-    return out
+        if actuation == "tendons":
+            shipped = run
+    return out, shipped
 
 
-def tracking_study(progress=None, longest: float | None = None) -> dict:
-    """``{"steps": step_study(), "circle": circle_study(), "tolerance": TOLERANCE, ...}``;
-    ``longest`` [s] shortens the runs to at most that (a shortened paper scenario)."""
+def tracking_study(progress=None, longest: float | None = None) -> tuple[dict, object]:
+    """(``{"steps": step_study(), "circle": ..., "tolerance": TOLERANCE, ...}``, the
+    tendon-driven circle run or None, which :func:`draw` draws); ``longest`` [s] shortens the
+    runs to at most that (a shortened paper scenario)."""
     duration = STEP_DURATION if longest is None else min(STEP_DURATION, longest)
     circle = None if longest is None else min(load_scenario("circle").duration, longest)
-    return {"steps": step_study(progress=progress, duration=duration),
-            "circle": circle_study(circle), "circle_duration": circle,
-            "tolerance": TOLERANCE, "duration": duration, "pu": STEP_PU}
+    rows, run = circle_study(circle)
+    return {"steps": step_study(progress=progress, duration=duration), "circle": rows,
+            "tolerance": TOLERANCE, "duration": duration, "pu": STEP_PU}, run
 
 
 # --------------------------------------------------------------------------- report
@@ -276,17 +280,13 @@ def draw_circle(run, path, dpi: int = 120) -> None:
         fig.savefig(path, dpi=dpi)
 
 
-def draw(out: Path, table: dict, fmt: str = "png", dpi: int = 120) -> list[str]:
-    """The step figure and the tendon-driven circle's tip path into ``out``; the file
-    names written."""
+def draw(out: Path, table: dict, circle_run=None, fmt: str = "png",
+         dpi: int = 120) -> list[str]:
+    """The step figure and, given the run (:func:`tracking_study`'s), the tendon-driven
+    circle's tip path into ``out``; the file names written."""
     written = [f"tracking_steps.{fmt}"]
     draw_steps(table, out / written[0], dpi)
-    keys = {} if table.get("circle_duration") is None else {
-        "duration": table["circle_duration"]}
-    try:
-        run = simulate("circle", **keys)
-    except SimulationDiverged:
-        return written
-    written.append(f"tracking_circle.{fmt}")
-    draw_circle(run, out / written[1], dpi)
+    if circle_run is not None:
+        written.append(f"tracking_circle.{fmt}")
+        draw_circle(circle_run, out / written[1], dpi)
     return written

@@ -221,9 +221,7 @@ class SimulationResult:
         """kappa_i - kappa_0,i, (N, n) (curvature vector: |kappa_i| - |kappa_0,i|); with a
         trajectory kappa_0,i is its q*(t)."""
         chart = self.scenario.parametrisation
-        if self.scenario.trajectory is not None:
-            return curvature(self.q, chart) - curvature(self.set_point_series, chart)
-        return curvature(self.q, chart) - curvature(np.asarray(self.scenario.set_point), chart)
+        return curvature(self.q, chart) - curvature(self.set_point_series, chart)
 
     @property
     def metrics(self) -> dict:

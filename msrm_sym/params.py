@@ -37,6 +37,20 @@ import tomli_w
 MODULE_PARAM_NAMES: tuple[str, ...] = tuple(e.name for e in layout.params().block)
 #: Names of the global entries that follow the module blocks.
 GLOBAL_PARAM_NAMES: tuple[str, ...] = tuple(e.name for e in layout.params().tail)
+#: The per-module parameters the dynamics are linear in (masses, stiffnesses, inertias,
+#: damping): what a simulation's uncertainty scales and what identification fits; the
+#: geometry (tendon radius, length) defines the kinematics and the task.
+DYNAMIC_PARAMETERS: tuple[str, ...] = (
+    "mass", "k_psi", "k_phi", "J_psi", "J_phi", "damping_psi", "damping_phi",
+)  # fmt: skip
+
+
+def dynamic_indices(n_modules: int) -> list[int]:
+    """Indices in the parameter vector of :data:`DYNAMIC_PARAMETERS` of module 1, then of
+    module 2, ..."""
+    lay = layout.params(n_modules)
+    return [lay.index(name, repetition=i) for i in range(n_modules)
+            for name in DYNAMIC_PARAMETERS]
 
 MASS_LOCATIONS: tuple[str, ...] = ("tip", "arc_com")
 

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 import msrm_sym as ms
+from msrm_sym.params import DYNAMIC_PARAMETERS, dynamic_indices
 from msrm_sym.symbolic.model_functions import Structure
-from msrm_sym.symbolic.regressor import DYNAMIC_PARAMETERS, dynamic_indices, regressor_function
+from msrm_sym.symbolic.regressor import regressor_function
 
 #: A plant 10-30 % off Table 3 in every dynamic parameter, with damping the model lacks.
 TRUE = ms.RobotParams(mass=0.25 * 1.2, k_psi=0.5 * 0.8, k_phi=1.0 * 1.1, J_psi=4.5e-3 * 1.25,

@@ -40,10 +40,10 @@ import casadi as ca
 import numpy as np
 
 from .. import layout
-from ..params import RobotParams
+from ..params import DYNAMIC_PARAMETERS, RobotParams, dynamic_indices
 from ..simulation.result import SimulationResult
 from ..symbolic.model_functions import Structure
-from ..symbolic.regressor import DYNAMIC_PARAMETERS, dynamic_indices, regressor_function
+from ..symbolic.regressor import regressor_function
 
 __all__ = ["Identification", "identify"]
 

@@ -15,9 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.identification import identify
-from ..params import RobotParams
+from ..params import DYNAMIC_PARAMETERS, RobotParams
 from ..simulation.result import load_result
-from ..symbolic.regressor import DYNAMIC_PARAMETERS
 from .contract import BadInput, output_dir
 
 HELP = "fit masses, stiffnesses, inertias and damping to logged motion"

@@ -16,7 +16,7 @@ import numpy as np
 from ..control.closed_loop import FORCE_VECTOR_SIZE, PULSE_WIDTH, record_layout
 from ..control.gains import Gains, control_vectors
 from ..layout import ENGINES
-from ..params import MODULE_PARAM_NAMES, RobotParams
+from ..params import DYNAMIC_PARAMETERS, MODULE_PARAM_NAMES, RobotParams, dynamic_indices
 from ..runtime.loader import load
 from ..symbolic.model_functions import Structure
 from .chunks import chunk_handle
@@ -37,9 +37,7 @@ __all__ = ["ENGINES", "SimulationDiverged", "controller_vectors", "fused_rollout
 #: module length) is what the kinematics, the sensors and the task are defined by; scaling it
 #: too would make M ~ m l^4 grow by (1 + PU)^5, not (1 + PU), which is not the paper's
 #: "x % parametric uncertainty" (docs/design.md §5: uniform scaling makes the plant a scaled copy).
-UNCERTAIN_PARAMETERS: tuple[str, ...] = (
-    "mass", "k_psi", "k_phi", "J_psi", "J_phi", "damping_psi", "damping_phi",
-)  # fmt: skip
+UNCERTAIN_PARAMETERS: tuple[str, ...] = DYNAMIC_PARAMETERS
 
 
 def plant_parameters(scenario: Scenario, nominal: RobotParams) -> np.ndarray:
@@ -47,9 +45,7 @@ def plant_parameters(scenario: Scenario, nominal: RobotParams) -> np.ndarray:
     every module scaled by (1 + PU) (``mode = "uniform"``: M, C, N all scale by 1 + PU), or by
     independent factors in [1 - PU, 1 + PU] each (``mode = "random"``, from ``seed``)."""
     p = nominal.to_vector()
-    width = len(MODULE_PARAM_NAMES)
-    idx = np.array([i * width + MODULE_PARAM_NAMES.index(name)
-                    for i in range(nominal.n_modules) for name in UNCERTAIN_PARAMETERS])
+    idx = np.array(dynamic_indices(nominal.n_modules))
     if scenario.uncertainty_mode == "uniform":
         factors = np.full(idx.size, 1.0 + scenario.pu)
     else:

@@ -17,21 +17,8 @@ import functools
 import casadi as ca
 
 from .. import layout
+from ..params import dynamic_indices
 from .model_functions import Structure, model_functions
-
-#: The parameters of every module the dynamics are linear in (the uncertain ones of a
-#: simulation: the geometry defines the kinematics and the task).
-DYNAMIC_PARAMETERS: tuple[str, ...] = (
-    "mass", "k_psi", "k_phi", "J_psi", "J_phi", "damping_psi", "damping_phi",
-)  # fmt: skip
-
-
-def dynamic_indices(n_modules: int) -> list[int]:
-    """Indices in the parameter vector of theta: :data:`DYNAMIC_PARAMETERS` of module 1,
-    then of module 2, ..."""
-    lay = layout.params(n_modules)
-    return [lay.index(name, repetition=i) for i in range(n_modules)
-            for name in DYNAMIC_PARAMETERS]
 
 
 @functools.lru_cache(maxsize=8)

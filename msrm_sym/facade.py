@@ -23,10 +23,30 @@ def _shape_text(shape: tuple[int, ...]) -> str:
 
 
 def as_port_array(value, port: Port, *, check: bool = True) -> tuple[np.ndarray, int | None]:
-    """``value`` as a C-contiguous float64 array of ``port.shape`` or a stack ``(N, *shape)``.
+    """``value`` as a C-contiguous float64 array of ``port.shape`` or a stack of them.
 
-    Returns the array and N (None for a single item). Raises ValueError naming the argument and
-    the expected shape, or the position of a non-finite entry (unless ``check`` is False).
+    Parameters
+    ----------
+    value : array_like
+        The argument: of shape ``port.shape`` or a stack ``(N, *port.shape)``, N >= 1.
+    port : Port
+        The input it is for (its name and shape).
+    check : bool, optional
+        Refuse non-finite entries. Default True.
+
+    Returns
+    -------
+    arr : numpy.ndarray
+        The argument, C-contiguous float64.
+    batch : int or None
+        N for a stack, None for a single item.
+
+    Raises
+    ------
+    ValueError
+        For a complex or non-numeric value or a wrong shape (naming the argument and the
+        expected shape), or for a non-finite entry (naming its position; only with
+        ``check``).
     """
     if np.iscomplexobj(value):
         raise ValueError(f"{port.name} must be real, got a complex array")
@@ -55,20 +75,56 @@ def as_port_array(value, port: Port, *, check: bool = True) -> tuple[np.ndarray,
 
 
 def nonfinite_input_error(port: Port, arr: np.ndarray) -> ValueError:
-    """The error for an argument ``arr`` of ``port`` with a non-finite entry (named by index)."""
+    """The error for an argument with a non-finite entry, named by its index.
+
+    Parameters
+    ----------
+    port : Port
+        The input the argument is for.
+    arr : numpy.ndarray
+        The argument; it has a non-finite entry.
+
+    Returns
+    -------
+    ValueError
+        The error (not raised), naming the port, the index of the first non-finite entry
+        and its value.
+    """
     bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
     return ValueError(f"{port.name} has a non-finite value at index {bad}: {arr[bad]}")
 
 
 def nonfinite_output_error(spec: FunctionSpec) -> ValueError:
-    """The error for a non-finite result from finite arguments: a singularity of the function
-    itself, which its description names (e.g. J_AC at zero curvature)."""
+    """The error for a non-finite result from finite arguments.
+
+    A singularity of the function itself, which its description names (e.g. J_AC at zero
+    curvature).
+
+    Parameters
+    ----------
+    spec : FunctionSpec
+        The function evaluated.
+
+    Returns
+    -------
+    ValueError
+        The error (not raised), naming the function and its description.
+    """
     return ValueError(f"{spec.name} ({spec.description}): the result is not finite at this "
                       "input")
 
 
 class OutputMatrices(NamedTuple):
-    """The output matrices of :meth:`ModelBase.output_matrices` [m per unit of x]."""
+    """The output matrices of :meth:`ModelBase.output_matrices` [m per unit of x].
+
+    Parameters
+    ----------
+    tip : numpy.ndarray
+        d(tip position)/dx, (3, 4n) (a leading N for a stack of q).
+    cables : numpy.ndarray
+        d(cable lengths)/dx, (3n, 4n), rows (l_11, l_12, l_13, l_21, ...) (a leading N
+        for a stack of q).
+    """
 
     tip: np.ndarray
     cables: np.ndarray
@@ -79,6 +135,13 @@ class ModelBase(abc.ABC):
 
     ``params`` (optional keyword on every method): a parameter vector (params.py layout) that
     replaces the model's own for that call, e.g. a perturbed plant.
+
+    Parameters
+    ----------
+    params : RobotParams
+        The model's robot; its parameter vector is the default ``params`` of every call.
+    specs : dict of str to FunctionSpec
+        The model's functions by name.
     """
 
     def __init__(self, params: RobotParams, specs: dict[str, FunctionSpec]):
@@ -88,10 +151,12 @@ class ModelBase(abc.ABC):
 
     @property
     def n_modules(self) -> int:
+        """Number of modules n."""
         return self.params.n_modules
 
     @property
     def n_dof(self) -> int:
+        """Number of generalized coordinates, 2n."""
         return 2 * self.params.n_modules
 
     @property
@@ -100,7 +165,22 @@ class ModelBase(abc.ABC):
         return self._param_vector.copy()
 
     def spec(self, name: str) -> FunctionSpec:
-        """The spec of function ``name``; KeyError listing the available ones if unknown."""
+        """The spec of function ``name``.
+
+        Parameters
+        ----------
+        name : str
+            A key of ``specs``.
+
+        Returns
+        -------
+        FunctionSpec
+
+        Raises
+        ------
+        KeyError
+            For an unknown name, listing the available ones.
+        """
         try:
             return self.specs[name]
         except (KeyError, TypeError):
@@ -121,6 +201,34 @@ class ModelBase(abc.ABC):
         The trailing ``params`` input is filled from the model unless given. Returns one
         array, or a tuple for functions with several outputs. A function whose last input is
         not ``params`` (the controller step) is a TypeError: evaluate it through a handle.
+
+        Parameters
+        ----------
+        name : str
+            The function, a key of ``specs``.
+        *args : array_like
+            Its inputs but ``params``, in order; each single or a stack (N, ...) of the same N.
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        float, numpy.ndarray or tuple
+            The output (a float for a scalar one), or a tuple of the outputs.
+
+        Raises
+        ------
+        KeyError
+            For an unknown function.
+        TypeError
+            For a function without a trailing ``params`` input, or a wrong argument count.
+        ValueError
+            For a bad argument, stacks of different lengths, or (with ``check``) a
+            non-finite argument or result.
         """
         spec = self.spec(name)
         ports = spec.inputs
@@ -152,64 +260,331 @@ class ModelBase(abc.ABC):
 
     # ------------------------------------------------------------------ kinematics
     def tip_pose(self, q, *, params=None, check: bool = True) -> np.ndarray:
-        """4x4 homogeneous transform of the last module tip (Eq. 2, 4); q (2n,)."""
+        """4x4 homogeneous transform of the last module tip (Eq. 2, 4); q (2n,).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (4, 4), or (N, 4, 4) for a stack of q; translation in [m].
+        """
         return self.call("tip_pose", q, params=params, check=check)
 
     def module_tip_positions(self, q, *, params=None, check: bool = True) -> np.ndarray:
-        """Tip position of every module [m], shape (n, 3) (Eq. 4)."""
+        """Tip position of every module [m], shape (n, 3) (Eq. 4).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (n, 3), or (N, n, 3) for a stack of q [m].
+        """
         return self.call("module_tip_positions", q, params=params, check=check)
 
     def cable_lengths(self, q, *, params=None, check: bool = True) -> np.ndarray:
-        """Cable lengths [m], shape (n, 3) (Eq. 3 forward)."""
+        """Cable lengths [m], shape (n, 3) (Eq. 3 forward).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (n, 3), or (N, n, 3) for a stack of q [m].
+        """
         return self.call("cable_lengths", q, params=params, check=check)
 
     def configuration_from_cables(self, cables, *, params=None, check: bool = True):
-        """Configuration q (2n,) from cable lengths (n, 3) [m] (Eq. 3 inverse, atan2)."""
+        """Configuration q (2n,) from cable lengths (n, 3) [m] (Eq. 3 inverse, atan2).
+
+        Parameters
+        ----------
+        cables : array_like
+            Cable lengths [m], (n, 3) or a stack (N, n, 3).
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            q, shape (2n,), or (N, 2n) for a stack of cables.
+        """
         return self.call("configuration_from_cables", cables, params=params, check=check)
 
     def tip_jacobian(self, q, *, params=None, check: bool = True) -> np.ndarray:
-        """Geometric tip Jacobian J_CT (6, 2n): linear (rows 0-2), angular (rows 3-5)."""
+        """Geometric tip Jacobian J_CT (6, 2n): linear (rows 0-2), angular (rows 3-5).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (6, 2n), or (N, 6, 2n) for a stack of q.
+        """
         return self.call("tip_jacobian", q, params=params, check=check)
 
     def tip_jacobian_dot_qd(self, q, qd, *, params=None, check: bool = True) -> np.ndarray:
-        """Jdot qd (6,): the twist acceleration at zero qdd."""
+        """Jdot qd (6,): the twist acceleration at zero qdd.
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        qd : array_like
+            Configuration velocity, (2n,) or a stack (N, 2n) [1/(m s), rad/s | 1/(m s)].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (6,), or (N, 6) for stacks: linear, then angular.
+        """
         return self.call("tip_jacobian_dot_qd", q, qd, params=params, check=check)
 
     def actuator_jacobian(self, cables, *, params=None, check: bool = True) -> np.ndarray:
-        """J_AC = dq/dcables (2n, 3n); singular at zero curvature."""
+        """J_AC = dq/dcables (2n, 3n); singular at zero curvature.
+
+        Parameters
+        ----------
+        cables : array_like
+            Cable lengths [m], (n, 3) or a stack (N, n, 3).
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (2n, 3n), or (N, 2n, 3n) for a stack of cables.
+        """
         return self.call("actuator_jacobian", cables, params=params, check=check)
 
     def actuator_tip_jacobian(self, cables, *, params=None, check: bool = True) -> np.ndarray:
-        """J = J_CT J_AC (6, 3n); singular at zero curvature."""
+        """J = J_CT J_AC (6, 3n); singular at zero curvature.
+
+        Parameters
+        ----------
+        cables : array_like
+            Cable lengths [m], (n, 3) or a stack (N, n, 3).
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (6, 3n), or (N, 6, 3n) for a stack of cables.
+        """
         return self.call("actuator_tip_jacobian", cables, params=params, check=check)
 
     # ------------------------------------------------------------------ dynamics
     def kinetic_energy(self, q, qd, *, params=None, check: bool = True):
-        """Kinetic energy T [J] (Eq. 7)."""
+        """Kinetic energy T [J] (Eq. 7).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        qd : array_like
+            Configuration velocity, (2n,) or a stack (N, 2n) [1/(m s), rad/s | 1/(m s)].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            T [J]; shape (N,) for stacks.
+        """
         return self.call("kinetic_energy", q, qd, params=params, check=check)
 
     def potential_energy(self, q, *, params=None, check: bool = True):
-        """Potential energy U [J] (Eq. 6)."""
+        """Potential energy U [J] (Eq. 6).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            U [J]; shape (N,) for a stack of q.
+        """
         return self.call("potential_energy", q, params=params, check=check)
 
     def mass_matrix(self, q, *, params=None, check: bool = True) -> np.ndarray:
-        """M (2n, 2n) (Eq. 8)."""
+        """Mass matrix M (2n, 2n) (Eq. 8).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (2n, 2n), or (N, 2n, 2n) for a stack of q.
+        """
         return self.call("mass_matrix", q, params=params, check=check)
 
     def coriolis_matrix(self, q, qd, *, params=None, check: bool = True) -> np.ndarray:
-        """C (2n, 2n) from Christoffel symbols (Eq. 8, 38)."""
+        """Coriolis matrix C (2n, 2n) from Christoffel symbols (Eq. 8, 38).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        qd : array_like
+            Configuration velocity, (2n,) or a stack (N, 2n) [1/(m s), rad/s | 1/(m s)].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (2n, 2n), or (N, 2n, 2n) for stacks.
+        """
         return self.call("coriolis_matrix", q, qd, params=params, check=check)
 
     def potential_forces(self, q, *, params=None, check: bool = True) -> np.ndarray:
-        """N = dU/dq (2n,) (Eq. 8)."""
+        """Potential forces N = dU/dq (2n,) (Eq. 8).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (2n,), or (N, 2n) for a stack of q [N m^2 | N m].
+        """
         return self.call("potential_forces", q, params=params, check=check)
 
     def bias_forces(self, q, qd, *, params=None, check: bool = True) -> np.ndarray:
-        """h = C qd + N + damping (2n,)."""
+        """Bias forces h = C qd + N + damping (2n,).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        qd : array_like
+            Configuration velocity, (2n,) or a stack (N, 2n) [1/(m s), rad/s | 1/(m s)].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (2n,), or (N, 2n) for stacks [N m^2 | N m].
+        """
         return self.call("bias_forces", q, qd, params=params, check=check)
 
     def forward_dynamics(self, q, qd, tau, *, params=None, check: bool = True) -> np.ndarray:
-        """qdd (2n,) from M qdd + C qd + N (+ damping) = tau (Eq. 8)."""
+        """Acceleration qdd (2n,) from M qdd + C qd + N (+ damping) = tau (Eq. 8).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        qd : array_like
+            Configuration velocity, (2n,) or a stack (N, 2n) [1/(m s), rad/s | 1/(m s)].
+        tau : array_like
+            Generalized force, (2n,) or a stack (N, 2n) [N m^2 | N m].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            qdd, shape (2n,), or (N, 2n) for stacks [1/(m s^2), rad/s^2 | 1/(m s^2)].
+        """
         return self.call("forward_dynamics", q, qd, tau, params=params, check=check)
 
     # ------------------------------------------------------------------ linearised
@@ -222,13 +597,54 @@ class ModelBase(abc.ABC):
         (algorithmic differentiation of Eq. 8), stacks (N, ...) too. Regular at kappa = 0 in
         the curvature-vector chart; in (kappa, phi) the chart itself is singular at kappa = 0
         (the phi columns of the output matrices vanish there, see ``output_matrices``).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        qd : array_like
+            Configuration velocity, (2n,) or a stack (N, 2n) [1/(m s), rad/s | 1/(m s)].
+        tau : array_like
+            Generalized force, (2n,) or a stack (N, 2n) [N m^2 | N m].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        A : numpy.ndarray
+            Shape (4n, 4n), or (N, 4n, 4n) for stacks.
+        B : numpy.ndarray
+            Shape (4n, 2n), or (N, 4n, 2n) for stacks.
         """
         return self.call("linearized_dynamics", q, qd, tau, params=params, check=check)
 
     def output_matrices(self, q, *, params=None, check: bool = True) -> OutputMatrices:
-        """``OutputMatrices(tip (3, 4n), cables (3n, 4n))``: d(tip position)/dx and d(cable
-        lengths)/dx, x = (q, qd); cables row-major (l_11, l_12, l_13, l_21, ...) [m per unit
-        of x]; a leading N for a stack of q. Unpacks as the pair ``c_tip, c_cables``."""
+        """The output matrices d(tip position)/dx and d(cable lengths)/dx, x = (q, qd).
+
+        ``OutputMatrices(tip (3, 4n), cables (3n, 4n))``; cables row-major (l_11, l_12, l_13,
+        l_21, ...) [m per unit of x]; a leading N for a stack of q. Unpacks as the pair
+        ``c_tip, c_cables``.
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (N, 2n), in the model's chart [1/m, rad | 1/m].
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        OutputMatrices
+            ``(tip, cables)``.
+        """
         return OutputMatrices(*self.call("output_matrices", q, params=params, check=check))
 
     output_matrices.fast_path = False  # a named result, not the generated outputs' tuple
@@ -240,17 +656,85 @@ class ModelBase(abc.ABC):
         Returns (n, 3) for one q and a number s, (K, n, 3) for K values of s, with a leading
         T for a stack of q: ``out[..., k, i, :]`` is module i at s[k]; s = 1 is the module tip
         (``module_tip_positions``). Exact at zero curvature.
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (T, 2n), in the model's chart.
+        s : float or array_like, optional
+            Normalised arc length(s) in [0, 1], a number or a 1-D array of K values; None
+            (default): 21 points from 0 to 1.
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Points [m], shape ([T,] [K,] n, 3) as above.
+
+        Raises
+        ------
+        ValueError
+            For an ``s`` that is not a number or a non-empty 1-D array, or (with ``check``)
+            not in [0, 1].
         """
         return self._arc_samples(0, q, s, params, check)
 
     def backbone_frames(self, q, s=None, *, params=None, check: bool = True) -> np.ndarray:
-        """Rotations (no-twist frames, world) of every module at ``s``: shape as
-        ``backbone`` with the last (3,) replaced by (3, 3)."""
+        """Rotations (no-twist frames, world) of every module at ``s``.
+
+        Shape as ``backbone`` with the last (3,) replaced by (3, 3).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (T, 2n), in the model's chart.
+        s : float or array_like, optional
+            Normalised arc length(s) in [0, 1], a number or a 1-D array of K values; None
+            (default): 21 points from 0 to 1.
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Rotation matrices, shape ([T,] [K,] n, 3, 3).
+        """
         return self._arc_samples(1, q, s, params, check)
 
     def tendon_routing(self, q, s=None, *, params=None, check: bool = True) -> np.ndarray:
-        """Routing points [m] of the three tendons of every module at ``s`` (radius r in the
-        no-twist frame): shape as ``backbone`` with (n, 3) replaced by (n, 3 tendons, 3)."""
+        """Routing points [m] of the three tendons of every module at ``s``.
+
+        At radius r in the no-twist frame: shape as ``backbone`` with (n, 3) replaced by
+        (n, 3 tendons, 3).
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,) or a stack (T, 2n), in the model's chart.
+        s : float or array_like, optional
+            Normalised arc length(s) in [0, 1], a number or a 1-D array of K values; None
+            (default): 21 points from 0 to 1.
+        params : array_like, optional
+            A parameter vector (params.py layout, ``RobotParams.vector_size(n)``), or a stack of
+            them, replacing the model's own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        numpy.ndarray
+            Points [m], shape ([T,] [K,] n, 3, 3).
+        """
         return self._arc_samples(2, q, s, params, check)
 
     def _arc_samples(self, which: int, q, s, params, check: bool) -> np.ndarray:

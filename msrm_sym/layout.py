@@ -119,7 +119,7 @@ MAX_MODULES = 8
 
 @functools.lru_cache(maxsize=1)
 def gains() -> Layout:
-    """Gains of the controller step (paper Table 1), the observer gain, rho and the period.
+    """Gains of the controller step (Table 1), the observer gain, rho and the period.
 
     Returns
     -------
@@ -187,8 +187,9 @@ def options() -> Layout:
 
 @functools.lru_cache(maxsize=1)
 def actuators() -> Layout:
-    """Actuator limits of the tendon/chamber allocation (msrm_sym/control/allocation.py),
-    the same for every module.
+    """Actuator limits of the tendon/chamber allocation, the same for every module.
+
+    The allocation is msrm_sym/control/allocation.py.
 
     Defaults: a 2 N pretension keeps every cable taut; T_max = 60 N is a
     Bowden-cable-driven tendon well inside a 0.5 mm Dyneema line's rating and gives a
@@ -232,7 +233,9 @@ def actuators() -> Layout:
 
 @functools.lru_cache(maxsize=1)
 def profile() -> Layout:
-    """Parametric impedance profile family (control/profiles.py); defaults: Table 2 variable.
+    """Parametric impedance profile family; defaults: Table 2 variable.
+
+    The family is control/profiles.py.
 
     ``M = m0 + m1 sin(wm t)``, ``K = k0 + k1 sin(wk t)``,
     ``C = c0 + c1 sin(wc t) + beta (Mdot + alpha M)``; per unit of q.
@@ -362,7 +365,7 @@ def log(n_modules: int = 2) -> Layout:
 
 @functools.lru_cache(maxsize=16)
 def record(n_modules: int = 2) -> Layout:
-    """One tick of a simulation record: time, plant state, torques, force, controller log.
+    """One tick of a simulation record: time, state, torques, force, controller log.
 
     Parameters
     ----------
@@ -389,7 +392,7 @@ def forces(max_pulses: int) -> Layout:
     Parameters
     ----------
     max_pulses : int
-        Number of pulse slots (``simulation.scenario.MAX_PULSES``); 5 entries each.
+        Number of pulse slots (:data:`MAX_PULSES`); 5 entries each.
     """
     entries = (
         Entry("start", "s", "pulse start", default=0.0),
@@ -438,6 +441,12 @@ def vector(name: str, n_modules: int = 2) -> Layout:
     Returns
     -------
     Layout
+        The vector's layout.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not one of :data:`VECTORS`.
     """
     if name not in VECTORS:
         raise ValueError(f"vector must be one of {list(VECTORS)}, got {name!r}")
@@ -448,10 +457,11 @@ def vector(name: str, n_modules: int = 2) -> Layout:
 
 
 def defaults(name: str, n_modules: int = 2) -> np.ndarray:
-    """The default vector ``name`` (``ms.defaults("gains")``): Table 1 gains, Table 2's
-    variable profile, Table 3's parameters, the default actuator limits, the constant set
-    point's trajectory, ... (each entry's default in this module); zeros for the state and
-    the log.
+    """The default values of the run-time vector ``name`` (``ms.defaults("gains")``).
+
+    Table 1 gains, Table 2's variable profile, Table 3's parameters, the default actuator
+    limits, the constant set point's trajectory, ... (each entry's default in this module);
+    zeros for the state and the log.
 
     Parameters
     ----------
@@ -464,6 +474,11 @@ def defaults(name: str, n_modules: int = 2) -> np.ndarray:
     -------
     numpy.ndarray
         A new float vector of the layout's size.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not one of :data:`VECTORS`.
     """
     lay = vector(name, n_modules)
     out = np.zeros(lay.size)

@@ -14,7 +14,22 @@ from .symbolic.spec import FunctionSpec
 
 
 def to_casadi(arr: np.ndarray, batch: int | None) -> ca.DM:
-    """A checked array (single or stack) as the DM that a (mapped) Function expects."""
+    """A checked array (single or stack) as the DM that a (mapped) Function expects.
+
+    Parameters
+    ----------
+    arr : numpy.ndarray
+        One value of the port's shape (scalar, (k,) or (r, c)), or a stack of ``batch`` of
+        them: (N,), (N, k) or (N, r, c).
+    batch : int or None
+        Stack size N, or None for a single value.
+
+    Returns
+    -------
+    casadi.DM
+        (k, 1) or (r, c) for a single value; (1, N), (k, N) or the horizontal concatenation
+        (r, N c) of the N blocks for a stack.
+    """
     if batch is None:
         return ca.DM(arr.reshape(arr.shape[0], -1) if arr.ndim else arr)
     if arr.ndim == 1:  # stack of scalars
@@ -26,7 +41,22 @@ def to_casadi(arr: np.ndarray, batch: int | None) -> ca.DM:
 
 
 def from_casadi(dm: ca.DM, shape: tuple[int, ...], batch: int | None) -> np.ndarray:
-    """A (mapped) Function output as an array of ``shape`` or ``(batch, *shape)``."""
+    """A (mapped) Function output as an array of ``shape`` or ``(batch, *shape)``.
+
+    Parameters
+    ----------
+    dm : casadi.DM
+        The output: the port's CasADi shape, or its N columns / blocks side by side.
+    shape : tuple of int
+        The port's user-facing shape: (), (k,) or (r, c).
+    batch : int or None
+        Stack size N, or None for a single value.
+
+    Returns
+    -------
+    numpy.ndarray
+        Of ``shape``, or ``(batch, *shape)`` (C-contiguous) for a stack.
+    """
     a = np.asarray(dm.full())
     if batch is None:
         return a.reshape(shape)

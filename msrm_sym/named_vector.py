@@ -33,7 +33,9 @@ class Entry:
     default : float or None
         Default value (Table 1/2/3 where the paper gives one); None: no default (an output).
     low, high : float
-        Valid range; ``low_open`` excludes ``low`` itself (``(0, inf)``: positive).
+        Valid range, in ``unit``.
+    low_open : bool
+        Whether the range excludes ``low`` itself (``(0, inf)``: positive).
     choices : tuple of str
         For a choice entry (the controller): the value is the index of the name in ``choices``.
     flag : bool
@@ -65,7 +67,15 @@ class Entry:
         return self.attribute or self.name
 
     def range_text(self) -> str:
-        """The valid range as text: ``[0.001, 10]``, ``(0, inf)``, ``{0, 1}``, ``{absm=0, ...}``."""
+        """The valid range as text.
+
+        ``[0.001, 10]``, ``(0, inf)``, ``{0, 1}``, ``{absm=0, ...}``.
+
+        Returns
+        -------
+        str
+            The range.
+        """
         if self.choices:
             return "{" + ", ".join(f"{c}={k}" for k, c in enumerate(self.choices)) + "}"
         if self.flag:
@@ -75,9 +85,25 @@ class Entry:
         return f"{left}{self.low:g}, {self.high:g}{right}"
 
     def check(self, value: Any, what: str = "") -> float:
-        """``value`` as a float if it is in the valid range, else a ValueError naming the entry.
+        """``value`` as a float, checked against the entry's valid range.
 
-        ``what`` prefixes the name in the message (``"gain "``).
+        Parameters
+        ----------
+        value : Any
+            A number (a bool only for a flag).
+        what : str, optional
+            Prefixes the entry's name in the message (``"gain "``).
+
+        Returns
+        -------
+        float
+            ``value`` as a float.
+
+        Raises
+        ------
+        ValueError
+            If ``value`` is not a finite number, not one of the choices or 0/1 of a flag, or
+            outside the range; the message names the entry.
         """
         label = f"{what}{self.name}"
         # float() takes "1.0" and True; a number is neither (a bool only for a 0/1 flag)
@@ -152,6 +178,7 @@ class Layout:
     # ------------------------------------------------------------------ structure
     @property
     def entries(self) -> tuple[Entry, ...]:
+        """The entries in vector order: the block, then the tail."""
         return self.block + self.tail
 
     @property
@@ -173,13 +200,46 @@ class Layout:
         return self.size
 
     def entry(self, name: str) -> Entry:
+        """The entry named ``name``.
+
+        Parameters
+        ----------
+        name : str
+            The entry's name.
+
+        Returns
+        -------
+        Entry
+            The entry.
+
+        Raises
+        ------
+        KeyError
+            If the layout has no entry ``name``.
+        """
         for e in self.entries:
             if e.name == name:
                 return e
         raise KeyError(f"layout {self.name!r} has no entry {name!r}; entries: {list(self.names)}")
 
     def offset(self, name: str) -> int:
-        """Index of the entry's first element (in the first repetition)."""
+        """Index of the entry's first element (in the first repetition).
+
+        Parameters
+        ----------
+        name : str
+            The entry's name.
+
+        Returns
+        -------
+        int
+            The flat index.
+
+        Raises
+        ------
+        KeyError
+            If the layout has no entry ``name``.
+        """
         start = 0
         for e in self.block:
             if e.name == name:
@@ -193,10 +253,44 @@ class Layout:
         raise KeyError(f"layout {self.name!r} has no entry {name!r}; entries: {list(self.names)}")
 
     def is_repeated(self, name: str) -> bool:
+        """Whether entry ``name`` is in the block and the block is repeated more than once.
+
+        Parameters
+        ----------
+        name : str
+            The entry's name.
+
+        Returns
+        -------
+        bool
+            True for a block entry of a layout with ``repeat`` > 1.
+        """
         return any(e.name == name for e in self.block) and self.repeat > 1
 
     def index(self, name: str, element: int = 0, repetition: int = 0) -> int:
-        """Flat index of element ``element`` of entry ``name`` in repetition ``repetition``."""
+        """Flat index of one element of entry ``name`` in one repetition.
+
+        Parameters
+        ----------
+        name : str
+            The entry's name.
+        element : int, optional
+            The element within the entry, 0-based.
+        repetition : int, optional
+            The repetition of the block, 0-based (0 for a tail entry).
+
+        Returns
+        -------
+        int
+            The flat index.
+
+        Raises
+        ------
+        KeyError
+            If the layout has no entry ``name``.
+        IndexError
+            If ``element`` or ``repetition`` is out of range.
+        """
         e = self.entry(name)
         if not 0 <= element < e.size:
             raise IndexError(f"{self.name}.{name} has {e.size} element(s), asked {element}")
@@ -206,7 +300,18 @@ class Layout:
         return self.offset(name) + repetition * self.stride + element
 
     def indices(self, name: str) -> np.ndarray:
-        """Flat indices of every element of ``name``, repetition-major (read-only)."""
+        """Flat indices of every element of ``name``, repetition-major (read-only).
+
+        Parameters
+        ----------
+        name : str
+            The entry's name.
+
+        Returns
+        -------
+        numpy.ndarray
+            The indices (int), read-only, shared between calls.
+        """
         try:
             return self._indices[name]
         except KeyError:
@@ -219,7 +324,23 @@ class Layout:
         return out
 
     def slice(self, name: str) -> slice:
-        """The entry as a slice (strided over the repetitions of a scalar block entry)."""
+        """The entry as a slice (strided over the repetitions of a scalar block entry).
+
+        Parameters
+        ----------
+        name : str
+            The entry's name.
+
+        Returns
+        -------
+        slice
+            The entry's elements.
+
+        Raises
+        ------
+        ValueError
+            For a repeated entry of size > 1 (use :meth:`indices`).
+        """
         e, start = self.entry(name), self.offset(name)
         if self.is_repeated(name):
             if e.size != 1:
@@ -234,8 +355,16 @@ class Layout:
         return dict(self._slices)
 
     def element_names(self) -> list[str]:
-        """Name of every element in order: ``mass[2]`` (1-based repetition) in a repeated block,
-        ``q_r[3]`` (1-based element) in an entry of size > 1, the bare name otherwise."""
+        """Name of every element, in vector order.
+
+        ``mass[2]`` (1-based repetition) in a repeated block, ``q_r[3]`` (1-based element) in an
+        entry of size > 1, the bare name otherwise.
+
+        Returns
+        -------
+        list of str
+            The names, one per element.
+        """
         out: list[str] = []
         for r in range(self.repeat):
             for e in self.block:
@@ -248,7 +377,23 @@ class Layout:
 
     # ------------------------------------------------------------------ values
     def split(self, vector: Any) -> dict[str, Any]:
-        """Name -> part of ``vector`` (CasADi SX/MX symbol or numpy array, last axis)."""
+        """Name -> part of ``vector`` (CasADi SX/MX symbol or numpy array, last axis).
+
+        Parameters
+        ----------
+        vector : casadi.SX, casadi.MX or array_like
+            A column of the layout's size, or an array (..., size).
+
+        Returns
+        -------
+        dict of str to Any
+            Entry name -> its part (as :meth:`view` for an array).
+
+        Raises
+        ------
+        ValueError
+            If ``vector`` does not have the layout's size.
+        """
         if hasattr(vector, "numel"):  # CasADi: a column
             if vector.numel() != self.size:
                 raise ValueError(f"{self.name} must have {self.size} entries, got "
@@ -257,7 +402,25 @@ class Layout:
         return dict(self.view(vector))
 
     def view(self, array: Any) -> NamedView:
-        """Named read access to ``array`` (..., size): ``view["q_r"]`` is ``array[..., sl]``."""
+        """Named read access to ``array`` (..., size).
+
+        ``view["q_r"]`` is ``array[..., sl]``.
+
+        Parameters
+        ----------
+        array : array_like
+            Values whose last axis is the vector, shape (..., size).
+
+        Returns
+        -------
+        NamedView
+            The view.
+
+        Raises
+        ------
+        ValueError
+            If the last axis is not of the layout's size.
+        """
         arr = np.asarray(array)
         if arr.ndim == 0 or arr.shape[-1] != self.size:
             raise ValueError(
@@ -270,8 +433,25 @@ class Layout:
         """The vector from values by entry name (missing: the default), shape (size,).
 
         A scalar is broadcast over the entry's elements and repetitions; an array must have
-        the entry's size (times ``repeat`` for a repeated entry). ``check`` validates every
-        value against its range.
+        the entry's size (times ``repeat`` for a repeated entry).
+
+        Parameters
+        ----------
+        values : Mapping of str to Any, optional
+            Entry name -> a scalar or array of values.
+        check : bool, optional
+            Validate every value against its range (:meth:`Entry.check`).
+
+        Returns
+        -------
+        numpy.ndarray
+            The vector, float, shape (size,).
+
+        Raises
+        ------
+        ValueError
+            For an unknown name, a missing value of an entry without a default, a wrong
+            number of values, or (``check``) a value out of range.
         """
         values = {} if values is None else dict(values)
         unknown = sorted(set(values) - set(self.names))
@@ -298,7 +478,25 @@ class Layout:
         return self.pack()
 
     def check_vector(self, vector: Any, what: str | None = None) -> np.ndarray:
-        """``vector`` as float64 (size,) after checking its shape and every element's range."""
+        """``vector`` as float64 after checking its shape and every element's range.
+
+        Parameters
+        ----------
+        vector : array_like
+            The vector, shape (size,).
+        what : str or None, optional
+            Its name in messages; None: the layout's name.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``vector`` as float64, shape (size,).
+
+        Raises
+        ------
+        ValueError
+            For a wrong shape or an element out of its range (the message names it).
+        """
         label = self.name if what is None else what
         arr = np.asarray(vector, dtype=float)
         if arr.shape != (self.size,):
@@ -332,7 +530,15 @@ class Layout:
 
 
 class NamedView(Mapping):
-    """Read access by entry name to an array whose last axis is one layout's vector."""
+    """Read access by entry name to an array whose last axis is one layout's vector.
+
+    Parameters
+    ----------
+    layout : Layout
+        The vector's layout.
+    array : numpy.ndarray
+        The values, shape (..., layout.size).
+    """
 
     def __init__(self, layout: Layout, array: np.ndarray) -> None:
         self.layout, self.array = layout, array

@@ -46,8 +46,20 @@ DYNAMIC_PARAMETERS: tuple[str, ...] = (
 
 
 def dynamic_indices(n_modules: int) -> list[int]:
-    """Indices in the parameter vector of :data:`DYNAMIC_PARAMETERS` of module 1, then of
-    module 2, ..."""
+    """Indices of the dynamic parameters in the parameter vector.
+
+    :data:`DYNAMIC_PARAMETERS` of module 1, then of module 2, ...
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    list of int
+        7 n flat indices into the vector of :func:`msrm_sym.layout.params`.
+    """
     lay = layout.params(n_modules)
     return [lay.index(name, repetition=i) for i in range(n_modules)
             for name in DYNAMIC_PARAMETERS]
@@ -56,7 +68,18 @@ MASS_LOCATIONS: tuple[str, ...] = ("tip", "arc_com")
 
 
 def check_module_count(n_modules: int) -> None:
-    """ValueError unless 1 <= n_modules <= MAX_MODULES (``msrm_sym.layout.MAX_MODULES``)."""
+    """Check that the number of modules is supported.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+
+    Raises
+    ------
+    ValueError
+        Unless 1 <= n_modules <= MAX_MODULES (``msrm_sym.layout.MAX_MODULES``).
+    """
     if not 1 <= n_modules <= MAX_MODULES:
         raise ValueError(
             f"n_modules must be in [1, {MAX_MODULES}], got {n_modules}: the derivation and "
@@ -142,12 +165,34 @@ class RobotParams:
 
     @staticmethod
     def vector_size(n_modules: int) -> int:
-        """Length of the parameter vector for ``n_modules`` modules."""
+        """Length of the parameter vector for ``n_modules`` modules.
+
+        Parameters
+        ----------
+        n_modules : int
+            Number of modules n.
+
+        Returns
+        -------
+        int
+            9 n + 1.
+        """
         return layout.params(n_modules).size
 
     @staticmethod
     def vector_names(n_modules: int) -> list[str]:
-        """Names of the parameter vector entries, e.g. ``"mass[1]"`` (1-based module index)."""
+        """Names of the parameter vector's elements, e.g. ``"mass[1]"``.
+
+        Parameters
+        ----------
+        n_modules : int
+            Number of modules n.
+
+        Returns
+        -------
+        list of str
+            One name per element; the index in brackets is the 1-based module.
+        """
         return layout.params(n_modules).element_names()
 
     def to_vector(self) -> np.ndarray:
@@ -161,16 +206,55 @@ class RobotParams:
         A geometrically scaled robot: M grows like ``factor**5``. The paper's uniform
         parametric uncertainty scales the dynamic parameters only
         (``msrm_sym.simulation.engine.plant_parameters``).
+
+        Parameters
+        ----------
+        factor : float
+            The scale factor (dimensionless).
+
+        Returns
+        -------
+        RobotParams
+            The scaled copy (gravity and the structure unchanged).
+
+        Raises
+        ------
+        ValueError
+            If a scaled value falls outside its valid range.
         """
         changes = {name: getattr(self, name) * factor for name in MODULE_PARAM_NAMES}
         return dataclasses.replace(self, **changes)
 
     # ------------------------------------------------------------------ TOML
     def to_dict(self) -> dict:
+        """The fields as a dict, field name -> value.
+
+        Returns
+        -------
+        dict
+            Every field (structure and physical values).
+        """
         return dataclasses.asdict(self)
 
     @classmethod
     def from_dict(cls, data: dict) -> RobotParams:
+        """The parameters from a dict of field values (missing: the default).
+
+        Parameters
+        ----------
+        data : dict
+            Field name -> value (as :meth:`to_dict` writes).
+
+        Returns
+        -------
+        RobotParams
+            The parameters.
+
+        Raises
+        ------
+        ValueError
+            For an unknown key, or a value the constructor refuses.
+        """
         known = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(data) - known)
         if unknown:
@@ -178,11 +262,33 @@ class RobotParams:
         return cls(**data)
 
     def save_toml(self, path: str | Path) -> None:
-        """Write the parameters as a TOML table ``[robot]``."""
+        """Write the parameters as a TOML table ``[robot]``.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file to write.
+        """
         Path(path).write_text(tomli_w.dumps({"robot": self.to_dict()}))
 
     @classmethod
     def load_toml(cls, path: str | Path) -> RobotParams:
-        """Read parameters from a TOML file with a ``[robot]`` table (or top-level keys)."""
+        """Read parameters from a TOML file with a ``[robot]`` table (or top-level keys).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The TOML file.
+
+        Returns
+        -------
+        RobotParams
+            The parameters.
+
+        Raises
+        ------
+        ValueError
+            For an unknown key or a value out of range.
+        """
         data = tomllib.loads(Path(path).read_text())
         return cls.from_dict(data.get("robot", data))

@@ -12,7 +12,20 @@ PAPER_INITIAL_STATE = np.array([0.02, -0.01, 0.01, -0.03])
 
 
 def model_summary(params: RobotParams | None = None) -> str:
-    """Operation count of every Function, and M, N at the paper's initial state (n = 2)."""
+    """Operation count of every Function, and M, N at the paper's initial state.
+
+    M and N at :data:`PAPER_INITIAL_STATE` are listed for n = 2 modules only.
+
+    Parameters
+    ----------
+    params : RobotParams, optional
+        Physical parameters and structure (default Table 3, two modules).
+
+    Returns
+    -------
+    str
+        The summary, one line per Function (name, operation count, inputs -> outputs).
+    """
     model = SymbolicModel(params)
     lines = [
         f"msrm_sym model: {model.n_modules} modules, mass at {model.params.mass_location}, "

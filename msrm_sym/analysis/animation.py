@@ -39,8 +39,32 @@ _FONT_AWESOME_LINK = re.compile(r"<link\s[^>]*font-awesome[^>]*>", re.IGNORECASE
 
 def frame_indices(t: np.ndarray, fps: float = FPS, speed: float = SPEED,
                   max_frames: int | None = None) -> np.ndarray:
-    """Ticks of ``t`` shown as frames: ``fps`` frames per playback second, playback at
-    ``speed`` simulated seconds per second, at most ``max_frames`` (and never a tick twice)."""
+    """Indices of the ticks of ``t`` shown as animation frames.
+
+    ``fps`` frames per playback second, playback at ``speed`` simulated seconds per second,
+    at most ``max_frames`` (and never a tick twice).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times of the run, ascending, (K,) [s].
+    fps : float
+        Playback frames per second (default 15).
+    speed : float
+        Simulated seconds per playback second (default 1: real time).
+    max_frames : int, optional
+        Upper bound on the number of frames (at least 2).
+
+    Returns
+    -------
+    numpy.ndarray
+        Unique ascending indices into ``t``, at most ``max_frames`` of them.
+
+    Raises
+    ------
+    ValueError
+        If ``fps`` or ``speed`` is not > 0, or ``max_frames`` is below 2.
+    """
     if not fps > 0 or not speed > 0:
         raise ValueError(f"fps and speed must be > 0, got fps={fps}, speed={speed}")
     duration = float(t[-1] - t[0])

@@ -37,10 +37,33 @@ def _start(chart: str, robot: RobotParams) -> np.ndarray:
 def lateral_deflection(chart: str, direction: str, *, force: float = 2.0,
                        duration: float = 0.5, dt: float = 1e-3,
                        robot: RobotParams | None = None) -> float:
-    """Largest tip displacement [m] over ``duration`` [s] of the unactuated robot held by
+    """Largest tip displacement of the held robot under a constant lateral tip force.
+
+    Largest tip displacement [m] over ``duration`` [s] of the unactuated robot held by
     its own potential forces at the start (tau = N(q0), so only the force moves it), under a
     constant tip force of ``force`` [N] along world ``direction`` ("x" or "y"), from
-    :data:`NEAR_STRAIGHT`; the simulator's compiled plant period (RK4) at ``dt``."""
+    :data:`NEAR_STRAIGHT`; the simulator's compiled plant period (RK4) at ``dt``.
+
+    Parameters
+    ----------
+    chart : str
+        The model's chart: "kappa_phi" or "curvature_vector".
+    direction : str
+        World axis of the force: "x" or "y" ("z" is accepted too).
+    force : float
+        Magnitude of the tip force [N].
+    duration : float
+        Simulated time [s].
+    dt : float
+        Plant step [s].
+    robot : RobotParams, optional
+        The robot (default ``RobotParams()``).
+
+    Returns
+    -------
+    float
+        The largest distance of the tip from its start position [m].
+    """
     robot = RobotParams() if robot is None else robot
     model = load(robot, parametrisation=chart)
     q = _start(chart, robot)
@@ -67,8 +90,23 @@ def lateral_deflection(chart: str, direction: str, *, force: float = 2.0,
 
 
 def linear_mode_frequencies(chart: str, robot: RobotParams | None = None) -> list[float]:
-    """Undamped frequencies [Hz] of the linearisation at :data:`NEAR_STRAIGHT` held by its
-    potential forces (``model.linearize``), ascending, each once per conjugate pair."""
+    """Undamped frequencies [Hz] of the linearisation at :data:`NEAR_STRAIGHT`.
+
+    The linearisation (``model.linearize``) is taken with the robot held by its potential
+    forces; the frequencies are ascending, each once per conjugate pair.
+
+    Parameters
+    ----------
+    chart : str
+        The model's chart: "kappa_phi" or "curvature_vector".
+    robot : RobotParams, optional
+        The robot (default ``RobotParams()``).
+
+    Returns
+    -------
+    list of float
+        The positive imaginary parts of A's eigenvalues over 2 pi [Hz], ascending.
+    """
     robot = RobotParams() if robot is None else robot
     model = load(robot, parametrisation=chart)
     q = _start(chart, robot)
@@ -79,8 +117,22 @@ def linear_mode_frequencies(chart: str, robot: RobotParams | None = None) -> lis
 
 
 def anisotropy_table(robot: RobotParams | None = None) -> dict:
-    """Per chart: the tip deflection [mm] under a 2 N force along x and along y (0.5 s),
-    and the linear mode frequencies [Hz]; what the report prints."""
+    """Tip deflections and linear mode frequencies per chart, for the report.
+
+    Per chart: the tip deflection [mm] under a 2 N force along x and along y (0.5 s),
+    and the linear mode frequencies [Hz]; what the report prints.
+
+    Parameters
+    ----------
+    robot : RobotParams, optional
+        The robot (default ``RobotParams()``).
+
+    Returns
+    -------
+    dict
+        ``{chart: {"deflection_x_mm": float, "deflection_y_mm": float,
+        "modes_hz": list of float}}`` for "kappa_phi" and "curvature_vector".
+    """
     out = {}
     for chart in _CHARTS:
         out[chart] = {

@@ -46,10 +46,24 @@ def _tension_column(name: str) -> tuple[str, Callable]:
 
 
 def vector_iae(run, reference: np.ndarray | None = None) -> float:
-    """IAE [s/m] of the curvature-vector error, summed over the modules: the integral of
-    |k_i - k_r,i| with k = kappa (cos phi, sin phi) (both charts alike), k_r from
-    ``reference`` (N, 2n) in the run's chart (default: the impedance reference q_r). Unlike
-    the report's IAE on |kappa| - |kappa_r|, it sees an error of direction."""
+    """IAE [s/m] of the curvature-vector error, summed over the modules.
+
+    The integral of |k_i - k_r,i| with k = kappa (cos phi, sin phi) (both charts alike), k_r
+    from ``reference`` (N, 2n) in the run's chart (default: the impedance reference q_r).
+    Unlike the report's IAE on |kappa| - |kappa_r|, it sees an error of direction.
+
+    Parameters
+    ----------
+    run : SimulationResult
+        The run, in either chart.
+    reference : numpy.ndarray, optional
+        Reference configurations in the run's chart, (N, 2n) (default: ``run.q_r``).
+
+    Returns
+    -------
+    float
+        The IAE summed over the modules [s/m].
+    """
     def vector(q):  # (N, 2n) in the run's chart -> (kappa_x, kappa_y) per module
         if run.scenario.parametrisation == "curvature_vector":
             return np.asarray(q, float)
@@ -86,8 +100,20 @@ JSON_KEYS: dict[str, str] = {
 
 
 def is_paper_in_other_chart(scenario) -> bool:
-    """Whether ``scenario`` is the paper's restated in another chart (``reproduce
-    --parametrisation curvature_vector``), whatever its duration."""
+    """Whether ``scenario`` is the paper's restated in another chart.
+
+    As ``reproduce --parametrisation curvature_vector`` makes it, whatever its duration.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to test.
+
+    Returns
+    -------
+    bool
+        True if it is the paper's scenario in a chart other than the paper's.
+    """
     paper = load_scenario("paper")
     if scenario.parametrisation == paper.parametrisation:
         return False
@@ -96,7 +122,20 @@ def is_paper_in_other_chart(scenario) -> bool:
 
 
 def curvature_names(scenario) -> list[str]:
-    """The curvatures the metrics sum over: kappa_i, or |kappa_i| of the curvature vector."""
+    """Names of the curvatures the metrics sum over.
+
+    kappa_i, or |kappa_i| of the curvature vector.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its chart and number of modules).
+
+    Returns
+    -------
+    list of str
+        One name per module.
+    """
     n = scenario.n_modules
     if scenario.parametrisation == "curvature_vector":
         return [f"|(kappa_x_{i + 1}, kappa_y_{i + 1})|" for i in range(n)]
@@ -104,8 +143,22 @@ def curvature_names(scenario) -> list[str]:
 
 
 def task_rhos(scenario, rhos: tuple[float, ...]) -> tuple[float, ...]:
-    """The rho of reproduce's task-space study: the curvature vector's M_c is regular at the
-    straight pose, so it runs at rho = 0 too."""
+    """The rho values of reproduce's task-space study.
+
+    The curvature vector's M_c is regular at the straight pose, so it runs at rho = 0 too.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its chart).
+    rhos : tuple of float
+        The study's regularisation values rho.
+
+    Returns
+    -------
+    tuple of float
+        ``rhos``, with 0 in front in the curvature vector.
+    """
     return (0.0, *rhos) if scenario.parametrisation == "curvature_vector" else rhos
 
 
@@ -231,7 +284,18 @@ def _cell(value) -> str:
 
 
 def report_lines(table: dict) -> list[str]:
-    """The report's section on the two charts (``chart_comparison``'s result)."""
+    """The report's section on the two charts (``chart_comparison``'s result).
+
+    Parameters
+    ----------
+    table : dict
+        The result of :func:`chart_comparison`.
+
+    Returns
+    -------
+    list of str
+        Markdown lines.
+    """
     cols = list(table["columns"])
     head = " | ".join(f"{c} [{u}]" for c, u in table["columns"].items())
     lines = ["## The same robot in two charts", "",
@@ -302,7 +366,18 @@ def report_lines(table: dict) -> list[str]:
 
 
 def anisotropy_lines(table: dict) -> list[str]:
-    """The report's section on which chart is the robot (``anisotropy_table``)."""
+    """The report's section on which chart is the robot (``anisotropy_table``).
+
+    Parameters
+    ----------
+    table : dict
+        The result of :func:`~msrm_sym.analysis.anisotropy.anisotropy_table`.
+
+    Returns
+    -------
+    list of str
+        Markdown lines.
+    """
     lines = ["### Which chart is the robot", "",
              "The Jacobian is not the whole story: the (kappa, phi) model gives each module a "
              "spring 1/2 k_phi phi^2 on its bending-plane angle, which a no-twist PCC module "

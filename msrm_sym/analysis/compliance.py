@@ -55,8 +55,28 @@ def soft_variant() -> Variant:
 
 
 def variant_profile(variant: Variant, constant: bool = False) -> ParametricProfile:
-    """The variant's impedance profile; ``constant=True``: its invariable counterpart (the
-    sinusoids' amplitudes set to 0, as Table 2's invariable column keeps the means)."""
+    """The variant's impedance profile, or its invariable counterpart.
+
+    ``constant=True``: the invariable counterpart (the sinusoids' amplitudes m1 and k1 set to
+    0, as Table 2's invariable column keeps the means).
+
+    Parameters
+    ----------
+    variant : Variant
+        A variant with a ``[profile]`` table.
+    constant : bool
+        Return the invariable counterpart (named ``<name>-invariable``).
+
+    Returns
+    -------
+    ParametricProfile
+        The profile.
+
+    Raises
+    ------
+    ValueError
+        If the variant has no ``[profile]`` table.
+    """
     if variant.profile is None:
         raise ValueError(f"variant {variant.name!r} has no [profile] table")
     profile = ParametricProfile(name=variant.name, **variant.profile)
@@ -66,7 +86,7 @@ def variant_profile(variant: Variant, constant: bool = False) -> ParametricProfi
 
 def run_with_profile(scenario: str | Scenario, profile: ParametricProfile,
                      **overrides: Any) -> SimulationResult:
-    """One fused closed-loop run of ``scenario`` with ``profile`` as its impedance profile.
+    """One fused closed-loop run of ``scenario`` with ``profile`` as its impedance.
 
     Parameters
     ----------
@@ -84,6 +104,8 @@ def run_with_profile(scenario: str | Scenario, profile: ParametricProfile,
 
     Raises
     ------
+    ValueError
+        If ``profile`` is not a ParametricProfile.
     SimulationDiverged
         As simulate does.
     """
@@ -93,14 +115,42 @@ def run_with_profile(scenario: str | Scenario, profile: ParametricProfile,
 
 
 def stiffness_of(profile: ParametricProfile, t: np.ndarray) -> np.ndarray:
-    """K_d(t) of ``profile`` at the times ``t`` [s], (N,)."""
+    """K_d(t) of ``profile`` at the times ``t`` [s], (N,).
+
+    Parameters
+    ----------
+    profile : ParametricProfile
+        The impedance profile.
+    t : numpy.ndarray
+        Times [s], (N,).
+
+    Returns
+    -------
+    numpy.ndarray
+        The stiffness K_d at each time, (N,) [N m per unit q].
+    """
     return np.array([float(profile_terms(float(tk), profile.parameter_vector()).K)
                      for tk in np.asarray(t, float)])
 
 
 def settled_loaded(run: SimulationResult, deflection: np.ndarray) -> np.ndarray:
-    """Mask (N,) of samples inside a pulse, SETTLE s after its start, with |deflection| at
-    least MIN_DEFLECTION of its peak."""
+    """Mask (N,) of the settled samples under load with a readable deflection.
+
+    The samples inside a force pulse, :data:`SETTLE` s after its start or later, with
+    |deflection| at least :data:`MIN_DEFLECTION` of its peak.
+
+    Parameters
+    ----------
+    run : SimulationResult
+        The run (its times and its scenario's force pulses).
+    deflection : numpy.ndarray
+        The deflection of one coordinate per sample, (N,).
+
+    Returns
+    -------
+    numpy.ndarray
+        Boolean mask, (N,); all False if the deflection is zero throughout.
+    """
     inside = np.zeros(run.t.size, bool)
     for pulse in run.scenario.forces:
         inside |= (run.t >= pulse.start + SETTLE) & (run.t < pulse.end)
@@ -109,9 +159,23 @@ def settled_loaded(run: SimulationResult, deflection: np.ndarray) -> np.ndarray:
 
 
 def apparent_stiffness(run: SimulationResult, k: int = 0) -> tuple[np.ndarray, np.ndarray]:
-    """(tau_hat_e / (q_r - q_0), tau_e / (q - q_0)) of coordinate ``k``, (N,) each: the
-    stiffness the impedance filter realises and the one the robot shows; NaN where the
-    deflection is not settled and loaded (settled_loaded)."""
+    """Stiffness the impedance filter realises and the one the robot shows.
+
+    (tau_hat_e / (q_r - q_0), tau_e / (q - q_0)) of coordinate ``k``, (N,) each; NaN where
+    the deflection is not settled and loaded (:func:`settled_loaded`).
+
+    Parameters
+    ----------
+    run : SimulationResult
+        The run; q_0 is its scenario's set point.
+    k : int
+        Index of the generalized coordinate.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        The filter's and the robot's ratio, (N,) each.
+    """
     q0 = np.asarray(run.scenario.set_point)[k]
     filt = run.q_r[:, k] - q0
     robot = run.q[:, k] - q0
@@ -124,7 +188,23 @@ def apparent_stiffness(run: SimulationResult, k: int = 0) -> tuple[np.ndarray, n
 
 def summary(variable: SimulationResult, invariable: SimulationResult,
             profile: ParametricProfile) -> dict[str, Any]:
-    """The numbers of :data:`JSON_KEYS` for one profile (kappa channels)."""
+    """The numbers of :data:`JSON_KEYS` for one profile (kappa channels).
+
+    Parameters
+    ----------
+    variable : SimulationResult
+        The run with ``profile``.
+    invariable : SimulationResult
+        The run with the invariable counterpart of ``profile``.
+    profile : ParametricProfile
+        The profile of ``variable`` (its K_d(t) divides the ratios).
+
+    Returns
+    -------
+    dict
+        ``per_pulse``, ``max_abs_kappa_r``, ``iae_vs_setpoint``, ``max_abs_diff_q_r``,
+        ``max_abs_diff_tau_c``, ``apparent_over_K`` and ``robot_over_K`` (:data:`JSON_KEYS`).
+    """
     stiffness = stiffness_of(profile, variable.t)
     ratios, robot = [], []
     for k in range(0, variable.q.shape[1], 2):
@@ -162,7 +242,18 @@ def summary(variable: SimulationResult, invariable: SimulationResult,
 
 
 def report_lines(table: dict[str, dict[str, Any]]) -> list[str]:
-    """Report text: the impedance claim on Table 2 and on the soft demonstration profile."""
+    """Report text: the impedance claim on Table 2 and on the soft demonstration.
+
+    Parameters
+    ----------
+    table : dict
+        Profile name -> :func:`summary` of its runs.
+
+    Returns
+    -------
+    list of str
+        Markdown lines.
+    """
     variant = soft_variant()
 
     def g(x):

@@ -38,7 +38,20 @@ RunMetrics = Callable[..., dict[str, Any]]
 
 
 def relative_change(coarse: float | None, fine: float | None) -> float | None:
-    """(coarse - fine) / fine, None if either is missing (a diverged run) or fine is 0."""
+    """(coarse - fine) / fine, None if either is missing (a diverged run) or fine is 0.
+
+    Parameters
+    ----------
+    coarse : float or None
+        The value at the coarser period.
+    fine : float or None
+        The value at the finer period.
+
+    Returns
+    -------
+    float or None
+        The relative change.
+    """
     if coarse is None or fine is None or fine == 0:
         return None
     return (coarse - fine) / fine
@@ -46,7 +59,7 @@ def relative_change(coarse: float | None, fine: float | None) -> float | None:
 
 @dataclasses.dataclass(frozen=True)
 class PeriodConvergence:
-    """IAE (and the other Eq. 48 metrics) of each controller against the controller period.
+    """IAE and the other Eq. 48 metrics of each controller per controller period.
 
     Each controller is refined on its own until its IAE settles (SM and PD settle at the
     first halving, ABSM needs four or five), so the controllers' period sequences are
@@ -68,13 +81,36 @@ class PeriodConvergence:
     tolerance: float = TOLERANCE
 
     def changes(self, label: str) -> list[float | None]:
-        """Relative IAE change of ``label`` from each period to the next finer one, listed at
-        the finer period; None for the first period and wherever a run diverged."""
+        """Relative IAE change of ``label`` from each period to the next finer one.
+
+        Listed at the finer period; None for the first period and wherever a run diverged.
+
+        Parameters
+        ----------
+        label : str
+            The controller's label.
+
+        Returns
+        -------
+        list of float or None
+            One entry per period of ``label``.
+        """
         iae = [m["IAE"] for m in self.metrics[label]]
         return [None] + [relative_change(a, b) for a, b in zip(iae, iae[1:])]
 
     def converged_for(self, label: str) -> bool:
-        """``label``'s IAE changed by less than ``tolerance`` on its last halving."""
+        """``label``'s IAE changed by less than ``tolerance`` on its last halving.
+
+        Parameters
+        ----------
+        label : str
+            The controller's label.
+
+        Returns
+        -------
+        bool
+            False also when the last run diverged or only one period was run.
+        """
         last = self.changes(label)[-1]
         return last is not None and abs(last) < self.tolerance
 
@@ -84,7 +120,18 @@ class PeriodConvergence:
         return all(self.converged_for(label) for label in self.metrics)
 
     def period_used(self, label: str) -> float:
-        """The finest period run for ``label`` [s]: its continuous-limit period."""
+        """The finest period run for ``label`` [s]: its continuous-limit period.
+
+        Parameters
+        ----------
+        label : str
+            The controller's label.
+
+        Returns
+        -------
+        float
+            The period [s].
+        """
         return self.periods[label][-1]
 
     @property
@@ -108,6 +155,16 @@ class PeriodConvergence:
         two values first order (p = 1) is assumed. ``{"IAE": limit, "order": p}``, None
         where a run diverged, the differences do not shrink monotonically, or fewer than two
         periods were run.
+
+        Parameters
+        ----------
+        label : str
+            The controller's label.
+
+        Returns
+        -------
+        dict
+            ``{"IAE": limit [s/m], "order": p}``; ``order`` is None where p = 1 was assumed.
         """
         iae = [m["IAE"] for m in self.metrics[label]]
         none = {"IAE": None, "order": None}
@@ -154,7 +211,7 @@ JSON_KEYS: dict[str, str] = {
 def refine_period(run: RunMetrics, controllers: Mapping[str, str], pu: float,
                   start_period: float, duration: float, tolerance: float = TOLERANCE,
                   max_halvings: int = MAX_HALVINGS) -> PeriodConvergence:
-    """Halve the controller period from ``start_period`` until IAE settles, per controller.
+    """Halve the controller period from ``start_period`` until each IAE settles.
 
     Parameters
     ----------
@@ -178,6 +235,11 @@ def refine_period(run: RunMetrics, controllers: Mapping[str, str], pu: float,
     -------
     PeriodConvergence
         Every controller's periods and its metrics at each.
+
+    Raises
+    ------
+    ValueError
+        If ``tolerance`` is not in (0, 1) or ``max_halvings`` is below 1.
     """
     if not 0 < tolerance < 1:
         raise ValueError(f"tolerance must be in (0, 1), got {tolerance!r}")
@@ -215,8 +277,9 @@ def _period(p: float) -> str:
 
 def headline_lines(number: int, level: str, study: PeriodConvergence,
                    paper: dict) -> list[str]:
-    """Report text of Table ``number`` (4 or 5): ours at the continuous limit and at the
-    firmware rate beside the paper's, per controller.
+    """Report text of Table ``number`` (4 or 5) beside the paper's, per controller.
+
+    Ours at the continuous limit and at the firmware rate beside the paper's.
 
     Parameters
     ----------
@@ -228,6 +291,11 @@ def headline_lines(number: int, level: str, study: PeriodConvergence,
         The refinement at this level (its first period is the firmware rate).
     paper : dict
         Controller label -> the paper's {IAE, ITAE, ISE}.
+
+    Returns
+    -------
+    list of str
+        Markdown lines.
     """
     limit, firmware = study.limit(), study.firmware()
     pct = float(level.split("=")[1])
@@ -269,7 +337,18 @@ def _ratio(a: float | None, b: float | None) -> str:
 
 
 def convergence_lines(studies: Mapping[str, PeriodConvergence]) -> list[str]:
-    """Report text: the convergence table of IAE against the controller period, per level."""
+    """Report text: the convergence table of IAE against the controller period.
+
+    Parameters
+    ----------
+    studies : mapping of str to PeriodConvergence
+        Level (``"pu=0.10"``) -> its refinement.
+
+    Returns
+    -------
+    list of str
+        Markdown lines, one table per level.
+    """
     lines = ["## Convergence in the controller period", "",
              "Each controller's period is halved from the firmware rate until its IAE "
              "changes by less than 1 % (msrm_sym/analysis/convergence.py). The plant's RK4 "

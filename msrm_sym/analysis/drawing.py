@@ -21,7 +21,25 @@ DRAWING = threading.RLock()
 
 def subplots(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float] | None = None,
              **kwargs):
-    """A new Figure of size ``figsize`` [inch] and its axes, as ``pyplot.subplots`` returns
-    them (``kwargs``: sharex, sharey, squeeze, gridspec_kw, ...), without pyplot."""
+    """A new Figure and its axes, as ``pyplot.subplots`` returns them, without pyplot.
+
+    Parameters
+    ----------
+    nrows : int
+        Rows of the axes grid.
+    ncols : int
+        Columns of the axes grid.
+    figsize : tuple of float, optional
+        Width and height [inch] (default: matplotlib's).
+    **kwargs : dict
+        Passed to :meth:`matplotlib.figure.Figure.subplots` (sharex, sharey, squeeze,
+        gridspec_kw, ...).
+
+    Returns
+    -------
+    tuple
+        ``(fig, axes)``: the :class:`matplotlib.figure.Figure` and its Axes (one, or an
+        array of them).
+    """
     fig = Figure(figsize=figsize)
     return fig, fig.subplots(nrows, ncols, **kwargs)

@@ -26,13 +26,39 @@ from ..simulation.result import COORDINATE_UNITS, SimulationResult  # noqa: E402
 #: Units of the generalized forces: on a curvature kappa [1/m] N m^2 (their product with
 #: kappa_dot is a power), on a bending-plane angle phi [rad] N m.
 def tau_unit(k: int, chart: str = "kappa_phi") -> str:
-    """Unit of generalized-force coordinate k (q = [kappa_1, phi_1, ...]; in the curvature
-    vector every coordinate is a curvature, so N m^2)."""
+    """TeX unit of generalized-force coordinate k: N m^2 on a curvature, N m on phi.
+
+    q = [kappa_1, phi_1, ...]; in the curvature vector every coordinate is a curvature, so
+    N m^2.
+
+    Parameters
+    ----------
+    k : int
+        Index of the coordinate, 0 to 2n - 1.
+    chart : str
+        "kappa_phi" or "curvature_vector".
+
+    Returns
+    -------
+    str
+        ``"N m$^2$"`` or ``"N m"``.
+    """
     return "N m$^2$" if k % 2 == 0 or chart == "curvature_vector" else "N m"
 
 
 def chart_of(runs: dict) -> str:
-    """The chart (parametrisation) of the first of ``runs`` (label -> run)."""
+    """The chart (parametrisation) of the first of ``runs`` (label -> run).
+
+    Parameters
+    ----------
+    runs : dict of str to SimulationResult
+        Label -> run.
+
+    Returns
+    -------
+    str
+        "kappa_phi" or "curvature_vector".
+    """
     return next(iter(runs.values())).scenario.parametrisation
 
 
@@ -48,8 +74,25 @@ Runs = SimulationResult | Iterable[SimulationResult] | Mapping[str, SimulationRe
 
 
 def as_runs(runs: Runs) -> dict[str, SimulationResult]:
-    """Label -> run for one run, a list of runs or a dict (kept as given); list labels are
-    the controllers' names, numbered where they repeat."""
+    """Label -> run for one run, a list of runs or a dict (kept as given).
+
+    List labels are the controllers' names, numbered where they repeat.
+
+    Parameters
+    ----------
+    runs : SimulationResult, iterable of SimulationResult or mapping of str to it
+        The runs.
+
+    Returns
+    -------
+    dict of str to SimulationResult
+        Label -> run.
+
+    Raises
+    ------
+    ValueError
+        If there is no run.
+    """
     if isinstance(runs, Mapping):
         out = dict(runs)
     else:
@@ -68,8 +111,23 @@ def as_runs(runs: Runs) -> dict[str, SimulationResult]:
 
 
 def q_label(k: int, chart: str = "kappa_phi") -> str:
-    """TeX label of generalized coordinate k: kappa_i for even k, phi_i for odd k (module i);
-    in the curvature vector kappa_x,i and kappa_y,i."""
+    """TeX label of generalized coordinate k.
+
+    kappa_i for even k, phi_i for odd k (module i); in the curvature vector kappa_x,i and
+    kappa_y,i.
+
+    Parameters
+    ----------
+    k : int
+        Index of the coordinate, 0 to 2n - 1.
+    chart : str
+        "kappa_phi" or "curvature_vector".
+
+    Returns
+    -------
+    str
+        The label, in TeX math.
+    """
     if chart == "curvature_vector":
         return rf"$\kappa_{{{'x' if k % 2 == 0 else 'y'},{k // 2 + 1}}}$"
     return rf"$\{'kappa' if k % 2 == 0 else 'phi'}_{k // 2 + 1}$"
@@ -79,8 +137,22 @@ _q_label = q_label  # the name draw_fig06_estimated_loads uses
 
 
 def q_unit(k: int, chart: str = "kappa_phi") -> str:
-    """Unit of coordinate k: 1/m for kappa (and both curvature-vector components), rad for
-    phi."""
+    """Unit of coordinate k: 1/m for a curvature, rad for phi.
+
+    1/m for kappa and both curvature-vector components, rad for phi.
+
+    Parameters
+    ----------
+    k : int
+        Index of the coordinate, 0 to 2n - 1.
+    chart : str
+        "kappa_phi" or "curvature_vector".
+
+    Returns
+    -------
+    str
+        The unit (:data:`~msrm_sym.simulation.result.COORDINATE_UNITS`).
+    """
     return COORDINATE_UNITS["kappa" if k % 2 == 0 or chart == "curvature_vector" else "phi"]
 
 
@@ -137,8 +209,33 @@ def _n_of(runs: dict) -> int:
 
 def fig05_forces(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
                  numbered: bool = True):
-    """Fig. 5: the tip force pulses of each run [N] (``numbered`` False: titled by the
-    runs, not the paper's figure number); a note instead of flat lines without forces."""
+    """Fig. 5: the tip force pulses of each run [N].
+
+    A note instead of flat lines when no run has a force.
+
+    Parameters
+    ----------
+    runs : SimulationResult, list of SimulationResult or dict of str to SimulationResult
+        The runs (a dict: label to run; list labels are the controllers' names).
+    out : str or Path, optional
+        Output directory; None returns the Figure instead of writing it.
+    fmt : {"png", "pdf", "svg"}
+        File format.
+    dpi : int
+        Resolution of the file [dots per inch], 10 to 2400.
+    numbered : bool
+        Title by the paper's figure number (False: by the runs, for a user's runs).
+
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        The Figure (``out=None``), or the path of the written ``fig05_forces.<fmt>``.
+
+    Raises
+    ------
+    ValueError
+        For no run, an unknown ``fmt`` or a ``dpi`` out of range.
+    """
     runs = as_runs(runs)
     fig, ax = plt.subplots(figsize=(7, 3))
     if not any(run.scenario.forces for run in runs.values()):
@@ -162,7 +259,7 @@ def _first_load_time(run: SimulationResult) -> float:
 
 
 def draw_fig06_estimated_loads(runs: dict[str, SimulationResult]) -> Figure:
-    """Fig. 6: the momentum observer's estimate of every run against that run's own load.
+    """Fig. 6: the momentum observer's estimate of every run against its own load.
 
     Each run's true load tau_e = J^T F depends on the configuration the run follows, so the
     runs (e.g. K_I = 50, 200, 1000) have different true loads; every estimate is drawn and
@@ -236,7 +333,31 @@ def draw_fig06_estimated_loads(runs: dict[str, SimulationResult]) -> Figure:
 
 def fig06_estimated_loads(runs: Runs, out=None, *, fmt: str = "png",
                           dpi: int = DEFAULT_DPI):
-    """Fig. 6 (:func:`draw_fig06_estimated_loads`); written to ``fig06_estimated_loads.<fmt>``."""
+    """Fig. 6: the observer's estimates against the true loads.
+
+    Drawn by :func:`draw_fig06_estimated_loads`.
+
+    Parameters
+    ----------
+    runs : SimulationResult, list of SimulationResult or dict of str to SimulationResult
+        The runs (a dict: label to run; list labels are the controllers' names).
+    out : str or Path, optional
+        Output directory; None returns the Figure instead of writing it.
+    fmt : {"png", "pdf", "svg"}
+        File format.
+    dpi : int
+        Resolution of the file [dots per inch], 10 to 2400.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        The Figure (``out=None``), or the path of the written ``fig06_estimated_loads.<fmt>``.
+
+    Raises
+    ------
+    ValueError
+        For no run, an unknown ``fmt`` or a ``dpi`` out of range.
+    """
     return _finish(draw_fig06_estimated_loads(runs), out, "fig06_estimated_loads", fmt, dpi,
                    layout=False)
 
@@ -250,8 +371,33 @@ def _scale_groups(runs: dict) -> list[list[str]]:
 
 def fig07_task_errors(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
                       numbered: bool = True):
-    """Fig. 7: tip position error against the tip at the set point [mm], x, y, z
-    (``numbered`` False: titled by the runs)."""
+    """Fig. 7: tip position error against the tip at the set point [mm], x, y, z.
+
+    PD on its own scale (a column of its own), SM and ABSM on theirs.
+
+    Parameters
+    ----------
+    runs : SimulationResult, list of SimulationResult or dict of str to SimulationResult
+        The runs (a dict: label to run; list labels are the controllers' names).
+    out : str or Path, optional
+        Output directory; None returns the Figure instead of writing it.
+    fmt : {"png", "pdf", "svg"}
+        File format.
+    dpi : int
+        Resolution of the file [dots per inch], 10 to 2400.
+    numbered : bool
+        Title by the paper's figure number (False: by the runs, for a user's runs).
+
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        The Figure (``out=None``), or the path of the written ``fig07_task_errors.<fmt>``.
+
+    Raises
+    ------
+    ValueError
+        For no run, an unknown ``fmt`` or a ``dpi`` out of range.
+    """
     runs = as_runs(runs)
     groups = _scale_groups(runs)
     fig, axes = plt.subplots(3, len(groups), figsize=(5 * len(groups), 6), sharex=True,
@@ -273,9 +419,35 @@ def fig07_task_errors(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFA
 
 def fig08_rmse(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
                numbered: bool = True):
-    """Running RMSE of the curvature error against q_r (Eq. 48 up to time t), defined as in
-    the tables (simulation/metrics.py): the sum over the n curvatures of each coordinate's
-    RMSE, with the trapezoidal ISE, so its value at the end is the tables' RMSE."""
+    """Fig. 8: running RMSE of the curvature error against q_r [1/m].
+
+    Eq. 48 up to time t, defined as in the tables (simulation/metrics.py): the sum over the
+    n curvatures of each coordinate's RMSE, with the trapezoidal ISE, so its value at the end
+    is the tables' RMSE.
+
+    Parameters
+    ----------
+    runs : SimulationResult, list of SimulationResult or dict of str to SimulationResult
+        The runs (a dict: label to run; list labels are the controllers' names).
+    out : str or Path, optional
+        Output directory; None returns the Figure instead of writing it.
+    fmt : {"png", "pdf", "svg"}
+        File format.
+    dpi : int
+        Resolution of the file [dots per inch], 10 to 2400.
+    numbered : bool
+        Title by the paper's figure number (False: by the runs, for a user's runs).
+
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        The Figure (``out=None``), or the path of the written ``fig08_rmse.<fmt>``.
+
+    Raises
+    ------
+    ValueError
+        For no run, an unknown ``fmt`` or a ``dpi`` out of range.
+    """
     runs = as_runs(runs)
     fig, ax = plt.subplots(figsize=(7, 3.2))
     for label, run in runs.items():
@@ -288,8 +460,23 @@ def fig08_rmse(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI
 
 
 def running_rmse(t: np.ndarray, e: np.ndarray) -> np.ndarray:
-    """sum_k sqrt(ISE_k(t) / (t - t_0)) for t = t_1 .. t_(N-1), (N - 1,): the running form
-    of the tables' summed RMSE (trapezoidal ISE per column of e (N, k))."""
+    """Running form of the tables' summed RMSE of the error ``e``.
+
+    sum_k sqrt(ISE_k(t) / (t - t_0)) for t = t_1 .. t_(N-1), (N - 1,), with the trapezoidal
+    ISE per column of e (N, k).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Times [s], (N,).
+    e : numpy.ndarray
+        Errors, (N,) or (N, k).
+
+    Returns
+    -------
+    numpy.ndarray
+        The running summed RMSE at t_1 .. t_(N-1), (N - 1,), in the unit of ``e``.
+    """
     e2 = np.asarray(e, float) ** 2
     e2 = e2[:, None] if e2.ndim == 1 else e2
     ise = np.cumsum(0.5 * (e2[1:] + e2[:-1]) * np.diff(t)[:, None], axis=0)
@@ -298,7 +485,31 @@ def running_rmse(t: np.ndarray, e: np.ndarray) -> np.ndarray:
 
 def fig09_cables(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
                  numbered: bool = True):
-    """Fig. 9: cable lengths [mm], one row per module, cables 1-3 of each run."""
+    """Fig. 9: cable lengths [mm], one row per module, cables 1-3 of each run.
+
+    Parameters
+    ----------
+    runs : SimulationResult, list of SimulationResult or dict of str to SimulationResult
+        The runs (a dict: label to run; list labels are the controllers' names).
+    out : str or Path, optional
+        Output directory; None returns the Figure instead of writing it.
+    fmt : {"png", "pdf", "svg"}
+        File format.
+    dpi : int
+        Resolution of the file [dots per inch], 10 to 2400.
+    numbered : bool
+        Title by the paper's figure number (False: by the runs, for a user's runs).
+
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        The Figure (``out=None``), or the path of the written ``fig09_cables.<fmt>``.
+
+    Raises
+    ------
+    ValueError
+        For no run, an unknown ``fmt`` or a ``dpi`` out of range.
+    """
     runs = as_runs(runs)
     n = _n_of(runs)
     fig, axes = plt.subplots(n, 1, figsize=(7, 1.2 + 2.0 * n), sharex=True, squeeze=False)
@@ -320,7 +531,29 @@ def fig09_cables(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_D
 
 
 def fig10_vdot(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
-    """Fig. 10: the impedance Lyapunov derivative, as printed (Eq. 32) and exact."""
+    """Fig. 10: the impedance Lyapunov derivative, as printed (Eq. 32) and exact.
+
+    Parameters
+    ----------
+    runs : SimulationResult, list of SimulationResult or dict of str to SimulationResult
+        The runs (a dict: label to run; list labels are the controllers' names).
+    out : str or Path, optional
+        Output directory; None returns the Figure instead of writing it.
+    fmt : {"png", "pdf", "svg"}
+        File format.
+    dpi : int
+        Resolution of the file [dots per inch], 10 to 2400.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        The Figure (``out=None``), or the path of the written ``fig10_vdot.<fmt>``.
+
+    Raises
+    ------
+    ValueError
+        For no run, an unknown ``fmt`` or a ``dpi`` out of range.
+    """
     runs = as_runs(runs)
     fig, ax = plt.subplots(figsize=(7, 3.2))
     for label, run in runs.items():
@@ -335,7 +568,31 @@ def fig10_vdot(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI
 
 
 def fig11_phase(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
-    """Fig. 11: phase portraits of the tip x error and of kappa_1."""
+    """Fig. 11: phase portraits of the tip x error and of kappa_1.
+
+    One row per scale: PD, then SM and ABSM.
+
+    Parameters
+    ----------
+    runs : SimulationResult, list of SimulationResult or dict of str to SimulationResult
+        The runs (a dict: label to run; list labels are the controllers' names).
+    out : str or Path, optional
+        Output directory; None returns the Figure instead of writing it.
+    fmt : {"png", "pdf", "svg"}
+        File format.
+    dpi : int
+        Resolution of the file [dots per inch], 10 to 2400.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        The Figure (``out=None``), or the path of the written ``fig11_phase.<fmt>``.
+
+    Raises
+    ------
+    ValueError
+        For no run, an unknown ``fmt`` or a ``dpi`` out of range.
+    """
     runs = as_runs(runs)
     groups = _scale_groups(runs)  # one row per scale: PD, then SM and ABSM
     fig, axes = plt.subplots(len(groups), 2, figsize=(9, 3.6 * len(groups)), squeeze=False)
@@ -373,8 +630,34 @@ def _per_coordinate(runs: dict, series: str, ylabel, title: str, styles=("-", "-
 
 def fig12_torques(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
                   numbered: bool = True):
-    """Fig. 12: actuation torque on every coordinate [N m^2 on kappa, N m on phi] (one row
-    per module); in the paper, ABSM with the variable against the invariable impedance."""
+    """Fig. 12: actuation torque tau_c on every coordinate, one row per module.
+
+    [N m^2 on kappa, N m on phi; N m^2 on both curvature-vector components]; in the paper,
+    ABSM with the variable against the invariable impedance.
+
+    Parameters
+    ----------
+    runs : SimulationResult, list of SimulationResult or dict of str to SimulationResult
+        The runs (a dict: label to run; list labels are the controllers' names).
+    out : str or Path, optional
+        Output directory; None returns the Figure instead of writing it.
+    fmt : {"png", "pdf", "svg"}
+        File format.
+    dpi : int
+        Resolution of the file [dots per inch], 10 to 2400.
+    numbered : bool
+        Title by the paper's figure number (False: by the runs, for a user's runs).
+
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        The Figure (``out=None``), or the path of the written ``fig12_torques.<fmt>``.
+
+    Raises
+    ------
+    ValueError
+        For no run, an unknown ``fmt`` or a ``dpi`` out of range.
+    """
     runs = as_runs(runs)
     chart = chart_of(runs)
     fig = _per_coordinate(runs, "tau_c",
@@ -384,7 +667,31 @@ def fig12_torques(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_
 
 
 def fig13_torque_stats(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
-    """Fig. 13: standard deviation and mean of the torque per coordinate, one bar per run."""
+    """Fig. 13: standard deviation and mean of the torque per coordinate and run.
+
+    One bar per run and coordinate.
+
+    Parameters
+    ----------
+    runs : SimulationResult, list of SimulationResult or dict of str to SimulationResult
+        The runs (a dict: label to run; list labels are the controllers' names).
+    out : str or Path, optional
+        Output directory; None returns the Figure instead of writing it.
+    fmt : {"png", "pdf", "svg"}
+        File format.
+    dpi : int
+        Resolution of the file [dots per inch], 10 to 2400.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or Path
+        The Figure (``out=None``), or the path of the written ``fig13_torque_stats.<fmt>``.
+
+    Raises
+    ------
+    ValueError
+        For no run, an unknown ``fmt`` or a ``dpi`` out of range.
+    """
     runs = as_runs(runs)
     n = _n_of(runs)
     fig, (ax_s, ax_m) = plt.subplots(1, 2, figsize=(max(9, 1.6 * n + 6), 3.5))

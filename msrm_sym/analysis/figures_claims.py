@@ -41,6 +41,11 @@ def fig_impedance_claim(cases: dict[str, tuple[SimulationResult, SimulationResul
         Column title -> (variable run, invariable run, the variable profile); kappa_1 shown.
     out : Path
         Folder of ``claim_impedance.png``.
+
+    Returns
+    -------
+    Path
+        The written file.
     """
     fig, axes = plt.subplots(3, len(cases), figsize=(5.2 * len(cases), 8.4), squeeze=False,
                              sharex=True)
@@ -79,8 +84,10 @@ def fig_impedance_claim(cases: dict[str, tuple[SimulationResult, SimulationResul
 
 def fig_configuration_errors(runs: dict[str, SimulationResult], out: Path,
                              name: str = "configuration_errors.png") -> Path:
-    """Configuration-space error q - q_r per coordinate; PD in its own column (its error is
-    ~50x the others'), SM and ABSM beside it on their own scale.
+    """Configuration-space error q - q_r per coordinate, PD in its own column.
+
+    PD in its own column (its error is ~50x the others'), SM and ABSM beside it on their own
+    scale.
 
     Parameters
     ----------
@@ -90,6 +97,11 @@ def fig_configuration_errors(runs: dict[str, SimulationResult], out: Path,
         Folder of the figure.
     name : str
         File name.
+
+    Returns
+    -------
+    Path
+        The written file.
     """
     n = next(iter(runs.values())).q.shape[1]
     groups = [[k for k in runs if k == "PD"], [k for k in runs if k != "PD"]]

@@ -77,6 +77,12 @@ def ringing(runs: dict[float, SimulationResult], gains: Gains | None = None) -> 
         eta -> an ABSM run with that adaptation rate.
     gains : Gains, optional
         For delta (Table 1 default).
+
+    Returns
+    -------
+    dict
+        ``"eta=<eta>"`` -> ``{"IAE", "ringing_hz", "predicted_hz", "max_abs_s_over_delta"}``
+        (:data:`JSON_KEYS`).
     """
     delta = (gains or Gains()).delta
     out = {}
@@ -92,8 +98,23 @@ def ringing(runs: dict[float, SimulationResult], gains: Gains | None = None) -> 
 
 
 def pd_phi_threshold(params: RobotParams | None = None, gains: Gains | None = None) -> float:
-    """k_phi,nominal - K_P J_phi [N m]: below it PD's closed-loop phi stiffness is negative
-    (module docstring; the first module's parameters)."""
+    """k_phi,nominal - K_P J_phi [N m], the true k_phi below which PD's phi runs away.
+
+    Below it PD's closed-loop phi stiffness is negative (module docstring; the first
+    module's parameters).
+
+    Parameters
+    ----------
+    params : RobotParams, optional
+        The nominal robot (default: ``RobotParams(n_modules=2)``).
+    gains : Gains, optional
+        For K_P (default: Table 1's).
+
+    Returns
+    -------
+    float
+        The threshold [N m].
+    """
     p = params or RobotParams(n_modules=2)
     g = gains or Gains()
     vec = p.to_vector()
@@ -103,7 +124,20 @@ def pd_phi_threshold(params: RobotParams | None = None, gains: Gains | None = No
 
 
 def k_phi_plant(factor: float, params: RobotParams | None = None) -> np.ndarray:
-    """The nominal plant vector with every module's k_phi multiplied by ``factor``."""
+    """The nominal plant vector with every module's k_phi multiplied by ``factor``.
+
+    Parameters
+    ----------
+    factor : float
+        True k_phi over nominal.
+    params : RobotParams, optional
+        The nominal robot (default: ``RobotParams(n_modules=2)``).
+
+    Returns
+    -------
+    numpy.ndarray
+        The run-time parameter vector, (9 n + 1,).
+    """
     p = params or RobotParams(n_modules=2)
     vec = p.to_vector().copy()
     width = len(MODULE_PARAM_NAMES)
@@ -113,8 +147,24 @@ def k_phi_plant(factor: float, params: RobotParams | None = None) -> np.ndarray:
 
 
 def pd_k_phi_study(scenario: Scenario, params: RobotParams | None = None) -> dict[str, Any]:
-    """PD (no uncertainty otherwise) on plants with every k_phi scaled by each of
-    :data:`K_PHI_FACTORS`: the threshold and, per factor, divergence or IAE (JSON_KEYS)."""
+    """PD on plants with every k_phi scaled by each of :data:`K_PHI_FACTORS`.
+
+    No uncertainty otherwise: the threshold and, per factor, divergence or IAE
+    (:data:`JSON_KEYS`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario PD runs.
+    params : RobotParams, optional
+        The nominal robot (default: ``RobotParams(n_modules=scenario.n_modules)``).
+
+    Returns
+    -------
+    dict
+        ``{"threshold": float [N m], "runs": {factor: {"diverged": bool, "IAE" or
+        "diverged_at": float}}}``.
+    """
     p = params or RobotParams(n_modules=scenario.n_modules)
     runs = {}
     for factor in K_PHI_FACTORS:
@@ -129,9 +179,23 @@ def pd_k_phi_study(scenario: Scenario, params: RobotParams | None = None) -> dic
 
 
 def cable_ringing(run: SimulationResult) -> dict[str, Any]:
-    """Fig. 9 measured: the cables' peak-to-peak after the first load [mm], their dominant
-    frequency between the first two loads [Hz], and the largest deviation from a 0.2 s
-    moving mean after the first load [mm]."""
+    """Fig. 9 measured: the cables' motion and ringing after the first load.
+
+    The cables' peak-to-peak after the first load [mm], their dominant frequency between
+    the first two loads [Hz], and the largest deviation from a 0.2 s moving mean after the
+    first load [mm].
+
+    Parameters
+    ----------
+    run : SimulationResult
+        The run (its cable lengths and force pulses).
+
+    Returns
+    -------
+    dict
+        ``{"peak_to_peak_mm", "ringing_hz", "ringing_mm"}``; the first two None where they
+        cannot be measured.
+    """
     cables = 1e3 * run.cables.reshape(run.t.size, -1)
     starts = [p.start for p in run.scenario.forces]
     after = run.t >= (min(starts) if starts else run.t[0])
@@ -155,9 +219,22 @@ def cable_ringing(run: SimulationResult) -> dict[str, Any]:
 
 
 def vdot_during_pulses(run: SimulationResult) -> list[dict[str, float]]:
-    """Fig. 10 measured: per force pulse, the largest exact dV/dt of the impedance Lyapunov
-    function within it and the fraction of its samples where dV/dt > 0 (the paper claims it
-    stays negative)."""
+    """Fig. 10 measured: per force pulse, the largest exact dV/dt and its share > 0.
+
+    Per force pulse, the largest exact dV/dt of the impedance Lyapunov function within it
+    and the fraction of its samples where dV/dt > 0 (the paper claims it stays negative).
+
+    Parameters
+    ----------
+    run : SimulationResult
+        The run (its ``vdot_exact`` and force pulses).
+
+    Returns
+    -------
+    list of dict
+        Per pulse ``{"start", "end", "max_vdot_exact", "positive_share"}``; the last two
+        None for a pulse with no sample.
+    """
     out = []
     for pulse in run.scenario.forces:
         within = (run.t >= pulse.start) & (run.t < pulse.end)
@@ -169,7 +246,18 @@ def vdot_during_pulses(run: SimulationResult) -> list[dict[str, float]]:
 
 
 def report_lines(tables: dict[str, Any]) -> list[str]:
-    """Report text of the three findings, with their numbers."""
+    """Report text of the three findings, with their numbers.
+
+    Parameters
+    ----------
+    tables : dict
+        The tables with keys ``adaptation_ringing``, ``pd_k_phi`` and ``fig09_cables``.
+
+    Returns
+    -------
+    list of str
+        Markdown lines.
+    """
     def g(x, fmt=".3g"):
         return "-" if x is None else format(x, fmt)
 

@@ -94,7 +94,18 @@ class Identification:
     samples: int
 
     def interval(self, name: str) -> tuple[float, float]:
-        """The 95 % interval of parameter ``name``."""
+        """The 95 % interval of parameter ``name``.
+
+        Parameters
+        ----------
+        name : str
+            One of :attr:`names`.
+
+        Returns
+        -------
+        tuple of float
+            (low, high): the estimate -/+ Z95 standard errors.
+        """
         k = self.names.index(name)
         half = Z95 * self.std_error[k]
         return float(self.estimate[k] - half), float(self.estimate[k] + half)

@@ -24,7 +24,23 @@ def _default_model(model):
 
 
 def chart_of(model) -> str:
-    """The parametrisation name of a SymbolicModel or CompiledModel."""
+    """The parametrisation name of a SymbolicModel or CompiledModel.
+
+    Parameters
+    ----------
+    model : SymbolicModel or CompiledModel
+        The model.
+
+    Returns
+    -------
+    str
+        E.g. "kappa_phi" or "curvature_vector".
+
+    Raises
+    ------
+    TypeError
+        If ``model`` is neither.
+    """
     structure = getattr(model, "structure", None)
     if structure is not None:
         return structure.parametrisation
@@ -78,7 +94,19 @@ def _control_module():
 
 
 def signal_names(model) -> dict[str, list[str]]:
-    """Names of the states, inputs and every output group (``OUTPUT_GROUPS``)."""
+    """Names of the states, inputs and every output group (``OUTPUT_GROUPS``).
+
+    Parameters
+    ----------
+    model : SymbolicModel or CompiledModel
+        The model (its chart and number of modules n).
+
+    Returns
+    -------
+    dict of str to list of str
+        ``"states"`` (4n), ``"inputs"`` (2n), ``"q"``, ``"qd"`` (2n each), ``"tip"`` (3)
+        and ``"cables"`` (3n).
+    """
     c1, c2 = get_parametrisation(chart_of(model)).coordinate_names
     n = model.n_modules
     q = [f"{c}_{i + 1}" for i in range(n) for c in (c1, c2)]

@@ -28,20 +28,56 @@ PAPER_TABLES = {
 
 
 def is_paper_scenario(scenario) -> bool:
-    """Whether ``scenario`` is the paper's (msrm_sym/data/paper.toml), whatever its duration
-    (a shortened paper run is still compared with Tables 4-5)."""
+    """Whether ``scenario`` is the paper's (data/paper.toml), whatever its duration.
+
+    A shortened paper run is still compared with Tables 4-5.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to test.
+
+    Returns
+    -------
+    bool
+        True if it equals the paper's scenario up to its duration.
+    """
     paper = load_scenario("paper")
     return dataclasses.replace(scenario, duration=paper.duration) == paper
 
 
 def coordinate_names(n: int, chart: str = "kappa_phi") -> list[str]:
-    """The 2n coordinate names of an n-module robot in ``chart``."""
+    """The 2n coordinate names of an n-module robot in ``chart``.
+
+    Parameters
+    ----------
+    n : int
+        Number of modules.
+    chart : str
+        "kappa_phi" or "curvature_vector".
+
+    Returns
+    -------
+    list of str
+        ``kappa_1, phi_1, ...`` or ``kappa_x_1, kappa_y_1, ...``.
+    """
     names = ("kappa_x", "kappa_y") if chart == "curvature_vector" else ("kappa", "phi")
     return [f"{c}_{i + 1}" for i in range(n) for c in names]
 
 
 def describe_forces(scenario) -> str:
-    """The scenario's tip force pulses in one line of the report."""
+    """The scenario's tip force pulses in one line of the report.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its force pulses).
+
+    Returns
+    -------
+    str
+        The line, without a final period.
+    """
     if not scenario.forces:
         return "no external force"
     pulses = "; ".join(f"[{p.start:g}, {p.end:g}) s: F = ({', '.join(f'{v:g}' for v in p.force)}"
@@ -167,10 +203,30 @@ def _user_scenario_section(scenario, ranking: dict, holds: bool) -> list[str]:
 
 def report_text(tables, runs, invariable, elapsed, written, scenario=None,
                 studies=None) -> str:
-    """report.md of a ``reproduce`` (analysis/reproduce.py): ``tables`` as written to
-    tables.json, ``runs`` {level: {controller: result or SimulationDiverged}}, the invariable
-    impedance run, the seconds it took, the figure files ``written``, its scenario (default
-    the paper's) and, for the paper's scenario, the continuous-limit ``studies``."""
+    """The text of report.md of a ``reproduce`` (analysis/reproduce.py).
+
+    Parameters
+    ----------
+    tables : dict
+        The tables as written to tables.json (:data:`TABLES_KEYS`).
+    runs : dict
+        {level: {controller: SimulationResult or SimulationDiverged}}.
+    invariable : SimulationResult or SimulationDiverged
+        The invariable impedance run.
+    elapsed : float
+        The seconds the reproduction took [s].
+    written : list of str
+        The names of the figure files written.
+    scenario : Scenario, optional
+        The reproduced scenario (default: the paper's).
+    studies : dict of str to PeriodConvergence, optional
+        For the paper's scenario: level -> the continuous-limit study.
+
+    Returns
+    -------
+    str
+        The Markdown text, ending in a newline.
+    """
     scenario = load_scenario("paper") if scenario is None else scenario
     paper = is_paper_scenario(scenario)
     title = ("# Reproduction of the paper's results (Sec. 5)" if paper else

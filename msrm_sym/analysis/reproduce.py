@@ -81,7 +81,7 @@ def _observer_error(run) -> dict:
 
 def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
               dpi: int = figures.DEFAULT_DPI, progress: bool = True, **overrides) -> dict:
-    """Run the paper's comparisons and write tables, figures and the report into ``out``.
+    """Run the paper's comparisons; write tables, figures and the report to ``out``.
 
     Parameters
     ----------
@@ -103,6 +103,11 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
     -------
     dict
         The tables (also written to ``tables.json``).
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``fmt`` or an override of a key in ``SETS_ITSELF``.
     """
     from tqdm.auto import tqdm
 

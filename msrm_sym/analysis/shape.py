@@ -37,15 +37,23 @@ class ShapeArtist:
     Parameters
     ----------
     ax : mpl_toolkits.mplot3d.Axes3D
+        The axes drawn into.
     model : SymbolicModel or CompiledModel
         Evaluates the backbone (``model.backbone``, ``model.backbone_frames``).
     params : array_like, optional
         Parameter vector (e.g. a result's plant parameters).
     color : str
+        Colour of the backbone and joints.
     alpha : float
+        Opacity.
     frames, tip, tendons : bool
         Draw the module tip frames, the tip marker, the tendon routing.
     label : str, optional
+        Legend label of the backbone.
+    linestyle : str
+        Line style of the backbone (``"-"`` drawn thicker than the others).
+    n_points : int
+        Samples of s per module along the arc (default :data:`N_POINTS`).
     """
 
     def __init__(self, ax, model, params=None, *, color="tab:blue", alpha=1.0, frames=True,
@@ -65,11 +73,33 @@ class ShapeArtist:
                          for _ in range(3 * self.n)] if tendons else None)
 
     def points(self, q) -> np.ndarray:
-        """Backbone points (K, n, 3) [m] of configuration q."""
+        """Backbone points (K, n, 3) [m] of configuration q.
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,).
+
+        Returns
+        -------
+        numpy.ndarray
+            K = ``n_points`` samples along each of the n modules, (K, n, 3) [m].
+        """
         return self.model.backbone(q, self.s, params=self.params)
 
     def update(self, q) -> np.ndarray:
-        """Move every artist to configuration q; returns the points drawn (M, 3)."""
+        """Move every artist to configuration q.
+
+        Parameters
+        ----------
+        q : array_like
+            Configuration, (2n,).
+
+        Returns
+        -------
+        numpy.ndarray
+            The points drawn (backbone and frame axes), (M, 3) [m].
+        """
         pts = self.points(q)
         drawn = [pts.reshape(-1, 3)]
         for i, line in enumerate(self.backbone):
@@ -95,7 +125,17 @@ class ShapeArtist:
 
 
 def set_equal_box(ax, points: np.ndarray, margin: float = 0.08) -> None:
-    """Equal scales on x, y, z around ``points`` (M, 3), z pointing down (gravity)."""
+    """Equal scales on x, y, z around ``points`` (M, 3), z pointing down (gravity).
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+        The axes to scale and label.
+    points : numpy.ndarray
+        Points to enclose, (M, 3) [m].
+    margin : float
+        Extra half-width as a fraction of the largest |coordinate| of ``points``.
+    """
     lo, hi = points.min(axis=0), points.max(axis=0)
     centre, half = 0.5 * (lo + hi), 0.5 * float((hi - lo).max()) + margin * float(
         np.abs(points).max() + 1e-3)
@@ -108,8 +148,26 @@ def set_equal_box(ax, points: np.ndarray, margin: float = 0.08) -> None:
 
 def draw_force(ax, tip: np.ndarray, force: np.ndarray, scale: float = FORCE_SCALE,
                label: bool = True):
-    """Arrow of the tip force [N] at ``tip`` [m], ``scale`` m per N; returns the artist or
-    None for a zero force."""
+    """Arrow of the tip force [N] at ``tip`` [m], ``scale`` m per N.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+        The axes drawn into.
+    tip : numpy.ndarray
+        Position of the tip, (3,) [m].
+    force : numpy.ndarray
+        The force, (3,) [N].
+    scale : float
+        Arrow length per newton [m/N].
+    label : bool
+        Give the arrow a legend label.
+
+    Returns
+    -------
+    matplotlib.quiver.Quiver or None
+        The arrow's artist, or None for a zero force.
+    """
     if not np.any(force):
         return None
     vec = scale * np.asarray(force, float)
@@ -226,10 +284,26 @@ def plot_shape(source, t: float | Sequence[float] | None = None, *, model=None, 
 
 def shape_snapshots(runs: dict, out: str | Path, times: Sequence[float] | None = None,
                     name: str = "shape_snapshots.png") -> Path:
-    """One 3D panel per run (label -> SimulationResult): the shape at a few instants with
-    the tip force and the set-point ghost, written to ``out/name`` (for ``reproduce``).
+    """One 3D panel per run: the shape at a few instants, written to ``out/name``.
 
-    times [s]: the instants (those outside a run are left out; default 5 evenly spaced)."""
+    Each panel shows the tip force and the set-point ghost (for ``reproduce``).
+
+    Parameters
+    ----------
+    runs : dict of str to SimulationResult
+        Label (panel title) -> run.
+    out : str or Path
+        Output directory.
+    times : sequence of float, optional
+        The instants [s] (those outside a run are left out; default 5 evenly spaced).
+    name : str
+        File name.
+
+    Returns
+    -------
+    Path
+        The written file.
+    """
     out = Path(out)
     labels = list(runs)
     fig = plt.figure(figsize=(4.5 * len(labels), 4.8))

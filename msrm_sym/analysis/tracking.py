@@ -57,7 +57,22 @@ JSON_KEYS: dict[str, str] = {
 
 
 def step_points(size: float, chart: str, n_modules: int = 2) -> tuple[list, list]:
-    """(start, set point) of a step of ``size`` [1/m] per module in ``chart``."""
+    """(start, set point) of a step of ``size`` [1/m] per module in ``chart``.
+
+    Parameters
+    ----------
+    size : float
+        Step of each module's curvature [1/m] (the norm of the curvature-vector change).
+    chart : str
+        "kappa_phi" or "curvature_vector".
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    tuple of list
+        The start and the set point, (2n,) each, in ``chart``.
+    """
     kx, ky = STEP_START
     norm = math.hypot(kx, ky)
     ux, uy = kx / norm, ky / norm
@@ -95,15 +110,46 @@ def _step_run(size: float, chart: str, actuation: str, keys: dict, duration: flo
 
 
 def case_name(chart: str, actuation: str, law: str, allocation: str) -> str:
-    """The key of one configuration of the step study."""
+    """The key of one configuration of the step study.
+
+    Parameters
+    ----------
+    chart : str
+        "kappa_phi" or "curvature_vector".
+    actuation : str
+        "torque" or "tendons".
+    law : str
+        "paper" or "robust".
+    allocation : str
+        "uniform" or "prioritised" (part of the key for ``actuation="tendons"`` only).
+
+    Returns
+    -------
+    str
+        ``"<chart>/<actuation>/<law>"``, with ``"/<allocation>"`` for tendons.
+    """
     return f"{chart}/{actuation}/{law}" + (f"/{allocation}" if actuation == "tendons" else "")
 
 
 def step_study(sizes: tuple[float, ...] = STEP_SIZES, progress=None,
                duration: float = STEP_DURATION) -> dict:
-    """Every step of ``sizes`` in every configuration (module doc), each run ``duration``
-    [s]: case name -> size (text) -> the run's row; ``progress`` (a tqdm bar or None) is
-    advanced per run."""
+    """Every step of ``sizes`` in every configuration of the step study (module doc).
+
+    Parameters
+    ----------
+    sizes : tuple of float
+        Step sizes [1/m].
+    progress : tqdm.tqdm, optional
+        A progress bar advanced per run.
+    duration : float
+        Length of each run [s].
+
+    Returns
+    -------
+    dict
+        Case name (:func:`case_name`) -> size (text) -> the run's row (``converged_s``,
+        ``final_error``, ``peak_tension``, ``diverged_at``).
+    """
     out: dict = {}
     for chart in CHARTS:
         for actuation in ("torque", "tendons"):
@@ -120,13 +166,38 @@ def step_study(sizes: tuple[float, ...] = STEP_SIZES, progress=None,
 
 
 def n_step_runs(sizes: tuple[float, ...] = STEP_SIZES) -> int:
-    """Runs of :func:`step_study`."""
+    """Runs of :func:`step_study`.
+
+    Parameters
+    ----------
+    sizes : tuple of float
+        Step sizes [1/m].
+
+    Returns
+    -------
+    int
+        The number of runs.
+    """
     return len(CHARTS) * 3 * 2 * len(sizes)
 
 
 def circle_row(run) -> dict:
-    """Tip RMS and largest error [mm] against the model's tip at q*(t), IAE vs q*(t) on
-    |kappa| and on the curvature vector [s/m] (charts_report.vector_iae), peak tension [N]."""
+    """The circle study's numbers of one run.
+
+    Tip RMS and largest error [mm] against the model's tip at q*(t), IAE vs q*(t) on
+    |kappa| and on the curvature vector [s/m] (charts_report.vector_iae), peak tension [N].
+
+    Parameters
+    ----------
+    run : SimulationResult
+        A run of the ``circle`` scenario.
+
+    Returns
+    -------
+    dict
+        ``tip_rms_mm``, ``tip_max_mm``, ``IAE_vs_trajectory``, ``IAE_vector_vs_trajectory``
+        and ``peak_tension``.
+    """
     tip = np.linalg.norm(run.tip_error, axis=1)
     return {"tip_rms_mm": float(1e3 * np.sqrt(np.mean(tip**2))),
             "tip_max_mm": float(1e3 * tip.max()),
@@ -136,9 +207,19 @@ def circle_row(run) -> dict:
 
 
 def circle_study(duration: float | None = None) -> tuple[dict, object]:
-    """The ``circle`` scenario tendon-driven (as shipped) and torque-driven, ``duration``
-    [s] (None: the scenario's): (actuation -> :func:`circle_row` or ``diverged_at``, the
-    tendon-driven run or None where it diverged, for :func:`draw`)."""
+    """The ``circle`` scenario tendon-driven (as shipped) and torque-driven.
+
+    Parameters
+    ----------
+    duration : float, optional
+        Length of the runs [s] (None: the scenario's).
+
+    Returns
+    -------
+    tuple
+        (actuation -> :func:`circle_row` or ``{"diverged_at": t}``, the tendon-driven run
+        or None where it diverged, for :func:`draw`).
+    """
     out, shipped = {}, None
     keys = {} if duration is None else {"duration": duration}
     for actuation in ("tendons", "torque"):
@@ -154,9 +235,21 @@ def circle_study(duration: float | None = None) -> tuple[dict, object]:
 
 
 def tracking_study(progress=None, longest: float | None = None) -> tuple[dict, object]:
-    """(``{"steps": step_study(), "circle": ..., "tolerance": TOLERANCE, ...}``, the
-    tendon-driven circle run or None, which :func:`draw` draws); ``longest`` [s] shortens the
-    runs to at most that (a shortened paper scenario)."""
+    """The step study and the circle study, for ``reproduce``.
+
+    Parameters
+    ----------
+    progress : tqdm.tqdm, optional
+        A progress bar advanced per step run.
+    longest : float, optional
+        Shortens the runs to at most that [s] (a shortened paper scenario).
+
+    Returns
+    -------
+    tuple
+        (``{"steps": step_study(), "circle": ..., "tolerance": TOLERANCE, ...}``, the
+        tendon-driven circle run or None, which :func:`draw` draws).
+    """
     duration = STEP_DURATION if longest is None else min(STEP_DURATION, longest)
     circle = None if longest is None else min(load_scenario("circle").duration, longest)
     rows, run = circle_study(circle)
@@ -174,7 +267,18 @@ def _cell(row: dict) -> str:
 
 
 def report_lines(table: dict) -> list[str]:
-    """The report section of :func:`tracking_study`'s table."""
+    """The report section of :func:`tracking_study`'s table.
+
+    Parameters
+    ----------
+    table : dict
+        The first item of :func:`tracking_study`'s result.
+
+    Returns
+    -------
+    list of str
+        Markdown lines.
+    """
     steps, circle = table["steps"], table["circle"]
     sizes = list(next(iter(steps.values())))
     lines = ["## Set-point steps and tracking beyond the paper's task", "",
@@ -227,8 +331,20 @@ def report_lines(table: dict) -> list[str]:
 
 
 def draw_steps(table: dict, path, dpi: int = 120) -> None:
-    """Convergence time against step size, one panel per chart, one line per configuration;
-    a cross at the top marks a step that did not converge or diverged."""
+    """Draw convergence time against step size, one panel per chart, into ``path``.
+
+    One line per configuration; a cross at the top marks a step that did not converge or
+    diverged.
+
+    Parameters
+    ----------
+    table : dict
+        The first item of :func:`tracking_study`'s result.
+    path : str or Path
+        The file written.
+    dpi : int
+        Resolution [dots per inch].
+    """
     steps = table["steps"]
     with DRAWING:
         fig, axes = subplots(1, len(CHARTS), figsize=(11, 4.2), sharey=True)
@@ -258,8 +374,20 @@ def draw_steps(table: dict, path, dpi: int = 120) -> None:
 
 
 def draw_circle(run, path, dpi: int = 120) -> None:
-    """Tip path (x, y) of the circle run against the model's tip at q*(t), and the tip
-    error |tip - tip(q*)| over time."""
+    """Draw the circle run's tip path (x, y) and tip error into ``path``.
+
+    The tip path against the model's tip at q*(t), and the tip error |tip - tip(q*)| over
+    time.
+
+    Parameters
+    ----------
+    run : SimulationResult
+        A run of the ``circle`` scenario.
+    path : str or Path
+        The file written.
+    dpi : int
+        Resolution [dots per inch].
+    """
     desired = run.model.tip_pose(run.set_point_series)[:, :3, 3]
     actual = run.model.tip_pose(run.q, params=run.plant_params)[:, :3, 3]
     with DRAWING:
@@ -282,8 +410,26 @@ def draw_circle(run, path, dpi: int = 120) -> None:
 
 def draw(out: Path, table: dict, circle_run=None, fmt: str = "png",
          dpi: int = 120) -> list[str]:
-    """The step figure and, given the run (:func:`tracking_study`'s), the tendon-driven
-    circle's tip path into ``out``; the file names written."""
+    """Write the step figure and, given its run, the circle's tip path into ``out``.
+
+    Parameters
+    ----------
+    out : Path
+        Output directory.
+    table : dict
+        The first item of :func:`tracking_study`'s result.
+    circle_run : SimulationResult, optional
+        The tendon-driven circle run (:func:`tracking_study`'s second item).
+    fmt : str
+        File format ("png", "pdf", "svg").
+    dpi : int
+        Resolution [dots per inch].
+
+    Returns
+    -------
+    list of str
+        The file names written.
+    """
     written = [f"tracking_steps.{fmt}"]
     draw_steps(table, out / written[0], dpi)
     if circle_run is not None:

@@ -73,12 +73,43 @@ class Variant:
         return self.profile is None
 
     def scenario(self, base: str | Scenario = "paper") -> Scenario:
-        """The base scenario with this variant's overrides (validated)."""
+        """The base scenario with this variant's overrides (validated).
+
+        Parameters
+        ----------
+        base : str, Path or Scenario
+            The scenario to modify (default ``"paper"``).
+
+        Returns
+        -------
+        Scenario
+            ``load_scenario(base, **overrides)``.
+        """
         return load_scenario(base, **self.overrides)
 
 
 def parse_variant(text: str, source: str = "<string>") -> Variant:
-    """A Variant from the text of its TOML file; ValueError naming ``source`` and the key."""
+    """A Variant from the text of its TOML file.
+
+    Parameters
+    ----------
+    text : str
+        The TOML text.
+    source : str
+        Where the text comes from, named in error messages.
+
+    Returns
+    -------
+    Variant
+        The validated variant.
+
+    Raises
+    ------
+    ValueError
+        Naming ``source`` and the key: for a bad TOML text, a missing or unknown table or
+        ``[variant]`` field, an override load_scenario refuses, or a ``[profile]`` outside
+        the parametric family's ranges.
+    """
     data = tomllib.loads(text)
     extra = sorted(set(data) - {"variant", "overrides", "profile"})
     if extra or "variant" not in data:
@@ -103,8 +134,18 @@ def parse_variant(text: str, source: str = "<string>") -> Variant:
 
 
 def shipped_variants(readings_only: bool = True) -> dict[str, Variant]:
-    """The variants in ``msrm_sym/data/variants``, by name, in their ``order``: the
-    readings of the paper, or (``readings_only=False``) the demonstrations too."""
+    """The variants in ``msrm_sym/data/variants``, by name, in their ``order``.
+
+    Parameters
+    ----------
+    readings_only : bool
+        Only the readings of the paper (False: the demonstrations, with a profile, too).
+
+    Returns
+    -------
+    dict of str to Variant
+        Name -> variant, sorted by (order, name).
+    """
     folder = resources.files("msrm_sym.data").joinpath("variants")
     found = [parse_variant(f.read_text(), f"variants/{f.name}")
              for f in folder.iterdir() if f.name.endswith(".toml")]
@@ -113,8 +154,23 @@ def shipped_variants(readings_only: bool = True) -> dict[str, Variant]:
 
 
 def variant_metrics(scenario: Scenario, controller: str, pu: float) -> dict[str, Any]:
-    """Eq. 48 metrics against q_r of one run (values None and ``diverged_at`` [s] if it
-    diverged)."""
+    """Eq. 48 metrics against q_r of one run.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario run.
+    controller : str
+        Scenario controller name (``"absm"``).
+    pu : float
+        Parametric uncertainty level.
+
+    Returns
+    -------
+    dict
+        ``{"IAE", "ITAE", "ISE", "RMSE"}`` of the summed curvature error (values None and
+        ``diverged_at`` [s] if it diverged).
+    """
     try:
         run = simulate(scenario, controller=controller, pu=pu)
     except SimulationDiverged as exc:
@@ -163,7 +219,20 @@ def _fmt(x: float | None) -> str:
 
 
 def report_lines(table: Mapping[str, dict[str, Any]], paper: Mapping[str, dict]) -> list[str]:
-    """Report text: what each variant changes and why, and its IAE beside the paper's."""
+    """Report text: what each variant changes and why, and its IAE beside the paper's.
+
+    Parameters
+    ----------
+    table : mapping of str to dict
+        The result of :func:`run_variants`.
+    paper : mapping of str to dict
+        Level -> controller label -> the paper's printed {IAE, ITAE, ISE}.
+
+    Returns
+    -------
+    list of str
+        Markdown lines.
+    """
     lines = ["## Readings as named variants", "",
              "Each variant (msrm_sym/data/variants/<name>.toml) changes one reading the paper "
              "leaves open and nothing it specifies; `literal` is the default. IAE [s/m] at the "

@@ -41,7 +41,14 @@ SUBCOMMANDS = {"codegen": codegen, "summary": summary, "simulate": simulate,
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``msrm-sym`` parser with every subcommand of :data:`SUBCOMMANDS`."""
+    """The ``msrm-sym`` parser with every subcommand of :data:`SUBCOMMANDS`.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        A :class:`~msrm_sym.cli.arguments.Parser`; its ``subcommands`` maps each name to
+        that subcommand's parser.
+    """
     parser = Parser(prog="msrm-sym", description="Symbolic model, controllers and generated "
                     "C for a modular soft robot manipulator.")
     parser.add_argument("--version", action="version", version=f"msrm-sym {__version__}")
@@ -56,9 +63,26 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run ``msrm-sym``; returns the exit status (argparse raises SystemExit for bad
-    arguments and --help). Every failure of a command becomes one line on stderr and the
-    status that cli.contract.exit_status gives it."""
+    """Run ``msrm-sym`` and return its exit status.
+
+    Every failure of a command becomes one line on stderr and the status that
+    cli.contract.exit_status gives it.
+
+    Parameters
+    ----------
+    argv : list of str or None
+        The arguments after the program name; None: ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status (module doc): 0, 1, 2, or 130 when interrupted.
+
+    Raises
+    ------
+    SystemExit
+        From argparse, for bad arguments (status 2), ``--help`` and ``--version`` (0).
+    """
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser()
     args, unknown = parser.parse_known_args(argv)

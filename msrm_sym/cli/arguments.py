@@ -13,16 +13,72 @@ from .contract import BadInput, number, parse_assignments
 
 
 class Parser(argparse.ArgumentParser):
-    """argparse that reports bad arguments in one line and exits with status 2."""
+    """argparse that reports bad arguments in one line and exits with status 2.
+
+    Parameters
+    ----------
+    prog : str or None
+        The program name in usage and error lines; None: from ``sys.argv[0]``.
+    usage : str or None
+        The usage text; None: generated from the arguments.
+    description : str or None
+        Text shown before the arguments in ``--help``.
+    epilog : str or None
+        Text shown after the arguments in ``--help``.
+    parents : list of argparse.ArgumentParser
+        Parsers whose arguments this one also takes.
+    formatter_class : type
+        The help formatter class.
+    prefix_chars : str
+        Characters that start an optional argument.
+    fromfile_prefix_chars : str or None
+        Characters that start the name of a file to read further arguments from.
+    argument_default : object
+        The default of every argument that names none.
+    conflict_handler : str
+        How conflicting option strings are resolved (``"error"`` or ``"resolve"``).
+    add_help : bool
+        Add ``-h/--help``.
+    allow_abbrev : bool
+        Accept unambiguous abbreviations of long options.
+    exit_on_error : bool
+        Exit with the error message (through :meth:`error`) rather than raise
+        ``argparse.ArgumentError``.
+    """
 
     def error(self, message: str):  # noqa: D401
+        """Print ``<prog>: error: <message>`` on stderr and exit with status 2.
+
+        Parameters
+        ----------
+        message : str
+            The one-line reason.
+
+        Raises
+        ------
+        SystemExit
+            Always, with status 2.
+        """
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
 def scenario_args(p: argparse.ArgumentParser, default_out: str | None,
                   presets: bool = True, sets: bool = True) -> None:
-    """--scenario, --duration, --set, --preset, --out and --parametrisation of ``p``
-    (``default_out`` None: --out is required)."""
+    """Add the scenario options to ``p``.
+
+    --scenario, --duration, --set, --preset, --out and --parametrisation.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    default_out : str or None
+        The default output directory; None: --out is required.
+    presets : bool
+        Add --preset.
+    sets : bool
+        Add --set KEY=VALUE.
+    """
     p.add_argument("--scenario", default="paper",
                    help=f"a shipped scenario ({', '.join(SHIPPED)}) or a TOML file")
     p.add_argument("--duration", type=number(float, low=0, low_open=True),
@@ -49,7 +105,18 @@ def scenario_args(p: argparse.ArgumentParser, default_out: str | None,
 
 
 def controller_arg(p: argparse.ArgumentParser, repeatable: bool = False, help: str = "") -> None:
-    """--controller (one law, or repeatable)."""
+    """Add --controller (one law, or repeatable) to ``p``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    repeatable : bool
+        The option may be given several times (its value then a list of laws).
+    help : str
+        The option's help text; empty: "the control law (default: the scenario's)" for the
+        single option, none for the repeatable one.
+    """
     if repeatable:
         p.add_argument("--controller", action="append", choices=CONTROLLERS, help=help)
     else:
@@ -58,8 +125,15 @@ def controller_arg(p: argparse.ArgumentParser, repeatable: bool = False, help: s
 
 
 def study_args(p: argparse.ArgumentParser) -> None:
-    """Where and how a study runs: --backend, --scheduler, --workers, --batch-size, --lanes,
-    --no-resume, --no-progress."""
+    """Add the options of where and how a study runs to ``p``.
+
+    --backend, --scheduler, --workers, --batch-size, --lanes, --no-resume, --no-progress.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     p.add_argument("--backend", choices=("processes", "dask"), default="processes",
                    help="this machine's processes (default) or a Dask cluster")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="dask: a running "
@@ -77,14 +151,32 @@ def study_args(p: argparse.ArgumentParser) -> None:
 
 
 def study_kwargs(args: argparse.Namespace) -> dict:
-    """The execution options montecarlo and sweep share."""
+    """The execution options montecarlo and sweep share.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of a parser that :func:`study_args` added to.
+
+    Returns
+    -------
+    dict
+        ``backend``, ``scheduler``, ``workers``, ``batch_size``, ``lanes``, ``resume`` and
+        ``progress``, keyword arguments of ``montecarlo`` and ``sweep``.
+    """
     return dict(backend=args.backend, scheduler=args.scheduler, workers=args.workers,
                 batch_size=args.batch_size, lanes=args.lanes, resume=not args.no_resume,
                 progress=not args.no_progress)
 
 
 def figure_args(p: argparse.ArgumentParser) -> None:
-    """--format and --dpi of the figures a subcommand writes."""
+    """Add --format and --dpi of the figures a subcommand writes to ``p``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     p.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
                    help="figure file format (default png)")
     p.add_argument("--dpi", type=number(int, low=10, high=2400), default=110,
@@ -93,9 +185,29 @@ def figure_args(p: argparse.ArgumentParser) -> None:
 
 def scenario_overrides(args: argparse.Namespace,
                        keys: tuple[str, ...] = ("controller", "pu")) -> dict:
-    """Scenario overrides from --duration, --parametrisation, the given option names, the
-    --preset and --set KEY=VALUE (a --set key wins over the preset; repeating an option
-    or a key is bad input)."""
+    """Scenario overrides from the scenario options of ``args``.
+
+    From --duration, --parametrisation, the given option names, the --preset and --set
+    KEY=VALUE (a --set key wins over the preset; repeating an option or a key is bad input).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments; options it lacks or that are None are left out.
+    keys : tuple of str
+        Further options of ``args`` that are scenario keys of the same name.
+
+    Returns
+    -------
+    dict
+        Canonical scenario key -> value.
+
+    Raises
+    ------
+    BadInput
+        A --set key that repeats an option given on the command line, or a key given twice
+        (also from :func:`~msrm_sym.cli.contract.parse_assignments`).
+    """
     over = {}
     if getattr(args, "duration", None) is not None:
         over["duration"] = args.duration

@@ -11,7 +11,13 @@ HELP = "what the build cache holds (info) or empty it (clear)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    """The action (info, clear) and --kind."""
+    """Add the action (info, clear) and --kind to ``p``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     p.add_argument("action", choices=("info", "clear"),
                    help="info: entries and sizes per kind and structure; clear: remove them "
                    "(rebuilt on their next use)")
@@ -25,7 +31,23 @@ def _mb(n: int) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Print the inventory, or clear and print what was freed."""
+    """Print the inventory, or clear and print what was freed.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments: ``action`` and ``kind``.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    BadInput
+        A --kind that is not an entry kind nor ``partial``.
+    """
     kinds = None if not args.kind else set(args.kind)
     known = {*ENTRY_KINDS, "partial"}
     if kinds and not kinds <= known:

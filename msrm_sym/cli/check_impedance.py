@@ -12,5 +12,16 @@ HELP = "Theorem 2 conditions of an impedance profile"
 
 
 def run(args: argparse.Namespace) -> int:
-    """Check the profile; 0 when the conditions hold, 1 when not."""
+    """Check the profile of Theorem 2's conditions.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments (msrm_sym.analysis.impedance_check's add_arguments).
+
+    Returns
+    -------
+    int
+        The exit status: 0 when the conditions hold, 1 when not.
+    """
     return _check(args)

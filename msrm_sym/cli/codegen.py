@@ -19,7 +19,13 @@ MODULES = number(int, low=1, high=MAX_MODULES, what="layout.MAX_MODULES")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    """--n-modules, --mass-location, --out."""
+    """Add --n-modules, --mass-location and --out to ``p``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     p.add_argument("--n-modules", type=MODULES, default=2,
                    help="number of modules of the structure (default 2, the paper's)")
     p.add_argument("--mass-location", choices=("tip", "arc_com"), default="tip",
@@ -28,15 +34,39 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def announce_derivation(n_modules: int) -> None:
-    """Say before a derivation for more modules than the paper's that it takes a while
-    (``--n-modules 8`` ran for minutes without a word)."""
+    """Announce on stderr a (slow) derivation for more modules than the paper's.
+
+    The line gives runtime.loader.build_time_estimate; without it, ``--n-modules 8`` runs
+    for minutes without a word. Nothing is printed for 2 modules or fewer.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n of the structure to be derived.
+    """
     if n_modules > 2:
         print(f"msrm-sym: deriving the model for {n_modules} modules (one-time, "
               f"{build_time_estimate(n_modules)})", file=sys.stderr, flush=True)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Generate into --out, or into the checkout's generated/ (refused when installed)."""
+    """Generate into --out, or into the checkout's generated/ (refused when installed).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments: ``n_modules``, ``mass_location``, ``out``.
+
+    Returns
+    -------
+    int
+        The exit status of msrm_sym.codegen's main.
+
+    Raises
+    ------
+    BadInput
+        An --out that cannot be written, or no --out when msrm_sym is installed.
+    """
     argv = ["--n-modules", str(args.n_modules), "--mass-location", args.mass_location]
     if args.out:  # checked before the derivation is announced: a bad --out is one line
         argv += ["--out", str(output_dir(args.out))]

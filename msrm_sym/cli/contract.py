@@ -55,7 +55,20 @@ class RunFailed(CommandError):
 
 
 def one_line(text: str) -> str:
-    """``text`` with every run of whitespace (newlines included) collapsed to one space."""
+    """``text`` with every run of whitespace collapsed to one space.
+
+    Newlines included; leading and trailing whitespace is dropped.
+
+    Parameters
+    ----------
+    text : str
+        The text, or any object (its ``str``, e.g. an exception's message).
+
+    Returns
+    -------
+    str
+        The text on one line.
+    """
     return " ".join(str(text).split())
 
 
@@ -67,6 +80,16 @@ def exit_status(exc: BaseException) -> tuple[int, str]:
     a diverged run, a missing compiler or optional extra, memory, the file system and other
     RuntimeErrors are run-time failures; anything else is an internal error (status 1, named
     as such).
+
+    Parameters
+    ----------
+    exc : BaseException
+        The exception that ended the command.
+
+    Returns
+    -------
+    tuple of (int, str)
+        The exit status (1 or 2) and the one-line reason.
     """
     if isinstance(exc, CommandError):
         return exc.exit_status, one_line(exc)
@@ -95,9 +118,26 @@ def exit_status(exc: BaseException) -> tuple[int, str]:
 
 # --------------------------------------------------------------------------- argparse types
 def run_reporting(command: str, call: Callable[[], int], interrupted: str = "") -> int:
-    """Run ``call()`` for ``msrm-sym <command>``: its status, or, when it raises, one line on
-    stderr and the status ``exit_status`` gives (130 on Ctrl-C, ``interrupted`` appended to
-    that line). ``$MSRM_SYM_TRACEBACK`` set: re-raise instead, for debugging."""
+    """Run ``call()`` for ``msrm-sym <command>`` and return its exit status.
+
+    When it raises: one line on stderr and the status ``exit_status`` gives (130 on Ctrl-C,
+    ``interrupted`` appended to that line). ``$MSRM_SYM_TRACEBACK`` set: re-raise instead,
+    for debugging (a KeyboardInterrupt is reported either way).
+
+    Parameters
+    ----------
+    command : str
+        The subcommand's name, in the error line.
+    call : callable
+        Runs the command; returns its status (None: 0).
+    interrupted : str
+        Appended to the line of an interrupted command.
+
+    Returns
+    -------
+    int
+        ``call()``'s status, the status of the exception it raised, or 130 on Ctrl-C.
+    """
     try:
         return int(call() or 0)
     except KeyboardInterrupt:
@@ -113,8 +153,29 @@ def run_reporting(command: str, call: Callable[[], int], interrupted: str = "") 
 
 def number(kind: type = float, *, low: float | None = None, high: float | None = None,
            low_open: bool = False, what: str = "") -> Callable[[str], float | int]:
-    """An argparse ``type``: a finite ``kind`` (float or int) in [low, high] (``low_open``:
-    (low, high]); the message states the range."""
+    """An argparse ``type``: a finite ``kind`` (float or int) in [low, high].
+
+    With ``low_open``: (low, high]. The message of a refused value states the range.
+
+    Parameters
+    ----------
+    kind : type
+        ``float`` or ``int``: what the text is converted with.
+    low : float or None
+        Lower bound; None: none.
+    high : float or None
+        Upper bound (inclusive); None: none.
+    low_open : bool
+        Exclude ``low`` itself.
+    what : str
+        Where the range comes from, appended to the message (``"layout.MAX_MODULES"``).
+
+    Returns
+    -------
+    callable
+        ``parse(text) -> kind``, named as ``kind``; raises ``argparse.ArgumentTypeError``
+        for a value that is not a finite ``kind`` in range.
+    """
     parts = []
     if low is not None:
         parts.append(f"{'>' if low_open else '>='} {low:g}")
@@ -168,10 +229,29 @@ def _parse_value(text: str):
 
 
 def parse_assignments(items: list[str] | None) -> dict:
-    """``--set KEY=VALUE`` items as a dict: KEY is a scenario key (the TOML's dotted keys,
-    ``uncertainty.level``, ``impedance.profile.m0``, or a flat field name, ``pu``); VALUE is
-    parsed as TOML (``2.5``, ``[0, 1]``, ``"sm"``), else JSON, else one bare word. ``null``
-    is refused (no scenario key takes it); a key given twice too."""
+    """``--set KEY=VALUE`` items as a dict.
+
+    KEY is a scenario key (the TOML's dotted keys, ``uncertainty.level``,
+    ``impedance.profile.m0``, or a flat field name, ``pu``); VALUE is parsed as TOML
+    (``2.5``, ``[0, 1]``, ``"sm"``), else JSON, else one bare word. ``null`` is refused (no
+    scenario key takes it); a key given twice too.
+
+    Parameters
+    ----------
+    items : list of str or None
+        The ``KEY=VALUE`` texts; None: none.
+
+    Returns
+    -------
+    dict
+        KEY (as given, stripped) -> parsed VALUE.
+
+    Raises
+    ------
+    BadInput
+        An item without ``=`` or KEY, a KEY given twice, a VALUE that is none of the above,
+        or a null VALUE.
+    """
     over: dict = {}
     for item in items or []:
         key, sep, text = item.partition("=")
@@ -217,9 +297,23 @@ def _type_problem(hint, value) -> str | None:
 
 
 def check_scenario_types(values: dict, source: str) -> None:
-    """BadInput when a scenario value has the wrong type for its Scenario field
-    (``--set initial_q=5``, ``seed = 1.5`` in a file); unknown keys are left to the scenario,
-    whose error lists the valid ones."""
+    """Check the type of each scenario value against its Scenario field.
+
+    Unknown keys are left to the scenario, whose error lists the valid ones. Checked are
+    float, int, str and tuple hints (other hints the scenario validates).
+
+    Parameters
+    ----------
+    values : dict
+        Scenario field name -> value.
+    source : str
+        Where the values come from, the error's first word (``"--set"``).
+
+    Raises
+    ------
+    BadInput
+        A value of the wrong type (``--set initial_q=5``, ``seed = 1.5`` in a file).
+    """
     hints = typing.get_type_hints(Scenario)
     for key, value in values.items():
         problem = _type_problem(hints[key], value) if key in hints else None
@@ -236,6 +330,30 @@ def load_checked_scenario(scenario: str, overrides: dict, *, refused: dict | Non
     rest. A file that cannot be read, malformed TOML and any
     malformed structure (a table where a value belongs, a pulse without ``start``) are
     BadInput; so is a value of the wrong type, in a file or in ``--set``.
+
+    Parameters
+    ----------
+    scenario : str
+        A shipped scenario's name or a TOML file's path.
+    overrides : dict
+        Scenario key -> value, from the command line.
+    refused : dict or None
+        Scenario key -> the option of this command that sets it.
+    own : dict or None
+        Scenario key -> the value this command sets it to.
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+
+    Raises
+    ------
+    BadInput
+        A refused key in ``overrides``, a file that cannot be read, malformed structure or a
+        value of the wrong type.
+    ValueError
+        A value the scenario refuses (the library's bad input).
     """
     for key, option in (refused or {}).items():
         if key in overrides:
@@ -257,8 +375,27 @@ def load_checked_scenario(scenario: str, overrides: dict, *, refused: dict | Non
 
 # --------------------------------------------------------------------------- --out DIR
 def output_dir(path: str | os.PathLike, option: str = "--out") -> Path:
-    """Create ``path`` (and its parents) and check that files can be written into it, before
-    any computing: BadInput when it is a file, cannot be created or is not writable."""
+    """Create ``path`` (and its parents) and check that files can be written into it.
+
+    Done before any computing.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output directory.
+    option : str
+        The option that named it, in the error (``"--out"``).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``, created.
+
+    Raises
+    ------
+    BadInput
+        When it is a file, cannot be created or is not writable.
+    """
     out = Path(path)
     if out.exists() and not out.is_dir():
         raise BadInput(f"{option} {out}: exists and is not a directory")

@@ -23,7 +23,15 @@ HELP = "fit masses, stiffnesses, inertias and damping to logged motion"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    """DATA, --robot, --fit, --parametrisation, --per-module, --window, --out."""
+    """Add the arguments of identify to ``p``.
+
+    DATA, --robot, --fit, --parametrisation, --per-module, --window, --out.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     p.add_argument("data", help="a saved run (.npz) or a CSV log (t, q_*, tau_*, qd_*)")
     p.add_argument("--robot", help="robot TOML (RobotParams.save_toml) with the known "
                    "geometry and the values of what is not fitted (default: a run's own; "
@@ -40,7 +48,24 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def read_csv(path: Path) -> dict:
-    """The arrays of a CSV log (module doc); a ValueError naming what is missing."""
+    """The arrays of a CSV log (module doc).
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The CSV file, its header naming the columns.
+
+    Returns
+    -------
+    dict
+        ``t`` (N,) [s]; ``q`` and ``tau`` (N, 2n) (the chart's coordinates, generalized
+        forces); ``qd`` (N, 2n) when the log has it.
+
+    Raises
+    ------
+    ValueError
+        A file that is not a readable CSV, or one that lacks a column (named).
+    """
     try:
         table = np.genfromtxt(path, delimiter=",", names=True, dtype=float, encoding="utf-8")
     except (OSError, ValueError) as exc:
@@ -64,7 +89,28 @@ def read_csv(path: Path) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Identify, then write identified.toml (or plant_vector.json) and identification.json."""
+    """Identify, then write identification.json and, where it can, identified.toml.
+
+    identification.json holds the estimates, standard errors, 95 % intervals, correlation,
+    residual and the plant vector; identified.toml the fitted robot (RobotParams), written
+    only for a shared fit whose values RobotParams accepts (not with --per-module).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    BadInput
+        DATA missing or of another suffix than ``.npz`` or ``.csv``, or an --out that cannot
+        be written.
+    """
     path = Path(args.data)
     if not path.is_file():
         raise BadInput(f"{path}: no such file")

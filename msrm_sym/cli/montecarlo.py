@@ -16,13 +16,30 @@ SETS_ITSELF = {"controller": "--controller", "pu": "--pu", "seed": "per run, fro
 
 
 def INTERRUPTED(args: argparse.Namespace) -> str:  # noqa: N802 - the subcommands' hook name
-    """The interrupt line's tail: where the finished runs are and how to resume."""
+    """The interrupt line's tail: where the finished runs are and how to resume.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments: ``out`` and ``no_resume``.
+
+    Returns
+    -------
+    str
+        The text appended to ``msrm-sym <command>: interrupted``.
+    """
     return (f" (the finished runs are saved in {args.out}; the same command resumes them"
             + ("" if not args.no_resume else ", without --no-resume") + ")")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    """The scenario and study options, --runs, --pu, --controller, --seed."""
+    """Add the scenario and study options, --runs, --pu, --controller, --seed to ``p``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     scenario_args(p, "out/montecarlo")
     p.add_argument("--runs", type=number(int, low=1), default=1000,
                    help="plants per controller")
@@ -35,7 +52,24 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the study into --out and print each controller's median IAE."""
+    """Run the study into --out and print each controller's median IAE.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    BadInput
+        Bad scenario input, a --set key this command sets itself (:data:`SETS_ITSELF`), or
+        an --out that cannot be written.
+    """
     from ..analysis.studies import montecarlo  # lazily: it draws (cli/simulate.py)
 
     controllers = tuple(args.controller) if args.controller else CONTROLLERS

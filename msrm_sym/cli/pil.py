@@ -21,8 +21,15 @@ INTERRUPTED = " (QEMU stopped)"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    """The scenario options (--out required), --controller, --pu, --timeout,
-    --control-dir."""
+    """Add the options of a processor-in-the-loop run to ``p``, and its description.
+
+    The scenario options (--out required), --controller, --pu, --timeout, --control-dir.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     p.description = ("Processor-in-the-loop run: the generated float controller in QEMU "
                      "(Cortex-M4F), the plant in double on the host.")
     scenario_args(p, None)
@@ -36,7 +43,24 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Check everything before QEMU or a build starts, run, print the summary."""
+    """Check everything before QEMU or a build starts, run, print the summary.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    BadInput
+        Bad scenario input, an --out that cannot be written, or a --control-dir without
+        ``msrm_control.c``.
+    """
     overrides = scenario_overrides(args)
     check_pil_scenario(load_checked_scenario(args.scenario, overrides))
     output_dir(args.out)

@@ -11,14 +11,37 @@ HELP = "Tables 4-5, Figs. 5-13 and report.md"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    """The scenario and figure options, --no-progress."""
+    """Add the scenario and figure options and --no-progress to ``p``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     scenario_args(p, "out")
     figure_args(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def run(args: argparse.Namespace) -> int:
-    """Reproduce into --out and print the two tables' IAE."""
+    """Reproduce into --out and print the two tables' IAE.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    BadInput
+        Bad scenario input, a --set key reproduce sets itself, or an --out that cannot be
+        written.
+    """
     # lazily: it draws (matplotlib, see cli/simulate.py)
     from ..analysis.reproduce import SETS_ITSELF, reproduce
 

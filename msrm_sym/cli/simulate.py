@@ -15,7 +15,13 @@ HELP = "one closed-loop run: npz, csv, metrics, plots"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    """The scenario and figure options, --controller, --pu, --engine, --animate."""
+    """Add the scenario and figure options, --controller, --pu, --engine, --animate.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     scenario_args(p, "out/simulate")
     figure_args(p)
     controller_arg(p)
@@ -28,7 +34,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def check_animation_paths(paths: list[str]) -> None:
-    """--animate paths, before the run: a known suffix and a directory that can be written."""
+    """Check the --animate paths before the run.
+
+    Each needs a known suffix and a directory that can be written (created if missing).
+
+    Parameters
+    ----------
+    paths : list of str
+        The --animate file names.
+
+    Raises
+    ------
+    BadInput
+        A path of another suffix, a path that is a directory, or a directory that cannot
+        be written.
+    """
     # lazily: matplotlib costs the command line's start-up 0.5 s, so every module that draws is
     # imported when a subcommand runs (msrm-sym --help, summary, codegen and pil never draw)
     from ..analysis.animation import FORMATS
@@ -42,7 +62,23 @@ def check_animation_paths(paths: list[str]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run, then write run.npz, run.csv, metrics.json, the figures and any animation."""
+    """Run, then write run.npz, run.csv, metrics.json, the figures and any animation.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    BadInput
+        Bad scenario input, an --out that cannot be written, or a bad --animate path.
+    """
     from ..analysis import figures  # lazily: it draws (check_animation_paths)
     from ..analysis.animation import animate
 

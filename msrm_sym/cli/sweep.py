@@ -13,13 +13,30 @@ HELP = "metrics over a grid of scenario keys"
 
 
 def INTERRUPTED(args: argparse.Namespace) -> str:  # noqa: N802 - the subcommands' hook name
-    """The interrupt line's tail: where the finished runs are and how to resume."""
+    """The interrupt line's tail: where the finished runs are and how to resume.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments: ``out`` and ``no_resume``.
+
+    Returns
+    -------
+    str
+        The text appended to ``msrm-sym <command>: interrupted``.
+    """
     return (f" (the finished runs are saved in {args.out}; the same command resumes them"
             + ("" if not args.no_resume else ", without --no-resume") + ")")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    """The scenario and study options, --grid, --runs, --controller, --seed."""
+    """Add the scenario and study options, --grid, --runs, --controller, --seed.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
     scenario_args(p, "out/sweep")
     p.add_argument("--grid", action="append", required=True, metavar="KEY=[V1,V2,...]",
                    help="a scenario key and its values (JSON list), repeatable: the grid is "
@@ -34,7 +51,24 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def parse_grid(items: list[str]) -> dict:
-    """--grid KEY=[v1, ...] items -> key -> values (a key given twice is bad input)."""
+    """``--grid KEY=[v1, ...]`` items as a dict, key -> values.
+
+    Parameters
+    ----------
+    items : list of str
+        The ``KEY=<JSON list>`` texts.
+
+    Returns
+    -------
+    dict
+        KEY (as given) -> its list of values, in the order given.
+
+    Raises
+    ------
+    BadInput
+        An item that is not ``KEY=`` a non-empty JSON list, or a key given twice (also as
+        another spelling of the same scenario key).
+    """
     grid = {}
     for item in items:
         key, sep, value = item.partition("=")
@@ -51,7 +85,23 @@ def parse_grid(items: list[str]) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the grid into --out (sweep.csv, sweep.json) and print the count."""
+    """Run the grid into --out (sweep.csv, sweep.json) and print the count.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+
+    Raises
+    ------
+    BadInput
+        A bad --grid, bad scenario input or an --out that cannot be written.
+    """
     from ..analysis.studies import sweep  # lazily: it draws (cli/simulate.py)
 
     grid = parse_grid(args.grid)

@@ -22,8 +22,21 @@ _NON_ARITHMETIC = {ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_CONST, ca.OP_PARAMETER}
 
 
 def arithmetic_operations(fn: ca.Function) -> int:
-    """Number of arithmetic instructions of an SX Function (CasADi's ``n_instructions`` minus
-    the inputs, outputs and constants it also counts)."""
+    """Number of arithmetic instructions of an SX Function.
+
+    CasADi's ``n_instructions`` minus the inputs, outputs, constants and parameters it also
+    counts; for a function that is not SX, ``n_instructions`` itself.
+
+    Parameters
+    ----------
+    fn : casadi.Function
+        The generated function.
+
+    Returns
+    -------
+    int
+        The count.
+    """
     if not fn.is_a("SXFunction"):
         return int(fn.n_instructions())
     return sum(1 for k in range(fn.n_instructions()) if fn.instruction_id(k) not in
@@ -31,7 +44,25 @@ def arithmetic_operations(fn: ca.Function) -> int:
 
 
 def c_work_sizes(casadi_header: str, symbol: str) -> dict:
-    """``sz_arg, sz_res, sz_iw, sz_w`` from the ``<symbol>_SZ_*`` macros of CasADi's header."""
+    """The work sizes from the ``<symbol>_SZ_*`` macros of CasADi's header.
+
+    Parameters
+    ----------
+    casadi_header : str
+        The text of the header CasADi generated with the source.
+    symbol : str
+        The exported C symbol of the function.
+
+    Returns
+    -------
+    dict
+        ``sz_arg``, ``sz_res``, ``sz_iw``, ``sz_w`` (ints).
+
+    Raises
+    ------
+    ValueError
+        If one of the four macros is missing.
+    """
     out = {}
     for key in ("ARG", "RES", "IW", "W"):
         m = re.search(rf"^#define {re.escape(symbol)}_SZ_{key} (\d+)$", casadi_header, re.M)
@@ -58,7 +89,32 @@ def _body(source: str, symbol: str) -> str:
 
 
 def in_place_pairs(source: str, symbol: str, n_in: int, n_out: int) -> set[tuple[int, int]]:
-    """``(input i, output j)`` pairs where ``res[j]`` may point to the memory of ``arg[i]``."""
+    """The pairs ``(input i, output j)`` where ``res[j]`` may be ``arg[i]``'s memory.
+
+    A pair qualifies when every line of the function body that reads ``arg[i]`` comes before
+    the first line that writes ``res[j]``.
+
+    Parameters
+    ----------
+    source : str
+        The generated C source.
+    symbol : str
+        The exported C symbol of the function.
+    n_in : int
+        Number of inputs.
+    n_out : int
+        Number of outputs.
+
+    Returns
+    -------
+    set of tuple of int
+        The pairs (i, j).
+
+    Raises
+    ------
+    ValueError
+        If the source has no definition of ``symbol`` or of the function it calls.
+    """
     lines = _body(source, symbol).splitlines()
     last_read = {i: -1 for i in range(n_in)}
     first_write = {j: len(lines) for j in range(n_out)}
@@ -71,8 +127,30 @@ def in_place_pairs(source: str, symbol: str, n_in: int, n_out: int) -> set[tuple
 
 
 def null_pointers_allowed(source: str, symbol: str) -> tuple[bool, bool]:
-    """``(inputs, outputs)``: whether every read of an input is guarded (``arg[i]? ... : 0``,
-    a NULL input reads as zeros) and every write of an output (``if (res[j]!=0)``)."""
+    """Whether the function's inputs and outputs may be NULL pointers.
+
+    Inputs may when every read of an input is guarded (``arg[i]? ... : 0``, a NULL input reads
+    as zeros), outputs when every write of an output is (``if (res[j]!=0)``).
+
+    Parameters
+    ----------
+    source : str
+        The generated C source.
+    symbol : str
+        The exported C symbol of the function.
+
+    Returns
+    -------
+    inputs : bool
+        Every input may be NULL.
+    outputs : bool
+        Every output may be NULL.
+
+    Raises
+    ------
+    ValueError
+        If the source has no definition of ``symbol`` or of the function it calls.
+    """
     inputs = outputs = True
     for line in _body(source, symbol).splitlines():
         for i in re.findall(r"arg\[(\d+)\]\[", line):

@@ -46,7 +46,18 @@ def _is_comment(line: str) -> bool:
 def to_single_precision(source: str) -> str:
     """Rewrite C source so that literals are ``float`` and math calls use ``<name>f``.
 
-    Comment lines are left alone (they hold version numbers and documentation).
+    Comment lines and preprocessor lines are left alone (they hold version numbers and
+    documentation).
+
+    Parameters
+    ----------
+    source : str
+        C source.
+
+    Returns
+    -------
+    str
+        The rewritten source.
     """
     out = []
     for line in source.splitlines(keepends=True):
@@ -63,7 +74,20 @@ _FUNCTION_DEFINITION = re.compile(
 
 
 def mark_parameters_used(source: str) -> str:
-    """After each one-line function definition header, add ``(void)p;`` for its parameters."""
+    """Add ``(void)p;`` for the parameters of each function after its definition line.
+
+    Only one-line function definition headers at column 0 are marked.
+
+    Parameters
+    ----------
+    source : str
+        C source.
+
+    Returns
+    -------
+    str
+        The source with the marks.
+    """
     out = []
     for line in source.splitlines(keepends=True):
         out.append(line)
@@ -89,10 +113,23 @@ _CONFIGURATION_MARK = "/* Configuration this file was compiled with */\n"
 
 
 def strict_prototypes(source: str, header_name: str, prefix: str) -> str:
-    """Static helpers, the own header included, prototypes of the configuration queries.
+    """Make helpers static, include the own header, declare the configuration queries.
 
-    ``header_name``: the file name of this source's header (``msrm_control.h``); ``prefix``:
-    CasADi's symbol prefix (``msrm_control_``).
+    Parameters
+    ----------
+    source : str
+        C source written by ``casadi.CodeGenerator``.
+    header_name : str
+        The file name of this source's header (``msrm_control.h``).
+    prefix : str
+        CasADi's symbol prefix (``msrm_control_``).
+
+    Returns
+    -------
+    str
+        The source with static helpers, the header included after ``<math.h>`` and the
+        prototypes of ``<prefix>_casadi_version``, ``_casadi_int_size`` and
+        ``_casadi_real_size``.
     """
     source = _HELPER_DEFINITION.sub(r"static \1", source)
     include = f'#include "{header_name}" /* prototypes of the exported functions */\n'
@@ -106,8 +143,21 @@ def strict_prototypes(source: str, header_name: str, prefix: str) -> str:
 
 
 def explicit_float_conditions(source: str) -> str:
-    """``(a7?`` -> ``(a7!=0?``, ``(!a7)`` -> ``(a7==0)`` and ``(a7&&a8)`` ->
-    ``(a7!=0&&a8!=0)`` (likewise ``||``) outside comments."""
+    """Compare each float used as a condition with 0 explicitly.
+
+    ``(a7?`` -> ``(a7!=0?``, ``(!a7)`` -> ``(a7==0)`` and ``(a7&&a8)`` ->
+    ``(a7!=0&&a8!=0)`` (likewise ``||``) outside comments.
+
+    Parameters
+    ----------
+    source : str
+        C source.
+
+    Returns
+    -------
+    str
+        The rewritten source.
+    """
     out = []
     for line in source.splitlines(keepends=True):
         if not _is_comment(line):

@@ -19,7 +19,23 @@ CHART_TAGS: dict[str, str] = {"kappa_phi": "", "curvature_vector": "cv_"}
 
 
 def chart_tag(parametrisation: str) -> str:
-    """The linker-symbol tag of a chart (:data:`CHART_TAGS`)."""
+    """The linker-symbol tag of a chart (:data:`CHART_TAGS`).
+
+    Parameters
+    ----------
+    parametrisation : str
+        The chart: ``"kappa_phi"`` or ``"curvature_vector"``.
+
+    Returns
+    -------
+    str
+        ``""`` or ``"cv_"``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown chart.
+    """
     try:
         return CHART_TAGS[parametrisation]
     except KeyError:
@@ -28,12 +44,36 @@ def chart_tag(parametrisation: str) -> str:
 
 
 def exported_symbol(spec: FunctionSpec) -> str:
-    """The C symbol of a function: ``msrm_<role>_<name>``, e.g. ``msrm_dynamics_mass_matrix``."""
+    """The C symbol of a function: ``msrm_<role>_<name>``.
+
+    E.g. ``msrm_dynamics_mass_matrix``.
+
+    Parameters
+    ----------
+    spec : FunctionSpec
+        The function.
+
+    Returns
+    -------
+    str
+        The symbol.
+    """
     return f"msrm_{spec.role}_{spec.name}"
 
 
 def catalog(structure: Structure) -> dict[str, list[FunctionSpec]]:
-    """Role -> the specs generated for it, in a fixed order."""
+    """Role -> the specs generated for it, in a fixed order.
+
+    Parameters
+    ----------
+    structure : Structure
+        Number of modules, mass location and parametrisation.
+
+    Returns
+    -------
+    dict of str to list of FunctionSpec
+        The roles that have functions, in :data:`ROLES` order.
+    """
     specs: list[FunctionSpec] = list(model_functions(structure).values())
     specs += list(control_functions(structure).values())
     by_role: dict[str, list[FunctionSpec]] = {}

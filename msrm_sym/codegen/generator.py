@@ -136,7 +136,18 @@ def _generate_role(
 
 
 def chart_line(chart: str) -> str:
-    """The banner's line naming the chart of a file and its linker symbols."""
+    """The banner's line naming the chart of a file and its linker symbols.
+
+    Parameters
+    ----------
+    chart : str
+        The parametrisation name (``"kappa_phi"``, ``"curvature_vector"``).
+
+    Returns
+    -------
+    str
+        E.g. ``chart kappa_phi, q = [kappa, phi]; linker symbols msrm_*``.
+    """
     coords = ", ".join(get_parametrisation(chart).coordinate_names)
     return f"chart {chart}, q = [{coords}]; linker symbols msrm_{chart_tag(chart)}*"
 
@@ -158,7 +169,20 @@ COMMITTED_STRUCTURES: tuple[Structure, ...] = tuple(
 
 
 def chart_directory(top: str | Path, parametrisation: str) -> Path:
-    """Where one chart's files go below a generated directory ``top`` (CHART_DIRS)."""
+    """Where one chart's files go below a generated directory ``top`` (CHART_DIRS).
+
+    Parameters
+    ----------
+    top : str or pathlib.Path
+        The top of a generated directory.
+    parametrisation : str
+        The chart (a key of ``CHART_DIRS``).
+
+    Returns
+    -------
+    pathlib.Path
+        ``top`` itself for the paper's chart, else its chart subdirectory.
+    """
     sub = CHART_DIRS[parametrisation]
     return Path(top) if sub == "." else Path(top) / sub
 
@@ -183,6 +207,11 @@ def generate(structure: Structure | None = None, out_dir: str | Path | None = No
     dict
         The manifest (also written to ``out_dir/manifest.json``); for the committed set the
         paper chart's, whose ``charts`` entry names every chart's directory.
+
+    Raises
+    ------
+    ValueError
+        If ``out_dir`` is not given for an installed package.
     """
     if out_dir is None and is_installed():
         raise ValueError(

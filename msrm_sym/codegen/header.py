@@ -7,7 +7,26 @@ from ..symbolic.spec import FunctionSpec, Port
 
 def banner(role: str, description: str, source_hash: str, casadi_version: str,
            chart: str = "") -> str:
-    """The comment at the top of every generated file (``chart``: a line naming the chart)."""
+    """The comment at the top of every generated file.
+
+    Parameters
+    ----------
+    role : str
+        The role of the file (``"kinematics"``, ``"dynamics"``, ``"control"``).
+    description : str
+        What the build is (the backend's banner text).
+    source_hash : str
+        The source hash (``manifest.source_hash``); its first 16 characters are quoted.
+    casadi_version : str
+        The CasADi version that generated the code.
+    chart : str, optional
+        A line naming the chart (``generator.chart_line``); empty: none.
+
+    Returns
+    -------
+    str
+        The C comment, ending in a newline.
+    """
     return (
         "/* SPDX-License-Identifier: MIT */\n"
         "/* ------------------------------------------------------------------------------\n"
@@ -54,9 +73,24 @@ def _in_place_line(spec: FunctionSpec, pairs: set[tuple[int, int]]) -> str:
 def function_doc(spec: FunctionSpec, symbol: str, facts: dict, batch: int | None) -> str:
     """Doc block placed before a function's declaration in the header.
 
-    ``facts``: ``c_work`` (the work sizes of the generated C), ``arithmetic_operations``,
-    ``n_instructions``, ``in_place`` (pairs (input, output) that may alias),
-    ``null_inputs``/``null_outputs`` (whether NULL pointers are allowed).
+    Parameters
+    ----------
+    spec : FunctionSpec
+        The function (description, equation, ports).
+    symbol : str
+        Its exported C symbol.
+    facts : dict
+        ``c_work`` (the work sizes of the generated C), ``arithmetic_operations``,
+        ``n_instructions``, ``in_place`` (pairs (input, output) that may alias),
+        ``null_inputs``/``null_outputs`` (whether NULL pointers are allowed), and optionally
+        ``stack`` (the line of :func:`stack_text`).
+    batch : int or None
+        Items per call of the function's ``<symbol>_batch`` map; None or 0: no batch map.
+
+    Returns
+    -------
+    str
+        The C comment.
     """
     work = facts["c_work"]
     ctype = "casadi_real"
@@ -94,8 +128,20 @@ def function_doc(spec: FunctionSpec, symbol: str, facts: dict, batch: int | None
 
 
 def stack_text(figures: dict, linker_symbol: str) -> str:
-    """The header's stack line from ``stack_record.figures_for`` ({} or None entry: not
-    measured for this code)."""
+    """The header's stack line of one function.
+
+    Parameters
+    ----------
+    figures : dict or None
+        ``stack_record.figures_for`` of the file; ``{}`` or None: not measured for this code.
+    linker_symbol : str
+        The function's linker symbol (its key in ``figures["functions"]``).
+
+    Returns
+    -------
+    str
+        One comment line: the own frame and worst in-file call chain [B], or "not measured".
+    """
     entry = figures.get("functions", {}).get(linker_symbol) if figures else None
     if not entry or entry["stack"] is None:
         return (" * Stack: not measured for this code (make firmware-check records it, make "
@@ -108,7 +154,22 @@ def stack_text(figures: dict, linker_symbol: str) -> str:
 
 
 def batch_doc(symbol: str, batch: int, work: dict) -> str:
-    """Doc block of the ``<symbol>_batch`` map."""
+    """Doc block of the ``<symbol>_batch`` map.
+
+    Parameters
+    ----------
+    symbol : str
+        The exported C symbol of the mapped function.
+    batch : int
+        Items per call.
+    work : dict
+        The map's work sizes: ``sz_arg``, ``sz_res``, ``sz_iw``, ``sz_w``.
+
+    Returns
+    -------
+    str
+        The C comment.
+    """
     return (
         "/* ------------------------------------------------------------------------------\n"
         f" * {symbol}_batch\n"
@@ -123,7 +184,23 @@ def batch_doc(symbol: str, batch: int, work: dict) -> str:
 
 
 def port_macros(spec: FunctionSpec, symbol: str) -> str:
-    """Upper-case index and size macros of every input and output."""
+    """Upper-case index and size macros of every input and output.
+
+    ``#define <SYMBOL>_IN_<NAME> k`` and ``#define <SYMBOL>_IN_<NAME>_SIZE n``, likewise
+    ``_OUT_``.
+
+    Parameters
+    ----------
+    spec : FunctionSpec
+        The function (its ports).
+    symbol : str
+        Its exported C symbol.
+
+    Returns
+    -------
+    str
+        The macro lines.
+    """
     up = symbol.upper()
     out = []
     for kind, ports in (("IN", spec.inputs), ("OUT", spec.outputs)):

@@ -173,7 +173,28 @@ def _time_note() -> str:
 
 def render(n_modules: int, precision: str, source_hash: str, casadi_version: str,
            precision_text: str, chart: str = "kappa_phi") -> str:
-    """The text of ``<precision>/msrm_layout.h`` of one chart (a parametrisation name)."""
+    """The text of ``<precision>/msrm_layout.h`` of one chart.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+    precision : {"host", "float"}
+        The build (:data:`PRECISIONS`): element type and default-array suffix.
+    source_hash : str
+        The source hash (``manifest.source_hash``); its first 16 characters are quoted.
+    casadi_version : str
+        The CasADi version that generated the code.
+    precision_text : str
+        What the build is, for the banner.
+    chart : str, optional
+        The parametrisation name (``"kappa_phi"``, ``"curvature_vector"``).
+
+    Returns
+    -------
+    str
+        The header's text.
+    """
     layouts = {name: layout.vector(name, n_modules) for name in HEADER_LAYOUTS}
     indices = "".join(_layout_macros(lay, chart) for lay in layouts.values())
     defaults = "".join(_default_vector(layouts[name], precision, what)

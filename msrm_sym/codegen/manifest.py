@@ -20,12 +20,32 @@ MANIFEST_NAME = "manifest.json"
 
 
 def source_files() -> list[Path]:
+    """The source files whose content determines the generated C, sorted.
+
+    Returns
+    -------
+    list of pathlib.Path
+        Every file of the package matching ``_SOURCE_GLOBS``.
+    """
     files = {p for pattern in _SOURCE_GLOBS for p in _PACKAGE.glob(pattern)}
     return sorted(files)
 
 
 def source_hash(structure: Structure) -> str:
-    """SHA-256 over the symbolic sources, the CasADi version and the structural options."""
+    """SHA-256 over the symbolic sources, the CasADi version and the structure.
+
+    The sources are :func:`source_files`, each with its path.
+
+    Parameters
+    ----------
+    structure : Structure
+        The structural options (number of modules, mass location, parametrisation).
+
+    Returns
+    -------
+    str
+        The hex digest.
+    """
     digest = hashlib.sha256()
     digest.update(f"casadi {ca.__version__}\n".encode())
     digest.update(json.dumps(structure.__dict__, sort_keys=True).encode())
@@ -36,7 +56,23 @@ def source_hash(structure: Structure) -> str:
 
 
 def load_manifest(directory: str | Path) -> dict:
-    """Read ``manifest.json`` of a generated directory."""
+    """Read ``manifest.json`` of a generated directory.
+
+    Parameters
+    ----------
+    directory : str or pathlib.Path
+        The generated directory.
+
+    Returns
+    -------
+    dict
+        The manifest.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the directory has no ``manifest.json``.
+    """
     path = Path(directory) / MANIFEST_NAME
     if not path.is_file():
         raise FileNotFoundError(f"no {MANIFEST_NAME} in {directory}; run `make codegen`")
@@ -44,4 +80,16 @@ def load_manifest(directory: str | Path) -> dict:
 
 
 def dump_manifest(manifest: dict) -> str:
+    """The manifest as JSON text (indented by 2, ending in a newline).
+
+    Parameters
+    ----------
+    manifest : dict
+        The manifest.
+
+    Returns
+    -------
+    str
+        The text of ``manifest.json``.
+    """
     return json.dumps(manifest, indent=2) + "\n"

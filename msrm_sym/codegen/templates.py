@@ -63,19 +63,56 @@ class Backend:
             raise ValueError(f"firmware_roles {extra} are not emitted (roles {self.roles})")
 
     def prefix(self, role: str, chart_tag: str = "") -> str:
-        """CasADi's prefix of the file-level symbols (``msrm_control_f_``; with the chart tag
-        ``cv_`` of the curvature-vector chart ``msrm_cv_control_f_``)."""
+        """CasADi's prefix of the file-level symbols of one role.
+
+        ``msrm_control_f_``; with the chart tag ``cv_`` of the curvature-vector chart
+        ``msrm_cv_control_f_``.
+
+        Parameters
+        ----------
+        role : str
+            The role (``"control"``).
+        chart_tag : str, optional
+            The chart's linker-symbol tag (``catalog.CHART_TAGS``).
+
+        Returns
+        -------
+        str
+            The prefix.
+        """
         return f"msrm_{chart_tag}{role}{self.symbol_suffix}_"
 
     def linker_symbol(self, symbol: str, chart_tag: str = "") -> str:
-        """The linker name of the source name ``symbol`` in this build and chart:
+        """The linker name of the source name ``symbol`` in this build and chart.
+
         ``msrm_control_step`` -> ``msrm_control_step_f`` (float), ``msrm_cv_control_step``
-        (curvature-vector host), ``msrm_cv_control_step_f`` (curvature-vector float)."""
+        (curvature-vector host), ``msrm_cv_control_step_f`` (curvature-vector float).
+
+        Parameters
+        ----------
+        symbol : str
+            The source name (``msrm_control_step``).
+        chart_tag : str, optional
+            The chart's linker-symbol tag (``catalog.CHART_TAGS``).
+
+        Returns
+        -------
+        str
+            The linker symbol.
+        """
         return "msrm_" + chart_tag + symbol.removeprefix("msrm_") + self.symbol_suffix
 
     def firmware_files(self) -> tuple[str, ...]:
-        """The file set a firmware image compiles: ``msrm_<role>.c/.h`` of every firmware
-        role, then ``msrm_layout.h``; empty for a backend that is not for firmware."""
+        """The file set a firmware image compiles.
+
+        ``msrm_<role>.c/.h`` of every firmware role, then ``msrm_layout.h``; empty for a
+        backend that is not for firmware.
+
+        Returns
+        -------
+        tuple of str
+            The file names.
+        """
         if not self.firmware_roles:
             return ()
         files = [f"msrm_{role}{ext}" for role in self.firmware_roles for ext in (".c", ".h")]
@@ -186,6 +223,24 @@ def function_declarations(symbol: str, doc: str, c_work: dict, macros: str = "",
     With a linker name ``link`` other than ``symbol``, each API name is first mapped to it
     (``#define msrm_control_step msrm_control_step_f``); the ``.c`` file includes this header,
     so its definitions get the same names, and C code is the same for every build and chart.
+
+    Parameters
+    ----------
+    symbol : str
+        The exported C symbol (source name).
+    doc : str
+        The doc block (``header.function_doc``, ``header.batch_doc``).
+    c_work : dict
+        Work sizes of the generated C: ``sz_arg``, ``sz_res``, ``sz_iw``, ``sz_w``.
+    macros : str, optional
+        Port macros and other text placed after the declarations.
+    link : str or None, optional
+        The linker symbol; None: ``symbol`` itself.
+
+    Returns
+    -------
+    str
+        The declarations.
     """
     link = symbol if link is None else link
     renames = "".join(f"#define {symbol}{api} {link}{api}\n" for api in API_SUFFIXES)
@@ -195,7 +250,26 @@ def function_declarations(symbol: str, doc: str, c_work: dict, macros: str = "",
 
 def header(backend: Backend, role: str, banner: str, functions: str,
            chart_tag: str = "") -> str:
-    """The header of one role: type guards, then every function's declarations."""
+    """The header of one role: type guards, then every function's declarations.
+
+    Parameters
+    ----------
+    backend : Backend
+        The precision's backend.
+    role : str
+        The role (``"control"``).
+    banner : str
+        The file's banner (``header.banner``).
+    functions : str
+        Every function's declarations (:func:`function_declarations`), concatenated.
+    chart_tag : str, optional
+        The chart's linker-symbol tag (``catalog.CHART_TAGS``).
+
+    Returns
+    -------
+    str
+        The header's text.
+    """
     other = "float" if backend.name == "host" else "host"
     return HEADER.substitute(
         banner=banner, guard=f"MSRM_{chart_tag.upper()}{role.upper()}_{backend.name.upper()}_H",
@@ -228,8 +302,22 @@ def typed_wrapper(symbol: str, inputs: list[tuple[str, int, str]],
                   outputs: list[tuple[str, int, str]]) -> str:
     """C structs of named port pointers and a ``static inline <symbol>_call``.
 
-    ``inputs``, ``outputs``: (port name, number of elements, unit) in port order; the
-    field names are the lower-case port names, the indices the ``<SYMBOL>_IN_<NAME>`` macros.
+    The field names are the lower-case port names, the indices the ``<SYMBOL>_IN_<NAME>``
+    (``_OUT_``) macros.
+
+    Parameters
+    ----------
+    symbol : str
+        The exported C symbol.
+    inputs : list of tuple of (str, int, str)
+        (port name, number of elements, unit) of each input, in port order.
+    outputs : list of tuple of (str, int, str)
+        The same of each output.
+
+    Returns
+    -------
+    str
+        The C of ``<symbol>_in``, ``<symbol>_out`` and ``<symbol>_call``.
     """
     up = symbol.upper()
 

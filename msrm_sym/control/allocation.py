@@ -173,7 +173,9 @@ def _module_allocation(param: Parametrisation, q_i: ca.SX, tau_i: ca.SX, mp: Mod
 
 def allocate(param: Parametrisation, q: ca.SX, tau: ca.SX, modules: list[ModuleParams],
              actuators: ca.SX) -> dict[str, ca.SX]:
-    """Tensions, pressures and the saturation / rank-loss report of one demand (module doc).
+    """Allocate one demand to cable tensions and chamber pressures, per module.
+
+    Also reports saturation and rank loss; the method is in the module docstring.
 
     Parameters
     ----------
@@ -221,7 +223,9 @@ def allocation_ports(n_modules: int) -> dict[str, Port]:
 
 @functools.lru_cache(maxsize=8)
 def allocation_function(structure: Structure) -> FunctionSpec:
-    """The generated ``allocate`` (q, tau, actuators, params) -> ``ALLOCATION_OUTPUTS``
+    """The generated ``allocate`` function of a structure.
+
+    (q, tau, actuators, params) -> ``ALLOCATION_OUTPUTS``
     (``model.call("allocate", q, tau, actuators)``).
 
     Parameters

@@ -47,14 +47,45 @@ FORCE_VECTOR_SIZE = FORCE_LAYOUT.size
 
 
 def record_layout(n_modules: int) -> dict[str, slice]:
-    """Columns of one tick's record: t, q, qd, tau_c, tau_e (true), force, controller log
-    (``msrm_sym.layout.record``)."""
+    """Columns of one tick's record, by entry name.
+
+    The entries are t, q, qd, tau_c, tau_e (true), force and the controller log
+    (``msrm_sym.layout.record``).
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    dict of str to slice
+        The columns of each record entry.
+    """
     return layout.record(n_modules).slices()
 
 
 def record_columns(n_modules: int, where: str) -> slice:
-    """The record columns of ``where``: a record entry (``"q"``) or ``"log.<entry>"``, an
-    entry of the controller log inside the record (``"log.q_r"``)."""
+    """The record columns of one record entry or controller-log entry.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+    where : str
+        A record entry (``"q"``) or ``"log.<entry>"``, an entry of the controller log inside
+        the record (``"log.q_r"``).
+
+    Returns
+    -------
+    slice
+        The columns of ``where`` in the record.
+
+    Raises
+    ------
+    KeyError
+        If ``where`` names no record or log entry.
+    """
     if where.startswith("log."):
         start = record_layout(n_modules)["log"].start
         sl = layout.log(n_modules).slices()[where[4:]]
@@ -63,7 +94,20 @@ def record_columns(n_modules: int, where: str) -> slice:
 
 
 def tip_force(t: ca.SX, forces: ca.SX) -> ca.SX:
-    """Sum of the pulses active at t (start <= t < end), world frame (3,) [N]."""
+    """Sum of the force pulses active at time t (start <= t < end).
+
+    Parameters
+    ----------
+    t : casadi.SX
+        Time, scalar [s].
+    forces : casadi.SX
+        Force pulses vector (``msrm_sym.layout.forces``), (FORCE_VECTOR_SIZE,).
+
+    Returns
+    -------
+    casadi.SX
+        Tip force in the world frame, (3,) [N].
+    """
     total = ca.SX.zeros(3)
     for k in range(MAX_PULSES):
         i = functools.partial(FORCE_LAYOUT.index, repetition=k)
@@ -76,11 +120,37 @@ def tip_force(t: ca.SX, forces: ca.SX) -> ca.SX:
 @functools.lru_cache(maxsize=16)
 def plant_functions(structure: Structure, substeps: int, impedance_form: str,
                     actuation: str = "torque") -> dict:
-    """``load_torque`` (q, t, params, forces) -> tau_e = J_lin^T F,
+    """The plant's CasADi Functions: load torque, one plant period and one tick.
+
+    ``load_torque`` (q, t, params, forces) -> tau_e = J_lin^T F,
     ``plant_period`` (x, tau_c, t, dt, params, forces) -> x after one period (with
     ``actuation = "tendons"``: (x, tension, pressure, t, dt, params, forces, actuators)),
     ``tick`` (z, q0, params_nominal, gains, options, profile, params_true, forces,
-    actuators, trajectory) -> (z_next, record) with z = [k, q, qd, controller state]."""
+    actuators, trajectory) -> (z_next, record) with z = [k, q, qd, controller state].
+
+    Parameters
+    ----------
+    structure : Structure
+        Number of modules and chart.
+    substeps : int
+        Number of fixed RK4 steps per controller period.
+    impedance_form : str
+        ``"configuration"`` uses the controller's ``step``; any other value its
+        ``step_task``.
+    actuation : str, default "torque"
+        What drives the plant, one of ``msrm_sym.layout.ACTUATIONS``: ``"torque"`` (tau_c)
+        or ``"tendons"`` (the step's tensions and pressures).
+
+    Returns
+    -------
+    dict of str to casadi.Function
+        ``"load_torque"``, ``"plant_period"`` and ``"tick"`` (:func:`inlined`).
+
+    Raises
+    ------
+    ValueError
+        If ``actuation`` is not one of ``ACTUATIONS``.
+    """
     if actuation not in ACTUATIONS:
         raise ValueError(f"actuation must be one of {list(ACTUATIONS)}, got {actuation!r}")
     tendons = actuation == "tendons"
@@ -184,8 +254,10 @@ INLINE_MAX_OPERATIONS = 20_000
 
 
 def inlined(tick: ca.Function) -> ca.Function:
-    """``tick`` expanded into one SX graph with common-subexpression elimination, when it has
-    at most :data:`INLINE_MAX_OPERATIONS` operations; else ``tick`` itself.
+    """``tick`` expanded into one SX graph with CSE, if small enough.
+
+    Expanded with common-subexpression elimination when it has at most
+    :data:`INLINE_MAX_OPERATIONS` operations; else ``tick`` itself is returned.
 
     The merged expressions are the same IEEE operations on the same values, so the result is
     bit-identical to the calls (tests/test_shared_tick.py); what it saves is the work done twice
@@ -194,6 +266,16 @@ def inlined(tick: ca.Function) -> ca.Function:
     argument copies. Paper tick (before the frozen expansions): 11.8k -> 11.1k operations,
     and 15 % less time per tick
     (benchmarks/bench_paper.py).
+
+    Parameters
+    ----------
+    tick : casadi.Function
+        The tick (:func:`plant_functions`), an MX or SX Function.
+
+    Returns
+    -------
+    casadi.Function
+        The expanded SX Function of the same name, inputs and outputs, or ``tick``.
     """
     sx = tick.expand() if tick.is_a("MXFunction") else tick
     if sx.n_instructions() > INLINE_MAX_OPERATIONS:
@@ -231,7 +313,9 @@ def _plant_from_nominal(tick: ca.Function, name: str, entries: list[int] | None,
 
 
 def shared_tick(tick: ca.Function) -> ca.Function:
-    """``tick_shared(z, q0, params_nominal, ..., forces) -> (z_next, record)``:
+    """The tick whose plant uses the controller's nominal parameters.
+
+    ``tick_shared(z, q0, params_nominal, ..., forces) -> (z_next, record)``:
     ``tick`` (:func:`plant_functions`) with ``params_true := params_nominal``, expanded to
     SX with CSE.
 
@@ -245,6 +329,11 @@ def shared_tick(tick: ca.Function) -> ca.Function:
     -------
     casadi.Function
         The shared tick; its records and next state equal ``tick``'s for equal parameters.
+
+    Raises
+    ------
+    ValueError
+        If ``tick`` has no input ``params_nominal`` or ``params_true``.
     """
     return _plant_from_nominal(tick, "tick_shared", None, keep_plant_input=False)
 
@@ -254,14 +343,47 @@ GEOMETRY = ("length", "tendon_radius")
 
 
 def geometry_indices(n_modules: int) -> list[int]:
-    """Indices in the parameter vector of every module's :data:`GEOMETRY` entries."""
+    """Indices in the parameter vector of every module's :data:`GEOMETRY` entries.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    list of int
+        Indices into ``msrm_sym.layout.params(n_modules)``, module by module, in
+        :data:`GEOMETRY` order.
+    """
     lay = layout.params(n_modules)
     return [lay.index(name, repetition=i) for i in range(n_modules) for name in GEOMETRY]
 
 
 def geometry_tick(tick: ca.Function, n_modules: int) -> ca.Function:
-    """``tick_geometry``: ``tick`` (same inputs) with the plant's geometry entries of
+    """The tick whose plant takes its geometry from the nominal parameters.
+
+    ``tick_geometry``: ``tick`` (same inputs) with the plant's geometry entries of
     ``params_true`` (:data:`GEOMETRY` of every module) read from ``params_nominal``, expanded
-    to SX with CSE; equal to ``tick`` whenever those entries are equal."""
+    to SX with CSE; equal to ``tick`` whenever those entries are equal.
+
+    Parameters
+    ----------
+    tick : casadi.Function
+        The general tick (:func:`plant_functions`), with inputs ``params_nominal`` and
+        ``params_true`` among the others (found by name).
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    casadi.Function
+        ``tick_geometry``, with the same input names as ``tick``.
+
+    Raises
+    ------
+    ValueError
+        If ``tick`` has no input ``params_nominal`` or ``params_true``.
+    """
     return _plant_from_nominal(tick, "tick_geometry", geometry_indices(n_modules),
                                keep_plant_input=True)

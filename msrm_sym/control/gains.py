@@ -49,11 +49,11 @@ def _choice(name: str, value: str, valid: tuple[str, ...]) -> str:
 
 @dataclasses.dataclass(frozen=True)
 class Gains:
-    """Table 1 gains, the observer gain, the task-space regularisation and the adaptation's
-    leakage and bound.
+    """Controller gains: Table 1, the observer gain, rho and the adaptation's limits.
 
-    Every gain must be finite and in its layout range (msrm_sym.layout.gains): positive, or
-    >= 0 for rho, sigma and dhat_max.
+    Table 1 gains, the observer gain, the task-space regularisation and the adaptation's
+    leakage and bound. Every gain must be finite and in its layout range
+    (msrm_sym.layout.gains): positive, or >= 0 for rho, sigma and dhat_max.
 
     Parameters
     ----------
@@ -64,7 +64,7 @@ class Gains:
     eps : float
         Weight of the position error in the sliding surface [1/s] (Eq. 12).
     nu : float
-        Reaching gain [-] (Eq. 20, 24).
+        Reaching gain [-] (Eq. 20; SM, Eq. 24, uses nu = 1).
     gamma : float
         Gain of the boundary-layer (tanh) term [-] (Eq. 20, 24).
     lam : float
@@ -83,6 +83,11 @@ class Gains:
     dhat_max : float
         Projection bound of the adaptation: each Dhat entry kept in [-dhat_max, dhat_max]
         (Dhat's units; 0: no bound, the paper's law).
+
+    Raises
+    ------
+    ValueError
+        If a gain is not a finite number in its layout range.
     """
 
     K_P: float = _GAIN_ENTRIES["K_P"].default  # 125.0
@@ -104,25 +109,34 @@ class Gains:
             object.__setattr__(self, f.name, entry.check(getattr(self, f.name), "gain "))
 
     def to_vector(self, period: float = 1e-3) -> np.ndarray:
-        """The step's run-time ``gains`` vector (msrm_sym.layout.gains order) with the
-        controller period ``period`` [s] in its ``dt`` entry.
+        """The step's run-time ``gains`` vector, with the period in its ``dt`` entry.
+
+        In msrm_sym.layout.gains order, with the controller period ``period`` [s] as ``dt``.
 
         Parameters
         ----------
-        period : float
+        period : float, default 1e-3
             Controller period dt [s] > 0.
 
         Returns
         -------
         numpy.ndarray
             Shape (13,), the input ``gains`` of the controller step.
+
+        Raises
+        ------
+        ValueError
+            If ``period`` is not finite and > 0, or K_I * period >= 2
+            (:func:`gains_vector`).
         """
         return gains_vector(self, ControlOptions(period=period))
 
     @classmethod
     def from_vector(cls, vector) -> Gains:
-        """The Gains of a ``gains`` vector (:meth:`to_vector`; its ``dt`` entry, the period,
-        is not a gain and is dropped), every entry checked.
+        """The Gains of a ``gains`` vector, every entry checked.
+
+        The vector is :meth:`to_vector`'s; its ``dt`` entry, the period, is not a gain and
+        is dropped.
 
         Parameters
         ----------
@@ -132,6 +146,12 @@ class Gains:
         Returns
         -------
         Gains
+            The gains of ``vector``.
+
+        Raises
+        ------
+        ValueError
+            If ``vector`` has the wrong shape or an entry outside its layout range.
         """
         lay = layout.gains()
         values = lay.view(lay.check_vector(vector, "gains vector"))
@@ -140,11 +160,25 @@ class Gains:
 
     @property
     def stability_margin(self) -> float:
-        """nu (eps + lambda) - 0.25, which Eq. 22 needs > 0 for Phi to be positive definite."""
+        """Margin of Eq. 22, nu (eps + lambda) - 0.25.
+
+        Eq. 22 needs it > 0 for Phi to be positive definite.
+        """
         return self.nu * (self.eps + self.lam) - 0.25
 
     def check_stability_condition(self) -> str:
-        """A one-line report of Eq. 22; raises ValueError when it fails."""
+        """A one-line report of the stability condition of Eq. 22.
+
+        Returns
+        -------
+        str
+            ``nu (eps + lambda) - 0.25 = <margin> (Eq. 22 needs > 0)``.
+
+        Raises
+        ------
+        ValueError
+            If the margin (:attr:`stability_margin`) is <= 0.
+        """
         margin = self.stability_margin
         text = f"nu (eps + lambda) - 0.25 = {margin:.4g} (Eq. 22 needs > 0)"
         if margin <= 0:
@@ -177,6 +211,12 @@ class ControlOptions:
     anti_windup : {"none", "hold"}
         "hold": with realised_force, no adaptation in a module whose cables saturated in
         that period; "none": the paper's law.
+
+    Raises
+    ------
+    ValueError
+        If a choice is not one of its values, ``realised_force`` is not a bool or
+        ``period`` is not finite and > 0.
     """
 
     controller: str = "absm"
@@ -217,6 +257,11 @@ def gains_vector(gains: Gains | None = None, options: ControlOptions | None = No
     -------
     numpy.ndarray
         Shape (13,), :func:`msrm_sym.layout.gains` order.
+
+    Raises
+    ------
+    ValueError
+        If K_I * period >= 2 (the explicit observer update is unstable then).
     """
     g = Gains() if gains is None else gains
     o = ControlOptions() if options is None else options
@@ -272,5 +317,10 @@ def control_vectors(gains: Gains | None = None,
     -------
     tuple of numpy.ndarray
         ``gains`` (13,) and ``options`` (7,).
+
+    Raises
+    ------
+    ValueError
+        If K_I * period >= 2 (:func:`gains_vector`).
     """
     return gains_vector(gains, options), options_vector(options)

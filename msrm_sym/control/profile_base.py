@@ -20,11 +20,28 @@ from .. import layout
 
 
 class NotParametricError(TypeError):
-    """A profile outside the parametric family was asked for a run-time parameter vector."""
+    """A profile outside the parametric family was asked for a parameter vector.
+
+    Raised by :meth:`ImpedanceProfile.parameter_vector` for profiles that have no run-time
+    parameter vector (user-defined profiles).
+    """
 
 
 def time_derivative(expr: ca.SX, t: ca.SX) -> ca.SX:
-    """Element-wise ``d(expr)/dt`` by CasADi AD (``t`` a pure SX symbol), shape of ``expr``."""
+    """Element-wise time derivative ``d(expr)/dt`` by CasADi AD.
+
+    Parameters
+    ----------
+    expr : casadi.SX
+        Expression of ``t``, any shape.
+    t : casadi.SX
+        Time, a pure SX symbol (scalar) [s].
+
+    Returns
+    -------
+    casadi.SX
+        ``d(expr)/dt``, the shape of ``expr``.
+    """
     return ca.reshape(ca.jacobian(ca.vec(expr), t), expr.shape[0], expr.shape[1])
 
 
@@ -43,8 +60,10 @@ class ImpedanceProfile(abc.ABC):
 
     Attributes
     ----------
-    name: short identifier (the registry name for registry profiles).
-    alpha: the profile's own alpha [1/s] (> 0). It defines C when
+    name : str
+        Short identifier (the registry name for registry profiles).
+    alpha : float
+        The profile's own alpha [1/s] (> 0). It defines C when
         :attr:`damping_follows_alpha` (``C = Mdot + alpha M``); otherwise it is only the
         fall-back alpha of the Theorem 2 check.
     """
@@ -59,13 +78,38 @@ class ImpedanceProfile(abc.ABC):
 
     @abc.abstractmethod
     def expressions(self, t: ca.SX, alpha: Any = None) -> tuple[ca.SX, ca.SX, ca.SX]:
-        """``(M, C, K)`` as SX expressions of the pure SX symbol ``t``: scalars (times
-        identity) or square matrices of one size. ``alpha`` (float or SX; None: the profile's
-        own) enters C only when :attr:`damping_follows_alpha`."""
+        """``(M, C, K)`` as SX expressions of the pure SX symbol ``t``.
+
+        Scalars (times identity) or square matrices of one size.
+
+        Parameters
+        ----------
+        t : casadi.SX
+            Time, a pure SX symbol (scalar) [s].
+        alpha : float or casadi.SX, optional
+            alpha [1/s] of ``C = Mdot + alpha M``; None: the profile's own. It enters C only
+            when :attr:`damping_follows_alpha`.
+
+        Returns
+        -------
+        tuple of casadi.SX
+            ``(M, C, K)``: M_d(t), C_d(t), K_d(t).
+        """
 
     @abc.abstractmethod
     def with_alpha(self, alpha: float) -> ImpedanceProfile:
-        """A copy with the profile's own alpha replaced (C changes if it follows alpha)."""
+        """A copy with the profile's own alpha replaced (C changes if it follows alpha).
+
+        Parameters
+        ----------
+        alpha : float
+            The new alpha [1/s], > 0.
+
+        Returns
+        -------
+        ImpedanceProfile
+            The copy.
+        """
 
     @property
     def is_parametric(self) -> bool:
@@ -73,9 +117,19 @@ class ImpedanceProfile(abc.ABC):
         return False
 
     def parameter_vector(self) -> np.ndarray:
-        """Run-time parameter vector (N_PARAMETERS,), layout :data:`PROFILE_PARAMETER_NAMES`.
+        """Run-time parameter vector of the profile, shape (N_PARAMETERS,).
 
-        Raises NotParametricError for profiles outside the family (user-defined profiles).
+        In the order of :data:`msrm_sym.control.profiles.PROFILE_PARAMETER_NAMES`.
+
+        Returns
+        -------
+        numpy.ndarray
+            The vector, (N_PARAMETERS,).
+
+        Raises
+        ------
+        NotParametricError
+            For profiles outside the family (user-defined profiles).
         """
         raise NotParametricError(
             f"profile {self.name!r} ({type(self).__name__}) is not in the parametric family "
@@ -85,15 +139,36 @@ class ImpedanceProfile(abc.ABC):
         )
 
     def max_frequency(self) -> float | None:
-        """Largest angular frequency in the profile [rad/s], None when unknown (grid sizing)."""
+        """Largest angular frequency in the profile [rad/s], None when unknown.
+
+        Used for grid sizing.
+
+        Returns
+        -------
+        float or None
+            The frequency [rad/s], or None.
+        """
         return None
 
     def describe(self) -> str:
-        """One-line formula of the profile."""
+        """One-line formula of the profile.
+
+        Returns
+        -------
+        str
+            The formula (the base class gives the profile's name).
+        """
         return self.name
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready description: name, family, formula, alpha, parameters if parametric."""
+        """JSON-ready description: name, family, formula, alpha, parameters if parametric.
+
+        Returns
+        -------
+        dict of str to Any
+            ``name``, ``family``, ``description``, ``alpha``, ``damping_follows_alpha`` and,
+            for a parametric profile, ``parameters`` by name.
+        """
         out: dict[str, Any] = {
             "name": self.name,
             "family": "parametric" if self.is_parametric else "user",
@@ -136,15 +211,51 @@ class ImpedanceProfile(abc.ABC):
         return out.reshape(n, times.size, n).transpose(1, 0, 2)
 
     def mass(self, t: Any) -> Any:
-        """M_d(t), desired inertia."""
+        """M_d(t), desired inertia.
+
+        Parameters
+        ----------
+        t : casadi.SX, casadi.MX, float or array_like
+            Time [s]: a CasADi expression, a number or a 1-D array of N times.
+
+        Returns
+        -------
+        casadi.SX, casadi.MX, float or numpy.ndarray
+            An expression for a CasADi time; a float (an (n, n) array for a matrix profile)
+            for a number; (N,) (or (N, n, n)) for N times.
+        """
         return self._evaluate(t, 0)
 
     def damping(self, t: Any) -> Any:
-        """C_d(t), desired damping (with the profile's own alpha)."""
+        """C_d(t), desired damping (with the profile's own alpha).
+
+        Parameters
+        ----------
+        t : casadi.SX, casadi.MX, float or array_like
+            Time [s]: a CasADi expression, a number or a 1-D array of N times.
+
+        Returns
+        -------
+        casadi.SX, casadi.MX, float or numpy.ndarray
+            An expression for a CasADi time; a float (an (n, n) array for a matrix profile)
+            for a number; (N,) (or (N, n, n)) for N times.
+        """
         return self._evaluate(t, 1)
 
     def stiffness(self, t: Any) -> Any:
-        """K_d(t), desired stiffness."""
+        """K_d(t), desired stiffness.
+
+        Parameters
+        ----------
+        t : casadi.SX, casadi.MX, float or array_like
+            Time [s]: a CasADi expression, a number or a 1-D array of N times.
+
+        Returns
+        -------
+        casadi.SX, casadi.MX, float or numpy.ndarray
+            An expression for a CasADi time; a float (an (n, n) array for a matrix profile)
+            for a number; (N,) (or (N, n, n)) for N times.
+        """
         return self._evaluate(t, 2)
 
     def __repr__(self) -> str:

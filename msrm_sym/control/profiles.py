@@ -82,6 +82,23 @@ class ProfileTerms(NamedTuple):
 
     M [kg m^2], Mdot = dM/dt, Mddot = d^2M/dt^2, C [N m s], Cdot = dC/dt, K [N m^2 | N m],
     Kdot = dK/dt; all per unit of q, time derivatives per second.
+
+    Parameters
+    ----------
+    M : casadi.SX, casadi.MX or casadi.DM
+        Impedance inertia M_d(t), scalar.
+    Mdot : casadi.SX, casadi.MX or casadi.DM
+        dM/dt, scalar.
+    Mddot : casadi.SX, casadi.MX or casadi.DM
+        d^2M/dt^2, scalar.
+    C : casadi.SX, casadi.MX or casadi.DM
+        Impedance damping C_d(t), scalar.
+    Cdot : casadi.SX, casadi.MX or casadi.DM
+        dC/dt, scalar.
+    K : casadi.SX, casadi.MX or casadi.DM
+        Impedance stiffness K_d(t), scalar.
+    Kdot : casadi.SX, casadi.MX or casadi.DM
+        dK/dt, scalar.
     """
 
     M: Any
@@ -130,10 +147,25 @@ def _as_parameter_argument(p: Any) -> Any:
 def profile_terms(t: Any, p: Any) -> ProfileTerms:
     """All terms ``(M, Mdot, Mddot, C, Cdot, K, Kdot)`` of the parametric family.
 
-    t: time [s], SX/MX (symbol or expression) or a number; p: parameter vector (N_PARAMETERS,)
-    in the order of :data:`PROFILE_PARAMETER_NAMES`, SX/MX symbol (run-time input of generated
-    code) or numbers. Returns scalars of the argument type; derivatives are exact time
-    derivatives evaluated at t, also when t is an expression.
+    Derivatives are exact time derivatives evaluated at t, also when t is an expression.
+
+    Parameters
+    ----------
+    t : casadi.SX, casadi.MX or float
+        Time [s]: a symbol or expression, or a number.
+    p : casadi.SX, casadi.MX or array_like
+        Parameter vector (N_PARAMETERS,) in the order of :data:`PROFILE_PARAMETER_NAMES`:
+        a symbol (run-time input of generated code) or numbers.
+
+    Returns
+    -------
+    ProfileTerms
+        Scalars of the argument type.
+
+    Raises
+    ------
+    ValueError
+        If ``p`` is not a column of N_PARAMETERS entries.
     """
     return ProfileTerms(*profile_function()(t, _as_parameter_argument(p)))
 
@@ -142,11 +174,28 @@ def profile_expressions(t: Any, p: Any) -> tuple[Any, Any, Any, Any]:
     """``(M, C, K, alpha)`` of the parametric family for the parameter vector ``p``.
 
     This is the controller step's entry point (Eq. 27 needs M, C, K; alpha enters the logged
-    Lyapunov function). t: time [s] (SX symbol or expression, or a number); p: (N_PARAMETERS,)
-    SX/MX symbol or numbers. M, C, K are scalars multiplying the identity; C contains Mdot by
+    Lyapunov function). M, C, K are scalars multiplying the identity; C contains Mdot by
     CasADi AD. When t is a pure SX symbol the caller may differentiate the results in t
     again (``impedance.profile_values``); :func:`profile_terms` gives Mdot, Mddot, Cdot, Kdot
     directly.
+
+    Parameters
+    ----------
+    t : casadi.SX, casadi.MX or float
+        Time [s]: an SX symbol or expression, or a number.
+    p : casadi.SX, casadi.MX or array_like
+        Parameter vector (N_PARAMETERS,) in the order of :data:`PROFILE_PARAMETER_NAMES`:
+        a symbol or numbers.
+
+    Returns
+    -------
+    tuple
+        ``(M, C, K, alpha)``, scalars of the argument type.
+
+    Raises
+    ------
+    ValueError
+        If ``p`` is not a column of N_PARAMETERS entries.
     """
     p = _as_parameter_argument(p)
     terms = ProfileTerms(*profile_function()(t, p))
@@ -154,8 +203,9 @@ def profile_expressions(t: Any, p: Any) -> tuple[Any, Any, Any, Any]:
 
 
 class ParametricProfile(ImpedanceProfile):
-    """A member of the run-time parametric family (Eq. 27; module docstring):
-    ``M(t) = m0 + m1 sin(wm t)``, ``K(t) = k0 + k1 sin(wk t)``,
+    """A member of the run-time parametric family of impedance profiles (Eq. 27).
+
+    Module docstring: ``M(t) = m0 + m1 sin(wm t)``, ``K(t) = k0 + k1 sin(wk t)``,
     ``C(t) = c0 + c1 sin(wc t) + beta (Mdot(t) + alpha M(t))``.
 
     Validation: the ranges of :func:`msrm_sym.layout.profile` (all finite, ``beta`` in
@@ -213,7 +263,26 @@ class ParametricProfile(ImpedanceProfile):
 
     @classmethod
     def from_vector(cls, p: Any, name: str = "parametric") -> ParametricProfile:
-        """Profile from a parameter vector of shape (N_PARAMETERS,)."""
+        """Profile from a parameter vector of shape (N_PARAMETERS,).
+
+        Parameters
+        ----------
+        p : array_like
+            Parameter vector (N_PARAMETERS,), :data:`PROFILE_PARAMETER_NAMES` order.
+        name : str, default "parametric"
+            Label of the profile.
+
+        Returns
+        -------
+        ParametricProfile
+            The profile of ``p``.
+
+        Raises
+        ------
+        ValueError
+            If ``p`` has not N_PARAMETERS entries, a value is outside its range, or M or K
+            is not positive.
+        """
         arr = np.asarray(p, dtype=float).reshape(-1)
         if arr.size != N_PARAMETERS:
             raise ValueError(
@@ -241,17 +310,44 @@ class ParametricProfile(ImpedanceProfile):
 
     @property
     def is_parametric(self) -> bool:
+        """Whether the profile belongs to the run-time parametric family: True."""
         return True
 
     @property
     def damping_follows_alpha(self) -> bool:
+        """Whether C depends on alpha: ``beta != 0``."""
         return self["beta"] != 0.0
 
     def parameter_vector(self) -> np.ndarray:
+        """Run-time parameter vector of the profile, shape (N_PARAMETERS,).
+
+        Returns
+        -------
+        numpy.ndarray
+            A copy of the parameters, (11,), :data:`PROFILE_PARAMETER_NAMES` order.
+        """
         return self._p.copy()
 
     def replace(self, name: str | None = None, **changes: float) -> ParametricProfile:
-        """A copy (plain :class:`ParametricProfile`) with some parameters changed."""
+        """A copy (plain :class:`ParametricProfile`) with some parameters changed.
+
+        Parameters
+        ----------
+        name : str or None
+            Label of the copy; None: this profile's name.
+        **changes : float
+            New values of parameters, by name (:data:`PROFILE_PARAMETER_NAMES`).
+
+        Returns
+        -------
+        ParametricProfile
+            The copy.
+
+        Raises
+        ------
+        ValueError
+            For an unknown parameter name, a value outside its range, or M or K not positive.
+        """
         params = self.parameters
         unknown = sorted(set(changes) - set(PROFILE_PARAMETER_NAMES))
         if unknown:
@@ -262,12 +358,49 @@ class ParametricProfile(ImpedanceProfile):
         return ParametricProfile(name=self.name if name is None else name, **params)
 
     def with_alpha(self, alpha: float) -> ParametricProfile:
+        """A copy with alpha replaced (C changes if it follows alpha).
+
+        Parameters
+        ----------
+        alpha : float
+            The new alpha [1/s], > 0.
+
+        Returns
+        -------
+        ParametricProfile
+            The copy.
+
+        Raises
+        ------
+        ValueError
+            If ``alpha`` is not a finite number > 0.
+        """
         return self.replace(alpha=alpha)
 
     def scaled_stiffness(
         self, amplitude: float = 1.0, frequency: float = 1.0, name: str | None = None
     ) -> ParametricProfile:
-        """A copy with ``k1`` multiplied by ``amplitude`` and ``wk`` by ``frequency``."""
+        """A copy with ``k1`` multiplied by ``amplitude`` and ``wk`` by ``frequency``.
+
+        Parameters
+        ----------
+        amplitude : float, default 1.0
+            Factor of the stiffness amplitude ``k1``.
+        frequency : float, default 1.0
+            Factor of the stiffness frequency ``wk``.
+        name : str or None
+            Label of the copy; None: this profile's name with ``-repaired`` appended.
+
+        Returns
+        -------
+        ParametricProfile
+            The copy.
+
+        Raises
+        ------
+        ValueError
+            If the scaled K is not positive at all times (``k0 > |k1|``).
+        """
         return self.replace(
             name=f"{self.name}-repaired" if name is None else name,
             k1=self["k1"] * amplitude,
@@ -275,9 +408,30 @@ class ParametricProfile(ImpedanceProfile):
         )
 
     def max_frequency(self) -> float:
+        """Largest angular frequency of the profile's sinusoids [rad/s].
+
+        Returns
+        -------
+        float
+            max(|wm|, |wc|, |wk|) [rad/s].
+        """
         return float(max(abs(self["wm"]), abs(self["wc"]), abs(self["wk"])))
 
     def expressions(self, t: ca.SX, alpha: Any = None) -> tuple[ca.SX, ca.SX, ca.SX]:
+        """``(M, C, K)`` of the family as SX expressions of ``t``, scalars.
+
+        Parameters
+        ----------
+        t : casadi.SX
+            Time [s], a symbol or expression.
+        alpha : float or casadi.SX, optional
+            alpha [1/s] in ``C``'s ``beta (Mdot + alpha M)``; None: the profile's own.
+
+        Returns
+        -------
+        tuple of casadi.SX
+            ``(M, C, K)``: M_d(t), C_d(t), K_d(t).
+        """
         p = ca.SX(ca.DM(self._p))
         if alpha is not None:
             p[_INDEX["alpha"]] = alpha
@@ -285,11 +439,24 @@ class ParametricProfile(ImpedanceProfile):
         return terms.M, terms.C, terms.K
 
     def period(self) -> float | None:
-        """Common period [s] of the profile's sinusoids (0.0: constant), None if they are not
-        commensurate (see :func:`profile_period`)."""
+        """Common period [s] of the profile's sinusoids.
+
+        Returns
+        -------
+        float or None
+            The period [s] (0.0: constant), None if the sinusoids are not commensurate
+            (see :func:`profile_period`).
+        """
         return profile_period(self._p)
 
     def describe(self) -> str:
+        """One-line formula of the profile with its numbers.
+
+        Returns
+        -------
+        str
+            ``"M = ..., C = ..., K = ..."``.
+        """
         v = self.parameters
 
         def wave(base: str, amp: str, freq: str) -> str:
@@ -308,9 +475,21 @@ class ParametricProfile(ImpedanceProfile):
 
 
 class Table2VariableProfile(ParametricProfile):
-    """Table 2, variable: ``M = 15 + 10 sin(pi t / 5)``, ``C = Mdot + alpha M``,
-    ``K = 30 + 20 sin(pi t / 2)``; alpha is not given by the paper (default 1,
-    docs/design.md §4)."""
+    """Table 2's variable impedance profile.
+
+    ``M = 15 + 10 sin(pi t / 5)``, ``C = Mdot + alpha M``, ``K = 30 + 20 sin(pi t / 2)``;
+    alpha is not given by the paper (default 1, docs/design.md §4).
+
+    Parameters
+    ----------
+    alpha : float, default 1.0
+        alpha [1/s] of ``C = Mdot + alpha M``, > 0.
+
+    Raises
+    ------
+    ValueError
+        If ``alpha`` is not a finite number > 0.
+    """
 
     def __init__(self, alpha: float = 1.0) -> None:
         # The layout's defaults are this profile (one source for Python and msrm_layout.h).
@@ -322,6 +501,24 @@ class ConstantProfile(ParametricProfile):
     """Constant impedance ``M = m``, ``C = c``, ``K = k`` (times identity).
 
     ``alpha`` does not enter C; it is only the check's fall-back alpha.
+
+    Parameters
+    ----------
+    m : float
+        Inertia M [kg m^2 per unit q], > 0.
+    c : float
+        Damping C [N m s per unit q].
+    k : float
+        Stiffness K [N m per unit q], > 0.
+    alpha : float, default 1.0
+        The check's fall-back alpha [1/s], > 0.
+    name : str, default "constant"
+        Label of the profile.
+
+    Raises
+    ------
+    ValueError
+        If a value is not finite, ``alpha`` is not > 0, or ``m`` or ``k`` is not > 0.
     """
 
     def __init__(
@@ -331,20 +528,49 @@ class ConstantProfile(ParametricProfile):
 
 
 class Table2InvariableProfile(ConstantProfile):
-    """Table 2, invariable: ``M = 15``, ``C = 20``, ``K = 30``."""
+    """Table 2's invariable impedance profile: ``M = 15``, ``C = 20``, ``K = 30``.
+
+    Parameters
+    ----------
+    alpha : float, default 1.0
+        The check's fall-back alpha [1/s], > 0 (it does not enter C).
+
+    Raises
+    ------
+    ValueError
+        If ``alpha`` is not a finite number > 0.
+    """
 
     def __init__(self, alpha: float = 1.0) -> None:
         super().__init__(m=15.0, c=20.0, k=30.0, alpha=alpha, name="table2-invariable")
 
 
 def profile_period(p: Any, max_ratio_denominator: int = 1000) -> float | None:
-    """Common period T [s] of a parameter vector's sinusoids: M, C, K (and C's Mdot term)
-    repeat after T, so the step gives the same result at t and at t mod T (how firmware keeps
-    time without a drifting float clock, ``msrm_layout.h``).
+    """Common period T [s] of a profile parameter vector's sinusoids.
+
+    M, C, K (and C's Mdot term) repeat after T, so the step gives the same result at t and at
+    t mod T (how firmware keeps time without a drifting float clock, ``msrm_layout.h``).
 
     Each sinusoid with a non-zero amplitude and frequency has period 2 pi / |w|; T is their
     least common multiple when every ratio of periods is a fraction with a denominator up to
     ``max_ratio_denominator`` (to 1e-12 relative), else None. A constant profile gives 0.0.
+
+    Parameters
+    ----------
+    p : array_like
+        Parameter vector (N_PARAMETERS,), :data:`PROFILE_PARAMETER_NAMES` order.
+    max_ratio_denominator : int, default 1000
+        Largest denominator of a ratio of periods that counts as commensurate.
+
+    Returns
+    -------
+    float or None
+        T [s]; 0.0 for a constant profile; None if the periods are not commensurate.
+
+    Raises
+    ------
+    ValueError
+        If ``p`` has not N_PARAMETERS entries.
     """
     from fractions import Fraction
     from math import lcm
@@ -369,24 +595,76 @@ def profile_period(p: Any, max_ratio_denominator: int = 1000) -> float | None:
 
 # --------------------------------------------------------------------------- factories
 def table2_variable(alpha: float = 1.0) -> Table2VariableProfile:
-    """Table 2 variable profile (``C = Mdot + alpha M``)."""
+    """Table 2 variable profile (``C = Mdot + alpha M``).
+
+    Parameters
+    ----------
+    alpha : float, default 1.0
+        alpha [1/s] of ``C = Mdot + alpha M``, > 0.
+
+    Returns
+    -------
+    Table2VariableProfile
+        The profile.
+    """
     return Table2VariableProfile(alpha=alpha)
 
 
 def table2_invariable(alpha: float = 1.0) -> Table2InvariableProfile:
-    """Table 2 invariable profile (alpha only used by the checker)."""
+    """Table 2 invariable profile (alpha only used by the checker).
+
+    Parameters
+    ----------
+    alpha : float, default 1.0
+        The check's fall-back alpha [1/s], > 0.
+
+    Returns
+    -------
+    Table2InvariableProfile
+        The profile.
+    """
     return Table2InvariableProfile(alpha=alpha)
 
 
 def constant_profile(
     mass: float, damping: float, stiffness: float, alpha: float = 1.0
 ) -> ConstantProfile:
-    """Constant ``M = mass``, ``C = damping``, ``K = stiffness``."""
+    """Constant ``M = mass``, ``C = damping``, ``K = stiffness``.
+
+    Parameters
+    ----------
+    mass : float
+        Inertia M [kg m^2 per unit q], > 0.
+    damping : float
+        Damping C [N m s per unit q].
+    stiffness : float
+        Stiffness K [N m per unit q], > 0.
+    alpha : float, default 1.0
+        The check's fall-back alpha [1/s], > 0.
+
+    Returns
+    -------
+    ConstantProfile
+        The profile.
+    """
     return ConstantProfile(mass, damping, stiffness, alpha=alpha)
 
 
 def table2_vector(variable: bool = True, alpha: float = 1.0) -> np.ndarray:
-    """Run-time parameter vector (N_PARAMETERS,) of Table 2's variable or invariable profile."""
+    """Run-time parameter vector of Table 2's variable or invariable profile.
+
+    Parameters
+    ----------
+    variable : bool, default True
+        True: the variable profile; False: the invariable one.
+    alpha : float, default 1.0
+        The profile's alpha [1/s], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        The vector, (N_PARAMETERS,).
+    """
     profile = table2_variable(alpha) if variable else table2_invariable(alpha)
     return profile.parameter_vector()
 

@@ -72,20 +72,66 @@ IN_NAMES: tuple[str, ...] = ("t", "q", "qd", "state", "q0", "params", "gains", "
 
 
 def state_layout(n_modules: int) -> dict[str, slice]:
-    """Name -> slice of the controller state vector."""
+    """Name -> slice of the controller state vector.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    dict of str to slice
+        The entries I, p0, Dhat, q_r, qd_r, 2n elements each.
+    """
     return layout.state(n_modules).slices()
 
 
 def log_layout(n_modules: int) -> dict[str, slice]:
-    """Name -> slice of the logged-signal vector."""
+    """Name -> slice of the logged-signal vector.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    dict of str to slice
+        The entries of ``msrm_sym.layout.log``.
+    """
     return layout.log(n_modules).slices()
 
 
 def state_size(n_modules: int) -> int:
+    """Length of the controller state vector, 10 n.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    int
+        The number of state entries.
+    """
     return layout.state(n_modules).size
 
 
 def log_size(n_modules: int) -> int:
+    """Length of the logged-signal vector.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    int
+        The number of log entries (``msrm_sym.layout.log``).
+    """
     return layout.log(n_modules).size
 
 
@@ -236,8 +282,21 @@ def _step_expressions(structure: Structure, impedance_form: str, sym: dict) -> t
 
 @functools.lru_cache(maxsize=8)
 def control_functions(structure: Structure) -> dict[str, FunctionSpec]:
-    """``initial_state``, ``step`` (configuration-space impedance, default) and
-    ``step_task`` (task-space impedance) for ``structure``."""
+    """The controller's generated functions for ``structure``.
+
+    ``initial_state``, ``step`` (configuration-space impedance, default), ``step_task``
+    (task-space impedance) and ``allocate`` (:func:`allocation_function`).
+
+    Parameters
+    ----------
+    structure : Structure
+        Number of modules and chart.
+
+    Returns
+    -------
+    dict of str to FunctionSpec
+        The four functions by name.
+    """
     ports = _ports(structure)
     n = structure.n_modules
     in_names = IN_NAMES

@@ -43,7 +43,18 @@ MIN_DURATION = 1e-9
 
 
 def minimum_jerk(s: Any) -> Any:
-    """mj(s) = 10 s^3 - 15 s^4 + 6 s^5 of s clipped to [0, 1] (CasADi expression)."""
+    """Minimum-jerk move mj(s) = 10 s^3 - 15 s^4 + 6 s^5 of s clipped to [0, 1].
+
+    Parameters
+    ----------
+    s : casadi.SX or float
+        Normalised time of the move (t - start) / duration, any shape.
+
+    Returns
+    -------
+    casadi.SX or float
+        mj(s), the type of ``s``: 0 before the move, 1 after it.
+    """
     return _quintic(ca.fmin(ca.fmax(s, 0.0), 1.0))
 
 
@@ -52,8 +63,24 @@ def _quintic(c: Any) -> Any:
 
 
 def set_point_expressions(t: Any, q0: Any, trajectory: Any, n_modules: int) -> tuple:
-    """(q*, q*', q*'', q*''') at time ``t`` [s] for the set point ``q0`` (2n) and the
-    run-time vector ``trajectory`` (:func:`msrm_sym.layout.trajectory`), CasADi SX."""
+    """The set point q*(t) and its first three time derivatives, CasADi SX.
+
+    Parameters
+    ----------
+    t : casadi.SX
+        Time, scalar [s].
+    q0 : casadi.SX
+        Set point, (2n,) [1/m | rad].
+    trajectory : casadi.SX
+        Run-time trajectory vector (:func:`msrm_sym.layout.trajectory`).
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    tuple of casadi.SX
+        (q*, q*', q*'', q*'''), (2n,) each: [1/m | rad] and that per s, s^2, s^3.
+    """
     lay = layout.trajectory(n_modules)
     v = {name: trajectory[lay.slice(name)] for name in
          ("delta", "h_start", "h_ramp", "h_omega", "h_cos", "h_sin")}
@@ -87,12 +114,29 @@ ORDERS = 4
 
 
 def minimum_jerk_derivatives(t: Any, start: Any, duration: Any) -> list:
-    """[mj(s), d/dt mj, d^2/dt^2 mj, d^3/dt^3 mj] of s = (t - start) / duration (durations
-    below MIN_DURATION read as it), 0 outside the move but mj itself (1 after it):
-    30 c^2 (1 - c)^2 r, 60 c (1 - c)(1 - 2 c) r^2 and 60 (1 - 6 c + 6 c^2) r^3 inside, with
-    c = s clipped to [0, 1] and r = 1 / duration. Differentiated by hand because CasADi's AD
-    through the clipping costs four times the operations in every controller tick
-    (tests/test_trajectory.py compares them with CasADi's AD)."""
+    """mj(s) of s = (t - start) / duration and its first three time derivatives.
+
+    [mj(s), d/dt mj, d^2/dt^2 mj, d^3/dt^3 mj] (durations below MIN_DURATION read as it),
+    0 outside the move but mj itself (1 after it): 30 c^2 (1 - c)^2 r,
+    60 c (1 - c)(1 - 2 c) r^2 and 60 (1 - 6 c + 6 c^2) r^3 inside, with c = s clipped to
+    [0, 1] and r = 1 / duration. Differentiated by hand because CasADi's AD through the
+    clipping costs four times the operations in every controller tick
+    (tests/test_trajectory.py compares them with CasADi's AD).
+
+    Parameters
+    ----------
+    t : casadi.SX or float
+        Time [s].
+    start : casadi.SX or float
+        Start time of the move [s].
+    duration : casadi.SX or float
+        Duration of the move [s].
+
+    Returns
+    -------
+    list of casadi.SX or float
+        The four values [1, 1/s, 1/s^2, 1/s^3].
+    """
     rate = 1.0 / ca.fmax(duration, MIN_DURATION)
     s = (t - start) * rate
     c = ca.fmin(ca.fmax(s, 0.0), 1.0)
@@ -106,8 +150,21 @@ def minimum_jerk_derivatives(t: Any, start: Any, duration: Any) -> list:
 
 @functools.lru_cache(maxsize=8)
 def trajectory_function(n_modules: int) -> ca.Function:
-    """``set_point_trajectory(t [s], q0 (2n), trajectory) -> (q_des, qd_des, qdd_des,
-    qddd_des)``: q* and its first three time derivatives."""
+    """The CasADi Function of q* and its first three time derivatives.
+
+    ``set_point_trajectory(t [s], q0 (2n), trajectory) -> (q_des, qd_des, qdd_des,
+    qddd_des)``.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    casadi.Function
+        ``set_point_trajectory``.
+    """
     t = ca.SX.sym("t")
     q0 = ca.SX.sym("q0", 2 * n_modules)
     traj = ca.SX.sym("trajectory", layout.trajectory(n_modules).size)
@@ -145,8 +202,24 @@ def _number(value: Any, what: str, positive: bool = False) -> float:
 
 @dataclasses.dataclass(frozen=True)
 class Harmonic:
-    """``e(t) (cos_amp cos(w (t - start)) + sin_amp sin(w (t - start)))``, w = 2 pi / period,
-    with the minimum-jerk envelope e over ``ramp`` seconds from ``start``."""
+    """Harmonic term of a set-point trajectory, brought in by a minimum-jerk envelope.
+
+    ``e(t) (cos_amp cos(w (t - start)) + sin_amp sin(w (t - start)))``, w = 2 pi / period,
+    with the minimum-jerk envelope e over ``ramp`` seconds from ``start``.
+
+    Parameters
+    ----------
+    period : float
+        Period 2 pi / w [s].
+    cos_amp : tuple of float
+        Amplitude of the cosine, (2n,) [1/m | rad].
+    sin_amp : tuple of float
+        Amplitude of the sine, (2n,) [1/m | rad].
+    start : float, default 0.0
+        Time the term starts [s].
+    ramp : float, default 1.0
+        Duration of its minimum-jerk envelope [s].
+    """
 
     period: float
     cos_amp: tuple[float, ...]
@@ -162,7 +235,7 @@ class Harmonic:
 
 @dataclasses.dataclass(frozen=True)
 class Trajectory:
-    """A set-point trajectory: waypoints reached by minimum-jerk moves, and a harmonic term.
+    """Set-point trajectory: minimum-jerk moves through waypoints, and a harmonic term.
 
     Parameters
     ----------
@@ -175,6 +248,12 @@ class Trajectory:
         The periodic term added on top (:meth:`circle`).
     interpolation : {"minimum_jerk"}
         The move shape (the generated step's family).
+
+    Raises
+    ------
+    ValueError
+        For an unknown interpolation, more than MAX_MOVES waypoints, times that are negative
+        or not increasing, or waypoints of different sizes.
     """
 
     waypoints: tuple[tuple[float, tuple[float, ...]], ...] = ()
@@ -206,8 +285,30 @@ class Trajectory:
     @classmethod
     def through(cls, waypoints: Sequence[Sequence[Any]], *, start: float = 0.0,
                 interpolation: str = "minimum_jerk") -> Trajectory:
-        """Minimum-jerk moves through ``waypoints``: rows ``(time, q_1, ..., q_2n)`` or pairs
-        ``(time, q)``; from the scenario's set point at ``start``."""
+        """A trajectory of minimum-jerk moves through ``waypoints``.
+
+        The first move leaves the scenario's set point at ``start``.
+
+        Parameters
+        ----------
+        waypoints : sequence of sequence
+            Rows ``(time, q_1, ..., q_2n)`` or pairs ``(time, q)``; times [s], q (2n,)
+            [1/m | rad].
+        start : float, default 0.0
+            Start time of the first move [s].
+        interpolation : {"minimum_jerk"}
+            The move shape.
+
+        Returns
+        -------
+        Trajectory
+            The trajectory.
+
+        Raises
+        ------
+        ValueError
+            For a time or configuration that is not finite numbers, or as in :class:`Trajectory`.
+        """
         rows = []
         for i, row in enumerate(waypoints):
             if len(row) == 2 and np.ndim(row[1]) == 1:
@@ -223,10 +324,37 @@ class Trajectory:
     def circle(cls, radius: float, period: float, n_modules: int = 2, *,
                modules: Sequence[int] | None = None, ramp: float | None = None,
                start: float = 0.0) -> Trajectory:
-        """A circle of the curvature vector of ``modules`` (0-based; default all) around the
-        set point: (kappa_x, kappa_y) += radius (cos, sin)(w (t - start)), w = 2 pi / period,
+        """A circle of the curvature vector of some modules around the set point.
+
+        (kappa_x, kappa_y) += radius (cos, sin)(w (t - start)), w = 2 pi / period,
         entered over ``ramp`` seconds (default one period). In the curvature-vector chart the
-        tip of a module at constant |kappa| circles the z axis."""
+        tip of a module at constant |kappa| circles the z axis.
+
+        Parameters
+        ----------
+        radius : float
+            Radius of the circle [1/m], > 0.
+        period : float
+            Period of one turn [s], > 0.
+        n_modules : int, default 2
+            Number of modules n.
+        modules : sequence of int or None
+            The modules that circle (0-based); None: all.
+        ramp : float or None
+            Duration of the minimum-jerk envelope [s]; None: one period.
+        start : float, default 0.0
+            Time the circle starts [s].
+
+        Returns
+        -------
+        Trajectory
+            The trajectory (a harmonic term, no waypoints).
+
+        Raises
+        ------
+        ValueError
+            If ``radius`` or ``period`` is not > 0, or a module is not one of ``n_modules``.
+        """
         radius = _number(radius, "circle radius", positive=True)
         period = _number(period, "circle period", positive=True)
         modules = range(n_modules) if modules is None else modules
@@ -241,8 +369,23 @@ class Trajectory:
 
     # ------------------------------------------------------------------ the step's vector
     def vector(self, set_point: Sequence[float]) -> np.ndarray:
-        """The step's run-time vector (:func:`msrm_sym.layout.trajectory`) for ``set_point``
-        q0 (2n)."""
+        """The step's run-time trajectory vector for the set point q0.
+
+        Parameters
+        ----------
+        set_point : sequence of float
+            Set point q0, (2n,) [1/m | rad].
+
+        Returns
+        -------
+        numpy.ndarray
+            The vector of :func:`msrm_sym.layout.trajectory` for n = len(set_point) // 2.
+
+        Raises
+        ------
+        ValueError
+            If a waypoint or harmonic amplitude has not 2n finite entries.
+        """
         q0 = np.asarray(set_point, dtype=float)
         n = q0.size // 2
         lay = layout.trajectory(n)
@@ -265,8 +408,20 @@ class Trajectory:
         return out
 
     def evaluate(self, t: Any, set_point: Sequence[float]) -> tuple[np.ndarray, ...]:
-        """(q*, q*', q*'', q*''') at the times ``t`` (N,), each (N, 2n), as the step
-        computes them."""
+        """(q*, q*', q*'', q*''') at the times ``t``, as the step computes them.
+
+        Parameters
+        ----------
+        t : array_like
+            Times (N,) [s].
+        set_point : sequence of float
+            Set point q0, (2n,) [1/m | rad].
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            q* and its first three time derivatives, (N, 2n) each.
+        """
         q0 = np.asarray(set_point, dtype=float)
         fn = trajectory_function(q0.size // 2).map(np.size(t))
         out = fn(np.atleast_1d(np.asarray(t, float))[None, :], q0, self.vector(q0))
@@ -279,7 +434,13 @@ class Trajectory:
 
     # ------------------------------------------------------------------ TOML
     def to_table(self) -> dict:
-        """The ``[trajectory]`` TOML table (:meth:`from_table` reads it back)."""
+        """The ``[trajectory]`` TOML table (:meth:`from_table` reads it back).
+
+        Returns
+        -------
+        dict
+            ``interpolation``, and ``start``, ``waypoints``, ``harmonic`` where set.
+        """
         table: dict[str, Any] = {"interpolation": self.interpolation}
         if self.start:
             table["start"] = float(self.start)
@@ -293,10 +454,29 @@ class Trajectory:
 
     @classmethod
     def from_table(cls, table: Mapping[str, Any], n_modules: int) -> Trajectory:
-        """A Trajectory from the ``[trajectory]`` TOML table: ``waypoints`` (rows of time and
-        2n numbers), ``start``, ``interpolation``, ``[trajectory.harmonic]`` (``period``,
-        ``cos``, ``sin``, ``start``, ``ramp``) or ``[trajectory.circle]`` (``radius``,
-        ``period``, ``modules``, ``start``, ``ramp``)."""
+        """A Trajectory from the ``[trajectory]`` TOML table.
+
+        Parameters
+        ----------
+        table : Mapping
+            ``waypoints`` (rows of time and 2n numbers), ``start``, ``interpolation``,
+            ``[trajectory.harmonic]`` (``period``, ``cos``, ``sin``, ``start``, ``ramp``) or
+            ``[trajectory.circle]`` (``radius``, ``period``, ``modules``, ``start``,
+            ``ramp``).
+        n_modules : int
+            Number of modules n.
+
+        Returns
+        -------
+        Trajectory
+            The trajectory of the table.
+
+        Raises
+        ------
+        ValueError
+            For a table that is not a mapping, unknown keys, both harmonic and circle, or a
+            bad entry.
+        """
         if not isinstance(table, Mapping):
             raise ValueError(f"[trajectory] must be a table, got {table!r}")
         known = {"waypoints", "start", "interpolation", "harmonic", "circle"}

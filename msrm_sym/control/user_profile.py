@@ -15,20 +15,32 @@ ProfileCallable = Callable[[ca.SX], Any]
 class UserProfile(ImpedanceProfile):
     """Profile from arbitrary CasADi expressions of time.
 
-    Parameters
-    ----------
-    mass, stiffness: ``f(t: SX) -> SX`` (or constants) for M_d(t) and K_d(t); scalars (times
-        identity) or square matrices of one size (Theorem 2 wants them symmetric positive
-        definite; the checker uses their symmetric part).
-    damping: ``f(t) -> SX`` for C_d(t); or None, together with ``alpha``, for
-        ``C = Mdot + alpha M`` (Mdot by CasADi AD).
-    alpha: > 0. With ``damping=None`` it defines C; with an explicit damping it is only the
-        check's fall-back alpha (default 1).
-    name: label.
-
     Not a member of the parametric family: :meth:`parameter_vector` raises
     :class:`NotParametricError`, because the generated controller takes only the family's
     run-time vector; arbitrary expressions are structure and need their own code generation.
+
+    Parameters
+    ----------
+    mass : callable or float
+        ``f(t: SX) -> SX`` (or a constant) for M_d(t); a scalar (times identity) or a square
+        matrix (Theorem 2 wants it symmetric positive definite; the checker uses its
+        symmetric part).
+    stiffness : callable or float
+        ``f(t: SX) -> SX`` (or a constant) for K_d(t), as ``mass``.
+    damping : callable, float or None
+        ``f(t) -> SX`` for C_d(t); or None, together with ``alpha``, for
+        ``C = Mdot + alpha M`` (Mdot by CasADi AD).
+    alpha : float or None
+        alpha [1/s], > 0. With ``damping=None`` it defines C; with an explicit damping it is
+        only the check's fall-back alpha (None: 1).
+    name : str, default "user"
+        Label of the profile.
+
+    Raises
+    ------
+    ValueError
+        If both ``damping`` and ``alpha`` are None, ``alpha`` is not > 0, or M, C, K are not
+        SX expressions of t alone that are scalars or square matrices of one size.
     """
 
     def __init__(
@@ -52,6 +64,7 @@ class UserProfile(ImpedanceProfile):
 
     @property
     def damping_follows_alpha(self) -> bool:
+        """Whether C depends on alpha: True when no damping was given."""
         return self._damping is None
 
     @staticmethod
@@ -65,6 +78,29 @@ class UserProfile(ImpedanceProfile):
             ) from exc
 
     def expressions(self, t: ca.SX, alpha: Any = None) -> tuple[ca.SX, ca.SX, ca.SX]:
+        """``(M, C, K)`` of the user's expressions at the SX symbol ``t``.
+
+        A scalar next to matrices is taken as scalar times identity.
+
+        Parameters
+        ----------
+        t : casadi.SX
+            Time, a pure SX symbol (scalar) [s].
+        alpha : float or casadi.SX, optional
+            alpha [1/s] of ``C = Mdot + alpha M`` when no damping was given; None: the
+            profile's own.
+
+        Returns
+        -------
+        tuple of casadi.SX
+            ``(M, C, K)``: scalars or square matrices of one size.
+
+        Raises
+        ------
+        ValueError
+            If an expression is not an SX expression, or the shapes are not scalars or
+            square matrices of one size.
+        """
         mass = self._call(self._mass, t, "M")
         stiffness = self._call(self._stiffness, t, "K")
         if self._damping is None:
@@ -86,8 +122,32 @@ class UserProfile(ImpedanceProfile):
         return mass, damping, stiffness
 
     def with_alpha(self, alpha: float) -> UserProfile:
+        """A copy with the profile's own alpha replaced (C changes if it follows alpha).
+
+        Parameters
+        ----------
+        alpha : float
+            The new alpha [1/s], > 0.
+
+        Returns
+        -------
+        UserProfile
+            The copy, with the same expressions and name.
+
+        Raises
+        ------
+        ValueError
+            If ``alpha`` is not a finite number > 0.
+        """
         return UserProfile(self._mass, self._stiffness, self._damping, alpha=alpha, name=self.name)
 
     def describe(self) -> str:
+        """One-line description of the profile's form and alpha.
+
+        Returns
+        -------
+        str
+            The description.
+        """
         damping = "Mdot + alpha M" if self._damping is None else "user C(t)"
         return f"M(t), K(t) user expressions, C = {damping}, alpha = {self.alpha:.6g}"

@@ -51,11 +51,28 @@ DEFAULT_STACK = 0x8000
 
 
 class FirmwareBuildError(RuntimeError):
-    pass
+    """A firmware compile or link command failed, or an input file is missing."""
 
 
 @dataclass
 class FirmwareImage:
+    """A linked PIL firmware image and its sizes.
+
+    Parameters
+    ----------
+    elf : pathlib.Path
+        The linked image ``firmware.elf``.
+    map_file : pathlib.Path
+        The linker map ``firmware.map``.
+    sizes : dict of str to int
+        Section sizes [B], keys ``text``, ``data``, ``bss``, ``stack``, ``flash``, ``ram``
+        (see :func:`image_sizes`).
+    control_dir : pathlib.Path
+        The directory the controller files were compiled from.
+    commands : list of list of str, optional
+        The compile and link commands run, in order (empty for an image from the cache).
+    """
+
     elf: Path
     map_file: Path
     sizes: dict[str, int]
@@ -63,6 +80,13 @@ class FirmwareImage:
     commands: list[list[str]] = field(default_factory=list)
 
     def summary(self) -> str:
+        """One line naming the ELF with its flash, RAM and section sizes [B].
+
+        Returns
+        -------
+        str
+            ``"<elf>: flash (text+data) ... B, RAM (data+bss+stack) ... B [...]"``.
+        """
         s = self.sizes
         return (
             f"{self.elf}: flash (text+data) {s['flash']} B, RAM (data+bss+stack) {s['ram']} B "
@@ -79,8 +103,29 @@ def _run(cmd: list[str], log: list[list[str]]) -> None:
 
 
 def image_sizes(elf: str | Path, toolchain: ArmToolchain | None = None) -> dict[str, int]:
-    """Section sizes of a linked image: text, data, bss, stack; flash = text + data,
-    ram = data + bss + stack (from ``arm-none-eabi-size -A``)."""
+    """Section sizes of a linked image, from ``arm-none-eabi-size -A``.
+
+    text, data, bss, stack; flash = text + data, ram = data + bss + stack.
+
+    Parameters
+    ----------
+    elf : str or pathlib.Path
+        The linked image.
+    toolchain : ArmToolchain, optional
+        The cross tools; found with :func:`~msrm_sym.firmware.toolchain.find_arm_toolchain`
+        when None.
+
+    Returns
+    -------
+    dict of str to int
+        Sizes [B] under ``text`` (``.text``, ``.rodata*``, ``.ARM.extab``, ``.ARM.exidx``),
+        ``data``, ``bss``, ``stack``, ``flash`` and ``ram``.
+
+    Raises
+    ------
+    subprocess.CalledProcessError
+        When ``arm-none-eabi-size`` fails.
+    """
     tc = toolchain or find_arm_toolchain()
     r = subprocess.run([tc.size, "-A", str(elf)], capture_output=True, text=True, check=True)
     sec: dict[str, int] = {}
@@ -113,6 +158,35 @@ def build_firmware(
     :data:`CONTROL_SOURCES` are compiled.  *defines* become ``-D``
     options for the firmware sources (e.g. ``FW_RX_TIMEOUT_TICKS``, ``FW_PAYLOAD_MAX``);
     *control_cflags* are appended for the controller file only (e.g. ``-Wdouble-promotion``).
+
+    Parameters
+    ----------
+    control_dir : str or pathlib.Path
+        Directory holding :data:`CONTROL_FILES` (normally ``generated/float``).
+    build_dir : str or pathlib.Path
+        Output directory for the objects, ``firmware.elf`` and ``firmware.map``; created
+        when absent.
+    stack_size : int, optional
+        Stack size [B], passed to the linker as ``__stack_size``.
+    defines : dict of str to object, optional
+        Macros for the firmware sources, each ``-DNAME=value``.
+    control_cflags : sequence of str, optional
+        Extra compiler flags for the controller sources only.
+    firmware_dir : str or pathlib.Path, optional
+        Directory of the firmware sources and ``link.ld``.
+    toolchain : ArmToolchain, optional
+        The cross tools; found with :func:`~msrm_sym.firmware.toolchain.find_arm_toolchain`
+        when None.
+
+    Returns
+    -------
+    FirmwareImage
+        The linked image, its sizes and the commands run.
+
+    Raises
+    ------
+    FirmwareBuildError
+        When a controller file is missing or a compile or link command fails.
     """
     tc = toolchain or find_arm_toolchain()
     control_dir = Path(control_dir).resolve()
@@ -152,7 +226,33 @@ def firmware_hash(
     firmware_dir: str | Path = FIRMWARE_DIR,
     toolchain: ArmToolchain | None = None,
 ) -> str:
-    """Hex digest of everything that goes into the image (sources, flags, compiler)."""
+    """Hex digest of everything that goes into the image (sources, flags, compiler).
+
+    Parameters
+    ----------
+    control_dir : str or pathlib.Path
+        Directory holding :data:`CONTROL_FILES`.
+    stack_size : int, optional
+        Stack size [B].
+    defines : dict of str to object, optional
+        Macros for the firmware sources.
+    control_cflags : sequence of str, optional
+        Extra compiler flags for the controller sources.
+    firmware_dir : str or pathlib.Path, optional
+        Directory of the firmware sources (its ``.c``, ``.h`` and ``.ld`` files are hashed).
+    toolchain : ArmToolchain, optional
+        The cross tools (the first line of ``gcc --version`` is hashed); found when None.
+
+    Returns
+    -------
+    str
+        The SHA-256 hex digest (64 characters).
+
+    Raises
+    ------
+    FirmwareBuildError
+        When a controller file is missing.
+    """
     tc = toolchain or find_arm_toolchain()
     h = hashlib.sha256()
     firmware_dir, control_dir = Path(firmware_dir), Path(control_dir)
@@ -180,14 +280,41 @@ def cached_firmware(
     firmware_dir: str | Path = FIRMWARE_DIR,
     toolchain: ArmToolchain | None = None,
 ) -> FirmwareImage:
-    """``build_firmware`` into the cache entry ``firmware-<hash>`` unless a sound build of
-    the same inputs is there.
+    """Build the firmware image into the cache entry ``firmware-<hash>``, or reuse it.
+
+    :func:`build_firmware` runs unless a sound build of the same inputs is there.
 
     The entry is an ordinary cache entry (:func:`msrm_sym.runtime.cache.cached_entry`): it
     is built in a temporary sibling and renamed into place (an interrupted build is never
     reused), ``entry.json`` records every file's hash, and an entry whose ELF or sizes no
     longer match them is rebuilt with a :class:`~msrm_sym.runtime.cache.CacheEntryWarning`
     instead of being flashed into QEMU.
+
+    Parameters
+    ----------
+    control_dir : str or pathlib.Path
+        Directory holding :data:`CONTROL_FILES`.
+    stack_size : int, optional
+        Stack size [B].
+    defines : dict of str to object, optional
+        Macros for the firmware sources.
+    control_cflags : sequence of str, optional
+        Extra compiler flags for the controller sources.
+    firmware_dir : str or pathlib.Path, optional
+        Directory of the firmware sources and ``link.ld``.
+    toolchain : ArmToolchain, optional
+        The cross tools; found with :func:`~msrm_sym.firmware.toolchain.find_arm_toolchain`
+        when None.
+
+    Returns
+    -------
+    FirmwareImage
+        The image in the cache entry (``commands`` is empty).
+
+    Raises
+    ------
+    FirmwareBuildError
+        When a controller file is missing or the build fails.
     """
     tc = toolchain or find_arm_toolchain()
     opts = dict(stack_size=stack_size, defines=defines, control_cflags=control_cflags,
@@ -205,6 +332,19 @@ def cached_firmware(
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Command line: build the PIL firmware image and print its sizes.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (``CONTROL_DIR [-o BUILD_DIR] [--stack BYTES]``); ``sys.argv[1:]``
+        when None.
+
+    Returns
+    -------
+    int
+        The exit status: 0, or 1 when the build failed.
+    """
     ap = argparse.ArgumentParser(prog="python -m msrm_sym.firmware.build",
                                  description="Build the PIL firmware image.")
     ap.add_argument("control_dir", help="directory holding msrm_control.c/.h and "

@@ -152,6 +152,31 @@ def _worst_stack(own: dict[str, int], edges: dict[str, set[str]]) -> dict[str, d
 
 
 def check_file(src: Path, work: Path, tc: ArmToolchain, flags: tuple[str, ...]) -> dict:
+    """Cross-compile one C file and check its footprint.
+
+    Fails the file when it does not compile, references the heap (:data:`HEAP_SYMBOLS`) or
+    holds mutable static state (.data / .bss / COMMON); warns on a non-static stack frame.
+
+    Parameters
+    ----------
+    src : pathlib.Path
+        The C source.
+    work : pathlib.Path
+        Directory for the object and its ``.su`` / ``.ci`` files.
+    tc : ArmToolchain
+        The cross tools.
+    flags : tuple of str
+        The compiler flags (:data:`CHECK_FLAGS` and include directories).
+
+    Returns
+    -------
+    dict
+        ``file``, ``ok``, ``failures``, ``warnings``; when it compiled also ``text``,
+        ``rodata``, ``data``, ``bss``, ``flash`` (text + rodata + data) [B], ``functions``
+        (per function ``flash``, ``code``, ``stack``, ``stack_kind``, ``worst_stack``,
+        ``external_calls``), ``const_objects``, ``heap_refs``, ``mutable_static``,
+        ``max_stack``, ``max_worst_stack`` [B] and ``undefined``.
+    """
     obj = work / (src.stem + ".o")
     res: dict = {"file": src.name, "ok": True, "failures": [], "warnings": []}
     r = _run([tc.gcc, *flags, "-c", str(src), "-o", str(obj)])
@@ -224,9 +249,41 @@ def check_footprint(
     work_dir: str | Path | None = None,
     toolchain: ArmToolchain | None = None,
 ) -> dict:
-    """Check every *pattern* file of *directory*; returns a dict with ``ok``, ``failures``,
-    ``files`` (per file: functions with flash/stack, text/rodata/data/bss, ...) and
-    ``total``.  Raises ToolchainMissing when arm-none-eabi-gcc is not installed."""
+    """Check the footprint of every *pattern* file of *directory* (:func:`check_file`).
+
+    Returns a dict with ``ok``, ``failures``, ``files`` (per file: functions with
+    flash/stack, text/rodata/data/bss, ...) and ``total``.  Raises ToolchainMissing when
+    arm-none-eabi-gcc is not installed.
+
+    Parameters
+    ----------
+    directory : str or pathlib.Path
+        Directory of the C files; also on the include path.
+    pattern : str, optional
+        Glob of the files to check.
+    include_dirs : sequence of str, optional
+        Further include directories (``-I``).
+    extra_flags : sequence of str, optional
+        Further compiler flags, after :data:`CHECK_FLAGS`.
+    work_dir : str or pathlib.Path, optional
+        Directory to keep the objects in; a temporary directory when None.
+    toolchain : ArmToolchain, optional
+        The cross tools; found with :func:`~msrm_sym.firmware.toolchain.find_arm_toolchain`
+        when None.
+
+    Returns
+    -------
+    dict
+        ``directory``, ``compiler``, ``flags``, ``files`` (file name to the
+        :func:`check_file` result), ``failures``, ``warnings``, ``ok`` and ``total``
+        (``flash``, ``text``, ``rodata``, ``data``, ``bss``, ``max_stack``,
+        ``max_worst_stack`` [B]).
+
+    Raises
+    ------
+    ToolchainMissing
+        When the arm-none-eabi tools or newlib are not installed.
+    """
     tc = toolchain or find_arm_toolchain()
     d = Path(directory)
     flags = (*CHECK_FLAGS, f"-I{d}", *(f"-I{i}" for i in include_dirs), *extra_flags)
@@ -262,10 +319,24 @@ _HELPER = re.compile(
 
 
 def format_report(result: dict, *, all_functions: bool = False) -> str:
-    """The table behind ``make firmware-check``: per file and function flash (own section),
-    code (own + the in-file functions it calls), own stack frame, worst in-file call chain,
-    library calls.  CasADi interface helpers are folded into one line unless
-    *all_functions*."""
+    """The table behind ``make firmware-check``, from a :func:`check_footprint` result.
+
+    Per file and function: flash (own section), code (own + the in-file functions it
+    calls), own stack frame, worst in-file call chain, library calls.  CasADi interface
+    helpers are folded into one line unless *all_functions*.
+
+    Parameters
+    ----------
+    result : dict
+        The :func:`check_footprint` result.
+    all_functions : bool, optional
+        List the CasADi interface helpers one by one too.
+
+    Returns
+    -------
+    str
+        The report, lines joined by newlines, ending with OK or the FAIL lines.
+    """
     names = [fn for f in result["files"].values() for fn in f.get("functions", {})]
     w = max([40, *(len(n) + 4 for n in names)]) if all_functions else max(
         [40, *(len(n) + 4 for n in names if not _HELPER.search(n))])
@@ -309,6 +380,19 @@ def format_report(result: dict, *, all_functions: bool = False) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Command line: check a directory's footprint and print the report.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (``DIR [--json FILE] [--pattern GLOB] [-I DIR] [--all]
+        [--record-stack FILE]``); ``sys.argv[1:]`` when None.
+
+    Returns
+    -------
+    int
+        The exit status: 0 when OK, 1 on FAIL, 2 when the toolchain is missing.
+    """
     ap = argparse.ArgumentParser(prog="python -m msrm_sym.firmware.check",
                                  description="Cortex-M4F footprint check of generated float C")
     ap.add_argument("directory")

@@ -44,7 +44,15 @@ REPLY_BIT = 0x80
 PROTOCOL_VERSION = 3
 
 
-class FrameType(IntEnum):
+class FrameType(IntEnum):  # numpydoc ignore=PR01
+    """Frame type byte: the requests, their replies (request | 0x80) and ERROR.
+
+    Parameters
+    ----------
+    value : int
+        The type byte of the member to look up.
+    """
+
     INFO = 0x01
     CONFIG = 0x02
     STEP = 0x03
@@ -58,7 +66,15 @@ class FrameType(IntEnum):
     ERROR = 0xFF
 
 
-class ErrorCode(IntEnum):
+class ErrorCode(IntEnum):  # numpydoc ignore=PR01
+    """Code of an ERROR reply (``FW_E_*`` of protocol.h).
+
+    Parameters
+    ----------
+    value : int
+        The code of the member to look up.
+    """
+
     BAD_CRC = 1
     BAD_LENGTH = 2
     UNKNOWN_TYPE = 3
@@ -69,20 +85,72 @@ class ErrorCode(IntEnum):
 
 
 def crc32(data: bytes) -> int:
+    """CRC-32 (zlib / IEEE 802.3) of the bytes, as an unsigned 32-bit int.
+
+    Parameters
+    ----------
+    data : bytes
+        The bytes to check.
+
+    Returns
+    -------
+    int
+        The CRC, 0 .. 2**32 - 1.
+    """
     return zlib.crc32(data) & 0xFFFFFFFF
 
 
 @dataclass(frozen=True)
 class Frame:
+    """One decoded frame: type, sequence number, payload.
+
+    Parameters
+    ----------
+    type : int
+        The type byte (a :class:`FrameType` value).
+    seq : int
+        The sequence number, 16 bits.
+    payload : bytes, optional
+        The payload, a multiple of 4 bytes.
+    """
+
     type: int
     seq: int
     payload: bytes = b""
 
     def encode(self) -> bytes:
+        """The frame's bytes on the wire (:func:`encode_frame`).
+
+        Returns
+        -------
+        bytes
+            Header, payload and CRC.
+        """
         return encode_frame(self.type, self.seq, self.payload)
 
 
 def encode_frame(ftype: int, seq: int, payload: bytes = b"") -> bytes:
+    """The bytes of one frame: header, payload, CRC-32 over both.
+
+    Parameters
+    ----------
+    ftype : int
+        The type byte (a :class:`FrameType` value; masked to 8 bits).
+    seq : int
+        The sequence number (masked to 16 bits).
+    payload : bytes, optional
+        The payload, a multiple of 4 bytes, at most 0xFFFF.
+
+    Returns
+    -------
+    bytes
+        The frame, ``HEADER_SIZE + len(payload) + CRC_SIZE`` bytes.
+
+    Raises
+    ------
+    ValueError
+        When the payload length is not a multiple of 4 or exceeds 0xFFFF.
+    """
     if len(payload) % 4 or len(payload) > 0xFFFF:
         raise ValueError(f"payload length {len(payload)} is not a multiple of 4 / too long")
     body = HEADER.pack(MAGIC, int(ftype) & 0xFF, 0, seq & 0xFFFF, len(payload)) + payload
@@ -90,28 +158,77 @@ def encode_frame(ftype: int, seq: int, payload: bytes = b"") -> bytes:
 
 
 def pack_floats(*arrays) -> bytes:
-    """Concatenate arrays as little-endian float32."""
+    """Concatenate arrays as little-endian float32.
+
+    Parameters
+    ----------
+    *arrays : array_like
+        The arrays, each flattened in C order.
+
+    Returns
+    -------
+    bytes
+        4 bytes per element; empty when no arrays are given.
+    """
     parts = [np.asarray(a, dtype="<f4").ravel() for a in arrays]
     return np.concatenate(parts).tobytes() if parts else b""
 
 
 def unpack_floats(data: bytes) -> np.ndarray:
+    """Little-endian float32 words as a float64 array.
+
+    Parameters
+    ----------
+    data : bytes
+        The words, a multiple of 4 bytes.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(len(data) // 4,)`` float64.
+    """
     return np.frombuffer(data, dtype="<f4").astype(np.float64)
 
 
 @dataclass(frozen=True)
 class ErrorReply:
+    """The payload of an ERROR reply.
+
+    Parameters
+    ----------
+    code : int
+        The error code (an :class:`ErrorCode` value).
+    frame_type : int
+        The type of the offending frame.
+    detail : int
+        The code's detail (e.g. expected length, bytes received, the step's return value,
+        the fault's exception number).
+    """
+
     code: int
     frame_type: int
     detail: int
 
     @classmethod
     def decode(cls, payload: bytes) -> ErrorReply:
+        """Decode an ERROR payload: u8 code, u8 offending type, u16 detail.
+
+        Parameters
+        ----------
+        payload : bytes
+            The ERROR frame's payload (its first 4 bytes are read).
+
+        Returns
+        -------
+        ErrorReply
+            The decoded reply.
+        """
         code, ftype, detail = struct.unpack("<BBH", payload[:4])
         return cls(code, ftype, detail)
 
     @property
     def name(self) -> str:
+        """The :class:`ErrorCode` name of the code, or ``"code <n>"`` for an unknown one."""
         try:
             return ErrorCode(self.code).name
         except ValueError:
@@ -127,12 +244,48 @@ INFO_FIELDS = (
 
 
 def decode_info(payload: bytes) -> dict[str, int]:
+    """The u32 words of an INFO reply, by name (:data:`INFO_FIELDS`).
+
+    Parameters
+    ----------
+    payload : bytes
+        The INFO reply's payload.
+
+    Returns
+    -------
+    dict of str to int
+        Field name to value, for as many fields as the payload has words.
+    """
     words = struct.unpack(f"<{len(payload) // 4}I", payload)
     return dict(zip(INFO_FIELDS, words, strict=False))
 
 
 def decode_step_reply(payload: bytes, n_tau: int, n_log: int):
-    """-> (tau, log, systick_ticks) from a STEP reply payload."""
+    """Decode a STEP reply payload into (tau, log, systick_ticks).
+
+    Parameters
+    ----------
+    payload : bytes
+        The STEP reply's payload: u32 ticks, then float32 TAU and LOG.
+    n_tau : int
+        Length of TAU.
+    n_log : int
+        Length of LOG.
+
+    Returns
+    -------
+    tau : numpy.ndarray
+        ``(n_tau,)`` float64.
+    log : numpy.ndarray
+        ``(n_log,)`` float64.
+    systick_ticks : int
+        The SysTick ticks the firmware's step took.
+
+    Raises
+    ------
+    ValueError
+        When the payload is not ``4 * (1 + n_tau + n_log)`` bytes.
+    """
     expected = 4 * (1 + n_tau + n_log)
     if len(payload) != expected:
         raise ValueError(f"STEP reply has {len(payload)} bytes, expected {expected}")
@@ -142,8 +295,10 @@ def decode_step_reply(payload: bytes, n_tau: int, n_log: int):
 
 
 def step_actuation(log: np.ndarray, n_modules: int) -> tuple[np.ndarray, np.ndarray]:
-    """(tension [N] (3n,), pressure [Pa] (3n,)) the firmware step allocated, from the LOG
-    of a STEP reply (``decode_step_reply``; entries ``MSRM_LOG_TENSION`` / ``_PRESSURE``).
+    """Cable tensions and chamber pressures the firmware step allocated.
+
+    (tension [N] (3n,), pressure [Pa] (3n,)), from the LOG of a STEP reply
+    (``decode_step_reply``; entries ``MSRM_LOG_TENSION`` / ``_PRESSURE``).
 
     Parameters
     ----------
@@ -162,8 +317,16 @@ def step_actuation(log: np.ndarray, n_modules: int) -> tuple[np.ndarray, np.ndar
 
 
 class FrameDecoder:
-    """Incremental decoder with the firmware's resync rules (magic hunt, drop one byte after
-    a bad CRC or bad length).  Host-side problems are counted, not raised."""
+    """Incremental frame decoder with the firmware's resync rules.
+
+    Magic hunt, drop one byte after a bad CRC or bad length.  Host-side problems are
+    counted (``dropped`` bytes, ``bad_crc`` frames), not raised.
+
+    Parameters
+    ----------
+    payload_max : int, optional
+        Largest payload length [B] accepted; a longer length counts as a bad length.
+    """
 
     def __init__(self, payload_max: int = 0xFFFC) -> None:
         self.buf = bytearray()
@@ -172,6 +335,18 @@ class FrameDecoder:
         self.bad_crc = 0
 
     def feed(self, data: bytes) -> list[Frame]:
+        """Append received bytes and return the complete frames found.
+
+        Parameters
+        ----------
+        data : bytes
+            The bytes received; an incomplete frame is kept for the next call.
+
+        Returns
+        -------
+        list of Frame
+            The frames with a good CRC, in order.
+        """
         self.buf += data
         out: list[Frame] = []
         while True:

@@ -83,9 +83,23 @@ PIL_JSON_KEYS = ("max_abs_dq", "iae_rel_diff", "instructions_per_step", "flash_b
 
 @dataclasses.dataclass
 class PilResult:
-    """``result``: the PIL run (SimulationResult, engine "pil"); ``reference``: the same
-    scenario all-double (engine "python"); ``stats``: what pil.json holds; ``ticks``: per
-    tick instructions and round-trip seconds; ``out``: the output directory, if any."""
+    """A PIL run, its all-double reference, statistics and per-tick costs.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The PIL run (engine ``"pil"``).
+    reference : SimulationResult
+        The same scenario all-double (engine ``"python"``).
+    stats : dict
+        What pil.json holds (keys include :data:`PIL_JSON_KEYS`).
+    instructions : numpy.ndarray
+        Instructions per tick, (n_ticks,), at a resolution of ``INSTRUCTIONS_PER_TICK``.
+    round_trip_s : numpy.ndarray
+        Host round trip of each tick's STEP frame [s], (n_ticks,).
+    out : pathlib.Path or None, optional
+        The output directory, once :func:`write_outputs` has written it.
+    """
 
     result: SimulationResult
     reference: SimulationResult
@@ -95,6 +109,13 @@ class PilResult:
     out: Path | None = None
 
     def summary(self) -> str:
+        """A few lines: instructions per step, period share, round trip, float vs double.
+
+        Returns
+        -------
+        str
+            The report, lines joined by newlines (the image's sizes, the files written).
+        """
         s = self.stats
         ips, rt, share = s["instructions_per_step"], s["round_trip_ms"], s[
             "cpu_share_1khz_168mhz"]
@@ -156,16 +177,48 @@ class _FirmwareStep:
 
 
 def default_control_dir(n_modules: int = 2, parametrisation: str = "kappa_phi") -> Path:
-    """``generated/float`` (``generated/curvature_vector/float`` for the curvature-vector
+    """The float directory of the generated C the double reference runs.
+
+    ``generated/float`` (``generated/curvature_vector/float`` for the curvature-vector
     chart) when it matches the current symbolic sources, else (where the runtime allows it,
     runtime.loader.generated_dir_for) the float directory of the copy it generates in the
-    cache, so that the firmware runs the controller the double reference runs."""
+    cache, so that the firmware runs the controller the double reference runs.
+
+    Parameters
+    ----------
+    n_modules : int, optional
+        Number of modules n.
+    parametrisation : str, optional
+        ``"kappa_phi"`` or ``"curvature_vector"``.
+
+    Returns
+    -------
+    pathlib.Path
+        The directory holding ``msrm_control.c/.h`` and ``msrm_layout.h``.
+
+    Raises
+    ------
+    StaleGeneratedError
+        When a checkout's generated/ is out of date and regenerating is not allowed.
+    """
     structure = Structure.of(RobotParams(n_modules=n_modules), parametrisation)
     return generated_dir_for(structure) / "float"
 
 
 def check_pil_scenario(sc: Scenario) -> None:
-    """ValueError when the firmware cannot run *sc* as the double simulation does."""
+    """ValueError when the firmware cannot run *sc* as the double simulation does.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario to check.
+
+    Raises
+    ------
+    ValueError
+        When its impedance form is not ``"configuration"`` or its load compensation is
+        ``"ideal"``.
+    """
     if sc.impedance_form != "configuration":
         raise ValueError("PIL runs the configuration-space step (msrm_control_step); "
                          f"impedance form {sc.impedance_form!r} is not supported")
@@ -205,6 +258,45 @@ def run_pil(
     Raises ToolchainMissing (naming the Debian packages) when QEMU or the cross compiler is
     missing, ValueError for a bad scenario, FirmwareTimeout / FirmwareError when the firmware
     stops answering or reports an error, SimulationDiverged as ``simulate`` does.
+
+    Parameters
+    ----------
+    scenario : str, pathlib.Path or Scenario, optional
+        A shipped name, a ``.toml`` file or a Scenario (:func:`load_scenario`).
+    controller : str, optional
+        Controller of the scenario (e.g. ``"absm"``); the scenario's when None.
+    pu : float, optional
+        Parametric uncertainty level in [0, 1); the scenario's when None.
+    duration : float, optional
+        Simulated time [s]; the scenario's when None.
+    out : str or pathlib.Path, optional
+        Directory for pil.json, pil.npz and pil_ticks.npz; nothing is written when None.
+    control_dir : str or pathlib.Path, optional
+        Directory of the float controller files; :func:`default_control_dir` when None.
+    image : FirmwareImage, optional
+        An already built image (then *control_dir* and *stack_size* are not used).
+    timeout : float, optional
+        Seconds the firmware may take to answer one frame.
+    stack_size : int, optional
+        Stack size of the image built [B].
+    **overrides
+        Any other scenario key, as in ``simulate``.
+
+    Returns
+    -------
+    PilResult
+        The PIL run, the double reference, the statistics and per-tick costs.
+
+    Raises
+    ------
+    ToolchainMissing
+        When QEMU or the cross compiler is missing.
+    ValueError
+        For a scenario the firmware cannot run (:func:`check_pil_scenario`).
+    FirmwareTimeout
+        When the firmware stops answering.
+    FirmwareError
+        When the firmware answers a request with an ERROR frame.
     """
     for key, value in (("controller", controller), ("pu", pu), ("duration", duration)):
         if value is not None:
@@ -315,7 +407,22 @@ def _statistics(sc, result, reference, step, image, info, command, *, label, bui
 
 
 def write_outputs(pr: PilResult, out: str | Path) -> Path:
-    """pil.json, pil.npz (SimulationResult.to_npz) and pil_ticks.npz into *out*."""
+    """Write pil.json, pil.npz (SimulationResult.to_npz) and pil_ticks.npz into *out*.
+
+    Sets ``pr.out`` to the directory.
+
+    Parameters
+    ----------
+    pr : PilResult
+        The run to write.
+    out : str or pathlib.Path
+        The output directory; created when absent.
+
+    Returns
+    -------
+    pathlib.Path
+        The output directory.
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     pr.result.to_npz(out / "pil.npz")

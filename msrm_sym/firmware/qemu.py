@@ -45,7 +45,15 @@ INSTRUCTIONS_PER_TICK = 40  # -icount shift=0 and a 25 MHz SysTick: 40 ns per ti
 
 
 class FirmwareError(RuntimeError):
-    """The firmware answered with an ERROR frame."""
+    """The firmware answered with an ERROR frame.
+
+    Parameters
+    ----------
+    error : ErrorReply
+        The decoded ERROR payload (kept as ``error``).
+    request : str
+        The request it answered, for the message (e.g. ``"STEP seq=3"``).
+    """
 
     def __init__(self, error: fr.ErrorReply, request: str) -> None:
         self.error = error
@@ -89,6 +97,24 @@ def _stop_process(proc: subprocess.Popen) -> None:
 
 
 def qemu_command(qemu: str, image: str | Path, port: int, extra: tuple[str, ...] = ()) -> list[str]:
+    """The QEMU command line that runs *image* with its UART on a TCP server at *port*.
+
+    Parameters
+    ----------
+    qemu : str
+        Path of qemu-system-arm.
+    image : str or pathlib.Path
+        The firmware ELF.
+    port : int
+        TCP port on 127.0.0.1 for the serial line.
+    extra : tuple of str, optional
+        Further QEMU arguments, appended.
+
+    Returns
+    -------
+    list of str
+        The argument vector.
+    """
     return [
         qemu, "-M", MACHINE, "-nographic", "-monitor", "none", "-icount", "shift=0",
         "-kernel", str(image),
@@ -103,6 +129,26 @@ class QemuPil:
     Give either *image* (a built ``firmware.elf``) or *control_dir* (a directory with
     ``msrm_control.c/.h``; the image is then built into *build_dir*, a temporary directory by
     default).  *timeout* (s) bounds every request; a silent firmware raises FirmwareTimeout.
+
+    Parameters
+    ----------
+    image : str or pathlib.Path, optional
+        A built ``firmware.elf``.
+    control_dir : str or pathlib.Path, optional
+        Directory of the float controller files to build the image from.
+    build_dir : str or pathlib.Path, optional
+        Where to build the image; a temporary directory (removed on close) when None.
+    timeout : float, optional
+        Seconds the firmware may take to answer one request.
+    start_timeout : float, optional
+        Seconds QEMU may take to open its serial port.
+    qemu_args : tuple of str, optional
+        Further QEMU arguments.
+
+    Raises
+    ------
+    ValueError
+        When not exactly one of *image* and *control_dir* is given.
     """
 
     def __init__(
@@ -137,6 +183,7 @@ class QemuPil:
     # ---- lifecycle -------------------------------------------------------------------
     @property
     def image(self) -> Path:
+        """The firmware ELF; built from *control_dir* on first access when not given."""
         if self._image is None:
             if self._build_dir is None:
                 self._tmp = tempfile.TemporaryDirectory(prefix="msrm_fw_")
@@ -152,6 +199,19 @@ class QemuPil:
         self.close()
 
     def start(self) -> None:
+        """Start QEMU, connect to its serial port and read the firmware's INFO.
+
+        QEMU is stopped again when starting fails.
+
+        Raises
+        ------
+        ToolchainMissing
+            When qemu-system-arm (with mps2-an386) is not installed.
+        FirmwareTimeout
+            When QEMU does not open its port within *start_timeout* or INFO is not answered.
+        RuntimeError
+            When QEMU does not start, or the firmware's protocol version is not the host's.
+        """
         try:
             self._start()
         except BaseException:
@@ -218,6 +278,7 @@ class QemuPil:
 
     @property
     def running(self) -> bool:
+        """Whether the QEMU process is alive."""
         return self.process is not None and self.process.poll() is None
 
     def _qemu_output(self) -> str:
@@ -231,16 +292,55 @@ class QemuPil:
 
     # ---- raw transport ---------------------------------------------------------------
     def next_seq(self) -> int:
+        """The next request sequence number (16 bits, wrapping; the first is 1).
+
+        Returns
+        -------
+        int
+            The sequence number.
+        """
         self._seq = (self._seq + 1) & 0xFFFF
         return self._seq
 
     def send_raw(self, data: bytes) -> None:
+        """Send bytes to the firmware as they are.
+
+        Parameters
+        ----------
+        data : bytes
+            The bytes (normally an encoded frame).
+
+        Raises
+        ------
+        RuntimeError
+            When the session is not running.
+        """
         if self._sock is None:
             raise RuntimeError("PIL session is not running")
         self._sock.sendall(data)
 
     def read_frame(self, timeout: float | None = None, what: str = "a frame") -> fr.Frame:
-        """Next complete frame from the firmware (FirmwareTimeout when none comes)."""
+        """Next complete frame from the firmware (FirmwareTimeout when none comes).
+
+        Parameters
+        ----------
+        timeout : float, optional
+            Seconds to wait; the session's *timeout* when None.
+        what : str, optional
+            What is awaited, for the error message.
+
+        Returns
+        -------
+        Frame
+            The frame, of any type and sequence number.
+
+        Raises
+        ------
+        FirmwareTimeout
+            When no frame comes in time or the link is lost.
+        RuntimeError
+            When the session is not running.
+        """
         if self._sock is None:
             raise RuntimeError("PIL session is not running")
         limit = self.timeout if timeout is None else timeout
@@ -265,8 +365,31 @@ class QemuPil:
         return self._pending.pop(0)
 
     def reply_to(self, seq: int, what: str, timeout: float | None = None) -> fr.Frame:
-        """Wait for the reply with sequence number *seq* (stale frames are skipped; a FAULT
-        report is raised at once)."""
+        """Wait for the reply with sequence number *seq*, skipping stale frames.
+
+        A FAULT report is raised at once.
+
+        Parameters
+        ----------
+        seq : int
+            The request's sequence number.
+        what : str
+            The request, for the error messages.
+        timeout : float, optional
+            Seconds to wait; the session's *timeout* when None.
+
+        Returns
+        -------
+        Frame
+            The frame with that sequence number (possibly an ERROR frame).
+
+        Raises
+        ------
+        FirmwareError
+            When the firmware reports a FAULT.
+        FirmwareTimeout
+            When no reply comes in time.
+        """
         limit = self.timeout if timeout is None else timeout
         deadline = time.monotonic() + limit
         while True:
@@ -283,6 +406,31 @@ class QemuPil:
                 return f
 
     def request(self, ftype: int, payload: bytes = b"", timeout: float | None = None):
+        """Send one request frame and return its reply.
+
+        Parameters
+        ----------
+        ftype : int
+            The request type (a :class:`~msrm_sym.firmware.frames.FrameType`).
+        payload : bytes, optional
+            The request's payload.
+        timeout : float, optional
+            Seconds to wait for the reply; the session's *timeout* when None.
+
+        Returns
+        -------
+        Frame
+            The reply, of type ``ftype | 0x80``.
+
+        Raises
+        ------
+        FirmwareError
+            When the firmware answers with an ERROR frame.
+        FirmwareTimeout
+            When no reply comes in time.
+        RuntimeError
+            When the reply has another type.
+        """
         seq = self.next_seq()
         try:
             what = f"{fr.FrameType(ftype).name} seq={seq}"
@@ -306,9 +454,39 @@ class QemuPil:
 
     def configure(self, state, q0, params, gains, options, profile, actuators=None,
                   trajectory=None) -> None:
-        """CONFIG: set initial STATE, Q0, PARAMS, GAINS, OPTIONS, PROFILE, ACTUATORS and
+        """CONFIG: set the controller's vectors and reset its state.
+
+        Sets initial STATE, Q0, PARAMS, GAINS, OPTIONS, PROFILE, ACTUATORS and
         TRAJECTORY (resets the state); None: the layout's defaults (the default actuator
-        limits, the constant set point)."""
+        limits, the constant set point).  Each is sent as float32 and must have the length
+        the firmware's INFO gives.
+
+        Parameters
+        ----------
+        state : array_like
+            Initial controller state, (n_state,).
+        q0 : array_like
+            Set point, (2n,).
+        params : array_like
+            Nominal parameters, (n_params,).
+        gains : array_like
+            Controller gains, (n_gains,).
+        options : array_like
+            Controller options, (n_options,).
+        profile : array_like
+            Impedance profile vector, (n_profile,).
+        actuators : array_like, optional
+            Actuator limits, (n_actuators,).
+        trajectory : array_like, optional
+            Set-point trajectory vector, (n_trajectory,).
+
+        Raises
+        ------
+        ValueError
+            When a vector's length is not the firmware's.
+        FirmwareError
+            When the firmware answers with an ERROR frame.
+        """
         if actuators is None:
             actuators = layout.actuators().defaults()
         if trajectory is None:
@@ -324,23 +502,90 @@ class QemuPil:
         self.request(fr.FrameType.CONFIG, payload)
 
     def step_payload(self, t, q, qd) -> bytes:
+        """The payload of a STEP request: T, Q, QD as float32.
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        q : array_like
+            Generalized coordinates, (2n,).
+        qd : array_like
+            Generalized velocities, (2n,).
+
+        Returns
+        -------
+        bytes
+            The payload.
+
+        Raises
+        ------
+        ValueError
+            When a length is not the firmware's.
+        """
         return fr.pack_floats(self._sized("T", t, "n_t"), self._sized("Q", q, "n_q"),
                               self._sized("QD", qd, "n_qd"))
 
     def step(self, t, q, qd):
-        """STEP -> (tau, log, systick_ticks); tau/log as float64 arrays of the float32
-        values the firmware computed; ticks of SysTick around the controller call."""
+        """One controller step on the target: STEP -> (tau, log, systick_ticks).
+
+        tau/log as float64 arrays of the float32 values the firmware computed; ticks of
+        SysTick around the controller call.
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        q : array_like
+            Generalized coordinates, (2n,).
+        qd : array_like
+            Generalized velocities, (2n,).
+
+        Returns
+        -------
+        tau : numpy.ndarray
+            The control's generalized force, (n_tau,).
+        log : numpy.ndarray
+            The LOG vector, (n_log,).
+        systick_ticks : int
+            SysTick ticks of the step (:data:`INSTRUCTIONS_PER_TICK` instructions each).
+        """
         f = self.request(fr.FrameType.STEP, self.step_payload(t, q, qd))
         return fr.decode_step_reply(f.payload, self.info["n_tau"], self.info["n_log"])
 
     def get_state(self) -> np.ndarray:
+        """GET_STATE: the controller state on the target.
+
+        Returns
+        -------
+        numpy.ndarray
+            The state, (n_state,) float64.
+        """
         return fr.unpack_floats(self.request(fr.FrameType.GET_STATE).payload)
 
     def calibrate(self, n: int) -> int:
-        """SysTick ticks of a loop of exactly 2*n instructions (+ fixed overhead)."""
+        """SysTick ticks of a loop of exactly 2*n instructions (+ fixed overhead).
+
+        Parameters
+        ----------
+        n : int
+            Loop count (u32).
+
+        Returns
+        -------
+        int
+            The SysTick ticks.
+        """
         f = self.request(fr.FrameType.CALIBRATE, struct.pack("<I", int(n)))
         return struct.unpack("<I", f.payload)[0]
 
     def refresh_info(self) -> dict[str, int]:
+        """Ask INFO again and store it in ``info`` (e.g. for the stack high-water mark).
+
+        Returns
+        -------
+        dict of str to int
+            The INFO fields (:data:`~msrm_sym.firmware.frames.INFO_FIELDS`).
+        """
         self.info = fr.decode_info(self.request(fr.FrameType.INFO).payload)
         return self.info

@@ -31,6 +31,20 @@ def _install_hint(what: str) -> str:
 
 @dataclass(frozen=True)
 class ArmToolchain:
+    """Paths of the arm-none-eabi tools.
+
+    Parameters
+    ----------
+    gcc : str
+        ``arm-none-eabi-gcc``.
+    size : str
+        ``arm-none-eabi-size``.
+    nm : str
+        ``arm-none-eabi-nm``.
+    objdump : str
+        ``arm-none-eabi-objdump``.
+    """
+
     gcc: str
     size: str
     nm: str
@@ -38,6 +52,7 @@ class ArmToolchain:
 
     @property
     def prefix(self) -> str:
+        """The tool prefix: :attr:`gcc` without its trailing ``gcc``."""
         return self.gcc[: -len("gcc")]
 
 
@@ -91,7 +106,18 @@ def _find_qemu(name: str) -> str:
 
 
 def missing_reason(need_qemu: bool = False) -> str | None:
-    """None when everything is there, else a human-readable reason (for pytest.skip)."""
+    """None when everything is there, else a human-readable reason (for pytest.skip).
+
+    Parameters
+    ----------
+    need_qemu : bool, optional
+        Also require qemu-system-arm with the mps2-an386 machine.
+
+    Returns
+    -------
+    str or None
+        The :class:`ToolchainMissing` message, or None when the tools are found.
+    """
     try:
         find_arm_toolchain()
         if need_qemu:

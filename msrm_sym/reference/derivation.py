@@ -27,19 +27,43 @@ _MODULE_SYMBOLS = ("r", "l", "m", "k_psi", "k_phi", "J_psi", "J_phi", "d_psi", "
 class ReferenceModel:
     """Symbolic model of an n-module robot (all matrices are ``sympy.Matrix``).
 
-    Attributes
+    Parameters
     ----------
-    n_modules, mass_location: structure.
-    q, qd, tau: ``2n x 1`` symbol vectors (configuration, velocity, generalised force).
-    params: ``(9n + 1) x 1`` symbol vector, in the order of ``RobotParams.to_vector()``.
-    module_params: per module a dict name -> symbol (names ``r, l, m, k_psi, k_phi, J_psi,
-        J_phi, d_psi, d_phi``); ``g`` is the gravity symbol.
-    transforms: ``T_1 .. T_n``, world pose (4x4) of the tip of each module.
-    mass_positions: world position (3x1) of the lumped mass of each module.
-    T, U: kinetic and potential energy (scalars).
-    M: mass matrix (Hessian of T in qd), C: Coriolis matrix (Christoffel), N: dU/dq.
-    D: damping matrix (``D qd`` is the dissipative generalised force, with a minus sign).
-    Mdot: ``dM/dt = sum_i dM/dq_i qd_i`` (for the skew-symmetry check of ``Mdot - 2C``).
+    n_modules : int
+        Number of modules n (structure).
+    mass_location : {"tip", "arc_com"}
+        Where each module's lumped mass sits (structure).
+    q : sympy.Matrix
+        ``2n x 1`` configuration symbols ``[kappa_1, phi_1, ..., kappa_n, phi_n]``.
+    qd : sympy.Matrix
+        ``2n x 1`` velocity symbols.
+    tau : sympy.Matrix
+        ``2n x 1`` generalised force symbols.
+    params : sympy.Matrix
+        ``(9n + 1) x 1`` symbol vector, in the order of ``RobotParams.to_vector()``.
+    module_params : tuple of dict
+        Per module a dict name -> symbol (names ``r, l, m, k_psi, k_phi, J_psi, J_phi,
+        d_psi, d_phi``).
+    g : sympy.Symbol
+        The gravity symbol.
+    transforms : tuple of sympy.Matrix
+        ``T_1 .. T_n``, world pose (4x4) of the tip of each module.
+    mass_positions : tuple of sympy.Matrix
+        World position (3x1) of the lumped mass of each module.
+    T : sympy.Expr
+        Kinetic energy (scalar).
+    U : sympy.Expr
+        Potential energy (scalar).
+    M : sympy.Matrix
+        Mass matrix (Hessian of T in qd), ``2n x 2n``.
+    C : sympy.Matrix
+        Coriolis matrix (Christoffel), ``2n x 2n``.
+    N : sympy.Matrix
+        dU/dq, ``2n x 1``.
+    D : sympy.Matrix
+        Damping matrix (``D qd`` is the dissipative generalised force, with a minus sign).
+    Mdot : sympy.Matrix
+        ``dM/dt = sum_i dM/dq_i qd_i`` (for the skew-symmetry check of ``Mdot - 2C``).
     """
 
     n_modules: int
@@ -62,6 +86,7 @@ class ReferenceModel:
 
     @property
     def n_dof(self) -> int:
+        """Number of generalised coordinates, 2n."""
         return 2 * self.n_modules
 
     @property
@@ -80,7 +105,22 @@ def _rot_y(a: sp.Expr) -> sp.Matrix:
 
 
 def arc_position(kappa: sp.Expr, phi: sp.Expr, s: sp.Expr) -> sp.Matrix:
-    """Position of the backbone point at arc length ``s`` in the module base frame."""
+    """Position of the backbone point at arc length ``s`` in the module base frame.
+
+    Parameters
+    ----------
+    kappa : sympy.Expr
+        Curvature kappa [1/m] (nonzero: the closed form divides by it).
+    phi : sympy.Expr
+        Bending-plane angle phi [rad].
+    s : sympy.Expr
+        Arc length s [m] from the module base.
+
+    Returns
+    -------
+    sympy.Matrix
+        The position (3x1) [m].
+    """
     th = kappa * s
     return sp.Matrix(
         [
@@ -92,14 +132,46 @@ def arc_position(kappa: sp.Expr, phi: sp.Expr, s: sp.Expr) -> sp.Matrix:
 
 
 def module_transform(kappa: sp.Expr, phi: sp.Expr, length: sp.Expr) -> sp.Matrix:
-    """Homogeneous transform base -> tip of one constant-curvature module (closed form)."""
+    """Homogeneous transform base -> tip of one constant-curvature module.
+
+    Closed form: ``R = Rz(phi) Ry(kappa l) Rz(-phi)``, ``p`` = :func:`arc_position` at ``l``.
+
+    Parameters
+    ----------
+    kappa : sympy.Expr
+        Curvature kappa [1/m] (nonzero: the closed form divides by it).
+    phi : sympy.Expr
+        Bending-plane angle phi [rad].
+    length : sympy.Expr
+        Arc length l [m] of the module.
+
+    Returns
+    -------
+    sympy.Matrix
+        The transform (4x4).
+    """
     rot = _rot_z(phi) * _rot_y(kappa * length) * _rot_z(-phi)
     pos = arc_position(kappa, phi, length)
     return sp.Matrix(sp.BlockMatrix([[rot, pos], [sp.zeros(1, 3), sp.ones(1, 1)]]))
 
 
 def arc_centre_of_mass(kappa: sp.Expr, phi: sp.Expr, length: sp.Expr) -> sp.Matrix:
-    """Centre of mass of the arc in the module base frame, ``(1/l) int_0^l p(s) ds``."""
+    """Centre of mass of the arc in the module base frame, ``(1/l) int_0^l p(s) ds``.
+
+    Parameters
+    ----------
+    kappa : sympy.Expr
+        Curvature kappa [1/m] (nonzero: the closed form divides by it).
+    phi : sympy.Expr
+        Bending-plane angle phi [rad].
+    length : sympy.Expr
+        Arc length l [m] of the module.
+
+    Returns
+    -------
+    sympy.Matrix
+        The centre of mass (3x1) [m].
+    """
     s = sp.Symbol("s", positive=True)
     p_s = arc_position(kappa, phi, s)
     return sp.Matrix([sp.integrate(comp, (s, 0, length), conds="none") / length for comp in p_s])
@@ -121,11 +193,28 @@ def _make_symbols(n: int):
 
 # ---------------------------------------------------------------------------- derivation
 def derive(n_modules: int = 2, mass_location: str = "tip") -> ReferenceModel:
-    """Derive the model of ``n_modules`` modules (cached: the same object on every call).
+    """Derive the model of ``n_modules`` modules (cached).
 
-    ``mass_location`` is ``"tip"`` or ``"arc_com"``. No simplification is applied (n = 2 takes
+    The same object is returned on every call. No simplification is applied (n = 2 takes
     about 2 s, n = 3 about 15 s); the expressions contain ``1/kappa`` and are singular at
-    ``kappa = 0`` as written: use :func:`evaluate` for numbers.
+    ``kappa = 0`` as written: use :func:`~msrm_sym.reference.numeric.evaluate` for numbers.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n (in the range of ``check_module_count``).
+    mass_location : {"tip", "arc_com"}
+        Where each module's lumped mass sits.
+
+    Returns
+    -------
+    ReferenceModel
+        The symbolic model.
+
+    Raises
+    ------
+    ValueError
+        If ``n_modules`` is not an integer in range or ``mass_location`` is unknown.
     """
     if isinstance(n_modules, bool) or int(n_modules) != n_modules:
         raise ValueError(f"n_modules must be an integer >= 1, got {n_modules!r}")

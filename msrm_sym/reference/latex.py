@@ -38,12 +38,23 @@ def _nice_names(model: ReferenceModel) -> dict:
 
 @functools.cache
 def simplified_one_module(mass_location: str = "tip") -> dict[str, sp.Matrix]:
-    """``M``, ``N`` of one module, simplified, written in ``theta = kappa_1 l`` and ``l``.
+    """``M``, ``N`` of one module, simplified, in ``theta = kappa_1 l`` and ``l``.
 
     Returns a dict with ``"M"``, ``"N"`` (functions of ``THETA``, ``phi_1`` and the
     parameters), ``"M0"``, ``"N0"`` (their limits at ``theta -> 0``) and ``"model"``.
     Each entry is collected in the physical parameters; every coefficient is simplified with
     ``trigsimp`` after the substitution ``kappa_1 = theta / l``.
+
+    Parameters
+    ----------
+    mass_location : {"tip", "arc_com"}
+        Where the module's lumped mass sits.
+
+    Returns
+    -------
+    dict
+        ``"M"``, ``"N"``, ``"M0"``, ``"N0"`` (``sympy.Matrix``) and ``"model"`` (the
+        :class:`ReferenceModel`).
     """
     model = derive(1, mass_location)
     kappa, length = model.q[0], model.module_params[0]["l"]
@@ -70,7 +81,18 @@ def simplified_one_module(mass_location: str = "tip") -> dict[str, sp.Matrix]:
 
 
 def latex_one_module(mass_location: str = "tip") -> dict[str, str]:
-    """LaTeX of ``M``, ``N`` of one module and of their limits at ``theta = 0``."""
+    """LaTeX of ``M``, ``N`` of one module and of their limits at ``theta = 0``.
+
+    Parameters
+    ----------
+    mass_location : {"tip", "arc_com"}
+        Where the module's lumped mass sits.
+
+    Returns
+    -------
+    dict of str to str
+        LaTeX of ``"M"``, ``"N"``, ``"M0"`` and ``"N0"``.
+    """
     simple = simplified_one_module(mass_location)
     names = _nice_names(simple["model"])
     return {key: sp.latex(simple[key], symbol_names=names) for key in ("M", "N", "M0", "N0")}
@@ -81,10 +103,21 @@ END_MARK = "<!-- END GENERATED LATEX -->"
 
 
 def write_latex(path: str | Path = "docs/model.md") -> Path:
-    """Write the LaTeX of ``M`` and ``N`` of one module (both mass locations) to ``path``.
+    """Write the LaTeX of ``M`` and ``N`` of one module to ``path``.
 
-    When ``path`` exists and holds the BEGIN/END markers, only the text between them is
-    replaced (docs/model.md keeps its hand-written parts); otherwise the file is written whole.
+    Both mass locations are written. When ``path`` exists and holds the BEGIN/END markers, only
+    the text between them is replaced (docs/model.md keeps its hand-written parts); otherwise
+    the file is written whole.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The Markdown file; its parent directories are created.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
     """
     path = Path(path)
     lines = [

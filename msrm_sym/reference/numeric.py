@@ -118,6 +118,28 @@ def working_precision(model: ReferenceModel, q: Sequence, params: Sequence, dps:
     the positions), so ``5 |log10 theta|`` per module with ``|theta| < 1``, summed over the
     modules, plus a guard of 20 digits. (Measured: C loses about ``2.3 |log10 theta|`` digits
     when both modules of n = 2 are at the same small theta, so this is generous.)
+
+    Parameters
+    ----------
+    model : ReferenceModel
+        From :func:`~msrm_sym.reference.derivation.derive`.
+    q : sequence
+        Configuration (2n,), with no ``kappa`` exactly 0.
+    params : sequence
+        Parameter vector in the layout of ``RobotParams.to_vector()`` (``l`` of module i at
+        index ``9 i + 1``).
+    dps : int
+        Number of correct significant digits wanted.
+
+    Returns
+    -------
+    int
+        The working precision, decimal digits.
+
+    Raises
+    ------
+    ValueError
+        If a module's ``kappa`` is 0 (:func:`evaluate` replaces it first).
     """
     loss = 0.0
     with mpmath.workdps(30):
@@ -140,31 +162,49 @@ def evaluate(
     verify: bool = True,
     kappa_zero: str | None = None,
 ) -> dict:
-    """Evaluate the model at one state with ``dps`` significant decimal digits (mpmath).
+    """Evaluate the model at one state to ``dps`` significant decimal digits (mpmath).
 
     Parameters
     ----------
-    model: from :func:`derive`.
-    q, qd, tau: sequences of length 2n (floats taken with their exact binary value; strings
-        and ``mpmath.mpf`` are accepted too). ``qd`` and ``tau`` default to zero.
-    params: :class:`RobotParams` (default: Table 3 values for the model's structure) or a
+    model : ReferenceModel
+        From :func:`~msrm_sym.reference.derivation.derive`.
+    q, qd, tau : sequence
+        Sequences of length 2n (floats taken with their exact binary value; strings and
+        ``mpmath.mpf`` are accepted too). ``qd`` and ``tau`` default to zero.
+    params : RobotParams or sequence, optional
+        :class:`RobotParams` (default: Table 3 values for the model's structure) or a
         parameter vector in the layout of ``RobotParams.to_vector()``.
-    dps: number of correct significant digits wanted (relative to the norm of each quantity).
-    verify: evaluate at two working precisions and raise the precision until they agree to
-        ``dps + 5`` digits (norm-wise, every quantity); raises ``ArithmeticError`` if not
-        reached after 6 rounds.
+    dps : int
+        Number of correct significant digits wanted (relative to the norm of each quantity).
+    verify : bool
+        Evaluate at two working precisions and raise the precision until they agree to
+        ``dps + 5`` digits (norm-wise, every quantity).
+    kappa_zero : str, optional
+        Value (a decimal string) put in place of a ``kappa`` that is exactly 0 (default
+        ``10^-(dps + 10)``; see Notes).
 
-    Returns a dict of mpmath values (``mp.dps`` = ``dps`` for rounding): ``"tip_pose"`` (4x4),
-    ``"M"``, ``"C"``, ``"Mdot"`` (2n x 2n), ``"N"``, ``"qdd"`` (2n x 1), ``"T"``, ``"U"``
-    (mpf), plus ``"work_dps"``, the working precision of the returned numbers.
+    Returns
+    -------
+    dict
+        mpmath values (``mp.dps`` = ``dps`` for rounding): ``"tip_pose"`` (4x4), ``"M"``,
+        ``"C"``, ``"Mdot"`` (2n x 2n), ``"N"``, ``"qdd"`` (2n x 1), ``"T"``, ``"U"`` (mpf),
+        plus ``"work_dps"``, the working precision of the returned numbers.
 
-    Precision strategy
-    ------------------
-    The closed form cancels digits at small ``theta = kappa l`` (it is 0/0 at ``kappa = 0``).
-    All arithmetic therefore runs at a working precision raised by the digits that are lost,
-    ``5 |log10 theta|`` per module (see :func:`working_precision`), and, with ``verify``,
-    the result is checked against an evaluation at a higher precision (``+ 20 + work/4``
-    digits); precision is doubled until both agree to ``dps + 5`` digits.
+    Raises
+    ------
+    ArithmeticError
+        With ``verify``, if the two precisions do not agree after 6 rounds.
+    ValueError
+        If ``q``, ``qd``, ``tau`` or ``params`` has the wrong size, or ``params`` is for
+        another structure.
+
+    Notes
+    -----
+    Precision strategy. The closed form cancels digits at small ``theta = kappa l`` (it is 0/0
+    at ``kappa = 0``). All arithmetic therefore runs at a working precision raised by the
+    digits that are lost, ``5 |log10 theta|`` per module (see :func:`working_precision`), and,
+    with ``verify``, the result is checked against an evaluation at a higher precision
+    (``+ 20 + work/4`` digits); precision is doubled until both agree to ``dps + 5`` digits.
 
     ``kappa = 0`` exactly is replaced by ``kappa = 10^-(dps + 10)`` (the exact value
     ``kappa_zero`` if given, a decimal string). Every quantity is an analytic (entire) function
@@ -211,7 +251,18 @@ def evaluate(
 
 
 def to_float(result: dict) -> dict:
-    """Convert the mpmath values of :func:`evaluate` to float numpy arrays / floats."""
+    """Convert the mpmath values of :func:`evaluate` to float numpy arrays / floats.
+
+    Parameters
+    ----------
+    result : dict
+        The output of :func:`evaluate` (or any dict of mpmath matrices and numbers).
+
+    Returns
+    -------
+    dict
+        The same keys: a matrix as a float array (a column as 1-D), a number as a float.
+    """
     import numpy as np
 
     out = {}
@@ -236,13 +287,35 @@ def directional_derivatives(
     dps: int = 25,
     names: Sequence[str] = ("tip_pose", "M", "N", "qdd"),
 ) -> dict:
-    """Derivatives of order 1-3 of each quantity along ``q + t * direction`` at ``t = 0``.
+    """Derivatives of order 1-3 of quantities along ``q + t * direction`` at ``t = 0``.
 
     Central differences on :func:`evaluate`, with step ``h = 10^-dps`` and values evaluated to
     ``4 dps + 10`` digits, so the cancellation (3 dps digits at order 3) leaves ``dps + 10``
     digits and the truncation error is ``O(h^2) = 10^-(2 dps)`` relative to the natural scale
     (``direction`` of order one in units where the quantity changes by O(1) over ``t = 1``).
-    ``qd`` and ``tau`` are held fixed. Returns ``{name: [d1, d2, d3]}`` (mpmath values).
+    ``qd`` and ``tau`` are held fixed.
+
+    Parameters
+    ----------
+    model : ReferenceModel
+        From :func:`~msrm_sym.reference.derivation.derive`.
+    q : sequence
+        Configuration (2n,) at t = 0.
+    direction : sequence
+        Direction (2n,) in configuration space.
+    qd, tau : sequence, optional
+        Velocity and generalised force (2n,), held fixed (default zero).
+    params : RobotParams or sequence, optional
+        As in :func:`evaluate`.
+    dps : int
+        The step is ``h = 10^-dps``.
+    names : sequence of str
+        Quantities to differentiate, names of :data:`OUTPUT_NAMES`.
+
+    Returns
+    -------
+    dict
+        ``{name: [d1, d2, d3]}`` (mpmath values).
     """
     n2 = model.n_dof
     qv = _vector(q, n2, "q")

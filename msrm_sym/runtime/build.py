@@ -100,9 +100,11 @@ def _native_target(compiler: str) -> str:
 
 
 def host_cflags() -> tuple[str, ...]:
-    """The compiler flags of a build on this machine: :data:`HOST_CFLAGS`, plus
-    :data:`NATIVE_CFLAGS` unless ``$MSRM_PORTABLE_BUILD`` is set or no compiler that accepts
-    them is found (then the portable flags: a missing compiler is reported when compiling).
+    """The compiler flags of a build on this machine.
+
+    :data:`HOST_CFLAGS`, plus :data:`NATIVE_CFLAGS` unless ``$MSRM_PORTABLE_BUILD`` is set
+    or no compiler that accepts them is found (then the portable flags: a missing compiler
+    is reported when compiling).
 
     Returns
     -------
@@ -231,8 +233,9 @@ def _compile(generated: Path, out: Path, cflags: tuple[str, ...]) -> None:
 
 
 def build_library(generated: str | Path | None = None) -> Path:
-    """The compiled host library of ``generated``, compiling it first when no trusted copy
-    exists (shipped with the package or in the cache).
+    """The compiled host library of ``generated``, compiled first when needed.
+
+    It is compiled when no trusted copy exists (shipped with the package or in the cache).
 
     Parameters
     ----------
@@ -248,6 +251,10 @@ def build_library(generated: str | Path | None = None) -> Path:
     ------
     CompilerNotFoundError
         When the library has to be compiled and no C compiler is found.
+    FileNotFoundError
+        When the library has to be compiled and ``host/`` holds no C source.
+    RuntimeError
+        When compiling fails.
     """
     generated = generated_dir() if generated is None else Path(generated)
     # The portable library a wheel ships is used as it is; a build here uses host_cflags().

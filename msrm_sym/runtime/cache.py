@@ -51,12 +51,14 @@ RECORD_NAME = "entry.json"
 
 
 class CacheEntryWarning(UserWarning):
-    """A cache entry (or a library shipped with the package) failed its check and is rebuilt."""
+    """A cache entry (or a shipped library) failed its check and is rebuilt."""
 
 
 class UnsafeCacheError(RuntimeError):
-    """The cache directory (or its key) can be written by others than its owner: nothing is
-    loaded from it, since a planted library could then run in this process."""
+    """The cache directory (or its key) can be written by others than its owner.
+
+    Nothing is loaded from it, since a planted library could then run in this process.
+    """
 
 
 #: The directory of the cache key, in the cache root.
@@ -129,6 +131,18 @@ def _apply_umask(root: Path) -> None:
 
 
 def sha256_file(path: Path) -> str:
+    """SHA-256 of a file's content, read in 1 MiB blocks.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file.
+
+    Returns
+    -------
+    str
+        The hex digest (64 characters).
+    """
     digest = hashlib.sha256()
     with open(path, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):
@@ -154,9 +168,28 @@ def _private(path: Path, what: str) -> None:
 
 
 def cache_key(root: Path) -> bytes:
-    """This user's key of the cache at ``root`` (created on first use): 32 random bytes in
-    ``root/.trust/key``, the file 0600 and its directory 0700, both the user's; the root
-    must not be writable by others (UnsafeCacheError)."""
+    """This user's key of the cache at ``root``, created on first use.
+
+    32 random bytes in ``root/.trust/key``, the file 0600 and its directory 0700, both the
+    user's; the root must not be writable by others (UnsafeCacheError).
+
+    Parameters
+    ----------
+    root : pathlib.Path
+        The cache root.
+
+    Returns
+    -------
+    bytes
+        The key, 32 bytes.
+
+    Raises
+    ------
+    UnsafeCacheError
+        When the root, the key directory or the key is a symbolic link, another user's,
+        writable by others (the key and its directory: not private), or the key is not
+        32 bytes.
+    """
     _private(root, "the cache directory")
     trust = root / TRUST_DIR
     try:
@@ -194,8 +227,17 @@ def _signature(files: dict, key: bytes) -> str:
 
 
 def record_entry(directory: Path, key: bytes | None = None) -> None:
-    """Write ``entry.json`` with the hash of every file below ``directory`` and, with
-    ``key``, its signature (module doc)."""
+    """Write ``entry.json`` with the hash of every file below ``directory``.
+
+    With ``key``, the record also carries its signature (module doc).
+
+    Parameters
+    ----------
+    directory : pathlib.Path
+        The entry directory.
+    key : bytes, optional
+        The cache key (:func:`cache_key`) to sign the record with; unsigned when None.
+    """
     files = {
         p.relative_to(directory).as_posix(): sha256_file(p)
         for p in sorted(directory.rglob("*"))
@@ -208,8 +250,24 @@ def record_entry(directory: Path, key: bytes | None = None) -> None:
 
 
 def entry_problem(directory: Path, key: bytes | None = None) -> str | None:
-    """Why ``directory`` is not a trustworthy entry, or None when every recorded file is
-    there with its recorded content and, with ``key``, the record is signed with it."""
+    """Why ``directory`` is not a trustworthy entry, or None when it is.
+
+    None when every recorded file is there with its recorded content and, with ``key``,
+    the record is signed with it.
+
+    Parameters
+    ----------
+    directory : pathlib.Path
+        The entry directory.
+    key : bytes, optional
+        The cache key the record must be signed with; the signature is not checked when
+        None.
+
+    Returns
+    -------
+    str or None
+        The problem, as a phrase (e.g. ``"libmsrm.so is missing"``), or None.
+    """
     record = directory / RECORD_NAME
     try:
         data = json.loads(record.read_text())
@@ -339,6 +397,11 @@ def _size(path: Path) -> int:
 def cache_entries(root: Path | None = None) -> list[dict]:
     """Every entry of the cache (:func:`cache_dir` unless ``root``), sorted by name.
 
+    Parameters
+    ----------
+    root : pathlib.Path, optional
+        The cache root; :func:`cache_dir` when None.
+
     Returns
     -------
     list of dict
@@ -366,9 +429,23 @@ def cache_entries(root: Path | None = None) -> list[dict]:
 
 
 def clear_cache(kinds: set[str] | None = None, root: Path | None = None) -> tuple[int, int]:
-    """Remove the cache's entries (of ``kinds`` only, name prefixes of :data:`ENTRY_KINDS` or
-    ``"partial"``; None: all), keeping this user's key; (entries removed, bytes freed).
-    Everything removed is rebuilt on its next use."""
+    """Remove the cache's entries, keeping this user's key.
+
+    Of ``kinds`` only, name prefixes of :data:`ENTRY_KINDS` or ``"partial"``; None: all.
+    Everything removed is rebuilt on its next use.
+
+    Parameters
+    ----------
+    kinds : set of str, optional
+        The kinds to remove; every entry when None.
+    root : pathlib.Path, optional
+        The cache root; :func:`cache_dir` when None.
+
+    Returns
+    -------
+    tuple of int
+        (entries removed, bytes freed).
+    """
     removed = freed = 0
     for entry in cache_entries(root):
         if kinds is not None and entry["kind"] not in kinds:

@@ -27,6 +27,18 @@ from .handle import CompiledSpec, FunctionHandle, check_library_function
 
 
 def manifest_ports(entries: list[dict]) -> tuple[Port, ...]:
+    """The ports of a manifest's ``inputs`` or ``outputs`` list.
+
+    Parameters
+    ----------
+    entries : list of dict
+        Manifest entries, each with ``name``, ``shape`` and ``unit``.
+
+    Returns
+    -------
+    tuple of Port
+        One port per entry, in order, with an empty description.
+    """
     return tuple(Port(e["name"], tuple(e["shape"]), e["unit"], "") for e in entries)
 
 
@@ -102,13 +114,6 @@ class CompiledModel(_FastMethods, ModelBase):
     concurrent calls are safe and nothing a user does with a handle from ``handle()`` can
     change their results. ``handle(name)`` gives the caller a handle of their own.
 
-    Raises
-    ------
-    LibraryMismatchError
-        At construction, when the library's own metadata (``<f>_n_in``, ``<f>_n_out``,
-        ``<f>_sparsity_in/out``, ``<f>_work``, also of the ``<f>_batch`` functions) does not
-        match the manifest (e.g. an edited ``batch_size`` or ``sz_w``).
-
     Made by :func:`msrm_sym.runtime.loader.load`, which finds (or builds) the library for a
     structure.
 
@@ -120,6 +125,13 @@ class CompiledModel(_FastMethods, ModelBase):
         The compiled host library (verified against its recorded hash).
     manifest : dict
         The generated directory's manifest (functions, ports, work sizes).
+
+    Raises
+    ------
+    LibraryMismatchError
+        At construction, when the library's own metadata (``<f>_n_in``, ``<f>_n_out``,
+        ``<f>_sparsity_in/out``, ``<f>_work``, also of the ``<f>_batch`` functions) does not
+        match the manifest (e.g. an edited ``batch_size`` or ``sz_w``).
     """
 
     def __init__(self, params: RobotParams, library: Path, manifest: dict):
@@ -162,6 +174,11 @@ class CompiledModel(_FastMethods, ModelBase):
             A key of ``specs``.
         batch : bool
             False: one item. True: the ``<f>_batch`` function over ``batch_size`` items.
+
+        Returns
+        -------
+        FunctionHandle
+            The new handle.
         """
         spec = self.spec(name)
         fill = {p.name: self._param_vector for p in spec.inputs
@@ -170,9 +187,10 @@ class CompiledModel(_FastMethods, ModelBase):
                               fill)
 
     def prefetch(self, *names: str) -> None:
-        """Build ``names`` ahead of their first call where that is deferred (nothing here: all
-        functions are compiled; ``runtime.ondemand.OnDemandModel`` compiles them beside
-        other work).
+        """Build ``names`` ahead of their first call where that is deferred.
+
+        Nothing here: all functions are compiled; ``runtime.ondemand.OnDemandModel``
+        compiles them beside other work.
 
         Parameters
         ----------
@@ -218,6 +236,36 @@ class CompiledModel(_FastMethods, ModelBase):
         this thread's private buffers, and one reduction over all inputs and outputs checks
         finiteness. Anything else (lists, other dtypes, stacks, wrong shapes) goes through
         the general checks of ``ModelBase.call``, with the same results and errors.
+
+        Parameters
+        ----------
+        name : str
+            The function, a key of ``specs``.
+        *args : array_like
+            Its inputs but ``params``, in order; each single or a stack (N, ...) of the same N.
+        params : array_like, optional
+            A parameter vector (params.py layout), or a stack of them, replacing the model's
+            own for this call; None (default): the model's.
+        check : bool, optional
+            Refuse non-finite arguments and results (ValueError). Default True; shapes are
+            always checked.
+
+        Returns
+        -------
+        float, numpy.ndarray or tuple
+            The output (a float for a scalar one), or a tuple of the outputs.
+
+        Raises
+        ------
+        KeyError
+            For an unknown function.
+        TypeError
+            For a function without a trailing ``params`` input, or a wrong argument count.
+        ValueError
+            For a bad argument, stacks of different lengths, or (with ``check``) a
+            non-finite argument or result.
+        RuntimeError
+            When the C function returns an error.
         """
         try:
             slot = self._local.calls[name]

@@ -54,9 +54,10 @@ def _fast_arguments(base_method) -> list[str] | None:
 
 
 def fast_method(model, name: str, slot_type, extension: bool = True):
-    """The fast single-state method ``name`` of ``model`` (module doc), or None when the
-    function or the method does not have the plain form (trailing ``params`` input; a method
-    of the same name taking one positional argument per other input).
+    """The fast single-state method ``name`` of ``model`` (module doc), or None.
+
+    None when the function or the method does not have the plain form (trailing ``params``
+    input; a method of the same name taking one positional argument per other input).
 
     Parameters
     ----------
@@ -146,9 +147,11 @@ def _ctypes_method(model, name: str, base, names: list[str], slot_type):
 
 
 class FastMethod:
-    """Class attribute standing for a ``ModelBase`` method in ``CompiledModel``: the first
-    access on a model builds its fast method (:func:`fast_method`; the class's method where
-    none applies) and keeps it in the instance, where later look-ups find it directly.
+    """Class attribute standing for a ``ModelBase`` method in ``CompiledModel``.
+
+    The first access on a model builds its fast method (:func:`fast_method`; the class's
+    method where none applies) and keeps it in the instance, where later look-ups find it
+    directly.
 
     Parameters
     ----------
@@ -171,7 +174,23 @@ class FastMethod:
 
 
 def fast_methods(base_class, slot_type) -> dict:
-    """``{name: FastMethod}`` for every method of ``base_class`` of the plain form."""
+    """``{name: FastMethod}`` for every method of ``base_class`` of the plain form.
+
+    The plain form: ``(self, a, b, ..., *, params=None, check=True)``, not marked
+    ``fast_path = False``, its name without a leading underscore.
+
+    Parameters
+    ----------
+    base_class : type
+        The class whose methods are wrapped (``ModelBase``).
+    slot_type : type
+        ``compiled._MethodCall``.
+
+    Returns
+    -------
+    dict of str to FastMethod
+        The class attributes of the fast-method base class.
+    """
     out = {}
     for name, member in vars(base_class).items():
         if inspect.isfunction(member) and not name.startswith("_") and getattr(

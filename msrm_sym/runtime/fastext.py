@@ -9,8 +9,9 @@ the C (benchmarks/bench_micro.py).
 
 The extension is built like the model library (same compiler, ``$CC`` first) against this
 interpreter's headers and numpy's, in the cache entry ``fastcall-<hash>`` (hash of the source,
-the interpreter's ABI tag, the numpy version and the flags), so an installed wheel needs
-nothing new: it carries ``_fastcall.c`` and builds it on first use like any cache entry.
+the interpreter's ABI tag and version, the numpy version, the compiler and the flags), so an
+installed wheel needs nothing new: it carries ``_fastcall.c`` and builds it on first use like
+any cache entry.
 Where it cannot be built (no compiler, no ``Python.h``) or ``$MSRM_NO_FAST_EXTENSION`` is set,
 :func:`extension` returns None with the reason (:func:`unavailable_reason`) and the methods
 use the ctypes path of ``runtime/fastcall.py``, with the same results.
@@ -88,8 +89,10 @@ def _load() -> ModuleType:
 
 
 def extension() -> ModuleType | None:
-    """The loaded extension module, building it on the first call; None where it cannot be
-    built or is disabled (then :func:`unavailable_reason` says why; not retried).
+    """The loaded extension module, built on the first call; None where it cannot be.
+
+    None where it cannot be built or is disabled (then :func:`unavailable_reason` says why;
+    not retried).
 
     Returns
     -------

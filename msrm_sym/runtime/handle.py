@@ -34,7 +34,27 @@ _WORK_KEYS = ("sz_arg", "sz_res", "sz_iw", "sz_w")
 
 @dataclasses.dataclass(frozen=True)
 class CompiledSpec:
-    """What the runtime knows of a generated function (from the manifest)."""
+    """What the runtime knows of a generated function (from the manifest).
+
+    Parameters
+    ----------
+    name : str
+        The function's name (a key of the manifest's ``functions``).
+    inputs : tuple of Port
+        Its inputs, in order.
+    outputs : tuple of Port
+        Its outputs, in order.
+    symbol : str
+        The C symbol of the single-item function in the library.
+    work : dict
+        Its work sizes ``sz_arg``, ``sz_res``, ``sz_iw``, ``sz_w`` (int each).
+    batch_symbol : str
+        The C symbol of the ``<f>_batch`` function.
+    batch_work : dict
+        The batch function's work sizes, same keys.
+    description : str, optional
+        What the function computes.
+    """
 
     name: str
     inputs: tuple[Port, ...]
@@ -58,9 +78,11 @@ class UnknownPortError(KeyError, IndexError):
 
 
 class LibraryMismatchError(RuntimeError):
-    """The compiled library does not match the manifest (or spec) that describes it: an
-    edited ``manifest.json``, or a library from another generation. Rebuild it (``make
-    codegen``, or delete the cache entry) rather than calling it."""
+    """The compiled library does not match the manifest (or spec) that describes it.
+
+    An edited ``manifest.json``, or a library from another generation. Rebuild it (``make
+    codegen``, or delete the cache entry) rather than calling it.
+    """
 
 
 def _port_list(ports: tuple[Port, ...]) -> str:
@@ -76,6 +98,31 @@ def check_library_function(
     (for a batch function of ``batch`` items: columns times ``batch``); each work size of the
     spec must be at least what the library needs (the manifest may state CasADi's larger
     interpreter figure). Returns the library's own work sizes. Raises LibraryMismatchError.
+
+    Parameters
+    ----------
+    lib : ctypes.CDLL
+        The loaded library.
+    symbol : str
+        The C function to check (``spec.symbol`` or ``spec.batch_symbol``).
+    spec : CompiledSpec
+        The function's ports.
+    work : dict
+        The work sizes the caller will allocate (``sz_arg``, ``sz_res``, ``sz_iw``,
+        ``sz_w``).
+    batch : int or None
+        None for the single-item function, else the batch function's number of items.
+
+    Returns
+    -------
+    dict of str to int
+        The library's own work sizes, same keys.
+
+    Raises
+    ------
+    LibraryMismatchError
+        When the library does not export ``symbol`` or its metadata, the port counts or
+        dense shapes differ, or a work size of ``work`` is smaller than the library's.
     """
     where = f"{symbol} in {getattr(lib, '_name', 'the library')}"
     try:
@@ -129,12 +176,23 @@ def check_library_function(
 
 
 class PortViews:
-    """The user-shaped arrays of a handle's inputs (or outputs), by name or by position.
+    """The user-shaped arrays of a handle's inputs (or outputs), by name or position.
 
     ``views["q"]`` or ``views[0]``: the array the C function reads (writes); fill it in
     place (``views["q"][:] = q``). Names are resolved once, so a lookup is one dict access.
     An unknown name or a position outside ``0 .. len - 1`` (negative ones included) raises
     ``UnknownPortError``. Iterating yields the arrays in port order; ``keys()`` the names.
+
+    Parameters
+    ----------
+    function : str
+        The function's name, for the error messages.
+    kind : str
+        ``"input"`` or ``"output"``.
+    ports : tuple of Port
+        The ports, in order.
+    views : list of numpy.ndarray
+        Their user-shaped arrays, in the same order.
     """
 
     __slots__ = ("_function", "_kind", "_ports", "_position", "_views")
@@ -146,7 +204,25 @@ class PortViews:
         self._views = views
 
     def position(self, key: str | int) -> int:
-        """The position of port ``key`` (a name, or a position checked to be in range)."""
+        """The position of port ``key`` (a name, or a position checked to be in range).
+
+        Parameters
+        ----------
+        key : str or int
+            A port name, or a position 0 .. len - 1.
+
+        Returns
+        -------
+        int
+            The position.
+
+        Raises
+        ------
+        UnknownPortError
+            For an unknown name or a position out of range.
+        TypeError
+            For a key that is neither a name nor an integer.
+        """
         if isinstance(key, str):
             try:
                 return self._position[key]
@@ -187,10 +263,18 @@ class PortViews:
         return tuple(self._position)
 
     def items(self) -> list[tuple[str, np.ndarray]]:
+        """The (name, array) pairs in port order.
+
+        Returns
+        -------
+        list of tuple of (str, numpy.ndarray)
+            One pair per port.
+        """
         return list(zip(self._position, self._views))
 
     @property
     def ports(self) -> tuple[Port, ...]:
+        """The ports, in order."""
         return self._ports
 
     def __repr__(self) -> str:
@@ -217,7 +301,7 @@ def _views_of(block: np.ndarray, offset: int, port: Port, batch: int | None):
 
 
 class FunctionHandle:
-    """One generated function with buffers of its own: the low-overhead path for hot loops.
+    """One generated function with its own buffers: a low-overhead path for hot loops.
 
     Fill the inputs in place through their user-shaped views (``h["q"][:] = q``), call the
     handle, read the outputs (``h["qdd"]``, overwritten by the next call). The generated
@@ -240,6 +324,13 @@ class FunctionHandle:
     fill : mapping of str to array_like, optional
         Initial values of inputs by name (e.g. ``{"params": model.param_vector}``; a single
         item is broadcast over a batch). Every other input starts at zero.
+
+    Raises
+    ------
+    ValueError
+        When input or output names are not unique, or a ``fill`` value has a wrong shape.
+    LibraryMismatchError
+        When the library does not match ``spec`` (:func:`check_library_function`).
     """
 
     def __init__(self, lib: ctypes.CDLL, spec: CompiledSpec, batch: int | None,
@@ -294,9 +385,11 @@ class FunctionHandle:
             raise RuntimeError(f"{self.symbol} returned an error")
 
     def caller(self) -> Callable[[], None]:
-        """A zero-argument callable that does what calling the handle does, one C call of the
-        fast-call extension (runtime/fastext.py; ~0.1 us against ctypes' ~0.7 us) where it is
-        built, else the handle itself: for loops that call a handle thousands of times.
+        """A zero-argument callable that does what calling the handle does.
+
+        One C call of the fast-call extension (runtime/fastext.py; ~0.1 us against ctypes'
+        ~0.7 us) where it is built, else the handle itself: for loops that call a handle
+        thousands of times.
 
         Returns
         -------
@@ -333,9 +426,26 @@ class FunctionHandle:
                 f"{', '.join(self.outputs.keys())}") from None
 
     def set(self, name: str | int, value) -> None:
-        """Copy ``value`` into input ``name``: the port's shape (a batch handle also takes a
-        stack of ``batch`` items, or one item for all). Values are not checked for
-        finiteness: a handle is the unchecked fast path. Raises ValueError."""
+        """Copy ``value`` into input ``name``.
+
+        ``value`` has the port's shape (a batch handle also takes a stack of ``batch``
+        items, or one item for all). Values are not checked for finiteness: a handle is the
+        unchecked fast path. Raises ValueError.
+
+        Parameters
+        ----------
+        name : str or int
+            The input's name or position.
+        value : array_like
+            Real values of the port's shape, or for a batch handle (batch, *port shape).
+
+        Raises
+        ------
+        ValueError
+            For a complex value or a wrong shape.
+        UnknownPortError
+            For an unknown input.
+        """
         view = self.inputs[name]
         port = self.inputs.ports[self.inputs.position(name)]
         if np.iscomplexobj(value):
@@ -348,21 +458,55 @@ class FunctionHandle:
         view[...] = arr
 
     def bind(self, name: str | int, array: np.ndarray) -> None:
-        """Make input ``name`` read directly from ``array`` (zero copy), e.g. another handle's
-        output view: every later call reads its current values. The handle keeps a reference.
+        """Make input ``name`` read directly from ``array`` (zero copy).
+
+        E.g. another handle's output view: every later call reads its current values. The
+        handle keeps a reference.
 
         ``array`` must be float64 with the input's view shape (``h.inputs[name].shape``) and
         lie in memory the way C reads it: contiguous for a vector or scalar; for a matrix
         (r, c), column by column, as ``np.asfortranarray`` gives (or the ``.T`` of a
         C-ordered (c, r) array), because CasADi's C is column-major. A C-ordered (r, c)
         matrix would be read transposed, so it is refused. Raises ValueError.
+
+        Parameters
+        ----------
+        name : str or int
+            The input's name or position.
+        array : numpy.ndarray
+            float64, of the input's view shape, in C's memory layout.
+
+        Raises
+        ------
+        ValueError
+            For another dtype or shape, or a layout C would not read as the view.
+        UnknownPortError
+            For an unknown input.
         """
         self._bind(name, array, output=False)
 
     def bind_output(self, name: str | int, array: np.ndarray) -> None:
-        """Make output ``name`` be written directly into ``array`` (zero copy), e.g. the rows
-        of a larger result: every later call writes there. Same rules as :meth:`bind`
-        (float64, the output's view shape, the memory layout C writes). Raises ValueError."""
+        """Make output ``name`` be written directly into ``array`` (zero copy).
+
+        E.g. the rows of a larger result: every later call writes there. Same rules as
+        :meth:`bind` (float64, the output's view shape, the memory layout C writes). Raises
+        ValueError.
+
+        Parameters
+        ----------
+        name : str or int
+            The output's name or position.
+        array : numpy.ndarray
+            Writeable float64, of the output's view shape, in C's memory layout.
+
+        Raises
+        ------
+        ValueError
+            For another dtype or shape, a read-only array, or a layout C would not write as
+            the view.
+        UnknownPortError
+            For an unknown output.
+        """
         self._bind(name, array, output=True)
 
     def _bind(self, name: str | int, array: np.ndarray, output: bool) -> None:
@@ -394,5 +538,13 @@ class FunctionHandle:
         pointers[k] = array.ctypes.data
 
     def bind_input(self, k: str | int, array: np.ndarray) -> None:
-        """``bind`` by position or name (the positional form predates names)."""
+        """``bind`` by position or name (the positional form predates names).
+
+        Parameters
+        ----------
+        k : str or int
+            The input's position or name.
+        array : numpy.ndarray
+            As for :meth:`bind`.
+        """
         self.bind(k, array)

@@ -33,8 +33,10 @@ ALLOW_REGENERATE_ENV = "MSRM_SYM_ALLOW_REGENERATE"
 
 
 class StaleGeneratedError(RuntimeError):
-    """The checkout's committed generated/ does not match its symbolic sources: the runtime
-    loads what is built and does not regenerate it behind the user's back."""
+    """The checkout's committed generated/ does not match its symbolic sources.
+
+    The runtime loads what is built and does not regenerate it behind the user's back.
+    """
 
 
 def _committed_problem(manifest: dict | None, directory: Path = GENERATED_DIR) -> str | None:
@@ -51,7 +53,9 @@ def _committed_problem(manifest: dict | None, directory: Path = GENERATED_DIR) -
 
 
 def generated_dir_for(structure: Structure, allow_regenerate: bool = False) -> Path:
-    """The committed generated directory when it is intact and matches ``structure`` and the
+    """The generated directory of ``structure``: the committed one or a cache copy.
+
+    The committed generated directory when it is intact and matches ``structure`` and the
     current sources, else a generated copy in the cache (generated on first use, with a
     one-line message; a damaged cache copy is regenerated with a warning).
 
@@ -59,6 +63,26 @@ def generated_dir_for(structure: Structure, allow_regenerate: bool = False) -> P
     :class:`StaleGeneratedError` naming ``make codegen``, unless ``allow_regenerate`` or
     ``$MSRM_SYM_ALLOW_REGENERATE=1`` (then it warns and uses the cache's copy); an installed
     package whose C does not match (another CasADi, a damaged file) warns and regenerates.
+
+    Parameters
+    ----------
+    structure : Structure
+        Module count, mass location and chart of the model.
+    allow_regenerate : bool, optional
+        In a development checkout with an out-of-date generated/, use a copy generated
+        into the cache (with a warning) instead of raising.
+
+    Returns
+    -------
+    pathlib.Path
+        The generated directory (``manifest.json``, ``host/``, ``float/``, ...).
+
+    Raises
+    ------
+    StaleGeneratedError
+        When a checkout's generated/ is out of date and regenerating is not allowed.
+    CompilerNotFoundError
+        When a copy has to be generated and no C compiler is found.
     """
     wanted = source_hash(structure)
     chart = structure.parametrisation
@@ -107,9 +131,21 @@ _MEASURED_BUILD_S = {1: 2.0, 2: 4.3, 3: 14.0, 4: 45.0, 5: 127.0}
 
 
 def build_time_estimate(n_modules: int) -> str:
-    """How long the one-time build of an ``n_modules`` structure takes, as a phrase for the
-    message printed before it starts: measured up to 5 modules, then
-    extrapolated at 3x per module."""
+    """How long the one-time build of an ``n_modules`` structure takes, as a phrase.
+
+    The phrase is for the message printed before the build starts: measured up to 5
+    modules, then extrapolated at 3x per module.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    str
+        E.g. ``"about 4 s on a 2-core machine"`` or ``"about 2 min on a 2-core machine"``.
+    """
     seconds = _MEASURED_BUILD_S.get(n_modules)
     if seconds is None:
         seconds = _MEASURED_BUILD_S[5] * 3.0 ** (n_modules - 5)

@@ -136,8 +136,10 @@ def _generate_function(structure: Structure, name: str, out: Path) -> None:
 
 
 def function_entry(structure: Structure, name: str) -> Path:
-    """The cache entry ``fn-<hash>`` of one function: its C source and header under ``host``
-    (the function and its batch map) and ``manifest.json``; generated when absent.
+    """The cache entry ``fn-<hash>`` of one function, generated when absent.
+
+    It holds the function's C source and header under ``host`` (the function and its batch
+    map) and ``manifest.json``.
 
     Parameters
     ----------
@@ -157,7 +159,9 @@ def function_entry(structure: Structure, name: str) -> Path:
 
 
 class OnDemandModel(CompiledModel):
-    """A :class:`~msrm_sym.runtime.compiled.CompiledModel` whose functions are each generated
+    """A compiled model whose functions are each generated and compiled on first call.
+
+    A :class:`~msrm_sym.runtime.compiled.CompiledModel` whose functions are each generated
     and compiled on their first call (module docstring); same methods, same results.
 
     Made by :func:`msrm_sym.load` for any structure but the committed one. ``library_path``
@@ -187,14 +191,21 @@ class OnDemandModel(CompiledModel):
         ModelBase.__init__(self, params, specs)
 
     def prefetch(self, *names: str) -> None:
-        """Generate ``names`` now and compile them in a background thread, so that their
-        compiler runs beside other work (``simulate`` builds ``initial_state`` while it
-        generates and compiles the simulation library); the first call waits for it.
+        """Generate ``names`` now and compile them in a background thread.
+
+        Their compiler then runs beside other work (``simulate`` builds ``initial_state``
+        while it generates and compiles the simulation library); the first call waits for
+        it.
 
         Parameters
         ----------
         *names : str
             Function names (unknown ones are a KeyError).
+
+        Raises
+        ------
+        KeyError
+            For an unknown function name.
         """
         for name in names:
             if name not in self.specs:

@@ -111,8 +111,9 @@ def velocity_in_chart(q, qd, source: str, target: str) -> np.ndarray:
 
 
 def curvature(q, chart: str) -> np.ndarray:
-    """The curvature of every module, the paper chart's kappa, from configurations of
-    ``chart``.
+    """The curvature of every module (the paper chart's kappa) from configurations.
+
+    The configurations ``q`` are in the chart ``chart``.
 
     Parameters
     ----------

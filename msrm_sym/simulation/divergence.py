@@ -45,9 +45,12 @@ FORCE_LIMIT_FACTOR = 1000.0
 
 
 class SimulationDiverged(RuntimeError):
-    """A run left the valid region (module doc): which coordinate, its value and the limit.
+    """A run left the valid region (module doc): the value that left and its limit.
 
-    Attributes
+    The parameters are kept as attributes of the same names (``t`` and ``value`` as float,
+    ``state`` as a float array, ``index`` as int).
+
+    Parameters
     ----------
     t : float
         Time [s] of the first state outside the region.
@@ -60,10 +63,13 @@ class SimulationDiverged(RuntimeError):
         Index of that value in its vector (``q``, ``qd``, ``tau_c``, ... ; 0-based).
     value : float
         Its value (nan or inf when non-finite).
-    limit : float or None
-        The bound it crossed; None when the value is non-finite.
-    limit_name : str or None
+    limit : float or None, optional
+        The bound it crossed; None (default) when the value is non-finite.
+    limit_name : str or None, optional
         The scenario key of that bound (``"phi_limit"``, ...); None when non-finite.
+
+    Attributes
+    ----------
     reason : str
         One line: what left and why.
     """
@@ -108,8 +114,23 @@ LIMIT_KEYS: tuple[str, ...] = ("kappa_limit", "phi_limit", "kappa_rate_limit",
 
 
 def coordinate_name(index: int, rate: bool = False, chart: str = "kappa_phi") -> str:
-    """Name of q[index] (``"kappa_1"``, ``"phi_1"``; curvature vector ``"kappa_x_1"``, ...)
-    or of qd[index] with ``rate``."""
+    """Name of the coordinate q[index], or of the rate qd[index].
+
+    Parameters
+    ----------
+    index : int
+        0-based index into q (or qd), shape (2n,).
+    rate : bool, optional
+        Name the rate qd[index] (``"kappa_dot_1"``) instead of q[index]. Default False.
+    chart : {"kappa_phi", "curvature_vector"}, optional
+        The chart of q. Default ``"kappa_phi"``.
+
+    Returns
+    -------
+    str
+        ``"kappa_1"``, ``"phi_1"``, ... (kappa_phi) or ``"kappa_x_1"``, ``"kappa_y_1"``, ...
+        (curvature_vector); module numbers 1-based.
+    """
     if chart == "curvature_vector":
         return f"{_CV_NAMES[index % 2][1 if rate else 0]}_{index // 2 + 1}"
     entry = _COORDINATES[index % 2]
@@ -165,8 +186,21 @@ def _bounds(n: int, chart: str) -> _Bounds:
 
 
 def bounded_columns(n_modules: int) -> np.ndarray:
-    """The record columns (plant.record_layout) of the bounded signals (SIGNALS order: q,
-    qd, q_r, qd_r, tau_c, r, tau_hat_e, Dhat; 2n each), shape (16 n,)."""
+    """The record columns of the bounded signals, shape (16 n,).
+
+    Columns of a record (``control.closed_loop.record_layout``), in SIGNALS order: q, qd,
+    q_r, qd_r, tau_c, r, tau_hat_e, Dhat; 2n each.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    numpy.ndarray
+        Integer column indices, shape (16 n,).
+    """
     return _bounds(n_modules, "kappa_phi").columns
 
 
@@ -178,8 +212,9 @@ def _values(b: _Bounds, magnitudes: np.ndarray) -> np.ndarray:
 
 
 def limit_value(sc, key: str) -> float:
-    """The value of limit ``key`` (LIMIT_KEYS) of scenario ``sc``; ``force_limit`` and
-    ``adaptation_limit`` given as None are derived:
+    """The value of the limit ``key`` of scenario ``sc``, derived where it is None.
+
+    ``force_limit`` and ``adaptation_limit`` given as None are derived:
 
     * force_limit = FORCE_LIMIT_FACTOR x the largest elastic generalized force of a module
       at the limits, k_psi l^2 kappa_limit [N m^2] (the theta = kappa l spring) and, in
@@ -187,6 +222,18 @@ def limit_value(sc, key: str) -> float:
     * adaptation_limit, Dhat in acceleration units: the acceleration that takes a coordinate
       from rest past its rate limit in one period, max rate limit / period; in torque units
       (``adaptation = "torque"``): force_limit.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario (its limits, robot, chart, adaptation and period).
+    key : str
+        One of LIMIT_KEYS.
+
+    Returns
+    -------
+    float
+        The limit, in the units of the bounded value (module doc).
     """
     value = getattr(sc, key)
     if value is not None:
@@ -205,7 +252,20 @@ def limit_value(sc, key: str) -> float:
 
 
 def limits(sc) -> np.ndarray:
-    """The limits (m,) of the bounded values, in the order of :func:`bounds_from_largest`."""
+    """The limits (m,) of the bounded values.
+
+    In the order of :func:`bounds_from_largest`.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario (its limits, number of modules and chart).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (m,): the :func:`limit_value` of each bounded value.
+    """
     by_key = {key: limit_value(sc, key) for key in LIMIT_KEYS}
     return np.array([by_key[k] for k in _bounds(sc.n_modules, sc.parametrisation).keys])
 
@@ -232,9 +292,23 @@ def _first_over(sc, vectors: dict[str, np.ndarray]):
 
 
 def first_excess(sc, q, qd) -> tuple[str, int, float, float, str] | None:
-    """The first bound one plant state (q, qd), 2n values each, crosses in the scenario's
-    chart: (name, index, signed value (the magnitude for a |kappa| bound), limit, limit key),
-    or None inside the valid region."""
+    """The first bound that one plant state (q, qd) crosses in the scenario's chart.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario (its limits and chart).
+    q : array_like
+        Configuration, shape (2n,), in the scenario's chart.
+    qd : array_like
+        Configuration velocity, shape (2n,).
+
+    Returns
+    -------
+    tuple of (str, int, float, float, str) or None
+        (name, index, signed value (the magnitude for a |kappa| bound), limit, limit key),
+        or None inside the valid region.
+    """
     return _first_over(sc, {"q": np.asarray(q, float).ravel(),
                             "qd": np.asarray(qd, float).ravel()})
 
@@ -258,8 +332,11 @@ def _record_column(n_modules: int, column: int, chart: str = "kappa_phi") -> tup
 
 def check_records(sc, rows: np.ndarray, total: float | None = None,
                   largest: np.ndarray | None = None) -> None:
-    """Raise SimulationDiverged at the first record row (plant.record_layout) outside the
-    valid region; ``rows`` (k, record size).
+    """Raise SimulationDiverged at the first record row outside the valid region.
+
+    The rows are records (``control.closed_loop.record_layout``). ``total`` and ``largest``
+    are what a predicated chunk computes while it writes the rows (runtime/chunk_handle.py):
+    given, the common case reads no row back; not given, they are computed from ``rows``.
 
     Parameters
     ----------
@@ -272,9 +349,10 @@ def check_records(sc, rows: np.ndarray, total: float | None = None,
     largest : numpy.ndarray, optional
         Each record entry's largest magnitude over the rows, shape (record size,).
 
-    ``total`` and ``largest`` are what a predicated chunk computes while it writes the rows
-    (runtime/chunk_handle.py): given, the common case reads no row back; not given, they are
-    computed from ``rows``.
+    Raises
+    ------
+    SimulationDiverged
+        At the first row with a non-finite entry or a bounded value over its limit.
     """
     if not rows.shape[0]:
         return
@@ -315,22 +393,57 @@ def check_records(sc, rows: np.ndarray, total: float | None = None,
 
 def bounds_from_largest(n_modules: int, chart: str, largest: np.ndarray
                         ) -> tuple[np.ndarray, float]:
-    """Upper bounds (..., m) of the m bounded values over rows whose bounded columns
+    """Upper bounds of the m bounded values from their columns' largest magnitudes.
+
+    Upper bounds (..., m) of the m bounded values over rows whose bounded columns
     (:func:`bounded_columns`) have the largest magnitudes ``largest`` (..., 16 n), and the
     factor of the limits (:func:`limits`) they are held to. A bounded value that is one
     entry's magnitude is bounded by its largest exactly (factor 1). Curvature vector:
     hypot(largest |kappa_x|, largest |kappa_y|) of a module bounds its |kappa| in every row,
     to a few roundings, so the factor 1 - 8 eps accepts only rows that pass and sends
-    anything closer to the exact test."""
+    anything closer to the exact test.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+    chart : {"kappa_phi", "curvature_vector"}
+        The chart of the records.
+    largest : numpy.ndarray
+        Largest magnitude of each bounded column, shape (..., 16 n).
+
+    Returns
+    -------
+    bounds : numpy.ndarray
+        Upper bounds of the bounded values, shape (..., m).
+    factor : float
+        The factor of the limits the bounds are held to: 1, or 1 - 8 eps (curvature vector).
+    """
     b = _bounds(n_modules, chart)
     factor = 1 - 8 * np.finfo(float).eps if chart == "curvature_vector" else 1.0
     return _values(b, largest), factor
 
 
 def check_final(sc, x: np.ndarray, controller_state: np.ndarray) -> None:
-    """Raise SimulationDiverged if the state after the last period, x = [q, qd] (4n,) at
-    t = n_ticks * period, or the controller state there (its q_r, qd_r and Dhat bounded as
-    in the records) is outside the valid region."""
+    """Raise SimulationDiverged if the final plant or controller state left the region.
+
+    The plant state x at t = n_ticks * period, or the controller state there (its q_r, qd_r
+    and Dhat bounded as in the records), is checked against the valid region.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario (its limits, chart, n_ticks and period).
+    x : numpy.ndarray
+        Plant state [q, qd] after the last period, shape (4n,).
+    controller_state : numpy.ndarray
+        Controller state there (``control.step.state_layout``).
+
+    Raises
+    ------
+    SimulationDiverged
+        At a non-finite entry of x or of the controller state, or at the first bound crossed.
+    """
     nq = 2 * sc.n_modules
     t = sc.n_ticks * sc.period
     x = np.asarray(x, float)

@@ -82,8 +82,10 @@ def _per_coordinate(t: np.ndarray, e: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def metric_sums(t: np.ndarray, e: np.ndarray) -> dict[str, np.ndarray]:
-    """The ``"sum"`` metrics of :func:`error_metrics` for P runs at once (a study's batch),
-    each run's bit-identical to :func:`error_metrics` of that run alone.
+    """The ``"sum"`` metrics of :func:`error_metrics` for P runs at once.
+
+    For a study's batch; each run's values are bit-identical to :func:`error_metrics` of that
+    run alone.
 
     Parameters
     ----------
@@ -108,15 +110,23 @@ def error_metrics(t: Any, e: Any) -> dict[str, dict[str, Any]]:
 
     Parameters
     ----------
-    t: sample times [s], shape (N,), N >= 2, finite and strictly increasing.
-    e: errors, shape (N,) or (N, k) (one column per coordinate), finite.
+    t : array_like
+        Sample times [s], shape (N,), N >= 2, finite and strictly increasing.
+    e : array_like
+        Errors, shape (N,) or (N, k) (one column per coordinate), finite.
 
     Returns
     -------
-    ``{"per_coordinate": {"IAE": [k floats], "ITAE": [...], "ISE": [...], "RMSE": [...]},
-    "sum": {"IAE": float, "ITAE": float, "ISE": float, "RMSE": float}}`` (module docstring:
-    trapezoidal rule; "sum" adds the columns, RMSE included). A 1-D ``e`` gives lists of one
-    value. Raises ValueError for bad shapes, non-finite values or a non-increasing t.
+    dict
+        ``{"per_coordinate": {"IAE": [k floats], "ITAE": [...], "ISE": [...], "RMSE": [...]},
+        "sum": {"IAE": float, "ITAE": float, "ISE": float, "RMSE": float}}`` (module
+        docstring: trapezoidal rule; "sum" adds the columns, RMSE included). A 1-D ``e``
+        gives lists of one value.
+
+    Raises
+    ------
+    ValueError
+        For bad shapes, non-finite values or a non-increasing t.
     """
     t = np.asarray(t, dtype=float)
     e = np.asarray(e, dtype=float)

@@ -72,6 +72,18 @@ def prebuild(store: str | Path) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Command-line entry point: ``python -m msrm_sym.simulation.prebuild STORE``.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments, one: the store directory. Default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit status: 0 on success, 2 (with a usage line on stderr) on a wrong argument count.
+    """
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 1:
         print("usage: python -m msrm_sym.simulation.prebuild STORE", file=sys.stderr)

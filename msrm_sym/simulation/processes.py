@@ -24,7 +24,7 @@ _WATCHDOG_PERIOD = 0.5
 
 
 def die_with_parent(parent_pid: int, is_os_parent: bool) -> None:
-    """Make this (worker) process exit when process ``parent_pid`` dies, however it dies.
+    """Make this (worker) process exit when process ``parent_pid`` dies in any way.
 
     At once by the kernel where that process is the OS parent on Linux (PR_SET_PDEATHSIG
     sends SIGTERM, even when the parent got SIGKILL), and in every case within
@@ -56,11 +56,13 @@ _OPENBLAS_SETTERS = ("openblas_set_num_threads", "openblas_set_num_threads64_",
 
 
 def single_threaded() -> list[str]:
-    """Make this (worker) process compute on one thread: a study runs one worker per core,
-    and a BLAS pool in each would take the other workers' cores (OpenBLAS's threads spin
-    after every call). Sets :data:`THREAD_VARIABLES` to 1 for what is loaded later, and the
-    pools already loaded to one thread (threadpoolctl when installed, else the OpenBLAS
-    and OpenMP libraries of this process through their C setters).
+    """Make this (worker) process compute on one thread.
+
+    A study runs one worker per core, and a BLAS pool in each would take the other workers'
+    cores (OpenBLAS's threads spin after every call). Sets :data:`THREAD_VARIABLES` to 1 for
+    what is loaded later, and the pools already loaded to one thread (threadpoolctl when
+    installed, else the OpenBLAS and OpenMP libraries of this process through their C
+    setters).
 
     Returns
     -------
@@ -104,7 +106,18 @@ def _watch_parent(parent_pid: int) -> None:
 
 
 def pid_alive(pid: int) -> bool:
-    """Whether process ``pid`` runs (a zombie, dead but not yet reaped, does not)."""
+    """Whether process ``pid`` runs (a zombie, dead but not yet reaped, does not).
+
+    Parameters
+    ----------
+    pid : int
+        The process id.
+
+    Returns
+    -------
+    bool
+        True if it runs (also when it exists but may not be signalled, or without /proc).
+    """
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -124,10 +137,13 @@ class _Terminated(BaseException):
 
 @contextlib.contextmanager
 def terminate_on_sigterm():
-    """Context: a SIGTERM inside it unwinds the block (so a ``with Pool`` in it terminates its
-    workers) and then exits with status 128 + 15, as the default action would. Installed
-    only in the main thread and where SIGTERM still has its default action: a caller's own
-    handler is kept."""
+    """Context manager in which a SIGTERM unwinds the block and then exits.
+
+    A SIGTERM inside it unwinds the block (so a ``with Pool`` in it terminates its workers)
+    and then exits with status 128 + 15, as the default action would. Installed only in the
+    main thread and where SIGTERM still has its default action: a caller's own handler is
+    kept.
+    """
     if (threading.current_thread() is not threading.main_thread()
             or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL):
         yield
@@ -146,11 +162,11 @@ def terminate_on_sigterm():
 
 
 def write_atomically(path: Path, write: Callable[[Path], object]) -> None:
-    """Write a file so that ``path`` is either absent, the old file or the whole new one.
+    """Write a file so that ``path`` is absent, the old file or the whole new one.
 
     Parameters
     ----------
-    path : Path
+    path : pathlib.Path
         The file to (re)place.
     write : callable
         ``write(tmp)`` writes the content to ``tmp``, a fresh name beside ``path`` with the

@@ -13,7 +13,9 @@ from .scenario import Scenario
 
 
 def user_profile_sampler(scenario: Scenario) -> Callable[[float], np.ndarray]:
-    """For a profile outside the parametric family (a UserProfile or a callable
+    """A sampler ``t -> profile vector`` for a profile outside the parametric family.
+
+    For a profile outside the parametric family (a UserProfile or a callable
     ``t -> (M, C, K)``): ``t -> profile vector`` of the constant member of the family with
     the user's M(t), C(t), K(t) (beta = 0).
 
@@ -21,6 +23,25 @@ def user_profile_sampler(scenario: Scenario) -> Callable[[float], np.ndarray]:
     integrated over the period with them held), so each tick runs the user's profile
     exactly; the logged Lyapunov derivatives (vdot_eq32, vdot_exact) see the frozen profile
     and miss its time derivatives.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario; its ``impedance_profile`` is an ``ImpedanceProfile`` (scalar M, C, K)
+        or a callable ``t -> (M, C, K)``, and its ``alpha`` is used where the profile has none.
+
+    Returns
+    -------
+    callable
+        ``sample(t) -> numpy.ndarray``: the profile vector (layout ``layout.profile()``) at
+        time ``t`` [s], with m0, c0, k0 = M(t), C(t), K(t) and alpha set.
+
+    Raises
+    ------
+    ValueError
+        If an ``ImpedanceProfile`` has matrix terms. The sampler raises ValueError when the
+        callable does not return 3 numbers, or when (M, C, K) at ``t`` is not finite or M or K
+        is not > 0.
     """
     import casadi as ca
 

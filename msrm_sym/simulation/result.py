@@ -48,17 +48,18 @@ _SCALAR_SERIES = ("t", "vdot_eq32", "vdot_exact")
 
 @dataclasses.dataclass
 class SimulationResult:
-    """Sampled at the controller ticks t_k = k dt (k = 0 .. N-1); shapes (N, ...).
+    """The time series of one run, its vectors and its provenance.
 
-    The derived series ``cables`` (cable lengths [m], (N, n, 3)) and ``tip_error`` (tip
-    position minus the tip at the set point [m], (N, 3)) are computed on access.
+    Sampled at the controller ticks t_k = k dt (k = 0 .. N-1); shapes (N, ...). The derived
+    series ``cables`` (cable lengths [m], (N, n, 3)) and ``tip_error`` (tip position minus
+    the tip at the set point [m], (N, 3)) are computed on access.
 
     Parameters
     ----------
     scenario : Scenario
         The scenario that was run.
     engine : str
-        ``"fused"`` or ``"python"``.
+        ``"fused"``, ``"python"`` or ``"pil"`` (layout.RESULT_ENGINES).
     t : numpy.ndarray
         Tick times [s], (N,).
     q, qd : numpy.ndarray
@@ -83,9 +84,9 @@ class SimulationResult:
         [q, qd] after the last period, (4n,).
     plant_params : numpy.ndarray
         The true plant parameter vector, (RobotParams.vector_size(n),).
-    gains_vector : numpy.ndarray
+    gains_vector : numpy.ndarray or None
         The controller step's gains vector (msrm_sym.layout.gains).
-    options_vector : numpy.ndarray
+    options_vector : numpy.ndarray or None
         The controller step's options vector (msrm_sym.layout.options): controller, flags.
     profile_vector : numpy.ndarray or None
         The impedance profile vector that ran (msrm_sym.layout.profile), (11,); None for a
@@ -137,8 +138,10 @@ class SimulationResult:
 
     @property
     def model(self):
-        """The nominal compiled model of ``scenario.robot`` (rebuilt, cached per process by
-        ``msrm_sym.load``; not part of the result's data)."""
+        """The nominal compiled model of ``scenario.robot``.
+
+        Rebuilt, cached per process by ``msrm_sym.load``; not part of the result's data.
+        """
         return load(self.scenario.robot, parametrisation=self.scenario.parametrisation)
 
     def __eq__(self, other: object) -> bool:
@@ -165,8 +168,10 @@ class SimulationResult:
 
     @functools.cached_property
     def tip_error(self) -> np.ndarray:
-        """Tip position minus the tip at the set point [m], (N, 3) (on first access); with a
-        trajectory, minus the nominal model's tip at q*(t)."""
+        """Tip position minus the tip at the set point [m], (N, 3) (on first access).
+
+        With a trajectory, minus the nominal model's tip at q*(t).
+        """
         if self.scenario.trajectory is not None:
             tip0 = self.model.tip_pose(self.set_point_series)[:, :3, 3]
         else:
@@ -175,8 +180,11 @@ class SimulationResult:
 
     @property
     def set_point_series(self) -> np.ndarray:
-        """The set point at every tick, (N, 2n): the logged q*(t) (``q_des``), or the
-        scenario's trajectory evaluated at t for a file without it."""
+        """The set point at every tick, (N, 2n).
+
+        The logged q*(t) (``q_des``), or the scenario's trajectory evaluated at t (its
+        constant set point without one) for a file without it.
+        """
         if self.q_des is not None:
             return self.q_des
         sc = self.scenario
@@ -187,9 +195,36 @@ class SimulationResult:
     @classmethod
     def from_records(cls, sc, engine, records, final, p_true, *, gains_vector=None,
                      options_vector=None, profile_vector=None) -> SimulationResult:
-        """Assemble the result from the per-tick records (plant.record_layout), (N, record
-        size); the result keeps ``records`` (its signals are views of it), so the caller
-        hands over a fresh array."""
+        """Assemble the result from the per-tick records of a run.
+
+        The result keeps ``records`` (its signals are views of it), so the caller hands over
+        a fresh array.
+
+        Parameters
+        ----------
+        sc : Scenario
+            The scenario that was run.
+        engine : str
+            The engine that ran it (``"fused"``, ``"python"``, ``"pil"``).
+        records : numpy.ndarray
+            The records (``control.closed_loop.record_layout``), shape (N, record size).
+        final : array_like
+            [q, qd] after the last period, (4n,).
+        p_true : array_like
+            The true plant parameter vector, (RobotParams.vector_size(n),).
+        gains_vector : array_like, optional
+            The controller step's gains vector (msrm_sym.layout.gains).
+        options_vector : array_like, optional
+            The controller step's options vector (msrm_sym.layout.options).
+        profile_vector : array_like, optional
+            The impedance profile vector that ran (msrm_sym.layout.profile); None for a
+            profile outside the parametric family.
+
+        Returns
+        -------
+        SimulationResult
+            The result, with its provenance (:func:`provenance`) for ``sc``.
+        """
         # Every signal a view of its columns of the (tick-major) records, which the result
         # owns: no copy (a copy per signal re-read all 6.7 MB of the paper run's records 19
         # times; even one transposed copy cost 1.5-3.6 ms of a ~25 ms run).
@@ -211,22 +246,32 @@ class SimulationResult:
     # ------------------------------------------------------------------ metrics
     @property
     def curvature_error_vs_reference(self) -> np.ndarray:
-        """kappa_i - kappa_r,i, (N, n): the tracking error the inner controller sees (in the
-        curvature-vector chart |kappa_i| - |kappa_r,i|, the same quantity: charts.py)."""
+        """The curvature error against the impedance reference, kappa_i - kappa_r,i.
+
+        Shape (N, n).
+
+        The tracking error the inner controller sees (in the curvature-vector chart
+        |kappa_i| - |kappa_r,i|, the same quantity: charts.py).
+        """
         chart = self.scenario.parametrisation
         return curvature(self.q, chart) - curvature(self.q_r, chart)
 
     @property
     def curvature_error_vs_setpoint(self) -> np.ndarray:
-        """kappa_i - kappa_0,i, (N, n) (curvature vector: |kappa_i| - |kappa_0,i|); with a
-        trajectory kappa_0,i is its q*(t)."""
+        """The curvature error against the set point, kappa_i - kappa_0,i, (N, n).
+
+        Curvature vector: |kappa_i| - |kappa_0,i|; with a trajectory kappa_0,i is its q*(t).
+        """
         chart = self.scenario.parametrisation
         return curvature(self.q, chart) - curvature(self.set_point_series, chart)
 
     @property
     def metrics(self) -> dict:
-        """Eq. 48 on the curvature errors: ``{"vs_reference": ..., "vs_setpoint": ...}``,
-        each ``{"per_coordinate": ..., "sum": {"IAE", "ITAE", "ISE", "RMSE"}}``."""
+        """Eq. 48 on the curvature errors, against the reference and the set point.
+
+        ``{"vs_reference": ..., "vs_setpoint": ...}``, each ``{"per_coordinate": ...,
+        "sum": {"IAE", "ITAE", "ISE", "RMSE"}}`` (:func:`metrics.error_metrics`).
+        """
         return {
             "vs_reference": error_metrics(self.t, self.curvature_error_vs_reference),
             "vs_setpoint": error_metrics(self.t, self.curvature_error_vs_setpoint),
@@ -243,25 +288,26 @@ class SimulationResult:
                 *ALLOCATION_LOG, "q_des")  # absent in files written before them
 
     def to_npz(self, path: str | Path, *, compress: bool = False) -> Path:
-        """Every series, the vectors and the provenance in one .npz (``load_result`` reads
-        it back to an equal result).
+        """Save every series, the vectors and the provenance in one .npz file.
+
+        ``load_result`` reads it back to an equal result. Saved: the series of the class
+        doc, ``cables`` and ``tip_error``, ``final_state``, ``plant_params``,
+        ``gains_vector``, ``options_vector``, ``profile_vector`` (absent for a profile
+        outside the parametric family), the allocation log and ``q_des`` (where not None),
+        ``scenario_toml`` (Scenario.to_toml), ``engine`` and ``provenance`` (JSON: package
+        and CasADi versions, generated code's hash).
 
         Parameters
         ----------
-        path : str or Path
-            The file to write (``.npz`` appended by numpy if missing).
-        compress : bool
-            Deflate the arrays (about half the size, several times slower).
+        path : str or pathlib.Path
+            The file to write (``.npz`` appended if missing).
+        compress : bool, optional
+            Deflate the arrays (about half the size, several times slower). Default False.
 
         Returns
         -------
-        Path
+        pathlib.Path
             The file written.
-
-        Saved: the series of the class doc, ``cables`` and ``tip_error``, ``final_state``,
-        ``plant_params``, ``gains_vector``, ``options_vector``, ``profile_vector`` (absent for
-        a profile outside the parametric family), ``scenario_toml`` (Scenario.to_toml),
-        ``engine`` and ``provenance`` (JSON: package and CasADi versions, generated code's hash).
         """
         import json
 
@@ -278,8 +324,15 @@ class SimulationResult:
         return path
 
     def column_names(self) -> list[str]:
-        """CSV column names with coordinate and unit, e.g. ``kappa_1 [1/m]``,
-        ``tau_c_phi_2 [N m]``, ``cable_1_3 [m]`` (series_columns)."""
+        """CSV column names with coordinate and unit (:func:`series_columns`).
+
+        E.g. ``kappa_1 [1/m]``, ``tau_c_phi_2 [N m]``, ``cable_1_3 [m]``.
+
+        Returns
+        -------
+        list of str
+            One name per CSV column, in the order of :meth:`to_csv`.
+        """
         return [name for key in (*self._SERIES, *self._DERIVED)
                 for name in series_columns(key, self.n_modules, self.scenario.parametrisation)]
 
@@ -289,7 +342,21 @@ class SimulationResult:
         return self.scenario.n_modules
 
     def to_csv(self, path: str | Path) -> Path:
-        """One row per tick; columns named by coordinate and unit (:meth:`column_names`)."""
+        """Write the series to a CSV file, one row per tick.
+
+        Columns named by coordinate and unit (:meth:`column_names`): the recorded series,
+        then ``cables`` and ``tip_error``.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The file to write.
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+        """
         path = Path(path)
         columns = []
         for key in (*self._SERIES, *self._DERIVED):
@@ -313,16 +380,51 @@ _SERIES_UNITS: dict[str, tuple[str, str]] = {
 
 
 def coordinate_names(n_modules: int, chart: str = "kappa_phi") -> list[str]:
-    """``["kappa_1", "phi_1", ..., "kappa_n", "phi_n"]`` (curvature vector: ``kappa_x_1``,
-    ``kappa_y_1``, ...): the 2n configuration coordinates."""
+    """The names of the 2n configuration coordinates.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+    chart : {"kappa_phi", "curvature_vector"}, optional
+        The chart. Default ``"kappa_phi"``.
+
+    Returns
+    -------
+    list of str
+        ``["kappa_1", "phi_1", ..., "kappa_n", "phi_n"]`` (curvature vector: ``kappa_x_1``,
+        ``kappa_y_1``, ...).
+    """
     names = ("kappa_x", "kappa_y") if chart == "curvature_vector" else ("kappa", "phi")
     return [f"{c}_{i + 1}" for i in range(n_modules) for c in names]
 
 
 def series_columns(key: str, n_modules: int, chart: str = "kappa_phi") -> list[str]:
-    """CSV column names of one series of a result: ``q`` -> ``kappa_1 [1/m]``, ...,
-    ``tau_c`` -> ``tau_c_kappa_1 [N m^2]``, ``cables`` -> ``cable_1_1 [m]`` (module, cable),
-    ``t`` -> ``t [s]``."""
+    """CSV column names of one series of a result.
+
+    ``q`` -> ``kappa_1 [1/m]``, ..., ``tau_c`` -> ``tau_c_kappa_1 [N m^2]``, ``cables`` ->
+    ``cable_1_1 [m]`` (module, cable), ``t`` -> ``t [s]``.
+
+    Parameters
+    ----------
+    key : str
+        The series: a recorded series of :class:`SimulationResult` (``"t"``, ``"q"``, ...,
+        ``"d_hat"``), ``"cables"`` or ``"tip_error"``.
+    n_modules : int
+        Number of modules n.
+    chart : {"kappa_phi", "curvature_vector"}, optional
+        The chart of the coordinates. Default ``"kappa_phi"``.
+
+    Returns
+    -------
+    list of str
+        One name (with its unit in brackets, where it has one) per column of the series.
+
+    Raises
+    ------
+    KeyError
+        For a ``key`` that is none of these series.
+    """
     coords = coordinate_names(n_modules, chart)
     if key in _SERIES_UNITS:
         units = _SERIES_UNITS[key]
@@ -344,7 +446,18 @@ def _generated_hash(structure) -> str:
 
 
 def provenance(sc: Scenario) -> dict:
-    """Package and CasADi versions and the generated code's source hash for ``sc``'s robot."""
+    """Package and CasADi versions and the generated code's hash for ``sc``'s robot.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario (its robot and chart give the generated code's structure).
+
+    Returns
+    -------
+    dict
+        ``{"package": str, "casadi": str, "generated_hash": str}``.
+    """
     import casadi as ca
 
     structure = Structure.of(sc.robot, sc.parametrisation)
@@ -399,7 +512,7 @@ def load_result(path: str | Path) -> SimulationResult:
 
     Parameters
     ----------
-    path : str or Path
+    path : str or pathlib.Path
         The .npz file.
 
     Returns

@@ -298,8 +298,11 @@ class Scenario:
 
     @property
     def trajectory_vector(self) -> np.ndarray:
-        """The step's run-time trajectory vector (msrm_sym.layout.trajectory) around
-        ``set_point``: the layout's defaults (the constant set point) without a trajectory."""
+        """The step's run-time trajectory vector (msrm_sym.layout.trajectory).
+
+        Around ``set_point``: the layout's defaults (the constant set point) without a
+        trajectory.
+        """
         if self.trajectory is None:
             return layout.trajectory(self.n_modules).defaults()
         return self.trajectory.vector(self.set_point)
@@ -316,16 +319,20 @@ class Scenario:
 
     @property
     def impedance_profile(self) -> ImpedanceProfile | Any:
-        """The profile that runs: an ImpedanceProfile (a ParametricProfile for every profile
-        the compiled step takes) or the user's callable."""
+        """The profile that runs: an ImpedanceProfile or the user's callable.
+
+        A ParametricProfile for every profile the compiled step takes.
+        """
         if isinstance(self.profile, str):
             return get_profile(self.profile, alpha=self.alpha)
         return self.profile
 
     @property
     def profile_vector(self):
-        """The run-time profile vector of the compiled step (msrm_sym.layout.profile),
-        (11,); None for a profile outside the parametric family (python engine only)."""
+        """The run-time profile vector of the compiled step (msrm_sym.layout.profile).
+
+        Shape (11,); None for a profile outside the parametric family (python engine only).
+        """
         prof = self.impedance_profile
         if isinstance(prof, ParametricProfile):
             return np.asarray(prof.parameter_vector(), dtype=float)
@@ -333,9 +340,12 @@ class Scenario:
 
     @property
     def control_options(self) -> ControlOptions:
-        """The controller step's options of the run (``options`` vector): the law, its
-        adaptation and anti-windup, load compensation ("default": as printed per controller),
-        observer form, period, and the realised force when the tendons drive the plant."""
+        """The controller step's options of the run (``options`` vector).
+
+        The law, its adaptation and anti-windup, load compensation ("default": as printed
+        per controller), observer form, period, and the realised force when the tendons drive
+        the plant.
+        """
         load = None if self.load_compensation == "default" else self.load_compensation
         return ControlOptions(controller=self.controller, adaptation=self.adaptation,
                               load_compensation=load, observer=self.observer,
@@ -377,16 +387,43 @@ class Scenario:
         return apply_changes(self, {**(changes or {}), **kw})
 
     def with_overrides(self, **overrides) -> Scenario:
-        """Alias of :meth:`replace` (field names or dotted keys)."""
+        """Alias of :meth:`replace` (field names or dotted keys).
+
+        Parameters
+        ----------
+        **overrides : dict
+            Keys to values, as :meth:`replace` takes them; dotted keys as
+            ``**{"uncertainty.level": 0.25}``.
+
+        Returns
+        -------
+        Scenario
+        """
         return self.replace(overrides)
 
     def to_dict(self) -> dict:
-        """The TOML structure (sections of the module doc); see :meth:`to_toml`."""
+        """The TOML structure (sections of the module doc); see :meth:`to_toml`.
+
+        Returns
+        -------
+        dict
+        """
         return scenario_to_dict(self)
 
     def to_toml(self) -> str:
-        """The scenario as TOML text that ``load_scenario`` reads back to an equal Scenario
-        (ValueError for a profile that is not a member of the parametric family)."""
+        """The scenario as TOML text.
+
+        ``load_scenario`` reads it back to an equal Scenario.
+
+        Returns
+        -------
+        str
+
+        Raises
+        ------
+        ValueError
+            For a profile that is not a member of the parametric family.
+        """
         return tomli_w.dumps(self.to_dict())
 
 
@@ -398,9 +435,34 @@ def _cycled(pattern: tuple[float, ...], size: int) -> tuple[float, ...]:
 
 def scenario_from_dict(data: dict, base_dir: Path | None = None,
                        includes_anywhere: bool = False) -> Scenario:
-    """A Scenario from the TOML structure (module doc), naming any unknown section or key;
+    """A Scenario from the TOML structure (module doc).
+
+    Any unknown section or key is named in the error.
+
     ``robot = "file.toml"`` is read relative to ``base_dir`` and must lie inside it unless
-    ``includes_anywhere`` (without ``base_dir`` no file is read)."""
+    ``includes_anywhere`` (without ``base_dir`` no file is read).
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML: section name -> table (module doc).
+    base_dir : pathlib.Path or None, optional
+        Directory of the scenario file, for ``robot = "file.toml"``; None (default): no file
+        is read.
+    includes_anywhere : bool, optional
+        Let ``robot = "file.toml"`` be any path, not only one inside ``base_dir``. Default
+        False.
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+
+    Raises
+    ------
+    ValueError
+        For an unknown section or key, or an invalid value.
+    """
     kwargs = scenario_fields(data, base_dir, includes_anywhere)
     gains = kwargs.pop("gains", None)
     if gains is not None:
@@ -413,7 +475,24 @@ def scenario_from_dict(data: dict, base_dir: Path | None = None,
 
 def scenario_from_toml(text: str, base_dir: Path | None = None,
                        includes_anywhere: bool = False) -> Scenario:
-    """A Scenario from the text of a scenario file (:func:`scenario_from_dict`)."""
+    """A Scenario from the text of a scenario file (:func:`scenario_from_dict`).
+
+    Parameters
+    ----------
+    text : str
+        The TOML text.
+    base_dir : pathlib.Path or None, optional
+        Directory of the scenario file, for ``robot = "file.toml"``; None (default): no file
+        is read.
+    includes_anywhere : bool, optional
+        Let ``robot = "file.toml"`` be any path, not only one inside ``base_dir``. Default
+        False.
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+    """
     return scenario_from_dict(parse_toml(text), base_dir, includes_anywhere)
 
 
@@ -431,13 +510,14 @@ def _shipped(name: str) -> Scenario:
 
 def load_scenario(scenario: str | Path | Scenario = "paper", *,
                   includes_anywhere: bool = False, **overrides) -> Scenario:
-    """A shipped scenario by name (``"paper"``), a TOML file, or a Scenario, with overrides.
+    """A scenario from a shipped name, a TOML file or a Scenario, with overrides.
 
     Parameters
     ----------
-    scenario : str, pathlib.Path or Scenario
-        ``"paper"``, the path of a ``.toml`` file, or a Scenario to start from.
-    includes_anywhere : bool
+    scenario : str, pathlib.Path or Scenario, optional
+        A shipped name (``"paper"``, the default; SHIPPED), the path of a ``.toml`` file,
+        or a Scenario to start from.
+    includes_anywhere : bool, optional
         Let a file's ``robot = "file.toml"`` be an absolute path or lead out of the
         scenario's directory (default: a path inside it only).
     **overrides : dict
@@ -449,6 +529,11 @@ def load_scenario(scenario: str | Path | Scenario = "paper", *,
     -------
     Scenario
         The validated scenario.
+
+    Raises
+    ------
+    ValueError
+        For an unknown shipped name, a missing file, an unknown key or an invalid value.
 
     Examples
     --------

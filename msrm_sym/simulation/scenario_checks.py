@@ -36,9 +36,21 @@ MAX_RECORD_BYTES = 1 << 30
 
 
 def check_fields(sc) -> None:
-    """Every field of a composed Scenario ``sc`` in its range (ValueError naming the key,
-    the range and the value): numbers, choices, 2n-vectors, the start inside the divergence
-    bounds, the records' memory, the force pulses."""
+    """Check that every field of a composed Scenario ``sc`` is in its range.
+
+    Numbers, choices, 2n-vectors, the start inside the divergence bounds, the records'
+    memory, the force pulses.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The composed scenario.
+
+    Raises
+    ------
+    ValueError
+        At the first field out of its range, naming the key, the range and the value.
+    """
     def positive(name):
         v = getattr(sc, name)
         if not _is_number(v) or not math.isfinite(v) or v <= 0:
@@ -118,7 +130,19 @@ def _is_number(value) -> bool:
 
 
 def check_whole_periods(sc) -> None:
-    """duration a whole number of controller periods."""
+    """Check that the duration is a whole number of controller periods.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The composed scenario.
+
+    Raises
+    ------
+    ValueError
+        If duration / period is not a whole number (naming the two nearest durations that
+        are) or overflows.
+    """
     # A fraction of a period cannot be simulated by a zero-order-hold loop; rounding it
     # would run a different duration than asked, so it is refused instead.
     ratio = sc.duration / sc.period
@@ -135,8 +159,20 @@ def check_whole_periods(sc) -> None:
 
 
 def check_start_inside_bounds(sc) -> None:
-    """initial_q, set_point, the trajectory's waypoints and initial_qd inside the divergence
-    bounds (divergence.py)."""
+    """Check that the run's start is inside the divergence bounds (divergence.py).
+
+    initial_q, set_point, the trajectory's waypoints and initial_qd are checked.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The composed scenario.
+
+    Raises
+    ------
+    ValueError
+        For the first of them beyond a bound (the run would start diverged).
+    """
     waypoints = () if sc.trajectory is None else sc.trajectory.waypoints
     for key, values, rate in (("initial_q", sc.initial_q, False),
                               ("set_point", sc.set_point, False),
@@ -153,7 +189,18 @@ def check_start_inside_bounds(sc) -> None:
 
 
 def check_record_size(sc) -> None:
-    """One run's records within MAX_RECORD_BYTES."""
+    """Check that one run's records fit within MAX_RECORD_BYTES.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The composed scenario.
+
+    Raises
+    ------
+    ValueError
+        If ``sc.record_bytes`` exceeds MAX_RECORD_BYTES.
+    """
     size = sc.record_bytes
     if size > MAX_RECORD_BYTES:
         ticks = f"{sc.n_ticks}" if sc.n_ticks < 10**12 else f"{sc.n_ticks:.4g}"
@@ -165,8 +212,27 @@ def check_record_size(sc) -> None:
 
 
 def actuator_vector(value) -> tuple[float, ...]:
-    """The actuator vector (layout order) from a table, a full vector or () (defaults),
-    every entry checked; T_max must not be below T_min."""
+    """The actuator vector (msrm_sym.layout.actuators order), every entry checked.
+
+    T_max must not be below T_min.
+
+    Parameters
+    ----------
+    value : dict, list or tuple
+        A table name -> value (missing entries: the layout's defaults), a full vector, or
+        an empty one (every default).
+
+    Returns
+    -------
+    tuple of float
+        The checked vector, in layout order.
+
+    Raises
+    ------
+    ValueError
+        For an unknown key, a wrong type or length, an entry out of its range, or
+        T_max < T_min.
+    """
     lay = layout.actuators()
     names = lay.names
     if isinstance(value, dict):

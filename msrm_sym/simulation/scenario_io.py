@@ -33,8 +33,17 @@ PROFILES: tuple[str, ...] = ("table2-variable", "table2-invariable")
 
 @dataclasses.dataclass(frozen=True)
 class ForcePulse:
-    """A force [N] (3,) on the tip of the last module, world frame, from ``start`` to
-    ``end`` [s] (one ``[[forces]]`` table)."""
+    """A force pulse on the tip of the last module (one ``[[forces]]`` table).
+
+    Parameters
+    ----------
+    start : float
+        Time [s] the pulse starts (active for start <= t < end).
+    end : float
+        Time [s] it ends (may be inf: a load that stays).
+    force : tuple of float
+        The force [N], (3,), world frame.
+    """
 
     start: float
     end: float
@@ -97,8 +106,21 @@ _DOTTED["model.parametrisation"] = "parametrisation"
 
 
 def did_you_mean(given, valid) -> str:
-    """`` (did you mean 'x'?)`` for each of ``given`` with a close match among ``valid``
-    (difflib), else ``""``."""
+    """A hint `` (did you mean 'x'?)`` for given keys close to valid ones.
+
+    Parameters
+    ----------
+    given : iterable
+        The keys given (unknown ones).
+    valid : iterable
+        The valid keys.
+
+    Returns
+    -------
+    str
+        `` (did you mean 'x'?)`` naming the close match (difflib) of each of ``given`` that
+        has one (``'x' for 'y'`` with several given), else ``""``.
+    """
     given = list(given)
     hints = []
     for key in given:
@@ -109,20 +131,56 @@ def did_you_mean(given, valid) -> str:
 
 
 def parse_toml(text: str) -> dict:
-    """The tables of a TOML text (tomllib, or tomli before Python 3.11); a malformed text is
-    a ``tomllib.TOMLDecodeError``, a ValueError naming the line."""
+    """The tables of a TOML text (tomllib, or tomli before Python 3.11).
+
+    Parameters
+    ----------
+    text : str
+        The TOML text.
+
+    Returns
+    -------
+    dict
+        The parsed tables.
+
+    Raises
+    ------
+    tomllib.TOMLDecodeError
+        For a malformed text: a ValueError naming the line.
+    """
     return tomllib.loads(text)
 
 
 def canonical_key(key: str) -> str:
-    """The Scenario field a dotted key names (``"uncertainty.level"`` -> ``"pu"``), else the
-    key itself (a field name, or a key into a composed object such as ``robot.mass``)."""
+    """The Scenario field a dotted key names (``"uncertainty.level"`` -> ``"pu"``).
+
+    Parameters
+    ----------
+    key : str
+        A dotted TOML key or a field name.
+
+    Returns
+    -------
+    str
+        The field name, else the key itself (a field name, or a key into a composed object
+        such as ``robot.mass``).
+    """
     return _DOTTED.get(key, key)
 
 
 def valid_keys(field_names) -> list[str]:
-    """Every key the override path takes: the Scenario's ``field_names`` and the dotted TOML
-    keys."""
+    """Every key the override path takes: Scenario field names and dotted TOML keys.
+
+    Parameters
+    ----------
+    field_names : iterable of str
+        The Scenario's field names.
+
+    Returns
+    -------
+    list of str
+        The field names, sorted, then the dotted keys.
+    """
     fields = list(field_names)
     dotted = (list(_DOTTED) + [f"robot.{k}" for k in _ROBOT_FIELDS] + ["model.mass_location"]
               + [f"controller.gains.{k}" for k in _GAIN_FIELDS]
@@ -133,9 +191,27 @@ def valid_keys(field_names) -> list[str]:
 
 # --------------------------------------------------------------------------- composed objects
 def robot_from_table(table: dict) -> RobotParams:
-    """RobotParams from a [robot] table; a per-module parameter is one number or a list of n
-    numbers, which must be equal (RobotParams models n identical modules; a plant with
-    different modules is ``simulate(plant_params=...)``)."""
+    """RobotParams from a [robot] table.
+
+    A per-module parameter is one number or a list of n numbers, which must be equal
+    (RobotParams models n identical modules; a plant with different modules is
+    ``simulate(plant_params=...)``).
+
+    Parameters
+    ----------
+    table : dict
+        The [robot] table: RobotParams keys (as ``RobotParams.save_toml`` writes them).
+
+    Returns
+    -------
+    RobotParams
+
+    Raises
+    ------
+    ValueError
+        For a table that is not a dict, a per-module list that is not numbers, of the wrong
+        length or with unequal values, or a value RobotParams refuses.
+    """
     if not isinstance(table, dict):
         raise ValueError(f"[robot] must be a table of RobotParams keys, got {table!r}")
     data = dict(table)
@@ -162,7 +238,26 @@ def robot_from_table(table: dict) -> RobotParams:
 
 
 def gains_from_table(table: dict | Gains, K_I: float) -> Gains:
-    """Gains from a [controller.gains] table (any field but K_I) with the scenario's K_I."""
+    """Gains from a [controller.gains] table with the scenario's K_I.
+
+    The table has any Gains field but K_I.
+
+    Parameters
+    ----------
+    table : dict or Gains
+        The [controller.gains] table (a Gains is returned as it is).
+    K_I : float
+        The scenario's momentum observer gain [1/s].
+
+    Returns
+    -------
+    Gains
+
+    Raises
+    ------
+    ValueError
+        For a table that is not a dict, a K_I key or an unknown key.
+    """
     if isinstance(table, Gains):
         return table
     if not isinstance(table, dict):
@@ -189,6 +284,20 @@ def _as_parametric(profile, alpha: float) -> ParametricProfile:
 
 
 def profile_from_table(table: dict, alpha: float) -> ParametricProfile:
+    """A ParametricProfile from an [impedance.profile] table of the parametric family.
+
+    Parameters
+    ----------
+    table : dict
+        Parameters of the family (m0, m1, wm, c0, c1, wc, beta, alpha, k0, k1, wk), and
+        optionally ``name`` (default ``"parametric"``).
+    alpha : float
+        The scenario's damping factor, used where the table has no ``alpha``.
+
+    Returns
+    -------
+    ParametricProfile
+    """
     data = dict(table)
     name = data.pop("name", "parametric")
     return ParametricProfile(name=str(name), **{"alpha": alpha, **data})
@@ -196,8 +305,25 @@ def profile_from_table(table: dict, alpha: float) -> ParametricProfile:
 
 # --------------------------------------------------------------------------- override path
 def apply_changes(sc, changes: dict):
-    """``sc`` with ``changes`` (field names or dotted keys, see the module doc) applied and
-    the whole validated again."""
+    """``sc`` with ``changes`` applied and the whole validated again.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario to change.
+    changes : dict
+        Keys to values; a key is a field name or a dotted key (module doc).
+
+    Returns
+    -------
+    Scenario
+        The changed, validated copy.
+
+    Raises
+    ------
+    ValueError
+        For an unknown key (listing the valid ones), a key given twice, or an invalid value.
+    """
     fields: dict = {}
     robot: dict = {}
     gains: dict = {}
@@ -336,11 +462,33 @@ _MAX_INCLUDE_BYTES = 1 << 16
 
 def scenario_fields(data: dict, base_dir: Path | None = None,
                     includes_anywhere: bool = False) -> dict:
-    """The Scenario fields of a TOML structure (module doc of scenario.py), naming any
-    unknown section or key; ``robot = "file.toml"`` is read relative to ``base_dir``, inside
-    it unless ``includes_anywhere`` (:func:`_included_robot`). The ``gains`` and ``profile``
-    tables stay tables (:func:`gains_from_table`, :func:`profile_from_table` take the
-    scenario's K_I and alpha)."""
+    """The Scenario fields of a TOML structure, naming any unknown section or key.
+
+    The structure is that of the module doc of scenario.py. ``robot = "file.toml"`` is read
+    relative to ``base_dir``, inside it unless ``includes_anywhere``
+    (:func:`_included_robot`). The ``gains`` and ``profile`` tables stay tables
+    (:func:`gains_from_table`, :func:`profile_from_table` take the scenario's K_I and alpha).
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML: section name -> table.
+    base_dir : pathlib.Path or None, optional
+        Directory of the scenario file; None (default): ``robot = "file.toml"`` is refused.
+    includes_anywhere : bool, optional
+        Let ``robot = "file.toml"`` be any path. Default False.
+
+    Returns
+    -------
+    dict
+        Scenario field name -> value, for the Scenario constructor.
+
+    Raises
+    ------
+    ValueError
+        For an unknown section or key, a section that is not a table, a refused include,
+        or ``model.mass_location`` disagreeing with ``robot.mass_location``.
+    """
     if not isinstance(data, dict):
         raise ValueError(f"a scenario is a table of sections, got {data!r}")
     kwargs: dict = {}
@@ -394,7 +542,26 @@ def scenario_fields(data: dict, base_dir: Path | None = None,
 
 
 def scenario_to_dict(sc) -> dict:
-    """The TOML structure of ``sc`` (every key written, so the file is self-contained)."""
+    """The TOML structure of ``sc`` (every key written, so the file is self-contained).
+
+    A limit left to its derived default (None) has no TOML form and is left out, as are
+    ``[[forces]]`` without pulses and ``[trajectory]`` without a trajectory.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+
+    Returns
+    -------
+    dict
+        Section name -> table (module doc of scenario.py).
+
+    Raises
+    ------
+    ValueError
+        For a profile that is not a member of the parametric family.
+    """
     inverse = {section: {field: key for key, field in table.items()}
                for section, table in _SECTIONS.items()}
     out: dict = {"robot": sc.robot.to_dict(), "model": {"parametrisation": sc.parametrisation}}

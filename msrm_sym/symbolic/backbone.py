@@ -25,10 +25,32 @@ from .parametrisation import TENDON_ANGLES, ModuleParams, Parametrisation
 def backbone(
     param: Parametrisation, q: ca.SX, s: ca.SX, modules: list[ModuleParams], chain: Chain
 ) -> tuple[ca.SX, ca.SX, ca.SX]:
-    """(points (n, 3), frames (3 n, 3), tendons (3 n, 3)) at normalised arc length ``s``.
+    """Backbone points, their frames and the tendon routing points at arc length ``s``.
 
     points row i: the backbone of module i at s [m]; frames rows 3 i .. 3 i + 2: its
     rotation (world); tendons row 3 i + j: the routing point of tendon j of module i [m].
+
+    Parameters
+    ----------
+    param : Parametrisation
+        The chart of the module coordinates.
+    q : casadi.SX
+        Configuration (2n,), two coordinates per module.
+    s : casadi.SX
+        Normalised arc length in [0, 1] (scalar), the same for every module.
+    modules : list of ModuleParams
+        The n per-module parameter blocks.
+    chain : Chain
+        The chain's kinematics at ``q`` (its module tip frames are the arcs' bases).
+
+    Returns
+    -------
+    points : casadi.SX
+        (n, 3) [m], world frame.
+    frames : casadi.SX
+        (3 n, 3), world-frame rotations.
+    tendons : casadi.SX
+        (3 n, 3) [m], world frame.
     """
     points, frames, tendons = [], [], []
     base_rot, base_pos = ca.SX.eye(3), ca.SX.zeros(3, 1)

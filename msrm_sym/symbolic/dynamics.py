@@ -21,12 +21,32 @@ from .parametrisation import ModuleParams, Parametrisation
 
 @dataclasses.dataclass
 class Dynamics:
-    """SX expressions of q (2n,), qd (2n,), tau (2n,) and the parameter vector.
+    """Dynamic quantities as SX expressions of q (2n,), qd (2n,), tau (2n,) and params.
 
-    kinetic_energy, potential_energy [J]; dissipation [W] (Rayleigh function);
-    mass_matrix (2n, 2n); potential_forces N (2n,); bias_forces h = C qd + N + damping (2n,);
-    generalized_momentum p = M qd (2n,); momentum_gradient dT/dq = C^T qd (2n,) (Eq. 39);
-    damping_forces d(Rayleigh)/d qd (2n,); forward_dynamics qdd (2n,).
+    Generalized forces are in N m^2 for a coordinate in 1/m and in N m for one in rad.
+
+    Parameters
+    ----------
+    kinetic_energy : casadi.SX
+        T [J] (Eq. 7).
+    potential_energy : casadi.SX
+        U [J] (Eq. 6).
+    dissipation : casadi.SX
+        Rayleigh dissipation function [W].
+    mass_matrix : casadi.SX
+        M (2n, 2n), symmetric positive definite.
+    potential_forces : casadi.SX
+        N = dU/dq (2n,).
+    bias_forces : casadi.SX
+        h = C qd + N + damping (2n,).
+    generalized_momentum : casadi.SX
+        p = M qd (2n,).
+    momentum_gradient : casadi.SX
+        dT/dq = C^T qd (2n,) (Eq. 39).
+    damping_forces : casadi.SX
+        d(Rayleigh)/d qd (2n,).
+    forward_dynamics : casadi.SX
+        qdd (2n,) (Eq. 8).
     """
 
     kinetic_energy: ca.SX
@@ -49,7 +69,32 @@ def energies(
     gravity: ca.SX,
     kin: Chain,
 ) -> tuple[ca.SX, ca.SX, ca.SX]:
-    """Kinetic energy T (Eq. 7), potential energy U (Eq. 6) and Rayleigh dissipation."""
+    """Kinetic energy T (Eq. 7), potential energy U (Eq. 6) and Rayleigh dissipation.
+
+    Parameters
+    ----------
+    param : Parametrisation
+        The chart of the module coordinates.
+    q : casadi.SX
+        Configuration symbol (2n,), two coordinates per module.
+    qd : casadi.SX
+        Configuration velocity symbol (2n,).
+    modules : list of ModuleParams
+        The n per-module parameter blocks.
+    gravity : casadi.SX
+        Gravitational acceleration g [m/s^2] (scalar), along world +z.
+    kin : Chain
+        The chain's kinematics at ``q`` (:func:`~msrm_sym.symbolic.kinematics.chain`).
+
+    Returns
+    -------
+    kinetic : casadi.SX
+        T [J].
+    potential : casadi.SX
+        U [J]: springs and gravity, U2 = -m g z.
+    dissipation : casadi.SX
+        Rayleigh dissipation function [W].
+    """
     kinetic, potential, dissipation = 0, 0, 0
     for i, mp in enumerate(modules):
         q_i, qd_i = module_coordinates(q, i), module_coordinates(qd, i)
@@ -77,6 +122,28 @@ def dynamics(
     d/dt dT/dqd - dT/dq = sum_i m J_i^T (J_i qdd + Jdot_i qd), so M = sum_i m J_i^T J_i
     (+ the lumped Hessian) is the Hessian of T and the bias comes from two directional
     derivatives; this is ~3x fewer operations than differentiating T itself twice.
+
+    Parameters
+    ----------
+    param : Parametrisation
+        The chart of the module coordinates.
+    q : casadi.SX
+        Configuration symbol (2n,), two coordinates per module.
+    qd : casadi.SX
+        Configuration velocity symbol (2n,).
+    tau : casadi.SX
+        Generalized force symbol (2n,).
+    modules : list of ModuleParams
+        The n per-module parameter blocks.
+    gravity : casadi.SX
+        Gravitational acceleration g [m/s^2] (scalar), along world +z.
+    kin : Chain
+        The chain's kinematics at ``q`` (:func:`~msrm_sym.symbolic.kinematics.chain`).
+
+    Returns
+    -------
+    Dynamics
+        Energies, M, N, h, p, dT/dq, damping forces and qdd.
     """
     kinetic, potential, dissipation = energies(param, q, qd, modules, gravity, kin)
     lumped = 0
@@ -116,7 +183,7 @@ def dynamics(
 
 
 def spd_solve(matrix: ca.SX, rhs: ca.SX) -> ca.SX:
-    """x = A^-1 b for a symmetric positive definite A (n, n) by a symbolic LDL^T factorisation.
+    """x = A^-1 b for a symmetric positive definite A by symbolic LDL^T factorisation.
 
     The mass matrix is SPD (a sum of m J^T J and positive lumped inertias), so no pivoting is
     needed and the unrolled LDL^T costs n divisions, no square roots and about n^3/3 + 2 n^2
@@ -160,9 +227,25 @@ def spd_solve(matrix: ca.SX, rhs: ca.SX) -> ca.SX:
 
 
 def coriolis_matrix(mass: ca.SX, q: ca.SX, qd: ca.SX) -> ca.SX:
-    """C (2n, 2n) from the Christoffel symbols of the first kind (Eq. 8), so that
+    """Coriolis matrix C from the Christoffel symbols of the first kind (Eq. 8).
+
     Mdot - 2C is skew-symmetric (Eq. 38):
-    C_kj = sum_i 0.5 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k) qd_i."""
+    C_kj = sum_i 0.5 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k) qd_i.
+
+    Parameters
+    ----------
+    mass : casadi.SX
+        Mass matrix M (2n, 2n) as an expression of ``q``.
+    q : casadi.SX
+        Configuration symbol (2n,).
+    qd : casadi.SX
+        Configuration velocity (2n,).
+
+    Returns
+    -------
+    casadi.SX
+        C (2n, 2n).
+    """
     n = q.numel()
     d_mass = [ca.jacobian(mass[:, k], q) for k in range(n)]  # d_mass[k][j, i] = dM_jk/dq_i
     rows = []

@@ -56,8 +56,10 @@ def _frozen(value: ca.SX) -> ca.SX:
 def expansions(value: ca.SX, functions_of: Callable[..., Sequence[ca.SX]],
                companion: tuple[ca.SX, Callable[[ca.SX, ca.SX], ca.SX]] | None = None
                ) -> list[ca.SX]:
-    """The functions ``functions_of(v)`` of the scalar ``value`` as local polynomials about a
-    frozen point (module doc).
+    """Functions of the scalar ``value`` as local polynomials about a frozen point.
+
+    Each f_j of ``functions_of(v)`` becomes its Taylor polynomial of order
+    :data:`EXPANSION_ORDER` in (value - v0) about a fresh frozen symbol v0 (module doc).
 
     Parameters
     ----------

@@ -23,7 +23,27 @@ from .smooth import arc_functions
 
 
 def split_params(params: ca.SX, n_modules: int) -> tuple[list[ModuleParams], ca.SX]:
-    """Per-module parameter blocks and gravity from the run-time parameter vector."""
+    """Per-module parameter blocks and gravity from the run-time parameter vector.
+
+    Parameters
+    ----------
+    params : casadi.SX
+        The parameter vector (layout in params.py: one block per module, then gravity).
+    n_modules : int
+        Number of modules n.
+
+    Returns
+    -------
+    modules : list of ModuleParams
+        The n per-module blocks.
+    gravity : casadi.SX
+        Gravitational acceleration g [m/s^2] (scalar).
+
+    Raises
+    ------
+    ValueError
+        If ``params`` does not have the layout's number of entries for ``n_modules``.
+    """
     lay = layout.params(n_modules)
     if params.numel() != lay.size:
         raise ValueError(f"params must have {lay.size} entries, got {params.numel()}")
@@ -44,8 +64,26 @@ def _skew(w: ca.SX) -> ca.SX:
 
 def module_transform(kx: ca.SX, ky: ca.SX, kappa_sq: ca.SX, length: ca.SX,
                      kappa: ca.SX | None = None):
-    """Rotation (3, 3) and position (3,) [m] of a module tip in its base frame (Eq. 2);
-    ``kappa``: the chart's signed curvature (Parametrisation.signed_curvature) or None."""
+    """Rotation (3, 3) and position (3,) [m] of a module tip in its base frame (Eq. 2).
+
+    Parameters
+    ----------
+    kx, ky : casadi.SX
+        Curvature vector (kappa_x, kappa_y) [1/m] of the module (scalars).
+    kappa_sq : casadi.SX
+        Squared curvature kappa^2 = kx^2 + ky^2 [1/m^2].
+    length : casadi.SX
+        Arc length l [m].
+    kappa : casadi.SX, optional
+        The chart's signed curvature [1/m] (Parametrisation.signed_curvature), or None.
+
+    Returns
+    -------
+    rot : casadi.SX
+        Rotation R (3, 3) of the tip.
+    pos : casadi.SX
+        Position p (3,) [m] of the tip.
+    """
     u = kappa_sq * length**2
     theta = None if kappa is None else kappa * length
     s_u, cf_u, _ = arc_functions(u, theta)
@@ -57,7 +95,26 @@ def module_transform(kx: ca.SX, ky: ca.SX, kappa_sq: ca.SX, length: ca.SX,
 
 def arc_centre_of_mass(kx: ca.SX, ky: ca.SX, kappa_sq: ca.SX, length: ca.SX,
                        kappa: ca.SX | None = None) -> ca.SX:
-    """Centre of mass (3,) [m] of the arc, (1/l) int_0^l p(s) ds, in the module base frame."""
+    """Centre of mass (3,) [m] of the arc in the module base frame.
+
+    (1/l) int_0^l p(s) ds.
+
+    Parameters
+    ----------
+    kx, ky : casadi.SX
+        Curvature vector (kappa_x, kappa_y) [1/m] of the module (scalars).
+    kappa_sq : casadi.SX
+        Squared curvature kappa^2 = kx^2 + ky^2 [1/m^2].
+    length : casadi.SX
+        Arc length l [m].
+    kappa : casadi.SX, optional
+        The chart's signed curvature [1/m] (Parametrisation.signed_curvature), or None.
+
+    Returns
+    -------
+    casadi.SX
+        The centre of mass (3,) [m].
+    """
     u = kappa_sq * length**2
     theta = None if kappa is None else kappa * length
     _, cf_u, g_u = arc_functions(u, theta)
@@ -68,8 +125,14 @@ def arc_centre_of_mass(kx: ca.SX, ky: ca.SX, kappa_sq: ca.SX, length: ca.SX,
 class Chain:
     """World-frame kinematics of the n-module chain (Eq. 4), as SX of q and params.
 
-    tip_rotations[i] (3, 3), tip_positions[i] (3,) [m]: frame at the tip of module i;
-    mass_positions[i] (3,) [m]: the lumped mass of module i (tip or arc centre of mass).
+    Parameters
+    ----------
+    tip_rotations : list of casadi.SX
+        tip_rotations[i] (3, 3): rotation of the frame at the tip of module i.
+    tip_positions : list of casadi.SX
+        tip_positions[i] (3,) [m]: position of the tip of module i.
+    mass_positions : list of casadi.SX
+        mass_positions[i] (3,) [m]: the lumped mass of module i (tip or arc centre of mass).
     """
 
     tip_rotations: list[ca.SX]
@@ -78,14 +141,51 @@ class Chain:
 
 
 def module_coordinates(q: ca.SX, i: int) -> ca.SX:
-    """The two coordinates of module i (0-based) in q = [c1_1, c2_1, ..., c1_n, c2_n]."""
+    """The two coordinates of module i (0-based) in q = [c1_1, c2_1, ..., c1_n, c2_n].
+
+    Parameters
+    ----------
+    q : casadi.SX
+        Configuration (or velocity) vector (2n,).
+    i : int
+        Module index, 0-based.
+
+    Returns
+    -------
+    casadi.SX
+        q[2 i : 2 i + 2], (2,).
+    """
     return q[2 * i : 2 * i + 2]
 
 
 def chain(
     param: Parametrisation, q: ca.SX, modules: list[ModuleParams], mass_location: str
 ) -> Chain:
-    """Compose the module transforms T_i = T_{i-1} H_i from the base (identity) to the tip."""
+    """Compose the module transforms T_i = T_{i-1} H_i from the base to the tip.
+
+    The base frame is the identity.
+
+    Parameters
+    ----------
+    param : Parametrisation
+        The chart of the module coordinates.
+    q : casadi.SX
+        Configuration (2n,), two coordinates per module.
+    modules : list of ModuleParams
+        The n per-module parameter blocks.
+    mass_location : {"tip", "arc_com"}
+        Where each module's lumped mass sits: its tip or its arc's centre of mass.
+
+    Returns
+    -------
+    Chain
+        Tip frames and mass positions of every module (world frame).
+
+    Raises
+    ------
+    ValueError
+        If ``mass_location`` is neither ``"tip"`` nor ``"arc_com"``.
+    """
     rot, pos = ca.SX.eye(3), ca.SX.zeros(3, 1)
     rots, poss, masses = [], [], []
     for i, mp in enumerate(modules):
@@ -108,13 +208,43 @@ def chain(
 
 
 def homogeneous(rot: ca.SX, pos: ca.SX) -> ca.SX:
-    """4x4 homogeneous transform from rotation (3, 3) and position (3,)."""
+    """4x4 homogeneous transform from rotation (3, 3) and position (3,).
+
+    Parameters
+    ----------
+    rot : casadi.SX
+        Rotation (3, 3).
+    pos : casadi.SX
+        Position (3,) [m].
+
+    Returns
+    -------
+    casadi.SX
+        [[rot, pos], [0, 0, 0, 1]], (4, 4).
+    """
     return ca.vertcat(ca.horzcat(rot, pos), ca.horzcat(ca.SX.zeros(1, 3), 1))
 
 
 def geometric_jacobian(rot: ca.SX, pos: ca.SX, q: ca.SX) -> ca.SX:
-    """Geometric Jacobian (6, dim q): rows 0-2 linear velocity, rows 3-5 angular velocity
-    (world frame) of the frame (rot, pos), from [omega]x = Rdot R^T column by column."""
+    """Geometric Jacobian (6, dim q) of the frame (rot, pos), world frame.
+
+    Rows 0-2 linear velocity, rows 3-5 angular velocity, from [omega]x = Rdot R^T column by
+    column.
+
+    Parameters
+    ----------
+    rot : casadi.SX
+        Rotation (3, 3) of the frame as an expression of ``q``.
+    pos : casadi.SX
+        Position (3,) [m] of the frame as an expression of ``q``.
+    q : casadi.SX
+        Configuration symbol (dim q,).
+
+    Returns
+    -------
+    casadi.SX
+        The Jacobian (6, dim q).
+    """
     lin = ca.jacobian(pos, q)
     d_rot = ca.jacobian(ca.vec(rot), q)  # column-major vec: entry (r, c) at r + 3 c
     cols = []
@@ -127,9 +257,30 @@ def geometric_jacobian(rot: ca.SX, pos: ca.SX, q: ca.SX) -> ca.SX:
 
 def line_lengths(param: Parametrisation, q: ca.SX, modules: list[ModuleParams],
                  radii: list, angles: tuple[float, ...]) -> ca.SX:
-    """Lengths (n, len(angles)) [m] of lines parallel to the backbone of each module at
-    radius ``radii[i]`` and angles ``angles``: l (1 - radius (kx cos sigma + ky sin sigma)),
-    i.e. l (1 - radius kappa cos(sigma - phi)) (Eq. 3 forward)."""
+    """Lengths (n, len(angles)) [m] of lines parallel to each module's backbone.
+
+    Module i's lines run at radius ``radii[i]`` and angles ``angles``:
+    l (1 - radius (kx cos sigma + ky sin sigma)), i.e. l (1 - radius kappa cos(sigma - phi))
+    (Eq. 3 forward).
+
+    Parameters
+    ----------
+    param : Parametrisation
+        The chart of the module coordinates.
+    q : casadi.SX
+        Configuration (2n,), two coordinates per module.
+    modules : list of ModuleParams
+        The n per-module parameter blocks.
+    radii : list
+        Radius [m] of the lines of each module, n entries.
+    angles : tuple of float
+        Angles sigma [rad] of the lines about the backbone.
+
+    Returns
+    -------
+    casadi.SX
+        Lengths (n, len(angles)) [m], row i = module i.
+    """
     rows = []
     for i, (mp, radius) in enumerate(zip(modules, radii, strict=True)):
         kx, ky, _ = param.curvature(module_coordinates(q, i))
@@ -143,9 +294,24 @@ def line_lengths(param: Parametrisation, q: ca.SX, modules: list[ModuleParams],
 
 
 def cable_lengths(param: Parametrisation, q: ca.SX, modules: list[ModuleParams]) -> ca.SX:
-    """Cable lengths (n, 3) [m], Eq. 3 forward: l_j = l (1 - r kappa cos(sigma_j - phi)).
+    """Cable lengths (n, 3) [m] from the configuration (Eq. 3 forward).
 
-    Written with the curvature vector: kappa cos(sigma - phi) = kx cos sigma + ky sin sigma.
+    l_j = l (1 - r kappa cos(sigma_j - phi)), written with the curvature vector:
+    kappa cos(sigma - phi) = kx cos sigma + ky sin sigma.
+
+    Parameters
+    ----------
+    param : Parametrisation
+        The chart of the module coordinates.
+    q : casadi.SX
+        Configuration (2n,), two coordinates per module.
+    modules : list of ModuleParams
+        The n per-module parameter blocks.
+
+    Returns
+    -------
+    casadi.SX
+        Cable lengths (n, 3) [m], row i = module i, tendons 1-3.
     """
     return line_lengths(param, q, modules, [mp.tendon_radius for mp in modules], TENDON_ANGLES)
 
@@ -153,5 +319,22 @@ def cable_lengths(param: Parametrisation, q: ca.SX, modules: list[ModuleParams])
 def configuration_from_cables(
     param: Parametrisation, cables: ca.SX, modules: list[ModuleParams]
 ) -> ca.SX:
-    """Configuration q (2n,) from cable lengths (n, 3) [m] (Eq. 3 inverse, docs/design.md §2)."""
+    """Configuration q (2n,) from cable lengths (n, 3) [m] (Eq. 3 inverse).
+
+    Module by module with Parametrisation.from_cables (docs/design.md §2).
+
+    Parameters
+    ----------
+    param : Parametrisation
+        The chart of the module coordinates.
+    cables : casadi.SX
+        Cable lengths (n, 3) [m], row i = module i, tendons 1-3.
+    modules : list of ModuleParams
+        The n per-module parameter blocks.
+
+    Returns
+    -------
+    casadi.SX
+        Configuration q (2n,).
+    """
     return ca.vertcat(*[param.from_cables(cables[i, :].T, mp) for i, mp in enumerate(modules)])

@@ -22,7 +22,26 @@ import casadi as ca
 
 
 def linearized_dynamics(q: ca.SX, qd: ca.SX, tau: ca.SX, qdd: ca.SX) -> tuple[ca.SX, ca.SX]:
-    """(A (2 nq, 2 nq), B (2 nq, nq)) of x_dot = (qd, qdd(q, qd, tau)) at (q, qd, tau)."""
+    """State and input matrices A, B of x_dot = (qd, qdd(q, qd, tau)) at (q, qd, tau).
+
+    Parameters
+    ----------
+    q : casadi.SX
+        Configuration symbol (nq,), nq = 2n.
+    qd : casadi.SX
+        Configuration velocity symbol (nq,).
+    tau : casadi.SX
+        Generalized force symbol (nq,).
+    qdd : casadi.SX
+        Forward dynamics qdd (nq,) as an expression of ``q``, ``qd`` and ``tau`` (Eq. 8).
+
+    Returns
+    -------
+    a : casadi.SX
+        A = df/dx = [[0, I], [d qdd/dq, d qdd/dqd]], (2 nq, 2 nq).
+    b : casadi.SX
+        B = df/dtau = [[0], [d qdd/dtau]] = [[0], [M^-1]], (2 nq, nq).
+    """
     nq = q.numel()
     zero, eye = ca.SX.zeros(nq, nq), ca.SX.eye(nq)
     a = ca.vertcat(ca.horzcat(zero, eye), ca.horzcat(ca.jacobian(qdd, q), ca.jacobian(qdd, qd)))
@@ -31,9 +50,27 @@ def linearized_dynamics(q: ca.SX, qd: ca.SX, tau: ca.SX, qdd: ca.SX) -> tuple[ca
 
 
 def output_matrices(q: ca.SX, tip_position: ca.SX, cables: ca.SX) -> tuple[ca.SX, ca.SX]:
-    """(C_tip (3, 2 nq), C_cables (3 n, 2 nq)): the outputs depend on q only, so the qd
-    columns are zero. ``cables`` (n, 3) is flattened row by row (module i, tendon j at row
-    3 i + j)."""
+    """Output matrices C_tip and C_cables of the tip position and the cable lengths.
+
+    The outputs depend on q only, so the qd columns are zero. ``cables`` (n, 3) is flattened
+    row by row (module i, tendon j at row 3 i + j).
+
+    Parameters
+    ----------
+    q : casadi.SX
+        Configuration symbol (nq,), nq = 2n.
+    tip_position : casadi.SX
+        Tip position p_tip (3,) [m] as an expression of ``q``.
+    cables : casadi.SX
+        Cable lengths l (n, 3) [m] as an expression of ``q``.
+
+    Returns
+    -------
+    c_tip : casadi.SX
+        C_tip = [J_lin, 0], (3, 2 nq) [m per unit of x].
+    c_cables : casadi.SX
+        C_cables = [dl/dq, 0], (3 n, 2 nq) [m per unit of x].
+    """
     nq = q.numel()
     zero_tip = ca.SX.zeros(3, nq)
     flat = ca.vec(cables.T)

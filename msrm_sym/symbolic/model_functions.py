@@ -30,7 +30,22 @@ _INERTIA_UNIT = {"1/m*1/m": "kg m^4", "1/m*rad": "kg m^3", "rad*1/m": "kg m^3",
 
 @dataclasses.dataclass(frozen=True)
 class Structure:
-    """What changes the generated code: everything else is a run-time input."""
+    """What changes the generated code: everything else is a run-time input.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n (checked by ``check_module_count``).
+    mass_location : {"tip", "arc_com"}
+        Where each module's lumped mass sits.
+    parametrisation : {"kappa_phi", "curvature_vector"}
+        The chart of the module coordinates.
+
+    Raises
+    ------
+    ValueError
+        If ``n_modules`` is not an integer or out of range.
+    """
 
     n_modules: int = 2
     mass_location: str = "tip"
@@ -43,13 +58,50 @@ class Structure:
 
     @classmethod
     def of(cls, params: RobotParams, parametrisation: str = "kappa_phi") -> Structure:
+        """The structure of ``params`` in the chart ``parametrisation``.
+
+        Parameters
+        ----------
+        params : RobotParams
+            Its ``n_modules`` and ``mass_location`` are taken.
+        parametrisation : {"kappa_phi", "curvature_vector"}
+            The chart of the module coordinates.
+
+        Returns
+        -------
+        Structure
+            The structure.
+        """
         return cls(params.n_modules, params.mass_location, parametrisation)
 
 
 @dataclasses.dataclass
 class SymbolicCore:
-    """The SX symbols and expressions from which the functions are built; the controllers
-    reuse them (control/ builds on this, never on numeric values)."""
+    """The SX symbols and expressions from which the model's functions are built.
+
+    The controllers reuse them (control/ builds on this, never on numeric values).
+
+    Parameters
+    ----------
+    structure : Structure
+        The structure they are derived for.
+    q : casadi.SX
+        Configuration symbol (2n,).
+    qd : casadi.SX
+        Configuration velocity symbol (2n,).
+    tau : casadi.SX
+        Generalized force symbol (2n,).
+    params : casadi.SX
+        Parameter vector symbol (layout in params.py).
+    chain : Chain
+        The chain's kinematics in ``q`` and ``params``.
+    dyn : Dynamics
+        The dynamic quantities in ``q``, ``qd``, ``tau`` and ``params``.
+    modules : list of ModuleParams
+        The n per-module blocks of ``params``.
+    gravity : casadi.SX
+        The gravity entry g [m/s^2] of ``params``.
+    """
 
     structure: Structure
     q: ca.SX
@@ -64,7 +116,18 @@ class SymbolicCore:
 
 @functools.lru_cache(maxsize=8)
 def symbolic_core(structure: Structure) -> SymbolicCore:
-    """SX symbols q, qd, tau, params and the chain and dynamics expressions (cached)."""
+    """SX symbols q, qd, tau, params and the chain and dynamics expressions (cached).
+
+    Parameters
+    ----------
+    structure : Structure
+        What the expressions are derived for.
+
+    Returns
+    -------
+    SymbolicCore
+        The symbols and expressions (the same object for an equal ``structure``).
+    """
     n = structure.n_modules
     param = get_parametrisation(structure.parametrisation)
     q, qd, tau = ca.SX.sym("q", 2 * n), ca.SX.sym("qd", 2 * n), ca.SX.sym("tau", 2 * n)
@@ -77,12 +140,32 @@ def symbolic_core(structure: Structure) -> SymbolicCore:
 
 def core_expressions(structure: Structure, names: list[str], q: ca.SX, qd: ca.SX,
                      params: ca.SX) -> list[ca.SX]:
-    """Fields of the symbolic core's :class:`~msrm_sym.symbolic.dynamics.Dynamics` (e.g.
-    ``"momentum_gradient"``, dT/dq (2n,)) as expressions of the caller's q, qd, params.
+    """Fields of the core's Dynamics as expressions of the caller's q, qd and params.
+
+    Fields of :class:`~msrm_sym.symbolic.dynamics.Dynamics`, e.g. ``"momentum_gradient"``,
+    dT/dq (2n,).
 
     Taken from the core rather than differentiated again from a model Function: the core's
     derivatives were taken before the frozen expansion points were resolved (frozen.py), so
     they pass through the arc functions' branches once per point.
+
+    Parameters
+    ----------
+    structure : Structure
+        The structure of the core.
+    names : list of str
+        Field names of :class:`~msrm_sym.symbolic.dynamics.Dynamics`.
+    q : casadi.SX
+        Configuration (2n,) to substitute for the core's.
+    qd : casadi.SX
+        Configuration velocity (2n,) to substitute for the core's.
+    params : casadi.SX
+        Parameter vector to substitute for the core's.
+
+    Returns
+    -------
+    list of casadi.SX
+        The fields, in the order of ``names``, with the frozen points resolved.
     """
     core = symbolic_core(structure)
     exprs = resolve([getattr(core.dyn, name) for name in names])
@@ -91,9 +174,22 @@ def core_expressions(structure: Structure, names: list[str], q: ca.SX, qd: ca.SX
 
 @functools.lru_cache(maxsize=8)
 def model_functions(structure: Structure) -> LazySpecs:
-    """Name -> FunctionSpec for the kinematics and dynamics of ``structure``; each spec's
-    casadi.Function is created on first access (:class:`~msrm_sym.symbolic.spec.LazySpecs`),
-    so a simulation derives only the functions it uses."""
+    """Name -> FunctionSpec for the kinematics and dynamics of ``structure``.
+
+    Each spec's casadi.Function is created on first access
+    (:class:`~msrm_sym.symbolic.spec.LazySpecs`), so a simulation derives only the functions
+    it uses.
+
+    Parameters
+    ----------
+    structure : Structure
+        What the functions are derived for.
+
+    Returns
+    -------
+    LazySpecs
+        The specs, cached per ``structure``.
+    """
     n = structure.n_modules
     nq = 2 * n
     param = get_parametrisation(structure.parametrisation)

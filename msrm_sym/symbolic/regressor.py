@@ -23,10 +23,23 @@ from .model_functions import Structure, model_functions
 
 @functools.lru_cache(maxsize=8)
 def regressor_function(structure: Structure) -> ca.Function:
-    """``regressor(q, qd, qdd, params) -> (Y (2n, 7n), tau_0 (2n,))`` with
+    """The dynamics' regressor, linear in the dynamic parameters.
+
+    ``regressor(q, qd, qdd, params) -> (Y (2n, 7n), tau_0 (2n,))`` with
     ``M(q) qdd + h(q, qd) = Y theta + tau_0``, theta = params[dynamic_indices(n)]; the
     geometry entries of ``params`` are used, its dynamic entries are not (Y does not depend
-    on them)."""
+    on them).
+
+    Parameters
+    ----------
+    structure : Structure
+        The robot structure (number of modules, mass location, chart).
+
+    Returns
+    -------
+    casadi.Function
+        ``regressor`` with inputs q, qd, qdd (2n,) and params, outputs Y and tau_0.
+    """
     n = structure.n_modules
     nq = 2 * n
     model = model_functions(structure)

@@ -96,8 +96,19 @@ def _closed_forms_of_square(v: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
 def sinc_sq(u: ca.SX, theta: ca.SX | None = None) -> ca.SX:
     """S(u) = sin(x)/x with x = sqrt(u); S(0) = 1.
 
-    ``theta``: a signed angle with theta^2 = u, smooth in the coordinates, where the chart has
-    one (module doc); without it the closed form takes sqrt(u)."""
+    Parameters
+    ----------
+    u : casadi.SX
+        Squared bending angle u = x^2 = kappa^2 l^2 >= 0 (scalar).
+    theta : casadi.SX, optional
+        A signed angle with theta^2 = u, smooth in the coordinates, where the chart has one
+        (module doc); without it the closed form takes sqrt(u).
+
+    Returns
+    -------
+    casadi.SX
+        S(u).
+    """
 
     return _branch(u, theta, _taylor(u, 1), 0)
 
@@ -105,8 +116,19 @@ def sinc_sq(u: ca.SX, theta: ca.SX | None = None) -> ca.SX:
 def versine_sq(u: ca.SX, theta: ca.SX | None = None) -> ca.SX:
     """Cf(u) = (1 - cos x)/x^2 with x = sqrt(u); Cf(0) = 1/2.
 
-    ``theta``: a signed angle with theta^2 = u, smooth in the coordinates, where the chart has
-    one (module doc); without it the closed form takes sqrt(u)."""
+    Parameters
+    ----------
+    u : casadi.SX
+        Squared bending angle u = x^2 = kappa^2 l^2 >= 0 (scalar).
+    theta : casadi.SX, optional
+        A signed angle with theta^2 = u, smooth in the coordinates, where the chart has one
+        (module doc); without it the closed form takes sqrt(u).
+
+    Returns
+    -------
+    casadi.SX
+        Cf(u).
+    """
 
     return _branch(u, theta, _taylor(u, 2), 1)
 
@@ -114,19 +136,45 @@ def versine_sq(u: ca.SX, theta: ca.SX | None = None) -> ca.SX:
 def arc_moment_sq(u: ca.SX, theta: ca.SX | None = None) -> ca.SX:
     """G(u) = (x - sin x)/x^3 with x = sqrt(u); G(0) = 1/6 (centre of mass of the arc).
 
-    ``theta``: a signed angle with theta^2 = u, smooth in the coordinates, where the chart has
-    one (module doc); without it the closed form takes sqrt(u)."""
+    Parameters
+    ----------
+    u : casadi.SX
+        Squared bending angle u = x^2 = kappa^2 l^2 >= 0 (scalar).
+    theta : casadi.SX, optional
+        A signed angle with theta^2 = u, smooth in the coordinates, where the chart has one
+        (module doc); without it the closed form takes sqrt(u).
+
+    Returns
+    -------
+    casadi.SX
+        G(u).
+    """
 
     return _branch(u, theta, _taylor(u, 3), 2)
 
 
 def arc_functions(u: ca.SX, theta: ca.SX | None = None) -> tuple[ca.SX, ca.SX, ca.SX]:
-    """(S(u), Cf(u), G(u)) as local expansions in u about a frozen point (symbolic/frozen.py):
-    what the kinematics use, so that the model's derivatives pass through each branch once per
+    """S(u), Cf(u), G(u) as local expansions in u about a frozen point (frozen.py).
+
+    What the kinematics use, so that the model's derivatives pass through each branch once per
     evaluation point instead of once per derivative they take.
 
     With the chart's signed angle theta the closed forms read it (a frozen companion of u, with
     dtheta/du = 1/(2 theta) taken at the closed forms' safe argument, finite everywhere).
+
+    Parameters
+    ----------
+    u : casadi.SX
+        Squared bending angle u = kappa^2 l^2 >= 0 (scalar).
+    theta : casadi.SX, optional
+        The chart's signed bending angle kappa l with theta^2 = u, or None (then the closed
+        forms take sqrt(u)).
+
+    Returns
+    -------
+    tuple of casadi.SX
+        (S(u), Cf(u), G(u)), each equal to the exact function with its derivatives once the
+        frozen points are resolved (:func:`~msrm_sym.symbolic.frozen.resolve`).
     """
     if theta is None:
         return tuple(expansions(u, lambda v: (sinc_sq(v), versine_sq(v), arc_moment_sq(v))))

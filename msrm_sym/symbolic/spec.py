@@ -17,7 +17,19 @@ from .frozen import resolve
 
 @dataclasses.dataclass(frozen=True)
 class Port:
-    """One input or output: name, user-facing shape ((k,) vector or (r, c) matrix), unit."""
+    """One input or output of a Function: name, user-facing shape, unit, description.
+
+    Parameters
+    ----------
+    name : str
+        The Function's name of the input or output.
+    shape : tuple of int
+        User-facing shape: () scalar, (k,) vector or (r, c) matrix.
+    unit : str
+        Unit of the entries, e.g. ``"m"`` or ``"1/m, rad"``.
+    description : str
+        What the port holds.
+    """
 
     name: str
     shape: tuple[int, ...]
@@ -35,13 +47,32 @@ class Port:
 
     @property
     def size(self) -> int:
+        """Number of entries, r c of :attr:`casadi_shape`."""
         r, c = self.casadi_shape
         return r * c
 
 
 @dataclasses.dataclass(frozen=True)
 class FunctionSpec:
-    """A generated function: what it computes, the paper's equation, its ports."""
+    """A generated function: what it computes, the paper's equation, its ports.
+
+    Parameters
+    ----------
+    name : str
+        Name of the Function (``function.name()``).
+    description : str
+        What it computes.
+    equation : str
+        The paper's equation, e.g. ``"Eq. 8"``.
+    inputs : tuple of Port
+        The Function's inputs, in order.
+    outputs : tuple of Port
+        The Function's outputs, in order.
+    function : casadi.Function
+        The Function; its names and sizes of inputs and outputs match the ports.
+    role : str
+        The role (one generated C file per role): "kinematics", "dynamics", "control".
+    """
 
     name: str
     description: str
@@ -78,8 +109,30 @@ def make_function(
     inputs: list[tuple[Port, ca.SX]],
     outputs: list[tuple[Port, ca.SX]],
 ) -> FunctionSpec:
-    """Build the casadi.Function (dense outputs) and its spec from (port, expression) pairs;
-    frozen expansion points (frozen.py) are resolved here."""
+    """Build the casadi.Function and its spec from (port, expression) pairs.
+
+    The outputs are made dense; frozen expansion points (frozen.py) are resolved here.
+
+    Parameters
+    ----------
+    name : str
+        Name of the Function.
+    role : str
+        The role: "kinematics", "dynamics" or "control".
+    description : str
+        What it computes.
+    equation : str
+        The paper's equation.
+    inputs : list of (Port, casadi.SX)
+        Each input's port and its SX symbol.
+    outputs : list of (Port, casadi.SX)
+        Each output's port and its expression of the input symbols.
+
+    Returns
+    -------
+    FunctionSpec
+        The spec with its Function (CasADi's common-subexpression pass on).
+    """
     dense = resolve([ca.densify(expr) for _, expr in outputs])
     fn = ca.Function(
         name,
@@ -101,8 +154,9 @@ def make_function(
 
 
 class LazySpecs(Mapping):
-    """Name -> :class:`FunctionSpec`, each built (its ``casadi.Function`` created, with
-    CasADi's common-subexpression pass) on first access.
+    """Name -> :class:`FunctionSpec`, each built on first access.
+
+    Building a spec creates its ``casadi.Function``, with CasADi's common-subexpression pass.
 
     Creating a Function is most of the derivation time and grows fastest with the number of
     modules (``linearized_dynamics`` and ``coriolis_matrix`` take two thirds

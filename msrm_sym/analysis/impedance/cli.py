@@ -69,7 +69,13 @@ def _assignment(text: str) -> tuple[str, float]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Arguments of ``msrm-sym check-impedance`` (the command runs :func:`main`)."""
+    """Arguments of ``msrm-sym check-impedance`` (the command runs :func:`main`).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The parser to add the arguments (and its description) to.
+    """
     parser.description = (
         "Check the conditions of Theorem 2 (Eq. 28/33) for an impedance profile on [0, T]. "
         "Exit status 0 when they hold, 1 when they fail, 2 for bad arguments."
@@ -108,9 +114,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    """Run ``check-impedance`` for parsed ``args``: print a table (or JSON with ``--json``)
-    and return 0 when the conditions hold, 1 when they fail. Bad values raise ValueError
-    (the command line reports them with exit status 2)."""
+    """Run ``check-impedance`` for parsed ``args`` and print the result.
+
+    Print a table (or JSON with ``--json``) and return 0 when the conditions hold, 1 when
+    they fail. Bad values raise ValueError (the command line reports them with exit
+    status 2).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The arguments parsed by a parser set up with :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        Exit status: 0 when the conditions hold, 1 when they fail.
+
+    Raises
+    ------
+    ValueError
+        For bad values.
+    """
     changes = dict(args.assignments)
     if args.profile == "parametric":  # the assignments are the whole profile
         profile = get_profile("parametric", **changes)

@@ -13,10 +13,22 @@ from .search import ALPHA_SEARCH_MAX
 class ConditionResult:
     """One condition of Theorem 2 on ``[0, t_end]``.
 
-    name: ``"cond1"`` or ``"cond2"``; expression: its formula; holds: lhs <= tolerance
-    everywhere; max_lhs: max over t of lambda_max(lhs) (units of the terms); t_max [s]: where;
-    violations: ``((t_start, t_end), ...)`` [s] where it fails; fraction_violated: their total
-    length over t_end.
+    Parameters
+    ----------
+    name : str
+        ``"cond1"`` or ``"cond2"``.
+    expression : str
+        Its formula.
+    holds : bool
+        lhs <= tolerance everywhere.
+    max_lhs : float
+        Max over t of lambda_max(lhs) (units of the terms).
+    t_max : float
+        Where that max is [s].
+    violations : tuple of tuple of float
+        ``((t_start, t_end), ...)`` [s] where it fails.
+    fraction_violated : float
+        Their total length over t_end.
     """
 
     name: str
@@ -28,6 +40,7 @@ class ConditionResult:
     fraction_violated: float
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict of the fields (violations as lists)."""
         return {
             "name": self.name,
             "expression": self.expression,
@@ -43,15 +56,37 @@ class ConditionResult:
 class ImpedanceCheck:
     """Result of :func:`check_impedance`.
 
-    profile: the profile's description (:meth:`ImpedanceProfile.to_dict`); form: condition
-    form; t_end [s], n_points: time grid; alpha [1/s], alpha_rule, alpha_note: the checked
-    alpha and why (module docstring); conditions: the two :class:`ConditionResult`;
-    alpha_intervals: admissible alpha set as closed intervals (``math.inf`` as upper end: no
-    bound up to ALPHA_SEARCH_MAX; a lower end 0 means open at 0); alpha_range: the reported
-    interval of it or None; assumptions: minimum eigenvalues over t of M, C, K and of the
-    Lyapunov weight ``mu = K + alpha C - alpha^2 M - alpha Mdot`` (Eq. 29-32), which Theorem 2
-    and its proof need positive; tolerance: the absolute tolerance at the largest s(t);
-    notes: remarks (e.g. what a repair changed).
+    Parameters
+    ----------
+    profile : dict
+        The profile's description (:meth:`ImpedanceProfile.to_dict`).
+    form : str
+        Condition form (``"paper"`` or ``"derived"``).
+    t_end : float
+        End of the time grid [s].
+    n_points : int
+        Points of the time grid.
+    alpha : float
+        The checked alpha [1/s].
+    alpha_rule : str
+        Why that alpha (the check module's docstring).
+    alpha_note : str
+        Why that alpha, in words.
+    conditions : tuple of ConditionResult
+        The two conditions.
+    alpha_intervals : tuple of tuple of float
+        Admissible alpha set as closed intervals (``math.inf`` as upper end: no bound up to
+        ALPHA_SEARCH_MAX; a lower end 0 means open at 0).
+    alpha_range : tuple of float or None
+        The reported interval of it, or None.
+    assumptions : dict of str to float
+        Minimum eigenvalues over t of M, C, K and of the Lyapunov weight
+        ``mu = K + alpha C - alpha^2 M - alpha Mdot`` (Eq. 29-32), which Theorem 2 and its
+        proof need positive.
+    tolerance : float
+        The absolute tolerance at the largest s(t).
+    notes : tuple of str
+        Remarks (e.g. what a repair changed).
     """
 
     profile: dict[str, Any]
@@ -70,6 +105,7 @@ class ImpedanceCheck:
 
     @property
     def profile_name(self) -> str:
+        """The checked profile's name."""
         return str(self.profile["name"])
 
     @property
@@ -79,6 +115,7 @@ class ImpedanceCheck:
 
     @property
     def conditions_hold(self) -> bool:
+        """Both conditions of Theorem 2 hold on the grid."""
         return all(c.holds for c in self.conditions)
 
     @property

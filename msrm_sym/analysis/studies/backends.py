@@ -43,8 +43,24 @@ class NoWorkersError(RuntimeError):
 
 
 def on_worker(function, *args):
-    """``function(*args)`` on a Dask worker, an exception it raises carrying the worker's
-    address (a worker without a compiler said "install one" although the client had one)."""
+    """``function(*args)`` on a Dask worker; an exception it raises names the worker.
+
+    The exception is raised again with the worker's address in its message (a worker without
+    a compiler said "install one" although the client had one); off a worker it is raised
+    as it is.
+
+    Parameters
+    ----------
+    function : callable
+        What to run (``run_batch``).
+    *args
+        Its positional arguments.
+
+    Returns
+    -------
+    object
+        What ``function(*args)`` returns.
+    """
     try:
         return function(*args)
     except Exception as exc:
@@ -76,11 +92,38 @@ def execute(backend: str, spec: StudySpec, batches: list[list[Task]], on_batch: 
             workers: int, scheduler: str | None = None) -> dict:
     """Run ``batches`` on ``backend``; ``on_batch(result)`` per finished batch.
 
+    Parameters
+    ----------
+    backend : {"processes", "dask"}
+        Where the batches run (module doc).
+    spec : StudySpec
+        What every worker needs besides its tasks.
+    batches : list of list of Task
+        The batches, each one ``run_batch`` call.
+    on_batch : callable
+        Called with each batch's result (``run_batch``'s dict), in completion order.
+    workers : int
+        Processes or local Dask workers; without a scheduler at most one per batch.
+    scheduler : str or None
+        Dask only: ``"tcp://host:port"`` of a running cluster; None starts a LocalCluster.
+
     Returns
     -------
     dict
         ``workers``: how many ran them; ``start_seconds``: starting the pool or cluster [s];
         ``execute_seconds``: from the first batch handed out to the last result [s].
+
+    Raises
+    ------
+    ValueError
+        An unknown ``backend``, a ``scheduler`` with ``"processes"``, or a scheduler address
+        that is malformed or cannot be reached.
+    RuntimeError
+        The processes pool broke more than ``POOL_RESTARTS`` times.
+    NoWorkersError
+        No worker connected to ``scheduler`` within ``WAIT_FOR_WORKERS_S``.
+    ImportError
+        ``"dask"`` without the optional extra installed.
     """
     if scheduler is None:  # a pool or local cluster: no more workers than batches
         workers = max(1, min(workers, len(batches)))
@@ -167,6 +210,18 @@ def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
 
 
 def import_distributed():
+    """The ``distributed`` module, or the one-line ImportError of a missing extra.
+
+    Returns
+    -------
+    module
+        ``distributed``.
+
+    Raises
+    ------
+    ImportError
+        ``distributed`` is not installed (message :data:`DASK_MISSING`).
+    """
     try:
         import distributed
     except ImportError:
@@ -176,8 +231,29 @@ def import_distributed():
 
 @contextlib.contextmanager
 def dask_client(workers: int, scheduler: str | None):
-    """A ``distributed.Client`` on ``scheduler``, or on a LocalCluster of ``workers``
-    single-threaded processes that is closed on exit."""
+    """A ``distributed.Client`` on ``scheduler``, or on a LocalCluster of ``workers``.
+
+    The LocalCluster's workers are single-threaded processes; the cluster is closed on exit.
+
+    Parameters
+    ----------
+    workers : int
+        Worker processes of the LocalCluster (unused with a ``scheduler``).
+    scheduler : str or None
+        ``"tcp://host:port"`` of a running cluster; None starts a LocalCluster.
+
+    Yields
+    ------
+    distributed.Client
+        The client, closed on exit.
+
+    Raises
+    ------
+    ValueError
+        A ``scheduler`` that is not an address, or one that cannot be reached.
+    ImportError
+        ``distributed`` is not installed.
+    """
     distributed = import_distributed()
     if scheduler is None:
         cluster = distributed.LocalCluster(

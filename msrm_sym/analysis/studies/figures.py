@@ -13,7 +13,26 @@ from ..drawing import subplots
 
 
 def iae_boxplot(rows: list[dict], controllers, summary: dict):
-    """Box plot of the IAE of every converged run, one box per controller (log scale)."""
+    """Box plot of the IAE of every converged run, one box per controller (log scale).
+
+    The title gives the uncertainty level, the plants per controller and each controller's
+    diverged count.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The study's table: ``controller``, ``diverged`` and ``IAE`` [s/m] per run.
+    controllers : sequence of str
+        The controllers, one box each, in this order.
+    summary : dict
+        The Monte Carlo summary: ``pu``, ``runs_per_controller`` and, per controller in
+        ``controllers``, its ``diverged`` count.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     fig, ax = subplots(figsize=(6, 4))
     data = [[r["IAE"] for r in rows if r["controller"] == c and not r["diverged"]]
             for c in controllers]
@@ -34,9 +53,25 @@ def _parameter_columns(rows: list[dict]) -> list[str]:
 
 
 def controller_summaries(rows: list[dict], controllers):
-    """One row of panels per controller: the IAE histogram (log bins, diverged count in the
-    title) and IAE against the sampled plant parameter it correlates with most (Spearman
-    rank correlation over the converged runs)."""
+    """One row of panels per controller: the IAE histogram and IAE against a parameter.
+
+    The histogram has log bins and the converged and diverged counts in its title; the
+    second panel plots IAE against the sampled plant parameter it correlates with most
+    (Spearman rank correlation over the converged runs; drawn with 3 or more of them).
+
+    Parameters
+    ----------
+    rows : list of dict
+        The study's table: ``controller``, ``diverged``, ``IAE`` [s/m] and the sampled
+        plant parameters (``<parameter>_<module>``, SI) per run.
+    controllers : sequence of str
+        The controllers, one row of panels each, in this order.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     fig, axes = subplots(len(controllers), 2, figsize=(9, 2.8 * len(controllers)),
                          squeeze=False)
     names = _parameter_columns(rows)

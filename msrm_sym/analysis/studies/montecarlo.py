@@ -160,7 +160,25 @@ def montecarlo(
 
 
 def prepare_out(out: Path, files: tuple[str, ...]) -> Path:
-    """Create ``out`` and remove a previous run's outputs, before any work starts."""
+    """Create ``out`` and remove a previous run's outputs, before any work starts.
+
+    Parameters
+    ----------
+    out : pathlib.Path
+        The output directory (created with its parents).
+    files : tuple of str
+        Names of the outputs in ``out`` to remove where they exist.
+
+    Returns
+    -------
+    pathlib.Path
+        ``out``.
+
+    Raises
+    ------
+    ValueError
+        ``out`` cannot be created or a file in it cannot be removed.
+    """
     try:
         out.mkdir(parents=True, exist_ok=True)
         for name in files:

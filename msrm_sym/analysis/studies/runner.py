@@ -37,7 +37,7 @@ PROBE_FREE_RUNS = 16
 class StudyRun:
     """What :func:`run_study` returns.
 
-    Attributes
+    Parameters
     ----------
     rows : list of dict
         One per task, in task order (the task's row from the worker).
@@ -58,7 +58,32 @@ class StudyRun:
 
 def check_backend(backend: str, workers: int | None, scheduler: str | None,
                   batch_size: int | None) -> int:
-    """Validate the execution arguments; the worker count to use."""
+    """Validate the execution arguments and return the worker count to use.
+
+    Parameters
+    ----------
+    backend : {"processes", "dask"}
+        Where the batches run.
+    workers : int or None
+        Processes or local Dask workers, >= 1; None: this machine's cores.
+    scheduler : str or None
+        Dask only: the address of a running cluster's scheduler.
+    batch_size : int or None
+        Runs per task, >= 1; None: sized by the runner.
+
+    Returns
+    -------
+    int
+        ``workers``, or this machine's cores for None.
+
+    Raises
+    ------
+    ValueError
+        An unknown backend, a scheduler without ``"dask"``, or a ``workers`` or
+        ``batch_size`` that is not an integer >= 1.
+    ImportError
+        ``"dask"`` without the optional extra installed.
+    """
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {list(BACKENDS)}, got {backend!r}")
     if scheduler is not None and backend != "dask":
@@ -76,8 +101,29 @@ def check_backend(backend: str, workers: int | None, scheduler: str | None,
 
 def auto_batch_size(seconds_per_run: float, remaining: int, workers: int,
                     lanes: int = 1) -> int:
-    """Runs per batch (module doc), rounded up to whole groups of ``lanes`` runs (the
-    batched rollout's plants per call) so that no batch ends in a part-filled group."""
+    """Runs per batch (module doc), rounded up to whole groups of ``lanes`` runs.
+
+    The smaller of the runs that take ``BATCH_SECONDS`` and the runs that give every
+    worker ``BATCHES_PER_WORKER`` batches, at least 1; rounded up to a multiple of
+    ``lanes`` (the batched rollout's plants per call) so that no batch ends in a
+    part-filled group.
+
+    Parameters
+    ----------
+    seconds_per_run : float
+        Compute time of one run [s] (0: balance alone decides).
+    remaining : int
+        Runs still to batch.
+    workers : int
+        Workers the batches are shared among.
+    lanes : int
+        Plants per batched rollout call; 1 (or less): no rounding.
+
+    Returns
+    -------
+    int
+        Runs per batch, >= 1.
+    """
     by_time = math.ceil(BATCH_SECONDS / max(seconds_per_run, 1e-6))
     by_balance = math.ceil(remaining / (workers * BATCHES_PER_WORKER))
     size = max(1, min(by_time, by_balance))
@@ -85,9 +131,26 @@ def auto_batch_size(seconds_per_run: float, remaining: int, workers: int,
 
 
 def probe_size(lanes: int, todo: int, workers: int) -> int:
-    """Runs of the timed first batch, run in the caller: one, or with one worker (no core
-    idles meanwhile) a whole group of ``lanes`` when the runs fill one, so that the probe
-    runs batched too and times a batched run."""
+    """Runs of the timed first batch, run in the caller: one, or a group of ``lanes``.
+
+    A whole group of ``lanes`` with one worker (no core idles meanwhile) when ``lanes > 1``
+    and at least two groups' runs are to do, so that the probe runs batched too and times a
+    batched run; else one.
+
+    Parameters
+    ----------
+    lanes : int
+        Plants per batched rollout call.
+    todo : int
+        Runs still to do.
+    workers : int
+        Workers of the study.
+
+    Returns
+    -------
+    int
+        ``lanes`` or 1.
+    """
     return lanes if workers == 1 and lanes > 1 and todo >= 2 * lanes else 1
 
 
@@ -105,7 +168,13 @@ def run_study(spec: StudySpec, tasks: list[Task], *, study: str, backend: str = 
         Distinct keys.
     study : str
         Fingerprint of the study (store.fingerprint): what a progress file must match.
-    backend, workers, scheduler, batch_size
+    backend : {"processes", "dask"}
+        As in ``montecarlo``.
+    workers : int or None
+        As in ``montecarlo``.
+    scheduler : str or None
+        As in ``montecarlo``.
+    batch_size : int or None
         As in ``montecarlo``.
     progress_path : Path or None
         JSON-lines progress file (store.ProgressFile); None: keep nothing on disk.
@@ -113,6 +182,20 @@ def run_study(spec: StudySpec, tasks: list[Task], *, study: str, backend: str = 
         Skip the runs a progress file of the same study holds.
     progress : bool
         Show a progress bar (tqdm).
+    desc : str
+        The progress bar's label.
+
+    Returns
+    -------
+    StudyRun
+        The rows in task order, the traces and the run's statistics.
+
+    Raises
+    ------
+    ValueError
+        Bad execution arguments (:func:`check_backend`) or two tasks with the same key.
+    RuntimeError
+        A run missing after every batch returned, or a backend that failed.
     """
     workers = check_backend(backend, workers, scheduler, batch_size)
     start = time.perf_counter()

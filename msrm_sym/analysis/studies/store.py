@@ -36,6 +36,20 @@ def fingerprint(kind: str, spec: StudySpec, definition: dict) -> str:
 
     The package's Python sources are hashed in (with the generated code's manifest, which
     names its source hash): results of other code are never resumed.
+
+    Parameters
+    ----------
+    kind : str
+        The study's kind (``"montecarlo"``, ``"sweep"``).
+    spec : StudySpec
+        Its base scenario (its ``repr`` is hashed).
+    definition : dict
+        What else defines it (controllers, seed, grid), JSON-serialisable or ``repr``-able.
+
+    Returns
+    -------
+    str
+        The SHA-256 hex digest.
     """
     digest = hashlib.sha256()
     digest.update(json.dumps([kind, repr(spec.scenario), definition, __version__],
@@ -120,12 +134,19 @@ class ProgressFile:
         return done
 
     def append(self, rows: list[tuple[tuple, dict]]) -> None:
-        """Record finished runs (one write and flush per batch)."""
+        """Record finished runs (one write and flush per batch).
+
+        Parameters
+        ----------
+        rows : list of tuple of (tuple, dict)
+            (task key, its row) per finished run.
+        """
         self._file.write("".join(self._line(k, r) + "\n" for k, r in rows))
         self._file.flush()
         os.fsync(self._file.fileno())
 
     def close(self) -> None:
+        """Close the file; the recorded runs stay on disk for a resume."""
         self._file.close()
 
     def remove(self) -> None:
@@ -135,8 +156,22 @@ class ProgressFile:
 
 
 def columns(rows: list[dict], first: tuple[str, ...]) -> list[str]:
-    """Column order: ``first`` (always, empty where a row has no value), then every other
-    key in order of appearance."""
+    """Column order: ``first``, then every other key in order of appearance.
+
+    The ``first`` columns are always there, empty where a row has no value.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The table's rows, column -> value.
+    first : tuple of str
+        The leading columns.
+
+    Returns
+    -------
+    list of str
+        The column names.
+    """
     seen: dict[str, None] = {}
     for row in rows:
         seen.update(dict.fromkeys(row))
@@ -144,7 +179,20 @@ def columns(rows: list[dict], first: tuple[str, ...]) -> list[str]:
 
 
 def to_csv(rows: list[dict], first: tuple[str, ...]) -> str:
-    """The rows as CSV text; floats in their round-trip repr, a missing value empty."""
+    """The rows as CSV text; floats in their round-trip repr, a missing value empty.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The table's rows, column -> value.
+    first : tuple of str
+        The leading columns (:func:`columns`).
+
+    Returns
+    -------
+    str
+        A header line, then one line per row.
+    """
     names = columns(rows, first)
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
@@ -155,7 +203,20 @@ def to_csv(rows: list[dict], first: tuple[str, ...]) -> str:
 
 
 def to_table(rows: list[dict], first: tuple[str, ...]) -> Any:
-    """A pandas DataFrame of the rows when pandas is installed, else the list of dicts."""
+    """A pandas DataFrame of the rows when pandas is installed, else the list of dicts.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The table's rows, column -> value.
+    first : tuple of str
+        The leading columns (:func:`columns`).
+
+    Returns
+    -------
+    pandas.DataFrame or list of dict
+        The table, its columns in :func:`columns` order; ``rows`` itself without pandas.
+    """
     try:
         import pandas as pd
     except ImportError:

@@ -34,7 +34,24 @@ PROGRESS_FILE = ".sweep-progress.jsonl"
 
 
 def grid_points(grid: Mapping[str, Sequence]) -> list[dict]:
-    """The cartesian product of ``grid`` (key -> values), first key slowest."""
+    """The cartesian product of ``grid`` (key -> values), first key slowest.
+
+    Parameters
+    ----------
+    grid : mapping of str to sequence
+        Scenario key -> its values (a non-empty sequence, not a string).
+
+    Returns
+    -------
+    list of dict
+        One dict key -> value per point.
+
+    Raises
+    ------
+    ValueError
+        An empty or non-mapping ``grid``, a key without a non-empty list of values, or a
+        product beyond the study size limit (tasks.MAX_STUDY_RUNS).
+    """
     if not isinstance(grid, Mapping) or not grid:
         raise ValueError("grid must be a non-empty mapping of scenario key -> list of values")
     for key, values in grid.items():

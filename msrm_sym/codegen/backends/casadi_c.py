@@ -15,14 +15,42 @@ __all__ = ["render", "renamed", "work_sizes"]
 
 
 def renamed(fn: ca.Function, symbol: str) -> ca.Function:
-    """``fn`` under the exported C name ``symbol`` (same graph; SX stays SX, MX stays MX)."""
+    """A copy of ``fn`` under the exported C name ``symbol``.
+
+    The same graph; SX stays SX (with common subexpressions once), MX stays MX.
+
+    Parameters
+    ----------
+    fn : casadi.Function
+        The function to rename.
+    symbol : str
+        The exported C symbol (``msrm_<role>_<name>``).
+
+    Returns
+    -------
+    casadi.Function
+        ``fn`` named ``symbol``, with ``fn``'s input and output names.
+    """
     args = fn.sx_in() if fn.is_a("SXFunction") else fn.mx_in()
     opts = {"cse": True} if fn.is_a("SXFunction") else {}
     return ca.Function(symbol, args, fn.call(args), fn.name_in(), fn.name_out(), opts)
 
 
 def work_sizes(fn: ca.Function) -> dict:
-    """Operation count and the work-array sizes a caller must allocate (manifest entry)."""
+    """Operation count and the work-array sizes a caller must allocate.
+
+    The manifest entry of one function (CasADi's virtual machine's sizes).
+
+    Parameters
+    ----------
+    fn : casadi.Function
+        The generated function.
+
+    Returns
+    -------
+    dict
+        ``n_instructions``, ``sz_arg``, ``sz_res``, ``sz_iw``, ``sz_w`` (ints).
+    """
     return {
         "n_instructions": int(fn.n_instructions()),
         "sz_arg": int(fn.sz_arg()),

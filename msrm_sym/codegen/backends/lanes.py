@@ -81,7 +81,9 @@ def _dialect(lanes: int) -> Dialect:
 
 
 def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
-    """C source of ``void name(const double **arg, double **res)``: ``fn`` (expanded to SX)
+    """C source of ``fn`` on ``lanes`` independent argument sets at once.
+
+    The function is ``void name(const double **arg, double **res)``: ``fn`` (expanded to SX)
     on ``lanes`` independent argument sets.
 
     Parameters
@@ -100,6 +102,8 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
 
     Raises
     ------
+    ValueError
+        If ``lanes`` is not a power of two >= 1.
     NotImplementedError
         For a CasADi operation this emitter does not translate (the message names it).
     """
@@ -115,13 +119,37 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
 
 
 def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int) -> str:
-    """C of ``{prefix}tick`` (one tick, :func:`batched_source`) and
+    """C of one batched tick and of loops of ticks over ``lanes`` plants.
+
+    ``{prefix}tick`` (one tick, :func:`batched_source`) and
     ``int {prefix}run(int n_ticks, double *z, const double **constants, double *records)``:
     ``n_ticks`` ticks of ``lanes`` plants; ``z`` (nz * lanes) is advanced in place, the
     constants are the tick's inputs after ``z`` (each nnz * lanes), ``records`` receives
     n_ticks * (nrec * lanes) doubles (NULL: not kept); and ``{prefix}run_columns``, the same
     ticks keeping only chosen record entries, with a per-lane flag of non-finite records
-    (what a study needs: a tenth of the record traffic)."""
+    (what a study needs: a tenth of the record traffic).
+
+    Parameters
+    ----------
+    tick : casadi.Function
+        ``(z, constants...) -> (z_next, record)`` with dense ports, z_next of z's size.
+    prefix : str
+        Prefix of the C symbols (``{prefix}tick``, ``{prefix}run``, ``{prefix}run_columns``).
+    lanes : int
+        Plants per call, a power of two (:func:`batched_source`).
+
+    Returns
+    -------
+    str
+        The C source.
+
+    Raises
+    ------
+    ValueError
+        If z_next is not of z's size, or ``lanes`` is not a power of two >= 1.
+    NotImplementedError
+        For a CasADi operation this emitter does not translate (the message names it).
+    """
     n_const = tick.n_in() - 1
     nz, nrec = tick.nnz_in(0), tick.nnz_out(1)
     if tick.nnz_out(0) != nz:

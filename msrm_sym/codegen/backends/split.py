@@ -50,9 +50,11 @@ def _without_exported(preamble: str) -> str:
 
 
 def split_large_functions(path: str | Path, min_lines: int = 1500) -> list[Path]:
-    """Move every internal function of more than ``min_lines`` lines that calls no other
-    (an SX function: one block of operations) out of ``path`` into ``<stem>_part<k>.c``
-    beside it (made non-static; ``path`` keeps a prototype where it was).
+    """Move the large internal functions of a C file into files of their own.
+
+    Every internal function of more than ``min_lines`` lines that calls no other (an SX
+    function: one block of operations) moves out of ``path`` into ``<stem>_part<k>.c`` beside
+    it (made non-static; ``path`` keeps a prototype where it was).
 
     Parameters
     ----------

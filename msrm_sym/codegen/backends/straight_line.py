@@ -57,9 +57,25 @@ SIGN_C = "static inline double msrm_sign(double x) { return x < 0 ? -1 : (x > 0 
 
 
 def min_max(select: Callable[[str, str, str], str], either: str) -> dict[int, str]:
-    """A dialect's ``binary`` templates of fmax and fmin as the interpreter computes them
-    (:data:`INLINE_MIN_MAX`), from its ``select(mask, then, otherwise)`` and its ``either``
-    operator on masks; empty where the libm call stays."""
+    """A dialect's ``binary`` templates of fmax and fmin that match the interpreter.
+
+    Inline forms (:data:`INLINE_MIN_MAX`) of fmax(a, b): b if a < b or a is NaN, else a; and of
+    fmin(a, b): b if b < a or a is NaN, else a.
+
+    Parameters
+    ----------
+    select : callable
+        ``select(mask, then, otherwise)`` -> the dialect's C expression that is ``then`` where
+        the C condition ``mask`` holds, else ``otherwise``.
+    either : str
+        The dialect's C operator of "or" on masks (``"||"``, ``"|"``).
+
+    Returns
+    -------
+    dict of int to str
+        CasADi operation (``OP_FMAX``, ``OP_FMIN``) -> expression template of ``{a}``, ``{b}``;
+        empty where the libm call stays.
+    """
     if not INLINE_MIN_MAX:
         return {}
     a_is_nan = "({a} != {a})"
@@ -71,14 +87,30 @@ def min_max(select: Callable[[str, str, str], str], either: str) -> dict[int, st
 class Dialect:
     """How one kind of local value is written in C.
 
-    ``binary`` / ``unary``: CasADi operation -> expression template of operands ``{a}``,
-    ``{b}``; ``libm(name, operands, v)``: the statement that sets the declared ``v`` to a
-    libm function (:data:`LIBM_UNARY`, :data:`LIBM_BINARY`) of the operands;
-    ``sincos(a, s, c)``: the statement setting ``s`` and ``c`` to sin and cos of ``a``;
-    ``load(v, i, j)``: the declaration of ``v`` as entry ``j`` of input ``i``; ``store(i, j,
-    a)``: the statement writing ``a`` to entry ``j`` of output ``i`` (when wanted);
-    ``const(x)``: a constant; ``test(c)``: the C condition that a guarded block of truth
-    value ``c`` runs under.
+    Parameters
+    ----------
+    value_type : str
+        C type of a local value (``"double"``, the vector type ``"V"``).
+    zero : str
+        C expression of that type's zero (``"0.0"``, ``"Z"``).
+    binary : dict of int to str
+        CasADi operation -> expression template of operands ``{a}``, ``{b}``.
+    unary : dict of int to str
+        CasADi operation -> expression template of operand ``{a}``.
+    libm : callable
+        ``libm(name, operands, v)``: the statement that sets the declared ``v`` to a libm
+        function (:data:`LIBM_UNARY`, :data:`LIBM_BINARY`) of the operands.
+    sincos : callable
+        ``sincos(a, s, c)``: the statement setting ``s`` and ``c`` to sin and cos of ``a``.
+    load : callable
+        ``load(v, i, j)``: the declaration of ``v`` as entry ``j`` of input ``i``.
+    store : callable
+        ``store(i, j, a)``: the statement writing ``a`` to entry ``j`` of output ``i`` (when
+        wanted).
+    const : callable
+        ``const(x)``: a constant ``x`` (float) as C.
+    test : callable
+        ``test(c)``: the C condition that a guarded block of truth value ``c`` runs under.
     """
 
     value_type: str
@@ -100,16 +132,41 @@ def c_double(value: float) -> str:
 
 
 def with_cse(fn: ca.Function) -> ca.Function:
-    """``fn`` expanded to SX with common subexpressions once: the same operations on the same
-    values (bit-identical), which separate functions of the scalar code cannot share."""
+    """``fn`` expanded to SX with common subexpressions once.
+
+    The same operations on the same values (bit-identical), which separate functions of the
+    scalar code cannot share.
+
+    Parameters
+    ----------
+    fn : casadi.Function
+        An SX function, or an MX function (expanded first).
+
+    Returns
+    -------
+    casadi.Function
+        The SX function of the same name, inputs and outputs, with CSE applied.
+    """
     sx = fn.expand() if fn.is_a("MXFunction") else fn
     return ca.Function(sx.name(), sx.sx_in(), sx.call(sx.sx_in()), {"cse": True})
 
 
 def operand_writers(sx: ca.Function) -> list[tuple[int, ...]]:
-    """For each instruction, the instructions that computed its operands (the last writer
-    of each work slot it reads; empty for inputs and constants): the value graph that work
-    slots, reused by CasADi's register allocation, hide."""
+    """For each instruction, the instructions that computed its operands.
+
+    The last writer of each work slot it reads (empty for inputs and constants): the value
+    graph that work slots, reused by CasADi's register allocation, hide.
+
+    Parameters
+    ----------
+    sx : casadi.Function
+        An SX function.
+
+    Returns
+    -------
+    list of tuple of int
+        Entry k: the instruction numbers of instruction k's operands, in operand order.
+    """
     written: dict[int, int] = {}  # work slot -> instruction that last wrote it
     out = []
     for k in range(sx.n_instructions()):
@@ -124,11 +181,26 @@ def operand_writers(sx: ca.Function) -> list[tuple[int, ...]]:
 
 def sin_cos_pairs(sx: ca.Function, writers: list[tuple[int, ...]]
                   ) -> tuple[dict[int, int], dict[int, int]]:
-    """Instructions taking sin and cos of the same value (``writers``: operand_writers):
-    {first instruction: pair number}, {second instruction: pair number}. Each pair is
-    evaluated in one statement, which GCC makes one sincos call: glibc's sincos returns sin's
-    and cos's own values (the interpreter comparisons of tests/test_batched.py and
-    tests/test_predicated.py check the bits), for about the price of one of them."""
+    """Instructions taking sin and cos of the same value, in pairs.
+
+    Each pair is evaluated in one statement, which GCC makes one sincos call: glibc's sincos
+    returns sin's and cos's own values (the interpreter comparisons of tests/test_batched.py and
+    tests/test_predicated.py check the bits), for about the price of one of them.
+
+    Parameters
+    ----------
+    sx : casadi.Function
+        An SX function.
+    writers : list of tuple of int
+        The operands' instructions, :func:`operand_writers` of ``sx``.
+
+    Returns
+    -------
+    firsts : dict of int to int
+        {first instruction of a pair: pair number}.
+    laters : dict of int to int
+        {second instruction of a pair: pair number}.
+    """
     waiting: dict[tuple, int] = {}  # (op, operand's writer) -> instruction not yet paired
     firsts: dict[int, int] = {}
     laters: dict[int, int] = {}
@@ -145,15 +217,29 @@ def sin_cos_pairs(sx: ca.Function, writers: list[tuple[int, ...]]
 
 
 def guards(sx: ca.Function, writers: list[tuple[int, ...]] | None = None) -> dict[int, int]:
-    """Instructions whose value reaches the outputs only as the value operand of
-    ``if_else_zero(c, .)`` of one condition c: {instruction: the instruction that computed c}
-    (c computed before it; ``writers``: operand_writers, computed when not given).
+    """Instructions whose value reaches the outputs only under one condition.
+
+    That is, only as the value operand of ``if_else_zero(c, .)`` of one condition c, computed
+    before the instruction.
 
     CasADi's SX evaluates both branches of an ``if_else``; :func:`straight_line_body` runs
     the values guarded by c in blocks that are skipped when c is 0 (in every lane: the select
     discards them then): on the paper tick the arc functions' closed forms at the safe
     argument, discarded while |theta| < 1 (among them 10 of 21 sin/cos pairs per tick), or
-    their series beyond. Each output keeps its bits."""
+    their series beyond. Each output keeps its bits.
+
+    Parameters
+    ----------
+    sx : casadi.Function
+        An SX function.
+    writers : list of tuple of int, optional
+        :func:`operand_writers` of ``sx``; computed when not given.
+
+    Returns
+    -------
+    dict of int to int
+        {instruction: the instruction that computed its condition c}.
+    """
     n = sx.n_instructions()
     writers = operand_writers(sx) if writers is None else writers
     users: dict[int, list[tuple[int, int]]] = {}  # instruction -> (user, operand position)
@@ -177,9 +263,24 @@ def guards(sx: ca.Function, writers: list[tuple[int, ...]] | None = None) -> dic
 
 
 def straight_line_body(sx: ca.Function, dialect: Dialect, what: str) -> list[str]:
-    """The C statements of ``sx`` (an SX function, CSE applied: :func:`with_cse`) in
-    ``dialect``: every instruction in CasADi's order, the guarded ones (:func:`guards`) in
-    blocks under ``dialect.test``. ``what`` names the function in errors.
+    """The C statements of an SX function in one dialect.
+
+    Every instruction in CasADi's order, the guarded ones (:func:`guards`) in blocks under
+    ``dialect.test``.
+
+    Parameters
+    ----------
+    sx : casadi.Function
+        An SX function, CSE applied (:func:`with_cse`).
+    dialect : Dialect
+        How its local values are written.
+    what : str
+        Names the function in errors.
+
+    Returns
+    -------
+    list of str
+        The statements, one per line (those of a guarded block indented by two spaces).
 
     Raises
     ------

@@ -37,7 +37,7 @@ def _batched_rows(runs: int) -> dict:
     import numpy as np
 
     import msrm_sym as ms
-    from msrm_sym.simulation import engine
+    from msrm_sym.simulation import run_inputs as engine
     from msrm_sym.simulation.library import CHUNK_TICKS, batched_rollout, simulation_library
     from msrm_sym.simulation.scenario import load_scenario
     from msrm_sym.symbolic.model_functions import Structure
@@ -67,7 +67,7 @@ def _batched_rows(runs: int) -> dict:
                 h()
                 h["z"][:] = h["z_next"][:, -1]
 
-    from msrm_sym.analysis.studies.lanes import study_columns
+    from msrm_sym.simulation.engines.batched import study_columns
 
     columns = study_columns(sc.n_modules)
     t = compare({"batched": lambda: batch.run(z0, inputs, sc.n_ticks),

@@ -28,7 +28,7 @@ def paper_chunk_runner(chunk: str = "chunk", **overrides):
     ``chunk="chunk_shared"``: the tick for a plant equal to the model, ``"chunk_geometry"``:
     for a plant with the model's geometry (what the paper's 10 % error runs; shared.py).
     Returns (run() -> final [q, qd], the tick's input values, scenario)."""
-    from msrm_sym.simulation import engine
+    from msrm_sym.simulation import run_inputs as engine
     from msrm_sym.simulation.library import CHUNK_TICKS, simulation_library
     from msrm_sym.simulation.scenario import load_scenario
     from msrm_sym.symbolic.model_functions import Structure
@@ -38,7 +38,7 @@ def paper_chunk_runner(chunk: str = "chunk", **overrides):
     nq = 2 * sc.n_modules
     model = ms.load(nominal)
     lib = simulation_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form)
-    from msrm_sym.simulation.chunks import handle_of
+    from msrm_sym.simulation.engines.fused import handle_of
 
     h = handle_of(lib, chunk)
     g_vec, o_vec, prof = engine.controller_vectors(sc)
@@ -349,14 +349,14 @@ def engine_profile(engine: str, duration: float = 2.0) -> list:
 
 
 def python_loop_estimate() -> dict:
-    """What one tick of loop.run_python costs in Python: compiled calls and small array
+    """What one tick of python_loop.run costs in Python: compiled calls and small array
     writes, counted in its source and timed one by one."""
     import inspect
     import re
 
-    from msrm_sym.simulation import loop
+    from msrm_sym.simulation.engines import python_loop as loop
 
-    src = inspect.getsource(loop.run_python)
+    src = inspect.getsource(loop.run)
     body = src[src.index("for k in range(n_ticks)"):]
     body = body[: body.index("_forces_at")] if "_forces_at" in body else body
     lines = [ln.strip() for ln in body.splitlines()[1:]]
@@ -374,7 +374,7 @@ def python_loop_estimate() -> dict:
     write_us = us(t["4-vector write a[:] = b"].median)
     call_us = us(t["handle call, 31-instruction function"].median) if cheap else float("nan")
     est = writes * write_us + calls * call_us
-    say(f"   loop.run_python, per tick: {calls} compiled calls (~{call_us:.2f} us each "
+    say(f"   python_loop.run, per tick: {calls} compiled calls (~{call_us:.2f} us each "
         f"without their C work) and {writes} small array writes (~{write_us:.2f} us each): "
         f"~{est:.1f} us of Python per tick before any other bookkeeping.")
     return {"compiled_calls": calls, "array_writes": writes, "call_us": call_us,

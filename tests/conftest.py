@@ -47,14 +47,14 @@ def random_states(n_dof: int, count: int, seed: int, kappa_max: float = 10.0):
 def batched_calls(monkeypatch):
     """Count the lanes of every batched group run in this process (studies' batched
     engine)."""
-    from msrm_sym.analysis.studies import lanes, tasks
+    from msrm_sym.simulation.engines import batched
 
     seen: list[int] = []
-    real = lanes.batched_records
+    real = batched.batched_records
 
     def spy(batch, scenarios, *args, **kwargs):
         seen.append(len(scenarios))
         return real(batch, scenarios, *args, **kwargs)
 
-    monkeypatch.setattr(tasks, "batched_records", spy)  # where the studies call it
+    monkeypatch.setattr(batched, "batched_records", spy)  # where the engine calls it
     return seen

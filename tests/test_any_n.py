@@ -114,7 +114,7 @@ def test_montecarlo_runs_a_three_module_scenario_on_its_own_robot(tmp_path):
     header = lines[0].split(",")
     assert len(lines) == 1 + 3 * 2  # 2 plants x 3 controllers
     assert {f"mass_{i}" for i in (1, 2, 3)} <= set(header)
-    from msrm_sym.simulation.engine import UNCERTAIN_PARAMETERS
+    from msrm_sym.simulation.run_inputs import UNCERTAIN_PARAMETERS
 
     width, k = len(UNCERTAIN_PARAMETERS), UNCERTAIN_PARAMETERS.index("mass")
     for row in lines[1:]:

@@ -12,7 +12,7 @@ from msrm_sym import layout
 from msrm_sym.codegen.backends.lanes import batched_source
 from msrm_sym.control.closed_loop import plant_functions, record_layout
 from msrm_sym.control.step import log_layout
-from msrm_sym.simulation import engine
+from msrm_sym.simulation import run_inputs
 from msrm_sym.simulation.library import batched_rollout, simulation_library
 from msrm_sym.simulation.scenario import load_scenario
 from msrm_sym.symbolic.model_functions import Structure
@@ -26,8 +26,8 @@ def _plants(n_plants):
     for seed in range(n_plants):
         sc = load_scenario("paper", controller=("absm", "sm", "pd")[seed % 3], pu=0.25,
                            uncertainty_mode="random", seed=seed)
-        x0, st0, inputs = engine.run_inputs(sc, nominal, model,
-                                            engine.plant_parameters(sc, nominal))
+        x0, st0, inputs = run_inputs.run_inputs(sc, nominal, model,
+                                            run_inputs.plant_parameters(sc, nominal))
         z0s.append(np.concatenate([[0.0], x0, st0]))
         rows.append(inputs)
     return np.array(z0s), {k: np.array([r[k] for r in rows]) for k in rows[0]}
@@ -226,7 +226,7 @@ def test_geometry_batch_equals_the_general_batch_for_the_models_geometry():
     geometry from params_nominal: bit-identical to the general batched tick for them; a plant
     of another module length would not be (so the runner only selects it when every plant of
     a group has the model's geometry)."""
-    from msrm_sym.simulation.chunks import geometry_is_shared
+    from msrm_sym.simulation.engines.plan import geometry_is_shared
 
     z0, inputs = _plants(3)
     assert all(geometry_is_shared({k: v[i] for k, v in inputs.items()}, 2) for i in range(3))

@@ -18,6 +18,7 @@ import msrm_sym as ms
 from msrm_sym.analysis.studies import montecarlo, sweep, tasks
 from msrm_sym.cli import main
 from msrm_sym.layout import MAX_MODULES
+from msrm_sym.simulation.engines import batched as batched_engine
 
 
 def _quick(call, seconds: float = 2.0):
@@ -45,7 +46,7 @@ def no_runs(monkeypatch):
         raise AssertionError("a run was computed before the study was validated")
 
     monkeypatch.setattr(tasks, "run_one", refuse)
-    monkeypatch.setattr(tasks, "batched_records", refuse)
+    monkeypatch.setattr(batched_engine, "batched_records", refuse)
 
 
 def test_module_count_is_bounded_everywhere(tmp_path, capsys):

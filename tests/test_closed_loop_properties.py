@@ -116,7 +116,7 @@ def test_v3_does_not_increase_at_10khz(specs, model, compensation):
 # ----------------------------------------------------------------------------- (b) divergence
 
 
-#: Dynamic parameters (the project's uncertainty, simulation/engine.py) and all module
+#: Dynamic parameters (the project's uncertainty, simulation/run_inputs.py) and all module
 #: parameters (``RobotParams.scaled``, which also scales the geometry: M ~ m l^4 then grows
 #: by 1.1^5 = 1.61 rather than 1.1).
 PLANTS = {

@@ -194,7 +194,7 @@ def test_float_controller_step_runs_1000_steps_like_python(tmp_path):
     """The float step, with its state fed back in C, over 1000 ticks of a double closed-loop
     run (first force pulse included): torques within 1e-4 of the double controller."""
     from msrm_sym.simulation import simulate
-    from msrm_sym.simulation.engine import controller_vectors
+    from msrm_sym.simulation.run_inputs import controller_vectors
 
     run = simulate(duration=1.0, initial_q=(0.3, -0.5, 0.2, 0.8), forces=[
         {"start": 0.4, "end": 0.7, "force": [2.0, 1.0, 0.0]}])

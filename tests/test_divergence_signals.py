@@ -17,7 +17,7 @@ from msrm_sym import layout
 from msrm_sym.analysis.studies import sweep
 from msrm_sym.runtime.loader import load
 from msrm_sym.simulation.divergence import FORCE_LIMIT_FACTOR, limit_value
-from msrm_sym.simulation.engine import ENGINES
+from msrm_sym.simulation.engines.plan import ENGINES
 from msrm_sym.simulation.scenario import load_scenario
 
 #: The fault-injection reproducer, as the finding wrote it.

@@ -1,5 +1,5 @@
 """Issue 17 item 1: the tick that shares M and h between controller and plant when the plant
-is the controller's model (simulation/chunks.py): selected by itself, bit-identical."""
+is the controller's model (engines/plan.py chooses it): selected by itself, bit-identical."""
 
 from __future__ import annotations
 
@@ -12,8 +12,9 @@ import pytest
 import msrm_sym as ms
 from msrm_sym.control.closed_loop import plant_functions, record_layout, shared_tick
 from msrm_sym.control.step import log_layout
-from msrm_sym.simulation import engine, simulate
-from msrm_sym.simulation.chunks import plant_is_model
+from msrm_sym.simulation import run_inputs, simulate
+from msrm_sym.simulation.engines import fused
+from msrm_sym.simulation.engines.plan import geometry_is_shared, plant_is_model
 from msrm_sym.simulation.library import shared_library, simulation_library
 from msrm_sym.simulation.scenario import load_scenario
 from msrm_sym.symbolic.model_functions import Structure
@@ -42,7 +43,7 @@ def _run(name: str, sc, inputs, x0, st0):
     options = (Structure(), sc.rk4_substeps, sc.impedance_form)
     h = (shared_library(*options).handle() if name == "chunk_shared"
          else simulation_library(*options).handle(name))
-    return engine.fused_rollout(h, sc, x0, st0, inputs)
+    return fused.fused_rollout(h, sc, x0, st0, inputs)
 
 
 @pytest.mark.parametrize("controller", ["absm", "sm", "pd"])
@@ -52,8 +53,8 @@ def test_shared_chunk_equals_the_general_chunk_bit_for_bit(controller):
     state."""
     sc = load_scenario("paper", controller=controller, pu=0.0, duration=1.5)
     nominal = ms.RobotParams()
-    x0, st0, inputs = engine.run_inputs(sc, nominal, ms.load(nominal),
-                                        engine.plant_parameters(sc, nominal))
+    x0, st0, inputs = run_inputs.run_inputs(sc, nominal, ms.load(nominal),
+                                        run_inputs.plant_parameters(sc, nominal))
     assert plant_is_model(inputs)
     rec_g, final_g = _run("chunk", sc, inputs, x0, st0)
     rec_s, final_s = _run("chunk_shared", sc, inputs, x0, st0)
@@ -67,13 +68,13 @@ def test_simulate_selects_the_shared_chunk_only_for_a_plant_equal_to_the_model(m
     another module length runs the general chunk; the general library holds no shared tick
     (its compile cost is unchanged)."""
     used = []
-    real = engine.fused_rollout
+    real = fused.fused_rollout
 
     def spy(h, *args):
         used.append(h.spec.name)
         return real(h, *args)
 
-    monkeypatch.setattr(engine, "fused_rollout", spy)
+    monkeypatch.setattr(fused, "fused_rollout", spy)
     nominal_run = simulate("paper", controller="absm", pu=0.0, duration=1.0)
     mismatch_run = simulate("paper", controller="absm", duration=1.0)
     longer = dataclasses.replace(ms.RobotParams(), length=0.16).to_vector()
@@ -82,8 +83,8 @@ def test_simulate_selects_the_shared_chunk_only_for_a_plant_equal_to_the_model(m
     assert used == ["chunk_shared", "chunk_geometry", "chunk"]
     sc = load_scenario("paper", controller="absm", pu=0.0, duration=1.0)
     nominal = ms.RobotParams()
-    x0, st0, inputs = engine.run_inputs(sc, nominal, ms.load(nominal),
-                                        engine.plant_parameters(sc, nominal))
+    x0, st0, inputs = run_inputs.run_inputs(sc, nominal, ms.load(nominal),
+                                        run_inputs.plant_parameters(sc, nominal))
     rec, _ = real(simulation_library(Structure(), 1, "configuration").handle("chunk"),
                   sc, x0, st0, inputs)
     assert np.array_equal(nominal_run.q, rec[:, 1:5])
@@ -125,8 +126,8 @@ def test_inlined_tick_equals_the_tick_of_calls_bit_for_bit(monkeypatch):
     assert _arithmetic(inlined) < 0.95 * _arithmetic(calls)
     sc = load_scenario("paper", controller="absm", duration=1.0)
     nominal = ms.RobotParams()
-    x0, st0, inputs = engine.run_inputs(sc, nominal, ms.load(nominal),
-                                        engine.plant_parameters(sc, nominal))
+    x0, st0, inputs = run_inputs.run_inputs(sc, nominal, ms.load(nominal),
+                                        run_inputs.plant_parameters(sc, nominal))
     assert not plant_is_model(inputs)
     forces = inputs["forces"].copy()
     forces[:5] = [0.05, 0.1, 0.0, 0.2, 0.1]  # a pulse inside the 200 ticks: start, end, F
@@ -144,17 +145,16 @@ def test_geometry_chunk_equals_the_general_chunk_bit_for_bit():
     equal the general chunk bit for bit (the allocation's diagnostic to 1e-12, as above), and
     it does at least 8 % fewer operations."""
     from msrm_sym.control.closed_loop import geometry_tick
-    from msrm_sym.simulation.chunks import geometry_is_shared
 
     sc = load_scenario("paper", controller="absm", duration=1.5)
     nominal = ms.RobotParams()
-    x0, st0, inputs = engine.run_inputs(sc, nominal, ms.load(nominal),
-                                        engine.plant_parameters(sc, nominal))
+    x0, st0, inputs = run_inputs.run_inputs(sc, nominal, ms.load(nominal),
+                                        run_inputs.plant_parameters(sc, nominal))
     assert geometry_is_shared(inputs, 2) and not plant_is_model(inputs)
     options = (Structure(), sc.rk4_substeps, sc.impedance_form)
-    rec_g, final_g = engine.fused_rollout(simulation_library(*options).handle("chunk"), sc,
+    rec_g, final_g = fused.fused_rollout(simulation_library(*options).handle("chunk"), sc,
                                           x0, st0, inputs)
-    rec_s, final_s = engine.fused_rollout(shared_library(*options, "geometry").handle(), sc,
+    rec_s, final_s = fused.fused_rollout(shared_library(*options, "geometry").handle(), sc,
                                           x0, st0, inputs)
     assert np.array_equal(final_g, final_s)
     _assert_records_match(rec_g, rec_s, sc.n_modules)
@@ -203,9 +203,9 @@ def test_a_reused_chunk_handle_never_writes_into_an_earlier_runs_records():
     h = shared_library(Structure(), 1, "configuration", "geometry").handle()
     runs = []
     for sc in (sc_whole, sc_part):
-        x0, st0, inputs = engine.run_inputs(sc, nominal, model,
-                                            engine.plant_parameters(sc, nominal))
-        runs.append(engine.fused_rollout(h, sc, x0, st0, inputs)[0])
+        x0, st0, inputs = run_inputs.run_inputs(sc, nominal, model,
+                                            run_inputs.plant_parameters(sc, nominal))
+        runs.append(fused.fused_rollout(h, sc, x0, st0, inputs)[0])
         if len(runs) == 1:
             kept = runs[0].copy()
     assert np.array_equal(runs[0], kept)

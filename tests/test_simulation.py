@@ -120,7 +120,7 @@ def test_uncertainty_modes():
     the geometry stays; random: reproducible factors in [1 - PU, 1 + PU]."""
     import msrm_sym as ms
     from msrm_sym.params import RobotParams
-    from msrm_sym.simulation.engine import plant_parameters
+    from msrm_sym.simulation.run_inputs import plant_parameters
 
     nominal = RobotParams()
     p = plant_parameters(load_scenario(pu=0.25), nominal)

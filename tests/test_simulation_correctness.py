@@ -12,8 +12,8 @@ import pytest
 from msrm_sym import layout
 from msrm_sym.control.gains import GAIN_NAMES, Gains
 from msrm_sym.params import RobotParams
-from msrm_sym.simulation import SimulationDiverged, load_scenario, simulate
-from msrm_sym.simulation import engine as engine_module
+from msrm_sym.simulation import SimulationDiverged, load_scenario, run_inputs, simulate, single_run
+from msrm_sym.simulation.engines import python_loop
 
 ENGINES = ("fused", "python")
 
@@ -26,8 +26,8 @@ def no_build(monkeypatch):
     def refuse(*args, **kwargs):
         raise AssertionError("simulate() started building before validating its input")
 
-    monkeypatch.setattr(engine_module, "load", refuse)
-    monkeypatch.setattr(engine_module, "simulation_library", refuse)
+    monkeypatch.setattr(single_run, "load", refuse)
+    monkeypatch.setattr(single_run, "simulation_library", refuse)
 
 
 def _last_period_pulse(force):
@@ -226,7 +226,7 @@ def test_gains_that_agree_run_with_the_scenarios_K_I():
     without = simulate(sc)
     np.testing.assert_array_equal(with_gains.q, without.q)
     assert not np.array_equal(without.q, simulate(duration=0.5).q)
-    vec, _, _ = engine_module.controller_vectors(sc, Gains(K_I=50.0, rho=1e-3))
+    vec, _, _ = run_inputs.controller_vectors(sc, Gains(K_I=50.0, rho=1e-3))
     assert vec[GAIN_NAMES.index("K_I")] == 50.0 and vec[GAIN_NAMES.index("rho")] == 1e-3
 
 
@@ -282,7 +282,7 @@ def test_valid_plant_params_are_the_plant():
     reproduces the default run exactly)."""
     sc = load_scenario("paper", duration=0.2)
     nominal = RobotParams()
-    p = engine_module.plant_parameters(sc, nominal)
+    p = run_inputs.plant_parameters(sc, nominal)
     np.testing.assert_array_equal(simulate(sc, plant_params=list(p)).q, simulate(sc).q)
 
 
@@ -323,7 +323,7 @@ def test_python_engine_does_not_read_unwritten_record_columns(monkeypatch, user_
     """Issue 10 item 12: the python engine allocated its records with np.empty, filled the
     force columns only after the loop but checked whole rows every 100 ticks, so stale heap
     NaNs raised SimulationDiverged on a valid run."""
-    monkeypatch.setattr(engine_module, "np", _StaleHeapNumpy())
+    monkeypatch.setattr(python_loop, "np", _StaleHeapNumpy())
     kw = dict(duration=0.3, forces=[{"start": 0.1, "end": 0.2, "force": [1.0, 2.0, 0.0]}])
     step = _python_step() if user_step else None
     result = simulate(engine="python", controller_step=step, **kw)
@@ -357,7 +357,7 @@ def test_long_runs_are_refused_with_a_memory_estimate(no_build):
 
 def test_fused_chunks_sum_their_records_and_judge_as_the_python_loop():
     """The predicated chunks sum their records while they write them, the finiteness half
-    of check_records (engine.fused_rollout passes the sum): a 1e300 pulse in the middle of a
+    of check_records (engines/fused.py passes the sum): a 1e300 pulse in the middle of a
     chunk sends the state out of bounds and then to overflow; the fused run (the geometry
     chunk of the paper's 10 % error) raises at the tick, coordinate and value the Python
     loop, which sums in numpy, raises at. A sum that is not finite over finite records (an

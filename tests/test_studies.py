@@ -18,7 +18,7 @@ import msrm_sym as ms
 from msrm_sym.analysis.studies import montecarlo, run_seed, sweep, tasks
 from msrm_sym.cli import main
 from msrm_sym.simulation import simulate
-from msrm_sym.simulation.engine import UNCERTAIN_PARAMETERS
+from msrm_sym.simulation.run_inputs import UNCERTAIN_PARAMETERS
 
 METRICS = ("IAE", "ITAE", "ISE", "RMSE")
 SHORT = dict(duration=0.5, progress=False)

@@ -7,8 +7,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from msrm_sym.analysis.studies import lanes, montecarlo, sweep
+from msrm_sym.analysis.studies import montecarlo, sweep
 from msrm_sym.analysis.studies.runner import auto_batch_size
+from msrm_sym.simulation.engines import batched as batched_engine
+from msrm_sym.simulation.engines import plan
 
 #: montecarlo(seed=4): its second random 25 % plant makes PD wind phi and diverge
 #: (tests/test_montecarlo_lifecycle.py), the others regulate.
@@ -28,7 +30,7 @@ def test_monte_carlo_with_a_diverging_lane_equals_single_rollouts(batched_calls)
     single = montecarlo(lanes=1, **kw)
     assert batched_calls == []
     batched = montecarlo(lanes=8, batch_size=8, **kw)
-    assert batched_calls and max(batched_calls) >= lanes.min_fill(8)
+    assert batched_calls and max(batched_calls) >= plan.min_fill(8)
     _same(single.table, batched.table)
     pd_rows = batched.table[batched.table.controller == "pd"]
     assert pd_rows.diverged.tolist().count(True) >= 1  # the winding plant is in a lane
@@ -147,7 +149,7 @@ def test_without_a_compiler_for_the_batched_library_a_study_runs_one_plant_at_a_
     def no_compiler(*args, **kwargs):
         raise CompilerNotFoundError("no C compiler found to build the generated code")
 
-    monkeypatch.setattr(tasks_module, "batched_rollout", no_compiler)
+    monkeypatch.setattr(batched_engine, "batched_rollout", no_compiler)
     monkeypatch.setattr(tasks_module, "_WARNED_SINGLE", type(tasks_module._WARNED_SINGLE)())
     with pytest.warns(SingleRolloutWarning, match="one at a time") as caught:
         alone = dict(run_batch(spec, tasks)["rows"])

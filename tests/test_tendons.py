@@ -196,7 +196,7 @@ def test_tendon_driven_loop_matches_the_torque_driven_loop_when_nothing_saturate
     the allocated tensions (held over the period) and by the demanded torque gives the same
     trajectory to 1e-10 when no tick saturates, with and without the chambers sharing the
     load; interpreted CasADi tick, 400 ticks."""
-    from msrm_sym.simulation.engine import controller_vectors, force_vector
+    from msrm_sym.simulation.run_inputs import controller_vectors, force_vector
     from msrm_sym.simulation.scenario import load_scenario
 
     chart = "curvature_vector"

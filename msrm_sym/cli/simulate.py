@@ -6,8 +6,8 @@ import argparse
 import json
 from pathlib import Path
 
-from ..layout import ENGINES
 from ..simulation import simulate
+from ..simulation.engines.plan import ENGINES
 from .arguments import controller_arg, figure_args, scenario_args, scenario_overrides
 from .contract import BadInput, load_checked_scenario, number, output_dir
 

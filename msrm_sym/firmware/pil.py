@@ -63,9 +63,9 @@ from ..analysis.tension_metrics import tension_metrics
 from ..codegen.generator import GENERATED_DIR
 from ..params import RobotParams
 from ..runtime.loader import generated_dir_for
-from ..simulation.engine import simulate
 from ..simulation.result import SimulationResult
 from ..simulation.scenario import Scenario, load_scenario
+from ..simulation.single_run import simulate
 from ..symbolic.model_functions import Structure
 from .build import DEFAULT_STACK, FirmwareImage, cached_firmware
 from .qemu import INSTRUCTIONS_PER_TICK, QemuPil

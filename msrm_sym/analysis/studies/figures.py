@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...simulation.engine import UNCERTAIN_PARAMETERS
+from ...simulation.run_inputs import UNCERTAIN_PARAMETERS
 from ..drawing import subplots
 
 

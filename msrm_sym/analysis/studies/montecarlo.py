@@ -22,12 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ...simulation.engines.plan import check_lanes
 from ...simulation.metrics import METRIC_NAMES
 from ...simulation.processes import write_atomically
 from ...simulation.scenario import load_scenario
 from ..drawing import DRAWING
 from .figures import controller_summaries, iae_boxplot
-from .lanes import check_lanes
 from .runner import StudyRun, check_backend, run_study
 from .store import fingerprint, to_csv, to_table
 from .tasks import StudySpec, Task, check_study_size, run_seeds, task_chart

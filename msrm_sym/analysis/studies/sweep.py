@@ -20,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ...simulation.engines.plan import check_lanes
 from ...simulation.metrics import METRIC_NAMES
 from ...simulation.processes import write_atomically
 from ...simulation.scenario import load_scenario
-from .lanes import check_lanes
 from .montecarlo import prepare_out
 from .runner import check_backend, run_study
 from .store import fingerprint, to_csv, to_table

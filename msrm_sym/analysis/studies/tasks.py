@@ -10,8 +10,8 @@ the sampled plant parameters travel back (plus, on request, a downsampled trace 
 Run ``i`` of a study always uses the seed :func:`run_seed` ``(base_seed, i)``, whichever
 backend, worker count or batch ran it, and a run is a pure function of its scenario, so the
 per-run metrics of every backend are bit-identical. Within a batch, runs of the same
-compiled tick advance ``StudySpec.lanes`` at a time in one batched call (lanes.py), which
-changes no bit of any run either.
+compiled tick advance ``StudySpec.lanes`` at a time through the batched engine
+(simulation/engines/batched.py), which changes no bit of any run either.
 """
 
 from __future__ import annotations
@@ -27,18 +27,21 @@ import numpy as np
 from ...params import MODULE_PARAM_NAMES
 from ...runtime.build import CompilerNotFoundError
 from ...runtime.loader import load
-from ...simulation.chunks import chunk_handle, geometry_is_shared
-from ...simulation.engine import (
-    UNCERTAIN_PARAMETERS,
-    SimulationDiverged,
-    fused_rollout,
-    plant_parameters,
-    run_inputs,
+from ...simulation import engines
+from ...simulation.divergence import SimulationDiverged
+from ...simulation.engines.batched import rollout_of
+from ...simulation.engines.plan import (
+    Chunk,
+    batchable,
+    group_runs,
+    min_fill,
+    plan_batch,
+    plan_run,
 )
-from ...simulation.library import BATCH_LANES, CHUNK_TICKS, batched_rollout, simulation_library
+from ...simulation.library import BATCH_LANES, simulation_library
+from ...simulation.run_inputs import UNCERTAIN_PARAMETERS, plant_parameters, run_inputs
 from ...simulation.scenario_io import canonical_key
 from ...symbolic.model_functions import Structure
-from .lanes import batchable, batched_records, group_tasks, min_fill
 from .series import series_columns, series_metrics
 
 #: The default chart (parametrisation) of a study; a scenario's ``[model] parametrisation``
@@ -101,8 +104,8 @@ class StudySpec:
     trace_points : int
         Samples of the downsampled trace of q returned per run (0: none).
     lanes : int or None
-        Plants per batched rollout call (lanes.py); None: ``library.BATCH_LANES``; 1: one
-        rollout per run. The rows do not depend on it (bit-identical).
+        Plants per batched rollout call (the batched engine); None: ``library.BATCH_LANES``;
+        1: one rollout per run. The rows do not depend on it (bit-identical).
     """
 
     scenario: Any
@@ -188,10 +191,8 @@ def prepare(spec: StudySpec, tasks: list[Task]) -> None:
         if key not in seen:
             seen.add(key)
             _state(sc)
-            if batched and batchable(sc):
-                with _BUILD_LOCK:  # a study's plants keep the model's geometry (pu)
-                    batched_rollout(Structure.of(sc.robot, sc.parametrisation), sc.rk4_substeps,
-                                    sc.impedance_form, spec.lane_count, "geometry")
+            if batched and batchable(sc):  # a study's plants keep the model's geometry (pu)
+                rollout_of(_state(sc)["lib"], Chunk.GEOMETRY, spec.lane_count)
 
 
 def _begin(spec: StudySpec, task: Task, sc=None, memo: dict | None = None) -> tuple:
@@ -236,11 +237,12 @@ def _finish(spec: StudySpec, row: dict, outcome: tuple | None,
 
 
 def _single(begun: tuple) -> tuple[tuple | None, Exception | None]:
-    """One fused chunk call per 1000 ticks: ((metrics, t, q), None) or (None,
+    """One run through the fused engine: ((metrics, t, q), None) or (None,
     SimulationDiverged)."""
     sc, _, state, _, x0, st0, inputs = begun
-    try:  # the thread's handle of the chunk this run takes (shared.py)
-        records = fused_rollout(chunk_handle(state["lib"], inputs), sc, x0, st0, inputs)[0]
+    plan = plan_run("fused", state["lib"], sc, inputs)
+    try:
+        records = engines.run(plan, x0, st0, inputs)[0]
     except SimulationDiverged as exc:
         return None, exc
     t_col, q_cols, qr_cols = series_columns(sc.n_modules)
@@ -268,17 +270,19 @@ def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
 
 
 def _run_group(spec: StudySpec, begun: list[tuple]) -> list:
-    """(records, error) of runs sharing one compiled tick and tick count, in lock-step."""
+    """((metrics, t, q), None) or (None, SimulationDiverged) of each run of a lane group
+    (runs sharing one compiled tick and tick count), through the batched engine."""
     sc = begun[0][0]
-    # every plant with the model's geometry: the tick whose plant reads it from the model's
-    # parameters (bit-identical then, shared.py)
-    share = "geometry" if all(geometry_is_shared(b[6], sc.n_modules) for b in begun) else None
-    with _BUILD_LOCK:
-        batch = batched_rollout(Structure.of(sc.robot, sc.parametrisation), sc.rk4_substeps,
-                                sc.impedance_form, spec.lane_count, share)
-    z0 = np.array([np.concatenate([[0.0], b[4], b[5]]) for b in begun])
-    inputs = {name: np.array([b[6][name] for b in begun]) for name in batch.input_names}
-    return batched_records(batch, [b[0] for b in begun], z0, inputs, CHUNK_TICKS)
+    inputs = [b[6] for b in begun]
+    plan = plan_batch(begun[0][2]["lib"], [b[0] for b in begun], inputs, spec.lane_count)
+    lanes = engines.run(plan, np.array([b[4] for b in begun]), np.array([b[5] for b in begun]),
+                        inputs)
+    if all(e is not None for e in lanes.errors):
+        return [(None, e) for e in lanes.errors]
+    metrics = series_metrics(lanes.t, lanes.q, lanes.q_r, sc.parametrisation)
+    return [(None, e) if e is not None else
+            (({k: float(v[p]) for k, v in metrics.items()}, lanes.t[p], lanes.q[p]), None)
+            for p, e in enumerate(lanes.errors)]
 
 
 class SingleRolloutWarning(UserWarning):
@@ -300,7 +304,7 @@ def _warn_single_rollouts(exc: Exception) -> None:
 
 def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
     """Run a batch of tasks (the unit every backend schedules): runs of one compiled tick
-    go ``spec.lanes`` at a time through the batched rollout (lanes.py), the rest alone;
+    go ``spec.lanes`` at a time through the batched engine, the rest alone (fused);
     the rows are the same either way, bit for bit.
 
     Returns
@@ -312,7 +316,7 @@ def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
     """
     start = time.perf_counter()
     found = [(sc, _key(sc)) for sc in (task_scenario(spec, task) for task in tasks)]
-    groups, singles = group_tasks(found, spec.lane_count)
+    groups, singles = group_runs(found, spec.lane_count)
     done: dict = {}
     memo: dict = {}
     for group in groups:

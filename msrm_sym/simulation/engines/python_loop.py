@@ -1,28 +1,58 @@
-"""The Python-loop engine (``simulate(..., engine="python")``): one controller period at a time
-through the compiled load torque, controller step and plant period, or a user's own controller
-step (any callable with the step's signature), in a Python loop.
+"""The Python-loop engine: one controller period per iteration of a Python loop.
 
-The fused engine (engine.py) runs the same tick in compiled chunks; this one exists for what
-only a Python loop can do (a Python controller step, a profile refrozen every tick) and gives
-the fused engine's records bit for bit otherwise (tests/test_simulation_correctness.py).
+Each tick calls the compiled load torque, the controller step (the compiled one, or a user's
+callable with its signature) and the plant period. The fused engine (fused.py) runs the same
+tick in compiled chunks; this one exists for what only a Python loop can do (a Python
+controller step, a profile refrozen every tick) and gives the fused engine's records bit for
+bit otherwise (tests/test_simulation_correctness.py).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .. import layout
-from ..control.closed_loop import PULSE_WIDTH, record_layout
-from .divergence import check_final, check_records
-from .scenario import Scenario
+from ... import layout
+from ...control.closed_loop import PULSE_WIDTH, record_layout
+from ..divergence import check_final, check_records
+from ..scenario import Scenario
+from .plan import Plan
+
+__all__ = ["run"]
 
 #: Records are checked every this many ticks (the fused engine checks per chunk).
 _CHECK_EVERY = 100
 
 
-def run_python(lib, model, sc, x0, st0, inputs, user_step):
-    """(records (n_ticks, record size), final [q, qd]) of one run in a Python loop; raises
-    SimulationDiverged."""
+def run(plan: Plan, x0: np.ndarray, state0: np.ndarray,
+        inputs: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Run the plan's scenario in a Python loop over compiled calls.
+
+    Parameters
+    ----------
+    plan : Plan
+        A PYTHON plan (plan.plan_run): its library, compiled model and, optionally, a
+        user's controller step.
+    x0 : numpy.ndarray
+        Initial plant state [q, qd], (4n,).
+    state0 : numpy.ndarray
+        Initial controller state.
+    inputs : dict
+        The run's constant inputs (inputs.run_inputs); ``profile_at`` refreezes a profile
+        outside the parametric family every tick.
+
+    Returns
+    -------
+    records : numpy.ndarray
+        (n_ticks, record size), rows as control/closed_loop.record_layout.
+    final : numpy.ndarray
+        [q, qd] after the last period, (4n,).
+
+    Raises
+    ------
+    SimulationDiverged
+        At the first bad tick (checked every 100 ticks), or after the last period.
+    """
+    lib, model, sc, user_step, st0 = plan.library, plan.model, plan.scenario, plan.step, state0
     if user_step is not None:
         return _run_python_user(lib, sc, x0, st0, inputs, user_step)
     n_ticks = sc.n_ticks

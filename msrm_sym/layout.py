@@ -106,11 +106,6 @@ MAX_PULSES = 8
 #: At most this many minimum-jerk moves in a set-point trajectory (a run-time vector of the
 #: controller step, :func:`trajectory`): a trajectory through up to MAX_MOVES waypoints.
 MAX_MOVES = 4
-#: The engines a closed-loop run has (simulation/engine.py): one compiled call per chunk of
-#: ticks, or a Python loop over compiled calls; a PIL run is the Python loop with the float
-#: step on the emulated target (its results name ``"pil"``).
-ENGINES: tuple[str, ...] = ("fused", "python")
-RESULT_ENGINES: tuple[str, ...] = (*ENGINES, "pil")
 #: At most this many modules: the symbolic derivation and its C grow faster than n^3, so the
 #: first build of n = 8 takes about an hour on a 2-core machine and n = 12 about three days
 #: (runtime.loader.build_time_estimate).

@@ -205,7 +205,7 @@ class RobotParams:
 
         A geometrically scaled robot: M grows like ``factor**5``. The paper's uniform
         parametric uncertainty scales the dynamic parameters only
-        (``msrm_sym.simulation.engine.plant_parameters``).
+        (``msrm_sym.simulation.run_inputs.plant_parameters``).
 
         Parameters
         ----------

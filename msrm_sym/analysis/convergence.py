@@ -7,8 +7,9 @@ are reported: this module halves the controller period, starting from the scenar
 than ``tolerance`` (1 %) on the last halving, and keeps the whole sequence as a convergence
 table.
 
-How the period enters a run (control/closed_loop.py, engine.py, library.py): the period ``dt``
-is a run-time entry of the controller's ``gains`` vector, and the plant integrates each
+How the period enters a run (control/closed_loop.py, simulation/run_inputs.py and
+library.py): the period ``dt`` is a run-time entry of the controller's ``gains`` vector, and
+the plant integrates each
 period with ``rk4_substeps`` fixed RK4 steps of ``dt / rk4_substeps`` with the torque held.
 A shorter period therefore refines both the controller's zero-order hold (and its explicit
 observer / adaptation / impedance-filter updates) and the plant's RK4 step, with more ticks

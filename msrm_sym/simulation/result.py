@@ -22,13 +22,17 @@ from .._version import __version__
 from ..codegen.manifest import source_hash
 from ..control.closed_loop import record_columns
 from ..control.gains import control_vectors
-from ..layout import RESULT_ENGINES
 from ..params import RobotParams
 from ..runtime.loader import load
 from ..symbolic.model_functions import Structure
 from .charts import curvature
+from .engines.plan import ENGINES
 from .metrics import error_metrics
 from .scenario import Scenario, scenario_from_toml
+
+#: Where a result's records came from: a simulation engine, or a PIL run (the Python loop
+#: with the float controller step on the emulated target).
+RESULT_ENGINES: tuple[str, ...] = (*ENGINES, "pil")
 
 #: The allocation entries of the log a result keeps (control/allocation.py).
 ALLOCATION_LOG: tuple[str, ...] = ("tension", "pressure", "saturated", "rank_deficient",
@@ -59,7 +63,7 @@ class SimulationResult:
     scenario : Scenario
         The scenario that was run.
     engine : str
-        ``"fused"``, ``"python"`` or ``"pil"`` (layout.RESULT_ENGINES).
+        ``"fused"``, ``"python"`` or ``"pil"`` (:data:`RESULT_ENGINES`).
     t : numpy.ndarray
         Tick times [s], (N,).
     q, qd : numpy.ndarray

@@ -107,7 +107,7 @@ def montecarlo(
     trace_points : int
         Samples of q per run to bring back (``result.traces``); 0: none.
     lanes : int or None
-        Plants per batched rollout call (lanes.py): runs of one compiled tick
+        Plants per batched rollout call (the batched engine): runs of one compiled tick
         advance together, bit-identical to running them alone; None: the library's
         ``BATCH_LANES``; 1: one rollout per run.
     **overrides : dict

@@ -1,5 +1,5 @@
 """The series a study keeps of a run (t, q, q_r) and their Eq. 48 metrics, for single runs
-(tasks.py) and batched lanes (lanes.py) alike."""
+(tasks.py) and batched lanes (simulation/engines/batched.py) alike."""
 
 from __future__ import annotations
 

@@ -113,7 +113,7 @@ def sweep(
     progress : bool
         Show a progress bar.
     lanes : int or None
-        Plants per batched rollout call (lanes.py): runs of one compiled tick
+        Plants per batched rollout call (the batched engine): runs of one compiled tick
         advance together, bit-identical to running them alone; None: the library's
         ``BATCH_LANES``; 1: one rollout per run.
     **overrides : dict

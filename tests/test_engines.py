@@ -117,7 +117,7 @@ def test_a_new_engine_is_three_files(tmp_path):
             "a = ms.simulate('paper', engine='echo', duration=0.5)\n"
             "b = ms.simulate('paper', engine='fused', duration=0.5)\n"
             "print(echo.RUNS, np.array_equal(a.q, b.q), np.array_equal(a.final_state, "
-            "b.final_state), ms.__file__.startswith(%r))" % str(copy))
+            f"b.final_state), ms.__file__.startswith({str(copy)!r}))")
     env = {**os.environ, "PYTHONPATH": str(copy)}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=env, cwd=tmp_path, timeout=300)

@@ -46,10 +46,24 @@ SHARES = {"model": "chunk_shared", "geometry": "chunk_geometry"}
 
 
 def entry_key(structure: Structure, options: str) -> str:
-    """20 hex digits naming a generated simulation entry of the cache (``sim-``,
-    ``simshared-``, ``simb-``): the structure's source hash (codegen/manifest.py: the
-    parameters, layouts, symbolic model, controllers and closed-loop tick, every printer, as
-    whole folders), this module and the run options."""
+    """20 hex digits naming a generated simulation entry of the cache.
+
+    The entries are ``sim-``, ``simshared-`` and ``simb-``; the key hashes the structure's
+    source hash (codegen/manifest.py: the parameters, layouts, symbolic model, controllers and
+    closed-loop tick, every printer, as whole folders), this module and the run options.
+
+    Parameters
+    ----------
+    structure : Structure
+        The model structure.
+    options : str
+        The run options, as text (RK4 substeps, impedance form, chunk length or lanes, ...).
+
+    Returns
+    -------
+    str
+        20 lowercase hex digits (of a SHA-256).
+    """
     digest = hashlib.sha256(source_hash(structure).encode())
     digest.update(Path(__file__).read_bytes())
     digest.update(options.encode())
@@ -78,11 +92,24 @@ def _spec(name: str, entry: dict) -> CompiledSpec:
 
 
 class SimulationLibrary:
-    """Compiled ``load_torque``, ``plant_period``, ``tick`` and ``chunk`` (tick mapaccum).
+    """Compiled ``load_torque``, ``plant_period``, ``tick`` and ``chunk`` (mapaccum).
 
-    The CasADi Functions are derived only to generate the entry: an entry that exists (the
-    wheel ships the paper scenario's) is loaded from its manifest's ports and work sizes,
-    which the entry's recorded hashes vouch for.
+    ``chunk`` is the tick's mapaccum over :data:`CHUNK_TICKS` ticks. The CasADi Functions are
+    derived only to generate the entry: an entry that exists (the wheel ships the paper
+    scenario's) is loaded from its manifest's ports and work sizes, which the entry's
+    recorded hashes vouch for.
+
+    Parameters
+    ----------
+    structure : Structure
+        The model structure (number of modules, mass location, parametrisation).
+    substeps : int
+        RK4 steps per controller period.
+    impedance_form : str
+        ``"configuration"`` or ``"task"``.
+    actuation : str, optional
+        What drives the plant: ``"torque"`` (default) or ``"tendons"``
+        (``msrm_sym.layout.ACTUATIONS``).
     """
 
     def __init__(self, structure: Structure, substeps: int, impedance_form: str,
@@ -152,22 +179,24 @@ class SimulationLibrary:
         (out / "manifest.json").write_text(dump_manifest(manifest))
 
     def handle(self, name: str) -> FunctionHandle:
-        """A new handle (own buffers) of function ``name``."""
+        """A new handle (own buffers) of function ``name``.
+
+        Parameters
+        ----------
+        name : str
+            ``"load_torque"``, ``"plant_period"``, ``"tick"`` or ``"chunk"`` (:attr:`specs`).
+
+        Returns
+        -------
+        FunctionHandle
+        """
         return FunctionHandle(self._lib, self.specs[name], None)
 
 
 @functools.lru_cache(maxsize=8)
 def simulation_library(structure: Structure, substeps: int, impedance_form: str,
                        actuation: str = "torque"):
-    """The (cached) compiled simulation library for these options (``actuation``: see
-    plant.ACTUATIONS)."""
-    return SimulationLibrary(structure, substeps, impedance_form, actuation)
-
-
-
-class SharedChunkLibrary:
-    """The compiled ``chunk_shared`` or ``chunk_geometry`` (control/closed_loop.py's shared
-    ticks, as predicated C) of one structure and set of run options.
+    """The (cached) compiled simulation library for these options.
 
     Parameters
     ----------
@@ -177,6 +206,38 @@ class SharedChunkLibrary:
         RK4 steps per controller period.
     impedance_form : str
         ``"configuration"`` or ``"task"``.
+    actuation : str, optional
+        ``"torque"`` (default) or ``"tendons"`` (``msrm_sym.layout.ACTUATIONS``).
+
+    Returns
+    -------
+    SimulationLibrary
+    """
+    return SimulationLibrary(structure, substeps, impedance_form, actuation)
+
+
+
+class SharedChunkLibrary:
+    """Compiled ``chunk_shared`` or ``chunk_geometry`` of one structure and options.
+
+    control/closed_loop.py's shared ticks, as predicated C, :data:`CHUNK_TICKS` ticks a call.
+
+    Parameters
+    ----------
+    structure : Structure
+        The model structure.
+    substeps : int
+        RK4 steps per controller period.
+    impedance_form : str
+        ``"configuration"`` or ``"task"``.
+    share : {"model", "geometry"}, optional
+        What the plant shares with the model (:data:`SHARES`): everything (``chunk_shared``,
+        default) or the geometry (``chunk_geometry``).
+
+    Raises
+    ------
+    ValueError
+        For another ``share``.
     """
 
     def __init__(self, structure, substeps: int, impedance_form: str, share: str = "model"):
@@ -215,14 +276,35 @@ class SharedChunkLibrary:
         (out / "manifest.json").write_text(dump_manifest(manifest))
 
     def handle(self) -> PredicatedChunkHandle:
-        """A new handle (own buffers) of the chunk (``chunk_shared`` or ``chunk_geometry``)."""
+        """A new handle (own buffers) of the chunk, ``chunk_shared`` or ``chunk_geometry``.
+
+        Returns
+        -------
+        PredicatedChunkHandle
+        """
         return PredicatedChunkHandle(self._lib, self.spec)
 
 
 @functools.lru_cache(maxsize=8)
 def shared_library(structure, substeps: int, impedance_form: str,
                    share: str = "model") -> SharedChunkLibrary:
-    """The (cached) compiled shared chunk for these options (``share``: see :data:`SHARES`)."""
+    """The (cached) compiled shared chunk for these options.
+
+    Parameters
+    ----------
+    structure : Structure
+        The model structure.
+    substeps : int
+        RK4 steps per controller period.
+    impedance_form : str
+        ``"configuration"`` or ``"task"``.
+    share : {"model", "geometry"}, optional
+        What the plant shares with the model (:data:`SHARES`; default ``"model"``).
+
+    Returns
+    -------
+    SharedChunkLibrary
+    """
     return SharedChunkLibrary(structure, substeps, impedance_form, share)
 
 
@@ -234,8 +316,9 @@ BATCH_LANES = 8
 
 
 class BatchedRollout:
-    """The closed-loop ``tick`` of several independent plants per compiled call, in lock-step
-    (C from :mod:`msrm_sym.codegen.backends.lanes`).
+    """The closed-loop ``tick`` of several independent plants per compiled call.
+
+    The plants advance in lock-step (C from :mod:`msrm_sym.codegen.backends.lanes`).
 
     ``lanes`` plants share one call and each SIMD instruction; more plants run as groups of
     ``lanes``. Every plant has its own state and its own inputs (nominal and true parameters,
@@ -252,6 +335,14 @@ class BatchedRollout:
         ``"configuration"`` or ``"task"``.
     lanes : int, optional
         Plants per vector (a power of two; default :data:`BATCH_LANES`).
+    share : {None, "geometry"}, optional
+        None (default): the general tick; ``"geometry"``: the tick for plants with the
+        model's geometry.
+
+    Raises
+    ------
+    ValueError
+        For another ``share``.
     """
 
     def __init__(self, structure: Structure, substeps: int, impedance_form: str,
@@ -313,7 +404,7 @@ class BatchedRollout:
         z : numpy.ndarray
             (P, state_size) states after ``n_ticks`` ticks.
         records : numpy.ndarray or None
-            (n_ticks, P, record_size) (plant.record_layout), or None.
+            (n_ticks, P, record_size) (control/closed_loop.record_layout), or None.
 
         Raises
         ------
@@ -339,16 +430,17 @@ class BatchedRollout:
                     columns: np.ndarray, out: np.ndarray | None = None, offset: int = 0,
                     largest: np.ndarray | None = None,
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """:meth:`run` keeping only some record entries, plant by plant: what a study needs
-        (t, q, qd, q_r: 13 of the paper tick's 84 entries), written by the C straight into
-        its final place.
+        """:meth:`run` keeping only some record entries, plant by plant.
+
+        What a study needs (t, q, qd, q_r: 13 of the paper tick's 84 entries), written by the
+        C straight into its final place.
 
         Parameters
         ----------
         z0, inputs, n_ticks
             As in :meth:`run`.
         columns : numpy.ndarray
-            Record entries to keep (indices into plant.record_layout), shape (m,).
+            Record entries to keep (indices into control/closed_loop.record_layout), shape (m,).
         out : numpy.ndarray, optional
             Where to write them: C-contiguous float, shape (lanes, T, m) with T >=
             ``offset + n_ticks``, for at most ``lanes`` plants (a study's group writes its
@@ -460,6 +552,23 @@ class BatchedRollout:
 @functools.lru_cache(maxsize=8)
 def batched_rollout(structure: Structure, substeps: int, impedance_form: str,
                     lanes: int = BATCH_LANES, share: str | None = None) -> BatchedRollout:
-    """The (cached) compiled batched rollout for these options (``share="geometry"``: the
-    tick for plants with the model's geometry, simulation/chunks.py)."""
+    """The (cached) compiled batched rollout for these options.
+
+    Parameters
+    ----------
+    structure : Structure
+        The model structure.
+    substeps : int
+        RK4 steps per controller period.
+    impedance_form : str
+        ``"configuration"`` or ``"task"``.
+    lanes : int, optional
+        Plants per vector (a power of two; default :data:`BATCH_LANES`).
+    share : {None, "geometry"}, optional
+        ``"geometry"``: the tick for plants with the model's geometry (engines/plan.py).
+
+    Returns
+    -------
+    BatchedRollout
+    """
     return BatchedRollout(structure, substeps, impedance_form, lanes, share)

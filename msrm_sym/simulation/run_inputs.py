@@ -28,9 +28,24 @@ UNCERTAIN_PARAMETERS: tuple[str, ...] = DYNAMIC_PARAMETERS
 
 
 def plant_parameters(scenario: Scenario, nominal: RobotParams) -> np.ndarray:
-    """True plant parameter vector: the dynamic parameters (``UNCERTAIN_PARAMETERS``) of
-    every module scaled by (1 + PU) (``mode = "uniform"``: M, C, N all scale by 1 + PU), or by
-    independent factors in [1 - PU, 1 + PU] each (``mode = "random"``, from ``seed``)."""
+    """True plant parameter vector under the scenario's uncertainty.
+
+    The dynamic parameters (``UNCERTAIN_PARAMETERS``) of every module scaled by (1 + PU)
+    (``mode = "uniform"``: M, C, N all scale by 1 + PU), or by independent factors in
+    [1 - PU, 1 + PU] each (``mode = "random"``, from ``seed``).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``uncertainty_mode``, ``pu`` and ``seed``.
+    nominal : RobotParams
+        The nominal model, the parameters that are scaled.
+
+    Returns
+    -------
+    numpy.ndarray
+        (RobotParams.vector_size(n),), SI units, in ``RobotParams.to_vector`` order.
+    """
     p = nominal.to_vector()
     idx = np.array(dynamic_indices(nominal.n_modules))
     if scenario.uncertainty_mode == "uniform":
@@ -43,7 +58,18 @@ def plant_parameters(scenario: Scenario, nominal: RobotParams) -> np.ndarray:
 
 
 def force_vector(scenario: Scenario) -> np.ndarray:
-    """Pulses as the plant's run-time vector [start, end, Fx, Fy, Fz] x MAX_PULSES."""
+    """Pulses as the plant's run-time vector [start, end, Fx, Fy, Fz] x MAX_PULSES.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``forces`` (start, end [s], force [N] in the world frame).
+
+    Returns
+    -------
+    numpy.ndarray
+        (FORCE_VECTOR_SIZE,), zero past the scenario's pulses.
+    """
     out = np.zeros(FORCE_VECTOR_SIZE)
     for k, pulse in enumerate(scenario.forces):
         out[PULSE_WIDTH * k : PULSE_WIDTH * (k + 1)] = [pulse.start, pulse.end, *pulse.force]
@@ -84,10 +110,30 @@ def resolve_gains(scenario: Scenario, gains: Gains | None = None) -> Gains:
 
 
 def validate_plant_params(plant_params, nominal: RobotParams) -> np.ndarray:
-    """The true plant parameter vector, checked: exactly shape (RobotParams.vector_size(n),)
-    (never broadcast from a scalar or a (1, N) array) and every entry in the range
-    RobotParams accepts (finite; lengths, masses, stiffnesses, inertias > 0; damping and
-    gravity >= 0). Returns a float copy."""
+    """The true plant parameter vector, checked.
+
+    Exactly shape (RobotParams.vector_size(n),) (never broadcast from a scalar or a (1, N)
+    array) and every entry in the range RobotParams accepts (finite; lengths, masses,
+    stiffnesses, inertias > 0; damping and gravity >= 0).
+
+    Parameters
+    ----------
+    plant_params : array_like
+        The true plant parameter vector, per module ``MODULE_PARAM_NAMES`` then gravity
+        (``RobotParams.vector_names``), SI units.
+    nominal : RobotParams
+        The nominal model (its n and mass location).
+
+    Returns
+    -------
+    numpy.ndarray
+        A float copy, (RobotParams.vector_size(n),).
+
+    Raises
+    ------
+    ValueError
+        For a non-numeric vector, another shape, or an entry out of its range.
+    """
     n = nominal.n_modules
     size = RobotParams.vector_size(n)
     try:
@@ -114,12 +160,31 @@ def validate_plant_params(plant_params, nominal: RobotParams) -> np.ndarray:
 
 
 def controller_vectors(scenario: Scenario, gains: Gains | None = None):
-    """(gains, options, profile) vectors of the controller step for ``scenario``; ``gains``
-    as in resolve_gains. The profile vector is ``scenario.profile_vector`` (the same one the
-    impedance checker reads from the profile); for a profile outside the parametric family
-    it is the frozen vector at t = 0 (the python engine refreezes it every tick,
-    user_profile_sampler). With ``actuation = "tendons"`` the observer integrates the
-    realised force (ControlOptions.realised_force)."""
+    """(gains, options, profile) vectors of the controller step for ``scenario``.
+
+    The profile vector is ``scenario.profile_vector`` (the same one the impedance checker
+    reads from the profile); for a profile outside the parametric family it is the frozen
+    vector at t = 0 (the python engine refreezes it every tick, user_profile_sampler). With
+    ``actuation = "tendons"`` the observer integrates the realised force
+    (ControlOptions.realised_force).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run.
+    gains : Gains or None
+        As in :func:`resolve_gains`.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``gains`` (13,), ``options`` (7,) and ``profile`` (11,) vectors.
+
+    Raises
+    ------
+    ValueError
+        As :func:`resolve_gains`, or if K_I * period >= 2.
+    """
     g = resolve_gains(scenario, gains)
     options = scenario.control_options
     prof_vec = scenario.profile_vector
@@ -131,9 +196,37 @@ def controller_vectors(scenario: Scenario, gains: Gains | None = None):
 def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
                gains: Gains | None = None, vectors: tuple | None = None
                ) -> tuple[np.ndarray, np.ndarray, dict]:
-    """Initial plant state x0 = [q, qd], initial controller state, and the constant inputs
-    of one run (set point, nominal and true parameters, gains, options, profile, force
-    pulses); ``vectors``: controller_vectors(sc, gains) when the caller has them."""
+    """Initial plant state, initial controller state and constant inputs of one run.
+
+    The constant inputs are the set point, nominal and true parameters, gains, options,
+    profile, force pulses, actuator limits and trajectory (plus, for a profile outside the
+    parametric family, ``profile_at``: the python engine's sampler).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The run.
+    nominal : RobotParams
+        The controller's nominal model.
+    model : CompiledModel
+        The compiled model of ``nominal`` (its ``initial_state``).
+    p_true : numpy.ndarray
+        True plant parameter vector, (RobotParams.vector_size(n),).
+    gains : Gains or None
+        As in :func:`resolve_gains`.
+    vectors : tuple or None
+        ``controller_vectors(sc, gains)`` when the caller has them; None: computed here.
+
+    Returns
+    -------
+    x0 : numpy.ndarray
+        Initial plant state [q, qd], (4n,).
+    st0 : numpy.ndarray
+        Initial controller state.
+    inputs : dict of str to numpy.ndarray
+        ``q0``, ``params_nominal``, ``gains``, ``options``, ``profile``, ``params_true``,
+        ``forces``, ``actuators``, ``trajectory`` (and ``profile_at``, a callable).
+    """
     g_vec, o_vec, prof_vec = controller_vectors(sc, gains) if vectors is None else vectors
     q0 = np.asarray(sc.set_point, float)
     x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)

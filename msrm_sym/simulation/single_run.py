@@ -37,9 +37,22 @@ StepFunction = Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
 def check_takes_trajectory(step: StepFunction) -> None:
-    """ValueError unless ``step`` takes the keyword ``trajectory`` (or ``**kwargs``): the
-    only way a controller step of the python engine learns a scenario's set-point
-    trajectory (the positional arguments carry the constant q0)."""
+    """Refuse a controller step that does not take the keyword ``trajectory``.
+
+    ``trajectory=`` (or ``**kwargs``) is the only way a controller step of the python engine
+    learns a scenario's set-point trajectory (the positional arguments carry the constant
+    q0). A callable without a readable signature passes.
+
+    Parameters
+    ----------
+    step : callable
+        The user's controller step (``simulate(controller_step=...)``).
+
+    Raises
+    ------
+    ValueError
+        If ``step`` takes neither ``trajectory`` nor ``**kwargs``.
+    """
     try:
         parameters = inspect.signature(step).parameters.values()
     except (TypeError, ValueError):  # no signature to read: let the call decide

@@ -54,8 +54,22 @@ MAX_STUDY_RUNS = 1_000_000
 
 
 def check_study_size(runs: int, what: str) -> None:
-    """ValueError when a study of ``runs`` runs (``what`` says how they were counted) exceeds
-    :data:`MAX_STUDY_RUNS`, before anything is built or run."""
+    """Refuse a study of more than :data:`MAX_STUDY_RUNS` runs.
+
+    Called before anything is built or run.
+
+    Parameters
+    ----------
+    runs : int
+        Number of runs of the study.
+    what : str
+        How they were counted (quoted in the error message).
+
+    Raises
+    ------
+    ValueError
+        When ``runs`` exceeds :data:`MAX_STUDY_RUNS`.
+    """
     if runs > MAX_STUDY_RUNS:
         raise ValueError(f"the study would run {runs:.4g} runs ({what}), beyond "
                          f"MAX_STUDY_RUNS = {MAX_STUDY_RUNS:,}; split it into smaller studies")
@@ -65,7 +79,7 @@ def check_study_size(runs: int, what: str) -> None:
 class Task:
     """One run of a study.
 
-    Attributes
+    Parameters
     ----------
     point : int
         Index of the grid point (0 for a Monte Carlo study).
@@ -94,10 +108,11 @@ class Task:
 
 @dataclasses.dataclass(frozen=True)
 class StudySpec:
-    """What every worker needs besides its tasks (small, picklable; no file paths, so a
-    remote worker needs no copy of the scenario file).
+    """What every worker needs besides its tasks.
 
-    Attributes
+    Small and picklable; no file paths, so a remote worker needs no copy of the scenario file.
+
+    Parameters
     ----------
     scenario : Scenario
         The base scenario, with the study's overrides applied.
@@ -114,8 +129,10 @@ class StudySpec:
 
     @property
     def lane_count(self) -> int:
-        """Plants per batched call: ``lanes``, or the library's ``BATCH_LANES`` for None
-        (1: every run alone, one fused chunk call per 1000 ticks)."""
+        """Plants per batched call: ``lanes``, or the library's ``BATCH_LANES`` for None.
+
+        1: every run alone, one fused chunk call per CHUNK_TICKS (1000) ticks.
+        """
         if self.lanes is not None:
             return int(self.lanes)
         return BATCH_LANES
@@ -127,12 +144,37 @@ def run_seed(base_seed: int, run: int) -> int:
     Word ``run`` of the state of ``numpy.random.SeedSequence(base_seed)``: the stream of words
     does not depend on how many are drawn, so run ``i`` gets the same plant in a study of 10
     or of 10 million runs (and the plants of earlier versions of ``montecarlo``).
+
+    Parameters
+    ----------
+    base_seed : int
+        The study's seed.
+    run : int
+        Index of the run (>= 0).
+
+    Returns
+    -------
+    int
+        The run's seed (a 32-bit word).
     """
     return int(np.random.SeedSequence(base_seed).generate_state(run + 1)[run])
 
 
 def run_seeds(base_seed: int, runs: int) -> list[int]:
-    """``[run_seed(base_seed, i) for i in range(runs)]``, drawn at once."""
+    """``[run_seed(base_seed, i) for i in range(runs)]``, drawn at once.
+
+    Parameters
+    ----------
+    base_seed : int
+        The study's seed.
+    runs : int
+        Number of runs (>= 0).
+
+    Returns
+    -------
+    list of int
+        The seeds of runs 0 .. runs - 1.
+    """
     return np.random.SeedSequence(base_seed).generate_state(runs).tolist()
 
 
@@ -165,21 +207,58 @@ def _state(sc) -> dict:
 
 
 def task_chart(spec: StudySpec, task: Task) -> str:
-    """The chart (parametrisation) a task runs in: its grid point's, else the base's."""
+    """The chart (parametrisation) a task runs in: its grid point's, else the base's.
+
+    Parameters
+    ----------
+    spec : StudySpec
+        The study (its base scenario).
+    task : Task
+        The run (its grid point's overrides).
+
+    Returns
+    -------
+    str
+        ``"kappa_phi"`` or ``"curvature_vector"``.
+    """
     keys = {canonical_key(k): v for k, v in task.overrides}
     return keys.get("parametrisation", spec.scenario.parametrisation)
 
 
 def task_scenario(spec: StudySpec, task: Task):
-    """The scenario of one task: the base, the grid point's keys, the controller, the plant."""
+    """The scenario of one task: base, grid point's keys, controller and plant.
+
+    With a ``task.seed``, the plant is random (``uncertainty_mode="random"``) from that seed.
+
+    Parameters
+    ----------
+    spec : StudySpec
+        The study (its base scenario).
+    task : Task
+        The run.
+
+    Returns
+    -------
+    Scenario
+        The base scenario with the task's overrides applied.
+    """
     extra = {} if task.seed is None else {"uncertainty_mode": "random", "seed": task.seed}
     return spec.scenario.with_overrides(**dict(task.overrides), controller=task.controller,
                                         **extra)
 
 
 def prepare(spec: StudySpec, tasks: list[Task]) -> None:
-    """Build (or load) the compiled simulation of every structure the tasks use, here: a
-    build error surfaces once, in the caller, and forked workers inherit the libraries."""
+    """Build (or load) the compiled simulation of every structure the tasks use, here.
+
+    A build error surfaces once, in the caller, and forked workers inherit the libraries.
+
+    Parameters
+    ----------
+    spec : StudySpec
+        The study.
+    tasks : list of Task
+        The study's runs.
+    """
     seen, kinds = set(), set()
     batched = spec.lane_count > 1 and len(tasks) >= min_fill(spec.lane_count)
     for task in tasks:
@@ -252,7 +331,14 @@ def _single(begun: tuple) -> tuple[tuple | None, Exception | None]:
 
 
 def run_one(spec: StudySpec, task: Task) -> tuple[dict, np.ndarray | None]:
-    """One run: its row (metrics or divergence record, seed, sampled plant) and its trace.
+    """One run: its row (metrics or divergence record, sampled plant) and its trace.
+
+    Parameters
+    ----------
+    spec : StudySpec
+        The study.
+    task : Task
+        The run.
 
     Returns
     -------
@@ -286,8 +372,11 @@ def _run_group(spec: StudySpec, begun: list[tuple]) -> list:
 
 
 class SingleRolloutWarning(UserWarning):
-    """A study runs its plants one at a time: the batched library is not built and there is
-    no C compiler to build it (the rows are the same, bit for bit, only slower)."""
+    """A study runs its plants one at a time, without the batched library.
+
+    The batched library is not built and there is no C compiler to build it (the rows are the
+    same, bit for bit, only slower).
+    """
 
 
 _WARNED_SINGLE = threading.Event()
@@ -303,9 +392,17 @@ def _warn_single_rollouts(exc: Exception) -> None:
 
 
 def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
-    """Run a batch of tasks (the unit every backend schedules): runs of one compiled tick
-    go ``spec.lanes`` at a time through the batched engine, the rest alone (fused);
-    the rows are the same either way, bit for bit.
+    """Run a batch of tasks (the unit every backend schedules).
+
+    Runs of one compiled tick go ``spec.lane_count`` at a time through the batched engine,
+    the rest alone (fused); the rows are the same either way, bit for bit.
+
+    Parameters
+    ----------
+    spec : StudySpec
+        The study.
+    tasks : list of Task
+        The batch's runs.
 
     Returns
     -------

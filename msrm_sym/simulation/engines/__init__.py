@@ -32,7 +32,7 @@ def run(plan: Plan, x0, state0, inputs):
     state0 : numpy.ndarray
         Initial controller state, or (P, size) for a lane group.
     inputs : dict or list of dict
-        The run's constant inputs (inputs.run_inputs), or each lane's.
+        The run's constant inputs (run_inputs.run_inputs), or each lane's.
 
     Returns
     -------

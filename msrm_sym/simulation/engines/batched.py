@@ -92,7 +92,7 @@ def run(plan: Plan, x0: np.ndarray, state0: np.ndarray,
     state0 : numpy.ndarray
         (P, controller state size) initial controller states.
     inputs : list of dict
-        Each lane's constant inputs (inputs.run_inputs).
+        Each lane's constant inputs (run_inputs.run_inputs).
 
     Returns
     -------

@@ -77,7 +77,7 @@ def chunk_handle(library, chunk: Chunk):
 
 def run(plan: Plan, x0: np.ndarray, state0: np.ndarray,
         inputs: dict) -> tuple[np.ndarray, np.ndarray]:
-    """Run the plan's scenario through this thread's handle of the plan's compiled tick.
+    """Run the plan's scenario through this thread's handle of its compiled tick.
 
     Parameters
     ----------
@@ -88,7 +88,7 @@ def run(plan: Plan, x0: np.ndarray, state0: np.ndarray,
     state0 : numpy.ndarray
         Initial controller state (the step's ``state``).
     inputs : dict
-        The run's constant inputs (inputs.run_inputs).
+        The run's constant inputs (run_inputs.run_inputs).
 
     Returns
     -------
@@ -120,7 +120,7 @@ def fused_rollout(h, sc, x0, st0, inputs: dict) -> tuple[np.ndarray, np.ndarray]
     st0 : numpy.ndarray
         Initial controller state.
     inputs : dict
-        The run's constant inputs (inputs.run_inputs); the shared chunk takes no
+        The run's constant inputs (run_inputs.run_inputs); the shared chunk takes no
         ``params_true``.
 
     Returns

@@ -97,7 +97,7 @@ def plant_is_model(inputs: dict) -> bool:
     Parameters
     ----------
     inputs : dict
-        The run's constant inputs (inputs.run_inputs): ``params_true``, ``params_nominal``.
+        The run's constant inputs (run_inputs.run_inputs): ``params_true``, ``params_nominal``.
 
     Returns
     -------
@@ -112,7 +112,7 @@ def geometry_is_shared(inputs: dict, n_modules: int) -> bool:
     Parameters
     ----------
     inputs : dict
-        The run's constant inputs (inputs.run_inputs): ``params_true``, ``params_nominal``.
+        The run's constant inputs (run_inputs.run_inputs): ``params_true``, ``params_nominal``.
     n_modules : int
         Number of modules n.
 
@@ -153,7 +153,7 @@ def chunk_for(library, inputs: dict) -> Chunk:
     library : SimulationLibrary
         The run's simulation library (its structure and actuation).
     inputs : dict
-        The run's constant inputs (inputs.run_inputs).
+        The run's constant inputs (run_inputs.run_inputs).
 
     Returns
     -------
@@ -214,7 +214,7 @@ def plan_run(engine: str, library, scenario, inputs: dict, *, model=None,
     scenario : Scenario
         The run.
     inputs : dict
-        The run's constant inputs (inputs.run_inputs).
+        The run's constant inputs (run_inputs.run_inputs).
     model : CompiledModel, optional
         The compiled model (the Python loop's controller step).
     step : callable, optional
@@ -244,7 +244,7 @@ def plan_batch(library, scenarios: list, inputs: list[dict], lanes: int) -> Plan
     scenarios : list of Scenario
         One per lane, at most ``lanes``, all :func:`batchable`, with one tick count.
     inputs : list of dict
-        Each lane's constant inputs (inputs.run_inputs).
+        Each lane's constant inputs (run_inputs.run_inputs).
     lanes : int
         Plants per compiled call (a power of two).
 

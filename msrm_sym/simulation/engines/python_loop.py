@@ -37,7 +37,7 @@ def run(plan: Plan, x0: np.ndarray, state0: np.ndarray,
     state0 : numpy.ndarray
         Initial controller state.
     inputs : dict
-        The run's constant inputs (inputs.run_inputs); ``profile_at`` refreezes a profile
+        The run's constant inputs (run_inputs.run_inputs); ``profile_at`` refreezes a profile
         outside the parametric family every tick.
 
     Returns

@@ -23,9 +23,9 @@ from closed_loop import X0
 from timing import Config, Timing, compare, say, table, us
 
 import msrm_sym as ms
+from msrm_sym.facade import ModelBase
 from msrm_sym.runtime import fastext
-from msrm_sym.runtime.compiled import CompiledModel, _MethodCall
-from msrm_sym.runtime.fastcall import fast_method
+from msrm_sym.runtime.compiled import CompiledModel
 
 TARGET_CHECKED_US, TARGET_UNCHECKED_US = 3.0, 1.5  # issue 17 item 4
 
@@ -79,8 +79,8 @@ def section_micro(cfg: Config) -> dict:
         ext = ca.external(model.specs[name].symbol, str(model.library_path))
         method = getattr(model, name)
         # in the instance, where the model's own methods are found too
-        ctypes_model.__dict__[name] = fast_method(ctypes_model, name, _MethodCall,
-                                                  extension=False)
+        ctypes_model.__dict__[name] = ctypes_model.function(name).method(
+            getattr(ModelBase, name), extension=False)
         h = model.handle(name)  # a new handle, params prefilled with the model's vector
         hb = model.handle(name, batch=True)
         names = [port.name for port in model.specs[name].inputs[:-1]]

@@ -148,6 +148,7 @@ class ModelBase(abc.ABC):
         self.params = params
         self.specs = specs
         self._param_vector = params.to_vector()
+        self._param_vector.flags.writeable = False  # param_array: shared, never written
 
     @property
     def n_modules(self) -> int:
@@ -158,6 +159,15 @@ class ModelBase(abc.ABC):
     def n_dof(self) -> int:
         """Number of generalized coordinates, 2n."""
         return 2 * self.params.n_modules
+
+    @property
+    def param_array(self) -> np.ndarray:
+        """The model's own parameter vector, (9 n + 1,), read-only and not a copy.
+
+        What every call without ``params`` uses; passing it as ``params`` is the model's own
+        vector (no copy is made).
+        """
+        return self._param_vector
 
     @property
     def param_vector(self) -> np.ndarray:

@@ -156,7 +156,7 @@ def test_extension_work_area_on_the_heap_gives_the_same_bits(model):
     from msrm_sym.runtime.fastcall import _extension_method
 
     for name, args in (("forward_dynamics", (Q, QD, TAU)), ("output_matrices", (Q,))):
-        heap = _extension_method(model, name, getattr(ModelBase, name), 0)
+        heap = _extension_method(model.function(name), getattr(ModelBase, name), 0)
         assert type(heap).__name__ == "FastCall"
         assert _same(heap(*args), _handle_outputs(model, name, args))
         with pytest.raises(ValueError, match="non-finite"):

@@ -68,7 +68,7 @@ class PredicatedChunkHandle(FunctionHandle):
                 0 <= count <= ticks):
             raise ValueError(f"{self.spec.name}.run_ticks: count must be an integer in "
                              f"[0, {ticks}], got {count!r}")
-        if self._ticks_entry(self._args[0], self._args[1], ctypes.c_longlong(int(count)),
-                             self._summary_ref):
+        arg, res = self.c_arguments[:2]
+        if self._ticks_entry(arg, res, ctypes.c_longlong(int(count)), self._summary_ref):
             raise RuntimeError(f"{self.symbol}_ticks returned an error")
         return float(self._summary[0]), self._summary[1:]

@@ -12,16 +12,16 @@ and no handle given to a user shares them. Stacks ``(N, dim)`` go through the ge
 from __future__ import annotations
 
 import ctypes
-import math
 import threading
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
-from ..facade import ModelBase, nonfinite_input_error, nonfinite_output_error
+from ..facade import ModelBase
 from ..params import RobotParams
 from ..symbolic.spec import Port
+from .call import CompiledFunction
 from .fastcall import fast_methods
 from .handle import CompiledSpec, FunctionHandle, check_library_function
 
@@ -42,69 +42,10 @@ def manifest_ports(entries: list[dict]) -> tuple[Port, ...]:
     return tuple(Port(e["name"], tuple(e["shape"]), e["unit"], "") for e in entries)
 
 
-_F64 = np.dtype(np.float64)
-
-
-class _MethodCall:
-    """One thread's private handle of one function, used only by the numpy methods.
-
-    Nothing outside ``CompiledModel`` can reach it, so it may remember that its ``params``
-    buffer still holds the model's own vector and skip that copy. The attributes unpack
-    the handle once, so the short path of ``CompiledModel.call`` does no lookups.
-    """
-
-    __slots__ = ("handle", "spec", "args", "arg_ports", "arg_shapes", "params",
-                 "params_port", "params_is_model", "outputs", "output_ports", "block", "ones",
-                 "fn", "c_args", "only_output", "only_scalar", "short_path")
-
-    def __init__(self, handle: FunctionHandle):
-        self.handle, self.spec = handle, handle.spec
-        views, ports = list(handle.inputs), handle.spec.inputs
-        self.args, self.arg_ports = views[:-1], ports[:-1]
-        self.arg_shapes = tuple(p.shape for p in self.arg_ports)
-        self.params, self.params_port = views[-1], ports[-1]
-        self.params_is_model = False
-        self.outputs, self.output_ports = list(handle.outputs), handle.spec.outputs
-        self.block, self.fn, self.c_args = handle._block, handle._fn, handle._args
-        # block . ones is the sum of all inputs and outputs by BLAS (~4x cheaper than
-        # block.sum()): finite iff every entry is, unless the sum overflows (> 1.8e308)
-        self.ones = np.ones_like(self.block)
-        one = len(self.outputs) == 1
-        self.only_output = self.outputs[0] if one else None
-        self.only_scalar = one and self.output_ports[0].shape == ()
-        #: the numpy API fills the trailing input from the model (ModelBase.call)
-        self.short_path = self.params_port.name == "params"
-
-    def load_params(self, params: np.ndarray, model_vector: np.ndarray) -> None:
-        if params is model_vector:
-            if not self.params_is_model:
-                self.params[...] = params
-                self.params_is_model = True
-        else:
-            self.params[...] = params
-            self.params_is_model = False
-
-    def results(self) -> list:
-        """Copies of the outputs in their user shapes (scalars as float)."""
-        return [float(v[0]) if not p.shape else v.copy()
-                for v, p in zip(self.outputs, self.output_ports)]
-
-    def raise_if_not_finite(self) -> None:
-        """Raise the facade's error for the first non-finite input, else for the output,
-        if anything in the handle's buffers is not finite."""
-        if np.isfinite(self.block).all():
-            return
-        for port, view in zip((*self.arg_ports, self.params_port), (*self.args, self.params)):
-            arr = view.reshape(port.shape)
-            if not np.isfinite(arr).all():
-                raise nonfinite_input_error(port, arr)
-        raise nonfinite_output_error(self.spec)
-
-
 #: The single-state numpy methods (mass_matrix, forward_dynamics, ...) at a handle's cost
 #: (runtime/fastcall.py), as a base class in front of ModelBase's; every other call form
 #: goes through ``call``.
-_FastMethods = type("_FastMethods", (), fast_methods(ModelBase, _MethodCall))
+_FastMethods = type("_FastMethods", (), fast_methods(ModelBase))
 
 
 class CompiledModel(_FastMethods, ModelBase):
@@ -160,7 +101,37 @@ class CompiledModel(_FastMethods, ModelBase):
             check_library_function(self._lib, spec.symbol, spec, spec.work, None)
             check_library_function(self._lib, spec.batch_symbol, spec, spec.batch_work,
                                    self.batch_size)
-        self._local = threading.local()
+        self._functions: dict[str, CompiledFunction] = {}
+        self._functions_lock = threading.Lock()
+
+    def function(self, name: str) -> CompiledFunction:
+        """The call object of function ``name`` (runtime/call.py), made on first use.
+
+        The numpy methods, :meth:`call` and :meth:`handle` all reach the generated function
+        through it.
+
+        Parameters
+        ----------
+        name : str
+            A key of ``specs``.
+
+        Returns
+        -------
+        CompiledFunction
+
+        Raises
+        ------
+        KeyError
+            For an unknown function.
+        """
+        try:
+            return self._functions[name]
+        except KeyError:
+            pass
+        with self._functions_lock:
+            if name not in self._functions:
+                self._functions[name] = CompiledFunction(self, name)
+            return self._functions[name]
 
     def handle(self, name: str, batch: bool = False) -> FunctionHandle:
         """A new handle of function ``name``, exclusively the caller's.
@@ -180,11 +151,7 @@ class CompiledModel(_FastMethods, ModelBase):
         FunctionHandle
             The new handle.
         """
-        spec = self.spec(name)
-        fill = {p.name: self._param_vector for p in spec.inputs
-                if p.name == "params" and p.shape == self._param_vector.shape}
-        return FunctionHandle(self._lib_of(name), spec, self.batch_size if batch else None,
-                              fill)
+        return self.function(name).handle(self.batch_size if batch else None)
 
     def prefetch(self, *names: str) -> None:
         """Build ``names`` ahead of their first call where that is deferred.
@@ -198,36 +165,24 @@ class CompiledModel(_FastMethods, ModelBase):
             Function names.
         """
 
-    def _lib_of(self, name: str) -> ctypes.CDLL:
-        """The loaded library holding function ``name`` (one for all here; one per function
-        in ``runtime.ondemand.OnDemandModel``)."""
+    def library_of(self, name: str) -> ctypes.CDLL:
+        """The loaded library holding function ``name``.
+
+        One for all functions here; one per function in ``runtime.ondemand.OnDemandModel``.
+
+        Parameters
+        ----------
+        name : str
+            A key of ``specs``.
+
+        Returns
+        -------
+        ctypes.CDLL
+        """
         return self._lib
 
     #: the name from before ``handle`` returned a fresh handle
     new_handle = handle
-
-    # ------------------------------------------------------------------ private buffers
-    def _private(self, name: str) -> _MethodCall:
-        try:
-            calls = self._local.calls
-        except AttributeError:
-            calls = self._local.calls = {}
-        slot = calls.get(name)
-        if slot is None:
-            slot = calls[name] = _MethodCall(FunctionHandle(self._lib_of(name), self.spec(name),
-                                                            None))
-        return slot
-
-    def _private_batch(self, name: str) -> FunctionHandle:
-        try:
-            handles = self._local.batch
-        except AttributeError:
-            handles = self._local.batch = {}
-        h = handles.get(name)
-        if h is None:
-            h = handles[name] = FunctionHandle(self._lib_of(name), self.spec(name),
-                                               self.batch_size)
-        return h
 
     def call(self, name: str, *args, params=None, check: bool = True):
         """Evaluate the function ``name`` on numpy arguments (see ``ModelBase.call``).
@@ -268,59 +223,15 @@ class CompiledModel(_FastMethods, ModelBase):
             When the C function returns an error.
         """
         try:
-            slot = self._local.calls[name]
-        except (AttributeError, KeyError):
-            slot = self._private(name)
-        # Written out in one function: this is the per-call cost of every numpy method.
-        if slot.short_path and len(args) == len(slot.args):
-            for view, shape, value in zip(slot.args, slot.arg_shapes, args):
-                if type(value) is not np.ndarray or value.dtype is not _F64 or (
-                        value.shape != shape):
-                    break
-                view[...] = value
-            else:
-                if params is None:
-                    if not slot.params_is_model:
-                        slot.params[...] = self._param_vector
-                        slot.params_is_model = True
-                elif type(params) is np.ndarray and params.dtype is _F64 and (
-                        params.shape == slot.params_port.shape):
-                    slot.params[...] = params
-                    slot.params_is_model = False
-                else:
-                    return super().call(name, *args, params=params, check=check)
-                if slot.fn(*slot.c_args):
-                    raise RuntimeError(f"{slot.handle.symbol} returned an error")
-                if check and not math.isfinite(slot.block.dot(slot.ones)):
-                    # not finite, or a finite sum that overflowed: look closer
-                    slot.raise_if_not_finite()
-                out = slot.only_output
-                if out is not None:
-                    return float(out[0]) if slot.only_scalar else out.copy()
-                return tuple(slot.results())
-        return super().call(name, *args, params=params, check=check)
+            function = self._functions[name]
+        except KeyError:
+            function = self.function(name)
+        out = function.call(args, params, check)
+        if out is None:
+            return super().call(name, *args, params=params, check=check)
+        return out
 
     def _evaluate(
         self, spec, args: Sequence[np.ndarray], batch: int | None
     ) -> list[np.ndarray]:
-        if batch is None:
-            slot = self._private(spec.name)
-            for view, arr in zip(slot.args, args[:-1]):
-                view[...] = arr
-            slot.load_params(args[-1], self._param_vector)
-            slot.handle()
-            return [np.asarray(r) for r in slot.results()]
-        h = self._private_batch(spec.name)
-        results = [np.empty((batch, *p.shape)) for p in spec.outputs]
-        for start in range(0, batch, self.batch_size):
-            stop = min(start + self.batch_size, batch)
-            for view, port, arr in zip(h.inputs, spec.inputs, args):
-                if arr.shape == port.shape:  # one item for the whole stack
-                    view[...] = arr
-                else:
-                    view[: stop - start] = arr[start:stop]
-            h()
-            for view, out in zip(h.outputs, results):
-                out[start:stop] = view[: stop - start]
-        return results
-
+        return self.function(spec.name).evaluate(list(args), batch)

@@ -24,7 +24,8 @@ goes to the class's method, so results and errors are those of ``call`` exactly
 (tests/test_fastcall.py); each method shows its class method's signature.
 
 The methods reach ``CompiledModel`` as the class attributes of :func:`fast_methods`, a base
-class made with ``type`` (runtime/compiled.py), not by patching the class.
+class made with ``type`` (runtime/compiled.py), not by patching the class; each is made by
+the function's call object (runtime/call.py).
 """
 
 from __future__ import annotations
@@ -53,20 +54,21 @@ def _fast_arguments(base_method) -> list[str] | None:
     return [p.name for p in positional]
 
 
-def fast_method(model, name: str, slot_type, extension: bool = True):
-    """The fast single-state method ``name`` of ``model`` (module doc), or None.
+def fast_method(function, base, slot_type, extension: bool = True):
+    """The fast single-state method standing for ``base`` (module doc), or None.
 
     None when the function or the method does not have the plain form (trailing ``params``
-    input; a method of the same name taking one positional argument per other input).
+    input; a method taking one positional argument per other input).
 
     Parameters
     ----------
-    model : CompiledModel
-        The model whose library and parameter vector the method uses.
-    name : str
-        A function of ``model.specs`` and a method of the same name.
+    function : CompiledFunction
+        The call object of the generated function (runtime/call.py): its spec, library and
+        model.
+    base : function
+        The ``ModelBase`` method of the same name.
     slot_type : type
-        ``compiled._MethodCall`` (the unpacked private handle).
+        The private buffers' type (``call.PrivateCall``).
     extension : bool
         False: the ctypes path even where the extension is available (benchmarks).
 
@@ -76,43 +78,43 @@ def fast_method(model, name: str, slot_type, extension: bool = True):
         The extension's ``FastCall``, else a function bound to the calling thread's
         buffers; either passes any other call form to the class's method.
     """
-    spec = model.specs.get(name)
-    base = getattr(type(model), name, None)
-    if spec is None or base is None or not spec.inputs or spec.inputs[-1].name != "params":
+    spec = function.spec
+    if not spec.inputs or spec.inputs[-1].name != "params":
         return None
     names = _fast_arguments(base)
     if names is None or len(names) != len(spec.inputs) - 1:
         return None
-    return (extension and _extension_method(model, name, base)) or _ctypes_method(
-        model, name, base, names, slot_type)
+    return (extension and _extension_method(function, base)) or _ctypes_method(
+        function, base, names, slot_type)
 
 
-def _extension_method(model, name: str, base, *stack_limit: int):
-    """The extension's ``FastCall`` for ``name`` (module doc), or None without the
+def _extension_method(function, base, *stack_limit: int):
+    """The extension's ``FastCall`` for ``function`` (module doc), or None without the
     extension (or for ports it does not take: more than 2 dimensions, over 16).
     ``stack_limit``: the largest work area (bytes) kept on the C stack, else allocated per
     call (default 16 KiB; tests give 0 to take the allocating path)."""
     ext = extension()
     if ext is None:
         return None
-    spec, lib = model.specs[name], model._lib_of(name)
+    spec, lib, model = function.spec, function.library, function.model
     check_library_function(lib, spec.symbol, spec, spec.work, None)  # before C sees buffers
     address = ctypes.cast(getattr(lib, spec.symbol), ctypes.c_void_p).value
     work = tuple(int(spec.work[k]) for k in ("sz_arg", "sz_res", "sz_iw", "sz_w"))
     try:
         return ext.make(address, lib, work, tuple(p.shape for p in spec.inputs[:-1]),
-                        tuple(p.shape for p in spec.outputs), model._param_vector,
-                        base.__get__(model), f"{spec.symbol} returned an error", name,
-                        f"{type(model).__name__}.{name}", base.__doc__ or "", *stack_limit)
+                        tuple(p.shape for p in spec.outputs), model.param_array,
+                        base.__get__(model), f"{spec.symbol} returned an error", function.name,
+                        f"{type(model).__name__}.{function.name}", base.__doc__ or "",
+                        *stack_limit)
     except ValueError:
         return None
 
 
-def _ctypes_method(model, name: str, base, names: list[str], slot_type):
+def _ctypes_method(function, base, names: list[str], slot_type):
     """The ctypes fast method (module doc): bound to the calling thread's buffers."""
-    spec = model.specs[name]
-    slot = slot_type(FunctionHandle(model._lib_of(name), spec, None))
-    slot.params[...] = model._param_vector
+    model, name = function.model, function.name
+    slot = slot_type(FunctionHandle(function.library, function.spec, None))
+    slot.params[...] = model.param_array
     slot.params_is_model = True
     get_ident, owner = threading.get_ident, threading.get_ident()
     fn, c_args, block, ones = slot.fn, slot.c_args, slot.block, slot.ones
@@ -149,31 +151,32 @@ def _ctypes_method(model, name: str, base, names: list[str], slot_type):
 class FastMethod:
     """Class attribute standing for a ``ModelBase`` method in ``CompiledModel``.
 
-    The first access on a model builds its fast method (:func:`fast_method`; the class's
-    method where none applies) and keeps it in the instance, where later look-ups find it
-    directly.
+    The first access on a model builds its fast method (the function's call object,
+    ``model.function(name).method``; the class's method where none applies) and keeps it in
+    the instance, where later look-ups find it directly.
 
     Parameters
     ----------
     base : function
         The ``ModelBase`` method (what the class itself shows: signature, docstring).
-    slot_type : type
-        ``compiled._MethodCall``.
     """
 
-    def __init__(self, base, slot_type):
-        self.base, self.slot_type, self.name = base, slot_type, base.__name__
+    def __init__(self, base):
+        self.base, self.name = base, base.__name__
         self.__doc__, self.__wrapped__ = base.__doc__, base
 
     def __get__(self, obj, cls=None):
         if obj is None:
             return self.base
-        method = fast_method(obj, self.name, self.slot_type) or self.base.__get__(obj)
+        method = None
+        if self.name in obj.specs:
+            method = obj.function(self.name).method(self.base)
+        method = method or self.base.__get__(obj)
         obj.__dict__[self.name] = method
         return method
 
 
-def fast_methods(base_class, slot_type) -> dict:
+def fast_methods(base_class) -> dict:
     """``{name: FastMethod}`` for every method of ``base_class`` of the plain form.
 
     The plain form: ``(self, a, b, ..., *, params=None, check=True)``, not marked
@@ -183,8 +186,6 @@ def fast_methods(base_class, slot_type) -> dict:
     ----------
     base_class : type
         The class whose methods are wrapped (``ModelBase``).
-    slot_type : type
-        ``compiled._MethodCall``.
 
     Returns
     -------
@@ -195,5 +196,5 @@ def fast_methods(base_class, slot_type) -> dict:
     for name, member in vars(base_class).items():
         if inspect.isfunction(member) and not name.startswith("_") and getattr(
                 member, "fast_path", True) and _fast_arguments(member) is not None:
-            out[name] = FastMethod(member, slot_type)
+            out[name] = FastMethod(member)
     return out

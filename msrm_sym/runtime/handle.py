@@ -380,6 +380,21 @@ class FunctionHandle:
         for name, value in (fill or {}).items():
             self.set(name, value)
 
+    @property
+    def buffer(self) -> np.ndarray:
+        """Every input and output, one after the other, flat: the views' memory."""
+        return self._block
+
+    @property
+    def c_function(self):
+        """The generated function as a ctypes foreign function (``restype`` int)."""
+        return self._fn
+
+    @property
+    def c_arguments(self) -> tuple:
+        """The ctypes arguments of ``c_function``: (arg, res, iw, w, mem)."""
+        return self._args
+
     def __call__(self) -> None:
         if self._fn(*self._args):
             raise RuntimeError(f"{self.symbol} returned an error")

@@ -184,7 +184,8 @@ class OnDemandModel(CompiledModel):
         self.batch_size = int(index["batch_size"])
         self._libs: dict[str, ctypes.CDLL] = {}
         self._compiling: dict[str, tuple[int, concurrent.futures.Future]] = {}
-        self._local = threading.local()
+        self._functions: dict = {}
+        self._functions_lock = threading.Lock()
         # Name -> CompiledSpec; the first access of a name builds (or finds) its library.
         specs = LazySpecs({name: functools.partial(self._build, name)
                            for name in index["functions"]})
@@ -232,6 +233,17 @@ class OnDemandModel(CompiledModel):
         self._libs[name], self.libraries[name] = lib, path
         return spec
 
-    def _lib_of(self, name: str) -> ctypes.CDLL:
+    def library_of(self, name: str) -> ctypes.CDLL:
+        """The library of function ``name``, generated and compiled on first use.
+
+        Parameters
+        ----------
+        name : str
+            A key of ``specs``.
+
+        Returns
+        -------
+        ctypes.CDLL
+        """
         self.spec(name)  # builds it on first use
         return self._libs[name]

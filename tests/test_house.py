@@ -119,6 +119,44 @@ def test_one_code_generator_call_and_no_tracker_numbers():
     assert refs == []
 
 
+#: Underscore names that are public API of the standard library (namedtuple, os).
+STDLIB_UNDERSCORE = {"_fields", "_asdict", "_replace", "_make", "_exit"}
+
+
+def _private_names_defined(tree: ast.AST) -> set[str]:
+    """Underscore names a module defines itself: functions, classes, class or instance
+    attributes (``self._x = ...``), assignments."""
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            names.add(node.name)
+        elif isinstance(node, ast.Attribute) and isinstance(node.ctx, ast.Store):
+            names.add(node.attr)
+        elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+            names.add(node.id)
+        elif isinstance(node, ast.arg):
+            names.add(node.arg)
+    return {n for n in names if n.startswith("_")}
+
+
+def test_no_module_reads_another_modules_private_attributes():
+    """``obj._name`` outside ``self``/``cls`` only for a name the same module defines (its
+    own classes' internals) or a standard-library name: no module reaches into the
+    private state of another module's objects."""
+    found = []
+    for path in _sources():
+        tree = ast.parse(path.read_text())
+        own = _private_names_defined(tree) | STDLIB_UNDERSCORE
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Attribute) and node.attr.startswith("_")
+                    and not node.attr.startswith("__") and node.attr not in own
+                    and not (isinstance(node.value, ast.Name)
+                             and node.value.id in ("self", "cls"))):
+                found.append(f"{path.relative_to(PACKAGE)}:{node.lineno}: "
+                             f"{ast.unparse(node)}")
+    assert found == []
+
+
 def test_a_new_printer_file_changes_the_source_hash_and_the_simulation_keys(
         tmp_path, monkeypatch):
     """Cache keys cover whole folders: a printer added to codegen/backends/ (or a helper

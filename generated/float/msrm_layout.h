@@ -2,7 +2,7 @@
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash c92e4835f9966978, CasADi 3.8.2.
+ * Source hash d68af66d66cfd399, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),
@@ -40,10 +40,10 @@
 #define MSRM_GAIN_K_P 0 /* [1/s^2]; PD position gain (Eq. 25); range (0, inf); default 125.0 */
 #define MSRM_GAIN_K_D 1 /* [1/s]; PD velocity gain (Eq. 25); range (0, inf); default 5.0 */
 #define MSRM_GAIN_EPS 2 /* [1/s]; epsilon of sigma = eps e_p (Eq. 12); range (0, inf); default 2.9 */
-#define MSRM_GAIN_NU 3 /* [1]; sliding gain nu (Eq. 20; SM uses 1); range (0, inf); default 1.9 */
-#define MSRM_GAIN_GAMMA 4 /* [1]; switching gain gamma (Eq. 20); range (0, inf); default 1.1 */
+#define MSRM_GAIN_NU 3 /* [1/s]; sliding gain nu (Eq. 20; SM uses 1); range (0, inf); default 1.9 */
+#define MSRM_GAIN_GAMMA 4 /* [1/(m s) | rad/s]; switching gain gamma (Eq. 20); range (0, inf); default 1.1 */
 #define MSRM_GAIN_LAMBDA 5 /* [1/s]; sliding surface s = lambda e_p + e_v (Eq. 12); range (0, inf); default 10.5 */
-#define MSRM_GAIN_DELTA 6 /* [1/s]; boundary layer of tanh(s / delta) (Eq. 20); range (0, inf); default 0.05 */
+#define MSRM_GAIN_DELTA 6 /* [1/(m s) | rad/s]; boundary layer of tanh(s / delta) (Eq. 20); range (0, inf); default 0.05 */
 #define MSRM_GAIN_ETA 7 /* [1/s]; adaptation rate (Eq. 20; acceleration units by default); range (0, inf); default 1000.0 */
 #define MSRM_GAIN_K_I 8 /* [1/s]; momentum observer gain (Eq. 40; not in the paper, docs/design.md §4); range (0, inf); default 200.0 */
 #define MSRM_GAIN_RHO 9 /* [m^2]; regularisation of J^T J + rho I (task-space impedance only; 0 is regular in the curvature-vector chart, singular at kappa = 0 in kappa, phi); range [0, inf); default 0.0001 */

@@ -211,7 +211,7 @@ class OnDemandModel(CompiledModel):
         for name in names:
             if name not in self.specs:
                 raise KeyError(f"unknown function {name!r}")
-            with self.specs._lock:  # type: ignore[attr-defined]
+            with self.specs.lock:  # type: ignore[attr-defined]
                 if name in self._libs or name in self._compiling:
                     continue
                 directory = function_entry(self.structure, name)

@@ -352,6 +352,7 @@ def _shape_and_linearization_specs(structure: Structure, core: SymbolicCore, por
     c_tip, c_cab = output_matrices(q, core.chain.tip_positions[-1],
                                    kin.cable_lengths(param, q, core.modules))
     c1, c2 = param.coordinate_units
+    f1, f2 = (_FORCE_UNIT.get(u, "J/" + u) for u in (c1, c2))  # conjugate forces (tau)
     return [
         _later(
             "backbone", "kinematics",
@@ -371,7 +372,7 @@ def _shape_and_linearization_specs(structure: Structure, core: SymbolicCore, por
             [(p_q, q), (p_qd, qd), (p_tau, tau), (p_par, params)],
             [(Port("A", (2 * nq, 2 * nq), "1/s, 1/s^2 (per unit of x)",
                    "state matrix [[0, I], [dqdd/dq, dqdd/dqd]]"), a),
-             (Port("B", (2 * nq, nq), f"({c1}, {c2})/s^2 per N m",
+             (Port("B", (2 * nq, nq), f"({c1}, {c2})/s^2 per ({f1}, {f2})",
                    "input matrix [[0], [M^-1]]"), b)],
         ),
         _later(

@@ -174,6 +174,11 @@ class LazySpecs(Mapping):
         self._built: dict[str, FunctionSpec] = {}
         self._lock = threading.RLock()
 
+    @property
+    def lock(self) -> threading.RLock:
+        """The lock held while a spec is built (a caller may hold it to build beside)."""
+        return self._lock
+
     def __getitem__(self, name: str) -> FunctionSpec:
         spec = self._built.get(name)
         if spec is not None:

@@ -130,7 +130,7 @@ def _assumptions(ev: _Theorem2, grid: np.ndarray, alpha: float) -> dict[str, flo
     for name, index in zip(names, picks, strict=True):
 
         def negative(times: np.ndarray, index: int = index) -> np.ndarray:
-            return -_lambda_min(ev._eval(ev.aux, times, alpha)[index])
+            return -_lambda_min(ev.evaluate(ev.aux, times, alpha)[index])
 
         out[name] = -_refined_max(negative, grid, negative(grid))[0]
     return out

@@ -120,7 +120,7 @@ class _Theorem2:
         + c_k, each (N,) or (N, n, n); s (N,) the tolerance scale."""
         if self._grid is None or self._grid.shape != grid.shape or np.any(self._grid != grid):
             self._grid = grid.copy()
-            self._grid_coefficients = self._eval(self.coefficients, grid)
+            self._grid_coefficients = self.evaluate(self.coefficients, grid)
         return self._grid_coefficients
 
     def grid_excess(self, grid: np.ndarray, alpha: float) -> tuple[np.ndarray, np.ndarray]:
@@ -131,8 +131,23 @@ class _Theorem2:
         e2 = _lambda_max((a2 * alpha + b2) * alpha + c2) - tol
         return e1, e2
 
-    def _eval(self, fun: ca.Function, times: np.ndarray, *args: float) -> list[np.ndarray]:
-        """Outputs of ``fun`` on the 1-D array ``times``: (N,) for scalars, (N, n, n) else."""
+    def evaluate(self, fun: ca.Function, times: np.ndarray, *args: float) -> list[np.ndarray]:
+        """Outputs of one of the evaluator's functions on a time grid.
+
+        Parameters
+        ----------
+        fun : casadi.Function
+            ``coefficients``, ``conditions`` or ``aux`` of this evaluator.
+        times : numpy.ndarray
+            (N,) times [s].
+        *args : float
+            The function's scalar inputs after the time (e.g. alpha).
+
+        Returns
+        -------
+        list of numpy.ndarray
+            One per output: (N,) for scalars, (N, n, n) for matrices.
+        """
         key = (fun.name(), times.size)
         mapped = self._maps.get(key)
         if mapped is None:
@@ -152,7 +167,7 @@ class _Theorem2:
 
     def excess(self, times: np.ndarray, alpha: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(lhs1, lhs2, tolerance) at ``times``: lambda_max of each left-hand side."""
-        g1, g2, scale = self._eval(self.conditions, times, alpha)
+        g1, g2, scale = self.evaluate(self.conditions, times, alpha)
         return _lambda_max(g1), _lambda_max(g2), RTOL * (1.0 + alpha) ** 2 * scale
 
     def condition_fun(self, k: int, alpha: float, excess: bool) -> Callable[[np.ndarray], Any]:

@@ -177,7 +177,7 @@ def _eq34_alpha(ev: _Theorem2, grid: np.ndarray, form: str) -> float:
     weight = 1.0 if form == "paper" else 0.5
 
     def negative_ratio(times: np.ndarray) -> np.ndarray:
-        mass, m_dot, damping, _, _ = ev._eval(ev.aux, times, 1.0)  # C independent of alpha
+        mass, m_dot, damping, _, _ = ev.evaluate(ev.aux, times, 1.0)  # C independent of alpha
         ratio = (_lambda_min(damping) - weight * _lambda_max(m_dot)) / _lambda_max(mass)
         return -ratio
 

@@ -56,7 +56,7 @@ typedef __typeof__(Z < Z) L; /* the integer vector of comparison masks */
 #define MSRM_TRUTH(m) __builtin_convertvector(-(m), V)
 /* Per lane x where the mask m is set, else y (C has no ?: on vectors). */
 #define MSRM_BLEND(m, x, y) ((V)(((L)(x) & (m)) | ((L)(y) & ~(m))))
-{SIGN_C}/* Whether any lane of a truth value is nonzero (a guarded block runs, ssa.guards). */
+{SIGN_C}/* Whether any lane of a truth value is nonzero (a guarded block runs). */
 static inline int msrm_any(V x) {{
   for (int j = 0; j < LANES; ++j) if (x[j] != 0) return 1;
   return 0;
@@ -110,7 +110,7 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
     if lanes < 1 or lanes & (lanes - 1):
         raise ValueError(f"lanes must be a power of two >= 1, got {lanes}")
     # Values in vector registers, a group's guarded blocks skipped when no lane keeps them
-    # (ssa.py); CSE shares about 6 % of the paper tick that separate functions cannot.
+    # (straight_line.py); CSE shares about 6 % of the paper tick that separate functions cannot.
     body = straight_line_body(with_cse(fn), _dialect(lanes), f"batched_source ({fn.name()})")
     lines = [_header(lanes), f"void {name}(const double **arg, double **res) {{"]
     lines += ["  " + line for line in body]

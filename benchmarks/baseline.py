@@ -52,7 +52,7 @@ WANTED_MONTECARLO_SPEEDUP = ISSUE_MONTECARLO_TARGET / ISSUE_MONTECARLO_RUNS_PER_
 
 
 def _cache() -> Path:
-    from msrm_sym.runtime.cache import cache_dir
+    from msrm_sym.artifacts.cache import cache_dir
 
     return cache_dir() / f"bench-baseline-{BASELINE_COMMIT[:12]}"
 
@@ -119,7 +119,7 @@ def _build() -> dict | str:
     record = _cache() / f"baseline-{hashlib.sha256(child.read_bytes()).hexdigest()[:12]}.json"
     tree = str(_cache() / "tree")
     if record.exists():
-        from msrm_sym.runtime.cache import entry_problem
+        from msrm_sym.artifacts.cache import entry_problem
 
         described = json.loads(record.read_text())
         # the library's cache entry checked as the runtime checks one before dlopen

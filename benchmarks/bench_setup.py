@@ -26,9 +26,9 @@ from timing import HERE, ROOT, Config, say, table
 def child_codegen(n: int, compile_: bool) -> None:
     """Run in a fresh process with MSRM_SYM_CACHE set: derive, generate (and compile)."""
     t0 = time.perf_counter()
+    from msrm_sym.artifacts.build import build_library
     from msrm_sym.codegen import generate
     from msrm_sym.control.step import control_functions
-    from msrm_sym.runtime.build import build_library
     from msrm_sym.symbolic.model_functions import Structure, model_functions
 
     t1 = time.perf_counter()
@@ -130,7 +130,8 @@ def child_first_use(n: int) -> None:
     generator timed inside it (summed over every build)."""
     t0 = time.perf_counter()
     import msrm_sym as ms
-    from msrm_sym.runtime import build, ondemand
+    from msrm_sym.artifacts import build, functions
+    from msrm_sym.artifacts import simulation as artifacts_simulation
     from msrm_sym.simulation import library
 
     spent = {"compile_s": 0.0, "generate_s": 0.0, "simulation_library_s": 0.0, "libraries": 0}
@@ -146,9 +147,9 @@ def child_first_use(n: int) -> None:
         return wrapper
 
     build._compile = timed(build._compile, "compile_s")
-    ondemand._generate_function = timed(ondemand._generate_function, "generate_s")
-    library.SimulationLibrary._generate = timed(library.SimulationLibrary._generate,
-                                                "generate_s")
+    functions._generate_function = timed(functions._generate_function, "generate_s")
+    artifacts_simulation.simulation_functions = timed(artifacts_simulation.simulation_functions,
+                                                      "generate_s")
     cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     library.SimulationLibrary.__init__ = timed(library.SimulationLibrary.__init__,
                                                "simulation_library_s")

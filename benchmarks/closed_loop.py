@@ -130,7 +130,7 @@ def pd_tick(step: ca.Function, record: bool = True) -> ca.Function:
 
 
 def _compile(source: Path, lib: Path) -> list[str]:
-    from msrm_sym.runtime.build import find_compiler, host_cflags
+    from msrm_sym.artifacts.build import find_compiler, host_cflags
 
     cflags = list(host_cflags())  # what the runtime's own cache builds use on this machine
     subprocess.run([find_compiler(), *cflags, "-o", str(lib), str(source), "-lm"], check=True,

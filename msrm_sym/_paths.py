@@ -16,7 +16,7 @@ The committed C of the second chart, the curvature vector (kappa_x, kappa_y), is
 subdirectory ``curvature_vector/`` of either (:data:`CHART_DIRS`).
 
 An installed package is read-only for msrm_sym: everything built later goes to the user's
-cache directory (:func:`msrm_sym.runtime.cache.cache_dir`).
+cache directory (:func:`msrm_sym.artifacts.cache.cache_dir`).
 """
 
 from __future__ import annotations

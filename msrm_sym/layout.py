@@ -108,7 +108,7 @@ MAX_PULSES = 8
 MAX_MOVES = 4
 #: At most this many modules: the symbolic derivation and its C grow faster than n^3, so the
 #: first build of n = 8 takes about an hour on a 2-core machine and n = 12 about three days
-#: (runtime.loader.build_time_estimate).
+#: (artifacts.generated.build_time_estimate).
 MAX_MODULES = 8
 
 

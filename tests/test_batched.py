@@ -103,7 +103,7 @@ def test_every_translated_operation_equals_the_interpreter(tmp_path):
     tie of +0 and -0, where the interpreter returns x."""
     import ctypes
 
-    from msrm_sym.runtime.build import build_library
+    from msrm_sym.artifacts.build import build_library
 
     x, y = ca.SX.sym("x"), ca.SX.sym("y")
     outs = operations(x, y)
@@ -174,7 +174,7 @@ def test_run_columns_rejects_bad_columns_and_out():
 def _run_ops(fn, tmp_path, lanes, *columns):
     import ctypes
 
-    from msrm_sym.runtime.build import build_library
+    from msrm_sym.artifacts.build import build_library
 
     (tmp_path / "host").mkdir(parents=True, exist_ok=True)
     (tmp_path / "host" / "ops.c").write_text(batched_source(fn, "ops", lanes))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pytest
 
+from msrm_sym.artifacts import generated
 from msrm_sym.runtime import loader
 from msrm_sym.symbolic.model_functions import Structure
 
@@ -22,7 +23,7 @@ def test_the_build_of_another_structure_announces_its_duration_first(
     def stop(*_args, **_kwargs):
         raise _Stop
 
-    monkeypatch.setattr(loader, "generate", stop)
+    monkeypatch.setattr(generated, "generate", stop)
     with pytest.raises(_Stop):
         loader.generated_dir_for(Structure(n_modules=n_modules))
     err = capsys.readouterr().err
@@ -32,7 +33,7 @@ def test_the_build_of_another_structure_announces_its_duration_first(
 def test_the_estimate_grows_with_the_number_of_modules():
     """Measured values up to 5 modules, then 3x per module: never smaller for more modules."""
     def seconds(n):
-        text = loader.build_time_estimate(n).split()[1:3]
+        text = generated.build_time_estimate(n).split()[1:3]
         return float(text[0]) * (60 if text[1] == "min" else 1)
 
     values = [seconds(n) for n in range(1, 9)]
@@ -75,8 +76,8 @@ def test_a_stale_checkout_is_an_error_that_names_make_codegen(monkeypatch):
     monkeypatch.setattr(loader, "source_hash", lambda structure: "0" * 64)
     monkeypatch.delenv(loader.ALLOW_REGENERATE_ENV, raising=False)
     built = []
-    monkeypatch.setattr(loader, "cached_entry",
-                        lambda name, build, what: built.append(name) or Path("/cached"))
+    monkeypatch.setattr(loader, "generated_copy",
+                        lambda structure: built.append(structure) or Path("/cached"))
     with pytest.raises(StaleGeneratedError, match="make codegen.*allow_regenerate=True"):
         loader.generated_dir_for(Structure())
     assert built == []  # refused before generating anything

@@ -18,10 +18,10 @@ import pytest
 from conftest import random_states
 
 import msrm_sym as ms
-from msrm_sym.runtime import cache as cache_mod
+from msrm_sym.artifacts import cache as cache_mod
+from msrm_sym.artifacts.build import build_library
+from msrm_sym.artifacts.cache import CacheEntryWarning, cache_dir, cached_entry
 from msrm_sym.runtime import loader as loader_mod
-from msrm_sym.runtime.build import build_library
-from msrm_sym.runtime.cache import CacheEntryWarning, cache_dir, cached_entry
 from msrm_sym.simulation.library import simulation_library
 
 
@@ -228,17 +228,23 @@ def test_a_good_entry_is_reused_and_a_missing_file_rebuilt(tmp_path, monkeypatch
                 if p.name.startswith(".") and p.name != cache_mod.TRUST_DIR]
 
 
-def test_simulation_library_specs_from_its_manifest_match_the_functions(private_cache):
+def test_simulation_library_specs_from_its_manifest_match_the_functions(private_cache,
+                                                                       monkeypatch):
     """An existing entry is loaded without deriving the CasADi Functions: the ports and work
     sizes its manifest lists are those of the Functions it was generated from."""
+    from msrm_sym.artifacts import simulation as artifacts_simulation
     from msrm_sym.codegen.generator import work_sizes
     from msrm_sym.simulation.library import SimulationLibrary
     from msrm_sym.symbolic.model_functions import Structure
 
     SimulationLibrary(Structure(), 1, "configuration")  # builds the entry
+    derived = []
+    real = artifacts_simulation.simulation_functions
+    monkeypatch.setattr(artifacts_simulation, "simulation_functions",
+                        lambda *a, **k: derived.append(a) or real(*a, **k))
     lib = SimulationLibrary(Structure(), 1, "configuration")  # loads it
-    assert lib._functions is None  # nothing derived
-    for name, fn in lib.functions.items():
+    assert derived == []  # nothing derived
+    for name, fn in real(Structure(), 1, "configuration").items():
         spec = lib.specs[name]
         assert spec.symbol == fn.name() and spec.work == work_sizes(fn)
         assert [p.name for p in spec.inputs] == fn.name_in()

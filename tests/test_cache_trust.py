@@ -21,10 +21,10 @@ import time
 import pytest
 
 import msrm_sym as ms
-from msrm_sym.runtime import cache as cache_mod
+from msrm_sym.artifacts import cache as cache_mod
+from msrm_sym.artifacts.build import LIBRARY_NAME, build_library, find_compiler
+from msrm_sym.artifacts.cache import CacheEntryWarning, UnsafeCacheError, cached_entry
 from msrm_sym.runtime import fastext
-from msrm_sym.runtime.build import LIBRARY_NAME, build_library, find_compiler
-from msrm_sym.runtime.cache import CacheEntryWarning, UnsafeCacheError, cached_entry
 from msrm_sym.simulation.library import simulation_library
 
 PLANT = r"""
@@ -158,8 +158,8 @@ def test_a_killed_builds_directory_is_removed_by_the_next_build(cache):
 def test_a_cache_location_that_is_a_file_is_named(tmp_path, monkeypatch, capsys):
     """MSRM_SYM_CACHE pointing at a file gave a bare FileExistsError; now an OSError that
     names the location, and the CLI's one line."""
+    from msrm_sym.artifacts.cache import cache_dir
     from msrm_sym.cli import main
-    from msrm_sym.runtime.cache import cache_dir
 
     target = tmp_path / "file"
     target.write_text("")
@@ -180,7 +180,7 @@ def test_a_fully_built_cache_is_used_without_a_compiler(tmp_path, monkeypatch):
     """With no compiler on PATH a fully built cache raised CompilerNotFoundError (the
     native build's key needs the compiler to say what -march=native means); the target is
     remembered per CPU beside the cache key, so the built library is found and loaded."""
-    from msrm_sym.runtime.build import CompilerNotFoundError
+    from msrm_sym.artifacts.build import CompilerNotFoundError
 
     _compiler()
     monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path / "cache"))
@@ -197,7 +197,7 @@ def test_a_fully_built_cache_is_used_without_a_compiler(tmp_path, monkeypatch):
 def test_cc_is_used_or_refused_never_passed_over(monkeypatch, cc):
     """CC="gcc -O0" was silently ignored (cc was used instead); a CC with flags or one that
     is not on PATH is refused with a message that says what CC must be."""
-    from msrm_sym.runtime.build import CompilerNotFoundError
+    from msrm_sym.artifacts.build import CompilerNotFoundError
 
     monkeypatch.setenv("CC", cc)
     with pytest.raises(CompilerNotFoundError, match=r"\$CC = "):
@@ -207,7 +207,7 @@ def test_cc_is_used_or_refused_never_passed_over(monkeypatch, cc):
 def test_a_new_cache_is_private_to_write_under_umask_002(tmp_path, monkeypatch):
     """Under umask 002 (user private groups, the default of many Linux systems) the cache
     root msrm_sym creates must not be group-writable, or it would refuse its own cache."""
-    from msrm_sym.runtime.cache import cache_dir, cache_key
+    from msrm_sym.artifacts.cache import cache_dir, cache_key
 
     monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path / "new" / "cache"))
     old = os.umask(0o002)
@@ -222,8 +222,8 @@ def test_a_new_cache_is_private_to_write_under_umask_002(tmp_path, monkeypatch):
 def test_no_compiler_is_found_out_before_any_generation(tmp_path, monkeypatch, capsys):
     """Without a compiler, a structure not built yet spent seconds generating C (and said
     so) before failing on the missing compiler; now the compiler is looked for first."""
-    from msrm_sym.runtime import build, ondemand
-    from msrm_sym.runtime.build import CompilerNotFoundError
+    from msrm_sym.artifacts import build, functions, simulation
+    from msrm_sym.artifacts.build import CompilerNotFoundError
     from msrm_sym.simulation import library
     from msrm_sym.symbolic.model_functions import Structure
 
@@ -232,10 +232,10 @@ def test_no_compiler_is_found_out_before_any_generation(tmp_path, monkeypatch, c
     def missing():
         raise CompilerNotFoundError("no C compiler found to build the generated code")
 
-    for module in (build, library, ondemand):
+    for module in (build, simulation, functions):
         monkeypatch.setattr(module, "find_compiler", missing)
     with pytest.raises(CompilerNotFoundError):
         library.SimulationLibrary(Structure(n_modules=1), 1, "configuration")
     with pytest.raises(CompilerNotFoundError):
-        ondemand.function_entry(Structure(n_modules=1), "mass_matrix")
+        functions.function_entry(Structure(n_modules=1), "mass_matrix")
     assert "generating" not in capsys.readouterr().err

@@ -301,7 +301,7 @@ def test_exit_status_table(exc, status):
 
 
 def test_exit_status_of_a_diverged_run_and_a_missing_compiler():
-    from msrm_sym.runtime.build import CompilerNotFoundError
+    from msrm_sym.artifacts.build import CompilerNotFoundError
     from msrm_sym.simulation import SimulationDiverged
 
     diverged = SimulationDiverged(1.5, np.zeros(40), "phi_2", 3, float("nan"))

@@ -269,7 +269,7 @@ def _no_python_h(monkeypatch):
 
 
 def _no_compiler(monkeypatch):
-    from msrm_sym.runtime.build import CompilerNotFoundError
+    from msrm_sym.artifacts.build import CompilerNotFoundError
 
     def missing():
         raise CompilerNotFoundError("no C compiler found")

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import grimp
 
+from msrm_sym.artifacts import simulation as sim_artifacts
 from msrm_sym.codegen import manifest
-from msrm_sym.simulation import library
 from msrm_sym.symbolic.model_functions import Structure
 
 PACKAGE = Path(manifest.__file__).resolve().parents[1]
@@ -165,10 +165,10 @@ def test_a_new_printer_file_changes_the_source_hash_and_the_simulation_keys(
     shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__", "_generated"))
     monkeypatch.setattr(manifest, "_PACKAGE", copy)
     structure = Structure()
-    before = manifest.source_hash(structure), library.entry_key(structure, "1 configuration")
+    before = manifest.source_hash(structure), sim_artifacts.entry_key(structure, "1 configuration")
     (copy / "codegen" / "backends" / "new_printer.py").write_text('"""A new printer."""\n')
-    after = manifest.source_hash(structure), library.entry_key(structure, "1 configuration")
+    after = manifest.source_hash(structure), sim_artifacts.entry_key(structure, "1 configuration")
     assert before[0] != after[0] and before[1] != after[1]
     (copy / "codegen" / "backends" / "new_printer.py").unlink()
     assert (manifest.source_hash(structure),
-            library.entry_key(structure, "1 configuration")) == before
+            sim_artifacts.entry_key(structure, "1 configuration")) == before

@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 
 import msrm_sym as ms
+from msrm_sym.artifacts import build
 from msrm_sym.codegen.backends import split as csplit
-from msrm_sym.runtime import build, compiled, loader
+from msrm_sym.runtime import compiled, loader
 from msrm_sym.runtime.ondemand import OnDemandModel
 from msrm_sym.simulation import library
 from msrm_sym.symbolic.model_functions import Structure, model_functions

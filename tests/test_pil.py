@@ -136,8 +136,8 @@ def test_a_damaged_cached_image_is_rebuilt_not_flashed(image, tmp_path, monkeypa
     a hash-recorded cache entry: a damaged one is rebuilt with a CacheEntryWarning."""
     import shutil
 
+    from msrm_sym.artifacts.cache import CacheEntryWarning, entry_problem
     from msrm_sym.firmware.build import cached_firmware
-    from msrm_sym.runtime.cache import CacheEntryWarning, entry_problem
 
     monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path))
     entry = tmp_path / image.elf.parent.name

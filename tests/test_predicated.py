@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from emitter_cases import AWKWARD_X, AWKWARD_Y, operations, same_bits
 
+from msrm_sym.artifacts.build import build_library
 from msrm_sym.codegen.backends.predicated import chunk_source
-from msrm_sym.runtime.build import build_library
 
 
 def _cyclic_tick(outputs, n_values: int) -> ca.Function:

@@ -147,7 +147,7 @@ def test_other_module_counts_are_generated_on_first_use():
 
 
 def test_missing_compiler_is_reported(monkeypatch):
-    from msrm_sym.runtime import build
+    from msrm_sym.artifacts import build
 
     monkeypatch.delenv("CC", raising=False)  # a CC that is not found is its own error
     monkeypatch.setattr(build.shutil, "which", lambda name: None)

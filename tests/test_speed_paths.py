@@ -6,7 +6,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from msrm_sym.runtime import build
+from msrm_sym.artifacts import build
 from msrm_sym.symbolic.dynamics import spd_solve
 
 

@@ -196,7 +196,7 @@ def test_a_workers_failure_names_the_worker(monkeypatch):
     client had gcc, without saying which worker: on_worker prefixes the worker's address and
     keeps the exception's type."""
     from msrm_sym.analysis.studies.backends import on_worker
-    from msrm_sym.runtime.build import CompilerNotFoundError
+    from msrm_sym.artifacts.build import CompilerNotFoundError
 
     class Worker:
         address = "tcp://10.0.0.7:40123"

@@ -139,7 +139,7 @@ def test_without_a_compiler_for_the_batched_library_a_study_runs_one_plant_at_a_
         run_batch,
         run_seeds,
     )
-    from msrm_sym.runtime.build import CompilerNotFoundError
+    from msrm_sym.artifacts.build import CompilerNotFoundError
     from msrm_sym.simulation.scenario import load_scenario
 
     spec = StudySpec(load_scenario("paper", pu=0.25, duration=0.3), lanes=4)

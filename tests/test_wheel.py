@@ -27,8 +27,8 @@ import numpy as np
 import pytest
 
 import msrm_sym as ms
+from msrm_sym.artifacts.cache import TRUST_DIR
 from msrm_sym.codegen.manifest import load_manifest
-from msrm_sym.runtime.cache import TRUST_DIR
 
 try:
     import tomllib
@@ -215,7 +215,7 @@ def test_reproduce_and_version_from_another_directory(wheel_env):
     assert list(out.glob("fig*.png"))
     # the shipped libraries cover reproduce; only the fast methods' extension is compiled at
     # first use (runtime/fastext.py: a CPython extension, so not in a py3-none wheel)
-    # (and the user's cache key, runtime/cache.py)
+    # (and the user's cache key, artifacts/cache.py)
     assert [n for n in wheel_env["cache_after_reproduce"]
             if not n.startswith("fastcall-") and n != TRUST_DIR] == []
     assert wheel_env["version"].stdout.strip() == f"msrm-sym {ms.__version__}"

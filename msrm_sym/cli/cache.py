@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..runtime.cache import ENTRY_KINDS, cache_dir, cache_entries, clear_cache
+from ..artifacts.cache import ENTRY_KINDS, cache_dir, cache_entries, clear_cache
 from .contract import BadInput
 
 HELP = "what the build cache holds (info) or empty it (clear)"

@@ -6,10 +6,10 @@ import argparse
 import sys
 
 from .._paths import is_installed
+from ..artifacts.generated import build_time_estimate
 from ..codegen.__main__ import main as codegen_main
 from ..codegen.generator import GENERATED_DIR
 from ..layout import MAX_MODULES
-from ..runtime.loader import build_time_estimate
 from .contract import BadInput, number, output_dir
 
 HELP = "write generated/ (C for host and firmware)"
@@ -36,7 +36,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def announce_derivation(n_modules: int) -> None:
     """Announce on stderr a (slow) derivation for more modules than the paper's.
 
-    The line gives runtime.loader.build_time_estimate; without it, ``--n-modules 8`` runs
+    The line gives artifacts.generated.build_time_estimate; without it, ``--n-modules 8`` runs
     for minutes without a word. Nothing is printed for 2 modules or fewer.
 
     Parameters

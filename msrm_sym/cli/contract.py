@@ -26,7 +26,7 @@ import typing
 from collections.abc import Callable
 from pathlib import Path
 
-from ..runtime.build import CompilerNotFoundError
+from ..artifacts.build import CompilerNotFoundError
 from ..simulation import SimulationDiverged
 from ..simulation.scenario import Scenario, load_scenario
 

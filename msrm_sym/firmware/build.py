@@ -27,8 +27,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .._paths import firmware_dir as _firmware_dir
+from ..artifacts.cache import cached_entry
 from ..codegen.templates import BACKENDS
-from ..runtime.cache import cached_entry
 from .toolchain import ARCH_FLAGS, ArmToolchain, find_arm_toolchain
 
 #: The firmware sources: ``examples/firmware/`` of a checkout, shipped inside the wheel.
@@ -284,10 +284,10 @@ def cached_firmware(
 
     :func:`build_firmware` runs unless a sound build of the same inputs is there.
 
-    The entry is an ordinary cache entry (:func:`msrm_sym.runtime.cache.cached_entry`): it
+    The entry is an ordinary cache entry (:func:`msrm_sym.artifacts.cache.cached_entry`): it
     is built in a temporary sibling and renamed into place (an interrupted build is never
     reused), ``entry.json`` records every file's hash, and an entry whose ELF or sizes no
-    longer match them is rebuilt with a :class:`~msrm_sym.runtime.cache.CacheEntryWarning`
+    longer match them is rebuilt with a :class:`~msrm_sym.artifacts.cache.CacheEntryWarning`
     instead of being flashed into QEMU.
 
     Parameters

@@ -32,8 +32,8 @@ from types import ModuleType
 
 import numpy as np
 
-from .build import CompilerNotFoundError, find_compiler
-from .cache import cached_entry
+from ..artifacts.build import CompilerNotFoundError, find_compiler
+from ..artifacts.cache import cached_entry
 
 SOURCE = Path(__file__).with_name("_fastcall.c")
 MODULE = "_msrm_fastcall"

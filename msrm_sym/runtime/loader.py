@@ -8,24 +8,22 @@ from __future__ import annotations
 import functools
 import hashlib
 import os
-import sys
 import warnings
 from pathlib import Path
 
 import casadi as ca
 
 from .._paths import CHART_DIRS, is_installed, where_generated_comes_from
-from ..codegen.generator import COMMITTED_STRUCTURES, GENERATED_DIR, generate
+from ..artifacts.build import build_library
+from ..artifacts.generated import generated_copy
+from ..codegen.generator import COMMITTED_STRUCTURES, GENERATED_DIR
 from ..codegen.manifest import load_manifest, source_hash
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure
-from .build import build_library, find_compiler
-from .cache import cache_dir, cached_entry
 from .compiled import CompiledModel
 from .ondemand import OnDemandModel
 
-__all__ = ["ALLOW_REGENERATE_ENV", "StaleGeneratedError", "build_time_estimate",
-           "generated_dir_for", "load"]
+__all__ = ["ALLOW_REGENERATE_ENV", "StaleGeneratedError", "generated_dir_for", "load"]
 
 #: Set to 1 to let a checkout whose generated/ is out of date use a copy generated into the
 #: cache (what ``load(..., allow_regenerate=True)`` does for one call).
@@ -114,44 +112,7 @@ def generated_dir_for(structure: Structure, allow_regenerate: bool = False) -> P
                     f"ms.load(..., allow_regenerate=True) or {ALLOW_REGENERATE_ENV}=1")
         warnings.warn(f"{reason}; using a freshly generated copy in the cache", stacklevel=4)
 
-    def build(out: Path) -> None:
-        find_compiler()  # the copy is compiled next: no generation without a compiler
-        print(f"msrm_sym: generating the C for {dict(structure.__dict__)} (one-time, "
-              f"{build_time_estimate(structure.n_modules)}) into {cache_dir()}",
-              file=sys.stderr, flush=True)
-        generate(structure, out)
-
-    return cached_entry(f"generated-{wanted[:20]}", build,
-                        what=f"the generated C for {dict(structure.__dict__)}")
-
-
-#: Generate + compile seconds per module count, measured on this project's 2-core machine
-#: (n = 2 4.3 s, 3 14 s, 4 45 s, 5 127 s); they grow about 3x per module.
-_MEASURED_BUILD_S = {1: 2.0, 2: 4.3, 3: 14.0, 4: 45.0, 5: 127.0}
-
-
-def build_time_estimate(n_modules: int) -> str:
-    """How long the one-time build of an ``n_modules`` structure takes, as a phrase.
-
-    The phrase is for the message printed before the build starts: measured up to 5
-    modules, then extrapolated at 3x per module.
-
-    Parameters
-    ----------
-    n_modules : int
-        Number of modules n.
-
-    Returns
-    -------
-    str
-        E.g. ``"about 4 s on a 2-core machine"`` or ``"about 2 min on a 2-core machine"``.
-    """
-    seconds = _MEASURED_BUILD_S.get(n_modules)
-    if seconds is None:
-        seconds = _MEASURED_BUILD_S[5] * 3.0 ** (n_modules - 5)
-    if seconds < 60:
-        return f"about {seconds:.0f} s on a 2-core machine"
-    return f"about {seconds / 60:.0f} min on a 2-core machine"
+    return generated_copy(structure)
 
 
 def load(

@@ -1,86 +1,43 @@
-"""Generate and compile the simulation Functions (plant, tick, fused chunk) into the cache.
+"""Load the compiled simulation functions (plant, tick, fused chunk, shared and batched ticks).
 
-These are host-only build products, not committed: they depend on run options (RK4 substeps,
-impedance form, chunk length) and are generated on first use into the artifact cache
-(``sim-<hash>``, keyed by a hash of the sources and options), then compiled like the model
-library (runtime/build.py). A wheel ships the ones the paper scenario needs
-(:data:`SHIPPED_OPTIONS`), built when the wheel is built.
+The C is an artifact (artifacts/simulation.py: ``sim-``, ``simshared-`` and ``simb-``
+entries, generated on first use and compiled like the model library); this module loads an
+entry's library and gives handles of its functions. A wheel ships the entries the paper
+scenario needs (:data:`SHIPPED_OPTIONS`), built when the wheel is built.
 """
 
 from __future__ import annotations
 
 import ctypes
 import functools
-import hashlib
 import json
-import sys
-from pathlib import Path
 
-import casadi as ca
 import numpy as np
 
-from ..codegen.backends import casadi_c, split
-from ..codegen.backends.casadi_c import renamed, work_sizes
-from ..codegen.backends.lanes import batched_chunk_source
-from ..codegen.backends.predicated import chunk_manifest, chunk_source
-from ..codegen.backends.straight_line import EMITTER_OPTIONS
-from ..codegen.manifest import dump_manifest, source_hash
-from ..control.closed_loop import geometry_tick, plant_functions, shared_tick
-from ..runtime.build import build_library, find_compiler
-from ..runtime.cache import cache_dir, cached_entry
+from ..artifacts.build import build_library
+from ..artifacts.simulation import (
+    BATCH_LANES,
+    CHUNK_TICKS,
+    SHARES,
+    batched_entry,
+    shared_entry,
+    simulation_entry,
+)
 from ..runtime.chunk_handle import PredicatedChunkHandle
 from ..runtime.handle import CompiledSpec, FunctionHandle
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import Port
 
-#: Ticks per fused call: one compiled call runs this many controller periods.
-CHUNK_TICKS = 1000
+__all__ = ["BATCH_LANES", "CHUNK_TICKS", "SHARES", "SHIPPED_OPTIONS", "SHIPPED_TENDON_OPTIONS",
+           "BatchedRollout", "SharedChunkLibrary", "SimulationLibrary", "batched_rollout",
+           "shared_library", "simulation_library"]
+
 #: (RK4 substeps, impedance form) of the simulation libraries a wheel ships for the committed
 #: structure: what ``simulate("paper")`` and ``msrm-sym reproduce`` use.
 SHIPPED_OPTIONS = ((1, "configuration"), (1, "task"))
 #: (RK4 substeps, impedance form) a wheel also ships tendon-driven, in both charts: the
 #: report's tendon-driven comparison (analysis/charts_report.py).
 SHIPPED_TENDON_OPTIONS = ((1, "configuration"),)
-#: What a shared chunk shares -> its name: the whole model (plant = model), or the geometry.
-SHARES = {"model": "chunk_shared", "geometry": "chunk_geometry"}
-
-
-def entry_key(structure: Structure, options: str) -> str:
-    """20 hex digits naming a generated simulation entry of the cache.
-
-    The entries are ``sim-``, ``simshared-`` and ``simb-``; the key hashes the structure's
-    source hash (codegen/manifest.py: the parameters, layouts, symbolic model, controllers and
-    closed-loop tick, every printer, as whole folders), this module and the run options.
-
-    Parameters
-    ----------
-    structure : Structure
-        The model structure.
-    options : str
-        The run options, as text (RK4 substeps, impedance form, chunk length or lanes, ...).
-
-    Returns
-    -------
-    str
-        20 lowercase hex digits (of a SHA-256).
-    """
-    digest = hashlib.sha256(source_hash(structure).encode())
-    digest.update(Path(__file__).read_bytes())
-    digest.update(options.encode())
-    return digest.hexdigest()[:20]
-
-
-def _ports(fn: ca.Function, inputs: bool) -> tuple[Port, ...]:
-    out = []
-    for k in range(fn.n_in() if inputs else fn.n_out()):
-        r, c = fn.size_in(k) if inputs else fn.size_out(k)
-        name = fn.name_in(k) if inputs else fn.name_out(k)
-        out.append(Port(name, (r,) if c == 1 else (r, c), "", ""))
-    return tuple(out)
-
-
-def _port_entries(ports: tuple[Port, ...]) -> list[dict]:
-    return [{"name": p.name, "shape": list(p.shape)} for p in ports]
 
 
 def _spec(name: str, entry: dict) -> CompiledSpec:
@@ -94,10 +51,9 @@ def _spec(name: str, entry: dict) -> CompiledSpec:
 class SimulationLibrary:
     """Compiled ``load_torque``, ``plant_period``, ``tick`` and ``chunk`` (mapaccum).
 
-    ``chunk`` is the tick's mapaccum over :data:`CHUNK_TICKS` ticks. The CasADi Functions are
-    derived only to generate the entry: an entry that exists (the wheel ships the paper
-    scenario's) is loaded from its manifest's ports and work sizes, which the entry's
-    recorded hashes vouch for.
+    ``chunk`` is the tick's mapaccum over :data:`CHUNK_TICKS` ticks. The functions are loaded
+    from the entry's manifest (ports and work sizes), which the entry's recorded hashes vouch
+    for; nothing is derived unless the entry has to be generated.
 
     Parameters
     ----------
@@ -116,67 +72,10 @@ class SimulationLibrary:
                  actuation: str = "torque"):
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
         self.actuation = actuation
-        self._functions: dict[str, ca.Function] | None = None
-        key = self._key()
-        directory = cached_entry(f"sim-{key}", lambda out: self._generate(out, key),
-                                 what=f"the simulation C ({substeps} RK4 substeps, "
-                                 f"{impedance_form} impedance)")
+        directory = simulation_entry(structure, substeps, impedance_form, actuation)
         manifest = json.loads((directory / "manifest.json").read_text())
-        if "functions" in manifest:
-            self.specs = {name: _spec(name, entry)
-                          for name, entry in manifest["functions"].items()}
-        else:  # an entry written before the manifest listed its functions
-            self.specs = {name: CompiledSpec(name, _ports(fn, True), _ports(fn, False),
-                                             fn.name(), work_sizes(fn), fn.name(),
-                                             work_sizes(fn))
-                          for name, fn in self.functions.items()}
+        self.specs = {name: _spec(name, entry) for name, entry in manifest["functions"].items()}
         self._lib = ctypes.CDLL(str(build_library(directory)))
-
-    @property
-    def functions(self) -> dict[str, ca.Function]:
-        """The generated Functions (renamed wrappers), derived on first access."""
-        if self._functions is None:
-            fns = dict(plant_functions(self.structure, self.substeps, self.impedance_form,
-                                       self.actuation))
-            tick = fns["tick"]
-            mapped = tick.mapaccum("chunk_mapped", CHUNK_TICKS, 1)
-            args = tick.mx_in()  # constants enter once and are broadcast over the chunk
-            fns["chunk"] = ca.Function("chunk", args, mapped.call(args), tick.name_in(),
-                                       tick.name_out())
-            # The generated symbols are renamed wrappers; their work sizes are what C needs.
-            self._functions = {
-                name: renamed(fn, f"msrm_sim_{name}") for name, fn in fns.items()
-            }
-        return self._functions
-
-    def _key(self) -> str:
-        options = f"{self.substeps} {self.impedance_form} {CHUNK_TICKS}"
-        if self.actuation != "torque":
-            options += f" {self.actuation}"
-        return entry_key(self.structure, options)
-
-    def _generate(self, out: Path, key: str) -> None:
-        find_compiler()  # before the seconds of generation, not after them
-        print(f"msrm_sym: generating the simulation C ({self.substeps} RK4 substeps, "
-              f"{self.impedance_form} impedance; one-time, some seconds) into {cache_dir()}",
-              file=sys.stderr, flush=True)
-        (out / "host").mkdir()
-        source, _ = casadi_c.render("msrm_simulation", self.functions.values(),
-                                    {"with_header": False, "prefix": "msrm_sim_"},
-                                    text_passes=False)
-        (out / "host" / "msrm_simulation.c").write_text(source)
-        # the controller step and the plant's right-hand side compile side by side
-        split.split_large_functions(out / "host" / "msrm_simulation.c")
-        manifest = {"source_hash": key, "options": {
-            "substeps": self.substeps, "impedance_form": self.impedance_form,
-            "chunk_ticks": CHUNK_TICKS, "actuation": self.actuation,
-            "structure": dict(self.structure.__dict__)},
-            "functions": {name: {"symbol": fn.name(),
-                                 "inputs": _port_entries(_ports(fn, True)),
-                                 "outputs": _port_entries(_ports(fn, False)),
-                                 "work": work_sizes(fn)}
-                          for name, fn in self.functions.items()}}
-        (out / "manifest.json").write_text(dump_manifest(manifest))
 
     def handle(self, name: str) -> FunctionHandle:
         """A new handle (own buffers) of function ``name``.
@@ -241,39 +140,12 @@ class SharedChunkLibrary:
     """
 
     def __init__(self, structure, substeps: int, impedance_form: str, share: str = "model"):
-        if share not in SHARES:
-            raise ValueError(f"share must be one of {list(SHARES)}, got {share!r}")
+        directory = shared_entry(structure, substeps, impedance_form, share)
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
         self.share, self.name = share, SHARES[share]
-        options = f"{substeps} {impedance_form} {CHUNK_TICKS} {EMITTER_OPTIONS}"
-        key = entry_key(structure, options if share == "model" else f"{options} {share}")
-        directory = cached_entry(f"simshared-{key}", lambda out: self._generate(out, key),
-                                 what=f"the shared-tick simulation C ({share})")
         manifest = json.loads((directory / "manifest.json").read_text())
         self.spec = _spec(self.name, manifest["functions"][self.name])
         self._lib = ctypes.CDLL(str(build_library(directory)))
-
-    def _generate(self, out: Path, key: str) -> None:
-        find_compiler()  # before the seconds of generation, not after them
-        what = "plant = model" if self.share == "model" else "the plant's geometry = model's"
-        print(f"msrm_sym: generating the shared-tick simulation C ({what}; "
-              f"{self.substeps} RK4 substeps, {self.impedance_form} impedance; one-time, some "
-              f"seconds) into {cache_dir()}", file=sys.stderr, flush=True)
-        tick = plant_functions(self.structure, self.substeps, self.impedance_form)["tick"]
-        shared = (shared_tick(tick) if self.share == "model"
-                  else geometry_tick(tick, self.structure.n_modules))
-        symbol, ticks = f"msrm_simshared_{self.name}", CHUNK_TICKS
-        (out / "host").mkdir()
-        # The tick's discarded branches skipped (predicated.py), with CasADi's calling
-        # convention: the handle calls it as it would call CasADi's mapaccum chunk.
-        (out / "host" / "msrm_simulation_shared.c").write_text(
-            chunk_source(shared, symbol, ticks))
-        manifest = {"source_hash": key, "options": {
-            "substeps": self.substeps, "impedance_form": self.impedance_form,
-            "chunk_ticks": ticks, "structure": dict(self.structure.__dict__)},
-            "share": self.share,
-            "functions": {self.name: chunk_manifest(shared, symbol, ticks)}}
-        (out / "manifest.json").write_text(dump_manifest(manifest))
 
     def handle(self) -> PredicatedChunkHandle:
         """A new handle (own buffers) of the chunk, ``chunk_shared`` or ``chunk_geometry``.
@@ -308,13 +180,6 @@ def shared_library(structure, substeps: int, impedance_form: str,
     return SharedChunkLibrary(structure, substeps, impedance_form, share)
 
 
-#: Plants per vector in the batched rollout. Measured on the paper tick (2 shared cores,
-#: AMD EPYC with AVX-512, -march=native, side by side in one process): 8 lanes 1.14, 4 lanes
-#: 1.39, 16 lanes 3.77 us of C per tick and plant (16 no longer fit the registers and L1);
-#: on AVX2 8 lanes are two instructions each, which still overlap.
-BATCH_LANES = 8
-
-
 class BatchedRollout:
     """The closed-loop ``tick`` of several independent plants per compiled call.
 
@@ -347,14 +212,9 @@ class BatchedRollout:
 
     def __init__(self, structure: Structure, substeps: int, impedance_form: str,
                  lanes: int = BATCH_LANES, share: str | None = None):
-        if share not in (None, "geometry"):
-            raise ValueError(f"share must be None or 'geometry', got {share!r}")
+        directory = batched_entry(structure, substeps, impedance_form, lanes, share)
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
         self.lanes, self.share = int(lanes), share
-        options = f"{substeps} {impedance_form} {self.lanes} {EMITTER_OPTIONS}"
-        key = entry_key(structure, options if share is None else f"{options} {share}")
-        directory = cached_entry(f"simb-{key}", lambda out: self._generate(out, key),
-                                 what=f"the batched simulation C ({self.lanes} lanes)")
         manifest = json.loads((directory / "manifest.json").read_text())
         self.input_names = [e["name"] for e in manifest["inputs"]]
         self.input_sizes = [e["size"] for e in manifest["inputs"]]
@@ -368,20 +228,6 @@ class BatchedRollout:
                                       ctypes.c_void_p, ctypes.c_long, ctypes.c_int,
                                       ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
         self._run_columns.restype = ctypes.c_int
-
-    def _generate(self, out: Path, key: str) -> None:
-        find_compiler()  # before the seconds of generation, not after them
-        tick = plant_functions(self.structure, self.substeps, self.impedance_form)["tick"]
-        if self.share == "geometry":  # the plants' geometry is the model's (shared.py)
-            tick = geometry_tick(tick, self.structure.n_modules)
-        (out / "host").mkdir()
-        (out / "host" / "msrm_batched.c").write_text(
-            batched_chunk_source(tick, "msrm_simb_", self.lanes))
-        manifest = {"source_hash": key, "lanes": self.lanes,
-                    "inputs": [{"name": tick.name_in(k), "size": tick.nnz_in(k)}
-                               for k in range(1, tick.n_in())],
-                    "state_size": tick.nnz_in(0), "record_size": tick.nnz_out(1)}
-        (out / "manifest.json").write_text(dump_manifest(manifest))
 
     def run(self, z0: np.ndarray, inputs: dict[str, np.ndarray], n_ticks: int,
             records: bool = True) -> tuple[np.ndarray, np.ndarray | None]:

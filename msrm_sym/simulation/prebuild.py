@@ -18,10 +18,10 @@ import sys
 from pathlib import Path
 
 from .._paths import generated_dir
+from ..artifacts.build import PORTABLE_ENV, build_library
+from ..artifacts.cache import CACHE_ENV, TRUST_DIR
 from ..codegen.generator import COMMITTED_STRUCTURES
 from ..codegen.manifest import load_manifest, source_hash
-from ..runtime.build import PORTABLE_ENV, build_library
-from ..runtime.cache import CACHE_ENV, TRUST_DIR
 from .library import (
     SHIPPED_OPTIONS,
     SHIPPED_TENDON_OPTIONS,
@@ -66,7 +66,7 @@ def prebuild(store: str | Path) -> list[str]:
         for substeps, form in SHIPPED_TENDON_OPTIONS:
             SimulationLibrary(structure, substeps, form, "tendons")
     # the build's own cache key is not shipped: the store is trusted as the installation is
-    # and checked by hash only (runtime/cache.py)
+    # and checked by hash only (artifacts/cache.py)
     shutil.rmtree(store / TRUST_DIR, ignore_errors=True)
     return sorted(p.name for p in store.iterdir() if not p.name.startswith("."))
 

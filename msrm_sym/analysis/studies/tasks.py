@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
+from ...artifacts.build import CompilerNotFoundError
 from ...params import MODULE_PARAM_NAMES
-from ...runtime.build import CompilerNotFoundError
 from ...runtime.loader import load
 from ...simulation import engines
 from ...simulation.divergence import SimulationDiverged

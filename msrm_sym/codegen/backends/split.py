@@ -1,5 +1,5 @@
 """Split the largest functions of a CasADi-generated C file into files of their own, so that
-the compiler runs on them in parallel (runtime/build.py compiles the files of a directory
+the compiler runs on them in parallel (artifacts/build.py compiles the files of a directory
 side by side, one per core).
 
 The compiler's time grows faster than the size of one function (register allocation over

@@ -8,7 +8,7 @@ keeps them in registers instead of a reused array), evaluates sin and cos of one
 together, and moves the values that only one branch of a select keeps into a block that runs
 only when the select keeps them (:func:`guards`). Every kept value is the same IEEE operation
 on the same operands as in CasADi's code, so the outputs keep their bits (build with
-``-ffp-contract=off``, as runtime/build.py does).
+``-ffp-contract=off``, as artifacts/build.py does).
 
 Two dialects use it: one value per local (codegen/backends/predicated.py, the fused engine's
 chunks) and one vector of plants per local (codegen/backends/lanes.py, studies). Written here

@@ -2,7 +2,7 @@
 
 The library is a build product (never committed): the entry ``lib-<hash>`` is named by a hash
 of the host sources and the compiler flags, so it is rebuilt whenever they change, and it is
-checked against its recorded hash before it is loaded (:mod:`msrm_sym.runtime.cache`). An
+checked against its recorded hash before it is loaded (:mod:`msrm_sym.artifacts.cache`). An
 installed wheel ships the library of the committed structure (compiled when the wheel was
 built), so loading that one needs no compiler.
 """
@@ -65,7 +65,7 @@ def find_compiler() -> str:
         if len(chosen.split()) > 1:
             raise CompilerNotFoundError(
                 f"$CC = {chosen!r} holds flags: CC names the compiler only (msrm_sym builds "
-                f"with its own flags, runtime/build.py HOST_CFLAGS); set CC={chosen.split()[0]}")
+                f"with its own flags, artifacts/build.py HOST_CFLAGS); set CC={chosen.split()[0]}")
         found = shutil.which(chosen)
         if found:
             return found

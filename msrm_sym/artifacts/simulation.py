@@ -1,0 +1,280 @@
+"""The simulation C (plant, tick, fused chunk, shared ticks, batched lanes) as cache entries.
+
+These are host-only build products, not committed: they depend on run options (RK4
+substeps, impedance form, chunk length, lanes) and are generated on first use into the
+artifact cache, then compiled like the model library (build.py). Three kinds of entry:
+
+* ``sim-<key>``: CasADi's C of ``load_torque``, ``plant_period``, ``tick`` and ``chunk``
+  (the tick's mapaccum over :data:`CHUNK_TICKS` ticks);
+* ``simshared-<key>``: the predicated C of a shared tick (``chunk_shared``: plant = model;
+  ``chunk_geometry``: the plant has the model's geometry), codegen/backends/predicated.py;
+* ``simb-<key>``: the SIMD-lane C of the tick for several plants per call,
+  codegen/backends/lanes.py.
+
+The key (:func:`entry_key`) hashes the structure's source hash (codegen/manifest.py: the
+parameters, layouts, symbolic model, controllers and closed-loop tick, every printer, as
+whole folders), this module and the run options; the compiled library is keyed on the
+entry's C text and the compiler flags (build.library_key). simulation/library.py loads them.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import sys
+from pathlib import Path
+
+import casadi as ca
+
+from ..codegen.backends import casadi_c, split
+from ..codegen.backends.casadi_c import renamed, work_sizes
+from ..codegen.backends.lanes import batched_chunk_source
+from ..codegen.backends.predicated import chunk_manifest, chunk_source
+from ..codegen.backends.straight_line import EMITTER_OPTIONS
+from ..codegen.manifest import dump_manifest, source_hash
+from ..control.closed_loop import geometry_tick, plant_functions, shared_tick
+from ..symbolic.model_functions import Structure
+from .build import find_compiler
+from .cache import cache_dir, cached_entry
+
+__all__ = ["BATCH_LANES", "CHUNK_TICKS", "SHARES", "batched_entry", "entry_key",
+           "shared_entry", "simulation_entry", "simulation_functions"]
+
+#: Ticks per fused call: one compiled call runs this many controller periods.
+CHUNK_TICKS = 1000
+#: What a shared chunk shares -> its name: the whole model (plant = model), or the geometry.
+SHARES = {"model": "chunk_shared", "geometry": "chunk_geometry"}
+#: Plants per vector in the batched rollout (benchmarks/README.md, "Batched lanes").
+BATCH_LANES = 8
+
+
+def entry_key(structure: Structure, options: str) -> str:
+    """20 hex digits naming a generated simulation entry of the cache.
+
+    Parameters
+    ----------
+    structure : Structure
+        The model structure.
+    options : str
+        The run options, as text (RK4 substeps, impedance form, chunk length or lanes, ...).
+
+    Returns
+    -------
+    str
+        20 lowercase hex digits (of a SHA-256 of the source hash, this module and options).
+    """
+    digest = hashlib.sha256(source_hash(structure).encode())
+    digest.update(Path(__file__).read_bytes())
+    digest.update(options.encode())
+    return digest.hexdigest()[:20]
+
+
+def _port_entries(fn: ca.Function, inputs: bool) -> list[dict]:
+    out = []
+    for k in range(fn.n_in() if inputs else fn.n_out()):
+        r, c = fn.size_in(k) if inputs else fn.size_out(k)
+        name = fn.name_in(k) if inputs else fn.name_out(k)
+        out.append({"name": name, "shape": [r] if c == 1 else [r, c]})
+    return out
+
+
+def simulation_functions(structure: Structure, substeps: int, impedance_form: str,
+                         actuation: str = "torque") -> dict[str, ca.Function]:
+    """The CasADi Functions of a ``sim-`` entry, as the wrappers its C is made from.
+
+    Parameters
+    ----------
+    structure : Structure
+        The model structure.
+    substeps : int
+        RK4 steps per controller period.
+    impedance_form : str
+        ``"configuration"`` or ``"task"``.
+    actuation : str, optional
+        ``"torque"`` (default) or ``"tendons"`` (``msrm_sym.layout.ACTUATIONS``).
+
+    Returns
+    -------
+    dict of str to casadi.Function
+        ``load_torque``, ``plant_period``, ``tick`` and ``chunk`` (symbols ``msrm_sim_*``).
+    """
+    fns = dict(plant_functions(structure, substeps, impedance_form, actuation))
+    tick = fns["tick"]
+    mapped = tick.mapaccum("chunk_mapped", CHUNK_TICKS, 1)
+    args = tick.mx_in()  # constants enter once and are broadcast over the chunk
+    fns["chunk"] = ca.Function("chunk", args, mapped.call(args), tick.name_in(),
+                               tick.name_out())
+    # The generated symbols are renamed wrappers; their work sizes are what C needs.
+    return {name: renamed(fn, f"msrm_sim_{name}") for name, fn in fns.items()}
+
+
+def simulation_entry(structure: Structure, substeps: int, impedance_form: str,
+                     actuation: str = "torque") -> Path:
+    """The ``sim-`` entry of these options, generated when absent.
+
+    Parameters
+    ----------
+    structure : Structure
+        The model structure.
+    substeps : int
+        RK4 steps per controller period.
+    impedance_form : str
+        ``"configuration"`` or ``"task"``.
+    actuation : str, optional
+        ``"torque"`` (default) or ``"tendons"``.
+
+    Returns
+    -------
+    pathlib.Path
+        The entry directory: ``host/msrm_simulation*.c`` and ``manifest.json`` (each
+        function's symbol, ports and work sizes).
+
+    Raises
+    ------
+    CompilerNotFoundError
+        When it must be generated and no C compiler is found (looked for first).
+    """
+    options = f"{substeps} {impedance_form} {CHUNK_TICKS}"
+    if actuation != "torque":
+        options += f" {actuation}"
+    key = entry_key(structure, options)
+
+    def generate(out: Path) -> None:
+        find_compiler()  # before the seconds of generation, not after them
+        print(f"msrm_sym: generating the simulation C ({substeps} RK4 substeps, "
+              f"{impedance_form} impedance; one-time, some seconds) into {cache_dir()}",
+              file=sys.stderr, flush=True)
+        functions = simulation_functions(structure, substeps, impedance_form, actuation)
+        (out / "host").mkdir()
+        source, _ = casadi_c.render("msrm_simulation", functions.values(),
+                                    {"with_header": False, "prefix": "msrm_sim_"},
+                                    text_passes=False)
+        (out / "host" / "msrm_simulation.c").write_text(source)
+        # the controller step and the plant's right-hand side compile side by side
+        split.split_large_functions(out / "host" / "msrm_simulation.c")
+        manifest = {"source_hash": key, "options": {
+            "substeps": substeps, "impedance_form": impedance_form,
+            "chunk_ticks": CHUNK_TICKS, "actuation": actuation,
+            "structure": dict(structure.__dict__)},
+            "functions": {name: {"symbol": fn.name(),
+                                 "inputs": _port_entries(fn, True),
+                                 "outputs": _port_entries(fn, False),
+                                 "work": work_sizes(fn)}
+                          for name, fn in functions.items()}}
+        (out / "manifest.json").write_text(dump_manifest(manifest))
+
+    return cached_entry(f"sim-{key}", generate, what=f"the simulation C ({substeps} RK4 "
+                        f"substeps, {impedance_form} impedance)")
+
+
+def shared_entry(structure: Structure, substeps: int, impedance_form: str,
+                 share: str = "model") -> Path:
+    """The ``simshared-`` entry of a shared tick, generated when absent.
+
+    Parameters
+    ----------
+    structure : Structure
+        The model structure.
+    substeps : int
+        RK4 steps per controller period.
+    impedance_form : str
+        ``"configuration"`` or ``"task"``.
+    share : {"model", "geometry"}, optional
+        What the plant shares with the model (:data:`SHARES`).
+
+    Returns
+    -------
+    pathlib.Path
+        The entry directory (predicated C and ``manifest.json``).
+
+    Raises
+    ------
+    ValueError
+        For another ``share``.
+    CompilerNotFoundError
+        When it must be generated and no C compiler is found.
+    """
+    if share not in SHARES:
+        raise ValueError(f"share must be one of {list(SHARES)}, got {share!r}")
+    name = SHARES[share]
+    options = f"{substeps} {impedance_form} {CHUNK_TICKS} {EMITTER_OPTIONS}"
+    key = entry_key(structure, options if share == "model" else f"{options} {share}")
+
+    def generate(out: Path) -> None:
+        find_compiler()  # before the seconds of generation, not after them
+        what = "plant = model" if share == "model" else "the plant's geometry = model's"
+        print(f"msrm_sym: generating the shared-tick simulation C ({what}; {substeps} RK4 "
+              f"substeps, {impedance_form} impedance; one-time, some seconds) into "
+              f"{cache_dir()}", file=sys.stderr, flush=True)
+        tick = plant_functions(structure, substeps, impedance_form)["tick"]
+        shared = (shared_tick(tick) if share == "model"
+                  else geometry_tick(tick, structure.n_modules))
+        symbol = f"msrm_simshared_{name}"
+        (out / "host").mkdir()
+        # The tick's discarded branches skipped (predicated.py), with CasADi's calling
+        # convention: the handle calls it as it would call CasADi's mapaccum chunk.
+        (out / "host" / "msrm_simulation_shared.c").write_text(
+            chunk_source(shared, symbol, CHUNK_TICKS))
+        manifest = {"source_hash": key, "options": {
+            "substeps": substeps, "impedance_form": impedance_form,
+            "chunk_ticks": CHUNK_TICKS, "structure": dict(structure.__dict__)},
+            "share": share,
+            "functions": {name: chunk_manifest(shared, symbol, CHUNK_TICKS)}}
+        (out / "manifest.json").write_text(dump_manifest(manifest))
+
+    return cached_entry(f"simshared-{key}", generate,
+                        what=f"the shared-tick simulation C ({share})")
+
+
+def batched_entry(structure: Structure, substeps: int, impedance_form: str,
+                  lanes: int = BATCH_LANES, share: str | None = None) -> Path:
+    """The ``simb-`` entry of the batched tick, generated when absent.
+
+    Parameters
+    ----------
+    structure : Structure
+        The model structure.
+    substeps : int
+        RK4 steps per controller period.
+    impedance_form : str
+        ``"configuration"`` or ``"task"``.
+    lanes : int, optional
+        Plants per vector (a power of two; default :data:`BATCH_LANES`).
+    share : {None, "geometry"}, optional
+        None: the general tick; ``"geometry"``: the tick for plants with the model's
+        geometry.
+
+    Returns
+    -------
+    pathlib.Path
+        The entry directory (SIMD-lane C and ``manifest.json``: inputs, state and record
+        sizes).
+
+    Raises
+    ------
+    ValueError
+        For another ``share``.
+    CompilerNotFoundError
+        When it must be generated and no C compiler is found.
+    """
+    if share not in (None, "geometry"):
+        raise ValueError(f"share must be None or 'geometry', got {share!r}")
+    lanes = int(lanes)
+    options = f"{substeps} {impedance_form} {lanes} {EMITTER_OPTIONS}"
+    key = entry_key(structure, options if share is None else f"{options} {share}")
+
+    def generate(out: Path) -> None:
+        find_compiler()  # before the seconds of generation, not after them
+        tick = plant_functions(structure, substeps, impedance_form)["tick"]
+        if share == "geometry":  # the plants' geometry is the model's (closed_loop.py)
+            tick = geometry_tick(tick, structure.n_modules)
+        (out / "host").mkdir()
+        (out / "host" / "msrm_batched.c").write_text(
+            batched_chunk_source(tick, "msrm_simb_", lanes))
+        manifest = {"source_hash": key, "lanes": lanes,
+                    "inputs": [{"name": tick.name_in(k), "size": tick.nnz_in(k)}
+                               for k in range(1, tick.n_in())],
+                    "state_size": tick.nnz_in(0), "record_size": tick.nnz_out(1)}
+        (out / "manifest.json").write_text(dump_manifest(manifest))
+
+    return cached_entry(f"simb-{key}", generate,
+                        what=f"the batched simulation C ({lanes} lanes)")

@@ -32,7 +32,8 @@
 
 /* request types (host -> firmware); the reply type is request | 0x80 */
 #define FW_T_INFO 0x01u      /* -> u32 words, see main.c */
-#define FW_T_CONFIG 0x02u    /* STATE, Q0, PARAMS, GAINS, OPTIONS, PROFILE, TRAJECTORY -> empty */
+#define FW_T_CONFIG 0x02u    /* STATE, Q0, PARAMS, GAINS, OPTIONS, PROFILE, ACTUATORS,
+                                TRAJECTORY -> empty (main.c handle_config) */
 #define FW_T_STEP 0x03u      /* T, Q, QD -> u32 ticks, TAU, LOG */
 #define FW_T_GET_STATE 0x04u /* -> STATE */
 #define FW_T_CALIBRATE 0x05u /* u32 n -> u32 ticks of a 2n-instruction loop */

@@ -27,6 +27,8 @@ __all__ = ["NEAR_STRAIGHT", "lateral_deflection", "linear_mode_frequencies",
 #: The pose both experiments start from, (kappa, phi) per module: almost straight.
 NEAR_STRAIGHT: tuple[float, ...] = (1e-3, 0.0, 1e-3, 0.0)
 _CHARTS = ("kappa_phi", "curvature_vector")
+#: The world axes a lateral_deflection force may point along.
+_AXES = ("x", "y", "z")
 
 
 def _start(chart: str, robot: RobotParams) -> np.ndarray:
@@ -63,7 +65,15 @@ def lateral_deflection(chart: str, direction: str, *, force: float = 2.0,
     -------
     float
         The largest distance of the tip from its start position [m].
+
+    Raises
+    ------
+    ValueError
+        If ``direction`` is not one of "x", "y", "z".
     """
+    if not isinstance(direction, str) or direction not in _AXES:
+        raise ValueError(f"direction must be one of {list(_AXES)} (a world axis), got "
+                         f"{direction!r}")
     robot = RobotParams() if robot is None else robot
     model = load(robot, parametrisation=chart)
     q = _start(chart, robot)
@@ -71,7 +81,7 @@ def lateral_deflection(chart: str, direction: str, *, force: float = 2.0,
     plant = simulation_library(Structure.of(robot, chart), 1, "configuration").handle(
         "plant_period")
     forces = np.zeros(FORCE_VECTOR_SIZE)  # one pulse from 0 on, never ending
-    forces[:PULSE_WIDTH] = [0.0, np.inf, *(force * (np.arange(3) == "xyz".index(direction)))]
+    forces[:PULSE_WIDTH] = [0.0, np.inf, *(force * (np.arange(3) == _AXES.index(direction)))]
     plant.set("tau_c", np.asarray(model.call("potential_forces", q), float).ravel())
     plant.set("dt", [dt])
     plant.set("params", robot.to_vector())

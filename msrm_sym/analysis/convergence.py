@@ -152,10 +152,12 @@ class PeriodConvergence:
         """Richardson extrapolation of ``label``'s IAE to period 0 from its finest runs.
 
         With the last three values I1, I2, I3 at h, h/2, h/4 the order is measured,
-        p = log2((I1 - I2) / (I2 - I3)), and the limit is I3 + (I3 - I2) / (2^p - 1); with
-        two values first order (p = 1) is assumed. ``{"IAE": limit, "order": p}``, None
-        where a run diverged, the differences do not shrink monotonically, or fewer than two
-        periods were run.
+        p = log2((I1 - I2) / (I2 - I3)), and the limit is I3 + (I3 - I2) / (2^p - 1):
+        ``{"IAE": limit, "order": p}``. With only two values I1, I2 first order (p = 1) is
+        assumed and not returned: ``{"IAE": 2 I2 - I1, "order": None}``. Both None where
+        one of the runs used diverged, where the steps do not shrink monotonically (unless
+        I1 - I2 and I2 - I3 are non-zero, of one sign and |I2 - I3| < |I1 - I2|), or where
+        fewer than two periods were run.
 
         Parameters
         ----------
@@ -165,7 +167,8 @@ class PeriodConvergence:
         Returns
         -------
         dict
-            ``{"IAE": limit [s/m], "order": p}``; ``order`` is None where p = 1 was assumed.
+            ``{"IAE": limit [s/m], "order": p}``; ``order`` is None where p = 1 was assumed
+            (two values), both None where there is no limit.
         """
         iae = [m["IAE"] for m in self.metrics[label]]
         none = {"IAE": None, "order": None}
@@ -205,7 +208,8 @@ JSON_KEYS: dict[str, str] = {
     "convergence": "per level: period_s -> controller -> periods run [s] (coarse to fine), "
                    "IAE -> controller -> list, relative_change -> controller -> list (null "
                    "first), tolerance, converged -> controller -> bool, richardson -> "
-                   "controller -> {IAE: Richardson limit [s/m], order: measured order}",
+                   "controller -> {IAE: Richardson limit [s/m] (null: none), order: measured "
+                   "order (null where only two periods were run and order 1 assumed)}",
 }
 
 
@@ -306,7 +310,8 @@ def headline_lines(number: int, level: str, study: PeriodConvergence,
     lines = [f"## Table {number}: {pct:.0%} parametric uncertainty", "",
              f"*limit*: the finest run, the controller period halved until IAE changed < "
              f"{study.tolerance:.0%} (period used: {used}; converged to that tolerance, not "
-             "to the limit: the Richardson-extrapolated IAE and its measured order are under "
+             "to the limit: the Richardson-extrapolated IAE and its order, measured from the "
+             "three finest periods or assumed 1 from two, are under "
              "'Convergence in the controller period'); *" + first + "*: the "
              "firmware rate, zero-order hold (the scenario's period). IAE [s/m], ITAE "
              "[s^2/m], ISE [s/m^2], RMSE [1/m], of the curvature error summed over kappa_1 "

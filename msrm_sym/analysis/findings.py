@@ -8,9 +8,10 @@
 * **Monte Carlo divergence of PD.** PD inverse dynamics cancels the *nominal* phi stiffness
   k_phi (N of the model) and adds K_P M; near the straight pose M_phi_phi = J_phi, so the
   closed loop's phi stiffness is K_P J_phi + (k_phi,true - k_phi,nominal), negative when
-  k_phi,true < k_phi,nominal - K_P J_phi = 1 - 125 * 9e-4 = 0.8875 N m: the nominal model
-  over-compensates PD's own stiffness and phi runs away. :func:`pd_phi_threshold` gives
-  the number from the parameters; reproduce runs PD on plants with only k_phi changed.
+  k_phi,true < k_phi,nominal - K_P J_phi (1 - 125 * 9e-4 = 0.8875 N m with Tables 1 and 3):
+  the nominal model over-compensates PD's own stiffness and phi runs away.
+  :func:`pd_phi_threshold` gives the number from the parameters and gains a run uses;
+  reproduce runs PD on plants with only k_phi changed.
 * **Fig. 9.** The paper says the cable lengths stay "constant after a very small initial
   variation"; they carry the adaptation's ringing after every load step
   (:func:`cable_ringing`).
@@ -36,8 +37,9 @@ K_PHI_FACTORS = (0.85, 0.88, 0.895, 0.95)
 JSON_KEYS: dict[str, str] = {
     "adaptation_ringing": "per eta (eta=1000, ...): IAE [s/m], ringing_hz (measured), "
                           "predicted_hz (sqrt(eta) / 2 pi), max_abs_s_over_delta",
-    "pd_k_phi": "threshold (K_P J_phi subtracted from the nominal k_phi) [N m] and per "
-                "factor of the true k_phi: diverged (bool), diverged_at [s] or IAE [s/m]",
+    "pd_k_phi": "threshold (K_P J_phi subtracted from the nominal k_phi) [N m], the k_phi "
+                "[N m], K_P [1/s^2] and J_phi [kg m^2] it is computed from, and per factor "
+                "of the true k_phi: diverged (bool), diverged_at [s] or IAE [s/m]",
     "fig09_cables": "peak_to_peak_mm after the first load, ringing_hz (spectral peak), "
                     "ringing_mm (max deviation from a 0.2 s moving mean)",
     "fig10_vdot": "per force pulse (start, end): max_vdot_exact, the largest exact dV/dt of "
@@ -100,15 +102,16 @@ def ringing(runs: dict[float, SimulationResult], gains: Gains | None = None) -> 
 def pd_phi_threshold(params: RobotParams | None = None, gains: Gains | None = None) -> float:
     """k_phi,nominal - K_P J_phi [N m], the true k_phi below which PD's phi runs away.
 
-    Below it PD's closed-loop phi stiffness is negative (module docstring; the first
-    module's parameters).
+    Below it PD's closed-loop phi stiffness is negative (module docstring). The modules of
+    a RobotParams are identical, so every module has this threshold.
 
     Parameters
     ----------
     params : RobotParams, optional
-        The nominal robot (default: ``RobotParams(n_modules=2)``).
+        The nominal robot, its ``k_phi`` [N m] and ``J_phi`` [kg m^2] (default:
+        ``RobotParams(n_modules=2)``).
     gains : Gains, optional
-        For K_P (default: Table 1's).
+        The run's gains, its ``K_P`` [1/s^2] (default: Table 1's).
 
     Returns
     -------
@@ -117,10 +120,7 @@ def pd_phi_threshold(params: RobotParams | None = None, gains: Gains | None = No
     """
     p = params or RobotParams(n_modules=2)
     g = gains or Gains()
-    vec = p.to_vector()
-    k_phi = vec[MODULE_PARAM_NAMES.index("k_phi")]
-    j_phi = vec[MODULE_PARAM_NAMES.index("J_phi")]
-    return float(k_phi - g.K_P * j_phi)
+    return float(p.k_phi - g.K_P * p.J_phi)
 
 
 def k_phi_plant(factor: float, params: RobotParams | None = None) -> np.ndarray:
@@ -149,23 +149,25 @@ def k_phi_plant(factor: float, params: RobotParams | None = None) -> np.ndarray:
 def pd_k_phi_study(scenario: Scenario, params: RobotParams | None = None) -> dict[str, Any]:
     """PD on plants with every k_phi scaled by each of :data:`K_PHI_FACTORS`.
 
-    No uncertainty otherwise: the threshold and, per factor, divergence or IAE
+    No uncertainty otherwise: the threshold of the runs' nominal robot and gains
+    (:func:`pd_phi_threshold`), what it is computed from and, per factor, divergence or IAE
     (:data:`JSON_KEYS`).
 
     Parameters
     ----------
     scenario : Scenario
-        The scenario PD runs.
+        The scenario PD runs, with its gains (``scenario.resolved_gains``).
     params : RobotParams, optional
-        The nominal robot (default: ``RobotParams(n_modules=scenario.n_modules)``).
+        The nominal robot (default: the scenario's, ``scenario.robot``).
 
     Returns
     -------
     dict
-        ``{"threshold": float [N m], "runs": {factor: {"diverged": bool, "IAE" or
+        ``{"threshold": float [N m], "k_phi": float [N m], "K_P": float [1/s^2],
+        "J_phi": float [kg m^2], "runs": {factor: {"diverged": bool, "IAE" or
         "diverged_at": float}}}``.
     """
-    p = params or RobotParams(n_modules=scenario.n_modules)
+    p = params or scenario.robot
     runs = {}
     for factor in K_PHI_FACTORS:
         try:
@@ -175,7 +177,9 @@ def pd_k_phi_study(scenario: Scenario, params: RobotParams | None = None) -> dic
                                    "IAE": run.metrics["vs_reference"]["sum"]["IAE"]}
         except SimulationDiverged as exc:
             runs[f"{factor:g}"] = {"diverged": True, "diverged_at": exc.t}
-    return {"threshold": pd_phi_threshold(p), "runs": runs}
+    gains = scenario.resolved_gains
+    return {"threshold": pd_phi_threshold(p, gains), "k_phi": p.k_phi, "K_P": gains.K_P,
+            "J_phi": p.J_phi, "runs": runs}
 
 
 def cable_ringing(run: SimulationResult) -> dict[str, Any]:
@@ -279,7 +283,8 @@ def report_lines(tables: dict[str, Any]) -> list[str]:
               "PD inverse dynamics cancels the nominal phi stiffness and adds K_P M; at the "
               "straight pose M_phi_phi = J_phi, so the closed loop's phi stiffness is "
               "K_P J_phi + (k_phi,true - k_phi,nominal). It is negative below k_phi,true = "
-              f"1 - 125 * 9e-4 = {pd['threshold']:.4g} N m: the nominal model "
+              f"{pd['k_phi']:g} - {pd['K_P']:g} * {pd['J_phi']:g} = {pd['threshold']:.4g} N m "
+              "(k_phi,nominal - K_P J_phi): the nominal model "
               "over-compensates PD's own stiffness, and phi runs away (every diverged random "
               "25 % plant has a true k_phi below it). PD on the nominal plant with only "
               "k_phi changed (both modules):", "",

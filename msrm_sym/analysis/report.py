@@ -14,6 +14,7 @@ import numpy as np
 from ..control.gains import Gains
 from ..layout import TABLE_CONTROLLERS as CONTROLLERS
 from ..simulation import SimulationDiverged, load_scenario
+from ..simulation.result import series_columns
 from . import charts_report, compliance, convergence, findings, tracking, variants
 
 #: Tables 4 (10 % PU) and 5 (25 % PU) as printed in the paper (summed curvature error).
@@ -131,16 +132,19 @@ def _fig10_lines(pulses: list | None) -> list[str]:
             "on the impedance filter and V grows."]
 
 
-def _fig06_section(errors: dict) -> list[str]:
-    """Report text for Fig. 6: the observer error per K_I and what the t = 0 excursion is."""
+def _fig06_section(errors: dict, chart: str = "kappa_phi") -> list[str]:
+    """Report text for Fig. 6: the observer error per K_I and what the t = 0 excursion is;
+    the columns are ``chart``'s coordinates, each with its generalized force's unit."""
     n = max((len(r["rms_error"]) for r in errors.values() if r["rms_error"]), default=4)
-    names = [f"{'kappa' if k % 2 == 0 else 'phi'}_{k // 2 + 1}" for k in range(n)]
+    names = coordinate_names(n // 2, chart)
+    prefix = "tau_e_hat_"  # series_columns: "tau_e_hat_kappa_1 [N m^2]", ...
+    heads = [c.removeprefix(prefix) for c in series_columns("tau_e_hat", n // 2, chart)]
     lines = ["## Fig. 6: momentum observer gain K_I", "",
              "ABSM, 10 % PU. Each estimate is compared with its own run's true load (the "
              "loads differ between runs because the load J^T F depends on the configuration "
-             "each run follows). RMS of tau_e_hat - tau_e over the run [N m^2 on kappa, N m on "
-             "phi]:", "",
-             "| K_I | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
+             "each run follows). RMS of tau_e_hat - tau_e over the run, per coordinate of the "
+             f"{chart} chart (its unit in the column head):", "",
+             "| K_I | " + " | ".join(heads) + " |", "|---" * (len(names) + 1) + "|"]
     for key, row in errors.items():
         cells = (["diverged"] * len(names) if row["rms_error"] is None
                  else [f"{v:.3g}" for v in row["rms_error"]])
@@ -291,7 +295,7 @@ def report_text(tables, runs, invariable, elapsed, written, scenario=None,
         lines += charts_report.report_lines(tables["charts"])
     if "tracking" in tables:
         lines += tracking.report_lines(tables["tracking"])
-    lines += _fig06_section(tables["observer_K_I_pu=0.10"])
+    lines += _fig06_section(tables["observer_K_I_pu=0.10"], scenario.parametrisation)
     if not paper:
         lines += _user_scenario_section(scenario, ranking, holds)
         lines += ["## Files", "", "* tables.json", *[f"* {name}" for name in written]]

@@ -251,13 +251,16 @@ def run_pil(
 
     controller / pu / duration and any other scenario key (``**overrides``) as in
     ``simulate``.  *control_dir*: where ``msrm_control.c/.h`` (float) are, default
-    ``generated/float``, or, when generated/ is out of date with the symbolic sources, the
-    float copy the runtime regenerates in the cache (the one matching the double reference);
-    *image*: an already built image instead.  *timeout*: seconds the firmware may take to answer one
-    frame before FirmwareTimeout.  QEMU is stopped on return, on errors and on Ctrl-C.
-    Raises ToolchainMissing (naming the Debian packages) when QEMU or the cross compiler is
-    missing, ValueError for a bad scenario, FirmwareTimeout / FirmwareError when the firmware
-    stops answering or reports an error, SimulationDiverged as ``simulate`` does.
+    ``generated/float``, or, when generated/ is out of date with the symbolic sources and
+    ``$MSRM_SYM_ALLOW_REGENERATE=1`` (the switch that ``simulate`` of the double reference
+    also reads), the float copy the runtime regenerates in the cache (the one matching the
+    double reference); *image*: an already built image instead.  *timeout*: seconds the
+    firmware may take to answer one frame before FirmwareTimeout.  QEMU is stopped on
+    return, on errors and on Ctrl-C.  Raises ToolchainMissing (naming the Debian packages)
+    when QEMU or the cross compiler is missing, ValueError for a bad scenario,
+    StaleGeneratedError for an out-of-date generated/ (above), FirmwareTimeout /
+    FirmwareError when the firmware stops answering or reports an error, SimulationDiverged
+    as ``simulate`` does.
 
     Parameters
     ----------
@@ -293,6 +296,9 @@ def run_pil(
         When QEMU or the cross compiler is missing.
     ValueError
         For a scenario the firmware cannot run (:func:`check_pil_scenario`).
+    StaleGeneratedError
+        When a checkout's generated/ is out of date with its sources and
+        ``$MSRM_SYM_ALLOW_REGENERATE`` is not 1 (:func:`default_control_dir`, ``simulate``).
     FirmwareTimeout
         When the firmware stops answering.
     FirmwareError

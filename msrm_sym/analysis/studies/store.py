@@ -26,6 +26,8 @@ from pathlib import Path
 from typing import Any
 
 from ..._version import __version__
+from ...codegen.manifest import source_hash
+from ...symbolic.model_functions import Structure
 from .tasks import StudySpec
 
 _MAGIC = "msrm_sym study"
@@ -34,8 +36,11 @@ _MAGIC = "msrm_sym study"
 def fingerprint(kind: str, spec: StudySpec, definition: dict) -> str:
     """What makes two studies the same: kind, base scenario, definition, and the code.
 
-    The package's Python sources are hashed in (with the generated code's manifest, which
-    names its source hash): results of other code are never resumed.
+    The package's Python sources are hashed in, and so is the source hash of the base
+    scenario's structure (``codegen.manifest.source_hash``, which the generated C's
+    manifest names and which keys the generated copies in the cache: the symbolic sources,
+    the CasADi version and the structure): results of other Python code or of other
+    generated C are never resumed.
 
     Parameters
     ----------
@@ -52,7 +57,9 @@ def fingerprint(kind: str, spec: StudySpec, definition: dict) -> str:
         The SHA-256 hex digest.
     """
     digest = hashlib.sha256()
-    digest.update(json.dumps([kind, repr(spec.scenario), definition, __version__],
+    structure = Structure.of(spec.scenario.robot, spec.scenario.parametrisation)
+    digest.update(json.dumps([kind, repr(spec.scenario), definition, __version__,
+                              source_hash(structure)],
                              sort_keys=True, default=repr).encode())
     package = Path(__file__).resolve().parents[2]  # the msrm_sym package
     for path in sorted(package.rglob("*.py")):

@@ -25,19 +25,24 @@ from pathlib import Path
 
 import casadi as ca
 
+from .. import layout
 from ..codegen.backends import casadi_c, split
 from ..codegen.backends.casadi_c import renamed, work_sizes
 from ..codegen.backends.lanes import batched_chunk_source
 from ..codegen.backends.predicated import chunk_manifest, chunk_source
 from ..codegen.backends.straight_line import EMITTER_OPTIONS
 from ..codegen.manifest import dump_manifest, source_hash
+from ..control.allocation import allocation_ports
 from ..control.closed_loop import geometry_tick, plant_functions, shared_tick
+from ..control.step import step_ports
 from ..symbolic.model_functions import Structure
+from ..symbolic.spec import FunctionSpec, Port
 from .build import find_compiler
 from .cache import cache_dir, cached_entry
 
 __all__ = ["BATCH_LANES", "CHUNK_TICKS", "SHARES", "batched_entry", "entry_key",
-           "shared_entry", "simulation_entry", "simulation_functions"]
+           "shared_entry", "simulation_entry", "simulation_functions", "simulation_ports",
+           "simulation_specs"]
 
 #: Ticks per fused call: one compiled call runs this many controller periods.
 CHUNK_TICKS = 1000
@@ -68,13 +73,117 @@ def entry_key(structure: Structure, options: str) -> str:
     return digest.hexdigest()[:20]
 
 
-def _port_entries(fn: ca.Function, inputs: bool) -> list[dict]:
+#: What each simulation function does, and the paper's equation.
+_DESCRIPTIONS = {
+    "load_torque": ("generalized force of the tip force pulses on the plant, J^T F", "Eq. 8"),
+    "plant_period": ("one controller period of the true plant: RK4 with the command held",
+                     "Eq. 8"),
+    "tick": ("one closed-loop controller period: step, then the plant period", "Sec. 5"),
+    "chunk": (f"{CHUNK_TICKS} ticks (CasADi mapaccum of tick)", "Sec. 5"),
+}
+
+
+def simulation_ports(structure: Structure) -> dict[str, Port]:
+    """The ports of the simulation functions by name, with units and descriptions.
+
+    The controller's vectors are the step's ports (control/step.py), the cable commands the
+    allocation's (control/allocation.py); the rest are the plant's and the tick's.
+
+    Parameters
+    ----------
+    structure : Structure
+        Number of modules, mass location and chart.
+
+    Returns
+    -------
+    dict of str to Port
+        Every input and output name of :func:`simulation_functions` (shapes as a single
+        tick's; ``chunk``'s outputs have a column per tick).
+    """
+    n, step = structure.n_modules, step_ports(structure)
+    nq = 2 * n
+    q, qd = step["q"], step["qd"]
+    params = step["params"]
+    record = layout.record(n)
+    tick_state = f"[k, q, qd, controller state]: {1 + 2 * nq} + {step['state'].shape[0]}"
+    ports = {name: step[name] for name in ("q", "t", "gains", "options", "profile",
+                                             "actuators", "trajectory", "q0")}
+    alloc = allocation_ports(n)
+    ports.update({
+        "tension": alloc["tension"], "pressure": alloc["pressure"],
+        "params": Port("params", params.shape, params.unit, "true plant parameters"),
+        "params_true": Port("params_true", params.shape, params.unit,
+                            "true plant parameters (MSRM_PARAM_* in msrm_layout.h)"),
+        "params_nominal": Port("params_nominal", params.shape, params.unit,
+                               "the controller's nominal model parameters"),
+        "forces": Port("forces", (layout.forces(layout.MAX_PULSES).size,), "s, s, N",
+                       "tip force pulses [start, end, Fx, Fy, Fz] x MAX_PULSES, world frame"),
+        "dt": Port("dt", (), "s", "controller period"),
+        "x": Port("x", (2 * nq,), f"{q.unit}; {qd.unit}", "plant state [q, qd]"),
+        "x_next": Port("x_next", (2 * nq,), f"{q.unit}; {qd.unit}",
+                       "plant state after one period"),
+        "tau_c": Port("tau_c", (nq,), layout.FORCE_UNITS, "commanded generalized force, held"),
+        "tau_e": Port("tau_e", (nq,), layout.FORCE_UNITS, "generalized force of the pulses"),
+        "z": Port("z", (1 + 2 * nq + step["state"].shape[0],), "mixed",
+                  f"tick state {tick_state}"),
+        "z_next": Port("z_next", (1 + 2 * nq + step["state"].shape[0],), "mixed",
+                       "tick state after the period"),
+        "record": Port("record", (record.size,), "mixed",
+                       ", ".join(e.name for e in record.entries) + " (layout.record)"),
+    })
+    return ports
+
+
+def simulation_specs(structure: Structure, substeps: int, impedance_form: str,
+                     actuation: str = "torque") -> dict[str, FunctionSpec]:
+    """The simulation functions as FunctionSpecs (ports with units and descriptions).
+
+    Parameters
+    ----------
+    structure : Structure
+        The model structure.
+    substeps : int
+        RK4 steps per controller period.
+    impedance_form : str
+        ``"configuration"`` or ``"task"``.
+    actuation : str, optional
+        ``"torque"`` (default) or ``"tendons"``.
+
+    Returns
+    -------
+    dict of str to FunctionSpec
+        :func:`simulation_functions`, each with its ports from :func:`simulation_ports`.
+
+    Raises
+    ------
+    KeyError
+        For a port :func:`simulation_ports` does not describe.
+    """
+    ports = simulation_ports(structure)
+    specs = {}
+    for name, fn in simulation_functions(structure, substeps, impedance_form,
+                                         actuation).items():
+        description, equation = _DESCRIPTIONS[name]
+        specs[name] = FunctionSpec(fn.name(), description, equation,
+                                   _ports_of(fn, ports, True), _ports_of(fn, ports, False),
+                                   fn, "simulation")
+    return specs
+
+
+def _ports_of(fn: ca.Function, ports: dict[str, Port], inputs: bool) -> tuple[Port, ...]:
+    """``fn``'s inputs (or outputs) as Ports: the shape from ``fn``, the rest from ``ports``."""
     out = []
     for k in range(fn.n_in() if inputs else fn.n_out()):
+        label = fn.name_in(k) if inputs else fn.name_out(k)
         r, c = fn.size_in(k) if inputs else fn.size_out(k)
-        name = fn.name_in(k) if inputs else fn.name_out(k)
-        out.append({"name": name, "shape": [r] if c == 1 else [r, c]})
-    return out
+        base = ports[label]
+        out.append(Port(label, (r,) if c == 1 else (r, c), base.unit, base.description))
+    return tuple(out)
+
+
+def _port_entries(ports: tuple[Port, ...]) -> list[dict]:
+    return [{"name": p.name, "shape": list(p.shape), "unit": p.unit,
+             "description": p.description} for p in ports]
 
 
 def simulation_functions(structure: Structure, substeps: int, impedance_form: str,
@@ -143,9 +252,9 @@ def simulation_entry(structure: Structure, substeps: int, impedance_form: str,
         print(f"msrm_sym: generating the simulation C ({substeps} RK4 substeps, "
               f"{impedance_form} impedance; one-time, some seconds) into {cache_dir()}",
               file=sys.stderr, flush=True)
-        functions = simulation_functions(structure, substeps, impedance_form, actuation)
+        specs = simulation_specs(structure, substeps, impedance_form, actuation)
         (out / "host").mkdir()
-        source, _ = casadi_c.render("msrm_simulation", functions.values(),
+        source, _ = casadi_c.render("msrm_simulation", [s.function for s in specs.values()],
                                     {"with_header": False, "prefix": "msrm_sim_"},
                                     text_passes=False)
         (out / "host" / "msrm_simulation.c").write_text(source)
@@ -155,11 +264,12 @@ def simulation_entry(structure: Structure, substeps: int, impedance_form: str,
             "substeps": substeps, "impedance_form": impedance_form,
             "chunk_ticks": CHUNK_TICKS, "actuation": actuation,
             "structure": dict(structure.__dict__)},
-            "functions": {name: {"symbol": fn.name(),
-                                 "inputs": _port_entries(fn, True),
-                                 "outputs": _port_entries(fn, False),
-                                 "work": work_sizes(fn)}
-                          for name, fn in functions.items()}}
+            "functions": {name: {"symbol": spec.name, "description": spec.description,
+                                 "equation": spec.equation,
+                                 "inputs": _port_entries(spec.inputs),
+                                 "outputs": _port_entries(spec.outputs),
+                                 "work": work_sizes(spec.function)}
+                          for name, spec in specs.items()}}
         (out / "manifest.json").write_text(dump_manifest(manifest))
 
     return cached_entry(f"sim-{key}", generate, what=f"the simulation C ({substeps} RK4 "

@@ -142,7 +142,21 @@ def _units(structure: Structure, suffix: str = "") -> str:
     return ", ".join(dict.fromkeys(u + suffix for u in units))
 
 
-def _ports(structure: Structure):
+def step_ports(structure: Structure) -> dict[str, Port]:
+    """The ports of the controller step by name, with shapes, units and descriptions.
+
+    Parameters
+    ----------
+    structure : Structure
+        Number of modules, mass location and chart.
+
+    Returns
+    -------
+    dict of str to Port
+        ``t``, ``q``, ``qd``, ``state``, ``q0``, ``params``, ``gains``, ``options``,
+        ``profile``, ``tau_meas``, ``actuators``, ``trajectory``, ``tau``, ``state_next``,
+        ``log``.
+    """
     n = structure.n_modules
     nq = 2 * n
     state_doc = ", ".join(f"{e.name} [{e.unit}]" for e in layout.state(n).entries)
@@ -297,7 +311,7 @@ def control_functions(structure: Structure) -> dict[str, FunctionSpec]:
     dict of str to FunctionSpec
         The four functions by name.
     """
-    ports = _ports(structure)
+    ports = step_ports(structure)
     n = structure.n_modules
     in_names = IN_NAMES
     sym = {name: ca.SX.sym(name, *ports[name].casadi_shape) for name in in_names}

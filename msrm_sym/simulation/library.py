@@ -42,10 +42,11 @@ SHIPPED_TENDON_OPTIONS = ((1, "configuration"),)
 
 def _spec(name: str, entry: dict) -> CompiledSpec:
     """The runtime's view of one function, from the entry's manifest."""
-    ports = [tuple(Port(e["name"], tuple(e["shape"]), "", "") for e in entry[key])
+    ports = [tuple(Port(e["name"], tuple(e["shape"]), e.get("unit", ""),
+                        e.get("description", "")) for e in entry[key])
              for key in ("inputs", "outputs")]
     return CompiledSpec(name, ports[0], ports[1], entry["symbol"], entry["work"],
-                        entry["symbol"], entry["work"])
+                        entry["symbol"], entry["work"], entry.get("description", ""))
 
 
 class SimulationLibrary:

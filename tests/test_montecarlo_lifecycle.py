@@ -168,3 +168,36 @@ def test_pool_workers_compute_on_one_thread():
     with cf.ProcessPoolExecutor(1, mp_context=context, initializer=_init_pool_worker,
                                 initargs=(None, (os.getpid(), False))) as pool:
         assert pool.submit(_worker_threads).result() == (1, "1")
+
+
+def test_a_pool_worker_that_dies_is_reported_and_its_batches_rerun(tmp_path, monkeypatch):
+    """A processes-pool worker that died mid-study was replaced silently: the summary said
+    "on 2 workers" and nothing told the user a worker was lost and its batches ran again.
+    Now the study's stats count the lost worker and the batches run again, and the rows are
+    those of an undisturbed study."""
+    import multiprocessing
+
+    from msrm_sym.analysis.studies import backends
+
+    if multiprocessing.get_start_method() != "fork":
+        pytest.skip("the fault is injected into forked workers")
+    kw = dict(runs=6, controllers=("absm",), duration=0.3, seed=3, progress=False,
+              backend="processes", workers=2, batch_size=1)
+    clean = montecarlo(**kw)
+    marker = tmp_path / "died"
+    real = backends.run_batch
+
+    def dies_once(spec, batch):
+        if not marker.exists() and os.getpid() != parent:
+            marker.write_text("")
+            os._exit(1)  # the worker process dies holding this batch
+        return real(spec, batch)
+
+    parent = os.getpid()
+    monkeypatch.setattr(backends, "run_batch", dies_once)
+    hit = montecarlo(**kw)
+    assert marker.exists()
+    assert hit["stats"]["workers_lost"] == 1 and hit["stats"]["batches_rerun"] >= 1
+    assert clean["stats"]["workers_lost"] == 0
+    assert hit.table.drop(columns=["run_id"], errors="ignore").equals(
+        clean.table.drop(columns=["run_id"], errors="ignore"))

@@ -163,6 +163,9 @@ def test_a_worker_killed_mid_study_loses_and_duplicates_no_run(cluster, tmp_path
         assert list(table[table.controller == "pd"].seed) == seeds
         saved = json.loads((out / "montecarlo.json").read_text())
         assert all(e["count"] == runs for e in saved["controllers"].values())
+        # the user is told: one worker left mid-study (the summary named it nowhere before)
+        assert summary["stats"]["workers_lost"] == 1
+        assert summary["stats"]["lost_workers"] == [victim_address]
         observer.close()
     finally:
         with contextlib.suppress(Exception):

@@ -83,6 +83,9 @@ def run(args: argparse.Namespace) -> int:
         iae = entry["IAE"]
         med = "-" if iae is None else f"{iae['median']:.4g}"
         print(f"{c.upper():>5}: IAE median {med}, diverged {entry['diverged']}/{entry['count']}")
-    print(f"{summary['runs_per_second']:.1f} runs/s on {summary['workers']} workers; wrote "
-          f"{args.out}")
+    lost = summary["stats"].get("workers_lost", 0)
+    note = (f" ({lost} worker(s) lost during the study; their batches ran again on the "
+            "others, each run counted once)") if lost else ""
+    print(f"{summary['runs_per_second']:.1f} runs/s on {summary['workers']} workers{note}; "
+          f"wrote {args.out}")
     return 0

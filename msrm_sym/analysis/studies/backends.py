@@ -59,10 +59,11 @@ def on_worker(function, *args):
     Returns
     -------
     object
-        What ``function(*args)`` returns.
+        What ``function(*args)`` returns; a dict gains ``"worker"``, the address of the
+        worker that ran it.
     """
     try:
-        return function(*args)
+        result = function(*args)
     except Exception as exc:
         try:
             from distributed import get_worker
@@ -76,6 +77,14 @@ def on_worker(function, *args):
         except Exception:  # an exception class that does not take one message
             renamed = RuntimeError(message)
         raise renamed from exc
+    if isinstance(result, dict):
+        try:
+            from distributed import get_worker  # lazily: the dask extra, on a worker only
+
+            result = {**result, "worker": get_worker().address}
+        except (ImportError, ValueError):  # not on a worker
+            pass
+    return result
 
 
 #: A processes pool whose worker died is replaced this many times (batches it held rerun),
@@ -170,7 +179,10 @@ def _processes(spec, batches, on_batch, workers) -> dict:
     # fork and spawn make this process the workers' OS parent; forkserver does not.
     parent = (os.getpid(), context.get_start_method() in ("fork", "spawn"))
     pending = dict(enumerate(batches))
-    for _attempt in range(1 + POOL_RESTARTS):
+    lost = rerun = 0
+    for attempt in range(1 + POOL_RESTARTS):
+        if attempt:  # the pool broke: its batches not done run again in a new one
+            lost, rerun = lost + 1, rerun + len(pending)
         pool = cf.ProcessPoolExecutor(workers, mp_context=context,
                                       initializer=_init_pool_worker, initargs=(spec, parent))
         try:
@@ -187,7 +199,8 @@ def _processes(spec, batches, on_batch, workers) -> dict:
             _stop_pool(pool)
         if not pending:
             return {"workers": workers, "start_seconds": 0.0,
-                    "execute_seconds": time.perf_counter() - start}
+                    "execute_seconds": time.perf_counter() - start,
+                    "workers_lost": lost, "batches_rerun": rerun}
     raise RuntimeError(f"study: worker processes died {1 + POOL_RESTARTS} times; "
                        f"{sum(map(len, pending.values()))} run(s) not done (what finished is "
                        f"kept in the progress file of out, if given)")
@@ -291,7 +304,8 @@ def _dask(spec, batches, on_batch, workers, scheduler) -> dict:
                     "(each needs msrm_sym at the client's version, and a C compiler unless "
                     "its cache already holds the built libraries)") from None
         started = time.perf_counter()
-        n_workers = len(client.scheduler_info()["workers"])
+        at_start = set(client.scheduler_info()["workers"])
+        finished: set = set()
         token = uuid.uuid4().hex[:12]
         # pure=False and a per-study token: two studies never share a result by key.
         futures = [client.submit(on_worker, run_batch, spec, batch,
@@ -299,9 +313,15 @@ def _dask(spec, batches, on_batch, workers, scheduler) -> dict:
                    for k, batch in enumerate(batches)]
         try:
             for future in distributed.as_completed(futures):
-                on_batch(future.result())
+                result = future.result()
+                finished.add(result.pop("worker", None))
+                on_batch(result)
                 future.release()
         finally:  # interrupted: nothing of this study keeps running on the cluster
             client.cancel([f for f in futures if not f.done()])
-        return {"workers": n_workers, "start_seconds": started - start,
-                "execute_seconds": time.perf_counter() - started}
+        gone = sorted(at_start - set(client.scheduler_info()["workers"]))
+        return {"workers": len(finished - {None}) or len(at_start),
+                "start_seconds": started - start,
+                "execute_seconds": time.perf_counter() - started,
+                "workers_lost": len(gone), "lost_workers": gone,
+                "batches_rerun": None}  # Dask reschedules a lost worker's tasks itself

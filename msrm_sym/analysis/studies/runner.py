@@ -48,7 +48,10 @@ class StudyRun:
         ``batches``, ``workers``, ``seconds`` (wall), ``start_seconds`` (pool/cluster
         start), ``execute_seconds``, ``compute_seconds`` (sum over batches of their
         compute time in the workers), ``overhead`` (1 - compute / (workers x execute): the
-        share of the workers' time not spent in runs).
+        share of the workers' time not spent in runs), ``workers_lost`` (workers that died
+        or left during the study; their batches ran again elsewhere; ``lost_workers``: their
+        Dask addresses) and ``batches_rerun``
+        (how many, where the backend knows: None for Dask, which reschedules them itself).
     """
 
     rows: list[dict]
@@ -264,5 +267,8 @@ def run_study(spec: StudySpec, tasks: list[Task], *, study: str, backend: str = 
              "seconds": time.perf_counter() - start,
              "start_seconds": info["start_seconds"],
              "execute_seconds": info["execute_seconds"], "compute_seconds": batch_compute,
-             "overhead": None if busy <= 0 else max(0.0, 1.0 - batch_compute / busy)}
+             "overhead": None if busy <= 0 else max(0.0, 1.0 - batch_compute / busy),
+             "workers_lost": info.get("workers_lost", 0),
+             "lost_workers": info.get("lost_workers", []),
+             "batches_rerun": info.get("batches_rerun", 0)}
     return StudyRun(rows=[done[k] for k in keys], traces=traces, stats=stats)

@@ -326,6 +326,15 @@ def report_text(tables, runs, invariable, elapsed, written, scenario=None,
         "estimates tau_e - D: r and the adaptation Dhat partly cancel the same thing.",
         *_fig10_lines(tables.get("fig10_vdot")),
         "",
+        "## How good is constant curvature", "",
+        "Every number above rests on the piecewise-constant-curvature model. "
+        "`msrm-sym validate --out DIR` compares it with a Cosserat rod (PyElastica; "
+        "`pip install msrm_sym[validation]`): a pure tip moment (PCC exact), tip-force sweeps "
+        "in and out of the bending plane, gravity at several base orientations, free "
+        "vibration, a force pulse and the first bending frequencies of both charts. "
+        "docs/model.md (\"Validation against a Cosserat rod\") states up to which load and "
+        "bending angle PCC's tip error stays within 1 %, 5 % and 10 % of the module length.",
+        "",
         "## Decisions used (docs/design.md §4-5)", "",
         f"* Table 1 gains; Eq. 22: {Gains().check_stability_condition()}.",
         "* Sign convention Mbar qdd + Cbar qd + Nbar + D = tau_c + tau_e; the control adds "

@@ -1,6 +1,6 @@
 """The ``msrm-sym`` command line: one module per subcommand (``codegen``, ``summary``,
 ``simulate``, ``reproduce``, ``montecarlo``, ``sweep``, ``check-impedance``, ``pil``,
-``identify``, ``cache``), each
+``identify``, ``cache``, ``validate``), each
 with ``HELP``, ``add_arguments(parser)`` and ``run(args) -> status``; the arguments they share
 are cli/arguments.py, the exit statuses cli/contract.py.
 
@@ -27,6 +27,7 @@ from . import (
     simulate,
     summary,
     sweep,
+    validate,
 )
 from .arguments import Parser
 from .contract import run_reporting
@@ -37,7 +38,7 @@ __all__ = ["SUBCOMMANDS", "build_parser", "main"]
 SUBCOMMANDS = {"codegen": codegen, "summary": summary, "simulate": simulate,
                "reproduce": reproduce, "montecarlo": montecarlo, "sweep": sweep,
                "check-impedance": check_impedance, "pil": pil, "identify": identify,
-               "cache": cache}
+               "cache": cache, "validate": validate}
 
 
 def build_parser() -> argparse.ArgumentParser:

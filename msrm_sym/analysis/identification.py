@@ -1,5 +1,6 @@
 """Identification of a robot's dynamic parameters from logged motion: weighted least squares
-on the linear-in-parameters regressor of the Euler-Lagrange equations.
+on the linear-in-parameters regressor of the Euler-Lagrange equations, optionally refined by
+output error (``method="output_error"``, analysis/identification_refine.py).
 
 ``ms.identify(run)`` fits masses, stiffnesses, inertias and damping coefficients
 (symbolic/regressor.py: ``M(q) qdd + h(q, qd) = Y(q, qd, qdd) theta``) to a log of the
@@ -23,8 +24,13 @@ external load tau_e). The geometry (module lengths, tendon radii) and gravity ar
 * **Uncertainty.** Standard errors and the correlation matrix from the weighted residuals'
   variance times (A^T A)^-1 (the Fisher information of white equation errors); 95 %
   intervals by the normal quantile. Noise on q enters the regressor itself, so with filtered
-  derivatives the intervals are optimistic (an output-error refinement would correct that;
-  not part of this estimator).
+  derivatives the intervals are optimistic (the output-error refinement corrects that).
+* **Output-error refinement** (``method="output_error"``): started from the least-squares
+  estimate, the parameters it found identifiable are fitted again so that the re-simulated
+  plant (the simulator's RK4, the logged force held over each sample) reproduces the measured
+  q, by multiple shooting with IPOPT (identification_refine.py); the others stay as the
+  least squares reported them. Standard errors from the Gauss-Newton Fisher information of
+  white noise on q, its level estimated per coordinate from the residuals.
 
 Shared by default: one value per parameter for every module, as RobotParams models
 identical modules (``per_module=True`` fits each module's own).
@@ -34,6 +40,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from collections.abc import Mapping, Sequence
 
 import casadi as ca
@@ -42,8 +49,10 @@ import numpy as np
 from .. import layout
 from ..params import DYNAMIC_PARAMETERS, RobotParams, dynamic_indices
 from ..simulation.result import SimulationResult
+from ..simulation.run_inputs import force_vector
 from ..symbolic.model_functions import Structure
 from ..symbolic.regressor import regressor_function
+from .identification_refine import fit_output_error
 
 __all__ = ["Identification", "identify"]
 
@@ -55,6 +64,10 @@ CONDITION_TOL = 1e8
 Z95 = 1.959963984540054
 #: Fewest samples an identification takes.
 MIN_SAMPLES = 20
+#: The estimators of :func:`identify`.
+METHODS = ("least_squares", "output_error")
+#: Longest RK4 step [s] the output error takes for a log without its own substeps.
+MAX_RK4_STEP = 1e-3
 
 
 @dataclasses.dataclass(frozen=True)
@@ -78,9 +91,19 @@ class Identification:
     plant_vector : numpy.ndarray
         The full parameter vector with the fitted values (RobotParams.vector_names order).
     residual_rms : float
-        RMS of the weighted equation residuals (the weights make it dimensionless).
+        Least squares: RMS of the weighted equation residuals (the weights make it
+        dimensionless); output error: RMS of the q residuals [1/m | rad].
     samples : int
-        Equations per coordinate used.
+        Equations (least squares) or samples (output error) per coordinate used.
+    method : str
+        The estimator, one of :data:`METHODS`.
+    noise : numpy.ndarray or None
+        Output error: the standard deviation of each coordinate's q residual, (2n,)
+        [1/m | rad] (the measurement noise it estimates); None for least squares.
+    iterations : int
+        Output error: IPOPT iterations (0 for least squares).
+    start : Identification or None
+        Output error: the least-squares identification it started from.
     """
 
     names: tuple[str, ...]
@@ -92,6 +115,10 @@ class Identification:
     plant_vector: np.ndarray
     residual_rms: float
     samples: int
+    method: str = "least_squares"
+    noise: np.ndarray | None = None
+    iterations: int = 0
+    start: Identification | None = None
 
     def interval(self, name: str) -> tuple[float, float]:
         """The 95 % interval of parameter ``name``.
@@ -112,8 +139,13 @@ class Identification:
 
     def summary(self) -> str:
         """A table of estimates with 95 % intervals, and what was not identifiable."""
-        lines = [f"identified from {self.samples} samples (weighted residual RMS "
-                 f"{self.residual_rms:.3g}):"]
+        if self.method == "output_error":
+            lines = [f"identified by output error from {self.samples} samples in "
+                     f"{self.iterations} IPOPT iterations (q residual RMS "
+                     f"{self.residual_rms:.3g}):"]
+        else:
+            lines = [f"identified from {self.samples} samples (weighted residual RMS "
+                     f"{self.residual_rms:.3g}):"]
         for k, name in enumerate(self.names):
             lo, hi = self.interval(name)
             lines.append(f"  {name:<14} {self.estimate[k]:.6g}  95 % [{lo:.6g}, {hi:.6g}]")
@@ -201,7 +233,9 @@ def _equations(t, q, qd, tau, dt: float, window: int, held):
 
 def identify(data: SimulationResult | Mapping, *, robot: RobotParams | None = None,
              fit: Sequence[str] | None = None, chart: str | None = None,
-             per_module: bool = False, window: int = 51) -> Identification:
+             per_module: bool = False, window: int = 51, method: str = "least_squares",
+             shooting_interval: float = 0.25, rk4_substeps: int | None = None,
+             progress: bool = False) -> Identification:
     """Fit dynamic parameters to logged motion (module doc).
 
     Parameters
@@ -221,11 +255,33 @@ def identify(data: SimulationResult | Mapping, *, robot: RobotParams | None = No
         Fit each module's own value (``mass_1``, ``mass_2``, ...) instead of one shared one.
     window : int
         Savitzky-Golay window [samples] when the data has no velocity.
+    method : {"least_squares", "output_error"}
+        The estimator (module doc); ``"output_error"`` refines the least-squares estimate.
+    shooting_interval : float
+        Output error: the length of one shooting interval [s] (> 0; the log is cut into
+        ``round(duration / shooting_interval)`` intervals, at least 1, each at least 2
+        samples).
+    rk4_substeps : int, optional
+        Output error: RK4 steps per sample period of the re-simulation (default: a run's
+        own; for arrays the fewest whose step is at most MAX_RK4_STEP).
+    progress : bool
+        Output error: print a line per IPOPT iteration to stderr.
 
     Returns
     -------
     Identification
+
+    Raises
+    ------
+    ValueError
+        Data of the wrong shape, non-finite, too short, not evenly sampled or with time
+        not increasing; a ``fit`` name that is not a dynamic parameter; nothing
+        identifiable; an unknown ``method``; a ``shooting_interval`` that is not positive
+        or an ``rk4_substeps`` that is not a positive integer; the output error asked of a
+        tendon-driven run (its generalized force changes within a period).
     """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {list(METHODS)}, got {method!r}")
     t, q, qd, tau, robot, chart, held = _series(data, robot, chart)
     if not isinstance(robot, RobotParams):
         raise ValueError(f"robot must be a msrm_sym.RobotParams, got {type(robot).__name__}")
@@ -236,7 +292,35 @@ def identify(data: SimulationResult | Mapping, *, robot: RobotParams | None = No
         raise ValueError(f"fit must name parameters of {list(DYNAMIC_PARAMETERS)}, got "
                          f"{unknown or 'none'}")
     t, q, qd, tau, dt = _checked(t, q, qd, tau, n)
-    q, qd, qdd, tau = _equations(t, q, qd, tau, dt, window, held)
+    if method == "output_error":
+        replay = _replay(data, tau, dt, shooting_interval, rk4_substeps)
+    result, owners = _least_squares(robot, chart, fit, per_module,
+                                    *_equations(t, q, qd, tau, dt, window, held))
+    if method == "least_squares":
+        return result
+    return _output_error(result, owners, robot, chart, per_module, t, q, qd, window, dt,
+                         progress, **replay)
+
+
+def _fitted_robot(robot: RobotParams, names: Sequence[str], values) -> RobotParams | None:
+    """``robot`` with the shared parameters ``names`` at ``values``; a value below a closed
+    lower bound (a conservative plant's damping as -1e-7) at that bound; None where
+    RobotParams refuses a value."""
+    changes = {}
+    for name, v in zip(names, values):
+        entry = layout.params().entry(name)
+        changes[name] = max(float(v), entry.low) if not entry.low_open else float(v)
+    try:
+        return dataclasses.replace(robot, **changes)
+    except ValueError:  # a fitted value outside RobotParams' range: the vector only
+        return None
+
+
+def _least_squares(robot: RobotParams, chart: str, fit: tuple, per_module: bool, q, qd, qdd,
+                   tau) -> tuple[Identification, list]:
+    """The weighted least-squares fit (module doc) of the equations at (q, qd, qdd, tau),
+    and the (parameter, modules) that each fitted name stands for."""
+    n = robot.n_modules
     p_nominal = robot.to_vector()
     regressor = regressor_function(Structure.of(robot, chart)).map(q.shape[0])
     y, tau_0 = (np.asarray(v) for v in regressor(q.T, qd.T, qdd.T, ca.DM(p_nominal)))
@@ -309,19 +393,83 @@ def identify(data: SimulationResult | Mapping, *, robot: RobotParams | None = No
         for i in modules:
             vector[lay_index[i * len(DYNAMIC_PARAMETERS) + DYNAMIC_PARAMETERS.index(name)]] = \
                 value
-    params = None
-    if not per_module:
-        changes = {}
-        for k, v in zip(keep, estimate):
-            entry = layout.params().entry(names[k])
-            # a damping of a conservative plant comes out as -1e-7: 0, its bound
-            changes[names[k]] = max(float(v), entry.low) if not entry.low_open else float(v)
-        try:
-            params = dataclasses.replace(robot, **changes)
-        except ValueError:  # a fitted value outside RobotParams' range: the vector only
-            params = None
-    return Identification(
+    params = None if per_module else _fitted_robot(robot, [names[k] for k in keep], estimate)
+    result = Identification(
         names=tuple(names[k] for k in keep), estimate=estimate, std_error=std,
         correlation=correlation, not_identifiable=not_identifiable, params=params,
         plant_vector=vector, residual_rms=float(math.sqrt(residual @ residual / b.size)),
         samples=m)
+    return result, [owners[k] for k in keep]
+
+
+def _replay(data, tau, dt: float, shooting_interval: float, rk4_substeps: int | None) -> dict:
+    """What the output error re-simulates: the held generalized force, the tip-force pulses
+    (a run's, applied at every RK4 stage as its plant did; None for arrays), the RK4 substeps
+    and the shooting interval, checked."""
+    if isinstance(shooting_interval, bool) or not isinstance(shooting_interval, (int, float)) \
+            or not math.isfinite(shooting_interval) or shooting_interval <= 0:
+        raise ValueError(f"shooting_interval must be a positive number of seconds, got "
+                         f"{shooting_interval!r}")
+    forces = None
+    if isinstance(data, SimulationResult):
+        sc = data.scenario
+        if sc.actuation != "torque":
+            raise ValueError(f"method='output_error' replays a generalized force held over "
+                             f"each period; this run is {sc.actuation!r}-driven (its force "
+                             "changes within a period): use method='least_squares'")
+        substeps = sc.rk4_substeps if rk4_substeps is None else rk4_substeps
+        if sc.forces:  # the plant felt J_lin^T F at every RK4 stage: replayed so
+            tau, forces = np.asarray(data.tau_c, dtype=float), force_vector(sc)
+    else:
+        substeps = (max(1, math.ceil(dt / MAX_RK4_STEP - 1e-9)) if rk4_substeps is None
+                    else rk4_substeps)
+    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or \
+            substeps < 1:
+        raise ValueError(f"rk4_substeps must be a positive integer, got {substeps!r}")
+    return {"tau": tau, "forces": forces, "substeps": int(substeps),
+            "shooting_interval": float(shooting_interval)}
+
+
+def _output_error(start: Identification, owners: list, robot: RobotParams, chart: str,
+                  per_module: bool, t, q, qd, window: int, dt: float, progress: bool, *, tau,
+                  forces, substeps: int, shooting_interval: float) -> Identification:
+    """The output-error refinement (module doc) of ``start``'s identified parameters."""
+    n = robot.n_modules
+    lay_index = dynamic_indices(n)
+    vector = start.plant_vector.copy()
+    free = np.zeros((vector.size, len(owners)))
+    for k, (name, modules) in enumerate(owners):
+        for i in modules:
+            free[lay_index[i * len(DYNAMIC_PARAMETERS) + DYNAMIC_PARAMETERS.index(name)], k] = 1
+    entries = [layout.params().entry(name) for name, _ in owners]
+    low = np.array([e.low for e in entries])
+    high = np.array([e.high for e in entries])
+    begin = np.clip(start.estimate, low, high)
+    vector = vector + free @ (begin - start.estimate)
+    if qd is None:  # node states from the filter that gave the least squares its derivatives
+        from scipy.signal import savgol_filter  # the identify extra; _equations checked it
+
+        states = np.hstack([savgol_filter(q, window, 3, deriv=d, delta=dt, axis=0)
+                            for d in (0, 1)])
+    else:
+        states = np.hstack([q, qd])
+    nodes = min(max(1, round((t[-1] - t[0]) / shooting_interval)), (t.size - 1) // 2)
+    scale = np.maximum(np.maximum(np.abs(begin), 3.0 * start.std_error), 1e-12)
+    fit = fit_output_error(Structure.of(robot, chart), t, q, tau, states, vector, free, begin,
+                           (low, high), nodes=nodes, substeps=substeps, forces=forces,
+                           scale=scale, progress=progress)
+    if not fit.converged:
+        warnings.warn(f"the output-error fit did not converge (IPOPT: {fit.status} after "
+                      f"{fit.iterations} iterations); the estimate is IPOPT's last iterate",
+                      RuntimeWarning, stacklevel=3)
+    std = np.sqrt(np.maximum(np.diag(fit.covariance), 0.0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        correlation = fit.covariance / np.outer(std, std)
+    residual = fit.predicted_q - q[: fit.samples]
+    return Identification(
+        names=start.names, estimate=fit.estimate, std_error=std, correlation=correlation,
+        not_identifiable=dict(start.not_identifiable),
+        params=None if per_module else _fitted_robot(robot, start.names, fit.estimate),
+        plant_vector=vector + free @ (fit.estimate - begin),
+        residual_rms=float(np.sqrt(np.mean(residual**2))), samples=fit.samples,
+        method="output_error", noise=fit.noise, iterations=fit.iterations, start=start)

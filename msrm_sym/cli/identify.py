@@ -25,7 +25,7 @@ HELP = "fit masses, stiffnesses, inertias and damping to logged motion"
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Add the arguments of identify to ``p``.
 
-    DATA, --robot, --fit, --parametrisation, --per-module, --window, --out.
+    DATA, --robot, --fit, --parametrisation, --per-module, --window, --refine, --out.
 
     Parameters
     ----------
@@ -44,6 +44,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--per-module", action="store_true", help="one value per module")
     p.add_argument("--window", type=int, default=51,
                    help="Savitzky-Golay window [samples] for a log without qd (default 51)")
+    p.add_argument("--refine", action="store_true",
+                   help="refine the least squares by output error (multiple shooting over "
+                   "the re-simulated plant, IPOPT; a line per iteration on stderr)")
     p.add_argument("--out", default="out/identify", help="output directory")
 
 
@@ -92,7 +95,8 @@ def run(args: argparse.Namespace) -> int:
     """Identify, then write identification.json and, where it can, identified.toml.
 
     identification.json holds the estimates, standard errors, 95 % intervals, correlation,
-    residual and the plant vector; identified.toml the fitted robot (RobotParams), written
+    residual, the plant vector, the method and (with --refine) the IPOPT iterations and the
+    estimated noise on q; identified.toml the fitted robot (RobotParams), written
     only for a shared fit whose values RobotParams accepts (not with --per-module).
 
     Parameters
@@ -124,14 +128,18 @@ def run(args: argparse.Namespace) -> int:
     else:
         raise BadInput(f"{path}: DATA must be a saved run (.npz) or a CSV log (.csv)")
     result = identify(data, robot=robot, fit=fit, chart=args.parametrisation,
-                      per_module=args.per_module, window=args.window)
+                      per_module=args.per_module, window=args.window,
+                      method="output_error" if args.refine else "least_squares",
+                      progress=args.refine)
     record = {"names": list(result.names), "estimate": result.estimate.tolist(),
               "std_error": result.std_error.tolist(),
               "interval_95": [list(result.interval(n)) for n in result.names],
               "correlation": result.correlation.tolist(),
               "not_identifiable": result.not_identifiable,
               "residual_rms": result.residual_rms, "samples": result.samples,
-              "plant_vector": result.plant_vector.tolist()}
+              "plant_vector": result.plant_vector.tolist(), "method": result.method,
+              "iterations": result.iterations,
+              "noise": None if result.noise is None else result.noise.tolist()}
     (out / "identification.json").write_text(json.dumps(record, indent=2) + "\n")
     written = ["identification.json"]
     if result.params is not None:

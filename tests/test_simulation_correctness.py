@@ -357,7 +357,7 @@ def test_long_runs_are_refused_with_a_memory_estimate(no_build):
 
 def test_fused_chunks_sum_their_records_and_judge_as_the_python_loop():
     """The predicated chunks sum their records while they write them, the finiteness half
-    of check_records (engines/fused.py passes the sum): a 1e300 pulse in the middle of a
+    of check_records (simulation/engines/fused.py passes the sum): a 1e300 pulse in the middle of a
     chunk sends the state out of bounds and then to overflow; the fused run (the geometry
     chunk of the paper's 10 % error) raises at the tick, coordinate and value the Python
     loop, which sums in numpy, raises at. A sum that is not finite over finite records (an

@@ -234,7 +234,7 @@ def simulation_entry(structure: Structure, substeps: int, impedance_form: str,
     Returns
     -------
     pathlib.Path
-        The entry directory: ``host/msrm_simulation*.c`` and ``manifest.json`` (each
+        The entry directory: the C under ``host/`` and ``manifest.json`` (each
         function's symbol, ports and work sizes).
 
     Raises

@@ -29,6 +29,8 @@ import sys
 import casadi as ca
 import numpy as np
 
+from ..artifacts.build import CompilerNotFoundError
+from ..artifacts.compiled_functions import compiled_functions
 from ..control.closed_loop import FORCE_VECTOR_SIZE, tip_force
 from ..symbolic.model_functions import Structure, model_functions
 
@@ -263,6 +265,21 @@ class _Monitor(ca.Callback):
         return [1 if self.converged else 0]
 
 
+@functools.lru_cache(maxsize=16)
+def _compiled_step(structure: Structure, substeps: int,
+                   tip_load: bool) -> tuple[ca.Function, ca.Function]:
+    """(step, step_sensitivity) compiled to C once (artifacts/compiled_functions.py), the
+    same results as CasADi's interpreter, about 20 times faster; the interpreted Functions
+    where no C compiler is found."""
+    step = step_function(structure, substeps, tip_load)
+    sensitivity = _step_sensitivity(structure, substeps, tip_load)
+    try:
+        compiled = compiled_functions("identification", [step, sensitivity])
+    except CompilerNotFoundError:
+        return step, sensitivity
+    return compiled["step"], compiled["step_sensitivity"]
+
+
 class _Shooting:
     """The multiple-shooting problem in the decision vector z = (X_0 .. X_{M-1}, u):
     X_j the state at node j, u the free parameters over their scale (1 at the start)."""
@@ -283,9 +300,9 @@ class _Shooting:
         self.size = self.nx * nodes + self.p
         tip_load = forces is not None and bool(np.any(forces))
         force = np.zeros(FORCE_VECTOR_SIZE) if forces is None else np.asarray(forces, float)
-        step = step_function(structure, substeps, tip_load)
+        step, sensitivity = _compiled_step(structure, substeps, tip_load)
         self._trajectory = step.mapaccum("interval", self.length).map(nodes)
-        self._sensitivity = _step_sensitivity(structure, substeps, tip_load).map(self.steps)
+        self._sensitivity = sensitivity.map(self.steps)
         dt = float(np.mean(np.diff(t)))
         self._inputs = (ca.DM(tau[: self.steps].T), ca.DM(t[: self.steps][None, :]),
                         ca.DM(np.full((1, self.steps), dt)),

@@ -40,7 +40,8 @@ PORTABLE_ENV = "MSRM_PORTABLE_BUILD"
 LIBRARY_NAME = "libmsrm" + (".dylib" if sys.platform == "darwin" else ".so")
 
 __all__ = ["CompilerNotFoundError", "HOST_CFLAGS", "NATIVE_CFLAGS", "PORTABLE_ENV",
-           "build_library", "cache_dir", "find_compiler", "host_cflags", "library_key"]
+           "OPTIMISATION_LEVELS", "build_library", "cache_dir", "find_compiler", "host_cflags",
+           "library_key"]
 
 
 class CompilerNotFoundError(RuntimeError):
@@ -232,7 +233,11 @@ def _compile(generated: Path, out: Path, cflags: tuple[str, ...]) -> None:
             o.unlink(missing_ok=True)
 
 
-def build_library(generated: str | Path | None = None) -> Path:
+#: The optimisation levels a build may ask for instead of -O3 (build_library).
+OPTIMISATION_LEVELS = ("-O1", "-O2", "-O3")
+
+
+def build_library(generated: str | Path | None = None, optimisation: str = "-O3") -> Path:
     """The compiled host library of ``generated``, compiled first when needed.
 
     It is compiled when no trusted copy exists (shipped with the package or in the cache).
@@ -241,6 +246,9 @@ def build_library(generated: str | Path | None = None) -> Path:
     ----------
     generated : str or pathlib.Path, optional
         A generated directory (``manifest.json``, ``host/*.c``); default the committed one.
+    optimisation : {"-O3", "-O2", "-O1"}, optional
+        The optimisation level (default -O3, the hot tick's); a lower one compiles large
+        functions called from Python several times faster (artifacts/compiled_functions.py).
 
     Returns
     -------
@@ -256,12 +264,17 @@ def build_library(generated: str | Path | None = None) -> Path:
     RuntimeError
         When compiling fails.
     """
+    if optimisation not in OPTIMISATION_LEVELS:
+        raise ValueError(f"optimisation must be one of {list(OPTIMISATION_LEVELS)}, got "
+                         f"{optimisation!r}")
     generated = generated_dir() if generated is None else Path(generated)
     # The portable library a wheel ships is used as it is; a build here uses host_cflags().
     shipped = prebuilt_dir()
     cflags = HOST_CFLAGS
     if shipped is None or not (shipped / f"lib-{library_key(generated)}").is_dir():
         cflags = host_cflags()
+    if optimisation != "-O3":
+        cflags = tuple(optimisation if f == "-O3" else f for f in cflags)
     entry = cached_entry(f"lib-{library_key(generated, cflags)}",
                          lambda out: _compile(generated, out, cflags),
                          what=f"the compiled library of {generated}")

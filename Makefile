@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: all venv demo test test-quick lint codegen wheel firmware-check bench bench-quick clean
+.PHONY: all venv demo test test-quick lint codegen wheel docs firmware-check bench bench-quick clean
 
 all: test
 
@@ -32,9 +32,21 @@ test: $(STAMP)
 test-quick: $(STAMP)
 	MSRM_SKIP_WHEEL=1 $(PY) -m pytest -q -n 2 --dist loadgroup
 
-# dist/msrm_sym-<version>-py3-none-<platform>.whl (generated C and prebuilt libraries inside).
+# dist/msrm_sym-<version>-py3-none-<platform>.whl (generated C, examples and stripped prebuilt
+# libraries inside), then checked as an index would: the platform tag is the manylinux one
+# the libraries allow (setup.py; `auditwheel show` on Linux agrees), `twine check` (metadata)
+# and `check-wheel-contents` (no duplicate files; its settings in pyproject.toml).
 wheel: $(STAMP)
+	rm -f dist/msrm_sym-*.whl
 	$(PY) -m pip wheel --no-deps -w dist .
+	if [ "$$(uname -s)" = Linux ]; then $(PY) -m auditwheel show dist/msrm_sym-*.whl; fi
+	$(PY) -m twine check --strict dist/msrm_sym-*.whl
+	$(VENV)/bin/check-wheel-contents dist/msrm_sym-*.whl
+
+# The API reference (docs/conf.py; the docs extra, in dev): build/docs/html/index.html.
+# Warnings are errors; nothing is fetched (no intersphinx), no example is run.
+docs: $(STAMP)
+	$(PY) -m sphinx -W --keep-going -j auto -b html docs build/docs/html
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

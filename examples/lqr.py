@@ -1,6 +1,7 @@
 """LQR at a bent equilibrium, designed with python-control, run on the nonlinear plant.
 
     python examples/lqr.py [--duration 3] [--out out/lqr]
+    python -m msrm_sym.examples lqr [--duration 3] [--out out/lqr]   # from an installed wheel
 
 1. ``ms.equilibrium(q_eq)`` gives the actuation tau_eq that holds the bent pose q_eq;
 2. ``ms.to_statespace(q_eq)`` linearises the dynamics there (x = (q, qd) - x_eq);
@@ -28,7 +29,10 @@ Q_SCALE, QD_SCALE, TAU_SCALE = 0.01, 1.0, 0.01
 
 def design(q_eq: np.ndarray = Q_EQ, model=None):
     """(K (2n, 4n), closed-loop eigenvalues E, the StateSpace, tau_eq) at ``q_eq``."""
-    import control
+    try:
+        import control
+    except ImportError:  # one line naming the extra, not a traceback
+        raise SystemExit("lqr.py needs python-control: pip install msrm_sym[control]") from None
 
     model = ms.load() if model is None else model
     tau_eq = ms.equilibrium(q_eq, model=model)

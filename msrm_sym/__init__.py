@@ -31,6 +31,7 @@ _LAZY = {
     "plot_shape": "msrm_sym.analysis.shape",
     "equilibrium": "msrm_sym.analysis.linear",
     "to_statespace": "msrm_sym.analysis.linear",
+    "to_iosystem": "msrm_sym.analysis.linear",
     "montecarlo": "msrm_sym.analysis.studies",
     "sweep": "msrm_sym.analysis.studies",
     "animate": "msrm_sym.analysis.animation",
@@ -58,6 +59,6 @@ __all__ = [
     "SimulationResult", "SymbolicModel", "Trajectory", "check_impedance", "defaults",
     "get_profile", "load",
     "load_result", "load_scenario", "preset", "repair_profile", "simulate",
-    "animate", "equilibrium", "plot_result", "plot_shape", "to_statespace",
+    "animate", "equilibrium", "plot_result", "plot_shape", "to_iosystem", "to_statespace",
     "identify", "montecarlo", "sweep", "vector",
 ]

@@ -9,6 +9,7 @@ what                        checkout                            installed wheel
 ==========================  ==================================  ============================
 committed generated C       ``generated/``                      ``msrm_sym/_generated/``
 PIL firmware sources        ``examples/firmware/``              ``msrm_sym/_firmware/``
+example scripts             ``examples/*.py``                   ``msrm_sym/_examples/``
 libraries built at install  (none: built on first use)          ``msrm_sym/_prebuilt/``
 ==========================  ==================================  ============================
 
@@ -30,6 +31,7 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 INSTALLED_GENERATED = "_generated"
 INSTALLED_FIRMWARE = "_firmware"
 INSTALLED_PREBUILT = "_prebuilt"
+INSTALLED_EXAMPLES = "_examples"
 
 
 def is_installed() -> bool:
@@ -76,6 +78,14 @@ def firmware_dir() -> Path:
     if installed.is_dir():
         return installed
     return PACKAGE_DIR.parent / "examples" / "firmware"
+
+
+def examples_dir() -> Path:
+    """The example scripts (``lqr.py``, ...), run by ``python -m msrm_sym.examples``."""
+    installed = PACKAGE_DIR / INSTALLED_EXAMPLES
+    if installed.is_dir():
+        return installed
+    return PACKAGE_DIR.parent / "examples"
 
 
 def prebuilt_dir() -> Path | None:

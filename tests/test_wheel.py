@@ -5,23 +5,32 @@ a copy of the repository's files),
 installs it into a fresh virtual environment outside the checkout (no system site-packages:
 every dependency is installed there, from pip's cache), and runs it from another directory:
 the first ``ms.load()`` and ``ms.simulate("paper")`` with no C compiler on PATH, ``msrm-sym
-reproduce``, ``msrm-sym --version`` and a structure that must compile on demand. The tests
-below assert on what those runs left behind.
+reproduce``, ``msrm-sym --version``, ``msrm-sym montecarlo`` and the examples without a
+compiler, and a structure that must compile on demand. The wheel is also judged as an index
+would judge it: its platform tag (manylinux; ``auditwheel show`` where installed), ``twine
+check``, ``check-wheel-contents`` and no two identical files. The tests below assert on what
+those runs left behind.
 
-Slow (about a minute): skip it locally with ``-m "not wheel"`` or ``MSRM_SKIP_WHEEL=1``; it is
-never skipped when ``CI=true``.
+Slow (minutes: the wheel build compiles the shipped libraries): skip it locally with
+``-m "not wheel"`` or ``MSRM_SKIP_WHEEL=1``; it is never skipped when ``CI=true``.
 """
 
 from __future__ import annotations
 
+import hashlib
+import importlib.util
 import json
 import os
+import platform
+import re
 import shutil
+import struct
 import subprocess
 import sys
 import tarfile
 import zipfile
 from pathlib import Path
+from urllib.parse import urlparse
 
 import numpy as np
 import pytest
@@ -37,6 +46,13 @@ except ImportError:  # Python 3.10
 
 ROOT = Path(__file__).resolve().parents[1]
 Q = [0.02, -0.01, 0.01, -0.03]
+#: Build products a checkout may hold in the trees the sdist grafts (MANIFEST.in): planted in
+#: the copy the sdist is built from, they must stay out of it, without a warning.
+STRAYS = ("tests/__pycache__/stray.cpython-311.pyc", "examples/firmware/stray.o",
+          "benchmarks/out/stray.json")
+#: The wheel checkers run when installed (the dev extra), with their arguments.
+CHECKERS = {"auditwheel": ["show"], "twine": ["check", "--strict"],
+            "check_wheel_contents": ["--config", str(ROOT / "pyproject.toml")]}
 
 _skip_locally = os.environ.get("MSRM_SKIP_WHEEL") == "1" and os.environ.get("CI") != "true"
 pytestmark = [
@@ -89,9 +105,13 @@ def wheel_env(tmp_path_factory):
     for rel in sorted(copied):
         (source / rel).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(ROOT / rel, source / rel)
+    for rel in STRAYS:
+        (source / rel).parent.mkdir(parents=True, exist_ok=True)
+        (source / rel).write_text("a build product\n")
     # The sdist first (pypa build, isolated), then the wheel from it, as pip installs an
     # sdist: a file the sdist lacks fails the wheel's tests below.
-    _run([sys.executable, "-m", "build", "--sdist", "--outdir", dist, source], cwd=tmp)
+    sdist_build = _run([sys.executable, "-m", "build", "--sdist", "--outdir", dist, source],
+                       cwd=tmp)
     (sdist,) = dist.glob("msrm_sym-*.tar.gz")
     with tarfile.open(sdist) as tf:
         sdist_files = {m.name.split("/", 1)[1] for m in tf.getmembers()
@@ -100,6 +120,8 @@ def wheel_env(tmp_path_factory):
     deps_log = deps_proc.communicate(timeout=600)[0]
     assert deps_proc.returncode == 0, deps_log[-3000:]
     (wheel,) = dist.glob("msrm_sym-*.whl")
+    checks = {tool: _run([sys.executable, "-m", tool, *args, wheel], cwd=tmp, check=False)
+              for tool, args in CHECKERS.items() if importlib.util.find_spec(tool)}
     _run([*pip, "--python", python, "install", "--quiet", wheel])  # resolves its metadata
     site = Path(_run([python, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"])
                 .stdout.strip())
@@ -124,6 +146,12 @@ def wheel_env(tmp_path_factory):
     )
     first = _run([python, "-c", script], env=no_cc, cwd=work)
     cache_after_first = sorted(p.name for p in cache.iterdir()) if cache.exists() else []
+    # A study without a compiler: the batched library is not shipped, one rollout per run.
+    montecarlo = _run([venv / "bin" / "msrm-sym", "montecarlo", "--runs", "16", "--out",
+                       work / "mc"], env=no_cc, cwd=work, check=False)
+    examples = _run([python, "-m", "msrm_sym.examples"], env=no_cc, cwd=work)
+    lqr_help = _run([python, "-m", "msrm_sym.examples", "lqr", "--help"], env=no_cc, cwd=work)
+    lqr = _run([python, "-m", "msrm_sym.examples", "lqr"], env=no_cc, cwd=work, check=False)
     with_cc = dict(base_env, MSRM_SYM_CACHE=str(cache))
     msrm = venv / "bin" / "msrm-sym"
     reproduce = _run([msrm, "reproduce", "--out", work / "out"], env=with_cc, cwd=work)
@@ -156,6 +184,8 @@ def wheel_env(tmp_path_factory):
         "regenerated": regenerated,
         "xdg": tmp / "xdg", "firmware": firmware, "venv": venv, "image": image,
         "cache_after_first": cache_after_first, "cache_after_reproduce": cache_after_reproduce,
+        "sdist_log": sdist_build.stdout + sdist_build.stderr, "checks": checks,
+        "montecarlo": montecarlo, "examples": examples, "lqr_help": lqr_help, "lqr": lqr,
     }
 
 
@@ -180,8 +210,19 @@ def test_wheel_metadata_is_complete(wheel_env):
         text = zf.read(meta).decode()
     assert "License-Expression: MIT" in text
     assert "Author: " in text or "Author-email: " in text
-    assert "Project-URL: " in text and "Classifier: " in text
+    assert "Classifier: " in text
     assert f"Version: {ms.__version__}" in text
+
+
+def test_project_urls_are_absolute_or_absent(wheel_env):
+    """The Project-URL values were repository-relative paths ("README.md"), broken links on
+    an index page: every one left is an absolute https URL."""
+    with zipfile.ZipFile(wheel_env["wheel"]) as zf:
+        (meta,) = [n for n in zf.namelist() if n.endswith(".dist-info/METADATA")]
+        text = zf.read(meta).decode()
+    urls = [line.split(",", 1)[1].strip() for line in text.splitlines()
+            if line.startswith("Project-URL: ")]
+    assert [u for u in urls if urlparse(u).scheme != "https" or not urlparse(u).netloc] == []
 
 
 def test_pip_wheel_prints_no_deprecation_warning(wheel_env):
@@ -286,3 +327,110 @@ def test_nothing_new_appears_under_site_packages(wheel_env):
     assert wheel_env["after"] == wheel_env["before"], sorted(
         wheel_env["after"] ^ wheel_env["before"])[:20]
 
+
+
+def _platform_tags(wheel: Path) -> set[str]:
+    """The platform tags of a wheel's file name (a compressed tag set splits on dots)."""
+    return set(wheel.name[:-len(".whl")].split("-")[-1].split("."))
+
+
+@pytest.mark.skipif(sys.platform != "linux" or platform.libc_ver()[0] != "glibc",
+                    reason="manylinux tags are for glibc Linux")
+def test_the_wheel_is_tagged_manylinux_as_auditwheel_judges_it(wheel_env):
+    """The wheel was tagged linux_x86_64, which an index refuses; its tag is now the
+    manylinux one, and `auditwheel show` (when installed) finds it consistent with it."""
+    tags = _platform_tags(wheel_env["wheel"])
+    manylinux = [t for t in tags if re.fullmatch(r"manylinux_\d+_\d+_" + platform.machine(), t)]
+    assert len(manylinux) == 1 and not [t for t in tags if t.startswith("linux_")], tags
+    show = wheel_env["checks"].get("auditwheel")
+    if show is None:
+        pytest.skip("auditwheel is not installed (the dev extra); the file name was checked")
+    assert show.returncode == 0, show.stdout + show.stderr
+    verdict = re.search(r'consistent with the following platform tag:\s*"([^"]+)"', show.stdout)
+    assert verdict and verdict.group(1) == manylinux[0], show.stdout
+    assert "requires no external shared libraries" in show.stdout
+
+
+def test_twine_check_passes(wheel_env):
+    proc = wheel_env["checks"].get("twine")
+    if proc is None:
+        pytest.skip("twine is not installed (the dev extra)")
+    assert proc.returncode == 0 and "PASSED" in proc.stdout, proc.stdout + proc.stderr
+
+
+def test_no_two_files_of_the_wheel_are_identical(wheel_env):
+    """check-wheel-contents' W002: the simulation C of the two impedance forms of one chart
+    shared an identical first part (msrm_simulation_part0.c in two sim-* entries); each copy
+    now names its entry. Checked by hash here, and by check-wheel-contents when installed."""
+    copies: dict[str, list[str]] = {}
+    with zipfile.ZipFile(wheel_env["wheel"]) as zf:
+        for name in zf.namelist():
+            data = zf.read(name)
+            if data.strip():  # empty files (py.typed, an empty __init__.py) may repeat
+                copies.setdefault(hashlib.sha256(data).hexdigest(), []).append(name)
+    assert [names for names in copies.values() if len(names) > 1] == []
+    proc = wheel_env["checks"].get("check_wheel_contents")
+    if proc is None:
+        pytest.skip("check-wheel-contents is not installed (the dev extra)")
+    assert proc.returncode == 0 and "W002" not in proc.stdout, proc.stdout + proc.stderr
+
+
+def _elf_section_names(data: bytes) -> set[str]:
+    """Section names of a 64-bit little-endian ELF file, from its section header table."""
+    assert data[:4] == b"\x7fELF" and data[4:6] == b"\x02\x01", "not a 64-bit LE ELF file"
+    (table,) = struct.unpack_from("<Q", data, 0x28)
+    entry_size, count, names_index = struct.unpack_from("<HHH", data, 0x3A)
+
+    def header(i: int) -> tuple:
+        return struct.unpack_from("<IIQQQQIIQQ", data, table + i * entry_size)
+
+    names_at = header(names_index)[4]
+    out = set()
+    for i in range(count):
+        start = names_at + header(i)[0]
+        out.add(data[start:data.index(b"\0", start)].decode())
+    return out
+
+
+@pytest.mark.skipif(sys.platform != "linux" or struct.calcsize("P") != 8
+                    or sys.byteorder != "little", reason="reads 64-bit little-endian ELF")
+def test_the_shipped_libraries_are_stripped(wheel_env):
+    """The .so files kept their symbol tables (.symtab); the dynamic symbols ctypes looks up
+    stay (the runs above loaded them)."""
+    with zipfile.ZipFile(wheel_env["wheel"]) as zf:
+        libraries = {n: _elf_section_names(zf.read(n)) for n in zf.namelist()
+                     if n.endswith(".so")}
+    assert len(libraries) > 10
+    assert [n for n, sections in libraries.items() if ".symtab" in sections] == []
+    assert all(".dynsym" in sections for sections in libraries.values())
+
+
+def test_the_sdist_build_warns_of_nothing_and_leaves_build_products_out(wheel_env):
+    """MANIFEST.in's global-exclude and prune printed a warning for every pattern that
+    matched nothing (every clean tree); the build products are now left out without one."""
+    lines = [line for line in wheel_env["sdist_log"].splitlines() if "warning" in line.lower()]
+    assert lines == []
+    assert [rel for rel in STRAYS if rel in wheel_env["sdist_files"]] == []
+
+
+def test_the_examples_run_from_the_installed_package(wheel_env):
+    """examples/lqr.py was in neither the wheel nor an installed sdist; `python -m
+    msrm_sym.examples` lists and runs the copy the wheel ships. Without python-control (not
+    a dependency) it stops with one line naming the extra."""
+    assert "lqr" in wheel_env["examples"].stdout
+    assert "LQR at a bent equilibrium" in wheel_env["examples"].stdout
+    assert "--duration" in wheel_env["lqr_help"].stdout
+    shipped = wheel_env["site"] / "msrm_sym" / "_examples" / "lqr.py"
+    assert shipped.read_bytes() == (ROOT / "examples" / "lqr.py").read_bytes()
+    lqr = wheel_env["lqr"]
+    assert lqr.returncode == 1, lqr.stdout + lqr.stderr
+    assert lqr.stderr.strip().splitlines() == [
+        "lqr.py needs python-control: pip install msrm_sym[control]"]
+
+
+def test_montecarlo_runs_without_a_compiler(wheel_env):
+    """`msrm-sym montecarlo --runs 16` exited 1 ("no C compiler found") from the wheel: the
+    batched library is not shipped. It now runs one plant at a time and says so once."""
+    proc = wheel_env["montecarlo"]
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert (wheel_env["work"] / "mc" / "runs.csv").is_file()

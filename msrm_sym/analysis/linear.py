@@ -1,7 +1,9 @@
-"""Equilibria and linear models for control design (python-control).
+"""Equilibria, linear models and the nonlinear plant for control design (python-control).
 
 ``equilibrium(q)`` is the actuation that holds a pose; ``to_statespace(q)`` the linearised
-model there as a ``control.StateSpace`` with named signals. python-control is an optional
+model there as a ``control.StateSpace`` with named signals; ``to_iosystem()`` the nonlinear
+plant itself as a ``control.NonlinearIOSystem`` with the same signal names (for
+``find_eqpt``, ``input_output_response``, ``interconnect``). python-control is an optional
 extra: ``pip install msrm_sym[control]``.
 """
 
@@ -84,13 +86,21 @@ def equilibrium(q, *, model=None, tip_force=None, params=None) -> np.ndarray:
     return tau
 
 
-def _control_module():
+def _control_module(function: str = "to_statespace"):
     try:
         import control
     except ImportError:
-        raise ImportError("to_statespace needs python-control: pip install msrm_sym[control]"
+        raise ImportError(f"{function} needs python-control: pip install msrm_sym[control]"
                           ) from None
     return control
+
+
+def _output_rows(outputs) -> list[str]:
+    unknown = [g for g in outputs if g not in OUTPUT_GROUPS]
+    if unknown or not outputs or isinstance(outputs, str):
+        raise ValueError(f"outputs must be a non-empty sequence of {list(OUTPUT_GROUPS)}, "
+                         f"got {outputs!r}")
+    return list(outputs)
 
 
 def signal_names(model) -> dict[str, list[str]]:
@@ -161,10 +171,7 @@ def to_statespace(q, qd=None, tau=None, *, model=None, outputs=("q", "tip"), tip
     qd = np.zeros_like(q) if qd is None else qd
     if tau is None:
         tau = equilibrium(q, model=model, tip_force=tip_force, params=params)
-    unknown = [g for g in outputs if g not in OUTPUT_GROUPS]
-    if unknown or not outputs:
-        raise ValueError(f"outputs must be a non-empty sequence of {list(OUTPUT_GROUPS)}, "
-                         f"got {list(outputs)}")
+    outputs = _output_rows(outputs)
     a, b = model.linearize(q, qd, tau, params=params)
     c_tip, c_cab = model.output_matrices(q, params=params)
     nq = model.n_dof
@@ -175,3 +182,73 @@ def to_statespace(q, qd=None, tau=None, *, model=None, outputs=("q", "tip"), tip
     return control.ss(a, b, c, np.zeros((c.shape[0], nq)), states=names["states"],
                       inputs=names["inputs"], outputs=[s for g in outputs for s in names[g]],
                       name=name)
+
+
+def to_iosystem(*, model=None, outputs=("q",), tip_force=None, params=None,
+                name: str = "msrm"):
+    """The nonlinear plant as a python-control ``NonlinearIOSystem`` (``nlsys``).
+
+    States x = (q, qd) (4n), inputs tau (2n) [N m^2 | N m], dynamics
+    x_dot = (qd, qdd(q, qd, tau + J_lin(q)^T F)) (Eq. 8, ``model.forward_dynamics``, with the
+    constant tip load F), outputs the chosen groups; the signal names are those of
+    ``to_statespace`` (``kappa_1``, ``phi_1_dot``, ``tau_kappa_1``, ``tip_x``, ...), so the
+    system connects by name to a ``to_statespace`` design.
+
+    Parameters
+    ----------
+    model : SymbolicModel or CompiledModel, optional
+        Default ``msrm_sym.load()`` (compiled, Table 3, (kappa, phi)).
+    outputs : sequence of str
+        Output groups in order, from ``OUTPUT_GROUPS``: ``"q"`` (2n), ``"qd"`` (2n),
+        ``"tip"`` (the last module's tip position, 3) [m], ``"cables"`` (3n) [m].
+    tip_force : array_like, shape (3,), optional
+        Constant external force on the last module's tip, world frame [N].
+    params : array_like, optional
+        Parameter vector replacing the model's (params.py layout).
+    name : str
+        System name for python-control (default ``"msrm"``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Continuous time, with named states, inputs and outputs.
+
+    Raises
+    ------
+    ImportError
+        Without python-control (``pip install msrm_sym[control]``).
+    ValueError
+        For an unknown output group or a ``tip_force`` that is not a finite (3,) force.
+    """
+    control = _control_module("to_iosystem")
+    model = _default_model(model)
+    outputs = _output_rows(outputs)
+    force = None
+    if tip_force is not None:
+        force = np.asarray(tip_force, dtype=float)
+        if force.shape != (3,) or not np.all(np.isfinite(force)):
+            raise ValueError(f"tip_force must be a finite (3,) force [N], got shape "
+                             f"{force.shape}")
+    nq = model.n_dof
+
+    def generalized_force(q, tau):
+        if force is None:
+            return tau
+        return tau + model.tip_jacobian(q, params=params)[:3].T @ force
+
+    def update(t, x, u, _params):
+        q, qd = x[:nq], x[nq:]
+        qdd = model.forward_dynamics(q, qd, generalized_force(q, np.asarray(u, dtype=float)),
+                                     params=params)
+        return np.concatenate([qd, qdd])
+
+    def output(t, x, u, _params):
+        q = x[:nq]
+        rows = {"q": lambda: q, "qd": lambda: x[nq:],
+                "tip": lambda: model.tip_pose(q, params=params)[:3, 3],
+                "cables": lambda: np.ravel(model.cable_lengths(q, params=params))}
+        return np.concatenate([rows[g]() for g in outputs])
+
+    names = signal_names(model)
+    return control.nlsys(update, output, states=names["states"], inputs=names["inputs"],
+                         outputs=[s for g in outputs for s in names[g]], name=name)

@@ -271,7 +271,11 @@ def prepare(spec: StudySpec, tasks: list[Task]) -> None:
             seen.add(key)
             _state(sc)
             if batched and batchable(sc):  # a study's plants keep the model's geometry (pu)
-                rollout_of(_state(sc)["lib"], Chunk.GEOMETRY, spec.lane_count)
+                try:
+                    rollout_of(_state(sc)["lib"], Chunk.GEOMETRY, spec.lane_count)
+                except CompilerNotFoundError as exc:  # not prebuilt: run_batch runs them alone
+                    _warn_single_rollouts(exc)
+                    batched = False
 
 
 def _begin(spec: StudySpec, task: Task, sc=None, memo: dict | None = None) -> tuple:

@@ -73,9 +73,15 @@ TARGETS = {
     "pd_speedup_vs_pydy_rk4": (40.0, "min", "x"),
     "pd_speedup_vs_pydy_odeint": (3.0, "min", "x"),
     "pd_speedup_vs_sympy_rk4": (300.0, "min", "x"),
-    "pd_speedup_vs_jax_jit": (15.0, "min", "x"),
-    "pd_batch_speedup_vs_jax_vmap": (5.0, "min", "x"),
+    # Against the closed-form JAX peer (SymPy-derived M, h lambdified into JAX, kappa-safe;
+    # peer_jax.py), issue 30's targets; the autodiff-built peer's ratios are printed only.
+    "pd_speedup_vs_jax_jit": (8.0, "min", "x"),
+    "pd_batch_speedup_vs_jax_vmap": (4.0, "min", "x"),
     "montecarlo_runs_per_s_2_cores": (150.0, "min", "runs/s"),
+    # Issue 30: a 1-worker batched study per CPU second (what one free core does) and
+    # against the same study with lanes=1, in the same rounds.
+    "montecarlo_runs_per_cpu_s": (100.0, "min", "runs/CPU s"),
+    "montecarlo_batched_vs_lanes1": (2.0, "min", "x"),
     # The 150 runs/s side by side: today's montecarlo() on 2 workers against that of the code
     # issue 17 started from (55-60 runs/s when it measured), in the same rounds.
     "montecarlo_speedup_vs_issue_baseline": (round(WANTED_MONTECARLO_SPEEDUP, 2), "min", "x"),
@@ -122,15 +128,42 @@ def evaluate_targets(measured: dict, ran: set[str] | None = None,
     return out
 
 
-def machine_info() -> dict:
-    cpu_model = ""
+#: The instruction-set flags of /proc/cpuinfo that results.json records (the batched lanes
+#: and the compiler's -march=native depend on them).
+ISA_FLAGS = ("avx2", "avx512f", "fma")
+
+
+def cpu_description() -> dict:
+    """CPU model, the :data:`ISA_FLAGS` (True / False; None where /proc/cpuinfo is not
+    readable), the cores this process may use and the load average now."""
+    cpu_model, flags = "", None
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
+            key = line.split(":", 1)[0].strip()
+            if key == "model name" and not cpu_model:
                 cpu_model = line.split(":", 1)[1].strip()
-                break
+            elif key == "flags" and flags is None:
+                flags = set(line.split(":", 1)[1].split())
     except OSError:
         pass
+    usable = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None
+    return {"cpu_model": cpu_model,
+            "isa": {f: (None if flags is None else f in flags) for f in ISA_FLAGS},
+            "cpu_count": os.cpu_count(), "cpus_usable": usable,
+            "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None}
+
+
+def isa_text(isa: dict) -> str:
+    """'AVX2 + FMA, no AVX-512' and the like, from :func:`cpu_description`'s ``isa``."""
+    if any(v is None for v in isa.values()):
+        return "instruction sets unknown"
+    have = [n for f, n in (("avx2", "AVX2"), ("fma", "FMA"), ("avx512f", "AVX-512F"))
+            if isa[f]]
+    return " + ".join(have or ["no AVX2"]) + ("" if isa["avx512f"] else ", no AVX-512")
+
+
+def machine_info() -> dict:
+    cpu = cpu_description()
     versions = {}
     for mod in ("numpy", "sympy", "scipy", "pydy", "Cython", "matplotlib"):
         try:
@@ -138,8 +171,12 @@ def machine_info() -> dict:
         except ImportError:
             versions[mod] = None
     cc = subprocess.run(["cc", "--version"], capture_output=True, text=True, check=False)
-    return {"processor": platform.processor(), "cpu_model": cpu_model,
-            "cpu_count": os.cpu_count(), "platform": platform.platform(),
+    from msrm_sym.simulation.library import BATCH_LANES
+
+    return {"processor": platform.processor(), "cpu_model": cpu["cpu_model"],
+            "isa": cpu["isa"], "cpu_count": cpu["cpu_count"], "cpus_usable": cpu["cpus_usable"],
+            "load_average_start": cpu["load_average"], "batch_lanes": BATCH_LANES,
+            "platform": platform.platform(),
             "python": platform.python_version(), "casadi": ca.__version__,
             "msrm_sym": ms.__version__, "compiler": cc.stdout.splitlines()[0] if cc.stdout
             else None, **versions}
@@ -179,6 +216,8 @@ def targets_measured(results: dict) -> dict:
         "montecarlo_runs_per_s_2_cores": mc.get(
             "montecarlo_2_runs_per_s", mc.get("simulate_pool2_runs_per_s")),
         "montecarlo_speedup_vs_issue_baseline": mc.get("montecarlo_speedup_vs_issue_baseline"),
+        "montecarlo_runs_per_cpu_s": mc.get("montecarlo_1_runs_per_cpu_s"),
+        "montecarlo_batched_vs_lanes1": mc.get("montecarlo_1_batched_vs_single_cpu"),
         "setup_n2_s": results["setup"]["msrm_sym"]["total_s"] if "setup" in results else None,
         "method_unchecked_us": None, "method_checked_us": None,
     }
@@ -215,7 +254,10 @@ def main(argv: list[str] | None = None) -> int:
     info = machine_info()
     say(f"msrm_sym benchmarks ({'quick' if cfg.quick else 'full'}), "
         f"{datetime.datetime.now().isoformat(timespec='seconds')}")
-    say(f"machine: {info['cpu_model'] or info['processor']} x {info['cpu_count']} "
+    load = info["load_average_start"]
+    say(f"machine: {info['cpu_model'] or info['processor']} x {info['cpu_count']}, "
+        f"{isa_text(info['isa'])} (batched lanes {info['batch_lanes']}), load average "
+        f"{'/'.join(f'{v:.2f}' for v in load) if load else 'unknown'} "
         f"({info['platform']}); python {info['python']}, casadi {info['casadi']}, "
         f"sympy {info['sympy']}, pydy {info['pydy']}, Cython {info['Cython']}; "
         f"{info['compiler']}")
@@ -281,7 +323,8 @@ def main(argv: list[str] | None = None) -> int:
         results["paper"]["python_estimate"] = python_loop_estimate()
     if any(m.startswith("pd_") for m in missed):
         results["peers"]["breakdown_us"] = peer_breakdown(results["peers"])
-    if "montecarlo_runs_per_s_2_cores" in missed:
+    if missed & {"montecarlo_runs_per_s_2_cores", "montecarlo_runs_per_cpu_s",
+                  "montecarlo_batched_vs_lanes1"}:
         results["montecarlo"]["profile"] = montecarlo_profile()
     if missed & {"method_unchecked_us", "method_checked_us"}:
         for f in ("mass_matrix", "forward_dynamics"):
@@ -298,6 +341,7 @@ def main(argv: list[str] | None = None) -> int:
     shutil.rmtree(work, ignore_errors=True)
     total = time.perf_counter() - start
     results["total_s"] = total
+    results["machine"]["load_average_end"] = cpu_description()["load_average"]
     say()
     say(f"total benchmark time {total:.1f} s; results in {Path(args.out).name}, "
         f"plot in scaling.png")

@@ -39,10 +39,12 @@ def _method_calls(model, ctypes_model, name: str) -> dict:
     """The method rows as a user writes them: ``model.mass_matrix(q)`` (attribute look-up
     and a plain call; ``f(*args)`` would cost a tuple and, with ``check=``, a dict)."""
     q, qd, tau = _state()
+    q_list, qd_list, tau_list = q.tolist(), qd.tolist(), tau.tolist()
     if name == "mass_matrix":
         return {
             "method": lambda: model.mass_matrix(q),
             "method check=False": lambda: model.mass_matrix(q, check=False),
+            "method, list argument": lambda: model.mass_matrix(q_list),
             "method (ctypes path)": lambda: ctypes_model.mass_matrix(q),
             "method check=False (ctypes path)": lambda: ctypes_model.mass_matrix(
                 q, check=False),
@@ -50,6 +52,7 @@ def _method_calls(model, ctypes_model, name: str) -> dict:
     return {
         "method": lambda: model.forward_dynamics(q, qd, tau),
         "method check=False": lambda: model.forward_dynamics(q, qd, tau, check=False),
+        "method, list arguments": lambda: model.forward_dynamics(q_list, qd_list, tau_list),
         "method (ctypes path)": lambda: ctypes_model.forward_dynamics(q, qd, tau),
         "method check=False (ctypes path)": lambda: ctypes_model.forward_dynamics(
             q, qd, tau, check=False),
@@ -87,6 +90,7 @@ def section_micro(cfg: Config) -> dict:
         for n, a in zip(names, args):
             hb.set(n, a)  # one item broadcast over the batch
         ins = [h[n] for n in names]  # the views, resolved once by name
+        lists = tuple(a.tolist() for a in args)
 
         if len(args) == 1:
             def handle_call(ins=ins, h=h):
@@ -115,6 +119,9 @@ def section_micro(cfg: Config) -> dict:
             **_method_calls(model, ctypes_model, name),
             # The general path every other argument form takes (runtime/fastcall.py).
             "call() general path": lambda n=name, a=args: model.call(n, *a),
+            # what a list argument took before it was converted onto the fast path
+            "ModelBase.call, lists (general checks)": lambda n=name, a=lists: ModelBase.call(
+                model, n, *a),
             "handle": handle_call,
             "handle, h[name] each call": handle_by_name,
             "C alone (batch/64)": hb,
@@ -128,7 +135,8 @@ def section_micro(cfg: Config) -> dict:
         for k, v in got.items():
             if not np.allclose(v, ref, rtol=1e-12, atol=1e-13):
                 raise AssertionError(f"{name}: {k} differs from the interpreter")
-        for k in ("method", "method check=False", "method (ctypes path)"):
+        list_row = next(k for k in variants if k.startswith("method, list"))
+        for k in ("method", "method check=False", "method (ctypes path)", list_row):
             if not np.array_equal(np.asarray(variants[k]()).reshape(-1), got["handle"]):
                 raise AssertionError(f"{name}: {k} is not bit-identical to the handle")
         # twice the usual rounds: sub-microsecond rows need more samples for a stable minimum
@@ -166,6 +174,15 @@ def section_micro(cfg: Config) -> dict:
             f"(target < {TARGET_UNCHECKED_US:g}: {'met' if ok_unchecked else 'missed'}; "
             f"issue 17 item 4); ctypes path {e['method (ctypes path)']['us']:.2f} / "
             f"{e['method check=False (ctypes path)']['us']:.2f} us")
+        listed = next(v for k, v in e.items() if k.startswith("method, list"))["us"]
+        e["unchecked_over_checked"] = unchecked / checked
+        e["list_over_array"] = listed / checked
+        say(f"   {name}: check=False / checked {unchecked / checked:.3f}x on CPU minima "
+            f"({'no slower' if unchecked <= checked else 'SLOWER'}), medians "
+            f"{e['method check=False']['median_us'] / e['method']['median_us']:.3f}x; "
+            f"list arguments {listed:.2f} us ({listed / checked:.2f}x the arrays; the "
+            f"general checks {e['ModelBase.call, lists (general checks)']['us']:.2f} us, "
+            "the path lists took before)")
     return results
 
 

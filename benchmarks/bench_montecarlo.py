@@ -56,6 +56,10 @@ def _batched_rows(runs: int) -> dict:
     inputs = {k: np.array([r[k] for r in rows]) for k in rows[0]}
     batch = batched_rollout(Structure(), sc.rk4_substeps, sc.impedance_form)
     batch.run(z0[:1], {k: v[:1] for k, v in inputs.items()}, 1)
+    # the other lane count of the two instruction-set defaults (4: AVX2, 8: AVX-512)
+    other = batched_rollout(Structure(), sc.rk4_substeps, sc.impedance_form,
+                            lanes=other_lanes(batch.lanes))
+    other.run(z0[:1], {k: v[:1] for k, v in inputs.items()}, 1)
     h = simulation_library(Structure(), sc.rk4_substeps, sc.impedance_form).handle("chunk")
 
     def single():
@@ -72,13 +76,27 @@ def _batched_rows(runs: int) -> dict:
     columns = study_columns(sc.n_modules)
     t = compare({"batched": lambda: batch.run(z0, inputs, sc.n_ticks),
                  "columns": lambda: batch.run_columns(z0, inputs, sc.n_ticks, columns),
+                 "columns, other lanes": lambda: other.run_columns(z0, inputs, sc.n_ticks,
+                                                                   columns),
                  "single": single}, 3, target_s=None)
-    return {"batched_lanes": batch.lanes,
+    a, b = batch.run_columns(z0, inputs, sc.n_ticks, columns), other.run_columns(
+        z0, inputs, sc.n_ticks, columns)
+    if not all(np.array_equal(x, y, equal_nan=True) for x, y in zip(a, b)):
+        raise AssertionError(f"{batch.lanes} and {other.lanes} lanes differ")
+    return {"batched_lanes": batch.lanes, "other_lanes": other.lanes,
+            "batched_columns_other_lanes_1_process_runs_per_s":
+                runs / t["columns, other lanes"].min,
+            "batched_lanes_vs_other_lanes": t["columns, other lanes"].min / t["columns"].min,
             "batched_1_process_runs_per_s": runs / t["batched"].min,
             "batched_columns_1_process_runs_per_s": runs / t["columns"].min,
             "single_chunks_1_process_runs_per_s": runs / t["single"].min,
             "batched_speedup_vs_single": t["single"].min / t["batched"].min,
             "batched_columns_speedup_vs_single": t["single"].min / t["columns"].min}
+
+
+def other_lanes(lanes: int) -> int:
+    """The other of the two instruction-set lane counts: 8 for 4, else 4."""
+    return 8 if lanes == 4 else 4
 
 
 def section_montecarlo(cfg: Config) -> dict:
@@ -110,6 +128,10 @@ def section_montecarlo(cfg: Config) -> dict:
                  batched["batched_columns_1_process_runs_per_s"],
                  f"{batched['batched_columns_speedup_vs_single']:.2f}x one fused chunk per "
                  "plant"])
+    rows.append([f"  the same with {batched['other_lanes']} lanes", runs,
+                 batched["batched_columns_other_lanes_1_process_runs_per_s"],
+                 f"the default {batched['batched_lanes']} lanes run "
+                 f"{batched['batched_lanes_vs_other_lanes']:.2f}x its runs/s (identical rows)"])
     try:
         from msrm_sym.analysis.studies import montecarlo  # noqa: F401
     except ImportError as exc:
@@ -186,8 +208,11 @@ def _studies(runs: int, repeats: int, rows: list) -> dict:
     free core does: the machine is shared)."""
     import os
 
-    res: dict = {}
-    variants = [(w, lanes) for w in (1, 2) for lanes in (None, 1)] + [(2, "baseline")]
+    from msrm_sym.simulation.library import BATCH_LANES
+
+    res: dict = {"default_lanes": BATCH_LANES, "other_lanes": other_lanes(BATCH_LANES)}
+    variants = [(w, lanes) for w in (1, 2) for lanes in (None, 1)] + [
+        (1, other_lanes(BATCH_LANES)), (2, "baseline")]
     best: dict = {}
     for r in range(repeats):
         turn = r % len(variants)
@@ -209,9 +234,11 @@ def _studies(runs: int, repeats: int, rows: list) -> dict:
     baseline = best.pop((2, "baseline"), None)
     for (w, lanes), (wall, cpu) in sorted(best.items(), key=lambda kv: (kv[0][0],
                                                                       kv[0][1] or 0)):
-        label = "batched" if lanes is None else "single"
+        label = ("batched" if lanes is None else "single" if lanes == 1
+                 else f"batched, {lanes} lanes")
         key = (f"montecarlo_{w}_runs_per_s" if lanes is None
-               else f"montecarlo_{w}_single_runs_per_s")
+               else f"montecarlo_{w}_single_runs_per_s" if lanes == 1
+               else f"montecarlo_{w}_lanes_{lanes}_runs_per_s")
         res[key] = runs / wall
         res[key.replace("_runs_per_s", "_runs_per_s_per_core")] = runs / wall / w
         res[key.replace("_runs_per_s", "_runs_per_cpu_s")] = runs / cpu
@@ -224,6 +251,16 @@ def _studies(runs: int, repeats: int, rows: list) -> dict:
             res[f"montecarlo_{w}_batched_vs_single"] = b / s1
             say(f"   montecarlo, {w} worker(s): batched {b:.1f} runs/s, single {s1:.1f} "
                 f"runs/s: {b / s1:.2f}x")
+    other = res.get(f"montecarlo_1_lanes_{res['other_lanes']}_runs_per_cpu_s")
+    if isinstance(other, float) and "montecarlo_1_runs_per_cpu_s" in res:
+        res["montecarlo_1_default_vs_other_lanes_cpu"] = \
+            res["montecarlo_1_runs_per_cpu_s"] / other
+        say(f"   montecarlo, 1 worker, runs per CPU second: {BATCH_LANES} lanes (the default "
+            f"here) {res['montecarlo_1_runs_per_cpu_s']:.1f}, {res['other_lanes']} lanes "
+            f"{other:.1f}: {res['montecarlo_1_default_vs_other_lanes_cpu']:.2f}x")
+    if "montecarlo_1_runs_per_cpu_s" in res and "montecarlo_1_single_runs_per_cpu_s" in res:
+        res["montecarlo_1_batched_vs_single_cpu"] = (
+            res["montecarlo_1_runs_per_cpu_s"] / res["montecarlo_1_single_runs_per_cpu_s"])
     one, two = res.get("montecarlo_1_runs_per_s"), res.get("montecarlo_2_runs_per_s")
     if isinstance(one, float) and isinstance(two, float):
         res["montecarlo_2_vs_1_workers"] = two / one

@@ -48,7 +48,8 @@ def paper_chunk_runner(chunk: str = "chunk", **overrides):
     named = {"q0": q0, "params_nominal": nominal.to_vector(), "gains": g_vec, "options": o_vec,
              "profile": prof,
              "params_true": engine.plant_parameters(sc, nominal),
-             "forces": engine.force_vector(sc), "actuators": np.asarray(sc.actuators)}
+             "forces": engine.force_vector(sc), "actuators": np.asarray(sc.actuators),
+             "trajectory": np.asarray(sc.trajectory_vector, float)}
     for name, value in named.items():
         if name in h.inputs:
             h[name][:] = value

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+import types
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +23,7 @@ from closed_loop import (
     odeint_rollout,
     rk4_rollout,
 )
-from timing import Config, compare, say, table, us
+from timing import Config, compare, one_core, say, table, us
 
 import msrm_sym as ms
 
@@ -34,7 +35,19 @@ PYDY = "PyDy+Cython RK4"
 ODEINT = "PyDy+Cython odeint (tol 1e-12)"
 ODEINT_MSRM = "msrm_sym like-for-like rhs, odeint (tol 1e-12)"
 SYMPY = "SymPy+numpy RK4 (M, h once per model per stage)"
-JAX = "JAX jit + lax.scan (CPU)"
+JAX = "JAX closed form (SymPy, lambdified; kappa-safe), jit + lax.scan"
+JAX_PLAIN = "JAX closed form, plain sin/kappa (not kappa-safe), jit + lax.scan"
+JAX_AD = "JAX autodiff-built M, h (jacfwd, jvp), jit + lax.scan"
+#: The JAX rows and their peer_jax models; the first is the reference peer of the targets.
+JAX_ROWS = {JAX: "closed_form", JAX_PLAIN: "plain", JAX_AD: "autodiff"}
+#: The batch's JAX rows (the plain form gives NaN at the batch's kappa = 0 starts).
+JAX_BATCH_ROWS = {"JAX closed form jit(vmap(rollout))": "closed_form",
+                  "JAX autodiff jit(vmap(rollout))": "autodiff"}
+#: Every peer's final state against msrm_sym's (absolute; the states are O(0.3)).
+FINAL_STATE_TOLERANCE = 1e-8
+#: The start curvatures of every fourth plant of the batch (module 1, module 2 the next
+#: entry): at and near kappa = 0, where a closed form that divides by kappa breaks down.
+NEAR_ZERO_KAPPA = (0.0, 1e-9, -1e-6, 1e-4, -1e-3, 3e-2)
 #: The plant of the timed rows: the controller's nominal model with every mass +10 %.
 PLANT_MASS_FACTOR = 1.1
 
@@ -84,10 +97,22 @@ def random_plants(n_plants: int, seed: int = 17) -> list:
     return plants
 
 
-def batch_comparison(cfg: Config, pd: MsrmPD, jax_pd, work: Path) -> dict:
+def batch_starts(n_plants: int) -> np.ndarray:
+    """(n_plants, 8) start states: X0, and for every fourth plant both modules' curvatures
+    from :data:`NEAR_ZERO_KAPPA` (kappa = 0 exactly among them), at rest."""
+    x0s = np.tile(X0, (n_plants, 1))
+    for k in range(0, n_plants, 4):
+        j = k // 4
+        x0s[k, 0] = NEAR_ZERO_KAPPA[j % len(NEAR_ZERO_KAPPA)]
+        x0s[k, 2] = NEAR_ZERO_KAPPA[(j + 1) % len(NEAR_ZERO_KAPPA)]
+    return x0s
+
+
+def batch_comparison(cfg: Config, pd: MsrmPD, jax_pds: dict, work: Path) -> dict:
     """B independent plants under the nominal controller: the like-for-like step SIMD-batched
     (``MsrmPDBatch``) and one fused call per plant against one ``jax.jit(jax.vmap(...))``
-    call; runs per second in one process, final states checked against one rollout per plant."""
+    call per JAX model; runs per second in one process, final states checked against one
+    msrm_sym rollout per plant (every fourth plant starts at or near kappa = 0)."""
     import peers
 
     from msrm_sym.simulation.library import BATCH_LANES
@@ -99,10 +124,10 @@ def batch_comparison(cfg: Config, pd: MsrmPD, jax_pd, work: Path) -> dict:
     pc, pc_peer = nominal.to_vector(), peers.peer_parameters(nominal)
     pps = np.stack([pl.to_vector() for pl in plants])
     pps_peer = np.stack([peers.peer_parameters(pl) for pl in plants])
-    x0s = np.tile(X0, (n_plants, 1))
+    x0s = batch_starts(n_plants)
     batched = MsrmPDBatch(pd.fns["sx2"][0], work / "pd_batched", BATCH_LANES)
     pd.set_params(pc, pc)
-    single = np.stack([pd.fused("sx2", params_plant=p)[-1] for p in pps])
+    single = np.stack([pd.fused("sx2", x0=x0, params_plant=p)[-1] for x0, p in zip(x0s, pps)])
     compile_s = {"msrm_sym SIMD batch (generate + compile)": sum(batched.build_s.values())}
     out: dict[str, np.ndarray] = {}
     cpu: dict[str, list[float]] = {}
@@ -118,46 +143,60 @@ def batch_comparison(cfg: Config, pd: MsrmPD, jax_pd, work: Path) -> dict:
     one = "msrm_sym like-for-like SX, one fused call per plant"
     variants = {
         simd: timed(simd, lambda: batched.final_states(x0s, pc, pps)),
-        one: timed(one, lambda: np.stack([pd.fused("sx2", params_plant=p)[-1]
-                                          for p in pps[:n_single]])),
+        one: timed(one, lambda: np.stack([pd.fused("sx2", x0=x0, params_plant=p)[-1]
+                                          for x0, p in zip(x0s[:n_single], pps[:n_single])])),
     }
     counts = {simd: n_plants, one: n_single}
-    vmap = "JAX jit(vmap(rollout))"
-    if jax_pd is not None:
-        compile_s["JAX XLA (jit(vmap), first call)"] = jax_pd.compile_batch(x0s, pc_peer,
-                                                                            pps_peer)
-        variants[vmap] = timed(vmap, lambda: jax_pd.batch(x0s, pc_peer, pps_peer))
-        counts[vmap] = n_plants
+    vmaps = []
+    for row, model in JAX_BATCH_ROWS.items():
+        jax_pd = jax_pds.get(model)
+        if jax_pd is None:
+            continue
+        compile_s[f"{row} (first call)"] = jax_pd.compile_batch(x0s, pc_peer, pps_peer)
+        variants[row] = timed(row, lambda jax_pd=jax_pd: jax_pd.batch(x0s, pc_peer, pps_peer))
+        counts[row] = n_plants
+        vmaps.append(row)
     # A JAX call on 1,000 plants lasts minutes: 3 rounds in both modes.
     t = compare(variants, 3, target_s=None)
-    if vmap in t:  # the first call traced, compiled and ran once
-        compile_s["JAX XLA (jit(vmap), first call - median run)"] = \
-            compile_s.pop("JAX XLA (jit(vmap), first call)") - t[vmap].median
+    for row in vmaps:  # the first call traced, compiled and ran once
+        compile_s[f"{row} (first call - median run)"] = \
+            compile_s.pop(f"{row} (first call)") - t[row].median
     pd.set_params(pc, pc)
     dev = {simd: _require(relative(out[simd], single), 1e-12, "SIMD batch vs single rollouts"),
            one: _require(relative(out[one], single[:n_single]), 0.0, "single rollouts")}
-    if vmap in out:
-        dev[vmap] = _require(relative(out[vmap], single), 1e-9, "JAX vmap vs single rollouts")
+    final_dev = {name: float(np.max(np.abs(out[name] - single[:counts[name]])))
+                 for name in out}
+    for row in vmaps:
+        _require(final_dev[row], FINAL_STATE_TOLERANCE, f"{row}: final states vs msrm_sym")
+        dev[row] = relative(out[row], single)
     per_plant = {name: v.median / counts[name] for name, v in t.items()}
+    per_plant_min = {name: v.min / counts[name] for name, v in t.items()}
     rows = [[name, counts[name], v.min, v.median, 1 / per_plant[name],
-             float(np.median(cpu[name])) / v.median, dev[name], f"{v.spread:.0%}"]
+             float(np.median(cpu[name])) / v.median, final_dev[name], f"{v.spread:.0%}"]
             for name, v in t.items()]
     say(table(rows, ["batch path", "plants", "min s", "median s", "runs/s", "CPU/wall",
-                     "max rel dev", "spread"],
-              f"   {n_plants} independent plants (m, k_psi, k_phi +-10 %) under the nominal "
-              f"controller, PD closed loop 10 s each, final states, one process; max rel dev "
-              f"= against one like-for-like rollout per plant (all {n_plants}); CPU/wall > 1: "
-              f"the path used more than one thread"))
+                     "max |x_f - ref|", "spread"],
+              f"   {n_plants} independent plants (m, k_psi, k_phi +-10 %; every fourth starts "
+              f"at kappa in {list(NEAR_ZERO_KAPPA)}) under the nominal controller, PD closed "
+              f"loop 10 s each, final states, one process on one core; max |x_f - ref| = "
+              f"against one like-for-like rollout per plant (all {n_plants}; JAX rows must "
+              f"stay within {FINAL_STATE_TOLERANCE:g}); CPU/wall > 1: the path used more "
+              "than one thread"))
     say("   compile times: " + "; ".join(f"{k} {v:.2f} s" for k, v in compile_s.items()))
     speed = {"pd_batch_simd_vs_single": per_plant[one] / per_plant[simd]}
-    if vmap in per_plant:
-        speed["pd_batch_speedup_vs_jax_vmap"] = per_plant[vmap] / per_plant[simd]
+    for row, model in JAX_BATCH_ROWS.items():
+        if row not in per_plant:
+            continue
+        key = "pd_batch_speedup_vs_jax_vmap" + ("" if model == "closed_form" else f"_{model}")
+        speed[key] = per_plant[row] / per_plant[simd]
+        speed[key + "_on_minima"] = per_plant_min[row] / per_plant_min[simd]
         say(f"   per plant: SIMD batch {per_plant[simd] * 1e3:.2f} ms, one call per plant "
-            f"{per_plant[one] * 1e3:.2f} ms, JAX vmap {per_plant[vmap] * 1e3:.2f} ms: "
-            f"{speed['pd_batch_speedup_vs_jax_vmap']:.1f}x JAX vmap, "
-            f"{speed['pd_batch_simd_vs_single']:.2f}x single rollouts")
+            f"{per_plant[one] * 1e3:.2f} ms, {row} {per_plant[row] * 1e3:.2f} ms: "
+            f"{speed[key]:.1f}x on medians ({speed[key + '_on_minima']:.1f}x on minima), "
+            f"SIMD {speed['pd_batch_simd_vs_single']:.2f}x single rollouts")
     return {"n_plants": n_plants, "n_single": n_single, "lanes": BATCH_LANES,
-            "compile_s": compile_s, "deviation": dev,
+            "near_zero_kappa": list(NEAR_ZERO_KAPPA), "compile_s": compile_s,
+            "deviation": dev, "final_state_deviation": final_dev,
             "times": {k: v.as_dict() for k, v in t.items()},
             "cpu_over_wall": {k: float(np.median(cpu[k])) / t[k].median for k in t},
             "per_plant_s": per_plant, "speed": speed}
@@ -177,6 +216,31 @@ def model_checks(model, peer_list, p_peer: np.ndarray) -> dict:
     return out
 
 
+#: States at and near kappa = 0 for :func:`kappa_zero_checks` (q, qd).
+KAPPA_ZERO_STATES = (np.array([0.0, 0.2, 1e-9, 0.1, 0.3, -0.2, 0.5, 0.1]),
+                     np.array([-1e-6, -0.4, 0.0, 0.7, -0.1, 0.4, 0.2, -0.3]))
+
+
+def kappa_zero_checks(model, peer_list, p_peer: np.ndarray, required: set[str]) -> dict:
+    """M and h of each peer against msrm_sym's at and near kappa = 0 (relative; NaN where a
+    peer's closed form divides by kappa = 0): required to 1e-9 for the peers named in
+    ``required`` (the kappa-safe ones), recorded for the others."""
+    out = {}
+    for peer in peer_list:
+        worst = 0.0
+        with np.errstate(all="ignore"):
+            for x in KAPPA_ZERO_STATES:
+                m_p, h_p = peer.mass_and_bias(x[:4], x[4:], p_peer)
+                m_p, h_p = np.asarray(m_p, float), np.asarray(h_p, float)
+                devs = [relative(m_p, model.mass_matrix(x[:4])),
+                        relative(h_p, model.bias_forces(x[:4], x[4:]))]
+                worst = float("nan") if np.isnan(devs).any() or np.isnan(worst) \
+                    else max(worst, *devs)
+        out[peer.name] = (_require(worst, 1e-9, f"{peer.name}: M/h at kappa = 0")
+                          if peer.name in required else worst)
+    return out
+
+
 def holding_torque_checks(model, peer_list, p_peer: np.ndarray, xf: np.ndarray) -> dict:
     """The controller's torque at the final state (gravity + springs at q_ref), relative."""
     u = -KP * (xf[:4] - Q_REF) - KD * xf[4:]
@@ -190,6 +254,14 @@ def holding_torque_checks(model, peer_list, p_peer: np.ndarray, xf: np.ndarray) 
 
 
 def section_peers(cfg: Config, work: Path) -> dict:
+    """Section 3 on one core (``timing.one_core``: JAX then runs its kernels in order)."""
+    with one_core() as core:
+        out = _section_peers(cfg, work)
+    out["pinned_core"] = core
+    return out
+
+
+def _section_peers(cfg: Config, work: Path) -> dict:
     import peers
     from sympy.core.cache import clear_cache
 
@@ -242,20 +314,29 @@ def section_peers(cfg: Config, work: Path) -> dict:
         SYMPY: keep(SYMPY, lambda: rk4_rollout(d_sym)),
     }
     jax_skip = peer_jax.available()
-    jax_pd = None
+    jax_pds: dict[str, peer_jax.JaxPD] = {}  # by model
     compile_s = {"msrm_sym PD (generate + compile, 3 builds)": pd.build_s["generate"]
                  + pd.build_s["compile"], "PyDy Cython (plant + controller)": pdy.compile_s}
+    peer_list = [sym, pdy]
     if jax_skip is None:
-        jax_pd = peer_jax.JaxPD()
-        compile_s["JAX XLA (jit rollout, first call)"] = jax_pd.compile_single(q_ctrl, q_plant)
-        variants[JAX] = keep(JAX, lambda: jax_pd.rollout(q_ctrl, q_plant))
+        for row, kind in JAX_ROWS.items():
+            jax_pd = jax_pds[kind] = peer_jax.JaxPD(kind)
+            compile_s[f"JAX XLA {kind} (jit rollout, first call)"] = jax_pd.compile_single(
+                q_ctrl, q_plant)
+            variants[row] = keep(row, lambda jax_pd=jax_pd: jax_pd.rollout(q_ctrl, q_plant))
+            peer_list.append(types.SimpleNamespace(name=f"jax {kind}",
+                                                   mass_and_bias=jax_pd.mass_and_bias))
     else:
         say(f"   JAX peer skipped: {jax_skip}")
+    model_dev.update(model_checks(model, peer_list[2:], q_ctrl))
+    kappa_zero = kappa_zero_checks(model, peer_list, q_ctrl,
+                                   {"jax closed_form", "jax autodiff"})
     # Every row is timed in every round (the order rotates), SymPy's too.
     times = compare(variants, cfg.peer_repeats, target_s=None)
-    if jax_pd is not None:
-        compile_s["JAX XLA (jit rollout, first call - median run)"] = \
-            compile_s.pop("JAX XLA (jit rollout, first call)") - times[JAX].median
+    for row, kind in JAX_ROWS.items():
+        if kind in jax_pds:
+            compile_s[f"JAX XLA {kind} (jit rollout, first call - median run)"] = \
+                compile_s.pop(f"JAX XLA {kind} (jit rollout, first call)") - times[row].median
 
     ref = trajs[REF]
     pd.set_params(p_ctrl, p_ctrl)
@@ -264,7 +345,8 @@ def section_peers(cfg: Config, work: Path) -> dict:
     checks = {}
     for name, tr in trajs.items():
         against = shared_ref if name == SHARED else ref
-        checks[name] = {"final": float(np.max(np.abs(tr[-1] - against[-1]))),
+        checks[name] = {"final": _require(float(np.max(np.abs(tr[-1] - against[-1]))),
+                                          FINAL_STATE_TOLERANCE, f"{name}: final state"),
                         "trajectory": _require(float(np.max(np.abs(tr - against))), 1e-9,
                                                f"{name}: trajectory")}
     stride = STEPS // (ode["t"].size - 1)
@@ -275,7 +357,7 @@ def section_peers(cfg: Config, work: Path) -> dict:
         "final": float(np.max(np.abs(ode["msrm_x"][-1] - ref[-1]))),
         "trajectory": _require(float(np.max(np.abs(ode["msrm_x"] - ref[::stride]))), 1e-7,
                                "msrm_sym odeint vs RK4"), "tolerance": 1e-7}
-    tau_dev = holding_torque_checks(model, (sym, pdy), q_ctrl, ref[-1])
+    tau_dev = holding_torque_checks(model, peer_list, q_ctrl, ref[-1])
 
     best = times[REF].median
     rows = [[name, t.min * 1e3, t.median * 1e3, us(t.median) / STEPS, t.median / best,
@@ -300,7 +382,9 @@ def section_peers(cfg: Config, work: Path) -> dict:
     say("   build checks (relative, over the trajectory): " + "; ".join(
         f"{k} {v:.1e}" for k, v in builds.items()))
     say(f"   start q(0) = {X0[:4].tolist()}, q_ref = {Q_REF.tolist()}: away from kappa = 0, "
-        "where the peers' plain sin/kappa closed form loses digits (see closed_loop.py).")
+        "where the peers' plain sin/kappa closed form loses digits (see closed_loop.py). "
+        "M and h at and near kappa = 0 against msrm_sym's (relative; nan: 0/0): "
+        + "; ".join(f"{k} {v:.1e}" for k, v in kappa_zero.items()))
     say(f"   msrm_sym PD step, SX instructions: like-for-like {pd.n_instructions['sx2']}, MX "
         f"calls (expanded) {pd.n_instructions['mx']}, SX shared {pd.n_instructions['sx']}; "
         f"built in {msrm_build:.2f} s ({pd.cflags}).")
@@ -317,18 +401,25 @@ def section_peers(cfg: Config, work: Path) -> dict:
     for label, row in (("mx", MX), ("sx_shared", SHARED)):
         speed[f"pd_speedup_vs_pydy_rk4_{label}"] = times[PYDY].median / times[row].median
         speed[f"pd_speedup_vs_sympy_rk4_{label}"] = times[SYMPY].median / times[row].median
-    if jax_pd is not None:
-        speed["pd_speedup_vs_jax_jit"] = times[JAX].median / best
+    for row, kind in JAX_ROWS.items():
+        if kind in jax_pds:
+            key = "pd_speedup_vs_jax_jit" + ("" if kind == "closed_form" else f"_{kind}")
+            speed[key] = times[row].median / best
+            speed[key + "_on_minima"] = times[row].min / times[REF].min
     say(f"   PyDy odeint against msrm_sym: {speed['pd_speedup_vs_pydy_odeint_fused_rk4']:.2f}x "
         "for the fused fixed-step RK4 (40,000 stages against LSODA's "
         f"{ode['info']['nfe']} evaluations), "
         f"{speed['pd_speedup_vs_pydy_odeint_same_solver']:.2f}x for the same odeint on "
         f"msrm_sym's compiled right-hand side ({ode['msrm_info']['nfe']} evaluations); the "
         "target takes the faster of the two, both match the reference within the checks.")
+    jax_text = (f" / {speed['pd_speedup_vs_jax_jit']:.1f}x (autodiff-built "
+                f"{speed['pd_speedup_vs_jax_jit_autodiff']:.1f}x, plain sin/kappa "
+                f"{speed['pd_speedup_vs_jax_jit_plain']:.1f}x)") if jax_pds else ""
     say(f"   speed-up of the like-for-like row over PyDy+Cython RK4 / PyDy odeint / SymPy+numpy"
-        f" RK4{' / JAX jit' if jax_pd else ''}: {speed['pd_speedup_vs_pydy_rk4']:.1f}x / "
+        f" RK4{' / JAX closed form jit' if jax_pds else ''}: "
+        f"{speed['pd_speedup_vs_pydy_rk4']:.1f}x / "
         f"{speed['pd_speedup_vs_pydy_odeint']:.2f}x / {speed['pd_speedup_vs_sympy_rk4']:.0f}x"
-        + (f" / {speed['pd_speedup_vs_jax_jit']:.1f}x" if jax_pd else "")
+        + jax_text
         + f"; MX calls {speed['pd_speedup_vs_pydy_rk4_mx']:.1f}x / "
         f"{speed['pd_speedup_vs_sympy_rk4_mx']:.0f}x, SX shared (plant = model only) "
         f"{speed['pd_speedup_vs_pydy_rk4_sx_shared']:.1f}x / "
@@ -336,13 +427,15 @@ def section_peers(cfg: Config, work: Path) -> dict:
     on_min = {name: times[name].min / times[REF].min for name in times if name != REF}
     say("   the same on minima (the least disturbed samples of a shared machine), x the "
         "like-for-like row: " + "; ".join(f"{k} {v:.3g}x" for k, v in on_min.items()))
-    batch = batch_comparison(cfg, pd, jax_pd, work)
+    batch = batch_comparison(cfg, pd, jax_pds, work)
     pd.set_params(p_ctrl, p_plant)
     speed.update(batch.get("speed", {}))
     return {"reference": REF, "plant_mass_factor": PLANT_MASS_FACTOR,
             "times": {k: v.as_dict() for k, v in times.items()}, "checks": checks,
             "build_checks": builds, "model_deviation": model_dev,
-            "final_torque_deviation": tau_dev, "odeint": ode["info"], "msrm_build_s": msrm_build,
+            "final_torque_deviation": tau_dev, "kappa_zero_deviation": kappa_zero,
+            "jax_models": {row: kind for row, kind in JAX_ROWS.items() if kind in jax_pds},
+            "odeint": ode["info"], "msrm_build_s": msrm_build,
             "msrm_build": pd.build_s, "msrm_step_instructions": pd.n_instructions,
             "compile_s": compile_s, "jax_skipped": jax_skip, "batch": batch,
             "ratio_on_minima": on_min, **speed,

@@ -46,9 +46,106 @@ def _parameter_symbols(n: int):
     return blocks, g, [*per_module, g]
 
 
-def pcc_module(kappa, phi, length):
+class _ArcFamily(sp.Function):
+    """A family of entire functions E_n(x) with E_n'(x) = -x E_{n+1}(x), ``E(n, x)``."""
+
+    nargs = 2
+
+    def fdiff(self, argindex=2):
+        if argindex != 2:  # the order n is an integer constant
+            raise sp.ArgumentIndexError(self, argindex)
+        order, x = self.args
+        return -x * self.func(order + 1, x)
+
+
+class ArcF(_ArcFamily):
+    """``ArcF(n, x)`` = F_n(x): F_0(x) = sin(x) / x, F_{n+1} = -F_n' / x (F_n = j_n(x) / x^n,
+    j_n the spherical Bessel function), entire, F_n(0) = 1 / (2n + 1)!!."""
+
+
+class ArcG(_ArcFamily):
+    """``ArcG(n, x)`` = G_n(x): G_0(x) = (1 - cos x) / x^2, G_{n+1} = -G_n' / x, entire,
+    G_0(0) = 1/2.
+
+    With F_n these write the PCC closed form and its derivatives of any order as polynomials
+    in x, sin x, cos x and the E_n, with no division by kappa. Numerically:
+    :func:`arc_function` (a power series below |x| = 2, the closed form above).
+    """
+
+
+#: |x| below which :func:`arc_function` sums the power series (the closed forms cancel digits
+#: there: about 2n + 2 powers of 1/x for order n).
+ARC_SERIES_BELOW = 2.0
+#: Terms of that series: the first one left out is below 1e-22 relative at |x| = 2.
+ARC_SERIES_TERMS = 14
+_ARC_ZERO_ORDER = {"F": lambda x: sp.sin(x) / x, "G": lambda x: (1 - sp.cos(x)) / x**2}
+_ARC_BASE_SERIES = {"F": lambda k: sp.Integer(-1) ** k / sp.factorial(2 * k + 1),
+                    "G": lambda k: sp.Integer(-1) ** k / sp.factorial(2 * k + 2)}
+
+
+def arc_closed_form(family: str, order: int, x: sp.Symbol) -> sp.Expr:
+    """E_order(x) of ``family`` ("F": :class:`ArcF`, "G": :class:`ArcG`) in closed form
+    (sin, cos, powers of 1/x), from E_0 by E_{n+1} = -E_n' / x."""
+    expr = _ARC_ZERO_ORDER[family](x)
+    for _ in range(order):
+        expr = sp.simplify(-sp.diff(expr, x) / x)
+    return expr
+
+
+def arc_series_coefficients(family: str, order: int,
+                            terms: int = ARC_SERIES_TERMS) -> list[float]:
+    """c_k of E_order(x) = sum_k c_k x^(2k): from E_0's by E_{n+1} = -E_n' / x, i.e.
+    c_k(n + 1) = -2 (k + 1) c_(k+1)(n)."""
+    coeffs = [_ARC_BASE_SERIES[family](k) for k in range(terms + order)]
+    for _ in range(order):
+        coeffs = [-2 * (k + 1) * coeffs[k + 1] for k in range(len(coeffs) - 1)]
+    return [float(c) for c in coeffs[:terms]]
+
+
+_ARC_CLOSED: dict = {}
+
+
+def _arc_closed(family: str, order: int, xp):
+    """E_order as a function of (x, sin x, cos x, 1/x) with the array module xp."""
+    key = (family, order, xp.__name__)
+    if key not in _ARC_CLOSED:
+        x, s, c, inv = sp.symbols("x s c inv")
+        expr = sp.expand(arc_closed_form(family, order, x)).subs(
+            {sp.sin(x): s, sp.cos(x): c})
+        expr = sp.expand(expr.subs(x, 1 / inv))  # every power of x is negative
+        _ARC_CLOSED[key] = sp.lambdify((x, s, c, inv), expr, modules=xp)
+    return _ARC_CLOSED[key]
+
+
+def arc_function(family: str, order: int, x, xp=np):
+    """E_order(x) of ``family`` ("F" or "G") elementwise with the array module ``xp`` (numpy
+    or jax.numpy): the power series below |x| = ARC_SERIES_BELOW, the closed form above.
+
+    The closed form takes sin(x) and cos(x) of x itself (so that XLA shares them with the
+    rotation's) and 1/x of a safe argument (1 where the series is taken): no 0/0 in either
+    branch, nor in the derivatives JAX takes through the select.
+    """
+    small = xp.abs(x) < ARC_SERIES_BELOW
+    u = xp.where(small, x, 0.0) ** 2
+    series = 0.0
+    for c in reversed(arc_series_coefficients(family, order)):
+        series = series * u + c
+    inv = 1.0 / xp.where(small, 1.0, x)
+    closed = _arc_closed(family, order, xp)(x, xp.sin(x), xp.cos(x), inv)
+    return xp.where(small, series, closed)
+
+
+def arc_namespace(xp) -> dict:
+    """lambdify's names for :class:`ArcF` and :class:`ArcG` with the array module xp."""
+    return {"ArcF": lambda order, x: arc_function("F", int(order), x, xp),
+            "ArcG": lambda order, x: arc_function("G", int(order), x, xp)}
+
+
+def pcc_module(kappa, phi, length, entire: bool = False):
     """Rotation and position of one PCC module (docs/design.md §2, Webster & Jones no-twist
-    form)."""
+    form). ``entire``: the position as l F_0(theta) and l theta G_0(theta) (:class:`ArcF`,
+    :class:`ArcG`) instead of sin(theta)/kappa and (1 - cos theta)/kappa: the same function,
+    without the division by kappa."""
     theta = kappa * length
     c, s = sp.cos(theta), sp.sin(theta)
     cp, sph = sp.cos(phi), sp.sin(phi)
@@ -57,16 +154,21 @@ def pcc_module(kappa, phi, length):
         [sph * cp * (c - 1), cp**2 * (1 - c) + c, sph * s],
         [-cp * s, -sph * s, c],
     ])
-    pos = sp.Matrix([cp * (1 - c) / kappa, sph * (1 - c) / kappa, s / kappa])
+    if entire:
+        # (1 - cos theta) / kappa = l theta G_0(theta), sin(theta) / kappa = l F_0(theta)
+        versine = length * theta * ArcG(0, theta)
+        pos = sp.Matrix([cp * versine, sph * versine, length * ArcF(0, theta)])
+    else:
+        pos = sp.Matrix([cp * (1 - c) / kappa, sph * (1 - c) / kappa, s / kappa])
     return rot, pos
 
 
-def pcc_tip_positions(q, lengths):
+def pcc_tip_positions(q, lengths, entire: bool = False):
     """World positions (3x1 Matrix) of every module tip for coordinates q (2n,)."""
     rot, pos = sp.eye(3), sp.zeros(3, 1)
     out = []
     for i, length in enumerate(lengths):
-        r_i, p_i = pcc_module(q[2 * i], q[2 * i + 1], length)
+        r_i, p_i = pcc_module(q[2 * i], q[2 * i + 1], length, entire)
         pos = pos + rot * p_i
         rot = rot * r_i
         out.append(pos)
@@ -94,14 +196,15 @@ class PeerModel:
 
 
 # ----------------------------------------------------------------------------------- SymPy
-def derive_sympy(n: int = 2) -> PeerModel:
-    """Lagrangian derivation with SymPy and lambdify(cse=True) to numpy."""
-    t0 = time.perf_counter()
+def lagrangian_mass_and_bias(n: int = 2, entire: bool = False):
+    """M = hessian(T, qd) and h = d/dq(dT/dqd) qd - dT/dq + dU/dq of the n-module peer model
+    in SymPy: (q, qd, parameter symbols, M, h). ``entire``: the tip positions without the
+    division by kappa (:func:`pcc_module`)."""
     nq = 2 * n
     q = sp.symbols(f"q0:{nq}")
     qd = sp.symbols(f"qd0:{nq}")
     blocks, g, p_syms = _parameter_symbols(n)
-    tips = pcc_tip_positions(q, [b[1] for b in blocks])
+    tips = pcc_tip_positions(q, [b[1] for b in blocks], entire)
     q_vec, qd_vec = sp.Matrix(q), sp.Matrix(qd)
     kinetic, potential = 0, 0
     for i, (m, length, k_psi, k_phi, j_psi, j_phi) in enumerate(blocks):
@@ -117,6 +220,14 @@ def derive_sympy(n: int = 2) -> PeerModel:
     bias = (dT_dqd.jacobian(q_vec) * qd_vec
             - sp.Matrix([kinetic.diff(v) for v in q])
             + sp.Matrix([potential.diff(v) for v in q]))
+    return q, qd, p_syms, mass, bias
+
+
+def derive_sympy(n: int = 2) -> PeerModel:
+    """Lagrangian derivation with SymPy and lambdify(cse=True) to numpy."""
+    t0 = time.perf_counter()
+    nq = 2 * n
+    q, qd, p_syms, mass, bias = lagrangian_mass_and_bias(n)
     t1 = time.perf_counter()
     f = sp.lambdify([q, qd, p_syms], [mass, bias], modules="numpy", cse=True)
     t2 = time.perf_counter()

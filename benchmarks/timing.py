@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import dataclasses
 import gc
+import os
 import statistics
 import time
 from collections.abc import Callable
@@ -118,6 +120,27 @@ def compare(variants: dict[str, Callable[[], object]], repeats: int,
         if enabled:
             gc.enable()
     return {name: Timing(name, samples[name], numbers[name]) for name in names}
+
+
+@contextlib.contextmanager
+def one_core():
+    """Run the block on one core of this process's CPU set (the threads it starts stay there).
+
+    The peers section runs under it: msrm_sym, SymPy and PyDy run on one thread anyway, and
+    XLA sizes its thread pool by the CPU set, so JAX runs its small kernels in order instead
+    of stealing them between threads (benchmarks/README.md, section 3). Yields the core, or
+    None where the platform cannot pin.
+    """
+    if not hasattr(os, "sched_setaffinity"):
+        yield None
+        return
+    cores = os.sched_getaffinity(0)
+    core = max(cores)
+    os.sched_setaffinity(0, {core})
+    try:
+        yield core
+    finally:
+        os.sched_setaffinity(0, cores)
 
 
 class CFunction:

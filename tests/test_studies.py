@@ -86,6 +86,7 @@ def test_an_interrupted_study_resumes_and_runs_only_the_missing_runs(tmp_path, m
     output, executes only the runs its progress file lacks (a line cut short by the kill
     included), and ends with the table of an uninterrupted study."""
     kw = dict(runs=6, pu=0.25, controllers=("absm", "pd"), seed=9, workers=1, batch_size=2,
+              lanes=8,  # the probe sizes below are those of 8-lane groups
               out=tmp_path, **SHORT)
     reference = montecarlo(**{**kw, "out": None})
     first = _Interrupt(tasks.run_one, stop=8)  # probe + 3 batches of 2 done, the 4th not

@@ -118,8 +118,9 @@ def test_a_small_study_runs_no_probe_and_every_run_batched(batched_calls):
     of whole lane groups."""
     from msrm_sym.analysis.studies.runner import PROBE_FREE_RUNS
 
+    # 8 lanes given: the default is the target's (4 on AVX2 without AVX-512)
     result = montecarlo(runs=20, controllers=("absm",), seed=5, workers=1, progress=False,
-                        duration=0.2)
+                        duration=0.2, lanes=8)
     assert result["stats"]["batch_size"] == 8 <= PROBE_FREE_RUNS
     assert result["stats"]["batches"] == 3  # 8 + 8 + 4: all 20 runs, none probed alone
     assert batched_calls == [8, 8]  # the last 4 (fewer than min_fill(8)) alone

@@ -20,6 +20,7 @@ entry's C text and the compiler flags (build.library_key). simulation/library.py
 from __future__ import annotations
 
 import hashlib
+import os
 import sys
 from pathlib import Path
 
@@ -37,19 +38,96 @@ from ..control.closed_loop import geometry_tick, plant_functions, shared_tick
 from ..control.step import step_ports
 from ..symbolic.model_functions import Structure
 from ..symbolic.spec import FunctionSpec, Port
-from .build import find_compiler
+from .build import PORTABLE_ENV, find_compiler
 from .cache import cache_dir, cached_entry
 
-__all__ = ["BATCH_LANES", "CHUNK_TICKS", "SHARES", "batched_entry", "entry_key",
-           "shared_entry", "simulation_entry", "simulation_functions", "simulation_ports",
-           "simulation_specs"]
+__all__ = ["BATCH_LANES", "CHUNK_TICKS", "LANES_ENV", "SHARES", "batched_entry", "cpu_flags",
+           "default_lanes", "entry_key", "shared_entry", "simulation_entry",
+           "simulation_functions", "simulation_ports", "simulation_specs", "target_lanes"]
 
 #: Ticks per fused call: one compiled call runs this many controller periods.
 CHUNK_TICKS = 1000
 #: What a shared chunk shares -> its name: the whole model (plant = model), or the geometry.
 SHARES = {"model": "chunk_shared", "geometry": "chunk_geometry"}
-#: Plants per vector in the batched rollout (benchmarks/README.md, "Batched lanes").
-BATCH_LANES = 8
+#: Set to a power of two (1 ... 64) to choose :data:`BATCH_LANES` instead of the target's.
+LANES_ENV = "MSRM_BATCH_LANES"
+#: The largest lane count :envvar:`MSRM_BATCH_LANES` accepts.
+_MAX_LANES = 64
+
+
+def cpu_flags() -> frozenset[str]:
+    """The instruction-set flags of this machine's CPU, from Linux's /proc/cpuinfo.
+
+    Returns
+    -------
+    frozenset of str
+        The ``flags`` of the first processor (``avx2``, ``avx512f``, ``fma``, ...); empty
+        where /proc/cpuinfo is not readable (another system).
+    """
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return frozenset()
+    for line in text.splitlines():
+        key, _, value = line.partition(":")
+        if key.strip() == "flags":
+            return frozenset(value.split())
+    return frozenset()
+
+
+def target_lanes(flags: frozenset[str] | set[str], native: bool = True) -> int:
+    """Plants per vector of the batched C for a compile target.
+
+    Parameters
+    ----------
+    flags : frozenset of str or set of str
+        The target CPU's instruction-set flags (:func:`cpu_flags`).
+    native : bool, optional
+        Whether the build uses the CPU's own instruction sets (``-march=native``: the cache's
+        builds unless ``$MSRM_PORTABLE_BUILD`` is set); False: the portable baseline.
+
+    Returns
+    -------
+    int
+        8 where one vector of 8 doubles is one AVX-512 register (``avx512f``, native builds),
+        else 4 (one AVX2 register; on AVX2 without AVX-512 an 8-lane value is two registers
+        and the tick spills).
+    """
+    return 8 if native and "avx512f" in flags else 4
+
+
+def default_lanes() -> int:
+    """The default lane count: ``$MSRM_BATCH_LANES``, else this machine's target's.
+
+    What :data:`BATCH_LANES` is set to: :func:`target_lanes` of :func:`cpu_flags`, for a
+    native build unless ``$MSRM_PORTABLE_BUILD`` is set.
+
+    Returns
+    -------
+    int
+        Plants per vector of the batched rollout (a power of two).
+
+    Raises
+    ------
+    ValueError
+        When ``$MSRM_BATCH_LANES`` is not a power of two from 1 to 64.
+    """
+    chosen = os.environ.get(LANES_ENV, "").strip()
+    if chosen:
+        try:
+            lanes = int(chosen)
+        except ValueError:
+            lanes = 0
+        if not 1 <= lanes <= _MAX_LANES or lanes & (lanes - 1):
+            raise ValueError(f"${LANES_ENV} must be a power of two from 1 to {_MAX_LANES} "
+                             f"(plants per batched call), got {chosen!r}")
+        return lanes
+    return target_lanes(cpu_flags(), native=not os.environ.get(PORTABLE_ENV))
+
+
+#: Plants per vector in the batched rollout: the target's (:func:`default_lanes`;
+#: benchmarks/README.md, "Lanes by instruction set").
+BATCH_LANES = default_lanes()
 
 
 def entry_key(structure: Structure, options: str) -> str:

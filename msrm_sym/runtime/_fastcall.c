@@ -2,14 +2,16 @@
  *
  * Compiled at first use into the artifact cache by runtime/fastext.py (never shipped
  * built). A FastCall object stands for one generated CasADi function f(args..., params):
- * calling it with float64 ndarrays of the ports' exact shapes (and, optionally, check=)
- * checks them, copies them into a work area on this call's own C stack (so concurrent
- * calls from several threads share nothing mutable), calls f with the model's parameter
- * vector (copied into the object when it was made, only read afterwards) and with the GIL
- * released, as a ctypes call does (threads evaluate concurrently; ~0.05 us), checks the outputs and returns fresh arrays. Every other call (other
- * types or dtypes, other shapes, stacks, params= other than None, other keywords, a
- * non-finite input or output when checking) is passed unchanged to the Python fallback
- * (the class's general method), so results and error messages are exactly its own.
+ * calling it with float64 ndarrays of the ports' exact shapes, or with lists (tuples, Python
+ * numbers) of those shapes, converted once (and, optionally, check=) checks them, copies
+ * them into a work area on this call's own C stack (so concurrent calls from several
+ * threads share nothing mutable), calls f with the model's parameter vector (copied into
+ * the object when it was made, only read afterwards) and with the GIL released, as a
+ * ctypes call does (threads evaluate concurrently; ~0.05 us), checks the outputs (only
+ * with check) and returns fresh arrays. Every other call (other types or dtypes, other
+ * shapes, stacks, params= other than None, other keywords, a non-finite input or output
+ * when checking) is passed unchanged to the Python fallback (the class's general method),
+ * so results and error messages are exactly its own.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -55,31 +57,32 @@ static PyObject *pass_on(FastCall *self, PyObject *const *args, size_t nargsf,
     return PyObject_Vectorcall(self->fallback, args, nargsf, kwnames);
 }
 
-/* Copy the array into C's column-major layout; 0 when every entry is finite. */
-static int copy_in(const port_t *port, PyArrayObject *a, double *dst) {
+/* Copy the array into C's column-major layout; with check, 1 when an entry is not finite
+ * (without check, 0: no entry is tested). */
+static int copy_in(const port_t *port, PyArrayObject *a, double *dst, int check) {
     const char *base = PyArray_BYTES(a);
     int bad = 0;
     if (port->ndim == 0) {
         dst[0] = *(const double *)base;
-        return !isfinite(dst[0]);
+        return check && !isfinite(dst[0]);
     }
     if (port->ndim == 1) {
-        npy_intp s = PyArray_STRIDE(a, 0);
-        for (npy_intp i = 0; i < port->dims[0]; ++i) {
-            double v = *(const double *)(base + i * s);
-            dst[i] = v;
-            bad |= !isfinite(v);
+        npy_intp s = PyArray_STRIDE(a, 0), n = port->dims[0];
+        if (s == (npy_intp)sizeof(double)) {
+            memcpy(dst, base, (size_t)n * sizeof(double));
+        } else {
+            for (npy_intp i = 0; i < n; ++i) dst[i] = *(const double *)(base + i * s);
         }
+        if (check)
+            for (npy_intp i = 0; i < n; ++i) bad |= !isfinite(dst[i]);
         return bad;
     }
     npy_intp r = port->dims[0], c = port->dims[1];
     npy_intp s0 = PyArray_STRIDE(a, 0), s1 = PyArray_STRIDE(a, 1);
     for (npy_intp j = 0; j < c; ++j)
-        for (npy_intp i = 0; i < r; ++i) {
-            double v = *(const double *)(base + i * s0 + j * s1);
-            dst[j * r + i] = v;
-            bad |= !isfinite(v);
-        }
+        for (npy_intp i = 0; i < r; ++i) dst[j * r + i] = *(const double *)(base + i * s0 + j * s1);
+    if (check)
+        for (npy_intp i = 0; i < r * c; ++i) bad |= !isfinite(dst[i]);
     return bad;
 }
 
@@ -110,6 +113,31 @@ static int plain_argument(const port_t *port, PyObject *obj) {
     return 1;
 }
 
+/* A list, a tuple or a Python float or int that numpy reads as a real array (kinds b, i, u,
+ * f), as a new C-contiguous float64 array: the values np.asarray(value, dtype=float64) gives
+ * the general path. NULL, with no error set, for anything else (the general path decides). */
+static PyArrayObject *as_real_array(PyObject *obj) {
+    if (!(PyList_CheckExact(obj) || PyTuple_CheckExact(obj) || PyFloat_CheckExact(obj) ||
+          PyLong_CheckExact(obj)))
+        return NULL;
+    PyObject *natural = PyArray_FromAny(obj, NULL, 0, 0, 0, NULL);
+    if (natural == NULL) {
+        PyErr_Clear();
+        return NULL;
+    }
+    char kind = PyArray_DESCR((PyArrayObject *)natural)->kind;
+    if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b') {
+        Py_DECREF(natural);
+        return NULL;
+    }
+    /* PyArray_FromAny steals the descriptor's reference */
+    PyObject *f64 = PyArray_FromAny(natural, PyArray_DescrFromType(NPY_DOUBLE), 0, 0,
+                                    NPY_ARRAY_CARRAY, NULL);
+    Py_DECREF(natural);
+    if (f64 == NULL) PyErr_Clear();
+    return (PyArrayObject *)f64;
+}
+
 static PyObject *fastcall_vectorcall(PyObject *callable, PyObject *const *args, size_t nargsf,
                                      PyObject *kwnames) {
     FastCall *self = (FastCall *)callable;
@@ -125,7 +153,7 @@ static PyObject *fastcall_vectorcall(PyObject *callable, PyObject *const *args, 
         for (Py_ssize_t i = 0; i < PyTuple_GET_SIZE(kwnames); ++i) {
             PyObject *key = PyTuple_GET_ITEM(kwnames, i), *value = args[nargs + i];
             if (key == self->check_str || PyUnicode_Compare(key, self->check_str) == 0) {
-                check = PyObject_IsTrue(value);
+                check = value == Py_False ? 0 : value == Py_True ? 1 : PyObject_IsTrue(value);
                 if (check < 0) return NULL;
             } else if (value == Py_None && (key == self->params_str ||
                                             PyUnicode_Compare(key, self->params_str) == 0)) {
@@ -136,16 +164,33 @@ static PyObject *fastcall_vectorcall(PyObject *callable, PyObject *const *args, 
             }
         }
     }
-    for (int k = 0; k < self->n_args; ++k)
-        if (!plain_argument(&self->args[k], args[k]))
+    /* The arguments as arrays: float64 ndarrays of the port's shape as they are, a list
+     * (tuple, Python number) of that shape converted once; anything else: the general path */
+    PyArrayObject *src[MAX_PORTS], *owned[MAX_PORTS];
+    int n_owned = 0;
+    for (int k = 0; k < self->n_args; ++k) {
+        if (plain_argument(&self->args[k], args[k])) {
+            src[k] = (PyArrayObject *)args[k];
+            continue;
+        }
+        PyArrayObject *conv = as_real_array(args[k]);
+        if (conv == NULL || !plain_argument(&self->args[k], (PyObject *)conv)) {
+            Py_XDECREF(conv);
+            for (int i = 0; i < n_owned; ++i) Py_DECREF(owned[i]);
             return pass_on(self, args, nargsf, kwnames);
+        }
+        src[k] = owned[n_owned++] = conv;
+    }
 
     /* One work area: pointer arrays, iw, w, the inputs, the outputs (8-byte aligned). */
     size_t bytes = (size_t)(self->sz_arg + self->sz_res + self->sz_iw + self->sz_w +
                             self->in_total + self->out_total) * 8;
     double stack[STACK_BYTES / sizeof(double)];
     char *area = bytes <= self->stack_limit ? (char *)stack : PyMem_Malloc(bytes);
-    if (area == NULL) return PyErr_NoMemory();
+    if (area == NULL) {
+        for (int i = 0; i < n_owned; ++i) Py_DECREF(owned[i]);
+        return PyErr_NoMemory();
+    }
     const double **arg = (const double **)area;
     double **res = (double **)(arg + self->sz_arg);
     casadi_int *iw = (casadi_int *)(res + self->sz_res);
@@ -156,10 +201,11 @@ static PyObject *fastcall_vectorcall(PyObject *callable, PyObject *const *args, 
 
     double *p = in;
     for (int k = 0; k < self->n_args; ++k) {
-        bad |= copy_in(&self->args[k], (PyArrayObject *)args[k], p);
+        bad |= copy_in(&self->args[k], src[k], p, check);
         arg[k] = p;
         p += self->args[k].size;
     }
+    for (int i = 0; i < n_owned; ++i) Py_DECREF(owned[i]); /* copied: no longer needed */
     arg[self->n_args] = self->params;
     p = out;
     for (int k = 0; k < self->n_out; ++k) {

@@ -24,7 +24,7 @@ import threading
 import numpy as np
 
 from ..facade import nonfinite_input_error, nonfinite_output_error
-from .fastcall import fast_method
+from .fastcall import fast_method, plain_arguments
 from .handle import FunctionHandle
 
 __all__ = ["CompiledFunction", "PrivateCall"]
@@ -202,13 +202,14 @@ class CompiledFunction:
         """Evaluate on single float64 arrays of the ports' shapes, or return None.
 
         The short path of ``CompiledModel.call``: the arguments are copied straight into
-        this thread's private buffers, and one reduction over all inputs and outputs checks
-        finiteness. Any other form (lists, other dtypes, stacks, wrong shapes, another
+        this thread's private buffers (a list, tuple or number of a port's shape converted
+        once, ``fastcall.plain_arguments``), and one reduction over all inputs and outputs
+        checks finiteness. Any other form (other dtypes, stacks, wrong shapes, another
         parameter form) returns None, for ``ModelBase.call``'s general checks.
 
         Parameters
         ----------
-        args : tuple of numpy.ndarray
+        args : tuple of array_like
             The inputs but ``params``, in order.
         params : numpy.ndarray or None
             A parameter vector, (9 n + 1,), or None for the model's own.
@@ -237,7 +238,12 @@ class CompiledFunction:
         for view, shape, value in zip(slot.args, slot.arg_shapes, args):
             if type(value) is not np.ndarray or value.dtype is not _F64 or (
                     value.shape != shape):
-                return None
+                converted = plain_arguments(args, slot.arg_shapes)  # a list: converted once
+                if converted is None:
+                    return None
+                for buffer, array in zip(slot.args, converted):
+                    buffer[...] = array
+                break
             view[...] = value
         if params is None:
             if not slot.params_is_model:

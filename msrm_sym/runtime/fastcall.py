@@ -11,8 +11,10 @@ float64 arrays of the ports' exact shapes, the model's own parameters) a *fast m
 only what a handle call does, plus the cheap checks:
 
 * the arguments are validated by identity tests (``type(x) is ndarray``, ``x.dtype is
-  float64``, ``x.shape == port shape``) and copied into buffers resolved once, when the model
-  is built (the parameter buffer holds the model's vector for good: nothing else writes it);
+  float64``, ``x.shape == port shape``; a list, tuple or number of the port's shape is
+  converted once, :func:`plain_arguments`) and copied into buffers resolved once, when the
+  model is built (the parameter buffer holds the model's vector for good: nothing else
+  writes it);
 * the C function is called with its ready-made pointer arrays;
 * ``check=True`` adds one dot product over every input and output (a sum is finite iff every
   entry is, barring overflow; the full scan only runs to name the offending value);
@@ -39,6 +41,67 @@ import numpy as np
 
 from .fastext import extension
 from .handle import FunctionHandle, check_library_function
+
+_F64 = np.dtype(np.float64)
+#: What a list argument is converted from: the types numpy reads without a Python call.
+_CONVERTED = (list, tuple, float, int)
+
+
+def real_array(value) -> np.ndarray | None:
+    """A list, tuple, float or int of real numbers as a float64 array, else None.
+
+    The values ``np.asarray(value, dtype=float64)`` gives the general path (numpy reads the
+    list as booleans, integers or floats). A method converts a list argument once with this
+    and takes its fast path.
+
+    Parameters
+    ----------
+    value : object
+        A method argument that is not already a float64 array.
+
+    Returns
+    -------
+    numpy.ndarray or None
+        The float64 array; None for any other type, a ragged or non-numeric list or a
+        complex one (the general path then gives its result or its error).
+    """
+    if type(value) not in _CONVERTED:
+        return None
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        return None
+    if arr.dtype.kind not in "biuf":
+        return None
+    return arr.astype(np.float64, copy=False)
+
+
+def plain_arguments(args: tuple, shapes: tuple) -> list | None:
+    """The arguments as float64 arrays of the ports' shapes, or None.
+
+    Float64 ndarrays of the shape are taken as they are, lists (tuples, numbers) of it
+    converted once (:func:`real_array`).
+
+    Parameters
+    ----------
+    args : tuple
+        The positional arguments of a method, one per input but ``params``.
+    shapes : tuple of tuple of int
+        The ports' shapes, in order.
+
+    Returns
+    -------
+    list of numpy.ndarray or None
+        None when an argument is of another form (another dtype, a stack, a wrong shape).
+    """
+    out = []
+    for value, shape in zip(args, shapes):
+        if type(value) is not np.ndarray or value.dtype is not _F64 or value.shape != shape:
+            value = real_array(value)
+            if value is None or value.shape != shape:
+                return None
+        out.append(value)
+    return out
 
 
 def _fast_arguments(base_method) -> list[str] | None:
@@ -125,12 +188,14 @@ def _ctypes_method(function, base, names: list[str], slot_type):
 
     def method(*args, params=None, check=True, **keywords):
         if params is None and not keywords and len(args) == count and get_ident() == owner:
+            values = args
             for value, shape in zip(args, shapes):
                 if type(value) is not ndarray or value.dtype is not float64 or (
                         value.shape != shape):
+                    values = plain_arguments(args, shapes)  # a list: converted once
                     break
-            else:
-                for view, value in zip(views, args):
+            if values is not None:
+                for view, value in zip(views, values):
                     view[...] = value
                 if fn(*c_args):
                     raise RuntimeError(error)

@@ -161,3 +161,27 @@ def test_validate_refuses_an_unknown_setting(tmp_path, capsys):
     scenario.write_text("[validation]\nelements = 3\n")
     assert main(["validate", "--out", str(tmp_path / "o"), "--scenario", str(scenario)]) == 2
     assert "unknown [validation] key(s) ['elements']" in capsys.readouterr().err
+
+
+def test_reproduce_summarises_a_saved_validation(tmp_path):
+    """The reproduction report's constant-curvature section summarises the validation saved
+    in OUT/validation (the threshold and frequency tables) and, without one, says how to
+    make it."""
+    from msrm_sym.analysis import reproduce
+    from msrm_sym.analysis.report import constant_curvature_section
+
+    assert reproduce._saved_validation(tmp_path) is None
+    without = "\n".join(constant_curvature_section(None))
+    assert "msrm-sym validate --out OUT/validation" in without and "| modules |" not in without
+    entry = {"reached": True, "load": 1.0, "angle_deg": 5.0, "pcc_angle_deg": 5.0,
+             "below_first_load": False}
+    cases = ("curvature_vector/in", "kappa_phi/in", "curvature_vector/out", "kappa_phi/out")
+    saved = {"tip_force": {"1": {"thresholds": {key: [entry] * 3 for key in cases}}},
+             "dynamics": {"frequencies": [{"modules": 1, "rod_hz": 2.9, "rod_j_psi_hz": 1.7,
+                                           "pcc_hz": {"curvature_vector/J_psi": 1.6,
+                                                      "curvature_vector/J_psi=0": 3.3}}]}}
+    (tmp_path / "validation").mkdir()
+    (tmp_path / "validation" / "validation.json").write_text(json.dumps(saved))
+    loaded = reproduce._saved_validation(tmp_path)
+    with_it = "\n".join(constant_curvature_section(loaded))
+    assert "| modules | PCC chart, tip force |" in with_it and "| 1 | 2.900 | 1.700 |" in with_it

@@ -16,6 +16,7 @@ from ..layout import TABLE_CONTROLLERS as CONTROLLERS
 from ..simulation import SimulationDiverged, load_scenario
 from ..simulation.result import series_columns
 from . import charts_report, compliance, convergence, findings, tracking, variants
+from .validation.report import summary_lines as validation_summary
 
 #: Tables 4 (10 % PU) and 5 (25 % PU) as printed in the paper (summed curvature error).
 PAPER_TABLES = {
@@ -205,8 +206,39 @@ def _user_scenario_section(scenario, ranking: dict, holds: bool) -> list[str]:
     ]
 
 
+def constant_curvature_section(validation: dict | None) -> list[str]:
+    """The report's section on how good the constant-curvature model is.
+
+    Parameters
+    ----------
+    validation : dict or None
+        A saved ``msrm-sym validate`` result (its validation.json); None: the section says
+        how to make one.
+
+    Returns
+    -------
+    list of str
+        Markdown lines, ending with a blank one.
+    """
+    lines = [
+        "## How good is constant curvature", "",
+        "Every number above rests on the piecewise-constant-curvature model. "
+        "`msrm-sym validate --out DIR` compares it with a Cosserat rod (PyElastica; "
+        "`pip install msrm_sym[validation]`): a pure tip moment (PCC exact), tip-force sweeps "
+        "in and out of the bending plane, gravity at several base orientations, free "
+        "vibration, a force pulse and the first bending frequencies of both charts. "
+        "docs/model.md (\"Validation against a Cosserat rod\") states up to which load and "
+        "bending angle PCC's tip error stays within 1 %, 5 % and 10 % of the module length.",
+        ""]
+    if validation is None:
+        return [*lines, "Run `msrm-sym validate --out OUT/validation` before `msrm-sym "
+                "reproduce --out OUT` and this section summarises it.", ""]
+    return [*lines, "The validation saved in this output's validation/ (`msrm-sym validate "
+            "--out OUT/validation`):", "", *validation_summary(validation), ""]
+
+
 def report_text(tables, runs, invariable, elapsed, written, scenario=None,
-                studies=None) -> str:
+                studies=None, validation=None) -> str:
     """The text of report.md of a ``reproduce`` (analysis/reproduce.py).
 
     Parameters
@@ -225,6 +257,9 @@ def report_text(tables, runs, invariable, elapsed, written, scenario=None,
         The reproduced scenario (default: the paper's).
     studies : dict of str to PeriodConvergence, optional
         For the paper's scenario: level -> the continuous-limit study.
+    validation : dict or None, optional
+        A saved ``msrm-sym validate`` result (its validation.json), summarised in the
+        constant-curvature section; None: the section says how to make one.
 
     Returns
     -------
@@ -326,15 +361,7 @@ def report_text(tables, runs, invariable, elapsed, written, scenario=None,
         "estimates tau_e - D: r and the adaptation Dhat partly cancel the same thing.",
         *_fig10_lines(tables.get("fig10_vdot")),
         "",
-        "## How good is constant curvature", "",
-        "Every number above rests on the piecewise-constant-curvature model. "
-        "`msrm-sym validate --out DIR` compares it with a Cosserat rod (PyElastica; "
-        "`pip install msrm_sym[validation]`): a pure tip moment (PCC exact), tip-force sweeps "
-        "in and out of the bending plane, gravity at several base orientations, free "
-        "vibration, a force pulse and the first bending frequencies of both charts. "
-        "docs/model.md (\"Validation against a Cosserat rod\") states up to which load and "
-        "bending angle PCC's tip error stays within 1 %, 5 % and 10 % of the module length.",
-        "",
+        *constant_curvature_section(validation),
         "## Decisions used (docs/design.md §4-5)", "",
         f"* Table 1 gains; Eq. 22: {Gains().check_stability_condition()}.",
         "* Sign convention Mbar qdd + Cbar qd + Nbar + D = tau_c + tau_e; the control adds "

@@ -188,8 +188,17 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
     bar.close()
     elapsed = time.perf_counter() - start
     (out / "report.md").write_text(report_text(tables, runs, invariable, elapsed, written,
-                                               scenario, studies))
+                                               scenario, studies, _saved_validation(out)))
     return tables
+
+
+def _saved_validation(out: Path) -> dict | None:
+    """The ``msrm-sym validate`` result saved in ``out/validation/`` (None without one, or
+    when it cannot be read)."""
+    try:
+        return json.loads((out / "validation" / "validation.json").read_text())
+    except (OSError, ValueError):
+        return None
 
 
 def _continuous_limit(scenario) -> dict:

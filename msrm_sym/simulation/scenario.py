@@ -182,7 +182,8 @@ class Scenario:
         the profile's own alpha is the value (this field follows it; ``replace(alpha=...)``
         changes the profile's).
     uncertainty_mode : {"uniform", "random"}
-        Every plant parameter scaled by 1 + pu, or independent factors in [1 - pu, 1 + pu].
+        Every dynamic plant parameter (mass, stiffnesses, inertias, damping; not the
+        geometry) scaled by 1 + pu, or by independent factors in [1 - pu, 1 + pu].
     pu : float
         Parametric uncertainty level in [0, 1) (Tables 4-5: 0.10 and 0.25).
     seed : int

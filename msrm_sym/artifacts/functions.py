@@ -22,7 +22,7 @@ from pathlib import Path
 from ..codegen.backends import casadi_c
 from ..codegen.backends.casadi_c import renamed, work_sizes
 from ..codegen.catalog import exported_symbol
-from ..codegen.manifest import dump_manifest, source_hash
+from ..codegen.manifest import dump_manifest, port_entry, source_hash
 from ..codegen.templates import BACKENDS, BATCH_SIZE
 from ..control.step import control_functions
 from ..symbolic.model_functions import Structure, model_functions
@@ -110,10 +110,6 @@ def function_index(structure: Structure) -> dict:
     return json.loads((entry / "manifest.json").read_text())
 
 
-def _port_json(port) -> dict:
-    return {"name": port.name, "shape": list(port.shape), "unit": port.unit}
-
-
 def _generate_function(structure: Structure, name: str, out: Path) -> None:
     find_compiler()  # before the derivation and generation, not after them
     spec = _specs(structure)[name]
@@ -129,8 +125,8 @@ def _generate_function(structure: Structure, name: str, out: Path) -> None:
     (out / "host" / "msrm_function.c").write_text(source)
     (out / "host" / "msrm_function.h").write_text(casadi_header)
     entry = {"role": spec.role, "description": spec.description, "equation": spec.equation,
-             "inputs": [_port_json(p) for p in spec.inputs],
-             "outputs": [_port_json(p) for p in spec.outputs],
+             "inputs": [port_entry(p) for p in spec.inputs],
+             "outputs": [port_entry(p) for p in spec.outputs],
              "symbol": symbol, "work": work_sizes(fn),
              "batch_symbol": f"{symbol}_batch", "batch_work": work_sizes(mapped)}
     (out / "manifest.json").write_text(dump_manifest(

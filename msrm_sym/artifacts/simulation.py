@@ -32,7 +32,7 @@ from ..codegen.backends.casadi_c import renamed, work_sizes
 from ..codegen.backends.lanes import batched_chunk_source
 from ..codegen.backends.predicated import chunk_manifest, chunk_source
 from ..codegen.backends.straight_line import EMITTER_OPTIONS
-from ..codegen.manifest import dump_manifest, source_hash
+from ..codegen.manifest import dump_manifest, port_entry, source_hash
 from ..control.allocation import allocation_ports
 from ..control.closed_loop import geometry_tick, plant_functions, shared_tick
 from ..control.step import step_ports
@@ -260,8 +260,7 @@ def _ports_of(fn: ca.Function, ports: dict[str, Port], inputs: bool) -> tuple[Po
 
 
 def _port_entries(ports: tuple[Port, ...]) -> list[dict]:
-    return [{"name": p.name, "shape": list(p.shape), "unit": p.unit,
-             "description": p.description} for p in ports]
+    return [port_entry(p, description=True) for p in ports]
 
 
 def simulation_functions(structure: Structure, substeps: int, impedance_form: str,

@@ -33,7 +33,7 @@ from . import c_facts, header, layout_header, stack_record, templates
 from .backends import casadi_c
 from .backends.casadi_c import renamed, work_sizes
 from .catalog import catalog, chart_tag, exported_symbol
-from .manifest import MANIFEST_NAME, dump_manifest, source_hash
+from .manifest import MANIFEST_NAME, dump_manifest, port_entry, source_hash
 
 #: The committed generated code: ``generated/`` at the top level of a checkout, inside the
 #: package once installed (see :mod:`msrm_sym._paths`).
@@ -152,10 +152,6 @@ def chart_line(chart: str) -> str:
     return f"chart {chart}, q = [{coords}]; linker symbols msrm_{chart_tag(chart)}*"
 
 
-def _port_json(port) -> dict:
-    return {"name": port.name, "shape": list(port.shape), "unit": port.unit}
-
-
 def _layouts_json(structure: Structure) -> dict:
     """Every vector layout (names, offsets, units, defaults, ranges) for the manifest."""
     layouts = layout.all_layouts(structure.n_modules, layout.MAX_PULSES)
@@ -271,8 +267,8 @@ def _generate_chart(structure: Structure, out: Path, charts: dict | None = None)
                         "role": role,
                         "description": spec.description,
                         "equation": spec.equation,
-                        "inputs": [_port_json(p) for p in spec.inputs],
-                        "outputs": [_port_json(p) for p in spec.outputs],
+                        "inputs": [port_entry(p) for p in spec.inputs],
+                        "outputs": [port_entry(p) for p in spec.outputs],
                     },
                 )
                 if precision == "host":

@@ -55,6 +55,28 @@ def source_hash(structure: Structure) -> str:
     return digest.hexdigest()
 
 
+def port_entry(port, description: bool = False) -> dict:
+    """A port as a manifest entry: name, shape, unit (and its description if asked).
+
+    Parameters
+    ----------
+    port : Port
+        An input or output of a FunctionSpec.
+    description : bool, optional
+        Also write the port's description (the simulation entries do).
+
+    Returns
+    -------
+    dict
+        ``{"name", "shape", "unit"[, "description"]}``, what ``runtime.compiled.manifest_ports``
+        reads back.
+    """
+    entry = {"name": port.name, "shape": list(port.shape), "unit": port.unit}
+    if description:
+        entry["description"] = port.description
+    return entry
+
+
 def load_manifest(directory: str | Path) -> dict:
     """Read ``manifest.json`` of a generated directory.
 

@@ -32,14 +32,16 @@ def manifest_ports(entries: list[dict]) -> tuple[Port, ...]:
     Parameters
     ----------
     entries : list of dict
-        Manifest entries, each with ``name``, ``shape`` and ``unit``.
+        Manifest entries (codegen.manifest.port_entry), each with ``name``, ``shape``,
+        ``unit`` and perhaps ``description``.
 
     Returns
     -------
     tuple of Port
-        One port per entry, in order, with an empty description.
+        One port per entry, in order (description empty where the entry has none).
     """
-    return tuple(Port(e["name"], tuple(e["shape"]), e["unit"], "") for e in entries)
+    return tuple(Port(e["name"], tuple(e["shape"]), e["unit"], e.get("description", ""))
+                 for e in entries)
 
 
 #: The single-state numpy methods (mass_matrix, forward_dynamics, ...) at a handle's cost

@@ -42,6 +42,7 @@ SHIPPED_TENDON_OPTIONS = ((1, "configuration"),)
 
 def _spec(name: str, entry: dict) -> CompiledSpec:
     """The runtime's view of one function, from the entry's manifest."""
+    # the shared chunks' entries (codegen/backends/predicated.py) name no units
     ports = [tuple(Port(e["name"], tuple(e["shape"]), e.get("unit", ""),
                         e.get("description", "")) for e in entry[key])
              for key in ("inputs", "outputs")]

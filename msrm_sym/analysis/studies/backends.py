@@ -65,11 +65,8 @@ def on_worker(function, *args):
     try:
         result = function(*args)
     except Exception as exc:
-        try:
-            from distributed import get_worker
-
-            where = get_worker().address
-        except (ImportError, ValueError):  # not on a worker: as it is
+        where = _worker_address()
+        if where is None:  # not on a worker: as it is
             raise exc from None
         message = f"on Dask worker {where}: {exc}"
         try:
@@ -78,13 +75,20 @@ def on_worker(function, *args):
             renamed = RuntimeError(message)
         raise renamed from exc
     if isinstance(result, dict):
-        try:
-            from distributed import get_worker  # lazily: the dask extra, on a worker only
-
-            result = {**result, "worker": get_worker().address}
-        except (ImportError, ValueError):  # not on a worker
-            pass
+        where = _worker_address()
+        if where is not None:
+            result = {**result, "worker": where}
     return result
+
+
+def _worker_address() -> str | None:
+    """The address of the Dask worker running this code, or None off a worker."""
+    try:
+        from distributed import get_worker  # lazily: the dask extra, on a worker only
+
+        return get_worker().address
+    except (ImportError, ValueError):
+        return None
 
 
 #: A processes pool whose worker died is replaced this many times (batches it held rerun),

@@ -45,6 +45,7 @@ from bench_micro import section_micro  # noqa: E402
 from bench_montecarlo import montecarlo_profile, section_montecarlo  # noqa: E402
 from bench_paper import (  # noqa: E402
     engine_profile,
+    fma_profile,
     paper_breakdown,
     python_loop_estimate,
     section_paper,
@@ -62,6 +63,9 @@ import msrm_sym as ms  # noqa: E402
 #: are judged on CPU-time minima over interleaved rounds, as issue 17 measured them.
 TARGETS = {
     "paper_fused_ms": (15.0, "max", "ms"),
+    # Issue 30: the same run with the FMA flavour (simulate(flavour="fma")), CPU-time minimum;
+    # the default flavour's is the row above, from the same rounds.
+    "paper_fused_fma_ms": (15.0, "max", "ms"),
     "python_extra_us_per_tick": (3.0, "max", "us"),
     # The 15 ms side by side (benchmarks/baseline.py): fused simulate() against the chunks of
     # the code issue 17 started from, which it measured at 2.65 us of C per tick.
@@ -207,6 +211,7 @@ def targets_measured(results: dict) -> dict:
     measured = {
         # CPU-time minima, as issue 17 measured (section 2 prints the wall medians too)
         "paper_fused_ms": paper.get("fused_cpu_min_ms"),
+        "paper_fused_fma_ms": paper.get("fused_fma_cpu_min_ms"),
         "python_extra_us_per_tick": paper.get("python_extra_cpu_us_per_tick"),
         "paper_speedup_vs_issue_baseline": paper.get("speedup_vs_issue_baseline"),
         "paper_ops_vs_lower_bound": paper.get("ops_vs_lower_bound"),
@@ -250,6 +255,11 @@ def main(argv: list[str] | None = None) -> int:
               "`.venv/bin/pip install -e \".[bench]\"`", file=sys.stderr)
         return 2
     cfg = Config(args.quick)
+    from msrm_sym.artifacts.build import FLAVOUR_ENV
+
+    if os.environ.pop(FLAVOUR_ENV, None) is not None:  # every row names its flavour
+        print(f"bench: ${FLAVOUR_ENV} ignored: the rows run the default flavour, and the "
+              "FMA rows say so", file=sys.stderr)
     start = time.perf_counter()
     info = machine_info()
     say(f"msrm_sym benchmarks ({'quick' if cfg.quick else 'full'}), "
@@ -310,6 +320,8 @@ def main(argv: list[str] | None = None) -> int:
     reasons = {f"{name}_speedup_vs_issue_baseline": results[name]["baseline_skipped"]
                for name in ("paper", "montecarlo")
                if "baseline_skipped" in results.get(name, {})}
+    if "fma_skipped" in results.get("paper", {}):  # a CPU without fused multiply-add
+        reasons["paper_fused_fma_ms"] = results["paper"]["fma_skipped"]
     results["targets"] = evaluate_targets(measured, {name for name, _ in sections}, reasons)
     missed = {t["target"] for t in results["targets"] if t["met"] is False}
     if missed:
@@ -318,6 +330,8 @@ def main(argv: list[str] | None = None) -> int:
     if "paper_fused_ms" in missed:
         results["paper"]["breakdown"] = paper_breakdown(cfg, results["paper"])
         results["paper"]["fused_profile"] = engine_profile("fused", 10.0)
+    if "paper_fused_fma_ms" in missed:
+        results["paper"]["fma_profile"] = fma_profile(results["paper"])
     if "python_extra_us_per_tick" in missed:
         results["paper"]["python_profile"] = engine_profile("python")
         results["paper"]["python_estimate"] = python_loop_estimate()

@@ -5,6 +5,11 @@ from __future__ import annotations
 import cProfile
 import io
 import pstats
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -23,10 +28,11 @@ from timing import Config, compare, say, table, us
 import msrm_sym as ms
 
 
-def paper_chunk_runner(chunk: str = "chunk", **overrides):
+def paper_chunk_runner(chunk: str = "chunk", flavour: str = "default", **overrides):
     """The fused engine's compiled chunk called directly (no result assembly): C time.
     ``chunk="chunk_shared"``: the tick for a plant equal to the model, ``"chunk_geometry"``:
-    for a plant with the model's geometry (what the paper's 10 % error runs; shared.py).
+    for a plant with the model's geometry (what the paper's 10 % error runs; shared.py);
+    ``flavour``: the libraries' build flavour (``"fma"``: fused multiply-add).
     Returns (run() -> final [q, qd], the tick's input values, scenario)."""
     from msrm_sym.simulation import run_inputs as engine
     from msrm_sym.simulation.library import CHUNK_TICKS, simulation_library
@@ -37,7 +43,8 @@ def paper_chunk_runner(chunk: str = "chunk", **overrides):
     nominal = ms.RobotParams(n_modules=sc.n_modules)
     nq = 2 * sc.n_modules
     model = ms.load(nominal)
-    lib = simulation_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form)
+    lib = simulation_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form,
+                             "torque", flavour)
     from msrm_sym.simulation.engines.fused import handle_of
 
     h = handle_of(lib, chunk)
@@ -157,12 +164,23 @@ def section_paper(cfg: Config, work: Path) -> dict:
         "plant = model: general chunk (C)": nominal_general,
         "plant = model: shared tick (C)": nominal_shared,
     }
+    # The FMA flavour (opt-in: simulate(flavour="fma"), fused multiply-add builds of the
+    # simulation libraries) beside the default, where this CPU has FMA.
+    fma_skipped = fma_missing()
+    if fma_skipped is None:
+        r_fma = simulate("paper", controller="absm", engine="fused", flavour="fma")
+        fma_chunk_run, _, _ = paper_chunk_runner("chunk_geometry", "fma")
+        fast_variants[FMA_ROW] = lambda: simulate("paper", controller="absm", engine="fused",
+                                                  flavour="fma")
+        fast_variants[FMA_C_ROW] = fma_chunk_run
     fast = compare(fast_variants, cfg.repeats, target_s=None)
     # Issue 17's own measure, on which the paper targets are judged: CPU-time minima over
     # interleaved rounds (time other jobs take from the shared cores is not counted).
     cpu_variants = {"fused simulate()": fast_variants["fused simulate()"],
                     "python simulate()": fast_variants["python simulate()"],
                     "fused chunks only (C)": chunk_run}
+    if fma_skipped is None:
+        cpu_variants.update({row: fast_variants[row] for row in (FMA_ROW, FMA_C_ROW)})
     baseline = baseline_runner()  # issue 17's starting code, or why it is not available
     if not isinstance(baseline, str):
         cpu_variants[BASELINE_ROW] = baseline[0]
@@ -173,6 +191,8 @@ def section_paper(cfg: Config, work: Path) -> dict:
     finals = {"python": r_python.final_state, "fused chunks only (C)": chunk_run(),
               "general chunk": general_run(), CASADI_C_FINAL: casadi_run(),
               "interpreter loop": interp_loop(), "interpreter mapaccum": interp_mapaccum()}
+    if fma_skipped is None:  # another rounding of the same operations: to 1e-9, not bits
+        finals.update({FMA_ROW: r_fma.final_state, FMA_C_ROW: fma_chunk_run()})
     ref = r_fused.final_state
     dev = {k: float(np.max(np.abs(v - ref))) for k, v in finals.items()}
     for k, d in dev.items():
@@ -200,6 +220,7 @@ def section_paper(cfg: Config, work: Path) -> dict:
         f"{cpu['python simulate()'].min * 1e3:.1f} ms, {extra_cpu:.2f} us per tick over "
         "fused. The wall-clock medians above also count what other jobs took from the "
         "shared cores.")
+    fma = fma_report(cpu, fast, dev, fma_skipped)
     side_by_side = baseline_report(cpu, r_fused.final_state, baseline, n_ticks)
     say(f"   Fused = {c_s * 1e3:.1f} ms "
         f"in the compiled chunks + {(fused_s - c_s) * 1e3:.1f} ms set-up and result "
@@ -246,7 +267,114 @@ def section_paper(cfg: Config, work: Path) -> dict:
             "geometry_tick_operations": ops_geometry,
             "shared_tick_final_deviation": shared_dev,
             "predicated_vs_casadi_c": predicated_x, "geometry_tick_guarded": n_guarded,
-            **side_by_side}
+            **fma, **side_by_side}
+
+
+FMA_ROW = "fused simulate(), FMA flavour"
+FMA_C_ROW = "fused chunks only (C), FMA flavour"
+
+
+def fma_missing() -> str | None:
+    """Why this machine has no FMA flavour (msrm_sym.artifacts.build.check_flavour), or None."""
+    from msrm_sym.artifacts.build import FlavourUnavailableError, check_flavour
+
+    try:
+        check_flavour("fma")
+    except FlavourUnavailableError as exc:
+        return str(exc)
+    return None
+
+
+def fma_report(cpu: dict, fast: dict, dev: dict, skipped: str | None) -> dict:
+    """Print the FMA flavour's paper run beside the default's (CPU-time minima of the same
+    interleaved rounds, wall medians); returns the results' entries (``fma_skipped``: why
+    there are none)."""
+    if skipped is not None:
+        say(f"   FMA flavour not run: {skipped}.")
+        return {"fma_skipped": skipped}
+    fma_cpu, fma_c = cpu[FMA_ROW].min, cpu[FMA_C_ROW].min
+    default_cpu, default_c = cpu["fused simulate()"].min, cpu["fused chunks only (C)"].min
+    worst = max(dev[FMA_ROW], dev[FMA_C_ROW])
+    say(f"   FMA flavour (simulate(flavour='fma'): -ffp-contract=fast -mfma builds of the "
+        f"simulation libraries), CPU-time minima: fused simulate() {fma_cpu * 1e3:.1f} ms "
+        f"(default {default_cpu * 1e3:.1f} ms, {fma_cpu / default_cpu:.2f}x), chunks' C "
+        f"{fma_c * 1e3:.1f} ms (default {default_c * 1e3:.1f} ms, {fma_c / default_c:.2f}x); "
+        f"wall medians {fast[FMA_ROW].median * 1e3:.1f} / "
+        f"{fast['fused simulate()'].median * 1e3:.1f} ms. Final state within {worst:.1e} of "
+        "the default flavour's (another rounding, not its bits).")
+    return {"fused_fma_cpu_min_ms": fma_cpu * 1e3, "c_chunks_fma_cpu_min_ms": fma_c * 1e3,
+            "fused_fma_ms": fast[FMA_ROW].median * 1e3,
+            "c_chunks_fma_ms": fast[FMA_C_ROW].median * 1e3,
+            "fma_vs_default_cpu": fma_cpu / default_cpu,
+            "fma_c_vs_default_c_cpu": fma_c / default_c, "fma_final_deviation": worst}
+
+
+def fma_profile(paper: dict, runs: int = 150) -> dict:
+    """Where the FMA flavour's paper run spends its CPU time: the C / Python split of section
+    2's rows, and perf's samples (``cpu-clock``) of ``runs`` warm simulate() calls in a child
+    by shared object and symbol, where perf is installed and allowed."""
+    total, c = paper["fused_fma_cpu_min_ms"], paper["c_chunks_fma_cpu_min_ms"]
+    n_ticks = paper["n_ticks"]
+    around = total - c
+    say(f"   FMA flavour, simulate() {total:.1f} ms of CPU = {c:.1f} ms in the chunks' C "
+        f"({c * 1e6 / n_ticks:.0f} ns per tick) + {around:.1f} ms around it (set-up, "
+        f"result assembly, divergence tests); 15 ms needs the C at "
+        f"{(15.0 - around) * 1e6 / n_ticks:.0f} ns per tick with that overhead.")
+    shares = perf_shares(
+        "import msrm_sym as ms\nms.simulate('paper', controller='absm', flavour='fma')",
+        f"for _ in range({runs}): ms.simulate('paper', controller='absm', flavour='fma')")
+    if isinstance(shares, str):
+        say(f"   perf profile not taken: {shares}.")
+        return {"c_ms": c, "around_ms": around, "perf_skipped": shares}
+    rows = [[f"{share:.1f} %", dso, symbol, share / 100 * total] for share, dso, symbol
+            in shares[:12]]
+    say(table(rows, ["CPU share", "object", "symbol", "ms per run"],
+              f"   where the FMA paper run's CPU time goes (perf record -e cpu-clock, {runs} "
+              "warm simulate() calls)"))
+    tick = sum(sh for sh, dso, _ in shares if dso.startswith("libmsrm"))
+    libm = sum(sh for sh, dso, _ in shares if dso.startswith("libm."))
+    say(f"   The chunk's own instructions {tick:.0f} %, libm (sin/cos, tanh) {libm:.0f} %, "
+        f"everything else (Python, numpy, the kernel) {100 - tick - libm:.0f} %: at "
+        f"{total:.1f} ms per run, {tick / 100 * total:.1f} + {libm / 100 * total:.1f} + "
+        f"{(100 - tick - libm) / 100 * total:.1f} ms.")
+    return {"c_ms": c, "around_ms": around, "tick_percent": tick, "libm_percent": libm,
+            "perf": [{"share_percent": sh, "object": dso, "symbol": sym}
+                     for sh, dso, sym in shares]}
+
+
+_PERF_LINE = re.compile(r"^\s*([\d.]+)%\s+(\S+)\s+\[.\]\s+(.+?)\s*$")
+
+
+def perf_shares(setup: str, loop: str) -> list[tuple[float, str, str]] | str:
+    """CPU-time shares (percent, shared object, symbol), largest first, of ``loop`` run in a
+    child process after ``setup``: ``perf record -e cpu-clock`` attaches once the child is
+    warm, so imports and first builds are not sampled. Returns why not as text where perf
+    is missing or not allowed."""
+    perf = shutil.which("perf")
+    if perf is None:
+        return "perf is not installed"
+    code = f"{setup}\nimport time\nprint('ready', flush=True)\ntime.sleep(1.0)\n{loop}\n"
+    with tempfile.TemporaryDirectory() as tmp:
+        data = str(Path(tmp) / "perf.data")
+        child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                                 text=True)
+        try:
+            if child.stdout.readline().strip() != "ready":
+                return "the profiled child failed before its loop"
+            record = subprocess.run([perf, "record", "-e", "cpu-clock", "-F", "2000", "-o",
+                                     data, "-p", str(child.pid)], capture_output=True,
+                                    text=True)
+        finally:
+            child.wait()
+        if record.returncode != 0 or not Path(data).is_file():
+            return f"perf record failed: {record.stderr.strip().splitlines()[-1:]}"
+        report = subprocess.run([perf, "report", "-i", data, "--stdio", "--no-children",
+                                 "--sort", "dso,symbol", "-q", "--percent-limit", "0.3"],
+                                capture_output=True, text=True)
+    # the symbol, without the empty columns perf pads the line with
+    shares = [(float(m[1]), m[2], re.split(r"\s{2,}", m[3])[0])
+              for m in map(_PERF_LINE.match, report.stdout.splitlines()) if m]
+    return sorted(shares, reverse=True) or f"perf report gave no samples: {report.stderr[-200:]}"
 
 
 BASELINE_ROW = "issue 17's baseline: its chunks (C)"

@@ -13,6 +13,7 @@ import concurrent.futures
 import functools
 import hashlib
 import os
+import platform
 import shutil
 import subprocess
 import sys
@@ -38,14 +39,122 @@ NATIVE_CFLAGS = ("-march=native",)
 PORTABLE_ENV = "MSRM_PORTABLE_BUILD"
 #: File name of the library inside its cache entry.
 LIBRARY_NAME = "libmsrm" + (".dylib" if sys.platform == "darwin" else ".so")
+#: The build flavours of the simulation libraries: ``"default"`` (the flags above, results
+#: bit-identical to CasADi's interpreter) and ``"fma"`` (fused multiply-add: the
+#: :data:`FMA_CFLAGS`, opt-in, docs/design.md §8 "The FMA flavour").
+FLAVOURS = ("default", "fma")
+#: Set to one of :data:`FLAVOURS` to choose the flavour of every simulation library a call
+#: does not name (``simulate(flavour=...)`` overrides it; the studies read it).
+FLAVOUR_ENV = "MSRM_FLAVOUR"
+#: The FMA flavour's flags in place of ``-ffp-contract=off`` on x86-64: contract every
+#: ``a * b + c`` GCC can, into the CPU's fused multiply-add.
+FMA_CFLAGS = ("-ffp-contract=fast", "-mfma")
 
-__all__ = ["CompilerNotFoundError", "HOST_CFLAGS", "NATIVE_CFLAGS", "PORTABLE_ENV",
-           "OPTIMISATION_LEVELS", "build_library", "cache_dir", "find_compiler", "host_cflags",
-           "library_key"]
+__all__ = ["CompilerNotFoundError", "FLAVOURS", "FLAVOUR_ENV", "FMA_CFLAGS",
+           "FlavourUnavailableError", "HOST_CFLAGS", "NATIVE_CFLAGS", "PORTABLE_ENV",
+           "OPTIMISATION_LEVELS", "build_library", "cache_dir", "check_flavour",
+           "find_compiler", "flavour_cflags", "host_cflags", "library_key"]
 
 
 class CompilerNotFoundError(RuntimeError):
     """No C compiler was found to build the generated code."""
+
+
+class FlavourUnavailableError(RuntimeError):
+    """The FMA flavour was asked for on a CPU without fused multiply-add."""
+
+
+def _cpu_flags() -> frozenset[str]:
+    """The ``flags`` of /proc/cpuinfo's first processor (artifacts/simulation.cpu_flags reads
+    the same for the lanes; empty where the file is not readable)."""
+    try:
+        lines = Path("/proc/cpuinfo").read_text().splitlines()
+    except OSError:
+        return frozenset()
+    for line in lines:
+        key, _, value = line.partition(":")
+        if key.strip() == "flags":
+            return frozenset(value.split())
+    return frozenset()
+
+
+@functools.lru_cache(maxsize=1)
+def _fma_flags() -> tuple[str, ...] | str:
+    """The FMA flavour's flags on this machine, or why it has none (the refusal's text)."""
+    machine = platform.machine().lower()
+    if machine in ("aarch64", "arm64"):
+        return ("-ffp-contract=fast",)  # fused multiply-add is part of the base ARMv8 FP
+    if machine in ("x86_64", "amd64"):
+        flags = _cpu_flags()
+        if "fma" in flags:
+            return FMA_CFLAGS
+        if not flags:
+            return "/proc/cpuinfo does not say whether this CPU has fused multiply-add"
+        return ("this CPU has no fused multiply-add (no 'fma' among the flags of "
+                "/proc/cpuinfo)")
+    return f"the FMA flavour is built for x86-64 with FMA or ARMv8 only, not {machine!r}"
+
+
+def check_flavour(flavour: str | None = None) -> str:
+    """The build flavour asked for, checked against this machine.
+
+    Parameters
+    ----------
+    flavour : {"default", "fma"} or None, optional
+        None (default): ``$MSRM_FLAVOUR``, else ``"default"``.
+
+    Returns
+    -------
+    str
+        One of :data:`FLAVOURS`.
+
+    Raises
+    ------
+    ValueError
+        For a name that is not one of :data:`FLAVOURS` (the argument's or the variable's).
+    FlavourUnavailableError
+        For ``"fma"`` on a CPU without fused multiply-add.
+    """
+    where = "flavour"
+    if flavour is None:
+        flavour, where = os.environ.get(FLAVOUR_ENV, "").strip() or "default", f"${FLAVOUR_ENV}"
+    if flavour not in FLAVOURS:
+        raise ValueError(f"{where} must be one of {list(FLAVOURS)}, got {flavour!r}")
+    if flavour == "fma" and isinstance(_fma_flags(), str):
+        raise FlavourUnavailableError(
+            f"{where} = 'fma': {_fma_flags()}; use the default flavour (unset "
+            f"${FLAVOUR_ENV} or pass flavour='default')")
+    return flavour
+
+
+def flavour_cflags(cflags: tuple[str, ...], flavour: str) -> tuple[str, ...]:
+    """The compiler flags ``cflags`` of a build in ``flavour``.
+
+    Parameters
+    ----------
+    cflags : tuple of str
+        Flags of a default build (:data:`HOST_CFLAGS`, :func:`host_cflags`).
+    flavour : {"default", "fma"}
+        The flavour (:func:`check_flavour`).
+
+    Returns
+    -------
+    tuple of str
+        ``cflags`` itself for ``"default"``; for ``"fma"`` the same with
+        ``-ffp-contract=off`` replaced by this machine's FMA flags (:data:`FMA_CFLAGS` on
+        x86-64).
+
+    Raises
+    ------
+    ValueError, FlavourUnavailableError
+        As :func:`check_flavour`.
+    """
+    if check_flavour(flavour) == "default":
+        return tuple(cflags)
+    out: list[str] = []
+    for flag in cflags:
+        out.extend(_fma_flags() if flag == "-ffp-contract=off" else (flag,))
+    return tuple(out)
 
 
 def find_compiler() -> str:
@@ -237,7 +346,8 @@ def _compile(generated: Path, out: Path, cflags: tuple[str, ...]) -> None:
 OPTIMISATION_LEVELS = ("-O1", "-O2", "-O3")
 
 
-def build_library(generated: str | Path | None = None, optimisation: str = "-O3") -> Path:
+def build_library(generated: str | Path | None = None, optimisation: str = "-O3",
+                  flavour: str = "default") -> Path:
     """The compiled host library of ``generated``, compiled first when needed.
 
     It is compiled when no trusted copy exists (shipped with the package or in the cache).
@@ -249,6 +359,10 @@ def build_library(generated: str | Path | None = None, optimisation: str = "-O3"
     optimisation : {"-O3", "-O2", "-O1"}, optional
         The optimisation level (default -O3, the hot tick's); a lower one compiles large
         functions called from Python several times faster (artifacts/compiled_functions.py).
+    flavour : {"default", "fma"}, optional
+        The build flavour (:data:`FLAVOURS`; default ``"default"``); ``"fma"`` is for the
+        simulation entries only, never the committed C, and is always built here (a wheel
+        ships the default flavour).
 
     Returns
     -------
@@ -263,16 +377,28 @@ def build_library(generated: str | Path | None = None, optimisation: str = "-O3"
         When the library has to be compiled and ``host/`` holds no C source.
     RuntimeError
         When compiling fails.
+    ValueError
+        For another optimisation level or flavour, or ``"fma"`` for the committed C.
+    FlavourUnavailableError
+        For ``"fma"`` on a CPU without fused multiply-add.
     """
     if optimisation not in OPTIMISATION_LEVELS:
         raise ValueError(f"optimisation must be one of {list(OPTIMISATION_LEVELS)}, got "
                          f"{optimisation!r}")
+    if flavour is None:  # a flavour is named where it is chosen (library.py), never read here
+        raise ValueError(f"flavour must be one of {list(FLAVOURS)}, got None")
+    flavour = check_flavour(flavour)
+    committed = generated_dir().resolve()
     generated = generated_dir() if generated is None else Path(generated)
+    if flavour != "default" and generated.resolve().is_relative_to(committed):
+        raise ValueError(f"flavour {flavour!r} is for the simulation libraries only; the "
+                         f"committed C ({committed}) is built in the default flavour")
     # The portable library a wheel ships is used as it is; a build here uses host_cflags().
     shipped = prebuilt_dir()
     cflags = HOST_CFLAGS
-    if shipped is None or not (shipped / f"lib-{library_key(generated)}").is_dir():
-        cflags = host_cflags()
+    if (flavour != "default" or shipped is None
+            or not (shipped / f"lib-{library_key(generated)}").is_dir()):
+        cflags = flavour_cflags(host_cflags(), flavour)
     if optimisation != "-O3":
         cflags = tuple(optimisation if f == "-O3" else f for f in cflags)
     entry = cached_entry(f"lib-{library_key(generated, cflags)}",

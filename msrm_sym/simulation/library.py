@@ -4,6 +4,10 @@ The C is an artifact (artifacts/simulation.py: ``sim-``, ``simshared-`` and ``si
 entries, generated on first use and compiled like the model library); this module loads an
 entry's library and gives handles of its functions. A wheel ships the entries the paper
 scenario needs (:data:`SHIPPED_OPTIONS`), built when the wheel is built.
+
+Every library is built in a flavour (``flavour=``, artifacts/build.py :data:`FLAVOURS`):
+``"default"``, or ``"fma"`` (fused multiply-add, opt-in, a library of its own in the cache);
+a call that names none takes ``$MSRM_FLAVOUR``, else ``"default"``.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ import json
 
 import numpy as np
 
-from ..artifacts.build import build_library
+from ..artifacts.build import build_library, check_flavour
 from ..artifacts.simulation import (
     BATCH_LANES,
     CHUNK_TICKS,
@@ -30,7 +34,7 @@ from ..symbolic.spec import Port
 
 __all__ = ["BATCH_LANES", "CHUNK_TICKS", "SHARES", "SHIPPED_OPTIONS", "SHIPPED_TENDON_OPTIONS",
            "BatchedRollout", "SharedChunkLibrary", "SimulationLibrary", "batched_rollout",
-           "shared_library", "simulation_library"]
+           "check_flavour", "shared_library", "simulation_library"]
 
 #: (RK4 substeps, impedance form) of the simulation libraries a wheel ships for the committed
 #: structure: what ``simulate("paper")`` and ``msrm-sym reproduce`` use.
@@ -68,16 +72,23 @@ class SimulationLibrary:
     actuation : str, optional
         What drives the plant: ``"torque"`` (default) or ``"tendons"``
         (``msrm_sym.layout.ACTUATIONS``).
+    flavour : {"default", "fma"}, optional
+        The build flavour (default ``"default"``; :func:`check_flavour`).
+
+    Raises
+    ------
+    ValueError, FlavourUnavailableError
+        For another flavour, or ``"fma"`` on a CPU without fused multiply-add.
     """
 
     def __init__(self, structure: Structure, substeps: int, impedance_form: str,
-                 actuation: str = "torque"):
+                 actuation: str = "torque", flavour: str = "default"):
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
-        self.actuation = actuation
+        self.actuation, self.flavour = actuation, check_flavour(flavour)
         directory = simulation_entry(structure, substeps, impedance_form, actuation)
         manifest = json.loads((directory / "manifest.json").read_text())
         self.specs = {name: _spec(name, entry) for name, entry in manifest["functions"].items()}
-        self._lib = ctypes.CDLL(str(build_library(directory)))
+        self._lib = ctypes.CDLL(str(build_library(directory, flavour=self.flavour)))
 
     def handle(self, name: str) -> FunctionHandle:
         """A new handle (own buffers) of function ``name``.
@@ -95,8 +106,12 @@ class SimulationLibrary:
 
 
 @functools.lru_cache(maxsize=8)
+def _simulation_library(structure, substeps, impedance_form, actuation, flavour):
+    return SimulationLibrary(structure, substeps, impedance_form, actuation, flavour)
+
+
 def simulation_library(structure: Structure, substeps: int, impedance_form: str,
-                       actuation: str = "torque"):
+                       actuation: str = "torque", flavour: str | None = None):
     """The (cached) compiled simulation library for these options.
 
     Parameters
@@ -109,12 +124,23 @@ def simulation_library(structure: Structure, substeps: int, impedance_form: str,
         ``"configuration"`` or ``"task"``.
     actuation : str, optional
         ``"torque"`` (default) or ``"tendons"`` (``msrm_sym.layout.ACTUATIONS``).
+    flavour : {"default", "fma"} or None, optional
+        The build flavour; None (default): ``$MSRM_FLAVOUR``, else ``"default"``.
 
     Returns
     -------
     SimulationLibrary
+
+    Raises
+    ------
+    ValueError, FlavourUnavailableError
+        As :func:`check_flavour`.
     """
-    return SimulationLibrary(structure, substeps, impedance_form, actuation)
+    return _simulation_library(structure, substeps, impedance_form, actuation,
+                               check_flavour(flavour))
+
+
+simulation_library.cache_clear = _simulation_library.cache_clear  # type: ignore[attr-defined]
 
 
 
@@ -134,20 +160,26 @@ class SharedChunkLibrary:
     share : {"model", "geometry"}, optional
         What the plant shares with the model (:data:`SHARES`): everything (``chunk_shared``,
         default) or the geometry (``chunk_geometry``).
+    flavour : {"default", "fma"}, optional
+        The build flavour (default ``"default"``; :func:`check_flavour`).
 
     Raises
     ------
     ValueError
-        For another ``share``.
+        For another ``share`` or flavour.
+    FlavourUnavailableError
+        For ``"fma"`` on a CPU without fused multiply-add.
     """
 
-    def __init__(self, structure, substeps: int, impedance_form: str, share: str = "model"):
+    def __init__(self, structure, substeps: int, impedance_form: str, share: str = "model",
+                 flavour: str = "default"):
+        self.flavour = check_flavour(flavour)
         directory = shared_entry(structure, substeps, impedance_form, share)
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
         self.share, self.name = share, SHARES[share]
         manifest = json.loads((directory / "manifest.json").read_text())
         self.spec = _spec(self.name, manifest["functions"][self.name])
-        self._lib = ctypes.CDLL(str(build_library(directory)))
+        self._lib = ctypes.CDLL(str(build_library(directory, flavour=self.flavour)))
 
     def handle(self) -> PredicatedChunkHandle:
         """A new handle (own buffers) of the chunk, ``chunk_shared`` or ``chunk_geometry``.
@@ -160,8 +192,12 @@ class SharedChunkLibrary:
 
 
 @functools.lru_cache(maxsize=8)
-def shared_library(structure, substeps: int, impedance_form: str,
-                   share: str = "model") -> SharedChunkLibrary:
+def _shared_library(structure, substeps, impedance_form, share, flavour):
+    return SharedChunkLibrary(structure, substeps, impedance_form, share, flavour)
+
+
+def shared_library(structure, substeps: int, impedance_form: str, share: str = "model",
+                   flavour: str | None = None) -> SharedChunkLibrary:
     """The (cached) compiled shared chunk for these options.
 
     Parameters
@@ -174,12 +210,22 @@ def shared_library(structure, substeps: int, impedance_form: str,
         ``"configuration"`` or ``"task"``.
     share : {"model", "geometry"}, optional
         What the plant shares with the model (:data:`SHARES`; default ``"model"``).
+    flavour : {"default", "fma"} or None, optional
+        The build flavour; None (default): ``$MSRM_FLAVOUR``, else ``"default"``.
 
     Returns
     -------
     SharedChunkLibrary
+
+    Raises
+    ------
+    ValueError, FlavourUnavailableError
+        For another ``share``; as :func:`check_flavour`.
     """
-    return SharedChunkLibrary(structure, substeps, impedance_form, share)
+    return _shared_library(structure, substeps, impedance_form, share, check_flavour(flavour))
+
+
+shared_library.cache_clear = _shared_library.cache_clear  # type: ignore[attr-defined]
 
 
 class BatchedRollout:
@@ -205,15 +251,20 @@ class BatchedRollout:
     share : {None, "geometry"}, optional
         None (default): the general tick; ``"geometry"``: the tick for plants with the
         model's geometry.
+    flavour : {"default", "fma"}, optional
+        The build flavour (default ``"default"``; :func:`check_flavour`).
 
     Raises
     ------
     ValueError
-        For another ``share``.
+        For another ``share`` or flavour.
+    FlavourUnavailableError
+        For ``"fma"`` on a CPU without fused multiply-add.
     """
 
     def __init__(self, structure: Structure, substeps: int, impedance_form: str,
-                 lanes: int = BATCH_LANES, share: str | None = None):
+                 lanes: int = BATCH_LANES, share: str | None = None, flavour: str = "default"):
+        self.flavour = check_flavour(flavour)
         directory = batched_entry(structure, substeps, impedance_form, lanes, share)
         self.structure, self.substeps, self.impedance_form = structure, substeps, impedance_form
         self.lanes, self.share = int(lanes), share
@@ -221,7 +272,7 @@ class BatchedRollout:
         self.input_names = [e["name"] for e in manifest["inputs"]]
         self.input_sizes = [e["size"] for e in manifest["inputs"]]
         self.state_size, self.record_size = manifest["state_size"], manifest["record_size"]
-        lib = ctypes.CDLL(str(build_library(directory)))
+        lib = ctypes.CDLL(str(build_library(directory, flavour=self.flavour)))
         self._run = lib.msrm_simb_run
         self._run.argtypes = [ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
         self._run.restype = ctypes.c_int
@@ -398,8 +449,13 @@ class BatchedRollout:
 
 
 @functools.lru_cache(maxsize=8)
+def _batched_rollout(structure, substeps, impedance_form, lanes, share, flavour):
+    return BatchedRollout(structure, substeps, impedance_form, lanes, share, flavour)
+
+
 def batched_rollout(structure: Structure, substeps: int, impedance_form: str,
-                    lanes: int = BATCH_LANES, share: str | None = None) -> BatchedRollout:
+                    lanes: int = BATCH_LANES, share: str | None = None,
+                    flavour: str | None = None) -> BatchedRollout:
     """The (cached) compiled batched rollout for these options.
 
     Parameters
@@ -414,9 +470,20 @@ def batched_rollout(structure: Structure, substeps: int, impedance_form: str,
         Plants per vector (a power of two; default :data:`BATCH_LANES`).
     share : {None, "geometry"}, optional
         ``"geometry"``: the tick for plants with the model's geometry (engines/plan.py).
+    flavour : {"default", "fma"} or None, optional
+        The build flavour; None (default): ``$MSRM_FLAVOUR``, else ``"default"``.
 
     Returns
     -------
     BatchedRollout
+
+    Raises
+    ------
+    ValueError, FlavourUnavailableError
+        For another ``share``; as :func:`check_flavour`.
     """
-    return BatchedRollout(structure, substeps, impedance_form, lanes, share)
+    return _batched_rollout(structure, substeps, impedance_form, int(lanes), share,
+                            check_flavour(flavour))
+
+
+batched_rollout.cache_clear = _batched_rollout.cache_clear  # type: ignore[attr-defined]

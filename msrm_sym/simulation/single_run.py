@@ -19,7 +19,7 @@ from ..symbolic.model_functions import Structure
 from . import engines
 from .divergence import SimulationDiverged
 from .engines.plan import check_engine, plan_run
-from .library import simulation_library
+from .library import check_flavour, simulation_library
 from .result import SimulationResult
 from .run_inputs import (
     controller_vectors,
@@ -75,6 +75,7 @@ def simulate(
     plant_params: np.ndarray | None = None,
     gains: Gains | None = None,
     controller_step: StepFunction | None = None,
+    flavour: str | None = None,
     **overrides,
 ) -> SimulationResult:
     """Run one closed loop and return its time series and metrics.
@@ -113,6 +114,11 @@ def simulate(
         ``actuation = "tendons"`` the plant takes the log's ``tension`` and ``pressure``
         entries. With a scenario trajectory it is also given ``trajectory=`` (the
         step's run-time vector) and must take that keyword.
+    flavour : {"default", "fma"}, optional
+        How the simulation libraries are compiled (``msrm_sym.artifacts.build.FLAVOURS``):
+        ``"default"`` (bit-identical to CasADi's interpreter) or ``"fma"`` (fused
+        multiply-add, fused engine only; docs/design.md §8); None (default):
+        ``$MSRM_FLAVOUR``, else ``"default"``.
     **overrides : dict
         Any other scenario key (``duration=2.0``); an unknown key raises ValueError.
 
@@ -126,6 +132,10 @@ def simulate(
     SimulationDiverged
         Instead of returning non-finite or runaway values (simulation/divergence.py): at
         any tick and after the last period.
+    ValueError
+        For an unknown scenario key, engine or flavour, or a flavour the engine cannot run.
+    FlavourUnavailableError
+        For ``flavour="fma"`` on a CPU without fused multiply-add.
 
     Examples
     --------
@@ -147,7 +157,8 @@ def simulate(
     if gains is not None:  # into the scenario, so that the saved run re-runs as it ran
         sc = sc.replace(gains=resolve_gains(sc, gains))
     nominal = sc.robot
-    check_engine(engine, sc, controller_step)  # before anything is built
+    flavour = check_flavour(flavour)
+    check_engine(engine, sc, controller_step, flavour)  # before anything is built
     if controller_step is not None and sc.trajectory is not None:
         check_takes_trajectory(controller_step)
     structure = Structure.of(nominal, sc.parametrisation)
@@ -156,7 +167,8 @@ def simulate(
     vectors = controller_vectors(sc, gains)  # checked before anything is built
     model = load(nominal, parametrisation=sc.parametrisation)
     model.prefetch("initial_state")  # another structure compiles it beside the library
-    lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form, sc.actuation)
+    lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form, sc.actuation,
+                             flavour)
     x0, st0, inputs = run_inputs(sc, nominal, model, p_true, gains, vectors)
     plan = plan_run(engine, lib, sc, inputs, model=model, step=controller_step)
     records, final = engines.run(plan, x0, st0, inputs)

@@ -38,7 +38,7 @@ from ...simulation.engines.plan import (
     plan_batch,
     plan_run,
 )
-from ...simulation.library import BATCH_LANES, simulation_library
+from ...simulation.library import BATCH_LANES, check_flavour, simulation_library
 from ...simulation.run_inputs import UNCERTAIN_PARAMETERS, plant_parameters, run_inputs
 from ...simulation.scenario_io import canonical_key
 from ...symbolic.model_functions import Structure
@@ -186,8 +186,10 @@ _BUILD_LOCK = threading.Lock()
 
 def _key(sc) -> tuple:
     """What selects a compiled simulation: the scenario's own robot (the nominal model, its
-    [robot] table, as in simulate()), its chart, RK4 substeps, impedance form and actuation."""
-    return (sc.robot, sc.parametrisation, sc.rk4_substeps, sc.impedance_form, sc.actuation)
+    [robot] table, as in simulate()), its chart, RK4 substeps, impedance form and actuation,
+    and the build flavour ($MSRM_FLAVOUR)."""
+    return (sc.robot, sc.parametrisation, sc.rk4_substeps, sc.impedance_form, sc.actuation,
+            check_flavour())
 
 
 def _state(sc) -> dict:
@@ -200,7 +202,7 @@ def _state(sc) -> dict:
         nominal = sc.robot
         with _BUILD_LOCK:  # one build per process, not one per thread
             lib = simulation_library(Structure.of(nominal, sc.parametrisation),
-                                     sc.rk4_substeps, sc.impedance_form, sc.actuation)
+                                     sc.rk4_substeps, sc.impedance_form, sc.actuation, key[-1])
             model = load(nominal, parametrisation=sc.parametrisation)
         cache[key] = dict(nominal=nominal, model=model, lib=lib)
     return cache[key]

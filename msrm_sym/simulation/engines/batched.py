@@ -76,7 +76,7 @@ def rollout_of(library, chunk: Chunk, lanes: int):
     share = "geometry" if Chunk(chunk) is Chunk.GEOMETRY else None
     with _BUILD_LOCK:
         return batched_rollout(library.structure, library.substeps, library.impedance_form,
-                               lanes, share)
+                               lanes, share, library.flavour)
 
 
 def run(plan: Plan, x0: np.ndarray, state0: np.ndarray,

@@ -46,7 +46,7 @@ def handle_of(library, chunk: Chunk):
     if chunk is Chunk.GENERAL:
         return library.handle(chunk.value)
     return shared_library(library.structure, library.substeps, library.impedance_form,
-                          _SHARE_OF[chunk.value]).handle()
+                          _SHARE_OF[chunk.value], library.flavour).handle()
 
 
 def chunk_handle(library, chunk: Chunk):

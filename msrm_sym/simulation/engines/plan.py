@@ -168,7 +168,8 @@ def chunk_for(library, inputs: dict) -> Chunk:
     return Chunk.GENERAL
 
 
-def check_engine(engine: str, scenario, step: Callable | None = None) -> Engine:
+def check_engine(engine: str, scenario, step: Callable | None = None,
+                 flavour: str = "default") -> Engine:
     """The single-run engine asked for, checked against what the run needs.
 
     Parameters
@@ -179,6 +180,10 @@ def check_engine(engine: str, scenario, step: Callable | None = None) -> Engine:
         The run: a profile outside the parametric family needs the Python loop.
     step : callable, optional
         A user's controller step, which only the Python loop runs.
+    flavour : {"default", "fma"}, optional
+        The simulation library's build flavour (library.check_flavour): ``"fma"`` builds
+        the fused engine's chunks, not the model library whose controller step the Python
+        loop calls, so it needs the fused engine.
 
     Returns
     -------
@@ -187,11 +192,15 @@ def check_engine(engine: str, scenario, step: Callable | None = None) -> Engine:
     Raises
     ------
     ValueError
-        For another engine name, or an engine that cannot run this step or profile.
+        For another engine name, or an engine that cannot run this step, profile or flavour.
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {list(ENGINES)}, got {engine!r}")
     chosen = Engine(engine)
+    if flavour != "default" and chosen is Engine.PYTHON:
+        raise ValueError(f"flavour {flavour!r} needs engine='fused': the Python loop calls the "
+                         "model library's controller step, which is built in the default "
+                         "flavour only (unset $MSRM_FLAVOUR or pass flavour='default')")
     if step is not None and chosen is not Engine.PYTHON:
         raise ValueError("controller_step needs engine='python'")
     if scenario.profile_vector is None and chosen is not Engine.PYTHON:
@@ -227,9 +236,9 @@ def plan_run(engine: str, library, scenario, inputs: dict, *, model=None,
     Raises
     ------
     ValueError
-        As :func:`check_engine`.
+        As :func:`check_engine` (with the library's flavour).
     """
-    chosen = check_engine(engine, scenario, step)
+    chosen = check_engine(engine, scenario, step, library.flavour)
     chunk = chunk_for(library, inputs) if chosen is Engine.FUSED else Chunk.GENERAL
     return Plan(chosen, chunk, library, (scenario,), model=model, step=step)
 

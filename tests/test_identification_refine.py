@@ -117,11 +117,14 @@ def test_bad_arguments_are_refused_by_name(log, keys, message):
         ms.identify(log, robot=ms.RobotParams(), **keys)
 
 
-def test_a_tendon_driven_run_is_refused():
-    """Its generalized force changes within a period: a held-force replay would be wrong."""
-    run = ms.simulate("excite", duration=0.1, actuation="tendons")
-    with pytest.raises(ValueError, match="tendons"):
-        ms.identify(run, method="output_error")
+def test_a_tendon_driven_run_is_refined_with_its_tensions_replayed():
+    """Its generalized force changes within a period (the tensions' map depends on q): the
+    replay holds the tensions and pressures and takes their force at every RK4 stage, so the
+    noise-free run gives every parameter within 1e-6."""
+    run = ms.simulate("excite", duration=0.4, actuation="tendons",
+                      plant_params=TRUE.to_vector())
+    result = ms.identify(run, method="output_error", shooting_interval=0.2)
+    np.testing.assert_allclose(result.estimate, _truth(result.names), rtol=1e-6)
 
 
 def test_the_solver_refuses_intervals_shorter_than_two_samples():

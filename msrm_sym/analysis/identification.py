@@ -7,6 +7,13 @@ output error (``method="output_error"``, analysis/identification_refine.py).
 configuration q and the generalized force that drove it (the actuation tau_c plus any known
 external load tau_e). The geometry (module lengths, tendon radii) and gravity are known.
 
+* **A lab's log** (analysis/identification_data.py): cable lengths instead of q are converted
+  by the inverse kinematics; cable tensions and chamber pressures instead of the generalized
+  force act through the actuation map, held over each sample period and taken at each
+  equation's q (the least squares) or at every RK4 stage (the output error), as the plant
+  of a tendon-driven run applies them. A tendon-driven run is identified from its logged
+  tensions and pressures (the force its plant felt, not the demanded tau_c).
+
 * **Derivatives.** With the velocity logged (a ``SimulationResult``, or ``qd`` in the data)
   each equation is taken at the middle of a sample interval, where a zero-order-hold force
   acts: q and qd the interval's means, qdd = (qd_(k+1) - qd_k) / dt, tau the held value (exact
@@ -39,22 +46,30 @@ identical modules (``per_module=True`` fits each module's own).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from typing import NamedTuple
 
 import casadi as ca
 import numpy as np
 
 from .. import layout
+from ..control.closed_loop import FORCE_VECTOR_SIZE
 from ..params import DYNAMIC_PARAMETERS, RobotParams, dynamic_indices
 from ..simulation.result import SimulationResult
 from ..simulation.run_inputs import force_vector
 from ..symbolic.model_functions import Structure
 from ..symbolic.regressor import regressor_function
-from .identification_refine import fit_output_error
+from .identification_data import (
+    actuator_vector,
+    configuration_from_cable_lengths,
+    generalized_force,
+)
+from .identification_refine import fit_output_error, step_function
 
-__all__ = ["Identification", "identify"]
+__all__ = ["Identification", "Motion", "identify"]
 
 #: A parameter contributing less than this share of the data's force is not excited by it.
 CONTRIBUTION_TOL = 1e-6
@@ -68,6 +83,25 @@ MIN_SAMPLES = 20
 METHODS = ("least_squares", "output_error")
 #: Longest RK4 step [s] the output error takes for a log without its own substeps.
 MAX_RK4_STEP = 1e-3
+
+
+class Motion(NamedTuple):
+    """Measured against re-simulated motion (:attr:`Identification.motion`).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times, (M,) [s].
+    measured, simulated : numpy.ndarray
+        q measured and re-simulated at them, (M, 2n) [1/m | rad].
+    description : str
+        How it was re-simulated (a figure's caption).
+    """
+
+    t: np.ndarray
+    measured: np.ndarray
+    simulated: np.ndarray
+    description: str
 
 
 @dataclasses.dataclass(frozen=True)
@@ -104,6 +138,10 @@ class Identification:
         Output error: IPOPT iterations (0 for least squares).
     start : Identification or None
         Output error: the least-squares identification it started from.
+    chart : str
+        The chart of the q it was fitted in (``"kappa_phi"`` or ``"curvature_vector"``).
+    replay : callable or None
+        ``replay() -> Motion``, what :attr:`motion` evaluates.
     """
 
     names: tuple[str, ...]
@@ -119,6 +157,35 @@ class Identification:
     noise: np.ndarray | None = None
     iterations: int = 0
     start: Identification | None = None
+    chart: str = "kappa_phi"
+    replay: Callable[[], tuple] | None = dataclasses.field(default=None, repr=False,
+                                                           compare=False)
+
+    @functools.cached_property
+    def motion(self) -> Motion:
+        """Measured against re-simulated motion, evaluated on first access.
+
+        The plant with the fitted parameters, driven by the logged drive held over each
+        sample (the simulator's RK4): output error, the fit's own trajectory (from its
+        fitted initial state, over the samples it used); least squares, restarted from the
+        measured state (the logged qd, or the filter's) every ``shooting_interval`` (an
+        open-loop replay of a whole closed-loop log would show how fast small parameter
+        errors grow, not how well the model predicts), from the first sample whose state is
+        known (without qd, the filter's first that is no extrapolation).
+
+        Returns
+        -------
+        Motion
+
+        Raises
+        ------
+        ValueError
+            For a result built without a replay.
+        """
+        if self.replay is None:
+            raise ValueError("this Identification has no replay (it was not made by "
+                             "ms.identify)")
+        return self.replay()
 
     def interval(self, name: str) -> tuple[float, float]:
         """The 95 % interval of parameter ``name``.
@@ -154,42 +221,125 @@ class Identification:
         return "\n".join(lines)
 
 
-def _series(data, robot, chart):
-    """(t, q, qd or None, tau, robot, chart, held) from a SimulationResult or a mapping;
+@dataclasses.dataclass(frozen=True)
+class _Drive:
+    """What drove the plant from each sample to the next: the generalized force ``tau``
+    (N, 2n), or the cable tensions and chamber pressures (N, 3n) with the actuator vector,
+    plus a known load ``tau_e`` (N, 2n) that acts with them (a tendon-driven run's tip
+    force; None: none)."""
+
+    tau: np.ndarray | None = None
+    tension: np.ndarray | None = None
+    pressure: np.ndarray | None = None
+    actuators: np.ndarray | None = None
+    tau_e: np.ndarray | None = None
+
+    @property
+    def actuation(self) -> str:
+        return "torque" if self.tau is not None else "tendons"
+
+    def force(self, robot: RobotParams, chart: str, q: np.ndarray,
+              rows: np.ndarray) -> np.ndarray:
+        """The generalized force at the configurations ``q`` (m, 2n) of the equations
+        taken over the periods (or at the samples) ``rows``."""
+        if self.tau is not None:
+            return self.tau[rows]
+        tau = generalized_force(q, self.tension[rows], self.pressure[rows], robot=robot,
+                                chart=chart, actuators=self.actuators)
+        return tau if self.tau_e is None else tau + self.tau_e[rows]
+
+    def command(self) -> np.ndarray:
+        """The held drive the output error replays (identification_refine.drive_size)."""
+        if self.tau is not None:
+            return self.tau
+        lay = layout.actuators()
+        geometry = self.actuators[[lay.index("chamber_arm"), lay.index("chamber_area")]]
+        return np.hstack([self.tension, self.pressure,
+                          np.broadcast_to(geometry, (self.tension.shape[0], 2))])
+
+
+def _one_of(data: Mapping, names: tuple[str, str], what: str) -> str:
+    present = [k for k in names if k in data]
+    if not present:
+        raise ValueError(f"data lacks {names[0]} or {names[1]} ({what}); its keys: "
+                         f"{sorted(data)}")
+    if len(present) > 1:
+        raise ValueError(f"data holds both {names[0]} and {names[1]}: give one ({what})")
+    return present[0]
+
+
+def _series(data, robot, chart, actuators):
+    """(t, q, qd or None, drive, robot, chart, held) from a SimulationResult or a mapping;
     ``held`` (N - 1,) marks the intervals over which the known force is constant (None: all):
     across a pulse edge the plant felt part of each side."""
     if isinstance(data, SimulationResult):
         sc = data.scenario
         held = (np.diff(data.force, axis=0) == 0).all(axis=1)
-        return (data.t, data.q, data.qd, data.tau_c + data.tau_e,
-                sc.robot if robot is None else robot,
-                sc.parametrisation if chart is None else chart, held)
+        robot = sc.robot if robot is None else robot
+        chart = sc.parametrisation if chart is None else chart
+        if sc.actuation == "tendons":  # the plant felt the tensions' force at its own q
+            if data.tension is None or data.pressure is None:
+                raise ValueError("this tendon-driven run has no tension and pressure log: "
+                                 "the force its plant felt cannot be formed")
+            drive = _Drive(tension=data.tension, pressure=data.pressure,
+                           actuators=actuator_vector(sc.actuators if actuators is None
+                                                     else actuators), tau_e=data.tau_e)
+        else:
+            drive = _Drive(tau=data.tau_c + data.tau_e)
+        return data.t, data.q, data.qd, drive, robot, chart, held
     if not isinstance(data, Mapping):
-        raise ValueError("data must be a SimulationResult or a mapping with t, q, tau (and "
-                         f"optionally qd), got {type(data).__name__}")
-    missing = [k for k in ("t", "q", "tau") if k not in data]
-    if missing:
-        raise ValueError(f"data lacks {missing}: it needs t (N,), q (N, 2n), tau (N, 2n) "
-                         "and optionally qd (N, 2n)")
+        raise ValueError("data must be a SimulationResult or a mapping with t, q (or "
+                         "cables), tau (or tension and optionally pressure) and optionally "
+                         f"qd, got {type(data).__name__}")
+    if "t" not in data:
+        raise ValueError("data lacks ['t']: it needs t (N,), q (N, 2n) or cables (N, 3n), "
+                         "tau (N, 2n) or tension (N, 3n), and optionally qd (N, 2n) and "
+                         "pressure (N, 3n)")
+    position = _one_of(data, ("q", "cables"), "configuration or cable lengths")
+    actuation = _one_of(data, ("tau", "tension"), "generalized force or cable tensions")
+    if "pressure" in data and actuation == "tau":
+        raise ValueError("data holds pressure with tau: chamber pressures go with tension, "
+                         "tau is the whole generalized force")
     if robot is None:
         raise ValueError("robot= is needed with logged arrays: the geometry (lengths, tendon "
                          "radii) and gravity are known, not fitted")
-    return (data["t"], data["q"], data.get("qd"), data["tau"], robot,
-            "kappa_phi" if chart is None else chart, None)
+    if not isinstance(robot, RobotParams):
+        raise ValueError(f"robot must be a msrm_sym.RobotParams, got {type(robot).__name__}")
+    chart = "kappa_phi" if chart is None else chart
+    q = (data["q"] if position == "q" else
+         configuration_from_cable_lengths(data["cables"], robot, chart))
+    if actuation == "tau":
+        drive = _Drive(tau=data["tau"])
+    else:
+        tension = np.asarray(data["tension"], dtype=float)
+        pressure = (np.zeros_like(tension) if data.get("pressure") is None
+                    else np.asarray(data["pressure"], dtype=float))
+        if tension.ndim == 3:  # (N, n, 3) as cables may be
+            tension = tension.reshape(tension.shape[0], -1)
+        if pressure.ndim == 3:
+            pressure = pressure.reshape(pressure.shape[0], -1)
+        drive = _Drive(tension=tension, pressure=pressure,
+                       actuators=actuator_vector(actuators))
+    return data["t"], q, data.get("qd"), drive, robot, chart, None
 
 
-def _checked(t, q, qd, tau, n: int):
+def _checked(t, q, qd, drive: _Drive, n: int):
     t = np.asarray(t, dtype=float)
-    arrays = {"q": q, "tau": tau} | ({} if qd is None else {"qd": qd})
+    widths = {"q": 2 * n, "qd": 2 * n, "tau": 2 * n, "tension": 3 * n, "pressure": 3 * n}
+    given = {"q": q, "qd": qd, "tau": drive.tau, "tension": drive.tension,
+             "pressure": drive.pressure}
     out = {}
     if t.ndim != 1 or t.size < MIN_SAMPLES:
         raise ValueError(f"t must be a 1-D series of at least {MIN_SAMPLES} samples, got "
                          f"shape {t.shape}")
-    for name, value in arrays.items():
+    for name, value in given.items():
+        if value is None:
+            continue
         a = np.asarray(value, dtype=float)
-        if a.shape != (t.size, 2 * n):
-            raise ValueError(f"{name} must have shape ({t.size}, {2 * n}) (one row per "
-                             f"sample, 2n = {2 * n} columns), got {a.shape}")
+        if a.shape != (t.size, widths[name]):
+            what = "2n" if widths[name] == 2 * n else "3n"
+            raise ValueError(f"{name} must have shape ({t.size}, {widths[name]}) (one row per "
+                             f"sample, {what} = {widths[name]} columns), got {a.shape}")
         out[name] = a
     for name, a in (("t", t), *out.items()):
         if not np.isfinite(a).all():
@@ -203,16 +353,21 @@ def _checked(t, q, qd, tau, n: int):
     if np.ptp(dt) > 1e-6 * dt.mean():
         raise ValueError(f"t must be evenly sampled (steps from {dt.min():.6g} to "
                          f"{dt.max():.6g} s); resample the log first")
-    return t, out["q"], out.get("qd"), out["tau"], float(dt.mean())
+    drive = dataclasses.replace(drive, **{k: out[k] for k in ("tau", "tension", "pressure")
+                                          if k in out})
+    return t, out["q"], out.get("qd"), drive, float(dt.mean())
 
 
-def _equations(t, q, qd, tau, dt: float, window: int, held):
-    """(q, qd, qdd, tau) at the points where the equations are taken (module doc), without
-    the intervals where ``held`` is False."""
+def _equations(t, q, qd, dt: float, window: int, held):
+    """(q, qd, qdd, rows) at the points where the equations are taken (module doc), without
+    the intervals where ``held`` is False; ``rows`` are the samples whose held drive acts
+    there."""
     if qd is not None:
-        keep = slice(None) if held is None else held
-        return ((q[1:] + q[:-1])[keep] / 2, (qd[1:] + qd[:-1])[keep] / 2,
-                np.diff(qd, axis=0)[keep] / dt, tau[:-1][keep])
+        rows = np.arange(q.shape[0] - 1)
+        if held is not None:
+            rows = rows[held]
+        return ((q[1:] + q[:-1])[rows] / 2, (qd[1:] + qd[:-1])[rows] / 2,
+                np.diff(qd, axis=0)[rows] / dt, rows)
     try:
         from scipy.signal import savgol_filter
     except ImportError:  # pragma: no cover - scipy comes with the dev and identify extras
@@ -228,22 +383,28 @@ def _equations(t, q, qd, tau, dt: float, window: int, held):
     if held is not None:  # samples within a window of a force edge see both sides
         for k in np.nonzero(~held)[0]:
             keep[max(k - edge, 0): k + edge + 2] = False
-    return (*(s[keep] for s in smooth), tau[keep])
+    return (*(s[keep] for s in smooth), np.nonzero(keep)[0])
 
 
 def identify(data: SimulationResult | Mapping, *, robot: RobotParams | None = None,
              fit: Sequence[str] | None = None, chart: str | None = None,
              per_module: bool = False, window: int = 51, method: str = "least_squares",
              shooting_interval: float = 0.25, rk4_substeps: int | None = None,
-             progress: bool = False) -> Identification:
+             progress: bool = False, actuators=None) -> Identification:
     """Fit dynamic parameters to logged motion (module doc).
 
     Parameters
     ----------
     data : SimulationResult or mapping
-        A run (its q, qd and tau_c + tau_e), or arrays ``t`` (N,) [s], ``q`` (N, 2n),
-        ``tau`` (N, 2n) [N m^2 | N m] (the generalized force: actuation and known loads)
-        and optionally ``qd`` (N, 2n); evenly sampled, finite.
+        A run (its q, qd and tau_c + tau_e; a tendon-driven run's tensions and pressures),
+        or arrays ``t`` (N,) [s]; ``q`` (N, 2n) or ``cables`` (N, 3n) [m] (cable lengths,
+        module-major, converted by the kinematics:
+        identification_data.configuration_from_cable_lengths); ``tau`` (N, 2n)
+        [N m^2 | N m] (the generalized force: actuation and known loads) or ``tension``
+        (N, 3n) [N] and optionally ``pressure`` (N, 3n) [Pa] (cable tensions and chamber
+        pressures, held over each sample period, their force taken at each equation's q:
+        identification_data.generalized_force); optionally ``qd`` (N, 2n); evenly sampled,
+        finite.
     robot : RobotParams, optional
         The known geometry and gravity, and the values of the parameters not fitted
         (default: a run's scenario robot; required with arrays).
@@ -260,12 +421,17 @@ def identify(data: SimulationResult | Mapping, *, robot: RobotParams | None = No
     shooting_interval : float
         Output error: the length of one shooting interval [s] (> 0; the log is cut into
         ``round(duration / shooting_interval)`` intervals, at least 1, each at least 2
-        samples).
+        samples). Least squares: how often :attr:`Identification.motion` restarts its
+        re-simulation from the measured state.
     rk4_substeps : int, optional
         Output error: RK4 steps per sample period of the re-simulation (default: a run's
         own; for arrays the fewest whose step is at most MAX_RK4_STEP).
     progress : bool
         Output error: print a line per IPOPT iteration to stderr.
+    actuators : mapping or sequence of float, optional
+        With tensions and pressures: the actuator table or vector whose chamber arm and
+        area map the pressures (identification_data.actuator_vector; default a run's own,
+        else the layout's).
 
     Returns
     -------
@@ -275,14 +441,15 @@ def identify(data: SimulationResult | Mapping, *, robot: RobotParams | None = No
     ------
     ValueError
         Data of the wrong shape, non-finite, too short, not evenly sampled or with time
-        not increasing; a ``fit`` name that is not a dynamic parameter; nothing
-        identifiable; an unknown ``method``; a ``shooting_interval`` that is not positive
-        or an ``rk4_substeps`` that is not a positive integer; the output error asked of a
-        tendon-driven run (its generalized force changes within a period).
+        not increasing; both or neither of q and cables, or of tau and tension; cable
+        lengths outside the chart's invertible region; a ``fit`` name that is not a
+        dynamic parameter; nothing identifiable; an unknown ``method``; a
+        ``shooting_interval`` that is not positive or an ``rk4_substeps`` that is not a
+        positive integer.
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {list(METHODS)}, got {method!r}")
-    t, q, qd, tau, robot, chart, held = _series(data, robot, chart)
+    t, q, qd, drive, robot, chart, held = _series(data, robot, chart, actuators)
     if not isinstance(robot, RobotParams):
         raise ValueError(f"robot must be a msrm_sym.RobotParams, got {type(robot).__name__}")
     n = robot.n_modules
@@ -291,15 +458,22 @@ def identify(data: SimulationResult | Mapping, *, robot: RobotParams | None = No
     if unknown or not fit:
         raise ValueError(f"fit must name parameters of {list(DYNAMIC_PARAMETERS)}, got "
                          f"{unknown or 'none'}")
-    t, q, qd, tau, dt = _checked(t, q, qd, tau, n)
-    if method == "output_error":
-        replay = _replay(data, tau, dt, shooting_interval, rk4_substeps)
-    result, owners = _least_squares(robot, chart, fit, per_module,
-                                    *_equations(t, q, qd, tau, dt, window, held))
+    t, q, qd, drive, dt = _checked(t, q, qd, drive, n)
+    if isinstance(shooting_interval, bool) or not isinstance(shooting_interval, (int, float)) \
+            or not math.isfinite(shooting_interval) or shooting_interval <= 0:
+        raise ValueError(f"shooting_interval must be a positive number of seconds, got "
+                         f"{shooting_interval!r}")
+    replay = _replay(data, drive, dt, rk4_substeps)
+    q_e, qd_e, qdd_e, rows = _equations(t, q, qd, dt, window, held)
+    result, owners = _least_squares(robot, chart, fit, per_module, q_e, qd_e, qdd_e,
+                                    drive.force(robot, chart, q_e, rows))
+    structure = Structure.of(robot, chart)
     if method == "least_squares":
-        return result
-    return _output_error(result, owners, robot, chart, per_module, t, q, qd, window, dt,
-                         progress, **replay)
+        return dataclasses.replace(result, replay=functools.partial(
+            _resimulate, structure, t, q, qd, window, dt, result.plant_vector,
+            float(shooting_interval), **replay))
+    return _output_error(result, owners, structure, robot, per_module, t, q, qd, window,
+                         dt, progress, float(shooting_interval), **replay)
 
 
 def _fitted_robot(robot: RobotParams, names: Sequence[str], values) -> RobotParams | None:
@@ -398,28 +572,22 @@ def _least_squares(robot: RobotParams, chart: str, fit: tuple, per_module: bool,
         names=tuple(names[k] for k in keep), estimate=estimate, std_error=std,
         correlation=correlation, not_identifiable=not_identifiable, params=params,
         plant_vector=vector, residual_rms=float(math.sqrt(residual @ residual / b.size)),
-        samples=m)
+        samples=m, chart=chart)
     return result, [owners[k] for k in keep]
 
 
-def _replay(data, tau, dt: float, shooting_interval: float, rk4_substeps: int | None) -> dict:
-    """What the output error re-simulates: the held generalized force, the tip-force pulses
-    (a run's, applied at every RK4 stage as its plant did; None for arrays), the RK4 substeps
-    and the shooting interval, checked."""
-    if isinstance(shooting_interval, bool) or not isinstance(shooting_interval, (int, float)) \
-            or not math.isfinite(shooting_interval) or shooting_interval <= 0:
-        raise ValueError(f"shooting_interval must be a positive number of seconds, got "
-                         f"{shooting_interval!r}")
-    forces = None
+def _replay(data, drive: _Drive, dt: float, rk4_substeps: int | None) -> dict:
+    """How the plant is re-simulated: the held drive (identification_refine.drive_size), the
+    tip-force pulses (a run's, applied at every RK4 stage as its plant did; None for
+    arrays), the RK4 substeps (checked) and the actuation."""
+    tau, forces = drive.command(), None
     if isinstance(data, SimulationResult):
         sc = data.scenario
-        if sc.actuation != "torque":
-            raise ValueError(f"method='output_error' replays a generalized force held over "
-                             f"each period; this run is {sc.actuation!r}-driven (its force "
-                             "changes within a period): use method='least_squares'")
         substeps = sc.rk4_substeps if rk4_substeps is None else rk4_substeps
         if sc.forces:  # the plant felt J_lin^T F at every RK4 stage: replayed so
-            tau, forces = np.asarray(data.tau_c, dtype=float), force_vector(sc)
+            forces = force_vector(sc)
+            if drive.actuation == "torque":
+                tau = np.asarray(data.tau_c, dtype=float)
     else:
         substeps = (max(1, math.ceil(dt / MAX_RK4_STEP - 1e-9)) if rk4_substeps is None
                     else rk4_substeps)
@@ -427,12 +595,52 @@ def _replay(data, tau, dt: float, shooting_interval: float, rk4_substeps: int | 
             substeps < 1:
         raise ValueError(f"rk4_substeps must be a positive integer, got {substeps!r}")
     return {"tau": tau, "forces": forces, "substeps": int(substeps),
-            "shooting_interval": float(shooting_interval)}
+            "actuation": drive.actuation}
 
 
-def _output_error(start: Identification, owners: list, robot: RobotParams, chart: str,
-                  per_module: bool, t, q, qd, window: int, dt: float, progress: bool, *, tau,
-                  forces, substeps: int, shooting_interval: float) -> Identification:
+def _start_states(q, qd, window: int, dt: float) -> np.ndarray:
+    """(q, qd) at every sample, (N, 4n): the logged ones, or from the Savitzky-Golay filter
+    that gave the least squares its derivatives."""
+    if qd is not None:
+        return np.hstack([q, qd])
+    from scipy.signal import savgol_filter  # the identify extra; _equations checked it
+
+    return np.hstack([savgol_filter(q, window, 3, deriv=d, delta=dt, axis=0) for d in (0, 1)])
+
+
+def _resimulate(structure: Structure, t, q, qd, window: int, dt: float, plant_vector,
+                interval: float, *, tau, forces, substeps: int, actuation: str) -> Motion:
+    """The plant at ``plant_vector`` driven by the logged drive, restarted from the measured
+    state (the logged qd, or the filter's) every ``interval`` seconds, from the first
+    sample whose state is known (without qd, the filter's first that is no extrapolation)."""
+    first = 0 if qd is not None else window // 2
+    states = _start_states(q, qd, window, dt)
+    length = max(1, round(interval / dt))
+    tip_load = forces is not None and bool(np.any(forces))
+    step = step_function(structure, substeps, tip_load, actuation)
+    load = np.zeros(FORCE_VECTOR_SIZE) if forces is None else np.asarray(forces, dtype=float)
+    nq = q.shape[1]
+    simulated = [states[first, :nq][None, :]]
+    for begin in range(first, t.size - 1, length):
+        steps = min(length, t.size - 1 - begin)
+        x = np.asarray(step.mapaccum(steps)(states[begin], tau[begin: begin + steps].T,
+                                            t[begin: begin + steps][None, :], dt,
+                                            plant_vector, load))
+        simulated.append(x[:nq].T)
+    return Motion(t[first:], q[first:], np.vstack(simulated),
+                  f"least squares, re-simulated from the measured state every "
+                  f"{length * dt:.3g} s")
+
+
+def _stored_motion(t, q, simulated) -> Motion:
+    """The output error's own re-simulation."""
+    return Motion(t, q, simulated, "output error, the fit's trajectory")
+
+
+def _output_error(start: Identification, owners: list, structure: Structure,
+                  robot: RobotParams, per_module: bool, t, q, qd, window: int, dt: float,
+                  progress: bool, shooting_interval: float, *, tau, forces, substeps: int,
+                  actuation: str) -> Identification:
     """The output-error refinement (module doc) of ``start``'s identified parameters."""
     n = robot.n_modules
     lay_index = dynamic_indices(n)
@@ -446,18 +654,12 @@ def _output_error(start: Identification, owners: list, robot: RobotParams, chart
     high = np.array([e.high for e in entries])
     begin = np.clip(start.estimate, low, high)
     vector = vector + free @ (begin - start.estimate)
-    if qd is None:  # node states from the filter that gave the least squares its derivatives
-        from scipy.signal import savgol_filter  # the identify extra; _equations checked it
-
-        states = np.hstack([savgol_filter(q, window, 3, deriv=d, delta=dt, axis=0)
-                            for d in (0, 1)])
-    else:
-        states = np.hstack([q, qd])
+    states = _start_states(q, qd, window, dt)  # the node states' first guess
     nodes = min(max(1, round((t[-1] - t[0]) / shooting_interval)), (t.size - 1) // 2)
     scale = np.maximum(np.maximum(np.abs(begin), 3.0 * start.std_error), 1e-12)
-    fit = fit_output_error(Structure.of(robot, chart), t, q, tau, states, vector, free, begin,
-                           (low, high), nodes=nodes, substeps=substeps, forces=forces,
-                           scale=scale, progress=progress)
+    fit = fit_output_error(structure, t, q, tau, states, vector, free, begin, (low, high),
+                           nodes=nodes, substeps=substeps, forces=forces, scale=scale,
+                           progress=progress, actuation=actuation)
     if not fit.converged:
         warnings.warn(f"the output-error fit did not converge (IPOPT: {fit.status} after "
                       f"{fit.iterations} iterations); the estimate is IPOPT's last iterate",
@@ -472,4 +674,7 @@ def _output_error(start: Identification, owners: list, robot: RobotParams, chart
         params=None if per_module else _fitted_robot(robot, start.names, fit.estimate),
         plant_vector=vector + free @ (fit.estimate - begin),
         residual_rms=float(np.sqrt(np.mean(residual**2))), samples=fit.samples,
-        method="output_error", noise=fit.noise, iterations=fit.iterations, start=start)
+        method="output_error", noise=fit.noise, iterations=fit.iterations, start=start,
+        chart=structure.parametrisation,
+        replay=functools.partial(_stored_motion, t[: fit.samples], q[: fit.samples],
+                                 fit.predicted_q))

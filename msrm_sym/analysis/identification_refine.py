@@ -3,9 +3,12 @@ solved with IPOPT (``ms.identify(..., method="output_error")``).
 
 The plant is replayed as the simulator integrates it (control/closed_loop.py): from the state
 x = (q, qd) at a sample, ``substeps`` fixed RK4 steps over the sample period with the logged
-generalized force held (zero-order hold), ``qdd`` from the model's forward dynamics
+drive held (zero-order hold), ``qdd`` from the model's forward dynamics
 (symbolic/model_functions.py) with the fitted parameters as decision variables, and, for a
 run with tip-force pulses, the load ``J_lin(q)^T F(t)`` at every RK4 stage as the plant has it.
+The drive is the generalized force (``actuation="torque"``) or, as a tendon-driven plant has
+it, the cable tensions and chamber pressures (``actuation="tendons"``), whose generalized force
+``-(dl/dq)^T T + A (dl_c/dq)^T p`` (symbolic/actuation.py) is taken at every RK4 stage's q.
 
 The samples are cut into ``nodes`` intervals of equal length (a remainder shorter than one
 interval at the end is left out); the state at the start of each interval is a decision
@@ -32,9 +35,14 @@ import numpy as np
 from ..artifacts.build import CompilerNotFoundError
 from ..artifacts.compiled_functions import compiled_functions
 from ..control.closed_loop import FORCE_VECTOR_SIZE, tip_force
+from ..layout import ACTUATIONS
+from ..symbolic.actuation import actuator_forces
+from ..symbolic.kinematics import split_params
 from ..symbolic.model_functions import Structure, model_functions
+from ..symbolic.parametrisation import get_parametrisation
 
-__all__ = ["OutputErrorFit", "fit_output_error", "noise_level", "step_function"]
+__all__ = ["OutputErrorFit", "drive_size", "fit_output_error", "noise_level",
+           "step_function"]
 
 #: A noise level below this share of a coordinate's range (at least 1) is raised to it.
 NOISE_FLOOR = 1e-9
@@ -90,12 +98,42 @@ class OutputErrorFit:
     status: str
 
 
+def drive_size(n_modules: int, actuation: str = "torque") -> int:
+    """Entries of the held drive of one sample period.
+
+    Parameters
+    ----------
+    n_modules : int
+        Number of modules n.
+    actuation : {"torque", "tendons"}
+        What drives the plant: the generalized force (2n entries [N m^2 | N m]), or the
+        tensions (3n [N], module-major), the chamber pressures (3n [Pa]), the chamber arm
+        [m] and the chamber area [m^2] (6n + 2 entries).
+
+    Returns
+    -------
+    int
+        2n or 6n + 2.
+
+    Raises
+    ------
+    ValueError
+        If ``actuation`` is not one of ``msrm_sym.layout.ACTUATIONS``.
+    """
+    if actuation not in ACTUATIONS:
+        raise ValueError(f"actuation must be one of {list(ACTUATIONS)}, got {actuation!r}")
+    return 2 * n_modules if actuation == "torque" else 6 * n_modules + 2
+
+
 @functools.lru_cache(maxsize=16)
-def step_function(structure: Structure, substeps: int, tip_load: bool) -> ca.Function:
+def step_function(structure: Structure, substeps: int, tip_load: bool,
+                  actuation: str = "torque") -> ca.Function:
     """One sample period of the plant, as the simulator integrates it.
 
     ``step(x, tau, t, dt, params, forces) -> x_next``: ``substeps`` RK4 steps of
-    ``dt / substeps`` on ``M(q) qdd + h(q, qd) = tau + J_lin(q)^T F(t)`` with ``tau`` held.
+    ``dt / substeps`` on ``M(q) qdd + h(q, qd) = tau + J_lin(q)^T F(t)`` with the drive
+    held; with ``actuation="tendons"``, tau is the tensions' and pressures' generalized force
+    at each stage's q (symbolic/actuation.py).
 
     Parameters
     ----------
@@ -106,25 +144,29 @@ def step_function(structure: Structure, substeps: int, tip_load: bool) -> ca.Fun
     tip_load : bool
         Whether the tip-force pulses ``forces`` act (``J_lin^T F`` at every RK4 stage);
         without, ``forces`` is an input that is not used.
+    actuation : {"torque", "tendons"}
+        The drive (:func:`drive_size`).
 
     Returns
     -------
     casadi.Function
-        ``step`` (SX): x (4n,), tau (2n,) [N m^2 | N m], t [s], dt [s], params
-        (``RobotParams.to_vector`` layout), forces (the plant's pulses vector).
+        ``step`` (SX): x (4n,), tau (the drive, (:func:`drive_size`,)), t [s], dt [s],
+        params (``RobotParams.to_vector`` layout), forces (the plant's pulses vector).
 
     Raises
     ------
     ValueError
-        If ``substeps`` is not a positive integer.
+        If ``substeps`` is not a positive integer or ``actuation`` is unknown.
     """
     if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
         raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
+    n = structure.n_modules
+    drive_entries = drive_size(n, actuation)
     model = model_functions(structure)
-    nq = 2 * structure.n_modules
+    nq = 2 * n
     forward = model["forward_dynamics"].function
     tip = model["tip_pose"].function
-    x, tau = ca.SX.sym("x", 2 * nq), ca.SX.sym("tau", nq)
+    x, tau = ca.SX.sym("x", 2 * nq), ca.SX.sym("tau", drive_entries)
     t, dt = ca.SX.sym("t"), ca.SX.sym("dt")
     params = ca.SX.sym("params", forward.size1_in(3))
     forces = ca.SX.sym("forces", FORCE_VECTOR_SIZE)
@@ -133,9 +175,16 @@ def step_function(structure: Structure, substeps: int, tip_load: bool) -> ca.Fun
     tip_torque = ca.Function("tip_torque", [q_sym, t, params, forces], [
         ca.jacobian(tip(q_sym, params)[:3, 3], q_sym).T @ tip_force(t, forces)])
 
+    if actuation == "tendons":  # as closed_loop.plant_functions: at the stage's q
+        q_act = ca.SX.sym("q", nq)
+        cable_force = ca.Function("cable_force", [q_act, tau, params], [actuator_forces(
+            get_parametrisation(structure.parametrisation), q_act, split_params(params, n)[0],
+            tau[: 3 * n], tau[3 * n: 6 * n], tau[6 * n], tau[6 * n + 1])])
+
     def derivative(state: ca.SX, time: ca.SX) -> ca.SX:
         q = state[:nq]
-        load = tau + tip_torque(q, time, params, forces) if tip_load else tau
+        drive = cable_force(q, tau, params) if actuation == "tendons" else tau
+        load = drive + tip_torque(q, time, params, forces) if tip_load else drive
         return ca.vertcat(state[nq:], forward(q, state[nq:], load, params))
 
     h = dt / substeps
@@ -152,9 +201,10 @@ def step_function(structure: Structure, substeps: int, tip_load: bool) -> ca.Fun
 
 
 @functools.lru_cache(maxsize=16)
-def _step_sensitivity(structure: Structure, substeps: int, tip_load: bool) -> ca.Function:
+def _step_sensitivity(structure: Structure, substeps: int, tip_load: bool,
+                      actuation: str) -> ca.Function:
     """``(x, tau, t, dt, params, forces) -> d x_next / d(x, params)``, (4n, 4n + 9n + 1)."""
-    step = step_function(structure, substeps, tip_load)
+    step = step_function(structure, substeps, tip_load, actuation)
     args = step.sx_in()
     return ca.Function("step_sensitivity", args,
                        [ca.jacobian(step(*args), ca.vertcat(args[0], args[4]))],
@@ -266,13 +316,13 @@ class _Monitor(ca.Callback):
 
 
 @functools.lru_cache(maxsize=16)
-def _compiled_step(structure: Structure, substeps: int,
-                   tip_load: bool) -> tuple[ca.Function, ca.Function]:
+def _compiled_step(structure: Structure, substeps: int, tip_load: bool,
+                   actuation: str = "torque") -> tuple[ca.Function, ca.Function]:
     """(step, step_sensitivity) compiled to C once (artifacts/compiled_functions.py), the
     same results as CasADi's interpreter, about 20 times faster; the interpreted Functions
     where no C compiler is found."""
-    step = step_function(structure, substeps, tip_load)
-    sensitivity = _step_sensitivity(structure, substeps, tip_load)
+    step = step_function(structure, substeps, tip_load, actuation)
+    sensitivity = _step_sensitivity(structure, substeps, tip_load, actuation)
     try:
         compiled = compiled_functions("identification", [step, sensitivity])
     except CompilerNotFoundError:
@@ -285,7 +335,7 @@ class _Shooting:
     X_j the state at node j, u the free parameters over their scale (1 at the start)."""
 
     def __init__(self, structure, t, q, tau, params, free, start, scale, nodes, substeps,
-                 forces):
+                 forces, actuation):
         self.nq = q.shape[1]
         self.nx = 2 * self.nq
         self.nodes = nodes
@@ -300,7 +350,7 @@ class _Shooting:
         self.size = self.nx * nodes + self.p
         tip_load = forces is not None and bool(np.any(forces))
         force = np.zeros(FORCE_VECTOR_SIZE) if forces is None else np.asarray(forces, float)
-        step, sensitivity = _compiled_step(structure, substeps, tip_load)
+        step, sensitivity = _compiled_step(structure, substeps, tip_load, actuation)
         self._trajectory = step.mapaccum("interval", self.length).map(nodes)
         self._sensitivity = sensitivity.map(self.steps)
         dt = float(np.mean(np.diff(t)))
@@ -508,7 +558,7 @@ def fit_output_error(structure: Structure, t: np.ndarray, q: np.ndarray, tau: np
                      start: np.ndarray, bounds: tuple[np.ndarray, np.ndarray], *,
                      nodes: int, substeps: int = 1, forces: np.ndarray | None = None,
                      scale: np.ndarray | None = None, progress: bool = False,
-                     max_iter: int = 100) -> OutputErrorFit:
+                     max_iter: int = 100, actuation: str = "torque") -> OutputErrorFit:
     """Fit parameters to measured q by multiple shooting over the plant (module doc).
 
     Parameters
@@ -520,7 +570,9 @@ def fit_output_error(structure: Structure, t: np.ndarray, q: np.ndarray, tau: np
     q : numpy.ndarray
         Measured configuration, (N, 2n) [1/m | rad].
     tau : numpy.ndarray
-        Generalized force held from each sample to the next, (N, 2n) [N m^2 | N m].
+        The drive held from each sample to the next: the generalized force, (N, 2n)
+        [N m^2 | N m], or with ``actuation="tendons"`` the tensions, pressures, chamber arm
+        and area, (N, 6n + 2) (:func:`drive_size`).
     start_state : numpy.ndarray
         Initial guess of the state (q, qd) at every sample, (N, 4n) (its rows at the
         shooting nodes are used).
@@ -549,6 +601,8 @@ def fit_output_error(structure: Structure, t: np.ndarray, q: np.ndarray, tau: np
         Print a line per IPOPT iteration (cost, continuity gap, step) to stderr.
     max_iter : int
         IPOPT's iteration limit.
+    actuation : {"torque", "tendons"}
+        What ``tau`` holds (:func:`drive_size`).
 
     Returns
     -------
@@ -566,10 +620,13 @@ def fit_output_error(structure: Structure, t: np.ndarray, q: np.ndarray, tau: np
         raise ValueError(f"q must have shape (N, 2n), got {q.shape}")
     n_samples, nq = q.shape
     nx = 2 * nq
+    width = drive_size(structure.n_modules, actuation)
     start_state = np.asarray(start_state, dtype=float)
-    if t.shape != (n_samples,) or tau.shape != q.shape or start_state.shape != (n_samples, nx):
-        raise ValueError(f"t (N,), q and tau (N, {nq}) and start_state (N, {nx}) expected, "
-                         f"got {t.shape}, {q.shape}, {tau.shape}, {start_state.shape}")
+    if t.shape != (n_samples,) or q.shape != (n_samples, 2 * structure.n_modules) or \
+            tau.shape != (n_samples, width) or start_state.shape != (n_samples, nx):
+        raise ValueError(f"t (N,), q (N, {2 * structure.n_modules}), tau (N, {width}) and "
+                         f"start_state (N, {nx}) expected, got {t.shape}, {q.shape}, "
+                         f"{tau.shape}, {start_state.shape}")
     most = (n_samples - 1) // 2
     if isinstance(nodes, bool) or not isinstance(nodes, int) or not 1 <= nodes <= most:
         raise ValueError(f"nodes must be an integer in [1, {most}] for {n_samples} samples "
@@ -588,7 +645,7 @@ def fit_output_error(structure: Structure, t: np.ndarray, q: np.ndarray, tau: np
         raise ValueError(f"scale must be {p} positive magnitudes, got {scale}")
 
     problem = _Shooting(structure, t, q, tau, params, free, start, scale, nodes, substeps,
-                        forces)
+                        forces, actuation)
     size, gaps_size = problem.size, (nodes - 1) * nx
     jac_sparsity, hess_sparsity = problem.sparsities()
     dense = ca.Sparsity.dense

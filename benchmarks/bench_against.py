@@ -35,7 +35,7 @@ def cpu():
 calls = {
     "simulate paper (fused, 10 s)": lambda: ms.simulate("paper", controller="absm"),
     "montecarlo 16 runs x 3 controllers (1 worker)": lambda: ms.montecarlo(
-        runs=16, duration=2.0, workers=1, progress=False, seed=1),
+        runs=16, pu=0.25, duration=2.0, workers=1, progress=False, seed=1),
 }
 rounds = int(sys.argv[1])
 out = {}

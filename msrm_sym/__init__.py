@@ -32,6 +32,8 @@ _LAZY = {
     "equilibrium": "msrm_sym.analysis.linear",
     "to_statespace": "msrm_sym.analysis.linear",
     "to_iosystem": "msrm_sym.analysis.linear",
+    "closed_loop_iosystem": "msrm_sym.analysis.closed_loop_system",
+    "closed_loop_initial_state": "msrm_sym.analysis.closed_loop_system",
     "montecarlo": "msrm_sym.analysis.studies",
     "sweep": "msrm_sym.analysis.studies",
     "animate": "msrm_sym.analysis.animation",
@@ -60,5 +62,6 @@ __all__ = [
     "get_profile", "load",
     "load_result", "load_scenario", "preset", "repair_profile", "simulate",
     "animate", "equilibrium", "plot_result", "plot_shape", "to_iosystem", "to_statespace",
-    "identify", "montecarlo", "sweep", "vector",
+    "identify", "montecarlo", "sweep", "vector", "closed_loop_initial_state",
+    "closed_loop_iosystem",
 ]

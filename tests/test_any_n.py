@@ -109,7 +109,7 @@ def test_montecarlo_runs_a_three_module_scenario_on_its_own_robot(tmp_path):
     (tmp_path / "mine.toml").write_text(scenario_toml(3))
     out = tmp_path / "mc"
     assert main(["montecarlo", "--scenario", str(tmp_path / "mine.toml"), "--runs", "2",
-                 "--workers", "1", "--out", str(out), "--no-progress"]) == 0
+                 "--pu", "0.25", "--workers", "1", "--out", str(out), "--no-progress"]) == 0
     lines = (out / "runs.csv").read_text().splitlines()
     header = lines[0].split(",")
     assert len(lines) == 1 + 3 * 2  # 2 plants x 3 controllers

@@ -144,7 +144,8 @@ BAD_INPUT = [
     (["simulate", "--pu", "0.1", "--set", "pu=0.2"], "repeats an option"),
     (["reproduce", "--set", "pu=0.3", "--out", "{d}/o"], "sets pu itself"),
     (["reproduce", "--set", "controller=sm", "--out", "{d}/o"], "controller"),
-    (["montecarlo", "--set", "pu=0.3", "--out", "{d}/o"], "--pu"),
+    (["montecarlo", "--pu", "0.2", "--set", "pu=0.3", "--out", "{d}/o"], "repeats an option"),
+    (["montecarlo", "--set", "pu=1.3", "--out", "{d}/o"], "pu"),
     (["montecarlo", "--set", "seed=3", "--out", "{d}/o"], "seed"),
     # options: unknown, bad types, out of range
     (["simulate", "--animate", "{d}/run.avi"], "must end in one of"),
@@ -330,22 +331,47 @@ def test_output_dir_is_created_and_checked(tmp_path):
         output_dir(tmp_path / "f")
 
 
-def test_every_option_of_every_subcommand_has_a_help_text():
+def test_every_option_of_every_subcommand_has_a_help_text_and_shows_its_default():
     """Options without a help text (codegen --n-modules, montecarlo --pu --seed --backend,
-    ...) showed bare names in --help."""
+    ...) showed bare names in --help; montecarlo --seed, --runs, --scenario and --out did
+    not say their defaults. Every option now has a text, and every one that is neither a
+    flag nor required shows its default in --help (its own words, or "(default: X)")."""
+    import argparse
+
     from msrm_sym.cli import build_parser
 
     parser = build_parser()
-    missing = {name: [a.option_strings or [a.dest] for a in sub._actions
-                      if not a.help and a.dest != "help"]
-               for name, sub in parser.subcommands.items()}
-    assert not {k: v for k, v in missing.items() if v}
+    missing, silent = [], []
+    for name, sub in parser.subcommands.items():
+        formatter = sub._get_formatter()
+        shown = sub.format_help()  # every text formats (a stray % would raise here)
+        for action in sub._actions:
+            if isinstance(action, argparse._HelpAction):
+                continue
+            where = f"{name} {'/'.join(action.option_strings) or action.dest}"
+            if not action.help:
+                missing.append(where)
+                continue
+            flag = action.nargs == 0
+            if action.option_strings and not flag and not action.required:
+                text = formatter._expand_help(action)
+                if "default" not in text:
+                    silent.append(where)
+        assert name in shown
+    assert missing == [] and silent == []
+    montecarlo = parser.subcommands["montecarlo"].format_help()
+    for shown in ("(default: 1000)", "(default: out/montecarlo)", "(default: paper)",
+                  "default: the scenario's uncertainty.level"):
+        assert shown in " ".join(montecarlo.split())
 
 
 def test_an_interrupted_study_says_where_its_runs_are_and_how_to_resume(monkeypatch, capsys,
                                                                          tmp_path):
-    """Ctrl-C ended a study with "interrupted" alone; now the line says the finished runs
-    are saved in --out and that the same command resumes them (status 130)."""
+    """Ctrl-C ended a study with "interrupted" alone; now the line says how many finished
+    runs are saved in --out and that the same command resumes them (status 130); or that
+    none had finished. (tests/test_studies_cli.py interrupts a real study.)"""
+    from msrm_sym.analysis.studies.store import ProgressFile
+
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
@@ -353,7 +379,16 @@ def test_an_interrupted_study_says_where_its_runs_are_and_how_to_resume(monkeypa
     out = tmp_path / "mc"
     assert main(["montecarlo", "--runs", "4", "--out", str(out)]) == 130
     err = capsys.readouterr().err.strip()
-    assert f"saved in {out}; the same command resumes them" in err and "\n" not in err
+    assert err == f"msrm-sym montecarlo: interrupted (no run had finished; nothing is saved " \
+        f"in {out})"
+    out.mkdir(exist_ok=True)  # made by the first call's --out check
+    saved = ProgressFile(out / ".progress.jsonl", "a study")
+    saved.append([((0, k, "sm"), {"IAE": 1.0}) for k in range(3)])
+    saved.close()
+    assert main(["montecarlo", "--runs", "4", "--no-resume", "--out", str(out)]) == 130
+    err = capsys.readouterr().err.strip()
+    assert f"(3 finished runs are saved in {out}; the same command resumes them, without " \
+        "--no-resume)" in err and "\n" not in err
 
 
 def test_progress_of_another_study_is_named_before_it_is_dropped(tmp_path, capsys):

@@ -64,6 +64,8 @@ def test_every_public_object_has_a_summary_line(name):
 
 #: How to call each public function that takes **kwargs, apart from the unknown keyword.
 KWARGS_CALLS = {
+    "closed_loop_initial_state": (("paper",), {}),
+    "closed_loop_iosystem": (("paper",), {}),
     "get_profile": (("table2-variable",), {}),
     "load_scenario": (("paper",), {}),
     "montecarlo": ((), {"runs": 1, "controllers": ("pd",), "duration": 0.01, "progress": False}),

@@ -223,7 +223,7 @@ def test_cli_sweep_and_montecarlo_backend_options(tmp_path, capsys):
                  "--no-progress", "--out", str(tmp_path)]) == 0
     assert len((tmp_path / "sweep.csv").read_text().splitlines()) == 1 + 2
     assert main(["sweep", "--grid", "K_I=100", "--out", str(tmp_path)]) == 2
-    assert "JSON list" in capsys.readouterr().err
+    assert "a TOML array" in capsys.readouterr().err
     assert main(["montecarlo", "--runs", "1", "--controller", "pd", "--duration", "0.5",
                  "--workers", "1", "--batch-size", "1", "--no-resume", "--no-progress",
                  "--out", str(tmp_path / "mc")]) == 0

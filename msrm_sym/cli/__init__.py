@@ -29,7 +29,7 @@ from . import (
     sweep,
     validate,
 )
-from .arguments import Parser
+from .arguments import DefaultsHelpFormatter, Parser
 from .contract import run_reporting
 
 __all__ = ["SUBCOMMANDS", "build_parser", "main"]
@@ -51,12 +51,13 @@ def build_parser() -> argparse.ArgumentParser:
         that subcommand's parser.
     """
     parser = Parser(prog="msrm-sym", description="Symbolic model, controllers and generated "
-                    "C for a modular soft robot manipulator.")
+                    "C for a modular soft robot manipulator.",
+                    formatter_class=DefaultsHelpFormatter)
     parser.add_argument("--version", action="version", version=f"msrm-sym {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     parser.subcommands = {}  # name -> its parser, which reports its unknown arguments
     for name, module in SUBCOMMANDS.items():
-        p = sub.add_parser(name, help=module.HELP)
+        p = sub.add_parser(name, help=module.HELP, formatter_class=DefaultsHelpFormatter)
         module.add_arguments(p)
         p.set_defaults(func=module.run)
         parser.subcommands[name] = p
@@ -89,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     args, unknown = parser.parse_known_args(argv)
     if unknown:  # named by the subcommand ("msrm-sym pil: error: ..."), as its own errors
         parser.subcommands[args.command].error(f"unrecognized arguments: {' '.join(unknown)}")
-    interrupted = getattr(SUBCOMMANDS[args.command], "INTERRUPTED", "")
-    if callable(interrupted):  # what the subcommand says when interrupted, from its args
-        interrupted = interrupted(args)
+    hook = getattr(SUBCOMMANDS[args.command], "INTERRUPTED", "")
+    # what the subcommand says when interrupted, from its args, once it is interrupted
+    interrupted = (lambda: hook(args)) if callable(hook) else hook
     return run_reporting(args.command, lambda: args.func(args), interrupted=interrupted)

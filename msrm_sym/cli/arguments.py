@@ -1,15 +1,46 @@
-"""The arguments several subcommands share: the parser class, the scenario options and the
-overrides they make, the study and figure options."""
+"""The arguments several subcommands share: the parser class, its help formatter, the
+scenario options and the overrides they make, the study and figure options."""
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from ..layout import CHARTS, CONTROLLERS
 from ..simulation import PRESETS, preset
 from ..simulation.scenario import SHIPPED
 from ..simulation.scenario_io import canonical_key
 from .contract import BadInput, number, parse_assignments
+
+
+class DefaultsHelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """``--help`` showing each option's default: its text's own, else ``(default: X)``.
+
+    An option whose help names its default in words (``default: the scenario's``) keeps its
+    text; one with a value for a default gets `` (default: <value>)`` appended (``none`` for
+    an empty list); flags, required options and positionals get nothing.
+
+    Parameters
+    ----------
+    prog : str
+        The program name in the usage line.
+    indent_increment : int
+        Indentation per nesting level.
+    max_help_position : int
+        Column at which the help texts start, at most.
+    width : int or None
+        Line width; None: the terminal's.
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if (not action.option_strings or action.required or "default" in text
+                or action.default is None or action.default is False
+                or action.default == argparse.SUPPRESS or action.nargs == 0):
+            return text
+        if isinstance(action.default, (list, tuple)) and not action.default:
+            return text + " (default: none)"  # a repeatable option given no time
+        return text + " (default: %(default)s)"
 
 
 class Parser(argparse.ArgumentParser):
@@ -82,18 +113,19 @@ def scenario_args(p: argparse.ArgumentParser, default_out: str | None,
     p.add_argument("--scenario", default="paper",
                    help=f"a shipped scenario ({', '.join(SHIPPED)}) or a TOML file")
     p.add_argument("--duration", type=number(float, low=0, low_open=True),
-                   help="override the duration [s]")
+                   help="override the duration [s] (default: the scenario's)")
     if sets:
         p.add_argument("--set", action="append", metavar="KEY=VALUE",
                        help="override a scenario key, the TOML's dotted key "
                        "(uncertainty.level=0.25, impedance.profile.m0=5, robot.mass=0.3; "
                        "flat names such as pu work too): a TOML value or one bare word "
-                       "(controller.name=sm), not null; repeatable")
+                       "(controller.name=sm), not null; repeatable (default: none)")
     if presets:
         p.add_argument("--preset", choices=tuple(PRESETS), default=None,
                        help="a named set of scenario keys: paper (the paper's laws) or "
                        "robust (leaky, bounded adaptation with anti-windup and prioritised "
-                       "allocation, for tasks beyond the paper's); --set keys win")
+                       "allocation, for tasks beyond the paper's); --set keys win "
+                       "(default: none, the scenario's own keys)")
     if default_out is None:
         p.add_argument("--out", required=True, help="output directory")
     else:
@@ -124,6 +156,52 @@ def controller_arg(p: argparse.ArgumentParser, repeatable: bool = False, help: s
                        help=help or "the control law (default: the scenario's)")
 
 
+def pu_arg(p: argparse.ArgumentParser,
+           plants: str = "of the random plants: each dynamic parameter x U(1 - pu, 1 + pu)",
+           ) -> None:
+    """Add --pu, the uncertainty level of a study's plants, to ``p``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    plants : str
+        What the level scales, in the help text after "uncertainty level in [0, 1)".
+    """
+    p.add_argument("--pu", type=number(float), default=None,
+                   help=f"uncertainty level in [0, 1) {plants} (default: the scenario's "
+                   "uncertainty.level, the Scenario default for a scenario without "
+                   "[uncertainty])")
+
+
+def interrupted_tail(args: argparse.Namespace, progress_file: str) -> str:
+    """The end of a study's interrupt line: how many runs are saved, and how to resume.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments of a study: ``out`` and ``no_resume``.
+    progress_file : str
+        The name of the study's progress file in ``out``.
+
+    Returns
+    -------
+    str
+        `` (N finished runs are saved in OUT; the same command resumes them)``, with
+        ``without --no-resume`` where it was given; or, with none saved, that the same
+        command starts again.
+    """
+    # lazily: the studies package draws (cli/simulate.py); the run imported it already
+    from ..analysis.studies.store import saved_runs
+
+    count = saved_runs(Path(args.out) / progress_file)
+    if not count:
+        return f" (no run had finished; nothing is saved in {args.out})"
+    runs = "1 finished run is" if count == 1 else f"{count} finished runs are"
+    return (f" ({runs} saved in {args.out}; the same command resumes them"
+            + ("" if not args.no_resume else ", without --no-resume") + ")")
+
+
 def study_args(p: argparse.ArgumentParser) -> None:
     """Add the options of where and how a study runs to ``p``.
 
@@ -146,7 +224,8 @@ def study_args(p: argparse.ArgumentParser) -> None:
                    help="plants per batched rollout call (default: the library's lane "
                    "count; 1: one plant at a time, which needs no batched library)")
     p.add_argument("--no-resume", action="store_true",
-                   help="ignore the progress of an interrupted study in --out")
+                   help="ignore the progress of an interrupted study in --out (its "
+                   "finished runs execute again)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -178,9 +257,9 @@ def figure_args(p: argparse.ArgumentParser) -> None:
         The subcommand's parser.
     """
     p.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
-                   help="figure file format (default png)")
+                   help="figure file format")
     p.add_argument("--dpi", type=number(int, low=10, high=2400), default=110,
-                   help="figure resolution (default 110)")
+                   help="figure resolution [dots per inch]")
 
 
 def scenario_overrides(args: argparse.Namespace,

@@ -117,7 +117,8 @@ def exit_status(exc: BaseException) -> tuple[int, str]:
 
 
 # --------------------------------------------------------------------------- argparse types
-def run_reporting(command: str, call: Callable[[], int], interrupted: str = "") -> int:
+def run_reporting(command: str, call: Callable[[], int],
+                  interrupted: str | Callable[[], str] = "") -> int:
     """Run ``call()`` for ``msrm-sym <command>`` and return its exit status.
 
     When it raises: one line on stderr and the status ``exit_status`` gives (130 on Ctrl-C,
@@ -130,8 +131,8 @@ def run_reporting(command: str, call: Callable[[], int], interrupted: str = "") 
         The subcommand's name, in the error line.
     call : callable
         Runs the command; returns its status (None: 0).
-    interrupted : str
-        Appended to the line of an interrupted command.
+    interrupted : str or callable
+        Appended to the line of an interrupted command; a callable is asked for it then.
 
     Returns
     -------
@@ -141,7 +142,8 @@ def run_reporting(command: str, call: Callable[[], int], interrupted: str = "") 
     try:
         return int(call() or 0)
     except KeyboardInterrupt:
-        print(f"msrm-sym {command}: interrupted{interrupted}", file=sys.stderr)
+        tail = interrupted() if callable(interrupted) else interrupted
+        print(f"msrm-sym {command}: interrupted{tail}", file=sys.stderr)
         return 130
     except Exception as exc:
         if os.environ.get(TRACEBACK_ENV):
@@ -205,10 +207,27 @@ def number(kind: type = float, *, low: float | None = None, high: float | None =
 _BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_.\-]*")
 
 
-def _parse_value(text: str):
-    """A ``--set`` value as TOML (``x = <value>``, the scenario file's syntax: ``2.5``,
-    ``[0, 1]``, ``"sm"``, ``{m0 = 5}``), else JSON (``{"end": 1}``), else a bare word; raises
-    ValueError naming the TOML error when it is none of them."""
+def parse_toml_value(text: str):
+    """A command-line value as TOML, else JSON (how ``--set`` and ``--grid`` read one).
+
+    TOML as after ``x =`` in a scenario file (``2.5``, ``[0, 1]``, ``"sm"``, ``{m0 = 5}``);
+    text that is not TOML but JSON (``{"end": 1}``, ``[{"m0": 5}]``) is read as JSON.
+
+    Parameters
+    ----------
+    text : str
+        The value's text.
+
+    Returns
+    -------
+    object
+        The value (a float, int, bool, str, list or dict).
+
+    Raises
+    ------
+    ValueError
+        For text that is neither, with the TOML parser's reason.
+    """
     if sys.version_info >= (3, 11):
         import tomllib
     else:  # pragma: no cover
@@ -220,7 +239,16 @@ def _parse_value(text: str):
     try:
         return json.loads(text)
     except json.JSONDecodeError:
-        pass
+        raise ValueError(toml_error) from None
+
+
+def _parse_value(text: str):
+    """A ``--set`` value: :func:`parse_toml_value`, else a bare word; raises ValueError
+    naming the TOML error when it is none of them."""
+    try:
+        return parse_toml_value(text)
+    except ValueError as exc:
+        toml_error = str(exc)
     if _BARE_WORD.fullmatch(text) and text not in ("null", "None"):
         return text
     if text.strip() in ("null", "None"):

@@ -5,18 +5,26 @@ from __future__ import annotations
 import argparse
 
 from ..layout import CONTROLLERS
-from .arguments import controller_arg, scenario_args, scenario_overrides, study_args, study_kwargs
+from .arguments import (
+    controller_arg,
+    interrupted_tail,
+    pu_arg,
+    scenario_args,
+    scenario_overrides,
+    study_args,
+    study_kwargs,
+)
 from .contract import load_checked_scenario, number, output_dir
 
 HELP = "random plants, IAE distribution per controller"
 
 #: Scenario keys that montecarlo sets per run, to the option that sets them.
-SETS_ITSELF = {"controller": "--controller", "pu": "--pu", "seed": "per run, from --seed",
+SETS_ITSELF = {"controller": "--controller", "seed": "per run, from --seed",
                "uncertainty_mode": "random, per run"}
 
 
 def INTERRUPTED(args: argparse.Namespace) -> str:  # noqa: N802 - the subcommands' hook name
-    """The interrupt line's tail: where the finished runs are and how to resume.
+    """The interrupt line's tail: how many runs are saved where, and how to resume.
 
     Parameters
     ----------
@@ -28,8 +36,10 @@ def INTERRUPTED(args: argparse.Namespace) -> str:  # noqa: N802 - the subcommand
     str
         The text appended to ``msrm-sym <command>: interrupted``.
     """
-    return (f" (the finished runs are saved in {args.out}; the same command resumes them"
-            + ("" if not args.no_resume else ", without --no-resume") + ")")
+    # lazily: the studies package draws (cli/simulate.py); the run imported it already
+    from ..analysis.studies.montecarlo import PROGRESS_FILE
+
+    return interrupted_tail(args, PROGRESS_FILE)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -42,10 +52,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """
     scenario_args(p, "out/montecarlo")
     p.add_argument("--runs", type=number(int, low=1), default=1000,
-                   help="plants per controller")
-    p.add_argument("--pu", type=number(float), default=0.25,
-                   help="uncertainty level in [0, 1) of the random plants (default 0.25)")
-    controller_arg(p, repeatable=True, help="repeatable; default all three")
+                   help="random plants per controller")
+    pu_arg(p)
+    controller_arg(p, repeatable=True, help="a control law, repeatable (default: all three)")
     p.add_argument("--seed", type=number(int, low=0), default=0,
                    help="seed of the study; run i's plant comes from run_seed(seed, i)")
     study_args(p)
@@ -73,12 +82,11 @@ def run(args: argparse.Namespace) -> int:
     from ..analysis.studies import montecarlo  # lazily: it draws (cli/simulate.py)
 
     controllers = tuple(args.controller) if args.controller else CONTROLLERS
-    overrides = scenario_overrides(args, keys=())
-    load_checked_scenario(args.scenario, overrides, refused=SETS_ITSELF,
-                          own={"pu": args.pu})
+    overrides = scenario_overrides(args, keys=("pu",))
+    load_checked_scenario(args.scenario, overrides, refused=SETS_ITSELF)
     out = output_dir(args.out)
-    summary = montecarlo(runs=args.runs, pu=args.pu, controllers=controllers, seed=args.seed,
-                         out=out, scenario=args.scenario, **study_kwargs(args), **overrides)
+    summary = montecarlo(runs=args.runs, controllers=controllers, seed=args.seed, out=out,
+                         scenario=args.scenario, **study_kwargs(args), **overrides)
     for c, entry in summary["controllers"].items():
         iae = entry["IAE"]
         med = "-" if iae is None else f"{iae['median']:.4g}"
@@ -86,6 +94,8 @@ def run(args: argparse.Namespace) -> int:
     lost = summary["stats"].get("workers_lost", 0)
     note = (f" ({lost} worker(s) lost during the study; their batches ran again on the "
             "others, each run counted once)") if lost else ""
+    source = "from --pu" if args.pu is not None else "the scenario's"
+    level = f"pu {summary['pu']:g} ({source})"
     print(f"{summary['runs_per_second']:.1f} runs/s on {summary['workers']} workers{note}; "
-          f"wrote {args.out}")
+          f"{level}; wrote {args.out}")
     return 0

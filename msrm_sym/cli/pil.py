@@ -34,7 +34,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                      "(Cortex-M4F), the plant in double on the host.")
     scenario_args(p, None)
     controller_arg(p)
-    p.add_argument("--pu", type=number(float), help="uncertainty level in [0, 1)")
+    p.add_argument("--pu", type=number(float), help="uncertainty level in [0, 1) "
+                   "(default: the scenario's uncertainty.level)")
     p.add_argument("--timeout", type=number(float, low=0, low_open=True), default=5.0,
                    help="seconds the firmware may take to answer one frame (default 5)")
     p.add_argument("--control-dir",

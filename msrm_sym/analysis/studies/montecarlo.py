@@ -26,10 +26,11 @@ from ...simulation.engines.plan import check_lanes
 from ...simulation.metrics import METRIC_NAMES
 from ...simulation.processes import write_atomically
 from ...simulation.scenario import load_scenario
+from ...simulation.scenario_io import canonical_key
 from ..drawing import DRAWING
 from .figures import controller_summaries, iae_boxplot
 from .runner import StudyRun, check_backend, run_study
-from .store import fingerprint, to_csv, to_table
+from .store import describe, to_csv, to_table
 from .tasks import StudySpec, Task, check_study_size, run_seeds, task_chart
 
 #: The files a run writes into ``out`` (the previous run's are removed at the start).
@@ -59,7 +60,7 @@ class MonteCarloResult(dict):
 
 def montecarlo(
     runs: int = 1000,
-    pu: float = 0.25,
+    pu: float | None = None,
     controllers: tuple[str, ...] = ("absm", "sm", "pd"),
     seed: int = 0,
     workers: int | None = None,
@@ -81,8 +82,10 @@ def montecarlo(
     ----------
     runs : int
         Random plants, >= 1.
-    pu : float
-        Uncertainty level in [0, 1).
+    pu : float or None
+        Uncertainty level in [0, 1) of the random plants; None: the scenario's (its
+        ``[uncertainty] level``, the Scenario default where it sets none, or an override
+        ``**{"uncertainty.level": ...}``).
     controllers : tuple of str
         Each run under each of them.
     seed : int
@@ -118,12 +121,13 @@ def montecarlo(
     -------
     MonteCarloResult
         Per controller: count, diverged (with seeds and coordinates), IAE/ITAE/ISE/RMSE
-        median, mean, std, 5 % and 95 % quantiles; ``run_id``, ``backend``, ``workers``,
+        median, mean, std, 5 % and 95 % quantiles; ``pu`` (the level the plants were drawn
+        at); ``run_id``, ``backend``, ``workers``,
         ``runs_per_second`` and the runner's ``stats``; ``.table`` the runs.
     """
     if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
         raise ValueError(f"runs must be >= 1, got {runs}")
-    if not 0 <= pu < 1:
+    if pu is not None and not 0 <= pu < 1:
         raise ValueError(f"pu must be in [0, 1), got {pu}")
     if isinstance(controllers, str):  # one name, not its letters
         controllers = (controllers,)
@@ -133,7 +137,12 @@ def montecarlo(
     if isinstance(trace_points, bool) or not isinstance(trace_points, int) or trace_points < 0:
         raise ValueError(f"trace_points must be an integer >= 0, got {trace_points!r}")
     check_backend(backend, workers, scheduler, batch_size)
-    base = load_scenario(scenario, pu=pu, **overrides)  # validated before any work
+    if pu is not None and canonical_key("pu") in {canonical_key(k) for k in overrides}:
+        raise ValueError("give the uncertainty level once: pu= or the scenario key "
+                         "uncertainty.level, not both")
+    level = {} if pu is None else {"pu": pu}
+    base = load_scenario(scenario, **level, **overrides)  # validated before any work
+    pu = base.pu
     for c in controllers:
         base.with_overrides(controller=c)
     spec = StudySpec(base, trace_points, check_lanes(lanes))
@@ -142,7 +151,7 @@ def montecarlo(
     run_id = uuid.uuid4().hex
     seeds = run_seeds(seed, runs)
     tasks = [Task(0, i, c, s) for i, s in enumerate(seeds) for c in controllers]
-    study = fingerprint("montecarlo", spec, {"controllers": list(controllers), "seed": seed})
+    study = describe("montecarlo", spec, {"controllers": list(controllers), "seed": seed})
     result = run_study(spec, tasks, study=study, backend=backend, workers=workers,
                        scheduler=scheduler, batch_size=batch_size,
                        progress_path=None if out is None else out / PROGRESS_FILE,

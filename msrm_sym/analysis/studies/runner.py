@@ -157,7 +157,8 @@ def probe_size(lanes: int, todo: int, workers: int) -> int:
     return lanes if workers == 1 and lanes > 1 and todo >= 2 * lanes else 1
 
 
-def run_study(spec: StudySpec, tasks: list[Task], *, study: str, backend: str = "processes",
+def run_study(spec: StudySpec, tasks: list[Task], *, study: str | dict,
+              backend: str = "processes",
               workers: int | None = None, scheduler: str | None = None,
               batch_size: int | None = None, progress_path: Path | None = None,
               resume: bool = True, progress: bool = True, desc: str = "study") -> StudyRun:
@@ -169,8 +170,10 @@ def run_study(spec: StudySpec, tasks: list[Task], *, study: str, backend: str = 
         Base scenario and trace request.
     tasks : list of Task
         Distinct keys.
-    study : str
-        Fingerprint of the study (store.fingerprint): what a progress file must match.
+    study : str or dict
+        Fingerprint of the study (store.fingerprint), or its description (store.describe,
+        whose ``fingerprint`` a progress file must match and whose differences from another
+        study's progress are named).
     backend : {"processes", "dask"}
         As in ``montecarlo``.
     workers : int or None

@@ -7,6 +7,13 @@ study started again on the same file with the same fingerprint skips the runs it
 line cut short by a kill is dropped (that run executes again). Any other fingerprint starts
 the file afresh: results of another study, or of other code, are never mixed in.
 
+The first line also holds the study's description (:func:`describe`: the scenario's TOML
+keys, the study's definition, the version and a digest of the code), so that a study that
+finds another study's progress says what differs (``uncertainty.level 0.25 -> 0.1``). That
+progress is set aside beside the file, named by its fingerprint, and the other study resumes
+it when it is run again into the same directory; progress of other code cannot be resumed
+and is dropped.
+
 Every run's line carries a digest of the study, its key and its row, and a row is taken only
 when its digest matches and its values are of the types a run writes (numbers, bools,
 strings, null): a hand-edited, malformed or undecodable line is dropped like a cut one, and
@@ -17,6 +24,7 @@ recompute it.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import hashlib
 import io
 import json
@@ -33,39 +41,181 @@ from .tasks import StudySpec
 _MAGIC = "msrm_sym study"
 
 
-def fingerprint(kind: str, spec: StudySpec, definition: dict) -> str:
-    """What makes two studies the same: kind, base scenario, definition, and the code.
+def describe(kind: str, spec: StudySpec, definition: dict) -> dict:
+    """What makes two studies the same, readable, and its fingerprint.
 
-    The package's Python sources are hashed in, and so is the source hash of the base
-    scenario's structure (``codegen.manifest.source_hash``, which the generated C's
-    manifest names and which keys the generated copies in the cache: the symbolic sources,
-    the CasADi version and the structure): results of other Python code or of other
-    generated C are never resumed.
+    Kind, base scenario, definition, and the code: the package's Python sources are hashed
+    in, and so is the source hash of the base scenario's structure
+    (``codegen.manifest.source_hash``, which the generated C's manifest names and which keys
+    the generated copies in the cache: the symbolic sources, the CasADi version and the
+    structure), so results of other Python code or of other generated C are never resumed.
 
     Parameters
     ----------
     kind : str
         The study's kind (``"montecarlo"``, ``"sweep"``).
     spec : StudySpec
-        Its base scenario (its ``repr`` is hashed).
+        Its base scenario.
     definition : dict
         What else defines it (controllers, seed, grid), JSON-serialisable or ``repr``-able.
+
+    Returns
+    -------
+    dict
+        ``kind``; ``scenario``: the base scenario's dotted TOML keys -> value
+        (``"uncertainty.level": 0.25``); ``definition`` (JSON values); ``version``; ``code``
+        (SHA-256 of the sources and the structure's source hash); ``fingerprint``: the
+        SHA-256 hex digest of all of them and the scenario's ``repr``, what a progress file
+        must match.
+    """
+    structure = Structure.of(spec.scenario.robot, spec.scenario.parametrisation)
+    code = hashlib.sha256(source_hash(structure).encode())
+    package = Path(__file__).resolve().parents[2]  # the msrm_sym package
+    for path in sorted(package.rglob("*.py")):
+        code.update(path.relative_to(package).as_posix().encode() + b"\0")
+        code.update(path.read_bytes() + b"\0")
+    description = {"kind": kind, "scenario": scenario_keys(spec.scenario),
+                   "definition": _plain(definition), "version": __version__,
+                   "code": code.hexdigest()}
+    text = json.dumps([description, repr(spec.scenario)], sort_keys=True, default=repr)
+    return {**description, "fingerprint": hashlib.sha256(text.encode()).hexdigest()}
+
+
+def fingerprint(kind: str, spec: StudySpec, definition: dict) -> str:
+    """The fingerprint of a study: ``describe(kind, spec, definition)["fingerprint"]``.
+
+    Parameters
+    ----------
+    kind : str
+        The study's kind (``"montecarlo"``, ``"sweep"``).
+    spec : StudySpec
+        Its base scenario.
+    definition : dict
+        What else defines it (controllers, seed, grid).
 
     Returns
     -------
     str
         The SHA-256 hex digest.
     """
-    digest = hashlib.sha256()
-    structure = Structure.of(spec.scenario.robot, spec.scenario.parametrisation)
-    digest.update(json.dumps([kind, repr(spec.scenario), definition, __version__,
-                              source_hash(structure)],
-                             sort_keys=True, default=repr).encode())
-    package = Path(__file__).resolve().parents[2]  # the msrm_sym package
-    for path in sorted(package.rglob("*.py")):
-        digest.update(path.relative_to(package).as_posix().encode() + b"\0")
-        digest.update(path.read_bytes() + b"\0")
-    return digest.hexdigest()
+    return describe(kind, spec, definition)["fingerprint"]
+
+
+def scenario_keys(sc) -> dict:
+    """A scenario as its dotted TOML keys (``"uncertainty.level"``) -> JSON value.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+
+    Returns
+    -------
+    dict
+        Dotted key -> value, from ``Scenario.to_dict``; for a scenario without a TOML form
+        (a profile outside the parametric family), field name -> ``repr`` of its value.
+    """
+    try:
+        tables = sc.to_dict()
+    except ValueError:  # no TOML form: the fields' reprs still say what differs
+        return {f.name: repr(getattr(sc, f.name)) for f in dataclasses.fields(sc)}
+    flat: dict = {}
+
+    def walk(prefix: str, value) -> None:
+        if isinstance(value, dict):
+            for key, item in value.items():
+                walk(f"{prefix}.{key}" if prefix else str(key), item)
+        else:
+            flat[prefix] = value
+
+    walk("", tables)
+    return _plain(flat)
+
+
+def _plain(value):
+    """``value`` as JSON would read it back (tuples as lists, other objects as repr)."""
+    return json.loads(json.dumps(value, sort_keys=True, default=repr))
+
+
+def _shown(value) -> str:
+    text = "unset" if value is _UNSET else json.dumps(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+_UNSET = object()
+#: Changes a line names at most (then "and N more").
+_SHOWN_CHANGES = 4
+
+
+def study_changes(before: dict | None, now: dict | None) -> str:
+    """What differs between two study descriptions (:func:`describe`), as one phrase.
+
+    Parameters
+    ----------
+    before : dict or None
+        The description a progress file holds; None: a file written without one.
+    now : dict or None
+        This study's description; None: unknown.
+
+    Returns
+    -------
+    str
+        E.g. ``"uncertainty.level 0.25 -> 0.1, seed 0 -> 1"``, ``"msrm_sym 0.9 -> 0.10"``
+        or ``"other code or generated C"``; ``"other arguments, scenario or code"`` when
+        either description is missing or nothing recorded differs.
+    """
+    if not isinstance(before, dict) or not isinstance(now, dict):
+        return "other arguments, scenario or code"
+    changes = []
+    if before.get("kind") != now.get("kind"):
+        changes.append(f"a {before.get('kind')} study")
+    for part in ("scenario", "definition"):
+        old, new = before.get(part) or {}, now.get(part) or {}
+        for key in sorted(set(old) | set(new)):
+            a, b = old.get(key, _UNSET), new.get(key, _UNSET)
+            if a != b:
+                changes.append(f"{key} {_shown(a)} -> {_shown(b)}")
+    if before.get("version") != now.get("version"):
+        changes.append(f"msrm_sym {before.get('version')} -> {now.get('version')}")
+    elif before.get("code") != now.get("code"):
+        changes.append("other code or generated C")
+    if not changes:
+        return "other arguments, scenario or code"
+    more = len(changes) - _SHOWN_CHANGES
+    return ", ".join(changes[:_SHOWN_CHANGES]) + (f" and {more} more" if more > 0 else "")
+
+
+def _same_code(before, now) -> bool:
+    return (isinstance(before, dict) and isinstance(now, dict)
+            and before.get("version") == now.get("version")
+            and before.get("code") == now.get("code") is not None)
+
+
+def saved_runs(path: str | Path) -> int:
+    """How many finished runs a progress file holds (0 without the file).
+
+    Parameters
+    ----------
+    path : str or Path
+        The progress file (``out / PROGRESS_FILE``).
+
+    Returns
+    -------
+    int
+        Its lines after the first that are whole JSON records of a run.
+    """
+    count = 0
+    try:
+        with open(path, "rb") as f:
+            f.readline()
+            for raw in f:
+                try:
+                    count += isinstance(json.loads(raw.decode()).get("row"), dict)
+                except (json.JSONDecodeError, UnicodeDecodeError, AttributeError):
+                    continue
+    except OSError:
+        return 0
+    return count
 
 
 def _key_of(value: list) -> tuple:
@@ -92,42 +242,84 @@ class ProgressFile:
     ----------
     path : Path
         The file (created with its directory).
-    study : str
-        The study's fingerprint.
+    study : str or dict
+        The study's fingerprint, or its :func:`describe` dict (whose ``fingerprint`` is
+        matched, and whose differences from another study's are named).
     resume : bool
         Keep the runs of a previous attempt at the same study (else start afresh).
     """
 
-    def __init__(self, path: Path, study: str, resume: bool = True):
-        self.path, self.study = Path(path), study
+    def __init__(self, path: Path, study: str | dict, resume: bool = True):
+        self.path = Path(path)
+        self.description = study if isinstance(study, dict) else None
+        self.study = study["fingerprint"] if isinstance(study, dict) else study
         self.done: dict[tuple, dict] = {}
         if resume and self.path.is_file():
-            self.done = self._read()
-        lines = [json.dumps({_MAGIC: study})] + [self._line(k, r) for k, r in self.done.items()]
+            self.done = self._take(self.path)
+        aside = self.set_aside_path(self.study)
+        if resume and aside.is_file():  # set aside while another study ran here
+            self.done = {**self._read(aside)[2], **self.done}
+        lines = [json.dumps({_MAGIC: self.study, "description": self.description})]
+        lines += [self._line(k, r) for k, r in self.done.items()]
         # Rewritten whole (cut lines and another study's runs gone), then appended to.
         tmp = self.path.with_name(f".{self.path.name}.tmp")
         tmp.write_text("\n".join(lines) + "\n")
         os.replace(tmp, self.path)
+        aside.unlink(missing_ok=True)  # its runs are in the file now
         self._file = open(self.path, "a")  # noqa: SIM115 - closed by close()
+
+    def set_aside_path(self, study: str) -> Path:
+        """Where the progress of study ``study`` waits while another study runs here.
+
+        Parameters
+        ----------
+        study : str
+            A study's fingerprint.
+
+        Returns
+        -------
+        pathlib.Path
+            ``<file name>.<first 16 digits of the fingerprint>`` beside the file.
+        """
+        return self.path.with_name(f"{self.path.name}.{study[:16]}")
 
     def _line(self, key: tuple, row: dict) -> str:
         return json.dumps({"key": list(key), "row": row,
                            "digest": _digest(self.study, list(key), row)})
 
-    def _read(self) -> dict[tuple, dict]:
+    def _take(self, path: Path) -> dict[tuple, dict]:
+        """The runs of this study in ``path``; another study's are set aside or dropped,
+        with a line on stderr saying what differs."""
+        head, others, done = self._read(path)
+        if head is None or not others:
+            return done
+        before = head.get("description")
+        what = study_changes(before, self.description)
+        if _same_code(before, self.description) and isinstance(head.get(_MAGIC), str):
+            aside = self.set_aside_path(head[_MAGIC])
+            os.replace(path, aside)
+            fate = (f"those runs are set aside in {aside.name}, which the other study resumes "
+                    "when it runs again into this directory; give each study its own output "
+                    "directory (--out) to keep both results")
+        elif isinstance(before, dict) and isinstance(self.description, dict):
+            fate = "those runs, of other code, cannot be resumed and are dropped"
+        else:  # a study without a description: nothing says the other could resume them
+            fate = "those runs are dropped"
+        print(f"msrm_sym: {path} held {others} runs of another study ({what}); this study "
+              f"starts anew, and {fate}", file=sys.stderr, flush=True)
+        return done
+
+    def _read(self, path: Path) -> tuple[dict | None, int, dict[tuple, dict]]:
+        """(head of another study or None, its run count, this study's runs) of ``path``."""
         done: dict[tuple, dict] = {}
-        with open(self.path, "rb") as f:
+        with open(path, "rb") as f:
             try:
                 head = json.loads(f.readline().decode())
             except (json.JSONDecodeError, UnicodeDecodeError):
-                return done
+                return None, 0, done
             if not isinstance(head, dict) or head.get(_MAGIC) != self.study:
                 others = sum(1 for line in f if line.strip())
-                if others:  # said, not silently dropped: the user may have meant to resume
-                    print(f"msrm_sym: {self.path} held {others} runs of another study (other "
-                          "arguments, scenario or code); starting this one afresh",
-                          file=sys.stderr, flush=True)
-                return done
+                return (head if isinstance(head, dict) else {}), others, done
             for raw in f:
                 try:
                     item = json.loads(raw.decode())
@@ -138,7 +330,7 @@ class ProgressFile:
                     done[_key_of(key)] = row
                 except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError):
                     continue  # a line cut short by a kill: that run executes again
-        return done
+        return None, 0, done
 
     def append(self, rows: list[tuple[tuple, dict]]) -> None:
         """Record finished runs (one write and flush per batch).

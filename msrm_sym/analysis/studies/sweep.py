@@ -26,7 +26,7 @@ from ...simulation.processes import write_atomically
 from ...simulation.scenario import load_scenario
 from .montecarlo import prepare_out
 from .runner import check_backend, run_study
-from .store import fingerprint, to_csv, to_table
+from .store import describe, to_csv, to_table
 from .tasks import StudySpec, Task, check_study_size, run_seeds, task_chart
 
 OUTPUT_FILES: tuple[str, ...] = ("sweep.csv", "sweep.json")
@@ -160,7 +160,7 @@ def sweep(
                 tasks.append(Task(k, run, c, s, tuple(point.items())))
         if own:
             point["controller"] = own
-    study = fingerprint("sweep", spec, {"grid": {k: list(v) for k, v in grid.items()},
+    study = describe("sweep", spec, {"grid": {k: list(v) for k, v in grid.items()},
                                         "runs": runs is not None, "seed": seed,
                                         "controllers": list(controllers)})
     result = run_study(spec, tasks, study=study, backend=backend, workers=workers,
@@ -170,8 +170,9 @@ def sweep(
     rows = [{"point": t.point, **dict(t.overrides), "controller": t.controller,
              "chart": task_chart(spec, t),
              "run": t.run, "seed": t.seed, **r} for t, r in zip(tasks, result.rows)]
-    first = ("point", *points[0], "controller", "chart", "run", "seed", "diverged",
-             *METRIC_NAMES)
+    # a grid over controller names it among the grid keys: one column each (dict.fromkeys)
+    first = tuple(dict.fromkeys(("point", *points[0], "controller", "chart", "run", "seed",
+                                 "diverged", *METRIC_NAMES)))
     if out is not None:
         write_atomically(out / "sweep.csv", lambda p: p.write_text(to_csv(rows, first)))
         summary = {"grid": {k: list(v) for k, v in grid.items()}, "runs": runs,

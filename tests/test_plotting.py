@@ -40,7 +40,7 @@ def test_figure_functions_take_any_number_of_runs(runs):
     assert [t.get_text() for t in fig.axes[0].get_legend().get_texts()] == ["ABSM", "SM", "PD"]
     np.testing.assert_array_equal(fig.axes[2].get_lines()[1].get_ydata(), runs[1].tau_c[:, 2])
     bars = figures.fig13_torque_stats({"a": runs[0], "b": runs[1], "c": runs[2]})
-    assert len(bars.axes[0].patches) == 3 * 4
+    assert sum(len(ax.patches) for ax in bars.axes) == 2 * 3 * 4  # std, mean; 3 runs; 4 q
     assert isinstance(figures.fig07_task_errors(runs[0]), Figure)
 
 
@@ -100,4 +100,4 @@ def test_a_users_figures_carry_no_paper_figure_numbers():
             assert all(ax.yaxis.get_offset_text().get_text() == "" for ax in fig.axes)
     fig = figures.fig05_forces(run, numbered=False)
     assert any("no external force" in t.get_text() for t in fig.axes[0].texts)
-    assert "Fig. 5" in figures.fig05_forces(run).axes[0].get_title()  # the reproduction's
+    assert "Fig. 5" in figures.fig05_forces(run, numbered=True).axes[0].get_title()  # reproduce

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import html
 import re
+import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -17,8 +18,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib import animation as mpl_animation  # noqa: E402
+from tqdm.auto import tqdm  # noqa: E402
 
-from .shape import FORCE_SCALE, ShapeArtist, draw_force, set_equal_box  # noqa: E402
+from .figures import as_runs, describe_runs  # noqa: E402
+from .shape import (  # noqa: E402
+    FORCE_SCALE,
+    ShapeArtist,
+    draw_force,
+    draw_legend,
+    legend_extras,
+    set_equal_box,
+)
 
 #: Suffix -> format written by ``animate``.
 FORMATS: dict[str, str] = {".gif": "gif", ".mp4": "mp4", ".html": "html"}
@@ -93,9 +103,10 @@ def _build(result, indices: np.ndarray, *, fps: float, dpi: int, size: float, fr
     robot = ShapeArtist(ax, model, params, color="tab:purple", frames=frames, tendons=tendons,
                         label=f"{result.scenario.controller.upper()} run")
     trace = ax.plot([], [], [], color="0.3", lw=0.8, label="tip path")[0]
-    ax.plot([0], [0], [0], "ks", ms=6)
+    ax.plot([0], [0], [0], "ks", ms=6, label="base")
     set_equal_box(ax, np.vstack(extent))
-    ax.legend(loc="upper left", fontsize=8)
+    draw_legend(ax, legend_extras(frames, force_scale if np.any(result.force[indices])
+                                  else None))
     clock = ax.text2D(0.98, 0.97, "", transform=ax.transAxes, ha="right", va="top")
     arrow = [None]
 
@@ -117,12 +128,14 @@ def _build(result, indices: np.ndarray, *, fps: float, dpi: int, size: float, fr
 def animate(result, path: str | Path, *, fps: float = FPS, speed: float = SPEED,
             max_frames: int | None = None, dpi: int = 80, size: float = 5.0,
             frames: bool = True, tendons: bool = False, setpoint: bool = True,
-            force_scale: float = FORCE_SCALE, overwrite: bool = False) -> Path:
+            force_scale: float = FORCE_SCALE, overwrite: bool = False,
+            progress: bool = True) -> Path:
     """Write an animation of the robot's shape during ``result`` to ``path``.
 
     Parameters
     ----------
     result : SimulationResult
+        The run to animate.
     path : str or Path
         ``.gif`` (pillow), ``.mp4`` (needs ffmpeg on PATH) or ``.html`` (self-contained page
         with the frames embedded and a player; no server needed).
@@ -140,6 +153,9 @@ def animate(result, path: str | Path, *, fps: float = FPS, speed: float = SPEED,
         Tip force arrow length per newton [m/N].
     overwrite : bool
         Replace an existing file (default: an existing ``path`` is a ValueError).
+    progress : bool
+        A tqdm progress bar of the frames on stderr (shown on a terminal or in a notebook);
+        False: none.
 
     Returns
     -------
@@ -173,23 +189,38 @@ def animate(result, path: str | Path, *, fps: float = FPS, speed: float = SPEED,
     except OSError as exc:
         raise ValueError(f"animation path {path}: cannot create {path.parent} "
                          f"({exc.strerror or exc})") from None
+    bar = tqdm(total=len(indices), desc=f"animate {path.name}", unit="frame", leave=False,
+               disable=None if progress else True)
+
+    def advance(_frame: int, _total: int | None) -> None:
+        bar.update()
+
     try:
         if kind == "gif":
-            anim.save(path, writer=mpl_animation.PillowWriter(fps=fps), dpi=dpi)
+            anim.save(path, writer=mpl_animation.PillowWriter(fps=fps), dpi=dpi,
+                      progress_callback=advance)
         elif kind == "mp4":
-            anim.save(path, writer=mpl_animation.FFMpegWriter(fps=fps), dpi=dpi)
+            anim.save(path, writer=mpl_animation.FFMpegWriter(fps=fps), dpi=dpi,
+                      progress_callback=advance)
         else:
             # JPEG frames: ~40 % of the PNG size for this line art (10 s run: ~4.5 MB).
+            # Animation.to_jshtml writes this page too, but without a progress callback.
             with matplotlib.rc_context({"animation.embed_limit": 200.0,  # MB
-                                        "animation.frame_format": "jpeg"}):
-                player = anim.to_jshtml(fps=fps, default_mode="loop")
+                                        "animation.frame_format": "jpeg"}), \
+                    tempfile.TemporaryDirectory() as tmp:
+                page = Path(tmp, "player.html")
+                anim.save(str(page), writer=mpl_animation.HTMLWriter(
+                    fps=fps, embed_frames=True, default_mode="loop"),
+                    progress_callback=advance)
+                player = page.read_text(encoding="utf-8")
             player = _FONT_AWESOME_LINK.sub(lambda _: _BUTTON_GLYPHS, player)
-            title = html.escape(f"msrm_sym: {result.scenario.controller.upper()} run, "
-                                f"{result.t[-1] - result.t[0]:.2f} s")
+            title = html.escape(f"msrm_sym: {describe_runs(as_runs(result))} "
+                                f"({result.t[-1] - result.t[0]:.2f} s)")
             path.write_text(
                 "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
                 f"<title>{title}</title>\n</head>\n<body>\n<h3>{title}</h3>\n{player}\n"
                 "</body>\n</html>\n", encoding="utf-8")
     finally:
+        bar.close()
         plt.close(fig)
     return path

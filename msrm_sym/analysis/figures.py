@@ -6,10 +6,16 @@ the robot's n (one row per module, kappa_i and phi_i side by side). With ``out=N
 returns the matplotlib Figure (the caller shows, saves or closes it); with an output
 directory it writes ``<name>.<fmt>`` at ``dpi`` and returns the path.
 ``ms.plot_result(run, kind)`` draws the common views of a run (:func:`plot_result`).
+
+A figure is titled by its runs and their scenario (:func:`describe_runs`); the paper's
+figure number titles it only with ``numbered=True``, which the reproduction passes. Every
+figure ends with :func:`~msrm_sym.analysis.drawing.finish_layout` (complete tick labels, no
+offset text, no overprinted ticks).
 """
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
@@ -19,8 +25,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.font_manager import FontProperties  # noqa: E402
 
 from ..simulation.result import COORDINATE_UNITS, SimulationResult  # noqa: E402
+from .drawing import finish_layout  # noqa: E402
 
 
 #: Units of the generalized forces: on a curvature kappa [1/m] N m^2 (their product with
@@ -160,8 +168,7 @@ def _save(fig, out: Path, name: str, layout: bool = True, dpi: int = DEFAULT_DPI
     """Write ``fig`` to ``out/name`` and close it; ``layout=False`` keeps the figure's own
     layout (drawn by a function that placed a caption)."""
     path = Path(out) / name
-    if layout:
-        fig.tight_layout()
+    finish_layout(fig, layout)
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
@@ -173,22 +180,71 @@ def _finish(fig: Figure, out, stem: str, fmt: str, dpi: int, layout: bool = True
     if isinstance(dpi, bool) or not isinstance(dpi, (int, float)) or not 10 <= dpi <= 2400:
         raise ValueError(f"dpi must be a number in [10, 2400], got {dpi!r}")
     if out is None:
-        if layout:
-            fig.tight_layout()
+        finish_layout(fig, layout)
         return fig
     return _save(fig, out, f"{stem}.{fmt}", layout, dpi)
 
 
 def _title(number: int, text: str, numbered: bool, runs: dict | None = None) -> str:
     """``Fig. <number>: <text>`` in the reproduction (``numbered``); a user's run is titled
-    by its own scenario and controller instead of a paper figure number."""
+    by its own runs and scenario instead (:func:`describe_runs`), on a second line."""
     if numbered:
         return f"Fig. {number}: {text}"
-    if runs:
-        label = ", ".join(f"{name} ({run.scenario.controller.upper()})" if name != (
-            run.scenario.controller.upper()) else name for name, run in runs.items())
-        return f"{text[0].upper()}{text[1:]}: {label}"
-    return f"{text[0].upper()}{text[1:]}"
+    head = f"{text[0].upper()}{text[1:]}"
+    return f"{head}\n{describe_runs(runs)}" if runs else head
+
+
+def describe_runs(runs: dict[str, SimulationResult]) -> str:
+    """The runs' labels and controllers, and the scenario they share, in a few words.
+
+    E.g. ``"SM; 3-module robot, 10% parametric uncertainty, no external force"``; the
+    scenario part is left out when the runs' scenarios differ in those respects.
+
+    Parameters
+    ----------
+    runs : dict of str to SimulationResult
+        Label -> run.
+
+    Returns
+    -------
+    str
+        One line of text.
+    """
+    names = []
+    for label, run in runs.items():
+        controller = str(run.scenario.controller).upper()
+        same = label == controller or label.startswith(f"{controller} (")
+        names.append(label if same else f"{label} ({controller})")
+    scenes = {(run.scenario.robot.n_modules, float(run.scenario.pu), len(run.scenario.forces))
+              for run in runs.values()}
+    text = ", ".join(names)
+    if len(scenes) == 1:
+        n, pu, pulses = scenes.pop()
+        loads = ("no external force" if pulses == 0 else
+                 f"{pulses} tip force pulse{'s' if pulses > 1 else ''}")
+        text += f"; {n}-module robot, {100 * pu:g}% parametric uncertainty, {loads}"
+    return text
+
+
+def _wrap(text: str, width_in: float, fontsize: float) -> str:
+    """``text`` wrapped, line by line, to ``width_in`` inches at ``fontsize`` points."""
+    chars = max(20, int(0.92 * width_in * 72.0 / (0.6 * fontsize)))
+    return "\n".join(textwrap.fill(line, chars) for line in text.split("\n"))
+
+
+def _suptitle(fig: Figure, text: str) -> None:
+    """The figure's title, wrapped to its width."""
+    size = matplotlib.rcParams["figure.titlesize"]
+    points = FontProperties(size=size).get_size_in_points()
+    fig.suptitle(_wrap(text, fig.get_figwidth(), points))
+
+
+def _axes_title(ax, text: str) -> None:
+    """The title of a figure's only axes, wrapped to the axes' width."""
+    size = matplotlib.rcParams["axes.titlesize"]
+    points = FontProperties(size=size).get_size_in_points()
+    width = ax.get_position().width * ax.figure.get_figwidth()
+    ax.set_title(_wrap(text, width, points))
 
 
 def _module_grid(n: int, height: float = 2.2):
@@ -208,10 +264,11 @@ def _n_of(runs: dict) -> int:
 
 
 def fig05_forces(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
-                 numbered: bool = True):
+                 numbered: bool = False):
     """Fig. 5: the tip force pulses of each run [N].
 
-    A note instead of flat lines when no run has a force.
+    A note instead of flat lines when no run has a force (and no y axis: there is nothing
+    to read on it).
 
     Parameters
     ----------
@@ -224,7 +281,8 @@ def fig05_forces(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_D
     dpi : int
         Resolution of the file [dots per inch], 10 to 2400.
     numbered : bool
-        Title by the paper's figure number (False: by the runs, for a user's runs).
+        Title by the paper's figure number, as the reproduction does (default: by the
+        runs and their scenario, :func:`describe_runs`).
 
     Returns
     -------
@@ -238,16 +296,22 @@ def fig05_forces(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_D
     """
     runs = as_runs(runs)
     fig, ax = plt.subplots(figsize=(7, 3))
+    ax.set_xlabel("time [s]")
     if not any(run.scenario.forces for run in runs.values()):
         ax.text(0.5, 0.5, "no external force in this scenario", ha="center", va="center",
                 transform=ax.transAxes)
+        ax.set_xlim(min(run.t[0] for run in runs.values()),
+                    max(run.t[-1] for run in runs.values()))
+        ax.set_yticks([])
+        _axes_title(ax, _title(5, "external force", numbered, runs))
+        return _finish(fig, out, "fig05_forces", fmt, dpi)
     styles = ("-", "--", ":", "-.")
     for j, (label, run) in enumerate(runs.items()):
         for k, axis in enumerate("xyz"):
             name = f"$F_{axis}$" + (f" ({label})" if len(runs) > 1 else "")
             ax.plot(run.t, run.force[:, k], styles[j % 4], color=f"C{k}", label=name)
-    ax.set(xlabel="time [s]", ylabel="tip force [N]",
-           title=_title(5, "external force pulses", numbered, runs))
+    ax.set_ylabel("tip force [N]")
+    _axes_title(ax, _title(5, "external force pulses", numbered, runs))
     ax.legend(fontsize=7)
     return _finish(fig, out, "fig05_forces", fmt, dpi)
 
@@ -258,7 +322,8 @@ def _first_load_time(run: SimulationResult) -> float:
     return min(starts) if starts else float(run.t[-1])
 
 
-def draw_fig06_estimated_loads(runs: dict[str, SimulationResult]) -> Figure:
+def draw_fig06_estimated_loads(runs: dict[str, SimulationResult], *,
+                               numbered: bool = False) -> Figure:
     """Fig. 6: the momentum observer's estimate of every run against its own load.
 
     Each run's true load tau_e = J^T F depends on the configuration the run follows, so the
@@ -271,13 +336,18 @@ def draw_fig06_estimated_loads(runs: dict[str, SimulationResult]) -> Figure:
     model mismatch D (the plant has the scenario's parametric uncertainty, the controller's
     model is nominal) while the controller drives the robot from its bent initial
     configuration to the set point; the observer estimates tau_e - D, not a load. It vanishes
-    with pu = 0 or a start at the set point (tests/test_figures.py checks both).
+    with pu = 0 or a start at the set point (tests/test_figures.py checks both). The caption
+    says so in the runs' own terms: before the first pulse, or throughout for a scenario
+    without forces.
 
     Parameters
     ----------
     runs : SimulationResult, list or dict of str to SimulationResult
         The runs (a dict: label (legend) to run); series used: t (N,), tau_e and
         tau_e_hat (N, 2n).
+    numbered : bool
+        Title by the paper's figure number, as the reproduction does (default: by the
+        runs and their scenario, :func:`describe_runs`).
 
     Returns
     -------
@@ -310,29 +380,50 @@ def draw_fig06_estimated_loads(runs: dict[str, SimulationResult]) -> Figure:
         unit = tau_unit(k, chart)
         axes[0, k].set(title=_q_label(k, chart), ylabel=f"load [{unit}]")
         axes[1, k].set(xlabel="time [s]", ylabel=f"estimate - true [{unit}]")
+    moving = any(not np.allclose(run.scenario.initial_q, run.scenario.set_point)
+                 for run in runs.values())
     if spike is not None and spike[0] > 0:
         _, k, t_peak, value, label = spike
         axes[1, k].annotate(
-            "model mismatch D\nwhile moving from\nq(0) to the set\npoint (not a load)",
+            "model mismatch D\nwhile moving from\nq(0) to the set\npoint (not a load)"
+            if moving else "model mismatch D\n(not a load)",
             xy=(t_peak, value), xytext=(0.3, 0.3 if value > 0 else 0.7),
             textcoords="axes fraction", fontsize=7, arrowprops={"arrowstyle": "->", "lw": 0.8})
     axes[0, 0].legend(fontsize=7)
-    pu = first.scenario.pu
-    fig.suptitle("Fig. 6: estimated external load (momentum observer), each run against "
-                 "its own true load")
-    fig.text(0.01, 0.005,
-             f"Before the first pulse the true load is 0. The estimates' excursion after t = 0 "
-             f"is the model mismatch D (plant {pu:.0%} off the nominal model, "
-             f"{first.scenario.uncertainty_mode}) while the robot moves from its initial "
-             "configuration to the set point:\nthe observer estimates tau_e - D. It is absent "
-             "with pu = 0 or when the run starts at the set point; a larger K_I follows it "
-             "faster.", fontsize=7, va="bottom")
-    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    _suptitle(fig, _title(6, "estimated external load (momentum observer), each run against "
+                             "its own true load", numbered, runs))
+    size = 7.0
+    caption = _wrap(_fig06_caption(runs, moving), fig.get_figwidth(), size)
+    fig.text(0.01, 0.005, caption, fontsize=size, va="bottom")
+    lines = caption.count("\n") + 1
+    fig.tight_layout(rect=(0, (lines * 1.3 * size / 72.0 + 0.1) / fig.get_figheight(), 1, 1))
     return fig
 
 
+def _fig06_caption(runs: dict, moving: bool) -> str:
+    """Fig. 6's caption: what the estimates show before any load, in the runs' own terms."""
+    first = next(iter(runs.values()))
+    loaded = any(run.scenario.forces for run in runs.values())
+    mismatch = (f"the model mismatch D (plant {first.scenario.pu:.0%} off the nominal model, "
+                f"{first.scenario.uncertainty_mode})")
+    where = (" while the robot moves from its initial configuration to the set point"
+             if moving else "")
+    if loaded:
+        text = (f"Before the first pulse the true load is 0. The estimates' excursion after "
+                f"t = 0 is {mismatch}{where}: the observer estimates tau_e - D. It is absent "
+                "with pu = 0" + (" or when the run starts at the set point" if moving else "")
+                + ".")
+    else:
+        text = (f"No external force acts in this scenario: the true load is 0 throughout, and "
+                f"the estimate is {mismatch}{where}: the observer estimates tau_e - D = -D. It "
+                "scales with the parametric uncertainty and is absent with pu = 0.")
+    if len({float(run.scenario.K_I) for run in runs.values()}) > 1:
+        text += " A larger K_I follows it faster."
+    return text
+
+
 def fig06_estimated_loads(runs: Runs, out=None, *, fmt: str = "png",
-                          dpi: int = DEFAULT_DPI):
+                          dpi: int = DEFAULT_DPI, numbered: bool = False):
     """Fig. 6: the observer's estimates against the true loads.
 
     Drawn by :func:`draw_fig06_estimated_loads`.
@@ -347,6 +438,9 @@ def fig06_estimated_loads(runs: Runs, out=None, *, fmt: str = "png",
         File format.
     dpi : int
         Resolution of the file [dots per inch], 10 to 2400.
+    numbered : bool
+        Title by the paper's figure number, as the reproduction does (default: by the
+        runs and their scenario, :func:`describe_runs`).
 
     Returns
     -------
@@ -358,8 +452,8 @@ def fig06_estimated_loads(runs: Runs, out=None, *, fmt: str = "png",
     ValueError
         For no run, an unknown ``fmt`` or a ``dpi`` out of range.
     """
-    return _finish(draw_fig06_estimated_loads(runs), out, "fig06_estimated_loads", fmt, dpi,
-                   layout=False)
+    return _finish(draw_fig06_estimated_loads(runs, numbered=numbered), out,
+                   "fig06_estimated_loads", fmt, dpi, layout=False)
 
 
 def _scale_groups(runs: dict) -> list[list[str]]:
@@ -370,7 +464,7 @@ def _scale_groups(runs: dict) -> list[list[str]]:
 
 
 def fig07_task_errors(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
-                      numbered: bool = True):
+                      numbered: bool = False):
     """Fig. 7: tip position error against the tip at the set point [mm], x, y, z.
 
     PD on its own scale (a column of its own), SM and ABSM on theirs.
@@ -386,7 +480,8 @@ def fig07_task_errors(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFA
     dpi : int
         Resolution of the file [dots per inch], 10 to 2400.
     numbered : bool
-        Title by the paper's figure number (False: by the runs, for a user's runs).
+        Title by the paper's figure number, as the reproduction does (default: by the
+        runs and their scenario, :func:`describe_runs`).
 
     Returns
     -------
@@ -411,14 +506,14 @@ def fig07_task_errors(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFA
             ax.set(ylabel=f"{'xyz'[k]} error [mm]")
         axes[-1, j].set_xlabel("time [s]")
         axes[0, j].legend()
-    fig.suptitle(_title(7, "tip position error in task space (own scale per column)"
-                        if len(groups) > 1 else "tip position error in task space",
-                        numbered, runs))
+    _suptitle(fig, _title(7, "tip position error in task space (own scale per column)"
+                          if len(groups) > 1 else "tip position error in task space",
+                          numbered, runs))
     return _finish(fig, out, "fig07_task_errors", fmt, dpi)
 
 
 def fig08_rmse(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
-               numbered: bool = True):
+               numbered: bool = False):
     """Fig. 8: running RMSE of the curvature error against q_r [1/m].
 
     Eq. 48 up to time t, defined as in the tables (simulation/metrics.py): the sum over the
@@ -436,7 +531,8 @@ def fig08_rmse(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI
     dpi : int
         Resolution of the file [dots per inch], 10 to 2400.
     numbered : bool
-        Title by the paper's figure number (False: by the runs, for a user's runs).
+        Title by the paper's figure number, as the reproduction does (default: by the
+        runs and their scenario, :func:`describe_runs`).
 
     Returns
     -------
@@ -453,8 +549,8 @@ def fig08_rmse(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI
     for label, run in runs.items():
         rmse = running_rmse(run.t, run.curvature_error_vs_reference)
         ax.semilogy(run.t[1:], rmse, color=COLORS.get(label), label=label)
-    ax.set(xlabel="time [s]", ylabel="RMSE of curvature error [1/m]",
-           title=_title(8, "running RMSE (Eq. 48)", numbered, runs))
+    ax.set(xlabel="time [s]", ylabel="RMSE of curvature error [1/m]")
+    _axes_title(ax, _title(8, "running RMSE (Eq. 48)", numbered, runs))
     ax.legend()
     return _finish(fig, out, "fig08_rmse", fmt, dpi)
 
@@ -484,7 +580,7 @@ def running_rmse(t: np.ndarray, e: np.ndarray) -> np.ndarray:
 
 
 def fig09_cables(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
-                 numbered: bool = True):
+                 numbered: bool = False):
     """Fig. 9: cable lengths [mm], one row per module, cables 1-3 of each run.
 
     Parameters
@@ -498,7 +594,8 @@ def fig09_cables(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_D
     dpi : int
         Resolution of the file [dots per inch], 10 to 2400.
     numbered : bool
-        Title by the paper's figure number (False: by the runs, for a user's runs).
+        Title by the paper's figure number, as the reproduction does (default: by the
+        runs and their scenario, :func:`describe_runs`).
 
     Returns
     -------
@@ -521,17 +618,21 @@ def fig09_cables(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_D
                                 label=f"cable {c + 1}" + (f" ({label})" if len(runs) > 1
                                                           else ""))
     for i in range(n):
-        axes[i, 0].set(ylabel=f"module {i + 1} [mm]")
-        axes[i, 0].ticklabel_format(axis="y", useOffset=False)  # lengths, not "+1.2e2"
+        axes[i, 0].set(ylabel=f"module {i + 1} [mm]")  # _finish: no "+1.2e2" offset
     axes[0, 0].legend(fontsize=7, ncol=3)
     axes[-1, 0].set_xlabel("time [s]")
-    fig.suptitle(_title(9, f"cable lengths ({', '.join(runs)})", numbered)
-                 if numbered else _title(9, "cable lengths", numbered, runs))
+    _suptitle(fig, _title(9, f"cable lengths ({', '.join(runs)})", numbered) if numbered
+              else _title(9, "cable lengths", numbered, runs))
     return _finish(fig, out, "fig09_cables", fmt, dpi)
 
 
-def fig10_vdot(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
-    """Fig. 10: the impedance Lyapunov derivative, as printed (Eq. 32) and exact.
+def fig10_vdot(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
+               numbered: bool = False):
+    """Fig. 10: the impedance Lyapunov derivative, as printed (Eq. 32) and exact [W].
+
+    V (Eq. 29) is in J: the profile's M_d, C_d, K_d map each coordinate to its generalized
+    force (N m^2 on a curvature, N m on phi), so every term of V is a work
+    (docs/design.md §5).
 
     Parameters
     ----------
@@ -543,6 +644,9 @@ def fig10_vdot(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI
         File format.
     dpi : int
         Resolution of the file [dots per inch], 10 to 2400.
+    numbered : bool
+        Title by the paper's figure number, as the reproduction does (default: by the
+        runs and their scenario, :func:`describe_runs`).
 
     Returns
     -------
@@ -561,13 +665,14 @@ def fig10_vdot(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI
         ax.plot(run.t, run.vdot_eq32, label="Vdot as printed (Eq. 32)" + tag)
         ax.plot(run.t, run.vdot_exact, "--",
                 label="exact dV/dt along the filter (load included)" + tag)
-    ax.set(xlabel="time [s]", ylabel="dV/dt [(V units)/s]",
-           title="Fig. 10: impedance Lyapunov derivative")
+    ax.set(xlabel="time [s]", ylabel="dV/dt [W]")
+    _axes_title(ax, _title(10, "impedance Lyapunov derivative", numbered, runs))
     ax.legend(fontsize=7)
     return _finish(fig, out, "fig10_vdot", fmt, dpi)
 
 
-def fig11_phase(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
+def fig11_phase(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
+                numbered: bool = False):
     """Fig. 11: phase portraits of the tip x error and of kappa_1.
 
     One row per scale: PD, then SM and ABSM.
@@ -582,6 +687,9 @@ def fig11_phase(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DP
         File format.
     dpi : int
         Resolution of the file [dots per inch], 10 to 2400.
+    numbered : bool
+        Title by the paper's figure number, as the reproduction does (default: by the
+        runs and their scenario, :func:`describe_runs`).
 
     Returns
     -------
@@ -609,7 +717,7 @@ def fig11_phase(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DP
         ax_b.set(xlabel=r"$\kappa_1$ [1/m]", ylabel=r"$\dot\kappa_1$ [1/(m s)]",
                  title=f"(b) configuration space: {', '.join(group)}")
         ax_a.legend()
-    fig.suptitle("Fig. 11: phase portraits (own scale per row)")
+    _suptitle(fig, _title(11, "phase portraits (own scale per row)", numbered, runs))
     return _finish(fig, out, "fig11_phase", fmt, dpi)
 
 
@@ -624,12 +732,12 @@ def _per_coordinate(runs: dict, series: str, ylabel, title: str, styles=("-", "-
     for k in range(2 * n):
         axes[k // 2, k % 2].set(ylabel=ylabel(k))
     axes[0, 0].legend(fontsize=7)
-    fig.suptitle(title)
+    _suptitle(fig, title)
     return fig
 
 
 def fig12_torques(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
-                  numbered: bool = True):
+                  numbered: bool = False):
     """Fig. 12: actuation torque tau_c on every coordinate, one row per module.
 
     [N m^2 on kappa, N m on phi; N m^2 on both curvature-vector components]; in the paper,
@@ -646,7 +754,8 @@ def fig12_torques(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_
     dpi : int
         Resolution of the file [dots per inch], 10 to 2400.
     numbered : bool
-        Title by the paper's figure number (False: by the runs, for a user's runs).
+        Title by the paper's figure number, as the reproduction does (default: by the
+        runs and their scenario, :func:`describe_runs`).
 
     Returns
     -------
@@ -666,10 +775,12 @@ def fig12_torques(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_
     return _finish(fig, out, "fig12_torques", fmt, dpi)
 
 
-def fig13_torque_stats(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI):
+def fig13_torque_stats(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEFAULT_DPI,
+                       numbered: bool = False):
     """Fig. 13: standard deviation and mean of the torque per coordinate and run.
 
-    One bar per run and coordinate.
+    One panel per coordinate and statistic, each on its own scale (a coordinate's torque can
+    be 100x another's), one bar per run in it.
 
     Parameters
     ----------
@@ -681,6 +792,9 @@ def fig13_torque_stats(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEF
         File format.
     dpi : int
         Resolution of the file [dots per inch], 10 to 2400.
+    numbered : bool
+        Title by the paper's figure number, as the reproduction does (default: by the
+        runs and their scenario, :func:`describe_runs`).
 
     Returns
     -------
@@ -694,25 +808,35 @@ def fig13_torque_stats(runs: Runs, out=None, *, fmt: str = "png", dpi: int = DEF
     """
     runs = as_runs(runs)
     n = _n_of(runs)
-    fig, (ax_s, ax_m) = plt.subplots(1, 2, figsize=(max(9, 1.6 * n + 6), 3.5))
-    x = np.arange(2 * n)
-    width = 0.8 / len(runs)
-    for j, (label, run) in enumerate(runs.items()):
-        offset = (j - (len(runs) - 1) / 2) * width
-        ax_s.bar(x + offset, run.tau_c.std(axis=0), width=width, label=label)
-        ax_m.bar(x + offset, run.tau_c.mean(axis=0), width=width, label=label)
-    for ax, title in ((ax_s, r"standard deviation $S_{\tau_c}$"), (ax_m, r"mean $MV_{\tau_c}$")):
-        chart = chart_of(runs)
-        ax.set_xticks(x, [q_label(k, chart) for k in range(2 * n)])
-        units = "N m$^2$" if chart == "curvature_vector" else TAU_UNITS_TEXT
-        ax.set(ylabel=f"generalized force [{units}]", title=title)
-        ax.legend(fontsize=7)
-    fig.suptitle("Fig. 13: torque statistics")
-    return _finish(fig, out, "fig13_torque_stats", fmt, dpi)
+    chart = chart_of(runs)
+    fig, axes = plt.subplots(2, 2 * n, figsize=(max(5.0, 1.7 * 2 * n), 5.2), squeeze=False)
+    x = np.arange(len(runs))
+    colors = [f"C{j % 10}" for j in range(len(runs))]
+    stats = ((r"standard deviation $S_{\tau_c}$", lambda v: v.std(axis=0)),
+             (r"mean $MV_{\tau_c}$", lambda v: v.mean(axis=0)))
+    for row, (name, stat) in enumerate(stats):
+        values = np.array([stat(run.tau_c) for run in runs.values()])  # (runs, 2n)
+        for k in range(2 * n):
+            ax = axes[row, k]
+            bars = ax.bar(x, values[:, k], width=0.8, color=colors)
+            for bar, label in zip(bars, runs):
+                bar.set_label(label)
+            ax.axhline(0.0, color="k", lw=0.6)
+            ax.set_xticks([])
+            if row == 0:
+                ax.set_title(f"{q_label(k, chart)} [{tau_unit(k, chart)}]")
+        axes[row, 0].set_ylabel(name)
+    ncol = min(len(runs), 4)
+    fig.legend(list(axes[0, 0].patches), list(runs), loc="lower center", ncol=ncol,
+               fontsize=8)
+    _suptitle(fig, _title(13, "torque statistics (own scale per coordinate)", numbered, runs))
+    rows = -(-len(runs) // ncol)  # legend rows below the panels
+    fig.tight_layout(rect=(0, (0.12 + 0.2 * rows) / fig.get_figheight(), 1, 1))
+    return _finish(fig, out, "fig13_torque_stats", fmt, dpi, layout=False)
 
 
 def plot_result(run: SimulationResult, kind: str = "q") -> Figure:
-    """A common view of one run (``SimulationResult.plot``), as a matplotlib Figure.
+    """A common view of one run (``ms.plot_result``), as a matplotlib Figure.
 
     Parameters
     ----------
@@ -721,12 +845,18 @@ def plot_result(run: SimulationResult, kind: str = "q") -> Figure:
     kind : {"q", "tip_error", "torques", "loads", "cables"}
         ``q``: q (solid) and q_r (dashed) against time, one row per module; ``tip_error``:
         the layout of Fig. 7; ``torques``: tau_c (Fig. 12's); ``loads``: true load tau_e and
-        the observer's estimate; ``cables``: Fig. 9's. Titled by the run's controller, with
-        no paper figure number.
+        the observer's estimate; ``cables``: Fig. 9's. Titled by the run's controller and
+        scenario (:func:`describe_runs`), with no paper figure number.
 
     Returns
     -------
     matplotlib.figure.Figure
+        The figure (the caller shows, saves or closes it).
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``kind``.
     """
     if kind not in PLOT_KINDS:
         raise ValueError(f"kind must be one of {list(PLOT_KINDS)}, got {kind!r}")
@@ -749,7 +879,7 @@ def plot_result(run: SimulationResult, kind: str = "q") -> Figure:
         unit = q_unit(k, chart) if kind == "q" else tau_unit(k, chart)
         axes[k // 2, k % 2].set(ylabel=f"{q_label(k, chart)} [{unit}]")
     axes[0, 0].legend(fontsize=7)
-    fig.suptitle({"q": "configuration q and impedance reference q_r",
-                  "loads": "external load: true J^T F and observer estimate"}[kind])
-    fig.tight_layout()
-    return fig
+    text = {"q": "configuration q and impedance reference q_r",
+            "loads": "external load: true J^T F and observer estimate"}[kind]
+    _suptitle(fig, _title(0, text, False, as_runs(run)))
+    return _finish(fig, None, "", "png", DEFAULT_DPI)

@@ -133,17 +133,22 @@ def _fig10_lines(pulses: list | None) -> list[str]:
             "on the impedance filter and V grows."]
 
 
-def _fig06_section(errors: dict, chart: str = "kappa_phi") -> list[str]:
+def _fig06_section(errors: dict, chart: str = "kappa_phi", scenario=None) -> list[str]:
     """Report text for Fig. 6: the observer error per K_I and what the t = 0 excursion is;
-    the columns are ``chart``'s coordinates, each with its generalized force's unit."""
+    the columns are ``chart``'s coordinates, each with its generalized force's unit. A user
+    ``scenario`` is described in its own terms (its loads, its start), the paper's by
+    default."""
     n = max((len(r["rms_error"]) for r in errors.values() if r["rms_error"]), default=4)
     names = coordinate_names(n // 2, chart)
     prefix = "tau_e_hat_"  # series_columns: "tau_e_hat_kappa_1 [N m^2]", ...
     heads = [c.removeprefix(prefix) for c in series_columns("tau_e_hat", n // 2, chart)]
+    loaded = scenario is None or bool(scenario.forces)
+    why = ("the loads differ between runs because the load J^T F depends on the configuration "
+           "each run follows" if loaded else
+           "here every true load is zero: the scenario applies no external force")
     lines = ["## Fig. 6: momentum observer gain K_I", "",
-             "ABSM, 10 % PU. Each estimate is compared with its own run's true load (the "
-             "loads differ between runs because the load J^T F depends on the configuration "
-             "each run follows). RMS of tau_e_hat - tau_e over the run, per coordinate of the "
+             f"ABSM, 10 % PU. Each estimate is compared with its own run's true load ({why}). "
+             "RMS of tau_e_hat - tau_e over the run, per coordinate of the "
              f"{chart} chart (its unit in the column head):", "",
              "| K_I | " + " | ".join(heads) + " |", "|---" * (len(names) + 1) + "|"]
     for key, row in errors.items():
@@ -155,13 +160,61 @@ def _fig06_section(errors: dict, chart: str = "kappa_phi") -> list[str]:
     if peaks:
         worst = int(np.argmax(np.max(np.abs(np.array(peaks)), axis=0)))
         where = f" (largest on {names[worst]}, in these runs)"
-    lines += ["", f"The excursion of the estimates right after t = 0{where} is no "
-              "load: before the first pulse the true load is zero, and the observer, which "
-              "uses the nominal model, estimates tau_e - D. The model mismatch D is non-zero "
-              "while the controller drives the robot from its bent initial configuration to "
-              "the set point, and vanishes with pu = 0 or a start at the set point "
-              "(tests/test_figures.py). A larger K_I follows load steps faster.", ""]
-    return lines
+    if scenario is None:  # the paper's scenario
+        return [*lines, "", f"The excursion of the estimates right after t = 0{where} is no "
+                "load: before the first pulse the true load is zero, and the observer, which "
+                "uses the nominal model, estimates tau_e - D. The model mismatch D is non-zero "
+                "while the controller drives the robot from its bent initial configuration to "
+                "the set point, and vanishes with pu = 0 or a start at the set point "
+                "(tests/test_figures.py). A larger K_I follows load steps faster.", ""]
+    moving = not np.allclose(scenario.initial_q, scenario.set_point)
+    zero = ("before the first pulse the true load is zero" if loaded else
+            "the scenario applies no external force, so the true load is zero throughout")
+    start = (" while the controller drives the robot from its initial configuration to the "
+             "set point" if moving else "")
+    return [*lines, "", f"The excursion of the estimates right after t = 0{where} is no "
+            f"load: {zero}, and the observer, which uses the nominal model, estimates "
+            f"tau_e - D. The model mismatch D is non-zero{start}, and vanishes with pu = 0. "
+            + ("A larger K_I follows load steps faster." if loaded else
+               "A larger K_I follows the mismatch faster."), ""]
+
+
+def _task_space_lines(scenario, rows: dict) -> list[str]:
+    """What the task-space study of a user scenario shows, in the scenario's own terms: its
+    profile's stiffness, its largest force, the largest kappa_r of the runs."""
+    prof = scenario.impedance_profile
+    try:
+        k = compliance.stiffness_of(prof, np.linspace(0.0, scenario.duration, 201))
+    except (AttributeError, TypeError, ValueError):  # a profile outside the parametric family
+        k = None
+    if k is None:
+        stiffness = "the profile's task-space stiffness"
+    elif np.ptp(k) <= 1e-12 * max(1.0, abs(float(k.mean()))):
+        stiffness = f"A task-space stiffness of {float(k.mean()):.3g} N/m"
+    else:
+        stiffness = (f"A task-space stiffness of {float(k.min()):.3g} to {float(k.max()):.3g} "
+                     f"N/m (mean {float(k.mean()):.3g})")
+    forces = [float(np.linalg.norm(p.force)) for p in scenario.forces]
+    if not forces:
+        load = ("The scenario applies no external force: the reference q_r moves only with the "
+                "observer's estimate, which without a load is the model mismatch (the "
+                "observer section below).")
+    elif k is None:
+        load = f"The largest force pulse is {max(forces):.3g} N."
+    else:
+        load = (f"{stiffness} lets the largest force pulse ({max(forces):.3g} N) move the tip "
+                f"by ~{max(forces) / float(k.mean()):.2g} m.")
+    peaks = [r["max_abs_kappa_r"] for r in rows.values() if r["max_abs_kappa_r"] is not None]
+    bend = (f" The largest |kappa_r| of these runs is {max(peaks):.3g} 1/m." if peaks else "")
+    if scenario.parametrisation == "curvature_vector":
+        chart = ("In the curvature vector J has full column rank at the straight pose, so "
+                 "rho = 0 is regular and the first row has no regularisation at all.")
+    else:
+        straight = np.allclose(np.asarray(scenario.set_point, float)[0::2], 0.0)
+        chart = ("The phi columns of J vanish at kappa = 0, so without rho M_c is singular at "
+                 "a straight pose" + (", such as this scenario's set point." if straight
+                                      else "."))
+    return [load + bend + " " + chart, ""]
 
 
 def _user_tables(tables) -> list[str]:
@@ -184,9 +237,13 @@ def _user_tables(tables) -> list[str]:
     return lines
 
 
+def _describe_profile(scenario) -> str:
+    prof = scenario.impedance_profile
+    return getattr(prof, "describe", lambda: str(prof))()
+
+
 def _user_scenario_section(scenario, ranking: dict, holds: bool) -> list[str]:
     robot = scenario.robot
-    prof = scenario.impedance_profile
     order = "; ".join(f"{k}: " + " < ".join(v) for k, v in ranking.items())
     return [
         "## The user scenario", "",
@@ -194,8 +251,7 @@ def _user_scenario_section(scenario, ranking: dict, holds: bool) -> list[str]:
         f"{robot.length:g} m, m = {robot.mass:g} kg, k_psi = {robot.k_psi:g} N m/rad, "
         f"k_phi = {robot.k_phi:g} N m/rad; coordinates "
         f"{', '.join(coordinate_names(robot.n_modules, scenario.parametrisation))}.",
-        f"* Impedance: {scenario.impedance_form} space, profile "
-        f"{getattr(prof, 'describe', lambda: str(prof))()}.",
+        f"* Impedance: {scenario.impedance_form} space, profile {_describe_profile(scenario)}.",
         f"* Loads: {describe_forces(scenario)}.",
         f"* {scenario.duration:g} s at a {scenario.period:g} s controller period; the "
         "uncertainty level is set by each study (10 % and 25 %).",
@@ -311,26 +367,34 @@ def report_text(tables, runs, invariable, elapsed, written, scenario=None,
             rel = "-" if a is None or b is None else f"{(a - b) / b:+.2%}"
             lines.append(f"| {name} | {_fmt(a)} | {_fmt(b)} | {rel} |")
         lines.append("")
+    profiles = ("Table 2 profiles" if paper or str(scenario.profile).startswith("table2")
+                else f"the scenario's profile ({_describe_profile(scenario)})")
     lines += ["## Task-space impedance (Eq. 45-47) depends on rho", "",
-              "ABSM, 10 % PU, Table 2 profiles read as task-space matrices (N/m and N m/rad "
+              f"ABSM, 10 % PU, {profiles} read as task-space matrices (N/m and N m/rad "
               "alike, as the paper's I6 does), M_c = J^T M_d J + rho I etc.:", "",
               "| rho | IAE vs q_r | IAE vs q_0 | max kappa_r [1/m] |", "|---|---|---|---|"]
     for key, row in tables["task_space_absm_pu=0.10"].items():
         kr = "diverged" if row["max_abs_kappa_r"] is None else f"{row['max_abs_kappa_r']:.3g}"
         lines.append(f"| {key.split('=')[1]} | {_fmt(row['vs_reference']['IAE'])} | "
                      f"{_fmt(row['vs_setpoint']['IAE'])} | {kr} |")
-    lines += ["", "A task-space stiffness of 30 N/m lets 3.5 N move the tip by ~0.1 m, so the "
-              "reference bends far (kappa_r of several 1/m); "
-              + ("in the curvature vector J has full column rank at the straight pose, so "
-                 "rho = 0 is regular and the first row has no regularisation at all."
-                 if scenario.parametrisation == "curvature_vector" else
-                 "the phi columns of J vanish at kappa = 0, so without rho M_c is singular "
-                 "at the set point."), ""]
+    lines.append("")
+    if paper or charts_report.is_paper_in_other_chart(scenario):
+        lines += ["A task-space stiffness of 30 N/m lets 3.5 N move the tip by ~0.1 m, so the "
+                  "reference bends far (kappa_r of several 1/m); "
+                  + ("in the curvature vector J has full column rank at the straight pose, so "
+                     "rho = 0 is regular and the first row has no regularisation at all."
+                     if scenario.parametrisation == "curvature_vector" else
+                     "the phi columns of J vanish at kappa = 0, so without rho M_c is singular "
+                     "at the set point."), ""]
+    else:
+        lines += _task_space_lines(scenario, tables["task_space_absm_pu=0.10"])
     if "charts" in tables:
         lines += charts_report.report_lines(tables["charts"])
     if "tracking" in tables:
         lines += tracking.report_lines(tables["tracking"])
-    lines += _fig06_section(tables["observer_K_I_pu=0.10"], scenario.parametrisation)
+    lines += _fig06_section(tables["observer_K_I_pu=0.10"], scenario.parametrisation,
+                            None if paper or charts_report.is_paper_in_other_chart(scenario)
+                            else scenario)
     if not paper:
         lines += _user_scenario_section(scenario, ranking, holds)
         lines += ["## Files", "", "* tables.json", *[f"* {name}" for name in written]]

@@ -262,8 +262,9 @@ def _draw_claims(out: Path, runs, cases) -> list[str]:
     if ok:
         sub = out / "pu25"
         sub.mkdir(exist_ok=True)
-        written += [figures.fig07_task_errors(ok, sub), figures.fig08_rmse(ok, sub),
-                    figures.fig11_phase(ok, sub)]
+        written += [figures.fig07_task_errors(ok, sub, numbered=True),
+                    figures.fig08_rmse(ok, sub, numbered=True),
+                    figures.fig11_phase(ok, sub, numbered=True)]
     return [str(Path(p).relative_to(out)) for p in written]
 
 
@@ -275,7 +276,7 @@ def _draw(out: Path, runs, invariable, sweep, fmt: str = "png",
           dpi: int = figures.DEFAULT_DPI) -> list[str]:
     ok = _ok(runs)
     written = []
-    kw = {"fmt": fmt, "dpi": dpi}
+    kw = {"fmt": fmt, "dpi": dpi, "numbered": True}  # the paper's figure numbers
     if "ABSM" in ok:
         absm = ok["ABSM"]
         written += [figures.fig05_forces({"ABSM": absm}, out, **kw),

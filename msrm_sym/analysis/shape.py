@@ -18,9 +18,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.legend_handler import HandlerTuple  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from ..runtime.loader import load
 from ..simulation.result import SimulationResult
+from .drawing import plain_tick_labels
 
 #: Samples of s per module along the arc: 1/20 of a module is visually smooth.
 N_POINTS = 21
@@ -29,6 +33,9 @@ FRAME_FRACTION = 0.35
 #: Tip force arrow length per newton [m/N].
 FORCE_SCALE = 0.02
 _AXIS_COLORS = ("tab:red", "tab:green", "tab:blue")
+_FORCE_COLOR = "tab:orange"
+#: Ticks per 3D axis: more overprint each other on the receding axes.
+_TICKS_3D = 4
 
 
 class ShapeArtist:
@@ -143,7 +150,53 @@ def set_equal_box(ax, points: np.ndarray, margin: float = 0.08) -> None:
     ax.set_ylim(centre[1] - half, centre[1] + half)
     ax.set_zlim(centre[2] + half, centre[2] - half)  # +z (gravity) drawn downwards
     ax.set_box_aspect((1, 1, 1))
-    ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m] (gravity)")
+    for axis, label in ((ax.xaxis, "x [m]"), (ax.yaxis, "y [m]"), (ax.zaxis, "z [m] (gravity)")):
+        axis.set_major_locator(MaxNLocator(_TICKS_3D))
+        axis.set_tick_params(labelsize=8)
+        axis.set_label_text(label)
+        axis.labelpad = 10  # clear of the tick labels
+    plain_tick_labels(ax.figure)
+
+
+def legend_extras(frames: bool, force_scale: float | None) -> tuple[list, list[str]]:
+    """Legend entries for the module frame triads and the tip force arrow.
+
+    Parameters
+    ----------
+    frames : bool
+        Explain the frame triads (x red, y green, z blue) in one entry.
+    force_scale : float or None
+        Explain the force arrow at this scale [m/N]; None: no arrow drawn.
+
+    Returns
+    -------
+    tuple of (list, list of str)
+        The legend handles and their labels.
+    """
+    handles, labels = [], []
+    if frames:
+        handles.append(tuple(Line2D([], [], color=c, lw=1.2) for c in _AXIS_COLORS))
+        labels.append("module tip frames x, y, z")
+    if force_scale is not None:
+        handles.append(Line2D([], [], color=_FORCE_COLOR, lw=2, marker=">", markevery=[-1]))
+        labels.append(f"tip force ({force_scale:g} m/N)")
+    return handles, labels
+
+
+def draw_legend(ax, extras: tuple[list, list[str]]) -> None:
+    """The axes' legend: its labelled artists, then :func:`legend_extras`.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+        The axes.
+    extras : tuple of (list, list of str)
+        Handles and labels from :func:`legend_extras`.
+    """
+    handles, labels = ax.get_legend_handles_labels()
+    keep = [(h, lab) for h, lab in zip(handles, labels) if not lab.startswith("tip force")]
+    ax.legend([h for h, _ in keep] + extras[0], [lab for _, lab in keep] + extras[1],
+              loc="upper left", fontsize=8, handler_map={tuple: HandlerTuple(ndivide=None)})
 
 
 def draw_force(ax, tip: np.ndarray, force: np.ndarray, scale: float = FORCE_SCALE,
@@ -172,7 +225,7 @@ def draw_force(ax, tip: np.ndarray, force: np.ndarray, scale: float = FORCE_SCAL
         return None
     vec = scale * np.asarray(force, float)
     text = f"tip force ({scale:g} m/N)" if label else None
-    return ax.quiver(*tip, *vec, color="tab:orange", lw=2, arrow_length_ratio=0.25,
+    return ax.quiver(*tip, *vec, color=_FORCE_COLOR, lw=2, arrow_length_ratio=0.25,
                      label=text)
 
 
@@ -274,19 +327,50 @@ def plot_shape(source, t: float | Sequence[float] | None = None, *, model=None, 
             if draw_force(ax, tip, forces[k], force_scale, label=arrows == 0) is not None:
                 arrows += 1
                 drawn.append(np.vstack([tip, tip + force_scale * forces[k]]))
-    ax.plot([0], [0], [0], "ks", ms=6)  # the base
+    ax.plot([0], [0], [0], "ks", ms=6, label="base")
     set_equal_box(ax, np.vstack(drawn))
-    ax.legend(loc="upper left", fontsize=8)
+    draw_legend(ax, legend_extras(frames, force_scale if arrows else None))
     if title:
         ax.set_title(title)
     return fig
 
 
+def draw_shape_snapshots(runs: dict, times: Sequence[float] | None = None) -> Figure:
+    """One 3D panel per run: the shape at a few instants, as a Figure.
+
+    Each panel shows the tip force and the set-point ghost.
+
+    Parameters
+    ----------
+    runs : dict of str to SimulationResult
+        Label (panel title) -> run.
+    times : sequence of float, optional
+        The instants [s] (those outside a run are left out; default 5 evenly spaced).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (the caller saves or closes it).
+    """
+    labels = list(runs)
+    fig = plt.figure(figsize=(5.2 * len(labels), 5.4))
+    for k, label in enumerate(labels):
+        run = runs[label]
+        instants = (np.linspace(run.t[0], run.t[-1], 5) if times is None else
+                    [tk for tk in times if run.t[0] <= tk <= run.t[-1] + run.scenario.period])
+        ax = fig.add_subplot(1, len(labels), k + 1, projection="3d")
+        plot_shape(run, t=instants, ax=ax, frames=False, title=label)
+    fig.suptitle("Shape of the robot at a few instants (tip force as arrows)")
+    # tight_layout misjudges 3D axes (their labels ended past the figure's edge)
+    fig.subplots_adjust(left=0.0, right=0.94, bottom=0.06, top=0.9, wspace=0.15)
+    return fig
+
+
 def shape_snapshots(runs: dict, out: str | Path, times: Sequence[float] | None = None,
                     name: str = "shape_snapshots.png") -> Path:
-    """One 3D panel per run: the shape at a few instants, written to ``out/name``.
+    """One 3D panel per run (:func:`draw_shape_snapshots`), written to ``out/name``.
 
-    Each panel shows the tip force and the set-point ghost (for ``reproduce``).
+    For ``reproduce``.
 
     Parameters
     ----------
@@ -304,18 +388,8 @@ def shape_snapshots(runs: dict, out: str | Path, times: Sequence[float] | None =
     Path
         The written file.
     """
-    out = Path(out)
-    labels = list(runs)
-    fig = plt.figure(figsize=(4.5 * len(labels), 4.8))
-    for k, label in enumerate(labels):
-        run = runs[label]
-        instants = (np.linspace(run.t[0], run.t[-1], 5) if times is None else
-                    [tk for tk in times if run.t[0] <= tk <= run.t[-1] + run.scenario.period])
-        ax = fig.add_subplot(1, len(labels), k + 1, projection="3d")
-        plot_shape(run, t=instants, ax=ax, frames=False, title=label)
-    fig.suptitle("Shape of the robot at a few instants (tip force as arrows)")
-    fig.tight_layout()
-    path = out / name
+    fig = draw_shape_snapshots(runs, times)
+    path = Path(out) / name
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path

@@ -25,12 +25,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     scenario_args(p, "out/simulate")
     figure_args(p)
     controller_arg(p)
-    p.add_argument("--pu", type=number(float), help="parametric uncertainty level in [0, 1)")
+    p.add_argument("--pu", type=number(float), help="parametric uncertainty level in [0, 1) "
+                   "(default: the scenario's uncertainty.level)")
     p.add_argument("--engine", choices=ENGINES, default="fused",
                    help="fused: compiled chunks of ticks (default); python: a Python loop over "
                    "the compiled step and plant")
     p.add_argument("--animate", action="append", metavar="PATH", help="also write an "
-                   "animation of the shape: .gif, .html (self-contained) or .mp4; repeatable")
+                   "animation of the shape: .gif, .html (self-contained) or .mp4; repeatable "
+                   "(default: none)")
 
 
 def check_animation_paths(paths: list[str]) -> None:

@@ -7,9 +7,14 @@ returns a matplotlib Figure.
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.ticker import MaxNLocator, NullFormatter, NullLocator
 
 from ...simulation.run_inputs import UNCERTAIN_PARAMETERS
-from ..drawing import subplots
+from ..drawing import PlainFormatter, finish_layout, subplots
+
+#: A histogram spans at least this ratio hi/lo before its IAE axis is logarithmic: within
+#: a decade a log axis labels its minor ticks ("2.24x10^-3", ...) and they overprint.
+LOG_AXIS_RATIO = 10.0
 
 
 def iae_boxplot(rows: list[dict], controllers, summary: dict):
@@ -44,8 +49,20 @@ def iae_boxplot(rows: list[dict], controllers, summary: dict):
     ax.set(ylabel="IAE of summed curvature error [s/m]",
            title=f"Monte Carlo, PU = {summary['pu']:.0%}, {summary['runs_per_controller']} "
                  f"plants\n(diverged: {div})")
-    fig.tight_layout()
+    finish_layout(fig)
     return fig
+
+
+def _iae_x_axis(ax, log: bool) -> None:
+    """``ax``'s IAE axis (x): logarithmic with unlabelled minor ticks, or linear with at
+    most 6 complete labels (:class:`~msrm_sym.analysis.drawing.PlainFormatter`)."""
+    if log:
+        ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())
+    else:
+        ax.xaxis.set_major_locator(MaxNLocator(5))
+        ax.xaxis.set_major_formatter(PlainFormatter())
+        ax.xaxis.set_minor_locator(NullLocator())
 
 
 def _parameter_columns(rows: list[dict]) -> list[str]:
@@ -55,7 +72,8 @@ def _parameter_columns(rows: list[dict]) -> list[str]:
 def controller_summaries(rows: list[dict], controllers):
     """One row of panels per controller: the IAE histogram and IAE against a parameter.
 
-    The histogram has log bins and the converged and diverged counts in its title; the
+    The histogram has log bins where the IAE spans a decade or more (linear ones within a
+    decade, :data:`LOG_AXIS_RATIO`) and the converged and diverged counts in its title; the
     second panel plots IAE against the sampled plant parameter it correlates with most
     (Spearman rank correlation over the converged runs; drawn with 3 or more of them).
 
@@ -85,10 +103,10 @@ def controller_summaries(rows: list[dict], controllers):
         if iae.size == 0:
             continue
         lo, hi = iae.min(), iae.max()
-        bins = np.geomspace(lo, hi, 20) if hi > lo > 0 else 10
-        ax_hist.hist(iae, bins=bins)
-        if hi > lo > 0:
-            ax_hist.set_xscale("log")
+        log = hi > lo > 0 and hi / lo >= LOG_AXIS_RATIO
+        ax_hist.hist(iae, bins=np.geomspace(lo, hi, 20) if log else 20 if hi > lo else 10)
+        _iae_x_axis(ax_hist, log)
+        ax_hist.yaxis.set_major_locator(MaxNLocator(5, integer=True))
         if not names or iae.size < 3:
             continue
         ranks = np.argsort(np.argsort(iae))
@@ -103,5 +121,7 @@ def controller_summaries(rows: list[dict], controllers):
         ax_par.scatter([r[best] for r in ok], iae, s=6)
         ax_par.set(xlabel=f"{best} (sampled plant, SI)", ylabel="IAE [s/m]",
                    title=f"strongest rank correlation: {best_rho:+.2f}")
-    fig.tight_layout()
+        for axis in (ax_par.xaxis, ax_par.yaxis):
+            axis.set_major_locator(MaxNLocator(5))
+    finish_layout(fig)
     return fig

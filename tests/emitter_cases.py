@@ -29,7 +29,36 @@ def operations(x, y) -> list:
             -x, x * x, 2 * x, 1 / x, ca.sin(y) * ca.cos(y)]
 
 
+#: The entries of :func:`operations` that take sin or cos (sincos.py's in the fast paths, libm's
+#: in the interpreter): the first two and the last.
+SINCOS_ENTRIES = (0, 1, -1)
+
+
 def same_bits(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Entrywise: the same bits (so +0 and -0 differ), or NaN in both."""
     return (a.view(np.int64) == b.view(np.int64)) | (np.isnan(a) & np.isnan(b))
 
+
+#: How far the simulation libraries (fused chunks, batched lanes: sin and cos from
+#: codegen/backends/sincos.py) may lie from CasADi's interpreter and the committed C (libm's
+#: sin and cos): per record entry, relative to that entry's largest magnitude over the run
+#: (docs/design.md §8, "One sin/cos").
+SINCOS_RTOL = 1e-12
+
+
+def worst_relative(records: np.ndarray, reference: np.ndarray) -> float:
+    """The largest deviation of any record entry over a run, relative to that entry's
+    largest magnitude in ``reference`` (absolute for an entry that is 0 throughout); records
+    of shape (ticks, entries)."""
+    scale = np.max(np.abs(reference), axis=0)
+    error = np.max(np.abs(records - reference), axis=0)
+    return float(np.max(error / np.where(scale > 0, scale, 1.0)))
+
+
+def near_libm(got: np.ndarray, expected: np.ndarray, ulps: float = 2.0) -> np.ndarray:
+    """Entrywise: the same bits, or both finite within ``ulps`` units in the last place of
+    ``expected`` (sincos.py's sin and cos and libm's are each within 1 ulp of the exact
+    value)."""
+    with np.errstate(invalid="ignore"):
+        close = np.abs(got - expected) <= ulps * np.spacing(np.abs(expected))
+    return same_bits(got, expected) | (np.isfinite(got) & np.isfinite(expected) & close)

@@ -1,11 +1,23 @@
-"""Issue 17 item 2: several plants per compiled call (struct-of-arrays), bit-identical per plant."""
+"""Issue 17 item 2: several plants per compiled call (struct-of-arrays): each plant's result
+bit-identical to the fused engine's chunks (the general one, CasADi's C, but one diagnostic;
+the predicated chunk of the same tick), which take the same sin and cos (sincos.py), and
+within SINCOS_RTOL of CasADi's interpreter (libm's sin and cos)."""
 
 from __future__ import annotations
 
 import casadi as ca
 import numpy as np
 import pytest
-from emitter_cases import AWKWARD_X, AWKWARD_Y, operations, same_bits
+from emitter_cases import (
+    AWKWARD_X,
+    AWKWARD_Y,
+    SINCOS_ENTRIES,
+    SINCOS_RTOL,
+    near_libm,
+    operations,
+    same_bits,
+    worst_relative,
+)
 
 import msrm_sym as ms
 from msrm_sym import layout
@@ -13,7 +25,7 @@ from msrm_sym.codegen.backends.lanes import batched_source
 from msrm_sym.control.closed_loop import plant_functions, record_layout
 from msrm_sym.control.step import log_layout
 from msrm_sym.simulation import run_inputs
-from msrm_sym.simulation.library import batched_rollout, simulation_library
+from msrm_sym.simulation.library import batched_rollout, shared_library, simulation_library
 from msrm_sym.simulation.scenario import load_scenario
 from msrm_sym.symbolic.model_functions import Structure
 
@@ -33,26 +45,26 @@ def _plants(n_plants):
     return np.array(z0s), {k: np.array([r[k] for r in rows]) for k in rows[0]}
 
 
-def test_batched_ticks_equal_the_interpreter_bit_for_bit():
-    """Every lane of the vector C (5 plants in 4 lanes: a full group and a padded one) equals
-    the CasADi interpreter's tick exactly over 30 ticks, records included."""
-    n_plants, n_ticks = 5, 30
+def test_batched_ticks_agree_with_the_interpreter():
+    """Every lane of the vector C (5 plants in 4 lanes: a full group and a padded one) agrees
+    with the CasADi interpreter's tick over 300 ticks, records and final state, to
+    SINCOS_RTOL per record entry (relative to its largest magnitude over the run)."""
+    n_plants, n_ticks = 5, 300
     z0, inputs = _plants(n_plants)
     batch = batched_rollout(Structure(), 1, "configuration", lanes=4)
     z_end, records = batch.run(z0, inputs, n_ticks)
-    tick = plant_functions(Structure(), 1, "configuration")["tick"]
+    tick = plant_functions(Structure(), 1, "configuration")["tick"].mapaccum(n_ticks)
     for p in range(n_plants):
-        z = ca.DM(z0[p])
         args = [ca.DM(inputs[name][p]) for name in batch.input_names]
-        for t in range(n_ticks):
-            z, rec = tick(z, *args)
-            assert np.array_equal(np.asarray(rec).ravel(), records[t, p]), (p, t)
-        assert np.array_equal(np.asarray(z).ravel(), z_end[p]), p
+        z, rec = (np.asarray(v) for v in tick(ca.DM(z0[p]), *args))
+        assert worst_relative(records[:, p], rec.T) < SINCOS_RTOL, p
+        np.testing.assert_allclose(z_end[p], z[:, -1], rtol=0,
+                                   atol=SINCOS_RTOL * np.abs(z[:, -1]).max())
 
 
 def test_batched_run_equals_the_fused_chunk():
     """A whole 1000-tick chunk of 4 plants (default lanes: one padded group) matches the fused
-    engine's compiled chunk exactly."""
+    engine's compiled chunk exactly (CasADi's C, with the lanes' sin and cos)."""
     z0, inputs = _plants(4)
     batch = batched_rollout(Structure(), 1, "configuration")
     z_end, records = batch.run(z0, inputs, 1000)
@@ -65,13 +77,31 @@ def test_batched_run_equals_the_fused_chunk():
         assert np.array_equal(h["z_next"][:, -1], z_end[p])
         # The log's tau_unrealised (issue 14: demand minus the force of the allocated
         # tensions, a difference of near-equal terms) differs from the compiled chunk by an
-        # ulp while the batched lanes equal the interpreter; everything else is bit-exact.
+        # ulp; everything else is bit-exact.
         fused, lanes = h["record"].T.copy(), records[:, p].copy()
         cols = np.arange(fused.shape[1])[record_layout(2)["log"]][log_layout(2)[
             "tau_unrealised"]]
         np.testing.assert_allclose(lanes[:, cols], fused[:, cols], rtol=1e-14, atol=1e-18)
         fused[:, cols] = lanes[:, cols] = 0.0
         assert np.array_equal(fused, lanes)
+
+
+def test_geometry_batch_equals_the_fused_geometry_chunk_bit_for_bit():
+    """The lanes and the fused engine's predicated chunk of one tick (the geometry tick a
+    study's plants and the paper's uncertain plant run) evaluate the same operations, sin and
+    cos included (sincos.py, 4 lanes and one): 1000 ticks of 5 plants in 4 lanes give the
+    chunk's records and final states bit for bit."""
+    z0, inputs = _plants(5)
+    batch = batched_rollout(Structure(), 1, "configuration", lanes=4, share="geometry")
+    z_end, records = batch.run(z0, {k: inputs[k] for k in batch.input_names}, 1000)
+    h = shared_library(Structure(), 1, "configuration", "geometry").handle()
+    for p in range(5):
+        for name in batch.input_names:
+            h.set(name, inputs[name][p])
+        h["z"][:] = z0[p]
+        h()
+        assert np.array_equal(records[:, p], h["record"].T), p
+        assert np.array_equal(z_end[p], h["z_next"][:, -1]), p
 
 
 def test_batched_run_rejects_bad_shapes():
@@ -99,8 +129,9 @@ def test_every_translated_operation_equals_the_interpreter(tmp_path):
     """The operations a changed tick may bring (libm functions, pow, sign, comparisons,
     logic, fmax and fmin inline or called) on one lane per awkward pair (0, -0 and their
     ties, negative, NaN, inf): each lane equals CasADi's interpreter bit for bit (NaN where
-    it gives NaN). Reproduces: the per-lane calls of glibc's fmax and fmin returned y on a
-    tie of +0 and -0, where the interpreter returns x."""
+    it gives NaN), sin and cos (sincos.py's against libm's) within 2 ulp. Reproduces: the
+    per-lane calls of glibc's fmax and fmin returned y on a tie of +0 and -0, where the
+    interpreter returns x."""
     import ctypes
 
     from msrm_sym.artifacts.build import build_library
@@ -117,10 +148,13 @@ def test_every_translated_operation_equals_the_interpreter(tmp_path):
     args = (ctypes.c_void_p * 2)(xs.ctypes.data, ys.ctypes.data)
     lib.ops(args, (ctypes.c_void_p * 1)(out.ctypes.data))
     lanes = out.reshape(len(outs), n)
+    trig = np.zeros(len(outs), bool)
+    trig[list(SINCOS_ENTRIES)] = True
     with np.errstate(all="ignore"):
         for j in range(n):
             expected = np.asarray(fn(xs[j], ys[j])).ravel()
             same = same_bits(lanes[:, j], expected)
+            same[trig] = near_libm(lanes[trig, j], expected[trig])
             assert same.all(), (j, np.flatnonzero(~same), lanes[~same, j], expected[~same])
 
 
@@ -189,8 +223,9 @@ def _run_ops(fn, tmp_path, lanes, *columns):
 def test_guarded_branches_are_skipped_only_where_every_lane_drops_them(tmp_path):
     """A value only an if_else keeps (here the closed branch of sin(x)/x, with a division
     and sin/cos of its own) runs in a block that all lanes skip when none keeps it: lanes all
-    on the series side, all on the closed side and mixed give the interpreter's bits, NaN and
-    inf in the dropped branch included (x = 0 divides by zero there)."""
+    on the series side, all on the closed side and mixed give the interpreter's bits on the
+    series side, NaN and inf in the dropped branch included (x = 0 divides by zero there),
+    and its values to 4 ulp on the closed side (sincos.py's sin and cos)."""
     from msrm_sym.codegen.backends.straight_line import guards
 
     x = ca.SX.sym("x")
@@ -205,7 +240,11 @@ def test_guarded_branches_are_skipped_only_where_every_lane_drops_them(tmp_path)
         xs = np.array(xs)
         lanes = _run_ops(fn, tmp_path / f"case{int(xs[1])}", 4, xs)
         for j in range(4):
-            assert np.array_equal(lanes[:, j], np.asarray(fn(xs[j])).ravel()), (xs, j)
+            expected = np.asarray(fn(xs[j])).ravel()
+            if abs(xs[j]) < 1:
+                assert np.array_equal(lanes[:, j], expected), (xs, j)
+            else:
+                assert near_libm(lanes[:, j], expected, 4.0).all(), (xs, j)
 
 
 def test_the_paper_ticks_closed_forms_are_guarded():

@@ -14,6 +14,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
+from emitter_cases import SINCOS_RTOL
 
 import msrm_sym as ms
 from msrm_sym.artifacts import build
@@ -85,17 +86,17 @@ def test_fma_paper_run_agrees_with_the_interpreter_and_the_default(controller):
     """1.5 s of the paper scenario (the geometry chunk, as simulate() takes it: the run goes
     through the kappa = 0 set point, where the arc series are selected) built with FMA: every
     record entry within RTOL of CasADi's interpreter and of the default flavour, which
-    equals the interpreter bit for bit; and the FMA build is another build (its records are
-    not the default's bits)."""
+    agrees with the interpreter to SINCOS_RTOL (its own sin and cos, docs/design.md §8); and
+    the FMA build is another build (its records are not the default's bits)."""
     sc, x0, st0, inputs = _paper_inputs(controller, 1.5)
     options = (Structure(), sc.rk4_substeps, sc.impedance_form, "geometry")
     runs = {flavour: fused.fused_rollout(shared_library(*options, flavour).handle(), sc, x0,
                                          st0, inputs)
             for flavour in build.FLAVOURS}
     reference = _interpreter_records(sc, x0, st0, inputs)
-    assert np.array_equal(runs["default"][0], reference)
+    assert _worst_relative(runs["default"][0], reference) < SINCOS_RTOL
     fma_records, fma_final = runs["fma"]
-    assert not np.array_equal(fma_records, reference)
+    assert not np.array_equal(fma_records, runs["default"][0])
     assert _worst_relative(fma_records, reference) < RTOL
     assert _worst_relative(fma_records, runs["default"][0]) < RTOL
     np.testing.assert_allclose(fma_final, runs["default"][1], rtol=0,

@@ -1,7 +1,9 @@
 """Issue 17 item 1: the fused chunk as straight-line C that skips discarded branches
 (codegen/backends/predicated.py): every operation, either side of a select and the chunk's calling
-convention against CasADi's interpreter, bit for bit. (The paper's shared and geometry chunks
-against CasADi's own C of the general chunk: tests/test_shared_tick.py.)"""
+convention against CasADi's interpreter, bit for bit but sin and cos (sincos.py's polynomial
+against libm's: within 2 ulp; tests/test_sincos.py holds it to the exact values). (The
+paper's shared and geometry chunks against CasADi's own C of the general chunk:
+tests/test_shared_tick.py.)"""
 
 from __future__ import annotations
 
@@ -10,7 +12,7 @@ import ctypes
 import casadi as ca
 import numpy as np
 import pytest
-from emitter_cases import AWKWARD_X, AWKWARD_Y, operations, same_bits
+from emitter_cases import AWKWARD_X, AWKWARD_Y, SINCOS_ENTRIES, near_libm, operations, same_bits
 
 from msrm_sym.artifacts.build import build_library
 from msrm_sym.codegen.backends.predicated import chunk_source
@@ -44,9 +46,10 @@ def _call(lib, inputs, outputs) -> int:
 
 
 def test_every_operation_equals_the_interpreter(tmp_path):
-    """Each translated operation (libm functions, pow, sign, comparisons, logic, select,
-    sin and cos of one value) on awkward pairs (0, -0, negative, NaN, inf) equals CasADi's
-    interpreter bit for bit, and the chunk chains the state column to column as mapaccum."""
+    """Each translated operation (libm functions, pow, sign, comparisons, logic, select) on
+    awkward pairs (0, -0, negative, NaN, inf) equals CasADi's interpreter bit for bit, sin
+    and cos (alone and of one value) within 2 ulp of it, and the chunk chains the state
+    column to column as mapaccum."""
     xs, ys = AWKWARD_X, AWKWARD_Y
     tick, ops = _cyclic_tick(operations, len(xs))
     lib = _compiled(tmp_path, tick, len(xs))
@@ -56,17 +59,22 @@ def test_every_operation_equals_the_interpreter(tmp_path):
     assert _call(lib, [z0], [z_next, record]) == 0
     z_ref, _ = (np.asarray(v) for v in tick.mapaccum(len(xs))(z0))
     assert np.array_equal(z_next.T, z_ref, equal_nan=True)
+    trig = np.zeros(record.shape[1], bool)
+    trig[list(SINCOS_ENTRIES)] = True
     with np.errstate(all="ignore"):
         for t, (x, y) in enumerate(zip(xs, ys)):
             expected = np.asarray(ops(x, y)).ravel()
-            assert same_bits(record[t], expected).all(), (t, record[t], expected)
+            same = same_bits(record[t], expected)
+            same[trig] = near_libm(record[t, trig], expected[trig])
+            assert same.all(), (t, np.flatnonzero(~same), record[t], expected)
 
 
 def test_a_discarded_branch_is_skipped_with_the_interpreters_bits(tmp_path):
     """The closed branch of sin(x)/x (a division, sin, cos and sqrt of its own) runs only
-    where the select keeps it: values on the series side, on the closed side, and x = 0,
-    where the dropped branch divides by zero, give the interpreter's bits; a tick whose
-    closed branch runs and one whose series runs alternate."""
+    where the select keeps it: values on the series side and x = 0, where the dropped branch
+    divides by zero, give the interpreter's bits, on the closed side its values to 4 ulp
+    (sincos.py's sin and cos); a tick whose closed branch runs and one whose series runs
+    alternate."""
     def outputs(x, y):
         closed = ca.sin(x) / x + ca.cos(x) * ca.sqrt(ca.fabs(x)) / (x * x)
         series = 1 - x * x / 6 + x**4 / 120
@@ -86,7 +94,11 @@ def test_a_discarded_branch_is_skipped_with_the_interpreters_bits(tmp_path):
     z0 = np.ravel(np.column_stack([xs, np.arange(len(xs))]))
     assert _call(lib, [z0], [None, record]) == 0  # no z_next: the chunk's own buffers
     for t, x in enumerate(xs):
-        assert np.array_equal(record[t], np.asarray(ops(x, t)).ravel()), (t, x)
+        expected = np.asarray(ops(x, t)).ravel()
+        if abs(x) < 1:
+            assert np.array_equal(record[t], expected), (t, x)
+        else:
+            assert near_libm(record[t], expected, 4.0).all(), (t, x)
 
 
 def test_null_arguments_are_zeros_and_null_results_are_skipped(tmp_path):

@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pytest
+from emitter_cases import SINCOS_RTOL
 
 import msrm_sym as ms
 from msrm_sym import layout
@@ -137,12 +138,15 @@ def test_waypoint_step_with_tendons_converges_in_both_charts():
         np.testing.assert_allclose(run.set_point_series[-1], end, atol=1e-12)
 
 
-def test_the_engines_agree_bit_for_bit_with_a_trajectory():
-    """The fused chunk and the Python loop run the same generated step: equal records."""
+def test_the_engines_agree_with_a_trajectory():
+    """The fused chunk and the Python loop run the same generated step: equal records, to
+    SINCOS_RTOL (docs/design.md §8, "One sin/cos": the fused engine's chunks take sincos.py's
+    sin and cos, the Python loop's compiled step, the committed C, libm's)."""
     sc = load_scenario("circle", duration=1.5)
     fused, python = ms.simulate(sc), ms.simulate(sc, engine="python")
-    np.testing.assert_array_equal(fused.q, python.q)
-    np.testing.assert_array_equal(fused.q_des, python.q_des)
+    np.testing.assert_allclose(fused.q, python.q, rtol=0, atol=SINCOS_RTOL * np.abs(python.q).max())
+    np.testing.assert_allclose(fused.q_des, python.q_des, rtol=0,
+                               atol=SINCOS_RTOL * np.abs(python.q_des).max())
 
 
 def test_no_trajectory_logs_the_constant_set_point():

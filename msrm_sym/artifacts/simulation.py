@@ -5,7 +5,8 @@ substeps, impedance form, chunk length, lanes) and are generated on first use in
 artifact cache, then compiled like the model library (build.py). Three kinds of entry:
 
 * ``sim-<key>``: CasADi's C of ``load_torque``, ``plant_period``, ``tick`` and ``chunk``
-  (the tick's mapaccum over :data:`CHUNK_TICKS` ticks);
+  (the tick's mapaccum over :data:`CHUNK_TICKS` ticks), its sin and cos the polynomial of
+  codegen/backends/sincos.py, as in the other two;
 * ``simshared-<key>``: the predicated C of a shared tick (``chunk_shared``: plant = model;
   ``chunk_geometry``: the plant has the model's geometry), codegen/backends/predicated.py;
 * ``simb-<key>``: the SIMD-lane C of the tick for several plants per call,
@@ -31,6 +32,7 @@ from ..codegen.backends import casadi_c, split
 from ..codegen.backends.casadi_c import renamed, work_sizes
 from ..codegen.backends.lanes import batched_chunk_source
 from ..codegen.backends.predicated import chunk_manifest, chunk_source
+from ..codegen.backends.sincos import with_polynomial_sin_cos
 from ..codegen.backends.straight_line import EMITTER_OPTIONS
 from ..codegen.manifest import dump_manifest, port_entry, source_hash
 from ..control.allocation import allocation_ports
@@ -334,7 +336,9 @@ def simulation_entry(structure: Structure, substeps: int, impedance_form: str,
         source, _ = casadi_c.render("msrm_simulation", [s.function for s in specs.values()],
                                     {"with_header": False, "prefix": "msrm_sim_"},
                                     text_passes=False)
-        (out / "host" / "msrm_simulation.c").write_text(source)
+        # sin and cos as in the shared chunks and the lanes (docs/design.md §8, "One
+        # sin/cos"), so a run keeps its bits whichever compiled tick runs it
+        (out / "host" / "msrm_simulation.c").write_text(with_polynomial_sin_cos(source))
         # the controller step and the plant's right-hand side compile side by side
         split.split_large_functions(out / "host" / "msrm_simulation.c")
         manifest = {"source_hash": key, "options": {

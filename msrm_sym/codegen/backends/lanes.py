@@ -7,15 +7,19 @@ instruction for all lanes. Data are struct-of-arrays: entry ``k`` of an input or
 ``lanes`` consecutive doubles, one per plant.
 
 The instruction list is CasADi's own (``Function.instruction_*``), in its order, and with
-``-ffp-contract=off`` every lane performs exactly the IEEE operations of the scalar code, so
-each lane is bit-identical to the fused engine's ``tick`` (tests/test_batched.py). sqrt, sin,
-cos, tanh and fmax are called per lane from libm, as in the scalar code.
+``-ffp-contract=off`` every lane performs exactly the IEEE operations of the scalar code:
+sin and cos are sincos.py's polynomial on the whole vector, as in the fused engine's chunks
+(one lane there), so each lane is bit-identical to the fused engine's ``tick``, and agrees
+with CasADi's interpreter (libm's sin and cos) to the tolerance of docs/design.md §8, "One
+sin/cos" (tests/test_batched.py). sqrt, tanh and the other libm functions are called per
+lane, as in the scalar code.
 """
 
 from __future__ import annotations
 
 import casadi as ca
 
+from .sincos import sincos_source
 from .straight_line import SIGN_C, Dialect, c_double, min_max, straight_line_body, with_cse
 
 #: CasADi operation -> C for vector operands a, b ("V" the vector type, "Z" its zero, "L"
@@ -61,7 +65,7 @@ static inline int msrm_any(V x) {{
   for (int j = 0; j < LANES; ++j) if (x[j] != 0) return 1;
   return 0;
 }}
-"""
+{sincos_source("msrm_sincos", "V", lanes)}"""
 
 
 def _libm(name: str, operands: list[str], v: str) -> str:
@@ -72,8 +76,7 @@ def _libm(name: str, operands: list[str], v: str) -> str:
 def _dialect(lanes: int) -> Dialect:
     return Dialect(
         value_type="V", zero="Z", binary=_BINARY, unary=_UNARY, libm=_libm,
-        sincos=lambda a, s, c: (f"for (int j = 0; j < LANES; ++j) {{ {s}[j] = sin({a}[j]); "
-                                f"{c}[j] = cos({a}[j]); }}"),
+        sincos=lambda a, s, c: f"msrm_sincos(&{a}, &{s}, &{c});",
         load=lambda v, i, j: f"V {v}; memcpy(&{v}, arg[{i}] + {j * lanes}, sizeof(V));",
         store=lambda i, j, a: f"if (res[{i}]) memcpy(res[{i}] + {j * lanes}, &{a}, sizeof(V));",
         const=lambda x: "(V){" + ", ".join([c_double(x)] * lanes) + "}",

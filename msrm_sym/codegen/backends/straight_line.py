@@ -7,8 +7,10 @@ writes the same instructions in the same order, each result its own local (SSA: 
 keeps them in registers instead of a reused array), evaluates sin and cos of one value
 together, and moves the values that only one branch of a select keeps into a block that runs
 only when the select keeps them (:func:`guards`). Every kept value is the same IEEE operation
-on the same operands as in CasADi's code, so the outputs keep their bits (build with
-``-ffp-contract=off``, as artifacts/build.py does).
+on the same operands as in CasADi's code (build with ``-ffp-contract=off``, as
+artifacts/build.py does), except sin and cos: every one, paired or alone, is the dialect's
+``sincos`` (sincos.py's polynomial in both dialects, so the two dialects keep each other's
+bits, and libm's to its error bound).
 
 Two dialects use it: one value per local (codegen/backends/predicated.py, the fused engine's
 chunks) and one vector of plants per local (codegen/backends/lanes.py, studies). Written here
@@ -99,9 +101,11 @@ class Dialect:
         CasADi operation -> expression template of operand ``{a}``.
     libm : callable
         ``libm(name, operands, v)``: the statement that sets the declared ``v`` to a libm
-        function (:data:`LIBM_UNARY`, :data:`LIBM_BINARY`) of the operands.
+        function (:data:`LIBM_UNARY`, :data:`LIBM_BINARY`; sin and cos go to ``sincos``) of
+        the operands.
     sincos : callable
-        ``sincos(a, s, c)``: the statement setting ``s`` and ``c`` to sin and cos of ``a``.
+        ``sincos(a, s, c)``: the statement setting ``s`` and ``c`` to sin and cos of ``a``
+        (every sin and cos of a function, paired or alone).
     load : callable
         ``load(v, i, j)``: the declaration of ``v`` as entry ``j`` of input ``i``.
     store : callable
@@ -183,9 +187,8 @@ def sin_cos_pairs(sx: ca.Function, writers: list[tuple[int, ...]]
                   ) -> tuple[dict[int, int], dict[int, int]]:
     """Instructions taking sin and cos of the same value, in pairs.
 
-    Each pair is evaluated in one statement, which GCC makes one sincos call: glibc's sincos
-    returns sin's and cos's own values (the interpreter comparisons of tests/test_batched.py and
-    tests/test_predicated.py check the bits), for about the price of one of them.
+    Each pair is evaluated in one statement, the dialect's ``sincos``: one range reduction
+    and both polynomials (codegen/backends/sincos.py), for about the price of one of them.
 
     Parameters
     ----------
@@ -350,6 +353,12 @@ def straight_line_body(sx: ca.Function, dialect: Dialect, what: str) -> list[str
             body.append(f"{T} ps{pair} = {zero}, pc{pair} = {zero};")
             emit(k, g, dialect.sincos(arg(0), f"ps{pair}", f"pc{pair}"))
             value_of[k] = f"ps{pair}" if op == ca.OP_SIN else f"pc{pair}"
+            continue
+        if op in (ca.OP_SIN, ca.OP_COS):  # alone: the pair's statement, the other unused
+            other = f"{v}_unused"
+            body.append(f"{T} {v} = {zero}, {other} = {zero};")
+            emit(k, g, dialect.sincos(arg(0), *((v, other) if op == ca.OP_SIN else (other, v))))
+            value_of[k] = v
             continue
         if op == ca.OP_CONST:
             expr = dialect.const(sx.instruction_constant(k))

@@ -3,8 +3,9 @@
 Each tick calls the compiled load torque, the controller step (the compiled one, or a user's
 callable with its signature) and the plant period. The fused engine (fused.py) runs the same
 tick in compiled chunks; this one exists for what only a Python loop can do (a Python
-controller step, a profile refrozen every tick) and gives the fused engine's records bit for
-bit otherwise (tests/test_simulation_correctness.py).
+controller step, a profile refrozen every tick) and gives the fused engine's records
+otherwise, to the sin/cos tolerance of docs/design.md §8 (its compiled step is the
+committed C, with libm's sin and cos; tests/test_engines.py).
 """
 
 from __future__ import annotations

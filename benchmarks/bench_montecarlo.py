@@ -54,13 +54,13 @@ def _batched_rows(runs: int) -> dict:
         rows.append(inputs)
     z0 = np.array(z0s)
     inputs = {k: np.array([r[k] for r in rows]) for k in rows[0]}
-    batch = batched_rollout(Structure(), sc.rk4_substeps, sc.impedance_form)
+    batch = batched_rollout(Structure(), sc.run.rk4_substeps, sc.impedance.form)
     batch.run(z0[:1], {k: v[:1] for k, v in inputs.items()}, 1)
     # the other lane count of the two instruction-set defaults (4: AVX2, 8: AVX-512)
-    other = batched_rollout(Structure(), sc.rk4_substeps, sc.impedance_form,
+    other = batched_rollout(Structure(), sc.run.rk4_substeps, sc.impedance.form,
                             lanes=other_lanes(batch.lanes))
     other.run(z0[:1], {k: v[:1] for k, v in inputs.items()}, 1)
-    h = simulation_library(Structure(), sc.rk4_substeps, sc.impedance_form).handle("chunk")
+    h = simulation_library(Structure(), sc.run.rk4_substeps, sc.impedance.form).handle("chunk")
 
     def single():
         for p in range(runs):

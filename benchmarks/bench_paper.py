@@ -37,18 +37,18 @@ def paper_chunk_runner(chunk: str = "chunk", **overrides):
     nominal = ms.RobotParams(n_modules=sc.n_modules)
     nq = 2 * sc.n_modules
     model = ms.load(nominal)
-    lib = simulation_library(Structure.of(nominal), sc.rk4_substeps, sc.impedance_form)
+    lib = simulation_library(Structure.of(nominal), sc.run.rk4_substeps, sc.impedance.form)
     from msrm_sym.simulation.engines.fused import handle_of
 
     h = handle_of(lib, chunk)
     g_vec, o_vec, prof = engine.controller_vectors(sc)
-    q0 = np.asarray(sc.set_point, float)
-    x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)
+    q0 = np.asarray(sc.run.set_point, float)
+    x0 = np.concatenate([sc.run.initial_q, sc.run.initial_qd]).astype(float)
     st0 = np.asarray(model.call("initial_state", x0[:nq], x0[nq:], q0), float)
     named = {"q0": q0, "params_nominal": nominal.to_vector(), "gains": g_vec, "options": o_vec,
              "profile": prof,
              "params_true": engine.plant_parameters(sc, nominal),
-             "forces": engine.force_vector(sc), "actuators": np.asarray(sc.actuators),
+             "forces": engine.force_vector(sc), "actuators": np.asarray(sc.actuators.vector),
              "trajectory": np.asarray(sc.trajectory_vector, float)}
     for name, value in named.items():
         if name in h.inputs:
@@ -125,7 +125,7 @@ def section_paper(cfg: Config, work: Path) -> dict:
     chunk_run, args, sc = paper_chunk_runner("chunk_geometry")  # what simulate() runs
     general_run, _, _ = paper_chunk_runner()
     n_ticks = sc.n_ticks
-    tick = plant_functions(Structure(), sc.rk4_substeps, sc.impedance_form)["tick"]
+    tick = plant_functions(Structure(), sc.run.rk4_substeps, sc.impedance.form)["tick"]
     tick_geometry = geometry_tick(tick, sc.n_modules)  # what the fused rows run
     casadi_run = casadi_geometry_chunk(tick_geometry, args, sc, work / "paper_casadi_chunk")
     dargs = [ca.DM(a) for a in args]

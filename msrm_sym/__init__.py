@@ -13,9 +13,16 @@ from .model import SymbolicModel  # noqa: E402
 from .params import RobotParams  # noqa: E402
 from .runtime import CompiledModel, load  # noqa: E402
 from .simulation import (  # noqa: E402
+    ActuatorLimits,
+    ControllerSetup,
+    ForcePulse,
+    ImpedanceSetup,
+    ModelSetup,
+    RunSetup,
     Scenario,
     SimulationDiverged,
     SimulationResult,
+    UncertaintySetup,
     load_result,
     load_scenario,
     preset,
@@ -54,6 +61,8 @@ def __dir__() -> list[str]:
 
 
 __all__ = [
+    "ActuatorLimits", "ControllerSetup", "ForcePulse", "ImpedanceSetup", "ModelSetup",
+    "RunSetup", "UncertaintySetup",
     "CompiledModel", "ControlOptions", "Gains", "ParametricProfile", "RobotParams", "Scenario",
     "SimulationDiverged",
     "SimulationResult", "SymbolicModel", "Trajectory", "check_impedance", "defaults",

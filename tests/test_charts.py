@@ -139,8 +139,8 @@ def test_paper_scenario_in_the_curvature_vector_ranks_absm_sm_pd():
         run = ms.simulate("paper", parametrisation=CV, controller=controller, duration=4.0)
         iae[controller] = run.metrics["vs_reference"]["sum"]["IAE"]
     sc = run.scenario
-    assert sc.parametrisation == CV
-    np.testing.assert_allclose(sc.initial_q, [0.02 * np.cos(-0.01), 0.02 * np.sin(-0.01),
+    assert sc.model.parametrisation == CV
+    np.testing.assert_allclose(sc.run.initial_q, [0.02 * np.cos(-0.01), 0.02 * np.sin(-0.01),
                                               0.01 * np.cos(-0.03), 0.01 * np.sin(-0.03)])
     assert iae["absm"] < iae["sm"] < iae["pd"], iae
 
@@ -150,13 +150,13 @@ def test_scenario_key_and_divergence_bound_on_the_curvature_magnitude(tmp_path):
     path.write_text('[model]\nparametrisation = "curvature_vector"\n[run]\nduration = 0.5\n'
                     'initial_q = [0.0, 0.5, 0.0, 0.0]\n')
     sc = load_scenario(path)
-    assert sc.parametrisation == CV and sc.initial_q == (0.0, 0.5, 0.0, 0.0)
+    assert sc.model.parametrisation == CV and sc.run.initial_q == (0.0, 0.5, 0.0, 0.0)
     # |kappa_1| = 50 with neither component above kappa_limit = 40: refused in this chart,
     with pytest.raises(ValueError, match=r"initial_q\[0\] \(kappa_1\) = 50.0 is beyond "
                                          r"kappa_limit"):
         sc.replace(initial_q=(30.0, 40.0, 0.0, 0.0))
     # and a bending-plane angle is no coordinate here: no phi bound
-    assert sc.replace(initial_q=(0.0, 7.0, 0.0, 0.0)).initial_q[1] == 7.0
+    assert sc.replace(initial_q=(0.0, 7.0, 0.0, 0.0)).run.initial_q[1] == 7.0
     with pytest.raises(SimulationDiverged) as info:
         # |kappa_1| = 1 moving outward at 5 1/(m s): beyond 1.02 within a few ticks, while
         # each component stays below the limit for longer
@@ -170,9 +170,9 @@ def test_task_space_impedance_runs_at_rho_zero_in_the_curvature_vector():
     """M_c = J^T M_d J is regular at the straight set point in this chart (J has full column
     rank), so rho = 0 needs no regularisation."""
     sc = load_scenario("paper", parametrisation=CV, impedance_form="task", duration=3.0)
-    gains = ms.Gains(rho=0.0, K_I=sc.K_I)
+    gains = ms.Gains(rho=0.0, K_I=sc.controller.K_I)
     run = ms.simulate(sc, gains=gains)
-    assert run.scenario.resolved_gains.rho == 0.0
+    assert run.scenario.controller.gains.rho == 0.0
     assert np.isfinite(run.metrics["vs_reference"]["sum"]["IAE"])
     model = ms.load(parametrisation=CV)
     assert np.linalg.matrix_rank(model.tip_jacobian(np.zeros(4))) == 4
@@ -229,7 +229,7 @@ def test_pil_runs_the_curvature_vector_float_step():
     pr = pil.run_pil("paper", parametrisation=CV, duration=0.3, actuation="tendons")
     assert pr.stats["control_dir"] == str(generated_dir(CV) / "float")
     assert pr.stats["parametrisation"] == CV and pr.stats["generated_up_to_date"]
-    assert pr.result.scenario.parametrisation == CV
+    assert pr.result.scenario.model.parametrisation == CV
     assert abs(pr.stats["iae_rel_diff"]) <= 0.01 and pr.stats["max_abs_dq"] < 1e-3
     # issue 14 Must-show: the curvature-vector float step's tension outputs drive the plant
     assert pr.stats["actuation"] == "tendons" and pr.stats["max_abs_dtension"] < 0.05  # N

@@ -105,8 +105,8 @@ def test_reproduce_overrides_are_the_base_every_study_varies(tmp_path, monkeypat
     monkeypatch.setattr(reproduce_module, "simulate", record)
     assert main(["reproduce", "--set", "K_I=100", "--duration", "1", "--out",
                  str(tmp_path)]) == 0
-    sweep = sorted(sc.K_I for sc in calls if sc.K_I != 100.0)
+    sweep = sorted(sc.controller.K_I for sc in calls if sc.controller.K_I != 100.0)
     assert sweep == [50.0, 200.0, 1000.0]
-    assert len(calls) - len(sweep) >= 6 and all(sc.duration == 1.0 for sc in calls)
+    assert len(calls) - len(sweep) >= 6 and all(sc.run.duration == 1.0 for sc in calls)
     with pytest.raises(ValueError, match="sets pu itself"):
         reproduce_module.reproduce(tmp_path, pu=0.3)

@@ -216,8 +216,9 @@ def test_presets_are_scenario_keys_and_the_cli_takes_them(tmp_path):
     from msrm_sym.simulation.result import load_result
 
     sc = ms.load_scenario("paper", **ms.preset("robust"))
-    assert (sc.gains.sigma, sc.gains.dhat_max, sc.anti_windup) == (10.0, 100.0, "hold")
-    assert sc.actuator_table["prioritised"] == 1.0
+    c = sc.controller
+    assert (c.gains.sigma, c.gains.dhat_max, c.anti_windup) == (10.0, 100.0, "hold")
+    assert sc.actuators.table["prioritised"] == 1.0
     assert ms.preset("paper") == {}
     with pytest.raises(ValueError, match="preset must be one of"):
         ms.preset("fast")
@@ -225,5 +226,5 @@ def test_presets_are_scenario_keys_and_the_cli_takes_them(tmp_path):
                  "controller.gains.sigma=2.0", "--out", str(tmp_path)])
     assert code == 0
     saved = load_result(tmp_path / "run.npz").scenario
-    assert (saved.gains.sigma, saved.gains.dhat_max, saved.anti_windup) == (2.0, 100.0,
-                                                                            "hold")
+    c = saved.controller
+    assert (c.gains.sigma, c.gains.dhat_max, c.anti_windup) == (2.0, 100.0, "hold")

@@ -165,8 +165,8 @@ def test_derived_force_limit_is_the_elastic_force_at_the_limits():
     robot = ms.RobotParams(gravity=0.0)
     sc = load_scenario("paper", robot=robot)
     model = load(robot)
-    at_kappa = np.asarray(model.call("potential_forces", [sc.kappa_limit, 0, 0, 0]))
-    at_phi = np.asarray(model.call("potential_forces", [1.0, sc.phi_limit, 0, 0]))
+    at_kappa = np.asarray(model.call("potential_forces", [sc.run.kappa_limit, 0, 0, 0]))
+    at_phi = np.asarray(model.call("potential_forces", [1.0, sc.run.phi_limit, 0, 0]))
     elastic = max(abs(at_kappa.ravel()[0]), abs(at_phi.ravel()[1]))
     assert limit_value(sc, "force_limit") == pytest.approx(FORCE_LIMIT_FACTOR * elastic,
                                                            rel=1e-12)
@@ -179,12 +179,12 @@ def test_limits_are_scenario_keys_and_round_trip(tmp_path):
     """force_limit and adaptation_limit are [run] keys, > 0; left out they stay derived and
     are not written to TOML, given they round-trip."""
     sc = load_scenario("paper")
-    assert sc.force_limit is None and "force_limit" not in sc.to_dict()["run"]
+    assert sc.run.force_limit is None and "force_limit" not in sc.to_dict()["run"]
     given = sc.replace(**{"run.force_limit": 50.0, "run.adaptation_limit": 1e4})
     path = tmp_path / "limits.toml"
     path.write_text(given.to_toml())
     again = load_scenario(path)
-    assert (again.force_limit, again.adaptation_limit) == (50.0, 1e4)
+    assert (again.run.force_limit, again.run.adaptation_limit) == (50.0, 1e4)
     for bad in (0.0, -1.0, float("nan")):
         with pytest.raises(ValueError, match="force_limit must be a number > 0"):
             sc.replace(force_limit=bad)

@@ -44,7 +44,7 @@ def test_pd_phi_threshold_with_K_P_500_separates_divergence():
     """The threshold's meaning at a non-default K_P, checked by a second method (the runs):
     with K_P = 500, 1 - 500 * 9e-4 = 0.55 N m, so PD on a plant with k_phi x 0.5 diverges
     and with k_phi x 0.6 regulates, while at Table 1's K_P 0.85 already diverges."""
-    gains = load_scenario("paper", **{"controller.gains.K_P": K_P}).resolved_gains
+    gains = load_scenario("paper", **{"controller.gains.K_P": K_P}).controller.gains
     assert findings.pd_phi_threshold(gains=gains) == pytest.approx(1.0 - K_P * 9e-4,
                                                                    rel=1e-12)
     overrides = {"controller.gains.K_P": K_P}

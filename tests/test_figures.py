@@ -15,8 +15,9 @@ from msrm_sym.simulation.scenario import ForcePulse, Scenario
 
 def _fake_run(true_load: np.ndarray, estimate: np.ndarray, t: np.ndarray):
     """A stand-in for a SimulationResult with the fields Fig. 6 reads."""
-    scenario = Scenario(duration=float(t[-1] + (t[1] - t[0])), period=float(t[1] - t[0]),
-                        K_I=50.0, forces=(ForcePulse(0.5, 0.8, (1.0, 0.0, 0.0)),))
+    scenario = Scenario().replace(duration=float(t[-1] + (t[1] - t[0])),
+                                  period=float(t[1] - t[0]), K_I=50.0,
+                                  forces=(ForcePulse(0.5, 0.8, (1.0, 0.0, 0.0)),))
     return types.SimpleNamespace(t=t, tau_e=true_load, tau_e_hat=estimate, scenario=scenario)
 
 

@@ -20,6 +20,7 @@ from msrm_sym.control.profiles import table2_vector
 from msrm_sym.control.step import control_functions
 from msrm_sym.params import RobotParams
 from msrm_sym.simulation.scenario import Scenario
+from msrm_sym.simulation.scenario_parts import ModelSetup
 from msrm_sym.symbolic.model_functions import Structure, model_functions
 
 PROGRAM = Path(__file__).parent / "c" / "closed_loop.c"
@@ -104,7 +105,8 @@ def test_closed_loop_program_matches_python(built, chart, tmp_path):
     """1,000 ticks of the float build (C) against the same loop in double (Python): every
     signal agrees to 1e-4 of its own scale. The curvature-vector chart's float build runs the
     same program (issue 14: the source names are the same, the linker symbols msrm_cv_*)."""
-    q_init = np.asarray(Scenario(parametrisation=chart).initial_q, dtype=float)
+    start = Scenario(model=ModelSetup(parametrisation=chart)).run.initial_q
+    q_init = np.asarray(start, dtype=float)
     exe = built["gcc"] if chart == "kappa_phi" else _build("gcc", tmp_path, FLOAT_DIR_CV)
     args = [str(exe), str(TICKS), *(f"{v:.17g}" for v in q_init)]
     done = subprocess.run(args, capture_output=True, text=True, check=True)

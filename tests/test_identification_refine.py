@@ -53,10 +53,10 @@ def test_the_replayed_plant_is_the_simulator():
     sc = run.scenario
     assert np.abs(run.tau_e).max() > 1e-3  # the pulse acts
     steps = run.t.size - 1
-    roll = step_function(Structure.of(sc.robot, sc.parametrisation), sc.rk4_substeps,
+    roll = step_function(Structure.of(sc.robot, sc.model.parametrisation), sc.run.rk4_substeps,
                          True).mapaccum(steps)
     x = np.asarray(roll(np.r_[run.q[0], run.qd[0]], run.tau_c[:-1].T, run.t[:-1][None, :],
-                        sc.period, np.tile(run.plant_params[:, None], (1, steps)),
+                        sc.run.period, np.tile(run.plant_params[:, None], (1, steps)),
                         np.tile(force_vector(sc)[:, None], (1, steps)))).T
     np.testing.assert_allclose(x[:, :4], run.q[1:], rtol=0, atol=1e-12)
     np.testing.assert_allclose(x[:, 4:], run.qd[1:], rtol=0, atol=1e-12)

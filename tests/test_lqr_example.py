@@ -59,7 +59,7 @@ def test_nonlinear_run_converges_like_the_linear_prediction(lqr):
     result, gain, _, sys = lqr.run(dq0, duration=0.5)
     x_eq = np.concatenate([lqr.Q_EQ, np.zeros(4)])
     dx = np.hstack([result.q, result.qd]) - x_eq
-    dt = result.scenario.period
+    dt = result.scenario.run.period
     nx, nu = sys.A.shape[0], sys.B.shape[1]
     block = np.zeros((nx + nu, nx + nu))
     block[:nx, :nx], block[:nx, nx:] = sys.A * dt, sys.B * dt

@@ -84,7 +84,7 @@ def test_shipped_variants_name_one_reading_each_and_keep_the_literal_default():
     assert shipped["literal"].scenario() == load_scenario("paper")
     assert shipped["pd-load-compensated"].overrides == {"load_compensation": "observer"}
     pd = shipped["pd-load-compensated"].scenario()
-    assert ControlOptions(controller="pd", load_compensation=pd.load_compensation
+    assert ControlOptions(controller="pd", load_compensation=pd.controller.load_compensation
                           ).load_compensation == "observer"
     assert ControlOptions(controller="pd").load_compensation == "none"  # the literal PD
     specified = {"profile", "pu", "alpha", "controller", "forces", "initial_q"}

@@ -68,7 +68,7 @@ def test_saved_file_holds_the_provenance(run, tmp_path):
 
 def test_saved_scenario_reruns_to_the_same_result(run, tmp_path):
     back = ms.load_result(run.to_npz(tmp_path / "run.npz"))
-    assert back.scenario.resolved_gains == ms.Gains(K_D=4.0)  # simulate(gains=) is recorded
+    assert back.scenario.controller.gains == ms.Gains(K_D=4.0)  # simulate(gains=) is recorded
     again = ms.simulate(back.scenario, engine=back.engine)
     assert again == run
 

@@ -60,9 +60,9 @@ def test_robot_and_profile_tables_compose(tmp_path):
     sc = load_scenario(path)
     assert sc.n_modules == 3
     assert sc.robot == ms.RobotParams(n_modules=3, mass=0.3, length=0.12)
-    np.testing.assert_array_equal(sc.profile_vector, _profile_vector(m0=12, c0=25, k0=40))
-    assert sc.resolved_gains == ms.Gains(K_P=100.0, K_I=150.0)
-    assert sc.initial_qd == (0.0,) * 6 and sc.set_point == (0.0,) * 6
+    np.testing.assert_array_equal(sc.impedance.profile_vector, _profile_vector(m0=12, c0=25, k0=40))
+    assert sc.controller.gains == ms.Gains(K_P=100.0, K_I=150.0)
+    assert sc.run.initial_qd == (0.0,) * 6 and sc.run.set_point == (0.0,) * 6
 
 
 def test_robot_file_relative_to_the_scenario(tmp_path):
@@ -89,30 +89,30 @@ def test_initial_q_of_the_wrong_length_is_an_error_not_a_module_count():
         load_scenario("paper", robot=ms.RobotParams(n_modules=3))
     # The default start of an n-module robot repeats the paper's pattern.
     sc = ms.Scenario(robot=ms.RobotParams(n_modules=3))
-    assert sc.initial_q == (0.02, -0.01, 0.01, -0.03, 0.02, -0.01)
+    assert sc.run.initial_q == (0.02, -0.01, 0.01, -0.03, 0.02, -0.01)
 
 
 def test_dotted_keys_and_flat_keys_are_one_scheme():
     base = load_scenario("paper")
     assert base.replace({"uncertainty.level": 0.25}) == base.replace(pu=0.25)
-    assert base.replace({"controller.name": "sm"}).controller == "sm"
+    assert base.replace({"controller.name": "sm"}).controller.name == "sm"
     changed = base.replace({"impedance.profile.m0": 20.0, "robot.mass": 0.3})
     np.testing.assert_array_equal(
-        changed.profile_vector,
+        changed.impedance.profile_vector,
         _profile_vector(m0=20, m1=10, wm=math.pi / 5, beta=1, k0=30, k1=20, wk=math.pi / 2))
     assert changed.robot.mass == 0.3
-    assert base.replace({"controller.gains.K_P": 90.0}).resolved_gains == ms.Gains(K_P=90.0)
+    assert base.replace({"controller.gains.K_P": 90.0}).controller.gains == ms.Gains(K_P=90.0)
     with pytest.raises(ValueError, match="given twice"):
         base.replace({"uncertainty.level": 0.2, "pu": 0.3})
     with pytest.raises(ValueError, match="unknown scenario key"):
         base.replace({"impedance.profile.zz": 1.0})
     # K_I is given in one place: changing it carries into the composed gains.
-    assert base.replace({"controller.gains.K_P": 90.0}).replace(K_I=50.0).resolved_gains.K_I == 50
+    assert base.replace({"controller.gains.K_P": 90.0}).replace(K_I=50.0).controller.gains.K_I == 50
 
 
 def test_alpha_sets_the_parametric_profiles_alpha():
     sc = load_scenario("paper", profile=ParametricProfile(m0=10.0, k0=5.0, beta=1.0))
-    assert sc.replace(alpha=2.0).profile_vector[layout.profile().index("alpha")] == 2.0
+    assert sc.replace(alpha=2.0).impedance.profile_vector[layout.profile().index("alpha")] == 2.0
 
 
 def test_gains_table_refuses_K_I(tmp_path):
@@ -188,7 +188,7 @@ def test_a_non_numeric_coordinate_names_its_key_and_index(tmp_path):
     with pytest.raises(ValueError, match=r"initial_q\[1\] must be a number, got 'a'"):
         load_scenario(path)
     with pytest.raises(ValueError, match=r"set_point\[0\] must be a number, got True"):
-        ms.Scenario(set_point=(True, 0.0, 0.0, 0.0))
+        ms.RunSetup(set_point=(True, 0.0, 0.0, 0.0))
 
 
 @pytest.mark.parametrize(("keys", "hint"), [

@@ -96,7 +96,7 @@ def _within_declared_bounds(run) -> None:
             assert np.abs(values).max() <= limit_value(sc, "force_limit"), name
         elif kind[name] == "adaptation":
             assert np.abs(values).max() <= limit_value(sc, "adaptation_limit"), name
-        elif sc.parametrisation == "curvature_vector":
+        elif sc.model.parametrisation == "curvature_vector":
             bound = limit_value(sc, "kappa_rate_limit" if kind[name] == "rate"
                                 else "kappa_limit")
             assert np.hypot(values[:, 0::2], values[:, 1::2]).max() <= bound, name

@@ -40,7 +40,7 @@ def _assert_records_match(rec_g, rec_s, n_modules: int) -> None:
 
 
 def _run(name: str, sc, inputs, x0, st0):
-    options = (Structure(), sc.rk4_substeps, sc.impedance_form)
+    options = (Structure(), sc.run.rk4_substeps, sc.impedance.form)
     h = (shared_library(*options).handle() if name == "chunk_shared"
          else simulation_library(*options).handle(name))
     return fused.fused_rollout(h, sc, x0, st0, inputs)
@@ -151,7 +151,7 @@ def test_geometry_chunk_equals_the_general_chunk_bit_for_bit():
     x0, st0, inputs = run_inputs.run_inputs(sc, nominal, ms.load(nominal),
                                         run_inputs.plant_parameters(sc, nominal))
     assert geometry_is_shared(inputs, 2) and not plant_is_model(inputs)
-    options = (Structure(), sc.rk4_substeps, sc.impedance_form)
+    options = (Structure(), sc.run.rk4_substeps, sc.impedance.form)
     rec_g, final_g = fused.fused_rollout(simulation_library(*options).handle("chunk"), sc,
                                           x0, st0, inputs)
     rec_s, final_s = fused.fused_rollout(shared_library(*options, "geometry").handle(), sc,

@@ -110,8 +110,8 @@ def test_scenario_file_errors(tmp_path):
 
 def test_paper_scenario_file_matches_the_paper():
     sc = load_scenario("paper")
-    assert sc.initial_q == (0.02, -0.01, 0.01, -0.03) and sc.duration == 10.0
-    assert sc.period == 1e-3 and len(sc.forces) == 3
+    assert sc.run.initial_q == (0.02, -0.01, 0.01, -0.03) and sc.run.duration == 10.0
+    assert sc.run.period == 1e-3 and len(sc.forces) == 3
     assert all(2.0 <= p.start < p.end <= 8.0 for p in sc.forces)
 
 

@@ -181,7 +181,7 @@ def test_record_check_fast_path_agrees_with_the_row_by_row_test():
         warnings.simplefilter("error")  # nor a warning of the overflow
         check_records(sc, rows)
     for column, value, name in ((tau + 1, np.inf, "tau_c[1]"), (tau + 2, np.nan, "tau_c[2]"),
-                                (lay["qd"].start + 1, 2 * sc.phi_rate_limit, "phi_dot_1")):
+                                (lay["qd"].start + 1, 2 * sc.run.phi_rate_limit, "phi_dot_1")):
         bad = rows.copy()
         bad[37, column] = value
         with pytest.raises(SimulationDiverged) as info:
@@ -196,10 +196,11 @@ def test_bounds_are_scenario_keys(tmp_path):
     path.write_text("[run]\nkappa_limit = 30.0\nphi_limit = 3.0\nkappa_rate_limit = 50.0\n"
                     "phi_rate_limit = 60.0\n")
     sc = load_scenario(path)
-    assert (sc.kappa_limit, sc.phi_limit, sc.kappa_rate_limit, sc.phi_rate_limit) == (
+    run = sc.run
+    assert (run.kappa_limit, run.phi_limit, run.kappa_rate_limit, run.phi_rate_limit) == (
         30.0, 3.0, 50.0, 60.0)
     defaults = load_scenario("paper")
-    assert defaults.phi_limit == pytest.approx(2 * np.pi)
+    assert defaults.run.phi_limit == pytest.approx(2 * np.pi)
     with pytest.raises(ValueError, match="phi_rate_limit must be a number > 0"):
         load_scenario("paper", phi_rate_limit=0.0)
     with pytest.raises(ValueError, match=r"initial_q\[1\] \(phi_1\) = 7.0 is beyond phi_limit"):
@@ -338,7 +339,7 @@ def test_rk4_substeps_are_bounded_before_any_build(no_build):
     code generation before failing."""
     with pytest.raises(ValueError, match=r"rk4_substeps must be an integer in \[1, 64\]"):
         simulate(rk4_substeps=20000, duration=0.01)
-    assert load_scenario("paper", rk4_substeps=64).rk4_substeps == 64
+    assert load_scenario("paper", rk4_substeps=64).run.rk4_substeps == 64
 
 
 def test_long_runs_are_refused_with_a_memory_estimate(no_build):
@@ -378,7 +379,7 @@ def test_fused_chunks_sum_their_records_and_judge_as_the_python_loop():
     sc = load_scenario("paper")
     rows = np.zeros((20, record_layout(sc.n_modules)["log"].stop))
     check_records(sc, rows, total=np.inf)  # finite records: the exact test finds nothing
-    rows[7, record_layout(sc.n_modules)["q"].start] = 2 * sc.kappa_limit
+    rows[7, record_layout(sc.n_modules)["q"].start] = 2 * sc.run.kappa_limit
     with pytest.raises(SimulationDiverged) as info:
         check_records(sc, rows, total=float(rows.sum()))
     assert info.value.coordinate == "kappa_1" and info.value.limit_name == "kappa_limit"
@@ -408,11 +409,11 @@ def test_record_check_from_a_chunks_summary_judges_as_the_rows(chart):
     base[:, qd0:qd0 + 4] = rng.uniform(-0.5, 0.5, (30, 4))
     on_bound, past = base.copy(), base.copy()
     if chart == "curvature_vector":  # |kappa_1| = 3-4-5 times kappa_limit / 5, exactly
-        on_bound[11, q0:q0 + 2] = [0.6 * sc.kappa_limit, 0.8 * sc.kappa_limit]
-        past[11, q0:q0 + 2] = [0.6 * sc.kappa_limit, 0.81 * sc.kappa_limit]
+        on_bound[11, q0:q0 + 2] = [0.6 * sc.run.kappa_limit, 0.8 * sc.run.kappa_limit]
+        past[11, q0:q0 + 2] = [0.6 * sc.run.kappa_limit, 0.81 * sc.run.kappa_limit]
     else:
-        on_bound[11, q0] = -sc.kappa_limit
-        past[11, q0] = -np.nextafter(sc.kappa_limit, np.inf)
+        on_bound[11, q0] = -sc.run.kappa_limit
+        past[11, q0] = -np.nextafter(sc.run.kappa_limit, np.inf)
     for rows in (base, on_bound, past):
         outcomes = []
         for summary in ((None, None), (float(rows.sum()), np.abs(rows).max(axis=0))):

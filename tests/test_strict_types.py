@@ -33,7 +33,7 @@ def test_bools_and_strings_are_not_numbers(key, value):
 def test_flags_take_bools():
     """A 0/1 flag (an actuator switch) takes a bool as 1/0."""
     sc = ms.load_scenario("paper", **{"actuators.chambers": True})
-    assert sc.actuator_table["chambers"] == 1.0
+    assert sc.actuators.table["chambers"] == 1.0
 
 
 @pytest.mark.parametrize("seed", [True, [], 1.5, -1, "3", 2**63])
@@ -47,9 +47,10 @@ def test_numpy_scalars_are_numbers_and_round_trip():
     scenario writes and reads back as TOML."""
     sc = ms.load_scenario("paper", pu=np.float32(0.1), seed=np.int64(3),
                           duration=np.float64(0.5))
-    assert type(sc.pu) is float and type(sc.seed) is int and sc.seed == 3
+    u = sc.uncertainty
+    assert type(u.level) is float and type(u.seed) is int and u.seed == 3
     back = scenario_from_toml(sc.to_toml())
-    assert (back.pu, back.seed, back.duration) == (sc.pu, 3, 0.5)
+    assert (back.uncertainty.level, back.uncertainty.seed, back.run.duration) == (u.level, 3, 0.5)
 
 
 def test_cli_refuses_a_bool_for_a_number_with_status_2(tmp_path, capsys):

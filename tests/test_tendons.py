@@ -244,7 +244,7 @@ def test_paper_run_on_tendons_saturates_and_logs_it_in_both_engines():
     assert set(m) == set(TENSION_COLUMNS)
     assert m["time_saturated"] + m["time_rank_deficient"] > 0
     assert A["T_min"] - 1e-9 <= fused.tension.min() and m["peak_tension"] <= A["T_max"] + 1e-9
-    assert ms.simulate("paper", duration=0.5).scenario.actuation == "torque"
+    assert ms.simulate("paper", duration=0.5).scenario.run.actuation == "torque"
     with pytest.raises(ValueError, match="actuation must be one of"):
         ms.simulate("paper", duration=0.1, actuation="cables")
     with pytest.raises(ValueError, match="T_max"):

@@ -111,7 +111,7 @@ def test_feed_forward_keeps_the_impedance_reference_on_the_trajectory():
     for period in (1e-3, 5e-4):
         sc, run = _circle(period=period, pu=0.0)
         q_des = run.set_point_series
-        np.testing.assert_allclose(q_des, sc.trajectory.evaluate(run.t, sc.set_point)[0],
+        np.testing.assert_allclose(q_des, sc.trajectory.evaluate(run.t, sc.run.set_point)[0],
                                    atol=1e-12)
         assert np.abs(q_des).max() > 0.99  # the circle was run
         errors.append(np.abs(run.q_r - q_des).max())
@@ -147,7 +147,7 @@ def test_the_engines_agree_bit_for_bit_with_a_trajectory():
 
 def test_no_trajectory_logs_the_constant_set_point():
     run = ms.simulate("paper", duration=0.2)
-    np.testing.assert_array_equal(run.q_des, np.broadcast_to(run.scenario.set_point,
+    np.testing.assert_array_equal(run.q_des, np.broadcast_to(run.scenario.run.set_point,
                                                              run.q.shape))
 
 

@@ -14,8 +14,8 @@ from msrm_sym.analysis.charts_report import EXTRA_COLUMNS, vector_iae
 
 
 def _fake(chart, q, q_r, t):
-    return types.SimpleNamespace(scenario=types.SimpleNamespace(parametrisation=chart),
-                                 q=q, q_r=q_r, t=t)
+    model = types.SimpleNamespace(parametrisation=chart)
+    return types.SimpleNamespace(scenario=types.SimpleNamespace(model=model), q=q, q_r=q_r, t=t)
 
 
 @pytest.mark.parametrize("chart", ["kappa_phi", "curvature_vector"])

@@ -89,9 +89,9 @@ def _build(result, indices: np.ndarray, *, fps: float, dpi: int, size: float, fr
     if setpoint:
         ghost = ShapeArtist(ax, model, params, color="0.6", alpha=0.6, frames=False, tip=False,
                             label="set point", linestyle="--")
-        extent.append(ghost.update(np.asarray(result.scenario.set_point, float)))
+        extent.append(ghost.update(np.asarray(result.scenario.run.set_point, float)))
     robot = ShapeArtist(ax, model, params, color="tab:purple", frames=frames, tendons=tendons,
-                        label=f"{result.scenario.controller.upper()} run")
+                        label=f"{result.scenario.controller.name.upper()} run")
     trace = ax.plot([], [], [], color="0.3", lw=0.8, label="tip path")[0]
     ax.plot([0], [0], [0], "ks", ms=6)
     set_equal_box(ax, np.vstack(extent))
@@ -184,7 +184,7 @@ def animate(result, path: str | Path, *, fps: float = FPS, speed: float = SPEED,
                                         "animation.frame_format": "jpeg"}):
                 player = anim.to_jshtml(fps=fps, default_mode="loop")
             player = _FONT_AWESOME_LINK.sub(lambda _: _BUTTON_GLYPHS, player)
-            title = html.escape(f"msrm_sym: {result.scenario.controller.upper()} run, "
+            title = html.escape(f"msrm_sym: {result.scenario.controller.name.upper()} run, "
                                 f"{result.t[-1] - result.t[0]:.2f} s")
             path.write_text(
                 "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"

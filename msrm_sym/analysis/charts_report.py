@@ -65,7 +65,7 @@ def vector_iae(run, reference: np.ndarray | None = None) -> float:
         The IAE summed over the modules [s/m].
     """
     def vector(q):  # (N, 2n) in the run's chart -> (kappa_x, kappa_y) per module
-        if run.scenario.parametrisation == "curvature_vector":
+        if run.scenario.model.parametrisation == "curvature_vector":
             return np.asarray(q, float)
         out = np.empty_like(q)
         out[:, 0::2] = q[:, 0::2] * np.cos(q[:, 1::2])
@@ -115,9 +115,10 @@ def is_paper_in_other_chart(scenario) -> bool:
         True if it is the paper's scenario in a chart other than the paper's.
     """
     paper = load_scenario("paper")
-    if scenario.parametrisation == paper.parametrisation:
+    if scenario.model.parametrisation == paper.model.parametrisation:
         return False
-    moved = paper.replace(parametrisation=scenario.parametrisation, duration=scenario.duration)
+    moved = paper.replace(parametrisation=scenario.model.parametrisation,
+                          duration=scenario.run.duration)
     return moved == scenario
 
 
@@ -137,7 +138,7 @@ def curvature_names(scenario) -> list[str]:
         One name per module.
     """
     n = scenario.n_modules
-    if scenario.parametrisation == "curvature_vector":
+    if scenario.model.parametrisation == "curvature_vector":
         return [f"|(kappa_x_{i + 1}, kappa_y_{i + 1})|" for i in range(n)]
     return [f"kappa_{i + 1}" for i in range(n)]
 
@@ -159,7 +160,7 @@ def task_rhos(scenario, rhos: tuple[float, ...]) -> tuple[float, ...]:
     tuple of float
         ``rhos``, with 0 in front in the curvature vector.
     """
-    return (0.0, *rhos) if scenario.parametrisation == "curvature_vector" else rhos
+    return (0.0, *rhos) if scenario.model.parametrisation == "curvature_vector" else rhos
 
 
 def _run(**kw):
@@ -225,7 +226,7 @@ def chart_comparison(scenario="paper", pu: float = 0.10,
             holds[chart] = None not in iae and iae[0] < iae[1] < iae[2]
         table["ranking_holds" if actuation == "torque" else "ranking_holds_tendons"] = holds
     cv = base.replace(parametrisation="curvature_vector")
-    gains = dataclasses.replace(cv.resolved_gains, rho=0.0)
+    gains = dataclasses.replace(cv.controller.gains, rho=0.0)
     table["task_space_rho0"] = _row(_run(scenario=cv, controller="absm", pu=pu,
                                          impedance_form="task", gains=gains), extra)
     table["y_pulse"] = y_pulse_study(base)

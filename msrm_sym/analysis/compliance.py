@@ -176,7 +176,7 @@ def apparent_stiffness(run: SimulationResult, k: int = 0) -> tuple[np.ndarray, n
     tuple of numpy.ndarray
         The filter's and the robot's ratio, (N,) each.
     """
-    q0 = np.asarray(run.scenario.set_point)[k]
+    q0 = np.asarray(run.scenario.run.set_point)[k]
     filt = run.q_r[:, k] - q0
     robot = run.q[:, k] - q0
     mask = settled_loaded(run, filt)

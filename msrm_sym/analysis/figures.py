@@ -59,7 +59,7 @@ def chart_of(runs: dict) -> str:
     str
         "kappa_phi" or "curvature_vector".
     """
-    return next(iter(runs.values())).scenario.parametrisation
+    return next(iter(runs.values())).scenario.model.parametrisation
 
 
 TAU_UNITS_TEXT = r"N m$^2$ on $\kappa$, N m on $\phi$"
@@ -99,10 +99,10 @@ def as_runs(runs: Runs) -> dict[str, SimulationResult]:
         items = [runs] if hasattr(runs, "scenario") else list(runs)
         out = {}
         for run in items:
-            label = str(run.scenario.controller).upper()
+            label = str(run.scenario.controller.name).upper()
             k = 2
             while label in out:
-                label = f"{str(run.scenario.controller).upper()} ({k})"
+                label = f"{str(run.scenario.controller.name).upper()} ({k})"
                 k += 1
             out[label] = run
     if not out:
@@ -185,8 +185,8 @@ def _title(number: int, text: str, numbered: bool, runs: dict | None = None) -> 
     if numbered:
         return f"Fig. {number}: {text}"
     if runs:
-        label = ", ".join(f"{name} ({run.scenario.controller.upper()})" if name != (
-            run.scenario.controller.upper()) else name for name, run in runs.items())
+        label = ", ".join(f"{name} ({run.scenario.controller.name.upper()})" if name != (
+            run.scenario.controller.name.upper()) else name for name, run in runs.items())
         return f"{text[0].upper()}{text[1:]}: {label}"
     return f"{text[0].upper()}{text[1:]}"
 
@@ -317,13 +317,13 @@ def draw_fig06_estimated_loads(runs: dict[str, SimulationResult]) -> Figure:
             xy=(t_peak, value), xytext=(0.3, 0.3 if value > 0 else 0.7),
             textcoords="axes fraction", fontsize=7, arrowprops={"arrowstyle": "->", "lw": 0.8})
     axes[0, 0].legend(fontsize=7)
-    pu = first.scenario.pu
+    pu = first.scenario.uncertainty.level
     fig.suptitle("Fig. 6: estimated external load (momentum observer), each run against "
                  "its own true load")
     fig.text(0.01, 0.005,
              f"Before the first pulse the true load is 0. The estimates' excursion after t = 0 "
              f"is the model mismatch D (plant {pu:.0%} off the nominal model, "
-             f"{first.scenario.uncertainty_mode}) while the robot moves from its initial "
+             f"{first.scenario.uncertainty.mode}) while the robot moves from its initial "
              "configuration to the set point:\nthe observer estimates tau_e - D. It is absent "
              "with pu = 0 or when the run starts at the set point; a larger K_I follows it "
              "faster.", fontsize=7, va="bottom")
@@ -744,7 +744,7 @@ def plot_result(run: SimulationResult, kind: str = "q") -> Figure:
         values = getattr(run, series)
         for k in range(2 * n):
             axes[k // 2, k % 2].plot(run.t, values[:, k], style, label=name)
-    chart = run.scenario.parametrisation
+    chart = run.scenario.model.parametrisation
     for k in range(2 * n):
         unit = q_unit(k, chart) if kind == "q" else tau_unit(k, chart)
         axes[k // 2, k % 2].set(ylabel=f"{q_label(k, chart)} [{unit}]")

@@ -51,7 +51,7 @@ def fig_impedance_claim(cases: dict[str, tuple[SimulationResult, SimulationResul
                              sharex=True)
     for j, (title, (variable, invariable, profile)) in enumerate(cases.items()):
         t = variable.t
-        q0 = np.asarray(variable.scenario.set_point)[0]
+        q0 = np.asarray(variable.scenario.run.set_point)[0]
         ax = axes[0, j]
         _shade_pulses(ax, variable)
         ax.plot(t, variable.q[:, 0], label=r"$\kappa_1$ (robot)")
@@ -115,11 +115,11 @@ def fig_configuration_errors(runs: dict[str, SimulationResult], out: Path,
                 run = runs[label]
                 ax.plot(run.t, run.q[:, k] - run.q_r[:, k], color=COLORS.get(label),
                         lw=0.9, label=label)
-            chart = run.scenario.parametrisation
+            chart = run.scenario.model.parametrisation
             ax.set_ylabel(f"{q_label(k, chart)} - ref [{q_unit(k, chart)}]")
         axes[0, j].legend(fontsize=8)
         axes[0, j].set_title(" and ".join(group))
         axes[-1, j].set_xlabel("time [s]")
-    pu = next(iter(runs.values())).scenario.pu
+    pu = next(iter(runs.values())).scenario.uncertainty.level
     fig.suptitle(f"Configuration-space error q - q_r ({pu:.0%} PU)", fontsize=10)
     return _save(fig, out, name)

@@ -177,7 +177,7 @@ def pd_k_phi_study(scenario: Scenario, params: RobotParams | None = None) -> dic
                                    "IAE": run.metrics["vs_reference"]["sum"]["IAE"]}
         except SimulationDiverged as exc:
             runs[f"{factor:g}"] = {"diverged": True, "diverged_at": exc.t}
-    gains = scenario.resolved_gains
+    gains = scenario.controller.gains
     return {"threshold": pd_phi_threshold(p, gains), "k_phi": p.k_phi, "K_P": gains.K_P,
             "J_phi": p.J_phi, "runs": runs}
 

@@ -163,7 +163,7 @@ def _series(data, robot, chart):
         held = (np.diff(data.force, axis=0) == 0).all(axis=1)
         return (data.t, data.q, data.qd, data.tau_c + data.tau_e,
                 sc.robot if robot is None else robot,
-                sc.parametrisation if chart is None else chart, held)
+                sc.model.parametrisation if chart is None else chart, held)
     if not isinstance(data, Mapping):
         raise ValueError("data must be a SimulationResult or a mapping with t, q, tau (and "
                          f"optionally qd), got {type(data).__name__}")
@@ -413,11 +413,11 @@ def _replay(data, tau, dt: float, shooting_interval: float, rk4_substeps: int | 
     forces = None
     if isinstance(data, SimulationResult):
         sc = data.scenario
-        if sc.actuation != "torque":
+        if sc.run.actuation != "torque":
             raise ValueError(f"method='output_error' replays a generalized force held over "
-                             f"each period; this run is {sc.actuation!r}-driven (its force "
+                             f"each period; this run is {sc.run.actuation!r}-driven (its force "
                              "changes within a period): use method='least_squares'")
-        substeps = sc.rk4_substeps if rk4_substeps is None else rk4_substeps
+        substeps = sc.run.rk4_substeps if rk4_substeps is None else rk4_substeps
         if sc.forces:  # the plant felt J_lin^T F at every RK4 stage: replayed so
             tau, forces = np.asarray(data.tau_c, dtype=float), force_vector(sc)
     else:

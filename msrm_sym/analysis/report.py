@@ -7,8 +7,6 @@ only writes text (and documents the keys of tables.json, which the report prints
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from ..control.gains import Gains
@@ -45,7 +43,7 @@ def is_paper_scenario(scenario) -> bool:
         True if it equals the paper's scenario up to its duration.
     """
     paper = load_scenario("paper")
-    return dataclasses.replace(scenario, duration=paper.duration) == paper
+    return scenario.replace(duration=paper.run.duration) == paper
 
 
 def coordinate_names(n: int, chart: str = "kappa_phi") -> list[str]:
@@ -186,18 +184,18 @@ def _user_tables(tables) -> list[str]:
 
 def _user_scenario_section(scenario, ranking: dict, holds: bool) -> list[str]:
     robot = scenario.robot
-    prof = scenario.impedance_profile
+    prof = scenario.impedance.resolved_profile
     order = "; ".join(f"{k}: " + " < ".join(v) for k, v in ranking.items())
     return [
         "## The user scenario", "",
         f"* Robot: {robot.n_modules} module(s), mass at the {robot.mass_location}, l = "
         f"{robot.length:g} m, m = {robot.mass:g} kg, k_psi = {robot.k_psi:g} N m/rad, "
         f"k_phi = {robot.k_phi:g} N m/rad; coordinates "
-        f"{', '.join(coordinate_names(robot.n_modules, scenario.parametrisation))}.",
-        f"* Impedance: {scenario.impedance_form} space, profile "
+        f"{', '.join(coordinate_names(robot.n_modules, scenario.model.parametrisation))}.",
+        f"* Impedance: {scenario.impedance.form} space, profile "
         f"{getattr(prof, 'describe', lambda: str(prof))()}.",
         f"* Loads: {describe_forces(scenario)}.",
-        f"* {scenario.duration:g} s at a {scenario.period:g} s controller period; the "
+        f"* {scenario.run.duration:g} s at a {scenario.run.period:g} s controller period; the "
         "uncertainty level is set by each study (10 % and 25 %).",
         f"* Ranking of the controllers by IAE: {order}"
         f" ({'ABSM < SM < PD' if holds else 'not ABSM < SM < PD'}).",
@@ -323,14 +321,14 @@ def report_text(tables, runs, invariable, elapsed, written, scenario=None,
               "reference bends far (kappa_r of several 1/m); "
               + ("in the curvature vector J has full column rank at the straight pose, so "
                  "rho = 0 is regular and the first row has no regularisation at all."
-                 if scenario.parametrisation == "curvature_vector" else
+                 if scenario.model.parametrisation == "curvature_vector" else
                  "the phi columns of J vanish at kappa = 0, so without rho M_c is singular "
                  "at the set point."), ""]
     if "charts" in tables:
         lines += charts_report.report_lines(tables["charts"])
     if "tracking" in tables:
         lines += tracking.report_lines(tables["tracking"])
-    lines += _fig06_section(tables["observer_K_I_pu=0.10"], scenario.parametrisation)
+    lines += _fig06_section(tables["observer_K_I_pu=0.10"], scenario.model.parametrisation)
     if not paper:
         lines += _user_scenario_section(scenario, ranking, holds)
         lines += ["## Files", "", "* tables.json", *[f"* {name}" for name in written]]

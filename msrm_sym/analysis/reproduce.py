@@ -159,7 +159,7 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
     tables["observer_K_I_pu=0.10"] = {key: _observer_error(r) for key, r in sweep.items()}
     # Task-space impedance (Eq. 45-47): the result depends on the regularisation rho. The
     # observer gain stays the scenario's (simulate refuses gains that disagree with it).
-    base_gains = load_scenario(scenario, **overrides).resolved_gains  # its own gains and K_I
+    base_gains = load_scenario(scenario, **overrides).controller.gains  # its own gains and K_I
     task = {f"rho={rho:g}": _run(bar, scenario=scenario, controller="absm", pu=0.10,
                                  impedance_form="task",
                                  gains=dataclasses.replace(base_gains, rho=rho), **overrides)
@@ -168,7 +168,7 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
         key: {"vs_reference": _metrics(r, "vs_reference"),
               "vs_setpoint": _metrics(r, "vs_setpoint"),
               "max_abs_kappa_r": None if isinstance(r, SimulationDiverged)
-              else float(abs(curvature(r.q_r, scenario.parametrisation)).max())}
+              else float(abs(curvature(r.q_r, scenario.model.parametrisation)).max())}
         for key, r in task.items()}
     tables["vs_setpoint"] = {level: {name: _metrics(r, "vs_setpoint") for name, r in by.items()}
                              for level, by in runs.items()}
@@ -177,7 +177,7 @@ def reproduce(out: str | Path, scenario="paper", *, fmt: str = "png",
         bar.set_description("reproduce: both charts")
         tables["charts"] = charts_report.chart_comparison(scenario)
         bar.set_description("reproduce: steps and tracking")
-        tables["tracking"], circle_run = tracking.tracking_study(bar, longest=scenario.duration)
+        tables["tracking"], circle_run = tracking.tracking_study(bar, longest=scenario.run.duration)
     (out / "tables.json").write_text(json.dumps(tables, indent=2) + "\n")
     bar.set_description("reproduce: figures")
     written = _draw(out, runs["pu=0.10"], invariable, sweep, fmt, dpi)
@@ -207,8 +207,8 @@ def _continuous_limit(scenario) -> dict:
     def run(**kw):
         return _metrics(_run(scenario=scenario, **kw), "vs_reference")
 
-    return {level: convergence.refine_period(run, dict(CONTROLLERS), pu, scenario.period,
-                                             scenario.duration)
+    return {level: convergence.refine_period(run, dict(CONTROLLERS), pu, scenario.run.period,
+                                             scenario.run.duration)
             for level, pu in (("pu=0.10", 0.10), ("pu=0.25", 0.25))}
 
 
@@ -220,7 +220,7 @@ def _claims(scenario, runs, invariable, tables) -> dict:
     absm = runs["pu=0.10"].get("ABSM")
     if not isinstance(absm, SimulationDiverged) and not isinstance(invariable,
                                                                    SimulationDiverged):
-        table2 = get_profile(scenario.profile, alpha=scenario.alpha)
+        table2 = get_profile(scenario.impedance.profile, alpha=scenario.impedance.alpha)
         cases[compliance.TABLE2] = (absm, invariable, table2)
     soft = compliance.soft_variant()
     pair = [_run_profile(soft.scenario(scenario), compliance.variant_profile(soft, constant))
@@ -228,7 +228,7 @@ def _claims(scenario, runs, invariable, tables) -> dict:
     if not any(isinstance(r, SimulationDiverged) for r in pair):
         cases[soft.name] = (*pair, compliance.variant_profile(soft))
     tables["compliance"] = {name: compliance.summary(*case) for name, case in cases.items()}
-    K_I, nominal = scenario.K_I, scenario.robot
+    K_I, nominal = scenario.controller.K_I, scenario.robot
     etas = {eta: (absm if eta == Gains().eta else _run(
         scenario=scenario, controller="absm", pu=0.10, gains=Gains(eta=eta, K_I=K_I)))
         for eta in findings.ETAS}

@@ -180,7 +180,7 @@ def _instants(result, t) -> list[int]:
     times = [result.t[-1]] if t is None else np.atleast_1d(np.asarray(t, float))
     # The records hold the ticks 0 .. N-1: t = duration (one period after the last) is
     # accepted and shown as the last tick.
-    slack = result.scenario.period + 1e-12
+    slack = result.scenario.run.period + 1e-12
     out = []
     for tk in times:
         if not result.t[0] - 1e-12 <= tk <= result.t[-1] + slack:
@@ -235,7 +235,7 @@ def plot_shape(source, t: float | Sequence[float] | None = None, *, model=None, 
         if tip_force is None:
             forces = source.force[idx]
         if setpoint is True:
-            ghost = np.asarray(source.scenario.set_point, float)
+            ghost = np.asarray(source.scenario.run.set_point, float)
         if reference:
             refs = source.q_r[idx]
     else:
@@ -310,7 +310,7 @@ def shape_snapshots(runs: dict, out: str | Path, times: Sequence[float] | None =
     for k, label in enumerate(labels):
         run = runs[label]
         instants = (np.linspace(run.t[0], run.t[-1], 5) if times is None else
-                    [tk for tk in times if run.t[0] <= tk <= run.t[-1] + run.scenario.period])
+                    [tk for tk in times if run.t[0] <= tk <= run.t[-1] + run.scenario.run.period])
         ax = fig.add_subplot(1, len(labels), k + 1, projection="3d")
         plot_shape(run, t=instants, ax=ax, frames=False, title=label)
     fig.suptitle("Shape of the robot at a few instants (tip force as arrows)")

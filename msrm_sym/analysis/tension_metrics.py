@@ -45,7 +45,7 @@ def tension_metrics(result) -> dict[str, float]:
     """
     if result.tension is None:
         raise ValueError("result has no allocation log (tension is None): re-run it")
-    dt = result.scenario.period
+    dt = result.scenario.run.period
     tension = np.asarray(result.tension, float)
     return {
         "peak_tension": float(tension.max()),

@@ -251,7 +251,7 @@ def tracking_study(progress=None, longest: float | None = None) -> tuple[dict, o
         tendon-driven circle run or None, which :func:`draw` draws).
     """
     duration = STEP_DURATION if longest is None else min(STEP_DURATION, longest)
-    circle = None if longest is None else min(load_scenario("circle").duration, longest)
+    circle = None if longest is None else min(load_scenario("circle").run.duration, longest)
     rows, run = circle_study(circle)
     return {"steps": step_study(progress=progress, duration=duration), "circle": rows,
             "tolerance": TOLERANCE, "duration": duration, "pu": STEP_PU}, run
@@ -398,7 +398,7 @@ def draw_circle(run, path, dpi: int = 120) -> None:
         ax.set_xlabel("x [mm]")
         ax.set_ylabel("y [mm]")
         ax.legend(fontsize=8)
-        ax.set_title(f"Circle tracking ({run.scenario.actuation})")
+        ax.set_title(f"Circle tracking ({run.scenario.run.actuation})")
         err.plot(run.t, 1e3 * np.linalg.norm(run.tip_error, axis=1), lw=1)
         err.set_xlabel("t [s]")
         err.set_ylabel("|tip - tip at q*(t)| [mm]")

@@ -7,8 +7,7 @@ import argparse
 
 from ..layout import CHARTS, CONTROLLERS
 from ..simulation import PRESETS, preset
-from ..simulation.scenario import SHIPPED
-from ..simulation.scenario_io import canonical_key
+from ..simulation.scenario import SHIPPED, canonical_key
 from .contract import BadInput, number, parse_assignments
 
 
@@ -209,13 +208,9 @@ def scenario_overrides(args: argparse.Namespace,
         (also from :func:`~msrm_sym.cli.contract.parse_assignments`).
     """
     over = {}
-    if getattr(args, "duration", None) is not None:
-        over["duration"] = args.duration
-    if getattr(args, "parametrisation", None) is not None:  # mapped into the chart
-        over["parametrisation"] = args.parametrisation
-    for key in keys:
+    for key in ("duration", "parametrisation", *keys):  # a chart change maps the vectors
         if getattr(args, key, None) is not None:
-            over[key] = getattr(args, key)
+            over[canonical_key(key)] = getattr(args, key)
 
     name = getattr(args, "preset", None)
     chosen = {canonical_key(k): v for k, v in (preset(name) if name else {}).items()}

@@ -28,7 +28,8 @@ from pathlib import Path
 
 from ..artifacts.build import CompilerNotFoundError
 from ..simulation import SimulationDiverged
-from ..simulation.scenario import Scenario, load_scenario
+from ..simulation.scenario import canonical_key, key_type, load_scenario
+from ..simulation.scenario_parts import PARTS
 
 #: Environment variable that makes ``main`` re-raise instead of printing one line.
 TRACEBACK_ENV = "MSRM_SYM_TRACEBACK"
@@ -305,7 +306,7 @@ def check_scenario_types(values: dict, source: str) -> None:
     Parameters
     ----------
     values : dict
-        Scenario field name -> value.
+        Override key (a flat name or an attribute path) -> value.
     source : str
         Where the values come from, the error's first word (``"--set"``).
 
@@ -314,9 +315,9 @@ def check_scenario_types(values: dict, source: str) -> None:
     BadInput
         A value of the wrong type (``--set initial_q=5``, ``seed = 1.5`` in a file).
     """
-    hints = typing.get_type_hints(Scenario)
     for key, value in values.items():
-        problem = _type_problem(hints[key], value) if key in hints else None
+        hint = key_type(key)
+        problem = None if hint is None else _type_problem(hint, value)
         if problem:
             raise BadInput(f"{source} {key}: expected {problem}, got {value!r}")
 
@@ -355,8 +356,9 @@ def load_checked_scenario(scenario: str, overrides: dict, *, refused: dict | Non
     ValueError
         A value the scenario refuses (the library's bad input).
     """
+    given = {canonical_key(k) for k in overrides}
     for key, option in (refused or {}).items():
-        if key in overrides:
+        if canonical_key(key) in given:
             raise BadInput(f"--set {key}: this command sets {key} itself ({option})")
     check_scenario_types(overrides, "--set")
     try:
@@ -368,7 +370,8 @@ def load_checked_scenario(scenario: str, overrides: dict, *, refused: dict | Non
     except (TypeError, KeyError, AttributeError, IndexError) as exc:
         raise BadInput(f"scenario {scenario}: malformed ({type(exc).__name__}: "
                        f"{one_line(exc)})") from None
-    check_scenario_types({f.name: getattr(sc, f.name) for f in dataclasses.fields(sc)},
+    check_scenario_types({f"{name}.{f.name}": getattr(getattr(sc, name), f.name)
+                          for name in PARTS for f in dataclasses.fields(PARTS[name])},
                          f"scenario {scenario}:")
     return sc
 

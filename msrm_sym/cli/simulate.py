@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     record = {**result.metrics, "provenance": result.provenance,
               "scenario_toml": result.scenario.to_toml()}
     (out / "metrics.json").write_text(json.dumps(record, indent=2) + "\n")
-    label = result.scenario.controller.upper()
+    label = result.scenario.controller.name.upper()
     kw = {"fmt": args.format, "dpi": args.dpi, "numbered": False}
     figures.fig07_task_errors({label: result}, out, **kw)
     figures.fig08_rmse({label: result}, out, **kw)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..simulation.scenario_io import canonical_key
+from ..simulation.scenario import canonical_key
 from .arguments import controller_arg, scenario_args, scenario_overrides, study_args, study_kwargs
 from .contract import BadInput, load_checked_scenario, number, output_dir
 

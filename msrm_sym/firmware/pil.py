@@ -219,10 +219,10 @@ def check_pil_scenario(sc: Scenario) -> None:
         When its impedance form is not ``"configuration"`` or its load compensation is
         ``"ideal"``.
     """
-    if sc.impedance_form != "configuration":
+    if sc.impedance.form != "configuration":
         raise ValueError("PIL runs the configuration-space step (msrm_control_step); "
-                         f"impedance form {sc.impedance_form!r} is not supported")
-    if sc.load_compensation == "ideal":
+                         f"impedance form {sc.impedance.form!r} is not supported")
+    if sc.controller.load_compensation == "ideal":
         raise ValueError("load_compensation 'ideal' needs the measured load, which the "
                          "firmware does not receive (tau_meas is zeros on the target)")
 
@@ -314,7 +314,7 @@ def run_pil(
     if image is None:
         find_arm_toolchain()
         if control_dir is None:
-            control_dir = default_control_dir(sc.n_modules, sc.parametrisation)
+            control_dir = default_control_dir(sc.n_modules, sc.model.parametrisation)
         image = cached_firmware(control_dir, stack_size=stack_size)
     build_s = time.perf_counter() - t_build
 
@@ -323,7 +323,7 @@ def run_pil(
     t_start = time.perf_counter()
     with QemuPil(image.elf, timeout=timeout) as pil:
         start_s = time.perf_counter() - t_start
-        step = _FirmwareStep(pil, sc.n_ticks, sc.actuators)
+        step = _FirmwareStep(pil, sc.n_ticks, sc.actuators.vector)
         result = simulate(sc, engine="python", controller_step=step)
         info = pil.refresh_info()
         command = list(pil.command)
@@ -360,10 +360,10 @@ def _statistics(sc, result, reference, step, image, info, command, *, label, bui
     ips = _dist(instructions)
     return {
         "scenario": label,
-        "controller": sc.controller,
-        "pu": sc.pu,
-        "duration": sc.duration,
-        "period": sc.period,
+        "controller": sc.controller.name,
+        "pu": sc.uncertainty.level,
+        "duration": sc.run.duration,
+        "period": sc.run.period,
         "n_ticks": sc.n_ticks,
         "target": "qemu-system-arm -M mps2-an386 (Cortex-M4F, -icount shift=0)",
         "max_abs_dq": float(dq.max()),
@@ -378,7 +378,7 @@ def _statistics(sc, result, reference, step, image, info, command, *, label, bui
         "iae_vs_setpoint_double": iae_sp_ref,
         "iae_vs_setpoint_rel_diff": rel_sp,
         "iae_vs_setpoint_within_tolerance": bool(abs(rel_sp) <= IAE_TOLERANCE),
-        "actuation": sc.actuation,
+        "actuation": sc.run.actuation,
         "tension_pil": tension_metrics(result),
         "tension_double": tension_metrics(reference),
         "max_abs_dtension": float(np.abs(result.tension - reference.tension).max()),
@@ -394,7 +394,7 @@ def _statistics(sc, result, reference, step, image, info, command, *, label, bui
                     "not model pipeline stalls, flash wait states or FPU/divide latency",
         },
         "round_trip_ms": _dist(step.round_trip, 1e3),
-        "real_time_factor": sc.duration / loop_s if loop_s > 0 else float("inf"),
+        "real_time_factor": sc.run.duration / loop_s if loop_s > 0 else float("inf"),
         "loop_wall_s": loop_s,
         "qemu_start_s": start_s,
         "build_s": build_s,
@@ -405,9 +405,9 @@ def _statistics(sc, result, reference, step, image, info, command, *, label, bui
         "stack_size_bytes": int(info.get("stack_size", 0)),
         "image": str(image.elf),
         "control_dir": str(image.control_dir),
-        "parametrisation": sc.parametrisation,
+        "parametrisation": sc.model.parametrisation,
         "generated_up_to_date": Path(image.control_dir).resolve()
-        == (generated_dir(sc.parametrisation) / "float").resolve(),
+        == (generated_dir(sc.model.parametrisation) / "float").resolve(),
         "qemu_command": command,
     }
 

@@ -235,20 +235,21 @@ def limit_value(sc, key: str) -> float:
     float
         The limit, in the units of the bounded value (module doc).
     """
-    value = getattr(sc, key)
+    value = getattr(sc.run, key)
     if value is not None:
         return float(value)
     robot = sc.robot
-    kappa_phi = sc.parametrisation == "kappa_phi"
+    kappa_phi = sc.model.parametrisation == "kappa_phi"
     if key == "force_limit":
-        elastic = robot.k_psi * robot.length**2 * sc.kappa_limit
+        elastic = robot.k_psi * robot.length**2 * sc.run.kappa_limit
         if kappa_phi:
-            elastic = max(elastic, robot.k_phi * sc.phi_limit)
+            elastic = max(elastic, robot.k_phi * sc.run.phi_limit)
         return FORCE_LIMIT_FACTOR * elastic
-    if sc.adaptation == "torque":
+    if sc.controller.adaptation == "torque":
         return limit_value(sc, "force_limit")
-    rate = max(sc.kappa_rate_limit, sc.phi_rate_limit) if kappa_phi else sc.kappa_rate_limit
-    return rate / sc.period
+    run = sc.run
+    rate = max(run.kappa_rate_limit, run.phi_rate_limit) if kappa_phi else run.kappa_rate_limit
+    return rate / sc.run.period
 
 
 def limits(sc) -> np.ndarray:
@@ -267,13 +268,13 @@ def limits(sc) -> np.ndarray:
         Shape (m,): the :func:`limit_value` of each bounded value.
     """
     by_key = {key: limit_value(sc, key) for key in LIMIT_KEYS}
-    return np.array([by_key[k] for k in _bounds(sc.n_modules, sc.parametrisation).keys])
+    return np.array([by_key[k] for k in _bounds(sc.n_modules, sc.model.parametrisation).keys])
 
 
 def _first_over(sc, vectors: dict[str, np.ndarray]):
     """The first bound that the given signals (name -> vector, SIGNALS names) cross: (name,
     index, signed value (the magnitude for a |kappa| bound), limit, limit key), or None."""
-    b = _bounds(sc.n_modules, sc.parametrisation)
+    b = _bounds(sc.n_modules, sc.model.parametrisation)
     size = b.columns.size
     cache: dict[str, float] = {}
     for m, signal in enumerate(b.signals):
@@ -356,7 +357,7 @@ def check_records(sc, rows: np.ndarray, total: float | None = None,
     """
     if not rows.shape[0]:
         return
-    b = _bounds(sc.n_modules, sc.parametrisation)
+    b = _bounds(sc.n_modules, sc.model.parametrisation)
     lim = limits(sc)
     # The common case in two reductions (a fraction of the row-by-row test's time, which a
     # fused run pays every chunk): the sum of all entries is finite only if each is (a NaN
@@ -368,7 +369,7 @@ def check_records(sc, rows: np.ndarray, total: float | None = None,
     if np.isfinite(total):
         top = (np.abs(rows[:, b.columns]).max(axis=0) if largest is None
                else largest[b.columns])
-        bound, factor = bounds_from_largest(sc.n_modules, sc.parametrisation, top)
+        bound, factor = bounds_from_largest(sc.n_modules, sc.model.parametrisation, top)
         if (bound <= lim * factor).all():
             return
     values = _values(b, np.abs(rows[:, b.columns]))
@@ -382,7 +383,7 @@ def check_records(sc, rows: np.ndarray, total: float | None = None,
     t, state = row[lay["t"]][0], np.concatenate([row[lay["q"]], row[lay["qd"]]])
     nonfinite = np.flatnonzero(~np.isfinite(row))
     if nonfinite.size:
-        name, index = _record_column(sc.n_modules, int(nonfinite[0]), sc.parametrisation)
+        name, index = _record_column(sc.n_modules, int(nonfinite[0]), sc.model.parametrisation)
         raise SimulationDiverged(t, state, name, index, row[nonfinite[0]])
     m = int(np.argmax(values[k] > lim))
     column = b.columns[b.first[m]]
@@ -445,7 +446,7 @@ def check_final(sc, x: np.ndarray, controller_state: np.ndarray) -> None:
         At a non-finite entry of x or of the controller state, or at the first bound crossed.
     """
     nq = 2 * sc.n_modules
-    t = sc.n_ticks * sc.period
+    t = sc.n_ticks * sc.run.period
     x = np.asarray(x, float)
     state = np.asarray(controller_state, float)
     for vector, kind in ((x[:nq], "q"), (x[nq:], "qd"), (state, "state")):
@@ -453,7 +454,7 @@ def check_final(sc, x: np.ndarray, controller_state: np.ndarray) -> None:
         if bad.size:
             j = int(bad[0])
             label = (f"controller_state[{j}]" if kind == "state"
-                     else coordinate_name(j, rate=kind == "qd", chart=sc.parametrisation))
+                     else coordinate_name(j, rate=kind == "qd", chart=sc.model.parametrisation))
             raise SimulationDiverged(t, x, label, j, vector[j])
     blocks = state_layout(sc.n_modules)
     over = _first_over(sc, {"q": x[:nq], "qd": x[nq:],

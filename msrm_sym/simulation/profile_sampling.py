@@ -45,7 +45,7 @@ def user_profile_sampler(scenario: Scenario) -> Callable[[float], np.ndarray]:
     """
     import casadi as ca
 
-    prof = scenario.impedance_profile
+    prof = scenario.impedance.resolved_profile
     if isinstance(prof, ImpedanceProfile):
         t_sym = ca.SX.sym("t")
         mck = prof.expressions(t_sym)
@@ -66,7 +66,7 @@ def user_profile_sampler(scenario: Scenario) -> Callable[[float], np.ndarray]:
 
     lay = layout.profile()
     base = np.zeros(lay.size)
-    base[lay.index("alpha")] = getattr(prof, "alpha", scenario.alpha)
+    base[lay.index("alpha")] = getattr(prof, "alpha", scenario.impedance.alpha)
     slots = [lay.index(k) for k in ("m0", "c0", "k0")]
 
     def sample(t: float) -> np.ndarray:

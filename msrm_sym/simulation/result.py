@@ -146,7 +146,7 @@ class SimulationResult:
 
         Rebuilt, cached per process by ``msrm_sym.load``; not part of the result's data.
         """
-        return load(self.scenario.robot, parametrisation=self.scenario.parametrisation)
+        return load(self.scenario.robot, parametrisation=self.scenario.model.parametrisation)
 
     def __eq__(self, other: object) -> bool:
         """Equal scenario, engine and provenance, and bit-identical arrays."""
@@ -179,7 +179,7 @@ class SimulationResult:
         if self.scenario.trajectory is not None:
             tip0 = self.model.tip_pose(self.set_point_series)[:, :3, 3]
         else:
-            tip0 = self.model.tip_pose(np.asarray(self.scenario.set_point))[:3, 3]
+            tip0 = self.model.tip_pose(np.asarray(self.scenario.run.set_point))[:3, 3]
         return self.model.tip_pose(self.q, params=self.plant_params)[:, :3, 3] - tip0
 
     @property
@@ -193,8 +193,8 @@ class SimulationResult:
             return self.q_des
         sc = self.scenario
         if sc.trajectory is None:
-            return np.broadcast_to(np.asarray(sc.set_point, float), self.q.shape)
-        return sc.trajectory.evaluate(self.t, sc.set_point)[0]
+            return np.broadcast_to(np.asarray(sc.run.set_point, float), self.q.shape)
+        return sc.trajectory.evaluate(self.t, sc.run.set_point)[0]
 
     @classmethod
     def from_records(cls, sc, engine, records, final, p_true, *, gains_vector=None,
@@ -257,7 +257,7 @@ class SimulationResult:
         The tracking error the inner controller sees (in the curvature-vector chart
         |kappa_i| - |kappa_r,i|, the same quantity: charts.py).
         """
-        chart = self.scenario.parametrisation
+        chart = self.scenario.model.parametrisation
         return curvature(self.q, chart) - curvature(self.q_r, chart)
 
     @property
@@ -266,7 +266,7 @@ class SimulationResult:
 
         Curvature vector: |kappa_i| - |kappa_0,i|; with a trajectory kappa_0,i is its q*(t).
         """
-        chart = self.scenario.parametrisation
+        chart = self.scenario.model.parametrisation
         return curvature(self.q, chart) - curvature(self.set_point_series, chart)
 
     @property
@@ -338,7 +338,8 @@ class SimulationResult:
             One name per CSV column, in the order of :meth:`to_csv`.
         """
         return [name for key in (*self._SERIES, *self._DERIVED)
-                for name in series_columns(key, self.n_modules, self.scenario.parametrisation)]
+                for name in series_columns(key, self.n_modules,
+                                           self.scenario.model.parametrisation)]
 
     @property
     def n_modules(self) -> int:
@@ -464,7 +465,7 @@ def provenance(sc: Scenario) -> dict:
     """
     import casadi as ca
 
-    structure = Structure.of(sc.robot, sc.parametrisation)
+    structure = Structure.of(sc.robot, sc.model.parametrisation)
     return {"package": __version__, "casadi": ca.__version__,
             "generated_hash": _generated_hash(structure)}
 
@@ -580,11 +581,11 @@ def load_result(path: str | Path) -> SimulationResult:
         raise _bad(path, f"engine must be one of {list(RESULT_ENGINES)}, got {engine!r}")
     if not isinstance(provenance, dict) or "package" not in provenance:
         raise _bad(path, "its provenance has no package version")
-    if not np.array_equal(arrays["t"], np.arange(sc.n_ticks) * sc.period):
+    if not np.array_equal(arrays["t"], np.arange(sc.n_ticks) * sc.run.period):
         raise _bad(path, "its times are not the scenario's ticks k * period")
-    gains, options = control_vectors(sc.resolved_gains, sc.control_options)
+    gains, options = control_vectors(sc.controller.gains, sc.control_options)
     for name, expected in (("gains_vector", gains), ("options_vector", options),
-                           ("profile_vector", sc.profile_vector)):
+                           ("profile_vector", sc.impedance.profile_vector)):
         if name in arrays and not np.array_equal(arrays[name], expected):
             raise _bad(path, f"its {name} is not its scenario's")
     return SimulationResult(

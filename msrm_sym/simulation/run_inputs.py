@@ -48,11 +48,12 @@ def plant_parameters(scenario: Scenario, nominal: RobotParams) -> np.ndarray:
     """
     p = nominal.to_vector()
     idx = np.array(dynamic_indices(nominal.n_modules))
-    if scenario.uncertainty_mode == "uniform":
-        factors = np.full(idx.size, 1.0 + scenario.pu)
+    if scenario.uncertainty.mode == "uniform":
+        factors = np.full(idx.size, 1.0 + scenario.uncertainty.level)
     else:
-        rng = np.random.default_rng(scenario.seed)
-        factors = rng.uniform(1.0 - scenario.pu, 1.0 + scenario.pu, idx.size)
+        rng = np.random.default_rng(scenario.uncertainty.seed)
+        level = scenario.uncertainty.level
+        factors = rng.uniform(1.0 - level, 1.0 + level, idx.size)
     p[idx] *= factors
     return p
 
@@ -97,14 +98,15 @@ def resolve_gains(scenario: Scenario, gains: Gains | None = None) -> Gains:
     Gains
     """
     if gains is None:
-        return scenario.resolved_gains
+        return scenario.controller.gains
     if not isinstance(gains, Gains):
         raise ValueError(f"gains must be a msrm_sym.Gains, got {type(gains).__name__}")
-    if gains.K_I != scenario.K_I:
+    K_I = scenario.controller.K_I
+    if gains.K_I != K_I:
         raise ValueError(
-            f"gains.K_I = {gains.K_I:g} disagrees with the scenario's K_I = {scenario.K_I:g} "
+            f"gains.K_I = {gains.K_I:g} disagrees with the scenario's K_I = {K_I:g} "
             f"(Gains() carries K_I = {Gains().K_I:g} unless given): the observer gain is a "
-            f"scenario key; pass gains=dataclasses.replace(gains, K_I={scenario.K_I:g}), or "
+            f"scenario key; pass gains=dataclasses.replace(gains, K_I={K_I:g}), or "
             f"K_I={gains.K_I:g} to simulate to override the scenario")
     return gains
 
@@ -187,7 +189,7 @@ def controller_vectors(scenario: Scenario, gains: Gains | None = None):
     """
     g = resolve_gains(scenario, gains)
     options = scenario.control_options
-    prof_vec = scenario.profile_vector
+    prof_vec = scenario.impedance.profile_vector
     if prof_vec is None:
         prof_vec = user_profile_sampler(scenario)(0.0)
     return (*control_vectors(g, options), prof_vec)
@@ -228,14 +230,14 @@ def run_inputs(sc: Scenario, nominal: RobotParams, model, p_true: np.ndarray,
         ``forces``, ``actuators``, ``trajectory`` (and ``profile_at``, a callable).
     """
     g_vec, o_vec, prof_vec = controller_vectors(sc, gains) if vectors is None else vectors
-    q0 = np.asarray(sc.set_point, float)
-    x0 = np.concatenate([sc.initial_q, sc.initial_qd]).astype(float)
+    q0 = np.asarray(sc.run.set_point, float)
+    x0 = np.concatenate([sc.run.initial_q, sc.run.initial_qd]).astype(float)
     nq = 2 * sc.n_modules
     st0 = np.asarray(model.call("initial_state", x0[:nq], x0[nq:], q0), float)
     inputs = dict(q0=q0, params_nominal=nominal.to_vector(), gains=g_vec, options=o_vec,
                   profile=prof_vec, params_true=p_true, forces=force_vector(sc),
-                  actuators=np.asarray(sc.actuators, float),
+                  actuators=np.asarray(sc.actuators.vector, float),
                   trajectory=sc.trajectory_vector)
-    if sc.profile_vector is None:  # python engine: the profile refrozen every tick
+    if sc.impedance.profile_vector is None:  # python engine: the profile refrozen every tick
         inputs["profile_at"] = user_profile_sampler(sc)
     return x0, st0, inputs

@@ -50,11 +50,12 @@ fields (the paper's scenario, ``msrm_sym/data/paper.toml``, documents every key)
     ``[trajectory.harmonic]`` (period, cos, sin, ramp, start) added on top; velocity and
     acceleration are fed forward through the impedance filter, in the generated step.
 
-One naming scheme: ``Scenario.replace`` (and ``load_scenario(**overrides)``,
-``simulate(**overrides)``, the CLI's ``--set``) takes the TOML's dotted keys
-(``"impedance.profile.m0"``, ``"uncertainty.level"``, ``"robot.mass"``,
-``"controller.gains.K_P"``) or the flat field names of Scenario (``duration``, ``pu``,
-``controller``, ``K_I``); scenario_io.py holds the mapping.
+One naming scheme: a Scenario is composed of parts, one per section (scenario_parts.py), whose
+attribute names are the section's keys, so a dotted key is an attribute path
+(``sc.uncertainty.level``, ``sc.controller.gains.K_P``, ``sc.impedance.profile``).
+``Scenario.replace`` (and ``load_scenario(**overrides)``, ``simulate(**overrides)``, the
+CLI's ``--set``) takes those dotted keys (``"impedance.profile.m0"``, ``"robot.mass"``) or the
+documented flat names (``duration``, ``pu``, ``controller``, ``K_I``: :data:`ALIASES`).
 
 Sizes are bounded before any work starts: ``rk4_substeps <= MAX_RK4_SUBSTEPS`` and the records
 of one run (``n_ticks`` x record size x 8 bytes) at most ``MAX_RECORD_BYTES``.
@@ -72,7 +73,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import math
+import typing
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -83,235 +84,267 @@ import tomli_w
 from .. import layout
 from ..control.closed_loop import record_layout
 from ..control.gains import ControlOptions, Gains
-from ..control.profile_base import ImpedanceProfile
-from ..control.profiles import ParametricProfile, get_profile
+from ..control.profiles import PROFILE_PARAMETER_NAMES, ParametricProfile
 from ..control.trajectory import Trajectory
+from ..layout import MAX_PULSES
 from ..params import RobotParams
-from .charts import configuration_in_chart
-from .scenario_checks import actuator_vector, check_fields
-from .scenario_io import (
+from .charts import CHARTS, configuration_in_chart, velocity_in_chart
+from .divergence import first_excess
+from .scenario_parts import (
+    PARTS,
     PROFILES,
+    RUN_VECTORS,
+    ActuatorLimits,
+    ControllerSetup,
     ForcePulse,
-    apply_changes,
+    ImpedanceSetup,
+    ModelSetup,
+    RunSetup,
+    UncertaintySetup,
+)
+from .scenario_toml import (
+    as_parametric,
+    did_you_mean,
     gains_from_table,
     parse_toml,
+    part_from_table,
     profile_from_table,
+    pulses,
     robot_from_table,
-    scenario_fields,
+    scenario_parts,
     scenario_to_dict,
 )
 
 #: The scenarios shipped in msrm_sym/data, by name: the paper's, circle tracking and an
 #: excitation for identification.
 SHIPPED: tuple[str, ...] = ("paper", "circle", "excite")
-#: The parametrisations the simulator runs (divergence bounds per chart, divergence.py).
-SIMULATED_PARAMETRISATIONS: tuple[str, ...] = ("kappa_phi", "curvature_vector")
 #: The paper's start (Sec. 5), [kappa_1, phi_1, kappa_2, phi_2]; for n modules the default
 #: initial_q repeats this pattern over 2n entries.
 PAPER_INITIAL_Q: tuple[float, ...] = (0.02, -0.01, 0.01, -0.03)
+#: One run's records (control.closed_loop.record_layout, float64 per tick) are held in
+#: memory and the result copies them once more: 1 GiB of records is ~2 GiB at peak
+#: (2-module robot: 2.2 million ticks, 36 min at 1 kHz).
+MAX_RECORD_BYTES = 1 << 30
+
+#: The documented flat names of the override path and the TOML spellings that are not
+#: attribute paths, each to the attribute path it names.
+ALIASES: dict[str, str] = {
+    **{name: f"run.{name}" for name in (f.name for f in dataclasses.fields(RunSetup))},
+    **{name: f"controller.{name}" for name in ("adaptation", "anti_windup",
+                                               "load_compensation", "observer", "gains")},
+    "controller": "controller.name", "K_I": "controller.gains.K_I",
+    "controller.K_I": "controller.gains.K_I", "parametrisation": "model.parametrisation",
+    "model.mass_location": "robot.mass_location", "impedance_form": "impedance.form",
+    "profile": "impedance.profile", "alpha": "impedance.alpha",
+    "uncertainty_mode": "uncertainty.mode", "pu": "uncertainty.level",
+    "seed": "uncertainty.seed",
+}
+
+
+def _paths() -> tuple[str, ...]:
+    """Every attribute path the override path sets (a part, or a field inside one)."""
+    out = ["robot", *PARTS, "forces", "trajectory"]
+    out += [f"robot.{f.name}" for f in dataclasses.fields(RobotParams)]
+    for name, cls in PARTS.items():
+        out += [f"{name}.{f.name}" for f in dataclasses.fields(cls)]
+    out += [f"controller.gains.{f.name}" for f in dataclasses.fields(Gains)]
+    out += [f"impedance.profile.{k}" for k in PROFILE_PARAMETER_NAMES]
+    return tuple(out)
+
+
+#: Every attribute path :meth:`Scenario.replace` takes.
+PATHS: tuple[str, ...] = _paths()
+
+
+def canonical_key(key: str) -> str:
+    """The attribute path an override key names (``"pu"`` -> ``"uncertainty.level"``).
+
+    Parameters
+    ----------
+    key : str
+        A flat name of :data:`ALIASES`, a TOML spelling or an attribute path.
+
+    Returns
+    -------
+    str
+        The attribute path (the key itself where it is one, or is unknown).
+    """
+    return ALIASES.get(key, key)
+
+
+def valid_keys() -> list[str]:
+    """Every key the override path takes: the flat names, then the attribute paths.
+
+    Returns
+    -------
+    list of str
+        The flat names (sorted), then :data:`PATHS`.
+    """
+    return sorted(k for k in ALIASES if "." not in k) + list(PATHS)
+
+
+def key_type(key: str) -> Any:
+    """The type hint of the field an override key sets, for the CLI's type checks.
+
+    Parameters
+    ----------
+    key : str
+        An override key (flat name or attribute path).
+
+    Returns
+    -------
+    object or None
+        The field's annotation (``float``, ``tuple[float, ...]``, ...); None for an
+        unknown key, a whole part or a robot key (RobotParams takes per-module lists).
+    """
+    path = canonical_key(key).split(".")
+    if path[0] == "robot":
+        return None
+    owner: Any = Scenario
+    for name in path[:-1]:
+        hint = typing.get_type_hints(owner).get(name)
+        if not isinstance(hint, type) or not dataclasses.is_dataclass(hint):
+            return None
+        owner = hint
+    hint = typing.get_type_hints(owner).get(path[-1])
+    return None if dataclasses.is_dataclass(hint) else hint
 
 
 @dataclasses.dataclass(frozen=True)
 class Scenario:
-    """One closed-loop run: the configuration objects of the module doc, composed.
+    """One closed-loop run: the robot and the parts of the module doc, composed.
 
-    Change one with :meth:`replace` (dotted TOML keys or field names); write it back with
-    :meth:`to_toml` (scenario_io.py).
+    Change one with :meth:`replace` (attribute paths or the flat names); write it back with
+    :meth:`to_toml`. Each part validates its own fields; the Scenario checks what joins
+    them: every 2n-vector against ``robot.n_modules``, ``K_I * period < 2``, the start
+    inside the divergence bounds, the records' memory and at most MAX_PULSES pulses.
 
     Parameters
     ----------
     robot : RobotParams
         The nominal robot (``[robot]``); its ``n_modules`` is the scenario's n.
-    parametrisation : {"kappa_phi", "curvature_vector"}
-        Configuration coordinates of the model (``[model]``): the paper's (kappa, phi) or
-        the curvature vector (kappa_x, kappa_y). ``replace(parametrisation=...)`` maps
-        initial_q, initial_qd and set_point into the new chart unless given with it
-        (simulation/charts.py).
-    gains : Gains or None
-        Every gain but K_I (``[controller.gains]``); None: the Table 1 defaults. Its K_I is
-        kept equal to the ``K_I`` field (the one place the observer gain is given).
-    duration : float
-        Simulated time [s] > 0 (``[run]``).
-    period : float
-        Controller period dt [s] > 0; the controller runs with zero-order hold.
-    rk4_substeps : int
-        RK4 steps of the plant per controller period (>= 1).
-    initial_q, initial_qd : tuple of float
-        Initial configuration [kappa_1, phi_1, ...] (curvature-vector chart:
-        [kappa_x_1, kappa_y_1, ...]) and velocity, 2n values each; empty: the paper's start
-        pattern (PAPER_INITIAL_Q repeated, mapped into the chart) and zero velocity. A length
-        other than 2n is an error (n is ``robot.n_modules``, never inferred).
-    set_point : tuple of float
-        Nominal set point q_0 of the impedance loop (2n values; empty: 0).
-    kappa_limit : float
-        Divergence bound on |kappa| [1/m] > 0.
-    phi_limit : float
-        Divergence bound on |phi| [rad] > 0 (a winding bending plane).
-    kappa_rate_limit : float
-        Divergence bound on |kappa_dot| [1/(m s)] > 0.
-    phi_rate_limit : float
-        Divergence bound on |phi_dot| [rad/s] > 0.
-    force_limit : float or None
-        Divergence bound on each entry of the commanded generalized force tau_c, the
-        observer residual r and the load estimate tau_hat_e [N m^2 | N m] > 0; None:
-        derived from the robot (simulation/divergence.py, limit_value).
-    adaptation_limit : float or None
-        Divergence bound on each entry of the adaptation estimate Dhat (its units) > 0;
-        None: derived from the rate limits and the period (limit_value).
-    controller : {"absm", "sm", "pd"}
-        Control law (``[controller] name``; Eq. 20, 24, 25).
-    adaptation : {"acceleration", "torque"}
-        Units of the ABSM adaptation law (docs/design.md §4).
-    anti_windup : {"none", "hold"}
-        "hold": with tendon actuation, a module whose cables saturated does not adapt that
-        period (ControlOptions.anti_windup); "none": the paper's law.
-    load_compensation : {"default", "observer", "ideal", "none"}
-        What the law subtracts as the load; "default": as printed per controller.
-    observer : {"coriolis", "paper"}
-        Momentum observer form (Eq. 40 with or without C^T qd).
-    K_I : float
-        Momentum observer gain [1/s] > 0.
-    impedance_form : {"configuration", "task"}
-        Variable impedance in configuration space (Eq. 27) or task space (Eq. 45-47).
-    profile : str, ParametricProfile, ImpedanceProfile or callable
-        ``"table2-variable"`` / ``"table2-invariable"`` (Table 2), a member of the
-        parametric family (a ParametricProfile, or a dict of its parameters), or, for
-        ``engine="python"`` only, any ImpedanceProfile or a callable ``t -> (M, C, K)``.
-    alpha : float
-        Damping factor of the profile, C = Mdot + alpha M (> 0). For a ParametricProfile
-        the profile's own alpha is the value (this field follows it; ``replace(alpha=...)``
-        changes the profile's).
-    uncertainty_mode : {"uniform", "random"}
-        Every dynamic plant parameter (mass, stiffnesses, inertias, damping; not the
-        geometry) scaled by 1 + pu, or by independent factors in [1 - pu, 1 + pu].
-    pu : float
-        Parametric uncertainty level in [0, 1) (Tables 4-5: 0.10 and 0.25).
-    seed : int
-        Seed of the random factors (``uncertainty_mode="random"``).
+    model : ModelSetup
+        The chart (``[model]``). ``replace(parametrisation=...)`` maps initial_q, initial_qd
+        and set_point into the new chart unless given with it (simulation/charts.py).
+    run : RunSetup
+        Time, integration, start, set point, divergence bounds and actuation (``[run]``).
+        Empty initial_q, initial_qd, set_point: the paper's start pattern
+        (PAPER_INITIAL_Q repeated, mapped into the chart), zero velocity, set point 0. A
+        length other than 2n is an error (n is ``robot.n_modules``, never inferred).
+    controller : ControllerSetup
+        The law, its options and gains with K_I (``[controller]``).
+    impedance : ImpedanceSetup
+        Form, profile and damping factor (``[impedance]``).
+    uncertainty : UncertaintySetup
+        The plant's parametric uncertainty (``[uncertainty]``).
+    actuators : ActuatorLimits
+        The actuator limits of the allocation (``[actuators]``).
     forces : tuple of ForcePulse
-        Tip force pulses (start, end [s], force [N] in the world frame), at most 8.
-    actuation : {"torque", "tendons"}
-        What drives the plant (``[run] actuation``): the step's generalized force, or its
-        allocated cable tensions and chamber pressures (zero-order hold).
-    actuators : dict or tuple of float
-        ``[actuators]``: a table of actuator limits (missing entries: defaults) or the full
-        vector; stored as the vector in ``msrm_sym.layout.actuators`` order.
-    trajectory : Trajectory, dict or None
-        The set point as a trajectory starting at ``set_point`` (``[trajectory]``, a
-        :class:`~msrm_sym.control.trajectory.Trajectory` or its table); None: the constant
-        set point.
+        Tip force pulses (start, end [s], force [N] in the world frame), at most
+        MAX_PULSES.
+    trajectory : Trajectory or None
+        The set point as a trajectory starting at ``run.set_point`` (``[trajectory]``);
+        None: the constant set point.
+
+    Raises
+    ------
+    ValueError
+        For a part of the wrong type or a check that joins the parts, naming the key.
     """
 
     robot: RobotParams = RobotParams()
-    parametrisation: str = "kappa_phi"
-    gains: Gains | None = None
-    duration: float = 10.0
-    period: float = 1e-3
-    rk4_substeps: int = 1
-    initial_q: tuple[float, ...] = ()
-    initial_qd: tuple[float, ...] = ()
-    set_point: tuple[float, ...] = ()
-    kappa_limit: float = 40.0
-    phi_limit: float = 2 * math.pi
-    kappa_rate_limit: float = 200.0
-    phi_rate_limit: float = 200.0
-    force_limit: float | None = None
-    adaptation_limit: float | None = None
-    controller: str = "absm"
-    adaptation: str = "acceleration"
-    anti_windup: str = "none"
-    load_compensation: str = "default"
-    observer: str = "coriolis"
-    K_I: float = 200.0
-    impedance_form: str = "configuration"
-    profile: Any = "table2-variable"
-    alpha: float = 1.0
-    uncertainty_mode: str = "uniform"
-    pu: float = 0.10
-    seed: int = 0
+    model: ModelSetup = ModelSetup()
+    run: RunSetup = RunSetup()
+    controller: ControllerSetup = ControllerSetup()
+    impedance: ImpedanceSetup = ImpedanceSetup()
+    uncertainty: UncertaintySetup = UncertaintySetup()
+    actuators: ActuatorLimits = ActuatorLimits()
     forces: tuple[ForcePulse, ...] = ()
-    actuation: str = "torque"
-    actuators: Any = ()
-    trajectory: Any = None
+    trajectory: Trajectory | None = None
 
     def __post_init__(self) -> None:
         self._compose()
-        check_fields(self)
+        self._check()
 
     def _compose(self) -> None:
-        """Check the composed objects and fill the defaults that depend on n (frozen: set
-        through object.__setattr__, once, before the field checks)."""
-        def put(name, value):
-            object.__setattr__(self, name, value)
-
-        for field in dataclasses.fields(self):  # numpy scalars as Python numbers (TOML)
-            value = getattr(self, field.name)
-            if isinstance(value, (np.floating, np.integer)):
-                put(field.name, value.item())
-
+        """Check the parts' types and fill the defaults that depend on n (frozen: set
+        through object.__setattr__, once, before the checks that join the parts)."""
         if isinstance(self.robot, dict):
-            put("robot", robot_from_table(self.robot))
+            object.__setattr__(self, "robot", robot_from_table(self.robot))
         if not isinstance(self.robot, RobotParams):
             raise ValueError(f"robot must be a msrm_sym.RobotParams (or a [robot] table), got "
                              f"{type(self.robot).__name__}")
-        if self.parametrisation not in SIMULATED_PARAMETRISATIONS:
-            raise ValueError(f"parametrisation must be one of {list(SIMULATED_PARAMETRISATIONS)}"
-                             f" (the simulator's), got {self.parametrisation!r}")
+        for name, cls in PARTS.items():
+            part = getattr(self, name)
+            if not isinstance(part, cls):
+                raise ValueError(f"{name} must be a msrm_sym.{cls.__name__}, got "
+                                 f"{type(part).__name__}")
         n = self.robot.n_modules
         start = configuration_in_chart(_cycled(PAPER_INITIAL_Q, 2 * n), "kappa_phi",
-                                       self.parametrisation)
-        for name, default in (("initial_q", tuple(float(v) for v in start)),
-                              ("initial_qd", (0.0,) * (2 * n)), ("set_point", (0.0,) * (2 * n))):
-            value = getattr(self, name)
-            if not isinstance(value, (list, tuple)):
-                raise ValueError(f"{name} must be a list of 2n = {2 * n} numbers, got {value!r}")
-            put(name, tuple(value) if len(value) else default)
-        if isinstance(self.gains, dict):
-            put("gains", gains_from_table(self.gains, self.K_I))
-        if self.gains is not None:
-            if not isinstance(self.gains, Gains):
-                raise ValueError(f"gains must be a msrm_sym.Gains or None, got "
-                                 f"{type(self.gains).__name__}")
-            if self.gains.K_I != self.K_I:
-                raise ValueError(
-                    f"gains.K_I = {self.gains.K_I:g} disagrees with K_I = {self.K_I:g}: the "
-                    f"observer gain is [controller] K_I, the one place it is given")
-        profile = self.profile
-        if isinstance(profile, dict):
-            profile = profile_from_table(profile, self.alpha)
-        if isinstance(profile, str):
-            if profile not in PROFILES:
-                raise ValueError(f"profile must be one of {list(PROFILES)}, a [impedance.profile]"
-                                 f" table of the parametric family, or (Python) an "
-                                 f"ImpedanceProfile, got {profile!r}")
-        elif isinstance(profile, ParametricProfile):
-            put("alpha", profile.alpha)
-        elif not (isinstance(profile, ImpedanceProfile) or callable(profile)):
-            raise ValueError(f"profile must be a name, a ParametricProfile, an ImpedanceProfile "
-                             f"or a callable t -> (M, C, K), got {type(profile).__name__}")
-        put("profile", profile)
-        put("actuators", actuator_vector(self.actuators))
+                                       self.model.parametrisation)
+        defaults = {"initial_q": tuple(float(v) for v in start),
+                    "initial_qd": (0.0,) * (2 * n), "set_point": (0.0,) * (2 * n)}
+        filled = {k: v for k, v in defaults.items() if not getattr(self.run, k)}
+        if filled:
+            object.__setattr__(self, "run", dataclasses.replace(self.run, **filled))
+        if not isinstance(self.forces, (list, tuple)) or not all(
+                isinstance(p, ForcePulse) for p in self.forces):
+            raise ValueError("forces must be a tuple of msrm_sym.ForcePulse (or [[forces]] "
+                             "tables through replace)")
+        object.__setattr__(self, "forces", tuple(self.forces))
         if isinstance(self.trajectory, dict):
-            put("trajectory", Trajectory.from_table(self.trajectory, n))
+            object.__setattr__(self, "trajectory", Trajectory.from_table(self.trajectory, n))
         if self.trajectory is not None and not isinstance(self.trajectory, Trajectory):
             raise ValueError(f"trajectory must be a msrm_sym.Trajectory, a [trajectory] table "
                              f"or None, got {type(self.trajectory).__name__}")
 
-    @property
-    def trajectory_vector(self) -> np.ndarray:
-        """The step's run-time trajectory vector (msrm_sym.layout.trajectory).
+    def _check(self) -> None:
+        """The checks that join the parts (each part has checked its own fields)."""
+        n, run = self.n_modules, self.run
+        K_I = self.controller.K_I
+        if K_I * run.period >= 2.0:  # a scenario fact: a study refuses such points up front
+            raise ValueError(
+                f"K_I * period = {K_I * run.period:g} must be < 2: the explicit observer update "
+                f"r_(k+1) = (1 - K_I dt) r_k + ... is unstable otherwise (K_I = {K_I:g}, "
+                f"period = {run.period:g})")
+        for name in RUN_VECTORS:
+            size = len(getattr(run, name))
+            if size != 2 * n:
+                raise ValueError(
+                    f"{name} must have 2n entries ({2 * n}) for the {n}-module robot "
+                    f"([robot] n_modules = {n}), got {size}: the number of modules is "
+                    f"robot.n_modules, not the length of {name}")
+        if self.trajectory is not None:
+            self.trajectory.vector(run.set_point)  # every waypoint and amplitude has 2n
+        self._check_start_inside_bounds()
+        size = self.record_bytes
+        if size > MAX_RECORD_BYTES:
+            ticks = f"{self.n_ticks}" if self.n_ticks < 10**12 else f"{self.n_ticks:.4g}"
+            raise ValueError(
+                f"duration {run.duration:g} s at period {run.period:g} s is {ticks} ticks, "
+                f"whose records need {size / 2**30:.3g} GiB, beyond the limit of "
+                f"{MAX_RECORD_BYTES / 2**30:.3g} GiB (MAX_RECORD_BYTES: one run is held in "
+                f"memory and its result copies it); shorten the run or lengthen the period")
+        if len(self.forces) > MAX_PULSES:
+            raise ValueError(f"forces: at most {MAX_PULSES} pulses, got {len(self.forces)}")
 
-        Around ``set_point``: the layout's defaults (the constant set point) without a
-        trajectory.
-        """
-        if self.trajectory is None:
-            return layout.trajectory(self.n_modules).defaults()
-        return self.trajectory.vector(self.set_point)
-
-    @property
-    def actuator_table(self) -> dict[str, float]:
-        """The actuator limits by name (``[actuators]``)."""
-        return dict(zip(layout.actuators().names, self.actuators))
+    def _check_start_inside_bounds(self) -> None:
+        """initial_q, set_point, the trajectory's waypoints and initial_qd inside the
+        divergence bounds (divergence.py): else the run would start diverged."""
+        run = self.run
+        waypoints = () if self.trajectory is None else self.trajectory.waypoints
+        for key, values, rate in (("initial_q", run.initial_q, False),
+                                  ("set_point", run.set_point, False),
+                                  *((f"trajectory waypoint {k}", tuple(point), False)
+                                    for k, (_, point) in enumerate(waypoints)),
+                                  ("initial_qd", run.initial_qd, True)):
+            zeros = [0.0] * len(values)
+            over = first_excess(self, zeros if rate else values, values if rate else zeros)
+            if over is not None:
+                name, j, value, limit, limit_key = over
+                raise ValueError(
+                    f"{key}[{j}] ({name}) = {float(value)} is beyond {limit_key} = {limit:g}: "
+                    "the run would start diverged")
 
     @property
     def n_modules(self) -> int:
@@ -319,81 +352,75 @@ class Scenario:
         return self.robot.n_modules
 
     @property
-    def impedance_profile(self) -> ImpedanceProfile | Any:
-        """The profile that runs: an ImpedanceProfile or the user's callable.
-
-        A ParametricProfile for every profile the compiled step takes.
-        """
-        if isinstance(self.profile, str):
-            return get_profile(self.profile, alpha=self.alpha)
-        return self.profile
-
-    @property
-    def profile_vector(self):
-        """The run-time profile vector of the compiled step (msrm_sym.layout.profile).
-
-        Shape (11,); None for a profile outside the parametric family (python engine only).
-        """
-        prof = self.impedance_profile
-        if isinstance(prof, ParametricProfile):
-            return np.asarray(prof.parameter_vector(), dtype=float)
-        return None
-
-    @property
-    def control_options(self) -> ControlOptions:
-        """The controller step's options of the run (``options`` vector).
-
-        The law, its adaptation and anti-windup, load compensation ("default": as printed
-        per controller), observer form, period, and the realised force when the tendons drive
-        the plant.
-        """
-        load = None if self.load_compensation == "default" else self.load_compensation
-        return ControlOptions(controller=self.controller, adaptation=self.adaptation,
-                              load_compensation=load, observer=self.observer,
-                              period=self.period, realised_force=self.actuation == "tendons",
-                              anti_windup=self.anti_windup)
-
-    @property
-    def resolved_gains(self) -> Gains:
-        """The gains of the run: ``gains`` (or the defaults) with this scenario's K_I."""
-        return Gains(K_I=self.K_I) if self.gains is None else self.gains
-
-    @property
     def n_ticks(self) -> int:
         """Controller ticks of the run: duration / period, a whole number (validated)."""
-        return int(round(self.duration / self.period))
+        return self.run.n_ticks
 
     @property
     def record_bytes(self) -> int:
         """Memory of one run's records [bytes]: n_ticks x record size x 8."""
         return self.n_ticks * record_layout(self.n_modules)["log"].stop * 8
 
-    def replace(self, changes: dict | None = None, /, **kw) -> Scenario:
+    @property
+    def trajectory_vector(self) -> np.ndarray:
+        """The step's run-time trajectory vector (msrm_sym.layout.trajectory).
+
+        Around ``run.set_point``: the layout's defaults (the constant set point) without a
+        trajectory.
+        """
+        if self.trajectory is None:
+            return layout.trajectory(self.n_modules).defaults()
+        return self.trajectory.vector(self.run.set_point)
+
+    @property
+    def control_options(self) -> ControlOptions:
+        """The controller step's options of the run (``options`` vector).
+
+        The controller part's law, adaptation, anti-windup, load compensation ("default":
+        as printed per controller) and observer form, with the run's period, and the
+        realised force when the tendons drive the plant.
+        """
+        c = self.controller
+        load = None if c.load_compensation == "default" else c.load_compensation
+        return ControlOptions(controller=c.name, adaptation=c.adaptation,
+                              load_compensation=load, observer=c.observer,
+                              period=self.run.period,
+                              realised_force=self.run.actuation == "tendons",
+                              anti_windup=c.anti_windup)
+
+    def replace(self, changes: dict | None = None, /, **kw: Any) -> Scenario:
         """A copy with some keys changed, validated as a whole: the one override path.
 
         Parameters
         ----------
         changes : dict, optional
-            Keys to values; a key is a dotted TOML key (``"uncertainty.level"``,
-            ``"impedance.profile.m0"``, ``"robot.mass"``, ``"controller.gains.K_P"``) or a
-            Scenario field name (``"pu"``, ``"duration"``, ``"robot"``, ``"profile"``).
+            Keys to values; a key is an attribute path (``"uncertainty.level"``,
+            ``"impedance.profile.m0"``, ``"robot.mass"``, ``"controller.gains.K_P"``, a whole
+            part such as ``"run"``) or a flat name of :data:`ALIASES` (``"pu"``,
+            ``"duration"``, ``"controller"`` for the law's name). A part may be given as a
+            table (missing keys: the defaults); keys inside it given with it change that.
         **kw : dict
-            More field names (``duration=2.0``, ``K_I=50``); an unknown key raises
-            ValueError listing the valid ones.
+            More flat names (``duration=2.0``, ``K_I=50``) or parts (``run=RunSetup()``).
 
         Returns
         -------
         Scenario
-        """
-        return apply_changes(self, {**(changes or {}), **kw})
 
-    def with_overrides(self, **overrides) -> Scenario:
-        """Alias of :meth:`replace` (field names or dotted keys).
+        Raises
+        ------
+        ValueError
+            For an unknown key (listing the valid ones, with the close one), a key given
+            twice or an invalid value.
+        """
+        return _apply_changes(self, {**(changes or {}), **kw})
+
+    def with_overrides(self, **overrides: Any) -> Scenario:
+        """Alias of :meth:`replace` (flat names or attribute paths).
 
         Parameters
         ----------
         **overrides : dict
-            Keys to values, as :meth:`replace` takes them; dotted keys as
+            Keys to values, as :meth:`replace` takes them; attribute paths as
             ``**{"uncertainty.level": 0.25}``.
 
         Returns
@@ -428,12 +455,144 @@ class Scenario:
         return tomli_w.dumps(self.to_dict())
 
 
-
-
 def _cycled(pattern: tuple[float, ...], size: int) -> tuple[float, ...]:
     return tuple(pattern[k % len(pattern)] for k in range(size))
 
 
+# --------------------------------------------------------------------------- override path
+def _resolve(changes: dict) -> dict[str, Any]:
+    """The changes by attribute path; unknown keys and keys given twice refused."""
+    paths: dict[str, Any] = {}
+    given: dict[str, str] = {}
+    unknown = []
+    for raw, value in changes.items():
+        whole_part = raw == "controller" and isinstance(value, (ControllerSetup, dict))
+        path = "controller" if whole_part else canonical_key(raw)
+        if path not in PATHS:
+            unknown.append(raw)
+            continue
+        if path in paths:
+            raise ValueError(f"scenario key {raw} given twice (also as {given[path]})")
+        paths[path] = value
+        given[path] = raw
+    if unknown:
+        valid = valid_keys()
+        raise ValueError(f"unknown scenario key(s) {sorted(unknown)}"
+                         f"{did_you_mean(sorted(unknown), valid)}; valid keys: {valid}")
+    return paths
+
+
+def _inside(paths: dict[str, Any], prefix: str) -> dict[str, Any]:
+    """The changes below ``prefix`` (``"controller.gains"``), by their remaining name."""
+    cut = len(prefix) + 1
+    return {p[cut:]: v for p, v in paths.items()
+            if p.startswith(prefix + ".") and "." not in p[cut:]}
+
+
+def _changed_robot(sc: Scenario, paths: dict) -> RobotParams:
+    base = paths.get("robot", sc.robot)
+    inside = _inside(paths, "robot")
+    if isinstance(base, RobotParams) and not inside:
+        return base
+    table = base if isinstance(base, dict) else base.to_dict()
+    return robot_from_table({**table, **inside})
+
+
+def _changed_controller(sc: Scenario, paths: dict) -> ControllerSetup:
+    base = part_from_table("controller", paths.get("controller", sc.controller))
+    gains_inside = _inside(paths, "controller.gains")
+    K_I = gains_inside.get("K_I", base.K_I)
+    gains = paths.get("controller.gains", base.gains)
+    gains = gains_from_table(gains, K_I)
+    fields = {k: v for k, v in _inside(paths, "controller").items() if k != "gains"}
+    return dataclasses.replace(base, **fields,
+                               gains=dataclasses.replace(gains, **gains_inside))
+
+
+def _changed_impedance(sc: Scenario, paths: dict) -> ImpedanceSetup:
+    base = part_from_table("impedance", paths.get("impedance", sc.impedance))
+    fields = {k: v for k, v in _inside(paths, "impedance").items() if k != "profile"}
+    alpha = fields.get("alpha", base.alpha)
+    given = paths.get("impedance.profile")
+    if "alpha" in fields and isinstance(given, ParametricProfile) and given.alpha != alpha:
+        raise ValueError(f"alpha = {alpha:g} disagrees with the profile's own alpha = "
+                         f"{given.alpha:g}; give one (profile.with_alpha({alpha:g}))")
+    profile = base.profile if given is None else given
+    if isinstance(profile, dict):
+        profile = profile_from_table(profile, alpha)
+    parameters = _inside(paths, "impedance.profile")
+    if parameters:
+        member = as_parametric(profile, alpha)
+        name = "parametric" if member.name in PROFILES else member.name
+        profile = member.replace(name=name, **parameters)
+    elif "alpha" in fields and given is None and isinstance(profile, ParametricProfile):
+        profile = profile.with_alpha(alpha)
+    return dataclasses.replace(base, **fields, profile=profile)
+
+
+def _changed_part(sc: Scenario, name: str, paths: dict) -> Any:
+    base = part_from_table(name, paths.get(name, getattr(sc, name)))
+    return dataclasses.replace(base, **_inside(paths, name))
+
+
+def _apply_changes(sc: Scenario, changes: dict) -> Scenario:
+    """``sc`` with ``changes`` (override keys -> values) applied and validated as a whole."""
+    paths = _resolve(changes)
+    touched = {p.split(".")[0] for p in paths}
+    new: dict[str, Any] = {}
+    if "robot" in touched:
+        new["robot"] = _changed_robot(sc, paths)
+    if "controller" in touched:
+        new["controller"] = _changed_controller(sc, paths)
+    if "impedance" in touched:
+        new["impedance"] = _changed_impedance(sc, paths)
+    for name in ("model", "run", "uncertainty"):
+        if name in touched:
+            new[name] = _changed_part(sc, name, paths)
+    if "actuators" in touched:
+        base = paths.get("actuators", sc.actuators)
+        inside = _inside(paths, "actuators")
+        if inside:
+            table = base if isinstance(base, dict) else part_from_table("actuators", base).table
+            base = {**ActuatorLimits().table, **table, **inside}
+        new["actuators"] = part_from_table("actuators", base)
+    if "forces" in paths:
+        new["forces"] = pulses(paths["forces"])
+    if "trajectory" in paths:
+        new["trajectory"] = paths["trajectory"]
+    _map_into_new_chart(sc, paths, new)
+    return dataclasses.replace(sc, **new)
+
+
+def _map_into_new_chart(sc: Scenario, paths: dict, new: dict) -> None:
+    """A change of chart restates the run's configuration vectors that are not given with
+    it (initial_q, initial_qd, set_point) in the new chart (simulation/charts.py): the same
+    robot state, not the same numbers."""
+    target = new["model"].parametrisation if "model" in new else sc.model.parametrisation
+    if target == sc.model.parametrisation or target not in CHARTS:
+        return
+    if new.get("robot", sc.robot).n_modules != sc.n_modules:
+        return  # a new robot: its vectors are the defaults of the new chart or given
+    if sc.trajectory is not None and "trajectory" not in paths:
+        raise ValueError(f"parametrisation = {target!r}: the trajectory's waypoints are "
+                         f"coordinates of {sc.model.parametrisation!r}, and a minimum-jerk move in "
+                         "one chart is not one in the other; give the trajectory in the new "
+                         "chart with it (trajectory=...)")
+    run = new.get("run", sc.run)
+    given = {name for name in RUN_VECTORS if f"run.{name}" in paths or (
+        "run" in paths and getattr(run, name) != getattr(sc.run, name))}
+    mapped = {}
+    if "initial_qd" not in given:
+        mapped["initial_qd"] = tuple(float(v) for v in velocity_in_chart(
+            sc.run.initial_q, sc.run.initial_qd, sc.model.parametrisation, target))
+    for name in ("initial_q", "set_point"):
+        if name not in given:
+            mapped[name] = tuple(float(v) for v in configuration_in_chart(
+                getattr(sc.run, name), sc.model.parametrisation, target))
+    new["run"] = dataclasses.replace(run, **mapped)
+
+
+# --------------------------------------------------------------------------- reading
 def scenario_from_dict(data: dict, base_dir: Path | None = None,
                        includes_anywhere: bool = False) -> Scenario:
     """A Scenario from the TOML structure (module doc).
@@ -464,14 +623,7 @@ def scenario_from_dict(data: dict, base_dir: Path | None = None,
     ValueError
         For an unknown section or key, or an invalid value.
     """
-    kwargs = scenario_fields(data, base_dir, includes_anywhere)
-    gains = kwargs.pop("gains", None)
-    if gains is not None:
-        kwargs["gains"] = gains_from_table(gains, kwargs.get("K_I", Scenario.K_I))
-    if isinstance(kwargs.get("profile"), dict):
-        kwargs["profile"] = profile_from_table(kwargs["profile"],
-                                               kwargs.get("alpha", Scenario.alpha))
-    return Scenario(**kwargs)
+    return Scenario(**scenario_parts(data, base_dir, includes_anywhere))
 
 
 def scenario_from_toml(text: str, base_dir: Path | None = None,

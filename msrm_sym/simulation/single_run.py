@@ -150,17 +150,17 @@ def simulate(
     check_engine(engine, sc, controller_step)  # before anything is built
     if controller_step is not None and sc.trajectory is not None:
         check_takes_trajectory(controller_step)
-    structure = Structure.of(nominal, sc.parametrisation)
+    structure = Structure.of(nominal, sc.model.parametrisation)
     p_true = (plant_parameters(sc, nominal) if plant_params is None
               else validate_plant_params(plant_params, nominal))
     vectors = controller_vectors(sc, gains)  # checked before anything is built
-    model = load(nominal, parametrisation=sc.parametrisation)
+    model = load(nominal, parametrisation=sc.model.parametrisation)
     model.prefetch("initial_state")  # another structure compiles it beside the library
-    lib = simulation_library(structure, sc.rk4_substeps, sc.impedance_form, sc.actuation)
+    lib = simulation_library(structure, sc.run.rk4_substeps, sc.impedance.form, sc.run.actuation)
     x0, st0, inputs = run_inputs(sc, nominal, model, p_true, gains, vectors)
     plan = plan_run(engine, lib, sc, inputs, model=model, step=controller_step)
     records, final = engines.run(plan, x0, st0, inputs)
     return SimulationResult.from_records(sc, engine, records, final, p_true,
                                          gains_vector=inputs["gains"],
                                          options_vector=inputs["options"],
-                                         profile_vector=sc.profile_vector)
+                                         profile_vector=sc.impedance.profile_vector)

@@ -57,7 +57,7 @@ def fingerprint(kind: str, spec: StudySpec, definition: dict) -> str:
         The SHA-256 hex digest.
     """
     digest = hashlib.sha256()
-    structure = Structure.of(spec.scenario.robot, spec.scenario.parametrisation)
+    structure = Structure.of(spec.scenario.robot, spec.scenario.model.parametrisation)
     digest.update(json.dumps([kind, repr(spec.scenario), definition, __version__,
                               source_hash(structure)],
                              sort_keys=True, default=repr).encode())

@@ -137,7 +137,7 @@ def sweep(
     base = load_scenario(scenario, **overrides)
     if isinstance(controllers, str):  # one name, not its letters
         controllers = (controllers,)
-    controllers = tuple(controllers) if controllers else (base.controller,)
+    controllers = tuple(controllers) if controllers else (base.controller.name,)
     per_point = (1 if runs is None else runs) * (1 if "controller" in points[0]
                                                  else len(controllers))
     check_study_size(len(points) * per_point, f"{len(points)} grid points x {per_point} "

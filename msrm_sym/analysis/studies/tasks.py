@@ -40,7 +40,7 @@ from ...simulation.engines.plan import (
 )
 from ...simulation.library import BATCH_LANES, simulation_library
 from ...simulation.run_inputs import UNCERTAIN_PARAMETERS, plant_parameters, run_inputs
-from ...simulation.scenario_io import canonical_key
+from ...simulation.scenario import canonical_key
 from ...symbolic.model_functions import Structure
 from .series import series_columns, series_metrics
 
@@ -187,7 +187,8 @@ _BUILD_LOCK = threading.Lock()
 def _key(sc) -> tuple:
     """What selects a compiled simulation: the scenario's own robot (the nominal model, its
     [robot] table, as in simulate()), its chart, RK4 substeps, impedance form and actuation."""
-    return (sc.robot, sc.parametrisation, sc.rk4_substeps, sc.impedance_form, sc.actuation)
+    return (sc.robot, sc.model.parametrisation, sc.run.rk4_substeps, sc.impedance.form,
+            sc.run.actuation)
 
 
 def _state(sc) -> dict:
@@ -199,9 +200,9 @@ def _state(sc) -> dict:
     if key not in cache:
         nominal = sc.robot
         with _BUILD_LOCK:  # one build per process, not one per thread
-            lib = simulation_library(Structure.of(nominal, sc.parametrisation),
-                                     sc.rk4_substeps, sc.impedance_form, sc.actuation)
-            model = load(nominal, parametrisation=sc.parametrisation)
+            lib = simulation_library(Structure.of(nominal, sc.model.parametrisation),
+                                     sc.run.rk4_substeps, sc.impedance.form, sc.run.actuation)
+            model = load(nominal, parametrisation=sc.model.parametrisation)
         cache[key] = dict(nominal=nominal, model=model, lib=lib)
     return cache[key]
 
@@ -222,7 +223,7 @@ def task_chart(spec: StudySpec, task: Task) -> str:
         ``"kappa_phi"`` or ``"curvature_vector"``.
     """
     keys = {canonical_key(k): v for k, v in task.overrides}
-    return keys.get("parametrisation", spec.scenario.parametrisation)
+    return keys.get("model.parametrisation", spec.scenario.model.parametrisation)
 
 
 def task_scenario(spec: StudySpec, task: Task):
@@ -330,7 +331,7 @@ def _single(begun: tuple) -> tuple[tuple | None, Exception | None]:
         return None, exc
     t_col, q_cols, qr_cols = series_columns(sc.n_modules)
     t, q = records[:, t_col], records[:, q_cols]
-    metrics = series_metrics(t[None], q[None], records[None, :, qr_cols], sc.parametrisation)
+    metrics = series_metrics(t[None], q[None], records[None, :, qr_cols], sc.model.parametrisation)
     return ({k: float(v[0]) for k, v in metrics.items()}, t, q), None
 
 
@@ -369,7 +370,7 @@ def _run_group(spec: StudySpec, begun: list[tuple]) -> list:
                         inputs)
     if all(e is not None for e in lanes.errors):
         return [(None, e) for e in lanes.errors]
-    metrics = series_metrics(lanes.t, lanes.q, lanes.q_r, sc.parametrisation)
+    metrics = series_metrics(lanes.t, lanes.q, lanes.q_r, sc.model.parametrisation)
     return [(None, e) if e is not None else
             (({k: float(v[p]) for k, v in metrics.items()}, lanes.t[p], lanes.q[p]), None)
             for p, e in enumerate(lanes.errors)]

@@ -167,7 +167,7 @@ def batched_records(batch, scenarios: list, z0: np.ndarray, inputs: dict,
         z, series, finite = batch.run_columns(z, inputs, count, columns, out, start, largest)
         # each lane's bounded values from its largest magnitudes (the C's); a lane flagged
         # by a conservative bound is judged exactly on its whole records below
-        bound, factor = bounds_from_largest(first.n_modules, first.parametrisation,
+        bound, factor = bounds_from_largest(first.n_modules, first.model.parametrisation,
                                             largest[:, 1:])
         over = ~(bound <= lane_limits * factor).all(axis=1)
         flagged = [p for p in np.flatnonzero(~finite | over) if errors[p] is None]

@@ -138,7 +138,7 @@ def batchable(scenario) -> bool:
     bool
         The batched tick is the torque-driven one; a tendon-driven run goes alone.
     """
-    return scenario.actuation == "torque"
+    return scenario.run.actuation == "torque"
 
 
 def chunk_for(library, inputs: dict) -> Chunk:
@@ -194,7 +194,7 @@ def check_engine(engine: str, scenario, step: Callable | None = None) -> Engine:
     chosen = Engine(engine)
     if step is not None and chosen is not Engine.PYTHON:
         raise ValueError("controller_step needs engine='python'")
-    if scenario.profile_vector is None and chosen is not Engine.PYTHON:
+    if scenario.impedance.profile_vector is None and chosen is not Engine.PYTHON:
         raise ValueError("profile: a profile outside the parametric family (a UserProfile or "
                          "a callable) needs engine='python'; the compiled fused engine takes "
                          "only the family's run-time vector")

@@ -71,7 +71,7 @@ def run(plan: Plan, x0: np.ndarray, state0: np.ndarray,
     rows[0]["x"][:] = x0
     rows[0]["state"][:] = st0
     records = np.zeros((n_ticks, lay["log"].stop))
-    dt = sc.period
+    dt = sc.run.period
     profile_at = inputs.get("profile_at")
     ticks = [(r["row"], r["t"], r["step"], *(r[h].caller() for h in ("load", "step", "plant")))
              for r in rows]
@@ -99,7 +99,7 @@ def _wired_row(lib, model, sc, inputs) -> dict:
     nq = 2 * sc.n_modules
     lay = record_layout(sc.n_modules)
     load_h, plant_h = lib.handle("load_torque"), lib.handle("plant_period")
-    step_h = model.handle("step" if sc.impedance_form == "configuration" else "step_task")
+    step_h = model.handle("step" if sc.impedance.form == "configuration" else "step_task")
     xs = slice(lay["q"].start, lay["qd"].stop)  # q and qd are adjacent in a record
     row = np.zeros(lay["log"].stop)
     t_buf, x, tau, tau_e = row[0:1], row[xs], row[lay["tau_c"]], row[lay["tau_e"]]
@@ -119,14 +119,14 @@ def _wired_row(lib, model, sc, inputs) -> dict:
     step_h.bind_output("tau", tau)
     step_h.bind_output("log", row[lay["log"]])
     plant_h.bind("x", x)
-    if sc.actuation == "tendons":  # the held commands, output -> input (plant.py)
+    if sc.run.actuation == "tendons":  # the held commands, output -> input (plant.py)
         plant_h.bind("tension", step_h["tension"])
         plant_h.bind("pressure", step_h["pressure"])
         plant_h.set("actuators", inputs["actuators"])
     else:
         plant_h.bind("tau_c", tau)
     plant_h.bind("t", t_buf)
-    plant_h.set("dt", [sc.period])
+    plant_h.set("dt", [sc.run.period])
     plant_h.set("params", inputs["params_true"])
     plant_h.set("forces", inputs["forces"])
     return {"row": row, "t": t_buf, "x": x, "state": state, "load": load_h, "step": step_h,
@@ -138,7 +138,7 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
     signature, numpy in and out)."""
     nq = 2 * sc.n_modules
     lay = record_layout(sc.n_modules)
-    dt = sc.period
+    dt = sc.run.period
     load_h, plant_h = lib.handle("load_torque"), lib.handle("plant_period")
     for h in (load_h, plant_h):
         h.set("params", inputs["params_true"])
@@ -146,7 +146,7 @@ def _run_python_user(lib, sc, x0, st0, inputs, user_step):
     plant_h.set("dt", [dt])
     load_q, load_t, load_out = load_h["q"], load_h["t"], load_h["tau_e"]
     plant_x, plant_t, x_next = plant_h["x"], plant_h["t"], plant_h["x_next"]
-    tendons = sc.actuation == "tendons"
+    tendons = sc.run.actuation == "tendons"
     if tendons:  # the user step's commands are the tension and pressure entries of its log
         plant_h.set("actuators", inputs["actuators"])
         lay_log = layout.log(sc.n_modules).slices()
@@ -195,7 +195,7 @@ def _new_records(sc: Scenario, forces: np.ndarray) -> np.ndarray:
     loop checks whole rows, so no column may hold stale memory when it does."""
     lay = record_layout(sc.n_modules)
     records = np.zeros((sc.n_ticks, lay["log"].stop))
-    records[:, lay["force"]] = _forces_at(np.arange(sc.n_ticks) * sc.period, forces)
+    records[:, lay["force"]] = _forces_at(np.arange(sc.n_ticks) * sc.run.period, forces)
     return records
 
 

@@ -250,3 +250,31 @@ def test_simulation_library_specs_from_its_manifest_match_the_functions(private_
         assert [p.name for p in spec.inputs] == fn.name_in()
         assert [p.size for p in spec.inputs] == [fn.numel_in(k) for k in range(fn.n_in())]
         assert [p.size for p in spec.outputs] == [fn.numel_out(k) for k in range(fn.n_out())]
+
+
+def test_recorded_entries_are_what_the_wheel_ships_unsigned(tmp_path, monkeypatch):
+    """The wheel's prebuild builds in the builder's cache (so the next wheel build finds its
+    entries there) and ships what ``cached_entry`` returned: the recording names each entry
+    a build used, found or built, and a copy re-recorded without the user's signature is a
+    good store entry (hash-checked) that no cache would trust as its own."""
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(tmp_path / "cache"))
+    built = []
+
+    def build(directory):
+        built.append(directory.name)
+        (directory / "payload.txt").write_text("compiled\n")
+
+    with cache_mod.recording_entries() as entries:
+        first = cached_entry("lib-test", build, "a test entry")
+        again = cached_entry("lib-test", build, "a test entry")
+    assert entries == [first, again] and len(built) == 1  # found the second time
+    assert cache_mod._RECORDINGS == []  # closed
+    cached_entry("lib-other", build, "a test entry")  # outside the recording: not recorded
+    assert entries == [first, again]
+    store = tmp_path / "store"
+    shutil.copytree(first, store / first.name)
+    cache_mod.record_entry(store / first.name)
+    assert cache_mod.entry_problem(store / first.name) is None
+    assert "signature" not in json.loads((store / first.name / "entry.json").read_text())
+    key = cache_mod.cache_key(cache_dir())
+    assert "not signed" in cache_mod.entry_problem(store / first.name, key)

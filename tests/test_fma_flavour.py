@@ -212,7 +212,7 @@ def test_a_study_takes_the_flavour_of_the_environment_set_after_a_default_study(
     structure only, so after a default study in the process, one under $MSRM_FLAVOUR=fma
     ran the default libraries. Now its lane groups take the FMA batched rollout and its
     metrics agree with the default study's within RTOL."""
-    from msrm_sym.analysis.studies.tasks import StudySpec, Task, run_batch, run_seeds
+    from msrm_sym.analysis.studies.tasks import StudySpec, Task, run_batch
 
     seen = []
     real = batched_engine.batched_rollout
@@ -224,7 +224,7 @@ def test_a_study_takes_the_flavour_of_the_environment_set_after_a_default_study(
 
     monkeypatch.setattr(batched_engine, "batched_rollout", spy)
     spec = StudySpec(load_scenario("paper", pu=0.25, duration=0.3), lanes=4)
-    tasks = [Task(0, i, "absm", s) for i, s in enumerate(run_seeds(3, 4))]
+    tasks = [Task(0, i, "absm", 3) for i in range(4)]
     default = dict(run_batch(spec, tasks)["rows"])
     assert seen and set(seen) == {"default"}
     seen.clear()

@@ -51,7 +51,8 @@ def test_every_field_path_is_an_attribute_path_that_replace_sets():
                "controller.observer": "paper", "controller.gains.K_P": 99.0,
                "controller.gains.K_I": 77.0, "impedance.form": "task",
                "impedance.alpha": 2.0, "uncertainty.mode": "random",
-               "uncertainty.level": 0.2, "uncertainty.seed": 5, "robot.mass": 0.3,
+               "uncertainty.level": 0.2, "uncertainty.seed": 5, "uncertainty.stream": 7,
+               "robot.mass": 0.3,
                "actuators.T_max": 40.0}
     leaves = [p for p in PATHS if p.count(".") >= 1 and not p.startswith("impedance.profile.")
               and p not in ("controller.gains", "impedance.profile")

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import msrm_sym as ms
-from msrm_sym.analysis.studies import montecarlo, run_seed, sweep, tasks
+from msrm_sym.analysis.studies import montecarlo, run_plant, run_seed, sweep, tasks
 from msrm_sym.cli import main
 from msrm_sym.simulation import simulate
 from msrm_sym.simulation.run_inputs import UNCERTAIN_PARAMETERS
@@ -30,13 +30,14 @@ def _records(table) -> list[dict]:
 
 def test_run_i_has_the_same_seed_and_metrics_whatever_the_study_size_and_workers():
     """Issue 16 item 3: plant i does not depend on the number of runs, the worker count or
-    the batch size; the seeds are SeedSequence words keyed by index (numpy as the oracle)."""
+    the batch size; plant i is drawn from numpy's SeedSequence(seed, spawn_key=(i,)) (numpy
+    as the oracle: its uniform factors scale the nominal dynamic parameters)."""
     small = montecarlo(runs=3, controllers=("sm",), seed=11, workers=1, batch_size=1, **SHORT)
     large = montecarlo(runs=5, controllers=("sm",), seed=11, workers=2, batch_size=2, **SHORT)
-    words = np.random.SeedSequence(11).generate_state(5)
-    assert list(large.table.seed) == [int(w) for w in words]
-    assert [run_seed(11, i) for i in range(5)] == [int(w) for w in words]
+    assert list(large.table.run) == list(range(5)) and set(large.table.seed) == {11}
     assert small.table.equals(large.table.iloc[:3])  # exact values, NaN where no divergence
+    for i in range(5):  # the plants themselves: test_table_holds_seed_sampled_plant_...
+        assert run_seed(11, i).spawn_key == (i,) and run_seed(11, i).entropy == 11
 
 
 def test_default_worker_count_is_the_machines_cores():
@@ -59,8 +60,8 @@ def test_table_holds_seed_sampled_plant_controller_chart_metrics_and_divergence(
         assert row["chart"] == "kappa_phi" and row["controller"] in ("absm", "pd")
         assert row["diverged"] is False or row["diverged"] == False  # noqa: E712
         assert all(np.isfinite(row[m]) and row[m] > 0 for m in METRICS)
-        factors = np.random.default_rng(row["seed"]).uniform(0.75, 1.25,
-                                                             2 * len(UNCERTAIN_PARAMETERS))
+        plant = np.random.SeedSequence(row["seed"], spawn_key=(row["run"],))  # numpy's way
+        factors = np.random.default_rng(plant).uniform(0.75, 1.25, 2 * len(UNCERTAIN_PARAMETERS))
         for i in range(2):
             for k, name in enumerate(UNCERTAIN_PARAMETERS):
                 expected = getattr(nominal, name) * factors[
@@ -153,8 +154,7 @@ def test_downsampled_traces_come_back_with_the_metrics():
     result = montecarlo(runs=1, pu=0.25, controllers=("sm",), seed=3, workers=1,
                         trace_points=6, **SHORT)
     trace = result.traces[(0, "sm")]
-    ref = simulate(controller="sm", pu=0.25, uncertainty_mode="random", seed=run_seed(3, 0),
-                   duration=0.5)
+    ref = simulate(controller="sm", pu=0.25, **run_plant(3, 0), duration=0.5)
     ticks = np.linspace(0, len(ref.t) - 1, 6).round().astype(int)
     np.testing.assert_array_equal(trace[:, 0], ref.t[ticks])
     np.testing.assert_allclose(trace[:, 1:], ref.q[ticks], rtol=0, atol=1e-15)
@@ -185,7 +185,7 @@ def test_sweep_over_random_plants_uses_the_montecarlo_plants():
     """Issue 13 item 5: runs=N puts the same N plants (seeds by run index) at every point."""
     table = sweep("paper", {"pu": [0.1, 0.25]}, runs=2, seed=4, workers=1, **SHORT)
     rows = _records(table)
-    assert [r["seed"] for r in rows] == [run_seed(4, 0), run_seed(4, 1)] * 2
+    assert [(r["seed"], r["run"]) for r in rows] == [(4, 0), (4, 1)] * 2
     mc = montecarlo(runs=2, pu=0.25, controllers=("absm",), seed=4, workers=1, **SHORT)
     for row, ref in zip(rows[2:], _records(mc.table)):
         assert all(row[m] == ref[m] for m in METRICS)
@@ -236,8 +236,8 @@ def test_a_scenarios_own_robot_is_the_studys_nominal_model():
     result = montecarlo(runs=1, pu=0.25, controllers=("sm",), seed=3, workers=1,
                         **{"robot.mass": 0.3}, **SHORT)
     row = _records(result.table)[0]
-    factors = np.random.default_rng(row["seed"]).uniform(0.75, 1.25,
-                                                         2 * len(UNCERTAIN_PARAMETERS))
+    plant = np.random.SeedSequence(row["seed"], spawn_key=(row["run"],))
+    factors = np.random.default_rng(plant).uniform(0.75, 1.25, 2 * len(UNCERTAIN_PARAMETERS))
     k = UNCERTAIN_PARAMETERS.index("mass")
     assert row["mass_1"] == pytest.approx(0.3 * factors[k], rel=1e-15, abs=0)
     assert row["mass_2"] == pytest.approx(0.3 * factors[len(UNCERTAIN_PARAMETERS) + k],

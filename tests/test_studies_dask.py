@@ -19,7 +19,7 @@ import pytest
 
 distributed = pytest.importorskip("distributed")
 
-from msrm_sym.analysis.studies import montecarlo, run_seed  # noqa: E402
+from msrm_sym.analysis.studies import montecarlo, run_plant  # noqa: E402
 from msrm_sym.simulation import simulate  # noqa: E402
 
 #: The module's heavy fixture is built once, on one worker (make test: --dist loadgroup).
@@ -103,10 +103,9 @@ def test_dask_cluster_gives_the_processes_backends_metrics_bit_for_bit(cluster):
     assert len(table) == 80 and not table.duplicated(["run", "controller"]).any()
     # Independent path: one simulate() per run, with the run's seed from the base seed.
     for run, controller in ((0, "absm"), (39, "pd")):
-        ref = simulate(controller=controller, pu=0.25, uncertainty_mode="random",
-                       seed=run_seed(3, run), duration=0.5)
+        ref = simulate(controller=controller, pu=0.25, **run_plant(3, run), duration=0.5)
         row = table[(table.run == run) & (table.controller == controller)].iloc[0]
-        assert row.seed == run_seed(3, run)
+        assert row.seed == 3
         for m in METRICS:
             assert row[m] == pytest.approx(ref.metrics["vs_reference"]["sum"][m], rel=1e-12)
 
@@ -159,8 +158,7 @@ def test_a_worker_killed_mid_study_loses_and_duplicates_no_run(cluster, tmp_path
         assert not table.duplicated(["run", "controller"]).any()
         assert set(zip(table.run, table.controller)) == {
             (i, c) for i in range(runs) for c in controllers}
-        seeds = [run_seed(5, i) for i in range(runs)]
-        assert list(table[table.controller == "pd"].seed) == seeds
+        assert list(table[table.controller == "pd"].run) == list(range(runs))
         saved = json.loads((out / "montecarlo.json").read_text())
         assert all(e["count"] == runs for e in saved["controllers"].values())
         # the user is told: one worker left mid-study (the summary named it nowhere before)

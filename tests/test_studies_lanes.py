@@ -101,11 +101,11 @@ def test_a_batchs_rows_equal_each_run_alone():
     its runs and batches them; every row must still equal run_one of that task alone, which
     builds all its inputs itself (it would not if a random plant changed more than
     params_true)."""
-    from msrm_sym.analysis.studies.tasks import StudySpec, Task, run_batch, run_one, run_seeds
+    from msrm_sym.analysis.studies.tasks import StudySpec, Task, run_batch, run_one
     from msrm_sym.simulation.scenario import load_scenario
 
     spec = StudySpec(load_scenario("paper", pu=0.25, duration=0.5), lanes=4)
-    tasks = [Task(0, i, c, s) for i, s in enumerate(run_seeds(3, 5)) for c in ("absm", "pd")]
+    tasks = [Task(0, i, c, 3) for i in range(5) for c in ("absm", "pd")]
     rows = dict(run_batch(spec, tasks)["rows"])
     for task in tasks:
         assert rows[task.key] == run_one(spec, task)[0], task
@@ -138,13 +138,12 @@ def test_without_a_compiler_for_the_batched_library_a_study_runs_one_plant_at_a_
         StudySpec,
         Task,
         run_batch,
-        run_seeds,
     )
     from msrm_sym.artifacts.build import CompilerNotFoundError
     from msrm_sym.simulation.scenario import load_scenario
 
     spec = StudySpec(load_scenario("paper", pu=0.25, duration=0.3), lanes=4)
-    tasks = [Task(0, i, "absm", s) for i, s in enumerate(run_seeds(3, 4))]
+    tasks = [Task(0, i, "absm", 3) for i in range(4)]
     batched = dict(run_batch(spec, tasks)["rows"])
 
     def no_compiler(*args, **kwargs):

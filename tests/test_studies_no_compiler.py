@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from msrm_sym.analysis.studies import tasks as tasks_module
-from msrm_sym.analysis.studies.tasks import SingleRolloutWarning, StudySpec, Task, run_seeds
+from msrm_sym.analysis.studies.tasks import SingleRolloutWarning, StudySpec, Task
 from msrm_sym.artifacts.build import CompilerNotFoundError
 from msrm_sym.simulation.engines import batched as batched_engine
 from msrm_sym.simulation.scenario import load_scenario
@@ -22,7 +22,7 @@ def test_preparing_a_study_without_a_compiler_warns_instead_of_failing(monkeypat
     monkeypatch.setattr(batched_engine, "batched_rollout", no_compiler)
     monkeypatch.setattr(tasks_module, "_WARNED_SINGLE", type(tasks_module._WARNED_SINGLE)())
     spec = StudySpec(load_scenario("paper", pu=0.25, duration=0.1), lanes=4)
-    tasks = [Task(0, i, "absm", seed) for i, seed in enumerate(run_seeds(3, 8))]
+    tasks = [Task(0, i, "absm", 3) for i in range(8)]
     with pytest.warns(SingleRolloutWarning, match="one at a time") as caught:
         tasks_module.prepare(spec, tasks)
     assert len([w for w in caught if w.category is SingleRolloutWarning]) == 1

@@ -27,6 +27,7 @@ entry removes those older than an hour.
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import hashlib
 import hmac
@@ -39,7 +40,7 @@ import tempfile
 import time
 import uuid
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from .._paths import prebuilt_dir
@@ -317,6 +318,35 @@ def _install(tmp: Path, final: Path, key: bytes) -> None:
     raise OSError(f"could not install cache entry {final}")
 
 
+#: The open recordings of :func:`recording_entries`: the entries cached_entry returned.
+_RECORDINGS: list[list[Path]] = []
+
+
+@contextlib.contextmanager
+def recording_entries() -> Iterator[list[Path]]:
+    """Collect the directory of every entry :func:`cached_entry` returns while open.
+
+    The wheel's prebuild builds in the user's cache and ships the entries it used.
+
+    Yields
+    ------
+    list of pathlib.Path
+        The entry directories, in the order they were returned (repeats included).
+    """
+    names: list[Path] = []
+    _RECORDINGS.append(names)
+    try:
+        yield names
+    finally:
+        _RECORDINGS.remove(names)
+
+
+def _returned(name: str, path: Path) -> Path:
+    for names in _RECORDINGS:
+        names.append(path)
+    return path
+
+
 def cached_entry(name: str, build: Callable[[Path], None], what: str) -> Path:
     """The trusted entry ``name``, built by ``build(directory)`` when absent or bad.
 
@@ -338,7 +368,7 @@ def cached_entry(name: str, build: Callable[[Path], None], what: str) -> Path:
     if shipped is not None and (shipped / name).is_dir():
         problem = entry_problem(shipped / name)
         if problem is None:
-            return shipped / name
+            return _returned(name, shipped / name)
         warnings.warn(f"{what} shipped in {shipped} is damaged ({problem}); building a copy "
                       "in the cache (reinstall msrm_sym to repair it)", CacheEntryWarning,
                       stacklevel=3)
@@ -348,7 +378,7 @@ def cached_entry(name: str, build: Callable[[Path], None], what: str) -> Path:
     if final.exists():
         problem = entry_problem(final, key)
         if problem is None:
-            return final
+            return _returned(name, final)
         warnings.warn(f"cache entry {final} ({what}) is damaged ({problem}); rebuilding it",
                       CacheEntryWarning, stacklevel=3)
     _remove_stale_builds(root, name)
@@ -360,7 +390,7 @@ def cached_entry(name: str, build: Callable[[Path], None], what: str) -> Path:
         _install(tmp, final, key)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    return final
+    return _returned(name, final)
 
 
 def _remove_stale_builds(root: Path, name: str) -> None:

@@ -20,6 +20,7 @@ HELP = "random plants, IAE distribution per controller"
 
 #: Scenario keys that montecarlo sets per run, to the option that sets them.
 SETS_ITSELF = {"controller": "--controller", "seed": "per run, from --seed",
+               "uncertainty.stream": "the run index, per run",
                "uncertainty_mode": "random, per run"}
 
 
@@ -56,7 +57,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     pu_arg(p)
     controller_arg(p, repeatable=True, help="a control law, repeatable (default: all three)")
     p.add_argument("--seed", type=number(int, low=0), default=0,
-                   help="seed of the study; run i's plant comes from run_seed(seed, i)")
+                   help="seed of the study; run i's plant is drawn from "
+                        "SeedSequence(seed, spawn_key=(i,))")
     study_args(p)
 
 

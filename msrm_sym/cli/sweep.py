@@ -64,7 +64,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     controller_arg(p, repeatable=True, help="a control law, repeatable (default: the "
                    "scenario's)")
     p.add_argument("--seed", type=number(int, low=0), default=0,
-                   help="seed of the random plants; run i's from run_seed(seed, i)")
+                   help="seed of the random plants; run i's from "
+                        "SeedSequence(seed, spawn_key=(i,))")
     study_args(p)
 
 

@@ -8,6 +8,10 @@ as ``msrm_sym/_prebuilt/``. At run time that store is searched before the user's
 ``ms.load()`` and ``ms.simulate("paper")`` on the committed structure need no compiler. The
 entries are ordinary cache entries (``entry.json`` records every file's hash) and are checked
 on load like any other.
+
+The entries are built (portable) in the builder's own artifact cache, where their keys
+(the rendered C, the compiler and its flags) find them on the next wheel build, and copied
+into the store with an unsigned record: the store is trusted as the installation is.
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ from pathlib import Path
 
 from .._paths import generated_dir
 from ..artifacts.build import PORTABLE_ENV, build_library
-from ..artifacts.cache import CACHE_ENV, TRUST_DIR
+from ..artifacts.cache import record_entry, recording_entries
 from ..codegen.generator import COMMITTED_STRUCTURES
 from ..codegen.manifest import load_manifest, source_hash
 from .library import (
@@ -45,9 +49,19 @@ def prebuild(store: str | Path) -> list[str]:
     """
     store = Path(store).resolve()
     store.mkdir(parents=True, exist_ok=True)
-    os.environ[CACHE_ENV] = str(store)  # the store is filled exactly as the cache would be
-
     os.environ[PORTABLE_ENV] = "1"  # shipped libraries run on any CPU of the platform
+    with recording_entries() as entries:
+        _build_shipped()
+    for entry in dict.fromkeys(entries):  # each entry once, as the cache holds it
+        target = store / entry.name
+        shutil.rmtree(target, ignore_errors=True)
+        shutil.copytree(entry, target)
+        record_entry(target)  # unsigned: the user's cache key stays in the user's cache
+    return sorted(p.name for p in store.iterdir() if not p.name.startswith("."))
+
+
+def _build_shipped() -> None:
+    """Build (or find in the cache) every entry the wheel ships."""
     for structure in COMMITTED_STRUCTURES:  # the model library of each chart
         directory = generated_dir(structure.parametrisation)
         if load_manifest(directory)["source_hash"] != source_hash(structure):
@@ -65,10 +79,6 @@ def prebuild(store: str | Path) -> list[str]:
                 SharedChunkLibrary(structure, substeps, form, "model")
         for substeps, form in SHIPPED_TENDON_OPTIONS:
             SimulationLibrary(structure, substeps, form, "tendons")
-    # the build's own cache key is not shipped: the store is trusted as the installation is
-    # and checked by hash only (artifacts/cache.py)
-    shutil.rmtree(store / TRUST_DIR, ignore_errors=True)
-    return sorted(p.name for p in store.iterdir() if not p.name.startswith("."))
 
 
 def main(argv: list[str] | None = None) -> int:

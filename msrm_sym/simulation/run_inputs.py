@@ -51,7 +51,7 @@ def plant_parameters(scenario: Scenario, nominal: RobotParams) -> np.ndarray:
     if scenario.uncertainty.mode == "uniform":
         factors = np.full(idx.size, 1.0 + scenario.uncertainty.level)
     else:
-        rng = np.random.default_rng(scenario.uncertainty.seed)
+        rng = np.random.default_rng(scenario.uncertainty.seed_sequence)
         level = scenario.uncertainty.level
         factors = rng.uniform(1.0 - level, 1.0 + level, idx.size)
     p[idx] *= factors

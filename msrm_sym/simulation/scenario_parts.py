@@ -350,16 +350,23 @@ class UncertaintySetup:
         Uncertainty level pu in [0, 1) (Tables 4-5: 0.10 and 0.25).
     seed : int
         Seed of the random factors (``mode="random"``), in [0, 2^63).
+    stream : int or None
+        The spawn key of the factors' seed sequence: they are drawn from
+        ``numpy.random.SeedSequence(seed, spawn_key=(stream,))``, numpy's way of giving run
+        ``stream`` of a study its own stream (a study's run i has ``stream = i``); None:
+        from ``SeedSequence(seed)``.
 
     Raises
     ------
     ValueError
-        For an unknown mode, a level outside [0, 1) or a seed that is not such an integer.
+        For an unknown mode, a level outside [0, 1), or a seed or stream that is not an
+        integer in [0, 2^63).
     """
 
     mode: str = "uniform"
     level: float = 0.10
     seed: int = 0
+    stream: int | None = None
 
     def __post_init__(self) -> None:
         _python_numbers(self)
@@ -369,6 +376,18 @@ class UncertaintySetup:
         if (isinstance(self.seed, (bool, np.bool_)) or not isinstance(self.seed, (int, np.integer))
                 or not 0 <= self.seed < 2**63):
             raise ValueError(f"seed must be an integer in [0, 2^63), got {self.seed!r}")
+        if self.stream is not None and (
+                isinstance(self.stream, (bool, np.bool_))
+                or not isinstance(self.stream, (int, np.integer)) or not 0 <= self.stream < 2**63):
+            raise ValueError(f"uncertainty.stream must be an integer in [0, 2^63) or left out, "
+                             f"got {self.stream!r}")
+
+    @property
+    def seed_sequence(self) -> np.random.SeedSequence:
+        """The seed sequence the random factors are drawn from (``seed``, ``stream``)."""
+        if self.stream is None:
+            return np.random.SeedSequence(self.seed)
+        return np.random.SeedSequence(self.seed, spawn_key=(self.stream,))
 
 
 _ACTUATOR_ENTRIES = {e.name: e for e in layout.actuators().entries}

@@ -12,6 +12,6 @@ a Dask cluster.
 from .backends import BACKENDS
 from .montecarlo import MonteCarloResult, montecarlo
 from .sweep import sweep
-from .tasks import run_seed
+from .tasks import run_plant, run_seed
 
-__all__ = ["BACKENDS", "MonteCarloResult", "montecarlo", "run_seed", "sweep"]
+__all__ = ["BACKENDS", "MonteCarloResult", "montecarlo", "run_plant", "run_seed", "sweep"]

@@ -2,8 +2,9 @@
 uncertain plant parameter (engine.UNCERTAIN_PARAMETERS), reproducible from one seed.
 
 ``runs`` random plants, each run under every controller (the same plants for each); plant
-``i`` has seed ``run_seed(seed, i)`` on every backend (tasks.py). Diverged runs
-(simulation/divergence.py) are counted and reported with their seeds, time and coordinate.
+``i`` is drawn from ``run_seed(seed, i)`` on every backend (tasks.py; the scenario keys
+``run_plant(seed, i)`` select it). Diverged runs (simulation/divergence.py) are counted and
+reported with their run index, time and coordinate.
 
 Outputs in ``out``: ``runs.csv`` (the table: one row per run), ``montecarlo_iae.png`` (IAE
 per controller), ``montecarlo_controllers.png`` (a summary per controller, figures.py) and,
@@ -30,7 +31,7 @@ from ..drawing import DRAWING
 from .figures import controller_summaries, iae_boxplot
 from .runner import StudyRun, check_backend, run_study
 from .store import describe, to_csv, to_table
-from .tasks import StudySpec, Task, check_study_size, run_seeds, task_chart
+from .tasks import StudySpec, Task, check_study_size, task_chart
 
 #: The files a run writes into ``out`` (the previous run's are removed at the start).
 OUTPUT_FILES: tuple[str, ...] = ("runs.csv", "montecarlo_iae.png",
@@ -88,7 +89,7 @@ def montecarlo(
     controllers : tuple of str
         Each run under each of them.
     seed : int
-        Base seed; plant ``i`` has seed ``run_seed(seed, i)``.
+        Base seed; plant ``i`` is drawn from ``run_seed(seed, i)``.
     workers : int or None
         Processes (``"processes"``) or LocalCluster workers (``"dask"``, no scheduler);
         None: this machine's cores.
@@ -119,7 +120,7 @@ def montecarlo(
     Returns
     -------
     MonteCarloResult
-        Per controller: count, diverged (with seeds and coordinates), IAE/ITAE/ISE/RMSE
+        Per controller: count, diverged (with runs and coordinates), IAE/ITAE/ISE/RMSE
         median, mean, std, 5 % and 95 % quantiles; ``pu`` (the level the plants were drawn
         at); ``run_id``, ``backend``, ``workers``,
         ``runs_per_second`` and the runner's ``stats``; ``.table`` the runs.
@@ -148,8 +149,7 @@ def montecarlo(
     if out is not None:
         out = prepare_out(Path(out), OUTPUT_FILES)
     run_id = uuid.uuid4().hex
-    seeds = run_seeds(seed, runs)
-    tasks = [Task(0, i, c, s) for i, s in enumerate(seeds) for c in controllers]
+    tasks = [Task(0, i, c, seed) for i in range(runs) for c in controllers]
     study = describe("montecarlo", spec, {"controllers": list(controllers), "seed": seed})
     result = run_study(spec, tasks, study=study, backend=backend, workers=workers,
                        scheduler=scheduler, batch_size=batch_size,
@@ -208,7 +208,7 @@ def _summarise(rows: list[dict], controllers, runs, pu, seed, result: StudyRun) 
         gone = [r for r in mine if r["diverged"]]
         coordinates = sorted({r["diverged_coordinate"] for r in gone})
         entry = {"count": len(mine), "diverged": len(gone),
-                 "diverged_seeds": [r["seed"] for r in gone][:50],
+                 "diverged_runs": [r["run"] for r in gone][:50],
                  "diverged_coordinates": {k: sum(r["diverged_coordinate"] == k for r in gone)
                                           for k in coordinates}}
         for m in METRIC_NAMES:

@@ -27,7 +27,7 @@ from ...simulation.scenario import load_scenario
 from .montecarlo import prepare_out
 from .runner import check_backend, run_study
 from .store import describe, to_csv, to_table
-from .tasks import StudySpec, Task, check_study_size, run_seeds, task_chart
+from .tasks import StudySpec, Task, check_study_size, task_chart
 
 OUTPUT_FILES: tuple[str, ...] = ("sweep.csv", "sweep.json")
 PROGRESS_FILE = ".sweep-progress.jsonl"
@@ -151,7 +151,7 @@ def sweep(
     spec = StudySpec(base, lanes=check_lanes(lanes))
     if out is not None:
         out = prepare_out(Path(out), OUTPUT_FILES)
-    plants = [(-1, None)] if runs is None else list(enumerate(run_seeds(seed, runs)))
+    plants = [(-1, None)] if runs is None else [(i, seed) for i in range(runs)]
     tasks = []
     for k, point in enumerate(points):
         own = point.pop("controller", None)

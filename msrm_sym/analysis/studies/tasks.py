@@ -7,7 +7,7 @@ once per process (and per robot structure) and keeping it for every later batch,
 costs its rollout and the Eq. 48 metrics only. Only the metrics, the divergence record and
 the sampled plant parameters travel back (plus, on request, a downsampled trace of q).
 
-Run ``i`` of a study always uses the seed :func:`run_seed` ``(base_seed, i)``, whichever
+Run ``i`` of a study always draws its plant from :func:`run_seed` ``(base_seed, i)``, whichever
 backend, worker count or batch ran it, and a run is a pure function of its scenario, so the
 per-run metrics of every backend are bit-identical. Within a batch, runs of the same
 compiled tick advance ``StudySpec.lanes`` at a time through the batched engine
@@ -84,12 +84,12 @@ class Task:
     point : int
         Index of the grid point (0 for a Monte Carlo study).
     run : int
-        Index of the random plant (its seed is ``run_seed(base_seed, run)``), or -1 for the
+        Index of the random plant (drawn from ``run_seed(seed, run)``), or -1 for the
         scenario's own (deterministic) uncertainty.
     controller : str
         ``absm``, ``sm`` or ``pd``.
     seed : int or None
-        Seed of the random plant; None keeps the scenario's uncertainty mode and seed.
+        The study's seed of the random plants; None keeps the scenario's uncertainty.
     overrides : tuple of (str, object)
         Scenario keys of this grid point (``Scenario.with_overrides``).
     """
@@ -138,12 +138,13 @@ class StudySpec:
         return BATCH_LANES
 
 
-def run_seed(base_seed: int, run: int) -> int:
-    """Seed of random plant ``run`` of a study with seed ``base_seed``.
+def run_seed(base_seed: int, run: int) -> np.random.SeedSequence:
+    """The seed sequence of random plant ``run`` of a study with seed ``base_seed``.
 
-    Word ``run`` of the state of ``numpy.random.SeedSequence(base_seed)``: the stream of words
-    does not depend on how many are drawn, so run ``i`` gets the same plant in a study of 10
-    or of 10 million runs (and the plants of earlier versions of ``montecarlo``).
+    ``numpy.random.SeedSequence(base_seed, spawn_key=(run,))``: numpy's documented way of
+    giving each run its own stream, with the sequence's 128-bit entropy pool, so no two runs
+    of a study share a plant. Run ``i`` gets the same plant in a study of 10 or of 10 million
+    runs; the scenario keys of :func:`run_plant` select it.
 
     Parameters
     ----------
@@ -154,28 +155,29 @@ def run_seed(base_seed: int, run: int) -> int:
 
     Returns
     -------
-    int
-        The run's seed (a 32-bit word).
+    numpy.random.SeedSequence
     """
-    return int(np.random.SeedSequence(base_seed).generate_state(run + 1)[run])
+    return np.random.SeedSequence(base_seed, spawn_key=(run,))
 
 
-def run_seeds(base_seed: int, runs: int) -> list[int]:
-    """``[run_seed(base_seed, i) for i in range(runs)]``, drawn at once.
+def run_plant(base_seed: int, run: int) -> dict[str, Any]:
+    """The scenario keys of random plant ``run`` of a study with seed ``base_seed``.
 
     Parameters
     ----------
     base_seed : int
         The study's seed.
-    runs : int
-        Number of runs (>= 0).
+    run : int
+        Index of the run (>= 0).
 
     Returns
     -------
-    list of int
-        The seeds of runs 0 .. runs - 1.
+    dict
+        ``uncertainty.mode = "random"``, ``uncertainty.seed = base_seed`` and
+        ``uncertainty.stream = run`` (:func:`run_seed` is the plant's seed sequence).
     """
-    return np.random.SeedSequence(base_seed).generate_state(runs).tolist()
+    return {"uncertainty.mode": "random", "uncertainty.seed": base_seed,
+            "uncertainty.stream": run}
 
 
 # Per process: one compiled library per robot structure; per thread: its own handles (a
@@ -231,7 +233,7 @@ def task_chart(spec: StudySpec, task: Task) -> str:
 def task_scenario(spec: StudySpec, task: Task):
     """The scenario of one task: base, grid point's keys, controller and plant.
 
-    With a ``task.seed``, the plant is random (``uncertainty_mode="random"``) from that seed.
+    With a ``task.seed``, the plant is random plant ``task.run`` of that seed (:func:`run_plant`).
 
     Parameters
     ----------
@@ -245,7 +247,7 @@ def task_scenario(spec: StudySpec, task: Task):
     Scenario
         The base scenario with the task's overrides applied.
     """
-    extra = {} if task.seed is None else {"uncertainty_mode": "random", "seed": task.seed}
+    extra = {} if task.seed is None else run_plant(task.seed, task.run)
     return spec.scenario.with_overrides(**dict(task.overrides), controller=task.controller,
                                         **extra)
 

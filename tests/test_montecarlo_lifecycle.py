@@ -14,28 +14,29 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from msrm_sym.analysis.studies import run_plant
 from msrm_sym.analysis.studies.montecarlo import OUTPUT_FILES, montecarlo
 from msrm_sym.simulation import SimulationDiverged, simulate
 
-#: montecarlo(seed=4, runs=2): the second of its two random 25 % plants makes PD wind phi
-#: (seed found by scanning; the first plant regulates).
+#: montecarlo(seed=4, runs=2): the second of its two random 25 % plants (run 1, drawn from
+#: SeedSequence(4, spawn_key=(1,))) makes PD wind phi (seed found by scanning; the first
+#: plant regulates).
 WINDING_MC_SEED = 4
 
 
 def test_montecarlo_counts_a_winding_phi_run_as_diverged(tmp_path):
     """Issue 10 item 6: a PD run whose phi winds far past a turn, with |kappa| < 40 all the
     time, was counted as converged."""
-    plants = np.random.SeedSequence(WINDING_MC_SEED).generate_state(2).tolist()
     summary = montecarlo(runs=2, pu=0.25, controllers=("pd",), seed=WINDING_MC_SEED,
                          workers=1, progress=False, out=tmp_path)
     entry = summary["controllers"]["pd"]
     assert entry["count"] == 2 and entry["diverged"] == 1
-    assert entry["diverged_seeds"] == [plants[1]]
+    assert entry["diverged_runs"] == [1]
     # Independent witness, with the bounds out of the way: the plant winds, kappa stays < 40.
-    # Over the first 4 s (phi has wound ~40 turns by then, kappa < 21): later the wound-up
+    # Over the first 4 s (phi has wound ~10 turns by then, kappa < 4): later the wound-up
     # plant is chaotic, and the last bits of the solve decide whether kappa passes 40 by 10 s.
-    loose = simulate(controller="pd", pu=0.25, uncertainty_mode="random", seed=plants[1],
-                     phi_limit=1e4, kappa_rate_limit=1e6, phi_rate_limit=1e6, duration=4.0)
+    loose = simulate(controller="pd", pu=0.25, **run_plant(WINDING_MC_SEED, 1), phi_limit=1e4,
+                     kappa_rate_limit=1e6, phi_rate_limit=1e6, duration=4.0)
     assert np.abs(loose.q[:, 1::2]).max() > 4 * np.pi
     assert np.abs(loose.q[:, 0::2]).max() < 40.0
     (name,) = entry["diverged_coordinates"]

@@ -30,7 +30,31 @@ from ..symbolic.spec import FunctionSpec
 from .build import build_library, find_compiler
 from .cache import cache_dir, cached_entry
 
-__all__ = ["build_in_background", "function_entry", "function_index"]
+__all__ = ["FUNCTION_OPTIMISATION", "build_function", "build_in_background", "function_entry",
+           "function_index"]
+
+#: The optimisation level of a model function of another structure: it runs once per call
+#: from Python, not in the simulator's hot tick (-O3), and its first use is dominated by the
+#: compiler. -O2 calls as fast as -O3 and compiles in less time; -O1 would compile faster
+#: still but call twice as slow (benchmarks/README.md, first use). Same bits at every level
+#: (-ffp-contract=off).
+FUNCTION_OPTIMISATION = "-O2"
+
+
+def build_function(directory: Path) -> Path:
+    """Compile a per-function entry at :data:`FUNCTION_OPTIMISATION`.
+
+    Parameters
+    ----------
+    directory : pathlib.Path
+        The entry to compile (:func:`function_entry`).
+
+    Returns
+    -------
+    pathlib.Path
+        The compiled library.
+    """
+    return build_library(directory, optimisation=FUNCTION_OPTIMISATION)
 
 
 def build_in_background(directory: Path) -> tuple[int, concurrent.futures.Future]:
@@ -48,13 +72,13 @@ def build_in_background(directory: Path) -> tuple[int, concurrent.futures.Future
     pid : int
         This process's id.
     future : concurrent.futures.Future
-        The future of ``build_library(directory)``.
+        The future of ``build_function(directory)``.
     """
     future: concurrent.futures.Future = concurrent.futures.Future()
 
     def run() -> None:
         try:
-            future.set_result(build_library(directory))
+            future.set_result(build_function(directory))
         except BaseException as exc:  # handed to the caller of result()
             future.set_exception(exc)
 

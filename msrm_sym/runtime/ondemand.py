@@ -18,8 +18,12 @@ import os
 import threading
 from pathlib import Path
 
-from ..artifacts.build import build_library
-from ..artifacts.functions import build_in_background, function_entry, function_index
+from ..artifacts.functions import (
+    build_function,
+    build_in_background,
+    function_entry,
+    function_index,
+)
 from ..facade import ModelBase
 from ..params import RobotParams
 from ..symbolic.model_functions import Structure
@@ -97,7 +101,7 @@ class OnDemandModel(CompiledModel):
                             batch_work=e["batch_work"], description=e["description"])
         pid, pending = self._compiling.pop(name, (None, None))
         path = pending.result() if pending is not None and pid == os.getpid() else (
-            build_library(directory))
+            build_function(directory))
         lib = ctypes.CDLL(str(path))
         check_library_function(lib, spec.symbol, spec, spec.work, None)
         check_library_function(lib, spec.batch_symbol, spec, spec.batch_work, self.batch_size)

@@ -119,8 +119,9 @@ def test_montecarlo_runs_a_three_module_scenario_on_its_own_robot(tmp_path):
     width, k = len(UNCERTAIN_PARAMETERS), UNCERTAIN_PARAMETERS.index("mass")
     for row in lines[1:]:
         cells = row.split(",")
-        seed = int(cells[header.index("seed")])
-        factors = np.random.default_rng(seed).uniform(0.75, 1.25, 3 * width)  # pu = 0.25
+        plant = np.random.SeedSequence(int(cells[header.index("seed")]),
+                                       spawn_key=(int(cells[header.index("run")]),))
+        factors = np.random.default_rng(plant).uniform(0.75, 1.25, 3 * width)  # pu = 0.25
         for i in range(3):
             assert float(cells[header.index(f"mass_{i + 1}")]) == pytest.approx(
                 0.2 * factors[i * width + k], rel=1e-12)

@@ -171,9 +171,6 @@ def thin_crowded_ticks(fig: Figure, gap: float = 3.0, passes: int = 4) -> bool:
     bool
         Whether any axis changed (its labels then need room anew: lay the figure out again).
     """
-    # one renderer for every extent (tight_layout gets its own the same way); a Figure without
-    # pyplot has no canvas.get_renderer
-    renderer = fig._get_renderer()
     changed = False
     for _ in range(passes):
         crowded = False
@@ -186,7 +183,7 @@ def thin_crowded_ticks(fig: Figure, gap: float = 3.0, passes: int = 4) -> bool:
                     continue
                 labels = _labels_in_view(axis)
                 if len(labels) < 2 or not _touching(
-                        [label.get_window_extent(renderer) for label in labels], along, gap):
+                        [label.get_window_extent() for label in labels], along, gap):
                     continue
                 if len(labels) > 2:
                     axis.set_major_locator(MaxNLocator(max(1, (len(labels) - 1) // 2)))

@@ -9,8 +9,9 @@ The wheel carries, inside the package:
 * ``msrm_sym/_prebuilt/``: the host library of the committed structure and the paper
   scenario's simulation libraries, compiled now (``python -m msrm_sym.simulation.prebuild``), so
   an installed ``ms.load()`` / ``ms.simulate("paper")`` needs no C compiler. The libraries are
-  stripped, and C files that two entries hold with the same text get a closing comment naming
-  their entry, so the wheel holds no two identical files (:func:`finish_store`).
+  stripped (:func:`finish_store`). The wheel holds no two identical files: C that several
+  simulation entries share (the plant's part, in both impedance forms) is an entry of its
+  own, ``simpart-<hash>`` (msrm_sym/artifacts/simulation.py).
 
 The libraries are loaded through ctypes (no Python C API), so the wheel is tagged
 ``py3-none-<platform>``; on a glibc Linux the platform is the manylinux tag that the shipped
@@ -21,7 +22,6 @@ keeps using the checkout's own directories.
 
 from __future__ import annotations
 
-import hashlib
 import os
 import platform
 import re
@@ -60,43 +60,6 @@ MANYLINUX_LIBRARIES = frozenset({"libc.so.6", "libm.so.6", "libdl.so.2", "librt.
                                  "libpthread.so.0", "libgcc_s.so.1"})
 
 
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
-def label_duplicate_sources(store: Path) -> list[Path]:
-    """Give each generated C file that several entries of ``store`` hold with the same text a
-    closing comment naming its entry, and rename the entries' libraries to the new key.
-
-    The simulation C of the two impedance forms of one chart share their first split part
-    (the plant and load functions, which do not depend on the form), so the store held the
-    same file twice. A trailing comment changes no compiled byte, so each library compiled
-    from the unlabelled text is the library of the labelled text: it is renamed to the key
-    ``library_key`` gives the labelled sources, which is the name the runtime looks up.
-
-    Returns the labelled files.
-    """
-    from msrm_sym.artifacts.build import library_key  # the package being built (ROOT)
-
-    by_digest: dict[str, list[Path]] = {}
-    for path in sorted(store.glob("*/host/*.[ch]")):
-        by_digest.setdefault(_sha256(path), []).append(path)
-    labelled = [p for copies in by_digest.values() if len(copies) > 1 for p in copies]
-    entries = sorted({p.parents[1] for p in labelled})
-    old_keys = {entry: library_key(entry) for entry in entries}
-    for path in labelled:
-        entry = path.parents[1].name
-        with path.open("a") as out:
-            out.write(f"/* msrm_sym: this copy belongs to the entry {entry} (a wheel holds no "
-                      "two identical files) */\n")
-    for entry in entries:
-        old, new = store / f"lib-{old_keys[entry]}", store / f"lib-{library_key(entry)}"
-        if not old.is_dir():
-            raise RuntimeError(f"no library {old.name} was built for {entry.name}")
-        old.rename(new)
-    return labelled
-
-
 def strip_libraries(store: Path) -> list[Path]:
     """Strip the symbol tables the runtime does not use from every library in ``store``.
 
@@ -116,12 +79,11 @@ def strip_libraries(store: Path) -> list[Path]:
 
 
 def finish_store(store: Path) -> None:
-    """Label duplicate sources, strip the libraries and record every entry of ``store``
-    again (the records hold each file's hash; the store is checked by hash only)."""
+    """Strip the libraries and record every entry of ``store`` again (the records hold each
+    file's hash; the store is checked by hash only)."""
     sys.path.insert(0, str(ROOT))
     from msrm_sym.artifacts.cache import RECORD_NAME, record_entry  # the package being built
 
-    label_duplicate_sources(store)
     strip_libraries(store)
     for record in sorted(store.glob(f"*/{RECORD_NAME}")):
         record_entry(record.parent)

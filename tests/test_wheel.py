@@ -360,8 +360,9 @@ def test_twine_check_passes(wheel_env):
 
 def test_no_two_files_of_the_wheel_are_identical(wheel_env):
     """check-wheel-contents' W002: the simulation C of the two impedance forms of one chart
-    shared an identical first part (msrm_simulation_part0.c in two sim-* entries); each copy
-    now names its entry. Checked by hash here, and by check-wheel-contents when installed."""
+    shared an identical first part (msrm_simulation_part0.c in two sim-* entries); it is now
+    one simpart-* entry both use. Checked by hash here, and by check-wheel-contents when
+    installed."""
     copies: dict[str, list[str]] = {}
     with zipfile.ZipFile(wheel_env["wheel"]) as zf:
         for name in zf.namelist():
@@ -369,6 +370,8 @@ def test_no_two_files_of_the_wheel_are_identical(wheel_env):
             if data.strip():  # empty files (py.typed, an empty __init__.py) may repeat
                 copies.setdefault(hashlib.sha256(data).hexdigest(), []).append(name)
     assert [names for names in copies.values() if len(names) > 1] == []
+    shipped = [n for names in copies.values() for n in names]
+    assert any(n.startswith("msrm_sym/_prebuilt/simpart-") for n in shipped)  # the parts
     proc = wheel_env["checks"].get("check_wheel_contents")
     if proc is None:
         pytest.skip("check-wheel-contents is not installed (the dev extra)")

@@ -17,6 +17,7 @@ import platform
 import shutil
 import subprocess
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 from .._paths import generated_dir, prebuilt_dir
@@ -280,11 +281,19 @@ def _remembered_target() -> str:
         return ""
 
 
-def _host_sources(generated: Path) -> list[Path]:
-    return sorted((generated / "host").glob("*.[ch]"))
+def _host_sources(generated: Path, parts: Sequence[str | Path] = ()) -> list[Path]:
+    """The host sources of ``generated`` and ``parts``, by file name (as if in one folder)."""
+    sources = sorted([*(generated / "host").glob("*.[ch]"), *map(Path, parts)],
+                     key=lambda p: p.name)
+    names = [p.name for p in sources]
+    if len(set(names)) != len(names):
+        raise ValueError(f"parts must not repeat a file name of {generated / 'host'} or of "
+                         f"each other, got {names}")
+    return sources
 
 
-def library_key(generated: str | Path, cflags: tuple[str, ...] = HOST_CFLAGS) -> str:
+def library_key(generated: str | Path, cflags: tuple[str, ...] = HOST_CFLAGS,
+                parts: Sequence[str | Path] = ()) -> str:
     """Hash of every host source (``.c`` and ``.h``) and the compiler flags.
 
     Parameters
@@ -293,15 +302,24 @@ def library_key(generated: str | Path, cflags: tuple[str, ...] = HOST_CFLAGS) ->
         A generated directory (with ``host/``).
     cflags : tuple of str, optional
         The compiler flags (default the portable :data:`HOST_CFLAGS`).
+    parts : sequence of str or pathlib.Path, optional
+        Further host sources compiled into the same library, kept in other entries (the
+        split parts of a simulation entry, artifacts/simulation.py); hashed as if they lay
+        in ``generated/host``.
 
     Returns
     -------
     str
         20 hex digits; the cache entry is ``lib-<key>``.
+
+    Raises
+    ------
+    ValueError
+        When two sources have the same file name.
     """
     generated = Path(generated)
     digest = hashlib.sha256(" ".join(cflags).encode() + b"\0")
-    for source in _host_sources(generated):
+    for source in _host_sources(generated, parts):
         digest.update(source.name.encode() + b"\0" + source.read_bytes() + b"\0")
     return digest.hexdigest()[:20]
 
@@ -314,12 +332,14 @@ def _run(cmd: list[str]) -> None:
         )
 
 
-def _compile(generated: Path, out: Path, cflags: tuple[str, ...]) -> None:
-    """Compile every host ``.c`` of ``generated`` into ``out/LIBRARY_NAME``: one source
-    directly, several as objects in parallel (one compiler per core; the role files of the
-    full generated directory take 5-14 s each for 3 modules) and then one link."""
+def _compile(generated: Path, out: Path, cflags: tuple[str, ...],
+             parts: Sequence[str | Path] = ()) -> None:
+    """Compile every host ``.c`` of ``generated`` (and ``parts``) into ``out/LIBRARY_NAME``:
+    one source directly, several as objects in parallel (one compiler per core; the role
+    files of the full generated directory take 5-14 s each for 3 modules) and then one
+    link."""
     compiler = find_compiler()
-    sources = [p for p in _host_sources(generated) if p.suffix == ".c"]
+    sources = [p for p in _host_sources(generated, parts) if p.suffix == ".c"]
     if not sources:
         raise FileNotFoundError(f"no host C sources in {generated / 'host'}")
     print(f"msrm_sym: compiling {generated} with {Path(compiler).name} (one-time, a few "
@@ -347,7 +367,7 @@ OPTIMISATION_LEVELS = ("-O1", "-O2", "-O3")
 
 
 def build_library(generated: str | Path | None = None, optimisation: str = "-O3",
-                  flavour: str = "default") -> Path:
+                  flavour: str = "default", parts: Sequence[str | Path] = ()) -> Path:
     """The compiled host library of ``generated``, compiled first when needed.
 
     It is compiled when no trusted copy exists (shipped with the package or in the cache).
@@ -363,6 +383,8 @@ def build_library(generated: str | Path | None = None, optimisation: str = "-O3"
         The build flavour (:data:`FLAVOURS`; default ``"default"``); ``"fma"`` is for the
         simulation entries only, never the committed C, and is always built here (a wheel
         ships the default flavour).
+    parts : sequence of str or pathlib.Path, optional
+        Further host sources of the library, kept in other entries (:func:`library_key`).
 
     Returns
     -------
@@ -378,7 +400,8 @@ def build_library(generated: str | Path | None = None, optimisation: str = "-O3"
     RuntimeError
         When compiling fails.
     ValueError
-        For another optimisation level or flavour, or ``"fma"`` for the committed C.
+        For another optimisation level or flavour, ``"fma"`` for the committed C, or two
+        sources of the same file name.
     FlavourUnavailableError
         For ``"fma"`` on a CPU without fused multiply-add.
     """
@@ -397,11 +420,11 @@ def build_library(generated: str | Path | None = None, optimisation: str = "-O3"
     shipped = prebuilt_dir()
     cflags = HOST_CFLAGS
     if (flavour != "default" or shipped is None
-            or not (shipped / f"lib-{library_key(generated)}").is_dir()):
+            or not (shipped / f"lib-{library_key(generated, parts=parts)}").is_dir()):
         cflags = flavour_cflags(host_cflags(), flavour)
     if optimisation != "-O3":
         cflags = tuple(optimisation if f == "-O3" else f for f in cflags)
-    entry = cached_entry(f"lib-{library_key(generated, cflags)}",
-                         lambda out: _compile(generated, out, cflags),
+    entry = cached_entry(f"lib-{library_key(generated, cflags, parts)}",
+                         lambda out: _compile(generated, out, cflags, parts),
                          what=f"the compiled library of {generated}")
     return entry / LIBRARY_NAME

@@ -412,6 +412,7 @@ ENTRY_KINDS = {
     "index": "on-demand models' function lists",
     "fn": "on-demand models' single functions",
     "sim": "simulation libraries (plant, tick, fused chunk)",
+    "simpart": "split parts of the simulation C, one copy for every entry sharing it",
     "simshared": "simulation libraries, plant = model or shared geometry",
     "simb": "batched (lanes) simulation libraries",
     "firmware": "PIL firmware images",

@@ -2,10 +2,15 @@
 
 These are host-only build products, not committed: they depend on run options (RK4
 substeps, impedance form, chunk length, lanes) and are generated on first use into the
-artifact cache, then compiled like the model library (build.py). Three kinds of entry:
+artifact cache, then compiled like the model library (build.py). Three kinds of entry
+(and the parts of the first):
 
 * ``sim-<key>``: CasADi's C of ``load_torque``, ``plant_period``, ``tick`` and ``chunk``
-  (the tick's mapaccum over :data:`CHUNK_TICKS` ticks);
+  (the tick's mapaccum over :data:`CHUNK_TICKS` ticks), less its split parts: each large
+  function split into a file of its own (codegen/backends/split.py) is a
+  ``simpart-<hash>`` entry named by its file name and text, which the manifest lists
+  (:func:`simulation_parts`), so entries whose parts are the same text (the plant's, in
+  both impedance forms) hold it once;
 * ``simshared-<key>``: the predicated C of a shared tick (``chunk_shared``: plant = model;
   ``chunk_geometry``: the plant has the model's geometry), codegen/backends/predicated.py;
 * ``simb-<key>``: the SIMD-lane C of the tick for several plants per call,
@@ -14,13 +19,17 @@ artifact cache, then compiled like the model library (build.py). Three kinds of 
 The key (:func:`entry_key`) hashes the structure's source hash (codegen/manifest.py: the
 parameters, layouts, symbolic model, controllers and closed-loop tick, every printer, as
 whole folders), this module and the run options; the compiled library is keyed on the
-entry's C text and the compiler flags (build.library_key). simulation/library.py loads them.
+entry's C text (with its parts') and the compiler flags (build.library_key).
+simulation/library.py loads them.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
+import json
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -42,8 +51,9 @@ from .build import PORTABLE_ENV, find_compiler
 from .cache import cache_dir, cached_entry
 
 __all__ = ["BATCH_LANES", "CHUNK_TICKS", "LANES_ENV", "SHARES", "batched_entry", "cpu_flags",
-           "default_lanes", "entry_key", "shared_entry", "simulation_entry",
-           "simulation_functions", "simulation_ports", "simulation_specs", "target_lanes"]
+           "default_lanes", "entry_key", "part_entry_name", "shared_entry", "simulation_entry",
+           "simulation_functions", "simulation_parts", "simulation_ports", "simulation_specs",
+           "target_lanes"]
 
 #: Ticks per fused call: one compiled call runs this many controller periods.
 CHUNK_TICKS = 1000
@@ -293,6 +303,50 @@ def simulation_functions(structure: Structure, substeps: int, impedance_form: st
     return {name: renamed(fn, f"msrm_sim_{name}") for name, fn in fns.items()}
 
 
+def part_entry_name(file_name: str, text: bytes) -> str:
+    """The name of the ``simpart-`` entry holding one split part of the simulation C.
+
+    Parameters
+    ----------
+    file_name : str
+        The part's file name (e.g. ``"msrm_simulation_part0.c"``).
+    text : bytes
+        The part's C text.
+
+    Returns
+    -------
+    str
+        ``"simpart-"`` and 20 lowercase hex digits of a SHA-256 of the name and text.
+    """
+    digest = hashlib.sha256(file_name.encode() + b"\0" + text)
+    return f"simpart-{digest.hexdigest()[:20]}"
+
+
+#: A part's entry name, as :func:`part_entry_name` writes it.
+_PART_ENTRY = re.compile(r"simpart-[0-9a-f]{20}")
+#: A part's file name, as codegen/backends/split.py writes it.
+_PART_FILE = re.compile(r"msrm_simulation_part\d+\.c")
+
+
+def _write_simulation_c(host: Path, structure: Structure, substeps: int,
+                        impedance_form: str, actuation: str,
+                        ) -> tuple[list[Path], dict[str, FunctionSpec]]:
+    """Render the simulation C into ``host`` (created) and split it; (the parts, the specs)."""
+    specs = simulation_specs(structure, substeps, impedance_form, actuation)
+    host.mkdir()
+    source, _ = casadi_c.render("msrm_simulation", [s.function for s in specs.values()],
+                                {"with_header": False, "prefix": "msrm_sim_"},
+                                text_passes=False)
+    (host / "msrm_simulation.c").write_text(source)
+    # the controller step and the plant's right-hand side compile side by side
+    return split.split_large_functions(host / "msrm_simulation.c"), specs
+
+
+def _options(substeps: int, impedance_form: str, actuation: str) -> str:
+    options = f"{substeps} {impedance_form} {CHUNK_TICKS}"
+    return options if actuation == "torque" else f"{options} {actuation}"
+
+
 def simulation_entry(structure: Structure, substeps: int, impedance_form: str,
                      actuation: str = "torque") -> Path:
     """The ``sim-`` entry of these options, generated when absent.
@@ -311,32 +365,31 @@ def simulation_entry(structure: Structure, substeps: int, impedance_form: str,
     Returns
     -------
     pathlib.Path
-        The entry directory: the C under ``host/`` and ``manifest.json`` (each
-        function's symbol, ports and work sizes).
+        The entry directory: the main C file under ``host/`` and ``manifest.json`` (each
+        function's symbol, ports and work sizes; ``parts``: each split part's file name and
+        ``simpart-`` entry, :func:`simulation_parts`).
 
     Raises
     ------
     CompilerNotFoundError
         When it must be generated and no C compiler is found (looked for first).
     """
-    options = f"{substeps} {impedance_form} {CHUNK_TICKS}"
-    if actuation != "torque":
-        options += f" {actuation}"
-    key = entry_key(structure, options)
+    key = entry_key(structure, _options(substeps, impedance_form, actuation))
 
     def generate(out: Path) -> None:
         find_compiler()  # before the seconds of generation, not after them
         print(f"msrm_sym: generating the simulation C ({substeps} RK4 substeps, "
               f"{impedance_form} impedance; one-time, some seconds) into {cache_dir()}",
               file=sys.stderr, flush=True)
-        specs = simulation_specs(structure, substeps, impedance_form, actuation)
-        (out / "host").mkdir()
-        source, _ = casadi_c.render("msrm_simulation", [s.function for s in specs.values()],
-                                    {"with_header": False, "prefix": "msrm_sim_"},
-                                    text_passes=False)
-        (out / "host" / "msrm_simulation.c").write_text(source)
-        # the controller step and the plant's right-hand side compile side by side
-        split.split_large_functions(out / "host" / "msrm_simulation.c")
+        written, specs = _write_simulation_c(out / "host", structure, substeps,
+                                             impedance_form, actuation)
+        parts = {}
+        for path in written:  # each part once in the cache, whichever entries share it
+            text = path.read_bytes()
+            parts[path.name] = part_entry_name(path.name, text)
+            cached_entry(parts[path.name], functools.partial(_write_part, path.name, text),
+                         what=f"a part of the simulation C ({path.name})")
+            path.unlink()
         manifest = {"source_hash": key, "options": {
             "substeps": substeps, "impedance_form": impedance_form,
             "chunk_ticks": CHUNK_TICKS, "actuation": actuation,
@@ -346,11 +399,78 @@ def simulation_entry(structure: Structure, substeps: int, impedance_form: str,
                                  "inputs": _port_entries(spec.inputs),
                                  "outputs": _port_entries(spec.outputs),
                                  "work": work_sizes(spec.function)}
-                          for name, spec in specs.items()}}
+                          for name, spec in specs.items()},
+            "parts": parts}
         (out / "manifest.json").write_text(dump_manifest(manifest))
 
     return cached_entry(f"sim-{key}", generate, what=f"the simulation C ({substeps} RK4 "
                         f"substeps, {impedance_form} impedance)")
+
+
+def _write_part(file_name: str, text: bytes, out: Path) -> None:
+    (out / "host").mkdir()
+    (out / "host" / file_name).write_bytes(text)
+
+
+def _regenerate_part(entry: Path, file_name: str, name: str, out: Path) -> None:
+    """Write the part ``file_name`` of the ``sim-`` entry ``entry`` into ``out``, rendered
+    again from the entry's options; RuntimeError when its text is not the one ``name``
+    was made from."""
+    options = json.loads((entry / "manifest.json").read_text())["options"]
+    find_compiler()  # before the seconds of generation, not after them
+    print(f"msrm_sym: generating a part of the simulation C ({file_name} of {entry.name}; "
+          f"one-time, some seconds) into {cache_dir()}", file=sys.stderr, flush=True)
+    written, _ = _write_simulation_c(out / "host", Structure(**options["structure"]),
+                                     options["substeps"], options["impedance_form"],
+                                     options["actuation"])
+    for path in [out / "host" / "msrm_simulation.c", *written]:
+        if path.name != file_name:
+            path.unlink()
+    part = out / "host" / file_name
+    if not part.is_file() or part_entry_name(file_name, part.read_bytes()) != name:
+        raise RuntimeError(f"the simulation C rendered again for {entry} has another "
+                           f"{file_name} than its part {name}; remove the entry (`msrm-sym "
+                           "cache clear --kind sim`) to generate it anew")
+
+
+def simulation_parts(entry: str | Path) -> list[Path]:
+    """The split parts of a ``sim-`` entry's C, each from its ``simpart-`` entry.
+
+    A part missing or damaged in the cache is generated again from the entry's options.
+
+    Parameters
+    ----------
+    entry : str or pathlib.Path
+        A ``sim-`` entry directory (:func:`simulation_entry`).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The parts' C files by file name, compiled with the entry's own (``parts`` of
+        build.build_library); empty for an entry that holds all its C itself.
+
+    Raises
+    ------
+    ValueError
+        When the manifest names a part that is not a part's file and entry name.
+    RuntimeError
+        When a part generated again is not the text its entry name says.
+    CompilerNotFoundError
+        When a part must be generated and no C compiler is found.
+    """
+    entry = Path(entry)
+    parts = json.loads((entry / "manifest.json").read_text()).get("parts", {})
+    files = []
+    for file_name, name in sorted(parts.items()):
+        if not (_PART_FILE.fullmatch(file_name) and _PART_ENTRY.fullmatch(name)):
+            raise ValueError(f"{entry / 'manifest.json'} must name each part as "
+                             f"msrm_simulation_part<k>.c: simpart-<20 hex digits>, got "
+                             f"{file_name!r}: {name!r}")
+        directory = cached_entry(name, functools.partial(_regenerate_part, entry, file_name,
+                                                         name),
+                                 what=f"a part of the simulation C ({file_name})")
+        files.append(directory / "host" / file_name)
+    return files
 
 
 def shared_entry(structure: Structure, substeps: int, impedance_form: str,

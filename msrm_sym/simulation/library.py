@@ -26,6 +26,7 @@ from ..artifacts.simulation import (
     batched_entry,
     shared_entry,
     simulation_entry,
+    simulation_parts,
 )
 from ..runtime.chunk_handle import PredicatedChunkHandle
 from ..runtime.handle import CompiledSpec, FunctionHandle
@@ -88,7 +89,9 @@ class SimulationLibrary:
         directory = simulation_entry(structure, substeps, impedance_form, actuation)
         manifest = json.loads((directory / "manifest.json").read_text())
         self.specs = {name: _spec(name, entry) for name, entry in manifest["functions"].items()}
-        self._lib = ctypes.CDLL(str(build_library(directory, flavour=self.flavour)))
+        # the entry's C and its split parts (simpart- entries) make one library
+        self._lib = ctypes.CDLL(str(build_library(directory, flavour=self.flavour,
+                                                  parts=simulation_parts(directory))))
 
     def handle(self, name: str) -> FunctionHandle:
         """A new handle (own buffers) of function ``name``.

@@ -37,7 +37,10 @@ external load tau_e). The geometry (module lengths, tendon radii) and gravity ar
   plant (the simulator's RK4, the logged force held over each sample) reproduces the measured
   q, by multiple shooting with IPOPT (identification_refine.py); the others stay as the
   least squares reported them. Standard errors from the Gauss-Newton Fisher information of
-  white noise on q, its level estimated per coordinate from the residuals.
+  white noise on q, its level estimated per coordinate from the residuals. The estimates are
+  bounded by the parameters' ranges; the 95 % intervals are cut to them, so an estimate on
+  its bound (:attr:`Identification.at_bound`, as a conservative plant's damping 0) gets the
+  one-sided interval (bound, bound + Z95 standard errors) (docs/design.md).
 
 Shared by default: one value per parameter for every module, as RobotParams models
 identical modules (``per_module=True`` fits each module's own).
@@ -142,6 +145,10 @@ class Identification:
         The chart of the q it was fitted in (``"kappa_phi"`` or ``"curvature_vector"``).
     replay : callable or None
         ``replay() -> Motion``, what :attr:`motion` evaluates.
+    ranges : numpy.ndarray or None
+        Output error: (p, 2) the (low, high) range each estimate was constrained to (the
+        layout's, SI units); an estimate on an end is :attr:`at_bound`. None for least
+        squares (unconstrained).
     """
 
     names: tuple[str, ...]
@@ -160,6 +167,15 @@ class Identification:
     chart: str = "kappa_phi"
     replay: Callable[[], tuple] | None = dataclasses.field(default=None, repr=False,
                                                            compare=False)
+    ranges: np.ndarray | None = None
+
+    @property
+    def at_bound(self) -> tuple[str, ...]:
+        """The fitted parameters whose estimate is an end of its range (:attr:`ranges`)."""
+        if self.ranges is None:
+            return ()
+        on_end = (self.estimate == self.ranges[:, 0]) | (self.estimate == self.ranges[:, 1])
+        return tuple(name for name, end in zip(self.names, on_end) if end)
 
     @functools.cached_property
     def motion(self) -> Motion:
@@ -198,11 +214,16 @@ class Identification:
         Returns
         -------
         tuple of float
-            (low, high): the estimate -/+ Z95 standard errors.
+            (low, high): the estimate -/+ Z95 standard errors, cut to the parameter's range
+            where it was constrained to one (:attr:`ranges`): for an estimate on its lower
+            bound the one-sided (bound, bound + Z95 standard errors).
         """
         k = self.names.index(name)
         half = Z95 * self.std_error[k]
-        return float(self.estimate[k] - half), float(self.estimate[k] + half)
+        low, high = float(self.estimate[k] - half), float(self.estimate[k] + half)
+        if self.ranges is None:
+            return low, high
+        return max(low, float(self.ranges[k, 0])), min(high, float(self.ranges[k, 1]))
 
     def summary(self) -> str:
         """A table of estimates with 95 % intervals, and what was not identifiable."""
@@ -215,7 +236,12 @@ class Identification:
                      f"{self.residual_rms:.3g}):"]
         for k, name in enumerate(self.names):
             lo, hi = self.interval(name)
-            lines.append(f"  {name:<14} {self.estimate[k]:.6g}  95 % [{lo:.6g}, {hi:.6g}]")
+            note = ""
+            if name in self.at_bound:
+                end = "lower" if self.estimate[k] == self.ranges[k, 0] else "upper"
+                note = f"  at its {end} bound (one-sided interval)"
+            lines.append(f"  {name:<14} {self.estimate[k]:.6g}  95 % [{lo:.6g}, {hi:.6g}]"
+                         + note)
         for name, why in self.not_identifiable.items():
             lines.append(f"  {name:<14} not identifiable: {why}")
         return "\n".join(lines)
@@ -675,6 +701,6 @@ def _output_error(start: Identification, owners: list, structure: Structure,
         plant_vector=vector + free @ (fit.estimate - begin),
         residual_rms=float(np.sqrt(np.mean(residual**2))), samples=fit.samples,
         method="output_error", noise=fit.noise, iterations=fit.iterations, start=start,
-        chart=structure.parametrisation,
+        chart=structure.parametrisation, ranges=np.column_stack([low, high]),
         replay=functools.partial(_stored_motion, t[: fit.samples], q[: fit.samples],
                                  fit.predicted_q))

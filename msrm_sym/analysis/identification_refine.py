@@ -18,9 +18,16 @@ sample, each coordinate divided by its noise level (:func:`noise_level`). IPOPT
 (``casadi.nlpsol("s", "ipopt", ...)``) solves it with the Gauss-Newton Hessian ``J^T J`` of
 those residuals as its Lagrangian Hessian; J comes from the sensitivities of every period,
 ``A = dx_next/dx`` and ``B = dx_next/dparams``, evaluated once per iterate and chained along
-each interval. Uncertainty: the constrained Gauss-Newton covariance at the optimum (the KKT
-matrix's inverse, sandwiched with the residuals' per-coordinate variance), the Fisher
-information of white measurement noise on q.
+each interval. The objective goes to IPOPT unscaled (a weighted residual of 1 is one noise
+level; IPOPT's gradient-based scaling is off) and its barrier parameter starts at
+:data:`BARRIER_INIT`. The parameters are bounded by their ranges: one whose optimum lies on a
+bound (a conservative plant's damping, 0) is held there by the stopping test's
+bound-constrained Gauss-Newton step, and one that IPOPT's interior iterate leaves within
+:data:`PARAMETER_STEP_TOL` standard errors of a bound is put on it
+(:attr:`OutputErrorFit.at_bound`; docs/design.md, "Identification at a bound"). Uncertainty:
+the constrained Gauss-Newton covariance at the optimum (the KKT matrix's inverse, sandwiched
+with the residuals' per-coordinate variance), the Fisher information of white measurement
+noise on q, every parameter free.
 """
 
 from __future__ import annotations
@@ -53,6 +60,10 @@ NOISE_FLOOR = 1e-9
 GAP_TOL = 1e-9
 PARAMETER_STEP_TOL = 1e-3
 STEP_TOL = 1e-9
+#: IPOPT's initial barrier parameter (objective units): a barrier subproblem's optimum keeps
+#: a parameter whose optimum is on its bound about sqrt(BARRIER_INIT) standard errors off it,
+#: a tenth of PARAMETER_STEP_TOL.
+BARRIER_INIT = (0.1 * PARAMETER_STEP_TOL) ** 2
 #: Most Levenberg-Marquardt iterations fitting the node states before the solve.
 NODE_FIT_ITERATIONS = 8
 
@@ -84,6 +95,11 @@ class OutputErrorFit:
         than :data:`STEP_TOL` relative (``status`` then ``"User_Requested_Stop"``).
     status : str
         IPOPT's return status.
+    at_bound : numpy.ndarray
+        (p,) bool: the parameters reported on a bound of their range (within
+        :data:`PARAMETER_STEP_TOL` standard errors of it at IPOPT's interior iterate, and
+        not moved inward by the bound-constrained Gauss-Newton step); their estimate is the
+        bound itself.
     """
 
     estimate: np.ndarray
@@ -96,6 +112,7 @@ class OutputErrorFit:
     iterations: int
     converged: bool
     status: str
+    at_bound: np.ndarray
 
 
 def drive_size(n_modules: int, actuation: str = "torque") -> int:
@@ -265,12 +282,15 @@ class _Callback(ca.Callback):
 
 class _Monitor(ca.Callback):
     """IPOPT's iteration callback: stops once the gaps are below :data:`GAP_TOL` and the
-    full Gauss-Newton step would move every parameter by less than
-    :data:`PARAMETER_STEP_TOL` of its standard error, or every variable by less than
-    :data:`STEP_TOL` relative; optionally prints a line per iteration."""
+    full Gauss-Newton step, bound-constrained by the scaled parameters' ``low`` and ``high``
+    (a parameter it would carry past a bound held on it), would move every parameter by
+    less than :data:`PARAMETER_STEP_TOL` of its standard error, or every variable by less
+    than :data:`STEP_TOL` relative; optionally prints a line per iteration."""
 
-    def __init__(self, problem: _Shooting, progress: bool) -> None:
+    def __init__(self, problem: _Shooting, low: np.ndarray, high: np.ndarray,
+                 progress: bool) -> None:
         ca.Callback.__init__(self)
+        self._low, self._high = low, high
         dense = ca.Sparsity.dense
         size, gaps = problem.size, (problem.nodes - 1) * problem.nx
         self._sparsity = {"x": dense(size), "f": dense(1), "g": dense(gaps),
@@ -302,7 +322,7 @@ class _Monitor(ca.Callback):
         gap = float(np.max(np.abs(gaps))) if gaps.size else 0.0
         p = self._problem.p
         # the full Gauss-Newton step from z (the line search may shorten the one taken)
-        step, kkt_inverse = self._problem.newton_step(z)
+        step, kkt_inverse, held = self._problem.newton_step(z, self._low, self._high)
         spread = np.sqrt(np.maximum(np.diag(kkt_inverse)[-p:], 1e-300))
         parameter_step = float(np.max(np.abs(step[-p:]) / spread))
         relative_step = float(np.max(np.abs(step) / (1.0 + np.abs(z))))
@@ -311,7 +331,8 @@ class _Monitor(ca.Callback):
         if self._progress:
             print(f"output error: iteration {self.iteration:3d}  cost {float(arg[1]):.6e}  "
                   f"continuity gap {gap:.2e}  next step {parameter_step:.2e} standard "
-                  "errors", file=sys.stderr)
+                  f"errors" + (f"  ({int(held.sum())} held on a bound)" if held.any()
+                               else ""), file=sys.stderr)
         return [1 if self.converged else 0]
 
 
@@ -458,26 +479,41 @@ class _Shooting:
         """Inverse (pseudo-inverse where singular) of the KKT matrix [H G^T; G 0] at z, H
         the objective's Gauss-Newton Hessian, G the gap Jacobian; (size + gaps, size +
         gaps)."""
-        jg = self.gap_jacobian(z)
-        gaps = jg.shape[0]
-        hess = self.gauss_newton(z, self.weight**2)
-        # symmetric equilibration D K D: unit Hessian diagonal, unit largest gap entry
-        d_z = 1.0 / np.sqrt(np.maximum(np.diag(hess), 1e-300))
-        d_g = 1.0 / np.maximum(np.max(np.abs(jg * d_z), axis=1, initial=0.0), 1e-300)
-        d = np.concatenate([d_z, d_g])
-        kkt = np.block([[hess, jg.T], [jg, np.zeros((gaps, gaps))]]) * np.outer(d, d)
-        try:
-            inverse = np.linalg.inv(kkt)
-        except np.linalg.LinAlgError:  # a direction the data does not determine
-            inverse = np.linalg.pinv(kkt)
-        return inverse * np.outer(d, d)
+        return _kkt_inverse(self.gauss_newton(z, self.weight**2), self.gap_jacobian(z))
 
-    def newton_step(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def newton_step(self, z: np.ndarray, low: np.ndarray | None = None,
+                    high: np.ndarray | None = None
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(the full Gauss-Newton step of z, (size,); the KKT inverse's z block, the
-        covariance of z when the weights are the inverse noise levels)."""
-        inverse = self.kkt_inverse(z)
+        covariance of z when the weights are the inverse noise levels, every parameter
+        free; (p,) bool, the parameters the step holds on a bound).
+
+        With ``low`` and ``high`` (p,), the bounds of the scaled parameters u, the step is
+        the bound-constrained one: a parameter the step would carry past a bound is held on
+        it (its step is its distance to the bound) and the step of the others solved again,
+        until none crosses."""
+        hess, jg = self.gauss_newton(z, self.weight**2), self.gap_jacobian(z)
+        inverse = _kkt_inverse(hess, jg)
         rhs = np.concatenate([-self.gradient(z), -self.simulate(z)["gaps"]])
-        return (inverse @ rhs)[: self.size], inverse[: self.size, : self.size]
+        step = (inverse @ rhs)[: self.size]
+        p, size = self.p, self.size
+        held = np.zeros(p, dtype=bool)
+        if low is None or high is None:
+            return step, inverse[:size, :size], held
+        u = np.asarray(z, dtype=float)[-p:]
+        target = np.zeros(p)
+        for _ in range(p):
+            after = u + step[-p:]
+            below, above = ~held & (after < low), ~held & (after > high)
+            if not (below | above).any():
+                break
+            target = np.where(below, low, np.where(above, high, target))
+            held |= below | above
+            rows = np.zeros((int(held.sum()), size))
+            rows[np.arange(rows.shape[0]), size - p + np.nonzero(held)[0]] = 1.0
+            held_rhs = np.concatenate([rhs, (target - u)[held]])
+            step = (_kkt_inverse(hess, np.vstack([jg, rows])) @ held_rhs)[:size]
+        return step, inverse[:size, :size], held
 
     def covariance(self, z: np.ndarray, noise: np.ndarray) -> np.ndarray:
         """Covariance (size, size) of z's estimate, linearized at z: the constrained
@@ -541,6 +577,22 @@ class _Shooting:
                 jac[j * nx:(j + 1) * nx, -p:] = True
         hess[-p:, -p:] = True
         return _pattern(jac), _pattern(np.triu(hess))
+
+
+def _kkt_inverse(hess: np.ndarray, constraints: np.ndarray) -> np.ndarray:
+    """Inverse (pseudo-inverse where singular) of [H C^T; C 0], equilibrated symmetrically
+    (unit Hessian diagonal, unit largest constraint entry) before it is inverted."""
+    rows = constraints.shape[0]
+    d_z = 1.0 / np.sqrt(np.maximum(np.diag(hess), 1e-300))
+    d_g = 1.0 / np.maximum(np.max(np.abs(constraints * d_z), axis=1, initial=0.0), 1e-300)
+    d = np.concatenate([d_z, d_g])
+    kkt = np.block([[hess, constraints.T], [constraints, np.zeros((rows, rows))]])
+    kkt = kkt * np.outer(d, d)
+    try:
+        inverse = np.linalg.inv(kkt)
+    except np.linalg.LinAlgError:  # a direction the data does not determine
+        inverse = np.linalg.pinv(kkt)
+    return inverse * np.outer(d, d)
 
 
 def _pattern(mask: np.ndarray) -> ca.Sparsity:
@@ -669,20 +721,22 @@ def fit_output_error(structure: Structure, t: np.ndarray, q: np.ndarray, tau: np
                          hess_sparsity, float(lam_f.ravel()[0])
                          * problem.gauss_newton(z, square_weight))])
     z = ca.MX.sym("z", size)
-    monitor = _Monitor(problem, progress)
+    low_u, high_u = (low - start) / scale + 1.0, (high - start) / scale + 1.0
+    monitor = _Monitor(problem, low_u, high_u, progress)
     options = {"grad_f": grad, "jac_g": jac, "hess_lag": hess, "no_nlp_grad": True,
                "calc_lam_p": False, "print_time": False, "iteration_callback": monitor,
                "ipopt": {"print_level": 0, "sb": "yes", "max_iter": max_iter, "tol": 1e-8,
-                         "mu_init": 1e-6}}
+                         "mu_init": BARRIER_INIT, "nlp_scaling_method": "none"}}
     solver = ca.nlpsol("s", "ipopt", {"x": z, "f": f(z), "g": g(z)}, options)
     node_index = np.arange(nodes) * problem.length
     z0 = problem.fit_nodes(np.concatenate([start_state[node_index].ravel(), np.ones(p)]))
-    lbz = np.concatenate([np.full(nx * nodes, -np.inf), (low - start) / scale + 1.0])
-    ubz = np.concatenate([np.full(nx * nodes, np.inf), (high - start) / scale + 1.0])
+    lbz = np.concatenate([np.full(nx * nodes, -np.inf), low_u])
+    ubz = np.concatenate([np.full(nx * nodes, np.inf), high_u])
     solution = solver(x0=z0, lbx=lbz, ubx=ubz, lbg=0.0, ubg=0.0)
     stats = solver.stats()
     z_opt = np.asarray(solution["x"]).ravel()
     converged = bool(stats["success"]) or monitor.converged
+    z_opt, on_low, on_high = _onto_bounds(problem, z_opt, low_u, high_u)
 
     value = problem.derivatives(z_opt)
     residual = value["residual"] / problem.weight
@@ -690,8 +744,26 @@ def fit_output_error(structure: Structure, t: np.ndarray, q: np.ndarray, tau: np
     free_count = nx + p  # the initial state and the parameters fix the whole trajectory
     noise = np.sqrt(np.sum(residual**2, axis=0) / max(used - free_count / nq, 1.0))
     covariance_u = problem.covariance(z_opt, noise)[-p:, -p:]
+    estimate = np.where(on_low, low, np.where(on_high, high, problem.theta(z_opt)))
     return OutputErrorFit(
-        estimate=problem.theta(z_opt), covariance=covariance_u * np.outer(scale, scale),
+        estimate=estimate, covariance=covariance_u * np.outer(scale, scale),
         initial_state=z_opt[:nx].copy(), predicted_q=value["predicted"], noise=noise,
         samples=used, nodes=nodes, iterations=int(stats["iter_count"]),
-        converged=converged, status=str(stats["return_status"]))
+        converged=converged, status=str(stats["return_status"]),
+        at_bound=on_low | on_high)
+
+
+def _onto_bounds(problem: _Shooting, z: np.ndarray, low: np.ndarray,
+                 high: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(z with the parameters within :data:`PARAMETER_STEP_TOL` standard errors of a bound
+    of ``low``, ``high`` (p,) put on it, those the bound-constrained step does not move
+    inward by more; (p,) bool, those put on ``low``; (p,) bool, on ``high``)."""
+    p = problem.p
+    step, kkt_inverse, held = problem.newton_step(z, low, high)
+    spread = np.sqrt(np.maximum(np.diag(kkt_inverse)[-p:], 1e-300))
+    u, reach = z[-p:], PARAMETER_STEP_TOL * spread
+    stays = held | (np.abs(step[-p:]) < reach)
+    on_low, on_high = stays & (u - low < reach), stays & (high - u < reach)
+    z = z.copy()
+    z[-p:] = np.where(on_low, low, np.where(on_high, high, u))
+    return z, on_low, on_high

@@ -147,15 +147,20 @@ def estimates_table(result: Identification) -> list[list[str]]:
     Returns
     -------
     list of list of str
-        parameter, unit, estimate, standard error, the 95 % interval's ends and a note (why
-        a requested parameter was not identifiable).
+        parameter, unit, estimate, standard error, the 95 % interval's ends and a note (an
+        estimate on a bound of its range, whose interval is one-sided; why a requested
+        parameter was not identifiable).
     """
     rows = [["parameter", "unit", "estimate", "std_error", "ci95_low", "ci95_high", "note"]]
     for k, name in enumerate(result.names):
         unit = _unit(name)
         low, high = result.interval(name)
+        note = ""
+        if name in result.at_bound:
+            end = "lower" if result.estimate[k] == result.ranges[k, 0] else "upper"
+            note = f"at its {end} bound: one-sided interval"
         rows.append([name, unit, *(repr(float(v)) for v in (
-            result.estimate[k], result.std_error[k], low, high)), ""])
+            result.estimate[k], result.std_error[k], low, high)), note])
     for name, why in result.not_identifiable.items():
         rows.append([name, _unit(name), "", "", "", "", f"not identifiable: {why}"])
     return rows
@@ -164,8 +169,9 @@ def estimates_table(result: Identification) -> list[list[str]]:
 def run(args: argparse.Namespace) -> int:
     """Identify, then write identification.json and, where it can, identified.toml.
 
-    identification.json holds the estimates, standard errors, 95 % intervals, correlation,
-    residual, the plant vector, the method and (with --refine) the IPOPT iterations and the
+    identification.json holds the estimates, standard errors, 95 % intervals (one-sided for
+    an estimate on a bound of its range, named in ``at_bound``), correlation, residual, the
+    plant vector, the method and (with --refine) the IPOPT iterations and the
     estimated noise on q; estimates.csv the table of estimates with units and intervals;
     motion.png and residuals.png the measured against the re-simulated motion and the
     residuals (analysis/identification_figures.py); identified.toml the fitted robot
@@ -211,6 +217,7 @@ def run(args: argparse.Namespace) -> int:
               "interval_95": [list(result.interval(n)) for n in result.names],
               "correlation": result.correlation.tolist(),
               "not_identifiable": result.not_identifiable,
+              "at_bound": list(result.at_bound),
               "residual_rms": result.residual_rms, "samples": result.samples,
               "plant_vector": result.plant_vector.tolist(), "method": result.method,
               "iterations": result.iterations, "chart": result.chart,

@@ -71,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     for method in ("least_squares", "output_error"):
         result, seconds = _timed(functools.partial(
             ms.identify, log, robot=KNOWN, fit=FIT, window=101, method=method,
-            actuators=run.scenario.actuators))
+            actuators=run.scenario.actuators.vector))
         z = (result.estimate - truth) / result.std_error
         print(f"cable lengths, tensions and pressures: {method} {seconds:.2f} s"
               + (f", {result.iterations} IPOPT iterations" if result.iterations else "")

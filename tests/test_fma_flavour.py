@@ -62,7 +62,7 @@ def _paper_inputs(controller: str, duration: float, plant_params=None):
 
 def _interpreter_records(sc, x0, st0, inputs) -> np.ndarray:
     """The general tick evaluated by CasADi's interpreter, tick by tick: (n_ticks, record)."""
-    tick = plant_functions(Structure(), sc.rk4_substeps, sc.impedance_form)["tick"]
+    tick = plant_functions(Structure(), sc.run.rk4_substeps, sc.impedance.form)["tick"]
     z = ca.DM(np.concatenate([[0.0], x0, st0]))
     constants = [ca.DM(inputs[name]) for name in tick.name_in()[1:]]
     records = []
@@ -89,7 +89,7 @@ def test_fma_paper_run_agrees_with_the_interpreter_and_the_default(controller):
     agrees with the interpreter to SINCOS_RTOL (its own sin and cos, docs/design.md §8); and
     the FMA build is another build (its records are not the default's bits)."""
     sc, x0, st0, inputs = _paper_inputs(controller, 1.5)
-    options = (Structure(), sc.rk4_substeps, sc.impedance_form, "geometry")
+    options = (Structure(), sc.run.rk4_substeps, sc.impedance.form, "geometry")
     runs = {flavour: fused.fused_rollout(shared_library(*options, flavour).handle(), sc, x0,
                                          st0, inputs)
             for flavour in build.FLAVOURS}
@@ -109,7 +109,7 @@ def test_fma_general_chunk_agrees_with_the_interpreter():
     1 s of it built with FMA stays within RTOL of the interpreter."""
     longer = ms.RobotParams(length=1.05 * ms.RobotParams().length).to_vector()
     sc, x0, st0, inputs = _paper_inputs("absm", 1.0, plant_params=longer)
-    lib = simulation_library(Structure(), sc.rk4_substeps, sc.impedance_form, "torque", "fma")
+    lib = simulation_library(Structure(), sc.run.rk4_substeps, sc.impedance.form, "torque", "fma")
     assert chunk_for(lib, inputs) is Chunk.GENERAL
     records, _ = fused.fused_rollout(lib.handle("chunk"), sc, x0, st0, inputs)
     reference = _interpreter_records(sc, x0, st0, inputs)
@@ -213,7 +213,7 @@ def test_a_study_takes_the_flavour_of_the_environment_set_after_a_default_study(
     structure only, so after a default study in the process, one under $MSRM_FLAVOUR=fma
     ran the default libraries. Now its lane groups take the FMA batched rollout and its
     metrics agree with the default study's within RTOL."""
-    from msrm_sym.analysis.studies.tasks import StudySpec, Task, run_batch, run_seeds
+    from msrm_sym.analysis.studies.tasks import StudySpec, Task, run_batch
 
     seen = []
     real = batched_engine.batched_rollout
@@ -225,7 +225,7 @@ def test_a_study_takes_the_flavour_of_the_environment_set_after_a_default_study(
 
     monkeypatch.setattr(batched_engine, "batched_rollout", spy)
     spec = StudySpec(load_scenario("paper", pu=0.25, duration=0.3), lanes=4)
-    tasks = [Task(0, i, "absm", s) for i, s in enumerate(run_seeds(3, 4))]
+    tasks = [Task(0, i, "absm", 3) for i in range(4)]
     default = dict(run_batch(spec, tasks)["rows"])
     assert seen and set(seen) == {"default"}
     seen.clear()

@@ -109,7 +109,7 @@ def test_logged_tensions_and_pressures_give_the_realised_force(chart):
                       **{"model.parametrisation": chart})
     assert np.abs(run.pressure).max() > 1e3 and np.abs(run.tension).max() > 1.0
     tau = generalized_force(run.q, run.tension, run.pressure, robot=run.scenario.robot,
-                            chart=chart, actuators=run.scenario.actuators)
+                            chart=chart, actuators=run.scenario.actuators.vector)
     realised = run.tau_c - run.tau_unrealised
     np.testing.assert_allclose(tau, realised, rtol=0, atol=1e-10 * np.abs(realised).max())
     if chart == "curvature_vector":  # nothing saturated: the force the plant was given
@@ -136,13 +136,14 @@ def test_the_replayed_tendon_plant_is_the_simulator(tendon_run):
                       actuation="tendons", actuators={"chambers": 1})
     sc = run.scenario
     act = ms.vector("actuators")
-    geometry = np.asarray(sc.actuators)[[act.index("chamber_arm"), act.index("chamber_area")]]
+    geometry = np.asarray(sc.actuators.vector)[[act.index("chamber_arm"),
+                                                act.index("chamber_area")]]
     command = np.hstack([run.tension, run.pressure, np.tile(geometry, (run.t.size, 1))])
     steps = run.t.size - 1
-    roll = step_function(Structure.of(sc.robot, sc.parametrisation), sc.rk4_substeps, True,
-                         "tendons").mapaccum(steps)
+    roll = step_function(Structure.of(sc.robot, sc.model.parametrisation),
+                         sc.run.rk4_substeps, True, "tendons").mapaccum(steps)
     x = np.asarray(roll(np.r_[run.q[0], run.qd[0]], command[:-1].T, run.t[:-1][None, :],
-                        sc.period, run.plant_params, force_vector(sc))).T
+                        sc.run.period, run.plant_params, force_vector(sc))).T
     np.testing.assert_allclose(x, np.hstack([run.q, run.qd])[1:], rtol=0, atol=1e-12)
 
 
@@ -152,7 +153,7 @@ def test_a_log_of_cable_lengths_and_tensions_refined_by_output_error(tendon_run)
     log = {"t": tendon_run.t, "cables": tendon_run.cables, "tension": tendon_run.tension,
            "pressure": tendon_run.pressure}
     result = ms.identify(log, robot=ms.RobotParams(), method="output_error",
-                         shooting_interval=0.2, actuators=tendon_run.scenario.actuators)
+                         shooting_interval=0.2, actuators=tendon_run.scenario.actuators.vector)
     np.testing.assert_allclose(result.estimate, _truth(result.names), rtol=1e-6)
     t, measured, simulated, _ = result.motion
     assert measured.shape == simulated.shape == (t.size, 4)
@@ -193,7 +194,7 @@ def test_the_command_line_takes_cables_and_tensions_and_draws_the_fit(tmp_path, 
     known = dataclasses.replace(TRUE, mass=0.25, k_psi=0.5, J_psi=4.5e-3, damping_psi=0.0,
                                 damping_phi=0.0)  # k_phi, J_phi known: not fitted
     known.save_toml(tmp_path / "robot.toml")
-    act = dict(zip(ms.vector("actuators").names, run.scenario.actuators))
+    act = dict(zip(ms.vector("actuators").names, run.scenario.actuators.vector))
     assert main(["identify", str(tmp_path / "log.csv"), "--robot", str(tmp_path / "robot.toml"),
                  "--fit", "mass,k_psi,J_psi,damping_psi,damping_phi", "--refine",
                  "--no-progress", "--chamber-arm", repr(act["chamber_arm"]), "--chamber-area",

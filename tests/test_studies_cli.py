@@ -149,7 +149,7 @@ def test_uncertainty_comes_from_the_scenario_unless_pu_is_given(tmp_path, capsys
     level = tmp_path / "level.toml"
     level.write_text("[robot]\nmass = 0.3\n[uncertainty]\nlevel = 0.04\n")
     nominal = ms.RobotParams(mass=0.3)
-    cases = [(plain, [], ms.Scenario().pu, "the scenario's"),
+    cases = [(plain, [], ms.Scenario().uncertainty.level, "the scenario's"),
              (level, [], 0.04, "the scenario's"), (level, ["--pu", "0.3"], 0.3, "from --pu")]
     spreads = []
     for k, (scenario, extra, pu, source) in enumerate(cases):
@@ -162,7 +162,8 @@ def test_uncertainty_comes_from_the_scenario_unless_pu_is_given(tmp_path, capsys
         spread = np.abs(_factors(out, nominal) - 1).max()
         assert spread <= pu
         spreads.append(spread)
-    assert spreads[0] > 0.04 and spreads[2] > ms.Scenario().pu  # the level reached the plants
+    # the level reached the plants
+    assert spreads[0] > 0.04 and spreads[2] > ms.Scenario().uncertainty.level
 
 
 def test_pu_given_twice_is_refused(tmp_path, capsys):
@@ -185,7 +186,7 @@ def test_reproduce_passes_its_levels_whatever_the_scenarios(tmp_path, monkeypatc
     levels = []
 
     def record(scenario, gains=None, **kw):
-        levels.append(load_scenario(scenario, **kw).pu)
+        levels.append(load_scenario(scenario, **kw).uncertainty.level)
         raise SimulationDiverged(0.0, np.zeros(8), "kappa_1", 0, float("nan"))  # not run
 
     monkeypatch.setattr(reproduce_module, "simulate", record)

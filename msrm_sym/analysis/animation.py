@@ -99,9 +99,9 @@ def _build(result, indices: np.ndarray, *, fps: float, dpi: int, size: float, fr
     if setpoint:
         ghost = ShapeArtist(ax, model, params, color="0.6", alpha=0.6, frames=False, tip=False,
                             label="set point", linestyle="--")
-        extent.append(ghost.update(np.asarray(result.scenario.set_point, float)))
+        extent.append(ghost.update(np.asarray(result.scenario.run.set_point, float)))
     robot = ShapeArtist(ax, model, params, color="tab:purple", frames=frames, tendons=tendons,
-                        label=f"{result.scenario.controller.upper()} run")
+                        label=f"{result.scenario.controller.name.upper()} run")
     trace = ax.plot([], [], [], color="0.3", lw=0.8, label="tip path")[0]
     ax.plot([0], [0], [0], "ks", ms=6, label="base")
     set_equal_box(ax, np.vstack(extent))

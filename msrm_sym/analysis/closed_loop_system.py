@@ -54,7 +54,7 @@ def _run_of(scenario, overrides) -> tuple:
     """The scenario, its nominal robot, compiled model, true plant and run inputs."""
     sc = load_scenario(scenario, **overrides)
     nominal = sc.robot
-    model = load(nominal, parametrisation=sc.parametrisation)
+    model = load(nominal, parametrisation=sc.model.parametrisation)
     p_true = plant_parameters(sc, nominal)
     vectors = controller_vectors(sc)
     x0, st0, inputs = run_inputs(sc, nominal, model, p_true, vectors=vectors)
@@ -139,14 +139,14 @@ def closed_loop_iosystem(scenario: str | Scenario = "paper", *,
     if "tip_force" in groups_in and PULSE_WIDTH * (slot + 1) > FORCE_VECTOR_SIZE:
         raise ValueError(f"inputs: the scenario's {slot} force pulses fill the force vector; "
                          "a tip_force input needs a free pulse")
-    lib = simulation_library(Structure.of(sc.robot, sc.parametrisation), sc.rk4_substeps,
-                             sc.impedance_form, sc.actuation)
+    lib = simulation_library(Structure.of(sc.robot, sc.model.parametrisation), sc.run.rk4_substeps,
+                             sc.impedance.form, sc.run.actuation)
     tick = lib.handle("tick")
     for port in tick.spec.inputs[1:]:
         tick.set(port.name, run[port.name])
     z, z_next, forces, q0 = tick["z"], tick["z_next"], tick["forces"], tick["q0"]
     profile_at = run.get("profile_at")
-    period = sc.period
+    period = sc.run.period
     pulse = slice(PULSE_WIDTH * slot, PULSE_WIDTH * (slot + 1))
 
     def update(t, x, u, _params):

@@ -67,7 +67,7 @@ def chart_of(runs: dict) -> str:
     str
         "kappa_phi" or "curvature_vector".
     """
-    return next(iter(runs.values())).scenario.parametrisation
+    return next(iter(runs.values())).scenario.model.parametrisation
 
 
 TAU_UNITS_TEXT = r"N m$^2$ on $\kappa$, N m on $\phi$"
@@ -107,10 +107,10 @@ def as_runs(runs: Runs) -> dict[str, SimulationResult]:
         items = [runs] if hasattr(runs, "scenario") else list(runs)
         out = {}
         for run in items:
-            label = str(run.scenario.controller).upper()
+            label = str(run.scenario.controller.name).upper()
             k = 2
             while label in out:
-                label = f"{str(run.scenario.controller).upper()} ({k})"
+                label = f"{str(run.scenario.controller.name).upper()} ({k})"
                 k += 1
             out[label] = run
     if not out:
@@ -212,11 +212,11 @@ def describe_runs(runs: dict[str, SimulationResult]) -> str:
     """
     names = []
     for label, run in runs.items():
-        controller = str(run.scenario.controller).upper()
+        controller = str(run.scenario.controller.name).upper()
         same = label == controller or label.startswith(f"{controller} (")
         names.append(label if same else f"{label} ({controller})")
-    scenes = {(run.scenario.robot.n_modules, float(run.scenario.pu), len(run.scenario.forces))
-              for run in runs.values()}
+    scenes = {(run.scenario.robot.n_modules, float(run.scenario.uncertainty.level),
+               len(run.scenario.forces)) for run in runs.values()}
     text = ", ".join(names)
     if len(scenes) == 1:
         n, pu, pulses = scenes.pop()
@@ -380,7 +380,7 @@ def draw_fig06_estimated_loads(runs: dict[str, SimulationResult], *,
         unit = tau_unit(k, chart)
         axes[0, k].set(title=_q_label(k, chart), ylabel=f"load [{unit}]")
         axes[1, k].set(xlabel="time [s]", ylabel=f"estimate - true [{unit}]")
-    moving = any(not np.allclose(run.scenario.initial_q, run.scenario.set_point)
+    moving = any(not np.allclose(run.scenario.run.initial_q, run.scenario.run.set_point)
                  for run in runs.values())
     if spike is not None and spike[0] > 0:
         _, k, t_peak, value, label = spike
@@ -404,8 +404,9 @@ def _fig06_caption(runs: dict, moving: bool) -> str:
     """Fig. 6's caption: what the estimates show before any load, in the runs' own terms."""
     first = next(iter(runs.values()))
     loaded = any(run.scenario.forces for run in runs.values())
-    mismatch = (f"the model mismatch D (plant {first.scenario.pu:.0%} off the nominal model, "
-                f"{first.scenario.uncertainty_mode})")
+    plant = first.scenario.uncertainty
+    mismatch = (f"the model mismatch D (plant {plant.level:.0%} off the nominal model, "
+                f"{plant.mode})")
     where = (" while the robot moves from its initial configuration to the set point"
              if moving else "")
     if loaded:
@@ -417,7 +418,7 @@ def _fig06_caption(runs: dict, moving: bool) -> str:
         text = (f"No external force acts in this scenario: the true load is 0 throughout, and "
                 f"the estimate is {mismatch}{where}: the observer estimates tau_e - D = -D. It "
                 "scales with the parametric uncertainty and is absent with pu = 0.")
-    if len({float(run.scenario.K_I) for run in runs.values()}) > 1:
+    if len({float(run.scenario.controller.K_I) for run in runs.values()}) > 1:
         text += " A larger K_I follows it faster."
     return text
 
@@ -874,7 +875,7 @@ def plot_result(run: SimulationResult, kind: str = "q") -> Figure:
         values = getattr(run, series)
         for k in range(2 * n):
             axes[k // 2, k % 2].plot(run.t, values[:, k], style, label=name)
-    chart = run.scenario.parametrisation
+    chart = run.scenario.model.parametrisation
     for k in range(2 * n):
         unit = q_unit(k, chart) if kind == "q" else tau_unit(k, chart)
         axes[k // 2, k % 2].set(ylabel=f"{q_label(k, chart)} [{unit}]")

@@ -7,8 +7,6 @@ only writes text (and documents the keys of tables.json, which the report prints
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from ..control.gains import Gains
@@ -45,7 +43,7 @@ def is_paper_scenario(scenario) -> bool:
         True if it equals the paper's scenario up to its duration.
     """
     paper = load_scenario("paper")
-    return dataclasses.replace(scenario, duration=paper.duration) == paper
+    return scenario.replace(duration=paper.run.duration) == paper
 
 
 def coordinate_names(n: int, chart: str = "kappa_phi") -> list[str]:
@@ -167,7 +165,7 @@ def _fig06_section(errors: dict, chart: str = "kappa_phi", scenario=None) -> lis
                 "while the controller drives the robot from its bent initial configuration to "
                 "the set point, and vanishes with pu = 0 or a start at the set point "
                 "(tests/test_figures.py). A larger K_I follows load steps faster.", ""]
-    moving = not np.allclose(scenario.initial_q, scenario.set_point)
+    moving = not np.allclose(scenario.run.initial_q, scenario.run.set_point)
     zero = ("before the first pulse the true load is zero" if loaded else
             "the scenario applies no external force, so the true load is zero throughout")
     start = (" while the controller drives the robot from its initial configuration to the "
@@ -182,9 +180,9 @@ def _fig06_section(errors: dict, chart: str = "kappa_phi", scenario=None) -> lis
 def _task_space_lines(scenario, rows: dict) -> list[str]:
     """What the task-space study of a user scenario shows, in the scenario's own terms: its
     profile's stiffness, its largest force, the largest kappa_r of the runs."""
-    prof = scenario.impedance_profile
+    prof = scenario.impedance.resolved_profile
     try:
-        k = compliance.stiffness_of(prof, np.linspace(0.0, scenario.duration, 201))
+        k = compliance.stiffness_of(prof, np.linspace(0.0, scenario.run.duration, 201))
     except (AttributeError, TypeError, ValueError):  # a profile outside the parametric family
         k = None
     if k is None:
@@ -206,11 +204,11 @@ def _task_space_lines(scenario, rows: dict) -> list[str]:
                 f"by ~{max(forces) / float(k.mean()):.2g} m.")
     peaks = [r["max_abs_kappa_r"] for r in rows.values() if r["max_abs_kappa_r"] is not None]
     bend = (f" The largest |kappa_r| of these runs is {max(peaks):.3g} 1/m." if peaks else "")
-    if scenario.parametrisation == "curvature_vector":
+    if scenario.model.parametrisation == "curvature_vector":
         chart = ("In the curvature vector J has full column rank at the straight pose, so "
                  "rho = 0 is regular and the first row has no regularisation at all.")
     else:
-        straight = np.allclose(np.asarray(scenario.set_point, float)[0::2], 0.0)
+        straight = np.allclose(np.asarray(scenario.run.set_point, float)[0::2], 0.0)
         chart = ("The phi columns of J vanish at kappa = 0, so without rho M_c is singular at "
                  "a straight pose" + (", such as this scenario's set point." if straight
                                       else "."))
@@ -238,7 +236,7 @@ def _user_tables(tables) -> list[str]:
 
 
 def _describe_profile(scenario) -> str:
-    prof = scenario.impedance_profile
+    prof = scenario.impedance.resolved_profile
     return getattr(prof, "describe", lambda: str(prof))()
 
 
@@ -250,10 +248,10 @@ def _user_scenario_section(scenario, ranking: dict, holds: bool) -> list[str]:
         f"* Robot: {robot.n_modules} module(s), mass at the {robot.mass_location}, l = "
         f"{robot.length:g} m, m = {robot.mass:g} kg, k_psi = {robot.k_psi:g} N m/rad, "
         f"k_phi = {robot.k_phi:g} N m/rad; coordinates "
-        f"{', '.join(coordinate_names(robot.n_modules, scenario.parametrisation))}.",
-        f"* Impedance: {scenario.impedance_form} space, profile {_describe_profile(scenario)}.",
+        f"{', '.join(coordinate_names(robot.n_modules, scenario.model.parametrisation))}.",
+        f"* Impedance: {scenario.impedance.form} space, profile {_describe_profile(scenario)}.",
         f"* Loads: {describe_forces(scenario)}.",
-        f"* {scenario.duration:g} s at a {scenario.period:g} s controller period; the "
+        f"* {scenario.run.duration:g} s at a {scenario.run.period:g} s controller period; the "
         "uncertainty level is set by each study (10 % and 25 %).",
         f"* Ranking of the controllers by IAE: {order}"
         f" ({'ABSM < SM < PD' if holds else 'not ABSM < SM < PD'}).",
@@ -367,7 +365,7 @@ def report_text(tables, runs, invariable, elapsed, written, scenario=None,
             rel = "-" if a is None or b is None else f"{(a - b) / b:+.2%}"
             lines.append(f"| {name} | {_fmt(a)} | {_fmt(b)} | {rel} |")
         lines.append("")
-    profiles = ("Table 2 profiles" if paper or str(scenario.profile).startswith("table2")
+    profiles = ("Table 2 profiles" if paper or str(scenario.impedance.profile).startswith("table2")
                 else f"the scenario's profile ({_describe_profile(scenario)})")
     lines += ["## Task-space impedance (Eq. 45-47) depends on rho", "",
               f"ABSM, 10 % PU, {profiles} read as task-space matrices (N/m and N m/rad "
@@ -383,7 +381,7 @@ def report_text(tables, runs, invariable, elapsed, written, scenario=None,
                   "reference bends far (kappa_r of several 1/m); "
                   + ("in the curvature vector J has full column rank at the straight pose, so "
                      "rho = 0 is regular and the first row has no regularisation at all."
-                     if scenario.parametrisation == "curvature_vector" else
+                     if scenario.model.parametrisation == "curvature_vector" else
                      "the phi columns of J vanish at kappa = 0, so without rho M_c is singular "
                      "at the set point."), ""]
     else:
@@ -392,7 +390,7 @@ def report_text(tables, runs, invariable, elapsed, written, scenario=None,
         lines += charts_report.report_lines(tables["charts"])
     if "tracking" in tables:
         lines += tracking.report_lines(tables["tracking"])
-    lines += _fig06_section(tables["observer_K_I_pu=0.10"], scenario.parametrisation,
+    lines += _fig06_section(tables["observer_K_I_pu=0.10"], scenario.model.parametrisation,
                             None if paper or charts_report.is_paper_in_other_chart(scenario)
                             else scenario)
     if not paper:

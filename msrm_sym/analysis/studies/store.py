@@ -68,7 +68,7 @@ def describe(kind: str, spec: StudySpec, definition: dict) -> dict:
         SHA-256 hex digest of all of them and the scenario's ``repr``, what a progress file
         must match.
     """
-    structure = Structure.of(spec.scenario.robot, spec.scenario.parametrisation)
+    structure = Structure.of(spec.scenario.robot, spec.scenario.model.parametrisation)
     code = hashlib.sha256(source_hash(structure).encode())
     package = Path(__file__).resolve().parents[2]  # the msrm_sym package
     for path in sorted(package.rglob("*.py")):

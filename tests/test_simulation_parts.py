@@ -25,6 +25,7 @@ from msrm_sym.artifacts.simulation import (
     simulation_specs,
 )
 from msrm_sym.codegen.backends import casadi_c, split
+from msrm_sym.codegen.backends.sincos import with_polynomial_sin_cos
 from msrm_sym.symbolic.model_functions import Structure
 
 #: A structure whose simulation C renders in about a second and still splits in two parts.
@@ -51,6 +52,10 @@ def test_both_impedance_forms_hold_the_plant_part_once():
     assert part.parents[1].name == part_entry_name(part.name, part.read_bytes())
 
 
+def _digest(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
 def test_entry_and_parts_are_the_c_the_split_writes(tmp_path):
     """The main file and the parts are, byte for byte, what rendering and splitting the
     simulation functions writes into one folder (the former entry's files), and the library
@@ -60,12 +65,15 @@ def test_entry_and_parts_are_the_c_the_split_writes(tmp_path):
                                 {"with_header": False, "prefix": "msrm_sim_"},
                                 text_passes=False)
     (tmp_path / "host").mkdir()
-    (tmp_path / "host" / "msrm_simulation.c").write_text(source)
+    # the one sin/cos (docs/design.md §8) is applied before the split, as the entry does
+    (tmp_path / "host" / "msrm_simulation.c").write_text(with_polynomial_sin_cos(source))
     assert split.split_large_functions(tmp_path / "host" / "msrm_simulation.c")
-    expected = {p.name: p.read_bytes() for p in (tmp_path / "host").iterdir()}
+    expected = {p.name: _digest(p.read_bytes()) for p in (tmp_path / "host").iterdir()}
     entry = simulation_entry(Structure(), 1, "task")
     parts = simulation_parts(entry)
-    assert {p.name: p.read_bytes() for p in _entry_files(Structure(), "task")} == expected
+    # digests, not texts: a difference between two megabytes of C is not worth a diff
+    assert {p.name: _digest(p.read_bytes()) for p in _entry_files(Structure(), "task")} == (
+        expected)
     for cflags in (build.HOST_CFLAGS, build.host_cflags()):
         assert build.library_key(entry, cflags, parts) == build.library_key(tmp_path, cflags)
     built = build.build_library(entry, parts=parts)

@@ -7,6 +7,7 @@ compiled runtime -> simulation -> analysis.
 from ._version import __version__ as __version__
 from .control.gains import ControlOptions, Gains  # noqa: E402
 from .control.profiles import ParametricProfile, get_profile  # noqa: E402
+from .control.step import log_size  # noqa: E402
 from .control.trajectory import Trajectory  # noqa: E402
 from .layout import defaults, vector  # noqa: E402
 from .model import SymbolicModel  # noqa: E402
@@ -71,6 +72,6 @@ __all__ = [
     "get_profile", "load",
     "load_result", "load_scenario", "preset", "repair_profile", "simulate",
     "animate", "equilibrium", "plot_result", "plot_shape", "to_iosystem", "to_statespace",
-    "identify", "montecarlo", "sweep", "vector", "closed_loop_initial_state",
+    "identify", "log_size", "montecarlo", "sweep", "vector", "closed_loop_initial_state",
     "closed_loop_iosystem",
 ]

@@ -46,8 +46,9 @@ def _is_function(obj) -> bool:
 
 def own_constructor(cls) -> bool:
     """Whether the class's ``__init__`` or ``__new__`` is defined in this package (an Enum's
-    is the standard library's, though Python stores it in the class itself)."""
-    if issubclass(cls, enum.Enum):
+    or a typing.Protocol's is the standard library's, though Python stores it in the class
+    itself)."""
+    if issubclass(cls, enum.Enum) or getattr(cls, "_is_protocol", False):
         return False
     for klass in cls.__mro__:
         if klass is object:

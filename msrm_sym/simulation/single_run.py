@@ -8,7 +8,7 @@ records as a :class:`~msrm_sym.simulation.result.SimulationResult`.
 from __future__ import annotations
 
 import inspect
-from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 
@@ -30,13 +30,41 @@ from .run_inputs import (
 )
 from .scenario import Scenario, load_scenario
 
-__all__ = ["SimulationDiverged", "StepFunction", "check_takes_trajectory", "simulate"]
+__all__ = ["ControllerStep", "SimulationDiverged", "check_takes_trajectory", "simulate"]
 
 
-StepFunction = Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]]
+class ControllerStep(Protocol):
+    """A user's controller step: ``simulate(engine="python", controller_step=step)``.
+
+    The python engine calls it once per controller period in place of the compiled step,
+    with the compiled step's inputs in its order, positionally, and ``trajectory=`` (the
+    step's run-time trajectory vector, msrm_sym.layout.trajectory) where the scenario has a
+    trajectory. Its arguments, n the number of modules:
+
+    * ``t`` (float): time [s];
+    * ``q``, ``qd`` (2n,): the plant's configuration [1/m, rad] and velocity;
+    * ``state`` (``control.step.state_size(n)``,): the controller state it returned last
+      (``state_layout``: observer, adaptation, impedance reference);
+    * ``q0`` (2n,): the set point; ``params`` (``RobotParams.vector_size(n)``,): the nominal
+      model; ``gains`` (13,), ``options``, ``profile`` (11,): the run-time vectors of
+      ``msrm_sym.layout`` of those names;
+    * ``tau_e`` (2n,): the external load's generalized force [N m^2 | N m] (what
+      ``load_compensation = "ideal"`` subtracts).
+
+    It returns ``(tau, state_next, log, ...)``: the generalized force (2n,), the next state
+    and the log (``msrm_sym.log_size(n)``,; ``control.step.log_layout`` names its entries);
+    outputs past the third are ignored. With ``actuation = "tendons"`` the log's ``tension``
+    and ``pressure`` entries drive the plant.
+    """
+
+    def __call__(self, t: float, q: np.ndarray, qd: np.ndarray, state: np.ndarray,
+                 q0: np.ndarray, params: np.ndarray, gains: np.ndarray, options: np.ndarray,
+                 profile: np.ndarray, tau_e: np.ndarray, /, **trajectory: np.ndarray,
+                 ) -> tuple[np.ndarray, ...]:
+        ...
 
 
-def check_takes_trajectory(step: StepFunction) -> None:
+def check_takes_trajectory(step: ControllerStep) -> None:
     """Refuse a controller step that does not take the keyword ``trajectory``.
 
     ``trajectory=`` (or ``**kwargs``) is the only way a controller step of the python engine
@@ -74,7 +102,7 @@ def simulate(
     params: RobotParams | None = None,
     plant_params: np.ndarray | None = None,
     gains: Gains | None = None,
-    controller_step: StepFunction | None = None,
+    controller_step: ControllerStep | None = None,
     flavour: str | None = None,
     **overrides,
 ) -> SimulationResult:
@@ -107,13 +135,12 @@ def simulate(
     gains : Gains, optional
         Every gain but K_I, which the scenario holds (resolve_gains); becomes the result's
         ``scenario.gains``.
-    controller_step : callable, optional
-        Python engine only: (t, q, qd, state, q0, params, gains, options, profile,
-        tau_meas) -> (tau, state_next, log, ...) (outputs past the third ignored),
-        replacing the compiled step (whose actuator limits are the scenario's); with
-        ``actuation = "tendons"`` the plant takes the log's ``tension`` and ``pressure``
-        entries. With a scenario trajectory it is also given ``trajectory=`` (the
-        step's run-time vector) and must take that keyword.
+    controller_step : ControllerStep, optional
+        Python engine only: ``step(t, q, qd, state, q0, params, gains, options, profile,
+        tau_e) -> (tau, state_next, log, ...)`` (:class:`ControllerStep` documents each
+        argument), replacing the compiled step (whose actuator limits are the scenario's).
+        With a scenario trajectory it is also given ``trajectory=`` and must take that
+        keyword.
     flavour : {"default", "fma"}, optional
         How the simulation libraries are compiled (``msrm_sym.artifacts.build.FLAVOURS``):
         ``"default"`` (bit-identical to CasADi's interpreter) or ``"fma"`` (fused

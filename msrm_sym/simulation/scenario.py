@@ -60,13 +60,7 @@ documented flat names (``duration``, ``pu``, ``controller``, ``K_I``: :data:`ALI
 Sizes are bounded before any work starts: ``rk4_substeps <= MAX_RK4_SUBSTEPS`` and the records
 of one run (``n_ticks`` x record size x 8 bytes) at most ``MAX_RECORD_BYTES``.
 
-Why the divergence defaults: over the paper's runs (PD, SM and ABSM at 10 % and 25 %, both
-impedance profiles, K_I 50 - 1000, a 10 kHz controller, task-space rho 1e-5 - 1e-2) and 200
-random 25 % plants per controller, every run that regulates stays below |kappa| 4.3 1/m,
-|phi| 1.1 rad, |kappa_dot| 19 1/(m s) and |phi_dot| 32 rad/s, while the PD runs whose
-bending plane winds reach |phi| 7 - 82 rad and 150 - 850 rad/s. A full turn of phi (2 pi) is
-not something a regulated tendon-driven module does; the rate bounds leave a factor of
-about 6 - 10 over the fastest valid run.
+The divergence defaults and why they are these: docs/design.md §5, "Divergence".
 """
 
 from __future__ import annotations

@@ -64,6 +64,21 @@ def test_saved_file_holds_the_provenance(run, tmp_path):
     manifest = json.loads((Path(ms.__file__).parents[1] / "generated" / "manifest.json")
                           .read_text())
     assert provenance["generated_hash"] == manifest["source_hash"]
+    assert provenance["flavour"] == "default"
+
+
+def test_a_result_names_the_flavour_that_computed_it():
+    """A run of the FMA flavour was saved without saying so: its provenance named the same
+    versions and hash as a default run's, though its last bits differ."""
+    from msrm_sym.artifacts.build import FlavourUnavailableError, check_flavour
+
+    try:
+        check_flavour("fma")
+    except FlavourUnavailableError as exc:
+        pytest.skip(str(exc))
+    fused = ms.simulate("paper", duration=0.05, flavour="fma")
+    assert fused.provenance["flavour"] == "fma"
+    assert ms.simulate("paper", duration=0.05).provenance["flavour"] == "default"
 
 
 def test_saved_scenario_reruns_to_the_same_result(run, tmp_path):

@@ -463,6 +463,7 @@ def clear_cache(kinds: set[str] | None = None, root: Path | None = None) -> tupl
     """Remove the cache's entries, keeping this user's key.
 
     Of ``kinds`` only, name prefixes of :data:`ENTRY_KINDS` or ``"partial"``; None: all.
+    Clearing ``"sim"`` also clears ``"simpart"``, the parts only simulation entries use.
     Everything removed is rebuilt on its next use.
 
     Parameters
@@ -477,6 +478,8 @@ def clear_cache(kinds: set[str] | None = None, root: Path | None = None) -> tupl
     tuple of int
         (entries removed, bytes freed).
     """
+    if kinds is not None and "sim" in kinds:
+        kinds = {*kinds, "simpart"}  # a sim- entry's parts, which nothing else names
     removed = freed = 0
     for entry in cache_entries(root):
         if kinds is not None and entry["kind"] not in kinds:

@@ -198,7 +198,8 @@ class SimulationResult:
 
     @classmethod
     def from_records(cls, sc, engine, records, final, p_true, *, gains_vector=None,
-                     options_vector=None, profile_vector=None) -> SimulationResult:
+                     options_vector=None, profile_vector=None,
+                     flavour: str = "default") -> SimulationResult:
         """Assemble the result from the per-tick records of a run.
 
         The result keeps ``records`` (its signals are views of it), so the caller hands over
@@ -223,6 +224,8 @@ class SimulationResult:
         profile_vector : array_like, optional
             The impedance profile vector that ran (msrm_sym.layout.profile); None for a
             profile outside the parametric family.
+        flavour : {"default", "fma"}, optional
+            How the simulation libraries that ran it were compiled (artifacts/build.py).
 
         Returns
         -------
@@ -244,7 +247,7 @@ class SimulationResult:
                                                                           float),
             profile_vector=None if profile_vector is None else np.asarray(profile_vector,
                                                                           float),
-            provenance=provenance(sc),
+            provenance=provenance(sc, flavour),
         )
 
     # ------------------------------------------------------------------ metrics
@@ -450,24 +453,26 @@ def _generated_hash(structure) -> str:
     return source_hash(structure)
 
 
-def provenance(sc: Scenario) -> dict:
-    """Package and CasADi versions and the generated code's hash for ``sc``'s robot.
+def provenance(sc: Scenario, flavour: str = "default") -> dict:
+    """Package and CasADi versions, the generated code's hash and the build flavour.
 
     Parameters
     ----------
     sc : Scenario
         The scenario (its robot and chart give the generated code's structure).
+    flavour : {"default", "fma"}, optional
+        How the simulation libraries that ran it were compiled (artifacts/build.py).
 
     Returns
     -------
     dict
-        ``{"package": str, "casadi": str, "generated_hash": str}``.
+        ``{"package": str, "casadi": str, "generated_hash": str, "flavour": str}``.
     """
     import casadi as ca
 
     structure = Structure.of(sc.robot, sc.model.parametrisation)
     return {"package": __version__, "casadi": ca.__version__,
-            "generated_hash": _generated_hash(structure)}
+            "generated_hash": _generated_hash(structure), "flavour": flavour}
 
 
 #: A saved run's scenario text is a few kilobytes; its provenance and engine fields less.

@@ -202,4 +202,5 @@ def simulate(
     return SimulationResult.from_records(sc, engine, records, final, p_true,
                                          gains_vector=inputs["gains"],
                                          options_vector=inputs["options"],
-                                         profile_vector=sc.impedance.profile_vector)
+                                         profile_vector=sc.impedance.profile_vector,
+                                         flavour=lib.flavour)

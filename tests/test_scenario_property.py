@@ -31,7 +31,8 @@ FAULTS = [
     for value in (True, "1.0", -1.0, float("nan"), [1.0])
 ] + [("run", "duration", 1e308), ("run", "period", 1e-300), ("run", "period", 0.0),
      ("run", "actuation", "pneumatic"), ("controller", "name", "lqr"),
-     ("controller", "K_I", 2500.0), ("robot", "n_modules", 0), ("robot", "n_modules", 9),
+     # K_I * period >= 2 at every drawn period (2500 was no fault at 5e-4: 1.25)
+     ("controller", "K_I", 5000.0), ("robot", "n_modules", 0), ("robot", "n_modules", 9),
      ("robot", "n_modules", 10**11), ("robot", "n_modules", 1e30),
      ("uncertainty", "level", 1.5), ("uncertainty", "seed", -3), ("run", "initial_q", [0.1]),
      ("forces", "end", -1.0), ("forces", "force", [1.0, 2.0]), ("run", "bogus", 1.0)]

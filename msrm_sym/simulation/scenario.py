@@ -540,16 +540,9 @@ def _apply_changes(sc: Scenario, changes: dict) -> Scenario:
         new["controller"] = _changed_controller(sc, paths)
     if "impedance" in touched:
         new["impedance"] = _changed_impedance(sc, paths)
-    for name in ("model", "run", "uncertainty"):
+    for name in ("model", "run", "uncertainty", "actuators"):
         if name in touched:
             new[name] = _changed_part(sc, name, paths)
-    if "actuators" in touched:
-        base = paths.get("actuators", sc.actuators)
-        inside = _inside(paths, "actuators")
-        if inside:
-            table = base if isinstance(base, dict) else part_from_table("actuators", base).table
-            base = {**ActuatorLimits().table, **table, **inside}
-        new["actuators"] = part_from_table("actuators", base)
     if "forces" in paths:
         new["forces"] = pulses(paths["forces"])
     if "trajectory" in paths:

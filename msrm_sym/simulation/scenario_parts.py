@@ -373,12 +373,9 @@ class UncertaintySetup:
         _choice("uncertainty_mode", self.mode, UNCERTAINTY_MODES)
         if not is_number(self.level) or not 0 <= self.level < 1:
             raise ValueError(f"pu (uncertainty level) must be in [0, 1), got {self.level!r}")
-        if (isinstance(self.seed, (bool, np.bool_)) or not isinstance(self.seed, (int, np.integer))
-                or not 0 <= self.seed < 2**63):
+        if not _is_seed(self.seed):
             raise ValueError(f"seed must be an integer in [0, 2^63), got {self.seed!r}")
-        if self.stream is not None and (
-                isinstance(self.stream, (bool, np.bool_))
-                or not isinstance(self.stream, (int, np.integer)) or not 0 <= self.stream < 2**63):
+        if self.stream is not None and not _is_seed(self.stream):
             raise ValueError(f"uncertainty.stream must be an integer in [0, 2^63) or left out, "
                              f"got {self.stream!r}")
 
@@ -388,6 +385,12 @@ class UncertaintySetup:
         if self.stream is None:
             return np.random.SeedSequence(self.seed)
         return np.random.SeedSequence(self.seed, spawn_key=(self.stream,))
+
+
+def _is_seed(value: Any) -> bool:
+    """An integer in [0, 2^63) (numpy integers included, bools not): a seed or a stream."""
+    return (isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+            and 0 <= value < 2**63)
 
 
 _ACTUATOR_ENTRIES = {e.name: e for e in layout.actuators().entries}

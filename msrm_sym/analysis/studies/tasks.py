@@ -41,6 +41,7 @@ from ...simulation.engines.plan import (
 from ...simulation.library import BATCH_LANES, check_flavour, simulation_library
 from ...simulation.run_inputs import UNCERTAIN_PARAMETERS, plant_parameters, run_inputs
 from ...simulation.scenario import canonical_key
+from ...simulation.scenario_parts import UncertaintySetup
 from ...symbolic.model_functions import Structure
 from .series import series_columns, series_metrics
 
@@ -157,7 +158,7 @@ def run_seed(base_seed: int, run: int) -> np.random.SeedSequence:
     -------
     numpy.random.SeedSequence
     """
-    return np.random.SeedSequence(base_seed, spawn_key=(run,))
+    return UncertaintySetup(mode="random", seed=base_seed, stream=run).seed_sequence
 
 
 def run_plant(base_seed: int, run: int) -> dict[str, Any]:

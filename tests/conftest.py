@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import shutil
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import msrm_sym as ms
+from msrm_sym.artifacts.cache import cache_key, record_entry, recording_entries
 
 
 @pytest.fixture(scope="session")
@@ -30,6 +34,26 @@ def symbolic_model():
         return cache[(n, location)]
 
     return get
+
+
+def seed_cache(root: Path, build) -> Path:
+    """A cache at ``root`` holding the entries ``build()`` uses, good and signed for it.
+
+    ``build()`` runs against this process's own cache (entries the suite has built already
+    are found, the others are built there once); each entry it used is copied to ``root``
+    and its record signed with ``root``'s key, as cached_entry would have left it. A test
+    template made so holds the same files as one built in ``root`` from scratch, without
+    compiling them a second time.
+    """
+    with recording_entries() as used:
+        build()
+    key = cache_key(root)
+    for entry in dict.fromkeys(used):
+        copy = root / entry.name
+        if not copy.exists():
+            shutil.copytree(entry, copy)
+            record_entry(copy, key)
+    return root
 
 
 def random_states(n_dof: int, count: int, seed: int, kappa_max: float = 10.0):

@@ -15,7 +15,7 @@ import stat
 
 import numpy as np
 import pytest
-from conftest import random_states
+from conftest import random_states, seed_cache
 
 import msrm_sym as ms
 from msrm_sym.artifacts import cache as cache_mod
@@ -27,20 +27,20 @@ from msrm_sym.simulation.library import simulation_library
 
 @pytest.fixture(scope="module")
 def template_cache(tmp_path_factory):
-    """Good entries built once, copied into each test's own cache: the model library of the
-    committed structure and the paper run's simulation libraries (so a test that removes a
-    simulation entry regenerates its C and finds its compiled library by key, instead of
-    compiling it again). Each test loads from its own copy, never from here."""
-    root = tmp_path_factory.mktemp("template")
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("MSRM_SYM_CACHE", str(root))
+    """Good entries, copied into each test's own cache: the model library of the committed
+    structure and the paper run's simulation libraries (so a test that removes a simulation
+    entry regenerates its C and finds its compiled library by key, instead of compiling it
+    again). conftest.seed_cache copies them from this process's cache and signs them for
+    the template. Each test loads from its own copy, never from here."""
+    def build():
         build_library()
         ms.load.cache_clear()
         simulation_library.cache_clear()
         ms.simulate("paper", duration=0.01)
         ms.load.cache_clear()
         simulation_library.cache_clear()
-    return root
+
+    return seed_cache(tmp_path_factory.mktemp("template"), build)
 
 
 @pytest.fixture

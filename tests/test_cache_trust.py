@@ -19,6 +19,7 @@ import sysconfig
 import time
 
 import pytest
+from conftest import seed_cache
 
 import msrm_sym as ms
 from msrm_sym.artifacts import cache as cache_mod
@@ -55,17 +56,16 @@ def _planted_library(tmp_path) -> bytes:
 
 @pytest.fixture(scope="module")
 def template(tmp_path_factory):
-    """A cache with a good model library and fast-call extension, built once (nothing is
-    loaded from it)."""
-    root = tmp_path_factory.mktemp("trust-template")
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("MSRM_SYM_CACHE", str(root))
+    """A cache with a good model library and fast-call extension (conftest.seed_cache:
+    copies of this process's entries, signed for the template; nothing is loaded from it)."""
+    def build():
         build_library()
         compiler = _compiler()
         include = sysconfig.get_paths()["include"]
         cached_entry(f"fastcall-{fastext._key(compiler)}",
                      lambda out: fastext._compile(out, compiler, include), "fast-call")
-    return root
+
+    return seed_cache(tmp_path_factory.mktemp("trust-template"), build)
 
 
 @pytest.fixture

@@ -24,6 +24,10 @@ from msrm_sym.analysis.validation.report import FIGURES, MARKDOWN_FILE, TABLES_F
 from msrm_sym.analysis.validation.statics import CHARTS, pure_moment
 from msrm_sym.cli import main
 
+# One worker runs the file: PyElastica's numba kernels compile on first use in a fresh
+# environment (about 30 s of CPU), which two workers would each pay.
+pytestmark = pytest.mark.xdist_group("validation")
+
 needs_elastica = pytest.mark.skipif(importlib.util.find_spec("elastica") is None,
                                     reason="PyElastica is the extra msrm_sym[validation]")
 

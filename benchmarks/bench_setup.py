@@ -118,6 +118,10 @@ def section_setup(cfg: Config, peer_res: dict, work: Path) -> dict:
 
 #: Issue 13 item 6: seconds for the whole first-use set-up of an n-module simulate().
 FIRST_USE_TARGETS = {4: 15.0, 6: 60.0}
+#: Wall seconds for the first ``coriolis_matrix`` call after that (its one function compiled).
+FIRST_CORIOLIS_TARGETS = {6: 10.0}
+#: Simulated seconds of the first run (the issue's "usable for a 10 s simulation").
+FIRST_USE_DURATION = 10.0
 #: The same set-up before the on-demand model (issue 13's text: ms.load() + simulation
 #: library, this 2-core machine); n = 6 was not measured then.
 FIRST_USE_BEFORE = {3: 14.0, 4: 66.0, 5: 127.0}
@@ -154,17 +158,20 @@ def child_first_use(n: int) -> None:
     library.SimulationLibrary.__init__ = timed(library.SimulationLibrary.__init__,
                                                "simulation_library_s")
     t1 = time.perf_counter()
-    ms.load(n_modules=n)
+    model = ms.load(n_modules=n)
     t2 = time.perf_counter()
     q0 = tuple(([0.02, -0.01, 0.01, -0.03] * n)[: 2 * n])
-    ms.simulate("paper", params=ms.RobotParams(n_modules=n), controller="absm",
-                initial_q=q0, initial_qd=(0.0,) * (2 * n), set_point=(0.0,) * (2 * n),
-                duration=0.05, forces=[])
+    result = ms.simulate("paper", params=ms.RobotParams(n_modules=n), controller="absm",
+                         initial_q=q0, initial_qd=(0.0,) * (2 * n),
+                         set_point=(0.0,) * (2 * n), duration=FIRST_USE_DURATION, forces=[])
     t3 = time.perf_counter()
     cpu1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     spent["compiler_cpu_s"] = (cpu1.ru_utime - cpu0.ru_utime) + (cpu1.ru_stime - cpu0.ru_stime)
+    model.coriolis_matrix(np.array(q0), np.full(2 * n, 0.1))
+    t4 = time.perf_counter()
     print(json.dumps({"n": n, "import_s": t1 - t0, "load_s": t2 - t1,
-                      "first_simulate_s": t3 - t2, "total_s": t3 - t1, **spent}))
+                      "first_simulate_s": t3 - t2, "total_s": t3 - t1,
+                      "simulated_s": float(result.t[-1]), "first_coriolis_s": t4 - t3, **spent}))
 
 
 def run_first_use(n: int) -> dict:
@@ -185,27 +192,36 @@ def section_first_use(ns: list[int]) -> dict:
         p = run_first_use(n)
         target = FIRST_USE_TARGETS.get(n)
         p["target_s"], p["met"] = target, None if target is None else p["total_s"] < target
+        coriolis = FIRST_CORIOLIS_TARGETS.get(n)
+        p["coriolis_target_s"] = coriolis
+        p["coriolis_met"] = None if coriolis is None else p["first_coriolis_s"] < coriolis
         points.append(p)
         rows.append([n, p["load_s"], p["first_simulate_s"], p["simulation_library_s"],
                      p["total_s"], p["generate_s"], p["compile_s"], p["compiler_cpu_s"],
                      p["libraries"],
                      FIRST_USE_BEFORE.get(n), target,
-                     "" if target is None else ("met" if p["met"] else "MISSED")])
+                     "" if target is None else ("met" if p["met"] else "MISSED"),
+                     p["first_coriolis_s"], coriolis,
+                     "" if coriolis is None else ("met" if p["coriolis_met"] else "MISSED")])
     say(table(rows, ["n", "load s", "1st simulate s", "of which sim library s", "total s",
                      "of which generate s", "compile s", "compiler CPU s", "libraries",
                      "before s",
-                     "target s", ""],
+                     "target s", "", "then 1st coriolis_matrix s", "target s", ""],
               f"First-use set-up of simulate() per number of modules (cold cache, fresh "
               f"process each; {os.cpu_count()} cores, shared)"))
-    say("   load: ms.load (the function list); 1st simulate: the first simulate() call, with "
+    say(f"   load: ms.load (the function list); 1st simulate: the first simulate() call "
+        f"({FIRST_USE_DURATION:g} s simulated; a shared tick that is not built compiles in the "
+        "background meanwhile, simulation/shared_builds.py), with "
         "the simulation library (derive, generate and compile the fused tick) and the model "
         "function the run calls (initial_state, compiled beside the library); generate and "
         "compile: summed over the builds (they overlap). before: issue 13's "
         "measurement of ms.load() + simulation library when every model function was "
         "generated and compiled up front. compiler CPU: user + system seconds of every "
         "compiler process (the compile wall time is lower when files compile side by side, "
-        "higher when other jobs share the cores).")
-    return {"points": points, "targets": FIRST_USE_TARGETS, "before": FIRST_USE_BEFORE}
+        "higher when other jobs share the cores). 1st coriolis_matrix: the model's first "
+        "call of a function the run did not need (generated and compiled on that call).")
+    return {"points": points, "targets": FIRST_USE_TARGETS, "before": FIRST_USE_BEFORE,
+            "coriolis_targets": FIRST_CORIOLIS_TARGETS, "duration_s": FIRST_USE_DURATION}
 
 
 if __name__ == "__main__":

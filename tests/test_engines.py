@@ -23,7 +23,7 @@ from msrm_sym.simulation.engines.plan import (
     chunk_for,
     plan_run,
 )
-from msrm_sym.simulation.library import simulation_library
+from msrm_sym.simulation.library import shared_library, simulation_library
 from msrm_sym.simulation.scenario import load_scenario
 from msrm_sym.symbolic.model_functions import Structure
 
@@ -55,6 +55,7 @@ def test_the_plan_picks_the_chunk_and_every_engine_gives_the_same_records(pu, ch
     libm's)."""
     sc, model, x0, st0, inputs = _paper_inputs(pu)
     lib = simulation_library(Structure(), 1, "configuration")
+    shared_library(Structure(), 1, "configuration", chunk.share)  # built, so the plan takes it
     fused = plan_run("fused", lib, sc, inputs)
     assert (fused.engine, fused.chunk) == (Engine.FUSED, chunk) == (Engine.FUSED,
                                                                     chunk_for(lib, inputs))

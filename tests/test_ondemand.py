@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import msrm_sym as ms
-from msrm_sym.artifacts import build
+from msrm_sym.artifacts import build, functions
 from msrm_sym.codegen.backends import split as csplit
 from msrm_sym.runtime import compiled, loader
 from msrm_sym.runtime.ondemand import OnDemandModel
@@ -174,3 +174,30 @@ def test_prefetch_after_fork_compiles_in_the_child(private_cache):
     sym = ms.SymbolicModel(ms.RobotParams(n_modules=1, mass=0.3))
     np.testing.assert_allclose(momentum, sym.mass_matrix([0.1, -0.2]) @ [0.3, 0.1],
                                rtol=1e-14)
+
+
+def test_a_large_function_compiles_at_o0_with_the_same_bits(private_cache, monkeypatch):
+    """A function above LARGE_FUNCTION_INSTRUCTIONS (here: any, the limit set to 0)
+    compiles at -O0 (the compiler's time on one large block; docs/design.md §8) and gives
+    the bits of its -O2 build (-ffp-contract=off: no level changes an operation)."""
+    structure = Structure(n_modules=1)
+    directory = functions.function_entry(structure, "forward_dynamics")
+    optimised = functions.build_function(directory)
+    monkeypatch.setattr(functions, "LARGE_FUNCTION_INSTRUCTIONS", 0)
+    assert functions.function_optimisation(1) == "-O0"
+    plain = functions.build_function(directory)
+    assert plain != optimised  # another library, keyed on its flags
+    assert build.find_library(directory, optimisation="-O0") == plain
+    ms.load.cache_clear()
+    model = ms.load(n_modules=1)
+    assert model.spec("forward_dynamics") and model.libraries["forward_dynamics"] == plain
+    monkeypatch.setattr(functions, "LARGE_FUNCTION_INSTRUCTIONS", 10**9)
+    ms.load.cache_clear()
+    reference = ms.load(n_modules=1)
+    reference.spec("forward_dynamics")
+    assert reference.libraries["forward_dynamics"] == optimised
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        q, qd, tau = rng.uniform(-3, 3, 2), rng.normal(size=2), rng.normal(0, 0.05, 2)
+        assert np.array_equal(model.forward_dynamics(q, qd, tau),
+                              reference.forward_dynamics(q, qd, tau))

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .._paths import generated_dir, prebuilt_dir
-from .cache import TRUST_DIR, UnsafeCacheError, cache_dir, cache_key, cached_entry
+from .cache import TRUST_DIR, UnsafeCacheError, cache_dir, cache_key, cached_entry, find_entry
 
 #: Flags of every host build. -ffp-contract=off: no fused multiply-add, so compiled results
 #: match the CasADi interpreter to the last bits on every architecture (-O3 and -march only
@@ -54,7 +54,7 @@ FMA_CFLAGS = ("-ffp-contract=fast", "-mfma")
 __all__ = ["CompilerNotFoundError", "FLAVOURS", "FLAVOUR_ENV", "FMA_CFLAGS",
            "FlavourUnavailableError", "HOST_CFLAGS", "NATIVE_CFLAGS", "PORTABLE_ENV",
            "OPTIMISATION_LEVELS", "build_library", "cache_dir", "check_flavour",
-           "find_compiler", "flavour_cflags", "host_cflags", "library_key"]
+           "find_compiler", "find_library", "flavour_cflags", "host_cflags", "library_key"]
 
 
 class CompilerNotFoundError(RuntimeError):
@@ -363,7 +363,7 @@ def _compile(generated: Path, out: Path, cflags: tuple[str, ...],
 
 
 #: The optimisation levels a build may ask for instead of -O3 (build_library).
-OPTIMISATION_LEVELS = ("-O1", "-O2", "-O3")
+OPTIMISATION_LEVELS = ("-O0", "-O1", "-O2", "-O3")
 
 
 def build_library(generated: str | Path | None = None, optimisation: str = "-O3",
@@ -376,9 +376,9 @@ def build_library(generated: str | Path | None = None, optimisation: str = "-O3"
     ----------
     generated : str or pathlib.Path, optional
         A generated directory (``manifest.json``, ``host/*.c``); default the committed one.
-    optimisation : {"-O3", "-O2", "-O1"}, optional
+    optimisation : {"-O3", "-O2", "-O1", "-O0"}, optional
         The optimisation level (default -O3, the hot tick's); a lower one compiles large
-        functions called from Python several times faster (artifacts/compiled_functions.py).
+        functions called from Python several times faster (artifacts/functions.py).
     flavour : {"default", "fma"}, optional
         The build flavour (:data:`FLAVOURS`; default ``"default"``); ``"fma"`` is for the
         simulation entries only, never the committed C, and is always built here (a wheel
@@ -405,6 +405,41 @@ def build_library(generated: str | Path | None = None, optimisation: str = "-O3"
     FlavourUnavailableError
         For ``"fma"`` on a CPU without fused multiply-add.
     """
+    generated, name, cflags = _library_entry(generated, optimisation, flavour, parts)
+    entry = cached_entry(name, lambda out: _compile(generated, out, cflags, parts),
+                         what=f"the compiled library of {generated}")
+    return entry / LIBRARY_NAME
+
+
+def find_library(generated: str | Path | None = None, optimisation: str = "-O3",
+                 flavour: str = "default", parts: Sequence[str | Path] = ()) -> Path | None:
+    """The compiled host library of ``generated`` if built, else None.
+
+    The library :func:`build_library` would return, without compiling it.
+
+    Parameters
+    ----------
+    generated, optimisation, flavour, parts
+        As :func:`build_library`.
+
+    Returns
+    -------
+    pathlib.Path or None
+        Path of the shared library, or None when it has not been built.
+
+    Raises
+    ------
+    ValueError, FlavourUnavailableError
+        As :func:`build_library`.
+    """
+    _, name, _ = _library_entry(generated, optimisation, flavour, parts)
+    entry = find_entry(name)
+    return None if entry is None else entry / LIBRARY_NAME
+
+
+def _library_entry(generated, optimisation: str, flavour: str,
+                   parts: Sequence[str | Path]) -> tuple[Path, str, tuple[str, ...]]:
+    """(the generated directory, the library's entry name, its compiler flags)."""
     if optimisation not in OPTIMISATION_LEVELS:
         raise ValueError(f"optimisation must be one of {list(OPTIMISATION_LEVELS)}, got "
                          f"{optimisation!r}")
@@ -424,7 +459,4 @@ def build_library(generated: str | Path | None = None, optimisation: str = "-O3"
         cflags = flavour_cflags(host_cflags(), flavour)
     if optimisation != "-O3":
         cflags = tuple(optimisation if f == "-O3" else f for f in cflags)
-    entry = cached_entry(f"lib-{library_key(generated, cflags, parts)}",
-                         lambda out: _compile(generated, out, cflags, parts),
-                         what=f"the compiled library of {generated}")
-    return entry / LIBRARY_NAME
+    return generated, f"lib-{library_key(generated, cflags, parts)}", cflags

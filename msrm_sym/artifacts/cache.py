@@ -347,6 +347,32 @@ def _returned(name: str, path: Path) -> Path:
     return path
 
 
+def find_entry(name: str) -> Path | None:
+    """The trusted entry ``name`` in the shipped store or the cache, else None.
+
+    Nothing is built and nothing is warned: a damaged entry counts as absent here, and the
+    :func:`cached_entry` that builds it says so.
+
+    Parameters
+    ----------
+    name : str
+        Directory name of the entry (e.g. ``"lib-<hash>"``).
+
+    Returns
+    -------
+    pathlib.Path or None
+        The entry directory, or None.
+    """
+    shipped = prebuilt_dir()
+    if shipped is not None and (shipped / name).is_dir() and entry_problem(shipped / name) is None:
+        return shipped / name
+    root = cache_dir()
+    final = root / name
+    if final.is_dir() and entry_problem(final, cache_key(root)) is None:
+        return final
+    return None
+
+
 def cached_entry(name: str, build: Callable[[Path], None], what: str) -> Path:
     """The trusted entry ``name``, built by ``build(directory)`` when absent or bad.
 

@@ -30,8 +30,8 @@ from ..symbolic.spec import FunctionSpec
 from .build import build_library, find_compiler
 from .cache import cache_dir, cached_entry
 
-__all__ = ["FUNCTION_OPTIMISATION", "build_function", "build_in_background", "function_entry",
-           "function_index"]
+__all__ = ["FUNCTION_OPTIMISATION", "LARGE_FUNCTION_INSTRUCTIONS", "build_function",
+           "build_in_background", "function_entry", "function_index", "function_optimisation"]
 
 #: The optimisation level of a model function of another structure: it runs once per call
 #: from Python, not in the simulator's hot tick (-O3), and its first use is dominated by the
@@ -39,10 +39,33 @@ __all__ = ["FUNCTION_OPTIMISATION", "build_function", "build_in_background", "fu
 #: still but call twice as slow (benchmarks/README.md, first use). Same bits at every level
 #: (-ffp-contract=off).
 FUNCTION_OPTIMISATION = "-O2"
+#: A function of more CasADi instructions than this compiles at -O0 instead (docs/design.md
+#: §8, "First use"): the analysis functions of large structures (coriolis_matrix from 6
+#: modules, linearized_dynamics from 4), whose one basic block costs the optimiser minutes.
+LARGE_FUNCTION_INSTRUCTIONS = 40_000
+
+
+def function_optimisation(n_instructions: int) -> str:
+    """The optimisation level a model function of this size compiles at.
+
+    Parameters
+    ----------
+    n_instructions : int
+        The function's CasADi instruction count (its manifest's ``work``).
+
+    Returns
+    -------
+    str
+        :data:`FUNCTION_OPTIMISATION`, or ``"-O0"`` above
+        :data:`LARGE_FUNCTION_INSTRUCTIONS`.
+    """
+    return "-O0" if n_instructions > LARGE_FUNCTION_INSTRUCTIONS else FUNCTION_OPTIMISATION
 
 
 def build_function(directory: Path) -> Path:
-    """Compile a per-function entry at :data:`FUNCTION_OPTIMISATION`.
+    """Compile a per-function entry at the level its size calls for.
+
+    :func:`function_optimisation` of the entry's instruction count.
 
     Parameters
     ----------
@@ -54,7 +77,9 @@ def build_function(directory: Path) -> Path:
     pathlib.Path
         The compiled library.
     """
-    return build_library(directory, optimisation=FUNCTION_OPTIMISATION)
+    manifest = json.loads((Path(directory) / "manifest.json").read_text())
+    size = max(int(f["work"]["n_instructions"]) for f in manifest["function"].values())
+    return build_library(directory, optimisation=function_optimisation(size))
 
 
 def build_in_background(directory: Path) -> tuple[int, concurrent.futures.Future]:

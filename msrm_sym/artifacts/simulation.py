@@ -53,7 +53,8 @@ from .build import PORTABLE_ENV, find_compiler
 from .cache import cache_dir, cached_entry
 
 __all__ = ["BATCH_LANES", "CHUNK_TICKS", "LANES_ENV", "SHARES", "batched_entry", "cpu_flags",
-           "default_lanes", "entry_key", "part_entry_name", "shared_entry", "simulation_entry",
+           "default_lanes", "entry_key", "part_entry_name", "shared_entry", "shared_entry_name",
+           "simulation_entry",
            "simulation_functions", "simulation_parts", "simulation_ports", "simulation_specs",
            "target_lanes"]
 
@@ -504,11 +505,8 @@ def shared_entry(structure: Structure, substeps: int, impedance_form: str,
     CompilerNotFoundError
         When it must be generated and no C compiler is found.
     """
-    if share not in SHARES:
-        raise ValueError(f"share must be one of {list(SHARES)}, got {share!r}")
-    name = SHARES[share]
-    options = f"{substeps} {impedance_form} {CHUNK_TICKS} {EMITTER_OPTIONS}"
-    key = entry_key(structure, options if share == "model" else f"{options} {share}")
+    entry_name = shared_entry_name(structure, substeps, impedance_form, share)
+    name, key = SHARES[share], entry_name.removeprefix("simshared-")
 
     def generate(out: Path) -> None:
         find_compiler()  # before the seconds of generation, not after them
@@ -532,8 +530,33 @@ def shared_entry(structure: Structure, substeps: int, impedance_form: str,
             "functions": {name: chunk_manifest(shared, symbol, CHUNK_TICKS)}}
         (out / "manifest.json").write_text(dump_manifest(manifest))
 
-    return cached_entry(f"simshared-{key}", generate,
-                        what=f"the shared-tick simulation C ({share})")
+    return cached_entry(entry_name, generate, what=f"the shared-tick simulation C ({share})")
+
+
+def shared_entry_name(structure: Structure, substeps: int, impedance_form: str,
+                      share: str = "model") -> str:
+    """The directory name of :func:`shared_entry`'s entry (nothing is generated).
+
+    Parameters
+    ----------
+    structure, substeps, impedance_form, share
+        As :func:`shared_entry`.
+
+    Returns
+    -------
+    str
+        ``"simshared-<key>"``.
+
+    Raises
+    ------
+    ValueError
+        For another ``share``.
+    """
+    if share not in SHARES:
+        raise ValueError(f"share must be one of {list(SHARES)}, got {share!r}")
+    options = f"{substeps} {impedance_form} {CHUNK_TICKS} {EMITTER_OPTIONS}"
+    return "simshared-" + entry_key(structure, options if share == "model"
+                                    else f"{options} {share}")
 
 
 def batched_entry(structure: Structure, substeps: int, impedance_form: str,

@@ -14,12 +14,10 @@ import numpy as np
 
 from ...control.closed_loop import record_layout
 from ..divergence import check_final, check_records
-from ..library import CHUNK_TICKS, SHARES, shared_library
+from ..library import CHUNK_TICKS, shared_library
 from .plan import Chunk, Plan
 
 __all__ = ["chunk_handle", "fused_rollout", "handle_of", "run"]
-
-_SHARE_OF = {chunk: share for share, chunk in SHARES.items()}
 
 #: Per thread, per simulation library: chunk -> the handle its runs reuse (building one is a
 #: noticeable part of a short run). fused_rollout sets every input of the handle, reads only
@@ -46,7 +44,7 @@ def handle_of(library, chunk: Chunk):
     if chunk is Chunk.GENERAL:
         return library.handle(chunk.value)
     return shared_library(library.structure, library.substeps, library.impedance_form,
-                          _SHARE_OF[chunk.value], library.flavour).handle()
+                          chunk.share, library.flavour).handle()
 
 
 def chunk_handle(library, chunk: Chunk):

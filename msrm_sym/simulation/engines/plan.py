@@ -17,6 +17,8 @@ from typing import Any
 import numpy as np
 
 from ...control.closed_loop import geometry_indices
+from ..library import SHARES
+from ..shared_builds import ready_shared_library
 
 __all__ = ["ENGINES", "Chunk", "Engine", "Plan", "batchable", "check_engine", "check_lanes",
            "chunk_for", "geometry_is_shared", "group_runs", "min_fill", "plan_batch",
@@ -53,6 +55,11 @@ class Chunk(str, enum.Enum):
     GENERAL = "chunk"
     SHARED = "chunk_shared"
     GEOMETRY = "chunk_geometry"
+
+    @property
+    def share(self) -> str | None:
+        """What the plant shares with the model in this tick (library.SHARES), or None."""
+        return next((share for share, name in SHARES.items() if name == self.value), None)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -146,7 +153,9 @@ def chunk_for(library, inputs: dict) -> Chunk:
 
     SHARED when the plant is the model (:func:`plant_is_model`), GEOMETRY when only its
     dynamic parameters differ (:func:`geometry_is_shared`), else GENERAL; the shared ticks
-    are torque-driven, so a tendon-driven run takes GENERAL. All three are bit-identical.
+    are torque-driven, so a tendon-driven run takes GENERAL. All three are bit-identical,
+    so a shared tick that is not built yet is not waited for: the run takes GENERAL and the
+    shared tick compiles in the background (shared_builds.ready_shared_library).
 
     Parameters
     ----------
@@ -162,10 +171,14 @@ def chunk_for(library, inputs: dict) -> Chunk:
     if library.actuation != "torque":
         return Chunk.GENERAL
     if plant_is_model(inputs):
-        return Chunk.SHARED
-    if geometry_is_shared(inputs, library.structure.n_modules):
-        return Chunk.GEOMETRY
-    return Chunk.GENERAL
+        chunk = Chunk.SHARED
+    elif geometry_is_shared(inputs, library.structure.n_modules):
+        chunk = Chunk.GEOMETRY
+    else:
+        return Chunk.GENERAL
+    built = ready_shared_library(library.structure, library.substeps, library.impedance_form,
+                                 chunk.share, library.flavour)
+    return Chunk.GENERAL if built is None else chunk
 
 
 def check_engine(engine: str, scenario, step: Callable | None = None,

@@ -22,7 +22,8 @@ from msrm_sym.artifacts import cache as cache_mod
 from msrm_sym.artifacts.build import build_library
 from msrm_sym.artifacts.cache import CacheEntryWarning, cache_dir, cached_entry
 from msrm_sym.runtime import loader as loader_mod
-from msrm_sym.simulation.library import simulation_library
+from msrm_sym.simulation.library import shared_library, simulation_library
+from msrm_sym.symbolic.model_functions import Structure
 
 
 @pytest.fixture(scope="module")
@@ -37,6 +38,8 @@ def template_cache(tmp_path_factory):
         ms.load.cache_clear()
         simulation_library.cache_clear()
         ms.simulate("paper", duration=0.01)
+        shared_library.cache_clear()  # the paper run's geometry tick, recorded here too
+        shared_library(Structure(), 1, "configuration", "geometry")
         ms.load.cache_clear()
         simulation_library.cache_clear()
 

@@ -159,3 +159,19 @@ def test_a_forked_worker_starts_no_build(cache):
     report = os.read(read, 200).decode()
     os.waitpid(pid, 0)
     assert report == "chunk []"
+
+
+def test_a_build_finished_into_another_cache_is_not_a_failure(cache, tmp_path, monkeypatch):
+    """The suite's warning: a build that landed in the cache the run started it in, looked
+    for after MSRM_SYM_CACHE had changed, was reported as failed (exit 0)."""
+    assert _paper_run()[0].chunk is Chunk.GENERAL
+    _wait(shared_builds.running_builds())
+    other = tmp_path / "other"
+    shutil.copytree(cache, other)
+    shutil.rmtree(other / GEOMETRY)
+    monkeypatch.setenv("MSRM_SYM_CACHE", str(other))
+    simulation_library.cache_clear()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert _paper_run()[0].chunk is Chunk.GENERAL
+    assert shared_builds.running_builds() == []  # nor started again here

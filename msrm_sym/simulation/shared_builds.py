@@ -42,7 +42,7 @@ class SharedBuildWarning(UserWarning):
 class _Build:
     """One background build: the process, and its stderr collected in a temporary file."""
 
-    process: subprocess.Popen
+    process: subprocess.Popen | None
     stderr: object
     finished: bool = field(default=False)
 
@@ -105,13 +105,17 @@ def ready_shared_library(structure: Structure, substeps: int, impedance_form: st
         if entry is not None and find_library(entry, flavour=flavour) is not None:
             _READY[key] = shared_library(structure, substeps, impedance_form, share, flavour)
             return _READY[key]
-        if build is not None:
+        if build is None:
+            if not _FORKED:
+                _BUILDS[key] = _start(key)
+            else:  # looked for once: a worker's runs do not hash the entry each time
+                _BUILDS[key] = _Build(None, None, finished=True)
+        elif build.process.returncode != 0:  # (a build that succeeded into another cache
+            # directory than today's is not looked for there, nor started again)
             warnings.warn(f"the background build of the shared tick ({share}) failed (exit "
                           f"{build.process.returncode}{': ' + report[0] if report else ''}); "
                           "the runs keep the general tick, which gives the same bits",
                           SharedBuildWarning, stacklevel=3)
-        elif not _FORKED:
-            _BUILDS[key] = _start(key)
         return None
 
 
@@ -123,7 +127,8 @@ def running_builds() -> list[int]:
     list of int
     """
     with _LOCK:
-        return [b.process.pid for b in _BUILDS.values() if b.process.poll() is None]
+        return [b.process.pid for b in _BUILDS.values()
+                if b.process is not None and b.process.poll() is None]
 
 
 def _start(key: tuple) -> _Build:
@@ -148,6 +153,8 @@ def _start(key: tuple) -> _Build:
 def _stop_builds() -> None:
     """Stop the background builds still running, with their compilers (process group)."""
     for build in list(_BUILDS.values()):
+        if build.process is None:
+            continue
         if build.process.poll() is None:
             try:
                 os.killpg(build.process.pid, signal.SIGTERM)

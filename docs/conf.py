@@ -173,7 +173,42 @@ def skip_unlisted(app, what, name, obj, skip, options):
     return None
 
 
+_TEMPLATES: dict = {}
+
+
+def numpydoc_object(obj, what=None, doc=None, config=None, builder=None):
+    """numpydoc's ``get_doc_object`` with its Jinja template compiled once per builder.
+
+    numpydoc 1.x makes a new template environment, and so compiles the template again,
+    for every docstring (about 3,900 here: a quarter of the build's time). Its ``setup``
+    takes a replacement ``get_doc_object`` for this purpose; the rendering is unchanged.
+    """
+    from jinja2 import FileSystemLoader
+    from jinja2.sandbox import SandboxedEnvironment
+    from numpydoc import docscrape, docscrape_sphinx
+    from sphinx.jinja2glue import BuiltinTemplateLoader
+
+    if builder not in _TEMPLATES:  # the loaders numpydoc's own get_doc_object makes
+        dirs = [str(Path(docscrape_sphinx.__file__).parent / "templates")]
+        if builder is None:
+            loader = FileSystemLoader(dirs)
+        else:
+            loader = BuiltinTemplateLoader()
+            loader.init(builder, dirs=dirs)
+        _TEMPLATES[builder] = SandboxedEnvironment(loader=loader).get_template(
+            "numpydoc_docstring.rst")
+    config = {} if config is None else config
+    config["template"] = _TEMPLATES[builder]
+    return docscrape.get_doc_object(obj, what=what, doc=doc, config=config,
+                                    class_doc=docscrape_sphinx.SphinxClassDoc,
+                                    func_doc=docscrape_sphinx.SphinxFunctionDoc,
+                                    obj_doc=docscrape_sphinx.SphinxObjDoc)
+
+
 def setup(app) -> dict:
+    from numpydoc import numpydoc as numpydoc_extension
+
+    numpydoc_extension.get_doc_object = numpydoc_object  # what its setup's argument sets
     app.add_directive("msrm-modules", ModulesDirective)
     app.connect("autodoc-skip-member", skip_unlisted)
     app.connect("autodoc-process-docstring", rest_docstring, priority=900)  # after numpydoc

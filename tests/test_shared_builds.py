@@ -54,7 +54,6 @@ def template(tmp_path_factory):
 
 def _clean_process_state(monkeypatch, root):
     monkeypatch.setenv("MSRM_SYM_CACHE", str(root))
-    monkeypatch.setattr(shared_builds, "_READY", {})
     monkeypatch.setattr(shared_builds, "_BUILDS", {})
     for cached in (ms.load, simulation_library, shared_library):
         cached.cache_clear()
@@ -175,3 +174,17 @@ def test_a_build_finished_into_another_cache_is_not_a_failure(cache, tmp_path, m
         warnings.simplefilter("error")
         assert _paper_run()[0].chunk is Chunk.GENERAL
     assert shared_builds.running_builds() == []  # nor started again here
+
+
+def test_a_shared_tick_built_here_meanwhile_is_taken_at_once(cache, tmp_path, monkeypatch):
+    """A synchronous build in this process (a study's prepare, a benchmark) serves the next
+    run even while the background build of the same tick is still running (here one that
+    only sleeps: stopped at the end by the fixture)."""
+    slow = tmp_path / "slow-build"
+    slow.write_text("#!/bin/sh\nsleep 60\n")
+    slow.chmod(0o755)
+    monkeypatch.setattr(shared_builds.sys, "executable", str(slow))
+    assert _paper_run()[0].chunk is Chunk.GENERAL
+    shared_library(*OPTIONS, "geometry")
+    assert shared_builds.running_builds()
+    assert _paper_run()[0].chunk is Chunk.GEOMETRY

@@ -35,7 +35,7 @@ from ..symbolic.spec import Port
 
 __all__ = ["BATCH_LANES", "CHUNK_TICKS", "SHARES", "SHIPPED_OPTIONS", "SHIPPED_TENDON_OPTIONS",
            "BatchedRollout", "SharedChunkLibrary", "SimulationLibrary", "batched_rollout",
-           "check_flavour", "shared_library", "simulation_library"]
+           "check_flavour", "loaded_shared_library", "shared_library", "simulation_library"]
 
 #: (RK4 substeps, impedance form) of the simulation libraries a wheel ships for the committed
 #: structure: what ``simulate("paper")`` and ``msrm-sym reproduce`` use.
@@ -194,9 +194,33 @@ class SharedChunkLibrary:
         return PredicatedChunkHandle(self._lib, self.spec)
 
 
+#: The shared chunk libraries this process has loaded, by (structure, substeps, impedance
+#: form, share, flavour): what :func:`loaded_shared_library` looks up.
+_LOADED_SHARED: dict[tuple, SharedChunkLibrary] = {}
+
+
 @functools.lru_cache(maxsize=8)
 def _shared_library(structure, substeps, impedance_form, share, flavour):
-    return SharedChunkLibrary(structure, substeps, impedance_form, share, flavour)
+    library = SharedChunkLibrary(structure, substeps, impedance_form, share, flavour)
+    _LOADED_SHARED[(structure, substeps, impedance_form, share, flavour)] = library
+    return library
+
+
+def loaded_shared_library(structure, substeps: int, impedance_form: str, share: str,
+                          flavour: str) -> SharedChunkLibrary | None:
+    """The shared chunk library :func:`shared_library` has loaded in this process, or None.
+
+    Parameters
+    ----------
+    structure, substeps, impedance_form, share, flavour
+        As :func:`shared_library` (``flavour`` checked: ``"default"`` or ``"fma"``).
+
+    Returns
+    -------
+    SharedChunkLibrary or None
+        Nothing is built or loaded here.
+    """
+    return _LOADED_SHARED.get((structure, substeps, impedance_form, share, flavour))
 
 
 def shared_library(structure, substeps: int, impedance_form: str, share: str = "model",
@@ -228,7 +252,12 @@ def shared_library(structure, substeps: int, impedance_form: str, share: str = "
     return _shared_library(structure, substeps, impedance_form, share, check_flavour(flavour))
 
 
-shared_library.cache_clear = _shared_library.cache_clear  # type: ignore[attr-defined]
+def _clear_shared() -> None:
+    _shared_library.cache_clear()
+    _LOADED_SHARED.clear()
+
+
+shared_library.cache_clear = _clear_shared  # type: ignore[attr-defined]
 
 
 class BatchedRollout:

@@ -29,7 +29,7 @@ from ..artifacts.build import find_library
 from ..artifacts.cache import CACHE_ENV, cache_dir, find_entry
 from ..artifacts.simulation import shared_entry_name
 from ..symbolic.model_functions import Structure
-from .library import SharedChunkLibrary, shared_library
+from .library import SharedChunkLibrary, loaded_shared_library, shared_library
 
 __all__ = ["SharedBuildWarning", "ready_shared_library", "running_builds"]
 
@@ -47,9 +47,8 @@ class _Build:
     finished: bool = field(default=False)
 
 
-#: (structure, substeps, impedance form, share, flavour) -> the library, once loadable.
-_READY: dict[tuple, SharedChunkLibrary] = {}
-#: The same keys -> this process's background build (started at most once per key).
+#: (structure, substeps, impedance form, share, flavour) -> this process's background build
+#: (started at most once per key).
 _BUILDS: dict[tuple, _Build] = {}
 _LOCK = threading.Lock()
 _FORKED = False
@@ -91,8 +90,9 @@ def ready_shared_library(structure: Structure, substeps: int, impedance_form: st
     """
     key = (structure, substeps, impedance_form, share, flavour)
     with _LOCK:
-        if key in _READY:
-            return _READY[key]
+        loaded = loaded_shared_library(*key)  # by a build here or by a synchronous one
+        if loaded is not None:
+            return loaded
         build = _BUILDS.get(key)
         if build is not None and (build.finished or build.process.poll() is None):
             return None  # still building, or failed (warned once)
@@ -103,8 +103,7 @@ def ready_shared_library(structure: Structure, substeps: int, impedance_form: st
             build.stderr.close()
         entry = find_entry(shared_entry_name(structure, substeps, impedance_form, share))
         if entry is not None and find_library(entry, flavour=flavour) is not None:
-            _READY[key] = shared_library(structure, substeps, impedance_form, share, flavour)
-            return _READY[key]
+            return shared_library(structure, substeps, impedance_form, share, flavour)
         if build is None:
             if not _FORKED:
                 _BUILDS[key] = _start(key)

@@ -153,6 +153,7 @@ class MsrmPD:
                  params_controller: np.ndarray, params_plant: np.ndarray | None = None,
                  steps: int = STEPS):
         from msrm_sym.codegen.backends.predicated import chunk_source
+        from msrm_sym.codegen.backends.sincos import with_polynomial_sin_cos
 
         out_dir.mkdir(parents=True, exist_ok=True)
         t0 = time.perf_counter()
@@ -167,6 +168,10 @@ class MsrmPD:
         cg.add(self.rhs)
         t1 = time.perf_counter()
         cg.generate(str(out_dir) + "/")
+        # sin and cos as the simulation libraries compute them (sincos.py's polynomial, the
+        # text pass of their CasADi C), so that sx2 and sx2p compute the same numbers
+        source = out_dir / "msrm_pd.c"
+        source.write_text(with_polynomial_sin_cos(source.read_text()))
         # the like-for-like step as the fused engine's chunks are written (predicated.py:
         # the branch a select discards is skipped), the states its output
         tick = pd_tick(self.fns["sx2"][0], record=False)

@@ -138,6 +138,28 @@ def _compile(source: Path, lib: Path) -> list[str]:
     return cflags
 
 
+def write_pd_sources(cg: ca.CodeGenerator, step: ca.Function, out_dir: Path,
+                     steps: int) -> ca.Function:
+    """Write ``cg``'s C (``msrm_pd.c``) and the predicated like-for-like rollout
+    (``msrm_pd_predicated.c``) into ``out_dir``; return the predicated chunk's tick.
+
+    Both take sin and cos as the simulation libraries compute them (sincos.py's polynomial:
+    the text pass of their CasADi C, and the predicated chunk's own), so that the CasADi C
+    of ``step`` and its predicated rollout compute the same numbers bit for bit.
+    """
+    from msrm_sym.codegen.backends.predicated import chunk_source
+    from msrm_sym.codegen.backends.sincos import with_polynomial_sin_cos
+
+    cg.generate(str(out_dir) + "/")
+    source = out_dir / "msrm_pd.c"
+    source.write_text(with_polynomial_sin_cos(source.read_text()))
+    # the like-for-like step as the fused engine's chunks are written (predicated.py: the
+    # branch a select discards is skipped), the states its output
+    tick = pd_tick(step, record=False)
+    (out_dir / "msrm_pd_predicated.c").write_text(chunk_source(tick, "pd_rollout_sx2p", steps))
+    return tick
+
+
 class MsrmPD:
     """The PD closed loop from msrm_sym's Functions (the three :data:`KINDS`), generated to C
     by CasADi and compiled into one library, and ``"sx2p"``: the like-for-like step written
@@ -152,9 +174,6 @@ class MsrmPD:
     def __init__(self, functions: dict[str, ca.Function], out_dir: Path,
                  params_controller: np.ndarray, params_plant: np.ndarray | None = None,
                  steps: int = STEPS):
-        from msrm_sym.codegen.backends.predicated import chunk_source
-        from msrm_sym.codegen.backends.sincos import with_polynomial_sin_cos
-
         out_dir.mkdir(parents=True, exist_ok=True)
         t0 = time.perf_counter()
         self.fns = {}
@@ -167,16 +186,7 @@ class MsrmPD:
         self.rhs = msrm_pd_rhs(functions)
         cg.add(self.rhs)
         t1 = time.perf_counter()
-        cg.generate(str(out_dir) + "/")
-        # sin and cos as the simulation libraries compute them (sincos.py's polynomial, the
-        # text pass of their CasADi C), so that sx2 and sx2p compute the same numbers
-        source = out_dir / "msrm_pd.c"
-        source.write_text(with_polynomial_sin_cos(source.read_text()))
-        # the like-for-like step as the fused engine's chunks are written (predicated.py:
-        # the branch a select discards is skipped), the states its output
-        tick = pd_tick(self.fns["sx2"][0], record=False)
-        (out_dir / "msrm_pd_predicated.c").write_text(
-            chunk_source(tick, "pd_rollout_sx2p", steps))
+        tick = write_pd_sources(cg, self.fns["sx2"][0], out_dir, steps)
         t2 = time.perf_counter()
         lib = out_dir / "libmsrm_pd.so"
         cflags = _compile(out_dir / "msrm_pd.c", lib)

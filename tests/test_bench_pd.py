@@ -116,3 +116,27 @@ def test_odeint_right_hand_side_is_the_linear_loop_with_the_plant_as_model(x0):
     np.testing.assert_allclose(same, linear, rtol=1e-12, atol=1e-10)
     other = np.asarray(rhs(x0, p, heavy, cl.gains_vector())).ravel()
     assert np.max(np.abs(other - linear)) > 1e-3
+
+
+def test_the_peers_casadi_c_takes_the_simulation_sin_cos(tmp_path):
+    """make bench-quick stopped at "predicated vs CasADi's C: 9.3e-16 > 0": the like-for-like
+    CasADi C called libm's sin and cos while its predicated rollout (the headline row) took
+    sincos.py's polynomial. Both files now call the polynomial, and no libm sin or cos."""
+    import re
+
+    import casadi as ca
+
+    from msrm_sym.codegen.backends.sincos import scalar_sincos_source
+
+    step, rollout = cl.msrm_pd_functions(ms.SymbolicModel().functions, "sx2", 2)
+    cg = ca.CodeGenerator("msrm_pd.c", {"with_header": False})
+    cg.add(step)
+    cg.add(rollout)
+    cl.write_pd_sources(cg, step, tmp_path, 2)
+    libm = re.compile(r"(?<![\w.>])(sin|cos)\(")
+    # libm only where the polynomial's own fallback calls it (|x| > 2^20, inf, NaN)
+    fallback = len(libm.findall(scalar_sincos_source("msrm_sincos")))
+    for name in ("msrm_pd.c", "msrm_pd_predicated.c"):
+        text = (tmp_path / name).read_text()
+        assert "msrm_sincos(" in text, name
+        assert len(libm.findall(text)) == fallback, name

@@ -188,3 +188,17 @@ def test_a_shared_tick_built_here_meanwhile_is_taken_at_once(cache, tmp_path, mo
     shared_library(*OPTIONS, "geometry")
     assert shared_builds.running_builds()
     assert _paper_run()[0].chunk is Chunk.GEOMETRY
+
+
+def test_without_a_compiler_no_build_is_started_nor_warned(cache, monkeypatch):
+    """An installed wheel on a machine without a C compiler runs the ticks it ships: a tick
+    it does not ship is not started in the background only to fail and warn."""
+    def no_compiler():
+        raise shared_builds.CompilerNotFoundError("no C compiler found")
+
+    monkeypatch.setattr(shared_builds, "find_compiler", no_compiler)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for _ in range(2):
+            assert _paper_run()[0].chunk is Chunk.GENERAL
+    assert shared_builds.running_builds() == []

@@ -25,7 +25,7 @@ import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from ..artifacts.build import find_library
+from ..artifacts.build import CompilerNotFoundError, find_compiler, find_library
 from ..artifacts.cache import CACHE_ENV, cache_dir, find_entry
 from ..artifacts.simulation import shared_entry_name
 from ..symbolic.model_functions import Structure
@@ -85,8 +85,8 @@ def ready_shared_library(structure: Structure, substeps: int, impedance_form: st
     SharedChunkLibrary or None
         The library, loaded from the shipped store or the cache; None while it is not
         built, the run then takes the general tick. The first None starts the build in
-        the background (in a process not forked from another); a failed build warns once
-        (SharedBuildWarning) and is not started again.
+        the background (in a process not forked from another, and where a C compiler is
+        found); a failed build warns once (SharedBuildWarning) and is not started again.
     """
     key = (structure, substeps, impedance_form, share, flavour)
     with _LOCK:
@@ -105,9 +105,9 @@ def ready_shared_library(structure: Structure, substeps: int, impedance_form: st
         if entry is not None and find_library(entry, flavour=flavour) is not None:
             return shared_library(structure, substeps, impedance_form, share, flavour)
         if build is None:
-            if not _FORKED:
+            if not _FORKED and _compiler_found():
                 _BUILDS[key] = _start(key)
-            else:  # looked for once: a worker's runs do not hash the entry each time
+            else:  # looked for once (a worker's runs, or no compiler to build it with)
                 _BUILDS[key] = _Build(None, None, finished=True)
         elif build.process.returncode != 0:  # (a build that succeeded into another cache
             # directory than today's is not looked for there, nor started again)
@@ -128,6 +128,14 @@ def running_builds() -> list[int]:
     with _LOCK:
         return [b.process.pid for b in _BUILDS.values()
                 if b.process is not None and b.process.poll() is None]
+
+
+def _compiler_found() -> bool:
+    try:
+        find_compiler()
+    except CompilerNotFoundError:  # an installed wheel without one: shipped ticks only
+        return False
+    return True
 
 
 def _start(key: tuple) -> _Build:

@@ -208,17 +208,18 @@ def _shared_library(structure, substeps, impedance_form, share, flavour):
 
 def loaded_shared_library(structure, substeps: int, impedance_form: str, share: str,
                           flavour: str) -> SharedChunkLibrary | None:
-    """The shared chunk library :func:`shared_library` has loaded in this process, or None.
+    """The shared chunk library loaded in this process, or None.
+
+    What :func:`shared_library` has returned for these options; nothing is built or loaded.
 
     Parameters
     ----------
     structure, substeps, impedance_form, share, flavour
-        As :func:`shared_library` (``flavour`` checked: ``"default"`` or ``"fma"``).
+        As :func:`shared_library` (``flavour``: ``"default"`` or ``"fma"``).
 
     Returns
     -------
     SharedChunkLibrary or None
-        Nothing is built or loaded here.
     """
     return _LOADED_SHARED.get((structure, substeps, impedance_form, share, flavour))
 

@@ -70,7 +70,6 @@ def chart_of(runs: dict) -> str:
     return next(iter(runs.values())).scenario.model.parametrisation
 
 
-TAU_UNITS_TEXT = r"N m$^2$ on $\kappa$, N m on $\phi$"
 COLORS = {"ABSM": "tab:green", "SM": "tab:blue", "PD": "tab:red"}
 #: Output formats of the figure files (matplotlib's savefig backends).
 FORMATS: tuple[str, ...] = ("png", "pdf", "svg")

@@ -195,15 +195,9 @@ class SharedChunkLibrary:
 
 
 #: The shared chunk libraries this process has loaded, by (structure, substeps, impedance
-#: form, share, flavour): what :func:`loaded_shared_library` looks up.
+#: form, share, flavour): :func:`shared_library`'s cache, which :func:`loaded_shared_library`
+#: looks up.
 _LOADED_SHARED: dict[tuple, SharedChunkLibrary] = {}
-
-
-@functools.lru_cache(maxsize=8)
-def _shared_library(structure, substeps, impedance_form, share, flavour):
-    library = SharedChunkLibrary(structure, substeps, impedance_form, share, flavour)
-    _LOADED_SHARED[(structure, substeps, impedance_form, share, flavour)] = library
-    return library
 
 
 def loaded_shared_library(structure, substeps: int, impedance_form: str, share: str,
@@ -250,15 +244,13 @@ def shared_library(structure, substeps: int, impedance_form: str, share: str = "
     ValueError, FlavourUnavailableError
         For another ``share``; as :func:`check_flavour`.
     """
-    return _shared_library(structure, substeps, impedance_form, share, check_flavour(flavour))
+    key = (structure, substeps, impedance_form, share, check_flavour(flavour))
+    if key not in _LOADED_SHARED:  # two threads may both load it; one library is kept
+        _LOADED_SHARED.setdefault(key, SharedChunkLibrary(*key))
+    return _LOADED_SHARED[key]
 
 
-def _clear_shared() -> None:
-    _shared_library.cache_clear()
-    _LOADED_SHARED.clear()
-
-
-shared_library.cache_clear = _clear_shared  # type: ignore[attr-defined]
+shared_library.cache_clear = _LOADED_SHARED.clear  # type: ignore[attr-defined]
 
 
 class BatchedRollout:

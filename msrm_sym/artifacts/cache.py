@@ -347,6 +347,26 @@ def _returned(name: str, path: Path) -> Path:
     return path
 
 
+def _trusted(name: str) -> tuple[Path | None, list[tuple[Path, str]]]:
+    """The trusted entry ``name`` (the shipped store first, then the cache) or None, and
+    (directory, problem) of each damaged copy passed over on the way."""
+    damaged = []
+    shipped = prebuilt_dir()
+    if shipped is not None and (shipped / name).is_dir():
+        problem = entry_problem(shipped / name)
+        if problem is None:
+            return shipped / name, damaged
+        damaged.append((shipped / name, problem))
+    root = cache_dir()
+    final = root / name
+    if final.exists():
+        problem = entry_problem(final, cache_key(root))
+        if problem is None:
+            return final, damaged
+        damaged.append((final, problem))
+    return None, damaged
+
+
 def find_entry(name: str) -> Path | None:
     """The trusted entry ``name`` in the shipped store or the cache, else None.
 
@@ -363,14 +383,7 @@ def find_entry(name: str) -> Path | None:
     pathlib.Path or None
         The entry directory, or None.
     """
-    shipped = prebuilt_dir()
-    if shipped is not None and (shipped / name).is_dir() and entry_problem(shipped / name) is None:
-        return shipped / name
-    root = cache_dir()
-    final = root / name
-    if final.is_dir() and entry_problem(final, cache_key(root)) is None:
-        return final
-    return None
+    return _trusted(name)[0]
 
 
 def cached_entry(name: str, build: Callable[[Path], None], what: str) -> Path:
@@ -390,23 +403,20 @@ def cached_entry(name: str, build: Callable[[Path], None], what: str) -> Path:
     pathlib.Path
         The entry directory (in the shipped store or the cache).
     """
-    shipped = prebuilt_dir()
-    if shipped is not None and (shipped / name).is_dir():
-        problem = entry_problem(shipped / name)
-        if problem is None:
-            return _returned(name, shipped / name)
-        warnings.warn(f"{what} shipped in {shipped} is damaged ({problem}); building a copy "
-                      "in the cache (reinstall msrm_sym to repair it)", CacheEntryWarning,
-                      stacklevel=3)
+    found, damaged = _trusted(name)
     root = cache_dir()
+    for directory, problem in damaged:
+        if directory.parent == root:
+            warnings.warn(f"cache entry {directory} ({what}) is damaged ({problem}); "
+                          "rebuilding it", CacheEntryWarning, stacklevel=3)
+        else:
+            warnings.warn(f"{what} shipped in {directory.parent} is damaged ({problem}); "
+                          "building a copy in the cache (reinstall msrm_sym to repair it)",
+                          CacheEntryWarning, stacklevel=3)
+    if found is not None:
+        return _returned(name, found)
     key = cache_key(root)
     final = root / name
-    if final.exists():
-        problem = entry_problem(final, key)
-        if problem is None:
-            return _returned(name, final)
-        warnings.warn(f"cache entry {final} ({what}) is damaged ({problem}); rebuilding it",
-                      CacheEntryWarning, stacklevel=3)
     _remove_stale_builds(root, name)
     tmp = Path(tempfile.mkdtemp(prefix=f".{name}.", dir=root))
     try:

@@ -18,13 +18,15 @@ import json
 
 import numpy as np
 
-from ..artifacts.build import build_library, check_flavour
+from ..artifacts.build import build_library, check_flavour, find_library
+from ..artifacts.cache import find_entry
 from ..artifacts.simulation import (
     BATCH_LANES,
     CHUNK_TICKS,
     SHARES,
     batched_entry,
     shared_entry,
+    shared_entry_name,
     simulation_entry,
     simulation_parts,
 )
@@ -35,7 +37,8 @@ from ..symbolic.spec import Port
 
 __all__ = ["BATCH_LANES", "CHUNK_TICKS", "SHARES", "SHIPPED_OPTIONS", "SHIPPED_TENDON_OPTIONS",
            "BatchedRollout", "SharedChunkLibrary", "SimulationLibrary", "batched_rollout",
-           "check_flavour", "loaded_shared_library", "shared_library", "simulation_library"]
+           "built_shared_library", "check_flavour", "loaded_shared_library", "shared_library",
+           "simulation_library"]
 
 #: (RK4 substeps, impedance form) of the simulation libraries a wheel ships for the committed
 #: structure: what ``simulate("paper")`` and ``msrm-sym reproduce`` use.
@@ -216,6 +219,31 @@ def loaded_shared_library(structure, substeps: int, impedance_form: str, share: 
     SharedChunkLibrary or None
     """
     return _LOADED_SHARED.get((structure, substeps, impedance_form, share, flavour))
+
+
+def built_shared_library(structure, substeps: int, impedance_form: str, share: str,
+                         flavour: str) -> SharedChunkLibrary | None:
+    """The shared chunk library if it is loaded or built, else None (nothing is built).
+
+    Loaded here from the shipped store or the cache when both its C entry and its compiled
+    library are there (what :class:`SharedChunkLibrary` would otherwise generate and compile).
+
+    Parameters
+    ----------
+    structure, substeps, impedance_form, share, flavour
+        As :func:`shared_library` (``flavour``: ``"default"`` or ``"fma"``).
+
+    Returns
+    -------
+    SharedChunkLibrary or None
+    """
+    loaded = loaded_shared_library(structure, substeps, impedance_form, share, flavour)
+    if loaded is not None:
+        return loaded
+    entry = find_entry(shared_entry_name(structure, substeps, impedance_form, share))
+    if entry is None or find_library(entry, flavour=flavour) is None:
+        return None
+    return shared_library(structure, substeps, impedance_form, share, flavour)
 
 
 def shared_library(structure, substeps: int, impedance_form: str, share: str = "model",

@@ -25,11 +25,15 @@ import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from ..artifacts.build import CompilerNotFoundError, find_compiler, find_library
-from ..artifacts.cache import CACHE_ENV, cache_dir, find_entry
-from ..artifacts.simulation import shared_entry_name
+from ..artifacts.build import CompilerNotFoundError, find_compiler
+from ..artifacts.cache import CACHE_ENV, cache_dir
 from ..symbolic.model_functions import Structure
-from .library import SharedChunkLibrary, loaded_shared_library, shared_library
+from .library import (
+    SharedChunkLibrary,
+    built_shared_library,
+    loaded_shared_library,
+    shared_library,
+)
 
 __all__ = ["SharedBuildWarning", "ready_shared_library", "running_builds"]
 
@@ -101,9 +105,9 @@ def ready_shared_library(structure: Structure, substeps: int, impedance_form: st
             build.stderr.seek(0)
             report = build.stderr.read().decode(errors="replace").strip().splitlines()[-1:]
             build.stderr.close()
-        entry = find_entry(shared_entry_name(structure, substeps, impedance_form, share))
-        if entry is not None and find_library(entry, flavour=flavour) is not None:
-            return shared_library(structure, substeps, impedance_form, share, flavour)
+        built = built_shared_library(*key)
+        if built is not None:
+            return built
         if build is None:
             if not _FORKED and _compiler_found():
                 _BUILDS[key] = _start(key)

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import msrm_sym as ms
-from msrm_sym.artifacts.cache import cache_key, record_entry, recording_entries
+from msrm_sym.artifacts.cache import cache_key, copy_entries, recording_entries
 
 
 @pytest.fixture(scope="session")
@@ -47,12 +46,7 @@ def seed_cache(root: Path, build) -> Path:
     """
     with recording_entries() as used:
         build()
-    key = cache_key(root)
-    for entry in dict.fromkeys(used):
-        copy = root / entry.name
-        if not copy.exists():
-            shutil.copytree(entry, copy)
-            record_entry(copy, key)
+    copy_entries(used, root, cache_key(root))
     return root
 
 

@@ -40,7 +40,7 @@ import tempfile
 import time
 import uuid
 import warnings
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 
 from .._paths import prebuilt_dir
@@ -339,6 +339,28 @@ def recording_entries() -> Iterator[list[Path]]:
         yield names
     finally:
         _RECORDINGS.remove(names)
+
+
+def copy_entries(entries: Iterable[Path], store: Path, key: bytes | None = None) -> None:
+    """Copy each entry into ``store``, replacing a copy there, and record it anew.
+
+    What a recording (:func:`recording_entries`) collected becomes entries of another store:
+    the wheel's prebuilt store (unsigned), or a test's cache (signed with its key).
+
+    Parameters
+    ----------
+    entries : iterable of pathlib.Path
+        Entry directories (repeats are copied once).
+    store : pathlib.Path
+        The directory they are copied into.
+    key : bytes, optional
+        The key to sign each copy's record with (:func:`record_entry`); unsigned when None.
+    """
+    for entry in dict.fromkeys(entries):
+        target = store / entry.name
+        shutil.rmtree(target, ignore_errors=True)
+        shutil.copytree(entry, target)
+        record_entry(target, key)
 
 
 def _returned(name: str, path: Path) -> Path:

@@ -17,13 +17,12 @@ into the store with an unsigned record: the store is trusted as the installation
 from __future__ import annotations
 
 import os
-import shutil
 import sys
 from pathlib import Path
 
 from .._paths import generated_dir
 from ..artifacts.build import PORTABLE_ENV, build_library
-from ..artifacts.cache import record_entry, recording_entries
+from ..artifacts.cache import copy_entries, recording_entries
 from ..codegen.generator import COMMITTED_STRUCTURES
 from ..codegen.manifest import load_manifest, source_hash
 from .library import (
@@ -52,11 +51,7 @@ def prebuild(store: str | Path) -> list[str]:
     os.environ[PORTABLE_ENV] = "1"  # shipped libraries run on any CPU of the platform
     with recording_entries() as entries:
         _build_shipped()
-    for entry in dict.fromkeys(entries):  # each entry once, as the cache holds it
-        target = store / entry.name
-        shutil.rmtree(target, ignore_errors=True)
-        shutil.copytree(entry, target)
-        record_entry(target)  # unsigned: the user's cache key stays in the user's cache
+    copy_entries(entries, store)  # unsigned: the user's cache key stays in the user's cache
     return sorted(p.name for p in store.iterdir() if not p.name.startswith("."))
 
 

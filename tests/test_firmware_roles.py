@@ -48,13 +48,7 @@ def test_control_only_file_set_is_closed_under_its_includes():
         assert included <= files, (name, included - files)
 
 
-@pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
-def test_control_only_file_set_compiles_and_links_alone(tmp_path):
-    """The three files copied into an empty directory build a program that calls the typed
-    step with the default vectors: nothing of the model is needed to link."""
-    for name in BACKENDS["float"].firmware_files():
-        shutil.copy(FLOAT / name, tmp_path / name)
-    (tmp_path / "main.c").write_text("""\
+CONTROL_ONLY_MAIN = """\
 #include <stdio.h>
 #include "msrm_control.h"
 #include "msrm_layout.h"
@@ -62,8 +56,10 @@ int main(void) {
   float t = 0.25f, q[MSRM_NQ] = {0.5f, 0.2f, -0.3f, 0.1f}, qd[MSRM_NQ] = {0.1f, 0, 0, 0};
   float q0[MSRM_NQ] = {0};
   float state[MSRM_STATE_SIZE] = {0}, tau[MSRM_NQ], next[MSRM_STATE_SIZE];
-  msrm_control_step_in in;
-  msrm_control_step_out out;
+  /* zero-initialised: a port added to the step later reads as NULL (skipped), not as
+   * whatever the stack held */
+  msrm_control_step_in in = {0};
+  msrm_control_step_out out = {0};
   in.t = &t; in.q = q; in.qd = qd; in.state = state; in.q0 = q0;
   in.params = msrm_params_defaults_f; in.gains = msrm_gains_defaults_f;
   in.options = msrm_options_defaults_f; in.profile = msrm_profile_defaults_f;
@@ -74,7 +70,16 @@ int main(void) {
   for (int i = 0; i < MSRM_NQ; ++i) printf("%.9g\\n", (double)tau[i]);
   return 0;
 }
-""")
+"""
+
+
+@pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
+def test_control_only_file_set_compiles_and_links_alone(tmp_path):
+    """The three files copied into an empty directory build a program that calls the typed
+    step with the default vectors: nothing of the model is needed to link."""
+    for name in BACKENDS["float"].firmware_files():
+        shutil.copy(FLOAT / name, tmp_path / name)
+    (tmp_path / "main.c").write_text(CONTROL_ONLY_MAIN)
     exe = tmp_path / "main"
     subprocess.run(["gcc", "-std=c99", "-Wall", "-Werror", f"-I{tmp_path}",
                     str(tmp_path / "main.c"), str(tmp_path / "msrm_control.c"), "-lm",
@@ -93,3 +98,35 @@ int main(void) {
                           layout.trajectory(2).defaults())[0]).ravel()
     got = np.array(out.split(), dtype=float)
     assert np.linalg.norm(got - tau) <= 1e-4 * np.linalg.norm(tau), (got, tau)
+
+
+def _port_structs() -> dict[str, list[str]]:
+    """The typed entry points' port structs of the float header: struct name -> fields."""
+    header = (FLOAT / "msrm_control.h").read_text()
+    structs = {}
+    for body, name in re.findall(r"typedef struct \w+ \{(.*?)\} (msrm_\w+_(?:in|out));",
+                                 header, re.S):
+        structs[name] = re.findall(r"casadi_real\* (\w+);", body)
+    return structs
+
+
+C_CALLERS = {"CONTROL_ONLY_MAIN": CONTROL_ONLY_MAIN,
+             **{str(path.relative_to(GENERATED_DIR.parent)): path.read_text()
+                for path in [GENERATED_DIR.parent / "examples" / "firmware" / "main.c",
+                             *sorted((GENERATED_DIR.parent / "tests" / "c").glob("*.c"))]}}
+
+
+@pytest.mark.parametrize("caller", sorted(C_CALLERS))
+def test_every_c_caller_sets_every_port(caller):
+    """Each C program that fills a typed port struct either zero-initialises it or assigns
+    every port. Reproduces a segfault of the control-only program above: it predates the
+    step's `tension` and `pressure` outputs, left them as stack garbage, and the step wrote
+    through them (it crashed in one CI run and passed in others)."""
+    structs = _port_structs()
+    assert {"msrm_control_step_in", "msrm_control_step_out"} <= set(structs)
+    text = C_CALLERS[caller]
+    declared = re.findall(r"\b(msrm_\w+_(?:in|out))\s+(\w+)\s*(=\s*\{\s*0\s*\})?\s*;", text)
+    unset = [f"{variable}.{field}" for struct, variable, zeroed in declared
+             if struct in structs and not zeroed for field in structs[struct]
+             if not re.search(rf"\b{variable}\.{field}\s*=", text)]
+    assert not unset, f"{caller} leaves {unset} uninitialised"

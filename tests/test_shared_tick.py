@@ -167,7 +167,8 @@ def test_a_run_shorter_than_a_chunk_computes_only_its_ticks(monkeypatch):
     its chunk, and a 1.25 s run 2000. The predicated chunks compute only the ticks asked for
     (run_ticks: 250 of the partial chunk, none past the run's end; 1000 of a whole one),
     with the records of a longer run's first rows, bit for bit; a count outside the chunk is
-    refused by name."""
+    refused by name. (It failed with an empty cache before it built the shared chunk
+    itself: the runs took the general chunk then.)"""
     from msrm_sym.runtime.chunk_handle import PredicatedChunkHandle
 
     counts = []
@@ -177,13 +178,15 @@ def test_a_run_shorter_than_a_chunk_computes_only_its_ticks(monkeypatch):
         counts.append(count)
         return real(self, count)
 
+    # built (or found) first, so the runs take it: with an empty cache the first run would
+    # take the general chunk while the shared one builds in the background
+    h = shared_library(Structure(), 1, "configuration", "geometry").handle()
     monkeypatch.setattr(PredicatedChunkHandle, "run_ticks", spy)
     short = simulate("paper", controller="absm", duration=0.25)
     longer = simulate("paper", controller="absm", duration=1.25)
     assert counts == [250, 1000, 250]
     assert np.array_equal(short.q, longer.q[:250])
     assert np.array_equal(short.tau_c, longer.tau_c[:250])
-    h = shared_library(Structure(), 1, "configuration", "geometry").handle()
     for bad in (-1, 1001, 2.0, True):
         with pytest.raises(ValueError, match=r"run_ticks: count must be an integer in \[0, "
                                              "1000\\]"):

@@ -1,14 +1,80 @@
-"""Shared fixtures: models are cached per structure, so building them once is enough."""
+"""Shared fixtures: models are cached per structure, so building them once is enough; a
+compiler command the suite has run once is replayed (compile_once)."""
 
 from __future__ import annotations
 
+import hashlib
+import os
+import shutil
+import uuid
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import msrm_sym as ms
+from msrm_sym.artifacts import build as build_mod
 from msrm_sym.artifacts.cache import cache_key, copy_entries, recording_entries
+
+#: Set to 1 to run every compiler command of the package for real (compile_once off).
+COMPILE_EVERY_TIME_ENV = "MSRM_TEST_COMPILE_EVERY_TIME"
+
+
+def _command_key(cmd: list[str]) -> tuple[str, int | None]:
+    """The key of a compiler command and the index of its output argument: the command with
+    the output path replaced by its suffix and every input file by its name and content
+    hash, so the same sources compiled with the same compiler and flags into another cache
+    entry have the same key."""
+    digest = hashlib.sha256()
+    out = None
+    for i, arg in enumerate(cmd):
+        if i > 0 and cmd[i - 1] == "-o":
+            out = i
+            digest.update(b"OUT" + Path(arg).suffix.encode())
+        elif i > 0 and os.path.isfile(arg):
+            digest.update(Path(arg).name.encode() + b"\0"
+                          + hashlib.sha256(Path(arg).read_bytes()).digest())
+        else:
+            digest.update(arg.encode())
+        digest.update(b"\0")
+    return digest.hexdigest(), out
+
+
+@pytest.fixture(scope="session", autouse=True)
+def compile_once(tmp_path_factory):
+    """Every compiler command of the package (artifacts.build's one runner) compiles once
+    per suite: the tests that damage, plant or remove a cache entry make the package build it
+    again, from the same sources with the same compiler and flags, and the rebuild is a copy
+    of the first build's output file (GCC and Clang give the same bytes for the same input
+    and command; tests/test_compile_once.py checks it). A command that fails is
+    never stored, so a failing build fails every time. The store is shared by the xdist
+    workers; MSRM_TEST_COMPILE_EVERY_TIME=1 turns it off."""
+    if os.environ.get(COMPILE_EVERY_TIME_ENV) == "1":
+        yield None
+        return
+    root = tmp_path_factory.getbasetemp()
+    store = (root.parent if os.environ.get("PYTEST_XDIST_WORKER") else root) / "compiled-once"
+    store.mkdir(exist_ok=True)
+    real = build_mod._run
+
+    def run(cmd: list[str]) -> None:
+        key, out = _command_key(cmd)
+        if out is None:
+            real(cmd)
+            return
+        kept = store / key
+        if kept.is_file():
+            shutil.copy2(kept, cmd[out])
+            return
+        real(cmd)
+        partial = store / f".{key}.{uuid.uuid4().hex}"
+        shutil.copy2(cmd[out], partial)
+        os.replace(partial, kept)
+
+    patch = pytest.MonkeyPatch()
+    patch.setattr(build_mod, "_run", run)
+    yield store
+    patch.undo()
 
 
 @pytest.fixture(scope="session")

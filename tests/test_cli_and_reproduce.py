@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import subprocess
 import sys
@@ -16,8 +18,20 @@ FIGURES = [f"fig{n:02d}_{name}.png" for n, name in (
     (10, "vdot"), (11, "phase"), (12, "torques"), (13, "torque_stats"))]
 
 
-def test_reproduce_writes_every_promised_file(tmp_path, capsys):
-    assert main(["reproduce", "--out", str(tmp_path), "--duration", "2.5"]) == 0
+@pytest.fixture(scope="module")
+def paper_reproduction(tmp_path_factory):
+    """``msrm-sym reproduce`` of the paper, 2.5 s runs: its directory and its stdout (the
+    tests that read it share one xdist group, so it runs once)."""
+    out = tmp_path_factory.mktemp("reproduce")
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert main(["reproduce", "--out", str(out), "--duration", "2.5"]) == 0
+    return out, printed.getvalue()
+
+
+@pytest.mark.xdist_group("paper_reproduction")
+def test_reproduce_writes_every_promised_file(paper_reproduction):
+    tmp_path, printed = paper_reproduction
     for name in ["tables.json", "report.md", *FIGURES]:
         assert (tmp_path / name).is_file(), name
     assert (tmp_path / "shape_snapshots.png").is_file()  # issue 15
@@ -30,7 +44,51 @@ def test_reproduce_writes_every_promised_file(tmp_path, capsys):
     report = (tmp_path / "report.md").read_text()
     assert "Table 4" in report and "Table 5" in report and "PD/ABSM" in report
     assert "0.05097" in report  # the paper's numbers are printed beside ours
-    assert "IAE" in capsys.readouterr().out
+    assert "IAE" in printed
+
+
+@pytest.mark.xdist_group("paper_reproduction")
+def test_report_and_tables_have_the_continuous_limit_convergence_and_variants(
+        paper_reproduction):
+    """Issue 18 "must show": report.md has the continuous-limit tables, the 1 kHz column,
+    the convergence table and the named variants; tables.json has them under the keys the
+    report documents (a 2.5 s run of reproduce)."""
+    from msrm_sym.analysis.variants import shipped_variants
+
+    tmp_path, _ = paper_reproduction
+    report = (tmp_path / "report.md").read_text()
+    tables = json.loads((tmp_path / "tables.json").read_text())
+    for needle in ("IAE limit", "IAE 1 ms", "## Convergence in the controller period",
+                   "## Readings as named variants", "## tables.json keys",
+                   "not the paper's Table 2", "sqrt(eta)", "0.8875",
+                   "## The same robot in two charts", "A y-only tip force"):
+        assert needle in report, needle
+    for key in ("continuous_limit", "convergence", "variants", "compliance",
+                "adaptation_ringing", "pd_k_phi", "charts"):
+        assert key in tables and f"`{key}`" in report, key
+    for level in ("pu=0.10", "pu=0.25"):
+        limit = tables["continuous_limit"][level]["ABSM"]
+        periods = tables["convergence"][level]["period_s"]["ABSM"]
+        assert limit["period_s"] == periods[-1] < 1e-3 == periods[0]
+        assert tables["convergence"][level]["IAE"]["ABSM"][0] == tables[level]["ABSM"]["IAE"]
+    assert set(tables["variants"]) == set(shipped_variants())
+    # issue 14 item 5: both charts side by side, and the y pulse only the curvature vector sees
+    assert set(tables["charts"]["ranking_holds"]) == {"kappa_phi", "curvature_vector"}
+    # ... down to the tendons: tension columns, and the tendon-driven runs in both charts
+    charts = tables["charts"]
+    assert {"peak_tension", "rms_tension", "time_saturated"} <= set(charts["columns"])
+    assert set(charts["ranking_holds_tendons"]) == {"kappa_phi", "curvature_vector"}
+    from msrm_sym import layout
+
+    bounds = {e.name: e.default for e in layout.actuators().entries}
+    for chart in ("kappa_phi", "curvature_vector"):
+        for row in charts["tendons"][chart].values():  # pull only, within the limits
+            assert row["IAE"] is None or bounds["T_min"] < row["peak_tension"] <= bounds[
+                "T_max"] * (1 + 1e-12)
+    pulse = tables["charts"]["y_pulse"]
+    assert pulse["kappa_phi"]["peak_load"] == 0.0 < pulse["curvature_vector"]["peak_load"]
+    assert (tmp_path / "claim_impedance.png").is_file()
+    assert (tmp_path / "pu25" / "fig07_task_errors.png").is_file()
 
 
 def test_simulate_command_writes_run_files(tmp_path):

@@ -4,17 +4,25 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: all venv demo test test-quick lint codegen wheel docs firmware-check bench bench-quick clean
+.PHONY: all venv bytecode demo test test-quick lint codegen wheel docs firmware-check bench bench-quick clean
 
 all: test
 
 $(STAMP): pyproject.toml setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e ".[dev]"
+	$(PY) -m pip install --quiet --no-compile -e ".[dev]"
+	$(PY) -m compileall -qq -j 0 $(VENV)/lib
 	touch $(STAMP)
 
 venv: $(STAMP)
+
+# The package's and the tests' bytecode, written once on all cores: the suite starts many
+# Python processes, and where PYTHONDONTWRITEBYTECODE is set each would compile every module
+# it imports again. (pip installs the dependencies with --no-compile and the venv is compiled
+# the same way above: one compiler per core instead of pip's one.)
+bytecode: $(STAMP)
+	$(PY) -m compileall -qq -j 0 msrm_sym tests benchmarks
 
 # The paper's results section: Tables 4-5, Figs. 5-13 and report.md in out/.
 demo: $(STAMP)
@@ -25,11 +33,11 @@ demo: $(STAMP)
 # wheel, Dask, QEMU or the browser, is an xdist_group run on one worker): tests/, the docstring examples
 # (--doctest-modules, pyproject.toml), the layers contract (tests/test_house.py runs
 # lint-imports) and the wheel test (build, install into a fresh venv, run without a compiler).
-test: $(STAMP)
+test: $(STAMP) bytecode
 	$(PY) -m pytest -q -n 2 --dist loadgroup
 
 # The same without the wheel test (never skipped when CI=true).
-test-quick: $(STAMP)
+test-quick: $(STAMP) bytecode
 	MSRM_SKIP_WHEEL=1 $(PY) -m pytest -q -n 2 --dist loadgroup
 
 # dist/msrm_sym-<version>-py3-none-<platform>.whl (generated C, examples and stripped prebuilt

@@ -101,6 +101,16 @@ def symbolic_model():
     return get
 
 
+@pytest.fixture(scope="session")
+def object_store(tmp_path_factory) -> Path:
+    """Where codegen_helpers.generated_objects keeps the generated float objects, shared by
+    the xdist workers (each object is compiled once per suite and compiler)."""
+    root = tmp_path_factory.getbasetemp()
+    store = (root.parent if os.environ.get("PYTEST_XDIST_WORKER") else root) / "objects"
+    store.mkdir(exist_ok=True)
+    return store
+
+
 def seed_cache(root: Path, build) -> Path:
     """A cache at ``root`` holding the entries ``build()`` uses, good and signed for it.
 

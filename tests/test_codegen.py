@@ -15,8 +15,10 @@ from codegen_helpers import (
     ARM_FLAGS,
     FLOAT_STRICT,
     HARNESS,
+    OBJECT_FLAGS,
     STRICT,
     compilers,
+    generated_objects,
     run_float_harness,
 )
 from conftest import random_states
@@ -99,19 +101,16 @@ def test_every_function_has_a_documented_declaration(fresh, chart):
 
 @pytest.mark.parametrize("chart", list(CHART_DIRS))
 @pytest.mark.parametrize("cc", compilers())
-def test_host_and_float_builds_compile_strictly(cc, chart, tmp_path):
+def test_host_and_float_builds_compile_strictly(cc, chart, tmp_path, object_store):
     # The second chart's host C comes from the same generator and passes: its front-end
-    # warnings at -O0 (a third of the time); its float C, the firmware's, at -O2 like the first.
+    # warnings at -O0 (a third of the time); its float C, the firmware's, at -O2 like the first
+    # (codegen_helpers.OBJECT_FLAGS: the objects the C programs of other tests link).
     level = "-O2" if chart == "kappa_phi" else "-O0"
     for path in sorted((CHART_DIRS[chart] / "host").glob("*.c")):
         subprocess.run([cc, *STRICT, level, "-c", str(path), "-o", str(tmp_path / "h.o")],
                        check=True)
-    for path in sorted((CHART_DIRS[chart] / "float").glob("*.c")):
-        proc = subprocess.run(
-            [cc, *FLOAT_STRICT, "-O2", "-c", str(path), "-o", str(tmp_path / "f.o")],
-            capture_output=True, text=True,
-        )
-        assert proc.returncode == 0, proc.stderr[-3000:]
+    float_sources = sorted((CHART_DIRS[chart] / "float").glob("*.c"))
+    assert len(generated_objects(object_store, cc, float_sources)) == len(float_sources) == 3
 
 
 @pytest.mark.parametrize("chart", list(CHART_DIRS))
@@ -131,7 +130,7 @@ def test_float_build_has_no_double_left(chart):
 def test_float_build_cross_compiles_for_cortex_m4f(tmp_path, chart):
     for path in sorted((CHART_DIRS[chart] / "float").glob("*.c")):
         proc = subprocess.run(
-            ["arm-none-eabi-gcc", *ARM_FLAGS, *FLOAT_STRICT, "-c", str(path),
+            ["arm-none-eabi-gcc", *ARM_FLAGS, *OBJECT_FLAGS, "-c", str(path),
              "-o", str(tmp_path / "a.o")], capture_output=True, text=True,
         )
         assert proc.returncode == 0, proc.stderr[-3000:]
@@ -160,7 +159,7 @@ def test_both_charts_and_precisions_link_into_one_program(tmp_path):
 
 
 @pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
-def test_float_build_matches_double_to_1e_4(tmp_path):
+def test_float_build_matches_double_to_1e_4(tmp_path, object_store):
     """Every float function at fixed states, against the double interpreter."""
     model = ms.SymbolicModel()
     manifest = load_manifest(GENERATED_DIR)
@@ -179,7 +178,7 @@ def test_float_build_matches_double_to_1e_4(tmp_path):
             out = spec.function.call([ca.DM(np.asarray(a).reshape(port.casadi_shape))
                                       for a, port in zip(inputs, spec.inputs)])
             expected.append(np.concatenate([np.asarray(o.full()).ravel(order="F") for o in out]))
-    got = run_float_harness(manifest, cases, tmp_path)
+    got = run_float_harness(manifest, cases, tmp_path, object_store)
     worst, where = 0.0, ""
     for (name, _), g, e in zip(cases, got, expected):
         rel = np.linalg.norm(g - e) / max(np.linalg.norm(e), 1e-30)
@@ -190,7 +189,7 @@ def test_float_build_matches_double_to_1e_4(tmp_path):
 
 
 @pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
-def test_float_controller_step_runs_1000_steps_like_python(tmp_path):
+def test_float_controller_step_runs_1000_steps_like_python(tmp_path, object_store):
     """The float step, with its state fed back in C, over 1000 ticks of a double closed-loop
     run (first force pulse included): torques within 1e-4 of the double controller."""
     from msrm_sym.simulation import simulate
@@ -211,9 +210,10 @@ def test_float_controller_step_runs_1000_steps_like_python(tmp_path):
     (tmp_path / "ticks.txt").write_text("\n".join(lines) + "\n")
     float_dir = GENERATED_DIR / "float"
     exe = tmp_path / "step"
+    (control,) = generated_objects(object_store, "gcc", [float_dir / "msrm_control.c"])
     subprocess.run(["gcc", *FLOAT_STRICT, "-O2", f"-I{float_dir}",
-                    str(HARNESS.parent / "step_harness.c"), str(float_dir / "msrm_control.c"),
-                    "-lm", "-o", str(exe)], check=True)
+                    str(HARNESS.parent / "step_harness.c"), str(control), "-lm", "-o",
+                    str(exe)], check=True)
     out = subprocess.run([str(exe), str(tmp_path / "ticks.txt")], check=True,
                          capture_output=True, text=True).stdout
     tau_float = np.array([line.split() for line in out.splitlines()], dtype=float)

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from codegen_helpers import HEADER_STRICT, generated_objects
 
 from msrm_sym import layout
 from msrm_sym._paths import generated_dir
@@ -28,24 +29,25 @@ FLOAT_DIR = GENERATED_DIR / "float"
 SOURCES = [FLOAT_DIR / "msrm_control.c", FLOAT_DIR / "msrm_dynamics.c"]
 #: The curvature-vector chart's float build: the same program compiles against it unchanged.
 FLOAT_DIR_CV = generated_dir("curvature_vector") / "float"
-#: The flags of the issue's Must-show.
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wdouble-promotion",
-          "-Wmissing-prototypes", "-Wconversion"]
+STRICT = HEADER_STRICT  # the flags of the headers' Must-show
 CORTEX_M4F = ["-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16", "-O2"]
 TICKS = 1000
 
 
 @pytest.fixture(scope="module")
-def built(tmp_path_factory) -> dict[str, Path]:
+def built(tmp_path_factory, object_store) -> dict[str, Path]:
     """The program built once per compiler for the whole module."""
     out = tmp_path_factory.mktemp("closed_loop")
-    return {cc: _build(cc, out) for cc in ("gcc", "clang") if shutil.which(cc)}
+    return {cc: _build(cc, out, object_store) for cc in ("gcc", "clang") if shutil.which(cc)}
 
 
-def _build(compiler: str, out: Path, float_dir: Path = FLOAT_DIR) -> Path:
+def _build(compiler: str, out: Path, object_store: Path, float_dir: Path = FLOAT_DIR) -> Path:
+    """The program, with the generated sources' objects compiled with the same flags
+    (codegen_helpers.OBJECT_FLAGS) once per suite."""
     exe = out / f"closed_loop_{compiler}_{float_dir.parent.name}"
-    sources = [float_dir / "msrm_control.c", float_dir / "msrm_dynamics.c"]
-    cmd = [compiler, *STRICT, "-O2", f"-I{float_dir}", str(PROGRAM), *map(str, sources), "-lm",
+    objects = generated_objects(object_store, compiler, [float_dir / "msrm_control.c",
+                                                         float_dir / "msrm_dynamics.c"])
+    cmd = [compiler, *STRICT, "-O2", f"-I{float_dir}", str(PROGRAM), *map(str, objects), "-lm",
            "-o", str(exe)]
     done = subprocess.run(cmd, capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
@@ -101,13 +103,14 @@ def test_program_uses_no_number_of_the_model():
 
 @pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
 @pytest.mark.parametrize("chart", ["kappa_phi", "curvature_vector"])
-def test_closed_loop_program_matches_python(built, chart, tmp_path):
+def test_closed_loop_program_matches_python(built, chart, tmp_path, object_store):
     """1,000 ticks of the float build (C) against the same loop in double (Python): every
     signal agrees to 1e-4 of its own scale. The curvature-vector chart's float build runs the
     same program (issue 14: the source names are the same, the linker symbols msrm_cv_*)."""
     start = Scenario(model=ModelSetup(parametrisation=chart)).run.initial_q
     q_init = np.asarray(start, dtype=float)
-    exe = built["gcc"] if chart == "kappa_phi" else _build("gcc", tmp_path, FLOAT_DIR_CV)
+    exe = built["gcc"] if chart == "kappa_phi" else _build("gcc", tmp_path, object_store,
+                                                                  FLOAT_DIR_CV)
     args = [str(exe), str(TICKS), *(f"{v:.17g}" for v in q_init)]
     done = subprocess.run(args, capture_output=True, text=True, check=True)
     c_rows = np.loadtxt(done.stdout.splitlines())
@@ -143,14 +146,13 @@ def test_closed_loop_program_builds_with_strict_flags(compiler, built):
 @pytest.mark.parametrize("float_dir", [FLOAT_DIR, FLOAT_DIR_CV], ids=["kappa_phi",
                                                                     "curvature_vector"])
 def test_closed_loop_program_compiles_for_cortex_m4f(tmp_path, float_dir):
-    # the curvature vector's float sources are cross-compiled by tests/test_codegen.py; here
-    # the program against its headers
-    sources = [float_dir / "msrm_control.c", float_dir / "msrm_dynamics.c"]
-    for source in [PROGRAM, *(sources if float_dir == FLOAT_DIR else [])]:
-        done = subprocess.run(
-            ["arm-none-eabi-gcc", *CORTEX_M4F, *STRICT, f"-I{float_dir}", "-c", str(source),
-             "-o", str(tmp_path / (source.stem + ".o"))], capture_output=True, text=True)
-        assert done.returncode == 0, done.stderr
+    # the float sources of both charts are cross-compiled with these flags by
+    # tests/test_codegen.py (codegen_helpers.OBJECT_FLAGS); here the program against the
+    # headers
+    done = subprocess.run(
+        ["arm-none-eabi-gcc", *CORTEX_M4F, *STRICT, f"-I{float_dir}", "-c", str(PROGRAM),
+         "-o", str(tmp_path / (PROGRAM.stem + ".o"))], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
 
 
 def test_layout_header_matches_the_layouts():
@@ -205,15 +207,15 @@ def test_step_is_periodic_in_t_with_the_profile_period():
 
 
 @pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
-def test_float_step_keeps_time_near_1e5_seconds(tmp_path):
+def test_float_step_keeps_time_near_1e5_seconds(tmp_path, object_store):
     """Issue 12: a float clock stops advancing (t = 1e5 s: float spacing 8 ms > dt), so the
     Table 2 profile froze; with the tick count wrapped modulo MSRM_PROFILE_DEFAULT_PERIOD_TICKS
     (tests/c/long_run.c) the float step's M_d, K_d follow the exact profile at t = k dt."""
     float_dir = GENERATED_DIR / "float"
     exe = tmp_path / "long_run"
+    (control,) = generated_objects(object_store, "gcc", [float_dir / "msrm_control.c"])
     subprocess.run(["gcc", *STRICT, "-O2", f"-I{float_dir}", str(Path(__file__).parent / "c" /
-                    "long_run.c"), str(float_dir / "msrm_control.c"), "-lm", "-o", str(exe)],
-                   check=True)
+                    "long_run.c"), str(control), "-lm", "-o", str(exe)], check=True)
     k0, n = 100_001_234, 50  # t = 100001.234 s
     rows = {}
     for mode in ("wrapped", "naive"):

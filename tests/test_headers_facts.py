@@ -11,14 +11,14 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import pytest
+from codegen_helpers import HEADER_STRICT, generated_objects
 
 from msrm_sym.codegen import c_facts
 from msrm_sym.codegen.generator import GENERATED_DIR
 from msrm_sym.symbolic.model_functions import Structure, model_functions
 
 HERE = Path(__file__).parent
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Wdouble-promotion",
-          "-Wmissing-prototypes", "-Wconversion"]
+STRICT = HEADER_STRICT  # the flags of the headers' Must-show
 _BLOCK = re.compile(r" \* (msrm_\w+)\n.*? \* Work: arg needs (\d+) pointers, res (\d+); "
                     r"(iw unused: pass NULL|iw: casadi_int\[(\d+)\]); "
                     r"(w unused: pass NULL|w: casadi_real\[(\d+)\]);", re.S)
@@ -102,14 +102,15 @@ def test_step_promises_in_place_state_and_null_log():
 
 
 @pytest.mark.parametrize("compiler", ["gcc", "clang"])
-def test_step_contract_holds_in_c(compiler, tmp_path):
+def test_step_contract_holds_in_c(compiler, tmp_path, object_store):
     """tests/c/step_contract.c: in place, NULL log and NULL input give bit-identical results."""
     if not shutil.which(compiler):
         pytest.skip(f"{compiler} not installed")
     float_dir = GENERATED_DIR / "float"
     exe = tmp_path / "contract"
+    (control,) = generated_objects(object_store, compiler, [float_dir / "msrm_control.c"])
     subprocess.run([compiler, *STRICT, "-O2", f"-I{float_dir}", str(HERE / "c" / "step_contract.c"),
-                    str(float_dir / "msrm_control.c"), "-lm", "-o", str(exe)], check=True)
+                    str(control), "-lm", "-o", str(exe)], check=True)
     done = subprocess.run([str(exe)], capture_output=True, text=True)
     assert done.returncode == 0 and done.stdout.strip() == "ok", done.stdout
 

@@ -154,7 +154,10 @@ def wheel_env(tmp_path_factory):
     lqr = _run([python, "-m", "msrm_sym.examples", "lqr"], env=no_cc, cwd=work, check=False)
     with_cc = dict(base_env, MSRM_SYM_CACHE=str(cache))
     msrm = venv / "bin" / "msrm-sym"
-    reproduce = _run([msrm, "reproduce", "--out", work / "out"], env=with_cc, cwd=work)
+    # shortened (2.5 s runs, the first force pulse included) and at a low resolution: the
+    # same libraries and figures as the full reproduction, in a third of its time
+    reproduce = _run([msrm, "reproduce", "--out", work / "out", "--duration", "2.5", "--dpi",
+                      "40"], env=with_cc, cwd=work)
     cache_after_reproduce = sorted(p.name for p in cache.iterdir()) if cache.exists() else []
     version = _run([msrm, "--version"], env=with_cc, cwd=work)
     module_version = _run([python, "-m", "msrm_sym", "--version"], env=with_cc, cwd=work)

@@ -66,7 +66,11 @@ def test_simulate_selects_the_shared_chunk_only_for_a_plant_equal_to_the_model(m
     """simulate() with pu = 0 runs chunk_shared (and gives the general chunk's result); the
     paper's 10 % uniform error (dynamic parameters only) runs chunk_geometry; a plant of
     another module length runs the general chunk; the general library holds no shared tick
-    (its compile cost is unchanged)."""
+    (its compile cost is unchanged). The shared chunks are built (or found) first: with an
+    empty cache a run takes the general chunk while they build in the background, and this
+    test failed then."""
+    for share in ("model", "geometry"):
+        shared_library(Structure(), 1, "configuration", share)
     used = []
     real = fused.fused_rollout
 

@@ -80,7 +80,9 @@ def test_writes_through_any_handle_leave_every_method_bit_identical(ops, fresh_r
             fn = METHOD_FUNCTIONS[position % len(METHOD_FUNCTIONS)]
             params = None
             if action == "method other params":
-                params = MODEL.param_vector * (1.0 + abs(value) if np.isfinite(value) else 3.0)
+                with np.errstate(over="ignore"):  # a huge value may give inf: allowed here
+                    params = MODEL.param_vector * (1.0 + abs(value) if np.isfinite(value)
+                                                   else 3.0)
             MODEL.call(fn, *_args(fn, ARGUMENTS), params=params, check=False)
             continue
         h = handles.get((name, batch))

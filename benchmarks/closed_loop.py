@@ -143,16 +143,16 @@ def write_pd_sources(cg: ca.CodeGenerator, step: ca.Function, out_dir: Path,
     """Write ``cg``'s C (``msrm_pd.c``) and the predicated like-for-like rollout
     (``msrm_pd_predicated.c``) into ``out_dir``; return the predicated chunk's tick.
 
-    Both take sin and cos as the simulation libraries compute them (sincos.py's polynomial:
+    Both take sin, cos and tanh as the simulation libraries compute them (sincos.py, tanh.py:
     the text pass of their CasADi C, and the predicated chunk's own), so that the CasADi C
     of ``step`` and its predicated rollout compute the same numbers bit for bit.
     """
+    from msrm_sym.codegen.backends.polynomial import with_polynomial_functions
     from msrm_sym.codegen.backends.predicated import chunk_source
-    from msrm_sym.codegen.backends.sincos import with_polynomial_sin_cos
 
     cg.generate(str(out_dir) + "/")
     source = out_dir / "msrm_pd.c"
-    source.write_text(with_polynomial_sin_cos(source.read_text()))
+    source.write_text(with_polynomial_functions(source.read_text()))
     # the like-for-like step as the fused engine's chunks are written (predicated.py: the
     # branch a select discards is skipped), the states its output
     tick = pd_tick(step, record=False)

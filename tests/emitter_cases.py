@@ -29,9 +29,11 @@ def operations(x, y) -> list:
             -x, x * x, 2 * x, 1 / x, ca.sin(y) * ca.cos(y)]
 
 
-#: The entries of :func:`operations` that take sin or cos (sincos.py's in the fast paths, libm's
-#: in the interpreter): the first two and the last.
-SINCOS_ENTRIES = (0, 1, -1)
+#: The entries of :func:`operations` that take sin, cos or tanh (sincos.py's and tanh.py's in
+#: the fast paths, libm's in the interpreter), each with how many units in the last place it
+#: may lie from libm's: sin and cos within 1 ulp of the exact value each, tanh.py's within
+#: 2.5 and glibc's within 2 (its documented bound on x86_64).
+LIBM_REPLACED_ULPS = {0: 2.0, 1: 2.0, 8: 4.5, -1: 2.0}
 
 
 def same_bits(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -40,10 +42,10 @@ def same_bits(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 #: How far the simulation libraries (fused chunks, batched lanes: sin and cos from
-#: codegen/backends/sincos.py) may lie from CasADi's interpreter and the committed C (libm's
-#: sin and cos): per record entry, relative to that entry's largest magnitude over the run
-#: (docs/design.md §8, "One sin/cos").
-SINCOS_RTOL = 1e-12
+#: codegen/backends/sincos.py, tanh from tanh.py) may lie from CasADi's interpreter and the
+#: committed C (libm's): per record entry, relative to that entry's largest magnitude over
+#: the run (docs/design.md §8, "One sin/cos").
+LIBM_RTOL = 1e-11
 
 
 def worst_relative(records: np.ndarray, reference: np.ndarray) -> float:
@@ -57,8 +59,7 @@ def worst_relative(records: np.ndarray, reference: np.ndarray) -> float:
 
 def near_libm(got: np.ndarray, expected: np.ndarray, ulps: float = 2.0) -> np.ndarray:
     """Entrywise: the same bits, or both finite within ``ulps`` units in the last place of
-    ``expected`` (sincos.py's sin and cos and libm's are each within 1 ulp of the exact
-    value)."""
+    ``expected`` (:data:`LIBM_REPLACED_ULPS` for each function)."""
     with np.errstate(invalid="ignore"):
         close = np.abs(got - expected) <= ulps * np.spacing(np.abs(expected))
     return same_bits(got, expected) | (np.isfinite(got) & np.isfinite(expected) & close)

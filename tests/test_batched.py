@@ -1,7 +1,7 @@
 """Issue 17 item 2: several plants per compiled call (struct-of-arrays): each plant's result
 bit-identical to the fused engine's chunks (the general one, CasADi's C, but one diagnostic;
 the predicated chunk of the same tick), which take the same sin and cos (sincos.py), and
-within SINCOS_RTOL of CasADi's interpreter (libm's sin and cos)."""
+within LIBM_RTOL of CasADi's interpreter (libm's sin and cos)."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import pytest
 from emitter_cases import (
     AWKWARD_X,
     AWKWARD_Y,
-    SINCOS_ENTRIES,
-    SINCOS_RTOL,
+    LIBM_REPLACED_ULPS,
+    LIBM_RTOL,
     near_libm,
     operations,
     same_bits,
@@ -48,7 +48,7 @@ def _plants(n_plants):
 def test_batched_ticks_agree_with_the_interpreter():
     """Every lane of the vector C (5 plants in 4 lanes: a full group and a padded one) agrees
     with the CasADi interpreter's tick over 300 ticks, records and final state, to
-    SINCOS_RTOL per record entry (relative to its largest magnitude over the run)."""
+    LIBM_RTOL per record entry (relative to its largest magnitude over the run)."""
     n_plants, n_ticks = 5, 300
     z0, inputs = _plants(n_plants)
     batch = batched_rollout(Structure(), 1, "configuration", lanes=4)
@@ -57,9 +57,9 @@ def test_batched_ticks_agree_with_the_interpreter():
     for p in range(n_plants):
         args = [ca.DM(inputs[name][p]) for name in batch.input_names]
         z, rec = (np.asarray(v) for v in tick(ca.DM(z0[p]), *args))
-        assert worst_relative(records[:, p], rec.T) < SINCOS_RTOL, p
+        assert worst_relative(records[:, p], rec.T) < LIBM_RTOL, p
         np.testing.assert_allclose(z_end[p], z[:, -1], rtol=0,
-                                   atol=SINCOS_RTOL * np.abs(z[:, -1]).max())
+                                   atol=LIBM_RTOL * np.abs(z[:, -1]).max())
 
 
 def test_batched_run_equals_the_fused_chunk():
@@ -129,7 +129,8 @@ def test_every_translated_operation_equals_the_interpreter(tmp_path):
     """The operations a changed tick may bring (libm functions, pow, sign, comparisons,
     logic, fmax and fmin inline or called) on one lane per awkward pair (0, -0 and their
     ties, negative, NaN, inf): each lane equals CasADi's interpreter bit for bit (NaN where
-    it gives NaN), sin and cos (sincos.py's against libm's) within 2 ulp. Reproduces: the
+    it gives NaN), sin, cos and tanh (sincos.py's, tanh.py's against libm's) within their
+    bounds (emitter_cases.LIBM_REPLACED_ULPS). Reproduces: the
     per-lane calls of glibc's fmax and fmin returned y on a tie of +0 and -0, where the
     interpreter returns x."""
     import ctypes
@@ -148,13 +149,12 @@ def test_every_translated_operation_equals_the_interpreter(tmp_path):
     args = (ctypes.c_void_p * 2)(xs.ctypes.data, ys.ctypes.data)
     lib.ops(args, (ctypes.c_void_p * 1)(out.ctypes.data))
     lanes = out.reshape(len(outs), n)
-    trig = np.zeros(len(outs), bool)
-    trig[list(SINCOS_ENTRIES)] = True
     with np.errstate(all="ignore"):
         for j in range(n):
             expected = np.asarray(fn(xs[j], ys[j])).ravel()
             same = same_bits(lanes[:, j], expected)
-            same[trig] = near_libm(lanes[trig, j], expected[trig])
+            for k, ulps in LIBM_REPLACED_ULPS.items():
+                same[k] = near_libm(lanes[k, j], expected[k], ulps)
             assert same.all(), (j, np.flatnonzero(~same), lanes[~same, j], expected[~same])
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from emitter_cases import SINCOS_RTOL, worst_relative
+from emitter_cases import LIBM_RTOL, worst_relative
 
 import msrm_sym as ms
 from msrm_sym.simulation import engines, run_inputs
@@ -50,7 +50,7 @@ def _paper_inputs(pu: float):
 def test_the_plan_picks_the_chunk_and_every_engine_gives_the_same_records(pu, chunk):
     """plan_run decides the compiled tick from the plant (the model itself, or the model's
     geometry under the paper's uniform error); the Python loop and the fused engine, run
-    through engines.run, give the same records to SINCOS_RTOL (the fused engine's chunks
+    through engines.run, give the same records to LIBM_RTOL (the fused engine's chunks
     take sincos.py's sin and cos, the Python loop's compiled step, the committed C,
     libm's)."""
     sc, model, x0, st0, inputs = _paper_inputs(pu)
@@ -63,8 +63,8 @@ def test_the_plan_picks_the_chunk_and_every_engine_gives_the_same_records(pu, ch
     rec_f, final_f = engines.run(fused, x0, st0, inputs)
     rec_p, final_p = engines.run(python, x0, st0, inputs)
     np.testing.assert_allclose(final_f, final_p, rtol=0,
-                               atol=SINCOS_RTOL * np.abs(final_p).max())
-    assert worst_relative(rec_f, rec_p) < SINCOS_RTOL
+                               atol=LIBM_RTOL * np.abs(final_p).max())
+    assert worst_relative(rec_f, rec_p) < LIBM_RTOL
 
 
 def test_the_plan_refuses_what_an_engine_cannot_run():

@@ -14,7 +14,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
-from emitter_cases import SINCOS_RTOL
+from emitter_cases import LIBM_RTOL
 
 import msrm_sym as ms
 from msrm_sym.artifacts import build
@@ -86,7 +86,7 @@ def test_fma_paper_run_agrees_with_the_interpreter_and_the_default(controller):
     """1.5 s of the paper scenario (the geometry chunk, as simulate() takes it: the run goes
     through the kappa = 0 set point, where the arc series are selected) built with FMA: every
     record entry within RTOL of CasADi's interpreter and of the default flavour, which
-    agrees with the interpreter to SINCOS_RTOL (its own sin and cos, docs/design.md §8); and
+    agrees with the interpreter to LIBM_RTOL (its own sin and cos, docs/design.md §8); and
     the FMA build is another build (its records are not the default's bits)."""
     sc, x0, st0, inputs = _paper_inputs(controller, 1.5)
     options = (Structure(), sc.run.rk4_substeps, sc.impedance.form, "geometry")
@@ -94,7 +94,7 @@ def test_fma_paper_run_agrees_with_the_interpreter_and_the_default(controller):
                                          st0, inputs)
             for flavour in build.FLAVOURS}
     reference = _interpreter_records(sc, x0, st0, inputs)
-    assert _worst_relative(runs["default"][0], reference) < SINCOS_RTOL
+    assert _worst_relative(runs["default"][0], reference) < LIBM_RTOL
     fma_records, fma_final = runs["fma"]
     assert not np.array_equal(fma_records, runs["default"][0])
     assert _worst_relative(fma_records, reference) < RTOL

@@ -12,7 +12,14 @@ import ctypes
 import casadi as ca
 import numpy as np
 import pytest
-from emitter_cases import AWKWARD_X, AWKWARD_Y, SINCOS_ENTRIES, near_libm, operations, same_bits
+from emitter_cases import (
+    AWKWARD_X,
+    AWKWARD_Y,
+    LIBM_REPLACED_ULPS,
+    near_libm,
+    operations,
+    same_bits,
+)
 
 from msrm_sym.artifacts.build import build_library
 from msrm_sym.codegen.backends.predicated import chunk_source
@@ -47,9 +54,9 @@ def _call(lib, inputs, outputs) -> int:
 
 def test_every_operation_equals_the_interpreter(tmp_path):
     """Each translated operation (libm functions, pow, sign, comparisons, logic, select) on
-    awkward pairs (0, -0, negative, NaN, inf) equals CasADi's interpreter bit for bit, sin
-    and cos (alone and of one value) within 2 ulp of it, and the chunk chains the state
-    column to column as mapaccum."""
+    awkward pairs (0, -0, negative, NaN, inf) equals CasADi's interpreter bit for bit, sin,
+    cos (alone and of one value) and tanh within their bounds of it (LIBM_REPLACED_ULPS),
+    and the chunk chains the state column to column as mapaccum."""
     xs, ys = AWKWARD_X, AWKWARD_Y
     tick, ops = _cyclic_tick(operations, len(xs))
     lib = _compiled(tmp_path, tick, len(xs))
@@ -59,13 +66,12 @@ def test_every_operation_equals_the_interpreter(tmp_path):
     assert _call(lib, [z0], [z_next, record]) == 0
     z_ref, _ = (np.asarray(v) for v in tick.mapaccum(len(xs))(z0))
     assert np.array_equal(z_next.T, z_ref, equal_nan=True)
-    trig = np.zeros(record.shape[1], bool)
-    trig[list(SINCOS_ENTRIES)] = True
     with np.errstate(all="ignore"):
         for t, (x, y) in enumerate(zip(xs, ys)):
             expected = np.asarray(ops(x, y)).ravel()
             same = same_bits(record[t], expected)
-            same[trig] = near_libm(record[t, trig], expected[trig])
+            for k, ulps in LIBM_REPLACED_ULPS.items():
+                same[k] = near_libm(record[t, k], expected[k], ulps)
             assert same.all(), (t, np.flatnonzero(~same), record[t], expected)
 
 

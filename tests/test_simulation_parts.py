@@ -25,7 +25,7 @@ from msrm_sym.artifacts.simulation import (
     simulation_specs,
 )
 from msrm_sym.codegen.backends import casadi_c, split
-from msrm_sym.codegen.backends.sincos import with_polynomial_sin_cos
+from msrm_sym.codegen.backends.polynomial import with_polynomial_functions
 from msrm_sym.symbolic.model_functions import Structure
 
 #: A structure whose simulation C renders in about a second and still splits in two parts.
@@ -66,7 +66,7 @@ def test_entry_and_parts_are_the_c_the_split_writes(tmp_path):
                                 text_passes=False)
     (tmp_path / "host").mkdir()
     # the one sin/cos (docs/design.md §8) is applied before the split, as the entry does
-    (tmp_path / "host" / "msrm_simulation.c").write_text(with_polynomial_sin_cos(source))
+    (tmp_path / "host" / "msrm_simulation.c").write_text(with_polynomial_functions(source))
     assert split.split_large_functions(tmp_path / "host" / "msrm_simulation.c")
     expected = {p.name: _digest(p.read_bytes()) for p in (tmp_path / "host").iterdir()}
     entry = simulation_entry(Structure(), 1, "task")

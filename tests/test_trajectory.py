@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import pytest
-from emitter_cases import SINCOS_RTOL
+from emitter_cases import LIBM_RTOL
 
 import msrm_sym as ms
 from msrm_sym import layout
@@ -140,13 +140,13 @@ def test_waypoint_step_with_tendons_converges_in_both_charts():
 
 def test_the_engines_agree_with_a_trajectory():
     """The fused chunk and the Python loop run the same generated step: equal records, to
-    SINCOS_RTOL (docs/design.md §8, "One sin/cos": the fused engine's chunks take sincos.py's
+    LIBM_RTOL (docs/design.md §8, "One sin/cos": the fused engine's chunks take sincos.py's
     sin and cos, the Python loop's compiled step, the committed C, libm's)."""
     sc = load_scenario("circle", duration=1.5)
     fused, python = ms.simulate(sc), ms.simulate(sc, engine="python")
-    np.testing.assert_allclose(fused.q, python.q, rtol=0, atol=SINCOS_RTOL * np.abs(python.q).max())
+    np.testing.assert_allclose(fused.q, python.q, rtol=0, atol=LIBM_RTOL * np.abs(python.q).max())
     np.testing.assert_allclose(fused.q_des, python.q_des, rtol=0,
-                               atol=SINCOS_RTOL * np.abs(python.q_des).max())
+                               atol=LIBM_RTOL * np.abs(python.q_des).max())
 
 
 def test_no_trajectory_logs_the_constant_set_point():

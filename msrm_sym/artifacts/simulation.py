@@ -40,8 +40,8 @@ from .. import layout
 from ..codegen.backends import casadi_c, split
 from ..codegen.backends.casadi_c import renamed, work_sizes
 from ..codegen.backends.lanes import batched_chunk_source
+from ..codegen.backends.polynomial import with_polynomial_functions
 from ..codegen.backends.predicated import chunk_manifest, chunk_source
-from ..codegen.backends.sincos import with_polynomial_sin_cos
 from ..codegen.backends.straight_line import EMITTER_OPTIONS
 from ..codegen.manifest import dump_manifest, port_entry, source_hash
 from ..control.allocation import allocation_ports
@@ -340,9 +340,9 @@ def _write_simulation_c(host: Path, structure: Structure, substeps: int,
     source, _ = casadi_c.render("msrm_simulation", [s.function for s in specs.values()],
                                 {"with_header": False, "prefix": "msrm_sim_"},
                                 text_passes=False)
-    # sin and cos as in the shared chunks and the lanes (docs/design.md §8, "One sin/cos"),
-    # so a run keeps its bits whichever compiled tick runs it
-    (host / "msrm_simulation.c").write_text(with_polynomial_sin_cos(source))
+    # sin, cos and tanh as in the shared chunks and the lanes (docs/design.md §8, "One
+    # sin/cos"), so a run keeps its bits whichever compiled tick runs it
+    (host / "msrm_simulation.c").write_text(with_polynomial_functions(source))
     # the controller step and the plant's right-hand side compile side by side
     return split.split_large_functions(host / "msrm_simulation.c"), specs
 

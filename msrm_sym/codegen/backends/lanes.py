@@ -11,8 +11,8 @@ The instruction list is CasADi's own (``Function.instruction_*``), in its order,
 sin and cos are sincos.py's polynomial on the whole vector, as in the fused engine's chunks
 (one lane there), so each lane is bit-identical to the fused engine's ``tick``, and agrees
 with CasADi's interpreter (libm's sin and cos) to the tolerance of docs/design.md §8, "One
-sin/cos" (tests/test_batched.py). sqrt, tanh and the other libm functions are called per
-lane, as in the scalar code.
+sin/cos" (tests/test_batched.py); so is tanh (tanh.py). sqrt and the other libm functions
+are called per lane, as in the scalar code.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import casadi as ca
 
 from .sincos import sincos_source
 from .straight_line import SIGN_C, Dialect, c_double, min_max, straight_line_body, with_cse
+from .tanh import tanh_source
 
 #: CasADi operation -> C for vector operands a, b ("V" the vector type, "Z" its zero, "L"
 #: the integer vector type of comparison masks, "B1" a vector of ones as comparison results).
@@ -65,10 +66,12 @@ static inline int msrm_any(V x) {{
   for (int j = 0; j < LANES; ++j) if (x[j] != 0) return 1;
   return 0;
 }}
-{sincos_source("msrm_sincos", "V", lanes)}"""
+{sincos_source("msrm_sincos", "V", lanes)}{tanh_source("msrm_tanh", "V", lanes)}"""
 
 
 def _libm(name: str, operands: list[str], v: str) -> str:
+    if name == "tanh":  # tanh.py's, on the whole vector (the scalar code's, one lane wide)
+        return f"msrm_tanh(&{operands[0]}, &{v});"
     call = f"{name}({', '.join(f'{a}[j]' for a in operands)})"
     return f"for (int j = 0; j < LANES; ++j) {v}[j] = {call};"
 

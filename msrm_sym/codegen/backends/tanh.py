@@ -1,0 +1,166 @@
+"""tanh of doubles as C: one branch-free algorithm for one value and for vector lanes.
+
+The counterpart of sincos.py for the other transcendental function of the closed-loop tick
+(the sliding-mode laws' boundary layer, ``tanh(s / phi)``): the shared chunks
+(predicated.py), the batched lanes (lanes.py) and CasADi's C of the simulation entries
+(:func:`with_polynomial_tanh`) evaluate it with the C that :func:`tanh_source` writes, one
+lane wide or ``lanes`` wide, so a plant advanced alone and the same plant in a lane keep the
+same bits, and the lanes run it as SIMD instructions instead of a libm call per lane.
+
+The algorithm, with ``a = min(|x|, 22)`` (beyond 22, tanh is 1 to the last bit):
+
+* ``e = expm1(2 a)``: Cody-Waite reduction ``2 a = k ln2 + r`` with ``k`` the nearest
+  integer (ln2 in fdlibm's two parts ``ln2_hi + ln2_lo``, ``k ln2_hi`` exact for
+  ``|k| < 2^11``), so ``|r| <= ln2 / 2``; ``expm1(r)`` by its Taylor polynomial of degree 14
+  (the remainder below 2^-60 of the result there); ``e = 2^k expm1(r) + (2^k - 1)``, both
+  terms exact in binary, one rounding;
+* ``tanh(a) = e / (e + 2)``, and the sign of ``x`` copied onto it (so ``tanh(-0) = -0``);
+  NaN gives NaN.
+
+Its error is at most :data:`ULP_BOUND` units in the last place (tests/test_tanh.py holds it
+against mpmath on awkward and random arguments). CasADi's interpreter and the committed C
+call libm's tanh, so the simulation libraries agree with them to that bound per operation,
+not bit for bit (docs/design.md §8, "One sin/cos").
+
+Written by hand for the reason sincos.py gives (no maintained vector libm can be vendored
+into one generated C file with the same code path for one lane and for several).
+"""
+
+from __future__ import annotations
+
+import re
+
+__all__ = ["ULP_BOUND", "scalar_tanh_source", "tanh_source", "with_polynomial_tanh"]
+
+#: The stated error bound, in units in the last place of the exact result
+#: (tests/test_tanh.py).
+ULP_BOUND = 2.5
+
+#: 1/k! for k = 2..14, the Taylor coefficients of expm1 after the linear term.
+_TAYLOR = [1.0 / f for f in (2.0, 6.0, 24.0, 120.0, 720.0, 5040.0, 40320.0, 362880.0,
+                             3628800.0, 39916800.0, 479001600.0, 6227020800.0,
+                             87178291200.0)]
+
+
+def _horner(variable: str) -> str:
+    terms = [f"{c!r}" for c in _TAYLOR]
+    text = terms[-1]
+    for c in reversed(terms[:-1]):
+        text = f"{c} + {variable} * ({text})"
+    return text
+
+
+_TEMPLATE = """\
+/* tanh of each of the {lanes} doubles of *x into *tanh_x: expm1 by Cody-Waite reduction
+   and a Taylor polynomial, then e / (e + 2) (msrm_sym/codegen/backends/tanh.py). */
+static inline void {name}(const {vector} *x_in, {vector} *tanh_x) {{
+  typedef unsigned long long msrm_bits __attribute__((vector_size({size})));
+  typedef long long msrm_ints __attribute__((vector_size({size})));
+  const {vector} x = *x_in;
+  const msrm_bits bits = (msrm_bits)x, sign = bits & 0x8000000000000000ULL;
+  const {vector} magnitude = ({vector})(bits & 0x7fffffffffffffffULL);
+  /* a = min(|x|, 22); NaN gives 22 here and is put back below */
+  const {vector} cap = ({vector}){{0}} + 22.0;
+  const msrm_bits below = (msrm_bits)(magnitude < cap);
+  const {vector} a = ({vector})(((msrm_bits)magnitude & below) | ((msrm_bits)cap & ~below));
+  const {vector} y = a + a;
+  /* k = y / ln2 rounded to the nearest integer (in the low bits of t), r = y - k ln2 */
+  const {vector} t = y * 1.44269504088896338700e+00 + 6755399441055744.0;
+  const {vector} fk = t - 6755399441055744.0;
+  const {vector} r = (y - fk * 6.93147180369123816490e-01) - fk * 1.90821492927058770002e-10;
+  /* expm1(r) = r + r^2 (1/2 + r (1/6 + ...)), |r| <= ln2/2 */
+  const {vector} em = r + (r * r) * ({horner});
+  /* 2^k from the exponent bits; expm1(y) = 2^k expm1(r) + (2^k - 1) */
+  const msrm_ints k = (msrm_ints)((msrm_bits)t & 0xfffULL);
+  const {vector} two_k = ({vector})((msrm_bits)(k + 1023) << 52);
+  const {vector} e = two_k * em + (two_k - 1.0);
+  const {vector} th = e / (e + 2.0);
+  const msrm_bits nan = (msrm_bits)(x != x);
+  *tanh_x = ({vector})(((msrm_bits)x & nan) | (((msrm_bits)th | sign) & ~nan));
+}}
+"""
+
+
+def tanh_source(name: str, vector: str, lanes: int) -> str:
+    """C of ``static inline void name(const V *x, V *tanh_x)`` on vectors.
+
+    Parameters
+    ----------
+    name : str
+        C name of the function.
+    vector : str
+        The C vector type of ``lanes`` doubles (GCC's ``vector_size``), declared before.
+    lanes : int
+        Doubles per vector (a power of two >= 1).
+
+    Returns
+    -------
+    str
+        The C definition.
+
+    Raises
+    ------
+    ValueError
+        If ``lanes`` is not a power of two >= 1.
+    """
+    if lanes < 1 or lanes & (lanes - 1):
+        raise ValueError(f"lanes must be a power of two >= 1, got {lanes}")
+    return _TEMPLATE.format(name=name, vector=vector, lanes=lanes, size=8 * lanes,
+                            horner=_horner("r"))
+
+
+def scalar_tanh_source(name: str) -> str:
+    """C of ``static inline double name(double x)``: :func:`tanh_source` one lane wide.
+
+    Parameters
+    ----------
+    name : str
+        C name of the function.
+
+    Returns
+    -------
+    str
+        The C definitions (a one-double vector type ``{name}_d1``, its vector function
+        ``{name}_v1`` and ``name``).
+    """
+    vector = f"{name}_d1"
+    return (f"typedef double {vector} __attribute__((vector_size(8)));\n"
+            + tanh_source(f"{name}_v1", vector, 1)
+            + f"static inline double {name}(double x) {{\n"
+            f"  const {vector} v = {{x}};\n"
+            f"  {vector} t;\n"
+            f"  {name}_v1(&v, &t);\n"
+            "  return t[0];\n"
+            "}\n")
+
+
+#: A call of libm's tanh in C (not atanh or a member).
+_LIBM_CALL = re.compile(r"(?<![\w.>])tanh\(")
+_MATH_INCLUDE = "#include <math.h>\n"
+
+
+def with_polynomial_tanh(source: str) -> str:
+    """C with each call of libm's ``tanh`` replaced by :func:`scalar_tanh_source`'s.
+
+    Parameters
+    ----------
+    source : str
+        C source that includes ``<math.h>``.
+
+    Returns
+    -------
+    str
+        The source with the definition ``msrm_tanh`` added after the include and the calls
+        replaced (unchanged when it calls no tanh).
+
+    Raises
+    ------
+    ValueError
+        If ``source`` has no ``#include <math.h>`` line.
+    """
+    if _MATH_INCLUDE not in source:
+        raise ValueError("with_polynomial_tanh: the source has no '#include <math.h>' line")
+    if not _LIBM_CALL.search(source):
+        return source
+    head, include, rest = _LIBM_CALL.sub("msrm_tanh(", source).partition(_MATH_INCLUDE)
+    return head + include + scalar_tanh_source("msrm_tanh") + rest

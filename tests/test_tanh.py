@@ -9,6 +9,7 @@ import ctypes
 import mpmath
 import numpy as np
 import pytest
+from emitter_cases import same_bits
 
 from msrm_sym.artifacts.build import build_library
 from msrm_sym.codegen.backends.tanh import (
@@ -88,8 +89,11 @@ def test_tanh_is_within_its_bound_of_the_exact_value(compiled):
 def test_one_lane_and_four_lanes_give_the_same_bits_and_ieee_specials(compiled):
     x = np.concatenate([_arguments()[:2000], [np.inf, -np.inf, np.nan, -0.0]])
     x = x[: x.size // 4 * 4]
+    # and vectors whose lanes all take a short path (beyond 22; below 2^-28) or mix them
+    x = np.concatenate([x, [30.0, 25.0, 1e300, np.inf, 1e-30, -1e-20, 5e-324, 0.0, 30.0,
+                            0.3, -1e-30, np.nan]])
     lanes, one = compiled("lanes", x), compiled("one", x)
-    assert np.array_equal(lanes.view(np.int64), one.view(np.int64))
+    assert same_bits(lanes, one).all()
     specials = compiled("one", np.array([np.inf, -np.inf, np.nan, -0.0]))
     assert specials[0] == 1.0 and specials[1] == -1.0 and np.isnan(specials[2])
     assert specials[3] == 0.0 and np.signbit(specials[3])
@@ -102,7 +106,7 @@ def test_the_text_pass_replaces_libm_tanh_only():
     body = replaced.splitlines()[-1]
     assert body.count("msrm_tanh(") == 1 and "atanh(x)" in body
     assert "s.tanh(x)" in body and "p->tanh(x)" in body
-    assert "static inline double msrm_tanh(double x)" in replaced
+    assert "double msrm_tanh(double x)" in replaced
     assert with_polynomial_tanh("#include <math.h>\nint g;\n") == "#include <math.h>\nint g;\n"
     with pytest.raises(ValueError, match="no '#include <math.h>' line"):
         with_polynomial_tanh("double f(double x) { return tanh(x); }\n")

@@ -16,7 +16,7 @@ __all__ = ["with_polynomial_functions"]
 
 
 def with_polynomial_functions(source: str) -> str:
-    """C with libm's ``sin``, ``cos`` and ``tanh`` calls replaced by the shared functions.
+    """C with the calls of libm's ``sin``, ``cos`` and ``tanh`` replaced.
 
     Parameters
     ----------

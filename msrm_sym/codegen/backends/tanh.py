@@ -1,21 +1,26 @@
-"""tanh of doubles as C: one branch-free algorithm for one value and for vector lanes.
+"""tanh of doubles as C: one algorithm for vector lanes and for one value.
 
 The counterpart of sincos.py for the other transcendental function of the closed-loop tick
-(the sliding-mode laws' boundary layer, ``tanh(s / phi)``): the shared chunks
-(predicated.py), the batched lanes (lanes.py) and CasADi's C of the simulation entries
-(:func:`with_polynomial_tanh`) evaluate it with the C that :func:`tanh_source` writes, one
-lane wide or ``lanes`` wide, so a plant advanced alone and the same plant in a lane keep the
-same bits, and the lanes run it as SIMD instructions instead of a libm call per lane.
+(the sliding-mode laws' boundary layer, ``tanh(s / phi)``): the batched lanes (lanes.py)
+evaluate it with the vector C of :func:`tanh_source`; the shared chunks (predicated.py) and
+CasADi's C of the simulation entries (:func:`with_polynomial_tanh`) with the scalar C of
+:func:`scalar_tanh_source`, the same operations in the same order. So a plant advanced alone
+and the same plant in a lane keep the same bits, and the lanes run it as SIMD instructions
+instead of a libm call per lane.
 
 The algorithm, with ``a = min(|x|, 22)`` (beyond 22, tanh is 1 to the last bit):
 
 * ``e = expm1(2 a)``: Cody-Waite reduction ``2 a = k ln2 + r`` with ``k`` the nearest
   integer (ln2 in fdlibm's two parts ``ln2_hi + ln2_lo``, ``k ln2_hi`` exact for
   ``|k| < 2^11``), so ``|r| <= ln2 / 2``; ``expm1(r)`` by its Taylor polynomial of degree 14
-  (the remainder below 2^-60 of the result there); ``e = 2^k expm1(r) + (2^k - 1)``, both
-  terms exact in binary, one rounding;
+  (the remainder below 2^-60 of the result there), evaluated in Estrin's scheme;
+  ``e = 2^k expm1(r) + (2^k - 1)``, both terms exact in binary, one rounding;
 * ``tanh(a) = e / (e + 2)``, and the sign of ``x`` copied onto it (so ``tanh(-0) = -0``);
-  NaN gives NaN.
+  NaN gives NaN; ``tanh(x) = x`` for ``|x| < 2^-28`` (correctly rounded there).
+
+Two branches per vector, on all its lanes at once, each giving what the full path gives:
+every lane beyond 22 (or inf, NaN) takes 1 at once, every lane below 2^-28 takes ``x``; so a
+lane's bits never depend on its neighbours.
 
 Its error is at most :data:`ULP_BOUND` units in the last place (tests/test_tanh.py holds it
 against mpmath on awkward and random arguments). CasADi's interpreter and the committed C
@@ -42,12 +47,14 @@ _TAYLOR = [1.0 / f for f in (2.0, 6.0, 24.0, 120.0, 720.0, 5040.0, 40320.0, 3628
                              87178291200.0)]
 
 
-def _horner(variable: str) -> str:
-    terms = [f"{c!r}" for c in _TAYLOR]
-    text = terms[-1]
-    for c in reversed(terms[:-1]):
-        text = f"{c} + {variable} * ({text})"
-    return text
+def _polynomial() -> str:
+    """``(expm1(r) - r) / r^2`` as C of ``r``, ``r2``, ``r4``, ``r8``: the Taylor polynomial in
+    Estrin's scheme (its terms in parallel: a dependency chain of 7 operations instead of
+    Horner's 24, which the tick waits for)."""
+    c = [f"{v!r}" for v in _TAYLOR]  # c[0] = 1/2! ... c[12] = 1/14!
+    pair = [f"({c[i]} + r * {c[i + 1]})" for i in range(0, 12, 2)]
+    return (f"(({pair[0]} + r2 * {pair[1]}) + r4 * ({pair[2]} + r2 * {pair[3]}))"
+            f" + r8 * (({pair[4]} + r2 * {pair[5]}) + r4 * {c[12]})")
 
 
 _TEMPLATE = """\
@@ -59,24 +66,43 @@ static inline void {name}(const {vector} *x_in, {vector} *tanh_x) {{
   const {vector} x = *x_in;
   const msrm_bits bits = (msrm_bits)x, sign = bits & 0x8000000000000000ULL;
   const {vector} magnitude = ({vector})(bits & 0x7fffffffffffffffULL);
-  /* a = min(|x|, 22); NaN gives 22 here and is put back below */
   const {vector} cap = ({vector}){{0}} + 22.0;
+  /* |x| < 22 (not NaN), and |x| < 2^-28, where tanh(x) = x to the last bit */
   const msrm_bits below = (msrm_bits)(magnitude < cap);
-  const {vector} a = ({vector})(((msrm_bits)magnitude & below) | ((msrm_bits)cap & ~below));
-  const {vector} y = a + a;
-  /* k = y / ln2 rounded to the nearest integer (in the low bits of t), r = y - k ln2 */
-  const {vector} t = y * 1.44269504088896338700e+00 + 6755399441055744.0;
-  const {vector} fk = t - 6755399441055744.0;
-  const {vector} r = (y - fk * 6.93147180369123816490e-01) - fk * 1.90821492927058770002e-10;
-  /* expm1(r) = r + r^2 (1/2 + r (1/6 + ...)), |r| <= ln2/2 */
-  const {vector} em = r + (r * r) * ({horner});
-  /* 2^k from the exponent bits; expm1(y) = 2^k expm1(r) + (2^k - 1) */
-  const msrm_ints k = (msrm_ints)((msrm_bits)t & 0xfffULL);
-  const {vector} two_k = ({vector})((msrm_bits)(k + 1023) << 52);
-  const {vector} e = two_k * em + (two_k - 1.0);
-  const {vector} th = e / (e + 2.0);
-  const msrm_bits nan = (msrm_bits)(x != x);
-  *tanh_x = ({vector})(((msrm_bits)x & nan) | (((msrm_bits)th | sign) & ~nan));
+  const msrm_bits tiny = (msrm_bits)(magnitude < 3.7252902984619140625e-09);
+  unsigned long long any_below = 0, all_tiny = ~0ULL;
+  msrm_bits th;
+  int j;
+  for (j = 0; j < {lanes}; ++j) {{
+    any_below |= below[j];
+    all_tiny &= tiny[j];
+  }}
+  if (!any_below) {{ /* every lane beyond 22, inf or NaN: 1, what the path below gives */
+    th = (msrm_bits)(cap - cap + 1.0);
+  }} else if (all_tiny) {{
+    th = (msrm_bits)magnitude;
+  }} else {{
+    /* a = min(|x|, 22); NaN gives 22 here and is put back below */
+    const {vector} a = ({vector})(((msrm_bits)magnitude & below) | ((msrm_bits)cap & ~below));
+    const {vector} y = a + a;
+    /* k = y / ln2 rounded to the nearest integer (in the low bits of t), r = y - k ln2 */
+    const {vector} t = y * 1.44269504088896338700e+00 + 6755399441055744.0;
+    const {vector} fk = t - 6755399441055744.0;
+    const {vector} r = (y - fk * 6.93147180369123816490e-01)
+        - fk * 1.90821492927058770002e-10;
+    /* expm1(r) = r + r^2 (1/2 + r/6 + ...), |r| <= ln2/2 */
+    const {vector} r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+    const {vector} em = r + r2 * ({polynomial});
+    /* 2^k from the exponent bits; expm1(y) = 2^k expm1(r) + (2^k - 1) */
+    const msrm_ints k = (msrm_ints)((msrm_bits)t & 0xfffULL);
+    const {vector} two_k = ({vector})((msrm_bits)(k + 1023) << 52);
+    const {vector} e = two_k * em + (two_k - 1.0);
+    th = ((msrm_bits)(e / (e + 2.0)) & ~tiny) | ((msrm_bits)magnitude & tiny);
+  }}
+  {{
+    const msrm_bits nan = (msrm_bits)(x != x);
+    *tanh_x = ({vector})(((msrm_bits)x & nan) | ((th | sign) & ~nan));
+  }}
 }}
 """
 
@@ -106,11 +132,53 @@ def tanh_source(name: str, vector: str, lanes: int) -> str:
     if lanes < 1 or lanes & (lanes - 1):
         raise ValueError(f"lanes must be a power of two >= 1, got {lanes}")
     return _TEMPLATE.format(name=name, vector=vector, lanes=lanes, size=8 * lanes,
-                            horner=_horner("r"))
+                            polynomial=_polynomial())
+
+
+_SCALAR_TEMPLATE = """\
+/* tanh of one double: the operations of each lane of the vector function of
+   msrm_sym/codegen/backends/tanh.py, on scalars (the same bits; a call, as libm's was, so
+   the registers of the code around it stay as they were). */
+static __attribute__((noinline)) double {name}(double x) {{
+  unsigned long long bits, magnitude_bits, th_bits;
+  double magnitude, th;
+  __builtin_memcpy(&bits, &x, sizeof bits);
+  magnitude_bits = bits & 0x7fffffffffffffffULL;
+  __builtin_memcpy(&magnitude, &magnitude_bits, sizeof magnitude);
+  if (!(magnitude < 22.0)) {{ /* beyond 22, inf or NaN (put back below) */
+    th = 1.0;
+  }} else if (magnitude < 3.7252902984619140625e-09) {{
+    th = magnitude;
+  }} else {{
+    const double y = magnitude + magnitude;
+    const double t = y * 1.44269504088896338700e+00 + 6755399441055744.0;
+    const double fk = t - 6755399441055744.0;
+    const double r = (y - fk * 6.93147180369123816490e-01) - fk * 1.90821492927058770002e-10;
+    const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+    const double em = r + r2 * ({polynomial});
+    unsigned long long t_bits, two_k_bits;
+    double two_k, e;
+    __builtin_memcpy(&t_bits, &t, sizeof t_bits);
+    two_k_bits = (unsigned long long)((long long)(t_bits & 0xfffULL) + 1023) << 52;
+    __builtin_memcpy(&two_k, &two_k_bits, sizeof two_k);
+    e = two_k * em + (two_k - 1.0);
+    th = e / (e + 2.0);
+  }}
+  if (x != x) return x;
+  __builtin_memcpy(&th_bits, &th, sizeof th_bits);
+  th_bits |= bits & 0x8000000000000000ULL;
+  __builtin_memcpy(&th, &th_bits, sizeof th);
+  return th;
+}}
+"""
 
 
 def scalar_tanh_source(name: str) -> str:
-    """C of ``static inline double name(double x)``: :func:`tanh_source` one lane wide.
+    """C of ``static double name(double x)``: :func:`tanh_source` on one scalar.
+
+    The same operations in the same order on one double (so the same bits as every lane of
+    the vector function, tests/test_tanh.py), as plain scalar C, and not inlined: a call, as
+    libm's was (the one-lane vector form, inlined, made the paper run 3 % slower).
 
     Parameters
     ----------
@@ -120,18 +188,9 @@ def scalar_tanh_source(name: str) -> str:
     Returns
     -------
     str
-        The C definitions (a one-double vector type ``{name}_d1``, its vector function
-        ``{name}_v1`` and ``name``).
+        The C definition.
     """
-    vector = f"{name}_d1"
-    return (f"typedef double {vector} __attribute__((vector_size(8)));\n"
-            + tanh_source(f"{name}_v1", vector, 1)
-            + f"static inline double {name}(double x) {{\n"
-            f"  const {vector} v = {{x}};\n"
-            f"  {vector} t;\n"
-            f"  {name}_v1(&v, &t);\n"
-            "  return t[0];\n"
-            "}\n")
+    return _SCALAR_TEMPLATE.format(name=name, polynomial=_polynomial())
 
 
 #: A call of libm's tanh in C (not atanh or a member).

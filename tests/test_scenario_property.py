@@ -15,6 +15,7 @@ import time
 import numpy as np
 import pytest
 import tomli_w
+from emitter_cases import LIBM_RTOL, worst_relative
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -142,8 +143,11 @@ def test_every_scenario_file_is_refused_fast_or_runs_within_its_bounds(tmp_path,
 @pytest.mark.parametrize("seed", range(20))
 def test_random_valid_scenarios_run_the_same_in_both_engines(seed):
     """20 random valid scenarios (plants, controllers, charts, forms, actuation) give the
-    same records in the fused and the Python engine, bit for bit, and round-trip through
-    TOML exactly."""
+    same records in the fused and the Python engine, to the engines' stated tolerance
+    (LIBM_RTOL: the Python engine's compiled step is the committed C, with libm's sin, cos
+    and tanh; docs/design.md §8), and round-trip through TOML exactly. (It compared bits,
+    which held over these 50 ticks while only sin and cos differed, and failed for every
+    sliding-mode run once the simulation libraries took their own tanh.)"""
     import msrm_sym as ms
     from msrm_sym.simulation.scenario import scenario_from_toml
 
@@ -159,5 +163,5 @@ def test_random_valid_scenarios_run_the_same_in_both_engines(seed):
     assert scenario_from_toml(sc.to_toml()) == sc
     fused, loop = (ms.simulate(sc, engine=e) for e in ("fused", "python"))
     for name in ("q", "qd", "tau_c", "q_r", "tau_e_hat", "d_hat"):
-        assert getattr(fused, name).tobytes() == getattr(loop, name).tobytes(), name
+        assert worst_relative(getattr(fused, name), getattr(loop, name)) < LIBM_RTOL, name
     _within_declared_bounds(fused)

@@ -5,7 +5,7 @@ callable with its signature) and the plant period. The fused engine (fused.py) r
 tick in compiled chunks; this one exists for what only a Python loop can do (a Python
 controller step, a profile refrozen every tick) and gives the fused engine's records
 otherwise, to the sin/cos tolerance of docs/design.md §8 (its compiled step is the
-committed C, with libm's sin and cos; tests/test_engines.py).
+committed C, with libm's sin, cos and tanh; tests/test_engines.py).
 """
 
 from __future__ import annotations

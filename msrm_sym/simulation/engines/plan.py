@@ -26,7 +26,11 @@ __all__ = ["ENGINES", "Chunk", "Engine", "Plan", "batchable", "check_engine", "c
 
 
 class Engine(str, enum.Enum):
-    """How a closed loop is executed; all three give the same records bit for bit.
+    """How a closed loop is executed: fused, Python loop or batched lanes.
+
+    FUSED and BATCHED give the same records bit for bit; PYTHON gives them to the tolerance
+    of docs/design.md §8, "One sin/cos" (its compiled step is the committed C, with libm's
+    sin, cos and tanh).
 
     ``FUSED``: one compiled call per CHUNK_TICKS controller ticks (CasADi mapaccum, or a
     predicated shared tick); ``PYTHON``: a Python loop over the compiled load torque,

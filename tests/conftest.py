@@ -40,6 +40,15 @@ def _command_key(cmd: list[str]) -> tuple[str, int | None]:
     return digest.hexdigest(), out
 
 
+def _suite_dir(tmp_path_factory, name: str) -> Path:
+    """A directory for the whole suite, shared by the xdist workers (under the run's base
+    temporary directory, beside each worker's own), created on first use."""
+    root = tmp_path_factory.getbasetemp()
+    directory = (root.parent if os.environ.get("PYTEST_XDIST_WORKER") else root) / name
+    directory.mkdir(exist_ok=True)
+    return directory
+
+
 @pytest.fixture(scope="session", autouse=True)
 def compile_once(tmp_path_factory):
     """Every compiler command of the package (artifacts.build's one runner) compiles once
@@ -52,9 +61,7 @@ def compile_once(tmp_path_factory):
     if os.environ.get(COMPILE_EVERY_TIME_ENV) == "1":
         yield None
         return
-    root = tmp_path_factory.getbasetemp()
-    store = (root.parent if os.environ.get("PYTEST_XDIST_WORKER") else root) / "compiled-once"
-    store.mkdir(exist_ok=True)
+    store = _suite_dir(tmp_path_factory, "compiled-once")
     real = build_mod._run
 
     def run(cmd: list[str]) -> None:
@@ -105,10 +112,7 @@ def symbolic_model():
 def object_store(tmp_path_factory) -> Path:
     """Where codegen_helpers.generated_objects keeps the generated float objects, shared by
     the xdist workers (each object is compiled once per suite and compiler)."""
-    root = tmp_path_factory.getbasetemp()
-    store = (root.parent if os.environ.get("PYTEST_XDIST_WORKER") else root) / "objects"
-    store.mkdir(exist_ok=True)
-    return store
+    return _suite_dir(tmp_path_factory, "objects")
 
 
 def seed_cache(root: Path, build) -> Path:

@@ -221,7 +221,7 @@ def test_casadis_c_of_the_simulation_entries_takes_the_same_sin_and_cos(tmp_path
     the predicated chunk's bits for sin and cos, libm's for asin and sinh (untouched), and
     a source without <math.h> is refused."""
     from msrm_sym.codegen.backends import casadi_c
-    from msrm_sym.codegen.backends.sincos import with_polynomial_sin_cos
+    from msrm_sym.codegen.backends.polynomial import with_polynomial_sin_cos
 
     x = ca.SX.sym("x")
     small = x / (1 + x * x)

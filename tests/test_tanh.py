@@ -12,12 +12,8 @@ import pytest
 from emitter_cases import same_bits
 
 from msrm_sym.artifacts.build import build_library
-from msrm_sym.codegen.backends.tanh import (
-    ULP_BOUND,
-    scalar_tanh_source,
-    tanh_source,
-    with_polynomial_tanh,
-)
+from msrm_sym.codegen.backends.polynomial import with_polynomial_tanh
+from msrm_sym.codegen.backends.tanh import ULP_BOUND, scalar_tanh_source, tanh_source
 
 _PROGRAM = """#include <math.h>
 #include <string.h>

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .sincos import sincos_source
+from .sincos import check_lanes, sincos_source
 from .straight_line import SIGN_C, Dialect, c_double, min_max, straight_line_body, with_cse
 from .tanh import tanh_source
 
@@ -113,8 +113,7 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
     NotImplementedError
         For a CasADi operation this emitter does not translate (the message names it).
     """
-    if lanes < 1 or lanes & (lanes - 1):
-        raise ValueError(f"lanes must be a power of two >= 1, got {lanes}")
+    check_lanes(lanes)
     # Values in vector registers, a group's guarded blocks skipped when no lane keeps them
     # (straight_line.py); CSE shares about 6 % of the paper tick that separate functions cannot.
     body = straight_line_body(with_cse(fn), _dialect(lanes), f"batched_source ({fn.name()})")

@@ -4,7 +4,7 @@ The fused engine's shared chunks (predicated.py, one value per local) and the ba
 (lanes.py, one vector of plants per local) both evaluate sin and cos with the C that
 :func:`sincos_source` writes, on GCC's vector types: one lane for the scalar chunk, ``lanes``
 for the batched tick; CasADi's C of the simulation entries calls the one-lane function too
-(:func:`with_polynomial_sin_cos`). It is the same text and the same IEEE operations
+(polynomial.py's ``with_polynomial_sin_cos``). It is the same text and the same IEEE operations
 (``-ffp-contract=off``) everywhere, so a plant advanced alone and the same plant in a lane
 keep the same bits, and the lanes run it as SIMD instructions instead of a libm call per
 lane.
@@ -42,10 +42,8 @@ extensions (GCC, Clang).
 
 from __future__ import annotations
 
-import re
-
-__all__ = ["SUPPORTED_RANGE", "ULP_BOUND", "scalar_sincos_source", "sincos_source",
-           "with_polynomial_sin_cos"]
+__all__ = ["SUPPORTED_RANGE", "ULP_BOUND", "check_lanes", "scalar_sincos_source",
+           "sincos_source"]
 
 #: The largest |x| [rad] the polynomial path takes (then |n| < 2^20, and the reduction's
 #: products are exact); beyond it, and for inf and NaN, libm's sin and cos.
@@ -132,6 +130,23 @@ static inline void {name}(const {vector} *x_in, {vector} *sin_x, {vector} *cos_x
 """
 
 
+def check_lanes(lanes: int) -> None:
+    """Refuse a lane count that is not a power of two >= 1.
+
+    Parameters
+    ----------
+    lanes : int
+        Doubles per vector.
+
+    Raises
+    ------
+    ValueError
+        If ``lanes`` is not a power of two >= 1.
+    """
+    if lanes < 1 or lanes & (lanes - 1):
+        raise ValueError(f"lanes must be a power of two >= 1, got {lanes}")
+
+
 def sincos_source(name: str, vector: str, lanes: int) -> str:
     """C of ``static inline void name(const V *x, V *sin_x, V *cos_x)`` on vectors.
 
@@ -154,8 +169,7 @@ def sincos_source(name: str, vector: str, lanes: int) -> str:
     ValueError
         If ``lanes`` is not a power of two >= 1.
     """
-    if lanes < 1 or lanes & (lanes - 1):
-        raise ValueError(f"lanes must be a power of two >= 1, got {lanes}")
+    check_lanes(lanes)
     return _TEMPLATE.format(name=name, vector=vector, lanes=lanes, size=8 * lanes)
 
 
@@ -186,42 +200,3 @@ def scalar_sincos_source(name: str) -> str:
             "  *sin_x = s[0];\n"
             "  *cos_x = c[0];\n"
             "}\n")
-
-
-#: A call of libm's sin or cos in C (not asin, acos, sinh, cosh or a member).
-_LIBM_CALL = re.compile(r"(?<![\w.>])(sin|cos)\(")
-_MATH_INCLUDE = "#include <math.h>\n"
-
-
-def with_polynomial_sin_cos(source: str) -> str:
-    """C with each call of libm's ``sin`` and ``cos`` replaced by the polynomial's.
-
-    For CasADi's C of the simulation entries (artifacts/simulation.py), so that its general
-    chunk computes what the predicated chunks and the lanes compute: ``msrm_sin(x)`` and
-    ``msrm_cos(x)``, the two halves of :func:`scalar_sincos_source`'s function, are defined
-    after the ``<math.h>`` include.
-
-    Parameters
-    ----------
-    source : str
-        C source that includes ``<math.h>``.
-
-    Returns
-    -------
-    str
-        The source with the definitions added and the calls replaced.
-
-    Raises
-    ------
-    ValueError
-        If ``source`` has no ``#include <math.h>`` line.
-    """
-    if _MATH_INCLUDE not in source:
-        raise ValueError("with_polynomial_sin_cos: the source has no '#include <math.h>' line")
-    helpers = (scalar_sincos_source("msrm_sincos")
-               + "static inline double msrm_sin(double x) {\n"
-               "  double s, c;\n  msrm_sincos(x, &s, &c);\n  return s;\n}\n"
-               "static inline double msrm_cos(double x) {\n"
-               "  double s, c;\n  msrm_sincos(x, &s, &c);\n  return c;\n}\n")
-    head, include, rest = _LIBM_CALL.sub(r"msrm_\1(", source).partition(_MATH_INCLUDE)
-    return head + include + helpers + rest

@@ -3,10 +3,10 @@
 The counterpart of sincos.py for the other transcendental function of the closed-loop tick
 (the sliding-mode laws' boundary layer, ``tanh(s / phi)``): the batched lanes (lanes.py)
 evaluate it with the vector C of :func:`tanh_source`; the shared chunks (predicated.py) and
-CasADi's C of the simulation entries (:func:`with_polynomial_tanh`) with the scalar C of
-:func:`scalar_tanh_source`, the same operations in the same order. So a plant advanced alone
-and the same plant in a lane keep the same bits, and the lanes run it as SIMD instructions
-instead of a libm call per lane.
+CasADi's C of the simulation entries (polynomial.py's ``with_polynomial_tanh``) with the
+scalar C of :func:`scalar_tanh_source`, the same operations in the same order. So a plant
+advanced alone and the same plant in a lane keep the same bits, and the lanes run it as SIMD
+instructions instead of a libm call per lane.
 
 The algorithm, with ``a = min(|x|, 22)`` (beyond 22, tanh is 1 to the last bit):
 
@@ -33,9 +33,9 @@ into one generated C file with the same code path for one lane and for several).
 
 from __future__ import annotations
 
-import re
+from .sincos import check_lanes
 
-__all__ = ["ULP_BOUND", "scalar_tanh_source", "tanh_source", "with_polynomial_tanh"]
+__all__ = ["ULP_BOUND", "scalar_tanh_source", "tanh_source"]
 
 #: The stated error bound, in units in the last place of the exact result
 #: (tests/test_tanh.py).
@@ -129,8 +129,7 @@ def tanh_source(name: str, vector: str, lanes: int) -> str:
     ValueError
         If ``lanes`` is not a power of two >= 1.
     """
-    if lanes < 1 or lanes & (lanes - 1):
-        raise ValueError(f"lanes must be a power of two >= 1, got {lanes}")
+    check_lanes(lanes)
     return _TEMPLATE.format(name=name, vector=vector, lanes=lanes, size=8 * lanes,
                             polynomial=_polynomial())
 
@@ -191,35 +190,3 @@ def scalar_tanh_source(name: str) -> str:
         The C definition.
     """
     return _SCALAR_TEMPLATE.format(name=name, polynomial=_polynomial())
-
-
-#: A call of libm's tanh in C (not atanh or a member).
-_LIBM_CALL = re.compile(r"(?<![\w.>])tanh\(")
-_MATH_INCLUDE = "#include <math.h>\n"
-
-
-def with_polynomial_tanh(source: str) -> str:
-    """C with each call of libm's ``tanh`` replaced by :func:`scalar_tanh_source`'s.
-
-    Parameters
-    ----------
-    source : str
-        C source that includes ``<math.h>``.
-
-    Returns
-    -------
-    str
-        The source with the definition ``msrm_tanh`` added after the include and the calls
-        replaced (unchanged when it calls no tanh).
-
-    Raises
-    ------
-    ValueError
-        If ``source`` has no ``#include <math.h>`` line.
-    """
-    if _MATH_INCLUDE not in source:
-        raise ValueError("with_polynomial_tanh: the source has no '#include <math.h>' line")
-    if not _LIBM_CALL.search(source):
-        return source
-    head, include, rest = _LIBM_CALL.sub("msrm_tanh(", source).partition(_MATH_INCLUDE)
-    return head + include + scalar_tanh_source("msrm_tanh") + rest

@@ -17,6 +17,7 @@ import pytest
 from emitter_cases import LIBM_RTOL
 
 import msrm_sym as ms
+from msrm_sym.analysis.studies import tasks as tasks_module
 from msrm_sym.artifacts import build
 from msrm_sym.artifacts.simulation import shared_entry
 from msrm_sym.control.closed_loop import plant_functions
@@ -206,15 +207,8 @@ def test_fma_is_refused_for_the_python_engine_and_the_committed_c(no_flavour_var
         build.build_library(flavour="fma")
 
 
-@needs_fma
-def test_a_study_takes_the_flavour_of_the_environment_set_after_a_default_study(
-        no_flavour_variable, monkeypatch):
-    """Reproduces a stale flavour: a study's thread kept its compiled simulation per
-    structure only, so after a default study in the process, one under $MSRM_FLAVOUR=fma
-    ran the default libraries. Now its lane groups take the FMA batched rollout and its
-    metrics agree with the default study's within RTOL."""
-    from msrm_sym.analysis.studies.tasks import StudySpec, Task, run_batch
-
+def _flavour_spy(monkeypatch) -> list:
+    """The flavours of the batched rollouts the process builds from now on, in order."""
     seen = []
     real = batched_engine.batched_rollout
 
@@ -224,15 +218,110 @@ def test_a_study_takes_the_flavour_of_the_environment_set_after_a_default_study(
         return rollout
 
     monkeypatch.setattr(batched_engine, "batched_rollout", spy)
-    spec = StudySpec(load_scenario("paper", pu=0.25, duration=0.3), lanes=4)
-    tasks = [Task(0, i, "absm", 3) for i in range(4)]
-    default = dict(run_batch(spec, tasks)["rows"])
+    return seen
+
+
+#: A short paper study of four plants in one lane group (the FMA batched lanes are built
+#: once per suite, by the first of these tests).
+_STUDY = dict(pu=0.25, duration=0.3)
+_TASKS = [tasks_module.Task(0, i, "absm", 3) for i in range(4)]
+
+
+@needs_fma
+def test_a_study_takes_the_flavour_of_the_environment_set_after_a_default_study(
+        no_flavour_variable, monkeypatch):
+    """Reproduces a stale flavour: a study's thread kept its compiled simulation per
+    structure only, so after a default study in the process, one made under
+    $MSRM_FLAVOUR=fma ran the default libraries. Now its lane groups take the FMA batched
+    rollout and its metrics agree with the default study's within RTOL."""
+    seen = _flavour_spy(monkeypatch)
+    spec = tasks_module.StudySpec(load_scenario("paper", **_STUDY), lanes=4)
+    assert spec.flavour == "default"
+    default = dict(tasks_module.run_batch(spec, _TASKS)["rows"])
     assert seen and set(seen) == {"default"}
     seen.clear()
     monkeypatch.setenv(build.FLAVOUR_ENV, "fma")
-    fma = dict(run_batch(spec, tasks)["rows"])
+    spec = tasks_module.StudySpec(load_scenario("paper", **_STUDY), lanes=4)
+    fma = dict(tasks_module.run_batch(spec, _TASKS)["rows"])
     assert seen and set(seen) == {"fma"}
     assert fma.keys() == default.keys()
     for key, row in default.items():
         for name in ("IAE", "ITAE", "ISE", "RMSE"):
             assert fma[key][name] == pytest.approx(row[name], rel=RTOL, abs=0)
+    assert any(fma[key]["IAE"] != row["IAE"] for key, row in default.items())
+
+
+@needs_fma
+def test_a_worker_runs_the_flavour_of_the_client_not_of_its_own_environment(
+        no_flavour_variable, monkeypatch):
+    """Reproduces a study whose workers chose the flavour: each worker read its own
+    $MSRM_FLAVOUR when it built its libraries, so a Dask worker started without it ran the
+    default flavour for a client that had set MSRM_FLAVOUR=fma (the study's rows then came
+    from another build than asked for). Now the StudySpec resolves the flavour where it is
+    made and carries it, pickled, to the worker: here the spec is made under
+    $MSRM_FLAVOUR=fma and run, after a pickle round trip, where the variable is unset."""
+    import pickle
+
+    seen = _flavour_spy(monkeypatch)
+    monkeypatch.setenv(build.FLAVOUR_ENV, "fma")
+    client_spec = tasks_module.StudySpec(load_scenario("paper", **_STUDY), lanes=4)
+    shipped = pickle.dumps(client_spec)
+    monkeypatch.delenv(build.FLAVOUR_ENV)  # the worker's environment
+    worker_spec = pickle.loads(shipped)
+    assert worker_spec.flavour == "fma"
+    rows = dict(tasks_module.run_batch(worker_spec, _TASKS)["rows"])
+    assert seen and set(seen) == {"fma"}
+    explicit = tasks_module.StudySpec(load_scenario("paper", **_STUDY), lanes=4,
+                                      flavour="fma")
+    assert dict(tasks_module.run_batch(explicit, _TASKS)["rows"]) == rows
+
+
+@needs_fma
+def test_montecarlo_takes_a_flavour_and_records_it(no_flavour_variable, monkeypatch):
+    """montecarlo(flavour="fma") runs the FMA lanes (the rows of the same plants through
+    run_batch with an FMA spec, bit for bit) and says so in its summary."""
+    seen = _flavour_spy(monkeypatch)
+    summary = ms.montecarlo(runs=4, controllers=("absm",), seed=3, workers=1, lanes=4,
+                            progress=False, flavour="fma", **_STUDY)
+    assert summary["flavour"] == "fma"
+    assert seen and set(seen) == {"fma"}
+    spec = tasks_module.StudySpec(load_scenario("paper", **_STUDY), lanes=4, flavour="fma")
+    rows = dict(tasks_module.run_batch(spec, _TASKS)["rows"])
+    table = summary.table
+    iae = table["IAE"] if not isinstance(table, list) else [r["IAE"] for r in table]
+    assert [float(v) for v in iae] == [rows[(0, i, "absm")]["IAE"] for i in range(4)]
+
+
+def test_a_study_fingerprint_names_its_flavour(no_flavour_variable):
+    """Reproduces a resume across flavours: the fingerprint that a progress file must match
+    left the flavour out, so a study interrupted under MSRM_FLAVOUR=fma resumed in the default
+    flavour and mixed rows of two builds. Now the flavour is part of the description, and
+    an FMA spec's fingerprint differs from the default one's."""
+    from msrm_sym.analysis.studies.store import describe
+
+    scenario = load_scenario("paper", duration=0.05)
+    default = describe("montecarlo", tasks_module.StudySpec(scenario), {"seed": 0})
+    assert default["flavour"] == "default"
+    if _fma_missing() is None:
+        fma = describe("montecarlo", tasks_module.StudySpec(scenario, flavour="fma"),
+                       {"seed": 0})
+        assert fma["flavour"] == "fma"
+        assert fma["fingerprint"] != default["fingerprint"]
+    with pytest.raises(ValueError, match=r"flavour must be one of"):
+        tasks_module.StudySpec(scenario, flavour="FMA")
+
+
+def test_the_command_line_passes_the_flavour_to_simulate_and_the_studies():
+    """--flavour on simulate, montecarlo and sweep; an unknown flavour is a usage error."""
+    from msrm_sym.cli import build_parser
+    from msrm_sym.cli.arguments import study_kwargs
+
+    parser = build_parser()
+    for command in ("montecarlo", "sweep"):
+        extra = ["--grid", "K_I=[1,2]"] if command == "sweep" else []
+        args = parser.parse_args([command, *extra, "--flavour", "fma"])
+        assert study_kwargs(args)["flavour"] == "fma"
+        assert study_kwargs(parser.parse_args([command, *extra]))["flavour"] is None
+    assert parser.parse_args(["simulate", "--flavour", "fma"]).flavour == "fma"
+    with pytest.raises(SystemExit):
+        parser.parse_args(["simulate", "--flavour", "fast"])

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..artifacts.build import FLAVOURS
 from ..layout import CHARTS, CONTROLLERS
 from ..simulation import PRESETS, preset
 from ..simulation.scenario import SHIPPED, canonical_key
@@ -201,10 +202,25 @@ def interrupted_tail(args: argparse.Namespace, progress_file: str) -> str:
             + ("" if not args.no_resume else ", without --no-resume") + ")")
 
 
+def flavour_arg(p: argparse.ArgumentParser) -> None:
+    """Add --flavour (the simulation libraries' build flavour) to ``p``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
+    p.add_argument("--flavour", choices=FLAVOURS, default=None,
+                   help="build flavour of the simulation libraries (default: $MSRM_FLAVOUR, "
+                   "else default); fma: fused multiply-add, opt-in, faster and rounded "
+                   "differently (docs/design.md, 'The FMA flavour')")
+
+
 def study_args(p: argparse.ArgumentParser) -> None:
     """Add the options of where and how a study runs to ``p``.
 
-    --backend, --scheduler, --workers, --batch-size, --lanes, --no-resume, --no-progress.
+    --backend, --scheduler, --workers, --batch-size, --lanes, --flavour, --no-resume,
+    --no-progress.
 
     Parameters
     ----------
@@ -222,6 +238,7 @@ def study_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--lanes", type=number(int, low=1), default=None,
                    help="plants per batched rollout call (default: the library's lane "
                    "count; 1: one plant at a time, which needs no batched library)")
+    flavour_arg(p)
     p.add_argument("--no-resume", action="store_true",
                    help="ignore the progress of an interrupted study in --out (its "
                    "finished runs execute again)")
@@ -239,12 +256,12 @@ def study_kwargs(args: argparse.Namespace) -> dict:
     Returns
     -------
     dict
-        ``backend``, ``scheduler``, ``workers``, ``batch_size``, ``lanes``, ``resume`` and
-        ``progress``, keyword arguments of ``montecarlo`` and ``sweep``.
+        ``backend``, ``scheduler``, ``workers``, ``batch_size``, ``lanes``, ``flavour``,
+        ``resume`` and ``progress``, keyword arguments of ``montecarlo`` and ``sweep``.
     """
     return dict(backend=args.backend, scheduler=args.scheduler, workers=args.workers,
-                batch_size=args.batch_size, lanes=args.lanes, resume=not args.no_resume,
-                progress=not args.no_progress)
+                batch_size=args.batch_size, lanes=args.lanes, flavour=args.flavour,
+                resume=not args.no_resume, progress=not args.no_progress)
 
 
 def figure_args(p: argparse.ArgumentParser) -> None:

@@ -8,14 +8,21 @@ from pathlib import Path
 
 from ..simulation import simulate
 from ..simulation.engines.plan import ENGINES
-from .arguments import controller_arg, figure_args, scenario_args, scenario_overrides
+from .arguments import (
+    controller_arg,
+    figure_args,
+    flavour_arg,
+    scenario_args,
+    scenario_overrides,
+)
 from .contract import BadInput, load_checked_scenario, number, output_dir
 
 HELP = "one closed-loop run: npz, csv, metrics, plots"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    """Add the scenario and figure options, --controller, --pu, --engine, --animate.
+    """Add the scenario and figure options, --controller, --pu, --engine, --flavour,
+    --animate.
 
     Parameters
     ----------
@@ -30,6 +37,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--engine", choices=ENGINES, default="fused",
                    help="fused: compiled chunks of ticks (default); python: a Python loop over "
                    "the compiled step and plant")
+    flavour_arg(p)
     p.add_argument("--animate", action="append", metavar="PATH", help="also write an "
                    "animation of the shape: .gif, .html (self-contained) or .mp4; repeatable "
                    "(default: none)")
@@ -87,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     scenario = load_checked_scenario(args.scenario, scenario_overrides(args))
     out = output_dir(args.out)
     check_animation_paths(args.animate or [])
-    result = simulate(scenario, engine=args.engine)
+    result = simulate(scenario, engine=args.engine, flavour=args.flavour)
     result.to_npz(out / "run.npz")
     result.to_csv(out / "run.csv")
     record = {**result.metrics, "provenance": result.provenance,

@@ -74,6 +74,7 @@ def montecarlo(
     resume: bool = True,
     trace_points: int = 0,
     lanes: int | None = None,
+    flavour: str | None = None,
     **overrides,
 ) -> MonteCarloResult:
     """``runs`` random plants per controller (the same plants for every controller).
@@ -113,6 +114,10 @@ def montecarlo(
         Plants per batched rollout call (the batched engine): runs of one compiled tick
         advance together, bit-identical to running them alone; None: the library's
         ``BATCH_LANES``; 1: one rollout per run.
+    flavour : {"default", "fma"} or None
+        The build flavour every worker runs (``simulate``'s ``flavour``); None:
+        ``$MSRM_FLAVOUR`` here, else ``"default"``. Decided here, not by each worker's
+        environment; part of the study's fingerprint, so a resume never mixes flavours.
     **overrides : dict
         Scenario keys for every run (``duration=2.0``), as in ``simulate``; an unknown key
         raises ValueError.
@@ -122,7 +127,7 @@ def montecarlo(
     MonteCarloResult
         Per controller: count, diverged (with runs and coordinates), IAE/ITAE/ISE/RMSE
         median, mean, std, 5 % and 95 % quantiles; ``pu`` (the level the plants were drawn
-        at); ``run_id``, ``backend``, ``workers``,
+        at); ``run_id``, ``backend``, ``flavour``, ``workers``,
         ``runs_per_second`` and the runner's ``stats``; ``.table`` the runs.
     """
     if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
@@ -145,7 +150,7 @@ def montecarlo(
     pu = base.uncertainty.level
     for c in controllers:
         base.with_overrides(controller=c)
-    spec = StudySpec(base, trace_points, check_lanes(lanes))
+    spec = StudySpec(base, trace_points, check_lanes(lanes), flavour)
     if out is not None:
         out = prepare_out(Path(out), OUTPUT_FILES)
     run_id = uuid.uuid4().hex
@@ -158,7 +163,7 @@ def montecarlo(
     rows = [{"controller": t.controller, "seed": t.seed, "run": t.run, "chart": task_chart(spec, t),
              **r} for t, r in zip(tasks, result.rows)]
     summary = MonteCarloResult(_summarise(rows, controllers, runs, pu, seed, result))
-    summary.update(run_id=run_id, backend=backend)
+    summary.update(run_id=run_id, backend=backend, flavour=spec.flavour)
     summary.table = to_table(rows, COLUMNS)
     summary.traces = {k[1:]: v for k, v in result.traces.items()}
     if out is not None:

@@ -44,7 +44,9 @@ _MAGIC = "msrm_sym study"
 def describe(kind: str, spec: StudySpec, definition: dict) -> dict:
     """What makes two studies the same, readable, and its fingerprint.
 
-    Kind, base scenario, definition, and the code: the package's Python sources are hashed
+    Kind, base scenario, definition, the build flavour (the FMA flavour's rows round
+    differently, so an interrupted study is never resumed in the other), and the code: the
+    package's Python sources are hashed
     in, and so is the source hash of the base scenario's structure
     (``codegen.manifest.source_hash``, which the generated C's manifest names and which keys
     the generated copies in the cache: the symbolic sources, the CasADi version and the
@@ -55,7 +57,7 @@ def describe(kind: str, spec: StudySpec, definition: dict) -> dict:
     kind : str
         The study's kind (``"montecarlo"``, ``"sweep"``).
     spec : StudySpec
-        Its base scenario.
+        Its base scenario and build flavour.
     definition : dict
         What else defines it (controllers, seed, grid), JSON-serialisable or ``repr``-able.
 
@@ -63,7 +65,8 @@ def describe(kind: str, spec: StudySpec, definition: dict) -> dict:
     -------
     dict
         ``kind``; ``scenario``: the base scenario's dotted TOML keys -> value
-        (``"uncertainty.level": 0.25``); ``definition`` (JSON values); ``version``; ``code``
+        (``"uncertainty.level": 0.25``); ``definition`` (JSON values); ``flavour``;
+        ``version``; ``code``
         (SHA-256 of the sources and the structure's source hash); ``fingerprint``: the
         SHA-256 hex digest of all of them and the scenario's ``repr``, what a progress file
         must match.
@@ -75,7 +78,8 @@ def describe(kind: str, spec: StudySpec, definition: dict) -> dict:
         code.update(path.relative_to(package).as_posix().encode() + b"\0")
         code.update(path.read_bytes() + b"\0")
     description = {"kind": kind, "scenario": scenario_keys(spec.scenario),
-                   "definition": _plain(definition), "version": __version__,
+                   "definition": _plain(definition), "flavour": spec.flavour,
+                   "version": __version__,
                    "code": code.hexdigest()}
     text = json.dumps([description, repr(spec.scenario)], sort_keys=True, default=repr)
     return {**description, "fingerprint": hashlib.sha256(text.encode()).hexdigest()}
@@ -89,7 +93,7 @@ def fingerprint(kind: str, spec: StudySpec, definition: dict) -> str:
     kind : str
         The study's kind (``"montecarlo"``, ``"sweep"``).
     spec : StudySpec
-        Its base scenario.
+        Its base scenario and build flavour.
     definition : dict
         What else defines it (controllers, seed, grid).
 

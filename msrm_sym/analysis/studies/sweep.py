@@ -80,6 +80,7 @@ def sweep(
     resume: bool = True,
     progress: bool = True,
     lanes: int | None = None,
+    flavour: str | None = None,
     **overrides,
 ):
     """Metrics at every point of ``grid`` (module doc).
@@ -116,6 +117,9 @@ def sweep(
         Plants per batched rollout call (the batched engine): runs of one compiled tick
         advance together, bit-identical to running them alone; None: the library's
         ``BATCH_LANES``; 1: one rollout per run.
+    flavour : {"default", "fma"} or None
+        The build flavour every worker runs, as in ``montecarlo``; None: ``$MSRM_FLAVOUR``
+        here, else ``"default"``.
     **overrides : dict
         Scenario keys shared by every point (``duration=2.0``); an unknown key raises
         ValueError.
@@ -148,7 +152,7 @@ def sweep(
                 base.with_overrides(**{"controller": c, **point})
         except ValueError as exc:
             raise ValueError(f"grid point {k} {point}: {exc}") from None
-    spec = StudySpec(base, lanes=check_lanes(lanes))
+    spec = StudySpec(base, lanes=check_lanes(lanes), flavour=flavour)
     if out is not None:
         out = prepare_out(Path(out), OUTPUT_FILES)
     plants = [(-1, None)] if runs is None else [(i, seed) for i in range(runs)]
@@ -176,7 +180,8 @@ def sweep(
     if out is not None:
         write_atomically(out / "sweep.csv", lambda p: p.write_text(to_csv(rows, first)))
         summary = {"grid": {k: list(v) for k, v in grid.items()}, "runs": runs,
-                   "stats": result.stats, "points": _per_point(rows, points, controllers)}
+                   "flavour": spec.flavour, "stats": result.stats,
+                   "points": _per_point(rows, points, controllers)}
         write_atomically(out / "sweep.json", lambda p: p.write_text(
             json.dumps(summary, indent=2, default=repr) + "\n"))
         (out / PROGRESS_FILE).unlink(missing_ok=True)

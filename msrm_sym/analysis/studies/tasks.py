@@ -122,11 +122,21 @@ class StudySpec:
     lanes : int or None
         Plants per batched rollout call (the batched engine); None: ``library.BATCH_LANES``;
         1: one rollout per run. The rows do not depend on it (bit-identical).
+    flavour : {"default", "fma"} or None
+        The build flavour of every worker's simulation libraries, which the rows do depend
+        on (the FMA flavour rounds differently). None: ``$MSRM_FLAVOUR`` where the spec is
+        made (the client), else ``"default"``; it is resolved then
+        (:func:`~msrm_sym.simulation.library.check_flavour`), so a worker started with
+        another environment runs the flavour the client asked for.
     """
 
     scenario: Any
     trace_points: int = 0
     lanes: int | None = None
+    flavour: str | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "flavour", check_flavour(self.flavour))
 
     @property
     def lane_count(self) -> int:
@@ -187,20 +197,21 @@ _LOCAL = threading.local()
 _BUILD_LOCK = threading.Lock()
 
 
-def _key(sc) -> tuple:
+def _key(sc, flavour: str) -> tuple:
     """What selects a compiled simulation: the scenario's own robot (the nominal model, its
     [robot] table, as in simulate()), its chart, RK4 substeps, impedance form and actuation,
-    and the build flavour ($MSRM_FLAVOUR)."""
+    and the study's build flavour (StudySpec.flavour)."""
     return (sc.robot, sc.model.parametrisation, sc.run.rk4_substeps, sc.impedance.form,
-            sc.run.actuation, check_flavour())
+            sc.run.actuation, flavour)
 
 
-def _state(sc) -> dict:
-    """This thread's compiled simulation for the structure of scenario ``sc`` (built once)."""
+def _state(sc, flavour: str) -> dict:
+    """This thread's compiled simulation for the structure of scenario ``sc`` in build
+    flavour ``flavour`` (built once)."""
     cache = getattr(_LOCAL, "cache", None)
     if cache is None:
         cache = _LOCAL.cache = {}
-    key = _key(sc)
+    key = _key(sc, flavour)
     if key not in cache:
         nominal = sc.robot
         with _BUILD_LOCK:  # one build per process, not one per thread
@@ -272,13 +283,13 @@ def prepare(spec: StudySpec, tasks: list[Task]) -> None:
             continue
         kinds.add((task.controller, task.overrides))
         sc = task_scenario(spec, task)
-        key = _key(sc)
+        key = _key(sc, spec.flavour)
         if key not in seen:
             seen.add(key)
-            _state(sc)
+            state = _state(sc, spec.flavour)
             if batched and batchable(sc):  # a study's plants keep the model's geometry (pu)
                 try:
-                    rollout_of(_state(sc)["lib"], Chunk.GEOMETRY, spec.lane_count)
+                    rollout_of(state["lib"], Chunk.GEOMETRY, spec.lane_count)
                 except CompilerNotFoundError as exc:  # not prebuilt: run_batch runs them alone
                     _warn_single_rollouts(exc)
                     batched = False
@@ -293,7 +304,7 @@ def _begin(spec: StudySpec, task: Task, sc=None, memo: dict | None = None) -> tu
     only as ``params_true`` (what tests/test_studies_lanes.py's run_one comparison checks).
     """
     sc = task_scenario(spec, task) if sc is None else sc
-    state = _state(sc)
+    state = _state(sc, spec.flavour)
     nominal, model = state["nominal"], state["model"]
     p_true = plant_parameters(sc, nominal)
     width = len(MODULE_PARAM_NAMES)
@@ -307,7 +318,7 @@ def _begin(spec: StudySpec, task: Task, sc=None, memo: dict | None = None) -> tu
     else:
         x0, st0, inputs = memo[kind]
         inputs = {**inputs, "params_true": p_true}
-    return sc, _key(sc), state, row, x0, st0, inputs
+    return sc, _key(sc, spec.flavour), state, row, x0, st0, inputs
 
 
 def _finish(spec: StudySpec, row: dict, outcome: tuple | None,
@@ -422,7 +433,8 @@ def run_batch(spec: StudySpec, tasks: list[Task]) -> dict:
         scheduling overhead is measured against).
     """
     start = time.perf_counter()
-    found = [(sc, _key(sc)) for sc in (task_scenario(spec, task) for task in tasks)]
+    found = [(sc, _key(sc, spec.flavour))
+             for sc in (task_scenario(spec, task) for task in tasks)]
     groups, singles = group_runs(found, spec.lane_count)
     done: dict = {}
     memo: dict = {}

@@ -4,7 +4,7 @@
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * chart kappa_phi, q = [kappa, phi]; linker symbols msrm_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash a699f8b65770cb72, CasADi 3.8.2.
+ * Source hash 2635fed2967670ba, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -57,11 +57,11 @@ typedef char msrm_dynamics_float_h_needs_casadi_real_float[(sizeof(casadi_real) 
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] T          scalar  [J] kinetic energy
- * Operations: 393 arithmetic (431 CasADi instructions with inputs, outputs and constants).
+ * Operations: 403 arithmetic (442 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 168 B, worst in-file call chain 168 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 208 B, worst in-file call chain 208 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_kinetic_energy(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_kinetic_energy_checkout(void);
@@ -118,7 +118,7 @@ int msrm_dynamics_kinetic_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] U          scalar  [J] potential energy
- * Operations: 163 arithmetic (197 CasADi instructions with inputs, outputs and constants).
+ * Operations: 169 arithmetic (204 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -178,11 +178,11 @@ int msrm_dynamics_potential_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * Outputs:
  *   res[0] M          4x4     [kg m^4 (kappa,kappa) | kg m^3 (kappa,phi) | kg m^2 (phi,phi)] symmetric positive definite
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 531 arithmetic (580 CasADi instructions with inputs, outputs and constants).
+ * Operations: 541 arithmetic (591 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 216 B, worst in-file call chain 216 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 288 B, worst in-file call chain 288 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_mass_matrix(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_mass_matrix_checkout(void);
@@ -239,11 +239,11 @@ int msrm_dynamics_mass_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  * Outputs:
  *   res[0] C          4x4     [generalized] Mdot - 2C skew-symmetric
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 1841 arithmetic (1892 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1855 arithmetic (1907 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 424 B, worst in-file call chain 424 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 528 B, worst in-file call chain 528 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_coriolis_matrix(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_coriolis_matrix_checkout(void);
@@ -300,11 +300,11 @@ int msrm_dynamics_coriolis_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] N          4x1     [N m^2 | N m] gradient of U
- * Operations: 312 arithmetic (350 CasADi instructions with inputs, outputs and constants).
+ * Operations: 322 arithmetic (361 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: N may be the memory of q; no other output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 216 B, worst in-file call chain 216 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 360 B, worst in-file call chain 360 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_forces_checkout(void);
@@ -422,11 +422,11 @@ int msrm_dynamics_damping_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] h          4x1     [N m^2 | N m] bias forces
- * Operations: 1074 arithmetic (1122 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1088 arithmetic (1137 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: h may be the memory of q; h may be the memory of qd; no other output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 384 B, worst in-file call chain 384 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 512 B, worst in-file call chain 512 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_bias_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_bias_forces_checkout(void);
@@ -485,11 +485,11 @@ int msrm_dynamics_bias_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  *   arg[3] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] qdd        4x1     [1/m/s^2, rad/s^2] configuration acceleration
- * Operations: 1284 arithmetic (1340 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1298 arithmetic (1355 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: qdd may be the memory of q; qdd may be the memory of qd; qdd may be the memory of tau; no other output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 400 B, worst in-file call chain 400 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 528 B, worst in-file call chain 528 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_forward_dynamics_checkout(void);
@@ -553,11 +553,11 @@ int msrm_dynamics_forward_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *          column-major: element (i, j) is res[0][i + 8*j] (not a C [8][8] array)
  *   res[1] B          8x4     [(1/m, rad)/s^2 per (N m^2, N m)] input matrix [[0], [M^-1]]
  *          column-major: element (i, j) is res[1][i + 8*j] (not a C [8][4] array)
- * Operations: 5147 arithmetic (5299 CasADi instructions with inputs, outputs and constants).
+ * Operations: 5165 arithmetic (5318 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 1832 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 2016 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_linearized_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_linearized_dynamics_checkout(void);

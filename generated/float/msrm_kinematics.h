@@ -4,7 +4,7 @@
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * chart kappa_phi, q = [kappa, phi]; linker symbols msrm_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash a699f8b65770cb72, CasADi 3.8.2.
+ * Source hash 2635fed2967670ba, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -57,11 +57,11 @@ typedef char msrm_kinematics_float_h_needs_casadi_real_float[(sizeof(casadi_real
  * Outputs:
  *   res[0] pose       4x4     [m (translation)] 4x4 homogeneous transform
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 231 arithmetic (274 CasADi instructions with inputs, outputs and constants).
+ * Operations: 237 arithmetic (281 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 120 B, worst in-file call chain 120 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 112 B, worst in-file call chain 112 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_pose(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_pose_checkout(void);
@@ -117,7 +117,7 @@ int msrm_kinematics_tip_pose_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  * Outputs:
  *   res[0] positions  2x3     [m] row i = tip of module i
  *          column-major: element (i, j) is res[0][i + 2*j] (not a C [2][3] array)
- * Operations: 168 arithmetic (200 CasADi instructions with inputs, outputs and constants).
+ * Operations: 174 arithmetic (207 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -297,11 +297,11 @@ int msrm_kinematics_configuration_from_cables_work_bytes(casadi_int *sz_arg, cas
  * Outputs:
  *   res[0] jacobian   6x4     [m, rad per unit of q] tip twist / qd
  *          column-major: element (i, j) is res[0][i + 6*j] (not a C [6][4] array)
- * Operations: 695 arithmetic (746 CasADi instructions with inputs, outputs and constants).
+ * Operations: 705 arithmetic (757 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 256 B, worst in-file call chain 256 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 336 B, worst in-file call chain 336 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_checkout(void);
@@ -357,11 +357,11 @@ int msrm_kinematics_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jdot_qd    6x1     [m/s^2, rad/s^2] Jdot qd
- * Operations: 1800 arithmetic (1839 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1814 arithmetic (1854 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 392 B, worst in-file call chain 392 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 504 B, worst in-file call chain 504 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian_dot_qd(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_dot_qd_checkout(void);
@@ -481,7 +481,7 @@ int msrm_kinematics_actuator_jacobian_work_bytes(casadi_int *sz_arg, casadi_int*
  * Outputs:
  *   res[0] jacobian   6x6     [m/m, rad/m] tip twist / cable rates
  *          column-major: element (i, j) is res[0][i + 6*j] (not a C [6][6] array)
- * Operations: 909 arithmetic (980 CasADi instructions with inputs, outputs and constants).
+ * Operations: 919 arithmetic (991 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -546,11 +546,11 @@ int msrm_kinematics_actuator_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_
  *          column-major: element (i, j) is res[1][i + 6*j] (not a C [6][3] array)
  *   res[2] tendons    6x3     [m] row 3i+j = tendon j of module i at s
  *          column-major: element (i, j) is res[2][i + 6*j] (not a C [6][3] array)
- * Operations: 398 arithmetic (474 CasADi instructions with inputs, outputs and constants).
+ * Operations: 407 arithmetic (484 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 160 B, worst in-file call chain 160 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 168 B, worst in-file call chain 168 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_backbone(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_backbone_checkout(void);
@@ -614,11 +614,11 @@ int msrm_kinematics_backbone_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  *          column-major: element (i, j) is res[0][i + 3*j] (not a C [3][8] array)
  *   res[1] C_cables   6x8     [m per unit of x] [dl/dq, 0], rows l_11, l_12, l_13, l_21, ...
  *          column-major: element (i, j) is res[1][i + 6*j] (not a C [6][8] array)
- * Operations: 448 arithmetic (555 CasADi instructions with inputs, outputs and constants).
+ * Operations: 458 arithmetic (566 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 224 B, worst in-file call chain 224 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 280 B, worst in-file call chain 280 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_output_matrices(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_output_matrices_checkout(void);

@@ -4,7 +4,7 @@
  * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * chart kappa_phi, q = [kappa, phi]; linker symbols msrm_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash a699f8b65770cb72, CasADi 3.8.2.
+ * Source hash 2635fed2967670ba, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -43,7 +43,7 @@ typedef char msrm_dynamics_host_h_needs_casadi_real_double[(sizeof(casadi_real) 
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] T          scalar  [J] kinetic energy
- * Operations: 393 arithmetic (431 CasADi instructions with inputs, outputs and constants).
+ * Operations: 403 arithmetic (442 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -85,7 +85,7 @@ int msrm_dynamics_kinetic_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *
  * msrm_dynamics_kinetic_energy for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[126]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[127]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_kinetic_energy_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_kinetic_energy_batch_checkout(void);
@@ -104,7 +104,7 @@ int msrm_dynamics_kinetic_energy_batch_work_bytes(casadi_int *sz_arg, casadi_int
 #define msrm_dynamics_kinetic_energy_batch_SZ_ARG 9
 #define msrm_dynamics_kinetic_energy_batch_SZ_RES 3
 #define msrm_dynamics_kinetic_energy_batch_SZ_IW 0
-#define msrm_dynamics_kinetic_energy_batch_SZ_W 126
+#define msrm_dynamics_kinetic_energy_batch_SZ_W 127
 #define MSRM_DYNAMICS_KINETIC_ENERGY_BATCH_SZ_ARG msrm_dynamics_kinetic_energy_batch_SZ_ARG
 #define MSRM_DYNAMICS_KINETIC_ENERGY_BATCH_SZ_RES msrm_dynamics_kinetic_energy_batch_SZ_RES
 #define MSRM_DYNAMICS_KINETIC_ENERGY_BATCH_SZ_IW msrm_dynamics_kinetic_energy_batch_SZ_IW
@@ -120,7 +120,7 @@ int msrm_dynamics_kinetic_energy_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] U          scalar  [J] potential energy
- * Operations: 163 arithmetic (197 CasADi instructions with inputs, outputs and constants).
+ * Operations: 169 arithmetic (204 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -160,7 +160,7 @@ int msrm_dynamics_potential_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *
  * msrm_dynamics_potential_energy for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[100]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[102]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_energy_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_energy_batch_checkout(void);
@@ -179,7 +179,7 @@ int msrm_dynamics_potential_energy_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_potential_energy_batch_SZ_ARG 6
 #define msrm_dynamics_potential_energy_batch_SZ_RES 3
 #define msrm_dynamics_potential_energy_batch_SZ_IW 0
-#define msrm_dynamics_potential_energy_batch_SZ_W 100
+#define msrm_dynamics_potential_energy_batch_SZ_W 102
 #define MSRM_DYNAMICS_POTENTIAL_ENERGY_BATCH_SZ_ARG msrm_dynamics_potential_energy_batch_SZ_ARG
 #define MSRM_DYNAMICS_POTENTIAL_ENERGY_BATCH_SZ_RES msrm_dynamics_potential_energy_batch_SZ_RES
 #define MSRM_DYNAMICS_POTENTIAL_ENERGY_BATCH_SZ_IW msrm_dynamics_potential_energy_batch_SZ_IW
@@ -196,7 +196,7 @@ int msrm_dynamics_potential_energy_batch_work_bytes(casadi_int *sz_arg, casadi_i
  * Outputs:
  *   res[0] M          4x4     [kg m^4 (kappa,kappa) | kg m^3 (kappa,phi) | kg m^2 (phi,phi)] symmetric positive definite
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 531 arithmetic (580 CasADi instructions with inputs, outputs and constants).
+ * Operations: 541 arithmetic (591 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -236,7 +236,7 @@ int msrm_dynamics_mass_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  *
  * msrm_dynamics_mass_matrix for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1102]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1103]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_mass_matrix_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_mass_matrix_batch_checkout(void);
@@ -255,7 +255,7 @@ int msrm_dynamics_mass_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
 #define msrm_dynamics_mass_matrix_batch_SZ_ARG 6
 #define msrm_dynamics_mass_matrix_batch_SZ_RES 3
 #define msrm_dynamics_mass_matrix_batch_SZ_IW 0
-#define msrm_dynamics_mass_matrix_batch_SZ_W 1102
+#define msrm_dynamics_mass_matrix_batch_SZ_W 1103
 #define MSRM_DYNAMICS_MASS_MATRIX_BATCH_SZ_ARG msrm_dynamics_mass_matrix_batch_SZ_ARG
 #define MSRM_DYNAMICS_MASS_MATRIX_BATCH_SZ_RES msrm_dynamics_mass_matrix_batch_SZ_RES
 #define MSRM_DYNAMICS_MASS_MATRIX_BATCH_SZ_IW msrm_dynamics_mass_matrix_batch_SZ_IW
@@ -273,7 +273,7 @@ int msrm_dynamics_mass_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  * Outputs:
  *   res[0] C          4x4     [generalized] Mdot - 2C skew-symmetric
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 1841 arithmetic (1892 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1855 arithmetic (1907 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -315,7 +315,7 @@ int msrm_dynamics_coriolis_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_
  *
  * msrm_dynamics_coriolis_matrix for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[1193]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[1194]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_coriolis_matrix_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_coriolis_matrix_batch_checkout(void);
@@ -334,7 +334,7 @@ int msrm_dynamics_coriolis_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_in
 #define msrm_dynamics_coriolis_matrix_batch_SZ_ARG 9
 #define msrm_dynamics_coriolis_matrix_batch_SZ_RES 3
 #define msrm_dynamics_coriolis_matrix_batch_SZ_IW 0
-#define msrm_dynamics_coriolis_matrix_batch_SZ_W 1193
+#define msrm_dynamics_coriolis_matrix_batch_SZ_W 1194
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_BATCH_SZ_ARG msrm_dynamics_coriolis_matrix_batch_SZ_ARG
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_BATCH_SZ_RES msrm_dynamics_coriolis_matrix_batch_SZ_RES
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_BATCH_SZ_IW msrm_dynamics_coriolis_matrix_batch_SZ_IW
@@ -350,7 +350,7 @@ int msrm_dynamics_coriolis_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_in
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] N          4x1     [N m^2 | N m] gradient of U
- * Operations: 312 arithmetic (350 CasADi instructions with inputs, outputs and constants).
+ * Operations: 322 arithmetic (361 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: N may be the memory of q; no other output may overlap an input (checked on this code).
@@ -390,7 +390,7 @@ int msrm_dynamics_potential_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *
  * msrm_dynamics_potential_forces for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[341]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[343]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_forces_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_forces_batch_checkout(void);
@@ -409,7 +409,7 @@ int msrm_dynamics_potential_forces_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_potential_forces_batch_SZ_ARG 6
 #define msrm_dynamics_potential_forces_batch_SZ_RES 3
 #define msrm_dynamics_potential_forces_batch_SZ_IW 0
-#define msrm_dynamics_potential_forces_batch_SZ_W 341
+#define msrm_dynamics_potential_forces_batch_SZ_W 343
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_BATCH_SZ_ARG msrm_dynamics_potential_forces_batch_SZ_ARG
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_BATCH_SZ_RES msrm_dynamics_potential_forces_batch_SZ_RES
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_BATCH_SZ_IW msrm_dynamics_potential_forces_batch_SZ_IW
@@ -504,7 +504,7 @@ int msrm_dynamics_damping_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] h          4x1     [N m^2 | N m] bias forces
- * Operations: 1074 arithmetic (1122 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1088 arithmetic (1137 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: h may be the memory of q; h may be the memory of qd; no other output may overlap an input (checked on this code).
@@ -546,7 +546,7 @@ int msrm_dynamics_bias_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  *
  * msrm_dynamics_bias_forces for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[391]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[392]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_bias_forces_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_bias_forces_batch_checkout(void);
@@ -565,7 +565,7 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
 #define msrm_dynamics_bias_forces_batch_SZ_ARG 9
 #define msrm_dynamics_bias_forces_batch_SZ_RES 3
 #define msrm_dynamics_bias_forces_batch_SZ_IW 0
-#define msrm_dynamics_bias_forces_batch_SZ_W 391
+#define msrm_dynamics_bias_forces_batch_SZ_W 392
 #define MSRM_DYNAMICS_BIAS_FORCES_BATCH_SZ_ARG msrm_dynamics_bias_forces_batch_SZ_ARG
 #define MSRM_DYNAMICS_BIAS_FORCES_BATCH_SZ_RES msrm_dynamics_bias_forces_batch_SZ_RES
 #define MSRM_DYNAMICS_BIAS_FORCES_BATCH_SZ_IW msrm_dynamics_bias_forces_batch_SZ_IW
@@ -583,7 +583,7 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  *   arg[3] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] qdd        4x1     [1/m/s^2, rad/s^2] configuration acceleration
- * Operations: 1284 arithmetic (1340 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1298 arithmetic (1355 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: qdd may be the memory of q; qdd may be the memory of qd; qdd may be the memory of tau; no other output may overlap an input (checked on this code).
@@ -627,7 +627,7 @@ int msrm_dynamics_forward_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *
  * msrm_dynamics_forward_dynamics for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 12 pointers, res 3; iw unused: pass NULL; w: casadi_real[393]; mem: pass 0.
+ * Work: arg needs 12 pointers, res 3; iw unused: pass NULL; w: casadi_real[394]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_forward_dynamics_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_forward_dynamics_batch_checkout(void);
@@ -646,7 +646,7 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_forward_dynamics_batch_SZ_ARG 12
 #define msrm_dynamics_forward_dynamics_batch_SZ_RES 3
 #define msrm_dynamics_forward_dynamics_batch_SZ_IW 0
-#define msrm_dynamics_forward_dynamics_batch_SZ_W 393
+#define msrm_dynamics_forward_dynamics_batch_SZ_W 394
 #define MSRM_DYNAMICS_FORWARD_DYNAMICS_BATCH_SZ_ARG msrm_dynamics_forward_dynamics_batch_SZ_ARG
 #define MSRM_DYNAMICS_FORWARD_DYNAMICS_BATCH_SZ_RES msrm_dynamics_forward_dynamics_batch_SZ_RES
 #define MSRM_DYNAMICS_FORWARD_DYNAMICS_BATCH_SZ_IW msrm_dynamics_forward_dynamics_batch_SZ_IW
@@ -667,7 +667,7 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
  *          column-major: element (i, j) is res[0][i + 8*j] (not a C [8][8] array)
  *   res[1] B          8x4     [(1/m, rad)/s^2 per (N m^2, N m)] input matrix [[0], [M^-1]]
  *          column-major: element (i, j) is res[1][i + 8*j] (not a C [8][4] array)
- * Operations: 5147 arithmetic (5299 CasADi instructions with inputs, outputs and constants).
+ * Operations: 5165 arithmetic (5318 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -713,7 +713,7 @@ int msrm_dynamics_linearized_dynamics_work_bytes(casadi_int *sz_arg, casadi_int*
  *
  * msrm_dynamics_linearized_dynamics for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 12 pointers, res 6; iw unused: pass NULL; w: casadi_real[6504]; mem: pass 0.
+ * Work: arg needs 12 pointers, res 6; iw unused: pass NULL; w: casadi_real[6505]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_linearized_dynamics_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_linearized_dynamics_batch_checkout(void);
@@ -732,7 +732,7 @@ int msrm_dynamics_linearized_dynamics_batch_work_bytes(casadi_int *sz_arg, casad
 #define msrm_dynamics_linearized_dynamics_batch_SZ_ARG 12
 #define msrm_dynamics_linearized_dynamics_batch_SZ_RES 6
 #define msrm_dynamics_linearized_dynamics_batch_SZ_IW 0
-#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6504
+#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6505
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_ARG msrm_dynamics_linearized_dynamics_batch_SZ_ARG
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_RES msrm_dynamics_linearized_dynamics_batch_SZ_RES
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_IW msrm_dynamics_linearized_dynamics_batch_SZ_IW

@@ -4,7 +4,7 @@
  * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * chart kappa_phi, q = [kappa, phi]; linker symbols msrm_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash a699f8b65770cb72, CasADi 3.8.2.
+ * Source hash 2635fed2967670ba, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -43,7 +43,7 @@ typedef char msrm_kinematics_host_h_needs_casadi_real_double[(sizeof(casadi_real
  * Outputs:
  *   res[0] pose       4x4     [m (translation)] 4x4 homogeneous transform
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 231 arithmetic (274 CasADi instructions with inputs, outputs and constants).
+ * Operations: 237 arithmetic (281 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -83,7 +83,7 @@ int msrm_kinematics_tip_pose_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  *
  * msrm_kinematics_tip_pose for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1062]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1064]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_pose_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_pose_batch_checkout(void);
@@ -102,7 +102,7 @@ int msrm_kinematics_tip_pose_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
 #define msrm_kinematics_tip_pose_batch_SZ_ARG 6
 #define msrm_kinematics_tip_pose_batch_SZ_RES 3
 #define msrm_kinematics_tip_pose_batch_SZ_IW 0
-#define msrm_kinematics_tip_pose_batch_SZ_W 1062
+#define msrm_kinematics_tip_pose_batch_SZ_W 1064
 #define MSRM_KINEMATICS_TIP_POSE_BATCH_SZ_ARG msrm_kinematics_tip_pose_batch_SZ_ARG
 #define MSRM_KINEMATICS_TIP_POSE_BATCH_SZ_RES msrm_kinematics_tip_pose_batch_SZ_RES
 #define MSRM_KINEMATICS_TIP_POSE_BATCH_SZ_IW msrm_kinematics_tip_pose_batch_SZ_IW
@@ -119,7 +119,7 @@ int msrm_kinematics_tip_pose_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * Outputs:
  *   res[0] positions  2x3     [m] row i = tip of module i
  *          column-major: element (i, j) is res[0][i + 2*j] (not a C [2][3] array)
- * Operations: 168 arithmetic (200 CasADi instructions with inputs, outputs and constants).
+ * Operations: 174 arithmetic (207 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -159,7 +159,7 @@ int msrm_kinematics_module_tip_positions_work_bytes(casadi_int *sz_arg, casadi_i
  *
  * msrm_kinematics_module_tip_positions for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[414]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[416]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_module_tip_positions_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_module_tip_positions_batch_checkout(void);
@@ -178,7 +178,7 @@ int msrm_kinematics_module_tip_positions_batch_work_bytes(casadi_int *sz_arg, ca
 #define msrm_kinematics_module_tip_positions_batch_SZ_ARG 6
 #define msrm_kinematics_module_tip_positions_batch_SZ_RES 3
 #define msrm_kinematics_module_tip_positions_batch_SZ_IW 0
-#define msrm_kinematics_module_tip_positions_batch_SZ_W 414
+#define msrm_kinematics_module_tip_positions_batch_SZ_W 416
 #define MSRM_KINEMATICS_MODULE_TIP_POSITIONS_BATCH_SZ_ARG msrm_kinematics_module_tip_positions_batch_SZ_ARG
 #define MSRM_KINEMATICS_MODULE_TIP_POSITIONS_BATCH_SZ_RES msrm_kinematics_module_tip_positions_batch_SZ_RES
 #define MSRM_KINEMATICS_MODULE_TIP_POSITIONS_BATCH_SZ_IW msrm_kinematics_module_tip_positions_batch_SZ_IW
@@ -347,7 +347,7 @@ int msrm_kinematics_configuration_from_cables_batch_work_bytes(casadi_int *sz_ar
  * Outputs:
  *   res[0] jacobian   6x4     [m, rad per unit of q] tip twist / qd
  *          column-major: element (i, j) is res[0][i + 6*j] (not a C [6][4] array)
- * Operations: 695 arithmetic (746 CasADi instructions with inputs, outputs and constants).
+ * Operations: 705 arithmetic (757 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -387,7 +387,7 @@ int msrm_kinematics_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *
  * msrm_kinematics_tip_jacobian for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1631]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1632]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_batch_checkout(void);
@@ -406,7 +406,7 @@ int msrm_kinematics_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, casadi_int
 #define msrm_kinematics_tip_jacobian_batch_SZ_ARG 6
 #define msrm_kinematics_tip_jacobian_batch_SZ_RES 3
 #define msrm_kinematics_tip_jacobian_batch_SZ_IW 0
-#define msrm_kinematics_tip_jacobian_batch_SZ_W 1631
+#define msrm_kinematics_tip_jacobian_batch_SZ_W 1632
 #define MSRM_KINEMATICS_TIP_JACOBIAN_BATCH_SZ_ARG msrm_kinematics_tip_jacobian_batch_SZ_ARG
 #define MSRM_KINEMATICS_TIP_JACOBIAN_BATCH_SZ_RES msrm_kinematics_tip_jacobian_batch_SZ_RES
 #define MSRM_KINEMATICS_TIP_JACOBIAN_BATCH_SZ_IW msrm_kinematics_tip_jacobian_batch_SZ_IW
@@ -423,7 +423,7 @@ int msrm_kinematics_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jdot_qd    6x1     [m/s^2, rad/s^2] Jdot qd
- * Operations: 1800 arithmetic (1839 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1814 arithmetic (1854 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -465,7 +465,7 @@ int msrm_kinematics_tip_jacobian_dot_qd_work_bytes(casadi_int *sz_arg, casadi_in
  *
  * msrm_kinematics_tip_jacobian_dot_qd for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[521]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[523]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian_dot_qd_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_dot_qd_batch_checkout(void);
@@ -484,7 +484,7 @@ int msrm_kinematics_tip_jacobian_dot_qd_batch_work_bytes(casadi_int *sz_arg, cas
 #define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_ARG 9
 #define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_RES 3
 #define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_IW 0
-#define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_W 521
+#define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_W 523
 #define MSRM_KINEMATICS_TIP_JACOBIAN_DOT_QD_BATCH_SZ_ARG msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_ARG
 #define MSRM_KINEMATICS_TIP_JACOBIAN_DOT_QD_BATCH_SZ_RES msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_RES
 #define MSRM_KINEMATICS_TIP_JACOBIAN_DOT_QD_BATCH_SZ_IW msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_IW
@@ -579,7 +579,7 @@ int msrm_kinematics_actuator_jacobian_batch_work_bytes(casadi_int *sz_arg, casad
  * Outputs:
  *   res[0] jacobian   6x6     [m/m, rad/m] tip twist / cable rates
  *          column-major: element (i, j) is res[0][i + 6*j] (not a C [6][6] array)
- * Operations: 909 arithmetic (980 CasADi instructions with inputs, outputs and constants).
+ * Operations: 919 arithmetic (991 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -619,7 +619,7 @@ int msrm_kinematics_actuator_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_
  *
  * msrm_kinematics_actuator_tip_jacobian for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[2423]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[2424]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_actuator_tip_jacobian_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_actuator_tip_jacobian_batch_checkout(void);
@@ -638,7 +638,7 @@ int msrm_kinematics_actuator_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, c
 #define msrm_kinematics_actuator_tip_jacobian_batch_SZ_ARG 6
 #define msrm_kinematics_actuator_tip_jacobian_batch_SZ_RES 3
 #define msrm_kinematics_actuator_tip_jacobian_batch_SZ_IW 0
-#define msrm_kinematics_actuator_tip_jacobian_batch_SZ_W 2423
+#define msrm_kinematics_actuator_tip_jacobian_batch_SZ_W 2424
 #define MSRM_KINEMATICS_ACTUATOR_TIP_JACOBIAN_BATCH_SZ_ARG msrm_kinematics_actuator_tip_jacobian_batch_SZ_ARG
 #define MSRM_KINEMATICS_ACTUATOR_TIP_JACOBIAN_BATCH_SZ_RES msrm_kinematics_actuator_tip_jacobian_batch_SZ_RES
 #define MSRM_KINEMATICS_ACTUATOR_TIP_JACOBIAN_BATCH_SZ_IW msrm_kinematics_actuator_tip_jacobian_batch_SZ_IW
@@ -660,7 +660,7 @@ int msrm_kinematics_actuator_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, c
  *          column-major: element (i, j) is res[1][i + 6*j] (not a C [6][3] array)
  *   res[2] tendons    6x3     [m] row 3i+j = tendon j of module i at s
  *          column-major: element (i, j) is res[2][i + 6*j] (not a C [6][3] array)
- * Operations: 398 arithmetic (474 CasADi instructions with inputs, outputs and constants).
+ * Operations: 407 arithmetic (484 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -706,7 +706,7 @@ int msrm_kinematics_backbone_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  *
  * msrm_kinematics_backbone for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 9; iw unused: pass NULL; w: casadi_real[2732]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 9; iw unused: pass NULL; w: casadi_real[2735]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_backbone_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_backbone_batch_checkout(void);
@@ -725,7 +725,7 @@ int msrm_kinematics_backbone_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
 #define msrm_kinematics_backbone_batch_SZ_ARG 9
 #define msrm_kinematics_backbone_batch_SZ_RES 9
 #define msrm_kinematics_backbone_batch_SZ_IW 0
-#define msrm_kinematics_backbone_batch_SZ_W 2732
+#define msrm_kinematics_backbone_batch_SZ_W 2735
 #define MSRM_KINEMATICS_BACKBONE_BATCH_SZ_ARG msrm_kinematics_backbone_batch_SZ_ARG
 #define MSRM_KINEMATICS_BACKBONE_BATCH_SZ_RES msrm_kinematics_backbone_batch_SZ_RES
 #define MSRM_KINEMATICS_BACKBONE_BATCH_SZ_IW msrm_kinematics_backbone_batch_SZ_IW
@@ -744,7 +744,7 @@ int msrm_kinematics_backbone_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *          column-major: element (i, j) is res[0][i + 3*j] (not a C [3][8] array)
  *   res[1] C_cables   6x8     [m per unit of x] [dl/dq, 0], rows l_11, l_12, l_13, l_21, ...
  *          column-major: element (i, j) is res[1][i + 6*j] (not a C [6][8] array)
- * Operations: 448 arithmetic (555 CasADi instructions with inputs, outputs and constants).
+ * Operations: 458 arithmetic (566 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -786,7 +786,7 @@ int msrm_kinematics_output_matrices_work_bytes(casadi_int *sz_arg, casadi_int* s
  *
  * msrm_kinematics_output_matrices for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 6; iw unused: pass NULL; w: casadi_real[4690]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 6; iw unused: pass NULL; w: casadi_real[4692]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_output_matrices_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_output_matrices_batch_checkout(void);
@@ -805,7 +805,7 @@ int msrm_kinematics_output_matrices_batch_work_bytes(casadi_int *sz_arg, casadi_
 #define msrm_kinematics_output_matrices_batch_SZ_ARG 6
 #define msrm_kinematics_output_matrices_batch_SZ_RES 6
 #define msrm_kinematics_output_matrices_batch_SZ_IW 0
-#define msrm_kinematics_output_matrices_batch_SZ_W 4690
+#define msrm_kinematics_output_matrices_batch_SZ_W 4692
 #define MSRM_KINEMATICS_OUTPUT_MATRICES_BATCH_SZ_ARG msrm_kinematics_output_matrices_batch_SZ_ARG
 #define MSRM_KINEMATICS_OUTPUT_MATRICES_BATCH_SZ_RES msrm_kinematics_output_matrices_batch_SZ_RES
 #define MSRM_KINEMATICS_OUTPUT_MATRICES_BATCH_SZ_IW msrm_kinematics_output_matrices_batch_SZ_IW

@@ -42,12 +42,13 @@ from ..codegen.backends.casadi_c import renamed, work_sizes
 from ..codegen.backends.lanes import batched_chunk_source
 from ..codegen.backends.polynomial import with_polynomial_functions
 from ..codegen.backends.predicated import chunk_manifest, chunk_source
-from ..codegen.backends.straight_line import EMITTER_OPTIONS
+from ..codegen.backends.straight_line import EMITTER_OPTIONS, Speculation
 from ..codegen.manifest import dump_manifest, port_entry, source_hash
 from ..control.allocation import allocation_ports
 from ..control.closed_loop import geometry_tick, plant_functions, shared_tick
 from ..control.step import step_ports
 from ..symbolic.model_functions import Structure
+from ..symbolic.smooth import SERIES_REGIME
 from ..symbolic.spec import FunctionSpec, Port
 from .build import PORTABLE_ENV, find_compiler
 from .cache import cache_dir, cached_entry
@@ -141,6 +142,21 @@ def default_lanes() -> int:
 #: Plants per vector in the batched rollout: the target's (:func:`default_lanes`;
 #: benchmarks/README.md, "Lanes by instruction set").
 BATCH_LANES = default_lanes()
+
+
+def _flag_defaults(vector: layout.Layout) -> tuple[tuple[int, float], ...]:
+    """Each 0/1 flag of ``vector`` at its default: ((position, value), ...)."""
+    return tuple((vector.index(e.name), float(e.default)) for e in vector.entries if e.flag)
+
+
+#: What the predicated and batched ticks' speculative form assumes
+#: (codegen/backends/straight_line.py): the arc functions' series without its tail
+#: (symbolic/smooth.py), and the step's 0/1 flags (options, actuators) at their defaults,
+#: which the paper's runs and most others keep. The controller choice is not assumed: every
+#: law takes the speculative form. A run outside these takes the full form (the same bits).
+SPECULATION = Speculation(SERIES_REGIME, inputs=(
+    ("options", _flag_defaults(layout.options())),
+    ("actuators", _flag_defaults(layout.actuators()))))
 
 
 def entry_key(structure: Structure, options: str) -> str:
@@ -522,7 +538,7 @@ def shared_entry(structure: Structure, substeps: int, impedance_form: str,
         # The tick's discarded branches skipped (predicated.py), with CasADi's calling
         # convention: the handle calls it as it would call CasADi's mapaccum chunk.
         (out / "host" / "msrm_simulation_shared.c").write_text(
-            chunk_source(shared, symbol, CHUNK_TICKS))
+            chunk_source(shared, symbol, CHUNK_TICKS, SPECULATION))
         manifest = {"source_hash": key, "options": {
             "substeps": substeps, "impedance_form": impedance_form,
             "chunk_ticks": CHUNK_TICKS, "structure": dict(structure.__dict__)},
@@ -603,7 +619,7 @@ def batched_entry(structure: Structure, substeps: int, impedance_form: str,
             tick = geometry_tick(tick, structure.n_modules)
         (out / "host").mkdir()
         (out / "host" / "msrm_batched.c").write_text(
-            batched_chunk_source(tick, "msrm_simb_", lanes))
+            batched_chunk_source(tick, "msrm_simb_", lanes, SPECULATION))
         manifest = {"source_hash": key, "lanes": lanes,
                     "inputs": [{"name": tick.name_in(k), "size": tick.nnz_in(k)}
                                for k in range(1, tick.n_in())],

@@ -21,8 +21,9 @@ HELP = "one closed-loop run: npz, csv, metrics, plots"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    """Add the scenario and figure options, --controller, --pu, --engine, --flavour,
-    --animate.
+    """Add the scenario, figure and run options of ``simulate``.
+
+    The scenario and figure options, --controller, --pu, --engine, --flavour, --animate.
 
     Parameters
     ----------

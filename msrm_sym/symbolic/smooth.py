@@ -29,6 +29,18 @@ the closed-form branch u >= 1.
 
 Truncation: 10 Taylor terms leave a remainder below u^10/21! ~ 2e-20 on u < 1, and the third
 u-derivative of the remainder below 1e-17, far below double rounding.
+
+The series' tail: below u = 2^-13 (|theta| < 0.011, where the paper's ABSM and SM runs stay)
+the terms from u^6 on are below 2^-54 of the function, and their first three u-derivatives
+below 2^-54 of the function's (tests/test_smooth_tail.py, with mpmath), so Horner's rule
+stops at six terms there: the u^6 .. u^9 part of the chain enters as
+``if_else(u >= 2^-13, u * tail, 0)``. Above the threshold every operation is the ten-term
+chain's, bit for bit; below it the value is the six-term polynomial, which rounds
+differently only where the dropped part, below a quarter of an ulp, tips a rounding.
+CasADi's C pays one select per polynomial for it; the fused engine's predicated C skips the
+tail's operations below the threshold, and its speculative tick
+(codegen/backends/straight_line.py, ``Speculation``) assumes :data:`SERIES_REGIME`
+(benchmarks/README.md, "A speculative tick").
 """
 
 from __future__ import annotations
@@ -41,13 +53,27 @@ from .frozen import expansions
 
 _N_TERMS = 10
 _U_SWITCH = 1.0
+#: Terms of the series below :data:`U_TAIL` (module doc, "The series' tail").
+HEAD_TERMS = 6
+#: Below this u the series stops at :data:`HEAD_TERMS` terms: 2^-13, |theta| < 0.011.
+U_TAIL = 2.0**-13
+#: The arc functions' usual regime as the comparisons their selects test, each with the
+#: truth value it has there: ``u < 1`` (the series, not the closed form) and
+#: ``U_TAIL <= u`` false (the series without its tail). Read as (operator, left operand,
+#: right operand, truth), None standing for the argument u: what a speculative tick may
+#: assume (artifacts/simulation.py hands it to codegen/backends/straight_line.py).
+SERIES_REGIME = (("<", None, _U_SWITCH, True), ("<=", U_TAIL, None, False))
 
 
 def _taylor(u: ca.SX, first_factorial: int) -> ca.SX:
-    """sum_k (-1)^k u^k / (2k + first_factorial)!  by Horner's rule (k = 0 .. _N_TERMS-1)."""
+    """sum_k (-1)^k u^k / (2k + first_factorial)!  by Horner's rule (k = 0 .. _N_TERMS-1),
+    the terms from HEAD_TERMS on only where u >= U_TAIL (module doc)."""
     coeffs = [(-1) ** k / math.factorial(2 * k + first_factorial) for k in range(_N_TERMS)]
     acc = coeffs[-1]
-    for c in reversed(coeffs[:-1]):
+    for c in reversed(coeffs[HEAD_TERMS:-1]):
+        acc = c + u * acc
+    acc = coeffs[HEAD_TERMS - 1] + ca.if_else(u >= U_TAIL, u * acc, 0)
+    for c in reversed(coeffs[:HEAD_TERMS - 1]):
         acc = c + u * acc
     return acc
 

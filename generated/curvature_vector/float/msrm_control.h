@@ -4,7 +4,7 @@
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * chart curvature_vector, q = [kappa_x, kappa_y]; linker symbols msrm_cv_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 0d78abd931c9f4b8, CasADi 3.8.2.
+ * Source hash 9298d1a3c5b5530f, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -70,11 +70,11 @@ typedef char msrm_control_float_h_needs_casadi_real_float[(sizeof(casadi_real) =
  *   res[2] log        68x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond, q_des (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives; on a physical robot run the curvature-vector chart's step (the (kappa, phi) model's k_phi spring is anisotropic, docs/model.md)
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 3512 arithmetic (3784 CasADi instructions with inputs, outputs and constants).
+ * Operations: 3526 arithmetic (3799 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 12 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 1408 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_control_step(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_checkout(void);
@@ -219,11 +219,11 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
  *   res[2] log        68x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond, q_des (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives; on a physical robot run the curvature-vector chart's step (the (kappa, phi) model's k_phi spring is anisotropic, docs/model.md)
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 6151 arithmetic (6424 CasADi instructions with inputs, outputs and constants).
+ * Operations: 6179 arithmetic (6453 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 12 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 0 B, worst in-file call chain 1976 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_task(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_task_checkout(void);
@@ -356,11 +356,11 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
  *   arg[3] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] state      20x1    [mixed] initial controller state
- * Operations: 564 arithmetic (623 CasADi instructions with inputs, outputs and constants).
+ * Operations: 574 arithmetic (634 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 304 B, worst in-file call chain 304 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_control_initial_state(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_initial_state_checkout(void);
@@ -454,7 +454,7 @@ static inline int msrm_control_initial_state_call(const msrm_control_initial_sta
  * Work: arg needs 4 pointers, res 6; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau_unrealised may be the memory of q; tau_unrealised may be the memory of tau; no other output may overlap an input (checked on this code).
- * Stack: not measured for this code (make firmware-check records it, make codegen quotes it).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 280 B, worst in-file call chain 280 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_control_allocate(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_allocate_checkout(void);

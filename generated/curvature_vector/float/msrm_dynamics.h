@@ -4,7 +4,7 @@
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * chart curvature_vector, q = [kappa_x, kappa_y]; linker symbols msrm_cv_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 0d78abd931c9f4b8, CasADi 3.8.2.
+ * Source hash 9298d1a3c5b5530f, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -57,7 +57,7 @@ typedef char msrm_dynamics_float_h_needs_casadi_real_float[(sizeof(casadi_real) 
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] T          scalar  [J] kinetic energy
- * Operations: 369 arithmetic (404 CasADi instructions with inputs, outputs and constants).
+ * Operations: 379 arithmetic (415 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -118,7 +118,7 @@ int msrm_dynamics_kinetic_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] U          scalar  [J] potential energy
- * Operations: 145 arithmetic (177 CasADi instructions with inputs, outputs and constants).
+ * Operations: 151 arithmetic (184 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -178,7 +178,7 @@ int msrm_dynamics_potential_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * Outputs:
  *   res[0] M          4x4     [kg m^4] symmetric positive definite
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 536 arithmetic (582 CasADi instructions with inputs, outputs and constants).
+ * Operations: 546 arithmetic (593 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -239,11 +239,11 @@ int msrm_dynamics_mass_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  * Outputs:
  *   res[0] C          4x4     [generalized] Mdot - 2C skew-symmetric
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 1975 arithmetic (2026 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1989 arithmetic (2041 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 552 B, worst in-file call chain 552 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 560 B, worst in-file call chain 560 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_coriolis_matrix(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_coriolis_matrix_checkout(void);
@@ -300,11 +300,11 @@ int msrm_dynamics_coriolis_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] N          4x1     [N m^2] gradient of U
- * Operations: 284 arithmetic (319 CasADi instructions with inputs, outputs and constants).
+ * Operations: 294 arithmetic (330 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: N may be the memory of q; no other output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 296 B, worst in-file call chain 296 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 304 B, worst in-file call chain 304 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_forces_checkout(void);
@@ -422,11 +422,11 @@ int msrm_dynamics_damping_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] h          4x1     [N m^2] bias forces
- * Operations: 1046 arithmetic (1090 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1060 arithmetic (1105 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: h may be the memory of q; h may be the memory of qd; no other output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 496 B, worst in-file call chain 496 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 504 B, worst in-file call chain 504 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_bias_forces(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_bias_forces_checkout(void);
@@ -485,11 +485,11 @@ int msrm_dynamics_bias_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  *   arg[3] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] qdd        4x1     [1/m/s^2, 1/m/s^2] configuration acceleration
- * Operations: 1260 arithmetic (1310 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1274 arithmetic (1325 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: qdd may be the memory of q; qdd may be the memory of qd; qdd may be the memory of tau; no other output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 496 B, worst in-file call chain 496 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 504 B, worst in-file call chain 504 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_forward_dynamics(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_forward_dynamics_checkout(void);
@@ -553,7 +553,7 @@ int msrm_dynamics_forward_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *          column-major: element (i, j) is res[0][i + 8*j] (not a C [8][8] array)
  *   res[1] B          8x4     [(1/m, 1/m)/s^2 per (N m^2, N m^2)] input matrix [[0], [M^-1]]
  *          column-major: element (i, j) is res[1][i + 8*j] (not a C [8][4] array)
- * Operations: 5452 arithmetic (5598 CasADi instructions with inputs, outputs and constants).
+ * Operations: 5470 arithmetic (5617 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).

@@ -4,7 +4,7 @@
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * chart curvature_vector, q = [kappa_x, kappa_y]; linker symbols msrm_cv_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 0d78abd931c9f4b8, CasADi 3.8.2.
+ * Source hash 9298d1a3c5b5530f, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -57,11 +57,11 @@ typedef char msrm_kinematics_float_h_needs_casadi_real_float[(sizeof(casadi_real
  * Outputs:
  *   res[0] pose       4x4     [m (translation)] 4x4 homogeneous transform
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 223 arithmetic (266 CasADi instructions with inputs, outputs and constants).
+ * Operations: 229 arithmetic (273 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 104 B, worst in-file call chain 104 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 112 B, worst in-file call chain 112 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_pose(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_pose_checkout(void);
@@ -117,11 +117,11 @@ int msrm_kinematics_tip_pose_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  * Outputs:
  *   res[0] positions  2x3     [m] row i = tip of module i
  *          column-major: element (i, j) is res[0][i + 2*j] (not a C [2][3] array)
- * Operations: 160 arithmetic (192 CasADi instructions with inputs, outputs and constants).
+ * Operations: 166 arithmetic (199 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 104 B, worst in-file call chain 104 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 112 B, worst in-file call chain 112 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_module_tip_positions(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_module_tip_positions_checkout(void);
@@ -297,7 +297,7 @@ int msrm_kinematics_configuration_from_cables_work_bytes(casadi_int *sz_arg, cas
  * Outputs:
  *   res[0] jacobian   6x4     [m, rad per unit of q] tip twist / qd
  *          column-major: element (i, j) is res[0][i + 6*j] (not a C [6][4] array)
- * Operations: 712 arithmetic (762 CasADi instructions with inputs, outputs and constants).
+ * Operations: 722 arithmetic (773 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -357,11 +357,11 @@ int msrm_kinematics_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jdot_qd    6x1     [m/s^2, rad/s^2] Jdot qd
- * Operations: 1854 arithmetic (1893 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1868 arithmetic (1908 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 456 B, worst in-file call chain 456 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 464 B, worst in-file call chain 464 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian_dot_qd(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_dot_qd_checkout(void);
@@ -481,7 +481,7 @@ int msrm_kinematics_actuator_jacobian_work_bytes(casadi_int *sz_arg, casadi_int*
  * Outputs:
  *   res[0] jacobian   6x6     [m/m, rad/m] tip twist / cable rates
  *          column-major: element (i, j) is res[0][i + 6*j] (not a C [6][6] array)
- * Operations: 856 arithmetic (926 CasADi instructions with inputs, outputs and constants).
+ * Operations: 866 arithmetic (937 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -546,11 +546,11 @@ int msrm_kinematics_actuator_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_
  *          column-major: element (i, j) is res[1][i + 6*j] (not a C [6][3] array)
  *   res[2] tendons    6x3     [m] row 3i+j = tendon j of module i at s
  *          column-major: element (i, j) is res[2][i + 6*j] (not a C [6][3] array)
- * Operations: 388 arithmetic (464 CasADi instructions with inputs, outputs and constants).
+ * Operations: 397 arithmetic (474 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 168 B, worst in-file call chain 168 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 176 B, worst in-file call chain 176 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_backbone(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_backbone_checkout(void);
@@ -614,11 +614,11 @@ int msrm_kinematics_backbone_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  *          column-major: element (i, j) is res[0][i + 3*j] (not a C [3][8] array)
  *   res[1] C_cables   6x8     [m per unit of x] [dl/dq, 0], rows l_11, l_12, l_13, l_21, ...
  *          column-major: element (i, j) is res[1][i + 6*j] (not a C [6][8] array)
- * Operations: 412 arithmetic (518 CasADi instructions with inputs, outputs and constants).
+ * Operations: 422 arithmetic (529 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
- * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 232 B, worst in-file call chain 232 B (library calls such as sinf not included).
+ * Stack (arm-none-eabi-gcc 12.2.1 -mcpu=cortex-m4 -O2, make firmware-check): own frame 240 B, worst in-file call chain 240 B (library calls such as sinf not included).
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_output_matrices(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_output_matrices_checkout(void);

@@ -4,7 +4,7 @@
  * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * chart curvature_vector, q = [kappa_x, kappa_y]; linker symbols msrm_cv_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 0d78abd931c9f4b8, CasADi 3.8.2.
+ * Source hash 9298d1a3c5b5530f, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -70,7 +70,7 @@ typedef char msrm_control_host_h_needs_casadi_real_double[(sizeof(casadi_real) =
  *   res[2] log        68x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond, q_des (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives; on a physical robot run the curvature-vector chart's step (the (kappa, phi) model's k_phi spring is anisotropic, docs/model.md)
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 3512 arithmetic (3784 CasADi instructions with inputs, outputs and constants).
+ * Operations: 3526 arithmetic (3799 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 12 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
@@ -200,7 +200,7 @@ static inline int msrm_control_step_call(const msrm_control_step_in* in, const m
  *
  * msrm_control_step for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 36 pointers, res 15; iw unused: pass NULL; w: casadi_real[6996]; mem: pass 0.
+ * Work: arg needs 36 pointers, res 15; iw unused: pass NULL; w: casadi_real[6998]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_batch_checkout(void);
@@ -219,7 +219,7 @@ int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
 #define msrm_control_step_batch_SZ_ARG 36
 #define msrm_control_step_batch_SZ_RES 15
 #define msrm_control_step_batch_SZ_IW 0
-#define msrm_control_step_batch_SZ_W 6996
+#define msrm_control_step_batch_SZ_W 6998
 #define MSRM_CONTROL_STEP_BATCH_SZ_ARG msrm_control_step_batch_SZ_ARG
 #define MSRM_CONTROL_STEP_BATCH_SZ_RES msrm_control_step_batch_SZ_RES
 #define MSRM_CONTROL_STEP_BATCH_SZ_IW msrm_control_step_batch_SZ_IW
@@ -263,7 +263,7 @@ int msrm_control_step_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, c
  *   res[2] log        68x1    [mixed] r, tau_hat_e, q_r, qd_r, qdd_r, s, e_p, e_p_dot, Dhat, vdot_eq32, vdot_exact, V2, M_d, C_d, K_d, tension, pressure, tau_unrealised, saturated, rank_deficient, rcond, q_des (MSRM_LOG_* in msrm_layout.h)
  *   res[3] tension    6x1     [N] cable tensions T_ij in [T_min, T_max] (module i, cable j): what firmware sends to the cable drives; on a physical robot run the curvature-vector chart's step (the (kappa, phi) model's k_phi spring is anisotropic, docs/model.md)
  *   res[4] pressure   6x1     [Pa] chamber pressures in [0, p_max] (zeros unless actuators[MSRM_ACT_CHAMBERS] = 1)
- * Operations: 6151 arithmetic (6424 CasADi instructions with inputs, outputs and constants).
+ * Operations: 6179 arithmetic (6453 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 12 pointers, res 5; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: tau may be the memory of q; tau may be the memory of qd; state_next may be the memory of state; tau may be the memory of q0; tau may be the memory of tau_meas; no other output may overlap an input (checked on this code).
@@ -393,7 +393,7 @@ static inline int msrm_control_step_task_call(const msrm_control_step_task_in* i
  *
  * msrm_control_step_task for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 36 pointers, res 15; iw unused: pass NULL; w: casadi_real[7152]; mem: pass 0.
+ * Work: arg needs 36 pointers, res 15; iw unused: pass NULL; w: casadi_real[7155]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_control_step_task_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_step_task_batch_checkout(void);
@@ -412,7 +412,7 @@ int msrm_control_step_task_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 #define msrm_control_step_task_batch_SZ_ARG 36
 #define msrm_control_step_task_batch_SZ_RES 15
 #define msrm_control_step_task_batch_SZ_IW 0
-#define msrm_control_step_task_batch_SZ_W 7152
+#define msrm_control_step_task_batch_SZ_W 7155
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_ARG msrm_control_step_task_batch_SZ_ARG
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_RES msrm_control_step_task_batch_SZ_RES
 #define MSRM_CONTROL_STEP_TASK_BATCH_SZ_IW msrm_control_step_task_batch_SZ_IW
@@ -444,7 +444,7 @@ int msrm_control_step_task_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *   arg[3] params     19x1    [SI] nominal model parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] state      20x1    [mixed] initial controller state
- * Operations: 564 arithmetic (623 CasADi instructions with inputs, outputs and constants).
+ * Operations: 574 arithmetic (634 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -526,7 +526,7 @@ static inline int msrm_control_initial_state_call(const msrm_control_initial_sta
  *
  * msrm_control_initial_state for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 12 pointers, res 3; iw unused: pass NULL; w: casadi_real[1354]; mem: pass 0.
+ * Work: arg needs 12 pointers, res 3; iw unused: pass NULL; w: casadi_real[1355]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_control_initial_state_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_control_initial_state_batch_checkout(void);
@@ -545,7 +545,7 @@ int msrm_control_initial_state_batch_work_bytes(casadi_int *sz_arg, casadi_int* 
 #define msrm_control_initial_state_batch_SZ_ARG 12
 #define msrm_control_initial_state_batch_SZ_RES 3
 #define msrm_control_initial_state_batch_SZ_IW 0
-#define msrm_control_initial_state_batch_SZ_W 1354
+#define msrm_control_initial_state_batch_SZ_W 1355
 #define MSRM_CONTROL_INITIAL_STATE_BATCH_SZ_ARG msrm_control_initial_state_batch_SZ_ARG
 #define MSRM_CONTROL_INITIAL_STATE_BATCH_SZ_RES msrm_control_initial_state_batch_SZ_RES
 #define MSRM_CONTROL_INITIAL_STATE_BATCH_SZ_IW msrm_control_initial_state_batch_SZ_IW

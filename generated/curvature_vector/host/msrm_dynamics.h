@@ -4,7 +4,7 @@
  * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * chart curvature_vector, q = [kappa_x, kappa_y]; linker symbols msrm_cv_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 0d78abd931c9f4b8, CasADi 3.8.2.
+ * Source hash 9298d1a3c5b5530f, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -57,7 +57,7 @@ typedef char msrm_dynamics_host_h_needs_casadi_real_double[(sizeof(casadi_real) 
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] T          scalar  [J] kinetic energy
- * Operations: 369 arithmetic (404 CasADi instructions with inputs, outputs and constants).
+ * Operations: 379 arithmetic (415 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -113,7 +113,7 @@ int msrm_dynamics_kinetic_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *
  * msrm_dynamics_kinetic_energy for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[122]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[123]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_kinetic_energy_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_kinetic_energy_batch_checkout(void);
@@ -132,7 +132,7 @@ int msrm_dynamics_kinetic_energy_batch_work_bytes(casadi_int *sz_arg, casadi_int
 #define msrm_dynamics_kinetic_energy_batch_SZ_ARG 9
 #define msrm_dynamics_kinetic_energy_batch_SZ_RES 3
 #define msrm_dynamics_kinetic_energy_batch_SZ_IW 0
-#define msrm_dynamics_kinetic_energy_batch_SZ_W 122
+#define msrm_dynamics_kinetic_energy_batch_SZ_W 123
 #define MSRM_DYNAMICS_KINETIC_ENERGY_BATCH_SZ_ARG msrm_dynamics_kinetic_energy_batch_SZ_ARG
 #define MSRM_DYNAMICS_KINETIC_ENERGY_BATCH_SZ_RES msrm_dynamics_kinetic_energy_batch_SZ_RES
 #define MSRM_DYNAMICS_KINETIC_ENERGY_BATCH_SZ_IW msrm_dynamics_kinetic_energy_batch_SZ_IW
@@ -162,7 +162,7 @@ int msrm_dynamics_kinetic_energy_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] U          scalar  [J] potential energy
- * Operations: 145 arithmetic (177 CasADi instructions with inputs, outputs and constants).
+ * Operations: 151 arithmetic (184 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -216,7 +216,7 @@ int msrm_dynamics_potential_energy_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *
  * msrm_dynamics_potential_energy for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[103]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[105]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_energy_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_energy_batch_checkout(void);
@@ -235,7 +235,7 @@ int msrm_dynamics_potential_energy_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_potential_energy_batch_SZ_ARG 6
 #define msrm_dynamics_potential_energy_batch_SZ_RES 3
 #define msrm_dynamics_potential_energy_batch_SZ_IW 0
-#define msrm_dynamics_potential_energy_batch_SZ_W 103
+#define msrm_dynamics_potential_energy_batch_SZ_W 105
 #define MSRM_DYNAMICS_POTENTIAL_ENERGY_BATCH_SZ_ARG msrm_dynamics_potential_energy_batch_SZ_ARG
 #define MSRM_DYNAMICS_POTENTIAL_ENERGY_BATCH_SZ_RES msrm_dynamics_potential_energy_batch_SZ_RES
 #define MSRM_DYNAMICS_POTENTIAL_ENERGY_BATCH_SZ_IW msrm_dynamics_potential_energy_batch_SZ_IW
@@ -266,7 +266,7 @@ int msrm_dynamics_potential_energy_batch_work_bytes(casadi_int *sz_arg, casadi_i
  * Outputs:
  *   res[0] M          4x4     [kg m^4] symmetric positive definite
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 536 arithmetic (582 CasADi instructions with inputs, outputs and constants).
+ * Operations: 546 arithmetic (593 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -320,7 +320,7 @@ int msrm_dynamics_mass_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  *
  * msrm_dynamics_mass_matrix for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1096]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1097]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_mass_matrix_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_mass_matrix_batch_checkout(void);
@@ -339,7 +339,7 @@ int msrm_dynamics_mass_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
 #define msrm_dynamics_mass_matrix_batch_SZ_ARG 6
 #define msrm_dynamics_mass_matrix_batch_SZ_RES 3
 #define msrm_dynamics_mass_matrix_batch_SZ_IW 0
-#define msrm_dynamics_mass_matrix_batch_SZ_W 1096
+#define msrm_dynamics_mass_matrix_batch_SZ_W 1097
 #define MSRM_DYNAMICS_MASS_MATRIX_BATCH_SZ_ARG msrm_dynamics_mass_matrix_batch_SZ_ARG
 #define MSRM_DYNAMICS_MASS_MATRIX_BATCH_SZ_RES msrm_dynamics_mass_matrix_batch_SZ_RES
 #define MSRM_DYNAMICS_MASS_MATRIX_BATCH_SZ_IW msrm_dynamics_mass_matrix_batch_SZ_IW
@@ -371,7 +371,7 @@ int msrm_dynamics_mass_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  * Outputs:
  *   res[0] C          4x4     [generalized] Mdot - 2C skew-symmetric
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 1975 arithmetic (2026 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1989 arithmetic (2041 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -427,7 +427,7 @@ int msrm_dynamics_coriolis_matrix_work_bytes(casadi_int *sz_arg, casadi_int* sz_
  *
  * msrm_dynamics_coriolis_matrix for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[1195]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[1196]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_coriolis_matrix_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_coriolis_matrix_batch_checkout(void);
@@ -446,7 +446,7 @@ int msrm_dynamics_coriolis_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_in
 #define msrm_dynamics_coriolis_matrix_batch_SZ_ARG 9
 #define msrm_dynamics_coriolis_matrix_batch_SZ_RES 3
 #define msrm_dynamics_coriolis_matrix_batch_SZ_IW 0
-#define msrm_dynamics_coriolis_matrix_batch_SZ_W 1195
+#define msrm_dynamics_coriolis_matrix_batch_SZ_W 1196
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_BATCH_SZ_ARG msrm_dynamics_coriolis_matrix_batch_SZ_ARG
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_BATCH_SZ_RES msrm_dynamics_coriolis_matrix_batch_SZ_RES
 #define MSRM_DYNAMICS_CORIOLIS_MATRIX_BATCH_SZ_IW msrm_dynamics_coriolis_matrix_batch_SZ_IW
@@ -476,7 +476,7 @@ int msrm_dynamics_coriolis_matrix_batch_work_bytes(casadi_int *sz_arg, casadi_in
  *   arg[1] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] N          4x1     [N m^2] gradient of U
- * Operations: 284 arithmetic (319 CasADi instructions with inputs, outputs and constants).
+ * Operations: 294 arithmetic (330 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: N may be the memory of q; no other output may overlap an input (checked on this code).
@@ -530,7 +530,7 @@ int msrm_dynamics_potential_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *
  * msrm_dynamics_potential_forces for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[331]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[333]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_potential_forces_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_potential_forces_batch_checkout(void);
@@ -549,7 +549,7 @@ int msrm_dynamics_potential_forces_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_potential_forces_batch_SZ_ARG 6
 #define msrm_dynamics_potential_forces_batch_SZ_RES 3
 #define msrm_dynamics_potential_forces_batch_SZ_IW 0
-#define msrm_dynamics_potential_forces_batch_SZ_W 331
+#define msrm_dynamics_potential_forces_batch_SZ_W 333
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_BATCH_SZ_ARG msrm_dynamics_potential_forces_batch_SZ_ARG
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_BATCH_SZ_RES msrm_dynamics_potential_forces_batch_SZ_RES
 #define MSRM_DYNAMICS_POTENTIAL_FORCES_BATCH_SZ_IW msrm_dynamics_potential_forces_batch_SZ_IW
@@ -686,7 +686,7 @@ int msrm_dynamics_damping_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] h          4x1     [N m^2] bias forces
- * Operations: 1046 arithmetic (1090 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1060 arithmetic (1105 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: h may be the memory of q; h may be the memory of qd; no other output may overlap an input (checked on this code).
@@ -742,7 +742,7 @@ int msrm_dynamics_bias_forces_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
  *
  * msrm_dynamics_bias_forces for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[387]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[388]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_bias_forces_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_bias_forces_batch_checkout(void);
@@ -761,7 +761,7 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
 #define msrm_dynamics_bias_forces_batch_SZ_ARG 9
 #define msrm_dynamics_bias_forces_batch_SZ_RES 3
 #define msrm_dynamics_bias_forces_batch_SZ_IW 0
-#define msrm_dynamics_bias_forces_batch_SZ_W 387
+#define msrm_dynamics_bias_forces_batch_SZ_W 388
 #define MSRM_DYNAMICS_BIAS_FORCES_BATCH_SZ_ARG msrm_dynamics_bias_forces_batch_SZ_ARG
 #define MSRM_DYNAMICS_BIAS_FORCES_BATCH_SZ_RES msrm_dynamics_bias_forces_batch_SZ_RES
 #define MSRM_DYNAMICS_BIAS_FORCES_BATCH_SZ_IW msrm_dynamics_bias_forces_batch_SZ_IW
@@ -793,7 +793,7 @@ int msrm_dynamics_bias_forces_batch_work_bytes(casadi_int *sz_arg, casadi_int* s
  *   arg[3] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] qdd        4x1     [1/m/s^2, 1/m/s^2] configuration acceleration
- * Operations: 1260 arithmetic (1310 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1274 arithmetic (1325 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: qdd may be the memory of q; qdd may be the memory of qd; qdd may be the memory of tau; no other output may overlap an input (checked on this code).
@@ -851,7 +851,7 @@ int msrm_dynamics_forward_dynamics_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *
  * msrm_dynamics_forward_dynamics for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 12 pointers, res 3; iw unused: pass NULL; w: casadi_real[389]; mem: pass 0.
+ * Work: arg needs 12 pointers, res 3; iw unused: pass NULL; w: casadi_real[390]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_forward_dynamics_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_forward_dynamics_batch_checkout(void);
@@ -870,7 +870,7 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
 #define msrm_dynamics_forward_dynamics_batch_SZ_ARG 12
 #define msrm_dynamics_forward_dynamics_batch_SZ_RES 3
 #define msrm_dynamics_forward_dynamics_batch_SZ_IW 0
-#define msrm_dynamics_forward_dynamics_batch_SZ_W 389
+#define msrm_dynamics_forward_dynamics_batch_SZ_W 390
 #define MSRM_DYNAMICS_FORWARD_DYNAMICS_BATCH_SZ_ARG msrm_dynamics_forward_dynamics_batch_SZ_ARG
 #define MSRM_DYNAMICS_FORWARD_DYNAMICS_BATCH_SZ_RES msrm_dynamics_forward_dynamics_batch_SZ_RES
 #define MSRM_DYNAMICS_FORWARD_DYNAMICS_BATCH_SZ_IW msrm_dynamics_forward_dynamics_batch_SZ_IW
@@ -905,7 +905,7 @@ int msrm_dynamics_forward_dynamics_batch_work_bytes(casadi_int *sz_arg, casadi_i
  *          column-major: element (i, j) is res[0][i + 8*j] (not a C [8][8] array)
  *   res[1] B          8x4     [(1/m, 1/m)/s^2 per (N m^2, N m^2)] input matrix [[0], [M^-1]]
  *          column-major: element (i, j) is res[1][i + 8*j] (not a C [8][4] array)
- * Operations: 5452 arithmetic (5598 CasADi instructions with inputs, outputs and constants).
+ * Operations: 5470 arithmetic (5617 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 4 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -965,7 +965,7 @@ int msrm_dynamics_linearized_dynamics_work_bytes(casadi_int *sz_arg, casadi_int*
  *
  * msrm_dynamics_linearized_dynamics for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 12 pointers, res 6; iw unused: pass NULL; w: casadi_real[6535]; mem: pass 0.
+ * Work: arg needs 12 pointers, res 6; iw unused: pass NULL; w: casadi_real[6536]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_dynamics_linearized_dynamics_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_dynamics_linearized_dynamics_batch_checkout(void);
@@ -984,7 +984,7 @@ int msrm_dynamics_linearized_dynamics_batch_work_bytes(casadi_int *sz_arg, casad
 #define msrm_dynamics_linearized_dynamics_batch_SZ_ARG 12
 #define msrm_dynamics_linearized_dynamics_batch_SZ_RES 6
 #define msrm_dynamics_linearized_dynamics_batch_SZ_IW 0
-#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6535
+#define msrm_dynamics_linearized_dynamics_batch_SZ_W 6536
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_ARG msrm_dynamics_linearized_dynamics_batch_SZ_ARG
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_RES msrm_dynamics_linearized_dynamics_batch_SZ_RES
 #define MSRM_DYNAMICS_LINEARIZED_DYNAMICS_BATCH_SZ_IW msrm_dynamics_linearized_dynamics_batch_SZ_IW

@@ -4,7 +4,7 @@
  * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * chart curvature_vector, q = [kappa_x, kappa_y]; linker symbols msrm_cv_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 0d78abd931c9f4b8, CasADi 3.8.2.
+ * Source hash 9298d1a3c5b5530f, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to
@@ -57,7 +57,7 @@ typedef char msrm_kinematics_host_h_needs_casadi_real_double[(sizeof(casadi_real
  * Outputs:
  *   res[0] pose       4x4     [m (translation)] 4x4 homogeneous transform
  *          column-major: element (i, j) is res[0][i + 4*j] (not a C [4][4] array)
- * Operations: 223 arithmetic (266 CasADi instructions with inputs, outputs and constants).
+ * Operations: 229 arithmetic (273 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -111,7 +111,7 @@ int msrm_kinematics_tip_pose_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  *
  * msrm_kinematics_tip_pose for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1064]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1066]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_pose_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_pose_batch_checkout(void);
@@ -130,7 +130,7 @@ int msrm_kinematics_tip_pose_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
 #define msrm_kinematics_tip_pose_batch_SZ_ARG 6
 #define msrm_kinematics_tip_pose_batch_SZ_RES 3
 #define msrm_kinematics_tip_pose_batch_SZ_IW 0
-#define msrm_kinematics_tip_pose_batch_SZ_W 1064
+#define msrm_kinematics_tip_pose_batch_SZ_W 1066
 #define MSRM_KINEMATICS_TIP_POSE_BATCH_SZ_ARG msrm_kinematics_tip_pose_batch_SZ_ARG
 #define MSRM_KINEMATICS_TIP_POSE_BATCH_SZ_RES msrm_kinematics_tip_pose_batch_SZ_RES
 #define MSRM_KINEMATICS_TIP_POSE_BATCH_SZ_IW msrm_kinematics_tip_pose_batch_SZ_IW
@@ -161,7 +161,7 @@ int msrm_kinematics_tip_pose_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
  * Outputs:
  *   res[0] positions  2x3     [m] row i = tip of module i
  *          column-major: element (i, j) is res[0][i + 2*j] (not a C [2][3] array)
- * Operations: 160 arithmetic (192 CasADi instructions with inputs, outputs and constants).
+ * Operations: 166 arithmetic (199 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -215,7 +215,7 @@ int msrm_kinematics_module_tip_positions_work_bytes(casadi_int *sz_arg, casadi_i
  *
  * msrm_kinematics_module_tip_positions for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[416]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[418]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_module_tip_positions_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_module_tip_positions_batch_checkout(void);
@@ -234,7 +234,7 @@ int msrm_kinematics_module_tip_positions_batch_work_bytes(casadi_int *sz_arg, ca
 #define msrm_kinematics_module_tip_positions_batch_SZ_ARG 6
 #define msrm_kinematics_module_tip_positions_batch_SZ_RES 3
 #define msrm_kinematics_module_tip_positions_batch_SZ_IW 0
-#define msrm_kinematics_module_tip_positions_batch_SZ_W 416
+#define msrm_kinematics_module_tip_positions_batch_SZ_W 418
 #define MSRM_KINEMATICS_MODULE_TIP_POSITIONS_BATCH_SZ_ARG msrm_kinematics_module_tip_positions_batch_SZ_ARG
 #define MSRM_KINEMATICS_MODULE_TIP_POSITIONS_BATCH_SZ_RES msrm_kinematics_module_tip_positions_batch_SZ_RES
 #define MSRM_KINEMATICS_MODULE_TIP_POSITIONS_BATCH_SZ_IW msrm_kinematics_module_tip_positions_batch_SZ_IW
@@ -473,7 +473,7 @@ int msrm_kinematics_configuration_from_cables_batch_work_bytes(casadi_int *sz_ar
  * Outputs:
  *   res[0] jacobian   6x4     [m, rad per unit of q] tip twist / qd
  *          column-major: element (i, j) is res[0][i + 6*j] (not a C [6][4] array)
- * Operations: 712 arithmetic (762 CasADi instructions with inputs, outputs and constants).
+ * Operations: 722 arithmetic (773 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -527,7 +527,7 @@ int msrm_kinematics_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
  *
  * msrm_kinematics_tip_jacobian for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1626]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[1627]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_batch_checkout(void);
@@ -546,7 +546,7 @@ int msrm_kinematics_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, casadi_int
 #define msrm_kinematics_tip_jacobian_batch_SZ_ARG 6
 #define msrm_kinematics_tip_jacobian_batch_SZ_RES 3
 #define msrm_kinematics_tip_jacobian_batch_SZ_IW 0
-#define msrm_kinematics_tip_jacobian_batch_SZ_W 1626
+#define msrm_kinematics_tip_jacobian_batch_SZ_W 1627
 #define MSRM_KINEMATICS_TIP_JACOBIAN_BATCH_SZ_ARG msrm_kinematics_tip_jacobian_batch_SZ_ARG
 #define MSRM_KINEMATICS_TIP_JACOBIAN_BATCH_SZ_RES msrm_kinematics_tip_jacobian_batch_SZ_RES
 #define MSRM_KINEMATICS_TIP_JACOBIAN_BATCH_SZ_IW msrm_kinematics_tip_jacobian_batch_SZ_IW
@@ -577,7 +577,7 @@ int msrm_kinematics_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, casadi_int
  *   arg[2] params     19x1    [SI] physical parameters (MSRM_PARAM_* in msrm_layout.h)
  * Outputs:
  *   res[0] jdot_qd    6x1     [m/s^2, rad/s^2] Jdot qd
- * Operations: 1854 arithmetic (1893 CasADi instructions with inputs, outputs and constants).
+ * Operations: 1868 arithmetic (1908 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -633,7 +633,7 @@ int msrm_kinematics_tip_jacobian_dot_qd_work_bytes(casadi_int *sz_arg, casadi_in
  *
  * msrm_kinematics_tip_jacobian_dot_qd for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[513]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 3; iw unused: pass NULL; w: casadi_real[515]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_tip_jacobian_dot_qd_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_tip_jacobian_dot_qd_batch_checkout(void);
@@ -652,7 +652,7 @@ int msrm_kinematics_tip_jacobian_dot_qd_batch_work_bytes(casadi_int *sz_arg, cas
 #define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_ARG 9
 #define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_RES 3
 #define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_IW 0
-#define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_W 513
+#define msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_W 515
 #define MSRM_KINEMATICS_TIP_JACOBIAN_DOT_QD_BATCH_SZ_ARG msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_ARG
 #define MSRM_KINEMATICS_TIP_JACOBIAN_DOT_QD_BATCH_SZ_RES msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_RES
 #define MSRM_KINEMATICS_TIP_JACOBIAN_DOT_QD_BATCH_SZ_IW msrm_kinematics_tip_jacobian_dot_qd_batch_SZ_IW
@@ -789,7 +789,7 @@ int msrm_kinematics_actuator_jacobian_batch_work_bytes(casadi_int *sz_arg, casad
  * Outputs:
  *   res[0] jacobian   6x6     [m/m, rad/m] tip twist / cable rates
  *          column-major: element (i, j) is res[0][i + 6*j] (not a C [6][6] array)
- * Operations: 856 arithmetic (926 CasADi instructions with inputs, outputs and constants).
+ * Operations: 866 arithmetic (937 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 1; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -843,7 +843,7 @@ int msrm_kinematics_actuator_tip_jacobian_work_bytes(casadi_int *sz_arg, casadi_
  *
  * msrm_kinematics_actuator_tip_jacobian for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[2403]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 3; iw unused: pass NULL; w: casadi_real[2404]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_actuator_tip_jacobian_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_actuator_tip_jacobian_batch_checkout(void);
@@ -862,7 +862,7 @@ int msrm_kinematics_actuator_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, c
 #define msrm_kinematics_actuator_tip_jacobian_batch_SZ_ARG 6
 #define msrm_kinematics_actuator_tip_jacobian_batch_SZ_RES 3
 #define msrm_kinematics_actuator_tip_jacobian_batch_SZ_IW 0
-#define msrm_kinematics_actuator_tip_jacobian_batch_SZ_W 2403
+#define msrm_kinematics_actuator_tip_jacobian_batch_SZ_W 2404
 #define MSRM_KINEMATICS_ACTUATOR_TIP_JACOBIAN_BATCH_SZ_ARG msrm_kinematics_actuator_tip_jacobian_batch_SZ_ARG
 #define MSRM_KINEMATICS_ACTUATOR_TIP_JACOBIAN_BATCH_SZ_RES msrm_kinematics_actuator_tip_jacobian_batch_SZ_RES
 #define MSRM_KINEMATICS_ACTUATOR_TIP_JACOBIAN_BATCH_SZ_IW msrm_kinematics_actuator_tip_jacobian_batch_SZ_IW
@@ -898,7 +898,7 @@ int msrm_kinematics_actuator_tip_jacobian_batch_work_bytes(casadi_int *sz_arg, c
  *          column-major: element (i, j) is res[1][i + 6*j] (not a C [6][3] array)
  *   res[2] tendons    6x3     [m] row 3i+j = tendon j of module i at s
  *          column-major: element (i, j) is res[2][i + 6*j] (not a C [6][3] array)
- * Operations: 388 arithmetic (464 CasADi instructions with inputs, outputs and constants).
+ * Operations: 397 arithmetic (474 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 3 pointers, res 3; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -958,7 +958,7 @@ int msrm_kinematics_backbone_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
  *
  * msrm_kinematics_backbone for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 9 pointers, res 9; iw unused: pass NULL; w: casadi_real[2735]; mem: pass 0.
+ * Work: arg needs 9 pointers, res 9; iw unused: pass NULL; w: casadi_real[2738]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_backbone_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_backbone_batch_checkout(void);
@@ -977,7 +977,7 @@ int msrm_kinematics_backbone_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
 #define msrm_kinematics_backbone_batch_SZ_ARG 9
 #define msrm_kinematics_backbone_batch_SZ_RES 9
 #define msrm_kinematics_backbone_batch_SZ_IW 0
-#define msrm_kinematics_backbone_batch_SZ_W 2735
+#define msrm_kinematics_backbone_batch_SZ_W 2738
 #define MSRM_KINEMATICS_BACKBONE_BATCH_SZ_ARG msrm_kinematics_backbone_batch_SZ_ARG
 #define MSRM_KINEMATICS_BACKBONE_BATCH_SZ_RES msrm_kinematics_backbone_batch_SZ_RES
 #define MSRM_KINEMATICS_BACKBONE_BATCH_SZ_IW msrm_kinematics_backbone_batch_SZ_IW
@@ -1010,7 +1010,7 @@ int msrm_kinematics_backbone_batch_work_bytes(casadi_int *sz_arg, casadi_int* sz
  *          column-major: element (i, j) is res[0][i + 3*j] (not a C [3][8] array)
  *   res[1] C_cables   6x8     [m per unit of x] [dl/dq, 0], rows l_11, l_12, l_13, l_21, ...
  *          column-major: element (i, j) is res[1][i + 6*j] (not a C [6][8] array)
- * Operations: 412 arithmetic (518 CasADi instructions with inputs, outputs and constants).
+ * Operations: 422 arithmetic (529 CasADi instructions with inputs, outputs and constants).
  * Work: arg needs 2 pointers, res 2; iw unused: pass NULL; w unused: pass NULL; mem: pass 0 (checkout/release/incref/decref are no-ops: no memory objects).
  * NULL: any input may be NULL (it reads as zeros); any output may be NULL (it is not written).
  * In place: no output may overlap an input (checked on this code).
@@ -1066,7 +1066,7 @@ int msrm_kinematics_output_matrices_work_bytes(casadi_int *sz_arg, casadi_int* s
  *
  * msrm_kinematics_output_matrices for 64 items at once: every input and output is the horizontal
  * concatenation of 64 items (column-major).
- * Work: arg needs 6 pointers, res 6; iw unused: pass NULL; w: casadi_real[4681]; mem: pass 0.
+ * Work: arg needs 6 pointers, res 6; iw unused: pass NULL; w: casadi_real[4683]; mem: pass 0.
  * ------------------------------------------------------------------------------ */
 int msrm_kinematics_output_matrices_batch(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int msrm_kinematics_output_matrices_batch_checkout(void);
@@ -1085,7 +1085,7 @@ int msrm_kinematics_output_matrices_batch_work_bytes(casadi_int *sz_arg, casadi_
 #define msrm_kinematics_output_matrices_batch_SZ_ARG 6
 #define msrm_kinematics_output_matrices_batch_SZ_RES 6
 #define msrm_kinematics_output_matrices_batch_SZ_IW 0
-#define msrm_kinematics_output_matrices_batch_SZ_W 4681
+#define msrm_kinematics_output_matrices_batch_SZ_W 4683
 #define MSRM_KINEMATICS_OUTPUT_MATRICES_BATCH_SZ_ARG msrm_kinematics_output_matrices_batch_SZ_ARG
 #define MSRM_KINEMATICS_OUTPUT_MATRICES_BATCH_SZ_RES msrm_kinematics_output_matrices_batch_SZ_RES
 #define MSRM_KINEMATICS_OUTPUT_MATRICES_BATCH_SZ_IW msrm_kinematics_output_matrices_batch_SZ_IW

@@ -20,7 +20,16 @@ from __future__ import annotations
 import casadi as ca
 
 from .sincos import check_lanes, sincos_source
-from .straight_line import SIGN_C, Dialect, c_double, min_max, straight_line_body, with_cse
+from .straight_line import (
+    SIGN_C,
+    Dialect,
+    Speculation,
+    c_double,
+    min_max,
+    speculated_conditions,
+    straight_line_body,
+    with_cse,
+)
 from .tanh import tanh_source
 
 #: CasADi operation -> C for vector operands a, b ("V" the vector type, "Z" its zero, "L"
@@ -83,7 +92,9 @@ def _dialect(lanes: int) -> Dialect:
         load=lambda v, i, j: f"V {v}; memcpy(&{v}, arg[{i}] + {j * lanes}, sizeof(V));",
         store=lambda i, j, a: f"if (res[{i}]) memcpy(res[{i}] + {j * lanes}, &{a}, sizeof(V));",
         const=lambda x: "(V){" + ", ".join([c_double(x)] * lanes) + "}",
-        test=lambda c: f"msrm_any({c})")
+        test=lambda c: f"msrm_any({c})",
+        miss=lambda c, truth: (f"miss |= msrm_any(MSRM_TRUTH({c} == Z));" if truth
+                               else f"miss |= msrm_any({c});"))
 
 
 def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
@@ -114,16 +125,30 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
         For a CasADi operation this emitter does not translate (the message names it).
     """
     check_lanes(lanes)
+    return _header(lanes) + "\n" + _definition(with_cse(fn), name, lanes,
+                                               f"batched_source ({fn.name()})")
+
+
+def _definition(sx: ca.Function, name: str, lanes: int, what: str,
+                speculate: dict[int, bool] | None = None) -> str:
+    """The C function of the CSE'd ``sx`` on ``lanes`` plants: ``void``, or with
+    ``speculate`` the static speculative form returning its miss flag (straight_line.py)."""
     # Values in vector registers, a group's guarded blocks skipped when no lane keeps them
     # (straight_line.py); CSE shares about 6 % of the paper tick that separate functions cannot.
-    body = straight_line_body(with_cse(fn), _dialect(lanes), f"batched_source ({fn.name()})")
-    lines = [_header(lanes), f"void {name}(const double **arg, double **res) {{"]
-    lines += ["  " + line for line in body]
+    body = straight_line_body(sx, _dialect(lanes), what, speculate)
+    if speculate is None:
+        lines = [f"void {name}(const double **arg, double **res) {{"]
+        lines += ["  " + line for line in body]
+    else:
+        lines = [f"static int {name}(const double **arg, double **res) {{", "  int miss = 0;"]
+        lines += ["  " + line for line in body]
+        lines.append("  return miss;")
     lines.append("}")
     return "\n".join(lines) + "\n"
 
 
-def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int) -> str:
+def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int,
+                         speculation: Speculation | None = None) -> str:
     """C of one batched tick and of loops of ticks over ``lanes`` plants.
 
     ``{prefix}tick`` (one tick, :func:`batched_source`) and
@@ -134,6 +159,10 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int) -> str:
     ticks keeping only chosen record entries, with a per-lane flag of non-finite records
     (what a study needs: a tenth of the record traffic).
 
+    With a ``speculation`` that names some of the tick's guard conditions, each tick first
+    runs the speculative form (straight_line.py) and, after its first miss in any lane, that
+    tick and the rest of the call run the full form; the outputs are the full form's bits.
+
     Parameters
     ----------
     tick : casadi.Function
@@ -142,6 +171,8 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int) -> str:
         Prefix of the C symbols (``{prefix}tick``, ``{prefix}run``, ``{prefix}run_columns``).
     lanes : int
         Plants per call, a power of two (:func:`batched_source`).
+    speculation : Speculation, optional
+        What the speculative form assumes; None (default): no speculative form.
 
     Returns
     -------
@@ -159,19 +190,31 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int) -> str:
     nz, nrec = tick.nnz_in(0), tick.nnz_out(1)
     if tick.nnz_out(0) != nz:
         raise ValueError("tick's first output must have the size of its first input (z)")
-    source = batched_source(tick, f"{prefix}tick", lanes)
+    check_lanes(lanes)
+    sx = with_cse(tick)
+    what = f"batched_chunk_source ({tick.name()})"
+    speculate = speculated_conditions(sx, speculation) if speculation is not None else {}
+    source = _header(lanes) + "\n" + _definition(sx, f"{prefix}tick", lanes, what)
+    if speculate:
+        source += _definition(sx, f"{prefix}tick_fast", lanes, what, speculate)
+        # the speculative form while it holds; from its first miss on, the full form
+        run_tick = (f"if (!fast || {prefix}tick_fast(arg, res)) {{\n"
+                    f"      fast = 0;\n      {prefix}tick(arg, res);\n    }}")
+    else:
+        run_tick = f"{prefix}tick(arg, res);"
+    fast = ", fast = 1" if speculate else ""
     source += f"""
 int {prefix}run(int n_ticks, double *z, const double **constants, double *records) {{
   const double *arg[{n_const + 1}];
   double *res[2];
   double z_next[{nz * lanes}];
-  int t, i;
+  int t, i{fast};
   for (i = 0; i < {n_const}; ++i) arg[i + 1] = constants[i];
   arg[0] = z;
   res[0] = z_next;
   for (t = 0; t < n_ticks; ++t) {{
     res[1] = records ? records + (long)t * {nrec * lanes} : 0;
-    {prefix}tick(arg, res);
+    {run_tick}
     memcpy(z, z_next, sizeof z_next);
   }}
   return 0;
@@ -190,7 +233,7 @@ int {prefix}run_columns(int n_ticks, double *z, const double **constants, double
   double z_next[{nz * lanes}];
   double rec[{nrec * lanes}];
   V acc = Z, x;
-  int t, i, j;
+  int t, i, j{fast};
   for (i = 0; i < {n_const}; ++i) arg[i + 1] = constants[i];
   arg[0] = z;
   res[0] = z_next;
@@ -198,7 +241,7 @@ int {prefix}run_columns(int n_ticks, double *z, const double **constants, double
   if (largest)
     for (i = 0; i < n_keep * LANES; ++i) largest[i] = 0.0;
   for (t = 0; t < n_ticks; ++t) {{
-    {prefix}tick(arg, res);
+    {run_tick}
     memcpy(z, z_next, sizeof z_next);
     for (i = 0; i < {nrec}; ++i) {{
       memcpy(&x, rec + i * LANES, sizeof x);

@@ -13,7 +13,18 @@ artifacts/build.py does), except sin and cos: every one, paired or alone, is the
 bits, and libm's to its error bound).
 
 Two dialects use it: one value per local (codegen/backends/predicated.py, the fused engine's
-chunks) and one vector of plants per local (codegen/backends/lanes.py, studies). Written here
+chunks) and one vector of plants per local (codegen/backends/lanes.py, studies).
+
+A :class:`Speculation` writes a second, faster form of the same function: the guard
+conditions it names (comparisons such as the arc functions' regime tests, symbolic/smooth.py
+``SERIES_REGIME``, and conditions of run-constant inputs such as the step's 0/1 flags at
+given values) take the truth value it assumes as constants, so the compiler drops the blocks
+they skip and the tests of the blocks they run, and the code is straight-line again; each
+such condition is still computed and compared with its assumption, and the function returns
+1 when one differs (a *miss*), and the caller then runs the full form for that call. Where no
+condition differs every kept value is the same operation on the same operands as in the full
+form, so the outputs are its bits. Only truth-valued conditions (comparisons, logic) are
+speculated: their values are exactly 1.0 or 0.0, so the constant is their value. Written here
 because no library emits C from CasADi's instruction list with skipped branches: CasADi's
 ``if_else(..., short_circuit=True)`` exists only for MX, as calls of separate functions.
 """
@@ -25,9 +36,11 @@ import platform
 from collections.abc import Callable
 
 import casadi as ca
+import numpy as np
 
-__all__ = ["EMITTER_OPTIONS", "INLINE_MIN_MAX", "SIGN_C", "Dialect", "guards", "min_max",
-           "operand_writers", "sin_cos_pairs", "straight_line_body", "with_cse"]
+__all__ = ["EMITTER_OPTIONS", "INLINE_MIN_MAX", "SIGN_C", "Dialect", "Speculation", "guards",
+           "min_max", "operand_writers", "sin_cos_pairs", "speculated_conditions",
+           "straight_line_body", "with_cse"]
 
 #: CasADi's libm operations: unary and binary, by the C function that evaluates them
 #: (msrm_sign is CasADi's sign: -1, 1, or x itself for 0 and NaN; :data:`SIGN_C`).
@@ -115,6 +128,9 @@ class Dialect:
         ``const(x)``: a constant ``x`` (float) as C.
     test : callable
         ``test(c)``: the C condition that a guarded block of truth value ``c`` runs under.
+    miss : callable
+        ``miss(c, truth)``: the statement that sets the local ``int miss`` to 1 when the
+        truth value ``c`` is not ``truth`` (in any lane), for a :class:`Speculation`.
     """
 
     value_type: str
@@ -127,6 +143,54 @@ class Dialect:
     store: Callable[[int, int, str], str]
     const: Callable[[float], str]
     test: Callable[[str], str]
+    miss: Callable[[str, bool], str]
+
+
+#: The comparison operators a :class:`Speculation` names, by CasADi operation.
+_COMPARISONS = {"<": ca.OP_LT, "<=": ca.OP_LE}
+#: Operations whose value is a truth value, exactly 1.0 or 0.0: what may be speculated.
+_TRUTH_VALUED = frozenset({ca.OP_LT, ca.OP_LE, ca.OP_EQ, ca.OP_NE, ca.OP_NOT, ca.OP_AND,
+                           ca.OP_OR})
+
+
+@dataclasses.dataclass(frozen=True)
+class Speculation:
+    """What a speculative form of a function assumes (module doc).
+
+    Guard conditions, by their comparison or by the run-constant inputs they read, and the
+    truth value each is assumed to have.
+
+    Parameters
+    ----------
+    comparisons : tuple of (str, float or None, float or None, bool)
+        ``(operator, left, right, truth)``: a guard condition ``left operator right``
+        (operator ``"<"`` or ``"<="``) with one operand the constant given and the other,
+        given as None, not a constant, is assumed to have truth value ``truth``. Matching is
+        by the comparison alone: a condition the model did not mean only costs a miss where
+        it does not hold, never a wrong value.
+    inputs : tuple of (str, tuple of (int, float))
+        ``(input name, ((entry, value), ...))``: entries of inputs that are constant over a
+        call (the step's flags), at assumed values. Every truth-valued instruction that
+        depends on these entries and no other input (a guard condition, or a flag's test
+        that a condition or a product reads) is assumed to have its value there (CasADi's
+        interpreter computes it).
+    """
+
+    comparisons: tuple[tuple[str, float | None, float | None, bool], ...] = ()
+    inputs: tuple[tuple[str, tuple[tuple[int, float], ...]], ...] = ()
+
+    def __post_init__(self) -> None:
+        for op, left, right, truth in self.comparisons:
+            if op not in _COMPARISONS or (left is None) == (right is None) \
+                    or not isinstance(truth, bool):
+                raise ValueError(f"Speculation: each comparison is (one of "
+                                 f"{list(_COMPARISONS)}, a constant or None, None or a "
+                                 f"constant, a bool), got {(op, left, right, truth)!r}")
+        for name, entries in self.inputs:
+            if not isinstance(name, str) or not all(
+                    isinstance(k, int) and k >= 0 and isinstance(v, float) for k, v in entries):
+                raise ValueError(f"Speculation: each input is (its name, ((entry >= 0, float "
+                                 f"value), ...)), got {(name, entries)!r}")
 
 
 def c_double(value: float) -> str:
@@ -152,7 +216,8 @@ def with_cse(fn: ca.Function) -> ca.Function:
         The SX function of the same name, inputs and outputs, with CSE applied.
     """
     sx = fn.expand() if fn.is_a("MXFunction") else fn
-    return ca.Function(sx.name(), sx.sx_in(), sx.call(sx.sx_in()), {"cse": True})
+    return ca.Function(sx.name(), sx.sx_in(), sx.call(sx.sx_in()), sx.name_in(),
+                       sx.name_out(), {"cse": True})
 
 
 def operand_writers(sx: ca.Function) -> list[tuple[int, ...]]:
@@ -265,7 +330,86 @@ def guards(sx: ca.Function, writers: list[tuple[int, ...]] | None = None) -> dic
     return {k: g for k, g in guard.items() if g is not None}
 
 
-def straight_line_body(sx: ca.Function, dialect: Dialect, what: str) -> list[str]:
+def speculated_conditions(sx: ca.Function, speculation: Speculation,
+                          writers: list[tuple[int, ...]] | None = None) -> dict[int, bool]:
+    """The conditions of ``sx`` that ``speculation`` assumes, with their truth values.
+
+    Parameters
+    ----------
+    sx : casadi.Function
+        An SX function; :attr:`Speculation.inputs` name its inputs (``sx.name_in()``).
+    speculation : Speculation
+        What to assume.
+    writers : list of tuple of int, optional
+        :func:`operand_writers` of ``sx``; computed when not given.
+
+    Returns
+    -------
+    dict of int to bool
+        {instruction of a truth-valued guard condition (:func:`guards`): its assumed truth
+        value}.
+
+    Raises
+    ------
+    ValueError
+        For an input ``speculation`` names that ``sx`` does not have, or an entry beyond it.
+    """
+    writers = operand_writers(sx) if writers is None else writers
+    conditions = sorted(g for g in set(guards(sx, writers).values())
+                        if sx.instruction_id(g) in _TRUTH_VALUED)
+    wanted = {(_COMPARISONS[op], left, right): truth
+              for op, left, right, truth in speculation.comparisons}
+
+    def constant(k: int) -> float | None:
+        return (float(sx.instruction_constant(k)) if sx.instruction_id(k) == ca.OP_CONST
+                else None)
+
+    found: dict[int, bool] = {}
+    for g in conditions:
+        op = sx.instruction_id(g)
+        if op in _COMPARISONS.values():
+            left, right = (constant(w) for w in writers[g])
+            if (left is None) != (right is None) and (op, left, right) in wanted:
+                found[g] = wanted[(op, left, right)]
+    if speculation.inputs:
+        truth_valued = [k for k in range(sx.n_instructions())
+                        if sx.instruction_id(k) in _TRUTH_VALUED]
+        found.update(_run_constant_conditions(sx, speculation, truth_valued))
+    return found
+
+
+def _run_constant_conditions(sx: ca.Function, speculation: Speculation,
+                             conditions: list[int]) -> dict[int, bool]:
+    """The ``conditions`` (truth-valued instructions) of ``sx`` that depend on the assumed
+    input entries alone, with their truth there (CasADi's interpreter evaluates them)."""
+    names = sx.name_in()
+    assumed = {}
+    for name, entries in speculation.inputs:
+        if name not in names:
+            raise ValueError(f"Speculation: {sx.name()} has no input {name!r} (it has "
+                             f"{names})")
+        port = names.index(name)
+        for k, value in entries:
+            if k >= sx.nnz_in(port):
+                raise ValueError(f"Speculation: input {name!r} of {sx.name()} has "
+                                 f"{sx.nnz_in(port)} entries, not entry {k}")
+            assumed[(port, k)] = value
+    others = ca.vertcat(*(sx.sx_in(i)[k] for i in range(sx.n_in())
+                          for k in range(sx.nnz_in(i)) if (i, k) not in assumed))
+    nodes = sx.instructions_sx()
+    chosen = [g for g in conditions if not ca.depends_on(nodes[g], others)]
+    if not chosen:
+        return {}
+    values = [np.zeros(sx.nnz_in(i)) for i in range(sx.n_in())]
+    for (port, k), value in assumed.items():
+        values[port][k] = value
+    at = ca.Function("conditions", sx.sx_in(), [ca.vertcat(*(nodes[g] for g in chosen))])
+    truth = np.asarray(at(*values)).ravel() != 0
+    return {g: bool(t) for g, t in zip(chosen, truth)}
+
+
+def straight_line_body(sx: ca.Function, dialect: Dialect, what: str,
+                       speculate: dict[int, bool] | None = None) -> list[str]:
     """The C statements of an SX function in one dialect.
 
     Every instruction in CasADi's order, the guarded ones (:func:`guards`) in blocks under
@@ -279,6 +423,10 @@ def straight_line_body(sx: ca.Function, dialect: Dialect, what: str) -> list[str
         How its local values are written.
     what : str
         Names the function in errors.
+    speculate : dict of int to bool, optional
+        :func:`speculated_conditions`: each of these conditions is computed, compared with
+        its assumed truth by ``dialect.miss``, and read everywhere as that constant (the
+        speculative form, module doc; the caller declares ``int miss = 0``).
 
     Returns
     -------
@@ -393,5 +541,9 @@ def straight_line_body(sx: ca.Function, dialect: Dialect, what: str) -> list[str
             body.append(f"{T} {v} = {zero};")
             emit(k, g, f"{v} = {expr};")
         value_of[k] = v
+        if speculate is not None and k in speculate:  # checked, then read as the constant
+            emit(k, g, dialect.miss(v, speculate[k]))
+            # parenthesised: a vector literal's commas inside a macro's argument
+            value_of[k] = f"({dialect.const(1.0 if speculate[k] else 0.0)})"
     flush(list(member_of))
     return body

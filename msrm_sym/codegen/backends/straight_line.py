@@ -346,8 +346,8 @@ def speculated_conditions(sx: ca.Function, speculation: Speculation,
     Returns
     -------
     dict of int to bool
-        {instruction of a truth-valued guard condition (:func:`guards`): its assumed truth
-        value}.
+        {instruction: its assumed truth value}: the guard conditions (:func:`guards`) that
+        match a comparison, and every truth-valued instruction of the assumed inputs alone.
 
     Raises
     ------
@@ -372,16 +372,14 @@ def speculated_conditions(sx: ca.Function, speculation: Speculation,
             if (left is None) != (right is None) and (op, left, right) in wanted:
                 found[g] = wanted[(op, left, right)]
     if speculation.inputs:
-        truth_valued = [k for k in range(sx.n_instructions())
-                        if sx.instruction_id(k) in _TRUTH_VALUED]
-        found.update(_run_constant_conditions(sx, speculation, truth_valued))
+        found.update(_run_constant_conditions(sx, speculation, writers))
     return found
 
 
 def _run_constant_conditions(sx: ca.Function, speculation: Speculation,
-                             conditions: list[int]) -> dict[int, bool]:
-    """The ``conditions`` (truth-valued instructions) of ``sx`` that depend on the assumed
-    input entries alone, with their truth there (CasADi's interpreter evaluates them)."""
+                             writers: list[tuple[int, ...]]) -> dict[int, bool]:
+    """The truth-valued instructions of ``sx`` that depend on the assumed input entries
+    alone, with their truth there (CasADi's interpreter evaluates them)."""
     names = sx.name_in()
     assumed = {}
     for name, entries in speculation.inputs:
@@ -394,15 +392,22 @@ def _run_constant_conditions(sx: ca.Function, speculation: Speculation,
                 raise ValueError(f"Speculation: input {name!r} of {sx.name()} has "
                                  f"{sx.nnz_in(port)} entries, not entry {k}")
             assumed[(port, k)] = value
-    others = ca.vertcat(*(sx.sx_in(i)[k] for i in range(sx.n_in())
-                          for k in range(sx.nnz_in(i)) if (i, k) not in assumed))
-    nodes = sx.instructions_sx()
-    chosen = [g for g in conditions if not ca.depends_on(nodes[g], others)]
+    # one pass over the instructions: which depend on an input entry not assumed
+    other = []
+    for k in range(sx.n_instructions()):
+        op = sx.instruction_id(k)
+        if op == ca.OP_INPUT:
+            other.append(tuple(sx.instruction_input(k)[:2]) not in assumed)
+        else:
+            other.append(any(other[w] for w in writers[k]))
+    chosen = [k for k in range(sx.n_instructions())
+              if sx.instruction_id(k) in _TRUTH_VALUED and not other[k]]
     if not chosen:
         return {}
     values = [np.zeros(sx.nnz_in(i)) for i in range(sx.n_in())]
     for (port, k), value in assumed.items():
         values[port][k] = value
+    nodes = sx.instructions_sx()
     at = ca.Function("conditions", sx.sx_in(), [ca.vertcat(*(nodes[g] for g in chosen))])
     truth = np.asarray(at(*values)).ravel() != 0
     return {g: bool(t) for g, t in zip(chosen, truth)}

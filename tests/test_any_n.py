@@ -1,4 +1,4 @@
-"""Issue 13 item 2: every output of ``simulate`` and ``reproduce`` works for any number of
+"""Every output of ``simulate`` and ``reproduce`` works for any number of
 modules. Before, ``msrm-sym reproduce`` on a 3-module scenario ended with "The number of
 FixedLocator locations (6) ... does not match the number of labels (4)" after Fig. 12 was
 written with 4 of the 6 coordinates, and a user's scenario was compared with the paper's
@@ -103,7 +103,7 @@ def test_reproduce_and_simulate_name_every_coordinate(n, tmp_path, drawn):
 
 
 def test_montecarlo_runs_a_three_module_scenario_on_its_own_robot(tmp_path):
-    """Issue 13 Must-show: the 3-module scenario with its own [robot] and [impedance.profile]
+    """The 3-module scenario with its own [robot] and [impedance.profile]
     runs through ``msrm-sym montecarlo`` (exit 0), sampling around its robot (m = 0.2 kg, not
     the paper's 0.25; the study workers used to build RobotParams(n_modules=n))."""
     (tmp_path / "mine.toml").write_text(scenario_toml(3))
@@ -128,7 +128,7 @@ def test_montecarlo_runs_a_three_module_scenario_on_its_own_robot(tmp_path):
 
 
 def test_msrm_sym_montecarlo_command_runs_a_three_module_scenario(tmp_path):
-    """Issue 13 Must-show, through the installed command line (a separate process, as a user
+    """Through the installed command line (a separate process, as a user
     runs it): ``msrm-sym montecarlo`` on the 3-module scenario with its own [robot] and
     [impedance.profile] tables exits 0 and writes one row per plant and controller."""
     import shutil

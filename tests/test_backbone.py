@@ -1,4 +1,4 @@
-"""Issue 15: the backbone (points along every module's arc), its frames and the tendon
+"""The backbone (points along every module's arc), its frames and the tendon
 routing, against module_tip_positions, a straight line at kappa = 0 and an arc's closed form
 written here independently (numpy)."""
 

@@ -1,4 +1,4 @@
-"""Issue 17 item 2: several plants per compiled call (struct-of-arrays): each plant's result
+"""Several plants per compiled call (struct-of-arrays): each plant's result
 bit-identical to the fused engine's chunks (the general one, CasADi's C, but one diagnostic;
 the predicated chunk of the same tick), which take the same sin and cos (sincos.py), and
 within LIBM_RTOL of CasADi's interpreter (libm's sin and cos)."""
@@ -75,7 +75,7 @@ def test_batched_run_equals_the_fused_chunk():
         h["z"][:] = z0[p]
         h()
         assert np.array_equal(h["z_next"][:, -1], z_end[p])
-        # The log's tau_unrealised (issue 14: demand minus the force of the allocated
+        # The log's tau_unrealised (demand minus the force of the allocated
         # tensions, a difference of near-equal terms) differs from the compiled chunk by an
         # ulp; everything else is bit-exact.
         fused, lanes = h["record"].T.copy(), records[:, p].copy()

@@ -1,5 +1,6 @@
-"""benchmarks/baseline.py times the code issue 17 started from: the side-by-side rows of the
-paper run and the Monte Carlo (targets ``*_speedup_vs_issue_baseline``) stand on it.
+"""benchmarks/baseline.py times the code the speed work started from (commit bce5db5): the
+side-by-side rows of the paper run and the Monte Carlo (targets
+``*_speedup_vs_issue_baseline``) stand on it.
 
 Independent values: the baseline is another implementation of the same model and controller
 (CasADi's C of the whole tick, a QR solve, -O2), built by that commit's own code in a child
@@ -26,7 +27,7 @@ import msrm_sym as ms  # noqa: E402
 def runner():
     tree = baseline._tree()
     if isinstance(tree, str):
-        pytest.skip(f"issue 17's baseline is not available here: {tree}")
+        pytest.skip(f"the baseline (commit bce5db5) is not available here: {tree}")
     built = baseline.baseline_runner()
     assert not isinstance(built, str), built
     return built

@@ -1,4 +1,4 @@
-"""The peer benchmark's PD builds (benchmarks/closed_loop.py, issue 17 item 3) compute what
+"""The peer benchmark's PD builds (benchmarks/closed_loop.py) compute what
 their rows say: the like-for-like build keeps the controller's and the plant's parameters
 apart, the SIMD batch equals the single step per plant, the JAX skip names its extra.
 

@@ -1,4 +1,4 @@
-"""Issue 10 item 15: a long one-time build (more modules) says so before it starts, with an
+"""A long one-time build (more modules) says so before it starts, with an
 estimate of how long it takes, instead of running silently for minutes."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Issue 10 item 13 and issue 11 item 3: the artifact cache is trusted only after a check.
+"""The artifact cache is trusted only after a check.
 
 Each test works in a private ``MSRM_SYM_CACHE`` (a copy of good entries), damages an entry
 the way a full disk, a crash or a stray edit would, and checks that the next load warns in
@@ -79,7 +79,7 @@ def _one_cache_warning(record) -> str:
 
 
 def test_truncated_cached_library_is_rebuilt(private_cache, model2):
-    """Issue 10 item 13: a truncated cached .so raised OSError at dlopen (or SIGBUS later)
+    """A truncated cached .so raised OSError at dlopen (or SIGBUS later)
     and was never rebuilt."""
     lib = build_library()  # not loaded by this process yet
     assert lib.is_relative_to(private_cache)
@@ -94,7 +94,7 @@ def test_truncated_cached_library_is_rebuilt(private_cache, model2):
 
 
 def test_bit_flipped_cached_library_is_rebuilt(private_cache, model2):
-    """Issue 10 item 13: a cached .so with flipped bytes was loaded as it was (SIGSEGV,
+    """A cached .so with flipped bytes was loaded as it was (SIGSEGV,
     SIGILL or wrong numbers)."""
     lib = build_library()
     data = bytearray(lib.read_bytes())
@@ -125,7 +125,7 @@ def _sim_entry(cache_root):
 
 @pytest.mark.parametrize("damage", ["delete", "edit"])
 def test_damaged_simulation_manifest_is_rebuilt(private_cache, damage):
-    """Issue 10 item 13: a deleted sim-*/manifest.json told the user to run `make codegen`
+    """A deleted sim-*/manifest.json told the user to run `make codegen`
     (which does not help); an edited one was trusted."""
     for old in private_cache.glob("sim-*"):
         shutil.rmtree(old)
@@ -151,8 +151,8 @@ def test_damaged_simulation_manifest_is_rebuilt(private_cache, damage):
 def test_edited_generated_copy_in_the_cache_is_regenerated(private_cache, model1):
     """The generated C of another structure (here one module) is an entry like any other: an
     edited manifest (here its batch size, which sizes the C buffers) is regenerated. Since
-    issue 13 item 6 that structure's entries are its function list (``index-*``, which holds
-    the batch size) and one entry per function called (``fn-*``)."""
+    the first use of a structure became on demand, its entries are its function list
+    (``index-*``, which holds the batch size) and one entry per function called (``fn-*``)."""
     ms.load(n_modules=1).mass_matrix(np.zeros(2))
     assert len([p for p in private_cache.glob("fn-*") if p.is_dir()]) == 1
     (entry,) = [p for p in private_cache.glob("index-*") if p.is_dir()]
@@ -187,7 +187,7 @@ def test_hand_edited_committed_c_says_make_codegen(private_cache, tmp_path, monk
 
 
 def test_cache_dir_follows_xdg_and_the_override(tmp_path, monkeypatch):
-    """Issue 11 item 3: the user's cache directory, never the package or the cwd."""
+    """The user's cache directory, never the package or the cwd."""
     monkeypatch.delenv("MSRM_SYM_CACHE", raising=False)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
     monkeypatch.chdir(tmp_path)

@@ -1,4 +1,4 @@
-"""Issue 14: the curvature-vector chart (kappa_x, kappa_y) end to end, and the same robot in
+"""The curvature-vector chart (kappa_x, kappa_y) end to end, and the same robot in
 both charts.
 
 * With the terms that only one chart has set to zero (J_psi = J_phi = 0, k_phi = 0, no
@@ -231,7 +231,7 @@ def test_pil_runs_the_curvature_vector_float_step():
     assert pr.stats["parametrisation"] == CV and pr.stats["generated_up_to_date"]
     assert pr.result.scenario.model.parametrisation == CV
     assert abs(pr.stats["iae_rel_diff"]) <= 0.01 and pr.stats["max_abs_dq"] < 1e-3
-    # issue 14 Must-show: the curvature-vector float step's tension outputs drive the plant
+    # the curvature-vector float step's tension outputs drive the plant
     assert pr.stats["actuation"] == "tendons" and pr.stats["max_abs_dtension"] < 0.05  # N
     assert pr.result.tension.shape == (300, 6) and pr.result.tension.min() > 0.0
 

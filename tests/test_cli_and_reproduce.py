@@ -34,7 +34,7 @@ def test_reproduce_writes_every_promised_file(paper_reproduction):
     tmp_path, printed = paper_reproduction
     for name in ["tables.json", "report.md", *FIGURES]:
         assert (tmp_path / name).is_file(), name
-    assert (tmp_path / "shape_snapshots.png").is_file()  # issue 15
+    assert (tmp_path / "shape_snapshots.png").is_file()
     tables = json.loads((tmp_path / "tables.json").read_text())
     for block in (tables, tables["vs_setpoint"]):
         for level in ("pu=0.10", "pu=0.25"):
@@ -50,7 +50,7 @@ def test_reproduce_writes_every_promised_file(paper_reproduction):
 @pytest.mark.xdist_group("paper_reproduction")
 def test_report_and_tables_have_the_continuous_limit_convergence_and_variants(
         paper_reproduction):
-    """Issue 18 "must show": report.md has the continuous-limit tables, the 1 kHz column,
+    """The report.md has the continuous-limit tables, the 1 kHz column,
     the convergence table and the named variants; tables.json has them under the keys the
     report documents (a 2.5 s run of reproduce)."""
     from msrm_sym.analysis.variants import shipped_variants
@@ -72,7 +72,7 @@ def test_report_and_tables_have_the_continuous_limit_convergence_and_variants(
         assert limit["period_s"] == periods[-1] < 1e-3 == periods[0]
         assert tables["convergence"][level]["IAE"]["ABSM"][0] == tables[level]["ABSM"]["IAE"]
     assert set(tables["variants"]) == set(shipped_variants())
-    # issue 14 item 5: both charts side by side, and the y pulse only the curvature vector sees
+    # both charts side by side, and the y pulse only the curvature vector sees
     assert set(tables["charts"]["ranking_holds"]) == {"kappa_phi", "curvature_vector"}
     # ... down to the tendons: tension columns, and the tendon-driven runs in both charts
     charts = tables["charts"]
@@ -147,7 +147,7 @@ def test_console_entry_point_runs():
 
 
 def test_reproduce_overrides_are_the_base_every_study_varies(tmp_path, monkeypatch, capsys):
-    """Issue 10 item 14: ``msrm-sym reproduce --set K_I=100`` raised TypeError (K_I given twice
+    """``msrm-sym reproduce --set K_I=100`` raised TypeError (K_I given twice
     to the K_I sweep's simulate call) and ``--set pu=...`` was silently replaced. Overrides are
     now applied once to the base scenario: the K_I sweep replaces K_I, every other run keeps
     the user's 100; pu is refused. simulate is replaced by a recorder (no runs are made)."""

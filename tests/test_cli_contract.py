@@ -1,8 +1,8 @@
-"""The command line's contract (issue 10 item 14): bad input exits 2 with one line on stderr,
+"""The command line's contract: bad input exits 2 with one line on stderr,
 before any computing; a failure at run time exits 1 with one line naming the cause; never a
 traceback.
 
-Issue 10 item 14 reproduced 16 of 79 bad calls ending in a Python traceback with exit 1:
+A review reproduced 16 of 79 bad calls ending in a Python traceback with exit 1:
 ``run = 5`` in a TOML file, a pulse without ``start``, ``--set forces=5``, ``--out`` that is a
 file or cannot be written, ``--duration 1e7``, ``check-impedance --n-points 1e11`` and a
 missing C compiler; ``--set x=null`` and ``--workers 0`` were silently ignored.
@@ -95,7 +95,7 @@ def assert_one_line(err: str, notes: bool = False) -> str:
 
 #: (argv, needle in the one stderr line). {d} is a directory holding FILES.
 BAD_INPUT = [
-    # the calls of issue 10 item 14
+    # the calls the review reproduced
     (["simulate", "--scenario", "{d}/run5.toml"], "[run] must be a table"),
     (["simulate", "--scenario", "{d}/nostart.toml"], "missing key(s) ['start']"),
     (["simulate", "--set", "forces=5"], "forces"),
@@ -200,7 +200,7 @@ BAD_INPUT = [
 @pytest.mark.parametrize("argv, needle", BAD_INPUT)
 def test_bad_input_exits_2_with_one_line_before_computing(argv, needle, files, no_computing,
                                                           capsys):
-    """Issue 10 item 14: each bad call exits 2 with exactly one line on stderr (no traceback,
+    """Each bad call exits 2 with exactly one line on stderr (no traceback,
     nothing on stdout) and is refused before any simulation, check or generation starts."""
     argv = [a.replace("{d}", str(files)) for a in argv]
     status, out, err = run_cli(argv, capsys)
@@ -211,7 +211,7 @@ def test_bad_input_exits_2_with_one_line_before_computing(argv, needle, files, n
 
 
 def test_unwritable_out_is_refused_up_front(tmp_path, no_computing, capsys):
-    """Issue 10 item 14: an --out the user cannot write into is refused before computing."""
+    """An --out the user cannot write into is refused before computing."""
     if os.geteuid() == 0:
         pytest.skip("root writes into read-only directories")
     locked = tmp_path / "locked"
@@ -221,7 +221,7 @@ def test_unwritable_out_is_refused_up_front(tmp_path, no_computing, capsys):
 
 
 def test_missing_compiler_exits_1_with_one_line(tmp_path, monkeypatch, capsys):
-    """Issue 10 item 14: with no C compiler the model library cannot be built; that is a
+    """With no C compiler the model library cannot be built; that is a
     failure at run time (exit 1) reported in one line naming the cause, not a traceback.
     A fresh, empty cache and the per-process caches cleared make a compile necessary."""
     from msrm_sym.runtime.loader import load

@@ -27,7 +27,7 @@ import msrm_sym as ms
 from msrm_sym._paths import generated_dir
 from msrm_sym.codegen import GENERATED_DIR, generate, load_manifest
 
-#: The committed directory of each chart (issue 14: the strict and cross-compile checks cover
+#: The committed directory of each chart (the strict and cross-compile checks cover
 #: both).
 CHART_DIRS = {"kappa_phi": GENERATED_DIR, "curvature_vector": generated_dir("curvature_vector")}
 
@@ -138,7 +138,7 @@ def test_float_build_cross_compiles_for_cortex_m4f(tmp_path, chart):
 
 @pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
 def test_both_charts_and_precisions_link_into_one_program(tmp_path):
-    """Issue 14: the two charts' linker symbols differ (msrm_*, msrm_cv_*; float ones end in
+    """The two charts' linker symbols differ (msrm_*, msrm_cv_*; float ones end in
     _f), so the control C of all four builds links into one program without a clash."""
     objects = []
     for chart, top in CHART_DIRS.items():

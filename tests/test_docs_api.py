@@ -1,4 +1,4 @@
-"""Issue 11 item 6: the public API documents itself and refuses what it does not take.
+"""The public API documents itself and refuses what it does not take.
 
 After python-control's ``control/tests/docstrings_test.py`` and ``kwargs_test.py``: every
 function and class exported in ``msrm_sym.__all__`` documents each of its parameters in a
@@ -92,7 +92,7 @@ def test_an_unknown_keyword_is_rejected_by_name(name):
 
 @pytest.mark.parametrize("name", ["check_impedance", "repair_profile"])
 def test_lazy_functions_show_their_real_signature(name):
-    """Issue 11 item 6: ``ms.check_impedance`` and ``ms.repair_profile`` were
+    """``ms.check_impedance`` and ``ms.repair_profile`` were
     ``(*args, **kwargs)`` wrappers; they are the real functions, still imported lazily."""
     from msrm_sym.analysis import impedance
 

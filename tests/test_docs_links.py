@@ -1,4 +1,4 @@
-"""Issue 11 item 5: no file in the repository names a file that is not in it.
+"""No file in the repository names a file that is not in it.
 
 The code, the report and ``docs/model.md`` cited "DESIGN §n" 47 times while no DESIGN.md was
 in the repository. Every committed text file is scanned for paths (``docs/xyz.md``,

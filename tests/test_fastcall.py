@@ -1,4 +1,4 @@
-"""Issue 17 item 4: the fast single-state numpy methods of CompiledModel (runtime/fastcall.py,
+"""The fast single-state numpy methods of CompiledModel (runtime/fastcall.py,
 the C extension of runtime/fastext.py where it builds, the ctypes path where not) give what
 the handle and the general ``call`` path give, for every argument form, in every thread."""
 

@@ -27,7 +27,7 @@ def _lines_by_gid(fig) -> dict:
 
 
 def test_fig06_pairs_every_estimate_with_its_own_runs_load(tmp_path, monkeypatch):
-    """Issue 10 item 10: Fig. 6 drew every observer-gain estimate against the first (K_I = 50)
+    """Fig. 6 drew every observer-gain estimate against the first (K_I = 50)
     run's true load, so larger K_I looked worse. Three runs with distinct true loads (offsets
     1, 2, 3 and different shapes): each run's true-load line must be its own load, and the
     plotted error must be its estimate minus its own load."""
@@ -84,7 +84,7 @@ def test_fig06_drawing_returns_the_figure():
 
 
 def test_fig06_t0_excursion_is_the_model_mismatch_not_an_observer_transient():
-    """Issue 10 item 10: Fig. 6 now labels the estimates' excursion right after t = 0 (no load
+    """Fig. 6 now labels the estimates' excursion right after t = 0 (no load
     yet) as the model mismatch D seen while the robot moves from its bent initial pose to the
     set point. Check the claim: it scales with the uncertainty (pu = 0.25 vs 0.10, D is
     proportional to pu under uniform scaling), nearly vanishes with an exact model (pu = 0:

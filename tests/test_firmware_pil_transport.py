@@ -96,7 +96,7 @@ def test_image_footprint(firmware):
 
 
 def test_image_links_only_the_control_role(firmware):
-    """Issue 12 item 3: firmware gets the controller step, not the whole model. The build
+    """Firmware gets the controller step, not the whole model. The build
     compiles the float backend's firmware file set only, and the linked ELF holds the
     controller step (its float symbol) and no function of the dynamics or kinematics."""
     from msrm_sym.codegen.templates import BACKENDS

@@ -1,5 +1,5 @@
-"""Which generated roles each backend emits and which a firmware image compiles (issue 12
-item 3: "firmware gets the controller step and what a controller needs, not the whole
+"""Which generated roles each backend emits and which a firmware image compiles ("firmware
+gets the controller step and what a controller needs, not the whole
 model"). The ELF-level check (no msrm_dynamics_*/msrm_kinematics_* symbol in the linked image)
 is tests/test_firmware_pil_transport.py::test_image_links_only_the_control_role."""
 

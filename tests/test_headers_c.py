@@ -1,4 +1,4 @@
-"""Issue 12 Must-show: a C program written only from the generated float headers
+"""A C program written only from the generated float headers
 (tests/c/closed_loop.c) runs the paper's closed loop and matches Python; it compiles with the
 strictest flags on gcc, clang and for a Cortex-M4F."""
 
@@ -106,7 +106,7 @@ def test_program_uses_no_number_of_the_model():
 def test_closed_loop_program_matches_python(built, chart, tmp_path, object_store):
     """1,000 ticks of the float build (C) against the same loop in double (Python): every
     signal agrees to 1e-4 of its own scale. The curvature-vector chart's float build runs the
-    same program (issue 14: the source names are the same, the linker symbols msrm_cv_*)."""
+    same program (the source names are the same, the linker symbols msrm_cv_*)."""
     start = Scenario(model=ModelSetup(parametrisation=chart)).run.initial_q
     q_init = np.asarray(start, dtype=float)
     exe = built["gcc"] if chart == "kappa_phi" else _build("gcc", tmp_path, object_store,
@@ -208,7 +208,7 @@ def test_step_is_periodic_in_t_with_the_profile_period():
 
 @pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
 def test_float_step_keeps_time_near_1e5_seconds(tmp_path, object_store):
-    """Issue 12: a float clock stops advancing (t = 1e5 s: float spacing 8 ms > dt), so the
+    """A float clock stops advancing (t = 1e5 s: float spacing 8 ms > dt), so the
     Table 2 profile froze; with the tick count wrapped modulo MSRM_PROFILE_DEFAULT_PERIOD_TICKS
     (tests/c/long_run.c) the float step's M_d, K_d follow the exact profile at t = k dt."""
     float_dir = GENERATED_DIR / "float"

@@ -1,4 +1,4 @@
-"""Issue 12: every function block of the generated headers states the truth: work sizes the
+"""Every function block of the generated headers states the truth: work sizes the
 library reports, arithmetic operation counts, NULL pointers and in-place use (tested in C)."""
 
 from __future__ import annotations
@@ -63,7 +63,7 @@ def test_documented_work_sizes_are_what_the_library_reports(precision, tmp_path)
 
 def test_operation_count_is_arithmetic_only():
     """mass_matrix: CasADi counts 631 instructions, of which the inputs, outputs and
-    constants are not arithmetic (issue 12 saw ~583); the header quotes the arithmetic count,
+    constants are not arithmetic (a review saw ~583); the header quotes the arithmetic count,
     equal to a count of the instruction op codes done here."""
     fn = model_functions(Structure(2))["mass_matrix"].function
     data = {ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_CONST}
@@ -118,7 +118,7 @@ def test_step_contract_holds_in_c(compiler, tmp_path, object_store):
 @pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
 @pytest.mark.parametrize("first,second", [("host", "float"), ("float", "host")])
 def test_mixing_host_and_float_headers_fails_with_a_clear_message(first, second, tmp_path):
-    """Issue 12: a host header included before a float one silently turned the float
+    """A host header included before a float one silently turned the float
     prototypes into double* (sizeof(casadi_real) = 8); now the build stops and says why."""
     program = tmp_path / "mix.c"
     program.write_text(f'#include "{GENERATED_DIR / first / "msrm_control.h"}"\n'
@@ -149,7 +149,7 @@ def test_every_generated_file_opens_with_an_spdx_line():
 
 @pytest.mark.skipif(not shutil.which("gcc"), reason="gcc not installed")
 def test_host_and_float_objects_link_into_one_program(tmp_path):
-    """Issue 12: both builds exported the same symbol names, so they could not be linked
+    """Both builds exported the same symbol names, so they could not be linked
     together; float linker symbols now end in _f (tests/c/link_both), and M(q) from both
     agrees to float precision."""
     src = HERE / "c" / "link_both"
@@ -200,7 +200,7 @@ def test_stack_figures_are_recorded_for_this_code_or_said_to_be_missing():
                     "installed (Debian: gcc-arm-none-eabi libnewlib-arm-none-eabi)")
 def test_header_stack_figures_are_what_firmware_check_measures():
     """The stack bytes quoted in the float headers equal a fresh make firmware-check
-    measurement of the same code (issue 12: 1.4 kB for the step, 2.1 kB for step_task)."""
+    measurement of the same code (1.4 kB for the step, 2.1 kB for step_task)."""
     from msrm_sym.firmware import check
 
     result = check.check_footprint(GENERATED_DIR / "float")

@@ -1,5 +1,5 @@
 """msrm_sym.layout: one layout per vector (names, units, defaults, ranges) and the parameter
-ranges of issue 10 item 11."""
+ranges."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from msrm_sym.control.profiles import table2_vector
 
 
 def test_huge_mass_is_refused_with_name_value_and_range():
-    """Issue 10 item 11: RobotParams(mass=1e160) was accepted and gave finite but wrong
+    """RobotParams(mass=1e160) was accepted and gave finite but wrong
     forward_dynamics (1e200 gave zeros); it must raise, naming the parameter, the value and
     the valid range."""
     with pytest.raises(ValueError, match=r"mass = 1e\+160 kg is outside its valid range "
@@ -97,7 +97,7 @@ def test_defaults_are_the_papers_tables():
 
 def test_options_vector_puts_options_where_the_layout_says():
     """The controller choice is the index in CONTROLLERS, flags are 0/1, by name, in the
-    options vector; the gains vector holds numbers only (issue 12 item 1)."""
+    options vector; the gains vector holds numbers only."""
     opts = ControlOptions(controller="pd", adaptation="torque", load_compensation="ideal",
                           observer="paper", period=2e-3)
     g = layout.gains().view(gains_vector(Gains(K_P=7.0), opts))

@@ -1,4 +1,4 @@
-"""Issue 15: linearised dynamics (A, B) and output matrices against central finite
+"""Linearised dynamics (A, B) and output matrices against central finite
 differences of forward_dynamics / tip position / cable lengths, in both charts, at random
 states and at zero curvature, for the interpreted and the compiled model."""
 

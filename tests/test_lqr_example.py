@@ -1,4 +1,4 @@
-"""Issue 15: the LQR example (examples/lqr.py) closes the loop. The closed-loop eigenvalues
+"""The LQR example (examples/lqr.py) closes the loop. The closed-loop eigenvalues
 of the linearised system are those python-control reports, and the nonlinear 1 kHz run from
 a small perturbation converges and follows the linear zero-order-hold prediction."""
 

@@ -1,5 +1,5 @@
 """Monte Carlo: divergence on the whole state is counted; workers die with their parent;
-outputs are atomic and never stale (issue 10 items 6 and 16)."""
+outputs are atomic and never stale."""
 
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ WINDING_MC_SEED = 4
 
 
 def test_montecarlo_counts_a_winding_phi_run_as_diverged(tmp_path):
-    """Issue 10 item 6: a PD run whose phi winds far past a turn, with |kappa| < 40 all the
+    """A PD run whose phi winds far past a turn, with |kappa| < 40 all the
     time, was counted as converged."""
     summary = montecarlo(runs=2, pu=0.25, controllers=("pd",), seed=WINDING_MC_SEED,
                          workers=1, progress=False, out=tmp_path)
@@ -48,7 +48,7 @@ def test_montecarlo_counts_a_winding_phi_run_as_diverged(tmp_path):
 
 
 def test_montecarlo_counts_runs_beyond_a_tiny_bound():
-    """Issue 10 item 6: the bounds are scenario keys that Monte Carlo honours (a rate
+    """The bounds are scenario keys that Monte Carlo honours (a rate
     bound below what the first pulse causes makes every run diverge, at the pulse)."""
     summary = montecarlo(runs=2, pu=0.25, controllers=("absm",), seed=1, workers=1,
                          progress=False, duration=2.5, kappa_rate_limit=0.5)
@@ -86,7 +86,7 @@ def _alive(pid: int) -> bool:
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
 def test_montecarlo_workers_die_with_their_parent(tmp_path, sig):
-    """Issue 10 item 16: ``timeout msrm-sym montecarlo`` (SIGTERM) or a SIGKILL left the
+    """``timeout msrm-sym montecarlo`` (SIGTERM) or a SIGKILL left the
     worker processes running (40 s later), and the previous run's files in --out looked like
     the killed run's."""
     out = tmp_path / "mc"
@@ -123,7 +123,7 @@ def test_montecarlo_workers_die_with_their_parent(tmp_path, sig):
 
 
 def test_montecarlo_outputs_belong_to_this_run(tmp_path):
-    """Issue 10 item 16: the outputs replace the previous run's atomically (no temporary
+    """The outputs replace the previous run's atomically (no temporary
     files left) and carry this run's id."""
     for name in OUTPUT_FILES:
         (tmp_path / name).write_text("a previous run\n")

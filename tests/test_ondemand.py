@@ -1,4 +1,4 @@
-"""Issue 13 item 6: the first use of another structure derives and compiles what it calls.
+"""The first use of another structure derives and compiles what it calls.
 
 A structure other than the committed one is built one function at a time (runtime/ondemand.py),
 the model's specs are derived on first access (symbolic/spec.py LazySpecs), and the

@@ -1,4 +1,4 @@
-"""Issue 11 item 4: the package's own entry points and metadata, in the checkout.
+"""The package's own entry points and metadata, in the checkout.
 
 (The installed wheel is checked end to end by tests/test_wheel.py.)
 """
@@ -62,7 +62,7 @@ def test_checkout_paths():
 
 
 def test_codegen_refuses_an_installed_package_without_out(monkeypatch, capsys, tmp_path):
-    """Issue 11 item 3: `msrm-sym codegen` wrote site-packages/generated/ when installed."""
+    """`msrm-sym codegen` wrote site-packages/generated/ when installed."""
     monkeypatch.setattr(codegen_main, "is_installed", lambda: True)
     monkeypatch.setattr(generator, "is_installed", lambda: True)
     assert codegen_main.main([]) == 2

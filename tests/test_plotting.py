@@ -1,4 +1,4 @@
-"""Issue 13 item 4: plotting a researcher can use. Before, one run was plotted with
+"""Plotting a researcher can use. Before, one run was plotted with
 ``figures.fig07_task_errors({"ABSM": r}, out)`` (a dict and a directory), figure functions
 returned paths, PNG at 110 dpi only, and ``reproduce`` printed nothing while it worked."""
 

@@ -1,4 +1,4 @@
-"""Issue 17 item 1: the fused chunk as straight-line C that skips discarded branches
+"""The fused chunk as straight-line C that skips discarded branches
 (codegen/backends/predicated.py): every operation, either side of a select and the chunk's calling
 convention against CasADi's interpreter, bit for bit but sin and cos (sincos.py's polynomial
 against libm's: within 2 ulp; tests/test_sincos.py holds it to the exact values). (The

@@ -1,4 +1,4 @@
-"""The README's Python tour runs as written and prints finite numbers (issue 10, Must show)."""
+"""The README's Python tour runs as written and prints finite numbers."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ def tour_blocks() -> list[str]:
 
 
 def test_the_readme_tour_runs_and_prints_finite_numbers(tmp_path, monkeypatch, capsys):
-    """Issue 10 item 2: the tour's handle lines printed [nan nan nan nan] (a fresh handle had
+    """The tour's handle lines printed [nan nan nan nan] (a fresh handle had
     params = 0). Every block of the tour is executed in a scratch directory."""
     blocks = tour_blocks()
     assert blocks, f"no ```python block under {TOUR!r} in README.md"

@@ -1,4 +1,4 @@
-"""Issue 18: Tables 4-5 at the continuous limit, the named readings, the claims shown."""
+"""Tables 4-5 at the continuous limit, the named readings, the claims shown."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ def _linear_in_period(slope: float, calls: list | None = None):
 
 
 def test_refinement_stops_at_the_first_halving_below_tolerance():
-    """Issue 18 item 1: with IAE = 1 + 0.32 h / 1 ms the k-th halving changes IAE by
+    """With IAE = 1 + 0.32 h / 1 ms the k-th halving changes IAE by
     0.32 2^-k / (1 + 0.32 2^-k): 13.8, 7.4, 3.8, 1.96, 0.99 % for k = 1 .. 5, so the
     refinement stops at 1 ms / 32; a flat controller stops at the first halving."""
     calls = []
@@ -39,7 +39,7 @@ def test_refinement_stops_at_the_first_halving_below_tolerance():
 
 
 def test_refinement_reports_not_converged_and_respects_whole_periods():
-    """Issue 18 item 1: a slope that needs more halvings than allowed is reported as not
+    """A slope that needs more halvings than allowed is reported as not
     converged; a halving that would not divide the duration is not run."""
     study = convergence.refine_period(_linear_in_period(10.0), {"ABSM": "absm"}, pu=0.1,
                                       start_period=1e-3, duration=1.0, max_halvings=3)
@@ -53,7 +53,7 @@ def test_refinement_reports_not_converged_and_respects_whole_periods():
 
 
 def test_continuous_limit_iae_changes_less_than_one_percent_on_halving_again():
-    """Issue 18 "must show": the continuous-limit IAE changes < 1 % when the period it was
+    """The continuous-limit IAE changes < 1 % when the period it was
     found at is halved once more (ABSM, the controller most sensitive to the period; 3 s of
     the paper scenario: the start and the first load pulse)."""
 
@@ -72,7 +72,7 @@ def test_continuous_limit_iae_changes_less_than_one_percent_on_halving_again():
 
 
 def test_shipped_variants_name_one_reading_each_and_keep_the_literal_default():
-    """Issue 18 item 2: the literal reading is the default (no overrides), the
+    """The literal reading is the default (no overrides), the
     load-compensated PD sets only load_compensation, and no variant touches a quantity the
     paper specifies (Table 1 gains, Table 2 profile, Table 3 parameters, the levels)."""
     from msrm_sym.analysis import variants
@@ -94,7 +94,7 @@ def test_shipped_variants_name_one_reading_each_and_keep_the_literal_default():
 
 
 def test_variant_file_errors_name_the_problem():
-    """Issue 18 item 2: a variant with a missing field or an unknown scenario key is refused
+    """A variant with a missing field or an unknown scenario key is refused
     with a message naming it."""
     from msrm_sym.analysis.variants import parse_variant
 
@@ -109,7 +109,7 @@ def test_variant_file_errors_name_the_problem():
 
 
 def test_run_with_profile_is_simulate_when_the_profile_is_the_scenarios():
-    """Issue 18 item 3: the compliance study's run with an explicit profile vector is the
+    """The compliance study's run with an explicit profile vector is the
     same closed loop as simulate (Table 2's variable profile given explicitly)."""
     import numpy as np
 
@@ -124,7 +124,7 @@ def test_run_with_profile_is_simulate_when_the_profile_is_the_scenarios():
 
 
 def test_soft_profile_makes_the_robot_as_stiff_as_the_profile_says():
-    """Issue 18 item 3: with the soft demonstration profile the robot yields by more than
+    """With the soft demonstration profile the robot yields by more than
     0.5 1/m and its apparent stiffness tau_e / (kappa - kappa_0) is K_d(t) (hand formula
     0.12 + 0.08 sin(pi t / 2)) within 10 % (median over the settled loaded samples of the
     three pulses; in the first, K_d falls fast and the damping term C_d qd_r adds to it),
@@ -152,7 +152,7 @@ def test_soft_profile_makes_the_robot_as_stiff_as_the_profile_says():
 
 
 def test_pd_phi_threshold_is_k_phi_minus_K_P_J_phi_and_separates_divergence():
-    """Issue 18 item 5: PD's closed-loop phi stiffness K_P J_phi + k_phi,true - k_phi,nominal
+    """PD's closed-loop phi stiffness K_P J_phi + k_phi,true - k_phi,nominal
     is negative below 1 - 125 * 9e-4 = 0.8875 N m (Tables 1 and 3); PD on a plant with
     k_phi x 0.85 diverges, with k_phi x 0.95 it regulates."""
     from msrm_sym.analysis import findings
@@ -167,7 +167,7 @@ def test_pd_phi_threshold_is_k_phi_minus_K_P_J_phi_and_separates_divergence():
 
 
 def test_peak_frequency_finds_a_sine():
-    """Issue 18 item 5: the spectral peak of a 4.2 Hz sine on a 1 kHz grid is 4.2 Hz
+    """The spectral peak of a 4.2 Hz sine on a 1 kHz grid is 4.2 Hz
     (within the zero-padded bin, 1/(8 * 2.5 s))."""
     import numpy as np
 
@@ -179,7 +179,7 @@ def test_peak_frequency_finds_a_sine():
 
 
 def test_adaptation_rings_near_sqrt_eta_and_a_smaller_eta_regulates_worse():
-    """Issue 18 item 5: after the first load step Dhat rings within 20 % of
+    """After the first load step Dhat rings within 20 % of
     sqrt(eta) / (2 pi) (5.03 Hz at eta = 1000, 1.59 Hz at 100), and IAE grows as eta falls."""
     import numpy as np
 
@@ -196,7 +196,7 @@ def test_adaptation_rings_near_sqrt_eta_and_a_smaller_eta_regulates_worse():
 
 
 def test_fig08_running_rmse_ends_at_the_tables_rmse():
-    """Issue 18 item 4: Fig. 8 plotted the RMSE of the error norm while the tables sum the
+    """Fig. 8 plotted the RMSE of the error norm while the tables sum the
     per-coordinate RMSEs (final values ~20 % apart). The running RMSE now ends at the
     tables' value; checked against a hand-computed case: e = (1, 2) constant gives
     1 + 2 = 3 at every time."""

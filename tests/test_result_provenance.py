@@ -1,4 +1,4 @@
-"""Issue 13 item 3: a saved run keeps its provenance and comes back.
+"""A saved run keeps its provenance and comes back.
 
 Before: ``run.npz`` held the series only (no scenario, parameters, gains, profile, versions),
 there was no way to load it back, CSV columns were ``q[0]`` without units, and the result

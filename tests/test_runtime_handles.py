@@ -1,5 +1,5 @@
 """Handles of the compiled runtime: private method buffers, prefilled handles, ports by name,
-safe binding, and the library checked against its manifest (issue 10 items 1-4 and 13)."""
+safe binding, and the library checked against its manifest."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ def compiled():
 
 # ----------------------------------------------------------------------- item 1
 def test_writing_params_through_a_handle_does_not_change_the_methods(compiled, model2):
-    """Issue 10 item 1: the handle from handle() was the per-thread handle the methods use,
+    """The handle from handle() was the per-thread handle the methods use,
     and they skipped re-copying params, so 2 x params written through it made a later
     mass_matrix(q) return the doubled robot's M (26x off)."""
     expected = model2.mass_matrix(Q)  # the CasADi interpreter
@@ -38,7 +38,7 @@ def test_writing_params_through_a_handle_does_not_change_the_methods(compiled, m
 
 
 def test_every_handle_is_the_callers_alone(compiled):
-    """Issue 10 item 1: handle() returned one shared handle per thread; now each call gives
+    """``handle()`` returned one shared handle per thread; now each call gives
     new buffers, in this thread and in others."""
     a, b = compiled.handle("mass_matrix"), compiled.handle("mass_matrix")
     assert a is not b and not np.shares_memory(a["q"], b["q"])
@@ -54,7 +54,7 @@ def test_every_handle_is_the_callers_alone(compiled):
 
 # ----------------------------------------------------------------------- item 2
 def test_a_fresh_handle_holds_the_models_parameters(model2):
-    """Issue 10 item 2: a new handle had params = 0, so the README's
+    """A new handle had params = 0, so the README's
     h.inputs[0][:] = q; h(); h.outputs[0] printed [nan nan nan nan]."""
     fast = ms.load()
     h = fast.handle("forward_dynamics")
@@ -66,7 +66,7 @@ def test_a_fresh_handle_holds_the_models_parameters(model2):
 
 
 def test_a_fresh_handle_holds_its_own_models_parameters_in_every_batch_item():
-    """Issue 10 item 2: a model with other parameters prefills its handles with them."""
+    """A model with other parameters prefills its handles with them."""
     params = ms.RobotParams(mass=0.4, k_psi=0.7)
     fast = ms.load(params)
     reference = ms.SymbolicModel(params)
@@ -80,7 +80,7 @@ def test_a_fresh_handle_holds_its_own_models_parameters_in_every_batch_item():
 
 # ----------------------------------------------------------------------- item 3
 def test_ports_by_name_are_the_same_buffers_as_by_position(compiled):
-    """Issue 10 item 3: handles had positional ports only (h.inputs[k + 1]); names are
+    """Handles had positional ports only (h.inputs[k + 1]); names are
     resolved once and give the very arrays C reads and writes."""
     h = compiled.handle("forward_dynamics")
     assert h.inputs.keys() == ("q", "qd", "tau", "params")
@@ -100,7 +100,7 @@ def test_ports_by_name_are_the_same_buffers_as_by_position(compiled):
 
 
 def test_unknown_ports_name_the_function_and_the_choices(compiled):
-    """Issue 10 item 3: a wrong name or position is a clear error listing the ports."""
+    """A wrong name or position is a clear error listing the ports."""
     h = compiled.handle("mass_matrix")
     with pytest.raises(KeyError, match=r"unknown port 'x' of mass_matrix; available: "
                                        r"inputs q, params; outputs M"):
@@ -120,7 +120,7 @@ def test_unknown_ports_name_the_function_and_the_choices(compiled):
 
 # ----------------------------------------------------------------------- item 4
 def test_binding_a_matrix_in_the_layout_c_reads(compiled, model2):
-    """Issue 10 item 4: bind_input on the (2, 3) cable port read a C-ordered array
+    """``bind_input`` on the (2, 3) cable port read a C-ordered array
     transposed (configuration_from_cables returned [0.0153, -2.937, ...] instead of q).
     A column-major array is read right; a C-ordered one is refused."""
     q = np.array([0.4, 0.3, 1.2, -2.0])
@@ -140,7 +140,7 @@ def test_binding_a_matrix_in_the_layout_c_reads(compiled, model2):
 
 
 def test_bind_rejects_indices_outside_the_pointer_array(compiled, model2):
-    """Issue 10 item 4: bind_input(-1, a) wrote 8 bytes before the pointer array and left
+    """``bind_input(-1, a)`` wrote 8 bytes before the pointer array and left
     the real input unbound; negative and out-of-range positions are refused, and the
     handle still computes with its own buffers afterwards."""
     h = compiled.handle("mass_matrix")
@@ -154,7 +154,7 @@ def test_bind_rejects_indices_outside_the_pointer_array(compiled, model2):
 
 
 def test_bind_rejects_arrays_c_would_misread(compiled):
-    """Issue 10 item 4: dtype, shape and memory layout are checked before C gets a pointer."""
+    """The dtype, shape and memory layout are checked before C gets a pointer."""
     h = compiled.handle("forward_dynamics")
     with pytest.raises(ValueError, match="float64"):
         h.bind("q", np.zeros(4, dtype=np.float32))
@@ -168,7 +168,7 @@ def test_bind_rejects_arrays_c_would_misread(compiled):
 
 
 def test_bind_output_writes_into_the_callers_array(compiled, model2):
-    """Issue 17: the fused engine has each chunk write its records straight into the result
+    """The fused engine has each chunk write its records straight into the result
     (no copy). bind_output makes C write the (non-symmetric) tip pose into a caller's
     column-major array, and refuses arrays C would write wrongly (C-ordered matrix,
     read-only, wrong shape or dtype) and positions outside the pointer array."""
@@ -234,7 +234,7 @@ def _drop_input(function):
     (_drop_input("potential_forces"), "2 inputs, the manifest lists 1"),
 ])
 def test_an_edited_manifest_is_refused_before_c_is_called(compiled, edit, message):
-    """Issue 10 item 13: a batch_size edited in generated/manifest.json gave wrong stacks
+    """A batch_size edited in generated/manifest.json gave wrong stacks
     (128) or a segfault (32); the manifest's sizes are now checked against the library's
     own <f>_n_in/_n_out/_sparsity_in/_work when the model is built."""
     manifest = _edited(compiled.manifest, edit)
@@ -243,7 +243,7 @@ def test_an_edited_manifest_is_refused_before_c_is_called(compiled, edit, messag
 
 
 def test_a_manifest_naming_a_missing_symbol_is_refused(compiled):
-    """Issue 10 item 13: a symbol the library does not export is an error, not a crash."""
+    """A symbol the library does not export is an error, not a crash."""
     # the runtime links ``linker_symbol`` (the chart's, e.g. msrm_cv_*) where the manifest has it
     manifest = _edited(compiled.manifest, lambda m: m["functions"]["tip_pose"].update(
         symbol="msrm_kinematics_no_such_function",
@@ -254,7 +254,7 @@ def test_a_manifest_naming_a_missing_symbol_is_refused(compiled):
 
 # ------------------------------------------------ the methods' short path keeps every check
 def test_the_short_path_names_a_non_finite_argument_or_result(compiled):
-    """Single float64 arrays skip the general checks (issue 17 item 4); the one reduction
+    """Single float64 arrays skip the general checks; the one reduction
     over the private buffers must still name the offending argument, or the function."""
     with pytest.raises(ValueError, match=r"q has a non-finite value at index \(1,\): nan"):
         compiled.mass_matrix(np.array([0.1, np.nan, 0.2, 0.0]))

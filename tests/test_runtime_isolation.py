@@ -1,4 +1,4 @@
-"""Property: nothing done through handles reaches the numpy methods (issue 10, Must show).
+"""Property: nothing done through handles reaches the numpy methods.
 
 After arbitrary writes, binds and calls through any handle (single or batch, any function,
 any port, any values including NaN, inf and 1e300), interleaved with method calls that pass
@@ -29,8 +29,8 @@ ARGUMENTS = {
     "tau": np.array([0.01, -0.02, 0.005, 0.0]),
     "q0": np.zeros(4),
     "cables": MODEL.cable_lengths(_Q),
-    "s": np.array(0.7),  # normalised arc length of the backbone (issue 15)
-    "actuators": layout.actuators().defaults(),  # allocate's limits (issue 14)
+    "s": np.array(0.7),  # normalised arc length of the backbone
+    "actuators": layout.actuators().defaults(),  # allocate's limits
 }
 STACK = {name: value + 0.01 * _RNG.standard_normal((5, *value.shape))
          for name, value in ARGUMENTS.items()}

@@ -1,4 +1,4 @@
-"""Issue 13 item 1: a scenario composes RobotParams, the impedance profile and the gains, and
+"""A scenario composes RobotParams, the impedance profile and the gains, and
 one naming scheme (the TOML's dotted keys) overrides it from Python and from ``--set``.
 
 Before: ``[robot]`` and ``[impedance.profile]`` were refused as unknown, ``profile=`` took only

@@ -1,4 +1,4 @@
-"""Issue 15: pictures of the robot's shape (plot_shape) and animations of a run (GIF, HTML,
+"""Pictures of the robot's shape (plot_shape) and animations of a run (GIF, HTML,
 MP4), through the API and ``msrm-sym simulate --animate``; the HTML is opened in headless
 Chromium where it is installed (Debian package ``chromium``, installed by .ci/run)."""
 

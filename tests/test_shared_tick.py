@@ -1,4 +1,4 @@
-"""Issue 17 item 1: the tick that shares M and h between controller and plant when the plant
+"""The tick that shares M and h between controller and plant when the plant
 is the controller's model (simulation/engines/plan.py): selected by itself, bit-identical."""
 
 from __future__ import annotations

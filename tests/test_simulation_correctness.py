@@ -1,5 +1,5 @@
-"""simulate(): no silent wrong number, no false alarm, no runaway work (issue 10 items 5, 6,
-7, 8, 9, 12 and 15; each test's docstring names the item it reproduces)."""
+"""simulate(): no silent wrong number, no false alarm, no runaway work (each
+test's docstring says what it reproduces)."""
 
 from __future__ import annotations
 
@@ -53,7 +53,7 @@ def _python_step():
 # ---------------------------------------------------------------- item 5: the final state
 @pytest.mark.parametrize("engine", ENGINES)
 def test_blow_up_in_the_last_period_is_reported(engine):
-    """Issue 10 item 5: a 3e6 N pulse inside the last period returned final_state with
+    """A 3e6 N pulse inside the last period returned final_state with
     |kappa| = 67 (limit 40) and no error."""
     with pytest.raises(SimulationDiverged) as info:
         simulate(duration=0.01, engine=engine, forces=_last_period_pulse([3e6, 0.0, 0.0]))
@@ -67,7 +67,7 @@ def test_blow_up_in_the_last_period_is_reported(engine):
 
 @pytest.mark.parametrize("engine", ENGINES)
 def test_non_finite_state_after_the_last_period_is_reported(engine):
-    """Issue 10 item 5: a pulse in the last period that overflows the state returned a NaN
+    """A pulse in the last period that overflows the state returned a NaN
     final_state without an error."""
     with pytest.raises(SimulationDiverged) as info:
         simulate(duration=0.01, engine=engine, forces=_last_period_pulse([1e300, 0.0, 0.0]))
@@ -76,14 +76,14 @@ def test_non_finite_state_after_the_last_period_is_reported(engine):
 
 
 def test_non_finite_force_is_bad_input():
-    """Issue 10 item 5: a pulse of force [nan, 0, 0] was accepted and produced a NaN
+    """A pulse of force [nan, 0, 0] was accepted and produced a NaN
     final_state; it is refused as input now."""
     with pytest.raises(ValueError, match=r"forces\[0\]: start and force must be finite"):
         load_scenario("paper", forces=_last_period_pulse([float("nan"), 0.0, 0.0]))
 
 
 def test_non_finite_controller_state_after_the_last_tick_is_reported():
-    """Issue 10 items 5 and 6: a controller whose state turns NaN in its last update (plant
+    """A controller whose state turns NaN in its last update (plant
     still finite) returned normally."""
     step = _python_step()
 
@@ -100,7 +100,7 @@ def test_non_finite_controller_state_after_the_last_tick_is_reported():
 
 
 def test_cli_simulate_exits_1_and_writes_nothing_when_the_last_period_diverges(tmp_path):
-    """Issue 10 item 5: the CLI exited 0 and wrote the runaway final state into run.npz."""
+    """The CLI exited 0 and wrote the runaway final state into run.npz."""
     from msrm_sym.cli import main
 
     pulse = json.dumps(_last_period_pulse([3e6, 0.0, 0.0]))
@@ -111,7 +111,7 @@ def test_cli_simulate_exits_1_and_writes_nothing_when_the_last_period_diverges(t
 
 # ---------------------------------------------------------------- item 6: the whole state
 def test_winding_phi_is_divergence():
-    """Issue 10 item 6: a PD run on a random 25 % plant whose phi winds past 80 rad, with
+    """A PD run on a random 25 % plant whose phi winds past 80 rad, with
     |kappa| < 40 throughout, was returned as a valid run."""
     kw = dict(controller="pd", pu=0.25, uncertainty_mode="random", seed=1116311783)
     with pytest.raises(SimulationDiverged) as info:
@@ -127,7 +127,7 @@ def test_winding_phi_is_divergence():
 
 @pytest.mark.parametrize("engine", ENGINES)
 def test_divergence_names_coordinate_index_value_and_limit(engine):
-    """Issue 10 item 6: SimulationDiverged said only "non-finite state" or "|kappa| >
+    """SimulationDiverged said only "non-finite state" or "|kappa| >
     kappa_limit"; it now names the first value out of bounds. Checked against the first
     tick of an unbounded run where |kappa_dot| exceeds 0.5."""
     reference = simulate(duration=2.5, engine=engine)
@@ -145,7 +145,7 @@ def test_divergence_names_coordinate_index_value_and_limit(engine):
 
 
 def test_non_finite_torque_names_its_column():
-    """Issue 10 item 6: any non-finite recorded value (here the controller's torque, with
+    """Any non-finite recorded value (here the controller's torque, with
     the state still finite) is divergence, reported by name and tick."""
     step = _python_step()
 
@@ -190,7 +190,7 @@ def test_record_check_fast_path_agrees_with_the_row_by_row_test():
 
 
 def test_bounds_are_scenario_keys(tmp_path):
-    """Issue 10 item 6: the bounds are configurable in [run], must be > 0, and the start of
+    """The bounds are configurable in [run], must be > 0, and the start of
     a run must lie inside them."""
     path = tmp_path / "bounds.toml"
     path.write_text("[run]\nkappa_limit = 30.0\nphi_limit = 3.0\nkappa_rate_limit = 50.0\n"
@@ -209,7 +209,7 @@ def test_bounds_are_scenario_keys(tmp_path):
 
 # ---------------------------------------------------------------- item 7: gains precedence
 def test_gains_without_K_I_do_not_drop_the_scenarios_K_I():
-    """Issue 10 item 7: a scenario with K_I = 50 ran with K_I = 200 once gains=Gains(rho=...)
+    """A scenario with K_I = 50 ran with K_I = 200 once gains=Gains(rho=...)
     was passed. Two sources that disagree are an error now."""
     sc = load_scenario("paper", K_I=50.0)
     with pytest.raises(ValueError, match=r"gains.K_I = 200 disagrees with the scenario's "
@@ -220,7 +220,7 @@ def test_gains_without_K_I_do_not_drop_the_scenarios_K_I():
 
 
 def test_gains_that_agree_run_with_the_scenarios_K_I():
-    """Issue 10 item 7: with gains that agree, the run is the scenario's run (same K_I in the
+    """With gains that agree, the run is the scenario's run (same K_I in the
     gains vector and bit-identical trajectory), and differs from a K_I = 200 run."""
     sc = load_scenario("paper", K_I=50.0, duration=0.5)
     with_gains = simulate(sc, gains=Gains(K_I=50.0))
@@ -232,7 +232,7 @@ def test_gains_that_agree_run_with_the_scenarios_K_I():
 
 
 def test_reproduce_task_space_runs_keep_the_scenarios_K_I(tmp_path, monkeypatch):
-    """Issue 10 item 7: reproduce() passed gains=Gains(rho=rho) to the task-space runs, so
+    """``reproduce()`` passed gains=Gains(rho=rho) to the task-space runs, so
     a scenario's K_I was replaced by 200 there."""
     from msrm_sym.analysis import reproduce as reproduce_module
 
@@ -257,7 +257,7 @@ def test_reproduce_task_space_runs_keep_the_scenarios_K_I(tmp_path, monkeypatch)
                                  np.ones((19, 1))], ids=["scalar", "list1", "row", "18", "20",
                                                          "column"])
 def test_plant_params_shape_is_exact(bad, no_build):
-    """Issue 10 item 8: plant_params = 0.3, [0.3] or a (1, 19) array was broadcast to all
+    """``plant_params`` = 0.3, [0.3] or a (1, 19) array was broadcast to all
     19 plant parameters (gravity and lengths included)."""
     with pytest.raises(ValueError, match=r"plant_params must have shape \(19,\)"):
         simulate(plant_params=bad, duration=0.01)
@@ -270,7 +270,7 @@ def test_plant_params_shape_is_exact(bad, no_build):
     (18, -9.81, r"gravity must be >= 0"),
 ])
 def test_plant_params_values_are_checked(index, value, match, no_build):
-    """Issue 10 item 8: a plant vector with a negative mass, a zero length, a NaN or a
+    """A plant vector with a negative mass, a zero length, a NaN or a
     negative gravity was simulated."""
     p = RobotParams().to_vector()
     p[index] = value
@@ -279,7 +279,7 @@ def test_plant_params_values_are_checked(index, value, match, no_build):
 
 
 def test_valid_plant_params_are_the_plant():
-    """Issue 10 item 8: a valid vector is used as given (the scenario's own plant vector
+    """A valid vector is used as given (the scenario's own plant vector
     reproduces the default run exactly)."""
     sc = load_scenario("paper", duration=0.2)
     nominal = RobotParams()
@@ -291,7 +291,7 @@ def test_valid_plant_params_are_the_plant():
 @pytest.mark.parametrize("duration, hint", [(0.0025, "use 0.002 or 0.003 s"),
                                             (0.0115, "use 0.011 or 0.012 s")])
 def test_duration_must_be_a_whole_number_of_periods(duration, hint):
-    """Issue 10 item 9: 0.0025 s at 1 ms ran 2 ticks and 0.0115 s ran 12 (half-to-even
+    """0.0025 s at 1 ms ran 2 ticks and 0.0115 s ran 12 (half-to-even
     rounding), silently."""
     with pytest.raises(ValueError, match="whole number of periods") as info:
         load_scenario("paper", duration=duration)
@@ -301,7 +301,7 @@ def test_duration_must_be_a_whole_number_of_periods(duration, hint):
 @pytest.mark.parametrize("duration, period, ticks", [(10.0, 1e-3, 10_000), (0.3, 0.1, 3),
                                                      (10.0, 1e-4, 100_000), (2.5, 1e-3, 2500)])
 def test_whole_durations_are_accepted(duration, period, ticks):
-    """Issue 10 item 9: durations that are whole numbers of periods up to round-off pass."""
+    """Durations that are whole numbers of periods up to round-off pass."""
     # K_I below 2 / period (the observer's stability, a scenario check of its own)
     assert load_scenario("paper", duration=duration, period=period,
                          K_I=1.0).n_ticks == ticks
@@ -321,7 +321,7 @@ class _StaleHeapNumpy:
 
 @pytest.mark.parametrize("user_step", [False, True], ids=["compiled-step", "user-step"])
 def test_python_engine_does_not_read_unwritten_record_columns(monkeypatch, user_step):
-    """Issue 10 item 12: the python engine allocated its records with np.empty, filled the
+    """The python engine allocated its records with np.empty, filled the
     force columns only after the loop but checked whole rows every 100 ticks, so stale heap
     NaNs raised SimulationDiverged on a valid run."""
     monkeypatch.setattr(python_loop, "np", _StaleHeapNumpy())
@@ -335,7 +335,7 @@ def test_python_engine_does_not_read_unwritten_record_columns(monkeypatch, user_
 
 # ---------------------------------------------------------------- item 15: bounds first
 def test_rk4_substeps_are_bounded_before_any_build(no_build):
-    """Issue 10 item 15: rk4_substeps = 20000 was accepted and took 7.3 GB and 110 s of
+    """``rk4_substeps`` = 20000 was accepted and took 7.3 GB and 110 s of
     code generation before failing."""
     with pytest.raises(ValueError, match=r"rk4_substeps must be an integer in \[1, 64\]"):
         simulate(rk4_substeps=20000, duration=0.01)
@@ -343,9 +343,9 @@ def test_rk4_substeps_are_bounded_before_any_build(no_build):
 
 
 def test_long_runs_are_refused_with_a_memory_estimate(no_build):
-    """Issue 10 item 15: duration = 1e5 s got as far as allocating 46.2 GiB of records
+    """A duration of 1e5 s got as far as allocating 46.2 GiB of records
     (1e8 ticks x 62 values x 8 bytes) and raised MemoryError. Since the allocation entries of
-    the log (issue 14) and its set point q_des a record has 88 values: 1e8 x 88 x 8 B =
+    the log and its set point q_des a record has 88 values: 1e8 x 88 x 8 B =
     65.6 GiB."""
     with pytest.raises(ValueError, match=r"need 65.6 GiB, beyond the limit of 1 GiB") as info:
         simulate(duration=1e5)

@@ -1,4 +1,4 @@
-"""Issue 17 item 1: the structured mass-matrix solve and the host compiler flags."""
+"""The structured mass-matrix solve and the host compiler flags."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from msrm_sym.symbolic.dynamics import spd_solve
 
 @pytest.mark.parametrize("n,k", [(1, 1), (2, 1), (4, 1), (4, 3), (6, 2)])
 def test_spd_solve_matches_numpy(n, k):
-    """Issue 17 item 1b: the unrolled LDL^T solve equals numpy's LU solve on random SPD
+    """The unrolled LDL^T solve equals numpy's LU solve on random SPD
     matrices (condition numbers up to ~1e4) to a relative 1e-12."""
     a_sym, b_sym = ca.SX.sym("a", n, n), ca.SX.sym("b", n, k)
     solve = ca.Function("solve", [a_sym, b_sym], [spd_solve(a_sym, b_sym)])
@@ -36,7 +36,7 @@ def test_spd_solve_reads_only_the_lower_triangle():
 
 
 def test_portable_flags_when_asked(monkeypatch):
-    """Issue 17 item 1c: $MSRM_PORTABLE_BUILD (the wheel's prebuild) gives the portable flags,
+    """$MSRM_PORTABLE_BUILD (the wheel's prebuild) gives the portable flags,
     without -march=native; otherwise native flags, when the compiler takes them, key apart."""
     monkeypatch.setenv(build.PORTABLE_ENV, "1")
     assert build.host_cflags() == build.HOST_CFLAGS
@@ -53,7 +53,7 @@ def test_portable_flags_when_asked(monkeypatch):
 
 
 def test_arc_functions_against_mpmath_on_both_branches():
-    """Issue 17 item 1a: the shared closed form (one sin/cos pair, one reciprocal) and the
+    """The shared closed form (one sin/cos pair, one reciprocal) and the
     Taylor branch agree with 80-digit S, Cf, G on 0 <= u <= 400 to 4e-16 absolute."""
     import mpmath
 

@@ -1,4 +1,4 @@
-"""Issue 16 (and 13 item 5): the study runner on this machine: seeds keyed by run index,
+"""The study runner on this machine: seeds keyed by run index,
 resume after an interruption, sweeps, the table, and the missing-extra error."""
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ def _records(table) -> list[dict]:
 
 
 def test_run_i_has_the_same_seed_and_metrics_whatever_the_study_size_and_workers():
-    """Issue 16 item 3: plant i does not depend on the number of runs, the worker count or
+    """Plant i does not depend on the number of runs, the worker count or
     the batch size; plant i is drawn from numpy's SeedSequence(seed, spawn_key=(i,)) (numpy
     as the oracle: its uniform factors scale the nominal dynamic parameters)."""
     small = montecarlo(runs=3, controllers=("sm",), seed=11, workers=1, batch_size=1, **SHORT)
@@ -41,7 +41,7 @@ def test_run_i_has_the_same_seed_and_metrics_whatever_the_study_size_and_workers
 
 
 def test_default_worker_count_is_the_machines_cores():
-    """Issue 13 item 5 / 16 item 1: no workers given -> os.cpu_count() processes (capped at
+    """No workers given -> os.cpu_count() processes (capped at
     the number of batches), not 2."""
     result = montecarlo(runs=1 + 8 * os.cpu_count(), controllers=("pd",), seed=1,
                         batch_size=1, **SHORT)
@@ -49,7 +49,7 @@ def test_default_worker_count_is_the_machines_cores():
 
 
 def test_table_holds_seed_sampled_plant_controller_chart_metrics_and_divergence():
-    """Issue 16 item 5: one row per run with what a study is analysed from; the sampled
+    """One row per run with what a study is analysed from; the sampled
     plant is the nominal parameter times an independent U(1 - PU, 1 + PU) draw."""
     result = montecarlo(runs=2, pu=0.25, controllers=("absm", "pd"), seed=2, workers=1,
                         **SHORT)
@@ -83,7 +83,7 @@ class _Interrupt:
 
 
 def test_an_interrupted_study_resumes_and_runs_only_the_missing_runs(tmp_path, monkeypatch):
-    """Issue 16 item 4: a study interrupted after a few batches, started again on the same
+    """A study interrupted after a few batches, started again on the same
     output, executes only the runs its progress file lacks (a line cut short by the kill
     included), and ends with the table of an uninterrupted study."""
     kw = dict(runs=6, pu=0.25, controllers=("absm", "pd"), seed=9, workers=1, batch_size=2,
@@ -120,7 +120,7 @@ def test_an_interrupted_study_resumes_and_runs_only_the_missing_runs(tmp_path, m
 
 
 def test_a_pool_worker_killed_mid_study_is_replaced_and_no_run_is_lost(tmp_path):
-    """Issue 16 item 4, processes backend: a pool worker SIGKILLed while the study runs
+    """Processes backend: a pool worker SIGKILLed while the study runs
     (multiprocessing.Pool lost its batch and waited forever); a new pool reruns the batches
     not returned, and the table is that of a study nobody disturbed."""
     kw = dict(runs=20, pu=0.25, controllers=("absm", "pd"), seed=6, batch_size=2,
@@ -149,7 +149,7 @@ def test_a_pool_worker_killed_mid_study_is_replaced_and_no_run_is_lost(tmp_path)
 
 
 def test_downsampled_traces_come_back_with_the_metrics():
-    """Issue 16 item 2: on request, a run brings back q at evenly spaced ticks (and only
+    """On request, a run brings back q at evenly spaced ticks (and only
     that); the samples are simulate()'s q at those ticks."""
     result = montecarlo(runs=1, pu=0.25, controllers=("sm",), seed=3, workers=1,
                         trace_points=6, **SHORT)
@@ -162,7 +162,7 @@ def test_downsampled_traces_come_back_with_the_metrics():
 
 
 def test_sweep_runs_every_grid_point_like_simulate(tmp_path):
-    """Issue 13 item 5: sweep(scenario, grid) -> one row per grid point and controller,
+    """``sweep(scenario, grid)`` -> one row per grid point and controller,
     each equal to simulate() with the point's keys; CSV and JSON written."""
     table = sweep("paper", {"K_I": [100.0, 400.0], "alpha": [0.5, 1.0]},
                   controllers=("absm", "sm"), workers=1, out=tmp_path, **SHORT)
@@ -182,7 +182,7 @@ def test_sweep_runs_every_grid_point_like_simulate(tmp_path):
 
 
 def test_sweep_over_random_plants_uses_the_montecarlo_plants():
-    """Issue 13 item 5: runs=N puts the same N plants (seeds by run index) at every point."""
+    """``runs=N`` puts the same N plants (seeds by run index) at every point."""
     table = sweep("paper", {"pu": [0.1, 0.25]}, runs=2, seed=4, workers=1, **SHORT)
     rows = _records(table)
     assert [(r["seed"], r["run"]) for r in rows] == [(4, 0), (4, 1)] * 2
@@ -206,7 +206,7 @@ def test_bad_study_arguments_name_themselves(call, needle):
 
 
 def test_a_missing_dask_extra_is_one_line_naming_it(monkeypatch, capsys):
-    """Issue 16 item 1: without dask installed, backend='dask' says which extra to install
+    """Without dask installed, backend='dask' says which extra to install
     (Python and CLI), before any work."""
     monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed fails
     with pytest.raises(ImportError, match=r"msrm_sym\[dask\]") as info:

@@ -1,4 +1,4 @@
-"""Issue 16: studies on a real Dask cluster (a ``dask scheduler`` and ``dask worker``
+"""Studies on a real Dask cluster (a ``dask scheduler`` and ``dask worker``
 processes on 127.0.0.1): per-run metrics bit-identical to the processes backend, and a
 worker killed mid-study loses and duplicates no run."""
 
@@ -90,7 +90,7 @@ def _assert_bit_identical(a, b) -> None:
 
 
 def test_dask_cluster_gives_the_processes_backends_metrics_bit_for_bit(cluster):
-    """Issue 16 item 3: 40 runs through ``scheduler="tcp://127.0.0.1:PORT"`` (2 workers) and
+    """40 runs through ``scheduler="tcp://127.0.0.1:PORT"`` (2 workers) and
     through the processes backend agree to the last bit, and match simulate() run by run."""
     address, _ = cluster
     kw = dict(runs=40, pu=0.25, controllers=("absm", "pd"), seed=3, progress=False,
@@ -118,7 +118,7 @@ def _rows(progress: Path) -> int:
 
 
 def test_a_worker_killed_mid_study_loses_and_duplicates_no_run(cluster, tmp_path):
-    """Issue 16 item 4: SIGKILL one of three workers while it holds batches of a study; the
+    """SIGKILL one of three workers while it holds batches of a study; the
     scheduler runs them again elsewhere, and the table has every run exactly once."""
     address, logs = cluster
     victim = _worker(address, "victim", logs / "victim.log")

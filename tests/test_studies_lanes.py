@@ -1,4 +1,4 @@
-"""Issue 17 item 2: Monte Carlo and sweeps run their plants through the batched rollout, and
+"""Monte Carlo and sweeps run their plants through the batched rollout, and
 every run's row is bit-identical to the same study run one rollout per run."""
 
 from __future__ import annotations

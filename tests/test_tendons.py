@@ -1,4 +1,4 @@
-"""Issue 14 items 3-4: the demanded generalized force allocated to pull-only cable tensions
+"""The demanded generalized force allocated to pull-only cable tensions
 (and push-only chamber pressures), in both charts, and the plant driven by them.
 
 The oracle is hand-derived numpy, not the package's symbolic code: a cable at angle sigma_j

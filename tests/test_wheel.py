@@ -1,4 +1,4 @@
-"""Issue 11: the wheel is a real package.
+"""The wheel is a real package.
 
 One session builds the wheel (``pip wheel``, with build isolation, as a user's pip does, from
 a copy of the repository's files),

@@ -28,6 +28,7 @@ from .straight_line import (
     min_max,
     speculated_conditions,
     straight_line_body,
+    tick_call,
     with_cse,
 )
 from .tanh import tanh_source
@@ -197,11 +198,8 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int,
     source = _header(lanes) + "\n" + _definition(sx, f"{prefix}tick", lanes, what)
     if speculate:
         source += _definition(sx, f"{prefix}tick_fast", lanes, what, speculate)
-        # the speculative form while it holds; from its first miss on, the full form
-        run_tick = (f"if (!fast || {prefix}tick_fast(arg, res)) {{\n"
-                    f"      fast = 0;\n      {prefix}tick(arg, res);\n    }}")
-    else:
-        run_tick = f"{prefix}tick(arg, res);"
+    run_tick = tick_call(f"{prefix}tick", f"{prefix}tick_fast" if speculate else None,
+                         "arg, res")
     fast = ", fast = 1" if speculate else ""
     source += f"""
 int {prefix}run(int n_ticks, double *z, const double **constants, double *records) {{

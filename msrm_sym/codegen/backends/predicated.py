@@ -26,6 +26,7 @@ from .straight_line import (
     min_max,
     speculated_conditions,
     straight_line_body,
+    tick_call,
     with_cse,
 )
 from .tanh import scalar_tanh_source
@@ -218,11 +219,7 @@ def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int,
     source = _HEADER + _definition(sx, f"{symbol}_tick", what)
     if speculate:
         source += _definition(sx, f"{symbol}_tick_fast", what, speculate)
-        # the speculative form while it holds; from its first miss on, the full form
-        run_tick = (f"if (!fast || {symbol}_tick_fast(a, r)) {{\n"
-                    f"      fast = 0;\n      {symbol}_tick(a, r);\n    }}")
-    else:
-        run_tick = f"{symbol}_tick(a, r);"
+    run_tick = tick_call(f"{symbol}_tick", f"{symbol}_tick_fast" if speculate else None, "a, r")
     source += f"""
 int {symbol}_ticks(const double **arg, double **res, long long ticks, double *summary) {{
   static const double zeros[{widest}];

@@ -40,7 +40,7 @@ import numpy as np
 
 __all__ = ["EMITTER_OPTIONS", "INLINE_MIN_MAX", "SIGN_C", "Dialect", "Speculation", "guards",
            "min_max", "operand_writers", "sin_cos_pairs", "speculated_conditions",
-           "straight_line_body", "with_cse"]
+           "straight_line_body", "tick_call", "with_cse"]
 
 #: CasADi's libm operations: unary and binary, by the C function that evaluates them
 #: (msrm_sign is CasADi's sign: -1, 1, or x itself for 0 and NaN; :data:`SIGN_C`).
@@ -411,6 +411,30 @@ def _run_constant_conditions(sx: ca.Function, speculation: Speculation,
     at = ca.Function("conditions", sx.sx_in(), [ca.vertcat(*(nodes[g] for g in chosen))])
     truth = np.asarray(at(*values)).ravel() != 0
     return {g: bool(t) for g, t in zip(chosen, truth)}
+
+
+def tick_call(full: str, fast: str | None, args: str) -> str:
+    """The C statement that runs one tick inside a loop of ticks.
+
+    Parameters
+    ----------
+    full : str
+        The C name of the full form.
+    fast : str or None
+        The C name of the speculative form (module doc), or None for none.
+    args : str
+        The call's arguments.
+
+    Returns
+    -------
+    str
+        ``full(args);``, or, with a speculative form, the statement that runs it while it
+        holds and, from its first miss on, the full form (the loop declares ``int fast = 1``).
+    """
+    if fast is None:
+        return f"{full}({args});"
+    return (f"if (!fast || {fast}({args})) {{\n"
+            f"      fast = 0;\n      {full}({args});\n    }}")
 
 
 def straight_line_body(sx: ca.Function, dialect: Dialect, what: str,

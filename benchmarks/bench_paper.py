@@ -80,6 +80,8 @@ def paper_chunk_runner(chunk: str = "chunk", flavour: str = "default", **overrid
 
 CASADI_C_ROW = "the same tick, CasADi's C (both branches of each select)"
 CASADI_C_FINAL = "geometry chunk, CasADi's C"
+FULL_FORM_ROW = "the same tick, predicated C without the speculative form"
+FULL_FORM_FINAL = "geometry chunk, full form only"
 
 
 def casadi_geometry_chunk(tick: ca.Function, args: list, sc, work: Path):
@@ -88,22 +90,55 @@ def casadi_geometry_chunk(tick: ca.Function, args: list, sc, work: Path):
     compiled with the cache's flags: the side-by-side reference of the predicated C
     (codegen/backends/predicated.py). ``args``: the tick's input values, ``sc`` the scenario
     (paper_chunk_runner). Returns run() -> final [q, qd]."""
-    import ctypes
-
     from closed_loop import _compile
-    from timing import CFunction
 
-    from msrm_sym.simulation.library import CHUNK_TICKS
-
-    mapped = tick.mapaccum("chunk_mapped", CHUNK_TICKS, 1)
-    margs = tick.mx_in()  # the constants once, broadcast over the chunk, as the engine's
-    chunk = ca.Function("casadi_chunk_geometry", margs, mapped.call(margs))
+    chunk = _mapped_chunk(tick, "casadi_chunk_geometry")
     work.mkdir(parents=True, exist_ok=True)
     cg = ca.CodeGenerator("casadi_chunk_geometry.c", {"with_header": False})
     cg.add(chunk)
     cg.generate(str(work) + "/")
     _compile(work / "casadi_chunk_geometry.c", work / "libcasadi_chunk_geometry.so")
-    h = CFunction(ctypes.CDLL(str(work / "libcasadi_chunk_geometry.so")), chunk)
+    return _chunk_runner(work / "libcasadi_chunk_geometry.so", chunk, tick, args, sc)
+
+
+def full_form_geometry_chunk(tick: ca.Function, args: list, sc, work: Path):
+    """The geometry chunk as the predicated C without its speculative form
+    (``predicated.chunk_source`` without a Speculation: every guarded block tested at run
+    time), compiled with the cache's flags: what the speculative tick is measured against
+    (docs/design.md §8, "A speculative tick"). Returns run() -> final [q, qd]."""
+    from closed_loop import _compile
+
+    from msrm_sym.codegen.backends.predicated import chunk_source
+    from msrm_sym.simulation.library import CHUNK_TICKS
+
+    chunk = _mapped_chunk(tick, "full_form_chunk_geometry")
+    work.mkdir(parents=True, exist_ok=True)
+    source = work / "full_form_chunk_geometry.c"
+    source.write_text(chunk_source(tick, chunk.name(), CHUNK_TICKS))
+    _compile(source, work / "libfull_form_chunk_geometry.so")
+    return _chunk_runner(work / "libfull_form_chunk_geometry.so", chunk, tick, args, sc)
+
+
+def _mapped_chunk(tick: ca.Function, name: str) -> ca.Function:
+    """CHUNK_TICKS ticks of ``tick`` (mapaccum over z, the constants once): the chunk's
+    ports, which CasADi's C and the predicated C share."""
+    from msrm_sym.simulation.library import CHUNK_TICKS
+
+    mapped = tick.mapaccum("chunk_mapped", CHUNK_TICKS, 1)
+    margs = tick.mx_in()  # the constants once, broadcast over the chunk, as the engine's
+    return ca.Function(name, margs, mapped.call(margs))
+
+
+def _chunk_runner(library: Path, chunk: ca.Function, tick: ca.Function, args: list, sc):
+    """run() -> final [q, qd] of the paper run's whole chunks through ``library``'s
+    ``chunk`` (CasADi's calling convention), with the tick's input values ``args``."""
+    import ctypes
+
+    from timing import CFunction
+
+    from msrm_sym.simulation.library import CHUNK_TICKS
+
+    h = CFunction(ctypes.CDLL(str(library)), chunk)
     for buf, value in zip(h.inputs, args):
         buf[:] = value
     z0, nz, nx = np.array(args[0]), tick.nnz_in(0), 4 * sc.n_modules
@@ -135,6 +170,7 @@ def section_paper(cfg: Config, work: Path) -> dict:
     tick = plant_functions(Structure(), sc.run.rk4_substeps, sc.impedance.form)["tick"]
     tick_geometry = geometry_tick(tick, sc.n_modules)  # what the fused rows run
     casadi_run = casadi_geometry_chunk(tick_geometry, args, sc, work / "paper_casadi_chunk")
+    full_run = full_form_geometry_chunk(tick_geometry, args, sc, work / "paper_full_form_chunk")
     dargs = [ca.DM(a) for a in args]
 
     def interp_loop():
@@ -160,6 +196,7 @@ def section_paper(cfg: Config, work: Path) -> dict:
         "python simulate()": lambda: simulate("paper", controller="absm", engine="python"),
         "fused chunks only (C)": chunk_run,
         CASADI_C_ROW: casadi_run,
+        FULL_FORM_ROW: full_run,
         "the same, general chunk (C)": general_run,
         "plant = model: general chunk (C)": nominal_general,
         "plant = model: shared tick (C)": nominal_shared,
@@ -190,6 +227,7 @@ def section_paper(cfg: Config, work: Path) -> dict:
                    cfg.medium_repeats, target_s=None)
     finals = {"python": r_python.final_state, "fused chunks only (C)": chunk_run(),
               "general chunk": general_run(), CASADI_C_FINAL: casadi_run(),
+              FULL_FORM_FINAL: full_run(),
               "interpreter loop": interp_loop(), "interpreter mapaccum": interp_mapaccum()}
     if fma_skipped is None:  # another rounding of the same operations: to 1e-9, not bits
         finals.update({FMA_ROW: r_fma.final_state, FMA_C_ROW: fma_chunk_run()})
@@ -235,6 +273,12 @@ def section_paper(cfg: Config, work: Path) -> dict:
         "branch of a select keeps, computed only when it keeps them; "
         f"{predicated_x:.2f}x the time of CasADi's C of the same tick (which evaluates both "
         f"branches), final states equal to {dev[CASADI_C_FINAL]:.1e}.")
+    speculative_x = c_s / fast[FULL_FORM_ROW].median
+    say(f"   Each tick first runs the speculative form (straight_line.py, Speculation: the arc "
+        "functions' series regime and the step's flags at their defaults assumed, checked, "
+        "the full form after a miss): the chunks take "
+        f"{speculative_x:.2f}x the time of the same predicated C without it, final states "
+        f"equal to {dev[FULL_FORM_FINAL]:.1e}.")
     shared_x = (fast["plant = model: general chunk (C)"].median
                 / fast["plant = model: shared tick (C)"].median)
     say(f"   Plant = model (no uncertainty): the shared tick (M, h once for the controller "
@@ -267,6 +311,7 @@ def section_paper(cfg: Config, work: Path) -> dict:
             "geometry_tick_operations": ops_geometry,
             "shared_tick_final_deviation": shared_dev,
             "predicated_vs_casadi_c": predicated_x, "geometry_tick_guarded": n_guarded,
+            "speculative_vs_full_form": speculative_x,
             **fma, **side_by_side}
 
 

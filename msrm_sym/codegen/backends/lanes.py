@@ -25,10 +25,10 @@ from .straight_line import (
     Dialect,
     Speculation,
     c_double,
+    c_function,
     min_max,
-    speculated_conditions,
     straight_line_body,
-    tick_call,
+    tick_forms,
     with_cse,
 )
 from .tanh import tanh_source
@@ -126,26 +126,10 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
         For a CasADi operation this emitter does not translate (the message names it).
     """
     check_lanes(lanes)
-    return _header(lanes) + "\n" + _definition(with_cse(fn), name, lanes,
-                                               f"batched_source ({fn.name()})")
-
-
-def _definition(sx: ca.Function, name: str, lanes: int, what: str,
-                speculate: dict[int, bool] | None = None) -> str:
-    """The C function of the CSE'd ``sx`` on ``lanes`` plants: ``void``, or with
-    ``speculate`` the static speculative form returning its miss flag (straight_line.py)."""
     # Values in vector registers, a group's guarded blocks skipped when no lane keeps them
     # (straight_line.py); CSE shares about 6 % of the paper tick that separate functions cannot.
-    body = straight_line_body(sx, _dialect(lanes), what, speculate)
-    if speculate is None:
-        lines = [f"void {name}(const double **arg, double **res) {{"]
-        lines += ["  " + line for line in body]
-    else:
-        lines = [f"static int {name}(const double **arg, double **res) {{", "  int miss = 0;"]
-        lines += ["  " + line for line in body]
-        lines.append("  return miss;")
-    lines.append("}")
-    return "\n".join(lines) + "\n"
+    body = straight_line_body(with_cse(fn), _dialect(lanes), f"batched_source ({fn.name()})")
+    return _header(lanes) + "\n" + c_function(name, body, exported=True)
 
 
 def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int,
@@ -192,15 +176,11 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int,
     if tick.nnz_out(0) != nz:
         raise ValueError("tick's first output must have the size of its first input (z)")
     check_lanes(lanes)
-    sx = with_cse(tick)
-    what = f"batched_chunk_source ({tick.name()})"
-    speculate = speculated_conditions(sx, speculation) if speculation is not None else {}
-    source = _header(lanes) + "\n" + _definition(sx, f"{prefix}tick", lanes, what)
-    if speculate:
-        source += _definition(sx, f"{prefix}tick_fast", lanes, what, speculate)
-    run_tick = tick_call(f"{prefix}tick", f"{prefix}tick_fast" if speculate else None,
-                         "arg, res")
-    fast = ", fast = 1" if speculate else ""
+    forms = tick_forms(with_cse(tick), _dialect(lanes), f"{prefix}tick",
+                       f"batched_chunk_source ({tick.name()})", "arg, res", speculation,
+                       exported=True)
+    source = _header(lanes) + "\n" + forms.source
+    run_tick, fast = forms.call, ", fast = 1" if forms.speculative else ""
     source += f"""
 int {prefix}run(int n_ticks, double *z, const double **constants, double *records) {{
   const double *arg[{n_const + 1}];

@@ -23,10 +23,10 @@ from .straight_line import (
     Dialect,
     Speculation,
     c_double,
+    c_function,
     min_max,
-    speculated_conditions,
     straight_line_body,
-    tick_call,
+    tick_forms,
     with_cse,
 )
 from .tanh import scalar_tanh_source
@@ -95,20 +95,8 @@ def tick_source(fn: ca.Function, name: str) -> str:
     NotImplementedError
         For a CasADi operation without a translation (the message names it).
     """
-    return _definition(with_cse(fn), name, f"tick_source ({fn.name()})")
-
-
-def _definition(sx: ca.Function, name: str, what: str,
-                speculate: dict[int, bool] | None = None) -> str:
-    """The static C function of the CSE'd ``sx``: ``void``, or with ``speculate`` the
-    speculative form returning its miss flag (straight_line.py)."""
-    body = straight_line_body(sx, _DIALECT, what, speculate)
-    if speculate is None:
-        return "\n".join([f"static void {name}(const double **arg, double **res) {{",
-                          *("  " + line for line in body), "}"]) + "\n"
-    return "\n".join([f"static int {name}(const double **arg, double **res) {{",
-                      "  int miss = 0;", *("  " + line for line in body), "  return miss;",
-                      "}"]) + "\n"
+    return c_function(name, straight_line_body(with_cse(fn), _DIALECT,
+                                               f"tick_source ({fn.name()})"))
 
 
 def _sparsity(name: str, shapes: list[tuple[int, int]]) -> str:
@@ -213,13 +201,9 @@ def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int,
     widest = max(1, *(tick.nnz_in(k) for k in range(n_in)))  # C has no empty arrays
     entry = chunk_manifest(tick, symbol, chunk_ticks)  # the ports and work sizes, once
     work = entry["work"]
-    sx = with_cse(tick)
-    what = f"chunk_source ({tick.name()})"
-    speculate = speculated_conditions(sx, speculation) if speculation is not None else {}
-    source = _HEADER + _definition(sx, f"{symbol}_tick", what)
-    if speculate:
-        source += _definition(sx, f"{symbol}_tick_fast", what, speculate)
-    run_tick = tick_call(f"{symbol}_tick", f"{symbol}_tick_fast" if speculate else None, "a, r")
+    forms = tick_forms(with_cse(tick), _DIALECT, f"{symbol}_tick",
+                       f"chunk_source ({tick.name()})", "a, r", speculation)
+    source = _HEADER + forms.source
     source += f"""
 int {symbol}_ticks(const double **arg, double **res, long long ticks, double *summary) {{
   static const double zeros[{widest}];
@@ -227,14 +211,14 @@ int {symbol}_ticks(const double **arg, double **res, long long ticks, double *su
   double *r[2], spare[2][{max(nz, 1)}], sums[{max(nrec, 1)}] = {{0}}, all = 0.0;
   double largest[{max(nrec, 1)}] = {{0}};
   long long t;
-  int i{", fast = 1" if speculate else ""};
+  int i{", fast = 1" if forms.speculative else ""};
   if (ticks < 0 || ticks > {chunk_ticks}) return 1;
   for (i = 0; i < {n_in}; ++i) a[i] = arg[i] ? arg[i] : zeros;
   for (t = 0; t < ticks; ++t) {{
     /* the state after tick t is column t of z_next, and the next tick's input */
     r[0] = res[0] ? res[0] + (long)t * {nz} : spare[t & 1];
     r[1] = res[1] ? res[1] + (long)t * {nrec} : 0;
-    {run_tick}
+    {forms.call}
     a[0] = r[0];
     /* per record entry a sum and the largest magnitude, while the record is in cache:
        independent operations, which the compiler vectorises (one chain of additions

@@ -34,13 +34,15 @@ from __future__ import annotations
 import dataclasses
 import platform
 from collections.abc import Callable
+from typing import NamedTuple
 
 import casadi as ca
 import numpy as np
 
-__all__ = ["EMITTER_OPTIONS", "INLINE_MIN_MAX", "SIGN_C", "Dialect", "Speculation", "guards",
-           "min_max", "operand_writers", "sin_cos_pairs", "speculated_conditions",
-           "straight_line_body", "tick_call", "with_cse"]
+__all__ = ["EMITTER_OPTIONS", "INLINE_MIN_MAX", "SIGN_C", "Dialect", "InstructionGraph",
+           "Speculation", "TickForms", "c_function", "guards", "instruction_graph", "min_max",
+           "operand_writers", "sin_cos_pairs", "speculated_conditions", "straight_line_body",
+           "tick_call", "tick_forms", "with_cse"]
 
 #: CasADi's libm operations: unary and binary, by the C function that evaluates them
 #: (msrm_sign is CasADi's sign: -1, 1, or x itself for 0 and NaN; :data:`SIGN_C`).
@@ -330,18 +332,55 @@ def guards(sx: ca.Function, writers: list[tuple[int, ...]] | None = None) -> dic
     return {k: g for k, g in guard.items() if g is not None}
 
 
-def speculated_conditions(sx: ca.Function, speculation: Speculation,
-                          writers: list[tuple[int, ...]] | None = None) -> dict[int, bool]:
+@dataclasses.dataclass(frozen=True)
+class InstructionGraph:
+    """What the emitters read from an SX function's instruction list, found once.
+
+    Parameters
+    ----------
+    writers : list of tuple of int
+        :func:`operand_writers`.
+    guarded : dict of int to int
+        :func:`guards`.
+    firsts, laters : dict of int to int
+        :func:`sin_cos_pairs`.
+    """
+
+    writers: list[tuple[int, ...]]
+    guarded: dict[int, int]
+    firsts: dict[int, int]
+    laters: dict[int, int]
+
+
+def instruction_graph(sx: ca.Function) -> InstructionGraph:
+    """The operands, guards and sin/cos pairs of ``sx``'s instructions.
+
+    Parameters
+    ----------
+    sx : casadi.Function
+        An SX function.
+
+    Returns
+    -------
+    InstructionGraph
+    """
+    writers = operand_writers(sx)
+    firsts, laters = sin_cos_pairs(sx, writers)
+    return InstructionGraph(writers, guards(sx, writers), firsts, laters)
+
+
+def speculated_conditions(sx: ca.Function, speculation: Speculation | None,
+                          graph: InstructionGraph | None = None) -> dict[int, bool]:
     """The conditions of ``sx`` that ``speculation`` assumes, with their truth values.
 
     Parameters
     ----------
     sx : casadi.Function
         An SX function; :attr:`Speculation.inputs` name its inputs (``sx.name_in()``).
-    speculation : Speculation
-        What to assume.
-    writers : list of tuple of int, optional
-        :func:`operand_writers` of ``sx``; computed when not given.
+    speculation : Speculation or None
+        What to assume; None: nothing.
+    graph : InstructionGraph, optional
+        :func:`instruction_graph` of ``sx``; found when not given.
 
     Returns
     -------
@@ -354,8 +393,11 @@ def speculated_conditions(sx: ca.Function, speculation: Speculation,
     ValueError
         For an input ``speculation`` names that ``sx`` does not have, or an entry beyond it.
     """
-    writers = operand_writers(sx) if writers is None else writers
-    conditions = sorted(g for g in set(guards(sx, writers).values())
+    if speculation is None:
+        return {}
+    graph = instruction_graph(sx) if graph is None else graph
+    writers = graph.writers
+    conditions = sorted(g for g in set(graph.guarded.values())
                         if sx.instruction_id(g) in _TRUTH_VALUED)
     wanted = {(_COMPARISONS[op], left, right): truth
               for op, left, right, truth in speculation.comparisons}
@@ -437,8 +479,100 @@ def tick_call(full: str, fast: str | None, args: str) -> str:
             f"      fast = 0;\n      {full}({args});\n    }}")
 
 
+def c_function(name: str, body: list[str], exported: bool = False,
+               speculative: bool = False) -> str:
+    """A C function of ``(arg, res)`` with the statements ``body``.
+
+    Its parameters are ``const double **arg, double **res``.
+
+    Parameters
+    ----------
+    name : str
+        Its C name.
+    body : list of str
+        :func:`straight_line_body`'s statements.
+    exported : bool, optional
+        ``void name(...)``, a symbol of the library; else ``static``.
+    speculative : bool, optional
+        The speculative form: ``static int``, returning the miss flag it declares.
+
+    Returns
+    -------
+    str
+        The definition.
+    """
+    if speculative:
+        head, first, last = f"static int {name}", ["  int miss = 0;"], ["  return miss;"]
+    else:
+        head, first, last = ("" if exported else "static ") + f"void {name}", [], []
+    return "\n".join([f"{head}(const double **arg, double **res) {{", *first,
+                      *("  " + line for line in body), *last, "}"]) + "\n"
+
+
+class TickForms(NamedTuple):
+    """A tick's C in one dialect, as :func:`tick_forms` writes it.
+
+    Parameters
+    ----------
+    source : str
+        The full form and, where any condition is assumed, the speculative one.
+    call : str
+        :func:`tick_call`: the statement that runs one tick in a loop of ticks.
+    speculative : bool
+        Whether there is a speculative form (the loop then declares ``int fast = 1``).
+    """
+
+    source: str
+    call: str
+    speculative: bool
+
+
+def tick_forms(sx: ca.Function, dialect: Dialect, name: str, what: str, args: str,
+               speculation: Speculation | None = None, exported: bool = False) -> TickForms:
+    """The full form of a tick, ``name``, and its speculative form ``name_fast``.
+
+    The instruction graph is found once for both forms and the speculation.
+
+    Parameters
+    ----------
+    sx : casadi.Function
+        The tick, CSE applied (:func:`with_cse`).
+    dialect : Dialect
+        How its local values are written.
+    name : str
+        C name of the full form.
+    what : str
+        Names the function in errors.
+    args : str
+        The arguments of a call in the loop of ticks.
+    speculation : Speculation, optional
+        What the speculative form assumes; None: no speculative form.
+    exported : bool, optional
+        The full form is a symbol of the library (:func:`c_function`).
+
+    Returns
+    -------
+    TickForms
+
+    Raises
+    ------
+    NotImplementedError
+        For a CasADi operation the dialect does not translate (the message names it).
+    """
+    graph = instruction_graph(sx)
+    speculate = speculated_conditions(sx, speculation, graph)
+    source = c_function(name, straight_line_body(sx, dialect, what, graph=graph), exported)
+    fast = None
+    if speculate:
+        fast = f"{name}_fast"
+        source += c_function(fast, straight_line_body(sx, dialect, what, speculate, graph),
+                             speculative=True)
+    return TickForms(source, tick_call(name, fast, args), fast is not None)
+
+
 def straight_line_body(sx: ca.Function, dialect: Dialect, what: str,
-                       speculate: dict[int, bool] | None = None) -> list[str]:
+                       speculate: dict[int, bool] | None = None,
+                       graph: InstructionGraph | None = None) -> list[str]:
     """The C statements of an SX function in one dialect.
 
     Every instruction in CasADi's order, the guarded ones (:func:`guards`) in blocks under
@@ -456,6 +590,8 @@ def straight_line_body(sx: ca.Function, dialect: Dialect, what: str,
         :func:`speculated_conditions`: each of these conditions is computed, compared with
         its assumed truth by ``dialect.miss``, and read everywhere as that constant (the
         speculative form, module doc; the caller declares ``int miss = 0``).
+    graph : InstructionGraph, optional
+        :func:`instruction_graph` of ``sx``; found when not given.
 
     Returns
     -------
@@ -468,9 +604,8 @@ def straight_line_body(sx: ca.Function, dialect: Dialect, what: str,
         For a CasADi operation the dialect does not translate (the message names it).
     """
     op_names = {getattr(ca, n): n for n in dir(ca) if n.startswith("OP_")}
-    writers = operand_writers(sx)
-    firsts, laters = sin_cos_pairs(sx, writers)
-    guarded = guards(sx, writers)
+    graph = instruction_graph(sx) if graph is None else graph
+    writers, guarded, firsts, laters = graph.writers, graph.guarded, graph.firsts, graph.laters
     value_of: dict[int, str] = {}  # instruction -> the local value holding its result
     seconds = {pair: k for k, pair in laters.items()}
     firsts_of = {pair: k for k, pair in firsts.items()}

@@ -70,14 +70,14 @@ def _without_full_form(source: str, call: str) -> str:
 N_VALUES = len(INSIDE) + len(OUTSIDE)
 
 
-def _run_chunk(lib, values) -> tuple[int, np.ndarray, np.ndarray]:
-    """``chunk_ticks`` over the N_VALUES ``values``: (status, z_next (ticks, n), record
-    (ticks, 9))."""
+def _run_chunk(lib, values, flags=None) -> tuple[int, np.ndarray, np.ndarray]:
+    """``chunk_ticks`` over the N_VALUES ``values`` (and the ``flags`` input of
+    :func:`_flag_tick`): (status, z_next (ticks, n), record (ticks, 9))."""
     n = len(values)
     assert n == N_VALUES
-    z0 = np.asarray(values, float)
+    inputs = [np.asarray(values, float)] + ([] if flags is None else [np.asarray(flags, float)])
     z_next, record = np.full((n, n), -1.0), np.full((n, 9), -1.0)
-    arg = (ctypes.c_void_p * 1)(z0.ctypes.data)
+    arg = (ctypes.c_void_p * len(inputs))(*(a.ctypes.data for a in inputs))
     res = (ctypes.c_void_p * 2)(z_next.ctypes.data, record.ctypes.data)
     lib.chunk_ticks.restype = ctypes.c_int
     status = lib.chunk_ticks(arg, res, ctypes.c_longlong(n), None)
@@ -223,16 +223,9 @@ def test_a_run_constant_flag_is_assumed_at_its_value_and_checked(tmp_path):
                                                                         "chunk_tick(a, r)"))}
     values = INSIDE + INSIDE[::-1] + INSIDE[:1]
     for flags, fast in (([0.0, 0.0], True), ([1.0, 0.0], False), ([0.0, 1.0], False)):
-        out = {}
-        for name, lib in libs.items():
-            z0, f = np.asarray(values, float), np.asarray(flags)
-            z_next, record = np.full((N_VALUES, N_VALUES), -1.0), np.full((N_VALUES, 9), -1.0)
-            arg = (ctypes.c_void_p * 2)(z0.ctypes.data, f.ctypes.data)
-            res = (ctypes.c_void_p * 2)(z_next.ctypes.data, record.ctypes.data)
-            lib.chunk_ticks.restype = ctypes.c_int
-            out[name] = (lib.chunk_ticks(arg, res, ctypes.c_longlong(N_VALUES), None), record)
+        out = {name: _run_chunk(lib, values, flags) for name, lib in libs.items()}
         assert out["speculative"][0] == out["plain"][0] == 0
-        assert _same(out["speculative"][1], out["plain"][1]), flags
+        assert _same(out["speculative"][2], out["plain"][2]), flags
         assert out["no_full_form"][0] == (0 if fast else 7), flags
 
 

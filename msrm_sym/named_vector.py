@@ -166,35 +166,41 @@ class Layout:
     repeat_what: str = ""
 
     def __post_init__(self) -> None:
-        names = [e.name for e in self.entries]
+        entries = self.block + self.tail
+        names = tuple(e.name for e in entries)
         if len(set(names)) != len(names):
-            raise ValueError(f"layout {self.name}: duplicate entry names {names}")
-        # entry name -> its flat indices, and -> its slice, filled on first use: a run asks
-        # for them ~1,500 times, and a cache keyed by the layout would hash every entry of
-        # it on each look-up (not fields: equality and hash ignore them)
-        object.__setattr__(self, "_indices", {})
-        object.__setattr__(self, "_slices", {})
+            raise ValueError(f"layout {self.name}: duplicate entry names {list(names)}")
+        # The structure, derived once (a layout is immutable): a run asks for it thousands
+        # of times. Entry name -> its flat indices, and -> its slice, are filled on first
+        # use; a cache keyed by the layout would hash every entry of it on each look-up.
+        # None of these are fields: equality and hash ignore them.
+        stride = sum(e.size for e in self.block)
+        for key, value in (("_entries", entries), ("_names", names),
+                           ("_by_name", {e.name: e for e in entries}), ("_stride", stride),
+                           ("_size", stride * self.repeat + sum(e.size for e in self.tail)),
+                           ("_indices", {}), ("_slices", {})):
+            object.__setattr__(self, key, value)
 
     # ------------------------------------------------------------------ structure
     @property
     def entries(self) -> tuple[Entry, ...]:
         """The entries in vector order: the block, then the tail."""
-        return self.block + self.tail
+        return self._entries
 
     @property
     def names(self) -> tuple[str, ...]:
         """Entry names in vector order."""
-        return tuple(e.name for e in self.entries)
+        return self._names
 
     @property
     def stride(self) -> int:
         """Elements per repetition of the block."""
-        return sum(e.size for e in self.block)
+        return self._stride
 
     @property
     def size(self) -> int:
         """Length of the vector."""
-        return self.stride * self.repeat + sum(e.size for e in self.tail)
+        return self._size
 
     def __len__(self) -> int:
         return self.size
@@ -217,10 +223,11 @@ class Layout:
         KeyError
             If the layout has no entry ``name``.
         """
-        for e in self.entries:
-            if e.name == name:
-                return e
-        raise KeyError(f"layout {self.name!r} has no entry {name!r}; entries: {list(self.names)}")
+        try:
+            return self._by_name[name]
+        except (KeyError, TypeError):
+            raise KeyError(f"layout {self.name!r} has no entry {name!r}; entries: "
+                           f"{list(self.names)}") from None
 
     def offset(self, name: str) -> int:
         """Index of the entry's first element (in the first repetition).
@@ -454,7 +461,7 @@ class Layout:
             number of values, or (``check``) a value out of range.
         """
         values = {} if values is None else dict(values)
-        unknown = sorted(set(values) - set(self.names))
+        unknown = sorted(set(values) - self._by_name.keys())
         if unknown:
             raise ValueError(f"unknown {self.name} entr(ies) {unknown}; valid: {list(self.names)}")
         out = np.empty(self.size)

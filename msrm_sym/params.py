@@ -18,6 +18,7 @@ generated code.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import sys
 from pathlib import Path
 
@@ -60,9 +61,14 @@ def dynamic_indices(n_modules: int) -> list[int]:
     list of int
         7 n flat indices into the vector of :func:`msrm_sym.layout.params`.
     """
+    return list(_dynamic_indices(n_modules))
+
+
+@functools.lru_cache(maxsize=16)
+def _dynamic_indices(n_modules: int) -> tuple[int, ...]:
     lay = layout.params(n_modules)
-    return [lay.index(name, repetition=i) for i in range(n_modules)
-            for name in DYNAMIC_PARAMETERS]
+    return tuple(lay.index(name, repetition=i) for i in range(n_modules)
+                 for name in DYNAMIC_PARAMETERS)
 
 MASS_LOCATIONS: tuple[str, ...] = ("tip", "arc_com")
 

@@ -21,6 +21,7 @@ is checked by the Scenario that composes them (scenario.py).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import numbers
 from typing import Any
@@ -331,10 +332,19 @@ class ImpedanceSetup:
 
         Shape (11,); None for a profile outside the parametric family (python engine only).
         """
+        if isinstance(self.profile, str):  # a named profile: the same vector every time
+            return np.array(_named_profile_vector(self.profile, self.alpha))
         prof = self.resolved_profile
         if isinstance(prof, ParametricProfile):
             return np.asarray(prof.parameter_vector(), dtype=float)
         return None
+
+
+@functools.lru_cache(maxsize=64)
+def _named_profile_vector(name: str, alpha: float) -> tuple[float, ...]:
+    """The profile vector of the named profile at ``alpha`` (each named profile is
+    parametric), as an immutable tuple: a run asks for it five times."""
+    return tuple(get_profile(name, alpha=alpha).parameter_vector())
 
 
 @dataclasses.dataclass(frozen=True)

@@ -168,33 +168,85 @@ def test_geometry_chunk_equals_the_general_chunk_bit_for_bit():
 
 def test_a_run_shorter_than_a_chunk_computes_only_its_ticks(monkeypatch):
     """Reproduces a short run's cost: ``simulate(duration=0.25)`` computed all 1000 ticks of
-    its chunk, and a 1.25 s run 2000. The predicated chunks compute only the ticks asked for
-    (run_ticks: 250 of the partial chunk, none past the run's end; 1000 of a whole one),
-    with the records of a longer run's first rows, bit for bit; a count outside the chunk is
-    refused by name. (It failed with an empty cache before it built the shared chunk
-    itself: the runs took the general chunk then.)"""
+    its chunk, and a 1.25 s run 2000. A predicated chunk's ``run`` computes only the ticks
+    asked for (250, and 1250 as a part of 1000 and one of 250: the parts' states show that
+    no tick past the run's end was computed), with the records of a longer run's first rows,
+    bit for bit; records or bounds of another shape are refused by name. (It failed with an
+    empty cache before it built the shared chunk itself: the runs took the general chunk
+    then.)"""
     from msrm_sym.runtime.chunk_handle import PredicatedChunkHandle
 
-    counts = []
-    real = PredicatedChunkHandle.run_ticks
+    calls = []
+    real = PredicatedChunkHandle.run
 
-    def spy(self, count):
-        counts.append(count)
-        return real(self, count)
+    def spy(self, records, stop):
+        self["z_next"][:] = np.nan  # what the call writes shows; the rest stays NaN
+        done, summaries = real(self, records, stop)
+        written = np.isfinite(self["z_next"]).all(axis=0)
+        calls.append((len(records), done, len(summaries), int(written.sum()),
+                      float(self["z_next"][0, -1])))
+        return done, summaries
 
     # built (or found) first, so the runs take it: with an empty cache the first run would
     # take the general chunk while the shared one builds in the background
     h = shared_library(Structure(), 1, "configuration", "geometry").handle()
-    monkeypatch.setattr(PredicatedChunkHandle, "run_ticks", spy)
+    monkeypatch.setattr(PredicatedChunkHandle, "run", spy)
     short = simulate("paper", controller="absm", duration=0.25)
     longer = simulate("paper", controller="absm", duration=1.25)
-    assert counts == [250, 1000, 250]
+    # (ticks asked for, computed, parts, states written, the tick count z[0] of the last
+    # column): the 1.25 s run's last part wrote 250 states over its first part's, whose
+    # last is the state after tick 1000
+    assert calls[0][:4] == (250, 250, 1, 250) and np.isnan(calls[0][4])
+    assert calls[1][:4] == (1250, 1250, 2, 1000) and calls[1][4] == 1000.0
     assert np.array_equal(short.q, longer.q[:250])
     assert np.array_equal(short.tau_c, longer.tau_c[:250])
-    for bad in (-1, 1001, 2.0, True):
-        with pytest.raises(ValueError, match=r"run_ticks: count must be an integer in \[0, "
-                                             "1000\\]"):
-            real(h, bad)
+    records, stop = np.empty((10, h.record_size)), np.full(h.record_size, np.inf)
+    for bad_records, bad_stop in ((records.T, stop), (records[:, :-1], stop),
+                                  (records.astype(np.float32), stop), (records, stop[:-1]),
+                                  (records, [np.inf] * h.record_size)):
+        with pytest.raises(ValueError, match=r"run: (records|stop) must be a C-contiguous "
+                                             "float64 array of shape"):
+            real(h, bad_records, bad_stop)
+
+
+def test_a_diverging_run_stops_after_the_part_that_left_the_bounds():
+    """``run`` stops after the first part whose records leave the given magnitudes, or whose
+    sum is not finite, and says how many ticks it computed: the early stop of a diverging
+    run, now that one C call runs all the parts. With a bound on the time column (record
+    entry 0, t = 0.001 k at tick k) the run stops after the part in which t passes it; with
+    no bounds it computes every tick; a NaN in the state stops it after its first part. The
+    records it computed are the unbounded run's."""
+    sc = load_scenario("paper", controller="absm", duration=3.0)
+    nominal = ms.RobotParams()
+    x0, st0, inputs = run_inputs.run_inputs(sc, nominal, ms.load(nominal),
+                                            run_inputs.plant_parameters(sc, nominal))
+    h = shared_library(Structure(), 1, "configuration", "geometry").handle()
+    for port in h.spec.inputs[1:]:
+        h.set(port.name, inputs[port.name])
+    z0 = np.concatenate([[0.0], x0, st0])
+    size = h.record_size
+
+    def run(stop, z=z0):
+        h["z"][:] = z
+        records = np.full((sc.n_ticks, size), np.nan)
+        done, summaries = h.run(records, stop)
+        return done, summaries, records
+
+    free = np.full(size, np.inf)
+    done, summaries, everything = run(free)
+    assert (done, len(summaries)) == (3000, 3)
+    # the largest t of each part: the time a tick starts at, 0.001 k for tick k
+    np.testing.assert_allclose(summaries[:, 1], [0.999, 1.999, 2.999])
+    bounded = free.copy()
+    bounded[0] = 1.5  # t passes 1.5 s in the second part
+    done, summaries, records = run(bounded)
+    assert (done, len(summaries)) == (2000, 2)
+    assert np.array_equal(records[:2000], everything[:2000])
+    assert np.isnan(records[2000:]).all()
+    broken = z0.copy()
+    broken[1] = np.nan
+    done, summaries, _ = run(free, broken)
+    assert (done, len(summaries)) == (1000, 1) and np.isnan(summaries[0, 0])
 
 
 def test_a_reused_chunk_handle_never_writes_into_an_earlier_runs_records():

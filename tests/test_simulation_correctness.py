@@ -424,3 +424,94 @@ def test_record_check_from_a_chunks_summary_judges_as_the_rows(chart):
                 outcomes.append((exc.t, exc.coordinate, exc.value))
         assert outcomes[0] == outcomes[1]
         assert (outcomes[0] is None) == (rows is not past)
+
+
+@pytest.mark.parametrize("chart", ["kappa_phi", "curvature_vector"])
+def test_a_runs_stop_magnitudes_are_its_limits_entry_by_entry(chart):
+    """stop_magnitudes: each bounded record entry gets the scenario's limit of its value
+    (in the curvature-vector chart both entries of a |kappa| pair get kappa_limit, since
+    |kappa_x| <= |kappa|); the time, the load and the force are unbounded (inf)."""
+    from msrm_sym.control.closed_loop import record_layout
+    from msrm_sym.simulation.divergence import limit_value, stop_magnitudes
+
+    sc = load_scenario("paper", parametrisation=chart)
+    lay, run = record_layout(sc.n_modules), sc.run
+    stop = stop_magnitudes(sc)
+    assert stop.shape == (lay["log"].stop,)
+    per_module = ([run.kappa_limit, run.kappa_limit] if chart == "curvature_vector"
+                  else [run.kappa_limit, run.phi_limit])
+    rates = ([run.kappa_rate_limit] * 2 if chart == "curvature_vector"
+             else [run.kappa_rate_limit, run.phi_rate_limit])
+    assert stop[lay["q"]].tolist() == per_module * sc.n_modules
+    assert stop[lay["qd"]].tolist() == rates * sc.n_modules
+    force = limit_value(sc, "force_limit")
+    assert (stop[lay["tau_c"]] == force).all()
+    for group in ("t", "tau_e", "force"):
+        assert np.isinf(stop[lay[group]]).all(), group
+
+
+def test_the_parts_of_a_run_are_judged_as_its_rows():
+    """check_parts from per-part summaries raises where check_records of all the rows
+    raises (the first bad row, in a later part), and passes rows inside the bounds."""
+    from msrm_sym.control.closed_loop import record_layout
+    from msrm_sym.simulation.divergence import check_parts, check_records
+
+    sc = load_scenario("paper")
+    lay = record_layout(sc.n_modules)
+    rows = np.zeros((25, lay["log"].stop))
+    rows[:, lay["q"].start] = np.linspace(-0.5, 0.5, 25)
+
+    def summaries(rows, part=10):
+        return np.array([[rows[k : k + part].sum(), *np.abs(rows[k : k + part]).max(axis=0)]
+                         for k in range(0, len(rows), part)])
+
+    check_parts(sc, rows, summaries(rows), 10)
+    rows[17, lay["qd"].start + 1] = 2 * sc.run.phi_rate_limit
+    rows[21, lay["q"].start] = np.nan
+    with pytest.raises(SimulationDiverged) as whole:
+        check_records(sc, rows)
+    with pytest.raises(SimulationDiverged) as parts:
+        check_parts(sc, rows, summaries(rows), 10)
+    assert (parts.value.t, parts.value.coordinate) == (whole.value.t, whole.value.coordinate)
+    assert parts.value.coordinate == "phi_dot_1"
+
+
+def test_a_compiled_stop_without_a_divergence_goes_on_from_there():
+    """The fused engine's one-call run (simulation/engines/fused.py): the C stops after a part whose
+    sum is not finite, which a finite sum of finite records can be (an overflow, no
+    divergence); the run then goes on from the state after that part, and its records are
+    every tick's. A stand-in handle stops after its first part once."""
+    from msrm_sym.control.closed_loop import record_layout
+    from msrm_sym.simulation.engines import fused
+
+    sc = load_scenario("paper", duration=2.5)
+    size = record_layout(sc.n_modules)["log"].stop
+
+    class Stopping:
+        part_ticks = 1000
+        record_size = size
+
+        def __init__(self):
+            self.ports = {"z": np.zeros(9), "z_next": np.zeros((9, 1000))}
+            self.calls = []
+
+        def __getitem__(self, name):
+            return self.ports[name]
+
+        def run(self, records, stop):
+            start = self.ports["z"][0]  # the tick the call starts at
+            self.calls.append((int(start), len(records)))
+            ticks = len(records) if len(self.calls) > 1 else 1000
+            records[:ticks] = 0.0
+            records[:ticks, 0] = start + np.arange(ticks)
+            # the state after the last tick, z[0] its tick count, in the last part's column
+            self.ports["z_next"][0, (ticks - 1) % 1000] = start + ticks
+            summaries = np.zeros((-(-ticks // 1000), 1 + size))
+            summaries[0, 0] = np.inf if len(self.calls) == 1 else 0.0
+            return ticks, summaries
+
+    h, records = Stopping(), np.full((sc.n_ticks, size), np.nan)
+    fused._predicated(h, sc, records)
+    assert h.calls == [(0, 2500), (1000, 1500)]
+    assert records[:, 0].tolist() == list(range(2500))
+    assert h["z"][0] == 2500

@@ -1,5 +1,5 @@
-"""The handle of a predicated chunk: a FunctionHandle that can also run only a chunk's first
-ticks (the ``<symbol>_ticks`` entry point of codegen/backends/predicated.py's C)."""
+"""The handle of a predicated chunk: a FunctionHandle that can also run a whole run in one
+call (the ``<symbol>_run`` entry point of codegen/backends/predicated.py's C)."""
 
 from __future__ import annotations
 
@@ -11,18 +11,21 @@ from .handle import FunctionHandle
 
 __all__ = ["PredicatedChunkHandle"]
 
+_POINTER = ctypes.c_void_p
+
 
 class PredicatedChunkHandle(FunctionHandle):
-    """A FunctionHandle of a predicated chunk that can run only its first ticks.
+    """A FunctionHandle of a predicated chunk that can run a whole run in one call.
 
     A handle of a predicated chunk (codegen/backends/predicated.py): a FunctionHandle whose
-    :meth:`run_ticks` computes only the first ticks of the chunk, for a run shorter than a
-    chunk or its last, partial one (CasADi's general chunk always computes all of them).
+    :meth:`run` computes any number of ticks from its ``z`` input in one foreign call, in
+    parts of the chunk's ticks, with each part's divergence summary, and stops after a part
+    that left given bounds (CasADi's general chunk computes one whole chunk per call).
 
     Parameters
     ----------
     lib : ctypes.CDLL
-        The loaded library with the chunk's ``<symbol>`` and ``<symbol>_ticks`` entry points.
+        The loaded library with the chunk's ``<symbol>`` and ``<symbol>_run`` entry points.
     spec : CompiledSpec
         The chunk's spec (outputs ``z_next`` (rows, ticks) and ``record`` (record size,
         ticks)).
@@ -30,45 +33,66 @@ class PredicatedChunkHandle(FunctionHandle):
 
     def __init__(self, lib: ctypes.CDLL, spec):
         super().__init__(lib, spec, None)
-        self._ticks_entry = getattr(lib, f"{spec.symbol}_ticks")
-        self._ticks_entry.restype = ctypes.c_int
-        self._summary = np.zeros(1 + spec.outputs[1].shape[0])  # sum, then largest |.|
-        self._summary_ref = ctypes.c_void_p(self._summary.ctypes.data)
+        self._run_entry = getattr(lib, f"{spec.symbol}_run")
+        self._run_entry.restype = ctypes.c_longlong
+        self._run_entry.argtypes = [_POINTER, _POINTER, _POINTER, ctypes.c_longlong, _POINTER,
+                                    _POINTER]
+        self.part_ticks = spec.outputs[0].shape[1]
+        self.record_size = spec.outputs[1].shape[0]
 
-    def run_ticks(self, count: int) -> tuple[float, np.ndarray]:
-        """Compute the first ``count`` ticks of the chunk on the handle's ports.
+    def run(self, records: np.ndarray, stop: np.ndarray) -> tuple[int, np.ndarray]:
+        """Compute ``len(records)`` ticks from input ``z`` into ``records``, in one call.
 
-        0 <= count <= the chunk's ticks: columns ``:count`` of ``z_next`` and ``record`` as
-        a whole call writes them, the columns past them untouched. Raises ValueError for
-        another count.
+        The ticks run in parts of the chunk's ticks (``part_ticks``), each part exactly the
+        computation of one call of the chunk on the state the part before left: row ``t`` of
+        ``records`` is the record after tick ``t``, bit for bit what the chunk calls give,
+        and output ``z_next`` holds the last part's states (column ``(done - 1) %
+        part_ticks`` the state after the last tick computed). No tick past
+        ``len(records)`` is computed. The call stops after the first part whose summary
+        sum is not finite or whose largest magnitude of some record entry ``i`` exceeds
+        ``stop[i]``.
 
         Parameters
         ----------
-        count : int
-            Number of ticks to compute, 0 .. the chunk's ticks.
+        records : numpy.ndarray
+            (ticks, record size) writeable C-contiguous float64: the rows to fill.
+        stop : numpy.ndarray
+            (record size,) float64: each entry's magnitude past which the run stops (inf:
+            never).
 
         Returns
         -------
-        total : float
-            The sum of every record entry written (codegen/backends/predicated.py): finite only if
-            each entry is.
-        largest : numpy.ndarray
-            (record size,) each entry's largest magnitude over these ticks (a view, rewritten
-            by the next call): with ``total``, what divergence.check_records needs.
+        done : int
+            The ticks computed: ``len(records)``, or fewer after a stop (a multiple of
+            ``part_ticks``).
+        summaries : numpy.ndarray
+            (parts computed, 1 + record size): per part the sum of every record entry
+            written, finite only if each entry is, then each entry's largest magnitude
+            over the part's ticks (NaN entries do not count; the sum catches them): with
+            the rows, what divergence.check_parts needs.
 
         Raises
         ------
         ValueError
-            When ``count`` is not an integer in [0, the chunk's ticks].
+            For ``records`` or ``stop`` of another shape, dtype or memory layout.
         RuntimeError
-            When the ``_ticks`` entry point returns an error.
+            When the ``_run`` entry point returns an error.
         """
-        ticks = self.spec.outputs[0].shape[1]
-        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not (
-                0 <= count <= ticks):
-            raise ValueError(f"{self.spec.name}.run_ticks: count must be an integer in "
-                             f"[0, {ticks}], got {count!r}")
-        arg, res = self.c_arguments[:2]
-        if self._ticks_entry(arg, res, ctypes.c_longlong(int(count)), self._summary_ref):
-            raise RuntimeError(f"{self.symbol}_ticks returned an error")
-        return float(self._summary[0]), self._summary[1:]
+        size = self.record_size
+        for name, array, shape in (("records", records, (None, size)),
+                                   ("stop", stop, (size,))):
+            if (not isinstance(array, np.ndarray) or array.dtype != np.float64
+                    or array.ndim != len(shape) or array.shape[-1] != size
+                    or not (array.flags.c_contiguous and array.flags.aligned)):
+                raise ValueError(f"{self.spec.name}.run: {name} must be a C-contiguous "
+                                 f"float64 array of shape {shape}, got "
+                                 f"{getattr(array, 'shape', type(array).__name__)}")
+        if not records.flags.writeable:
+            raise ValueError(f"{self.spec.name}.run: records must be writeable")
+        ticks = records.shape[0]
+        summaries = np.empty((-(-ticks // self.part_ticks), 1 + size))
+        done = self._run_entry(self.c_arguments[0], self._res[0], records.ctypes.data, ticks,
+                               stop.ctypes.data, summaries.ctypes.data)
+        if done < 0:
+            raise RuntimeError(f"{self.symbol}_run returned an error")
+        return int(done), summaries[: -(-done // self.part_ticks)]

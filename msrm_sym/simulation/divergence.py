@@ -392,6 +392,68 @@ def check_records(sc, rows: np.ndarray, total: float | None = None,
                              b.keys[m])
 
 
+def stop_magnitudes(sc) -> np.ndarray:
+    """Per record entry, the magnitude past which a run has surely diverged.
+
+    A bounded value that is one entry's magnitude has its limit there; each entry of a
+    |kappa| pair (curvature vector) has the pair's limit too, since |kappa_x| <= |kappa|;
+    unbounded entries have inf. A record entry over its magnitude is a divergence (what a
+    compiled run stops at early, runtime/chunk_handle.py); a divergence need not show there
+    (a |kappa| over its limit with both entries under it): :func:`check_parts` decides.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario (its limits, number of modules and chart).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (record size,), float64.
+    """
+    b = _bounds(sc.n_modules, sc.model.parametrisation)
+    stop = np.full(record_layout(sc.n_modules)["log"].stop, np.inf)
+    padded = np.append(b.columns, -1)  # position C: no pair
+    for m, limit in enumerate(limits(sc)):
+        for column in (padded[b.first[m]], padded[b.second[m]]):
+            if column >= 0:
+                stop[column] = min(stop[column], limit)
+    return stop
+
+
+def check_parts(sc, records: np.ndarray, summaries: np.ndarray, part_ticks: int) -> None:
+    """Raise SimulationDiverged at the first record row outside the valid region.
+
+    :func:`check_records` of each part of ``part_ticks`` rows in turn, from the parts'
+    summaries (runtime/chunk_handle.py): the common case is one test over all parts, and
+    only a part that fails it is tested row by row.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The run's scenario (its limits and chart).
+    records : numpy.ndarray
+        The records, shape (k, record size), k <= len(summaries) * part_ticks.
+    summaries : numpy.ndarray
+        Per part of ``part_ticks`` rows (the last may be shorter) the sum of its entries,
+        then each entry's largest magnitude: shape (parts, 1 + record size).
+    part_ticks : int
+        Rows per part.
+
+    Raises
+    ------
+    SimulationDiverged
+        At the first row with a non-finite entry or a bounded value over its limit.
+    """
+    b = _bounds(sc.n_modules, sc.model.parametrisation)
+    bound, factor = bounds_from_largest(sc.n_modules, sc.model.parametrisation,
+                                        summaries[:, 1:][:, b.columns])
+    passed = np.isfinite(summaries[:, 0]) & (bound <= limits(sc) * factor).all(axis=1)
+    for k in np.flatnonzero(~passed):
+        rows = records[k * part_ticks : (k + 1) * part_ticks]
+        check_records(sc, rows, float(summaries[k, 0]), summaries[k, 1:])
+
+
 def bounds_from_largest(n_modules: int, chart: str, largest: np.ndarray
                         ) -> tuple[np.ndarray, float]:
     """Upper bounds of the m bounded values from their columns' largest magnitudes.

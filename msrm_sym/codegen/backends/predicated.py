@@ -156,6 +156,17 @@ def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int,
     not count, the sum catches them): what the divergence test (simulation/divergence.py) needs,
     computed while the records are in cache.
 
+    ``long long symbol_run(const double **arg, double *z_part, double *records, long long
+    ticks, const double *stop, double *summaries)`` runs a whole run in one call: ``ticks``
+    ticks from ``arg[0]`` in parts of ``chunk_ticks`` (each part one ``symbol_ticks`` call,
+    the next part starting from the state after the last), records row after row into
+    ``records`` (ticks x record size), each part's summary into row ``k`` of ``summaries``
+    (parts x (1 + record size)), each part's states into ``z_part`` (nz x chunk_ticks, the
+    last part's stay). It stops after the first part whose sum is not finite or whose
+    largest magnitude of a record entry ``i`` exceeds ``stop[i]``, and returns the ticks it
+    computed (-1 for a negative ``ticks`` or a NULL buffer): the early stop of a diverging
+    run, which the caller's divergence test then judges on the parts' summaries.
+
     With a ``speculation`` that names some of the tick's guard conditions, each tick first
     runs the speculative form (straight_line.py, :class:`~.straight_line.Speculation`); after
     its first miss, that tick and the rest of the call run the full form, so a run outside
@@ -238,6 +249,31 @@ int {symbol}_ticks(const double **arg, double **res, long long ticks, double *su
     summary[0] = all;
   }}
   return 0;
+}}
+
+long long {symbol}_run(const double **arg, double *z_part, double *records, long long ticks,
+                       const double *stop, double *summaries) {{
+  const double *a[{n_in}];
+  double *r[2], z[{max(nz, 1)}];
+  long long done = 0;
+  int i;
+  if (ticks < 0 || !z_part || !records || !stop || !summaries) return -1;
+  for (i = 0; i < {n_in}; ++i) a[i] = arg[i];
+  r[0] = z_part;
+  while (done < ticks) {{
+    /* one part: the ticks one call of {symbol} computes, and the same call */
+    const long long count = ticks - done < {chunk_ticks} ? ticks - done : {chunk_ticks};
+    double *summary = summaries + (done / {chunk_ticks}) * {1 + nrec};
+    r[1] = records + done * {nrec};
+    {symbol}_ticks(a, r, count, summary);
+    done += count;
+    for (i = 0; i < {nz}; ++i) z[i] = z_part[(count - 1) * {nz} + i];
+    a[0] = z;
+    if (!isfinite(summary[0])) return done;
+    for (i = 0; i < {nrec}; ++i)
+      if (summary[1 + i] > stop[i]) return done;
+  }}
+  return done;
 }}
 
 int {symbol}(const double **arg, double **res, long long *iw, double *w, int mem) {{

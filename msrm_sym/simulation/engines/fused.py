@@ -1,8 +1,10 @@
 """The fused engine: ``CHUNK_TICKS`` controller ticks per compiled call.
 
-One compiled call runs a chunk of ticks (CasADi's mapaccum of the closed-loop tick, or a
-predicated shared tick, codegen/backends/predicated.py) and writes the chunk's records
-straight into the result; the records are checked for divergence after every call.
+CasADi's general chunk (mapaccum of the closed-loop tick) runs one chunk of ticks per call,
+its records checked for divergence after every call; a predicated chunk
+(codegen/backends/predicated.py) runs the whole run in one call, in parts of a chunk's ticks
+that are each exactly one chunk call, and stops after a part that surely diverged; its parts
+are then checked in turn. Either way the records are written straight into the result.
 """
 
 from __future__ import annotations
@@ -13,7 +15,8 @@ import weakref
 import numpy as np
 
 from ...control.closed_loop import record_layout
-from ..divergence import check_final, check_records
+from ...runtime.chunk_handle import PredicatedChunkHandle
+from ..divergence import check_final, check_parts, check_records, stop_magnitudes
 from ..library import CHUNK_TICKS, shared_library
 from .plan import Chunk, Plan
 
@@ -137,27 +140,48 @@ def fused_rollout(h, sc, x0, st0, inputs: dict) -> tuple[np.ndarray, np.ndarray]
     lay = record_layout(sc.n_modules)
     for port in h.spec.inputs[1:]:  # the shared chunk has no params_true
         h.set(port.name, inputs[port.name])
-    z, spare = h["z"], h["record"]  # the handle's own record buffer (see the finally below)
+    z = h["z"]
     z[:] = np.concatenate([[0.0], x0, st0])
     records = np.empty((n_ticks, lay["log"].stop))
-    # a predicated chunk computes only the ticks a partial chunk needs, and sums its
-    # records and takes their largest magnitudes while they are in cache: what
-    # check_records tests, without reading the records back
-    run_ticks = getattr(h, "run_ticks", None)
-    try:
-        _chunks(h, sc, records, spare, run_ticks)
-    finally:
-        # Left writing into its own buffer again: a handle that the next run reuses must
-        # not write that run's partial chunk into these records (nor keep them alive).
-        h.bind_output("record", spare)
+    if isinstance(h, PredicatedChunkHandle):
+        _predicated(h, sc, records)
+    else:
+        spare = h["record"]  # the handle's own record buffer (see the finally below)
+        try:
+            _chunks(h, sc, records, spare)
+        finally:
+            # Left writing into its own buffer again: a handle that the next run reuses
+            # must not write that run's partial chunk into these records (nor keep them
+            # alive).
+            h.bind_output("record", spare)
     nx = 4 * sc.n_modules
     final = np.array(z[1 : 1 + nx])
     check_final(sc, final, z[1 + nx :])
     return records, final
 
 
-def _chunks(h, sc, records: np.ndarray, spare: np.ndarray, run_ticks) -> None:
-    """The chunk calls of fused_rollout, each checked (check_records) as it is done."""
+def _predicated(h: PredicatedChunkHandle, sc, records: np.ndarray) -> None:
+    """The ticks of fused_rollout through a predicated chunk: one C call for the whole run.
+
+    The chunk computes only the run's ticks, in parts of a chunk's ticks, and per part sums
+    its records and takes their largest magnitudes while they are in cache (what
+    check_parts tests, without reading the records back); it stops after a part that
+    surely diverged (divergence.stop_magnitudes). A stop that the test finds no divergence
+    in (a finite sum of finite entries that overflowed) goes on from there.
+    """
+    z, z_next = h["z"], h["z_next"]
+    stop, part = stop_magnitudes(sc), h.part_ticks
+    start = 0
+    while start < sc.n_ticks:
+        done, summaries = h.run(records[start:], stop)
+        check_parts(sc, records[start : start + done], summaries, part)
+        start += done
+        z[:] = z_next[:, (done - 1) % part]
+
+
+def _chunks(h, sc, records: np.ndarray, spare: np.ndarray) -> None:
+    """The chunk calls of fused_rollout through CasADi's general chunk, each checked
+    (check_records) as it is done."""
     z, z_next, n_ticks = h["z"], h["z_next"], sc.n_ticks
     for start in range(0, n_ticks, CHUNK_TICKS):
         count = min(CHUNK_TICKS, n_ticks - start)
@@ -166,15 +190,10 @@ def _chunks(h, sc, records: np.ndarray, spare: np.ndarray, run_ticks) -> None:
         # into the handle's own buffer, copied after.
         whole = count == CHUNK_TICKS
         h.bind_output("record", records[start : start + count].T if whole else spare)
-        if run_ticks is None:
-            h()
-            total = largest = None
-        else:
-            total, largest = run_ticks(count)
+        h()
         if not whole:
             records[start : start + count] = spare.T[:count]
-        check_records(sc, records[start : start + count], total, largest)
-        # mapaccum returns z after every tick; a last, partial chunk of the general chunk
-        # ran past the end, so the state after the run's last period is the one after tick
-        # count - 1.
+        check_records(sc, records[start : start + count])
+        # mapaccum returns z after every tick; a last, partial chunk ran past the end, so
+        # the state after the run's last period is the one after tick count - 1.
         z[:] = z_next[:, count - 1]

@@ -94,8 +94,8 @@ def one_lane(tmp_path_factory):
     assert "chunk_tick_fast" in speculative
     return {"speculative": _library(tmp, "speculative", speculative),
             "plain": _library(tmp, "plain", chunk_source(tick, "chunk", n)),
-            "no_full_form": _library(tmp, "no_full_form",
-                                     _without_full_form(speculative, "chunk_tick(a, r)"))}
+            "no_full_form": _library(tmp, "no_full_form", _without_full_form(
+                speculative, "chunk_tick(a, r, call_constants)"))}
 
 
 def _same(a: np.ndarray, b: np.ndarray) -> bool:
@@ -139,7 +139,7 @@ def four_lanes(tmp_path_factory):
     return {"speculative": _library(tmp, "speculative", speculative),
             "plain": _library(tmp, "plain", batched_chunk_source(tick, "lanes_", 4)),
             "no_full_form": _library(tmp, "no_full_form", _without_full_form(
-                speculative, "lanes_tick(arg, res)"))}
+                speculative, "lanes_tick(arg, res, call_constants)"))}
 
 
 def _run_lanes(lib, lanes_values) -> tuple[int, np.ndarray]:
@@ -199,19 +199,25 @@ def test_the_paper_tick_speculates_on_the_arc_regime_and_the_flags_only():
 
 
 def _flag_tick(n_values: int) -> ca.Function:
-    """The arc tick with a 0/1 flag input: the record is negated where the flag is set."""
-    z, flags = ca.SX.sym("z", n_values), ca.SX.sym("flags", 2)
+    """The arc tick with 0/1 flag inputs: the record is negated where flag 0 is set, doubled
+    where flag 1 is (both selects of the record: the tick reads the flags' conditions), and
+    tripled where flag 2 is (a factor 1 + 2 (flag 2 > 0.5) of no state: a call constant)."""
+    z, flags = ca.SX.sym("z", n_values), ca.SX.sym("flags", 3)
     z_next, record = _arc_tick(n_values)(z)
-    record = ca.if_else(flags[0] > 0.5, -record, record) * (1 + (flags[1] > 0.5))
+    record = ca.if_else(flags[0] > 0.5, -record, record)
+    record = ca.if_else(flags[1] > 0.5, 2 * record, record) * (1 + 2 * (flags[2] > 0.5))
     return ca.Function("tick", [z, flags], [z_next, record], ["z", "flags"],
                        ["z_next", "record"])
 
 
 def test_a_run_constant_flag_is_assumed_at_its_value_and_checked(tmp_path):
-    """Speculation.inputs: the flags' conditions read as their assumed values (0, 0); a call
-    with those flags runs the speculative form alone, a call with another flag misses at its
-    first tick; every record has the plain chunk's bits."""
-    speculation = Speculation(ARC.comparisons, inputs=(("flags", ((0, 0.0), (1, 0.0))),))
+    """Speculation.inputs: the flags' conditions read as their assumed values (0, 0, 0); a
+    call with those flags runs the speculative form alone, a call with flag 0 or 1 set
+    misses at its first tick. Flag 2 is read only by a call constant (computed once per
+    call, before the ticks, from the flag as it is), so the speculative form assumes nothing
+    of it and runs alone with it set too. Every record has the plain chunk's bits."""
+    speculation = Speculation(ARC.comparisons,
+                              inputs=(("flags", ((0, 0.0), (1, 0.0), (2, 0.0))),))
     tick = _flag_tick(N_VALUES)
     sx = with_cse(tick)
     assert len(speculated_conditions(sx, speculation)) > \
@@ -219,10 +225,11 @@ def test_a_run_constant_flag_is_assumed_at_its_value_and_checked(tmp_path):
     source = chunk_source(tick, "chunk", N_VALUES, speculation)
     libs = {"speculative": _library(tmp_path, "s", source),
             "plain": _library(tmp_path, "p", chunk_source(tick, "chunk", N_VALUES)),
-            "no_full_form": _library(tmp_path, "n", _without_full_form(source,
-                                                                        "chunk_tick(a, r)"))}
+            "no_full_form": _library(tmp_path, "n", _without_full_form(
+                source, "chunk_tick(a, r, call_constants)"))}
     values = INSIDE + INSIDE[::-1] + INSIDE[:1]
-    for flags, fast in (([0.0, 0.0], True), ([1.0, 0.0], False), ([0.0, 1.0], False)):
+    for flags, fast in (([0.0, 0.0, 0.0], True), ([1.0, 0.0, 0.0], False),
+                        ([0.0, 1.0, 0.0], False), ([0.0, 0.0, 1.0], True)):
         out = {name: _run_chunk(lib, values, flags) for name, lib in libs.items()}
         assert out["speculative"][0] == out["plain"][0] == 0
         assert _same(out["speculative"][2], out["plain"][2]), flags
@@ -234,7 +241,7 @@ def test_a_speculation_naming_a_missing_input_is_refused():
     sx = with_cse(_flag_tick(3))
     with pytest.raises(ValueError, match="has no input 'options'"):
         speculated_conditions(sx, Speculation(inputs=(("options", ((0, 0.0),)),)))
-    with pytest.raises(ValueError, match="has 2 entries, not entry 5"):
+    with pytest.raises(ValueError, match="has 3 entries, not entry 5"):
         speculated_conditions(sx, Speculation(inputs=(("flags", ((5, 0.0),)),)))
 
 

@@ -136,7 +136,7 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int,
                          speculation: Speculation | None = None) -> str:
     """C of one batched tick and of loops of ticks over ``lanes`` plants.
 
-    ``{prefix}tick`` (one tick, :func:`batched_source`) and
+    ``{prefix}tick`` (one tick, :func:`batched_source`, static) and
     ``int {prefix}run(int n_ticks, double *z, const double **constants, double *records)``:
     ``n_ticks`` ticks of ``lanes`` plants; ``z`` (nz * lanes) is advanced in place, the
     constants are the tick's inputs after ``z`` (each nnz * lanes), ``records`` receives
@@ -153,7 +153,7 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int,
     tick : casadi.Function
         ``(z, constants...) -> (z_next, record)`` with dense ports, z_next of z's size.
     prefix : str
-        Prefix of the C symbols (``{prefix}tick``, ``{prefix}run``, ``{prefix}run_columns``).
+        Prefix of the C symbols (``{prefix}run``, ``{prefix}run_columns``).
     lanes : int
         Plants per call, a power of two (:func:`batched_source`).
     speculation : Speculation, optional
@@ -177,8 +177,7 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int,
         raise ValueError("tick's first output must have the size of its first input (z)")
     check_lanes(lanes)
     forms = tick_forms(with_cse(tick), _dialect(lanes), f"{prefix}tick",
-                       f"batched_chunk_source ({tick.name()})", "arg, res", speculation,
-                       exported=True)
+                       f"batched_chunk_source ({tick.name()})", "arg", "res", speculation)
     source = _header(lanes) + "\n" + forms.source
     run_tick, fast = forms.call, ", fast = 1" if forms.speculative else ""
     source += f"""
@@ -190,6 +189,7 @@ int {prefix}run(int n_ticks, double *z, const double **constants, double *record
   for (i = 0; i < {n_const}; ++i) arg[i + 1] = constants[i];
   arg[0] = z;
   res[0] = z_next;
+  {forms.setup}
   for (t = 0; t < n_ticks; ++t) {{
     res[1] = records ? records + (long)t * {nrec * lanes} : 0;
     {run_tick}
@@ -216,6 +216,7 @@ int {prefix}run_columns(int n_ticks, double *z, const double **constants, double
   arg[0] = z;
   res[0] = z_next;
   res[1] = rec;
+  {forms.setup}
   if (largest)
     for (i = 0; i < n_keep * LANES; ++i) largest[i] = 0.0;
   for (t = 0; t < n_ticks; ++t) {{

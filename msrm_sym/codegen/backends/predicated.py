@@ -213,7 +213,7 @@ def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int,
     entry = chunk_manifest(tick, symbol, chunk_ticks)  # the ports and work sizes, once
     work = entry["work"]
     forms = tick_forms(with_cse(tick), _DIALECT, f"{symbol}_tick",
-                       f"chunk_source ({tick.name()})", "a, r", speculation)
+                       f"chunk_source ({tick.name()})", "a", "r", speculation)
     source = _HEADER + forms.source
     source += f"""
 int {symbol}_ticks(const double **arg, double **res, long long ticks, double *summary) {{
@@ -225,6 +225,7 @@ int {symbol}_ticks(const double **arg, double **res, long long ticks, double *su
   int i{", fast = 1" if forms.speculative else ""};
   if (ticks < 0 || ticks > {chunk_ticks}) return 1;
   for (i = 0; i < {n_in}; ++i) a[i] = arg[i] ? arg[i] : zeros;
+  {forms.setup}
   for (t = 0; t < ticks; ++t) {{
     /* the state after tick t is column t of z_next, and the next tick's input */
     r[0] = res[0] ? res[0] + (long)t * {nz} : spare[t & 1];

@@ -24,7 +24,15 @@ such condition is still computed and compared with its assumption, and the funct
 1 when one differs (a *miss*), and the caller then runs the full form for that call. Where no
 condition differs every kept value is the same operation on the same operands as in the full
 form, so the outputs are its bits. Only truth-valued conditions (comparisons, logic) are
-speculated: their values are exactly 1.0 or 0.0, so the constant is their value. Written here
+speculated: their values are exactly 1.0 or 0.0, so the constant is their value.
+
+A tick in a loop of ticks reads one changing input, the state, and inputs that stay the same
+over the call (parameters, gains, options). Its instructions that depend on no state are the
+call's constants (:class:`CallConstants`): computed once per call, before the loop, by a
+function of their own, and read by every tick from an array (the same operations on the same
+operands, so the same bits; the compiler cannot hoist them out of a loop of calls of a tick
+it does not inline). Measured on the paper's geometry chunk: about 300 of its 8,900
+operations, 20 of them divisions, and 0.97x the time. Written here
 because no library emits C from CasADi's instruction list with skipped branches: CasADi's
 ``if_else(..., short_circuit=True)`` exists only for MX, as calls of separate functions.
 """
@@ -39,10 +47,11 @@ from typing import NamedTuple
 import casadi as ca
 import numpy as np
 
-__all__ = ["EMITTER_OPTIONS", "INLINE_MIN_MAX", "SIGN_C", "Dialect", "InstructionGraph",
-           "Speculation", "TickForms", "c_function", "guards", "instruction_graph", "min_max",
-           "operand_writers", "sin_cos_pairs", "speculated_conditions", "straight_line_body",
-           "tick_call", "tick_forms", "with_cse"]
+__all__ = ["EMITTER_OPTIONS", "INLINE_MIN_MAX", "SIGN_C", "CallConstants", "Dialect",
+           "InstructionGraph", "Speculation", "TickForms", "c_function", "call_constants",
+           "guards", "instruction_graph", "min_max", "operand_writers", "sin_cos_pairs",
+           "speculated_conditions", "straight_line_body", "tick_call", "tick_forms",
+           "with_cse"]
 
 #: CasADi's libm operations: unary and binary, by the C function that evaluates them
 #: (msrm_sign is CasADi's sign: -1, 1, or x itself for 0 and NaN; :data:`SIGN_C`).
@@ -369,6 +378,60 @@ def instruction_graph(sx: ca.Function) -> InstructionGraph:
     return InstructionGraph(writers, guards(sx, writers), firsts, laters)
 
 
+@dataclasses.dataclass(frozen=True)
+class CallConstants:
+    """The instructions of a tick that depend on no state: computed once per call.
+
+    Parameters
+    ----------
+    computed : frozenset of int
+        Every instruction (no input, constant or output) whose value depends on no entry
+        of the state input (input 0): the call's constants.
+    slots : dict of int to int
+        Those that an instruction of the tick reads: instruction -> its index in the
+        constants array.
+    """
+
+    computed: frozenset[int]
+    slots: dict[int, int]
+
+    @property
+    def size(self) -> int:
+        """Entries of the constants array (at least 1: C has no empty arrays)."""
+        return max(1, len(self.slots))
+
+
+def call_constants(sx: ca.Function, graph: InstructionGraph | None = None) -> CallConstants:
+    """The instructions of tick ``sx`` that depend on no entry of its state (input 0).
+
+    In a loop of ticks only input 0 changes from tick to tick (module doc).
+
+    Parameters
+    ----------
+    sx : casadi.Function
+        The tick, CSE applied (:func:`with_cse`).
+    graph : InstructionGraph, optional
+        :func:`instruction_graph` of ``sx``; found when not given.
+
+    Returns
+    -------
+    CallConstants
+    """
+    writers = (instruction_graph(sx) if graph is None else graph).writers
+    varies, computed = [], set()
+    for k in range(sx.n_instructions()):
+        op = sx.instruction_id(k)
+        if op == ca.OP_INPUT:
+            varies.append(sx.instruction_input(k)[0] == 0)
+            continue
+        varies.append(any(varies[w] for w in writers[k]))
+        if op not in (ca.OP_CONST, ca.OP_OUTPUT) and not varies[k]:
+            computed.add(k)
+    read = sorted({w for k in range(sx.n_instructions()) if k not in computed
+                   for w in writers[k]} & computed)
+    return CallConstants(frozenset(computed), {k: j for j, k in enumerate(read)})
+
+
 def speculated_conditions(sx: ca.Function, speculation: Speculation | None,
                           graph: InstructionGraph | None = None) -> dict[int, bool]:
     """The conditions of ``sx`` that ``speculation`` assumes, with their truth values.
@@ -480,10 +543,11 @@ def tick_call(full: str, fast: str | None, args: str) -> str:
 
 
 def c_function(name: str, body: list[str], exported: bool = False,
-               speculative: bool = False) -> str:
+               speculative: bool = False, constants: str | None = None) -> str:
     """A C function of ``(arg, res)`` with the statements ``body``.
 
-    Its parameters are ``const double **arg, double **res``.
+    Its parameters are ``const double **arg, double **res``, and ``const T *constants``
+    where the body reads a call's constants (:class:`CallConstants`).
 
     Parameters
     ----------
@@ -495,6 +559,8 @@ def c_function(name: str, body: list[str], exported: bool = False,
         ``void name(...)``, a symbol of the library; else ``static``.
     speculative : bool, optional
         The speculative form: ``static int``, returning the miss flag it declares.
+    constants : str, optional
+        The C type T of the constants the body reads; None: it reads none.
 
     Returns
     -------
@@ -505,7 +571,8 @@ def c_function(name: str, body: list[str], exported: bool = False,
         head, first, last = f"static int {name}", ["  int miss = 0;"], ["  return miss;"]
     else:
         head, first, last = ("" if exported else "static ") + f"void {name}", [], []
-    return "\n".join([f"{head}(const double **arg, double **res) {{", *first,
+    extra = "" if constants is None else f", const {constants} *constants"
+    return "\n".join([f"{head}(const double **arg, double **res{extra}) {{", *first,
                       *("  " + line for line in body), *last, "}"]) + "\n"
 
 
@@ -515,7 +582,11 @@ class TickForms(NamedTuple):
     Parameters
     ----------
     source : str
-        The full form and, where any condition is assumed, the speculative one.
+        The function of the call's constants, the full form and, where any condition is
+        assumed, the speculative one.
+    setup : str
+        The statements that compute the call's constants, before the loop of ticks (after
+        the inputs are set up).
     call : str
         :func:`tick_call`: the statement that runs one tick in a loop of ticks.
     speculative : bool
@@ -523,32 +594,34 @@ class TickForms(NamedTuple):
     """
 
     source: str
+    setup: str
     call: str
     speculative: bool
 
 
-def tick_forms(sx: ca.Function, dialect: Dialect, name: str, what: str, args: str,
-               speculation: Speculation | None = None, exported: bool = False) -> TickForms:
-    """The full form of a tick, ``name``, and its speculative form ``name_fast``.
+def tick_forms(sx: ca.Function, dialect: Dialect, name: str, what: str, arg: str, res: str,
+               speculation: Speculation | None = None) -> TickForms:
+    """A tick's full and speculative forms, and the function of its call constants.
 
-    The instruction graph is found once for both forms and the speculation.
+    ``name`` (the full form), ``name_fast`` (the speculative form, where a condition is
+    assumed) and ``name_constants`` (the call's constants both read). The instruction graph
+    is found once for every form, the speculation and the constants.
 
     Parameters
     ----------
     sx : casadi.Function
-        The tick, CSE applied (:func:`with_cse`).
+        The tick, CSE applied (:func:`with_cse`); input 0 is the state, which changes from
+        tick to tick, the others stay the same over a call.
     dialect : Dialect
         How its local values are written.
     name : str
         C name of the full form.
     what : str
         Names the function in errors.
-    args : str
-        The arguments of a call in the loop of ticks.
+    arg, res : str
+        The C names of the input and output pointer arrays of a tick in the loop of ticks.
     speculation : Speculation, optional
         What the speculative form assumes; None: no speculative form.
-    exported : bool, optional
-        The full form is a symbol of the library (:func:`c_function`).
 
     Returns
     -------
@@ -561,18 +634,31 @@ def tick_forms(sx: ca.Function, dialect: Dialect, name: str, what: str, args: st
     """
     graph = instruction_graph(sx)
     speculate = speculated_conditions(sx, speculation, graph)
-    source = c_function(name, straight_line_body(sx, dialect, what, graph=graph), exported)
+    constants = call_constants(sx, graph)
+    T = dialect.value_type
+    source = "\n".join([f"static void {name}_constants(const double **arg, {T} *constants) {{",
+                        *("  " + line for line in straight_line_body(
+                            sx, dialect, what, graph=graph, constants=constants,
+                            prologue=True)), "}"]) + "\n"
+    source += c_function(name, straight_line_body(sx, dialect, what, graph=graph,
+                                                  constants=constants), constants=T)
     fast = None
     if speculate:
         fast = f"{name}_fast"
-        source += c_function(fast, straight_line_body(sx, dialect, what, speculate, graph),
-                             speculative=True)
-    return TickForms(source, tick_call(name, fast, args), fast is not None)
+        source += c_function(fast, straight_line_body(sx, dialect, what, speculate, graph,
+                                                      constants), speculative=True,
+                             constants=T)
+    setup = (f"{T} call_constants[{constants.size}];\n"
+             f"  {name}_constants({arg}, call_constants);")
+    return TickForms(source, setup, tick_call(name, fast, f"{arg}, {res}, call_constants"),
+                     fast is not None)
 
 
 def straight_line_body(sx: ca.Function, dialect: Dialect, what: str,
                        speculate: dict[int, bool] | None = None,
-                       graph: InstructionGraph | None = None) -> list[str]:
+                       graph: InstructionGraph | None = None,
+                       constants: CallConstants | None = None,
+                       prologue: bool = False) -> list[str]:
     """The C statements of an SX function in one dialect.
 
     Every instruction in CasADi's order, the guarded ones (:func:`guards`) in blocks under
@@ -592,6 +678,12 @@ def straight_line_body(sx: ca.Function, dialect: Dialect, what: str,
         speculative form, module doc; the caller declares ``int miss = 0``).
     graph : InstructionGraph, optional
         :func:`instruction_graph` of ``sx``; found when not given.
+    constants : CallConstants, optional
+        The call's constants (:func:`call_constants`): a tick reads those it needs from
+        ``constants[slot]`` and skips the others; None (default): every instruction.
+    prologue : bool, optional
+        Instead, the statements that compute ``constants`` (no guarded blocks: each once
+        per call) and store each slot to ``constants[slot]``.
 
     Returns
     -------
@@ -644,6 +736,19 @@ def straight_line_body(sx: ca.Function, dialect: Dialect, what: str,
         v = f"v{k}"
         operands = writers[k]
         g = guarded.get(k)
+        if constants is not None and k in constants.computed:
+            if not prologue:  # computed before the loop of ticks: read, where needed
+                slot = constants.slots.get(k)
+                if slot is not None:
+                    body.append(f"const {T} {v} = constants[{slot}];")
+                    value_of[k] = v
+                    if speculate is not None and k in speculate:
+                        body.append(dialect.miss(v, speculate[k]))
+                        value_of[k] = f"({dialect.const(1.0 if speculate[k] else 0.0)})"
+                continue
+            g = None
+        elif prologue and op not in (ca.OP_INPUT, ca.OP_CONST):
+            continue
         if k in laters:  # the other of a pair: computed at the first
             value_of[k] = f"ps{laters[k]}" if op == ca.OP_SIN else f"pc{laters[k]}"
             if firsts_of[laters[k]] in member_of:
@@ -710,4 +815,7 @@ def straight_line_body(sx: ca.Function, dialect: Dialect, what: str,
             # parenthesised: a vector literal's commas inside a macro's argument
             value_of[k] = f"({dialect.const(1.0 if speculate[k] else 0.0)})"
     flush(list(member_of))
+    if prologue:
+        body.extend(f"constants[{slot}] = {value_of[k]};"
+                    for k, slot in constants.slots.items())
     return body

@@ -32,9 +32,11 @@ call's constants (:class:`CallConstants`): computed once per call, before the lo
 function of their own, and read by every tick from an array (the same operations on the same
 operands, so the same bits; the compiler cannot hoist them out of a loop of calls of a tick
 it does not inline). Measured on the paper's geometry chunk: about 300 of its 8,900
-operations, 20 of them divisions, and 0.97x the time. Written here
-because no library emits C from CasADi's instruction list with skipped branches: CasADi's
-``if_else(..., short_circuit=True)`` exists only for MX, as calls of separate functions.
+operations, 21 of them divisions, and 0.98x the time.
+
+Written here because no library emits C from CasADi's instruction list with skipped
+branches: CasADi's ``if_else(..., short_circuit=True)`` exists only for MX, as calls of
+separate functions.
 """
 
 from __future__ import annotations
@@ -706,6 +708,10 @@ def straight_line_body(sx: ca.Function, dialect: Dialect, what: str,
     def arg(i: int) -> str:  # the local value of operand i of the instruction at hand
         return value_of[operands[i]]
 
+    def assumed(k: int) -> str:  # a speculated condition's assumed truth, as a constant
+        # parenthesised: a vector literal's commas inside a macro's argument
+        return f"({dialect.const(1.0 if speculate[k] else 0.0)})"
+
     body: list[str] = []
     pending: dict[int, list[str]] = {}  # guard -> the deferred assignments of its block
     member_of: dict[int, int] = {}  # deferred instruction -> its guard
@@ -744,7 +750,7 @@ def straight_line_body(sx: ca.Function, dialect: Dialect, what: str,
                     value_of[k] = v
                     if speculate is not None and k in speculate:
                         body.append(dialect.miss(v, speculate[k]))
-                        value_of[k] = f"({dialect.const(1.0 if speculate[k] else 0.0)})"
+                        value_of[k] = assumed(k)
                 continue
             g = None
         elif prologue and op not in (ca.OP_INPUT, ca.OP_CONST):
@@ -812,8 +818,7 @@ def straight_line_body(sx: ca.Function, dialect: Dialect, what: str,
         value_of[k] = v
         if speculate is not None and k in speculate:  # checked, then read as the constant
             emit(k, g, dialect.miss(v, speculate[k]))
-            # parenthesised: a vector literal's commas inside a macro's argument
-            value_of[k] = f"({dialect.const(1.0 if speculate[k] else 0.0)})"
+            value_of[k] = assumed(k)
     flush(list(member_of))
     if prologue:
         body.extend(f"constants[{slot}] = {value_of[k]};"

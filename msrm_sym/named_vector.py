@@ -172,13 +172,14 @@ class Layout:
             raise ValueError(f"layout {self.name}: duplicate entry names {list(names)}")
         # The structure, derived once (a layout is immutable): a run asks for it thousands
         # of times. Entry name -> its flat indices, and -> its slice, are filled on first
-        # use; a cache keyed by the layout would hash every entry of it on each look-up.
+        # use (and where pack writes it); a cache keyed by the layout would hash every entry
+        # of it on each look-up.
         # None of these are fields: equality and hash ignore them.
         stride = sum(e.size for e in self.block)
         for key, value in (("_entries", entries), ("_names", names),
                            ("_by_name", {e.name: e for e in entries}), ("_stride", stride),
                            ("_size", stride * self.repeat + sum(e.size for e in self.tail)),
-                           ("_indices", {}), ("_slices", {})):
+                           ("_indices", {}), ("_slices", {}), ("_targets", {})):
             object.__setattr__(self, key, value)
 
     # ------------------------------------------------------------------ structure
@@ -330,6 +331,19 @@ class Layout:
         self._indices[name] = out
         return out
 
+    def _target(self, name: str) -> slice | np.ndarray:
+        """Where entry ``name`` lies: its slice, or its indices where it is no slice."""
+        try:
+            return self._targets[name]
+        except KeyError:
+            pass
+        try:
+            target = self.slice(name)
+        except ValueError:
+            target = self.indices(name)
+        self._targets[name] = target
+        return target
+
     def slice(self, name: str) -> slice:
         """The entry as a slice (strided over the repetitions of a scalar block entry).
 
@@ -469,6 +483,11 @@ class Layout:
             value = values.get(e.name, e.default)
             if value is None:
                 raise ValueError(f"{self.name}.{e.name} has no default; give a value")
+            if type(value) in (float, int):  # the common case, broadcast as np.asarray would
+                if check:
+                    e.check(float(value))
+                out[self._target(e.name)] = value
+                continue
             idx = self.indices(e.name)
             arr = np.asarray(value, dtype=float).reshape(-1)
             if arr.size not in (1, idx.size):

@@ -86,6 +86,11 @@ def record_columns(n_modules: int, where: str) -> slice:
     KeyError
         If ``where`` names no record or log entry.
     """
+    return _record_columns(n_modules, where)
+
+
+@functools.lru_cache(maxsize=256)
+def _record_columns(n_modules: int, where: str) -> slice:  # a slice is immutable: cached
     if where.startswith("log."):
         start = record_layout(n_modules)["log"].start
         sl = layout.log(n_modules).slices()[where[4:]]

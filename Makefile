@@ -30,15 +30,16 @@ demo: $(STAMP)
 	$(PY) -m msrm_sym reproduce --out out
 
 # The whole suite on two workers (pytest-xdist; a module whose fixture is heavy, such as the
-# wheel, Dask, QEMU or the browser, is an xdist_group run on one worker): tests/, the docstring examples
+# wheel, Dask, QEMU or the browser, is an xdist_group run on one worker; the heaviest first,
+# tests/conftest.py, in its order: --no-loadscope-reorder): tests/, the docstring examples
 # (--doctest-modules, pyproject.toml), the layers contract (tests/test_house.py runs
 # lint-imports) and the wheel test (build, install into a fresh venv, run without a compiler).
 test: $(STAMP) bytecode
-	$(PY) -m pytest -q -n 2 --dist loadgroup
+	$(PY) -m pytest -q -n 2 --dist loadgroup --no-loadscope-reorder
 
 # The same without the wheel test (never skipped when CI=true).
 test-quick: $(STAMP) bytecode
-	MSRM_SKIP_WHEEL=1 $(PY) -m pytest -q -n 2 --dist loadgroup
+	MSRM_SKIP_WHEEL=1 $(PY) -m pytest -q -n 2 --dist loadgroup --no-loadscope-reorder
 
 # dist/msrm_sym-<version>-py3-none-<platform>.whl (generated C, examples and stripped prebuilt
 # libraries inside), then checked as an index would: the platform tag is the manylinux one

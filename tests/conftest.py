@@ -40,6 +40,37 @@ def _command_key(cmd: list[str]) -> tuple[str, int | None]:
     return digest.hexdigest(), out
 
 
+#: The xdist groups that take the longest, longest first (their fixtures: the wheel's build
+#: and venv ~2 min, QEMU's firmware runs ~1 min, Sphinx ~35 s, the reproduction, PyElastica's
+#: JIT): handed out before everything else, so that no worker starts one of them while the
+#: other has nothing left to run.
+HEAVY_GROUPS = ("wheel", "qemu", "docs", "paper_reproduction", "validation", "figure_layout",
+                "browser", "dask")
+
+
+def _scope(item) -> str:
+    """What ``--dist loadgroup`` hands out as one unit: the item's xdist group, else its
+    module."""
+    mark = item.get_closest_marker("xdist_group")
+    if mark is not None:
+        return mark.args[0] if mark.args else mark.kwargs.get("name", "")
+    return item.nodeid.split("::", 1)[0]
+
+
+def pytest_collection_modifyitems(config, items):
+    """Order the items for two workers: the heavy groups first (HEAVY_GROUPS), then the other
+    units by their number of tests, most first (what xdist's own reordering does, which
+    ``make test`` turns off with --no-loadscope-reorder so that this order holds). The
+    same order on every worker: xdist checks that they collected the same list."""
+    sizes: dict[str, int] = {}
+    for item in items:
+        sizes[_scope(item)] = sizes.get(_scope(item), 0) + 1
+    first = {name: k for k, name in enumerate(HEAVY_GROUPS)}
+    position = {id(item): k for k, item in enumerate(items)}
+    items.sort(key=lambda item: (first.get(_scope(item), len(first)), -sizes[_scope(item)],
+                                 position[id(item)]))
+
+
 def _suite_dir(tmp_path_factory, name: str) -> Path:
     """A directory for the whole suite, shared by the xdist workers (under the run's base
     temporary directory, beside each worker's own), created on first use."""

@@ -200,7 +200,7 @@ def test_a_run_shorter_than_a_chunk_computes_only_its_ticks(monkeypatch):
     assert calls[1][:4] == (1250, 1250, 2, 1000) and calls[1][4] == 1000.0
     assert np.array_equal(short.q, longer.q[:250])
     assert np.array_equal(short.tau_c, longer.tau_c[:250])
-    records, stop = np.empty((10, h.record_size)), np.full(h.record_size, np.inf)
+    records, stop = np.zeros((10, h.record_size)), np.full(h.record_size, np.inf)
     for bad_records, bad_stop in ((records.T, stop), (records[:, :-1], stop),
                                   (records.astype(np.float32), stop), (records, stop[:-1]),
                                   (records, [np.inf] * h.record_size)):

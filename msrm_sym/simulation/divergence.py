@@ -358,7 +358,6 @@ def check_records(sc, rows: np.ndarray, total: float | None = None,
     if not rows.shape[0]:
         return
     b = _bounds(sc.n_modules, sc.model.parametrisation)
-    lim = limits(sc)
     # The common case in two reductions (a fraction of the row-by-row test's time, which a
     # fused run pays every chunk): the sum of all entries is finite only if each is (a NaN
     # or inf makes it NaN or inf; a finite overflow only sends the rows to the exact test
@@ -369,9 +368,9 @@ def check_records(sc, rows: np.ndarray, total: float | None = None,
     if np.isfinite(total):
         top = (np.abs(rows[:, b.columns]).max(axis=0) if largest is None
                else largest[b.columns])
-        bound, factor = bounds_from_largest(sc.n_modules, sc.model.parametrisation, top)
-        if (bound <= lim * factor).all():
+        if _summary_passes(sc, total, top):
             return
+    lim = limits(sc)
     values = _values(b, np.abs(rows[:, b.columns]))
     # NaN compares False, so the finiteness test is what catches it.
     bad = ~np.isfinite(rows).all(axis=1) | (values > lim).any(axis=1)
@@ -446,12 +445,18 @@ def check_parts(sc, records: np.ndarray, summaries: np.ndarray, part_ticks: int)
         At the first row with a non-finite entry or a bounded value over its limit.
     """
     b = _bounds(sc.n_modules, sc.model.parametrisation)
-    bound, factor = bounds_from_largest(sc.n_modules, sc.model.parametrisation,
-                                        summaries[:, 1:][:, b.columns])
-    passed = np.isfinite(summaries[:, 0]) & (bound <= limits(sc) * factor).all(axis=1)
+    passed = _summary_passes(sc, summaries[:, 0], summaries[:, 1:][:, b.columns])
     for k in np.flatnonzero(~passed):
         rows = records[k * part_ticks : (k + 1) * part_ticks]
         check_records(sc, rows, float(summaries[k, 0]), summaries[k, 1:])
+
+
+def _summary_passes(sc, total, top: np.ndarray) -> np.ndarray:
+    """Whether rows whose entries sum to ``total`` (...,) and whose bounded columns have the
+    largest magnitudes ``top`` (..., 16 n) surely lie inside the valid region: the sum is
+    finite (so is every entry) and every bound of bounds_from_largest under its limit."""
+    bound, factor = bounds_from_largest(sc.n_modules, sc.model.parametrisation, top)
+    return np.isfinite(total) & (bound <= limits(sc) * factor).all(axis=-1)
 
 
 def bounds_from_largest(n_modules: int, chart: str, largest: np.ndarray

@@ -136,7 +136,7 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int,
                          speculation: Speculation | None = None) -> str:
     """C of one batched tick and of loops of ticks over ``lanes`` plants.
 
-    ``{prefix}tick`` (one tick, :func:`batched_source`, static) and
+    ``{prefix}tick`` (one tick, static: straight_line.tick_forms) and
     ``int {prefix}run(int n_ticks, double *z, const double **constants, double *records)``:
     ``n_ticks`` ticks of ``lanes`` plants; ``z`` (nz * lanes) is advanced in place, the
     constants are the tick's inputs after ``z`` (each nnz * lanes), ``records`` receives

@@ -420,18 +420,25 @@ def call_constants(sx: ca.Function, graph: InstructionGraph | None = None) -> Ca
     CallConstants
     """
     writers = (instruction_graph(sx) if graph is None else graph).writers
-    varies, computed = [], set()
-    for k in range(sx.n_instructions()):
-        op = sx.instruction_id(k)
-        if op == ca.OP_INPUT:
-            varies.append(sx.instruction_input(k)[0] == 0)
-            continue
-        varies.append(any(varies[w] for w in writers[k]))
-        if op not in (ca.OP_CONST, ca.OP_OUTPUT) and not varies[k]:
-            computed.add(k)
+    varies = _depends_on(sx, writers, lambda port, entry: port == 0)
+    computed = {k for k in range(sx.n_instructions()) if not varies[k]
+                and sx.instruction_id(k) not in (ca.OP_INPUT, ca.OP_CONST, ca.OP_OUTPUT)}
     read = sorted({w for k in range(sx.n_instructions()) if k not in computed
                    for w in writers[k]} & computed)
     return CallConstants(frozenset(computed), {k: j for j, k in enumerate(read)})
+
+
+def _depends_on(sx: ca.Function, writers: list[tuple[int, ...]],
+                reads: Callable[[int, int], bool]) -> list[bool]:
+    """For each instruction of ``sx``, whether its value depends on an input entry (port,
+    entry) for which ``reads`` holds: one pass in instruction order."""
+    out: list[bool] = []
+    for k in range(sx.n_instructions()):
+        if sx.instruction_id(k) == ca.OP_INPUT:
+            out.append(reads(*sx.instruction_input(k)[:2]))
+        else:
+            out.append(any(out[w] for w in writers[k]))
+    return out
 
 
 def speculated_conditions(sx: ca.Function, speculation: Speculation | None,
@@ -499,14 +506,7 @@ def _run_constant_conditions(sx: ca.Function, speculation: Speculation,
                 raise ValueError(f"Speculation: input {name!r} of {sx.name()} has "
                                  f"{sx.nnz_in(port)} entries, not entry {k}")
             assumed[(port, k)] = value
-    # one pass over the instructions: which depend on an input entry not assumed
-    other = []
-    for k in range(sx.n_instructions()):
-        op = sx.instruction_id(k)
-        if op == ca.OP_INPUT:
-            other.append(tuple(sx.instruction_input(k)[:2]) not in assumed)
-        else:
-            other.append(any(other[w] for w in writers[k]))
+    other = _depends_on(sx, writers, lambda port, entry: (port, entry) not in assumed)
     chosen = [k for k in range(sx.n_instructions())
               if sx.instruction_id(k) in _TRUTH_VALUED and not other[k]]
     if not chosen:
@@ -545,11 +545,13 @@ def tick_call(full: str, fast: str | None, args: str) -> str:
 
 
 def c_function(name: str, body: list[str], exported: bool = False,
-               speculative: bool = False, constants: str | None = None) -> str:
+               speculative: bool = False, constants: str | None = None,
+               prologue: bool = False) -> str:
     """A C function of ``(arg, res)`` with the statements ``body``.
 
     Its parameters are ``const double **arg, double **res``, and ``const T *constants``
-    where the body reads a call's constants (:class:`CallConstants`).
+    where the body reads a call's constants (:class:`CallConstants`); the function that
+    computes them (``prologue``) takes ``const double **arg, T *constants``.
 
     Parameters
     ----------
@@ -563,6 +565,8 @@ def c_function(name: str, body: list[str], exported: bool = False,
         The speculative form: ``static int``, returning the miss flag it declares.
     constants : str, optional
         The C type T of the constants the body reads; None: it reads none.
+    prologue : bool, optional
+        The body computes the constants (of type ``constants``) instead: ``static void``.
 
     Returns
     -------
@@ -573,9 +577,13 @@ def c_function(name: str, body: list[str], exported: bool = False,
         head, first, last = f"static int {name}", ["  int miss = 0;"], ["  return miss;"]
     else:
         head, first, last = ("" if exported else "static ") + f"void {name}", [], []
-    extra = "" if constants is None else f", const {constants} *constants"
-    return "\n".join([f"{head}(const double **arg, double **res{extra}) {{", *first,
-                      *("  " + line for line in body), *last, "}"]) + "\n"
+    if prologue:
+        params = f"const double **arg, {constants} *constants"
+    else:
+        params = "const double **arg, double **res" + (
+            "" if constants is None else f", const {constants} *constants")
+    return "\n".join([f"{head}({params}) {{", *first, *("  " + line for line in body),
+                      *last, "}"]) + "\n"
 
 
 class TickForms(NamedTuple):
@@ -638,10 +646,9 @@ def tick_forms(sx: ca.Function, dialect: Dialect, name: str, what: str, arg: str
     speculate = speculated_conditions(sx, speculation, graph)
     constants = call_constants(sx, graph)
     T = dialect.value_type
-    source = "\n".join([f"static void {name}_constants(const double **arg, {T} *constants) {{",
-                        *("  " + line for line in straight_line_body(
-                            sx, dialect, what, graph=graph, constants=constants,
-                            prologue=True)), "}"]) + "\n"
+    source = c_function(f"{name}_constants", straight_line_body(
+        sx, dialect, what, graph=graph, constants=constants, prologue=True), constants=T,
+        prologue=True)
     source += c_function(name, straight_line_body(sx, dialect, what, graph=graph,
                                                   constants=constants), constants=T)
     fast = None

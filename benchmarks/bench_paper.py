@@ -340,7 +340,10 @@ def fma_report(cpu: dict, fast: dict, dev: dict, skipped: str | None) -> dict:
     fma_cpu, fma_c = cpu[FMA_ROW].min, cpu[FMA_C_ROW].min
     default_cpu, default_c = cpu["fused simulate()"].min, cpu["fused chunks only (C)"].min
     worst = max(dev[FMA_ROW], dev[FMA_C_ROW])
-    say(f"   FMA flavour (simulate(flavour='fma'): -ffp-contract=fast -mfma builds of the "
+    from msrm_sym.artifacts.build import flavour_cflags
+
+    flags = " ".join(flavour_cflags(("-ffp-contract=off",), "fma"))
+    say(f"   FMA flavour (simulate(flavour='fma'): {flags} builds of the "
         f"simulation libraries), CPU-time minima: fused simulate() {fma_cpu * 1e3:.1f} ms "
         f"(default {default_cpu * 1e3:.1f} ms, {fma_cpu / default_cpu:.2f}x), chunks' C "
         f"{fma_c * 1e3:.1f} ms (default {default_c * 1e3:.1f} ms, {fma_c / default_c:.2f}x); "

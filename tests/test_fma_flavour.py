@@ -1,9 +1,9 @@
 """The FMA flavour: opt-in builds of the simulation libraries with fused multiply-add.
 
 ``flavour="fma"`` (or ``$MSRM_FLAVOUR=fma``) compiles the simulation libraries with
-``-ffp-contract=fast -mfma``, as cache entries of their own; the default flavour keeps
-``-ffp-contract=off`` and its bits. The FMA runs are checked against CasADi's interpreter
-(the independent reference: it evaluates the same SX tick one operation at a time, without
+``build.FMA_CFLAGS`` (fused multiply-add, and divisions by a reciprocal), as cache entries
+of their own; the default flavour keeps ``-ffp-contract=off`` and its bits. The FMA runs
+are checked against CasADi's interpreter (the independent reference: it evaluates the same SX tick one operation at a time, without
 code generation) and against the default flavour, to the relative tolerance of
 docs/design.md §8 ("The FMA flavour"), per record entry relative to that entry's largest
 magnitude over the run.
@@ -186,8 +186,9 @@ def test_fma_is_refused_where_the_cpu_has_none(no_flavour_variable, monkeypatch)
         assert build.check_flavour("default") == "default"
         monkeypatch.setattr(build.platform, "machine", lambda: "aarch64")
         build._fma_flags.cache_clear()
-        assert build.flavour_cflags(build.HOST_CFLAGS, "fma") == tuple(
-            "-ffp-contract=fast" if f == "-ffp-contract=off" else f for f in build.HOST_CFLAGS)
+        arm_flags = build.flavour_cflags(build.HOST_CFLAGS, "fma")
+        assert "-mfma" not in arm_flags and "-ffp-contract=off" not in arm_flags
+        assert {"-ffp-contract=fast", *build.FMA_DIVISION_CFLAGS} <= set(arm_flags)
         monkeypatch.setattr(build.platform, "machine", lambda: "riscv64")
         build._fma_flags.cache_clear()
         with pytest.raises(build.FlavourUnavailableError, match="'riscv64'"):

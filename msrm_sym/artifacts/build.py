@@ -47,11 +47,17 @@ FLAVOURS = ("default", "fma")
 #: Set to one of :data:`FLAVOURS` to choose the flavour of every simulation library a call
 #: does not name (``simulate(flavour=...)`` overrides it; the studies read it).
 FLAVOUR_ENV = "MSRM_FLAVOUR"
+#: What the FMA flavour adds on every machine: a division ``a / b`` may become ``a * (1 / b)``,
+#: one reciprocal shared by every division by ``b`` (-freciprocal-math), and no code relies on
+#: floating-point traps (-fno-trapping-math: nothing reads the exception flags), so GCC may
+#: compute an operation ahead of the branch that uses it. The paper tick's divisions go from
+#: 373 to 168 (benchmarks/README.md, "Reciprocals in the FMA flavour").
+FMA_DIVISION_CFLAGS = ("-freciprocal-math", "-fno-trapping-math")
 #: The FMA flavour's flags in place of ``-ffp-contract=off`` on x86-64: contract every
-#: ``a * b + c`` GCC can, into the CPU's fused multiply-add.
-FMA_CFLAGS = ("-ffp-contract=fast", "-mfma")
+#: ``a * b + c`` GCC can, into the CPU's fused multiply-add, and :data:`FMA_DIVISION_CFLAGS`.
+FMA_CFLAGS = ("-ffp-contract=fast", "-mfma", *FMA_DIVISION_CFLAGS)
 
-__all__ = ["CompilerNotFoundError", "FLAVOURS", "FLAVOUR_ENV", "FMA_CFLAGS",
+__all__ = ["CompilerNotFoundError", "FLAVOURS", "FLAVOUR_ENV", "FMA_CFLAGS", "FMA_DIVISION_CFLAGS",
            "FlavourUnavailableError", "HOST_CFLAGS", "NATIVE_CFLAGS", "PORTABLE_ENV",
            "OPTIMISATION_LEVELS", "build_library", "cache_dir", "check_flavour",
            "find_compiler", "find_library", "flavour_cflags", "host_cflags", "library_key"]
@@ -84,7 +90,8 @@ def _fma_flags() -> tuple[str, ...] | str:
     """The FMA flavour's flags on this machine, or why it has none (the refusal's text)."""
     machine = platform.machine().lower()
     if machine in ("aarch64", "arm64"):
-        return ("-ffp-contract=fast",)  # fused multiply-add is part of the base ARMv8 FP
+        # fused multiply-add is part of the base ARMv8 FP: no -mfma
+        return ("-ffp-contract=fast", *FMA_DIVISION_CFLAGS)
     if machine in ("x86_64", "amd64"):
         flags = _cpu_flags()
         if "fma" in flags:

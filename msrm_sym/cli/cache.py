@@ -7,8 +7,6 @@ import argparse
 from ..artifacts.cache import ENTRY_KINDS, cache_dir, cache_entries, clear_cache
 from .contract import BadInput
 
-HELP = "what the build cache holds (info) or empty it (clear)"
-
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Add the action (info, clear) and --kind to ``p``.

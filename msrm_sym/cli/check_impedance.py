@@ -8,8 +8,6 @@ import argparse
 from ..analysis.impedance_check import add_arguments as add_arguments
 from ..analysis.impedance_check import main as _check
 
-HELP = "Theorem 2 conditions of an impedance profile"
-
 
 def run(args: argparse.Namespace) -> int:
     """Check the profile of Theorem 2's conditions.

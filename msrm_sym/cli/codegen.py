@@ -12,8 +12,6 @@ from ..codegen.generator import GENERATED_DIR
 from ..layout import MAX_MODULES
 from .contract import BadInput, number, output_dir
 
-HELP = "write generated/ (C for host and firmware)"
-
 #: --n-modules: 1 .. MAX_MODULES.
 MODULES = number(int, low=1, high=MAX_MODULES, what="layout.MAX_MODULES")
 

@@ -25,8 +25,6 @@ from ..params import DYNAMIC_PARAMETERS, RobotParams
 from ..simulation.result import load_result
 from .contract import BadInput, number, output_dir
 
-HELP = "fit masses, stiffnesses, inertias and damping to logged motion"
-
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Add the arguments of identify to ``p``.

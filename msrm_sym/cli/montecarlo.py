@@ -16,8 +16,6 @@ from .arguments import (
 )
 from .contract import load_checked_scenario, number, output_dir
 
-HELP = "random plants, IAE distribution per controller"
-
 #: Scenario keys that montecarlo sets per run, to the option that sets them.
 SETS_ITSELF = {"controller": "--controller", "seed": "per run, from --seed",
                "uncertainty.stream": "the run index, per run",

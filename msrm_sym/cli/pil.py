@@ -15,7 +15,6 @@ from ..firmware.pil import check_pil_scenario, run_pil
 from .arguments import controller_arg, scenario_args, scenario_overrides
 from .contract import BadInput, load_checked_scenario, number, output_dir
 
-HELP = "processor-in-the-loop run on QEMU (Cortex-M4F)"
 #: The status line of an interrupted run says QEMU was stopped.
 INTERRUPTED = " (QEMU stopped)"
 

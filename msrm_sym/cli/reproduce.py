@@ -7,8 +7,6 @@ import argparse
 from .arguments import figure_args, scenario_args, scenario_overrides
 from .contract import load_checked_scenario, output_dir
 
-HELP = "Tables 4-5, Figs. 5-13 and report.md"
-
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Add the scenario and figure options and --no-progress to ``p``.

@@ -17,8 +17,6 @@ from .arguments import (
 )
 from .contract import BadInput, load_checked_scenario, number, output_dir
 
-HELP = "one closed-loop run: npz, csv, metrics, plots"
-
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Add the scenario, figure and run options of ``simulate``.

@@ -9,8 +9,6 @@ from ..params import RobotParams
 from ..summary import model_summary
 from .codegen import MODULES, announce_derivation
 
-HELP = "operation counts, M and N at the paper's state"
-
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Add --n-modules to ``p``.

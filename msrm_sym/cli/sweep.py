@@ -16,9 +16,6 @@ from .arguments import (
 )
 from .contract import BadInput, load_checked_scenario, number, output_dir, parse_toml_value
 
-HELP = "metrics over a grid of scenario keys"
-
-
 #: What --grid takes, for its help and its errors.
 GRID_SYNTAX = 'KEY=[V1, V2, ...], a TOML array (K_I=[100, 200], controller=["sm", "pd"])'
 

@@ -20,8 +20,6 @@ from ..analysis.validation import (
 from ..params import RobotParams
 from .contract import BadInput, output_dir
 
-HELP = "PCC against a Cosserat rod (PyElastica): tables and figures"
-
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Add --out, --scenario and --quick to ``p``.

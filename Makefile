@@ -12,7 +12,7 @@ $(STAMP): pyproject.toml setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet --no-compile -e ".[dev]"
-	$(PY) -m compileall -qq -j 0 $(VENV)/lib
+	$(PY) -m compileall -qq -j 0 -x '/tests?/' $(VENV)/lib
 	touch $(STAMP)
 
 venv: $(STAMP)
@@ -20,7 +20,8 @@ venv: $(STAMP)
 # The package's and the tests' bytecode, written once on all cores: the suite starts many
 # Python processes, and where PYTHONDONTWRITEBYTECODE is set each would compile every module
 # it imports again. (pip installs the dependencies with --no-compile and the venv is compiled
-# the same way above: one compiler per core instead of pip's one.)
+# the same way above: one compiler per core instead of pip's one, and without the
+# dependencies' own test suites, a third of their files, which nothing here imports.)
 bytecode: $(STAMP)
 	$(PY) -m compileall -qq -j 0 msrm_sym tests benchmarks
 

@@ -27,8 +27,12 @@ from .figures import COLORS, _save, q_label, q_unit  # noqa: E402
 
 
 def _shade_pulses(ax, run: SimulationResult) -> None:
+    """Shade each load pulse of ``run`` on ``ax``, as far as the run reaches: a pulse that
+    starts after its last sample (a shortened run) is not drawn."""
+    end = float(run.t[-1])
     for pulse in run.scenario.forces:
-        ax.axvspan(pulse.start, min(pulse.end, run.t[-1]), color="0.92", lw=0)
+        if pulse.start < end:
+            ax.axvspan(pulse.start, min(pulse.end, end), color="0.92", lw=0)
 
 
 def fig_impedance_claim(cases: dict[str, tuple[SimulationResult, SimulationResult,

@@ -256,6 +256,22 @@ def test_precision_at_zero_curvature(ref_models):
             assert _mp_rel(a[key], d[key]) < mpmath.mpf(10) ** -50, key
 
 
+def test_kappa_zero_is_used_as_given(ref_models):
+    """``kappa_zero`` stands in for a zero kappa exactly as if q held that decimal string:
+    it was converted at mpmath's default 15 digits, outside the working precision, so a
+    stand-in of more digits became another number (0.1000000000000000000001 became 0.1)."""
+    model = ref_models[(2, "arc_com")]
+    zero = "0.1000000000000000000001"
+    qd, tau = [0.4, -0.7, 1.1, 0.2], [0.05, -0.02, 0.01, 0.03]
+    a = evaluate(model, [0.0, 0.3, 0.0, -1.2], qd, tau, dps=50, kappa_zero=zero)
+    b = evaluate(model, [zero, 0.3, zero, -1.2], qd, tau, dps=50)
+    c = evaluate(model, ["0.1", 0.3, "0.1", -1.2], qd, tau, dps=50)
+    with mpmath.workdps(60):
+        for key in ("tip_pose", "M", "C", "N", "qdd"):
+            assert _mp_rel(a[key], b[key]) < mpmath.mpf(10) ** -50, key
+        assert _mp_rel(a["M"], c["M"]) > mpmath.mpf(10) ** -30  # the 1e-22 is seen
+
+
 @pytest.mark.parametrize("location", ["tip", "arc_com"])
 def test_simplified_one_module_matches_raw(ref_models, location, tmp_path):
     """The simplified n = 1 expressions (docs/model.md) equal the raw derivation."""

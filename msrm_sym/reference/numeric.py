@@ -217,13 +217,13 @@ def evaluate(
     qv = _vector(q, n2, "q")
     qdv = _vector(qd, n2, "qd")
     tauv = _vector(tau, n2, "tau")
-    eps = mpmath.mpf(kappa_zero) if kappa_zero is not None else None
-    with mpmath.workdps(dps + 20):
-        if eps is None:
-            eps = mpmath.mpf(10) ** (-(dps + 10))
-        for i in range(model.n_modules):
-            if _mp(qv[2 * i]) == 0:
-                qv[2 * i] = +eps
+    # The stand-in of a zero kappa stays a decimal string, converted at the working precision
+    # as any entry of q given as a string (converted here, at mpmath's default 15 digits, it
+    # was another number).
+    zero = kappa_zero if kappa_zero is not None else f"1e-{dps + 10}"
+    for i in range(model.n_modules):
+        if _mp(qv[2 * i]) == 0:
+            qv[2 * i] = zero
     work = working_precision(model, qv, pvec, dps)
     fn = _numeric_function(model)
     result = _evaluate_at(fn, qv, qdv, tauv, pvec, work)

@@ -147,6 +147,8 @@ class _Bounds(NamedTuple):
     names: tuple[str, ...]   # (m,) its name in a SimulationDiverged
     signals: tuple[str, ...]  # (m,) the signal of each
     indices: tuple[int, ...]  # (m,) its (first) index in its signal's vector
+    paired: tuple[bool, ...]  # (m,) whether it is the hypot of a pair (second < C)
+    by_signal: tuple[tuple[str, range], ...]  # each signal, SIGNALS order: its m's
 
 
 @functools.lru_cache(maxsize=32)
@@ -181,8 +183,11 @@ def _bounds(n: int, chart: str) -> _Bounds:
     size = len(columns)
     first = np.array([a for a, _ in pairs])
     second = np.array([size if b < 0 else b for _, b in pairs])
+    by_signal = tuple((name, range(signals.index(name), signals.index(name)
+                                   + signals.count(name)))
+                      for name, _, _ in SIGNALS if name in signals)
     return _Bounds(np.array(columns), first, second, tuple(keys), tuple(names),
-                   tuple(signals), tuple(indices))
+                   tuple(signals), tuple(indices), tuple(b >= 0 for _, b in pairs), by_signal)
 
 
 def bounded_columns(n_modules: int) -> np.ndarray:
@@ -275,20 +280,21 @@ def _first_over(sc, vectors: dict[str, np.ndarray]):
     """The first bound that the given signals (name -> vector, SIGNALS names) cross: (name,
     index, signed value (the magnitude for a |kappa| bound), limit, limit key), or None."""
     b = _bounds(sc.n_modules, sc.model.parametrisation)
-    size = b.columns.size
     cache: dict[str, float] = {}
-    for m, signal in enumerate(b.signals):
+    for signal, bounded in b.by_signal:  # a signal's bounds are contiguous, in SIGNALS order
         vector = vectors.get(signal)
         if vector is None:
             continue
-        j = b.indices[m]
-        value = (float(vector[j]) if b.second[m] == size
-                 else math.hypot(float(vector[j]), float(vector[j + 1])))
-        key = b.keys[m]
-        if key not in cache:
-            cache[key] = limit_value(sc, key)
-        if abs(value) > cache[key]:
-            return b.names[m], j, value, cache[key], key
+        entries = vector.tolist()
+        for m in bounded:
+            j = b.indices[m]
+            value = (math.hypot(entries[j], entries[j + 1]) if b.paired[m]
+                     else entries[j])
+            key = b.keys[m]
+            if key not in cache:
+                cache[key] = limit_value(sc, key)
+            if abs(value) > cache[key]:
+                return b.names[m], j, value, cache[key], key
     return None
 
 

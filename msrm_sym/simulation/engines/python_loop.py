@@ -71,22 +71,27 @@ def run(plan: Plan, x0: np.ndarray, state0: np.ndarray,
         this["step"].bind_output("state_next", other["state"])
     rows[0]["x"][:] = x0
     rows[0]["state"][:] = st0
-    records = np.zeros((n_ticks, lay["log"].stop))
+    width = lay["log"].stop
+    records = np.zeros((n_ticks, width))
     dt = sc.run.period
     profile_at = inputs.get("profile_at")
-    ticks = [(r["row"], r["t"], r["step"], *(r[h].caller() for h in ("load", "step", "plant")))
-             for r in rows]
-    for k in range(n_ticks):
-        row, t_buf, step_h, load_call, step_call, plant_call = ticks[k & 1]
-        t_buf[0] = k * dt
-        if profile_at is not None:
-            step_h.set("profile", profile_at(t_buf[0]))
-        load_call()
-        step_call()
-        records[k] = row
-        plant_call()
-        if (k + 1) % _CHECK_EVERY == 0 or k + 1 == n_ticks:
-            check_records(sc, records[k + 1 - ((k % _CHECK_EVERY) + 1) : k + 1])
+    # The loop writes through memoryviews: a slice assignment is one memcpy, without
+    # numpy's indexing (about 100 ns less per tick for the record, 20 for the time).
+    flat = memoryview(records).cast("B").cast("d")
+    ticks = [(memoryview(r["row"]), memoryview(r["t"]), r["step"],
+              *(r[h].caller() for h in ("load", "step", "plant"))) for r in rows]
+    for start in range(0, n_ticks, _CHECK_EVERY):
+        stop = min(start + _CHECK_EVERY, n_ticks)
+        for k in range(start, stop):
+            row, t_buf, step_h, load_call, step_call, plant_call = ticks[k & 1]
+            t_buf[0] = k * dt
+            if profile_at is not None:
+                step_h.set("profile", profile_at(k * dt))
+            load_call()
+            step_call()
+            flat[k * width : (k + 1) * width] = row
+            plant_call()
+        check_records(sc, records[start:stop])
     records[:, lay["force"]] = _forces_at(np.arange(n_ticks) * dt, inputs["forces"])
     last = rows[n_ticks & 1]  # the row the last tick's plant and step wrote into
     check_final(sc, last["x"], last["state"])

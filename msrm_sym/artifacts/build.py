@@ -28,12 +28,13 @@ from .cache import TRUST_DIR, UnsafeCacheError, cache_dir, cache_key, cached_ent
 #: reorder and vectorise independent operations, which IEEE arithmetic keeps bit-identical).
 #: -fno-semantic-interposition: a call between two functions of the library (CasADi's
 #: casadi_copy, casadi_sq, a Function calling another) binds locally, so GCC inlines it instead
-#: of calling through the PLT (the paper chunk 11-15 % faster, bit-identical).
+#: of calling through the PLT (bit-identical, and faster: benchmarks/README.md, "Second
+#: round").
 #: These portable flags build the libraries a wheel ships (simulation/prebuild.py).
 HOST_CFLAGS = ("-O3", "-fPIC", "-shared", "-std=c99", "-ffp-contract=off",
                "-fno-semantic-interposition")
 #: Added for builds that stay on the machine that compiled them (the user's cache):
-#: measured -O3 -march=native 14-18 % faster than -O2, bit-identical.
+#: bit-identical, and faster (benchmarks/README.md, "Fewer operations per tick").
 NATIVE_CFLAGS = ("-march=native",)
 #: Set (to anything) to build portable libraries only: prebuild.py sets it for the wheel, and a
 #: cache shared by machines of different CPUs needs it.

@@ -253,8 +253,8 @@ def plant_functions(structure: Structure, substeps: int, impedance_form: str,
 #: A tick of at most this many instructions (n = 1: 3.1k, n = 2: 9.4k) is generated as one SX
 #: graph (:func:`inlined`); a larger one (n = 3: 23k, n = 4: 47k) keeps its controller step,
 #: load torque and RK4 stages as calls, whose C compiles in parallel and about twice as fast
-#: (measured before the frozen expansions: n = 3 3.7 s against 8.6 s of gcc -O3, n = 4 8.4 s
-#: against 13.6 s), for the set-up time of a new structure.
+#: (benchmarks/README.md, "First use of another structure"), for the set-up time of a new
+#: structure.
 INLINE_MAX_OPERATIONS = 20_000
 
 

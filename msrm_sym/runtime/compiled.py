@@ -1,12 +1,13 @@
 """``CompiledModel``: the generated C called from Python through ctypes with preallocated
 buffers (no per-call allocation on the C side, no CasADi in the loop).
 
-``casadi.external`` would load the same library but costs ~25 us per call in its generic
-argument conversion; here each call is one ctypes foreign call on pointer arrays built once
-(``FunctionHandle``, runtime/handle.py). The numpy methods run on private buffers, one set per
-thread (ctypes releases the GIL during the call), so concurrent calls on one model are safe
-and no handle given to a user shares them. Stacks ``(N, dim)`` go through the generated
-``<f>_batch`` functions (CasADi ``map``) in chunks of the manifest's ``batch_size``.
+``casadi.external`` would load the same library but costs many times more per call in its
+generic argument conversion (benchmarks/README.md, section 1); here each call is one ctypes
+foreign call on pointer arrays built once (``FunctionHandle``, runtime/handle.py). The numpy
+methods run on private buffers, one set per thread (ctypes releases the GIL during the
+call), so concurrent calls on one model are safe and no handle given to a user shares them.
+Stacks ``(N, dim)`` go through the generated ``<f>_batch`` functions (CasADi ``map``) in
+chunks of the manifest's ``batch_size``.
 """
 
 from __future__ import annotations

@@ -1,11 +1,11 @@
 """The C extension behind the fast single-state methods (``_fastcall.c``), compiled at first
 use into the artifact cache.
 
-A ctypes foreign call plus the numpy copies around it cost ~1.5-3 us, several times the
-generated C of ``mass_matrix``; the extension's ``FastCall`` object is called by the
-interpreter directly (vectorcall), checks and copies the arguments in C, calls the generated
-function through its address and returns fresh arrays: a fraction of a microsecond on top of
-the C (benchmarks/bench_micro.py).
+A ctypes foreign call plus the numpy copies around it cost several times the generated C of
+``mass_matrix`` (benchmarks/README.md, section 1: the "ctypes path" rows); the extension's
+``FastCall`` object is called by the interpreter directly (vectorcall), checks and copies
+the arguments in C, calls the generated function through its address and returns fresh
+arrays: a fraction of a microsecond on top of the C (benchmarks/bench_micro.py).
 
 The extension is built like the model library (same compiler, ``$CC`` first) against this
 interpreter's headers and numpy's, in the cache entry ``fastcall-<hash>`` (hash of the source,

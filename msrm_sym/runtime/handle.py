@@ -371,7 +371,7 @@ class FunctionHandle:
         fn = getattr(lib, symbol)
         fn.restype = ctypes.c_int
         # No argtypes: the arguments are ready-made ctypes objects, so the foreign call does
-        # no per-call conversion (~0.3 us less per call than with argtypes).
+        # no per-call conversion.
         self._fn = fn
         self._args = (ctypes.cast(self._arg, ctypes.c_void_p),
                       ctypes.cast(self._res, ctypes.c_void_p),
@@ -402,8 +402,8 @@ class FunctionHandle:
     def caller(self) -> Callable[[], None]:
         """A zero-argument callable that does what calling the handle does.
 
-        One C call of the fast-call extension (runtime/fastext.py; ~0.1 us against ctypes'
-        ~0.7 us) where it is built, else the handle itself: for loops that call a handle
+        One C call of the fast-call extension (runtime/fastext.py; a fraction of a ctypes
+        call's cost) where it is built, else the handle itself: for loops that call a handle
         thousands of times.
 
         Returns

@@ -234,7 +234,7 @@ class SimulationResult:
         """
         # Every signal a view of its columns of the (tick-major) records, which the result
         # owns: no copy (a copy per signal re-read all 6.7 MB of the paper run's records 19
-        # times; even one transposed copy cost 1.5-3.6 ms of a ~25 ms run).
+        # times; benchmarks/README.md, "Second round").
         series = {}
         for name, where in _RECORD_SOURCES.items():
             view = records[:, record_columns(sc.n_modules, where)]

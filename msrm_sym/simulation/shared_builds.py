@@ -1,14 +1,15 @@
 """Shared ticks built in a background process while the runs take the general tick.
 
 A shared tick (``chunk_shared`` for a plant that is the model, ``chunk_geometry`` for one
-with the model's geometry) is bit-identical to the general tick and about 10 % faster per
-run, but it compiles for seconds to tens of seconds (docs/design.md §8, "First use"). A run
-whose shared tick is not built takes the general tick and starts the build in a separate
-process (``python -m msrm_sym.simulation.shared_builds``: its own process group, at a
-lower priority, holding no lock of this interpreter); the runs after it take the shared
-tick once the build is in the cache. A build still running when this process exits
-is stopped, with its compilers. A process forked from this one (a study's worker) starts no
-build and takes a shared tick only when it is built.
+with the model's geometry) is bit-identical to the general tick and faster per run
+(benchmarks/README.md, "Second round"), but it compiles for seconds to tens of seconds
+(docs/design.md §8, "First use"). A run whose shared tick is not built takes the general
+tick and starts the build in a separate process
+(``python -m msrm_sym.simulation.shared_builds``: its own process group, at a lower
+priority, holding no lock of this interpreter); the runs after it take the shared tick once
+the build is in the cache. A build still running when this process exits is stopped, with
+its compilers. A process forked from this one (a study's worker) starts no build and takes a
+shared tick only when it is built.
 """
 
 from __future__ import annotations

@@ -7,8 +7,8 @@ batches of at most ``PROBE_FREE_RUNS``; batches
 are then as many runs as take ``BATCH_SECONDS``, but small enough that every worker gets at
 least ``BATCHES_PER_WORKER`` of them (load balance, and little work lost to a kill). A Dask
 task costs a few ms to schedule and return on one machine (benchmarks/bench_studies.py
-measures it: 3.6 ms per no-op task on the shared 2-core development machine), so
-half-second batches keep dispatch under 1 %; the rest of the measured overhead is the idle
+measures it; benchmarks/README.md has the figures), so half-second batches keep dispatch
+under 1 %; the rest of the measured overhead is the idle
 tail of the last batches, which shrinks with the number of batches per worker.
 """
 

@@ -3,8 +3,8 @@
 CasADi's C of the tick evaluates both branches of every ``if_else``: on the paper tick the
 arc functions' closed forms (10 sin/cos pairs, ~130 divisions) while every |theta| < 1, or
 their series beyond. :func:`chunk_source` writes the tick with straight_line.py's
-one-value-per-local dialect, so a branch that the select discards is skipped (measured side by
-side in one process on the paper's chunk_geometry tick: 0.87x the time of CasADi's C), and a
+one-value-per-local dialect, so a branch that the select discards is skipped (benchmarks/README.md,
+"Third round", times it against CasADi's C of the same tick), and a
 loop of ``chunk_ticks`` ticks around it with CasADi's calling convention and metadata, so that the
 runtime's FunctionHandle calls it like a CasADi-generated chunk (``mapaccum`` over z). sin and
 cos are sincos.py's polynomial and tanh is tanh.py's (the batched lanes' and the general

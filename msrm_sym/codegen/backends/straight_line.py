@@ -31,8 +31,9 @@ over the call (parameters, gains, options). Its instructions that depend on no s
 call's constants (:class:`CallConstants`): computed once per call, before the loop, by a
 function of their own, and read by every tick from an array (the same operations on the same
 operands, so the same bits; the compiler cannot hoist them out of a loop of calls of a tick
-it does not inline). Measured on the paper's geometry chunk: about 300 of its 8,900
-operations, 21 of them divisions, and 0.98x the time.
+it does not inline). On the paper's geometry chunk these are about 300 of its 8,900
+operations, 21 of them divisions (the time saved: benchmarks/README.md, "Call constants and
+one call per run").
 
 Written here because no library emits C from CasADi's instruction list with skipped
 branches: CasADi's ``if_else(..., short_circuit=True)`` exists only for MX, as calls of
@@ -75,8 +76,8 @@ LIBM_BINARY = {ca.OP_FMAX: "fmax", ca.OP_FMIN: "fmin", ca.OP_POW: "pow",
 #: NaN, else x: what GCC makes of C's fmax and fmin there, unlike glibc's own functions,
 #: which return y on that tie. Elsewhere (aarch64's fmaxnm orders -0 below +0) the call
 #: stays. The operation tests compare both forms with the interpreter, ties of signed zeros
-#: and NaNs included. Inline, a batched paper tick runs in 0.84x the time (its 22
-#: saturations were 176 function calls per group of 8 plants).
+#: and NaNs included. Inline, a batched paper tick's 22 saturations are no longer 176
+#: function calls per group of 8 plants (benchmarks/README.md, "Third round").
 INLINE_MIN_MAX = platform.machine().lower() in ("x86_64", "amd64")
 #: What the emitted C depends on beyond its sources: part of the cache keys of its entries.
 EMITTER_OPTIONS = "inline-min-max" if INLINE_MIN_MAX else "libm-min-max"

@@ -177,7 +177,8 @@ def scalar_tanh_source(name: str) -> str:
 
     The same operations in the same order on one double (so the same bits as every lane of
     the vector function, tests/test_tanh.py), as plain scalar C, and not inlined: a call, as
-    libm's was (the one-lane vector form, inlined, made the paper run 3 % slower).
+    libm's was (the one-lane vector form, inlined, made the paper run slower:
+    benchmarks/README.md, "One tanh for scalar and lanes").
 
     Parameters
     ----------

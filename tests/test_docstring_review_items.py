@@ -55,6 +55,21 @@ def test_pd_phi_threshold_with_K_P_500_separates_divergence():
              plant_params=findings.k_phi_plant(0.6), **overrides)
 
 
+def test_pd_k_phi_study_brackets_the_threshold_at_other_gains():
+    """Reproduces: the study's k_phi factors were fixed (0.85, 0.88, 0.895, 0.95), around
+    Table 1's threshold 0.8875 only; with K_P = 500 (threshold 1 - 500 * 9e-4 = 0.55 of
+    k_phi) every plant regulated and the study bracketed nothing. The factors now sit at
+    the same offsets from the threshold: 0.5125, 0.5425 below it (diverge), 0.5575, 0.6125
+    above (regulate), and Table 1's factors are what they were."""
+    assert findings.k_phi_factors(1.0 - 125.0 * 9e-4, 1.0) == (0.85, 0.88, 0.895, 0.95)
+    assert findings.k_phi_factors(0.02, 1.0) == (0.0125, 0.0275, 0.0825)  # 0.02 - 0.0375 < 0
+    assert findings.k_phi_factors(-0.5, 1.0) == (1.0,)
+    scenario = load_scenario("paper", **{"controller.gains.K_P": K_P})
+    study = findings.pd_k_phi_study(scenario)
+    assert list(study["runs"]) == ["0.5125", "0.5425", "0.5575", "0.6125"]
+    assert [row["diverged"] for row in study["runs"].values()] == [True, True, False, False]
+
+
 def test_fig06_columns_are_the_charts_coordinates_with_their_force_units():
     """Reproduces: the Fig. 6 table named its columns kappa_i / phi_i and its units "N m^2 on
     kappa, N m on phi" in the curvature-vector chart too. By hand: the force conjugate to a

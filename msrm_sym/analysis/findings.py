@@ -30,8 +30,11 @@ from ..simulation.result import SimulationResult
 
 #: Adaptation rates of the eta study (Table 1's 1000 first).
 ETAS = (1000.0, 300.0, 100.0)
-#: True k_phi / nominal of the PD plants (both modules; every other parameter nominal).
-K_PHI_FACTORS = (0.85, 0.88, 0.895, 0.95)
+#: The PD plants' true k_phi / nominal (both modules; every other parameter nominal), as
+#: offsets from the threshold's (:func:`k_phi_factors`): two below it, two above, so that
+#: the study brackets the threshold at any robot and gains; with Tables 1 and 3 (threshold
+#: 0.8875 of k_phi) the factors 0.85, 0.88, 0.895 and 0.95.
+K_PHI_OFFSETS = (-0.0375, -0.0075, 0.0075, 0.0625)
 
 #: The keys this module writes into ``tables.json`` (reproduce prints them in the report).
 JSON_KEYS: dict[str, str] = {
@@ -123,6 +126,30 @@ def pd_phi_threshold(params: RobotParams | None = None, gains: Gains | None = No
     return float(p.k_phi - g.K_P * p.J_phi)
 
 
+def k_phi_factors(threshold: float, k_phi: float) -> tuple[float, ...]:
+    """The true k_phi / nominal factors of the PD study around its threshold.
+
+    ``threshold / k_phi`` plus each of :data:`K_PHI_OFFSETS`, rounded to 4 decimals; a
+    factor at or below 0 (no plant) is left out, and the nominal plant (1.0) is run alone
+    when none is left (a threshold at or below 0: no positive k_phi runs away).
+
+    Parameters
+    ----------
+    threshold : float
+        :func:`pd_phi_threshold` of the study's robot and gains [N m].
+    k_phi : float
+        The nominal k_phi [N m] (> 0).
+
+    Returns
+    -------
+    tuple of float
+        The factors, increasing.
+    """
+    factors = tuple(f for f in (round(threshold / k_phi + offset, 4)
+                                for offset in K_PHI_OFFSETS) if f > 0)
+    return factors or (1.0,)
+
+
 def k_phi_plant(factor: float, params: RobotParams | None = None) -> np.ndarray:
     """The nominal plant vector with every module's k_phi multiplied by ``factor``.
 
@@ -147,7 +174,7 @@ def k_phi_plant(factor: float, params: RobotParams | None = None) -> np.ndarray:
 
 
 def pd_k_phi_study(scenario: Scenario, params: RobotParams | None = None) -> dict[str, Any]:
-    """PD on plants with every k_phi scaled by each of :data:`K_PHI_FACTORS`.
+    """PD on plants with every k_phi scaled by each of :func:`k_phi_factors`.
 
     No uncertainty otherwise: the threshold of the runs' nominal robot and gains
     (:func:`pd_phi_threshold`), what it is computed from and, per factor, divergence or IAE
@@ -168,8 +195,10 @@ def pd_k_phi_study(scenario: Scenario, params: RobotParams | None = None) -> dic
         "diverged_at": float}}}``.
     """
     p = params or scenario.robot
+    gains = scenario.controller.gains
+    threshold = pd_phi_threshold(p, gains)
     runs = {}
-    for factor in K_PHI_FACTORS:
+    for factor in k_phi_factors(threshold, p.k_phi):
         try:
             run = simulate(scenario, controller="pd", pu=0.0, params=p,
                            plant_params=k_phi_plant(factor, p))
@@ -177,9 +206,8 @@ def pd_k_phi_study(scenario: Scenario, params: RobotParams | None = None) -> dic
                                    "IAE": run.metrics["vs_reference"]["sum"]["IAE"]}
         except SimulationDiverged as exc:
             runs[f"{factor:g}"] = {"diverged": True, "diverged_at": exc.t}
-    gains = scenario.controller.gains
-    return {"threshold": pd_phi_threshold(p, gains), "k_phi": p.k_phi, "K_P": gains.K_P,
-            "J_phi": p.J_phi, "runs": runs}
+    return {"threshold": threshold, "k_phi": p.k_phi, "K_P": gains.K_P, "J_phi": p.J_phi,
+            "runs": runs}
 
 
 def cable_ringing(run: SimulationResult) -> dict[str, Any]:

@@ -147,16 +147,23 @@ def write_pd_sources(cg: ca.CodeGenerator, step: ca.Function, out_dir: Path,
     the text pass of their CasADi C, and the predicated chunk's own), so that the CasADi C
     of ``step`` and its predicated rollout compute the same numbers bit for bit.
     """
+    from msrm_sym.artifacts.simulation import SPECULATION
     from msrm_sym.codegen.backends.polynomial import with_polynomial_functions
     from msrm_sym.codegen.backends.predicated import chunk_source
+    from msrm_sym.codegen.backends.straight_line import Speculation
 
     cg.generate(str(out_dir) + "/")
     source = out_dir / "msrm_pd.c"
     source.write_text(with_polynomial_functions(source.read_text()))
     # the like-for-like step as the fused engine's chunks are written (predicated.py: the
-    # branch a select discards is skipped), the states its output
+    # branch a select discards is skipped; each step first in the engine's speculative forms,
+    # artifacts/simulation.SPECULATION, the full form after their misses: the same bits),
+    # the states its output. The PD step has no 0/1 flags, so only the arc regimes are
+    # assumed: this run's curvatures leave the series' tail and keep the series.
     tick = pd_tick(step, record=False)
-    (out_dir / "msrm_pd_predicated.c").write_text(chunk_source(tick, "pd_rollout_sx2p", steps))
+    levels = tuple(Speculation(level.comparisons) for level in SPECULATION)
+    (out_dir / "msrm_pd_predicated.c").write_text(
+        chunk_source(tick, "pd_rollout_sx2p", steps, levels))
     return tick
 
 

@@ -1,6 +1,7 @@
 """The speculative tick (codegen/backends/straight_line.py, ``Speculation``): the guard
 conditions it assumes are read as constants, checked every tick, and a miss hands the tick
-and the rest of the call to the full form, so every output keeps the full form's bits.
+and the rest of the call to the next form (one that assumes less, else the full form), so
+every output keeps the full form's bits.
 
 A toy tick evaluates the arc functions of symbolic/smooth.py (whose selects test the
 assumed comparisons) at a sequence of arguments that stays inside the assumed regime (the
@@ -30,7 +31,10 @@ from msrm_sym.codegen.backends.straight_line import (
 from msrm_sym.symbolic import smooth
 
 #: The arc functions' regime alone (the toy ticks have no flags).
-ARC = Speculation(SPECULATION.comparisons)
+ARC = Speculation(SPECULATION[0].comparisons)
+#: The simulation libraries' two levels without the flags: the series without its tail,
+#: then the series alone.
+LEVELS = tuple(Speculation(level.comparisons) for level in SPECULATION)
 
 #: Arguments u of the arc functions inside the assumed regime (u < U_TAIL)...
 INSIDE = [0.0, 1e-12, 3e-7, 2e-5, np.nextafter(smooth.U_TAIL, 0)]
@@ -60,10 +64,10 @@ def _library(tmp_path, name: str, source: str):
 
 
 def _without_full_form(source: str, call: str) -> str:
-    """``source`` whose miss handler returns 7 instead of running the full form."""
-    handler = f"      fast = 0;\n      {call};"
+    """``source`` whose last miss handler returns 7 instead of running the full form."""
+    handler = f"    default:\n      {call};"
     assert source.count(handler) >= 1
-    return source.replace(handler, "      return 7;")
+    return source.replace(handler, "    default:\n      return 7;")
 
 
 #: Ticks of the one-lane chunk, and the size of its state.
@@ -177,7 +181,7 @@ def test_the_paper_tick_speculates_on_the_arc_regime_and_the_flags_only():
     from msrm_sym.symbolic.model_functions import Structure
 
     sx = with_cse(geometry_tick(plant_functions(Structure(), 1, "configuration")["tick"], 2))
-    found = speculated_conditions(sx, SPECULATION)
+    found = speculated_conditions(sx, SPECULATION[0])
     flags = {(sx.name_in().index(name), vector.index(e.name))
              for name, vector in (("options", layout.options()),
                                   ("actuators", layout.actuators()))
@@ -194,8 +198,81 @@ def test_the_paper_tick_speculates_on_the_arc_regime_and_the_flags_only():
             assert not ca.depends_on(nodes[k], others), k
             flag_only += 1
     assert arc and flag_only
-    assumed_options = dict(dict(SPECULATION.inputs)["options"])
-    assert layout.options().index("controller") not in assumed_options
+    for level in SPECULATION:
+        assumed_options = dict(dict(level.inputs)["options"])
+        assert layout.options().index("controller") not in assumed_options
+    # the second level assumes the series (u < 1) and the flags, not the tail
+    second = speculated_conditions(sx, SPECULATION[1])
+    assert set(second) < set(found)
+    assert all((sx.instruction_id(k), truth) != (ca.OP_LE, False) for k, truth in second.items())
+
+
+#: Arguments u between the series' tail and the closed form: the second level's regime.
+TAIL = [smooth.U_TAIL, 3e-4, 0.4, np.nextafter(1.0, 0)]
+
+
+@pytest.fixture(scope="module")
+def two_levels(tmp_path_factory):
+    """The toy tick's chunk and lanes with both levels (LEVELS), and without the full form."""
+    tmp = tmp_path_factory.mktemp("speculation_levels")
+    chunk = chunk_source(_arc_tick(N_VALUES), "chunk", N_VALUES, LEVELS)
+    lanes = batched_chunk_source(_arc_tick(3), "lanes_", 4, LEVELS)
+    assert "chunk_tick_fast2" in chunk and "lanes_tick_fast2" in lanes
+    return {"chunk": _library(tmp, "chunk", chunk),
+            "chunk_no_full_form": _library(tmp, "chunk_nf", _without_full_form(
+                chunk, "chunk_tick(a, r, call_constants)")),
+            "lanes": _library(tmp, "lanes", lanes),
+            "lanes_no_full_form": _library(tmp, "lanes_nf", _without_full_form(
+                lanes, "lanes_tick(arg, res, call_constants)"))}
+
+
+def test_a_call_past_the_tail_takes_the_second_level_not_the_full_form(one_lane, two_levels):
+    """Reproduces: a run whose arguments leave the series' tail (a robot bent past |theta| =
+    0.011, the paper's regime) ran the full form for the rest of every call, losing what
+    the series regime alone still allows. With two levels such a call finishes on the
+    second speculative form (with the full form replaced by 'return 7' it still returns 0,
+    with the plain chunk's bits); only the closed form or NaN reach the full form. The
+    single-level chunk sends the same call to its full form."""
+    values = INSIDE + TAIL + INSIDE[:N_VALUES - len(INSIDE) - len(TAIL)]
+    status, z, record = _run_chunk(two_levels["chunk_no_full_form"], values)
+    status_ref, z_ref, record_ref = _run_chunk(one_lane["plain"], values)
+    assert status == status_ref == 0
+    assert _same(record, record_ref) and _same(z, z_ref)
+    assert _run_chunk(one_lane["no_full_form"], values)[0] == 7  # one level: the full form
+    for beyond in (1.0, 2.5, np.nan):
+        values = INSIDE + TAIL[:2] + [beyond] + INSIDE[:N_VALUES - len(INSIDE) - 3]
+        assert _run_chunk(two_levels["chunk_no_full_form"], values)[0] == 7, beyond
+        status, z, record = _run_chunk(two_levels["chunk"], values)
+        status_ref, z_ref, record_ref = _run_chunk(one_lane["plain"], values)
+        assert status == status_ref == 0
+        assert _same(record, record_ref) and _same(z, z_ref)
+
+
+@pytest.mark.parametrize("outside", [None, 3e-4, 2.5, np.nan])
+def test_lanes_take_the_second_level_together(four_lanes, two_levels, outside):
+    """One lane in the tail sends the group to the second form (no full form needed), one
+    beyond the series or NaN to the full form; the records are the plain C's bits."""
+    lanes = [[1e-6, 2e-5, 0.0], [0.0, 3e-7, 1e-9], [4e-5, 0.0, 1e-12], [1e-8, 1e-8, 1e-8]]
+    if outside is not None:
+        lanes[2][1] = outside
+    status, records = _run_lanes(two_levels["lanes"], lanes)
+    status_ref, records_ref = _run_lanes(four_lanes["plain"], lanes)
+    assert status == status_ref == 0
+    assert _same(records, records_ref)
+    needs_full = outside is not None and not outside < 1.0
+    assert _run_lanes(two_levels["lanes_no_full_form"], lanes)[0] == (7 if needs_full else 0)
+
+
+def test_a_level_that_assumes_nothing_new_is_not_written_again():
+    """A second speculation that assumes the same conditions as the first (or none) adds no
+    form: the tick has one speculative form and the level counter counts it once."""
+    from msrm_sym.codegen.backends.predicated import _DIALECT
+    from msrm_sym.codegen.backends.straight_line import tick_forms
+
+    sx = with_cse(_arc_tick(3))
+    forms = tick_forms(sx, _DIALECT, "t", "test", "a", "r", (ARC, ARC, Speculation()))
+    assert forms.speculative == 1 and "t_fast2" not in forms.source
+    assert tick_forms(sx, _DIALECT, "t", "test", "a", "r", LEVELS).speculative == 2
 
 
 def _flag_tick(n_values: int) -> ca.Function:

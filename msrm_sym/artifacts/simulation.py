@@ -48,7 +48,7 @@ from ..control.allocation import allocation_ports
 from ..control.closed_loop import geometry_tick, plant_functions, shared_tick
 from ..control.step import step_ports
 from ..symbolic.model_functions import Structure
-from ..symbolic.smooth import SERIES_REGIME
+from ..symbolic.smooth import SERIES, SERIES_REGIME
 from ..symbolic.spec import FunctionSpec, Port
 from .build import PORTABLE_ENV, find_compiler
 from .cache import cache_dir, cached_entry
@@ -149,14 +149,18 @@ def _flag_defaults(vector: layout.Layout) -> tuple[tuple[int, float], ...]:
     return tuple((vector.index(e.name), float(e.default)) for e in vector.entries if e.flag)
 
 
-#: What the predicated and batched ticks' speculative form assumes
-#: (codegen/backends/straight_line.py): the arc functions' series without its tail
-#: (symbolic/smooth.py), and the step's 0/1 flags (options, actuators) at their defaults,
-#: which the paper's runs and most others keep. The controller choice is not assumed: every
-#: law takes the speculative form. A run outside these takes the full form (the same bits).
-SPECULATION = Speculation(SERIES_REGIME, inputs=(
-    ("options", _flag_defaults(layout.options())),
-    ("actuators", _flag_defaults(layout.actuators()))))
+#: The step's 0/1 flags (options, actuators) at their defaults, which the paper's runs and
+#: most others keep: what every speculative form assumes of them.
+_DEFAULT_FLAGS = (("options", _flag_defaults(layout.options())),
+                  ("actuators", _flag_defaults(layout.actuators())))
+#: What the predicated and batched ticks' speculative forms assume
+#: (codegen/backends/straight_line.py), tried in this order: the arc functions' series
+#: without its tail (symbolic/smooth.py, |theta| < 0.011: the paper's ABSM and SM runs),
+#: then the series alone (|theta| < 1: a robot bent further), each with the flags at their
+#: defaults. The controller choice is not assumed: every law takes the speculative forms.
+#: A run outside both takes the full form (the same bits either way).
+SPECULATION = (Speculation(SERIES_REGIME, inputs=_DEFAULT_FLAGS),
+               Speculation(SERIES, inputs=_DEFAULT_FLAGS))
 
 
 def entry_key(structure: Structure, options: str) -> str:

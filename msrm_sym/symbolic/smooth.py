@@ -39,8 +39,8 @@ chain's, bit for bit; below it the value is the six-term polynomial, which round
 differently only where the dropped part, below a quarter of an ulp, tips a rounding.
 CasADi's C pays one select per polynomial for it; the fused engine's predicated C skips the
 tail's operations below the threshold, and its speculative tick
-(codegen/backends/straight_line.py, ``Speculation``) assumes :data:`SERIES_REGIME`
-(benchmarks/README.md, "A speculative tick").
+(codegen/backends/straight_line.py, ``Speculation``) assumes :data:`SERIES_REGIME`, and
+after a miss :data:`SERIES` alone (benchmarks/README.md, "A speculative tick").
 """
 
 from __future__ import annotations
@@ -57,12 +57,15 @@ _U_SWITCH = 1.0
 HEAD_TERMS = 6
 #: Below this u the series stops at :data:`HEAD_TERMS` terms: 2^-13, |theta| < 0.011.
 U_TAIL = 2.0**-13
-#: The arc functions' usual regime as the comparisons their selects test, each with the
-#: truth value it has there: ``u < 1`` (the series, not the closed form) and
-#: ``U_TAIL <= u`` false (the series without its tail). Read as (operator, left operand,
-#: right operand, truth), None standing for the argument u: what a speculative tick may
-#: assume (artifacts/simulation.py hands it to codegen/backends/straight_line.py).
-SERIES_REGIME = (("<", None, _U_SWITCH, True), ("<=", U_TAIL, None, False))
+#: The arc functions' series regime as the comparison their selects test, with the truth
+#: value it has there: ``u < 1`` (the series, not the closed form; |theta| < 1). Read as
+#: (operator, left operand, right operand, truth), None standing for the argument u: what a
+#: speculative tick may assume (artifacts/simulation.py hands it to
+#: codegen/backends/straight_line.py).
+SERIES = (("<", None, _U_SWITCH, True),)
+#: The paper's regime: :data:`SERIES` and ``U_TAIL <= u`` false (the series without its
+#: tail; |theta| < 0.011).
+SERIES_REGIME = (*SERIES, ("<=", U_TAIL, None, False))
 
 
 def _taylor(u: ca.SX, first_factorial: int) -> ca.SX:

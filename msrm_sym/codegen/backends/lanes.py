@@ -17,6 +17,8 @@ are called per lane, as in the scalar code.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import casadi as ca
 
 from .sincos import check_lanes, sincos_source
@@ -133,7 +135,8 @@ def batched_source(fn: ca.Function, name: str, lanes: int) -> str:
 
 
 def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int,
-                         speculation: Speculation | None = None) -> str:
+                         speculation: Speculation | Sequence[Speculation] | None = None
+                         ) -> str:
     """C of one batched tick and of loops of ticks over ``lanes`` plants.
 
     ``{prefix}tick`` (one tick, static: straight_line.tick_forms) and
@@ -146,7 +149,9 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int,
 
     With a ``speculation`` that names some of the tick's guard conditions, each tick first
     runs the speculative form (straight_line.py) and, after its first miss in any lane, that
-    tick and the rest of the call run the full form; the outputs are the full form's bits.
+    tick and the rest of the call run the next speculative form (a sequence of
+    speculations: straight_line.tick_forms) or the full form; the outputs are the full
+    form's bits.
 
     Parameters
     ----------
@@ -156,8 +161,9 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int,
         Prefix of the C symbols (``{prefix}run``, ``{prefix}run_columns``).
     lanes : int
         Plants per call, a power of two (:func:`batched_source`).
-    speculation : Speculation, optional
-        What the speculative form assumes; None (default): no speculative form.
+    speculation : Speculation or sequence of Speculation, optional
+        What the speculative forms assume, the one that assumes most first; None (default):
+        no speculative form.
 
     Returns
     -------
@@ -179,7 +185,7 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int,
     forms = tick_forms(with_cse(tick), _dialect(lanes), f"{prefix}tick",
                        f"batched_chunk_source ({tick.name()})", "arg", "res", speculation)
     source = _header(lanes) + "\n" + forms.source
-    run_tick, fast = forms.call, ", fast = 1" if forms.speculative else ""
+    run_tick, fast = forms.call, ", level = 0" if forms.speculative else ""
     source += f"""
 int {prefix}run(int n_ticks, double *z, const double **constants, double *records) {{
   const double *arg[{n_const + 1}];

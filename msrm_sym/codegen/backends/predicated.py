@@ -15,6 +15,8 @@ tests/test_shared_tick.py against CasADi's general chunk, bit for bit).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import casadi as ca
 
 from .sincos import scalar_sincos_source
@@ -139,7 +141,7 @@ def chunk_manifest(tick: ca.Function, symbol: str, chunk_ticks: int) -> dict:
 
 
 def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int,
-                 speculation: Speculation | None = None) -> str:
+                 speculation: Speculation | Sequence[Speculation] | None = None) -> str:
     """C of ``symbol``: ``chunk_ticks`` ticks of ``tick``, CasADi's calling convention.
 
     ``chunk_ticks`` ticks (``mapaccum`` over the first input) with CasADi's calling convention
@@ -169,8 +171,9 @@ def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int,
 
     With a ``speculation`` that names some of the tick's guard conditions, each tick first
     runs the speculative form (straight_line.py, :class:`~.straight_line.Speculation`); after
-    its first miss, that tick and the rest of the call run the full form, so a run outside
-    the assumed regime pays one speculative tick per call. Either way every output has the
+    its first miss, that tick and the rest of the call run the next speculative form (a
+    sequence of speculations, straight_line.tick_forms) or the full form, so a run outside
+    an assumed regime pays one tick of that form per call. Either way every output has the
     full form's bits.
 
     Parameters
@@ -181,8 +184,9 @@ def chunk_source(tick: ca.Function, symbol: str, chunk_ticks: int,
         The exported C symbol.
     chunk_ticks : int
         Ticks per call.
-    speculation : Speculation, optional
-        What the speculative form assumes; None (default): no speculative form.
+    speculation : Speculation or sequence of Speculation, optional
+        What the speculative forms assume, the one that assumes most first; None (default):
+        no speculative form.
 
     Returns
     -------
@@ -222,7 +226,7 @@ int {symbol}_ticks(const double **arg, double **res, long long ticks, double *su
   double *r[2], spare[2][{max(nz, 1)}], sums[{max(nrec, 1)}] = {{0}}, all = 0.0;
   double largest[{max(nrec, 1)}] = {{0}};
   long long t;
-  int i{", fast = 1" if forms.speculative else ""};
+  int i{", level = 0" if forms.speculative else ""};
   if (ticks < 0 || ticks > {chunk_ticks}) return 1;
   for (i = 0; i < {n_in}; ++i) a[i] = arg[i] ? arg[i] : zeros;
   {forms.setup}

@@ -21,10 +21,12 @@ conditions it names (comparisons such as the arc functions' regime tests, symbol
 given values) take the truth value it assumes as constants, so the compiler drops the blocks
 they skip and the tests of the blocks they run, and the code is straight-line again; each
 such condition is still computed and compared with its assumption, and the function returns
-1 when one differs (a *miss*), and the caller then runs the full form for that call. Where no
-condition differs every kept value is the same operation on the same operands as in the full
-form, so the outputs are its bits. Only truth-valued conditions (comparisons, logic) are
-speculated: their values are exactly 1.0 or 0.0, so the constant is their value.
+1 when one differs (a *miss*), and the caller then runs the next form for that call: a
+speculative form that assumes less (:func:`tick_forms` takes a sequence of speculations),
+else the full form. Where no condition differs every kept value is the same operation on the
+same operands as in the full form, so the outputs are its bits. Only truth-valued
+conditions (comparisons, logic) are speculated: their values are exactly 1.0 or 0.0, so the
+constant is their value.
 
 A tick in a loop of ticks reads one changing input, the state, and inputs that stay the same
 over the call (parameters, gains, options). Its instructions that depend on no state are the
@@ -44,7 +46,7 @@ from __future__ import annotations
 
 import dataclasses
 import platform
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import casadi as ca
@@ -521,28 +523,32 @@ def _run_constant_conditions(sx: ca.Function, speculation: Speculation,
     return {g: bool(t) for g, t in zip(chosen, truth)}
 
 
-def tick_call(full: str, fast: str | None, args: str) -> str:
+def tick_call(full: str, fast: Sequence[str], args: str) -> str:
     """The C statement that runs one tick inside a loop of ticks.
 
     Parameters
     ----------
     full : str
         The C name of the full form.
-    fast : str or None
-        The C name of the speculative form (module doc), or None for none.
+    fast : sequence of str
+        The C names of the speculative forms (module doc), the one that assumes most first;
+        empty for none.
     args : str
         The call's arguments.
 
     Returns
     -------
     str
-        ``full(args);``, or, with a speculative form, the statement that runs it while it
-        holds and, from its first miss on, the full form (the loop declares ``int fast = 1``).
+        ``full(args);``, or, with speculative forms, the statement that runs the first while
+        it holds, from its first miss on the next, and the full form after the last one's
+        first miss (the loop declares ``int level = 0``: the form the call has reached).
     """
-    if fast is None:
+    if not fast:
         return f"{full}({args});"
-    return (f"if (!fast || {fast}({args})) {{\n"
-            f"      fast = 0;\n      {full}({args});\n    }}")
+    cases = [f"case {k}:\n      if (!{name}({args})) break;\n      level = {k + 1};\n"
+             "      /* fall through */" for k, name in enumerate(fast)]
+    return ("switch (level) {\n    " + "\n    ".join(cases)
+            + f"\n    default:\n      {full}({args});\n    }}")
 
 
 def c_function(name: str, body: list[str], exported: bool = False,
@@ -600,23 +606,28 @@ class TickForms(NamedTuple):
         the inputs are set up).
     call : str
         :func:`tick_call`: the statement that runs one tick in a loop of ticks.
-    speculative : bool
-        Whether there is a speculative form (the loop then declares ``int fast = 1``).
+    speculative : int
+        The number of speculative forms (with any, the loop declares ``int level = 0``).
     """
 
     source: str
     setup: str
     call: str
-    speculative: bool
+    speculative: int
 
 
 def tick_forms(sx: ca.Function, dialect: Dialect, name: str, what: str, arg: str, res: str,
-               speculation: Speculation | None = None) -> TickForms:
+               speculation: Speculation | Sequence[Speculation] | None = None) -> TickForms:
     """A tick's full and speculative forms, and the function of its call constants.
 
-    ``name`` (the full form), ``name_fast`` (the speculative form, where a condition is
-    assumed) and ``name_constants`` (the call's constants both read). The instruction graph
-    is found once for every form, the speculation and the constants.
+    ``name`` (the full form), ``name_fast``, ``name_fast2``, ... (one speculative form per
+    speculation that assumes a condition of the tick, and assumes other conditions than the
+    forms before it) and ``name_constants`` (the call's constants every form reads). A tick
+    runs the first speculative form while its conditions hold, the next from its first miss
+    on (:func:`tick_call`), and the full form after the last one's: so a run that leaves
+    the first form's regime for good (a robot bent past the series' tail) keeps what the
+    next still assumes (the arc functions' series), instead of the full form. The
+    instruction graph is found once for every form, the speculations and the constants.
 
     Parameters
     ----------
@@ -631,8 +642,9 @@ def tick_forms(sx: ca.Function, dialect: Dialect, name: str, what: str, arg: str
         Names the function in errors.
     arg, res : str
         The C names of the input and output pointer arrays of a tick in the loop of ticks.
-    speculation : Speculation, optional
-        What the speculative form assumes; None: no speculative form.
+    speculation : Speculation or sequence of Speculation, optional
+        What the speculative forms assume, the one that assumes most first; None: no
+        speculative form.
 
     Returns
     -------
@@ -644,7 +656,8 @@ def tick_forms(sx: ca.Function, dialect: Dialect, name: str, what: str, arg: str
         For a CasADi operation the dialect does not translate (the message names it).
     """
     graph = instruction_graph(sx)
-    speculate = speculated_conditions(sx, speculation, graph)
+    levels = (() if speculation is None else
+              (speculation,) if isinstance(speculation, Speculation) else tuple(speculation))
     constants = call_constants(sx, graph)
     T = dialect.value_type
     source = c_function(f"{name}_constants", straight_line_body(
@@ -652,16 +665,21 @@ def tick_forms(sx: ca.Function, dialect: Dialect, name: str, what: str, arg: str
         prologue=True)
     source += c_function(name, straight_line_body(sx, dialect, what, graph=graph,
                                                   constants=constants), constants=T)
-    fast = None
-    if speculate:
-        fast = f"{name}_fast"
-        source += c_function(fast, straight_line_body(sx, dialect, what, speculate, graph,
-                                                      constants), speculative=True,
+    fast: list[str] = []
+    written: list[dict[int, bool]] = []
+    for level in levels:
+        speculate = speculated_conditions(sx, level, graph)
+        if not speculate or speculate in written:  # nothing assumed, or a form already there
+            continue
+        written.append(speculate)
+        fast.append(f"{name}_fast" + ("" if len(fast) == 0 else str(len(fast) + 1)))
+        source += c_function(fast[-1], straight_line_body(sx, dialect, what, speculate, graph,
+                                                          constants), speculative=True,
                              constants=T)
     setup = (f"{T} call_constants[{constants.size}];\n"
              f"  {name}_constants({arg}, call_constants);")
     return TickForms(source, setup, tick_call(name, fast, f"{arg}, {res}, call_constants"),
-                     fast is not None)
+                     len(fast))
 
 
 def straight_line_body(sx: ca.Function, dialect: Dialect, what: str,

@@ -3,10 +3,10 @@
 ``flavour="fma"`` (or ``$MSRM_FLAVOUR=fma``) compiles the simulation libraries with
 ``build.FMA_CFLAGS`` (fused multiply-add, and divisions by a reciprocal), as cache entries
 of their own; the default flavour keeps ``-ffp-contract=off`` and its bits. The FMA runs
-are checked against CasADi's interpreter (the independent reference: it evaluates the same SX tick one operation at a time, without
-code generation) and against the default flavour, to the relative tolerance of
-docs/design.md §8 ("The FMA flavour"), per record entry relative to that entry's largest
-magnitude over the run.
+are checked against CasADi's interpreter (the independent reference: it evaluates the same
+SX tick one operation at a time, without code generation) and against the default
+flavour, to the relative tolerance of docs/design.md §8 ("The FMA flavour"), per record
+entry relative to that entry's largest magnitude over the run.
 """
 
 from __future__ import annotations

@@ -156,14 +156,21 @@ def _run_lanes(lib, lanes_values) -> tuple[int, np.ndarray]:
     return status, records
 
 
+def _lanes_with(outside: float | None) -> list[list[float]]:
+    """Three arguments for each of four lanes inside the first level's regime, with lane
+    2's second one ``outside`` (None: all inside)."""
+    lanes = [[1e-6, 2e-5, 0.0], [0.0, 3e-7, 1e-9], [4e-5, 0.0, 1e-12], [1e-8, 1e-8, 1e-8]]
+    if outside is not None:
+        lanes[2][1] = outside
+    return lanes
+
+
 @pytest.mark.parametrize("outside", [None, 3e-4, 2.5, np.nan])
 def test_lanes_speculate_together_and_miss_together(four_lanes, outside):
     """Four lanes inside the regime take the speculative form alone; one lane outside it
     (tail, closed form, NaN) sends the group to the full form; the records are the plain
     batched C's bits either way."""
-    lanes = [[1e-6, 2e-5, 0.0], [0.0, 3e-7, 1e-9], [4e-5, 0.0, 1e-12], [1e-8, 1e-8, 1e-8]]
-    if outside is not None:
-        lanes[2][1] = outside
+    lanes = _lanes_with(outside)
     status, records = _run_lanes(four_lanes["speculative"], lanes)
     status_ref, records_ref = _run_lanes(four_lanes["plain"], lanes)
     assert status == status_ref == 0
@@ -252,9 +259,7 @@ def test_a_call_past_the_tail_takes_the_second_level_not_the_full_form(one_lane,
 def test_lanes_take_the_second_level_together(four_lanes, two_levels, outside):
     """One lane in the tail sends the group to the second form (no full form needed), one
     beyond the series or NaN to the full form; the records are the plain C's bits."""
-    lanes = [[1e-6, 2e-5, 0.0], [0.0, 3e-7, 1e-9], [4e-5, 0.0, 1e-12], [1e-8, 1e-8, 1e-8]]
-    if outside is not None:
-        lanes[2][1] = outside
+    lanes = _lanes_with(outside)
     status, records = _run_lanes(two_levels["lanes"], lanes)
     status_ref, records_ref = _run_lanes(four_lanes["plain"], lanes)
     assert status == status_ref == 0

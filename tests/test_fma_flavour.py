@@ -147,7 +147,9 @@ def test_flavours_are_separate_cache_entries_and_the_default_keeps_its_flags():
     fma_flags = build.flavour_cflags(build.host_cflags(), "fma")
     assert default_flags == build.host_cflags()
     assert "-ffp-contract=off" in default_flags and "-mfma" not in default_flags
+    assert not set(build.FMA_DIVISION_CFLAGS) & set(default_flags)  # no reciprocals either
     assert "-ffp-contract=fast" in fma_flags and "-ffp-contract=off" not in fma_flags
+    assert set(build.FMA_DIVISION_CFLAGS) <= set(fma_flags)
     assert build.library_key(entry, default_flags) != build.library_key(entry, fma_flags)
     default_lib, fma_lib = build.build_library(entry), build.build_library(entry, flavour="fma")
     assert default_lib != fma_lib

@@ -4,7 +4,7 @@
  * single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * chart kappa_phi, q = [kappa, phi]; linker symbols msrm_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 2fb635979793584c, CasADi 3.8.2.
+ * Source hash 6a8662c453d03428, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to

@@ -4,7 +4,7 @@
  * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * chart kappa_phi, q = [kappa, phi]; linker symbols msrm_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 2fb635979793584c, CasADi 3.8.2.
+ * Source hash 6a8662c453d03428, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to

@@ -2,7 +2,7 @@
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash 2fb635979793584c, CasADi 3.8.2.
+ * Source hash 6a8662c453d03428, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),

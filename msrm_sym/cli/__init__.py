@@ -93,10 +93,9 @@ def build_parser(commands: Iterable[str] | None = None) -> argparse.ArgumentPars
     KeyError
         For a name in ``commands`` that is not a subcommand.
     """
-    chosen = set(SUBCOMMANDS if commands is None else commands)
-    for name in chosen:
-        if name not in SUBCOMMANDS:
-            raise KeyError(f"no msrm-sym subcommand {name!r}; one of {list(SUBCOMMANDS)}")
+    # imported (and an unknown name refused) before anything is built
+    chosen = {name: subcommand_module(name)
+              for name in (SUBCOMMANDS if commands is None else commands)}
     parser = Parser(prog="msrm-sym", description="Symbolic model, controllers and generated "
                     "C for a modular soft robot manipulator.",
                     formatter_class=DefaultsHelpFormatter)
@@ -106,7 +105,7 @@ def build_parser(commands: Iterable[str] | None = None) -> argparse.ArgumentPars
     for name, help_line in SUBCOMMANDS.items():
         p = sub.add_parser(name, help=help_line, formatter_class=DefaultsHelpFormatter)
         if name in chosen:
-            module = subcommand_module(name)
+            module = chosen[name]
             module.add_arguments(p)
             p.set_defaults(func=module.run)
         parser.subcommands[name] = p

@@ -2,7 +2,7 @@
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, single precision (firmware build: casadi_real = float, casadi_int = int; float literals and float math functions; linker symbols end in _f). Roles emitted: kinematics, dynamics, control. Firmware compiles only msrm_control.c, msrm_control.h, msrm_layout.h (roles: control); the other roles are for host and on-target tests.
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash 9ab838ad24e2e358, CasADi 3.8.2.
+ * Source hash 30d462bbc171d77a, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),

@@ -4,7 +4,7 @@
  * double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * chart curvature_vector, q = [kappa_x, kappa_y]; linker symbols msrm_cv_*.
  * Regenerate with `make codegen` (msrm_sym/codegen); edits here are lost.
- * Source hash 9ab838ad24e2e358, CasADi 3.8.2.
+ * Source hash 30d462bbc171d77a, CasADi 3.8.2.
  *
  * Calling convention (CasADi): int f(const casadi_real** arg, casadi_real** res,
  *   casadi_int* iw, casadi_real* w, int mem); returns 0 on success. arg[k] points to

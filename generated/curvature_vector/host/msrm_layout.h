@@ -2,7 +2,7 @@
 /* ------------------------------------------------------------------------------
  * GENERATED FILE - DO NOT EDIT. msrm_sym vector layouts, double precision (host build: casadi_real = double, casadi_int = long long). Roles emitted: kinematics, dynamics, control.
  * Regenerate with `make codegen` (msrm_sym/layout.py is the source); edits here are lost.
- * Source hash 9ab838ad24e2e358, CasADi 3.8.2.
+ * Source hash 30d462bbc171d77a, CasADi 3.8.2.
  *
  * Index macros give the flat (0-based) index of an element in a vector argument of the
  * generated functions: params[MSRM_PARAM_MASS(i)] is the mass of module i (0 .. N-1),

@@ -185,13 +185,13 @@ def batched_chunk_source(tick: ca.Function, prefix: str, lanes: int,
     forms = tick_forms(with_cse(tick), _dialect(lanes), f"{prefix}tick",
                        f"batched_chunk_source ({tick.name()})", "arg", "res", speculation)
     source = _header(lanes) + "\n" + forms.source
-    run_tick, fast = forms.call, ", level = 0" if forms.speculative else ""
+    run_tick, level = forms.call, ", level = 0" if forms.speculative else ""
     source += f"""
 int {prefix}run(int n_ticks, double *z, const double **constants, double *records) {{
   const double *arg[{n_const + 1}];
   double *res[2];
   double z_next[{nz * lanes}];
-  int t, i{fast};
+  int t, i{level};
   for (i = 0; i < {n_const}; ++i) arg[i + 1] = constants[i];
   arg[0] = z;
   res[0] = z_next;
@@ -217,7 +217,7 @@ int {prefix}run_columns(int n_ticks, double *z, const double **constants, double
   double z_next[{nz * lanes}];
   double rec[{nrec * lanes}];
   V acc = Z, x;
-  int t, i, j{fast};
+  int t, i, j{level};
   for (i = 0; i < {n_const}; ++i) arg[i + 1] = constants[i];
   arg[0] = z;
   res[0] = z_next;

@@ -599,8 +599,8 @@ class TickForms(NamedTuple):
     Parameters
     ----------
     source : str
-        The function of the call's constants, the full form and, where any condition is
-        assumed, the speculative one.
+        The function of the call's constants, the full form and the speculative forms
+        (one per speculation that assumes a condition not assumed before).
     setup : str
         The statements that compute the call's constants, before the loop of ticks (after
         the inputs are set up).
